@@ -1,0 +1,178 @@
+//! Composition of the combined fractal Brownian surface (eq 10) from its two 1D processes:
+//!
+//! ```text
+//!   f(col, row) = p Bx(u) + (1 - p) By(w),
+//!   u = (col cos a + row sin a) / delta,   w = (-col sin a + row cos a) / delta
+//! ```
+//!
+//! with `a` the model's azimuth, `delta` the 1D lattice spacing in pixels, and Bx, By given
+//! at integer lattice nodes and interpolated linearly in between (at an azimuth that is a
+//! multiple of 90 degrees with delta = 1 every pixel falls on a node and nothing is
+//! interpolated).
+
+use rayon::prelude::*;
+
+use crate::error::{CoreError, Result};
+use crate::height::Height;
+use crate::region::Region;
+
+/// Values of a 1D process at lattice nodes `start, start + 1, ...`.
+#[derive(Debug, Clone, Copy)]
+pub struct Axis<'a> {
+    pub start: i64,
+    pub values: &'a [f64],
+}
+
+/// The rotation and weight of a CFBS.
+#[derive(Debug, Clone, Copy)]
+pub struct Combination {
+    pub p: f64,
+    pub cos: f64,
+    pub sin: f64,
+    /// Lattice spacing of the 1D processes, in pixels.
+    pub delta: f64,
+}
+
+/// Lattice nodes `start .. start + count` of one axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Span {
+    pub start: i64,
+    pub count: usize,
+}
+
+impl Combination {
+    fn validate(&self) -> Result<()> {
+        if !(self.p.is_finite() && (0.0..=1.0).contains(&self.p)) {
+            return Err(CoreError::invalid("p", "in [0, 1]", self.p));
+        }
+        if !(self.delta.is_finite() && self.delta > 0.0) {
+            return Err(CoreError::invalid("delta", "finite and > 0", self.delta));
+        }
+        if !(self.cos.is_finite() && self.sin.is_finite()) {
+            return Err(CoreError::invalid("azimuth", "finite", format!("{}, {}", self.cos, self.sin)));
+        }
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn uw(&self, row: i64, col: i64) -> (f64, f64) {
+        let (x, y) = (col as f64, row as f64);
+        ((x * self.cos + y * self.sin) / self.delta, (y * self.cos - x * self.sin) / self.delta)
+    }
+
+    /// The lattice nodes of Bx and By that `window` (pixel coordinates) reads.
+    pub fn spans(&self, window: Region) -> Result<(Span, Span)> {
+        self.validate()?;
+        let corners = [
+            (window.row0, window.col0),
+            (window.row0, window.col_last()),
+            (window.row_last(), window.col0),
+            (window.row_last(), window.col_last()),
+        ];
+        let (mut ulo, mut uhi, mut wlo, mut whi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for (r, c) in corners {
+            let (u, w) = self.uw(r, c);
+            ulo = ulo.min(u);
+            uhi = uhi.max(u);
+            wlo = wlo.min(w);
+            whi = whi.max(w);
+        }
+        let span = |lo: f64, hi: f64| {
+            let start = lo.floor() as i64;
+            Span { start, count: (hi.floor() as i64 - start + 2) as usize }
+        };
+        Ok((span(ulo, uhi), span(wlo, whi)))
+    }
+
+    /// The CFBS heights of `window`, row-major.
+    pub fn compose<T: Height>(&self, window: Region, bx: Axis, by: Axis) -> Result<Vec<T>> {
+        let (need_u, need_w) = self.spans(window)?;
+        for (name, axis, need) in [("Bx", bx, need_u), ("By", by, need_w)] {
+            let have_end = axis.start + axis.values.len() as i64;
+            if axis.start > need.start || have_end < need.start + need.count as i64 {
+                return Err(CoreError::Shape(format!(
+                    "{name} covers nodes {}..{have_end}, the window needs {}..{}",
+                    axis.start,
+                    need.start,
+                    need.start + need.count as i64
+                )));
+            }
+        }
+        let (p, q) = (self.p, 1.0 - self.p);
+        let mut out = vec![T::default(); window.len()];
+        out.par_chunks_mut(window.cols).enumerate().for_each(|(r, row)| {
+            let y = window.row0 + r as i64;
+            for (c, value) in row.iter_mut().enumerate() {
+                let (u, w) = self.uw(y, window.col0 + c as i64);
+                *value = T::from_f64(p * interpolate(bx, u) + q * interpolate(by, w));
+            }
+        });
+        Ok(out)
+    }
+}
+
+#[inline(always)]
+fn interpolate(axis: Axis, t: f64) -> f64 {
+    let node = t.floor();
+    let i = (node as i64 - axis.start) as usize;
+    let frac = t - node;
+    let left = axis.values[i];
+    if frac == 0.0 {
+        left
+    } else {
+        left + frac * (axis.values[i + 1] - left)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_aligned_is_separable_sum() {
+        let bx: Vec<f64> = (0..12).map(|k| k as f64).collect();
+        let by: Vec<f64> = (0..12).map(|k| 100.0 * k as f64).collect();
+        let comb = Combination { p: 0.25, cos: 1.0, sin: 0.0, delta: 1.0 };
+        let w = Region::new(2, 3, 4, 5).unwrap();
+        let (su, sw) = comb.spans(w).unwrap();
+        assert!(su.start <= 3 && sw.start <= 2);
+        let out: Vec<f64> = comb
+            .compose(w, Axis { start: 0, values: &bx }, Axis { start: 0, values: &by })
+            .unwrap();
+        for r in 0..4 {
+            for c in 0..5 {
+                let expect = 0.25 * (3 + c) as f64 + 0.75 * 100.0 * (2 + r) as f64;
+                assert_eq!(out[r * 5 + c], expect);
+            }
+        }
+    }
+
+    #[test]
+    fn rotated_linear_processes_give_a_plane() {
+        // Bx(u) = u, By(w) = 0 => f = p (x cos a + y sin a), exactly linear in x and y.
+        let (s, c) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
+        let comb = Combination { p: 1.0, cos: c, sin: s, delta: 0.25 };
+        let w = Region::new(-4, -6, 9, 11).unwrap();
+        let (su, sw) = comb.spans(w).unwrap();
+        let bx: Vec<f64> = (0..su.count).map(|k| (su.start + k as i64) as f64 * 0.25).collect();
+        let by = vec![0.0; sw.count];
+        let out: Vec<f64> = comb
+            .compose(w, Axis { start: su.start, values: &bx }, Axis { start: sw.start, values: &by })
+            .unwrap();
+        for r in 0..9 {
+            for col in 0..11 {
+                let (x, y) = ((col as i64 - 6) as f64, (r as i64 - 4) as f64);
+                assert!((out[r * 11 + col] - (x * c + y * s)).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn short_axis_is_an_error() {
+        let comb = Combination { p: 0.5, cos: 1.0, sin: 0.0, delta: 1.0 };
+        let v = vec![0.0; 3];
+        let w = Region::new(0, 0, 5, 5).unwrap();
+        let err = comb.compose::<f64>(w, Axis { start: 0, values: &v }, Axis { start: 0, values: &v });
+        assert!(matches!(err, Err(CoreError::Shape(_))));
+    }
+}

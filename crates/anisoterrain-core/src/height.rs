@@ -1,0 +1,31 @@
+//! The element types a terrain can be computed in.
+
+/// A height sample: `f32` or `f64`. Every node is computed in `f64` from its parents and
+/// stored as `Self`, so a terrain in `f32` is the same computation rounded at each level,
+/// identical whichever window or thread computes it.
+pub trait Height: Copy + Send + Sync + Default + 'static {
+    fn from_f64(value: f64) -> Self;
+    fn to_f64(self) -> f64;
+}
+
+impl Height for f32 {
+    #[inline(always)]
+    fn from_f64(value: f64) -> Self {
+        value as f32
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
+
+impl Height for f64 {
+    #[inline(always)]
+    fn from_f64(value: f64) -> Self {
+        value
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+}

@@ -1,0 +1,165 @@
+//! One-dimensional random midpoint displacement (eq 4-5) on an unbounded lattice: the
+//! processes Bx and By of the combined fractal Brownian surface (eq 10).
+//!
+//! Node k of the finest lattice (spacing 1 in lattice units) first appears at the coarsest
+//! level whose spacing divides k; coarsest nodes (multiples of `world_scale`) get
+//! `coarse_sd * g`, later ones the mean of their two neighbours plus `levels[l] * g`.
+//!
+//! `g` is `mix.0 * n0 + mix.1 * n1`, with (n0, n1) the first two normals of node k of
+//! [`PROCESS_CFBS_MPD`](crate::rng::PROCESS_CFBS_MPD). Bx uses `mix = (1, 0)` and By uses
+//! `mix = (rho, sqrt(1 - rho^2))`: the two processes' draws at the same node and level then
+//! have correlation rho, which is what the CFBS's rho means in this implementation.
+
+use rayon::prelude::*;
+
+use crate::error::{CoreError, Result};
+use crate::mpd2d::levels_for_world_scale;
+use crate::rng::{key_for_seed, Normal, PROCESS_CFBS_MPD};
+
+#[derive(Debug, Clone)]
+pub struct Mpd1d {
+    pub seed: u64,
+    /// Spacing of the coarsest lattice, in lattice units: a power of two.
+    pub world_scale: u64,
+    pub coarse_sd: f64,
+    /// One deviation per level, coarse to fine.
+    pub levels: Vec<f64>,
+    /// Weights of the node's two normals.
+    pub mix: (f64, f64),
+}
+
+impl Mpd1d {
+    /// Values at lattice nodes `start .. start + count`.
+    pub fn generate(&self, start: i64, count: usize) -> Result<Vec<f64>> {
+        let n = levels_for_world_scale(self.world_scale)?;
+        if self.levels.len() != n {
+            return Err(CoreError::Shape(format!(
+                "the displacement table has {} levels; world_scale {} needs {n}",
+                self.levels.len(),
+                self.world_scale
+            )));
+        }
+        for &sd in self.levels.iter().chain([self.coarse_sd].iter()) {
+            if !(sd.is_finite() && sd >= 0.0) {
+                return Err(CoreError::invalid("level sd", "finite and >= 0", sd));
+            }
+        }
+        if !(self.mix.0.is_finite() && self.mix.1.is_finite()) {
+            return Err(CoreError::invalid("mix", "finite", format!("{:?}", self.mix)));
+        }
+        if count == 0 || count as u64 > (1 << 48) || start.unsigned_abs() > (1 << 52) {
+            return Err(CoreError::invalid("count", "from 1 to 2^48 within +-2^52", count));
+        }
+        // Ranges [lo, hi] needed at each level, finest last.
+        let mut ranges = vec![(start, start + count as i64 - 1); n + 1];
+        for l in (0..n).rev() {
+            let (lo, hi) = ranges[l + 1];
+            ranges[l] = (lo.div_euclid(2), (hi + 1).div_euclid(2));
+        }
+        let normal = Normal::new();
+        let key = key_for_seed(self.seed);
+        let draw = |k: i64| -> f64 {
+            if self.mix.1 == 0.0 {
+                self.mix.0 * normal.at(key, PROCESS_CFBS_MPD, k, 0)
+            } else {
+                let (n0, n1) = normal.pair_at(key, PROCESS_CFBS_MPD, k, 0);
+                self.mix.0 * n0 + self.mix.1 * n1
+            }
+        };
+        let scale = self.world_scale as i64;
+        let (lo, hi) = ranges[0];
+        let mut values: Vec<f64> = (lo..=hi).into_par_iter().map(|i| self.coarse_sd * draw(i * scale)).collect();
+        for l in 1..=n {
+            let spacing = scale >> l;
+            let (clo, _) = ranges[l - 1];
+            let (flo, fhi) = ranges[l];
+            let sd = self.levels[l - 1];
+            let coarse = &values;
+            values = (flo..=fhi)
+                .into_par_iter()
+                .map(|a| {
+                    let i = a.div_euclid(2);
+                    let left = coarse[(i - clo) as usize];
+                    if a.rem_euclid(2) == 0 {
+                        left
+                    } else {
+                        let right = coarse[(i + 1 - clo) as usize];
+                        (left + right) * 0.5 + sd * draw(a * spacing)
+                    }
+                })
+                .collect();
+        }
+        Ok(values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brownian(seed: u64, world_scale: u64, mix: (f64, f64)) -> Mpd1d {
+        // H = 1/2, v(h) = h / world_scale: midpoint sd^2 = v(s/2) - v(s)/4 = s / (4 S).
+        let n = world_scale.trailing_zeros() as usize;
+        let levels = (1..=n)
+            .map(|l| (((world_scale >> (l - 1)) as f64) / (4.0 * world_scale as f64)).sqrt())
+            .collect();
+        Mpd1d { seed, world_scale, coarse_sd: 0.5f64.sqrt(), levels, mix }
+    }
+
+    #[test]
+    fn window_equals_crop_negative_offsets() {
+        let p = brownian(3, 32, (1.0, 0.0));
+        let whole = p.generate(-100, 300).unwrap();
+        let part = p.generate(-37, 50).unwrap();
+        assert_eq!(&whole[63..113], &part[..]);
+    }
+
+    /// MPD with H = 1/2 is exact Brownian motion: increments over disjoint intervals are
+    /// independent N(0, lag / S). Mean squared increment within 6 standard errors.
+    #[test]
+    fn brownian_increments() {
+        let world = 256u64;
+        for lag in [1usize, 8, 64] {
+            let mut total = 0.0;
+            let mut n = 0usize;
+            for seed in 0..50 {
+                let x = brownian(seed, world, (1.0, 0.0)).generate(0, 257).unwrap();
+                for k in 0..256 / lag {
+                    total += (x[(k + 1) * lag] - x[k * lag]).powi(2);
+                    n += 1;
+                }
+            }
+            let expect = lag as f64 / world as f64;
+            let se = expect * (2.0 / n as f64).sqrt();
+            assert!((total / n as f64 - expect).abs() < 6.0 * se, "lag {lag}");
+        }
+    }
+
+    /// With mix (rho, sqrt(1 - rho^2)) the two processes' unit increments correlate at rho.
+    #[test]
+    fn mixed_draws_correlate_at_rho() {
+        let rho = 0.8;
+        let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+        for seed in 0..40 {
+            let x = brownian(seed, 64, (1.0, 0.0)).generate(0, 1025).unwrap();
+            let y = brownian(seed, 64, (rho, (1.0f64 - rho * rho).sqrt())).generate(0, 1025).unwrap();
+            for k in 0..1024 {
+                let (dx, dy) = (x[k + 1] - x[k], y[k + 1] - y[k]);
+                sxy += dx * dy;
+                sxx += dx * dx;
+                syy += dy * dy;
+            }
+        }
+        let r = sxy / (sxx * syy).sqrt();
+        // n = 40960 pairs: SE of r about (1 - rho^2) / sqrt(n) = 0.0018.
+        assert!((r - rho).abs() < 0.012, "r = {r}");
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let mut p = brownian(0, 16, (1.0, 0.0));
+        assert!(p.generate(0, 0).is_err());
+        p.levels.push(0.1);
+        assert!(p.generate(0, 4).is_err());
+    }
+}

@@ -1,0 +1,328 @@
+//! Counter-based random numbers: Philox4x64-10 and a ziggurat normal sampler.
+//!
+//! Every random number in anisoterrain is a pure function of where it is used, never of the
+//! order in which a program happens to ask for it. That is what makes a terrain bit-identical
+//! across runs, thread counts and machines, and a window generated alone equal to the same
+//! window cut from the whole.
+//!
+//! # State layout (the documented mapping; `tests::golden_*` guard it)
+//!
+//! ```text
+//!   key     = [seed, KEY_TAG]                     two 64-bit words
+//!   counter = [col, row, process, attempt]        four 64-bit words
+//! ```
+//!
+//! * `seed` is the user's seed (u64).
+//! * `KEY_TAG` is the ASCII bytes `"anisoter"` read as a little-endian u64; it keeps our
+//!   streams apart from any other Philox user that keys with the bare seed.
+//! * `col`, `row` are the node's coordinates on the finest lattice, as two's-complement
+//!   `i64` reinterpreted as `u64` (negative coordinates are valid: worlds are unbounded).
+//!   One-dimensional processes put their node index in `col` and 0 in `row`.
+//! * `process` names the consumer (see the `PROCESS_*` constants), so two processes that
+//!   visit the same node never share a draw.
+//! * `attempt` starts at 0 and is incremented each time a node needs more than the four
+//!   64-bit words of one block (a ziggurat rejection). Almost every node uses one block.
+//!
+//! `numpy.random.Philox(key=[seed, KEY_TAG], counter=c - 1).random_raw(4)` returns
+//! `philox4x64_10(c, key)` (NumPy increments the counter before each block), which lets the
+//! Python tests check this implementation bit for bit against an independent one.
+
+/// `"anisoter"` as a little-endian u64: the second key word.
+pub const KEY_TAG: u64 = u64::from_le_bytes(*b"anisoter");
+
+/// Two-dimensional random midpoint displacement (every net).
+pub const PROCESS_MPD2D: u64 = 1;
+/// The pair of one-dimensional MPD processes of the CFBS (eq 10).
+pub const PROCESS_CFBS_MPD: u64 = 2;
+/// Davies-Harte exact fBm along the CFBS's x axis.
+pub const PROCESS_EXACT_X: u64 = 3;
+/// Davies-Harte exact fBm along the CFBS's y axis.
+pub const PROCESS_EXACT_Y: u64 = 4;
+/// Stein's exact isotropic fBm (circulant embedding).
+pub const PROCESS_STEIN: u64 = 5;
+/// FFT spectral synthesis.
+pub const PROCESS_SPECTRAL: u64 = 6;
+/// SAR speckle.
+pub const PROCESS_SPECKLE: u64 = 7;
+/// SAR scatterer phases.
+pub const PROCESS_SCATTERER_PHASE: u64 = 8;
+
+const M0: u64 = 0xD2E7_470E_E14C_6C93;
+const M1: u64 = 0xCA5A_8263_9512_1157;
+const W0: u64 = 0x9E37_79B9_7F4A_7C15;
+const W1: u64 = 0xBB67_AE85_84CA_A73B;
+
+#[inline(always)]
+fn mulhilo(a: u64, b: u64) -> (u64, u64) {
+    let p = (a as u128) * (b as u128);
+    ((p >> 64) as u64, p as u64)
+}
+
+/// One Philox4x64 block with 10 rounds (Salmon et al., SC'11; Random123's `philox4x64_10`).
+#[inline]
+pub fn philox4x64_10(counter: [u64; 4], key: [u64; 2]) -> [u64; 4] {
+    let mut c = counter;
+    let mut k = key;
+    for round in 0..10 {
+        if round > 0 {
+            k[0] = k[0].wrapping_add(W0);
+            k[1] = k[1].wrapping_add(W1);
+        }
+        let (hi0, lo0) = mulhilo(M0, c[0]);
+        let (hi1, lo1) = mulhilo(M1, c[2]);
+        c = [hi1 ^ c[1] ^ k[0], lo1, hi0 ^ c[3] ^ k[1], lo0];
+    }
+    c
+}
+
+/// The key for a user seed.
+#[inline]
+pub fn key_for_seed(seed: u64) -> [u64; 2] {
+    [seed, KEY_TAG]
+}
+
+/// The 64-bit words of one node's stream, block after block (`attempt` = 0, 1, ...).
+pub struct NodeStream {
+    key: [u64; 2],
+    counter: [u64; 4],
+    block: [u64; 4],
+    next: usize,
+}
+
+impl NodeStream {
+    /// The stream of node (`col`, `row`) of `process`.
+    #[inline]
+    pub fn new(key: [u64; 2], process: u64, col: i64, row: i64) -> Self {
+        let counter = [col as u64, row as u64, process, 0];
+        NodeStream {
+            key,
+            counter,
+            block: philox4x64_10(counter, key),
+            next: 0,
+        }
+    }
+
+    /// The next 64 random bits.
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        if self.next == 4 {
+            self.counter[3] = self.counter[3].wrapping_add(1);
+            self.block = philox4x64_10(self.counter, self.key);
+            self.next = 0;
+        }
+        let word = self.block[self.next];
+        self.next += 1;
+        word
+    }
+
+    /// A uniform number in the open interval (0, 1), from the top 53 bits.
+    #[inline]
+    pub fn next_open01(&mut self) -> f64 {
+        open01(self.next_u64())
+    }
+}
+
+/// Map 64 random bits to (0, 1): the top 53 bits plus one half, times 2^-53.
+#[inline(always)]
+pub fn open01(bits: u64) -> f64 {
+    ((bits >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0)
+}
+
+/// Number of ziggurat layers.
+const LAYERS: usize = 256;
+/// Right edge of the base layer for 256 layers (Marsaglia & Tsang 2000).
+const ZIG_R: f64 = 3.654_152_885_361_009;
+/// Area of each layer for 256 layers.
+const ZIG_V: f64 = 0.004_928_673_233_99;
+
+/// Standard normal sampler by the ziggurat method (Marsaglia & Tsang 2000, with Doornik's
+/// (2005) use of independent bits for the layer index and the abscissa).
+///
+/// Invariant: `x[0] = V / f(R)`, `x[1] = R`, `x[i+1] = f^-1(f(x[i]) + V / x[i])`,
+/// `x[256] = 0`, `f[i] = exp(-x[i]^2 / 2)`, with f the unnormalised normal density. The
+/// tables are computed with the pure-Rust `libm`, so they are the same bits everywhere.
+/// A value of this type is immutable and shared by all threads of a kernel call.
+pub struct Normal {
+    x: [f64; LAYERS + 1],
+    f: [f64; LAYERS + 1],
+}
+
+impl Default for Normal {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Normal {
+    pub fn new() -> Self {
+        let density = |x: f64| libm::exp(-0.5 * x * x);
+        let mut x = [0.0; LAYERS + 1];
+        let mut f = [0.0; LAYERS + 1];
+        x[0] = ZIG_V / density(ZIG_R);
+        x[1] = ZIG_R;
+        for i in 1..LAYERS - 1 {
+            x[i + 1] = libm::sqrt(-2.0 * libm::log(density(x[i]) + ZIG_V / x[i]));
+        }
+        x[LAYERS] = 0.0;
+        for i in 0..=LAYERS {
+            f[i] = density(x[i]);
+        }
+        Normal { x, f }
+    }
+
+    /// One standard normal number drawn from `stream`.
+    #[inline]
+    pub fn sample(&self, stream: &mut NodeStream) -> f64 {
+        loop {
+            let bits = stream.next_u64();
+            let layer = (bits & 0xff) as usize;
+            // Symmetric uniform in (-1, 1) from the top 53 bits (independent of `layer`).
+            let u = 2.0 * open01(bits) - 1.0;
+            let x = u * self.x[layer];
+            if x.abs() < self.x[layer + 1] {
+                return x;
+            }
+            if layer == 0 {
+                return self.tail(stream, u < 0.0);
+            }
+            let y = self.f[layer + 1] + (self.f[layer] - self.f[layer + 1]) * stream.next_open01();
+            if y < libm::exp(-0.5 * x * x) {
+                return x;
+            }
+        }
+    }
+
+    /// Marsaglia's (1964) tail method for |x| > R.
+    #[cold]
+    fn tail(&self, stream: &mut NodeStream, negative: bool) -> f64 {
+        loop {
+            let x = -libm::log(stream.next_open01()) / ZIG_R;
+            let y = -libm::log(stream.next_open01());
+            if 2.0 * y >= x * x {
+                let value = ZIG_R + x;
+                return if negative { -value } else { value };
+            }
+        }
+    }
+
+    /// The first normal number of node (`col`, `row`) of `process`.
+    #[inline]
+    pub fn at(&self, key: [u64; 2], process: u64, col: i64, row: i64) -> f64 {
+        self.sample(&mut NodeStream::new(key, process, col, row))
+    }
+
+    /// The first two normal numbers of node (`col`, `row`) of `process`.
+    #[inline]
+    pub fn pair_at(&self, key: [u64; 2], process: u64, col: i64, row: i64) -> (f64, f64) {
+        let mut stream = NodeStream::new(key, process, col, row);
+        let first = self.sample(&mut stream);
+        (first, self.sample(&mut stream))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Known-answer vectors of Random123 (`kat_vectors`, philox4x64_10).
+    #[test]
+    fn philox_known_answers() {
+        assert_eq!(
+            philox4x64_10([0; 4], [0; 2]),
+            [
+                0x16554d9eca36314c,
+                0xdb20fe9d672d0fdc,
+                0xd7e772cee186176b,
+                0x7e68b68aec7ba23b
+            ]
+        );
+        assert_eq!(
+            philox4x64_10([u64::MAX; 4], [u64::MAX; 2]),
+            [
+                0x87b092c3013fe90b,
+                0x438c3c67be8d0224,
+                0x9cc7d7c69cd777b6,
+                0xa09caebf594f0ba0
+            ]
+        );
+        assert_eq!(
+            philox4x64_10(
+                [
+                    0x243f6a8885a308d3,
+                    0x13198a2e03707344,
+                    0xa4093822299f31d0,
+                    0x082efa98ec4e6c89
+                ],
+                [0x452821e638d01377, 0xbe5466cf34e90c6c]
+            ),
+            [
+                0xa528f45403e61d95,
+                0x38c72dbd566e9788,
+                0xa5a1610e72fd18b5,
+                0x57bd43b5e52b7fe6
+            ]
+        );
+    }
+
+    #[test]
+    fn key_tag_is_ascii() {
+        assert_eq!(KEY_TAG.to_le_bytes(), *b"anisoter");
+    }
+
+    #[test]
+    fn ziggurat_tables_close_at_zero() {
+        let normal = Normal::new();
+        // The recurrence must land near zero at the top layer; otherwise the tables are wrong.
+        assert!(normal.x[LAYERS - 1] > 0.0 && normal.x[LAYERS - 1] < 0.3);
+        for i in 1..LAYERS {
+            assert!(normal.x[i] > normal.x[i + 1]);
+        }
+    }
+
+    /// Moments of a million draws against N(0, 1): mean 0 +- 5 SE, variance 1 +- 5 SE,
+    /// fourth moment 3 +- 5 SE (SE of the 4th moment: sqrt(96 / n)), tail P(|x| > 3).
+    #[test]
+    fn normal_moments() {
+        let normal = Normal::new();
+        let key = key_for_seed(12345);
+        let n = 1_000_000usize;
+        let (mut s1, mut s2, mut s4, mut tail) = (0.0, 0.0, 0.0, 0usize);
+        for i in 0..n {
+            let g = normal.at(key, PROCESS_MPD2D, i as i64, -7);
+            s1 += g;
+            s2 += g * g;
+            s4 += g * g * g * g;
+            if g.abs() > 3.0 {
+                tail += 1;
+            }
+        }
+        let nf = n as f64;
+        assert!((s1 / nf).abs() < 5.0 / nf.sqrt());
+        assert!((s2 / nf - 1.0).abs() < 5.0 * (2.0 / nf).sqrt());
+        assert!((s4 / nf - 3.0).abs() < 5.0 * (96.0 / nf).sqrt());
+        // P(|x| > 3) = 0.0026998; binomial SE.
+        let p = 0.002_699_796;
+        assert!((tail as f64 / nf - p).abs() < 5.0 * (p * (1.0 - p) / nf).sqrt());
+    }
+
+    #[test]
+    fn draws_depend_on_every_counter_word() {
+        let normal = Normal::new();
+        let key = key_for_seed(1);
+        let base = normal.at(key, 1, 5, 6);
+        assert_eq!(base, normal.at(key, 1, 5, 6));
+        assert_ne!(base, normal.at(key, 1, 6, 5));
+        assert_ne!(base, normal.at(key, 2, 5, 6));
+        assert_ne!(base, normal.at(key_for_seed(2), 1, 5, 6));
+    }
+
+    #[test]
+    fn stream_moves_to_next_block_after_four_words() {
+        let key = key_for_seed(9);
+        let mut stream = NodeStream::new(key, 3, -1, 2);
+        let words: Vec<u64> = (0..8).map(|_| stream.next_u64()).collect();
+        let c = [(-1i64) as u64, 2, 3, 0];
+        assert_eq!(&words[..4], &philox4x64_10(c, key));
+        assert_eq!(&words[4..], &philox4x64_10([c[0], c[1], c[2], 1], key));
+    }
+}

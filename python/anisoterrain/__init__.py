@@ -1,0 +1,18 @@
+"""anisoterrain: anisotropic fractal terrain.
+
+Generate fractional Brownian surfaces (FBS) and the combined fractal Brownian surfaces (CFBS)
+of Xia, Zhou & Yao (2009) by random midpoint displacement, measure their fractal exponent in
+every direction, and simulate what a SAR sees of them.
+"""
+
+from importlib.metadata import PackageNotFoundError, version as _version
+
+try:
+    __version__ = _version("anisoterrain")
+except PackageNotFoundError:  # running from a source tree without installing
+    __version__ = "0.0.0+unknown"
+
+from .models import CFBS, FBM1D, FBS, Model, model_from_dict
+from .generate import generate, regenerate
+
+__all__ = ["__version__", "Model", "FBM1D", "FBS", "CFBS", "model_from_dict", "generate", "regenerate"]

@@ -1,0 +1,234 @@
+"""The public generation API: a model, a shape and a seed in; a georeferenced DataArray out."""
+
+from __future__ import annotations
+
+import json
+import math
+import operator
+
+import numpy as np
+import xarray as xr
+
+from .generators import METHODS
+from .generators.geometry import Geometry, resolve_geometry
+from .generators.mpd import NETS
+from .models import Model, model_from_dict
+
+__all__ = ["generate", "generate_array", "regenerate", "check_seed"]
+
+_DTYPES = ("float32", "float64")
+
+
+def check_seed(seed) -> int:
+    """An integer seed in [0, 2^64); anything else is a ValueError."""
+    try:
+        value = operator.index(seed)
+    except TypeError:
+        raise ValueError(f"seed must be an integer in [0, 2^64), got {seed!r}") from None
+    if not 0 <= value < 1 << 64:
+        raise ValueError(f"seed must be an integer in [0, 2^64), got {seed!r}")
+    return value
+
+
+def _check_positive(name, value, unit=""):
+    number = float(value)
+    if not (math.isfinite(number) and number > 0):
+        raise ValueError(f"{name} must be a finite number > 0{unit}, got {value!r}")
+    return number
+
+
+def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triangle", dtype="float32", threads=None):
+    """Heights of ``geometry.window`` as a bare ndarray (no relief, no coordinates)."""
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be an anisoterrain model (FBS, CFBS), got {type(model).__name__}")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
+    if net not in NETS:
+        raise ValueError(f"net must be one of {sorted(NETS)}, got {net!r}")
+    if dtype not in _DTYPES:
+        raise ValueError(f"dtype must be 'float32' or 'float64', got {dtype!r}")
+    if threads is not None and (operator.index(threads) < 1):
+        raise ValueError(f"threads must be >= 1, got {threads!r}")
+    return METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
+
+
+def generate(
+    model,
+    shape,
+    *,
+    seed,
+    method="mpd",
+    net="triangle",
+    pixel_size=2.0,
+    window=None,
+    dtype="float32",
+    relief=None,
+    reference_length=None,
+    world_scale=None,
+    threads=None,
+):
+    """Generate a fractal terrain.
+
+    Parameters
+    ----------
+    model : FBS or CFBS
+        The terrain model; its increment variance defines every displacement.
+    shape : int or (rows, cols)
+        Size of the terrain in points.
+    seed : int
+        Seed in [0, 2^64). Every random draw is a pure function of (seed, process, node
+        coordinates), so the same arguments give the same bits on any machine and thread count.
+    method : {"mpd", "exact", "stein", "spectral"}
+        "mpd": random midpoint displacement (for a CFBS, eq 10 literally: the sum of two 1D MPD
+        processes). "exact": a CFBS from two exact (Davies-Harte) fBm, rho = 0 only. "stein":
+        Stein's (2002) exact isotropic fBm. "spectral": FFT spectral synthesis.
+    net : {"triangle", "quad", "diamond-square"}
+        The 2D MPD mesh (the paper uses the triangle net). Ignored by a CFBS and by the
+        non-MPD methods.
+    pixel_size : float
+        Spacing of the points in meters (the paper's 2 m by default).
+    window : (row, col, rows, cols), optional
+        Compute only this part of the terrain of ``shape`` (anywhere in the world when
+        ``world_scale`` is given); it equals the same part cut from the whole.
+    dtype : {"float32", "float64"}
+    relief : float, optional
+        Rescale the heights linearly to span ``[0, relief]`` meters (over the window computed).
+    reference_length : float, optional
+        The models' reference length L in meters; by default the side of the coarsest MPD
+        square (``world_scale * pixel_size``), the paper's unit-square normalization.
+    world_scale : int, optional
+        Spacing in pixels of the coarsest MPD lattice, a power of two. By default the smallest
+        that covers ``shape`` (one MPD square, as in the paper). Given explicitly, each seed
+        defines one unbounded world, of which every ``shape`` and ``window`` is a part.
+    threads : int, optional
+        Number of worker threads (all cores by default). Never changes the result.
+
+    Returns
+    -------
+    xarray.DataArray
+        Heights in meters, dims ``("y", "x")``, coordinates in meters (``x = col * pixel_size``,
+        ``y = row * pixel_size``), and attributes that record everything needed to regenerate
+        it (see :func:`regenerate`).
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.FBS(0.7), 65, seed=1)
+    >>> dem.shape, str(dem.dtype)
+    ((65, 65), 'float32')
+    >>> bool((at.generate(at.FBS(0.7), 65, seed=1, window=(8, 8, 4, 4)) == dem[8:12, 8:12]).all())
+    True
+    """
+    pixel_size = _check_positive("pixel_size", pixel_size, " (meters)")
+    geometry = resolve_geometry(
+        shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size
+    )
+    heights = generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
+    scale, offset = 1.0, 0.0
+    if relief is not None:
+        relief = _check_positive("relief", relief, " (meters)")
+        scale, offset = relief_transform(heights, relief)
+        apply_relief(heights, scale, offset)
+    return to_dataarray(
+        heights,
+        geometry,
+        pixel_size=pixel_size,
+        attrs=generation_attrs(
+            model,
+            geometry,
+            seed=seed,
+            method=method,
+            net=net,
+            pixel_size=pixel_size,
+            dtype=dtype,
+            relief=relief,
+            height_scale=scale,
+            height_offset=offset,
+        ),
+    )
+
+
+def relief_transform(heights, relief):
+    """(scale, offset) such that ``heights * scale + offset`` spans [0, relief]."""
+    lo, hi = float(np.nanmin(heights)), float(np.nanmax(heights))
+    if not hi > lo:
+        raise ValueError("relief cannot rescale a flat terrain (max == min)")
+    scale = relief / (hi - lo)
+    return scale, -lo * scale
+
+
+def apply_relief(heights, scale, offset):
+    """In place: ``heights = heights * scale + offset``, computed in float64 and stored back."""
+    np.multiply(heights, scale, out=heights, casting="unsafe")
+    np.add(heights, offset, out=heights, casting="unsafe")
+
+
+def generation_attrs(model, geometry, *, seed, method, net, pixel_size, dtype, relief, height_scale, height_offset):
+    """The attributes that make a terrain reproducible (flat, so every format can keep them)."""
+    from . import __version__
+
+    uses_net = method == "mpd" and model.name != "CFBS"
+    return {
+        "model": model.name,
+        "model_params": json.dumps(model.params()),
+        "seed": int(seed),
+        "method": method,
+        "net": net if uses_net else "none",
+        "shape": list(geometry.shape),
+        "window": list(geometry.window),
+        "world_scale": int(geometry.world_scale),
+        "explicit_world": int(geometry.explicit_world),
+        "reference_length_m": float(geometry.reference_length * pixel_size),
+        "pixel_size": float(pixel_size),
+        "dtype": dtype,
+        "relief": float(relief) if relief is not None else "none",
+        "height_scale": float(height_scale),
+        "height_offset": float(height_offset),
+        "units": "m",
+        "anisoterrain_version": __version__,
+    }
+
+
+def to_dataarray(heights, geometry, *, pixel_size, attrs):
+    row0, col0, rows, cols = geometry.window
+    return xr.DataArray(
+        heights,
+        dims=("y", "x"),
+        coords={
+            "y": (row0 + np.arange(rows)) * pixel_size,
+            "x": (col0 + np.arange(cols)) * pixel_size,
+        },
+        name="height",
+        attrs=attrs,
+    )
+
+
+def regenerate(attrs, **overrides):
+    """Generate again from the attributes of a terrain made by :func:`generate`.
+
+    ``overrides`` replace keyword arguments (for example a different ``window``).
+
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.CFBS(0.3, 0.6), (33, 40), seed=5)
+    >>> bool((at.regenerate(dem.attrs) == dem).all())
+    True
+    """
+    attrs = dict(getattr(attrs, "attrs", attrs))
+    try:
+        model = model_from_dict(json.loads(attrs["model_params"]))
+        kwargs = dict(
+            seed=int(attrs["seed"]),
+            method=attrs["method"],
+            net=attrs["net"] if attrs["net"] != "none" else "triangle",
+            pixel_size=float(attrs["pixel_size"]),
+            window=tuple(int(v) for v in attrs["window"]),
+            dtype=attrs["dtype"],
+            relief=None if attrs["relief"] == "none" else float(attrs["relief"]),
+            reference_length=float(attrs["reference_length_m"]),
+            world_scale=int(attrs["world_scale"]),
+        )
+        shape = tuple(int(v) for v in attrs["shape"])
+    except KeyError as missing:
+        raise ValueError(f"these attributes were not written by anisoterrain.generate: no {missing}") from None
+    kwargs.update(overrides)
+    return generate(model, shape, **kwargs)

@@ -1,0 +1,371 @@
+"""Terrain models. Each model defines its increment variance; everything else works from it.
+
+A model is a small frozen class with one essential method, :meth:`Model.increment_variance`:
+the variance of ``f(x + d) - f(x)`` for a lag vector ``d = (dx, dy)`` measured in units of a
+reference length L. The midpoint-displacement generators derive every displacement from it
+(NOTES.md 2.5), :meth:`Model.local_hurst` and :meth:`Model.predicted_hurst` derive the
+theory from it, and the plots draw from those.
+
+Directions: ``dx`` runs along the grid's x axis (array columns), ``dy`` along its y axis
+(array rows), and an azimuth is in degrees, counter-clockwise from +x toward +y.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import asdict, dataclass, fields
+from typing import ClassVar
+
+import numpy as np
+
+__all__ = ["Model", "FBM1D", "FBS", "CFBS", "model_from_dict"]
+
+
+def _check_range(name, value, lo, hi, *, lo_open=False, hi_open=False):
+    """Raise ValueError naming the parameter, its range and the value, unless lo <= value <= hi."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    left = "(" if lo_open else "["
+    right = ")" if hi_open else "]"
+    hi_text = "inf" if hi == math.inf else f"{hi:g}"
+    ok = math.isfinite(number) and (number > lo if lo_open else number >= lo) and (
+        number < hi if hi_open else number <= hi
+    )
+    if not ok:
+        raise ValueError(f"{name} must be a finite number in {left}{lo:g}, {hi_text}{right}, got {value!r}")
+    return number
+
+
+def _check_hurst(name, value):
+    return _check_range(name, value, 0.0, 1.0, lo_open=True, hi_open=True)
+
+
+def _check_sigma(name, value):
+    return _check_range(name, value, 0.0, math.inf, lo_open=True, hi_open=True)
+
+
+def _cos_sin_deg(degrees):
+    """cos and sin of an angle in degrees, exact at multiples of 90 degrees."""
+    degrees = np.asarray(degrees, dtype=float)
+    quarter = np.mod(degrees, 360.0)
+    rad = np.deg2rad(degrees)
+    cos, sin = np.cos(rad), np.sin(rad)
+    exact = {0.0: (1.0, 0.0), 90.0: (0.0, 1.0), 180.0: (-1.0, 0.0), 270.0: (0.0, -1.0)}
+    for angle, (c, s) in exact.items():
+        hit = quarter == angle
+        cos = np.where(hit, c, cos)
+        sin = np.where(hit, s, sin)
+    return cos, sin
+
+
+def _fit_slope(log_lag, log_value):
+    """Least-squares slope of log_value against log_lag (both 1-D)."""
+    x = log_lag - log_lag.mean()
+    return float(np.dot(x, log_value - log_value.mean()) / np.dot(x, x))
+
+
+class Model(ABC):
+    """A terrain model: a Gaussian field with stationary increments given by their variance.
+
+    Subclasses are frozen dataclasses that validate their parameters in ``__post_init__``
+    and implement :meth:`increment_variance`.
+    """
+
+    name: ClassVar[str]
+
+    @abstractmethod
+    def increment_variance(self, dx, dy):
+        """Var[f(x + d) - f(x)] for lag d = (dx, dy), in units of the reference length L.
+
+        Parameters
+        ----------
+        dx, dy : array_like
+            Lag components along the grid's x and y axes, in units of L; broadcast together.
+
+        Returns
+        -------
+        ndarray
+            The variance, in squared height units (m^2 when sigma is in meters).
+        """
+
+    def params(self) -> dict:
+        """The constructor's parameters, as a dict that :func:`model_from_dict` inverts."""
+        return {"model": self.name, **asdict(self)}
+
+    def _direction_variance(self, theta, lag):
+        cos, sin = _cos_sin_deg(theta)
+        lag = np.asarray(lag, dtype=float)
+        return self.increment_variance(lag * cos, lag * sin)
+
+    def local_hurst(self, theta, lag, reference_length=None):
+        r"""Local Hurst exponent along azimuth ``theta`` at lag ``lag``.
+
+        .. math:: H(\theta, \ell) = \frac{1}{2}\,\frac{d \ln v(\ell \cos\theta, \ell \sin\theta)}{d \ln \ell}
+
+        the slope of log sigma against log lag (eq 15 of Xia et al. 2009, corrected in
+        NOTES.md 2.3). This generic version differentiates :meth:`increment_variance`
+        numerically (central difference in log lag, error about 1e-9); models with a closed
+        form override it.
+
+        Parameters
+        ----------
+        theta : array_like
+            Azimuth in degrees, counter-clockwise from the grid's x axis.
+        lag : array_like
+            Lag length, in units of ``reference_length`` (in units of L when None).
+        reference_length : float, optional
+            The model's reference length L in the unit of ``lag``.
+        """
+        lag = np.asarray(lag, dtype=float)
+        if reference_length is not None:
+            lag = lag / float(reference_length)
+        step = 1e-4
+        up = self._direction_variance(theta, lag * math.exp(step))
+        down = self._direction_variance(theta, lag * math.exp(-step))
+        return 0.5 * (np.log(up) - np.log(down)) / (2 * step)
+
+    def predicted_hurst(self, azimuth, lags, reference_length=None):
+        """The slope the eq 6-9 estimator would fit if the terrain followed this model exactly.
+
+        For Gaussian increments E|f(x + d) - f(x)| = sqrt(2 v(d) / pi), so the estimator's
+        log-log line of E|df| against |d| has the slope of ``0.5 log v(d)`` against
+        ``log |d|``; this returns that least-squares slope over the given lags.
+
+        Parameters
+        ----------
+        azimuth : array_like
+            Azimuths in degrees, shape (K,).
+        lags : array_like or sequence of arrays
+            Either one 1-D array of lag lengths used at every azimuth, or, as the estimator's
+            ``lag_vectors``, a sequence of K arrays of shape (n_k, 2) holding lag vectors
+            (dx, dy): then each vector's own direction and length are used (``azimuth`` only
+            fixes K).
+        reference_length : float, optional
+            L in the unit of ``lags`` (pixels for lag vectors, typically). Lags are taken as
+            already in units of L when None.
+
+        Returns
+        -------
+        ndarray, shape (K,)
+        """
+        azimuth = np.atleast_1d(np.asarray(azimuth, dtype=float))
+        scale = 1.0 if reference_length is None else float(reference_length)
+        vectors = _as_vector_lags(lags, len(azimuth))
+        out = np.empty(len(azimuth))
+        for k, theta in enumerate(azimuth):
+            if vectors is None:
+                length = np.asarray(lags, dtype=float) / scale
+                cos, sin = _cos_sin_deg(theta)
+                dx, dy = length * cos, length * sin
+            else:
+                vec = np.asarray(vectors[k], dtype=float) / scale
+                dx, dy = vec[:, 0], vec[:, 1]
+                length = np.hypot(dx, dy)
+            out[k] = _fit_slope(np.log(length), 0.5 * np.log(self.increment_variance(dx, dy)))
+        return out
+
+
+def _as_vector_lags(lags, count):
+    """Return the per-azimuth vector lags, or None when ``lags`` is one array of lengths."""
+    if isinstance(lags, np.ndarray) and lags.dtype != object:
+        if lags.ndim == 1:
+            return None
+        if lags.ndim == 3 and lags.shape[0] == count and lags.shape[2] == 2:
+            return list(lags)
+        raise ValueError(f"lags must be 1-D lengths or K arrays of (n, 2) vectors, got shape {lags.shape}")
+    items = list(lags)
+    if items and np.ndim(items[0]) == 0:
+        return None
+    if len(items) != count:
+        raise ValueError(f"got {len(items)} arrays of lag vectors for {count} azimuths")
+    for item in items:
+        if np.ndim(item) != 2 or np.shape(item)[1] != 2:
+            raise ValueError(f"each array of lag vectors must have shape (n, 2), got {np.shape(item)}")
+    return items
+
+
+@dataclass(frozen=True)
+class FBM1D:
+    """One-dimensional fractional Brownian motion: Var[B(t + h) - B(t)] = sigma^2 |h|^(2H).
+
+    ``h`` is in units of the reference length L. The building block of :class:`CFBS`.
+    """
+
+    hurst: float
+    sigma: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "hurst", _check_hurst("hurst", self.hurst))
+        object.__setattr__(self, "sigma", _check_sigma("sigma", self.sigma))
+
+    def increment_variance(self, h):
+        return self.sigma**2 * np.abs(np.asarray(h, dtype=float)) ** (2 * self.hurst)
+
+
+@dataclass(frozen=True)
+class FBS(Model):
+    r"""Isotropic fractional Brownian surface (Xia et al. 2009, section 2).
+
+    .. math:: \operatorname{Var}[f(x + h) - f(x)] = \sigma^2 (|h| / L)^{2H}
+
+    Parameters
+    ----------
+    hurst : float
+        Hurst exponent H, 0 < H < 1; the fractal dimension is D = 3 - H.
+    sigma : float
+        Standard deviation of the increment at lag L, in height units (meters).
+
+    Examples
+    --------
+    >>> FBS(0.5).increment_variance(0.25, 0.0)
+    0.25
+    """
+
+    name: ClassVar[str] = "FBS"
+    hurst: float
+    sigma: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "hurst", _check_hurst("hurst", self.hurst))
+        object.__setattr__(self, "sigma", _check_sigma("sigma", self.sigma))
+
+    def increment_variance(self, dx, dy):
+        r2 = np.square(np.asarray(dx, dtype=float)) + np.square(np.asarray(dy, dtype=float))
+        result = self.sigma**2 * r2**self.hurst
+        return float(result) if np.ndim(result) == 0 else result
+
+    def local_hurst(self, theta, lag, reference_length=None):
+        shape = np.broadcast(np.asarray(theta, dtype=float), np.asarray(lag, dtype=float)).shape
+        return np.full(shape, self.hurst) if shape else self.hurst
+
+
+@dataclass(frozen=True)
+class CFBS(Model):
+    r"""Combined fractal Brownian surface (Xia et al. 2009, eq 10-13).
+
+    .. math::
+
+        f(l) = p\, f_x(l_x) + (1 - p)\, f_y(l_y)
+
+        \sigma^2(\Delta l) = p^2 \sigma_x^2 |\Delta l_x|^{2H_x}
+            + (1-p)^2 \sigma_y^2 |\Delta l_y|^{2H_y}
+            + 2 p (1-p) \rho\, \sigma_x \sigma_y |\Delta l_x|^{H_x} |\Delta l_y|^{H_y}
+
+    with ``(l_x, l_y)`` the model's own axes: the grid's axes turned counter-clockwise by
+    ``azimuth``, i.e. ``l_x = x cos a + y sin a``, ``l_y = -x sin a + y cos a``. The
+    anisotropy is defined in the model's frame; ``azimuth`` then rotates the whole field, so
+    the x axis of the model (the one with ``hx``, ``sigma_x``) points along ``azimuth`` on
+    the grid.
+
+    :meth:`increment_variance` is eq 13 as the paper writes it. For ``rho != 0`` that is
+    not the variogram of any random field (NOTES.md 2.2: the mixed second difference would
+    have negative variance); the generators realise ``rho`` instead as the correlation of
+    the Gaussian draws of the two 1-D processes at the same node and level, and the cross
+    term of eq 13 is then not realised. For ``rho = 0`` the model is exact.
+
+    Parameters
+    ----------
+    hx, hy : float
+        Hurst exponents of the processes along the model's x and y axes, in (0, 1).
+    sigma_x, sigma_y : float
+        Their increment deviations at lag L, > 0.
+    p : float
+        Weight of the x process, in [0, 1].
+    rho : float
+        Correlation of the two processes' increments (eq 11), in [-1, 1].
+    azimuth : float
+        Direction of the model's x axis, degrees counter-clockwise from the grid's x axis.
+    """
+
+    name: ClassVar[str] = "CFBS"
+    hx: float
+    hy: float
+    sigma_x: float = 1.0
+    sigma_y: float = 1.0
+    p: float = 0.5
+    rho: float = 0.0
+    azimuth: float = 0.0
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "hx", _check_hurst("hx", self.hx))
+        set_(self, "hy", _check_hurst("hy", self.hy))
+        set_(self, "sigma_x", _check_sigma("sigma_x", self.sigma_x))
+        set_(self, "sigma_y", _check_sigma("sigma_y", self.sigma_y))
+        set_(self, "p", _check_range("p", self.p, 0.0, 1.0))
+        set_(self, "rho", _check_range("rho", self.rho, -1.0, 1.0))
+        set_(self, "azimuth", _check_range("azimuth", self.azimuth, -math.inf, math.inf, lo_open=True, hi_open=True))
+
+    @property
+    def bx(self) -> FBM1D:
+        """The process along the model's x axis."""
+        return FBM1D(self.hx, self.sigma_x)
+
+    @property
+    def by(self) -> FBM1D:
+        """The process along the model's y axis."""
+        return FBM1D(self.hy, self.sigma_y)
+
+    def model_axes(self, dx, dy):
+        """Lag components (l_x, l_y) in the model's frame for grid components (dx, dy)."""
+        cos, sin = _cos_sin_deg(self.azimuth)
+        dx = np.asarray(dx, dtype=float)
+        dy = np.asarray(dy, dtype=float)
+        return dx * cos + dy * sin, -dx * sin + dy * cos
+
+    def increment_variance(self, dx, dy):
+        lx, ly = self.model_axes(dx, dy)
+        p, q = self.p, 1.0 - self.p
+        vx = self.bx.increment_variance(lx)
+        vy = self.by.increment_variance(ly)
+        result = p * p * vx + q * q * vy + 2 * p * q * self.rho * np.sqrt(vx * vy)
+        return float(result) if np.ndim(result) == 0 else result
+
+    def local_hurst(self, theta, lag, reference_length=None):
+        r"""The corrected eq 15 (NOTES.md 2.3), in closed form.
+
+        With t = theta - azimuth, A = p^2 sx^2 |cos t|^(2Hx), B = (1-p)^2 sy^2 |sin t|^(2Hy),
+        C = 2 p (1-p) rho sx sy |cos t|^Hx |sin t|^Hy:
+
+        .. math::
+
+            H(t, \ell) = \frac{2H_x A \ell^{2H_x} + 2H_y B \ell^{2H_y} + (H_x+H_y) C \ell^{H_x+H_y}}
+                              {2 (A \ell^{2H_x} + B \ell^{2H_y} + C \ell^{H_x+H_y})}
+
+        Corollaries (section 3): t = 0 gives Hx, t = 90 deg gives Hy, Hx = Hy gives that H.
+        """
+        lag = np.asarray(lag, dtype=float)
+        if reference_length is not None:
+            lag = lag / float(reference_length)
+        cos, sin = _cos_sin_deg(np.asarray(theta, dtype=float) - self.azimuth)
+        c, s = np.abs(cos), np.abs(sin)
+        p, q = self.p, 1.0 - self.p
+        hx, hy = self.hx, self.hy
+        a = p * p * self.sigma_x**2 * c ** (2 * hx) * lag ** (2 * hx)
+        b = q * q * self.sigma_y**2 * s ** (2 * hy) * lag ** (2 * hy)
+        cross = 2 * p * q * self.rho * self.sigma_x * self.sigma_y * c**hx * s**hy * lag ** (hx + hy)
+        return (2 * hx * a + 2 * hy * b + (hx + hy) * cross) / (2 * (a + b + cross))
+
+
+_MODELS = {cls.name: cls for cls in (FBS, CFBS)}
+
+
+def model_from_dict(params: dict) -> Model:
+    """Rebuild a model from :meth:`Model.params` output.
+
+    >>> model_from_dict(FBS(0.35).params())
+    FBS(hurst=0.35, sigma=1.0)
+    """
+    params = dict(params)
+    name = params.pop("model", None)
+    if name not in _MODELS:
+        raise ValueError(f"model must be one of {sorted(_MODELS)}, got {name!r}")
+    cls = _MODELS[name]
+    allowed = {f.name for f in fields(cls)}
+    unknown = set(params) - allowed
+    if unknown:
+        raise ValueError(f"unknown parameters for {name}: {sorted(unknown)}")
+    return cls(**params)

@@ -1,0 +1,20 @@
+//! PyO3 bindings of anisoterrain-core, importable as `anisoterrain._core`.
+//!
+//! This file only registers; each exposed area has its own file, and `errors.rs` maps the
+//! core's errors to Python exceptions.
+use pyo3::prelude::*;
+
+mod errors;
+mod generate;
+mod random;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(generate::mpd2d, m)?)?;
+    m.add_function(wrap_pyfunction!(generate::mpd1d, m)?)?;
+    m.add_function(wrap_pyfunction!(generate::cfbs_spans, m)?)?;
+    m.add_function(wrap_pyfunction!(generate::cfbs_compose, m)?)?;
+    m.add_function(wrap_pyfunction!(random::philox_block, m)?)?;
+    m.add_function(wrap_pyfunction!(random::normal_pairs, m)?)?;
+    Ok(())
+}

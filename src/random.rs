@@ -1,0 +1,42 @@
+//! Bindings of the counter-based random numbers, for the Python-side generators (exact
+//! references, speckle) and for the tests that check them against NumPy's Philox.
+use anisoterrain_core::region::Region;
+use anisoterrain_core::rng::{key_for_seed, philox4x64_10, Normal};
+use numpy::{IntoPyArray, PyArrayMethods};
+use pyo3::prelude::*;
+
+use crate::errors::to_py;
+
+/// One Philox4x64-10 block for `counter` under the key of `seed`.
+#[pyfunction]
+pub fn philox_block(seed: u64, counter: [u64; 4]) -> [u64; 4] {
+    philox4x64_10(counter, key_for_seed(seed))
+}
+
+/// The first two standard normals of every node of `window` = (row0, col0, rows, cols):
+/// an array of shape (rows, cols, 2), float64. Node (row, col) uses counter
+/// (col, row, process, attempt), as in the generators.
+#[pyfunction]
+pub fn normal_pairs<'py>(
+    py: Python<'py>,
+    seed: u64,
+    process: u64,
+    window: (i64, i64, usize, usize),
+) -> PyResult<Bound<'py, PyAny>> {
+    use rayon::prelude::*;
+    let w = Region::new(window.0, window.1, window.2, window.3).map_err(to_py)?;
+    let values = py.detach(|| {
+        let normal = Normal::new();
+        let key = key_for_seed(seed);
+        let mut out = vec![0.0f64; w.len() * 2];
+        out.par_chunks_mut(w.cols * 2).enumerate().for_each(|(r, row)| {
+            for c in 0..w.cols {
+                let (a, b) = normal.pair_at(key, process, w.col0 + c as i64, w.row0 + r as i64);
+                row[2 * c] = a;
+                row[2 * c + 1] = b;
+            }
+        });
+        out
+    });
+    Ok(values.into_pyarray(py).reshape([w.rows, w.cols, 2])?.into_any())
+}
