@@ -13,30 +13,37 @@ pub fn philox_block(seed: u64, counter: [u64; 4]) -> [u64; 4] {
     philox4x64_10(counter, key_for_seed(seed))
 }
 
-/// The first two standard normals of every node of `window` = (row0, col0, rows, cols):
-/// an array of shape (rows, cols, 2), float64. Node (row, col) uses counter
-/// (col, row, process, attempt), as in the generators.
+/// The first `count` standard normals of every node of `window` = (row0, col0, rows, cols):
+/// an array of shape (rows, cols, count), float64. Node (row, col) draws from its own stream,
+/// counter (col, row, process, attempt), as in the generators; the first normal is the one
+/// the generators use.
 #[pyfunction]
-pub fn normal_pairs<'py>(
+pub fn normals<'py>(
     py: Python<'py>,
     seed: u64,
     process: u64,
     window: (i64, i64, usize, usize),
+    count: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
+    use anisoterrain_core::rng::NodeStream;
     use rayon::prelude::*;
+    if count == 0 || count > 1 << 16 {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!("count must be in [1, 65536], got {count}")));
+    }
     let w = Region::new(window.0, window.1, window.2, window.3).map_err(to_py)?;
     let values = py.detach(|| {
         let normal = Normal::new();
         let key = key_for_seed(seed);
-        let mut out = vec![0.0f64; w.len() * 2];
-        out.par_chunks_mut(w.cols * 2).enumerate().for_each(|(r, row)| {
-            for c in 0..w.cols {
-                let (a, b) = normal.pair_at(key, process, w.col0 + c as i64, w.row0 + r as i64);
-                row[2 * c] = a;
-                row[2 * c + 1] = b;
+        let mut out = vec![0.0f64; w.len() * count];
+        out.par_chunks_mut(w.cols * count).enumerate().for_each(|(r, row)| {
+            for (c, node) in row.chunks_mut(count).enumerate() {
+                let mut stream = NodeStream::new(key, process, w.col0 + c as i64, w.row0 + r as i64);
+                for value in node.iter_mut() {
+                    *value = normal.sample(&mut stream);
+                }
             }
         });
         out
     });
-    Ok(values.into_pyarray(py).reshape([w.rows, w.cols, 2])?.into_any())
+    Ok(values.into_pyarray(py).reshape([w.rows, w.cols, count])?.into_any())
 }

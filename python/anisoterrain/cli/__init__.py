@@ -1,0 +1,83 @@
+"""The ``anisoterrain`` command line: a click group with one module per subcommand.
+
+Errors follow one rule everywhere: one line on stderr (``anisoterrain: error: ...``) that
+names the option, exit status 2, no traceback, and no output file left behind.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import click
+
+# (module, attribute) of each subcommand; a module is imported only when its command runs
+# or when --help lists the commands, so `anisoterrain generate` never imports matplotlib.
+_COMMANDS = {
+    "generate": ("anisoterrain.cli.generate", "generate"),
+    "analyze": ("anisoterrain.cli.analyze", "analyze"),
+    "reproduce": ("anisoterrain.cli.reproduce", "reproduce"),
+    "tiles": ("anisoterrain.cli.tiles", "tiles"),
+    "sar": ("anisoterrain.cli.sar", "sar"),
+}
+
+
+class LazyGroup(click.Group):
+    """A group whose subcommands live in their own modules, imported on first use."""
+
+    def list_commands(self, ctx):
+        return sorted(name for name in _COMMANDS if self._load(name) is not None)
+
+    def get_command(self, ctx, name):
+        return self._load(name)
+
+    @staticmethod
+    def _load(name):
+        if name not in _COMMANDS:
+            return None
+        module_name, attr = _COMMANDS[name]
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as err:
+            if err.name == module_name:  # that subcommand is not part of this build
+                return None
+            raise
+        return getattr(module, attr)
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="anisoterrain")
+def cli():
+    """Anisotropic fractal terrain: generate, measure, and see it with a SAR.
+
+    \b
+    Examples:
+      anisoterrain generate fbs --hurst 0.35 --size 1025 --seed 1 -o dem1.tif
+      anisoterrain generate cfbs --hx 0.3 --hy 0.6 --rho 0.8 --size 1025 -o dem3.tif
+      anisoterrain analyze dem3.tif --plot polar.png
+      anisoterrain reproduce --out paper/
+    """
+
+
+def fail(message: str) -> None:
+    """Print one error line and exit with status 2."""
+    click.echo(f"anisoterrain: error: {message}", err=True)
+    sys.exit(2)
+
+
+def main(argv=None):
+    """Entry point: run the group, turning every user error into one line and status 2."""
+    try:
+        cli.main(args=argv, prog_name="anisoterrain", standalone_mode=False)
+    except click.exceptions.Abort:
+        fail("aborted")
+    except click.exceptions.Exit as done:
+        sys.exit(done.exit_code)
+    except click.UsageError as err:
+        hint = err.format_message().replace("\n", " ")
+        fail(hint)
+    except click.ClickException as err:
+        fail(err.format_message().replace("\n", " "))
+    except (ValueError, FileExistsError, FileNotFoundError, IsADirectoryError, PermissionError, MemoryError) as err:
+        fail(str(err).replace("\n", " "))
+    sys.exit(0)
