@@ -1,0 +1,105 @@
+"""An independent, slow, pure-Python implementation of the documented generation algorithm.
+
+It uses NumPy's Philox4x64 (not our Rust one) for the random bits and re-derives the
+ziggurat, the node-to-counter mapping and the triangle-net subdivision from the
+documentation in crates/anisoterrain-core/src/rng.rs and mpd2d.rs. The tests compare the
+core against it on small grids.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+KEY_TAG = int.from_bytes(b"anisoter", "little")
+MASK = (1 << 64) - 1
+PROCESS_MPD2D = 1
+
+
+def philox_block(seed, counter):
+    """Philox4x64-10 of ``counter`` (4 words) under key (seed, KEY_TAG), by NumPy."""
+    value = sum((w & MASK) << (64 * i) for i, w in enumerate(counter))
+    before = (value - 1) % (1 << 256)  # NumPy increments the counter before each block
+    words = np.array([(before >> (64 * i)) & MASK for i in range(4)], dtype=np.uint64)
+    gen = np.random.Philox(key=np.array([seed, KEY_TAG], dtype=np.uint64), counter=words)
+    return [int(w) for w in gen.random_raw(4)]
+
+
+def node_words(seed, process, col, row):
+    """The 64-bit words of a node's stream, block after block."""
+    attempt = 0
+    while True:
+        yield from philox_block(seed, [col & MASK, row & MASK, process, attempt])
+        attempt += 1
+
+
+def _open01(bits):
+    return ((bits >> 11) + 0.5) * 2.0**-53
+
+
+class Ziggurat:
+    R = 3.654152885361009
+    V = 0.00492867323399
+
+    def __init__(self):
+        f = self.density
+        x = [0.0] * 257
+        x[0] = self.V / f(self.R)
+        x[1] = self.R
+        for i in range(1, 255):
+            x[i + 1] = math.sqrt(-2.0 * math.log(f(x[i]) + self.V / x[i]))
+        x[256] = 0.0
+        self.x = x
+        self.f = [f(v) for v in x]
+
+    @staticmethod
+    def density(x):
+        return math.exp(-0.5 * x * x)
+
+    def sample(self, words):
+        while True:
+            bits = next(words)
+            layer = bits & 0xFF
+            u = 2.0 * _open01(bits) - 1.0
+            x = u * self.x[layer]
+            if abs(x) < self.x[layer + 1]:
+                return x
+            if layer == 0:
+                while True:
+                    t = -math.log(_open01(next(words))) / self.R
+                    y = -math.log(_open01(next(words)))
+                    if 2.0 * y >= t * t:
+                        return -(self.R + t) if u < 0 else self.R + t
+            y = self.f[layer + 1] + (self.f[layer] - self.f[layer + 1]) * _open01(next(words))
+            if y < self.density(x):
+                return x
+
+
+def triangle_mpd(seed, world_scale, coarse_sd, table):
+    """The (S + 1) x (S + 1) triangle-net MPD of one world square, node by node."""
+    zig = Ziggurat()
+
+    def g(row, col):
+        return zig.sample(node_words(seed, PROCESS_MPD2D, col, row))
+
+    n = world_scale
+    z = np.full((n + 1, n + 1), np.nan)
+    for r in (0, n):
+        for c in (0, n):
+            z[r, c] = coarse_sd * g(r, c)
+    step = n
+    for level in range(int(math.log2(n))):
+        half = step // 2
+        sd_h, sd_v, sd_c = table[level]
+        for r in range(0, n + 1, step):
+            for c in range(half, n + 1, step):
+                z[r, c] = 0.5 * (z[r, c - half] + z[r, c + half]) + sd_h * g(r, c)
+        for r in range(half, n + 1, step):
+            for c in range(0, n + 1, step):
+                z[r, c] = 0.5 * (z[r - half, c] + z[r + half, c]) + sd_v * g(r, c)
+        for r in range(half, n + 1, step):
+            for c in range(half, n + 1, step):
+                z[r, c] = 0.5 * (z[r - half, c - half] + z[r + half, c + half]) + sd_c * g(r, c)
+        step = half
+    return z
