@@ -66,6 +66,7 @@ def generate(
     reference_length=None,
     world_scale=None,
     threads=None,
+    progress=False,
 ):
     """Generate a fractal terrain.
 
@@ -102,6 +103,9 @@ def generate(
         defines one unbounded world, of which every ``shape`` and ``window`` is a part.
     threads : int, optional
         Number of worker threads (all cores by default). Never changes the result.
+    progress : bool
+        Show a progress bar on stderr. The terrain is then computed in bands of rows, each a
+        window of the whole, which gives the same bits.
 
     Returns
     -------
@@ -123,7 +127,11 @@ def generate(
     geometry = resolve_geometry(
         shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size
     )
-    heights = generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
+    check_memory(geometry.window[2:], dtype)
+    if progress:
+        heights = _generate_in_bands(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
+    else:
+        heights = generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
     scale, offset = 1.0, 0.0
     if relief is not None:
         relief = _check_positive("relief", relief, " (meters)")
@@ -146,6 +154,60 @@ def generate(
             height_offset=offset,
         ),
     )
+
+
+#: Memory a generation needs, as a multiple of its output (one coarser level, margins).
+MEMORY_FACTOR = 1.3
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (MemAvailable on Linux, physical pages elsewhere)."""
+    try:
+        with open("/proc/meminfo") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    import os
+
+    return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+
+
+def check_memory(shape, dtype):
+    """Refuse an in-memory generation that would not fit, before allocating anything."""
+    need = int(shape[0]) * int(shape[1]) * np.dtype(dtype).itemsize * MEMORY_FACTOR
+    have = available_memory()
+    if need > have:
+        raise MemoryError(
+            f"a {shape[0]} x {shape[1]} {dtype} terrain needs about {need / 2**30:.1f} GiB in memory and "
+            f"{have / 2**30:.1f} GiB is available; generate it in chunks instead "
+            "(anisoterrain.generate_dask, or --chunk on the command line)"
+        )
+
+
+def _generate_in_bands(model, geometry, *, seed, method, net, dtype, threads, band_points=1 << 22):
+    """The window of ``geometry`` computed band by band under a progress bar."""
+    import dataclasses
+    import sys
+
+    from tqdm.auto import tqdm
+
+    row0, col0, rows, cols = geometry.window
+    band = max(1, band_points // cols)
+    out = np.empty((rows, cols), dtype=dtype)
+    if method != "mpd":  # the exact methods compute their whole domain at once
+        return generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
+    with tqdm(total=rows, desc="generate", unit="row", file=sys.stderr, leave=False) as bar:
+        for start in range(0, rows, band):
+            count = min(band, rows - start)
+            # A band is a window of the same world (the flag only lifts the inside-the-shape check).
+            part = dataclasses.replace(geometry, window=(row0 + start, col0, count, cols), explicit_world=True)
+            out[start : start + count] = generate_array(
+                model, part, seed=seed, method=method, net=net, dtype=dtype, threads=threads
+            )
+            bar.update(count)
+    return out
 
 
 def relief_transform(heights, relief):
