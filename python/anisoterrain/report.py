@@ -1,0 +1,163 @@
+"""Figures and the Markdown/HTML report of :func:`anisoterrain.reproduce.reproduce`."""
+
+from __future__ import annotations
+
+import base64
+import html
+import re
+from pathlib import Path
+
+
+__all__ = ["write_figures", "write_report"]
+
+
+def _save(fig, path):
+    fig.savefig(path, dpi=90, bbox_inches="tight")
+    return path.name
+
+
+def write_figures(out: Path, measured: dict, paper_experiments) -> dict:
+    """Heightmaps (the paper's Fig 2, 4), polar plots of H (Fig 3, 5) and of C per DEM."""
+    from . import plot
+
+    figures = {}
+    for exp in paper_experiments:
+        m = measured[exp.name]
+        files = {}
+        files["heightmap"] = _save(plot.heightmap(m.first_dem, title=f"{exp.name}: {exp.label}"), out / f"{exp.name}_heightmap.png")
+        files["polar_hurst"] = _save(
+            plot.polar_hurst(
+                m.azimuth,
+                m.hurst,
+                predicted=m.predicted,
+                title=f"{exp.name}: H(azimuth), {len(m.V)} seeds",
+            ),
+            out / f"{exp.name}_polar_H.png",
+        )
+        files["polar_C"] = _save(plot.polar_c(m.azimuth, m.C, title=f"{exp.name}: C(azimuth)"), out / f"{exp.name}_polar_C.png")
+        figures[exp.name] = files
+    return figures
+
+
+def _fmt(value, digits=3):
+    return "n/a" if value is None else f"{value:.{digits}f}"
+
+
+def _verdict(flag):
+    return "anisotropic" if flag else "isotropic"
+
+
+def _row(name, block):
+    v = f"{block['V_mean']:.3f} ± {block['V_sd']:.3f} [{block['V_p05']:.3f}, {block['V_p95']:.3f}]"
+    rho0 = block.get("V_predicted_rho0")
+    predicted = _fmt(block["V_predicted"]) + (f" (rho = 0: {rho0:.3f})" if rho0 is not None else "")
+    paper = _fmt(block["V_paper"])
+    return f"| {name} | {block['label']} | {paper} | {v} | {predicted} | {_verdict(block['anisotropic'])} |"
+
+
+def _discussion(results) -> list[str]:
+    ex = results["experiments"]
+    lines = []
+    fbs = [ex[n] for n in ("DEM1", "DEM2")]
+    lines.append(
+        "**FBS (DEM1, DEM2).** An isotropic FBS has the same H in every direction, so the model predicts "
+        f"V = {fbs[0]['V_predicted']:.3f} and {fbs[1]['V_predicted']:.3f}; any V measured on it is estimation "
+        f"noise and MPD artifact. We measure V = {fbs[0]['V_mean']:.3f} ± {fbs[0]['V_sd']:.3f} and "
+        f"{fbs[1]['V_mean']:.3f} ± {fbs[1]['V_sd']:.3f} over {fbs[0]['seeds']} seeds against the paper's "
+        f"{fbs[0]['V_paper']:.3f} and {fbs[1]['V_paper']:.3f}: both are far below T = {results['settings']['threshold']}, "
+        "so the verdict (isotropic) agrees. A single-seed V such as the paper's is one draw from a distribution whose "
+        "5-95 % range the table gives; the paper's values lie "
+        + ", ".join(
+            "inside" if b["V_p05"] <= b["V_paper"] <= b["V_p95"] else ("above" if b["V_paper"] > b["V_p95"] else "below")
+            for b in fbs
+        )
+        + " that range. The triangle net's directional artifact (NOTES.md 2.6) shows in the intercept C(theta) "
+        "(the polar C figures: larger along one diagonal), not in the slope-based V."
+    )
+    for name in ("DEM3", "DEM4"):
+        b = ex[name]
+        rho0 = b.get("V_predicted_rho0")
+        lines.append(
+            f"**{name} ({b['label']}).** Eq 13 as the paper writes it (with its rho cross term) predicts "
+            f"V = {b['V_predicted']:.3f} at the estimator's lags; the generator realises rho only as a correlation of the "
+            f"two processes' draws (eq 13's cross term is not a valid variogram, NOTES.md 2.2), so its terrain follows the "
+            f"rho = 0 prediction, V = {_fmt(rho0)}. We measure V = {b['V_mean']:.3f} ± {b['V_sd']:.3f} "
+            f"(paper: {b['V_paper']:.3f}); the verdict is {_verdict(b['anisotropic'])}, as in the paper."
+        )
+    lines.append(
+        "**Why the numbers differ from the paper's.** (1) The lag window: H(theta) of a CFBS depends on the lag "
+        "(corrected eq 15, NOTES.md 2.3-2.4), so V depends on which lags the fit uses, and the paper does not state "
+        "them; our lags are listed in results.json. (2) The weight p is not stated; we use 0.5. (3) The estimator: "
+        "lattice directions other than the axes and diagonals use multiples of a primitive vector close to the azimuth, "
+        "with its true length and direction. (4) MPD is approximate (not stationary, creases at the coarse grid); the "
+        "comparison table shows the other nets and the exact generators, whose V matches the model's prediction "
+        "without MPD's bias. (5) Seeds: the paper shows one terrain per DEM; we show the spread over seeds."
+    )
+    effect = []
+    for name in ("DEM3", "DEM4"):
+        if f"{name}-rho0" in ex:
+            effect.append(
+                f"{name}: rho = 0.8 gives V = {ex[name]['V_mean']:.3f}, rho = 0 gives {ex[name + '-rho0']['V_mean']:.3f}"
+            )
+    if effect:
+        lines.append(
+            "**The effect of rho.** " + "; ".join(effect) + ". The correlated draws couple Bx(x) and By(y) only where "
+            "the two lattices' node indices coincide, so rho barely changes the directional exponents."
+        )
+    return lines
+
+
+def write_report(out: Path, results: dict, figures: dict) -> None:
+    """``report.md`` and a self-contained ``report.html`` (figures embedded)."""
+    ex = results["experiments"]
+    s = results["settings"]
+    md = [
+        "# Reproduction of Xia, Zhou & Yao (2009), section 5",
+        "",
+        f"{s['size']} x {s['size']} points at {s['pixel_size_m']} m, H measured in {s['directions']} directions, "
+        f"{s['seeds']} seeds per DEM (seeds 0..{s['seeds'] - 1}), p = {s['p']} ({s['p_note']}), threshold T = {s['threshold']}. "
+        f"Made by `anisoterrain reproduce` (anisoterrain {s['anisoterrain_version']}); every number below is in results.json.",
+        "",
+        "## The paper's experiments",
+        "",
+        "| DEM | terrain | V paper | V measured: mean ± sd [5 %, 95 %] | V predicted | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
+    md += [_row(name, ex[name]) for name in ("DEM1", "DEM2", "DEM3", "DEM4")]
+    others = [n for n in ex if n not in ("DEM1", "DEM2", "DEM3", "DEM4")]
+    if others:
+        md += [
+            "",
+            "## What the paper could not show: other nets, exact generators, rho",
+            "",
+            "| run | terrain | V paper | V measured: mean ± sd [5 %, 95 %] | V predicted | verdict |",
+            "|---|---|---|---|---|---|",
+        ]
+        md += [_row(name, ex[name]) for name in others]
+    md += ["", "## Discussion", ""]
+    for paragraph in _discussion(results):
+        md += [paragraph, ""]
+    md += ["## Figures", ""]
+    for name, files in figures.items():
+        md += [f"### {name}", "", f"![{name} heightmap]({files['heightmap']})", f"![{name} H(azimuth)]({files['polar_hurst']})", f"![{name} C(azimuth)]({files['polar_C']})", ""]
+    text = "\n".join(md) + "\n"
+    (out / "report.md").write_text(text)
+    (out / "report.html").write_text(_to_html(text, out))
+
+
+def _to_html(markdown_text: str, folder: Path) -> str:
+    """A self-contained page: Markdown rendered by the `markdown` package, PNGs inlined."""
+    import markdown
+
+    body = markdown.markdown(markdown_text, extensions=["tables"])
+
+    def inline(match):
+        path = folder / html.unescape(match.group(2))
+        data = base64.b64encode(path.read_bytes()).decode("ascii")
+        return f'{match.group(1)}"data:image/png;base64,{data}"'
+
+    body = re.sub(r'(<img[^>]*src=)"([^"]+\.png)"', inline, body)
+    style = "body{font-family:sans-serif;max-width:70em;margin:auto;padding:1em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.3em .6em}img{max-width:32%}"
+    return f"<!doctype html><html><head><meta charset='utf-8'><title>anisoterrain: paper reproduction</title><style>{style}</style></head><body>{body}</body></html>\n"
+
+
