@@ -23,7 +23,7 @@ def _origin(ctx, param, value):
 
 def terrain_options(command):
     """Options every terrain command shares (generate fbs/cfbs, tiles fbs/cfbs)."""
-    options = [
+    return _stack(
         click.option("--size", default="1025", show_default=True, help="N, ROWSxCOLS or an Unreal name (unreal-2017)."),
         seed_option,
         click.option("--pixel-size", type=float, default=2.0, show_default=True, help="Point spacing in meters."),
@@ -34,15 +34,11 @@ def terrain_options(command):
         click.option("--crs", default=None, help="Coordinate reference system for GeoTIFF output, e.g. EPSG:32633."),
         click.option("--origin", callback=_origin, default=None, help="X,Y of the first point in meters (GeoTIFF)."),
         click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default)."),
-    ]
-    for option in reversed(options):
-        command = option(command)
-    return command
+    )(command)
 
 
 def output_options(command):
-    for option in reversed(
-        [
+    return _stack(
             output_option(),
             force_option,
             quiet_option,
@@ -50,10 +46,7 @@ def output_options(command):
             click.option("--scheduler", type=click.Choice(["threads", "processes", "distributed", "synchronous"]), default="threads", show_default=True, help="Dask scheduler for --chunk."),
             click.option("--address", default=None, help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed)."),
             click.option("--cog", is_flag=True, help="Write a Cloud-Optimized GeoTIFF."),
-        ]
-    ):
-        command = option(command)
-    return command
+    )(command)
 
 
 def run_generation(model, *, method, net, opts):
@@ -120,14 +113,58 @@ def generate():
     """
 
 
+def _stack(*options):
+    def decorate(command):
+        for option in reversed(options):
+            command = option(command)
+        return command
+
+    return decorate
+
+
+#: FBS model options (shared by `generate fbs` and `tiles fbs`).
+fbs_options = _stack(
+    click.option("--hurst", type=float, required=True, help="Hurst exponent H in (0, 1); D = 3 - H."),
+    click.option("--sigma", type=float, default=1.0, show_default=True, help="Increment deviation at lag L, meters."),
+    click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle", show_default=True),
+    click.option("--method", type=click.Choice(["mpd", "stein", "spectral"]), default="mpd", show_default=True),
+)
+
+#: CFBS model options (shared by `generate cfbs` and `tiles cfbs`).
+cfbs_options = _stack(
+    click.option("--hx", type=float, required=True, help="Hurst exponent along the model's x axis."),
+    click.option("--hy", type=float, required=True, help="Hurst exponent along the model's y axis."),
+    click.option("--sigma-x", type=float, default=1.0, show_default=True),
+    click.option("--sigma-y", type=float, default=1.0, show_default=True),
+    click.option("--p", "p", type=float, default=0.5, show_default=True, help="Weight of the x process, [0, 1]."),
+    click.option("--rho", type=float, default=0.0, show_default=True, help="Correlation of the processes' draws, [-1, 1]."),
+    click.option("--azimuth", type=float, default=0.0, show_default=True, help="Direction of the model's x axis, degrees CCW from the grid's x."),
+    click.option("--method", type=click.Choice(["mpd", "exact"]), default="mpd", show_default=True),
+)
+
+
+def fbs_model(opts):
+    """(model, method, net) from the FBS options; pops them from ``opts``."""
+    from ..models import FBS
+
+    model = _model(FBS, hurst=("--hurst", opts.pop("hurst")), sigma=("--sigma", opts.pop("sigma")))
+    return model, opts.pop("method"), opts.pop("net")
+
+
+def cfbs_model(opts):
+    """(model, method, net) from the CFBS options; pops them from ``opts``."""
+    from ..models import CFBS
+
+    names = ("hx", "hy", "sigma_x", "sigma_y", "p", "rho", "azimuth")
+    model = _model(CFBS, **{n: ("--" + n.replace("_", "-"), opts.pop(n)) for n in names})
+    return model, opts.pop("method"), "triangle"
+
+
 @generate.command()
-@click.option("--hurst", type=float, required=True, help="Hurst exponent H in (0, 1); D = 3 - H.")
-@click.option("--sigma", type=float, default=1.0, show_default=True, help="Increment deviation at lag L, meters.")
-@click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle", show_default=True)
-@click.option("--method", type=click.Choice(["mpd", "stein", "spectral"]), default="mpd", show_default=True)
+@fbs_options
 @terrain_options
 @output_options
-def fbs(hurst, sigma, net, method, **opts):
+def fbs(**opts):
     """Isotropic fractional Brownian surface by random midpoint displacement.
 
     \b
@@ -136,24 +173,15 @@ def fbs(hurst, sigma, net, method, **opts):
       anisoterrain generate fbs --hurst 0.7 --net diamond-square --relief 500 -o hills.png
       anisoterrain generate fbs --hurst 0.5 --size 65537 --chunk 4096 -o big.zarr
     """
-    from ..models import FBS
-
-    model = _model(FBS, hurst=("--hurst", hurst), sigma=("--sigma", sigma))
+    model, method, net = fbs_model(opts)
     run_generation(model, method=method, net=net, opts=opts)
 
 
 @generate.command()
-@click.option("--hx", type=float, required=True, help="Hurst exponent along the model's x axis.")
-@click.option("--hy", type=float, required=True, help="Hurst exponent along the model's y axis.")
-@click.option("--sigma-x", type=float, default=1.0, show_default=True)
-@click.option("--sigma-y", type=float, default=1.0, show_default=True)
-@click.option("--p", "p", type=float, default=0.5, show_default=True, help="Weight of the x process, [0, 1].")
-@click.option("--rho", type=float, default=0.0, show_default=True, help="Correlation of the processes' draws, [-1, 1].")
-@click.option("--azimuth", type=float, default=0.0, show_default=True, help="Direction of the model's x axis, degrees CCW from the grid's x.")
-@click.option("--method", type=click.Choice(["mpd", "exact"]), default="mpd", show_default=True)
+@cfbs_options
 @terrain_options
 @output_options
-def cfbs(hx, hy, sigma_x, sigma_y, p, rho, azimuth, method, **opts):
+def cfbs(**opts):
     """Combined fractal Brownian surface (eq 10-13): anisotropic.
 
     \b
@@ -162,19 +190,8 @@ def cfbs(hx, hy, sigma_x, sigma_y, p, rho, azimuth, method, **opts):
       anisoterrain generate cfbs --hx 0.4 --hy 0.8 --azimuth 30 --relief 800 -o ridges.glb
       anisoterrain generate cfbs --hx 0.3 --hy 0.6 --method exact -o exact.npy
     """
-    from ..models import CFBS
-
-    model = _model(
-        CFBS,
-        hx=("--hx", hx),
-        hy=("--hy", hy),
-        sigma_x=("--sigma-x", sigma_x),
-        sigma_y=("--sigma-y", sigma_y),
-        p=("--p", p),
-        rho=("--rho", rho),
-        azimuth=("--azimuth", azimuth),
-    )
-    run_generation(model, method=method, net="triangle", opts=opts)
+    model, method, net = cfbs_model(opts)
+    run_generation(model, method=method, net=net, opts=opts)
 
 
 def _model(cls, **params):
@@ -190,4 +207,4 @@ def _model(cls, **params):
         raise
 
 
-__all__ = ["generate", "terrain_options", "output_options", "run_generation"]
+__all__ = ["generate", "terrain_options", "output_options", "run_generation", "fbs_options", "cfbs_options", "fbs_model", "cfbs_model"]
