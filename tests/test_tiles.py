@@ -1,0 +1,66 @@
+"""Seamless tiles (issue 5): neighbours share identical edges; the index places every tile."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import anisoterrain as at
+from anisoterrain.tiles import tile_windows, write_tiles
+
+
+def test_tile_windows_overlap_by_one():
+    windows = tile_windows(5, (2, 3))
+    assert windows[(0, 0)] == (0, 0, 5, 5)
+    assert windows[(1, 2)] == (4, 8, 5, 5)
+    with pytest.raises(ValueError, match="tile"):
+        tile_windows(1, (2, 2))
+    with pytest.raises(ValueError, match="grid"):
+        tile_windows(5, (0, 2))
+
+
+@pytest.mark.parametrize("model", [at.FBS(0.6), at.CFBS(0.3, 0.7, azimuth=25)])
+def test_written_tiles_share_edges_and_match_the_mosaic(tmp_path, model):
+    index = write_tiles(model, tmp_path, tile=33, grid=(2, 3), seed=4, fmt="npy")
+    assert json.loads((tmp_path / "index.json").read_text()) == index
+    tiles = {(t["row"], t["col"]): np.load(tmp_path / t["file"]) for t in index["tiles"]}
+    for (i, j), tile in tiles.items():
+        if (i, j + 1) in tiles:
+            assert np.array_equal(tile[:, -1], tiles[(i, j + 1)][:, 0])
+        if (i + 1, j) in tiles:
+            assert np.array_equal(tile[-1, :], tiles[(i + 1, j)][0, :])
+    mosaic = at.generate(model, index["mosaic_shape"], seed=4).values
+    for t in index["tiles"]:
+        r, c = t["pixel_offset"]
+        assert np.array_equal(tiles[(t["row"], t["col"])], mosaic[r : r + 33, c : c + 33])
+
+
+def test_tiles_refuse_relief_and_existing_index(tmp_path):
+    with pytest.raises(ValueError, match="seams"):
+        write_tiles(at.FBS(0.5), tmp_path, tile=9, grid=(1, 2), seed=0, fmt="npy", relief=10.0)
+    write_tiles(at.FBS(0.5), tmp_path, tile=9, grid=(1, 2), seed=0, fmt="npy")
+    with pytest.raises(FileExistsError):
+        write_tiles(at.FBS(0.5), tmp_path, tile=9, grid=(1, 2), seed=0, fmt="npy")
+
+
+def test_tiles_cli_unreal_size_by_name(tmp_path):
+    from anisoterrain.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main(["tiles", "fbs", "--hurst", "0.5", "--tile", "unreal-1009", "--grid", "1x2", "--format", "npy", "-q", "-o", str(tmp_path / "t")])
+    assert done.value.code == 0
+    index = json.loads((tmp_path / "t" / "index.json").read_text())
+    assert index["tile"] == 1009 and len(index["tiles"]) == 2
+
+
+@pytest.mark.parametrize("args, word", [(["--grid", "4"], "--grid"), (["--tile", "1"], "--tile"), (["--relief", "5"], "--relief")])
+def test_tiles_cli_errors(tmp_path, capsys, args, word):
+    from anisoterrain.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main(["tiles", "fbs", "--hurst", "0.5", "-o", str(tmp_path / "t"), *args])
+    assert done.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and word in err[0]
