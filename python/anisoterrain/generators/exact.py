@@ -1,0 +1,468 @@
+"""Reference generators: exact fBm by circulant embedding, and FFT spectral synthesis.
+
+Three methods of :data:`anisoterrain.generators.METHODS`, each
+``fn(model, geometry, *, seed, net, dtype, threads) -> ndarray (rows, cols)``:
+
+``"exact"`` (:func:`exact_cfbs_heights`)
+    A CFBS with rho = 0 as eq 10 literally says, ``f = p Bx(u) + (1 - p) By(w)``, with Bx and
+    By exact fractional Brownian motions by the Davies & Harte (1987) circulant embedding of
+    fractional Gaussian noise, summed cumulatively.
+``"stein"`` (:func:`stein_heights`)
+    An exact isotropic fractional Brownian surface (FBS) by Stein's (2002) circulant embedding
+    of a modified covariance (NOTES.md 2.8).
+``"spectral"`` (:func:`spectral_heights`)
+    An FBS by FFT spectral synthesis, power spectrum proportional to ``|k|^-(2H+2)``: fast
+    but approximate (periodic, and its variogram bends away from the power law at both ends).
+
+All three generate a bounded domain, the whole ``geometry.shape``, and return the part
+``geometry.window`` of it (so a window equals the crop, at the cost of the whole). Their
+Gaussian draws come from the project's counter-based generator,
+``anisoterrain._core.normals(seed, process, (0, 0, rows, cols), 2)``, one complex normal per
+frequency of the FFT grid (a pure function of seed, process and frequency index), with the
+process numbers of ``crates/anisoterrain-core/src/rng.rs``. The FFT grid depends on the
+shape, so unlike an MPD world with an explicit ``world_scale``, another shape is another
+terrain. ``scipy.fft`` splits its work by whole 1-D lines, so the result does not depend on
+``threads`` (the tests check it); across machines it may differ by FFT rounding (~1e-15
+relative).
+
+References
+----------
+Davies, R. B., Harte, D. S. (1987). Tests for Hurst effect. Biometrika 74(1), 95-101.
+Wood, A. T. A., Chan, G. (1994). Simulation of stationary Gaussian processes in [0, 1]^d.
+J. Comput. Graph. Stat. 3(4), 409-432.
+Stein, M. L. (2002). Fast and exact simulation of fractional Brownian surfaces. J. Comput.
+Graph. Stat. 11(3), 587-599.
+Saupe, D. (1988). Algorithms for random fractals. In Peitgen & Saupe (eds), The Science of
+Fractal Images, Springer, 71-136.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import scipy.fft as sfft
+
+from .. import _core
+from ..models import CFBS, FBS, Model
+from .geometry import Geometry
+from .mpd import cfbs_axes, compose_cfbs
+
+__all__ = [
+    "PROCESS_EXACT_X",
+    "PROCESS_EXACT_Y",
+    "PROCESS_STEIN",
+    "PROCESS_SPECTRAL",
+    "fgn_autocovariance",
+    "davies_harte_fgn",
+    "fbm_davies_harte",
+    "exact_cfbs_heights",
+    "stein_constants",
+    "stein_covariance",
+    "stein_grid",
+    "stein_heights",
+    "spectral_power",
+    "spectral_variogram",
+    "spectral_norm_lags",
+    "spectral_heights",
+]
+
+# Process numbers of the counter-based generator (PROCESS_* in crates/anisoterrain-core/src/rng.rs).
+PROCESS_EXACT_X = 3
+PROCESS_EXACT_Y = 4
+PROCESS_STEIN = 5
+PROCESS_SPECTRAL = 6
+
+# Eigenvalues of a circulant embedding below -EIGEN_RTOL * max are an error; above it, rounding.
+EIGEN_RTOL = 1e-10
+
+
+# --- shared pieces ------------------------------------------------------------------------
+
+
+def _require_bounded(geometry: Geometry, method: str):
+    if geometry.explicit_world:
+        raise ValueError(
+            f"world_scale cannot be used with method={method!r}: the exact and spectral methods generate "
+            "one bounded domain (the given shape), not an unbounded world; world_scale applies to method='mpd'"
+        )
+
+
+def _workers(threads):
+    return (os.cpu_count() or 1) if threads is None else int(threads)
+
+
+def _complex_normals(seed: int, process: int, shape) -> np.ndarray:
+    """Standard complex normals A + iB (A, B independent N(0, 1)), one per node of ``shape``,
+    a pure function of (seed, process, node)."""
+    rows, cols = shape
+    pairs = _core.normals(seed, process, (0, 0, rows, cols), 2)
+    return np.ascontiguousarray(pairs).view(np.complex128)[..., 0]
+
+
+def _sqrt_eigenvalues(eigenvalues: np.ndarray, what: str) -> np.ndarray:
+    """sqrt of a circulant's eigenvalues, in place; rounding-level negatives become 0.
+
+    Raises ValueError if one is below ``-EIGEN_RTOL * max``: the embedding is then not
+    nonnegative definite and the method would not be exact.
+    """
+    top = float(eigenvalues.max())
+    low = float(eigenvalues.min())
+    if not top > 0 or low < -EIGEN_RTOL * top:
+        raise ValueError(
+            f"the circulant embedding of {what} is not nonnegative definite "
+            f"(eigenvalue {low:.3g}, largest {top:.3g}); the exact method cannot be used here"
+        )
+    np.maximum(eigenvalues, 0.0, out=eigenvalues)
+    return np.sqrt(eigenvalues, out=eigenvalues)
+
+
+def _even_fast_len(target: float) -> int:
+    """The smallest even 5-smooth integer >= target (fast for scipy.fft)."""
+    return 2 * sfft.next_fast_len(max(1, math.ceil(target / 2)))
+
+
+def _finish(field: np.ndarray, geometry: Geometry, dtype: str) -> np.ndarray:
+    row0, col0, rows, cols = geometry.window
+    return np.ascontiguousarray(field[row0 : row0 + rows, col0 : col0 + cols], dtype=dtype)
+
+
+# --- Davies-Harte: exact 1D fBm, and the CFBS made of two ---------------------------------
+
+
+def fgn_autocovariance(hurst: float, n: int) -> np.ndarray:
+    r"""Autocovariance of unit-variance fractional Gaussian noise at lags 0 .. n.
+
+    .. math:: \gamma(k) = \tfrac{1}{2}\left(|k+1|^{2H} - 2|k|^{2H} + |k-1|^{2H}\right)
+
+    the covariance of the unit-step increments of fBm with Var[B(t + h) - B(t)] = |h|^(2H).
+    """
+    k = np.arange(n + 1, dtype=float)
+    two_h = 2.0 * float(hurst)
+    return 0.5 * (np.abs(k + 1) ** two_h - 2 * k**two_h + np.abs(k - 1) ** two_h)
+
+
+def davies_harte_fgn(hurst: float, n: int, *, seed: int, process: int, threads=None) -> np.ndarray:
+    r"""``n`` values of unit-variance fractional Gaussian noise, exactly (Davies & Harte 1987).
+
+    The Toeplitz covariance of the n values is embedded in the circulant of size
+    ``m = 2N`` (``N >= n`` a fast FFT length) with first row
+    :math:`(\gamma(0), \ldots, \gamma(N), \gamma(N-1), \ldots, \gamma(1))`, whose eigenvalues
+    :math:`\lambda = \mathrm{FFT}(c)` are nonnegative for fGn (Craigmile 2003). With
+    :math:`\xi_j = A_j + i B_j` standard complex normals,
+
+    .. math:: W = \operatorname{Re}\, \mathrm{FFT}\!\left(\sqrt{\lambda / m}\; \xi\right)
+
+    has covariance exactly :math:`\gamma(|j - k|)` (Wood & Chan 1994), and ``W[:n]`` is
+    returned. ``xi_j`` is ``_core.normals(seed, process, (0, j, 1, 1), 2)``.
+    """
+    n = int(n)
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n}")
+    half = sfft.next_fast_len(n)
+    gamma = fgn_autocovariance(hurst, half)
+    row = np.concatenate([gamma, gamma[-2:0:-1]])
+    m = row.size
+    eigen = _sqrt_eigenvalues(sfft.fft(row, workers=1).real, f"fractional Gaussian noise (H = {hurst:g})")
+    xi = _complex_normals(seed, process, (1, m))[0]
+    xi *= eigen / math.sqrt(m)
+    return sfft.fft(xi, overwrite_x=True, workers=_workers(threads)).real[:n].copy()
+
+
+def fbm_davies_harte(hurst: float, step_sd: float, count: int, *, seed: int, process: int, threads=None):
+    r"""Exact fBm at ``count`` equally spaced nodes, starting at 0.
+
+    ``B[0] = 0`` and ``B[k] = step_sd * sum_{j < k} W_j`` with ``W`` from
+    :func:`davies_harte_fgn`, so that :math:`\operatorname{Var}[B_{j+k} - B_j] = s^2 k^{2H}`
+    with ``s = step_sd``.
+    """
+    out = np.zeros(int(count))
+    if count > 1:
+        noise = davies_harte_fgn(hurst, count - 1, seed=seed, process=process, threads=threads)
+        np.cumsum(noise * step_sd, out=out[1:])
+    return out
+
+
+def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
+    r"""A CFBS with exact fBm processes: method ``"exact"``.
+
+    .. math:: f(x, y) = p\, B_x(u) + (1 - p)\, B_y(w)
+
+    (eq 10; ``u``, ``w`` the grid coordinates turned by the model's azimuth), with ``B_x``,
+    ``B_y`` independent exact fBm (Davies & Harte 1987) on the 1-D lattices of
+    :func:`anisoterrain.generators.mpd.cfbs_axes` (spacing ``delta`` pixels): a lag of ``k``
+    nodes has variance :math:`\sigma^2 (k \delta / L)^{2H}` with L the reference length in
+    pixels. The increment variance is then eq 13 with rho = 0, exactly along the model's
+    axes (and, off the axes of a turned model, up to the linear interpolation between nodes
+    a quarter pixel apart). ``net`` is ignored. The processes are drawn over the spans of
+    the whole shape (processes 3 and 4), and only the window is composed.
+
+    Raises
+    ------
+    ValueError
+        For a model that is not a CFBS, for rho != 0 (eq 13's cross term is then not a valid
+        variogram, NOTES.md 2.2; ``method="mpd"`` realises rho as correlated draws), and for
+        an explicit ``world_scale``.
+    """
+    if not isinstance(model, CFBS):
+        raise ValueError(
+            f"method='exact' generates a CFBS from two exact 1-D fBm; got a {type(model).__name__} "
+            "(use method='stein' for an exact FBS)"
+        )
+    if model.rho != 0.0:
+        raise ValueError(
+            f"method='exact' accepts rho = 0 only, got rho={model.rho!r}: for rho != 0 eq 13's cross term is not "
+            "a valid variogram (NOTES.md 2.2), so no exact field has it; method='mpd' realises rho as "
+            "correlated Gaussian draws of the two 1-D processes"
+        )
+    _require_bounded(geometry, "exact")
+    rows, cols = geometry.shape
+    _, _, delta, (u0, nu), (w0, nw) = cfbs_axes(model, geometry, window=(0, 0, rows, cols))
+    length = geometry.reference_length
+    axes = []
+    for process, fbm, start, count in ((PROCESS_EXACT_X, model.bx, u0, nu), (PROCESS_EXACT_Y, model.by, w0, nw)):
+        step_sd = fbm.sigma * (delta / length) ** fbm.hurst
+        values = fbm_davies_harte(fbm.hurst, step_sd, count, seed=seed, process=process, threads=threads)
+        axes.append((start, values))
+    return compose_cfbs(model, geometry, tuple(axes), dtype=dtype, threads=threads)
+
+
+# --- Stein: exact isotropic 2D fBm ----------------------------------------------------------
+
+
+def stein_constants(hurst: float):
+    r"""(R, c0, c2, beta) of Stein's (2002) modified covariance for alpha = 2H (NOTES.md 2.8).
+
+    R = 1 for H <= 0.75: beta = 0, c2 = alpha / 2, c0 = 1 - alpha / 2. Otherwise R = 2:
+
+    .. math::
+
+        \beta = \frac{\alpha (2 - \alpha)}{3 R (R^2 - 1)}, \quad
+        c_2 = \frac{\alpha - \beta (R - 1)^2 (R + 2)}{2}, \quad
+        c_0 = \beta (R - 1)^3 + 1 - c_2
+    """
+    alpha = 2.0 * float(hurst)
+    if hurst <= 0.75:
+        return 1.0, 1.0 - alpha / 2.0, alpha / 2.0, 0.0
+    big_r = 2.0
+    beta = alpha * (2.0 - alpha) / (3.0 * big_r * (big_r**2 - 1.0))
+    c2 = (alpha - beta * (big_r - 1.0) ** 2 * (big_r + 2.0)) / 2.0
+    c0 = beta * (big_r - 1.0) ** 3 + 1.0 - c2
+    return big_r, c0, c2, beta
+
+
+def stein_covariance(r, hurst: float) -> np.ndarray:
+    r"""Stein's modified covariance c(r), a valid isotropic covariance on R^2 (Stein 2002).
+
+    .. math::
+
+        c(r) = \begin{cases} c_0 - r^{\alpha} + c_2 r^2 & 0 \le r \le 1 \\
+                             \beta (R - r)^3 / r & 1 \le r \le R \\
+                             0 & r \ge R \end{cases}
+
+    with alpha = 2H and the constants of :func:`stein_constants`.
+    """
+    big_r, c0, c2, beta = stein_constants(hurst)
+    r = np.asarray(r, dtype=float)
+    out = np.zeros_like(r)
+    inner = r <= 1.0
+    ri = r[inner]
+    out[inner] = c0 - ri ** (2.0 * hurst) + c2 * ri * ri
+    if beta:
+        outer = (r > 1.0) & (r < big_r)
+        ro = r[outer]
+        out[outer] = beta * (big_r - ro) ** 3 / ro
+    return out
+
+
+def stein_grid(shape, hurst: float):
+    """(spacing, (m_rows, m_cols)) of Stein's embedding for a terrain of ``shape``.
+
+    The spacing (Stein's units per pixel) makes the terrain's diagonal 1, so every pair of its
+    points is within the range r <= 1 where c(r) = c0 - r^alpha + c2 r^2. The periodic grid
+    has ``m >= (n - 1) + R / spacing`` nodes along an axis of n pixels (periods P >= side + R),
+    so that no periodic image of c reaches a lag inside the terrain; each m is even and 5-smooth.
+    """
+    rows, cols = shape
+    diagonal = math.hypot(rows - 1, cols - 1)
+    big_r = stein_constants(hurst)[0]
+    return 1.0 / diagonal, (_even_fast_len(rows - 1 + big_r * diagonal), _even_fast_len(cols - 1 + big_r * diagonal))
+
+
+def _stein_sqrt_eigenvalues(hurst: float, spacing: float, grid) -> np.ndarray:
+    """sqrt(lambda) on the nonnegative-frequency quarter of the periodic grid.
+
+    The circulant's first row is the periodized covariance sum_k c(|x + P k|), with
+    P = m * spacing per axis; as c vanishes beyond R < P only the images k in {0, -1} of each
+    axis can contribute. The periodization of a positive definite function is positive
+    definite on the torus, so lambda >= 0 up to rounding. The row is even along both axes, so
+    its DFT is the DCT-I of its quarter (0 .. m/2 along each axis).
+    """
+    m_rows, m_cols = grid
+    big_r = stein_constants(hurst)[0]
+    images = []
+    for m in (m_rows, m_cols):
+        j = np.arange(m // 2 + 1, dtype=float)
+        images.append([(j * spacing) ** 2, ((m - j) * spacing) ** 2])
+    quarter = np.zeros((m_rows // 2 + 1, m_cols // 2 + 1))
+    for dy2 in images[0]:
+        for dx2 in images[1]:
+            if dy2.min() + dx2.min() >= big_r**2:
+                continue
+            quarter += stein_covariance(np.sqrt(dy2[:, None] + dx2[None, :]), hurst)
+    eigen = sfft.dctn(quarter, type=1, workers=1)
+    return _sqrt_eigenvalues(eigen, f"Stein's covariance (H = {hurst:g})")
+
+
+def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
+    r"""An exact isotropic FBS by Stein's (2002) method: method ``"stein"``.
+
+    With the terrain scaled so that its diagonal is 1 (``spacing`` Stein units per pixel,
+    :func:`stein_grid`), a stationary Gaussian field Y with covariance ``c`` of
+    :func:`stein_covariance` is drawn exactly by circulant embedding on a periodic grid (Wood &
+    Chan 1994), and
+
+    .. math:: X(x) = Y(x) - Y(0) + \sqrt{2 c_2}\,(x_1 Z_1 + x_2 Z_2)
+
+    with independent normals Z1, Z2 (a linear term, NOTES.md 2.8) has
+    :math:`\operatorname{Var}[X(x) - X(y)] = 2 |x - y|^{2H}` for every pair in the terrain.
+    The heights are :math:`f = \sigma X / (\sqrt{2}\, (s L)^H)` (s the spacing, L the reference
+    length in pixels), so that
+
+    .. math:: \operatorname{Var}[f(x + h) - f(x)] = \sigma^2 (|h| / L)^{2H}
+
+    exactly, for every lag h in pixels. The frequency normals are process 5 at (row, col) of the
+    periodic grid; Z1, Z2 are the pair of process 5 at node (row -1, col 0). R = 2 for
+    H > 0.75 makes the periodic grid (1 + 2 sqrt 2)^2 ~ 15 times the terrain (for a square),
+    against (1 + sqrt 2)^2 ~ 6 times for R = 1. ``net`` is ignored.
+
+    Raises
+    ------
+    ValueError
+        For a model that is not an FBS, an explicit ``world_scale``, or (never expected) a
+        clearly negative embedding eigenvalue.
+    """
+    if not isinstance(model, FBS):
+        raise ValueError(
+            f"method='stein' generates an isotropic FBS; got a {type(model).__name__} "
+            "(use method='exact' for a CFBS with rho = 0)"
+        )
+    _require_bounded(geometry, "stein")
+    rows, cols = geometry.shape
+    if rows == 1 and cols == 1:
+        return np.zeros((1, 1), dtype=dtype)
+    hurst = model.hurst
+    spacing, grid = stein_grid((rows, cols), hurst)
+    sqrt_eigen = _stein_sqrt_eigenvalues(hurst, spacing, grid)
+    m_rows, m_cols = grid
+    xi = _complex_normals(seed, PROCESS_STEIN, grid)
+    # Multiply by sqrt(lambda / M), unfolding the even quarter, a block of rows at a time.
+    fold_r = np.minimum(np.arange(m_rows), m_rows - np.arange(m_rows))
+    fold_c = np.minimum(np.arange(m_cols), m_cols - np.arange(m_cols))
+    norm = 1.0 / math.sqrt(m_rows * m_cols)
+    block = max(1, (1 << 22) // m_cols)
+    for start in range(0, m_rows, block):
+        stop = min(start + block, m_rows)
+        xi[start:stop] *= sqrt_eigen[fold_r[start:stop]][:, fold_c] * norm
+    field = sfft.fft2(xi, overwrite_x=True, workers=_workers(threads))
+    field = field[:rows, :cols].real.copy()
+    del xi
+    field -= field[0, 0]
+    z1, z2 = _core.normals(seed, PROCESS_STEIN, (-1, 0, 1, 1), 2)[0, 0]
+    c2 = stein_constants(hurst)[2]
+    slope = math.sqrt(2.0 * c2) * spacing
+    field += slope * (np.arange(cols) * z1)[None, :] + slope * (np.arange(rows) * z2)[:, None]
+    field *= model.sigma / (math.sqrt(2.0) * (spacing * geometry.reference_length) ** hurst)
+    return _finish(field, geometry, dtype)
+
+
+# --- spectral synthesis -------------------------------------------------------------------
+
+
+def spectral_power(grid, hurst: float) -> np.ndarray:
+    r"""Unnormalised power of each frequency of a periodic grid (m_rows, m_cols).
+
+    .. math:: P(k) = |k|^{-(2H + 2)}, \qquad k = 2\pi\,(j_x / m_{cols},\; j_y / m_{rows})
+
+    in radians per pixel, with signed integer frequencies j (FFT order) and P(0) = 0.
+    """
+    m_rows, m_cols = grid
+    ky = 2.0 * np.pi * sfft.fftfreq(m_rows)
+    kx = 2.0 * np.pi * sfft.fftfreq(m_cols)
+    k2 = ky[:, None] ** 2 + kx[None, :] ** 2
+    k2[0, 0] = 1.0
+    power = k2 ** (-(hurst + 1.0))
+    power[0, 0] = 0.0
+    return power
+
+
+def spectral_variogram(power: np.ndarray, lags, axis: str) -> np.ndarray:
+    r"""Exact expected mean squared increment of the spectral field along a grid axis.
+
+    For ``f = Re FFT(sqrt(P) xi)`` with standard complex normals xi,
+
+    .. math:: E[(f(x + h) - f(x))^2] = 2 \sum_k P(k)\,(1 - \cos(k \cdot h))
+
+    evaluated for lags ``h`` (pixels) along ``axis`` ("x": columns, "y": rows).
+    """
+    lags = np.asarray(lags, dtype=float)
+    along = 1 if axis == "x" else 0
+    marginal = power.sum(axis=1 - along)
+    k = 2.0 * np.pi * sfft.fftfreq(power.shape[along])
+    return 2.0 * (marginal[None, :] * (1.0 - np.cos(lags[:, None] * k[None, :]))).sum(axis=1)
+
+
+def spectral_norm_lags(shape) -> np.ndarray:
+    """The lags (pixels) over which :func:`spectral_heights` fits its normalisation: up to 12
+    log-spaced integers from 1 to a quarter of the smaller side longer than 1 (at least 1)."""
+    sides = [n for n in shape if n > 1] or [2]
+    top = max(1, (min(sides) - 1) // 4)
+    return np.unique(np.round(np.geomspace(1, top, 12)).astype(int))
+
+
+def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
+    r"""An FBS by FFT spectral synthesis (Saupe 1988): method ``"spectral"``, an approximation.
+
+    On the periodic grid of the smallest even 5-smooth sizes covering the shape,
+
+    .. math:: f = a\, \operatorname{Re}\, \mathrm{FFT}\!\left(\sqrt{P}\, \xi\right)
+
+    with P of :func:`spectral_power` and standard complex normals xi (process 6, one per
+    frequency). The field is periodic over the grid, its large lags lack the frequencies below
+    the grid's fundamental, and its small lags lack those above Nyquist, so its mean squared
+    increment follows ``|h|^(2H)`` only in between (docs/exact-generators.md gives the numbers).
+
+    Normalisation: ``a`` is chosen so that the field's exact expected mean squared increment
+    (:func:`spectral_variogram`, computed from its own spectrum) matches the model's
+    sigma^2 (|h| / L)^(2H) in the least-squares sense of log variance, over the lags of
+    :func:`spectral_norm_lags` along x and y. Where both follow the power law, the match then
+    holds at every scale, the scale L (pixels) included, which the heights need not contain.
+    ``net`` is ignored.
+
+    Raises
+    ------
+    ValueError
+        For a model that is not an FBS or an explicit ``world_scale``.
+    """
+    if not isinstance(model, FBS):
+        raise ValueError(f"method='spectral' generates an isotropic FBS; got a {type(model).__name__}")
+    _require_bounded(geometry, "spectral")
+    rows, cols = geometry.shape
+    if rows == 1 and cols == 1:
+        return np.zeros((1, 1), dtype=dtype)
+    grid = (_even_fast_len(rows), _even_fast_len(cols))
+    power = spectral_power(grid, model.hurst)
+    log_ratio = []
+    for axis, side in (("x", cols), ("y", rows)):
+        if side > 1:
+            lags = spectral_norm_lags((rows, cols))
+            target = model.increment_variance(lags / geometry.reference_length, 0.0)
+            log_ratio.append(np.log(target) - np.log(spectral_variogram(power, lags, axis)))
+    amplitude = math.exp(0.5 * float(np.mean(np.concatenate(log_ratio))))
+    xi = _complex_normals(seed, PROCESS_SPECTRAL, grid)
+    xi *= np.sqrt(power, out=power)
+    del power
+    field = sfft.fft2(xi, overwrite_x=True, workers=_workers(threads))
+    field = field[:rows, :cols].real * amplitude
+    return _finish(field, geometry, dtype)
