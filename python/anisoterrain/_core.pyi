@@ -1,0 +1,62 @@
+"""Type stubs of the Rust extension ``anisoterrain._core`` (see src/*.rs for the bindings).
+
+Windows are ``(row0, col0, rows, cols)`` in units of the lattice's spacing; coordinates may be
+negative. Every function releases the GIL while it computes and raises ValueError for bad input.
+"""
+
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
+Window = tuple[int, int, int, int]
+Dtype = Literal["float32", "float64"]
+
+def mpd2d(
+    net: Literal["triangle", "quad", "diamond-square"],
+    seed: int,
+    world_scale: int,
+    coarse_sd: float,
+    level_sd: npt.NDArray[np.float64],
+    window: Window,
+    dtype: Dtype = "float32",
+    threads: int | None = None,
+) -> npt.NDArray[np.floating]:
+    """2D random midpoint displacement of ``window``; ``level_sd`` is (log2(world_scale), 3):
+    deviations of (horizontal edge, vertical edge, centre) nodes, coarse to fine."""
+
+def mpd1d(
+    seed: int,
+    world_scale: int,
+    coarse_sd: float,
+    level_sd: npt.NDArray[np.float64],
+    mix: tuple[float, float],
+    start: int,
+    count: int,
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """1D MPD at lattice nodes ``start .. start + count``; draws are ``mix[0] n0 + mix[1] n1``."""
+
+def cfbs_spans(p: float, cos: float, sin: float, delta: float, window: Window) -> tuple[tuple[int, int], tuple[int, int]]:
+    """((u_start, u_count), (w_start, w_count)): the 1D lattice nodes a CFBS window reads."""
+
+def cfbs_compose(
+    p: float,
+    cos: float,
+    sin: float,
+    delta: float,
+    bx_start: int,
+    bx: npt.NDArray[np.float64],
+    by_start: int,
+    by: npt.NDArray[np.float64],
+    window: Window,
+    dtype: Dtype = "float32",
+    threads: int | None = None,
+) -> npt.NDArray[np.floating]:
+    """p Bx(u) + (1 - p) By(w) over ``window``, interpolating the processes linearly."""
+
+def philox_block(seed: int, counter: list[int] | tuple[int, int, int, int]) -> list[int]:
+    """Philox4x64-10 of ``counter`` under the key (seed, "anisoter")."""
+
+def normals(seed: int, process: int, window: Window, count: int) -> npt.NDArray[np.float64]:
+    """(rows, cols, count) standard normals: the first ``count`` of each node's stream."""
