@@ -1,0 +1,273 @@
+"""Read and write DEMs in every format anisoterrain supports; the extension picks the format.
+
+================  =========================================================  ======  =========
+extension         format                                                     read    streaming
+================  =========================================================  ======  =========
+.tif, .tiff       GeoTIFF (float32, tiled, DEFLATE, BigTIFF, overviews, COG)  yes     yes
+.npy (+ .json)    NumPy array with a JSON sidecar                            yes     no
+.png (+ .json)    16-bit grayscale PNG, quantised, with a JSON sidecar       yes     no
+.r16 (+ .json)    RAW uint16 little-endian (Unity/Unreal), JSON sidecar      yes     no
+.hdr / .dat       ENVI (float32 raw + text header with ``map info``)         yes     no
+.obj              Wavefront OBJ triangle mesh                                no      no
+.glb              binary glTF 2.0 triangle mesh                              no      no
+.nc               NetCDF-4 through xarray (h5netcdf engine)                  yes     no
+.zarr             Zarr store through xarray                                  yes     yes
+================  =========================================================  ======  =========
+
+Conventions shared by every format: a DEM is an ``xarray.DataArray`` with dims ``("y", "x")``,
+coordinates in meters with y increasing with the row index (as :func:`anisoterrain.generate`
+makes them), missing heights as NaN, and attributes (the generation parameters, ``pixel_size``,
+``crs`` when known). Formats stored north-up are flipped on the way in and out, so reading
+what was written gives the same array, coordinates and attributes. Every output is written
+atomically (see :mod:`anisoterrain.io._atomic`) and an existing one is never replaced without
+``force=True``. ``docs/formats.md`` describes each layout.
+"""
+
+from __future__ import annotations
+
+import inspect
+import typing
+from pathlib import Path
+
+import numpy as np
+
+from ._raster import Raster, check_origin, check_pixel_size, check_shape, raster_from_input, to_dataarray
+from .envi import read_envi, write_envi
+from .geotiff import GeoTiffWriter, read_geotiff, write_geotiff
+from .mesh import write_glb, write_obj
+from .netcdf_zarr import ZarrWriter, read_netcdf, read_zarr, write_netcdf, write_zarr
+from .npy import read_npy, write_npy
+from .raster16 import read_png16, read_r16, write_png16, write_r16
+
+__all__ = ["FORMATS", "Format", "Raster", "format_for", "read_dem", "write_dem", "open_raster_writer"]
+
+
+class Format(typing.NamedTuple):
+    """One entry of :data:`FORMATS`.
+
+    ``reader(path) -> Raster`` (None for write-only formats); ``writer(path, raster, *,
+    force=False, **options)``; ``streaming``: the :class:`~._stream.WindowWriter` subclass of
+    :func:`open_raster_writer`, or None; ``description``: a short name for messages.
+    """
+
+    reader: typing.Callable | None
+    writer: typing.Callable
+    streaming: type | None = None
+    description: str = ""
+
+
+_GEOTIFF = Format(read_geotiff, write_geotiff, GeoTiffWriter, "GeoTIFF")
+_ENVI = Format(read_envi, write_envi, None, "ENVI (.dat + .hdr)")
+
+#: Extension (lower case, with the dot) -> :class:`Format`.
+FORMATS: dict[str, Format] = {
+    ".tif": _GEOTIFF,
+    ".tiff": _GEOTIFF,
+    ".npy": Format(read_npy, write_npy, None, "NumPy .npy + JSON sidecar"),
+    ".png": Format(read_png16, write_png16, None, "16-bit grayscale PNG + JSON sidecar"),
+    ".r16": Format(read_r16, write_r16, None, "RAW uint16 little-endian + JSON sidecar"),
+    ".hdr": _ENVI,
+    ".dat": _ENVI,
+    ".obj": Format(None, write_obj, None, "Wavefront OBJ mesh"),
+    ".glb": Format(None, write_glb, None, "binary glTF 2.0 mesh"),
+    ".nc": Format(read_netcdf, write_netcdf, None, "NetCDF-4"),
+    ".zarr": Format(read_zarr, write_zarr, ZarrWriter, "Zarr store"),
+}
+
+
+def _extension(path):
+    return Path(str(path).rstrip("/\\")).suffix.lower()
+
+
+def format_for(path):
+    """The :class:`Format` for ``path``'s extension.
+
+    Raises
+    ------
+    ValueError
+        For an unknown extension; the message lists the supported ones.
+
+    Examples
+    --------
+    >>> from anisoterrain.io import format_for
+    >>> format_for("dem.TIF").description
+    'GeoTIFF'
+    """
+    ext = _extension(path)
+    try:
+        return FORMATS[ext]
+    except KeyError:
+        raise ValueError(
+            f"unsupported output extension {ext or '(none)'!r} for {path}; supported: {', '.join(sorted(FORMATS))}"
+        ) from None
+
+
+def _accepted(function):
+    """The keyword-only options of a writer (besides ``force``), and whether it forwards more."""
+    params = inspect.signature(function).parameters.values()
+    names = [p.name for p in params if p.kind is p.KEYWORD_ONLY and p.name != "force"]
+    return names, any(p.kind is p.VAR_KEYWORD for p in params)
+
+
+def _check_options(function, fmt, options, path):
+    """A ValueError naming the first option that ``function`` (of format ``fmt``) does not take."""
+    accepted, forwards = _accepted(function)
+    if forwards and fmt.streaming is not None:
+        accepted += _accepted(fmt.streaming)[0]
+    unknown = sorted(set(options) - set(accepted))
+    if unknown:
+        raise ValueError(
+            f"option {unknown[0]!r} does not apply to {fmt.description} ({Path(str(path)).name}); "
+            f"it accepts: {', '.join(accepted) or 'none'}"
+        )
+
+
+def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None, **options):
+    """Write a DEM; the format follows the extension of ``path``.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file (``.tif``, ``.tiff``, ``.npy``, ``.png``, ``.r16``, ``.hdr``/``.dat``,
+        ``.obj``, ``.glb``, ``.nc``) or directory (``.zarr``). Sidecars (``NAME.ext.json``)
+        and ENVI's second file are written beside it.
+    dem : xarray.DataArray or array_like
+        Heights in meters. A DataArray with dims ``("y", "x")`` and evenly spaced coordinates
+        (any y direction; a Dask-backed one is streamed chunk by chunk to ``.tif`` and
+        ``.zarr``); or a 2D array, rows in the order of increasing y, with ``pixel_size``.
+    force : bool
+        Replace existing outputs; otherwise they raise :class:`FileExistsError`.
+    pixel_size : float, optional
+        Spacing in meters; required for a plain array, checked against a DataArray's.
+    crs : str, optional
+        Coordinate reference system of the coordinates (``"EPSG:32633"``, WKT, PROJ); kept by
+        GeoTIFF, ENVI, NetCDF, Zarr and the sidecars. Default: the DataArray's ``crs`` attr.
+    origin : (float, float), optional
+        ``(x0, y0)`` added to the coordinates (a false easting and northing).
+    **options
+        Per format: GeoTIFF ``dtype="float32"``, ``cog=False``, ``overviews="auto"``,
+        ``overview_resampling="average"``, ``bigtiff="auto"``, ``blocksize=256``,
+        ``compress="deflate"``; ``.npy`` ``sidecar=True``; ``.obj`` ``decimate=1``,
+        ``up="y"``; ``.glb`` ``decimate=1``; ``.nc`` ``complevel=4``; ``.zarr``
+        ``chunks=(1024, 1024)``, ``zarr_format=2``. Another option is a ValueError naming the
+        options the format accepts.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, numpy as np
+    >>> from anisoterrain.io import write_dem, read_dem
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "ramp.tif"
+    >>> _ = write_dem(out, np.arange(12.0).reshape(3, 4), pixel_size=2.0, crs="EPSG:32633")
+    >>> dem = read_dem(out)
+    >>> dem.attrs["pixel_size"], dem.attrs["crs"], float(dem[2, 3])
+    (2.0, 'EPSG:32633', 11.0)
+    """
+    fmt = format_for(path)
+    _check_options(fmt.writer, fmt, options, path)
+    raster = raster_from_input(dem, pixel_size=pixel_size, origin=origin, crs=crs)
+    fmt.writer(path, raster, force=force, **options)
+    return Path(path)
+
+
+def read_dem(path):
+    """Read a DEM written by :func:`write_dem` (or by another tool, in a format it reads).
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.tif``/``.tiff``, ``.npy``, ``.png``, ``.r16``, ``.hdr``/``.dat``, ``.nc`` or
+        ``.zarr`` (meshes have no reader).
+
+    Returns
+    -------
+    xarray.DataArray
+        Dims ``("y", "x")``, coordinates at the nodes (pixel centres), y increasing with the
+        row, NaN for nodata, attributes restored (``pixel_size``; ``crs`` when known). For a
+        GeoTIFF in a geographic CRS the coordinates are in degrees. A Zarr store is opened
+        lazily (Dask-backed); the other formats are read into memory. 16-bit formats come back
+        as float64 heights ``count * height_scale + height_offset``.
+    """
+    fmt = format_for(path)
+    if fmt.reader is None:
+        readable = ", ".join(ext for ext, f in sorted(FORMATS.items()) if f.reader is not None)
+        raise ValueError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
+    if not Path(path).exists():
+        raise FileNotFoundError(f"no such file: {path}")
+    return to_dataarray(fmt.reader(path))
+
+
+def open_raster_writer(
+    path,
+    shape,
+    *,
+    pixel_size,
+    dtype="float32",
+    attrs=None,
+    crs=None,
+    origin=None,
+    force=False,
+    name="height",
+    chunks=None,
+    **options,
+):
+    """A streaming writer for rasters too big for memory (GeoTIFF or Zarr, by extension).
+
+    Use it as a context manager and write windows in any order; the output appears under its
+    name only when the block ends without an exception (otherwise nothing is left)::
+
+        with open_raster_writer("big.tif", (65537, 65537), pixel_size=2.0, attrs=dem_attrs) as w:
+            for row0, col0, block in chunks:
+                w.write_window(row0, col0, block)
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.tif``/``.tiff`` (tiled, compressed, BigTIFF when large, overviews built at close,
+        ``cog=True`` for a Cloud-Optimized GeoTIFF) or ``.zarr`` (chunked store).
+    shape : (int, int)
+        ``(rows, cols)`` of the whole raster.
+    pixel_size : float
+        Spacing in meters. Node (row, col) has coordinates ``(x0 + col * pixel_size,
+        y0 + row * pixel_size)``; rows count with increasing y, as in the DataArrays.
+    dtype : str
+        Sample type (default "float32").
+    attrs : dict, optional
+        Attributes stored with the raster (tags, Zarr attributes) and restored by :func:`read_dem`.
+    crs : str, optional
+        Coordinate reference system.
+    origin : (float, float), optional
+        ``(x0, y0)``: the coordinates of node (0, 0); default (0, 0).
+    force : bool
+        Replace an existing output.
+    name : str
+        Variable name (Zarr) or band description (GeoTIFF).
+    chunks : (int, int), optional
+        Zarr chunk shape (default 1024 x 1024); a GeoTIFF ignores it (its tiles are
+        ``blocksize``), so a chunked generator can pass the same arguments for both.
+    **options
+        GeoTIFF: ``cog``, ``overviews``, ``overview_resampling``, ``bigtiff``, ``blocksize``,
+        ``compress``; Zarr: ``zarr_format``.
+
+    Returns
+    -------
+    WindowWriter
+        With ``write_window(row0, col0, array)``, ``close()``, ``abort()``, and slice
+        assignment (a :func:`dask.array.store` target).
+    """
+    fmt = format_for(path)
+    if fmt.streaming is None:
+        streaming = ", ".join(ext for ext, f in sorted(FORMATS.items()) if f.streaming is not None)
+        raise ValueError(f"{fmt.description} ({path}) has no streaming writer; streaming formats: {streaming}")
+    _check_options(fmt.streaming, fmt, options, path)
+    x0, y0 = check_origin(origin)
+    dx = check_pixel_size(pixel_size)
+    heights = np.broadcast_to(np.zeros((), dtype=np.dtype(dtype)), check_shape(shape))  # no memory
+    grid = Raster(heights, x0, y0, dx, dx, dict(attrs or {}), str(crs) if crs else None, str(name))
+    if fmt.streaming is ZarrWriter:
+        options["chunks"] = chunks
+    return fmt.streaming(path, grid, force=force, **options)

@@ -1,0 +1,266 @@
+"""The one in-memory form every reader returns and every writer takes.
+
+A :class:`Raster` is a regular grid of heights with its rows in the order of increasing y
+(the convention of :func:`anisoterrain.generate`: ``y = y0 + row * dy``), the coordinates of
+its first node, the spacings, the attributes and an optional CRS. Formats that store rows
+north-up (GeoTIFF, ENVI, PNG, RAW) flip them when writing and back when reading, so no caller
+ever sees a flipped array.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import numbers
+
+import numpy as np
+import xarray as xr
+
+__all__ = ["Raster", "raster_from_input", "to_dataarray", "plain_attrs", "attrs_to_json", "check_shape"]
+
+
+@dataclasses.dataclass
+class Raster:
+    """A regular grid of heights, rows in the order of increasing y.
+
+    Attributes
+    ----------
+    heights : array-like, shape (rows, cols)
+        A NumPy array, or a Dask array for the formats that stream.
+    x0, y0 : float
+        Coordinates of the node at row 0, column 0 (the smallest y).
+    dx, dy : float
+        Spacing of the columns and of the rows (both > 0), in CRS units (meters by default).
+    attrs : dict
+        Metadata (the generation parameters); JSON-compatible values.
+    crs : str or None
+        A CRS any of rasterio's parsers accepts ("EPSG:32633", WKT, PROJ).
+    name : str
+        The variable's name in self-describing formats.
+    """
+
+    heights: object
+    x0: float = 0.0
+    y0: float = 0.0
+    dx: float = 1.0
+    dy: float = 1.0
+    attrs: dict = dataclasses.field(default_factory=dict)
+    crs: str | None = None
+    name: str = "height"
+
+    @property
+    def shape(self):
+        return tuple(int(n) for n in self.heights.shape)
+
+    def template(self, dtype=None):
+        """This geometry with zero-memory heights of this shape and ``dtype`` (default: the
+        heights' own): what a streaming writer needs before the heights exist."""
+        dtype = np.dtype(dtype if dtype is not None else self.heights.dtype)
+        return dataclasses.replace(self, heights=np.broadcast_to(np.zeros((), dtype=dtype), self.shape))
+
+    @property
+    def x(self):
+        """Column coordinates, ``x0 + col * dx``."""
+        return self.x0 + np.arange(self.shape[1]) * self.dx
+
+    @property
+    def y(self):
+        """Row coordinates, ``y0 + row * dy`` (increasing)."""
+        return self.y0 + np.arange(self.shape[0]) * self.dy
+
+    @property
+    def north_up_transform(self):
+        """The affine transform of the rows flipped north-up, each pixel centred on its node.
+
+        ``(a, b, c, d, e, f) = (dx, 0, x0 - dx/2, 0, -dy, y0 + (rows - 1/2) dy)``: GDAL's
+        convention, where ``(c, f)`` is the outer corner of the top-left pixel.
+        """
+        from rasterio.transform import Affine
+
+        rows = self.shape[0]
+        return Affine(self.dx, 0.0, self.x0 - self.dx / 2, 0.0, -self.dy, self.y0 + (rows - 0.5) * self.dy)
+
+    def geo_attrs(self):
+        """The attributes a reader hands back: the stored ones, with the geometry that holds."""
+        attrs = dict(self.attrs)
+        attrs["pixel_size"] = float(self.dx)
+        if not math.isclose(self.dx, self.dy, rel_tol=1e-12):
+            attrs["pixel_size_y"] = float(self.dy)
+        else:
+            attrs.pop("pixel_size_y", None)
+        if self.crs:
+            attrs["crs"] = str(self.crs)
+        return attrs
+
+
+def check_shape(shape):
+    """``(rows, cols)`` as two ints >= 1, or a ValueError naming ``shape``."""
+    try:
+        rows, cols = (int(n) for n in shape)
+    except (TypeError, ValueError):
+        raise ValueError(f"shape must be (rows, cols), got {shape!r}") from None
+    if rows < 1 or cols < 1:
+        raise ValueError(f"shape must have rows >= 1 and cols >= 1, got {shape!r}")
+    return rows, cols
+
+
+def _finite(name, value):
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    return number
+
+
+def check_pixel_size(pixel_size):
+    """A finite pixel size > 0 (meters), or a ValueError naming ``pixel_size``."""
+    try:
+        number = float(pixel_size)
+    except (TypeError, ValueError):
+        raise ValueError(f"pixel_size must be a finite number > 0 (meters), got {pixel_size!r}") from None
+    if not (math.isfinite(number) and number > 0):
+        raise ValueError(f"pixel_size must be a finite number > 0 (meters), got {pixel_size!r}")
+    return number
+
+
+def check_origin(origin):
+    """``(x0, y0)`` as two finite floats (``None`` is (0, 0))."""
+    if origin is None:
+        return 0.0, 0.0
+    try:
+        x0, y0 = origin
+    except (TypeError, ValueError):
+        raise ValueError(f"origin must be (x0, y0) in meters, got {origin!r}") from None
+    return _finite("origin x0", x0), _finite("origin y0", y0)
+
+
+def _spacing(coord, name):
+    """The uniform positive spacing of a coordinate, with its sign, or None for < 2 points."""
+    values = np.asarray(coord, dtype=np.float64)
+    if values.size < 2:
+        return None
+    steps = np.diff(values)
+    step = float(steps[0])
+    if step == 0 or not np.allclose(steps, step, rtol=1e-9, atol=0):
+        raise ValueError(f"coordinate {name} must be evenly spaced (a regular grid), got steps {steps[:4]}...")
+    return step
+
+
+def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
+    """Normalise a DataArray or a 2D array into a :class:`Raster` (y increasing with the row).
+
+    A DataArray must have dims ``("y", "x")``; its spacing comes from its coordinates (or its
+    ``pixel_size`` attribute when a side has a single point), and a ``pixel_size`` given as
+    well must agree with it. A DataArray whose y decreases with the row is flipped. A plain
+    array needs ``pixel_size``. ``origin`` is added to the coordinates (a false easting and
+    northing).
+    """
+    ox, oy = check_origin(origin)
+    if isinstance(dem, xr.DataArray):
+        if dem.ndim != 2 or tuple(dem.dims) != ("y", "x"):
+            raise ValueError(f"dem must be a 2D DataArray with dims ('y', 'x'), got dims {tuple(dem.dims)}")
+        attrs = plain_attrs(dem.attrs)
+        data = dem.data
+        dx = _spacing(dem["x"], "x") if "x" in dem.coords else None
+        dy = _spacing(dem["y"], "y") if "y" in dem.coords else None
+        if dx is not None and dx < 0:
+            raise ValueError("coordinate x must increase with the column index")
+        fallback = pixel_size if pixel_size is not None else attrs.get("pixel_size")
+        if fallback is None and (dx is None or dy is None):
+            raise ValueError("pixel_size is required: the DataArray has no spacing in its coordinates or attrs")
+        if pixel_size is not None:
+            given = check_pixel_size(pixel_size)
+            for step, axis in ((dx, "x"), (dy, "y")):
+                if step is not None and not math.isclose(abs(step), given, rel_tol=1e-9):
+                    raise ValueError(
+                        f"pixel_size={pixel_size!r} disagrees with the DataArray's {axis} spacing {abs(step)!r}"
+                    )
+        x0 = float(dem["x"][0]) if "x" in dem.coords else 0.0
+        y0 = float(dem["y"][0]) if "y" in dem.coords else 0.0
+        if dy is not None and dy < 0:  # stored north-up: flip to y increasing
+            data = data[::-1]
+            y0 = float(dem["y"][-1])
+        dx = abs(dx) if dx is not None else check_pixel_size(fallback)
+        dy = abs(dy) if dy is not None else check_pixel_size(fallback)
+        name = str(dem.name) if dem.name is not None else "height"
+        crs = crs if crs is not None else attrs.get("crs")
+    else:
+        if pixel_size is None:
+            raise ValueError("pixel_size is required when dem is a plain array (meters between points)")
+        data = dem if _is_dask(dem) else np.asarray(dem)
+        if data.ndim != 2:
+            raise ValueError(f"dem must be a 2D array (rows, cols), got shape {data.shape}")
+        dx = dy = check_pixel_size(pixel_size)
+        x0 = y0 = 0.0
+        attrs, name = {}, "height"
+    if not _is_dask(data):
+        data = np.asarray(data)
+    if not (np.issubdtype(data.dtype, np.floating) or np.issubdtype(data.dtype, np.integer)):
+        raise ValueError(f"dem must hold real numbers, got dtype {data.dtype}")
+    check_shape(data.shape)
+    attrs.pop("crs", None)
+    return Raster(data, x0 + ox, y0 + oy, dx, dy, attrs, str(crs) if crs else None, name)
+
+
+def _is_dask(data):
+    return type(data).__module__.startswith("dask.")
+
+
+def is_lazy(raster):
+    """Whether the heights are a Dask array (computed chunk by chunk by the streaming writers)."""
+    return _is_dask(raster.heights)
+
+
+def to_dataarray(raster):
+    """The DataArray a reader returns: dims ("y", "x"), coordinates, restored attributes."""
+    geographic = _is_geographic(raster.crs)
+    units = ("degrees_east", "degrees_north") if geographic else ("m", "m")
+    return xr.DataArray(
+        raster.heights,
+        dims=("y", "x"),
+        coords={
+            "y": ("y", raster.y, {"units": units[1]}),
+            "x": ("x", raster.x, {"units": units[0]}),
+        },
+        name=raster.name,
+        attrs=raster.geo_attrs(),
+    )
+
+
+def _is_geographic(crs):
+    if not crs:
+        return False
+    from rasterio.crs import CRS
+
+    try:
+        return bool(CRS.from_user_input(crs).is_geographic)
+    except Exception:  # an unparsable CRS string: treat its units as projected
+        return False
+
+
+def plain_attrs(attrs):
+    """Attributes with NumPy scalars and arrays turned into Python numbers and lists."""
+    return {str(key): _plain(value) for key, value in dict(attrs).items()}
+
+
+def _plain(value):
+    if isinstance(value, np.ndarray):
+        return [_plain(v) for v in value.tolist()] if value.ndim else _plain(value.item())
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    if isinstance(value, bytes):
+        return value.decode("utf-8", "replace")
+    return value
+
+
+def attrs_to_json(attrs):
+    """Attributes as one JSON text (what GeoTIFF tags, ENVI headers and sidecars keep)."""
+    return json.dumps(plain_attrs(attrs), sort_keys=True, default=str)

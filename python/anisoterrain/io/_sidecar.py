@@ -1,0 +1,85 @@
+"""JSON sidecars (``NAME.ext.json``) for the formats that cannot hold metadata themselves.
+
+A sidecar records what is needed to turn the stored samples back into the DEM:
+
+``format``, ``rows``, ``cols``; ``row_order`` (``"north-up"``: row 0 is the largest y, as in
+images and game-engine heightmaps; ``"y-increasing"``: row 0 is the smallest y, as in the
+DataArrays); for quantised formats ``dtype``, ``byte_order``, ``height_scale`` and
+``height_offset`` (``height = count * height_scale + height_offset``, meters) and ``nodata``
+(the count that marks a missing height, or null); ``pixel_size`` (and ``pixel_size_y`` when
+the rows are spaced differently), ``x_min`` and ``y_min`` (the coordinates of the first column
+and of the southernmost row), ``crs``; ``name``; ``attrs``, the generation parameters.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from ._raster import plain_attrs
+
+__all__ = ["sidecar_path", "write_sidecar", "read_sidecar", "geometry_from_sidecar"]
+
+SIDECAR_VERSION = 1
+
+
+def sidecar_path(path):
+    """``NAME.ext`` -> ``NAME.ext.json``."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
+
+
+def write_sidecar(path, raster, fmt, row_order, **extra):
+    """Write the sidecar of ``raster`` to ``path`` (the caller chooses the temporary name)."""
+    rows, cols = raster.shape
+    meta = {
+        "anisoterrain_sidecar": SIDECAR_VERSION,
+        "format": fmt,
+        "rows": rows,
+        "cols": cols,
+        "row_order": row_order,
+        **extra,
+        "pixel_size": float(raster.dx),
+        "x_min": float(raster.x0),
+        "y_min": float(raster.y0),
+        "crs": raster.crs,
+        "name": raster.name,
+        "units": "m",
+        "attrs": plain_attrs(raster.attrs),
+    }
+    if not math.isclose(raster.dx, raster.dy, rel_tol=1e-12):
+        meta["pixel_size_y"] = float(raster.dy)
+    Path(path).write_text(json.dumps(meta, indent=1, default=str) + "\n")
+
+
+def read_sidecar(path, required=False):
+    """The sidecar of the data file ``path`` as a dict, or None when there is none."""
+    side = sidecar_path(path)
+    if not side.exists():
+        if required:
+            raise FileNotFoundError(f"{path} needs its sidecar {side}")
+        return None
+    try:
+        return json.loads(side.read_text())
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{side} is not valid JSON: {error}") from None
+
+
+def geometry_from_sidecar(meta):
+    """``(x0, y0, dx, dy, attrs, crs, name)`` for :class:`Raster`, with defaults for a missing sidecar.
+
+    Without a sidecar the grid has unit spacing and its first node at (0, 0).
+    """
+    meta = meta or {}
+    dx = float(meta.get("pixel_size", 1.0))
+    dy = float(meta.get("pixel_size_y", dx))
+    return (
+        float(meta.get("x_min", 0.0)),
+        float(meta.get("y_min", 0.0)),
+        dx,
+        dy,
+        dict(meta.get("attrs", {})),
+        meta.get("crs"),
+        meta.get("name", "height"),
+    )

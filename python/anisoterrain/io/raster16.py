@@ -1,0 +1,147 @@
+"""16-bit heightmaps for game engines: grayscale PNG and RAW ``.r16``, each with a JSON sidecar.
+
+Heights are quantised linearly to unsigned 16-bit counts,
+
+    count = round((h - h_min) / s),   s = (h_max - h_min) / 65535,
+    h'    = count * s + h_min,        |h' - h| <= s / 2,
+
+and the sidecar ``NAME.png.json`` / ``NAME.r16.json`` keeps ``height_scale = s`` and
+``height_offset`` (see :mod:`._sidecar`). When heights are missing (NaN), count 0 is reserved
+for them (``nodata: 0``) and the others use 1..65535 (``s = (h_max - h_min) / 65534``). A flat
+DEM is stored as all zeros with ``s = 1``.
+
+Rows are stored north-up (row 0 is the largest y), like an image and like the heightmaps that
+Unity and Unreal import; a terrain of ``65535 * s`` meters of height range placed at
+``height_offset`` reproduces the DEM in those engines. ``.r16`` is little-endian with no header
+(Unity's "Raw 16-bit, Windows byte order"); a square one can be read without its sidecar.
+
+References
+----------
+PNG specification, 3rd ed. (W3C, 2025): 16-bit greyscale (colour type 0, bit depth 16).
+Unity Manual, "Terrain heightmaps" (RAW 16-bit import).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from ._atomic import atomic_outputs
+from ._raster import Raster
+from ._sidecar import geometry_from_sidecar, read_sidecar, sidecar_path, write_sidecar
+
+__all__ = ["quantize16", "dequantize16", "write_png16", "read_png16", "write_r16", "read_r16"]
+
+_MAX = 65535
+
+
+def quantize16(heights):
+    """Heights -> (uint16 counts, scale, offset, nodata) with ``h ~ count * scale + offset``.
+
+    The error of every finite height is at most ``scale / 2``; NaN maps to ``nodata`` (0), or
+    ``nodata`` is None when every height is finite.
+    """
+    h = np.asarray(heights, dtype=np.float64)
+    finite = np.isfinite(h)
+    if not finite.any():
+        return np.zeros(h.shape, np.uint16), 1.0, 0.0, 0
+    nodata = None if finite.all() else 0
+    first = 0 if nodata is None else 1
+    lo, hi = float(h[finite].min()), float(h[finite].max())
+    scale = (hi - lo) / (_MAX - first) if hi > lo else 1.0
+    offset = lo - first * scale
+    counts = np.zeros(h.shape, np.uint16)
+    counts[finite] = np.clip(np.rint((h[finite] - lo) / scale) + first, first, _MAX).astype(np.uint16)
+    return counts, scale, offset, nodata
+
+
+def dequantize16(counts, scale, offset, nodata):
+    """Counts -> float64 heights, NaN where ``count == nodata``."""
+    heights = counts.astype(np.float64) * scale + offset
+    if nodata is not None:
+        heights[counts == nodata] = np.nan
+    return heights
+
+
+def _write16(path, raster, force, fmt, store):
+    """Quantise, then ``store(temp_path, north_up_counts)`` and the sidecar, both atomically."""
+    counts, scale, offset, nodata = quantize16(raster.heights)
+    with atomic_outputs([path, sidecar_path(path)], force=force) as (data_tmp, side_tmp):
+        store(data_tmp, np.ascontiguousarray(counts[::-1]))
+        write_sidecar(
+            side_tmp,
+            raster,
+            fmt,
+            "north-up",
+            dtype="uint16",
+            byte_order="little",
+            height_scale=scale,
+            height_offset=offset,
+            nodata=nodata,
+        )
+
+
+def _raster16(path, counts_north_up, meta):
+    """The Raster of stored counts and their sidecar (raw counts, unit spacing without one)."""
+    meta = meta or {}
+    if meta and (meta.get("rows"), meta.get("cols")) != counts_north_up.shape:
+        raise ValueError(
+            f"{path} holds {counts_north_up.shape} samples but its sidecar says {(meta.get('rows'), meta.get('cols'))}"
+        )
+    counts = counts_north_up if meta.get("row_order") == "y-increasing" else counts_north_up[::-1]
+    heights = dequantize16(
+        counts, float(meta.get("height_scale", 1.0)), float(meta.get("height_offset", 0.0)), meta.get("nodata")
+    )
+    return Raster(heights, *geometry_from_sidecar(meta))
+
+
+def write_png16(path, raster, *, force=False):
+    """Write a 16-bit grayscale PNG (GDAL's PNG driver) and its sidecar; see the module notes."""
+
+    def store(tmp, counts):
+        import rasterio
+
+        rows, cols = counts.shape
+        with rasterio.Env(GDAL_PAM_ENABLED="NO"):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", rasterio.errors.NotGeoreferencedWarning)
+                with rasterio.open(tmp, "w", driver="PNG", width=cols, height=rows, count=1, dtype="uint16") as dst:
+                    dst.write(counts, 1)
+
+    _write16(path, raster, force, "png", store)
+
+
+def read_png16(path):
+    """Read a grayscale PNG and its sidecar (without one: the counts as heights, unit spacing)."""
+    import rasterio
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", rasterio.errors.NotGeoreferencedWarning)
+        with rasterio.open(path) as src:
+            counts = src.read(1)
+    return _raster16(path, counts, read_sidecar(path))
+
+
+def write_r16(path, raster, *, force=False):
+    """Write RAW uint16 little-endian (no header) and its sidecar; see the module notes."""
+    _write16(path, raster, force, "r16", lambda tmp, counts: counts.astype("<u2").tofile(tmp))
+
+
+def read_r16(path):
+    """Read a RAW ``.r16`` and its sidecar; without one it must be square (Unity's convention)."""
+    counts = np.fromfile(path, dtype="<u2")
+    meta = read_sidecar(path)
+    if meta is not None:
+        shape = (int(meta["rows"]), int(meta["cols"]))
+    else:
+        side = math.isqrt(counts.size)
+        if side * side != counts.size:
+            raise ValueError(
+                f"{path}: {counts.size} samples is not a square and there is no sidecar {sidecar_path(path)}"
+            )
+        shape = (side, side)
+    if counts.size != shape[0] * shape[1]:
+        raise ValueError(f"{path} holds {counts.size} samples but its sidecar says {shape[0]} x {shape[1]}")
+    return _raster16(path, counts.reshape(shape), meta)
