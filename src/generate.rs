@@ -132,29 +132,28 @@ pub fn mpd1d<'py>(
     Ok(values.into_pyarray(py).into_any())
 }
 
-/// The lattice spans (start, count) of Bx and By that `window` reads.
+/// The lattice spans (start, count) of Bx and By that `window` reads, for a CFBS with weight
+/// `p`, model azimuth `azimuth` (degrees) and 1D lattice spacing `delta` (pixels).
 #[pyfunction]
 pub fn cfbs_spans(
     p: f64,
-    cos: f64,
-    sin: f64,
+    azimuth: f64,
     delta: f64,
     window: (i64, i64, usize, usize),
 ) -> PyResult<((i64, usize), (i64, usize))> {
-    let comb = Combination { p, cos, sin, delta };
+    let comb = Combination::new(p, azimuth, delta).map_err(to_py)?;
     let (u, w) = comb.spans(region(window)?).map_err(to_py)?;
     Ok(((u.start, u.count), (w.start, w.count)))
 }
 
 /// CFBS heights p Bx(u) + (1 - p) By(w) of `window`, from the processes' node values.
 #[pyfunction]
-#[pyo3(signature = (p, cos, sin, delta, bx_start, bx, by_start, by, window, dtype="float32", threads=None))]
+#[pyo3(signature = (p, azimuth, delta, bx_start, bx, by_start, by, window, dtype="float32", threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn cfbs_compose<'py>(
     py: Python<'py>,
     p: f64,
-    cos: f64,
-    sin: f64,
+    azimuth: f64,
     delta: f64,
     bx_start: i64,
     bx: PyReadonlyArray1<'py, f64>,
@@ -164,7 +163,7 @@ pub fn cfbs_compose<'py>(
     dtype: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let comb = Combination { p, cos, sin, delta };
+    let comb = Combination::new(p, azimuth, delta).map_err(to_py)?;
     let (bx, by) = (bx.as_slice()?, by.as_slice()?);
     let (ax, ay) = (Axis { start: bx_start, values: bx }, Axis { start: by_start, values: by });
     let window = region(window)?;

@@ -16,5 +16,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate::cfbs_compose, m)?)?;
     m.add_function(wrap_pyfunction!(random::philox_block, m)?)?;
     m.add_function(wrap_pyfunction!(random::normals, m)?)?;
+    m.add_function(wrap_pyfunction!(random::power, m)?)?;
     Ok(())
 }

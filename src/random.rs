@@ -47,3 +47,11 @@ pub fn normals<'py>(
     });
     Ok(values.into_pyarray(py).reshape([w.rows, w.cols, count])?.into_any())
 }
+
+/// `base ** exponent` element by element with the pure-Rust `libm` (the same bits on every
+/// machine, unlike a SIMD or platform `pow`): the models' power laws, from which the
+/// displacement tables are computed, use it.
+#[pyfunction]
+pub fn power<'py>(py: Python<'py>, base: numpy::PyReadonlyArrayDyn<'py, f64>, exponent: f64) -> Bound<'py, numpy::PyArrayDyn<f64>> {
+    base.as_array().mapv(|x| libm::pow(x, exponent)).into_pyarray(py)
+}

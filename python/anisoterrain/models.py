@@ -61,6 +61,17 @@ def _cos_sin_deg(degrees):
     return cos, sin
 
 
+def _power(base, exponent):
+    """``base ** exponent`` with the core's pure-Rust libm: the same bits on every machine
+    (NumPy's and the platform's pow may differ in the last bit between CPUs), so that the
+    displacement tables, and with them the terrains, are bit-reproducible everywhere."""
+    from . import _core
+
+    base = np.asarray(base, dtype=float)
+    result = _core.power(base, float(exponent))
+    return result if base.ndim else float(result[()])
+
+
 def _fit_slope(log_lag, log_value):
     """Least-squares slope of log_value against log_lag (both 1-D)."""
     x = log_lag - log_lag.mean()
@@ -202,7 +213,7 @@ class FBM1D:
         object.__setattr__(self, "sigma", _check_sigma("sigma", self.sigma))
 
     def increment_variance(self, h):
-        return self.sigma**2 * np.abs(np.asarray(h, dtype=float)) ** (2 * self.hurst)
+        return self.sigma**2 * _power(np.abs(np.asarray(h, dtype=float)), 2 * self.hurst)
 
 
 @dataclass(frozen=True)
@@ -234,7 +245,7 @@ class FBS(Model):
 
     def increment_variance(self, dx, dy):
         r2 = np.square(np.asarray(dx, dtype=float)) + np.square(np.asarray(dy, dtype=float))
-        result = self.sigma**2 * r2**self.hurst
+        result = self.sigma**2 * _power(r2, self.hurst)
         return float(result) if np.ndim(result) == 0 else result
 
     def local_hurst(self, theta, lag, reference_length=None):

@@ -33,6 +33,38 @@ pub struct Combination {
     pub delta: f64,
 }
 
+/// cos and sin of an angle in degrees, exact at multiples of 90 degrees, computed with the
+/// pure-Rust `libm` so that every machine gets the same bits.
+pub fn cos_sin_deg(degrees: f64) -> (f64, f64) {
+    let reduced = degrees.rem_euclid(360.0);
+    if reduced == 0.0 {
+        (1.0, 0.0)
+    } else if reduced == 90.0 {
+        (0.0, 1.0)
+    } else if reduced == 180.0 {
+        (-1.0, 0.0)
+    } else if reduced == 270.0 {
+        (0.0, -1.0)
+    } else {
+        let (sin, cos) = libm::sincos(degrees.to_radians());
+        (cos, sin)
+    }
+}
+
+impl Combination {
+    /// A CFBS combination with weight `p`, model azimuth `azimuth_deg` and lattice spacing
+    /// `delta` pixels.
+    pub fn new(p: f64, azimuth_deg: f64, delta: f64) -> Result<Self> {
+        if !azimuth_deg.is_finite() {
+            return Err(CoreError::invalid("azimuth", "finite", azimuth_deg));
+        }
+        let (cos, sin) = cos_sin_deg(azimuth_deg);
+        let comb = Combination { p, cos, sin, delta };
+        comb.validate()?;
+        Ok(comb)
+    }
+}
+
 /// Lattice nodes `start .. start + count` of one axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Span {
@@ -165,6 +197,16 @@ mod tests {
                 assert!((out[r * 11 + col] - (x * c + y * s)).abs() < 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn quarter_turns_are_exact() {
+        assert_eq!(cos_sin_deg(90.0), (0.0, 1.0));
+        assert_eq!(cos_sin_deg(-90.0), (0.0, -1.0));
+        assert_eq!(cos_sin_deg(720.0), (1.0, 0.0));
+        let (c, s) = cos_sin_deg(30.0);
+        assert!((c - 3f64.sqrt() / 2.0).abs() < 1e-15 && (s - 0.5).abs() < 1e-15);
+        assert!(Combination::new(0.5, f64::NAN, 1.0).is_err());
     }
 
     #[test]

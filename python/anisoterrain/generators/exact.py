@@ -218,7 +218,7 @@ def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: str,
         )
     _require_bounded(geometry, "exact")
     rows, cols = geometry.shape
-    _, _, delta, (u0, nu), (w0, nw) = cfbs_axes(model, geometry, window=(0, 0, rows, cols))
+    delta, (u0, nu), (w0, nw) = cfbs_axes(model, geometry, window=(0, 0, rows, cols))
     length = geometry.reference_length
     axes = []
     for process, fbm, start, count in ((PROCESS_EXACT_X, model.bx, u0, nu), (PROCESS_EXACT_Y, model.by, w0, nw)):
@@ -290,7 +290,7 @@ def stein_grid(shape, hurst: float):
     return 1.0 / diagonal, (_even_fast_len(rows - 1 + big_r * diagonal), _even_fast_len(cols - 1 + big_r * diagonal))
 
 
-def _stein_sqrt_eigenvalues(hurst: float, spacing: float, grid) -> np.ndarray:
+def _stein_sqrt_eigenvalues(hurst: float, spacing: float, grid, workers: int = 1) -> np.ndarray:
     """sqrt(lambda) on the nonnegative-frequency quarter of the periodic grid.
 
     The circulant's first row is the periodized covariance sum_k c(|x + P k|), with
@@ -301,17 +301,22 @@ def _stein_sqrt_eigenvalues(hurst: float, spacing: float, grid) -> np.ndarray:
     """
     m_rows, m_cols = grid
     big_r = stein_constants(hurst)[0]
+    # Squared distances of each axis's two images, near (j) and far (m - j), for j = 0 .. m/2.
     images = []
     for m in (m_rows, m_cols):
         j = np.arange(m // 2 + 1, dtype=float)
-        images.append([(j * spacing) ** 2, ((m - j) * spacing) ** 2])
+        images.append(((j * spacing) ** 2, ((m - j) * spacing) ** 2))
     quarter = np.zeros((m_rows // 2 + 1, m_cols // 2 + 1))
-    for dy2 in images[0]:
-        for dx2 in images[1]:
-            if dy2.min() + dx2.min() >= big_r**2:
-                continue
-            quarter += stein_covariance(np.sqrt(dy2[:, None] + dx2[None, :]), hurst)
-    eigen = sfft.dctn(quarter, type=1, workers=1)
+    # Row blocks keep the temporaries small (fresh large allocations are slow to fault in).
+    block = max(1, (1 << 18) // quarter.shape[1])
+    for start in range(0, quarter.shape[0], block):
+        out = quarter[start : start + block]
+        for dy2 in images[0]:
+            dy2 = dy2[start : start + block, None]
+            for dx2 in images[1]:
+                if dy2.min() + dx2.min() < big_r**2:
+                    out += stein_covariance(np.sqrt(dy2 + dx2[None, :]), hurst)
+    eigen = sfft.dctn(quarter, type=1, workers=workers)
     return _sqrt_eigenvalues(eigen, f"Stein's covariance (H = {hurst:g})")
 
 
@@ -354,7 +359,7 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtyp
         return np.zeros((1, 1), dtype=dtype)
     hurst = model.hurst
     spacing, grid = stein_grid((rows, cols), hurst)
-    sqrt_eigen = _stein_sqrt_eigenvalues(hurst, spacing, grid)
+    sqrt_eigen = _stein_sqrt_eigenvalues(hurst, spacing, grid, _workers(threads))
     m_rows, m_cols = grid
     xi = _complex_normals(seed, PROCESS_STEIN, grid)
     # Multiply by sqrt(lambda / M), unfolding the even quarter, a block of rows at a time.

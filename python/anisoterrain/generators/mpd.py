@@ -12,10 +12,12 @@ formula of NOTES.md 2.5 for the four corners of a square.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import _core
-from ..models import CFBS, FBM1D, Model, _cos_sin_deg
+from ..models import CFBS, FBM1D, Model
 from .geometry import Geometry
 
 __all__ = ["NETS", "stencil_variance", "displacement_table", "mpd_heights", "cfbs_axes", "compose_cfbs"]
@@ -43,10 +45,11 @@ def stencil_variance(variance, offsets) -> float:
     """
     a = np.asarray(offsets, dtype=float)
     n = len(a)
-    to_parents = variance(a[:, 0], a[:, 1]).sum() / n
+    # math.fsum is correctly rounded: the table does not depend on summation order or SIMD.
+    to_parents = math.fsum(np.ravel(variance(a[:, 0], a[:, 1]))) / n
     diff = a[:, None, :] - a[None, :, :]
-    between = variance(diff[..., 0], diff[..., 1])
-    between = between.sum() - np.trace(between)
+    off_diagonal = ~np.eye(n, dtype=bool)
+    between = math.fsum(np.ravel(variance(diff[..., 0], diff[..., 1]))[off_diagonal.ravel()])
     return float(to_parents - between / (2.0 * n * n))
 
 
@@ -89,11 +92,10 @@ def lattice_spacing(model: CFBS) -> float:
 
 
 def cfbs_axes(model: CFBS, geometry: Geometry, window=None):
-    """(cos, sin, delta, (u_start, u_count), (w_start, w_count)) of the 1D lattices."""
-    cos, sin = (float(v) for v in _cos_sin_deg(model.azimuth))
+    """(delta, (u_start, u_count), (w_start, w_count)) of the 1D lattices."""
     delta = lattice_spacing(model)
-    u, w = _core.cfbs_spans(model.p, cos, sin, delta, geometry.window if window is None else window)
-    return cos, sin, delta, u, w
+    u, w = _core.cfbs_spans(model.p, float(model.azimuth), delta, geometry.window if window is None else window)
+    return delta, u, w
 
 
 def _table_1d(process: FBM1D, world_scale: int, reference_length: float):
@@ -113,7 +115,7 @@ def cfbs_mpd_axes(model: CFBS, geometry: Geometry, *, seed: int, threads=None):
     The 1D lattices have spacing ``delta`` pixels, their coarsest nodes lie every
     ``world_scale`` pixels, and their draws are correlated with coefficient rho node by node.
     """
-    _, _, delta, (u0, nu), (w0, nw) = cfbs_axes(model, geometry)
+    delta, (u0, nu), (w0, nw) = cfbs_axes(model, geometry)
     scale = int(round(geometry.world_scale / delta))
     length = geometry.reference_length / delta
     mix_y = (model.rho, float(np.sqrt(1.0 - model.rho**2)))
@@ -126,6 +128,6 @@ def cfbs_mpd_axes(model: CFBS, geometry: Geometry, *, seed: int, threads=None):
 
 def compose_cfbs(model: CFBS, geometry: Geometry, axes, *, dtype: str, threads=None):
     """p Bx(u) + (1 - p) By(w) over the window, from node values ``((u0, bx), (w0, by))``."""
-    cos, sin, delta, _, _ = cfbs_axes(model, geometry)
+    delta, _, _ = cfbs_axes(model, geometry)
     (u0, bx), (w0, by) = axes
-    return _core.cfbs_compose(model.p, cos, sin, delta, u0, bx, w0, by, geometry.window, dtype, threads)
+    return _core.cfbs_compose(model.p, float(model.azimuth), delta, u0, bx, w0, by, geometry.window, dtype, threads)
