@@ -1,0 +1,108 @@
+"""The `generate` command end to end: every format read back, one-line errors, no leftovers."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import anisoterrain as at
+from anisoterrain.cli import main
+
+
+def run(args):
+    with pytest.raises(SystemExit) as done:
+        main(args)
+    return done.value.code
+
+
+@pytest.mark.parametrize("ext", ["tif", "npy", "png", "nc", "zarr", "hdr", "r16"])
+def test_formats_read_back(tmp_path, ext):
+    from anisoterrain.io import read_dem
+
+    out = tmp_path / f"dem.{ext}"
+    code = run(["generate", "cfbs", "--hx", "0.3", "--hy", "0.6", "--rho", "0.8", "--size", "40x50", "--seed", "3", "--relief", "100", "-q", "-o", str(out)])
+    assert code == 0
+    expect = at.generate(at.CFBS(0.3, 0.6, rho=0.8), (40, 50), seed=3, relief=100.0).values
+    got = read_dem(out)
+    assert got.shape == (40, 50)
+    # 16-bit formats quantise to relief / 65535; float formats are exact.
+    tol = 100.0 / 65535 if ext in ("png", "r16") else 0.0
+    np.testing.assert_allclose(got.values, expect, atol=tol + 1e-6)
+    np.testing.assert_allclose(np.diff(got.x.values), 2.0)
+
+
+def test_fbs_every_net_and_tags(tmp_path):
+    from anisoterrain.io import read_dem
+
+    for net in ("triangle", "quad", "diamond-square"):
+        out = tmp_path / f"{net}.tif"
+        assert run(["generate", "fbs", "--hurst", "0.35", "--net", net, "--size", "33", "--seed", "1", "--pixel-size", "5", "-q", "-o", str(out)]) == 0
+        dem = read_dem(out)
+        assert dem.attrs["net"] == net
+        assert at.regenerate(dem.attrs).values.tobytes() == dem.values.tobytes()
+
+
+def test_refuses_to_overwrite_without_force(tmp_path, capsys):
+    out = tmp_path / "a.npy"
+    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "9", "-q", "-o", str(out)]) == 0
+    before = out.read_bytes()
+    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "9", "--seed", "2", "-q", "-o", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert out.read_bytes() == before
+    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "9", "--seed", "2", "--force", "-q", "-o", str(out)]) == 0
+    assert out.read_bytes() != before
+
+
+@pytest.mark.parametrize(
+    "args, option",
+    [
+        (["fbs", "--hurst", "1.5"], "--hurst"),
+        (["fbs", "--hurst", "0.5", "--sigma", "0"], "--sigma"),
+        (["cfbs", "--hx", "0.3", "--hy", "0.6", "--p", "2"], "--p"),
+        (["cfbs", "--hx", "0.3", "--hy", "0.6", "--rho", "1.5"], "--rho"),
+        (["fbs", "--hurst", "0.5", "--size", "abc"], "--size"),
+        (["fbs", "--hurst", "0.5", "--pixel-size", "-2"], "--pixel-size"),
+        (["fbs", "--hurst", "0.5", "--relief", "0"], "--relief"),
+        (["fbs", "--hurst", "0.5", "--net", "hex"], "--net"),
+        (["fbs", "--hurst", "0.5", "--seed", "-1"], "--seed"),
+        (["fbs", "--hurst", "0.5", "--origin", "1;2"], "--origin"),
+        (["cfbs", "--hx", "0.3", "--hy", "0.6", "--rho", "0.5", "--method", "exact"], "rho"),
+    ],
+)
+def test_bad_options_one_line_exit_2_no_file(tmp_path, capsys, args, option):
+    out = tmp_path / "x.tif"
+    assert run(["generate", *args, "-q", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and option in err[0] and "Traceback" not in err[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unknown_extension(tmp_path, capsys):
+    assert run(["generate", "fbs", "--hurst", "0.5", "-q", "-o", str(tmp_path / "x.xyz")]) == 2
+    assert ".tif" in capsys.readouterr().err
+
+
+def test_chunked_zarr_equals_in_memory(tmp_path):
+    from anisoterrain.io import read_dem
+
+    out = tmp_path / "big.zarr"
+    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "300x257", "--chunk", "64", "--seed", "7", "-q", "-o", str(out)]) == 0
+    np.testing.assert_array_equal(read_dem(out).values, at.generate(at.FBS(0.5), (300, 257), seed=7).values)
+
+
+def test_chunked_geotiff_equals_in_memory(tmp_path):
+    from anisoterrain.io import read_dem
+
+    out = tmp_path / "big.tif"
+    assert run(["generate", "cfbs", "--hx", "0.3", "--hy", "0.6", "--size", "300x257", "--chunk", "128", "-q", "-o", str(out)]) == 0
+    np.testing.assert_array_equal(read_dem(out).values, at.generate(at.CFBS(0.3, 0.6), (300, 257), seed=0).values)
+
+
+def test_console_script_help():
+    done = subprocess.run([sys.executable, "-c", "from anisoterrain.cli import main; main(['--help'])"], capture_output=True, text=True)
+    assert done.returncode == 0
+    for command in ("generate", "reproduce", "tiles"):
+        assert command in done.stdout
