@@ -1,0 +1,81 @@
+"""Terrains bigger than memory: chunked generation streamed to Zarr, against in-memory generation.
+
+For each size, in fresh subprocesses (so that peak RSS is the run's own): the chunked
+generation written to Zarr (time, Mpoints/s, peak RSS, size on disk) and the in-memory
+generation of the same terrain (time, Mpoints/s). Goal: 16385^2 and 32769^2 to Zarr with
+peak RSS at most 1.5 GB.
+
+    python benchmarks/bench_scale.py [--sizes 16385 32769] [--chunk 4096] [--dir /tmp]
+    python benchmarks/bench_scale.py --sizes 65537 --no-memory     # the documented big run
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+RUN = """
+import json, sys, time
+import anisoterrain as at
+from anisoterrain.chunked import write_chunked
+
+def status(key):
+    for line in open("/proc/self/status"):
+        if line.startswith(key):
+            return int(line.split()[1]) * 1024
+
+mode, n, chunk, out = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+model = at.FBS(0.7)
+at.generate(model, 9, seed=0)  # imports and first-call costs outside the timing
+start = time.perf_counter()
+if mode == "zarr":
+    write_chunked(model, (n, n), out, chunks=chunk, seed=1, progress=False)
+else:
+    at.generate(model, n, seed=1)
+elapsed = time.perf_counter() - start
+print(json.dumps({"seconds": elapsed, "peak_rss": status("VmHWM:")}))
+"""
+
+
+def run(mode, n, chunk, out):
+    done = subprocess.run([sys.executable, "-c", RUN, mode, str(n), str(chunk), str(out)], capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SystemExit(done.stderr)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def disk_size(path: Path) -> int:
+    return sum(f.stat().st_size for f in path.rglob("*") if f.is_file())
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[16385, 32769])
+    parser.add_argument("--chunk", type=int, default=4096)
+    parser.add_argument("--dir", default=tempfile.gettempdir(), help="Where the Zarr stores go (removed after).")
+    parser.add_argument("--no-memory", action="store_true", help="Skip the in-memory comparison.")
+    args = parser.parse_args()
+    print(f"{'size':>6} {'mode':>10} {'seconds':>8} {'Mpts/s':>7} {'peak RSS GB':>11} {'disk GB':>8} {'zarr/memory':>11}")
+    for n in args.sizes:
+        points = n * n / 1e6
+        store = Path(args.dir) / f"bench-scale-{n}.zarr"
+        shutil.rmtree(store, ignore_errors=True)
+        z = run("zarr", n, args.chunk, store)
+        size = disk_size(store)
+        shutil.rmtree(store, ignore_errors=True)
+        print(f"{n:>6} {'zarr':>10} {z['seconds']:8.1f} {points / z['seconds']:7.1f} {z['peak_rss'] / 1e9:11.2f} {size / 1e9:8.2f}")
+        if not args.no_memory:
+            m = run("memory", n, args.chunk, "-")
+            print(
+                f"{n:>6} {'in memory':>10} {m['seconds']:8.1f} {points / m['seconds']:7.1f} {m['peak_rss'] / 1e9:11.2f} {'':>8} {z['seconds'] / m['seconds']:11.2f}"
+            )
+        sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
