@@ -5,6 +5,7 @@
 use pyo3::prelude::*;
 
 mod errors;
+mod estimate;
 mod generate;
 mod random;
 
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random::philox_block, m)?)?;
     m.add_function(wrap_pyfunction!(random::normals, m)?)?;
     m.add_function(wrap_pyfunction!(random::power, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate::increment_sums, m)?)?;
     Ok(())
 }

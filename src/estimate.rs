@@ -1,0 +1,139 @@
+//! Bindings of the directional increment kernel (`anisoterrain_core::estimate`).
+//!
+//! Same pattern as `generate.rs`: borrow the array, release the GIL around the core call
+//! (`py.detach`), map the core's error to a Python exception, hand the results to NumPy.
+use std::borrow::Cow;
+
+use anisoterrain_core::estimate::{
+    interpolated_increments, lattice_increments, Grid, IncrementSum, Sample,
+};
+use anisoterrain_core::threads::with_threads;
+use numpy::{IntoPyArray, PyReadonlyArray2};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+use crate::errors::to_py;
+
+/// The heights as a contiguous row-major slice (copied only when the array is not).
+fn contiguous<'a, T: Sample + numpy::Element>(
+    dem: &'a PyReadonlyArray2<'_, T>,
+) -> (Cow<'a, [T]>, usize, usize) {
+    let view = dem.as_array();
+    let (rows, cols) = view.dim();
+    let values = match view.to_slice() {
+        Some(slice) => Cow::Borrowed(slice),
+        None => Cow::Owned(view.iter().copied().collect()),
+    };
+    (values, rows, cols)
+}
+
+/// `(sums, counts)` as two NumPy arrays (float64, uint64).
+fn to_arrays<'py>(py: Python<'py>, stats: Vec<IncrementSum>) -> PyResult<Bound<'py, PyTuple>> {
+    let sums: Vec<f64> = stats.iter().map(|s| s.sum).collect();
+    let counts: Vec<u64> = stats.iter().map(|s| s.count).collect();
+    PyTuple::new(
+        py,
+        [
+            sums.into_pyarray(py).into_any(),
+            counts.into_pyarray(py).into_any(),
+        ],
+    )
+}
+
+/// Run one kernel on a float32 or float64 2-D array, without the GIL.
+fn run<'py, L: Sync>(
+    py: Python<'py>,
+    dem: &Bound<'py, PyAny>,
+    lags: &[L],
+    threads: Option<usize>,
+    kernel32: fn(Grid<'_, f32>, &[L]) -> anisoterrain_core::Result<Vec<IncrementSum>>,
+    kernel64: fn(Grid<'_, f64>, &[L]) -> anisoterrain_core::Result<Vec<IncrementSum>>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    fn go<T: Sample + numpy::Element, L: Sync>(
+        py: Python<'_>,
+        dem: PyReadonlyArray2<'_, T>,
+        lags: &[L],
+        threads: Option<usize>,
+        kernel: fn(Grid<'_, T>, &[L]) -> anisoterrain_core::Result<Vec<IncrementSum>>,
+    ) -> PyResult<Vec<IncrementSum>> {
+        let (values, rows, cols) = contiguous(&dem);
+        let values: &[T] = &values;
+        py.detach(|| {
+            with_threads(threads, || {
+                Grid::new(values, rows, cols).and_then(|g| kernel(g, lags))
+            })
+        })
+        .map_err(to_py)?
+        .map_err(to_py)
+    }
+    let stats = if let Ok(a) = dem.extract::<PyReadonlyArray2<'py, f32>>() {
+        go(py, a, lags, threads, kernel32)?
+    } else if let Ok(a) = dem.extract::<PyReadonlyArray2<'py, f64>>() {
+        go(py, a, lags, threads, kernel64)?
+    } else {
+        return Err(PyTypeError::new_err(
+            "dem must be a 2-D float32 or float64 NumPy array",
+        ));
+    };
+    to_arrays(py, stats)
+}
+
+/// Sums and counts of |f(r + dy, c + dx) - f(r, c)| over the pairs where both points are
+/// finite, for each lag of `lags`, an (n, 2) array of (dx, dy) (dx along the columns, dy
+/// along the rows): int64 lattice vectors, or with `interpolate=True` float64 offsets whose
+/// far point is interpolated bilinearly (a pair counts when every tap it reads is finite).
+/// `dem` is a 2-D float32 or float64 array, NaN = missing. Returns (sums float64 (n,),
+/// counts uint64 (n,)).
+#[pyfunction]
+#[pyo3(signature = (dem, lags, *, interpolate=false, threads=None))]
+pub fn increment_sums<'py>(
+    py: Python<'py>,
+    dem: &Bound<'py, PyAny>,
+    lags: &Bound<'py, PyAny>,
+    interpolate: bool,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    if interpolate {
+        let lags = pairs(&typed::<f64>(lags, "float64 (interpolate=True)")?)?;
+        run(
+            py,
+            dem,
+            &lags,
+            threads,
+            interpolated_increments::<f32>,
+            interpolated_increments::<f64>,
+        )
+    } else {
+        let lags = pairs(&typed::<i64>(lags, "int64 (interpolate=False)")?)?;
+        run(
+            py,
+            dem,
+            &lags,
+            threads,
+            lattice_increments::<f32>,
+            lattice_increments::<f64>,
+        )
+    }
+}
+
+/// `lags` as a 2-D array of `T`, or a TypeError naming the dtype wanted.
+fn typed<'py, T: numpy::Element>(
+    lags: &Bound<'py, PyAny>,
+    dtype: &str,
+) -> PyResult<PyReadonlyArray2<'py, T>> {
+    lags.extract()
+        .map_err(|_| PyTypeError::new_err(format!("lags must be a 2-D {dtype} NumPy array")))
+}
+
+/// The rows of an (n, 2) array as (dx, dy) pairs.
+fn pairs<T: numpy::Element + Copy>(lags: &PyReadonlyArray2<'_, T>) -> PyResult<Vec<(T, T)>> {
+    let view = lags.as_array();
+    if view.ncols() != 2 {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "lags must have shape (n, 2) holding (dx, dy), got {:?}",
+            view.shape()
+        )));
+    }
+    Ok(view.rows().into_iter().map(|r| (r[0], r[1])).collect())
+}
