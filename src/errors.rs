@@ -5,7 +5,9 @@ use pyo3::PyErr;
 
 pub fn to_py(err: CoreError) -> PyErr {
     match err {
-        CoreError::InvalidParameter { .. } | CoreError::Shape(_) => PyValueError::new_err(err.to_string()),
+        CoreError::InvalidParameter { .. } | CoreError::Shape(_) => {
+            PyValueError::new_err(err.to_string())
+        }
         CoreError::Threads(_) => PyRuntimeError::new_err(err.to_string()),
     }
 }

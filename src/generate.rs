@@ -37,7 +37,9 @@ fn parse_dtype(dtype: &str) -> PyResult<Dtype> {
     match dtype {
         "float32" => Ok(Dtype::F32),
         "float64" => Ok(Dtype::F64),
-        other => Err(PyValueError::new_err(format!("dtype must be 'float32' or 'float64', got {other:?}"))),
+        other => Err(PyValueError::new_err(format!(
+            "dtype must be 'float32' or 'float64', got {other:?}"
+        ))),
     }
 }
 
@@ -55,15 +57,24 @@ fn run_2d<'py>(
         values: Vec<T>,
         window: Region,
     ) -> PyResult<Bound<'py, PyAny>> {
-        Ok(values.into_pyarray(py).reshape([window.rows, window.cols])?.into_any())
+        Ok(values
+            .into_pyarray(py)
+            .reshape([window.rows, window.cols])?
+            .into_any())
     }
     match dtype {
         Dtype::F32 => {
-            let values = py.detach(|| with_threads(threads, job32)).map_err(to_py)?.map_err(to_py)?;
+            let values = py
+                .detach(|| with_threads(threads, job32))
+                .map_err(to_py)?
+                .map_err(to_py)?;
             shaped(py, values, window)
         }
         Dtype::F64 => {
-            let values = py.detach(|| with_threads(threads, job64)).map_err(to_py)?.map_err(to_py)?;
+            let values = py
+                .detach(|| with_threads(threads, job64))
+                .map_err(to_py)?
+                .map_err(to_py)?;
             shaped(py, values, window)
         }
     }
@@ -101,12 +112,29 @@ pub fn mpd2d<'py>(
     let levels = table
         .rows()
         .into_iter()
-        .map(|r| LevelSd { horizontal: r[0], vertical: r[1], centre: r[2] })
+        .map(|r| LevelSd {
+            horizontal: r[0],
+            vertical: r[1],
+            centre: r[2],
+        })
         .collect();
-    let spec = Mpd2d { net: parse_net(net)?, seed, world_scale, coarse_sd, levels };
+    let spec = Mpd2d {
+        net: parse_net(net)?,
+        seed,
+        world_scale,
+        coarse_sd,
+        levels,
+    };
     let window = region(window)?;
     let dtype = parse_dtype(dtype)?;
-    run_2d(py, dtype, window, threads, || spec.generate::<f32>(window), || spec.generate::<f64>(window))
+    run_2d(
+        py,
+        dtype,
+        window,
+        threads,
+        || spec.generate::<f32>(window),
+        || spec.generate::<f64>(window),
+    )
 }
 
 /// Values of a 1D MPD process at lattice nodes `start .. start + count` (float64).
@@ -124,7 +152,13 @@ pub fn mpd1d<'py>(
     count: usize,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let spec = Mpd1d { seed, world_scale, coarse_sd, levels: level_sd.as_array().to_vec(), mix };
+    let spec = Mpd1d {
+        seed,
+        world_scale,
+        coarse_sd,
+        levels: level_sd.as_array().to_vec(),
+        mix,
+    };
     let values = py
         .detach(|| with_threads(threads, || spec.generate(start, count)))
         .map_err(to_py)?
@@ -165,8 +199,24 @@ pub fn cfbs_compose<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let comb = Combination::new(p, azimuth, delta).map_err(to_py)?;
     let (bx, by) = (bx.as_slice()?, by.as_slice()?);
-    let (ax, ay) = (Axis { start: bx_start, values: bx }, Axis { start: by_start, values: by });
+    let (ax, ay) = (
+        Axis {
+            start: bx_start,
+            values: bx,
+        },
+        Axis {
+            start: by_start,
+            values: by,
+        },
+    );
     let window = region(window)?;
     let dtype = parse_dtype(dtype)?;
-    run_2d(py, dtype, window, threads, || comb.compose::<f32>(window, ax, ay), || comb.compose::<f64>(window, ax, ay))
+    run_2d(
+        py,
+        dtype,
+        window,
+        threads,
+        || comb.compose::<f32>(window, ax, ay),
+        || comb.compose::<f64>(window, ax, ay),
+    )
 }

@@ -28,30 +28,44 @@ pub fn normals<'py>(
     use anisoterrain_core::rng::NodeStream;
     use rayon::prelude::*;
     if count == 0 || count > 1 << 16 {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!("count must be in [1, 65536], got {count}")));
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "count must be in [1, 65536], got {count}"
+        )));
     }
     let w = Region::new(window.0, window.1, window.2, window.3).map_err(to_py)?;
     let values = py.detach(|| {
         let normal = Normal::new();
         let key = key_for_seed(seed);
         let mut out = vec![0.0f64; w.len() * count];
-        out.par_chunks_mut(w.cols * count).enumerate().for_each(|(r, row)| {
-            for (c, node) in row.chunks_mut(count).enumerate() {
-                let mut stream = NodeStream::new(key, process, w.col0 + c as i64, w.row0 + r as i64);
-                for value in node.iter_mut() {
-                    *value = normal.sample(&mut stream);
+        out.par_chunks_mut(w.cols * count)
+            .enumerate()
+            .for_each(|(r, row)| {
+                for (c, node) in row.chunks_mut(count).enumerate() {
+                    let mut stream =
+                        NodeStream::new(key, process, w.col0 + c as i64, w.row0 + r as i64);
+                    for value in node.iter_mut() {
+                        *value = normal.sample(&mut stream);
+                    }
                 }
-            }
-        });
+            });
         out
     });
-    Ok(values.into_pyarray(py).reshape([w.rows, w.cols, count])?.into_any())
+    Ok(values
+        .into_pyarray(py)
+        .reshape([w.rows, w.cols, count])?
+        .into_any())
 }
 
 /// `base ** exponent` element by element with the pure-Rust `libm` (the same bits on every
 /// machine, unlike a SIMD or platform `pow`): the models' power laws, from which the
 /// displacement tables are computed, use it.
 #[pyfunction]
-pub fn power<'py>(py: Python<'py>, base: numpy::PyReadonlyArrayDyn<'py, f64>, exponent: f64) -> Bound<'py, numpy::PyArrayDyn<f64>> {
-    base.as_array().mapv(|x| libm::pow(x, exponent)).into_pyarray(py)
+pub fn power<'py>(
+    py: Python<'py>,
+    base: numpy::PyReadonlyArrayDyn<'py, f64>,
+    exponent: f64,
+) -> Bound<'py, numpy::PyArrayDyn<f64>> {
+    base.as_array()
+        .mapv(|x| libm::pow(x, exponent))
+        .into_pyarray(py)
 }

@@ -112,7 +112,9 @@ def test_dataarray_with_y_decreasing_is_written_the_usual_way(tmp_path, dem):
 
 
 def test_unknown_option_is_named_with_the_accepted_ones(tmp_path, dem):
-    with pytest.raises(ValueError, match=r"option 'decimate' does not apply to GeoTIFF .*accepts: dtype, cog, overviews"):
+    with pytest.raises(
+        ValueError, match=r"option 'decimate' does not apply to GeoTIFF .*accepts: dtype, cog, overviews"
+    ):
         write_dem(tmp_path / "a.tif", dem, decimate=2)
     with pytest.raises(ValueError, match=r"option 'cog' does not apply to Zarr store .*accepts: chunks, zarr_format"):
         write_dem(tmp_path / "a.zarr", dem, cog=True)

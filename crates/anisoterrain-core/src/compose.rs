@@ -81,7 +81,11 @@ impl Combination {
             return Err(CoreError::invalid("delta", "finite and > 0", self.delta));
         }
         if !(self.cos.is_finite() && self.sin.is_finite()) {
-            return Err(CoreError::invalid("azimuth", "finite", format!("{}, {}", self.cos, self.sin)));
+            return Err(CoreError::invalid(
+                "azimuth",
+                "finite",
+                format!("{}, {}", self.cos, self.sin),
+            ));
         }
         Ok(())
     }
@@ -89,7 +93,10 @@ impl Combination {
     #[inline(always)]
     fn uw(&self, row: i64, col: i64) -> (f64, f64) {
         let (x, y) = (col as f64, row as f64);
-        ((x * self.cos + y * self.sin) / self.delta, (y * self.cos - x * self.sin) / self.delta)
+        (
+            (x * self.cos + y * self.sin) / self.delta,
+            (y * self.cos - x * self.sin) / self.delta,
+        )
     }
 
     /// The lattice nodes of Bx and By that `window` (pixel coordinates) reads.
@@ -111,7 +118,10 @@ impl Combination {
         }
         let span = |lo: f64, hi: f64| {
             let start = lo.floor() as i64;
-            Span { start, count: (hi.floor() as i64 - start + 2) as usize }
+            Span {
+                start,
+                count: (hi.floor() as i64 - start + 2) as usize,
+            }
         };
         Ok((span(ulo, uhi), span(wlo, whi)))
     }
@@ -132,13 +142,15 @@ impl Combination {
         }
         let (p, q) = (self.p, 1.0 - self.p);
         let mut out = vec![T::default(); window.len()];
-        out.par_chunks_mut(window.cols).enumerate().for_each(|(r, row)| {
-            let y = window.row0 + r as i64;
-            for (c, value) in row.iter_mut().enumerate() {
-                let (u, w) = self.uw(y, window.col0 + c as i64);
-                *value = T::from_f64(p * interpolate(bx, u) + q * interpolate(by, w));
-            }
-        });
+        out.par_chunks_mut(window.cols)
+            .enumerate()
+            .for_each(|(r, row)| {
+                let y = window.row0 + r as i64;
+                for (c, value) in row.iter_mut().enumerate() {
+                    let (u, w) = self.uw(y, window.col0 + c as i64);
+                    *value = T::from_f64(p * interpolate(bx, u) + q * interpolate(by, w));
+                }
+            });
         Ok(out)
     }
 }
@@ -164,12 +176,27 @@ mod tests {
     fn axis_aligned_is_separable_sum() {
         let bx: Vec<f64> = (0..12).map(|k| k as f64).collect();
         let by: Vec<f64> = (0..12).map(|k| 100.0 * k as f64).collect();
-        let comb = Combination { p: 0.25, cos: 1.0, sin: 0.0, delta: 1.0 };
+        let comb = Combination {
+            p: 0.25,
+            cos: 1.0,
+            sin: 0.0,
+            delta: 1.0,
+        };
         let w = Region::new(2, 3, 4, 5).unwrap();
         let (su, sw) = comb.spans(w).unwrap();
         assert!(su.start <= 3 && sw.start <= 2);
         let out: Vec<f64> = comb
-            .compose(w, Axis { start: 0, values: &bx }, Axis { start: 0, values: &by })
+            .compose(
+                w,
+                Axis {
+                    start: 0,
+                    values: &bx,
+                },
+                Axis {
+                    start: 0,
+                    values: &by,
+                },
+            )
             .unwrap();
         for r in 0..4 {
             for c in 0..5 {
@@ -183,13 +210,30 @@ mod tests {
     fn rotated_linear_processes_give_a_plane() {
         // Bx(u) = u, By(w) = 0 => f = p (x cos a + y sin a), exactly linear in x and y.
         let (s, c) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
-        let comb = Combination { p: 1.0, cos: c, sin: s, delta: 0.25 };
+        let comb = Combination {
+            p: 1.0,
+            cos: c,
+            sin: s,
+            delta: 0.25,
+        };
         let w = Region::new(-4, -6, 9, 11).unwrap();
         let (su, sw) = comb.spans(w).unwrap();
-        let bx: Vec<f64> = (0..su.count).map(|k| (su.start + k as i64) as f64 * 0.25).collect();
+        let bx: Vec<f64> = (0..su.count)
+            .map(|k| (su.start + k as i64) as f64 * 0.25)
+            .collect();
         let by = vec![0.0; sw.count];
         let out: Vec<f64> = comb
-            .compose(w, Axis { start: su.start, values: &bx }, Axis { start: sw.start, values: &by })
+            .compose(
+                w,
+                Axis {
+                    start: su.start,
+                    values: &bx,
+                },
+                Axis {
+                    start: sw.start,
+                    values: &by,
+                },
+            )
             .unwrap();
         for r in 0..9 {
             for col in 0..11 {
@@ -211,10 +255,25 @@ mod tests {
 
     #[test]
     fn short_axis_is_an_error() {
-        let comb = Combination { p: 0.5, cos: 1.0, sin: 0.0, delta: 1.0 };
+        let comb = Combination {
+            p: 0.5,
+            cos: 1.0,
+            sin: 0.0,
+            delta: 1.0,
+        };
         let v = vec![0.0; 3];
         let w = Region::new(0, 0, 5, 5).unwrap();
-        let err = comb.compose::<f64>(w, Axis { start: 0, values: &v }, Axis { start: 0, values: &v });
+        let err = comb.compose::<f64>(
+            w,
+            Axis {
+                start: 0,
+                values: &v,
+            },
+            Axis {
+                start: 0,
+                values: &v,
+            },
+        );
         assert!(matches!(err, Err(CoreError::Shape(_))));
     }
 }

@@ -19,7 +19,11 @@ pub enum CoreError {
 }
 
 impl CoreError {
-    pub fn invalid(name: &'static str, expected: impl Into<String>, got: impl fmt::Display) -> Self {
+    pub fn invalid(
+        name: &'static str,
+        expected: impl Into<String>,
+        got: impl fmt::Display,
+    ) -> Self {
         CoreError::InvalidParameter {
             name,
             expected: expected.into(),

@@ -45,10 +45,18 @@ impl Mpd1d {
             }
         }
         if !(self.mix.0.is_finite() && self.mix.1.is_finite()) {
-            return Err(CoreError::invalid("mix", "finite", format!("{:?}", self.mix)));
+            return Err(CoreError::invalid(
+                "mix",
+                "finite",
+                format!("{:?}", self.mix),
+            ));
         }
         if count == 0 || count as u64 > (1 << 48) || start.unsigned_abs() > (1 << 52) {
-            return Err(CoreError::invalid("count", "from 1 to 2^48 within +-2^52", count));
+            return Err(CoreError::invalid(
+                "count",
+                "from 1 to 2^48 within +-2^52",
+                count,
+            ));
         }
         // Ranges [lo, hi] needed at each level, finest last.
         let mut ranges = vec![(start, start + count as i64 - 1); n + 1];
@@ -68,7 +76,10 @@ impl Mpd1d {
         };
         let scale = self.world_scale as i64;
         let (lo, hi) = ranges[0];
-        let mut values: Vec<f64> = (lo..=hi).into_par_iter().map(|i| self.coarse_sd * draw(i * scale)).collect();
+        let mut values: Vec<f64> = (lo..=hi)
+            .into_par_iter()
+            .map(|i| self.coarse_sd * draw(i * scale))
+            .collect();
         for l in 1..=n {
             let spacing = scale >> l;
             let (clo, _) = ranges[l - 1];
@@ -103,7 +114,13 @@ mod tests {
         let levels = (1..=n)
             .map(|l| (((world_scale >> (l - 1)) as f64) / (4.0 * world_scale as f64)).sqrt())
             .collect();
-        Mpd1d { seed, world_scale, coarse_sd: 0.5f64.sqrt(), levels, mix }
+        Mpd1d {
+            seed,
+            world_scale,
+            coarse_sd: 0.5f64.sqrt(),
+            levels,
+            mix,
+        }
     }
 
     #[test]
@@ -142,7 +159,9 @@ mod tests {
         let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
         for seed in 0..40 {
             let x = brownian(seed, 64, (1.0, 0.0)).generate(0, 1025).unwrap();
-            let y = brownian(seed, 64, (rho, (1.0f64 - rho * rho).sqrt())).generate(0, 1025).unwrap();
+            let y = brownian(seed, 64, (rho, (1.0f64 - rho * rho).sqrt()))
+                .generate(0, 1025)
+                .unwrap();
             for k in 0..1024 {
                 let (dx, dy) = (x[k + 1] - x[k], y[k + 1] - y[k]);
                 sxy += dx * dy;

@@ -150,7 +150,12 @@ impl Mpd2d {
     }
 }
 
-fn coarsest_level<T: Height>(spec: &Mpd2d, region: Region, normal: &Normal, key: [u64; 2]) -> Vec<T> {
+fn coarsest_level<T: Height>(
+    spec: &Mpd2d,
+    region: Region,
+    normal: &Normal,
+    key: [u64; 2],
+) -> Vec<T> {
     let scale = spec.world_scale as i64;
     let mut values = vec![T::default(); region.len()];
     values
@@ -160,7 +165,9 @@ fn coarsest_level<T: Height>(spec: &Mpd2d, region: Region, normal: &Normal, key:
             let i = region.row0 + r as i64;
             for (c, value) in row.iter_mut().enumerate() {
                 let j = region.col0 + c as i64;
-                *value = T::from_f64(spec.coarse_sd * normal.at(key, PROCESS_MPD2D, j * scale, i * scale));
+                *value = T::from_f64(
+                    spec.coarse_sd * normal.at(key, PROCESS_MPD2D, j * scale, i * scale),
+                );
             }
         });
     values
@@ -216,14 +223,19 @@ impl<'a, T: Height> Refiner<'a, T> {
     /// The standard normal of fine node (a, b).
     #[inline(always)]
     fn draw(&self, a: i64, b: i64) -> f64 {
-        self.normal.at(self.key, PROCESS_MPD2D, b * self.spacing, a * self.spacing)
+        self.normal
+            .at(self.key, PROCESS_MPD2D, b * self.spacing, a * self.spacing)
     }
 
     /// Mean of the 4 coarse corners around odd fine node (a, b), plus its displacement.
     #[inline(always)]
     fn square_centre(&self, a: i64, b: i64) -> f64 {
         let (i, j) = (a.div_euclid(2), b.div_euclid(2));
-        let mean = (self.parent(i, j) + self.parent(i, j + 1) + self.parent(i + 1, j) + self.parent(i + 1, j + 1)) * 0.25;
+        let mean = (self.parent(i, j)
+            + self.parent(i, j + 1)
+            + self.parent(i + 1, j)
+            + self.parent(i + 1, j + 1))
+            * 0.25;
         mean + self.sd.centre * self.draw(a, b)
     }
 
@@ -259,7 +271,12 @@ impl<'a, T: Height> Refiner<'a, T> {
                 values.push(self.square_centre(row0 + 2 * r, col0 + 2 * c));
             }
         }
-        Centres { row0, col0, cols, values }
+        Centres {
+            row0,
+            col0,
+            cols,
+            values,
+        }
     }
 
     /// Fine row `a` (fine index), all columns of the fine region.
@@ -324,10 +341,20 @@ mod tests {
                 let s = (world_scale >> (k - 1)) as f64 / world_scale as f64;
                 let axis = (s / 2.0 - s / 4.0).sqrt();
                 let diag = (s * std::f64::consts::SQRT_2 / 4.0).sqrt();
-                LevelSd { horizontal: axis, vertical: axis, centre: diag }
+                LevelSd {
+                    horizontal: axis,
+                    vertical: axis,
+                    centre: diag,
+                }
             })
             .collect();
-        Mpd2d { net, seed: 7, world_scale, coarse_sd: 0.5f64.sqrt(), levels }
+        Mpd2d {
+            net,
+            seed: 7,
+            world_scale,
+            coarse_sd: 0.5f64.sqrt(),
+            levels,
+        }
     }
 
     const NETS: [Net; 3] = [Net::Triangle, Net::Quad, Net::DiamondSquare];
@@ -386,8 +413,14 @@ mod tests {
     fn thread_count_does_not_change_bits() {
         let s = spec(Net::DiamondSquare, 256);
         let w = Region::new(3, -7, 200, 150).unwrap();
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let three = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let three = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
         let a: Vec<f64> = one.install(|| s.generate(w)).unwrap();
         let b: Vec<f64> = three.install(|| s.generate(w)).unwrap();
         assert_eq!(a, b);
@@ -420,7 +453,10 @@ mod tests {
             let row: Vec<f64> = s.generate(Region::new(0, 0, 1, 65).unwrap()).unwrap();
             for (slot, lag) in [1usize, 4, 16, 32].iter().enumerate() {
                 let n = 64 / lag;
-                sum[slot] += (0..n).map(|k| (row[(k + 1) * lag] - row[k * lag]).powi(2)).sum::<f64>() / n as f64;
+                sum[slot] += (0..n)
+                    .map(|k| (row[(k + 1) * lag] - row[k * lag]).powi(2))
+                    .sum::<f64>()
+                    / n as f64;
             }
         }
         for (slot, lag) in [1usize, 4, 16, 32].iter().enumerate() {
@@ -429,7 +465,10 @@ mod tests {
             // Each per-seed average is of chi-square increments; 6 standard errors.
             let n = (64 / lag) as f64;
             let se = expect * (2.0 / (n * seeds as f64)).sqrt();
-            assert!((mean - expect).abs() < 6.0 * se, "lag {lag}: {mean} vs {expect}");
+            assert!(
+                (mean - expect).abs() < 6.0 * se,
+                "lag {lag}: {mean} vs {expect}"
+            );
         }
     }
 }

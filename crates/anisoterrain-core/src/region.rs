@@ -15,7 +15,11 @@ pub struct Region {
 impl Region {
     pub fn new(row0: i64, col0: i64, rows: usize, cols: usize) -> Result<Self> {
         if rows == 0 || cols == 0 {
-            return Err(CoreError::invalid("shape", "at least 1 x 1", format!("{rows} x {cols}")));
+            return Err(CoreError::invalid(
+                "shape",
+                "at least 1 x 1",
+                format!("{rows} x {cols}"),
+            ));
         }
         // Keep every coordinate, and its multiple by the world scale, far from overflow.
         const LIMIT: i64 = 1 << 52;
@@ -25,11 +29,16 @@ impl Region {
         if !fits(row0, rows) || !fits(col0, cols) {
             return Err(CoreError::invalid(
                 "window",
-                format!("within +-2^52 nodes"),
+                "within +-2^52 nodes",
                 format!("({row0}, {col0}, {rows}, {cols})"),
             ));
         }
-        Ok(Region { row0, col0, rows, cols })
+        Ok(Region {
+            row0,
+            col0,
+            rows,
+            cols,
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -87,7 +96,10 @@ mod tests {
                 // A child at 2a needs a; at 2a + 1 needs a and a + 1.
                 let a = r.div_euclid(2);
                 let need_hi = if r.rem_euclid(2) == 1 { a + 1 } else { a };
-                assert!(coarse.row0 <= a && need_hi <= coarse.row_last(), "{fine:?} {coarse:?}");
+                assert!(
+                    coarse.row0 <= a && need_hi <= coarse.row_last(),
+                    "{fine:?} {coarse:?}"
+                );
             }
         }
     }
