@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import dask.array as da
 import numpy as np
 import pytest
@@ -17,7 +19,7 @@ def _windows(shape, sizes, seed):
     rows = np.cumsum([0, *sizes[0]])
     cols = np.cumsum([0, *sizes[1]])
     assert (rows[-1], cols[-1]) == shape
-    windows = [(r0, c0, r1 - r0, c1 - c0) for r0, r1 in zip(rows[:-1], rows[1:]) for c0, c1 in zip(cols[:-1], cols[1:])]
+    windows = [(r0, c0, r1 - r0, c1 - c0) for r0, r1 in itertools.pairwise(rows) for c0, c1 in itertools.pairwise(cols)]
     order = np.random.default_rng(seed).permutation(len(windows))
     return [windows[i] for i in order]
 
