@@ -235,6 +235,32 @@ def test_exact_turned_cfbs_is_composed():
     assert np.isfinite(a).all() and np.array_equal(a, b)
 
 
+# --- the 2D synthesis -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("grid", [(2, 2), (4, 6), (6, 4), (8, 10)])
+def test_synthesis_covariance_is_exact(grid):
+    # y is linear in the raw normals, so its covariance is J J^T with J the response to each
+    # unit normal: it must equal sum_k a_k^2 cos(2 pi k . s / m) for an even amplitude a.
+    m_rows, m_cols = grid
+    ky, kx = np.meshgrid(np.fft.fftfreq(m_rows), np.fft.fftfreq(m_cols), indexing="ij")
+    amp = 1.0 + np.cos(2 * np.pi * ky) + 0.5 * np.cos(4 * np.pi * kx) ** 2 + ky**2 + kx**2  # even, > 0
+    half = (m_rows, m_cols // 2 + 1, 2)
+    responses = []
+    for i in range(int(np.prod(half))):
+        unit = np.zeros(int(np.prod(half)))
+        unit[i] = 1.0
+        spectrum = ex.hermitian_noise(unit.reshape(half), m_cols) * amp[:, : m_cols // 2 + 1]
+        responses.append(ex.synthesize(spectrum, m_cols, m_rows, m_cols).ravel())
+    jac = np.array(responses).T
+    yy, xx = np.meshgrid(np.arange(m_rows), np.arange(m_cols), indexing="ij")
+    sy = yy.ravel()[:, None] - yy.ravel()[None, :]
+    sx = xx.ravel()[:, None] - xx.ravel()[None, :]
+    phase = 2 * np.pi * (ky.ravel()[None, None, :] * sy[..., None] + kx.ravel()[None, None, :] * sx[..., None])
+    expected = (amp.ravel() ** 2 * np.cos(phase)).sum(axis=-1)
+    np.testing.assert_allclose(jac @ jac.T, expected, rtol=0, atol=1e-12 * expected.max())
+
+
 # --- Stein ------------------------------------------------------------------------------
 
 

@@ -101,6 +101,45 @@ def _complex_normals(seed: int, process: int, shape) -> np.ndarray:
     return np.ascontiguousarray(pairs).view(np.complex128)[..., 0]
 
 
+def hermitian_noise(pairs: np.ndarray, m_cols: int) -> np.ndarray:
+    r"""Hermitian white noise on the half spectrum, from pairs of standard normals.
+
+    ``pairs`` has shape (m_rows, m_cols // 2 + 1, 2) (both sizes even). Returns complex
+    :math:`\eta_k` for frequencies :math:`k = (k_1, k_2)`, :math:`0 \le k_2 \le m_{cols}/2`,
+    such that its Hermitian extension :math:`\eta_{-k} = \bar\eta_k` has
+    :math:`E|\eta_k|^2 = 1` and independent components: :math:`(A + iB)/\sqrt 2` at every
+    frequency, but real (:math:`\eta = A`) at the four self-conjugate ones, and in the columns
+    :math:`k_2 = 0` and :math:`m_{cols}/2` rows :math:`k_1 > m_{rows}/2` are the conjugates of
+    rows :math:`m_{rows} - k_1` (their own draws are not used). ``pairs`` is overwritten.
+    """
+    m_rows = pairs.shape[0]
+    eta = np.ascontiguousarray(pairs).view(np.complex128)[..., 0]
+    eta *= math.sqrt(0.5)
+    for col in (0, m_cols // 2):
+        column = eta[:, col]
+        for row in (0, m_rows // 2):
+            column[row] = column[row].real * math.sqrt(2.0)
+        column[m_rows // 2 + 1 :] = np.conj(column[1 : m_rows // 2][::-1])
+    return eta
+
+
+def synthesize(spectrum: np.ndarray, m_cols: int, rows: int, cols: int, workers: int = 1) -> np.ndarray:
+    r"""The real field :math:`y(x) = \sum_k X_k e^{2\pi i\, k \cdot x / m}` from its half
+    spectrum ``X`` (shape (m_rows, m_cols // 2 + 1), Hermitian in the sense of
+    :func:`hermitian_noise`), at the first ``rows`` x ``cols`` nodes of the periodic grid.
+
+    With :math:`X_k = a_k \eta_k` (a_k >= 0 and even, a_{-k} = a_k; eta from
+    :func:`hermitian_noise`), y is Gaussian with
+    :math:`\operatorname{Cov}[y(x), y(x + s)] = \sum_k a_k^2 \cos(2\pi\, k \cdot s / m)`
+    over the whole grid; a_k = sqrt(lambda_k / M) realises the circulant with eigenvalues
+    lambda_k on M nodes exactly (Wood & Chan 1994). The inverse transform runs along the
+    columns of the spectrum first, then along the rows that are needed only. ``spectrum`` is
+    overwritten.
+    """
+    half = sfft.ifft(spectrum, axis=0, norm="forward", overwrite_x=True, workers=workers)
+    return sfft.irfft(half[:rows], n=m_cols, axis=1, norm="forward", workers=workers)[:, :cols]
+
+
 def _sqrt_eigenvalues(eigenvalues: np.ndarray, what: str) -> np.ndarray:
     """sqrt of a circulant's eigenvalues, in place; rounding-level negatives become 0.
 
@@ -119,7 +158,7 @@ def _sqrt_eigenvalues(eigenvalues: np.ndarray, what: str) -> np.ndarray:
 
 
 def _even_fast_len(target: float) -> int:
-    """The smallest even 5-smooth integer >= target (fast for scipy.fft)."""
+    """The smallest even integer >= target whose half scipy.fft finds fast (2, 3, 5, 7, 11-smooth)."""
     return 2 * sfft.next_fast_len(max(1, math.ceil(target / 2)))
 
 
@@ -282,7 +321,8 @@ def stein_grid(shape, hurst: float):
     The spacing (Stein's units per pixel) makes the terrain's diagonal 1, so every pair of its
     points is within the range r <= 1 where c(r) = c0 - r^alpha + c2 r^2. The periodic grid
     has ``m >= (n - 1) + R / spacing`` nodes along an axis of n pixels (periods P >= side + R),
-    so that no periodic image of c reaches a lag inside the terrain; each m is even and 5-smooth.
+    so that no periodic image of c reaches a lag inside the terrain; each m is even and a fast
+    FFT size.
     """
     rows, cols = shape
     diagonal = math.hypot(rows - 1, cols - 1)
@@ -337,8 +377,10 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtyp
 
     .. math:: \operatorname{Var}[f(x + h) - f(x)] = \sigma^2 (|h| / L)^{2H}
 
-    exactly, for every lag h in pixels. The frequency normals are process 5 at (row, col) of the
-    periodic grid; Z1, Z2 are the pair of process 5 at node (row -1, col 0). R = 2 for
+    exactly, for every lag h in pixels. Y is :func:`synthesize` with a_k = sqrt(lambda_k / M),
+    lambda the eigenvalues of :func:`stein_grid`'s embedding; its noise is
+    :func:`hermitian_noise` of the normals of process 5 at node (k1, k2) of the half spectrum,
+    and Z1, Z2 are the pair of process 5 at node (row -1, col 0). R = 2 for
     H > 0.75 makes the periodic grid (1 + 2 sqrt 2)^2 ~ 15 times the terrain (for a square),
     against (1 + sqrt 2)^2 ~ 6 times for R = 1. ``net`` is ignored.
 
@@ -361,18 +403,18 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtyp
     spacing, grid = stein_grid((rows, cols), hurst)
     sqrt_eigen = _stein_sqrt_eigenvalues(hurst, spacing, grid, _workers(threads))
     m_rows, m_cols = grid
-    xi = _complex_normals(seed, PROCESS_STEIN, grid)
-    # Multiply by sqrt(lambda / M), unfolding the even quarter, a block of rows at a time.
-    fold_r = np.minimum(np.arange(m_rows), m_rows - np.arange(m_rows))
-    fold_c = np.minimum(np.arange(m_cols), m_cols - np.arange(m_cols))
+    pairs = _core.normals(seed, PROCESS_STEIN, (0, 0, m_rows, m_cols // 2 + 1), 2)
+    spectrum = hermitian_noise(pairs, m_cols)
+    del pairs
+    # a_k = sqrt(lambda_k / M), unfolding the even quarter along the rows, a block at a time.
+    fold = np.minimum(np.arange(m_rows), m_rows - np.arange(m_rows))
     norm = 1.0 / math.sqrt(m_rows * m_cols)
-    block = max(1, (1 << 22) // m_cols)
+    block = max(1, (1 << 18) // spectrum.shape[1])
     for start in range(0, m_rows, block):
         stop = min(start + block, m_rows)
-        xi[start:stop] *= sqrt_eigen[fold_r[start:stop]][:, fold_c] * norm
-    field = sfft.fft2(xi, overwrite_x=True, workers=_workers(threads))
-    field = field[:rows, :cols].real.copy()
-    del xi
+        spectrum[start:stop] *= sqrt_eigen[fold[start:stop]] * norm
+    field = synthesize(spectrum, m_cols, rows, cols, _workers(threads))
+    del spectrum
     field -= field[0, 0]
     z1, z2 = _core.normals(seed, PROCESS_STEIN, (-1, 0, 1, 1), 2)[0, 0]
     c2 = stein_constants(hurst)[2]
@@ -405,7 +447,7 @@ def spectral_power(grid, hurst: float) -> np.ndarray:
 def spectral_variogram(power: np.ndarray, lags, axis: str) -> np.ndarray:
     r"""Exact expected mean squared increment of the spectral field along a grid axis.
 
-    For ``f = Re FFT(sqrt(P) xi)`` with standard complex normals xi,
+    For the unit-amplitude field of :func:`synthesize` with a_k = sqrt(P(k)),
 
     .. math:: E[(f(x + h) - f(x))^2] = 2 \sum_k P(k)\,(1 - \cos(k \cdot h))
 
@@ -429,12 +471,13 @@ def spectral_norm_lags(shape) -> np.ndarray:
 def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
     r"""An FBS by FFT spectral synthesis (Saupe 1988): method ``"spectral"``, an approximation.
 
-    On the periodic grid of the smallest even 5-smooth sizes covering the shape,
+    On the periodic grid of the smallest even fast FFT sizes covering the shape,
 
-    .. math:: f = a\, \operatorname{Re}\, \mathrm{FFT}\!\left(\sqrt{P}\, \xi\right)
+    .. math:: f(x) = a \sum_k \sqrt{P(k)}\, \eta_k\, e^{i k \cdot x}
 
-    with P of :func:`spectral_power` and standard complex normals xi (process 6, one per
-    frequency). The field is periodic over the grid, its large lags lack the frequencies below
+    (:func:`synthesize`) with P of :func:`spectral_power` and Hermitian white noise eta
+    (:func:`hermitian_noise` of the normals of process 6 on the half spectrum), so that
+    Cov[f(x), f(x + s)] = a^2 sum_k P(k) cos(k . s). The field is periodic over the grid, its large lags lack the frequencies below
     the grid's fundamental, and its small lags lack those above Nyquist, so its mean squared
     increment follows ``|h|^(2H)`` only in between (docs/exact-generators.md gives the numbers).
 
@@ -465,9 +508,11 @@ def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, d
             target = model.increment_variance(lags / geometry.reference_length, 0.0)
             log_ratio.append(np.log(target) - np.log(spectral_variogram(power, lags, axis)))
     amplitude = math.exp(0.5 * float(np.mean(np.concatenate(log_ratio))))
-    xi = _complex_normals(seed, PROCESS_SPECTRAL, grid)
-    xi *= np.sqrt(power, out=power)
+    m_cols = grid[1]
+    pairs = _core.normals(seed, PROCESS_SPECTRAL, (0, 0, grid[0], m_cols // 2 + 1), 2)
+    spectrum = hermitian_noise(pairs, m_cols)
+    del pairs
+    spectrum *= np.sqrt(power[:, : m_cols // 2 + 1]) * amplitude
     del power
-    field = sfft.fft2(xi, overwrite_x=True, workers=_workers(threads))
-    field = field[:rows, :cols].real * amplitude
+    field = synthesize(spectrum, m_cols, rows, cols, _workers(threads))
     return _finish(field, geometry, dtype)
