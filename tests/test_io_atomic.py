@@ -8,7 +8,7 @@ import pytest
 import rasterio.shutil
 import xarray as xr
 
-from anisoterrain.io import envi, geotiff, netcdf_zarr, npy, raster16, read_dem, write_dem
+from anisoterrain.io import envi, geotiff, mesh, netcdf_zarr, npy, raster16, read_dem, write_dem
 
 HEIGHTS = np.add.outer(np.arange(20.0), 0.5 * np.arange(30.0)).astype(np.float32)
 OUTPUTS = {  # the files each format writes for the name "dem<ext>"
@@ -50,7 +50,7 @@ FAILURES = {
     ".png": lambda mp: _fail_after(mp, raster16, "write_sidecar"),
     ".r16": lambda mp: _fail_after(mp, raster16, "write_sidecar"),
     ".hdr": lambda mp: _fail_after(mp, envi, "envi_header"),
-    ".obj": lambda mp: _fail_after(mp, np, "savetxt", calls=2),  # after the vertices, with the faces
+    ".obj": lambda mp: _fail_after(mp, mesh, "_write_rows", calls=2),  # after the vertices, with the faces
     ".glb": lambda mp: _fail_after(mp, pygltflib.GLTF2, "save_binary"),
     ".nc": lambda mp: _fail_after(mp, xr.Dataset, "to_netcdf"),
     ".zarr": lambda mp: _fail_after(mp, netcdf_zarr.ZarrWriter, "_write"),
