@@ -37,6 +37,9 @@ def _files(folder):
 def test_registry_lists_every_promised_extension():
     assert set(FORMATS) == {".tif", ".tiff", ".npy", ".png", ".r16", ".hdr", ".dat", ".obj", ".glb", ".nc", ".zarr"}
     assert format_for("A/B/DEM.TIF") is FORMATS[".tif"]
+    reader, writer = FORMATS[".tif"]  # an (reader, writer) pair, with two extra attributes
+    assert (reader.__name__, writer.__name__) == ("read_geotiff", "write_geotiff")
+    assert FORMATS[".obj"].reader is None and FORMATS[".zarr"].streaming is not None
     assert format_for("big.zarr/") is FORMATS[".zarr"]
     with pytest.raises(ValueError, match=r"unsupported output extension '\.xyz'.*\.glb.*\.zarr"):
         format_for("dem.xyz")

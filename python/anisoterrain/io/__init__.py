@@ -42,18 +42,26 @@ from .raster16 import read_png16, read_r16, write_png16, write_r16
 __all__ = ["FORMATS", "Format", "Raster", "format_for", "read_dem", "write_dem", "open_raster_writer"]
 
 
-class Format(typing.NamedTuple):
-    """One entry of :data:`FORMATS`.
-
-    ``reader(path) -> Raster`` (None for write-only formats); ``writer(path, raster, *,
-    force=False, **options)``; ``streaming``: the :class:`~._stream.WindowWriter` subclass of
-    :func:`open_raster_writer`, or None; ``description``: a short name for messages.
-    """
-
+class _ReaderWriter(typing.NamedTuple):
     reader: typing.Callable | None
     writer: typing.Callable
-    streaming: type | None = None
-    description: str = ""
+
+
+class Format(_ReaderWriter):
+    """One entry of :data:`FORMATS`: the pair ``(reader, writer)``, plus two attributes.
+
+    ``reader(path) -> Raster`` (None for write-only formats); ``writer(path, raster, *,
+    force=False, **options)``. Attributes: ``streaming``, the
+    :class:`~anisoterrain.io._stream.WindowWriter` subclass that :func:`open_raster_writer`
+    uses (or None), and ``description``, a short name for messages. It unpacks as a pair:
+    ``reader, writer = FORMATS[".tif"]``.
+    """
+
+    def __new__(cls, reader, writer, streaming=None, description=""):
+        self = super().__new__(cls, reader, writer)
+        self.streaming = streaming
+        self.description = description
+        return self
 
 
 _GEOTIFF = Format(read_geotiff, write_geotiff, GeoTiffWriter, "GeoTIFF")
