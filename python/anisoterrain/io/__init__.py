@@ -1,18 +1,18 @@
 """Read and write DEMs in every format anisoterrain supports; the extension picks the format.
 
-================  =========================================================  ======  =========
-extension         format                                                     read    streaming
-================  =========================================================  ======  =========
+================  ==========================================================  ======  =========
+extension         format                                                      read    streaming
+================  ==========================================================  ======  =========
 .tif, .tiff       GeoTIFF (float32, tiled, DEFLATE, BigTIFF, overviews, COG)  yes     yes
-.npy (+ .json)    NumPy array with a JSON sidecar                            yes     no
-.png (+ .json)    16-bit grayscale PNG, quantised, with a JSON sidecar       yes     no
-.r16 (+ .json)    RAW uint16 little-endian (Unity/Unreal), JSON sidecar      yes     no
-.hdr / .dat       ENVI (float32 raw + text header with ``map info``)         yes     no
-.obj              Wavefront OBJ triangle mesh                                no      no
-.glb              binary glTF 2.0 triangle mesh                              no      no
-.nc               NetCDF-4 through xarray (h5netcdf engine)                  yes     no
-.zarr             Zarr store through xarray                                  yes     yes
-================  =========================================================  ======  =========
+.npy (+ .json)    NumPy array with a JSON sidecar                             yes     no
+.png (+ .json)    16-bit grayscale PNG, quantised, with a JSON sidecar        yes     no
+.r16 (+ .json)    RAW uint16 little-endian (Unity/Unreal), JSON sidecar       yes     no
+.hdr / .dat       ENVI (float32 raw + text header with ``map info``)          yes     no
+.obj              Wavefront OBJ triangle mesh                                 no      no
+.glb              binary glTF 2.0 triangle mesh                               no      no
+.nc               NetCDF-4 through xarray (h5netcdf engine)                   yes     no
+.zarr             Zarr store through xarray                                   yes     yes
+================  ==========================================================  ======  =========
 
 Conventions shared by every format: a DEM is an ``xarray.DataArray`` with dims ``("y", "x")``,
 coordinates in meters with y increasing with the row index (as :func:`anisoterrain.generate`
