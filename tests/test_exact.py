@@ -481,3 +481,8 @@ def test_explicit_world_scale_refused(method):
     model = at.CFBS(0.3, 0.6) if method == "exact" else at.FBS(0.5)
     with pytest.raises(ValueError, match=r"world_scale.*bounded domain.*method='mpd'"):
         at.generate(model, 33, seed=1, method=method, world_scale=64)
+
+
+def test_grid_too_big_for_memory_is_refused():
+    with pytest.raises(ValueError, match=r"periodic grid of \d+ x \d+ for method='stein'.*GiB.*method='mpd'"):
+        at.generate(at.FBS(0.9), 60000, seed=1, method="stein")

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections import OrderedDict
 
 import numpy as np
 import scipy.fft as sfft
@@ -86,6 +87,21 @@ def _require_bounded(geometry: Geometry, method: str):
         raise ValueError(
             f"world_scale cannot be used with method={method!r}: the exact and spectral methods generate "
             "one bounded domain (the given shape), not an unbounded world; world_scale applies to method='mpd'"
+        )
+
+
+def _check_memory(nbytes: float, method: str, shape, grid):
+    """Refuse, with a ValueError, a periodic grid whose arrays would not fit in physical memory
+    (the random draws are allocated in Rust, where an allocation failure aborts the process)."""
+    try:
+        physical = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return
+    if nbytes > 0.8 * physical:
+        raise ValueError(
+            f"shape {tuple(shape)} needs a periodic grid of {grid[0]} x {grid[1]} for method={method!r}, "
+            f"about {nbytes / 2**30:.1f} GiB, more than this machine's {physical / 2**30:.1f} GiB of memory; "
+            "use a smaller shape or method='mpd'"
         )
 
 
@@ -360,6 +376,24 @@ def _stein_sqrt_eigenvalues(hurst: float, spacing: float, grid, workers: int = 1
     return _sqrt_eigenvalues(eigen, f"Stein's covariance (H = {hurst:g})")
 
 
+# The eigenvalues depend on (H, shape) only: keep the last two, read-only, for runs over seeds.
+_EIGEN_CACHE: OrderedDict = OrderedDict()
+_EIGEN_CACHE_SIZE = 2
+
+
+def _stein_sqrt_eigenvalues_cached(hurst: float, spacing: float, grid, workers: int) -> np.ndarray:
+    key = (float(hurst), float(spacing), tuple(grid))
+    if key in _EIGEN_CACHE:
+        _EIGEN_CACHE.move_to_end(key)
+        return _EIGEN_CACHE[key]
+    value = _stein_sqrt_eigenvalues(hurst, spacing, grid, workers)
+    value.flags.writeable = False
+    _EIGEN_CACHE[key] = value
+    while len(_EIGEN_CACHE) > _EIGEN_CACHE_SIZE:
+        _EIGEN_CACHE.popitem(last=False)
+    return value
+
+
 def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
     r"""An exact isotropic FBS by Stein's (2002) method: method ``"stein"``.
 
@@ -387,8 +421,8 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtyp
     Raises
     ------
     ValueError
-        For a model that is not an FBS, an explicit ``world_scale``, or (never expected) a
-        clearly negative embedding eigenvalue.
+        For a model that is not an FBS, an explicit ``world_scale``, a periodic grid that would
+        not fit in memory, or (never expected) a clearly negative embedding eigenvalue.
     """
     if not isinstance(model, FBS):
         raise ValueError(
@@ -401,7 +435,9 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtyp
         return np.zeros((1, 1), dtype=dtype)
     hurst = model.hurst
     spacing, grid = stein_grid((rows, cols), hurst)
-    sqrt_eigen = _stein_sqrt_eigenvalues(hurst, spacing, grid, _workers(threads))
+    # The half spectrum (complex) and the eigenvalues' quarter, with some room for temporaries.
+    _check_memory(1.25 * (16 * grid[0] * (grid[1] // 2 + 1) + 2 * grid[0] * grid[1]), "stein", (rows, cols), grid)
+    sqrt_eigen = _stein_sqrt_eigenvalues_cached(hurst, spacing, grid, _workers(threads))
     m_rows, m_cols = grid
     pairs = _core.normals(seed, PROCESS_STEIN, (0, 0, m_rows, m_cols // 2 + 1), 2)
     spectrum = hermitian_noise(pairs, m_cols)
@@ -491,7 +527,8 @@ def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, d
     Raises
     ------
     ValueError
-        For a model that is not an FBS or an explicit ``world_scale``.
+        For a model that is not an FBS, an explicit ``world_scale`` or a grid that would not
+        fit in memory.
     """
     if not isinstance(model, FBS):
         raise ValueError(f"method='spectral' generates an isotropic FBS; got a {type(model).__name__}")
@@ -500,6 +537,7 @@ def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, d
     if rows == 1 and cols == 1:
         return np.zeros((1, 1), dtype=dtype)
     grid = (_even_fast_len(rows), _even_fast_len(cols))
+    _check_memory(40.0 * grid[0] * grid[1], "spectral", (rows, cols), grid)
     power = spectral_power(grid, model.hurst)
     log_ratio = []
     for axis, side in (("x", cols), ("y", rows)):
