@@ -252,6 +252,12 @@ def test_reference_length_scales_heights():
     np.testing.assert_allclose(b.values, a.values * 2**0.5, rtol=1e-12, atol=1e-14)
 
 
+def test_regenerated_window_of_a_relief_terrain_matches():
+    dem = at.generate(at.CFBS(0.3, 0.6, azimuth=10), (60, 70), seed=2, relief=500.0)
+    part = at.regenerate(dem.attrs, window=(10, 20, 15, 25))
+    assert part.values.tobytes() == dem.values[10:25, 20:45].tobytes()
+
+
 def test_attrs_regenerate_exactly():
     dem = at.generate(at.FBS(0.35), (40, 50), seed=77, net="diamond-square", relief=100.0, window=(3, 4, 20, 30))
     again = at.regenerate(dem.attrs)

@@ -268,11 +268,15 @@ def to_dataarray(heights, geometry, *, pixel_size, attrs):
 def regenerate(attrs, **overrides):
     """Generate again from the attributes of a terrain made by :func:`generate`.
 
-    ``overrides`` replace keyword arguments (for example a different ``window``).
+    ``overrides`` replace keyword arguments (for example another ``window``). A terrain
+    rescaled by ``relief`` is rescaled with its recorded height scale and offset, so any
+    window of it matches the original (a fresh ``relief=`` override rescales anew).
 
     >>> import anisoterrain as at
-    >>> dem = at.generate(at.CFBS(0.3, 0.6), (33, 40), seed=5)
+    >>> dem = at.generate(at.CFBS(0.3, 0.6), (33, 40), seed=5, relief=100.0)
     >>> bool((at.regenerate(dem.attrs) == dem).all())
+    True
+    >>> bool((at.regenerate(dem.attrs, window=(3, 4, 5, 6)) == dem[3:8, 4:10]).all())
     True
     """
     attrs = dict(getattr(attrs, "attrs", attrs))
@@ -285,12 +289,18 @@ def regenerate(attrs, **overrides):
             pixel_size=float(attrs["pixel_size"]),
             window=tuple(int(v) for v in attrs["window"]),
             dtype=attrs["dtype"],
-            relief=None if attrs["relief"] == "none" else float(attrs["relief"]),
             reference_length=float(attrs["reference_length_m"]),
             world_scale=int(attrs["world_scale"]),
         )
         shape = tuple(int(v) for v in attrs["shape"])
+        relief = None if attrs["relief"] == "none" else float(attrs["relief"])
+        scale, offset = float(attrs["height_scale"]), float(attrs["height_offset"])
     except KeyError as missing:
         raise ValueError(f"these attributes were not written by anisoterrain.generate: no {missing}") from None
     kwargs.update(overrides)
-    return generate(model, shape, **kwargs)
+    if "relief" in overrides or relief is None:
+        return generate(model, shape, **kwargs)
+    dem = generate(model, shape, **kwargs)
+    apply_relief(dem.values, scale, offset)
+    dem.attrs.update(relief=relief, height_scale=scale, height_offset=offset)
+    return dem

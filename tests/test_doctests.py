@@ -1,0 +1,18 @@
+"""The docstring examples are tests too."""
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = [
+    "anisoterrain.models",
+    "anisoterrain.generate",
+    "anisoterrain.chunked",
+]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0

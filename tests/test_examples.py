@@ -1,0 +1,29 @@
+"""Every script of the examples gallery runs (the picture-making ones at a small size)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+# (script, arguments): arguments keep the run small; "{tmp}" is a scratch folder.
+RUNS = {
+    "quickstart.py": ["{tmp}"],
+    "chunked_dask.py": ["1025"],
+    "seamless_tiles.py": ["{tmp}/tiles"],
+    "unbounded_world.py": [],
+}
+
+
+def test_every_example_is_listed():
+    scripts = {p.name for p in EXAMPLES.glob("*.py")}
+    assert scripts == set(RUNS), "add new examples to RUNS"
+
+
+@pytest.mark.parametrize("script", sorted(RUNS))
+def test_example_runs(script, tmp_path):
+    args = [a.format(tmp=tmp_path) for a in RUNS[script]]
+    done = subprocess.run([sys.executable, str(EXAMPLES / script), *args], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
