@@ -1,0 +1,34 @@
+"""What a SAR sees of a DEM: simulated images, raw echoes, focusing and impulse responses.
+
+* :func:`simulate` -- the image of a DEM (layover, shadow, foreshortening; beta0, sigma0,
+  gamma0; speckle), on the DEM's grid or in (azimuth, slant range) cells;
+* :func:`geometry` -- the radar geometry of every node (slant range, local incidence, masks);
+* :func:`point_echo`, :func:`scene_echo` -- stripmap raw data of point targets or of a DEM;
+* :func:`range_doppler` -- focusing by the range-Doppler algorithm;
+* :func:`impulse_response` -- resolution, PSLR and ISLR of a focused point target.
+"""
+
+from .backscatter import cosine_law, muhleman
+from .geometry import LAYOVER, MASK_CODES, SHADOW, Sensor, geometry
+from .image import simulate, to_db
+from .speckle import apply_speckle, speckle_factors
+
+__all__ = [
+    "LAYOVER",
+    "SHADOW",
+    "MASK_CODES",
+    "Sensor",
+    "geometry",
+    "simulate",
+    "to_db",
+    "muhleman",
+    "cosine_law",
+    "apply_speckle",
+    "speckle_factors",
+]
+
+from .echo import Radar, point_echo, scene_echo  # noqa: E402
+from .focus import range_doppler  # noqa: E402
+from .irf import impulse_response  # noqa: E402
+
+__all__ += ["Radar", "point_echo", "scene_echo", "range_doppler", "impulse_response"]

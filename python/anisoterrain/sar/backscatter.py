@@ -1,0 +1,106 @@
+"""Backscatter models: the normalized radar cross section sigma0 of a facet from its local incidence.
+
+Both models give sigma0 per unit (true) surface area, linear (not dB), for a local incidence
+theta in radians; facets that face away from the sensor (theta >= 90 deg) return nothing, 0.
+
+References
+----------
+Muhleman, D. O. (1964). Radar scattering from Venus and the Moon. The Astronomical Journal
+69(1), 34-41.
+Ulaby, F. T., Moore, R. K. & Fung, A. K. (1982). Microwave Remote Sensing, vol. II, ch. 12
+(the cosine law).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._checks import finite, positive
+
+__all__ = ["muhleman", "cosine_law", "MODELS", "resolve_model"]
+
+
+def _facing(theta, law):
+    """``law(cos, sin)`` of |theta| where the facet faces the sensor (|theta| < pi/2), else 0."""
+    t = np.abs(np.asarray(theta, dtype=np.float64))
+    facing = t < np.pi / 2
+    t = np.where(facing, t, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(facing, law(np.cos(t), np.sin(t)), 0.0)
+
+
+def muhleman(theta):
+    """Muhleman's (1964) backscatter law.
+
+    .. math:: \\sigma^0(\\theta) = \\frac{0.0118 \\cos\\theta}{(\\sin\\theta + 0.111 \\cos\\theta)^3}
+
+    Parameters
+    ----------
+    theta : array_like
+        Local incidence angle, radians (its absolute value is used).
+
+    Returns
+    -------
+    ndarray
+        sigma0, linear; 0 for |theta| >= pi/2.
+
+    Examples
+    --------
+    >>> round(float(muhleman(0.0)), 4)  # 0.0118 / 0.111**3
+    8.6281
+    """
+    return _facing(theta, lambda c, s: 0.0118 * c / (s + 0.111 * c) ** 3)
+
+
+def cosine_law(theta, k=1.0, n=2.0):
+    """The cosine law sigma0 = k cos^n(theta) (n = 2: Lambert's law for backscatter).
+
+    Parameters
+    ----------
+    theta : array_like
+        Local incidence angle, radians (its absolute value is used).
+    k : float
+        sigma0 at normal incidence (> 0).
+    n : float
+        Exponent (>= 0).
+
+    Returns
+    -------
+    ndarray
+        sigma0, linear; 0 for |theta| >= pi/2.
+
+    Examples
+    --------
+    >>> round(float(cosine_law(np.pi / 3, k=0.5, n=2)), 6)
+    0.125
+    """
+    k = positive("k", k)
+    n = finite("n", n)
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n!r}")
+    return _facing(theta, lambda c, s: k * c**n)
+
+
+#: The named models, for ``backscatter="..."``.
+MODELS = {"muhleman": muhleman, "cosine": cosine_law}
+
+
+def resolve_model(backscatter, params=None):
+    """A callable theta -> sigma0 from a model name (with its parameters) or a callable."""
+    params = dict(params or {})
+    if callable(backscatter):
+        if params:
+            return lambda theta: backscatter(theta, **params)
+        return backscatter
+    if backscatter not in MODELS:
+        raise ValueError(f"backscatter must be one of {sorted(MODELS)} or a callable, got {backscatter!r}")
+    model = MODELS[backscatter]
+    if backscatter == "muhleman" and params:
+        raise ValueError(f"the muhleman model takes no parameters, got {sorted(params)}")
+    if backscatter == "cosine":
+        unknown = set(params) - {"k", "n"}
+        if unknown:
+            raise ValueError(f"the cosine model takes k and n, got {sorted(unknown)}")
+        cosine_law(0.0, **params)  # check the parameters now
+        return lambda theta: cosine_law(theta, **params)
+    return model

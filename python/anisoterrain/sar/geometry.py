@@ -1,0 +1,362 @@
+"""Side-looking radar geometry over a DEM: slant range, local incidence, layover and shadow.
+
+Conventions (the paper's axes, Xia et al. 2009, section 5): the DEM's columns (x) run along
+azimuth, the flight direction, and its rows (y) along ground range, with the sensor on the side
+of row 0 (the smallest y). ``look_azimuth`` (degrees, counter-clockwise from +x toward +y, as
+every azimuth in the package) is the horizontal direction from the sensor toward the scene; the
+default 90 deg is +y. The earth is flat, the orbit a straight line at height ``altitude`` above
+the datum z = 0, and every point is seen at zero Doppler, from the point of the track nearest
+to it. The track is placed so that the look angle to the scene centre, on the plane of the
+reference height (the DEM's mean height by default), is ``incidence``.
+
+For a node at horizontal position p with height z:
+
+* ground range g = G0 + (p - c) . u, with u the unit look direction, c the scene centre and
+  G0 = (altitude - z_ref) tan(incidence) the ground distance from the nadir track to c;
+* azimuth s = (p - c) . v, with v = (sin a, -cos a) the flight direction (+x by default);
+* slant range R = sqrt(g^2 + (altitude - z)^2) and look angle phi = atan2(g, altitude - z);
+* range slope z_g = grad z . u and the unit vector toward the sensor s_hat = (-sin phi u, cos phi),
+  so the cosine of the local incidence angle is
+  ``cos(theta_loc) = n . s_hat = (z_g sin(phi) + cos(phi)) / sqrt(1 + |grad z|^2)``;
+  ``local_incidence`` is that angle, with the sign of phi - atan(z_g): negative where the slope
+  facing the sensor is steeper than the look angle (the facet then lies over);
+* foreshortening F = (dR/dg) / (dR/dg on flat ground) = 1 - z_g / tan(phi): 1 on flat ground,
+  between 0 and 1 on slopes facing the sensor (compressed), negative in layover, above 1 on
+  slopes facing away (stretched).
+
+Masks (codes as in SNAP's layover-shadow mask): 1 layover, 2 shadow, 3 both. Each range line
+(the nodes of one azimuth) is scanned from near to far range (Kropatsch & Strobl 1990):
+
+* shadow: a node whose look angle does not exceed the largest look angle of the nodes nearer to
+  the sensor is hidden behind them;
+* layover, forward pass: a node whose slant range is not larger than that of some nearer node;
+  backward pass: a node whose slant range is not smaller than that of some farther node. Both
+  mark every node that shares its slant range with another one.
+
+References
+----------
+Kropatsch, W. G. & Strobl, D. (1990). The generation of SAR layover and shadow maps from
+digital elevation models. IEEE Trans. Geosci. Remote Sens. 28(1), 98-107.
+Curlander, J. C. & McDonough, R. N. (1991). Synthetic Aperture Radar: Systems and Signal
+Processing, ch. 8. Wiley.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ._checks import dem_array, finite, in_open_interval, positive
+
+__all__ = ["LAYOVER", "SHADOW", "MASK_CODES", "Sensor", "NodeGeometry", "node_geometry", "radar_masks", "geometry"]
+
+#: Mask bit of a node in layover.
+LAYOVER = 1
+#: Mask bit of a node in radar shadow.
+SHADOW = 2
+#: Meaning of each mask value.
+MASK_CODES = {0: "none", 1: "layover", 2: "shadow", 3: "layover and shadow"}
+
+# Exact unit vectors for the axis-aligned looks, so that a default look keeps x and y separate.
+_AXIS_LOOKS = {0: (1.0, 0.0), 90: (0.0, 1.0), 180: (-1.0, 0.0), 270: (0.0, -1.0)}
+
+
+@dataclasses.dataclass(frozen=True)
+class Sensor:
+    """A side-looking sensor over flat earth.
+
+    Parameters
+    ----------
+    altitude : float
+        Height of the track above the datum z = 0, meters (> 0; 700 km by default).
+    incidence : float
+        Look angle at the scene centre on the reference plane, degrees, in (0, 90).
+    look_azimuth : float
+        Horizontal look direction, degrees counter-clockwise from +x (columns) toward +y
+        (rows); 90 (the default) looks toward +y with the flight along +x.
+    """
+
+    altitude: float = 700e3
+    incidence: float = 35.0
+    look_azimuth: float = 90.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "altitude", positive("altitude", self.altitude, " (meters)"))
+        object.__setattr__(self, "incidence", in_open_interval("incidence", self.incidence, 0, 90, " degrees"))
+        object.__setattr__(self, "look_azimuth", finite("look_azimuth", self.look_azimuth, " (degrees)") % 360.0)
+
+    @property
+    def look(self):
+        """Unit look direction u = (u_x, u_y) on the ground."""
+        exact = _AXIS_LOOKS.get(self.look_azimuth)
+        if exact is not None:
+            return exact
+        angle = math.radians(self.look_azimuth)
+        return math.cos(angle), math.sin(angle)
+
+    @property
+    def flight(self):
+        """Unit flight (azimuth) direction v = (sin a, -cos a) = (u_y, -u_x)."""
+        ux, uy = self.look
+        return uy, -ux
+
+    @property
+    def axis_aligned(self):
+        return self.look_azimuth in _AXIS_LOOKS
+
+
+def _lattice_spacing(direction, dy, dx):
+    """Spacing of the node lattice along a unit direction: 1 / sqrt((d_x/dx)^2 + (d_y/dy)^2)."""
+    return 1.0 / math.hypot(direction[0] / dx, direction[1] / dy)
+
+
+@dataclasses.dataclass
+class NodeGeometry:
+    """Radar geometry of every node of a grid (arrays of the grid's shape, NaN where invalid).
+
+    ``look_angle`` and ``local_incidence`` are in radians here; ``area`` is the facet's true
+    surface area dx dy sqrt(1 + |grad z|^2) and ``projected_area`` its area projected onto the
+    plane perpendicular to the look direction, dx dy (z_g sin(phi) + cos(phi)) (Small 2011).
+    """
+
+    azimuth: np.ndarray
+    ground_range: np.ndarray
+    slant_range: np.ndarray
+    look_angle: np.ndarray
+    cos_local: np.ndarray
+    local_incidence: np.ndarray
+    foreshortening: np.ndarray
+    area: np.ndarray
+    projected_area: np.ndarray
+    valid: np.ndarray
+    mask: np.ndarray
+    reference_height: float
+    nadir_distance: float
+
+    def crop(self, pad):
+        """The same geometry without a border of ``pad`` nodes."""
+        if pad == 0:
+            return self
+        inner = (slice(pad, -pad), slice(pad, -pad))
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return NodeGeometry(**{k: (v[inner] if isinstance(v, np.ndarray) else v) for k, v in fields.items()})
+
+
+def horizontal_coordinates(shape, dy, dx, sensor, *, centre, nadir_distance, offset=(0, 0)):
+    """Azimuth s and ground range g (meters) of the nodes of a grid.
+
+    Node (i, j) sits at (x, y) = ((j + offset[1]) dx, (i + offset[0]) dy); ``centre`` is the
+    scene centre (x, y) and ``nadir_distance`` G0 the ground distance from the track to it.
+    """
+    ux, uy = sensor.look
+    vx, vy = sensor.flight
+    x = (np.arange(shape[1], dtype=np.float64) + offset[1]) * dx - centre[0]
+    y = (np.arange(shape[0], dtype=np.float64) + offset[0]) * dy - centre[1]
+    ground = nadir_distance + (x[None, :] * ux + y[:, None] * uy)
+    azimuth = x[None, :] * vx + y[:, None] * vy
+    return np.broadcast_to(azimuth, shape).copy(), np.broadcast_to(ground, shape).copy()
+
+
+def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 0), centre=None, line_spacing=None):
+    """Radar geometry of every node of ``heights`` (see the module docstring for the formulas).
+
+    Parameters
+    ----------
+    heights : ndarray (rows, cols)
+        Heights in meters; NaN marks missing nodes.
+    dy, dx : float
+        Row and column spacing, meters.
+    sensor : Sensor
+    reference_height : float, optional
+        Height of the plane on which the centre look angle is ``sensor.incidence``; the mean
+        of the finite heights by default.
+    offset : (int, int)
+        Grid index of node (0, 0) in the scene (negative for a padded border).
+    centre : (float, float), optional
+        Scene centre (x, y) in meters; the middle of this grid by default.
+    line_spacing : float, optional
+        Width of the azimuth bins that make range lines when the look is not along a grid
+        axis; the lattice spacing along the flight direction by default.
+    """
+    rows, cols = heights.shape
+    if centre is None:
+        centre = ((offset[1] + (cols - 1) / 2) * dx, (offset[0] + (rows - 1) / 2) * dy)
+    finite_heights = heights[np.isfinite(heights)]
+    if reference_height is None:
+        reference_height = float(finite_heights.mean())
+    reference_height = finite("reference_height", reference_height, " (meters)")
+    top = float(finite_heights.max())
+    if not sensor.altitude > max(top, reference_height):
+        raise ValueError(
+            f"altitude must be above the DEM's highest point and the reference height "
+            f"({max(top, reference_height):g} m), got {sensor.altitude:g}"
+        )
+    nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
+    azimuth, ground = horizontal_coordinates(heights.shape, dy, dx, sensor, centre=centre, nadir_distance=nadir, offset=offset)
+    if ground.min() <= 0:
+        raise ValueError(
+            f"the scene reaches the sensor's nadir track: incidence must be larger for a scene "
+            f"{ground.max() - ground.min():.0f} m wide in range at altitude {sensor.altitude:g} m, got {sensor.incidence:g}"
+        )
+    height_above = sensor.altitude - heights
+    slant = np.hypot(ground, height_above)
+    look_angle = np.arctan2(ground, height_above)
+    zy, zx = np.gradient(heights, dy, dx)
+    ux, uy = sensor.look
+    zg = zx * ux + zy * uy
+    norm = np.sqrt(1.0 + zx * zx + zy * zy)
+    sin_phi, cos_phi = np.sin(look_angle), np.cos(look_angle)
+    projected = zg * sin_phi + cos_phi
+    cos_local = projected / norm
+    unsigned = np.arccos(np.clip(cos_local, -1.0, 1.0))
+    local = np.where(look_angle - np.arctan(zg) < 0, -unsigned, unsigned)
+    valid = np.isfinite(heights) & np.isfinite(zx) & np.isfinite(zy)
+    if line_spacing is None:
+        line_spacing = _lattice_spacing(sensor.flight, dy, dx)
+    mask = radar_masks(azimuth, ground, look_angle, slant, sensor, valid=valid, line_spacing=line_spacing)
+    nan = ~valid
+    for array in (slant, look_angle, cos_local, local, projected, norm):
+        array[nan] = np.nan
+    return NodeGeometry(
+        azimuth=azimuth,
+        ground_range=ground,
+        slant_range=slant,
+        look_angle=look_angle,
+        cos_local=cos_local,
+        local_incidence=local,
+        foreshortening=1.0 - zg / np.tan(look_angle),
+        area=dx * dy * norm,
+        projected_area=dx * dy * projected,
+        valid=valid,
+        mask=mask,
+        reference_height=reference_height,
+        nadir_distance=nadir,
+    )
+
+
+def _line_scans(look, slant):
+    """Masks of lines laid out as a (lines, nodes) array ordered near to far (NaN = missing)."""
+    lines = look.shape[0]
+    minus = np.full((lines, 1), -np.inf)
+    plus = np.full((lines, 1), np.inf)
+    look_before = np.maximum.accumulate(np.concatenate([minus, np.nan_to_num(look[:, :-1], nan=-np.inf)], axis=1), axis=1)
+    slant_fill_low = np.nan_to_num(slant, nan=-np.inf)
+    slant_fill_high = np.nan_to_num(slant, nan=np.inf)
+    slant_before = np.maximum.accumulate(np.concatenate([minus, slant_fill_low[:, :-1]], axis=1), axis=1)
+    slant_after = np.minimum.accumulate(np.concatenate([slant_fill_high[:, 1:], plus], axis=1)[:, ::-1], axis=1)[:, ::-1]
+    shadow = look <= look_before
+    layover = (slant <= slant_before) | (slant >= slant_after)
+    return np.where(layover, LAYOVER, 0).astype(np.uint8) | np.where(shadow, SHADOW, 0).astype(np.uint8)
+
+
+# How to lay the grid out as (lines, near -> far) for each axis-aligned look, and back.
+_AXIS_LAYOUT = {
+    90: (lambda a: a.T, lambda m: m.T),
+    270: (lambda a: a.T[:, ::-1], lambda m: m[:, ::-1].T),
+    0: (lambda a: a, lambda m: m),
+    180: (lambda a: a[:, ::-1], lambda m: m[:, ::-1]),
+}
+
+
+def radar_masks(azimuth, ground, look_angle, slant, sensor, *, valid=None, line_spacing):
+    """Layover (1) and shadow (2) mask of every node by scanning range lines near to far.
+
+    For an axis-aligned look each grid column (or row) is a range line. Otherwise the nodes
+    are binned by azimuth into lines ``line_spacing`` wide and each line is ordered by ground
+    range. Missing nodes (``valid`` False) neither hide nor share a range, and get mask 0.
+    """
+    look = np.where(valid, look_angle, np.nan) if valid is not None else look_angle
+    slant = np.where(valid, slant, np.nan) if valid is not None else slant
+    if sensor.axis_aligned:
+        to_lines, from_lines = _AXIS_LAYOUT[int(sensor.look_azimuth)]
+        mask = from_lines(_line_scans(np.ascontiguousarray(to_lines(look)), np.ascontiguousarray(to_lines(slant))))
+    else:
+        line = np.rint((azimuth - azimuth.min()) / line_spacing).astype(np.int64).ravel()
+        order = np.lexsort((ground.ravel(), line))
+        line_sorted = line[order]
+        counts = np.bincount(line_sorted)
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        position = np.arange(line_sorted.size) - starts[line_sorted]
+        laid_look = np.full((counts.size, counts.max()), np.nan)
+        laid_slant = np.full_like(laid_look, np.nan)
+        laid_look[line_sorted, position] = look.ravel()[order]
+        laid_slant[line_sorted, position] = slant.ravel()[order]
+        scanned = _line_scans(laid_look, laid_slant)
+        mask = np.empty(line.size, dtype=np.uint8)
+        mask[order] = scanned[line_sorted, position]
+        mask = mask.reshape(azimuth.shape)
+    if valid is not None:
+        mask[~valid] = 0
+    return mask
+
+
+def geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look_azimuth=90.0, reference_height=None):
+    """Radar geometry of a DEM on its own grid: slant range, local incidence, masks.
+
+    Parameters
+    ----------
+    dem : ndarray or xarray.DataArray (rows, cols)
+        Heights in meters, rows along ground range (y), columns along azimuth (x).
+    pixel_size : float or (dy, dx), optional
+        Spacing in meters; read from a DataArray's coordinates when omitted.
+    altitude, incidence, look_azimuth : float
+        The sensor (see :class:`Sensor`).
+    reference_height : float, optional
+        Height of the plane where the centre look angle equals ``incidence`` (mean height).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``slant_range`` (m), ``ground_range`` (m from the nadir track), ``azimuth`` (m from the
+        scene centre), ``look_angle`` and ``local_incidence`` (degrees; the latter signed, see
+        the module docstring), ``foreshortening`` and ``mask`` (0 none, 1 layover, 2 shadow,
+        3 both), dims ("y", "x").
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = geometry(np.zeros((4, 5)), 10.0, incidence=30.0)
+    >>> bool((g.mask == 0).all()), round(float(g.local_incidence[2, 2]), 3)
+    (True, 30.0)
+    """
+    import xarray as xr
+
+    heights, (dy, dx), _ = dem_array(dem, pixel_size)
+    sensor = Sensor(altitude, incidence, look_azimuth)
+    geo = node_geometry(heights, dy, dx, sensor, reference_height=reference_height)
+    dims = ("y", "x")
+    coords = _grid_coords(dem, heights.shape, dy, dx)
+    return xr.Dataset(
+        {
+            "slant_range": (dims, geo.slant_range, {"units": "m"}),
+            "ground_range": (dims, geo.ground_range, {"units": "m"}),
+            "azimuth": (dims, geo.azimuth, {"units": "m"}),
+            "look_angle": (dims, np.degrees(geo.look_angle), {"units": "degrees"}),
+            "local_incidence": (dims, np.degrees(geo.local_incidence), {"units": "degrees"}),
+            "foreshortening": (dims, geo.foreshortening, {"units": "1"}),
+            "mask": (dims, geo.mask, {"flag_values": [0, 1, 2, 3], "flag_meanings": "none layover shadow layover_and_shadow"}),
+        },
+        coords=coords,
+        attrs=_sensor_attrs(sensor, geo),
+    )
+
+
+def _grid_coords(dem, shape, dy, dx):
+    """The DEM's own (y, x) coordinates, or row * dy and col * dx for a bare array."""
+    if hasattr(dem, "coords") and all(d in dem.coords for d in dem.dims[-2:]):
+        ydim, xdim = dem.dims[-2:]
+        return {"y": np.asarray(dem.coords[ydim].values), "x": np.asarray(dem.coords[xdim].values)}
+    return {"y": np.arange(shape[0]) * dy, "x": np.arange(shape[1]) * dx}
+
+
+def _sensor_attrs(sensor, geo):
+    return {
+        "altitude_m": sensor.altitude,
+        "incidence_deg": sensor.incidence,
+        "look_azimuth_deg": sensor.look_azimuth,
+        "reference_height_m": geo.reference_height,
+        "nadir_distance_m": geo.nadir_distance,
+        "mask_codes": "0 none, 1 layover, 2 shadow, 3 layover and shadow",
+    }

@@ -1,0 +1,525 @@
+"""SAR image simulation from a DEM: facet accumulation in (azimuth, slant range) cells.
+
+Every node of the DEM is the centre of a facet of dx x dy on the ground, with the normal of the
+surface there (central differences). A facet that is neither shadowed nor turned away from the
+sensor returns the power sigma0(theta_loc) * A, with A its true surface area and sigma0 from a
+backscatter model (times an optional per-node strength, for land cover). The power goes into
+the (azimuth, slant range) cells the facet covers: the facet's footprint in each coordinate,
+[min, max] over its four corners, is spread with bilinear (tent) weights, i.e. the bilinear
+weights w(t) = max(0, 1 - |t - k|) of cell k integrated over the footprint and divided by its
+width. A footprint that shrinks to a point gets plain bilinear weights; footprints that tile
+flat ground give every cell exactly its share, so a flat DEM gives a uniform image even where
+one facet covers several cells (slopes facing away) or several facets one cell (foreshortening).
+
+Per cell (Small 2011, with the slant-range reference area A_beta = delta_azimuth * delta_range):
+
+* beta0 = sum(sigma0 A) / A_beta (radar brightness);
+* sigma0 = beta0 sin(phi_ref), phi_ref the look angle of the cell on the reference plane
+  (the flat-earth, "ellipsoid" normalization; equal to the backscatter model on flat ground);
+* gamma0 = beta0 A_beta / sum(A_gamma) = sum(sigma0 A) / sum(A_gamma), A_gamma the facets' area
+  projected onto the plane perpendicular to the look direction (terrain flattening); on flat
+  ground sum(A_gamma) / A_beta = cot(phi).
+
+``geometry="slant"`` returns the cells; ``geometry="ground"`` samples them (bilinearly) at every
+DEM node's own azimuth and slant range, the way terrain-geocoded products are made, so layover
+shows on every node that shares a cell and shadow holds what its cells received.
+
+References
+----------
+Small, D. (2011). Flattening gamma: radiometric terrain correction for SAR imagery. IEEE
+Trans. Geosci. Remote Sens. 49(8), 3081-3093.
+Holecz, F., Meier, E., Piesbergen, J., Nuesch, D. & Moreira, J. (1994). Rigorous derivation of
+backscattering coefficients. CEOS SAR Calibration Workshop (area normalization by facets).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ._checks import dem_array, positive, positive_int
+from .backscatter import resolve_model
+from .geometry import LAYOVER, SHADOW, Sensor, _grid_coords, _lattice_spacing, _sensor_attrs, horizontal_coordinates, node_geometry
+from .speckle import apply_speckle
+
+__all__ = ["RADIOMETRY", "GEOMETRIES", "SlantImage", "slant_image", "simulate", "to_db"]
+
+#: The radiometric normalizations.
+RADIOMETRY = ("beta0", "sigma0", "gamma0")
+#: The output geometries.
+GEOMETRIES = ("ground", "slant")
+
+_PAD = 2  # border nodes added (odd reflection) so that the edge cells are fully covered
+_BAND_FACETS = 1 << 18  # facets per accumulation band
+_POINT = 1e-6  # footprints narrower than this (in cells) get point bilinear weights
+
+
+def _tent_cdf(x):
+    """Integral of the tent max(0, 1 - |t|) from -inf to x."""
+    x = np.clip(x, -1.0, 1.0)
+    return np.where(x < 0.0, 0.5 * (1.0 + x) ** 2, 1.0 - 0.5 * (1.0 - x) ** 2)
+
+
+def footprint_weights(lo, hi, k):
+    """Weight of cell ``k`` for a uniform footprint [lo, hi] (in cells): the mean of the tent
+    max(0, 1 - |t - k|) over the footprint; the tent at its centre for a point footprint.
+
+    For any footprint the weights of all cells sum to 1.
+
+    Examples
+    --------
+    >>> [float(footprint_weights(np.array([2.5]), np.array([3.5]), k)[0]) for k in (2, 3, 4)]
+    [0.125, 0.75, 0.125]
+    """
+    width = hi - lo
+    point = width < _POINT
+    spread = (_tent_cdf(hi - k) - _tent_cdf(lo - k)) / np.where(point, 1.0, width)
+    tent = np.maximum(0.0, 1.0 - np.abs(0.5 * (lo + hi) - k))
+    return np.where(point, tent, spread)
+
+
+def _cell_span(lo, hi, n):
+    """First cell and number of cells each footprint touches, and the touched range clipped to [0, n)."""
+    first = np.floor(lo).astype(np.int64)
+    count = np.ceil(hi).astype(np.int64) - first + 1
+    return first, count, max(int(first.min()), 0), min(int((first + count).max()) - 1, n - 1)
+
+
+def _range_passes(r_lo, r_hi, n_r):
+    """Yield (facets, cells, weights) for every range offset: the range half of the splat."""
+    first, count, r0, r1 = _cell_span(r_lo, r_hi, n_r)
+    for jr in range(int(count.max()) if r0 <= r1 else 0):
+        sub = np.flatnonzero(count > jr)
+        k_r = first[sub] + jr
+        w_r = footprint_weights(r_lo[sub], r_hi[sub], k_r)
+        keep = (k_r >= r0) & (k_r <= r1) & (w_r > 0)
+        yield sub[keep], k_r[keep] - r0, w_r[keep]
+
+
+def _accumulate(totals, values, s_lo, s_hi, r_lo, r_hi, line=None):
+    """Add every facet's ``values`` into the cells of ``totals`` (arrays (n_az, n_range)).
+
+    ``line``, when given, is the index of each facet's azimuth line, for an axis-aligned look
+    whose azimuth footprints depend on the line only: the facets are then splat in range into
+    their lines and the lines spread over the azimuth cells once (a sparse product).
+    """
+    n_a, n_r = totals[0].shape
+    _, _, r0, r1 = _cell_span(r_lo, r_hi, n_r)
+    a_first, a_count, a0, a1 = _cell_span(s_lo, s_hi, n_a)
+    if a0 > a1 or r0 > r1:
+        return
+    width = r1 - r0 + 1
+    a_offsets = range(int(a_count.max()))
+    if line is not None:
+        import scipy.sparse
+
+        lines, where = np.unique(line, return_index=True)
+        slot = np.searchsorted(lines, line)
+        sums = [np.zeros(lines.size * width) for _ in values]
+        for sub, k_r, w_r in _range_passes(r_lo, r_hi, n_r):
+            index = slot[sub] * width + k_r
+            for total, value in zip(sums, values):
+                total += np.bincount(index, weights=w_r * value[sub], minlength=total.size)
+        rows, cols, weights = [], [], []
+        for ja in a_offsets:
+            k_a = a_first[where] + ja
+            w_a = footprint_weights(s_lo[where], s_hi[where], k_a)
+            keep = (k_a >= a0) & (k_a <= a1) & (w_a > 0)
+            rows.append(k_a[keep] - a0)
+            cols.append(np.flatnonzero(keep))
+            weights.append(w_a[keep])
+        spread = scipy.sparse.csr_matrix(
+            (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(a1 - a0 + 1, lines.size)
+        )
+        for total, summed in zip(totals, sums):
+            total[a0 : a1 + 1, r0 : r1 + 1] += spread @ summed.reshape(lines.size, width)
+        return
+    size = (a1 - a0 + 1) * width
+    a_weights = [footprint_weights(s_lo, s_hi, a_first + ja) for ja in a_offsets]
+    for sub, k_r, w_r in _range_passes(r_lo, r_hi, n_r):
+        for ja, w_a in enumerate(a_weights):
+            k_a = a_first[sub] + ja
+            w = w_a[sub] * w_r
+            keep = (k_a >= a0) & (k_a <= a1) & (w > 0)
+            if not keep.any():
+                continue
+            index = (k_a[keep] - a0) * width + k_r[keep]
+            w = w[keep]
+            for total, value in zip(totals, values):
+                cells = np.bincount(index, weights=w * value[sub][keep], minlength=size)
+                total[a0 : a1 + 1, r0 : r1 + 1] += cells.reshape(-1, width)
+
+
+@dataclasses.dataclass
+class SlantImage:
+    """Sums over the (azimuth, slant range) cells and the grid that holds them.
+
+    ``power`` = sum(sigma0 A), ``projected`` = sum(A_gamma), ``cover`` = sum of the facets'
+    ground areas (all valid facets, lit or not), ``incidence`` = sum(theta_loc * ground area),
+    ``layover``/``shadow`` = ground area of the facets with that mask bit (these three None
+    unless asked for); each facet weighted by its footprint weights. Cell (i, k) is at azimuth ``azimuth0 + i * azimuth_spacing`` and
+    slant range ``range0 + k * range_spacing``.
+    """
+
+    power: np.ndarray
+    projected: np.ndarray
+    cover: np.ndarray
+    incidence: np.ndarray
+    layover: np.ndarray
+    shadow: np.ndarray
+    azimuth0: float
+    range0: float
+    azimuth_spacing: float
+    range_spacing: float
+    sensor: Sensor
+    geometry: object  # NodeGeometry of the DEM's own nodes
+
+    @property
+    def reference_area(self):
+        """A_beta = azimuth spacing x slant-range spacing."""
+        return self.azimuth_spacing * self.range_spacing
+
+    @property
+    def slant_ranges(self):
+        return self.range0 + np.arange(self.power.shape[1]) * self.range_spacing
+
+    @property
+    def azimuths(self):
+        return self.azimuth0 + np.arange(self.power.shape[0]) * self.azimuth_spacing
+
+    @property
+    def reference_look_angle(self):
+        """Look angle of every range cell on the reference plane: arccos((H - z_ref) / R)."""
+        depth = self.sensor.altitude - self.geometry.reference_height
+        return np.arccos(np.clip(depth / self.slant_ranges, -1.0, 1.0))
+
+    @property
+    def reference_ground_range(self):
+        """Flat-earth ground range of every range cell on the reference plane."""
+        depth = self.sensor.altitude - self.geometry.reference_height
+        return np.sqrt(np.maximum(self.slant_ranges**2 - depth**2, 0.0))
+
+    def radiometry(self, kind):
+        """beta0, sigma0 or gamma0 of every cell (NaN where no facet falls)."""
+        empty = self.cover <= 0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            beta0 = self.power / self.reference_area
+            if kind == "beta0":
+                out = beta0
+            elif kind == "sigma0":
+                out = beta0 * np.sin(self.reference_look_angle)[None, :]
+            else:
+                out = np.where(self.projected > 0, self.power / self.projected, 0.0)
+        return np.where(empty, np.nan, out)
+
+    def illuminated_area(self):
+        """sum(A_gamma) / A_beta of every cell (cot(phi) on flat ground; NaN where empty)."""
+        return np.where(self.cover > 0, self.projected / self.reference_area, np.nan)
+
+
+def _check_strength(strength, shape):
+    if strength is None:
+        return None
+    strength = np.asarray(getattr(strength, "values", strength), dtype=np.float64)
+    if strength.shape != shape:
+        raise ValueError(f"strength must have the DEM's shape {shape}, got {strength.shape}")
+    if not (np.isfinite(strength) & (strength >= 0)).all():
+        raise ValueError("strength must be finite and >= 0 everywhere (a linear multiplier of sigma0)")
+    return strength
+
+
+def slant_image(
+    heights,
+    dy,
+    dx,
+    sensor,
+    *,
+    backscatter="muhleman",
+    backscatter_params=None,
+    strength=None,
+    range_spacing=None,
+    azimuth_spacing=None,
+    reference_height=None,
+    cell_details=True,
+):
+    """Accumulate the facets of ``heights`` into (azimuth, slant range) cells.
+
+    Parameters are those of :func:`simulate` (``heights`` a bare array with spacings dy, dx
+    and a :class:`Sensor`); ``cell_details`` False skips the cells' incidence and masks
+    (``incidence``, ``layover`` and ``shadow`` are then None). Returns a :class:`SlantImage`.
+    """
+    model = resolve_model(backscatter, backscatter_params)
+    strength = _check_strength(strength, heights.shape)
+    if azimuth_spacing is None:
+        azimuth_spacing = _lattice_spacing(sensor.flight, dy, dx)
+    if range_spacing is None:
+        range_spacing = _lattice_spacing(sensor.look, dy, dx) * math.sin(math.radians(sensor.incidence))
+    azimuth_spacing = positive("azimuth_spacing", azimuth_spacing, " (meters)")
+    range_spacing = positive("range_spacing", range_spacing, " (meters)")
+    rows, cols = heights.shape
+    finite_heights = heights[np.isfinite(heights)]
+    if reference_height is None:
+        reference_height = float(finite_heights.mean())
+    centre = ((cols - 1) / 2 * dx, (rows - 1) / 2 * dy)
+    padded = np.pad(heights, _PAD, mode="reflect", reflect_type="odd")
+    common = dict(reference_height=reference_height, centre=centre)
+    geo = node_geometry(padded, dy, dx, sensor, offset=(-_PAD, -_PAD), line_spacing=azimuth_spacing, **common)
+    facets = geo.crop(_PAD - 1)
+    own = geo.crop(_PAD)
+    # corners between the nodes of the padded grid: the corners of the facets of `facets`
+    corner_heights = 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
+    corner_az, corner_ground = horizontal_coordinates(
+        corner_heights.shape, dy, dx, sensor, centre=centre, nadir_distance=geo.nadir_distance, offset=(-_PAD + 0.5, -_PAD + 0.5)
+    )
+    corner_range = np.hypot(corner_ground, sensor.altitude - corner_heights)
+
+    range0 = float(np.nanmin(own.slant_range))
+    azimuth0 = float(own.azimuth[own.valid].min())
+    n_r = int(math.floor((np.nanmax(own.slant_range) - range0) / range_spacing)) + 1
+    n_a = int(math.floor((own.azimuth[own.valid].max() - azimuth0) / azimuth_spacing)) + 1
+    if n_a * n_r > 1 << 31:
+        raise ValueError(f"the slant grid would have {n_a} x {n_r} cells; choose larger range_spacing/azimuth_spacing")
+
+    lit = facets.valid & ((facets.mask & SHADOW) == 0) & (facets.cos_local > 0)
+    sigma0 = model(np.where(lit, facets.local_incidence, 0.0))
+    if strength is not None:
+        sigma0 = sigma0 * np.pad(strength, 1, mode="edge")
+    ground_area = dx * dy
+    cover = np.where(facets.valid, ground_area, 0.0)
+    values = [np.where(lit, sigma0 * facets.area, 0.0), np.where(lit, facets.projected_area, 0.0), cover]
+    if cell_details:
+        values += [
+            np.where(facets.valid, facets.local_incidence, 0.0) * cover,
+            np.where((facets.mask & LAYOVER) > 0, cover, 0.0),
+            np.where((facets.mask & SHADOW) > 0, cover, 0.0),
+        ]
+    totals = [np.zeros((n_a, n_r)) for _ in values]
+
+    def corner_extent(array, first, last, offset, spacing):
+        part = array[first : last + 1]
+        a, b, c, d = part[:-1, :-1], part[1:, :-1], part[:-1, 1:], part[1:, 1:]
+        low = np.minimum(np.minimum(a, b), np.minimum(c, d))
+        high = np.maximum(np.maximum(a, b), np.maximum(c, d))
+        return (low - offset) / spacing, (high - offset) / spacing
+
+    band = max(1, _BAND_FACETS // (cols + 2))
+    for first in range(0, rows + 2, band):
+        last = min(first + band, rows + 2)
+        s_lo, s_hi = corner_extent(corner_az, first, last, azimuth0, azimuth_spacing)
+        r_lo, r_hi = corner_extent(corner_range, first, last, range0, range_spacing)
+        use = facets.valid[first:last] & np.isfinite(r_lo) & np.isfinite(r_hi)
+        if not use.any():
+            continue
+        line = None
+        if sensor.axis_aligned:  # the azimuth of a facet is that of its column (or row)
+            grid = np.indices((last - first, cols + 2))
+            line = grid[1 if sensor.look_azimuth in (90.0, 270.0) else 0][use]
+        _accumulate(totals, [v[first:last][use] for v in values], s_lo[use], s_hi[use], r_lo[use], r_hi[use], line)
+    power, projected, cover_sum, incidence, layover, shadow = totals + [None] * (6 - len(totals))
+    return SlantImage(
+        power=power,
+        projected=projected,
+        cover=cover_sum,
+        incidence=incidence,
+        layover=layover,
+        shadow=shadow,
+        azimuth0=azimuth0,
+        range0=range0,
+        azimuth_spacing=azimuth_spacing,
+        range_spacing=range_spacing,
+        sensor=sensor,
+        geometry=own,
+    )
+
+
+def to_db(intensity):
+    """10 log10(intensity); NaN where the intensity is 0 (nothing received) or missing."""
+    intensity = np.asarray(intensity, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(intensity > 0, 10.0 * np.log10(np.where(intensity > 0, intensity, 1.0)), np.nan)
+
+
+class _CellSampler:
+    """Bilinear sampling of cell arrays at every DEM node's own (azimuth, slant range).
+
+    Empty cells (NaN) take no part: the weights of the others are renormalized, and a node
+    with no filled cell around it gets NaN.
+    """
+
+    def __init__(self, image, geo):
+        n_a, n_r = image.power.shape
+        a = np.clip((geo.azimuth - image.azimuth0) / image.azimuth_spacing, 0.0, n_a - 1.0)
+        r = np.clip(np.where(geo.valid, (np.nan_to_num(geo.slant_range) - image.range0) / image.range_spacing, 0.0), 0.0, n_r - 1.0)
+        a0 = np.minimum(np.floor(a).astype(np.int64), max(n_a - 2, 0))
+        r0 = np.minimum(np.floor(r).astype(np.int64), max(n_r - 2, 0))
+        fa, fr = a - a0, r - r0
+        step_a = n_r if n_a > 1 else 0
+        step_r = 1 if n_r > 1 else 0
+        base = a0 * n_r + r0
+        self.index = [base, base + step_r, base + step_a, base + step_a + step_r]
+        self.weight = [(1 - fa) * (1 - fr), (1 - fa) * fr, fa * (1 - fr), fa * fr]
+        self.valid = geo.valid
+
+    def __call__(self, cells):
+        flat = cells.ravel()
+        filled = np.isfinite(flat)
+        clean = np.where(filled, flat, 0.0)
+        value = np.zeros(self.valid.shape)
+        weight = np.zeros(self.valid.shape)
+        for index, w in zip(self.index, self.weight):
+            value += w * clean[index]
+            weight += w * filled[index]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(self.valid & (weight > 1e-9), value / weight, np.nan)
+
+
+def simulate(
+    dem,
+    pixel_size=None,
+    *,
+    altitude=700e3,
+    incidence=35.0,
+    look_azimuth=90.0,
+    backscatter="muhleman",
+    backscatter_params=None,
+    strength=None,
+    radiometry="sigma0",
+    looks=None,
+    seed=0,
+    geometry="ground",
+    range_spacing=None,
+    azimuth_spacing=None,
+    reference_height=None,
+):
+    """Simulate the SAR image of a DEM seen by a side-looking radar over flat earth.
+
+    Parameters
+    ----------
+    dem : ndarray or xarray.DataArray (rows, cols)
+        Heights in meters; rows along ground range (y, the sensor on the side of row 0),
+        columns along azimuth (x). NaN marks missing nodes.
+    pixel_size : float or (dy, dx), optional
+        Node spacing in meters; read from a DataArray's coordinates when omitted.
+    altitude : float
+        Sensor height above z = 0, meters (700 km).
+    incidence : float
+        Look angle at the scene centre on the reference plane, degrees in (0, 90) (35).
+    look_azimuth : float
+        Look direction, degrees counter-clockwise from +x toward +y (90: toward +y).
+    backscatter : {"muhleman", "cosine"} or callable
+        sigma0 as a function of the local incidence in radians (:mod:`.backscatter`).
+    backscatter_params : dict, optional
+        Parameters of the named model (``{"k": ..., "n": ...}`` for "cosine").
+    strength : array (rows, cols), optional
+        Linear multiplier of every node's sigma0 (land cover), >= 0.
+    radiometry : {"sigma0", "beta0", "gamma0"}
+        Normalization of ``intensity`` (see the module docstring; Small 2011).
+    looks : int, optional
+        Number of looks L of multiplicative Gamma(L, 1/L) speckle; None for none.
+    seed : int
+        Seed of the speckle (process 7; reproducible, windows of a DEM share it).
+    geometry : {"ground", "slant"}
+        "ground": on the DEM's grid; "slant": on the (azimuth, slant range) cells.
+    range_spacing, azimuth_spacing : float, optional
+        Size of the slant cells in meters; by default the node spacing along the flight
+        direction and the node spacing along the look direction times sin(incidence).
+    reference_height : float, optional
+        Height of the reference plane (the DEM's mean height).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``intensity`` (linear, the chosen radiometry, speckled if ``looks``), ``intensity_db``,
+        ``local_incidence`` (degrees, signed: negative in layover of the facet itself),
+        ``mask`` (0 none, 1 layover, 2 shadow, 3 both), ``slant_range`` (m),
+        ``illuminated_area`` (sum(A_gamma) / A_beta), and for "ground" ``foreshortening``;
+        dims ("y", "x") for "ground", ("azimuth", "range") for "slant" (with the flat-earth
+        ``ground_range`` of every range cell as a coordinate).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ds = simulate(np.zeros((32, 32)), 2.0, incidence=30.0, radiometry="gamma0")
+    >>> from anisoterrain.sar.backscatter import muhleman
+    >>> expected = muhleman(np.radians(30.0)) / np.cos(np.radians(30.0))
+    >>> bool(np.allclose(ds.intensity[16, 16], expected, rtol=1e-3))
+    True
+    """
+    import xarray as xr
+
+    if radiometry not in RADIOMETRY:
+        raise ValueError(f"radiometry must be one of {list(RADIOMETRY)}, got {radiometry!r}")
+    if geometry not in GEOMETRIES:
+        raise ValueError(f"geometry must be one of {list(GEOMETRIES)}, got {geometry!r}")
+    if looks is not None:
+        looks = positive_int("looks", looks)
+    heights, (dy, dx), origin = dem_array(dem, pixel_size)
+    sensor = Sensor(altitude, incidence, look_azimuth)
+    image = slant_image(
+        heights,
+        dy,
+        dx,
+        sensor,
+        backscatter=backscatter,
+        backscatter_params=backscatter_params,
+        strength=strength,
+        range_spacing=range_spacing,
+        azimuth_spacing=azimuth_spacing,
+        reference_height=reference_height,
+        cell_details=geometry == "slant",
+    )
+    cells = image.radiometry(radiometry)
+    geo = image.geometry
+    attrs = _sensor_attrs(sensor, geo)
+    attrs.update(
+        radiometry=radiometry,
+        backscatter=backscatter if isinstance(backscatter, str) else getattr(backscatter, "__name__", "callable"),
+        looks=looks if looks is not None else "none",
+        seed=int(seed),
+        geometry=geometry,
+        range_spacing_m=image.range_spacing,
+        azimuth_spacing_m=image.azimuth_spacing,
+        pixel_size_m=[dy, dx],
+    )
+    if geometry == "slant":
+        with np.errstate(invalid="ignore", divide="ignore"):
+            incidence_cells = np.where(image.cover > 0, image.incidence / image.cover, np.nan)
+            mask = np.where(image.layover >= 0.5 * image.cover, LAYOVER, 0) | np.where(image.shadow >= 0.5 * image.cover, SHADOW, 0)
+        mask = np.where(image.cover > 0, mask, 0).astype(np.uint8)
+        intensity = cells if looks is None else apply_speckle(cells, looks, seed)
+        dims = ("azimuth", "range")
+        data = {
+            "slant_range": (dims, np.broadcast_to(image.slant_ranges, cells.shape).copy()),
+            "illuminated_area": (dims, image.illuminated_area()),
+        }
+        local = np.degrees(incidence_cells)
+        coords = {
+            "azimuth": ("azimuth", image.azimuths, {"units": "m", "long_name": "along-track position from the scene centre"}),
+            "range": ("range", image.slant_ranges, {"units": "m", "long_name": "slant range"}),
+            "ground_range": ("range", image.reference_ground_range, {"units": "m", "long_name": "flat-earth ground range on the reference plane"}),
+        }
+    else:
+        sample = _CellSampler(image, geo)
+        intensity = sample(cells)
+        if looks is not None:
+            intensity = apply_speckle(intensity, looks, seed, origin)
+        dims = ("y", "x")
+        mask = geo.mask
+        local = np.degrees(geo.local_incidence)
+        data = {
+            "slant_range": (dims, geo.slant_range),
+            "illuminated_area": (dims, sample(image.illuminated_area())),
+            "foreshortening": (dims, geo.foreshortening, {"units": "1", "long_name": "(dR/dg) / (dR/dg on flat ground)"}),
+        }
+        coords = _grid_coords(dem, heights.shape, dy, dx)
+    data_vars = {
+        "intensity": (dims, intensity, {"units": "1", "long_name": f"{radiometry} (linear)"}),
+        "intensity_db": (dims, to_db(intensity), {"units": "dB", "long_name": f"{radiometry} (dB)"}),
+        "local_incidence": (dims, local, {"units": "degrees", "long_name": "signed local incidence angle"}),
+        "mask": (dims, mask, {"flag_values": [0, 1, 2, 3], "flag_meanings": "none layover shadow layover_and_shadow"}),
+    }
+    data_vars.update(data)
+    data_vars["slant_range"] = (dims, data_vars["slant_range"][1], {"units": "m"})
+    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
