@@ -63,6 +63,8 @@ __all__ = [
     "stein_covariance",
     "stein_grid",
     "stein_heights",
+    "hermitian_noise",
+    "synthesize",
     "spectral_power",
     "spectral_variogram",
     "spectral_norm_lags",
@@ -513,9 +515,10 @@ def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, d
 
     (:func:`synthesize`) with P of :func:`spectral_power` and Hermitian white noise eta
     (:func:`hermitian_noise` of the normals of process 6 on the half spectrum), so that
-    Cov[f(x), f(x + s)] = a^2 sum_k P(k) cos(k . s). The field is periodic over the grid, its large lags lack the frequencies below
-    the grid's fundamental, and its small lags lack those above Nyquist, so its mean squared
-    increment follows ``|h|^(2H)`` only in between (docs/exact-generators.md gives the numbers).
+    Cov[f(x), f(x + s)] = a^2 sum_k P(k) cos(k . s). The field is periodic over the grid, its
+    large lags lack the frequencies below the grid's fundamental, and its small lags lack those
+    above Nyquist, so its mean squared increment follows ``|h|^(2H)`` only in between
+    (docs/exact-generators.md gives the numbers).
 
     Normalisation: ``a`` is chosen so that the field's exact expected mean squared increment
     (:func:`spectral_variogram`, computed from its own spectrum) matches the model's
