@@ -258,6 +258,12 @@ def test_regenerated_window_of_a_relief_terrain_matches():
     assert part.values.tobytes() == dem.values[10:25, 20:45].tobytes()
 
 
+@pytest.mark.parametrize("method, model", [("stein", at.FBS(0.7)), ("spectral", at.FBS(0.3)), ("exact", at.CFBS(0.3, 0.6))])
+def test_regenerate_reference_methods(method, model):
+    dem = at.generate(model, (40, 33), seed=6, method=method)
+    assert at.regenerate(dem.attrs).values.tobytes() == dem.values.tobytes()
+
+
 def test_attrs_regenerate_exactly():
     dem = at.generate(at.FBS(0.35), (40, 50), seed=77, net="diamond-square", relief=100.0, window=(3, 4, 20, 30))
     again = at.regenerate(dem.attrs)

@@ -290,7 +290,8 @@ def regenerate(attrs, **overrides):
             window=tuple(int(v) for v in attrs["window"]),
             dtype=attrs["dtype"],
             reference_length=float(attrs["reference_length_m"]),
-            world_scale=int(attrs["world_scale"]),
+            # The default world of a shape is recomputed the same; only an explicit one is passed.
+            world_scale=int(attrs["world_scale"]) if int(attrs["explicit_world"]) else None,
         )
         shape = tuple(int(v) for v in attrs["shape"])
         relief = None if attrs["relief"] == "none" else float(attrs["relief"])
