@@ -1,0 +1,436 @@
+"""The directional fractal-exponent estimator (eq 6-9), its kernel, and the anisotropy index (eq 18).
+
+Validation tolerances come from the estimator's measured sampling spread on exact fields
+(docs/analysis.md): on one 1025^2 exact fBm the mean of the 24 H values scatters from field to
+field with a standard deviation of about 0.008 for H <= 0.5 and 0.02 for H = 0.7; on one
+exact CFBS each H(theta) scatters by about 0.03 (the field is a sum of two 1-D paths, so it
+holds only ~1000 independent increments per lag). Averaging n fields divides those by sqrt(n).
+"""
+
+from __future__ import annotations
+
+import doctest
+import json
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import anisoterrain as at
+import anisoterrain.analysis as an
+from anisoterrain import _core
+from anisoterrain.analysis import anisotropy_index, directional_hurst, is_anisotropic
+
+PAPER_AZIMUTHS = np.arange(24) * 15.0
+
+
+def rough(shape, seed, holes=0.0, dtype=np.float64):
+    """A rough test surface (cumulative sums of normals) with a fraction of NaN holes."""
+    normals = _core.normals(seed, 77, (0, 0, shape[0], shape[1]), 2)
+    f = np.cumsum(np.cumsum(normals[..., 0], 0), 1) * 0.01 + normals[..., 0]
+    if holes:
+        f[normals[..., 1] > np.quantile(normals[..., 1], 1 - holes)] = np.nan
+    return f.astype(dtype)
+
+
+# --- the kernel ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_kernel_matches_numpy_reference(dtype):
+    f = rough((67, 90), seed=1, holes=0.05, dtype=dtype)
+    f[10, :] = np.inf  # one row of non-finite values: missing as well
+    lags = np.array([[1, 0], [0, 1], [4, 1], [-3, 5], [5, -3], [-1, -1], [40, 0], [0, 60], [89, 66]])
+    sums, counts = _core.increment_sums(f, lags)
+    ref_sums, ref_counts = an.numpy_increment_sums(f, lags)
+    np.testing.assert_array_equal(counts, ref_counts)
+    np.testing.assert_allclose(sums, ref_sums, rtol=1e-12)
+    assert counts[-1] == np.count_nonzero(np.isfinite(f[0, 0]) & np.isfinite(f[66, 89]))
+
+
+def test_kernel_views_threads_and_errors():
+    f = rough((80, 70), seed=2, holes=0.02)
+    lags = np.array([[2, 1], [-5, 3], [0, 7]])
+    base = _core.increment_sums(f, lags)
+    # A non-contiguous view gives the same result as its contiguous copy.
+    view = np.asarray(rough((160, 70), seed=2, holes=0.02))[::2]
+    np.testing.assert_array_equal(_core.increment_sums(view, lags)[0], _core.increment_sums(view.copy(), lags)[0])
+    for threads in (1, 2, 3):
+        again = _core.increment_sums(f, lags, threads=threads)
+        np.testing.assert_array_equal(again[0], base[0])  # same bits
+        np.testing.assert_array_equal(again[1], base[1])
+    with pytest.raises(ValueError, match="lag must be inside"):
+        _core.increment_sums(f, np.array([[70, 0]]))
+    with pytest.raises(ValueError, match="non-zero"):
+        _core.increment_sums(f, np.array([[0, 0]]))
+    with pytest.raises(TypeError, match="float32 or float64"):
+        _core.increment_sums(np.ones((9, 9), dtype=np.int32), lags)
+    with pytest.raises(TypeError, match="int64"):
+        _core.increment_sums(f, lags.astype(float))
+    with pytest.raises(ValueError, match=r"shape \(n, 2\)"):
+        _core.increment_sums(f, np.ones((2, 3), dtype=np.int64))
+
+
+def test_interpolated_kernel():
+    # On a plane every bilinear interpolation is exact: E|df| = |a dx + b dy|.
+    rows, cols = 40, 50
+    y, x = np.mgrid[0:rows, 0:cols].astype(float)
+    plane = 0.7 * x - 1.3 * y
+    offsets = np.array([[2.5, 0.25], [-3.75, 1.5], [0.0, -6.5], [10.2, 7.9]])
+    sums, counts = _core.increment_sums(plane, offsets, interpolate=True)
+    np.testing.assert_allclose(sums / counts, np.abs(0.7 * offsets[:, 0] - 1.3 * offsets[:, 1]), rtol=1e-12)
+    expect = [(rows - int(math.ceil(abs(dy)))) * (cols - int(math.ceil(abs(dx)))) for dx, dy in offsets]
+    np.testing.assert_array_equal(counts, expect)
+    # Integer offsets read no neighbour: exactly the lattice kernel, also next to holes.
+    f = rough((30, 31), seed=3, holes=0.1)
+    ints = np.array([[3, 1], [-2, 4], [0, 9]])
+    lattice = _core.increment_sums(f, ints)
+    interp = _core.increment_sums(f, ints.astype(float), interpolate=True)
+    np.testing.assert_array_equal(lattice[0], interp[0])
+    np.testing.assert_array_equal(lattice[1], interp[1])
+
+
+# --- lattice directions --------------------------------------------------------------------
+
+
+def test_lattice_directions_of_the_paper_azimuths():
+    expect = {0: (1, 0), 15: (4, 1), 30: (5, 3), 45: (1, 1), 60: (3, 5), 75: (1, 4), 90: (0, 1), 105: (-1, 4)}
+    for az, vec in expect.items():
+        assert tuple(an.lattice_direction(az)) == vec
+        assert tuple(an.lattice_direction(az + 180)) == (-vec[0], -vec[1])
+    for az in PAPER_AZIMUTHS:
+        v = an.lattice_direction(az)
+        assert math.gcd(int(v[0]), int(v[1])) == 1
+        error = (math.degrees(math.atan2(v[1], v[0])) - az + 180) % 360 - 180
+        assert abs(error) <= an.DEFAULT_ANGLE_TOLERANCE + 1e-9
+        # Shortest: no primitive vector shorter than v is within the tolerance.
+        assert np.hypot(*v) <= np.hypot(5, 3) + 1e-12
+
+
+def test_lattice_directions_in_metric_space():
+    transform = np.diag([3.0, -1.0])  # 3 m columns, 1 m rows, y decreasing with the row
+    for az in (0.0, 20.0, 45.0, 90.0, 135.0, 250.0):
+        v = an.lattice_direction(az, transform)
+        world = transform @ v
+        error = (math.degrees(math.atan2(world[1], world[0])) - az + 180) % 360 - 180
+        assert abs(error) <= 1.0 + 1e-9
+    assert tuple(an.lattice_direction(45.0, transform)) == (1, -3)
+
+
+def test_angle_tolerance_changes_h_by_less_than_0_01_for_the_paper_models():
+    """Why 1 degree: at the 24 paper azimuths the lattice vectors' own azimuths change the
+    predicted H of the paper's CFBS models by less than 0.01 (at most 0.005)."""
+    vector_az = np.array([math.degrees(math.atan2(*an.lattice_direction(a)[::-1])) for a in PAPER_AZIMUTHS])
+    lags = an.default_lags((1025, 1025))
+    for model in (at.CFBS(0.3, 0.6, rho=0.8), at.CFBS(0.4, 0.8, rho=0.8), at.CFBS(0.3, 0.6), at.CFBS(0.4, 0.8)):
+        for reference in (64.0, 1024.0):
+            exact = model.predicted_hurst(PAPER_AZIMUTHS, lags, reference)
+            used = model.predicted_hurst(vector_az, lags, reference)
+            assert np.max(np.abs(exact - used)) < 0.01
+
+
+def test_default_lags():
+    lags = an.default_lags((1025, 1025), (2.0, 2.0))
+    assert lags[0] == 2.0 and lags[-1] == pytest.approx(2.0 * 1025 / 16)
+    np.testing.assert_allclose(np.diff(np.log2(lags[:-1])), 0.5)
+    assert an.default_lags((257, 300))[-1] == 32.0  # the floor of 32 pixels
+    assert an.default_lags((40, 40))[-1] == 20.0  # at most half the side
+
+
+# --- exact answers -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("mode", an.MODES)
+def test_plane_has_h_one_and_c_its_gradient(mode):
+    """f = a x + b y: E|f(x + d) - f(x)| = |a dx + b dy| = ell |a cos t + b sin t|, exactly H = 1."""
+    rows, cols = 90, 100
+    y, x = np.mgrid[0:rows, 0:cols].astype(float)
+    a, b = 0.5, -0.2
+    r = directional_hurst(a * x + b * y, directions=12, mode=mode)
+    t = np.radians(r.vector_azimuth)
+    np.testing.assert_allclose(r.hurst, 1.0, atol=1e-9)
+    np.testing.assert_allclose(r.C, np.abs(a * np.cos(t) + b * np.sin(t)), rtol=1e-9)
+    np.testing.assert_allclose(r.r2, 1.0, atol=1e-9)
+    np.testing.assert_allclose(r.sigma, r.C * math.sqrt(2 * math.pi) / 2)
+    np.testing.assert_allclose(r.D, 3 - r.hurst)
+    assert r.units == "pixel"
+
+
+def test_world_azimuths_of_a_north_up_dem():
+    """Azimuths are in world coordinates: a DEM rising to the east only (f = 3 x) has no relief
+    at 90 deg (H undefined: NaN) whatever the row order, and C = 3 m/m at 0 deg."""
+    rows, cols = 60, 64
+    x = np.arange(cols) * 2.0
+    y = 1000.0 - np.arange(rows) * 2.0  # north-up: y decreasing with the row
+    heights = np.broadcast_to(3.0 * x, (rows, cols)).copy()
+    dem = xr.DataArray(heights, dims=("y", "x"), coords={"y": y, "x": x})
+    r = directional_hurst(dem, directions=[0.0, 90.0, 60.0])
+    assert r.units == "m" and r.pixel_size == (2.0, 2.0)
+    assert r.hurst[0] == pytest.approx(1.0) and r.C[0] == pytest.approx(3.0)
+    assert math.isnan(r.hurst[1]) and np.all(r.mean_abs[1] == 0)
+    # 60 deg (north-east) in the world is (3, -5) in pixels of a north-up raster.
+    assert tuple(r.lag_vectors[2][0]) == (3, -5)
+    world = r.world_lag_vectors()[2][0]
+    assert math.degrees(math.atan2(world[1], world[0])) == pytest.approx(60.0, abs=1.0)
+
+
+def test_flipping_rows_with_their_coordinates_changes_nothing():
+    dem = at.generate(at.CFBS(0.3, 0.6), 129, seed=4, method="exact", dtype="float64")
+    flipped = dem.isel(y=slice(None, None, -1))
+    a, b = directional_hurst(dem), directional_hurst(flipped)
+    np.testing.assert_allclose(a.hurst, b.hurst, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.C, b.C, rtol=1e-12)
+    for va, vb in zip(a.world_lag_vectors(), b.world_lag_vectors()):
+        np.testing.assert_allclose(va, vb)
+
+
+def test_theta_and_theta_plus_180_share_the_statistic():
+    r = directional_hurst(rough((100, 100), seed=5), directions=24)
+    for k in range(12):
+        assert r.hurst[k] == r.hurst[k + 12] and r.C[k] == r.C[k + 12]
+        np.testing.assert_array_equal(r.lag_vectors[k + 12], -r.lag_vectors[k])
+        np.testing.assert_array_equal(r.lags[k + 12], r.lags[k])
+
+
+def test_lattice_lags_are_multiples_with_their_true_length():
+    r = directional_hurst(rough((200, 200), seed=6), directions=[30.0], pixel_size=2.0)
+    vectors, lengths = r.lag_vectors[0], r.lags[0]
+    k = vectors[:, 0] // 5
+    np.testing.assert_array_equal(vectors, k[:, None] * np.array([5, 3]))
+    np.testing.assert_allclose(lengths, 2.0 * k * math.hypot(5, 3))
+    assert len(np.unique(k)) == len(k) >= 4
+
+
+# --- inputs --------------------------------------------------------------------------------
+
+
+def test_pixel_size_scales_lags_and_c_not_h():
+    f = rough((120, 120), seed=7)
+    px = directional_hurst(f, directions=8)
+    m = directional_hurst(f, directions=8, pixel_size=2.5)
+    da = directional_hurst(xr.DataArray(f, dims=("y", "x"), coords={"y": np.arange(120) * 2.5, "x": np.arange(120) * 2.5}), directions=8)
+    np.testing.assert_allclose(m.hurst, px.hurst, atol=1e-12)
+    np.testing.assert_allclose(da.hurst, px.hurst, atol=1e-12)
+    # log C_m = log C_px - H log 2.5 (the same line, its x axis in meters).
+    np.testing.assert_allclose(m.C, px.C * 2.5 ** (-px.hurst), rtol=1e-10)
+    assert (px.units, m.units, da.units) == ("pixel", "m", "m")
+
+
+def test_non_square_pixels():
+    f = rough((150, 100), seed=8)
+    dem = xr.DataArray(f, dims=("y", "x"), coords={"y": np.arange(150) * 1.0, "x": np.arange(100) * 2.0})
+    r = directional_hurst(dem, directions=[0.0, 45.0, 90.0])
+    assert r.pixel_size == (2.0, 1.0)
+    assert tuple(r.lag_vectors[1][0]) == (1, 2)  # (2 m, 2 m): exactly 45 degrees
+    np.testing.assert_allclose(r.lags[0], 2.0 * r.lag_vectors[0][:, 0])
+    np.testing.assert_allclose(r.lags[1], np.hypot(2.0 * r.lag_vectors[1][:, 0], r.lag_vectors[1][:, 1]))
+    assert r.lags[2][0] == 1.0
+
+
+def test_geographic_dem_gets_meters_at_its_central_latitude():
+    # Known WGS84 values: one degree of latitude is 110574.3 m at the equator, 111132.0 m at 45 deg;
+    # one degree of longitude 111319.5 m at the equator, 78846.8 m at 45 deg.
+    assert an.meters_per_degree(0.0) == pytest.approx((111319.49, 110574.27), abs=0.05)
+    assert an.meters_per_degree(45.0) == pytest.approx((78846.81, 111131.75), abs=0.05)
+    step = 1 / 3600
+    lat = 44.95 + np.arange(101) * step  # central latitude 44.9638...
+    lon = 7.0 + np.arange(90) * step
+    dem = xr.DataArray(rough((101, 90), seed=9), dims=("lat", "lon"), coords={"lat": lat, "lon": lon})
+    r = directional_hurst(dem, directions=4)
+    east, north = an.meters_per_degree(float(lat.mean()))
+    assert r.pixel_size == pytest.approx((east * step, north * step), rel=1e-9)
+    assert r.units == "m"
+    units = xr.DataArray(
+        dem.values,
+        dims=("y", "x"),
+        coords={"y": ("y", lat, {"units": "degrees_north"}), "x": ("x", lon, {"units": "degrees_east"})},
+    )
+    assert directional_hurst(units, directions=4).pixel_size == r.pixel_size
+
+
+def test_missing_values_are_masked_not_averaged(tmp_path):
+    f = rough((100, 110), seed=10)
+    holes = f.copy()
+    holes[20:30, 40:55] = np.nan
+    r = directional_hurst(holes, directions=8)
+    masked = directional_hurst(np.ma.masked_invalid(holes), directions=8)
+    np.testing.assert_array_equal(r.hurst, masked.hurst)
+    # Pair counts drop by exactly the pairs touching the hole.
+    full = directional_hurst(f, directions=8)
+    assert all(np.all(a < b) for a, b in zip(r.pair_count, full.pair_count))
+    lags = np.concatenate(r.lag_vectors[:4])
+    _, expect = an.numpy_increment_sums(holes, lags)
+    np.testing.assert_array_equal(np.concatenate(r.pair_count[:4]), expect)
+
+
+def test_geotiff_with_nodata(tmp_path):
+    import rasterio
+    from rasterio.transform import from_origin
+
+    f = rough((80, 90), seed=11).astype(np.float32)
+    f[5:9, 10:14] = -9999.0
+    path = tmp_path / "dem.tif"
+    with rasterio.open(
+        path, "w", driver="GTiff", width=90, height=80, count=1, dtype="float32", nodata=-9999.0,
+        crs="EPSG:32633", transform=from_origin(500000.0, 4000000.0, 2.0, 2.0),
+    ) as dst:
+        dst.write(f, 1)
+    r = directional_hurst(path, directions=8)
+    # The file is north-up; as an array with y increasing, its rows are reversed.
+    expect = np.where(f == -9999.0, np.nan, f)[::-1]
+    ref = directional_hurst(expect, directions=8, pixel_size=2.0)
+    np.testing.assert_allclose(r.hurst, ref.hurst, atol=1e-12)
+    assert r.units == "m" and r.pixel_size == (2.0, 2.0)
+    np.testing.assert_array_equal(np.concatenate(r.pair_count), np.concatenate(ref.pair_count))
+
+
+def test_npy_and_png_files(tmp_path):
+    from anisoterrain.io import write_dem
+
+    dem = at.generate(at.FBS(0.5), 129, seed=12, method="stein", dtype="float64", relief=500.0)
+    base = directional_hurst(dem)
+    write_dem(tmp_path / "d.npy", dem)
+    np.testing.assert_allclose(directional_hurst(str(tmp_path / "d.npy")).hurst, base.hurst, atol=1e-12)
+    write_dem(tmp_path / "d.png", dem)
+    png = directional_hurst(tmp_path / "d.png")
+    # 16-bit quantisation of a 500 m relief: steps of 7.6 mm, uniform error sd 2.2 mm, far
+    # below the 1-pixel mean increment (~0.3 m here): H moves by < 0.01.
+    assert png.units == "m"
+    np.testing.assert_allclose(png.hurst, base.hurst, atol=0.01)
+
+
+# --- errors ---------------------------------------------------------------------------------
+
+
+def test_errors():
+    f = rough((100, 100), seed=13)
+    with pytest.raises(ValueError, match="2-D"):
+        directional_hurst(np.zeros((4, 4, 4)))
+    with pytest.raises(ValueError, match="2-D"):
+        directional_hurst(np.zeros(50))
+    with pytest.raises(ValueError, match="no finite height"):
+        directional_hurst(np.full((50, 50), np.nan))
+    with pytest.raises(ValueError, match="too small for the lags"):
+        directional_hurst(f[:8, :8])
+    with pytest.raises(ValueError, match=r"lags \[150.0\] pixel do not fit"):
+        directional_hurst(f, lags=[1, 2, 4, 150], directions=[0.0])
+    with pytest.raises(ValueError, match="lags must be lengths > 0"):
+        directional_hurst(f, lags=[0, 1, 2])
+    with pytest.raises(ValueError, match="lags must be lengths > 0"):
+        directional_hurst(f, lags=[1, np.nan, 2])
+    with pytest.raises(ValueError, match="mode must be one of"):
+        directional_hurst(f, mode="fft")
+    with pytest.raises(ValueError, match="directions must be"):
+        directional_hurst(f, directions=0)
+    with pytest.raises(ValueError, match="directions must be"):
+        directional_hurst(f, directions=2.5)
+    with pytest.raises(ValueError, match="pixel_size must be"):
+        directional_hurst(f, pixel_size=-1)
+    with pytest.raises(ValueError, match="angle_tolerance"):
+        directional_hurst(f, angle_tolerance=0)
+    with pytest.raises(ValueError, match="dem must hold numbers"):
+        directional_hurst(np.array([["a"] * 20] * 20))
+    # A lag with no pair of present points.
+    sparse = np.full((60, 60), np.nan)
+    sparse[::7, ::7] = 1.0
+    with pytest.raises(ValueError, match="no pair of present points"):
+        directional_hurst(sparse, directions=[0.0], lags=[1, 7, 14])
+    with pytest.raises(ValueError, match="evenly spaced"):
+        directional_hurst(xr.DataArray(f, dims=("y", "x"), coords={"y": np.arange(100) ** 1.5, "x": np.arange(100)}))
+
+
+def test_anisotropy_index_and_verdict():
+    assert anisotropy_index([0.3, 0.6, 0.45]) == pytest.approx(0.3 / 0.45)
+    assert anisotropy_index(np.full(24, 0.35)) == 0.0
+    per_seed = anisotropy_index(np.array([[0.3, 0.6], [0.5, 0.5]]))
+    np.testing.assert_allclose(per_seed, [0.3 / 0.45, 0.0])
+    assert is_anisotropic(0.774) and not is_anisotropic(0.254) and not is_anisotropic(0.5)
+    assert is_anisotropic(0.3, threshold=0.2)
+    np.testing.assert_array_equal(is_anisotropic([0.1, 0.9]), [False, True])
+    assert math.isnan(anisotropy_index([0.3, np.nan]))
+    with pytest.raises(ValueError, match="at least one direction"):
+        anisotropy_index([])
+    with pytest.raises(ValueError, match="mean 0"):
+        anisotropy_index([-0.1, 0.1])
+    with pytest.raises(ValueError, match="threshold"):
+        is_anisotropic(0.3, threshold=-1)
+
+
+def test_to_dict_is_plain_json():
+    r = directional_hurst(rough((100, 100), seed=14), directions=6)
+    d = r.to_dict()
+    text = json.dumps(d, allow_nan=False)
+    back = json.loads(text)
+    assert back["azimuth_deg"] == [0.0, 60.0, 120.0, 180.0, 240.0, 300.0]
+    assert back["hurst"] == pytest.approx(r.hurst.tolist())
+    assert back["V"] == pytest.approx(r.V)
+    assert len(back["lags"]) == 6 and back["lag_vectors"][0][0] == [1, 0]
+    assert {"C", "sigma", "D", "r2", "stderr", "mean_abs", "pair_count", "units", "mode"} <= set(back)
+
+
+def test_docstring_examples():
+    result = doctest.testmod(an, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
+
+
+# --- validation on exact fields -------------------------------------------------------------
+
+
+@pytest.mark.parametrize("hurst, seeds", [(0.2, 1), (0.35, 1), (0.5, 1), (0.7, 8)])
+def test_exact_fbm_mean_h_and_isotropy(hurst, seeds):
+    """Stein's exact fBm, 1025^2: the mean of the 24 H within 0.03 of the truth, V well below 0.5.
+
+    Measured spread of that mean (10 fields each, default lags): sd 0.005 (H = 0.35) to 0.02
+    (H = 0.7) with |bias| < 0.01. One field gives >= 3.5 sd of margin for H <= 0.5; for
+    H = 0.7 the mean over 8 fields (sd 0.007) does. V per field stays below 0.21 (measured
+    over 10 fields) for every H: 0.35 leaves a margin and is still "well below 0.5"."""
+    means = []
+    for seed in range(seeds):
+        dem = at.generate(at.FBS(hurst), 1025, seed=seed, method="stein")
+        r = directional_hurst(dem)
+        means.append(r.hurst.mean())
+        assert r.V < 0.35, (seed, r.V)
+        assert not is_anisotropic(r.V)
+        assert np.all(r.r2 > 0.95)
+    assert abs(np.mean(means) - hurst) < 0.03, means
+
+
+def test_exact_cfbs_matches_the_prediction():
+    """Exact CFBS (rho = 0, Davies-Harte axes), 513^2, 16 fields: the field-averaged H(theta)
+    within 0.05 of ``predicted_hurst`` at the estimator's own lag vectors, at every azimuth,
+    and V of that curve within 0.1 of the predicted V.
+
+    Measured on one field: sd of each H(theta) about 0.04 at 513^2 and a bias of -0.005 to
+    -0.02 (log of a mean, Jensen); 16 fields bring the sd to 0.01, so 0.05 is > 3 sd from the
+    bias. V of a single field scatters by 0.16 and is biased upward by its max - min, hence
+    the averaged curve."""
+    for model in (at.CFBS(0.3, 0.6), at.CFBS(0.4, 0.8, p=0.4)):
+        hurst = []
+        for seed in range(16):
+            dem = at.generate(model, 513, seed=seed, method="exact")
+            r = directional_hurst(dem)
+            hurst.append(r.hurst)
+        reference = dem.attrs["reference_length_m"] / dem.attrs["pixel_size"]  # in pixels
+        predicted = model.predicted_hurst(r.azimuth, r.lag_vectors, reference_length=reference)
+        mean = np.mean(hurst, axis=0)
+        assert np.max(np.abs(mean - predicted)) < 0.05, np.round(mean - predicted, 3)
+        assert abs(anisotropy_index(mean) - anisotropy_index(predicted)) < 0.1
+        assert anisotropy_index(predicted) > 0.5  # the prediction itself is "anisotropic"
+        # The same prediction from the world-frame vectors in meters.
+        world = model.predicted_hurst(r.azimuth, r.world_lag_vectors(), reference_length=dem.attrs["reference_length_m"])
+        np.testing.assert_allclose(world, predicted, atol=1e-12)
+
+
+def test_interpolation_biases_h_upward():
+    """The trade-off of docs/analysis.md: bilinear interpolation smooths, so on rough exact fBm
+    (H = 0.2) interpolate mode overestimates H; lattice mode does not. Measured on 1025^2
+    (3 fields): lattice bias +0.002, interpolate +0.028; on 513^2 the same signs with sd of the
+    24-mean 0.01, so the 0.015 gap asserted here has > 3 sd of margin (the fields are shared)."""
+    lattice, interp = [], []
+    for seed in range(3):
+        dem = at.generate(at.FBS(0.2), 513, seed=seed, method="stein")
+        lattice.append(directional_hurst(dem).hurst.mean())
+        interp.append(directional_hurst(dem, mode="interpolate").hurst.mean())
+    assert abs(np.mean(lattice) - 0.2) < 0.015
+    assert np.mean(interp) - np.mean(lattice) > 0.015
