@@ -97,6 +97,7 @@ class Measured:
             "method": exp.method,
             "net": exp.net if exp.method == "mpd" and not isinstance(exp.model, CFBS) else None,
             "seeds": int(len(self.V)),
+            "V_seeds": self.V.tolist(),
             "V_mean": float(self.V.mean()),
             "V_sd": float(self.V.std(ddof=1)) if len(self.V) > 1 else 0.0,
             "V_p05": float(np.percentile(self.V, 5)),
