@@ -137,14 +137,15 @@ def measure(experiment, seeds, *, size=1024, pixel_size=2.0, directions=24, on_s
             first_dem, first = dem, result
         if on_seed is not None:
             on_seed()
-    # The model's slope over the estimator's own lag vectors, with L in pixels.
-    length_px = float(first_dem.attrs["reference_length_m"]) / pixel_size
-    predicted = experiment.model.predicted_hurst(first.azimuth, first.lag_vectors, reference_length=length_px)
+    # The model's slope over the estimator's own lag vectors (world frame, meters, like L).
+    length = float(first_dem.attrs["reference_length_m"])
+    vectors = first.world_lag_vectors()
+    predicted = experiment.model.predicted_hurst(first.azimuth, vectors, reference_length=length)
     predicted_rho0 = None
     if isinstance(experiment.model, CFBS) and experiment.model.rho != 0:
         m = experiment.model
         rho0 = CFBS(m.hx, m.hy, m.sigma_x, m.sigma_y, m.p, 0.0, m.azimuth)
-        predicted_rho0 = rho0.predicted_hurst(first.azimuth, first.lag_vectors, reference_length=length_px)
+        predicted_rho0 = rho0.predicted_hurst(first.azimuth, vectors, reference_length=length)
     return Measured(
         experiment=experiment,
         azimuth=np.asarray(first.azimuth, dtype=float),
