@@ -55,6 +55,18 @@ def _row(name, block):
     return f"| {name} | {block['label']} | {paper} | {v} | {predicted} | {_verdict(block['anisotropic'])} |"
 
 
+def _axis_hurst(block) -> dict:
+    """Measured mean and predicted H at azimuths 0 and 90 degrees of a results block."""
+    az = list(block["azimuth_deg"])
+    i0, i90 = az.index(0.0), az.index(90.0)
+    return {
+        "0": block["H_mean"][i0],
+        "90": block["H_mean"][i90],
+        "p0": block["H_predicted"][i0],
+        "p90": block["H_predicted"][i90],
+    }
+
+
 def _discussion(results) -> list[str]:
     ex = results["experiments"]
     lines = []
@@ -77,13 +89,26 @@ def _discussion(results) -> list[str]:
     for name in ("DEM3", "DEM4"):
         b = ex[name]
         rho0 = b.get("V_predicted_rho0")
-        lines.append(
+        axes = _axis_hurst(b)
+        text = (
             f"**{name} ({b['label']}).** Eq 13 as the paper writes it (with its rho cross term) predicts "
             f"V = {b['V_predicted']:.3f} at the estimator's lags; the generator realises rho only as a correlation of the "
             f"two processes' draws (eq 13's cross term is not a valid variogram, NOTES.md 2.2), so its terrain follows the "
             f"rho = 0 prediction, V = {_fmt(rho0)}. We measure V = {b['V_mean']:.3f} ± {b['V_sd']:.3f} "
-            f"(paper: {b['V_paper']:.3f}); the verdict is {_verdict(b['anisotropic'])}, as in the paper."
+            f"(paper: {b['V_paper']:.3f}); the verdict is {_verdict(b['anisotropic'])}, as in the paper. "
+            f"Along the axes the measured H is {axes['0']:.3f} at 0° and {axes['90']:.3f} at 90° against the model's "
+            f"{axes['p0']:.3f} and {axes['p90']:.3f}."
         )
+        exact = ex.get(f"{name}-exact")
+        if exact is not None:
+            e_axes = _axis_hurst(exact)
+            text += (
+                f" The exact generator (rho = 0) gives {e_axes['0']:.3f} and {e_axes['90']:.3f} and V = "
+                f"{exact['V_mean']:.3f} ± {exact['V_sd']:.3f} against the predicted {exact['V_predicted']:.3f}: the "
+                "shortfall of MPD's V comes from 1D midpoint displacement itself, which is exact only at dyadic lags "
+                "between the nodes of a level and, averaged over all positions, pulls a low H toward 1/2."
+            )
+        lines.append(text)
     lines.append(
         "**Why the numbers differ from the paper's.** (1) The lag window: H(theta) of a CFBS depends on the lag "
         "(corrected eq 15, NOTES.md 2.3-2.4), so V depends on which lags the fit uses, and the paper does not state "
