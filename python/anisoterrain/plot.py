@@ -1,0 +1,294 @@
+"""Figures of the paper (Xia et al. 2009): heightmaps (Fig 2, 4), polar plots of H (Fig 3, 5).
+
+Every function returns a :class:`matplotlib.figure.Figure` built without pyplot (no global
+state, safe with the Agg backend and in threads); save it with ``fig.savefig(path)``.
+
+- :func:`heightmap`: the heights in colour with a hillshade and a colorbar in meters, north up.
+- :func:`polar_hurst`: H against azimuth (radius H), optionally with a model's prediction and a
+  band over several seeds.
+- :func:`polar_c`: the intercept C(theta), which shows what V cannot (NOTES.md 2.6: the
+  triangle net's increments differ between its two diagonals while H does not).
+- :func:`loglog_fit`: the estimator's log-log lines for chosen azimuths.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import LightSource, Normalize
+from matplotlib.figure import Figure
+
+from .analysis import DirectionalHurst, dem_grid
+
+__all__ = ["heightmap", "polar_hurst", "polar_c", "loglog_fit"]
+
+
+def _extent(dem, values, transform):
+    """(extent, north_up_values, unit label) for imshow with origin="upper"."""
+    rows, cols = values.shape
+    sx, sy = transform[0, 0], transform[1, 1]
+    x0 = y0 = 0.0
+    coords = getattr(dem, "coords", None)
+    if coords is not None and dem.ndim == 2:
+        yname, xname = dem.dims
+        if xname in coords and yname in coords and dem.sizes[xname] > 1 and dem.sizes[yname] > 1:
+            x0, y0 = float(dem[xname].values[0]), float(dem[yname].values[0])
+            sx = float(dem[xname].values[1]) - x0
+            sy = float(dem[yname].values[1]) - y0
+    xs = x0 + np.array([-0.5, cols - 0.5]) * sx
+    ys = y0 + np.array([-0.5, rows - 0.5]) * sy
+    # Show north (larger y) at the top: flip the rows when y increases with the row.
+    shown = values[::-1] if sy > 0 else values
+    if sx < 0:
+        shown = shown[:, ::-1]
+    return (xs.min(), xs.max(), ys.min(), ys.max()), shown
+
+
+def heightmap(
+    dem,
+    *,
+    pixel_size=None,
+    cmap="terrain",
+    azdeg=315.0,
+    altdeg=45.0,
+    vert_exag=1.0,
+    title=None,
+    figsize=(6.4, 5.2),
+):
+    """The heights in colour, shaded by a light source, with a colorbar in meters (Fig 2, 4).
+
+    Parameters
+    ----------
+    dem : ndarray, xarray.DataArray, str or PathLike
+        As for :func:`anisoterrain.analysis.directional_hurst`; NaN is drawn transparent.
+    pixel_size : float or (float, float), optional
+        Pixel size in meters for a bare array (axes in pixels otherwise).
+    cmap : str or Colormap
+        Colour of the heights.
+    azdeg, altdeg : float
+        Light source direction: azimuth clockwise from north (map up) and altitude, degrees
+        (``matplotlib.colors.LightSource``).
+    vert_exag : float
+        Vertical exaggeration of the hillshade.
+    title : str, optional
+    figsize : (float, float)
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    values, transform, units = dem_grid(dem, pixel_size)
+    extent, shown = _extent(dem, values.astype(np.float64), transform)
+    missing = ~np.isfinite(shown)
+    lo, hi = float(np.nanmin(shown)), float(np.nanmax(shown))
+    norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
+    filled = np.where(missing, lo, shown)
+    light = LightSource(azdeg=azdeg, altdeg=altdeg)
+    dx, dy = abs(transform[0, 0]), abs(transform[1, 1])
+    rgb = light.shade(filled, cmap=_cmap(cmap), norm=norm, blend_mode="overlay", vert_exag=vert_exag, dx=dx, dy=dy)
+    rgba = np.concatenate([rgb[..., :3], np.where(missing, 0.0, 1.0)[..., None]], axis=-1)
+    fig = Figure(figsize=figsize, layout="constrained")
+    ax = fig.add_subplot()
+    ax.imshow(rgba, extent=extent, origin="upper", interpolation="nearest")
+    ax.set_aspect("equal")
+    unit = "m" if units == "m" else "pixels"
+    ax.set_xlabel(f"x ({unit})")
+    ax.set_ylabel(f"y ({unit})")
+    colorbar = fig.colorbar(ScalarMappable(norm=norm, cmap=_cmap(cmap)), ax=ax, shrink=0.85)
+    colorbar.set_label("height (m)")
+    if title:
+        ax.set_title(title)
+    return fig
+
+
+def _cmap(cmap):
+    import matplotlib
+
+    return matplotlib.colormaps[cmap] if isinstance(cmap, str) else cmap
+
+
+def _closed(azimuth, values):
+    """Azimuths in radians sorted, with the first point repeated at +360 degrees."""
+    azimuth = np.asarray(azimuth, dtype=float)
+    order = np.argsort(np.mod(azimuth, 360.0))
+    az = np.mod(azimuth[order], 360.0)
+    vals = np.asarray(values, dtype=float)[..., order]
+    return np.radians(np.append(az, az[0] + 360.0)), np.concatenate([vals, vals[..., :1]], axis=-1)
+
+
+def _series(first, values, attribute):
+    """(azimuth, values) from a DirectionalHurst, or from (azimuth, values) arrays."""
+    if isinstance(first, DirectionalHurst):
+        return first.azimuth, getattr(first, attribute) if values is None else values
+    if values is None:
+        raise ValueError(f"give a DirectionalHurst or both azimuth and {attribute} arrays")
+    return np.asarray(first, dtype=float), values
+
+
+def _polar(azimuth, values, *, label, band, prediction, prediction_azimuth, prediction_label, title, rlabel, rmax,
+           figsize):
+    values = np.asarray(values, dtype=float)
+    if values.ndim not in (1, 2) or values.shape[-1] != len(azimuth):
+        raise ValueError(
+            f"values must have shape (K,) or (seeds, K) with K = {len(azimuth)} azimuths, got {values.shape}"
+        )
+    if band not in ("range", "sd"):
+        raise ValueError(f"band must be 'range' or 'sd', got {band!r}")
+    fig = Figure(figsize=figsize, layout="constrained")
+    ax = fig.add_subplot(projection="polar")
+    ax.set_theta_zero_location("E")  # azimuth 0 along +x, counter-clockwise toward +y
+    ax.set_theta_direction(1)
+    theta, closed = _closed(azimuth, values)
+    if values.ndim == 2:
+        mean = closed.mean(axis=0)
+        if band == "range":
+            lower, upper = closed.min(axis=0), closed.max(axis=0)
+            band_label = f"range over {values.shape[0]} seeds"
+        else:
+            sd = closed.std(axis=0, ddof=1) if values.shape[0] > 1 else np.zeros_like(mean)
+            lower, upper = mean - sd, mean + sd
+            band_label = f"mean +- sd over {values.shape[0]} seeds"
+        ax.fill_between(theta, lower, upper, alpha=0.25, color="C0", label=band_label, linewidth=0)
+        ax.plot(theta, mean, "o-", color="C0", markersize=3, label=f"{label} (mean)")
+        top = np.nanmax(upper)
+    else:
+        ax.plot(theta, closed, "o-", color="C0", markersize=3, label=label)
+        top = np.nanmax(closed)
+    if prediction is not None:
+        pred = np.asarray(prediction, dtype=float)
+        pred_az = azimuth if prediction_azimuth is None else np.asarray(prediction_azimuth, dtype=float)
+        if pred.shape != np.shape(pred_az):
+            raise ValueError(f"prediction has shape {pred.shape}, its azimuths {np.shape(pred_az)}")
+        ptheta, pclosed = _closed(pred_az, pred)
+        ax.plot(ptheta, pclosed, "--", color="C3", label=prediction_label)
+        top = max(top, np.nanmax(pclosed))
+    ax.set_rlim(0, rmax if rmax is not None else (1.1 * top if np.isfinite(top) and top > 0 else 1.0))
+    ax.set_xticks(np.radians(np.arange(0, 360, 30)))
+    ax.set_rlabel_position(22.5)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=3, fontsize="small", frameon=False)
+    ax.set_title(f"{title}\n(radius: {rlabel})" if title else f"radius: {rlabel}", pad=14, fontsize="medium")
+    return fig
+
+
+def polar_hurst(
+    result_or_azimuth,
+    hurst=None,
+    *,
+    prediction=None,
+    prediction_azimuth=None,
+    band="range",
+    label="measured H",
+    prediction_label="model",
+    title=None,
+    rmax=1.0,
+    figsize=(5.6, 5.2),
+):
+    """H against azimuth in polar form (radius H, angle azimuth): the paper's Fig 3 and 5.
+
+    Parameters
+    ----------
+    result_or_azimuth : DirectionalHurst or array_like (K,)
+        A result of :func:`~anisoterrain.analysis.directional_hurst`, or azimuths in degrees.
+    hurst : array_like (K,) or (seeds, K), optional
+        H per azimuth (taken from the result when omitted). With one row per seed the mean is
+        drawn with a band: ``band="range"`` (min to max over the seeds) or ``"sd"`` (mean +-
+        one standard deviation).
+    prediction : array_like, optional
+        A model's H, e.g. ``model.predicted_hurst(result.azimuth, result.lag_vectors, L)``; at
+        ``prediction_azimuth`` (default: the measured azimuths).
+    band, label, prediction_label, title : str
+    rmax : float or None
+        Outer radius (None: 1.1 x the largest value).
+    figsize : (float, float)
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    azimuth, values = _series(result_or_azimuth, hurst, "hurst")
+    return _polar(
+        azimuth, values, label=label, band=band, prediction=prediction, prediction_azimuth=prediction_azimuth,
+        prediction_label=prediction_label, title=title, rlabel="H", rmax=rmax, figsize=figsize,
+    )
+
+
+def polar_c(
+    result_or_azimuth,
+    C=None,
+    *,
+    band="range",
+    label="measured C",
+    title=None,
+    rmax=None,
+    figsize=(5.6, 5.2),
+):
+    """The intercept C(theta) of the estimator's fit in polar form.
+
+    C is E|df| at unit lag: its dependence on direction is the anisotropy of the increments'
+    size that the slope-based V cannot see (NOTES.md 2.6: the triangle net's mean squared
+    increments along its two diagonals differ by a factor 0.5-0.7).
+
+    Parameters
+    ----------
+    result_or_azimuth : DirectionalHurst or array_like (K,)
+    C : array_like (K,) or (seeds, K), optional
+        Taken from the result when omitted; a band over seeds as in :func:`polar_hurst`.
+    band, label, title, rmax, figsize
+        As in :func:`polar_hurst` (``rmax`` None: 1.1 x the largest value).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    azimuth, values = _series(result_or_azimuth, C, "C")
+    unit = result_or_azimuth.units if isinstance(result_or_azimuth, DirectionalHurst) else None
+    rlabel = "C (m at 1 m lag)" if unit == "m" else "C"
+    return _polar(
+        azimuth, values, label=label, band=band, prediction=None, prediction_azimuth=None, prediction_label="",
+        title=title, rlabel=rlabel, rmax=rmax, figsize=figsize,
+    )
+
+
+def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
+    """The estimator's log-log plot: E|df| against lag with the fitted line, per azimuth.
+
+    Parameters
+    ----------
+    result : DirectionalHurst
+    azimuths : sequence of float, optional
+        Azimuths to show; each picks the nearest measured one (default: up to four of 0, 45,
+        90 and 135 degrees, or the first four measured).
+    title : str, optional
+    figsize : (float, float)
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if not isinstance(result, DirectionalHurst):
+        raise ValueError(f"result must be a DirectionalHurst, got {type(result).__name__}")
+    measured = np.mod(result.azimuth, 360.0)
+    wanted = [0.0, 45.0, 90.0, 135.0] if azimuths is None else list(np.atleast_1d(np.asarray(azimuths, dtype=float)))
+    picks = []
+    for az in wanted:
+        k = int(np.argmin(np.abs((measured - az + 180.0) % 360.0 - 180.0)))
+        if k not in picks:
+            picks.append(k)
+    fig = Figure(figsize=figsize, layout="constrained")
+    ax = fig.add_subplot()
+    for i, k in enumerate(picks):
+        lags, mean = result.lags[k], result.mean_abs[k]
+        color = f"C{i % 10}"
+        ax.loglog(lags, mean, "o", color=color, markersize=4)
+        if np.isfinite(result.hurst[k]):
+            line = np.geomspace(lags.min(), lags.max(), 50)
+            ax.loglog(line, result.C[k] * line ** result.hurst[k], "-", color=color,
+                      label=f"{result.azimuth[k]:g} deg: H = {result.hurst[k]:.3f}, r2 = {result.r2[k]:.3f}")
+    unit = "m" if result.units == "m" else "pixels"
+    ax.set_xlabel(f"lag |d| ({unit})")
+    ax.set_ylabel("E|f(x + d) - f(x)| (m)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="small")
+    if title:
+        ax.set_title(title)
+    return fig
