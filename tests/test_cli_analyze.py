@@ -1,0 +1,128 @@
+"""``anisoterrain analyze``: the table, V and the verdict, JSON and plot outputs, errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import anisoterrain as at
+from anisoterrain.analysis import directional_hurst
+from anisoterrain.cli import main
+from anisoterrain.cli.analyze import parse_lags
+from anisoterrain.io import write_dem
+
+
+def run(args):
+    with pytest.raises(SystemExit) as done:
+        main([str(a) for a in args])
+    return done.value.code
+
+
+@pytest.fixture(scope="module")
+def tif(tmp_path_factory):
+    path = tmp_path_factory.mktemp("dem") / "cfbs.tif"
+    write_dem(path, at.generate(at.CFBS(0.3, 0.6), 257, seed=2, method="exact"))
+    return path
+
+
+def test_table_json_and_plot(tif, tmp_path, capsys):
+    out_json, out_png = tmp_path / "r.json", tmp_path / "polar.png"
+    assert run(["analyze", tif, "--json", out_json, "--plot", out_png]) == 0
+    stdout = capsys.readouterr().out.splitlines()
+    assert stdout[0].split() == ["azimuth", "H", "C", "D", "r^2", "lags"]
+    expect = directional_hurst(tif)
+    rows = [line.split() for line in stdout[1:25]]
+    np.testing.assert_allclose([float(r[0]) for r in rows], np.arange(24) * 15.0)
+    np.testing.assert_allclose([float(r[1]) for r in rows], expect.hurst, atol=5e-4)
+    assert stdout[-1] == f"V = {expect.V:.3f} (threshold 0.5): " + ("anisotropic" if expect.V > 0.5 else "isotropic")
+    record = json.loads(out_json.read_text())
+    for key in ("azimuth_deg", "hurst", "C", "sigma", "D", "r2", "lags", "V", "threshold", "anisotropic"):
+        assert key in record
+    assert record["hurst"] == pytest.approx(expect.hurst.tolist())
+    assert record["V"] == pytest.approx(expect.V) and record["threshold"] == 0.5
+    assert record["anisotropic"] == (expect.V > 0.5)
+    assert len(record["lags"]) == 24 and record["lags"][0] == pytest.approx(expect.lags[0].tolist())
+    assert out_png.read_bytes()[:4] == b"\x89PNG"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["polar.png", "r.json"]  # no temporaries left
+
+
+def test_options_reach_the_estimator(tif, tmp_path, capsys):
+    out = tmp_path / "i.json"
+    code = run(["analyze", tif, "--directions", "8", "--mode", "interpolate", "--lags", "2:64:6", "--threshold", "0.2",
+                "--json", out])
+    assert code == 0
+    record = json.loads(out.read_text())
+    expect = directional_hurst(tif, directions=8, mode="interpolate", lags=np.geomspace(2, 64, 6))
+    assert record["mode"] == "interpolate" and len(record["hurst"]) == 8
+    assert record["hurst"] == pytest.approx(expect.hurst.tolist())
+    assert record["anisotropic"] == (expect.V > 0.2)
+    assert "threshold 0.2" in capsys.readouterr().out
+
+
+def test_npy_with_pixel_size(tmp_path, capsys):
+    path = tmp_path / "a.npy"
+    heights = at.generate(at.FBS(0.5), 129, seed=3, method="stein").values
+    np.save(path, heights)
+    assert run(["analyze", path, "--pixel-size", "2", "--directions", "4"]) == 0
+    out = capsys.readouterr().out
+    assert "lags 2 to 64 m (lattice mode)" in out  # 1 pixel to the floor of 32 pixels, in meters
+
+
+def test_existing_outputs_need_force(tif, tmp_path, capsys):
+    out = tmp_path / "r.json"
+    out.write_text("keep")
+    assert run(["analyze", tif, "--json", out]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--json" in err and "exists" in err
+    assert out.read_text() == "keep"
+    assert run(["analyze", tif, "--json", out, "--force", "--directions", "4"]) == 0
+    assert json.loads(out.read_text())["azimuth_deg"] == [0.0, 90.0, 180.0, 270.0]
+
+
+@pytest.mark.parametrize(
+    "args, hint",
+    [
+        (["--lags", "1,2"], "--lags"),
+        (["--lags", "a,b,c"], "--lags"),
+        (["--lags", "8:2:5"], "--lags"),
+        (["--lags", "2,4,8,100000"], "do not fit"),
+        (["--directions", "0"], "--directions"),
+        (["--mode", "fft"], "--mode"),
+        (["--threshold", "-1"], "--threshold"),
+        (["--plot", "x.unknownformat"], "--plot"),
+    ],
+)
+def test_errors_are_one_line_and_status_2(tif, tmp_path, capsys, args, hint):
+    args = [str(tmp_path / a) if a.startswith("x.") else a for a in args]
+    assert run(["analyze", tif, *args]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.startswith("anisoterrain: error:") and captured.err.count("\n") == 1
+    assert hint in captured.err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_dem_files(tmp_path, capsys):
+    assert run(["analyze", tmp_path / "missing.tif"]) == 2
+    assert "missing.tif" in capsys.readouterr().err
+    nan = tmp_path / "nan.npy"
+    np.save(nan, np.full((40, 40), np.nan))
+    assert run(["analyze", nan]) == 2
+    assert "no finite height" in capsys.readouterr().err
+    small = tmp_path / "small.npy"
+    np.save(small, np.arange(36.0).reshape(6, 6))
+    assert run(["analyze", small]) == 2
+    assert "too small for the lags" in capsys.readouterr().err
+
+
+def test_parse_lags():
+    assert parse_lags(None) is None
+    assert parse_lags("1, 2,4") == [1.0, 2.0, 4.0]
+    assert parse_lags("1:100:3") == pytest.approx([1.0, 10.0, 100.0])
+
+
+def test_help_lists_examples(capsys):
+    assert run(["analyze", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "anisoterrain analyze dem3.tif --plot polar.png" in out
