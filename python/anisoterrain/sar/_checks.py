@@ -62,39 +62,55 @@ def pixel_sizes(pixel_size):
 
 
 def dem_array(dem, pixel_size=None):
-    """Heights, (dy, dx) and (row0, col0) of the DEM's first node from an array or a DataArray.
+    """A DEM's heights with rows in the order of increasing y, its spacing and its grid.
 
-    A DataArray from :func:`anisoterrain.generate` carries its spacing in its coordinates (or
-    the ``pixel_size`` attribute) and its place in the world in its ``window`` attribute; the
-    node offsets seed the speckle, so a tile's speckle equals that of the same part of the whole.
+    Returns ``(heights, (dy, dx), origin, coords)``: float64 heights; spacings in meters;
+    ``origin`` the (row, col) of the first node in its world (from the ``window`` attribute of
+    :func:`anisoterrain.generate`, (0, 0) otherwise), which seeds the speckle so that a tile
+    gets the speckle of the same part of the whole; ``coords`` the (y, x) coordinates. A
+    DataArray whose y decreases with the row (stored north-up) is flipped, so that row 0 is
+    always the smallest y, the side of the sensor.
     """
     origin = (0, 0)
     if hasattr(dem, "dims") and hasattr(dem, "values"):
         heights = np.asarray(dem.values, dtype=np.float64)
+        if heights.ndim != 2:
+            raise ValueError(f"dem must be a 2D array of heights, got shape {heights.shape}")
         if pixel_size is None:
             pixel_size = _spacing_of(dem)
         window = dem.attrs.get("window") if hasattr(dem, "attrs") else None
         if window is not None and len(window) == 4:
             origin = (int(window[0]), int(window[1]))
+        ydim, xdim = dem.dims
+        y = np.asarray(dem.coords[ydim].values, dtype=np.float64) if ydim in dem.coords else None
+        x = np.asarray(dem.coords[xdim].values, dtype=np.float64) if xdim in dem.coords else None
+        if y is not None and y.size > 1 and y[1] < y[0]:
+            heights, y = heights[::-1], y[::-1]
     else:
         heights = np.asarray(dem, dtype=np.float64)
+        x = y = None
         if pixel_size is None:
             raise ValueError("pixel_size is required for a bare array DEM (meters per pixel, or (dy, dx))")
     if heights.ndim != 2 or min(heights.shape) < 2:
         raise ValueError(f"dem must be a 2D array of at least 2 x 2 heights, got shape {heights.shape}")
     if not np.isfinite(heights).any():
         raise ValueError("dem has no finite heights")
-    return heights, pixel_sizes(pixel_size), origin
+    dy, dx = pixel_sizes(pixel_size)
+    coords = {
+        "y": y if y is not None else np.arange(heights.shape[0]) * dy,
+        "x": x if x is not None else np.arange(heights.shape[1]) * dx,
+    }
+    return np.ascontiguousarray(heights), (dy, dx), origin, coords
 
 
 def _spacing_of(dem):
-    """(dy, dx) of a DataArray from its last two dimensions' coordinates, else its attrs."""
+    """(dy, dx) of a DataArray from its coordinates, else its ``pixel_size`` attribute."""
     sizes = []
-    for dim in dem.dims[-2:]:
+    for dim in dem.dims:
         coord = dem.coords.get(dim)
         if coord is not None and coord.size >= 2:
             step = np.diff(np.asarray(coord.values, dtype=np.float64))
-            if np.allclose(step, step[0], rtol=1e-6) and step[0] != 0:
+            if step[0] != 0 and np.allclose(step, step[0], rtol=1e-6):
                 sizes.append(abs(float(step[0])))
                 continue
         sizes.append(None)

@@ -427,7 +427,7 @@ def scene_echo(
     from .geometry import SHADOW, Sensor, node_geometry
 
     radar = Radar() if radar is None else radar
-    heights, (dy, dx), origin = dem_array(dem, pixel_size)
+    heights, (dy, dx), origin, _ = dem_array(dem, pixel_size)
     sensor = Sensor(radar.altitude, radar.incidence, look_azimuth)
     model = resolve_model(backscatter, backscatter_params)
     geo = node_geometry(heights, dy, dx, sensor, reference_height=reference_height)

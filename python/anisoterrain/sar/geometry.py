@@ -323,11 +323,10 @@ def geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look_azimu
     """
     import xarray as xr
 
-    heights, (dy, dx), _ = dem_array(dem, pixel_size)
+    heights, (dy, dx), _, coords = dem_array(dem, pixel_size)
     sensor = Sensor(altitude, incidence, look_azimuth)
     geo = node_geometry(heights, dy, dx, sensor, reference_height=reference_height)
     dims = ("y", "x")
-    coords = _grid_coords(dem, heights.shape, dy, dx)
     return xr.Dataset(
         {
             "slant_range": (dims, geo.slant_range, {"units": "m"}),
@@ -341,14 +340,6 @@ def geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look_azimu
         coords=coords,
         attrs=_sensor_attrs(sensor, geo),
     )
-
-
-def _grid_coords(dem, shape, dy, dx):
-    """The DEM's own (y, x) coordinates, or row * dy and col * dx for a bare array."""
-    if hasattr(dem, "coords") and all(d in dem.coords for d in dem.dims[-2:]):
-        ydim, xdim = dem.dims[-2:]
-        return {"y": np.asarray(dem.coords[ydim].values), "x": np.asarray(dem.coords[xdim].values)}
-    return {"y": np.arange(shape[0]) * dy, "x": np.arange(shape[1]) * dx}
 
 
 def _sensor_attrs(sensor, geo):

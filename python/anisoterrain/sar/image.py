@@ -41,7 +41,7 @@ import numpy as np
 
 from ._checks import dem_array, positive, positive_int
 from .backscatter import resolve_model
-from .geometry import LAYOVER, SHADOW, Sensor, _grid_coords, _lattice_spacing, _sensor_attrs, horizontal_coordinates, node_geometry
+from .geometry import LAYOVER, SHADOW, Sensor, _lattice_spacing, _sensor_attrs, horizontal_coordinates, node_geometry
 from .speckle import apply_speckle
 
 __all__ = ["RADIOMETRY", "GEOMETRIES", "SlantImage", "slant_image", "simulate", "to_db"]
@@ -51,7 +51,7 @@ RADIOMETRY = ("beta0", "sigma0", "gamma0")
 #: The output geometries.
 GEOMETRIES = ("ground", "slant")
 
-_PAD = 2  # border nodes added (odd reflection) so that the edge cells are fully covered
+_MAX_PAD = 64  # at most this many border nodes are added
 _BAND_FACETS = 1 << 18  # facets per accumulation band
 _POINT = 1e-6  # footprints narrower than this (in cells) get point bilinear weights
 
@@ -219,10 +219,38 @@ class SlantImage:
         return np.where(self.cover > 0, self.projected / self.reference_area, np.nan)
 
 
+def border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_spacing):
+    """Nodes to add around the DEM (odd reflection) so that its edge cells are fully covered.
+
+    The tent weights of an edge cell reach one cell beyond it, so the added border must span
+    two cells in every coordinate that changes across the edge: across the first and last
+    rows and columns, at least 2 * spacing / (the 10th percentile of the change per node).
+    """
+    depth = sensor.altitude
+    need = 2
+    for axis in (0, 1):
+        for edge in (slice(0, 2), slice(-2, None)):
+            part = heights[edge, :] if axis == 0 else heights[:, edge]
+            offset = (0, 0) if edge.start == 0 else ((heights.shape[0] - 2, 0) if axis == 0 else (0, heights.shape[1] - 2))
+            az, ground = horizontal_coordinates(part.shape, dy, dx, sensor, centre=centre, nadir_distance=nadir, offset=offset)
+            slant = np.hypot(ground, depth - part)
+            for values, spacing in ((slant, range_spacing), (az, azimuth_spacing)):
+                step = np.abs(np.diff(values, axis=axis))
+                step = step[np.isfinite(step)]
+                if step.size == 0:
+                    continue
+                typical = float(np.percentile(step, 10))
+                if typical > 1e-6 * spacing:
+                    need = max(need, math.ceil(2 * spacing / typical))
+    return min(need, _MAX_PAD)
+
+
 def _check_strength(strength, shape):
     if strength is None:
         return None
-    strength = np.asarray(getattr(strength, "values", strength), dtype=np.float64)
+    if hasattr(strength, "dims"):  # a DataArray: rows in the order of increasing y, as the DEM's
+        strength = dem_array(strength, pixel_size=1.0)[0]
+    strength = np.asarray(strength, dtype=np.float64)
     if strength.shape != shape:
         raise ValueError(f"strength must have the DEM's shape {shape}, got {strength.shape}")
     if not (np.isfinite(strength) & (strength >= 0)).all():
@@ -263,15 +291,17 @@ def slant_image(
     if reference_height is None:
         reference_height = float(finite_heights.mean())
     centre = ((cols - 1) / 2 * dx, (rows - 1) / 2 * dy)
-    padded = np.pad(heights, _PAD, mode="reflect", reflect_type="odd")
+    nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
+    pad = border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_spacing)
+    padded = np.pad(heights, pad + 1, mode="reflect", reflect_type="odd")
     common = dict(reference_height=reference_height, centre=centre)
-    geo = node_geometry(padded, dy, dx, sensor, offset=(-_PAD, -_PAD), line_spacing=azimuth_spacing, **common)
-    facets = geo.crop(_PAD - 1)
-    own = geo.crop(_PAD)
+    geo = node_geometry(padded, dy, dx, sensor, offset=(-pad - 1, -pad - 1), line_spacing=azimuth_spacing, **common)
+    facets = geo.crop(1)
+    own = geo.crop(pad + 1)
     # corners between the nodes of the padded grid: the corners of the facets of `facets`
     corner_heights = 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
     corner_az, corner_ground = horizontal_coordinates(
-        corner_heights.shape, dy, dx, sensor, centre=centre, nadir_distance=geo.nadir_distance, offset=(-_PAD + 0.5, -_PAD + 0.5)
+        corner_heights.shape, dy, dx, sensor, centre=centre, nadir_distance=geo.nadir_distance, offset=(-pad - 0.5, -pad - 0.5)
     )
     corner_range = np.hypot(corner_ground, sensor.altitude - corner_heights)
 
@@ -285,7 +315,7 @@ def slant_image(
     lit = facets.valid & ((facets.mask & SHADOW) == 0) & (facets.cos_local > 0)
     sigma0 = model(np.where(lit, facets.local_incidence, 0.0))
     if strength is not None:
-        sigma0 = sigma0 * np.pad(strength, 1, mode="edge")
+        sigma0 = sigma0 * np.pad(strength, pad, mode="edge")
     ground_area = dx * dy
     cover = np.where(facets.valid, ground_area, 0.0)
     values = [np.where(lit, sigma0 * facets.area, 0.0), np.where(lit, facets.projected_area, 0.0), cover]
@@ -304,9 +334,10 @@ def slant_image(
         high = np.maximum(np.maximum(a, b), np.maximum(c, d))
         return (low - offset) / spacing, (high - offset) / spacing
 
-    band = max(1, _BAND_FACETS // (cols + 2))
-    for first in range(0, rows + 2, band):
-        last = min(first + band, rows + 2)
+    n_rows, n_cols = facets.valid.shape
+    band = max(1, _BAND_FACETS // n_cols)
+    for first in range(0, n_rows, band):
+        last = min(first + band, n_rows)
         s_lo, s_hi = corner_extent(corner_az, first, last, azimuth0, azimuth_spacing)
         r_lo, r_hi = corner_extent(corner_range, first, last, range0, range_spacing)
         use = facets.valid[first:last] & np.isfinite(r_lo) & np.isfinite(r_hi)
@@ -314,7 +345,7 @@ def slant_image(
             continue
         line = None
         if sensor.axis_aligned:  # the azimuth of a facet is that of its column (or row)
-            grid = np.indices((last - first, cols + 2))
+            grid = np.indices((last - first, n_cols))
             line = grid[1 if sensor.look_azimuth in (90.0, 270.0) else 0][use]
         _accumulate(totals, [v[first:last][use] for v in values], s_lo[use], s_hi[use], r_lo[use], r_hi[use], line)
     power, projected, cover_sum, incidence, layover, shadow = totals + [None] * (6 - len(totals))
@@ -455,7 +486,7 @@ def simulate(
         raise ValueError(f"geometry must be one of {list(GEOMETRIES)}, got {geometry!r}")
     if looks is not None:
         looks = positive_int("looks", looks)
-    heights, (dy, dx), origin = dem_array(dem, pixel_size)
+    heights, (dy, dx), origin, grid = dem_array(dem, pixel_size)
     sensor = Sensor(altitude, incidence, look_azimuth)
     image = slant_image(
         heights,
@@ -513,7 +544,7 @@ def simulate(
             "illuminated_area": (dims, sample(image.illuminated_area())),
             "foreshortening": (dims, geo.foreshortening, {"units": "1", "long_name": "(dR/dg) / (dR/dg on flat ground)"}),
         }
-        coords = _grid_coords(dem, heights.shape, dy, dx)
+        coords = grid
     data_vars = {
         "intensity": (dims, intensity, {"units": "1", "long_name": f"{radiometry} (linear)"}),
         "intensity_db": (dims, to_db(intensity), {"units": "dB", "long_name": f"{radiometry} (dB)"}),

@@ -81,7 +81,7 @@ def apply_speckle(intensity, looks, seed, origin=(0, 0)):
     Examples
     --------
     >>> out = apply_speckle(np.full((256, 256), 2.0), 1, seed=0)
-    >>> 1.9 < out.mean() < 2.1
+    >>> bool(1.9 < out.mean() < 2.1)
     True
     """
     intensity = np.asarray(intensity, dtype=np.float64)
