@@ -229,7 +229,12 @@ impl Stencil {
             }
         } else {
             let weights = self.taps.map(|t| t.2);
-            row_sum_bilinear(base, [tap(0), tap(1), tap(2), tap(3)], weights)
+            let taps = [tap(0), tap(1), tap(2), tap(3)];
+            if finite[r] && (0..4).all(|k| finite[tap_row(k)]) {
+                row_sum_bilinear::<T, true>(base, taps, weights)
+            } else {
+                row_sum_bilinear::<T, false>(base, taps, weights)
+            }
         }
     }
 }
@@ -459,24 +464,47 @@ mod x86 {
 }
 
 /// Four bilinear taps: lane-wise sums of |sum_k w_k t_k - a| where a and every tap are finite.
+///
+/// Element `i` goes to lane `i % LANES` in both variants; `DENSE` (every row read is free of
+/// missing points) runs the same arithmetic in whole chunks without the finiteness test, which
+/// the compiler vectorises, and gives the same bits on such rows.
 #[inline]
-fn row_sum_bilinear<T: Height>(base: &[T], taps: [&[T]; 4], w: [f64; 4]) -> (f64, f64) {
+fn row_sum_bilinear<T: Height, const DENSE: bool>(
+    base: &[T],
+    taps: [&[T]; 4],
+    w: [f64; 4],
+) -> (f64, f64) {
+    let n = base.len();
+    let [t0, t1, t2, t3] = taps.map(|t| &t[..n]);
+    let interpolate = |i: usize| {
+        w[0] * t0[i].to_f64()
+            + w[1] * t1[i].to_f64()
+            + w[2] * t2[i].to_f64()
+            + w[3] * t3[i].to_f64()
+    };
     let mut sum = [0.0f64; LANES];
     let mut count = [0.0f64; LANES];
-    for (i, &a) in base.iter().enumerate() {
-        let lane = i % LANES;
-        let a = a.to_f64();
-        let v = w[0] * taps[0][i].to_f64()
-            + w[1] * taps[1][i].to_f64()
-            + w[2] * taps[2][i].to_f64()
-            + w[3] * taps[3][i].to_f64();
+    let mut done = 0;
+    if DENSE {
+        while done + LANES <= n {
+            for (lane, total) in sum.iter_mut().enumerate() {
+                let i = done + lane;
+                *total += (interpolate(i) - base[i].to_f64()).abs();
+            }
+            done += LANES;
+        }
+    }
+    for i in done..n {
+        let a = base[i].to_f64();
+        let v = interpolate(i);
         // v is finite exactly when every tap read is finite (weights are in [0, 1], and a
         // zero-weight tap repeats a tap of positive weight).
-        let ok = a.is_finite() & v.is_finite();
-        sum[lane] += if ok { (v - a).abs() } else { 0.0 };
-        count[lane] += if ok { 1.0 } else { 0.0 };
+        let ok = DENSE || (a.is_finite() & v.is_finite());
+        sum[i % LANES] += if ok { (v - a).abs() } else { 0.0 };
+        count[i % LANES] += if ok { 1.0 } else { 0.0 };
     }
-    (sum.iter().sum(), count.iter().sum())
+    let count = if DENSE { n as f64 } else { count.iter().sum() };
+    (sum.iter().sum(), count)
 }
 
 /// All stencils over all rows, in parallel over fixed blocks of rows, combined in row order.
@@ -646,6 +674,14 @@ mod tests {
         }
         v[10 * cols + 11] = f64::NEG_INFINITY;
         check_lattice_against_naive(&v, rows, cols);
+        let grid = Grid::new(&v, rows, cols).unwrap();
+        let lags = [(2.25, 1.75), (-3.6, 0.4), (0.5, -7.0)];
+        let got = interpolated_increments(grid, &lags).unwrap();
+        for (&(dx, dy), g) in lags.iter().zip(&got) {
+            let (s, n) = naive_bilinear(&v, rows, cols, dx, dy);
+            assert_eq!(g.count, n, "count at ({dx}, {dy})");
+            assert!(close(g.sum, s), "sum at ({dx}, {dy}): {} vs {s}", g.sum);
+        }
     }
 
     #[test]
@@ -762,7 +798,15 @@ mod tests {
         let (s, c) = row_sum_single::<f64, false>(&a[..197], &b[..197]);
         let (es, ec) = scalar_lanes(&a[..197], &b[..197]);
         assert_eq!((s, c), (es.iter().sum(), ec.iter().sum()));
-        // The dense path adds the same terms on rows without missing points.
+        // The dense paths add the same terms on rows without missing points.
+        let clean = surface(5, 203, false);
+        let rows: Vec<&[f64]> = clean.chunks(203).collect();
+        let w = [0.12, 0.28, 0.18, 0.42];
+        let taps = [rows[1], rows[2], rows[3], rows[4]];
+        assert_eq!(
+            row_sum_bilinear::<f64, true>(rows[0], taps, w),
+            row_sum_bilinear::<f64, false>(rows[0], taps, w)
+        );
         let clean = surface(2, 203, false);
         let (ca, cb) = (&clean[..203], &clean[203..]);
         assert_eq!(
