@@ -201,23 +201,24 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
             f"{ground.max() - ground.min():.0f} m wide in range at altitude {sensor.altitude:g} m, got {sensor.incidence:g}"
         )
     height_above = sensor.altitude - heights
+    tan_phi = ground / height_above  # monotonic in the look angle: the shadow scan may use it
     slant = np.hypot(ground, height_above)
-    look_angle = np.arctan2(ground, height_above)
+    look_angle = np.arctan(tan_phi)
     zy, zx = np.gradient(heights, dy, dx)
     ux, uy = sensor.look
-    zg = zx * ux + zy * uy
+    zg = zx * ux + zy * uy if ux else zy * uy
     norm = np.sqrt(1.0 + zx * zx + zy * zy)
-    sin_phi, cos_phi = np.sin(look_angle), np.cos(look_angle)
-    projected = zg * sin_phi + cos_phi
+    projected = (zg * ground + height_above) / slant  # z_g sin(phi) + cos(phi)
     cos_local = projected / norm
     unsigned = np.arccos(np.clip(cos_local, -1.0, 1.0))
-    local = np.where(look_angle - np.arctan(zg) < 0, -unsigned, unsigned)
+    local = np.where(zg > tan_phi, -unsigned, unsigned)  # phi - atan(z_g) < 0
     valid = np.isfinite(heights) & np.isfinite(zx) & np.isfinite(zy)
     if line_spacing is None:
         line_spacing = _lattice_spacing(sensor.flight, dy, dx)
-    mask = radar_masks(azimuth, ground, look_angle, slant, sensor, valid=valid, line_spacing=line_spacing)
+    mask = radar_masks(azimuth, ground, tan_phi, slant, sensor, valid=valid, line_spacing=line_spacing)
+    foreshortening = 1.0 - zg / tan_phi
     nan = ~valid
-    for array in (slant, look_angle, cos_local, local, projected, norm):
+    for array in (slant, look_angle, cos_local, local, projected, norm, foreshortening):
         array[nan] = np.nan
     return NodeGeometry(
         azimuth=azimuth,
@@ -226,7 +227,7 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
         look_angle=look_angle,
         cos_local=cos_local,
         local_incidence=local,
-        foreshortening=1.0 - zg / np.tan(look_angle),
+        foreshortening=foreshortening,
         area=dx * dy * norm,
         projected_area=dx * dy * projected,
         valid=valid,
@@ -237,41 +238,44 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
 
 
 def _line_scans(look, slant):
-    """Masks of lines laid out as a (lines, nodes) array ordered near to far (NaN = missing)."""
-    lines = look.shape[0]
-    minus = np.full((lines, 1), -np.inf)
-    plus = np.full((lines, 1), np.inf)
-    look_before = np.maximum.accumulate(np.concatenate([minus, np.nan_to_num(look[:, :-1], nan=-np.inf)], axis=1), axis=1)
-    slant_fill_low = np.nan_to_num(slant, nan=-np.inf)
-    slant_fill_high = np.nan_to_num(slant, nan=np.inf)
-    slant_before = np.maximum.accumulate(np.concatenate([minus, slant_fill_low[:, :-1]], axis=1), axis=1)
-    slant_after = np.minimum.accumulate(np.concatenate([slant_fill_high[:, 1:], plus], axis=1)[:, ::-1], axis=1)[:, ::-1]
-    shadow = look <= look_before
-    layover = (slant <= slant_before) | (slant >= slant_after)
-    return np.where(layover, LAYOVER, 0).astype(np.uint8) | np.where(shadow, SHADOW, 0).astype(np.uint8)
+    """Masks of range lines laid along axis 0 (one line per column), near range first.
+
+    ``look`` is any increasing function of the look angle (its tangent here), NaN where missing.
+    """
+    low = np.where(np.isnan(slant), -np.inf, slant)
+    high = np.where(np.isnan(slant), np.inf, slant)
+    look = np.where(np.isnan(look), -np.inf, look)
+    before = np.empty_like(look)
+    before[0] = -np.inf
+    np.maximum.accumulate(look[:-1], axis=0, out=before[1:])
+    mask = np.where(look <= before, SHADOW, 0).astype(np.uint8)
+    before[0] = -np.inf
+    np.maximum.accumulate(low[:-1], axis=0, out=before[1:])
+    layover = slant <= before
+    after = before
+    after[-1] = np.inf
+    np.minimum.accumulate(high[:0:-1], axis=0, out=after[-2::-1])
+    layover |= slant >= after
+    mask[layover] |= LAYOVER
+    return mask
 
 
-# How to lay the grid out as (lines, near -> far) for each axis-aligned look, and back.
-_AXIS_LAYOUT = {
-    90: (lambda a: a.T, lambda m: m.T),
-    270: (lambda a: a.T[:, ::-1], lambda m: m[:, ::-1].T),
-    0: (lambda a: a, lambda m: m),
-    180: (lambda a: a[:, ::-1], lambda m: m[:, ::-1]),
-}
-
-
-def radar_masks(azimuth, ground, look_angle, slant, sensor, *, valid=None, line_spacing):
+def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, line_spacing):
     """Layover (1) and shadow (2) mask of every node by scanning range lines near to far.
 
-    For an axis-aligned look each grid column (or row) is a range line. Otherwise the nodes
-    are binned by azimuth into lines ``line_spacing`` wide and each line is ordered by ground
-    range. Missing nodes (``valid`` False) neither hide nor share a range, and get mask 0.
+    ``look`` is the look angle or any increasing function of it. For an axis-aligned look each
+    grid column (or row) is a range line. Otherwise the nodes are binned by azimuth into lines
+    ``line_spacing`` wide and each line is ordered by ground range. Missing nodes (``valid``
+    False) neither hide nor share a range, and get mask 0.
     """
-    look = np.where(valid, look_angle, np.nan) if valid is not None else look_angle
-    slant = np.where(valid, slant, np.nan) if valid is not None else slant
+    if valid is not None:
+        look = np.where(valid, look, np.nan)
+        slant = np.where(valid, slant, np.nan)
     if sensor.axis_aligned:
-        to_lines, from_lines = _AXIS_LAYOUT[int(sensor.look_azimuth)]
-        mask = from_lines(_line_scans(np.ascontiguousarray(to_lines(look)), np.ascontiguousarray(to_lines(slant))))
+        # views whose axis 0 runs from near to far range along each line
+        near_to_far = {90: lambda a: a, 270: lambda a: a[::-1], 0: lambda a: a.T, 180: lambda a: a.T[::-1]}[int(sensor.look_azimuth)]
+        mask = np.empty(look.shape, dtype=np.uint8)
+        near_to_far(mask)[...] = _line_scans(near_to_far(look), near_to_far(slant))
     else:
         line = np.rint((azimuth - azimuth.min()) / line_spacing).astype(np.int64).ravel()
         order = np.lexsort((ground.ravel(), line))
@@ -279,13 +283,13 @@ def radar_masks(azimuth, ground, look_angle, slant, sensor, *, valid=None, line_
         counts = np.bincount(line_sorted)
         starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
         position = np.arange(line_sorted.size) - starts[line_sorted]
-        laid_look = np.full((counts.size, counts.max()), np.nan)
+        laid_look = np.full((counts.max(), counts.size), np.nan)
         laid_slant = np.full_like(laid_look, np.nan)
-        laid_look[line_sorted, position] = look.ravel()[order]
-        laid_slant[line_sorted, position] = slant.ravel()[order]
+        laid_look[position, line_sorted] = look.ravel()[order]
+        laid_slant[position, line_sorted] = slant.ravel()[order]
         scanned = _line_scans(laid_look, laid_slant)
         mask = np.empty(line.size, dtype=np.uint8)
-        mask[order] = scanned[line_sorted, position]
+        mask[order] = scanned[position, line_sorted]
         mask = mask.reshape(azimuth.shape)
     if valid is not None:
         mask[~valid] = 0

@@ -389,8 +389,10 @@ class _CellSampler:
         step_a = n_r if n_a > 1 else 0
         step_r = 1 if n_r > 1 else 0
         base = a0 * n_r + r0
-        self.index = [base, base + step_r, base + step_a, base + step_a + step_r]
-        self.weight = [(1 - fa) * (1 - fr), (1 - fa) * fr, fa * (1 - fr), fa * fr]
+        pairs = [(base, (1 - fa) * (1 - fr)), (base + step_r, (1 - fa) * fr)]
+        if np.any(fa > 0):  # nodes off the azimuth cells' centres (not so for a default look)
+            pairs += [(base + step_a, fa * (1 - fr)), (base + step_a + step_r, fa * fr)]
+        self.pairs = pairs
         self.valid = geo.valid
 
     def __call__(self, cells):
@@ -399,7 +401,7 @@ class _CellSampler:
         clean = np.where(filled, flat, 0.0)
         value = np.zeros(self.valid.shape)
         weight = np.zeros(self.valid.shape)
-        for index, w in zip(self.index, self.weight):
+        for index, w in self.pairs:
             value += w * clean[index]
             weight += w * filled[index]
         with np.errstate(invalid="ignore", divide="ignore"):
