@@ -266,14 +266,14 @@ def test_missing_values_are_masked_not_averaged(tmp_path):
 
 def test_geotiff_with_nodata(tmp_path):
     import rasterio
-    from rasterio.transform import from_origin
+    from rasterio.transform import Affine
 
     f = rough((80, 90), seed=11).astype(np.float32)
     f[5:9, 10:14] = -9999.0
     path = tmp_path / "dem.tif"
     with rasterio.open(
         path, "w", driver="GTiff", width=90, height=80, count=1, dtype="float32", nodata=-9999.0,
-        crs="EPSG:32633", transform=from_origin(500000.0, 4000000.0, 2.0, 2.0),
+        crs="EPSG:32633", transform=Affine(2.0, 0.0, 500000.0, 0.0, -2.0, 4000000.0),
     ) as dst:
         dst.write(f, 1)
     r = directional_hurst(path, directions=8)
@@ -377,14 +377,14 @@ def test_docstring_examples():
 # --- validation on exact fields -------------------------------------------------------------
 
 
-@pytest.mark.parametrize("hurst, seeds", [(0.2, 1), (0.35, 1), (0.5, 1), (0.7, 8)])
+@pytest.mark.parametrize("hurst, seeds", [(0.2, 1), (0.35, 1), (0.5, 4), (0.7, 8)])
 def test_exact_fbm_mean_h_and_isotropy(hurst, seeds):
     """Stein's exact fBm, 1025^2: the mean of the 24 H within 0.03 of the truth, V well below 0.5.
 
-    Measured spread of that mean (10 fields each, default lags): sd 0.005 (H = 0.35) to 0.02
-    (H = 0.7) with |bias| < 0.01. One field gives >= 3.5 sd of margin for H <= 0.5; for
-    H = 0.7 the mean over 8 fields (sd 0.007) does. V per field stays below 0.21 (measured
-    over 10 fields) for every H: 0.35 leaves a margin and is still "well below 0.5"."""
+    Measured spread of that mean from field to field (10 fields each, default lags): sd 0.006
+    (H = 0.2), 0.008 (0.35), 0.016 (0.5), 0.021 (0.7), with |bias| < 0.01. Averaging `seeds`
+    fields leaves >= 3.5 sd of margin in every case. V per field stayed below 0.21 over 10
+    fields for every H: 0.35 leaves a margin and is still "well below 0.5"."""
     means = []
     for seed in range(seeds):
         dem = at.generate(at.FBS(hurst), 1025, seed=seed, method="stein")
@@ -397,17 +397,18 @@ def test_exact_fbm_mean_h_and_isotropy(hurst, seeds):
 
 
 def test_exact_cfbs_matches_the_prediction():
-    """Exact CFBS (rho = 0, Davies-Harte axes), 513^2, 16 fields: the field-averaged H(theta)
+    """Exact CFBS (rho = 0, Davies-Harte axes), 513^2, 32 fields: the field-averaged H(theta)
     within 0.05 of ``predicted_hurst`` at the estimator's own lag vectors, at every azimuth,
     and V of that curve within 0.1 of the predicted V.
 
-    Measured on one field: sd of each H(theta) about 0.04 at 513^2 and a bias of -0.005 to
-    -0.02 (log of a mean, Jensen); 16 fields bring the sd to 0.01, so 0.05 is > 3 sd from the
-    bias. V of a single field scatters by 0.16 and is biased upward by its max - min, hence
-    the averaged curve."""
+    Measured on one field: sd of each H(theta) about 0.05 at 513^2 and a bias within +-0.02
+    (log of a mean, Jensen). Over 8 disjoint blocks of 16 fields the largest error of the mean
+    curve was 0.008-0.052 and V within 0.05 of the prediction; 32 fields divide the spread by
+    a further sqrt(2). V of a single field scatters by 0.16 and is biased upward by its
+    max - min, hence the averaged curve."""
     for model in (at.CFBS(0.3, 0.6), at.CFBS(0.4, 0.8, p=0.4)):
         hurst = []
-        for seed in range(16):
+        for seed in range(32):
             dem = at.generate(model, 513, seed=seed, method="exact")
             r = directional_hurst(dem)
             hurst.append(r.hurst)
