@@ -247,6 +247,26 @@ def test_geographic_dem_gets_meters_at_its_central_latitude():
         coords={"y": ("y", lat, {"units": "degrees_north"}), "x": ("x", lon, {"units": "degrees_east"})},
     )
     assert directional_hurst(units, directions=4).pixel_size == r.pixel_size
+    with pytest.raises(ValueError, match="dims \\(latitude, longitude\\)"):
+        directional_hurst(dem.transpose("lon", "lat"))
+
+
+def test_geographic_geotiff(tmp_path):
+    import rasterio
+    from rasterio.transform import Affine
+
+    step = 1 / 3600  # one arc-second, north-up, centred at 60 N
+    f = rough((90, 80), seed=15).astype(np.float32)
+    path = tmp_path / "geo.tif"
+    with rasterio.open(
+        path, "w", driver="GTiff", width=80, height=90, count=1, dtype="float32", crs="EPSG:4326",
+        transform=Affine(step, 0.0, 10.0, 0.0, -step, 60.0 + 45 * step),
+    ) as dst:
+        dst.write(f, 1)
+    r = directional_hurst(path, directions=4)
+    east, north = an.meters_per_degree(60.0)
+    assert r.pixel_size == pytest.approx((east * step, north * step), rel=1e-6)
+    assert r.pixel_size[0] == pytest.approx(15.5, abs=0.1)  # cos 60 deg: about half of 30.9 m
 
 
 def test_missing_values_are_masked_not_averaged(tmp_path):
@@ -325,8 +345,9 @@ def test_errors():
         directional_hurst(f, directions=0)
     with pytest.raises(ValueError, match="directions must be"):
         directional_hurst(f, directions=2.5)
-    with pytest.raises(ValueError, match="pixel_size must be"):
-        directional_hurst(f, pixel_size=-1)
+    for bad in (-1, (1, 2, 3), "x", np.ones((2, 2))):
+        with pytest.raises(ValueError, match="pixel_size must be"):
+            directional_hurst(f, pixel_size=bad)
     with pytest.raises(ValueError, match="angle_tolerance"):
         directional_hurst(f, angle_tolerance=0)
     with pytest.raises(ValueError, match="dem must hold numbers"):

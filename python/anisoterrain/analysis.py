@@ -234,8 +234,13 @@ def is_anisotropic(V, threshold=0.5):
 
 def _check_positive_pair(name, value):
     """A positive number or a pair of them -> (x, y) floats."""
-    pair = np.broadcast_to(np.asarray(value, dtype=float), (2,)) if np.ndim(value) <= 1 else None
-    if pair is None or not np.all(np.isfinite(pair) & (pair > 0)):
+    try:
+        pair = np.asarray(value, dtype=float).ravel()
+    except (TypeError, ValueError):
+        pair = np.array([])
+    if pair.size == 1:
+        pair = np.repeat(pair, 2)
+    if pair.size != 2 or np.ndim(value) > 1 or not np.all(np.isfinite(pair) & (pair > 0)):
         raise ValueError(f"{name} must be a number > 0 or a pair (x, y) of them, got {value!r}")
     return float(pair[0]), float(pair[1])
 
@@ -319,14 +324,11 @@ def dem_grid(dem, pixel_size=None):
             step = np.array(steps, dtype=float)
             units = "m"
             if _is_geographic(dem, xname, yname):
-                lat = float(np.mean(dem[yname].values[[0, -1]]))
-                if xname.lower().startswith("lat"):  # dims (lon, lat): rows are longitudes
-                    lat = float(np.mean(dem[xname].values[[0, -1]]))
-                    east, north = meters_per_degree(lat)
-                    step = step * np.array([north, east])
-                else:
-                    east, north = meters_per_degree(lat)
-                    step = step * np.array([east, north])
+                if str(xname).lower().startswith("lat") or str(yname).lower().startswith("lon"):
+                    raise ValueError(f"a geographic dem must have dims (latitude, longitude), got {dem.dims}")
+                # The central latitude: the mean of the first and last row's (the grid is regular).
+                east, north = meters_per_degree(float(np.mean(dem[yname].values[[0, -1]])))
+                step = step * np.array([east, north])
         elif "pixel_size" in dem.attrs:
             step = np.array(_check_positive_pair("dem.attrs['pixel_size']", dem.attrs["pixel_size"]))
             units = "m"
@@ -564,9 +566,10 @@ def directional_hurst(
         (see the module docstring and docs/analysis.md).
     angle_tolerance : float
         Lattice mode: largest angle in degrees between an azimuth and its lattice vector.
-        With 1 degree the error this allows in H is below 0.01 for the paper's CFBS models
-        (tests/test_analysis.py measures the largest dH/dtheta), while the vectors stay short
-        (at most 5.83 pixels for the 24 paper azimuths on square pixels).
+        With 1 degree the vectors' own azimuths change the predicted H of the paper's CFBS
+        models by at most 0.005 at the 24 paper azimuths (tests/test_analysis.py), while the
+        vectors stay short (at most 5.83 pixels on square pixels; 0.5 degrees would need
+        (11, 3), 11.4 pixels, for 15 degrees).
     threads : int, optional
         Worker threads of the kernel (all cores by default); never changes the result.
 
