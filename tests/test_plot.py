@@ -65,7 +65,7 @@ def test_polar_hurst_with_prediction_and_seed_band(dem, result, tmp_path):
     model = at.CFBS(0.3, 0.6)
     reference = dem.attrs["reference_length_m"] / dem.attrs["pixel_size"]
     predicted = model.predicted_hurst(result.azimuth, result.lag_vectors, reference_length=reference)
-    fig = plot.polar_hurst(result, prediction=predicted, title="Fig 3")
+    fig = plot.polar_hurst(result, predicted=predicted, title="Fig 3")
     ax = fig.axes[0]
     assert ax.name == "polar"
     measured, model_line = ax.get_lines()
@@ -88,7 +88,7 @@ def test_polar_hurst_sorts_azimuths_and_accepts_a_dense_prediction():
     az = np.array([90.0, 0.0, 270.0, 180.0])
     h = np.array([0.6, 0.3, 0.6, 0.3])
     dense = np.arange(0, 360, 5.0)
-    fig = plot.polar_hurst(az, h, prediction=np.full(dense.shape, 0.45), prediction_azimuth=dense)
+    fig = plot.polar_hurst(az, h, predicted=np.full(dense.shape, 0.45), predicted_azimuth=dense)
     theta, radius = fig.axes[0].get_lines()[0].get_data()
     np.testing.assert_allclose(np.degrees(theta), [0, 90, 180, 270, 360])
     np.testing.assert_allclose(radius, [0.3, 0.6, 0.3, 0.6, 0.3])
@@ -121,8 +121,8 @@ def test_plot_errors(result):
         plot.polar_hurst(np.arange(4.0))
     with pytest.raises(ValueError, match="DirectionalHurst"):
         plot.loglog_fit(np.ones(3))
-    with pytest.raises(ValueError, match="prediction"):
-        plot.polar_hurst(result, prediction=np.ones(3))
+    with pytest.raises(ValueError, match="predicted"):
+        plot.polar_hurst(result, predicted=np.ones(3))
 
 
 def test_no_pyplot_state():

@@ -125,7 +125,7 @@ def _series(first, values, attribute):
     return np.asarray(first, dtype=float), values
 
 
-def _polar(azimuth, values, *, label, band, prediction, prediction_azimuth, prediction_label, title, rlabel, rmax,
+def _polar(azimuth, values, *, label, band, predicted, predicted_azimuth, predicted_label, title, rlabel, rmax,
            figsize):
     values = np.asarray(values, dtype=float)
     if values.ndim not in (1, 2) or values.shape[-1] != len(azimuth):
@@ -154,13 +154,13 @@ def _polar(azimuth, values, *, label, band, prediction, prediction_azimuth, pred
     else:
         ax.plot(theta, closed, "o-", color="C0", markersize=3, label=label)
         top = np.nanmax(closed)
-    if prediction is not None:
-        pred = np.asarray(prediction, dtype=float)
-        pred_az = azimuth if prediction_azimuth is None else np.asarray(prediction_azimuth, dtype=float)
+    if predicted is not None:
+        pred = np.asarray(predicted, dtype=float)
+        pred_az = azimuth if predicted_azimuth is None else np.asarray(predicted_azimuth, dtype=float)
         if pred.shape != np.shape(pred_az):
-            raise ValueError(f"prediction has shape {pred.shape}, its azimuths {np.shape(pred_az)}")
+            raise ValueError(f"predicted has shape {pred.shape}, its azimuths {np.shape(pred_az)}")
         ptheta, pclosed = _closed(pred_az, pred)
-        ax.plot(ptheta, pclosed, "--", color="C3", label=prediction_label)
+        ax.plot(ptheta, pclosed, "--", color="C3", label=predicted_label)
         top = max(top, np.nanmax(pclosed))
     ax.set_rlim(0, rmax if rmax is not None else (1.1 * top if np.isfinite(top) and top > 0 else 1.0))
     ax.set_xticks(np.radians(np.arange(0, 360, 30)))
@@ -174,11 +174,11 @@ def polar_hurst(
     result_or_azimuth,
     hurst=None,
     *,
-    prediction=None,
-    prediction_azimuth=None,
+    predicted=None,
+    predicted_azimuth=None,
     band="range",
     label="measured H",
-    prediction_label="model",
+    predicted_label="model",
     title=None,
     rmax=1.0,
     figsize=(5.6, 5.2),
@@ -193,10 +193,10 @@ def polar_hurst(
         H per azimuth (taken from the result when omitted). With one row per seed the mean is
         drawn with a band: ``band="range"`` (min to max over the seeds) or ``"sd"`` (mean +-
         one standard deviation).
-    prediction : array_like, optional
+    predicted : array_like, optional
         A model's H, e.g. ``model.predicted_hurst(result.azimuth, result.lag_vectors, L)``; at
-        ``prediction_azimuth`` (default: the measured azimuths).
-    band, label, prediction_label, title : str
+        ``predicted_azimuth`` (default: the measured azimuths).
+    band, label, predicted_label, title : str
     rmax : float or None
         Outer radius (None: 1.1 x the largest value).
     figsize : (float, float)
@@ -207,8 +207,8 @@ def polar_hurst(
     """
     azimuth, values = _series(result_or_azimuth, hurst, "hurst")
     return _polar(
-        azimuth, values, label=label, band=band, prediction=prediction, prediction_azimuth=prediction_azimuth,
-        prediction_label=prediction_label, title=title, rlabel="H", rmax=rmax, figsize=figsize,
+        azimuth, values, label=label, band=band, predicted=predicted, predicted_azimuth=predicted_azimuth,
+        predicted_label=predicted_label, title=title, rlabel="H", rmax=rmax, figsize=figsize,
     )
 
 
@@ -244,7 +244,7 @@ def polar_c(
     unit = result_or_azimuth.units if isinstance(result_or_azimuth, DirectionalHurst) else None
     rlabel = "C (m at 1 m lag)" if unit == "m" else "C"
     return _polar(
-        azimuth, values, label=label, band=band, prediction=None, prediction_azimuth=None, prediction_label="",
+        azimuth, values, label=label, band=band, predicted=None, predicted_azimuth=None, predicted_label="",
         title=title, rlabel=rlabel, rmax=rmax, figsize=figsize,
     )
 
