@@ -17,6 +17,7 @@ import numpy as np
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import LightSource, Normalize
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from .analysis import DirectionalHurst, dem_grid
 
@@ -165,6 +166,7 @@ def _polar(azimuth, values, *, label, band, predicted, predicted_azimuth, predic
     ax.set_rlim(0, rmax if rmax is not None else (1.1 * top if np.isfinite(top) and top > 0 else 1.0))
     ax.set_xticks(np.radians(np.arange(0, 360, 30)))
     ax.set_rlabel_position(22.5)
+    ax.yaxis.set_major_locator(MaxNLocator(4))
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=3, fontsize="small", frameon=False)
     ax.set_title(f"{title}\n(radius: {rlabel})" if title else f"radius: {rlabel}", pad=14, fontsize="medium")
     return fig
