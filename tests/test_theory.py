@@ -147,3 +147,10 @@ def test_predicted_hurst_bad_vector_shapes():
         MODELS[0].predicted_hurst([0.0, 1.0], [np.ones((3, 2))])
     with pytest.raises(ValueError, match=r"shape \(n, 2\)"):
         MODELS[0].predicted_hurst([0.0], [np.ones((3, 3))])
+
+
+def test_rotated_cfbs_prediction_along_its_own_axes_is_exact():
+    # The rotation's rounding noise must not leak the rough process into the smooth axis.
+    model = at.CFBS(0.25, 0.9, p=0.8, rho=-0.4, azimuth=30)
+    lags = np.geomspace(0.01, 0.2, 8)
+    np.testing.assert_allclose(model.predicted_hurst([120, 300, 30, 210], lags), [0.9, 0.9, 0.25, 0.25], atol=1e-9)

@@ -60,3 +60,14 @@ def philox_block(seed: int, counter: list[int] | tuple[int, int, int, int]) -> l
 
 def normals(seed: int, process: int, window: Window, count: int) -> npt.NDArray[np.float64]:
     """(rows, cols, count) standard normals: the first ``count`` of each node's stream."""
+
+def increment_sums(
+    dem: npt.NDArray[np.floating],
+    lags: npt.NDArray[np.int64] | npt.NDArray[np.float64],
+    *,
+    interpolate: bool = False,
+    threads: int | None = None,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.uint64]]:
+    """Per lag (dx, dy): the sum of |f(r + dy, c + dx) - f(r, c)| over the pairs where every
+    point read is finite, and their count; int64 lattice vectors, or float64 offsets with the
+    far point interpolated bilinearly when ``interpolate``."""

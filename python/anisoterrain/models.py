@@ -321,11 +321,18 @@ class CFBS(Model):
         return FBM1D(self.hy, self.sigma_y)
 
     def model_axes(self, dx, dy):
-        """Lag components (l_x, l_y) in the model's frame for grid components (dx, dy)."""
+        """Lag components (l_x, l_y) in the model's frame for grid components (dx, dy).
+
+        A component below 1e-12 of the lag's length is rounding noise of the rotation (a lag
+        along the model's own axis at an azimuth whose cosine is inexact) and is set to zero:
+        a rough exponent would otherwise amplify it (|1e-17|^0.5 is not negligible in a log).
+        """
         cos, sin = _cos_sin_deg(self.azimuth)
         dx = np.asarray(dx, dtype=float)
         dy = np.asarray(dy, dtype=float)
-        return dx * cos + dy * sin, -dx * sin + dy * cos
+        lx, ly = dx * cos + dy * sin, -dx * sin + dy * cos
+        noise = 1e-12 * np.hypot(dx, dy)
+        return np.where(np.abs(lx) < noise, 0.0, lx), np.where(np.abs(ly) < noise, 0.0, ly)
 
     def increment_variance(self, dx, dy):
         lx, ly = self.model_axes(dx, dy)
