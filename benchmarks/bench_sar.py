@@ -93,7 +93,7 @@ def bench_echo(pulses, repeat):
     print(f"  echo, direct evaluation     {t_direct:8.3f} s")
     print(f"  echo, fractional delay      {t_sinc:8.3f} s   direct / fractional = {t_direct / t_sinc:6.1f}x")
     print(f"  range-Doppler focusing      {t_focus:8.3f} s")
-    print(f"  2D FFT + inverse {shape[0]}x{shape[1]} {t_fft:6.3f} s   focus / FFTs         = {t_focus / t_fft:6.1f}x; goal < 3x: {"met" if t_focus < 3 * t_fft else "NOT met"}")
+    print(f"  2D FFT + inverse {shape[0]}x{shape[1]} {t_fft:6.3f} s   focus / FFTs         = {t_focus / t_fft:6.1f}x; goal < 3x: {'met' if t_focus < 3 * t_fft else 'NOT met'}")
     many = [(x, radar.scene_range + r) for x, r in zip(np.linspace(-60, 60, 64), np.linspace(-80, 80, 64))]
     t_many_direct, _ = best_time(lambda: point_echo(many, radar, pulses=pulses, start_time=start, method="direct"), 1)
     t_many_sinc, _ = best_time(lambda: point_echo(many, radar, pulses=pulses, start_time=start, method="sinc"), repeat)
