@@ -12,7 +12,7 @@ __all__ = ["write_figures", "write_report"]
 
 
 def _save(fig, path):
-    fig.savefig(path, dpi=90, bbox_inches="tight")
+    fig.savefig(path, dpi=72, bbox_inches="tight")
     return path.name
 
 
@@ -55,6 +55,15 @@ def _row(name, block):
     return f"| {name} | {block['label']} | {paper} | {v} | {predicted} | {_verdict(block['anisotropic'])} |"
 
 
+def _where(block) -> str:
+    """Where the paper's V lies relative to the measured 5-95 % range."""
+    if block["V_paper"] > block["V_p95"]:
+        return "above"
+    if block["V_paper"] < block["V_p05"]:
+        return "below"
+    return "inside"
+
+
 def _axis_hurst(block) -> dict:
     """Measured mean and predicted H at azimuths 0 and 90 degrees of a results block."""
     az = list(block["azimuth_deg"])
@@ -78,12 +87,11 @@ def _discussion(results) -> list[str]:
         f"{fbs[1]['V_mean']:.3f} ± {fbs[1]['V_sd']:.3f} over {fbs[0]['seeds']} seeds against the paper's "
         f"{fbs[0]['V_paper']:.3f} and {fbs[1]['V_paper']:.3f}: both are far below T = {results['settings']['threshold']}, "
         "so the verdict (isotropic) agrees. A single-seed V such as the paper's is one draw from a distribution whose "
-        "5-95 % range the table gives; the paper's values lie "
-        + ", ".join(
-            "inside" if b["V_p05"] <= b["V_paper"] <= b["V_p95"] else ("above" if b["V_paper"] > b["V_p95"] else "below")
-            for b in fbs
-        )
-        + " that range. The triangle net's directional artifact (NOTES.md 2.6) shows in the intercept C(theta) "
+        "5-95 % range the table gives; "
+        + "; ".join(f"{n}'s {b['V_paper']:.3f} lies {_where(b)} that range" for n, b in zip(("DEM1", "DEM2"), fbs))
+        + ". A V above the range points to a noisier estimator than ours (fewer pairs or longer lags, which the "
+        "paper does not state) rather than to anisotropy. The triangle net's directional artifact (NOTES.md 2.6) shows "
+        "in the intercept C(theta) "
         "(the polar C figures: larger along one diagonal), not in the slope-based V."
     )
     for name in ("DEM3", "DEM4"):
