@@ -14,6 +14,8 @@ RUNS = {
     "chunked_dask.py": ["1025"],
     "seamless_tiles.py": ["{tmp}/tiles"],
     "unbounded_world.py": [],
+    "heightmaps.py": ["{tmp}/heightmaps.png", "129"],
+    "sar_image.py": ["{tmp}", "129"],
 }
 
 

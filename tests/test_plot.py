@@ -131,3 +131,16 @@ def test_no_pyplot_state():
     before = "matplotlib.pyplot" in sys.modules
     plot.polar_hurst(np.arange(4) * 90.0, np.full(4, 0.5))
     assert ("matplotlib.pyplot" in sys.modules) == before
+
+
+def test_heightmap_draws_into_given_axes():
+    from matplotlib.figure import Figure
+
+    import anisoterrain as at
+    from anisoterrain import plot
+
+    fig = Figure()
+    axes = fig.subplots(1, 2)
+    dem = at.generate(at.FBS(0.5), 33, seed=0)
+    assert plot.heightmap(dem, ax=axes[1], title="right") is fig
+    assert axes[1].get_title() == "right" and len(axes[1].images) == 1 and not axes[0].images

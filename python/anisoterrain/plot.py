@@ -55,6 +55,7 @@ def heightmap(
     vert_exag=1.0,
     title=None,
     figsize=(6.4, 5.2),
+    ax=None,
 ):
     """The heights in colour, shaded by a light source, with a colorbar in meters (Fig 2, 4).
 
@@ -73,10 +74,14 @@ def heightmap(
         Vertical exaggeration of the hillshade.
     title : str, optional
     figsize : (float, float)
+        Size of a new figure (ignored with ``ax``).
+    ax : matplotlib.axes.Axes, optional
+        Draw into this Axes (for panels of several terrains) instead of a new figure.
 
     Returns
     -------
     matplotlib.figure.Figure
+        The new figure, or the figure of ``ax``.
     """
     values, transform, units = dem_grid(dem, pixel_size)
     extent, shown = _extent(dem, values.astype(np.float64), transform)
@@ -88,8 +93,11 @@ def heightmap(
     dx, dy = abs(transform[0, 0]), abs(transform[1, 1])
     rgb = light.shade(filled, cmap=_cmap(cmap), norm=norm, blend_mode="overlay", vert_exag=vert_exag, dx=dx, dy=dy)
     rgba = np.concatenate([rgb[..., :3], np.where(missing, 0.0, 1.0)[..., None]], axis=-1)
-    fig = Figure(figsize=figsize, layout="constrained")
-    ax = fig.add_subplot()
+    if ax is None:
+        fig = Figure(figsize=figsize, layout="constrained")
+        ax = fig.add_subplot()
+    else:
+        fig = ax.figure
     ax.imshow(rgba, extent=extent, origin="upper", interpolation="nearest")
     ax.set_aspect("equal")
     unit = "m" if units == "m" else "pixels"
