@@ -137,6 +137,17 @@ def test_power_is_conserved_in_slant_geometry():
     assert abs(received / total - 1) < 2e-3
 
 
+def test_masks_are_those_of_the_dem_alone():
+    rng = np.random.default_rng(2)
+    z = np.cumsum(np.cumsum(rng.normal(size=(70, 60)), axis=0), axis=1) * 0.3
+    from anisoterrain.sar import geometry
+
+    for look in (90.0, 250.0):
+        expected = geometry(z, 1.0, altitude=H, incidence=30.0, look_azimuth=look).mask.values
+        assert (expected > 0).any()
+        np.testing.assert_array_equal(simulate(z, 1.0, altitude=H, incidence=30.0, look_azimuth=look).mask.values, expected)
+
+
 def test_strength_multiplies_sigma0():
     z = np.zeros((30, 30))
     base = simulate(z, 2.0).intensity.values

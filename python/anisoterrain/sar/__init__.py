@@ -6,11 +6,16 @@
 * :func:`point_echo`, :func:`scene_echo` -- stripmap raw data of point targets or of a DEM;
 * :func:`range_doppler` -- focusing by the range-Doppler algorithm;
 * :func:`impulse_response` -- resolution, PSLR and ISLR of a focused point target.
+
+``docs/sar.md`` gives the formulas, conventions and references.
 """
 
 from .backscatter import cosine_law, muhleman
+from .echo import Radar, point_echo, scene_echo
+from .focus import range_doppler
 from .geometry import LAYOVER, MASK_CODES, SHADOW, Sensor, geometry
 from .image import simulate, to_db
+from .irf import impulse_response
 from .speckle import apply_speckle, speckle_factors
 
 __all__ = [
@@ -25,10 +30,9 @@ __all__ = [
     "cosine_law",
     "apply_speckle",
     "speckle_factors",
+    "Radar",
+    "point_echo",
+    "scene_echo",
+    "range_doppler",
+    "impulse_response",
 ]
-
-from .echo import Radar, point_echo, scene_echo  # noqa: E402
-from .focus import range_doppler  # noqa: E402
-from .irf import impulse_response  # noqa: E402
-
-__all__ += ["Radar", "point_echo", "scene_echo", "range_doppler", "impulse_response"]

@@ -159,7 +159,7 @@ def horizontal_coordinates(shape, dy, dx, sensor, *, centre, nadir_distance, off
     return np.broadcast_to(azimuth, shape).copy(), np.broadcast_to(ground, shape).copy()
 
 
-def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 0), centre=None, line_spacing=None):
+def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 0), centre=None, line_spacing=None, masks=True):
     """Radar geometry of every node of ``heights`` (see the module docstring for the formulas).
 
     Parameters
@@ -179,6 +179,8 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
     line_spacing : float, optional
         Width of the azimuth bins that make range lines when the look is not along a grid
         axis; the lattice spacing along the flight direction by default.
+    masks : bool
+        Scan for layover and shadow (False leaves ``mask`` at 0).
     """
     rows, cols = heights.shape
     if centre is None:
@@ -215,7 +217,10 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
     valid = np.isfinite(heights) & np.isfinite(zx) & np.isfinite(zy)
     if line_spacing is None:
         line_spacing = _lattice_spacing(sensor.flight, dy, dx)
-    mask = radar_masks(azimuth, ground, tan_phi, slant, sensor, valid=valid, line_spacing=line_spacing)
+    if masks:
+        mask = radar_masks(azimuth, ground, tan_phi, slant, sensor, valid=valid, line_spacing=line_spacing)
+    else:
+        mask = np.zeros(heights.shape, dtype=np.uint8)
     foreshortening = 1.0 - zg / tan_phi
     nan = ~valid
     for array in (slant, look_angle, cos_local, local, projected, norm, foreshortening):

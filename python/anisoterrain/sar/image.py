@@ -10,6 +10,8 @@ weights w(t) = max(0, 1 - |t - k|) of cell k integrated over the footprint and d
 width. A footprint that shrinks to a point gets plain bilinear weights; footprints that tile
 flat ground give every cell exactly its share, so a flat DEM gives a uniform image even where
 one facet covers several cells (slopes facing away) or several facets one cell (foreshortening).
+The DEM is extended by an odd reflection as far as the edge cells need to be fully covered;
+those border facets only complete the edge cells and share the masks of the nearest DEM node.
 
 Per cell (Small 2011, with the slant-range reference area A_beta = delta_azimuth * delta_range):
 
@@ -41,7 +43,7 @@ import numpy as np
 
 from ._checks import dem_array, positive, positive_int
 from .backscatter import resolve_model
-from .geometry import LAYOVER, SHADOW, Sensor, _lattice_spacing, _sensor_attrs, horizontal_coordinates, node_geometry
+from .geometry import LAYOVER, SHADOW, Sensor, _lattice_spacing, _sensor_attrs, horizontal_coordinates, node_geometry, radar_masks
 from .speckle import apply_speckle
 
 __all__ = ["RADIOMETRY", "GEOMETRIES", "SlantImage", "slant_image", "simulate", "to_db"]
@@ -295,9 +297,13 @@ def slant_image(
     pad = border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_spacing)
     padded = np.pad(heights, pad + 1, mode="reflect", reflect_type="odd")
     common = dict(reference_height=reference_height, centre=centre)
-    geo = node_geometry(padded, dy, dx, sensor, offset=(-pad - 1, -pad - 1), line_spacing=azimuth_spacing, **common)
+    geo = node_geometry(padded, dy, dx, sensor, offset=(-pad - 1, -pad - 1), masks=False, **common)
     facets = geo.crop(1)
     own = geo.crop(pad + 1)
+    # the masks come from the DEM alone (terrain beyond it hides nothing); the border facets,
+    # there only to complete the edge cells, take the mask of their nearest DEM node
+    own.mask[...] = radar_masks(own.azimuth, own.ground_range, own.look_angle, own.slant_range, sensor, valid=own.valid, line_spacing=azimuth_spacing)
+    facets.mask[...] = np.pad(own.mask, pad, mode="edge")
     # corners between the nodes of the padded grid: the corners of the facets of `facets`
     corner_heights = 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
     corner_az, corner_ground = horizontal_coordinates(
