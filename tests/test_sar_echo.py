@@ -99,7 +99,7 @@ def test_range_cell_migration_correction_matters_when_migration_is_large():
 
 
 def test_scene_echo_puts_a_facet_where_the_geometry_says():
-    from anisoterrain.sar import geometry
+    from anisoterrain.sar import radar_geometry as geometry
 
     z = np.zeros((16, 16))
     strength = np.zeros_like(z)

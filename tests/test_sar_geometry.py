@@ -9,7 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from anisoterrain.sar import LAYOVER, SHADOW, geometry
+from anisoterrain.sar import LAYOVER, SHADOW
+from anisoterrain.sar import radar_geometry as geometry
 from anisoterrain.sar.geometry import Sensor
 
 H = 700e3

@@ -140,7 +140,7 @@ def test_power_is_conserved_in_slant_geometry():
 def test_masks_are_those_of_the_dem_alone():
     rng = np.random.default_rng(2)
     z = np.cumsum(np.cumsum(rng.normal(size=(70, 60)), axis=0), axis=1) * 0.3
-    from anisoterrain.sar import geometry
+    from anisoterrain.sar import radar_geometry as geometry
 
     for look in (90.0, 250.0):
         expected = geometry(z, 1.0, altitude=H, incidence=30.0, look_azimuth=look).mask.values

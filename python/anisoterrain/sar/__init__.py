@@ -2,7 +2,7 @@
 
 * :func:`simulate` -- the image of a DEM (layover, shadow, foreshortening; beta0, sigma0,
   gamma0; speckle), on the DEM's grid or in (azimuth, slant range) cells;
-* :func:`geometry` -- the radar geometry of every node (slant range, local incidence, masks);
+* :func:`radar_geometry` -- the radar geometry of every node (slant range, local incidence, masks);
 * :func:`point_echo`, :func:`scene_echo` -- stripmap raw data of point targets or of a DEM;
 * :func:`range_doppler` -- focusing by the range-Doppler algorithm;
 * :func:`impulse_response` -- resolution, PSLR and ISLR of a focused point target.
@@ -13,7 +13,7 @@
 from .backscatter import cosine_law, muhleman
 from .echo import Radar, point_echo, scene_echo
 from .focus import range_doppler
-from .geometry import LAYOVER, MASK_CODES, SHADOW, Sensor, geometry
+from .geometry import LAYOVER, MASK_CODES, SHADOW, Sensor, radar_geometry
 from .image import simulate, to_db
 from .irf import impulse_response
 from .speckle import apply_speckle, speckle_factors
@@ -23,7 +23,7 @@ __all__ = [
     "SHADOW",
     "MASK_CODES",
     "Sensor",
-    "geometry",
+    "radar_geometry",
     "simulate",
     "to_db",
     "muhleman",

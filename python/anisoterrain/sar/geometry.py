@@ -50,7 +50,7 @@ import numpy as np
 
 from ._checks import dem_array, finite, in_open_interval, positive
 
-__all__ = ["LAYOVER", "SHADOW", "MASK_CODES", "Sensor", "NodeGeometry", "node_geometry", "radar_masks", "geometry"]
+__all__ = ["LAYOVER", "SHADOW", "MASK_CODES", "Sensor", "NodeGeometry", "node_geometry", "radar_masks", "radar_geometry"]
 
 #: Mask bit of a node in layover.
 LAYOVER = 1
@@ -177,8 +177,8 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
     centre : (float, float), optional
         Scene centre (x, y) in meters; the middle of this grid by default.
     line_spacing : float, optional
-        Width of the azimuth bins that make range lines when the look is not along a grid
-        axis; the lattice spacing along the flight direction by default.
+        Azimuth spacing of the range lines resampled when the look is along no grid axis;
+        the lattice spacing along the flight direction by default.
     masks : bool
         Scan for layover and shadow (False leaves ``mask`` at 0).
     """
@@ -215,10 +215,8 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
     unsigned = np.arccos(np.clip(cos_local, -1.0, 1.0))
     local = np.where(zg > tan_phi, -unsigned, unsigned)  # phi - atan(z_g) < 0
     valid = np.isfinite(heights) & np.isfinite(zx) & np.isfinite(zy)
-    if line_spacing is None:
-        line_spacing = _lattice_spacing(sensor.flight, dy, dx)
     if masks:
-        mask = radar_masks(azimuth, ground, tan_phi, slant, sensor, valid=valid, line_spacing=line_spacing)
+        mask = radar_masks(azimuth, ground, tan_phi, slant, sensor, valid=valid, heights=heights, spacing=(dy, dx), line_spacing=line_spacing)
     else:
         mask = np.zeros(heights.shape, dtype=np.uint8)
     foreshortening = 1.0 - zg / tan_phi
@@ -262,16 +260,19 @@ def _line_scans(look, slant):
     np.minimum.accumulate(high[:0:-1], axis=0, out=after[-2::-1])
     layover |= slant >= after
     mask[layover] |= LAYOVER
+    mask[np.isneginf(look)] = 0  # missing
     return mask
 
 
-def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, line_spacing):
+def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=None, spacing=None, line_spacing=None):
     """Layover (1) and shadow (2) mask of every node by scanning range lines near to far.
 
     ``look`` is the look angle or any increasing function of it. For an axis-aligned look each
-    grid column (or row) is a range line. Otherwise the nodes are binned by azimuth into lines
-    ``line_spacing`` wide and each line is ordered by ground range. Missing nodes (``valid``
-    False) neither hide nor share a range, and get mask 0.
+    grid column (or row) is a range line. Otherwise (``heights`` and ``spacing`` = (dy, dx)
+    needed) the DEM is resampled bilinearly on a grid of range lines, ``line_spacing`` apart in
+    azimuth (the lattice spacing along the flight by default) and the lattice spacing along
+    the look apart in ground range; the lines are scanned and every node takes the mask of the
+    nearest sample. Missing nodes (``valid`` False) neither hide nor share a range, and get 0.
     """
     if valid is not None:
         look = np.where(valid, look, np.nan)
@@ -282,26 +283,56 @@ def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, line_spacin
         mask = np.empty(look.shape, dtype=np.uint8)
         near_to_far(mask)[...] = _line_scans(near_to_far(look), near_to_far(slant))
     else:
-        line = np.rint((azimuth - azimuth.min()) / line_spacing).astype(np.int64).ravel()
-        order = np.lexsort((ground.ravel(), line))
-        line_sorted = line[order]
-        counts = np.bincount(line_sorted)
-        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-        position = np.arange(line_sorted.size) - starts[line_sorted]
-        laid_look = np.full((counts.max(), counts.size), np.nan)
-        laid_slant = np.full_like(laid_look, np.nan)
-        laid_look[position, line_sorted] = look.ravel()[order]
-        laid_slant[position, line_sorted] = slant.ravel()[order]
-        scanned = _line_scans(laid_look, laid_slant)
-        mask = np.empty(line.size, dtype=np.uint8)
-        mask[order] = scanned[position, line_sorted]
-        mask = mask.reshape(azimuth.shape)
+        if heights is None or spacing is None:
+            raise ValueError("an oblique look needs the heights and the spacing to resample range lines")
+        mask = _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacing)
     if valid is not None:
         mask[~valid] = 0
     return mask
 
 
-def geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look_azimuth=90.0, reference_height=None):
+_OBLIQUE_OVERSAMPLING = 2  # samples per node spacing along the resampled range lines, both ways
+_OBLIQUE_BLOCK = 1 << 22  # samples resampled at a time
+
+
+def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacing):
+    """Masks for a look along no grid axis: scan range lines resampled from the DEM.
+
+    The lines are sampled twice per node spacing in azimuth and in ground range on the
+    bilinear surface through the nodes, in blocks of lines to bound the memory.
+    """
+    from scipy.ndimage import map_coordinates
+
+    dy, dx = spacing
+    step_g = _lattice_spacing(sensor.look, dy, dx) / _OBLIQUE_OVERSAMPLING
+    step_s = (line_spacing if line_spacing is not None else _lattice_spacing(sensor.flight, dy, dx)) / _OBLIQUE_OVERSAMPLING
+    use = valid if valid is not None else np.isfinite(heights)
+    s0, g0 = float(azimuth[use].min()) - step_s, float(ground[use].min()) - step_g
+    n_s = int(math.ceil((float(azimuth[use].max()) + step_s - s0) / step_s)) + 1
+    n_g = int(math.ceil((float(ground[use].max()) + step_g - g0) / step_g)) + 1
+    # the grid's (azimuth, ground range) is affine in (col, row): invert it for the samples
+    forward = np.array([[azimuth[0, 1] - azimuth[0, 0], azimuth[1, 0] - azimuth[0, 0]], [ground[0, 1] - ground[0, 0], ground[1, 0] - ground[0, 0]]])
+    inverse = np.linalg.inv(forward)
+    source = np.where(use, heights, np.nan)
+    g = g0 + np.arange(n_g)[None, :] * step_g
+    j = np.clip(np.rint((azimuth - s0) / step_s).astype(np.int64), 0, n_s - 1)
+    k = np.clip(np.rint((ground - g0) / step_g).astype(np.int64), 0, n_g - 1)
+    mask = np.zeros(heights.shape, dtype=np.uint8)
+    block = max(1, _OBLIQUE_BLOCK // n_g)
+    for first in range(0, n_s, block):
+        last = min(first + block, n_s)
+        s = s0 + np.arange(first, last)[:, None] * step_s - azimuth[0, 0]
+        col = inverse[0, 0] * s + inverse[0, 1] * (g - ground[0, 0])
+        row = inverse[1, 0] * s + inverse[1, 1] * (g - ground[0, 0])
+        z = map_coordinates(source, [row, col], order=1, mode="constant", cval=np.nan, prefilter=False)
+        depth = sensor.altitude - z
+        laid = _line_scans((g / depth).T, np.hypot(g, depth).T).T
+        here = (j >= first) & (j < last)
+        mask[here] = laid[j[here] - first, k[here]]
+    return mask
+
+
+def radar_geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look_azimuth=90.0, reference_height=None):
     """Radar geometry of a DEM on its own grid: slant range, local incidence, masks.
 
     Parameters
@@ -326,7 +357,7 @@ def geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look_azimu
     Examples
     --------
     >>> import numpy as np
-    >>> g = geometry(np.zeros((4, 5)), 10.0, incidence=30.0)
+    >>> g = radar_geometry(np.zeros((4, 5)), 10.0, incidence=30.0)
     >>> bool((g.mask == 0).all()), round(float(g.local_incidence[2, 2]), 3)
     (True, 30.0)
     """

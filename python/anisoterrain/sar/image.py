@@ -302,7 +302,9 @@ def slant_image(
     own = geo.crop(pad + 1)
     # the masks come from the DEM alone (terrain beyond it hides nothing); the border facets,
     # there only to complete the edge cells, take the mask of their nearest DEM node
-    own.mask[...] = radar_masks(own.azimuth, own.ground_range, own.look_angle, own.slant_range, sensor, valid=own.valid, line_spacing=azimuth_spacing)
+    own.mask[...] = radar_masks(
+        own.azimuth, own.ground_range, own.look_angle, own.slant_range, sensor, valid=own.valid, heights=heights, spacing=(dy, dx)
+    )
     facets.mask[...] = np.pad(own.mask, pad, mode="edge")
     # corners between the nodes of the padded grid: the corners of the facets of `facets`
     corner_heights = 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
