@@ -362,7 +362,7 @@ def point_echo(targets, radar=None, *, amplitudes=None, pulses=None, start_time=
     if method not in ("direct", "sinc"):
         raise ValueError(f"method must be 'auto', 'direct' or 'sinc', got {method!r}")
     eta, tau0, n_range = _echo_grid(radar, x_k, range_k, pulses, start_time)
-    if eta.size * n_range > 1 << 28:
+    if eta.size * n_range > 1 << 26:
         raise ValueError(f"the echo would have {eta.size} x {n_range} samples; simulate fewer pulses or a smaller scene")
     if method == "direct":
         data = np.zeros((eta.size, n_range), dtype=np.complex128)

@@ -25,7 +25,9 @@ For a node at horizontal position p with height z:
   slopes facing away (stretched).
 
 Masks (codes as in SNAP's layover-shadow mask): 1 layover, 2 shadow, 3 both. Each range line
-(the nodes of one azimuth) is scanned from near to far range (Kropatsch & Strobl 1990):
+(a column of nodes for the default look; for a look along no grid axis, the DEM resampled on
+the bilinear surface along range lines, twice per node spacing) is scanned from near to far
+range (Kropatsch & Strobl 1990):
 
 * shadow: a node whose look angle does not exceed the largest look angle of the nodes nearer to
   the sensor is hidden behind them;
