@@ -14,9 +14,10 @@ pub fn philox_block(seed: u64, counter: [u64; 4]) -> [u64; 4] {
 }
 
 /// The first `count` standard normals of every node of `window` = (row0, col0, rows, cols):
-/// an array of shape (rows, cols, count), float64. Node (row, col) draws from its own stream,
-/// counter (col, row, process, attempt), as in the generators; the first normal is the one
-/// the generators use.
+/// an array of shape (rows, cols, count), float64. Node (row, col) draws from its stream (its
+/// lane of the block it shares with three neighbours, then its private stream; see
+/// anisoterrain-core's rng module), as in the generators: the first normal is the one the
+/// generators use.
 #[pyfunction]
 pub fn normals<'py>(
     py: Python<'py>,
@@ -25,7 +26,7 @@ pub fn normals<'py>(
     window: (i64, i64, usize, usize),
     count: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    use anisoterrain_core::rng::NodeStream;
+    use anisoterrain_core::rng::BlockCache;
     use rayon::prelude::*;
     if count == 0 || count > 1 << 16 {
         return Err(pyo3::exceptions::PyValueError::new_err(format!(
@@ -40,9 +41,9 @@ pub fn normals<'py>(
         out.par_chunks_mut(w.cols * count)
             .enumerate()
             .for_each(|(r, row)| {
+                let mut cache = BlockCache::new(key, process);
                 for (c, node) in row.chunks_mut(count).enumerate() {
-                    let mut stream =
-                        NodeStream::new(key, process, w.col0 + c as i64, w.row0 + r as i64);
+                    let mut stream = cache.stream(w.col0 + c as i64, w.row0 + r as i64);
                     for value in node.iter_mut() {
                         *value = normal.sample(&mut stream);
                     }

@@ -26,11 +26,17 @@ def philox_block(seed, counter):
     return [int(w) for w in gen.random_raw(4)]
 
 
+EXTRA = 1 << 63
+
+
 def node_words(seed, process, col, row):
-    """The 64-bit words of a node's stream, block after block."""
+    """The 64-bit words of a node's stream: its lane (col mod 4) of the block it shares with
+    its neighbours (counter [col // 4, row, process, 0]), then its private stream (counter
+    [col, row, process | EXTRA, attempt])."""
+    yield philox_block(seed, [(col >> 2) & MASK, row & MASK, process, 0])[col & 3]
     attempt = 0
     while True:
-        yield from philox_block(seed, [col & MASK, row & MASK, process, attempt])
+        yield from philox_block(seed, [col & MASK, row & MASK, process | EXTRA, attempt])
         attempt += 1
 
 

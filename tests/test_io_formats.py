@@ -59,7 +59,7 @@ def test_round_trip(tmp_path, dem, ext):
         assert back.dtype == np.float32
         np.testing.assert_array_equal(back.values, dem.values)
     else:
-        step = float(dem.max() - dem.min()) / 65535
+        step = (float(dem.max()) - float(dem.min())) / 65535
         error = np.abs(back.values - dem.values.astype(np.float64))
         assert error.max() <= step / 2 * (1 + 1e-9)
         assert error.max() > step / 10  # it really is quantised, not stored as floats
@@ -154,7 +154,7 @@ def test_png_is_16_bit_grayscale_north_up_with_its_sidecar(tmp_path, dem):
     heights = counts * meta["height_scale"] + meta["height_offset"]
     # row 0 of the image is the northern (largest y) row of the DEM
     np.testing.assert_allclose(heights[::-1], dem.values, atol=meta["height_scale"] / 2 * (1 + 1e-9))
-    assert meta["height_scale"] == pytest.approx(float(dem.max() - dem.min()) / 65535, rel=1e-12)
+    assert meta["height_scale"] == pytest.approx((float(dem.max()) - float(dem.min())) / 65535, rel=1e-12)
     assert meta["height_offset"] == pytest.approx(float(dem.min()), abs=1e-12)
     assert (meta["rows"], meta["cols"], meta["row_order"], meta["nodata"]) == (33, 40, "north-up", None)
     assert (meta["x_min"], meta["y_min"], meta["pixel_size"]) == (14.0, 10.0, 2.0)

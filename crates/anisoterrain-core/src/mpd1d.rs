@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use crate::error::{CoreError, Result};
 use crate::mpd2d::levels_for_world_scale;
-use crate::rng::{key_for_seed, Normal, PROCESS_CFBS_MPD};
+use crate::rng::{key_for_seed, BlockCache, Normal, PROCESS_CFBS_MPD};
 
 #[derive(Debug, Clone)]
 pub struct Mpd1d {
@@ -66,19 +66,24 @@ impl Mpd1d {
         }
         let normal = Normal::new();
         let key = key_for_seed(self.seed);
-        let draw = |k: i64| -> f64 {
+        // Node k's draw: its first normal, mixed with its second for By.
+        let draw = |cache: &mut BlockCache, k: i64| -> f64 {
+            let mut stream = cache.stream(k, 0);
+            let n0 = normal.sample(&mut stream);
             if self.mix.1 == 0.0 {
-                self.mix.0 * normal.at(key, PROCESS_CFBS_MPD, k, 0)
+                self.mix.0 * n0
             } else {
-                let (n0, n1) = normal.pair_at(key, PROCESS_CFBS_MPD, k, 0);
-                self.mix.0 * n0 + self.mix.1 * n1
+                self.mix.0 * n0 + self.mix.1 * normal.sample(&mut stream)
             }
         };
+        let new_cache = || BlockCache::new(key, PROCESS_CFBS_MPD);
         let scale = self.world_scale as i64;
         let (lo, hi) = ranges[0];
         let mut values: Vec<f64> = (lo..=hi)
             .into_par_iter()
-            .map(|i| self.coarse_sd * draw(i * scale))
+            .map_init(new_cache, |cache, i| {
+                self.coarse_sd * draw(cache, i * scale)
+            })
             .collect();
         for l in 1..=n {
             let spacing = scale >> l;
@@ -88,14 +93,14 @@ impl Mpd1d {
             let coarse = &values;
             values = (flo..=fhi)
                 .into_par_iter()
-                .map(|a| {
+                .map_init(new_cache, |cache, a| {
                     let i = a.div_euclid(2);
                     let left = coarse[(i - clo) as usize];
                     if a.rem_euclid(2) == 0 {
                         left
                     } else {
                         let right = coarse[(i + 1 - clo) as usize];
-                        (left + right) * 0.5 + sd * draw(a * spacing)
+                        (left + right) * 0.5 + sd * draw(cache, a * spacing)
                     }
                 })
                 .collect();

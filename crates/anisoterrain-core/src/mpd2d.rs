@@ -39,7 +39,7 @@ use rayon::prelude::*;
 use crate::error::{CoreError, Result};
 use crate::height::Height;
 use crate::region::Region;
-use crate::rng::{key_for_seed, Normal, PROCESS_MPD2D};
+use crate::rng::{key_for_seed, BlockCache, Normal, PROCESS_MPD2D};
 
 /// The mesh of the subdivision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -163,11 +163,11 @@ fn coarsest_level<T: Height>(
         .enumerate()
         .for_each(|(r, row)| {
             let i = region.row0 + r as i64;
+            let mut cache = BlockCache::new(key, PROCESS_MPD2D);
             for (c, value) in row.iter_mut().enumerate() {
                 let j = region.col0 + c as i64;
-                *value = T::from_f64(
-                    spec.coarse_sd * normal.at(key, PROCESS_MPD2D, j * scale, i * scale),
-                );
+                let g = normal.sample(&mut cache.stream(j * scale, i * scale));
+                *value = T::from_f64(spec.coarse_sd * g);
             }
         });
     values
@@ -220,23 +220,23 @@ impl<'a, T: Height> Refiner<'a, T> {
         self.coarse[self.coarse_region.index(i, j)].to_f64()
     }
 
-    /// The standard normal of fine node (a, b).
+    /// The standard normal of fine node (a, b); `cache` holds the row's last shared block.
     #[inline(always)]
-    fn draw(&self, a: i64, b: i64) -> f64 {
+    fn draw(&self, cache: &mut BlockCache, a: i64, b: i64) -> f64 {
         self.normal
-            .at(self.key, PROCESS_MPD2D, b * self.spacing, a * self.spacing)
+            .sample(&mut cache.stream(b * self.spacing, a * self.spacing))
     }
 
     /// Mean of the 4 coarse corners around odd fine node (a, b), plus its displacement.
     #[inline(always)]
-    fn square_centre(&self, a: i64, b: i64) -> f64 {
+    fn square_centre(&self, cache: &mut BlockCache, a: i64, b: i64) -> f64 {
         let (i, j) = (a.div_euclid(2), b.div_euclid(2));
         let mean = (self.parent(i, j)
             + self.parent(i, j + 1)
             + self.parent(i + 1, j)
             + self.parent(i + 1, j + 1))
             * 0.25;
-        mean + self.sd.centre * self.draw(a, b)
+        mean + self.sd.centre * self.draw(cache, a, b)
     }
 
     fn refine(&self) -> Vec<T> {
@@ -266,9 +266,10 @@ impl<'a, T: Height> Refiner<'a, T> {
         let rows = ((last + 1 - row0) / 2 + 1) as usize;
         let cols = ((self.fine_region.col_last() + 1 - col0) / 2 + 1) as usize;
         let mut values = Vec::with_capacity(rows * cols);
+        let mut cache = BlockCache::new(self.key, PROCESS_MPD2D);
         for r in 0..rows as i64 {
             for c in 0..cols as i64 {
-                values.push(self.square_centre(row0 + 2 * r, col0 + 2 * c));
+                values.push(self.square_centre(&mut cache, row0 + 2 * r, col0 + 2 * c));
             }
         }
         Centres {
@@ -283,6 +284,8 @@ impl<'a, T: Height> Refiner<'a, T> {
     fn fill_row(&self, a: i64, row: &mut [T], centres: Option<&Centres>) {
         let col0 = self.fine_region.col0;
         let sd = self.sd;
+        let mut cache = BlockCache::new(self.key, PROCESS_MPD2D);
+        let cache = &mut cache;
         if a.rem_euclid(2) == 0 {
             let i = a.div_euclid(2);
             for (c, out) in row.iter_mut().enumerate() {
@@ -296,7 +299,7 @@ impl<'a, T: Height> Refiner<'a, T> {
                         Some(cs) => (ends + cs.get(a - 1, b) + cs.get(a + 1, b)) * 0.25,
                         None => ends * 0.5,
                     };
-                    mean + sd.horizontal * self.draw(a, b)
+                    mean + sd.horizontal * self.draw(cache, a, b)
                 };
                 *out = T::from_f64(value);
             }
@@ -311,16 +314,16 @@ impl<'a, T: Height> Refiner<'a, T> {
                         Some(cs) => (ends + cs.get(a, b - 1) + cs.get(a, b + 1)) * 0.25,
                         None => ends * 0.5,
                     };
-                    mean + sd.vertical * self.draw(a, b)
+                    mean + sd.vertical * self.draw(cache, a, b)
                 } else {
                     match (self.net, centres) {
                         (_, Some(cs)) => cs.get(a, b),
                         (Net::Triangle, None) => {
                             let j = b.div_euclid(2);
                             let mean = (self.parent(i, j) + self.parent(i + 1, j + 1)) * 0.5;
-                            mean + sd.centre * self.draw(a, b)
+                            mean + sd.centre * self.draw(cache, a, b)
                         }
-                        (_, None) => self.square_centre(a, b),
+                        (_, None) => self.square_centre(cache, a, b),
                     }
                 };
                 *out = T::from_f64(value);

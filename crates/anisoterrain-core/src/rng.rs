@@ -8,20 +8,28 @@
 //! # State layout (the documented mapping; `tests::golden_*` guard it)
 //!
 //! ```text
-//!   key     = [seed, KEY_TAG]                     two 64-bit words
-//!   counter = [col, row, process, attempt]        four 64-bit words
+//!   key            = [seed, KEY_TAG]                                   two 64-bit words
+//!   shared block   = philox(key, [col >> 2, row, process, 0])          four nodes' first words
+//!   first word     = shared block[col & 3]
+//!   further words  = philox(key, [col, row, process | EXTRA, attempt])  attempt = 0, 1, ...
 //! ```
 //!
 //! * `seed` is the user's seed (u64).
 //! * `KEY_TAG` is the ASCII bytes `"anisoter"` read as a little-endian u64; it keeps our
 //!   streams apart from any other Philox user that keys with the bare seed.
 //! * `col`, `row` are the node's coordinates on the finest lattice, as two's-complement
-//!   `i64` reinterpreted as `u64` (negative coordinates are valid: worlds are unbounded).
+//!   `i64` reinterpreted as `u64` (negative coordinates are valid: worlds are unbounded);
+//!   `col >> 2` is the arithmetic shift (floor of col / 4) and `col & 3` is col mod 4.
 //!   One-dimensional processes put their node index in `col` and 0 in `row`.
 //! * `process` names the consumer (see the `PROCESS_*` constants), so two processes that
-//!   visit the same node never share a draw.
-//! * `attempt` starts at 0 and is incremented each time a node needs more than the four
-//!   64-bit words of one block (a ziggurat rejection). Almost every node uses one block.
+//!   visit the same node never share a draw. `EXTRA` (bit 63 of the process word) marks a
+//!   node's private stream, used only by the rare draws that need more than one word (a
+//!   ziggurat rejection, about 1 % of normals) and by callers that want several normals per
+//!   node.
+//!
+//! Four horizontally adjacent nodes share one Philox block, one word each: a node's first
+//! normal costs a quarter of a block, which is most of the generators' work. Every word is
+//! still a pure function of (seed, process, node).
 //!
 //! `numpy.random.Philox(key=[seed, KEY_TAG], counter=c - 1).random_raw(4)` returns
 //! `philox4x64_10(c, key)` (NumPy increments the counter before each block), which lets the
@@ -46,6 +54,8 @@ pub const PROCESS_SPECTRAL: u64 = 6;
 pub const PROCESS_SPECKLE: u64 = 7;
 /// SAR scatterer phases.
 pub const PROCESS_SCATTERER_PHASE: u64 = 8;
+/// Bit of the process word that marks a node's private stream of further words.
+pub const EXTRA: u64 = 1 << 63;
 
 const M0: u64 = 0xD2E7_470E_E14C_6C93;
 const M1: u64 = 0xCA5A_8263_9512_1157;
@@ -81,33 +91,57 @@ pub fn key_for_seed(seed: u64) -> [u64; 2] {
     [seed, KEY_TAG]
 }
 
-/// The 64-bit words of one node's stream, block after block (`attempt` = 0, 1, ...).
+/// The block that four adjacent nodes share: counter `[col >> 2, row, process, 0]`.
+#[inline]
+pub fn shared_block(key: [u64; 2], process: u64, col: i64, row: i64) -> [u64; 4] {
+    philox4x64_10([(col >> 2) as u64, row as u64, process, 0], key)
+}
+
+/// The 64-bit words of one node: its lane of the shared block, then its private stream.
 pub struct NodeStream {
     key: [u64; 2],
+    /// Counter of the private stream; its `attempt` word is the next block to compute.
     counter: [u64; 4],
+    first: Option<u64>,
     block: [u64; 4],
     next: usize,
 }
 
 impl NodeStream {
-    /// The stream of node (`col`, `row`) of `process`.
+    /// The stream of node (`col`, `row`) of `process` (computes the shared block).
     #[inline]
     pub fn new(key: [u64; 2], process: u64, col: i64, row: i64) -> Self {
-        let counter = [col as u64, row as u64, process, 0];
+        Self::with_block(
+            key,
+            process,
+            col,
+            row,
+            &shared_block(key, process, col, row),
+        )
+    }
+
+    /// The stream of node (`col`, `row`), given its already computed shared block (the
+    /// callers that walk a row compute each block once for its four nodes).
+    #[inline]
+    pub fn with_block(key: [u64; 2], process: u64, col: i64, row: i64, block: &[u64; 4]) -> Self {
         NodeStream {
             key,
-            counter,
-            block: philox4x64_10(counter, key),
-            next: 0,
+            counter: [col as u64, row as u64, process | EXTRA, 0],
+            first: Some(block[(col & 3) as usize]),
+            block: [0; 4],
+            next: 4,
         }
     }
 
     /// The next 64 random bits.
     #[inline]
     pub fn next_u64(&mut self) -> u64 {
+        if let Some(word) = self.first.take() {
+            return word;
+        }
         if self.next == 4 {
-            self.counter[3] = self.counter[3].wrapping_add(1);
             self.block = philox4x64_10(self.counter, self.key);
+            self.counter[3] = self.counter[3].wrapping_add(1);
             self.next = 0;
         }
         let word = self.block[self.next];
@@ -119,6 +153,36 @@ impl NodeStream {
     #[inline]
     pub fn next_open01(&mut self) -> f64 {
         open01(self.next_u64())
+    }
+}
+
+/// Remembers the last shared block, so that a walk along a row computes each block once.
+pub struct BlockCache {
+    key: [u64; 2],
+    process: u64,
+    tag: Option<(i64, i64)>,
+    block: [u64; 4],
+}
+
+impl BlockCache {
+    pub fn new(key: [u64; 2], process: u64) -> Self {
+        BlockCache {
+            key,
+            process,
+            tag: None,
+            block: [0; 4],
+        }
+    }
+
+    /// The stream of node (`col`, `row`), reusing the cached block when it is the same.
+    #[inline]
+    pub fn stream(&mut self, col: i64, row: i64) -> NodeStream {
+        let tag = (col >> 2, row);
+        if self.tag != Some(tag) {
+            self.block = shared_block(self.key, self.process, col, row);
+            self.tag = Some(tag);
+        }
+        NodeStream::with_block(self.key, self.process, col, row, &self.block)
     }
 }
 
@@ -317,12 +381,33 @@ mod tests {
     }
 
     #[test]
-    fn stream_moves_to_next_block_after_four_words() {
+    fn stream_is_lane_word_then_private_blocks() {
         let key = key_for_seed(9);
-        let mut stream = NodeStream::new(key, 3, -1, 2);
-        let words: Vec<u64> = (0..8).map(|_| stream.next_u64()).collect();
-        let c = [(-1i64) as u64, 2, 3, 0];
-        assert_eq!(&words[..4], &philox4x64_10(c, key));
-        assert_eq!(&words[4..], &philox4x64_10([c[0], c[1], c[2], 1], key));
+        for col in [-5i64, -1, 0, 3, 4, 9] {
+            let mut stream = NodeStream::new(key, 3, col, 2);
+            let words: Vec<u64> = (0..9).map(|_| stream.next_u64()).collect();
+            let shared = philox4x64_10([(col.div_euclid(4)) as u64, 2, 3, 0], key);
+            assert_eq!(words[0], shared[col.rem_euclid(4) as usize]);
+            let private = [col as u64, 2, 3 | EXTRA, 0];
+            assert_eq!(&words[1..5], &philox4x64_10(private, key));
+            assert_eq!(
+                &words[5..],
+                &philox4x64_10([private[0], 2, private[2], 1], key)
+            );
+        }
+    }
+
+    #[test]
+    fn cache_gives_the_same_streams() {
+        let key = key_for_seed(4);
+        let normal = Normal::new();
+        let mut cache = BlockCache::new(key, 1);
+        // Enough nodes that some take the wedge and tail paths after the fast test fails.
+        for col in -9..4000 {
+            for row in [-1i64, 5] {
+                let expect = normal.at(key, 1, col, row);
+                assert_eq!(normal.sample(&mut cache.stream(col, row)), expect);
+            }
+        }
     }
 }
