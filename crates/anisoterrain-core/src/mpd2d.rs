@@ -280,21 +280,33 @@ impl<'a, T: Height> Refiner<'a, T> {
         }
     }
 
+    /// Coarse row `i` (coarse index) as a slice indexed by `j - coarse_region.col0`.
+    #[inline(always)]
+    fn coarse_row(&self, i: i64) -> &[T] {
+        let cols = self.coarse_region.cols;
+        let start = (i - self.coarse_region.row0) as usize * cols;
+        &self.coarse[start..start + cols]
+    }
+
     /// Fine row `a` (fine index), all columns of the fine region.
     fn fill_row(&self, a: i64, row: &mut [T], centres: Option<&Centres>) {
         let col0 = self.fine_region.col0;
+        let ccol0 = self.coarse_region.col0;
         let sd = self.sd;
         let mut cache = BlockCache::new(self.key, PROCESS_MPD2D);
         let cache = &mut cache;
+        let i = a.div_euclid(2);
+        // Column b of the fine row reads coarse column j = floor(b / 2) (and j + 1).
+        let coarse_col = |b: i64| (b.div_euclid(2) - ccol0) as usize;
         if a.rem_euclid(2) == 0 {
-            let i = a.div_euclid(2);
+            let up = self.coarse_row(i);
             for (c, out) in row.iter_mut().enumerate() {
                 let b = col0 + c as i64;
+                let j = coarse_col(b);
                 let value = if b.rem_euclid(2) == 0 {
-                    self.parent(i, b.div_euclid(2))
+                    up[j].to_f64()
                 } else {
-                    let j = b.div_euclid(2);
-                    let ends = self.parent(i, j) + self.parent(i, j + 1);
+                    let ends = up[j].to_f64() + up[j + 1].to_f64();
                     let mean = match centres {
                         Some(cs) => (ends + cs.get(a - 1, b) + cs.get(a + 1, b)) * 0.25,
                         None => ends * 0.5,
@@ -304,12 +316,12 @@ impl<'a, T: Height> Refiner<'a, T> {
                 *out = T::from_f64(value);
             }
         } else {
-            let i = a.div_euclid(2);
+            let (up, down) = (self.coarse_row(i), self.coarse_row(i + 1));
             for (c, out) in row.iter_mut().enumerate() {
                 let b = col0 + c as i64;
+                let j = coarse_col(b);
                 let value = if b.rem_euclid(2) == 0 {
-                    let j = b.div_euclid(2);
-                    let ends = self.parent(i, j) + self.parent(i + 1, j);
+                    let ends = up[j].to_f64() + down[j].to_f64();
                     let mean = match centres {
                         Some(cs) => (ends + cs.get(a, b - 1) + cs.get(a, b + 1)) * 0.25,
                         None => ends * 0.5,
@@ -319,11 +331,17 @@ impl<'a, T: Height> Refiner<'a, T> {
                     match (self.net, centres) {
                         (_, Some(cs)) => cs.get(a, b),
                         (Net::Triangle, None) => {
-                            let j = b.div_euclid(2);
-                            let mean = (self.parent(i, j) + self.parent(i + 1, j + 1)) * 0.5;
+                            let mean = (up[j].to_f64() + down[j + 1].to_f64()) * 0.5;
                             mean + sd.centre * self.draw(cache, a, b)
                         }
-                        (_, None) => self.square_centre(cache, a, b),
+                        (_, None) => {
+                            let mean = (up[j].to_f64()
+                                + up[j + 1].to_f64()
+                                + down[j].to_f64()
+                                + down[j + 1].to_f64())
+                                * 0.25;
+                            mean + sd.centre * self.draw(cache, a, b)
+                        }
                     }
                 };
                 *out = T::from_f64(value);
