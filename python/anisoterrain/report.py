@@ -52,7 +52,19 @@ def _row(name, block):
     rho0 = block.get("V_predicted_rho0")
     predicted = _fmt(block["V_predicted"]) + (f" (rho = 0: {rho0:.3f})" if rho0 is not None else "")
     paper = _fmt(block["V_paper"])
-    return f"| {name} | {block['label']} | {paper} | {v} | {predicted} | {_verdict(block['anisotropic'])} |"
+    share = f"{100 * block['anisotropic_fraction']:.0f} %"
+    return f"| {name} | {block['label']} | {paper} | {v} | {predicted} | {_verdict(block['anisotropic'])} | {share} |"
+
+
+def _single_seed(block) -> str:
+    """How often one terrain alone gets the mean's verdict."""
+    share = block["anisotropic_fraction"] if block["anisotropic"] else 1 - block["anisotropic_fraction"]
+    if share == 1:
+        return f", and every one of the {block['seeds']} terrains alone gets the same verdict."
+    return (
+        f"; one terrain alone gets that verdict in {100 * share:.0f} % of the seeds, so a single seed, as in the "
+        "paper, can give either verdict."
+    )
 
 
 def _where(block) -> str:
@@ -103,7 +115,9 @@ def _discussion(results) -> list[str]:
             f"V = {b['V_predicted']:.3f} at the estimator's lags; the generator realises rho only as a correlation of the "
             f"two processes' draws (eq 13's cross term is not a valid variogram, NOTES.md 2.2), so its terrain follows the "
             f"rho = 0 prediction, V = {_fmt(rho0)}. We measure V = {b['V_mean']:.3f} ± {b['V_sd']:.3f} "
-            f"(paper: {b['V_paper']:.3f}); the verdict is {_verdict(b['anisotropic'])}, as in the paper. "
+            f"(paper: {b['V_paper']:.3f}); the verdict is {_verdict(b['anisotropic'])}, as in the paper"
+            + _single_seed(b)
+            + " "
             f"Along the axes the measured H is {axes['0']:.3f} at 0° and {axes['90']:.3f} at 90° against the model's "
             f"{axes['p0']:.3f} and {axes['p90']:.3f}."
         )
@@ -153,8 +167,8 @@ def write_report(out: Path, results: dict, figures: dict) -> None:
         "",
         "## The paper's experiments",
         "",
-        "| DEM | terrain | V paper | V measured: mean ± sd [5 %, 95 %] | V predicted | verdict |",
-        "|---|---|---|---|---|---|",
+        "| DEM | terrain | V paper | V measured: mean ± sd [5 %, 95 %] | V predicted | verdict (mean V) | seeds with V > T |",
+        "|---|---|---|---|---|---|---|",
     ]
     md += [_row(name, ex[name]) for name in ("DEM1", "DEM2", "DEM3", "DEM4")]
     others = [n for n in ex if n not in ("DEM1", "DEM2", "DEM3", "DEM4")]
@@ -163,8 +177,8 @@ def write_report(out: Path, results: dict, figures: dict) -> None:
             "",
             "## What the paper could not show: other nets, exact generators, rho",
             "",
-            "| run | terrain | V paper | V measured: mean ± sd [5 %, 95 %] | V predicted | verdict |",
-            "|---|---|---|---|---|---|",
+            "| run | terrain | V paper | V measured: mean ± sd [5 %, 95 %] | V predicted | verdict (mean V) | seeds with V > T |",
+            "|---|---|---|---|---|---|---|",
         ]
         md += [_row(name, ex[name]) for name in others]
     md += ["", "## Discussion", ""]

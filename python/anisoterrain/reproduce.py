@@ -106,6 +106,7 @@ class Measured:
             "V_paper": exp.v_paper,
             "threshold": THRESHOLD,
             "anisotropic": bool(self.V.mean() > THRESHOLD),
+            "anisotropic_fraction": float(np.mean(self.V > THRESHOLD)),
             "anisotropic_predicted": bool(v_pred > THRESHOLD),
             "azimuth_deg": self.azimuth.tolist(),
             "H_mean": self.hurst.mean(axis=0).tolist(),
