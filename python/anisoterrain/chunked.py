@@ -178,6 +178,8 @@ def write_chunked(
     """
     import sys
 
+    from concurrent.futures import ThreadPoolExecutor
+
     import dask
     from tqdm.auto import tqdm
 
@@ -203,12 +205,26 @@ def write_chunked(
             chunks=(int(dem.data.chunks[0][0]), int(dem.data.chunks[1][0])),
             **(write_options or {}),
         ) as writer, tqdm(total=len(jobs), desc="chunks", unit="chunk", file=sys.stderr, disable=not progress, leave=False) as bar:
-            for start in range(0, len(jobs), batch):
-                part = jobs[start : start + batch]
-                arrays = dask.compute(*[blocks[i, j] for i, j in part], scheduler=dask_scheduler)
-                for (i, j), array in zip(part, arrays):
-                    writer.write_window(int(offsets_r[i]), int(offsets_c[j]), array)
-                    bar.update(1)
+            # While one batch is being written (compressed, in threads when the format allows
+            # it), the next is computed; at most two batches are in memory.
+            pool = ThreadPoolExecutor(max_workers=workers) if writer.concurrent_windows else None
+            pending = []
+            try:
+                for start in range(0, len(jobs), batch):
+                    part = jobs[start : start + batch]
+                    arrays = dask.compute(*[blocks[i, j] for i, j in part], scheduler=dask_scheduler)
+                    _finish_writes(pending, bar)
+                    windows = [(int(offsets_r[i]), int(offsets_c[j]), a) for (i, j), a in zip(part, arrays)]
+                    if pool is None:
+                        for window in windows:
+                            writer.write_window(*window)
+                            bar.update(1)
+                    else:
+                        pending = [pool.submit(writer.write_window, *window) for window in windows]
+                _finish_writes(pending, bar)
+            finally:
+                if pool is not None:
+                    pool.shutdown(wait=True, cancel_futures=True)
     finally:
         if client is not None:
             cluster = client.cluster
@@ -216,6 +232,14 @@ def write_chunked(
             if cluster is not None and not address:
                 cluster.close()
     return output
+
+
+def _finish_writes(pending, bar):
+    """Wait for submitted window writes (raising the first error) and count them."""
+    for future in pending:
+        future.result()
+        bar.update(1)
+    pending.clear()
 
 
 def _cpu_count():

@@ -35,6 +35,10 @@ class WindowWriter(abc.ABC):
     so a writer is a valid target of :func:`dask.array.store`.
     """
 
+    #: Whether windows aligned with the writer's ``chunks`` may be written from several
+    #: threads at once (a Zarr store: one file per chunk); otherwise one at a time.
+    concurrent_windows = False
+
     def __init__(self, path, grid, *, force=False):
         self.path = path
         self.grid = grid

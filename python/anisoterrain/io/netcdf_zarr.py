@@ -125,6 +125,8 @@ class ZarrWriter(WindowWriter):
         Sample type (default: that of ``grid.heights``).
     """
 
+    concurrent_windows = True
+
     def __init__(self, path, grid, *, force=False, chunks=None, zarr_format=2, dtype=None):
         if dtype is not None:
             grid = grid.template(dtype)
