@@ -13,7 +13,7 @@
 use rayon::prelude::*;
 
 use crate::error::{CoreError, Result};
-use crate::mpd2d::levels_for_world_scale;
+use crate::mpd2d::check_levels;
 use crate::rng::{key_for_seed, BlockCache, Normal, PROCESS_CFBS_MPD};
 
 #[derive(Debug, Clone)]
@@ -31,14 +31,7 @@ pub struct Mpd1d {
 impl Mpd1d {
     /// Values at lattice nodes `start .. start + count`.
     pub fn generate(&self, start: i64, count: usize) -> Result<Vec<f64>> {
-        let n = levels_for_world_scale(self.world_scale)?;
-        if self.levels.len() != n {
-            return Err(CoreError::Shape(format!(
-                "the displacement table has {} levels; world_scale {} needs {n}",
-                self.levels.len(),
-                self.world_scale
-            )));
-        }
+        let n = check_levels(self.levels.len(), self.world_scale)?;
         for &sd in self.levels.iter().chain([self.coarse_sd].iter()) {
             if !(sd.is_finite() && sd >= 0.0) {
                 return Err(CoreError::invalid("level sd", "finite and >= 0", sd));

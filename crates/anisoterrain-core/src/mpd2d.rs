@@ -86,6 +86,17 @@ pub fn levels_for_world_scale(world_scale: u64) -> Result<usize> {
     Ok(world_scale.trailing_zeros() as usize)
 }
 
+/// Check that a displacement table has one entry per level of `world_scale`; return log2 of it.
+pub fn check_levels(table_len: usize, world_scale: u64) -> Result<usize> {
+    let n = levels_for_world_scale(world_scale)?;
+    if table_len != n {
+        return Err(CoreError::Shape(format!(
+            "the displacement table has {table_len} levels; world_scale {world_scale} needs {n}"
+        )));
+    }
+    Ok(n)
+}
+
 fn check_sd(name: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
@@ -96,14 +107,7 @@ fn check_sd(name: &'static str, value: f64) -> Result<()> {
 
 impl Mpd2d {
     fn validate(&self) -> Result<usize> {
-        let n = levels_for_world_scale(self.world_scale)?;
-        if self.levels.len() != n {
-            return Err(CoreError::Shape(format!(
-                "the displacement table has {} levels; world_scale {} needs {n}",
-                self.levels.len(),
-                self.world_scale
-            )));
-        }
+        let n = check_levels(self.levels.len(), self.world_scale)?;
         check_sd("coarse_sd", self.coarse_sd)?;
         for level in &self.levels {
             check_sd("level sd", level.horizontal)?;
