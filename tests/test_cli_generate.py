@@ -106,3 +106,17 @@ def test_console_script_help():
     assert done.returncode == 0
     for command in ("generate", "reproduce", "tiles"):
         assert command in done.stdout
+
+
+def test_chunked_on_an_existing_cluster_by_address(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    from anisoterrain.io import read_dem
+
+    out = tmp_path / "cluster.zarr"
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        args = ["generate", "fbs", "--hurst", "0.6", "--size", "260x300", "--chunk", "128", "--seed", "4"]
+        assert run([*args, "--address", cluster.scheduler_address, "-q", "-o", str(out)]) == 0
+        with distributed.Client(cluster) as client:
+            # The work ran on the cluster's workers, not in this process.
+            assert client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.task_prefixes)) > 0
+    np.testing.assert_array_equal(read_dem(out).values, at.generate(at.FBS(0.6), (260, 300), seed=4).values)
