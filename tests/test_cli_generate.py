@@ -120,3 +120,12 @@ def test_chunked_on_an_existing_cluster_by_address(tmp_path):
             # The work ran on the cluster's workers, not in this process.
             assert client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.task_prefixes)) > 0
     np.testing.assert_array_equal(read_dem(out).values, at.generate(at.FBS(0.6), (260, 300), seed=4).values)
+
+
+def test_mesh_decimate(tmp_path, capsys):
+    out = tmp_path / "m.obj"
+    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "33", "--decimate", "4", "-q", "-o", str(out)]) == 0
+    vertices = [line for line in out.read_text().splitlines() if line.startswith("v ")]
+    assert len(vertices) == 9 * 9  # every 4th of 33 points per side, the last kept
+    assert run(["generate", "fbs", "--hurst", "0.5", "--decimate", "2", "-q", "-o", str(tmp_path / "x.tif")]) == 2
+    assert "--decimate" in capsys.readouterr().err

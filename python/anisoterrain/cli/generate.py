@@ -46,6 +46,7 @@ def output_options(command):
             click.option("--scheduler", type=click.Choice(["threads", "processes", "distributed", "synchronous"]), default="threads", show_default=True, help="Dask scheduler for --chunk."),
             click.option("--address", default=None, help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed)."),
             click.option("--cog", is_flag=True, help="Write a Cloud-Optimized GeoTIFF."),
+            click.option("--decimate", type=click.IntRange(min=1), default=None, help="Meshes (.obj, .glb): keep every K-th point."),
     )(command)
 
 
@@ -76,6 +77,10 @@ def run_generation(model, *, method, net, opts):
     write_options = {k: v for k, v in (("crs", opts["crs"]), ("origin", opts["origin"])) if v is not None}
     if opts["cog"]:
         write_options["cog"] = True
+    if opts["decimate"]:
+        if not str(output).lower().endswith((".obj", ".glb")):
+            raise click.BadParameter("applies to mesh outputs (.obj, .glb) only", param_hint="--decimate")
+        write_options["decimate"] = opts["decimate"]
     if opts["chunk"]:
         from ..chunked import write_chunked
 
