@@ -7,6 +7,10 @@ peak RSS at most 1.5 GB.
 
     python benchmarks/bench_scale.py [--sizes 16385 32769] [--chunk 4096] [--dir /tmp]
     python benchmarks/bench_scale.py --sizes 65537 --no-memory     # the documented big run
+
+Measured on the project's 2-core, 24 GiB machine (FBS H = 0.7, chunks 4096^2, Zarr v2 with
+Blosc-LZ4): 16385^2 5.4 s, peak RSS 0.82 GB; 32769^2 22.9 s, 0.96 GB; 65537^2 (4.3 G points)
+68.5 s (63 Mpoints/s), peak RSS 1.13 GB, 11.4 GB on disk.
 """
 
 from __future__ import annotations
