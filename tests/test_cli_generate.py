@@ -129,3 +129,17 @@ def test_mesh_decimate(tmp_path, capsys):
     assert len(vertices) == 9 * 9  # every 4th of 33 points per side, the last kept
     assert run(["generate", "fbs", "--hurst", "0.5", "--decimate", "2", "-q", "-o", str(tmp_path / "x.tif")]) == 2
     assert "--decimate" in capsys.readouterr().err
+
+
+def test_refuses_a_job_that_would_not_fit_in_memory(tmp_path, capsys, monkeypatch):
+    import importlib
+
+    gen = importlib.import_module("anisoterrain.generate")
+    # 1000^2 float32 is 4 MB: generating and writing a raster (x2.3) fits in 85 % of 12 MiB;
+    # a mesh (x17.3) does not.
+    monkeypatch.setattr(gen, "available_memory", lambda: 12 * 2**20)
+    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "1000", "-q", "-o", str(tmp_path / "m.obj")]) == 2
+    err = capsys.readouterr().err
+    assert "--chunk" in err and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "1000", "-q", "-o", str(tmp_path / "m.npy")]) == 0

@@ -174,14 +174,20 @@ def available_memory() -> int:
     return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
 
 
-def check_memory(shape, dtype):
-    """Refuse an in-memory generation that would not fit, before allocating anything."""
-    need = int(shape[0]) * int(shape[1]) * np.dtype(dtype).itemsize * MEMORY_FACTOR
-    have = available_memory()
+#: Share of the available memory a job may plan to use (the rest is headroom for the
+#: interpreter, the libraries and whatever else the machine runs).
+MEMORY_HEADROOM = 0.85
+
+
+def check_memory(shape, dtype, factor=MEMORY_FACTOR):
+    """Refuse, before allocating anything, a job that would hold ``factor`` times a
+    ``shape`` array of ``dtype`` and does not fit in the memory available now."""
+    need = int(shape[0]) * int(shape[1]) * np.dtype(dtype).itemsize * float(factor)
+    have = available_memory() * MEMORY_HEADROOM
     if need > have:
         raise MemoryError(
             f"a {shape[0]} x {shape[1]} {dtype} terrain needs about {need / 2**30:.1f} GiB in memory and "
-            f"{have / 2**30:.1f} GiB is available; generate it in chunks instead "
+            f"{have / 2**30:.1f} GiB can be used; generate it in chunks instead "
             "(anisoterrain.generate_dask, or --chunk on the command line)"
         )
 

@@ -10,6 +10,11 @@ from .options import force_option, output_option, parse_size, quiet_option, seed
 #: Above this many points a chunked run shows per-chunk progress; an in-memory run shows bands.
 PROGRESS_POINTS = 4_000_000
 
+#: Memory a writer may need beyond the array it writes, as a multiple of the array (a
+#: flipped or quantised copy for rasters; vertices, faces and text for meshes).
+WRITE_FACTOR = {".obj": 16.0, ".glb": 8.0}
+DEFAULT_WRITE_FACTOR = 1.0
+
 
 def _origin(ctx, param, value):
     if value is None:
@@ -97,9 +102,15 @@ def run_generation(model, *, method, net, opts):
             **kwargs,
         )
     else:
+        from pathlib import Path
+
         from .. import generate as generate_terrain
+        from ..generate import MEMORY_FACTOR, check_memory
         from ..io import write_dem
 
+        # The whole job, generation and writing, must fit: refuse before computing anything.
+        write_factor = WRITE_FACTOR.get(Path(output).suffix.lower(), DEFAULT_WRITE_FACTOR)
+        check_memory(shape, opts["dtype"], factor=MEMORY_FACTOR + write_factor)
         big = shape[0] * shape[1] >= PROGRESS_POINTS
         dem = generate_terrain(model, shape, progress=big and not opts["quiet"], **kwargs)
         write_dem(output, dem, force=opts["force"], **write_options)
