@@ -129,9 +129,14 @@ class GeoTiffWriter(WindowWriter):
         self._dataset = None
         super().__init__(path, grid, force=force)
 
+    #: GDAL block cache while streaming, in MB: GDAL's default (5 % of RAM) would let a big
+    #: file's dirty tiles grow the process by gigabytes before they are flushed.
+    CACHE_MB = 256
+
     def _creation_options(self):
         floating = np.issubdtype(self.dtype, np.floating)
-        options = {"BIGTIFF": self._bigtiff, "COMPRESS": self._compress}
+        # NUM_THREADS: GDAL compresses the tiles on every core.
+        options = {"BIGTIFF": self._bigtiff, "COMPRESS": self._compress, "NUM_THREADS": "ALL_CPUS"}
         if self._compress not in ("NONE", "JPEG", "WEBP", "LERC"):
             options["PREDICTOR"] = 3 if floating else 2
         return options, floating
@@ -140,6 +145,8 @@ class GeoTiffWriter(WindowWriter):
         import rasterio
 
         grid = self.grid
+        # Entered into the writer's exit stack: the bounded cache lasts until the file is closed.
+        self._stack.enter_context(rasterio.Env(GDAL_CACHEMAX=self.CACHE_MB))
         target = temp_path.with_name(temp_path.name + ".stage.tif") if self._cog else temp_path
         self._stage = target
         options, floating = self._creation_options()
