@@ -32,7 +32,6 @@ test-python: build
 # The main job: a short reproduction of the paper's experiments, then where to look.
 demo: build
 	$(VENV)/bin/anisoterrain reproduce --out $(DEMO_OUT) --seeds 4 --size 513 --force
-	@echo "report: $(DEMO_OUT)/report.md (and report.html)"
 
 # The committed reproduction, at the paper's settings.
 docs-reproduction: build
