@@ -121,7 +121,7 @@ def test_unknown_option_is_named_with_the_accepted_ones(tmp_path, dem):
         write_dem(tmp_path / "a.tif", dem, decimate=2)
     with pytest.raises(ValueError, match=r"option 'cog' does not apply to Zarr store .*accepts: chunks, zarr_format"):
         write_dem(tmp_path / "a.zarr", dem, cog=True)
-    with pytest.raises(ValueError, match=r"option 'crs_x' .*accepts: none"):
+    with pytest.raises(ValueError, match=r"option 'crs_x' .*accepts: height_range"):
         write_dem(tmp_path / "a.png", dem, crs_x=1)
     assert _files(tmp_path) == []
 

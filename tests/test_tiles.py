@@ -64,3 +64,31 @@ def test_tiles_cli_errors(tmp_path, capsys, args, word):
     assert done.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and word in err[0]
+
+
+@pytest.mark.parametrize("fmt", ["r16", "png"])
+def test_16_bit_tiles_share_one_height_scale_and_their_seams(tmp_path, fmt):
+    from anisoterrain.io import read_dem
+
+    index = write_tiles(at.FBS(0.5), tmp_path, tile=33, grid=(2, 2), seed=1, fmt=fmt)
+    metas = [json.loads((tmp_path / f"{t['file']}.json").read_text()) for t in index["tiles"]]
+    assert len({(m["height_scale"], m["height_offset"]) for m in metas}) == 1
+    # The stored counts (not only the heights) agree along every seam.
+    counts = {}
+    for t in index["tiles"]:
+        path = tmp_path / t["file"]
+        if fmt == "r16":
+            raw = np.fromfile(path, dtype="<u2").reshape(33, 33)
+        else:
+            import rasterio
+
+            with rasterio.open(path) as src:
+                raw = src.read(1)
+        counts[(t["row"], t["col"])] = raw
+    assert np.array_equal(counts[(0, 0)][:, -1], counts[(0, 1)][:, 0])
+    # The files are north-up: a tile's top file row is its last DEM row.
+    assert np.array_equal(counts[(0, 0)][0, :], counts[(1, 0)][-1, :])
+    # The mosaic's range is what the counts span.
+    mosaic = at.generate(at.FBS(0.5), index["mosaic_shape"], seed=1).values
+    assert index["height_range"] == [float(mosaic.min()), float(mosaic.max())]
+    assert read_dem(tmp_path / f"tile_0_0.{fmt}").shape == (33, 33)

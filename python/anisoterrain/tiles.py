@@ -13,12 +13,18 @@ import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from .generate import generate
 
 __all__ = ["tile_windows", "write_tiles", "UNREAL_SIZES"]
 
 #: Unreal Engine's recommended landscape sizes (points per side).
 UNREAL_SIZES = (1009, 2017, 4033, 8129)
+
+#: Formats that quantise heights: every tile of a mosaic must use the same height range, or
+#: the counts differ at the seams (game engines import them with one scale for all tiles).
+QUANTISED = ("png", "r16")
 
 
 def tile_windows(tile, grid):
@@ -77,12 +83,23 @@ def write_tiles(model, out_dir, *, tile, grid, seed, fmt="tif", force=False, pro
     if index_path.exists() and not force:
         raise FileExistsError(f"{index_path} exists (use --force to overwrite)")
     out.mkdir(parents=True, exist_ok=True)
+    options = dict(write_options or {})
+    quantised = ext.lower() in QUANTISED
     entries = []
-    with tqdm(total=len(windows), desc="tiles", unit="tile", file=sys.stderr, disable=not progress, leave=False) as bar:
+    passes = 2 if quantised else 1
+    with tqdm(total=passes * len(windows), desc="tiles", unit="tile", file=sys.stderr, disable=not progress, leave=False) as bar:
+        if quantised:
+            # First pass: the mosaic's height range, shared by every tile's counts.
+            lo, hi = np.inf, -np.inf
+            for window in windows.values():
+                part = generate(model, shape, seed=seed, window=window, pixel_size=pixel_size, **kwargs).values
+                lo, hi = min(lo, float(np.nanmin(part))), max(hi, float(np.nanmax(part)))
+                bar.update(1)
+            options["height_range"] = (lo, hi)
         for (i, j), window in windows.items():
             dem = generate(model, shape, seed=seed, window=window, pixel_size=pixel_size, **kwargs)
             name = f"tile_{i}_{j}.{ext}"
-            write_dem(out / name, dem, force=force, **(write_options or {}))
+            write_dem(out / name, dem, force=force, **options)
             entries.append(
                 {
                     "file": name,
@@ -96,6 +113,7 @@ def write_tiles(model, out_dir, *, tile, grid, seed, fmt="tif", force=False, pro
             bar.update(1)
     index = {
         "tile": tile,
+        "height_range": list(options["height_range"]) if quantised else None,
         "grid": [rows, cols],
         "overlap": 1,
         "mosaic_shape": list(shape),

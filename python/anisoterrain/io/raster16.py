@@ -37,11 +37,13 @@ __all__ = ["quantize16", "dequantize16", "write_png16", "read_png16", "write_r16
 _MAX = 65535
 
 
-def quantize16(heights):
+def quantize16(heights, height_range=None):
     """Heights -> (uint16 counts, scale, offset, nodata) with ``h ~ count * scale + offset``.
 
     The error of every finite height is at most ``scale / 2``; NaN maps to ``nodata`` (0), or
-    ``nodata`` is None when every height is finite.
+    ``nodata`` is None when every height is finite. ``height_range=(lo, hi)`` fixes the range
+    that the counts span instead of the heights' own minimum and maximum: tiles of one mosaic
+    must share it, or their counts differ at the seams.
     """
     h = np.asarray(heights, dtype=np.float64)
     finite = np.isfinite(h)
@@ -50,6 +52,11 @@ def quantize16(heights):
     nodata = None if finite.all() else 0
     first = 0 if nodata is None else 1
     lo, hi = float(h[finite].min()), float(h[finite].max())
+    if height_range is not None:
+        r_lo, r_hi = (float(v) for v in height_range)
+        if not (np.isfinite(r_lo) and np.isfinite(r_hi) and r_lo <= lo and hi <= r_hi):
+            raise ValueError(f"height_range must contain the heights [{lo:g}, {hi:g}], got {height_range!r}")
+        lo, hi = r_lo, r_hi
     scale = (hi - lo) / (_MAX - first) if hi > lo else 1.0
     offset = lo - first * scale
     counts = np.zeros(h.shape, np.uint16)
@@ -65,9 +72,9 @@ def dequantize16(counts, scale, offset, nodata):
     return heights
 
 
-def _write16(path, raster, force, fmt, store):
+def _write16(path, raster, force, fmt, store, height_range=None):
     """Quantise, then ``store(temp_path, north_up_counts)`` and the sidecar, both atomically."""
-    counts, scale, offset, nodata = quantize16(raster.heights)
+    counts, scale, offset, nodata = quantize16(raster.heights, height_range)
     with atomic_outputs([path, sidecar_path(path)], force=force) as (data_tmp, side_tmp):
         store(data_tmp, np.ascontiguousarray(counts[::-1]))
         write_sidecar(
@@ -97,8 +104,9 @@ def _raster16(path, counts_north_up, meta):
     return Raster(heights, *geometry_from_sidecar(meta))
 
 
-def write_png16(path, raster, *, force=False):
-    """Write a 16-bit grayscale PNG (GDAL's PNG driver) and its sidecar; see the module notes."""
+def write_png16(path, raster, *, force=False, height_range=None):
+    """Write a 16-bit grayscale PNG (GDAL's PNG driver) and its sidecar; see the module notes.
+    ``height_range=(lo, hi)``: the heights that counts 0 (1 with holes) and 65535 stand for."""
 
     def store(tmp, counts):
         import rasterio
@@ -110,7 +118,7 @@ def write_png16(path, raster, *, force=False):
                 with rasterio.open(tmp, "w", driver="PNG", width=cols, height=rows, count=1, dtype="uint16") as dst:
                     dst.write(counts, 1)
 
-    _write16(path, raster, force, "png", store)
+    _write16(path, raster, force, "png", store, height_range)
 
 
 def read_png16(path):
@@ -124,9 +132,10 @@ def read_png16(path):
     return _raster16(path, counts, read_sidecar(path))
 
 
-def write_r16(path, raster, *, force=False):
-    """Write RAW uint16 little-endian (no header) and its sidecar; see the module notes."""
-    _write16(path, raster, force, "r16", lambda tmp, counts: counts.astype("<u2").tofile(tmp))
+def write_r16(path, raster, *, force=False, height_range=None):
+    """Write RAW uint16 little-endian (no header) and its sidecar; see the module notes.
+    ``height_range=(lo, hi)``: the heights that counts 0 (1 with holes) and 65535 stand for."""
+    _write16(path, raster, force, "r16", lambda tmp, counts: counts.astype("<u2").tofile(tmp), height_range)
 
 
 def read_r16(path):
