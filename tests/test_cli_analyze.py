@@ -126,3 +126,15 @@ def test_help_lists_examples(capsys):
     assert run(["analyze", "--help"]) == 0
     out = capsys.readouterr().out
     assert "anisoterrain analyze dem3.tif --plot polar.png" in out
+
+
+def test_corrupt_file_is_one_line(tmp_path, capsys):
+    from anisoterrain.cli import main
+
+    bad = tmp_path / "bad.tif"
+    bad.write_text("not a tiff")
+    with pytest.raises(SystemExit) as done:
+        main(["analyze", str(bad)])
+    assert done.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bad.tif" in err[0]

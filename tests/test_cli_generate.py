@@ -143,3 +143,27 @@ def test_refuses_a_job_that_would_not_fit_in_memory(tmp_path, capsys, monkeypatc
     assert "--chunk" in err and len(err.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
     assert run(["generate", "fbs", "--hurst", "0.5", "--size", "1000", "-q", "-o", str(tmp_path / "m.npy")]) == 0
+
+
+def test_unreachable_scheduler_is_one_line(tmp_path, capsys):
+    code = run(["generate", "fbs", "--hurst", "0.5", "--size", "64", "--chunk", "32", "--address", "tcp://127.0.0.1:9", "-q", "-o", str(tmp_path / "x.zarr")])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--address" in err[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_missing_optional_package_is_one_line(tmp_path, capsys, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_zarr(name, *args, **kwargs):
+        if name == "zarr" or name.startswith("zarr."):
+            raise ModuleNotFoundError("No module named 'zarr'", name="zarr")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_zarr)
+    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "16", "-q", "-o", str(tmp_path / "x.zarr")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "zarr" in err[0]

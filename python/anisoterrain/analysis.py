@@ -307,7 +307,12 @@ def dem_grid(dem, pixel_size=None):
     if isinstance(dem, (str, os.PathLike)):
         from .io import read_dem
 
-        dem = read_dem(dem)
+        try:
+            dem = read_dem(dem)
+        except (OSError, RuntimeError) as err:  # rasterio's read errors are OSError subclasses
+            if isinstance(err, FileNotFoundError):
+                raise
+            raise ValueError(f"cannot read the DEM {os.fspath(dem)}: {err}") from None
     sizes = None if pixel_size is None else _check_positive_pair("pixel_size", pixel_size)
     step = np.array([1.0, 1.0])
     units = "pixel"

@@ -143,7 +143,10 @@ def _client_for(scheduler, address):
     from distributed import Client, LocalCluster
 
     if address:
-        return Client(address)
+        try:
+            return Client(address, timeout="10s")
+        except (OSError, TimeoutError) as err:
+            raise ValueError(f"cannot reach a Dask scheduler at --address {address}: {err}") from None
     return Client(LocalCluster(processes=True, threads_per_worker=1, dashboard_address=None))
 
 

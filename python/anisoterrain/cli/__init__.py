@@ -78,6 +78,10 @@ def main(argv=None):
         fail(hint)
     except click.ClickException as err:
         fail(err.format_message().replace("\n", " "))
-    except (ValueError, FileExistsError, FileNotFoundError, IsADirectoryError, PermissionError, MemoryError) as err:
+    except (ValueError, OSError, MemoryError) as err:
+        # OSError: missing, unreadable or corrupt files, full disks, unreachable schedulers.
+        fail(str(err).replace("\n", " "))
+    except ImportError as err:
+        # An optional dependency (Zarr, NetCDF, Dask) that this installation lacks.
         fail(str(err).replace("\n", " "))
     sys.exit(0)
