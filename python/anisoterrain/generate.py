@@ -93,7 +93,9 @@ def generate(
         ``world_scale`` is given); it equals the same part cut from the whole.
     dtype : {"float32", "float64"}
     relief : float, optional
-        Rescale the heights linearly to span ``[0, relief]`` meters (over the window computed).
+        Rescale the output linearly to span ``[0, relief]`` meters. With ``window`` that is the
+        window's own range, so the window then differs from the same part of a rescaled whole;
+        use :func:`regenerate` with ``window=`` (which reuses the recorded scale) for that.
     reference_length : float, optional
         The models' reference length L in meters; by default the side of the coarsest MPD
         square (``world_scale * pixel_size``), the paper's unit-square normalization.
