@@ -138,3 +138,19 @@ def test_corrupt_file_is_one_line(tmp_path, capsys):
     assert done.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bad.tif" in err[0]
+
+
+def test_failed_plot_leaves_no_json(tmp_path, monkeypatch):
+    from anisoterrain import plot
+
+    dem = tmp_path / "d.npy"
+    write_dem(dem, at.generate(at.FBS(0.5), 129, seed=0))
+
+    def broken(*args, **kwargs):
+        raise ValueError("plotting failed")
+
+    monkeypatch.setattr(plot, "polar_hurst", broken)
+    with pytest.raises(SystemExit) as done:
+        main(["analyze", str(dem), "--json", str(tmp_path / "a.json"), "--plot", str(tmp_path / "a.png")])
+    assert done.value.code == 2
+    assert not (tmp_path / "a.json").exists() and not (tmp_path / "a.png").exists()

@@ -34,7 +34,10 @@ interpolated, but the smallest lag of an off-axis direction is ``|v|`` (5.83 pix
 degrees), not 1 pixel. ``mode="interpolate"`` puts every lag exactly on the azimuth and reads
 the far point by bilinear interpolation, which smooths the surface and biases H upward at
 lags of a few pixels (docs/analysis.md has measured numbers). theta and theta + 180 degrees
-give the same statistic (the same pairs, swapped), so it is computed once for both.
+are computed once for both: in lattice mode they are the same pairs, swapped, so the
+statistic is identical; in interpolate mode the far point of -d would be interpolated from
+other taps than that of +d, a statistically equivalent estimate, and theta's is reported
+for both.
 """
 
 from __future__ import annotations
@@ -614,7 +617,8 @@ def directional_hurst(
     else:
         lengths = _check_lags(lags, units)
         given = True
-    # theta and theta + 180 share the statistic: one plan per direction modulo 180.
+    # theta and theta + 180 share the statistic (exactly in lattice mode, statistically in
+    # interpolate mode): one plan per direction modulo 180.
     half_keys = np.round(np.mod(azimuth, 180.0), 9) % 180.0
     half, inverse = np.unique(half_keys, return_inverse=True)
     if mode == "lattice":

@@ -120,14 +120,19 @@ def analyze(dem, directions, lags, mode, threshold, pixel_size, plot_path, json_
                                threads=threads)
     click.echo(format_table(result, threshold))
 
+    # Render everything first, then commit the outputs together: both land or neither.
+    writers = {}
     if "--json" in outputs:
         record = {"dem": str(dem), **result.to_dict(), "threshold": threshold,
                   "anisotropic": bool(is_anisotropic(result.V, threshold))}
-        with atomic_outputs([outputs["--json"]], force=force) as (tmp,):
-            tmp.write_text(json.dumps(record, indent=1, allow_nan=False) + "\n")
+        text = json.dumps(record, indent=1, allow_nan=False) + "\n"
+        writers[outputs["--json"]] = lambda tmp: tmp.write_text(text)
     if plot_format is not None:
         from ..plot import polar_hurst
 
         fig = polar_hurst(result, title=f"{Path(dem).name}: V = {result.V:.3f}")
-        with atomic_outputs([outputs["--plot"]], force=force) as (tmp,):
-            fig.savefig(tmp, format=plot_format, dpi=120)
+        writers[outputs["--plot"]] = lambda tmp: fig.savefig(tmp, format=plot_format, dpi=120)
+    if writers:
+        with atomic_outputs(list(writers), force=force) as temps:
+            for write, tmp in zip(writers.values(), temps):
+                write(tmp)
