@@ -66,3 +66,15 @@ def test_bad_options(tmp_path, capsys, args, option):
     assert done.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and option in err[0]
+
+
+def test_refuses_to_overwrite_any_output_without_force(tmp_path, capsys):
+    out = tmp_path / "paper"
+    out.mkdir()
+    (out / "DEM2_polar_C.png").write_bytes(b"mine")
+    with pytest.raises(SystemExit) as done:
+        main(["reproduce", "--out", str(out), "--seeds", "1", "--size", "129", "--quiet", "--no-compare"])
+    assert done.value.code == 2
+    assert "DEM2_polar_C.png" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["DEM2_polar_C.png"]
+    assert (out / "DEM2_polar_C.png").read_bytes() == b"mine"

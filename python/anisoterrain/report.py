@@ -8,11 +8,28 @@ import re
 from pathlib import Path
 
 
-__all__ = ["write_figures", "write_report"]
+__all__ = ["write_figures", "write_report", "report_files"]
+
+#: The figures written per DEM: kind -> file name suffix.
+FIGURES = {"heightmap": "heightmap", "polar_hurst": "polar_H", "polar_C": "polar_C"}
+
+
+def report_files(paper_experiments) -> list[str]:
+    """Names of every file :func:`write_figures` and :func:`write_report` create."""
+    names = [f"{exp.name}_{suffix}.png" for exp in paper_experiments for suffix in FIGURES.values()]
+    return names + ["report.md", "report.html"]
+
+
+def _write_atomic(path, write):
+    """``write(temporary_path)``, then rename into place (replacing an older file)."""
+    from .io._atomic import atomic_outputs
+
+    with atomic_outputs([path], force=True) as (tmp,):
+        write(tmp)
 
 
 def _save(fig, path):
-    fig.savefig(path, dpi=72, bbox_inches="tight")
+    _write_atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=72, bbox_inches="tight"))
     return path.name
 
 
@@ -24,7 +41,8 @@ def write_figures(out: Path, measured: dict, paper_experiments) -> dict:
     for exp in paper_experiments:
         m = measured[exp.name]
         files = {}
-        files["heightmap"] = _save(plot.heightmap(m.first_dem, title=f"{exp.name}: {exp.label}"), out / f"{exp.name}_heightmap.png")
+        png = {kind: out / f"{exp.name}_{suffix}.png" for kind, suffix in FIGURES.items()}
+        files["heightmap"] = _save(plot.heightmap(m.first_dem, title=f"{exp.name}: {exp.label}"), png["heightmap"])
         files["polar_hurst"] = _save(
             plot.polar_hurst(
                 m.azimuth,
@@ -32,9 +50,9 @@ def write_figures(out: Path, measured: dict, paper_experiments) -> dict:
                 predicted=m.predicted,
                 title=f"{exp.name}: H(azimuth), {len(m.V)} seeds",
             ),
-            out / f"{exp.name}_polar_H.png",
+            png["polar_hurst"],
         )
-        files["polar_C"] = _save(plot.polar_c(m.azimuth, m.C, title=f"{exp.name}: C(azimuth)"), out / f"{exp.name}_polar_C.png")
+        files["polar_C"] = _save(plot.polar_c(m.azimuth, m.C, title=f"{exp.name}: C(azimuth)"), png["polar_C"])
         figures[exp.name] = files
     return figures
 
@@ -188,8 +206,9 @@ def write_report(out: Path, results: dict, figures: dict) -> None:
     for name, files in figures.items():
         md += [f"### {name}", "", f"![{name} heightmap]({files['heightmap']})", f"![{name} H(azimuth)]({files['polar_hurst']})", f"![{name} C(azimuth)]({files['polar_C']})", ""]
     text = "\n".join(md) + "\n"
-    (out / "report.md").write_text(text)
-    (out / "report.html").write_text(_to_html(text, out))
+    page = _to_html(text, out)
+    _write_atomic(out / "report.md", lambda tmp: tmp.write_text(text))
+    _write_atomic(out / "report.html", lambda tmp: tmp.write_text(page))
 
 
 def _to_html(markdown_text: str, folder: Path) -> str:

@@ -196,9 +196,15 @@ def reproduce(out_dir, *, seeds=20, size=1024, pixel_size=2.0, compare=True, pro
     if not (isinstance(pixel_size, (int, float)) and math.isfinite(pixel_size) and pixel_size > 0):
         raise ValueError(f"pixel_size must be a number > 0, got {pixel_size!r}")
     out = Path(out_dir)
+    # Every output, checked before any work: nothing is overwritten without force.
+    from .report import report_files
+
+    targets = [out / f"{exp.name}.tif" for exp in PAPER_EXPERIMENTS] + [out / "results.json"]
+    targets += [out / name for name in report_files(PAPER_EXPERIMENTS)]
+    existing = [t for t in targets if t.exists()]
+    if existing and not force:
+        raise FileExistsError(f"{existing[0]} exists (use force=True / --force to overwrite)")
     out.mkdir(parents=True, exist_ok=True)
-    if (out / "results.json").exists() and not force:
-        raise FileExistsError(f"{out / 'results.json'} exists (use force=True / --force to overwrite)")
     experiments = PAPER_EXPERIMENTS + (comparison_experiments() if compare else ())
     seed_list = list(range(seeds))
     measured = {}
@@ -206,7 +212,7 @@ def reproduce(out_dir, *, seeds=20, size=1024, pixel_size=2.0, compare=True, pro
         for exp in experiments:
             measured[exp.name] = measure(exp, seed_list, size=size, pixel_size=pixel_size, on_seed=lambda: bar.update(1))
     for exp in PAPER_EXPERIMENTS:
-        write_dem(out / f"{exp.name}.tif", measured[exp.name].first_dem, force=True)
+        write_dem(out / f"{exp.name}.tif", measured[exp.name].first_dem, force=force)
     results = {
         "settings": {
             "seeds": seeds,
@@ -220,7 +226,10 @@ def reproduce(out_dir, *, seeds=20, size=1024, pixel_size=2.0, compare=True, pro
         },
         "experiments": {name: m.summary() for name, m in measured.items()},
     }
+    from .io._atomic import atomic_outputs
+
     figures = write_figures(out, measured, PAPER_EXPERIMENTS)
-    (out / "results.json").write_text(json.dumps(results, indent=1))
+    with atomic_outputs([out / "results.json"], force=force) as (tmp,):
+        tmp.write_text(json.dumps(results, indent=1))
     write_report(out, results, figures)
     return results
