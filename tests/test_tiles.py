@@ -66,6 +66,7 @@ def test_tiles_cli_errors(tmp_path, capsys, args, word):
     assert len(err) == 1 and word in err[0]
 
 
+@pytest.mark.filterwarnings("ignore::rasterio.errors.NotGeoreferencedWarning")  # a raw PNG read
 @pytest.mark.parametrize("fmt", ["r16", "png"])
 def test_16_bit_tiles_share_one_height_scale_and_their_seams(tmp_path, fmt):
     from anisoterrain.io import read_dem
