@@ -7,13 +7,19 @@ any scheduler (threads, processes, a distributed cluster).
 
 from __future__ import annotations
 
-import dataclasses
 import functools
-import math
 
 import numpy as np
 
-from .generate import apply_relief, check_seed, generate_array, generation_attrs, to_dataarray
+from .generate import (
+    apply_relief,
+    check_positive,
+    check_seed,
+    generate_array,
+    generation_attrs,
+    relief_from_range,
+    to_dataarray,
+)
 from .generators.geometry import resolve_geometry
 
 __all__ = ["generate_dask", "write_chunked"]
@@ -22,8 +28,7 @@ __all__ = ["generate_dask", "write_chunked"]
 def _chunk_heights(block_info=None, *, model, geometry, seed, method, net, dtype, scale, offset):
     """One chunk: the window of the world that ``block_info`` places it at."""
     (r0, r1), (c0, c1) = block_info[None]["array-location"]
-    row0, col0, _, _ = geometry.window
-    part = dataclasses.replace(geometry, window=(row0 + r0, col0 + c0, r1 - r0, c1 - c0), explicit_world=True)
+    part = geometry.part(r0, c0, r1 - r0, c1 - c0)
     heights = generate_array(model, part, seed=seed, method=method, net=net, dtype=dtype, threads=1)
     if scale != 1.0 or offset != 0.0:
         apply_relief(heights, scale, offset)
@@ -91,13 +96,11 @@ def generate_dask(
 
     if method != "mpd":
         raise ValueError(f"chunked generation needs method='mpd' (the {method!r} method computes its whole domain at once)")
-    pixel_size = float(pixel_size)
-    if not (math.isfinite(pixel_size) and pixel_size > 0):
-        raise ValueError(f"pixel_size must be a finite number > 0 (meters), got {pixel_size!r}")
+    pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
     geometry = resolve_geometry(shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size)
     seed = check_seed(seed)
     # Validate model, net and dtype now (on a 1 x 1 window) rather than inside a worker.
-    probe = dataclasses.replace(geometry, window=geometry.window[:2] + (1, 1), explicit_world=True)
+    probe = geometry.part(0, 0, 1, 1)
     generate_array(model, probe, seed=seed, method=method, net=net, dtype=dtype)
     rows, cols = geometry.window[2:]
     crow, ccol = _normalize_chunks(chunks, rows, cols)
@@ -113,16 +116,10 @@ def generate_dask(
 
     scale, offset = 1.0, 0.0
     if relief is not None:
-        relief = float(relief)
-        if not (math.isfinite(relief) and relief > 0):
-            raise ValueError(f"relief must be a finite number > 0 (meters), got {relief!r}")
+        relief = check_positive("relief", relief, " (meters)")
         raw = lazy(1.0, 0.0)
-        lo, hi = da.compute(raw.min(), raw.max(), scheduler=scheduler)
-        if not hi > lo:
-            raise ValueError("relief cannot rescale a flat terrain (max == min)")
-        # The same arithmetic as generate()'s relief_transform, so the bits agree.
-        scale = relief / (float(hi) - float(lo))
-        offset = -float(lo) * scale
+        # The same arithmetic as generate()'s relief, so the bits agree.
+        scale, offset = relief_from_range(*da.compute(raw.min(), raw.max(), scheduler=scheduler), relief)
     attrs = generation_attrs(
         model, geometry, seed=seed, method=method, net=net, pixel_size=pixel_size, dtype=dtype,
         relief=relief, height_scale=scale, height_offset=offset,

@@ -30,7 +30,7 @@ def check_seed(seed) -> int:
     return value
 
 
-def _check_positive(name, value, unit=""):
+def check_positive(name, value, unit=""):
     number = float(value)
     if not (math.isfinite(number) and number > 0):
         raise ValueError(f"{name} must be a finite number > 0{unit}, got {value!r}")
@@ -125,7 +125,7 @@ def generate(
     >>> bool((at.generate(at.FBS(0.7), 65, seed=1, window=(8, 8, 4, 4)) == dem[8:12, 8:12]).all())
     True
     """
-    pixel_size = _check_positive("pixel_size", pixel_size, " (meters)")
+    pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
     geometry = resolve_geometry(
         shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size
     )
@@ -136,7 +136,7 @@ def generate(
         heights = generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
     scale, offset = 1.0, 0.0
     if relief is not None:
-        relief = _check_positive("relief", relief, " (meters)")
+        relief = check_positive("relief", relief, " (meters)")
         scale, offset = relief_transform(heights, relief)
         apply_relief(heights, scale, offset)
     return to_dataarray(
@@ -196,12 +196,11 @@ def check_memory(shape, dtype, factor=MEMORY_FACTOR):
 
 def _generate_in_bands(model, geometry, *, seed, method, net, dtype, threads, band_points=1 << 22):
     """The window of ``geometry`` computed band by band under a progress bar."""
-    import dataclasses
     import sys
 
     from tqdm.auto import tqdm
 
-    row0, col0, rows, cols = geometry.window
+    rows, cols = geometry.window[2:]
     band = max(1, band_points // cols)
     out = np.empty((rows, cols), dtype=dtype)
     if method != "mpd":  # the exact methods compute their whole domain at once
@@ -209,8 +208,7 @@ def _generate_in_bands(model, geometry, *, seed, method, net, dtype, threads, ba
     with tqdm(total=rows, desc="generate", unit="row", file=sys.stderr, leave=False) as bar:
         for start in range(0, rows, band):
             count = min(band, rows - start)
-            # A band is a window of the same world (the flag only lifts the inside-the-shape check).
-            part = dataclasses.replace(geometry, window=(row0 + start, col0, count, cols), explicit_world=True)
+            part = geometry.part(start, 0, count, cols)
             out[start : start + count] = generate_array(
                 model, part, seed=seed, method=method, net=net, dtype=dtype, threads=threads
             )
@@ -220,7 +218,12 @@ def _generate_in_bands(model, geometry, *, seed, method, net, dtype, threads, ba
 
 def relief_transform(heights, relief):
     """(scale, offset) such that ``heights * scale + offset`` spans [0, relief]."""
-    lo, hi = float(np.nanmin(heights)), float(np.nanmax(heights))
+    return relief_from_range(float(np.nanmin(heights)), float(np.nanmax(heights)), relief)
+
+
+def relief_from_range(lo, hi, relief):
+    """(scale, offset) that map [lo, hi] onto [0, relief] (also for chunked terrains)."""
+    lo, hi = float(lo), float(hi)
     if not hi > lo:
         raise ValueError("relief cannot rescale a flat terrain (max == min)")
     scale = relief / (hi - lo)
@@ -233,17 +236,21 @@ def apply_relief(heights, scale, offset):
     np.add(heights, offset, out=heights, casting="unsafe")
 
 
+def uses_net(model, method) -> bool:
+    """Whether ``net`` matters: 2D MPD only (a CFBS's MPD is two 1D processes)."""
+    return method == "mpd" and model.name != "CFBS"
+
+
 def generation_attrs(model, geometry, *, seed, method, net, pixel_size, dtype, relief, height_scale, height_offset):
     """The attributes that make a terrain reproducible (flat, so every format can keep them)."""
     from . import __version__
 
-    uses_net = method == "mpd" and model.name != "CFBS"
     return {
         "model": model.name,
         "model_params": json.dumps(model.params()),
         "seed": int(seed),
         "method": method,
-        "net": net if uses_net else "none",
+        "net": net if uses_net(model, method) else "none",
         "shape": list(geometry.shape),
         "window": list(geometry.window),
         "world_scale": int(geometry.world_scale),

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .generate import generate
+from .generate import generate, uses_net
 from .models import CFBS, FBS, Model
 
 __all__ = ["Experiment", "PAPER_EXPERIMENTS", "comparison_experiments", "measure", "reproduce", "THRESHOLD"]
@@ -95,7 +95,7 @@ class Measured:
             "note": exp.note,
             "model": exp.model.params(),
             "method": exp.method,
-            "net": exp.net if exp.method == "mpd" and not isinstance(exp.model, CFBS) else None,
+            "net": exp.net if uses_net(exp.model, exp.method) else None,
             "seeds": int(len(self.V)),
             "V_seeds": self.V.tolist(),
             "V_mean": float(self.V.mean()),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import operator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 __all__ = ["Geometry", "resolve_geometry", "default_world_scale"]
 
@@ -33,6 +33,15 @@ class Geometry:
     world_scale: int
     explicit_world: bool
     reference_length: float
+
+    def part(self, row_offset, col_offset, rows, cols) -> "Geometry":
+        """The sub-window at these offsets from this window, as a geometry of the same world.
+
+        Chunks, bands and probes are windows of one world: the flag only lifts the check that
+        a window lies inside ``shape``; world scale and reference length stay the same.
+        """
+        row0, col0, _, _ = self.window
+        return replace(self, window=(row0 + row_offset, col0 + col_offset, rows, cols), explicit_world=True)
 
     @property
     def rows(self) -> int:
