@@ -9,6 +9,7 @@ MODULES = [
     "anisoterrain.models",
     "anisoterrain.generate",
     "anisoterrain.chunked",
+    "anisoterrain._validate",
 ]
 
 

@@ -1,0 +1,240 @@
+"""One input check per condition, shared by every public entry point.
+
+Every check raises the same exception type for the same condition, with one message shape,
+``"<name> must be <what>, got <value>"``:
+
+- :class:`ValueError` for a bad value, including a non-integer where an integer is needed, a
+  non-finite number, a value out of its range and an unknown choice;
+- :class:`MemoryError` for a job that does not fit in the memory available now
+  (:func:`check_memory`, measured by :func:`available_memory`, the one rule of the package).
+
+Checks return the normalised value (a Python ``int``, ``float`` or tuple), so callers write
+``seed = check_seed(seed)`` once at the top of a function and use the result.
+
+The machine rules live here too, so that every module counts cores and memory the same way:
+:func:`cpu_count` (affinity-aware) and :func:`available_memory` (``MemAvailable``).
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+import os
+from collections.abc import Iterable
+from typing import Any
+
+__all__ = [
+    "MEMORY_HEADROOM",
+    "available_memory",
+    "check_choice",
+    "check_int",
+    "check_memory",
+    "check_number",
+    "check_pair",
+    "check_positive",
+    "check_seed",
+    "cpu_count",
+]
+
+#: Share of the available memory a job may plan to use (the rest is headroom for the
+#: interpreter, the libraries and whatever else the machine runs).
+MEMORY_HEADROOM = 0.85
+
+
+def _fail(name: str, what: str, value: Any) -> ValueError:
+    return ValueError(f"{name} must be {what}, got {value!r}")
+
+
+def check_int(name: str, value: Any, *, minimum: int | None = None, maximum: int | None = None) -> int:
+    """``value`` as an ``int`` within ``[minimum, maximum]``.
+
+    Booleans and floats are refused (``2.0`` is not an integer index); NumPy integers pass.
+
+    >>> check_int("size", 5, minimum=2)
+    5
+    >>> check_int("size", 1.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: size must be an integer, got 1.5
+    """
+    bounds = _int_bounds_text(minimum, maximum)
+    if isinstance(value, bool):
+        raise _fail(name, f"an integer{bounds}", value)
+    try:
+        number = operator.index(value)
+    except TypeError:
+        raise _fail(name, f"an integer{bounds}", value) from None
+    if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
+        raise _fail(name, f"an integer{bounds}", value)
+    return number
+
+
+def _int_bounds_text(minimum: int | None, maximum: int | None) -> str:
+    if minimum is not None and maximum is not None:
+        return f" in [{minimum}, {maximum}]"
+    if minimum is not None:
+        return f" >= {minimum}"
+    if maximum is not None:
+        return f" <= {maximum}"
+    return ""
+
+
+def check_seed(seed: Any) -> int:
+    """An integer seed in [0, 2^64).
+
+    >>> check_seed(7)
+    7
+    """
+    if isinstance(seed, bool):
+        raise _fail("seed", "an integer in [0, 2^64)", seed)
+    try:
+        value = operator.index(seed)
+    except TypeError:
+        raise _fail("seed", "an integer in [0, 2^64)", seed) from None
+    if not 0 <= value < 1 << 64:
+        raise _fail("seed", "an integer in [0, 2^64)", seed)
+    return value
+
+
+def check_number(
+    name: str,
+    value: Any,
+    lo: float = -math.inf,
+    hi: float = math.inf,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+) -> float:
+    """``value`` as a finite ``float`` in the interval from ``lo`` to ``hi``.
+
+    ``lo_open``/``hi_open`` exclude the end points; ``unit`` is appended to the message
+    (e.g. ``" (meters)"``).
+
+    >>> check_number("hurst", 0.5, 0.0, 1.0, lo_open=True, hi_open=True)
+    0.5
+    >>> check_number("hurst", 1.0, 0.0, 1.0, lo_open=True, hi_open=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: hurst must be a finite number in (0, 1), got 1.0
+    """
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    above = number > lo if lo_open else number >= lo
+    below = number < hi if hi_open else number <= hi
+    if not (math.isfinite(number) and above and below):
+        raise _fail(name, f"a finite number{_interval_text(lo, hi, lo_open, hi_open)}{unit}", value)
+    return number
+
+
+def _interval_text(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
+    if lo == -math.inf and hi == math.inf:
+        return ""
+    if hi == math.inf:
+        return f" {'>' if lo_open else '>='} {lo:g}"
+    if lo == -math.inf:
+        return f" {'<' if hi_open else '<='} {hi:g}"
+    return f" in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+
+
+def check_positive(name: str, value: Any, unit: str = "") -> float:
+    """A finite number > 0.
+
+    >>> check_positive("pixel_size", 2, " (meters)")
+    2.0
+    """
+    return check_number(name, value, 0.0, math.inf, lo_open=True, unit=unit)
+
+
+def check_pair(name: str, value: Any, *, positive: bool = True, unit: str = "") -> tuple[float, float]:
+    """A scalar or a pair as two finite floats (each > 0 when ``positive``).
+
+    A scalar stands for both members: ``check_pair("pixel_size", 2.0) == (2.0, 2.0)``.
+    The order is the caller's convention; the package's pixel-size pair is ``(dx, dy)``
+    (x first, along columns; y second, along rows).
+
+    >>> check_pair("pixel_size", (2, 3))
+    (2.0, 3.0)
+    """
+    members = _as_pair(name, value)
+    check = check_positive if positive else (lambda n, v, u="": check_number(n, v, unit=u))
+    what = "a number > 0 or a pair of them" if positive else "a finite number or a pair of them"
+    try:
+        return check(name, members[0], unit), check(name, members[1], unit)
+    except ValueError:
+        raise _fail(name, what + unit, value) from None
+
+
+def _as_pair(name: str, value: Any) -> tuple[Any, Any]:
+    if isinstance(value, (str, bytes)):
+        raise _fail(name, "a number or a pair of numbers", value)
+    if isinstance(value, Iterable):
+        members = tuple(value)
+        if len(members) != 2:
+            raise _fail(name, "a number or a pair of numbers", value)
+        return members[0], members[1]
+    return value, value
+
+
+def check_choice(name: str, value: Any, choices: Iterable[Any]) -> Any:
+    """``value`` if it is one of ``choices``.
+
+    >>> check_choice("net", "quad", ("triangle", "quad"))
+    'quad'
+    >>> check_choice("net", "hex", ("triangle", "quad"))
+    Traceback (most recent call last):
+    ...
+    ValueError: net must be one of 'quad', 'triangle', got 'hex'
+    """
+    options = tuple(choices)
+    try:
+        known = value in options
+    except TypeError:  # unhashable or incomparable
+        known = False
+    if not known:
+        listed = ", ".join(repr(c) for c in sorted(options, key=str))
+        raise _fail(name, f"one of {listed}", value)
+    return value
+
+
+# --- the machine ----------------------------------------------------------------------------
+
+
+def cpu_count() -> int:
+    """Cores this process may run on (its CPU affinity where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (``MemAvailable`` on Linux, free physical pages elsewhere)."""
+    try:
+        with open("/proc/meminfo") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+
+
+def check_memory(nbytes: float, what: str, advice: str = "") -> None:
+    """Refuse, before allocating anything, a job of ``nbytes`` that does not fit.
+
+    The job may use :data:`MEMORY_HEADROOM` of :func:`available_memory`. ``what`` names the job
+    (``"a 65537 x 65537 float32 terrain"``), ``advice`` says what to do instead.
+
+    Raises
+    ------
+    MemoryError
+        ``"<what> needs about X GiB in memory and Y GiB can be used; <advice>"``.
+    """
+    have = available_memory() * MEMORY_HEADROOM
+    if nbytes > have:
+        tail = f"; {advice}" if advice else ""
+        raise MemoryError(
+            f"{what} needs about {nbytes / 2**30:.1f} GiB in memory and {have / 2**30:.1f} GiB can be used{tail}"
+        )
