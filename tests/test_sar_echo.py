@@ -143,7 +143,7 @@ def test_radar_properties_and_errors():
         (dict(sampling_rate=40e6), "sampling_rate must exceed"),
         (dict(bandwidth=-1.0), "bandwidth must be"),
         (dict(beam="gauss"), "beam must be one of"),
-        (dict(incidence=90.0), "incidence must be in"),
+        (dict(incidence=90.0), "incidence must be a finite number in"),
         (dict(antenna_length=0.01), "antenna_length must exceed"),
     ]:
         with pytest.raises(ValueError, match=message):

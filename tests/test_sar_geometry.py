@@ -36,7 +36,7 @@ def ridge(front, back, h=50.0, rows=260, dy=1.0, top=90, cols=5):
 
 def masks(z, dy=1.0, **kw):
     kw.setdefault("reference_height", 0.0)
-    return geometry(z, (dy, 1.0), altitude=H, incidence=INCIDENCE, **kw).mask.values
+    return geometry(z, (1.0, dy), altitude=H, incidence=INCIDENCE, **kw).mask.values
 
 
 def test_flat_dem_has_empty_masks_and_the_incidence_everywhere():
@@ -188,8 +188,8 @@ def test_missing_heights():
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(incidence=0.0), "incidence must be in"),
-        (dict(incidence=90.0), "incidence must be in"),
+        (dict(incidence=0.0), "incidence must be a finite number in"),
+        (dict(incidence=90.0), "incidence must be a finite number in"),
         (dict(incidence=float("nan")), "incidence must be"),
         (dict(altitude=-1.0), "altitude must be"),
         (dict(altitude=30.0), "altitude must be above"),
@@ -205,7 +205,7 @@ def test_bad_sensor(kwargs, message):
 def test_bad_dem():
     with pytest.raises(ValueError, match="pixel_size is required"):
         geometry(np.zeros((4, 4)))
-    with pytest.raises(ValueError, match="2D array"):
+    with pytest.raises(ValueError, match="2-D array"):
         geometry(np.zeros(4), 1.0)
     with pytest.raises(ValueError, match="no finite heights"):
         geometry(np.full((4, 4), np.nan), 1.0)

@@ -247,7 +247,7 @@ def test_missing_nodes_stay_missing():
         (dict(looks=True), "looks must be an integer >= 1"),
         (dict(range_spacing=0.0), "range_spacing must be"),
         (dict(azimuth_spacing=-1.0), "azimuth_spacing must be"),
-        (dict(incidence=91.0), "incidence must be in"),
+        (dict(incidence=91.0), "incidence must be a finite number in"),
         (dict(seed=-1, looks=1), "seed must be an integer"),
     ],
 )

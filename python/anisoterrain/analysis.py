@@ -43,13 +43,14 @@ for both.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import _core
-from .io._raster import _spacing
+from ._lattice import DEFAULT_ANGLE_TOLERANCE, Plan, angle_deg, lattice_direction, plan_interpolate, plan_lattice, wrap
+from ._validate import check_choice, check_int, check_number
+from .grid import Grid, as_grid, meters_per_degree
 
 __all__ = [
     "DirectionalHurst",
@@ -59,7 +60,7 @@ __all__ = [
     "lattice_direction",
     "default_lags",
     "numpy_increment_sums",
-    "dem_grid",
+    "meters_per_degree",
     "MODES",
     "DEFAULT_MAX_LAG_FRACTION",
     "DEFAULT_LAGS_PER_OCTAVE",
@@ -75,16 +76,8 @@ DEFAULT_MAX_LAG_FRACTION = 1 / 16
 DEFAULT_MIN_LONGEST_LAG = 32
 #: Default lags per doubling of the lag (log-spaced, ratio 2 ** (1 / 2)).
 DEFAULT_LAGS_PER_OCTAVE = 2
-#: Largest angle, in degrees, between an azimuth and the lattice vector used for it.
-DEFAULT_ANGLE_TOLERANCE = 1.0
 #: Fewest distinct lags a fit needs (a slope and its standard error).
 MIN_LAGS = 3
-# Lattice vectors searched: components up to this many pixels.
-_SEARCH_RADIUS = 64
-
-# WGS84 ellipsoid.
-_WGS84_A = 6378137.0
-_WGS84_F = 1 / 298.257223563
 
 
 @dataclass(frozen=True, eq=False)
@@ -228,201 +221,9 @@ def is_anisotropic(V, threshold=0.5):
     >>> is_anisotropic(0.774), is_anisotropic(0.254)
     (True, False)
     """
-    t = float(threshold)
-    if not (math.isfinite(t) and t >= 0):
-        raise ValueError(f"threshold must be a finite number >= 0, got {threshold!r}")
+    t = check_number("threshold", threshold, 0.0)
     result = np.asarray(V, dtype=float) > t
     return bool(result) if result.ndim == 0 else result
-
-
-def _check_positive_pair(name, value):
-    """A positive number or a pair of them -> (x, y) floats."""
-    try:
-        pair = np.asarray(value, dtype=float).ravel()
-    except (TypeError, ValueError):
-        pair = np.array([])
-    if pair.size == 1:
-        pair = np.repeat(pair, 2)
-    if pair.size != 2 or np.ndim(value) > 1 or not np.all(np.isfinite(pair) & (pair > 0)):
-        raise ValueError(f"{name} must be a number > 0 or a pair (x, y) of them, got {value!r}")
-    return float(pair[0]), float(pair[1])
-
-
-def meters_per_degree(latitude):
-    r"""Meters per degree of longitude and of latitude at ``latitude`` on the WGS84 ellipsoid.
-
-    With :math:`e^2 = f (2 - f)`, :math:`W = \sqrt{1 - e^2 \sin^2\varphi}`: the prime-vertical
-    radius :math:`N = a / W` and the meridian radius :math:`M = a (1 - e^2) / W^3`, so one degree
-    spans :math:`N \cos\varphi \cdot \pi/180` east and :math:`M \pi / 180` north.
-
-    >>> [round(v, 1) for v in meters_per_degree(0.0)]
-    [111319.5, 110574.3]
-    """
-    phi = math.radians(float(latitude))
-    if not abs(float(latitude)) <= 90:
-        raise ValueError(f"latitude must be in [-90, 90] degrees, got {latitude!r}")
-    e2 = _WGS84_F * (2 - _WGS84_F)
-    w = math.sqrt(1 - e2 * math.sin(phi) ** 2)
-    n, m = _WGS84_A / w, _WGS84_A * (1 - e2) / w**3
-    return n * math.cos(phi) * math.pi / 180, m * math.pi / 180
-
-
-def _is_geographic(da, xname, yname):
-    names = {str(xname).lower(), str(yname).lower()}
-    if names & {"lat", "lon", "latitude", "longitude"}:
-        return True
-    units = " ".join(str(da[n].attrs.get("units", "")).lower() for n in (xname, yname) if n in da.coords)
-    if "degree" in units:
-        return True
-    crs = da.attrs.get("crs")
-    if crs:
-        try:
-            from rasterio.crs import CRS
-
-            return bool(CRS.from_user_input(crs).is_geographic)
-        except Exception:  # an unparsable CRS: units unknown, keep the coordinates as they are
-            return False
-    return False
-
-
-def dem_grid(dem, pixel_size=None):
-    """The heights and geometry of any DEM input: (values, transform, units).
-
-    Parameters
-    ----------
-    dem : ndarray, numpy.ma.MaskedArray, xarray.DataArray, str or PathLike
-        A 2-D grid of heights (rows, cols); a file is read with
-        :func:`anisoterrain.io.read_dem` (GeoTIFF with nodata, .npy, 16-bit PNG with its JSON
-        sidecar, ...). Masked, nodata and non-finite values are missing.
-    pixel_size : float or (float, float), optional
-        Pixel size (x, y) in meters. For a bare array it sets the unit to meters (default: one
-        pixel, unit "pixel"); for a DataArray it replaces the magnitudes of the coordinate
-        spacings and keeps their signs.
-
-    Returns
-    -------
-    values : ndarray (rows, cols), float32 or float64, C-contiguous, NaN where missing
-    transform : ndarray (2, 2)
-        World vector of a pixel offset (dx, dy): ``transform @ (dx, dy)``.
-    units : str
-        "m" or "pixel".
-    """
-    if isinstance(dem, (str, os.PathLike)):
-        from .io import read_dem
-
-        try:
-            dem = read_dem(dem)
-        except (OSError, RuntimeError) as err:  # rasterio's read errors are OSError subclasses
-            if isinstance(err, FileNotFoundError):
-                raise
-            raise ValueError(f"cannot read the DEM {os.fspath(dem)}: {err}") from None
-    sizes = None if pixel_size is None else _check_positive_pair("pixel_size", pixel_size)
-    step = np.array([1.0, 1.0])
-    units = "pixel"
-    try:
-        import xarray as xr
-    except ImportError:  # pragma: no cover - xarray is a dependency
-        xr = None
-    if xr is not None and isinstance(dem, xr.DataArray):
-        if dem.ndim != 2:
-            raise ValueError(f"dem must be 2-D (rows, cols), got dims {dem.dims}")
-        yname, xname = dem.dims
-        steps = [_spacing(dem[n].values, n) if n in dem.coords else None for n in (xname, yname)]
-        if all(s is not None for s in steps):
-            step = np.array(steps, dtype=float)
-            units = "m"
-            if _is_geographic(dem, xname, yname):
-                if str(xname).lower().startswith("lat") or str(yname).lower().startswith("lon"):
-                    raise ValueError(f"a geographic dem must have dims (latitude, longitude), got {dem.dims}")
-                # The central latitude: the mean of the first and last row's (the grid is regular).
-                east, north = meters_per_degree(float(np.mean(dem[yname].values[[0, -1]])))
-                step = step * np.array([east, north])
-        elif "pixel_size" in dem.attrs:
-            step = np.array(_check_positive_pair("dem.attrs['pixel_size']", dem.attrs["pixel_size"]))
-            units = "m"
-        values = dem.values
-    else:
-        if np.ma.isMaskedArray(dem):
-            dem = np.ma.filled(np.ma.asarray(dem, dtype=np.float64), np.nan)
-        values = np.asarray(dem)
-    if values.ndim != 2:
-        raise ValueError(f"dem must be a 2-D array (rows, cols), got shape {values.shape}")
-    if sizes is not None:
-        step = np.copysign(sizes, step)
-        units = "m"
-    if values.dtype not in (np.float32, np.float64):
-        if not (np.issubdtype(values.dtype, np.number) or values.dtype == bool):
-            raise ValueError(f"dem must hold numbers, got dtype {values.dtype}")
-        values = values.astype(np.float64)
-    values = np.ascontiguousarray(values)
-    if values.size == 0 or not np.isfinite(values).any():
-        raise ValueError(f"dem has no finite height (shape {values.shape}, all missing)")
-    return values, np.diag(step), units
-
-
-def _angle_deg(vectors):
-    return np.degrees(np.arctan2(vectors[..., 1], vectors[..., 0]))
-
-
-def _wrap(angle, period):
-    """Angle difference wrapped into [-period/2, period/2)."""
-    return (np.asarray(angle) + period / 2) % period - period / 2
-
-
-def _lattice_candidates(radius=_SEARCH_RADIUS):
-    """Primitive integer vectors (dx, dy) with |dx|, |dy| <= radius, one per +-pair."""
-    r = np.arange(-radius, radius + 1)
-    dx, dy = (a.ravel() for a in np.meshgrid(r, r))
-    upper = (dy > 0) | ((dy == 0) & (dx > 0))
-    dx, dy = dx[upper], dy[upper]
-    prime = np.gcd(dx, dy) == 1
-    return np.stack([dx[prime], dy[prime]], axis=1)
-
-
-_CANDIDATES = _lattice_candidates()
-
-
-def lattice_direction(azimuth, transform=np.eye(2), tolerance=DEFAULT_ANGLE_TOLERANCE):
-    """The primitive lattice vector used for ``azimuth`` in lattice mode.
-
-    The shortest (in world length) primitive integer vector whose world direction is within
-    ``tolerance`` degrees of ``azimuth`` (modulo 180), pointing within 90 degrees of it; when
-    no vector within the search radius (64 pixels) qualifies, the one of smallest angular
-    error.
-
-    Parameters
-    ----------
-    azimuth : float
-        Degrees, world coordinates.
-    transform : ndarray (2, 2)
-        Pixel offset to world vector (see :func:`dem_grid`).
-    tolerance : float
-        Largest angular error, degrees.
-
-    Returns
-    -------
-    ndarray (2,) of int64
-        (dx, dy) in pixels.
-
-    Examples
-    --------
-    >>> [lattice_direction(a).tolist() for a in (0, 15, 30, 45, 90, 195)]
-    [[1, 0], [4, 1], [5, 3], [1, 1], [0, 1], [-4, -1]]
-    >>> lattice_direction(45, np.diag([2.0, 1.0])).tolist()  # 2 m x 1 m pixels
-    [1, 2]
-    """
-    world = _CANDIDATES @ np.asarray(transform, dtype=float).T
-    error = np.abs(_wrap(_angle_deg(world) - float(azimuth), 180.0))
-    length = np.hypot(world[:, 0], world[:, 1])
-    ok = error <= tolerance + 1e-9
-    if ok.any():
-        index = np.flatnonzero(ok)[np.lexsort((error[ok], length[ok]))[0]]
-    else:
-        index = int(np.argmin(error))
-    vector = _CANDIDATES[index].astype(np.int64)
-    if abs(_wrap(_angle_deg(world[index]) - float(azimuth), 360.0)) > 90:
-        vector = -vector
-    return vector
 
 
 def default_lags(shape, pixel_size=(1.0, 1.0), *, fraction=DEFAULT_MAX_LAG_FRACTION,
@@ -455,13 +256,14 @@ def default_lags(shape, pixel_size=(1.0, 1.0), *, fraction=DEFAULT_MAX_LAG_FRACT
 
 
 def _azimuths(directions):
+    """``directions`` as azimuths in degrees: ``k * 360 / n`` for a count n, else the values."""
     if np.ndim(directions) == 0:
         try:
-            n = int(directions)
-        except (TypeError, ValueError):
-            n = 0
-        if n != directions or n < 1:
-            raise ValueError(f"directions must be an integer >= 1 or a sequence of azimuths in degrees, got {directions!r}")
+            n = check_int("directions", directions, minimum=1)
+        except ValueError:
+            raise ValueError(
+                f"directions must be an integer >= 1 or a sequence of azimuths in degrees, got {directions!r}"
+            ) from None
         return np.arange(n) * (360.0 / n)
     az = np.asarray(directions, dtype=float).ravel()
     if az.size == 0 or not np.all(np.isfinite(az)):
@@ -477,17 +279,14 @@ def _check_lags(lags, units):
 
 
 def _fit(lengths, means):
-    """OLS of log(means) on log(lengths): (slope, intercept, stderr, r2)."""
-    x, y = np.log(lengths), np.log(means)
-    xm, ym = x - x.mean(), y - y.mean()
-    sxx = float(xm @ xm)
-    slope = float(xm @ ym) / sxx
-    intercept = float(y.mean() - slope * x.mean())
-    resid = ym - slope * xm
-    sse, sst = float(resid @ resid), float(ym @ ym)
-    stderr = math.sqrt(sse / (len(x) - 2) / sxx)
-    r2 = 1.0 - sse / sst if sst > 0 else float("nan")
-    return slope, intercept, stderr, r2
+    """Least squares of log(means) on log(lengths) (``scipy.stats.linregress``):
+    (slope, intercept, stderr of the slope, r2); r2 is NaN when the means do not vary."""
+    from scipy.stats import linregress
+
+    y = np.log(means)
+    line = linregress(np.log(lengths), y)
+    r2 = line.rvalue**2 if np.ptp(y) > 0 else math.nan
+    return float(line.slope), float(line.intercept), float(line.stderr), float(r2)
 
 
 def numpy_increment_sums(values, lags):
@@ -510,31 +309,94 @@ def numpy_increment_sums(values, lags):
     return np.array(sums), np.array(counts, dtype=np.uint64)
 
 
-def _plan_lattice(half, transform, lags, shape, tolerance):
-    """Per distinct direction: (integer vectors (n, 2), lengths (n,))."""
-    rows, cols = shape
-    plans = []
-    for theta in half:
-        v = lattice_direction(theta, transform, tolerance)
-        unit = float(np.hypot(*(transform @ v)))
-        k = np.unique(np.maximum(1, np.rint(lags / unit)).astype(np.int64))
-        vectors = k[:, None] * v[None, :]
-        fits = (np.abs(vectors[:, 0]) < cols) & (np.abs(vectors[:, 1]) < rows)
-        plans.append((vectors[fits], k[fits] * unit, k[~fits] * unit))
+def _half_turn(azimuth):
+    """The distinct directions modulo 180 degrees and, per azimuth, the index of its own.
+
+    theta and theta + 180 share the statistic (exactly in lattice mode, statistically in
+    interpolate mode): one plan per direction modulo 180."""
+    keys = np.round(np.mod(azimuth, 180.0), 9) % 180.0
+    return np.unique(keys, return_inverse=True)
+
+
+def _plan(grid: Grid, half, lags, mode, tolerance) -> list[Plan]:
+    """The lag vectors of every direction of ``half``, checked against the DEM's size.
+
+    ``lags`` None takes :func:`default_lags` (which may be cut at the DEM's edge); lags given
+    by the caller must all fit."""
+    given = lags is not None
+    lengths = _check_lags(lags, grid.units) if given else default_lags(grid.shape, grid.pixel_size)
+    if mode == "lattice":
+        plans = plan_lattice(half, grid.transform, lengths, grid.shape, tolerance)
+    else:
+        plans = plan_interpolate(half, grid.transform, lengths, grid.shape)
+    rows, cols = grid.shape
+    for theta, plan in zip(half, plans):
+        if given and len(plan.dropped):
+            raise ValueError(
+                f"lags {np.round(plan.dropped, 3).tolist()} {grid.units} do not fit in the {rows} x {cols} DEM along "
+                f"azimuth {theta:g} deg (a lag must span fewer than {cols} columns and {rows} rows)"
+            )
+        if len(plan.vectors) < MIN_LAGS:
+            raise ValueError(
+                f"dem of shape {grid.shape} is too small for the lags: azimuth {theta:g} deg has {len(plan.vectors)} "
+                f"distinct lag(s) ({np.round(plan.lengths, 3).tolist()} {grid.units}), the fit needs at least "
+                f"{MIN_LAGS}; use a larger DEM, longer lags or mode='interpolate'"
+            )
     return plans
 
 
-def _plan_interpolate(half, transform, lags, shape):
-    rows, cols = shape
-    inverse = np.linalg.inv(transform)
-    plans = []
-    for theta in half:
-        rad = math.radians(theta)
-        direction = inverse @ np.array([math.cos(rad), math.sin(rad)])
-        vectors = lags[:, None] * direction[None, :]
-        fits = (np.ceil(np.abs(vectors[:, 0]) - 1e-9) < cols) & (np.ceil(np.abs(vectors[:, 1]) - 1e-9) < rows)
-        plans.append((vectors[fits], lags[fits], lags[~fits]))
-    return plans
+def _increment_means(grid: Grid, half, plans, mode, threads):
+    """Per direction: (E|df| at each lag, pair count at each lag), from the Rust kernel."""
+    vectors = np.concatenate([p.vectors for p in plans])
+    if mode == "lattice":
+        sums, counts = _core.increment_sums(grid.heights, vectors.astype(np.int64), threads=threads)
+    else:
+        sums, counts = _core.increment_sums(grid.heights, vectors.astype(np.float64), interpolate=True, threads=threads)
+    splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
+    result = []
+    for theta, plan, s, n in zip(half, plans, np.split(sums, splits), np.split(counts, splits)):
+        if np.any(n == 0):
+            raise ValueError(
+                f"no pair of present points at lag(s) {np.round(plan.lengths[n == 0], 3).tolist()} {grid.units} "
+                f"along azimuth {theta:g} deg: too many missing values for these lags"
+            )
+        result.append((s / n, n))
+    return result
+
+
+def _fit_directions(plans, means):
+    """Per direction: (slope, intercept, stderr, r2), NaN where there is no relief along it."""
+    return [
+        _fit(plan.lengths, mean) if np.all(mean > 0) else (math.nan,) * 4 for plan, (mean, _) in zip(plans, means)
+    ]
+
+
+def _assemble(grid: Grid, azimuth, half, inverse, plans, means, fits, mode) -> DirectionalHurst:
+    """Spread the per-direction results back to every azimuth (theta + 180 gets -v)."""
+    slope, intercept, stderr, r2 = (np.array([fits[i][j] for i in inverse]) for j in range(4))
+    C = np.exp(intercept)
+    flip = [abs(wrap(a - half[i], 360.0)) > 90 for a, i in zip(azimuth, inverse)]
+    lag_vectors = tuple(-plans[i].vectors if f else plans[i].vectors.copy() for i, f in zip(inverse, flip))
+    transform = grid.transform
+    world = [v[0] @ transform.T if len(v) else np.array([np.nan, np.nan]) for v in lag_vectors]
+    return DirectionalHurst(
+        azimuth=azimuth,
+        hurst=slope,
+        C=C,
+        sigma=C * math.sqrt(2 * math.pi) / 2,
+        D=3.0 - slope,
+        stderr=stderr,
+        r2=r2,
+        lags=tuple(plans[i].lengths.copy() for i in inverse),
+        lag_vectors=lag_vectors,
+        mean_abs=tuple(means[i][0].copy() for i in inverse),
+        pair_count=tuple(means[i][1].copy() for i in inverse),
+        vector_azimuth=np.mod(np.array([angle_deg(w) for w in world]), 360.0),
+        pixel_size=grid.pixel_size,
+        transform=transform,
+        mode=mode,
+        units=grid.units,
+    )
 
 
 def directional_hurst(
@@ -557,8 +419,8 @@ def directional_hurst(
     Parameters
     ----------
     dem : ndarray, xarray.DataArray, str or PathLike
-        The heights (rows, cols); see :func:`dem_grid` for what each input gives. NaN, masked
-        and nodata points are left out of every pair they belong to.
+        The heights (rows, cols), read by :func:`anisoterrain.grid.as_grid`. NaN, masked and
+        nodata points are left out of every pair they belong to.
     directions : int or sequence of float
         The number of azimuths ``k * 360 / directions`` (the paper: 24), or the azimuths
         themselves in degrees.
@@ -568,7 +430,7 @@ def directional_hurst(
         multiple of the direction's lattice vector (at least one), so a direction may get fewer
         distinct lags than given; at least 3 are needed.
     pixel_size : float or (float, float), optional
-        Pixel size in meters (see :func:`dem_grid`).
+        Pixel size ``(dx, dy)`` in meters (see :func:`anisoterrain.grid.as_grid`).
     mode : {"lattice", "interpolate"}
         Integer lag vectors near each azimuth, or lags exactly on it by bilinear interpolation
         (see the module docstring and docs/analysis.md).
@@ -602,81 +464,11 @@ def directional_hurst(
     >>> bool(abs(r.hurst.mean() - 0.5) < 0.05), r.units
     (True, 'm')
     """
-    if mode not in MODES:
-        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
-    tol = float(angle_tolerance)
-    if not (math.isfinite(tol) and 0 < tol < 90):
-        raise ValueError(f"angle_tolerance must be in (0, 90) degrees, got {angle_tolerance!r}")
-    values, transform, units = dem_grid(dem, pixel_size)
-    shape = values.shape
+    check_choice("mode", mode, MODES)
+    tolerance = check_number("angle_tolerance", angle_tolerance, 0.0, 90.0, lo_open=True, hi_open=True, unit=" degrees")
+    grid = as_grid(dem, pixel_size=pixel_size)
     azimuth = _azimuths(directions)
-    sizes = (float(np.hypot(*transform[:, 0])), float(np.hypot(*transform[:, 1])))
-    if lags is None:
-        lengths = default_lags(shape, sizes)
-        given = False
-    else:
-        lengths = _check_lags(lags, units)
-        given = True
-    # theta and theta + 180 share the statistic (exactly in lattice mode, statistically in
-    # interpolate mode): one plan per direction modulo 180.
-    half_keys = np.round(np.mod(azimuth, 180.0), 9) % 180.0
-    half, inverse = np.unique(half_keys, return_inverse=True)
-    if mode == "lattice":
-        plans = _plan_lattice(half, transform, lengths, shape, tol)
-    else:
-        plans = _plan_interpolate(half, transform, lengths, shape)
-    for theta, (vectors, lens, dropped) in zip(half, plans):
-        if given and len(dropped):
-            raise ValueError(
-                f"lags {np.round(dropped, 3).tolist()} {units} do not fit in the {shape[0]} x {shape[1]} DEM along "
-                f"azimuth {theta:g} deg (a lag must span fewer than {shape[1]} columns and {shape[0]} rows)"
-            )
-        if len(vectors) < MIN_LAGS:
-            raise ValueError(
-                f"dem of shape {shape} is too small for the lags: azimuth {theta:g} deg has {len(vectors)} distinct "
-                f"lag(s) ({np.round(lens, 3).tolist()} {units}), the fit needs at least {MIN_LAGS}; use a larger "
-                "DEM, longer lags or mode='interpolate'"
-            )
-    all_vectors = np.concatenate([p[0] for p in plans])
-    if mode == "lattice":
-        sums, counts = _core.increment_sums(values, all_vectors.astype(np.int64), threads=threads)
-    else:
-        sums, counts = _core.increment_sums(values, all_vectors.astype(np.float64), interpolate=True, threads=threads)
-    splits = np.cumsum([len(p[0]) for p in plans])[:-1]
-    per_sums, per_counts = np.split(sums, splits), np.split(counts, splits)
-    fits = []
-    for theta, (vectors, lens, _), s, n in zip(half, plans, per_sums, per_counts):
-        if np.any(n == 0):
-            bad = lens[n == 0]
-            raise ValueError(
-                f"no pair of present points at lag(s) {np.round(bad, 3).tolist()} {units} along azimuth {theta:g} deg: "
-                "too many missing values for these lags"
-            )
-        mean = s / n
-        if np.all(mean > 0):
-            fits.append((_fit(lens, mean), mean))
-        else:  # no relief along this direction: H is undefined
-            fits.append(((math.nan, math.nan, math.nan, math.nan), mean))
-    slope, intercept, stderr, r2 = (np.array([fits[i][0][j] for i in inverse]) for j in range(4))
-    C = np.exp(intercept)
-    flip = [abs(_wrap(a - half[i], 360.0)) > 90 for a, i in zip(azimuth, inverse)]
-    lag_vectors = tuple(-plans[i][0] if f else plans[i][0].copy() for i, f in zip(inverse, flip))
-    world = [v[0] @ transform.T if len(v) else np.array([np.nan, np.nan]) for v in lag_vectors]
-    return DirectionalHurst(
-        azimuth=azimuth,
-        hurst=slope,
-        C=C,
-        sigma=C * math.sqrt(2 * math.pi) / 2,
-        D=3.0 - slope,
-        stderr=stderr,
-        r2=r2,
-        lags=tuple(plans[i][1].copy() for i in inverse),
-        lag_vectors=lag_vectors,
-        mean_abs=tuple(fits[i][1].copy() for i in inverse),
-        pair_count=tuple(per_counts[i].copy() for i in inverse),
-        vector_azimuth=np.mod(np.array([_angle_deg(w) for w in world]), 360.0),
-        pixel_size=sizes,
-        transform=transform,
-        mode=mode,
-        units=units,
-    )
+    half, inverse = _half_turn(azimuth)
+    plans = _plan(grid, half, lags, mode, tolerance)
+    means = _increment_means(grid, half, plans, mode, threads)
+    return _assemble(grid, azimuth, half, inverse, plans, means, _fit_directions(plans, means), mode)

@@ -19,30 +19,36 @@ from matplotlib.colors import LightSource, Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
-from .analysis import DirectionalHurst, dem_grid
+from .analysis import DirectionalHurst
+from .grid import Grid, as_grid
 
 __all__ = ["heightmap", "polar_hurst", "polar_c", "loglog_fit"]
 
 
-def _extent(dem, values, transform):
-    """(extent, north_up_values, unit label) for imshow with origin="upper"."""
-    rows, cols = values.shape
-    sx, sy = transform[0, 0], transform[1, 1]
-    x0 = y0 = 0.0
-    coords = getattr(dem, "coords", None)
-    if coords is not None and dem.ndim == 2:
-        yname, xname = dem.dims
-        if xname in coords and yname in coords and dem.sizes[xname] > 1 and dem.sizes[yname] > 1:
-            x0, y0 = float(dem[xname].values[0]), float(dem[yname].values[0])
-            sx = float(dem[xname].values[1]) - x0
-            sy = float(dem[yname].values[1]) - y0
+def _extent(grid: Grid):
+    """(extent, heights shown north up and east right) for imshow with origin="upper".
+
+    The extent is in the grid's coordinates (meters, pixels, or degrees for a geographic grid),
+    each pixel centred on its node."""
+    rows, cols = grid.shape
+    sx = (grid.x[1] - grid.x[0]) if cols > 1 else grid.step[0]
+    sy = (grid.y[1] - grid.y[0]) if rows > 1 else grid.step[1]
+    x0, y0 = grid.origin
     xs = x0 + np.array([-0.5, cols - 0.5]) * sx
     ys = y0 + np.array([-0.5, rows - 0.5]) * sy
+    values = grid.heights.astype(np.float64)
     # Show north (larger y) at the top: flip the rows when y increases with the row.
-    shown = values[::-1] if sy > 0 else values
+    shown = values if grid.north_up else values[::-1]
     if sx < 0:
         shown = shown[:, ::-1]
     return (xs.min(), xs.max(), ys.min(), ys.max()), shown
+
+
+def _axis_labels(grid: Grid):
+    if grid.geographic:
+        return "longitude (degrees)", "latitude (degrees)"
+    unit = "m" if grid.units == "m" else "pixels"
+    return f"x ({unit})", f"y ({unit})"
 
 
 def heightmap(
@@ -64,7 +70,8 @@ def heightmap(
     dem : ndarray, xarray.DataArray, str or PathLike
         As for :func:`anisoterrain.analysis.directional_hurst`; NaN is drawn transparent.
     pixel_size : float or (float, float), optional
-        Pixel size in meters for a bare array (axes in pixels otherwise).
+        Pixel size ``(dx, dy)`` in meters (see :func:`anisoterrain.grid.as_grid`); a bare
+        array without it is drawn in pixels.
     cmap : str or Colormap
         Colour of the heights.
     azdeg, altdeg : float
@@ -83,14 +90,14 @@ def heightmap(
     matplotlib.figure.Figure
         The new figure, or the figure of ``ax``.
     """
-    values, transform, units = dem_grid(dem, pixel_size)
-    extent, shown = _extent(dem, values.astype(np.float64), transform)
+    grid = as_grid(dem, pixel_size=pixel_size)
+    extent, shown = _extent(grid)
     missing = ~np.isfinite(shown)
     lo, hi = float(np.nanmin(shown)), float(np.nanmax(shown))
     norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
     filled = np.where(missing, lo, shown)
     light = LightSource(azdeg=azdeg, altdeg=altdeg)
-    dx, dy = abs(transform[0, 0]), abs(transform[1, 1])
+    dx, dy = grid.pixel_size
     rgb = light.shade(filled, cmap=_cmap(cmap), norm=norm, blend_mode="overlay", vert_exag=vert_exag, dx=dx, dy=dy)
     rgba = np.concatenate([rgb[..., :3], np.where(missing, 0.0, 1.0)[..., None]], axis=-1)
     if ax is None:
@@ -100,9 +107,9 @@ def heightmap(
         fig = ax.figure
     ax.imshow(rgba, extent=extent, origin="upper", interpolation="nearest")
     ax.set_aspect("equal")
-    unit = "m" if units == "m" else "pixels"
-    ax.set_xlabel(f"x ({unit})")
-    ax.set_ylabel(f"y ({unit})")
+    xlabel, ylabel = _axis_labels(grid)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     colorbar = fig.colorbar(ScalarMappable(norm=norm, cmap=_cmap(cmap)), ax=ax, shrink=0.85)
     colorbar.set_label("height (m)")
     if title:

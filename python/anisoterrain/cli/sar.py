@@ -148,8 +148,8 @@ def write_geotiff(path, ds, crs=None):
         crs = None
     else:
         y, x = ds.y.values, ds.x.values
-        dy = float(y[1] - y[0]) if y.size > 1 else ds.attrs["pixel_size_m"][0]
-        dx = float(x[1] - x[0]) if x.size > 1 else ds.attrs["pixel_size_m"][1]
+        dy = float(y[1] - y[0]) if y.size > 1 else ds.attrs["pixel_size_m"][1]
+        dx = float(x[1] - x[0]) if x.size > 1 else ds.attrs["pixel_size_m"][0]
         transform = Affine(dx, 0.0, x[0] - dx / 2, 0.0, -dy, y[-1] + dy / 2)
         bands = [np.asarray(ds[name].values)[::-1] for name in names]
     rows, cols = bands[0].shape

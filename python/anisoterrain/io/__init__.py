@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ._raster import Raster, check_origin, check_pixel_size, check_shape, raster_from_input, to_dataarray
+from ._raster import COORDINATE_RTOL, attrs_pixel_size, coordinate_step, crs_is_geographic, pixel_size_pair
 from .envi import read_envi, write_envi
 from .geotiff import GeoTiffWriter, read_geotiff, write_geotiff
 from .mesh import write_glb, write_obj
@@ -145,8 +146,9 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
         ``.zarr``); or a 2D array, rows in the order of increasing y, with ``pixel_size``.
     force : bool
         Replace existing outputs; otherwise they raise :class:`FileExistsError`.
-    pixel_size : float, optional
-        Spacing in meters; required for a plain array, checked against a DataArray's.
+    pixel_size : float or (float, float), optional
+        Spacing ``(dx, dy)`` in meters (one number: square pixels); required for a plain array,
+        checked against a DataArray's.
     crs : str, optional
         Coordinate reference system of the coordinates (``"EPSG:32633"``, WKT, PROJ); kept by
         GeoTIFF, ENVI, NetCDF, Zarr and the sidecars. Default: the DataArray's ``crs`` attr.

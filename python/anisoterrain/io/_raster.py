@@ -17,7 +17,28 @@ import numbers
 import numpy as np
 import xarray as xr
 
-__all__ = ["Raster", "raster_from_input", "to_dataarray", "plain_attrs", "attrs_to_json", "check_shape"]
+from .._validate import check_number, check_pair, check_positive
+
+__all__ = [
+    "COORDINATE_RTOL",
+    "Raster",
+    "attrs_pixel_size",
+    "attrs_to_json",
+    "check_shape",
+    "coordinate_step",
+    "crs_is_geographic",
+    "pixel_size_pair",
+    "plain_attrs",
+    "raster_from_input",
+    "to_dataarray",
+]
+
+#: Coordinates are regular when every step is within this fraction of the first one. Coordinates
+#: laid out as ``x0 + i * step`` in float64 are regular to about ``|x| * 2.2e-16`` (2e-9 m at
+#: 1e7 m of northing), far below 1e-6 of any step of a millimetre or more; a grid that is really
+#: irregular misses it by orders of magnitude. The one rule of the package (readers, writers,
+#: :mod:`anisoterrain.grid`).
+COORDINATE_RTOL = 1e-6
 
 
 @dataclasses.dataclass
@@ -105,22 +126,21 @@ def check_shape(shape):
     return rows, cols
 
 
-def _finite(name, value):
-    number = float(value)
-    if not math.isfinite(number):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return number
-
-
 def check_pixel_size(pixel_size):
     """A finite pixel size > 0 (meters), or a ValueError naming ``pixel_size``."""
-    try:
-        number = float(pixel_size)
-    except (TypeError, ValueError):
-        raise ValueError(f"pixel_size must be a finite number > 0 (meters), got {pixel_size!r}") from None
-    if not (math.isfinite(number) and number > 0):
-        raise ValueError(f"pixel_size must be a finite number > 0 (meters), got {pixel_size!r}")
-    return number
+    return check_positive("pixel_size", pixel_size, " (meters)")
+
+
+def pixel_size_pair(pixel_size, name="pixel_size"):
+    """A pixel size as ``(dx, dy)``: a number (square pixels) or a pair, both finite and > 0.
+
+    >>> pixel_size_pair(2.0), pixel_size_pair((2, 3))
+    ((2.0, 2.0), (2.0, 3.0))
+    """
+    if np.ndim(pixel_size) == 0 and not isinstance(pixel_size, (str, bytes)):
+        size = check_positive(name, pixel_size, " (meters)")
+        return size, size
+    return check_pair(name, pixel_size, unit=" (meters)")
 
 
 def check_origin(origin):
@@ -131,47 +151,84 @@ def check_origin(origin):
         x0, y0 = origin
     except (TypeError, ValueError):
         raise ValueError(f"origin must be (x0, y0) in meters, got {origin!r}") from None
-    return _finite("origin x0", x0), _finite("origin y0", y0)
+    return check_number("origin x0", x0), check_number("origin y0", y0)
 
 
-def _spacing(coord, name):
-    """The uniform positive spacing of a coordinate, with its sign, or None for < 2 points."""
+def coordinate_step(coord, name):
+    """The signed step of a regular coordinate, or None when it has fewer than 2 points.
+
+    The coordinate is regular when every step is within :data:`COORDINATE_RTOL` of the first.
+
+    Raises
+    ------
+    ValueError
+        A zero step or steps that differ (an irregular grid).
+
+    Examples
+    --------
+    >>> coordinate_step([10.0, 8.0, 6.0], "y")
+    -2.0
+    >>> coordinate_step([5.0], "x") is None
+    True
+    """
     values = np.asarray(coord, dtype=np.float64)
     if values.size < 2:
         return None
     steps = np.diff(values)
     step = float(steps[0])
-    if step == 0 or not np.allclose(steps, step, rtol=1e-9, atol=0):
+    if step == 0 or not np.allclose(steps, step, rtol=COORDINATE_RTOL, atol=0):
         raise ValueError(f"coordinate {name} must be evenly spaced (a regular grid), got steps {steps[:4]}...")
     return step
+
+
+def attrs_pixel_size(attrs):
+    """The pixel size ``(dx, dy)`` recorded in attributes, or None.
+
+    ``attrs["pixel_size"]`` is a number (square pixels) or a pair ``(dx, dy)``;
+    ``attrs["pixel_size_y"]``, when present, is ``dy`` (what :meth:`Raster.geo_attrs` writes for
+    non-square pixels).
+
+    >>> attrs_pixel_size({"pixel_size": 2.0, "pixel_size_y": 3.0})
+    (2.0, 3.0)
+    """
+    if attrs.get("pixel_size") is None:
+        return None
+    dx, dy = pixel_size_pair(attrs["pixel_size"], "attrs['pixel_size']")
+    if attrs.get("pixel_size_y") is not None:
+        dy = check_positive("attrs['pixel_size_y']", attrs["pixel_size_y"], " (meters)")
+    return dx, dy
 
 
 def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
     """Normalise a DataArray or a 2D array into a :class:`Raster` (y increasing with the row).
 
-    A DataArray must have dims ``("y", "x")``; its spacing comes from its coordinates (or its
-    ``pixel_size`` attribute when a side has a single point), and a ``pixel_size`` given as
-    well must agree with it. A DataArray whose y decreases with the row is flipped. A plain
-    array needs ``pixel_size``. ``origin`` is added to the coordinates (a false easting and
+    A DataArray must have dims ``("y", "x")``; its spacing comes from its coordinates (regular
+    within :data:`COORDINATE_RTOL`), or from its ``pixel_size`` attributes
+    (:func:`attrs_pixel_size`) when a side has a single point, and a ``pixel_size`` given as
+    well must agree with it within the same tolerance. A DataArray whose y decreases with the
+    row is flipped. A plain array needs ``pixel_size``. ``pixel_size`` is a number or a pair
+    ``(dx, dy)`` in meters. ``origin`` is added to the coordinates (a false easting and
     northing).
     """
     ox, oy = check_origin(origin)
+    given = None if pixel_size is None else pixel_size_pair(pixel_size)
     if isinstance(dem, xr.DataArray):
         if dem.ndim != 2 or tuple(dem.dims) != ("y", "x"):
             raise ValueError(f"dem must be a 2D DataArray with dims ('y', 'x'), got dims {tuple(dem.dims)}")
         attrs = plain_attrs(dem.attrs)
         data = dem.data
-        dx = _spacing(dem["x"], "x") if "x" in dem.coords else None
-        dy = _spacing(dem["y"], "y") if "y" in dem.coords else None
+        dx = coordinate_step(dem["x"], "x") if "x" in dem.coords else None
+        dy = coordinate_step(dem["y"], "y") if "y" in dem.coords else None
         if dx is not None and dx < 0:
             raise ValueError("coordinate x must increase with the column index")
-        fallback = pixel_size if pixel_size is not None else attrs.get("pixel_size")
+        fallback = given
+        if fallback is None and (dx is None or dy is None):
+            fallback = attrs_pixel_size(attrs)
         if fallback is None and (dx is None or dy is None):
             raise ValueError("pixel_size is required: the DataArray has no spacing in its coordinates or attrs")
-        if pixel_size is not None:
-            given = check_pixel_size(pixel_size)
-            for step, axis in ((dx, "x"), (dy, "y")):
-                if step is not None and not math.isclose(abs(step), given, rel_tol=1e-9):
+        if given is not None:
+            for step, size, axis in ((dx, given[0], "x"), (dy, given[1], "y")):
+                if step is not None and not math.isclose(abs(step), size, rel_tol=COORDINATE_RTOL):
                     raise ValueError(
                         f"pixel_size={pixel_size!r} disagrees with the DataArray's {axis} spacing {abs(step)!r}"
                     )
@@ -180,17 +237,17 @@ def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
         if dy is not None and dy < 0:  # stored north-up: flip to y increasing
             data = data[::-1]
             y0 = float(dem["y"][-1])
-        dx = abs(dx) if dx is not None else check_pixel_size(fallback)
-        dy = abs(dy) if dy is not None else check_pixel_size(fallback)
+        dx = abs(dx) if dx is not None else fallback[0]
+        dy = abs(dy) if dy is not None else fallback[1]
         name = str(dem.name) if dem.name is not None else "height"
         crs = crs if crs is not None else attrs.get("crs")
     else:
-        if pixel_size is None:
+        if given is None:
             raise ValueError("pixel_size is required when dem is a plain array (meters between points)")
         data = dem if _is_dask(dem) else np.asarray(dem)
         if data.ndim != 2:
             raise ValueError(f"dem must be a 2D array (rows, cols), got shape {data.shape}")
-        dx = dy = check_pixel_size(pixel_size)
+        dx, dy = given
         x0 = y0 = 0.0
         attrs, name = {}, "height"
     if not _is_dask(data):
@@ -199,6 +256,7 @@ def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
         raise ValueError(f"dem must hold real numbers, got dtype {data.dtype}")
     check_shape(data.shape)
     attrs.pop("crs", None)
+    attrs.pop("pixel_size_y", None)
     return Raster(data, x0 + ox, y0 + oy, dx, dy, attrs, str(crs) if crs else None, name)
 
 
@@ -213,7 +271,7 @@ def is_lazy(raster):
 
 def to_dataarray(raster):
     """The DataArray a reader returns: dims ("y", "x"), coordinates, restored attributes."""
-    geographic = _is_geographic(raster.crs)
+    geographic = crs_is_geographic(raster.crs)
     units = ("degrees_east", "degrees_north") if geographic else ("m", "m")
     return xr.DataArray(
         raster.heights,
@@ -227,14 +285,24 @@ def to_dataarray(raster):
     )
 
 
-def _is_geographic(crs):
+def crs_is_geographic(crs):
+    """Whether ``crs`` (anything rasterio's ``CRS.from_user_input`` takes) is geographic.
+
+    The one answer of the package: rasterio's ``CRS.is_geographic``; no CRS, or one rasterio
+    cannot parse (:class:`rasterio.errors.CRSError`), is not geographic (its units are unknown,
+    the coordinates are kept as they are).
+
+    >>> crs_is_geographic("EPSG:4326"), crs_is_geographic("EPSG:32633"), crs_is_geographic(None)
+    (True, False, False)
+    """
     if not crs:
         return False
     from rasterio.crs import CRS
+    from rasterio.errors import CRSError
 
     try:
         return bool(CRS.from_user_input(crs).is_geographic)
-    except Exception:  # an unparsable CRS string: treat its units as projected
+    except CRSError:
         return False
 
 

@@ -403,7 +403,7 @@ def scene_echo(
     ----------
     dem : ndarray or xarray.DataArray (rows, cols)
         Heights in meters (rows along ground range, columns along azimuth).
-    pixel_size : float or (dy, dx), optional
+    pixel_size : float or (dx, dy), optional
         Node spacing in meters (from a DataArray's coordinates when omitted).
     radar : Radar, optional
         The system; its ``altitude`` and ``incidence`` place the scene.

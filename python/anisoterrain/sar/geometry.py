@@ -341,7 +341,7 @@ def radar_geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look
     ----------
     dem : ndarray or xarray.DataArray (rows, cols)
         Heights in meters, rows along ground range (y), columns along azimuth (x).
-    pixel_size : float or (dy, dx), optional
+    pixel_size : float or (dx, dy), optional
         Spacing in meters; read from a DataArray's coordinates when omitted.
     altitude, incidence, look_azimuth : float
         The sensor (see :class:`Sensor`).

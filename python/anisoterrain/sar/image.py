@@ -441,7 +441,7 @@ def simulate(
     dem : ndarray or xarray.DataArray (rows, cols)
         Heights in meters; rows along ground range (y, the sensor on the side of row 0),
         columns along azimuth (x). NaN marks missing nodes.
-    pixel_size : float or (dy, dx), optional
+    pixel_size : float or (dx, dy), optional
         Node spacing in meters; read from a DataArray's coordinates when omitted.
     altitude : float
         Sensor height above z = 0, meters (700 km).
@@ -522,7 +522,7 @@ def simulate(
         geometry=geometry,
         range_spacing_m=image.range_spacing,
         azimuth_spacing_m=image.azimuth_spacing,
-        pixel_size_m=[dy, dx],
+        pixel_size_m=[dx, dy],
     )
     if geometry == "slant":
         with np.errstate(invalid="ignore", divide="ignore"):
