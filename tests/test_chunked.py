@@ -50,7 +50,7 @@ def test_chunked_errors():
 def test_memory_check_refuses_and_suggests_chunks(monkeypatch):
     import importlib
 
-    gen = importlib.import_module("anisoterrain.generate")
+    gen = importlib.import_module("anisoterrain._validate")
 
     monkeypatch.setattr(gen, "available_memory", lambda: 10**6)
     with pytest.raises(MemoryError, match="chunk"):

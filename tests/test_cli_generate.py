@@ -134,7 +134,7 @@ def test_mesh_decimate(tmp_path, capsys):
 def test_refuses_a_job_that_would_not_fit_in_memory(tmp_path, capsys, monkeypatch):
     import importlib
 
-    gen = importlib.import_module("anisoterrain.generate")
+    gen = importlib.import_module("anisoterrain._validate")
     # 1000^2 float32 is 4 MB: generating and writing a raster (x2.3) fits in 85 % of 12 MiB;
     # a mesh (x17.3) does not.
     monkeypatch.setattr(gen, "available_memory", lambda: 12 * 2**20)

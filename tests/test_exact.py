@@ -484,5 +484,5 @@ def test_explicit_world_scale_refused(method):
 
 
 def test_grid_too_big_for_memory_is_refused():
-    with pytest.raises(ValueError, match=r"periodic grid of \d+ x \d+ for method='stein'.*GiB.*method='mpd'"):
+    with pytest.raises(MemoryError, match=r"periodic grid of \d+ x \d+ for method='stein'.*GiB.*method='mpd'"):
         at.generate(at.FBS(0.9), 60000, seed=1, method="stein")

@@ -97,8 +97,8 @@ def test_npy_needs_a_pixel_size(tmp_path, capsys):
 @pytest.mark.parametrize(
     "extra, fragment",
     [
-        (["--incidence", "95"], "incidence must be in (0, 90)"),
-        (["--incidence", "0"], "incidence must be in (0, 90)"),
+        (["--incidence", "95"], "incidence must be a finite number in (0, 90)"),
+        (["--incidence", "0"], "incidence must be a finite number in (0, 90)"),
         (["--incidence", "nan"], "incidence must be"),
         (["--altitude", "-1"], "altitude must be"),
         (["--altitude", "20"], "altitude must be above the DEM's highest point"),

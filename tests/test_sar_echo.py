@@ -143,12 +143,12 @@ def test_radar_properties_and_errors():
         (dict(sampling_rate=40e6), "sampling_rate must exceed"),
         (dict(bandwidth=-1.0), "bandwidth must be"),
         (dict(beam="gauss"), "beam must be one of"),
-        (dict(incidence=90.0), "incidence must be in"),
+        (dict(incidence=90.0), "incidence must be a finite number in"),
         (dict(antenna_length=0.01), "antenna_length must exceed"),
     ]:
         with pytest.raises(ValueError, match=message):
             Radar(**kwargs)
-    with pytest.raises(ValueError, match="targets must be an"):
+    with pytest.raises(ValueError, match="targets must have shape"):
         point_echo(np.zeros((3, 3)))
     with pytest.raises(ValueError, match="method must be"):
         point_echo([(0.0, radar.scene_range)], method="fast")

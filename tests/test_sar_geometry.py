@@ -188,8 +188,8 @@ def test_missing_heights():
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(incidence=0.0), "incidence must be in"),
-        (dict(incidence=90.0), "incidence must be in"),
+        (dict(incidence=0.0), "incidence must be a finite number in"),
+        (dict(incidence=90.0), "incidence must be a finite number in"),
         (dict(incidence=float("nan")), "incidence must be"),
         (dict(altitude=-1.0), "altitude must be"),
         (dict(altitude=30.0), "altitude must be above"),

@@ -174,7 +174,7 @@ def test_muhleman_limits_and_cosine_law():
     assert float(muhleman(math.pi / 2)) == 0.0 and float(muhleman(2.0)) == 0.0
     assert math.isclose(float(cosine_law(math.radians(60), k=0.5, n=3)), 0.5 * 0.125)
     assert float(cosine_law(2.0)) == 0.0
-    with pytest.raises(ValueError, match="n must be >= 0"):
+    with pytest.raises(ValueError, match="n must be a finite number >= 0"):
         cosine_law(0.1, n=-1)
     with pytest.raises(ValueError, match="backscatter must be one of"):
         simulate(np.zeros((8, 8)), 1.0, backscatter="lambert")
@@ -247,7 +247,7 @@ def test_missing_nodes_stay_missing():
         (dict(looks=True), "looks must be an integer >= 1"),
         (dict(range_spacing=0.0), "range_spacing must be"),
         (dict(azimuth_spacing=-1.0), "azimuth_spacing must be"),
-        (dict(incidence=91.0), "incidence must be in"),
+        (dict(incidence=91.0), "incidence must be a finite number in"),
         (dict(seed=-1, looks=1), "seed must be an integer"),
     ],
 )

@@ -13,7 +13,6 @@ except PackageNotFoundError:  # running from a source tree without installing
     __version__ = "0.0.0+unknown"
 
 from .models import CFBS, FBM1D, FBS, Model, model_from_dict
-from .generate import generate, regenerate
-from .chunked import generate_dask
+from .generate import generate, generate_dask, regenerate
 
 __all__ = ["__version__", "Model", "FBM1D", "FBS", "CFBS", "model_from_dict", "generate", "regenerate", "generate_dask"]

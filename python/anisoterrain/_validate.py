@@ -26,6 +26,7 @@ from typing import Any
 __all__ = [
     "MEMORY_HEADROOM",
     "available_memory",
+    "check_array",
     "check_choice",
     "check_int",
     "check_memory",
@@ -197,6 +198,38 @@ def check_choice(name: str, value: Any, choices: Iterable[Any]) -> Any:
         listed = ", ".join(repr(c) for c in sorted(options, key=str))
         raise _fail(name, f"one of {listed}", value)
     return value
+
+
+def check_array(name: str, value: Any, *, shape: tuple | None = None, dtype: Any = float, lo: float = -math.inf,
+                lo_open: bool = False) -> Any:
+    """``value`` as a NumPy array of ``dtype`` whose entries are all finite (and ``>= lo``, or
+    ``> lo`` when ``lo_open``), of ``shape`` when given (``None`` in ``shape`` matches any size).
+
+    >>> check_array("strength", [[1.0, 2.0]], shape=(1, 2), lo=0.0).tolist()
+    [[1.0, 2.0]]
+    >>> check_array("strength", [1.0, -1.0], lo=0.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: strength must be finite and >= 0 everywhere, got a minimum of -1
+    """
+    import numpy as np
+
+    array = np.asarray(value, dtype=dtype)
+    if shape is not None and (
+        array.ndim != len(shape) or any(want is not None and got != want for got, want in zip(array.shape, shape))
+    ):
+        wanted = "(" + ", ".join("N" if n is None else str(n) for n in shape) + ("," if len(shape) == 1 else "") + ")"
+        raise ValueError(f"{name} must have shape {wanted}, got shape {array.shape}")
+    bound = "" if lo == -math.inf else f" and {'>' if lo_open else '>='} {lo:g}"
+    finite = np.isfinite(array)
+    if not finite.all():
+        bad = int((~finite).sum())
+        raise ValueError(f"{name} must be finite{bound} everywhere, got {bad} entries that are not finite")
+    if bound and array.size:
+        low = array.real.min() if np.iscomplexobj(array) else array.min()
+        if (low <= lo) if lo_open else (low < lo):
+            raise ValueError(f"{name} must be finite{bound} everywhere, got a minimum of {float(low):g}")
+    return array
 
 
 # --- the machine ----------------------------------------------------------------------------

@@ -2,53 +2,34 @@
 
 from __future__ import annotations
 
+import functools
 import json
-import math
-import operator
 
 import numpy as np
 import xarray as xr
 
+from ._dask import require
+from ._validate import check_choice, check_int, check_positive, check_seed
+from ._validate import check_memory as _check_fits
 from .generators import METHODS
 from .generators.geometry import Geometry, resolve_geometry
 from .generators.mpd import NETS
 from .models import Model, model_from_dict
 
-__all__ = ["generate", "generate_array", "regenerate", "check_seed"]
+__all__ = ["generate", "generate_array", "generate_dask", "regenerate", "check_seed"]
 
 _DTYPES = ("float32", "float64")
-
-
-def check_seed(seed) -> int:
-    """An integer seed in [0, 2^64); anything else is a ValueError."""
-    try:
-        value = operator.index(seed)
-    except TypeError:
-        raise ValueError(f"seed must be an integer in [0, 2^64), got {seed!r}") from None
-    if not 0 <= value < 1 << 64:
-        raise ValueError(f"seed must be an integer in [0, 2^64), got {seed!r}")
-    return value
-
-
-def check_positive(name, value, unit=""):
-    number = float(value)
-    if not (math.isfinite(number) and number > 0):
-        raise ValueError(f"{name} must be a finite number > 0{unit}, got {value!r}")
-    return number
 
 
 def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triangle", dtype="float32", threads=None):
     """Heights of ``geometry.window`` as a bare ndarray (no relief, no coordinates)."""
     if not isinstance(model, Model):
         raise ValueError(f"model must be an anisoterrain model (FBS, CFBS), got {type(model).__name__}")
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
-    if net not in NETS:
-        raise ValueError(f"net must be one of {sorted(NETS)}, got {net!r}")
-    if dtype not in _DTYPES:
-        raise ValueError(f"dtype must be 'float32' or 'float64', got {dtype!r}")
-    if threads is not None and (operator.index(threads) < 1):
-        raise ValueError(f"threads must be >= 1, got {threads!r}")
+    check_choice("method", method, METHODS)
+    check_choice("net", net, NETS)
+    check_choice("dtype", dtype, _DTYPES)
+    if threads is not None:
+        threads = check_int("threads", threads, minimum=1)
     return METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
 
 
@@ -162,36 +143,21 @@ def generate(
 MEMORY_FACTOR = 1.3
 
 
-def available_memory() -> int:
-    """Bytes of memory available now (MemAvailable on Linux, physical pages elsewhere)."""
-    try:
-        with open("/proc/meminfo") as meminfo:
-            for line in meminfo:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    import os
-
-    return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-
-
-#: Share of the available memory a job may plan to use (the rest is headroom for the
-#: interpreter, the libraries and whatever else the machine runs).
-MEMORY_HEADROOM = 0.85
-
-
 def check_memory(shape, dtype, factor=MEMORY_FACTOR):
     """Refuse, before allocating anything, a job that would hold ``factor`` times a
-    ``shape`` array of ``dtype`` and does not fit in the memory available now."""
+    ``shape`` array of ``dtype`` and does not fit in the memory available now.
+
+    Raises
+    ------
+    MemoryError
+        Through :func:`anisoterrain._validate.check_memory`, suggesting chunked generation.
+    """
     need = int(shape[0]) * int(shape[1]) * np.dtype(dtype).itemsize * float(factor)
-    have = available_memory() * MEMORY_HEADROOM
-    if need > have:
-        raise MemoryError(
-            f"a {shape[0]} x {shape[1]} {dtype} terrain needs about {need / 2**30:.1f} GiB in memory and "
-            f"{have / 2**30:.1f} GiB can be used; generate it in chunks instead "
-            "(anisoterrain.generate_dask, or --chunk on the command line)"
-        )
+    _check_fits(
+        need,
+        f"a {shape[0]} x {shape[1]} {dtype} terrain",
+        "generate it in chunks instead (anisoterrain.generate_dask, or --chunk on the command line)",
+    )
 
 
 def _generate_in_bands(model, geometry, *, seed, method, net, dtype, threads, band_points=1 << 22):
@@ -320,3 +286,124 @@ def regenerate(attrs, **overrides):
     apply_relief(dem.values, scale, offset)
     dem.attrs.update(relief=relief, height_scale=scale, height_offset=offset)
     return dem
+
+
+# --- lazily, on Dask ---------------------------------------------------------------------
+
+
+def generate_dask(
+    model,
+    shape,
+    *,
+    chunks,
+    seed,
+    method="mpd",
+    net="triangle",
+    pixel_size=2.0,
+    window=None,
+    dtype="float32",
+    relief=None,
+    reference_length=None,
+    world_scale=None,
+    scheduler=None,
+):
+    """Like :func:`anisoterrain.generate`, lazily: an xarray.DataArray backed by Dask.
+
+    Parameters
+    ----------
+    chunks : int or (rows, cols)
+        Chunk size in points. Each chunk is generated by the core's window generation.
+    relief : float, optional
+        As in ``generate``. It needs the global minimum and maximum, so the terrain is then
+        generated twice: once (chunk by chunk, on ``scheduler``) for those, once when the
+        result is computed.
+    scheduler : optional
+        Dask scheduler used for the relief pass (the result itself computes wherever you
+        compute it).
+
+    Other parameters are those of :func:`anisoterrain.generate`; ``method`` must be "mpd"
+    (the exact methods compute their whole domain at once).
+
+    Returns
+    -------
+    xarray.DataArray
+        Computed with any scheduler, bit-identical to ``generate`` with the same arguments.
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> lazy = at.generate_dask(at.FBS(0.5), 300, chunks=128, seed=1)
+    >>> bool((lazy.compute() == at.generate(at.FBS(0.5), 300, seed=1)).all())
+    True
+    """
+    da = require("dask.array", "chunked generation")
+    if method != "mpd":
+        raise ValueError(
+            f"method must be 'mpd' for chunked generation, got {method!r} (it computes its whole domain at once)"
+        )
+    pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
+    geometry = resolve_geometry(
+        shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size
+    )
+    seed = check_seed(seed)
+    # Validate model, net and dtype now (on a 1 x 1 window) rather than inside a worker.
+    probe = geometry.part(0, 0, 1, 1)
+    generate_array(model, probe, seed=seed, method=method, net=net, dtype=dtype)
+    rows, cols = geometry.window[2:]
+    crow, ccol = _normalize_chunks(chunks, rows, cols)
+    common = dict(model=model, geometry=geometry, seed=seed, method=method, net=net, dtype=dtype)
+
+    def lazy(scale, offset):
+        return da.map_blocks(
+            functools.partial(_chunk_heights, scale=scale, offset=offset, **common),
+            chunks=(_split(rows, crow), _split(cols, ccol)),
+            dtype=dtype,
+            meta=np.empty((0, 0), dtype=dtype),
+        )
+
+    scale, offset = 1.0, 0.0
+    if relief is not None:
+        relief = check_positive("relief", relief, " (meters)")
+        raw = lazy(1.0, 0.0)
+        # The same arithmetic as generate()'s relief, so the bits agree.
+        scale, offset = relief_from_range(*da.compute(raw.min(), raw.max(), scheduler=scheduler), relief)
+    attrs = generation_attrs(
+        model,
+        geometry,
+        seed=seed,
+        method=method,
+        net=net,
+        pixel_size=pixel_size,
+        dtype=dtype,
+        relief=relief,
+        height_scale=scale,
+        height_offset=offset,
+    )
+    return to_dataarray(lazy(scale, offset), geometry, pixel_size=pixel_size, attrs=attrs)
+
+
+def _chunk_heights(block_info=None, *, model, geometry, seed, method, net, dtype, scale, offset):
+    """One chunk: the window of the world that ``block_info`` places it at."""
+    (r0, r1), (c0, c1) = block_info[None]["array-location"]
+    part = geometry.part(r0, c0, r1 - r0, c1 - c0)
+    heights = generate_array(model, part, seed=seed, method=method, net=net, dtype=dtype, threads=1)
+    if scale != 1.0 or offset != 0.0:
+        apply_relief(heights, scale, offset)
+    return heights
+
+
+def _normalize_chunks(chunks, rows, cols):
+    """``N`` or ``(rows, cols)`` chunk sizes, each an integer >= 1, clipped to the terrain."""
+    if isinstance(chunks, (str, bytes)) or not hasattr(chunks, "__iter__"):
+        chunks = (chunks, chunks)
+    sizes = tuple(chunks)
+    if len(sizes) != 2:
+        raise ValueError(f"chunks must be N or (rows, cols), got {chunks!r}")
+    crow, ccol = (check_int("chunks", c, minimum=1) for c in sizes)
+    return min(crow, rows), min(ccol, cols)
+
+
+def _split(total, size):
+    """Dask chunk sizes along an axis of ``total`` points: full chunks of ``size``, then the rest."""
+    full, rest = divmod(total, size)
+    return (size,) * full + ((rest,) if rest else ())

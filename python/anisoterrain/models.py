@@ -15,36 +15,42 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass, fields
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 import numpy as np
+
+from ._validate import check_number
 
 __all__ = ["Model", "FBM1D", "FBS", "CFBS", "model_from_dict"]
 
 
-def _check_range(name, value, lo, hi, *, lo_open=False, hi_open=False):
-    """Raise ValueError naming the parameter, its range and the value, unless lo <= value <= hi."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        number = math.nan
-    left = "(" if lo_open else "["
-    right = ")" if hi_open else "]"
-    hi_text = "inf" if hi == math.inf else f"{hi:g}"
-    ok = math.isfinite(number) and (number > lo if lo_open else number >= lo) and (
-        number < hi if hi_open else number <= hi
-    )
-    if not ok:
-        raise ValueError(f"{name} must be a finite number in {left}{lo:g}, {hi_text}{right}, got {value!r}")
-    return number
+class Bounds(NamedTuple):
+    """The interval a model parameter must lie in (``lo_open``/``hi_open`` exclude the ends)."""
+
+    lo: float = -math.inf
+    hi: float = math.inf
+    lo_open: bool = False
+    hi_open: bool = False
 
 
-def _check_hurst(name, value):
-    return _check_range(name, value, 0.0, 1.0, lo_open=True, hi_open=True)
+HURST = Bounds(0.0, 1.0, lo_open=True, hi_open=True)
+SIGMA = Bounds(0.0, math.inf, lo_open=True)
+WEIGHT = Bounds(0.0, 1.0)
+CORRELATION = Bounds(-1.0, 1.0)
+ANGLE = Bounds()
 
 
-def _check_sigma(name, value):
-    return _check_range(name, value, 0.0, math.inf, lo_open=True, hi_open=True)
+class _Bounded:
+    """Dataclass mixin: every field named in :attr:`bounds` is checked (and stored as a float)
+    after ``__init__``, by :func:`anisoterrain._validate.check_number`."""
+
+    #: Parameter name -> the interval it must lie in; declared once per class.
+    bounds: ClassVar[dict[str, Bounds]] = {}
+
+    def __post_init__(self):
+        for name, b in self.bounds.items():
+            value = check_number(name, getattr(self, name), b.lo, b.hi, lo_open=b.lo_open, hi_open=b.hi_open)
+            object.__setattr__(self, name, value)
 
 
 def _cos_sin_deg(degrees):
@@ -78,11 +84,11 @@ def _fit_slope(log_lag, log_value):
     return float(np.dot(x, log_value - log_value.mean()) / np.dot(x, x))
 
 
-class Model(ABC):
+class Model(_Bounded, ABC):
     """A terrain model: a Gaussian field with stationary increments given by their variance.
 
-    Subclasses are frozen dataclasses that validate their parameters in ``__post_init__``
-    and implement :meth:`increment_variance`.
+    Subclasses are frozen dataclasses that declare their parameters' intervals in
+    :attr:`bounds` (checked once, after ``__init__``) and implement :meth:`increment_variance`.
     """
 
     name: ClassVar[str]
@@ -199,18 +205,15 @@ def _as_vector_lags(lags, count):
 
 
 @dataclass(frozen=True)
-class FBM1D:
+class FBM1D(_Bounded):
     """One-dimensional fractional Brownian motion: Var[B(t + h) - B(t)] = sigma^2 |h|^(2H).
 
     ``h`` is in units of the reference length L. The building block of :class:`CFBS`.
     """
 
+    bounds: ClassVar[dict[str, Bounds]] = {"hurst": HURST, "sigma": SIGMA}
     hurst: float
     sigma: float = 1.0
-
-    def __post_init__(self):
-        object.__setattr__(self, "hurst", _check_hurst("hurst", self.hurst))
-        object.__setattr__(self, "sigma", _check_sigma("sigma", self.sigma))
 
     def increment_variance(self, h):
         return self.sigma**2 * _power(np.abs(np.asarray(h, dtype=float)), 2 * self.hurst)
@@ -236,12 +239,9 @@ class FBS(Model):
     """
 
     name: ClassVar[str] = "FBS"
+    bounds: ClassVar[dict[str, Bounds]] = {"hurst": HURST, "sigma": SIGMA}
     hurst: float
     sigma: float = 1.0
-
-    def __post_init__(self):
-        object.__setattr__(self, "hurst", _check_hurst("hurst", self.hurst))
-        object.__setattr__(self, "sigma", _check_sigma("sigma", self.sigma))
 
     def increment_variance(self, dx, dy):
         r2 = np.square(np.asarray(dx, dtype=float)) + np.square(np.asarray(dy, dtype=float))
@@ -292,6 +292,15 @@ class CFBS(Model):
     """
 
     name: ClassVar[str] = "CFBS"
+    bounds: ClassVar[dict[str, Bounds]] = {
+        "hx": HURST,
+        "hy": HURST,
+        "sigma_x": SIGMA,
+        "sigma_y": SIGMA,
+        "p": WEIGHT,
+        "rho": CORRELATION,
+        "azimuth": ANGLE,
+    }
     hx: float
     hy: float
     sigma_x: float = 1.0
@@ -299,16 +308,6 @@ class CFBS(Model):
     p: float = 0.5
     rho: float = 0.0
     azimuth: float = 0.0
-
-    def __post_init__(self):
-        set_ = object.__setattr__
-        set_(self, "hx", _check_hurst("hx", self.hx))
-        set_(self, "hy", _check_hurst("hy", self.hy))
-        set_(self, "sigma_x", _check_sigma("sigma_x", self.sigma_x))
-        set_(self, "sigma_y", _check_sigma("sigma_y", self.sigma_y))
-        set_(self, "p", _check_range("p", self.p, 0.0, 1.0))
-        set_(self, "rho", _check_range("rho", self.rho, -1.0, 1.0))
-        set_(self, "azimuth", _check_range("azimuth", self.azimuth, -math.inf, math.inf, lo_open=True, hi_open=True))
 
     @property
     def bx(self) -> FBM1D:

@@ -38,17 +38,17 @@ Fractal Images, Springer, 71-136.
 
 from __future__ import annotations
 
+import functools
 import math
-import os
-from collections import OrderedDict
 
 import numpy as np
 import scipy.fft as sfft
 
 from .. import _core
+from .._validate import check_int, check_memory, cpu_count
 from ..models import CFBS, FBS, Model
 from .geometry import Geometry
-from .mpd import cfbs_axes, compose_cfbs
+from .cfbs_lattice import cfbs_axes, compose_cfbs
 
 __all__ = [
     "PROCESS_EXACT_X",
@@ -92,23 +92,19 @@ def _require_bounded(geometry: Geometry, method: str):
         )
 
 
-def _check_memory(nbytes: float, method: str, shape, grid):
-    """Refuse, with a ValueError, a periodic grid whose arrays would not fit in physical memory
-    (the random draws are allocated in Rust, where an allocation failure aborts the process)."""
-    try:
-        physical = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):
-        return
-    if nbytes > 0.8 * physical:
-        raise ValueError(
-            f"shape {tuple(shape)} needs a periodic grid of {grid[0]} x {grid[1]} for method={method!r}, "
-            f"about {nbytes / 2**30:.1f} GiB, more than this machine's {physical / 2**30:.1f} GiB of memory; "
-            "use a smaller shape or method='mpd'"
-        )
+def _check_grid_memory(nbytes: float, method: str, shape, grid):
+    """Refuse, with a MemoryError, a periodic grid whose arrays would not fit in the memory
+    available now (the random draws are allocated in Rust, where an allocation failure aborts
+    the process)."""
+    check_memory(
+        nbytes,
+        f"shape {tuple(shape)} needs a periodic grid of {grid[0]} x {grid[1]} for method={method!r}, which",
+        "use a smaller shape or method='mpd'",
+    )
 
 
 def _workers(threads):
-    return (os.cpu_count() or 1) if threads is None else int(threads)
+    return cpu_count() if threads is None else int(threads)
 
 
 def _complex_normals(seed: int, process: int, shape) -> np.ndarray:
@@ -214,9 +210,7 @@ def davies_harte_fgn(hurst: float, n: int, *, seed: int, process: int, threads=N
     has covariance exactly :math:`\gamma(|j - k|)` (Wood & Chan 1994), and ``W[:n]`` is
     returned. ``xi_j`` is ``_core.normals(seed, process, (0, j, 1, 1), 2)``.
     """
-    n = int(n)
-    if n < 1:
-        raise ValueError(f"n must be >= 1, got {n}")
+    n = check_int("n", n, minimum=1)
     half = sfft.next_fast_len(n)
     gamma = fgn_autocovariance(hurst, half)
     row = np.concatenate([gamma, gamma[-2:0:-1]])
@@ -248,7 +242,7 @@ def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: str,
 
     (eq 10; ``u``, ``w`` the grid coordinates turned by the model's azimuth), with ``B_x``,
     ``B_y`` independent exact fBm (Davies & Harte 1987) on the 1-D lattices of
-    :func:`anisoterrain.generators.mpd.cfbs_axes` (spacing ``delta`` pixels): a lag of ``k``
+    :func:`anisoterrain.generators.cfbs_lattice.cfbs_axes` (spacing ``delta`` pixels): a lag of ``k``
     nodes has variance :math:`\sigma^2 (k \delta / L)^{2H}` with L the reference length in
     pixels. The increment variance is then eq 13 with rho = 0, exactly along the model's
     axes (and, off the axes of a turned model, up to the linear interpolation between nodes
@@ -378,21 +372,12 @@ def _stein_sqrt_eigenvalues(hurst: float, spacing: float, grid, workers: int = 1
     return _sqrt_eigenvalues(eigen, f"Stein's covariance (H = {hurst:g})")
 
 
-# The eigenvalues depend on (H, shape) only: keep the last two, read-only, for runs over seeds.
-_EIGEN_CACHE: OrderedDict = OrderedDict()
-_EIGEN_CACHE_SIZE = 2
-
-
-def _stein_sqrt_eigenvalues_cached(hurst: float, spacing: float, grid, workers: int) -> np.ndarray:
-    key = (float(hurst), float(spacing), tuple(grid))
-    if key in _EIGEN_CACHE:
-        _EIGEN_CACHE.move_to_end(key)
-        return _EIGEN_CACHE[key]
+@functools.lru_cache(maxsize=2)
+def _stein_sqrt_eigenvalues_cached(hurst: float, spacing: float, grid: tuple, workers: int) -> np.ndarray:
+    """:func:`_stein_sqrt_eigenvalues`, read-only; the last two (H, shape, workers) are kept,
+    as the eigenvalues depend on (H, shape) only and runs over seeds reuse them."""
     value = _stein_sqrt_eigenvalues(hurst, spacing, grid, workers)
     value.flags.writeable = False
-    _EIGEN_CACHE[key] = value
-    while len(_EIGEN_CACHE) > _EIGEN_CACHE_SIZE:
-        _EIGEN_CACHE.popitem(last=False)
     return value
 
 
@@ -423,8 +408,10 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtyp
     Raises
     ------
     ValueError
-        For a model that is not an FBS, an explicit ``world_scale``, a periodic grid that would
-        not fit in memory, or (never expected) a clearly negative embedding eigenvalue.
+        For a model that is not an FBS, an explicit ``world_scale``, or (never expected) a
+        clearly negative embedding eigenvalue.
+    MemoryError
+        For a periodic grid that would not fit in the memory available now.
     """
     if not isinstance(model, FBS):
         raise ValueError(
@@ -438,8 +425,8 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtyp
     hurst = model.hurst
     spacing, grid = stein_grid((rows, cols), hurst)
     # The half spectrum (complex) and the eigenvalues' quarter, with some room for temporaries.
-    _check_memory(1.25 * (16 * grid[0] * (grid[1] // 2 + 1) + 2 * grid[0] * grid[1]), "stein", (rows, cols), grid)
-    sqrt_eigen = _stein_sqrt_eigenvalues_cached(hurst, spacing, grid, _workers(threads))
+    _check_grid_memory(1.25 * (16 * grid[0] * (grid[1] // 2 + 1) + 2 * grid[0] * grid[1]), "stein", (rows, cols), grid)
+    sqrt_eigen = _stein_sqrt_eigenvalues_cached(float(hurst), float(spacing), tuple(grid), _workers(threads))
     m_rows, m_cols = grid
     pairs = _core.normals(seed, PROCESS_STEIN, (0, 0, m_rows, m_cols // 2 + 1), 2)
     spectrum = hermitian_noise(pairs, m_cols)
@@ -530,8 +517,9 @@ def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, d
     Raises
     ------
     ValueError
-        For a model that is not an FBS, an explicit ``world_scale`` or a grid that would not
-        fit in memory.
+        For a model that is not an FBS or an explicit ``world_scale``.
+    MemoryError
+        For a grid that would not fit in the memory available now.
     """
     if not isinstance(model, FBS):
         raise ValueError(f"method='spectral' generates an isotropic FBS; got a {type(model).__name__}")
@@ -540,7 +528,7 @@ def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, d
     if rows == 1 and cols == 1:
         return np.zeros((1, 1), dtype=dtype)
     grid = (_even_fast_len(rows), _even_fast_len(cols))
-    _check_memory(40.0 * grid[0] * grid[1], "spectral", (rows, cols), grid)
+    _check_grid_memory(40.0 * grid[0] * grid[1], "spectral", (rows, cols), grid)
     power = spectral_power(grid, model.hurst)
     log_ratio = []
     for axis, side in (("x", cols), ("y", rows)):

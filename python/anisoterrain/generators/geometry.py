@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import math
-import operator
 from dataclasses import dataclass, replace
+
+from .._validate import check_int, check_positive
 
 __all__ = ["Geometry", "resolve_geometry", "default_world_scale"]
 
@@ -58,13 +58,6 @@ def default_world_scale(shape) -> int:
     return 1 << (span - 1).bit_length()
 
 
-def _as_int(name, value):
-    try:
-        return operator.index(value)
-    except TypeError:
-        raise ValueError(f"{name} must be an integer, got {value!r}") from None
-
-
 def parse_shape(shape) -> tuple[int, int]:
     """``N`` or ``(rows, cols)`` -> (rows, cols), each >= 1."""
     if isinstance(shape, (int,)) or (hasattr(shape, "__index__") and not hasattr(shape, "__len__")):
@@ -73,10 +66,7 @@ def parse_shape(shape) -> tuple[int, int]:
         rows, cols = shape
     except (TypeError, ValueError):
         raise ValueError(f"shape must be N or (rows, cols), got {shape!r}") from None
-    rows, cols = _as_int("shape rows", rows), _as_int("shape cols", cols)
-    if rows < 1 or cols < 1:
-        raise ValueError(f"shape must be at least 1 x 1, got {rows} x {cols}")
-    return rows, cols
+    return check_int("shape rows", rows, minimum=1), check_int("shape cols", cols, minimum=1)
 
 
 def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=None, pixel_size=1.0) -> Geometry:
@@ -90,7 +80,7 @@ def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=N
         scale = default_world_scale((rows, cols))
         explicit = False
     else:
-        scale = _as_int("world_scale", world_scale)
+        scale = check_int("world_scale", world_scale)
         if scale < 1 or scale & (scale - 1) or scale > 1 << 40:
             raise ValueError(f"world_scale must be a power of two from 1 to 2^40, got {world_scale!r}")
         explicit = True
@@ -98,8 +88,8 @@ def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=N
         win = (0, 0, rows, cols)
     else:
         try:
-            win = tuple(_as_int("window", v) for v in window)
-        except TypeError:
+            win = tuple(check_int("window", v) for v in window)
+        except TypeError:  # not iterable
             raise ValueError(f"window must be (row, col, rows, cols), got {window!r}") from None
         if len(win) != 4 or win[2] < 1 or win[3] < 1:
             raise ValueError(f"window must be (row, col, rows, cols) with rows, cols >= 1, got {window!r}")
@@ -112,8 +102,5 @@ def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=N
     if reference_length is None:
         length_px = float(scale)
     else:
-        length = float(reference_length)
-        if not (math.isfinite(length) and length > 0):
-            raise ValueError(f"reference_length must be a finite number > 0 (meters), got {reference_length!r}")
-        length_px = length / pixel_size
+        length_px = check_positive("reference_length", reference_length, " (meters)") / pixel_size
     return Geometry((rows, cols), win, scale, explicit, length_px)

@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import _core
 from ..models import CFBS, FBM1D, Model
+from .cfbs_lattice import cfbs_axes, compose_cfbs
 from .geometry import Geometry
 
 __all__ = ["NETS", "stencil_variance", "displacement_table", "mpd_heights", "cfbs_axes", "compose_cfbs"]
@@ -84,20 +85,6 @@ def mpd_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype:
     return _core.mpd2d(net, seed, geometry.world_scale, coarse, table, geometry.window, dtype, threads)
 
 
-def lattice_spacing(model: CFBS) -> float:
-    """Spacing of the CFBS's 1D lattices, in pixels: 1 when the model's axes are the grid's,
-    so every pixel is a node; a quarter pixel otherwise, so that interpolating between nodes
-    smooths the processes only below a quarter of a pixel."""
-    return 1.0 if float(model.azimuth) % 90.0 == 0.0 else 0.25
-
-
-def cfbs_axes(model: CFBS, geometry: Geometry, window=None):
-    """(delta, (u_start, u_count), (w_start, w_count)) of the 1D lattices."""
-    delta = lattice_spacing(model)
-    u, w = _core.cfbs_spans(model.p, float(model.azimuth), delta, geometry.window if window is None else window)
-    return delta, u, w
-
-
 def _table_1d(process: FBM1D, world_scale: int, reference_length: float):
     levels = int(world_scale).bit_length() - 1
     table = np.empty(levels)
@@ -124,10 +111,3 @@ def cfbs_mpd_axes(model: CFBS, geometry: Geometry, *, seed: int, threads=None):
     bx = _core.mpd1d(seed, scale, cx, tx, (1.0, 0.0), u0, nu, threads)
     by = _core.mpd1d(seed, scale, cy, ty, mix_y, w0, nw, threads)
     return (u0, bx), (w0, by)
-
-
-def compose_cfbs(model: CFBS, geometry: Geometry, axes, *, dtype: str, threads=None):
-    """p Bx(u) + (1 - p) By(w) over the window, from node values ``((u0, bx), (w0, by))``."""
-    delta, _, _ = cfbs_axes(model, geometry)
-    (u0, bx), (w0, by) = axes
-    return _core.cfbs_compose(model.p, float(model.azimuth), delta, u0, bx, w0, by, geometry.window, dtype, threads)

@@ -23,10 +23,9 @@ glTF 2.0 specification, Khronos Group (2021), sections 3.6 (buffers, accessors),
 
 from __future__ import annotations
 
-import operator
-
 import numpy as np
 
+from .._validate import check_int
 from ._atomic import atomic_outputs
 from ._raster import attrs_to_json, plain_attrs
 
@@ -39,22 +38,12 @@ def decimated_indices(n, k):
     return kept if kept[-1] == n - 1 else np.append(kept, n - 1)
 
 
-def _check_decimate(decimate):
-    try:
-        k = operator.index(decimate)
-    except TypeError:
-        raise ValueError(f"decimate must be an integer >= 1, got {decimate!r}") from None
-    if k < 1:
-        raise ValueError(f"decimate must be an integer >= 1, got {decimate!r}")
-    return k
-
-
 def grid_mesh(raster, decimate=1):
     """Vertices ``(N, 3)`` as (x east, y north, height) in meters and triangles ``(M, 3)``.
 
     Triangles index the vertices from 0; see the module notes for their order and orientation.
     """
-    k = _check_decimate(decimate)
+    k = check_int("decimate", decimate, minimum=1)
     rows, cols = raster.shape
     ri, ci = decimated_indices(rows, k), decimated_indices(cols, k)
     heights = np.asarray(raster.heights)[np.ix_(ri, ci)]

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import finite, positive
+from .._validate import check_number, check_positive
 
 __all__ = ["muhleman", "cosine_law", "MODELS", "resolve_model"]
 
@@ -74,10 +74,8 @@ def cosine_law(theta, k=1.0, n=2.0):
     >>> round(float(cosine_law(np.pi / 3, k=0.5, n=2)), 6)
     0.125
     """
-    k = positive("k", k)
-    n = finite("n", n)
-    if n < 0:
-        raise ValueError(f"n must be >= 0, got {n!r}")
+    k = check_positive("k", k)
+    n = check_number("n", n, 0.0)
     return _facing(theta, lambda c, s: k * c**n)
 
 

@@ -48,7 +48,8 @@ import math
 
 import numpy as np
 
-from ._checks import dem_array, in_open_interval, positive, positive_int
+from .._validate import check_array, check_int, check_number, check_positive, check_seed
+from ._checks import dem_array
 
 __all__ = ["SPEED_OF_LIGHT", "PROCESS_SCATTERER_PHASE", "Radar", "point_echo", "scene_echo", "chirp", "kaiser_sinc", "fractional_delay_table"]
 
@@ -114,8 +115,9 @@ class Radar:
             ("antenna_length", " m"),
             ("altitude", " m"),
         ):
-            object.__setattr__(self, name, positive(name, getattr(self, name), unit))
-        object.__setattr__(self, "incidence", in_open_interval("incidence", self.incidence, 0, 90, " degrees"))
+            object.__setattr__(self, name, check_positive(name, getattr(self, name), unit))
+        incidence = check_number("incidence", self.incidence, 0, 90, lo_open=True, hi_open=True, unit=" degrees")
+        object.__setattr__(self, "incidence", incidence)
         if self.beam not in _BEAMS:
             raise ValueError(f"beam must be one of {list(_BEAMS)}, got {self.beam!r}")
         if not self.sampling_rate > self.bandwidth:
@@ -295,7 +297,7 @@ def _echo_grid(radar, x_k, range_k, pulses, start_time):
         start_time = float(np.min((x_k - half) / radar.speed))
     if pulses is None:
         pulses = int(math.ceil((float(np.max((x_k + half) / radar.speed)) - start_time) * radar.prf)) + 1
-    pulses = positive_int("pulses", pulses)
+    pulses = check_int("pulses", pulses, minimum=1)
     eta = start_time + np.arange(pulses) / radar.prf
     far = np.sqrt(range_k**2 + half**2)
     tau0 = 2.0 * float(range_k.min()) / SPEED_OF_LIGHT - radar.pulse_length / 2 - _MARGIN / radar.sampling_rate
@@ -304,17 +306,16 @@ def _echo_grid(radar, x_k, range_k, pulses, start_time):
     return eta, tau0, n_range
 
 
-def _check_targets(targets, amplitudes):
-    targets = np.atleast_2d(np.asarray(targets, dtype=np.float64))
-    if targets.ndim != 2 or targets.shape[1] != 2 or targets.shape[0] == 0:
-        raise ValueError(f"targets must be an (N, 2) array of (azimuth m, slant range m), got shape {targets.shape}")
-    if not np.isfinite(targets).all() or (targets[:, 1] <= 0).any():
-        raise ValueError("targets must be finite, with slant ranges > 0")
+def _targets(targets, amplitudes):
+    """(azimuths, slant ranges, complex amplitudes) of N >= 1 point targets, checked."""
+    targets = check_array("targets", np.atleast_2d(np.asarray(targets, dtype=np.float64)), shape=(None, 2))
+    if targets.shape[0] == 0:
+        raise ValueError(f"targets must hold at least one (azimuth m, slant range m) row, got shape {targets.shape}")
+    check_array("the targets' slant ranges", targets[:, 1], lo=0.0, lo_open=True)
     if amplitudes is None:
         amplitudes = np.ones(targets.shape[0], dtype=np.complex128)
     amplitudes = np.broadcast_to(np.asarray(amplitudes, dtype=np.complex128), (targets.shape[0],)).copy()
-    if not np.isfinite(amplitudes).all():
-        raise ValueError("amplitudes must be finite")
+    check_array("amplitudes", amplitudes, dtype=np.complex128)
     return targets[:, 0].copy(), targets[:, 1].copy(), amplitudes
 
 
@@ -356,7 +357,7 @@ def point_echo(targets, radar=None, *, amplitudes=None, pulses=None, start_time=
     radar = Radar() if radar is None else radar
     if not isinstance(radar, Radar):
         raise ValueError(f"radar must be an anisoterrain.sar.echo.Radar, got {type(radar).__name__}")
-    x_k, range_k, amplitude = _check_targets(targets, amplitudes)
+    x_k, range_k, amplitude = _targets(targets, amplitudes)
     if method == "auto":
         method = "direct" if x_k.size <= 16 else "sinc"
     if method not in ("direct", "sinc"):
@@ -422,7 +423,6 @@ def scene_echo(
     """
     from anisoterrain._core import normals
 
-    from ..generate import check_seed
     from .backscatter import resolve_model
     from .geometry import SHADOW, Sensor, node_geometry
 
@@ -434,9 +434,9 @@ def scene_echo(
     lit = geo.valid & ((geo.mask & SHADOW) == 0) & (geo.cos_local > 0)
     sigma0 = model(np.where(lit, geo.local_incidence, 0.0))
     if strength is not None:
-        from .image import _check_strength
+        from .image import check_strength
 
-        sigma0 = sigma0 * _check_strength(strength, heights.shape)
+        sigma0 = sigma0 * check_strength(strength, heights.shape)
     g = normals(check_seed(seed), PROCESS_SCATTERER_PHASE, (origin[0], origin[1], heights.shape[0], heights.shape[1]), 2)
     phase = np.arctan2(g[..., 1], g[..., 0])
     amplitude = np.sqrt(np.where(lit, sigma0 * geo.area, 0.0)) * np.exp(1j * phase)

@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from ._checks import positive, positive_int
+from .._validate import check_int, check_positive
 from .echo import SPEED_OF_LIGHT, Radar, fractional_delay_table
 
 __all__ = ["range_doppler", "spectral_window"]
@@ -160,12 +160,12 @@ def range_doppler(
     if not hasattr(echo, "attrs") or echo.ndim != 2:
         raise ValueError("echo must be the 2D DataArray of point_echo or scene_echo")
     radar = Radar.from_attrs(echo.attrs)
-    taps = positive_int("taps", taps)
+    taps = check_int("taps", taps, minimum=1)
     range_weighting = weighting if range_weighting is _SAME else range_weighting
     azimuth_weighting = weighting if azimuth_weighting is _SAME else azimuth_weighting
     if doppler_bandwidth is None:
         doppler_bandwidth = radar.doppler_bandwidth
-    doppler_bandwidth = positive("doppler_bandwidth", doppler_bandwidth, " Hz")
+    doppler_bandwidth = check_positive("doppler_bandwidth", doppler_bandwidth, " Hz")
     if doppler_bandwidth > radar.prf:
         raise ValueError(f"doppler_bandwidth must be at most the PRF ({radar.prf:g} Hz), got {doppler_bandwidth:g}")
     eta = np.asarray(echo.coords["azimuth_time"].values, dtype=np.float64)

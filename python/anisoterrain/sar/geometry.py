@@ -50,7 +50,8 @@ import math
 
 import numpy as np
 
-from ._checks import dem_array, finite, in_open_interval, positive
+from .._validate import check_number, check_positive
+from ._checks import dem_array
 
 __all__ = ["LAYOVER", "SHADOW", "MASK_CODES", "Sensor", "NodeGeometry", "node_geometry", "radar_masks", "radar_geometry"]
 
@@ -85,9 +86,10 @@ class Sensor:
     look_azimuth: float = 90.0
 
     def __post_init__(self):
-        object.__setattr__(self, "altitude", positive("altitude", self.altitude, " (meters)"))
-        object.__setattr__(self, "incidence", in_open_interval("incidence", self.incidence, 0, 90, " degrees"))
-        object.__setattr__(self, "look_azimuth", finite("look_azimuth", self.look_azimuth, " (degrees)") % 360.0)
+        object.__setattr__(self, "altitude", check_positive("altitude", self.altitude, " (meters)"))
+        incidence = check_number("incidence", self.incidence, 0, 90, lo_open=True, hi_open=True, unit=" degrees")
+        object.__setattr__(self, "incidence", incidence)
+        object.__setattr__(self, "look_azimuth", check_number("look_azimuth", self.look_azimuth, unit=" (degrees)") % 360.0)
 
     @property
     def look(self):
@@ -190,7 +192,7 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
     finite_heights = heights[np.isfinite(heights)]
     if reference_height is None:
         reference_height = float(finite_heights.mean())
-    reference_height = finite("reference_height", reference_height, " (meters)")
+    reference_height = check_number("reference_height", reference_height, unit=" (meters)")
     top = float(finite_heights.max())
     if not sensor.altitude > max(top, reference_height):
         raise ValueError(

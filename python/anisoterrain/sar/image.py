@@ -41,7 +41,8 @@ import math
 
 import numpy as np
 
-from ._checks import dem_array, positive, positive_int
+from .._validate import check_array, check_choice, check_int, check_positive, check_seed
+from ._checks import dem_array
 from .backscatter import resolve_model
 from .geometry import LAYOVER, SHADOW, Sensor, _lattice_spacing, _sensor_attrs, horizontal_coordinates, node_geometry, radar_masks
 from .speckle import apply_speckle
@@ -247,17 +248,17 @@ def border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_
     return min(need, _MAX_PAD)
 
 
-def _check_strength(strength, shape):
+def check_strength(strength, shape):
+    """A land-cover multiplier of sigma0 as float64 of the DEM's ``shape``, finite and >= 0
+    (None stays None); a DataArray has its rows put in the order of increasing y, as the DEM's."""
     if strength is None:
         return None
-    if hasattr(strength, "dims"):  # a DataArray: rows in the order of increasing y, as the DEM's
+    if hasattr(strength, "dims"):
         strength = dem_array(strength, pixel_size=1.0)[0]
     strength = np.asarray(strength, dtype=np.float64)
     if strength.shape != shape:
         raise ValueError(f"strength must have the DEM's shape {shape}, got {strength.shape}")
-    if not (np.isfinite(strength) & (strength >= 0)).all():
-        raise ValueError("strength must be finite and >= 0 everywhere (a linear multiplier of sigma0)")
-    return strength
+    return check_array("strength", strength, lo=0.0)
 
 
 def slant_image(
@@ -281,13 +282,13 @@ def slant_image(
     (``incidence``, ``layover`` and ``shadow`` are then None). Returns a :class:`SlantImage`.
     """
     model = resolve_model(backscatter, backscatter_params)
-    strength = _check_strength(strength, heights.shape)
+    strength = check_strength(strength, heights.shape)
     if azimuth_spacing is None:
         azimuth_spacing = _lattice_spacing(sensor.flight, dy, dx)
     if range_spacing is None:
         range_spacing = _lattice_spacing(sensor.look, dy, dx) * math.sin(math.radians(sensor.incidence))
-    azimuth_spacing = positive("azimuth_spacing", azimuth_spacing, " (meters)")
-    range_spacing = positive("range_spacing", range_spacing, " (meters)")
+    azimuth_spacing = check_positive("azimuth_spacing", azimuth_spacing, " (meters)")
+    range_spacing = check_positive("range_spacing", range_spacing, " (meters)")
     rows, cols = heights.shape
     finite_heights = heights[np.isfinite(heights)]
     if reference_height is None:
@@ -490,12 +491,11 @@ def simulate(
     """
     import xarray as xr
 
-    if radiometry not in RADIOMETRY:
-        raise ValueError(f"radiometry must be one of {list(RADIOMETRY)}, got {radiometry!r}")
-    if geometry not in GEOMETRIES:
-        raise ValueError(f"geometry must be one of {list(GEOMETRIES)}, got {geometry!r}")
+    check_choice("radiometry", radiometry, RADIOMETRY)
+    check_choice("geometry", geometry, GEOMETRIES)
     if looks is not None:
-        looks = positive_int("looks", looks)
+        looks = check_int("looks", looks, minimum=1)
+    seed = check_seed(seed)
     heights, (dy, dx), origin, grid = dem_array(dem, pixel_size)
     sensor = Sensor(altitude, incidence, look_azimuth)
     image = slant_image(

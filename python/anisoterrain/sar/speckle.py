@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import positive_int
+from .._validate import check_int, check_seed
 
 __all__ = ["PROCESS_SPECKLE", "speckle_factors", "apply_speckle"]
 
@@ -61,9 +61,7 @@ def speckle_factors(shape, looks, seed, origin=(0, 0)):
     """
     from anisoterrain._core import normals
 
-    from ..generate import check_seed
-
-    looks = positive_int("looks", looks)
+    looks = check_int("looks", looks, minimum=1)
     seed = check_seed(seed)
     rows, cols = (int(n) for n in shape)
     out = np.empty((rows, cols), dtype=np.float64)
