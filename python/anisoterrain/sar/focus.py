@@ -154,58 +154,91 @@ def range_doppler(
     >>> abs(float(image.azimuth[peak[0]])) < 5.0, abs(float(image.range[peak[1]]) - radar.scene_range) < 3.0
     (True, True)
     """
-    import xarray as xr
-    from scipy import fft
-
     if not hasattr(echo, "attrs") or echo.ndim != 2:
         raise ValueError("echo must be the 2D DataArray of point_echo or scene_echo")
     radar = Radar.from_attrs(echo.attrs)
     taps = check_int("taps", taps, minimum=1)
     range_weighting = weighting if range_weighting is _SAME else range_weighting
     azimuth_weighting = weighting if azimuth_weighting is _SAME else azimuth_weighting
-    if doppler_bandwidth is None:
-        doppler_bandwidth = radar.doppler_bandwidth
-    doppler_bandwidth = check_positive("doppler_bandwidth", doppler_bandwidth, " Hz")
-    if doppler_bandwidth > radar.prf:
-        raise ValueError(f"doppler_bandwidth must be at most the PRF ({radar.prf:g} Hz), got {doppler_bandwidth:g}")
-    eta = np.asarray(echo.coords["azimuth_time"].values, dtype=np.float64)
-    tau = np.asarray(echo.coords["range_time"].values, dtype=np.float64)
+    doppler_bandwidth = _doppler_bandwidth(radar, doppler_bandwidth)
+    beam_compensation = bool(beam_compensation and radar.beam == "sinc")
+
     data = np.asarray(echo.values, dtype=np.complex64)
-    fs = radar.sampling_rate
-
     compressed, first = _range_compress(data, radar, range_weighting)
-    tau = tau[first : first + compressed.shape[1]]
+    tau = np.asarray(echo.coords["range_time"].values, dtype=np.float64)[first : first + compressed.shape[1]]
     ranges = SPEED_OF_LIGHT * tau / 2.0
-
-    n_pulses = data.shape[0]
-    aperture = int(math.ceil(2 * float(radar.half_aperture(ranges.max())) / radar.speed * radar.prf))
-    n_fft = fft.next_fast_len(n_pulses + aperture)
-    spectrum = fft.fft(compressed.astype(np.complex64), n=n_fft, axis=0)
-    doppler = fft.fftfreq(n_fft, 1.0 / radar.prf)
+    spectrum, doppler = _azimuth_spectrum(compressed, ranges, radar)
     if rcmc:
-        spectrum = _rcmc(spectrum, doppler, ranges, radar, fs, taps)
-
-    d = np.sqrt(1.0 - (radar.wavelength * doppler / (2.0 * radar.speed)) ** 2)
-    window = spectral_window(doppler, doppler_bandwidth, azimuth_weighting)
-    if beam_compensation and radar.beam == "sinc":
-        pattern = np.sinc(radar.antenna_length * doppler / (2.0 * radar.speed)) ** 2
-        window = np.where(window > 0, window / np.maximum(pattern, 1e-3), 0.0)
-    matched = np.exp(4j * np.pi * ranges[None, :] * d[:, None] / radar.wavelength) * window[:, None]
-    image = fft.ifft(spectrum * matched.astype(np.complex64), axis=0)[:n_pulses]
+        spectrum = _rcmc(spectrum, doppler, ranges, radar, radar.sampling_rate, taps)
+    window = _azimuth_window(doppler, radar, doppler_bandwidth, azimuth_weighting, beam_compensation)
+    image = _azimuth_compress(spectrum, doppler, ranges, radar, window)[: data.shape[0]]
     attrs = dict(echo.attrs)
     attrs.update(
         focusing="range-Doppler",
         range_weighting=str(range_weighting),
         azimuth_weighting=str(azimuth_weighting),
         doppler_bandwidth_hz=doppler_bandwidth,
-        beam_compensation=int(bool(beam_compensation and radar.beam == "sinc")),
+        beam_compensation=int(beam_compensation),
         rcmc=int(bool(rcmc)),
     )
+    eta = np.asarray(echo.coords["azimuth_time"].values, dtype=np.float64)
+    return _focused(image, radar.speed * eta, ranges, attrs)
+
+
+def _doppler_bandwidth(radar, bandwidth):
+    """The processed Doppler bandwidth in Hz: the beam's B_D by default, at most the PRF."""
+    if bandwidth is None:
+        bandwidth = radar.doppler_bandwidth
+    bandwidth = check_positive("doppler_bandwidth", bandwidth, " Hz")
+    if bandwidth > radar.prf:
+        raise ValueError(f"doppler_bandwidth must be at most the PRF ({radar.prf:g} Hz), got {bandwidth:g}")
+    return bandwidth
+
+
+def _azimuth_spectrum(compressed, ranges, radar):
+    """The range-compressed pulses in the range-Doppler domain, and the Doppler frequencies.
+
+    The azimuth FFT is zero-padded by the synthetic aperture of the farthest range, so that
+    no target's response wraps around.
+    """
+    from scipy import fft
+
+    n_pulses = compressed.shape[0]
+    aperture = int(math.ceil(2 * float(radar.half_aperture(ranges.max())) / radar.speed * radar.prf))
+    n_fft = fft.next_fast_len(n_pulses + aperture)
+    spectrum = fft.fft(compressed.astype(np.complex64), n=n_fft, axis=0)
+    return spectrum, fft.fftfreq(n_fft, 1.0 / radar.prf)
+
+
+def _azimuth_window(doppler, radar, bandwidth, weighting, beam_compensation):
+    """The azimuth spectral window over |f_eta| <= B_D / 2, divided by the two-way sinc
+    pattern sinc^2(L_a f_eta / (2 v)) when ``beam_compensation`` (floored at 1e-3)."""
+    window = spectral_window(doppler, bandwidth, weighting)
+    if beam_compensation:
+        pattern = np.sinc(radar.antenna_length * doppler / (2.0 * radar.speed)) ** 2
+        window = np.where(window > 0, window / np.maximum(pattern, 1e-3), 0.0)
+    return window
+
+
+def _azimuth_compress(spectrum, doppler, ranges, radar, window):
+    """Azimuth matched filter H(f_eta) = exp(+j 4 pi R0 D(f_eta) / lambda) times ``window``,
+    range by range, and the inverse azimuth FFT."""
+    from scipy import fft
+
+    d = np.sqrt(1.0 - (radar.wavelength * doppler / (2.0 * radar.speed)) ** 2)
+    matched = np.exp(4j * np.pi * ranges[None, :] * d[:, None] / radar.wavelength) * window[:, None]
+    return fft.ifft(spectrum * matched.astype(np.complex64), axis=0)
+
+
+def _focused(image, azimuths, ranges, attrs):
+    """The focused image as a DataArray (azimuth, range), complex64, coordinates in meters."""
+    import xarray as xr
+
     return xr.DataArray(
         image.astype(np.complex64),
         dims=("azimuth", "range"),
         coords={
-            "azimuth": ("azimuth", radar.speed * eta, {"units": "m"}),
+            "azimuth": ("azimuth", azimuths, {"units": "m"}),
             "range": ("range", ranges, {"units": "m", "long_name": "slant range"}),
         },
         name="image",

@@ -283,80 +283,23 @@ def slant_image(
     """
     model = resolve_model(backscatter, backscatter_params)
     strength = check_strength(strength, heights.shape)
-    if azimuth_spacing is None:
-        azimuth_spacing = _lattice_spacing(sensor.flight, dy, dx)
-    if range_spacing is None:
-        range_spacing = _lattice_spacing(sensor.look, dy, dx) * math.sin(math.radians(sensor.incidence))
-    azimuth_spacing = check_positive("azimuth_spacing", azimuth_spacing, " (meters)")
-    range_spacing = check_positive("range_spacing", range_spacing, " (meters)")
-    rows, cols = heights.shape
-    finite_heights = heights[np.isfinite(heights)]
+    azimuth_spacing, range_spacing = _cell_spacings(sensor, dy, dx, azimuth_spacing, range_spacing)
     if reference_height is None:
-        reference_height = float(finite_heights.mean())
+        reference_height = float(heights[np.isfinite(heights)].mean())
+    rows, cols = heights.shape
     centre = ((cols - 1) / 2 * dx, (rows - 1) / 2 * dy)
     nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
     pad = border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_spacing)
     padded = np.pad(heights, pad + 1, mode="reflect", reflect_type="odd")
-    common = dict(reference_height=reference_height, centre=centre)
-    geo = node_geometry(padded, dy, dx, sensor, offset=(-pad - 1, -pad - 1), masks=False, **common)
-    facets = geo.crop(1)
-    own = geo.crop(pad + 1)
-    # the masks come from the DEM alone (terrain beyond it hides nothing); the border facets,
-    # there only to complete the edge cells, take the mask of their nearest DEM node
-    own.mask[...] = radar_masks(
-        own.azimuth, own.ground_range, own.look_angle, own.slant_range, sensor, valid=own.valid, heights=heights, spacing=(dy, dx)
+    geo = node_geometry(
+        padded, dy, dx, sensor, offset=(-pad - 1, -pad - 1), masks=False, reference_height=reference_height, centre=centre
     )
-    facets.mask[...] = np.pad(own.mask, pad, mode="edge")
-    # corners between the nodes of the padded grid: the corners of the facets of `facets`
-    corner_heights = 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
-    corner_az, corner_ground = horizontal_coordinates(
-        corner_heights.shape, dy, dx, sensor, centre=centre, nadir_distance=geo.nadir_distance, offset=(-pad - 0.5, -pad - 0.5)
-    )
-    corner_range = np.hypot(corner_ground, sensor.altitude - corner_heights)
-
-    range0 = float(np.nanmin(own.slant_range))
-    azimuth0 = float(own.azimuth[own.valid].min())
-    n_r = int(math.floor((np.nanmax(own.slant_range) - range0) / range_spacing)) + 1
-    n_a = int(math.floor((own.azimuth[own.valid].max() - azimuth0) / azimuth_spacing)) + 1
-    if n_a * n_r > 1 << 31:
-        raise ValueError(f"the slant grid would have {n_a} x {n_r} cells; choose larger range_spacing/azimuth_spacing")
-
-    lit = facets.valid & ((facets.mask & SHADOW) == 0) & (facets.cos_local > 0)
-    sigma0 = model(np.where(lit, facets.local_incidence, 0.0))
-    if strength is not None:
-        sigma0 = sigma0 * np.pad(strength, pad, mode="edge")
-    ground_area = dx * dy
-    cover = np.where(facets.valid, ground_area, 0.0)
-    values = [np.where(lit, sigma0 * facets.area, 0.0), np.where(lit, facets.projected_area, 0.0), cover]
-    if cell_details:
-        values += [
-            np.where(facets.valid, facets.local_incidence, 0.0) * cover,
-            np.where((facets.mask & LAYOVER) > 0, cover, 0.0),
-            np.where((facets.mask & SHADOW) > 0, cover, 0.0),
-        ]
-    totals = [np.zeros((n_a, n_r)) for _ in values]
-
-    def corner_extent(array, first, last, offset, spacing):
-        part = array[first : last + 1]
-        a, b, c, d = part[:-1, :-1], part[1:, :-1], part[:-1, 1:], part[1:, 1:]
-        low = np.minimum(np.minimum(a, b), np.minimum(c, d))
-        high = np.maximum(np.maximum(a, b), np.maximum(c, d))
-        return (low - offset) / spacing, (high - offset) / spacing
-
-    n_rows, n_cols = facets.valid.shape
-    band = max(1, _BAND_FACETS // n_cols)
-    for first in range(0, n_rows, band):
-        last = min(first + band, n_rows)
-        s_lo, s_hi = corner_extent(corner_az, first, last, azimuth0, azimuth_spacing)
-        r_lo, r_hi = corner_extent(corner_range, first, last, range0, range_spacing)
-        use = facets.valid[first:last] & np.isfinite(r_lo) & np.isfinite(r_hi)
-        if not use.any():
-            continue
-        line = None
-        if sensor.axis_aligned:  # the azimuth of a facet is that of its column (or row)
-            grid = np.indices((last - first, n_cols))
-            line = grid[1 if sensor.look_azimuth in (90.0, 270.0) else 0][use]
-        _accumulate(totals, [v[first:last][use] for v in values], s_lo[use], s_hi[use], r_lo[use], r_hi[use], line)
+    facets, own = _facets_and_nodes(geo, heights, dy, dx, sensor, pad)
+    corners = _corner_coordinates(padded, dy, dx, sensor, centre, geo.nadir_distance, pad)
+    grid = _slant_grid(own, azimuth_spacing, range_spacing)
+    values = _facet_values(facets, model, strength, pad, dx * dy, cell_details)
+    totals = [np.zeros((grid.n_azimuth, grid.n_range)) for _ in values]
+    _accumulate_bands(totals, values, facets.valid, corners, grid, sensor)
     power, projected, cover_sum, incidence, layover, shadow = totals + [None] * (6 - len(totals))
     return SlantImage(
         power=power,
@@ -365,13 +308,131 @@ def slant_image(
         incidence=incidence,
         layover=layover,
         shadow=shadow,
-        azimuth0=azimuth0,
-        range0=range0,
+        azimuth0=grid.azimuth0,
+        range0=grid.range0,
         azimuth_spacing=azimuth_spacing,
         range_spacing=range_spacing,
         sensor=sensor,
         geometry=own,
     )
+
+
+def _cell_spacings(sensor, dy, dx, azimuth_spacing, range_spacing):
+    """The slant cells' (azimuth, range) size in meters, checked; by default the node spacing
+    along the flight and the node spacing along the look times sin(incidence)."""
+    if azimuth_spacing is None:
+        azimuth_spacing = _lattice_spacing(sensor.flight, dy, dx)
+    if range_spacing is None:
+        range_spacing = _lattice_spacing(sensor.look, dy, dx) * math.sin(math.radians(sensor.incidence))
+    return (
+        check_positive("azimuth_spacing", azimuth_spacing, " (meters)"),
+        check_positive("range_spacing", range_spacing, " (meters)"),
+    )
+
+
+def _facets_and_nodes(geo, heights, dy, dx, sensor, pad):
+    """The facets (the padded grid less its outer ring) and the DEM's own nodes, with masks.
+
+    The masks come from the DEM alone (terrain beyond it hides nothing); the border facets,
+    there only to complete the edge cells, take the mask of their nearest DEM node.
+    """
+    facets = geo.crop(1)
+    own = geo.crop(pad + 1)
+    own.mask[...] = radar_masks(
+        own.azimuth,
+        own.ground_range,
+        own.look_angle,
+        own.slant_range,
+        sensor,
+        valid=own.valid,
+        heights=heights,
+        spacing=(dy, dx),
+    )
+    facets.mask[...] = np.pad(own.mask, pad, mode="edge")
+    return facets, own
+
+
+def _corner_coordinates(padded, dy, dx, sensor, centre, nadir_distance, pad):
+    """(azimuth, slant range) of the corners between the nodes of the padded grid: the corners
+    of the facets, their heights the mean of the four nodes around them."""
+    corner_heights = 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
+    corner_az, corner_ground = horizontal_coordinates(
+        corner_heights.shape, dy, dx, sensor, centre=centre, nadir_distance=nadir_distance, offset=(-pad - 0.5, -pad - 0.5)
+    )
+    return corner_az, np.hypot(corner_ground, sensor.altitude - corner_heights)
+
+
+@dataclasses.dataclass(frozen=True)
+class _SlantGrid:
+    """The (azimuth, slant range) cells: the first cell's centre, the spacings and the counts."""
+
+    azimuth0: float
+    range0: float
+    azimuth_spacing: float
+    range_spacing: float
+    n_azimuth: int
+    n_range: int
+
+
+def _slant_grid(own, azimuth_spacing, range_spacing):
+    """The cells that span the DEM's own nodes, from the nearest and first node on."""
+    range0 = float(np.nanmin(own.slant_range))
+    azimuth0 = float(own.azimuth[own.valid].min())
+    n_r = int(math.floor((np.nanmax(own.slant_range) - range0) / range_spacing)) + 1
+    n_a = int(math.floor((own.azimuth[own.valid].max() - azimuth0) / azimuth_spacing)) + 1
+    if n_a * n_r > 1 << 31:
+        raise ValueError(f"the slant grid would have {n_a} x {n_r} cells; choose larger range_spacing/azimuth_spacing")
+    return _SlantGrid(azimuth0, range0, azimuth_spacing, range_spacing, n_a, n_r)
+
+
+def _facet_values(facets, model, strength, pad, ground_area, cell_details):
+    """What every facet adds to its cells: sigma0 A and A_gamma where lit, its ground area, and
+    with ``cell_details`` its incidence times area and its layover and shadow areas."""
+    lit = facets.valid & ((facets.mask & SHADOW) == 0) & (facets.cos_local > 0)
+    sigma0 = model(np.where(lit, facets.local_incidence, 0.0))
+    if strength is not None:
+        sigma0 = sigma0 * np.pad(strength, pad, mode="edge")
+    cover = np.where(facets.valid, ground_area, 0.0)
+    values = [np.where(lit, sigma0 * facets.area, 0.0), np.where(lit, facets.projected_area, 0.0), cover]
+    if cell_details:
+        values += [
+            np.where(facets.valid, facets.local_incidence, 0.0) * cover,
+            np.where((facets.mask & LAYOVER) > 0, cover, 0.0),
+            np.where((facets.mask & SHADOW) > 0, cover, 0.0),
+        ]
+    return values
+
+
+def _corner_extent(array, first, last, offset, spacing):
+    """[min, max] over each facet's four corners of rows ``first .. last``, in cells from ``offset``."""
+    part = array[first : last + 1]
+    a, b, c, d = part[:-1, :-1], part[1:, :-1], part[:-1, 1:], part[1:, 1:]
+    low = np.minimum(np.minimum(a, b), np.minimum(c, d))
+    high = np.maximum(np.maximum(a, b), np.maximum(c, d))
+    return (low - offset) / spacing, (high - offset) / spacing
+
+
+def _accumulate_bands(totals, values, valid, corners, grid, sensor):
+    """Splat the facets into ``totals``, a band of facet rows at a time (bounded temporaries).
+
+    For an axis-aligned look the azimuth of a facet is that of its column (or row), which
+    :func:`_accumulate` uses to spread whole lines at once.
+    """
+    corner_az, corner_range = corners
+    n_rows, n_cols = valid.shape
+    band = max(1, _BAND_FACETS // n_cols)
+    for first in range(0, n_rows, band):
+        last = min(first + band, n_rows)
+        s_lo, s_hi = _corner_extent(corner_az, first, last, grid.azimuth0, grid.azimuth_spacing)
+        r_lo, r_hi = _corner_extent(corner_range, first, last, grid.range0, grid.range_spacing)
+        use = valid[first:last] & np.isfinite(r_lo) & np.isfinite(r_hi)
+        if not use.any():
+            continue
+        line = None
+        if sensor.axis_aligned:
+            lines = np.indices((last - first, n_cols))
+            line = lines[1 if sensor.look_azimuth in (90.0, 270.0) else 0][use]
+        _accumulate(totals, [v[first:last][use] for v in values], s_lo[use], s_hi[use], r_lo[use], r_hi[use], line)
 
 
 def to_db(intensity):
@@ -489,8 +550,6 @@ def simulate(
     >>> bool(np.allclose(ds.intensity[16, 16], expected, rtol=1e-3))
     True
     """
-    import xarray as xr
-
     check_choice("radiometry", radiometry, RADIOMETRY)
     check_choice("geometry", geometry, GEOMETRIES)
     if looks is not None:
@@ -512,8 +571,19 @@ def simulate(
         cell_details=geometry == "slant",
     )
     cells = image.radiometry(radiometry)
-    geo = image.geometry
-    attrs = _sensor_attrs(sensor, geo)
+    attrs = _image_attrs(
+        image, radiometry=radiometry, backscatter=backscatter, looks=looks, seed=seed, geometry=geometry, spacing=(dy, dx)
+    )
+    if geometry == "slant":
+        dims, layers, coords = _slant_layers(image, cells, looks, seed)
+    else:
+        dims, layers, coords = _ground_layers(image, cells, looks, seed, origin, grid)
+    return _dataset(dims, layers, coords, attrs, radiometry)
+
+
+def _image_attrs(image, *, radiometry, backscatter, looks, seed, geometry, spacing):
+    """The sensor's and the simulation's attributes of the output."""
+    attrs = _sensor_attrs(image.sensor, image.geometry)
     attrs.update(
         radiometry=radiometry,
         backscatter=backscatter if isinstance(backscatter, str) else getattr(backscatter, "__name__", "callable"),
@@ -522,45 +592,77 @@ def simulate(
         geometry=geometry,
         range_spacing_m=image.range_spacing,
         azimuth_spacing_m=image.azimuth_spacing,
-        pixel_size_m=[dy, dx],
+        pixel_size_m=list(spacing),
     )
-    if geometry == "slant":
-        with np.errstate(invalid="ignore", divide="ignore"):
-            incidence_cells = np.where(image.cover > 0, image.incidence / image.cover, np.nan)
-            mask = np.where(image.layover >= 0.5 * image.cover, LAYOVER, 0) | np.where(image.shadow >= 0.5 * image.cover, SHADOW, 0)
-        mask = np.where(image.cover > 0, mask, 0).astype(np.uint8)
-        intensity = cells if looks is None else apply_speckle(cells, looks, seed)
-        dims = ("azimuth", "range")
-        data = {
-            "slant_range": (dims, np.broadcast_to(image.slant_ranges, cells.shape).copy()),
-            "illuminated_area": (dims, image.illuminated_area()),
-        }
-        local = np.degrees(incidence_cells)
-        coords = {
-            "azimuth": ("azimuth", image.azimuths, {"units": "m", "long_name": "along-track position from the scene centre"}),
-            "range": ("range", image.slant_ranges, {"units": "m", "long_name": "slant range"}),
-            "ground_range": ("range", image.reference_ground_range, {"units": "m", "long_name": "flat-earth ground range on the reference plane"}),
-        }
-    else:
-        sample = _CellSampler(image, geo)
-        intensity = sample(cells)
-        if looks is not None:
-            intensity = apply_speckle(intensity, looks, seed, origin)
-        dims = ("y", "x")
-        mask = geo.mask
-        local = np.degrees(geo.local_incidence)
-        data = {
-            "slant_range": (dims, geo.slant_range),
-            "illuminated_area": (dims, sample(image.illuminated_area())),
-            "foreshortening": (dims, geo.foreshortening, {"units": "1", "long_name": "(dR/dg) / (dR/dg on flat ground)"}),
-        }
-        coords = grid
+    return attrs
+
+
+def _slant_layers(image, cells, looks, seed):
+    """Dims, layers and coordinates of the image on its (azimuth, slant range) cells.
+
+    A cell's local incidence is the area-weighted mean of its facets'; it is in layover or
+    shadow when at least half of its facets' ground area is.
+    """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        incidence_cells = np.where(image.cover > 0, image.incidence / image.cover, np.nan)
+        layover = np.where(image.layover >= 0.5 * image.cover, LAYOVER, 0)
+        mask = layover | np.where(image.shadow >= 0.5 * image.cover, SHADOW, 0)
+    dims = ("azimuth", "range")
+    layers = {
+        "intensity": cells if looks is None else apply_speckle(cells, looks, seed),
+        "local_incidence": np.degrees(incidence_cells),
+        "mask": np.where(image.cover > 0, mask, 0).astype(np.uint8),
+        "slant_range": np.broadcast_to(image.slant_ranges, cells.shape).copy(),
+        "illuminated_area": image.illuminated_area(),
+    }
+    coords = {
+        "azimuth": ("azimuth", image.azimuths, {"units": "m", "long_name": "along-track position from the scene centre"}),
+        "range": ("range", image.slant_ranges, {"units": "m", "long_name": "slant range"}),
+        "ground_range": (
+            "range",
+            image.reference_ground_range,
+            {"units": "m", "long_name": "flat-earth ground range on the reference plane"},
+        ),
+    }
+    return dims, layers, coords
+
+
+def _ground_layers(image, cells, looks, seed, origin, grid):
+    """Dims, layers and coordinates of the image sampled at every DEM node (the DEM's grid)."""
+    geo = image.geometry
+    sample = _CellSampler(image, geo)
+    intensity = sample(cells)
+    if looks is not None:
+        intensity = apply_speckle(intensity, looks, seed, origin)
+    layers = {
+        "intensity": intensity,
+        "local_incidence": np.degrees(geo.local_incidence),
+        "mask": geo.mask,
+        "slant_range": geo.slant_range,
+        "illuminated_area": sample(image.illuminated_area()),
+        "foreshortening": geo.foreshortening,
+    }
+    return ("y", "x"), layers, grid
+
+
+_LAYER_ATTRS = {
+    "local_incidence": {"units": "degrees", "long_name": "signed local incidence angle"},
+    "mask": {"flag_values": [0, 1, 2, 3], "flag_meanings": "none layover shadow layover_and_shadow"},
+    "slant_range": {"units": "m"},
+    "foreshortening": {"units": "1", "long_name": "(dR/dg) / (dR/dg on flat ground)"},
+}
+
+
+def _dataset(dims, layers, coords, attrs, radiometry):
+    """The output Dataset: intensity (linear and dB), local incidence, mask, then the rest."""
+    import xarray as xr
+
+    intensity = layers["intensity"]
     data_vars = {
         "intensity": (dims, intensity, {"units": "1", "long_name": f"{radiometry} (linear)"}),
         "intensity_db": (dims, to_db(intensity), {"units": "dB", "long_name": f"{radiometry} (dB)"}),
-        "local_incidence": (dims, local, {"units": "degrees", "long_name": "signed local incidence angle"}),
-        "mask": (dims, mask, {"flag_values": [0, 1, 2, 3], "flag_meanings": "none layover shadow layover_and_shadow"}),
     }
-    data_vars.update(data)
-    data_vars["slant_range"] = (dims, data_vars["slant_range"][1], {"units": "m"})
+    for name in ("local_incidence", "mask", "slant_range", "illuminated_area", "foreshortening"):
+        if name in layers:
+            data_vars[name] = (dims, layers[name], _LAYER_ATTRS.get(name, {}))
     return xr.Dataset(data_vars, coords=coords, attrs=attrs)
