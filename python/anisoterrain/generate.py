@@ -347,20 +347,10 @@ def generate_dask(
     )
     seed = check_seed(seed)
     # Validate model, net and dtype now (on a 1 x 1 window) rather than inside a worker.
-    probe = geometry.part(0, 0, 1, 1)
-    generate_array(model, probe, seed=seed, method=method, net=net, dtype=dtype)
-    rows, cols = geometry.window[2:]
-    crow, ccol = _normalize_chunks(chunks, rows, cols)
-    common = dict(model=model, geometry=geometry, seed=seed, method=method, net=net, dtype=dtype)
-
-    def lazy(scale, offset):
-        return da.map_blocks(
-            functools.partial(_chunk_heights, scale=scale, offset=offset, **common),
-            chunks=(_split(rows, crow), _split(cols, ccol)),
-            dtype=dtype,
-            meta=np.empty((0, 0), dtype=dtype),
-        )
-
+    generate_array(model, geometry.part(0, 0, 1, 1), seed=seed, method=method, net=net, dtype=dtype)
+    lazy = functools.partial(
+        _lazy_heights, da, _chunk_sizes(chunks, geometry), model=model, geometry=geometry, seed=seed, net=net, dtype=dtype
+    )
     scale, offset = 1.0, 0.0
     if relief is not None:
         relief = check_positive("relief", relief, " (meters)")
@@ -382,25 +372,38 @@ def generate_dask(
     return to_dataarray(lazy(scale, offset), geometry, pixel_size=pixel_size, attrs=attrs)
 
 
-def _chunk_heights(block_info=None, *, model, geometry, seed, method, net, dtype, scale, offset):
-    """One chunk: the window of the world that ``block_info`` places it at."""
+def _lazy_heights(da, chunks, scale, offset, *, model, geometry, seed, net, dtype):
+    """The Dask array of the window's heights, ``heights * scale + offset``, one window per chunk."""
+    return da.map_blocks(
+        functools.partial(
+            _chunk_heights, model=model, geometry=geometry, seed=seed, net=net, dtype=dtype, scale=scale, offset=offset
+        ),
+        chunks=chunks,
+        dtype=dtype,
+        meta=np.empty((0, 0), dtype=dtype),
+    )
+
+
+def _chunk_heights(block_info=None, *, model, geometry, seed, net, dtype, scale, offset):
+    """One chunk: the window of the world that ``block_info`` places it at (by MPD)."""
     (r0, r1), (c0, c1) = block_info[None]["array-location"]
     part = geometry.part(r0, c0, r1 - r0, c1 - c0)
-    heights = generate_array(model, part, seed=seed, method=method, net=net, dtype=dtype, threads=1)
+    heights = generate_array(model, part, seed=seed, method="mpd", net=net, dtype=dtype, threads=1)
     if scale != 1.0 or offset != 0.0:
         apply_relief(heights, scale, offset)
     return heights
 
 
-def _normalize_chunks(chunks, rows, cols):
-    """``N`` or ``(rows, cols)`` chunk sizes, each an integer >= 1, clipped to the terrain."""
+def _chunk_sizes(chunks, geometry):
+    """Dask's chunk sizes of the window from ``N`` or ``(rows, cols)``, each an integer >= 1."""
     if isinstance(chunks, (str, bytes)) or not hasattr(chunks, "__iter__"):
         chunks = (chunks, chunks)
     sizes = tuple(chunks)
     if len(sizes) != 2:
         raise ValueError(f"chunks must be N or (rows, cols), got {chunks!r}")
+    rows, cols = geometry.window[2:]
     crow, ccol = (check_int("chunks", c, minimum=1) for c in sizes)
-    return min(crow, rows), min(ccol, cols)
+    return _split(rows, min(crow, rows)), _split(cols, min(ccol, cols))
 
 
 def _split(total, size):

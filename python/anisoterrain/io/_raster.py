@@ -203,7 +203,9 @@ def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
 
 
 def _is_dask(data):
-    return type(data).__module__.startswith("dask.")
+    from .._dask import is_dask_array
+
+    return is_dask_array(data)
 
 
 def is_lazy(raster):

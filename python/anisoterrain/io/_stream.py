@@ -8,6 +8,7 @@ import operator
 
 import numpy as np
 
+from .._dask import is_dask_array, require
 from ._atomic import atomic_outputs
 
 __all__ = ["WindowWriter", "store_into"]
@@ -16,10 +17,8 @@ __all__ = ["WindowWriter", "store_into"]
 def store_into(writer, heights):
     """Write all of ``heights`` through a streaming writer: a NumPy array at once, a Dask array
     chunk by chunk (computed in parallel by :func:`dask.array.store`, written one at a time)."""
-    if type(heights).__module__.startswith("dask."):
-        import dask.array
-
-        dask.array.store(heights, writer, lock=True)
+    if is_dask_array(heights):
+        require("dask.array", "a Dask array").store(heights, writer, lock=True)
     else:
         writer.write_window(0, 0, heights)
 

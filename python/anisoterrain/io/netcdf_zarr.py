@@ -24,6 +24,7 @@ import numbers
 
 import numpy as np
 
+from .._dask import is_dask_array, require
 from ._atomic import atomic_outputs
 from ._raster import plain_attrs, raster_from_input, to_dataarray
 from ._stream import WindowWriter, store_into
@@ -31,13 +32,8 @@ from ._stream import WindowWriter, store_into
 __all__ = ["write_netcdf", "read_netcdf", "ZarrWriter", "write_zarr", "read_zarr"]
 
 
-def _require(module, extra="dask"):
-    try:
-        return __import__(module)
-    except ModuleNotFoundError:
-        raise ModuleNotFoundError(
-            f"{module} is needed for this format: pip install 'anisoterrain[{extra}]'", name=module
-        ) from None
+def _require(module):
+    return require(module, "this format")
 
 
 def _netcdf_value(value):
@@ -145,7 +141,7 @@ class ZarrWriter(WindowWriter):
 
     def _open(self, temp_path):
         _require("zarr")
-        dask_array = _require("dask.array").array
+        dask_array = _require("dask.array")
         grid = self.grid
         lazy = dask_array.full(
             grid.shape, np.nan if self.dtype.kind == "f" else 0, dtype=self.dtype, chunks=self.chunks
@@ -179,7 +175,7 @@ class ZarrWriter(WindowWriter):
 
 def write_zarr(path, raster, *, force=False, chunks=None, zarr_format=2):
     """Write a Zarr store (all of it through :class:`ZarrWriter`; Dask heights chunk by chunk)."""
-    if chunks is None and type(raster.heights).__module__.startswith("dask."):
+    if chunks is None and is_dask_array(raster.heights):
         chunks = tuple(c[0] for c in raster.heights.chunks)
     with ZarrWriter(path, raster.template(), force=force, chunks=chunks, zarr_format=zarr_format) as writer:
         store_into(writer, raster.heights)
