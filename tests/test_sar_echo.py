@@ -148,7 +148,7 @@ def test_radar_properties_and_errors():
     ]:
         with pytest.raises(ValueError, match=message):
             Radar(**kwargs)
-    with pytest.raises(ValueError, match="targets must be an"):
+    with pytest.raises(ValueError, match="targets must have shape"):
         point_echo(np.zeros((3, 3)))
     with pytest.raises(ValueError, match="method must be"):
         point_echo([(0.0, radar.scene_range)], method="fast")
