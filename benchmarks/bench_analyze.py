@@ -4,7 +4,7 @@
 lattice mode. Times the increment sums over the estimator's lag vectors with
 ``anisoterrain._core.increment_sums`` and with ``anisoterrain.analysis.numpy_increment_sums``
 (the same statistic: per lag, the sum of |df| over the pairs where both points are finite,
-and their count), and the whole ``directional_hurst`` call. Goal (issue 3): at least 20x
+and their count), and the whole ``directional_hurst`` call. The speed goal: at least 20x
 faster than NumPy and under 0.3 s.
 
 ``--accuracy`` also prints the lattice-vs-interpolate table of docs/analysis.md: bias and

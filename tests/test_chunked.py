@@ -1,4 +1,4 @@
-"""Chunked generation on Dask (issue 5): bit-identical to in-memory generation on any scheduler."""
+"""Chunked generation on Dask: bit-identical to in-memory generation on any scheduler."""
 
 from __future__ import annotations
 

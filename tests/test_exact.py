@@ -1,4 +1,4 @@
-"""The reference generators (issues 2 and 3): exact Davies-Harte CFBS, Stein FBS, spectral FBS.
+"""The reference generators: exact Davies-Harte CFBS, Stein FBS, spectral FBS.
 
 Statistics are checked against theory with fixed seeds. The sample statistic is the mean of
 the squared increments over every pair of a field at a lag h, averaged over independent seeds.
@@ -218,7 +218,7 @@ def test_exact_cfbs_has_hx_along_x_and_hy_along_y(azimuth):
 
 
 def test_exact_refuses_rho_and_fbs():
-    with pytest.raises(ValueError, match=r"rho = 0 only.*rho=0\.8.*NOTES\.md 2\.2.*method='mpd'"):
+    with pytest.raises(ValueError, match=r"rho = 0 only.*rho=0\.8.*theory\.md#rho-and-the-cross-term.*method='mpd'"):
         at.generate(at.CFBS(0.3, 0.6, rho=0.8), 33, seed=1, method="exact")
     with pytest.raises(ValueError, match="method='exact' generates a CFBS.*FBS.*method='stein'"):
         at.generate(at.FBS(0.5), 33, seed=1, method="exact")
@@ -342,7 +342,7 @@ def test_stein_large_lags_are_exact(hurst):
 
 def test_stein_statistic_rejects_triangle_mpd():
     # The same check has the power to see an approximate generator: the triangle-net MPD
-    # (NOTES.md 2.6: not stationary, and its two diagonals differ).
+    # (docs/theory.md#triangle-net-artifact: not stationary, and its two diagonals differ).
     model, length = at.FBS(0.35), 256.0
 
     def field(seed):

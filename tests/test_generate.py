@@ -1,4 +1,4 @@
-"""Generation (issue 2): the documented algorithm, determinism, windows, worlds, errors."""
+"""Generation: the documented algorithm, determinism, windows, worlds, errors."""
 
 from __future__ import annotations
 

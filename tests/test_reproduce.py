@@ -1,4 +1,4 @@
-"""`anisoterrain reproduce` end to end at a small size (issue 4)."""
+"""`anisoterrain reproduce` end to end at a small size."""
 
 from __future__ import annotations
 

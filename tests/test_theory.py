@@ -1,4 +1,5 @@
-"""The model theory of section 3 (Xia et al. 2009, corrected eq 15, NOTES.md 2.3-2.4):
+"""The model theory of section 3 (Xia et al. 2009, corrected eq 15, docs/theory.md#local-hurst-exponent
+and #finite-scale-anisotropy):
 ``local_hurst`` and ``predicted_hurst``, checked against their definitions."""
 
 from __future__ import annotations
@@ -79,7 +80,7 @@ def test_local_hurst_between_the_exponents_for_nonnegative_rho():
 
 
 def test_small_lags_tend_to_the_rougher_exponent():
-    """NOTES.md 2.4: as the lag -> 0 H tends to min(Hx, Hy) off the smoother axis."""
+    """docs/theory.md#finite-scale-anisotropy: as the lag -> 0 H tends to min(Hx, Hy) off the smoother axis."""
     model = at.CFBS(0.3, 0.6)
     h = model.local_hurst(45.0, np.array([1e-12, 1e-6, 1e-2, 1.0]))
     assert abs(h[0] - 0.3) < 1e-3 and np.all(np.diff(h) > 0)

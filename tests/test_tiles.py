@@ -1,4 +1,4 @@
-"""Seamless tiles (issue 5): neighbours share identical edges; the index places every tile."""
+"""Seamless tiles: neighbours share identical edges; the index places every tile."""
 
 from __future__ import annotations
 

@@ -29,7 +29,8 @@ its pixel sizes in meters at its central latitude (WGS84 radii of curvature).
 ``mode="lattice"`` (default) uses integer lag vectors only: for each azimuth the shortest
 primitive vector ``v`` of the pixel lattice whose direction, in metric coordinates (so
 non-square pixels are handled), is within ``angle_tolerance`` (1 degree) of the azimuth, and
-integer multiples ``k v`` of it, each with its true length ``k |v|`` (NOTES.md 2.7). No value is
+integer multiples ``k v`` of it, each with its true length ``k |v|``
+(docs/theory.md#estimator-lattice-geometry). No value is
 interpolated, but the smallest lag of an off-axis direction is ``|v|`` (5.83 pixels for 30
 degrees), not 1 pixel. ``mode="interpolate"`` puts every lag exactly on the azimuth and reads
 the far point by bilinear interpolation, which smooths the surface and biases H upward at
@@ -154,7 +155,8 @@ class DirectionalHurst:
 
     @property
     def lag_window(self) -> tuple[float, float]:
-        """(shortest, longest) lag over all azimuths, in ``units``: report it with H (NOTES.md 2.4)."""
+        """(shortest, longest) lag over all azimuths, in ``units``: report it with H
+        (docs/theory.md#finite-scale-anisotropy)."""
         return float(min(l.min() for l in self.lags)), float(max(l.max() for l in self.lags))
 
     def world_lag_vectors(self) -> tuple:

@@ -3,7 +3,7 @@
 A model is a small frozen class with one essential method, :meth:`Model.increment_variance`:
 the variance of ``f(x + d) - f(x)`` for a lag vector ``d = (dx, dy)`` measured in units of a
 reference length L. The midpoint-displacement generators derive every displacement from it
-(NOTES.md 2.5), :meth:`Model.local_hurst` and :meth:`Model.predicted_hurst` derive the
+(docs/theory.md#displacement-variance), :meth:`Model.local_hurst` and :meth:`Model.predicted_hurst` derive the
 theory from it, and the plots draw from those.
 
 Directions: ``dx`` runs along the grid's x axis (array columns), ``dy`` along its y axis
@@ -117,7 +117,7 @@ class Model(ABC):
         .. math:: H(\theta, \ell) = \frac{1}{2}\,\frac{d \ln v(\ell \cos\theta, \ell \sin\theta)}{d \ln \ell}
 
         the slope of log sigma against log lag (eq 15 of Xia et al. 2009, corrected in
-        NOTES.md 2.3). This generic version differentiates :meth:`increment_variance`
+        docs/theory.md#local-hurst-exponent). This generic version differentiates :meth:`increment_variance`
         numerically (central difference in log lag, error about 1e-9); models with a closed
         form override it.
 
@@ -272,7 +272,7 @@ class CFBS(Model):
     the grid.
 
     :meth:`increment_variance` is eq 13 as the paper writes it. For ``rho != 0`` that is
-    not the variogram of any random field (NOTES.md 2.2: the mixed second difference would
+    not the variogram of any random field (docs/theory.md#rho-and-the-cross-term: the mixed second difference would
     have negative variance); the generators realise ``rho`` instead as the correlation of
     the Gaussian draws of the two 1-D processes at the same node and level, and the cross
     term of eq 13 is then not realised. For ``rho = 0`` the model is exact.
@@ -343,7 +343,7 @@ class CFBS(Model):
         return float(result) if np.ndim(result) == 0 else result
 
     def local_hurst(self, theta, lag, reference_length=None):
-        r"""The corrected eq 15 (NOTES.md 2.3), in closed form.
+        r"""The corrected eq 15 (docs/theory.md#local-hurst-exponent), in closed form.
 
         With t = theta - azimuth, A = p^2 sx^2 |cos t|^(2Hx), B = (1-p)^2 sy^2 |sin t|^(2Hy),
         C = 2 p (1-p) rho sx sy |cos t|^Hx |sin t|^Hy:

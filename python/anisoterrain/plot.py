@@ -6,7 +6,7 @@ state, safe with the Agg backend and in threads); save it with ``fig.savefig(pat
 - :func:`heightmap`: the heights in colour with a hillshade and a colorbar in meters, north up.
 - :func:`polar_hurst`: H against azimuth (radius H), optionally with a model's prediction and a
   band over several seeds.
-- :func:`polar_c`: the intercept C(theta), which shows what V cannot (NOTES.md 2.6: the
+- :func:`polar_c`: the intercept C(theta), which shows what V cannot (docs/theory.md#triangle-net-artifact: the
   triangle net's increments differ between its two diagonals while H does not).
 - :func:`loglog_fit`: the estimator's log-log lines for chosen azimuths.
 """
@@ -235,7 +235,7 @@ def polar_c(
     """The intercept C(theta) of the estimator's fit in polar form.
 
     C is E|df| at unit lag: its dependence on direction is the anisotropy of the increments'
-    size that the slope-based V cannot see (NOTES.md 2.6: the triangle net's mean squared
+    size that the slope-based V cannot see (docs/theory.md#triangle-net-artifact: the triangle net's mean squared
     increments along its two diagonals differ by a factor 0.5-0.7).
 
     Parameters

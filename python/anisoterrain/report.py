@@ -120,7 +120,8 @@ def _discussion(results) -> list[str]:
         "5-95 % range the table gives; "
         + "; ".join(f"{n}'s {b['V_paper']:.3f} lies {_where(b)} that range" for n, b in zip(("DEM1", "DEM2"), fbs))
         + ". A V above the range points to a noisier estimator than ours (fewer pairs or longer lags, which the "
-        "paper does not state) rather than to anisotropy. The triangle net's directional artifact (NOTES.md 2.6) shows "
+        "paper does not state) rather than to anisotropy. The triangle net's directional artifact "
+        "(docs/theory.md#triangle-net-artifact) shows "
         "in the intercept C(theta) "
         "(the polar C figures: larger along one diagonal), not in the slope-based V."
     )
@@ -131,7 +132,8 @@ def _discussion(results) -> list[str]:
         text = (
             f"**{name} ({b['label']}).** Eq 13 as the paper writes it (with its rho cross term) predicts "
             f"V = {b['V_predicted']:.3f} at the estimator's lags; the generator realises rho only as a correlation of the "
-            f"two processes' draws (eq 13's cross term is not a valid variogram, NOTES.md 2.2), so its terrain follows the "
+            f"two processes' draws (eq 13's cross term is not a valid variogram, "
+            "docs/theory.md#rho-and-the-cross-term), so its terrain follows the "
             f"rho = 0 prediction, V = {_fmt(rho0)}. We measure V = {b['V_mean']:.3f} ± {b['V_sd']:.3f} "
             f"(paper: {b['V_paper']:.3f}); the verdict is {_verdict(b['anisotropic'])}, as in the paper"
             + _single_seed(b)
@@ -151,7 +153,8 @@ def _discussion(results) -> list[str]:
         lines.append(text)
     lines.append(
         "**Why the numbers differ from the paper's.** (1) The lag window: H(theta) of a CFBS depends on the lag "
-        "(corrected eq 15, NOTES.md 2.3-2.4), so V depends on which lags the fit uses, and the paper does not state "
+        "(corrected eq 15, docs/theory.md#local-hurst-exponent and #finite-scale-anisotropy), so V depends on "
+        "which lags the fit uses, and the paper does not state "
         "them; our lags are listed in results.json. (2) The weight p is not stated; we use 0.5. (3) The estimator: "
         "lattice directions other than the axes and diagonals use multiples of a primitive vector close to the azimuth, "
         "with its true length and direction. (4) MPD is approximate (not stationary, creases at the coarse grid); the "

@@ -22,7 +22,7 @@
 //! feed the edge midpoints of the same level ("square step").
 //!
 //! The deviations come from the caller (the Python models compute them from a model's
-//! increment variance v: `v(h/2) - v(h)/4` for an edge h, NOTES.md 2.5), so this module
+//! increment variance v: `v(h/2) - v(h)/4` for an edge h, docs/theory.md#displacement-variance), so this module
 //! knows nothing of Hurst exponents.
 //!
 //! # Invariants

@@ -9,7 +9,7 @@ Three methods of :data:`anisoterrain.generators.METHODS`, each
     fractional Gaussian noise, summed cumulatively.
 ``"stein"`` (:func:`stein_heights`)
     An exact isotropic fractional Brownian surface (FBS) by Stein's (2002) circulant embedding
-    of a modified covariance (NOTES.md 2.8).
+    of a modified covariance (docs/theory.md#stein).
 ``"spectral"`` (:func:`spectral_heights`)
     An FBS by FFT spectral synthesis, power spectrum proportional to ``|k|^-(2H+2)``: fast
     but approximate (periodic, and its variogram bends away from the power law at both ends).
@@ -259,7 +259,7 @@ def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: str,
     ------
     ValueError
         For a model that is not a CFBS, for rho != 0 (eq 13's cross term is then not a valid
-        variogram, NOTES.md 2.2; ``method="mpd"`` realises rho as correlated draws), and for
+        variogram, docs/theory.md#rho-and-the-cross-term; ``method="mpd"`` realises rho as correlated draws), and for
         an explicit ``world_scale``.
     """
     if not isinstance(model, CFBS):
@@ -270,7 +270,8 @@ def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: str,
     if model.rho != 0.0:
         raise ValueError(
             f"method='exact' accepts rho = 0 only, got rho={model.rho!r}: for rho != 0 eq 13's cross term is not "
-            "a valid variogram (NOTES.md 2.2), so no exact field has it; method='mpd' realises rho as "
+            "a valid variogram (docs/theory.md#rho-and-the-cross-term), so no exact field has it; "
+            "method='mpd' realises rho as "
             "correlated Gaussian draws of the two 1-D processes"
         )
     _require_bounded(geometry, "exact")
@@ -289,7 +290,7 @@ def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: str,
 
 
 def stein_constants(hurst: float):
-    r"""(R, c0, c2, beta) of Stein's (2002) modified covariance for alpha = 2H (NOTES.md 2.8).
+    r"""(R, c0, c2, beta) of Stein's (2002) modified covariance for alpha = 2H (docs/theory.md#stein).
 
     R = 1 for H <= 0.75: beta = 0, c2 = alpha / 2, c0 = 1 - alpha / 2. Otherwise R = 2:
 
@@ -406,7 +407,7 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtyp
 
     .. math:: X(x) = Y(x) - Y(0) + \sqrt{2 c_2}\,(x_1 Z_1 + x_2 Z_2)
 
-    with independent normals Z1, Z2 (a linear term, NOTES.md 2.8) has
+    with independent normals Z1, Z2 (a linear term, docs/theory.md#stein) has
     :math:`\operatorname{Var}[X(x) - X(y)] = 2 |x - y|^{2H}` for every pair in the terrain.
     The heights are :math:`f = \sigma X / (\sqrt{2}\, (s L)^H)` (s the spacing, L the reference
     length in pixels), so that

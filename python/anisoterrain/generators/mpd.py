@@ -1,13 +1,13 @@
 """Random midpoint displacement generators: 2D nets for any model, and the CFBS's 1D pair.
 
 The Rust core does the subdivision; this module turns a model's increment variance into the
-displacement deviations it needs (NOTES.md 2.5): a new node M whose parents sit at offsets
+displacement deviations it needs (docs/theory.md#displacement-variance): a new node M whose parents sit at offsets
 a_1 .. a_n from it deviates from the parents' mean by
 
     Var[f(M) - mean_k f(M + a_k)] = (1/n) sum_k v(a_k) - (1/(2 n^2)) sum_{k != l} v(a_k - a_l),
 
 which is v(h/2) - v(h)/4 for the two ends of an edge h (eq 5 for fBm) and the diamond
-formula of NOTES.md 2.5 for the four corners of a square.
+formula of docs/theory.md#displacement-variance for the four corners of a square.
 """
 
 from __future__ import annotations
