@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import html
+import math
 import re
 from pathlib import Path
 
@@ -106,72 +107,258 @@ def _axis_hurst(block) -> dict:
     }
 
 
-def _discussion(results) -> list[str]:
-    ex = results["experiments"]
-    lines = []
-    fbs = [ex[n] for n in ("DEM1", "DEM2")]
-    lines.append(
-        "**FBS (DEM1, DEM2).** An isotropic FBS has the same H in every direction, so the model predicts "
-        f"V = {fbs[0]['V_predicted']:.3f} and {fbs[1]['V_predicted']:.3f}; any V measured on it is estimation "
-        f"noise and MPD artifact. We measure V = {fbs[0]['V_mean']:.3f} ± {fbs[0]['V_sd']:.3f} and "
-        f"{fbs[1]['V_mean']:.3f} ± {fbs[1]['V_sd']:.3f} over {fbs[0]['seeds']} seeds against the paper's "
-        f"{fbs[0]['V_paper']:.3f} and {fbs[1]['V_paper']:.3f}: both are far below T = {results['settings']['threshold']}, "
-        "so the verdict (isotropic) agrees. A single-seed V such as the paper's is one draw from a distribution whose "
-        "5-95 % range the table gives; "
-        + "; ".join(f"{n}'s {b['V_paper']:.3f} lies {_where(b)} that range" for n, b in zip(("DEM1", "DEM2"), fbs))
-        + ". A V above the range points to a noisier estimator than ours (fewer pairs or longer lags, which the "
-        "paper does not state) rather than to anisotropy. The triangle net's directional artifact "
-        "(docs/theory.md#triangle-net-artifact) shows "
-        "in the intercept C(theta) "
-        "(the polar C figures: larger along one diagonal), not in the slope-based V."
+#: How many standard errors a difference may reach and still count as "within the spread" (about 95 %).
+_SE_LIMIT = 2.0
+
+
+def _paper_verdict(block, threshold):
+    """The paper's verdict for a block with a paper V, or None."""
+    return None if block.get("V_paper") is None else block["V_paper"] > threshold
+
+
+def _verdict_clause(name, block, threshold) -> str:
+    """"DEM1 is judged isotropic, as the paper judges it" or the disagreement, from the mean V."""
+    ours = _verdict(block["anisotropic"])
+    paper = _paper_verdict(block, threshold)
+    if paper is None:
+        return f"{name} is judged {ours}"
+    if paper == block["anisotropic"]:
+        return f"{name} is judged {ours}, as in the paper"
+    return f"{name} is judged {ours}, unlike the paper, which judges it {_verdict(paper)}"
+
+
+def _against_threshold(block, threshold) -> str:
+    """Where the mean V lies against T, in seed standard deviations, and whether the 5-95 % range crosses T."""
+    gap = block["V_mean"] - threshold
+    side = "above" if gap > 0 else "below"
+    sd = block["V_sd"]
+    size = f"{abs(gap):.3f} {side} T" + (f" ({abs(gap) / sd:.1f} seed standard deviations)" if sd > 0 else "")
+    crosses = block["V_p05"] <= threshold <= block["V_p95"]
+    return size + (", and its 5-95 % range straddles T" if crosses else f", its whole 5-95 % range {side} T")
+
+
+def _standard_error(block) -> float:
+    """Standard error of the mean V over the block's seeds (0 for a single seed)."""
+    return block["V_sd"] / math.sqrt(block["seeds"]) if block["seeds"] > 1 else 0.0
+
+
+def _gap(diff, se, reference) -> tuple[bool, str]:
+    """(within the spread?, words) for a value ``diff`` away from ``reference``, with standard error ``se``."""
+    side = "above" if diff > 0 else "below"
+    if not (se > 0 and math.isfinite(se)):
+        return False, f"{abs(diff):.3f} {side} {reference} (a single seed: no spread to judge it by)"
+    k = abs(diff) / se
+    if k <= _SE_LIMIT:
+        return True, f"within {_SE_LIMIT:g} standard errors of {reference} ({k:.1f})"
+    return False, f"{abs(diff):.3f} {side} {reference} ({k:.1f} standard errors)"
+
+
+def _index(block, azimuth):
+    az = list(block["azimuth_deg"])
+    return az.index(azimuth) if azimuth in az else None
+
+
+def _diagonal_artifact(names, blocks) -> str:
+    """What C and H say at 45 and 135 degrees on the triangle-net runs (empty when they are not measured)."""
+    ratios, slopes, within = [], [], []
+    for name, b in zip(names, blocks):
+        i45, i135 = _index(b, 45.0), _index(b, 135.0)
+        if b.get("net") != "triangle" or i45 is None or i135 is None:
+            return ""
+        ratios.append(f"{b['C_mean'][i135] / b['C_mean'][i45]:.2f} ({name})")
+        diff = b["H_mean"][i45] - b["H_mean"][i135]
+        se = math.hypot(b["H_sd"][i45], b["H_sd"][i135]) / math.sqrt(b["seeds"]) if b["seeds"] > 1 else 0.0
+        ok, words = _gap(diff, se, "H(135°)")
+        mean_h = 0.5 * (b["H_mean"][i45] + b["H_mean"][i135])
+        slopes.append(f"{name}'s H(45°) is {words}, {100 * abs(diff) / mean_h:.0f} % of H")
+        within.append(ok)
+    text = (
+        " The triangle net's directional artifact (docs/theory.md#triangle-net-artifact) is a factor on the "
+        "increments along one diagonal, so it moves the intercept and not the slope: C(135°)/C(45°) = "
+        + " and ".join(ratios)
+        + " (1 without the artifact), while "
+        + "; ".join(slopes)
     )
-    for name in ("DEM3", "DEM4"):
-        b = ex[name]
-        rho0 = b.get("V_predicted_rho0")
-        axes = _axis_hurst(b)
-        text = (
-            f"**{name} ({b['label']}).** Eq 13 as the paper writes it (with its rho cross term) predicts "
-            f"V = {b['V_predicted']:.3f} at the estimator's lags; the generator realises rho only as a correlation of the "
-            f"two processes' draws (eq 13's cross term is not a valid variogram, "
-            "docs/theory.md#rho-and-the-cross-term), so its terrain follows the "
-            f"rho = 0 prediction, V = {_fmt(rho0)}. We measure V = {b['V_mean']:.3f} ± {b['V_sd']:.3f} "
-            f"(paper: {b['V_paper']:.3f}); the verdict is {_verdict(b['anisotropic'])}, as in the paper"
-            + _single_seed(b)
-            + " "
-            f"Along the axes the measured H is {axes['0']:.3f} at 0° and {axes['90']:.3f} at 90° against the model's "
-            f"{axes['p0']:.3f} and {axes['p90']:.3f}."
+    return text + (", so the slope-based V does not see it." if all(within) else ".")
+
+
+def _fbs_paragraph(ex, threshold) -> str:
+    names = [n for n in ("DEM1", "DEM2") if n in ex]
+    fbs = [ex[n] for n in names]
+    text = (
+        f"**FBS ({', '.join(names)}).** An isotropic FBS has the same H in every direction, so the model predicts "
+        + " and ".join(f"V = {b['V_predicted']:.3f}" for b in fbs)
+        + "; any V measured on it is estimation noise and MPD artifact. We measure "
+        + " and ".join(f"V = {b['V_mean']:.3f} ± {b['V_sd']:.3f}" for b in fbs)
+        + f" over {fbs[0]['seeds']} seeds against the paper's "
+        + " and ".join(_fmt(b["V_paper"]) for b in fbs)
+        + ". "
+        + "; ".join(f"{n}'s mean V is {_against_threshold(b, threshold)}" for n, b in zip(names, fbs))
+        + f" (T = {threshold}): "
+        + "; ".join(_verdict_clause(n, b, threshold) for n, b in zip(names, fbs))
+        + "."
+    )
+    with_paper = [(n, b) for n, b in zip(names, fbs) if b.get("V_paper") is not None]
+    if with_paper:
+        text += (
+            " A single-seed V such as the paper's is one draw from a distribution whose 5-95 % range the table "
+            "gives; "
+            + "; ".join(f"{n}'s {b['V_paper']:.3f} lies {_where(b)} that range" for n, b in with_paper)
+            + "."
         )
-        exact = ex.get(f"{name}-exact")
-        if exact is not None:
-            e_axes = _axis_hurst(exact)
+        if any(_where(b) == "above" for _, b in with_paper):
             text += (
-                f" The exact generator (rho = 0) gives {e_axes['0']:.3f} and {e_axes['90']:.3f} and V = "
-                f"{exact['V_mean']:.3f} ± {exact['V_sd']:.3f} against the predicted {exact['V_predicted']:.3f}: the "
-                "shortfall of MPD's V comes from 1D midpoint displacement itself, which is exact only at dyadic lags "
-                "between the nodes of a level and, averaged over all positions, pulls a low H toward 1/2."
+                " A V above the range points to a noisier estimator than ours (fewer pairs or longer lags, which "
+                "the paper does not state) rather than to anisotropy."
             )
-        lines.append(text)
-    lines.append(
+    return text + _diagonal_artifact(names, fbs)
+
+
+def _exact_sentence(b, exact) -> str:
+    """The exact generator against its prediction, and MPD's V against the exact generator's."""
+    e_axes = _axis_hurst(exact)
+    e_within, e_words = _gap(
+        exact["V_mean"] - exact["V_predicted"], _standard_error(exact), f"the predicted {exact['V_predicted']:.3f}"
+    )
+    text = (
+        f" The exact generator (rho = 0) gives H = {e_axes['0']:.3f} and {e_axes['90']:.3f} on the axes and "
+        f"V = {exact['V_mean']:.3f} ± {exact['V_sd']:.3f}, {e_words}"
+    )
+    diff = b["V_mean"] - exact["V_mean"]
+    m_within, m_words = _gap(diff, math.hypot(_standard_error(b), _standard_error(exact)), "the exact generator's")
+    text += f"; MPD's V is {m_words}."
+    if e_within and not m_within and diff < 0:
+        text += (
+            " That shortfall comes from 1D midpoint displacement itself, which is exact only between nodes adjacent "
+            "at some level and, averaged over all positions, pulls a low H toward 1/2 "
+            "(docs/theory.md#displacement-variance)."
+        )
+    return text
+
+
+def _cfbs_paragraph(name, b, ex, threshold) -> str:
+    rho0 = b.get("V_predicted_rho0")
+    axes = _axis_hurst(b)
+    text = f"**{name} ({b['label']}).** "
+    if rho0 is not None:
+        se = _standard_error(b)
+        _, words13 = _gap(b["V_mean"] - b["V_predicted"], se, "eq 13's prediction")
+        _, words0 = _gap(b["V_mean"] - rho0, se, "the rho = 0 one")
+        text += (
+            f"Eq 13 as the paper writes it (with its rho cross term) predicts V = {b['V_predicted']:.3f} at the "
+            "estimator's lags; the generator realises rho only as a correlation of the two processes' draws (eq 13's "
+            "cross term is not a valid variogram, docs/theory.md#rho-and-the-cross-term), for which the rho = 0 "
+            f"prediction is V = {rho0:.3f}. We measure V = {b['V_mean']:.3f} ± {b['V_sd']:.3f} "
+            f"(paper: {_fmt(b['V_paper'])}): {words13} and {words0}. "
+        )
+    else:
+        text += (
+            f"The model predicts V = {b['V_predicted']:.3f} at the estimator's lags; we measure "
+            f"V = {b['V_mean']:.3f} ± {b['V_sd']:.3f} (paper: {_fmt(b['V_paper'])}). "
+        )
+    text += (
+        f"Its mean V is {_against_threshold(b, threshold)}: {_verdict_clause(name, b, threshold)}"
+        + _single_seed(b)
+        + f" Along the axes the measured H is {axes['0']:.3f} at 0° and {axes['90']:.3f} at 90° against the "
+        f"model's {axes['p0']:.3f} and {axes['p90']:.3f}."
+    )
+    exact = ex.get(f"{name}-exact")
+    if exact is not None:
+        text += _exact_sentence(b, exact)
+    return text
+
+
+def _why_paragraph(ex) -> str:
+    """The reasons for the differences from the paper; (4) says what the exact generators' V shows."""
+    text = (
         "**Why the numbers differ from the paper's.** (1) The lag window: H(theta) of a CFBS depends on the lag "
         "(corrected eq 15, docs/theory.md#local-hurst-exponent and #finite-scale-anisotropy), so V depends on "
-        "which lags the fit uses, and the paper does not state "
-        "them; our lags are listed in results.json. (2) The weight p is not stated; we use 0.5. (3) The estimator: "
-        "lattice directions other than the axes and diagonals use multiples of a primitive vector close to the azimuth, "
-        "with its true length and direction. (4) MPD is approximate (not stationary, creases at the coarse grid); the "
-        "comparison table shows the other nets and the exact generators, whose V matches the model's prediction "
-        "without MPD's bias. (5) Seeds: the paper shows one terrain per DEM; we show the spread over seeds."
+        "which lags the fit uses, and the paper does not state them; our lags are listed in results.json. (2) The "
+        "weight p is not stated; we use 0.5. (3) The estimator: lattice directions other than the axes and "
+        "diagonals use multiples of a primitive vector close to the azimuth, with its true length and direction. "
+        "(4) MPD is approximate (not stationary, creases at the coarse grid)"
     )
-    effect = []
-    for name in ("DEM3", "DEM4"):
-        if f"{name}-rho0" in ex:
-            effect.append(
-                f"{name}: rho = 0.8 gives V = {ex[name]['V_mean']:.3f}, rho = 0 gives {ex[name + '-rho0']['V_mean']:.3f}"
+    exact = [(n, b) for n, b in ex.items() if b.get("method") in ("exact", "stein")]
+    if exact:
+        groups = {"within": [], "above": [], "below": []}
+        for n, b in exact:
+            within, _ = _gap(b["V_mean"] - b["V_predicted"], _standard_error(b), "the prediction")
+            key = "within" if within else ("above" if b["V_mean"] > b["V_predicted"] else "below")
+            groups[key].append(n)
+        parts = []
+        if groups["within"]:
+            parts.append(
+                f"within {_SE_LIMIT:g} standard errors of the model's prediction for " + ", ".join(groups["within"])
             )
-    if effect:
-        lines.append(
-            "**The effect of rho.** " + "; ".join(effect) + ". The correlated draws couple Bx(x) and By(y) only where "
-            "the two lattices' node indices coincide, so rho barely changes the directional exponents."
+        for side in ("above", "below"):
+            if groups[side]:
+                parts.append(f"{side} it for " + ", ".join(groups[side]))
+        text += "; the comparison table shows the other nets and the exact generators, whose V lies "
+        text += "; ".join(parts)
+        if any(abs(ex[n]["V_predicted"]) < 1e-9 for n in groups["above"]):
+            text += (
+                " (where the prediction is 0, a measured V, the range of noisy estimates over the directions, "
+                "always exceeds it: docs/theory.md#anisotropy-index)"
+            )
+    return text + ". (5) Seeds: the paper shows one terrain per DEM; we show the spread over seeds."
+
+
+def _rho_paragraph(ex) -> str:
+    """rho's effect on V against the seed-to-seed spread of the difference (the same seeds: paired)."""
+    effects, real, noise = [], [], []
+    for name in ("DEM3", "DEM4"):
+        if name not in ex or f"{name}-rho0" not in ex:
+            continue
+        b, b0 = ex[name], ex[f"{name}-rho0"]
+        diffs = [x - y for x, y in zip(b["V_seeds"], b0["V_seeds"])]
+        n = len(diffs)
+        diff = sum(diffs) / n
+        se = math.sqrt(sum((d - diff) ** 2 for d in diffs) / (n - 1) / n) if n > 1 else 0.0
+        if se > 0:
+            within = abs(diff) <= _SE_LIMIT * se
+            size = f"{abs(diff) / se:.1f} standard errors of the paired difference over {n} seeds"
+        else:
+            within, size = False, "a single seed: no spread to judge it by"
+        effects.append(
+            f"{name}: rho = {b['model'].get('rho', 0):g} gives V = {b['V_mean']:.3f}, rho = 0 gives "
+            f"{b0['V_mean']:.3f}, a change of {diff:+.3f} ({size})"
         )
+        (noise if within else real).append(name)
+    if not effects:
+        return ""
+    text = "**The effect of rho.** " + "; ".join(effects) + "."
+    if noise:
+        text += (
+            f" For {' and '.join(noise)} the change is within {_SE_LIMIT:g} standard errors: rho's effect on V is not "
+            "distinguishable from the seed-to-seed noise."
+        )
+    if real:
+        text += (
+            f" For {' and '.join(real)} rho changes V beyond {_SE_LIMIT:g} standard errors: the correlated draws "
+            "couple Bx and By where the two lattices' node indices are close (docs/theory.md#rho-and-the-cross-term), "
+            "and at the estimator's longest lags that coupling reaches enough pixels to move V"
+        )
+        predicted = [
+            f"{ex[n]['V_predicted'] - ex[n]['V_predicted_rho0']:+.3f} ({n})"
+            for n in real
+            if ex[n].get("V_predicted_rho0") is not None
+        ]
+        if predicted:
+            text += "; eq 13's cross term, which no field realises, would change it by " + " and ".join(predicted)
+        text += "."
+    return text
+
+
+def _discussion(results) -> list[str]:
+    """The discussion's paragraphs; every claim in them is computed from ``results``."""
+    ex = results["experiments"]
+    threshold = results["settings"]["threshold"]
+    lines = [_fbs_paragraph(ex, threshold)]
+    lines += [_cfbs_paragraph(name, ex[name], ex, threshold) for name in ("DEM3", "DEM4") if name in ex]
+    lines.append(_why_paragraph(ex))
+    rho = _rho_paragraph(ex)
+    if rho:
+        lines.append(rho)
     return lines
 
 
