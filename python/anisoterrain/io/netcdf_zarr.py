@@ -1,10 +1,25 @@
-"""NetCDF-4 (``.nc``, xarray with the h5netcdf engine) and Zarr (``.zarr``) stores.
+"""NetCDF-4 (``.nc``, xarray with the h5netcdf engine) and Zarr (``.zarr``) stores, CF-1.8.
 
-Both hold one variable (``height`` by default) with dims ``("y", "x")``, its coordinates in
-meters (``units`` attributes on them), rows in the order of increasing y exactly as
-:func:`anisoterrain.generate` returns them, and the generation attributes on the variable
-(``crs`` too when given). NetCDF attributes can only be strings, numbers and lists of
-numbers, so any other value is stored as JSON text. Zarr attributes are JSON already.
+Both hold one variable (``height`` by default) with dims ``("y", "x")`` and rows in the order
+of increasing y, exactly as :func:`anisoterrain.generate` returns them, laid out by the CF
+conventions so that GDAL, rioxarray and other CF readers place the grid:
+
+* global ``Conventions = "CF-1.8"``;
+* ``x`` and ``y`` with ``standard_name`` (``projection_x_coordinate`` / ``projection_y_coordinate``,
+  or ``longitude`` / ``latitude`` in a geographic CRS), ``long_name``, ``units`` and ``axis``;
+* with a CRS, a scalar grid-mapping variable ``spatial_ref`` named by the height's
+  ``grid_mapping`` attribute, holding the CF mapping parameters of :meth:`pyproj.crs.CRS.to_cf`
+  (``grid_mapping_name``, ellipsoid, projection parameters), ``crs_wkt`` and GDAL's
+  ``spatial_ref`` (the same WKT);
+* the height with ``units`` (``m`` unless its attributes say otherwise), ``standard_name =
+  surface_altitude`` and ``long_name``, and the generation attributes (``crs`` too), which
+  :func:`anisoterrain.regenerate` reads. NetCDF attributes can only be strings, numbers and
+  lists of numbers, so any other value is stored as JSON text; Zarr attributes are JSON already.
+
+The global attribute ``anisoterrain_cf_attributes`` names the height attributes the writer
+added for CF, so that reading gives back exactly the attributes that were written. Files
+written before these conventions (bare coordinates, a ``crs`` attribute) are read the same way;
+a file from another tool gets its CRS from its grid mapping's ``crs_wkt`` or ``spatial_ref``.
 
 Zarr is written in format 2 with consolidated metadata by default (read by every Zarr library,
 GDAL and ``xarray.open_zarr`` without a warning), chunked (1024 x 1024 by default), NaN where
@@ -14,12 +29,15 @@ it; :func:`read_zarr` returns a Dask-backed (lazy) DataArray.
 
 References
 ----------
-NetCDF Climate and Forecast (CF) Conventions 1.11; Zarr storage specification, version 2.
+NetCDF Climate and Forecast (CF) Metadata Conventions, version 1.8 (sections 4.1, 4.2, 5.6 and
+appendix F, grid mappings); GDAL netCDF driver, "Georeference"; Zarr storage specification,
+version 2.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import numbers
 
 import numpy as np
@@ -41,8 +59,6 @@ def _require(module, extra="dask"):
 
 
 def _netcdf_value(value):
-    import json
-
     if isinstance(value, (str, numbers.Real)) and not isinstance(value, bool):
         return value
     if (
@@ -54,9 +70,80 @@ def _netcdf_value(value):
     return json.dumps(value)
 
 
-def _dataset(raster):
-    """The one-variable Dataset of ``raster`` (attrs include ``crs`` when there is one)."""
-    return to_dataarray(raster).to_dataset(name=raster.name)
+#: The CF version the files follow; the grid-mapping variable's name (the one GDAL and rioxarray use).
+CONVENTIONS = "CF-1.8"
+GRID_MAPPING = "spatial_ref"
+#: Global attribute: the height attributes added for CF (space-separated), dropped on reading.
+CF_ADDED = "anisoterrain_cf_attributes"
+_HEIGHT_CF = {"units": "m", "standard_name": "surface_altitude", "long_name": "terrain height"}
+_CF_UNITS = {"metre": "m", "foot": "ft", "US survey foot": "US_survey_foot"}
+
+
+def _cf_crs(crs):
+    """A :class:`pyproj.crs.CRS` from any CRS text, or a ValueError naming it."""
+    pyproj = _require("pyproj")
+    try:
+        return pyproj.CRS.from_user_input(crs)
+    except pyproj.exceptions.CRSError as error:
+        raise ValueError(f"crs must be a coordinate reference system PROJ reads, got {crs!r} ({error})") from None
+
+
+def _grid_mapping_attrs(crs):
+    """The CF grid-mapping attributes of ``crs`` (``crs_wkt`` and GDAL's ``spatial_ref`` included)."""
+    attrs = {key: list(value) if isinstance(value, tuple) else value for key, value in crs.to_cf().items()}
+    attrs.setdefault("crs_wkt", crs.to_wkt())
+    attrs["spatial_ref"] = attrs["crs_wkt"]
+    attrs["long_name"] = crs.name
+    return attrs
+
+
+def _coordinate_attrs(crs):
+    """The CF attributes of ``x`` and ``y``: geographic degrees, or projected in the CRS's unit."""
+    if crs is not None and crs.is_geographic:
+        return (
+            {"standard_name": "longitude", "long_name": "longitude", "units": "degrees_east", "axis": "X"},
+            {"standard_name": "latitude", "long_name": "latitude", "units": "degrees_north", "axis": "Y"},
+        )
+    unit = "m"
+    if crs is not None and crs.axis_info:
+        unit = _CF_UNITS.get(crs.axis_info[0].unit_name, crs.axis_info[0].unit_name)
+    return (
+        {"standard_name": "projection_x_coordinate", "long_name": "x coordinate of projection", "units": unit,
+         "axis": "X"},
+        {"standard_name": "projection_y_coordinate", "long_name": "y coordinate of projection", "units": unit,
+         "axis": "Y"},
+    )
+
+
+def _dataset(raster, value=lambda v: v):
+    """The CF-1.8 Dataset of ``raster``: its variable, x and y, and the grid mapping when there is a CRS.
+
+    ``value`` converts each attribute of the height (``_netcdf_value`` for NetCDF).
+    """
+    from .. import __version__
+
+    crs = _cf_crs(raster.crs) if raster.crs else None
+    var = to_dataarray(raster)
+    attrs = plain_attrs(var.attrs)
+    added = {key: text for key, text in _HEIGHT_CF.items() if key not in attrs}
+    if crs is not None and "grid_mapping" not in attrs:
+        added["grid_mapping"] = GRID_MAPPING
+        var = var.assign_coords({GRID_MAPPING: ((), np.int32(0), _grid_mapping_attrs(crs))})
+    var.attrs = {key: value(item) for key, item in {**attrs, **added}.items()}
+    x_attrs, y_attrs = _coordinate_attrs(crs)
+    var = var.assign_coords(x=("x", var["x"].values, x_attrs), y=("y", var["y"].values, y_attrs))
+    ds = var.to_dataset(name=raster.name)
+    ds.attrs = {
+        "Conventions": CONVENTIONS,
+        "title": f"{raster.attrs.get('model', 'terrain')} {raster.name} written by anisoterrain",
+        "source": f"anisoterrain {__version__}",
+        CF_ADDED: " ".join(sorted(added)),
+    }
+    return ds
+
+
+#: Encoding that keeps ``_FillValue`` off the coordinates (CF 2.5.1: coordinates have no missing values).
+_COORD_ENCODING = {"x": {"_FillValue": None}, "y": {"_FillValue": None}}
 
 
 def write_netcdf(path, raster, *, force=False, complevel=4):
@@ -64,16 +151,15 @@ def write_netcdf(path, raster, *, force=False, complevel=4):
     _require("h5netcdf")
     if not (isinstance(complevel, int) and 0 <= complevel <= 9):
         raise ValueError(f"complevel must be an integer in [0, 9], got {complevel!r}")
-    ds = _dataset(raster)
-    var = ds[raster.name]
-    var.attrs = {key: _netcdf_value(value) for key, value in plain_attrs(var.attrs).items()}
-    encoding = {raster.name: {"zlib": True, "complevel": complevel} if complevel else {}}
+    ds = _dataset(raster, _netcdf_value)
+    encoding = {raster.name: {"zlib": True, "complevel": complevel} if complevel else {}, **_COORD_ENCODING}
     with atomic_outputs([path], force=force) as (tmp,):
         ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
 
 
 def _the_variable(ds, path):
-    """``height``, or the only 2D variable of ``ds``, with its dims named ("y", "x")."""
+    """``height``, or the only 2D variable of ``ds``, with its dims named ("y", "x") and its
+    attributes as written: the CF additions dropped, ``crs`` from the grid mapping if absent."""
     if "height" in ds.data_vars:
         var = ds["height"]
     else:
@@ -87,6 +173,15 @@ def _the_variable(ds, path):
         raise ValueError(f"{path}: variable {var.name!r} is not 2D (dims {var.dims})")
     if tuple(var.dims) != ("y", "x"):
         var = var.rename(dict(zip(var.dims, ("y", "x"), strict=True)))
+    mapping = var.attrs.get("grid_mapping", var.encoding.get("grid_mapping"))
+    added = str(ds.attrs.get(CF_ADDED, "grid_mapping")).split()
+    attrs = {key: value for key, value in var.attrs.items() if key not in added}
+    if "crs" not in attrs and mapping in ds.variables:
+        wkt = ds[mapping].attrs.get("crs_wkt", ds[mapping].attrs.get("spatial_ref"))
+        if wkt:
+            attrs["crs"] = str(wkt)
+    var = var.drop_vars([name for name in var.coords if name not in ("x", "y")]).copy(deep=False)
+    var.attrs = attrs
     return var
 
 
@@ -151,7 +246,7 @@ class ZarrWriter(WindowWriter):
             grid.shape, np.nan if self.dtype.kind == "f" else 0, dtype=self.dtype, chunks=self.chunks
         )
         template = dataclasses.replace(grid, heights=lazy)
-        encoding = {grid.name: {"chunks": self.chunks}}
+        encoding = {grid.name: {"chunks": self.chunks}, **_COORD_ENCODING}
         if self.dtype.kind == "f":
             encoding[grid.name]["_FillValue"] = np.nan
         _dataset(template).to_zarr(
