@@ -137,6 +137,7 @@ def _dataset(raster, value=lambda v: v):
         "Conventions": CONVENTIONS,
         "title": f"{raster.attrs.get('model', 'terrain')} {raster.name} written by anisoterrain",
         "source": f"anisoterrain {__version__}",
+        "history": f"written by anisoterrain {__version__}",
         CF_ADDED: " ".join(sorted(added)),
     }
     return ds
