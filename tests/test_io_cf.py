@@ -158,6 +158,17 @@ def test_rioxarray_reads_zarr(written):
     _check_rioxarray(xr.open_zarr(paths["zarr"])["height"], crs, dem)
 
 
+def test_zarr_format_3_has_the_same_layout(written, tmp_path):
+    crs, dem, paths = written
+    path = write_dem(tmp_path / "v3.zarr", dem, zarr_format=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no fallback from consolidated metadata either
+        back = read_dem(path)
+    _check_rioxarray(xr.open_zarr(path, consolidated=False)["height"], crs, dem)
+    np.testing.assert_array_equal(back.values, dem.values)
+    assert back.attrs["crs"] == crs
+
+
 def test_rioxarray_reads_the_geotiff_the_same(written):
     import rioxarray
 
@@ -214,14 +225,14 @@ def test_cogs_are_valid(written, tmp_path):
     from rio_cogeo.cogeo import cog_validate
 
     crs, dem, paths = written
-    valid, errors, _ = cog_validate(str(paths["cog"]), strict=True)
-    assert valid and not errors
+    valid, errors, notes = cog_validate(str(paths["cog"]), strict=True)
+    assert valid and not errors and not notes
     with open_raster_writer(
         tmp_path / "streamed.tif", (300, 260), pixel_size=2.0, crs=crs, cog=True, blocksize=64
     ) as writer:
         writer.write_window(0, 0, np.ones((300, 260), np.float32))
-    valid, errors, _ = cog_validate(str(tmp_path / "streamed.tif"), strict=True)
-    assert valid and not errors
+    valid, errors, notes = cog_validate(str(tmp_path / "streamed.tif"), strict=True)
+    assert valid and not errors and not notes
 
 
 def test_compliance_checker_finds_no_cf_error(written, tmp_path):
@@ -244,6 +255,17 @@ def test_compliance_checker_finds_no_cf_error(written, tmp_path):
 
 
 # ---------------------------------------------------------------- streaming, older files, other writers
+
+
+def test_coordinate_units_follow_the_crs_and_a_bad_crs_is_named(tmp_path):
+    heights = np.zeros((3, 4), np.float32)
+    path = write_dem(tmp_path / "ft.nc", heights, pixel_size=10.0, crs="EPSG:2263")  # NY Long Island, US feet
+    with xr.open_dataset(path) as ds:
+        assert ds["x"].attrs["units"] == ds["y"].attrs["units"] == "US_survey_foot"
+        assert ds["spatial_ref"].attrs["grid_mapping_name"] == "lambert_conformal_conic"
+    with pytest.raises(ValueError, match="crs must be a coordinate reference system PROJ reads, got 'EPSG:0'"):
+        write_dem(tmp_path / "bad.nc", heights, pixel_size=1.0, crs="EPSG:0")
+    assert not (tmp_path / "bad.nc").exists()
 
 
 def test_streamed_zarr_has_the_same_cf_layout(tmp_path):

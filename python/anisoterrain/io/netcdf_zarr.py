@@ -107,12 +107,9 @@ def _coordinate_attrs(crs):
     unit = "m"
     if crs is not None and crs.axis_info:
         unit = _CF_UNITS.get(crs.axis_info[0].unit_name, crs.axis_info[0].unit_name)
-    return (
-        {"standard_name": "projection_x_coordinate", "long_name": "x coordinate of projection", "units": unit,
-         "axis": "X"},
-        {"standard_name": "projection_y_coordinate", "long_name": "y coordinate of projection", "units": unit,
-         "axis": "Y"},
-    )
+    x = {"standard_name": "projection_x_coordinate", "long_name": "x coordinate of projection"}
+    y = {"standard_name": "projection_y_coordinate", "long_name": "y coordinate of projection"}
+    return {**x, "units": unit, "axis": "X"}, {**y, "units": unit, "axis": "Y"}
 
 
 def _dataset(raster, value=lambda v: v):
@@ -285,6 +282,9 @@ def read_zarr(path):
     """Open a Zarr store lazily into a :class:`Raster` whose heights are a Dask array."""
     import xarray as xr
 
+    from pathlib import Path
+
     _require("zarr")
-    ds = xr.open_zarr(path)
+    # Format 2 as written here has consolidated metadata (.zmetadata); format 3 is read without it.
+    ds = xr.open_zarr(path, consolidated=(Path(path) / ".zmetadata").exists())
     return _raster_from_xarray(_the_variable(ds, path))
