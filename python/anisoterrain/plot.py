@@ -21,7 +21,7 @@ from matplotlib.ticker import MaxNLocator
 
 from .analysis import DirectionalHurst, dem_grid
 
-__all__ = ["heightmap", "polar_hurst", "polar_c", "loglog_fit"]
+__all__ = ["heightmap", "polar_hurst", "polar_c", "loglog_fit", "sar_image", "sar_figure", "sar_db_limits"]
 
 
 def _extent(dem, values, transform):
@@ -301,4 +301,118 @@ def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
     ax.legend(fontsize="small")
     if title:
         ax.set_title(title)
+    return fig
+
+
+#: Colours (RGB in [0, 1]) of the SAR mask overlay by mask code: layover, shadow, both.
+SAR_MASK_COLOURS = {1: (1.0, 0.25, 0.2), 2: (0.2, 0.45, 1.0), 3: (0.85, 0.2, 0.9)}
+
+
+def _half_step_extent(values):
+    """(first, last) edges of pixels centred on the regular coordinates ``values``."""
+    values = np.asarray(values, dtype=np.float64)
+    step = float(values[1] - values[0]) if values.size > 1 else 1.0
+    return values[0] - step / 2, values[-1] + step / 2
+
+
+def _sar_display(ds):
+    """(dB image, mask, extent, x label, y label): range down the rows, azimuth across."""
+    db, mask = np.asarray(ds.intensity_db.values, dtype=np.float64), np.asarray(ds.mask.values)
+    if ds.attrs.get("geometry") == "slant":
+        across, down = _half_step_extent(ds["azimuth"].values), _half_step_extent(ds["range"].values)
+        return db.T, mask.T, [*across, down[1], down[0]], "azimuth (m)", "slant range (m)"
+    across, down = _half_step_extent(ds["x"].values), _half_step_extent(ds["y"].values)
+    return db, mask, [*across, down[1], down[0]], "x, azimuth (m)", "y, ground range (m)"
+
+
+def sar_db_limits(db, db_range=None):
+    """Grey-scale limits of a dB image: ``db_range``, or the 2nd and 98th percentiles.
+
+    Parameters
+    ----------
+    db : array_like
+        Intensities in dB (NaN ignored).
+    db_range : (float, float), optional
+        ``(low, high)`` with ``low < high``.
+
+    Returns
+    -------
+    (float, float)
+        ``(-30, 0)`` when no value is finite.
+    """
+    if db_range is not None:
+        low, high = (float(v) for v in db_range)
+        if not low < high:
+            raise ValueError(f"db_range must be (LOW, HIGH) with LOW < HIGH, got {low:g} {high:g}")
+        return low, high
+    db = np.asarray(db, dtype=np.float64)
+    finite = db[np.isfinite(db)]
+    if finite.size == 0:
+        return -30.0, 0.0
+    low, high = np.percentile(finite, [2, 98])
+    return float(low), float(max(high, low + 1e-6))
+
+
+def sar_image(ds, *, db_range=None, overlay=False):
+    """A simulated SAR image as an RGB picture: grey dB amplitude, the mask blended in if asked.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`anisoterrain.sar.simulate` (``intensity_db`` and ``mask``).
+    db_range : (float, float), optional
+        dB limits of the grey scale (default: the 2nd and 98th percentiles, :func:`sar_db_limits`).
+    overlay : bool
+        Blend :data:`SAR_MASK_COLOURS` half and half into the masked pixels (red layover, blue
+        shadow, magenta both).
+
+    Returns
+    -------
+    numpy.ndarray (rows, cols, 3) of uint8
+        Range down the rows (the sensor's side at the top) and azimuth across, in both
+        geometries (a slant image is transposed).
+    """
+    db, mask, _, _, _ = _sar_display(ds)
+    low, high = sar_db_limits(db, db_range)
+    grey = np.clip((np.nan_to_num(db, nan=low) - low) / (high - low), 0.0, 1.0)
+    rgb = np.repeat(grey[..., None], 3, axis=2)
+    if overlay:
+        for code, colour in SAR_MASK_COLOURS.items():
+            hit = mask == code
+            rgb[hit] = 0.5 * rgb[hit] + 0.5 * np.asarray(colour)
+    return np.rint(rgb * 255).astype(np.uint8)
+
+
+def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
+    """The DEM (:func:`heightmap`) beside its simulated SAR image (:func:`sar_image`).
+
+    Both panels show range down and azimuth across: the heightmap's y axis is turned so that
+    its rows run the way the image's do.
+
+    Parameters
+    ----------
+    dem : xarray.DataArray
+        The DEM that was simulated.
+    ds : xarray.Dataset
+        Its image from :func:`anisoterrain.sar.simulate`.
+    db_range, overlay
+        As in :func:`sar_image`.
+    figsize : (float, float)
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = Figure(figsize=figsize, layout="constrained")
+    left, right = fig.subplots(1, 2)
+    heightmap(dem, ax=left, title="DEM")
+    left.invert_yaxis()
+    db, _, extent, xlabel, ylabel = _sar_display(ds)
+    slant = ds.attrs.get("geometry") == "slant"
+    right.imshow(sar_image(ds, db_range=db_range, overlay=overlay), extent=extent, interpolation="nearest",
+                 aspect="auto" if slant else "equal")
+    right.set(xlabel=xlabel, ylabel=ylabel)
+    low, high = sar_db_limits(db, db_range)
+    right.set_title(f"SAR {ds.attrs.get('radiometry')} ({low:.0f} to {high:.0f} dB), "
+                    f"incidence {ds.attrs.get('incidence_deg', float('nan')):g} deg")
     return fig

@@ -20,40 +20,41 @@ def report_files(paper_experiments) -> list[str]:
     return names + ["report.md", "report.html"]
 
 
-def _write_atomic(path, write):
-    """``write(temporary_path)``, then rename into place (replacing an older file)."""
-    from .io._atomic import atomic_outputs
+def _write_together(writers, force):
+    """``{path: write(temporary_path)}``: every file lands, or none (:func:`anisoterrain.io.atomic_outputs`)."""
+    from .io import atomic_outputs
 
-    with atomic_outputs([path], force=True) as (tmp,):
-        write(tmp)
-
-
-def _save(fig, path):
-    _write_atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=72, bbox_inches="tight"))
-    return path.name
+    with atomic_outputs(list(writers), force=force) as temps:
+        for write, tmp in zip(writers.values(), temps, strict=True):
+            write(tmp)
 
 
-def write_figures(out: Path, measured: dict, paper_experiments) -> dict:
-    """Heightmaps (the paper's Fig 2, 4), polar plots of H (Fig 3, 5) and of C per DEM."""
+def _png_writer(fig):
+    return lambda tmp: fig.savefig(tmp, format="png", dpi=72, bbox_inches="tight")
+
+
+def write_figures(out: Path, measured: dict, paper_experiments, *, force: bool = False) -> dict:
+    """Heightmaps (the paper's Fig 2, 4), polar plots of H (Fig 3, 5) and of C per DEM.
+
+    All the PNGs land together; existing ones are refused unless ``force``. Returns
+    ``{DEM name: {kind: file name}}``.
+    """
     from . import plot
 
-    figures = {}
+    figures, writers = {}, {}
     for exp in paper_experiments:
         m = measured[exp.name]
-        files = {}
-        png = {kind: out / f"{exp.name}_{suffix}.png" for kind, suffix in FIGURES.items()}
-        files["heightmap"] = _save(plot.heightmap(m.first_dem, title=f"{exp.name}: {exp.label}"), png["heightmap"])
-        files["polar_hurst"] = _save(
-            plot.polar_hurst(
-                m.azimuth,
-                m.hurst,
-                predicted=m.predicted,
-                title=f"{exp.name}: H(azimuth), {len(m.V)} seeds",
+        drawn = {
+            "heightmap": plot.heightmap(m.first_dem, title=f"{exp.name}: {exp.label}"),
+            "polar_hurst": plot.polar_hurst(
+                m.azimuth, m.hurst, predicted=m.predicted, title=f"{exp.name}: H(azimuth), {len(m.V)} seeds"
             ),
-            png["polar_hurst"],
-        )
-        files["polar_C"] = _save(plot.polar_c(m.azimuth, m.C, title=f"{exp.name}: C(azimuth)"), png["polar_C"])
+            "polar_C": plot.polar_c(m.azimuth, m.C, title=f"{exp.name}: C(azimuth)"),
+        }
+        files = {kind: f"{exp.name}_{FIGURES[kind]}.png" for kind in drawn}
+        writers.update({Path(out) / files[kind]: _png_writer(fig) for kind, fig in drawn.items()})
         figures[exp.name] = files
+    _write_together(writers, force)
     return figures
 
 
@@ -172,8 +173,11 @@ def _discussion(results) -> list[str]:
     return lines
 
 
-def write_report(out: Path, results: dict, figures: dict) -> None:
-    """``report.md`` and a self-contained ``report.html`` (figures embedded)."""
+def write_report(out: Path, results: dict, figures: dict, *, force: bool = False) -> None:
+    """``report.md`` and a self-contained ``report.html`` (the figures in ``out`` embedded).
+
+    Both land together; existing ones are refused unless ``force``.
+    """
     ex = results["experiments"]
     s = results["settings"]
     md = [
@@ -206,9 +210,9 @@ def write_report(out: Path, results: dict, figures: dict) -> None:
     for name, files in figures.items():
         md += [f"### {name}", "", f"![{name} heightmap]({files['heightmap']})", f"![{name} H(azimuth)]({files['polar_hurst']})", f"![{name} C(azimuth)]({files['polar_C']})", ""]
     text = "\n".join(md) + "\n"
-    page = _to_html(text, out)
-    _write_atomic(out / "report.md", lambda tmp: tmp.write_text(text))
-    _write_atomic(out / "report.html", lambda tmp: tmp.write_text(page))
+    page = _to_html(text, Path(out))
+    _write_together({Path(out) / "report.md": lambda tmp: tmp.write_text(text),
+                     Path(out) / "report.html": lambda tmp: tmp.write_text(page)}, force)
 
 
 def _to_html(markdown_text: str, folder: Path) -> str:

@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -23,6 +22,9 @@ __all__ = ["Experiment", "PAPER_EXPERIMENTS", "comparison_experiments", "measure
 
 #: The paper's anisotropy threshold T (eq 18).
 THRESHOLD = 0.5
+
+#: The file of every number :func:`reproduce` measures.
+RESULTS = "results.json"
 
 
 @dataclass(frozen=True)
@@ -165,55 +167,73 @@ def measure(experiment, seeds, *, size=1024, pixel_size=2.0, directions=24, on_s
 def reproduce(out_dir, *, seeds=20, size=1024, pixel_size=2.0, compare=True, progress=True, force=False):
     """Run the paper's experiments and write DEMs, figures, results.json and the report.
 
+    Every output lands together when the whole run succeeds (:func:`anisoterrain.io.atomic_folder`):
+    an error or an interrupt at any point leaves none of them and no temporary file.
+
     Parameters
     ----------
     out_dir : path
-        Output folder (created). Existing outputs are refused unless ``force``.
+        Output folder (created; its parent must exist). Existing outputs are refused before any
+        work unless ``force``; other files in it are left alone.
     seeds : int
         Seeds 0 .. seeds - 1 for every experiment.
     size : int
         Points per side (the paper's 1024).
+    pixel_size : float
+        Point spacing in meters.
     compare : bool
         Also measure the other nets, the exact generators and rho = 0.
+    progress : bool
+        A progress bar on stderr.
+    force : bool
+        Replace existing outputs.
 
     Returns
     -------
     dict
         The contents of ``results.json``.
     """
-    import sys
+    from .io import atomic_folder
+    from .report import report_files
 
-    from tqdm.auto import tqdm
+    _check_settings(seeds, size, pixel_size)
+    names = [f"{exp.name}.tif" for exp in PAPER_EXPERIMENTS] + [RESULTS] + report_files(PAPER_EXPERIMENTS)
+    experiments = PAPER_EXPERIMENTS + (comparison_experiments() if compare else ())
+    with atomic_folder(out_dir, names=names, force=force) as stage:
+        measured = _measure_all(experiments, seeds, size, pixel_size, progress)
+        results = _results(measured, seeds, size, pixel_size)
+        _write_outputs(stage, measured, results)
+    return results
 
-    from . import __version__
-    from .io import write_dem
-    from .report import write_figures, write_report
 
+def _check_settings(seeds, size, pixel_size):
     if not (isinstance(seeds, int) and seeds >= 1):
         raise ValueError(f"seeds must be an integer >= 1, got {seeds!r}")
     if not (isinstance(size, int) and size >= 65):
         raise ValueError(f"size must be an integer >= 65 (the estimator needs room for its lags), got {size!r}")
     if not (isinstance(pixel_size, (int, float)) and math.isfinite(pixel_size) and pixel_size > 0):
         raise ValueError(f"pixel_size must be a number > 0, got {pixel_size!r}")
-    out = Path(out_dir)
-    # Every output, checked before any work: nothing is overwritten without force.
-    from .report import report_files
 
-    targets = [out / f"{exp.name}.tif" for exp in PAPER_EXPERIMENTS] + [out / "results.json"]
-    targets += [out / name for name in report_files(PAPER_EXPERIMENTS)]
-    existing = [t for t in targets if t.exists()]
-    if existing and not force:
-        raise FileExistsError(f"{existing[0]} exists (use force=True / --force to overwrite)")
-    out.mkdir(parents=True, exist_ok=True)
-    experiments = PAPER_EXPERIMENTS + (comparison_experiments() if compare else ())
-    seed_list = list(range(seeds))
+
+def _measure_all(experiments, seeds, size, pixel_size, progress):
+    """{name: Measured} of every experiment over seeds 0 .. seeds - 1."""
+    import sys
+
+    from tqdm.auto import tqdm
+
     measured = {}
-    with tqdm(total=len(experiments) * seeds, desc="reproduce", unit="DEM", file=sys.stderr, disable=not progress, leave=False) as bar:
+    total = len(experiments) * seeds
+    with tqdm(total=total, desc="reproduce", unit="DEM", file=sys.stderr, disable=not progress, leave=False) as bar:
         for exp in experiments:
-            measured[exp.name] = measure(exp, seed_list, size=size, pixel_size=pixel_size, on_seed=lambda: bar.update(1))
-    for exp in PAPER_EXPERIMENTS:
-        write_dem(out / f"{exp.name}.tif", measured[exp.name].first_dem, force=force)
-    results = {
+            measured[exp.name] = measure(exp, range(seeds), size=size, pixel_size=pixel_size, on_seed=lambda: bar.update(1))
+    return measured
+
+
+def _results(measured, seeds, size, pixel_size):
+    """The contents of results.json."""
+    from . import __version__
+
+    return {
         "settings": {
             "seeds": seeds,
             "size": size,
@@ -226,10 +246,15 @@ def reproduce(out_dir, *, seeds=20, size=1024, pixel_size=2.0, compare=True, pro
         },
         "experiments": {name: m.summary() for name, m in measured.items()},
     }
-    from .io._atomic import atomic_outputs
 
-    figures = write_figures(out, measured, PAPER_EXPERIMENTS)
-    with atomic_outputs([out / "results.json"], force=force) as (tmp,):
-        tmp.write_text(json.dumps(results, indent=1))
-    write_report(out, results, figures)
-    return results
+
+def _write_outputs(folder, measured, results):
+    """The first seed's DEMs, results.json, the figures and the report, into ``folder``."""
+    from .io import write_dem
+    from .report import write_figures, write_report
+
+    for exp in PAPER_EXPERIMENTS:
+        write_dem(folder / f"{exp.name}.tif", measured[exp.name].first_dem)
+    (folder / RESULTS).write_text(json.dumps(results, indent=1))
+    figures = write_figures(folder, measured, PAPER_EXPERIMENTS)
+    write_report(folder, results, figures)

@@ -9,15 +9,12 @@ of identical nodes (the layout game engines expect: Unity's 2^n + 1 sizes, Unrea
 from __future__ import annotations
 
 import json
-import os
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
 from .generate import generate
 
-__all__ = ["tile_windows", "write_tiles", "UNREAL_SIZES"]
+__all__ = ["tile_windows", "mosaic_shape", "write_tiles", "UNREAL_SIZES"]
 
 #: Unreal Engine's recommended landscape sizes (points per side).
 UNREAL_SIZES = (1009, 2017, 4033, 8129)
@@ -25,6 +22,9 @@ UNREAL_SIZES = (1009, 2017, 4033, 8129)
 #: Formats that quantise heights: every tile of a mosaic must use the same height range, or
 #: the counts differ at the seams (game engines import them with one scale for all tiles).
 QUANTISED = ("png", "r16")
+
+#: The name of the index file beside the tiles.
+INDEX = "index.json"
 
 
 def tile_windows(tile, grid):
@@ -39,19 +39,37 @@ def tile_windows(tile, grid):
     return {(i, j): (i * step, j * step, tile, tile) for i in range(rows) for j in range(cols)}
 
 
+def mosaic_shape(tile, grid):
+    """(rows, cols) of the whole mosaic of a ``grid`` of ``tile``-point tiles (shared edges)."""
+    rows, cols = (int(v) for v in grid)
+    return rows * (tile - 1) + 1, cols * (tile - 1) + 1
+
+
 def write_tiles(model, out_dir, *, tile, grid, seed, fmt="tif", force=False, progress=False, pixel_size=2.0, write_options=None, **kwargs):
     """Write a grid of seamless tiles and ``index.json`` describing their placement.
+
+    The tiles and the index land together (:func:`anisoterrain.io.atomic_folder`): a failure
+    part way (an error, an interrupt) leaves no tile, no index and no temporary file.
 
     Parameters
     ----------
     model : Model
     out_dir : path
-        Folder for ``tile_R_C.EXT`` files (R, C: the grid position) and ``index.json``.
+        Folder for ``tile_R_C.EXT`` files (R, C: the grid position) and ``index.json``; its
+        parent must exist. Other files in it are left alone.
     tile : int
         Points per tile side.
     grid : (rows, cols)
+    seed : int
     fmt : str
         Extension of the tile files (any format of :mod:`anisoterrain.io`).
+    force : bool
+        Replace existing tiles and index; otherwise they raise :class:`FileExistsError` before
+        any work.
+    progress : bool
+        A progress bar on stderr.
+    pixel_size : float
+        Point spacing in meters.
     write_options : dict, optional
         Passed to :func:`anisoterrain.io.write_dem` (e.g. ``crs``).
     kwargs
@@ -64,66 +82,84 @@ def write_tiles(model, out_dir, *, tile, grid, seed, fmt="tif", force=False, pro
     dict
         The index.
     """
+    from .io import atomic_folder, format_for
+
+    if kwargs.pop("relief", None) is not None:
+        raise ValueError("relief rescales each tile by its own range and would break the seams; scale sigma instead")
+    windows = tile_windows(tile, grid)
+    ext = fmt.lstrip(".")
+    format_for(f"tile.{ext}")
+    names = {position: f"tile_{position[0]}_{position[1]}.{ext}" for position in windows}
+    shape = mosaic_shape(tile, grid)
+
+    def part(window):
+        return generate(model, shape, seed=seed, window=window, pixel_size=pixel_size, **kwargs)
+
+    options = dict(write_options or {})
+    quantised = ext.lower() in QUANTISED
+    with atomic_folder(out_dir, names=[*names.values(), INDEX], force=force) as stage:
+        with _progress_bar((2 if quantised else 1) * len(windows), progress) as bar:
+            if quantised:
+                options["height_range"] = _height_range(part, windows.values(), bar)
+            entries, attrs = _write_parts(stage, part, windows, names, options, bar)
+        index = _index(tile, grid, shape, pixel_size, seed, options.get("height_range"), attrs, entries)
+        (stage / INDEX).write_text(json.dumps(index, indent=1))
+    return index
+
+
+def _progress_bar(total, progress):
     import sys
 
     from tqdm.auto import tqdm
 
-    from .io import format_for, write_dem
+    return tqdm(total=total, desc="tiles", unit="tile", file=sys.stderr, disable=not progress, leave=False)
 
-    if kwargs.get("relief") is not None:
-        raise ValueError("relief rescales each tile by its own range and would break the seams; scale sigma instead")
-    kwargs.pop("relief", None)
-    windows = tile_windows(tile, grid)
-    rows, cols = (int(v) for v in grid)
-    shape = (rows * (tile - 1) + 1, cols * (tile - 1) + 1)
-    out = Path(out_dir)
-    ext = fmt.lstrip(".")
-    format_for(f"tile.{ext}")
-    index_path = out / "index.json"
-    if index_path.exists() and not force:
-        raise FileExistsError(f"{index_path} exists (use --force to overwrite)")
-    out.mkdir(parents=True, exist_ok=True)
-    options = dict(write_options or {})
-    quantised = ext.lower() in QUANTISED
-    entries = []
-    passes = 2 if quantised else 1
-    with tqdm(total=passes * len(windows), desc="tiles", unit="tile", file=sys.stderr, disable=not progress, leave=False) as bar:
-        if quantised:
-            # First pass: the mosaic's height range, shared by every tile's counts.
-            lo, hi = np.inf, -np.inf
-            for window in windows.values():
-                part = generate(model, shape, seed=seed, window=window, pixel_size=pixel_size, **kwargs).values
-                lo, hi = min(lo, float(np.nanmin(part))), max(hi, float(np.nanmax(part)))
-                bar.update(1)
-            options["height_range"] = (lo, hi)
-        for (i, j), window in windows.items():
-            dem = generate(model, shape, seed=seed, window=window, pixel_size=pixel_size, **kwargs)
-            name = f"tile_{i}_{j}.{ext}"
-            write_dem(out / name, dem, force=force, **options)
-            entries.append(
-                {
-                    "file": name,
-                    "row": i,
-                    "col": j,
-                    "pixel_offset": [window[0], window[1]],
-                    "origin_m": [float(dem.x[0]), float(dem.y[0])],
-                    "size": [tile, tile],
-                }
-            )
-            bar.update(1)
-    index = {
+
+def _height_range(part, windows, bar):
+    """The mosaic's (lowest, highest) height, one tile at a time: every quantised tile shares it."""
+    lo, hi = np.inf, -np.inf
+    for window in windows:
+        values = part(window).values
+        lo, hi = min(lo, float(np.nanmin(values))), max(hi, float(np.nanmax(values)))
+        bar.update(1)
+    return lo, hi
+
+
+def _write_parts(folder, part, windows, names, options, bar):
+    """Generate and write each tile into ``folder``; (index entries, the generation attrs)."""
+    from .io import write_dem
+
+    entries, dem = [], None
+    for (i, j), window in windows.items():
+        dem = part(window)
+        write_dem(folder / names[(i, j)], dem, **options)
+        entries.append(_entry(names[(i, j)], i, j, window, dem))
+        bar.update(1)
+    return entries, {k: v for k, v in dem.attrs.items() if k != "window"}
+
+
+def _entry(name, i, j, window, dem):
+    """The index entry of tile (i, j)."""
+    return {
+        "file": name,
+        "row": i,
+        "col": j,
+        "pixel_offset": [window[0], window[1]],
+        "origin_m": [float(dem.x[0]), float(dem.y[0])],
+        "size": [window[2], window[3]],
+    }
+
+
+def _index(tile, grid, shape, pixel_size, seed, height_range, attrs, entries):
+    """The contents of ``index.json``."""
+    return {
         "tile": tile,
-        "height_range": list(options["height_range"]) if quantised else None,
-        "grid": [rows, cols],
+        "height_range": list(height_range) if height_range is not None else None,
+        "grid": [int(v) for v in grid],
         "overlap": 1,
         "mosaic_shape": list(shape),
         "pixel_size": float(pixel_size),
         "seed": int(seed),
-        "generation": {k: v for k, v in dem.attrs.items() if k not in ("window",)},
+        "generation": attrs,
         "tiles": entries,
     }
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=".index-", suffix=".json")
-    with os.fdopen(fd, "w") as handle:
-        json.dump(index, handle, indent=1)
-    os.replace(tmp, index_path)
-    return index

@@ -1,31 +1,85 @@
-"""Options and helpers shared by the subcommands (after rasterio's ``rio/options.py``)."""
+"""Options and helpers shared by the subcommands (after rasterio's ``rio/options.py``).
+
+Each shared option is declared here once, with one type: sizes (:data:`SIZE`, :data:`TILE_SIDE`,
+Unreal's names from :data:`anisoterrain.tiles.UNREAL_SIZES`), lengths in meters
+(:data:`METERS`, e.g. :func:`pixel_size_option`), the seed, the output, ``--force`` and
+``--quiet``; the terrain options of ``generate`` and ``tiles`` (:data:`terrain_options`,
+:data:`fbs_options`, :data:`cfbs_options`) and the models they build (:func:`fbs_model`,
+:func:`cfbs_model`); and the one way a command reads a DEM argument (:func:`read_dem_argument`).
+"""
 
 from __future__ import annotations
 
 import contextlib
 import re
 import sys
+from pathlib import Path
 
 import click
 
-#: Terrain sizes by name: Unreal Engine's recommended landscape sizes.
-NAMED_SIZES = {"unreal-1009": 1009, "unreal-2017": 2017, "unreal-4033": 4033, "unreal-8129": 8129}
+
+def option_group(*options):
+    """One decorator applying ``options`` in the order listed (the first is the first in --help)."""
+
+    def decorate(command):
+        for option in reversed(options):
+            command = option(command)
+        return command
+
+    return decorate
 
 
-def parse_size(value, param_hint="--size"):
-    """``N`` or ``ROWSxCOLS`` -> (rows, cols)."""
-    text = str(value).strip().lower()
-    if text in NAMED_SIZES:
-        n = NAMED_SIZES[text]
-        return n, n
-    match = re.fullmatch(r"(\d+)(?:x(\d+))?", text)
-    if not match:
-        raise click.BadParameter(f"expected N or ROWSxCOLS, got {value!r}", param_hint=param_hint)
-    rows = int(match.group(1))
-    cols = int(match.group(2) or rows)
-    if rows < 2 or cols < 2:
-        raise click.BadParameter(f"must be at least 2x2, got {value!r}", param_hint=param_hint)
-    return rows, cols
+class Meters(click.ParamType):
+    """A finite length > 0 in meters."""
+
+    name = "meters"
+
+    def convert(self, value, param, ctx):
+        from .._validate import check_positive
+
+        name = param.name if param is not None else "value"
+        try:
+            return check_positive(name, float(value), " (meters)")
+        except (TypeError, ValueError):
+            self.fail(f"{name} must be a finite number > 0 (meters), got {value!r}", param, ctx)
+
+
+class Size(click.ParamType):
+    """``N``, ``ROWSxCOLS`` or an Unreal name (``unreal-2017``) as (rows, cols); with
+    ``square=True`` only ``N`` or a name, as one int."""
+
+    def __init__(self, square=False):
+        self.square = square
+        self.name = "side" if square else "size"
+
+    def convert(self, value, param, ctx):
+        from ..tiles import UNREAL_SIZES
+
+        if isinstance(value, (int, tuple)):
+            return value
+        text = str(value).strip().lower()
+        named = {f"unreal-{n}": n for n in UNREAL_SIZES}
+        if text in named:
+            return named[text] if self.square else (named[text], named[text])
+        match = re.fullmatch(r"(\d+)" if self.square else r"(\d+)(?:x(\d+))?", text)
+        shape = (int(match.group(1)), int(match.group(match.lastindex))) if match else None
+        if shape is None or min(shape) < 2:
+            what = "N >= 2" if self.square else "N or ROWSxCOLS (at least 2x2)"
+            self.fail(f"expected {what} or one of {', '.join(named)}, got {value!r}", param, ctx)
+        return shape[0] if self.square else shape
+
+
+#: Lengths in meters (finite, > 0).
+METERS = Meters()
+#: A terrain's size: N, ROWSxCOLS or an Unreal name -> (rows, cols).
+SIZE = Size()
+#: A square tile's side: N or an Unreal name -> int.
+TILE_SIDE = Size(square=True)
+
+
+def pixel_size_option(default=None, help="Point spacing in meters."):
+    """``--pixel-size`` in meters (:data:`METERS`)."""
+    return click.option("--pixel-size", type=METERS, default=default, show_default=default is not None, help=help)
 
 
 def output_option(required=True):
@@ -42,14 +96,111 @@ def output_option(required=True):
 force_option = click.option("--force", is_flag=True, help="Overwrite an existing output.")
 quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
 seed_option = click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True, help="Random seed.")
+threads_option = click.option("--threads", type=click.IntRange(min=1), default=None,
+                              help="Worker threads (all cores by default).")
+
+#: Options every terrain command shares (generate fbs/cfbs, tiles fbs/cfbs).
+terrain_options = option_group(
+    seed_option,
+    pixel_size_option(2.0),
+    click.option("--reference-length", type=METERS, default=None, help="Models' reference length L in meters."),
+    click.option("--world-scale", type=int, default=None,
+                 help="Coarsest MPD spacing in pixels (a power of two): one unbounded world per seed."),
+    click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True),
+    click.option("--crs", default=None, help="Coordinate reference system for GeoTIFF output, e.g. EPSG:32633."),
+    threads_option,
+)
+
+#: FBS model options (shared by `generate fbs` and `tiles fbs`).
+fbs_options = option_group(
+    click.option("--hurst", type=float, required=True, help="Hurst exponent H in (0, 1); D = 3 - H."),
+    click.option("--sigma", type=float, default=1.0, show_default=True, help="Increment deviation at lag L, meters."),
+    click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle", show_default=True),
+    click.option("--method", type=click.Choice(["mpd", "stein", "spectral"]), default="mpd", show_default=True),
+)
+
+#: CFBS model options (shared by `generate cfbs` and `tiles cfbs`).
+cfbs_options = option_group(
+    click.option("--hx", type=float, required=True, help="Hurst exponent along the model's x axis."),
+    click.option("--hy", type=float, required=True, help="Hurst exponent along the model's y axis."),
+    click.option("--sigma-x", type=float, default=1.0, show_default=True),
+    click.option("--sigma-y", type=float, default=1.0, show_default=True),
+    click.option("--p", "p", type=float, default=0.5, show_default=True, help="Weight of the x process, [0, 1]."),
+    click.option("--rho", type=float, default=0.0, show_default=True, help="Correlation of the processes' draws, [-1, 1]."),
+    click.option("--azimuth", type=float, default=0.0, show_default=True,
+                 help="Direction of the model's x axis, degrees CCW from the grid's x."),
+    click.option("--method", type=click.Choice(["mpd", "exact"]), default="mpd", show_default=True),
+)
 
 
-def check_output(path, force):
-    """Refuse to overwrite an existing output unless --force."""
-    from pathlib import Path
+def fbs_model(opts):
+    """(model, method, net) from the FBS options; pops them from ``opts``."""
+    from ..models import FBS
 
-    if Path(path).exists() and not force:
-        raise click.BadParameter(f"{path} exists (use --force to overwrite)", param_hint="--output")
+    model = _model(FBS, hurst=("--hurst", opts.pop("hurst")), sigma=("--sigma", opts.pop("sigma")))
+    return model, opts.pop("method"), opts.pop("net")
+
+
+def cfbs_model(opts):
+    """(model, method, net) from the CFBS options; pops them from ``opts``."""
+    from ..models import CFBS
+
+    names = ("hx", "hy", "sigma_x", "sigma_y", "p", "rho", "azimuth")
+    model = _model(CFBS, **{n: ("--" + n.replace("_", "-"), opts.pop(n)) for n in names})
+    return model, opts.pop("method"), "triangle"
+
+
+def _model(cls, **params):
+    """Build a model; a bad parameter becomes a BadParameter naming its option."""
+    values = {name: value for name, (_, value) in params.items()}
+    try:
+        return cls(**values)
+    except ValueError as err:
+        message = str(err)
+        for name, (hint, _) in params.items():
+            if message.startswith(name + " "):
+                raise click.BadParameter(message, param_hint=hint) from None
+        raise
+
+
+def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size"):
+    """The DEM file at ``path`` as a DataArray (:func:`anisoterrain.io.read_dem`), for a command.
+
+    A ``.npy`` without its sidecar needs ``pixel_size``; a given ``pixel_size`` replaces the
+    file's spacing (coordinates from 0). A DEM in a geographic CRS (degrees) is refused.
+    """
+    import numpy as np
+    import xarray as xr
+
+    from ..io import read_dem
+
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no such DEM file: {path}")
+    if path.is_dir() and path.suffix.lower() != ".zarr":
+        raise IsADirectoryError(f"the DEM {path} is a folder, not a file")
+    if path.suffix.lower() == ".npy" and pixel_size is None and not Path(f"{path}.json").exists():
+        raise click.BadParameter(f"{path.name} has no sidecar {path.name}.json with its spacing: give --pixel-size",
+                                 param_hint=param_hint)
+    try:
+        dem = read_dem(path)
+    except (OSError, RuntimeError) as err:  # rasterio and NumPy errors on unreadable files
+        raise ValueError(f"cannot read the DEM {path}: {err}") from None
+    if dem.attrs.get("crs"):
+        from rasterio.crs import CRS
+        from rasterio.errors import CRSError
+
+        try:
+            geographic = CRS.from_user_input(dem.attrs["crs"]).is_geographic
+        except CRSError:
+            geographic = False
+        if geographic:
+            raise ValueError(f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters")
+    if pixel_size is not None:
+        rows, cols = dem.shape
+        coords = {"y": np.arange(rows) * pixel_size, "x": np.arange(cols) * pixel_size}
+        dem = xr.DataArray(np.asarray(dem.values), dims=("y", "x"), coords=coords, attrs=dict(dem.attrs, pixel_size=pixel_size))
+    return dem
 
 
 @contextlib.contextmanager

@@ -19,8 +19,27 @@ coordinates in meters with y increasing with the row index (as :func:`anisoterra
 makes them), missing heights as NaN, and attributes (the generation parameters, ``pixel_size``,
 ``crs`` when known). Formats stored north-up are flipped on the way in and out, so reading
 what was written gives the same array, coordinates and attributes. Every output is written
-atomically (see :mod:`anisoterrain.io._atomic`) and an existing one is never replaced without
-``force=True``. ``docs/formats.md`` describes each layout.
+atomically and an existing one is never replaced without ``force=True``. ``docs/formats.md``
+describes each layout.
+
+Beyond DEMs:
+
+- :func:`write_dataset` / :func:`read_dataset`: the variables of an :class:`xarray.Dataset` (a
+  simulated SAR image) as the bands of one GeoTIFF or as a NetCDF-4 file, attributes kept;
+  :func:`write_geotiff_bands` / :func:`read_geotiff_bands` for the GeoTIFF form alone;
+- :func:`write_rgb_png`: an RGB picture as an 8-bit PNG.
+
+Atomic outputs, for writers of their own (all-or-nothing sets of files):
+
+- :func:`atomic_outputs`: ``with atomic_outputs([a, b], force=...) as (tmp_a, tmp_b): ...``
+  writes to temporary names beside the targets and renames them all on success;
+- :func:`atomic_folder`: ``with atomic_folder(folder, names=[...], force=...) as stage: ...``
+  stages every file of a folder (tiles, a reproduction) and moves them in together;
+- :func:`check_writable`: the one check that outputs may be written (their folder exists;
+  an existing one needs ``force``), made by both before any work.
+
+A failure inside either block (an exception, ``KeyboardInterrupt``) leaves no output and no
+temporary file.
 """
 
 from __future__ import annotations
@@ -31,15 +50,33 @@ from pathlib import Path
 
 import numpy as np
 
+from ._atomic import atomic_folder, atomic_outputs, check_writable
 from ._raster import Raster, check_origin, check_pixel_size, check_shape, raster_from_input, to_dataarray
 from .envi import read_envi, write_envi
-from .geotiff import GeoTiffWriter, read_geotiff, write_geotiff
+from .geotiff import GeoTiffWriter, read_geotiff, read_geotiff_bands, write_geotiff, write_geotiff_bands
+from .image import read_dataset, write_dataset, write_rgb_png
 from .mesh import write_glb, write_obj
 from .netcdf_zarr import ZarrWriter, read_netcdf, read_zarr, write_netcdf, write_zarr
 from .npy import read_npy, write_npy
 from .raster16 import read_png16, read_r16, write_png16, write_r16
 
-__all__ = ["FORMATS", "Format", "Raster", "format_for", "read_dem", "write_dem", "open_raster_writer"]
+__all__ = [
+    "FORMATS",
+    "Format",
+    "Raster",
+    "format_for",
+    "read_dem",
+    "write_dem",
+    "open_raster_writer",
+    "write_dataset",
+    "read_dataset",
+    "write_geotiff_bands",
+    "read_geotiff_bands",
+    "write_rgb_png",
+    "atomic_outputs",
+    "atomic_folder",
+    "check_writable",
+]
 
 
 class _ReaderWriter(typing.NamedTuple):

@@ -1,8 +1,18 @@
 """Atomic outputs: write under temporary names in the same folder, rename on success.
 
-Every writer of the package goes through :func:`atomic_outputs`. The outputs of one call (a
-single file, a Zarr directory, or the two files of ENVI and of the sidecar formats) either all
-land under their final names or none does:
+Every writer of the package goes through :func:`atomic_outputs` or :func:`atomic_folder`
+(both public as :mod:`anisoterrain.io` ``.atomic_outputs`` and ``.atomic_folder``). The
+outputs of one call either all land under their final names or none does:
+
+- :func:`atomic_outputs` for a known list of paths (a single file, a Zarr directory, the two
+  files of ENVI and of the sidecar formats, the image and figure of ``anisoterrain sar``): it
+  yields one temporary path per target;
+- :func:`atomic_folder` for a set of outputs in one folder whose writers may add files of
+  their own (tiles with their sidecars, a reproduction with its DEMs, figures and report): it
+  yields an empty staging folder beside (or inside) the target folder; whatever is written
+  there lands in the folder together.
+
+The steps:
 
 1. existing outputs are refused with a :class:`FileExistsError` unless ``force``;
 2. the writer writes to hidden temporary names beside the targets (same file system, so the
@@ -10,7 +20,12 @@ land under their final names or none does:
 3. on success, any existing target is first moved aside, then each temporary is renamed into
    place with :func:`os.replace`; if one rename fails, the renamed ones are removed and the
    moved-aside originals restored, so the folder is as it was;
-4. on any exception in the writer (``KeyboardInterrupt`` included), every temporary is removed.
+4. on any exception in the writer (``KeyboardInterrupt`` included), every temporary (or the
+   staging folder) is removed.
+
+Only a process killed outright (SIGKILL, power loss) can leave a hidden temporary
+(``.NAME.tmp-XXXXXXXX.EXT`` or ``.NAME.stage-XXXXXXXX``) behind; no final name ever holds a
+partial output.
 """
 
 from __future__ import annotations
@@ -21,12 +36,27 @@ import secrets
 import shutil
 from pathlib import Path
 
-__all__ = ["atomic_outputs", "check_writable", "temporary_name"]
+__all__ = ["atomic_outputs", "atomic_folder", "check_writable", "temporary_name"]
 
 
 def check_writable(targets, force):
-    """Refuse existing targets unless ``force``; the folder must exist."""
-    for target in targets:
+    """Refuse existing targets unless ``force``; the folder of each must exist.
+
+    Parameters
+    ----------
+    targets : sequence of str or Path
+        Output paths (files or directories).
+    force : bool
+        Existing targets are allowed (they will be replaced).
+
+    Raises
+    ------
+    FileNotFoundError
+        When the folder of a target does not exist.
+    FileExistsError
+        When a target exists (a file, directory or dangling link) and ``force`` is false.
+    """
+    for target in map(Path, targets):
         if not target.parent.is_dir():
             raise FileNotFoundError(f"cannot write {target}: the folder {target.parent} does not exist")
         if (target.exists() or target.is_symlink()) and not force:
@@ -65,6 +95,23 @@ def atomic_outputs(targets, *, force=False):
     ------
     list of Path
         One temporary path per target, in the same folder; nothing exists there yet.
+
+    Raises
+    ------
+    FileExistsError, FileNotFoundError
+        From :func:`check_writable`, before the block runs and again before the renames.
+    RuntimeError
+        When the block ends without having written one of the temporaries.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from anisoterrain.io import atomic_outputs
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> with atomic_outputs([folder / "a.txt", folder / "b.txt"]) as (a, b):
+    ...     _ = a.write_text("first"), b.write_text("second")
+    >>> sorted(p.name for p in folder.iterdir())
+    ['a.txt', 'b.txt']
     """
     targets = [Path(t) for t in targets]
     check_writable(targets, force)
@@ -101,3 +148,80 @@ def _commit(targets, temps, force):
         raise
     for _, backup in aside:
         _remove(backup)
+
+
+@contextlib.contextmanager
+def atomic_folder(folder, *, names=(), force=False):
+    """Yield an empty staging folder; move everything written there into ``folder`` on success.
+
+    The outputs land together: if the block raises, nothing of it reaches ``folder`` and the
+    staging folder is removed; if it succeeds, each entry of the staging folder replaces (with
+    ``force``) or joins the entries of ``folder`` with the rollback of :func:`atomic_outputs`.
+    A missing ``folder`` is staged beside it and renamed into place whole, so a failure does not
+    even leave an empty folder. Entries of an existing ``folder`` that the block does not write
+    are left as they are.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The output folder. Its parent must exist.
+    names : sequence of str
+        The names the block will write (``"index.json"``, ``"tile_0_0.tif"``, ...): refused
+        before the block runs when they exist in ``folder`` and ``force`` is false, and required
+        at the end. Files a writer adds on its own (sidecars) are checked at the end.
+    force : bool
+        Replace existing entries of ``folder``.
+
+    Yields
+    ------
+    pathlib.Path
+        The staging folder (hidden, on the same file system as ``folder``).
+
+    Raises
+    ------
+    FileExistsError, FileNotFoundError, NotADirectoryError
+        Before the block runs (and again before the renames) for an existing entry without
+        ``force``, a missing parent, or a ``folder`` that is a file.
+    RuntimeError
+        When the block ends without having written one of ``names``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from anisoterrain.io import atomic_folder
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "run"
+    >>> with atomic_folder(out, names=["a.txt"]) as stage:
+    ...     _ = (stage / "a.txt").write_text("first"), (stage / "a.txt.json").write_text("{}")
+    >>> sorted(p.name for p in out.iterdir())
+    ['a.txt', 'a.txt.json']
+    """
+    folder = Path(folder)
+    existed = _check_folder(folder, names, force)
+    stage = (folder if existed else folder.parent) / f".{folder.name}.stage-{secrets.token_hex(4)}"
+    stage.mkdir()
+    try:
+        yield stage
+        missing = [name for name in names if not (stage / name).exists()]
+        if missing:
+            raise RuntimeError(f"the writer did not produce {', '.join(str(folder / n) for n in missing)}")
+        if not existed and not (folder.exists() or folder.is_symlink()):
+            os.replace(stage, folder)  # the whole folder at once
+            return
+        folder.mkdir(exist_ok=True)  # (it appeared while we wrote: join it entry by entry)
+        entries = sorted(stage.iterdir())
+        _commit([folder / entry.name for entry in entries], entries, force)
+    finally:
+        if stage.exists():
+            shutil.rmtree(stage, ignore_errors=True)
+
+
+def _check_folder(folder, names, force):
+    """Whether ``folder`` exists (as a directory); refuse existing ``names`` in it unless ``force``."""
+    if folder.exists() and not folder.is_dir():
+        raise NotADirectoryError(f"cannot write into {folder}: it is a file, not a folder")
+    if not folder.parent.is_dir():
+        raise FileNotFoundError(f"cannot write {folder}: the folder {folder.parent} does not exist")
+    if not folder.is_dir():
+        return False
+    check_writable([folder / name for name in names], force)
+    return True

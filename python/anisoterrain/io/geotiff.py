@@ -30,7 +30,15 @@ import numpy as np
 from ._raster import Raster, attrs_to_json
 from ._stream import WindowWriter, store_into
 
-__all__ = ["GeoTiffWriter", "write_geotiff", "read_geotiff", "raster_from_dataset", "overview_factors"]
+__all__ = [
+    "GeoTiffWriter",
+    "write_geotiff",
+    "read_geotiff",
+    "write_geotiff_bands",
+    "read_geotiff_bands",
+    "raster_from_dataset",
+    "overview_factors",
+]
 
 #: The tag that holds every attribute as JSON.
 ATTRS_TAG = "ANISOTERRAIN_ATTRS"
@@ -259,3 +267,143 @@ def read_geotiff(path):
         warnings.simplefilter("ignore", NotGeoreferencedWarning)
         with rasterio.open(path) as src:
             return raster_from_dataset(src)
+
+
+#: The tag that names the dims of a multi-band file's rows and columns (``"y,x"`` when absent).
+DIMS_TAG = "ANISOTERRAIN_DIMS"
+
+
+def _band_grid(ds, names):
+    """``(dims, bands, transform, crs)`` of the variables ``names`` of ``ds``, rows as stored.
+
+    Dims ``("y", "x")`` are map coordinates: the rows are flipped north-up and the CRS kept.
+    Any other pair of dims (a SAR image's ``("azimuth", "range")``) is stored as it is, row 0 at
+    the top, with the transform of its coordinates and no CRS.
+    """
+    from rasterio.transform import Affine
+
+    from ._raster import _spacing, raster_from_input
+
+    dims = tuple(ds[names[0]].dims)
+    for name in names:
+        if ds[name].ndim != 2 or tuple(ds[name].dims) != dims:
+            raise ValueError(f"every band must be 2D with dims {dims}, got {name!r} with dims {ds[name].dims}")
+    if dims == ("y", "x"):
+        rasters = [raster_from_input(ds[name]) for name in names]
+        return dims, [r.heights for r in rasters], rasters[0].north_up_transform, True
+    steps = []
+    for dim in dims:
+        if dim not in ds.coords or ds.sizes[dim] < 2:
+            raise ValueError(f"the bands need at least two coordinates along {dim!r} to place their pixels")
+        steps.append(_spacing(ds[dim].values, dim))
+    (d_row, d_col), (row0, col0) = steps, (float(ds[dims[0]][0]), float(ds[dims[1]][0]))
+    transform = Affine(d_col, 0.0, col0 - d_col / 2, 0.0, d_row, row0 - d_row / 2)
+    return dims, [np.asarray(ds[name].values) for name in names], transform, False
+
+
+def write_geotiff_bands(path, ds, *, variables=None, crs=None, force=False, compress="deflate"):
+    """Write 2D variables of a Dataset as the float32 bands of one GeoTIFF, named and described.
+
+    Band ``k`` holds ``variables[k - 1]``, its description is the variable's name, and the
+    Dataset's attributes are stored as in :func:`write_geotiff` (one tag each, and all of them
+    as JSON in the ``ANISOTERRAIN_ATTRS`` tag), so :func:`read_geotiff_bands` and
+    :func:`anisoterrain.io.read_dem` (band 1) give them back as the same numbers, lists and
+    strings. A ``bands`` tag lists the names for ``gdalinfo``. Written atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output ``.tif``/``.tiff``.
+    ds : xarray.Dataset
+        Variables on one regular grid. Dims ``("y", "x")`` (map coordinates, any y direction)
+        are stored north-up with ``crs``; other dims, such as a slant-range SAR image's
+        ``("azimuth", "range")``, are stored row 0 at the top without a CRS, and their names
+        are kept in the ``ANISOTERRAIN_DIMS`` tag.
+    variables : sequence of str, optional
+        The variables, in band order (default: every data variable).
+    crs : str, optional
+        CRS of map coordinates (default: the Dataset's ``crs`` attribute).
+    force : bool
+        Replace an existing file.
+    compress : str
+        GDAL compression (default "deflate").
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, numpy as np, xarray as xr
+    >>> from anisoterrain.io import read_geotiff_bands, write_geotiff_bands
+    >>> grid = {"y": np.arange(3.0) * 2, "x": np.arange(4.0) * 2}
+    >>> ds = xr.Dataset({"a": (("y", "x"), np.ones((3, 4))), "b": (("y", "x"), np.zeros((3, 4)))},
+    ...                 coords=grid, attrs={"incidence_deg": 35.0, "pixel_size_m": [2.0, 2.0]})
+    >>> out = write_geotiff_bands(pathlib.Path(tempfile.mkdtemp()) / "ab.tif", ds, crs="EPSG:32633")
+    >>> back = read_geotiff_bands(out)
+    >>> list(back.data_vars), back.attrs["pixel_size_m"], back.attrs["crs"]
+    (['a', 'b'], [2.0, 2.0], 'EPSG:32633')
+    """
+    import rasterio
+
+    from ._atomic import atomic_outputs
+
+    names = list(ds.data_vars) if variables is None else [str(v) for v in variables]
+    missing = [name for name in names if name not in ds.data_vars]
+    if not names or missing:
+        raise ValueError(f"variables must name data variables of the Dataset {list(ds.data_vars)}, got {missing or names}")
+    dims, bands, transform, mapped = _band_grid(ds, names)
+    attrs = dict(ds.attrs)
+    crs = (crs if crs is not None else attrs.pop("crs", None)) if mapped else None
+    attrs.pop("crs", None)
+    rows, cols = bands[0].shape
+    profile = dict(driver="GTiff", height=rows, width=cols, count=len(bands), dtype="float32", transform=transform,
+                   nodata=np.nan, compress=compress, tiled=rows >= 256 and cols >= 256, crs=crs or None)
+    tags = dict(_tags(attrs), bands=",".join(names))
+    if not mapped:
+        tags[DIMS_TAG] = ",".join(dims)
+    with atomic_outputs([path], force=force) as (tmp,), rasterio.open(tmp, "w", **profile) as dst:
+        for index, (name, band) in enumerate(zip(names, bands, strict=True), start=1):
+            dst.write((band[::-1] if mapped else band).astype(np.float32), index)
+            dst.set_band_description(index, name)
+        dst.update_tags(**tags)
+    from pathlib import Path
+
+    return Path(path)
+
+
+def _filled(data):
+    """A masked band as floats (its own float type; float64 for integers), NaN where masked."""
+    dtype = data.dtype if np.issubdtype(data.dtype, np.floating) else np.float64
+    return np.ma.filled(data.astype(dtype), np.nan)
+
+
+def read_geotiff_bands(path):
+    """Read every band of a GeoTIFF into an :class:`xarray.Dataset`, one variable per band.
+
+    The inverse of :func:`write_geotiff_bands`: variables named by the band descriptions
+    (``band_1``, ... when a band has none), coordinates at the pixel centres (y increasing with
+    the row for map coordinates; the dims of the ``ANISOTERRAIN_DIMS`` tag otherwise), NaN for
+    nodata, attributes from the ``ANISOTERRAIN_ATTRS`` tag (or the plain tags of a file from
+    another tool) with ``crs`` when the file has one.
+    """
+    import rasterio
+    import xarray as xr
+    from rasterio.errors import NotGeoreferencedWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NotGeoreferencedWarning)
+        with rasterio.open(path) as src:
+            first = raster_from_dataset(src)
+            tags = src.tags()
+            names = [d or f"band_{k}" for k, d in enumerate(src.descriptions, start=1)]
+            bands = [_filled(src.read(k, masked=True)) for k in range(1, src.count + 1)]
+            flip = src.transform.e < 0
+    dims = tuple(tags.get(DIMS_TAG, "y,x").split(","))
+    data = {name: (dims, band[::-1] if flip else band) for name, band in zip(names, bands, strict=True)}
+    coords = {dims[0]: first.y, dims[1]: first.x}
+    attrs = dict(first.attrs)
+    if first.crs:
+        attrs["crs"] = first.crs
+    return xr.Dataset(data, coords=coords, attrs=attrs)
