@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 import anisoterrain as at
-from anisoterrain.cli.sar import MASK_COLOURS
+from anisoterrain.plot import SAR_MASK_COLOURS as MASK_COLOURS
 from anisoterrain.sar import simulate
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "docs" / "images"

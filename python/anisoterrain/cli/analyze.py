@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import force_option
+from .options import force_option, pixel_size_option
 
 
 def parse_lags(value):
@@ -73,8 +73,7 @@ def format_table(result, threshold):
               help="Integer lag vectors near each azimuth, or lags exactly on it by bilinear interpolation.")
 @click.option("--threshold", type=click.FloatRange(min=0), default=0.5, show_default=True,
               help="Anisotropic when V > THRESHOLD (the paper's T).")
-@click.option("--pixel-size", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
+@pixel_size_option(help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
               help="Write the polar plot of H (PNG, PDF, SVG, ... by extension).")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None,
@@ -100,7 +99,7 @@ def analyze(dem, directions, lags, mode, threshold, pixel_size, plot_path, json_
     from pathlib import Path
 
     from ..analysis import directional_hurst, is_anisotropic
-    from ..io._atomic import atomic_outputs, check_writable
+    from ..io import atomic_outputs, check_writable
 
     lag_list = parse_lags(lags)
     outputs = {}

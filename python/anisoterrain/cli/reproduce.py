@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import click
 
-from .options import force_option, quiet_option
+from .options import force_option, pixel_size_option, quiet_option
 
 
 @click.command()
-@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Output folder.")
-@click.option("--seeds", type=int, default=20, show_default=True, help="Seeds per DEM (0 .. SEEDS-1).")
-@click.option("--size", type=int, default=1024, show_default=True, help="Points per side (the paper's 1024).")
-@click.option("--pixel-size", type=float, default=2.0, show_default=True, help="Point spacing in meters.")
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False), help="Output folder (its parent must exist); every output lands together, or none.")
+@click.option("--seeds", type=click.IntRange(1, 10_000), default=20, show_default=True, help="Seeds per DEM (0 .. SEEDS-1).")
+@click.option("--size", type=click.IntRange(65, 16385), default=1024, show_default=True, help="Points per side (the paper's 1024).")
+@pixel_size_option(2.0)
 @click.option("--no-compare", is_flag=True, help="Only DEM1-DEM4, not the other nets, exact generators and rho = 0.")
 @force_option
 @quiet_option
@@ -29,12 +29,6 @@ def reproduce(out_dir, seeds, size, pixel_size, no_compare, force, quiet):
     """
     from ..reproduce import reproduce as run
 
-    if seeds < 1 or seeds > 10_000:
-        raise click.BadParameter(f"must be from 1 to 10000, got {seeds}", param_hint="--seeds")
-    if size < 65 or size > 16385:
-        raise click.BadParameter(f"must be from 65 to 16385, got {size}", param_hint="--size")
-    if not pixel_size > 0:
-        raise click.BadParameter(f"must be > 0, got {pixel_size}", param_hint="--pixel-size")
     results = run(out_dir, seeds=seeds, size=size, pixel_size=pixel_size, compare=not no_compare, progress=not quiet, force=force)
     ex = results["experiments"]
     click.echo(f"{'DEM':6} {'V paper':>8} {'V mean':>8} {'V sd':>6} {'V pred':>7}  verdict")
