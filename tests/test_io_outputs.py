@@ -63,7 +63,8 @@ def test_atomic_folder_refuses_existing_names_before_the_block_runs(tmp_path):
 
 
 def test_atomic_folder_requires_the_names_it_was_promised(tmp_path):
-    with pytest.raises(RuntimeError, match="did not produce"), atomic_folder(tmp_path / "run", names=["a.txt"]) as stage:
+    folder = atomic_folder(tmp_path / "run", names=["a.txt"])
+    with pytest.raises(RuntimeError, match="did not produce"), folder as stage:
         (stage / "b.txt").write_text("other")
     assert list(tmp_path.iterdir()) == []
 

@@ -225,7 +225,9 @@ def _measure_all(experiments, seeds, size, pixel_size, progress):
     total = len(experiments) * seeds
     with tqdm(total=total, desc="reproduce", unit="DEM", file=sys.stderr, disable=not progress, leave=False) as bar:
         for exp in experiments:
-            measured[exp.name] = measure(exp, range(seeds), size=size, pixel_size=pixel_size, on_seed=lambda: bar.update(1))
+            measured[exp.name] = measure(
+                exp, range(seeds), size=size, pixel_size=pixel_size, on_seed=lambda: bar.update(1)
+            )
     return measured
 
 

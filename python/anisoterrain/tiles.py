@@ -45,7 +45,9 @@ def mosaic_shape(tile, grid):
     return rows * (tile - 1) + 1, cols * (tile - 1) + 1
 
 
-def write_tiles(model, out_dir, *, tile, grid, seed, fmt="tif", force=False, progress=False, pixel_size=2.0, write_options=None, **kwargs):
+def write_tiles(
+    model, out_dir, *, tile, grid, seed, fmt="tif", force=False, progress=False, pixel_size=2.0, write_options=None, **kwargs
+):
     """Write a grid of seamless tiles and ``index.json`` describing their placement.
 
     The tiles and the index land together (:func:`anisoterrain.io.atomic_folder`): a failure

@@ -95,7 +95,8 @@ def output_option(required=True):
 
 force_option = click.option("--force", is_flag=True, help="Overwrite an existing output.")
 quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
-seed_option = click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True, help="Random seed.")
+seed_option = click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True,
+                           help="Random seed.")
 threads_option = click.option("--threads", type=click.IntRange(min=1), default=None,
                               help="Worker threads (all cores by default).")
 
@@ -115,7 +116,8 @@ terrain_options = option_group(
 fbs_options = option_group(
     click.option("--hurst", type=float, required=True, help="Hurst exponent H in (0, 1); D = 3 - H."),
     click.option("--sigma", type=float, default=1.0, show_default=True, help="Increment deviation at lag L, meters."),
-    click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle", show_default=True),
+    click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle",
+                 show_default=True),
     click.option("--method", type=click.Choice(["mpd", "stein", "spectral"]), default="mpd", show_default=True),
 )
 
@@ -126,7 +128,8 @@ cfbs_options = option_group(
     click.option("--sigma-x", type=float, default=1.0, show_default=True),
     click.option("--sigma-y", type=float, default=1.0, show_default=True),
     click.option("--p", "p", type=float, default=0.5, show_default=True, help="Weight of the x process, [0, 1]."),
-    click.option("--rho", type=float, default=0.0, show_default=True, help="Correlation of the processes' draws, [-1, 1]."),
+    click.option("--rho", type=float, default=0.0, show_default=True,
+                 help="Correlation of the processes' draws, [-1, 1]."),
     click.option("--azimuth", type=float, default=0.0, show_default=True,
                  help="Direction of the model's x axis, degrees CCW from the grid's x."),
     click.option("--method", type=click.Choice(["mpd", "exact"]), default="mpd", show_default=True),
@@ -195,11 +198,14 @@ def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size"):
         except CRSError:
             geographic = False
         if geographic:
-            raise ValueError(f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters")
+            raise ValueError(
+                f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters"
+            )
     if pixel_size is not None:
         rows, cols = dem.shape
         coords = {"y": np.arange(rows) * pixel_size, "x": np.arange(cols) * pixel_size}
-        dem = xr.DataArray(np.asarray(dem.values), dims=("y", "x"), coords=coords, attrs=dict(dem.attrs, pixel_size=pixel_size))
+        attrs = dict(dem.attrs, pixel_size=pixel_size)
+        dem = xr.DataArray(np.asarray(dem.values), dims=("y", "x"), coords=coords, attrs=attrs)
     return dem
 
 

@@ -9,7 +9,15 @@ import click
 from .options import force_option, output_option, pixel_size_option, quiet_option, read_dem_argument, seed_option
 
 #: Bands of the GeoTIFF output, in this order (those the geometry has).
-BAND_ORDER = ("intensity", "intensity_db", "local_incidence", "mask", "slant_range", "illuminated_area", "foreshortening")
+BAND_ORDER = (
+    "intensity",
+    "intensity_db",
+    "local_incidence",
+    "mask",
+    "slant_range",
+    "illuminated_area",
+    "foreshortening",
+)
 #: Main-output extensions: a dataset (:func:`anisoterrain.io.write_dataset`) or a picture.
 OUTPUTS = {".tif": "GeoTIFF", ".tiff": "GeoTIFF", ".nc": "NetCDF", ".png": "PNG"}
 
@@ -49,7 +57,9 @@ def _writers(output, png, figure, dem, ds, db_range, overlay):
         writers[Path(png)] = picture
     if figure is not None:
         # The temporary name keeps the extension, from which matplotlib picks the format.
-        writers[Path(figure)] = lambda tmp: plot.sar_figure(dem, ds, db_range=db_range, overlay=overlay).savefig(tmp, dpi=100)
+        writers[Path(figure)] = lambda tmp: plot.sar_figure(dem, ds, db_range=db_range, overlay=overlay).savefig(
+            tmp, dpi=100
+        )
     return writers
 
 
@@ -57,26 +67,34 @@ def _writers(output, png, figure, dem, ds, db_range, overlay):
 @click.argument("dem", type=click.Path(dir_okay=True))
 @output_option()
 @click.option("--altitude", type=float, default=700e3, show_default=True, help="Sensor height above z = 0, meters.")
-@click.option("--incidence", type=float, default=35.0, show_default=True, help="Look angle at the scene centre, degrees in (0, 90).")
-@click.option("--look-azimuth", type=float, default=90.0, show_default=True, help="Look direction, degrees CCW from +x (90: toward +y).")
+@click.option("--incidence", type=float, default=35.0, show_default=True,
+              help="Look angle at the scene centre, degrees in (0, 90).")
+@click.option("--look-azimuth", type=float, default=90.0, show_default=True,
+              help="Look direction, degrees CCW from +x (90: toward +y).")
 @click.option("--radiometry", type=click.Choice(["sigma0", "beta0", "gamma0"]), default="sigma0", show_default=True)
 @click.option("--backscatter", type=click.Choice(["muhleman", "cosine"]), default="muhleman", show_default=True)
 @click.option("--cosine-k", type=float, default=None, help="k of the cosine law k cos^n (1).")
 @click.option("--cosine-n", type=float, default=None, help="n of the cosine law k cos^n (2).")
-@click.option("--strength", type=click.Path(), default=None, help="Raster of linear sigma0 multipliers on the DEM's grid (land cover).")
+@click.option("--strength", type=click.Path(), default=None,
+              help="Raster of linear sigma0 multipliers on the DEM's grid (land cover).")
 @click.option("--looks", type=int, default=None, help="Speckle with L looks (none by default).")
 @seed_option
-@click.option("--geometry", type=click.Choice(["ground", "slant"]), default="ground", show_default=True, help="On the DEM's grid, or in (azimuth, slant range) cells.")
+@click.option("--geometry", type=click.Choice(["ground", "slant"]), default="ground", show_default=True,
+              help="On the DEM's grid, or in (azimuth, slant range) cells.")
 @click.option("--range-spacing", type=float, default=None, help="Slant-range cell size, meters.")
 @click.option("--azimuth-spacing", type=float, default=None, help="Azimuth cell size, meters.")
 @pixel_size_option(help="DEM spacing in meters (for a .npy without sidecar).")
 @click.option("--png", "png", type=click.Path(), default=None, help="Also write a PNG of the dB-scaled amplitude.")
-@click.option("--figure", type=click.Path(), default=None, help="Also write a figure: the DEM's heightmap | the SAR image (.png, .pdf, .svg).")
-@click.option("--overlay", is_flag=True, help="Blend the mask into the PNG and figure (red layover, blue shadow, magenta both).")
-@click.option("--db-range", type=float, nargs=2, default=None, callback=_db_range, help="LOW HIGH: dB limits of the grey scale (2nd-98th percentile).")
+@click.option("--figure", type=click.Path(), default=None,
+              help="Also write a figure: the DEM's heightmap | the SAR image (.png, .pdf, .svg).")
+@click.option("--overlay", is_flag=True,
+              help="Blend the mask into the PNG and figure (red layover, blue shadow, magenta both).")
+@click.option("--db-range", type=float, nargs=2, default=None, callback=_db_range,
+              help="LOW HIGH: dB limits of the grey scale (2nd-98th percentile).")
 @force_option
 @quiet_option
-def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter, cosine_k, cosine_n, strength, looks, seed, geometry, range_spacing, azimuth_spacing, pixel_size, png, figure, overlay, db_range, force, quiet):
+def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter, cosine_k, cosine_n, strength, looks,
+        seed, geometry, range_spacing, azimuth_spacing, pixel_size, png, figure, overlay, db_range, force, quiet):
     """Simulate the SAR image of DEM and write it to OUT (.tif, .png or .nc).
 
     The sensor flies along x (the DEM's columns) and looks toward +y from the side of the

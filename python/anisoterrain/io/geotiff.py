@@ -352,7 +352,9 @@ def write_geotiff_bands(path, ds, *, variables=None, crs=None, force=False, comp
     names = list(ds.data_vars) if variables is None else [str(v) for v in variables]
     missing = [name for name in names if name not in ds.data_vars]
     if not names or missing:
-        raise ValueError(f"variables must name data variables of the Dataset {list(ds.data_vars)}, got {missing or names}")
+        raise ValueError(
+            f"variables must name data variables of the Dataset {list(ds.data_vars)}, got {missing or names}"
+        )
     dims, bands, transform, mapped = _band_grid(ds, names)
     attrs = dict(ds.attrs)
     crs = (crs if crs is not None else attrs.pop("crs", None)) if mapped else None

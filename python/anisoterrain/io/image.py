@@ -31,7 +31,8 @@ DATASET_FORMATS = {".tif": "GeoTIFF", ".tiff": "GeoTIFF", ".nc": "NetCDF-4"}
 def _dataset_format(path):
     ext = Path(path).suffix.lower()
     if ext not in DATASET_FORMATS:
-        raise ValueError(f"unsupported extension {ext or '(none)'!r} for {path}; use one of {', '.join(DATASET_FORMATS)}")
+        supported = ", ".join(DATASET_FORMATS)
+        raise ValueError(f"unsupported extension {ext or '(none)'!r} for {path}; use one of {supported}")
     return DATASET_FORMATS[ext]
 
 
