@@ -64,8 +64,7 @@ def run_generation(model, *, method, net, opts):
 
     from ..io import check_writable, format_for
 
-    shape = opts["size"]
-    output = opts["output"]
+    shape, output = opts["size"], opts["output"]
     format_for(output)  # an unknown extension fails before any work
     check_writable([Path(output)], opts["force"])
     kwargs = dict(
@@ -79,41 +78,54 @@ def run_generation(model, *, method, net, opts):
         world_scale=opts["world_scale"],
         threads=opts["threads"],
     )
-    write_options = {k: v for k, v in (("crs", opts["crs"]), ("origin", opts["origin"])) if v is not None}
+    write = _write_chunked if opts["chunk"] else _write_in_memory
+    write(model, shape, output, opts, _write_options(opts, output), kwargs)
+    if not opts["quiet"]:
+        click.echo(f"wrote {output} ({shape[0]} x {shape[1]})", err=True)
+
+
+def _write_options(opts, output):
+    """The keywords of :func:`anisoterrain.io.write_dem` that the options ask for."""
+    options = {k: v for k, v in (("crs", opts["crs"]), ("origin", opts["origin"])) if v is not None}
     if opts["cog"]:
-        write_options["cog"] = True
+        options["cog"] = True
     if opts["decimate"]:
         if not str(output).lower().endswith((".obj", ".glb")):
             raise click.BadParameter("applies to mesh outputs (.obj, .glb) only", param_hint="--decimate")
-        write_options["decimate"] = opts["decimate"]
-    if opts["chunk"]:
-        from ..chunked import write_chunked
+        options["decimate"] = opts["decimate"]
+    return options
 
-        write_chunked(
-            model,
-            shape,
-            output,
-            chunks=opts["chunk"],
-            scheduler="distributed" if opts["address"] else opts["scheduler"],
-            address=opts["address"],
-            force=opts["force"],
-            progress=not opts["quiet"],
-            write_options=write_options,
-            **kwargs,
-        )
-    else:
-        from .. import generate as generate_terrain
-        from ..generate import MEMORY_FACTOR, check_memory
-        from ..io import write_dem
 
-        # The whole job, generation and writing, must fit: refuse before computing anything.
-        write_factor = WRITE_FACTOR.get(Path(output).suffix.lower(), DEFAULT_WRITE_FACTOR)
-        check_memory(shape, opts["dtype"], factor=MEMORY_FACTOR + write_factor)
-        big = shape[0] * shape[1] >= PROGRESS_POINTS
-        dem = generate_terrain(model, shape, progress=big and not opts["quiet"], **kwargs)
-        write_dem(output, dem, force=opts["force"], **write_options)
-    if not opts["quiet"]:
-        click.echo(f"wrote {output} ({shape[0]} x {shape[1]})", err=True)
+def _write_chunked(model, shape, output, opts, write_options, kwargs):
+    from ..chunked import write_chunked
+
+    write_chunked(
+        model,
+        shape,
+        output,
+        chunks=opts["chunk"],
+        scheduler="distributed" if opts["address"] else opts["scheduler"],
+        address=opts["address"],
+        force=opts["force"],
+        progress=not opts["quiet"],
+        write_options=write_options,
+        **kwargs,
+    )
+
+
+def _write_in_memory(model, shape, output, opts, write_options, kwargs):
+    from pathlib import Path
+
+    from .. import generate as generate_terrain
+    from ..generate import MEMORY_FACTOR, check_memory
+    from ..io import write_dem
+
+    # The whole job, generation and writing, must fit: refuse before computing anything.
+    write_factor = WRITE_FACTOR.get(Path(output).suffix.lower(), DEFAULT_WRITE_FACTOR)
+    check_memory(shape, opts["dtype"], factor=MEMORY_FACTOR + write_factor)
+    big = shape[0] * shape[1] >= PROGRESS_POINTS
+    dem = generate_terrain(model, shape, progress=big and not opts["quiet"], **kwargs)
+    write_dem(output, dem, force=opts["force"], **write_options)
 
 
 @click.group()
