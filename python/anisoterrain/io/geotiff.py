@@ -282,7 +282,7 @@ def _band_grid(ds, names):
     """
     from rasterio.transform import Affine
 
-    from ._raster import _spacing, raster_from_input
+    from ._raster import coordinate_step, raster_from_input
 
     dims = tuple(ds[names[0]].dims)
     for name in names:
@@ -295,7 +295,7 @@ def _band_grid(ds, names):
     for dim in dims:
         if dim not in ds.coords or ds.sizes[dim] < 2:
             raise ValueError(f"the bands need at least two coordinates along {dim!r} to place their pixels")
-        steps.append(_spacing(ds[dim].values, dim))
+        steps.append(coordinate_step(ds[dim].values, dim))
     (d_row, d_col), (row0, col0) = steps, (float(ds[dims[0]][0]), float(ds[dims[1]][0]))
     transform = Affine(d_col, 0.0, col0 - d_col / 2, 0.0, d_row, row0 - d_row / 2)
     return dims, [np.asarray(ds[name].values) for name in names], transform, False
