@@ -3,11 +3,13 @@ use anisoterrain_core::CoreError;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::PyErr;
 
+/// The Python exception for a core error: ValueError for bad input (the message names what
+/// failed), RuntimeError for a thread pool that could not be built.
 pub fn to_py(err: CoreError) -> PyErr {
     match err {
-        CoreError::InvalidParameter { .. } | CoreError::Shape(_) => {
-            PyValueError::new_err(err.to_string())
-        }
+        CoreError::InvalidParameter { .. }
+        | CoreError::InvalidLevel { .. }
+        | CoreError::Shape(_) => PyValueError::new_err(err.to_string()),
         CoreError::Threads(_) => PyRuntimeError::new_err(err.to_string()),
     }
 }

@@ -59,7 +59,7 @@ fn run_2d<'py>(
     ) -> PyResult<Bound<'py, PyAny>> {
         Ok(values
             .into_pyarray(py)
-            .reshape([window.rows, window.cols])?
+            .reshape([window.rows(), window.cols()])?
             .into_any())
     }
     match dtype {
@@ -80,7 +80,8 @@ fn run_2d<'py>(
     }
 }
 
-fn region(window: (i64, i64, usize, usize)) -> PyResult<Region> {
+/// A `(row0, col0, rows, cols)` tuple as a checked core `Region`.
+pub fn region(window: (i64, i64, usize, usize)) -> PyResult<Region> {
     Region::new(window.0, window.1, window.2, window.3).map_err(to_py)
 }
 
@@ -118,13 +119,7 @@ pub fn mpd2d<'py>(
             centre: r[2],
         })
         .collect();
-    let spec = Mpd2d {
-        net: parse_net(net)?,
-        seed,
-        world_scale,
-        coarse_sd,
-        levels,
-    };
+    let spec = Mpd2d::new(parse_net(net)?, seed, world_scale, coarse_sd, levels).map_err(to_py)?;
     let window = region(window)?;
     let dtype = parse_dtype(dtype)?;
     run_2d(
@@ -132,8 +127,8 @@ pub fn mpd2d<'py>(
         dtype,
         window,
         threads,
-        || spec.generate::<f32>(window),
-        || spec.generate::<f64>(window),
+        || Ok(spec.generate::<f32>(window)),
+        || Ok(spec.generate::<f64>(window)),
     )
 }
 
@@ -152,13 +147,8 @@ pub fn mpd1d<'py>(
     count: usize,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let spec = Mpd1d {
-        seed,
-        world_scale,
-        coarse_sd,
-        levels: level_sd.as_array().to_vec(),
-        mix,
-    };
+    let levels = level_sd.as_array().to_vec();
+    let spec = Mpd1d::new(seed, world_scale, coarse_sd, levels, mix).map_err(to_py)?;
     let values = py
         .detach(|| with_threads(threads, || spec.generate(start, count)))
         .map_err(to_py)?
@@ -176,7 +166,7 @@ pub fn cfbs_spans(
     window: (i64, i64, usize, usize),
 ) -> PyResult<((i64, usize), (i64, usize))> {
     let comb = Combination::new(p, azimuth, delta).map_err(to_py)?;
-    let (u, w) = comb.spans(region(window)?).map_err(to_py)?;
+    let (u, w) = comb.spans(region(window)?);
     Ok(((u.start, u.count), (w.start, w.count)))
 }
 

@@ -2,6 +2,7 @@
 //!
 //! This file only registers; each exposed area has its own file, and `errors.rs` maps the
 //! core's errors to Python exceptions.
+#![warn(missing_docs)]
 use pyo3::prelude::*;
 
 mod errors;
@@ -9,6 +10,7 @@ mod estimate;
 mod generate;
 mod random;
 
+/// The module `anisoterrain._core`: every binding, registered by name.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate::mpd2d, m)?)?;

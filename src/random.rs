@@ -1,11 +1,16 @@
 //! Bindings of the counter-based random numbers, for the Python-side generators (exact
-//! references, speckle) and for the tests that check them against NumPy's Philox.
-use anisoterrain_core::region::Region;
-use anisoterrain_core::rng::{key_for_seed, philox4x64_10, Normal};
-use numpy::{IntoPyArray, PyArrayMethods};
+//! references, speckle) and for the tests that check them against NumPy's Philox, and of the
+//! core's portable `pow`.
+//!
+//! Glue only: the sampler is `anisoterrain_core::sample`, the powers `anisoterrain_core::power`.
+use std::borrow::Cow;
+
+use anisoterrain_core::rng::{key_for_seed, philox4x64_10};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::errors::to_py;
+use crate::generate::region;
 
 /// One Philox4x64-10 block for `counter` under the key of `seed`.
 #[pyfunction]
@@ -26,34 +31,13 @@ pub fn normals<'py>(
     window: (i64, i64, usize, usize),
     count: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    use anisoterrain_core::rng::BlockCache;
-    use rayon::prelude::*;
-    if count == 0 || count > 1 << 16 {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "count must be in [1, 65536], got {count}"
-        )));
-    }
-    let w = Region::new(window.0, window.1, window.2, window.3).map_err(to_py)?;
-    let values = py.detach(|| {
-        let normal = Normal::new();
-        let key = key_for_seed(seed);
-        let mut out = vec![0.0f64; w.len() * count];
-        out.par_chunks_mut(w.cols * count)
-            .enumerate()
-            .for_each(|(r, row)| {
-                let mut cache = BlockCache::new(key, process);
-                for (c, node) in row.chunks_mut(count).enumerate() {
-                    let mut stream = cache.stream(w.col0 + c as i64, w.row0 + r as i64);
-                    for value in node.iter_mut() {
-                        *value = normal.sample(&mut stream);
-                    }
-                }
-            });
-        out
-    });
+    let w = region(window)?;
+    let values = py
+        .detach(|| anisoterrain_core::sample::normals(seed, process, w, count))
+        .map_err(to_py)?;
     Ok(values
         .into_pyarray(py)
-        .reshape([w.rows, w.cols, count])?
+        .reshape([w.rows(), w.cols(), count])?
         .into_any())
 }
 
@@ -63,10 +47,15 @@ pub fn normals<'py>(
 #[pyfunction]
 pub fn power<'py>(
     py: Python<'py>,
-    base: numpy::PyReadonlyArrayDyn<'py, f64>,
+    base: PyReadonlyArrayDyn<'py, f64>,
     exponent: f64,
-) -> Bound<'py, numpy::PyArrayDyn<f64>> {
-    base.as_array()
-        .mapv(|x| libm::pow(x, exponent))
-        .into_pyarray(py)
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let view = base.as_array();
+    let values = match view.as_slice() {
+        Some(slice) => Cow::Borrowed(slice),
+        None => Cow::Owned(view.iter().copied().collect()),
+    };
+    let values: &[f64] = &values;
+    let powers = py.detach(|| anisoterrain_core::power::power(values, exponent));
+    powers.into_pyarray(py).reshape(view.shape())
 }

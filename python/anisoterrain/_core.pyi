@@ -37,13 +37,13 @@ def mpd1d(
 ) -> npt.NDArray[np.float64]:
     """1D MPD at lattice nodes ``start .. start + count``; draws are ``mix[0] n0 + mix[1] n1``."""
 
-def cfbs_spans(p: float, cos: float, sin: float, delta: float, window: Window) -> tuple[tuple[int, int], tuple[int, int]]:
-    """((u_start, u_count), (w_start, w_count)): the 1D lattice nodes a CFBS window reads."""
+def cfbs_spans(p: float, azimuth: float, delta: float, window: Window) -> tuple[tuple[int, int], tuple[int, int]]:
+    """((u_start, u_count), (w_start, w_count)): the 1D lattice nodes that ``window`` of a CFBS with weight ``p``,
+    model azimuth ``azimuth`` (degrees) and 1D lattice spacing ``delta`` (pixels) reads."""
 
 def cfbs_compose(
     p: float,
-    cos: float,
-    sin: float,
+    azimuth: float,
     delta: float,
     bx_start: int,
     bx: npt.NDArray[np.float64],
@@ -53,13 +53,18 @@ def cfbs_compose(
     dtype: Dtype = "float32",
     threads: int | None = None,
 ) -> npt.NDArray[np.floating]:
-    """p Bx(u) + (1 - p) By(w) over ``window``, interpolating the processes linearly."""
+    """p Bx(u) + (1 - p) By(w) over ``window``, interpolating the processes linearly; ``bx`` holds Bx at nodes
+    ``bx_start, bx_start + 1, ...`` (likewise ``by``) and must cover the spans ``cfbs_spans`` gives."""
 
 def philox_block(seed: int, counter: list[int] | tuple[int, int, int, int]) -> list[int]:
     """Philox4x64-10 of ``counter`` under the key (seed, "anisoter")."""
 
 def normals(seed: int, process: int, window: Window, count: int) -> npt.NDArray[np.float64]:
-    """(rows, cols, count) standard normals: the first ``count`` of each node's stream."""
+    """(rows, cols, count) standard normals: the first ``count`` (1 to 65536) of each node's stream."""
+
+def power(base: npt.NDArray[np.float64], exponent: float) -> npt.NDArray[np.float64]:
+    """``base ** exponent`` element by element with the core's pure-Rust libm (the same bits on every machine);
+    same shape as ``base``."""
 
 def increment_sums(
     dem: npt.NDArray[np.floating],

@@ -19,18 +19,20 @@ use crate::region::Region;
 /// Values of a 1D process at lattice nodes `start, start + 1, ...`.
 #[derive(Debug, Clone, Copy)]
 pub struct Axis<'a> {
+    /// The lattice node of `values[0]`.
     pub start: i64,
+    /// The process's values at nodes `start, start + 1, ...`.
     pub values: &'a [f64],
 }
 
-/// The rotation and weight of a CFBS.
-#[derive(Debug, Clone, Copy)]
+/// The rotation and weight of a CFBS, checked once by [`Combination::new`].
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Combination {
-    pub p: f64,
-    pub cos: f64,
-    pub sin: f64,
+    p: f64,
+    cos: f64,
+    sin: f64,
     /// Lattice spacing of the 1D processes, in pixels.
-    pub delta: f64,
+    delta: f64,
 }
 
 /// cos and sin of an angle in degrees, exact at multiples of 90 degrees, computed with the
@@ -52,44 +54,48 @@ pub fn cos_sin_deg(degrees: f64) -> (f64, f64) {
 }
 
 impl Combination {
-    /// A CFBS combination with weight `p`, model azimuth `azimuth_deg` and lattice spacing
-    /// `delta` pixels.
+    /// A CFBS combination with weight `p` (in [0, 1]), model azimuth `azimuth_deg`
+    /// (degrees, finite) and lattice spacing `delta` pixels (finite and > 0).
     pub fn new(p: f64, azimuth_deg: f64, delta: f64) -> Result<Self> {
+        if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
+            return Err(CoreError::invalid("p", "in [0, 1]", p));
+        }
         if !azimuth_deg.is_finite() {
             return Err(CoreError::invalid("azimuth", "finite", azimuth_deg));
         }
+        if !(delta.is_finite() && delta > 0.0) {
+            return Err(CoreError::invalid("delta", "finite and > 0", delta));
+        }
         let (cos, sin) = cos_sin_deg(azimuth_deg);
-        let comb = Combination { p, cos, sin, delta };
-        comb.validate()?;
-        Ok(comb)
+        Ok(Combination { p, cos, sin, delta })
+    }
+
+    /// The weight p of Bx.
+    pub fn p(&self) -> f64 {
+        self.p
+    }
+
+    /// cos and sin of the model azimuth.
+    pub fn cos_sin(&self) -> (f64, f64) {
+        (self.cos, self.sin)
+    }
+
+    /// Lattice spacing of the 1D processes, in pixels.
+    pub fn delta(&self) -> f64 {
+        self.delta
     }
 }
 
 /// Lattice nodes `start .. start + count` of one axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Span {
+    /// First node.
     pub start: i64,
+    /// Number of nodes.
     pub count: usize,
 }
 
 impl Combination {
-    fn validate(&self) -> Result<()> {
-        if !(self.p.is_finite() && (0.0..=1.0).contains(&self.p)) {
-            return Err(CoreError::invalid("p", "in [0, 1]", self.p));
-        }
-        if !(self.delta.is_finite() && self.delta > 0.0) {
-            return Err(CoreError::invalid("delta", "finite and > 0", self.delta));
-        }
-        if !(self.cos.is_finite() && self.sin.is_finite()) {
-            return Err(CoreError::invalid(
-                "azimuth",
-                "finite",
-                format!("{}, {}", self.cos, self.sin),
-            ));
-        }
-        Ok(())
-    }
-
     #[inline(always)]
     fn uw(&self, row: i64, col: i64) -> (f64, f64) {
         let (x, y) = (col as f64, row as f64);
@@ -100,12 +106,11 @@ impl Combination {
     }
 
     /// The lattice nodes of Bx and By that `window` (pixel coordinates) reads.
-    pub fn spans(&self, window: Region) -> Result<(Span, Span)> {
-        self.validate()?;
+    pub fn spans(&self, window: Region) -> (Span, Span) {
         let corners = [
-            (window.row0, window.col0),
-            (window.row0, window.col_last()),
-            (window.row_last(), window.col0),
+            (window.row0(), window.col0()),
+            (window.row0(), window.col_last()),
+            (window.row_last(), window.col0()),
             (window.row_last(), window.col_last()),
         ];
         let (mut ulo, mut uhi, mut wlo, mut whi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
@@ -123,12 +128,14 @@ impl Combination {
                 count: (hi.floor() as i64 - start + 2) as usize,
             }
         };
-        Ok((span(ulo, uhi), span(wlo, whi)))
+        (span(ulo, uhi), span(wlo, whi))
     }
 
     /// The CFBS heights of `window`, row-major.
+    ///
+    /// Errors when `bx` or `by` does not cover the nodes [`Combination::spans`] gives.
     pub fn compose<T: Height>(&self, window: Region, bx: Axis, by: Axis) -> Result<Vec<T>> {
-        let (need_u, need_w) = self.spans(window)?;
+        let (need_u, need_w) = self.spans(window);
         for (name, axis, need) in [("Bx", bx, need_u), ("By", by, need_w)] {
             let have_end = axis.start + axis.values.len() as i64;
             if axis.start > need.start || have_end < need.start + need.count as i64 {
@@ -142,12 +149,12 @@ impl Combination {
         }
         let (p, q) = (self.p, 1.0 - self.p);
         let mut out = vec![T::default(); window.len()];
-        out.par_chunks_mut(window.cols)
+        out.par_chunks_mut(window.cols())
             .enumerate()
             .for_each(|(r, row)| {
-                let y = window.row0 + r as i64;
+                let y = window.row0() + r as i64;
                 for (c, value) in row.iter_mut().enumerate() {
-                    let (u, w) = self.uw(y, window.col0 + c as i64);
+                    let (u, w) = self.uw(y, window.col0() + c as i64);
                     *value = T::from_f64(p * interpolate(bx, u) + q * interpolate(by, w));
                 }
             });
@@ -176,14 +183,9 @@ mod tests {
     fn axis_aligned_is_separable_sum() {
         let bx: Vec<f64> = (0..12).map(|k| k as f64).collect();
         let by: Vec<f64> = (0..12).map(|k| 100.0 * k as f64).collect();
-        let comb = Combination {
-            p: 0.25,
-            cos: 1.0,
-            sin: 0.0,
-            delta: 1.0,
-        };
+        let comb = Combination::new(0.25, 0.0, 1.0).unwrap();
         let w = Region::new(2, 3, 4, 5).unwrap();
-        let (su, sw) = comb.spans(w).unwrap();
+        let (su, sw) = comb.spans(w);
         assert!(su.start <= 3 && sw.start <= 2);
         let out: Vec<f64> = comb
             .compose(
@@ -210,14 +212,9 @@ mod tests {
     fn rotated_linear_processes_give_a_plane() {
         // Bx(u) = u, By(w) = 0 => f = p (x cos a + y sin a), exactly linear in x and y.
         let (s, c) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
-        let comb = Combination {
-            p: 1.0,
-            cos: c,
-            sin: s,
-            delta: 0.25,
-        };
+        let comb = Combination::new(1.0, 30.0, 0.25).unwrap();
         let w = Region::new(-4, -6, 9, 11).unwrap();
-        let (su, sw) = comb.spans(w).unwrap();
+        let (su, sw) = comb.spans(w);
         let bx: Vec<f64> = (0..su.count)
             .map(|k| (su.start + k as i64) as f64 * 0.25)
             .collect();
@@ -254,13 +251,22 @@ mod tests {
     }
 
     #[test]
-    fn short_axis_is_an_error() {
-        let comb = Combination {
-            p: 0.5,
-            cos: 1.0,
-            sin: 0.0,
-            delta: 1.0,
+    fn constructor_names_the_bad_parameter() {
+        let name = |r: Result<Combination>| match r {
+            Err(CoreError::InvalidParameter { name, .. }) => name,
+            other => panic!("{other:?}"),
         };
+        assert_eq!(name(Combination::new(1.5, 0.0, 1.0)), "p");
+        assert_eq!(name(Combination::new(f64::NAN, 0.0, 1.0)), "p");
+        assert_eq!(name(Combination::new(0.5, f64::INFINITY, 1.0)), "azimuth");
+        assert_eq!(name(Combination::new(0.5, 0.0, 0.0)), "delta");
+        assert_eq!(name(Combination::new(0.5, 0.0, f64::NAN)), "delta");
+    }
+
+    #[test]
+    fn short_axis_is_an_error() {
+        let comb = Combination::new(0.5, 360.0, 1.0).unwrap();
+        assert_eq!(comb.cos_sin(), (1.0, 0.0));
         let v = vec![0.0; 3];
         let w = Region::new(0, 0, 5, 5).unwrap();
         let err = comb.compose::<f64>(

@@ -62,10 +62,12 @@ impl<'a, T: Height> Grid<'a, T> {
         }
     }
 
+    /// Number of rows.
     pub fn rows(&self) -> usize {
         self.rows
     }
 
+    /// Number of columns.
     pub fn cols(&self) -> usize {
         self.cols
     }
@@ -78,7 +80,9 @@ impl<'a, T: Height> Grid<'a, T> {
 /// The sum of absolute increments at one lag and the number of pairs in it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct IncrementSum {
+    /// Sum of the absolute increments.
     pub sum: f64,
+    /// Number of pairs summed (both points finite and inside the grid).
     pub count: u64,
 }
 

@@ -4,7 +4,9 @@
 /// stored as `Self`, so a terrain in `f32` is the same computation rounded at each level,
 /// identical whichever window or thread computes it.
 pub trait Height: Copy + Send + Sync + Default + 'static {
+    /// `value` rounded to `Self` (to nearest, ties to even).
     fn from_f64(value: f64) -> Self;
+    /// `self` widened to `f64` (exact).
     fn to_f64(self) -> f64;
 }
 

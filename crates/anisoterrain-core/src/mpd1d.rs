@@ -13,37 +13,61 @@
 use rayon::prelude::*;
 
 use crate::error::{CoreError, Result};
-use crate::mpd2d::check_levels;
+use crate::mpd2d::{check_level_sds, check_levels};
 use crate::rng::{key_for_seed, BlockCache, Normal, PROCESS_CFBS_MPD};
 
+/// A 1D MPD process, checked once by [`Mpd1d::new`].
 #[derive(Debug, Clone)]
 pub struct Mpd1d {
-    pub seed: u64,
-    /// Spacing of the coarsest lattice, in lattice units: a power of two.
-    pub world_scale: u64,
-    pub coarse_sd: f64,
-    /// One deviation per level, coarse to fine.
-    pub levels: Vec<f64>,
-    /// Weights of the node's two normals.
-    pub mix: (f64, f64),
+    seed: u64,
+    world_scale: u64,
+    coarse_sd: f64,
+    levels: Vec<f64>,
+    mix: (f64, f64),
 }
 
 impl Mpd1d {
-    /// Values at lattice nodes `start .. start + count`.
-    pub fn generate(&self, start: i64, count: usize) -> Result<Vec<f64>> {
-        let n = check_levels(self.levels.len(), self.world_scale)?;
-        for &sd in self.levels.iter().chain([self.coarse_sd].iter()) {
-            if !(sd.is_finite() && sd >= 0.0) {
-                return Err(CoreError::invalid("level sd", "finite and >= 0", sd));
-            }
-        }
-        if !(self.mix.0.is_finite() && self.mix.1.is_finite()) {
+    /// A 1D MPD process: the user's `seed`, the spacing of the coarsest lattice
+    /// `world_scale` (lattice units, a power of two), the deviation `coarse_sd` of the
+    /// coarsest nodes, one deviation per level coarse to fine
+    /// (`levels.len() == log2(world_scale)`), and the weights `mix` of each node's two
+    /// normals.
+    ///
+    /// Errors name what failed: `world_scale`, the table's length, `coarse_sd`, the level of
+    /// a deviation that is negative or not finite, or `mix`.
+    pub fn new(
+        seed: u64,
+        world_scale: u64,
+        coarse_sd: f64,
+        levels: Vec<f64>,
+        mix: (f64, f64),
+    ) -> Result<Self> {
+        check_levels(levels.len(), world_scale)?;
+        if !(coarse_sd.is_finite() && coarse_sd >= 0.0) {
             return Err(CoreError::invalid(
-                "mix",
-                "finite",
-                format!("{:?}", self.mix),
+                "coarse_sd",
+                "finite and >= 0",
+                coarse_sd,
             ));
         }
+        check_level_sds(levels.iter().map(|&sd| (None, sd)), 1)?;
+        if !(mix.0.is_finite() && mix.1.is_finite()) {
+            return Err(CoreError::invalid("mix", "finite", format!("{mix:?}")));
+        }
+        Ok(Mpd1d {
+            seed,
+            world_scale,
+            coarse_sd,
+            levels,
+            mix,
+        })
+    }
+
+    /// Values at lattice nodes `start .. start + count`.
+    ///
+    /// `count` must be from 1 to 2^48 and `start` within +-2^52.
+    pub fn generate(&self, start: i64, count: usize) -> Result<Vec<f64>> {
+        let n = self.levels.len();
         if count == 0 || count as u64 > (1 << 48) || start.unsigned_abs() > (1 << 52) {
             return Err(CoreError::invalid(
                 "count",
@@ -112,13 +136,7 @@ mod tests {
         let levels = (1..=n)
             .map(|l| (((world_scale >> (l - 1)) as f64) / (4.0 * world_scale as f64)).sqrt())
             .collect();
-        Mpd1d {
-            seed,
-            world_scale,
-            coarse_sd: 0.5f64.sqrt(),
-            levels,
-            mix,
-        }
+        Mpd1d::new(seed, world_scale, 0.5f64.sqrt(), levels, mix).unwrap()
     }
 
     #[test]
@@ -173,10 +191,27 @@ mod tests {
     }
 
     #[test]
-    fn rejects_bad_input() {
-        let mut p = brownian(0, 16, (1.0, 0.0));
+    fn rejects_bad_input_naming_what_failed() {
+        let p = brownian(0, 16, (1.0, 0.0));
         assert!(p.generate(0, 0).is_err());
-        p.levels.push(0.1);
-        assert!(p.generate(0, 4).is_err());
+        let mut levels = p.levels.clone();
+        levels.push(0.1);
+        assert!(matches!(
+            Mpd1d::new(0, 16, 1.0, levels, (1.0, 0.0)),
+            Err(CoreError::Shape(_))
+        ));
+        let mut levels = p.levels.clone();
+        levels[2] = -0.5;
+        let err = Mpd1d::new(0, 16, 1.0, levels, (1.0, 0.0)).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "the displacement deviation of level 2 (0 = coarsest) must be finite and >= 0, got -0.5"
+        );
+        let err = Mpd1d::new(0, 16, f64::INFINITY, p.levels.clone(), (1.0, 0.0)).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "coarse_sd must be finite and >= 0, got inf"
+        );
+        assert!(Mpd1d::new(0, 16, 1.0, p.levels.clone(), (f64::NAN, 0.0)).is_err());
     }
 }

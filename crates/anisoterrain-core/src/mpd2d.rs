@@ -22,7 +22,7 @@
 //! feed the edge midpoints of the same level ("square step").
 //!
 //! The deviations come from the caller (the Python models compute them from a model's
-//! increment variance v: `v(h/2) - v(h)/4` for an edge h, NOTES.md 2.5), so this module
+//! increment variance v: `v(h/2) - v(h)/4` for an edge h, docs/theory.md#displacement-variance), so this module
 //! knows nothing of Hurst exponents.
 //!
 //! # Invariants
@@ -44,30 +44,69 @@ use crate::rng::{key_for_seed, BlockCache, Normal, PROCESS_MPD2D};
 /// The mesh of the subdivision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Net {
+    /// Squares split by the diagonal from (row, col) to (row + 1, col + 1) (Xia et al. 2009).
     Triangle,
+    /// Squares: centres from their 4 corners, edge midpoints from their 2 ends.
     Quad,
+    /// Diamond-square: centres from 4 corners, then edge midpoints from 2 ends + 2 centres.
     DiamondSquare,
+}
+
+/// The kind of a node new at some level, by the parity of its fine (row, col) indices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NodeKind {
+    /// (even, odd): the midpoint of a horizontal edge.
+    Horizontal,
+    /// (odd, even): the midpoint of a vertical edge.
+    Vertical,
+    /// (odd, odd): the centre of a square (the diagonal's midpoint on the triangle net).
+    Centre,
+}
+
+impl NodeKind {
+    /// The kinds in the column order of a displacement table row.
+    pub const ALL: [NodeKind; 3] = [NodeKind::Horizontal, NodeKind::Vertical, NodeKind::Centre];
+
+    /// Lower-case name, as error messages use it.
+    pub fn name(self) -> &'static str {
+        match self {
+            NodeKind::Horizontal => "horizontal edge",
+            NodeKind::Vertical => "vertical edge",
+            NodeKind::Centre => "centre",
+        }
+    }
 }
 
 /// Displacement deviations of one level, by kind of new node.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LevelSd {
+    /// Deviation of the horizontal edges' midpoints.
     pub horizontal: f64,
+    /// Deviation of the vertical edges' midpoints.
     pub vertical: f64,
+    /// Deviation of the centres.
     pub centre: f64,
 }
 
-/// Everything that defines a 2D MPD world.
+impl LevelSd {
+    /// The deviation of nodes of `kind`.
+    pub fn get(&self, kind: NodeKind) -> f64 {
+        match kind {
+            NodeKind::Horizontal => self.horizontal,
+            NodeKind::Vertical => self.vertical,
+            NodeKind::Centre => self.centre,
+        }
+    }
+}
+
+/// Everything that defines a 2D MPD world, checked once by [`Mpd2d::new`].
 #[derive(Debug, Clone)]
 pub struct Mpd2d {
-    pub net: Net,
-    pub seed: u64,
-    /// Spacing of the coarsest lattice, in pixels: a power of two.
-    pub world_scale: u64,
-    /// Deviation of the coarsest nodes' values.
-    pub coarse_sd: f64,
-    /// One entry per level, coarse to fine; `levels.len() == log2(world_scale)`.
-    pub levels: Vec<LevelSd>,
+    net: Net,
+    seed: u64,
+    world_scale: u64,
+    coarse_sd: f64,
+    levels: Vec<LevelSd>,
 }
 
 /// Rows per parallel task. Small enough to balance two to many cores, big enough that the
@@ -97,24 +136,88 @@ pub fn check_levels(table_len: usize, world_scale: u64) -> Result<usize> {
     Ok(n)
 }
 
-fn check_sd(name: &'static str, value: f64) -> Result<()> {
+/// `value` if it is a valid deviation (finite and >= 0).
+fn check_sd(value: f64) -> std::result::Result<(), (&'static str, String)> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(CoreError::invalid(name, "finite and >= 0", value))
+        Err(("finite and >= 0", value.to_string()))
     }
 }
 
+/// Check the deviations of a displacement table, coarse to fine: the error names the level
+/// and, for 2D tables, the kind of node.
+pub(crate) fn check_level_sds(
+    levels: impl IntoIterator<Item = (Option<NodeKind>, f64)>,
+    per_level: usize,
+) -> Result<()> {
+    for (i, (kind, sd)) in levels.into_iter().enumerate() {
+        check_sd(sd).map_err(|(expected, got)| CoreError::InvalidLevel {
+            level: i / per_level,
+            kind,
+            expected: expected.to_string(),
+            got,
+        })?;
+    }
+    Ok(())
+}
+
 impl Mpd2d {
-    fn validate(&self) -> Result<usize> {
-        let n = check_levels(self.levels.len(), self.world_scale)?;
-        check_sd("coarse_sd", self.coarse_sd)?;
-        for level in &self.levels {
-            check_sd("level sd", level.horizontal)?;
-            check_sd("level sd", level.vertical)?;
-            check_sd("level sd", level.centre)?;
-        }
-        Ok(n)
+    /// A 2D MPD world: the `net`, the user's `seed`, the spacing of the coarsest lattice
+    /// `world_scale` (pixels, a power of two), the deviation `coarse_sd` of the coarsest
+    /// nodes' values, and one [`LevelSd`] per level, coarse to fine
+    /// (`levels.len() == log2(world_scale)`).
+    ///
+    /// Errors name what failed: `world_scale`, the table's length, `coarse_sd`, or the level
+    /// and node kind of a deviation that is negative or not finite.
+    pub fn new(
+        net: Net,
+        seed: u64,
+        world_scale: u64,
+        coarse_sd: f64,
+        levels: Vec<LevelSd>,
+    ) -> Result<Self> {
+        check_levels(levels.len(), world_scale)?;
+        check_sd(coarse_sd)
+            .map_err(|(expected, got)| CoreError::invalid("coarse_sd", expected, got))?;
+        check_level_sds(
+            levels
+                .iter()
+                .flat_map(|l| NodeKind::ALL.map(|k| (Some(k), l.get(k)))),
+            NodeKind::ALL.len(),
+        )?;
+        Ok(Mpd2d {
+            net,
+            seed,
+            world_scale,
+            coarse_sd,
+            levels,
+        })
+    }
+
+    /// The mesh of the subdivision.
+    pub fn net(&self) -> Net {
+        self.net
+    }
+
+    /// The user's seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Spacing of the coarsest lattice, in pixels: a power of two.
+    pub fn world_scale(&self) -> u64 {
+        self.world_scale
+    }
+
+    /// Deviation of the coarsest nodes' values.
+    pub fn coarse_sd(&self) -> f64 {
+        self.coarse_sd
+    }
+
+    /// One entry per level, coarse to fine.
+    pub fn levels(&self) -> &[LevelSd] {
+        &self.levels
     }
 
     /// Margin, in coarse nodes, that one level of refinement needs around its parents.
@@ -126,8 +229,8 @@ impl Mpd2d {
     }
 
     /// The heights of `window` (pixel coordinates), row-major.
-    pub fn generate<T: Height>(&self, window: Region) -> Result<Vec<T>> {
-        let n = self.validate()?;
+    pub fn generate<T: Height>(&self, window: Region) -> Vec<T> {
+        let n = self.levels.len();
         // Regions needed at each level, finest (the window) back to coarsest.
         let mut regions = vec![window; n + 1];
         for k in (0..n).rev() {
@@ -150,7 +253,7 @@ impl Mpd2d {
             };
             level = refiner.refine();
         }
-        Ok(level)
+        level
     }
 }
 
@@ -163,13 +266,13 @@ fn coarsest_level<T: Height>(
     let scale = spec.world_scale as i64;
     let mut values = vec![T::default(); region.len()];
     values
-        .par_chunks_mut(region.cols)
+        .par_chunks_mut(region.cols())
         .enumerate()
         .for_each(|(r, row)| {
-            let i = region.row0 + r as i64;
+            let i = region.row0() + r as i64;
             let mut cache = BlockCache::new(key, PROCESS_MPD2D);
             for (c, value) in row.iter_mut().enumerate() {
-                let j = region.col0 + c as i64;
+                let j = region.col0() + c as i64;
                 let g = normal.sample(&mut cache.stream(j * scale, i * scale));
                 *value = T::from_f64(spec.coarse_sd * g);
             }
@@ -246,16 +349,16 @@ impl<'a, T: Height> Refiner<'a, T> {
     fn refine(&self) -> Vec<T> {
         let region = self.fine_region;
         let mut fine = vec![T::default(); region.len()];
-        fine.par_chunks_mut(BAND_ROWS * region.cols)
+        fine.par_chunks_mut(BAND_ROWS * region.cols())
             .enumerate()
             .for_each(|(band, chunk)| {
-                let first = region.row0 + (band * BAND_ROWS) as i64;
-                let rows = chunk.len() / region.cols;
+                let first = region.row0() + (band * BAND_ROWS) as i64;
+                let rows = chunk.len() / region.cols();
                 let centres = match self.net {
                     Net::DiamondSquare => Some(self.band_centres(first, first + rows as i64 - 1)),
                     Net::Triangle | Net::Quad => None,
                 };
-                for (r, row) in chunk.chunks_mut(region.cols).enumerate() {
+                for (r, row) in chunk.chunks_mut(region.cols()).enumerate() {
                     self.fill_row(first + r as i64, row, centres.as_ref());
                 }
             });
@@ -266,7 +369,7 @@ impl<'a, T: Height> Refiner<'a, T> {
     /// columns one beyond the region on each side.
     fn band_centres(&self, first: i64, last: i64) -> Centres {
         let row0 = odd_at_or_above(first - 1);
-        let col0 = odd_at_or_above(self.fine_region.col0 - 1);
+        let col0 = odd_at_or_above(self.fine_region.col0() - 1);
         let rows = ((last + 1 - row0) / 2 + 1) as usize;
         let cols = ((self.fine_region.col_last() + 1 - col0) / 2 + 1) as usize;
         let mut values = Vec::with_capacity(rows * cols);
@@ -284,18 +387,18 @@ impl<'a, T: Height> Refiner<'a, T> {
         }
     }
 
-    /// Coarse row `i` (coarse index) as a slice indexed by `j - coarse_region.col0`.
+    /// Coarse row `i` (coarse index) as a slice indexed by `j - coarse_region.col0()`.
     #[inline(always)]
     fn coarse_row(&self, i: i64) -> &[T] {
-        let cols = self.coarse_region.cols;
-        let start = (i - self.coarse_region.row0) as usize * cols;
+        let cols = self.coarse_region.cols();
+        let start = (i - self.coarse_region.row0()) as usize * cols;
         &self.coarse[start..start + cols]
     }
 
     /// Fine row `a` (fine index), all columns of the fine region.
     fn fill_row(&self, a: i64, row: &mut [T], centres: Option<&Centres>) {
-        let col0 = self.fine_region.col0;
-        let ccol0 = self.coarse_region.col0;
+        let col0 = self.fine_region.col0();
+        let ccol0 = self.coarse_region.col0();
         let sd = self.sd;
         let mut cache = BlockCache::new(self.key, PROCESS_MPD2D);
         let cache = &mut cache;
@@ -359,9 +462,24 @@ mod tests {
     use super::*;
 
     fn spec(net: Net, world_scale: u64) -> Mpd2d {
+        seeded(net, world_scale, 7)
+    }
+
+    fn seeded(net: Net, world_scale: u64, seed: u64) -> Mpd2d {
+        Mpd2d::new(
+            net,
+            seed,
+            world_scale,
+            0.5f64.sqrt(),
+            brownian_levels(world_scale),
+        )
+        .unwrap()
+    }
+
+    fn brownian_levels(world_scale: u64) -> Vec<LevelSd> {
         let n = world_scale.trailing_zeros() as usize;
         // fBm with H = 0.5, sigma = 1 at lag S: v(h) = |h| / S; edge sd^2 = v(h/2) - v(h)/4.
-        let levels = (1..=n)
+        (1..=n)
             .map(|k| {
                 let s = (world_scale >> (k - 1)) as f64 / world_scale as f64;
                 let axis = (s / 2.0 - s / 4.0).sqrt();
@@ -372,14 +490,7 @@ mod tests {
                     centre: diag,
                 }
             })
-            .collect();
-        Mpd2d {
-            net,
-            seed: 7,
-            world_scale,
-            coarse_sd: 0.5f64.sqrt(),
-            levels,
-        }
+            .collect()
     }
 
     const NETS: [Net; 3] = [Net::Triangle, Net::Quad, Net::DiamondSquare];
@@ -388,8 +499,8 @@ mod tests {
     fn window_equals_crop() {
         for net in NETS {
             let s = spec(net, 64);
-            let whole: Vec<f64> = s.generate(Region::new(-5, -3, 80, 90).unwrap()).unwrap();
-            let part: Vec<f64> = s.generate(Region::new(8, 11, 13, 17).unwrap()).unwrap();
+            let whole: Vec<f64> = s.generate(Region::new(-5, -3, 80, 90).unwrap());
+            let part: Vec<f64> = s.generate(Region::new(8, 11, 13, 17).unwrap());
             for r in 0..13 {
                 for c in 0..17 {
                     assert_eq!(part[r * 17 + c], whole[(r + 13) * 90 + (c + 14)], "{net:?}");
@@ -402,33 +513,36 @@ mod tests {
     fn coarse_nodes_keep_their_values() {
         // A node of the coarsest lattice is copied through every level unchanged.
         let s = spec(Net::Triangle, 16);
-        let grid: Vec<f64> = s.generate(Region::new(0, 0, 17, 17).unwrap()).unwrap();
+        let grid: Vec<f64> = s.generate(Region::new(0, 0, 17, 17).unwrap());
         let normal = Normal::new();
         let g = normal.at(key_for_seed(7), PROCESS_MPD2D, 16, 0);
-        assert_eq!(grid[16], s.coarse_sd * g);
+        assert_eq!(grid[16], s.coarse_sd() * g);
     }
 
     #[test]
     fn triangle_edge_midpoint_is_mean_plus_displacement() {
         let s = spec(Net::Triangle, 2);
-        let grid: Vec<f64> = s.generate(Region::new(0, 0, 3, 3).unwrap()).unwrap();
+        let grid: Vec<f64> = s.generate(Region::new(0, 0, 3, 3).unwrap());
         let normal = Normal::new();
         let g = normal.at(key_for_seed(7), PROCESS_MPD2D, 1, 0);
-        let expect = (grid[0] + grid[2]) * 0.5 + s.levels[0].horizontal * g;
+        let expect = (grid[0] + grid[2]) * 0.5 + s.levels()[0].horizontal * g;
         assert_eq!(grid[1], expect);
         // The diagonal midpoint uses (0,0) and (2,2), not the other diagonal.
         let g = normal.at(key_for_seed(7), PROCESS_MPD2D, 1, 1);
-        assert_eq!(grid[4], (grid[0] + grid[8]) * 0.5 + s.levels[0].centre * g);
+        assert_eq!(
+            grid[4],
+            (grid[0] + grid[8]) * 0.5 + s.levels()[0].centre * g
+        );
     }
 
     #[test]
     fn float32_is_float64_rounded_per_level_and_deterministic() {
         let s = spec(Net::DiamondSquare, 32);
         let w = Region::new(0, 0, 33, 33).unwrap();
-        let a: Vec<f32> = s.generate(w).unwrap();
-        let b: Vec<f32> = s.generate(w).unwrap();
+        let a: Vec<f32> = s.generate(w);
+        let b: Vec<f32> = s.generate(w);
         assert_eq!(a, b);
-        let c: Vec<f64> = s.generate(w).unwrap();
+        let c: Vec<f64> = s.generate(w);
         for (x, y) in a.iter().zip(&c) {
             assert!((*x as f64 - y).abs() < 1e-5);
         }
@@ -446,22 +560,49 @@ mod tests {
             .num_threads(3)
             .build()
             .unwrap();
-        let a: Vec<f64> = one.install(|| s.generate(w)).unwrap();
-        let b: Vec<f64> = three.install(|| s.generate(w)).unwrap();
+        let a: Vec<f64> = one.install(|| s.generate(w));
+        let b: Vec<f64> = three.install(|| s.generate(w));
         assert_eq!(a, b);
     }
 
     #[test]
-    fn rejects_bad_tables() {
-        let mut s = spec(Net::Quad, 8);
-        s.levels.pop();
-        assert!(s.generate::<f64>(Region::new(0, 0, 4, 4).unwrap()).is_err());
-        let mut s = spec(Net::Quad, 8);
-        s.world_scale = 6;
-        assert!(s.generate::<f64>(Region::new(0, 0, 4, 4).unwrap()).is_err());
-        let mut s = spec(Net::Quad, 8);
-        s.levels[1].centre = f64::NAN;
-        assert!(s.generate::<f64>(Region::new(0, 0, 4, 4).unwrap()).is_err());
+    fn rejects_bad_tables_naming_what_failed() {
+        let new = |world_scale, coarse_sd, levels| {
+            Mpd2d::new(Net::Quad, 0, world_scale, coarse_sd, levels)
+        };
+        let mut short = brownian_levels(8);
+        short.pop();
+        assert!(matches!(new(8, 1.0, short), Err(CoreError::Shape(_))));
+        let err = new(6, 1.0, brownian_levels(8)).unwrap_err().to_string();
+        assert!(
+            err.starts_with("world_scale must be a power of two"),
+            "{err}"
+        );
+        let err = new(8, -1.0, brownian_levels(8)).unwrap_err().to_string();
+        assert_eq!(err, "coarse_sd must be finite and >= 0, got -1");
+        for kind in NodeKind::ALL {
+            let mut levels = brownian_levels(8);
+            match kind {
+                NodeKind::Horizontal => levels[1].horizontal = f64::NAN,
+                NodeKind::Vertical => levels[1].vertical = f64::NAN,
+                NodeKind::Centre => levels[1].centre = f64::NAN,
+            }
+            let err = new(8, 1.0, levels).unwrap_err();
+            assert_eq!(
+                err,
+                CoreError::InvalidLevel {
+                    level: 1,
+                    kind: Some(kind),
+                    expected: "finite and >= 0".into(),
+                    got: "NaN".into()
+                }
+            );
+            let text = err.to_string();
+            assert!(
+                text.contains("level 1") && text.contains(kind.name()),
+                "{text}"
+            );
+        }
     }
 
     /// Brownian (H = 1/2) check on a 1D section: for the quad net with H = 1/2 the increment
@@ -470,12 +611,11 @@ mod tests {
     #[test]
     fn edge_increments_have_model_variance() {
         let world = 64u64;
-        let mut sum = vec![0.0; 4];
+        let mut sum = [0.0; 4];
         let seeds = 400;
         for seed in 0..seeds {
-            let mut s = spec(Net::Quad, world);
-            s.seed = seed;
-            let row: Vec<f64> = s.generate(Region::new(0, 0, 1, 65).unwrap()).unwrap();
+            let s = seeded(Net::Quad, world, seed);
+            let row: Vec<f64> = s.generate(Region::new(0, 0, 1, 65).unwrap());
             for (slot, lag) in [1usize, 4, 16, 32].iter().enumerate() {
                 let n = 64 / lag;
                 sum[slot] += (0..n)

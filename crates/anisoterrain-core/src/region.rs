@@ -5,14 +5,21 @@ use crate::error::{CoreError, Result};
 /// A rectangle of nodes of one lattice level: rows `row0 .. row0 + rows`, columns
 /// `col0 .. col0 + cols`, in units of that level's spacing. Coordinates may be negative.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+///
+/// The fields are private: every `Region` is checked once, by [`Region::new`] (or derived
+/// from a checked one by [`Region::parents`]).
 pub struct Region {
-    pub row0: i64,
-    pub col0: i64,
-    pub rows: usize,
-    pub cols: usize,
+    row0: i64,
+    col0: i64,
+    rows: usize,
+    cols: usize,
 }
 
 impl Region {
+    /// The rectangle of `rows x cols` nodes whose first node is (`row0`, `col0`).
+    ///
+    /// Errors when it is empty, or reaches beyond +-2^52 nodes (so that every coordinate,
+    /// and its multiple by a world scale, stays far from overflow).
     pub fn new(row0: i64, col0: i64, rows: usize, cols: usize) -> Result<Self> {
         if rows == 0 || cols == 0 {
             return Err(CoreError::invalid(
@@ -41,10 +48,37 @@ impl Region {
         })
     }
 
+    /// First row.
+    #[inline(always)]
+    pub fn row0(&self) -> i64 {
+        self.row0
+    }
+
+    /// First column.
+    #[inline(always)]
+    pub fn col0(&self) -> i64 {
+        self.col0
+    }
+
+    /// Number of rows (at least 1).
+    #[inline(always)]
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Number of columns (at least 1).
+    #[inline(always)]
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Number of nodes, `rows * cols`.
+    #[inline(always)]
     pub fn len(&self) -> usize {
         self.rows * self.cols
     }
 
+    /// Always false: a `Region` has at least one node (kept for the `len` convention).
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

@@ -165,6 +165,7 @@ pub struct BlockCache {
 }
 
 impl BlockCache {
+    /// An empty cache for the streams of `process` under `key`.
     pub fn new(key: [u64; 2], process: u64) -> Self {
         BlockCache {
             key,
@@ -218,6 +219,7 @@ impl Default for Normal {
 }
 
 impl Normal {
+    /// The sampler, with its tables computed (a few microseconds; share one per call).
     pub fn new() -> Self {
         let density = |x: f64| libm::exp(-0.5 * x * x);
         let mut x = [0.0; LAYERS + 1];
