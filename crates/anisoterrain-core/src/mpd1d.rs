@@ -12,6 +12,7 @@
 
 use rayon::prelude::*;
 
+use crate::compose::Axis;
 use crate::error::{CoreError, Result};
 use crate::mpd2d::{check_level_sds, check_levels};
 use crate::rng::{key_for_seed, BlockCache, Normal, PROCESS_CFBS_MPD};
@@ -67,7 +68,6 @@ impl Mpd1d {
     ///
     /// `count` must be from 1 to 2^48 and `start` within +-2^52.
     pub fn generate(&self, start: i64, count: usize) -> Result<Vec<f64>> {
-        let n = self.levels.len();
         if count == 0 || count as u64 > (1 << 48) || start.unsigned_abs() > (1 << 52) {
             return Err(CoreError::invalid(
                 "count",
@@ -75,55 +75,78 @@ impl Mpd1d {
                 count,
             ));
         }
-        // Ranges [lo, hi] needed at each level, finest last.
-        let mut ranges = vec![(start, start + count as i64 - 1); n + 1];
-        for l in (0..n).rev() {
-            let (lo, hi) = ranges[l + 1];
-            ranges[l] = (lo.div_euclid(2), (hi + 1).div_euclid(2));
-        }
+        let ranges = level_ranges(start, count, self.levels.len());
         let normal = Normal::new();
         let key = key_for_seed(self.seed);
-        // Node k's draw: its first normal, mixed with its second for By.
-        let draw = |cache: &mut BlockCache, k: i64| -> f64 {
-            let mut stream = cache.stream(k, 0);
-            let n0 = normal.sample(&mut stream);
-            if self.mix.1 == 0.0 {
-                self.mix.0 * n0
-            } else {
-                self.mix.0 * n0 + self.mix.1 * normal.sample(&mut stream)
-            }
-        };
         let new_cache = || BlockCache::new(key, PROCESS_CFBS_MPD);
         let scale = self.world_scale as i64;
         let (lo, hi) = ranges[0];
         let mut values: Vec<f64> = (lo..=hi)
             .into_par_iter()
             .map_init(new_cache, |cache, i| {
-                self.coarse_sd * draw(cache, i * scale)
+                self.coarse_sd * self.draw(&normal, cache, i * scale)
             })
             .collect();
-        for l in 1..=n {
-            let spacing = scale >> l;
-            let (clo, _) = ranges[l - 1];
-            let (flo, fhi) = ranges[l];
-            let sd = self.levels[l - 1];
-            let coarse = &values;
-            values = (flo..=fhi)
+        for l in 1..ranges.len() {
+            let coarse = Axis {
+                start: ranges[l - 1].0,
+                values: &values,
+            };
+            values = (ranges[l].0..=ranges[l].1)
                 .into_par_iter()
                 .map_init(new_cache, |cache, a| {
-                    let i = a.div_euclid(2);
-                    let left = coarse[(i - clo) as usize];
-                    if a.rem_euclid(2) == 0 {
-                        left
-                    } else {
-                        let right = coarse[(i + 1 - clo) as usize];
-                        (left + right) * 0.5 + sd * draw(cache, a * spacing)
-                    }
+                    self.refined(&normal, cache, coarse, l, a)
                 })
                 .collect();
         }
         Ok(values)
     }
+
+    /// Node `k`'s draw (finest-lattice index): its first normal, mixed with its second when
+    /// `mix.1` is not zero (By).
+    #[inline(always)]
+    fn draw(&self, normal: &Normal, cache: &mut BlockCache, k: i64) -> f64 {
+        let mut stream = cache.stream(k, 0);
+        let n0 = normal.sample(&mut stream);
+        if self.mix.1 == 0.0 {
+            self.mix.0 * n0
+        } else {
+            self.mix.0 * n0 + self.mix.1 * normal.sample(&mut stream)
+        }
+    }
+
+    /// The value of node `a` of level `l` (1 = the first refinement) from the level above:
+    /// a copy at even `a`, the mean of the two neighbours plus a displacement at odd `a`.
+    #[inline(always)]
+    fn refined(
+        &self,
+        normal: &Normal,
+        cache: &mut BlockCache,
+        coarse: Axis,
+        l: usize,
+        a: i64,
+    ) -> f64 {
+        let i = a.div_euclid(2);
+        let left = coarse.values[(i - coarse.start) as usize];
+        if a.rem_euclid(2) == 0 {
+            left
+        } else {
+            let right = coarse.values[(i + 1 - coarse.start) as usize];
+            let spacing = (self.world_scale as i64) >> l;
+            (left + right) * 0.5 + self.levels[l - 1] * self.draw(normal, cache, a * spacing)
+        }
+    }
+}
+
+/// The node ranges `[lo, hi]` that `count` nodes from `start` need at each of the `levels`
+/// refinements, coarsest first, the requested range last.
+fn level_ranges(start: i64, count: usize, levels: usize) -> Vec<(i64, i64)> {
+    let mut ranges = vec![(start, start + count as i64 - 1); levels + 1];
+    for l in (0..levels).rev() {
+        let (lo, hi) = ranges[l + 1];
+        ranges[l] = (lo.div_euclid(2), (hi + 1).div_euclid(2));
+    }
+    ranges
 }
 
 #[cfg(test)]

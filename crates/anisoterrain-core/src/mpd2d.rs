@@ -397,63 +397,100 @@ impl<'a, T: Height> Refiner<'a, T> {
 
     /// Fine row `a` (fine index), all columns of the fine region.
     fn fill_row(&self, a: i64, row: &mut [T], centres: Option<&Centres>) {
-        let col0 = self.fine_region.col0();
-        let ccol0 = self.coarse_region.col0();
-        let sd = self.sd;
         let mut cache = BlockCache::new(self.key, PROCESS_MPD2D);
-        let cache = &mut cache;
-        let i = a.div_euclid(2);
-        // Column b of the fine row reads coarse column j = floor(b / 2) (and j + 1).
-        let coarse_col = |b: i64| (b.div_euclid(2) - ccol0) as usize;
         if a.rem_euclid(2) == 0 {
-            let up = self.coarse_row(i);
-            for (c, out) in row.iter_mut().enumerate() {
-                let b = col0 + c as i64;
-                let j = coarse_col(b);
-                let value = if b.rem_euclid(2) == 0 {
-                    up[j].to_f64()
-                } else {
-                    let ends = up[j].to_f64() + up[j + 1].to_f64();
-                    let mean = match centres {
-                        Some(cs) => (ends + cs.get(a - 1, b) + cs.get(a + 1, b)) * 0.25,
-                        None => ends * 0.5,
-                    };
-                    mean + sd.horizontal * self.draw(cache, a, b)
-                };
-                *out = T::from_f64(value);
-            }
+            self.fill_even_row(a, row, centres, &mut cache);
         } else {
-            let (up, down) = (self.coarse_row(i), self.coarse_row(i + 1));
-            for (c, out) in row.iter_mut().enumerate() {
-                let b = col0 + c as i64;
-                let j = coarse_col(b);
-                let value = if b.rem_euclid(2) == 0 {
-                    let ends = up[j].to_f64() + down[j].to_f64();
-                    let mean = match centres {
-                        Some(cs) => (ends + cs.get(a, b - 1) + cs.get(a, b + 1)) * 0.25,
-                        None => ends * 0.5,
-                    };
-                    mean + sd.vertical * self.draw(cache, a, b)
-                } else {
-                    match (self.net, centres) {
-                        (_, Some(cs)) => cs.get(a, b),
-                        (Net::Triangle, None) => {
-                            let mean = (up[j].to_f64() + down[j + 1].to_f64()) * 0.5;
-                            mean + sd.centre * self.draw(cache, a, b)
-                        }
-                        (_, None) => {
-                            let mean = (up[j].to_f64()
-                                + up[j + 1].to_f64()
-                                + down[j].to_f64()
-                                + down[j + 1].to_f64())
-                                * 0.25;
-                            mean + sd.centre * self.draw(cache, a, b)
-                        }
-                    }
-                };
-                *out = T::from_f64(value);
-            }
+            self.fill_odd_row(a, row, centres, &mut cache);
         }
+    }
+
+    /// The index, in a coarse row slice, of the coarse column j = floor(b / 2) that fine
+    /// column `b` reads (with j + 1 at odd `b`).
+    #[inline(always)]
+    fn coarse_col(&self, b: i64) -> usize {
+        (b.div_euclid(2) - self.coarse_region.col0()) as usize
+    }
+
+    /// An even fine row `a`: old nodes copied, horizontal edge midpoints displaced.
+    #[inline]
+    fn fill_even_row(
+        &self,
+        a: i64,
+        row: &mut [T],
+        centres: Option<&Centres>,
+        cache: &mut BlockCache,
+    ) {
+        let up = self.coarse_row(a.div_euclid(2));
+        let col0 = self.fine_region.col0();
+        for (c, out) in row.iter_mut().enumerate() {
+            let b = col0 + c as i64;
+            let j = self.coarse_col(b);
+            let value = if b.rem_euclid(2) == 0 {
+                up[j].to_f64()
+            } else {
+                let ends = up[j].to_f64() + up[j + 1].to_f64();
+                let mean = match centres {
+                    Some(cs) => (ends + cs.get(a - 1, b) + cs.get(a + 1, b)) * 0.25,
+                    None => ends * 0.5,
+                };
+                mean + self.sd.horizontal * self.draw(cache, a, b)
+            };
+            *out = T::from_f64(value);
+        }
+    }
+
+    /// An odd fine row `a`: vertical edge midpoints and centres, displaced.
+    #[inline]
+    fn fill_odd_row(
+        &self,
+        a: i64,
+        row: &mut [T],
+        centres: Option<&Centres>,
+        cache: &mut BlockCache,
+    ) {
+        let i = a.div_euclid(2);
+        let (up, down) = (self.coarse_row(i), self.coarse_row(i + 1));
+        let col0 = self.fine_region.col0();
+        for (c, out) in row.iter_mut().enumerate() {
+            let b = col0 + c as i64;
+            let j = self.coarse_col(b);
+            let value = if b.rem_euclid(2) == 0 {
+                let ends = up[j].to_f64() + down[j].to_f64();
+                let mean = match centres {
+                    Some(cs) => (ends + cs.get(a, b - 1) + cs.get(a, b + 1)) * 0.25,
+                    None => ends * 0.5,
+                };
+                mean + self.sd.vertical * self.draw(cache, a, b)
+            } else {
+                self.centre((up, down), j, a, b, centres, cache)
+            };
+            *out = T::from_f64(value);
+        }
+    }
+
+    /// Centre (a, b) (both odd) between coarse rows `up` and `down` at coarse column `j`:
+    /// the band's diamond-square centre, or the mean of the triangle net's diagonal ends or
+    /// of the quad's 4 corners, plus its displacement.
+    #[inline(always)]
+    fn centre(
+        &self,
+        (up, down): (&[T], &[T]),
+        j: usize,
+        a: i64,
+        b: i64,
+        centres: Option<&Centres>,
+        cache: &mut BlockCache,
+    ) -> f64 {
+        let mean = match (self.net, centres) {
+            (_, Some(cs)) => return cs.get(a, b),
+            (Net::Triangle, None) => (up[j].to_f64() + down[j + 1].to_f64()) * 0.5,
+            (_, None) => {
+                (up[j].to_f64() + up[j + 1].to_f64() + down[j].to_f64() + down[j + 1].to_f64())
+                    * 0.25
+            }
+        };
+        mean + self.sd.centre * self.draw(cache, a, b)
     }
 }
 
