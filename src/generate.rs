@@ -85,6 +85,26 @@ pub fn region(window: (i64, i64, usize, usize)) -> PyResult<Region> {
     Region::new(window.0, window.1, window.2, window.3).map_err(to_py)
 }
 
+/// The rows of an (n_levels, 3) array as the core's per-level deviations.
+fn level_table(level_sd: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<LevelSd>> {
+    let table = level_sd.as_array();
+    if table.ncols() != 3 {
+        return Err(PyValueError::new_err(format!(
+            "level_sd must have 3 columns (horizontal, vertical, centre), got {}",
+            table.ncols()
+        )));
+    }
+    Ok(table
+        .rows()
+        .into_iter()
+        .map(|r| LevelSd {
+            horizontal: r[0],
+            vertical: r[1],
+            centre: r[2],
+        })
+        .collect())
+}
+
 /// Heights of `window` = (row0, col0, rows, cols) of a 2D MPD world.
 ///
 /// `level_sd` is an (n_levels, 3) array of displacement deviations (horizontal edge,
@@ -103,22 +123,7 @@ pub fn mpd2d<'py>(
     dtype: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let table = level_sd.as_array();
-    if table.ncols() != 3 {
-        return Err(PyValueError::new_err(format!(
-            "level_sd must have 3 columns (horizontal, vertical, centre), got {}",
-            table.ncols()
-        )));
-    }
-    let levels = table
-        .rows()
-        .into_iter()
-        .map(|r| LevelSd {
-            horizontal: r[0],
-            vertical: r[1],
-            centre: r[2],
-        })
-        .collect();
+    let levels = level_table(&level_sd)?;
     let spec = Mpd2d::new(parse_net(net)?, seed, world_scale, coarse_sd, levels).map_err(to_py)?;
     let window = region(window)?;
     let dtype = parse_dtype(dtype)?;

@@ -6,7 +6,7 @@
 //! `coarse_sd * g`, later ones the mean of their two neighbours plus `levels[l] * g`.
 //!
 //! `g` is `mix.0 * n0 + mix.1 * n1`, with (n0, n1) the first two normals of node k of
-//! [`PROCESS_CFBS_MPD`](crate::rng::PROCESS_CFBS_MPD). Bx uses `mix = (1, 0)` and By uses
+//! [`PROCESS_CFBS_MPD`]. Bx uses `mix = (1, 0)` and By uses
 //! `mix = (rho, sqrt(1 - rho^2))`: the two processes' draws at the same node and level then
 //! have correlation rho, which is what the CFBS's rho means in this implementation.
 
