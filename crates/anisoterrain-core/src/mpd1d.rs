@@ -6,44 +6,68 @@
 //! `coarse_sd * g`, later ones the mean of their two neighbours plus `levels[l] * g`.
 //!
 //! `g` is `mix.0 * n0 + mix.1 * n1`, with (n0, n1) the first two normals of node k of
-//! [`PROCESS_CFBS_MPD`](crate::rng::PROCESS_CFBS_MPD). Bx uses `mix = (1, 0)` and By uses
+//! [`PROCESS_CFBS_MPD`]. Bx uses `mix = (1, 0)` and By uses
 //! `mix = (rho, sqrt(1 - rho^2))`: the two processes' draws at the same node and level then
 //! have correlation rho, which is what the CFBS's rho means in this implementation.
 
 use rayon::prelude::*;
 
+use crate::compose::Axis;
 use crate::error::{CoreError, Result};
-use crate::mpd2d::check_levels;
+use crate::mpd2d::{check_level_sds, check_levels};
 use crate::rng::{key_for_seed, BlockCache, Normal, PROCESS_CFBS_MPD};
 
+/// A 1D MPD process, checked once by [`Mpd1d::new`].
 #[derive(Debug, Clone)]
 pub struct Mpd1d {
-    pub seed: u64,
-    /// Spacing of the coarsest lattice, in lattice units: a power of two.
-    pub world_scale: u64,
-    pub coarse_sd: f64,
-    /// One deviation per level, coarse to fine.
-    pub levels: Vec<f64>,
-    /// Weights of the node's two normals.
-    pub mix: (f64, f64),
+    seed: u64,
+    world_scale: u64,
+    coarse_sd: f64,
+    levels: Vec<f64>,
+    mix: (f64, f64),
 }
 
 impl Mpd1d {
-    /// Values at lattice nodes `start .. start + count`.
-    pub fn generate(&self, start: i64, count: usize) -> Result<Vec<f64>> {
-        let n = check_levels(self.levels.len(), self.world_scale)?;
-        for &sd in self.levels.iter().chain([self.coarse_sd].iter()) {
-            if !(sd.is_finite() && sd >= 0.0) {
-                return Err(CoreError::invalid("level sd", "finite and >= 0", sd));
-            }
-        }
-        if !(self.mix.0.is_finite() && self.mix.1.is_finite()) {
+    /// A 1D MPD process: the user's `seed`, the spacing of the coarsest lattice
+    /// `world_scale` (lattice units, a power of two), the deviation `coarse_sd` of the
+    /// coarsest nodes, one deviation per level coarse to fine
+    /// (`levels.len() == log2(world_scale)`), and the weights `mix` of each node's two
+    /// normals.
+    ///
+    /// Errors name what failed: `world_scale`, the table's length, `coarse_sd`, the level of
+    /// a deviation that is negative or not finite, or `mix`.
+    pub fn new(
+        seed: u64,
+        world_scale: u64,
+        coarse_sd: f64,
+        levels: Vec<f64>,
+        mix: (f64, f64),
+    ) -> Result<Self> {
+        check_levels(levels.len(), world_scale)?;
+        if !(coarse_sd.is_finite() && coarse_sd >= 0.0) {
             return Err(CoreError::invalid(
-                "mix",
-                "finite",
-                format!("{:?}", self.mix),
+                "coarse_sd",
+                "finite and >= 0",
+                coarse_sd,
             ));
         }
+        check_level_sds(levels.iter().map(|&sd| (None, sd)), 1)?;
+        if !(mix.0.is_finite() && mix.1.is_finite()) {
+            return Err(CoreError::invalid("mix", "finite", format!("{mix:?}")));
+        }
+        Ok(Mpd1d {
+            seed,
+            world_scale,
+            coarse_sd,
+            levels,
+            mix,
+        })
+    }
+
+    /// Values at lattice nodes `start .. start + count`.
+    ///
+    /// `count` must be from 1 to 2^48 and `start` within +-2^52.
+    pub fn generate(&self, start: i64, count: usize) -> Result<Vec<f64>> {
         if count == 0 || count as u64 > (1 << 48) || start.unsigned_abs() > (1 << 52) {
             return Err(CoreError::invalid(
                 "count",
@@ -51,55 +75,78 @@ impl Mpd1d {
                 count,
             ));
         }
-        // Ranges [lo, hi] needed at each level, finest last.
-        let mut ranges = vec![(start, start + count as i64 - 1); n + 1];
-        for l in (0..n).rev() {
-            let (lo, hi) = ranges[l + 1];
-            ranges[l] = (lo.div_euclid(2), (hi + 1).div_euclid(2));
-        }
+        let ranges = level_ranges(start, count, self.levels.len());
         let normal = Normal::new();
         let key = key_for_seed(self.seed);
-        // Node k's draw: its first normal, mixed with its second for By.
-        let draw = |cache: &mut BlockCache, k: i64| -> f64 {
-            let mut stream = cache.stream(k, 0);
-            let n0 = normal.sample(&mut stream);
-            if self.mix.1 == 0.0 {
-                self.mix.0 * n0
-            } else {
-                self.mix.0 * n0 + self.mix.1 * normal.sample(&mut stream)
-            }
-        };
         let new_cache = || BlockCache::new(key, PROCESS_CFBS_MPD);
         let scale = self.world_scale as i64;
         let (lo, hi) = ranges[0];
         let mut values: Vec<f64> = (lo..=hi)
             .into_par_iter()
             .map_init(new_cache, |cache, i| {
-                self.coarse_sd * draw(cache, i * scale)
+                self.coarse_sd * self.draw(&normal, cache, i * scale)
             })
             .collect();
-        for l in 1..=n {
-            let spacing = scale >> l;
-            let (clo, _) = ranges[l - 1];
-            let (flo, fhi) = ranges[l];
-            let sd = self.levels[l - 1];
-            let coarse = &values;
-            values = (flo..=fhi)
+        for l in 1..ranges.len() {
+            let coarse = Axis {
+                start: ranges[l - 1].0,
+                values: &values,
+            };
+            values = (ranges[l].0..=ranges[l].1)
                 .into_par_iter()
                 .map_init(new_cache, |cache, a| {
-                    let i = a.div_euclid(2);
-                    let left = coarse[(i - clo) as usize];
-                    if a.rem_euclid(2) == 0 {
-                        left
-                    } else {
-                        let right = coarse[(i + 1 - clo) as usize];
-                        (left + right) * 0.5 + sd * draw(cache, a * spacing)
-                    }
+                    self.refined(&normal, cache, coarse, l, a)
                 })
                 .collect();
         }
         Ok(values)
     }
+
+    /// Node `k`'s draw (finest-lattice index): its first normal, mixed with its second when
+    /// `mix.1` is not zero (By).
+    #[inline(always)]
+    fn draw(&self, normal: &Normal, cache: &mut BlockCache, k: i64) -> f64 {
+        let mut stream = cache.stream(k, 0);
+        let n0 = normal.sample(&mut stream);
+        if self.mix.1 == 0.0 {
+            self.mix.0 * n0
+        } else {
+            self.mix.0 * n0 + self.mix.1 * normal.sample(&mut stream)
+        }
+    }
+
+    /// The value of node `a` of level `l` (1 = the first refinement) from the level above:
+    /// a copy at even `a`, the mean of the two neighbours plus a displacement at odd `a`.
+    #[inline(always)]
+    fn refined(
+        &self,
+        normal: &Normal,
+        cache: &mut BlockCache,
+        coarse: Axis,
+        l: usize,
+        a: i64,
+    ) -> f64 {
+        let i = a.div_euclid(2);
+        let left = coarse.values[(i - coarse.start) as usize];
+        if a.rem_euclid(2) == 0 {
+            left
+        } else {
+            let right = coarse.values[(i + 1 - coarse.start) as usize];
+            let spacing = (self.world_scale as i64) >> l;
+            (left + right) * 0.5 + self.levels[l - 1] * self.draw(normal, cache, a * spacing)
+        }
+    }
+}
+
+/// The node ranges `[lo, hi]` that `count` nodes from `start` need at each of the `levels`
+/// refinements, coarsest first, the requested range last.
+fn level_ranges(start: i64, count: usize, levels: usize) -> Vec<(i64, i64)> {
+    let mut ranges = vec![(start, start + count as i64 - 1); levels + 1];
+    for l in (0..levels).rev() {
+        let (lo, hi) = ranges[l + 1];
+        ranges[l] = (lo.div_euclid(2), (hi + 1).div_euclid(2));
+    }
+    ranges
 }
 
 #[cfg(test)]
@@ -112,13 +159,7 @@ mod tests {
         let levels = (1..=n)
             .map(|l| (((world_scale >> (l - 1)) as f64) / (4.0 * world_scale as f64)).sqrt())
             .collect();
-        Mpd1d {
-            seed,
-            world_scale,
-            coarse_sd: 0.5f64.sqrt(),
-            levels,
-            mix,
-        }
+        Mpd1d::new(seed, world_scale, 0.5f64.sqrt(), levels, mix).unwrap()
     }
 
     #[test]
@@ -173,10 +214,27 @@ mod tests {
     }
 
     #[test]
-    fn rejects_bad_input() {
-        let mut p = brownian(0, 16, (1.0, 0.0));
+    fn rejects_bad_input_naming_what_failed() {
+        let p = brownian(0, 16, (1.0, 0.0));
         assert!(p.generate(0, 0).is_err());
-        p.levels.push(0.1);
-        assert!(p.generate(0, 4).is_err());
+        let mut levels = p.levels.clone();
+        levels.push(0.1);
+        assert!(matches!(
+            Mpd1d::new(0, 16, 1.0, levels, (1.0, 0.0)),
+            Err(CoreError::Shape(_))
+        ));
+        let mut levels = p.levels.clone();
+        levels[2] = -0.5;
+        let err = Mpd1d::new(0, 16, 1.0, levels, (1.0, 0.0)).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "the displacement deviation of level 2 (0 = coarsest) must be finite and >= 0, got -0.5"
+        );
+        let err = Mpd1d::new(0, 16, f64::INFINITY, p.levels.clone(), (1.0, 0.0)).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "coarse_sd must be finite and >= 0, got inf"
+        );
+        assert!(Mpd1d::new(0, 16, 1.0, p.levels.clone(), (f64::NAN, 0.0)).is_err());
     }
 }
