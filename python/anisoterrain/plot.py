@@ -302,3 +302,5 @@ def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
     if title:
         ax.set_title(title)
     return fig
+
+from .view import view  # noqa: E402,F401  (the 3D HTML view; anisoterrain.view has the rest)

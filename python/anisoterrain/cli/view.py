@@ -1,0 +1,55 @@
+"""``anisoterrain view DEM -o view.html``: the DEM in 3D, one self-contained HTML page."""
+
+from __future__ import annotations
+
+import click
+
+
+@click.command()
+@click.argument("dem", type=click.Path(exists=True, dir_okay=True))
+@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False),
+              help="The HTML page to write.")
+@click.option("--exaggeration", type=click.FloatRange(0, 100, min_open=True), default=1.0, show_default=True,
+              help="Initial vertical exaggeration (the page has a slider).")
+@click.option("--colormap", default="terrain", show_default=True, help="Matplotlib colormap of the heights.")
+@click.option("--drape", default=None,
+              help="Image over the surface: 'mask' (radar layover/shadow), 'hillshade', or a raster file on the "
+                   "DEM's grid (e.g. the GeoTIFF of 'anisoterrain sar', shown in dB).")
+@click.option("--analysis", is_flag=True, help="Measure H in 24 directions and draw its polar plot beside the view.")
+@click.option("--title", default=None, help="Page title (default: the model and parameters from the DEM's tags).")
+@click.option("--max-vertices", type=click.IntRange(min=4), default=None,
+              help="Vertex budget; a larger DEM is shown decimated. Default: 4,200,000 (2049 x 2049 fits).")
+@click.option("--force", is_flag=True, help="Overwrite an existing output.")
+def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, force):
+    """Write a 3D view of DEM as one HTML page that works offline (no network request).
+
+    The page shows the DEM lit and coloured by height in true proportions (meters on every
+    axis), with orbit, pan and zoom (mouse and touch), an exaggeration slider, a height legend,
+    the model and parameters from the DEM's tags, and optionally a drape and the polar plot of
+    H(theta). DEM is any format anisoterrain reads.
+
+    \b
+    Examples:
+      anisoterrain view dem3.tif -o dem3.html --exaggeration 2
+      anisoterrain view dem3.tif -o dem3_sar.html --drape dem3_sar.tif
+      anisoterrain view dem3.tif -o dem3_mask.html --drape mask --analysis
+    """
+    from pathlib import Path
+
+    from ..io import read_dem
+    from ..io._atomic import check_writable
+    from ..view import DEFAULT_MAX_VERTICES, write_view
+
+    out = Path(output)
+    try:
+        check_writable([out], force)
+    except (FileExistsError, FileNotFoundError) as err:
+        raise click.BadParameter(str(err), param_hint="--output") from None
+    if drape is not None and drape not in ("mask", "hillshade") and not Path(drape).exists():
+        raise click.BadParameter(f"no such file: {drape} (or use 'mask' or 'hillshade')", param_hint="--drape")
+    heights = read_dem(dem)
+    write_view(heights, out, force=force, drape=drape, analysis=True if analysis else None,
+               exaggeration=exaggeration, colormap=colormap, title=title,
+               max_vertices=max_vertices if max_vertices is not None else DEFAULT_MAX_VERTICES,
+               source=Path(dem).name)
+    click.echo(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
