@@ -6,7 +6,7 @@ PYTHON ?= python3
 STAMP := $(VENV)/.deps-stamp
 DEMO_OUT ?= demo-output
 
-.PHONY: demo test test-rust test-python build venv lint lint-rust bench clean docs-reproduction
+.PHONY: demo test test-rust test-python build venv lint lint-rust bench clean docs-reproduction viewer browser
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -21,12 +21,22 @@ venv: $(STAMP)
 build: $(STAMP)
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --quiet --release --extras test
 
-test: build test-rust test-python
+test: build browser test-rust test-python
+
+# The browser tests of the 3D view (tests/test_view_browser.py) drive the system Chromium through
+# Playwright (never a downloaded browser); install Debian's package when it is missing (CI runs as root).
+browser:
+	@command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)
+
+# Rebuild the 3D viewer's bundle (python/anisoterrain/view/viewer.min.js) from viewer/: the
+# lockfile's three.js and esbuild, so the output is the same byte for byte. pip install needs no Node.
+viewer:
+	cd viewer && npm ci --no-audit --no-fund && node build.mjs
 
 test-rust:
 	cargo test --workspace --release --quiet
 
-test-python: build
+test-python: build browser
 	$(PY) -m pytest -q tests
 
 # The main job: a short reproduction of the paper's experiments, then where to look.

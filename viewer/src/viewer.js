@@ -43,6 +43,13 @@ function decodeBase64(text) {
   return out;
 }
 
+// Labels of evenly spaced ticks, with as many decimals as their step needs.
+function tickLabel(value, values, unit) {
+  const step = values.length > 1 ? Math.abs(values[1] - values[0]) : Math.abs(value) || 1;
+  const digits = Math.max(0, Math.min(6, Math.ceil(-Math.log10(step) - 1e-9)));
+  return `${value === 0 ? "0" : value.toFixed(digits)} ${unit}`;
+}
+
 function fmt(value, digits) {
   if (!Number.isFinite(value)) return "-";
   if (value === 0) return "0";
@@ -243,7 +250,7 @@ function legendRamp(title, bytes, count, low, high, unit) {
   const labels = el("div", "legend-labels");
   const values = ticks(low, high, 5);
   for (const v of values.slice().reverse()) {
-    const label = el("div", "legend-label", `${fmt(v)} ${unit}`);
+    const label = el("div", "legend-label", tickLabel(v, values, unit));
     label.style.top = `${high > low ? (100 * (high - v)) / (high - low) : 50}%`;
     labels.appendChild(label);
   }
@@ -267,7 +274,7 @@ function legendClasses(title, classes) {
 }
 
 function polarPlot(series, label, V) {
-  const size = 300;
+  const size = 290;
   const box = el("div", "polar");
   box.appendChild(el("div", "legend-title", label));
   const canvas = document.createElement("canvas");
@@ -349,17 +356,17 @@ function showError(root, message) {
 }
 
 export function start(root, data) {
-  const state = { frames: 0, firstFrameMs: null, exaggeration: data.exaggeration, drape: false };
+  const t0 = performance.now();
+  const state = { startMs: t0, builtMs: null, frames: 0, firstFrameMs: null, exaggeration: data.exaggeration, drape: false };
   window.anisoterrainViewer = state;
   document.title = data.title;
 
-  const view = el("div", "view");
-  const side = el("div", "side");
-  root.appendChild(view);
   const panel = el("div", "panel");
+  const view = el("div", "view");
+  root.appendChild(panel);
+  root.appendChild(view);
   panel.appendChild(el("h1", "title", data.title));
   for (const line of data.lines) panel.appendChild(el("div", "line", line));
-  view.appendChild(panel);
 
   const q = heightsOf(data);
   const lut = colormapLUT(data);
@@ -409,17 +416,15 @@ export function start(root, data) {
   if (data.analysis) {
     const a = data.analysis;
     const series = [{ azimuth: a.azimuth, values: a.hurst, label: "H(\u03b8) measured", color: "#ffb000" }];
-    side.appendChild(polarPlot(series, a.label, a.V));
+    panel.appendChild(polarPlot(series, a.label, a.V));
     if (a.beta) {
-      side.appendChild(polarPlot([{ azimuth: a.azimuth, values: a.beta, label: "\u03b2(\u03b8)", color: "#4fc3f7" }], "\u03b2(\u03b8)", NaN));
+      panel.appendChild(polarPlot([{ azimuth: a.azimuth, values: a.beta, label: "\u03b2(\u03b8)", color: "#4fc3f7" }], "\u03b2(\u03b8)", NaN));
     }
-    root.appendChild(side);
-    root.classList.add("with-side");
   }
 
   let renderer;
   try {
-    renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    renderer = new WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
   } catch (err) {
     showError(view, `This page needs WebGL to draw the terrain: ${err.message}`);
     state.error = String(err.message);
@@ -444,10 +449,11 @@ export function start(root, data) {
 
   const scene = new Scene();
   scene.add(mesh);
-  scene.add(new AmbientLight(0xffffff, 0.9));
-  const sun = new DirectionalLight(0xffffff, 2.2);
-  // Light from azimuth 135 degrees (north-west of the scene), 45 degrees above the horizon.
-  sun.position.set(-Math.SQRT1_2, Math.SQRT1_2, 1).normalize();
+  scene.add(new AmbientLight(0xffffff, 0.6));
+  const sun = new DirectionalLight(0xffffff, 3.0);
+  // Light from azimuth 135 degrees (north-west of the scene), 40 degrees above the horizon.
+  const sunUp = (40 * Math.PI) / 180;
+  sun.position.set(-Math.SQRT1_2 * Math.cos(sunUp), Math.SQRT1_2 * Math.cos(sunUp), Math.sin(sunUp));
   scene.add(sun);
 
   const span = Math.max(extent.width, extent.depth, 1e-9);
@@ -469,27 +475,30 @@ export function start(root, data) {
     seg([w2, -d2, 0], [w2, d2, 0]);
     seg([w2, d2, 0], [-w2, d2, 0]);
     seg([-w2, d2, 0], [-w2, -d2, 0]);
-    for (const v of ticks(0, extent.width, 5)) {
+    const xt = ticks(0, extent.width, 5);
+    for (const v of xt) {
       const x = v - w2;
       seg([x, -d2, 0], [x, -d2 - tick, 0]);
-      const s = textSprite(`${fmt(v)} m`, label);
+      const s = textSprite(tickLabel(v, xt, "m"), label);
       s.position.set(x, -d2 - 3 * tick, 0);
       axes.add(s);
     }
-    for (const v of ticks(0, extent.depth, 5)) {
+    const yt = ticks(0, extent.depth, 5);
+    for (const v of yt) {
       const y = v - d2;
       seg([w2, y, 0], [w2 + tick, y, 0]);
-      const s = textSprite(`${fmt(v)} m`, label);
+      const s = textSprite(tickLabel(v, yt, "m"), label);
       s.center.set(0, 0.5);
       s.position.set(w2 + 2 * tick, y, 0);
       axes.add(s);
     }
     if (relief > 0) {
       seg([-w2, -d2, 0], [-w2, -d2, top]);
-      for (const v of ticks(h.min, h.max, 4)) {
+      const zt = ticks(h.min, h.max, 4);
+      for (const v of zt) {
         const zz = (v - h.min) * ex;
         seg([-w2, -d2, zz], [-w2 - tick, -d2, zz]);
-        const s = textSprite(`${fmt(v)} m`, label);
+        const s = textSprite(tickLabel(v, zt, "m"), label);
         s.center.set(1, 0.5);
         s.position.set(-w2 - 2 * tick, -d2, zz);
         axes.add(s);
@@ -513,7 +522,7 @@ export function start(root, data) {
     const radius = 0.5 * Math.hypot(extent.width, extent.depth, top);
     const target = new Vector3(0, 0, top / 2);
     const half = (Math.min(camera.fov, camera.fov * camera.aspect) * Math.PI) / 360;
-    const dist = (1.05 * radius) / Math.sin(half);
+    const dist = radius / Math.sin(half);
     const elev = (35 * Math.PI) / 180;
     const az = (-70 * Math.PI) / 180; // from the south-south-east, looking north-north-west
     camera.position.set(
@@ -532,6 +541,9 @@ export function start(root, data) {
     renderer.render(scene, camera);
     state.frames += 1;
     if (state.firstFrameMs === null) {
+      // Reading one pixel waits until the frame is really drawn (WebGL queues its commands).
+      const gl = renderer.getContext();
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
       state.firstFrameMs = performance.now();
       document.documentElement.dataset.frame = "drawn";
     }
@@ -572,6 +584,7 @@ export function start(root, data) {
   });
   resize();
   homeView();
+  state.builtMs = performance.now();
   return state;
 }
 

@@ -369,9 +369,8 @@ html, body {{ margin: 0; height: 100%; background: #1b1e23; color: #e8e8e8; font
 #anisoterrain-root {{ position: fixed; inset: 0; display: flex; }}
 .view {{ position: relative; flex: 1 1 auto; min-width: 0; }}
 .view > canvas {{ display: block; width: 100%; height: 100%; touch-action: none; }}
-.side {{ flex: 0 0 320px; overflow-y: auto; padding: 10px; box-sizing: border-box; background: #22262c; }}
-.panel {{ position: absolute; top: 10px; left: 10px; max-width: 360px; padding: 10px 12px; border-radius: 6px;
-  background: rgba(20, 22, 26, 0.82); overflow-wrap: anywhere; }}
+.panel {{ flex: 0 0 320px; overflow-y: auto; padding: 10px 12px; box-sizing: border-box; background: #22262c;
+  overflow-wrap: anywhere; }}
 .title {{ font-size: 16px; margin: 0 0 6px; }}
 .line, .note {{ color: #c8c8c8; }}
 .note {{ margin-top: 6px; font-size: 12px; color: #a8a8a8; }}
@@ -385,7 +384,7 @@ html, body {{ margin: 0; height: 100%; background: #1b1e23; color: #e8e8e8; font
 .swatch {{ display: inline-block; width: 12px; height: 12px; border: 1px solid #666; }}
 .controls {{ margin-top: 8px; display: flex; flex-direction: column; gap: 4px; }}
 .controls input[type=range] {{ vertical-align: middle; width: 150px; }}
-.polar {{ margin-bottom: 12px; }}
+.polar {{ margin-top: 12px; }}
 .error {{ position: absolute; top: 45%; left: 0; right: 0; text-align: center; color: #ff8a80; }}
 </style>
 </head>
