@@ -246,3 +246,12 @@ def test_cli_errors_one_line_exit_2_nothing_written(case, message, tif, dem, tmp
     assert sorted(p.name for p in tmp_path.iterdir()) == before
     if case == "exists":
         assert out.read_text() == "keep"
+
+
+def test_docstring_examples():
+    import doctest
+
+    import anisoterrain.view
+
+    result = doctest.testmod(anisoterrain.view, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0

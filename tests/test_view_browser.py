@@ -213,7 +213,7 @@ def test_drag_and_slider_change_the_view(browser, reference_page):
         page.page.mouse.move(600, 380, steps=8)
         page.page.mouse.up()
         page.wait_for_frame(frames)
-        dragged = page.screenshot("view_dragged.png")[region]
+        dragged = page.screenshot()[region]
         assert changed(before, dragged) > 0.1
         # The slider, as a keyboard user moves it: End sets its maximum, 10x.
         drawn_before = terrain_mask(dragged).mean()
@@ -223,7 +223,7 @@ def test_drag_and_slider_change_the_view(browser, reference_page):
         page.wait_for_frame(frames)
         assert page.page.evaluate("window.anisoterrainViewer.exaggeration") == 10
         assert page.page.text_content(".controls .value") == "10.0\u00d7"
-        steep = page.screenshot("view_exaggerated.png")[region]
+        steep = page.screenshot()[region]
         assert changed(dragged, steep) > 0.1
         assert terrain_mask(steep).mean() > drawn_before  # taller terrain covers more of the view
         page.check_clean()

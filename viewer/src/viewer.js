@@ -522,7 +522,7 @@ export function start(root, data) {
     const radius = 0.5 * Math.hypot(extent.width, extent.depth, top);
     const target = new Vector3(0, 0, top / 2);
     const half = (Math.min(camera.fov, camera.fov * camera.aspect) * Math.PI) / 360;
-    const dist = radius / Math.sin(half);
+    const dist = (1.12 * radius) / Math.sin(half); // a margin for the axis labels
     const elev = (35 * Math.PI) / 180;
     const az = (-70 * Math.PI) / 180; // from the south-south-east, looking north-north-west
     camera.position.set(

@@ -18,7 +18,7 @@ import click
 @click.option("--analysis", is_flag=True, help="Measure H in 24 directions and draw its polar plot beside the view.")
 @click.option("--title", default=None, help="Page title (default: the model and parameters from the DEM's tags).")
 @click.option("--max-vertices", type=click.IntRange(min=4), default=None,
-              help="Vertex budget; a larger DEM is shown decimated. Default: 4,200,000 (2049 x 2049 fits).")
+              help="Vertex budget; a larger DEM is shown decimated. Default: 2,100,000 (1449 x 1449 fits).")
 @click.option("--force", is_flag=True, help="Overwrite an existing output.")
 def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, force):
     """Write a 3D view of DEM as one HTML page that works offline (no network request).

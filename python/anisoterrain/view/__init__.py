@@ -33,8 +33,9 @@ import numpy as np
 
 __all__ = ["DEFAULT_MAX_VERTICES", "View", "view", "view_html", "write_view"]
 
-#: Default vertex budget: a DEM with more points is decimated to fit (2049^2 points fit).
-DEFAULT_MAX_VERTICES = 4_200_000
+#: Default vertex budget: a DEM with more points is decimated to fit (1449^2 points fit). It keeps the first
+#: frame of an 8193^2 DEM within a few seconds in software WebGL (docs/view.md gives the times).
+DEFAULT_MAX_VERTICES = 2_100_000
 #: The 16-bit count that marks a missing height; finite heights use 0 .. NODATA - 1.
 NODATA = 65535
 #: Colours (RGB 0-255) of the radar mask drape: none, layover, shadow, both.
