@@ -206,13 +206,16 @@ def tif(tmp_path, dem):
     return path
 
 
-def test_cli_writes_the_page(tif, tmp_path, capsys):
+def test_cli_writes_the_page(tif, dem, tmp_path, capsys):
     out = tmp_path / "v.html"
     assert run(["view", tif, "-o", out, "--exaggeration", "2", "--drape", "mask", "--analysis"]) == 0
     assert capsys.readouterr().out.startswith(f"wrote {out}")
     data = data_of(out.read_text(encoding="utf-8"))
     assert data["exaggeration"] == 2 and data["drape"]["channels"] == 3 and len(data["analysis"]["hurst"]) == 24
     assert "file dem.tif" in data["lines"]
+    np.save(tmp_path / "bare.npy", dem.values)
+    assert run(["view", tmp_path / "bare.npy", "-o", tmp_path / "bare.html", "--pixel-size", "5"]) == 0
+    assert data_of((tmp_path / "bare.html").read_text(encoding="utf-8"))["grid"]["x"][:3] == [0.0, 5.0, 10.0]
 
 
 @pytest.mark.parametrize(

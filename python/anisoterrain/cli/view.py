@@ -19,8 +19,10 @@ import click
 @click.option("--title", default=None, help="Page title (default: the model and parameters from the DEM's tags).")
 @click.option("--max-vertices", type=click.IntRange(min=4), default=None,
               help="Vertex budget; a larger DEM is shown decimated. Default: 2,100,000 (1449 x 1449 fits).")
+@click.option("--pixel-size", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
 @click.option("--force", is_flag=True, help="Overwrite an existing output.")
-def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, force):
+def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, pixel_size, force):
     """Write a 3D view of DEM as one HTML page that works offline (no network request).
 
     The page shows the DEM lit and coloured by height in true proportions (meters on every
@@ -48,6 +50,12 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
     if drape is not None and drape not in ("mask", "hillshade") and not Path(drape).exists():
         raise click.BadParameter(f"no such file: {drape} (or use 'mask' or 'hillshade')", param_hint="--drape")
     heights = read_dem(dem)
+    if pixel_size is not None:  # the grid's spacing, replacing the file's (1 m for a bare .npy)
+        import numpy as np
+
+        rows, cols = heights.shape
+        heights = heights.assign_coords(y=np.arange(rows) * pixel_size, x=np.arange(cols) * pixel_size)
+        heights.attrs["pixel_size"] = pixel_size
     write_view(heights, out, force=force, drape=drape, analysis=True if analysis else None,
                exaggeration=exaggeration, colormap=colormap, title=title,
                max_vertices=max_vertices if max_vertices is not None else DEFAULT_MAX_VERTICES,
