@@ -21,7 +21,7 @@ from anisoterrain.io import write_dem
 from anisoterrain.io.mesh import decimated_indices
 from anisoterrain.view import NODATA, View, view_html, write_view
 
-SCRIPTS = re.compile(r"<script([^>]*)>(.*?)</script>", re.S)
+SCRIPTS = re.compile(r"<script([^>]*)>(.*?)</script>", re.DOTALL)
 
 
 def run(args):
@@ -78,7 +78,8 @@ def test_self_contained_and_script_pinned_by_csp(dem):
     page = view_html(dem)
     assert page.startswith("<!DOCTYPE html>")
     # No element that loads anything: no link, img, iframe, or script with src.
-    assert not re.search(r"<(link|img|iframe|object|embed|audio|video|source)\b", page[: page.index("<script")], re.I)
+    head = page[: page.index("<script")]
+    assert not re.search(r"<(link|img|iframe|object|embed|audio|video|source)\b", head, re.IGNORECASE)
     scripts = SCRIPTS.findall(page)
     assert [("src=" in attrs) for attrs, _ in scripts] == [False, False]
     csp = re.search(r'http-equiv="Content-Security-Policy" content="([^"]*)"', page).group(1)
