@@ -13,6 +13,7 @@ import re
 
 import numpy as np
 import pytest
+import rasterio
 import xarray as xr
 
 import anisoterrain as at
@@ -214,6 +215,16 @@ def test_cli_writes_the_page(tif, dem, tmp_path, capsys):
     data = data_of(out.read_text(encoding="utf-8"))
     assert data["exaggeration"] == 2 and data["drape"]["channels"] == 3 and len(data["analysis"]["hurst"]) == 24
     assert "file dem.tif" in data["lines"]
+    # The GeoTIFF of `anisoterrain sar` as the drape: its linear intensity shown in dB.
+    assert run(["sar", tif, "-o", tmp_path / "sar.tif", "--seed", "1"]) == 0
+    assert run(["view", tif, "-o", tmp_path / "sar.html", "--drape", tmp_path / "sar.tif"]) == 0
+    drape = data_of((tmp_path / "sar.html").read_text(encoding="utf-8"))["drape"]
+    with rasterio.open(tmp_path / "sar.tif") as src:
+        db = src.read(2)[::-1]  # the intensity_db band, rows flipped to y increasing
+    assert drape["label"] == "sar.tif, intensity in dB" and drape["legend"]["unit"] == "dB"
+    low, high = np.percentile(db[np.isfinite(db)], [2, 98])
+    assert drape["legend"]["low"] == pytest.approx(low, abs=1e-4)
+    assert drape["legend"]["high"] == pytest.approx(high, abs=1e-4)
     np.save(tmp_path / "bare.npy", dem.values)
     assert run(["view", tmp_path / "bare.npy", "-o", tmp_path / "bare.html", "--pixel-size", "5"]) == 0
     assert data_of((tmp_path / "bare.html").read_text(encoding="utf-8"))["grid"]["x"][:3] == [0.0, 5.0, 10.0]
@@ -227,6 +238,7 @@ def test_cli_writes_the_page(tif, dem, tmp_path, capsys):
         ("exists", "exists; pass force=True"),
         ("colormap", "colormap must be a matplotlib colormap name"),
         ("nodrape", "--drape"),
+        ("slant", "slant-range geometry"),
     ],
 )
 def test_cli_errors_one_line_exit_2_nothing_written(case, message, tif, dem, tmp_path, capsys):
@@ -241,6 +253,10 @@ def test_cli_errors_one_line_exit_2_nothing_written(case, message, tif, dem, tmp
         out.write_text("keep")
     elif case == "colormap":
         args += ["--colormap", "no-such-map"]
+    elif case == "slant":
+        assert run(["sar", tif, "-o", tmp_path / "slant.tif", "--geometry", "slant"]) == 0
+        capsys.readouterr()
+        args += ["--drape", tmp_path / "slant.tif"]
     else:
         args += ["--drape", tmp_path / "missing.tif"]
     before = sorted(p.name for p in tmp_path.iterdir())

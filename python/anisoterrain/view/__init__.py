@@ -180,20 +180,17 @@ def _same_grid(raster, other, what):
             raise ValueError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
 
 
-def _grey(values, label, unit=""):
-    """A scalar drape as 8-bit grey, stretched from the 2nd to the 98th percentile."""
+def _grey(values, label, unit="", linear_power=False):
+    """A scalar drape as 8-bit grey, stretched from the 2nd to the 98th percentile; a linear
+    power (a SAR intensity) is shown in decibels, ``10 log10``, as radar images are."""
     values = np.asarray(values, dtype=np.float64)
+    if linear_power:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            values = 10.0 * np.log10(values)
+        unit, label = "dB", f"{label}, intensity in dB"
     finite = values[np.isfinite(values)]
     if finite.size == 0:
         raise ValueError(f"drape must have at least one finite value, got none ({label})")
-    positive = finite.min() >= 0 and finite.max() > 0
-    median = float(np.median(finite))
-    if positive and unit != "dB" and float(np.percentile(finite, 98)) > 20 * max(median, np.finfo(float).tiny):
-        # Linear power (a SAR intensity): shown in decibels, as radar images are.
-        with np.errstate(divide="ignore", invalid="ignore"):
-            values = 10.0 * np.log10(values)
-        finite = values[np.isfinite(values)]
-        unit, label = "dB", f"{label} in dB"
     lo, hi = (float(v) for v in np.percentile(finite, [2, 98]))
     if not hi > lo:
         lo, hi = float(finite.min()), float(finite.max())
@@ -219,10 +216,15 @@ def _drape_from_array(values, raster, ri, ci, label):
     unit = ""
     if isinstance(values, xr.DataArray):
         if values.ndim == 2:
+            if values.attrs.get("geometry") == "slant":
+                raise ValueError(f"drape must be on the DEM's grid; {label} is a SAR image in slant-range geometry "
+                                 "(make it with --geometry ground)")
             other = _raster(values, pixel_size=None if "x" in values.coords else raster.dx)
             _same_grid(raster, other, "drape")
             unit = str(values.attrs.get("units", ""))
-            return _grey(_take(np.asarray(other.heights), ri, ci), label, unit)
+            # The GeoTIFF of `anisoterrain sar` (read_dem gives its first band, the linear intensity).
+            linear = str(values.attrs.get("bands", "")).split(",")[0] == "intensity"
+            return _grey(_take(np.asarray(other.heights), ri, ci), label, unit, linear_power=linear)
         values = values.values
     array = np.asarray(values)
     rows, cols = raster.shape
