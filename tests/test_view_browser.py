@@ -202,7 +202,7 @@ def changed(a, b):
     return (np.abs(a - b).max(axis=2) > 24).mean()
 
 
-def test_drag_and_slider_change_the_view(browser, reference_page):
+def test_drag_slider_and_wheel_change_the_view(browser, reference_page):
     page = Loaded(browser, reference_page)
     try:
         region = view_region(page)
@@ -226,6 +226,14 @@ def test_drag_and_slider_change_the_view(browser, reference_page):
         steep = page.screenshot()[region]
         assert changed(dragged, steep) > 0.1
         assert terrain_mask(steep).mean() > drawn_before  # taller terrain covers more of the view
+        # The wheel zooms in: the terrain covers more of the view again.
+        frames = page.frames()
+        page.page.mouse.move(800, 440)
+        page.page.mouse.wheel(0, -500)
+        page.wait_for_frame(frames)
+        page.page.wait_for_timeout(300)  # the wheel's events may come in several frames
+        zoomed = page.screenshot()[region]
+        assert terrain_mask(zoomed).mean() > terrain_mask(steep).mean() + 0.05
         page.check_clean()
     finally:
         page.close()
