@@ -423,3 +423,6 @@ def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
     right.set_title(f"SAR {ds.attrs.get('radiometry')} ({low:.0f} to {high:.0f} dB), "
                     f"incidence {ds.attrs.get('incidence_deg', float('nan')):g} deg")
     return fig
+
+
+from .view import view  # noqa: E402,F401  (the 3D HTML view; anisoterrain.view has the rest)
