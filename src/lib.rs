@@ -4,6 +4,7 @@
 //! core's errors to Python exceptions.
 use pyo3::prelude::*;
 
+mod bands;
 mod errors;
 mod estimate;
 mod generate;
@@ -19,5 +20,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random::normals, m)?)?;
     m.add_function(wrap_pyfunction!(random::power, m)?)?;
     m.add_function(wrap_pyfunction!(estimate::increment_sums, m)?)?;
+    bands::register(m)?;
     Ok(())
 }

@@ -13,7 +13,8 @@ except PackageNotFoundError:  # running from a source tree without installing
     __version__ = "0.0.0+unknown"
 
 from .models import CFBS, FBM1D, FBS, Model, model_from_dict
+from .band_models import AFBF, Bands
 from .generate import generate, regenerate
 from .chunked import generate_dask
 
-__all__ = ["__version__", "Model", "FBM1D", "FBS", "CFBS", "model_from_dict", "generate", "regenerate", "generate_dask"]
+__all__ = ["__version__", "Model", "FBM1D", "FBS", "CFBS", "Bands", "AFBF", "model_from_dict", "generate", "regenerate", "generate_dask"]

@@ -238,7 +238,7 @@ def apply_relief(heights, scale, offset):
 
 def uses_net(model, method) -> bool:
     """Whether ``net`` matters: 2D MPD only (a CFBS's MPD is two 1D processes)."""
-    return method == "mpd" and model.name != "CFBS"
+    return method == "mpd" and model.name not in ("CFBS", "Bands", "AFBF")
 
 
 def generation_attrs(model, geometry, *, seed, method, net, pixel_size, dtype, relief, height_scale, height_offset):

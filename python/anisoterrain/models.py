@@ -370,6 +370,10 @@ class CFBS(Model):
 
 _MODELS = {cls.name: cls for cls in (FBS, CFBS)}
 
+from .band_models import AFBF, Bands  # noqa: E402 (they subclass Model)
+
+_MODELS.update({cls.name: cls for cls in (Bands, AFBF)})
+
 
 def model_from_dict(params: dict) -> Model:
     """Rebuild a model from :meth:`Model.params` output.

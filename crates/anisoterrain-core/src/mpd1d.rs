@@ -31,6 +31,13 @@ pub struct Mpd1d {
 impl Mpd1d {
     /// Values at lattice nodes `start .. start + count`.
     pub fn generate(&self, start: i64, count: usize) -> Result<Vec<f64>> {
+        self.generate_stream(PROCESS_CFBS_MPD, 0, start, count)
+    }
+
+    /// [`generate`](Self::generate) with node k's normals drawn at (`k`, `row`) of `process`
+    /// instead of (`k`, 0) of [`PROCESS_CFBS_MPD`]: one independent process per `row` (the
+    /// bands of a K-band field).
+    pub fn generate_stream(&self, process: u64, row: i64, start: i64, count: usize) -> Result<Vec<f64>> {
         let n = check_levels(self.levels.len(), self.world_scale)?;
         for &sd in self.levels.iter().chain([self.coarse_sd].iter()) {
             if !(sd.is_finite() && sd >= 0.0) {
@@ -61,7 +68,7 @@ impl Mpd1d {
         let key = key_for_seed(self.seed);
         // Node k's draw: its first normal, mixed with its second for By.
         let draw = |cache: &mut BlockCache, k: i64| -> f64 {
-            let mut stream = cache.stream(k, 0);
+            let mut stream = cache.stream(k, row);
             let n0 = normal.sample(&mut stream);
             if self.mix.1 == 0.0 {
                 self.mix.0 * n0
@@ -69,7 +76,7 @@ impl Mpd1d {
                 self.mix.0 * n0 + self.mix.1 * normal.sample(&mut stream)
             }
         };
-        let new_cache = || BlockCache::new(key, PROCESS_CFBS_MPD);
+        let new_cache = || BlockCache::new(key, process);
         let scale = self.world_scale as i64;
         let (lo, hi) = ranges[0];
         let mut values: Vec<f64> = (lo..=hi)

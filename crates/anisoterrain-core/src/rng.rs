@@ -54,6 +54,10 @@ pub const PROCESS_SPECTRAL: u64 = 6;
 pub const PROCESS_SPECKLE: u64 = 7;
 /// SAR scatterer phases.
 pub const PROCESS_SCATTERER_PHASE: u64 = 8;
+/// One-dimensional MPD processes of a K-band field (band k at row k).
+pub const PROCESS_BANDS_MPD: u64 = 9;
+/// Davies-Harte exact fBm of a K-band field (band k at row k).
+pub const PROCESS_BANDS_EXACT: u64 = 10;
 /// Bit of the process word that marks a node's private stream of further words.
 pub const EXTRA: u64 = 1 << 63;
 

@@ -6,12 +6,13 @@ for the window of ``geometry``; :func:`anisoterrain.generate` dispatches here.
 
 from .exact import exact_cfbs_heights, spectral_heights, stein_heights
 from .mpd import mpd_heights
+from .bands import with_bands
 
-METHODS = {
+METHODS = with_bands({
     "mpd": mpd_heights,
     "exact": exact_cfbs_heights,
     "stein": stein_heights,
     "spectral": spectral_heights,
-}
+})
 
 __all__ = ["METHODS"]

@@ -1,0 +1,478 @@
+r"""Band models: sums of one-dimensional fBm along many directions, and anisotropic fractional
+Brownian fields (AFBF) realised by them.
+
+A **K-band field** (:class:`Bands`) is
+
+.. math:: f(x) = \sum_{k=1}^{K} X_k(\langle x, u_k \rangle), \qquad u_k = (\cos\varphi_k, \sin\varphi_k)
+
+with independent one-dimensional fBm :math:`X_k`, :math:`\operatorname{Var}[X_k(s + r) - X_k(s)]
+= \sigma_k^2 |r / L|^{2H_k}`. Its increment variance is the finite sum
+
+.. math:: v(d) = \sum_k \sigma_k^2\, |\langle d, u_k \rangle|^{2H_k}
+
+(``d`` in units of the reference length L). A CFBS with rho = 0 is the case K = 2 with azimuths
+``a`` and ``a + 90``, sigmas ``p sigma_x`` and ``(1 - p) sigma_y``.
+
+An **AFBF** (:class:`AFBF`, Bonami & Estrade 2003) has Hurst function beta(theta) and
+topothesy tau(theta), both pi-periodic, and increment variance
+
+.. math:: v(d) = \tfrac12 \int_{-\pi}^{\pi} \tau(\theta)\, |\langle d, u(\theta)\rangle|^{2\beta(\theta)}\, d\theta
+          = \int_{-\pi/2}^{\pi/2} \tau(\theta)\, |\langle d, u(\theta)\rangle|^{2\beta(\theta)}\, d\theta
+
+(the variogram form of Bierme, Moisan & Richard 2015 without their constant gamma(beta)). It is
+computed exactly for piecewise-constant beta and tau, since
+:math:`\int_0^y |\cos s|^{a} ds = \tfrac12 B(\tfrac12, \tfrac{a+1}{2})\, I_{\sin^2 y}(\tfrac12, \tfrac{a+1}{2})`
+(the regularised incomplete beta function), and by product integration otherwise (that same
+closed form on 2048 cells with beta and tau taken at each cell's centre; error O(cell^2)).
+Its generators use the K-band approximation :meth:`AFBF.band_approximation`: K lattice
+directions (tan phi = q/p with small integers p, q, as Bierme, Moisan & Richard choose them),
+band k carrying :math:`\beta(\varphi_k)` and the weight :math:`\sigma_k^2 = \int_{C_k} \tau`, the
+integral of tau over the arc of directions nearer to phi_k than to its neighbours.
+
+beta and tau are given as named shapes, never as expressions to evaluate (:data:`SHAPES`):
+a number (constant), ``{"shape": "step", "inside", "outside", "center", "width"}``,
+``{"shape": "cosine", "mean", "amplitude", "center"}`` (mean + amplitude cos 2(theta - center))
+or ``{"shape": "table", "azimuth": [...], "value": [...], "kind": "constant" | "linear"}``
+(periodic over 180 degrees). Angles are in degrees, counter-clockwise from +x.
+
+Theory: ``docs/theory.md#beyond-the-cfbs``.
+
+References
+----------
+Bonami A., Estrade A. (2003). Anisotropic analysis of some Gaussian models. J. Fourier Anal.
+Appl. 9(3), 215-236.
+Bierme H., Moisan L., Richard F. (2015). A turning-band method for the simulation of
+anisotropic fractional Brownian fields. J. Comput. Graph. Stat. 24(3), 885-904.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from . import _validate as v
+from .models import Model, _cos_sin_deg, _power
+
+__all__ = [
+    "MAX_BANDS",
+    "MAX_COMPONENT",
+    "SHAPES",
+    "Bands",
+    "AFBF",
+    "lattice_direction",
+    "lattice_azimuth",
+    "afbf_directions",
+    "shape_values",
+    "cos_power_integral",
+]
+
+#: Largest number of bands of a model.
+MAX_BANDS = 2000
+#: Largest |p| or |q| of a band's lattice direction (p, q).
+MAX_COMPONENT = 64
+#: Named shapes of beta(theta) and tau(theta), with their parameters.
+SHAPES = {
+    "constant": ("value",),
+    "step": ("inside", "outside", "center", "width"),
+    "cosine": ("mean", "amplitude", "center"),
+    "table": ("azimuth", "value", "kind"),
+}
+#: Cells of the product integration of a smooth beta or tau.
+QUADRATURE_CELLS = 2048
+
+
+def lattice_azimuth(p: int, q: int) -> float:
+    """Azimuth in degrees of the integer direction (p, q), in (-90, 90]."""
+    angle = math.degrees(math.atan2(q, p))
+    if angle <= -90.0:
+        angle += 180.0
+    elif angle > 90.0:
+        angle -= 180.0
+    return angle
+
+
+def _wrap180(degrees):
+    """Angles folded into [-90, 90)."""
+    return np.mod(np.asarray(degrees, dtype=float) + 90.0, 180.0) - 90.0
+
+
+def lattice_direction(azimuth, max_component: int = MAX_COMPONENT, tolerance: float = 1e-9):
+    """The primitive integer direction (p, q), p > 0 or (0, 1), along ``azimuth`` degrees.
+
+    A band along (p, q) projects every pixel onto the integer t = p col + q row. Raises
+    ValueError when no direction with |p|, |q| <= ``max_component`` lies within ``tolerance``
+    degrees of the azimuth, naming the nearest one.
+
+    >>> lattice_direction(lattice_azimuth(2, 1))
+    (2, 1)
+    >>> lattice_direction(-45.0)
+    (1, -1)
+    """
+    azimuth = float(_wrap180(v.check_number("azimuth", azimuth)))
+    rad = math.radians(azimuth)
+    steep = abs(azimuth) > 45.0
+    ratio = math.cos(rad) / math.sin(rad) if steep else math.tan(rad)
+    best = None
+    for big in range(1, max_component + 1):
+        small = int(round(big * ratio))
+        if abs(small) > big:
+            continue
+        p, q = (small, big) if steep else (big, small)
+        if math.gcd(p, q) != 1:
+            continue
+        p, q = (p, q) if (p > 0 or (p == 0 and q > 0)) else (-p, -q)
+        diff = abs(float(_wrap180(lattice_azimuth(p, q) - azimuth)))
+        if best is None or diff < best[0]:
+            best = (diff, p, q)
+        if diff <= tolerance:
+            return p, q
+    raise ValueError(
+        f"azimuth must be a lattice direction atan2(q, p) with |p|, |q| <= {max_component} for the generators, "
+        f"got {azimuth!r} (nearest: ({best[1]}, {best[2]}) at {lattice_azimuth(best[1], best[2]):.6f} degrees)"
+    )
+
+
+def afbf_directions(count: int):
+    """``count`` primitive lattice directions (p, q), spread evenly over 180 degrees.
+
+    The candidates are all primitive (p, q) with max(|p|, |q|) <= m, m the smallest giving at
+    least twice ``count``; for each target azimuth j 180 / count the nearest unused candidate
+    is taken. Returns them sorted by azimuth in (-90, 90].
+    """
+    count = v.check_int("bands", count, minimum=1, maximum=MAX_BANDS)
+    m = 1
+    while True:
+        cands = sorted(
+            {
+                (p, q) if (p > 0 or (p == 0 and q > 0)) else (-p, -q)
+                for p in range(-m, m + 1)
+                for q in range(-m, m + 1)
+                if (p, q) != (0, 0) and math.gcd(p, q) == 1
+            }
+        )
+        if len(cands) >= 2 * count or m >= MAX_COMPONENT:
+            break
+        m += 1
+    angles = np.array([lattice_azimuth(p, q) for p, q in cands])
+    free = np.ones(len(cands), dtype=bool)
+    chosen = []
+    for j in range(count):
+        target = float(_wrap180(180.0 * j / count))
+        diff = np.abs(_wrap180(angles - target))
+        diff[~free] = np.inf
+        i = int(np.argmin(diff))
+        free[i] = False
+        chosen.append(cands[i])
+    return sorted(chosen, key=lambda d: lattice_azimuth(*d))
+
+
+# --- shapes ------------------------------------------------------------------------------
+
+
+def _normalise_shape(name: str, spec, lo: float, hi: float, lo_open: bool, hi_open: bool):
+    """A shape spec as a canonical dict, every value checked to lie in the range."""
+
+    def value(key, x):
+        return v.check_number(f"{name} {key}", x, lo, hi, lo_open=lo_open, hi_open=hi_open)
+
+    if not isinstance(spec, dict):
+        return {"shape": "constant", "value": value("value", spec)}
+    spec = dict(spec)
+    kind = v.check_choice(f"{name} shape", spec.pop("shape", None), tuple(SHAPES))
+    unknown = set(spec) - set(SHAPES[kind])
+    if unknown:
+        raise ValueError(f"{name} parameters must be among {list(SHAPES[kind])}, got {sorted(unknown)}")
+    if kind == "constant":
+        return {"shape": kind, "value": value("value", spec.get("value"))}
+    if kind == "step":
+        width = v.check_number(f"{name} width", spec.get("width"), 0.0, 180.0, lo_open=True, hi_open=True)
+        return {
+            "shape": kind,
+            "inside": value("inside", spec.get("inside")),
+            "outside": value("outside", spec.get("outside")),
+            "center": float(_wrap180(v.check_number(f"{name} center", spec.get("center", 0.0)))),
+            "width": width,
+        }
+    if kind == "cosine":
+        mean = v.check_number(f"{name} mean", spec.get("mean"))
+        amplitude = v.check_number(f"{name} amplitude", spec.get("amplitude"))
+        value("mean - |amplitude|", mean - abs(amplitude))
+        value("mean + |amplitude|", mean + abs(amplitude))
+        center = float(_wrap180(v.check_number(f"{name} center", spec.get("center", 0.0))))
+        return {"shape": kind, "mean": mean, "amplitude": amplitude, "center": center}
+    az = spec.get("azimuth")
+    vals = spec.get("value")
+    if isinstance(az, (str, bytes)) or not hasattr(az, "__len__") or len(az) < 1:
+        raise ValueError(f"{name} azimuth must be a list of at least 1 angle, got {az!r}")
+    if isinstance(vals, (str, bytes)) or not hasattr(vals, "__len__") or len(vals) != len(az):
+        raise ValueError(f"{name} value must be a list as long as {name} azimuth ({len(az)}), got {vals!r}")
+    angles = [float(_wrap180(v.check_number(f"{name} azimuth", a))) for a in az]
+    if len(set(angles)) != len(angles):
+        raise ValueError(f"{name} azimuth must be distinct angles modulo 180 degrees, got {list(az)!r}")
+    order = np.argsort(angles)
+    return {
+        "shape": kind,
+        "azimuth": tuple(angles[i] for i in order),
+        "value": tuple(value("value", vals[i]) for i in order),
+        "kind": v.check_choice(f"{name} kind", spec.get("kind", "constant"), ("constant", "linear")),
+    }
+
+
+def shape_values(spec: dict, theta) -> np.ndarray:
+    """A normalised shape's values at azimuths ``theta`` (degrees)."""
+    theta = _wrap180(theta)
+    kind = spec["shape"]
+    if kind == "constant":
+        return np.full(theta.shape, spec["value"])
+    if kind == "step":
+        inside = np.abs(_wrap180(theta - spec["center"])) <= spec["width"] / 2.0
+        return np.where(inside, spec["inside"], spec["outside"])
+    if kind == "cosine":
+        return spec["mean"] + spec["amplitude"] * np.cos(np.deg2rad(2.0 * (theta - spec["center"])))
+    az = np.asarray(spec["azimuth"])
+    vals = np.asarray(spec["value"])
+    if spec["kind"] == "constant":
+        # value[i] on [az[i], az[i + 1]), periodically: before az[0] is the last piece.
+        index = np.searchsorted(az, theta, side="right") - 1
+        return vals[index % len(vals)]
+    ext_az = np.concatenate([az - 180.0, az, az + 180.0])
+    return np.interp(theta, ext_az, np.tile(vals, 3))
+
+
+def _breakpoints(spec: dict):
+    """Azimuths in [-90, 90) where a piecewise-constant shape jumps; None for a smooth one."""
+    kind = spec["shape"]
+    if kind == "constant":
+        return []
+    if kind == "step":
+        return sorted(float(_wrap180(spec["center"] + s * spec["width"] / 2.0)) for s in (-1.0, 1.0))
+    if kind == "table" and spec["kind"] == "constant":
+        return list(spec["azimuth"])
+    return None
+
+
+def cos_power_integral(alpha, x) -> np.ndarray:
+    r"""F(x) = \int_0^x |cos s|^alpha ds (radians), for any real x, alpha > -1.
+
+    On [0, pi/2], :math:`F = \tfrac12 B(\tfrac12, \tfrac{\alpha+1}{2}) I_{\sin^2 x}(\tfrac12, \tfrac{\alpha+1}{2})`;
+    F grows by the full period :math:`B(\tfrac12, \tfrac{\alpha+1}{2})` every pi and is odd.
+    """
+    from scipy.special import beta, betainc
+
+    alpha = np.asarray(alpha, dtype=float)
+    x = np.asarray(x, dtype=float)
+    b = 0.5 * (alpha + 1.0)
+    period = beta(0.5, b)
+    turns = np.floor((x + 0.5 * math.pi) / math.pi)
+    r = x - turns * math.pi
+    half = 0.5 * period * betainc(0.5, b, np.sin(r) ** 2)
+    return turns * period + np.sign(r) * half
+
+
+# --- models ------------------------------------------------------------------------------
+
+
+def _as_list(name, value):
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__"):
+        raise ValueError(f"{name} must be a list of numbers, got {value!r}")
+    return list(value)
+
+
+@dataclass(frozen=True)
+class Bands(Model):
+    r"""A K-band field: K independent 1D fBm along K directions.
+
+    .. math:: v(d) = \sum_k \sigma_k^2 |\langle d, u(\varphi_k)\rangle|^{2 H_k}
+
+    with ``d`` in units of the reference length L.
+
+    Parameters
+    ----------
+    hurst : sequence of float
+        Hurst exponent H_k of each band, in (0, 1); K = len(hurst), 1 <= K <= :data:`MAX_BANDS`.
+    sigma : sequence of float, optional
+        Increment deviation of each band's process at lag L (> 0); all 1 by default.
+    azimuth : sequence of float, optional
+        Direction phi_k of each band, degrees counter-clockwise from +x; K equally spaced
+        directions k 180 / K by default. The generators need lattice directions
+        (:func:`lattice_direction`); any direction is fine for the model itself.
+
+    Raises
+    ------
+    ValueError
+        For lists of different lengths, a value out of range, or K out of [1, MAX_BANDS].
+
+    Examples
+    --------
+    >>> Bands([0.5, 0.5], azimuth=[0, 90]).increment_variance(0.25, 0.25)
+    1.0
+    """
+
+    name: ClassVar[str] = "Bands"
+    hurst: tuple
+    sigma: tuple | None = None
+    azimuth: tuple | None = None
+
+    def __post_init__(self):
+        hurst = _as_list("hurst", self.hurst)
+        count = v.check_int("the number of bands", len(hurst), minimum=1, maximum=MAX_BANDS)
+        sigma = [1.0] * count if self.sigma is None else _as_list("sigma", self.sigma)
+        azimuth = [180.0 * k / count for k in range(count)] if self.azimuth is None else _as_list("azimuth", self.azimuth)
+        for name, items in (("sigma", sigma), ("azimuth", azimuth)):
+            if len(items) != count:
+                raise ValueError(f"{name} must have one value per band ({count}, the length of hurst), got {len(items)}")
+        set_ = object.__setattr__
+        set_(self, "hurst", tuple(v.check_number("hurst", h, 0.0, 1.0, lo_open=True, hi_open=True) for h in hurst))
+        set_(self, "sigma", tuple(v.check_positive("sigma", s) for s in sigma))
+        set_(self, "azimuth", tuple(v.check_number("azimuth", a) for a in azimuth))
+
+    def __len__(self):
+        return len(self.hurst)
+
+    def increment_variance(self, dx, dy):
+        dx = np.asarray(dx, dtype=float)
+        dy = np.asarray(dy, dtype=float)
+        noise = 1e-12 * np.hypot(dx, dy)
+        total = np.zeros(np.broadcast(dx, dy).shape)
+        for h, s, a in zip(self.hurst, self.sigma, self.azimuth):
+            cos, sin = _cos_sin_deg(a)
+            t = np.abs(dx * cos + dy * sin)
+            t = np.where(t < noise, 0.0, t)
+            total = total + s * s * _power(t, 2.0 * h)
+        return float(total) if total.ndim == 0 else total
+
+    def directions(self):
+        """The lattice direction (p, q) of each band (:func:`lattice_direction`)."""
+        return [lattice_direction(a) for a in self.azimuth]
+
+
+@dataclass(frozen=True)
+class AFBF(Model):
+    r"""An anisotropic fractional Brownian field (Bonami & Estrade 2003).
+
+    .. math:: v(d) = \int_{-\pi/2}^{\pi/2} \tau(\theta)\, |\langle d, u(\theta)\rangle|^{2\beta(\theta)}\, d\theta
+
+    (``d`` in units of L), exact for piecewise-constant beta and tau, product integration over
+    :data:`QUADRATURE_CELLS` cells otherwise. Generated as its K-band approximation
+    (:meth:`band_approximation`).
+
+    Parameters
+    ----------
+    hurst : float or dict
+        The Hurst function beta(theta), values in (0, 1): a number or a named shape (module
+        docstring, :data:`SHAPES`).
+    topothesy : float or dict
+        tau(theta) >= 0, same forms; its integral over the half circle must be > 0.
+    bands : int
+        K, the number of bands of the approximation, 1 <= K <= :data:`MAX_BANDS`.
+
+    Examples
+    --------
+    >>> m = AFBF(hurst=0.5, topothesy=1.0, bands=64)
+    >>> round(float(m.increment_variance(1.0, 0.0)), 12)  # int |cos|: 2
+    2.0
+    """
+
+    name: ClassVar[str] = "AFBF"
+    hurst: object = 0.5
+    topothesy: object = 1.0
+    bands: int = 64
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "hurst", _normalise_shape("hurst", self.hurst, 0.0, 1.0, True, True))
+        set_(self, "topothesy", _normalise_shape("topothesy", self.topothesy, 0.0, math.inf, False, True))
+        set_(self, "bands", v.check_int("bands", self.bands, minimum=1, maximum=MAX_BANDS))
+        edges, _, tau = self._cells()
+        if not math.fsum(tau * np.diff(edges)) > 0:
+            raise ValueError(f"topothesy must be > 0 somewhere, got {self.topothesy!r}")
+
+    def __hash__(self):
+        return hash(repr(self))
+
+    def params(self) -> dict:
+        out = {"model": self.name, "bands": self.bands}
+        for key in ("hurst", "topothesy"):
+            spec = dict(getattr(self, key))
+            out[key] = spec["value"] if spec["shape"] == "constant" else {k: (list(x) if isinstance(x, tuple) else x) for k, x in spec.items()}
+        return out
+
+    def _cells(self):
+        """(edges, beta, tau) in degrees over [-90, 90): exact pieces when both shapes are
+        piecewise constant, product-integration cells otherwise."""
+        bh, bt = _breakpoints(self.hurst), _breakpoints(self.topothesy)
+        if bh is not None and bt is not None:
+            edges = np.unique(np.concatenate([[-90.0, 90.0], bh, bt]))
+        else:
+            edges = np.linspace(-90.0, 90.0, QUADRATURE_CELLS + 1)
+        mid = 0.5 * (edges[:-1] + edges[1:])
+        return edges, shape_values(self.hurst, mid), shape_values(self.topothesy, mid)
+
+    def hurst_function(self, theta) -> np.ndarray:
+        """beta(theta) at azimuths ``theta`` (degrees)."""
+        return shape_values(self.hurst, theta)
+
+    def topothesy_function(self, theta) -> np.ndarray:
+        """tau(theta) at azimuths ``theta`` (degrees)."""
+        return shape_values(self.topothesy, theta)
+
+    def increment_variance(self, dx, dy):
+        dx = np.asarray(dx, dtype=float)
+        dy = np.asarray(dy, dtype=float)
+        shape = np.broadcast(dx, dy).shape
+        r = np.hypot(dx, dy).ravel()
+        psi = np.arctan2(np.broadcast_to(dy, shape).ravel(), np.broadcast_to(dx, shape).ravel())
+        edges, beta, tau = self._cells()
+        a, b = np.deg2rad(edges[:-1]), np.deg2rad(edges[1:])
+        alpha = 2.0 * beta
+        # int_a^b |cos(theta - psi)|^alpha dtheta for every (lag, cell)
+        arc = cos_power_integral(alpha[None, :], b[None, :] - psi[:, None]) - cos_power_integral(
+            alpha[None, :], a[None, :] - psi[:, None]
+        )
+        with np.errstate(divide="ignore"):
+            radial = np.where(r[:, None] > 0, r[:, None] ** alpha[None, :], 0.0)
+        total = np.sum(tau[None, :] * radial * arc, axis=1).reshape(shape)
+        return float(total) if total.ndim == 0 else total
+
+    def band_approximation(self) -> Bands:
+        r"""The K-band field the generators realise.
+
+        Band k lies along lattice direction phi_k (:func:`afbf_directions`) with Hurst exponent
+        beta(phi_k) and :math:`\sigma_k^2 = \int_{C_k} \tau(\theta) d\theta`, C_k the arc of
+        directions nearer to phi_k than to its neighbours (integrated exactly on the shape's
+        pieces, or on the product-integration cells).
+        """
+        dirs = afbf_directions(self.bands)
+        phi = np.array([lattice_azimuth(p, q) for p, q in dirs])
+        k = len(phi)
+        if k == 1:
+            lows, highs = np.array([phi[0] - 90.0]), np.array([phi[0] + 90.0])
+        else:
+            nxt = np.concatenate([phi[1:], [phi[0] + 180.0]])
+            prv = np.concatenate([[phi[-1] - 180.0], phi[:-1]])
+            lows, highs = 0.5 * (prv + phi), 0.5 * (phi + nxt)
+        weights = np.array([self._tau_integral(lo, hi) for lo, hi in zip(lows, highs)])
+        beta = self.hurst_function(phi)
+        return Bands(hurst=list(beta), sigma=list(np.sqrt(weights)), azimuth=list(phi))
+
+    def _tau_integral(self, lo: float, hi: float) -> float:
+        """int_lo^hi tau(theta) dtheta (radians; lo, hi in degrees, hi - lo <= 180)."""
+        spec = self.topothesy
+        if spec["shape"] == "cosine":
+            c = spec["center"]
+            sin_part = math.sin(math.radians(2 * (hi - c))) - math.sin(math.radians(2 * (lo - c)))
+            return spec["mean"] * math.radians(hi - lo) + 0.5 * spec["amplitude"] * sin_part
+        bt = _breakpoints(spec)
+        if bt is None:  # a linear table: fine cells
+            grid = np.linspace(lo, hi, 257)
+            vals = shape_values(spec, grid)
+            return float(np.trapezoid(vals, np.deg2rad(grid)))
+        cuts = [lo, hi]
+        for shift in (-180.0, 0.0, 180.0):
+            cuts += [b + shift for b in bt if lo < b + shift < hi]
+        cuts = np.unique(cuts)
+        mids = 0.5 * (cuts[:-1] + cuts[1:])
+        return math.fsum(shape_values(spec, mids) * np.deg2rad(np.diff(cuts)))

@@ -1,0 +1,125 @@
+//! Bindings of the K-band fields: the coarse spans a window reads, one band's 1D MPD
+//! process, and the sum of the bands over a window.
+use anisoterrain_core::bands::{coarse_span, compose, Direction};
+use anisoterrain_core::compose::Axis;
+use anisoterrain_core::mpd1d::Mpd1d;
+use anisoterrain_core::region::Region;
+use anisoterrain_core::rng::PROCESS_BANDS_MPD;
+use anisoterrain_core::threads::with_threads;
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::errors::to_py;
+
+fn region(window: (i64, i64, usize, usize)) -> PyResult<Region> {
+    Region::new(window.0, window.1, window.2, window.3).map_err(to_py)
+}
+
+fn directions(dirs: &[(i64, i64)]) -> PyResult<Vec<Direction>> {
+    dirs.iter()
+        .map(|&(p, q)| Direction::new(p, q).map_err(to_py))
+        .collect()
+}
+
+/// The coarse nodes (start, count) each band direction (p, q) reads for `window`.
+#[pyfunction]
+pub fn bands_spans(dirs: Vec<(i64, i64)>, window: (i64, i64, usize, usize)) -> PyResult<Vec<(i64, usize)>> {
+    let window = region(window)?;
+    Ok(directions(&dirs)?
+        .into_iter()
+        .map(|d| {
+            let s = coarse_span(d, window);
+            (s.start, s.count)
+        })
+        .collect())
+}
+
+/// Band `band`'s 1D MPD process at coarse nodes `start .. start + count` (float64): node k's
+/// normal is drawn at (k, band) of the K-band process.
+#[pyfunction]
+#[pyo3(signature = (seed, band, world_scale, coarse_sd, level_sd, start, count, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn band_mpd1d<'py>(
+    py: Python<'py>,
+    seed: u64,
+    band: i64,
+    world_scale: u64,
+    coarse_sd: f64,
+    level_sd: PyReadonlyArray1<'py, f64>,
+    start: i64,
+    count: usize,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let spec = Mpd1d {
+        seed,
+        world_scale,
+        coarse_sd,
+        levels: level_sd.as_array().to_vec(),
+        mix: (1.0, 0.0),
+    };
+    let values = py
+        .detach(|| with_threads(threads, || spec.generate_stream(PROCESS_BANDS_MPD, band, start, count)))
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    Ok(values.into_pyarray(py).into_any())
+}
+
+/// Heights of `window`: the sum of the bands, band k along `dirs[k]` with coarse node values
+/// `values[k]` starting at node `starts[k]`.
+#[pyfunction]
+#[pyo3(signature = (dirs, starts, values, window, dtype="float32", threads=None))]
+pub fn bands_compose<'py>(
+    py: Python<'py>,
+    dirs: Vec<(i64, i64)>,
+    starts: Vec<i64>,
+    values: Vec<PyReadonlyArray1<'py, f64>>,
+    window: (i64, i64, usize, usize),
+    dtype: &str,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let dirs = directions(&dirs)?;
+    if starts.len() != dirs.len() || values.len() != dirs.len() {
+        return Err(PyValueError::new_err(format!(
+            "dirs, starts and values must have the same length, got {}, {} and {}",
+            dirs.len(),
+            starts.len(),
+            values.len()
+        )));
+    }
+    let slices: Vec<&[f64]> = values.iter().map(|v| v.as_slice()).collect::<Result<_, _>>()?;
+    let bands: Vec<(Direction, Axis)> = dirs
+        .iter()
+        .zip(starts.iter().zip(slices.iter()))
+        .map(|(&d, (&start, &values))| (d, Axis { start, values }))
+        .collect();
+    let window = region(window)?;
+    let shape = [window.rows, window.cols];
+    match dtype {
+        "float32" => {
+            let out = py
+                .detach(|| with_threads(threads, || compose::<f32>(window, &bands)))
+                .map_err(to_py)?
+                .map_err(to_py)?;
+            Ok(out.into_pyarray(py).reshape(shape)?.into_any())
+        }
+        "float64" => {
+            let out = py
+                .detach(|| with_threads(threads, || compose::<f64>(window, &bands)))
+                .map_err(to_py)?
+                .map_err(to_py)?;
+            Ok(out.into_pyarray(py).reshape(shape)?.into_any())
+        }
+        other => Err(PyValueError::new_err(format!(
+            "dtype must be 'float32' or 'float64', got {other:?}"
+        ))),
+    }
+}
+
+/// Add this file's functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(bands_spans, m)?)?;
+    m.add_function(wrap_pyfunction!(band_mpd1d, m)?)?;
+    m.add_function(wrap_pyfunction!(bands_compose, m)?)?;
+    Ok(())
+}
