@@ -680,3 +680,5 @@ def directional_hurst(
         mode=mode,
         units=units,
     )
+
+from .hurst_function import hurst_function  # noqa: E402,F401 (beta(theta) by sector periodograms)
