@@ -22,11 +22,12 @@ for each azimuth theta, :func:`hurst_function`
    periodogram sums, unlike a line through their logs): beta = (-s - 1) / 2.
 
 The azimuth is that of the wave vector: a band along u(phi) is seen at theta = phi. Measured on
-exact K-band fields (``tests/test_hurst_function.py``, 512 x 512, default settings): bias within
-+-0.05 and spread about 0.02-0.04 for beta from 0.2 to 0.8; rough bands (beta < 0.3) read slightly
-high because the sampled spectrum flattens towards the Nyquist frequency (aliasing along the
-band's own line). A sector that holds no band (a K-band field with few bands) sees only leakage,
-and its beta means nothing.
+exact four-band fields of 256 x 256 (bands along the axes and diagonals, H = 0.3 to 0.7, eight
+independent Cholesky references, default settings; ``tests/test_hurst_function.py``): bias
+within +-0.08 and spread 0.08 to 0.19 per field. A band is one 1D process, so its sector holds
+one periodogram line of about 100 frequencies over less than a decade: the spread falls only
+as 1/sqrt(side). An AFBF's sector averages several bands and is steadier. A sector that holds no
+band (a K-band field with few bands) sees only leakage, and its beta means nothing.
 
 References
 ----------
