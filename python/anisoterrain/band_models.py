@@ -308,7 +308,7 @@ class Bands(Model):
     Examples
     --------
     >>> Bands([0.5, 0.5], azimuth=[0, 90]).increment_variance(0.25, 0.25)
-    1.0
+    0.5
     """
 
     name: ClassVar[str] = "Bands"
