@@ -5,6 +5,7 @@
 #![warn(missing_docs)]
 use pyo3::prelude::*;
 
+mod bands;
 mod errors;
 mod estimate;
 mod generate;
@@ -21,5 +22,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random::normals, m)?)?;
     m.add_function(wrap_pyfunction!(random::power, m)?)?;
     m.add_function(wrap_pyfunction!(estimate::increment_sums, m)?)?;
+    bands::register(m)?;
     Ok(())
 }

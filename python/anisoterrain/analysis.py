@@ -474,3 +474,6 @@ def directional_hurst(
     plans = _plan(grid, half, lags, mode, tolerance)
     means = _increment_means(grid, half, plans, mode, threads)
     return _assemble(grid, azimuth, half, inverse, plans, means, _fit_directions(plans, means), mode)
+
+
+from .hurst_function import hurst_function  # noqa: E402,F401 (beta(theta) by sector periodograms)

@@ -16,6 +16,7 @@
 //! | [`height`]  | the element types a terrain is computed in (`f32`, `f64`)               |
 //! | [`mpd2d`]   | 2D random midpoint displacement: triangle, quad, diamond-square nets    |
 //! | [`mpd1d`]   | 1D random midpoint displacement (the CFBS's two processes)              |
+//! | [`bands`]   | K-band fields: sums of 1D processes along integer directions            |
 //! | [`compose`] | the CFBS surface p Bx(u) + (1 - p) By(w) from its processes             |
 //! | [`estimate`]| directional sums of absolute increments (the eq 6-9 estimator's kernel) |
 //! | [`threads`] | running a call on a given number of threads                             |
@@ -62,6 +63,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod bands;
 pub mod compose;
 pub mod error;
 pub mod estimate;

@@ -68,6 +68,19 @@ impl Mpd1d {
     ///
     /// `count` must be from 1 to 2^48 and `start` within +-2^52.
     pub fn generate(&self, start: i64, count: usize) -> Result<Vec<f64>> {
+        self.generate_stream(PROCESS_CFBS_MPD, 0, start, count)
+    }
+
+    /// [`generate`](Self::generate) with node k's normals drawn at (`k`, `row`) of `process`
+    /// instead of (`k`, 0) of [`PROCESS_CFBS_MPD`]: one independent process per `row` (the
+    /// bands of a K-band field).
+    pub fn generate_stream(
+        &self,
+        process: u64,
+        row: i64,
+        start: i64,
+        count: usize,
+    ) -> Result<Vec<f64>> {
         if count == 0 || count as u64 > (1 << 48) || start.unsigned_abs() > (1 << 52) {
             return Err(CoreError::invalid(
                 "count",
@@ -78,13 +91,13 @@ impl Mpd1d {
         let ranges = level_ranges(start, count, self.levels.len());
         let normal = Normal::new();
         let key = key_for_seed(self.seed);
-        let new_cache = || BlockCache::new(key, PROCESS_CFBS_MPD);
+        let new_cache = || BlockCache::new(key, process);
         let scale = self.world_scale as i64;
         let (lo, hi) = ranges[0];
         let mut values: Vec<f64> = (lo..=hi)
             .into_par_iter()
             .map_init(new_cache, |cache, i| {
-                self.coarse_sd * self.draw(&normal, cache, i * scale)
+                self.coarse_sd * self.draw(&normal, cache, i * scale, row)
             })
             .collect();
         for l in 1..ranges.len() {
@@ -95,18 +108,18 @@ impl Mpd1d {
             values = (ranges[l].0..=ranges[l].1)
                 .into_par_iter()
                 .map_init(new_cache, |cache, a| {
-                    self.refined(&normal, cache, coarse, l, a)
+                    self.refined(&normal, cache, coarse, l, a, row)
                 })
                 .collect();
         }
         Ok(values)
     }
 
-    /// Node `k`'s draw (finest-lattice index): its first normal, mixed with its second when
-    /// `mix.1` is not zero (By).
+    /// Node `k`'s draw (finest-lattice index) in stream `row`: its first normal, mixed with
+    /// its second when `mix.1` is not zero (By).
     #[inline(always)]
-    fn draw(&self, normal: &Normal, cache: &mut BlockCache, k: i64) -> f64 {
-        let mut stream = cache.stream(k, 0);
+    fn draw(&self, normal: &Normal, cache: &mut BlockCache, k: i64, row: i64) -> f64 {
+        let mut stream = cache.stream(k, row);
         let n0 = normal.sample(&mut stream);
         if self.mix.1 == 0.0 {
             self.mix.0 * n0
@@ -125,6 +138,7 @@ impl Mpd1d {
         coarse: Axis,
         l: usize,
         a: i64,
+        row: i64,
     ) -> f64 {
         let i = a.div_euclid(2);
         let left = coarse.values[(i - coarse.start) as usize];
@@ -133,7 +147,7 @@ impl Mpd1d {
         } else {
             let right = coarse.values[(i + 1 - coarse.start) as usize];
             let spacing = (self.world_scale as i64) >> l;
-            (left + right) * 0.5 + self.levels[l - 1] * self.draw(normal, cache, a * spacing)
+            (left + right) * 0.5 + self.levels[l - 1] * self.draw(normal, cache, a * spacing, row)
         }
     }
 }
