@@ -16,3 +16,7 @@ from .models import CFBS, FBM1D, FBS, Model, model_from_dict
 from .generate import generate, generate_dask, regenerate
 
 __all__ = ["__version__", "Model", "FBM1D", "FBS", "CFBS", "model_from_dict", "generate", "regenerate", "generate_dask"]
+
+from .fit import fit  # noqa: E402
+
+__all__ += ["fit"]

@@ -34,8 +34,8 @@ def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triang
 
 
 def generate(
-    model,
-    shape,
+    model=None,
+    shape=None,
     *,
     seed,
     method="mpd",
@@ -48,6 +48,7 @@ def generate(
     world_scale=None,
     threads=None,
     progress=False,
+    like=None,
 ):
     """Generate a fractal terrain.
 
@@ -89,6 +90,10 @@ def generate(
     progress : bool
         Show a progress bar on stderr. The terrain is then computed in bands of rows, each a
         window of the whole, which gives the same bits.
+    like : DEM, optional
+        Make a terrain like this DEM instead (:func:`anisoterrain.like.generate_like`): ``model``
+        is then the model to fit ("cfbs" when None, "fbs") or a :func:`anisoterrain.fit` result,
+        and the shape, pixel size, extent, CRS and height range are the DEM's.
 
     Returns
     -------
@@ -106,6 +111,11 @@ def generate(
     >>> bool((at.generate(at.FBS(0.7), 65, seed=1, window=(8, 8, 4, 4)) == dem[8:12, 8:12]).all())
     True
     """
+    if like is not None:
+        from .like import from_generate
+
+        return from_generate(like, model, seed=seed, method=method, dtype=dtype, threads=threads, shape=shape,
+                             window=window, relief=relief, reference_length=reference_length, world_scale=world_scale)
     pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
     geometry = resolve_geometry(
         shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size

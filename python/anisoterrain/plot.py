@@ -309,3 +309,38 @@ def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
     if title:
         ax.set_title(title)
     return fig
+
+
+__all__ += ["polar_fit"]
+
+
+def polar_fit(fit_result, *, title=None, rmax=1.0, figsize=(5.6, 5.2)):
+    """A model fit's H(theta) in polar form: measured (points) and the fitted model's prediction
+    at the same lag vectors (dashed), from :func:`anisoterrain.fit`.
+
+    The fit measures half a turn (theta and theta + 180 share their pairs); both halves are drawn.
+
+    Parameters
+    ----------
+    fit_result : anisoterrain.fit.FitResult
+    title : str, optional
+        Default: the fitted model and the fit's rms residual.
+    rmax : float or None
+        Outer radius (None: 1.1 x the largest value).
+    figsize : (float, float)
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    azimuth = np.asarray(fit_result.azimuth, dtype=float)
+    both = np.concatenate([azimuth, azimuth + 180.0])
+    measured = np.concatenate([fit_result.measured_hurst] * 2)
+    predicted = np.concatenate([fit_result.predicted_hurst] * 2)
+    if title is None:
+        params = ", ".join(f"{k} {v:.3g}" for k, v in fit_result.model.params().items() if k != "model")
+        title = f"{fit_result.model.name} fit: {params}\nrms residual of log E|df| {fit_result.rms:.3g}"
+    return _polar(
+        both, measured, label="measured H", band="range", predicted=predicted, predicted_azimuth=both,
+        predicted_label=f"fitted {fit_result.model.name}", title=title, rlabel="H", rmax=rmax, figsize=figsize,
+    )

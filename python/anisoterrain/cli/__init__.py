@@ -16,6 +16,7 @@ import click
 _COMMANDS = {
     "generate": ("anisoterrain.cli.generate", "generate"),
     "analyze": ("anisoterrain.cli.analyze", "analyze"),
+    "fit": ("anisoterrain.cli.fit", "fit"),
     "reproduce": ("anisoterrain.cli.reproduce", "reproduce"),
     "tiles": ("anisoterrain.cli.tiles", "tiles"),
     "sar": ("anisoterrain.cli.sar", "sar"),

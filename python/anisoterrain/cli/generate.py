@@ -223,4 +223,8 @@ def _model(cls, **params):
         raise
 
 
+from .generate_like import like as _like  # noqa: E402
+
+generate.add_command(_like)
+
 __all__ = ["generate", "terrain_options", "output_options", "run_generation", "fbs_options", "cfbs_options", "fbs_model", "cfbs_model"]

@@ -1,0 +1,107 @@
+"""``anisoterrain fit DEM``: fit a terrain model (CFBS, FBS, ...) to a DEM's increments."""
+
+from __future__ import annotations
+
+import click
+
+
+def _model_names():
+    from ..fit import fittable_models
+
+    return sorted(fittable_models())
+
+
+def format_report(result, dem_name=""):
+    """The report printed on stdout: the fitted parameters, then H(theta) measured and fitted."""
+    unit = "m" if result.units == "m" else "px"
+    lo, hi = result.lag_window
+    model = result.model
+    lines = [f"{model.name} fitted to {dem_name}".rstrip(), f"{'parameter':>10} {'value':>11} {'stderr':>9}"]
+    for name, value in model.params().items():
+        if name == "model":
+            continue
+        err = result.stderr.get(name)
+        shown = f"{err:9.3g}" if err is not None and err == err else ("    fixed" if err is None else "      nan")
+        lines.append(f"{name:>10} {value:11.4g} {shown}")
+    lines.append(f"reference length L = {result.reference_length:.4g} {unit} (sigmas are increment deviations at L)")
+    lines.append(f"lags {lo:.4g} to {hi:.4g} {unit}; stderr: {result.stderr_method}")
+    lines.append(f"note: {result.note}" if result.note else "")
+    lines.append(f"{'azimuth':>8} {'H measured':>11} {'H fitted':>9} {'rms resid':>10}")
+    for az, hm, hp, rr in zip(result.azimuth, result.measured_hurst, result.predicted_hurst, result.rms_residual):
+        lines.append(f"{az:8.1f} {hm:11.3f} {hp:9.3f} {rr:10.4f}")
+    lines.append(f"rms residual of log E|df| over all lags: {result.rms:.4f}")
+    return "\n".join(line for line in lines if line)
+
+
+@click.command()
+@click.argument("dem", type=click.Path(exists=True, dir_okay=True))
+@click.option("--model", "model_name", default="cfbs", show_default=True,
+              help="Model to fit: cfbs, fbs (or any model that declares how it is fitted).")
+@click.option("--lags", default=None,
+              help="Lag lengths 'L1,L2,...' or 'MIN:MAX:N' (log-spaced), as for analyze. Default: analyze's window.")
+@click.option("--directions", type=click.IntRange(min=3, max=720), default=36, show_default=True,
+              help="Number of azimuths k * 180 / N (theta and theta + 180 share their pairs).")
+@click.option("--blocks", type=click.IntRange(min=0, max=16), default=3, show_default=True,
+              help="Standard errors from the spread of fits over BLOCKS x BLOCKS tiles (0: none).")
+@click.option("--reference-length", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="L at which the sigmas are given, in the DEM's unit. Default: the middle of the lag window.")
+@click.option("--pixel-size", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the polar plot of measured and fitted H (PNG, PDF, SVG, ... by extension).")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the fit as JSON.")
+@click.option("--force", is_flag=True, help="Overwrite existing outputs.")
+@click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
+def fit(dem, model_name, lags, directions, blocks, reference_length, pixel_size, plot_path, json_path, force, threads):
+    """Fit a terrain model to DEM: its increment variance against the mean absolute increments
+    at every lag of every direction (docs/fit.md).
+
+    Prints the fitted parameters with standard errors (from the spread over blocks of the DEM),
+    the lag window, and H(theta) measured beside the fitted model's prediction.
+
+    \b
+    Examples:
+      anisoterrain fit dem3.tif
+      anisoterrain fit dem3.tif --model fbs --json fit.json --plot fit.png
+      anisoterrain generate like dem3.tif -o new.tif
+    """
+    import json
+    from pathlib import Path
+
+    from ..fit import fit as fit_model
+    from ..io._atomic import atomic_outputs, check_writable
+    from .analyze import _plot_format, parse_lags
+
+    names = _model_names()
+    if model_name.lower() not in names:
+        raise click.BadParameter(f"must be one of {', '.join(names)}, got {model_name!r}", param_hint="--model")
+    lag_list = parse_lags(lags)
+    outputs = {}
+    for hint, path in (("--plot", plot_path), ("--json", json_path)):
+        if path is not None:
+            try:
+                check_writable([Path(path)], force)
+            except (FileExistsError, FileNotFoundError) as err:
+                raise click.BadParameter(str(err), param_hint=hint) from None
+            outputs[hint] = Path(path)
+    if len(outputs) == 2 and outputs["--plot"].resolve() == outputs["--json"].resolve():
+        raise click.BadParameter("--plot and --json name the same file", param_hint="--json")
+    plot_format = _plot_format(outputs["--plot"]) if "--plot" in outputs else None
+
+    result = fit_model(dem, model_name, lags=lag_list, directions=directions, blocks=blocks,
+                       reference_length=reference_length, pixel_size=pixel_size, threads=threads)
+    click.echo(format_report(result, Path(dem).name))
+
+    writers = {}
+    if "--json" in outputs:
+        text = json.dumps({"dem": str(dem), **result.to_dict()}, indent=1, allow_nan=False) + "\n"
+        writers[outputs["--json"]] = lambda tmp: tmp.write_text(text)
+    if plot_format is not None:
+        from ..plot import polar_fit
+
+        figure = polar_fit(result)
+        writers[outputs["--plot"]] = lambda tmp: figure.savefig(tmp, format=plot_format, dpi=120)
+    if writers:
+        with atomic_outputs(list(writers), force=force) as temps:
+            for write, tmp in zip(writers.values(), temps):
+                write(tmp)

@@ -1,0 +1,560 @@
+r"""Fit a terrain model to a DEM: the model's increment variance against the DEM's increments.
+
+:func:`fit` measures the mean absolute increment ``E|f(x + d) - f(x)|`` of the DEM at every lag
+vector ``d`` that :func:`anisoterrain.analysis.directional_hurst` uses (every azimuth, every lag),
+and fits the model's increment variance ``v(d)`` (docs/theory.md#increment-variance) to all of
+them jointly. For Gaussian increments
+
+.. math:: E|f(x + d) - f(x)| = \sqrt{2 v(d) / \pi},
+
+so the fit minimises, by :func:`scipy.optimize.least_squares` (trust-region reflective, within
+the parameters' declared bounds),
+
+.. math:: \sum_{k, i} \Big[\log m_{k,i} - \tfrac{1}{2} \log \big(2 v(d_{k,i} / L) / \pi\big)\Big]^2
+
+over azimuths k and lags i, with ``m`` the measured means and L the reference length. The
+logarithm gives every lag the same weight whatever the size of its increments, as the eq 6-9
+estimator does. The variance surface is fitted rather than H(theta): a CFBS shows its larger H
+only within about a degree of its smooth axis (docs/theory.md#finite-scale-anisotropy), so
+H(theta) sampled every few degrees hardly sees it, while ``v(d)`` changes smoothly with the
+direction of ``d`` and pins the axis down from every azimuth at once.
+
+Which models can be fitted
+--------------------------
+A model class takes part by a :class:`FitSpec`: either a class attribute ``fit_spec`` or a call
+to :func:`register`. The spec says which parameters are held fixed (those the increments cannot
+identify), which are scale parameters (fitted as logarithms; the increment variance must scale
+as their square when all are multiplied together, as for every sigma of FBS, CFBS and sums of
+bands), which are angles (fitted without bounds, wrapped into their period and started from
+several values), and how to put a fitted model into a canonical form. Every other parameter in
+the class's ``bounds`` is fitted within its bounds, from the midpoint of a finite interval (or
+the spec's ``start``). The fitting itself only calls :meth:`~anisoterrain.models.Model.increment_variance`,
+so a new model class needs nothing else (after GSTools' ``CovModel.fit_variogram``, which
+fits any covariance model from its variogram and its declared ``arg_bounds``).
+
+Standard errors come from the spread over blocks: the DEM is cut into ``blocks x blocks``
+tiles, each is fitted over the same lag window, and the standard error of a parameter is the
+standard deviation of the tiles' estimates divided by ``sqrt(blocks**2)`` (batch means: the
+whole DEM's estimate behaves as the mean of its tiles' when the tiles are nearly independent
+at the lags used). docs/fit.md compares them with the spread over independent exact fields.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ._validate import check_int, check_positive
+from .models import CFBS, FBS, Model
+
+__all__ = ["FitSpec", "FitResult", "fit", "register", "fit_spec", "fittable_models", "DEFAULT_DIRECTIONS"]
+
+#: Azimuths measured by default, ``k * 180 / 36`` (theta and theta + 180 share their pairs).
+DEFAULT_DIRECTIONS = 36
+#: Default tiles per side for the standard errors.
+DEFAULT_BLOCKS = 3
+#: Open bounds are approached no closer than this (in the parameter's unit).
+_OPEN_MARGIN = 1e-4
+
+
+@dataclass(frozen=True)
+class FitSpec:
+    """How :func:`fit` fits a model class.
+
+    Attributes
+    ----------
+    fixed : dict
+        Parameters held at these values (not identifiable from the increments).
+    scale : tuple of str
+        Scale parameters, fitted as their logarithm. Multiplying all of them by ``s`` must
+        multiply the increment variance by ``s**2`` (used to start them at the data's level).
+    angles : dict
+        Angle parameters (degrees) and their period: fitted without bounds, wrapped into
+        ``[0, period)``, each started at ``starts`` values spread over its period.
+    starts : int
+        Starting values per angle.
+    start : dict
+        Starting values of other parameters (default: the middle of their finite bounds).
+    canonical : callable, optional
+        ``model -> model``: the canonical one of the models that give the same variance.
+    note : str
+        One sentence on what the fitted parameters mean (printed in the report).
+    """
+
+    fixed: dict = field(default_factory=dict)
+    scale: tuple = ()
+    angles: dict = field(default_factory=dict)
+    starts: int = 6
+    start: dict = field(default_factory=dict)
+    canonical: Callable | None = None
+    note: str = ""
+
+
+def _canonical_cfbs(model: CFBS) -> CFBS:
+    """The smaller H on the model's x axis, the azimuth in [0, 180).
+
+    (hx, hy, sx, sy, a) and (hy, hx, sy, sx, a + 90) have the same increment variance (the
+    model's axes swapped; |l| is blind to the sign), as do a and a + 180."""
+    if model.hx > model.hy:
+        model = dataclasses.replace(
+            model, hx=model.hy, hy=model.hx, sigma_x=model.sigma_y, sigma_y=model.sigma_x, azimuth=model.azimuth + 90.0
+        )
+    return dataclasses.replace(model, azimuth=float(np.mod(model.azimuth, 180.0)) % 180.0)
+
+
+_REGISTRY: dict[type, FitSpec] = {
+    FBS: FitSpec(scale=("sigma",), note="sigma is the increment deviation at lag L"),
+    CFBS: FitSpec(
+        fixed={"p": 0.5, "rho": 0.0},
+        scale=("sigma_x", "sigma_y"),
+        angles={"azimuth": 180.0},
+        start={"hx": 0.4, "hy": 0.6},
+        canonical=_canonical_cfbs,
+        note=(
+            "p is folded into the sigmas (p = 1/2 held, so sigma_x = 2 p sigma_x and sigma_y = 2 (1 - p) sigma_y of "
+            "any equivalent CFBS) and rho = 0 (eq 13's cross term is not a variogram, "
+            "docs/theory.md#rho-and-the-cross-term); hx <= hy, azimuth (of the rough x axis) in [0, 180)"
+        ),
+    ),
+}
+
+
+def register(cls: type, spec: FitSpec) -> None:
+    """Make ``cls`` (a :class:`~anisoterrain.models.Model` subclass) fittable by :func:`fit`."""
+    if not (isinstance(cls, type) and issubclass(cls, Model)):
+        raise ValueError(f"cls must be a Model subclass, got {cls!r}")
+    if not isinstance(spec, FitSpec):
+        raise ValueError(f"spec must be a FitSpec, got {type(spec).__name__}")
+    _REGISTRY[cls] = spec
+
+
+def fit_spec(cls: type) -> FitSpec:
+    """The :class:`FitSpec` of a model class: its ``fit_spec`` attribute, else the registered one."""
+    own = getattr(cls, "fit_spec", None)
+    if isinstance(own, FitSpec):
+        return own
+    if cls in _REGISTRY:
+        return _REGISTRY[cls]
+    raise ValueError(f"model {getattr(cls, 'name', cls)!r} cannot be fitted: it declares no fit_spec")
+
+
+def _subclasses(cls):
+    for sub in cls.__subclasses__():
+        yield sub
+        yield from _subclasses(sub)
+
+
+#: Modules whose model classes :func:`fittable_models` finds (imported when present).
+MODEL_MODULES = ("anisoterrain.models", "anisoterrain.band_models")
+
+
+def fittable_models() -> dict[str, type]:
+    """Lower-case model name -> class, for every model class with a :class:`FitSpec`
+    (registered, or declared as a ``fit_spec`` class attribute in :data:`MODEL_MODULES`)."""
+    import importlib
+    import importlib.util
+
+    for module in MODEL_MODULES:
+        if importlib.util.find_spec(module) is not None:
+            importlib.import_module(module)
+    classes = list(_REGISTRY) + [c for c in _subclasses(Model) if isinstance(getattr(c, "fit_spec", None), FitSpec)]
+    return {c.name.lower(): c for c in classes if hasattr(c, "name")}
+
+
+def _model_class(model):
+    if isinstance(model, type) and issubclass(model, Model):
+        fit_spec(model)
+        return model, None
+    if isinstance(model, Model):
+        fit_spec(type(model))
+        return type(model), model
+    known = fittable_models()
+    key = str(model).lower()
+    if key not in known:
+        raise ValueError(f"model must be one of {sorted(known)}, a Model class or instance, got {model!r}")
+    return known[key], None
+
+
+# --- the fit -------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class FitResult:
+    """What :func:`fit` found, with its report.
+
+    Attributes
+    ----------
+    model : Model
+        The fitted model in its canonical form (its lags in units of ``reference_length``).
+    reference_length : float
+        L, in ``units``: the lag at which the model's sigmas are the increment deviation.
+        Generate with ``reference_length=L`` (meters) to reproduce the fitted variance.
+    units : str
+        "m" or "pixel" (a bare array without pixel size).
+    parameters : tuple of str
+        The fitted parameters (the others are held by the model's :class:`FitSpec`).
+    stderr : dict
+        Standard error of each fitted parameter, from the spread over blocks (NaN when the
+        DEM is too small for them).
+    stderr_method : str
+        How ``stderr`` was found.
+    block_models : tuple of Model
+        The model fitted to each block, aligned with ``model`` (angles within half a period).
+    azimuth : ndarray (K,)
+        The measured azimuths, degrees in [0, 180).
+    measured_hurst, predicted_hurst : ndarray (K,)
+        H(theta) of the eq 6-9 estimator, and what the fitted model predicts at the same lag
+        vectors (:meth:`~anisoterrain.models.Model.predicted_hurst`).
+    residuals : tuple of K ndarrays
+        ``log E|df|`` measured minus fitted, per lag of each azimuth.
+    rms_residual : ndarray (K,)
+        Root mean square of each azimuth's residuals (0.01 is a 1 % misfit of E|df|).
+    lag_window : (float, float)
+        Shortest and longest lag, in ``units``.
+    note : str
+        What the fitted parameters mean (from the model's :class:`FitSpec`).
+    analysis : DirectionalHurst
+        The measurement fitted.
+    cost : float
+        Half the sum of squared residuals.
+    """
+
+    model: Model
+    reference_length: float
+    units: str
+    parameters: tuple
+    stderr: dict
+    stderr_method: str
+    block_models: tuple
+    azimuth: np.ndarray
+    measured_hurst: np.ndarray
+    predicted_hurst: np.ndarray
+    residuals: tuple
+    rms_residual: np.ndarray
+    lag_window: tuple
+    note: str
+    analysis: object
+    cost: float
+
+    @property
+    def rms(self) -> float:
+        """Root mean square of all residuals."""
+        values = np.concatenate(self.residuals)
+        return float(np.sqrt(np.mean(values**2)))
+
+    def to_dict(self) -> dict:
+        """Plain lists and floats for JSON (NaN becomes None)."""
+
+        def plain(value):
+            value = float(value)
+            return value if math.isfinite(value) else None
+
+        return {
+            "model": self.model.params(),
+            "reference_length": plain(self.reference_length),
+            "units": self.units,
+            "parameters": list(self.parameters),
+            "stderr": {k: plain(v) for k, v in self.stderr.items()},
+            "stderr_method": self.stderr_method,
+            "block_models": [m.params() for m in self.block_models],
+            "note": self.note,
+            "lag_window": [plain(v) for v in self.lag_window],
+            "azimuth_deg": [plain(v) for v in self.azimuth],
+            "measured_hurst": [plain(v) for v in self.measured_hurst],
+            "predicted_hurst": [plain(v) for v in self.predicted_hurst],
+            "rms_residual": [plain(v) for v in self.rms_residual],
+            "residuals": [[plain(v) for v in r] for r in self.residuals],
+            "rms": plain(self.rms),
+            "cost": plain(self.cost),
+        }
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """The lag vectors (world, units of L) and log E|df| of one measurement, flattened."""
+
+    dx: np.ndarray
+    dy: np.ndarray
+    log_mean: np.ndarray
+    splits: np.ndarray
+
+
+def _problem(result, reference_length) -> _Problem:
+    vectors = [np.asarray(v, dtype=float) for v in result.world_lag_vectors()]
+    means = [np.asarray(m, dtype=float) for m in result.mean_abs]
+    keep = [np.isfinite(m) & (m > 0) for m in means]
+    if not any(k.any() for k in keep):
+        raise ValueError("dem has no relief: every mean absolute increment is 0, there is nothing to fit")
+    world = np.concatenate([v[k] for v, k in zip(vectors, keep)]) / reference_length
+    log_mean = np.log(np.concatenate([m[k] for m, k in zip(means, keep)]))
+    splits = np.cumsum([int(k.sum()) for k in keep])[:-1]
+    return _Problem(world[:, 0], world[:, 1], log_mean, splits)
+
+
+class _Parameters:
+    """The map between a model's free parameters and the optimiser's vector."""
+
+    def __init__(self, cls, spec: FitSpec):
+        self.cls, self.spec = cls, spec
+        self.names = tuple(n for n in cls.bounds if n not in spec.fixed)
+        lower, upper = [], []
+        for name in self.names:
+            b = cls.bounds[name]
+            if name in spec.scale or name in spec.angles:
+                lower.append(-np.inf)
+                upper.append(np.inf)
+                continue
+            margin = _OPEN_MARGIN * (1.0 if not math.isfinite(b.hi - b.lo) else max(b.hi - b.lo, 1.0))
+            lower.append(b.lo + margin if b.lo_open else b.lo)
+            upper.append(b.hi - margin if b.hi_open else b.hi)
+        self.lower, self.upper = np.array(lower), np.array(upper)
+
+    def model(self, x) -> Model:
+        values = dict(self.spec.fixed)
+        for name, value in zip(self.names, x):
+            if name in self.spec.scale:
+                value = math.exp(value)
+            elif name in self.spec.angles:
+                value = math.fmod(value, self.spec.angles[name])
+            values[name] = float(value)
+        return self.cls(**values)
+
+    def vector(self, model: Model) -> np.ndarray:
+        x = []
+        for name in self.names:
+            value = float(getattr(model, name))
+            x.append(math.log(value) if name in self.spec.scale else value)
+        return np.clip(np.array(x), self.lower, self.upper)
+
+    def starts(self, template: Model | None, problem: _Problem, count: int | None = None):
+        """Starting vectors: the template's values, or the spec's, or the bounds' middle; the
+        scale parameters at the data's level; the angles spread over their periods."""
+        base = {}
+        for name in self.names:
+            b = self.cls.bounds[name]
+            if template is not None:
+                base[name] = float(getattr(template, name))
+            elif name in self.spec.start:
+                base[name] = float(self.spec.start[name])
+            elif name in self.spec.scale:
+                base[name] = 1.0
+            elif name in self.spec.angles:
+                base[name] = 0.0
+            elif math.isfinite(b.lo) and math.isfinite(b.hi):
+                base[name] = 0.5 * (b.lo + b.hi)
+            elif math.isfinite(b.lo):
+                base[name] = b.lo + 1.0
+            elif math.isfinite(b.hi):
+                base[name] = b.hi - 1.0
+            else:
+                base[name] = 0.0
+        angles = [n for n in self.names if n in self.spec.angles]
+        n = (self.spec.starts if count is None else count) if angles else 1
+        starts = []
+        for j in range(max(n, 1)):
+            values = dict(base)
+            for name in angles:
+                if template is None or j > 0:
+                    values[name] = base[name] + j * self.spec.angles[name] / n
+            x = self.vector(self.cls(**{**self.spec.fixed, **values}))
+            if template is None and self.spec.scale:
+                # Multiplying every scale parameter by s multiplies v by s^2: one shift in log.
+                level = np.mean(problem.log_mean - _log_mean_abs(self.model(x), problem))
+                for i, name in enumerate(self.names):
+                    if name in self.spec.scale:
+                        x[i] += level
+            starts.append(x)
+        return starts
+
+
+def _log_mean_abs(model: Model, problem: _Problem) -> np.ndarray:
+    """log E|df| of a Gaussian field with the model's increment variance at the problem's lags."""
+    v = np.asarray(model.increment_variance(problem.dx, problem.dy), dtype=float)
+    return 0.5 * np.log(np.maximum(v, 1e-300) * (2.0 / math.pi))
+
+
+def _solve(params: _Parameters, problem: _Problem, starts):
+    from scipy.optimize import least_squares
+
+    def residuals(x):
+        try:
+            model = params.model(x)
+        except ValueError:  # a step outside a bound that the box does not express
+            return np.full(problem.log_mean.shape, 1e3)
+        return problem.log_mean - _log_mean_abs(model, problem)
+
+    best = None
+    for x0 in starts:
+        solution = least_squares(residuals, x0, bounds=(params.lower, params.upper), method="trf", x_scale=1.0)
+        if best is None or solution.cost < best.cost:
+            best = solution
+    model = params.model(best.x)
+    if params.spec.canonical is not None:
+        model = params.spec.canonical(model)
+    for name, period in params.spec.angles.items():
+        model = dataclasses.replace(model, **{name: float(np.mod(getattr(model, name), period)) % period})
+    return model, float(best.cost), problem.log_mean - _log_mean_abs(model, problem)
+
+
+def _aligned(model: Model, reference: Model, spec: FitSpec) -> Model:
+    """``model`` with each angle moved by whole periods to within half a period of
+    ``reference``'s (for the spread of an angle over blocks)."""
+    for name, period in spec.angles.items():
+        value, target = float(getattr(model, name)), float(getattr(reference, name))
+        value = target + ((value - target + period / 2) % period - period / 2)
+        model = dataclasses.replace(model, **{name: value})
+    return model
+
+
+def _blocks(dem, count):
+    """``count x count`` tiles of the DEM (positional slices: a DataArray keeps its coordinates)."""
+    rows, cols = np.shape(dem)
+    r = np.linspace(0, rows, count + 1).round().astype(int)
+    c = np.linspace(0, cols, count + 1).round().astype(int)
+    for i in range(count):
+        for j in range(count):
+            yield dem[r[i] : r[i + 1], c[j] : c[j + 1]]
+
+
+def _measure(dem, directions, lags, pixel_size, mode, threads):
+    from .analysis import directional_hurst
+
+    return directional_hurst(dem, directions=directions, lags=lags, pixel_size=pixel_size, mode=mode, threads=threads)
+
+
+def fit(
+    dem,
+    model="cfbs",
+    *,
+    lags=None,
+    directions=DEFAULT_DIRECTIONS,
+    reference_length=None,
+    blocks=DEFAULT_BLOCKS,
+    pixel_size=None,
+    mode="lattice",
+    threads=None,
+) -> FitResult:
+    r"""Fit a terrain model to a DEM's increments in every direction.
+
+    The increments are measured by :func:`anisoterrain.analysis.directional_hurst` (its lag
+    vectors and mean absolute increments, at ``directions`` azimuths over half a turn) and the
+    model's increment variance is fitted to all of them at once (module docstring):
+    ``log E|df| = 0.5 log(2 v(d / L) / pi)``, least squares within the model's bounds.
+
+    A CFBS is fitted with ``p = 1/2`` and ``rho = 0``: its variance depends on p and the sigmas
+    only through ``p sigma_x`` and ``(1 - p) sigma_y``, so p is folded into the fitted sigmas
+    (a true CFBS(sigma_x, sigma_y, p) fits as sigma_x' = 2 p sigma_x, sigma_y' = 2 (1 - p)
+    sigma_y); rho != 0 has no variogram to fit (docs/theory.md#rho-and-the-cross-term). Its
+    result is canonical: ``hx <= hy`` and the azimuth of the rough x axis in [0, 180). The
+    azimuth is started at six values 30 degrees apart and the best fit kept.
+
+    Parameters
+    ----------
+    dem : ndarray, xarray.DataArray, str or PathLike
+        Heights, read as :func:`anisoterrain.grid.as_grid` reads them (a geographic DEM gets
+        metric lags).
+    model : str, Model class or Model
+        "cfbs", "fbs", or any model with a :class:`FitSpec` (:func:`fittable_models`); an
+        instance is used as the only starting point.
+    lags : sequence of float, optional
+        Lag lengths, as in :func:`~anisoterrain.analysis.directional_hurst` (its default window
+        when omitted).
+    directions : int or sequence of float
+        Azimuths ``k * 180 / directions`` (or the given ones, in degrees).
+    reference_length : float, optional
+        L in the DEM's unit (meters when a pixel size is known). Default: the geometric mean of
+        the shortest and longest lag, where sigma is best determined and least correlated with H.
+    blocks : int
+        Tiles per side for the standard errors (0 or 1: none, reported as NaN).
+    pixel_size, mode, threads
+        As in :func:`~anisoterrain.analysis.directional_hurst`.
+
+    Returns
+    -------
+    FitResult
+
+    Raises
+    ------
+    ValueError
+        An unknown or unfittable model, a DEM the estimator refuses, a DEM without relief.
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.CFBS(0.3, 0.7, azimuth=30.0), 257, seed=2, method="exact")
+    >>> r = at.fit(dem, "cfbs", blocks=0)
+    >>> m = r.model
+    >>> bool(abs(m.hx - 0.3) < 0.1 and abs(m.hy - 0.7) < 0.1 and abs(m.azimuth - 30) < 10)
+    True
+    """
+    cls, template = _model_class(model)
+    spec = fit_spec(cls)
+    blocks = check_int("blocks", blocks, minimum=0)
+    if np.ndim(directions) == 0:
+        count = check_int("directions", directions, minimum=1)
+        directions = np.arange(count) * (180.0 / count)
+    measured = _measure(dem, directions, lags, pixel_size, mode, threads)
+    lo, hi = measured.lag_window
+    length = math.sqrt(lo * hi) if reference_length is None else check_positive("reference_length", reference_length)
+    params = _Parameters(cls, spec)
+    problem = _problem(measured, length)
+    fitted, cost, residuals = _solve(params, problem, params.starts(template, problem))
+
+    block_models, stderr, method = _block_errors(
+        dem, fitted, params, blocks, measured, length, pixel_size=pixel_size, mode=mode, threads=threads,
+        directions=directions,
+    )
+    per_azimuth = tuple(np.split(residuals, problem.splits))
+    azimuth = np.asarray(measured.azimuth, dtype=float)
+    predicted = fitted.predicted_hurst(azimuth, measured.world_lag_vectors(), reference_length=length)
+    return FitResult(
+        model=fitted,
+        reference_length=float(length),
+        units=measured.units,
+        parameters=params.names,
+        stderr=stderr,
+        stderr_method=method,
+        block_models=block_models,
+        azimuth=azimuth,
+        measured_hurst=np.asarray(measured.hurst, dtype=float),
+        predicted_hurst=np.asarray(predicted, dtype=float),
+        residuals=per_azimuth,
+        rms_residual=np.array([float(np.sqrt(np.mean(r**2))) if r.size else math.nan for r in per_azimuth]),
+        lag_window=(float(lo), float(hi)),
+        note=spec.note,
+        analysis=measured,
+        cost=cost,
+    )
+
+
+def _block_errors(dem, fitted, params, blocks, measured, length, *, pixel_size, mode, threads, directions):
+    """(block models, stderr per parameter, method): the spread of the block fits."""
+    nan = {name: math.nan for name in params.names}
+    if blocks < 2:
+        return (), nan, "none (blocks < 2)"
+    if isinstance(dem, (str, bytes)) or hasattr(dem, "__fspath__"):
+        from .io import read_dem
+
+        dem = read_dem(dem)
+    elif not hasattr(dem, "isel"):
+        dem = np.asarray(dem) if not np.ma.isMaskedArray(dem) else dem
+    lo, hi = measured.lag_window
+    count = max(len(l) for l in measured.lags)
+    lags = np.geomspace(lo, hi, max(count, 3))
+    models = []
+    try:
+        for block in _blocks(dem, blocks):
+            result = _measure(block, directions, lags, pixel_size, mode, threads)
+            problem = _problem(result, length)
+            model, _, _ = _solve(params, problem, params.starts(fitted, problem, count=1))
+            models.append(_aligned(model, fitted, params.spec))
+    except ValueError as err:
+        return (), nan, f"none ({blocks} x {blocks} blocks: {err})"
+    values = np.array([[float(getattr(m, n)) for n in params.names] for m in models])
+    spread = values.std(axis=0, ddof=1) / math.sqrt(len(models))
+    method = f"spread over {blocks} x {blocks} blocks (std of the block fits / sqrt({len(models)}))"
+    return tuple(models), dict(zip(params.names, (float(s) for s in spread))), method
