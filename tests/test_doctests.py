@@ -10,6 +10,8 @@ MODULES = [
     "anisoterrain.generate",
     "anisoterrain.chunked",
     "anisoterrain._validate",
+    "anisoterrain.fit",
+    "anisoterrain.like",
 ]
 
 

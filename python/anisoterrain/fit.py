@@ -420,10 +420,51 @@ def _blocks(dem, count):
             yield dem[r[i] : r[i + 1], c[j] : c[j + 1]]
 
 
+#: Fewest azimuths a fit accepts when some cannot be measured.
+MIN_DIRECTIONS = 6
+
+
 def _measure(dem, directions, lags, pixel_size, mode, threads):
+    """The estimator's measurement at every azimuth it can measure.
+
+    When it refuses some azimuth (too few distinct lattice lags along it, say on non-square
+    pixels), each azimuth is measured alone and the refused ones are left out, as long as
+    :data:`MIN_DIRECTIONS` remain; the result is one measurement of the azimuths kept."""
     from .analysis import directional_hurst
 
-    return directional_hurst(dem, directions=directions, lags=lags, pixel_size=pixel_size, mode=mode, threads=threads)
+    def measure(azimuths):
+        return directional_hurst(dem, directions=azimuths, lags=lags, pixel_size=pixel_size, mode=mode,
+                                 threads=threads)
+
+    azimuths = np.atleast_1d(np.asarray(directions, dtype=float))
+    try:
+        return measure(azimuths)
+    except ValueError as first:
+        parts = []
+        for azimuth in azimuths:
+            try:
+                parts.append(measure([azimuth]))
+            except ValueError:
+                continue
+        if len(parts) < min(MIN_DIRECTIONS, len(azimuths)):
+            raise first from None
+        return _concatenate(parts)
+
+
+def _concatenate(parts):
+    """One measurement from several of single azimuths: per-azimuth fields joined, the others
+    (pixel size, transform, mode, units) taken from the first."""
+    count = len(parts[0].azimuth)
+    values = {}
+    for f in dataclasses.fields(parts[0]):
+        first = getattr(parts[0], f.name)
+        if isinstance(first, tuple) and len(first) == count and f.name != "pixel_size":
+            values[f.name] = tuple(item for p in parts for item in getattr(p, f.name))
+        elif isinstance(first, np.ndarray) and first.ndim >= 1 and first.shape[0] == count and f.name != "transform":
+            values[f.name] = np.concatenate([getattr(p, f.name) for p in parts])
+        else:
+            values[f.name] = first
+    return type(parts[0])(**values)
 
 
 def fit(

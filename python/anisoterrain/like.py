@@ -52,7 +52,8 @@ def generate_like(dem, model=None, *, seed, method="mpd", dtype="float32", keep_
         Leave the DEM's nodata points as NaN in the new terrain.
     threads : int, optional
     **fit_options
-        Passed to :func:`anisoterrain.fit` (``lags``, ``directions``, ``blocks``, ...).
+        Passed to :func:`anisoterrain.fit` (``lags``, ``directions``, ...; ``blocks`` defaults
+        to 0 here: no standard errors).
 
     Returns
     -------
@@ -76,6 +77,7 @@ def generate_like(dem, model=None, *, seed, method="mpd", dtype="float32", keep_
     from .grid import as_grid
 
     source, name = _read(dem)
+    fit_options.setdefault("blocks", 0)  # the standard errors are not needed here
     fitted = model if isinstance(model, FitResult) else fit(source, "cfbs" if model is None else model,
                                                             threads=threads, **fit_options)
     grid = as_grid(source, pixel_size=fit_options.get("pixel_size"))
