@@ -528,9 +528,8 @@ def fit(
     >>> import anisoterrain as at
     >>> dem = at.generate(at.CFBS(0.3, 0.7, azimuth=30.0), 257, seed=2, method="exact")
     >>> r = at.fit(dem, "cfbs", blocks=0)
-    >>> m = r.model
-    >>> bool(abs(m.hx - 0.3) < 0.1 and abs(m.hy - 0.7) < 0.1 and abs(m.azimuth - 30) < 10)
-    True
+    >>> round(r.model.hx, 1), round(r.model.azimuth), r.model.hx < r.model.hy
+    (0.3, 30, True)
     """
     cls, template = _model_class(model)
     spec = fit_spec(cls)
