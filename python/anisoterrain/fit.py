@@ -59,6 +59,8 @@ DEFAULT_DIRECTIONS = 36
 DEFAULT_BLOCKS = 3
 #: Open bounds are approached no closer than this (in the parameter's unit).
 _OPEN_MARGIN = 1e-4
+#: Relative tolerances of the optimiser: parameters to about 1e-6, far below their spread.
+_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -389,7 +391,8 @@ def _solve(params: _Parameters, problem: _Problem, starts):
 
     best = None
     for x0 in starts:
-        solution = least_squares(residuals, x0, bounds=(params.lower, params.upper), method="trf", x_scale=1.0)
+        solution = least_squares(residuals, x0, bounds=(params.lower, params.upper), method="trf",
+                                 ftol=_TOLERANCE, xtol=_TOLERANCE, gtol=_TOLERANCE)
         if best is None or solution.cost < best.cost:
             best = solution
     model = params.model(best.x)
