@@ -338,8 +338,11 @@ def polar_fit(fit_result, *, title=None, rmax=1.0, figsize=(5.6, 5.2)):
     measured = np.concatenate([fit_result.measured_hurst] * 2)
     predicted = np.concatenate([fit_result.predicted_hurst] * 2)
     if title is None:
+        import textwrap
+
         params = ", ".join(f"{k} {v:.3g}" for k, v in fit_result.model.params().items() if k != "model")
-        title = f"{fit_result.model.name} fit: {params}\nrms residual of log E|df| {fit_result.rms:.3g}"
+        title = "\n".join([f"{fit_result.model.name} fit, rms residual of log E|df| {fit_result.rms:.3g}",
+                           *textwrap.wrap(params, 48)])
     return _polar(
         both, measured, label="measured H", band="range", predicted=predicted, predicted_azimuth=both,
         predicted_label=f"fitted {fit_result.model.name}", title=title, rlabel="H", rmax=rmax, figsize=figsize,
