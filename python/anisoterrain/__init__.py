@@ -17,3 +17,7 @@ from .band_models import AFBF, Bands
 from .generate import generate, generate_dask, regenerate
 
 __all__ = ["__version__", "Model", "FBM1D", "FBS", "CFBS", "Bands", "AFBF", "model_from_dict", "generate", "regenerate", "generate_dask"]
+
+from .fit import fit  # noqa: E402
+
+__all__ += ["fit"]

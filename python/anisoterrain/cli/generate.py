@@ -174,3 +174,8 @@ def cfbs(**opts):
 
 
 __all__ = ["generate", "output_options", "run_generation"]
+
+
+from .generate_like import like as _like  # noqa: E402
+
+generate.add_command(_like)
