@@ -14,5 +14,6 @@ except PackageNotFoundError:  # running from a source tree without installing
 
 from .models import CFBS, FBM1D, FBS, Model, model_from_dict
 from .generate import generate, generate_dask, regenerate
+from .refine import refine, refine_dask
 
-__all__ = ["__version__", "Model", "FBM1D", "FBS", "CFBS", "model_from_dict", "generate", "regenerate", "generate_dask"]
+__all__ = ["__version__", "Model", "FBM1D", "FBS", "CFBS", "model_from_dict", "generate", "regenerate", "generate_dask", "refine", "refine_dask"]
