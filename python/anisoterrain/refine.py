@@ -256,7 +256,7 @@ def _calibrate_sigma(grid, factor, hurst, coarse_variance, condition, net):
     geometry = resolve_geometry((size, size), reference_length=float(factor), pixel_size=1.0)
     z = generate_array(FBS(hurst, 1.0), geometry, seed=0, net=net, dtype="float64")
     zb = block_reduce(z, condition, factor)
-    detail = z - apply_axis(apply_axis(extend(extend(zb, 1, HALO, HALO), 0, HALO, HALO), 1, w), 0, w)
+    detail = z - apply_axis(apply_axis(extend(extend(zb, 1, HALO, HALO), 0, HALO, HALO), 1, w), 0, w)[: size, : size]
     inner = detail[HALO * factor : -HALO * factor, HALO * factor : -HALO * factor]
     unit = _lag1_variance(inner)
     wanted = max(target - _lag1_variance(smooth), 0.1 * target)
