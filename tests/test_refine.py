@@ -312,3 +312,95 @@ def test_bad_inputs():
     with pytest.raises(ValueError, match="at least 5 x 5"):
         at.refine(_coarse(4), 2, seed=1)
     assert at.refine(_coarse(4), 2, seed=1, model=at.FBS(0.5)).shape == (8, 8)
+
+
+# --- the command line -------------------------------------------------------------------------------
+
+
+def _run(args):
+    from anisoterrain.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main([str(a) for a in args])
+    return done.value.code
+
+
+@pytest.fixture
+def coarse_tif(tmp_path):
+    from anisoterrain.io import write_dem
+
+    path = tmp_path / "coarse.tif"
+    write_dem(path, _coarse(24), crs="EPSG:32633")
+    return path
+
+
+def test_cli_refines_in_memory_and_chunked_to_the_same_bits(tmp_path, coarse_tif, capsys):
+    from anisoterrain.io import read_dem
+
+    memory, tiff, zarr = tmp_path / "fine.tif", tmp_path / "chunked.tif", tmp_path / "chunked.zarr"
+    assert _run(["refine", coarse_tif, "--factor", 4, "--seed", 5, "-o", memory]) == 0
+    assert "from default" in capsys.readouterr().err
+    assert _run(["refine", coarse_tif, "--factor", 4, "--seed", 5, "--chunk", 40, "-q", "-o", tiff]) == 0
+    assert _run(["refine", coarse_tif, "--factor", 4, "--seed", 5, "--chunk", 40, "--scheduler", "synchronous", "-q", "-o", zarr]) == 0
+    a, b, c = read_dem(memory), read_dem(tiff), read_dem(zarr)
+    assert a.shape == (96, 96) and a.attrs["crs"] == "EPSG:32633"
+    assert np.array_equal(a.values, b.values) and np.array_equal(a.values, np.asarray(c.values))
+    expected = at.refine(read_dem(coarse_tif), 4, seed=5)
+    assert np.array_equal(a.values, expected.values)
+    assert a.attrs["refine_model_source"] == "default" and len(a.attrs["coarse_file_sha256"]) == 64
+    assert np.abs(block_mean(a.values, 4) - read_dem(coarse_tif).values).max() < 1e-3
+
+
+def test_cli_model_and_subgrid_hurst(tmp_path, coarse_tif, capsys):
+    from anisoterrain.io import read_dem
+
+    spec = tmp_path / "model.json"
+    spec.write_text(json.dumps(at.CFBS(0.4, 0.8, 2.0, 3.0).params()))
+    assert _run(["refine", coarse_tif, "--factor", 2, "--model", spec, "--reference-length", 60, "-o", tmp_path / "m.tif"]) == 0
+    assert "CFBS" in capsys.readouterr().err and read_dem(tmp_path / "m.tif").attrs["refine_model_source"] == "model"
+    assert _run(["refine", coarse_tif, "--factor", 2, "--subgrid-hurst", 0.85, "--condition", "point", "-o", tmp_path / "h.npy"]) == 0
+    fine = read_dem(tmp_path / "h.npy")
+    assert fine.shape == (47, 47) and fine.attrs["refine_model_source"] == "subgrid_hurst"
+
+
+def _geotiff(path, transform):
+    import rasterio
+
+    with rasterio.open(path, "w", driver="GTiff", width=12, height=10, count=1, dtype="float32", crs="EPSG:32633", transform=transform) as dst:
+        dst.write(np.arange(120, dtype="float32").reshape(1, 10, 12))
+    return path
+
+
+def test_cli_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, coarse_tif, capsys):
+    from rasterio.transform import Affine
+
+    out = tmp_path / "out.tif"
+    bare = tmp_path / "bare.npy"
+    np.save(bare, _coarse(8).values)
+    rotated = _geotiff(tmp_path / "rotated.tif", Affine(30.0, 5.0, 0.0, 5.0, -30.0, 300.0))
+    south_up = _geotiff(tmp_path / "south.tif", Affine(30.0, 0.0, 0.0, 0.0, 30.0, 0.0))
+    cases = [
+        (["--factor", 1], "--factor"),
+        (["--factor", 2.5], "--factor"),
+        (["--factor", 0], "--factor"),
+        (["--factor", 2, "--model", "{not json"], "--model"),
+        (["--factor", 2, "--model", '{"model": "FBS", "hurst": 1.5}'], "hurst"),
+        (["--factor", 2, "--subgrid-hurst", 1.5], "subgrid_hurst"),
+        (["--factor", 2, "--pixel-size", "-3"], "--pixel-size"),
+        (["--factor", 2, "--chunk", 32, "-o", tmp_path / "out.npy"], "--chunk"),
+    ]
+    for extra, hint in cases:
+        args = ["refine", coarse_tif] + [a for a in extra] + (["-o", out] if "-o" not in extra else [])
+        assert _run(args) == 2, extra
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and err.startswith("anisoterrain: error:") and hint in err, err
+    for source, hint in [(bare, "--pixel-size"), (rotated, "rotated"), (south_up, "north-up")]:
+        assert _run(["refine", source, "--factor", 2, "-o", out]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and hint in err, err
+    assert not out.exists() and not (tmp_path / "out.npy").exists()
+    assert _run(["refine", bare, "--factor", 2, "--pixel-size", "30,40", "-q", "-o", out]) == 0
+    stamp = out.stat().st_mtime_ns
+    assert _run(["refine", coarse_tif, "--factor", 2, "-o", out]) == 2
+    assert "--force" in capsys.readouterr().err and out.stat().st_mtime_ns == stamp
+    assert _run(["refine", coarse_tif, "--factor", 2, "--force", "-q", "-o", out]) == 0

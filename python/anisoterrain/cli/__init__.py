@@ -19,6 +19,7 @@ _COMMANDS = {
     "reproduce": ("anisoterrain.cli.reproduce", "reproduce"),
     "tiles": ("anisoterrain.cli.tiles", "tiles"),
     "sar": ("anisoterrain.cli.sar", "sar"),
+    "refine": ("anisoterrain.cli.refine", "refine"),
 }
 
 

@@ -1,0 +1,174 @@
+"""``anisoterrain refine COARSE --factor F -o FINE``: fractal detail on a coarse DEM, coherent with its cells."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import click
+
+from .options import check_output, force_option, output_option, quiet_option, seed_option
+
+
+def _pixel_size(ctx, param, value):
+    if value is None:
+        return None
+    try:
+        parts = [float(v) for v in value.split(",")]
+    except ValueError:
+        raise click.BadParameter(f"expected D or DX,DY in meters, got {value!r}", param_hint="--pixel-size") from None
+    if len(parts) not in (1, 2) or not all(p > 0 for p in parts):
+        raise click.BadParameter(f"expected D or DX,DY > 0 in meters, got {value!r}", param_hint="--pixel-size")
+    return parts[0] if len(parts) == 1 else tuple(parts)
+
+
+def _model(value):
+    """A model from JSON text or a .json file holding ``Model.params()`` (e.g. a DEM's
+    ``model_params`` attribute)."""
+    if value is None:
+        return None
+    from ..models import model_from_dict
+
+    text = Path(value).read_text() if value.lower().endswith(".json") and Path(value).is_file() else value
+    try:
+        params = json.loads(text)
+    except json.JSONDecodeError:
+        raise click.BadParameter(
+            f"expected JSON such as '{{\"model\": \"FBS\", \"hurst\": 0.8, \"sigma\": 2.0}}' or a .json file, got {value!r}",
+            param_hint="--model",
+        ) from None
+    if not isinstance(params, dict):
+        raise click.BadParameter(f"expected a JSON object, got {value!r}", param_hint="--model")
+    try:
+        return model_from_dict(params)
+    except (TypeError, ValueError) as err:
+        raise click.BadParameter(str(err), param_hint="--model") from None
+
+
+def _check_north_up(path):
+    """A GeoTIFF input must be north-up and not rotated (its rows run south, its columns east)."""
+    if Path(path).suffix.lower() not in (".tif", ".tiff"):
+        return
+    import rasterio
+
+    with rasterio.open(path) as src:
+        t = src.transform
+    if t.b != 0 or t.d != 0:
+        raise click.BadParameter(f"{path} has a rotated or sheared transform {tuple(t)[:6]}", param_hint="COARSE")
+    if t.a <= 0 or t.e >= 0:
+        raise click.BadParameter(
+            f"{path} is not north-up (transform a = {t.a:g}, e = {t.e:g}; a > 0 and e < 0 expected)", param_hint="COARSE"
+        )
+
+
+def _check_pixel_size(path, pixel_size):
+    """Formats whose spacing lives in a sidecar (.npy, .png, .r16) need it, or --pixel-size:
+    their readers would otherwise assume one meter."""
+    from ..io._sidecar import sidecar_path
+
+    if pixel_size is None and Path(path).suffix.lower() in (".npy", ".png", ".r16") and not Path(sidecar_path(path)).exists():
+        raise click.BadParameter(
+            f"{path} has no pixel size (no sidecar {Path(sidecar_path(path)).name}); give --pixel-size D or DX,DY in meters",
+            param_hint="COARSE",
+        )
+
+
+def _file_digest(path):
+    path = Path(path)
+    if not path.is_file():
+        return "none"
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+@click.command()
+@click.argument("coarse", type=click.Path(exists=True, dir_okay=True))
+@click.option("--factor", type=int, required=True, help="Refinement factor F, an integer >= 2.")
+@output_option()
+@click.option("--model", "model_json", default=None, help="Model of the detail as JSON ('{\"model\": \"CFBS\", \"hx\": 0.4, ...}') or a .json file.")
+@click.option("--reference-length", type=float, default=None, help="With --model: its reference length L in meters (default: the coarse cell).")
+@click.option("--subgrid-hurst", type=float, default=None, help="H of the detail (sigma from the coarse DEM); default: from the coarse DEM's H by scale.")
+@click.option("--condition", type=click.Choice(["mean", "point"]), default="mean", show_default=True, help="Coarse cells are F x F block means, or samples at the nodes.")
+@seed_option
+@click.option("--pixel-size", callback=_pixel_size, default=None, help="D or DX,DY in meters, for inputs without one (.npy without sidecar).")
+@click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle", show_default=True)
+@click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True)
+@click.option("--chunk", type=click.IntRange(min=16), default=None, help="Refine and write in CHUNKxCHUNK blocks (Dask): .tif (BigTIFF) or .zarr output.")
+@click.option("--scheduler", type=click.Choice(["threads", "processes", "distributed", "synchronous"]), default="threads", show_default=True, help="Dask scheduler for --chunk.")
+@click.option("--address", default=None, help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed).")
+@click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
+@force_option
+@quiet_option
+def refine(coarse, factor, output, model_json, reference_length, subgrid_hurst, condition, seed, pixel_size, net, dtype,
+           chunk, scheduler, address, threads, force, quiet):
+    """Refine a coarse DEM by FACTOR: fractal detail whose F x F block means are the coarse cells.
+
+    \b
+    The detail's model comes from --model, else --subgrid-hurst with the coarse DEM's sigma,
+    else the coarse DEM's H at its smallest lags and its H-by-scale trend (docs/refine.md).
+    NaN cells stay NaN in their blocks; the output has the input's bounds and CRS.
+
+    \b
+    Examples:
+      anisoterrain refine srtm30.tif --factor 8 --seed 1 -o dem4m.tif
+      anisoterrain refine srtm30.tif --factor 4 --subgrid-hurst 0.85 -o dem8m.tif
+      anisoterrain refine big.tif --factor 4 --chunk 2048 -o fine.zarr
+    """
+    from .. import refine as refine_dem
+    from .. import refine_dask
+    from ..io import format_for
+
+    format_for(output)  # an unknown extension fails before any work
+    check_output(output, force)
+    if factor < 2:
+        raise click.BadParameter(f"must be an integer >= 2, got {factor}", param_hint="--factor")
+    if chunk and Path(output).suffix.lower() not in (".tif", ".tiff", ".zarr"):
+        raise click.BadParameter("writes .tif or .zarr outputs only", param_hint="--chunk")
+    _check_north_up(coarse)
+    _check_pixel_size(coarse, pixel_size)
+    model = _model(model_json)
+    kwargs = dict(
+        seed=seed, model=model, subgrid_hurst=subgrid_hurst, condition=condition, reference_length=reference_length,
+        pixel_size=pixel_size, net=net, dtype=dtype,
+    )
+    if chunk:
+        fine = refine_dask(coarse, factor, chunks=chunk, **kwargs)
+    else:
+        fine = refine_dem(coarse, factor, threads=threads, **kwargs)
+    fine.attrs["coarse_file"] = Path(coarse).name
+    fine.attrs["coarse_file_sha256"] = _file_digest(coarse)
+    if chunk:
+        _write_chunked(fine, output, force=force, scheduler="distributed" if address else scheduler, address=address,
+                       threads=threads, quiet=quiet)
+    else:
+        from ..io import write_dem
+
+        write_dem(output, fine, force=force)
+    if not quiet:
+        params = json.loads(fine.attrs["model_params"])
+        described = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in params.items() if k != "model")
+        click.echo(
+            f"wrote {output} ({fine.shape[0]} x {fine.shape[1]}); detail {params['model']}({described}) "
+            f"from {fine.attrs['refine_model_source']}",
+            err=True,
+        )
+
+
+def _write_chunked(fine, output, *, force, scheduler, address, threads, quiet):
+    """Stream the Dask-backed ``fine`` to ``output`` a batch of chunks at a time."""
+    from ..io import format_for
+    from ..io._raster import raster_from_input
+    from ..stream import _dask_client, _progress, _stream_blocks, _worker_count
+
+    raster = raster_from_input(fine)
+    fmt = format_for(output)
+    options = {"chunks": tuple(int(c[0]) for c in raster.heights.chunks)} if fmt.streaming.__name__ == "ZarrWriter" else {}
+    with _dask_client(scheduler, address) as client:
+        target = client if client is not None else scheduler
+        workers = _worker_count(client, threads)
+        with fmt.streaming(output, raster.template(), force=force, **options) as writer, _progress(fine, not quiet) as bar:
+            _stream_blocks(raster.heights, writer, target, workers, bar)
