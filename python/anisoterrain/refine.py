@@ -529,11 +529,11 @@ def _compute(grid, plan, window, threads):
     check_memory((rows, cols), plan.dtype, factor=1.1)  # the output; the bands' temporaries are bounded
     out = np.empty((rows, cols), dtype=plan.dtype)
     band = max(plan.factor, (BAND_POINTS // max(cols, 1)) // plan.factor * plan.factor)
-    start = row0
-    while start < row0 + rows:
-        stop = min(((start // band) + 1) * band, row0 + rows)
+    starts = [row0] + list(range((row0 // band + 1) * band, row0 + rows, band))
+    stops = starts[1:] + [row0 + rows]
+
+    for start, stop in zip(starts, stops):
         out[start - row0 : stop - row0] = _window(plan, start, col0, stop - start, cols, threads=threads)
-        start = stop
     return _dataarray(out, grid, plan, win)
 
 

@@ -135,19 +135,25 @@ def apply_axis(values, axis, w):
     window of the grid.
     """
     factor = w.shape[0]
-    values = np.moveaxis(values, axis, 0)
-    units = values.shape[0] - 2 * HALO
-    out = np.zeros((units, factor) + values.shape[1:])
+    units = values.shape[axis] - 2 * HALO
+    if axis == 0:
+        out = np.zeros((units, factor, values.shape[1]))
+        pick = lambda k: values[k : k + units, None, :]  # noqa: E731
+        put = lambda j: out[:, j, :]  # noqa: E731
+    else:
+        out = np.zeros((values.shape[0], units, factor))
+        pick = lambda k: values[:, k : k + units, None]  # noqa: E731
+        put = lambda j: out[:, :, j]  # noqa: E731
     for k in range(2 * HALO + 1):
         column = w[:, k]
         if not np.any(column):
             continue
-        shifted = values[k : k + units]
+        shifted = pick(k)[:, 0, :] if axis == 0 else pick(k)[:, :, 0]
         for j in range(factor):
             if column[j] != 0.0:
-                out[:, j] += column[j] * shifted
-    out = out.reshape((units * factor,) + values.shape[1:])
-    return np.moveaxis(out, 0, axis)
+                target = put(j)
+                target += column[j] * shifted
+    return out.reshape((units * factor, values.shape[1]) if axis == 0 else (values.shape[0], units * factor))
 
 
 def block_reduce(fine, condition, factor):
