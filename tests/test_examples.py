@@ -16,6 +16,7 @@ RUNS = {
     "unbounded_world.py": [],
     "heightmaps.py": ["{tmp}/heightmaps.png", "129"],
     "sar_image.py": ["{tmp}", "129"],
+    "refine_real_dem.py": ["{tmp}/refine.png", "4"],
 }
 
 
