@@ -17,6 +17,7 @@ RUNS = {
     "heightmaps.py": ["{tmp}/heightmaps.png", "129"],
     "sar_image.py": ["{tmp}", "129"],
     "fit_and_like.py": ["{tmp}", "257"],
+    "refine_real_dem.py": ["{tmp}/refine.png", "4"],
 }
 
 

@@ -21,6 +21,7 @@ _COMMANDS = {
     "tiles": ("anisoterrain.cli.tiles", "tiles"),
     "sar": ("anisoterrain.cli.sar", "sar"),
     "view": ("anisoterrain.cli.view", "view"),
+    "refine": ("anisoterrain.cli.refine", "refine"),
 }
 
 
