@@ -483,6 +483,11 @@ def test_explicit_world_scale_refused(method):
         at.generate(model, 33, seed=1, method=method, world_scale=64)
 
 
-def test_grid_too_big_for_memory_is_refused():
+def test_grid_too_big_for_memory_is_refused(monkeypatch):
+    # A machine with 200 GiB available: the 60000^2 output itself fits (about 17 GiB with the
+    # generator's working copy), Stein's periodic embedding of it (several hundred GiB) does not.
+    import anisoterrain._validate as validate
+
+    monkeypatch.setattr(validate, "available_memory", lambda: 200 * 2**30)
     with pytest.raises(MemoryError, match=r"periodic grid of \d+ x \d+ for method='stein'.*GiB.*method='mpd'"):
         at.generate(at.FBS(0.9), 60000, seed=1, method="stein")
