@@ -30,6 +30,17 @@ def test_files_exist(run):
     assert "data:image/png;base64," in page and "<table>" in page
 
 
+def test_report_links_a_3d_view_of_each_paper_dem(run):
+    out, _ = run
+    report = (out / "report.md").read_text()
+    for name in ("DEM1", "DEM2", "DEM3", "DEM4"):
+        assert f"]({name}_view.html)" in report
+        view = (out / f"{name}_view.html").read_text(encoding="utf-8")
+        # The page is the viewer's (its bundled script) and carries the DEM's measured H(theta).
+        assert view.startswith("<!DOCTYPE html>") and "three" in view.lower()
+        assert f"{name}:" in view and '"analysis":null' not in view and '"analysis"' in view
+
+
 def test_results_schema_and_verdicts(run):
     _, results = run
     ex = results["experiments"]

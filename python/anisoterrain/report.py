@@ -16,9 +16,29 @@ FIGURES = {"heightmap": "heightmap", "polar_hurst": "polar_H", "polar_C": "polar
 
 
 def report_files(paper_experiments) -> list[str]:
-    """Names of every file :func:`write_figures` and :func:`write_report` create."""
+    """Names of every file :func:`write_figures`, :func:`write_views` and :func:`write_report` create."""
     names = [f"{exp.name}_{suffix}.png" for exp in paper_experiments for suffix in FIGURES.values()]
-    return names + ["report.md", "report.html"]
+    return names + list(view_files(paper_experiments).values()) + ["report.md", "report.html"]
+
+
+def view_files(paper_experiments) -> dict:
+    """``{experiment name: file name}`` of the 3D views (:func:`write_views`)."""
+    return {exp.name: f"{exp.name}_view.html" for exp in paper_experiments}
+
+
+def write_views(out: Path, measured: dict, paper_experiments, *, force: bool = False) -> dict:
+    """One 3D view (:func:`anisoterrain.view.write_view`) per paper experiment: its first seed's DEM
+    with the polar plot of its H(theta). Returns ``{experiment name: file name}``."""
+    from .view import view_html
+
+    names = view_files(paper_experiments)
+    writers = {}
+    for exp in paper_experiments:
+        m = measured[exp.name]
+        page = view_html(m.first_dem, analysis=m.first_result, title=f"{exp.name}: {exp.label}")
+        writers[Path(out) / names[exp.name]] = lambda tmp, page=page: tmp.write_text(page, encoding="utf-8")
+    _write_together(writers, force)
+    return names
 
 
 def _write_together(writers, force):
@@ -363,10 +383,11 @@ def _discussion(results) -> list[str]:
     return lines
 
 
-def write_report(out: Path, results: dict, figures: dict, *, force: bool = False) -> None:
+def write_report(out: Path, results: dict, figures: dict, *, views: dict | None = None, force: bool = False) -> None:
     """``report.md`` and a self-contained ``report.html`` (the figures in ``out`` embedded).
 
-    Both land together; existing ones are refused unless ``force``.
+    ``views`` (``{experiment name: file name}``, from :func:`write_views`) adds a link to each
+    experiment's 3D view. Both files land together; existing ones are refused unless ``force``.
     """
     ex = results["experiments"]
     s = results["settings"]
@@ -398,7 +419,11 @@ def write_report(out: Path, results: dict, figures: dict, *, force: bool = False
         md += [paragraph, ""]
     md += ["## Figures", ""]
     for name, files in figures.items():
-        md += [f"### {name}", "", f"![{name} heightmap]({files['heightmap']})", f"![{name} H(azimuth)]({files['polar_hurst']})", f"![{name} C(azimuth)]({files['polar_C']})", ""]
+        md += [f"### {name}", ""]
+        if views and name in views:
+            md += [f"[{name} in 3D]({views[name]}) (a self-contained page: open it in a browser)", ""]
+        md += [f"![{name} heightmap]({files['heightmap']})", f"![{name} H(azimuth)]({files['polar_hurst']})",
+               f"![{name} C(azimuth)]({files['polar_C']})", ""]
     text = "\n".join(md) + "\n"
     page = _to_html(text, Path(out))
     _write_together({Path(out) / "report.md": lambda tmp: tmp.write_text(text),

@@ -253,10 +253,11 @@ def _results(measured, seeds, size, pixel_size):
 def _write_outputs(folder, measured, results):
     """The first seed's DEMs, results.json, the figures and the report, into ``folder``."""
     from .io import write_dem
-    from .report import write_figures, write_report
+    from .report import write_figures, write_report, write_views
 
     for exp in PAPER_EXPERIMENTS:
         write_dem(folder / f"{exp.name}.tif", measured[exp.name].first_dem)
     (folder / RESULTS).write_text(json.dumps(results, indent=1))
     figures = write_figures(folder, measured, PAPER_EXPERIMENTS)
-    write_report(folder, results, figures)
+    views = write_views(folder, measured, PAPER_EXPERIMENTS)
+    write_report(folder, results, figures, views=views)
