@@ -155,3 +155,28 @@ def test_geographic_dem_is_refused(tmp_path, capsys):
 def test_help_lists_examples(capsys):
     code, _ = run(["sar", "--help"], capsys)
     assert code == 0
+
+
+def test_view_drapes_the_image_on_the_dem(dem_file, tmp_path, capsys):
+    import base64
+    import json
+    import re
+
+    path, z = dem_file
+    out, view = tmp_path / "sar.tif", tmp_path / "sar.html"
+    code, err = run(["sar", path, "-o", out, "--view", view, "-q", "--incidence", "30"], capsys)
+    assert code == 0, err
+    page = view.read_text(encoding="utf-8")
+    data = json.loads(re.search(r'<script type="application/json"[^>]*>(.*?)</script>', page, re.S).group(1))
+    drape = data["drape"]
+    assert drape is not None and "SAR" in drape["label"] and drape["legend"]["unit"] == "dB"
+    # The drape is the image's dB band on the DEM's grid: one byte per channel and DEM node.
+    assert len(base64.b64decode(drape["data"])) == z.size * drape["channels"]
+
+
+def test_view_refuses_slant_geometry_and_writes_nothing(dem_file, tmp_path, capsys):
+    path, _ = dem_file
+    out, view = tmp_path / "sar.tif", tmp_path / "sar.html"
+    code, err = run(["sar", path, "-o", out, "--view", view, "--geometry", "slant", "-q"], capsys)
+    assert code == 2 and "--view" in err and len(err.strip().splitlines()) == 1
+    assert not out.exists() and not view.exists()

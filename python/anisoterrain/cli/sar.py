@@ -37,7 +37,7 @@ def _db_range(ctx, param, value):
     return value
 
 
-def _writers(output, png, figure, dem, ds, db_range, overlay):
+def _writers(output, png, figure, dem, ds, db_range, overlay, view=None):
     """{path: write(temporary_path)} of every output asked for."""
     from .. import plot
     from ..io import write_dataset, write_rgb_png
@@ -60,6 +60,12 @@ def _writers(output, png, figure, dem, ds, db_range, overlay):
         writers[Path(figure)] = lambda tmp: plot.sar_figure(dem, ds, db_range=db_range, overlay=overlay).savefig(
             tmp, dpi=100
         )
+    if view is not None:
+        from ..view import view_html
+
+        title = f"{Path(output).stem}: simulated SAR ({ds.attrs.get('radiometry')} in dB) draped on the DEM"
+        page = view_html(dem, drape=ds, title=title)
+        writers[Path(view)] = lambda tmp: tmp.write_text(page, encoding="utf-8")
     return writers
 
 
@@ -91,10 +97,12 @@ def _writers(output, png, figure, dem, ds, db_range, overlay):
               help="Blend the mask into the PNG and figure (red layover, blue shadow, magenta both).")
 @click.option("--db-range", type=float, nargs=2, default=None, callback=_db_range,
               help="LOW HIGH: dB limits of the grey scale (2nd-98th percentile).")
+@click.option("--view", "view", type=click.Path(), default=None,
+              help="Also write the 3D view of the DEM draped with the image (.html; ground geometry).")
 @force_option
 @quiet_option
 def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter, cosine_k, cosine_n, strength, looks,
-        seed, geometry, range_spacing, azimuth_spacing, pixel_size, png, figure, overlay, db_range, force, quiet):
+        seed, geometry, range_spacing, azimuth_spacing, pixel_size, png, figure, overlay, db_range, view, force, quiet):
     """Simulate the SAR image of DEM and write it to OUT (.tif, .png or .nc).
 
     The sensor flies along x (the DEM's columns) and looks toward +y from the side of the
@@ -111,6 +119,7 @@ def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter,
       anisoterrain sar dem3.tif -o sar3.png --looks 4 --seed 7 --overlay
       anisoterrain sar dem.npy --pixel-size 2 -o sar.tif --incidence 45 --radiometry gamma0
       anisoterrain sar dem3.tif -o slant.tif --geometry slant --look-azimuth 270
+      anisoterrain sar dem3.tif -o sar3.tif --view sar3.html
     """
     from ..io import atomic_outputs, check_writable
     from ..sar import simulate
@@ -122,7 +131,10 @@ def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter,
     params = {key: value for key, value in (("k", cosine_k), ("n", cosine_n)) if value is not None}
     if params and backscatter != "cosine":
         raise click.BadParameter("--cosine-k and --cosine-n need --backscatter cosine", param_hint="--cosine-k")
-    targets = [Path(output)] + [Path(p) for p in (png, figure) if p is not None]
+    if view is not None and geometry != "ground":
+        raise click.BadParameter("the 3D view drapes an image on the DEM's grid: use it with --geometry ground",
+                                 param_hint="--view")
+    targets = [Path(output)] + [Path(p) for p in (png, figure, view) if p is not None]
     if len({t.resolve() for t in targets}) != len(targets):
         raise click.BadParameter("the outputs must be different files", param_hint="--output")
     check_writable(targets, force)
@@ -146,7 +158,7 @@ def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter,
             azimuth_spacing=azimuth_spacing,
         )
         bar.update(2)
-        writers = _writers(output, png, figure, heights, ds, db_range, overlay)
+        writers = _writers(output, png, figure, heights, ds, db_range, overlay, view)
         with atomic_outputs(list(writers), force=force) as temps:
             for write, tmp in zip(writers.values(), temps, strict=True):
                 write(tmp)
