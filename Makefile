@@ -6,7 +6,7 @@ PYTHON ?= python3
 STAMP := $(VENV)/.deps-stamp
 DEMO_OUT ?= demo-output
 
-.PHONY: demo test test-rust test-python build venv lint lint-rust bench clean docs-reproduction viewer browser
+.PHONY: demo test test-rust test-python build venv lint lint-rust lint-python bench clean docs-reproduction viewer browser
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,16 +17,18 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 # Build the Rust extension in release mode and install the package (with its test and dask
-# extras) into the virtual environment.
+# and lint extras) into the virtual environment.
 build: $(STAMP)
-	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --quiet --release --extras test
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --quiet --release --extras test,lint
 
 test: build browser test-rust test-python
 
-# The browser tests of the 3D view (tests/test_view_browser.py) drive the system Chromium through
-# Playwright (never a downloaded browser); install Debian's package when it is missing (CI runs as root).
+# System packages the tests need, from Debian's package manager when missing (CI runs as root):
+# Chromium for the 3D view's browser tests (tests/test_view_browser.py, driven by Playwright; never a
+# downloaded browser) and the UDUNITS-2 library of the CF compliance checker (tests/test_io_cf.py).
 browser:
-	@command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)
+	@command -v chromium >/dev/null && ldconfig -p | grep -q libudunits2 || \
+		(apt-get update && apt-get install -y chromium libudunits2-0)
 
 # Rebuild the 3D viewer's bundle (python/anisoterrain/view/viewer.min.js) from viewer/: the
 # lockfile's three.js and esbuild, so the output is the same byte for byte. pip install needs no Node.
@@ -47,7 +49,12 @@ demo: build
 docs-reproduction: build
 	$(VENV)/bin/anisoterrain reproduce --out docs/paper-reproduction --force
 
-lint: lint-rust
+lint: lint-rust lint-python
+
+lint-python: build
+	$(VENV)/bin/ruff check python tests benchmarks examples
+	$(VENV)/bin/ruff format --check python tests benchmarks examples
+	$(VENV)/bin/mypy
 
 lint-rust:
 	cargo fmt --all -- --check

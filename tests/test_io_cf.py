@@ -11,6 +11,8 @@ order of increasing y, as NetCDF and Zarr store them, ``(dx, 0, x0 - dx/2, 0, dy
 
 from __future__ import annotations
 
+import os
+
 import json
 import logging
 import warnings
@@ -236,7 +238,10 @@ def test_cogs_are_valid(written, tmp_path):
 
 
 def test_compliance_checker_finds_no_cf_error(written, tmp_path):
-    runner = pytest.importorskip("compliance_checker.runner")
+    if os.environ.get("CI"):  # make test installs the checker and its UDUNITS library: it must run in CI
+        import compliance_checker.runner as runner
+    else:
+        runner = pytest.importorskip("compliance_checker.runner")
     runner.CheckSuite.load_all_available_checkers()
     crs, dem, paths = written
     report = tmp_path / "report.json"
