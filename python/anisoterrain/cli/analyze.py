@@ -31,6 +31,19 @@ def parse_lags(value):
     return lags
 
 
+def _spacing_known(path, pixel_size):
+    """``path``, or the bare heights of a .npy/.png/.r16 without its sidecar and without
+    ``--pixel-size``: such a file has no spacing, so its lags and C are in pixels."""
+    from pathlib import Path
+
+    path = Path(path)
+    if pixel_size is None and path.suffix.lower() in (".npy", ".png", ".r16") and not Path(f"{path}.json").exists():
+        from ..io import read_dem
+
+        return read_dem(path).values
+    return path
+
+
 def _plot_format(path):
     from matplotlib.figure import Figure
 
@@ -115,8 +128,8 @@ def analyze(dem, directions, lags, mode, threshold, pixel_size, plot_path, json_
         raise click.BadParameter("--plot and --json name the same file", param_hint="--json")
     plot_format = _plot_format(outputs["--plot"]) if "--plot" in outputs else None
 
-    result = directional_hurst(dem, directions=directions, lags=lag_list, pixel_size=pixel_size, mode=mode,
-                               threads=threads)
+    result = directional_hurst(_spacing_known(dem, pixel_size), directions=directions, lags=lag_list,
+                               pixel_size=pixel_size, mode=mode, threads=threads)
     click.echo(format_table(result, threshold))
 
     # Render everything first, then commit the outputs together: both land or neither.

@@ -26,6 +26,13 @@ PROGRESS_POINTS = 4_000_000
 WRITE_FACTOR = {".obj": 16.0, ".glb": 8.0}
 DEFAULT_WRITE_FACTOR = 1.0
 
+#: Formats whose writer converts the samples to its ``dtype`` option (default float32): the
+#: CLI passes ``--dtype`` on. The others store the array's own type (.npy, .nc, .zarr; .obj
+#: prints 17 digits for float64), except those below.
+DTYPE_OPTION = (".tif", ".tiff", ".hdr", ".dat")
+#: Formats that cannot hold float64 heights, and what they store instead.
+NO_FLOAT64 = {".png": "16-bit counts", ".r16": "16-bit counts", ".glb": "float32 vertex positions"}
+
 
 def _origin(ctx, param, value):
     if value is None:
@@ -42,7 +49,7 @@ output_options = option_group(
     click.option("--size", type=SIZE, default="1025", show_default=True,
                  help="N, ROWSxCOLS or an Unreal name (unreal-2017)."),
     click.option("--relief", type=METERS, default=None, help="Rescale heights to span [0, RELIEF] meters."),
-    click.option("--origin", callback=_origin, default=None, help="X,Y of the first point in meters (GeoTIFF)."),
+    click.option("--origin", callback=_origin, default=None, help="X,Y in meters of the first point (the first column and the southernmost row), in every format."),
     output_option(),
     force_option,
     quiet_option,
@@ -86,7 +93,17 @@ def run_generation(model, *, method, net, opts):
 
 def _write_options(opts, output):
     """The keywords of :func:`anisoterrain.io.write_dem` that the options ask for."""
+    from pathlib import Path
+
     options = {k: v for k, v in (("crs", opts["crs"]), ("origin", opts["origin"])) if v is not None}
+    extension = Path(str(output).rstrip("/\\")).suffix.lower()
+    if opts["dtype"] == "float64" and extension in NO_FLOAT64:
+        raise click.BadParameter(
+            f"{extension} stores {NO_FLOAT64[extension]}, not float64; use .tif, .hdr, .npy, .nc or .zarr",
+            param_hint="--dtype",
+        )
+    if extension in DTYPE_OPTION and not opts["chunk"]:  # a chunked writer takes the terrain's dtype
+        options["dtype"] = opts["dtype"]
     if opts["cog"]:
         options["cog"] = True
     if opts["decimate"]:

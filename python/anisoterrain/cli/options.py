@@ -107,8 +107,12 @@ terrain_options = option_group(
     click.option("--reference-length", type=METERS, default=None, help="Models' reference length L in meters."),
     click.option("--world-scale", type=int, default=None,
                  help="Coarsest MPD spacing in pixels (a power of two): one unbounded world per seed."),
-    click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True),
-    click.option("--crs", default=None, help="Coordinate reference system for GeoTIFF output, e.g. EPSG:32633."),
+    click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True,
+                 help="Sample type of the heights, kept by .tif, .hdr/.dat, .npy, .nc, .zarr and .obj; "
+                      ".png, .r16 (16-bit counts) and .glb (float32) refuse float64."),
+    click.option("--crs", default=None,
+                 help="Coordinate reference system of the output, e.g. EPSG:32633: kept by .tif, .hdr/.dat, .nc, "
+                      ".zarr and the sidecars of .npy, .png and .r16 (meshes store none)."),
     threads_option,
 )
 
@@ -166,11 +170,14 @@ def _model(cls, **params):
         raise
 
 
-def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size"):
+def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size", needs_spacing=True):
     """The DEM file at ``path`` as a DataArray (:func:`anisoterrain.io.read_dem`), for a command.
 
-    A ``.npy`` without its sidecar needs ``pixel_size``; a given ``pixel_size`` replaces the
-    file's spacing (coordinates from 0). A DEM in a geographic CRS (degrees) is refused.
+    A ``.npy`` without its sidecar needs ``pixel_size`` (unless ``needs_spacing=False``: a map
+    whose values alone matter). A given ``pixel_size`` replaces the spacing of a DEM without a
+    CRS, its first node kept where it is; a DEM with a CRS has its spacing in its georeferencing,
+    and ``pixel_size`` is refused for it rather than silently moving it. A DEM in a geographic CRS
+    (degrees) is refused.
     """
     import numpy as np
     import xarray as xr
@@ -182,7 +189,8 @@ def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size"):
         raise FileNotFoundError(f"no such DEM file: {path}")
     if path.is_dir() and path.suffix.lower() != ".zarr":
         raise IsADirectoryError(f"the DEM {path} is a folder, not a file")
-    if path.suffix.lower() == ".npy" and pixel_size is None and not Path(f"{path}.json").exists():
+    sidecar_less = path.suffix.lower() == ".npy" and not Path(f"{path}.json").exists()
+    if sidecar_less and pixel_size is None and needs_spacing:
         raise click.BadParameter(f"{path.name} has no sidecar {path.name}.json with its spacing: give --pixel-size",
                                  param_hint=param_hint)
     try:
@@ -201,9 +209,17 @@ def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size"):
             raise ValueError(
                 f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters"
             )
+        if pixel_size is not None:
+            raise click.BadParameter(
+                f"{path.name} is georeferenced ({dem.attrs['crs']}, pixels of "
+                f"{float(abs(dem.x[1] - dem.x[0])) if dem.sizes['x'] > 1 else 'unknown'} m): its spacing is its own; "
+                "leave --pixel-size out (it is for DEMs without georeferencing, such as a .npy without sidecar)",
+                param_hint=param_hint,
+            )
     if pixel_size is not None:
-        rows, cols = dem.shape
-        coords = {"y": np.arange(rows) * pixel_size, "x": np.arange(cols) * pixel_size}
+        rows, cols = dem.shape  # read_dem gives y increasing with the row
+        x0, y0 = float(dem.x[0]), float(dem.y[0])
+        coords = {"y": y0 + np.arange(rows) * pixel_size, "x": x0 + np.arange(cols) * pixel_size}
         attrs = dict(dem.attrs, pixel_size=pixel_size)
         dem = xr.DataArray(np.asarray(dem.values), dims=("y", "x"), coords=coords, attrs=attrs)
     return dem

@@ -31,6 +31,17 @@ def _check_main_output(path):
         )
 
 
+def _strength(path, shape):
+    """The ``--strength`` map's values (only they matter: it lies on the DEM's grid), or None."""
+    if path is None:
+        return None
+    values = read_dem_argument(path, param_hint="--strength", needs_spacing=False).values
+    if values.shape != tuple(shape):
+        raise click.BadParameter(f"{Path(path).name} has shape {values.shape}, the DEM {tuple(shape)}",
+                                 param_hint="--strength")
+    return values
+
+
 def _db_range(ctx, param, value):
     if value is not None and not value[0] < value[1]:
         raise click.BadParameter(f"expected LOW < HIGH, got {value[0]:g} {value[1]:g}", param_hint="--db-range")
@@ -83,7 +94,8 @@ def _writers(output, png, figure, dem, ds, db_range, overlay):
               help="On the DEM's grid, or in (azimuth, slant range) cells.")
 @click.option("--range-spacing", type=float, default=None, help="Slant-range cell size, meters.")
 @click.option("--azimuth-spacing", type=float, default=None, help="Azimuth cell size, meters.")
-@pixel_size_option(help="DEM spacing in meters (for a .npy without sidecar).")
+@pixel_size_option(help="DEM spacing in meters, for a DEM without georeferencing (a .npy without sidecar); "
+                        "refused for a DEM with a CRS.")
 @click.option("--png", "png", type=click.Path(), default=None, help="Also write a PNG of the dB-scaled amplitude.")
 @click.option("--figure", type=click.Path(), default=None,
               help="Also write a figure: the DEM's heightmap | the SAR image (.png, .pdf, .svg).")
@@ -128,7 +140,7 @@ def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter,
     check_writable(targets, force)
     with progress(4, "sar", quiet=quiet, unit="step") as bar:
         heights = read_dem_argument(dem, pixel_size)
-        strength_map = read_dem_argument(strength).values if strength is not None else None
+        strength_map = _strength(strength, heights.shape)
         bar.update(1)
         ds = simulate(
             heights,

@@ -3,11 +3,11 @@
 ================  ==========================================================  ======  =========
 extension         format                                                      read    streaming
 ================  ==========================================================  ======  =========
-.tif, .tiff       GeoTIFF (float32, tiled, DEFLATE, BigTIFF, overviews, COG)  yes     yes
+.tif, .tiff       GeoTIFF (float32/64, tiled, DEFLATE, BigTIFF, overviews)    yes     yes
 .npy (+ .json)    NumPy array with a JSON sidecar                             yes     no
 .png (+ .json)    16-bit grayscale PNG, quantised, with a JSON sidecar        yes     no
 .r16 (+ .json)    RAW uint16 little-endian (Unity/Unreal), JSON sidecar       yes     no
-.hdr / .dat       ENVI (float32 raw + text header with ``map info``)          yes     no
+.hdr / .dat       ENVI (float32/64 raw + text header with ``map info``)       yes     no
 .obj              Wavefront OBJ triangle mesh                                 no      no
 .glb              binary glTF 2.0 triangle mesh                               no      no
 .nc               NetCDF-4 through xarray (h5netcdf engine)                   yes     no
@@ -194,7 +194,7 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
     **options
         Per format: GeoTIFF ``dtype="float32"``, ``cog=False``, ``overviews="auto"``,
         ``overview_resampling="average"``, ``bigtiff="auto"``, ``blocksize=256``,
-        ``compress="deflate"``; ``.npy`` ``sidecar=True``; ``.obj`` ``decimate=1``,
+        ``compress="deflate"``; ENVI ``dtype="float32"``; ``.npy`` ``sidecar=True``; ``.obj`` ``decimate=1``,
         ``up="y"``; ``.glb`` ``decimate=1``; ``.nc`` ``complevel=4``; ``.zarr``
         ``chunks=(1024, 1024)``, ``zarr_format=2``. Another option is a ValueError naming the
         options the format accepts.

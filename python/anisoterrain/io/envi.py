@@ -1,8 +1,9 @@
-"""ENVI raster for SAR simulators: ``NAME.dat`` (raw float32) plus ``NAME.hdr`` (text header).
+"""ENVI raster for SAR simulators: ``NAME.dat`` (raw float32 or float64) plus ``NAME.hdr`` (text header).
 
 ``write_envi("dem.hdr" or "dem.dat", ...)`` writes both files, atomically together. The data
-file is band-sequential float32, little-endian (``byte order = 0``), rows north-up (line 1 is
-the largest y). The header holds
+file is band-sequential float32 (``data type = 4``, the default) or float64 (``dtype="float64"``,
+``data type = 5``), little-endian (``byte order = 0``), rows north-up (line 1 is the largest y).
+The header holds
 
 - ``map info = {name, 1, 1, x, y, dx, dy, ..., units=Meters}``: pixel (1, 1), ENVI's outer
   corner of the top-left pixel, is at (x, y) = (x0 - dx/2, y_max + dy/2), so each pixel is
@@ -76,8 +77,24 @@ def _description(attrs):
     )
 
 
-def envi_header(raster):
-    """The text of the ``.hdr`` of ``raster`` (float32, little-endian, band-sequential, north-up)."""
+#: Sample type -> ENVI ``data type`` code (ENVI documentation, "ENVI Header Files").
+DATA_TYPES = {"float32": 4, "float64": 5}
+
+
+def _sample_type(dtype):
+    """"float32" or "float64" for ``dtype``; a ValueError otherwise."""
+    from .._validate import check_choice
+
+    try:
+        name = np.dtype(dtype).name
+    except TypeError:
+        name = dtype
+    return check_choice("dtype", name, tuple(DATA_TYPES))
+
+
+def envi_header(raster, dtype="float32"):
+    """The text of the ``.hdr`` of ``raster`` (``dtype`` samples, little-endian, band-sequential, north-up)."""
+    code = DATA_TYPES[_sample_type(dtype)]
     rows, cols = raster.shape
     encoded = base64.urlsafe_b64encode(attrs_to_json(raster.attrs).encode()).decode().rstrip("=")
     lines = [
@@ -88,7 +105,7 @@ def envi_header(raster):
         "bands = 1",
         "header offset = 0",
         "file type = ENVI Standard",
-        "data type = 4",
+        f"data type = {code}",
         "interleave = bsq",
         "byte order = 0",
         *_map_info(raster),
@@ -98,11 +115,15 @@ def envi_header(raster):
     return "\n".join(lines) + "\n"
 
 
-def write_envi(path, raster, *, force=False):
-    """Write ``NAME.dat`` and ``NAME.hdr`` for ``path`` = ``NAME.hdr`` or ``NAME.dat``."""
+def write_envi(path, raster, *, force=False, dtype="float32"):
+    """Write ``NAME.dat`` and ``NAME.hdr`` for ``path`` = ``NAME.hdr`` or ``NAME.dat``.
+
+    ``dtype``: the samples' type in the data file, "float32" (default, as GeoTIFF) or "float64".
+    """
+    header = envi_header(raster, dtype)  # checks dtype before any file is opened
     with atomic_outputs(envi_paths(path), force=force) as (data_tmp, header_tmp):
-        np.asarray(raster.heights, dtype="<f4")[::-1].tofile(data_tmp)
-        header_tmp.write_text(envi_header(raster))
+        np.asarray(raster.heights, dtype=np.dtype(_sample_type(dtype)).newbyteorder("<"))[::-1].tofile(data_tmp)
+        header_tmp.write_text(header)
 
 
 def _data_file(path):

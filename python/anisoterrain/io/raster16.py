@@ -6,9 +6,11 @@ Heights are quantised linearly to unsigned 16-bit counts,
     h'    = count * s + h_min,        |h' - h| <= s / 2,
 
 and the sidecar ``NAME.png.json`` / ``NAME.r16.json`` keeps ``height_scale = s`` and
-``height_offset`` (see :mod:`._sidecar`). When heights are missing (NaN), count 0 is reserved
-for them (``nodata: 0``) and the others use 1..65535 (``s = (h_max - h_min) / 65534``). A flat
-DEM is stored as all zeros with ``s = 1``.
+``height_offset`` (see :mod:`._sidecar`), which is ``h_min``. When heights are missing (NaN),
+count 0 is reserved for them (``nodata: 0``) and the others use 1..65535
+(``s = (h_max - h_min) / 65534``, ``height_offset = h_min - s``, so that count 1 is ``h_min``).
+A flat DEM is stored as all zeros with ``s = 1``. PNG samples are big-endian (the PNG
+specification's order), ``.r16`` samples little-endian; the sidecar's ``byte_order`` says which.
 
 Rows are stored north-up (row 0 is the largest y), like an image and like the heightmaps that
 Unity and Unreal import; a terrain of ``65535 * s`` meters of height range placed at
@@ -83,7 +85,7 @@ def _write16(path, raster, force, fmt, store, height_range=None):
             fmt,
             "north-up",
             dtype="uint16",
-            byte_order="little",
+            byte_order="big" if fmt == "png" else "little",  # PNG samples are big-endian (PNG spec 7.1)
             height_scale=scale,
             height_offset=offset,
             nodata=nodata,
