@@ -145,3 +145,34 @@ def test_sidecars_name_the_byte_order_of_their_samples(tmp_path, capsys):
     counts = np.fromfile(tmp_path / "x.r16", dtype="<u2").reshape(33, 33)
     with rasterio.open(tmp_path / "x.png") as src:  # GDAL decodes PNG's big-endian samples
         np.testing.assert_array_equal(src.read(1), counts)
+
+
+@pytest.mark.parametrize(
+    ("extra", "hint"),
+    [
+        (["--method", "stein", "--net", "quad"], "--net"),
+        (["--method", "spectral", "--net", "triangle"], "--net"),
+        (["--scheduler", "processes"], "--scheduler"),
+        (["--address", "tcp://127.0.0.1:1"], "--address"),
+    ],
+)
+def test_ignored_combinations_are_refused(tmp_path, capsys, extra, hint):
+    code, _, err = run([*GENERATE, *extra, "-o", tmp_path / "x.tif"], capsys)
+    assert code == 2 and hint in err and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_tiles_write_the_dtype_asked_for(tmp_path, capsys):
+    args = ["tiles", "fbs", "--hurst", "0.5", "--tile", "17", "--grid", "1x2", "--seed", "4", "-q", "--dtype", "float64"]
+    code, _, err = run([*args, "-o", tmp_path / "t"], capsys)
+    assert code == 0, err
+    tiles = sorted((tmp_path / "t").glob("*.tif"))
+    assert len(tiles) == 2 and all(read_dem(t).dtype == np.float64 for t in tiles)
+    code, _, err = run([*args, "--format", "png", "-o", tmp_path / "p"], capsys)
+    assert code == 2 and "--dtype" in err and not (tmp_path / "p").exists()
+
+
+def test_help_says_what_each_method_is(capsys):
+    code, out, _ = run(["generate", "fbs", "--help"], capsys)
+    text = " ".join(out.split())
+    assert code == 0 and "Stein" in text and "spectral" in text and "(--method mpd only)" in text

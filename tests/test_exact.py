@@ -471,8 +471,8 @@ def test_dtype_and_regenerate(method, model):
     assert f32.dtype == np.float32 and f64.dtype == np.float64
     np.testing.assert_array_equal(f32.values, f64.values.astype(np.float32))
     assert f32.attrs["method"] == method
-    # regenerate() passes the recorded world_scale; these bounded methods need it left out.
-    again = at.regenerate(f32.attrs, world_scale=None)
+    # regenerate() passes world_scale back only when it was explicit: the attrs alone suffice.
+    again = at.regenerate(f32.attrs)
     assert again.values.tobytes() == f32.values.tobytes()
 
 

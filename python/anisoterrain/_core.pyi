@@ -37,13 +37,12 @@ def mpd1d(
 ) -> npt.NDArray[np.float64]:
     """1D MPD at lattice nodes ``start .. start + count``; draws are ``mix[0] n0 + mix[1] n1``."""
 
-def cfbs_spans(p: float, cos: float, sin: float, delta: float, window: Window) -> tuple[tuple[int, int], tuple[int, int]]:
-    """((u_start, u_count), (w_start, w_count)): the 1D lattice nodes a CFBS window reads."""
+def cfbs_spans(p: float, azimuth: float, delta: float, window: Window) -> tuple[tuple[int, int], tuple[int, int]]:
+    """((u_start, u_count), (w_start, w_count)): the 1D lattice nodes a CFBS window reads (azimuth in degrees)."""
 
 def cfbs_compose(
     p: float,
-    cos: float,
-    sin: float,
+    azimuth: float,
     delta: float,
     bx_start: int,
     bx: npt.NDArray[np.float64],

@@ -286,7 +286,8 @@ class CFBS(Model):
     p : float
         Weight of the x process, in [0, 1].
     rho : float
-        Correlation of the two processes' increments (eq 11), in [-1, 1].
+        Correlation of the two processes' Gaussian draws, in [-1, 1] (the generators' reading of
+        eq 11's rho; not the correlation of their increments: docs/theory.md#rho-and-the-cross-term).
     azimuth : float
         Direction of the model's x axis, degrees counter-clockwise from the grid's x axis.
     """

@@ -73,6 +73,7 @@ def run_generation(model, *, method, net, opts):
 
     shape, output = opts["size"], opts["output"]
     format_for(output)  # an unknown extension fails before any work
+    _check_chunk_options(opts)
     check_writable([Path(output)], opts["force"])
     kwargs = dict(
         seed=opts["seed"],
@@ -91,19 +92,41 @@ def run_generation(model, *, method, net, opts):
         click.echo(f"wrote {output} ({shape[0]} x {shape[1]})", err=True)
 
 
+def dtype_options(dtype, extension):
+    """The writer keywords that make a file of ``extension`` hold ``dtype`` heights.
+
+    Raises
+    ------
+    click.BadParameter
+        For float64 in a format that cannot hold it (:data:`NO_FLOAT64`).
+    """
+    if dtype == "float64" and extension in NO_FLOAT64:
+        raise click.BadParameter(
+            f"{extension} stores {NO_FLOAT64[extension]}, not float64; use .tif, .hdr, .npy, .nc or .zarr",
+            param_hint="--dtype",
+        )
+    return {"dtype": dtype} if extension in DTYPE_OPTION else {}
+
+
+def _check_chunk_options(opts):
+    """--scheduler and --address apply to --chunk only: refuse them without it."""
+    if opts["chunk"]:
+        return
+    for name, value, default in (("--address", opts["address"], None), ("--scheduler", opts["scheduler"], "threads")):
+        if value != default:
+            raise click.BadParameter("applies to chunked generation only: add --chunk", param_hint=name)
+
+
 def _write_options(opts, output):
     """The keywords of :func:`anisoterrain.io.write_dem` that the options ask for."""
     from pathlib import Path
 
     options = {k: v for k, v in (("crs", opts["crs"]), ("origin", opts["origin"])) if v is not None}
     extension = Path(str(output).rstrip("/\\")).suffix.lower()
-    if opts["dtype"] == "float64" and extension in NO_FLOAT64:
-        raise click.BadParameter(
-            f"{extension} stores {NO_FLOAT64[extension]}, not float64; use .tif, .hdr, .npy, .nc or .zarr",
-            param_hint="--dtype",
-        )
-    if extension in DTYPE_OPTION and not opts["chunk"]:  # a chunked writer takes the terrain's dtype
-        options["dtype"] = opts["dtype"]
+    if not opts["chunk"]:  # a chunked writer takes the terrain's dtype
+        options.update(dtype_options(opts["dtype"], extension))
+    elif opts["dtype"] == "float64":
+        dtype_options("float64", extension)  # the check alone
     if opts["cog"]:
         options["cog"] = True
     if opts["decimate"]:
@@ -161,13 +184,15 @@ def generate():
 @terrain_options
 @output_options
 def fbs(**opts):
-    """Isotropic fractional Brownian surface by random midpoint displacement.
+    """Isotropic fractional Brownian surface (FBS): random midpoint displacement on a net
+    (--method mpd, --net), Stein's exact method (stein) or FFT spectral synthesis (spectral).
 
     \b
     Examples:
       anisoterrain generate fbs --hurst 0.35 --size 1025 --seed 1 -o dem1.tif
       anisoterrain generate fbs --hurst 0.7 --net diamond-square --relief 500 -o hills.png
       anisoterrain generate fbs --hurst 0.5 --size 65537 --chunk 4096 -o big.zarr
+      anisoterrain generate fbs --hurst 0.7 --method stein -o exact_fbm.tif
     """
     model, method, net = fbs_model(opts)
     run_generation(model, method=method, net=net, opts=opts)
@@ -178,7 +203,8 @@ def fbs(**opts):
 @terrain_options
 @output_options
 def cfbs(**opts):
-    """Combined fractal Brownian surface (eq 10-13): anisotropic.
+    """Combined fractal Brownian surface (eq 10-13), anisotropic: two 1D processes by midpoint
+    displacement (--method mpd) or by Davies-Harte, exact (--method exact, rho = 0).
 
     \b
     Examples:

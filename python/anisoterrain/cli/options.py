@@ -121,8 +121,9 @@ fbs_options = option_group(
     click.option("--hurst", type=float, required=True, help="Hurst exponent H in (0, 1); D = 3 - H."),
     click.option("--sigma", type=float, default=1.0, show_default=True, help="Increment deviation at lag L, meters."),
     click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle",
-                 show_default=True),
-    click.option("--method", type=click.Choice(["mpd", "stein", "spectral"]), default="mpd", show_default=True),
+                 show_default=True, help="Net of the midpoint displacement (--method mpd only)."),
+    click.option("--method", type=click.Choice(["mpd", "stein", "spectral"]), default="mpd", show_default=True,
+                 help="mpd: random midpoint displacement; stein: exact fBm (Stein 2002); spectral: FFT synthesis."),
 )
 
 #: CFBS model options (shared by `generate cfbs` and `tiles cfbs`).
@@ -136,7 +137,8 @@ cfbs_options = option_group(
                  help="Correlation of the processes' draws, [-1, 1]."),
     click.option("--azimuth", type=float, default=0.0, show_default=True,
                  help="Direction of the model's x axis, degrees CCW from the grid's x."),
-    click.option("--method", type=click.Choice(["mpd", "exact"]), default="mpd", show_default=True),
+    click.option("--method", type=click.Choice(["mpd", "exact"]), default="mpd", show_default=True,
+                 help="mpd: 1D midpoint displacement; exact: Davies-Harte, rho = 0 only."),
 )
 
 
@@ -145,7 +147,12 @@ def fbs_model(opts):
     from ..models import FBS
 
     model = _model(FBS, hurst=("--hurst", opts.pop("hurst")), sigma=("--sigma", opts.pop("sigma")))
-    return model, opts.pop("method"), opts.pop("net")
+    method, net = opts.pop("method"), opts.pop("net")
+    ctx = click.get_current_context(silent=True)
+    explicit = ctx is not None and ctx.get_parameter_source("net") is not click.core.ParameterSource.DEFAULT
+    if method != "mpd" and explicit:
+        raise click.BadParameter(f"applies to --method mpd only (--method {method} has no net)", param_hint="--net")
+    return model, method, net
 
 
 def cfbs_model(opts):

@@ -92,8 +92,10 @@ def _writers(output, png, figure, dem, ds, db_range, overlay):
 @seed_option
 @click.option("--geometry", type=click.Choice(["ground", "slant"]), default="ground", show_default=True,
               help="On the DEM's grid, or in (azimuth, slant range) cells.")
-@click.option("--range-spacing", type=float, default=None, help="Slant-range cell size, meters.")
-@click.option("--azimuth-spacing", type=float, default=None, help="Azimuth cell size, meters.")
+@click.option("--range-spacing", type=float, default=None,
+              help="Slant-range cell size, meters (default: the node spacing along the look times sin(incidence)).")
+@click.option("--azimuth-spacing", type=float, default=None,
+              help="Azimuth cell size, meters (default: the node spacing along the flight).")
 @pixel_size_option(help="DEM spacing in meters, for a DEM without georeferencing (a .npy without sidecar); "
                         "refused for a DEM with a CRS.")
 @click.option("--png", "png", type=click.Path(), default=None, help="Also write a PNG of the dB-scaled amplitude.")

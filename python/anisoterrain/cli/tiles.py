@@ -39,6 +39,14 @@ tile_options = option_group(
 )
 
 
+def _write_options(opts):
+    """crs, and the dtype the tiles' format needs to hold --dtype (float64 refused where it cannot)."""
+    from .generate import dtype_options
+
+    options = dtype_options(opts["dtype"], "." + opts["fmt"].lower().lstrip("."))
+    return {**options, "crs": opts["crs"]} if opts["crs"] else options
+
+
 def _run(model, method, net, opts):
     from ..tiles import write_tiles
 
@@ -58,7 +66,7 @@ def _run(model, method, net, opts):
         world_scale=opts["world_scale"],
         dtype=opts["dtype"],
         threads=opts["threads"],
-        write_options={"crs": opts["crs"]} if opts["crs"] else {},
+        write_options=_write_options(opts),
     )
     if not opts["quiet"]:
         click.echo(f"wrote {len(index['tiles'])} tiles of {opts['tile']} x {opts['tile']} and index.json", err=True)

@@ -74,7 +74,7 @@ class Radar:
     carrier : float
         Carrier frequency f0, Hz (5.405 GHz, C band).
     bandwidth : float
-        Chirp bandwidth B, Hz (50 MHz: 3 m slant-range resolution).
+        Chirp bandwidth B, Hz (50 MHz: 0.886 c / (2B) = 2.66 m slant-range resolution, unweighted).
     pulse_length : float
         Chirp duration T_p, s (20 us).
     sampling_rate : float

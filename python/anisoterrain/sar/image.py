@@ -526,8 +526,9 @@ def simulate(
     geometry : {"ground", "slant"}
         "ground": on the DEM's grid; "slant": on the (azimuth, slant range) cells.
     range_spacing, azimuth_spacing : float, optional
-        Size of the slant cells in meters; by default the node spacing along the flight
-        direction and the node spacing along the look direction times sin(incidence).
+        Size of the slant cells in meters; by default ``range_spacing`` is the node spacing
+        along the look direction times sin(incidence) and ``azimuth_spacing`` the node spacing
+        along the flight direction.
     reference_height : float, optional
         Height of the reference plane (the DEM's mean height).
 
