@@ -6,7 +6,7 @@ PYTHON ?= python3
 STAMP := $(VENV)/.deps-stamp
 DEMO_OUT ?= demo-output
 
-.PHONY: demo test test-rust test-python build venv lint lint-rust bench clean docs-reproduction
+.PHONY: demo test test-rust test-python build venv lint lint-rust bench clean docs docs-expensive docs-reproduction
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,6 +32,15 @@ test-python: build
 # The main job: a short reproduction of the paper's experiments, then where to look.
 demo: build
 	$(VENV)/bin/anisoterrain reproduce --out $(DEMO_OUT) --seeds 4 --size 513 --force
+
+# The measured numbers of README.md and docs/*.md (docs/generate_numbers.py): the cheap ones
+# (seconds) measured again, then every page filled from docs/data/*.json.
+docs: build
+	$(PY) docs/generate_numbers.py
+
+# The same with the expensive ones (timings, minutes): they record the date and machine.
+docs-expensive: build
+	$(PY) docs/generate_numbers.py --expensive
 
 # The committed reproduction, at the paper's settings.
 docs-reproduction: build

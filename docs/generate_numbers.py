@@ -1,0 +1,328 @@
+"""Measure the numbers quoted in README.md and docs/*.md and write them into the pages.
+
+Every measured number of a page sits between markers, ``<!-- number:TOPIC.KEY -->value<!-- /number -->``
+(a value may span lines: a whole table). A *topic* is one measurement: a function below that
+returns ``{KEY: text}``. Running a topic writes ``docs/data/TOPIC.json`` (the values, the
+command that made them, the date, the machine and the library versions); filling copies the
+values of every data file into every marker of the pages.
+
+Cheap topics (seconds) are recomputed by ``tests/test_docs_numbers.py``, which fails when a
+committed data file or a page disagrees with them; expensive ones (timings, many fields) are
+re-measured only on request and the test checks that the pages match their data files and that
+those record where they came from.
+
+Usage::
+
+    python docs/generate_numbers.py                  # cheap topics: measure, write data, fill pages
+    python docs/generate_numbers.py --expensive      # all topics (minutes; timings depend on the load)
+    python docs/generate_numbers.py --topic exact_cost
+    python docs/generate_numbers.py --fill           # only copy the data files into the pages
+    python docs/generate_numbers.py --check          # exit 1 when a page or a cheap data file is stale
+
+``make docs`` runs the first form.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = ROOT / "docs" / "data"
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+MARKER = re.compile(r"<!-- number:([A-Za-z0-9_]+)\.([A-Za-z0-9_]+) -->(.*?)<!-- /number -->", re.DOTALL)
+
+
+# --- cheap topics ------------------------------------------------------------------------------
+
+
+def formats_sidecar():
+    """The sidecar example of docs/formats.md: the PNG of the example's own DEM."""
+    import anisoterrain as at
+    from anisoterrain.io.raster16 import quantize16
+
+    dem = at.generate(at.CFBS(0.3, 0.6, rho=0.8), 1025, seed=3)
+    _, scale, offset, _ = quantize16(dem.values)
+    example = f"""
+```json
+{{
+ "anisoterrain_sidecar": 1,
+ "format": "png",
+ "rows": 1025, "cols": 1025,
+ "row_order": "north-up",
+ "dtype": "uint16", "byte_order": "big",
+ "height_scale": {scale:.5g}, "height_offset": {offset:.6g}, "nodata": null,
+ "pixel_size": 2.0, "x_min": 0.0, "y_min": 0.0,
+ "crs": "EPSG:32633", "name": "height", "units": "m",
+ "attrs": {{"model": "CFBS", "seed": 3, "...": "..."}}
+}}
+```
+"""
+    return {"height_scale": f"{scale:.5g}", "height_offset": f"{offset:.6g}", "example": example}
+
+
+def rho_pitfall():
+    """docs/analysis.md pitfall 5: the paper's DEM3 by MPD, 4 seeds at 1025^2, against its prediction."""
+    import numpy as np
+
+    import anisoterrain as at
+    from anisoterrain.analysis import anisotropy_index, directional_hurst
+
+    model = at.CFBS(0.3, 0.6, rho=0.8)
+    results = [directional_hurst(at.generate(model, 1025, seed=s)) for s in range(1, 5)]
+    per_seed = [anisotropy_index(r.hurst) for r in results]
+    first = results[0]
+    length = 1024  # the world scale of a 1025-point terrain, in pixels like the lag vectors
+    predicted = model.predicted_hurst(first.azimuth, first.lag_vectors, reference_length=length)
+    uncorrelated = at.CFBS(0.3, 0.6).predicted_hurst(first.azimuth, first.lag_vectors, reference_length=length)
+    return {
+        "V_per_seed": f"{min(per_seed):.2f}-{max(per_seed):.2f}",
+        "V_mean_curve": f"{anisotropy_index(np.mean([r.hurst for r in results], axis=0)):.2f}",
+        "V_predicted_rho": f"{anisotropy_index(predicted):.2f}",
+        "V_predicted_rho0": f"{anisotropy_index(uncorrelated):.2f}",
+    }
+
+
+def sar_irf():
+    """docs/sar.md and README: the focused point target of the default radar (unweighted and Hamming)."""
+    from anisoterrain.sar import Radar, impulse_response, point_echo, range_doppler
+
+    c = 299_792_458.0
+    out = {}
+    for beam in ("sinc", "rect"):
+        radar = Radar(beam=beam)
+        echo = point_echo([(3.0, radar.scene_range + 10.3)], radar)
+        irf = impulse_response(range_doppler(echo))
+        out[f"{beam}_azimuth_resolution"] = f"{irf.azimuth.resolution:.3f}"
+        out[f"{beam}_azimuth_pslr"] = f"{irf.azimuth.pslr:.2f}"
+        out[f"{beam}_azimuth_islr"] = f"{irf.azimuth.islr:.2f}"
+        if beam == "sinc":
+            out["range_resolution"] = f"{irf.range.resolution:.3f}"
+            out["range_theory"] = f"{0.886 * c / (2 * radar.bandwidth):.3f}"
+            out["range_pslr"] = f"{irf.range.pslr:.2f}"
+            out["range_islr"] = f"{irf.range.islr:.2f}"
+            hamming = impulse_response(range_doppler(echo, weighting="hamming"))
+            out["hamming_range_widening"] = f"{hamming.range.resolution / irf.range.resolution:.3f}"
+            out["hamming_azimuth_widening"] = f"{hamming.azimuth.resolution / irf.azimuth.resolution:.3f}"
+            out["hamming_range_pslr"] = f"{hamming.range.pslr:.1f}"
+            out["hamming_azimuth_pslr"] = f"{hamming.azimuth.pslr:.1f}"
+            out["pulses"] = str(echo.shape[0] if hasattr(echo, "shape") else len(echo.pulse))
+    return out
+
+
+# --- expensive topics --------------------------------------------------------------------------
+
+_COST_ROWS = [
+    ("exact", "CFBS(0.3,0.6)", 1025, "`CFBS(0.3,0.6)`"),
+    ("exact", "CFBS(0.3,0.6,azimuth=30)", 1025, "`CFBS(0.3,0.6,azimuth=30)`"),
+    ("stein", "FBS(0.5)", 1025, "`FBS(0.5)` (R = 1, grid 2500^2)"),
+    ("stein", "FBS(0.85)", 1025, "`FBS(0.85)` (R = 2, grid 3960^2)"),
+    ("spectral", "FBS(0.5)", 1025, "`FBS(0.5)`"),
+    ("mpd", "FBS(0.5)", 1025, "`FBS(0.5)`"),
+    ("exact", "CFBS(0.3,0.6)", 2049, "`CFBS(0.3,0.6)`"),
+    ("exact", "CFBS(0.3,0.6,azimuth=30)", 2049, "`CFBS(0.3,0.6,azimuth=30)`"),
+    ("stein", "FBS(0.5)", 2049, "`FBS(0.5)` (R = 1, grid 4950^2)"),
+    ("stein", "FBS(0.85)", 2049, "`FBS(0.85)` (R = 2, grid 7920^2)"),
+    ("spectral", "FBS(0.5)", 2049, "`FBS(0.5)`"),
+    ("mpd", "FBS(0.5)", 2049, "`FBS(0.5)`"),
+]
+
+_COST_SCRIPT = """
+import resource, sys, time
+import anisoterrain as at
+model, n, method = eval("at." + sys.argv[1]), int(sys.argv[2]), sys.argv[3]
+at.generate(model, 33, seed=99, method=method)  # load the libraries; another shape keeps "first" cold
+times = []
+for seed in range(4):
+    t = time.perf_counter(); at.generate(model, n, seed=seed, method=method); times.append(time.perf_counter() - t)
+print(times[0], min(times[1:]), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+"""
+
+
+def exact_cost():
+    """docs/exact-generators.md, cost table: each row in a fresh process (first run, best of 3 more, peak RSS)."""
+    lines = ["| method | model | size | first (s) | again (s) | peak (MB) |", "|---|---|---|---|---|---|"]
+    for method, model, n, label in _COST_ROWS:
+        done = subprocess.run([sys.executable, "-c", _COST_SCRIPT, model, str(n), method], check=True,
+                              capture_output=True, text=True)
+        first, again, peak = (float(v) for v in done.stdout.split())
+        name = "`mpd` (for comparison)" if method == "mpd" else f"`{method}`"
+        lines.append(f"| {name} | {label} | {n}^2 | {first:.2f} | {again:.2f} | {peak:.0f} |")
+    return {"table": "\n" + "\n".join(lines) + "\n"}
+
+
+def analysis_accuracy():
+    """docs/analysis.md, lattice versus interpolate: the two tables of ``bench_analyze.py --accuracy``."""
+    import numpy as np
+
+    import anisoterrain as at
+    from anisoterrain.analysis import anisotropy_index, directional_hurst
+
+    seeds = 6
+    fbm = ["| H | mode | bias | sd over directions | sd of the mean over fields | mean V |", "|---|---|---|---|---|---|"]
+    biases = {}
+    for hurst in (0.2, 0.35, 0.5, 0.7, 0.8):
+        fields = [at.generate(at.FBS(hurst), 513, seed=s, method="stein") for s in range(seeds)]
+        for mode in ("lattice", "interpolate"):
+            h = np.array([directional_hurst(f, mode=mode).hurst for f in fields])
+            biases[(hurst, mode)] = h.mean() - hurst
+            fbm.append(f"| {hurst:.2f} | {mode} | {h.mean() - hurst:+.3f} | {h.std(axis=1).mean():.3f} | "
+                       f"{h.mean(axis=1).std(ddof=1):.3f} | {anisotropy_index(h).mean():.3f} |")
+    cfbs = ["| model | mode | bias | sd | max error of the mean curve | V measured | V predicted |",
+            "|---|---|---|---|---|---|---|"]
+    for model in (at.CFBS(0.3, 0.6), at.CFBS(0.4, 0.8), at.CFBS(0.3, 0.7, p=0.3)):
+        fields = [at.generate(model, 513, seed=s, method="exact") for s in range(seeds)]
+        reference = fields[0].attrs["reference_length_m"] / fields[0].attrs["pixel_size"]
+        for mode in ("lattice", "interpolate"):
+            errors, hursts = [], []
+            for f in fields:
+                r = directional_hurst(f, mode=mode)
+                predicted = model.predicted_hurst(r.azimuth, r.lag_vectors, reference_length=reference)
+                errors.append(r.hurst - predicted)
+                hursts.append(r.hurst)
+            e = np.array(errors)
+            cfbs.append(f"| Hx = {model.hx}, Hy = {model.hy}, p = {model.p} | {mode} | {e.mean():+.3f} | "
+                        f"{e.std(axis=0).mean():.3f} | {np.abs(e.mean(0)).max():.3f} | "
+                        f"{anisotropy_index(np.mean(hursts, 0)):.3f} | {anisotropy_index(predicted):.3f} |")
+    lattice = [biases[(h, "lattice")] for h in (0.2, 0.35, 0.5, 0.7)]
+    return {
+        "fbm_table": "\n" + "\n".join(fbm) + "\n",
+        "cfbs_table": "\n" + "\n".join(cfbs) + "\n",
+        "lattice_bias_range": f"{min(lattice):+.3f} to {max(lattice):+.3f}",
+        "lattice_bias_08": f"{biases[(0.8, 'lattice')]:+.3f}",
+    }
+
+
+#: name -> (function, cheap, the command that regenerates it)
+TOPICS = {
+    "formats_sidecar": (formats_sidecar, True),
+    "rho_pitfall": (rho_pitfall, True),
+    "sar_irf": (sar_irf, True),
+    "exact_cost": (exact_cost, False),
+    "analysis_accuracy": (analysis_accuracy, False),
+}
+
+
+# --- data files and pages ----------------------------------------------------------------------
+
+
+def _machine():
+    cores = os.cpu_count()
+    return f"{platform.system()} {platform.machine()}, {cores} cores, Python {platform.python_version()}"
+
+
+def measure(name):
+    """Run topic ``name`` and write docs/data/NAME.json."""
+    function, cheap = TOPICS[name]
+    record = {
+        "topic": name,
+        "what": function.__doc__.strip(),
+        "command": f"python docs/generate_numbers.py --topic {name}",
+        "cheap": cheap,
+        "values": function(),
+    }
+    if not cheap:  # timings and large samples depend on when and where: say so
+        import numpy
+        import scipy
+
+        record["date"] = datetime.date.today().isoformat()
+        record["machine"] = _machine()
+        record["versions"] = {"numpy": numpy.__version__, "scipy": scipy.__version__}
+    DATA.mkdir(parents=True, exist_ok=True)
+    (DATA / f"{name}.json").write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
+    return record
+
+
+def load(name):
+    path = DATA / f"{name}.json"
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def markers(text):
+    """[(topic, key, current value)] of the markers in ``text``."""
+    return [m.groups() for m in MARKER.finditer(text)]
+
+
+def filled(text, values_of):
+    """``text`` with every marker's value replaced by ``values_of(topic)[key]``; a marker whose
+    topic has no data yet keeps its text (:func:`stale` reports it)."""
+
+    def value(m):
+        values = values_of(m[1])
+        return m[0] if values is None else f"<!-- number:{m[1]}.{m[2]} -->{values[m[2]]}<!-- /number -->"
+
+    return MARKER.sub(value, text)
+
+
+def fill(pages=PAGES):
+    """Copy the data files into the pages; returns the pages changed."""
+    cache = {}
+
+    def values_of(topic):
+        if topic not in cache:
+            record = load(topic)
+            if record is None:
+                print(f"no docs/data/{topic}.json yet: run python docs/generate_numbers.py --topic {topic}",
+                      file=sys.stderr)
+            cache[topic] = None if record is None else record["values"]
+        return cache[topic]
+
+    changed = []
+    for page in pages:
+        text = page.read_text()
+        new = filled(text, values_of)
+        if new != text:
+            page.write_text(new)
+            changed.append(page)
+    return changed
+
+
+def stale(recompute=True):
+    """Problems: pages that differ from the data files, and (``recompute``) cheap data files that
+    differ from a fresh measurement."""
+    problems = []
+    for page in PAGES:
+        for topic, key, value in markers(page.read_text()):
+            record = load(topic)
+            if record is None or key not in record["values"]:
+                problems.append(f"{page.name}: {topic}.{key} has no value in docs/data/{topic}.json")
+            elif record["values"][key] != value:
+                problems.append(f"{page.name}: {topic}.{key} is {value!r}, docs/data says {record['values'][key]!r}")
+    if recompute:
+        for name, (function, cheap) in TOPICS.items():
+            record = load(name)
+            if cheap and (record is None or record["values"] != function()):
+                problems.append(f"docs/data/{name}.json is not what the code measures now")
+    return problems
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--topic", action="append", choices=sorted(TOPICS), help="measure only this topic")
+    parser.add_argument("--expensive", action="store_true", help="also the expensive topics (timings)")
+    parser.add_argument("--fill", action="store_true", help="only fill the pages from the data files")
+    parser.add_argument("--check", action="store_true", help="report stale pages and cheap data; exit 1 if any")
+    args = parser.parse_args(argv)
+    if args.check:
+        problems = stale()
+        print("\n".join(problems) or "every number is current")
+        return 1 if problems else 0
+    if not args.fill:
+        names = args.topic or [n for n, (_, cheap) in TOPICS.items() if cheap or args.expensive]
+        for name in names:
+            print(f"measuring {name}", file=sys.stderr)
+            measure(name)
+    for page in fill():
+        print(f"updated {page.relative_to(ROOT)}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
