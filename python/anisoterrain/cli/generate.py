@@ -26,6 +26,13 @@ PROGRESS_POINTS = 4_000_000
 WRITE_FACTOR = {".obj": 16.0, ".glb": 8.0}
 DEFAULT_WRITE_FACTOR = 1.0
 
+#: Formats whose writer converts the samples to its ``dtype`` option (default float32): the
+#: CLI passes ``--dtype`` on. The others store the array's own type (.npy, .nc, .zarr; .obj
+#: prints 17 digits for float64), except those below.
+DTYPE_OPTION = (".tif", ".tiff", ".hdr", ".dat")
+#: Formats that cannot hold float64 heights, and what they store instead.
+NO_FLOAT64 = {".png": "16-bit counts", ".r16": "16-bit counts", ".glb": "float32 vertex positions"}
+
 
 def _origin(ctx, param, value):
     if value is None:
@@ -42,7 +49,7 @@ output_options = option_group(
     click.option("--size", type=SIZE, default="1025", show_default=True,
                  help="N, ROWSxCOLS or an Unreal name (unreal-2017)."),
     click.option("--relief", type=METERS, default=None, help="Rescale heights to span [0, RELIEF] meters."),
-    click.option("--origin", callback=_origin, default=None, help="X,Y of the first point in meters (GeoTIFF)."),
+    click.option("--origin", callback=_origin, default=None, help="X,Y in meters of the first point (the first column and the southernmost row), in every format."),
     output_option(),
     force_option,
     quiet_option,
@@ -66,6 +73,7 @@ def run_generation(model, *, method, net, opts):
 
     shape, output = opts["size"], opts["output"]
     format_for(output)  # an unknown extension fails before any work
+    _check_chunk_options(opts)
     check_writable([Path(output)], opts["force"])
     kwargs = dict(
         seed=opts["seed"],
@@ -84,9 +92,41 @@ def run_generation(model, *, method, net, opts):
         click.echo(f"wrote {output} ({shape[0]} x {shape[1]})", err=True)
 
 
+def dtype_options(dtype, extension):
+    """The writer keywords that make a file of ``extension`` hold ``dtype`` heights.
+
+    Raises
+    ------
+    click.BadParameter
+        For float64 in a format that cannot hold it (:data:`NO_FLOAT64`).
+    """
+    if dtype == "float64" and extension in NO_FLOAT64:
+        raise click.BadParameter(
+            f"{extension} stores {NO_FLOAT64[extension]}, not float64; use .tif, .hdr, .npy, .nc or .zarr",
+            param_hint="--dtype",
+        )
+    return {"dtype": dtype} if extension in DTYPE_OPTION else {}
+
+
+def _check_chunk_options(opts):
+    """--scheduler and --address apply to --chunk only: refuse them without it."""
+    if opts["chunk"]:
+        return
+    for name, value, default in (("--address", opts["address"], None), ("--scheduler", opts["scheduler"], "threads")):
+        if value != default:
+            raise click.BadParameter("applies to chunked generation only: add --chunk", param_hint=name)
+
+
 def _write_options(opts, output):
     """The keywords of :func:`anisoterrain.io.write_dem` that the options ask for."""
+    from pathlib import Path
+
     options = {k: v for k, v in (("crs", opts["crs"]), ("origin", opts["origin"])) if v is not None}
+    extension = Path(str(output).rstrip("/\\")).suffix.lower()
+    if not opts["chunk"]:  # a chunked writer takes the terrain's dtype
+        options.update(dtype_options(opts["dtype"], extension))
+    elif opts["dtype"] == "float64":
+        dtype_options("float64", extension)  # the check alone
     if opts["cog"]:
         options["cog"] = True
     if opts["decimate"]:
@@ -144,13 +184,15 @@ def generate():
 @terrain_options
 @output_options
 def fbs(**opts):
-    """Isotropic fractional Brownian surface by random midpoint displacement.
+    """Isotropic fractional Brownian surface (FBS): random midpoint displacement on a net
+    (--method mpd, --net), Stein's exact method (stein) or FFT spectral synthesis (spectral).
 
     \b
     Examples:
       anisoterrain generate fbs --hurst 0.35 --size 1025 --seed 1 -o dem1.tif
       anisoterrain generate fbs --hurst 0.7 --net diamond-square --relief 500 -o hills.png
       anisoterrain generate fbs --hurst 0.5 --size 65537 --chunk 4096 -o big.zarr
+      anisoterrain generate fbs --hurst 0.7 --method stein -o exact_fbm.tif
     """
     model, method, net = fbs_model(opts)
     run_generation(model, method=method, net=net, opts=opts)
@@ -161,7 +203,8 @@ def fbs(**opts):
 @terrain_options
 @output_options
 def cfbs(**opts):
-    """Combined fractal Brownian surface (eq 10-13): anisotropic.
+    """Combined fractal Brownian surface (eq 10-13), anisotropic: two 1D processes by midpoint
+    displacement (--method mpd) or by Davies-Harte, exact (--method exact, rho = 0).
 
     \b
     Examples:
