@@ -275,3 +275,27 @@ def test_docstring_examples():
 
     result = doctest.testmod(anisoterrain.view, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_geographic_dem_is_drawn_in_meters_and_a_refined_dem_says_so():
+    import json
+    import re
+
+    import numpy as np
+    import xarray as xr
+
+    from anisoterrain.grid import meters_per_degree
+    from anisoterrain.view import view_html
+
+    lat = np.linspace(36.7, 36.5, 41)  # north-up, 0.005 degrees
+    lon = np.linspace(-84.4, -84.2, 41)
+    heights = np.add.outer(np.arange(41.0), np.arange(41.0))
+    dem = xr.DataArray(heights, dims=("y", "x"), coords={"y": lat, "x": lon},
+                       attrs={"crs": "EPSG:4326", "refine_factor": 4, "coarse_file": "srtm.tif", "model": "FBS"})
+    page = view_html(dem)
+    data = json.loads(re.search(r'<script type="application/json"[^>]*>(.*?)</script>', page, re.S).group(1))
+    east, north = meters_per_degree(float(lat.mean()))
+    # The surface spans the DEM's extent in meters, not in degrees.
+    assert data["grid"]["x"][-1] == pytest.approx(40 * 0.005 * east, rel=1e-9)
+    assert data["grid"]["y"][-1] == pytest.approx(40 * 0.005 * north, rel=1e-9)
+    assert data["title"].startswith("srtm.tif refined x4") and any("detail model FBS" in line for line in data["lines"])

@@ -74,6 +74,19 @@ def _raster(dem, pixel_size=None):
     return raster_from_input(dem, pixel_size=pixel_size)
 
 
+def _metric_spacing(raster):
+    """(dx, dy) of the raster in meters: a geographic DEM's degrees become meters at its central
+    latitude (the package's one rule, :func:`anisoterrain.grid.meters_per_degree`)."""
+    from ..grid import meters_per_degree
+    from ..io._raster import crs_is_geographic, to_dataarray
+
+    if not (raster.crs and crs_is_geographic(raster.crs)):
+        return raster.dx, raster.dy
+    latitude = float(np.mean(np.asarray(to_dataarray(raster)["y"].values, dtype=np.float64)))
+    east, north = meters_per_degree(latitude)
+    return raster.dx * east, raster.dy * north
+
+
 def _decimation(shape, max_vertices):
     from ..io.mesh import decimated_indices
 
@@ -129,7 +142,7 @@ def _format_number(value):
     return str(value)
 
 
-def _describe(raster, source):
+def _describe(raster, source, metric):
     """Title and legend lines from the DEM's attributes (plain text; the page escapes it)."""
     attrs = raster.attrs
     lines = []
@@ -141,16 +154,19 @@ def _describe(raster, source):
             params_text = ", ".join(f"{k} {_format_number(v)}" for k, v in params.items() if k not in ("name", "model"))
         except (TypeError, ValueError):
             params_text = str(attrs["model_params"])
+    refined = "refine_factor" in attrs  # the model of a refined DEM is its detail's, not the DEM's
     if model is not None:
-        lines.append(f"model {model}" + (f": {params_text}" if params_text else ""))
+        lines.append(f"{'detail model' if refined else 'model'} {model}" + (f": {params_text}" if params_text else ""))
     run = [f"{key} {attrs[key]}" for key in ("seed", "method", "net") if key in attrs and attrs[key] != "none"]
     if run:
         lines.append(", ".join(run))
     rows, cols = raster.shape
-    spacing = (f"{raster.dx:.6g} m" if math.isclose(raster.dx, raster.dy, rel_tol=1e-12)
-               else f"{raster.dx:.6g} x {raster.dy:.6g} m (dx x dy)")
+    mdx, mdy = metric
+    spacing = (f"{mdx:.6g} m" if math.isclose(mdx, mdy, rel_tol=1e-12) else f"{mdx:.6g} x {mdy:.6g} m (dx x dy)")
+    if (mdx, mdy) != (raster.dx, raster.dy):
+        spacing += f" ({raster.dx:.6g} x {raster.dy:.6g} degrees)"
     lines.append(f"{cols} x {rows} points (x by y), pixel {spacing}, "
-                 f"{(cols - 1) * raster.dx:.6g} x {(rows - 1) * raster.dy:.6g} m")
+                 f"{(cols - 1) * mdx:.6g} x {(rows - 1) * mdy:.6g} m")
     if raster.crs:
         lines.append(f"CRS {raster.crs}")
     others = [(k, v) for k, v in attrs.items() if k not in _KNOWN_ATTRS and len(str(v)) <= 200]
@@ -158,7 +174,9 @@ def _describe(raster, source):
         lines.append(f"{key}: {value}")
     if source is not None:
         lines.append(f"file {source}")
-    if model is not None:
+    if refined:
+        title = f"{attrs.get('coarse_file', 'a coarse DEM')} refined x{attrs['refine_factor']} with {model} detail"
+    elif model is not None:
         title = f"{model} terrain" + (f" ({params_text})" if params_text else "")
     elif source is not None:
         title = str(source)
@@ -239,7 +257,7 @@ def _drape_from_array(values, raster, ri, ci, label):
     return _grey(_take(array, ri, ci), label, unit)
 
 
-def _drape(drape, raster, ri, ci, shown):
+def _drape(drape, raster, ri, ci, shown, metric):
     """The drape block of the page data, on the shown grid."""
     if drape is None:
         return None
@@ -249,8 +267,8 @@ def _drape(drape, raster, ri, ci, shown):
         where = "" if step == 1 else f", computed on the shown grid (every {step}th point)"
         filled = np.where(np.isfinite(shown), shown, np.nanmin(shown))
         # Spacing of the shown grid (its last row and column may be closer: they are kept).
-        dx = raster.dx * step
-        dy = raster.dy * step
+        dx = metric[0] * step
+        dy = metric[1] * step
         if drape == "hillshade":
             from matplotlib.colors import LightSource
 
@@ -280,8 +298,31 @@ def _drape(drape, raster, ri, ci, shown):
         path = Path(drape)
         if not path.exists():
             raise FileNotFoundError(f"no such drape file: {path}")
+        image = _sar_product(path)
+        if image is not None:  # the output of `anisoterrain sar`: its dB band, its geometry checked
+            if image.attrs.get("geometry") == "slant":
+                raise ValueError(f"drape must be on the DEM's grid; {path.name} is a SAR image in slant-range "
+                                 "geometry (make it with --geometry ground)")
+            return _drape_from_array(image["intensity_db"].assign_attrs(units="dB"), raster, ri, ci,
+                                     f"{path.name}, intensity in dB")
         return _drape_from_array(read_dem(path), raster, ri, ci, path.name)
     return _drape_from_array(drape, raster, ri, ci, "drape")
+
+
+def _sar_product(path):
+    """The Dataset of a multi-band SAR image file (:func:`anisoterrain.io.write_dataset`), else None."""
+    import rasterio
+
+    from ..io import read_dataset
+
+    if path.suffix.lower() in (".tif", ".tiff"):
+        with rasterio.open(path) as src:
+            if src.count < 2:
+                return None
+    elif path.suffix.lower() != ".nc":
+        return None
+    image = read_dataset(path)
+    return image if "intensity_db" in image else None
 
 
 def _analysis(analysis, dem):
@@ -332,7 +373,8 @@ def page_data(dem, *, drape=None, analysis=None, exaggeration=1.0, colormap="ter
     step, ri, ci = _decimation(raster.shape, max_vertices)
     shown = _take(raster.heights, ri, ci).astype(np.float64)
     counts, lo, hi, scale = _quantise(shown)
-    auto_title, lines = _describe(raster, source)
+    metric = _metric_spacing(raster)
+    auto_title, lines = _describe(raster, source, metric)
     srows, scols = shown.shape
     if step == 1:
         resolution = f"all {scols} x {srows} points shown (vertex budget {max_vertices:,})"
@@ -348,12 +390,12 @@ def page_data(dem, *, drape=None, analysis=None, exaggeration=1.0, colormap="ter
         "lines": lines,
         "resolution": resolution,
         # x and y of the shown columns and rows, in meters from the first node.
-        "grid": {"cols": scols, "rows": srows, "x": (ci * raster.dx).tolist(), "y": (ri * raster.dy).tolist(),
+        "grid": {"cols": scols, "rows": srows, "x": (ci * metric[0]).tolist(), "y": (ri * metric[1]).tolist(),
                  "full_cols": cols, "full_rows": rows, "step": step, "budget": max_vertices},
         "heights": {"data": _b64(counts), "offset": lo, "scale": scale, "min": lo, "max": hi, "nodata": NODATA},
         "colormap": cmap,
         "exaggeration": exaggeration,
-        "drape": _drape(drape, raster, ri, ci, shown),
+        "drape": _drape(drape, raster, ri, ci, shown, metric),
         "analysis": _analysis(analysis, to_dataarray(raster) if analysis is True else None),
     }
 
