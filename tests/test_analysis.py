@@ -141,7 +141,7 @@ def test_default_lags():
 # --- exact answers -------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("mode", an.MODES)
+@pytest.mark.parametrize("mode", ["primitive", "interpolate"])
 def test_plane_has_h_one_and_c_its_gradient(mode):
     """f = a x + b y: E|f(x + d) - f(x)| = |a dx + b dy| = ell |a cos t + b sin t|, exactly H = 1."""
     rows, cols = 90, 100
@@ -165,7 +165,7 @@ def test_world_azimuths_of_a_north_up_dem():
     y = 1000.0 - np.arange(rows) * 2.0  # north-up: y decreasing with the row
     heights = np.broadcast_to(3.0 * x, (rows, cols)).copy()
     dem = xr.DataArray(heights, dims=("y", "x"), coords={"y": y, "x": x})
-    r = directional_hurst(dem, directions=[0.0, 90.0, 60.0])
+    r = directional_hurst(dem, directions=[0.0, 90.0, 60.0], mode="primitive")
     assert r.units == "m" and r.pixel_size == (2.0, 2.0)
     assert r.hurst[0] == pytest.approx(1.0) and r.C[0] == pytest.approx(3.0)
     assert math.isnan(r.hurst[1]) and np.all(r.mean_abs[1] == 0)
@@ -194,7 +194,7 @@ def test_theta_and_theta_plus_180_share_the_statistic():
 
 
 def test_lattice_lags_are_multiples_with_their_true_length():
-    r = directional_hurst(rough((200, 200), seed=6), directions=[30.0], pixel_size=2.0)
+    r = directional_hurst(rough((200, 200), seed=6), directions=[30.0], pixel_size=2.0, mode="primitive")
     vectors, lengths = r.lag_vectors[0], r.lags[0]
     k = vectors[:, 0] // 5
     np.testing.assert_array_equal(vectors, k[:, None] * np.array([5, 3]))
@@ -220,7 +220,7 @@ def test_pixel_size_scales_lags_and_c_not_h():
 def test_non_square_pixels():
     f = rough((150, 100), seed=8)
     dem = xr.DataArray(f, dims=("y", "x"), coords={"y": np.arange(150) * 1.0, "x": np.arange(100) * 2.0})
-    r = directional_hurst(dem, directions=[0.0, 45.0, 90.0])
+    r = directional_hurst(dem, directions=[0.0, 45.0, 90.0], mode="primitive")
     assert r.pixel_size == (2.0, 1.0)
     assert tuple(r.lag_vectors[1][0]) == (1, 2)  # (2 m, 2 m): exactly 45 degrees
     np.testing.assert_allclose(r.lags[0], 2.0 * r.lag_vectors[0][:, 0])
@@ -456,3 +456,53 @@ def test_interpolation_biases_h_upward():
         interp.append(directional_hurst(dem, mode="interpolate").hurst.mean())
     assert abs(np.mean(lattice) - 0.2) < 0.015
     assert np.mean(interp) - np.mean(lattice) > 0.015
+
+
+# --- one lag window for every direction (lattice mode) --------------------------------------
+
+
+def test_every_direction_shares_one_lag_window():
+    """Lattice mode: per target length (4 per octave) every azimuth gets an integer vector within
+    a factor 2 ** (1/8) of it and within max(1 deg, 1 px / length) of its direction, so all
+    directions are fitted over the same lengths."""
+    r = directional_hurst(rough((1025, 1025), seed=16), directions=24)
+    counts = {len(l) for l in r.lags}
+    assert len(counts) == 1 and counts.pop() >= 14
+    lengths = np.array(r.lags)
+    ratio = lengths / np.exp(np.log(lengths).mean(axis=0))
+    assert np.all(np.abs(np.log2(ratio)) <= 2 * 0.125 + 1e-9)  # every pair within 1/4 octave
+    assert lengths.min() == 1.0 and lengths.max() >= 60
+    for az, vectors, l in zip(r.azimuth, r.lag_vectors, r.lags):
+        assert np.issubdtype(vectors.dtype, np.integer)
+        np.testing.assert_allclose(np.hypot(vectors[:, 0], vectors[:, 1]), l)
+        error = np.abs((np.degrees(np.arctan2(vectors[:, 1], vectors[:, 0])) - az + 180) % 360 - 180)
+        assert np.all(error <= np.maximum(1.0, np.degrees(1.0 / l)) + 1e-9)
+
+
+def test_plane_in_lattice_mode_matches_its_vectors():
+    """A plane f = a x + b y has E|df| = |a dx + b dy| exactly; with the direction of the lattice
+    vectors varying with the lag, H is the slope of log |a dx + b dy| on log |d| over them."""
+    rows, cols = 90, 100
+    y, x = np.mgrid[0:rows, 0:cols].astype(float)
+    a, b = 0.5, -0.2
+    r = directional_hurst(a * x + b * y, directions=12)
+    for k, v in enumerate(r.lag_vectors):
+        exact = np.abs(a * v[:, 0] + b * v[:, 1])
+        np.testing.assert_allclose(r.mean_abs[k], exact, rtol=1e-9)
+        slope = np.polyfit(np.log(np.hypot(v[:, 0], v[:, 1])), np.log(exact), 1)[0]
+        assert r.hurst[k] == pytest.approx(slope, abs=1e-9)
+
+
+def test_smooth_below_rough_above_is_isotropic():
+    """An isotropic field smooth below a few pixels and rough above (exact fBm H = 0.25 blurred by a
+    Gaussian of 2 px): one lag window for every direction keeps V small (measured 0.03-0.05 on
+    three fields), where multiples of one primitive vector per direction give 0.35-0.40 (the
+    off-axis directions start at 4-6 px, in the rough regime, the axes at 1 px, in the smooth one)."""
+    from scipy.ndimage import gaussian_filter
+
+    for seed in (20, 21):
+        dem = at.generate(at.FBS(0.25), 1025, seed=seed, method="stein", dtype="float64")
+        blurred = gaussian_filter(dem.values, 2.0, mode="nearest")
+        r = directional_hurst(blurred)
+        assert r.V < 0.15, r.V
+        assert directional_hurst(blurred, mode="primitive").V > 2 * r.V

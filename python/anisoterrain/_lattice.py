@@ -1,21 +1,28 @@
 """Lattice geometry of the directional estimator: which lag vectors measure an azimuth.
 
-In lattice mode an azimuth is measured along the shortest primitive integer vector of the pixel
-lattice whose world direction (non-square pixels included) is within a tolerance of it, and
-along integer multiples of that vector, each with its true length
-(docs/theory.md#estimator-lattice-geometry). In interpolate mode the lags lie exactly on the
-azimuth, at real pixel offsets. A plan lists, per azimuth, the lag vectors that fit in the DEM,
-their lengths and the lengths that do not fit.
+Lattice mode (:func:`plan_window`) gives every direction the same lag window: for each target
+length and azimuth, the integer vector nearest in direction among those whose world length
+(non-square pixels included) is within half a step of the target, kept where every azimuth has
+one within ``max(tolerance, degrees(p / length))`` of its direction. Primitive mode
+(:func:`plan_lattice`) measures an azimuth along the shortest primitive integer vector whose
+world direction is within a tolerance of it, and along integer multiples of that vector, each
+with its true length (docs/theory.md#estimator-lattice-geometry). In interpolate mode the lags
+lie exactly on the azimuth, at real pixel offsets. A plan lists, per azimuth, the lag vectors
+that fit in the DEM, their lengths and the lengths that do not fit.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["DEFAULT_ANGLE_TOLERANCE", "Plan", "angle_deg", "wrap", "lattice_direction", "plan_lattice", "plan_interpolate"]
+__all__ = [
+    "DEFAULT_ANGLE_TOLERANCE", "Plan", "angle_deg", "wrap", "lattice_direction", "near_vectors", "plan_window",
+    "plan_lattice", "plan_interpolate",
+]
 
 #: Largest angle, in degrees, between an azimuth and the lattice vector used for it.
 DEFAULT_ANGLE_TOLERANCE = 1.0
@@ -128,4 +135,131 @@ def plan_interpolate(half, transform, lags, shape):
         vectors = lags[:, None] * direction[None, :]
         fits = (np.ceil(np.abs(vectors[:, 0]) - 1e-9) < cols) & (np.ceil(np.abs(vectors[:, 1]) - 1e-9) < rows)
         plans.append(Plan(vectors[fits], lags[fits], lags[~fits]))
+    return plans
+
+
+@functools.lru_cache(maxsize=256)
+def _band(transform_key, lo, hi):
+    """Every integer vector (dx, dy), one per +-pair (dy > 0, or dy == 0 and dx > 0), whose world
+    length is in [lo, hi]; sorted by world direction modulo 180 degrees.
+
+    Returns (vectors (n, 2) int64, lengths (n,), directions (n,) in [0, 180))."""
+    t = np.array(transform_key, dtype=float).reshape(2, 2)
+    m = t.T @ t  # |T v|^2 = a dx^2 + 2 b dx dy + c dy^2
+    a, b, c = m[0, 0], m[0, 1], m[1, 1]
+    smin = float(np.linalg.svd(t, compute_uv=False).min())
+    reach = int(math.ceil(hi / smin)) + 1
+    dy = np.arange(0, reach + 1, dtype=np.float64)
+    lo2, hi2 = (lo * (1 - 1e-12)) ** 2, (hi * (1 + 1e-12)) ** 2
+    # For each dy the dx with a dx^2 + 2 b dy dx + c dy^2 <= hi2 form [centre - wo, centre + wo], and
+    # those with it < lo2 form [centre - wi, centre + wi]: the band is the two intervals between.
+    centre = -b * dy / a
+    disc = lambda r2: np.sqrt(np.maximum((r2 - (c - b * b / a) * dy * dy) / a, 0.0))
+    outer, inner = disc(hi2), disc(lo2)
+    inside = (c - b * b / a) * dy * dy < lo2
+    pieces = []
+    for left, right in (
+        (np.ceil(centre - outer), np.where(inside, np.ceil(centre - inner) - 1, np.floor(centre + outer))),
+        (np.where(inside, np.floor(centre + inner) + 1, np.inf), np.floor(centre + outer)),
+    ):
+        right = np.minimum(right, np.floor(centre + outer))
+        count = np.maximum(right - left + 1, 0).astype(np.int64)
+        count[~np.isfinite(left)] = 0
+        total = int(count.sum())
+        if total == 0:
+            continue
+        rows = np.repeat(dy.astype(np.int64), count)
+        offsets = np.repeat(np.cumsum(count) - count, count)
+        cols = np.repeat(np.where(count > 0, left, 0).astype(np.int64), count) + (np.arange(total) - offsets)
+        pieces.append(np.stack([cols, rows], axis=1))
+    points = np.concatenate(pieces) if pieces else np.zeros((0, 2), dtype=np.int64)
+    points = points[(points[:, 1] > 0) | (points[:, 0] > 0)]
+    world = points @ t.T
+    length = np.hypot(world[:, 0], world[:, 1])
+    keep = (length >= lo * (1 - 1e-12)) & (length <= hi * (1 + 1e-12))
+    points, world, length = points[keep], world[keep], length[keep]
+    direction = np.mod(angle_deg(world), 180.0)
+    direction = np.where(direction >= 180.0 - 1e-12, 0.0, direction)
+    order = np.lexsort((length, direction))
+    points, length, direction = points[order], length[order], direction[order]
+    # Vectors of one direction (multiples of one primitive vector) form a group, by length.
+    group = np.concatenate([[0], np.cumsum(np.diff(direction) > 1e-9)]) if len(direction) else np.zeros(0, int)
+    return points, length, direction, group
+
+
+def near_vectors(half, transform, target, half_width, tolerance):
+    """For each azimuth of ``half`` (degrees): the integer vector nearest in direction to it among
+    those whose world length is within a factor ``2 ** half_width`` of ``target``, pointing within
+    90 degrees of the azimuth; missing (length NaN) when that vector's direction is more than
+    ``max(tolerance, degrees(p / length))`` from the azimuth, ``p`` the smaller pixel size (the
+    lattice cannot resolve a direction finer than about 1/length radians).
+
+    Returns (vectors (K, 2) int64, lengths (K,), errors in degrees (K,))."""
+    transform = np.asarray(transform, dtype=float)
+    factor = 2.0**half_width
+    points, length, direction, group = _band(tuple(transform.ravel().tolist()), target / factor, target * factor)
+    half = np.asarray(half, dtype=float)
+    k = len(half)
+    vectors, lengths, errors = np.zeros((k, 2), dtype=np.int64), np.full(k, np.nan), np.full(k, np.nan)
+    if len(points) == 0:
+        return vectors, lengths, errors
+    theta = np.mod(half, 180.0)
+    right = np.searchsorted(direction, theta) % len(points)
+    left = (right - 1) % len(points)
+    err = lambda i: np.abs(wrap(direction[i] - theta, 180.0))
+    pick = np.where(
+        (err(left) < err(right)) | ((err(left) == err(right)) & (np.abs(np.log(length[left] / target))
+                                                               <= np.abs(np.log(length[right] / target)))),
+        left, right,
+    )
+    # Within the picked direction's group (same direction, sorted by length): the length nearest
+    # the target.
+    first = np.searchsorted(group, group[pick], side="left")
+    last = np.searchsorted(group, group[pick], side="right") - 1
+    key = group * (2.0 * length.max() + 1.0) + length
+    at = np.clip(np.searchsorted(key, group[pick] * (2.0 * length.max() + 1.0) + target), first, last)
+    below = np.clip(at - 1, first, last)
+    pick = np.where(np.abs(np.log(length[below] / target)) <= np.abs(np.log(length[at] / target)), below, at)
+    error = err(pick)
+    pixel = min(float(np.hypot(*transform[:, 0])), float(np.hypot(*transform[:, 1])))
+    ok = error <= np.maximum(tolerance, np.degrees(pixel / length[pick])) + 1e-9
+    v = points[pick]
+    world_angle = angle_deg(v @ transform.T)
+    flip = np.abs(wrap(world_angle - half, 360.0)) > 90
+    v = np.where(flip[:, None], -v, v)
+    vectors[ok], lengths[ok], errors[ok] = v[ok], length[pick][ok], error[ok]
+    return vectors, lengths, errors
+
+
+def plan_window(half, transform, targets, shape, tolerance, half_width):
+    """One physical lag window for every direction: per azimuth of ``half`` and per target length,
+    the integer vector of :func:`near_vectors`; a target is kept only where every direction has
+    such a vector and it fits in the DEM, so all directions share the same lengths (each within a
+    factor ``2 ** half_width``). Returns a list of :class:`Plan`, whose ``dropped`` holds the
+    targets whose vector does not fit in the DEM along that direction."""
+    rows, cols = shape
+    targets = np.asarray(targets, dtype=float)
+    transform = np.asarray(transform, dtype=float)
+    extent = float(np.hypot(*(transform @ np.array([cols - 1.0, rows - 1.0]))))
+    extent = max(extent, float(np.hypot(*(transform @ np.array([cols - 1.0, 1.0 - rows])))))
+    beyond = targets / 2.0**half_width > extent  # no vector of that length fits: not searched
+    nothing = (np.zeros((len(half), 2), dtype=np.int64), np.full(len(half), np.nan), None)
+    per_target = [nothing if far else near_vectors(half, transform, t, half_width, tolerance)
+                  for t, far in zip(targets, beyond)]
+    found = [
+        (np.array([p[0][i] for p in per_target]).reshape(-1, 2), np.array([p[1][i] for p in per_target]), None)
+        for i in range(len(half))
+    ]
+    keep = np.ones(len(targets), dtype=bool)
+    fits = []
+    for vectors, lengths, _ in found:
+        fit = (np.abs(vectors[:, 0]) < cols) & (np.abs(vectors[:, 1]) < rows)
+        fits.append(fit)
+        keep &= np.isfinite(lengths) & fit
+    plans = []
+    for (vectors, lengths, _), fit in zip(found, fits):
+        _, first = np.unique(vectors[keep], axis=0, return_index=True)
+        order = np.sort(first)  # a vector at the edge of two bands is used once
+        dropped = targets[(np.isfinite(lengths) & ~fit) | beyond]
+        plans.append(Plan(vectors[keep][order], lengths[keep][order], dropped))
     return plans

@@ -26,15 +26,24 @@ bare array without ``pixel_size``; ``lags`` given by the caller are in that same
 are the result's ``lags``, ``C`` and ``sigma``. A geographic DEM (coordinates in degrees) gets
 its pixel sizes in meters at its central latitude (WGS84 radii of curvature).
 
-``mode="lattice"`` (default) uses integer lag vectors only: for each azimuth the shortest
-primitive vector ``v`` of the pixel lattice whose direction, in metric coordinates (so
-non-square pixels are handled), is within ``angle_tolerance`` (1 degree) of the azimuth, and
-integer multiples ``k v`` of it, each with its true length ``k |v|`` (NOTES.md 2.7). No value is
-interpolated, but the smallest lag of an off-axis direction is ``|v|`` (5.83 pixels for 30
-degrees), not 1 pixel. ``mode="interpolate"`` puts every lag exactly on the azimuth and reads
-the far point by bilinear interpolation, which smooths the surface and biases H upward at
-lags of a few pixels (docs/analysis.md has measured numbers). theta and theta + 180 degrees
-are computed once for both: in lattice mode they are the same pairs, swapped, so the
+``mode="lattice"`` (default) uses integer lag vectors only and one physical lag window for every
+direction: target lengths log-spaced four per octave (the default: one pixel to 1/16 of the
+smaller side, at least 32 pixels); for each azimuth and target, the integer vector nearest in
+direction among those whose metric length is within a factor 2 ** (1/8) of the target (so
+non-square pixels are handled); a target is kept only if every azimuth has such a vector
+within ``max(angle_tolerance, degrees(p / length))`` of its direction (``p`` the smaller pixel
+size: the lattice cannot resolve a direction finer than about 1/length radians,
+docs/theory.md#estimator-lattice-geometry). Every direction is then fitted over the same
+lengths, with the same number of lags; the short lags of an off-axis direction use the nearest
+lattice direction, which the result records (``lag_vectors``, ``vector_azimuth`` of the first
+lag): a model's prediction from the vectors stays exact. ``mode="primitive"`` is the earlier
+estimator: integer multiples ``k v`` of the shortest primitive vector within ``angle_tolerance``
+of the azimuth, each with its true length; its off-axis directions start at ``|v|`` (5.83 pixels
+for 30 degrees), not at one pixel, so directions see different scales. ``mode="interpolate"``
+puts every lag exactly on the azimuth and reads the far point by bilinear interpolation, which
+smooths the surface and biases H upward at lags of a few pixels (docs/analysis.md has measured
+numbers). theta and theta + 180 degrees
+are computed once for both: with integer lags they are the same pairs, swapped, so the
 statistic is identical; in interpolate mode the far point of -d would be interpolated from
 other taps than that of +d, a statistically equivalent estimate, and theta's is reported
 for both.
@@ -48,7 +57,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from ._lattice import DEFAULT_ANGLE_TOLERANCE, Plan, angle_deg, lattice_direction, plan_interpolate, plan_lattice, wrap
+from ._lattice import (
+    DEFAULT_ANGLE_TOLERANCE,
+    Plan,
+    angle_deg,
+    lattice_direction,
+    plan_interpolate,
+    plan_lattice,
+    plan_window,
+    wrap,
+)
 from ._validate import check_choice, check_int, check_number
 from .grid import Grid, as_grid, meters_per_degree
 
@@ -62,22 +80,37 @@ __all__ = [
     "numpy_increment_sums",
     "meters_per_degree",
     "MODES",
+    "DETRENDS",
+    "ORDERS",
+    "verdict",
+    "detrended",
+    "numpy_increment_sums2",
     "DEFAULT_MAX_LAG_FRACTION",
     "DEFAULT_LAGS_PER_OCTAVE",
+    "WINDOW_LAGS_PER_OCTAVE",
     "DEFAULT_MIN_LONGEST_LAG",
     "DEFAULT_ANGLE_TOLERANCE",
 ]
 
-MODES = ("lattice", "interpolate")
+MODES = ("lattice", "interpolate", "primitive")
 
 #: The longest default lag as a fraction of the DEM's smaller side (see :func:`default_lags`).
 DEFAULT_MAX_LAG_FRACTION = 1 / 16
 #: ... but at least this many pixels (at most half the side).
 DEFAULT_MIN_LONGEST_LAG = 32
-#: Default lags per doubling of the lag (log-spaced, ratio 2 ** (1 / 2)).
+#: Default lags per doubling of the lag (log-spaced, ratio 2 ** (1 / 2)) in interpolate and primitive modes.
 DEFAULT_LAGS_PER_OCTAVE = 2
+#: Target lengths per doubling in lattice mode (ratio 2 ** (1 / 4)); each direction's vector for a
+#: target is within half a step of it (a factor 2 ** (1 / 8)).
+WINDOW_LAGS_PER_OCTAVE = 4
 #: Fewest distinct lags a fit needs (a slope and its standard error).
 MIN_LAGS = 3
+#: Fewest pairs of present points a lag needs (fewer make its mean absolute increment noise).
+MIN_PAIRS = 16
+#: Most azimuths one call measures.
+MAX_DIRECTIONS = 3600
+DETRENDS = ("none", "plane", "quadratic")
+ORDERS = (1, 2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,6 +154,11 @@ class DirectionalHurst:
         "lattice" or "interpolate".
     units : str
         "m" or "pixel": the unit of ``lags``, ``pixel_size``, ``C``'s unit lag.
+    order : int
+        1 for increments f(x + d) - f(x), 2 for f(x + 2d) - 2 f(x + d) + f(x) (``mean_abs`` holds
+        those; ``C`` is converted to the first-order E|df| at unit lag of an fBm with that H).
+    detrend : str
+        The trend removed before measuring ("none", "plane", "quadratic").
     """
 
     azimuth: np.ndarray
@@ -139,6 +177,8 @@ class DirectionalHurst:
     transform: np.ndarray
     mode: str
     units: str
+    order: int = 1
+    detrend: str = "none"
 
     @property
     def V(self) -> float:
@@ -147,7 +187,8 @@ class DirectionalHurst:
 
     @property
     def lag_window(self) -> tuple[float, float]:
-        """(shortest, longest) lag over all azimuths, in ``units``: report it with H (NOTES.md 2.4)."""
+        """(shortest, longest) lag over all azimuths, in ``units``: report it with H
+        (docs/theory.md#finite-scale-anisotropy)."""
         return float(min(l.min() for l in self.lags)), float(max(l.max() for l in self.lags))
 
     def world_lag_vectors(self) -> tuple:
@@ -178,6 +219,8 @@ class DirectionalHurst:
             "pixel_size": plain(self.pixel_size),
             "units": self.units,
             "mode": self.mode,
+            "order": self.order,
+            "detrend": self.detrend,
             "lag_window": plain(self.lag_window),
             "V": plain([self.V])[0],
         }
@@ -259,15 +302,18 @@ def _azimuths(directions):
     """``directions`` as azimuths in degrees: ``k * 360 / n`` for a count n, else the values."""
     if np.ndim(directions) == 0:
         try:
-            n = check_int("directions", directions, minimum=1)
+            n = check_int("directions", directions, minimum=1, maximum=MAX_DIRECTIONS)
         except ValueError:
             raise ValueError(
-                f"directions must be an integer >= 1 or a sequence of azimuths in degrees, got {directions!r}"
+                f"directions must be an integer from 1 to {MAX_DIRECTIONS} or a sequence of azimuths in degrees, "
+                f"got {directions!r}"
             ) from None
         return np.arange(n) * (360.0 / n)
     az = np.asarray(directions, dtype=float).ravel()
     if az.size == 0 or not np.all(np.isfinite(az)):
         raise ValueError(f"directions must hold at least one finite azimuth, got {directions!r}")
+    if az.size > MAX_DIRECTIONS:
+        raise ValueError(f"directions must hold at most {MAX_DIRECTIONS} azimuths, got {az.size}")
     return az
 
 
@@ -309,6 +355,57 @@ def numpy_increment_sums(values, lags):
     return np.array(sums), np.array(counts, dtype=np.uint64)
 
 
+def numpy_increment_sums2(values, lags):
+    """Second-order increments: per integer lag d = (dx, dy), the sum of
+    ``|f(r + 2 d) - 2 f(r + d) + f(r)|`` over the triples where all three are finite, and their
+    count. Blind to planes: a plane's second difference is zero."""
+    f = np.asarray(values, dtype=np.float64)
+    rows, cols = f.shape
+    sums, counts = [], []
+    for dx, dy in np.asarray(lags, dtype=np.int64):
+        r0, r1 = max(0, -2 * dy), rows - max(0, 2 * dy)
+        c0, c1 = max(0, -2 * dx), cols - max(0, 2 * dx)
+        if r1 <= r0 or c1 <= c0:
+            sums.append(0.0)
+            counts.append(0)
+            continue
+        a = f[r0:r1, c0:c1]
+        b = f[r0 + dy : r1 + dy, c0 + dx : c1 + dx]
+        c = f[r0 + 2 * dy : r1 + 2 * dy, c0 + 2 * dx : c1 + 2 * dx]
+        d = np.abs(c - 2.0 * b + a)
+        ok = np.isfinite(d)
+        sums.append(float(d[ok].sum()))
+        counts.append(int(np.count_nonzero(ok)))
+    return np.array(sums), np.array(counts, dtype=np.uint64)
+
+
+def detrended(grid: Grid, detrend: str) -> np.ndarray:
+    """The heights minus their least-squares plane (``"plane"``) or quadratic surface
+    (``"quadratic"``) in pixel coordinates, over the present points; ``"none"`` returns them as
+    they are. float64."""
+    check_choice("detrend", detrend, DETRENDS)
+    heights = grid.heights
+    if detrend == "none":
+        return heights
+    rows, cols = heights.shape
+    r = (np.arange(rows) - (rows - 1) / 2) / max(rows, 1)
+    c = (np.arange(cols) - (cols - 1) / 2) / max(cols, 1)
+    cc, rr = np.meshgrid(c, r)
+    terms = [np.ones_like(cc), cc, rr]
+    if detrend == "quadratic":
+        terms += [cc * cc, cc * rr, rr * rr]
+    ok = np.isfinite(heights)
+    design = np.stack([t[ok] for t in terms], axis=1)
+    coef, *_ = np.linalg.lstsq(design, heights[ok].astype(np.float64), rcond=None)
+    trend = sum(k * t for k, t in zip(coef, terms))
+    residual = heights.astype(np.float64) - trend
+    scale = float(np.max(np.abs(heights[ok]))) if ok.any() else 0.0
+    if np.nanmax(np.abs(residual)) <= 1e-9 * max(scale, 1e-300):
+        # The DEM is the trend itself, up to rounding: no relief is left.
+        residual = np.where(ok, 0.0, np.nan)
+    return residual
+
+
 def _half_turn(azimuth):
     """The distinct directions modulo 180 degrees and, per azimuth, the index of its own.
 
@@ -318,23 +415,31 @@ def _half_turn(azimuth):
     return np.unique(keys, return_inverse=True)
 
 
-def _plan(grid: Grid, half, lags, mode, tolerance) -> list[Plan]:
+def _plan(grid: Grid, half, lags, mode, tolerance, order=1) -> list[Plan]:
     """The lag vectors of every direction of ``half``, checked against the DEM's size.
 
     ``lags`` None takes :func:`default_lags` (which may be cut at the DEM's edge); lags given
     by the caller must all fit."""
     given = lags is not None
-    lengths = _check_lags(lags, grid.units) if given else default_lags(grid.shape, grid.pixel_size)
-    if mode == "lattice":
-        plans = plan_lattice(half, grid.transform, lengths, grid.shape, tolerance)
-    else:
-        plans = plan_interpolate(half, grid.transform, lengths, grid.shape)
     rows, cols = grid.shape
+    # A second-order increment spans 2 d: its vector must fit twice.
+    shape = grid.shape if order == 1 else ((rows - 1) // 2 + 1, (cols - 1) // 2 + 1)
+    if mode == "lattice":
+        per_octave = WINDOW_LAGS_PER_OCTAVE
+        lengths = _check_lags(lags, grid.units) if given else default_lags(grid.shape, grid.pixel_size, per_octave=per_octave)
+        plans = plan_window(half, grid.transform, lengths, shape, tolerance, 0.5 / per_octave)
+    else:
+        lengths = _check_lags(lags, grid.units) if given else default_lags(grid.shape, grid.pixel_size)
+        if mode == "primitive":
+            plans = plan_lattice(half, grid.transform, lengths, shape, tolerance)
+        else:
+            plans = plan_interpolate(half, grid.transform, lengths, shape)
+    span = "" if order == 1 else " (twice the lag, for second-order increments)"
     for theta, plan in zip(half, plans):
         if given and len(plan.dropped):
             raise ValueError(
                 f"lags {np.round(plan.dropped, 3).tolist()} {grid.units} do not fit in the {rows} x {cols} DEM along "
-                f"azimuth {theta:g} deg (a lag must span fewer than {cols} columns and {rows} rows)"
+                f"azimuth {theta:g} deg (a lag{span} must span fewer than {cols} columns and {rows} rows)"
             )
         if len(plan.vectors) < MIN_LAGS:
             raise ValueError(
@@ -345,13 +450,16 @@ def _plan(grid: Grid, half, lags, mode, tolerance) -> list[Plan]:
     return plans
 
 
-def _increment_means(grid: Grid, half, plans, mode, threads):
-    """Per direction: (E|df| at each lag, pair count at each lag), from the Rust kernel."""
+def _increment_means(grid: Grid, heights, half, plans, mode, order, threads):
+    """Per direction: (E|df| at each lag, pair count at each lag), from the Rust kernel (or
+    :func:`numpy_increment_sums2` for second-order increments)."""
     vectors = np.concatenate([p.vectors for p in plans])
-    if mode == "lattice":
-        sums, counts = _core.increment_sums(grid.heights, vectors.astype(np.int64), threads=threads)
+    if order == 2:
+        sums, counts = numpy_increment_sums2(heights, vectors)
+    elif mode != "interpolate":
+        sums, counts = _core.increment_sums(heights, vectors.astype(np.int64), threads=threads)
     else:
-        sums, counts = _core.increment_sums(grid.heights, vectors.astype(np.float64), interpolate=True, threads=threads)
+        sums, counts = _core.increment_sums(heights, vectors.astype(np.float64), interpolate=True, threads=threads)
     splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
     result = []
     for theta, plan, s, n in zip(half, plans, np.split(sums, splits), np.split(counts, splits)):
@@ -360,7 +468,19 @@ def _increment_means(grid: Grid, half, plans, mode, threads):
                 f"no pair of present points at lag(s) {np.round(plan.lengths[n == 0], 3).tolist()} {grid.units} "
                 f"along azimuth {theta:g} deg: too many missing values for these lags"
             )
+        if np.any(n < MIN_PAIRS):
+            raise ValueError(
+                f"too few pairs of present points at lag(s) {np.round(plan.lengths[n < MIN_PAIRS], 3).tolist()} "
+                f"{grid.units} along azimuth {theta:g} deg ({int(n.min())}; at least {MIN_PAIRS} needed): too many "
+                f"missing values for these lags"
+            )
         result.append((s / n, n))
+    if all(np.all(m == 0) for m, _ in result):
+        raise ValueError(
+            "dem has no relief: every increment at every lag and azimuth is zero ("
+            + ("a flat, constant or planar DEM: second-order increments do not see planes)" if order == 2
+               else "a flat or constant DEM)")
+        )
     return result
 
 
@@ -371,10 +491,15 @@ def _fit_directions(plans, means):
     ]
 
 
-def _assemble(grid: Grid, azimuth, half, inverse, plans, means, fits, mode) -> DirectionalHurst:
+def _assemble(grid: Grid, azimuth, half, inverse, plans, means, fits, mode, order=1,
+              detrend="none") -> DirectionalHurst:
     """Spread the per-direction results back to every azimuth (theta + 180 gets -v)."""
     slope, intercept, stderr, r2 = (np.array([fits[i][j] for i in inverse]) for j in range(4))
     C = np.exp(intercept)
+    if order == 2:
+        # E|f(x + 2d) - 2 f(x + d) + f(x)| = sqrt(4 - 2 ** (2H)) E|f(x + d) - f(x)| for fBm.
+        with np.errstate(invalid="ignore", divide="ignore"):
+            C = np.where(slope < 1, C / np.sqrt(np.maximum(4.0 - 2.0 ** (2 * slope), 0.0)), np.nan)
     flip = [abs(wrap(a - half[i], 360.0)) > 90 for a, i in zip(azimuth, inverse)]
     lag_vectors = tuple(-plans[i].vectors if f else plans[i].vectors.copy() for i, f in zip(inverse, flip))
     transform = grid.transform
@@ -396,6 +521,8 @@ def _assemble(grid: Grid, azimuth, half, inverse, plans, means, fits, mode) -> D
         transform=transform,
         mode=mode,
         units=grid.units,
+        order=order,
+        detrend=detrend,
     )
 
 
@@ -407,6 +534,8 @@ def directional_hurst(
     pixel_size=None,
     mode="lattice",
     angle_tolerance=DEFAULT_ANGLE_TOLERANCE,
+    detrend="none",
+    order=1,
     threads=None,
 ):
     r"""Hurst exponent H(theta) in each direction by the eq 6-9 estimator (Xia et al. 2009).
@@ -426,20 +555,31 @@ def directional_hurst(
         themselves in degrees.
     lags : sequence of float, optional
         Lag lengths in the DEM's unit (meters when a pixel size is known, else pixels); the
-        default is :func:`default_lags`. In lattice mode each is rounded to the nearest
-        multiple of the direction's lattice vector (at least one), so a direction may get fewer
-        distinct lags than given; at least 3 are needed.
+        default is :func:`default_lags` (four per octave in lattice mode, two otherwise). In
+        lattice mode they are target lengths: each direction gets the vector described in the
+        module docstring, and a target that some direction cannot match is left out; in
+        primitive mode each is rounded to the nearest multiple of the direction's primitive
+        vector (at least one), so a direction may get fewer distinct lags than given. At least
+        3 are needed.
     pixel_size : float or (float, float), optional
         Pixel size ``(dx, dy)`` in meters (see :func:`anisoterrain.grid.as_grid`).
-    mode : {"lattice", "interpolate"}
-        Integer lag vectors near each azimuth, or lags exactly on it by bilinear interpolation
-        (see the module docstring and docs/analysis.md).
+    mode : {"lattice", "interpolate", "primitive"}
+        Integer lag vectors near each azimuth with one lag window for all, lags exactly on it by
+        bilinear interpolation, or multiples of one primitive vector per azimuth (see the module
+        docstring and docs/analysis.md).
     angle_tolerance : float
-        Lattice mode: largest angle in degrees between an azimuth and its lattice vector.
+        Lattice mode: the floor of the direction tolerance ``max(angle_tolerance, degrees(p /
+        length))``. Primitive mode: largest angle in degrees between an azimuth and its vector.
         With 1 degree the vectors' own azimuths change the predicted H of the paper's CFBS
         models by at most 0.005 at the 24 paper azimuths (tests/test_analysis.py), while the
         vectors stay short (at most 5.83 pixels on square pixels; 0.5 degrees would need
         (11, 3), 11.4 pixels, for 15 degrees).
+    detrend : {"none", "plane", "quadratic"}
+        Subtract the least-squares plane or quadratic surface of the present points first.
+    order : {1, 2}
+        1: increments f(x + d) - f(x); 2: second-order increments f(x + 2d) - 2 f(x + d) + f(x),
+        blind to planes (for fBm their mean absolute value is ``sqrt(4 - 2 ** (2H))`` times the
+        first-order one, so the slope is the same H; computed in NumPy, slower).
     threads : int, optional
         Worker threads of the kernel (all cores by default); never changes the result.
 
@@ -451,8 +591,10 @@ def directional_hurst(
     ------
     ValueError
         A DEM that is not 2-D, has no finite height, or is too small for the lags (fewer than
-        3 distinct lags fit along some azimuth, or a lag has no valid pair); lags that are not
-        positive or do not fit in the DEM; an unknown mode.
+        3 distinct lags fit along some azimuth, or a lag has fewer than 16 valid pairs); a DEM
+        with no relief at all (every increment zero: flat or constant); lags that are not
+        positive or do not fit in the DEM; an unknown mode, detrend or order; more than 3600
+        directions.
 
     Examples
     --------
@@ -465,10 +607,16 @@ def directional_hurst(
     (True, 'm')
     """
     check_choice("mode", mode, MODES)
+    check_choice("detrend", detrend, DETRENDS)
+    check_choice("order", order, ORDERS)
+    if order == 2 and mode == "interpolate":
+        raise ValueError("order 2 needs integer lags: use mode='lattice' or 'primitive' with order=2")
     tolerance = check_number("angle_tolerance", angle_tolerance, 0.0, 90.0, lo_open=True, hi_open=True, unit=" degrees")
-    grid = as_grid(dem, pixel_size=pixel_size)
+    grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
     azimuth = _azimuths(directions)
     half, inverse = _half_turn(azimuth)
-    plans = _plan(grid, half, lags, mode, tolerance)
-    means = _increment_means(grid, half, plans, mode, threads)
-    return _assemble(grid, azimuth, half, inverse, plans, means, _fit_directions(plans, means), mode)
+    plans = _plan(grid, half, lags, mode, tolerance, order)
+    heights = detrended(grid, detrend)
+    means = _increment_means(grid, heights, half, plans, mode, order, threads)
+    fits = _fit_directions(plans, means)
+    return _assemble(grid, azimuth, half, inverse, plans, means, fits, mode, order, detrend)
