@@ -83,6 +83,8 @@ __all__ = [
     "DETRENDS",
     "ORDERS",
     "verdict",
+    "DominantDirection",
+    "dominant_direction",
     "detrended",
     "numpy_increment_sums2",
     "DEFAULT_MAX_LAG_FRACTION",
@@ -620,3 +622,124 @@ def directional_hurst(
     means = _increment_means(grid, heights, half, plans, mode, order, threads)
     fits = _fit_directions(plans, means)
     return _assemble(grid, azimuth, half, inverse, plans, means, fits, mode, order, detrend)
+
+
+def verdict(V, threshold=0.5) -> str:
+    """"anisotropic" when ``V > threshold``, "isotropic" when not, "undetermined" when V is NaN
+    (some direction has no H: no relief along it, or no fit).
+
+    >>> verdict(0.774), verdict(0.254), verdict(float("nan"))
+    ('anisotropic', 'isotropic', 'undetermined')
+    """
+    if not math.isfinite(float(V)):
+        return "undetermined"
+    return "anisotropic" if is_anisotropic(V, threshold) else "isotropic"
+
+
+@dataclass(frozen=True, eq=False)
+class DominantDirection:
+    """The orientation-free anisotropy of :func:`dominant_direction`.
+
+    Attributes
+    ----------
+    azimuth : float
+        Azimuth of the largest H, degrees in [0, 180) counter-clockwise from +x (world).
+    bearing : float
+        The same direction as a compass bearing in [0, 180), clockwise from north (y), for
+        north-up data: ``(90 - azimuth) mod 180``.
+    hurst_max, hurst_min : float
+        The largest and smallest H over the search.
+    azimuth_min : float
+        Azimuth of the smallest H.
+    V : float
+        ``(max H - min H) / mean H`` over the searched azimuths: the anisotropy index whatever
+        the terrain's orientation against a fixed set of azimuths.
+    search : DirectionalHurst
+        Every azimuth measured (the coarse grid and the refinements), sorted.
+    """
+
+    azimuth: float
+    bearing: float
+    hurst_max: float
+    hurst_min: float
+    azimuth_min: float
+    V: float
+    search: DirectionalHurst
+
+    def to_dict(self) -> dict:
+        def plain(v):
+            return None if not math.isfinite(float(v)) else float(v)
+
+        return {"azimuth_deg": plain(self.azimuth), "bearing_deg": plain(self.bearing),
+                "hurst_max": plain(self.hurst_max), "hurst_min": plain(self.hurst_min),
+                "azimuth_min_deg": plain(self.azimuth_min), "V": plain(self.V)}
+
+
+def dominant_direction(dem, *, step=1.0, refine=0.1, lags=None, pixel_size=None, detrend="none", order=1,
+                       angle_tolerance=DEFAULT_ANGLE_TOLERANCE, threads=None) -> DominantDirection:
+    """Search the azimuth of the extreme H finely: the dominant direction and V over it.
+
+    A fixed set of azimuths (the paper's 24, every 15 degrees) sees a narrow maximum of H only
+    when it falls on one of them: with the paper's normalisation a CFBS shows its larger H only
+    within about a degree of its smooth axis (docs/theory.md#finite-scale-anisotropy). This
+    measures H (lattice mode, one lag window for all, as :func:`directional_hurst`) every
+    ``step`` degrees over a half turn (theta and theta + 180 share the statistic), then every
+    ``refine`` degrees within one ``step`` of the largest and of the smallest H.
+
+    Parameters
+    ----------
+    dem, lags, pixel_size, detrend, order, angle_tolerance, threads
+        As for :func:`directional_hurst`.
+    step : float
+        Degrees between the azimuths of the first pass, in (0, 15].
+    refine : float
+        Degrees between the azimuths of the refinement, in (0, step].
+
+    Returns
+    -------
+    DominantDirection
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.CFBS(0.3, 0.8, azimuth=20.0), 257, seed=1, method="exact")
+    >>> d = dominant_direction(dem, step=2.0, refine=0.5)
+    >>> bool(abs(d.azimuth - 110.0) < 5), d.V > 0.5
+    (True, True)
+    """
+    step = check_number("step", step, 0.0, 15.0, lo_open=True, unit=" degrees")
+    refine = check_number("refine", refine, 0.0, step, lo_open=True, unit=" degrees")
+    grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
+    options = dict(lags=lags, angle_tolerance=angle_tolerance, detrend=detrend, order=order, threads=threads)
+    coarse = directional_hurst(grid, directions=np.arange(0.0, 180.0 - 1e-9, step), **options)
+    if not np.all(np.isfinite(coarse.hurst)):
+        first, second = coarse, None
+    else:
+        around = lambda a: np.mod(a + np.arange(-step + refine, step - 1e-9, refine), 180.0)
+        extra = np.concatenate([around(coarse.azimuth[np.argmax(coarse.hurst)]),
+                                around(coarse.azimuth[np.argmin(coarse.hurst)])])
+        first, second = coarse, directional_hurst(grid, directions=extra, **options)
+    az = first.azimuth if second is None else np.concatenate([first.azimuth, second.azimuth])
+    hurst = first.hurst if second is None else np.concatenate([first.hurst, second.hurst])
+    order_ = np.argsort(az, kind="stable")
+    if second is None:
+        search = first
+    else:
+        pick = lambda name: tuple(np.concatenate([getattr(first, name), getattr(second, name)], axis=0)[order_]) \
+            if isinstance(getattr(first, name), tuple) else None
+        joined = {}
+        for field in ("lags", "lag_vectors", "mean_abs", "pair_count"):
+            both = getattr(first, field) + getattr(second, field)
+            joined[field] = tuple(both[i] for i in order_)
+        for field in ("azimuth", "hurst", "C", "sigma", "D", "stderr", "r2", "vector_azimuth"):
+            joined[field] = np.concatenate([getattr(first, field), getattr(second, field)])[order_]
+        search = DirectionalHurst(**joined, pixel_size=first.pixel_size, transform=first.transform, mode=first.mode,
+                                  units=first.units, order=first.order, detrend=first.detrend)
+    if np.all(np.isfinite(hurst)):
+        V = anisotropy_index(hurst)
+        hi, lo = int(np.argmax(hurst)), int(np.argmin(hurst))
+        azimuth, azimuth_min, hmax, hmin = float(az[hi]), float(az[lo]), float(hurst[hi]), float(hurst[lo])
+    else:
+        V = azimuth = azimuth_min = hmax = hmin = math.nan
+    bearing = float(np.mod(90.0 - azimuth, 180.0)) if math.isfinite(azimuth) else math.nan
+    return DominantDirection(azimuth, bearing, hmax, hmin, azimuth_min, V, search)

@@ -22,7 +22,7 @@ from matplotlib.ticker import MaxNLocator
 from .analysis import DirectionalHurst
 from .grid import Grid, as_grid
 
-__all__ = ["heightmap", "polar_hurst", "polar_c", "loglog_fit"]
+__all__ = ["heightmap", "polar_hurst", "polar_c", "loglog_fit", "hurst_by_lag"]
 
 
 def _extent(grid: Grid):
@@ -308,4 +308,65 @@ def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
     ax.legend(fontsize="small")
     if title:
         ax.set_title(title)
+    return fig
+
+
+def hurst_by_lag(scale, azimuths=None, *, title=None, figsize=(11.0, 4.6)):
+    """H against lag for a few directions, and the polar H of each octave band.
+
+    Left: the local slope of log E|df| against log |d| per band (one point per band, at its
+    geometric centre, with its standard error) for up to four azimuths, and the direction-averaged
+    one-break fit when it is significant. Right: H(theta) of each band as a polar curve.
+
+    Parameters
+    ----------
+    scale : anisoterrain.scale.HurstByScale
+    azimuths : sequence of float, optional
+        Azimuths for the left panel (nearest measured; default 0, 45, 90, 135 degrees).
+    title : str, optional
+    figsize : (float, float)
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from .scale import HurstByScale
+
+    if not isinstance(scale, HurstByScale):
+        raise ValueError(f"scale must be a HurstByScale, got {type(scale).__name__}")
+    measured = np.mod(scale.azimuth, 360.0)
+    wanted = [0.0, 45.0, 90.0, 135.0] if azimuths is None else list(np.atleast_1d(np.asarray(azimuths, dtype=float)))
+    picks = []
+    for az in wanted:
+        k = int(np.argmin(np.abs((measured - az + 180.0) % 360.0 - 180.0)))
+        if k not in picks:
+            picks.append(k)
+    fig = Figure(figsize=figsize, layout="constrained")
+    ax = fig.add_subplot(1, 2, 1)
+    centers = scale.band_centers
+    for i, k in enumerate(picks):
+        ax.errorbar(centers, scale.band_hurst[k], yerr=scale.band_stderr[k], fmt="o-", color=f"C{i % 10}",
+                    markersize=4, capsize=2, label=f"{scale.azimuth[k]:g} deg")
+    b = scale.scale_break
+    if b.significant:
+        lo, hi = scale.band_edges[0], scale.band_edges[-1]
+        ax.hlines([b.hurst_below, b.hurst_above], [lo, b.lag], [b.lag, hi], colors="k", linestyles="--",
+                  label=f"break at {b.lag:.3g}: H {b.hurst_below:.2f} / {b.hurst_above:.2f}")
+    ax.set_xscale("log")
+    unit = "m" if scale.curve.units == "m" else "pixels"
+    ax.set_xlabel(f"lag |d| ({unit}), octave bands")
+    ax.set_ylabel("H in the band")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="small")
+    polar = fig.add_subplot(1, 2, 2, projection="polar")
+    theta = np.radians(np.append(scale.azimuth, scale.azimuth[0]))
+    for j in range(scale.band_hurst.shape[1]):
+        h = scale.band_hurst[:, j]
+        if np.any(np.isfinite(h)):
+            lo, hi = scale.band_edges[j], scale.band_edges[j + 1]
+            polar.plot(theta, np.append(h, h[0]), "-o", markersize=2, label=f"{lo:.3g}-{hi:.3g}")
+    polar.set_title("H per band of lag", fontsize="medium")
+    polar.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.05, 1.0))
+    if title:
+        fig.suptitle(title)
     return fig

@@ -240,10 +240,10 @@ def hurst_by_scale(dem, *, directions=12, lags=None, band_octaves=1.0, pixel_siz
     """
     from ._validate import check_number
     from .analysis import default_lags, directional_hurst
-    from .grid import as_grid
+    from .grid import Grid, as_grid
 
     width = check_number("band_octaves", band_octaves, 0.0, lo_open=True)
-    grid = as_grid(dem, pixel_size=pixel_size)
+    grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
     if lags is None:
         lags = default_lags(grid.shape, grid.pixel_size, fraction=SCALE_MAX_LAG_FRACTION, per_octave=4, floor=4)
     curve = directional_hurst(grid, directions=directions, lags=lags, detrend=detrend, order=order, threads=threads)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import click
+import numpy as np
 
 from .options import force_option
 
@@ -44,9 +45,11 @@ def _plot_format(path):
     return suffix
 
 
-def format_table(result, threshold):
-    """The report printed on stdout: one row per azimuth, then V and the verdict."""
-    from ..analysis import is_anisotropic
+def format_table(result, threshold, dominant=None, scale=None):
+    """The report printed on stdout: one row per azimuth, V over them, the dominant direction and
+    V over a fine search of azimuths, the verdict (on the fine search), then H by octave band of
+    lag and the one-break fit."""
+    from ..analysis import verdict
 
     unit = "m" if result.units == "m" else "px"
     lines = [f"{'azimuth':>8} {'H':>7} {'C':>11} {'D':>7} {'r^2':>7} {'lags':>4}"]
@@ -56,55 +59,99 @@ def format_table(result, threshold):
             f"{len(result.lags[k]):4d}"
         )
     lo, hi = result.lag_window
-    verdict = "anisotropic" if is_anisotropic(result.V, threshold) else "isotropic"
-    lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode); C is E|df| at a lag of 1 {unit}")
-    lines.append(f"V = {result.V:.3f} (threshold {threshold:g}): {verdict}")
+    extra = "" if result.order == 1 and result.detrend == "none" else (
+        f", detrend {result.detrend}, increments of order {result.order}")
+    lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is E|df| at a lag of 1 {unit}")
+    if dominant is None:
+        lines.append(f"V = {result.V:.3f} (threshold {threshold:g}): {verdict(result.V, threshold)}")
+    else:
+        lines.append(f"V = {result.V:.3f} over the {len(result.azimuth)} azimuths above")
+        lines.append(
+            f"dominant direction (largest H): azimuth {dominant.azimuth:.1f} deg, bearing {dominant.bearing:.1f} deg "
+            f"(clockwise from north, north-up data); H {dominant.hurst_min:.3f} to {dominant.hurst_max:.3f} over "
+            f"{len(dominant.search.azimuth)} azimuths"
+        )
+        lines.append(f"V = {dominant.V:.3f} over the fine search (threshold {threshold:g}): "
+                     f"{verdict(dominant.V, threshold)}")
+    if scale is not None:
+        lines.append(f"H by octave band of lag ({len(scale.azimuth)} azimuths):")
+        lines.append(f"{'band (' + unit + ')':>22} {'mean H':>7} {'min H':>7} {'max H':>7} {'V':>7}")
+        for j, v in enumerate(scale.band_V):
+            h = scale.band_hurst[:, j]
+            lines.append(f"{scale.band_edges[j]:10.4g} - {scale.band_edges[j + 1]:<9.4g} {np.nanmean(h):7.3f} "
+                         f"{np.nanmin(h):7.3f} {np.nanmax(h):7.3f} {v:7.3f}")
+        b = scale.scale_break
+        if np.isfinite(b.lag):
+            lines.append(
+                f"scale break at {b.lag:.4g} {unit}: H {b.hurst_below:.3f} below, {b.hurst_above:.3f} above "
+                f"(one line: {b.hurst_single:.3f}; F test p = {b.p_value:.2g}): "
+                f"{'significant' if b.significant else 'not significant'}"
+            )
+        else:
+            lines.append("scale break: too few lags to fit one")
     return "\n".join(lines)
 
 
 @click.command()
 @click.argument("dem", type=click.Path(exists=True, dir_okay=True))
-@click.option("--directions", type=click.IntRange(min=1), default=24, show_default=True,
-              help="Number of azimuths k * 360 / N.")
+@click.option("--directions", type=click.IntRange(min=1, max=3600), default=24, show_default=True,
+              help="Number of azimuths k * 360 / N (at most 3600).")
 @click.option("--lags", default=None,
               help="Lag lengths 'L1,L2,...' or 'MIN:MAX:N' (log-spaced), in meters for a DEM with a pixel size, "
                    "in pixels otherwise. Default: 1 pixel to 1/16 of the smaller side (at least 32 pixels).")
-@click.option("--mode", type=click.Choice(["lattice", "interpolate"]), default="lattice", show_default=True,
-              help="Integer lag vectors near each azimuth, or lags exactly on it by bilinear interpolation.")
+@click.option("--mode", type=click.Choice(["lattice", "interpolate", "primitive"]), default="lattice",
+              show_default=True,
+              help="Integer lag vectors near each azimuth over one lag window for all, lags exactly on it by bilinear "
+                   "interpolation, or multiples of one primitive vector per azimuth.")
+@click.option("--detrend", type=click.Choice(["none", "plane", "quadratic"]), default="none", show_default=True,
+              help="Subtract the least-squares plane or quadratic surface first.")
+@click.option("--order", type=click.Choice(["1", "2"]), default="1", show_default=True,
+              help="Increment order: 2 uses f(x+2d) - 2f(x+d) + f(x), blind to planes.")
+@click.option("--search/--no-search", default=True, show_default=True,
+              help="Search the azimuth of the largest H finely (lattice mode) and judge on V over that search.")
+@click.option("--scales/--no-scales", default=True, show_default=True,
+              help="Print H by octave band of lag and the one-break fit.")
 @click.option("--threshold", type=click.FloatRange(min=0), default=0.5, show_default=True,
               help="Anisotropic when V > THRESHOLD (the paper's T).")
 @click.option("--pixel-size", type=click.FloatRange(min=0, min_open=True), default=None,
               help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
               help="Write the polar plot of H (PNG, PDF, SVG, ... by extension).")
+@click.option("--scale-plot", "scale_plot_path", type=click.Path(dir_okay=False), default=None,
+              help="Write H against lag for four directions and the polar H per band (by extension).")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None,
               help="Write the results as JSON.")
 @force_option
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
-def analyze(dem, directions, lags, mode, threshold, pixel_size, plot_path, json_path, force, threads):
+def analyze(dem, directions, lags, mode, detrend, order, search, scales, threshold, pixel_size, plot_path,
+            scale_plot_path, json_path, force, threads):
     """Measure the fractal exponent H in every direction of DEM (eq 6-9) and its anisotropy
     index V (eq 18) of Xia et al. (2009).
 
     DEM is any format anisoterrain reads (.tif with nodata, .npy, 16-bit .png with its sidecar,
     .nc, .zarr, ...). Azimuths are counter-clockwise from the x (east) axis in the DEM's world
-    coordinates. Prints one row per azimuth (H, C, D = 3 - H, r^2 of the log-log fit), V and
-    the verdict.
+    coordinates. Prints one row per azimuth (H, C, D = 3 - H, r^2 of the log-log fit), V over
+    them, the dominant direction and V over a fine search of azimuths (the verdict is on that
+    one, whatever the terrain's orientation), H by octave band of lag and the one-break fit.
 
     \b
     Examples:
       anisoterrain analyze dem3.tif
       anisoterrain analyze dem3.tif --plot polar.png --json dem3.json
       anisoterrain analyze dem.npy --pixel-size 2 --lags 2:128:12 --mode interpolate
+      anisoterrain analyze dem3.tif --detrend plane --scale-plot scales.png
     """
     import json
     from pathlib import Path
 
-    from ..analysis import directional_hurst, is_anisotropic
+    from ..analysis import directional_hurst, dominant_direction, verdict
+    from ..grid import as_grid
+    from ..scale import hurst_by_scale
     from ..io._atomic import atomic_outputs, check_writable
 
     lag_list = parse_lags(lags)
     outputs = {}
-    for hint, path in (("--plot", plot_path), ("--json", json_path)):
+    for hint, path in (("--plot", plot_path), ("--scale-plot", scale_plot_path), ("--json", json_path)):
         if path is not None:
             path = Path(path)
             try:
@@ -112,19 +159,32 @@ def analyze(dem, directions, lags, mode, threshold, pixel_size, plot_path, json_
             except (FileExistsError, FileNotFoundError) as err:
                 raise click.BadParameter(str(err), param_hint=hint) from None
             outputs[hint] = path
-    if plot_path is not None and json_path is not None and outputs["--plot"].resolve() == outputs["--json"].resolve():
-        raise click.BadParameter("--plot and --json name the same file", param_hint="--json")
+    resolved = [p.resolve() for p in outputs.values()]
+    if len(set(resolved)) < len(resolved):
+        raise click.BadParameter("--plot, --scale-plot and --json must name different files", param_hint="--json")
     plot_format = _plot_format(outputs["--plot"]) if "--plot" in outputs else None
+    scale_format = _plot_format(outputs["--scale-plot"]) if "--scale-plot" in outputs else None
+    if scale_plot_path is not None and not scales:
+        raise click.BadParameter("needs the scale analysis (drop --no-scales)", param_hint="--scale-plot")
 
-    result = directional_hurst(dem, directions=directions, lags=lag_list, pixel_size=pixel_size, mode=mode,
-                               threads=threads)
-    click.echo(format_table(result, threshold))
+    order = int(order)
+    grid = as_grid(dem, pixel_size=pixel_size)
+    options = dict(pixel_size=pixel_size, detrend=detrend, order=order, threads=threads)
+    result = directional_hurst(grid, directions=directions, lags=lag_list, mode=mode, **options)
+    dominant = dominant_direction(grid, lags=lag_list, **options) if search else None
+    scale = hurst_by_scale(grid, directions=12, **options) if scales else None
+    click.echo(format_table(result, threshold, dominant, scale))
+    judged = result.V if dominant is None else dominant.V
 
     # Render everything first, then commit the outputs together: both land or neither.
     writers = {}
     if "--json" in outputs:
-        record = {"dem": str(dem), **result.to_dict(), "threshold": threshold,
-                  "anisotropic": bool(is_anisotropic(result.V, threshold))}
+        record = {"dem": str(dem), **result.to_dict(), "threshold": threshold, "verdict": verdict(judged, threshold),
+                  "anisotropic": verdict(judged, threshold) == "anisotropic"}
+        if dominant is not None:
+            record["dominant_direction"] = dominant.to_dict()
+        if scale is not None:
+            record["scales"] = scale.to_dict()
         text = json.dumps(record, indent=1, allow_nan=False) + "\n"
         writers[outputs["--json"]] = lambda tmp: tmp.write_text(text)
     if plot_format is not None:
@@ -132,6 +192,11 @@ def analyze(dem, directions, lags, mode, threshold, pixel_size, plot_path, json_
 
         fig = polar_hurst(result, title=f"{Path(dem).name}: V = {result.V:.3f}")
         writers[outputs["--plot"]] = lambda tmp: fig.savefig(tmp, format=plot_format, dpi=120)
+    if scale_format is not None:
+        from ..plot import hurst_by_lag
+
+        scale_fig = hurst_by_lag(scale, title=f"{Path(dem).name}: H by scale")
+        writers[outputs["--scale-plot"]] = lambda tmp: scale_fig.savefig(tmp, format=scale_format, dpi=120)
     if writers:
         with atomic_outputs(list(writers), force=force) as temps:
             for write, tmp in zip(writers.values(), temps):
