@@ -29,7 +29,7 @@ def tif(tmp_path_factory):
 
 def test_table_json_and_plot(tif, tmp_path, capsys):
     out_json, out_png = tmp_path / "r.json", tmp_path / "polar.png"
-    assert run(["analyze", tif, "--json", out_json, "--plot", out_png]) == 0
+    assert run(["analyze", tif, "--json", out_json, "--plot", out_png, "--no-search", "--no-scales"]) == 0
     stdout = capsys.readouterr().out.splitlines()
     assert stdout[0].split() == ["azimuth", "H", "C", "D", "r^2", "lags"]
     expect = directional_hurst(tif)
