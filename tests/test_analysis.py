@@ -506,3 +506,69 @@ def test_smooth_below_rough_above_is_isotropic():
         r = directional_hurst(blurred)
         assert r.V < 0.15, r.V
         assert directional_hurst(blurred, mode="primitive").V > 2 * r.V
+
+
+# --- degenerate input, trends, orientation --------------------------------------------------
+
+
+def test_degenerate_inputs_name_their_cause():
+    with pytest.raises(ValueError, match="no relief"):
+        directional_hurst(np.full((64, 64), 5.0))
+    half = np.full((64, 64), 5.0)
+    half[:, 32:] = np.nan
+    with pytest.raises(ValueError, match="no relief"):
+        directional_hurst(half)
+    with pytest.raises(ValueError, match="from 1 to 3600"):
+        directional_hurst(rough((64, 64), seed=1), directions=3601)
+    with pytest.raises(ValueError, match="at most 3600"):
+        directional_hurst(rough((64, 64), seed=1), directions=np.linspace(0, 90, 3601))
+    sparse = np.full((60, 60), np.nan)
+    sparse[::3, ::3] = rough((20, 20), seed=2)
+    with pytest.raises(ValueError, match="too few pairs"):
+        directional_hurst(sparse[:12, :12], directions=[0.0], lags=[3, 6, 9], mode="primitive")
+    # Relief along x only: H is NaN at 90 deg, so V is NaN and the verdict "undetermined".
+    ramp = np.broadcast_to(rough((1, 64), seed=3), (64, 64)).copy()
+    r = directional_hurst(ramp, directions=4)
+    assert math.isnan(r.hurst[1]) and math.isnan(r.V) and an.verdict(r.V) == "undetermined"
+    assert an.verdict(0.6) == "anisotropic" and an.verdict(0.2) == "isotropic"
+
+
+@pytest.mark.parametrize("option", [{"detrend": "plane"}, {"order": 2}])
+def test_fbm_plus_a_steep_plane(option):
+    """Exact fBm H 0.5 plus a plane 50x steeper than its 1-pixel increments: the plain estimator sees
+    the plane (H near 1 along it); detrending or second-order increments give the fBm's H within
+    0.02 (the 24-mean; its field-to-field sd is 0.016 at 1025^2, here the same field as without
+    the plane)."""
+    dem = at.generate(at.FBS(0.5), 513, seed=5, method="stein", dtype="float64")
+    f = dem.values
+    y, x = np.mgrid[0 : f.shape[0], 0 : f.shape[1]]
+    step = np.mean(np.abs(np.diff(f, axis=1)))
+    tilted = f + 50 * step * (0.8 * x + 0.6 * y)
+    base = directional_hurst(f).hurst.mean()
+    assert directional_hurst(tilted).hurst.mean() > base + 0.2
+    measured = directional_hurst(tilted, **option).hurst.mean()
+    assert abs(measured - 0.5) < 0.05 and abs(measured - base) < 0.02, (measured, base)
+
+
+def test_order_2_sums_match_a_direct_count():
+    f = rough((40, 50), seed=6, holes=0.05)
+    sums, counts = an.numpy_increment_sums2(f, [(1, 0), (2, -3)])
+    d = f[6:, 4:] - 2 * f[3:-3, 2:-2] + f[:-6, :-4]  # (2, -3): rows r+2dy etc., shifted to start at 0
+    d = f[:-6, 4:] - 2 * f[3:-3, 2:-2] + f[6:, :-4]
+    assert counts[1] == np.count_nonzero(np.isfinite(d)) and sums[1] == pytest.approx(np.nansum(np.abs(d)))
+
+
+def test_rotated_cfbs_gets_one_verdict():
+    """The same exact CFBS (Hx 0.3, Hy 0.8) turned through 0-90 degrees in steps of 7.5 degrees at
+    513^2: V over the 24 paper azimuths falls to 0.27 where the smooth axis lies between them
+    (measured 0.27-1.37), while V over the fine search stays above 0.69 at every angle: one verdict,
+    "anisotropic". The dominant direction is reported as an azimuth and as a bearing."""
+    verdicts, v24 = set(), []
+    for a in np.arange(0.0, 90.1, 7.5):
+        dem = at.generate(at.CFBS(0.3, 0.8, azimuth=float(a)), 513, seed=1, method="exact")
+        d = an.dominant_direction(dem)
+        verdicts.add(an.verdict(d.V))
+        v24.append(directional_hurst(dem).V)
+        assert 0 <= d.azimuth < 180 and d.bearing == pytest.approx((90 - d.azimuth) % 180)
+    assert verdicts == {"anisotropic"}
+    assert min(v24) < 0.5  # the fixed azimuths alone would have called some of them isotropic

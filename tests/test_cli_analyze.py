@@ -154,3 +154,36 @@ def test_failed_plot_leaves_no_json(tmp_path, monkeypatch):
         main(["analyze", str(dem), "--json", str(tmp_path / "a.json"), "--plot", str(tmp_path / "a.png")])
     assert done.value.code == 2
     assert not (tmp_path / "a.json").exists() and not (tmp_path / "a.png").exists()
+
+
+def test_default_report_has_the_fine_search_bands_and_break(tif, tmp_path, capsys):
+    from anisoterrain.analysis import dominant_direction, verdict
+
+    out_json, scales = tmp_path / "r.json", tmp_path / "scales.png"
+    assert run(["analyze", tif, "--json", out_json, "--scale-plot", scales]) == 0
+    out = capsys.readouterr().out
+    d = dominant_direction(tif)
+    assert f"V = {d.V:.3f} over the fine search (threshold 0.5): {verdict(d.V)}" in out
+    assert f"azimuth {d.azimuth:.1f} deg, bearing {d.bearing:.1f} deg" in out
+    assert "H by octave band of lag" in out and "scale break" in out
+    record = json.loads(out_json.read_text())
+    assert record["verdict"] == verdict(d.V) and record["dominant_direction"]["V"] == pytest.approx(d.V)
+    assert "band_hurst" in record["scales"]
+    assert scales.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: np.full((64, 64), 3.0), "no relief"),
+    (lambda: np.where(np.arange(64)[None, :] < 40, 3.0, np.nan) * np.ones((64, 1)), "no relief"),
+])
+def test_degenerate_dems_are_one_line_errors(tmp_path, capsys, make, message):
+    path = tmp_path / "flat.npy"
+    np.save(path, make())
+    assert run(["analyze", path]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err
+
+
+def test_directions_are_bounded(tif, capsys):
+    assert run(["analyze", tif, "--directions", "1000000"]) == 2
+    assert "3600" in capsys.readouterr().err
