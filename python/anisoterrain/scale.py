@@ -5,7 +5,7 @@ long ones, so one slope over the whole lag window (:func:`anisoterrain.analysis.
 averages different regimes (docs/theory.md#local-hurst-exponent,
 docs/theory.md#finite-scale-anisotropy). :func:`hurst_by_scale` measures the log-log curve
 ``log E|f(x + d) - f(x)|`` against ``log |d|`` per direction over a long window (one pixel to a
-quarter of the DEM's smaller side, four lags per octave, the same lattice window for every
+eighth of the DEM's smaller side, four lags per octave, the same lattice window for every
 direction), then
 
 - fits H(theta) in each octave band of lag (the least-squares slope over the lags in the band),
@@ -35,8 +35,66 @@ __all__ = ["HurstByScale", "ScaleBreak", "hurst_by_scale", "fit_break", "MIN_BRE
 MIN_BREAK_CHANGE = 0.1
 #: Largest p-value of the F test of a significant break.
 BREAK_P_VALUE = 0.01
-#: The longest default lag of :func:`hurst_by_scale` as a fraction of the DEM's smaller side.
-SCALE_MAX_LAG_FRACTION = 1 / 4
+#: The longest default lag of :func:`hurst_by_scale` as a fraction of the DEM's smaller side (longer lags
+#: bend every curve down: on exact fBm at 1025^2 the band 128-256 px reads H 0.1 low).
+SCALE_MAX_LAG_FRACTION = 1 / 8
+#: Default lags per octave of :func:`hurst_by_scale` (a one-octave band then holds 5).
+SCALE_LAGS_PER_OCTAVE = 4
+#: Long lags are measured on the DEM decimated by a power of two m (every m-th row and column,
+#: exact increments of the vectors that are multiples of m) while the lag is at least
+#: ``DECIMATE_LAG`` decimated pixels and the decimated DEM keeps at least ``DECIMATE_MIN_SIDE`` points
+#: per side: pairs that far apart are strongly correlated, so the m^2 fewer pairs cost little
+#: precision, and the cost of a 8193^2 DEM drops from all pairs at all lags.
+DECIMATE_LAG = 32
+DECIMATE_MIN_SIDE = 1024
+
+
+def _decimated(grid, m):
+    import dataclasses
+
+    if m == 1:
+        return grid
+    return dataclasses.replace(
+        grid, heights=np.ascontiguousarray(grid.heights[::m, ::m]), x=grid.x[::m].copy(), y=grid.y[::m].copy(),
+        pixel_size=(grid.pixel_size[0] * m, grid.pixel_size[1] * m),
+    )
+
+
+def _curve(grid, directions, lags, detrend, order, threads):
+    """The per-azimuth log-log curve over ``lags`` (lattice mode), long lags on decimated grids."""
+    from . import analysis as an
+    from ._lattice import Plan
+
+    an.check_choice("detrend", detrend, an.DETRENDS)
+    an.check_choice("order", order, an.ORDERS)
+    azimuth = an._azimuths(directions)
+    half, inverse = an._half_turn(azimuth)
+    targets = an._check_lags(lags, grid.units)
+    pixel = min(grid.pixel_size)
+    top = 1
+    while min(grid.shape) // (2 * top) >= DECIMATE_MIN_SIDE:
+        top *= 2
+    factor = np.ones(len(targets), dtype=np.int64)
+    for k, t in enumerate(targets):
+        while factor[k] < top and t / pixel >= DECIMATE_LAG * 2 * factor[k]:
+            factor[k] *= 2
+    parts = []
+    for m in np.unique(factor):
+        g = _decimated(grid, int(m))
+        plans = an._plan(g, half, targets[factor == m], "lattice", an.DEFAULT_ANGLE_TOLERANCE, order, min_lags=0)
+        heights = an.detrended(g, detrend)
+        parts.append((int(m), plans, an._increment_means(g, heights, half, plans, "lattice", order, threads)))
+    plans, means = [], []
+    for i in range(len(half)):
+        plans.append(Plan(np.concatenate([m * p[i].vectors for m, p, _ in parts]),
+                          np.concatenate([p[i].lengths for _, p, _ in parts]),
+                          np.concatenate([p[i].dropped for _, p, _ in parts])))
+        means.append((np.concatenate([e[i][0] for _, _, e in parts]), np.concatenate([e[i][1] for _, _, e in parts])))
+        if len(plans[-1].vectors) < an.MIN_LAGS:
+            raise ValueError(f"dem of shape {grid.shape} is too small for the lags: azimuth {half[i]:g} deg has "
+                             f"{len(plans[-1].vectors)} lag(s), the fit needs at least {an.MIN_LAGS}")
+    fits = an._fit_directions(plans, means)
+    return an._assemble(grid, azimuth, half, inverse, plans, means, fits, "lattice", order, detrend)
 
 
 @dataclass(frozen=True)
@@ -214,8 +272,10 @@ def hurst_by_scale(dem, *, directions=12, lags=None, band_octaves=1.0, pixel_siz
         Number of azimuths ``k * 360 / n`` or the azimuths (degrees).
     lags : sequence of float, optional
         Target lag lengths (DEM units); default: log-spaced, four per octave, from one pixel to a
-        quarter of the DEM's smaller side. Every direction gets its lattice vector nearest in
-        direction within a factor 2 ** (1/8) of each target (lattice mode).
+        eighth of the DEM's smaller side. Every direction gets its lattice vector nearest in
+        direction within a factor 2 ** (1/8) of each target (lattice mode). On DEMs of 2048 points
+        a side or more, lags of 64 pixels and more are measured on the DEM decimated by a power
+        of two (see :data:`DECIMATE_LAG`); ``curve.lag_vectors`` are in pixels of the DEM itself.
     band_octaves : float
         Width of each band in octaves (bands start at the shortest lag).
     pixel_size, detrend, order, threads
@@ -236,17 +296,18 @@ def hurst_by_scale(dem, *, directions=12, lags=None, band_octaves=1.0, pixel_siz
     >>> dem = at.generate(at.FBS(0.5), 257, seed=1, method="stein")
     >>> r = hurst_by_scale(dem, directions=4)
     >>> r.band_hurst.shape, bool(r.scale_break.significant)
-    ((4, 6), False)
+    ((4, 5), False)
     """
     from ._validate import check_number
-    from .analysis import default_lags, directional_hurst
+    from .analysis import default_lags
     from .grid import Grid, as_grid
 
     width = check_number("band_octaves", band_octaves, 0.0, lo_open=True)
     grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
     if lags is None:
-        lags = default_lags(grid.shape, grid.pixel_size, fraction=SCALE_MAX_LAG_FRACTION, per_octave=4, floor=4)
-    curve = directional_hurst(grid, directions=directions, lags=lags, detrend=detrend, order=order, threads=threads)
+        lags = default_lags(grid.shape, grid.pixel_size, fraction=SCALE_MAX_LAG_FRACTION,
+                            per_octave=SCALE_LAGS_PER_OCTAVE, floor=4)
+    curve = _curve(grid, directions, lags, detrend, order, threads)
     shortest, longest = curve.lag_window
     count = max(1, int(math.floor(math.log2(longest / shortest) / width + 1e-6)))
     edges = shortest * 2.0 ** (width * np.arange(count + 1))
