@@ -92,3 +92,12 @@ def test_result_shapes_and_json():
     json.dumps(r.to_dict(), allow_nan=False)
     with pytest.raises(ValueError, match="band_octaves"):
         hurst_by_scale(np.zeros((10, 10)), band_octaves=0)
+
+
+def test_docstring_examples():
+    import doctest
+
+    import anisoterrain.scale as module
+
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
