@@ -515,7 +515,7 @@ def test_degenerate_inputs_name_their_cause():
     with pytest.raises(ValueError, match="no relief"):
         directional_hurst(np.full((64, 64), 5.0))
     half = np.full((64, 64), 5.0)
-    half[:, 32:] = np.nan
+    half[:, 40:] = np.nan
     with pytest.raises(ValueError, match="no relief"):
         directional_hurst(half)
     with pytest.raises(ValueError, match="from 1 to 3600"):

@@ -67,7 +67,8 @@ def test_as_grid_reads_the_same_geometry_from_every_input(inputs):
 
 def test_directional_hurst_agrees_on_spacing_and_orientation(inputs):
     sources, _ = inputs
-    results = {name: directional_hurst(source, directions=[0.0, 45.0, 90.0, 135.0]) for name, source in sources.items()}
+    results = {name: directional_hurst(source, directions=[0.0, 45.0, 90.0, 135.0], mode="primitive")
+               for name, source in sources.items()}
     reference = results["dataarray"]
     # Lags along x step by dx = 2 m, along y by dy = 3 m.
     np.testing.assert_allclose(np.diff(reference.lags[0])[:1], [DX])

@@ -462,12 +462,6 @@ def _increment_means(grid: Grid, heights, half, plans, mode, order, threads):
         sums, counts = _core.increment_sums(heights, vectors.astype(np.int64), threads=threads)
     else:
         sums, counts = _core.increment_sums(heights, vectors.astype(np.float64), interpolate=True, threads=threads)
-    if np.all(sums[counts > 0] == 0):
-        raise ValueError(
-            "dem has no relief: every increment at every lag and azimuth is zero ("
-            + ("a flat, constant or planar DEM: second-order increments do not see planes)" if order == 2
-               else "a flat or constant DEM)")
-        )
     splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
     result = []
     for theta, plan, s, n in zip(half, plans, np.split(sums, splits), np.split(counts, splits)):
@@ -483,6 +477,12 @@ def _increment_means(grid: Grid, heights, half, plans, mode, order, threads):
                 f"missing values for these lags"
             )
         result.append((s / n, n))
+    if np.all(sums[counts > 0] == 0):
+        raise ValueError(
+            "dem has no relief: every increment at every lag and azimuth is zero ("
+            + ("a flat, constant or planar DEM: second-order increments do not see planes)" if order == 2
+               else "a flat or constant DEM)")
+        )
     return result
 
 
