@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import click
-import numpy as np
 
 from .options import force_option
 
@@ -49,6 +48,8 @@ def format_table(result, threshold, dominant=None, scale=None):
     """The report printed on stdout: one row per azimuth, V over them, the dominant direction and
     V over a fine search of azimuths, the verdict (on the fine search), then H by octave band of
     lag and the one-break fit."""
+    import numpy as np
+
     from ..analysis import verdict
 
     unit = "m" if result.units == "m" else "px"
