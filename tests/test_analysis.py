@@ -141,7 +141,7 @@ def test_default_lags():
 # --- exact answers -------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("mode", an.MODES)
+@pytest.mark.parametrize("mode", ["primitive", "interpolate"])
 def test_plane_has_h_one_and_c_its_gradient(mode):
     """f = a x + b y: E|f(x + d) - f(x)| = |a dx + b dy| = ell |a cos t + b sin t|, exactly H = 1."""
     rows, cols = 90, 100
@@ -165,7 +165,7 @@ def test_world_azimuths_of_a_north_up_dem():
     y = 1000.0 - np.arange(rows) * 2.0  # north-up: y decreasing with the row
     heights = np.broadcast_to(3.0 * x, (rows, cols)).copy()
     dem = xr.DataArray(heights, dims=("y", "x"), coords={"y": y, "x": x})
-    r = directional_hurst(dem, directions=[0.0, 90.0, 60.0])
+    r = directional_hurst(dem, directions=[0.0, 90.0, 60.0], mode="primitive")
     assert r.units == "m" and r.pixel_size == (2.0, 2.0)
     assert r.hurst[0] == pytest.approx(1.0) and r.C[0] == pytest.approx(3.0)
     assert math.isnan(r.hurst[1]) and np.all(r.mean_abs[1] == 0)
@@ -194,7 +194,7 @@ def test_theta_and_theta_plus_180_share_the_statistic():
 
 
 def test_lattice_lags_are_multiples_with_their_true_length():
-    r = directional_hurst(rough((200, 200), seed=6), directions=[30.0], pixel_size=2.0)
+    r = directional_hurst(rough((200, 200), seed=6), directions=[30.0], pixel_size=2.0, mode="primitive")
     vectors, lengths = r.lag_vectors[0], r.lags[0]
     k = vectors[:, 0] // 5
     np.testing.assert_array_equal(vectors, k[:, None] * np.array([5, 3]))
@@ -220,7 +220,7 @@ def test_pixel_size_scales_lags_and_c_not_h():
 def test_non_square_pixels():
     f = rough((150, 100), seed=8)
     dem = xr.DataArray(f, dims=("y", "x"), coords={"y": np.arange(150) * 1.0, "x": np.arange(100) * 2.0})
-    r = directional_hurst(dem, directions=[0.0, 45.0, 90.0])
+    r = directional_hurst(dem, directions=[0.0, 45.0, 90.0], mode="primitive")
     assert r.pixel_size == (2.0, 1.0)
     assert tuple(r.lag_vectors[1][0]) == (1, 2)  # (2 m, 2 m): exactly 45 degrees
     np.testing.assert_allclose(r.lags[0], 2.0 * r.lag_vectors[0][:, 0])
@@ -456,3 +456,119 @@ def test_interpolation_biases_h_upward():
         interp.append(directional_hurst(dem, mode="interpolate").hurst.mean())
     assert abs(np.mean(lattice) - 0.2) < 0.015
     assert np.mean(interp) - np.mean(lattice) > 0.015
+
+
+# --- one lag window for every direction (lattice mode) --------------------------------------
+
+
+def test_every_direction_shares_one_lag_window():
+    """Lattice mode: per target length (4 per octave) every azimuth gets an integer vector within
+    a factor 2 ** (1/8) of it and within max(1 deg, 1 px / length) of its direction, so all
+    directions are fitted over the same lengths."""
+    r = directional_hurst(rough((1025, 1025), seed=16), directions=24)
+    counts = {len(l) for l in r.lags}
+    assert len(counts) == 1 and counts.pop() >= 14
+    lengths = np.array(r.lags)
+    ratio = lengths / np.exp(np.log(lengths).mean(axis=0))
+    assert np.all(np.abs(np.log2(ratio)) <= 2 * 0.125 + 1e-9)  # every pair within 1/4 octave
+    assert lengths.min() == 1.0 and lengths.max() >= 60
+    for az, vectors, l in zip(r.azimuth, r.lag_vectors, r.lags):
+        assert np.issubdtype(vectors.dtype, np.integer)
+        np.testing.assert_allclose(np.hypot(vectors[:, 0], vectors[:, 1]), l)
+        error = np.abs((np.degrees(np.arctan2(vectors[:, 1], vectors[:, 0])) - az + 180) % 360 - 180)
+        assert np.all(error <= np.maximum(1.0, np.degrees(1.0 / l)) + 1e-9)
+
+
+def test_plane_in_lattice_mode_matches_its_vectors():
+    """A plane f = a x + b y has E|df| = |a dx + b dy| exactly; with the direction of the lattice
+    vectors varying with the lag, H is the slope of log |a dx + b dy| on log |d| over them."""
+    rows, cols = 90, 100
+    y, x = np.mgrid[0:rows, 0:cols].astype(float)
+    a, b = 0.5, -0.2
+    r = directional_hurst(a * x + b * y, directions=12)
+    for k, v in enumerate(r.lag_vectors):
+        exact = np.abs(a * v[:, 0] + b * v[:, 1])
+        np.testing.assert_allclose(r.mean_abs[k], exact, rtol=1e-9)
+        slope = np.polyfit(np.log(np.hypot(v[:, 0], v[:, 1])), np.log(exact), 1)[0]
+        assert r.hurst[k] == pytest.approx(slope, abs=1e-9)
+
+
+def test_smooth_below_rough_above_is_isotropic():
+    """An isotropic field smooth below a few pixels and rough above (exact fBm H = 0.25 blurred by a
+    Gaussian of 2 px): one lag window for every direction keeps V small (measured 0.03-0.05 on
+    three fields), where multiples of one primitive vector per direction give 0.35-0.40 (the
+    off-axis directions start at 4-6 px, in the rough regime, the axes at 1 px, in the smooth one)."""
+    from scipy.ndimage import gaussian_filter
+
+    for seed in (20, 21):
+        dem = at.generate(at.FBS(0.25), 1025, seed=seed, method="stein", dtype="float64")
+        blurred = gaussian_filter(dem.values, 2.0, mode="nearest")
+        r = directional_hurst(blurred)
+        assert r.V < 0.15, r.V
+        assert directional_hurst(blurred, mode="primitive").V > 2 * r.V
+
+
+# --- degenerate input, trends, orientation --------------------------------------------------
+
+
+def test_degenerate_inputs_name_their_cause():
+    with pytest.raises(ValueError, match="no relief"):
+        directional_hurst(np.full((64, 64), 5.0))
+    half = np.full((64, 64), 5.0)
+    half[:, 40:] = np.nan
+    with pytest.raises(ValueError, match="no relief"):
+        directional_hurst(half)
+    with pytest.raises(ValueError, match="from 1 to 3600"):
+        directional_hurst(rough((64, 64), seed=1), directions=3601)
+    with pytest.raises(ValueError, match="at most 3600"):
+        directional_hurst(rough((64, 64), seed=1), directions=np.linspace(0, 90, 3601))
+    sparse = np.full((60, 60), np.nan)
+    sparse[::3, ::3] = rough((20, 20), seed=2)
+    with pytest.raises(ValueError, match="too few pairs"):
+        directional_hurst(sparse[:12, :12], directions=[0.0], lags=[3, 6, 9], mode="primitive")
+    # Relief along x only: H is NaN at 90 deg, so V is NaN and the verdict "undetermined".
+    ramp = np.broadcast_to(rough((1, 64), seed=3), (64, 64)).copy()
+    r = directional_hurst(ramp, directions=4)
+    assert math.isnan(r.hurst[1]) and math.isnan(r.V) and an.verdict(r.V) == "undetermined"
+    assert an.verdict(0.6) == "anisotropic" and an.verdict(0.2) == "isotropic"
+
+
+@pytest.mark.parametrize("option", [{"detrend": "plane"}, {"order": 2}])
+def test_fbm_plus_a_steep_plane(option):
+    """Exact fBm H 0.5 plus a plane 50x steeper than its 1-pixel increments: the plain estimator sees
+    the plane (H near 1 along it); detrending or second-order increments give the fBm's H within
+    0.02 (the 24-mean; its field-to-field sd is 0.016 at 1025^2, here the same field as without
+    the plane)."""
+    dem = at.generate(at.FBS(0.5), 513, seed=5, method="stein", dtype="float64")
+    f = dem.values
+    y, x = np.mgrid[0 : f.shape[0], 0 : f.shape[1]]
+    step = np.mean(np.abs(np.diff(f, axis=1)))
+    tilted = f + 50 * step * (0.8 * x + 0.6 * y)
+    base = directional_hurst(f).hurst.mean()
+    assert directional_hurst(tilted).hurst.mean() > base + 0.2
+    measured = directional_hurst(tilted, **option).hurst.mean()
+    assert abs(measured - 0.5) < 0.05 and abs(measured - base) < 0.02, (measured, base)
+
+
+def test_order_2_sums_match_a_direct_count():
+    f = rough((40, 50), seed=6, holes=0.05)
+    sums, counts = an.numpy_increment_sums2(f, [(1, 0), (2, -3)])
+    d = f[6:, 4:] - 2 * f[3:-3, 2:-2] + f[:-6, :-4]  # (2, -3): rows r+2dy etc., shifted to start at 0
+    d = f[:-6, 4:] - 2 * f[3:-3, 2:-2] + f[6:, :-4]
+    assert counts[1] == np.count_nonzero(np.isfinite(d)) and sums[1] == pytest.approx(np.nansum(np.abs(d)))
+
+
+def test_rotated_cfbs_gets_one_verdict():
+    """The same exact CFBS (Hx 0.3, Hy 0.8) turned through 0-90 degrees in steps of 7.5 degrees at
+    513^2: V over the 24 paper azimuths falls to 0.27 where the smooth axis lies between them
+    (measured 0.27-1.37), while V over the fine search stays above 0.69 at every angle: one verdict,
+    "anisotropic". The dominant direction is reported as an azimuth and as a bearing."""
+    verdicts, v24 = set(), []
+    for a in np.arange(0.0, 90.1, 7.5):
+        dem = at.generate(at.CFBS(0.3, 0.8, azimuth=float(a)), 513, seed=1, method="exact")
+        d = an.dominant_direction(dem)
+        verdicts.add(an.verdict(d.V))
+        v24.append(directional_hurst(dem).V)
+        assert 0 <= d.azimuth < 180 and d.bearing == pytest.approx((90 - d.azimuth) % 180)
+    assert verdicts == {"anisotropic"}
+    assert min(v24) < 0.5  # the fixed azimuths alone would have called some of them isotropic
