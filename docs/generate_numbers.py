@@ -159,7 +159,7 @@ def exact_cost():
 
 
 def analysis_accuracy():
-    """docs/analysis.md, lattice versus interpolate: the two tables of ``bench_analyze.py --accuracy``."""
+    """docs/analysis.md, lattice, primitive and interpolate modes: the two tables of ``bench_analyze.py --accuracy``."""
     import numpy as np
 
     import anisoterrain as at
@@ -170,7 +170,7 @@ def analysis_accuracy():
     biases = {}
     for hurst in (0.2, 0.35, 0.5, 0.7, 0.8):
         fields = [at.generate(at.FBS(hurst), 513, seed=s, method="stein") for s in range(seeds)]
-        for mode in ("lattice", "interpolate"):
+        for mode in ("lattice", "primitive", "interpolate"):
             h = np.array([directional_hurst(f, mode=mode).hurst for f in fields])
             biases[(hurst, mode)] = h.mean() - hurst
             fbm.append(f"| {hurst:.2f} | {mode} | {h.mean() - hurst:+.3f} | {h.std(axis=1).mean():.3f} | "
@@ -180,7 +180,7 @@ def analysis_accuracy():
     for model in (at.CFBS(0.3, 0.6), at.CFBS(0.4, 0.8), at.CFBS(0.3, 0.7, p=0.3)):
         fields = [at.generate(model, 513, seed=s, method="exact") for s in range(seeds)]
         reference = fields[0].attrs["reference_length_m"] / fields[0].attrs["pixel_size"]
-        for mode in ("lattice", "interpolate"):
+        for mode in ("lattice", "primitive", "interpolate"):
             errors, hursts = [], []
             for f in fields:
                 r = directional_hurst(f, mode=mode)
@@ -196,6 +196,7 @@ def analysis_accuracy():
         "fbm_table": "\n" + "\n".join(fbm) + "\n",
         "cfbs_table": "\n" + "\n".join(cfbs) + "\n",
         "lattice_bias_range": f"{min(lattice):+.3f} to {max(lattice):+.3f}",
+        "lattice_bias_max": f"{max(abs(b) for b in lattice):.3f}",
         "lattice_bias_08": f"{biases[(0.8, 'lattice')]:+.3f}",
     }
 
