@@ -1,15 +1,19 @@
 """Generation speed and memory against baselines run in the same process.
 
-For each size: anisoterrain FBS (each net) and CFBS; a plain vectorized NumPy MPD of the same
-triangle-net algorithm; a scipy.fft spectral synthesis of fBm of the same size; and the
-time to fill a float32 array of that size (the memory-bandwidth limit). Peak memory of each
-anisoterrain generation is measured in a fresh subprocess, as peak RSS growth over the
-output array's size.
+For each size: anisoterrain FBS (each net) and CFBS (azimuth 0 and rotated); a plain
+vectorized NumPy MPD of the same triangle-net algorithm; a scipy.fft spectral synthesis of fBm
+of the same size; and the time of a fresh ``np.full`` of the output's shape and dtype, which
+pays the same fresh pages that every new output must (NumPy asks the kernel for transparent
+huge pages, so this is what a user's new array costs). Peak memory of each anisoterrain
+generation is measured in a fresh subprocess, as peak RSS growth over the output array's size.
 
-Goals at 8193^2 on a 2-core machine: FBS within 6x the fill time, CFBS within 3x; at least
-20x faster than the NumPy MPD and 10x faster than the scipy.fft synthesis; peak memory at
-most 1.3x the output. Two fill times are shown: into warm pages (the allocator's reuse) and
-into fresh pages (what a new output costs); "x fill" is against the fresh-page fill.
+"x full" is against the fresh ``np.full`` (the honest baseline). Two more fills are shown
+for reference: into an anonymous mmap without huge pages ("x mmap", small-page faults) and into
+warm pages (the allocator's reuse, no faults at all). Every time is the best of ``--repeat``.
+
+Goals at 8193^2 on a 2-core machine: FBS (every net) within 3x the fresh np.full, CFBS within
+2x at azimuth 0 and 3x rotated; at least 15x faster than the NumPy MPD; peak memory at most
+1.1x the output.
 
     python benchmarks/bench_generate.py [--sizes 2049 4097 8193] [--repeat 3]
 """
@@ -37,16 +41,19 @@ def best_time(fn, repeat):
     return best
 
 
-def fill(n):
-    """Fill a float32 array (best of several runs: the allocator reuses warm pages)."""
-    a = np.empty((n, n), dtype=np.float32)
+def fresh_full(n, dtype=np.float32):
+    """A fresh ``np.full`` of the output's shape and dtype: the fresh pages a new output pays."""
+    return np.full((n, n), 1.0, dtype=dtype)
+
+
+def warm_fill(a):
+    """Fill an existing array again: warm pages, no page faults."""
     a.fill(1.0)
-    return a
 
 
-def cold_fill(n):
-    """Fill a float32 array in fresh pages, as a new output must: an anonymous mmap, so the
-    first write of each page faults, like the generator's first write to its output."""
+def mmap_fill(n):
+    """Fill a float32 array in an anonymous mmap: fresh small pages (no transparent huge pages
+    are asked for), so the first write of each 4 KiB page faults."""
     import mmap
 
     buf = mmap.mmap(-1, n * n * 4)
@@ -97,8 +104,8 @@ def status(key):
         if line.startswith(key):
             return int(line.split()[1]) * 1024
 n, kind = int(sys.argv[1]), sys.argv[2]
-model = at.CFBS(0.3, 0.6) if kind == "cfbs" else at.FBS(0.7)
-net = "triangle" if kind == "cfbs" else kind
+model = {"cfbs": at.CFBS(0.3, 0.6), "cfbs30": at.CFBS(0.3, 0.6, azimuth=30.0)}.get(kind, at.FBS(0.7))
+net = "triangle" if kind.startswith("cfbs") else kind
 at.generate(model, 9, seed=0, net=net)  # load everything before the baseline
 open("/proc/self/clear_refs", "w").write("5")
 base = status("VmRSS:")
@@ -112,31 +119,48 @@ def peak_ratio(n, kind):
     return float(out.stdout.strip())
 
 
+CASES = [
+    ("FBS triangle", lambda: at.FBS(0.7), "triangle", 3.0),
+    ("FBS quad", lambda: at.FBS(0.7), "quad", 3.0),
+    ("FBS diamond-square", lambda: at.FBS(0.7), "diamond-square", 3.0),
+    ("CFBS azimuth 0", lambda: at.CFBS(0.3, 0.6), "cfbs", 2.0),
+    ("CFBS azimuth 30", lambda: at.CFBS(0.3, 0.6, azimuth=30.0), "cfbs30", 3.0),
+]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[2049, 4097, 8193])
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
-    kinds = ["triangle", "quad", "diamond-square", "cfbs"]
-    header = f"{'size':>6} {'case':>18} {'seconds':>8} {'x fill':>7} {'x warm':>7} {'NumPy MPD/x':>11} {'FFT/x':>7} {'peak/out':>8}"
+    header = (
+        f"{'size':>6} {'case':>19} {'seconds':>8} {'x full':>7} {'goal':>10} {'x mmap':>7} {'x warm':>7}"
+        f" {'NumPy MPD/x':>11} {'FFT/x':>7} {'peak/out':>8}"
+    )
     print(header)
     print("-" * len(header))
     for n in args.sizes:
-        t_warm = best_time(lambda: fill(n), args.repeat)
-        t_fill = best_time(lambda: cold_fill(n), args.repeat)
+        t_full = best_time(lambda: fresh_full(n), args.repeat)
+        t_mmap = best_time(lambda: mmap_fill(n), args.repeat)
+        warm = fresh_full(n)
+        t_warm = best_time(lambda: warm_fill(warm), args.repeat)
+        del warm
         t_numpy = best_time(lambda: numpy_triangle_mpd(n, 0.7, 1), 1)
         t_fft = best_time(lambda: spectral_fbm(n, 0.7, 1), 1)
-        print(f"{n:>6} {'fill (warm pages)':>18} {t_warm:8.3f}")
-        print(f"{n:>6} {'fill (fresh pages)':>18} {t_fill:8.3f}")
-        print(f"{n:>6} {'NumPy MPD':>18} {t_numpy:8.3f} {t_numpy / t_fill:7.1f} {t_numpy / t_warm:7.1f}")
-        print(f"{n:>6} {'scipy.fft fBm':>18} {t_fft:8.3f} {t_fft / t_fill:7.1f} {t_fft / t_warm:7.1f}")
-        for kind in kinds:
-            model = at.CFBS(0.3, 0.6) if kind == "cfbs" else at.FBS(0.7)
-            net = "triangle" if kind == "cfbs" else kind
+        print(f"{n:>6} {'fresh np.full':>19} {t_full:8.3f}")
+        print(f"{n:>6} {'fill (fresh mmap)':>19} {t_mmap:8.3f}")
+        print(f"{n:>6} {'fill (warm pages)':>19} {t_warm:8.3f}")
+        print(f"{n:>6} {'NumPy MPD':>19} {t_numpy:8.3f} {t_numpy / t_full:7.1f}")
+        print(f"{n:>6} {'scipy.fft fBm':>19} {t_fft:8.3f} {t_fft / t_full:7.1f}")
+        for label, make, kind, goal in CASES:
+            model = make()
+            net = "triangle" if kind.startswith("cfbs") else kind
             t = best_time(lambda: at.generate(model, n, seed=1, net=net), args.repeat)
-            label = "CFBS" if kind == "cfbs" else f"FBS {kind}"
+            ratio = t / t_full
+            verdict = f"<{goal:.0f}x {'met' if ratio <= goal else 'MISSED'}"
             print(
-                f"{n:>6} {label:>18} {t:8.3f} {t / t_fill:7.2f} {t / t_warm:7.1f} {t_numpy / t:11.1f} {t_fft / t:7.1f} {peak_ratio(n, kind):8.2f}"
+                f"{n:>6} {label:>19} {t:8.3f} {ratio:7.2f} {verdict:>10} {t / t_mmap:7.2f} {t / t_warm:7.1f}"
+                f" {t_numpy / t:11.1f} {t_fft / t:7.1f} {peak_ratio(n, kind):8.2f}"
             )
         sys.stdout.flush()
 

@@ -141,7 +141,11 @@ impl Combination {
             }
         }
         let (p, q) = (self.p, 1.0 - self.p);
-        let mut out = vec![T::default(); window.len()];
+        let mut out = crate::buffer::zeroed(window.len());
+        if self.sin == 0.0 || self.cos == 0.0 {
+            self.compose_axis_aligned(window, bx, by, &mut out);
+            return Ok(out);
+        }
         out.par_chunks_mut(window.cols)
             .enumerate()
             .for_each(|(r, row)| {
@@ -152,6 +156,46 @@ impl Combination {
                 }
             });
         Ok(out)
+    }
+}
+
+impl Combination {
+    /// `compose` at an azimuth that is a multiple of 90 degrees: u depends on the column
+    /// alone and w on the row alone (or the other way round at 90 and 270 degrees), so each
+    /// term is computed once per column or row and every pixel is one addition, written once
+    /// row by row. The terms are the same f64 operations as the general path's (the zero
+    /// product `y sin` or `x cos` can only flip the sign of a zero), so the bits are the same.
+    fn compose_axis_aligned<T: Height>(&self, window: Region, bx: Axis, by: Axis, out: &mut [T]) {
+        let (p, q) = (self.p, 1.0 - self.p);
+        let (row0, col0) = (window.row0, window.col0);
+        let cols_u = self.sin == 0.0;
+        // per column: p Bx(u) (u along the columns) or q By(w) (w along the columns)
+        let by_col: Vec<f64> = (0..window.cols as i64)
+            .map(|c| {
+                let (u, w) = self.uw(row0, col0 + c);
+                if cols_u {
+                    p * interpolate(bx, u)
+                } else {
+                    q * interpolate(by, w)
+                }
+            })
+            .collect();
+        out.par_chunks_mut(window.cols)
+            .enumerate()
+            .for_each(|(r, row)| {
+                let (u, w) = self.uw(row0 + r as i64, col0);
+                if cols_u {
+                    let by_row = q * interpolate(by, w);
+                    for (value, &a) in row.iter_mut().zip(&by_col) {
+                        *value = T::from_f64(a + by_row);
+                    }
+                } else {
+                    let by_row = p * interpolate(bx, u);
+                    for (value, &b) in row.iter_mut().zip(&by_col) {
+                        *value = T::from_f64(by_row + b);
+                    }
+                }
+            });
     }
 }
 
@@ -239,6 +283,37 @@ mod tests {
             for col in 0..11 {
                 let (x, y) = ((col as i64 - 6) as f64, (r as i64 - 4) as f64);
                 assert!((out[r * 11 + col] - (x * c + y * s)).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn quarter_turns_match_the_per_pixel_formula_bit_for_bit() {
+        for azimuth in [0.0, 90.0, 180.0, 270.0, -90.0] {
+            for delta in [1.0, 0.37] {
+                let comb = Combination::new(0.3, azimuth, delta).unwrap();
+                let w = Region::new(-7, 5, 13, 17).unwrap();
+                let (su, sw) = comb.spans(w).unwrap();
+                let bx: Vec<f64> = (0..su.count).map(|k| (k as f64 * 0.7).sin() * 3.1).collect();
+                let by: Vec<f64> = (0..sw.count).map(|k| (k as f64 * 1.3).cos() * 0.9).collect();
+                let (ax, ay) = (
+                    Axis {
+                        start: su.start,
+                        values: &bx,
+                    },
+                    Axis {
+                        start: sw.start,
+                        values: &by,
+                    },
+                );
+                let out: Vec<f32> = comb.compose(w, ax, ay).unwrap();
+                for r in 0..w.rows {
+                    for c in 0..w.cols {
+                        let (u, v) = comb.uw(w.row0 + r as i64, w.col0 + c as i64);
+                        let expect = 0.3 * interpolate(ax, u) + 0.7 * interpolate(ay, v);
+                        assert_eq!(out[r * w.cols + c].to_bits(), (expect as f32).to_bits());
+                    }
+                }
             }
         }
     }

@@ -6,12 +6,14 @@
 //! | [`region`]  | rectangles of lattice nodes                                         |
 //! | [`mpd2d`]   | 2D random midpoint displacement: triangle, quad, diamond-square nets |
 //! | [`mpd1d`]   | 1D random midpoint displacement (the CFBS's two processes)          |
+//! | [`buffer`]  | output buffers backed by transparent huge pages                     |
 //! | [`compose`] | the CFBS surface p Bx(u) + (1 - p) By(w) from its processes         |
 //! | [`estimate`]| directional sums of absolute increments (the eq 6-9 estimator's kernel) |
 //! | [`threads`] | running a call on a given number of threads                         |
 //!
 //! There is no global state: every function takes its seed and parameters explicitly.
 
+pub mod buffer;
 pub mod compose;
 pub mod error;
 pub mod estimate;

@@ -245,7 +245,7 @@ impl<'a, T: Height> Refiner<'a, T> {
 
     fn refine(&self) -> Vec<T> {
         let region = self.fine_region;
-        let mut fine = vec![T::default(); region.len()];
+        let mut fine = crate::buffer::zeroed(region.len());
         fine.par_chunks_mut(BAND_ROWS * region.cols)
             .enumerate()
             .for_each(|(band, chunk)| {
