@@ -8,6 +8,7 @@ mod errors;
 mod estimate;
 mod generate;
 mod random;
+mod sar;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -19,5 +20,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random::normals, m)?)?;
     m.add_function(wrap_pyfunction!(random::power, m)?)?;
     m.add_function(wrap_pyfunction!(estimate::increment_sums, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_node_geometry, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_column_masks, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_oblique_masks, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_accumulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_sample_cells, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_speckle_factors, m)?)?;
     Ok(())
 }

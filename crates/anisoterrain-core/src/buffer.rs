@@ -40,7 +40,11 @@ pub fn advise_huge_pages<T>(values: &[T]) {
             // SAFETY: [first, last) lies inside the allocation behind `values`; MADV_HUGEPAGE
             // neither reads, writes nor unmaps memory, it only sets a flag on the mapping.
             unsafe {
-                libc::madvise(first as *mut libc::c_void, last - first, libc::MADV_HUGEPAGE);
+                libc::madvise(
+                    first as *mut libc::c_void,
+                    last - first,
+                    libc::MADV_HUGEPAGE,
+                );
             }
         }
     }

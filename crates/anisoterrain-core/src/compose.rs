@@ -294,8 +294,12 @@ mod tests {
                 let comb = Combination::new(0.3, azimuth, delta).unwrap();
                 let w = Region::new(-7, 5, 13, 17).unwrap();
                 let (su, sw) = comb.spans(w).unwrap();
-                let bx: Vec<f64> = (0..su.count).map(|k| (k as f64 * 0.7).sin() * 3.1).collect();
-                let by: Vec<f64> = (0..sw.count).map(|k| (k as f64 * 1.3).cos() * 0.9).collect();
+                let bx: Vec<f64> = (0..su.count)
+                    .map(|k| (k as f64 * 0.7).sin() * 3.1)
+                    .collect();
+                let by: Vec<f64> = (0..sw.count)
+                    .map(|k| (k as f64 * 1.3).cos() * 0.9)
+                    .collect();
                 let (ax, ay) = (
                     Axis {
                         start: su.start,

@@ -9,6 +9,7 @@
 //! | [`buffer`]  | output buffers backed by transparent huge pages                     |
 //! | [`compose`] | the CFBS surface p Bx(u) + (1 - p) By(w) from its processes         |
 //! | [`estimate`]| directional sums of absolute increments (the eq 6-9 estimator's kernel) |
+//! | [`sar`]     | SAR kernels: node geometry, layover/shadow scans, facet accumulation |
 //! | [`threads`] | running a call on a given number of threads                         |
 //!
 //! There is no global state: every function takes its seed and parameters explicitly.
@@ -22,6 +23,7 @@ pub mod mpd1d;
 pub mod mpd2d;
 pub mod region;
 pub mod rng;
+pub mod sar;
 pub mod threads;
 
 pub use error::{CoreError, Result};

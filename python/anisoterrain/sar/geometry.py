@@ -200,33 +200,23 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
             f"({max(top, reference_height):g} m), got {sensor.altitude:g}"
         )
     nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
-    azimuth, ground = horizontal_coordinates(heights.shape, dy, dx, sensor, centre=centre, nadir_distance=nadir, offset=offset)
+    from anisoterrain._core import sar_node_geometry
+
+    heights = np.ascontiguousarray(heights, dtype=np.float64)
+    azimuth, ground, slant, look_angle, cos_local, local, foreshortening, norm, projected, valid = sar_node_geometry(
+        heights, float(dy), float(dx), (float(offset[0]), float(offset[1])), sensor.altitude, sensor.look, sensor.flight,
+        (float(centre[0]), float(centre[1])), nadir
+    )
     if ground.min() <= 0:
         raise ValueError(
             f"the scene reaches the sensor's nadir track: incidence must be larger for a scene "
             f"{ground.max() - ground.min():.0f} m wide in range at altitude {sensor.altitude:g} m, got {sensor.incidence:g}"
         )
-    height_above = sensor.altitude - heights
-    tan_phi = ground / height_above  # monotonic in the look angle: the shadow scan may use it
-    slant = np.hypot(ground, height_above)
-    look_angle = np.arctan(tan_phi)
-    zy, zx = np.gradient(heights, dy, dx)
-    ux, uy = sensor.look
-    zg = zx * ux + zy * uy if ux else zy * uy
-    norm = np.sqrt(1.0 + zx * zx + zy * zy)
-    projected = (zg * ground + height_above) / slant  # z_g sin(phi) + cos(phi)
-    cos_local = projected / norm
-    unsigned = np.arccos(np.clip(cos_local, -1.0, 1.0))
-    local = np.where(zg > tan_phi, -unsigned, unsigned)  # phi - atan(z_g) < 0
-    valid = np.isfinite(heights) & np.isfinite(zx) & np.isfinite(zy)
     if masks:
+        tan_phi = ground / (sensor.altitude - heights)  # monotonic in the look angle, as the scan needs
         mask = radar_masks(azimuth, ground, tan_phi, slant, sensor, valid=valid, heights=heights, spacing=(dy, dx), line_spacing=line_spacing)
     else:
         mask = np.zeros(heights.shape, dtype=np.uint8)
-    foreshortening = 1.0 - zg / tan_phi
-    nan = ~valid
-    for array in (slant, look_angle, cos_local, local, projected, norm, foreshortening):
-        array[nan] = np.nan
     return NodeGeometry(
         azimuth=azimuth,
         ground_range=ground,
@@ -244,28 +234,15 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
     )
 
 
-def _line_scans(look, slant):
-    """Masks of range lines laid along axis 0 (one line per column), near range first.
+def _line_scans(look, slant, reverse=False):
+    """Masks of range lines laid along axis 0 (one line per column), near range first (last
+    when ``reverse``), scanned by the Rust core.
 
     ``look`` is any increasing function of the look angle (its tangent here), NaN where missing.
     """
-    low = np.where(np.isnan(slant), -np.inf, slant)
-    high = np.where(np.isnan(slant), np.inf, slant)
-    look = np.where(np.isnan(look), -np.inf, look)
-    before = np.empty_like(look)
-    before[0] = -np.inf
-    np.maximum.accumulate(look[:-1], axis=0, out=before[1:])
-    mask = np.where(look <= before, SHADOW, 0).astype(np.uint8)
-    before[0] = -np.inf
-    np.maximum.accumulate(low[:-1], axis=0, out=before[1:])
-    layover = slant <= before
-    after = before
-    after[-1] = np.inf
-    np.minimum.accumulate(high[:0:-1], axis=0, out=after[-2::-1])
-    layover |= slant >= after
-    mask[layover] |= LAYOVER
-    mask[np.isneginf(look)] = 0  # missing
-    return mask
+    from anisoterrain._core import sar_column_masks
+
+    return sar_column_masks(np.ascontiguousarray(look, dtype=np.float64), np.ascontiguousarray(slant, dtype=np.float64), reverse)
 
 
 def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=None, spacing=None, line_spacing=None):
@@ -282,10 +259,13 @@ def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=Non
         look = np.where(valid, look, np.nan)
         slant = np.where(valid, slant, np.nan)
     if sensor.axis_aligned:
-        # views whose axis 0 runs from near to far range along each line
-        near_to_far = {90: lambda a: a, 270: lambda a: a[::-1], 0: lambda a: a.T, 180: lambda a: a.T[::-1]}[int(sensor.look_azimuth)]
-        mask = np.empty(look.shape, dtype=np.uint8)
-        near_to_far(mask)[...] = _line_scans(near_to_far(look), near_to_far(slant))
+        # range lines along axis 0 (the columns) for a look along y, along axis 1 otherwise
+        along_y = int(sensor.look_azimuth) in (90, 270)
+        reverse = int(sensor.look_azimuth) in (180, 270)
+        if along_y:
+            mask = _line_scans(look, slant, reverse)
+        else:
+            mask = _line_scans(look.T, slant.T, reverse).T.copy()
     else:
         if heights is None or spacing is None:
             raise ValueError("an oblique look needs the heights and the spacing to resample range lines")
@@ -296,17 +276,15 @@ def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=Non
 
 
 _OBLIQUE_OVERSAMPLING = 2  # samples per node spacing along the resampled range lines, both ways
-_OBLIQUE_BLOCK = 1 << 22  # samples resampled at a time
 
 
 def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacing):
     """Masks for a look along no grid axis: scan range lines resampled from the DEM.
 
     The lines are sampled twice per node spacing in azimuth and in ground range on the
-    bilinear surface through the nodes, in blocks of lines to bound the memory.
+    bilinear surface through the nodes (NaN outside the grid or next to a missing node), scanned
+    in the Rust core line by line in parallel; every node takes the mask of its nearest sample.
     """
-    from scipy.ndimage import map_coordinates
-
     dy, dx = spacing
     step_g = _lattice_spacing(sensor.look, dy, dx) / _OBLIQUE_OVERSAMPLING
     step_s = (line_spacing if line_spacing is not None else _lattice_spacing(sensor.flight, dy, dx)) / _OBLIQUE_OVERSAMPLING
@@ -317,23 +295,15 @@ def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacin
     # the grid's (azimuth, ground range) is affine in (col, row): invert it for the samples
     forward = np.array([[azimuth[0, 1] - azimuth[0, 0], azimuth[1, 0] - azimuth[0, 0]], [ground[0, 1] - ground[0, 0], ground[1, 0] - ground[0, 0]]])
     inverse = np.linalg.inv(forward)
-    source = np.where(use, heights, np.nan)
-    g = g0 + np.arange(n_g)[None, :] * step_g
-    j = np.clip(np.rint((azimuth - s0) / step_s).astype(np.int64), 0, n_s - 1)
-    k = np.clip(np.rint((ground - g0) / step_g).astype(np.int64), 0, n_g - 1)
-    mask = np.zeros(heights.shape, dtype=np.uint8)
-    block = max(1, _OBLIQUE_BLOCK // n_g)
-    for first in range(0, n_s, block):
-        last = min(first + block, n_s)
-        s = s0 + np.arange(first, last)[:, None] * step_s - azimuth[0, 0]
-        col = inverse[0, 0] * s + inverse[0, 1] * (g - ground[0, 0])
-        row = inverse[1, 0] * s + inverse[1, 1] * (g - ground[0, 0])
-        z = map_coordinates(source, [row, col], order=1, mode="constant", cval=np.nan, prefilter=False)
-        depth = sensor.altitude - z
-        laid = _line_scans((g / depth).T, np.hypot(g, depth).T).T
-        here = (j >= first) & (j < last)
-        mask[here] = laid[j[here] - first, k[here]]
-    return mask
+    source = np.ascontiguousarray(np.where(use, heights, np.nan), dtype=np.float64)
+    from anisoterrain._core import sar_oblique_masks
+
+    lines = (s0, g0, step_s, step_g, n_s, n_g)
+    origin = (float(azimuth[0, 0]), float(ground[0, 0]))
+    pairs = ((float(inverse[0, 0]), float(inverse[0, 1])), (float(inverse[1, 0]), float(inverse[1, 1])))
+    return sar_oblique_masks(
+        source, sensor.altitude, lines, origin, pairs, np.ascontiguousarray(azimuth), np.ascontiguousarray(ground)
+    )
 
 
 def radar_geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look_azimuth=90.0, reference_height=None):

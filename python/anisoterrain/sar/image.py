@@ -55,7 +55,6 @@ RADIOMETRY = ("beta0", "sigma0", "gamma0")
 GEOMETRIES = ("ground", "slant")
 
 _MAX_PAD = 64  # at most this many border nodes are added
-_BAND_FACETS = 1 << 18  # facets per accumulation band
 _POINT = 1e-6  # footprints narrower than this (in cells) get point bilinear weights
 
 
@@ -81,78 +80,6 @@ def footprint_weights(lo, hi, k):
     spread = (_tent_cdf(hi - k) - _tent_cdf(lo - k)) / np.where(point, 1.0, width)
     tent = np.maximum(0.0, 1.0 - np.abs(0.5 * (lo + hi) - k))
     return np.where(point, tent, spread)
-
-
-def _cell_span(lo, hi, n):
-    """First cell and number of cells each footprint touches, and the touched range clipped to [0, n)."""
-    first = np.floor(lo).astype(np.int64)
-    count = np.ceil(hi).astype(np.int64) - first + 1
-    return first, count, max(int(first.min()), 0), min(int((first + count).max()) - 1, n - 1)
-
-
-def _range_passes(r_lo, r_hi, n_r):
-    """Yield (facets, cells, weights) for every range offset: the range half of the splat."""
-    first, count, r0, r1 = _cell_span(r_lo, r_hi, n_r)
-    for jr in range(int(count.max()) if r0 <= r1 else 0):
-        sub = np.flatnonzero(count > jr)
-        k_r = first[sub] + jr
-        w_r = footprint_weights(r_lo[sub], r_hi[sub], k_r)
-        keep = (k_r >= r0) & (k_r <= r1) & (w_r > 0)
-        yield sub[keep], k_r[keep] - r0, w_r[keep]
-
-
-def _accumulate(totals, values, s_lo, s_hi, r_lo, r_hi, line=None):
-    """Add every facet's ``values`` into the cells of ``totals`` (arrays (n_az, n_range)).
-
-    ``line``, when given, is the index of each facet's azimuth line, for an axis-aligned look
-    whose azimuth footprints depend on the line only: the facets are then splat in range into
-    their lines and the lines spread over the azimuth cells once (a sparse product).
-    """
-    n_a, n_r = totals[0].shape
-    _, _, r0, r1 = _cell_span(r_lo, r_hi, n_r)
-    a_first, a_count, a0, a1 = _cell_span(s_lo, s_hi, n_a)
-    if a0 > a1 or r0 > r1:
-        return
-    width = r1 - r0 + 1
-    a_offsets = range(int(a_count.max()))
-    if line is not None:
-        import scipy.sparse
-
-        lines, where = np.unique(line, return_index=True)
-        slot = np.searchsorted(lines, line)
-        sums = [np.zeros(lines.size * width) for _ in values]
-        for sub, k_r, w_r in _range_passes(r_lo, r_hi, n_r):
-            index = slot[sub] * width + k_r
-            for total, value in zip(sums, values):
-                total += np.bincount(index, weights=w_r * value[sub], minlength=total.size)
-        rows, cols, weights = [], [], []
-        for ja in a_offsets:
-            k_a = a_first[where] + ja
-            w_a = footprint_weights(s_lo[where], s_hi[where], k_a)
-            keep = (k_a >= a0) & (k_a <= a1) & (w_a > 0)
-            rows.append(k_a[keep] - a0)
-            cols.append(np.flatnonzero(keep))
-            weights.append(w_a[keep])
-        spread = scipy.sparse.csr_matrix(
-            (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(a1 - a0 + 1, lines.size)
-        )
-        for total, summed in zip(totals, sums):
-            total[a0 : a1 + 1, r0 : r1 + 1] += spread @ summed.reshape(lines.size, width)
-        return
-    size = (a1 - a0 + 1) * width
-    a_weights = [footprint_weights(s_lo, s_hi, a_first + ja) for ja in a_offsets]
-    for sub, k_r, w_r in _range_passes(r_lo, r_hi, n_r):
-        for ja, w_a in enumerate(a_weights):
-            k_a = a_first[sub] + ja
-            w = w_a[sub] * w_r
-            keep = (k_a >= a0) & (k_a <= a1) & (w > 0)
-            if not keep.any():
-                continue
-            index = (k_a[keep] - a0) * width + k_r[keep]
-            w = w[keep]
-            for total, value in zip(totals, values):
-                cells = np.bincount(index, weights=w * value[sub][keep], minlength=size)
-                total[a0 : a1 + 1, r0 : r1 + 1] += cells.reshape(-1, width)
 
 
 @dataclasses.dataclass
@@ -403,36 +330,24 @@ def _facet_values(facets, model, strength, pad, ground_area, cell_details):
     return values
 
 
-def _corner_extent(array, first, last, offset, spacing):
-    """[min, max] over each facet's four corners of rows ``first .. last``, in cells from ``offset``."""
-    part = array[first : last + 1]
-    a, b, c, d = part[:-1, :-1], part[1:, :-1], part[:-1, 1:], part[1:, 1:]
-    low = np.minimum(np.minimum(a, b), np.minimum(c, d))
-    high = np.maximum(np.maximum(a, b), np.maximum(c, d))
-    return (low - offset) / spacing, (high - offset) / spacing
-
-
 def _accumulate_bands(totals, values, valid, corners, grid, sensor):
-    """Splat the facets into ``totals``, a band of facet rows at a time (bounded temporaries).
-
-    For an axis-aligned look the azimuth of a facet is that of its column (or row), which
-    :func:`_accumulate` uses to spread whole lines at once.
+    """Splat the facets into ``totals`` with their footprint weights (:func:`footprint_weights`
+    in both coordinates), in the Rust core: every azimuth row of cells is summed by one task,
+    its facets in facet order, so the sums are the same for any number of threads.
     """
+    from anisoterrain._core import sar_accumulate
+
     corner_az, corner_range = corners
-    n_rows, n_cols = valid.shape
-    band = max(1, _BAND_FACETS // n_cols)
-    for first in range(0, n_rows, band):
-        last = min(first + band, n_rows)
-        s_lo, s_hi = _corner_extent(corner_az, first, last, grid.azimuth0, grid.azimuth_spacing)
-        r_lo, r_hi = _corner_extent(corner_range, first, last, grid.range0, grid.range_spacing)
-        use = valid[first:last] & np.isfinite(r_lo) & np.isfinite(r_hi)
-        if not use.any():
-            continue
-        line = None
-        if sensor.axis_aligned:
-            lines = np.indices((last - first, n_cols))
-            line = lines[1 if sensor.look_azimuth in (90.0, 270.0) else 0][use]
-        _accumulate(totals, [v[first:last][use] for v in values], s_lo[use], s_hi[use], r_lo[use], r_hi[use], line)
+    spec = (grid.azimuth0, grid.range0, grid.azimuth_spacing, grid.range_spacing, grid.n_azimuth, grid.n_range)
+    sums = sar_accumulate(
+        np.ascontiguousarray(corner_az, dtype=np.float64),
+        np.ascontiguousarray(corner_range, dtype=np.float64),
+        np.ascontiguousarray(valid, dtype=bool),
+        [np.ascontiguousarray(v, dtype=np.float64) for v in values],
+        spec,
+    )
+    for k, total in enumerate(totals):
+        total += sums[:, k, :]
 
 
 def to_db(intensity):
@@ -443,7 +358,8 @@ def to_db(intensity):
 
 
 class _CellSampler:
-    """Bilinear sampling of cell arrays at every DEM node's own (azimuth, slant range).
+    """Bilinear sampling of cell arrays at every DEM node's own (azimuth, slant range), in the
+    Rust core.
 
     Empty cells (NaN) take no part: the weights of the others are renormalized, and a node
     with no filled cell around it gets NaN.
@@ -451,31 +367,15 @@ class _CellSampler:
 
     def __init__(self, image, geo):
         n_a, n_r = image.power.shape
-        a = np.clip((geo.azimuth - image.azimuth0) / image.azimuth_spacing, 0.0, n_a - 1.0)
-        r = np.clip(np.where(geo.valid, (np.nan_to_num(geo.slant_range) - image.range0) / image.range_spacing, 0.0), 0.0, n_r - 1.0)
-        a0 = np.minimum(np.floor(a).astype(np.int64), max(n_a - 2, 0))
-        r0 = np.minimum(np.floor(r).astype(np.int64), max(n_r - 2, 0))
-        fa, fr = a - a0, r - r0
-        step_a = n_r if n_a > 1 else 0
-        step_r = 1 if n_r > 1 else 0
-        base = a0 * n_r + r0
-        pairs = [(base, (1 - fa) * (1 - fr)), (base + step_r, (1 - fa) * fr)]
-        if np.any(fa > 0):  # nodes off the azimuth cells' centres (not so for a default look)
-            pairs += [(base + step_a, fa * (1 - fr)), (base + step_a + step_r, fa * fr)]
-        self.pairs = pairs
-        self.valid = geo.valid
+        self.grid = (image.azimuth0, image.range0, image.azimuth_spacing, image.range_spacing, n_a, n_r)
+        self.azimuth = np.ascontiguousarray(geo.azimuth, dtype=np.float64)
+        self.slant = np.ascontiguousarray(geo.slant_range, dtype=np.float64)
+        self.valid = np.ascontiguousarray(geo.valid, dtype=bool)
 
     def __call__(self, cells):
-        flat = cells.ravel()
-        filled = np.isfinite(flat)
-        clean = np.where(filled, flat, 0.0)
-        value = np.zeros(self.valid.shape)
-        weight = np.zeros(self.valid.shape)
-        for index, w in self.pairs:
-            value += w * clean[index]
-            weight += w * filled[index]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(self.valid & (weight > 1e-9), value / weight, np.nan)
+        from anisoterrain._core import sar_sample_cells
+
+        return sar_sample_cells(self.azimuth, self.slant, self.valid, self.grid, np.ascontiguousarray(cells, dtype=np.float64))
 
 
 def simulate(

@@ -30,7 +30,6 @@ __all__ = ["PROCESS_SPECKLE", "speckle_factors", "apply_speckle"]
 #: The generator's process number for speckle (crates/anisoterrain-core/src/rng.rs).
 PROCESS_SPECKLE = 7
 
-_BAND_VALUES = 1 << 23  # normals per band: bounds the memory to 64 MiB whatever L
 
 
 def speckle_factors(shape, looks, seed, origin=(0, 0)):
@@ -59,18 +58,12 @@ def speckle_factors(shape, looks, seed, origin=(0, 0)):
     >>> bool((speckle_factors((2, 3), 4, 3, origin=(10, 20)) == f[10:12, 20:23]).all())
     True
     """
-    from anisoterrain._core import normals
+    from anisoterrain._core import sar_speckle_factors
 
     looks = check_int("looks", looks, minimum=1)
     seed = check_seed(seed)
     rows, cols = (int(n) for n in shape)
-    out = np.empty((rows, cols), dtype=np.float64)
-    band = max(1, _BAND_VALUES // max(1, cols * 2 * looks))
-    for row in range(0, rows, band):
-        n = min(band, rows - row)
-        g = normals(seed, PROCESS_SPECKLE, (origin[0] + row, origin[1], n, cols), 2 * looks)
-        out[row : row + n] = np.einsum("ijk,ijk->ij", g, g) / (2 * looks)
-    return out
+    return sar_speckle_factors(seed, PROCESS_SPECKLE, (int(origin[0]), int(origin[1]), rows, cols), looks)
 
 
 def apply_speckle(intensity, looks, seed, origin=(0, 0)):

@@ -1,0 +1,719 @@
+//! SAR simulation kernels: per-node radar geometry, layover and shadow scans, the facet
+//! accumulation into (azimuth, slant range) cells, the bilinear sampling of the cells at the
+//! nodes, and speckle factors.
+//!
+//! The formulas are those documented in the Python package (`anisoterrain.sar.geometry` and
+//! `anisoterrain.sar.image`); these functions only compute them without temporaries. Every
+//! result is the same for any number of threads: each output element is computed by one task
+//! from inputs in a fixed order (the accumulation gives every azimuth row of cells to one task,
+//! which adds its facets in facet order).
+
+use rayon::prelude::*;
+
+use crate::error::{CoreError, Result};
+use crate::region::Region;
+use crate::rng::{key_for_seed, BlockCache, Normal};
+
+/// Mask bit of a node in layover.
+pub const LAYOVER: u8 = 1;
+/// Mask bit of a node in radar shadow.
+pub const SHADOW: u8 = 2;
+
+/// A side-looking sensor over flat earth, and where the grid sits under it.
+#[derive(Debug, Clone, Copy)]
+pub struct Viewing {
+    /// Track height above the datum z = 0, meters.
+    pub altitude: f64,
+    /// Unit look direction (x, y) on the ground.
+    pub look: (f64, f64),
+    /// Unit flight direction (x, y).
+    pub flight: (f64, f64),
+    /// Scene centre (x, y), meters.
+    pub centre: (f64, f64),
+    /// Ground distance from the nadir track to the scene centre, meters.
+    pub nadir_distance: f64,
+}
+
+impl Viewing {
+    /// Azimuth s and ground range g of the point (x, y) (meters, grid frame).
+    #[inline(always)]
+    pub fn horizontal(&self, x: f64, y: f64) -> (f64, f64) {
+        let (x, y) = (x - self.centre.0, y - self.centre.1);
+        (
+            x * self.flight.0 + y * self.flight.1,
+            self.nadir_distance + (x * self.look.0 + y * self.look.1),
+        )
+    }
+}
+
+/// A grid of nodes: `rows` x `cols`, spacings (dy, dx) in meters, node (0, 0) at grid index
+/// `offset` = (row, col) of the scene (fractional for the facets' corners).
+#[derive(Debug, Clone, Copy)]
+pub struct Grid {
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+    /// Row spacing, meters.
+    pub dy: f64,
+    /// Column spacing, meters.
+    pub dx: f64,
+    /// Scene index (row, col) of node (0, 0).
+    pub offset: (f64, f64),
+}
+
+impl Grid {
+    fn check(&self, name: &'static str, len: usize) -> Result<()> {
+        if self.rows * self.cols != len {
+            return Err(CoreError::Shape(format!(
+                "{name} has {len} values, the grid {} x {}",
+                self.rows, self.cols
+            )));
+        }
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn xy(&self, i: usize, j: usize) -> (f64, f64) {
+        (
+            (j as f64 + self.offset.1) * self.dx,
+            (i as f64 + self.offset.0) * self.dy,
+        )
+    }
+}
+
+/// The radar geometry of every node, row-major (see `anisoterrain.sar.geometry`); the fields
+/// from `slant_range` on are NaN where the node is not valid.
+#[derive(Debug, Clone, Default)]
+pub struct NodeGeometry {
+    /// Azimuth s, meters from the scene centre.
+    pub azimuth: Vec<f64>,
+    /// Ground range g from the nadir track, meters.
+    pub ground_range: Vec<f64>,
+    /// Slant range sqrt(g^2 + (H - z)^2).
+    pub slant_range: Vec<f64>,
+    /// Look angle atan(g / (H - z)), radians.
+    pub look_angle: Vec<f64>,
+    /// Cosine of the local incidence angle.
+    pub cos_local: Vec<f64>,
+    /// Signed local incidence angle, radians (negative where the facet lies over).
+    pub local_incidence: Vec<f64>,
+    /// Foreshortening 1 - z_g / tan(phi).
+    pub foreshortening: Vec<f64>,
+    /// sqrt(1 + |grad z|^2): true facet area over ground area.
+    pub norm: Vec<f64>,
+    /// z_g sin(phi) + cos(phi): projected facet area over ground area.
+    pub projected: Vec<f64>,
+    /// Height, x slope and y slope all finite.
+    pub valid: Vec<bool>,
+}
+
+/// np.gradient's first-order differences: central inside, one-sided at the two ends.
+#[inline(always)]
+fn difference(at: impl Fn(usize) -> f64, k: usize, n: usize, spacing: f64) -> f64 {
+    if k == 0 {
+        (at(1) - at(0)) / spacing
+    } else if k == n - 1 {
+        (at(n - 1) - at(n - 2)) / spacing
+    } else {
+        (at(k + 1) - at(k - 1)) / (2.0 * spacing)
+    }
+}
+
+/// The radar geometry of every node of `heights` (row-major on `grid`, at least 2 x 2).
+pub fn node_geometry(heights: &[f64], grid: Grid, view: Viewing) -> Result<NodeGeometry> {
+    grid.check("heights", heights.len())?;
+    if grid.rows < 2 || grid.cols < 2 {
+        return Err(CoreError::Shape(format!(
+            "the grid must be at least 2 x 2, got {} x {}",
+            grid.rows, grid.cols
+        )));
+    }
+    let (rows, cols) = (grid.rows, grid.cols);
+    let n = rows * cols;
+    let mut g = NodeGeometry {
+        azimuth: vec![0.0; n],
+        ground_range: vec![0.0; n],
+        slant_range: vec![0.0; n],
+        look_angle: vec![0.0; n],
+        cos_local: vec![0.0; n],
+        local_incidence: vec![0.0; n],
+        foreshortening: vec![0.0; n],
+        norm: vec![0.0; n],
+        projected: vec![0.0; n],
+        valid: vec![false; n],
+    };
+    let (ux, uy) = view.look;
+    let NodeGeometry {
+        azimuth,
+        ground_range,
+        slant_range,
+        look_angle,
+        cos_local,
+        local_incidence,
+        foreshortening,
+        norm,
+        projected,
+        valid,
+    } = &mut g;
+    azimuth
+        .par_chunks_mut(cols)
+        .zip(ground_range.par_chunks_mut(cols))
+        .zip(slant_range.par_chunks_mut(cols))
+        .zip(look_angle.par_chunks_mut(cols))
+        .zip(cos_local.par_chunks_mut(cols))
+        .zip(local_incidence.par_chunks_mut(cols))
+        .zip(foreshortening.par_chunks_mut(cols))
+        .zip(norm.par_chunks_mut(cols))
+        .zip(projected.par_chunks_mut(cols))
+        .zip(valid.par_chunks_mut(cols))
+        .enumerate()
+        .for_each(
+            |(i, (((((((((az, gr), sl), la), cl), li), fs), nm), pr), va))| {
+                let row = &heights[i * cols..(i + 1) * cols];
+                for j in 0..cols {
+                    let z = row[j];
+                    let (x, y) = grid.xy(i, j);
+                    let (s, ground) = view.horizontal(x, y);
+                    az[j] = s;
+                    gr[j] = ground;
+                    let zx = difference(|k| row[k], j, cols, grid.dx);
+                    let zy = difference(|k| heights[k * cols + j], i, rows, grid.dy);
+                    let ok = z.is_finite() && zx.is_finite() && zy.is_finite();
+                    va[j] = ok;
+                    if !ok {
+                        for out in [
+                            &mut sl[j], &mut la[j], &mut cl[j], &mut li[j], &mut fs[j], &mut nm[j],
+                            &mut pr[j],
+                        ] {
+                            *out = f64::NAN;
+                        }
+                        continue;
+                    }
+                    let above = view.altitude - z;
+                    let tan_phi = ground / above;
+                    let slant = ground.hypot(above);
+                    let zg = if ux != 0.0 {
+                        zx * ux + zy * uy
+                    } else {
+                        zy * uy
+                    };
+                    let root = (1.0 + zx * zx + zy * zy).sqrt();
+                    let proj = (zg * ground + above) / slant;
+                    let cosine = proj / root;
+                    let unsigned = cosine.clamp(-1.0, 1.0).acos();
+                    sl[j] = slant;
+                    la[j] = tan_phi.atan();
+                    cl[j] = cosine;
+                    li[j] = if zg > tan_phi { -unsigned } else { unsigned };
+                    fs[j] = 1.0 - zg / tan_phi;
+                    nm[j] = root;
+                    pr[j] = proj;
+                }
+            },
+        );
+    Ok(g)
+}
+
+/// Layover and shadow of one range line, near range first (`look` any increasing function of
+/// the look angle, NaN where missing): shadow where the look does not exceed the largest look
+/// nearer to the sensor; layover where the slant range is not larger than that of some nearer
+/// sample or not smaller than that of some farther one; 0 where missing.
+pub fn scan_line(look: &[f64], slant: &[f64], mask: &mut [u8]) {
+    let n = look.len();
+    let mut top = f64::NEG_INFINITY;
+    let mut far = f64::NEG_INFINITY;
+    for k in 0..n {
+        let l = if look[k].is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            look[k]
+        };
+        let mut m = if l <= top { SHADOW } else { 0 };
+        if slant[k] <= far {
+            m |= LAYOVER;
+        }
+        top = top.max(l);
+        if !slant[k].is_nan() {
+            far = far.max(slant[k]);
+        }
+        mask[k] = m;
+    }
+    let mut near = f64::INFINITY;
+    for k in (0..n).rev() {
+        if slant[k] >= near {
+            mask[k] |= LAYOVER;
+        }
+        if !slant[k].is_nan() {
+            near = near.min(slant[k]);
+        }
+        if look[k].is_nan() {
+            mask[k] = 0;
+        }
+    }
+}
+
+/// Masks of a grid whose range lines are its columns (`rows` x `cols`, row-major), near range
+/// at row 0, or at the last row when `reverse`.
+pub fn column_masks(
+    look: &[f64],
+    slant: &[f64],
+    rows: usize,
+    cols: usize,
+    reverse: bool,
+) -> Result<Vec<u8>> {
+    if look.len() != rows * cols || slant.len() != rows * cols {
+        return Err(CoreError::Shape(format!(
+            "look and slant must have {rows} x {cols} values, got {} and {}",
+            look.len(),
+            slant.len()
+        )));
+    }
+    const BLOCK: usize = 64;
+    let blocks: Vec<Vec<u8>> = (0..cols.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let (c0, c1) = (b * BLOCK, ((b + 1) * BLOCK).min(cols));
+            let width = c1 - c0;
+            let (mut l, mut s, mut m) = (vec![0.0; rows], vec![0.0; rows], vec![0u8; rows]);
+            let mut out = vec![0u8; rows * width];
+            for c in 0..width {
+                for r in 0..rows {
+                    let src = if reverse { rows - 1 - r } else { r };
+                    l[r] = look[src * cols + c0 + c];
+                    s[r] = slant[src * cols + c0 + c];
+                }
+                scan_line(&l, &s, &mut m);
+                for (r, &value) in m.iter().enumerate() {
+                    let dst = if reverse { rows - 1 - r } else { r };
+                    out[dst * width + c] = value;
+                }
+            }
+            out
+        })
+        .collect();
+    let mut mask = vec![0u8; rows * cols];
+    for (b, block) in blocks.iter().enumerate() {
+        let c0 = b * BLOCK;
+        let width = block.len() / rows.max(1);
+        for r in 0..rows {
+            mask[r * cols + c0..r * cols + c0 + width]
+                .copy_from_slice(&block[r * width..(r + 1) * width]);
+        }
+    }
+    Ok(mask)
+}
+
+/// Range lines resampled on the DEM for a look along no grid axis: line `l` at azimuth
+/// `s0 + l step_s`, sample `k` at ground range `g0 + k step_g`; the grid's (azimuth, ground
+/// range) of node (row, col) is `origin + forward (col, row)`, and `inverse` is that matrix's
+/// inverse.
+#[derive(Debug, Clone, Copy)]
+pub struct RangeLines {
+    /// Azimuth of the first line, meters.
+    pub s0: f64,
+    /// Ground range of the first sample, meters.
+    pub g0: f64,
+    /// Line spacing in azimuth, meters.
+    pub step_s: f64,
+    /// Sample spacing in ground range, meters.
+    pub step_g: f64,
+    /// Number of lines.
+    pub n_s: usize,
+    /// Samples per line.
+    pub n_g: usize,
+    /// (azimuth, ground range) of node (0, 0).
+    pub origin: (f64, f64),
+    /// Inverse of [[ds/dcol, ds/drow], [dg/dcol, dg/drow]].
+    pub inverse: [[f64; 2]; 2],
+}
+
+/// Bilinear height at fractional (row, col); NaN outside the grid or next to a NaN node.
+#[inline(always)]
+fn bilinear(heights: &[f64], rows: usize, cols: usize, row: f64, col: f64) -> f64 {
+    if !(row >= 0.0 && col >= 0.0 && row <= (rows - 1) as f64 && col <= (cols - 1) as f64) {
+        return f64::NAN;
+    }
+    let i = (row.floor() as usize).min(rows - 2);
+    let j = (col.floor() as usize).min(cols - 2);
+    let (fr, fc) = (row - i as f64, col - j as f64);
+    let at = |a: usize, b: usize| heights[a * cols + b];
+    (1.0 - fr) * ((1.0 - fc) * at(i, j) + fc * at(i, j + 1))
+        + fr * ((1.0 - fc) * at(i + 1, j) + fc * at(i + 1, j + 1))
+}
+
+/// Masks for an oblique look: every range line of `lines` is resampled from `heights`
+/// (NaN where missing), scanned near to far, and every node takes the mask of the sample
+/// nearest to its own (azimuth, ground range).
+pub fn oblique_masks(
+    heights: &[f64],
+    rows: usize,
+    cols: usize,
+    altitude: f64,
+    lines: RangeLines,
+    azimuth: &[f64],
+    ground: &[f64],
+) -> Result<Vec<u8>> {
+    let n = rows * cols;
+    if heights.len() != n || azimuth.len() != n || ground.len() != n || rows < 2 || cols < 2 {
+        return Err(CoreError::Shape(format!(
+            "heights, azimuth and ground must have {rows} x {cols} values (at least 2 x 2)"
+        )));
+    }
+    let RangeLines {
+        s0,
+        g0,
+        step_s,
+        step_g,
+        n_s,
+        n_g,
+        origin,
+        inverse,
+    } = lines;
+    let mut samples = vec![0u8; n_s * n_g];
+    samples.par_chunks_mut(n_g).enumerate().for_each_init(
+        || (vec![0.0; n_g], vec![0.0; n_g]),
+        |(look, slant), (l, mask)| {
+            let s = s0 + l as f64 * step_s - origin.0;
+            for k in 0..n_g {
+                let g = g0 + k as f64 * step_g;
+                let dg = g - origin.1;
+                let col = inverse[0][0] * s + inverse[0][1] * dg;
+                let row = inverse[1][0] * s + inverse[1][1] * dg;
+                let depth = altitude - bilinear(heights, rows, cols, row, col);
+                look[k] = g / depth;
+                slant[k] = g.hypot(depth);
+            }
+            scan_line(look, slant, mask);
+        },
+    );
+    let mut mask = vec![0u8; n];
+    mask.par_iter_mut().enumerate().for_each(|(node, m)| {
+        let j = ((azimuth[node] - s0) / step_s)
+            .round_ties_even()
+            .clamp(0.0, (n_s - 1) as f64) as usize;
+        let k = ((ground[node] - g0) / step_g)
+            .round_ties_even()
+            .clamp(0.0, (n_g - 1) as f64) as usize;
+        *m = samples[j * n_g + k];
+    });
+    Ok(mask)
+}
+
+/// The (azimuth, slant range) cells: cell (i, k) is centred at azimuth `azimuth0 + i
+/// azimuth_spacing` and slant range `range0 + k range_spacing`.
+#[derive(Debug, Clone, Copy)]
+pub struct SlantGrid {
+    /// Azimuth of the first cell, meters.
+    pub azimuth0: f64,
+    /// Slant range of the first cell, meters.
+    pub range0: f64,
+    /// Cell size in azimuth, meters.
+    pub azimuth_spacing: f64,
+    /// Cell size in slant range, meters.
+    pub range_spacing: f64,
+    /// Cells in azimuth.
+    pub n_azimuth: usize,
+    /// Cells in range.
+    pub n_range: usize,
+}
+
+/// Footprints narrower than this (in cells) get point bilinear weights.
+const POINT: f64 = 1e-6;
+
+/// Integral of the tent max(0, 1 - |t|) from -inf to x.
+#[inline(always)]
+fn tent_cdf(x: f64) -> f64 {
+    let x = x.clamp(-1.0, 1.0);
+    if x < 0.0 {
+        0.5 * (1.0 + x) * (1.0 + x)
+    } else {
+        1.0 - 0.5 * (1.0 - x) * (1.0 - x)
+    }
+}
+
+/// Weight of cell `k` for the uniform footprint [lo, hi] (in cells): the tent's mean over the
+/// footprint, or the tent at its centre for a point footprint. The weights of all cells sum to 1.
+#[inline(always)]
+pub fn footprint_weight(lo: f64, hi: f64, k: f64) -> f64 {
+    let width = hi - lo;
+    if width < POINT {
+        (1.0 - (0.5 * (lo + hi) - k).abs()).max(0.0)
+    } else {
+        (tent_cdf(hi - k) - tent_cdf(lo - k)) / width
+    }
+}
+
+/// [min, max] of the four corners of facet (i, j) in `corners` ((rows + 1) x (cols + 1)).
+#[inline(always)]
+fn corner_extent(corners: &[f64], ccols: usize, i: usize, j: usize) -> (f64, f64) {
+    let (a, b) = (corners[i * ccols + j], corners[(i + 1) * ccols + j]);
+    let (c, d) = (corners[i * ccols + j + 1], corners[(i + 1) * ccols + j + 1]);
+    if (a + b + c + d).is_nan() {
+        return (f64::NAN, f64::NAN); // as np.minimum and np.maximum: a missing corner spreads
+    }
+    (a.min(b).min(c.min(d)), a.max(b).max(c.max(d)))
+}
+
+/// Sum every facet's `values` into the slant cells with its footprint weights.
+///
+/// `corner_azimuth` and `corner_range` ((rows + 1) x (cols + 1)) are the facets' corners;
+/// `valid` and each of `values` are rows x cols. A facet takes part when valid with finite
+/// range corners. The result is row-major (n_azimuth, values.len(), n_range): the totals of
+/// value `v` in azimuth row `i` are `out[(i * values.len() + v) * n_range ..][..n_range]`.
+pub fn accumulate(
+    rows: usize,
+    cols: usize,
+    corner_azimuth: &[f64],
+    corner_range: &[f64],
+    valid: &[bool],
+    values: &[&[f64]],
+    grid: SlantGrid,
+) -> Result<Vec<f64>> {
+    let (ccols, nf) = (cols + 1, rows * cols);
+    let corners = (rows + 1) * ccols;
+    if corner_azimuth.len() != corners
+        || corner_range.len() != corners
+        || valid.len() != nf
+        || values.iter().any(|v| v.len() != nf)
+    {
+        return Err(CoreError::Shape(format!(
+            "corners must have {} x {ccols} values, valid and values {rows} x {cols}",
+            rows + 1
+        )));
+    }
+    let (n_a, n_r, nv) = (grid.n_azimuth, grid.n_range, values.len());
+    // facets by the azimuth rows they touch, in facet order (a counting sort)
+    let mut first = vec![0i64; nf];
+    let mut count = vec![0u32; nf];
+    first
+        .par_chunks_mut(cols)
+        .zip(count.par_chunks_mut(cols))
+        .enumerate()
+        .for_each(|(i, (f, c))| {
+            for j in 0..cols {
+                let facet = i * cols + j;
+                let (r_lo, r_hi) = corner_extent(corner_range, ccols, i, j);
+                if !(valid[facet] && r_lo.is_finite() && r_hi.is_finite()) {
+                    continue;
+                }
+                let (s_lo, s_hi) = corner_extent(corner_azimuth, ccols, i, j);
+                let lo = (s_lo - grid.azimuth0) / grid.azimuth_spacing;
+                let hi = (s_hi - grid.azimuth0) / grid.azimuth_spacing;
+                if !(lo.is_finite() && hi.is_finite()) {
+                    continue;
+                }
+                let a = lo.floor() as i64;
+                let b = (hi.ceil() as i64).min(n_a as i64 - 1);
+                let a = a.max(0);
+                if b >= a {
+                    f[j] = a;
+                    c[j] = (b - a + 1) as u32;
+                }
+            }
+        });
+    let mut start = vec![0usize; n_a + 1];
+    for facet in 0..nf {
+        for k in 0..count[facet] as i64 {
+            start[(first[facet] + k) as usize + 1] += 1;
+        }
+    }
+    for i in 0..n_a {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut members = vec![0u32; start[n_a]];
+    for facet in 0..nf {
+        for k in 0..count[facet] as i64 {
+            let row = (first[facet] + k) as usize;
+            members[fill[row]] = facet as u32;
+            fill[row] += 1;
+        }
+    }
+    drop(fill);
+    let mut out = vec![0.0f64; n_a * nv * n_r];
+    out.par_chunks_mut(nv * n_r)
+        .enumerate()
+        .for_each(|(i, totals)| {
+            let cell_a = i as f64;
+            for &facet in &members[start[i]..start[i + 1]] {
+                let facet = facet as usize;
+                let (fi, fj) = (facet / cols, facet % cols);
+                let (s_lo, s_hi) = corner_extent(corner_azimuth, ccols, fi, fj);
+                let lo = (s_lo - grid.azimuth0) / grid.azimuth_spacing;
+                let hi = (s_hi - grid.azimuth0) / grid.azimuth_spacing;
+                let w_a = footprint_weight(lo, hi, cell_a);
+                if w_a <= 0.0 {
+                    continue;
+                }
+                let (r_lo, r_hi) = corner_extent(corner_range, ccols, fi, fj);
+                let lo = (r_lo - grid.range0) / grid.range_spacing;
+                let hi = (r_hi - grid.range0) / grid.range_spacing;
+                let k0 = lo.floor() as i64;
+                let k1 = hi.ceil() as i64;
+                for k in k0.max(0)..=k1.min(n_r as i64 - 1) {
+                    let w = w_a * footprint_weight(lo, hi, k as f64);
+                    if w > 0.0 {
+                        for (v, value) in values.iter().enumerate() {
+                            totals[v * n_r + k as usize] += w * value[facet];
+                        }
+                    }
+                }
+            }
+        });
+    Ok(out)
+}
+
+/// Bilinear samples of `cells` (n_azimuth x n_range, NaN where empty) at every node's own
+/// (azimuth, slant range); empty cells take no part (the others' weights are renormalized)
+/// and a node with no filled cell around it, or not valid, gets NaN.
+pub fn sample_cells(
+    azimuth: &[f64],
+    slant: &[f64],
+    valid: &[bool],
+    grid: SlantGrid,
+    cells: &[f64],
+) -> Result<Vec<f64>> {
+    let (n_a, n_r) = (grid.n_azimuth, grid.n_range);
+    if cells.len() != n_a * n_r
+        || n_a == 0
+        || n_r == 0
+        || slant.len() != azimuth.len()
+        || valid.len() != azimuth.len()
+    {
+        return Err(CoreError::Shape(format!(
+            "cells must have {n_a} x {n_r} values (at least one) and the nodes' arrays one length"
+        )));
+    }
+    let step_a = if n_a > 1 { n_r } else { 0 };
+    let step_r = usize::from(n_r > 1);
+    let mut out = vec![0.0; azimuth.len()];
+    out.par_iter_mut().enumerate().for_each(|(node, o)| {
+        let a =
+            ((azimuth[node] - grid.azimuth0) / grid.azimuth_spacing).clamp(0.0, n_a as f64 - 1.0);
+        let r = if valid[node] {
+            let s = if slant[node].is_nan() {
+                0.0
+            } else {
+                slant[node]
+            };
+            (s - grid.range0) / grid.range_spacing
+        } else {
+            0.0
+        };
+        let r = r.clamp(0.0, n_r as f64 - 1.0);
+        let a0 = (a.floor() as usize).min(n_a.saturating_sub(2));
+        let r0 = (r.floor() as usize).min(n_r.saturating_sub(2));
+        let (fa, fr) = (a - a0 as f64, r - r0 as f64);
+        let base = a0 * n_r + r0;
+        let pairs = [
+            (base, (1.0 - fa) * (1.0 - fr)),
+            (base + step_r, (1.0 - fa) * fr),
+            (base + step_a, fa * (1.0 - fr)),
+            (base + step_a + step_r, fa * fr),
+        ];
+        let (mut value, mut weight) = (0.0, 0.0);
+        for (index, w) in pairs {
+            let c = cells[index];
+            if c.is_finite() {
+                value += w * c;
+                weight += w;
+            }
+        }
+        *o = if valid[node] && weight > 1e-9 {
+            value / weight
+        } else {
+            f64::NAN
+        };
+    });
+    Ok(out)
+}
+
+/// Gamma(L, 1/L) speckle factors of `window`: for every node, the mean of the squares of the
+/// first 2L standard normals of its stream of `process`, divided by 2 (see
+/// `anisoterrain.sar.speckle`).
+pub fn speckle_factors(seed: u64, process: u64, window: Region, looks: usize) -> Result<Vec<f64>> {
+    if looks == 0 || looks > 1 << 15 {
+        return Err(CoreError::invalid("looks", "in [1, 32768]", looks));
+    }
+    let normal = Normal::new();
+    let key = key_for_seed(seed);
+    let mut out = vec![0.0f64; window.len()];
+    let scale = 1.0 / (2 * looks) as f64;
+    out.par_chunks_mut(window.cols)
+        .enumerate()
+        .for_each(|(r, row)| {
+            let mut cache = BlockCache::new(key, process);
+            for (c, value) in row.iter_mut().enumerate() {
+                let mut stream = cache.stream(window.col0 + c as i64, window.row0 + r as i64);
+                let mut sum = 0.0;
+                for _ in 0..2 * looks {
+                    let g = normal.sample(&mut stream);
+                    sum += g * g;
+                }
+                *value = sum * scale;
+            }
+        });
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn footprint_weights_sum_to_one() {
+        for (lo, hi) in [(2.5, 3.5), (0.2, 0.2), (1.1, 4.7), (3.0, 3.0000001)] {
+            let total: f64 = (-2..10).map(|k| footprint_weight(lo, hi, k as f64)).sum();
+            assert!((total - 1.0).abs() < 1e-12, "{lo} {hi} {total}");
+        }
+        assert_eq!(footprint_weight(2.5, 3.5, 3.0), 0.75);
+    }
+
+    #[test]
+    fn scan_line_marks_shadow_and_layover() {
+        // a wall: sample 2 is nearer in slant range than sample 1, sample 3 hides behind it
+        let look = [1.0, 2.0, 5.0, 4.0, 6.0];
+        let slant = [10.0, 12.0, 11.5, 13.0, 14.0];
+        let mut mask = [0u8; 5];
+        scan_line(&look, &slant, &mut mask);
+        assert_eq!(mask, [0, LAYOVER, LAYOVER, SHADOW, 0]);
+    }
+
+    #[test]
+    fn accumulation_is_the_same_on_any_number_of_threads() {
+        let (rows, cols) = (40, 30);
+        let corner =
+            |i: usize, j: usize| (i as f64 * 0.9 + (j as f64 * 0.37).sin(), j as f64 * 1.1);
+        let mut ca = vec![0.0; (rows + 1) * (cols + 1)];
+        let mut cr = vec![0.0; (rows + 1) * (cols + 1)];
+        for i in 0..=rows {
+            for j in 0..=cols {
+                let (r, a) = corner(i, j);
+                ca[i * (cols + 1) + j] = a;
+                cr[i * (cols + 1) + j] = r;
+            }
+        }
+        let valid = vec![true; rows * cols];
+        let ones = vec![1.0; rows * cols];
+        let grid = SlantGrid {
+            azimuth0: 0.0,
+            range0: 0.0,
+            azimuth_spacing: 1.0,
+            range_spacing: 1.0,
+            n_azimuth: 34,
+            n_range: 38,
+        };
+        let run = |threads| {
+            crate::threads::with_threads(Some(threads), || {
+                accumulate(rows, cols, &ca, &cr, &valid, &[&ones], grid).unwrap()
+            })
+            .unwrap()
+        };
+        let one = run(1);
+        assert_eq!(one, run(3));
+        // facets well inside the grid give all their weight: the total is at most the facet count
+        let total: f64 = one.iter().sum();
+        assert!(total <= (rows * cols) as f64 + 1e-9 && total > 0.8 * (rows * cols) as f64);
+    }
+}

@@ -1,0 +1,239 @@
+//! Bindings of the SAR kernels (anisoterrain-core's `sar` module): borrow the arrays (which
+//! must be C-contiguous), release the GIL around the core call, hand the results to NumPy.
+use anisoterrain_core::region::Region;
+use anisoterrain_core::sar::{self, Grid, RangeLines, SlantGrid, Viewing};
+use anisoterrain_core::threads::with_threads;
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+use crate::errors::to_py;
+
+type Pair = (f64, f64);
+
+fn shaped<'py, T: numpy::Element>(
+    py: Python<'py>,
+    values: Vec<T>,
+    shape: [usize; 2],
+) -> PyResult<Bound<'py, PyAny>> {
+    Ok(values.into_pyarray(py).reshape(shape)?.into_any())
+}
+
+fn slant_grid(grid: (f64, f64, f64, f64, usize, usize)) -> SlantGrid {
+    SlantGrid {
+        azimuth0: grid.0,
+        range0: grid.1,
+        azimuth_spacing: grid.2,
+        range_spacing: grid.3,
+        n_azimuth: grid.4,
+        n_range: grid.5,
+    }
+}
+
+/// Radar geometry of every node of `heights` (rows, cols): the tuple (azimuth, ground_range,
+/// slant_range, look_angle, cos_local, local_incidence, foreshortening, norm, projected,
+/// valid), arrays of the grid's shape. `offset` is the scene index (row, col) of node (0, 0).
+#[pyfunction]
+#[pyo3(signature = (heights, dy, dx, offset, altitude, look, flight, centre, nadir_distance, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sar_node_geometry<'py>(
+    py: Python<'py>,
+    heights: PyReadonlyArray2<'py, f64>,
+    dy: f64,
+    dx: f64,
+    offset: Pair,
+    altitude: f64,
+    look: Pair,
+    flight: Pair,
+    centre: Pair,
+    nadir_distance: f64,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (rows, cols) = (heights.shape()[0], heights.shape()[1]);
+    let z = heights.as_slice()?;
+    let grid = Grid {
+        rows,
+        cols,
+        dy,
+        dx,
+        offset,
+    };
+    let view = Viewing {
+        altitude,
+        look,
+        flight,
+        centre,
+        nadir_distance,
+    };
+    let g = py
+        .detach(|| with_threads(threads, || sar::node_geometry(z, grid, view)))
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    let shape = [rows, cols];
+    let mut items = Vec::with_capacity(10);
+    for values in [
+        g.azimuth,
+        g.ground_range,
+        g.slant_range,
+        g.look_angle,
+        g.cos_local,
+        g.local_incidence,
+        g.foreshortening,
+        g.norm,
+        g.projected,
+    ] {
+        items.push(shaped(py, values, shape)?);
+    }
+    items.push(shaped(py, g.valid, shape)?);
+    PyTuple::new(py, items)
+}
+
+/// Layover (1) and shadow (2) mask of a grid whose range lines are its columns, near range
+/// at row 0 (or at the last row when `reverse`); `look` is any increasing function of the
+/// look angle, NaN where missing.
+#[pyfunction]
+#[pyo3(signature = (look, slant, reverse, threads=None))]
+pub fn sar_column_masks<'py>(
+    py: Python<'py>,
+    look: PyReadonlyArray2<'py, f64>,
+    slant: PyReadonlyArray2<'py, f64>,
+    reverse: bool,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (rows, cols) = (look.shape()[0], look.shape()[1]);
+    let (l, s) = (look.as_slice()?, slant.as_slice()?);
+    let mask = py
+        .detach(|| with_threads(threads, || sar::column_masks(l, s, rows, cols, reverse)))
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    shaped(py, mask, [rows, cols])
+}
+
+/// Masks for an oblique look from range lines resampled on `heights` (NaN where missing):
+/// `lines` = (s0, g0, step_s, step_g, n_s, n_g), `origin` the (azimuth, ground range) of node
+/// (0, 0), `inverse` the inverse of the grid's [[ds/dcol, ds/drow], [dg/dcol, dg/drow]];
+/// every node takes the mask of the sample nearest to its (azimuth, ground).
+#[pyfunction]
+#[pyo3(signature = (heights, altitude, lines, origin, inverse, azimuth, ground, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sar_oblique_masks<'py>(
+    py: Python<'py>,
+    heights: PyReadonlyArray2<'py, f64>,
+    altitude: f64,
+    lines: (f64, f64, f64, f64, usize, usize),
+    origin: Pair,
+    inverse: (Pair, Pair),
+    azimuth: PyReadonlyArray2<'py, f64>,
+    ground: PyReadonlyArray2<'py, f64>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (rows, cols) = (heights.shape()[0], heights.shape()[1]);
+    let (z, a, g) = (heights.as_slice()?, azimuth.as_slice()?, ground.as_slice()?);
+    let spec = RangeLines {
+        s0: lines.0,
+        g0: lines.1,
+        step_s: lines.2,
+        step_g: lines.3,
+        n_s: lines.4,
+        n_g: lines.5,
+        origin,
+        inverse: [[inverse.0 .0, inverse.0 .1], [inverse.1 .0, inverse.1 .1]],
+    };
+    let mask = py
+        .detach(|| {
+            with_threads(threads, || {
+                sar::oblique_masks(z, rows, cols, altitude, spec, a, g)
+            })
+        })
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    shaped(py, mask, [rows, cols])
+}
+
+/// Facet sums into the slant cells: `corner_azimuth`, `corner_range` (rows + 1, cols + 1),
+/// `valid` and every array of `values` (rows, cols); `grid` = (azimuth0, range0,
+/// azimuth_spacing, range_spacing, n_azimuth, n_range). Returns (n_azimuth, len(values),
+/// n_range), the same for any `threads`.
+#[pyfunction]
+#[pyo3(signature = (corner_azimuth, corner_range, valid, values, grid, threads=None))]
+pub fn sar_accumulate<'py>(
+    py: Python<'py>,
+    corner_azimuth: PyReadonlyArray2<'py, f64>,
+    corner_range: PyReadonlyArray2<'py, f64>,
+    valid: PyReadonlyArray2<'py, bool>,
+    values: Vec<PyReadonlyArray2<'py, f64>>,
+    grid: (f64, f64, f64, f64, usize, usize),
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (rows, cols) = (valid.shape()[0], valid.shape()[1]);
+    let (ca, cr, ok) = (
+        corner_azimuth.as_slice()?,
+        corner_range.as_slice()?,
+        valid.as_slice()?,
+    );
+    let slices = values
+        .iter()
+        .map(|v| v.as_slice())
+        .collect::<Result<Vec<_>, _>>()?;
+    let grid = slant_grid(grid);
+    let totals = py
+        .detach(|| {
+            with_threads(threads, || {
+                sar::accumulate(rows, cols, ca, cr, ok, &slices, grid)
+            })
+        })
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    Ok(totals
+        .into_pyarray(py)
+        .reshape([grid.n_azimuth, slices.len(), grid.n_range])?
+        .into_any())
+}
+
+/// Bilinear samples of `cells` (n_azimuth, n_range; NaN where empty) at every node's own
+/// (azimuth, slant range), renormalized over the filled cells; NaN where none or not valid.
+#[pyfunction]
+#[pyo3(signature = (azimuth, slant, valid, grid, cells, threads=None))]
+pub fn sar_sample_cells<'py>(
+    py: Python<'py>,
+    azimuth: PyReadonlyArray2<'py, f64>,
+    slant: PyReadonlyArray2<'py, f64>,
+    valid: PyReadonlyArray2<'py, bool>,
+    grid: (f64, f64, f64, f64, usize, usize),
+    cells: PyReadonlyArray2<'py, f64>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (rows, cols) = (azimuth.shape()[0], azimuth.shape()[1]);
+    let (a, s, ok, c) = (
+        azimuth.as_slice()?,
+        slant.as_slice()?,
+        valid.as_slice()?,
+        cells.as_slice()?,
+    );
+    let grid = slant_grid(grid);
+    let out = py
+        .detach(|| with_threads(threads, || sar::sample_cells(a, s, ok, grid, c)))
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    shaped(py, out, [rows, cols])
+}
+
+/// Gamma(L, 1/L) speckle factors of `window` = (row0, col0, rows, cols): per node the sum of
+/// the squares of its first 2L standard normals of `process`, over 2L.
+#[pyfunction]
+#[pyo3(signature = (seed, process, window, looks, threads=None))]
+pub fn sar_speckle_factors<'py>(
+    py: Python<'py>,
+    seed: u64,
+    process: u64,
+    window: (i64, i64, usize, usize),
+    looks: usize,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let w = Region::new(window.0, window.1, window.2, window.3).map_err(to_py)?;
+    let out = py
+        .detach(|| with_threads(threads, || sar::speckle_factors(seed, process, w, looks)))
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    shaped(py, out, [w.rows, w.cols])
+}
