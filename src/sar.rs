@@ -154,8 +154,11 @@ pub fn sar_oblique_masks<'py>(
 /// `valid` and every array of `values` (rows, cols); `grid` = (azimuth0, range0,
 /// azimuth_spacing, range_spacing, n_azimuth, n_range). Returns (n_azimuth, len(values),
 /// n_range), the same for any `threads`.
+/// With `lines`, the facets of each row share their azimuth footprint (an axis-aligned look)
+/// and are summed line by line first.
 #[pyfunction]
-#[pyo3(signature = (corner_azimuth, corner_range, valid, values, grid, threads=None))]
+#[pyo3(signature = (corner_azimuth, corner_range, valid, values, grid, lines=false, threads=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn sar_accumulate<'py>(
     py: Python<'py>,
     corner_azimuth: PyReadonlyArray2<'py, f64>,
@@ -163,6 +166,7 @@ pub fn sar_accumulate<'py>(
     valid: PyReadonlyArray2<'py, bool>,
     values: Vec<PyReadonlyArray2<'py, f64>>,
     grid: (f64, f64, f64, f64, usize, usize),
+    lines: bool,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (rows, cols) = (valid.shape()[0], valid.shape()[1]);
@@ -179,7 +183,11 @@ pub fn sar_accumulate<'py>(
     let totals = py
         .detach(|| {
             with_threads(threads, || {
-                sar::accumulate(rows, cols, ca, cr, ok, &slices, grid)
+                (if lines {
+                    sar::accumulate_lines
+                } else {
+                    sar::accumulate
+                })(rows, cols, ca, cr, ok, &slices, grid)
             })
         })
         .map_err(to_py)?

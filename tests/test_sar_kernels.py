@@ -74,6 +74,18 @@ def test_accumulation_matches_the_numpy_reference(seed):
     assert got[:, 1].sum() > 0.5 * valid.sum()  # most facets land inside the cells
 
 
+def test_line_accumulation_matches_the_numpy_reference():
+    """Facets whose azimuth footprint depends on their row alone (an axis-aligned look)."""
+    from anisoterrain._core import sar_accumulate
+
+    corner_az, corner_range, valid, values, grid = _facets(3)
+    corner_az = np.broadcast_to(0.55 * np.arange(corner_az.shape[0])[:, None] + 0.2, corner_az.shape).copy()
+    got = sar_accumulate(corner_az, corner_range, valid, values, grid, True)
+    want = reference_accumulate(corner_az, corner_range, valid, values, grid)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(got, sar_accumulate(corner_az, corner_range, valid, values, grid, True, threads=1))
+
+
 def test_accumulation_is_the_same_for_any_thread_count():
     from anisoterrain._core import sar_accumulate
 

@@ -483,8 +483,8 @@ pub fn accumulate(
         )));
     }
     let (n_a, n_r, nv) = (grid.n_azimuth, grid.n_range, values.len());
-    // facets by the azimuth rows they touch, in facet order (a counting sort)
-    let mut first = vec![0i64; nf];
+    // the azimuth rows each facet touches: first[f] .. first[f] + count[f] (count 0: none)
+    let mut first = vec![0usize; nf];
     let mut count = vec![0u32; nf];
     first
         .par_chunks_mut(cols)
@@ -503,19 +503,20 @@ pub fn accumulate(
                 if !(lo.is_finite() && hi.is_finite()) {
                     continue;
                 }
-                let a = lo.floor() as i64;
+                let a = (lo.floor() as i64).max(0);
                 let b = (hi.ceil() as i64).min(n_a as i64 - 1);
-                let a = a.max(0);
                 if b >= a {
-                    f[j] = a;
+                    f[j] = a as usize;
                     c[j] = (b - a + 1) as u32;
                 }
             }
         });
+    let reach = count.iter().copied().max().unwrap_or(0) as usize;
+    // facets bucketed by their first azimuth row, in facet order (a counting sort)
     let mut start = vec![0usize; n_a + 1];
     for facet in 0..nf {
-        for k in 0..count[facet] as i64 {
-            start[(first[facet] + k) as usize + 1] += 1;
+        if count[facet] > 0 {
+            start[first[facet] + 1] += 1;
         }
     }
     for i in 0..n_a {
@@ -524,43 +525,160 @@ pub fn accumulate(
     let mut fill = start.clone();
     let mut members = vec![0u32; start[n_a]];
     for facet in 0..nf {
-        for k in 0..count[facet] as i64 {
-            let row = (first[facet] + k) as usize;
-            members[fill[row]] = facet as u32;
-            fill[row] += 1;
+        if count[facet] > 0 {
+            members[fill[first[facet]]] = facet as u32;
+            fill[first[facet]] += 1;
         }
     }
     drop(fill);
-    let mut out = vec![0.0f64; n_a * nv * n_r];
-    out.par_chunks_mut(nv * n_r)
+    // every block of CHUNK azimuth rows is summed by one task, from the buckets that reach it
+    // in bucket order and each bucket in facet order: a fixed order whatever the threads
+    const CHUNK: usize = 16;
+    let row_len = nv * n_r;
+    let mut out = vec![0.0f64; n_a * row_len];
+    out.par_chunks_mut(CHUNK * row_len)
         .enumerate()
-        .for_each(|(i, totals)| {
-            let cell_a = i as f64;
-            for &facet in &members[start[i]..start[i + 1]] {
-                let facet = facet as usize;
-                let (fi, fj) = (facet / cols, facet % cols);
-                let (s_lo, s_hi) = corner_extent(corner_azimuth, ccols, fi, fj);
-                let lo = (s_lo - grid.azimuth0) / grid.azimuth_spacing;
-                let hi = (s_hi - grid.azimuth0) / grid.azimuth_spacing;
-                let w_a = footprint_weight(lo, hi, cell_a);
-                if w_a <= 0.0 {
-                    continue;
-                }
-                let (r_lo, r_hi) = corner_extent(corner_range, ccols, fi, fj);
-                let lo = (r_lo - grid.range0) / grid.range_spacing;
-                let hi = (r_hi - grid.range0) / grid.range_spacing;
-                let k0 = lo.floor() as i64;
-                let k1 = hi.ceil() as i64;
-                for k in k0.max(0)..=k1.min(n_r as i64 - 1) {
-                    let w = w_a * footprint_weight(lo, hi, k as f64);
-                    if w > 0.0 {
-                        for (v, value) in values.iter().enumerate() {
-                            totals[v * n_r + k as usize] += w * value[facet];
+        .for_each_init(
+            Vec::new,
+            |range_weights: &mut Vec<(usize, f64)>, (c, totals)| {
+                let i0 = c * CHUNK;
+                let i1 = i0 + totals.len() / row_len;
+                for bucket in i0.saturating_sub(reach.saturating_sub(1))..i1 {
+                    for &facet in &members[start[bucket]..start[bucket + 1]] {
+                        let facet = facet as usize;
+                        let rows_lo = first[facet].max(i0);
+                        let rows_hi = (first[facet] + count[facet] as usize).min(i1);
+                        if rows_lo >= rows_hi {
+                            continue;
+                        }
+                        let (fi, fj) = (facet / cols, facet % cols);
+                        let (r_lo, r_hi) = corner_extent(corner_range, ccols, fi, fj);
+                        let lo = (r_lo - grid.range0) / grid.range_spacing;
+                        let hi = (r_hi - grid.range0) / grid.range_spacing;
+                        range_weights.clear();
+                        for k in (lo.floor() as i64).max(0)..=(hi.ceil() as i64).min(n_r as i64 - 1)
+                        {
+                            range_weights.push((k as usize, footprint_weight(lo, hi, k as f64)));
+                        }
+                        let (s_lo, s_hi) = corner_extent(corner_azimuth, ccols, fi, fj);
+                        let lo = (s_lo - grid.azimuth0) / grid.azimuth_spacing;
+                        let hi = (s_hi - grid.azimuth0) / grid.azimuth_spacing;
+                        for i in rows_lo..rows_hi {
+                            let w_a = footprint_weight(lo, hi, i as f64);
+                            if w_a <= 0.0 {
+                                continue;
+                            }
+                            let row = &mut totals[(i - i0) * row_len..(i - i0 + 1) * row_len];
+                            for &(k, w_r) in range_weights.iter() {
+                                let w = w_a * w_r;
+                                if w > 0.0 {
+                                    for (v, value) in values.iter().enumerate() {
+                                        row[v * n_r + k] += w * value[facet];
+                                    }
+                                }
+                            }
                         }
                     }
                 }
+            },
+        );
+    Ok(out)
+}
+
+/// [`accumulate`] for facets whose azimuth footprint depends on their row alone (an
+/// axis-aligned look, the arrays arranged so that a row is one azimuth line): every line is
+/// first summed in range, sum(w_r value) over its facets in order, then spread over the
+/// azimuth cells with the line's weights. Same arguments and result layout as [`accumulate`];
+/// the task that owns a block of azimuth rows sums the lines that reach it, so the result is
+/// the same for any number of threads.
+pub fn accumulate_lines(
+    rows: usize,
+    cols: usize,
+    corner_azimuth: &[f64],
+    corner_range: &[f64],
+    valid: &[bool],
+    values: &[&[f64]],
+    grid: SlantGrid,
+) -> Result<Vec<f64>> {
+    let (ccols, nf) = (cols + 1, rows * cols);
+    let corners = (rows + 1) * ccols;
+    if corner_azimuth.len() != corners
+        || corner_range.len() != corners
+        || valid.len() != nf
+        || values.iter().any(|v| v.len() != nf)
+    {
+        return Err(CoreError::Shape(format!(
+            "corners must have {} x {ccols} values, valid and values {rows} x {cols}",
+            rows + 1
+        )));
+    }
+    let (n_a, n_r, nv) = (grid.n_azimuth, grid.n_range, values.len());
+    // each line's azimuth footprint (in cells) and the rows it touches
+    let footprint: Vec<Option<(f64, f64, usize, usize)>> = (0..rows)
+        .into_par_iter()
+        .map(|i| {
+            let j = (0..cols).find(|&j| valid[i * cols + j])?;
+            let (s_lo, s_hi) = corner_extent(corner_azimuth, ccols, i, j);
+            let lo = (s_lo - grid.azimuth0) / grid.azimuth_spacing;
+            let hi = (s_hi - grid.azimuth0) / grid.azimuth_spacing;
+            if !(lo.is_finite() && hi.is_finite()) {
+                return None;
             }
-        });
+            let a = (lo.floor() as i64).max(0);
+            let b = (hi.ceil() as i64).min(n_a as i64 - 1);
+            (b >= a).then_some((lo, hi, a as usize, b as usize + 1))
+        })
+        .collect();
+    const CHUNK: usize = 16;
+    let row_len = nv * n_r;
+    let mut out = vec![0.0f64; n_a * row_len];
+    out.par_chunks_mut(CHUNK * row_len)
+        .enumerate()
+        .for_each_init(
+            || vec![0.0f64; row_len],
+            |line_sum, (c, totals)| {
+                let i0 = c * CHUNK;
+                let i1 = i0 + totals.len() / row_len;
+                for (line, fp) in footprint.iter().enumerate() {
+                    let Some((lo, hi, a, b)) = *fp else { continue };
+                    if b <= i0 || a >= i1 {
+                        continue;
+                    }
+                    line_sum.fill(0.0);
+                    for j in 0..cols {
+                        let facet = line * cols + j;
+                        if !valid[facet] {
+                            continue;
+                        }
+                        let (r_lo, r_hi) = corner_extent(corner_range, ccols, line, j);
+                        if !(r_lo.is_finite() && r_hi.is_finite()) {
+                            continue;
+                        }
+                        let rlo = (r_lo - grid.range0) / grid.range_spacing;
+                        let rhi = (r_hi - grid.range0) / grid.range_spacing;
+                        for k in
+                            (rlo.floor() as i64).max(0)..=(rhi.ceil() as i64).min(n_r as i64 - 1)
+                        {
+                            let w_r = footprint_weight(rlo, rhi, k as f64);
+                            if w_r > 0.0 {
+                                for (v, value) in values.iter().enumerate() {
+                                    line_sum[v * n_r + k as usize] += w_r * value[facet];
+                                }
+                            }
+                        }
+                    }
+                    for i in a.max(i0)..b.min(i1) {
+                        let w_a = footprint_weight(lo, hi, i as f64);
+                        if w_a > 0.0 {
+                            let row = &mut totals[(i - i0) * row_len..(i - i0 + 1) * row_len];
+                            for (t, &x) in row.iter_mut().zip(line_sum.iter()) {
+                                *t += w_a * x;
+                            }
+                        }
+                    }
+                }
+            },
+        );
     Ok(out)
 }
 

@@ -334,17 +334,24 @@ def _accumulate_bands(totals, values, valid, corners, grid, sensor):
     """Splat the facets into ``totals`` with their footprint weights (:func:`footprint_weights`
     in both coordinates), in the Rust core: every azimuth row of cells is summed by one task,
     its facets in facet order, so the sums are the same for any number of threads.
+
+    The facets of one azimuth row lie along the look direction; when that runs more along y
+    than along x the arrays are handed over transposed, so that those facets are close in memory;
+    for an axis-aligned look each row of facets is then one azimuth line, summed in range first.
     """
     from anisoterrain._core import sar_accumulate
 
     corner_az, corner_range = corners
+    ux, uy = sensor.look
+    arrange = (lambda a: a.T) if abs(uy) > abs(ux) else (lambda a: a)
     spec = (grid.azimuth0, grid.range0, grid.azimuth_spacing, grid.range_spacing, grid.n_azimuth, grid.n_range)
     sums = sar_accumulate(
-        np.ascontiguousarray(corner_az, dtype=np.float64),
-        np.ascontiguousarray(corner_range, dtype=np.float64),
-        np.ascontiguousarray(valid, dtype=bool),
-        [np.ascontiguousarray(v, dtype=np.float64) for v in values],
+        np.ascontiguousarray(arrange(corner_az), dtype=np.float64),
+        np.ascontiguousarray(arrange(corner_range), dtype=np.float64),
+        np.ascontiguousarray(arrange(valid), dtype=bool),
+        [np.ascontiguousarray(arrange(v), dtype=np.float64) for v in values],
         spec,
+        sensor.axis_aligned,  # then each arranged row is one azimuth line: sum lines first
     )
     for k, total in enumerate(totals):
         total += sums[:, k, :]
