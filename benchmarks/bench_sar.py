@@ -12,7 +12,8 @@ of 64 targets, where the fractional delay pays off), and its range-Doppler focus
 (the floor of any frequency-domain focusing). The focused target's resolution and PSLR are
 printed beside the theory, so that the timed work is a real focusing.
 
-Goals on the 2-core machine: the 2049^2 speckled image in under 10 s; focusing within 3x the
+Goals on the 2-core machine: the 2049^2 speckled 4-look image in at most 1 s, and with an oblique
+look (30 deg off broadside, look_azimuth 120) in at most 2 s; focusing within 3x the
 two 2D FFTs (the range crop to the fully compressed samples makes the azimuth steps small).
 
     python benchmarks/bench_sar.py [--size 2049] [--pulses 512] [--repeat 3]
@@ -75,7 +76,13 @@ def bench_image(size, repeat):
     print(f"  per-node NumPy brightness   {t_node:8.2f} s   simulate / per-node      = {t_sim / t_node:6.1f}x")
     print(f"  one nearest-cell bincount   {t_splat:8.2f} s   simulate / one bincount  = {t_sim / t_splat:6.1f}x")
     mask = image.mask.values
-    print(f"  layover {100 * np.mean(mask & 1 > 0):.1f} %, shadow {100 * np.mean(mask & 2 > 0):.1f} %; goal < 10 s: {'met' if t_sim < 10 else 'NOT met'}")
+    print(f"  layover {100 * np.mean(mask & 1 > 0):.1f} %, shadow {100 * np.mean(mask & 2 > 0):.1f} %; goal <= 1 s: {'met' if t_sim <= 1 else 'MISSED'}")
+    t_oblique, oblique = best_time(lambda: simulate(dem, looks=4, seed=1, look_azimuth=120.0), repeat)
+    mask = oblique.mask.values
+    print(
+        f"  oblique look (30 deg off broadside) {t_oblique:8.2f} s   oblique / generate = {t_oblique / t_generate:6.1f}x; "
+        f"layover {100 * np.mean(mask & 1 > 0):.1f} %, shadow {100 * np.mean(mask & 2 > 0):.1f} %; goal <= 2 s: {'met' if t_oblique <= 2 else 'MISSED'}"
+    )
 
 
 def bench_echo(pulses, repeat):

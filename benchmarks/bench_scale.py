@@ -2,8 +2,9 @@
 
 For each size, in fresh subprocesses (so that peak RSS is the run's own): the chunked
 generation written to Zarr (time, Mpoints/s, peak RSS, size on disk) and the in-memory
-generation of the same terrain (time, Mpoints/s). Goal: 16385^2 and 32769^2 to Zarr with
-peak RSS at most 1.5 GB.
+generation of the same terrain (time, Mpoints/s), and the same chunked generation written as a
+tiled BigTIFF. Goals: 16385^2 and 32769^2 to Zarr with peak RSS at most 1.5 GB and at least
+80 % of the in-memory throughput ("x memory" at most 1.25); BigTIFF within 2x of Zarr.
 
     python benchmarks/bench_scale.py [--sizes 16385 32769] [--chunk 4096] [--dir /tmp]
     python benchmarks/bench_scale.py --sizes 65537 --no-memory     # the documented big run
@@ -37,7 +38,7 @@ mode, n, chunk, out = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[
 model = at.FBS(0.7)
 at.generate(model, 9, seed=0)  # imports and first-call costs outside the timing
 start = time.perf_counter()
-if mode == "zarr":
+if mode in ("zarr", "tif"):
     write_chunked(model, (n, n), out, chunks=chunk, seed=1, progress=False)
 else:
     at.generate(model, n, seed=1)
@@ -61,22 +62,40 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[16385, 32769])
     parser.add_argument("--chunk", type=int, default=4096)
-    parser.add_argument("--dir", default=tempfile.gettempdir(), help="Where the Zarr stores go (removed after).")
+    parser.add_argument("--dir", default=tempfile.gettempdir(), help="Where the outputs go (removed after).")
     parser.add_argument("--no-memory", action="store_true", help="Skip the in-memory comparison.")
+    parser.add_argument("--no-tiff", action="store_true", help="Skip the BigTIFF run.")
     args = parser.parse_args()
-    print(f"{'size':>6} {'mode':>10} {'seconds':>8} {'Mpts/s':>7} {'peak RSS GB':>11} {'disk GB':>8} {'zarr/memory':>11}")
+    header = f"{'size':>6} {'mode':>10} {'seconds':>8} {'Mpts/s':>7} {'peak RSS GB':>11} {'disk GB':>8} {'x memory':>8} {'goal':>12}"
+    print(header)
+    print("-" * len(header))
     for n in args.sizes:
         points = n * n / 1e6
-        store = Path(args.dir) / f"bench-scale-{n}.zarr"
-        shutil.rmtree(store, ignore_errors=True)
-        z = run("zarr", n, args.chunk, store)
-        size = disk_size(store)
-        shutil.rmtree(store, ignore_errors=True)
-        print(f"{n:>6} {'zarr':>10} {z['seconds']:8.1f} {points / z['seconds']:7.1f} {z['peak_rss'] / 1e9:11.2f} {size / 1e9:8.2f}")
-        if not args.no_memory:
-            m = run("memory", n, args.chunk, "-")
+        m = None if args.no_memory else run("memory", n, args.chunk, "-")
+        if m is not None:
+            print(f"{n:>6} {'in memory':>10} {m['seconds']:8.1f} {points / m['seconds']:7.1f} {m['peak_rss'] / 1e9:11.2f}")
+        z = None
+        for mode, suffix in (("zarr", ".zarr"), ("tif", ".tif")):
+            if mode == "tif" and args.no_tiff:
+                continue
+            out = Path(args.dir) / f"bench-scale-{n}{suffix}"
+            shutil.rmtree(out, ignore_errors=True)
+            out.unlink(missing_ok=True)
+            r = run(mode, n, args.chunk, out)
+            size = disk_size(out) if out.is_dir() else out.stat().st_size
+            shutil.rmtree(out, ignore_errors=True)
+            out.unlink(missing_ok=True)
+            ratio = f"{r['seconds'] / m['seconds']:8.2f}" if m else f"{'':>8}"
+            if mode == "zarr":
+                z = r
+                # throughput at least 80 % of in memory: time at most 1.25x
+                goal = f"<1.25x {'met' if m and r['seconds'] <= 1.25 * m['seconds'] else 'MISSED'}" if m else ""
+            else:
+                goal = f"{r['seconds'] / z['seconds']:.2f}x zarr {'met' if r['seconds'] <= 2 * z['seconds'] else 'MISSED'}"
+            label = "zarr" if mode == "zarr" else "BigTIFF"
             print(
-                f"{n:>6} {'in memory':>10} {m['seconds']:8.1f} {points / m['seconds']:7.1f} {m['peak_rss'] / 1e9:11.2f} {'':>8} {z['seconds'] / m['seconds']:11.2f}"
+                f"{n:>6} {label:>10} {r['seconds']:8.1f} {points / r['seconds']:7.1f} {r['peak_rss'] / 1e9:11.2f}"
+                f" {size / 1e9:8.2f} {ratio} {goal:>12}"
             )
         sys.stdout.flush()
 
