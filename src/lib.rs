@@ -10,6 +10,7 @@ mod errors;
 mod estimate;
 mod generate;
 mod random;
+mod sar;
 
 /// The module `anisoterrain._core`: every binding, registered by name.
 #[pymodule]
@@ -23,5 +24,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random::power, m)?)?;
     m.add_function(wrap_pyfunction!(estimate::increment_sums, m)?)?;
     bands::register(m)?;
+    m.add_function(wrap_pyfunction!(sar::sar_node_geometry, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_column_masks, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_oblique_masks, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_accumulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_sample_cells, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_speckle_factors, m)?)?;
     Ok(())
 }

@@ -17,8 +17,10 @@
 //! | [`mpd2d`]   | 2D random midpoint displacement: triangle, quad, diamond-square nets    |
 //! | [`mpd1d`]   | 1D random midpoint displacement (the CFBS's two processes)              |
 //! | [`bands`]   | K-band fields: sums of 1D processes along integer directions            |
+//! | [`buffer`]  | output buffers backed by transparent huge pages                         |
 //! | [`compose`] | the CFBS surface p Bx(u) + (1 - p) By(w) from its processes             |
 //! | [`estimate`]| directional sums of absolute increments (the eq 6-9 estimator's kernel) |
+//! | [`sar`]     | SAR kernels: node geometry, layover/shadow scans, facet accumulation    |
 //! | [`threads`] | running a call on a given number of threads                             |
 //! | [`error`]   | the one error type, [`CoreError`]                                       |
 //!
@@ -64,6 +66,7 @@
 #![deny(missing_docs)]
 
 pub mod bands;
+pub mod buffer;
 pub mod compose;
 pub mod error;
 pub mod estimate;
@@ -74,6 +77,7 @@ pub mod power;
 pub mod region;
 pub mod rng;
 pub mod sample;
+pub mod sar;
 pub mod threads;
 
 pub use error::{CoreError, Result};
