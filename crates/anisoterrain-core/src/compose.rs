@@ -290,7 +290,7 @@ mod tests {
             for delta in [1.0, 0.37] {
                 let comb = Combination::new(0.3, azimuth, delta).unwrap();
                 let w = Region::new(-7, 5, 13, 17).unwrap();
-                let (su, sw) = comb.spans(w).unwrap();
+                let (su, sw) = comb.spans(w);
                 let bx: Vec<f64> = (0..su.count)
                     .map(|k| (k as f64 * 0.7).sin() * 3.1)
                     .collect();
@@ -308,11 +308,11 @@ mod tests {
                     },
                 );
                 let out: Vec<f32> = comb.compose(w, ax, ay).unwrap();
-                for r in 0..w.rows {
-                    for c in 0..w.cols {
-                        let (u, v) = comb.uw(w.row0 + r as i64, w.col0 + c as i64);
+                for r in 0..w.rows() {
+                    for c in 0..w.cols() {
+                        let (u, v) = comb.uw(w.row0() + r as i64, w.col0() + c as i64);
                         let expect = 0.3 * interpolate(ax, u) + 0.7 * interpolate(ay, v);
-                        assert_eq!(out[r * w.cols + c].to_bits(), (expect as f32).to_bits());
+                        assert_eq!(out[r * w.cols() + c].to_bits(), (expect as f32).to_bits());
                     }
                 }
             }
