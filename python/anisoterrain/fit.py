@@ -479,7 +479,7 @@ def fit(
     reference_length=None,
     blocks=DEFAULT_BLOCKS,
     pixel_size=None,
-    mode="lattice",
+    mode="primitive",
     threads=None,
 ) -> FitResult:
     r"""Fit a terrain model to a DEM's increments in every direction.
@@ -514,8 +514,16 @@ def fit(
         the shortest and longest lag, where sigma is best determined and least correlated with H.
     blocks : int
         Tiles per side for the standard errors (0 or 1: none, reported as NaN).
-    pixel_size, mode, threads
+    pixel_size, threads
         As in :func:`~anisoterrain.analysis.directional_hurst`.
+    mode : {"primitive", "lattice", "interpolate"}
+        The estimator's lag vectors. The default, ``"primitive"``, measures each azimuth along
+        exact multiples of one lattice vector within a degree of it: a CFBS shows its smooth
+        axis only within about a degree (docs/theory.md#finite-scale-anisotropy), and the
+        one-window ``"lattice"`` mode borrows nearby lattice directions at short lags, which
+        leaves the smooth exponent almost unconstrained (exact CFBS Hx 0.3, Hy 0.7: hy fitted
+        at its bound 1.0 in lattice mode, 0.72-0.76 in primitive mode). The model is evaluated
+        at every vector actually used, so the fit stays exact in any mode.
 
     Returns
     -------
