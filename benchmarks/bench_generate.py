@@ -140,13 +140,13 @@ def main():
     print(header)
     print("-" * len(header))
     for n in args.sizes:
-        t_full = best_time(lambda: fresh_full(n), args.repeat)
-        t_mmap = best_time(lambda: mmap_fill(n), args.repeat)
+        t_full = best_time(lambda n=n: fresh_full(n), args.repeat)
+        t_mmap = best_time(lambda n=n: mmap_fill(n), args.repeat)
         warm = fresh_full(n)
-        t_warm = best_time(lambda: warm_fill(warm), args.repeat)
+        t_warm = best_time(lambda warm=warm: warm_fill(warm), args.repeat)
         del warm
-        t_numpy = best_time(lambda: numpy_triangle_mpd(n, 0.7, 1), 1)
-        t_fft = best_time(lambda: spectral_fbm(n, 0.7, 1), 1)
+        t_numpy = best_time(lambda n=n: numpy_triangle_mpd(n, 0.7, 1), 1)
+        t_fft = best_time(lambda n=n: spectral_fbm(n, 0.7, 1), 1)
         print(f"{n:>6} {'fresh np.full':>19} {t_full:8.3f}")
         print(f"{n:>6} {'fill (fresh mmap)':>19} {t_mmap:8.3f}")
         print(f"{n:>6} {'fill (warm pages)':>19} {t_warm:8.3f}")
@@ -155,7 +155,7 @@ def main():
         for label, make, kind, goal in CASES:
             model = make()
             net = "triangle" if kind.startswith("cfbs") else kind
-            t = best_time(lambda: at.generate(model, n, seed=1, net=net), args.repeat)
+            t = best_time(lambda model=model, n=n, net=net: at.generate(model, n, seed=1, net=net), args.repeat)
             ratio = t / t_full
             verdict = f"<{goal:.0f}x {'met' if ratio <= goal else 'MISSED'}"
             print(

@@ -60,7 +60,7 @@ def test_several_targets_focus_at_their_own_positions():
     r0 = radar.scene_range
     targets = [(-40.0, r0 - 150.0), (25.0, r0 + 12.5), (60.0, r0 + 300.0)]
     image = range_doppler(point_echo(targets, radar, amplitudes=[1.0, 0.5j, 2.0]))
-    for (x, r), amplitude in zip(targets, [1.0, 0.5, 2.0]):
+    for x, r in targets:
         irf = impulse_response(image, position=(x, r))
         assert abs(irf.peak_azimuth - x) < 0.3 and abs(irf.peak_range - r) < 0.15
         assert abs(irf.azimuth.resolution / (radar.antenna_length / 2) - 1) < 0.03

@@ -62,7 +62,12 @@ def _lattice_candidates(radius=_SEARCH_RADIUS):
 _CANDIDATES = _lattice_candidates()
 
 
-def lattice_direction(azimuth, transform=np.eye(2), tolerance=DEFAULT_ANGLE_TOLERANCE):
+#: Pixel offset to world vector of a bare array: square unit pixels.
+IDENTITY = np.eye(2)
+IDENTITY.setflags(write=False)
+
+
+def lattice_direction(azimuth, transform=IDENTITY, tolerance=DEFAULT_ANGLE_TOLERANCE):
     """The primitive lattice vector used for ``azimuth`` in lattice mode.
 
     The shortest (in world length) primitive integer vector whose world direction is within

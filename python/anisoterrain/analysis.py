@@ -732,8 +732,6 @@ def dominant_direction(dem, *, step=1.0, refine=0.1, lags=None, pixel_size=None,
     if second is None:
         search = first
     else:
-        pick = lambda name: tuple(np.concatenate([getattr(first, name), getattr(second, name)], axis=0)[order_]) \
-            if isinstance(getattr(first, name), tuple) else None
         joined = {}
         for field in ("lags", "lag_vectors", "mean_abs", "pair_count"):
             both = getattr(first, field) + getattr(second, field)
