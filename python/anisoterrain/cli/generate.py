@@ -179,3 +179,8 @@ __all__ = ["generate", "output_options", "run_generation"]
 from .generate_like import like as _like  # noqa: E402
 
 generate.add_command(_like)
+
+from .generate_bands import afbf as _afbf, bands as _bands  # noqa: E402
+
+generate.add_command(_bands)
+generate.add_command(_afbf)
