@@ -1,12 +1,12 @@
 //! Bindings of the K-band fields: the coarse spans a window reads, one band's 1D MPD
 //! process, and the sum of the bands over a window.
-use anisoterrain_core::bands::{coarse_span, compose, Direction};
+use anisoterrain_core::bands::{coarse_span, compose, compose_into, Direction};
 use anisoterrain_core::compose::Axis;
 use anisoterrain_core::mpd1d::Mpd1d;
 use anisoterrain_core::region::Region;
 use anisoterrain_core::rng::PROCESS_BANDS_MPD;
 use anisoterrain_core::threads::with_threads;
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -73,6 +73,66 @@ pub fn band_mpd1d<'py>(
     Ok(values.into_pyarray(py).into_any())
 }
 
+fn checked_dirs(dirs: &[(i64, i64)], starts: usize, values: usize) -> PyResult<Vec<Direction>> {
+    let dirs = directions(dirs)?;
+    if starts != dirs.len() || values != dirs.len() {
+        return Err(PyValueError::new_err(format!(
+            "dirs, starts and values must have the same length, got {}, {starts} and {values}",
+            dirs.len()
+        )));
+    }
+    Ok(dirs)
+}
+
+fn slices<'a>(values: &'a [PyReadonlyArray1<'_, f64>]) -> PyResult<Vec<&'a [f64]>> {
+    Ok(values
+        .iter()
+        .map(|v| v.as_slice())
+        .collect::<Result<_, _>>()?)
+}
+
+fn axes<'a>(dirs: &[Direction], starts: &[i64], slices: &[&'a [f64]]) -> Vec<(Direction, Axis<'a>)> {
+    dirs.iter()
+        .zip(starts.iter().zip(slices.iter()))
+        .map(|(&d, (&start, &values))| (d, Axis { start, values }))
+        .collect()
+}
+
+/// Adds the bands to the heights in `out` (a C-contiguous float32 or float64 array of the
+/// window's shape), in place: each pixel is its height widened to f64 plus the bands in order,
+/// rounded once to the array's type. Streaming the bands in groups keeps memory near the output.
+#[pyfunction]
+#[pyo3(signature = (out, dirs, starts, values, window, threads=None))]
+pub fn bands_compose_into<'py>(
+    py: Python<'py>,
+    out: Bound<'py, PyAny>,
+    dirs: Vec<(i64, i64)>,
+    starts: Vec<i64>,
+    values: Vec<PyReadonlyArray1<'py, f64>>,
+    window: (i64, i64, usize, usize),
+    threads: Option<usize>,
+) -> PyResult<()> {
+    let dirs = checked_dirs(&dirs, starts.len(), values.len())?;
+    let slices = slices(&values)?;
+    let bands = axes(&dirs, &starts, &slices);
+    let window = region(window)?;
+    if let Ok(mut array) = out.extract::<PyReadwriteArray2<'py, f32>>() {
+        let heights = array.as_slice_mut()?;
+        py.detach(|| with_threads(threads, || compose_into(window, &bands, heights, true)))
+            .map_err(to_py)?
+            .map_err(to_py)
+    } else if let Ok(mut array) = out.extract::<PyReadwriteArray2<'py, f64>>() {
+        let heights = array.as_slice_mut()?;
+        py.detach(|| with_threads(threads, || compose_into(window, &bands, heights, true)))
+            .map_err(to_py)?
+            .map_err(to_py)
+    } else {
+        Err(PyValueError::new_err(
+            "out must be a writable C-contiguous 2D float32 or float64 array",
+        ))
+    }
+}
+
 /// Heights of `window`: the sum of the bands, band k along `dirs[k]` with coarse node values
 /// `values[k]` starting at node `starts[k]`.
 #[pyfunction]
@@ -86,24 +146,9 @@ pub fn bands_compose<'py>(
     dtype: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let dirs = directions(&dirs)?;
-    if starts.len() != dirs.len() || values.len() != dirs.len() {
-        return Err(PyValueError::new_err(format!(
-            "dirs, starts and values must have the same length, got {}, {} and {}",
-            dirs.len(),
-            starts.len(),
-            values.len()
-        )));
-    }
-    let slices: Vec<&[f64]> = values
-        .iter()
-        .map(|v| v.as_slice())
-        .collect::<Result<_, _>>()?;
-    let bands: Vec<(Direction, Axis)> = dirs
-        .iter()
-        .zip(starts.iter().zip(slices.iter()))
-        .map(|(&d, (&start, &values))| (d, Axis { start, values }))
-        .collect();
+    let dirs = checked_dirs(&dirs, starts.len(), values.len())?;
+    let slices = slices(&values)?;
+    let bands = axes(&dirs, &starts, &slices);
     let window = region(window)?;
     let shape = [window.rows(), window.cols()];
     match dtype {
@@ -132,5 +177,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bands_spans, m)?)?;
     m.add_function(wrap_pyfunction!(band_mpd1d, m)?)?;
     m.add_function(wrap_pyfunction!(bands_compose, m)?)?;
+    m.add_function(wrap_pyfunction!(bands_compose_into, m)?)?;
     Ok(())
 }

@@ -47,6 +47,7 @@ anisotropic fractional Brownian fields. J. Comput. Graph. Stat. 24(3), 885-904.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import ClassVar
@@ -112,26 +113,32 @@ def lattice_direction(azimuth, max_component: int = MAX_COMPONENT, tolerance: fl
     (1, -1)
     """
     azimuth = float(_wrap180(v.check_number("azimuth", azimuth)))
+    return _lattice_direction(azimuth, int(max_component), float(tolerance))
+
+
+@functools.lru_cache(maxsize=8192)
+def _lattice_direction(azimuth: float, max_component: int, tolerance: float):
+    """:func:`lattice_direction` for a wrapped azimuth, every candidate length at once."""
     rad = math.radians(azimuth)
     steep = abs(azimuth) > 45.0
     ratio = math.cos(rad) / math.sin(rad) if steep else math.tan(rad)
-    best = None
-    for big in range(1, max_component + 1):
-        small = int(round(big * ratio))
-        if abs(small) > big:
-            continue
-        p, q = (small, big) if steep else (big, small)
-        if math.gcd(p, q) != 1:
-            continue
-        p, q = (p, q) if (p > 0 or (p == 0 and q > 0)) else (-p, -q)
-        diff = abs(float(_wrap180(lattice_azimuth(p, q) - azimuth)))
-        if best is None or diff < best[0]:
-            best = (diff, p, q)
-        if diff <= tolerance:
-            return p, q
+    big = np.arange(1, max_component + 1)
+    small = np.round(big * ratio).astype(np.int64)
+    keep = (np.abs(small) <= big) & (np.gcd(small, big) == 1)
+    big, small = big[keep], small[keep]
+    p, q = (small, big) if steep else (big, small)
+    flip = ~((p > 0) | ((p == 0) & (q > 0)))
+    p, q = np.where(flip, -p, p), np.where(flip, -q, q)
+    angle = _wrap180(np.degrees(np.arctan2(q, p)))
+    diff = np.abs(_wrap180(angle - azimuth))
+    hit = np.flatnonzero(diff <= tolerance)
+    if hit.size:
+        return int(p[hit[0]]), int(q[hit[0]])
+    i = int(np.argmin(diff))
+    best = (int(p[i]), int(q[i]))
     raise ValueError(
         f"azimuth must be a lattice direction atan2(q, p) with |p|, |q| <= {max_component} for the generators, "
-        f"got {azimuth!r} (nearest: ({best[1]}, {best[2]}) at {lattice_azimuth(best[1], best[2]):.6f} degrees)"
+        f"got {azimuth!r} (nearest: {best} at {lattice_azimuth(*best):.6f} degrees)"
     )
 
 

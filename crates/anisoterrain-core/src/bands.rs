@@ -135,8 +135,18 @@ pub fn sinc_taps(s: f64) -> Vec<f64> {
     taps
 }
 
-/// The band's process at every integer t in `lo ..= hi`, from its coarse nodes.
-pub fn upsample(direction: Direction, coarse: Axis, lo: i64, hi: i64) -> Result<Vec<f64>> {
+/// Rows of the tiles [`compose_into`] sums a band over.
+pub const TILE_ROWS: usize = 128;
+/// Columns of the tiles [`compose_into`] sums a band over.
+pub const TILE_COLS: usize = 256;
+
+const TAPS: usize = 2 * HALF_WIDTH as usize;
+/// Outputs of the interpolating convolution computed side by side (each still sums its taps
+/// in order, so the lanes change the speed, not the bits).
+const LANES: usize = 8;
+
+/// An error unless `coarse` holds every node band `direction` reads for t in `lo ..= hi`.
+fn check_coverage(direction: Direction, coarse: Axis, lo: i64, hi: i64) -> Result<()> {
     let m = direction.step();
     let (before, after) = direction.halo();
     let need_start = lo.div_euclid(m) - before;
@@ -148,15 +158,58 @@ pub fn upsample(direction: Direction, coarse: Axis, lo: i64, hi: i64) -> Result<
             direction.p, direction.q, coarse.start
         )));
     }
-    if m == 1 {
-        let offset = (lo - coarse.start) as usize;
-        return Ok(coarse.values[offset..offset + (hi - lo + 1) as usize].to_vec());
+    Ok(())
+}
+
+/// dst[i stride] = sum_k nodes[i + k] taps[k] for i < count, the taps summed in order.
+#[inline(always)]
+fn convolve(nodes: &[f64], taps: &[f64; TAPS], count: usize, dst: &mut [f64], stride: usize) {
+    let mut i = 0;
+    while i + LANES <= count {
+        let w = &nodes[i..i + LANES + TAPS - 1];
+        let mut s = [0.0f64; LANES];
+        for (k, &t) in taps.iter().enumerate() {
+            for (l, sl) in s.iter_mut().enumerate() {
+                *sl += w[l + k] * t;
+            }
+        }
+        for (l, &sl) in s.iter().enumerate() {
+            dst[(i + l) * stride] = sl;
+        }
+        i += LANES;
     }
-    // Phase by phase: t = m J + r is a fixed 2W-tap convolution of the nodes (the same
-    // products in the same order as the direct sum over the taps).
-    const TAPS: usize = 2 * HALF_WIDTH as usize;
-    let len = (hi - lo + 1) as usize;
-    let mut out = vec![0.0f64; len];
+    while i < count {
+        let mut sum = 0.0;
+        for (k, &t) in taps.iter().enumerate() {
+            sum += nodes[i + k] * t;
+        }
+        dst[i * stride] = sum;
+        i += 1;
+    }
+}
+
+/// The interpolation taps of every phase r / m, r = 1 .. m - 1 (index r - 1).
+fn phase_taps(m: i64) -> Vec<[f64; TAPS]> {
+    (1..m)
+        .map(|r| sinc_taps(r as f64 / m as f64).try_into().expect("2W taps"))
+        .collect()
+}
+
+/// The band's values at t in `lo ..= hi` into `dst`, residue class by residue class of t mod
+/// m: t = m J + r is a fixed 2W-tap convolution of the nodes (the same products in the same
+/// order as the direct sum over the taps). `place(i0)` gives the (offset, stride) in `dst` of
+/// the class whose first t is lo + i0.
+#[inline(always)]
+fn upsample_with(
+    direction: Direction,
+    coarse: Axis,
+    taps: &[[f64; TAPS]],
+    lo: i64,
+    hi: i64,
+    dst: &mut [f64],
+    place: impl Fn(usize) -> (usize, usize),
+) {
+    let m = direction.step();
     for r in 0..m {
         let first_t = lo + (r - lo).rem_euclid(m);
         if first_t > hi {
@@ -164,104 +217,201 @@ pub fn upsample(direction: Direction, coarse: Axis, lo: i64, hi: i64) -> Result<
         }
         let first_node = first_t.div_euclid(m);
         let count = ((hi - first_t) / m + 1) as usize;
-        let base = (first_t - lo) as usize;
+        let (offset, stride) = place((first_t - lo) as usize);
+        let out = &mut dst[offset..];
         if r == 0 {
             let at = (first_node - coarse.start) as usize;
             for (i, v) in coarse.values[at..at + count].iter().enumerate() {
-                out[base + i * m as usize] = *v;
+                out[i * stride] = *v;
             }
             continue;
         }
-        let taps: [f64; TAPS] = sinc_taps(r as f64 / m as f64).try_into().expect("2W taps");
         let at = (first_node - coarse.start) as usize - (HALF_WIDTH - 1) as usize;
         let nodes = &coarse.values[at..at + count + TAPS - 1];
-        for (i, window) in nodes.windows(TAPS).enumerate() {
-            let mut sum = 0.0;
-            for k in 0..TAPS {
-                sum += window[k] * taps[k];
+        convolve(nodes, &taps[(r - 1) as usize], count, out, stride);
+    }
+}
+
+/// The band's process at every integer t in `lo ..= hi`, from its coarse nodes.
+pub fn upsample(direction: Direction, coarse: Axis, lo: i64, hi: i64) -> Result<Vec<f64>> {
+    check_coverage(direction, coarse, lo, hi)?;
+    let len = (hi - lo + 1) as usize;
+    if direction.step() == 1 {
+        let offset = (lo - coarse.start) as usize;
+        return Ok(coarse.values[offset..offset + len].to_vec());
+    }
+    let taps = phase_taps(direction.step());
+    let mut out = vec![0.0f64; len];
+    let m = direction.step() as usize;
+    upsample_with(direction, coarse, &taps, lo, hi, &mut out, |i0| (i0, m));
+    Ok(out)
+}
+
+/// A band ready for the tiles: its direction, coarse nodes and phase taps.
+struct Prepared<'a> {
+    direction: Direction,
+    coarse: Axis<'a>,
+    taps: Vec<[f64; TAPS]>,
+}
+
+/// Buffers of one worker: the tile's sums and one band's values over the tile.
+#[derive(Default)]
+struct Scratch {
+    acc: Vec<f64>,
+    fine: Vec<f64>,
+    dealt: Vec<f64>,
+}
+
+impl Scratch {
+    /// Every band added to the tile's sums, in order. On x86-64 with AVX the same code is
+    /// compiled for 4-lane vectors: separate multiplies and adds (Rust never fuses them), so
+    /// the bits are those of the scalar code.
+    fn add_bands(&mut self, bands: &[Prepared], y0: i64, x0: i64, rows: usize, w: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx") {
+                // SAFETY: the CPU has AVX, checked just above.
+                unsafe { self.add_bands_avx(bands, y0, x0, rows, w) };
+                return;
             }
-            out[base + i * m as usize] = sum;
+        }
+        for band in bands {
+            self.add_band(band, y0, x0, rows, w);
         }
     }
-    Ok(out)
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn add_bands_avx(&mut self, bands: &[Prepared], y0: i64, x0: i64, rows: usize, w: usize) {
+        for band in bands {
+            self.add_band(band, y0, x0, rows, w);
+        }
+    }
+
+    /// acc[r w + c] += X(p (x0 + c) + q (y0 + r)) over the tile at (y0, x0) of `rows` x `w`.
+    #[inline(always)]
+    fn add_band(&mut self, band: &Prepared, y0: i64, x0: i64, rows: usize, w: usize) {
+        let (p, q) = (band.direction.p, band.direction.q);
+        let tile = Region::new(y0, x0, rows, w).expect("a tile of the window");
+        let (lo, hi) = band.direction.t_range(tile);
+        let len = (hi - lo + 1) as usize;
+        let m = band.direction.step();
+        let step = p.unsigned_abs().max(1) as usize;
+        let plen = len.div_ceil(step);
+        // The band's values over the tile, dealt into |p| phases of plen values (phase f holds
+        // t = lo + f + |p| j), so that each row reads one contiguous run.
+        let values: &[f64] = if m == 1 {
+            let offset = (lo - band.coarse.start) as usize;
+            &band.coarse.values[offset..offset + len]
+        } else if m == p.abs() {
+            // Residue classes of t mod m are the phases: write them in place.
+            self.dealt.resize(step * plen, 0.0);
+            upsample_with(band.direction, band.coarse, &band.taps, lo, hi, &mut self.dealt, |i0| (i0 * plen, 1));
+            &self.dealt
+        } else {
+            self.fine.resize(len, 0.0);
+            upsample_with(band.direction, band.coarse, &band.taps, lo, hi, &mut self.fine, |i0| (i0, m as usize));
+            if step == 1 {
+                &self.fine
+            } else {
+                self.dealt.resize(step * plen, 0.0);
+                for f in 0..step {
+                    let phase = &mut self.dealt[f * plen..(f + 1) * plen];
+                    for (d, v) in phase.iter_mut().zip(self.fine[f..].iter().step_by(step)) {
+                        *d = *v;
+                    }
+                }
+                &self.dealt
+            }
+        };
+        for r in 0..rows {
+            let first = p * x0 + q * (y0 + r as i64) - lo;
+            let phase = first.rem_euclid(step as i64) as usize;
+            let j0 = first.div_euclid(step as i64) as usize;
+            let run = &values[phase * plen..];
+            let acc = &mut self.acc[r * w..(r + 1) * w];
+            if p == 0 {
+                let v = run[j0];
+                acc.iter_mut().for_each(|a| *a += v);
+            } else if p > 0 {
+                for (a, v) in acc.iter_mut().zip(&run[j0..j0 + w]) {
+                    *a += v;
+                }
+            } else {
+                for (a, v) in acc.iter_mut().zip(run[j0 + 1 - w..=j0].iter().rev()) {
+                    *a += v;
+                }
+            }
+        }
+    }
 }
 
 /// Heights of `window`: the sum over `bands` of each band's process at t = p col + q row,
 /// the processes given by their coarse nodes.
 pub fn compose<T: Height>(window: Region, bands: &[(Direction, Axis)]) -> Result<Vec<T>> {
-    let fine: Vec<(Direction, i64, Vec<Vec<f64>>)> = bands
-        .par_iter()
-        .map(|&(direction, coarse)| {
-            let (lo, hi) = direction.t_range(window);
-            upsample(direction, coarse, lo, hi)
-                .map(|values| (direction, lo, deal(values, direction.p)))
-        })
-        .collect::<Result<_>>()?;
-    // Blocks of rows, each band added to the whole block before the next band: a band's
-    // values that one row reads are read again by the next rows (shifted by q), so they stay
-    // in cache. Every pixel still sums the bands in their given order.
-    let block_rows = (16384 / window.cols()).clamp(1, 64);
-    let cols = window.cols();
     let mut out = vec![T::default(); window.len()];
-    out.par_chunks_mut(cols * block_rows)
-        .enumerate()
-        .for_each_init(
-            || vec![0.0f64; cols * block_rows],
-            |acc, (b, block)| {
-                let rows = block.len() / cols;
-                let y0 = window.row0() + (b * block_rows) as i64;
-                acc.iter_mut().for_each(|a| *a = 0.0);
-                for (direction, lo, phases) in &fine {
-                    for r in 0..rows {
-                        let first =
-                            direction.p * window.col0() + direction.q * (y0 + r as i64) - lo;
-                        add_band(
-                            &mut acc[r * cols..(r + 1) * cols],
-                            phases,
-                            direction.p,
-                            first,
-                        );
-                    }
-                }
-                for (value, a) in block.iter_mut().zip(acc.iter()) {
-                    *value = T::from_f64(*a);
-                }
-            },
-        );
+    compose_into(window, bands, &mut out, false)?;
     Ok(out)
 }
 
-/// `values` dealt into max(|p|, 1) phases, phase f holding values[f], values[f + |p|], ...:
-/// a row reads values[first + p c], which is one contiguous run of one phase.
-fn deal(values: Vec<f64>, p: i64) -> Vec<Vec<f64>> {
-    let step = p.unsigned_abs().max(1) as usize;
-    if step == 1 {
-        return vec![values];
+/// [`compose`] into `out` (row-major, the window's shape); with `add`, the bands are added
+/// to the heights already in `out`: each pixel is `out` widened to f64, plus the bands in
+/// their given order, rounded once to `T`. Bands can so be streamed in groups: the result
+/// then depends on the grouping (through one rounding per group in `f32`), never on the
+/// window or the thread count.
+///
+/// The window is cut into tiles of [`TILE_ROWS`] x [`TILE_COLS`]; each tile takes each band's
+/// values over its own projection range (|p| w + |q| rows + 1 values, interpolated there), so
+/// no band is ever held over the whole window.
+pub fn compose_into<T: Height>(window: Region, bands: &[(Direction, Axis)], out: &mut [T], add: bool) -> Result<()> {
+    if out.len() != window.len() {
+        return Err(CoreError::Shape(format!(
+            "the output has {} values, the window {} x {} needs {}",
+            out.len(),
+            window.rows(),
+            window.cols(),
+            window.len()
+        )));
     }
-    (0..step)
-        .map(|f| values.iter().skip(f).step_by(step).copied().collect())
-        .collect()
-}
-
-/// acc[c] += values[first + p c] for every column c, `values` dealt by [`deal`].
-#[inline]
-fn add_band(acc: &mut [f64], phases: &[Vec<f64>], p: i64, first: i64) {
-    let cols = acc.len();
-    let step = p.abs().max(1);
-    let phase = &phases[first.rem_euclid(step) as usize];
-    let j0 = first.div_euclid(step) as usize;
-    if p == 0 {
-        let v = phase[j0];
-        acc.iter_mut().for_each(|a| *a += v);
-    } else if p > 0 {
-        for (a, v) in acc.iter_mut().zip(&phase[j0..j0 + cols]) {
-            *a += v;
-        }
-    } else {
-        for (a, v) in acc.iter_mut().zip(phase[j0 + 1 - cols..=j0].iter().rev()) {
-            *a += v;
-        }
+    let (lo_hi, prepared): (Vec<_>, Vec<Prepared>) = bands
+        .iter()
+        .map(|&(direction, coarse)| {
+            let taps = if direction.step() == 1 { Vec::new() } else { phase_taps(direction.step()) };
+            (direction.t_range(window), Prepared { direction, coarse, taps })
+        })
+        .unzip();
+    for (&(lo, hi), band) in lo_hi.iter().zip(&prepared) {
+        check_coverage(band.direction, band.coarse, lo, hi)?;
     }
+    let cols = window.cols();
+    out.par_chunks_mut(cols * TILE_ROWS)
+        .enumerate()
+        .for_each_init(Scratch::default, |scratch, (b, strip)| {
+            let rows = strip.len() / cols;
+            let y0 = window.row0() + (b * TILE_ROWS) as i64;
+            for c0 in (0..cols).step_by(TILE_COLS) {
+                let w = TILE_COLS.min(cols - c0);
+                scratch.acc.clear();
+                scratch.acc.resize(rows * w, 0.0);
+                if add {
+                    for r in 0..rows {
+                        let src = &strip[r * cols + c0..r * cols + c0 + w];
+                        for (a, v) in scratch.acc[r * w..(r + 1) * w].iter_mut().zip(src) {
+                            *a = v.to_f64();
+                        }
+                    }
+                }
+                let x0 = window.col0() + c0 as i64;
+                scratch.add_bands(&prepared, y0, x0, rows, w);
+                for r in 0..rows {
+                    let dst = &mut strip[r * cols + c0..r * cols + c0 + w];
+                    for (v, a) in dst.iter_mut().zip(&scratch.acc[r * w..(r + 1) * w]) {
+                        *v = T::from_f64(*a);
+                    }
+                }
+            }
+        });
+    Ok(())
 }
 
 #[cfg(test)]
@@ -334,6 +484,47 @@ mod tests {
         for r in 0..4 {
             for c in 0..6 {
                 assert_eq!(crop[r * 6 + c], out[(r + 5) * 17 + c + 6]);
+            }
+        }
+    }
+
+    #[test]
+    fn tiles_and_groups_match_direct_evaluation() {
+        // A window of several tiles (not multiples of the tile sides), steep and shallow bands
+        // with large components; the bands added in two groups in f64 are the one-group sum.
+        let whole = Region::new(-7, 11, TILE_ROWS + 45, 2 * TILE_COLS + 31).unwrap();
+        let dirs = [(29, 1), (-3, 17), (1, 0), (0, 1), (-1, 1), (5, -7), (2, 1)];
+        let bands: Vec<(Direction, Vec<f64>, i64)> = dirs
+            .iter()
+            .enumerate()
+            .map(|(k, &(p, q))| {
+                let d = Direction::new(p, q).unwrap();
+                let span = coarse_span(d, whole);
+                let values = (0..span.count)
+                    .map(|i| (((i * 7919 + k * 104729) % 1013) as f64) / 97.0 - 5.0)
+                    .collect();
+                (d, values, span.start)
+            })
+            .collect();
+        let axes: Vec<(Direction, Axis)> = bands
+            .iter()
+            .map(|(d, v, s)| (*d, Axis { start: *s, values: v }))
+            .collect();
+        let out: Vec<f64> = compose(whole, &axes).unwrap();
+        let expect = brute(whole, &bands);
+        for (a, b) in out.iter().zip(&expect) {
+            assert!((a - b).abs() < 1e-10, "{a} vs {b}");
+        }
+        let mut grouped = vec![0.0f64; whole.len()];
+        compose_into(whole, &axes[..3], &mut grouped, false).unwrap();
+        compose_into(whole, &axes[3..], &mut grouped, true).unwrap();
+        assert_eq!(grouped, out);
+        // A crop straddling tile corners is the same bits.
+        let part = Region::new(-7 + 100, 11 + 200, 60, 100).unwrap();
+        let crop: Vec<f64> = compose(part, &axes).unwrap();
+        for r in 0..60 {
+            for c in 0..100 {
+                assert_eq!(crop[r * 100 + c], out[(r + 100) * whole.cols() + c + 200]);
             }
         }
     }

@@ -9,7 +9,9 @@ lattice, node J at t = m J with m = max(|p|, |q|): consecutive nodes are
 ``delta = m / sqrt(p^2 + q^2)`` pixels apart along the band (between 1 and sqrt 2), and their
 frequencies end at the grid's Nyquist frequency along the band, so the band does not alias into
 other directions. The other integers t are filled by a Kaiser-windowed sinc
-(``crates/anisoterrain-core/src/bands.rs``), which passes through the nodes. At node lags the
+(``crates/anisoterrain-core/src/bands.rs``), which passes through the nodes, tile by tile of the
+window over each tile's own projection range. The bands are drawn and added
+:data:`BAND_GROUP` at a time, so memory stays near the output's. At node lags the
 increment variance of band k is :math:`\sigma_k^2 (j \delta / L)^{2H_k}`.
 
 ``"mpd"`` (:func:`bands_mpd_heights`)
@@ -66,11 +68,33 @@ def band_layout(model: Bands):
     return out
 
 
+#: Bands whose coarse nodes are drawn and added to the heights together. The heights are
+#: widened to f64, the group added in order and rounded back once per group, so in float32 the
+#: result depends on this number (never on windows or threads): it is part of the output's
+#: definition and must not change.
+BAND_GROUP = 32
+
+
 def _check_band_memory(model: Bands, geometry: Geometry, dtype: str):
-    rows, cols = geometry.rows, geometry.cols
-    nodes = sum((abs(p) * cols + abs(q) * rows) for p, q, _ in band_layout(model))
+    rows, cols = geometry.window[2:]
+    group = band_layout(model)[:BAND_GROUP]
+    nodes = sum((abs(p) * cols + abs(q) * rows) / max(abs(p), abs(q)) + 16 for p, q, _ in group)
     out = rows * cols * np.dtype(dtype).itemsize
-    check_memory(out + 16.0 * nodes + 8.0 * cols * 2, f"a {rows} x {cols} {dtype} field of {len(model)} bands")
+    check_memory(out + 32.0 * nodes, f"a {rows} x {cols} {dtype} field of {len(model)} bands")
+
+
+def _sum_in_groups(layout, spans, geometry: Geometry, dtype: str, threads, values_of):
+    """The window's heights: bands added :data:`BAND_GROUP` at a time, ``values_of(k)`` giving
+    band k's coarse node values (its nodes drawn only when its group is added)."""
+    rows, cols = geometry.window[2:]
+    out = np.zeros((rows, cols), dtype=dtype)
+    for first in range(0, len(layout), BAND_GROUP):
+        group = range(first, min(first + BAND_GROUP, len(layout)))
+        dirs = [layout[k][:2] for k in group]
+        starts = [spans[k][0] for k in group]
+        values = [values_of(k) for k in group]
+        _core.bands_compose_into(out, dirs, starts, values, geometry.window, threads)
+    return out
 
 
 def _mpd_table(hurst: float, sigma: float, world_scale: int, length: float):
@@ -93,12 +117,14 @@ def bands_mpd_heights(model, geometry: Geometry, *, seed: int, net: str, dtype: 
     layout = band_layout(bands)
     dirs = [(p, q) for p, q, _ in layout]
     spans = _core.bands_spans(dirs, geometry.window)
-    starts, values = [], []
-    for k, ((p, q, delta), (start, count)) in enumerate(zip(layout, spans)):
+
+    def values_of(k):
+        delta = layout[k][2]
+        start, count = spans[k]
         coarse, table = _mpd_table(bands.hurst[k], bands.sigma[k], geometry.world_scale, geometry.reference_length / delta)
-        starts.append(start)
-        values.append(_core.band_mpd1d(seed, k, geometry.world_scale, coarse, table, start, count, threads))
-    return _core.bands_compose(dirs, starts, values, geometry.window, dtype, threads)
+        return _core.band_mpd1d(seed, k, geometry.world_scale, coarse, table, start, count, threads)
+
+    return _sum_in_groups(layout, spans, geometry, dtype, threads, values_of)
 
 
 def band_fgn(hurst: float, n: int, *, seed: int, band: int) -> np.ndarray:
@@ -133,16 +159,16 @@ def bands_exact_heights(model, geometry: Geometry, *, seed: int, net: str, dtype
     dirs = [(p, q) for p, q, _ in layout]
     rows, cols = geometry.shape
     spans = _core.bands_spans(dirs, (0, 0, rows, cols))
-    starts, values = [], []
-    for k, ((p, q, delta), (start, count)) in enumerate(zip(layout, spans)):
-        hurst, sigma = bands.hurst[k], bands.sigma[k]
+
+    def values_of(k):
+        hurst, sigma, delta = bands.hurst[k], bands.sigma[k], layout[k][2]
         step_sd = sigma * (delta / geometry.reference_length) ** hurst
-        path = np.zeros(count)
-        if count > 1:
-            np.cumsum(band_fgn(hurst, count - 1, seed=seed, band=k) * step_sd, out=path[1:])
-        starts.append(start)
-        values.append(path)
-    return _core.bands_compose(dirs, starts, values, geometry.window, dtype, threads)
+        path = np.zeros(spans[k][1])
+        if path.size > 1:
+            np.cumsum(band_fgn(hurst, path.size - 1, seed=seed, band=k) * step_sd, out=path[1:])
+        return path
+
+    return _sum_in_groups(layout, spans, geometry, dtype, threads, values_of)
 
 
 def with_bands(methods: dict) -> dict:
