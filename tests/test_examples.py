@@ -18,6 +18,7 @@ RUNS = {
     "sar_image.py": ["{tmp}", "129"],
     "fit_and_like.py": ["{tmp}", "257"],
     "refine_real_dem.py": ["{tmp}/refine.png", "4"],
+    "bands_afbf.py": ["{tmp}", "129"],
 }
 
 

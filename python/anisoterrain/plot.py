@@ -464,3 +464,61 @@ def polar_fit(fit_result, *, title=None, rmax=1.0, figsize=(5.6, 5.2)):
 
 
 from .view import view  # noqa: E402,F401  (the 3D HTML view; anisoterrain.view has the rest)
+
+
+__all__ += ["polar_beta"]
+
+
+def polar_beta(result, predicted=None, *, label="measured beta", predicted_label="model beta(theta)", title=None,
+               rmax=1.0, figsize=(5.6, 5.2)):
+    """The Hurst function beta(theta) in polar form (radius beta, angle azimuth).
+
+    Parameters
+    ----------
+    result : HurstFunction or sequence of HurstFunction
+        A result of :func:`anisoterrain.analysis.hurst_function`; several results (one per seed,
+        the same azimuths) are drawn as their mean with the min-max band.
+    predicted : model or (azimuth, beta), optional
+        The nominal beta(theta): an :class:`~anisoterrain.AFBF` (its ``hurst_function`` on a fine
+        circle), or azimuths in degrees and values.
+    label, predicted_label, title : str
+    rmax : float or None
+        Outer radius (None: 1.1 x the largest value).
+    figsize : (float, float)
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        For results of different azimuths or a ``predicted`` of another form.
+    """
+    from .hurst_function import HurstFunction
+
+    results = [result] if isinstance(result, HurstFunction) else list(result)
+    if not results or not all(isinstance(r, HurstFunction) for r in results):
+        raise ValueError(f"result must be a HurstFunction or a list of them, got {type(result).__name__}")
+    azimuth = np.asarray(results[0].azimuth, dtype=float)
+    if any(not np.array_equal(r.azimuth, azimuth) for r in results):
+        raise ValueError("results must share their azimuths")
+    # beta is pi-periodic: show the whole circle.
+    full_az = np.concatenate([azimuth, azimuth + 180.0])
+    values = np.array([np.concatenate([r.beta, r.beta]) for r in results])
+    pred_az = pred = None
+    if predicted is not None:
+        if hasattr(predicted, "hurst_function"):
+            pred_az = np.arange(0.0, 360.0, 0.5)
+            pred = np.asarray(predicted.hurst_function(pred_az), dtype=float)
+        else:
+            try:
+                pred_az, pred = (np.asarray(x, dtype=float) for x in predicted)
+            except (TypeError, ValueError):
+                raise ValueError("predicted must be an AFBF or (azimuth, beta) arrays") from None
+            pred_az, pred = np.concatenate([pred_az, pred_az + 180.0]), np.concatenate([pred, pred])
+    return _polar(
+        full_az, values if len(results) > 1 else values[0], label=label, band="range", predicted=pred,
+        predicted_azimuth=pred_az, predicted_label=predicted_label, title=title, rlabel="beta", rmax=rmax,
+        figsize=figsize,
+    )

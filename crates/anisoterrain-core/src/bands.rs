@@ -136,7 +136,7 @@ pub fn sinc_taps(s: f64) -> Vec<f64> {
 }
 
 /// Rows of the tiles [`compose_into`] sums a band over.
-pub const TILE_ROWS: usize = 128;
+pub const TILE_ROWS: usize = 256;
 /// Columns of the tiles [`compose_into`] sums a band over.
 pub const TILE_COLS: usize = 256;
 
@@ -317,7 +317,7 @@ impl Scratch {
                 self.dealt.resize(step * plen, 0.0);
                 for f in 0..step {
                     let phase = &mut self.dealt[f * plen..(f + 1) * plen];
-                    for (d, v) in phase.iter_mut().zip(self.fine[f..].iter().step_by(step)) {
+                    for (d, v) in phase.iter_mut().zip(self.fine.iter().skip(f).step_by(step)) {
                         *d = *v;
                     }
                 }
@@ -492,7 +492,8 @@ mod tests {
     fn tiles_and_groups_match_direct_evaluation() {
         // A window of several tiles (not multiples of the tile sides), steep and shallow bands
         // with large components; the bands added in two groups in f64 are the one-group sum.
-        let whole = Region::new(-7, 11, TILE_ROWS + 45, 2 * TILE_COLS + 31).unwrap();
+        // One row and one column past whole tiles: corner tiles of 1 x 1.
+        let whole = Region::new(-7, 11, TILE_ROWS + 1, 2 * TILE_COLS + 1).unwrap();
         let dirs = [(29, 1), (-3, 17), (1, 0), (0, 1), (-1, 1), (5, -7), (2, 1)];
         let bands: Vec<(Direction, Vec<f64>, i64)> = dirs
             .iter()
