@@ -295,8 +295,9 @@ def _why_paragraph(ex) -> str:
         "**Why the numbers differ from the paper's.** (1) The lag window: H(theta) of a CFBS depends on the lag "
         "(corrected eq 15, docs/theory.md#local-hurst-exponent and #finite-scale-anisotropy), so V depends on "
         "which lags the fit uses, and the paper does not state them; our lags are listed in results.json. (2) The "
-        "weight p is not stated; we use 0.5. (3) The estimator: lattice directions other than the axes and "
-        "diagonals use multiples of a primitive vector close to the azimuth, with its true length and direction. "
+        "weight p is not stated; we use 0.5. (3) The estimator: every direction is fitted over the same lag "
+        "lengths, with integer lag vectors whose true length and direction are used (at short lags an off-axis "
+        "direction takes the nearest lattice direction; docs/analysis.md). "
         "(4) MPD is approximate (not stationary, creases at the coarse grid)"
     )
     exact = [(n, b) for n, b in ex.items() if b.get("method") in ("exact", "stein")]
