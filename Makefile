@@ -17,9 +17,11 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 # Build the Rust extension in release mode and install the package (with its test and dask
-# and lint extras) into the virtual environment.
+# and lint extras) into the virtual environment, and PyAFBF, the external reference of the band-field
+# tests (without its dependencies: it declares one that no registry serves).
 build: $(STAMP)
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --quiet --release --extras test,lint
+	$(PY) -m pip install --quiet --no-deps "pyafbf==0.2.9" "imageio>=2.30"
 
 test: build browser test-rust test-python
 

@@ -17,6 +17,7 @@ is skipped. Its draws come from NumPy's global generator; the test replaces the 
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -32,7 +33,10 @@ OUTSIDE = [60.0, 75.0, 90.0, 105.0, 120.0]  # sectors well inside beta = 0.7
 
 
 def _pyafbf_field(seed, monkeypatch):
-    afbf = pytest.importorskip("afbf", reason="PyAFBF is not installed (pip install --no-deps pyafbf imageio)")
+    if os.environ.get("CI"):  # make build installs PyAFBF: in CI the comparison must run
+        import afbf
+    else:
+        afbf = pytest.importorskip("afbf", reason="PyAFBF is not installed (pip install --no-deps pyafbf imageio)")
     import afbf.Classes.PeriodicFunction as periodic
     import afbf.Classes.RandomProcess as process
 
