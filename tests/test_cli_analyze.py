@@ -29,7 +29,7 @@ def tif(tmp_path_factory):
 
 def test_table_json_and_plot(tif, tmp_path, capsys):
     out_json, out_png = tmp_path / "r.json", tmp_path / "polar.png"
-    assert run(["analyze", tif, "--json", out_json, "--plot", out_png, "--no-search", "--no-scales"]) == 0
+    assert run(["analyze", tif, "--json", out_json, "--plot", out_png, "--no-search", "--no-scales", "--no-axes"]) == 0
     stdout = capsys.readouterr().out.splitlines()
     assert stdout[0].split() == ["azimuth", "H", "C", "D", "r^2", "lags"]
     expect = directional_hurst(tif)
@@ -187,3 +187,30 @@ def test_degenerate_dems_are_one_line_errors(tmp_path, capsys, make, message):
 def test_directions_are_bounded(tif, capsys):
     assert run(["analyze", tif, "--directions", "1000000"]) == 2
     assert "3600" in capsys.readouterr().err
+
+
+def test_rotated_cfbs_axes_come_from_the_fit(tmp_path, capsys):
+    """The smooth axis of a rotated CFBS is about a degree wide in H(theta); the fitted model names it."""
+    import re
+
+    path = tmp_path / "rotated.tif"
+    write_dem(path, at.generate(at.CFBS(0.3, 0.7, azimuth=30.0), 513, seed=4, method="exact"))
+    assert run(["analyze", path, "--no-scales"]) == 0
+    line = [x for x in capsys.readouterr().out.splitlines() if x.startswith("axes of the fitted CFBS")][0]
+    rough, smooth = (float(v) for v in re.findall(r"azimuth ([0-9.]+) deg", line))
+    assert abs(rough - 30.0) < 3.0 and abs(smooth - 120.0) < 3.0, line
+
+
+def test_white_noise_is_undetermined_not_anisotropic(tmp_path, capsys):
+    noise = tmp_path / "noise.npy"
+    np.save(noise, np.asarray(at.generate(at.FBS(0.5), 129, seed=1).values) * 0 + _white(129))
+    assert run(["analyze", noise, "--no-scales", "--no-axes"]) == 0
+    out = capsys.readouterr().out
+    assert "undetermined" in out and "anisotropic" not in out and "not meaningful" in out
+
+
+def _white(n):
+    """Independent normals per pixel (the project's counter-based draws): H is 0 in every direction."""
+    from anisoterrain import _core
+
+    return np.asarray(_core.normals(1, 7, (0, 0, n, n), 1))[..., 0]

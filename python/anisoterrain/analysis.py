@@ -624,14 +624,22 @@ def directional_hurst(
     return _assemble(grid, azimuth, half, inverse, plans, means, fits, mode, order, detrend)
 
 
-def verdict(V, threshold=0.5) -> str:
-    """"anisotropic" when ``V > threshold``, "isotropic" when not, "undetermined" when V is NaN
-    (some direction has no H: no relief along it, or no fit).
+#: Below this mean H (over the directions) V = (max H - min H) / mean H divides by a number that
+#: is mostly noise: white noise, a picture or a quantised surface, not a fractal terrain.
+MIN_MEAN_HURST = 0.05
 
-    >>> verdict(0.774), verdict(0.254), verdict(float("nan"))
-    ('anisotropic', 'isotropic', 'undetermined')
+
+def verdict(V, threshold=0.5, hurst=None) -> str:
+    """"anisotropic" when ``V > threshold``, "isotropic" when not, "undetermined" when V is NaN
+    (some direction has no H: no relief along it, or no fit) or negative, or when the mean of the
+    directions' ``hurst`` (if given) is below :data:`MIN_MEAN_HURST`, where V is not meaningful.
+
+    >>> verdict(0.774), verdict(0.254), verdict(float("nan")), verdict(7.8, hurst=[0.01, -0.007])
+    ('anisotropic', 'isotropic', 'undetermined', 'undetermined')
     """
-    if not math.isfinite(float(V)):
+    if not math.isfinite(float(V)) or float(V) < 0:
+        return "undetermined"
+    if hurst is not None and not float(np.nanmean(np.asarray(hurst, dtype=float))) >= MIN_MEAN_HURST:
         return "undetermined"
     return "anisotropic" if is_anisotropic(V, threshold) else "isotropic"
 

@@ -57,7 +57,27 @@ def _plot_format(path):
     return suffix
 
 
-def format_table(result, threshold, dominant=None, scale=None):
+def _band_stats(h):
+    """(mean, min, max) of a band's H over the directions, NaN (no warning) when none is finite."""
+    import numpy as np
+
+    finite = h[np.isfinite(h)]
+    if finite.size == 0:
+        return (float("nan"),) * 3
+    return float(finite.mean()), float(finite.min()), float(finite.max())
+
+
+def _axes_lines(axes):
+    """The fitted CFBS's axes: what the narrow smooth axis of a rotated terrain really is."""
+    model = axes.model
+    rough, smooth = model.azimuth % 180.0, (model.azimuth + 90.0) % 180.0
+    return [
+        f"axes of the fitted CFBS: rough axis azimuth {rough:.1f} deg (hx {model.hx:.3f}), smooth axis azimuth "
+        f"{smooth:.1f} deg, bearing {(90.0 - smooth) % 180.0:.1f} deg (hy {model.hy:.3f})"
+    ]
+
+
+def format_table(result, threshold, dominant=None, scale=None, axes=None):
     """The report printed on stdout: one row per azimuth, V over them, the dominant direction and
     V over a fine search of azimuths, the verdict (on the fine search), then H by octave band of
     lag and the one-break fit."""
@@ -77,7 +97,7 @@ def format_table(result, threshold, dominant=None, scale=None):
         f", detrend {result.detrend}, increments of order {result.order}")
     lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is E|df| at a lag of 1 {unit}")
     if dominant is None:
-        lines.append(f"V = {result.V:.3f} (threshold {threshold:g}): {verdict(result.V, threshold)}")
+        lines.append(f"V = {result.V:.3f} (threshold {threshold:g}): {verdict(result.V, threshold, result.hurst)}")
     else:
         lines.append(f"V = {result.V:.3f} over the {len(result.azimuth)} azimuths above")
         lines.append(
@@ -86,14 +106,19 @@ def format_table(result, threshold, dominant=None, scale=None):
             f"{len(dominant.search.azimuth)} azimuths"
         )
         lines.append(f"V = {dominant.V:.3f} over the fine search (threshold {threshold:g}): "
-                     f"{verdict(dominant.V, threshold)}")
+                     f"{verdict(dominant.V, threshold, result.hurst)}")
+    if verdict(result.V, threshold, result.hurst) == "undetermined" and np.isfinite(result.V):
+        lines.append(f"mean H {np.nanmean(result.hurst):.3f}: H is near 0 in every direction (white noise, a "
+                     "picture or a quantised surface?), so V is not meaningful")
+    if axes is not None:
+        lines += _axes_lines(axes)
     if scale is not None:
         lines.append(f"H by octave band of lag ({len(scale.azimuth)} azimuths):")
         lines.append(f"{'band (' + unit + ')':>22} {'mean H':>7} {'min H':>7} {'max H':>7} {'V':>7}")
         for j, v in enumerate(scale.band_V):
-            h = scale.band_hurst[:, j]
-            lines.append(f"{scale.band_edges[j]:10.4g} - {scale.band_edges[j + 1]:<9.4g} {np.nanmean(h):7.3f} "
-                         f"{np.nanmin(h):7.3f} {np.nanmax(h):7.3f} {v:7.3f}")
+            mean, low, high = _band_stats(scale.band_hurst[:, j])
+            lines.append(f"{scale.band_edges[j]:10.4g} - {scale.band_edges[j + 1]:<9.4g} {mean:7.3f} "
+                         f"{low:7.3f} {high:7.3f} {v:7.3f}")
         b = scale.scale_break
         if np.isfinite(b.lag):
             lines.append(
@@ -104,6 +129,16 @@ def format_table(result, threshold, dominant=None, scale=None):
         else:
             lines.append("scale break: too few lags to fit one")
     return "\n".join(lines)
+
+
+def _fitted_axes(grid, pixel_size, threads):
+    """The CFBS fitted to the DEM (no standard errors), or None when it cannot be fitted."""
+    from ..fit import fit
+
+    try:
+        return fit(grid, "cfbs", blocks=0, pixel_size=pixel_size, threads=threads)
+    except ValueError:
+        return None
 
 
 @click.command()
@@ -123,6 +158,8 @@ def format_table(result, threshold, dominant=None, scale=None):
               help="Increment order: 2 uses f(x+2d) - 2f(x+d) + f(x), blind to planes.")
 @click.option("--search/--no-search", default=True, show_default=True,
               help="Search the azimuth of the largest H finely (lattice mode) and judge on V over that search.")
+@click.option("--axes/--no-axes", default=True, show_default=True,
+              help="Also fit a CFBS and print its axes (the smooth axis of a rotated terrain is narrow in H(theta)).")
 @click.option("--scales/--no-scales", default=True, show_default=True,
               help="Print H by octave band of lag and the one-break fit.")
 @click.option("--threshold", type=click.FloatRange(min=0), default=0.5, show_default=True,
@@ -136,7 +173,7 @@ def format_table(result, threshold, dominant=None, scale=None):
               help="Write the results as JSON.")
 @force_option
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
-def analyze(dem, directions, lags, mode, detrend, order, search, scales, threshold, pixel_size, plot_path,
+def analyze(dem, directions, lags, mode, detrend, order, search, axes, scales, threshold, pixel_size, plot_path,
             scale_plot_path, json_path, force, threads):
     """Measure the fractal exponent H in every direction of DEM (eq 6-9) and its anisotropy
     index V (eq 18) of Xia et al. (2009).
@@ -186,14 +223,18 @@ def analyze(dem, directions, lags, mode, detrend, order, search, scales, thresho
     result = directional_hurst(grid, directions=directions, lags=lag_list, mode=mode, **options)
     dominant = dominant_direction(grid, lags=lag_list, **options) if search else None
     scale = hurst_by_scale(grid, directions=12, **options) if scales else None
-    click.echo(format_table(result, threshold, dominant, scale))
+    fitted = _fitted_axes(grid, pixel_size, threads) if axes else None
+    click.echo(format_table(result, threshold, dominant, scale, fitted))
     judged = result.V if dominant is None else dominant.V
 
     # Render everything first, then commit the outputs together: both land or neither.
     writers = {}
     if "--json" in outputs:
-        record = {"dem": str(dem), **result.to_dict(), "threshold": threshold, "verdict": verdict(judged, threshold),
-                  "anisotropic": verdict(judged, threshold) == "anisotropic"}
+        judgement = verdict(judged, threshold, result.hurst)
+        record = {"dem": str(dem), **result.to_dict(), "threshold": threshold, "verdict": judgement,
+                  "anisotropic": judgement == "anisotropic"}
+        if fitted is not None:
+            record["cfbs_fit"] = fitted.model.params()
         if dominant is not None:
             record["dominant_direction"] = dominant.to_dict()
         if scale is not None:
