@@ -299,3 +299,10 @@ def test_geographic_dem_is_drawn_in_meters_and_a_refined_dem_says_so():
     assert data["grid"]["x"][-1] == pytest.approx(40 * 0.005 * east, rel=1e-9)
     assert data["grid"]["y"][-1] == pytest.approx(40 * 0.005 * north, rel=1e-9)
     assert data["title"].startswith("srtm.tif refined x4") and any("detail model FBS" in line for line in data["lines"])
+
+
+def test_cli_refuses_an_output_that_is_not_html(tif, tmp_path, capsys):
+    out = tmp_path / "v.png"
+    assert run(["view", tif, "-o", out]) == 2
+    err = capsys.readouterr().err
+    assert "HTML" in err and len(err.strip().splitlines()) == 1 and not out.exists()

@@ -105,7 +105,10 @@ def _canonical_cfbs(model: CFBS) -> CFBS:
         model = dataclasses.replace(
             model, hx=model.hy, hy=model.hx, sigma_x=model.sigma_y, sigma_y=model.sigma_x, azimuth=model.azimuth + 90.0
         )
-    return dataclasses.replace(model, azimuth=float(np.mod(model.azimuth, 180.0)) % 180.0)
+    azimuth = float(np.mod(model.azimuth, 180.0)) % 180.0
+    if 180.0 - azimuth < 1e-6:  # 179.9999996 is the axis at 0 degrees, written as such
+        azimuth = 0.0
+    return dataclasses.replace(model, azimuth=azimuth)
 
 
 _REGISTRY: dict[type, FitSpec] = {

@@ -42,4 +42,6 @@ def reproduce(out_dir, seeds, size, pixel_size, no_compare, force, quiet):
         verdict = "anisotropic" if b["anisotropic"] else "isotropic"
         values = f"{b['V_paper']:8.3f} {b['V_mean']:8.3f} {b['V_sd']:6.3f} {b['V_predicted']:7.3f}"
         click.echo(f"{name:6} {values}  {verdict}")
-    click.echo(f"report: {out_dir}/report.md (and report.html)")
+    from pathlib import Path
+
+    click.echo(f"report: {Path(out_dir) / 'report.md'} (and report.html)")

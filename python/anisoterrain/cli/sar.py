@@ -177,3 +177,4 @@ def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter,
             for write, tmp in zip(writers.values(), temps, strict=True):
                 write(tmp)
         bar.update(1)
+    click.echo("wrote " + ", ".join(str(path) for path in writers))

@@ -43,6 +43,8 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
     from ..view import DEFAULT_MAX_VERTICES, write_view
 
     out = Path(output)
+    if out.suffix.lower() not in (".html", ".htm"):
+        raise click.BadParameter(f"the view is an HTML page: name it .html, got {out.name!r}", param_hint="--output")
     try:
         check_writable([out], force)
     except (FileExistsError, FileNotFoundError) as err:
