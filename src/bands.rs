@@ -91,7 +91,11 @@ fn slices<'a>(values: &'a [PyReadonlyArray1<'_, f64>]) -> PyResult<Vec<&'a [f64]
         .collect::<Result<_, _>>()?)
 }
 
-fn axes<'a>(dirs: &[Direction], starts: &[i64], slices: &[&'a [f64]]) -> Vec<(Direction, Axis<'a>)> {
+fn axes<'a>(
+    dirs: &[Direction],
+    starts: &[i64],
+    slices: &[&'a [f64]],
+) -> Vec<(Direction, Axis<'a>)> {
     dirs.iter()
         .zip(starts.iter().zip(slices.iter()))
         .map(|(&d, (&start, &values))| (d, Axis { start, values }))

@@ -282,7 +282,14 @@ impl Scratch {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    unsafe fn add_bands_avx(&mut self, bands: &[Prepared], y0: i64, x0: i64, rows: usize, w: usize) {
+    unsafe fn add_bands_avx(
+        &mut self,
+        bands: &[Prepared],
+        y0: i64,
+        x0: i64,
+        rows: usize,
+        w: usize,
+    ) {
         for band in bands {
             self.add_band(band, y0, x0, rows, w);
         }
@@ -306,11 +313,27 @@ impl Scratch {
         } else if m == p.abs() {
             // Residue classes of t mod m are the phases: write them in place.
             self.dealt.resize(step * plen, 0.0);
-            upsample_with(band.direction, band.coarse, &band.taps, lo, hi, &mut self.dealt, |i0| (i0 * plen, 1));
+            upsample_with(
+                band.direction,
+                band.coarse,
+                &band.taps,
+                lo,
+                hi,
+                &mut self.dealt,
+                |i0| (i0 * plen, 1),
+            );
             &self.dealt
         } else {
             self.fine.resize(len, 0.0);
-            upsample_with(band.direction, band.coarse, &band.taps, lo, hi, &mut self.fine, |i0| (i0, m as usize));
+            upsample_with(
+                band.direction,
+                band.coarse,
+                &band.taps,
+                lo,
+                hi,
+                &mut self.fine,
+                |i0| (i0, m as usize),
+            );
             if step == 1 {
                 &self.fine
             } else {
@@ -363,7 +386,12 @@ pub fn compose<T: Height>(window: Region, bands: &[(Direction, Axis)]) -> Result
 /// The window is cut into tiles of [`TILE_ROWS`] x [`TILE_COLS`]; each tile takes each band's
 /// values over its own projection range (|p| w + |q| rows + 1 values, interpolated there), so
 /// no band is ever held over the whole window.
-pub fn compose_into<T: Height>(window: Region, bands: &[(Direction, Axis)], out: &mut [T], add: bool) -> Result<()> {
+pub fn compose_into<T: Height>(
+    window: Region,
+    bands: &[(Direction, Axis)],
+    out: &mut [T],
+    add: bool,
+) -> Result<()> {
     if out.len() != window.len() {
         return Err(CoreError::Shape(format!(
             "the output has {} values, the window {} x {} needs {}",
@@ -376,8 +404,19 @@ pub fn compose_into<T: Height>(window: Region, bands: &[(Direction, Axis)], out:
     let (lo_hi, prepared): (Vec<_>, Vec<Prepared>) = bands
         .iter()
         .map(|&(direction, coarse)| {
-            let taps = if direction.step() == 1 { Vec::new() } else { phase_taps(direction.step()) };
-            (direction.t_range(window), Prepared { direction, coarse, taps })
+            let taps = if direction.step() == 1 {
+                Vec::new()
+            } else {
+                phase_taps(direction.step())
+            };
+            (
+                direction.t_range(window),
+                Prepared {
+                    direction,
+                    coarse,
+                    taps,
+                },
+            )
         })
         .unzip();
     for (&(lo, hi), band) in lo_hi.iter().zip(&prepared) {
@@ -509,7 +548,15 @@ mod tests {
             .collect();
         let axes: Vec<(Direction, Axis)> = bands
             .iter()
-            .map(|(d, v, s)| (*d, Axis { start: *s, values: v }))
+            .map(|(d, v, s)| {
+                (
+                    *d,
+                    Axis {
+                        start: *s,
+                        values: v,
+                    },
+                )
+            })
             .collect();
         let out: Vec<f64> = compose(whole, &axes).unwrap();
         let expect = brute(whole, &bands);
