@@ -50,8 +50,22 @@ def test_table_json_and_plot(tif, tmp_path, capsys):
 
 def test_options_reach_the_estimator(tif, tmp_path, capsys):
     out = tmp_path / "i.json"
-    code = run(["analyze", tif, "--directions", "8", "--mode", "interpolate", "--lags", "2:64:6", "--threshold", "0.2",
-                "--json", out])
+    code = run(
+        [
+            "analyze",
+            tif,
+            "--directions",
+            "8",
+            "--mode",
+            "interpolate",
+            "--lags",
+            "2:64:6",
+            "--threshold",
+            "0.2",
+            "--json",
+            out,
+        ]
+    )
     assert code == 0
     record = json.loads(out.read_text())
     expect = directional_hurst(tif, directions=8, mode="interpolate", lags=np.geomspace(2, 64, 6))
@@ -172,10 +186,13 @@ def test_default_report_has_the_fine_search_bands_and_break(tif, tmp_path, capsy
     assert scales.read_bytes()[:4] == b"\x89PNG"
 
 
-@pytest.mark.parametrize("make, message", [
-    (lambda: np.full((64, 64), 3.0), "no relief"),
-    (lambda: np.where(np.arange(64)[None, :] < 40, 3.0, np.nan) * np.ones((64, 1)), "no relief"),
-])
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: np.full((64, 64), 3.0), "no relief"),
+        (lambda: np.where(np.arange(64)[None, :] < 40, 3.0, np.nan) * np.ones((64, 1)), "no relief"),
+    ],
+)
 def test_degenerate_dems_are_one_line_errors(tmp_path, capsys, make, message):
     path = tmp_path / "flat.npy"
     np.save(path, make())
@@ -196,7 +213,7 @@ def test_rotated_cfbs_axes_come_from_the_fit(tmp_path, capsys):
     path = tmp_path / "rotated.tif"
     write_dem(path, at.generate(at.CFBS(0.3, 0.7, azimuth=30.0), 513, seed=4, method="exact"))
     assert run(["analyze", path, "--no-scales"]) == 0
-    line = [x for x in capsys.readouterr().out.splitlines() if x.startswith("axes of the fitted CFBS")][0]
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("axes of the fitted CFBS"))
     rough, smooth = (float(v) for v in re.findall(r"azimuth ([0-9.]+) deg", line))
     assert abs(rough - 30.0) < 3.0 and abs(smooth - 120.0) < 3.0, line
 
