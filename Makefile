@@ -63,8 +63,8 @@ docs-reproduction: build
 lint: lint-rust lint-python
 
 lint-python: build
-	$(VENV)/bin/ruff check python tests benchmarks examples docs
-	$(VENV)/bin/ruff format --check python tests benchmarks examples docs
+	$(VENV)/bin/ruff check python tests benchmarks examples docs/generate_numbers.py
+	$(VENV)/bin/ruff format --check python tests benchmarks examples docs/generate_numbers.py
 	$(VENV)/bin/mypy
 
 lint-rust:
