@@ -55,7 +55,8 @@ from typing import ClassVar
 import numpy as np
 
 from . import _validate as v
-from .models import Model, _cos_sin_deg, _power
+from .fit import FitSpec, FlatParameters
+from .models import HURST, SIGMA, Model, _cos_sin_deg, _power
 
 __all__ = [
     "MAX_BANDS",
@@ -282,6 +283,29 @@ def cos_power_integral(alpha, x) -> np.ndarray:
 # --- models ------------------------------------------------------------------------------
 
 
+#: Band directions of ``fit(dem, "bands")`` when no Bands instance gives them (degrees).
+FIT_AZIMUTHS = (0.0, 45.0, 90.0, 135.0)
+
+
+def _bands_flat(shape):
+    """The flat parameters ``hurst[k]``, ``sigma[k]`` of Bands along ``shape``'s directions
+    (:data:`FIT_AZIMUTHS` when None); the azimuths are held."""
+    if shape is None:
+        shape = Bands(hurst=[0.5] * len(FIT_AZIMUTHS), azimuth=list(FIT_AZIMUTHS))
+    count, azimuth = len(shape), list(shape.azimuth)
+    hurst = [f"hurst[{k}]" for k in range(count)]
+    sigma = [f"sigma[{k}]" for k in range(count)]
+
+    def values(model):
+        return {**dict(zip(hurst, model.hurst)), **dict(zip(sigma, model.sigma))}
+
+    def build(flat):
+        return Bands(hurst=[flat[n] for n in hurst], sigma=[flat[n] for n in sigma], azimuth=azimuth)
+
+    bounds = {**{n: HURST for n in hurst}, **{n: SIGMA for n in sigma}}
+    return FlatParameters(bounds=bounds, scale=tuple(sigma), values=values, build=build)
+
+
 def _as_list(name, value):
     if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__"):
         raise ValueError(f"{name} must be a list of numbers, got {value!r}")
@@ -319,6 +343,12 @@ class Bands(Model):
     """
 
     name: ClassVar[str] = "Bands"
+    #: :func:`anisoterrain.fit`: each band's hurst and sigma, the directions held.
+    fit_spec: ClassVar[FitSpec] = FitSpec(
+        flat=_bands_flat,
+        note="band directions held (0/45/90/135 degrees unless a Bands instance gives them); "
+        "hurst[k], sigma[k] of band k along azimuth[k]",
+    )
     hurst: tuple
     sigma: tuple | None = None
     azimuth: tuple | None = None
@@ -461,25 +491,37 @@ class AFBF(Model):
             nxt = np.concatenate([phi[1:], [phi[0] + 180.0]])
             prv = np.concatenate([[phi[-1] - 180.0], phi[:-1]])
             lows, highs = 0.5 * (prv + phi), 0.5 * (phi + nxt)
-        weights = np.array([self._tau_integral(lo, hi) for lo, hi in zip(lows, highs)])
+        weights = self._tau_integrals(lows, highs)
         beta = self.hurst_function(phi)
         return Bands(hurst=list(beta), sigma=list(np.sqrt(weights)), azimuth=list(phi))
 
-    def _tau_integral(self, lo: float, hi: float) -> float:
-        """int_lo^hi tau(theta) dtheta (radians; lo, hi in degrees, hi - lo <= 180)."""
+    def _tau_integrals(self, lows, highs) -> np.ndarray:
+        r"""int_lo^hi tau(theta) dtheta (radians) for each pair (lows[k], highs[k]) in degrees,
+        all at once.
+
+        A cosine tau integrates in closed form; a linear table by the trapezoid rule on 257
+        points per arc; a piecewise-constant tau through its primitive
+        :math:`G(x) = \int_{-90}^{x} \tau`, exact on the pieces between its breakpoints and
+        growing by :math:`G(90)` every 180 degrees, as ``G(hi) - G(lo)``.
+        """
+        lows, highs = np.asarray(lows, dtype=float), np.asarray(highs, dtype=float)
         spec = self.topothesy
         if spec["shape"] == "cosine":
             c = spec["center"]
-            sin_part = math.sin(math.radians(2 * (hi - c))) - math.sin(math.radians(2 * (lo - c)))
-            return spec["mean"] * math.radians(hi - lo) + 0.5 * spec["amplitude"] * sin_part
+            sin_part = np.sin(np.deg2rad(2.0 * (highs - c))) - np.sin(np.deg2rad(2.0 * (lows - c)))
+            return spec["mean"] * np.deg2rad(highs - lows) + 0.5 * spec["amplitude"] * sin_part
         bt = _breakpoints(spec)
         if bt is None:  # a linear table: fine cells
-            grid = np.linspace(lo, hi, 257)
-            vals = shape_values(spec, grid)
-            return float(np.trapezoid(vals, np.deg2rad(grid)))
-        cuts = [lo, hi]
-        for shift in (-180.0, 0.0, 180.0):
-            cuts += [b + shift for b in bt if lo < b + shift < hi]
-        cuts = np.unique(cuts)
-        mids = 0.5 * (cuts[:-1] + cuts[1:])
-        return math.fsum(shape_values(spec, mids) * np.deg2rad(np.diff(cuts)))
+            grid = np.linspace(lows, highs, 257, axis=-1)
+            return np.trapezoid(shape_values(spec, grid), np.deg2rad(grid), axis=-1)
+        cuts = np.unique(np.concatenate([[-90.0, 90.0], np.asarray(bt, dtype=float)]))
+        level = shape_values(spec, 0.5 * (cuts[:-1] + cuts[1:]))
+        nodes = np.concatenate([[0.0], np.cumsum(level * np.deg2rad(np.diff(cuts)))])
+
+        def primitive(x):
+            turns = np.floor((x + 90.0) / 180.0)
+            r = x - turns * 180.0
+            piece = np.clip(np.searchsorted(cuts, r, side="right") - 1, 0, len(level) - 1)
+            return turns * nodes[-1] + nodes[piece] + level[piece] * np.deg2rad(r - cuts[piece])
+
+        return primitive(highs) - primitive(lows)

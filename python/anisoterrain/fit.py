@@ -43,15 +43,17 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
 from ._validate import check_int, check_positive
 from .models import CFBS, FBS, Model
 
-__all__ = ["FitSpec", "FitResult", "fit", "register", "fit_spec", "fittable_models", "DEFAULT_DIRECTIONS"]
+__all__ = [
+    "FitSpec", "FlatParameters", "FitResult", "fit", "register", "fit_spec", "fittable_models", "DEFAULT_DIRECTIONS",
+]
 
 #: Azimuths measured by default, ``k * 180 / 36`` (theta and theta + 180 share their pairs).
 DEFAULT_DIRECTIONS = 36
@@ -85,6 +87,12 @@ class FitSpec:
         ``model -> model``: the canonical one of the models that give the same variance.
     note : str
         One sentence on what the fitted parameters mean (printed in the report).
+    flat : callable, optional
+        ``shape -> FlatParameters``, for a class whose parameters are not scalar fields of
+        ``bounds`` (the per-band tuples of :class:`~anisoterrain.band_models.Bands`): the flat
+        parameters of models shaped like ``shape`` (an instance, or None for the default
+        shape), their bounds, and the maps between a model and their values. ``fixed``,
+        ``start`` and ``angles`` then name flat parameters; ``scale`` is taken from it.
     """
 
     fixed: dict = field(default_factory=dict)
@@ -94,6 +102,29 @@ class FitSpec:
     start: dict = field(default_factory=dict)
     canonical: Callable | None = None
     note: str = ""
+    flat: Callable | None = None
+
+
+@dataclass(frozen=True)
+class FlatParameters:
+    """A model's parameters as named scalars, for a :class:`FitSpec`'s ``flat`` hook.
+
+    Attributes
+    ----------
+    bounds : dict
+        Flat parameter name -> :class:`~anisoterrain.models.Bounds`, in the optimiser's order.
+    scale : tuple of str
+        The flat scale parameters (as :attr:`FitSpec.scale`).
+    values : callable
+        ``model -> {name: float}``, the flat values of a model of this shape.
+    build : callable
+        ``{name: float} -> model``, the model of this shape with those values.
+    """
+
+    bounds: dict
+    scale: tuple
+    values: Callable
+    build: Callable
 
 
 def _canonical_cfbs(model: CFBS) -> CFBS:
@@ -300,13 +331,16 @@ def _problem(result, reference_length) -> _Problem:
 class _Parameters:
     """The map between a model's free parameters and the optimiser's vector."""
 
-    def __init__(self, cls, spec: FitSpec):
+    def __init__(self, cls, spec: FitSpec, shape: Model | None = None):
         self.cls, self.spec = cls, spec
-        self.names = tuple(n for n in cls.bounds if n not in spec.fixed)
+        self.flat = spec.flat(shape) if spec.flat is not None else None
+        self.bounds = self.flat.bounds if self.flat is not None else cls.bounds
+        self.scale = tuple(self.flat.scale) if self.flat is not None else tuple(spec.scale)
+        self.names = tuple(n for n in self.bounds if n not in spec.fixed)
         lower, upper = [], []
         for name in self.names:
-            b = cls.bounds[name]
-            if name in spec.scale or name in spec.angles:
+            b = self.bounds[name]
+            if name in self.scale or name in spec.angles:
                 lower.append(-np.inf)
                 upper.append(np.inf)
                 continue
@@ -315,21 +349,30 @@ class _Parameters:
             upper.append(b.hi - margin if b.hi_open else b.hi)
         self.lower, self.upper = np.array(lower), np.array(upper)
 
+    def build(self, values: dict) -> Model:
+        """The model with these parameter values (fixed ones included)."""
+        return self.flat.build(values) if self.flat is not None else self.cls(**values)
+
+    def value(self, model: Model, name: str) -> float:
+        """One parameter's value in a model."""
+        return float(self.flat.values(model)[name] if self.flat is not None else getattr(model, name))
+
     def model(self, x) -> Model:
         values = dict(self.spec.fixed)
         for name, value in zip(self.names, x):
-            if name in self.spec.scale:
+            if name in self.scale:
                 value = math.exp(value)
             elif name in self.spec.angles:
                 value = math.fmod(value, self.spec.angles[name])
             values[name] = float(value)
-        return self.cls(**values)
+        return self.build(values)
 
     def vector(self, model: Model) -> np.ndarray:
+        flat = self.flat.values(model) if self.flat is not None else None
         x = []
         for name in self.names:
-            value = float(getattr(model, name))
-            x.append(math.log(value) if name in self.spec.scale else value)
+            value = float(flat[name] if flat is not None else getattr(model, name))
+            x.append(math.log(value) if name in self.scale else value)
         return np.clip(np.array(x), self.lower, self.upper)
 
     def starts(self, template: Model | None, problem: _Problem, count: int | None = None):
@@ -337,12 +380,12 @@ class _Parameters:
         scale parameters at the data's level; the angles spread over their periods."""
         base = {}
         for name in self.names:
-            b = self.cls.bounds[name]
+            b = self.bounds[name]
             if template is not None:
-                base[name] = float(getattr(template, name))
+                base[name] = self.value(template, name)
             elif name in self.spec.start:
                 base[name] = float(self.spec.start[name])
-            elif name in self.spec.scale:
+            elif name in self.scale:
                 base[name] = 1.0
             elif name in self.spec.angles:
                 base[name] = 0.0
@@ -362,12 +405,12 @@ class _Parameters:
             for name in angles:
                 if template is None or j > 0:
                     values[name] = base[name] + j * self.spec.angles[name] / n
-            x = self.vector(self.cls(**{**self.spec.fixed, **values}))
-            if template is None and self.spec.scale:
+            x = self.vector(self.build({**self.spec.fixed, **values}))
+            if template is None and self.scale:
                 # Multiplying every scale parameter by s multiplies v by s^2: one shift in log.
                 level = np.mean(problem.log_mean - _log_mean_abs(self.model(x), problem))
                 for i, name in enumerate(self.names):
-                    if name in self.spec.scale:
+                    if name in self.scale:
                         x[i] += level
             starts.append(x)
         return starts
@@ -551,7 +594,7 @@ def fit(
     measured = _measure(dem, directions, lags, pixel_size, mode, threads)
     lo, hi = measured.lag_window
     length = math.sqrt(lo * hi) if reference_length is None else check_positive("reference_length", reference_length)
-    params = _Parameters(cls, spec)
+    params = _Parameters(cls, spec, template)
     problem = _problem(measured, length)
     fitted, cost, residuals = _solve(params, problem, params.starts(template, problem))
 
@@ -605,7 +648,7 @@ def _block_errors(dem, fitted, params, blocks, measured, length, *, pixel_size, 
             models.append(_aligned(model, fitted, params.spec))
     except ValueError as err:
         return (), nan, f"none ({blocks} x {blocks} blocks: {err})"
-    values = np.array([[float(getattr(m, n)) for n in params.names] for m in models])
+    values = np.array([[params.value(m, n) for n in params.names] for m in models])
     spread = values.std(axis=0, ddof=1) / math.sqrt(len(models))
     method = f"spread over {blocks} x {blocks} blocks (std of the block fits / sqrt({len(models)}))"
     return tuple(models), dict(zip(params.names, (float(s) for s in spread))), method

@@ -17,9 +17,15 @@ def format_report(result, dem_name=""):
     lo, hi = result.lag_window
     model = result.model
     lines = [f"{model.name} fitted to {dem_name}".rstrip(), f"{'parameter':>10} {'value':>11} {'stderr':>9}"]
+    rows = []
     for name, value in model.params().items():
         if name == "model":
             continue
+        if isinstance(value, (tuple, list)):  # per-band values: one row each, as hurst[0], ...
+            rows += [(f"{name}[{k}]", item) for k, item in enumerate(value)]
+        else:
+            rows.append((name, value))
+    for name, value in rows:
         err = result.stderr.get(name)
         shown = f"{err:9.3g}" if err is not None and err == err else ("    fixed" if err is None else "      nan")
         lines.append(f"{name:>10} {value:11.4g} {shown}")
@@ -36,7 +42,8 @@ def format_report(result, dem_name=""):
 @click.command()
 @click.argument("dem", type=click.Path(exists=True, dir_okay=True))
 @click.option("--model", "model_name", default="cfbs", show_default=True,
-              help="Model to fit: cfbs, fbs (or any model that declares how it is fitted).")
+              help="Model to fit: cfbs, fbs, bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), "
+              "or any model that declares how it is fitted.")
 @click.option("--lags", default=None,
               help="Lag lengths 'L1,L2,...' or 'MIN:MAX:N' (log-spaced), as for analyze. Default: analyze's window.")
 @click.option("--directions", type=click.IntRange(min=3, max=720), default=36, show_default=True,
@@ -63,6 +70,7 @@ def fit(dem, model_name, lags, directions, blocks, reference_length, pixel_size,
     Examples:
       anisoterrain fit dem3.tif
       anisoterrain fit dem3.tif --model fbs --json fit.json --plot fit.png
+      anisoterrain fit dem3.tif --model bands
       anisoterrain generate like dem3.tif -o new.tif
     """
     import json
