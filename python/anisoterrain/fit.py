@@ -30,7 +30,12 @@ several values), and how to put a fitted model into a canonical form. Every othe
 the class's ``bounds`` is fitted within its bounds, from the midpoint of a finite interval (or
 the spec's ``start``). The fitting itself only calls :meth:`~anisoterrain.models.Model.increment_variance`,
 so a new model class needs nothing else (after GSTools' ``CovModel.fit_variogram``, which
-fits any covariance model from its variogram and its declared ``arg_bounds``).
+fits any covariance model from its variogram and its declared ``arg_bounds``). A class whose
+parameters are not scalars in ``bounds`` (the per-band tuples of
+:class:`~anisoterrain.band_models.Bands`) gives the spec a ``flat`` hook instead: the
+:class:`FlatParameters` of a model of a given shape (named scalars, their bounds, and the maps
+from a model to their values and back), so that Bands are fitted band by band along directions
+held from a starting instance.
 
 Standard errors come from the spread over blocks: the DEM is cut into ``blocks x blocks``
 tiles, each is fitted over the same lag window, and the standard error of a parameter is the
@@ -545,8 +550,9 @@ def fit(
         Heights, read as :func:`anisoterrain.grid.as_grid` reads them (a geographic DEM gets
         metric lags).
     model : str, Model class or Model
-        "cfbs", "fbs", or any model with a :class:`FitSpec` (:func:`fittable_models`); an
-        instance is used as the only starting point.
+        "cfbs", "fbs", "bands" (hurst and sigma of four bands along 0, 45, 90 and 135 degrees),
+        or any model with a :class:`FitSpec` (:func:`fittable_models`); an instance is used as
+        the only starting point (and, for Bands, gives the band directions, which are held).
     lags : sequence of float, optional
         Lag lengths, as in :func:`~anisoterrain.analysis.directional_hurst` (its default window
         when omitted).
