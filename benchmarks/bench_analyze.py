@@ -42,8 +42,10 @@ def speed(size=1025):
     result = directional_hurst(dem)
     distinct = {tuple(map(tuple, v)) for v in result.lag_vectors[:12]}
     vectors = np.concatenate(result.lag_vectors[:12]).astype(np.int64)
-    print(f"terrain {size}x{size} {values.dtype}, 24 azimuths ({len(distinct)} distinct), {len(vectors)} lag vectors, "
-          f"lags {result.lag_window[0]:g}-{result.lag_window[1]:g} m")
+    print(
+        f"terrain {size}x{size} {values.dtype}, 24 azimuths ({len(distinct)} distinct), {len(vectors)} lag vectors, "
+        f"lags {result.lag_window[0]:g}-{result.lag_window[1]:g} m"
+    )
     rust_sums, rust_counts = _core.increment_sums(values, vectors)
     numpy_sums, numpy_counts = numpy_increment_sums(values, vectors)
     assert np.array_equal(rust_counts, numpy_counts)
@@ -72,21 +74,27 @@ def scale_speed(size=8193):
     r = hurst_by_scale(dem)
     elapsed = time.perf_counter() - start
     vectors = sum(len(v) for v in r.curve.lag_vectors) // 2
-    print(f"hurst_by_scale {size}x{size}: {elapsed:.2f} s ({vectors} lag vectors, lags {r.curve.lag_window[0]:g}-"
-          f"{r.curve.lag_window[1]:g} m); goal < 5 s: {'met' if elapsed < 5 else 'NOT met'}")
+    print(
+        f"hurst_by_scale {size}x{size}: {elapsed:.2f} s ({vectors} lag vectors, lags {r.curve.lag_window[0]:g}-"
+        f"{r.curve.lag_window[1]:g} m); goal < 5 s: {'met' if elapsed < 5 else 'NOT met'}"
+    )
 
 
 def accuracy(seeds=6):
     """Bias and spread of H, lattice vs interpolate, on exact fields (docs/analysis.md)."""
-    print("\nexact fBm (Stein), 513x513, default lags, per mode: bias of H, sd over directions, "
-          f"sd of the 24-mean over {seeds} fields, mean V")
+    print(
+        "\nexact fBm (Stein), 513x513, default lags, per mode: bias of H, sd over directions, "
+        f"sd of the 24-mean over {seeds} fields, mean V"
+    )
     print(f"{'H':>5} {'mode':>12} {'bias':>7} {'sd dir':>7} {'sd mean':>8} {'V':>6}")
     for hurst in (0.2, 0.35, 0.5, 0.7, 0.8):
         fields = [at.generate(at.FBS(hurst), 513, seed=s, method="stein") for s in range(seeds)]
         for mode in ("lattice", "primitive", "interpolate"):
             h = np.array([directional_hurst(f, mode=mode).hurst for f in fields])
-            print(f"{hurst:5.2f} {mode:>12} {h.mean() - hurst:+7.3f} {h.std(axis=1).mean():7.3f} "
-                  f"{h.mean(axis=1).std(ddof=1):8.3f} {anisotropy_index(h).mean():6.3f}")
+            print(
+                f"{hurst:5.2f} {mode:>12} {h.mean() - hurst:+7.3f} {h.std(axis=1).mean():7.3f} "
+                f"{h.mean(axis=1).std(ddof=1):8.3f} {anisotropy_index(h).mean():6.3f}"
+            )
     print(f"\nexact CFBS (rho = 0, Davies-Harte), 513x513, {seeds} fields: H(theta) - predicted_hurst at the lags used")
     print(f"{'model':>22} {'mode':>12} {'bias':>7} {'sd':>7} {'max|mean err|':>14} {'V meas':>7} {'V pred':>7}")
     for model in (at.CFBS(0.3, 0.6), at.CFBS(0.4, 0.8), at.CFBS(0.3, 0.7, p=0.3)):
@@ -101,8 +109,10 @@ def accuracy(seeds=6):
                 hursts.append(r.hurst)
             e = np.array(errors)
             name = f"Hx={model.hx} Hy={model.hy} p={model.p}"
-            print(f"{name:>22} {mode:>12} {e.mean():+7.3f} {e.std(axis=0).mean():7.3f} {np.abs(e.mean(0)).max():14.3f} "
-                  f"{anisotropy_index(np.mean(hursts, 0)):7.3f} {anisotropy_index(predicted):7.3f}")
+            print(
+                f"{name:>22} {mode:>12} {e.mean():+7.3f} {e.std(axis=0).mean():7.3f} {np.abs(e.mean(0)).max():14.3f} "
+                f"{anisotropy_index(np.mean(hursts, 0)):7.3f} {anisotropy_index(predicted):7.3f}"
+            )
 
 
 if __name__ == "__main__":

@@ -81,8 +81,9 @@ print((status("VmHWM:") - base) / dem.values.nbytes)
 
 
 def peak_ratio(n, bands, method):
-    out = subprocess.run([sys.executable, "-c", PEAK_SCRIPT, str(n), str(bands), method],
-                         capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", PEAK_SCRIPT, str(n), str(bands), method], capture_output=True, text=True, check=True
+    )
     return float(out.stdout.strip())
 
 
@@ -98,7 +99,9 @@ def main():
     for bands in (64, 500):
         model = at.AFBF(hurst=STEP, bands=bands)
         at.generate(model, 64, seed=0)  # warm: imports, band directions
-        ours = {m: best_time(lambda m=m: at.generate(model, 1024, seed=1, method=m), args.repeat) for m in ("mpd", "exact")}
+        ours = {
+            m: best_time(lambda m=m: at.generate(model, 1024, seed=1, method=m), args.repeat) for m in ("mpd", "exact")
+        }
         theirs = None if args.no_pyafbf else pyafbf_time(1024, bands)
         ratio = {m: (f"{theirs / t:7.1f}" if theirs else "      -") for m, t in ours.items()}
         shown = f"{theirs:8.2f}" if theirs else "       -"
@@ -115,8 +118,17 @@ def main():
 
     print("\npeak memory growth / output (float32), fresh process")
     print(f"{'case':>28} {'x output':>9}")
-    cases = [(1024, 64, "mpd"), (1024, 64, "exact"), (1024, 500, "mpd"), (1024, 500, "exact"),
-             (1024, 0, "mpd"), (4096, 500, "mpd"), (4096, 500, "exact"), (n, 16, "mpd"), (n, 0, "mpd")]
+    cases = [
+        (1024, 64, "mpd"),
+        (1024, 64, "exact"),
+        (1024, 500, "mpd"),
+        (1024, 500, "exact"),
+        (1024, 0, "mpd"),
+        (4096, 500, "mpd"),
+        (4096, 500, "exact"),
+        (n, 16, "mpd"),
+        (n, 0, "mpd"),
+    ]
     for size, bands, method in cases:
         name = f"{size}^2 " + (f"{bands} bands {method}" if bands else "CFBS mpd")
         print(f"{name:>28} {peak_ratio(size, bands, method):9.2f}")

@@ -70,8 +70,10 @@ def recovery(method, seeds, size=1025):
     print(f"\n{seeds} {method} CFBS(0.3, 0.7, azimuth 30) at {size}^2 ({time.perf_counter() - start:.0f} s)")
     print(f"  {'':8} {'truth':>7} {'mean':>8} {'sd':>7} {'mean-truth':>11} {'se of mean':>10} {'block se':>9}")
     for k, (name, truth) in enumerate((("hx", 0.3), ("hy", 0.7), ("azimuth", 30.0))):
-        print(f"  {name:8} {truth:7.3f} {mean[k]:8.4f} {sd[k]:7.4f} {mean[k] - truth:+11.4f} "
-              f"{sd[k] / math.sqrt(seeds):10.4f} {errors[:, k].mean():9.4f}")
+        print(
+            f"  {name:8} {truth:7.3f} {mean[k]:8.4f} {sd[k]:7.4f} {mean[k] - truth:+11.4f} "
+            f"{sd[k] / math.sqrt(seeds):10.4f} {errors[:, k].mean():9.4f}"
+        )
     return rows
 
 
@@ -82,8 +84,10 @@ def isotropic(seeds, size=1025):
         dem = at.generate(at.FBS(0.5), size, seed=seed, method="stein")
         c, f = at.fit(dem, "cfbs"), at.fit(dem, "fbs")
         se = math.hypot(c.stderr["hx"], c.stderr["hy"])
-        print(f"  {seed:4d} {c.model.hx:7.3f} {c.model.hy:7.3f} {c.model.hy - c.model.hx:7.3f} {se:9.3f} "
-              f"{f.model.hurst:7.3f} {f.stderr['hurst']:6.3f}")
+        print(
+            f"  {seed:4d} {c.model.hx:7.3f} {c.model.hy:7.3f} {c.model.hy - c.model.hx:7.3f} {se:9.3f} "
+            f"{f.model.hurst:7.3f} {f.stderr['hurst']:6.3f}"
+        )
 
 
 def main():

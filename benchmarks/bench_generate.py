@@ -75,9 +75,15 @@ def numpy_triangle_mpd(n, hurst, seed):
     for sd_h, sd_v, sd_c in table:
         h = step // 2
         rows = z[::step, :]
-        z[::step, h::step] = 0.5 * (rows[:, :-1:step] + rows[:, step::step]) + sd_h * rng.standard_normal(z[::step, h::step].shape)
-        z[h::step, ::step] = 0.5 * (z[:-1:step, ::step] + z[step::step, ::step]) + sd_v * rng.standard_normal(z[h::step, ::step].shape)
-        z[h::step, h::step] = 0.5 * (z[:-1:step, :-1:step] + z[step::step, step::step]) + sd_c * rng.standard_normal(z[h::step, h::step].shape)
+        z[::step, h::step] = 0.5 * (rows[:, :-1:step] + rows[:, step::step]) + sd_h * rng.standard_normal(
+            z[::step, h::step].shape
+        )
+        z[h::step, ::step] = 0.5 * (z[:-1:step, ::step] + z[step::step, ::step]) + sd_v * rng.standard_normal(
+            z[h::step, ::step].shape
+        )
+        z[h::step, h::step] = 0.5 * (z[:-1:step, :-1:step] + z[step::step, step::step]) + sd_c * rng.standard_normal(
+            z[h::step, h::step].shape
+        )
         step = h
     return z
 

@@ -30,7 +30,9 @@ def speed(coarse_size, factor):
     t_gen, _ = timed(lambda: at.generate(at.FBS(0.5), fine, seed=2))
     t_ref, out = timed(lambda: at.refine(coarse, factor, seed=3))
     print(f"generate FBS {fine}^2:                  {t_gen:7.2f} s")
-    print(f"refine {coarse_size}^2 by {factor} to {out.shape[0]}x{out.shape[1]}: {t_ref:7.2f} s  ({t_ref / t_gen:.2f}x generate; goal <= 3x)")
+    print(
+        f"refine {coarse_size}^2 by {factor} to {out.shape[0]}x{out.shape[1]}: {t_ref:7.2f} s  ({t_ref / t_gen:.2f}x generate; goal <= 3x)"
+    )
 
 
 _CHILD = """
@@ -51,9 +53,13 @@ print(time.perf_counter() - start, resource.getrusage(resource.RUSAGE_SELF).ru_m
 
 
 def memory(size, factor):
-    out = subprocess.run([sys.executable, "-c", _CHILD, str(size), str(factor)], capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", _CHILD, str(size), str(factor)], capture_output=True, text=True, check=True
+    )
     seconds, peak_gib = (float(v) for v in out.stdout.split())
-    print(f"refine {size}^2 by {factor} chunked to Zarr: {seconds:7.1f} s, peak RSS {peak_gib:.2f} GiB (goal < 1.5 GB = 1.40 GiB)")
+    print(
+        f"refine {size}^2 by {factor} chunked to Zarr: {seconds:7.1f} s, peak RSS {peak_gib:.2f} GiB (goal < 1.5 GB = 1.40 GiB)"
+    )
 
 
 def main():

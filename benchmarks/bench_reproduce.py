@@ -27,8 +27,10 @@ def main():
             m = measure(exp, seeds, size=args.size)
             print(f"  {exp.name:22} V = {m.V.mean():.3f} +- {m.V.std(ddof=1):.3f}   {time.perf_counter() - t:6.1f} s")
         elapsed = time.perf_counter() - start
-        print(f"{title}: {len(experiments)} x {args.seeds} seeds at {args.size}^2 in {elapsed:.1f} s"
-              + (f" (goal < 60 s: {'met' if elapsed < 60 else 'NOT met'})" if title == "DEM1-DEM4" else ""))
+        print(
+            f"{title}: {len(experiments)} x {args.seeds} seeds at {args.size}^2 in {elapsed:.1f} s"
+            + (f" (goal < 60 s: {'met' if elapsed < 60 else 'NOT met'})" if title == "DEM1-DEM4" else "")
+        )
 
 
 if __name__ == "__main__":

@@ -64,7 +64,16 @@ def nearest_cell_splat(z, pixel, incidence=35.0, altitude=700e3):
 
 def bench_image(size, repeat):
     pixel = 2.0
-    t_generate, dem = best_time(lambda: at.generate(at.CFBS(0.4, 0.8, rho=0.8, p=0.25, azimuth=20.0), size, seed=1, pixel_size=pixel, relief=0.035 * size * pixel), repeat)
+    t_generate, dem = best_time(
+        lambda: at.generate(
+            at.CFBS(0.4, 0.8, rho=0.8, p=0.25, azimuth=20.0),
+            size,
+            seed=1,
+            pixel_size=pixel,
+            relief=0.035 * size * pixel,
+        ),
+        repeat,
+    )
     z = dem.values.astype(np.float64)
     t_sim, image = best_time(lambda: simulate(dem, looks=4, seed=1), repeat)
     t_node, _ = best_time(lambda: per_node_brightness(z, pixel), repeat)
@@ -76,7 +85,9 @@ def bench_image(size, repeat):
     print(f"  per-node NumPy brightness   {t_node:8.2f} s   simulate / per-node      = {t_sim / t_node:6.1f}x")
     print(f"  one nearest-cell bincount   {t_splat:8.2f} s   simulate / one bincount  = {t_sim / t_splat:6.1f}x")
     mask = image.mask.values
-    print(f"  layover {100 * np.mean(mask & 1 > 0):.1f} %, shadow {100 * np.mean(mask & 2 > 0):.1f} %; goal <= 1 s: {'met' if t_sim <= 1 else 'MISSED'}")
+    print(
+        f"  layover {100 * np.mean(mask & 1 > 0):.1f} %, shadow {100 * np.mean(mask & 2 > 0):.1f} %; goal <= 1 s: {'met' if t_sim <= 1 else 'MISSED'}"
+    )
     t_oblique, oblique = best_time(lambda: simulate(dem, looks=4, seed=1, look_azimuth=120.0), repeat)
     mask = oblique.mask.values
     print(
@@ -89,26 +100,41 @@ def bench_echo(pulses, repeat):
     radar = Radar(antenna_length=14.0, prf=1200.0, beam="rect")
     target = [(0.0, radar.scene_range)]
     start = -pulses / 2 / radar.prf
-    t_direct, echo = best_time(lambda: point_echo(target, radar, pulses=pulses, start_time=start, method="direct"), repeat)
+    t_direct, echo = best_time(
+        lambda: point_echo(target, radar, pulses=pulses, start_time=start, method="direct"), repeat
+    )
     t_sinc, _ = best_time(lambda: point_echo(target, radar, pulses=pulses, start_time=start, method="sinc"), repeat)
     t_focus, image = best_time(lambda: range_doppler(echo), repeat)
     data = echo.values
-    shape = (scipy.fft.next_fast_len(2 * data.shape[0]), scipy.fft.next_fast_len(data.shape[1] + int(radar.pulse_length * radar.sampling_rate)))
+    shape = (
+        scipy.fft.next_fast_len(2 * data.shape[0]),
+        scipy.fft.next_fast_len(data.shape[1] + int(radar.pulse_length * radar.sampling_rate)),
+    )
     t_fft, _ = best_time(lambda: scipy.fft.ifft2(scipy.fft.fft2(data, s=shape)), repeat)
     irf = impulse_response(image)
-    print(f"echo: {pulses} pulses x {data.shape[1]} samples, one point target (aperture {2 * radar.half_aperture(radar.scene_range) / radar.speed * radar.prf:.0f} pulses)")
+    print(
+        f"echo: {pulses} pulses x {data.shape[1]} samples, one point target (aperture {2 * radar.half_aperture(radar.scene_range) / radar.speed * radar.prf:.0f} pulses)"
+    )
     print(f"  echo, direct evaluation     {t_direct:8.3f} s")
     print(f"  echo, fractional delay      {t_sinc:8.3f} s   direct / fractional = {t_direct / t_sinc:6.1f}x")
     print(f"  range-Doppler focusing      {t_focus:8.3f} s")
-    print(f"  2D FFT + inverse {shape[0]}x{shape[1]} {t_fft:6.3f} s   focus / FFTs         = {t_focus / t_fft:6.1f}x; goal < 3x: {'met' if t_focus < 3 * t_fft else 'NOT met'}")
+    print(
+        f"  2D FFT + inverse {shape[0]}x{shape[1]} {t_fft:6.3f} s   focus / FFTs         = {t_focus / t_fft:6.1f}x; goal < 3x: {'met' if t_focus < 3 * t_fft else 'NOT met'}"
+    )
     many = [(x, radar.scene_range + r) for x, r in zip(np.linspace(-60, 60, 64), np.linspace(-80, 80, 64))]
     t_many_direct, _ = best_time(lambda: point_echo(many, radar, pulses=pulses, start_time=start, method="direct"), 1)
     t_many_sinc, _ = best_time(lambda: point_echo(many, radar, pulses=pulses, start_time=start, method="sinc"), repeat)
     print(f"  64 targets, direct          {t_many_direct:8.3f} s")
-    print(f"  64 targets, fractional      {t_many_sinc:8.3f} s   direct / fractional = {t_many_direct / t_many_sinc:6.1f}x")
+    print(
+        f"  64 targets, fractional      {t_many_sinc:8.3f} s   direct / fractional = {t_many_direct / t_many_sinc:6.1f}x"
+    )
     range_theory = 0.886 * SPEED_OF_LIGHT / (2 * radar.bandwidth)
-    print(f"  range   resolution {irf.range.resolution:.3f} m (theory {range_theory:.3f}), PSLR {irf.range.pslr:.2f} dB, ISLR {irf.range.islr:.2f} dB")
-    print(f"  azimuth resolution {irf.azimuth.resolution:.3f} m (theory L_a/2 = {radar.antenna_length / 2:.3f}), PSLR {irf.azimuth.pslr:.2f} dB, ISLR {irf.azimuth.islr:.2f} dB")
+    print(
+        f"  range   resolution {irf.range.resolution:.3f} m (theory {range_theory:.3f}), PSLR {irf.range.pslr:.2f} dB, ISLR {irf.range.islr:.2f} dB"
+    )
+    print(
+        f"  azimuth resolution {irf.azimuth.resolution:.3f} m (theory L_a/2 = {radar.antenna_length / 2:.3f}), PSLR {irf.azimuth.pslr:.2f} dB, ISLR {irf.azimuth.islr:.2f} dB"
+    )
 
 
 def main():

@@ -48,7 +48,9 @@ print(json.dumps({"seconds": elapsed, "peak_rss": status("VmHWM:")}))
 
 
 def run(mode, n, chunk, out):
-    done = subprocess.run([sys.executable, "-c", RUN, mode, str(n), str(chunk), str(out)], capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-c", RUN, mode, str(n), str(chunk), str(out)], capture_output=True, text=True
+    )
     if done.returncode != 0:
         raise SystemExit(done.stderr)
     return json.loads(done.stdout.strip().splitlines()[-1])
@@ -73,7 +75,9 @@ def main():
         points = n * n / 1e6
         m = None if args.no_memory else run("memory", n, args.chunk, "-")
         if m is not None:
-            print(f"{n:>6} {'in memory':>10} {m['seconds']:8.1f} {points / m['seconds']:7.1f} {m['peak_rss'] / 1e9:11.2f}")
+            print(
+                f"{n:>6} {'in memory':>10} {m['seconds']:8.1f} {points / m['seconds']:7.1f} {m['peak_rss'] / 1e9:11.2f}"
+            )
         z = None
         for mode, suffix in (("zarr", ".zarr"), ("tif", ".tif")):
             if mode == "tif" and args.no_tiff:
@@ -91,7 +95,9 @@ def main():
                 # throughput at least 80 % of in memory: time at most 1.25x
                 goal = f"<1.25x {'met' if m and r['seconds'] <= 1.25 * m['seconds'] else 'MISSED'}" if m else ""
             else:
-                goal = f"{r['seconds'] / z['seconds']:.2f}x zarr {'met' if r['seconds'] <= 2 * z['seconds'] else 'MISSED'}"
+                goal = (
+                    f"{r['seconds'] / z['seconds']:.2f}x zarr {'met' if r['seconds'] <= 2 * z['seconds'] else 'MISSED'}"
+                )
             label = "zarr" if mode == "zarr" else "BigTIFF"
             print(
                 f"{n:>6} {label:>10} {r['seconds']:8.1f} {points / r['seconds']:7.1f} {r['peak_rss'] / 1e9:11.2f}"

@@ -150,8 +150,9 @@ def exact_cost():
     """docs/exact-generators.md, cost table: each row in a fresh process (first run, best of 3 more, peak RSS)."""
     lines = ["| method | model | size | first (s) | again (s) | peak (MB) |", "|---|---|---|---|---|---|"]
     for method, model, n, label in _COST_ROWS:
-        done = subprocess.run([sys.executable, "-c", _COST_SCRIPT, model, str(n), method], check=True,
-                              capture_output=True, text=True)
+        done = subprocess.run(
+            [sys.executable, "-c", _COST_SCRIPT, model, str(n), method], check=True, capture_output=True, text=True
+        )
         first, again, peak = (float(v) for v in done.stdout.split())
         name = "`mpd` (for comparison)" if method == "mpd" else f"`{method}`"
         lines.append(f"| {name} | {label} | {n}^2 | {first:.2f} | {again:.2f} | {peak:.0f} |")
@@ -166,17 +167,24 @@ def analysis_accuracy():
     from anisoterrain.analysis import anisotropy_index, directional_hurst
 
     seeds = 6
-    fbm = ["| H | mode | bias | sd over directions | sd of the mean over fields | mean V |", "|---|---|---|---|---|---|"]
+    fbm = [
+        "| H | mode | bias | sd over directions | sd of the mean over fields | mean V |",
+        "|---|---|---|---|---|---|",
+    ]
     biases = {}
     for hurst in (0.2, 0.35, 0.5, 0.7, 0.8):
         fields = [at.generate(at.FBS(hurst), 513, seed=s, method="stein") for s in range(seeds)]
         for mode in ("lattice", "primitive", "interpolate"):
             h = np.array([directional_hurst(f, mode=mode).hurst for f in fields])
             biases[(hurst, mode)] = h.mean() - hurst
-            fbm.append(f"| {hurst:.2f} | {mode} | {h.mean() - hurst:+.3f} | {h.std(axis=1).mean():.3f} | "
-                       f"{h.mean(axis=1).std(ddof=1):.3f} | {anisotropy_index(h).mean():.3f} |")
-    cfbs = ["| model | mode | bias | sd | max error of the mean curve | V measured | V predicted |",
-            "|---|---|---|---|---|---|---|"]
+            fbm.append(
+                f"| {hurst:.2f} | {mode} | {h.mean() - hurst:+.3f} | {h.std(axis=1).mean():.3f} | "
+                f"{h.mean(axis=1).std(ddof=1):.3f} | {anisotropy_index(h).mean():.3f} |"
+            )
+    cfbs = [
+        "| model | mode | bias | sd | max error of the mean curve | V measured | V predicted |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for model in (at.CFBS(0.3, 0.6), at.CFBS(0.4, 0.8), at.CFBS(0.3, 0.7, p=0.3)):
         fields = [at.generate(model, 513, seed=s, method="exact") for s in range(seeds)]
         reference = fields[0].attrs["reference_length_m"] / fields[0].attrs["pixel_size"]
@@ -188,9 +196,11 @@ def analysis_accuracy():
                 errors.append(r.hurst - predicted)
                 hursts.append(r.hurst)
             e = np.array(errors)
-            cfbs.append(f"| Hx = {model.hx}, Hy = {model.hy}, p = {model.p} | {mode} | {e.mean():+.3f} | "
-                        f"{e.std(axis=0).mean():.3f} | {np.abs(e.mean(0)).max():.3f} | "
-                        f"{anisotropy_index(np.mean(hursts, 0)):.3f} | {anisotropy_index(predicted):.3f} |")
+            cfbs.append(
+                f"| Hx = {model.hx}, Hy = {model.hy}, p = {model.p} | {mode} | {e.mean():+.3f} | "
+                f"{e.std(axis=0).mean():.3f} | {np.abs(e.mean(0)).max():.3f} | "
+                f"{anisotropy_index(np.mean(hursts, 0)):.3f} | {anisotropy_index(predicted):.3f} |"
+            )
     lattice = [biases[(h, "lattice")] for h in (0.2, 0.35, 0.5, 0.7)]
     return {
         "fbm_table": "\n" + "\n".join(fbm) + "\n",
@@ -270,8 +280,10 @@ def fill(pages=PAGES):
         if topic not in cache:
             record = load(topic)
             if record is None:
-                print(f"no docs/data/{topic}.json yet: run python docs/generate_numbers.py --topic {topic}",
-                      file=sys.stderr)
+                print(
+                    f"no docs/data/{topic}.json yet: run python docs/generate_numbers.py --topic {topic}",
+                    file=sys.stderr,
+                )
             cache[topic] = None if record is None else record["values"]
         return cache[topic]
 

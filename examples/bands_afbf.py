@@ -49,14 +49,24 @@ fig = Figure(figsize=(10, 5.2), layout="constrained")
 for ax, title in zip(fig.subplots(1, 2), (terrains[0][0], terrains[2][0])):
     sar = simulate(dems[title], incidence=35.0, looks=4, seed=4)
     ax.imshow(plot.sar_image(sar), interpolation="antialiased")
-    ax.set(title=f"SAR sigma0 of the {title.split(',')[0]}", xlabel="x, azimuth (pixels)", ylabel="y, ground range (pixels)")
+    ax.set(
+        title=f"SAR sigma0 of the {title.split(',')[0]}",
+        xlabel="x, azimuth (pixels)",
+        ylabel="y, ground range (pixels)",
+    )
 fig.savefig(out / "bands_sar.png", dpi=60)
 
 side = max(128, size)
-results = [analysis.hurst_function(at.generate(afbf, side, seed=s, method="exact", dtype="float64"),
-                                   directions=np.arange(0.0, 180.0, 7.5)) for s in range(4)]
+results = [
+    analysis.hurst_function(
+        at.generate(afbf, side, seed=s, method="exact", dtype="float64"), directions=np.arange(0.0, 180.0, 7.5)
+    )
+    for s in range(4)
+]
 fig = plot.polar_beta(results, predicted=afbf, title=f"AFBF beta(theta), {side}^2, 4 seeds")
 fig.savefig(out / "bands_polar_beta.png", dpi=72)
 inside = np.mean([r.beta[np.abs(r.azimuth - 90) < 15] for r in results])
 outside = np.mean([r.beta[np.abs(r.azimuth - 90) > 45] for r in results])
-print(f"wrote {out}/bands_*.png; measured beta {inside:.2f} within 15 deg of y (nominal 0.3), {outside:.2f} beyond 45 deg (0.7)")
+print(
+    f"wrote {out}/bands_*.png; measured beta {inside:.2f} within 15 deg of y (nominal 0.3), {outside:.2f} beyond 45 deg (0.7)"
+)

@@ -20,8 +20,10 @@ write_dem(out / "dem.tif", dem, crs="EPSG:32633")
 
 result = at.fit(out / "dem.tif", "cfbs")
 m = result.model
-print(f"hx {m.hx:.3f} +- {result.stderr['hx']:.3f}, hy {m.hy:.3f} +- {result.stderr['hy']:.3f}, "
-      f"azimuth {m.azimuth:.1f} +- {result.stderr['azimuth']:.1f} deg ({result.stderr_method})")
+print(
+    f"hx {m.hx:.3f} +- {result.stderr['hx']:.3f}, hy {m.hy:.3f} +- {result.stderr['hy']:.3f}, "
+    f"azimuth {m.azimuth:.1f} +- {result.stderr['azimuth']:.1f} deg ({result.stderr_method})"
+)
 print(f"lags {result.lag_window[0]:g} to {result.lag_window[1]:g} m, rms residual {result.rms:.3f}")
 polar_fit(result).savefig(out / "fit.png", dpi=100)
 

@@ -27,4 +27,6 @@ assert np.array_equal(back.values, dem3.values)
 # The attributes are enough to regenerate the terrain exactly, here only a window of it.
 window = at.regenerate(back.attrs, window=(100, 200, 64, 64))
 assert np.array_equal(window.values, dem3.values[100:164, 200:264])
-print(f"wrote {out / 'dem1.tif'} and {out / 'dem3.tif'}; heights span {float(dem3.min()):.1f}..{float(dem3.max()):.1f} m")
+print(
+    f"wrote {out / 'dem1.tif'} and {out / 'dem3.tif'}; heights span {float(dem3.min()):.1f}..{float(dem3.max()):.1f} m"
+)

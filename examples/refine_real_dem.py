@@ -52,8 +52,10 @@ def semivariogram(h, lag):
 
 
 truth_slopes = slopes(heights)
-print(f"original: {rows} x {cols}, pixel {px:.1f} m x {py:.1f} m; slope mean / median / p90 = "
-      f"{truth_slopes.mean():.2f} / {np.median(truth_slopes):.2f} / {np.percentile(truth_slopes, 90):.2f} deg")
+print(
+    f"original: {rows} x {cols}, pixel {px:.1f} m x {py:.1f} m; slope mean / median / p90 = "
+    f"{truth_slopes.mean():.2f} / {np.median(truth_slopes):.2f} / {np.percentile(truth_slopes, 90):.2f} deg"
+)
 shown = {}
 for factor in factors:
     coarse = original.coarsen(y=factor, x=factor).mean()
@@ -64,19 +66,27 @@ for factor in factors:
         "refined": fine.values,
     }
     lags = sorted({1, 2, factor // 2})
-    print(f"\nF = {factor}: coarse {coarse.shape[0]} x {coarse.shape[1]}; detail FBS(H = "
-          f"{at.model_from_dict(__import__('json').loads(fine.attrs['model_params'])).hurst:.3f}) "
-          f"from {fine.attrs['refine_model_source']} (coarse H at 1-4 px {fine.attrs['coarse_hurst']:.3f})")
-    print(f"{'':9s} {'coherence':>10s} {'RMSE m':>7s} {'slope mean':>10s} {'median':>7s} {'p90':>6s}   "
-          + " ".join(f"{'g(' + str(l) + ')':>7s}" for l in lags))
-    print(f"{'original':9s} {'':>10s} {'':>7s} {truth_slopes.mean():10.2f} {np.median(truth_slopes):7.2f} "
-          f"{np.percentile(truth_slopes, 90):6.2f}   " + " ".join(f"{semivariogram(heights, l):7.1f}" for l in lags))
+    print(
+        f"\nF = {factor}: coarse {coarse.shape[0]} x {coarse.shape[1]}; detail FBS(H = "
+        f"{at.model_from_dict(__import__('json').loads(fine.attrs['model_params'])).hurst:.3f}) "
+        f"from {fine.attrs['refine_model_source']} (coarse H at 1-4 px {fine.attrs['coarse_hurst']:.3f})"
+    )
+    print(
+        f"{'':9s} {'coherence':>10s} {'RMSE m':>7s} {'slope mean':>10s} {'median':>7s} {'p90':>6s}   "
+        + " ".join(f"{'g(' + str(l) + ')':>7s}" for l in lags)
+    )
+    print(
+        f"{'original':9s} {'':>10s} {'':>7s} {truth_slopes.mean():10.2f} {np.median(truth_slopes):7.2f} "
+        f"{np.percentile(truth_slopes, 90):6.2f}   " + " ".join(f"{semivariogram(heights, l):7.1f}" for l in lags)
+    )
     for name, h in candidates.items():
         s = slopes(h)
         coherence = np.abs(block_mean(h, factor) - coarse.values).max()
         rmse = np.sqrt(np.mean((h - heights) ** 2))
-        print(f"{name:9s} {coherence:10.2e} {rmse:7.2f} {s.mean():10.2f} {np.median(s):7.2f} {np.percentile(s, 90):6.2f}   "
-              + " ".join(f"{semivariogram(h, l):7.1f}" for l in lags))
+        print(
+            f"{name:9s} {coherence:10.2e} {rmse:7.2f} {s.mean():10.2f} {np.median(s):7.2f} {np.percentile(s, 90):6.2f}   "
+            + " ".join(f"{semivariogram(h, l):7.1f}" for l in lags)
+        )
     shown[factor] = (coarse, candidates)
 
 factor = max(shown)
@@ -98,9 +108,15 @@ hist = fig.add_subplot(2, 3, (5, 6))
 axes[1, 1].remove()
 axes[1, 2].remove()
 bins = np.linspace(0, 50, 51)
-for (name, h), color in zip([("original", heights), ("bicubic", candidates["bicubic"]),
-                             ("bilinear", candidates["bilinear"]), ("refined", candidates["refined"])],
-                            ["k", "tab:blue", "tab:cyan", "tab:red"]):
+for (name, h), color in zip(
+    [
+        ("original", heights),
+        ("bicubic", candidates["bicubic"]),
+        ("bilinear", candidates["bilinear"]),
+        ("refined", candidates["refined"]),
+    ],
+    ["k", "tab:blue", "tab:cyan", "tab:red"],
+):
     hist.hist(slopes(h).ravel(), bins=bins, histtype="step", density=True, color=color, lw=1.6, label=name)
 hist.set_xlabel("slope (degrees)")
 hist.set_ylabel("density")

@@ -27,7 +27,9 @@ size = int(sys.argv[2]) if len(sys.argv) > 2 else 513
 out.mkdir(parents=True, exist_ok=True)
 
 pixel = 5.0  # meters: a 2.5 km scene at the default size
-dem = at.generate(at.CFBS(0.4, 0.8, rho=0.8, p=0.25, azimuth=20.0), size, seed=4, pixel_size=pixel, relief=0.035 * size * pixel)
+dem = at.generate(
+    at.CFBS(0.4, 0.8, rho=0.8, p=0.25, azimuth=20.0), size, seed=4, pixel_size=pixel, relief=0.035 * size * pixel
+)
 sar = simulate(dem, incidence=35.0, looks=4, seed=4)
 
 db = sar.intensity_db.values
@@ -43,12 +45,21 @@ shade = LightSource(azdeg=315, altdeg=40).hillshade(dem.values, vert_exag=1.0, d
 fig = Figure(figsize=(9, 4.4), layout="constrained")
 left, right = fig.subplots(1, 2, sharey=True)
 left.imshow(shade, cmap="gray", extent=extent, interpolation="antialiased")
-left.set(title="CFBS DEM (Hx 0.4, Hy 0.8, p 0.25, axes at 20 deg)", xlabel="x, azimuth (km)", ylabel="y, ground range (km)")
+left.set(
+    title="CFBS DEM (Hx 0.4, Hy 0.8, p 0.25, axes at 20 deg)", xlabel="x, azimuth (km)", ylabel="y, ground range (km)"
+)
 right.imshow(rgb, extent=extent, interpolation="antialiased")
 right.set(title=f"SAR sigma0, 4 looks ({low:.0f} to {high:.0f} dB)", xlabel="x, azimuth (km)")
 layover = 100 * np.mean((sar.mask.values & 1) > 0)
 shadow = 100 * np.mean((sar.mask.values & 2) > 0)
-right.text(0.01, 0.01, f"layover {layover:.1f} % (red), shadow {shadow:.1f} % (blue)", transform=right.transAxes, color="yellow", fontsize=8)
+right.text(
+    0.01,
+    0.01,
+    f"layover {layover:.1f} % (red), shadow {shadow:.1f} % (blue)",
+    transform=right.transAxes,
+    color="yellow",
+    fontsize=8,
+)
 target = out / "sar_image.png"
 # render, then store with a 256-colour palette: the speckle makes a full-colour PNG heavy
 fig.set_dpi(80)

@@ -209,7 +209,9 @@ def test_pixel_size_scales_lags_and_c_not_h():
     f = rough((120, 120), seed=7)
     px = directional_hurst(f, directions=8)
     m = directional_hurst(f, directions=8, pixel_size=2.5)
-    da = directional_hurst(xr.DataArray(f, dims=("y", "x"), coords={"y": np.arange(120) * 2.5, "x": np.arange(120) * 2.5}), directions=8)
+    da = directional_hurst(
+        xr.DataArray(f, dims=("y", "x"), coords={"y": np.arange(120) * 2.5, "x": np.arange(120) * 2.5}), directions=8
+    )
     np.testing.assert_allclose(m.hurst, px.hurst, atol=1e-12)
     np.testing.assert_allclose(da.hurst, px.hurst, atol=1e-12)
     # log C_m = log C_px - H log 2.5 (the same line, its x axis in meters).
@@ -259,7 +261,14 @@ def test_geographic_geotiff(tmp_path):
     f = rough((90, 80), seed=15).astype(np.float32)
     path = tmp_path / "geo.tif"
     with rasterio.open(
-        path, "w", driver="GTiff", width=80, height=90, count=1, dtype="float32", crs="EPSG:4326",
+        path,
+        "w",
+        driver="GTiff",
+        width=80,
+        height=90,
+        count=1,
+        dtype="float32",
+        crs="EPSG:4326",
         transform=Affine(step, 0.0, 10.0, 0.0, -step, 60.0 + 45 * step),
     ) as dst:
         dst.write(f, 1)
@@ -292,8 +301,16 @@ def test_geotiff_with_nodata(tmp_path):
     f[5:9, 10:14] = -9999.0
     path = tmp_path / "dem.tif"
     with rasterio.open(
-        path, "w", driver="GTiff", width=90, height=80, count=1, dtype="float32", nodata=-9999.0,
-        crs="EPSG:32633", transform=Affine(2.0, 0.0, 500000.0, 0.0, -2.0, 4000000.0),
+        path,
+        "w",
+        driver="GTiff",
+        width=90,
+        height=80,
+        count=1,
+        dtype="float32",
+        nodata=-9999.0,
+        crs="EPSG:32633",
+        transform=Affine(2.0, 0.0, 500000.0, 0.0, -2.0, 4000000.0),
     ) as dst:
         dst.write(f, 1)
     r = directional_hurst(path, directions=8)
@@ -440,7 +457,9 @@ def test_exact_cfbs_matches_the_prediction():
         assert abs(anisotropy_index(mean) - anisotropy_index(predicted)) < 0.1
         assert anisotropy_index(predicted) > 0.5  # the prediction itself is "anisotropic"
         # The same prediction from the world-frame vectors in meters.
-        world = model.predicted_hurst(r.azimuth, r.world_lag_vectors(), reference_length=dem.attrs["reference_length_m"])
+        world = model.predicted_hurst(
+            r.azimuth, r.world_lag_vectors(), reference_length=dem.attrs["reference_length_m"]
+        )
         np.testing.assert_allclose(world, predicted, atol=1e-12)
 
 

@@ -7,7 +7,14 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain.band_models import AFBF, Bands, afbf_directions, cos_power_integral, lattice_azimuth, lattice_direction
+from anisoterrain.band_models import (
+    AFBF,
+    Bands,
+    afbf_directions,
+    cos_power_integral,
+    lattice_azimuth,
+    lattice_direction,
+)
 
 
 def _direction_variance(model, theta_deg, lag=1.0):
@@ -33,7 +40,9 @@ def test_two_bands_are_a_cfbs():
     cfbs = at.CFBS(0.3, 0.7, sigma_x=2.0, sigma_y=0.5, p=0.4, azimuth=30.0)
     bands = Bands([0.3, 0.7], sigma=[0.4 * 2.0, 0.6 * 0.5], azimuth=[30.0, 120.0])
     dx, dy = np.meshgrid(np.linspace(-1, 1, 9), np.linspace(-1, 1, 7))
-    np.testing.assert_allclose(bands.increment_variance(dx, dy), cfbs.increment_variance(dx, dy), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(
+        bands.increment_variance(dx, dy), cfbs.increment_variance(dx, dy), rtol=1e-12, atol=1e-15
+    )
 
 
 def test_models_round_trip_through_json():
@@ -41,7 +50,10 @@ def test_models_round_trip_through_json():
         Bands([0.2, 0.6, 0.4], sigma=[1, 2, 3], azimuth=[0, lattice_azimuth(2, 1), 90]),
         AFBF(hurst={"shape": "step", "inside": 0.2, "outside": 0.7, "center": 0, "width": 45}, topothesy=2.0, bands=16),
         AFBF(hurst={"shape": "cosine", "mean": 0.5, "amplitude": 0.2, "center": 30}, bands=8),
-        AFBF(hurst={"shape": "table", "azimuth": [-30, 60], "value": [0.3, 0.6]}, topothesy={"shape": "table", "azimuth": [0, 45, 90], "value": [1, 0, 2], "kind": "linear"}),
+        AFBF(
+            hurst={"shape": "table", "azimuth": [-30, 60], "value": [0.3, 0.6]},
+            topothesy={"shape": "table", "azimuth": [0, 45, 90], "value": [1, 0, 2], "kind": "linear"},
+        ),
     ]
     for model in models:
         again = at.model_from_dict(json.loads(json.dumps(model.params())))
@@ -61,10 +73,16 @@ def test_models_round_trip_through_json():
         (lambda: AFBF(hurst=1.2), "hurst value must be"),
         (lambda: AFBF(hurst={"shape": "cosine", "mean": 0.5, "amplitude": 0.6}), "hurst mean - |amplitude|"),
         (lambda: AFBF(hurst={"shape": "spiral"}), "hurst shape must be one of"),
-        (lambda: AFBF(hurst={"shape": "step", "inside": 0.2, "outside": 0.7, "width": 45, "eval": "1"}), "parameters must be among"),
+        (
+            lambda: AFBF(hurst={"shape": "step", "inside": 0.2, "outside": 0.7, "width": 45, "eval": "1"}),
+            "parameters must be among",
+        ),
         (lambda: AFBF(topothesy=0.0), "topothesy must be > 0 somewhere"),
         (lambda: AFBF(bands=0), "bands must be an integer in"),
-        (lambda: AFBF(hurst={"shape": "table", "azimuth": [0, 10], "value": [0.5]}), "hurst value must be a list as long"),
+        (
+            lambda: AFBF(hurst={"shape": "table", "azimuth": [0, 10], "value": [0.5]}),
+            "hurst value must be a list as long",
+        ),
     ],
 )
 def test_parameters_are_checked(make, match):
@@ -87,7 +105,13 @@ def test_cos_power_integral_against_quadrature():
 
     for alpha in (0.2, 1.0, 1.7):
         for x in (-4.0, -0.3, 0.0, 1.0, 2.5, 7.0):
-            ref = quad(lambda s: abs(math.cos(s)) ** alpha, 0.0, x, limit=200, points=[p * math.pi / 2 for p in range(-9, 10, 2) if min(0, x) < p * math.pi / 2 < max(0, x)])[0]
+            ref = quad(
+                lambda s: abs(math.cos(s)) ** alpha,
+                0.0,
+                x,
+                limit=200,
+                points=[p * math.pi / 2 for p in range(-9, 10, 2) if min(0, x) < p * math.pi / 2 < max(0, x)],
+            )[0]
             assert float(cos_power_integral(alpha, x)) == pytest.approx(ref, abs=1e-9)
 
 
@@ -108,8 +132,20 @@ def _afbf_quad(model, dx, dy):
 @pytest.mark.parametrize(
     "model, rel",
     [
-        (AFBF(hurst={"shape": "step", "inside": 0.2, "outside": 0.7, "center": 0, "width": 45}, topothesy={"shape": "step", "inside": 1.0, "outside": 3.0, "center": 30, "width": 60}), 1e-6),
-        (AFBF(hurst={"shape": "cosine", "mean": 0.5, "amplitude": 0.3, "center": 20}, topothesy={"shape": "cosine", "mean": 1.0, "amplitude": 0.5, "center": -40}), 1e-5),
+        (
+            AFBF(
+                hurst={"shape": "step", "inside": 0.2, "outside": 0.7, "center": 0, "width": 45},
+                topothesy={"shape": "step", "inside": 1.0, "outside": 3.0, "center": 30, "width": 60},
+            ),
+            1e-6,
+        ),
+        (
+            AFBF(
+                hurst={"shape": "cosine", "mean": 0.5, "amplitude": 0.3, "center": 20},
+                topothesy={"shape": "cosine", "mean": 1.0, "amplitude": 0.5, "center": -40},
+            ),
+            1e-5,
+        ),
     ],
 )
 def test_afbf_variance_against_quadrature(model, rel):
@@ -126,13 +162,21 @@ def test_isotropic_afbf_closed_form_and_band_limit():
     assert float(model.increment_variance(0.3, 0.4)) == pytest.approx(0.5 ** (2 * h) * beta_fn(0.5, h + 0.5), rel=1e-12)
     approx = model.band_approximation()
     theta = np.linspace(0, 180, 37)
-    np.testing.assert_allclose(_direction_variance(approx, theta, 0.2), _direction_variance(model, theta, 0.2), rtol=0.01)
+    np.testing.assert_allclose(
+        _direction_variance(approx, theta, 0.2), _direction_variance(model, theta, 0.2), rtol=0.01
+    )
 
 
-BANDS = Bands([0.3, 0.7, 0.5, 0.45], sigma=[1.0, 0.5, 2.0, 1.0], azimuth=[0, lattice_azimuth(2, 1), lattice_azimuth(-1, 1), lattice_azimuth(1, 3)])
+BANDS = Bands(
+    [0.3, 0.7, 0.5, 0.45],
+    sigma=[1.0, 0.5, 2.0, 1.0],
+    azimuth=[0, lattice_azimuth(2, 1), lattice_azimuth(-1, 1), lattice_azimuth(1, 3)],
+)
 
 
-@pytest.mark.parametrize("model", [BANDS, AFBF(hurst={"shape": "step", "inside": 0.3, "outside": 0.7, "center": 0, "width": 45}, bands=24)])
+@pytest.mark.parametrize(
+    "model", [BANDS, AFBF(hurst={"shape": "step", "inside": 0.3, "outside": 0.7, "center": 0, "width": 45}, bands=24)]
+)
 def test_mpd_windows_are_crops_and_threads_do_not_matter(model):
     kw = dict(seed=11, world_scale=64, dtype="float64")
     whole = np.asarray(at.generate(model, (70, 90), window=(-20, -30, 70, 90), **kw))
@@ -158,7 +202,11 @@ def test_exact_field_variogram_matches_closed_form():
     size = 192
     runs = []
     for seed in range(12):
-        z = np.asarray(at.generate(model, size, seed=seed, method="exact", reference_length=float(size), pixel_size=1.0, dtype="float64"))
+        z = np.asarray(
+            at.generate(
+                model, size, seed=seed, method="exact", reference_length=float(size), pixel_size=1.0, dtype="float64"
+            )
+        )
         row = []
         for dx, dy in lags:
             a = z[max(0, -dy) : size - max(0, dy), max(0, -dx) : size - max(0, dx)]
@@ -180,7 +228,11 @@ def test_sub_node_lags_are_smoothed_by_the_band_limit():
     size = 128
     ratio = []
     for seed in range(4):
-        z = np.asarray(at.generate(model, size, seed=seed, method="exact", reference_length=float(size), pixel_size=1.0, dtype="float64"))
+        z = np.asarray(
+            at.generate(
+                model, size, seed=seed, method="exact", reference_length=float(size), pixel_size=1.0, dtype="float64"
+            )
+        )
         ratio.append(np.mean((z[:, 1:] - z[:, :-1]) ** 2) / model.increment_variance(1 / size, 0))
     assert np.mean(ratio) < 0.6
 
@@ -199,7 +251,11 @@ def _offline_fraction(z, p, q, halo=3.0, inner=0.05):
         for sy in (-1, 0, 1):
             gx, gy = fx + sx, fy + sy
             along = gx * u[0] + gy * u[1]
-            dist = np.minimum(dist, np.abs(gx * u[1] - gy * u[0]) + np.where(np.abs(along) > 0.5 / max(abs(u[0]), abs(u[1])) + halo / n, np.inf, 0))
+            dist = np.minimum(
+                dist,
+                np.abs(gx * u[1] - gy * u[0])
+                + np.where(np.abs(along) > 0.5 / max(abs(u[0]), abs(u[1])) + halo / n, np.inf, 0),
+            )
     keep = np.hypot(fx, fy) > inner
     off = keep & (dist * n > halo)
     return power[off].sum() / power[keep].sum()
@@ -217,7 +273,9 @@ def test_a_single_band_does_not_alias():
     r, c = np.mgrid[0:n, 0:n]
     t = p * c + q * r
     for seed in range(4):
-        ours.append(_offline_fraction(np.asarray(at.generate(model, n, seed=seed, method="exact", dtype="float64")), p, q))
+        ours.append(
+            _offline_fraction(np.asarray(at.generate(model, n, seed=seed, method="exact", dtype="float64")), p, q)
+        )
         walk = np.cumsum(np.random.default_rng(seed).standard_normal(t.max() + 1))
         naive.append(_offline_fraction(walk[t], p, q))
     assert 0.5 * theory < np.mean(naive) < 1.5 * theory

@@ -50,8 +50,22 @@ def test_table_json_and_plot(tif, tmp_path, capsys):
 
 def test_options_reach_the_estimator(tif, tmp_path, capsys):
     out = tmp_path / "i.json"
-    code = run(["analyze", tif, "--directions", "8", "--mode", "interpolate", "--lags", "2:64:6", "--threshold", "0.2",
-                "--json", out])
+    code = run(
+        [
+            "analyze",
+            tif,
+            "--directions",
+            "8",
+            "--mode",
+            "interpolate",
+            "--lags",
+            "2:64:6",
+            "--threshold",
+            "0.2",
+            "--json",
+            out,
+        ]
+    )
     assert code == 0
     record = json.loads(out.read_text())
     expect = directional_hurst(tif, directions=8, mode="interpolate", lags=np.geomspace(2, 64, 6))
@@ -172,10 +186,13 @@ def test_default_report_has_the_fine_search_bands_and_break(tif, tmp_path, capsy
     assert scales.read_bytes()[:4] == b"\x89PNG"
 
 
-@pytest.mark.parametrize("make, message", [
-    (lambda: np.full((64, 64), 3.0), "no relief"),
-    (lambda: np.where(np.arange(64)[None, :] < 40, 3.0, np.nan) * np.ones((64, 1)), "no relief"),
-])
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: np.full((64, 64), 3.0), "no relief"),
+        (lambda: np.where(np.arange(64)[None, :] < 40, 3.0, np.nan) * np.ones((64, 1)), "no relief"),
+    ],
+)
 def test_degenerate_dems_are_one_line_errors(tmp_path, capsys, make, message):
     path = tmp_path / "flat.npy"
     np.save(path, make())

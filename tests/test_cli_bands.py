@@ -20,8 +20,23 @@ def test_bands_writes_the_library_field(tmp_path):
     from anisoterrain.io import read_dem
 
     out = tmp_path / "bands.npy"
-    args = ["generate", "bands", "--hurst", "0.3,0.6,0.5", "--sigma", "1,2,0.5", "--azimuth", "0,2:1,90",
-            "--size", "40x50", "--seed", "4", "-q", "-o", str(out)]
+    args = [
+        "generate",
+        "bands",
+        "--hurst",
+        "0.3,0.6,0.5",
+        "--sigma",
+        "1,2,0.5",
+        "--azimuth",
+        "0,2:1,90",
+        "--size",
+        "40x50",
+        "--seed",
+        "4",
+        "-q",
+        "-o",
+        str(out),
+    ]
     assert run(args) == 0
     model = Bands([0.3, 0.6, 0.5], sigma=[1, 2, 0.5], azimuth=[0, lattice_azimuth(2, 1), 90])
     expect = at.generate(model, (40, 50), seed=4).values
@@ -35,11 +50,24 @@ def test_afbf_shapes_by_name_and_json_are_one_model(tmp_path):
 
     named, as_json = tmp_path / "a.npy", tmp_path / "b.npy"
     common = ["--bands", "16", "--size", "33", "--seed", "2", "--method", "exact", "-q"]
-    assert run(["generate", "afbf", "--hurst", "step:inside=0.2,outside=0.7,center=0,width=45", *common,
-                "-o", str(named)]) == 0
-    assert run(["generate", "afbf", "--hurst",
-                '{"shape": "step", "inside": 0.2, "outside": 0.7, "center": 0, "width": 45}', *common,
-                "-o", str(as_json)]) == 0
+    assert (
+        run(["generate", "afbf", "--hurst", "step:inside=0.2,outside=0.7,center=0,width=45", *common, "-o", str(named)])
+        == 0
+    )
+    assert (
+        run(
+            [
+                "generate",
+                "afbf",
+                "--hurst",
+                '{"shape": "step", "inside": 0.2, "outside": 0.7, "center": 0, "width": 45}',
+                *common,
+                "-o",
+                str(as_json),
+            ]
+        )
+        == 0
+    )
     model = AFBF(hurst={"shape": "step", "inside": 0.2, "outside": 0.7, "center": 0, "width": 45}, bands=16)
     expect = at.generate(model, (33, 33), seed=2, method="exact").values
     assert read_dem(named).values.tobytes() == expect.tobytes()
@@ -51,10 +79,35 @@ def test_afbf_table_shape_and_chunks(tmp_path):
 
     out = tmp_path / "t.zarr"
     hurst = "table:azimuth=0/60/120,value=0.3/0.5/0.7,kind=linear"
-    assert run(["generate", "afbf", "--hurst", hurst, "--topothesy", "cosine:mean=1,amplitude=0.5,center=10",
-                "--bands", "8", "--size", "64x48", "--chunk", "32", "--world-scale", "64", "-q", "-o", str(out)]) == 0
-    model = AFBF(hurst={"shape": "table", "azimuth": [0, 60, 120], "value": [0.3, 0.5, 0.7], "kind": "linear"},
-                 topothesy={"shape": "cosine", "mean": 1, "amplitude": 0.5, "center": 10}, bands=8)
+    assert (
+        run(
+            [
+                "generate",
+                "afbf",
+                "--hurst",
+                hurst,
+                "--topothesy",
+                "cosine:mean=1,amplitude=0.5,center=10",
+                "--bands",
+                "8",
+                "--size",
+                "64x48",
+                "--chunk",
+                "32",
+                "--world-scale",
+                "64",
+                "-q",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    model = AFBF(
+        hurst={"shape": "table", "azimuth": [0, 60, 120], "value": [0.3, 0.5, 0.7], "kind": "linear"},
+        topothesy={"shape": "cosine", "mean": 1, "amplitude": 0.5, "center": 10},
+        bands=8,
+    )
     expect = at.generate(model, (64, 48), seed=0, world_scale=64).values
     np.testing.assert_array_equal(read_dem(out).values, expect)
 

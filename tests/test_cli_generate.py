@@ -23,7 +23,27 @@ def test_formats_read_back(tmp_path, ext):
     from anisoterrain.io import read_dem
 
     out = tmp_path / f"dem.{ext}"
-    code = run(["generate", "cfbs", "--hx", "0.3", "--hy", "0.6", "--rho", "0.8", "--size", "40x50", "--seed", "3", "--relief", "100", "-q", "-o", str(out)])
+    code = run(
+        [
+            "generate",
+            "cfbs",
+            "--hx",
+            "0.3",
+            "--hy",
+            "0.6",
+            "--rho",
+            "0.8",
+            "--size",
+            "40x50",
+            "--seed",
+            "3",
+            "--relief",
+            "100",
+            "-q",
+            "-o",
+            str(out),
+        ]
+    )
     assert code == 0
     expect = at.generate(at.CFBS(0.3, 0.6, rho=0.8), (40, 50), seed=3, relief=100.0).values
     got = read_dem(out)
@@ -39,7 +59,28 @@ def test_fbs_every_net_and_tags(tmp_path):
 
     for net in ("triangle", "quad", "diamond-square"):
         out = tmp_path / f"{net}.tif"
-        assert run(["generate", "fbs", "--hurst", "0.35", "--net", net, "--size", "33", "--seed", "1", "--pixel-size", "5", "-q", "-o", str(out)]) == 0
+        assert (
+            run(
+                [
+                    "generate",
+                    "fbs",
+                    "--hurst",
+                    "0.35",
+                    "--net",
+                    net,
+                    "--size",
+                    "33",
+                    "--seed",
+                    "1",
+                    "--pixel-size",
+                    "5",
+                    "-q",
+                    "-o",
+                    str(out),
+                ]
+            )
+            == 0
+        )
         dem = read_dem(out)
         assert dem.attrs["net"] == net
         assert at.regenerate(dem.attrs).values.tobytes() == dem.values.tobytes()
@@ -52,7 +93,9 @@ def test_refuses_to_overwrite_without_force(tmp_path, capsys):
     assert run(["generate", "fbs", "--hurst", "0.5", "--size", "9", "--seed", "2", "-q", "-o", str(out)]) == 2
     assert "--force" in capsys.readouterr().err
     assert out.read_bytes() == before
-    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "9", "--seed", "2", "--force", "-q", "-o", str(out)]) == 0
+    assert (
+        run(["generate", "fbs", "--hurst", "0.5", "--size", "9", "--seed", "2", "--force", "-q", "-o", str(out)]) == 0
+    )
     assert out.read_bytes() != before
 
 
@@ -89,7 +132,26 @@ def test_chunked_zarr_equals_in_memory(tmp_path):
     from anisoterrain.io import read_dem
 
     out = tmp_path / "big.zarr"
-    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "300x257", "--chunk", "64", "--seed", "7", "-q", "-o", str(out)]) == 0
+    assert (
+        run(
+            [
+                "generate",
+                "fbs",
+                "--hurst",
+                "0.5",
+                "--size",
+                "300x257",
+                "--chunk",
+                "64",
+                "--seed",
+                "7",
+                "-q",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     np.testing.assert_array_equal(read_dem(out).values, at.generate(at.FBS(0.5), (300, 257), seed=7).values)
 
 
@@ -97,12 +159,33 @@ def test_chunked_geotiff_equals_in_memory(tmp_path):
     from anisoterrain.io import read_dem
 
     out = tmp_path / "big.tif"
-    assert run(["generate", "cfbs", "--hx", "0.3", "--hy", "0.6", "--size", "300x257", "--chunk", "128", "-q", "-o", str(out)]) == 0
+    assert (
+        run(
+            [
+                "generate",
+                "cfbs",
+                "--hx",
+                "0.3",
+                "--hy",
+                "0.6",
+                "--size",
+                "300x257",
+                "--chunk",
+                "128",
+                "-q",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     np.testing.assert_array_equal(read_dem(out).values, at.generate(at.CFBS(0.3, 0.6), (300, 257), seed=0).values)
 
 
 def test_console_script_help():
-    done = subprocess.run([sys.executable, "-c", "from anisoterrain.cli import main; main(['--help'])"], capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-c", "from anisoterrain.cli import main; main(['--help'])"], capture_output=True, text=True
+    )
     assert done.returncode == 0
     for command in ("generate", "reproduce", "tiles"):
         assert command in done.stdout
@@ -146,7 +229,23 @@ def test_refuses_a_job_that_would_not_fit_in_memory(tmp_path, capsys, monkeypatc
 
 
 def test_unreachable_scheduler_is_one_line(tmp_path, capsys):
-    code = run(["generate", "fbs", "--hurst", "0.5", "--size", "64", "--chunk", "32", "--address", "tcp://127.0.0.1:9", "-q", "-o", str(tmp_path / "x.zarr")])
+    code = run(
+        [
+            "generate",
+            "fbs",
+            "--hurst",
+            "0.5",
+            "--size",
+            "64",
+            "--chunk",
+            "32",
+            "--address",
+            "tcp://127.0.0.1:9",
+            "-q",
+            "-o",
+            str(tmp_path / "x.zarr"),
+        ]
+    )
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--address" in err[0]

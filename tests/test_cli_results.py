@@ -110,8 +110,9 @@ def test_sar_strength_npy(utm_dem, tmp_path, capsys):
     ratio = np.where(lit, cover / np.where(lit, base, 1.0), np.nan)
     np.testing.assert_allclose(ratio[:, :18][lit[:, :18]], 1.0, rtol=1e-5)
     np.testing.assert_allclose(ratio[:, 22:][lit[:, 22:]], 4.0, rtol=1e-5)
-    code, _, err = run(["sar", path, "--strength", tmp_path / "cover.npy", "--pixel-size", "2", "-o",
-                        tmp_path / "x.tif", "-q"], capsys)
+    code, _, err = run(
+        ["sar", path, "--strength", tmp_path / "cover.npy", "--pixel-size", "2", "-o", tmp_path / "x.tif", "-q"], capsys
+    )
     assert code == 2 and "--pixel-size" in err  # the DEM's own spacing, still
 
 
@@ -163,7 +164,21 @@ def test_ignored_combinations_are_refused(tmp_path, capsys, extra, hint):
 
 
 def test_tiles_write_the_dtype_asked_for(tmp_path, capsys):
-    args = ["tiles", "fbs", "--hurst", "0.5", "--tile", "17", "--grid", "1x2", "--seed", "4", "-q", "--dtype", "float64"]
+    args = [
+        "tiles",
+        "fbs",
+        "--hurst",
+        "0.5",
+        "--tile",
+        "17",
+        "--grid",
+        "1x2",
+        "--seed",
+        "4",
+        "-q",
+        "--dtype",
+        "float64",
+    ]
     code, _, err = run([*args, "-o", tmp_path / "t"], capsys)
     assert code == 0, err
     tiles = sorted((tmp_path / "t").glob("*.tif"))

@@ -50,8 +50,10 @@ def test_exact_cfbs_sigmas_recovered(exact_fits):
     length (the truth's L is the generation's world scale, 1024 pixels = 2048 m)."""
     for r in exact_fits[:6]:
         L, m = r.reference_length, r.model
-        for fitted_sd, sigma, weight, hurst in ((m.p * m.sigma_x, TRUTH.sigma_x, TRUTH.p, TRUTH.hx),
-                                                ((1 - m.p) * m.sigma_y, TRUTH.sigma_y, 1 - TRUTH.p, TRUTH.hy)):
+        for fitted_sd, sigma, weight, hurst in (
+            (m.p * m.sigma_x, TRUTH.sigma_x, TRUTH.p, TRUTH.hx),
+            ((1 - m.p) * m.sigma_y, TRUTH.sigma_y, 1 - TRUTH.p, TRUTH.hy),
+        ):
             true_sd = weight * sigma * (L / 2048.0) ** hurst
             # E|df| at lag L within 15 % (an H error of 0.05 over the 1.4 octaves to the window's end).
             assert 0.85 < fitted_sd / true_sd < 1.15, (m, fitted_sd, true_sd)
@@ -216,8 +218,11 @@ def test_cli_errors(tmp_path, capsys):
 
     flat = tmp_path / "flat.tif"
     write_dem(flat, np.zeros((129, 129), dtype=np.float32), pixel_size=2.0)
-    for argv in (["fit", str(flat)], ["fit", str(flat), "--model", "nope"],
-                 ["generate", "like", str(flat), "-o", str(tmp_path / "x.tif")]):
+    for argv in (
+        ["fit", str(flat)],
+        ["fit", str(flat), "--model", "nope"],
+        ["generate", "like", str(flat), "-o", str(tmp_path / "x.tif")],
+    ):
         with pytest.raises(SystemExit) as done:
             main(argv)
         assert done.value.code == 2

@@ -62,8 +62,9 @@ def test_default_bands_fit_and_registry():
     assert fittable_models()["bands"] is Bands and fit_spec(Bands).flat is not None
     assert fit_spec(at.CFBS).flat is None and fit_spec(at.FBS).flat is None
     truth = Bands(hurst=[0.3, 0.5, 0.7, 0.5], azimuth=list(FIT_AZIMUTHS))
-    fits = [at.fit(at.generate(truth, 257, seed=s, method="exact"), "bands", blocks=2 if s == 0 else 0)
-            for s in range(6)]
+    fits = [
+        at.fit(at.generate(truth, 257, seed=s, method="exact"), "bands", blocks=2 if s == 0 else 0) for s in range(6)
+    ]
     assert all(r.model.azimuth == FIT_AZIMUTHS and len(r.model.hurst) == 4 for r in fits)
     mean = np.mean([r.model.hurst for r in fits], axis=0)
     assert np.all(np.abs(mean - truth.hurst) < 0.15)
@@ -115,13 +116,16 @@ def _weights_by_loop(model):
     return np.array(out)
 
 
-@pytest.mark.parametrize("topothesy", [
-    1.0,
-    {"shape": "step", "inside": 2.0, "outside": 0.25, "center": 80.0, "width": 37.0},
-    {"shape": "cosine", "mean": 1.0, "amplitude": 0.6, "center": 20.0},
-    {"shape": "table", "azimuth": [-60, 0, 45], "value": [0.5, 1.5, 3.0], "kind": "constant"},
-    {"shape": "table", "azimuth": [-60, 0, 45], "value": [0.5, 1.5, 3.0], "kind": "linear"},
-])
+@pytest.mark.parametrize(
+    "topothesy",
+    [
+        1.0,
+        {"shape": "step", "inside": 2.0, "outside": 0.25, "center": 80.0, "width": 37.0},
+        {"shape": "cosine", "mean": 1.0, "amplitude": 0.6, "center": 20.0},
+        {"shape": "table", "azimuth": [-60, 0, 45], "value": [0.5, 1.5, 3.0], "kind": "constant"},
+        {"shape": "table", "azimuth": [-60, 0, 45], "value": [0.5, 1.5, 3.0], "kind": "linear"},
+    ],
+)
 @pytest.mark.parametrize("bands", [1, 2, 7, 500])
 def test_band_weights_match_a_per_band_loop(topothesy, bands):
     model = AFBF(hurst=0.4, topothesy=topothesy, bands=bands)

@@ -7,12 +7,11 @@ import json
 
 import numpy as np
 import pytest
+import reference_mpd as ref
 
 import anisoterrain as at
 from anisoterrain import _core
 from anisoterrain.generators.mpd import displacement_table, stencil_variance
-
-import reference_mpd as ref
 
 NETS = ["triangle", "quad", "diamond-square"]
 
@@ -177,7 +176,8 @@ def test_same_seed_same_bits_other_seed_differs(net):
 
 @pytest.mark.parametrize(
     "model, net",
-    [(at.FBS(0.35), n) for n in NETS] + [(at.CFBS(0.3, 0.6, rho=0.8), "triangle"), (at.CFBS(0.4, 0.8, azimuth=37.5), "triangle")],
+    [(at.FBS(0.35), n) for n in NETS]
+    + [(at.CFBS(0.3, 0.6, rho=0.8), "triangle"), (at.CFBS(0.4, 0.8, azimuth=37.5), "triangle")],
 )
 def test_thread_count_never_changes_bits(model, net):
     runs = [at.generate(model, (300, 211), seed=11, net=net, threads=t).values for t in (1, 2, 3, None)]
@@ -258,7 +258,9 @@ def test_regenerated_window_of_a_relief_terrain_matches():
     assert part.values.tobytes() == dem.values[10:25, 20:45].tobytes()
 
 
-@pytest.mark.parametrize("method, model", [("stein", at.FBS(0.7)), ("spectral", at.FBS(0.3)), ("exact", at.CFBS(0.3, 0.6))])
+@pytest.mark.parametrize(
+    "method, model", [("stein", at.FBS(0.7)), ("spectral", at.FBS(0.3)), ("exact", at.CFBS(0.3, 0.6))]
+)
 def test_regenerate_reference_methods(method, model):
     dem = at.generate(model, (40, 33), seed=6, method=method)
     assert at.regenerate(dem.attrs).values.tobytes() == dem.values.tobytes()

@@ -43,7 +43,14 @@ def inputs(tmp_path_factory):
     )
     tif = folder / "north_up.tif"
     with rasterio.open(
-        tif, "w", driver="GTiff", width=COLS, height=ROWS, count=1, dtype="float64", crs="EPSG:32633",
+        tif,
+        "w",
+        driver="GTiff",
+        width=COLS,
+        height=ROWS,
+        count=1,
+        dtype="float64",
+        crs="EPSG:32633",
         transform=Affine(DX, 0.0, X0 - DX / 2, 0.0, -DY, Y_TOP + DY / 2),
     ) as dst:
         dst.write(north_up, 1)
@@ -67,8 +74,10 @@ def test_as_grid_reads_the_same_geometry_from_every_input(inputs):
 
 def test_directional_hurst_agrees_on_spacing_and_orientation(inputs):
     sources, _ = inputs
-    results = {name: directional_hurst(source, directions=[0.0, 45.0, 90.0, 135.0], mode="primitive")
-               for name, source in sources.items()}
+    results = {
+        name: directional_hurst(source, directions=[0.0, 45.0, 90.0, 135.0], mode="primitive")
+        for name, source in sources.items()
+    }
     reference = results["dataarray"]
     # Lags along x step by dx = 2 m, along y by dy = 3 m.
     np.testing.assert_allclose(np.diff(reference.lags[0])[:1], [DX])
@@ -170,8 +179,9 @@ def test_geographic_rule():
     assert not crs_is_geographic("not a CRS") and not crs_is_geographic(None)
     step = 1 / 3600
     lat = 60.0 + step * (np.arange(ROWS) - (ROWS - 1) / 2)  # centred at 60 N
-    dem = xr.DataArray(heights(), dims=("y", "x"), coords={"y": lat, "x": 10.0 + step * np.arange(COLS)},
-                       attrs={"crs": "EPSG:4326"})
+    dem = xr.DataArray(
+        heights(), dims=("y", "x"), coords={"y": lat, "x": 10.0 + step * np.arange(COLS)}, attrs={"crs": "EPSG:4326"}
+    )
     grid = as_grid(dem)
     east, north = meters_per_degree((lat[0] + lat[-1]) / 2)
     assert grid.geographic and grid.pixel_size == pytest.approx((east * step, north * step), rel=1e-9)

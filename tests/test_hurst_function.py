@@ -37,7 +37,12 @@ def test_beta_recovered_on_exact_band_fields():
     dirs = [(1, 0), (1, 1), (0, 1), (-1, 1)]
     hurst = np.array([0.3, 0.7, 0.5, 0.4])
     azimuth = [lattice_azimuth(p, q) for p, q in dirs]
-    est = np.array([analysis.hurst_function(_reference_bands(dirs, hurst, 256, seed), directions=azimuth).beta for seed in range(8)])
+    est = np.array(
+        [
+            analysis.hurst_function(_reference_bands(dirs, hurst, 256, seed), directions=azimuth).beta
+            for seed in range(8)
+        ]
+    )
     mean = est.mean(0)
     se = est.std(0, ddof=1) / math.sqrt(len(est))
     assert np.all(np.abs(mean - hurst) < 4 * se + 0.1), (mean, se)

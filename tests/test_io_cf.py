@@ -11,10 +11,9 @@ order of increasing y, as NetCDF and Zarr store them, ``(dx, 0, x0 - dx/2, 0, dy
 
 from __future__ import annotations
 
-import os
-
 import json
 import logging
+import os
 import warnings
 
 import numpy as np
@@ -173,7 +172,6 @@ def test_zarr_format_3_has_the_same_layout(written, tmp_path):
 
 def test_rioxarray_reads_the_geotiff_the_same(written):
     import rioxarray
-
     from rasterio.crs import CRS
 
     crs, dem, paths = written
@@ -281,8 +279,13 @@ def test_streamed_zarr_has_the_same_cf_layout(tmp_path):
     g = GRIDS[crs]
     # open_raster_writer takes square pixels: use dx for both and compare with that grid
     with open_raster_writer(
-        tmp_path / "big.zarr", dem.shape, pixel_size=g["dx"], crs=crs, origin=(g["x0"], g["y0"]),
-        attrs=dem.attrs, chunks=(16, 16),
+        tmp_path / "big.zarr",
+        dem.shape,
+        pixel_size=g["dx"],
+        crs=crs,
+        origin=(g["x0"], g["y0"]),
+        attrs=dem.attrs,
+        chunks=(16, 16),
     ) as writer:
         for row0 in range(0, ROWS, 16):
             for col0 in range(0, COLS, 16):

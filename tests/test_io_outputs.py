@@ -168,8 +168,8 @@ def test_reproduce_failing_part_way_leaves_nothing(tmp_path, monkeypatch, owner,
 
 
 def test_reproduce_lands_every_output_together_and_the_report_does_not_overwrite(tmp_path):
-    from anisoterrain.reproduce import PAPER_EXPERIMENTS
     from anisoterrain.report import report_files, write_report
+    from anisoterrain.reproduce import PAPER_EXPERIMENTS
 
     out = tmp_path / "paper"
     results = _reproduce(out)
@@ -197,8 +197,17 @@ def test_sar_cli_failing_on_the_figure_writes_no_output(tmp_path, monkeypatch, c
     _fail_on_call(monkeypatch, plot, "sar_figure", 1)
     out = tmp_path / "out"
     out.mkdir()
-    args = ["sar", str(tmp_path / "hill.tif"), "-o", str(out / "sar.tif"), "--png", str(out / "sar.png"),
-            "--figure", str(out / "side.png"), "-q"]
+    args = [
+        "sar",
+        str(tmp_path / "hill.tif"),
+        "-o",
+        str(out / "sar.tif"),
+        "--png",
+        str(out / "sar.png"),
+        "--figure",
+        str(out / "side.png"),
+        "-q",
+    ]
     with pytest.raises(RuntimeError, match="simulated failure"):
         main(args)
     assert list(out.iterdir()) == []

@@ -56,7 +56,9 @@ def test_heightmap_lights_slopes_facing_the_light():
         fig = plot.heightmap(heights, azdeg=0.0, altdeg=30.0, cmap="gray")
         brightness[name] = fig.axes[0].get_images()[0].get_array()[..., :3].mean()
     assert brightness["north"] > brightness["south"]
-    north_up = xr.DataArray(down_to_north[::-1], dims=("y", "x"), coords={"y": np.arange(40)[::-1] * 1.0, "x": np.arange(40) * 1.0})
+    north_up = xr.DataArray(
+        down_to_north[::-1], dims=("y", "x"), coords={"y": np.arange(40)[::-1] * 1.0, "x": np.arange(40) * 1.0}
+    )
     same = plot.heightmap(north_up, azdeg=0.0, altdeg=30.0, cmap="gray").axes[0].get_images()[0].get_array()[..., :3]
     assert same.mean() == pytest.approx(brightness["north"])
 

@@ -9,8 +9,10 @@ from anisoterrain import analysis, plot
 
 def test_polar_beta_draws_measured_and_nominal():
     model = at.AFBF(hurst={"shape": "step", "inside": 0.3, "outside": 0.7, "center": 90, "width": 45}, bands=16)
-    results = [analysis.hurst_function(at.generate(model, 64, seed=s, method="exact"), directions=[0, 45, 90, 135])
-               for s in range(2)]
+    results = [
+        analysis.hurst_function(at.generate(model, 64, seed=s, method="exact"), directions=[0, 45, 90, 135])
+        for s in range(2)
+    ]
     fig = plot.polar_beta(results, predicted=model)
     ax = fig.axes[0]
     measured, nominal = ax.lines[0], ax.lines[1]

@@ -57,12 +57,18 @@ def _pyafbf_field(seed, monkeypatch):
 
 def test_pyafbf_nominal_beta_survives_only_in_its_rough_sector(monkeypatch):
     directions = INSIDE + OUTSIDE
-    theirs = np.array([analysis.hurst_function(_pyafbf_field(s, monkeypatch), directions=directions).beta for s in SEEDS])
+    theirs = np.array(
+        [analysis.hurst_function(_pyafbf_field(s, monkeypatch), directions=directions).beta for s in SEEDS]
+    )
     model = at.AFBF(hurst={"shape": "step", "inside": 0.2, "outside": 0.7, "center": 0, "width": 45}, bands=BANDS)
-    ours = np.array([
-        analysis.hurst_function(at.generate(model, SIZE, seed=s, method="exact", dtype="float64"), directions=directions).beta
-        for s in SEEDS
-    ])
+    ours = np.array(
+        [
+            analysis.hurst_function(
+                at.generate(model, SIZE, seed=s, method="exact", dtype="float64"), directions=directions
+            ).beta
+            for s in SEEDS
+        ]
+    )
     # Tolerance: the estimator's bias (+-0.08) and the spread of a 3-field mean (<= 0.19 / sqrt 3
     # per 256^2 field, less at 512^2), measured on exact band fields (hurst_function docstring).
     tol = 0.08 + 0.19 / math.sqrt(len(SEEDS))

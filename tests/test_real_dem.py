@@ -19,9 +19,17 @@ def _jacksboro_tif(tmp_path):
     z = np.asarray(data["elevation"], dtype=np.float32)
     north = max(float(data["ymin"]), float(data["ymax"]))  # the file's ymin / ymax are swapped in meaning
     path = tmp_path / "jacksboro.tif"
-    with rasterio.open(path, "w", driver="GTiff", width=z.shape[1], height=z.shape[0], count=1, dtype="float32",
-                       crs="EPSG:4326", transform=from_origin(float(data["xmin"]), north, float(data["dx"]),
-                                                              float(data["dy"]))) as dst:
+    with rasterio.open(
+        path,
+        "w",
+        driver="GTiff",
+        width=z.shape[1],
+        height=z.shape[0],
+        count=1,
+        dtype="float32",
+        crs="EPSG:4326",
+        transform=from_origin(float(data["xmin"]), north, float(data["dx"]), float(data["dy"])),
+    ) as dst:
         dst.write(z, 1)
     return path
 

@@ -27,7 +27,7 @@ def test_mean_weights_keep_block_means_and_reproduce_cubics(factor):
     w = weights("mean", factor)
     assert np.allclose(w.mean(axis=0), [0, 0, 1, 0, 0], atol=1e-15)
     # Cell means of x^3 over [i, i + 1] must give the sub-cell means of x^3 (exact integrals).
-    primitive = lambda x: x**4 / 4  # noqa: E731
+    primitive = lambda x: x**4 / 4
     i = 7
     cells = np.array([primitive(i + k + 1) - primitive(i + k) for k in range(-2, 3)])
     edges = i + np.arange(factor + 1) / factor
@@ -48,7 +48,7 @@ def test_planes_are_reproduced_up_to_the_border(condition):
     """Linear extrapolation at the edges: a plane stays a plane in the border cells (no ring)."""
     f, rows, cols = 4, 6, 7
     r, c = np.mgrid[0:rows, 0:cols].astype(float)
-    plane = lambda y, x: 3.0 + 0.7 * x - 1.3 * y  # noqa: E731
+    plane = lambda y, x: 3.0 + 0.7 * x - 1.3 * y
     coarse = plane(r + 0.5, c + 0.5) if condition == "mean" else plane(r, c)
     w = weights(condition, f)
     fine = apply_axis(apply_axis(extend(extend(coarse, 1, 2, 2), 0, 2, 2), 1, w), 0, w)
@@ -140,7 +140,13 @@ def test_a_window_computed_alone_equals_the_same_part_of_the_whole(condition):
     coarse = _coarse(20)
     whole = at.refine(coarse, 4, seed=9, condition=condition)
     rows, cols = whole.shape
-    for window in [(0, 0, 9, 13), (5, 3, 30, 17), (rows - 11, cols - 6, 11, 6), (37, 0, 2, cols), (0, cols - 1, rows, 1)]:
+    for window in [
+        (0, 0, 9, 13),
+        (5, 3, 30, 17),
+        (rows - 11, cols - 6, 11, 6),
+        (37, 0, 2, cols),
+        (0, cols - 1, rows, 1),
+    ]:
         part = at.refine(coarse, 4, seed=9, condition=condition, window=window)
         r, c, h, w = window
         assert (part.values == whole.values[r : r + h, c : c + w]).all(), window
@@ -195,7 +201,10 @@ def test_same_bounds_crs_and_orientation():
     assert np.isclose(fine.x.values[0] - fstep / 2, coarse.x.values[0] - step / 2)
     assert np.isclose(fine.x.values[-1] + fstep / 2, coarse.x.values[-1] + step / 2)
     assert fine.y.values[0] > fine.y.values[-1]  # north-up as the input
-    assert np.isclose(fine.y.values[0] - (fine.y.values[1] - fine.y.values[0]) / 2, coarse.y.values[0] - (coarse.y.values[1] - coarse.y.values[0]) / 2)
+    assert np.isclose(
+        fine.y.values[0] - (fine.y.values[1] - fine.y.values[0]) / 2,
+        coarse.y.values[0] - (coarse.y.values[1] - coarse.y.values[0]) / 2,
+    )
 
 
 def test_the_model_source_is_recorded_and_refine_from_attrs_repeats_it():
@@ -203,7 +212,11 @@ def test_the_model_source_is_recorded_and_refine_from_attrs_repeats_it():
     default = at.refine(coarse, 4, seed=1)
     given_h = at.refine(coarse, 4, seed=1, subgrid_hurst=0.8)
     given_m = at.refine(coarse, 4, seed=1, model=at.CFBS(0.4, 0.8, 5.0, 5.0), reference_length=100.0)
-    assert [d.attrs["refine_model_source"] for d in (default, given_h, given_m)] == ["default", "subgrid_hurst", "model"]
+    assert [d.attrs["refine_model_source"] for d in (default, given_h, given_m)] == [
+        "default",
+        "subgrid_hurst",
+        "model",
+    ]
     assert json.loads(given_h.attrs["model_params"])["hurst"] == 0.8
     assert json.loads(given_m.attrs["model_params"])["model"] == "CFBS"
     for dem in (default, given_h, given_m):
@@ -243,7 +256,9 @@ def _jacksboro():
     from matplotlib import cbook
 
     data = cbook.get_sample_data("jacksboro_fault_dem.npz")
-    return _geographic(data["elevation"].astype(float)[:344, :400], float(data["dx"]), float(data["ymin"]), float(data["xmin"]))
+    return _geographic(
+        data["elevation"].astype(float)[:344, :400], float(data["dx"]), float(data["ymin"]), float(data["xmin"])
+    )
 
 
 def _slopes(heights, px, py):
@@ -270,6 +285,7 @@ def test_real_dem_slopes_are_far_closer_than_bicubic(factor):
     refined_error = np.abs(_slopes(fine, px, py) - target)
     bicubic_error = np.abs(_slopes(bicubic, px, py) - target)
     assert (refined_error < 0.6 * bicubic_error).all(), (refined_error, bicubic_error)
+
     # The variogram at sub-cell lags (1 .. F/2 fine pixels, along x): closer to the original's
     # in log than bicubic's.
     def vario(h, lag):
@@ -341,7 +357,26 @@ def test_cli_refines_in_memory_and_chunked_to_the_same_bits(tmp_path, coarse_tif
     assert _run(["refine", coarse_tif, "--factor", 4, "--seed", 5, "-o", memory]) == 0
     assert "from default" in capsys.readouterr().err
     assert _run(["refine", coarse_tif, "--factor", 4, "--seed", 5, "--chunk", 40, "-q", "-o", tiff]) == 0
-    assert _run(["refine", coarse_tif, "--factor", 4, "--seed", 5, "--chunk", 40, "--scheduler", "synchronous", "-q", "-o", zarr]) == 0
+    assert (
+        _run(
+            [
+                "refine",
+                coarse_tif,
+                "--factor",
+                4,
+                "--seed",
+                5,
+                "--chunk",
+                40,
+                "--scheduler",
+                "synchronous",
+                "-q",
+                "-o",
+                zarr,
+            ]
+        )
+        == 0
+    )
     a, b, c = read_dem(memory), read_dem(tiff), read_dem(zarr)
     assert a.shape == (96, 96) and a.attrs["crs"] == "EPSG:32633"
     assert np.array_equal(a.values, b.values) and np.array_equal(a.values, np.asarray(c.values))
@@ -356,9 +391,28 @@ def test_cli_model_and_subgrid_hurst(tmp_path, coarse_tif, capsys):
 
     spec = tmp_path / "model.json"
     spec.write_text(json.dumps(at.CFBS(0.4, 0.8, 2.0, 3.0).params()))
-    assert _run(["refine", coarse_tif, "--factor", 2, "--model", spec, "--reference-length", 60, "-o", tmp_path / "m.tif"]) == 0
+    assert (
+        _run(["refine", coarse_tif, "--factor", 2, "--model", spec, "--reference-length", 60, "-o", tmp_path / "m.tif"])
+        == 0
+    )
     assert "CFBS" in capsys.readouterr().err and read_dem(tmp_path / "m.tif").attrs["refine_model_source"] == "model"
-    assert _run(["refine", coarse_tif, "--factor", 2, "--subgrid-hurst", 0.85, "--condition", "point", "-o", tmp_path / "h.npy"]) == 0
+    assert (
+        _run(
+            [
+                "refine",
+                coarse_tif,
+                "--factor",
+                2,
+                "--subgrid-hurst",
+                0.85,
+                "--condition",
+                "point",
+                "-o",
+                tmp_path / "h.npy",
+            ]
+        )
+        == 0
+    )
     fine = read_dem(tmp_path / "h.npy")
     assert fine.shape == (47, 47) and fine.attrs["refine_model_source"] == "subgrid_hurst"
 
@@ -366,7 +420,9 @@ def test_cli_model_and_subgrid_hurst(tmp_path, coarse_tif, capsys):
 def _geotiff(path, transform):
     import rasterio
 
-    with rasterio.open(path, "w", driver="GTiff", width=12, height=10, count=1, dtype="float32", crs="EPSG:32633", transform=transform) as dst:
+    with rasterio.open(
+        path, "w", driver="GTiff", width=12, height=10, count=1, dtype="float32", crs="EPSG:32633", transform=transform
+    ) as dst:
         dst.write(np.arange(120, dtype="float32").reshape(1, 10, 12))
     return path
 

@@ -15,8 +15,20 @@ SEEDS = 10
 WIGGLE = np.array([(-1) ** k * (1 + k % 3) for k in range(SEEDS)], dtype=float) / 3
 
 
-def block(v_mean, v_spread, *, v_predicted, v_paper=None, method="mpd", net="triangle", rho=None,
-          v_predicted_rho0=None, h_axes=(0.3, 0.6), c_diagonals=(1.0, 1.0), h_diagonals=(0.45, 0.45)):
+def block(
+    v_mean,
+    v_spread,
+    *,
+    v_predicted,
+    v_paper=None,
+    method="mpd",
+    net="triangle",
+    rho=None,
+    v_predicted_rho0=None,
+    h_axes=(0.3, 0.6),
+    c_diagonals=(1.0, 1.0),
+    h_diagonals=(0.45, 0.45),
+):
     """One experiment's entry of results.json (the schema of reproduce.Measured.summary)."""
     v = v_mean + v_spread * (WIGGLE - WIGGLE.mean()) / WIGGLE.std(ddof=1)
     h = np.full(24, 0.45)
@@ -24,16 +36,36 @@ def block(v_mean, v_spread, *, v_predicted, v_paper=None, method="mpd", net="tri
     h[[3, 15]], h[[9, 21]] = h_diagonals
     c = np.ones(24)
     c[[3, 15]], c[[9, 21]] = c_diagonals
-    model = {"model": "CFBS", "hx": h_axes[0], "hy": h_axes[1], "p": 0.5, "rho": rho} if rho is not None else {
-        "model": "FBS", "hurst": 0.35}
+    model = (
+        {"model": "CFBS", "hx": h_axes[0], "hy": h_axes[1], "p": 0.5, "rho": rho}
+        if rho is not None
+        else {"model": "FBS", "hurst": 0.35}
+    )
     out = {
-        "label": "synthetic", "note": "", "model": model, "method": method, "net": net if method == "mpd" else None,
-        "seeds": SEEDS, "V_seeds": v.tolist(), "V_mean": float(v.mean()), "V_sd": float(v.std(ddof=1)),
-        "V_p05": float(np.percentile(v, 5)), "V_p95": float(np.percentile(v, 95)), "V_predicted": v_predicted,
-        "V_paper": v_paper, "threshold": T, "anisotropic": bool(v.mean() > T),
-        "anisotropic_fraction": float(np.mean(v > T)), "anisotropic_predicted": v_predicted > T,
-        "azimuth_deg": AZIMUTHS, "H_mean": h.tolist(), "H_sd": [0.01] * 24, "H_predicted": h.tolist(),
-        "C_mean": c.tolist(), "lags_m": [[2.0, 4.0, 8.0]] * 24, "lag_vectors_px": [[[1, 0], [2, 0], [4, 0]]] * 24,
+        "label": "synthetic",
+        "note": "",
+        "model": model,
+        "method": method,
+        "net": net if method == "mpd" else None,
+        "seeds": SEEDS,
+        "V_seeds": v.tolist(),
+        "V_mean": float(v.mean()),
+        "V_sd": float(v.std(ddof=1)),
+        "V_p05": float(np.percentile(v, 5)),
+        "V_p95": float(np.percentile(v, 95)),
+        "V_predicted": v_predicted,
+        "V_paper": v_paper,
+        "threshold": T,
+        "anisotropic": bool(v.mean() > T),
+        "anisotropic_fraction": float(np.mean(v > T)),
+        "anisotropic_predicted": v_predicted > T,
+        "azimuth_deg": AZIMUTHS,
+        "H_mean": h.tolist(),
+        "H_sd": [0.01] * 24,
+        "H_predicted": h.tolist(),
+        "C_mean": c.tolist(),
+        "lags_m": [[2.0, 4.0, 8.0]] * 24,
+        "lag_vectors_px": [[[1, 0], [2, 0], [4, 0]]] * 24,
     }
     if v_predicted_rho0 is not None:
         out["V_predicted_rho0"] = v_predicted_rho0

@@ -70,7 +70,10 @@ def test_reported_V_matches_a_fresh_analysis_of_the_written_geotiffs(run):
         assert anisotropy_index(fresh.hurst) == pytest.approx(results["experiments"][name]["V_seeds"][0], abs=1e-9)
 
 
-@pytest.mark.parametrize("args, option", [(["--seeds", "0"], "--seeds"), (["--size", "10"], "--size"), (["--pixel-size", "0"], "--pixel-size")])
+@pytest.mark.parametrize(
+    "args, option",
+    [(["--seeds", "0"], "--seeds"), (["--size", "10"], "--size"), (["--pixel-size", "0"], "--pixel-size")],
+)
 def test_bad_options(tmp_path, capsys, args, option):
     with pytest.raises(SystemExit) as done:
         main(["reproduce", "--out", str(tmp_path / "x"), *args])

@@ -55,7 +55,25 @@ def test_png_figure_and_slant_geotiff(dem_file, tmp_path, capsys):
     path, _ = dem_file
     out = tmp_path / "slant.tif"
     png, fig = tmp_path / "amp.png", tmp_path / "side.png"
-    code, err = run(["sar", path, "-o", out, "--geometry", "slant", "--png", png, "--figure", fig, "--overlay", "--looks", "2", "-q"], capsys)
+    code, err = run(
+        [
+            "sar",
+            path,
+            "-o",
+            out,
+            "--geometry",
+            "slant",
+            "--png",
+            png,
+            "--figure",
+            fig,
+            "--overlay",
+            "--looks",
+            "2",
+            "-q",
+        ],
+        capsys,
+    )
     assert code == 0, err
     with rasterio.open(out) as src:
         assert src.descriptions == tuple(n for n in BAND_ORDER if n != "foreshortening")
@@ -75,11 +93,37 @@ def test_png_figure_and_slant_geotiff(dem_file, tmp_path, capsys):
 def test_netcdf_and_options_reach_the_simulation(dem_file, tmp_path, capsys):
     path, z = dem_file
     out = tmp_path / "sar.nc"
-    args = ["sar", path, "-o", out, "--radiometry", "gamma0", "--backscatter", "cosine", "--cosine-k", "0.3", "--cosine-n", "1", "--altitude", "600000", "--look-azimuth", "270", "-q"]
+    args = [
+        "sar",
+        path,
+        "-o",
+        out,
+        "--radiometry",
+        "gamma0",
+        "--backscatter",
+        "cosine",
+        "--cosine-k",
+        "0.3",
+        "--cosine-n",
+        "1",
+        "--altitude",
+        "600000",
+        "--look-azimuth",
+        "270",
+        "-q",
+    ]
     code, err = run(args, capsys)
     assert code == 0, err
     ds = xr.open_dataset(out, engine="h5netcdf")
-    expected = simulate(z, 2.0, radiometry="gamma0", backscatter="cosine", backscatter_params={"k": 0.3, "n": 1.0}, altitude=6e5, look_azimuth=270.0)
+    expected = simulate(
+        z,
+        2.0,
+        radiometry="gamma0",
+        backscatter="cosine",
+        backscatter_params={"k": 0.3, "n": 1.0},
+        altitude=6e5,
+        look_azimuth=270.0,
+    )
     np.testing.assert_allclose(ds.intensity.values, expected.intensity.values, rtol=1e-12, equal_nan=True)
     ds.close()
 

@@ -51,7 +51,9 @@ def test_hamming_weighting_widens_the_mainlobe_and_lowers_the_sidelobes():
     assert abs(irf.range.resolution / (0.886 * C / (2 * radar.bandwidth)) / ratio - 1) < 0.03
     assert abs(irf.azimuth.resolution / (radar.antenna_length / 2) / ratio - 1) < 0.03
     assert irf.range.pslr < -38 and irf.azimuth.pslr < -38
-    only_range = impulse_response(range_doppler(point_echo([target], radar), range_weighting="hamming", azimuth_weighting=None))
+    only_range = impulse_response(
+        range_doppler(point_echo([target], radar), range_weighting="hamming", azimuth_weighting=None)
+    )
     assert only_range.range.pslr < -38 and abs(only_range.azimuth.pslr + 13.26) < 0.3
 
 
@@ -87,7 +89,18 @@ def test_sinc_method_matches_direct_evaluation():
 def test_range_cell_migration_correction_matters_when_migration_is_large():
     """An airborne L-band radar with a wide beam: the target walks R0 (1 / D - 1), almost three
     range cells, across the aperture. With RCMC it focuses to L_a / 2; without, it smears."""
-    radar = Radar(carrier=1.27e9, bandwidth=20e6, pulse_length=20e-6, sampling_rate=24e6, prf=290.0, speed=200.0, antenna_length=1.5, altitude=5000.0, incidence=45.0, beam="rect")
+    radar = Radar(
+        carrier=1.27e9,
+        bandwidth=20e6,
+        pulse_length=20e-6,
+        sampling_rate=24e6,
+        prf=290.0,
+        speed=200.0,
+        antenna_length=1.5,
+        altitude=5000.0,
+        incidence=45.0,
+        beam="rect",
+    )
     lam_f = radar.wavelength * radar.doppler_bandwidth / 2 / (2 * radar.speed)
     migration = radar.scene_range * (1 / math.sqrt(1 - lam_f**2) - 1)
     assert migration > 2.5 * C / (2 * radar.sampling_rate)

@@ -63,7 +63,9 @@ def test_plane_facing_the_sensor_local_incidence_and_foreshortening(alpha):
     inner = (slice(2, -2), slice(None))
     expected = np.degrees(look) - alpha  # signed: negative once the slope is steeper than the look angle
     np.testing.assert_allclose(g.local_incidence.values[inner], expected[inner], atol=1e-7)
-    np.testing.assert_allclose(g.foreshortening.values[inner], (1 - math.tan(math.radians(alpha)) / np.tan(look))[inner], rtol=1e-9)
+    np.testing.assert_allclose(
+        g.foreshortening.values[inner], (1 - math.tan(math.radians(alpha)) / np.tan(look))[inner], rtol=1e-9
+    )
     has_layover = bool((g.mask.values[inner] & LAYOVER).any())
     assert has_layover == (alpha > INCIDENCE)
 

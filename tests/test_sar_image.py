@@ -53,7 +53,11 @@ def test_projected_area_over_a_beta_is_cot_incidence_on_flat_ground(incidence):
 def test_flat_dem_uniform_for_other_cell_sizes_and_looks():
     z = np.zeros((50, 50))
     phi = look_angles(z.shape, 2.0, 35.0)
-    for kw in (dict(range_spacing=0.7, azimuth_spacing=1.3), dict(range_spacing=3.1, azimuth_spacing=5.0), dict(look_azimuth=30.0)):
+    for kw in (
+        dict(range_spacing=0.7, azimuth_spacing=1.3),
+        dict(range_spacing=3.1, azimuth_spacing=5.0),
+        dict(look_azimuth=30.0),
+    ):
         ds = simulate(z, 2.0, altitude=H, incidence=35.0, radiometry="gamma0", **kw)
         inner = ds.intensity.values[3:-3, 3:-3]
         if "look_azimuth" in kw:
@@ -71,13 +75,35 @@ def test_tilted_planes_beta0_and_flattened_gamma0(alpha):
     dy = 1.0
     z = np.repeat((np.arange(60) * dy * math.tan(math.radians(alpha)))[:, None], 24, axis=1)
     k = 0.3
-    ds = simulate(z, dy, altitude=H, incidence=35.0, backscatter="cosine", backscatter_params={"k": k, "n": 1.0}, radiometry="gamma0", reference_height=0.0)
+    ds = simulate(
+        z,
+        dy,
+        altitude=H,
+        incidence=35.0,
+        backscatter="cosine",
+        backscatter_params={"k": k, "n": 1.0},
+        radiometry="gamma0",
+        reference_height=0.0,
+    )
     np.testing.assert_allclose(ds.intensity.values[3:-3, 3:-3], k, rtol=1e-3)
     n = 2.0
-    ds = simulate(z, dy, altitude=H, incidence=35.0, backscatter="cosine", backscatter_params={"k": k, "n": n}, radiometry="beta0", reference_height=0.0)
-    phi = np.arctan2(np.broadcast_to((H * math.tan(math.radians(35.0)) + (np.arange(60) - 29.5) * dy)[:, None], z.shape), H - z)
+    ds = simulate(
+        z,
+        dy,
+        altitude=H,
+        incidence=35.0,
+        backscatter="cosine",
+        backscatter_params={"k": k, "n": n},
+        radiometry="beta0",
+        reference_height=0.0,
+    )
+    phi = np.arctan2(
+        np.broadcast_to((H * math.tan(math.radians(35.0)) + (np.arange(60) - 29.5) * dy)[:, None], z.shape), H - z
+    )
     theta = phi - math.radians(alpha)
-    np.testing.assert_allclose(ds.intensity.values[3:-3, 3:-3], (k * np.cos(theta) ** n / np.sin(theta))[3:-3, 3:-3], rtol=2e-3)
+    np.testing.assert_allclose(
+        ds.intensity.values[3:-3, 3:-3], (k * np.cos(theta) ** n / np.sin(theta))[3:-3, 3:-3], rtol=2e-3
+    )
 
 
 def test_peak_shift_in_ground_range_is_h_over_tan_incidence():
@@ -145,7 +171,9 @@ def test_masks_are_those_of_the_dem_alone():
     for look in (90.0, 250.0):
         expected = geometry(z, 1.0, altitude=H, incidence=30.0, look_azimuth=look).mask.values
         assert (expected > 0).any()
-        np.testing.assert_array_equal(simulate(z, 1.0, altitude=H, incidence=30.0, look_azimuth=look).mask.values, expected)
+        np.testing.assert_array_equal(
+            simulate(z, 1.0, altitude=H, incidence=30.0, look_azimuth=look).mask.values, expected
+        )
 
 
 def test_strength_multiplies_sigma0():
@@ -207,8 +235,18 @@ def test_speckle_is_reproducible_and_windows_agree():
     np.testing.assert_array_equal(speckle_factors((5, 7), 3, seed=9, origin=(20, 30)), a[20:25, 30:37])
     # a DEM tile made by generate carries its window: its speckle is that of the whole
     z = np.zeros((40, 50))
-    whole = xr.DataArray(z, dims=("y", "x"), coords={"y": np.arange(40) * 2.0, "x": np.arange(50) * 2.0}, attrs={"window": [0, 0, 40, 50]})
-    tile = xr.DataArray(z[10:30, 5:45], dims=("y", "x"), coords={"y": np.arange(10, 30) * 2.0, "x": np.arange(5, 45) * 2.0}, attrs={"window": [10, 5, 20, 40]})
+    whole = xr.DataArray(
+        z,
+        dims=("y", "x"),
+        coords={"y": np.arange(40) * 2.0, "x": np.arange(50) * 2.0},
+        attrs={"window": [0, 0, 40, 50]},
+    )
+    tile = xr.DataArray(
+        z[10:30, 5:45],
+        dims=("y", "x"),
+        coords={"y": np.arange(10, 30) * 2.0, "x": np.arange(5, 45) * 2.0},
+        attrs={"window": [10, 5, 20, 40]},
+    )
     s_whole = simulate(whole, looks=2, seed=4).intensity.values / simulate(whole).intensity.values
     s_tile = simulate(tile, looks=2, seed=4).intensity.values / simulate(tile).intensity.values
     np.testing.assert_allclose(s_tile, s_whole[10:30, 5:45], rtol=1e-9)
@@ -256,7 +294,10 @@ def test_bad_arguments(kwargs, message):
         simulate(np.zeros((10, 10)), 1.0, **kwargs)
 
 
-@pytest.mark.parametrize("name", ["anisoterrain.sar.backscatter", "anisoterrain.sar.speckle", "anisoterrain.sar.image", "anisoterrain.sar.geometry"])
+@pytest.mark.parametrize(
+    "name",
+    ["anisoterrain.sar.backscatter", "anisoterrain.sar.speckle", "anisoterrain.sar.image", "anisoterrain.sar.geometry"],
+)
 def test_docstring_examples(name):
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0

@@ -92,7 +92,9 @@ def test_accumulation_is_the_same_for_any_thread_count():
     corner_az, corner_range, valid, values, grid = _facets(2, rows=120, cols=90)
     one = sar_accumulate(corner_az, corner_range, valid, values, grid, threads=1)
     for threads in (2, 3):
-        np.testing.assert_array_equal(one, sar_accumulate(corner_az, corner_range, valid, values, grid, threads=threads))
+        np.testing.assert_array_equal(
+            one, sar_accumulate(corner_az, corner_range, valid, values, grid, threads=threads)
+        )
 
 
 def test_speckle_factors_are_the_mean_square_of_the_node_normals():
@@ -101,7 +103,9 @@ def test_speckle_factors_are_the_mean_square_of_the_node_normals():
 
     looks, origin = 3, (5, -7)
     g = normals(11, PROCESS_SPECKLE, (origin[0], origin[1], 6, 9), 2 * looks)
-    np.testing.assert_allclose(speckle_factors((6, 9), looks, 11, origin), (g * g).sum(axis=-1) / (2 * looks), rtol=1e-14)
+    np.testing.assert_allclose(
+        speckle_factors((6, 9), looks, 11, origin), (g * g).sum(axis=-1) / (2 * looks), rtol=1e-14
+    )
 
 
 _DIGEST = """

@@ -35,8 +35,10 @@ def _sum_of_fbm(size, seed, crossover):
     L = a.attrs["reference_length_m"] / a.attrs["pixel_size"]
     scale = math.sqrt(smooth.increment_variance(crossover / L, 0.0) / rough.increment_variance(crossover / L, 0.0))
     values = scale * a.values + b.values
-    variance = lambda v: scale**2 * rough.increment_variance(v[:, 0] / L, v[:, 1] / L) + smooth.increment_variance(
-        v[:, 0] / L, v[:, 1] / L)
+    variance = lambda v: (
+        scale**2 * rough.increment_variance(v[:, 0] / L, v[:, 1] / L)
+        + smooth.increment_variance(v[:, 0] / L, v[:, 1] / L)
+    )
     return values, variance
 
 

@@ -49,13 +49,31 @@ def test_tiles_cli_unreal_size_by_name(tmp_path):
     from anisoterrain.cli import main
 
     with pytest.raises(SystemExit) as done:
-        main(["tiles", "fbs", "--hurst", "0.5", "--tile", "unreal-1009", "--grid", "1x2", "--format", "npy", "-q", "-o", str(tmp_path / "t")])
+        main(
+            [
+                "tiles",
+                "fbs",
+                "--hurst",
+                "0.5",
+                "--tile",
+                "unreal-1009",
+                "--grid",
+                "1x2",
+                "--format",
+                "npy",
+                "-q",
+                "-o",
+                str(tmp_path / "t"),
+            ]
+        )
     assert done.value.code == 0
     index = json.loads((tmp_path / "t" / "index.json").read_text())
     assert index["tile"] == 1009 and len(index["tiles"]) == 2
 
 
-@pytest.mark.parametrize("args, word", [(["--grid", "4"], "--grid"), (["--tile", "1"], "--tile"), (["--relief", "5"], "--relief")])
+@pytest.mark.parametrize(
+    "args, word", [(["--grid", "4"], "--grid"), (["--tile", "1"], "--tile"), (["--relief", "5"], "--relief")]
+)
 def test_tiles_cli_errors(tmp_path, capsys, args, word):
     from anisoterrain.cli import main
 

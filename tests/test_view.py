@@ -290,8 +290,12 @@ def test_geographic_dem_is_drawn_in_meters_and_a_refined_dem_says_so():
     lat = np.linspace(36.7, 36.5, 41)  # north-up, 0.005 degrees
     lon = np.linspace(-84.4, -84.2, 41)
     heights = np.add.outer(np.arange(41.0), np.arange(41.0))
-    dem = xr.DataArray(heights, dims=("y", "x"), coords={"y": lat, "x": lon},
-                       attrs={"crs": "EPSG:4326", "refine_factor": 4, "coarse_file": "srtm.tif", "model": "FBS"})
+    dem = xr.DataArray(
+        heights,
+        dims=("y", "x"),
+        coords={"y": lat, "x": lon},
+        attrs={"crs": "EPSG:4326", "refine_factor": 4, "coarse_file": "srtm.tif", "model": "FBS"},
+    )
     page = view_html(dem)
     data = json.loads(re.search(r'<script type="application/json"[^>]*>(.*?)</script>', page, re.S).group(1))
     east, north = meters_per_degree(float(lat.mean()))

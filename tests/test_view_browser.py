@@ -324,6 +324,9 @@ if __name__ == "__main__":  # page sizes and first-frame times: python tests/tes
         for n in map(int, sys.argv[1:]):
             runs = [measure(chromium, n, tmp) for _ in range(3)]
             frames = sorted(r[1] for r in runs)
-            print(f"{n}^2: page {runs[0][0] / 1e6:.1f} MB, first frame {frames[1]:.2f} s "
-                  f"(median of 3; {frames[0]:.2f}-{frames[2]:.2f} s)", flush=True)
+            print(
+                f"{n}^2: page {runs[0][0] / 1e6:.1f} MB, first frame {frames[1]:.2f} s "
+                f"(median of 3; {frames[0]:.2f}-{frames[2]:.2f} s)",
+                flush=True,
+            )
         chromium.close()

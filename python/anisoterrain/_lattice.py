@@ -20,8 +20,15 @@ from typing import NamedTuple
 import numpy as np
 
 __all__ = [
-    "DEFAULT_ANGLE_TOLERANCE", "Plan", "angle_deg", "wrap", "lattice_direction", "near_vectors", "plan_window",
-    "plan_lattice", "plan_interpolate",
+    "DEFAULT_ANGLE_TOLERANCE",
+    "Plan",
+    "angle_deg",
+    "lattice_direction",
+    "near_vectors",
+    "plan_interpolate",
+    "plan_lattice",
+    "plan_window",
+    "wrap",
 ]
 
 #: Largest angle, in degrees, between an azimuth and the lattice vector used for it.
@@ -213,9 +220,13 @@ def near_vectors(half, transform, target, half_width, tolerance):
     left = (right - 1) % len(points)
     err = lambda i: np.abs(wrap(direction[i] - theta, 180.0))
     pick = np.where(
-        (err(left) < err(right)) | ((err(left) == err(right)) & (np.abs(np.log(length[left] / target))
-                                                               <= np.abs(np.log(length[right] / target)))),
-        left, right,
+        (err(left) < err(right))
+        | (
+            (err(left) == err(right))
+            & (np.abs(np.log(length[left] / target)) <= np.abs(np.log(length[right] / target)))
+        ),
+        left,
+        right,
     )
     # Within the picked direction's group (same direction, sorted by length): the length nearest
     # the target.
@@ -249,8 +260,9 @@ def plan_window(half, transform, targets, shape, tolerance, half_width):
     extent = max(extent, float(np.hypot(*(transform @ np.array([cols - 1.0, 1.0 - rows])))))
     beyond = targets / 2.0**half_width > extent  # no vector of that length fits: not searched
     nothing = (np.zeros((len(half), 2), dtype=np.int64), np.full(len(half), np.nan), None)
-    per_target = [nothing if far else near_vectors(half, transform, t, half_width, tolerance)
-                  for t, far in zip(targets, beyond)]
+    per_target = [
+        nothing if far else near_vectors(half, transform, t, half_width, tolerance) for t, far in zip(targets, beyond)
+    ]
     found = [
         (np.array([p[0][i] for p in per_target]).reshape(-1, 2), np.array([p[1][i] for p in per_target]), None)
         for i in range(len(half))

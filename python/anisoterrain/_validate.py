@@ -200,8 +200,15 @@ def check_choice(name: str, value: Any, choices: Iterable[Any]) -> Any:
     return value
 
 
-def check_array(name: str, value: Any, *, shape: tuple | None = None, dtype: Any = float, lo: float = -math.inf,
-                lo_open: bool = False) -> Any:
+def check_array(
+    name: str,
+    value: Any,
+    *,
+    shape: tuple | None = None,
+    dtype: Any = float,
+    lo: float = -math.inf,
+    lo_open: bool = False,
+) -> Any:
     """``value`` as a NumPy array of ``dtype`` whose entries are all finite (and ``>= lo``, or
     ``> lo`` when ``lo_open``), of ``shape`` when given (``None`` in ``shape`` matches any size).
 

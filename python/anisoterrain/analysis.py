@@ -71,27 +71,27 @@ from ._validate import check_choice, check_int, check_number
 from .grid import Grid, as_grid, meters_per_degree
 
 __all__ = [
+    "DEFAULT_ANGLE_TOLERANCE",
+    "DEFAULT_LAGS_PER_OCTAVE",
+    "DEFAULT_MAX_LAG_FRACTION",
+    "DEFAULT_MIN_LONGEST_LAG",
+    "DETRENDS",
+    "MODES",
+    "ORDERS",
+    "WINDOW_LAGS_PER_OCTAVE",
     "DirectionalHurst",
-    "directional_hurst",
+    "DominantDirection",
     "anisotropy_index",
+    "default_lags",
+    "detrended",
+    "directional_hurst",
+    "dominant_direction",
     "is_anisotropic",
     "lattice_direction",
-    "default_lags",
-    "numpy_increment_sums",
     "meters_per_degree",
-    "MODES",
-    "DETRENDS",
-    "ORDERS",
-    "verdict",
-    "DominantDirection",
-    "dominant_direction",
-    "detrended",
+    "numpy_increment_sums",
     "numpy_increment_sums2",
-    "DEFAULT_MAX_LAG_FRACTION",
-    "DEFAULT_LAGS_PER_OCTAVE",
-    "WINDOW_LAGS_PER_OCTAVE",
-    "DEFAULT_MIN_LONGEST_LAG",
-    "DEFAULT_ANGLE_TOLERANCE",
+    "verdict",
 ]
 
 MODES = ("lattice", "interpolate", "primitive")
@@ -271,8 +271,14 @@ def is_anisotropic(V, threshold=0.5):
     return bool(result) if result.ndim == 0 else result
 
 
-def default_lags(shape, pixel_size=(1.0, 1.0), *, fraction=DEFAULT_MAX_LAG_FRACTION,
-                 per_octave=DEFAULT_LAGS_PER_OCTAVE, floor=DEFAULT_MIN_LONGEST_LAG):
+def default_lags(
+    shape,
+    pixel_size=(1.0, 1.0),
+    *,
+    fraction=DEFAULT_MAX_LAG_FRACTION,
+    per_octave=DEFAULT_LAGS_PER_OCTAVE,
+    floor=DEFAULT_MIN_LONGEST_LAG,
+):
     """The default lag lengths: log-spaced from one pixel to 1/16 of the DEM's smaller side.
 
     From ``p = min(pixel_size)`` to ``max(fraction * side, floor * p)``, but at most half the
@@ -428,7 +434,9 @@ def _plan(grid: Grid, half, lags, mode, tolerance, order=1, min_lags=MIN_LAGS) -
     shape = grid.shape if order == 1 else ((rows - 1) // 2 + 1, (cols - 1) // 2 + 1)
     if mode == "lattice":
         per_octave = WINDOW_LAGS_PER_OCTAVE
-        lengths = _check_lags(lags, grid.units) if given else default_lags(grid.shape, grid.pixel_size, per_octave=per_octave)
+        lengths = (
+            _check_lags(lags, grid.units) if given else default_lags(grid.shape, grid.pixel_size, per_octave=per_octave)
+        )
         plans = plan_window(half, grid.transform, lengths, shape, tolerance, 0.5 / per_octave)
     else:
         lengths = _check_lags(lags, grid.units) if given else default_lags(grid.shape, grid.pixel_size)
@@ -480,21 +488,23 @@ def _increment_means(grid: Grid, heights, half, plans, mode, order, threads):
     if np.all(sums[counts > 0] == 0):
         raise ValueError(
             "dem has no relief: every increment at every lag and azimuth is zero ("
-            + ("a flat, constant or planar DEM: second-order increments do not see planes)" if order == 2
-               else "a flat or constant DEM)")
+            + (
+                "a flat, constant or planar DEM: second-order increments do not see planes)"
+                if order == 2
+                else "a flat or constant DEM)"
+            )
         )
     return result
 
 
 def _fit_directions(plans, means):
     """Per direction: (slope, intercept, stderr, r2), NaN where there is no relief along it."""
-    return [
-        _fit(plan.lengths, mean) if np.all(mean > 0) else (math.nan,) * 4 for plan, (mean, _) in zip(plans, means)
-    ]
+    return [_fit(plan.lengths, mean) if np.all(mean > 0) else (math.nan,) * 4 for plan, (mean, _) in zip(plans, means)]
 
 
-def _assemble(grid: Grid, azimuth, half, inverse, plans, means, fits, mode, order=1,
-              detrend="none") -> DirectionalHurst:
+def _assemble(
+    grid: Grid, azimuth, half, inverse, plans, means, fits, mode, order=1, detrend="none"
+) -> DirectionalHurst:
     """Spread the per-direction results back to every azimuth (theta + 180 gets -v)."""
     slope, intercept, stderr, r2 = (np.array([fits[i][j] for i in inverse]) for j in range(4))
     C = np.exp(intercept)
@@ -625,7 +635,7 @@ def directional_hurst(
 
 
 def verdict(V, threshold=0.5) -> str:
-    """"anisotropic" when ``V > threshold``, "isotropic" when not, "undetermined" when V is NaN
+    """ "anisotropic" when ``V > threshold``, "isotropic" when not, "undetermined" when V is NaN
     (some direction has no H: no relief along it, or no fit).
 
     >>> verdict(0.774), verdict(0.254), verdict(float("nan"))
@@ -670,13 +680,28 @@ class DominantDirection:
         def plain(v):
             return None if not math.isfinite(float(v)) else float(v)
 
-        return {"azimuth_deg": plain(self.azimuth), "bearing_deg": plain(self.bearing),
-                "hurst_max": plain(self.hurst_max), "hurst_min": plain(self.hurst_min),
-                "azimuth_min_deg": plain(self.azimuth_min), "V": plain(self.V)}
+        return {
+            "azimuth_deg": plain(self.azimuth),
+            "bearing_deg": plain(self.bearing),
+            "hurst_max": plain(self.hurst_max),
+            "hurst_min": plain(self.hurst_min),
+            "azimuth_min_deg": plain(self.azimuth_min),
+            "V": plain(self.V),
+        }
 
 
-def dominant_direction(dem, *, step=1.0, refine=0.1, lags=None, pixel_size=None, detrend="none", order=1,
-                       angle_tolerance=DEFAULT_ANGLE_TOLERANCE, threads=None) -> DominantDirection:
+def dominant_direction(
+    dem,
+    *,
+    step=1.0,
+    refine=0.1,
+    lags=None,
+    pixel_size=None,
+    detrend="none",
+    order=1,
+    angle_tolerance=DEFAULT_ANGLE_TOLERANCE,
+    threads=None,
+) -> DominantDirection:
     """Search the azimuth of the extreme H finely: the dominant direction and V over it.
 
     A fixed set of azimuths (the paper's 24, every 15 degrees) sees a narrow maximum of H only
@@ -723,8 +748,9 @@ def dominant_direction(dem, *, step=1.0, refine=0.1, lags=None, pixel_size=None,
         first, second = coarse, None
     else:
         around = lambda a: np.mod(a + np.arange(-step + refine, step - 1e-9, refine), 180.0)
-        extra = np.concatenate([around(coarse.azimuth[np.argmax(coarse.hurst)]),
-                                around(coarse.azimuth[np.argmin(coarse.hurst)])])
+        extra = np.concatenate(
+            [around(coarse.azimuth[np.argmax(coarse.hurst)]), around(coarse.azimuth[np.argmin(coarse.hurst)])]
+        )
         first, second = coarse, directional_hurst(grid, directions=extra, **options)
     az = first.azimuth if second is None else np.concatenate([first.azimuth, second.azimuth])
     hurst = first.hurst if second is None else np.concatenate([first.hurst, second.hurst])
@@ -738,8 +764,15 @@ def dominant_direction(dem, *, step=1.0, refine=0.1, lags=None, pixel_size=None,
             joined[field] = tuple(both[i] for i in order_)
         for field in ("azimuth", "hurst", "C", "sigma", "D", "stderr", "r2", "vector_azimuth"):
             joined[field] = np.concatenate([getattr(first, field), getattr(second, field)])[order_]
-        search = DirectionalHurst(**joined, pixel_size=first.pixel_size, transform=first.transform, mode=first.mode,
-                                  units=first.units, order=first.order, detrend=first.detrend)
+        search = DirectionalHurst(
+            **joined,
+            pixel_size=first.pixel_size,
+            transform=first.transform,
+            mode=first.mode,
+            units=first.units,
+            order=first.order,
+            detrend=first.detrend,
+        )
     if np.all(np.isfinite(hurst)):
         V = anisotropy_index(hurst)
         hi, lo = int(np.argmax(hurst)), int(np.argmin(hurst))

@@ -59,16 +59,16 @@ from .fit import FitSpec, FlatParameters
 from .models import HURST, SIGMA, Model, _cos_sin_deg, _power
 
 __all__ = [
+    "AFBF",
     "MAX_BANDS",
     "MAX_COMPONENT",
     "SHAPES",
     "Bands",
-    "AFBF",
-    "lattice_direction",
-    "lattice_azimuth",
     "afbf_directions",
-    "shape_values",
     "cos_power_integral",
+    "lattice_azimuth",
+    "lattice_direction",
+    "shape_values",
 ]
 
 #: Largest number of bands of a model.
@@ -357,10 +357,14 @@ class Bands(Model):
         hurst = _as_list("hurst", self.hurst)
         count = v.check_int("the number of bands", len(hurst), minimum=1, maximum=MAX_BANDS)
         sigma = [1.0] * count if self.sigma is None else _as_list("sigma", self.sigma)
-        azimuth = [180.0 * k / count for k in range(count)] if self.azimuth is None else _as_list("azimuth", self.azimuth)
+        azimuth = (
+            [180.0 * k / count for k in range(count)] if self.azimuth is None else _as_list("azimuth", self.azimuth)
+        )
         for name, items in (("sigma", sigma), ("azimuth", azimuth)):
             if len(items) != count:
-                raise ValueError(f"{name} must have one value per band ({count}, the length of hurst), got {len(items)}")
+                raise ValueError(
+                    f"{name} must have one value per band ({count}, the length of hurst), got {len(items)}"
+                )
         set_ = object.__setattr__
         set_(self, "hurst", tuple(v.check_number("hurst", h, 0.0, 1.0, lo_open=True, hi_open=True) for h in hurst))
         set_(self, "sigma", tuple(v.check_positive("sigma", s) for s in sigma))
@@ -434,7 +438,11 @@ class AFBF(Model):
         out = {"model": self.name, "bands": self.bands}
         for key in ("hurst", "topothesy"):
             spec = dict(getattr(self, key))
-            out[key] = spec["value"] if spec["shape"] == "constant" else {k: (list(x) if isinstance(x, tuple) else x) for k, x in spec.items()}
+            out[key] = (
+                spec["value"]
+                if spec["shape"] == "constant"
+                else {k: (list(x) if isinstance(x, tuple) else x) for k, x in spec.items()}
+            )
         return out
 
     def _cells(self):

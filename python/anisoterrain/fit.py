@@ -57,7 +57,14 @@ from ._validate import check_int, check_positive
 from .models import CFBS, FBS, Model
 
 __all__ = [
-    "FitSpec", "FlatParameters", "FitResult", "fit", "register", "fit_spec", "fittable_models", "DEFAULT_DIRECTIONS",
+    "DEFAULT_DIRECTIONS",
+    "FitResult",
+    "FitSpec",
+    "FlatParameters",
+    "fit",
+    "fit_spec",
+    "fittable_models",
+    "register",
 ]
 
 #: Azimuths measured by default, ``k * 180 / 36`` (theta and theta + 180 share their pairs).
@@ -439,8 +446,15 @@ def _solve(params: _Parameters, problem: _Problem, starts):
 
     best = None
     for x0 in starts:
-        solution = least_squares(residuals, x0, bounds=(params.lower, params.upper), method="trf",
-                                 ftol=_TOLERANCE, xtol=_TOLERANCE, gtol=_TOLERANCE)
+        solution = least_squares(
+            residuals,
+            x0,
+            bounds=(params.lower, params.upper),
+            method="trf",
+            ftol=_TOLERANCE,
+            xtol=_TOLERANCE,
+            gtol=_TOLERANCE,
+        )
         if best is None or solution.cost < best.cost:
             best = solution
     model = params.model(best.x)
@@ -484,8 +498,7 @@ def _measure(dem, directions, lags, pixel_size, mode, threads):
     from .analysis import directional_hurst
 
     def measure(azimuths):
-        return directional_hurst(dem, directions=azimuths, lags=lags, pixel_size=pixel_size, mode=mode,
-                                 threads=threads)
+        return directional_hurst(dem, directions=azimuths, lags=lags, pixel_size=pixel_size, mode=mode, threads=threads)
 
     azimuths = np.atleast_1d(np.asarray(directions, dtype=float))
     try:
@@ -605,7 +618,15 @@ def fit(
     fitted, cost, residuals = _solve(params, problem, params.starts(template, problem))
 
     block_models, stderr, method = _block_errors(
-        dem, fitted, params, blocks, measured, length, pixel_size=pixel_size, mode=mode, threads=threads,
+        dem,
+        fitted,
+        params,
+        blocks,
+        measured,
+        length,
+        pixel_size=pixel_size,
+        mode=mode,
+        threads=threads,
         directions=directions,
     )
     per_azimuth = tuple(np.split(residuals, problem.splits))

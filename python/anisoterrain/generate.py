@@ -16,7 +16,7 @@ from .generators.geometry import Geometry, resolve_geometry
 from .generators.mpd import NETS
 from .models import Model, model_from_dict
 
-__all__ = ["generate", "generate_array", "generate_dask", "regenerate", "check_seed"]
+__all__ = ["check_seed", "generate", "generate_array", "generate_dask", "regenerate"]
 
 _DTYPES = ("float32", "float64")
 
@@ -114,8 +114,19 @@ def generate(
     if like is not None:
         from .like import from_generate
 
-        return from_generate(like, model, seed=seed, method=method, dtype=dtype, threads=threads, shape=shape,
-                             window=window, relief=relief, reference_length=reference_length, world_scale=world_scale)
+        return from_generate(
+            like,
+            model,
+            seed=seed,
+            method=method,
+            dtype=dtype,
+            threads=threads,
+            shape=shape,
+            window=window,
+            relief=relief,
+            reference_length=reference_length,
+            world_scale=world_scale,
+        )
     pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
     geometry = resolve_geometry(
         shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size
@@ -359,7 +370,14 @@ def generate_dask(
     # Validate model, net and dtype now (on a 1 x 1 window) rather than inside a worker.
     generate_array(model, geometry.part(0, 0, 1, 1), seed=seed, method=method, net=net, dtype=dtype)
     lazy = functools.partial(
-        _lazy_heights, da, _chunk_sizes(chunks, geometry), model=model, geometry=geometry, seed=seed, net=net, dtype=dtype
+        _lazy_heights,
+        da,
+        _chunk_sizes(chunks, geometry),
+        model=model,
+        geometry=geometry,
+        seed=seed,
+        net=net,
+        dtype=dtype,
     )
     scale, offset = 1.0, 0.0
     if relief is not None:

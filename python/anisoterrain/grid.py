@@ -40,7 +40,7 @@ import numpy as np
 from ._validate import check_number
 from .io import attrs_pixel_size, coordinate_step, crs_is_geographic, pixel_size_pair
 
-__all__ = ["Grid", "as_grid", "meters_per_degree", "is_geographic", "WGS84_A", "WGS84_F"]
+__all__ = ["WGS84_A", "WGS84_F", "Grid", "as_grid", "is_geographic", "meters_per_degree"]
 
 #: WGS84 semi-major axis (meters) and flattening.
 WGS84_A = 6378137.0

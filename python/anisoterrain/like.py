@@ -21,7 +21,7 @@ import os
 
 import numpy as np
 
-__all__ = ["generate_like", "from_generate"]
+__all__ = ["from_generate", "generate_like"]
 
 
 def _read(dem):
@@ -32,7 +32,9 @@ def _read(dem):
     return dem, getattr(dem, "name", None)
 
 
-def generate_like(dem, model=None, *, seed, method="mpd", dtype="float32", keep_nodata=True, threads=None, **fit_options):
+def generate_like(
+    dem, model=None, *, seed, method="mpd", dtype="float32", keep_nodata=True, threads=None, **fit_options
+):
     """A new terrain like ``dem``: its fitted model, grid, CRS and height range.
 
     Parameters
@@ -78,15 +80,26 @@ def generate_like(dem, model=None, *, seed, method="mpd", dtype="float32", keep_
 
     source, name = _read(dem)
     fit_options.setdefault("blocks", 0)  # the standard errors are not needed here
-    fitted = model if isinstance(model, FitResult) else fit(source, "cfbs" if model is None else model,
-                                                            threads=threads, **fit_options)
+    fitted = (
+        model
+        if isinstance(model, FitResult)
+        else fit(source, "cfbs" if model is None else model, threads=threads, **fit_options)
+    )
     grid = as_grid(source, pixel_size=fit_options.get("pixel_size"))
     rows, cols = grid.shape
     dx, dy = grid.pixel_size
     size = min(dx, dy)
     fine = (int(math.ceil((rows - 1) * dy / size - 1e-9)) + 1, int(math.ceil((cols - 1) * dx / size - 1e-9)) + 1)
-    terrain = generate(fitted.model, fine, seed=seed, method=method, pixel_size=size, dtype="float64",
-                       reference_length=fitted.reference_length, threads=threads)
+    terrain = generate(
+        fitted.model,
+        fine,
+        seed=seed,
+        method=method,
+        pixel_size=size,
+        dtype="float64",
+        reference_length=fitted.reference_length,
+        threads=threads,
+    )
     heights = terrain.values  # row index along +y, column index along +x (world directions)
     if fine != (rows, cols):
         from scipy.ndimage import map_coordinates
@@ -122,8 +135,13 @@ def generate_like(dem, model=None, *, seed, method="mpd", dtype="float32", keep_
     if isinstance(source, xr.DataArray):
         # The source's georeferencing only: its own generation attributes do not describe this terrain.
         keep = {k: v for k, v in source.attrs.items() if k in ("crs", "pixel_size", "pixel_size_y")}
-        return xr.DataArray(heights, dims=source.dims, coords={d: source[d] for d in source.dims if d in source.coords},
-                            name=source.name or "height", attrs={**keep, **attrs})
+        return xr.DataArray(
+            heights,
+            dims=source.dims,
+            coords={d: source[d] for d in source.dims if d in source.coords},
+            name=source.name or "height",
+            attrs={**keep, **attrs},
+        )
     return xr.DataArray(heights, dims=("y", "x"), coords={"y": grid.y, "x": grid.x}, name="height", attrs=attrs)
 
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from ._validate import check_number
 
-__all__ = ["Model", "FBM1D", "FBS", "CFBS", "model_from_dict"]
+__all__ = ["CFBS", "FBM1D", "FBS", "Model", "model_from_dict"]
 
 
 class Bounds(NamedTuple):

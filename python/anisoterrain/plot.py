@@ -22,7 +22,16 @@ from matplotlib.ticker import MaxNLocator
 from .analysis import DirectionalHurst
 from .grid import Grid, as_grid
 
-__all__ = ["heightmap", "polar_hurst", "polar_c", "loglog_fit", "hurst_by_lag", "sar_image", "sar_figure", "sar_db_limits"]
+__all__ = [
+    "heightmap",
+    "hurst_by_lag",
+    "loglog_fit",
+    "polar_c",
+    "polar_hurst",
+    "sar_db_limits",
+    "sar_figure",
+    "sar_image",
+]
 
 
 def _extent(grid: Grid):
@@ -141,8 +150,9 @@ def _series(first, values, attribute):
     return np.asarray(first, dtype=float), values
 
 
-def _polar(azimuth, values, *, label, band, predicted, predicted_azimuth, predicted_label, title, rlabel, rmax,
-           figsize):
+def _polar(
+    azimuth, values, *, label, band, predicted, predicted_azimuth, predicted_label, title, rlabel, rmax, figsize
+):
     values = np.asarray(values, dtype=float)
     if values.ndim not in (1, 2) or values.shape[-1] != len(azimuth):
         raise ValueError(
@@ -224,8 +234,17 @@ def polar_hurst(
     """
     azimuth, values = _series(result_or_azimuth, hurst, "hurst")
     return _polar(
-        azimuth, values, label=label, band=band, predicted=predicted, predicted_azimuth=predicted_azimuth,
-        predicted_label=predicted_label, title=title, rlabel="H", rmax=rmax, figsize=figsize,
+        azimuth,
+        values,
+        label=label,
+        band=band,
+        predicted=predicted,
+        predicted_azimuth=predicted_azimuth,
+        predicted_label=predicted_label,
+        title=title,
+        rlabel="H",
+        rmax=rmax,
+        figsize=figsize,
     )
 
 
@@ -261,8 +280,17 @@ def polar_c(
     unit = result_or_azimuth.units if isinstance(result_or_azimuth, DirectionalHurst) else None
     rlabel = "C (m at 1 m lag)" if unit == "m" else "C"
     return _polar(
-        azimuth, values, label=label, band=band, predicted=None, predicted_azimuth=None, predicted_label="",
-        title=title, rlabel=rlabel, rmax=rmax, figsize=figsize,
+        azimuth,
+        values,
+        label=label,
+        band=band,
+        predicted=None,
+        predicted_azimuth=None,
+        predicted_label="",
+        title=title,
+        rlabel=rlabel,
+        rmax=rmax,
+        figsize=figsize,
     )
 
 
@@ -299,8 +327,13 @@ def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
         ax.loglog(lags, mean, "o", color=color, markersize=4)
         if np.isfinite(result.hurst[k]):
             line = np.geomspace(lags.min(), lags.max(), 50)
-            ax.loglog(line, result.C[k] * line ** result.hurst[k], "-", color=color,
-                      label=f"{result.azimuth[k]:g} deg: H = {result.hurst[k]:.3f}, r2 = {result.r2[k]:.3f}")
+            ax.loglog(
+                line,
+                result.C[k] * line ** result.hurst[k],
+                "-",
+                color=color,
+                label=f"{result.azimuth[k]:g} deg: H = {result.hurst[k]:.3f}, r2 = {result.r2[k]:.3f}",
+            )
     unit = "m" if result.units == "m" else "pixels"
     ax.set_xlabel(f"lag |d| ({unit})")
     ax.set_ylabel("E|f(x + d) - f(x)| (m)")
@@ -309,7 +342,6 @@ def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
     if title:
         ax.set_title(title)
     return fig
-
 
 
 def hurst_by_lag(scale, azimuths=None, *, title=None, figsize=(11.0, 4.6)):
@@ -346,13 +378,27 @@ def hurst_by_lag(scale, azimuths=None, *, title=None, figsize=(11.0, 4.6)):
     ax = fig.add_subplot(1, 2, 1)
     centers = scale.band_centers
     for i, k in enumerate(picks):
-        ax.errorbar(centers, scale.band_hurst[k], yerr=scale.band_stderr[k], fmt="o-", color=f"C{i % 10}",
-                    markersize=4, capsize=2, label=f"{scale.azimuth[k]:g} deg")
+        ax.errorbar(
+            centers,
+            scale.band_hurst[k],
+            yerr=scale.band_stderr[k],
+            fmt="o-",
+            color=f"C{i % 10}",
+            markersize=4,
+            capsize=2,
+            label=f"{scale.azimuth[k]:g} deg",
+        )
     b = scale.scale_break
     if b.significant:
         lo, hi = scale.band_edges[0], scale.band_edges[-1]
-        ax.hlines([b.hurst_below, b.hurst_above], [lo, b.lag], [b.lag, hi], colors="k", linestyles="--",
-                  label=f"break at {b.lag:.3g}: H {b.hurst_below:.2f} / {b.hurst_above:.2f}")
+        ax.hlines(
+            [b.hurst_below, b.hurst_above],
+            [lo, b.lag],
+            [b.lag, hi],
+            colors="k",
+            linestyles="--",
+            label=f"break at {b.lag:.3g}: H {b.hurst_below:.2f} / {b.hurst_above:.2f}",
+        )
     ax.set_xscale("log")
     unit = "m" if scale.curve.units == "m" else "pixels"
     ax.set_xlabel(f"lag |d| ({unit}), octave bands")
@@ -478,12 +524,18 @@ def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
     left.invert_yaxis()
     db, _, extent, xlabel, ylabel = _sar_display(ds)
     slant = ds.attrs.get("geometry") == "slant"
-    right.imshow(sar_image(ds, db_range=db_range, overlay=overlay), extent=extent, interpolation="nearest",
-                 aspect="auto" if slant else "equal")
+    right.imshow(
+        sar_image(ds, db_range=db_range, overlay=overlay),
+        extent=extent,
+        interpolation="nearest",
+        aspect="auto" if slant else "equal",
+    )
     right.set(xlabel=xlabel, ylabel=ylabel)
     low, high = sar_db_limits(db, db_range)
-    right.set_title(f"SAR {ds.attrs.get('radiometry')} ({low:.0f} to {high:.0f} dB), "
-                    f"incidence {ds.attrs.get('incidence_deg', float('nan')):g} deg")
+    right.set_title(
+        f"SAR {ds.attrs.get('radiometry')} ({low:.0f} to {high:.0f} dB), "
+        f"incidence {ds.attrs.get('incidence_deg', float('nan')):g} deg"
+    )
     return fig
 
 
@@ -517,22 +569,39 @@ def polar_fit(fit_result, *, title=None, rmax=1.0, figsize=(5.6, 5.2)):
         import textwrap
 
         params = ", ".join(f"{k} {v:.3g}" for k, v in fit_result.model.params().items() if k != "model")
-        title = "\n".join([f"{fit_result.model.name} fit, rms residual of log E|df| {fit_result.rms:.3g}",
-                           *textwrap.wrap(params, 48)])
+        title = "\n".join(
+            [f"{fit_result.model.name} fit, rms residual of log E|df| {fit_result.rms:.3g}", *textwrap.wrap(params, 48)]
+        )
     return _polar(
-        both, measured, label="measured H", band="range", predicted=predicted, predicted_azimuth=both,
-        predicted_label=f"fitted {fit_result.model.name}", title=title, rlabel="H", rmax=rmax, figsize=figsize,
+        both,
+        measured,
+        label="measured H",
+        band="range",
+        predicted=predicted,
+        predicted_azimuth=both,
+        predicted_label=f"fitted {fit_result.model.name}",
+        title=title,
+        rlabel="H",
+        rmax=rmax,
+        figsize=figsize,
     )
 
 
 from .view import view  # noqa: E402,F401  (the 3D HTML view; anisoterrain.view has the rest)
 
-
 __all__ += ["polar_beta"]
 
 
-def polar_beta(result, predicted=None, *, label="measured beta", predicted_label="model beta(theta)", title=None,
-               rmax=1.0, figsize=(5.6, 5.2)):
+def polar_beta(
+    result,
+    predicted=None,
+    *,
+    label="measured beta",
+    predicted_label="model beta(theta)",
+    title=None,
+    rmax=1.0,
+    figsize=(5.6, 5.2),
+):
     """The Hurst function beta(theta) in polar form (radius beta, angle azimuth).
 
     Parameters
@@ -580,7 +649,15 @@ def polar_beta(result, predicted=None, *, label="measured beta", predicted_label
                 raise ValueError("predicted must be an AFBF or (azimuth, beta) arrays") from None
             pred_az, pred = np.concatenate([pred_az, pred_az + 180.0]), np.concatenate([pred, pred])
     return _polar(
-        full_az, values if len(results) > 1 else values[0], label=label, band="range", predicted=pred,
-        predicted_azimuth=pred_az, predicted_label=predicted_label, title=title, rlabel="beta", rmax=rmax,
+        full_az,
+        values if len(results) > 1 else values[0],
+        label=label,
+        band="range",
+        predicted=pred,
+        predicted_azimuth=pred_az,
+        predicted_label=predicted_label,
+        title=title,
+        rlabel="beta",
+        rmax=rmax,
         figsize=figsize,
     )

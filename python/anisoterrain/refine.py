@@ -39,15 +39,15 @@ from .generators.histopolation import CONDITIONS, HALO, apply_axis, block_reduce
 from .models import FBS, Model, model_from_dict
 
 __all__ = [
+    "CONDITIONS",
+    "MAX_SUBGRID_HURST",
+    "PRIOR_ROUGHNESS_RATIO",
+    "SubgridModel",
+    "block_mean",
     "refine",
     "refine_dask",
     "refine_from_attrs",
     "subgrid_model",
-    "SubgridModel",
-    "block_mean",
-    "CONDITIONS",
-    "PRIOR_ROUGHNESS_RATIO",
-    "MAX_SUBGRID_HURST",
 ]
 
 _DTYPES = ("float32", "float64")
@@ -140,7 +140,9 @@ def _axis_increments(heights, pixel_size, multiples):
     return out
 
 
-def subgrid_model(dem, factor, *, subgrid_hurst=None, pixel_size=None, condition="mean", net="triangle") -> SubgridModel:
+def subgrid_model(
+    dem, factor, *, subgrid_hurst=None, pixel_size=None, condition="mean", net="triangle"
+) -> SubgridModel:
     r"""The default model of the detail below the coarse cell, measured on the coarse DEM.
 
     H: the coarse DEM's E|df| along x and y at lags of 1 to 4 coarse pixels gives its small-lag
@@ -256,7 +258,7 @@ def _calibrate_sigma(grid, factor, hurst, coarse_variance, condition, net):
     geometry = resolve_geometry((size, size), reference_length=float(factor), pixel_size=1.0)
     z = generate_array(FBS(hurst, 1.0), geometry, seed=0, net=net, dtype="float64")
     zb = block_reduce(z, condition, factor)
-    detail = z - apply_axis(apply_axis(extend(extend(zb, 1, HALO, HALO), 0, HALO, HALO), 1, w), 0, w)[: size, : size]
+    detail = z - apply_axis(apply_axis(extend(extend(zb, 1, HALO, HALO), 0, HALO, HALO), 1, w), 0, w)[:size, :size]
     inner = detail[HALO * factor : -HALO * factor, HALO * factor : -HALO * factor]
     unit = _lag1_variance(inner)
     wanted = max(target - _lag1_variance(smooth), 0.1 * target)
@@ -419,13 +421,17 @@ def _prepare(dem, factor, *, seed, model, subgrid_hurst, condition, reference_le
             raise ValueError(f"model must be an anisoterrain model (FBS, CFBS, ...), got {type(model).__name__}")
         if subgrid_hurst is not None:
             raise ValueError(f"subgrid_hurst must be None when model is given, got {subgrid_hurst!r}")
-        length = _cell_size(grid) if reference_length is None else check_positive(
-            "reference_length", reference_length, " (meters)"
+        length = (
+            _cell_size(grid)
+            if reference_length is None
+            else check_positive("reference_length", reference_length, " (meters)")
         )
         chosen = SubgridModel(model, length, "model")
     else:
         if reference_length is not None:
-            raise ValueError(f"reference_length must be None without model= (it is the coarse cell), got {reference_length!r}")
+            raise ValueError(
+                f"reference_length must be None without model= (it is the coarse cell), got {reference_length!r}"
+            )
         chosen = _measure(grid, factor, subgrid_hurst, condition, net)
     return grid, _plan(grid, factor, chosen, seed=seed, condition=condition, net=net, dtype=dtype)
 
@@ -515,8 +521,16 @@ def refine(
     True
     """
     grid, plan = _prepare(
-        dem, factor, seed=seed, model=model, subgrid_hurst=subgrid_hurst, condition=condition,
-        reference_length=reference_length, pixel_size=pixel_size, net=net, dtype=dtype,
+        dem,
+        factor,
+        seed=seed,
+        model=model,
+        subgrid_hurst=subgrid_hurst,
+        condition=condition,
+        reference_length=reference_length,
+        pixel_size=pixel_size,
+        net=net,
+        dtype=dtype,
     )
     return _compute(grid, plan, window, threads)
 
@@ -631,7 +645,10 @@ def refine_from_attrs(dem, attrs, **overrides):
             model,
             float(attrs["reference_length_m"]),
             attrs["refine_model_source"],
-            *(None if attrs[k] == "none" else float(attrs[k]) for k in ("coarse_hurst", "large_lag_hurst", "roughness_ratio")),
+            *(
+                None if attrs[k] == "none" else float(attrs[k])
+                for k in ("coarse_hurst", "large_lag_hurst", "roughness_ratio")
+            ),
         )
         factor, condition = int(attrs["refine_factor"]), attrs["refine_condition"]
         kwargs = dict(seed=int(attrs["seed"]), net=attrs["net"], dtype=overrides.get("dtype", attrs["dtype"]))
@@ -683,8 +700,16 @@ def refine_dask(
 
     da = require("dask.array", "chunked refinement")
     grid, plan = _prepare(
-        dem, factor, seed=seed, model=model, subgrid_hurst=subgrid_hurst, condition=condition,
-        reference_length=reference_length, pixel_size=pixel_size, net=net, dtype=dtype,
+        dem,
+        factor,
+        seed=seed,
+        model=model,
+        subgrid_hurst=subgrid_hurst,
+        condition=condition,
+        reference_length=reference_length,
+        pixel_size=pixel_size,
+        net=net,
+        dtype=dtype,
     )
     sizes = _chunk_sizes(chunks, plan.geometry)
     lazy = da.map_blocks(

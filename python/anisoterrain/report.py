@@ -8,8 +8,7 @@ import math
 import re
 from pathlib import Path
 
-
-__all__ = ["write_figures", "write_report", "report_files"]
+__all__ = ["report_files", "write_figures", "write_report"]
 
 #: The figures written per DEM: kind -> file name suffix.
 FIGURES = {"heightmap": "heightmap", "polar_hurst": "polar_H", "polar_C": "polar_C"}
@@ -138,7 +137,7 @@ def _paper_verdict(block, threshold):
 
 
 def _verdict_clause(name, block, threshold) -> str:
-    """"DEM1 is judged isotropic, as the paper judges it" or the disagreement, from the mean V."""
+    """ "DEM1 is judged isotropic, as the paper judges it" or the disagreement, from the mean V."""
     ours = _verdict(block["anisotropic"])
     paper = _paper_verdict(block, threshold)
     if paper is None:
@@ -223,9 +222,7 @@ def _fbs_paragraph(ex, threshold) -> str:
     if with_paper:
         text += (
             " A single-seed V such as the paper's is one draw from a distribution whose 5-95 % range the table "
-            "gives; "
-            + "; ".join(f"{n}'s {b['V_paper']:.3f} lies {_where(b)} that range" for n, b in with_paper)
-            + "."
+            "gives; " + "; ".join(f"{n}'s {b['V_paper']:.3f} lies {_where(b)} that range" for n, b in with_paper) + "."
         )
         if any(_where(b) == "above" for _, b in with_paper):
             text += (
@@ -423,12 +420,21 @@ def write_report(out: Path, results: dict, figures: dict, *, views: dict | None 
         md += [f"### {name}", ""]
         if views and name in views:
             md += [f"[{name} in 3D]({views[name]}) (a self-contained page: open it in a browser)", ""]
-        md += [f"![{name} heightmap]({files['heightmap']})", f"![{name} H(azimuth)]({files['polar_hurst']})",
-               f"![{name} C(azimuth)]({files['polar_C']})", ""]
+        md += [
+            f"![{name} heightmap]({files['heightmap']})",
+            f"![{name} H(azimuth)]({files['polar_hurst']})",
+            f"![{name} C(azimuth)]({files['polar_C']})",
+            "",
+        ]
     text = "\n".join(md) + "\n"
     page = _to_html(text, Path(out))
-    _write_together({Path(out) / "report.md": lambda tmp: tmp.write_text(text),
-                     Path(out) / "report.html": lambda tmp: tmp.write_text(page)}, force)
+    _write_together(
+        {
+            Path(out) / "report.md": lambda tmp: tmp.write_text(text),
+            Path(out) / "report.html": lambda tmp: tmp.write_text(page),
+        },
+        force,
+    )
 
 
 def _to_html(markdown_text: str, folder: Path) -> str:
@@ -445,5 +451,3 @@ def _to_html(markdown_text: str, folder: Path) -> str:
     body = re.sub(r'(<img[^>]*src=)"([^"]+\.png)"', inline, body)
     style = "body{font-family:sans-serif;max-width:70em;margin:auto;padding:1em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.3em .6em}img{max-width:32%}"
     return f"<!doctype html><html><head><meta charset='utf-8'><title>anisoterrain: paper reproduction</title><style>{style}</style></head><body>{body}</body></html>\n"
-
-

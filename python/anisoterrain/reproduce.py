@@ -18,7 +18,7 @@ import numpy as np
 from .generate import generate, uses_net
 from .models import CFBS, FBS, Model
 
-__all__ = ["Experiment", "PAPER_EXPERIMENTS", "comparison_experiments", "measure", "reproduce", "THRESHOLD"]
+__all__ = ["PAPER_EXPERIMENTS", "THRESHOLD", "Experiment", "comparison_experiments", "measure", "reproduce"]
 
 #: The paper's anisotropy threshold T (eq 18).
 THRESHOLD = 0.5
@@ -62,12 +62,16 @@ def comparison_experiments():
     for base in PAPER_EXPERIMENTS[:2]:
         for net in ("quad", "diamond-square"):
             out.append(Experiment(f"{base.name}-{net}", base.model, net=net, note=f"{base.name} with the {net} net"))
-        out.append(Experiment(f"{base.name}-stein", base.model, method="stein", note=f"{base.name} by Stein's exact method"))
+        out.append(
+            Experiment(f"{base.name}-stein", base.model, method="stein", note=f"{base.name} by Stein's exact method")
+        )
     for base in PAPER_EXPERIMENTS[2:]:
         m = base.model
         rho0 = CFBS(m.hx, m.hy, m.sigma_x, m.sigma_y, m.p, 0.0)
         out.append(Experiment(f"{base.name}-rho0", rho0, note=f"{base.name} with rho = 0 (MPD)"))
-        out.append(Experiment(f"{base.name}-exact", rho0, method="exact", note=f"{base.name} with rho = 0 by exact fBm"))
+        out.append(
+            Experiment(f"{base.name}-exact", rho0, method="exact", note=f"{base.name} with rho = 0 by exact fBm")
+        )
     return tuple(out)
 
 
@@ -131,7 +135,9 @@ def measure(experiment, seeds, *, size=1024, pixel_size=2.0, directions=24, on_s
     hurst, cs, vs = [], [], []
     first_dem = first = None
     for seed in seeds:
-        dem = generate(experiment.model, size, seed=seed, method=experiment.method, net=experiment.net, pixel_size=pixel_size)
+        dem = generate(
+            experiment.model, size, seed=seed, method=experiment.method, net=experiment.net, pixel_size=pixel_size
+        )
         result = directional_hurst(dem, directions=directions)
         hurst.append(result.hurst)
         cs.append(result.C)

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["HurstByScale", "ScaleBreak", "hurst_by_scale", "fit_break", "MIN_BREAK_CHANGE", "BREAK_P_VALUE"]
+__all__ = ["BREAK_P_VALUE", "MIN_BREAK_CHANGE", "HurstByScale", "ScaleBreak", "fit_break", "hurst_by_scale"]
 
 #: Smallest |H above - H below| a significant break must have.
 MIN_BREAK_CHANGE = 0.1
@@ -55,7 +55,10 @@ def _decimated(grid, m):
     if m == 1:
         return grid
     return dataclasses.replace(
-        grid, heights=np.ascontiguousarray(grid.heights[::m, ::m]), x=grid.x[::m].copy(), y=grid.y[::m].copy(),
+        grid,
+        heights=np.ascontiguousarray(grid.heights[::m, ::m]),
+        x=grid.x[::m].copy(),
+        y=grid.y[::m].copy(),
         pixel_size=(grid.pixel_size[0] * m, grid.pixel_size[1] * m),
     )
 
@@ -86,13 +89,19 @@ def _curve(grid, directions, lags, detrend, order, threads):
         parts.append((int(m), plans, an._increment_means(g, heights, half, plans, "lattice", order, threads)))
     plans, means = [], []
     for i in range(len(half)):
-        plans.append(Plan(np.concatenate([m * p[i].vectors for m, p, _ in parts]),
-                          np.concatenate([p[i].lengths for _, p, _ in parts]),
-                          np.concatenate([p[i].dropped for _, p, _ in parts])))
+        plans.append(
+            Plan(
+                np.concatenate([m * p[i].vectors for m, p, _ in parts]),
+                np.concatenate([p[i].lengths for _, p, _ in parts]),
+                np.concatenate([p[i].dropped for _, p, _ in parts]),
+            )
+        )
         means.append((np.concatenate([e[i][0] for _, _, e in parts]), np.concatenate([e[i][1] for _, _, e in parts])))
         if len(plans[-1].vectors) < an.MIN_LAGS:
-            raise ValueError(f"dem of shape {grid.shape} is too small for the lags: azimuth {half[i]:g} deg has "
-                             f"{len(plans[-1].vectors)} lag(s), the fit needs at least {an.MIN_LAGS}")
+            raise ValueError(
+                f"dem of shape {grid.shape} is too small for the lags: azimuth {half[i]:g} deg has "
+                f"{len(plans[-1].vectors)} lag(s), the fit needs at least {an.MIN_LAGS}"
+            )
     fits = an._fit_directions(plans, means)
     return an._assemble(grid, azimuth, half, inverse, plans, means, fits, "lattice", order, detrend)
 
@@ -222,7 +231,6 @@ class HurstByScale:
     @property
     def band_V(self):
         """The anisotropy index of each band (NaN where a direction has no H in it)."""
-        from .analysis import anisotropy_index
 
         out = []
         for h in self.band_hurst.T:
@@ -260,8 +268,9 @@ def _band_fits(lengths, means, edges):
     return h, se
 
 
-def hurst_by_scale(dem, *, directions=12, lags=None, band_octaves=1.0, pixel_size=None, detrend="none", order=1,
-                   threads=None):
+def hurst_by_scale(
+    dem, *, directions=12, lags=None, band_octaves=1.0, pixel_size=None, detrend="none", order=1, threads=None
+):
     """H(theta) in octave bands of lag, the log-log curve per direction, and a one-break fit.
 
     Parameters
@@ -305,8 +314,9 @@ def hurst_by_scale(dem, *, directions=12, lags=None, band_octaves=1.0, pixel_siz
     width = check_number("band_octaves", band_octaves, 0.0, lo_open=True)
     grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
     if lags is None:
-        lags = default_lags(grid.shape, grid.pixel_size, fraction=SCALE_MAX_LAG_FRACTION,
-                            per_octave=SCALE_LAGS_PER_OCTAVE, floor=4)
+        lags = default_lags(
+            grid.shape, grid.pixel_size, fraction=SCALE_MAX_LAG_FRACTION, per_octave=SCALE_LAGS_PER_OCTAVE, floor=4
+        )
     curve = _curve(grid, directions, lags, detrend, order, threads)
     shortest, longest = curve.lag_window
     count = max(1, int(math.floor(math.log2(longest / shortest) / width + 1e-6)))

@@ -14,7 +14,7 @@ import numpy as np
 
 from .generate import generate
 
-__all__ = ["tile_windows", "mosaic_shape", "write_tiles", "UNREAL_SIZES"]
+__all__ = ["UNREAL_SIZES", "mosaic_shape", "tile_windows", "write_tiles"]
 
 #: Unreal Engine's recommended landscape sizes (points per side).
 UNREAL_SIZES = (1009, 2017, 4033, 8129)
@@ -46,7 +46,18 @@ def mosaic_shape(tile, grid):
 
 
 def write_tiles(
-    model, out_dir, *, tile, grid, seed, fmt="tif", force=False, progress=False, pixel_size=2.0, write_options=None, **kwargs
+    model,
+    out_dir,
+    *,
+    tile,
+    grid,
+    seed,
+    fmt="tif",
+    force=False,
+    progress=False,
+    pixel_size=2.0,
+    write_options=None,
+    **kwargs,
 ):
     """Write a grid of seamless tiles and ``index.json`` describing their placement.
 

@@ -73,8 +73,11 @@ def format_table(result, threshold, dominant=None, scale=None):
             f"{len(result.lags[k]):4d}"
         )
     lo, hi = result.lag_window
-    extra = "" if result.order == 1 and result.detrend == "none" else (
-        f", detrend {result.detrend}, increments of order {result.order}")
+    extra = (
+        ""
+        if result.order == 1 and result.detrend == "none"
+        else (f", detrend {result.detrend}, increments of order {result.order}")
+    )
     lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is E|df| at a lag of 1 {unit}")
     if dominant is None:
         lines.append(f"V = {result.V:.3f} (threshold {threshold:g}): {verdict(result.V, threshold)}")
@@ -85,15 +88,18 @@ def format_table(result, threshold, dominant=None, scale=None):
             f"(clockwise from north, north-up data); H {dominant.hurst_min:.3f} to {dominant.hurst_max:.3f} over "
             f"{len(dominant.search.azimuth)} azimuths"
         )
-        lines.append(f"V = {dominant.V:.3f} over the fine search (threshold {threshold:g}): "
-                     f"{verdict(dominant.V, threshold)}")
+        lines.append(
+            f"V = {dominant.V:.3f} over the fine search (threshold {threshold:g}): {verdict(dominant.V, threshold)}"
+        )
     if scale is not None:
         lines.append(f"H by octave band of lag ({len(scale.azimuth)} azimuths):")
         lines.append(f"{'band (' + unit + ')':>22} {'mean H':>7} {'min H':>7} {'max H':>7} {'V':>7}")
         for j, v in enumerate(scale.band_V):
             h = scale.band_hurst[:, j]
-            lines.append(f"{scale.band_edges[j]:10.4g} - {scale.band_edges[j + 1]:<9.4g} {np.nanmean(h):7.3f} "
-                         f"{np.nanmin(h):7.3f} {np.nanmax(h):7.3f} {v:7.3f}")
+            lines.append(
+                f"{scale.band_edges[j]:10.4g} - {scale.band_edges[j + 1]:<9.4g} {np.nanmean(h):7.3f} "
+                f"{np.nanmin(h):7.3f} {np.nanmax(h):7.3f} {v:7.3f}"
+            )
         b = scale.scale_break
         if np.isfinite(b.lag):
             lines.append(
@@ -108,36 +114,92 @@ def format_table(result, threshold, dominant=None, scale=None):
 
 @click.command()
 @click.argument("dem", type=click.Path(exists=True, dir_okay=True))
-@click.option("--directions", type=click.IntRange(min=1, max=3600), default=24, show_default=True,
-              help="Number of azimuths k * 360 / N (at most 3600).")
-@click.option("--lags", default=None,
-              help="Lag lengths 'L1,L2,...' or 'MIN:MAX:N' (log-spaced), in meters for a DEM with a pixel size, "
-                   "in pixels otherwise. Default: 1 pixel to 1/16 of the smaller side (at least 32 pixels).")
-@click.option("--mode", type=click.Choice(["lattice", "interpolate", "primitive"]), default="lattice",
-              show_default=True,
-              help="Integer lag vectors near each azimuth over one lag window for all, lags exactly on it by bilinear "
-                   "interpolation, or multiples of one primitive vector per azimuth.")
-@click.option("--detrend", type=click.Choice(["none", "plane", "quadratic"]), default="none", show_default=True,
-              help="Subtract the least-squares plane or quadratic surface first.")
-@click.option("--order", type=click.Choice(["1", "2"]), default="1", show_default=True,
-              help="Increment order: 2 uses f(x+2d) - 2f(x+d) + f(x), blind to planes.")
-@click.option("--search/--no-search", default=True, show_default=True,
-              help="Search the azimuth of the largest H finely (lattice mode) and judge on V over that search.")
-@click.option("--scales/--no-scales", default=True, show_default=True,
-              help="Print H by octave band of lag and the one-break fit.")
-@click.option("--threshold", type=click.FloatRange(min=0), default=0.5, show_default=True,
-              help="Anisotropic when V > THRESHOLD (the paper's T).")
+@click.option(
+    "--directions",
+    type=click.IntRange(min=1, max=3600),
+    default=24,
+    show_default=True,
+    help="Number of azimuths k * 360 / N (at most 3600).",
+)
+@click.option(
+    "--lags",
+    default=None,
+    help="Lag lengths 'L1,L2,...' or 'MIN:MAX:N' (log-spaced), in meters for a DEM with a pixel size, "
+    "in pixels otherwise. Default: 1 pixel to 1/16 of the smaller side (at least 32 pixels).",
+)
+@click.option(
+    "--mode",
+    type=click.Choice(["lattice", "interpolate", "primitive"]),
+    default="lattice",
+    show_default=True,
+    help="Integer lag vectors near each azimuth over one lag window for all, lags exactly on it by bilinear "
+    "interpolation, or multiples of one primitive vector per azimuth.",
+)
+@click.option(
+    "--detrend",
+    type=click.Choice(["none", "plane", "quadratic"]),
+    default="none",
+    show_default=True,
+    help="Subtract the least-squares plane or quadratic surface first.",
+)
+@click.option(
+    "--order",
+    type=click.Choice(["1", "2"]),
+    default="1",
+    show_default=True,
+    help="Increment order: 2 uses f(x+2d) - 2f(x+d) + f(x), blind to planes.",
+)
+@click.option(
+    "--search/--no-search",
+    default=True,
+    show_default=True,
+    help="Search the azimuth of the largest H finely (lattice mode) and judge on V over that search.",
+)
+@click.option(
+    "--scales/--no-scales", default=True, show_default=True, help="Print H by octave band of lag and the one-break fit."
+)
+@click.option(
+    "--threshold",
+    type=click.FloatRange(min=0),
+    default=0.5,
+    show_default=True,
+    help="Anisotropic when V > THRESHOLD (the paper's T).",
+)
 @pixel_size_option(help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
-              help="Write the polar plot of H (PNG, PDF, SVG, ... by extension).")
-@click.option("--scale-plot", "scale_plot_path", type=click.Path(dir_okay=False), default=None,
-              help="Write H against lag for four directions and the polar H per band (by extension).")
-@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None,
-              help="Write the results as JSON.")
+@click.option(
+    "--plot",
+    "plot_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write the polar plot of H (PNG, PDF, SVG, ... by extension).",
+)
+@click.option(
+    "--scale-plot",
+    "scale_plot_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write H against lag for four directions and the polar H per band (by extension).",
+)
+@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the results as JSON.")
 @force_option
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
-def analyze(dem, directions, lags, mode, detrend, order, search, scales, threshold, pixel_size, plot_path,
-            scale_plot_path, json_path, force, threads):
+def analyze(
+    dem,
+    directions,
+    lags,
+    mode,
+    detrend,
+    order,
+    search,
+    scales,
+    threshold,
+    pixel_size,
+    plot_path,
+    scale_plot_path,
+    json_path,
+    force,
+    threads,
+):
     """Measure the fractal exponent H in every direction of DEM (eq 6-9) and its anisotropy
     index V (eq 18) of Xia et al. (2009).
 
@@ -159,8 +221,8 @@ def analyze(dem, directions, lags, mode, detrend, order, search, scales, thresho
 
     from ..analysis import directional_hurst, dominant_direction, verdict
     from ..grid import as_grid
-    from ..scale import hurst_by_scale
     from ..io._atomic import atomic_outputs, check_writable
+    from ..scale import hurst_by_scale
 
     lag_list = parse_lags(lags)
     outputs = {}
@@ -192,8 +254,13 @@ def analyze(dem, directions, lags, mode, detrend, order, search, scales, thresho
     # Render everything first, then commit the outputs together: both land or neither.
     writers = {}
     if "--json" in outputs:
-        record = {"dem": str(dem), **result.to_dict(), "threshold": threshold, "verdict": verdict(judged, threshold),
-                  "anisotropic": verdict(judged, threshold) == "anisotropic"}
+        record = {
+            "dem": str(dem),
+            **result.to_dict(),
+            "threshold": threshold,
+            "verdict": verdict(judged, threshold),
+            "anisotropic": verdict(judged, threshold) == "anisotropic",
+        }
         if dominant is not None:
             record["dominant_direction"] = dominant.to_dict()
         if scale is not None:

@@ -41,21 +41,52 @@ def format_report(result, dem_name=""):
 
 @click.command()
 @click.argument("dem", type=click.Path(exists=True, dir_okay=True))
-@click.option("--model", "model_name", default="cfbs", show_default=True,
-              help="Model to fit: cfbs, fbs, bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), "
-              "or any model that declares how it is fitted.")
-@click.option("--lags", default=None,
-              help="Lag lengths 'L1,L2,...' or 'MIN:MAX:N' (log-spaced), as for analyze. Default: analyze's window.")
-@click.option("--directions", type=click.IntRange(min=3, max=720), default=36, show_default=True,
-              help="Number of azimuths k * 180 / N (theta and theta + 180 share their pairs).")
-@click.option("--blocks", type=click.IntRange(min=0, max=16), default=3, show_default=True,
-              help="Standard errors from the spread of fits over BLOCKS x BLOCKS tiles (0: none).")
-@click.option("--reference-length", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="L at which the sigmas are given, in the DEM's unit. Default: the middle of the lag window.")
-@click.option("--pixel-size", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
-              help="Write the polar plot of measured and fitted H (PNG, PDF, SVG, ... by extension).")
+@click.option(
+    "--model",
+    "model_name",
+    default="cfbs",
+    show_default=True,
+    help="Model to fit: cfbs, fbs, bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), "
+    "or any model that declares how it is fitted.",
+)
+@click.option(
+    "--lags",
+    default=None,
+    help="Lag lengths 'L1,L2,...' or 'MIN:MAX:N' (log-spaced), as for analyze. Default: analyze's window.",
+)
+@click.option(
+    "--directions",
+    type=click.IntRange(min=3, max=720),
+    default=36,
+    show_default=True,
+    help="Number of azimuths k * 180 / N (theta and theta + 180 share their pairs).",
+)
+@click.option(
+    "--blocks",
+    type=click.IntRange(min=0, max=16),
+    default=3,
+    show_default=True,
+    help="Standard errors from the spread of fits over BLOCKS x BLOCKS tiles (0: none).",
+)
+@click.option(
+    "--reference-length",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="L at which the sigmas are given, in the DEM's unit. Default: the middle of the lag window.",
+)
+@click.option(
+    "--pixel-size",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).",
+)
+@click.option(
+    "--plot",
+    "plot_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write the polar plot of measured and fitted H (PNG, PDF, SVG, ... by extension).",
+)
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the fit as JSON.")
 @click.option("--force", is_flag=True, help="Overwrite existing outputs.")
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
@@ -96,8 +127,16 @@ def fit(dem, model_name, lags, directions, blocks, reference_length, pixel_size,
         raise click.BadParameter("--plot and --json name the same file", param_hint="--json")
     plot_format = _plot_format(outputs["--plot"]) if "--plot" in outputs else None
 
-    result = fit_model(dem, model_name, lags=lag_list, directions=directions, blocks=blocks,
-                       reference_length=reference_length, pixel_size=pixel_size, threads=threads)
+    result = fit_model(
+        dem,
+        model_name,
+        lags=lag_list,
+        directions=directions,
+        blocks=blocks,
+        reference_length=reference_length,
+        pixel_size=pixel_size,
+        threads=threads,
+    )
     click.echo(format_report(result, Path(dem).name))
 
     writers = {}

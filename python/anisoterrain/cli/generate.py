@@ -46,22 +46,41 @@ def _origin(ctx, param, value):
 
 #: The options of `generate` alone: the size, a relief and origin for the whole terrain, the output.
 output_options = option_group(
-    click.option("--size", type=SIZE, default="1025", show_default=True,
-                 help="N, ROWSxCOLS or an Unreal name (unreal-2017)."),
+    click.option(
+        "--size", type=SIZE, default="1025", show_default=True, help="N, ROWSxCOLS or an Unreal name (unreal-2017)."
+    ),
     click.option("--relief", type=METERS, default=None, help="Rescale heights to span [0, RELIEF] meters."),
-    click.option("--origin", callback=_origin, default=None, help="X,Y in meters of the first point (the first column and the southernmost row), in every format."),
+    click.option(
+        "--origin",
+        callback=_origin,
+        default=None,
+        help="X,Y in meters of the first point (the first column and the southernmost row), in every format.",
+    ),
     output_option(),
     force_option,
     quiet_option,
-    click.option("--chunk", type=click.IntRange(min=16), default=None,
-                 help="Generate and write in CHUNKxCHUNK blocks (Dask), never holding the terrain in memory."),
-    click.option("--scheduler", type=click.Choice(["threads", "processes", "distributed", "synchronous"]),
-                 default="threads", show_default=True, help="Dask scheduler for --chunk."),
-    click.option("--address", default=None,
-                 help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed)."),
+    click.option(
+        "--chunk",
+        type=click.IntRange(min=16),
+        default=None,
+        help="Generate and write in CHUNKxCHUNK blocks (Dask), never holding the terrain in memory.",
+    ),
+    click.option(
+        "--scheduler",
+        type=click.Choice(["threads", "processes", "distributed", "synchronous"]),
+        default="threads",
+        show_default=True,
+        help="Dask scheduler for --chunk.",
+    ),
+    click.option(
+        "--address",
+        default=None,
+        help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed).",
+    ),
     click.option("--cog", is_flag=True, help="Write a Cloud-Optimized GeoTIFF."),
-    click.option("--decimate", type=click.IntRange(min=1), default=None,
-                 help="Meshes (.obj, .glb): keep every K-th point."),
+    click.option(
+        "--decimate", type=click.IntRange(min=1), default=None, help="Meshes (.obj, .glb): keep every K-th point."
+    ),
 )
 
 
@@ -223,7 +242,8 @@ from .generate_like import like as _like  # noqa: E402
 
 generate.add_command(_like)
 
-from .generate_bands import afbf as _afbf, bands as _bands  # noqa: E402
+from .generate_bands import afbf as _afbf  # noqa: E402
+from .generate_bands import bands as _bands
 
 generate.add_command(_bands)
 generate.add_command(_afbf)

@@ -17,8 +17,13 @@ from ..band_models import MAX_BANDS, MAX_COMPONENT, SHAPES, lattice_azimuth, lat
 from .generate import output_options, run_generation
 from .options import _model, terrain_options
 
-_METHOD = click.option("--method", type=click.Choice(["mpd", "exact"]), default="mpd", show_default=True,
-                       help="mpd: window-addressable 1D MPD per band; exact: Davies-Harte fBm per band.")
+_METHOD = click.option(
+    "--method",
+    type=click.Choice(["mpd", "exact"]),
+    default="mpd",
+    show_default=True,
+    help="mpd: window-addressable 1D MPD per band; exact: Davies-Harte fBm per band.",
+)
 
 
 def _numbers(text, option):
@@ -27,7 +32,9 @@ def _numbers(text, option):
     try:
         values = [float(item) for item in items]
     except ValueError:
-        raise click.BadParameter(f"must be a comma-separated list of numbers, got {text!r}", param_hint=option) from None
+        raise click.BadParameter(
+            f"must be a comma-separated list of numbers, got {text!r}", param_hint=option
+        ) from None
     if not all(math.isfinite(x) for x in values):
         raise click.BadParameter(f"must be finite numbers, got {text!r}", param_hint=option)
     return values
@@ -41,19 +48,22 @@ def _azimuths(text):
             try:
                 p, q = (int(s) for s in item.split(":"))
             except ValueError:
-                raise click.BadParameter(f"a direction must be degrees or P:Q integers, got {item!r}",
-                                         param_hint="--azimuth") from None
+                raise click.BadParameter(
+                    f"a direction must be degrees or P:Q integers, got {item!r}", param_hint="--azimuth"
+                ) from None
             if (p, q) == (0, 0) or max(abs(p), abs(q)) > MAX_COMPONENT or math.gcd(p, q) != 1:
                 raise click.BadParameter(
                     f"P:Q must be coprime integers with |P|, |Q| <= {MAX_COMPONENT}, got {item!r}",
-                    param_hint="--azimuth")
+                    param_hint="--azimuth",
+                )
             out.append(lattice_azimuth(p, q))
             continue
         try:
             angle = float(item)
         except ValueError:
-            raise click.BadParameter(f"a direction must be degrees or P:Q integers, got {item!r}",
-                                     param_hint="--azimuth") from None
+            raise click.BadParameter(
+                f"a direction must be degrees or P:Q integers, got {item!r}", param_hint="--azimuth"
+            ) from None
         try:
             lattice_direction(angle)
         except ValueError as err:
@@ -81,7 +91,8 @@ def _shape(text, option):
     if name not in SHAPES or not rest:
         raise click.BadParameter(
             f"must be a number or NAME:KEY=VALUE,... with NAME one of {', '.join(SHAPES)}, got {text!r}",
-            param_hint=option)
+            param_hint=option,
+        )
     spec = {"shape": name}
     for item in rest.split(","):
         key, eq, value = (s.strip() for s in item.partition("="))
@@ -93,8 +104,9 @@ def _shape(text, option):
         try:
             spec[key] = [float(x) for x in value.split("/")] if name == "table" else float(value)
         except ValueError:
-            raise click.BadParameter(f"{key} must be a number{' list (a/b/c)' if name == 'table' else ''}, "
-                                     f"got {value!r}", param_hint=option) from None
+            raise click.BadParameter(
+                f"{key} must be a number{' list (a/b/c)' if name == 'table' else ''}, got {value!r}", param_hint=option
+            ) from None
     return spec
 
 
@@ -113,9 +125,12 @@ def _as_click_error(build, option_of):
 @click.command()
 @click.option("--hurst", required=True, help="Hurst exponent of each band, in (0, 1): H1,H2,...")
 @click.option("--sigma", default=None, help="Increment deviation of each band at lag L, meters (all 1 by default).")
-@click.option("--azimuth", default=None,
-              help="Direction of each band: degrees CCW from +x, or P:Q (by default K equally spaced, lattice "
-                   "directions for K = 1, 2, 4 only).")
+@click.option(
+    "--azimuth",
+    default=None,
+    help="Direction of each band: degrees CCW from +x, or P:Q (by default K equally spaced, lattice "
+    "directions for K = 1, 2, 4 only).",
+)
 @_METHOD
 @terrain_options
 @output_options
@@ -135,12 +150,14 @@ def bands(**opts):
     sigma_text, azimuth_text = opts.pop("sigma"), opts.pop("azimuth")
     sigma = None if sigma_text is None else _numbers(sigma_text, "--sigma")
     if sigma is not None and len(sigma) != len(hurst):
-        raise click.BadParameter(f"must list one value per band ({len(hurst)}, as --hurst), got {len(sigma)}",
-                                 param_hint="--sigma")
+        raise click.BadParameter(
+            f"must list one value per band ({len(hurst)}, as --hurst), got {len(sigma)}", param_hint="--sigma"
+        )
     azimuth = None if azimuth_text is None else _azimuths(azimuth_text)
     if azimuth is not None and len(azimuth) != len(hurst):
-        raise click.BadParameter(f"must list one direction per band ({len(hurst)}, as --hurst), got {len(azimuth)}",
-                                 param_hint="--azimuth")
+        raise click.BadParameter(
+            f"must list one direction per band ({len(hurst)}, as --hurst), got {len(azimuth)}", param_hint="--azimuth"
+        )
     model = _model(Bands, hurst=("--hurst", hurst), sigma=("--sigma", sigma), azimuth=("--azimuth", azimuth))
     try:
         model.directions()
@@ -150,12 +167,22 @@ def bands(**opts):
 
 
 @click.command()
-@click.option("--hurst", default="0.5", show_default=True,
-              help="Hurst function beta(theta) in (0, 1): a number, step:inside=,outside=,center=,width=, "
-                   "cosine:mean=,amplitude=,center=, table:azimuth=a/b/..,value=x/y/..,kind=constant|linear, or JSON.")
+@click.option(
+    "--hurst",
+    default="0.5",
+    show_default=True,
+    help="Hurst function beta(theta) in (0, 1): a number, step:inside=,outside=,center=,width=, "
+    "cosine:mean=,amplitude=,center=, table:azimuth=a/b/..,value=x/y/..,kind=constant|linear, or JSON.",
+)
 @click.option("--topothesy", default="1", show_default=True, help="Topothesy tau(theta) >= 0, same forms as --hurst.")
-@click.option("--bands", "band_count", type=click.IntRange(1, MAX_BANDS), default=64, show_default=True,
-              help=f"K, the bands of the approximation (1 to {MAX_BANDS}).")
+@click.option(
+    "--bands",
+    "band_count",
+    type=click.IntRange(1, MAX_BANDS),
+    default=64,
+    show_default=True,
+    help=f"K, the bands of the approximation (1 to {MAX_BANDS}).",
+)
 @_METHOD
 @terrain_options
 @output_options
@@ -172,9 +199,11 @@ def afbf(**opts):
     hurst = _shape(opts.pop("hurst"), "--hurst")
     topothesy = _shape(opts.pop("topothesy"), "--topothesy")
     count = opts.pop("band_count")
-    model = _as_click_error(lambda: AFBF(hurst=hurst, topothesy=topothesy, bands=count),
-                            {"hurst": "--hurst", "topothesy": "--topothesy", "bands": "--bands"})
+    model = _as_click_error(
+        lambda: AFBF(hurst=hurst, topothesy=topothesy, bands=count),
+        {"hurst": "--hurst", "topothesy": "--topothesy", "bands": "--bands"},
+    )
     run_generation(model, method=opts.pop("method"), net="triangle", opts=opts)
 
 
-__all__ = ["bands", "afbf"]
+__all__ = ["afbf", "bands"]

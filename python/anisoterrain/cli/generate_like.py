@@ -12,11 +12,18 @@ from .options import force_option, output_option, quiet_option, seed_option
 @output_option()
 @seed_option
 @click.option("--model", "model_name", default="cfbs", show_default=True, help="Model to fit: cfbs, fbs, ...")
-@click.option("--method", type=click.Choice(["mpd", "exact", "stein", "spectral"]), default="mpd", show_default=True,
-              help="Generation method (exact: CFBS only; stein, spectral: FBS only).")
+@click.option(
+    "--method",
+    type=click.Choice(["mpd", "exact", "stein", "spectral"]),
+    default="mpd",
+    show_default=True,
+    help="Generation method (exact: CFBS only; stein, spectral: FBS only).",
+)
 @click.option("--lags", default=None, help="Lag lengths of the fit, 'L1,L2,...' or 'MIN:MAX:N' (as for fit).")
 @click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True)
-@click.option("--fill-nodata", is_flag=True, help="Give the DEM's nodata points heights too (default: keep them nodata).")
+@click.option(
+    "--fill-nodata", is_flag=True, help="Give the DEM's nodata points heights too (default: keep them nodata)."
+)
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
 @force_option
 @quiet_option
@@ -29,23 +36,33 @@ def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, thread
       anisoterrain generate like dem.tif -o new.tif --seed 7
       anisoterrain generate like dem.tif --model fbs -o new.png
     """
-    from ..io import format_for, write_dem
+    from pathlib import Path
+
+    from ..io import check_writable, format_for, write_dem
     from ..like import generate_like
     from .analyze import parse_lags
     from .fit import _model_names
-    from pathlib import Path
-
-    from ..io import check_writable
 
     format_for(output)  # an unknown extension fails before any work
     check_writable([Path(output)], force)
     names = _model_names()
     if model_name.lower() not in names:
         raise click.BadParameter(f"must be one of {', '.join(names)}, got {model_name!r}", param_hint="--model")
-    terrain = generate_like(dem, model_name, seed=seed, method=method, dtype=dtype, keep_nodata=not fill_nodata,
-                            threads=threads, lags=parse_lags(lags))
+    terrain = generate_like(
+        dem,
+        model_name,
+        seed=seed,
+        method=method,
+        dtype=dtype,
+        keep_nodata=not fill_nodata,
+        threads=threads,
+        lags=parse_lags(lags),
+    )
     write_dem(output, terrain, force=force)
     if not quiet:
         params = ", ".join(f"{k}={v:.4g}" for k, v in terrain.attrs.items() if k in ("fit_rms",))
-        click.echo(f"wrote {output} ({terrain.shape[0]} x {terrain.shape[1]}), {terrain.attrs['model_params']} "
-                   f"at L = {terrain.attrs['reference_length']:.4g} {terrain.attrs['units']}, {params}", err=True)
+        click.echo(
+            f"wrote {output} ({terrain.shape[0]} x {terrain.shape[1]}), {terrain.attrs['model_params']} "
+            f"at L = {terrain.attrs['reference_length']:.4g} {terrain.attrs['units']}, {params}",
+            err=True,
+        )

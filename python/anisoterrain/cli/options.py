@@ -95,24 +95,38 @@ def output_option(required=True):
 
 force_option = click.option("--force", is_flag=True, help="Overwrite an existing output.")
 quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
-seed_option = click.option("--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True,
-                           help="Random seed.")
-threads_option = click.option("--threads", type=click.IntRange(min=1), default=None,
-                              help="Worker threads (all cores by default).")
+seed_option = click.option(
+    "--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True, help="Random seed."
+)
+threads_option = click.option(
+    "--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default)."
+)
 
 #: Options every terrain command shares (generate fbs/cfbs, tiles fbs/cfbs).
 terrain_options = option_group(
     seed_option,
     pixel_size_option(2.0),
     click.option("--reference-length", type=METERS, default=None, help="Models' reference length L in meters."),
-    click.option("--world-scale", type=int, default=None,
-                 help="Coarsest MPD spacing in pixels (a power of two): one unbounded world per seed."),
-    click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True,
-                 help="Sample type of the heights, kept by .tif, .hdr/.dat, .npy, .nc, .zarr and .obj; "
-                      ".png, .r16 (16-bit counts) and .glb (float32) refuse float64."),
-    click.option("--crs", default=None,
-                 help="Coordinate reference system of the output, e.g. EPSG:32633: kept by .tif, .hdr/.dat, .nc, "
-                      ".zarr and the sidecars of .npy, .png and .r16 (meshes store none)."),
+    click.option(
+        "--world-scale",
+        type=int,
+        default=None,
+        help="Coarsest MPD spacing in pixels (a power of two): one unbounded world per seed.",
+    ),
+    click.option(
+        "--dtype",
+        type=click.Choice(["float32", "float64"]),
+        default="float32",
+        show_default=True,
+        help="Sample type of the heights, kept by .tif, .hdr/.dat, .npy, .nc, .zarr and .obj; "
+        ".png, .r16 (16-bit counts) and .glb (float32) refuse float64.",
+    ),
+    click.option(
+        "--crs",
+        default=None,
+        help="Coordinate reference system of the output, e.g. EPSG:32633: kept by .tif, .hdr/.dat, .nc, "
+        ".zarr and the sidecars of .npy, .png and .r16 (meshes store none).",
+    ),
     threads_option,
 )
 
@@ -120,10 +134,20 @@ terrain_options = option_group(
 fbs_options = option_group(
     click.option("--hurst", type=float, required=True, help="Hurst exponent H in (0, 1); D = 3 - H."),
     click.option("--sigma", type=float, default=1.0, show_default=True, help="Increment deviation at lag L, meters."),
-    click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle",
-                 show_default=True, help="Net of the midpoint displacement (--method mpd only)."),
-    click.option("--method", type=click.Choice(["mpd", "stein", "spectral"]), default="mpd", show_default=True,
-                 help="mpd: random midpoint displacement; stein: exact fBm (Stein 2002); spectral: FFT synthesis."),
+    click.option(
+        "--net",
+        type=click.Choice(["triangle", "quad", "diamond-square"]),
+        default="triangle",
+        show_default=True,
+        help="Net of the midpoint displacement (--method mpd only).",
+    ),
+    click.option(
+        "--method",
+        type=click.Choice(["mpd", "stein", "spectral"]),
+        default="mpd",
+        show_default=True,
+        help="mpd: random midpoint displacement; stein: exact fBm (Stein 2002); spectral: FFT synthesis.",
+    ),
 )
 
 #: CFBS model options (shared by `generate cfbs` and `tiles cfbs`).
@@ -133,12 +157,23 @@ cfbs_options = option_group(
     click.option("--sigma-x", type=float, default=1.0, show_default=True),
     click.option("--sigma-y", type=float, default=1.0, show_default=True),
     click.option("--p", "p", type=float, default=0.5, show_default=True, help="Weight of the x process, [0, 1]."),
-    click.option("--rho", type=float, default=0.0, show_default=True,
-                 help="Correlation of the processes' draws, [-1, 1]."),
-    click.option("--azimuth", type=float, default=0.0, show_default=True,
-                 help="Direction of the model's x axis, degrees CCW from the grid's x."),
-    click.option("--method", type=click.Choice(["mpd", "exact"]), default="mpd", show_default=True,
-                 help="mpd: 1D midpoint displacement; exact: Davies-Harte, rho = 0 only."),
+    click.option(
+        "--rho", type=float, default=0.0, show_default=True, help="Correlation of the processes' draws, [-1, 1]."
+    ),
+    click.option(
+        "--azimuth",
+        type=float,
+        default=0.0,
+        show_default=True,
+        help="Direction of the model's x axis, degrees CCW from the grid's x.",
+    ),
+    click.option(
+        "--method",
+        type=click.Choice(["mpd", "exact"]),
+        default="mpd",
+        show_default=True,
+        help="mpd: 1D midpoint displacement; exact: Davies-Harte, rho = 0 only.",
+    ),
 )
 
 
@@ -198,8 +233,9 @@ def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size", needs_sp
         raise IsADirectoryError(f"the DEM {path} is a folder, not a file")
     sidecar_less = path.suffix.lower() == ".npy" and not Path(f"{path}.json").exists()
     if sidecar_less and pixel_size is None and needs_spacing:
-        raise click.BadParameter(f"{path.name} has no sidecar {path.name}.json with its spacing: give --pixel-size",
-                                 param_hint=param_hint)
+        raise click.BadParameter(
+            f"{path.name} has no sidecar {path.name}.json with its spacing: give --pixel-size", param_hint=param_hint
+        )
     try:
         dem = read_dem(path)
     except (OSError, RuntimeError) as err:  # rasterio and NumPy errors on unreadable files

@@ -35,7 +35,7 @@ def _model(value):
         params = json.loads(text)
     except json.JSONDecodeError:
         raise click.BadParameter(
-            f"expected JSON such as '{{\"model\": \"FBS\", \"hurst\": 0.8, \"sigma\": 2.0}}' or a .json file, got {value!r}",
+            f'expected JSON such as \'{{"model": "FBS", "hurst": 0.8, "sigma": 2.0}}\' or a .json file, got {value!r}',
             param_hint="--model",
         ) from None
     if not isinstance(params, dict):
@@ -58,7 +58,8 @@ def _check_north_up(path):
         raise click.BadParameter(f"{path} has a rotated or sheared transform {tuple(t)[:6]}", param_hint="COARSE")
     if t.a <= 0 or t.e >= 0:
         raise click.BadParameter(
-            f"{path} is not north-up (transform a = {t.a:g}, e = {t.e:g}; a > 0 and e < 0 expected)", param_hint="COARSE"
+            f"{path} is not north-up (transform a = {t.a:g}, e = {t.e:g}; a > 0 and e < 0 expected)",
+            param_hint="COARSE",
         )
 
 
@@ -67,7 +68,11 @@ def _check_pixel_size(path, pixel_size):
     their readers would otherwise assume one meter."""
     from ..io._sidecar import sidecar_path
 
-    if pixel_size is None and Path(path).suffix.lower() in (".npy", ".png", ".r16") and not Path(sidecar_path(path)).exists():
+    if (
+        pixel_size is None
+        and Path(path).suffix.lower() in (".npy", ".png", ".r16")
+        and not Path(sidecar_path(path)).exists()
+    ):
         raise click.BadParameter(
             f"{path} has no pixel size (no sidecar {Path(sidecar_path(path)).name}); give --pixel-size D or DX,DY in meters",
             param_hint="COARSE",
@@ -89,22 +94,78 @@ def _file_digest(path):
 @click.argument("coarse", type=click.Path(exists=True, dir_okay=True))
 @click.option("--factor", type=int, required=True, help="Refinement factor F, an integer >= 2.")
 @output_option()
-@click.option("--model", "model_json", default=None, help="Model of the detail as JSON ('{\"model\": \"CFBS\", \"hx\": 0.4, ...}') or a .json file.")
-@click.option("--reference-length", type=float, default=None, help="With --model: its reference length L in meters (default: the coarse cell).")
-@click.option("--subgrid-hurst", type=float, default=None, help="H of the detail (sigma from the coarse DEM); default: from the coarse DEM's H by scale.")
-@click.option("--condition", type=click.Choice(["mean", "point"]), default="mean", show_default=True, help="Coarse cells are F x F block means, or samples at the nodes.")
+@click.option(
+    "--model",
+    "model_json",
+    default=None,
+    help='Model of the detail as JSON (\'{"model": "CFBS", "hx": 0.4, ...}\') or a .json file.',
+)
+@click.option(
+    "--reference-length",
+    type=float,
+    default=None,
+    help="With --model: its reference length L in meters (default: the coarse cell).",
+)
+@click.option(
+    "--subgrid-hurst",
+    type=float,
+    default=None,
+    help="H of the detail (sigma from the coarse DEM); default: from the coarse DEM's H by scale.",
+)
+@click.option(
+    "--condition",
+    type=click.Choice(["mean", "point"]),
+    default="mean",
+    show_default=True,
+    help="Coarse cells are F x F block means, or samples at the nodes.",
+)
 @seed_option
-@click.option("--pixel-size", callback=_pixel_size, default=None, help="D or DX,DY in meters, for inputs without one (.npy without sidecar).")
+@click.option(
+    "--pixel-size",
+    callback=_pixel_size,
+    default=None,
+    help="D or DX,DY in meters, for inputs without one (.npy without sidecar).",
+)
 @click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle", show_default=True)
 @click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True)
-@click.option("--chunk", type=click.IntRange(min=16), default=None, help="Refine and write in CHUNKxCHUNK blocks (Dask): .tif (BigTIFF) or .zarr output.")
-@click.option("--scheduler", type=click.Choice(["threads", "processes", "distributed", "synchronous"]), default="threads", show_default=True, help="Dask scheduler for --chunk.")
-@click.option("--address", default=None, help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed).")
+@click.option(
+    "--chunk",
+    type=click.IntRange(min=16),
+    default=None,
+    help="Refine and write in CHUNKxCHUNK blocks (Dask): .tif (BigTIFF) or .zarr output.",
+)
+@click.option(
+    "--scheduler",
+    type=click.Choice(["threads", "processes", "distributed", "synchronous"]),
+    default="threads",
+    show_default=True,
+    help="Dask scheduler for --chunk.",
+)
+@click.option(
+    "--address", default=None, help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed)."
+)
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
 @force_option
 @quiet_option
-def refine(coarse, factor, output, model_json, reference_length, subgrid_hurst, condition, seed, pixel_size, net, dtype,
-           chunk, scheduler, address, threads, force, quiet):
+def refine(
+    coarse,
+    factor,
+    output,
+    model_json,
+    reference_length,
+    subgrid_hurst,
+    condition,
+    seed,
+    pixel_size,
+    net,
+    dtype,
+    chunk,
+    scheduler,
+    address,
+    threads,
+    force,
+    quiet,
+):
     """Refine a coarse DEM by FACTOR: fractal detail whose F x F block means are the coarse cells.
 
     \b
@@ -136,8 +197,14 @@ def refine(coarse, factor, output, model_json, reference_length, subgrid_hurst, 
     _check_pixel_size(coarse, pixel_size)
     model = _model(model_json)
     kwargs = dict(
-        seed=seed, model=model, subgrid_hurst=subgrid_hurst, condition=condition, reference_length=reference_length,
-        pixel_size=pixel_size, net=net, dtype=dtype,
+        seed=seed,
+        model=model,
+        subgrid_hurst=subgrid_hurst,
+        condition=condition,
+        reference_length=reference_length,
+        pixel_size=pixel_size,
+        net=net,
+        dtype=dtype,
     )
     if chunk:
         fine = refine_dask(coarse, factor, chunks=chunk, **kwargs)
@@ -146,15 +213,24 @@ def refine(coarse, factor, output, model_json, reference_length, subgrid_hurst, 
     fine.attrs["coarse_file"] = Path(coarse).name
     fine.attrs["coarse_file_sha256"] = _file_digest(coarse)
     if chunk:
-        _write_chunked(fine, output, force=force, scheduler="distributed" if address else scheduler, address=address,
-                       threads=threads, quiet=quiet)
+        _write_chunked(
+            fine,
+            output,
+            force=force,
+            scheduler="distributed" if address else scheduler,
+            address=address,
+            threads=threads,
+            quiet=quiet,
+        )
     else:
         from ..io import write_dem
 
         write_dem(output, fine, force=force)
     if not quiet:
         params = json.loads(fine.attrs["model_params"])
-        described = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in params.items() if k != "model")
+        described = ", ".join(
+            f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in params.items() if k != "model"
+        )
         click.echo(
             f"wrote {output} ({fine.shape[0]} x {fine.shape[1]}); detail {params['model']}({described}) "
             f"from {fine.attrs['refine_model_source']}",
@@ -170,9 +246,14 @@ def _write_chunked(fine, output, *, force, scheduler, address, threads, quiet):
 
     raster = raster_from_input(fine)
     fmt = format_for(output)
-    options = {"chunks": tuple(int(c[0]) for c in raster.heights.chunks)} if fmt.streaming.__name__ == "ZarrWriter" else {}
+    options = (
+        {"chunks": tuple(int(c[0]) for c in raster.heights.chunks)} if fmt.streaming.__name__ == "ZarrWriter" else {}
+    )
     with _dask_client(scheduler, address) as client:
         target = client if client is not None else scheduler
         workers = _worker_count(client, threads)
-        with fmt.streaming(output, raster.template(), force=force, **options) as writer, _progress(fine, not quiet) as bar:
+        with (
+            fmt.streaming(output, raster.template(), force=force, **options) as writer,
+            _progress(fine, not quiet) as bar,
+        ):
             _stream_blocks(raster.heights, writer, target, workers, bar)

@@ -8,12 +8,23 @@ from .options import force_option, pixel_size_option, quiet_option
 
 
 @click.command()
-@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
-              help="Output folder (its parent must exist); every output lands together, or none.")
-@click.option("--seeds", type=click.IntRange(1, 10_000), default=20, show_default=True,
-              help="Seeds per DEM (0 .. SEEDS-1).")
-@click.option("--size", type=click.IntRange(65, 16385), default=1024, show_default=True,
-              help="Points per side (the paper's 1024).")
+@click.option(
+    "--out",
+    "out_dir",
+    required=True,
+    type=click.Path(file_okay=False),
+    help="Output folder (its parent must exist); every output lands together, or none.",
+)
+@click.option(
+    "--seeds", type=click.IntRange(1, 10_000), default=20, show_default=True, help="Seeds per DEM (0 .. SEEDS-1)."
+)
+@click.option(
+    "--size",
+    type=click.IntRange(65, 16385),
+    default=1024,
+    show_default=True,
+    help="Points per side (the paper's 1024).",
+)
 @pixel_size_option(2.0)
 @click.option("--no-compare", is_flag=True, help="Only DEM1-DEM4, not the other nets, exact generators and rho = 0.")
 @force_option

@@ -37,8 +37,9 @@ def _strength(path, shape):
         return None
     values = read_dem_argument(path, param_hint="--strength", needs_spacing=False).values
     if values.shape != tuple(shape):
-        raise click.BadParameter(f"{Path(path).name} has shape {values.shape}, the DEM {tuple(shape)}",
-                                 param_hint="--strength")
+        raise click.BadParameter(
+            f"{Path(path).name} has shape {values.shape}, the DEM {tuple(shape)}", param_hint="--strength"
+        )
     return values
 
 
@@ -84,39 +85,107 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None):
 @click.argument("dem", type=click.Path(dir_okay=True))
 @output_option()
 @click.option("--altitude", type=float, default=700e3, show_default=True, help="Sensor height above z = 0, meters.")
-@click.option("--incidence", type=float, default=35.0, show_default=True,
-              help="Look angle at the scene centre, degrees in (0, 90).")
-@click.option("--look-azimuth", type=float, default=90.0, show_default=True,
-              help="Look direction, degrees CCW from +x (90: toward +y).")
+@click.option(
+    "--incidence",
+    type=float,
+    default=35.0,
+    show_default=True,
+    help="Look angle at the scene centre, degrees in (0, 90).",
+)
+@click.option(
+    "--look-azimuth",
+    type=float,
+    default=90.0,
+    show_default=True,
+    help="Look direction, degrees CCW from +x (90: toward +y).",
+)
 @click.option("--radiometry", type=click.Choice(["sigma0", "beta0", "gamma0"]), default="sigma0", show_default=True)
 @click.option("--backscatter", type=click.Choice(["muhleman", "cosine"]), default="muhleman", show_default=True)
 @click.option("--cosine-k", type=float, default=None, help="k of the cosine law k cos^n (1).")
 @click.option("--cosine-n", type=float, default=None, help="n of the cosine law k cos^n (2).")
-@click.option("--strength", type=click.Path(), default=None,
-              help="Raster of linear sigma0 multipliers on the DEM's grid (land cover).")
+@click.option(
+    "--strength",
+    type=click.Path(),
+    default=None,
+    help="Raster of linear sigma0 multipliers on the DEM's grid (land cover).",
+)
 @click.option("--looks", type=int, default=None, help="Speckle with L looks (none by default).")
 @seed_option
-@click.option("--geometry", type=click.Choice(["ground", "slant"]), default="ground", show_default=True,
-              help="On the DEM's grid, or in (azimuth, slant range) cells.")
-@click.option("--range-spacing", type=float, default=None,
-              help="Slant-range cell size, meters (default: the node spacing along the look times sin(incidence)).")
-@click.option("--azimuth-spacing", type=float, default=None,
-              help="Azimuth cell size, meters (default: the node spacing along the flight).")
-@pixel_size_option(help="DEM spacing in meters, for a DEM without georeferencing (a .npy without sidecar); "
-                        "refused for a DEM with a CRS.")
+@click.option(
+    "--geometry",
+    type=click.Choice(["ground", "slant"]),
+    default="ground",
+    show_default=True,
+    help="On the DEM's grid, or in (azimuth, slant range) cells.",
+)
+@click.option(
+    "--range-spacing",
+    type=float,
+    default=None,
+    help="Slant-range cell size, meters (default: the node spacing along the look times sin(incidence)).",
+)
+@click.option(
+    "--azimuth-spacing",
+    type=float,
+    default=None,
+    help="Azimuth cell size, meters (default: the node spacing along the flight).",
+)
+@pixel_size_option(
+    help="DEM spacing in meters, for a DEM without georeferencing (a .npy without sidecar); "
+    "refused for a DEM with a CRS."
+)
 @click.option("--png", "png", type=click.Path(), default=None, help="Also write a PNG of the dB-scaled amplitude.")
-@click.option("--figure", type=click.Path(), default=None,
-              help="Also write a figure: the DEM's heightmap | the SAR image (.png, .pdf, .svg).")
-@click.option("--overlay", is_flag=True,
-              help="Blend the mask into the PNG and figure (red layover, blue shadow, magenta both).")
-@click.option("--db-range", type=float, nargs=2, default=None, callback=_db_range,
-              help="LOW HIGH: dB limits of the grey scale (2nd-98th percentile).")
-@click.option("--view", "view", type=click.Path(), default=None,
-              help="Also write the 3D view of the DEM draped with the image (.html; ground geometry).")
+@click.option(
+    "--figure",
+    type=click.Path(),
+    default=None,
+    help="Also write a figure: the DEM's heightmap | the SAR image (.png, .pdf, .svg).",
+)
+@click.option(
+    "--overlay", is_flag=True, help="Blend the mask into the PNG and figure (red layover, blue shadow, magenta both)."
+)
+@click.option(
+    "--db-range",
+    type=float,
+    nargs=2,
+    default=None,
+    callback=_db_range,
+    help="LOW HIGH: dB limits of the grey scale (2nd-98th percentile).",
+)
+@click.option(
+    "--view",
+    "view",
+    type=click.Path(),
+    default=None,
+    help="Also write the 3D view of the DEM draped with the image (.html; ground geometry).",
+)
 @force_option
 @quiet_option
-def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter, cosine_k, cosine_n, strength, looks,
-        seed, geometry, range_spacing, azimuth_spacing, pixel_size, png, figure, overlay, db_range, view, force, quiet):
+def sar(
+    dem,
+    output,
+    altitude,
+    incidence,
+    look_azimuth,
+    radiometry,
+    backscatter,
+    cosine_k,
+    cosine_n,
+    strength,
+    looks,
+    seed,
+    geometry,
+    range_spacing,
+    azimuth_spacing,
+    pixel_size,
+    png,
+    figure,
+    overlay,
+    db_range,
+    view,
+    force,
+    quiet,
+):
     """Simulate the SAR image of DEM and write it to OUT (.tif, .png or .nc).
 
     The sensor flies along x (the DEM's columns) and looks toward +y from the side of the
@@ -146,8 +215,9 @@ def sar(dem, output, altitude, incidence, look_azimuth, radiometry, backscatter,
     if params and backscatter != "cosine":
         raise click.BadParameter("--cosine-k and --cosine-n need --backscatter cosine", param_hint="--cosine-k")
     if view is not None and geometry != "ground":
-        raise click.BadParameter("the 3D view drapes an image on the DEM's grid: use it with --geometry ground",
-                                 param_hint="--view")
+        raise click.BadParameter(
+            "the 3D view drapes an image on the DEM's grid: use it with --geometry ground", param_hint="--view"
+        )
     targets = [Path(output)] + [Path(p) for p in (png, figure, view) if p is not None]
     if len({t.resolve() for t in targets}) != len(targets):
         raise click.BadParameter("the outputs must be different files", param_hint="--output")

@@ -27,13 +27,29 @@ def _grid(ctx, param, value):
 
 
 tile_options = option_group(
-    click.option("--tile", type=TILE_SIDE, default="1025", show_default=True,
-                 help="Points per tile side (Unity: 2^n+1; Unreal: 1009, 2017, 4033, 8129 or unreal-2017)."),
+    click.option(
+        "--tile",
+        type=TILE_SIDE,
+        default="1025",
+        show_default=True,
+        help="Points per tile side (Unity: 2^n+1; Unreal: 1009, 2017, 4033, 8129 or unreal-2017).",
+    ),
     click.option("--grid", callback=_grid, default="2x2", show_default=True, help="ROWSxCOLS tiles."),
-    click.option("--format", "fmt", default="tif", show_default=True,
-                 help="Tile file extension: tif, png, r16, npy, hdr, obj, glb, nc, zarr."),
-    click.option("-o", "--output", "output", required=True, type=click.Path(file_okay=False),
-                 help="Output folder (its parent must exist); the tiles and index.json land together."),
+    click.option(
+        "--format",
+        "fmt",
+        default="tif",
+        show_default=True,
+        help="Tile file extension: tif, png, r16, npy, hdr, obj, glb, nc, zarr.",
+    ),
+    click.option(
+        "-o",
+        "--output",
+        "output",
+        required=True,
+        type=click.Path(file_okay=False),
+        help="Output folder (its parent must exist); the tiles and index.json land together.",
+    ),
     force_option,
     quiet_option,
 )

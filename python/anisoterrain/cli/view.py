@@ -7,20 +7,37 @@ import click
 
 @click.command()
 @click.argument("dem", type=click.Path(exists=True, dir_okay=True))
-@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False),
-              help="The HTML page to write.")
-@click.option("--exaggeration", type=click.FloatRange(0, 100, min_open=True), default=1.0, show_default=True,
-              help="Initial vertical exaggeration (the page has a slider).")
+@click.option(
+    "-o", "--output", "output", required=True, type=click.Path(dir_okay=False), help="The HTML page to write."
+)
+@click.option(
+    "--exaggeration",
+    type=click.FloatRange(0, 100, min_open=True),
+    default=1.0,
+    show_default=True,
+    help="Initial vertical exaggeration (the page has a slider).",
+)
 @click.option("--colormap", default="terrain", show_default=True, help="Matplotlib colormap of the heights.")
-@click.option("--drape", default=None,
-              help="Image over the surface: 'mask' (radar layover/shadow), 'hillshade', or a raster file on the "
-                   "DEM's grid (e.g. the GeoTIFF of 'anisoterrain sar', shown in dB).")
+@click.option(
+    "--drape",
+    default=None,
+    help="Image over the surface: 'mask' (radar layover/shadow), 'hillshade', or a raster file on the "
+    "DEM's grid (e.g. the GeoTIFF of 'anisoterrain sar', shown in dB).",
+)
 @click.option("--analysis", is_flag=True, help="Measure H in 24 directions and draw its polar plot beside the view.")
 @click.option("--title", default=None, help="Page title (default: the model and parameters from the DEM's tags).")
-@click.option("--max-vertices", type=click.IntRange(min=4), default=None,
-              help="Vertex budget; a larger DEM is shown decimated. Default: 2,100,000 (1449 x 1449 fits).")
-@click.option("--pixel-size", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
+@click.option(
+    "--max-vertices",
+    type=click.IntRange(min=4),
+    default=None,
+    help="Vertex budget; a larger DEM is shown decimated. Default: 2,100,000 (1449 x 1449 fits).",
+)
+@click.option(
+    "--pixel-size",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).",
+)
 @click.option("--force", is_flag=True, help="Overwrite an existing output.")
 def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, pixel_size, force):
     """Write a 3D view of DEM as one HTML page that works offline (no network request).
@@ -56,8 +73,16 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
         rows, cols = heights.shape
         heights = heights.assign_coords(y=np.arange(rows) * pixel_size, x=np.arange(cols) * pixel_size)
         heights.attrs["pixel_size"] = pixel_size
-    write_view(heights, out, force=force, drape=drape, analysis=True if analysis else None,
-               exaggeration=exaggeration, colormap=colormap, title=title,
-               max_vertices=max_vertices if max_vertices is not None else DEFAULT_MAX_VERTICES,
-               source=Path(dem).name)
+    write_view(
+        heights,
+        out,
+        force=force,
+        drape=drape,
+        analysis=True if analysis else None,
+        exaggeration=exaggeration,
+        colormap=colormap,
+        title=title,
+        max_vertices=max_vertices if max_vertices is not None else DEFAULT_MAX_VERTICES,
+        source=Path(dem).name,
+    )
     click.echo(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")

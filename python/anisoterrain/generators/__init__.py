@@ -4,15 +4,17 @@ Each entry is ``fn(model, geometry, *, seed, net, dtype, threads) -> ndarray (ro
 for the window of ``geometry``; :func:`anisoterrain.generate` dispatches here.
 """
 
+from .bands import with_bands
 from .exact import exact_cfbs_heights, spectral_heights, stein_heights
 from .mpd import mpd_heights
-from .bands import with_bands
 
-METHODS = with_bands({
-    "mpd": mpd_heights,
-    "exact": exact_cfbs_heights,
-    "stein": stein_heights,
-    "spectral": spectral_heights,
-})
+METHODS = with_bands(
+    {
+        "mpd": mpd_heights,
+        "exact": exact_cfbs_heights,
+        "stein": stein_heights,
+        "spectral": spectral_heights,
+    }
+)
 
 __all__ = ["METHODS"]

@@ -42,12 +42,12 @@ from .exact import _require_bounded, _sqrt_eigenvalues, fgn_autocovariance
 from .geometry import Geometry
 
 __all__ = [
-    "PROCESS_BANDS_MPD",
     "PROCESS_BANDS_EXACT",
-    "band_layout",
+    "PROCESS_BANDS_MPD",
     "band_fgn",
-    "bands_mpd_heights",
+    "band_layout",
     "bands_exact_heights",
+    "bands_mpd_heights",
     "with_bands",
 ]
 
@@ -121,7 +121,9 @@ def bands_mpd_heights(model, geometry: Geometry, *, seed: int, net: str, dtype: 
     def values_of(k):
         delta = layout[k][2]
         start, count = spans[k]
-        coarse, table = _mpd_table(bands.hurst[k], bands.sigma[k], geometry.world_scale, geometry.reference_length / delta)
+        coarse, table = _mpd_table(
+            bands.hurst[k], bands.sigma[k], geometry.world_scale, geometry.reference_length / delta
+        )
         return _core.band_mpd1d(seed, k, geometry.world_scale, coarse, table, start, count, threads)
 
     return _sum_in_groups(layout, spans, geometry, dtype, threads, values_of)

@@ -14,7 +14,7 @@ from .. import _core
 from ..models import CFBS
 from .geometry import Geometry
 
-__all__ = ["lattice_spacing", "cfbs_axes", "compose_cfbs"]
+__all__ = ["cfbs_axes", "compose_cfbs", "lattice_spacing"]
 
 
 def lattice_spacing(model: CFBS) -> float:

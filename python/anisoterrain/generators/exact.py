@@ -47,28 +47,28 @@ import scipy.fft as sfft
 from .. import _core
 from .._validate import check_int, check_memory, cpu_count
 from ..models import CFBS, FBS, Model
-from .geometry import Geometry
 from .cfbs_lattice import cfbs_axes, compose_cfbs
+from .geometry import Geometry
 
 __all__ = [
     "PROCESS_EXACT_X",
     "PROCESS_EXACT_Y",
-    "PROCESS_STEIN",
     "PROCESS_SPECTRAL",
-    "fgn_autocovariance",
+    "PROCESS_STEIN",
     "davies_harte_fgn",
-    "fbm_davies_harte",
     "exact_cfbs_heights",
+    "fbm_davies_harte",
+    "fgn_autocovariance",
+    "hermitian_noise",
+    "spectral_heights",
+    "spectral_norm_lags",
+    "spectral_power",
+    "spectral_variogram",
     "stein_constants",
     "stein_covariance",
     "stein_grid",
     "stein_heights",
-    "hermitian_noise",
     "synthesize",
-    "spectral_power",
-    "spectral_variogram",
-    "spectral_norm_lags",
-    "spectral_heights",
 ]
 
 # Process numbers of the counter-based generator (PROCESS_* in crates/anisoterrain-core/src/rng.rs).

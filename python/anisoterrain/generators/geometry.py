@@ -6,7 +6,7 @@ from dataclasses import dataclass, replace
 
 from .._validate import check_int, check_positive
 
-__all__ = ["Geometry", "resolve_geometry", "default_world_scale"]
+__all__ = ["Geometry", "default_world_scale", "resolve_geometry"]
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ class Geometry:
     explicit_world: bool
     reference_length: float
 
-    def part(self, row_offset, col_offset, rows, cols) -> "Geometry":
+    def part(self, row_offset, col_offset, rows, cols) -> Geometry:
         """The sub-window at these offsets from this window, as a geometry of the same world.
 
         Chunks, bands and probes are windows of one world: the flag only lifts the check that

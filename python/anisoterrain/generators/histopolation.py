@@ -49,7 +49,7 @@ import functools
 import numpy as np
 from numpy.polynomial import polynomial as poly
 
-__all__ = ["CONDITIONS", "HALO", "weights", "extend", "apply_axis", "block_reduce"]
+__all__ = ["CONDITIONS", "HALO", "apply_axis", "block_reduce", "extend", "weights"]
 
 CONDITIONS = ("mean", "point")
 
@@ -138,12 +138,12 @@ def apply_axis(values, axis, w):
     units = values.shape[axis] - 2 * HALO
     if axis == 0:
         out = np.zeros((units, factor, values.shape[1]))
-        pick = lambda k: values[k : k + units, None, :]  # noqa: E731
-        put = lambda j: out[:, j, :]  # noqa: E731
+        pick = lambda k: values[k : k + units, None, :]
+        put = lambda j: out[:, j, :]
     else:
         out = np.zeros((values.shape[0], units, factor))
-        pick = lambda k: values[:, k : k + units, None]  # noqa: E731
-        put = lambda j: out[:, :, j]  # noqa: E731
+        pick = lambda k: values[:, k : k + units, None]
+        put = lambda j: out[:, :, j]
     for k in range(2 * HALO + 1):
         column = w[:, k]
         if not np.any(column):

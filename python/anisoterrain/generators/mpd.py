@@ -21,7 +21,7 @@ from ..models import CFBS, FBM1D, Model
 from .cfbs_lattice import cfbs_axes, compose_cfbs
 from .geometry import Geometry
 
-__all__ = ["NETS", "stencil_variance", "displacement_table", "mpd_heights", "cfbs_axes", "compose_cfbs"]
+__all__ = ["NETS", "cfbs_axes", "compose_cfbs", "displacement_table", "mpd_heights", "stencil_variance"]
 
 _HALF = 0.5
 _EDGE_X = [(-_HALF, 0.0), (_HALF, 0.0)]
@@ -90,7 +90,9 @@ def _table_1d(process: FBM1D, world_scale: int, reference_length: float):
     table = np.empty(levels)
     for k in range(levels):
         spacing = (world_scale >> k) / reference_length
-        var = stencil_variance(lambda dx, dy: process.increment_variance(np.hypot(dx, dy)), [(-spacing / 2, 0), (spacing / 2, 0)])
+        var = stencil_variance(
+            lambda dx, dy: process.increment_variance(np.hypot(dx, dy)), [(-spacing / 2, 0), (spacing / 2, 0)]
+        )
         table[k] = _sd(var, f"level {k + 1} of a 1D process")
     coarse = _sd(0.5 * float(process.increment_variance(world_scale / reference_length)), "the coarsest 1D lattice")
     return coarse, table

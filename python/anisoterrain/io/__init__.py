@@ -51,8 +51,19 @@ from pathlib import Path
 import numpy as np
 
 from ._atomic import atomic_folder, atomic_outputs, check_writable
-from ._raster import Raster, check_origin, check_pixel_size, check_shape, raster_from_input, to_dataarray
-from ._raster import COORDINATE_RTOL, attrs_pixel_size, coordinate_step, crs_is_geographic, pixel_size_pair
+from ._raster import (
+    COORDINATE_RTOL,
+    Raster,
+    attrs_pixel_size,
+    check_origin,
+    check_pixel_size,
+    check_shape,
+    coordinate_step,
+    crs_is_geographic,
+    pixel_size_pair,
+    raster_from_input,
+    to_dataarray,
+)
 from .envi import read_envi, write_envi
 from .geotiff import GeoTiffWriter, read_geotiff, read_geotiff_bands, write_geotiff, write_geotiff_bands
 from .image import read_dataset, write_dataset, write_rgb_png
@@ -65,18 +76,18 @@ __all__ = [
     "FORMATS",
     "Format",
     "Raster",
-    "format_for",
-    "read_dem",
-    "write_dem",
-    "open_raster_writer",
-    "write_dataset",
-    "read_dataset",
-    "write_geotiff_bands",
-    "read_geotiff_bands",
-    "write_rgb_png",
-    "atomic_outputs",
     "atomic_folder",
+    "atomic_outputs",
     "check_writable",
+    "format_for",
+    "open_raster_writer",
+    "read_dataset",
+    "read_dem",
+    "read_geotiff_bands",
+    "write_dataset",
+    "write_dem",
+    "write_geotiff_bands",
+    "write_rgb_png",
 ]
 
 

@@ -36,7 +36,7 @@ import secrets
 import shutil
 from pathlib import Path
 
-__all__ = ["atomic_outputs", "atomic_folder", "check_writable", "temporary_name"]
+__all__ = ["atomic_folder", "atomic_outputs", "check_writable", "temporary_name"]
 
 
 def check_writable(targets, force):

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from ._raster import plain_attrs
 
-__all__ = ["sidecar_path", "write_sidecar", "read_sidecar", "geometry_from_sidecar"]
+__all__ = ["geometry_from_sidecar", "read_sidecar", "sidecar_path", "write_sidecar"]
 
 SIDECAR_VERSION = 1
 

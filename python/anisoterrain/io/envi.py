@@ -32,7 +32,7 @@ import numpy as np
 from ._atomic import atomic_outputs
 from ._raster import attrs_to_json
 
-__all__ = ["envi_paths", "write_envi", "read_envi", "envi_header"]
+__all__ = ["envi_header", "envi_paths", "read_envi", "write_envi"]
 
 _DATA_EXTENSIONS = (".dat", ".img", ".bin", ".raw", "")
 
@@ -82,7 +82,7 @@ DATA_TYPES = {"float32": 4, "float64": 5}
 
 
 def _sample_type(dtype):
-    """"float32" or "float64" for ``dtype``; a ValueError otherwise."""
+    """ "float32" or "float64" for ``dtype``; a ValueError otherwise."""
     from .._validate import check_choice
 
     try:

@@ -32,12 +32,12 @@ from ._stream import WindowWriter, store_into
 
 __all__ = [
     "GeoTiffWriter",
-    "write_geotiff",
-    "read_geotiff",
-    "write_geotiff_bands",
-    "read_geotiff_bands",
-    "raster_from_dataset",
     "overview_factors",
+    "raster_from_dataset",
+    "read_geotiff",
+    "read_geotiff_bands",
+    "write_geotiff",
+    "write_geotiff_bands",
 ]
 
 #: The tag that holds every attribute as JSON.
@@ -360,8 +360,18 @@ def write_geotiff_bands(path, ds, *, variables=None, crs=None, force=False, comp
     crs = (crs if crs is not None else attrs.pop("crs", None)) if mapped else None
     attrs.pop("crs", None)
     rows, cols = bands[0].shape
-    profile = dict(driver="GTiff", height=rows, width=cols, count=len(bands), dtype="float32", transform=transform,
-                   nodata=np.nan, compress=compress, tiled=rows >= 256 and cols >= 256, crs=crs or None)
+    profile = dict(
+        driver="GTiff",
+        height=rows,
+        width=cols,
+        count=len(bands),
+        dtype="float32",
+        transform=transform,
+        nodata=np.nan,
+        compress=compress,
+        tiled=rows >= 256 and cols >= 256,
+        crs=crs or None,
+    )
     tags = dict(_tags(attrs), bands=",".join(names))
     if not mapped:
         tags[DIMS_TAG] = ",".join(dims)

@@ -22,7 +22,7 @@ from ._atomic import atomic_outputs
 from ._raster import attrs_to_json
 from .geotiff import ATTRS_TAG, read_geotiff_bands, write_geotiff_bands
 
-__all__ = ["DATASET_FORMATS", "write_dataset", "read_dataset", "write_rgb_png"]
+__all__ = ["DATASET_FORMATS", "read_dataset", "write_dataset", "write_rgb_png"]
 
 #: Extensions :func:`write_dataset` and :func:`read_dataset` take, and their format.
 DATASET_FORMATS = {".tif": "GeoTIFF", ".tiff": "GeoTIFF", ".nc": "NetCDF-4"}

@@ -29,7 +29,7 @@ from .._validate import check_int
 from ._atomic import atomic_outputs
 from ._raster import attrs_to_json, plain_attrs
 
-__all__ = ["decimated_indices", "grid_mesh", "write_obj", "write_glb"]
+__all__ = ["decimated_indices", "grid_mesh", "write_glb", "write_obj"]
 
 
 def decimated_indices(n, k):

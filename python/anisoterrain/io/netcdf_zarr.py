@@ -47,7 +47,7 @@ from ._atomic import atomic_outputs
 from ._raster import plain_attrs, raster_from_input, to_dataarray
 from ._stream import WindowWriter, store_into
 
-__all__ = ["write_netcdf", "read_netcdf", "ZarrWriter", "write_zarr", "read_zarr"]
+__all__ = ["ZarrWriter", "read_netcdf", "read_zarr", "write_netcdf", "write_zarr"]
 
 
 def _require(module):
@@ -252,7 +252,10 @@ class ZarrWriter(WindowWriter):
             grid.shape, np.nan if self.dtype.kind == "f" else 0, dtype=self.dtype, chunks=self.chunks
         )
         template = dataclasses.replace(grid, heights=lazy)
-        encoding = {grid.name: {"chunks": self.chunks, "compressors": _fast_compressors(self._format)}, **_COORD_ENCODING}
+        encoding = {
+            grid.name: {"chunks": self.chunks, "compressors": _fast_compressors(self._format)},
+            **_COORD_ENCODING,
+        }
         if self.dtype.kind == "f":
             encoding[grid.name]["_FillValue"] = np.nan
         _dataset(template).to_zarr(
@@ -288,9 +291,9 @@ def write_zarr(path, raster, *, force=False, chunks=None, zarr_format=2):
 
 def read_zarr(path):
     """Open a Zarr store lazily into a :class:`Raster` whose heights are a Dask array."""
-    import xarray as xr
-
     from pathlib import Path
+
+    import xarray as xr
 
     _require("zarr")
     # Format 2 as written here has consolidated metadata (.zmetadata); format 3 is read without it.

@@ -16,7 +16,7 @@ from ._atomic import atomic_outputs
 from ._raster import Raster
 from ._sidecar import geometry_from_sidecar, read_sidecar, sidecar_path, write_sidecar
 
-__all__ = ["write_npy", "read_npy"]
+__all__ = ["read_npy", "write_npy"]
 
 
 def write_npy(path, raster, *, force=False, sidecar=True):

@@ -34,7 +34,7 @@ from ._atomic import atomic_outputs
 from ._raster import Raster
 from ._sidecar import geometry_from_sidecar, read_sidecar, sidecar_path, write_sidecar
 
-__all__ = ["quantize16", "dequantize16", "write_png16", "read_png16", "write_r16", "read_r16"]
+__all__ = ["dequantize16", "quantize16", "read_png16", "read_r16", "write_png16", "write_r16"]
 
 _MAX = 65535
 

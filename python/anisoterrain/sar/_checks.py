@@ -8,7 +8,7 @@ import numpy as np
 from .._validate import check_int, check_number, check_positive
 from ..grid import as_grid
 
-__all__ = ["finite", "positive", "in_open_interval", "positive_int", "dem_array"]
+__all__ = ["dem_array", "finite", "in_open_interval", "positive", "positive_int"]
 
 
 def finite(name, value, unit=""):
@@ -51,9 +51,13 @@ def dem_array(dem, pixel_size=None):
     """
     grid = as_grid(dem, pixel_size=pixel_size)
     if grid.units != "m":
-        raise ValueError("pixel_size is required: the DEM has no spacing in its coordinates or attrs (meters per pixel, or (dx, dy))")
+        raise ValueError(
+            "pixel_size is required: the DEM has no spacing in its coordinates or attrs (meters per pixel, or (dx, dy))"
+        )
     if grid.geographic:
-        raise ValueError("dem must have coordinates in meters, got a geographic DEM (degrees); reproject it to a projected CRS")
+        raise ValueError(
+            "dem must have coordinates in meters, got a geographic DEM (degrees); reproject it to a projected CRS"
+        )
     if min(grid.shape) < 2:
         raise ValueError(f"dem must be a 2-D array of at least 2 x 2 heights, got shape {grid.shape}")
     grid = grid.y_increasing()

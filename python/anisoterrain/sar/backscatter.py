@@ -17,7 +17,7 @@ import numpy as np
 
 from .._validate import check_number, check_positive
 
-__all__ = ["muhleman", "cosine_law", "MODELS", "resolve_model"]
+__all__ = ["MODELS", "cosine_law", "muhleman", "resolve_model"]
 
 
 def _facing(theta, law):

@@ -51,7 +51,16 @@ import numpy as np
 from .._validate import check_array, check_int, check_number, check_positive, check_seed
 from ._checks import dem_array
 
-__all__ = ["SPEED_OF_LIGHT", "PROCESS_SCATTERER_PHASE", "Radar", "point_echo", "scene_echo", "chirp", "kaiser_sinc", "fractional_delay_table"]
+__all__ = [
+    "PROCESS_SCATTERER_PHASE",
+    "SPEED_OF_LIGHT",
+    "Radar",
+    "chirp",
+    "fractional_delay_table",
+    "kaiser_sinc",
+    "point_echo",
+    "scene_echo",
+]
 
 #: Speed of light in vacuum, m/s.
 SPEED_OF_LIGHT = 299_792_458.0
@@ -121,11 +130,15 @@ class Radar:
         if self.beam not in _BEAMS:
             raise ValueError(f"beam must be one of {list(_BEAMS)}, got {self.beam!r}")
         if not self.sampling_rate > self.bandwidth:
-            raise ValueError(f"sampling_rate must exceed the bandwidth ({self.bandwidth:g} Hz), got {self.sampling_rate:g}")
+            raise ValueError(
+                f"sampling_rate must exceed the bandwidth ({self.bandwidth:g} Hz), got {self.sampling_rate:g}"
+            )
         if self.bandwidth >= self.carrier:
             raise ValueError(f"bandwidth must be below the carrier ({self.carrier:g} Hz), got {self.bandwidth:g}")
         if self.antenna_length <= self.wavelength:
-            raise ValueError(f"antenna_length must exceed the wavelength ({self.wavelength:g} m), got {self.antenna_length:g}")
+            raise ValueError(
+                f"antenna_length must exceed the wavelength ({self.wavelength:g} m), got {self.antenna_length:g}"
+            )
         if not self.prf > self.doppler_bandwidth:
             raise ValueError(
                 f"prf must exceed the Doppler bandwidth 0.886 * 2 v / L_a = {self.doppler_bandwidth:.1f} Hz, got {self.prf:g}"
@@ -170,7 +183,9 @@ class Radar:
 
     def half_aperture(self, slant_range):
         """Half the along-track distance over which a target at ``slant_range`` is in the beam, m."""
-        half_angle = self.beamwidth / 2 if self.beam == "rect" else math.asin(min(1.0, self.wavelength / self.antenna_length))
+        half_angle = (
+            self.beamwidth / 2 if self.beam == "rect" else math.asin(min(1.0, self.wavelength / self.antenna_length))
+        )
         return np.asarray(slant_range, dtype=np.float64) * math.tan(half_angle)
 
     def gain(self, sin_psi):
@@ -364,7 +379,9 @@ def point_echo(targets, radar=None, *, amplitudes=None, pulses=None, start_time=
         raise ValueError(f"method must be 'auto', 'direct' or 'sinc', got {method!r}")
     eta, tau0, n_range = _echo_grid(radar, x_k, range_k, pulses, start_time)
     if eta.size * n_range > 1 << 26:
-        raise ValueError(f"the echo would have {eta.size} x {n_range} samples; simulate fewer pulses or a smaller scene")
+        raise ValueError(
+            f"the echo would have {eta.size} x {n_range} samples; simulate fewer pulses or a smaller scene"
+        )
     if method == "direct":
         data = np.zeros((eta.size, n_range), dtype=np.complex128)
         _direct(data, radar, eta, tau0, x_k, range_k, amplitude)
@@ -437,7 +454,9 @@ def scene_echo(
         from .image import check_strength
 
         sigma0 = sigma0 * check_strength(strength, heights.shape)
-    g = normals(check_seed(seed), PROCESS_SCATTERER_PHASE, (origin[0], origin[1], heights.shape[0], heights.shape[1]), 2)
+    g = normals(
+        check_seed(seed), PROCESS_SCATTERER_PHASE, (origin[0], origin[1], heights.shape[0], heights.shape[1]), 2
+    )
     phase = np.arctan2(g[..., 1], g[..., 0])
     amplitude = np.sqrt(np.where(lit, sigma0 * geo.area, 0.0)) * np.exp(1j * phase)
     use = lit & (np.abs(amplitude) > 0)

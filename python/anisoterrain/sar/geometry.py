@@ -53,7 +53,16 @@ import numpy as np
 from .._validate import check_number, check_positive
 from ._checks import dem_array
 
-__all__ = ["LAYOVER", "SHADOW", "MASK_CODES", "Sensor", "NodeGeometry", "node_geometry", "radar_masks", "radar_geometry"]
+__all__ = [
+    "LAYOVER",
+    "MASK_CODES",
+    "SHADOW",
+    "NodeGeometry",
+    "Sensor",
+    "node_geometry",
+    "radar_geometry",
+    "radar_masks",
+]
 
 #: Mask bit of a node in layover.
 LAYOVER = 1
@@ -89,7 +98,9 @@ class Sensor:
         object.__setattr__(self, "altitude", check_positive("altitude", self.altitude, " (meters)"))
         incidence = check_number("incidence", self.incidence, 0, 90, lo_open=True, hi_open=True, unit=" degrees")
         object.__setattr__(self, "incidence", incidence)
-        object.__setattr__(self, "look_azimuth", check_number("look_azimuth", self.look_azimuth, unit=" (degrees)") % 360.0)
+        object.__setattr__(
+            self, "look_azimuth", check_number("look_azimuth", self.look_azimuth, unit=" (degrees)") % 360.0
+        )
 
     @property
     def look(self):
@@ -163,7 +174,9 @@ def horizontal_coordinates(shape, dy, dx, sensor, *, centre, nadir_distance, off
     return np.broadcast_to(azimuth, shape).copy(), np.broadcast_to(ground, shape).copy()
 
 
-def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 0), centre=None, line_spacing=None, masks=True):
+def node_geometry(
+    heights, dy, dx, sensor, *, reference_height=None, offset=(0, 0), centre=None, line_spacing=None, masks=True
+):
     """Radar geometry of every node of ``heights`` (see the module docstring for the formulas).
 
     Parameters
@@ -204,8 +217,15 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
 
     heights = np.ascontiguousarray(heights, dtype=np.float64)
     azimuth, ground, slant, look_angle, cos_local, local, foreshortening, norm, projected, valid = sar_node_geometry(
-        heights, float(dy), float(dx), (float(offset[0]), float(offset[1])), sensor.altitude, sensor.look, sensor.flight,
-        (float(centre[0]), float(centre[1])), nadir
+        heights,
+        float(dy),
+        float(dx),
+        (float(offset[0]), float(offset[1])),
+        sensor.altitude,
+        sensor.look,
+        sensor.flight,
+        (float(centre[0]), float(centre[1])),
+        nadir,
     )
     if ground.min() <= 0:
         raise ValueError(
@@ -214,7 +234,17 @@ def node_geometry(heights, dy, dx, sensor, *, reference_height=None, offset=(0, 
         )
     if masks:
         tan_phi = ground / (sensor.altitude - heights)  # monotonic in the look angle, as the scan needs
-        mask = radar_masks(azimuth, ground, tan_phi, slant, sensor, valid=valid, heights=heights, spacing=(dy, dx), line_spacing=line_spacing)
+        mask = radar_masks(
+            azimuth,
+            ground,
+            tan_phi,
+            slant,
+            sensor,
+            valid=valid,
+            heights=heights,
+            spacing=(dy, dx),
+            line_spacing=line_spacing,
+        )
     else:
         mask = np.zeros(heights.shape, dtype=np.uint8)
     return NodeGeometry(
@@ -242,7 +272,9 @@ def _line_scans(look, slant, reverse=False):
     """
     from anisoterrain._core import sar_column_masks
 
-    return sar_column_masks(np.ascontiguousarray(look, dtype=np.float64), np.ascontiguousarray(slant, dtype=np.float64), reverse)
+    return sar_column_masks(
+        np.ascontiguousarray(look, dtype=np.float64), np.ascontiguousarray(slant, dtype=np.float64), reverse
+    )
 
 
 def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=None, spacing=None, line_spacing=None):
@@ -287,13 +319,20 @@ def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacin
     """
     dy, dx = spacing
     step_g = _lattice_spacing(sensor.look, dy, dx) / _OBLIQUE_OVERSAMPLING
-    step_s = (line_spacing if line_spacing is not None else _lattice_spacing(sensor.flight, dy, dx)) / _OBLIQUE_OVERSAMPLING
+    step_s = (
+        line_spacing if line_spacing is not None else _lattice_spacing(sensor.flight, dy, dx)
+    ) / _OBLIQUE_OVERSAMPLING
     use = valid if valid is not None else np.isfinite(heights)
     s0, g0 = float(azimuth[use].min()) - step_s, float(ground[use].min()) - step_g
     n_s = int(math.ceil((float(azimuth[use].max()) + step_s - s0) / step_s)) + 1
     n_g = int(math.ceil((float(ground[use].max()) + step_g - g0) / step_g)) + 1
     # the grid's (azimuth, ground range) is affine in (col, row): invert it for the samples
-    forward = np.array([[azimuth[0, 1] - azimuth[0, 0], azimuth[1, 0] - azimuth[0, 0]], [ground[0, 1] - ground[0, 0], ground[1, 0] - ground[0, 0]]])
+    forward = np.array(
+        [
+            [azimuth[0, 1] - azimuth[0, 0], azimuth[1, 0] - azimuth[0, 0]],
+            [ground[0, 1] - ground[0, 0], ground[1, 0] - ground[0, 0]],
+        ]
+    )
     inverse = np.linalg.inv(forward)
     source = np.ascontiguousarray(np.where(use, heights, np.nan), dtype=np.float64)
     from anisoterrain._core import sar_oblique_masks
@@ -349,7 +388,11 @@ def radar_geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look
             "look_angle": (dims, np.degrees(geo.look_angle), {"units": "degrees"}),
             "local_incidence": (dims, np.degrees(geo.local_incidence), {"units": "degrees"}),
             "foreshortening": (dims, geo.foreshortening, {"units": "1"}),
-            "mask": (dims, geo.mask, {"flag_values": [0, 1, 2, 3], "flag_meanings": "none layover shadow layover_and_shadow"}),
+            "mask": (
+                dims,
+                geo.mask,
+                {"flag_values": [0, 1, 2, 3], "flag_meanings": "none layover shadow layover_and_shadow"},
+            ),
         },
         coords=coords,
         attrs=_sensor_attrs(sensor, geo),

@@ -44,10 +44,19 @@ import numpy as np
 from .._validate import check_array, check_choice, check_int, check_positive, check_seed
 from ._checks import dem_array
 from .backscatter import resolve_model
-from .geometry import LAYOVER, SHADOW, Sensor, _lattice_spacing, _sensor_attrs, horizontal_coordinates, node_geometry, radar_masks
+from .geometry import (
+    LAYOVER,
+    SHADOW,
+    Sensor,
+    _lattice_spacing,
+    _sensor_attrs,
+    horizontal_coordinates,
+    node_geometry,
+    radar_masks,
+)
 from .speckle import apply_speckle
 
-__all__ = ["RADIOMETRY", "GEOMETRIES", "SlantImage", "slant_image", "simulate", "to_db"]
+__all__ = ["GEOMETRIES", "RADIOMETRY", "SlantImage", "simulate", "slant_image", "to_db"]
 
 #: The radiometric normalizations.
 RADIOMETRY = ("beta0", "sigma0", "gamma0")
@@ -161,8 +170,12 @@ def border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_
     for axis in (0, 1):
         for edge in (slice(0, 2), slice(-2, None)):
             part = heights[edge, :] if axis == 0 else heights[:, edge]
-            offset = (0, 0) if edge.start == 0 else ((heights.shape[0] - 2, 0) if axis == 0 else (0, heights.shape[1] - 2))
-            az, ground = horizontal_coordinates(part.shape, dy, dx, sensor, centre=centre, nadir_distance=nadir, offset=offset)
+            offset = (
+                (0, 0) if edge.start == 0 else ((heights.shape[0] - 2, 0) if axis == 0 else (0, heights.shape[1] - 2))
+            )
+            az, ground = horizontal_coordinates(
+                part.shape, dy, dx, sensor, centre=centre, nadir_distance=nadir, offset=offset
+            )
             slant = np.hypot(ground, depth - part)
             for values, spacing in ((slant, range_spacing), (az, azimuth_spacing)):
                 step = np.abs(np.diff(values, axis=axis))
@@ -219,7 +232,14 @@ def slant_image(
     pad = border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_spacing)
     padded = np.pad(heights, pad + 1, mode="reflect", reflect_type="odd")
     geo = node_geometry(
-        padded, dy, dx, sensor, offset=(-pad - 1, -pad - 1), masks=False, reference_height=reference_height, centre=centre
+        padded,
+        dy,
+        dx,
+        sensor,
+        offset=(-pad - 1, -pad - 1),
+        masks=False,
+        reference_height=reference_height,
+        centre=centre,
     )
     facets, own = _facets_and_nodes(geo, heights, dy, dx, sensor, pad)
     corners = _corner_coordinates(padded, dy, dx, sensor, centre, geo.nadir_distance, pad)
@@ -284,7 +304,13 @@ def _corner_coordinates(padded, dy, dx, sensor, centre, nadir_distance, pad):
     of the facets, their heights the mean of the four nodes around them."""
     corner_heights = 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
     corner_az, corner_ground = horizontal_coordinates(
-        corner_heights.shape, dy, dx, sensor, centre=centre, nadir_distance=nadir_distance, offset=(-pad - 0.5, -pad - 0.5)
+        corner_heights.shape,
+        dy,
+        dx,
+        sensor,
+        centre=centre,
+        nadir_distance=nadir_distance,
+        offset=(-pad - 0.5, -pad - 0.5),
     )
     return corner_az, np.hypot(corner_ground, sensor.altitude - corner_heights)
 
@@ -382,7 +408,9 @@ class _CellSampler:
     def __call__(self, cells):
         from anisoterrain._core import sar_sample_cells
 
-        return sar_sample_cells(self.azimuth, self.slant, self.valid, self.grid, np.ascontiguousarray(cells, dtype=np.float64))
+        return sar_sample_cells(
+            self.azimuth, self.slant, self.valid, self.grid, np.ascontiguousarray(cells, dtype=np.float64)
+        )
 
 
 def simulate(
@@ -480,7 +508,13 @@ def simulate(
     )
     cells = image.radiometry(radiometry)
     attrs = _image_attrs(
-        image, radiometry=radiometry, backscatter=backscatter, looks=looks, seed=seed, geometry=geometry, spacing=(dx, dy)
+        image,
+        radiometry=radiometry,
+        backscatter=backscatter,
+        looks=looks,
+        seed=seed,
+        geometry=geometry,
+        spacing=(dx, dy),
     )
     if geometry == "slant":
         dims, layers, coords = _slant_layers(image, cells, looks, seed)
@@ -524,7 +558,11 @@ def _slant_layers(image, cells, looks, seed):
         "illuminated_area": image.illuminated_area(),
     }
     coords = {
-        "azimuth": ("azimuth", image.azimuths, {"units": "m", "long_name": "along-track position from the scene centre"}),
+        "azimuth": (
+            "azimuth",
+            image.azimuths,
+            {"units": "m", "long_name": "along-track position from the scene centre"},
+        ),
         "range": ("range", image.slant_ranges, {"units": "m", "long_name": "slant range"}),
         "ground_range": (
             "range",

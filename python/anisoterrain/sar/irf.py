@@ -100,7 +100,12 @@ def analyze_cut(intensity, spacing):
         raise ValueError("the cut holds no sidelobe: widen the window")
     pslr = 10 * np.log10(side.max() / top)
     islr = 10 * np.log10(side.sum() / main.sum())
-    return Cut(resolution=float(width * spacing), pslr=float(pslr), islr=float(islr), mainlobe=(int(left - peak), int(right - peak)))
+    return Cut(
+        resolution=float(width * spacing),
+        pslr=float(pslr),
+        islr=float(islr),
+        mainlobe=(int(left - peak), int(right - peak)),
+    )
 
 
 def _upsample(patch, factor):

@@ -25,11 +25,10 @@ import numpy as np
 
 from .._validate import check_int, check_seed
 
-__all__ = ["PROCESS_SPECKLE", "speckle_factors", "apply_speckle"]
+__all__ = ["PROCESS_SPECKLE", "apply_speckle", "speckle_factors"]
 
 #: The generator's process number for speckle (crates/anisoterrain-core/src/rng.rs).
 PROCESS_SPECKLE = 7
-
 
 
 def speckle_factors(shape, looks, seed, origin=(0, 0)):

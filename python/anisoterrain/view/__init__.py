@@ -47,9 +47,25 @@ MASK_CLASSES = (
 )
 #: Attributes shown under their own headings, not among the "other tags".
 _KNOWN_ATTRS = {
-    "model", "model_params", "seed", "method", "net", "shape", "window", "world_scale", "explicit_world",
-    "reference_length_m", "pixel_size", "pixel_size_y", "dtype", "relief", "height_scale", "height_offset", "units",
-    "anisoterrain_version", "crs",
+    "model",
+    "model_params",
+    "seed",
+    "method",
+    "net",
+    "shape",
+    "window",
+    "world_scale",
+    "explicit_world",
+    "reference_length_m",
+    "pixel_size",
+    "pixel_size_y",
+    "dtype",
+    "relief",
+    "height_scale",
+    "height_offset",
+    "units",
+    "anisoterrain_version",
+    "crs",
 }
 
 
@@ -108,8 +124,9 @@ def _take(array, ri, ci):
 def _quantise(heights):
     finite = np.isfinite(heights)
     if not finite.any():
-        raise ValueError(f"dem must have at least one finite height, got none in {heights.shape[0]} x "
-                         f"{heights.shape[1]} points")
+        raise ValueError(
+            f"dem must have at least one finite height, got none in {heights.shape[0]} x {heights.shape[1]} points"
+        )
     lo, hi = float(heights[finite].min()), float(heights[finite].max())
     scale = (hi - lo) / (NODATA - 1)
     counts = np.full(heights.shape, NODATA, dtype="<u2")
@@ -130,8 +147,9 @@ def _colormap(name):
     try:
         cmap = matplotlib.colormaps[name]
     except (KeyError, TypeError):
-        raise ValueError(f"colormap must be a matplotlib colormap name (terrain, gist_earth, viridis, ...), "
-                         f"got {name!r}") from None
+        raise ValueError(
+            f"colormap must be a matplotlib colormap name (terrain, gist_earth, viridis, ...), got {name!r}"
+        ) from None
     rgb = np.rint(cmap(np.linspace(0.0, 1.0, 256))[:, :3] * 255).astype(np.uint8)
     return {"name": str(name), "colors": _b64(rgb)}
 
@@ -162,11 +180,10 @@ def _describe(raster, source, metric):
         lines.append(", ".join(run))
     rows, cols = raster.shape
     mdx, mdy = metric
-    spacing = (f"{mdx:.6g} m" if math.isclose(mdx, mdy, rel_tol=1e-12) else f"{mdx:.6g} x {mdy:.6g} m (dx x dy)")
+    spacing = f"{mdx:.6g} m" if math.isclose(mdx, mdy, rel_tol=1e-12) else f"{mdx:.6g} x {mdy:.6g} m (dx x dy)"
     if (mdx, mdy) != (raster.dx, raster.dy):
         spacing += f" ({raster.dx:.6g} x {raster.dy:.6g} degrees)"
-    lines.append(f"{cols} x {rows} points (x by y), pixel {spacing}, "
-                 f"{(cols - 1) * mdx:.6g} x {(rows - 1) * mdy:.6g} m")
+    lines.append(f"{cols} x {rows} points (x by y), pixel {spacing}, {(cols - 1) * mdx:.6g} x {(rows - 1) * mdy:.6g} m")
     if raster.crs:
         lines.append(f"CRS {raster.crs}")
     others = [(k, v) for k, v in attrs.items() if k not in _KNOWN_ATTRS and len(str(v)) <= 200]
@@ -188,8 +205,10 @@ def _describe(raster, source, metric):
 def _same_grid(raster, other, what):
     rows, cols = raster.shape
     if other.shape != raster.shape:
-        raise ValueError(f"{what} must be on the DEM's grid of {rows} x {cols} points (rows x cols), "
-                         f"got {other.shape[0]} x {other.shape[1]}")
+        raise ValueError(
+            f"{what} must be on the DEM's grid of {rows} x {cols} points (rows x cols), "
+            f"got {other.shape[0]} x {other.shape[1]}"
+        )
     for name, a, b in (("dx", raster.dx, other.dx), ("dy", raster.dy, other.dy)):
         if not math.isclose(a, b, rel_tol=1e-9):
             raise ValueError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
@@ -215,8 +234,12 @@ def _grey(values, label, unit="", linear_power=False):
     span = hi - lo if hi > lo else 1.0
     grey = np.clip((np.nan_to_num(values, nan=lo, posinf=hi, neginf=lo) - lo) / span, 0.0, 1.0)
     data = np.rint(grey * 255).astype(np.uint8)
-    return {"label": label, "channels": 1, "data": _b64(data),
-            "legend": {"kind": "ramp", "low": lo, "high": hi, "unit": unit}}
+    return {
+        "label": label,
+        "channels": 1,
+        "data": _b64(data),
+        "legend": {"kind": "ramp", "low": lo, "high": hi, "unit": unit},
+    }
 
 
 def _drape_from_array(values, raster, ri, ci, label):
@@ -225,18 +248,25 @@ def _drape_from_array(values, raster, ri, ci, label):
     if isinstance(values, xr.Dataset):
         if "intensity_db" in values:
             if values.attrs.get("geometry") == "slant":
-                raise ValueError("drape must be on the DEM's grid; this SAR image is in slant-range geometry "
-                                 "(simulate it with geometry='ground')")
-            return _drape_from_array(values["intensity_db"].assign_attrs(units="dB"), raster, ri, ci,
-                                     "simulated SAR intensity")
-        raise ValueError(f"drape must be a DataArray, an array or a Dataset with 'intensity_db', "
-                         f"got a Dataset with {sorted(values.data_vars)}")
+                raise ValueError(
+                    "drape must be on the DEM's grid; this SAR image is in slant-range geometry "
+                    "(simulate it with geometry='ground')"
+                )
+            return _drape_from_array(
+                values["intensity_db"].assign_attrs(units="dB"), raster, ri, ci, "simulated SAR intensity"
+            )
+        raise ValueError(
+            f"drape must be a DataArray, an array or a Dataset with 'intensity_db', "
+            f"got a Dataset with {sorted(values.data_vars)}"
+        )
     unit = ""
     if isinstance(values, xr.DataArray):
         if values.ndim == 2:
             if values.attrs.get("geometry") == "slant":
-                raise ValueError(f"drape must be on the DEM's grid; {label} is a SAR image in slant-range geometry "
-                                 "(make it with --geometry ground)")
+                raise ValueError(
+                    f"drape must be on the DEM's grid; {label} is a SAR image in slant-range geometry "
+                    "(make it with --geometry ground)"
+                )
             other = _raster(values, pixel_size=None if "x" in values.coords else raster.dx)
             _same_grid(raster, other, "drape")
             unit = str(values.attrs.get("units", ""))
@@ -252,8 +282,10 @@ def _drape_from_array(values, raster, ri, ci, label):
             rgb = np.rint(np.clip(np.nan_to_num(rgb), 0.0, 1.0) * 255)
         return {"label": label, "channels": 3, "data": _b64(rgb.astype(np.uint8)), "legend": None}
     if array.ndim != 2 or array.shape != (rows, cols):
-        raise ValueError(f"drape must be on the DEM's grid of {rows} x {cols} points (rows x cols), "
-                         f"got an array of shape {array.shape}")
+        raise ValueError(
+            f"drape must be on the DEM's grid of {rows} x {cols} points (rows x cols), "
+            f"got an array of shape {array.shape}"
+        )
     return _grey(_take(array, ri, ci), label, unit)
 
 
@@ -276,20 +308,25 @@ def _drape(drape, raster, ri, ci, shown, metric):
             # bearing 315 is the viewer's light, azimuth 135 (north-west); rows flipped to north-up.
             shade = LightSource(azdeg=315, altdeg=45).hillshade(filled[::-1], dx=dx, dy=dy)[::-1]
             data = np.rint(np.clip(shade, 0.0, 1.0) * 255).astype(np.uint8)
-            return {"label": "hillshade (light from azimuth 135\u00b0, 45\u00b0 up)" + where, "channels": 1,
-                    "data": _b64(data), "legend": None}
+            return {
+                "label": "hillshade (light from azimuth 135\u00b0, 45\u00b0 up)" + where,
+                "channels": 1,
+                "data": _b64(data),
+                "legend": None,
+            }
         import xarray as xr
 
         from ..sar import radar_geometry
 
-        grid = xr.DataArray(filled, dims=("y", "x"),
-                            coords={"y": np.arange(rows) * dy, "x": np.arange(cols) * dx})
+        grid = xr.DataArray(filled, dims=("y", "x"), coords={"y": np.arange(rows) * dy, "x": np.arange(cols) * dx})
         geo = radar_geometry(grid)
         mask = np.asarray(geo["mask"].values, dtype=np.intp)
         palette = np.array([colour for _, colour in MASK_CLASSES], dtype=np.uint8)
         rgb = palette[np.clip(mask, 0, 3)]
-        label = (f"radar layover/shadow mask (incidence {geo.attrs['incidence_deg']:g}\u00b0, "
-                 f"look azimuth {geo.attrs['look_azimuth_deg']:g}\u00b0{where})")
+        label = (
+            f"radar layover/shadow mask (incidence {geo.attrs['incidence_deg']:g}\u00b0, "
+            f"look azimuth {geo.attrs['look_azimuth_deg']:g}\u00b0{where})"
+        )
         classes = [{"label": name, "color": list(colour)} for name, colour in MASK_CLASSES]
         return {"label": label, "channels": 3, "data": _b64(rgb), "legend": {"kind": "classes", "classes": classes}}
     if isinstance(drape, (str, Path)):
@@ -301,10 +338,13 @@ def _drape(drape, raster, ri, ci, shown, metric):
         image = _sar_product(path)
         if image is not None:  # the output of `anisoterrain sar`: its dB band, its geometry checked
             if image.attrs.get("geometry") == "slant":
-                raise ValueError(f"drape must be on the DEM's grid; {path.name} is a SAR image in slant-range "
-                                 "geometry (make it with --geometry ground)")
-            return _drape_from_array(image["intensity_db"].assign_attrs(units="dB"), raster, ri, ci,
-                                     f"{path.name}, intensity in dB")
+                raise ValueError(
+                    f"drape must be on the DEM's grid; {path.name} is a SAR image in slant-range "
+                    "geometry (make it with --geometry ground)"
+                )
+            return _drape_from_array(
+                image["intensity_db"].assign_attrs(units="dB"), raster, ri, ci, f"{path.name}, intensity in dB"
+            )
         return _drape_from_array(read_dem(path), raster, ri, ci, path.name)
     return _drape_from_array(drape, raster, ri, ci, "drape")
 
@@ -339,11 +379,16 @@ def _analysis(analysis, dem):
     else:
         azimuth, hurst = getattr(analysis, "azimuth", None), getattr(analysis, "hurst", None)
         beta = getattr(analysis, "beta", None)
-        V, window, units = getattr(analysis, "V", None), getattr(analysis, "lag_window", None), getattr(
-            analysis, "units", "")
+        V, window, units = (
+            getattr(analysis, "V", None),
+            getattr(analysis, "lag_window", None),
+            getattr(analysis, "units", ""),
+        )
     if azimuth is None or hurst is None or len(azimuth) != len(hurst) or len(azimuth) == 0:
-        raise ValueError("analysis must be True, a DirectionalHurst result or its to_dict(), with as many "
-                         f"hurst values as azimuths, got {type(analysis).__name__}")
+        raise ValueError(
+            "analysis must be True, a DirectionalHurst result or its to_dict(), with as many "
+            f"hurst values as azimuths, got {type(analysis).__name__}"
+        )
 
     def plain(values):
         return [float(v) if v is not None and math.isfinite(float(v)) else None for v in np.ravel(values)]
@@ -351,15 +396,30 @@ def _analysis(analysis, dem):
     label = "H(\u03b8)"
     if window is not None:
         label += f", lags {float(window[0]):.4g} to {float(window[1]):.4g} {units}".rstrip()
-    out = {"azimuth": plain(azimuth), "hurst": plain(hurst), "label": label,
-           "V": float(V) if V is not None and math.isfinite(float(V)) else None, "beta": None}
+    out = {
+        "azimuth": plain(azimuth),
+        "hurst": plain(hurst),
+        "label": label,
+        "V": float(V) if V is not None and math.isfinite(float(V)) else None,
+        "beta": None,
+    }
     if beta is not None and len(beta) == len(azimuth):
         out["beta"] = plain(beta)
     return out
 
 
-def page_data(dem, *, drape=None, analysis=None, exaggeration=1.0, colormap="terrain", title=None,
-              max_vertices=DEFAULT_MAX_VERTICES, source=None, pixel_size=None):
+def page_data(
+    dem,
+    *,
+    drape=None,
+    analysis=None,
+    exaggeration=1.0,
+    colormap="terrain",
+    title=None,
+    max_vertices=DEFAULT_MAX_VERTICES,
+    source=None,
+    pixel_size=None,
+):
     """The JSON-compatible data block of the page (see :func:`view_html` for the parameters)."""
     from .._validate import check_int, check_number
 
@@ -379,8 +439,10 @@ def page_data(dem, *, drape=None, analysis=None, exaggeration=1.0, colormap="ter
     if step == 1:
         resolution = f"all {scols} x {srows} points shown (vertex budget {max_vertices:,})"
     else:
-        resolution = (f"shown at {scols} x {srows} of {cols} x {rows} points: every {step}th row and column "
-                      f"(vertex budget {max_vertices:,})")
+        resolution = (
+            f"shown at {scols} x {srows} of {cols} x {rows} points: every {step}th row and column "
+            f"(vertex budget {max_vertices:,})"
+        )
     resolution += f"; heights to {scale / 2:.3g} m (16-bit)" if scale > 0 else "; flat"
     from ..io._raster import to_dataarray
 
@@ -390,8 +452,16 @@ def page_data(dem, *, drape=None, analysis=None, exaggeration=1.0, colormap="ter
         "lines": lines,
         "resolution": resolution,
         # x and y of the shown columns and rows, in meters from the first node.
-        "grid": {"cols": scols, "rows": srows, "x": (ci * metric[0]).tolist(), "y": (ri * metric[1]).tolist(),
-                 "full_cols": cols, "full_rows": rows, "step": step, "budget": max_vertices},
+        "grid": {
+            "cols": scols,
+            "rows": srows,
+            "x": (ci * metric[0]).tolist(),
+            "y": (ri * metric[1]).tolist(),
+            "full_cols": cols,
+            "full_rows": rows,
+            "step": step,
+            "budget": max_vertices,
+        },
         "heights": {"data": _b64(counts), "offset": lo, "scale": scale, "min": lo, "max": hi, "nodata": NODATA},
         "colormap": cmap,
         "exaggeration": exaggeration,
@@ -442,8 +512,18 @@ html, body {{ margin: 0; height: 100%; background: #1b1e23; color: #e8e8e8; font
 """
 
 
-def view_html(dem, *, drape=None, analysis=None, exaggeration=1.0, colormap="terrain", title=None,
-              max_vertices=DEFAULT_MAX_VERTICES, source=None, pixel_size=None):
+def view_html(
+    dem,
+    *,
+    drape=None,
+    analysis=None,
+    exaggeration=1.0,
+    colormap="terrain",
+    title=None,
+    max_vertices=DEFAULT_MAX_VERTICES,
+    source=None,
+    pixel_size=None,
+):
     """The HTML page of a DEM's 3D view, as text.
 
     Parameters
@@ -489,11 +569,25 @@ def view_html(dem, *, drape=None, analysis=None, exaggeration=1.0, colormap="ter
     """
     from .. import __version__
 
-    data = page_data(dem, drape=drape, analysis=analysis, exaggeration=exaggeration, colormap=colormap, title=title,
-                     max_vertices=max_vertices, source=source, pixel_size=pixel_size)
+    data = page_data(
+        dem,
+        drape=drape,
+        analysis=analysis,
+        exaggeration=exaggeration,
+        colormap=colormap,
+        title=title,
+        max_vertices=max_vertices,
+        source=source,
+        pixel_size=pixel_size,
+    )
     script, script_hash = _bundle()
-    return _PAGE.format(script_hash=script_hash, version=html.escape(__version__), title=html.escape(data["title"]),
-                        data=_json_for_script(data), script=script)
+    return _PAGE.format(
+        script_hash=script_hash,
+        version=html.escape(__version__),
+        title=html.escape(data["title"]),
+        data=_json_for_script(data),
+        script=script,
+    )
 
 
 def write_view(dem, path, *, force=False, **options):
@@ -552,8 +646,10 @@ class View:
         self.height = int(height)
 
     def _repr_html_(self):
-        return (f'<iframe srcdoc="{html.escape(self.html, quote=True)}" style="width:100%;height:{self.height}px;'
-                f'border:0" sandbox="allow-scripts"></iframe>')
+        return (
+            f'<iframe srcdoc="{html.escape(self.html, quote=True)}" style="width:100%;height:{self.height}px;'
+            f'border:0" sandbox="allow-scripts"></iframe>'
+        )
 
     def __repr__(self):
         where = f" at {self.path}" if self.path is not None else ""
