@@ -30,7 +30,12 @@ several values), and how to put a fitted model into a canonical form. Every othe
 the class's ``bounds`` is fitted within its bounds, from the midpoint of a finite interval (or
 the spec's ``start``). The fitting itself only calls :meth:`~anisoterrain.models.Model.increment_variance`,
 so a new model class needs nothing else (after GSTools' ``CovModel.fit_variogram``, which
-fits any covariance model from its variogram and its declared ``arg_bounds``).
+fits any covariance model from its variogram and its declared ``arg_bounds``). A class whose
+parameters are not scalars in ``bounds`` (the per-band tuples of
+:class:`~anisoterrain.band_models.Bands`) gives the spec a ``flat`` hook instead: the
+:class:`FlatParameters` of a model of a given shape (named scalars, their bounds, and the maps
+from a model to their values and back), so that Bands are fitted band by band along directions
+held from a starting instance.
 
 Standard errors come from the spread over blocks: the DEM is cut into ``blocks x blocks``
 tiles, each is fitted over the same lag window, and the standard error of a parameter is the
@@ -51,7 +56,16 @@ import numpy as np
 from ._validate import check_int, check_positive
 from .models import CFBS, FBS, Model
 
-__all__ = ["DEFAULT_DIRECTIONS", "FitResult", "FitSpec", "fit", "fit_spec", "fittable_models", "register"]
+__all__ = [
+    "DEFAULT_DIRECTIONS",
+    "FitResult",
+    "FitSpec",
+    "FlatParameters",
+    "fit",
+    "fit_spec",
+    "fittable_models",
+    "register",
+]
 
 #: Azimuths measured by default, ``k * 180 / 36`` (theta and theta + 180 share their pairs).
 DEFAULT_DIRECTIONS = 36
@@ -85,6 +99,12 @@ class FitSpec:
         ``model -> model``: the canonical one of the models that give the same variance.
     note : str
         One sentence on what the fitted parameters mean (printed in the report).
+    flat : callable, optional
+        ``shape -> FlatParameters``, for a class whose parameters are not scalar fields of
+        ``bounds`` (the per-band tuples of :class:`~anisoterrain.band_models.Bands`): the flat
+        parameters of models shaped like ``shape`` (an instance, or None for the default
+        shape), their bounds, and the maps between a model and their values. ``fixed``,
+        ``start`` and ``angles`` then name flat parameters; ``scale`` is taken from it.
     """
 
     fixed: dict = field(default_factory=dict)
@@ -94,6 +114,29 @@ class FitSpec:
     start: dict = field(default_factory=dict)
     canonical: Callable | None = None
     note: str = ""
+    flat: Callable | None = None
+
+
+@dataclass(frozen=True)
+class FlatParameters:
+    """A model's parameters as named scalars, for a :class:`FitSpec`'s ``flat`` hook.
+
+    Attributes
+    ----------
+    bounds : dict
+        Flat parameter name -> :class:`~anisoterrain.models.Bounds`, in the optimiser's order.
+    scale : tuple of str
+        The flat scale parameters (as :attr:`FitSpec.scale`).
+    values : callable
+        ``model -> {name: float}``, the flat values of a model of this shape.
+    build : callable
+        ``{name: float} -> model``, the model of this shape with those values.
+    """
+
+    bounds: dict
+    scale: tuple
+    values: Callable
+    build: Callable
 
 
 def _canonical_cfbs(model: CFBS) -> CFBS:
@@ -303,13 +346,16 @@ def _problem(result, reference_length) -> _Problem:
 class _Parameters:
     """The map between a model's free parameters and the optimiser's vector."""
 
-    def __init__(self, cls, spec: FitSpec):
+    def __init__(self, cls, spec: FitSpec, shape: Model | None = None):
         self.cls, self.spec = cls, spec
-        self.names = tuple(n for n in cls.bounds if n not in spec.fixed)
+        self.flat = spec.flat(shape) if spec.flat is not None else None
+        self.bounds = self.flat.bounds if self.flat is not None else cls.bounds
+        self.scale = tuple(self.flat.scale) if self.flat is not None else tuple(spec.scale)
+        self.names = tuple(n for n in self.bounds if n not in spec.fixed)
         lower, upper = [], []
         for name in self.names:
-            b = cls.bounds[name]
-            if name in spec.scale or name in spec.angles:
+            b = self.bounds[name]
+            if name in self.scale or name in spec.angles:
                 lower.append(-np.inf)
                 upper.append(np.inf)
                 continue
@@ -318,21 +364,30 @@ class _Parameters:
             upper.append(b.hi - margin if b.hi_open else b.hi)
         self.lower, self.upper = np.array(lower), np.array(upper)
 
+    def build(self, values: dict) -> Model:
+        """The model with these parameter values (fixed ones included)."""
+        return self.flat.build(values) if self.flat is not None else self.cls(**values)
+
+    def value(self, model: Model, name: str) -> float:
+        """One parameter's value in a model."""
+        return float(self.flat.values(model)[name] if self.flat is not None else getattr(model, name))
+
     def model(self, x) -> Model:
         values = dict(self.spec.fixed)
         for name, value in zip(self.names, x):
-            if name in self.spec.scale:
+            if name in self.scale:
                 value = math.exp(value)
             elif name in self.spec.angles:
                 value = math.fmod(value, self.spec.angles[name])
             values[name] = float(value)
-        return self.cls(**values)
+        return self.build(values)
 
     def vector(self, model: Model) -> np.ndarray:
+        flat = self.flat.values(model) if self.flat is not None else None
         x = []
         for name in self.names:
-            value = float(getattr(model, name))
-            x.append(math.log(value) if name in self.spec.scale else value)
+            value = float(flat[name] if flat is not None else getattr(model, name))
+            x.append(math.log(value) if name in self.scale else value)
         return np.clip(np.array(x), self.lower, self.upper)
 
     def starts(self, template: Model | None, problem: _Problem, count: int | None = None):
@@ -340,12 +395,12 @@ class _Parameters:
         scale parameters at the data's level; the angles spread over their periods."""
         base = {}
         for name in self.names:
-            b = self.cls.bounds[name]
+            b = self.bounds[name]
             if template is not None:
-                base[name] = float(getattr(template, name))
+                base[name] = self.value(template, name)
             elif name in self.spec.start:
                 base[name] = float(self.spec.start[name])
-            elif name in self.spec.scale:
+            elif name in self.scale:
                 base[name] = 1.0
             elif name in self.spec.angles:
                 base[name] = 0.0
@@ -365,12 +420,12 @@ class _Parameters:
             for name in angles:
                 if template is None or j > 0:
                     values[name] = base[name] + j * self.spec.angles[name] / n
-            x = self.vector(self.cls(**{**self.spec.fixed, **values}))
-            if template is None and self.spec.scale:
+            x = self.vector(self.build({**self.spec.fixed, **values}))
+            if template is None and self.scale:
                 # Multiplying every scale parameter by s multiplies v by s^2: one shift in log.
                 level = np.mean(problem.log_mean - _log_mean_abs(self.model(x), problem))
                 for i, name in enumerate(self.names):
-                    if name in self.spec.scale:
+                    if name in self.scale:
                         x[i] += level
             starts.append(x)
         return starts
@@ -511,8 +566,9 @@ def fit(
         Heights, read as :func:`anisoterrain.grid.as_grid` reads them (a geographic DEM gets
         metric lags).
     model : str, Model class or Model
-        "cfbs", "fbs", or any model with a :class:`FitSpec` (:func:`fittable_models`); an
-        instance is used as the only starting point.
+        "cfbs", "fbs", "bands" (hurst and sigma of four bands along 0, 45, 90 and 135 degrees),
+        or any model with a :class:`FitSpec` (:func:`fittable_models`); an instance is used as
+        the only starting point (and, for Bands, gives the band directions, which are held).
     lags : sequence of float, optional
         Lag lengths, as in :func:`~anisoterrain.analysis.directional_hurst` (its default window
         when omitted).
@@ -560,7 +616,7 @@ def fit(
     measured = _measure(dem, directions, lags, pixel_size, mode, threads)
     lo, hi = measured.lag_window
     length = math.sqrt(lo * hi) if reference_length is None else check_positive("reference_length", reference_length)
-    params = _Parameters(cls, spec)
+    params = _Parameters(cls, spec, template)
     problem = _problem(measured, length)
     fitted, cost, residuals = _solve(params, problem, params.starts(template, problem))
 
@@ -622,7 +678,7 @@ def _block_errors(dem, fitted, params, blocks, measured, length, *, pixel_size, 
             models.append(_aligned(model, fitted, params.spec))
     except ValueError as err:
         return (), nan, f"none ({blocks} x {blocks} blocks: {err})"
-    values = np.array([[float(getattr(m, n)) for n in params.names] for m in models])
+    values = np.array([[params.value(m, n) for n in params.names] for m in models])
     spread = values.std(axis=0, ddof=1) / math.sqrt(len(models))
     method = f"spread over {blocks} x {blocks} blocks (std of the block fits / sqrt({len(models)}))"
     return tuple(models), dict(zip(params.names, (float(s) for s in spread))), method
