@@ -368,11 +368,12 @@ class CFBS(Model):
         return (2 * hx * a + 2 * hy * b + (hx + hy) * cross) / (2 * (a + b + cross))
 
 
-_MODELS = {cls.name: cls for cls in (FBS, CFBS)}
+def _registered_models() -> dict:
+    """``{name: class}`` of the models ``model_from_dict`` reads: FBS, CFBS and the band models
+    (imported here, not at the top: they subclass Model)."""
+    from .band_models import AFBF, Bands
 
-from .band_models import AFBF, Bands  # noqa: E402 (they subclass Model)
-
-_MODELS.update({cls.name: cls for cls in (Bands, AFBF)})
+    return {cls.name: cls for cls in (FBS, CFBS, Bands, AFBF)}
 
 
 def model_from_dict(params: dict) -> Model:
@@ -383,9 +384,10 @@ def model_from_dict(params: dict) -> Model:
     """
     params = dict(params)
     name = params.pop("model", None)
-    if name not in _MODELS:
-        raise ValueError(f"model must be one of {sorted(_MODELS)}, got {name!r}")
-    cls = _MODELS[name]
+    models = _registered_models()
+    if name not in models:
+        raise ValueError(f"model must be one of {sorted(models)}, got {name!r}")
+    cls = models[name]
     allowed = {f.name for f in fields(cls)}
     unknown = set(params) - allowed
     if unknown:
