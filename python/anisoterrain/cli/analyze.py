@@ -163,7 +163,8 @@ def _fitted_axes(grid, pixel_size, threads):
     "--lags",
     default=None,
     help="Lag lengths 'L1,L2,...' or 'MIN:MAX:N' (log-spaced), in meters for a DEM with a pixel size, "
-    "in pixels otherwise. Default: 1 pixel to 1/16 of the smaller side (at least 32 pixels).",
+    "in pixels otherwise. Default: 1 pixel (on non-square pixels: the shortest length both axes share) to "
+    "1/16 of the smaller side (at least 32 pixels).",
 )
 @click.option(
     "--mode",
