@@ -218,8 +218,10 @@ def test_bad_dem():
 
 
 def test_sensor_vectors():
-    s = Sensor(look_azimuth=90)
-    assert s.look == (0.0, 1.0) and s.flight == (1.0, -0.0)
+    s = Sensor(look_azimuth=90)  # right-looking by default: looking north, it flies west
+    assert s.look == (0.0, 1.0) and s.flight == (-1.0, 0.0) and s.heading == 270.0
+    s = Sensor(look_azimuth=90, look_side="left")  # left-looking: flying east
+    assert s.look == (0.0, 1.0) and s.flight == (1.0, 0.0) and s.heading == 90.0
     s = Sensor(look_azimuth=-30)
     assert s.look_azimuth == 330.0
     assert math.isclose(math.hypot(*s.look), 1.0)

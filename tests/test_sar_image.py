@@ -115,7 +115,10 @@ def test_peak_shift_in_ground_range_is_h_over_tan_incidence():
     strength = np.zeros_like(z)
     strength[60, 20] = 1.0  # only the tower's centre and a marker on the ground shine
     strength[60, 60] = 1.0
-    ds = simulate(z, d, altitude=H, incidence=35.0, strength=strength, geometry="slant", reference_height=0.0)
+    # Left-looking toward +y: the flight, and the slant image's azimuth axis, run along +x.
+    ds = simulate(
+        z, d, altitude=H, incidence=35.0, strength=strength, geometry="slant", reference_height=0.0, look_side="left"
+    )
     image = np.nan_to_num(ds.intensity.values)
     ground = ds.ground_range.values
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 
 import numpy as np
 import xarray as xr
@@ -49,6 +50,7 @@ def generate(
     threads=None,
     progress=False,
     like=None,
+    median_slope=None,
 ):
     """Generate a fractal terrain.
 
@@ -81,6 +83,11 @@ def generate(
     reference_length : float, optional
         The models' reference length L in meters; by default the side of the coarsest MPD
         square (``world_scale * pixel_size``), the paper's unit-square normalization.
+    median_slope : float, optional
+        Instead of ``relief``: rescale the heights linearly (lowest point at 0) so that the median
+        slope is this many degrees (:func:`slope_transform`); :func:`slope_statistics` measures
+        the slopes of any terrain (``anisoterrain generate`` stores them as ``slope_median_deg``
+        and ``slope_p90_deg``, :func:`slope_attrs`).
     world_scale : int, optional
         Spacing in pixels of the coarsest MPD lattice, a power of two. By default the smallest
         that covers ``shape`` (one MPD square, as in the paper). Given explicitly, each seed
@@ -114,6 +121,9 @@ def generate(
     if like is not None:
         from .like import from_generate
 
+        if median_slope is not None:
+            raise ValueError("median_slope does not apply with like= (the DEM's height range is kept), got both")
+
         return from_generate(
             like,
             model,
@@ -137,11 +147,16 @@ def generate(
     else:
         heights = generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
     scale, offset = 1.0, 0.0
+    if relief is not None and median_slope is not None:
+        raise ValueError("give relief or median_slope, not both, got both")
     if relief is not None:
         relief = check_positive("relief", relief, " (meters)")
         scale, offset = relief_transform(heights, relief)
         apply_relief(heights, scale, offset)
-    return to_dataarray(
+    elif median_slope is not None:
+        scale, offset = slope_transform(heights, pixel_size, median_slope)
+        apply_relief(heights, scale, offset)
+    dem = to_dataarray(
         heights,
         geometry,
         pixel_size=pixel_size,
@@ -158,6 +173,94 @@ def generate(
             height_offset=offset,
         ),
     )
+    if median_slope is not None:
+        dem.attrs["median_slope_deg"] = float(median_slope)
+    return dem
+
+
+#: Median slope (degrees) above which a terrain is reported as unrealistically steep: steeper than
+#: the median slope of the steepest mountain ranges on Earth (about 30 degrees; e.g. the Himalaya
+#: at 90 m resolution), and where a SAR at a typical 30-40 degree incidence sees much of the scene
+#: in layover or shadow.
+STEEP_MEDIAN_SLOPE_DEG = 30.0
+#: Points sampled (whole rows) for the slope statistics of a large terrain.
+SLOPE_SAMPLE_POINTS = 4_000_000
+
+
+def _gradient_rows(heights, pixel_size, max_points=SLOPE_SAMPLE_POINTS):
+    """|grad z| by central differences at the interior nodes of every k-th interior row (float64,
+    k >= 1 the smallest step keeping at most ``max_points`` nodes), as one 1-D array."""
+    heights = np.asarray(heights)
+    rows, cols = heights.shape
+    if rows < 3 or cols < 3:
+        raise ValueError(f"slopes need at least 3 x 3 heights, got shape {heights.shape}")
+    dx, dy = (pixel_size, pixel_size) if np.ndim(pixel_size) == 0 else pixel_size
+    step = max(1, -(-(rows - 2) * (cols - 2) // max_points))
+    out = []
+    for i in range(1, rows - 1, step):
+        above, row, below = (np.asarray(heights[k], dtype=np.float64) for k in (i - 1, i, i + 1))
+        gx = (row[2:] - row[:-2]) / (2 * dx)
+        gy = (below[1:-1] - above[1:-1]) / (2 * dy)
+        out.append(np.hypot(gx, gy))
+    grad = np.concatenate(out)
+    return grad[np.isfinite(grad)]
+
+
+def slope_statistics(heights, pixel_size):
+    r"""Median and 90th percentile of the terrain slope, in degrees.
+
+    The slope at a node is :math:`\arctan |\nabla z|`, the gradient by central differences
+    (``(z[i, j+1] - z[i, j-1]) / (2 dx)`` and likewise along y) at the interior nodes; a terrain
+    of more than :data:`SLOPE_SAMPLE_POINTS` nodes is sampled by whole rows.
+
+    Parameters
+    ----------
+    heights : array_like (rows, cols)
+        Heights in meters, at least 3 x 3.
+    pixel_size : float or (dx, dy)
+        Spacing in meters.
+
+    Returns
+    -------
+    (float, float)
+        (median, 90th percentile) in degrees.
+
+    Examples
+    --------
+    >>> x = np.arange(5) * 2.0
+    >>> plane = np.broadcast_to(x, (5, 5))  # 1 m up per meter east: 45 degrees everywhere
+    >>> [round(v, 6) for v in slope_statistics(plane, 2.0)]
+    [45.0, 45.0]
+    """
+    grad = _gradient_rows(heights, pixel_size)
+    median, p90 = np.degrees(np.arctan(np.percentile(grad, [50, 90])))
+    return float(median), float(p90)
+
+
+def slope_attrs(heights, pixel_size):
+    """``slope_median_deg`` and ``slope_p90_deg`` ("none" for fewer than 3 x 3 heights)."""
+    if min(np.shape(heights)) < 3:
+        return {"slope_median_deg": "none", "slope_p90_deg": "none"}
+    median, p90 = slope_statistics(heights, pixel_size)
+    return {"slope_median_deg": median, "slope_p90_deg": p90}
+
+
+def slope_transform(heights, pixel_size, median_slope):
+    r"""(scale, offset) such that ``heights * scale + offset`` has the median slope ``median_slope``
+    degrees and its lowest point at 0.
+
+    The slope is monotone in the gradient, so the median slope of the scaled terrain is
+    :math:`\arctan(s \cdot \operatorname{median}|\nabla z|)`: ``s = tan(median_slope) / median|grad z|``
+    (the same sample as :func:`slope_statistics`).
+    """
+    from ._validate import check_number
+
+    median_slope = check_number("median_slope", median_slope, 0.0, 90.0, lo_open=True, hi_open=True, unit=" degrees")
+    median = float(np.median(_gradient_rows(heights, pixel_size)))
+    if not median > 0:
+        raise ValueError("median_slope cannot rescale a terrain whose median gradient is 0")
+    scale = math.tan(math.radians(median_slope)) / median
+    return scale, -float(np.nanmin(heights)) * scale
 
 
 #: Memory a generation needs, as a multiple of its output (one coarser level, margins).
@@ -301,11 +404,13 @@ def regenerate(attrs, **overrides):
     except KeyError as missing:
         raise ValueError(f"these attributes were not written by anisoterrain.generate: no {missing}") from None
     kwargs.update(overrides)
-    if "relief" in overrides or relief is None:
+    if "relief" in overrides or "median_slope" in overrides or (scale, offset) == (1.0, 0.0):
         return generate(model, shape, **kwargs)
     dem = generate(model, shape, **kwargs)
     apply_relief(dem.values, scale, offset)
-    dem.attrs.update(relief=relief, height_scale=scale, height_offset=offset)
+    dem.attrs.update(relief=relief if relief is not None else "none", height_scale=scale, height_offset=offset)
+    if "median_slope_deg" in attrs:
+        dem.attrs["median_slope_deg"] = float(attrs["median_slope_deg"])
     return dem
 
 

@@ -194,7 +194,7 @@ def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
     import xarray as xr
 
     if isinstance(dem, (str, os.PathLike)):
-        dem = _read(dem)
+        dem = _read(dem, pixel_size)
     if isinstance(dem, xr.Dataset):
         if band is None:
             raise ValueError(f"band must name a variable of the Dataset, got None (it has {list(dem.data_vars)})")
@@ -207,10 +207,37 @@ def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
     return _from_array(dem, given)
 
 
-def _read(path):
+def _read(path, pixel_size=None):
+    """Read a DEM file. A 16-bit PNG or .r16 without its sidecar holds counts without a spacing:
+    it needs ``pixel_size``; a GeoTIFF of several bands is read at band 1, with a warning."""
+    import warnings
+    from pathlib import Path
+
     from .io import read_dem
 
+    path = Path(path)
     try:
+        if path.suffix.lower() == ".png" and path.exists():
+            from .io.raster16 import check_png_heightmap
+
+            check_png_heightmap(path)
+        if path.suffix.lower() in (".png", ".r16") and pixel_size is None and not Path(f"{path}.json").exists():
+            raise ValueError(
+                f"input {path.name} has no sidecar {path.name}.json: its 16-bit counts have no pixel size (give "
+                "pixel_size, --pixel-size) and no height scale (anisoterrain convert IN OUT.tif --pixel-size METERS "
+                "--height-scale METERS_PER_COUNT writes a DEM in meters)"
+            )
+        if path.suffix.lower() in (".tif", ".tiff") and path.exists():
+            import rasterio
+
+            with rasterio.open(path) as src:
+                if src.count > 1:
+                    names = [d or f"band {k}" for k, d in enumerate(src.descriptions, start=1)]
+                    warnings.warn(
+                        f"input {path.name} has {src.count} bands ({', '.join(names)}); reading band 1 ({names[0]})",
+                        UserWarning,
+                        stacklevel=3,
+                    )
         return read_dem(path)
     except FileNotFoundError:
         raise

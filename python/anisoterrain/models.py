@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from dataclasses import asdict, dataclass, fields
+from dataclasses import InitVar, asdict, dataclass, fields
 from typing import ClassVar, NamedTuple
 
 import numpy as np
@@ -290,6 +290,19 @@ class CFBS(Model):
         eq 11's rho; not the correlation of their increments: docs/theory.md#rho-and-the-cross-term).
     azimuth : float
         Direction of the model's x axis, degrees counter-clockwise from the grid's x axis.
+    ridge_bearing : float, optional
+        Instead of ``azimuth``: the compass bearing (degrees clockwise from north, for a
+        north-up grid) of the direction along which the terrain is smooth, i.e. along which
+        ridges and valleys run (the axis with the larger Hurst exponent,
+        :func:`anisoterrain.directions.ridge_bearing`). It sets ``azimuth``
+        (:func:`anisoterrain.directions.cfbs_azimuth_for_ridge`) and is not stored itself.
+
+    Examples
+    --------
+    Ridges trending north-east (bearing 45) with a rough x axis: that axis points north-west.
+
+    >>> CFBS(0.3, 0.6, ridge_bearing=45.0).azimuth
+    135.0
     """
 
     name: ClassVar[str] = "CFBS"
@@ -309,6 +322,17 @@ class CFBS(Model):
     p: float = 0.5
     rho: float = 0.0
     azimuth: float = 0.0
+    ridge_bearing: InitVar[float | None] = None
+
+    def __post_init__(self, ridge_bearing):
+        super().__post_init__()
+        if ridge_bearing is not None:
+            from .directions import cfbs_azimuth_for_ridge
+
+            if self.azimuth != 0.0:
+                raise ValueError(f"give azimuth or ridge_bearing, not both, got azimuth {self.azimuth!r}")
+            azimuth = cfbs_azimuth_for_ridge(ridge_bearing, self.hx, self.hy, self.sigma_x, self.sigma_y, self.p)
+            object.__setattr__(self, "azimuth", azimuth)
 
     @property
     def bx(self) -> FBM1D:

@@ -431,13 +431,47 @@ def _half_step_extent(values):
 
 
 def _sar_display(ds):
-    """(dB image, mask, extent, x label, y label): range down the rows, azimuth across."""
+    """(dB image, mask, extent, x label, y label) as the picture shows them.
+
+    Ground geometry: north up, east right (rows flipped when y increases with the row). Slant
+    geometry: slant range across, near range on the left, and the flight direction up for a
+    right-looking radar (down for a left-looking one), so that the picture is the scene turned,
+    never mirrored (for a heading near 0 or 360, nearly north-up).
+    """
     db, mask = np.asarray(ds.intensity_db.values, dtype=np.float64), np.asarray(ds.mask.values)
     if ds.attrs.get("geometry") == "slant":
-        across, down = _half_step_extent(ds["azimuth"].values), _half_step_extent(ds["range"].values)
-        return db.T, mask.T, [*across, down[1], down[0]], "azimuth (m)", "slant range (m)"
-    across, down = _half_step_extent(ds["x"].values), _half_step_extent(ds["y"].values)
-    return db, mask, [*across, down[1], down[0]], "x, azimuth (m)", "y, ground range (m)"
+        azimuth, ranges = np.asarray(ds["azimuth"].values), np.asarray(ds["range"].values)
+        if ranges.size > 1 and ranges[1] < ranges[0]:
+            db, mask, ranges = db[:, ::-1], mask[:, ::-1], ranges[::-1]
+        up = ds.attrs.get("look_side", "right") == "right"  # the flight direction points up
+        if (azimuth.size > 1 and azimuth[1] > azimuth[0]) == up:
+            db, mask, azimuth = db[::-1], mask[::-1], azimuth[::-1]
+        across, down = _half_step_extent(ranges), _half_step_extent(azimuth)
+        heading = ds.attrs.get("heading_deg")
+        flight = f", flight {'up' if up else 'down'}" + (f" (heading {heading:.0f} deg)" if heading is not None else "")
+        return db, mask, [*across, down[1], down[0]], "slant range (m), far to the right", f"azimuth (m){flight}"
+    x, y = np.asarray(ds["x"].values), np.asarray(ds["y"].values)
+    if y.size > 1 and y[1] > y[0]:  # north (larger y) at the top
+        db, mask, y = db[::-1], mask[::-1], y[::-1]
+    if x.size > 1 and x[1] < x[0]:  # east (larger x) to the right
+        db, mask, x = db[:, ::-1], mask[:, ::-1], x[::-1]
+    across, down = _half_step_extent(x), _half_step_extent(y)
+    return db, mask, [*across, down[1], down[0]], "x, east (m)", "y, north (m)"
+
+
+def _north_arrow(ax):
+    """A north arrow in the upper right corner of a north-up map panel."""
+    ax.annotate(
+        "N",
+        xy=(0.93, 0.95),
+        xytext=(0.93, 0.80),
+        xycoords="axes fraction",
+        ha="center",
+        va="center",
+        fontsize=11,
+        fontweight="bold",
+        arrowprops=dict(arrowstyle="-|>", color="black", lw=1.5),
+    )
 
 
 def sar_db_limits(db, db_range=None):
@@ -484,8 +518,9 @@ def sar_image(ds, *, db_range=None, overlay=False):
     Returns
     -------
     numpy.ndarray (rows, cols, 3) of uint8
-        Range down the rows (the sensor's side at the top) and azimuth across, in both
-        geometries (a slant image is transposed).
+        Ground geometry: north up, east to the right. Slant geometry: slant range across (near
+        range on the left), the flight direction up for a right-looking radar and down for a
+        left-looking one (the scene turned, never mirrored).
     """
     db, mask, _, _, _ = _sar_display(ds)
     low, high = sar_db_limits(db, db_range)
@@ -501,8 +536,8 @@ def sar_image(ds, *, db_range=None, overlay=False):
 def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
     """The DEM (:func:`heightmap`) beside its simulated SAR image (:func:`sar_image`).
 
-    Both panels show range down and azimuth across: the heightmap's y axis is turned so that
-    its rows run the way the image's do.
+    The DEM is north-up with a north arrow; the image is oriented as :func:`sar_image` (north-up,
+    with a north arrow, in ground geometry), with labelled axes.
 
     Parameters
     ----------
@@ -521,7 +556,7 @@ def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
     fig = Figure(figsize=figsize, layout="constrained")
     left, right = fig.subplots(1, 2)
     heightmap(dem, ax=left, title="DEM")
-    left.invert_yaxis()
+    _north_arrow(left)
     db, _, extent, xlabel, ylabel = _sar_display(ds)
     slant = ds.attrs.get("geometry") == "slant"
     right.imshow(
@@ -531,10 +566,15 @@ def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
         aspect="auto" if slant else "equal",
     )
     right.set(xlabel=xlabel, ylabel=ylabel)
+    if not slant:
+        _north_arrow(right)
     low, high = sar_db_limits(db, db_range)
+    heading, side = ds.attrs.get("heading_deg"), ds.attrs.get("look_side")
+    sensor = f"heading {heading:.0f} deg, looking {side}, " if heading is not None and side else ""
     right.set_title(
-        f"SAR {ds.attrs.get('radiometry')} ({low:.0f} to {high:.0f} dB), "
-        f"incidence {ds.attrs.get('incidence_deg', float('nan')):g} deg"
+        f"SAR {ds.attrs.get('radiometry')} ({low:.0f} to {high:.0f} dB)\n{sensor}"
+        f"incidence {ds.attrs.get('incidence_deg', float('nan')):g} deg",
+        fontsize=10,
     )
     return fig
 

@@ -70,6 +70,10 @@ def fail(message: str) -> None:
 
 def main(argv=None):
     """Entry point: run the group, turning every user error into one line and status 2."""
+    import warnings
+
+    # A warning reaches the user as one line, like an error.
+    warnings.formatwarning = lambda message, category, *args, **kwargs: f"anisoterrain: warning: {message}\n"
     try:
         cli.main(args=argv, prog_name="anisoterrain", standalone_mode=False)
     except click.exceptions.Abort:

@@ -32,12 +32,25 @@ def parse_lags(value):
 
 
 def _spacing_known(path, pixel_size):
-    """``path``, or the bare heights of a .npy/.png/.r16 without its sidecar and without
-    ``--pixel-size``: such a file has no spacing, so its lags and C are in pixels."""
+    """``path``, or the bare heights of a .npy without its sidecar and without ``--pixel-size``:
+    such a file has no spacing, so its lags and C are in pixels. A 16-bit .png or .r16 without
+    its sidecar is refused: its counts have neither a pixel size nor a height scale."""
     from pathlib import Path
 
     path = Path(path)
-    if pixel_size is None and path.suffix.lower() in (".npy", ".png", ".r16") and not Path(f"{path}.json").exists():
+    if path.suffix.lower() == ".png":  # a picture (RGB, RGBA, 8-bit) is refused as such first
+        from ..io.raster16 import check_png_heightmap
+
+        check_png_heightmap(path)
+    sidecar_less = not Path(f"{path}.json").exists()
+    if sidecar_less and path.suffix.lower() in (".png", ".r16"):
+        raise click.BadParameter(
+            f"input {path.name} has no sidecar {path.name}.json: its 16-bit counts have no pixel size and no "
+            f"height scale; write the sidecar (docs/formats.md) or give --pixel-size to `anisoterrain sar` with "
+            "--height-scale",
+            param_hint="DEM",
+        )
+    if pixel_size is None and path.suffix.lower() == ".npy" and sidecar_less:
         from ..io import read_dem
 
         return read_dem(path).values
@@ -148,6 +161,35 @@ def _fitted_axes(grid, pixel_size, threads):
         return fit(grid, "cfbs", blocks=0, pixel_size=pixel_size, threads=threads)
     except ValueError:
         return None
+
+
+def format_prediction(result, dem):
+    """The model's predicted H at the measured lag vectors, when the DEM file records the model that
+    generated it (``model_params``, as :func:`anisoterrain.generate` writes); "" otherwise."""
+    import json
+
+    import numpy as np
+
+    from ..io import read_dem
+    from ..models import model_from_dict
+
+    try:
+        attrs = read_dem(dem).attrs
+        model = model_from_dict(json.loads(attrs["model_params"]))
+        length = float(attrs["reference_length_m"])
+    except (KeyError, ValueError, TypeError, OSError):
+        return ""
+    if result.units != "m":
+        length /= float(attrs.get("pixel_size", 1.0))
+    unit = "m" if result.units == "m" else "px"
+    vectors = [np.asarray(v, dtype=float) @ np.asarray(result.transform).T for v in result.lag_vectors]
+    predicted = model.predicted_hurst(result.azimuth, vectors, reference_length=length)
+    lines = [
+        f"the file's model {model.name} (L = {length:.4g} {unit}) predicts at the same lag vectors:",
+        f"{'azimuth':>8} {'H':>7} {'predicted':>9}",
+    ]
+    lines += [f"{az:8.1f} {h:7.3f} {p:9.3f}" for az, h, p in zip(result.azimuth, result.hurst, predicted)]
+    return "\n".join(lines)
 
 
 @click.command()
@@ -295,7 +337,10 @@ def analyze(
     dominant = dominant_direction(grid, lags=lag_list, **options) if search else None
     scale = hurst_by_scale(grid, directions=12, **options) if scales else None
     fitted = _fitted_axes(grid, pixel_size, threads) if axes else None
-    click.echo(format_table(result, threshold, dominant, scale, fitted))
+    table = format_table(result, threshold, dominant, scale, fitted).split("\n")
+    prediction = format_prediction(result, dem)  # after the rows of the table, before its summary
+    rows = 1 + len(result.azimuth)
+    click.echo("\n".join(table[:rows] + ([prediction] if prediction else []) + table[rows:]))
     judged = result.V if dominant is None else dominant.V
 
     # Render everything first, then commit the outputs together: both land or neither.

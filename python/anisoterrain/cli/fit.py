@@ -29,6 +29,7 @@ def format_report(result, dem_name=""):
         err = result.stderr.get(name)
         shown = f"{err:9.3g}" if err is not None and err == err else ("    fixed" if err is None else "      nan")
         lines.append(f"{name:>10} {value:11.4g} {shown}")
+    lines.append(_ridge_line(model))
     lines.append(f"reference length L = {result.reference_length:.4g} {unit} (sigmas are increment deviations at L)")
     lines.append(f"lags {lo:.4g} to {hi:.4g} {unit}; stderr: {result.stderr_method}")
     lines.append(f"note: {result.note}" if result.note else "")
@@ -37,6 +38,21 @@ def format_report(result, dem_name=""):
         lines.append(f"{az:8.1f} {hm:11.3f} {hp:9.3f} {rr:10.4f}")
     lines.append(f"rms residual of log E|df| over all lags: {result.rms:.4f}")
     return "\n".join(line for line in lines if line)
+
+
+def _ridge_line(model):
+    """The fitted model's smooth direction both ways (math azimuth and compass bearing), or ""."""
+    from ..directions import azimuth_to_bearing, ridge_bearing
+
+    bearing = ridge_bearing(model)
+    if bearing is None:
+        return ""
+    azimuth = (90.0 - bearing) % 180.0
+    return (
+        f"ridges (smooth axis): bearing {bearing:.1f} deg clockwise from north = azimuth {azimuth:.1f} deg "
+        f"counter-clockwise from east (model x axis: azimuth {model.azimuth % 180.0:.1f}, "
+        f"bearing {azimuth_to_bearing(model.azimuth) % 180.0:.1f})"
+    )
 
 
 @click.command()

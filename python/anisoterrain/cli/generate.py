@@ -51,6 +51,12 @@ output_options = option_group(
     ),
     click.option("--relief", type=METERS, default=None, help="Rescale heights to span [0, RELIEF] meters."),
     click.option(
+        "--median-slope",
+        type=click.FloatRange(0, 90, min_open=True, max_open=True),
+        default=None,
+        help="Instead of --relief: rescale heights so that the median slope is this many degrees.",
+    ),
+    click.option(
         "--origin",
         callback=_origin,
         default=None,
@@ -101,14 +107,40 @@ def run_generation(model, *, method, net, opts):
         pixel_size=opts["pixel_size"],
         dtype=opts["dtype"],
         relief=opts["relief"],
+        median_slope=opts["median_slope"],
         reference_length=opts["reference_length"],
         world_scale=opts["world_scale"],
         threads=opts["threads"],
     )
+    if opts["relief"] is not None and opts["median_slope"] is not None:
+        raise click.BadParameter("give --relief or --median-slope, not both", param_hint="--median-slope")
     write = _write_chunked if opts["chunk"] else _write_in_memory
-    write(model, shape, output, opts, _write_options(opts, output), kwargs)
+    if opts["chunk"] and opts["median_slope"] is not None:
+        raise click.BadParameter("does not apply with --chunk (use --relief)", param_hint="--median-slope")
+    if opts["chunk"]:
+        del kwargs["median_slope"]
+    attrs = write(model, shape, output, opts, _write_options(opts, output), kwargs)
     if not opts["quiet"]:
         click.echo(f"wrote {output} ({shape[0]} x {shape[1]})", err=True)
+    report_slopes(attrs)
+
+
+def report_slopes(attrs):
+    """Print the slope statistics of what was written on stderr, and a warning when the median
+    exceeds :data:`anisoterrain.generate.STEEP_MEDIAN_SLOPE_DEG` (also with --quiet)."""
+    from ..generate import STEEP_MEDIAN_SLOPE_DEG
+
+    median, p90 = (attrs or {}).get("slope_median_deg"), (attrs or {}).get("slope_p90_deg")
+    if not isinstance(median, float):
+        return
+    click.echo(f"slopes: median {median:.1f} deg, 90th percentile {p90:.1f} deg", err=True)
+    if median > STEEP_MEDIAN_SLOPE_DEG:
+        click.echo(
+            f"warning: the median slope {median:.1f} deg is above {STEEP_MEDIAN_SLOPE_DEG:g} deg, steeper than the "
+            "steepest mountain ranges (a SAR image of it is mostly layover and shadow); lower --relief or the sigmas, "
+            "raise --pixel-size, or ask for slopes directly with --median-slope",
+            err=True,
+        )
 
 
 def dtype_options(dtype, extension):
@@ -183,8 +215,12 @@ def _write_in_memory(model, shape, output, opts, write_options, kwargs):
     write_factor = WRITE_FACTOR.get(Path(output).suffix.lower(), DEFAULT_WRITE_FACTOR)
     check_memory(shape, opts["dtype"], factor=MEMORY_FACTOR + write_factor)
     big = shape[0] * shape[1] >= PROGRESS_POINTS
+    from ..generate import slope_attrs
+
     dem = generate_terrain(model, shape, progress=big and not opts["quiet"], **kwargs)
+    dem.attrs.update(slope_attrs(dem.values, opts["pixel_size"]))
     write_dem(output, dem, force=opts["force"], **write_options)
+    return dem.attrs
 
 
 @click.group()

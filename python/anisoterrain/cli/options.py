@@ -163,9 +163,14 @@ cfbs_options = option_group(
     click.option(
         "--azimuth",
         type=float,
-        default=0.0,
-        show_default=True,
-        help="Direction of the model's x axis, degrees CCW from the grid's x.",
+        default=None,
+        help="Direction of the model's x axis, degrees CCW from east (the grid's x); 0 by default.",
+    ),
+    click.option(
+        "--ridge-bearing",
+        type=float,
+        default=None,
+        help="Instead of --azimuth: compass bearing (degrees CW from north) along which ridges run.",
     ),
     click.option(
         "--method",
@@ -194,8 +199,13 @@ def cfbs_model(opts):
     """(model, method, net) from the CFBS options; pops them from ``opts``."""
     from ..models import CFBS
 
-    names = ("hx", "hy", "sigma_x", "sigma_y", "p", "rho", "azimuth")
-    model = _model(CFBS, **{n: ("--" + n.replace("_", "-"), opts.pop(n)) for n in names})
+    names = ("hx", "hy", "sigma_x", "sigma_y", "p", "rho", "azimuth", "ridge_bearing")
+    params = {n: ("--" + n.replace("_", "-"), opts.pop(n)) for n in names}
+    if params["azimuth"][1] is not None and params["ridge_bearing"][1] is not None:
+        raise click.BadParameter("give --azimuth or --ridge-bearing, not both", param_hint="--ridge-bearing")
+    if params["azimuth"][1] is None:
+        params["azimuth"] = ("--azimuth", 0.0)
+    model = _model(CFBS, **params)
     return model, opts.pop("method"), "triangle"
 
 
@@ -212,14 +222,28 @@ def _model(cls, **params):
         raise
 
 
-def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size", needs_spacing=True):
+#: Extensions whose files hold 16-bit counts and keep their spacing and height scale in a sidecar.
+COUNT_FORMATS = (".png", ".r16")
+
+
+def height_scale_option(help="Meters per count of a 16-bit PNG or .r16 without its sidecar."):
+    """``--height-scale`` in meters per count (:data:`METERS`)."""
+    return click.option("--height-scale", type=METERS, default=None, help=help)
+
+
+def read_dem_argument(
+    path, pixel_size=None, param_hint="--pixel-size", height_scale=None, takes_height_scale=False, needs_spacing=True
+):
     """The DEM file at ``path`` as a DataArray (:func:`anisoterrain.io.read_dem`), for a command.
 
     A ``.npy`` without its sidecar needs ``pixel_size`` (unless ``needs_spacing=False``: a map
-    whose values alone matter). A given ``pixel_size`` replaces the spacing of a DEM without a
-    CRS, its first node kept where it is; a DEM with a CRS has its spacing in its georeferencing,
-    and ``pixel_size`` is refused for it rather than silently moving it. A DEM in a geographic CRS
-    (degrees) is refused.
+    whose values alone matter); a 16-bit ``.png`` or ``.r16`` without one needs ``pixel_size``
+    and ``height_scale`` (meters per count; a command without ``--height-scale``,
+    ``takes_height_scale`` False, says how to give them). A given ``pixel_size`` replaces the
+    spacing of a DEM without a CRS, its first node kept where it is; a DEM with a CRS has its
+    spacing in its georeferencing, and ``pixel_size`` is refused for it rather than silently
+    moving it. A DEM in a geographic CRS (degrees) is refused. For a file of several bands, a
+    note on stderr says that band 1 is read.
     """
     import numpy as np
     import xarray as xr
@@ -234,12 +258,35 @@ def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size", needs_sp
     sidecar_less = path.suffix.lower() == ".npy" and not Path(f"{path}.json").exists()
     if sidecar_less and pixel_size is None and needs_spacing:
         raise click.BadParameter(
-            f"{path.name} has no sidecar {path.name}.json with its spacing: give --pixel-size", param_hint=param_hint
+            f"input {path.name} has no sidecar {path.name}.json with its spacing: give --pixel-size",
+            param_hint=param_hint,
+        )
+    if path.suffix.lower() == ".png" and path.exists():
+        from ..io.raster16 import check_png_heightmap
+
+        check_png_heightmap(path)
+    counts = path.suffix.lower() in COUNT_FORMATS and not Path(f"{path}.json").exists()
+    if counts and (pixel_size is None or height_scale is None):
+        if takes_height_scale:
+            fix = "give --pixel-size and --height-scale (meters per count)"
+        else:
+            fix = (
+                f"write its sidecar {path.name}.json with its pixel_size and height_scale (docs/formats.md), "
+                "or read it with `anisoterrain sar --pixel-size --height-scale`"
+            )
+        raise click.BadParameter(
+            f"input {path.name} has no sidecar {path.name}.json: its 16-bit counts have no pixel size and no height "
+            f"scale; {fix}",
+            param_hint=param_hint,
         )
     try:
         dem = read_dem(path)
     except (OSError, RuntimeError) as err:  # rasterio and NumPy errors on unreadable files
-        raise ValueError(f"cannot read the DEM {path}: {err}") from None
+        raise ValueError(f"cannot read the input DEM {path}: {err}") from None
+    if counts:
+        dem = dem * height_scale
+        dem.attrs.update(height_scale=float(height_scale), units="m")
+    _note_bands(path)
     if dem.attrs.get("crs"):
         from rasterio.crs import CRS
         from rasterio.errors import CRSError
@@ -266,6 +313,21 @@ def read_dem_argument(path, pixel_size=None, param_hint="--pixel-size", needs_sp
         attrs = dict(dem.attrs, pixel_size=pixel_size)
         dem = xr.DataArray(np.asarray(dem.values), dims=("y", "x"), coords=coords, attrs=attrs)
     return dem
+
+
+def _note_bands(path):
+    """A note on stderr when a GeoTIFF has several bands: band 1 is the one read."""
+    if path.suffix.lower() not in (".tif", ".tiff"):
+        return
+    import rasterio
+
+    with rasterio.open(path) as src:
+        if src.count > 1:
+            names = [d or f"band {k}" for k, d in enumerate(src.descriptions, start=1)]
+            click.echo(
+                f"note: input {path.name} has {src.count} bands ({', '.join(names)}); reading band 1 ({names[0]})",
+                err=True,
+            )
 
 
 @contextlib.contextmanager

@@ -6,7 +6,15 @@ from pathlib import Path
 
 import click
 
-from .options import force_option, output_option, pixel_size_option, quiet_option, read_dem_argument, seed_option
+from .options import (
+    force_option,
+    height_scale_option,
+    output_option,
+    pixel_size_option,
+    quiet_option,
+    read_dem_argument,
+    seed_option,
+)
 
 #: Bands of the GeoTIFF output, in this order (those the geometry has).
 BAND_ORDER = (
@@ -54,7 +62,15 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None):
     from .. import plot
     from ..io import write_dataset, write_rgb_png
 
-    description = f"anisoterrain sar: {ds.attrs.get('radiometry')} in dB, {ds.attrs.get('geometry')} geometry"
+    orientation = (
+        "north up, east to the right"
+        if ds.attrs.get("geometry") == "ground"
+        else "slant range across (near range left), flight direction "
+        + ("up" if ds.attrs.get("look_side") == "right" else "down")
+    )
+    description = (
+        f"anisoterrain sar: {ds.attrs.get('radiometry')} in dB, {ds.attrs.get('geometry')} geometry, {orientation}"
+    )
 
     def picture(tmp):
         write_rgb_png(tmp, plot.sar_image(ds, db_range=db_range, overlay=overlay), description=description)
@@ -93,11 +109,24 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None):
     help="Look angle at the scene centre, degrees in (0, 90).",
 )
 @click.option(
+    "--heading",
+    type=float,
+    default=None,
+    help="Flight direction, degrees clockwise from north (Sentinel-1: ~350 ascending, ~190 descending).",
+)
+@click.option(
+    "--look",
+    "look_side",
+    type=click.Choice(["right", "left"]),
+    default="right",
+    show_default=True,
+    help="Side the radar looks to along its flight.",
+)
+@click.option(
     "--look-azimuth",
     type=float,
-    default=90.0,
-    show_default=True,
-    help="Look direction, degrees CCW from +x (90: toward +y).",
+    default=None,
+    help="Instead of --heading: look direction, degrees CCW from east (default 90: looking north).",
 )
 @click.option("--radiometry", type=click.Choice(["sigma0", "beta0", "gamma0"]), default="sigma0", show_default=True)
 @click.option("--backscatter", type=click.Choice(["muhleman", "cosine"]), default="muhleman", show_default=True)
@@ -134,6 +163,7 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None):
     help="DEM spacing in meters, for a DEM without georeferencing (a .npy without sidecar); "
     "refused for a DEM with a CRS."
 )
+@height_scale_option()
 @click.option("--png", "png", type=click.Path(), default=None, help="Also write a PNG of the dB-scaled amplitude.")
 @click.option(
     "--figure",
@@ -166,6 +196,8 @@ def sar(
     output,
     altitude,
     incidence,
+    heading,
+    look_side,
     look_azimuth,
     radiometry,
     backscatter,
@@ -178,6 +210,7 @@ def sar(
     range_spacing,
     azimuth_spacing,
     pixel_size,
+    height_scale,
     png,
     figure,
     overlay,
@@ -188,19 +221,25 @@ def sar(
 ):
     """Simulate the SAR image of DEM and write it to OUT (.tif, .png or .nc).
 
-    The sensor flies along x (the DEM's columns) and looks toward +y from the side of the
-    first row, at ALTITUDE over flat earth, with INCIDENCE at the scene centre. A GeoTIFF holds
+    The radar flies on HEADING (degrees clockwise from north) and looks to its right (--look
+    right, as Sentinel-1) or left, at ALTITUDE over flat earth, with INCIDENCE at the scene
+    centre; a right-looking sensor looks toward the bearing HEADING + 90 (heading 350: east).
+    --look-azimuth gives the look direction instead (degrees counter-clockwise from east); by
+    default it is 90, looking north (flight toward the west when right-looking). A GeoTIFF holds
     one float32 band per variable, in this order (ground geometry): 1 intensity (linear), 2
     intensity_db, 3 local_incidence (degrees, signed), 4 mask (0 none, 1 layover, 2 shadow, 3
     both), 5 slant_range (m), 6 illuminated_area (sum A_gamma / A_beta), 7 foreshortening;
     in slant geometry the same without 7, rows along azimuth and columns along slant range.
-    PNG and figure show range down the rows and azimuth across.
+    PNG and figure of the ground geometry are north-up (east to the right); in slant geometry
+    they show slant range across (near range on the left) and the flight direction up for a
+    right-looking radar (down for a left-looking one): the scene turned, never mirrored.
 
     \b
     Examples:
       anisoterrain sar dem3.tif -o sar3.tif --figure sar3_side.png
       anisoterrain sar dem3.tif -o sar3.png --looks 4 --seed 7 --overlay
       anisoterrain sar dem.npy --pixel-size 2 -o sar.tif --incidence 45 --radiometry gamma0
+      anisoterrain sar dem3.tif -o s1.tif --heading 350 --look right --png s1.png
       anisoterrain sar dem3.tif -o slant.tif --geometry slant --look-azimuth 270
       anisoterrain sar dem3.tif -o sar3.tif --view sar3.html
     """
@@ -210,7 +249,9 @@ def sar(
     from .options import progress
 
     _check_main_output(output)
-    Sensor(altitude, incidence, look_azimuth)  # bad angles and altitudes fail before any work
+    if heading is not None and look_azimuth is not None:
+        raise click.BadParameter("give --heading or --look-azimuth, not both", param_hint="--look-azimuth")
+    Sensor(altitude, incidence, look_azimuth, heading, look_side)  # bad angles and altitudes fail before any work
     params = {key: value for key, value in (("k", cosine_k), ("n", cosine_n)) if value is not None}
     if params and backscatter != "cosine":
         raise click.BadParameter("--cosine-k and --cosine-n need --backscatter cosine", param_hint="--cosine-k")
@@ -223,7 +264,7 @@ def sar(
         raise click.BadParameter("the outputs must be different files", param_hint="--output")
     check_writable(targets, force)
     with progress(4, "sar", quiet=quiet, unit="step") as bar:
-        heights = read_dem_argument(dem, pixel_size)
+        heights = read_dem_argument(dem, pixel_size, height_scale=height_scale, takes_height_scale=True)
         strength_map = _strength(strength, heights.shape)
         bar.update(1)
         ds = simulate(
@@ -231,6 +272,8 @@ def sar(
             altitude=altitude,
             incidence=incidence,
             look_azimuth=look_azimuth,
+            heading=heading,
+            look_side=look_side,
             backscatter=backscatter,
             backscatter_params=params or None,
             strength=strength_map,

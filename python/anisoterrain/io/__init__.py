@@ -141,8 +141,8 @@ def _extension(path):
     return Path(str(path).rstrip("/\\")).suffix.lower()
 
 
-def format_for(path):
-    """The :class:`Format` for ``path``'s extension.
+def format_for(path, role="output"):
+    """The :class:`Format` for ``path``'s extension (``role``, "output" or "input", names it in errors).
 
     Raises
     ------
@@ -160,7 +160,7 @@ def format_for(path):
         return FORMATS[ext]
     except KeyError:
         raise ValueError(
-            f"unsupported output extension {ext or '(none)'!r} for {path}; supported: {', '.join(sorted(FORMATS))}"
+            f"unsupported {role} extension {ext or '(none)'!r} for {path}; supported: {', '.join(sorted(FORMATS))}"
         ) from None
 
 
@@ -255,9 +255,21 @@ def read_dem(path):
         lazily (Dask-backed); the other formats are read into memory. 16-bit formats come back
         as float64 heights ``count * height_scale + height_offset``.
     """
-    fmt = format_for(path)
+    readable = ", ".join(ext for ext, f in sorted(FORMATS.items()) if f.reader is not None)
+    try:
+        fmt = format_for(path, role="input")
+    except ValueError:
+        ext = _extension(path)
+        data = str(path)[: -len(ext)] if ext else ""
+        hint = (
+            f" ({Path(path).name} is the sidecar of {Path(data).name}: give that)"
+            if ext == ".json" and _extension(data) in FORMATS
+            else ""
+        )
+        raise ValueError(
+            f"unsupported input extension {ext or '(none)'!r} for {path}{hint}; readable: {readable}"
+        ) from None
     if fmt.reader is None:
-        readable = ", ".join(ext for ext, f in sorted(FORMATS.items()) if f.reader is not None)
         raise ValueError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
     if not Path(path).exists():
         raise FileNotFoundError(f"no such file: {path}")

@@ -130,8 +130,38 @@ def read_png16(path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", rasterio.errors.NotGeoreferencedWarning)
         with rasterio.open(path) as src:
+            check_heightmap_picture(path, src.count, src.dtypes[0], getattr(src, "colorinterp", None))
             counts = src.read(1)
     return _raster16(path, counts, read_sidecar(path))
+
+
+def check_png_heightmap(path):
+    """Refuse a PNG at ``path`` that is a picture, not a heightmap (:func:`check_heightmap_picture`)."""
+    import rasterio
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", rasterio.errors.NotGeoreferencedWarning)
+        with rasterio.open(path) as src:
+            check_heightmap_picture(path.name if hasattr(path, "name") else path, src.count, src.dtypes[0])
+
+
+def check_heightmap_picture(path, count, dtype, colorinterp=None):
+    """Refuse a picture that is not a heightmap: RGB or RGBA (more than one band), or 8 bits.
+
+    A heightmap PNG is one band of 16-bit counts (as :func:`write_png16` writes); a figure or a
+    photo is not. Raises ValueError naming the input and what it is.
+    """
+    if count > 1:
+        kinds = {3: "an RGB", 4: "an RGBA", 2: "a grey-and-alpha"}
+        raise ValueError(
+            f"input {path} is {kinds.get(count, f'a {count}-band')} picture ({count} bands of {dtype}), not a "
+            "heightmap: a DEM PNG holds one band of 16-bit heights (as 'anisoterrain generate -o x.png' writes)"
+        )
+    if np.dtype(dtype).itemsize < 2:
+        raise ValueError(
+            f"input {path} is an 8-bit picture ({dtype}), not a heightmap: 256 levels are no DEM; a DEM PNG holds "
+            "16-bit heights (as 'anisoterrain generate -o x.png' writes)"
+        )
 
 
 def write_r16(path, raster, *, force=False, height_range=None):

@@ -1,10 +1,13 @@
 """Side-looking radar geometry over a DEM: slant range, local incidence, layover and shadow.
 
-Conventions (the paper's axes, Xia et al. 2009, section 5): the DEM's columns (x) run along
-azimuth, the flight direction, and its rows (y) along ground range, with the sensor on the side
-of row 0 (the smallest y). ``look_azimuth`` (degrees, counter-clockwise from +x toward +y, as
-every azimuth in the package) is the horizontal direction from the sensor toward the scene; the
-default 90 deg is +y. The earth is flat, the orbit a straight line at height ``altitude`` above
+Conventions: x is east and y north (the DEM's coordinates; a north-up file is read with y
+increasing northward). The sensor is given by its ``heading`` (flight bearing, clockwise from
+north) and ``look_side`` (right by default, as Sentinel-1), or directly by ``look_azimuth``
+(degrees, counter-clockwise from +x toward +y, as every azimuth in the package), the horizontal
+direction from the sensor toward the scene (:class:`Sensor`). The default, look_azimuth 90
+(looking north, right-looking: heading 270), keeps the paper's axes (Xia et al. 2009,
+section 5): columns along azimuth, rows along ground range, the sensor on the side of the
+smallest y. The earth is flat, the orbit a straight line at height ``altitude`` above
 the datum z = 0, and every point is seen at zero Doppler, from the point of the track nearest
 to it. The track is placed so that the look angle to the scene centre, on the plane of the
 reference height (the DEM's mean height by default), is ``incidence``.
@@ -13,7 +16,9 @@ For a node at horizontal position p with height z:
 
 * ground range g = G0 + (p - c) . u, with u the unit look direction, c the scene centre and
   G0 = (altitude - z_ref) tan(incidence) the ground distance from the nadir track to c;
-* azimuth s = (p - c) . v, with v = (sin a, -cos a) the flight direction (+x by default);
+* azimuth s = (p - c) . v, with v the flight direction: the look direction turned 90 degrees
+  counter-clockwise for a right-looking sensor (v = (-sin a, cos a)), clockwise for a
+  left-looking one (v = (sin a, -cos a)); see :class:`Sensor` for heading and look side;
 * slant range R = sqrt(g^2 + (altitude - z)^2) and look angle phi = atan2(g, altitude - z);
 * range slope z_g = grad z . u and the unit vector toward the sensor s_hat = (-sin phi u, cos phi),
   so the cosine of the local incidence angle is
@@ -77,7 +82,15 @@ _AXIS_LOOKS = {0: (1.0, 0.0), 90: (0.0, 1.0), 180: (-1.0, 0.0), 270: (0.0, -1.0)
 
 @dataclasses.dataclass(frozen=True)
 class Sensor:
-    """A side-looking sensor over flat earth.
+    """A side-looking sensor over flat earth, defined like a real one: a heading and a look side.
+
+    The horizontal look direction is given either as ``heading`` (the bearing of the flight,
+    degrees clockwise from north) with ``look_side``, or directly as ``look_azimuth``; the
+    other is derived (:func:`anisoterrain.directions.look_azimuth_from_heading`): a right-looking
+    sensor looks 90 degrees clockwise from its flight, ``look_azimuth = -heading`` (mod 360),
+    a left-looking one ``180 - heading``. North is +y (the DEM's y coordinate; north-up files
+    are read so). A Sentinel-1 ascending pass is ``Sensor(heading=350, look_side="right")``:
+    ``look_azimuth`` 10, looking east.
 
     Parameters
     ----------
@@ -85,22 +98,49 @@ class Sensor:
         Height of the track above the datum z = 0, meters (> 0; 700 km by default).
     incidence : float
         Look angle at the scene centre on the reference plane, degrees, in (0, 90).
-    look_azimuth : float
-        Horizontal look direction, degrees counter-clockwise from +x (columns) toward +y
-        (rows); 90 (the default) looks toward +y with the flight along +x.
+    look_azimuth : float, optional
+        Horizontal look direction, degrees counter-clockwise from +x (east) toward +y (north).
+        90 (looking north) when neither it nor ``heading`` is given: the paper's axes, flight
+        along the columns and range along the rows.
+    heading : float, optional
+        Flight direction, degrees clockwise from north.
+    look_side : {"right", "left"}
+        The side the sensor looks to, seen along the flight (right, as Sentinel-1 and most SAR).
+
+    Raises
+    ------
+    ValueError
+        A bad value, or ``look_azimuth`` and ``heading`` that disagree.
     """
 
     altitude: float = 700e3
     incidence: float = 35.0
-    look_azimuth: float = 90.0
+    look_azimuth: float | None = None
+    heading: float | None = None
+    look_side: str = "right"
 
     def __post_init__(self):
+        from .._validate import check_choice
+        from ..directions import SIDES, heading_from_look_azimuth, look_azimuth_from_heading
+
         object.__setattr__(self, "altitude", check_positive("altitude", self.altitude, " (meters)"))
         incidence = check_number("incidence", self.incidence, 0, 90, lo_open=True, hi_open=True, unit=" degrees")
         object.__setattr__(self, "incidence", incidence)
-        object.__setattr__(
-            self, "look_azimuth", check_number("look_azimuth", self.look_azimuth, unit=" (degrees)") % 360.0
-        )
+        check_choice("look_side", self.look_side, SIDES)
+        look = None
+        if self.look_azimuth is not None:
+            look = check_number("look_azimuth", self.look_azimuth, unit=" (degrees)") % 360.0
+        if self.heading is not None:
+            derived = look_azimuth_from_heading(self.heading, self.look_side)
+            if look is not None and abs((look - derived + 180.0) % 360.0 - 180.0) > 1e-9:
+                raise ValueError(
+                    f"look_azimuth must agree with heading {self.heading:g} looking {self.look_side} "
+                    f"({derived:g}), got {self.look_azimuth!r}; give one of them"
+                )
+            look = derived
+        look = 90.0 if look is None else look
+        object.__setattr__(self, "look_azimuth", look)
+        object.__setattr__(self, "heading", heading_from_look_azimuth(look, self.look_side))
 
     @property
     def look(self):
@@ -113,9 +153,10 @@ class Sensor:
 
     @property
     def flight(self):
-        """Unit flight (azimuth) direction v = (sin a, -cos a) = (u_y, -u_x)."""
+        """Unit flight (azimuth) direction v: the look turned back by 90 degrees toward the
+        look side, ``(-u_y, u_x)`` for a right-looking sensor, ``(u_y, -u_x)`` for a left-looking one."""
         ux, uy = self.look
-        return uy, -ux
+        return (-uy + 0.0, ux + 0.0) if self.look_side == "right" else (uy + 0.0, -ux + 0.0)
 
     @property
     def axis_aligned(self):
@@ -345,7 +386,17 @@ def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacin
     )
 
 
-def radar_geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look_azimuth=90.0, reference_height=None):
+def radar_geometry(
+    dem,
+    pixel_size=None,
+    *,
+    altitude=700e3,
+    incidence=35.0,
+    look_azimuth=None,
+    heading=None,
+    look_side="right",
+    reference_height=None,
+):
     """Radar geometry of a DEM on its own grid: slant range, local incidence, masks.
 
     Parameters
@@ -354,7 +405,7 @@ def radar_geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look
         Heights in meters, rows along ground range (y), columns along azimuth (x).
     pixel_size : float or (dx, dy), optional
         Spacing in meters; read from a DataArray's coordinates when omitted.
-    altitude, incidence, look_azimuth : float
+    altitude, incidence, look_azimuth, heading, look_side
         The sensor (see :class:`Sensor`).
     reference_height : float, optional
         Height of the plane where the centre look angle equals ``incidence`` (mean height).
@@ -377,7 +428,7 @@ def radar_geometry(dem, pixel_size=None, *, altitude=700e3, incidence=35.0, look
     import xarray as xr
 
     heights, (dy, dx), _, coords = dem_array(dem, pixel_size)
-    sensor = Sensor(altitude, incidence, look_azimuth)
+    sensor = Sensor(altitude, incidence, look_azimuth, heading, look_side)
     geo = node_geometry(heights, dy, dx, sensor, reference_height=reference_height)
     dims = ("y", "x")
     return xr.Dataset(
@@ -404,6 +455,8 @@ def _sensor_attrs(sensor, geo):
         "altitude_m": sensor.altitude,
         "incidence_deg": sensor.incidence,
         "look_azimuth_deg": sensor.look_azimuth,
+        "heading_deg": sensor.heading,
+        "look_side": sensor.look_side,
         "reference_height_m": geo.reference_height,
         "nadir_distance_m": geo.nadir_distance,
         "mask_codes": "0 none, 1 layover, 2 shadow, 3 layover and shadow",

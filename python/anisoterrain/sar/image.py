@@ -419,7 +419,9 @@ def simulate(
     *,
     altitude=700e3,
     incidence=35.0,
-    look_azimuth=90.0,
+    look_azimuth=None,
+    heading=None,
+    look_side="right",
     backscatter="muhleman",
     backscatter_params=None,
     strength=None,
@@ -444,8 +446,14 @@ def simulate(
         Sensor height above z = 0, meters (700 km).
     incidence : float
         Look angle at the scene centre on the reference plane, degrees in (0, 90) (35).
-    look_azimuth : float
-        Look direction, degrees counter-clockwise from +x toward +y (90: toward +y).
+    look_azimuth : float, optional
+        Look direction, degrees counter-clockwise from +x (east) toward +y (north); 90 when
+        neither it nor ``heading`` is given.
+    heading : float, optional
+        Instead of ``look_azimuth``: the flight direction, degrees clockwise from north
+        (about 350 for a Sentinel-1 ascending pass, 190 descending).
+    look_side : {"right", "left"}
+        The side the radar looks to along its flight (:class:`~anisoterrain.sar.geometry.Sensor`).
     backscatter : {"muhleman", "cosine"} or callable
         sigma0 as a function of the local incidence in radians (:mod:`.backscatter`).
     backscatter_params : dict, optional
@@ -492,7 +500,18 @@ def simulate(
         looks = check_int("looks", looks, minimum=1)
     seed = check_seed(seed)
     heights, (dy, dx), origin, grid = dem_array(dem, pixel_size)
-    sensor = Sensor(altitude, incidence, look_azimuth)
+    sensor = Sensor(altitude, incidence, look_azimuth, heading, look_side)
+    from ._budget import check_budget
+
+    check_budget(
+        heights,
+        dy,
+        dx,
+        sensor,
+        **dict(
+            zip(("azimuth_spacing", "range_spacing"), _cell_spacings(sensor, dy, dx, azimuth_spacing, range_spacing))
+        ),
+    )
     image = slant_image(
         heights,
         dy,

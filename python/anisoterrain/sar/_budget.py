@@ -1,0 +1,98 @@
+"""What a SAR image simulation will cost, estimated from the DEM and the geometry before any work,
+and the refusal of a job that would not fit in memory or would run for many minutes.
+
+The image accumulates every facet into the (azimuth, slant range) cells its footprint covers
+(:mod:`.image`), so its work is the number of (facet, cell) pairs and its memory the cells and a
+few dozen per-node arrays:
+
+* a facet covers about ``1 + (w_u sin(phi) + |grad z| (dx + dy) cos(phi)) / delta_r`` range cells
+  and ``1 + w_v / delta_s`` azimuth cells, with ``w_u = dx |u_x| + dy |u_y|`` and
+  ``w_v = dx |v_x| + dy |v_y|`` its extent along the look and the flight and phi the incidence
+  (slant range changes by ``sin(phi)`` per meter of ground range and ``cos(phi)`` per meter of
+  height);
+* the slant grid spans the scene's extent along the look times sin(phi) plus its height range
+  times cos(phi) in range, and its extent along the flight in azimuth;
+* each band of facets is splat in as many passes as its widest footprint has range cells, and
+  each pass sweeps the slant grid: ``bands x widest x cells`` more.
+
+A DEM whose heights are not meters (the counts of a 16-bit PNG without its sidecar, up to
+65535) or whose pixel size is far too small makes every facet cover hundreds of cells: that is
+what this check catches, in milliseconds.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validate import check_memory
+
+__all__ = ["CELLS_PER_SECOND", "MAX_SECONDS", "PAIRS_PER_SECOND", "check_budget", "estimate"]
+
+#: (facet, cell) pairs accumulated per second, measured on one core of a 2020s x86 machine
+#: (2-3 million for 257 x 257 fBm DEMs of 100 and 2000 m relief at 2 m).
+PAIRS_PER_SECOND = 3e6
+#: Slant cells swept per second by the passes over the range offsets: each pass of a band of
+#: facets adds into the whole slant grid, so a band costs (its widest footprint in cells) x (the
+#: grid's cells); measured 8e8 (a 129 x 129 DEM of 32 km relief at 1 m: 1.8e11 in 217 s).
+CELLS_PER_SECOND = 8e8
+#: Facets per accumulation band (:data:`anisoterrain.sar.image._BAND_FACETS`).
+BAND_FACETS = 1 << 18
+#: A simulation estimated to take longer than this is refused.
+MAX_SECONDS = 600.0
+#: Bytes per slant cell (the accumulated totals and the output layers, float64) and per node
+#: (the node geometry, the facets' corners and the output layers on the padded DEM).
+CELL_BYTES, NODE_BYTES = 8 * 12, 8 * 40
+#: Border nodes the image may add on every side (:data:`anisoterrain.sar.image._MAX_PAD`).
+BORDER = 65
+
+
+def estimate(heights, dy, dx, sensor, *, range_spacing, azimuth_spacing):
+    """``(seconds, nbytes, (n_azimuth, n_range))``: the estimated time, the bytes and the slant grid
+    of the image of ``heights`` (rows along increasing y), as the module docstring derives."""
+    from ..generate import _gradient_rows
+
+    rows, cols = heights.shape
+    phi = math.radians(sensor.incidence)
+    (ux, uy), (vx, vy) = sensor.look, sensor.flight
+    finite = heights[np.isfinite(heights)]
+    span = float(finite.max() - finite.min()) if finite.size else 0.0
+    extent_u = (cols - 1) * dx * abs(ux) + (rows - 1) * dy * abs(uy)
+    extent_v = (cols - 1) * dx * abs(vx) + (rows - 1) * dy * abs(vy)
+    n_range = (extent_u * math.sin(phi) + span * math.cos(phi)) / range_spacing + 1 + 2 * BORDER
+    n_azimuth = extent_v / azimuth_spacing + 1 + 2 * BORDER
+    grad = _gradient_rows(heights, (dx, dy)) if min(rows, cols) >= 3 else np.zeros(1)
+    grad = grad if grad.size else np.zeros(1)
+    w_u, w_v = dx * abs(ux) + dy * abs(uy), dx * abs(vx) + dy * abs(vy)
+
+    def range_cells(gradient):
+        return 1 + (w_u * math.sin(phi) + gradient * (dx + dy) * math.cos(phi)) / range_spacing
+
+    pairs = rows * cols * range_cells(float(grad.mean())) * (1 + w_v / azimuth_spacing)
+    bands = math.ceil((rows + 2 * BORDER) * (cols + 2 * BORDER) / BAND_FACETS)
+    sweeps = bands * range_cells(float(grad.max())) * n_range * n_azimuth
+    seconds = pairs / PAIRS_PER_SECOND + sweeps / CELLS_PER_SECOND
+    nbytes = n_range * n_azimuth * CELL_BYTES + (rows + 2 * BORDER) * (cols + 2 * BORDER) * NODE_BYTES
+    return seconds, nbytes, (n_azimuth, n_range)
+
+
+def check_budget(heights, dy, dx, sensor, *, range_spacing, azimuth_spacing):
+    """Refuse an image that would not fit in memory (MemoryError, the rule of
+    :func:`anisoterrain._validate.check_memory`) or would take more than :data:`MAX_SECONDS`
+    (ValueError), before any work."""
+    seconds, nbytes, (n_az, n_r) = estimate(
+        heights, dy, dx, sensor, range_spacing=range_spacing, azimuth_spacing=azimuth_spacing
+    )
+    rows, cols = heights.shape
+    advice = (
+        "check that the heights are in meters and the pixel size is right (a 16-bit PNG or .r16 without its "
+        "sidecar holds counts, not meters), or give coarser range and azimuth spacings"
+    )
+    what = f"the SAR image of a {rows} x {cols} DEM ({n_az:.0f} x {n_r:.0f} slant cells)"
+    check_memory(nbytes, what, advice)
+    if seconds > MAX_SECONDS:
+        raise ValueError(
+            f"input DEM must give a SAR image of at most {MAX_SECONDS / 60:.0f} minutes of work, got an estimated "
+            f"{seconds / 60:.0f} minutes ({n_az:.0f} x {n_r:.0f} slant cells); {advice}"
+        )
