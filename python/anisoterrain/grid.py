@@ -224,8 +224,8 @@ def _read(path, pixel_size=None):
         if path.suffix.lower() in (".png", ".r16") and pixel_size is None and not Path(f"{path}.json").exists():
             raise ValueError(
                 f"input {path.name} has no sidecar {path.name}.json: its 16-bit counts have no pixel size (give "
-                "pixel_size, --pixel-size) and no height scale (anisoterrain convert IN OUT.tif --pixel-size METERS "
-                "--height-scale METERS_PER_COUNT writes a DEM in meters)"
+                "pixel_size, --pixel-size) and no height scale (write the sidecar, docs/formats.md, or read the "
+                "counts and scale them to meters first)"
             )
         if path.suffix.lower() in (".tif", ".tiff") and path.exists():
             import rasterio
