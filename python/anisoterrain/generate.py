@@ -349,8 +349,10 @@ def generation_attrs(model, geometry, *, seed, method, net, pixel_size, dtype, r
         "pixel_size": float(pixel_size),
         "dtype": dtype,
         "relief": float(relief) if relief is not None else "none",
-        "height_scale": float(height_scale),
-        "height_offset": float(height_offset),
+        # The relief transform applied to the generator's output (heights = raw * scale + offset);
+        # not the meters per count of a 16-bit file's sidecar (its top-level ``height_scale``).
+        "relief_scale": float(height_scale),
+        "relief_offset": float(height_offset),
         "units": "m",
         "anisoterrain_version": __version__,
     }
@@ -400,7 +402,9 @@ def regenerate(attrs, **overrides):
         )
         shape = tuple(int(v) for v in attrs["shape"])
         relief = None if attrs["relief"] == "none" else float(attrs["relief"])
-        scale, offset = float(attrs["height_scale"]), float(attrs["height_offset"])
+        # Files written before the rename call the relief transform height_scale / height_offset.
+        scale = float(attrs["relief_scale"] if "relief_scale" in attrs else attrs["height_scale"])
+        offset = float(attrs["relief_offset"] if "relief_offset" in attrs else attrs["height_offset"])
     except KeyError as missing:
         raise ValueError(f"these attributes were not written by anisoterrain.generate: no {missing}") from None
     kwargs.update(overrides)
@@ -408,7 +412,7 @@ def regenerate(attrs, **overrides):
         return generate(model, shape, **kwargs)
     dem = generate(model, shape, **kwargs)
     apply_relief(dem.values, scale, offset)
-    dem.attrs.update(relief=relief if relief is not None else "none", height_scale=scale, height_offset=offset)
+    dem.attrs.update(relief=relief if relief is not None else "none", relief_scale=scale, relief_offset=offset)
     if "median_slope_deg" in attrs:
         dem.attrs["median_slope_deg"] = float(attrs["median_slope_deg"])
     return dem

@@ -22,6 +22,7 @@ _COMMANDS = {
     "sar": ("anisoterrain.cli.sar", "sar"),
     "view": ("anisoterrain.cli.view", "view"),
     "refine": ("anisoterrain.cli.refine", "refine"),
+    "convert": ("anisoterrain.cli.convert", "convert"),
 }
 
 

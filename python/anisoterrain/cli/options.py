@@ -285,7 +285,7 @@ def read_dem_argument(
         raise ValueError(f"cannot read the input DEM {path}: {err}") from None
     if counts:
         dem = dem * height_scale
-        dem.attrs.update(height_scale=float(height_scale), units="m")
+        dem.attrs.update(input_meters_per_count=float(height_scale), units="m")
     _note_bands(path)
     if dem.attrs.get("crs"):
         from rasterio.crs import CRS

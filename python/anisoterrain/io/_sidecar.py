@@ -9,6 +9,11 @@ DataArrays); for quantised formats ``dtype``, ``byte_order``, ``height_scale`` a
 (the count that marks a missing height, or null); ``pixel_size`` (and ``pixel_size_y`` when
 the rows are spaced differently), ``x_min`` and ``y_min`` (the coordinates of the first column
 and of the southernmost row), ``crs``; ``name``; ``attrs``, the generation parameters.
+
+Each key has one meaning: the top-level ``height_scale`` is always meters per count. The relief
+transform that :func:`anisoterrain.generate` applied to its raw output is ``attrs.relief_scale``
+and ``attrs.relief_offset`` (files written before that name was chosen call it
+``attrs.height_scale`` / ``attrs.height_offset``; :func:`anisoterrain.regenerate` reads both).
 """
 
 from __future__ import annotations

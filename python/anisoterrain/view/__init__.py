@@ -61,6 +61,8 @@ _KNOWN_ATTRS = {
     "pixel_size_y",
     "dtype",
     "relief",
+    "relief_scale",
+    "relief_offset",
     "height_scale",
     "height_offset",
     "units",
