@@ -68,6 +68,36 @@ def formats_sidecar():
     return {"height_scale": f"{scale:.5g}", "height_offset": f"{offset:.6g}", "example": example}
 
 
+def engine_import():
+    """docs/formats.md's engine import numbers, from the sidecar of `anisoterrain generate fbs --hurst 0.8
+    --size 1025 --seed 1 -o dem.png`."""
+    import contextlib
+    import tempfile
+
+    from anisoterrain.cli import main
+
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "dem.png"
+        with contextlib.suppress(SystemExit):
+            main(["generate", "fbs", "--hurst", "0.8", "--size", "1025", "--seed", "1", "-q", "-o", str(out)])
+        side = json.loads((Path(folder) / "dem.png.json").read_text())
+    s, h0, dx = side["height_scale"], side["height_offset"], side["pixel_size"]
+    n = side["cols"]
+    return {
+        "height_scale": f"{s:.6g}",
+        "height_offset": f"{h0:.6g}",
+        "pixel_size": f"{dx:g}",
+        "side": f"{n}",
+        "h_max": f"{h0 + 65535 * s:.4f}",
+        "unity_height": f"{65535 * s:.4f}",
+        "unity_size": f"{(n - 1) * dx:g}",
+        "unreal_z_scale": f"{12800 * s:.5f}",
+        "unreal_xy_scale": f"{100 * dx:g}",
+        "unreal_location_z": f"{100 * (h0 + 32768 * s):.2f}",
+        "unreal_extent": f"{(n - 1) * dx:g}",
+    }
+
+
 def rho_pitfall():
     """docs/analysis.md pitfall 5: the paper's DEM3 by MPD, 4 seeds at 1025^2, against its prediction."""
     import numpy as np
@@ -214,6 +244,7 @@ def analysis_accuracy():
 #: name -> (function, cheap, the command that regenerates it)
 TOPICS = {
     "formats_sidecar": (formats_sidecar, True),
+    "engine_import": (engine_import, True),
     "rho_pitfall": (rho_pitfall, True),
     "sar_irf": (sar_irf, True),
     "exact_cost": (exact_cost, False),
