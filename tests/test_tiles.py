@@ -37,9 +37,9 @@ def test_written_tiles_share_edges_and_match_the_mosaic(tmp_path, model):
         assert np.array_equal(tiles[(t["row"], t["col"])], mosaic[r : r + 33, c : c + 33])
 
 
-def test_tiles_refuse_relief_and_existing_index(tmp_path):
-    with pytest.raises(ValueError, match="seams"):
-        write_tiles(at.FBS(0.5), tmp_path, tile=9, grid=(1, 2), seed=0, fmt="npy", relief=10.0)
+def test_tiles_refuse_median_slope_and_existing_index(tmp_path):
+    with pytest.raises(ValueError, match="relief"):
+        write_tiles(at.FBS(0.5), tmp_path, tile=9, grid=(1, 2), seed=0, fmt="npy", median_slope=20.0)
     write_tiles(at.FBS(0.5), tmp_path, tile=9, grid=(1, 2), seed=0, fmt="npy")
     with pytest.raises(FileExistsError):
         write_tiles(at.FBS(0.5), tmp_path, tile=9, grid=(1, 2), seed=0, fmt="npy")
@@ -72,7 +72,13 @@ def test_tiles_cli_unreal_size_by_name(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "args, word", [(["--grid", "4"], "--grid"), (["--tile", "1"], "--tile"), (["--relief", "5"], "--relief")]
+    "args, word",
+    [
+        (["--grid", "4"], "--grid"),
+        (["--tile", "1"], "--tile"),
+        (["--relief", "-5"], "--relief"),
+        (["--origin", "1;2"], "--origin"),
+    ],
 )
 def test_tiles_cli_errors(tmp_path, capsys, args, word):
     from anisoterrain.cli import main
@@ -111,3 +117,143 @@ def test_16_bit_tiles_share_one_height_scale_and_their_seams(tmp_path, fmt):
     mosaic = at.generate(at.FBS(0.5), index["mosaic_shape"], seed=1).values
     assert index["height_range"] == [float(mosaic.min()), float(mosaic.max())]
     assert read_dem(tmp_path / f"tile_0_0.{fmt}").shape == (33, 33)
+
+
+def _cli(*args):
+    from anisoterrain.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main([str(a) for a in args])
+    assert done.value.code == 0
+
+
+def test_tiles_cli_relief_is_one_scale_for_the_mosaic(tmp_path):
+    out = tmp_path / "t"
+    _cli(
+        "tiles",
+        "fbs",
+        "--hurst",
+        0.5,
+        "--tile",
+        17,
+        "--grid",
+        "2x3",
+        "--relief",
+        100,
+        "--format",
+        "npy",
+        "-q",
+        "-o",
+        out,
+    )
+    index = json.loads((out / "index.json").read_text())
+    tiles = {(t["row"], t["col"]): np.load(out / t["file"]) for t in index["tiles"]}
+    # Shared edges are identical after the rescaling.
+    for (i, j), tile in tiles.items():
+        if (i, j + 1) in tiles:
+            assert np.array_equal(tile[:, -1], tiles[(i, j + 1)][:, 0])
+        if (i + 1, j) in tiles:
+            assert np.array_equal(tile[-1, :], tiles[(i + 1, j)][0, :])
+    # The tiles are windows of the whole mosaic rescaled once to [0, 100].
+    mosaic = at.generate(at.FBS(0.5), index["mosaic_shape"], seed=0, relief=100.0).values
+    for t in index["tiles"]:
+        r, c = t["pixel_offset"]
+        assert np.array_equal(tiles[(t["row"], t["col"])], mosaic[r : r + 17, c : c + 17])
+    assert min(float(v.min()) for v in tiles.values()) == pytest.approx(0.0, abs=1e-4)
+    assert max(float(v.max()) for v in tiles.values()) == pytest.approx(100.0, rel=1e-6)
+    assert index["generation"]["relief"] == 100.0
+
+
+def test_16_bit_tiles_with_relief_span_the_relief_and_share_their_counts(tmp_path):
+    index = write_tiles(at.FBS(0.6), tmp_path, tile=17, grid=(2, 2), seed=3, fmt="r16", relief=250.0)
+    assert index["height_range"] == pytest.approx([0.0, 250.0], abs=1e-4)
+    counts = {
+        (t["row"], t["col"]): np.fromfile(tmp_path / t["file"], dtype="<u2").reshape(17, 17) for t in index["tiles"]
+    }
+    assert np.array_equal(counts[(0, 0)][:, -1], counts[(0, 1)][:, 0])
+    assert np.array_equal(counts[(0, 0)][0, :], counts[(1, 0)][-1, :])  # north-up files: the top row is the north edge
+    every = np.concatenate([c.ravel() for c in counts.values()])
+    assert every.min() == 0 and every.max() == 65535
+
+
+def test_generate_origin_is_the_upper_left_corner(tmp_path):
+    import rasterio
+
+    out = tmp_path / "x.tif"
+    _cli(
+        "generate",
+        "fbs",
+        "--hurst",
+        0.5,
+        "--size",
+        "9x13",
+        "--pixel-size",
+        2,
+        "--origin",
+        "500000,4000000",
+        "-q",
+        "-o",
+        out,
+    )
+    with rasterio.open(out) as src:
+        assert (src.transform.c, src.transform.f) == (500000.0, 4000000.0)
+        assert (src.transform.a, src.transform.e) == (2.0, -2.0)
+        assert (src.height, src.width) == (9, 13)
+    # The same corner in the coordinates read back: the first pixel centre is half a pixel in.
+    from anisoterrain.io import read_dem
+
+    dem = read_dem(out)
+    assert float(dem.x.min()) == 500001.0 and float(dem.y.max()) == 3999999.0
+
+
+def test_tiles_origin_places_the_mosaic_upper_left_and_names_the_tiles(tmp_path):
+    import os
+    import stat
+
+    import rasterio
+
+    out = tmp_path / "t"
+    _cli(
+        "tiles",
+        "fbs",
+        "--hurst",
+        0.5,
+        "--tile",
+        17,
+        "--grid",
+        "2x3",
+        "--pixel-size",
+        2,
+        "--crs",
+        "EPSG:32633",
+        "--origin",
+        "500000,4000000",
+        "-q",
+        "-o",
+        out,
+    )
+    index = json.loads((out / "index.json").read_text())
+    assert index["upper_left_m"] == [500000.0, 4000000.0]
+    step = 16 * 2.0
+    for t in index["tiles"]:
+        north = 1 - t["row"]
+        assert t["row_from_north"] == north and t["unreal_name"] == f"_x{t['col']}_y{north}"
+        with rasterio.open(out / t["file"]) as src:
+            assert (src.transform.c, src.transform.f) == (500000.0 + t["col"] * step, 4000000.0 - north * step)
+        assert t["upper_left_m"] == [500000.0 + t["col"] * step, 4000000.0 - north * step]
+    # Every output has the same umask-respecting mode, the index included.
+    umask = os.umask(0)
+    os.umask(umask)
+    modes = {p.name: stat.S_IMODE(p.stat().st_mode) for p in out.iterdir()}
+    assert set(modes.values()) == {0o666 & ~umask}, modes
+
+
+def test_tiles_progress_counts_tiles(tmp_path, monkeypatch):
+    import anisoterrain.tiles as tiles
+
+    totals, original = [], tiles._progress_bar
+    monkeypatch.setattr(tiles, "_progress_bar", lambda total, *a: totals.append(total) or original(total, *a))
+    write_tiles(at.FBS(0.5), tmp_path / "a", tile=9, grid=(2, 2), seed=0, fmt="npy")
+    assert totals == [4]
+    write_tiles(at.FBS(0.5), tmp_path / "b", tile=9, grid=(2, 2), seed=0, fmt="png", relief=10.0)
+    assert totals == [4, 4, 4]  # the height-range pass, then the tiles: each counts the 4 tiles

@@ -44,6 +44,17 @@ def _origin(ctx, param, value):
     return x, y
 
 
+#: ``--origin``: the upper-left corner of the raster (GDAL's convention), turned into the first
+#: node's coordinates by :func:`anisoterrain.tiles.mosaic_offset`.
+origin_option = click.option(
+    "--origin",
+    callback=_origin,
+    default=None,
+    help="X,Y in meters of the upper-left corner of the raster (GDAL's convention: the outer corner of the "
+    "north-west pixel, half a pixel west and north of its centre); default: the south-west point at 0,0.",
+)
+
+
 #: The options of `generate` alone: the size, a relief and origin for the whole terrain, the output.
 output_options = option_group(
     click.option(
@@ -56,12 +67,7 @@ output_options = option_group(
         default=None,
         help="Instead of --relief: rescale heights so that the median slope is this many degrees.",
     ),
-    click.option(
-        "--origin",
-        callback=_origin,
-        default=None,
-        help="X,Y in meters of the first point (the first column and the southernmost row), in every format.",
-    ),
+    origin_option,
     output_option(),
     force_option,
     quiet_option,
@@ -172,7 +178,11 @@ def _write_options(opts, output):
     """The keywords of :func:`anisoterrain.io.write_dem` that the options ask for."""
     from pathlib import Path
 
-    options = {k: v for k, v in (("crs", opts["crs"]), ("origin", opts["origin"])) if v is not None}
+    from ..tiles import mosaic_offset
+
+    options = {"crs": opts["crs"]} if opts["crs"] is not None else {}
+    if opts["origin"] is not None:
+        options["origin"] = mosaic_offset(opts["origin"], opts["size"], opts["pixel_size"])
     extension = Path(str(output).rstrip("/\\")).suffix.lower()
     if not opts["chunk"]:  # a chunked writer takes the terrain's dtype
         options.update(dtype_options(opts["dtype"], extension))
@@ -271,7 +281,7 @@ def cfbs(**opts):
     run_generation(model, method=method, net=net, opts=opts)
 
 
-__all__ = ["generate", "output_options", "run_generation"]
+__all__ = ["generate", "origin_option", "output_options", "run_generation"]
 
 
 from .generate_like import like as _like  # noqa: E402

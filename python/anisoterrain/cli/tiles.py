@@ -6,7 +6,9 @@ import re
 
 import click
 
+from .generate import origin_option
 from .options import (
+    METERS,
     TILE_SIDE,
     cfbs_model,
     cfbs_options,
@@ -34,7 +36,16 @@ tile_options = option_group(
         show_default=True,
         help="Points per tile side (Unity: 2^n+1; Unreal: 1009, 2017, 4033, 8129 or unreal-2017).",
     ),
-    click.option("--grid", callback=_grid, default="2x2", show_default=True, help="ROWSxCOLS tiles."),
+    click.option(
+        "--grid", callback=_grid, default="2x2", show_default=True, help="ROWSxCOLS tiles (rows count from the south)."
+    ),
+    click.option(
+        "--relief",
+        type=METERS,
+        default=None,
+        help="Rescale the whole mosaic's heights to span [0, RELIEF] meters (one scale for every tile).",
+    ),
+    origin_option,
     click.option(
         "--format",
         "fmt",
@@ -76,6 +87,8 @@ def _run(model, method, net, opts):
         force=opts["force"],
         progress=not opts["quiet"],
         pixel_size=opts["pixel_size"],
+        relief=opts["relief"],
+        origin=opts["origin"],
         method=method,
         net=net,
         reference_length=opts["reference_length"],
@@ -92,8 +105,9 @@ def _run(model, method, net, opts):
 def tiles():
     """A grid of tiles that share identical edge rows and columns.
 
-    The tiles are windows of one terrain, so no per-tile --relief or --origin exists: scale
-    --sigma instead; the index places every tile.
+    The tiles are windows of one terrain: --relief rescales the whole mosaic with one scale and
+    --origin places its upper-left corner. tile_R_C has R from the south; index.json places
+    every tile and gives Unreal's _x{col}_y{row from the north} names.
     """
 
 
