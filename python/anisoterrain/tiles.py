@@ -197,7 +197,7 @@ def _rescale(dem, transform, relief):
     from .generate import apply_relief
 
     apply_relief(dem.values, *transform)
-    dem.attrs.update(relief=float(relief), height_scale=float(transform[0]), height_offset=float(transform[1]))
+    dem.attrs.update(relief=float(relief), relief_scale=float(transform[0]), relief_offset=float(transform[1]))
 
 
 def _progress_bar(total, progress, desc):
