@@ -14,8 +14,9 @@ ROOT = Path(__file__).resolve().parent.parent
 
 # The patterns are assembled from pieces so that this file does not match itself.
 _NOTES = "NOTES" + r"\.md"
+_SHARED = "shared" + "/"
 CITATIONS = {
-    "notes kept outside the repository": re.compile(r"\b" + _NOTES + r"\b|shared/" + "paper", re.IGNORECASE),
+    "notes kept outside the repository": re.compile(r"\b" + _NOTES + r"\b|" + _SHARED + "paper", re.IGNORECASE),
     # The word, an optional plural and hash, then digits (examples in test_the_patterns_catch_citations).
     "a tracker issue number": re.compile(r"\b" + "issue" + r"s?\s*#?\d+", re.IGNORECASE),
     # "#12" as a tracker reference: after a start, a space or an opening bracket, and not a CSS colour
@@ -72,7 +73,7 @@ def test_no_tracked_file_cites_outside_the_repository():
     "text",
     [
         "see " + "NOTES" + ".md 2.2",
-        "Read the notes in ../shared/" + "paper/",
+        "Read the notes in ../" + _SHARED + "paper/",
         "Generation (" + "issue" + " 2): the algorithm",
         "the goals of " + "issue" + " 2's speed",
         "The reference generators (" + "issues" + " 2 and 3)",
