@@ -8,6 +8,8 @@ import math
 import re
 from pathlib import Path
 
+from .io import write_together
+
 __all__ = ["report_files", "write_figures", "write_report"]
 
 #: The figures written per DEM: kind -> file name suffix.
@@ -36,17 +38,8 @@ def write_views(out: Path, measured: dict, paper_experiments, *, force: bool = F
         m = measured[exp.name]
         page = view_html(m.first_dem, analysis=m.first_result, title=f"{exp.name}: {exp.label}")
         writers[Path(out) / names[exp.name]] = lambda tmp, page=page: tmp.write_text(page, encoding="utf-8")
-    _write_together(writers, force)
+    write_together(writers, force=force)
     return names
-
-
-def _write_together(writers, force):
-    """``{path: write(temporary_path)}``: every file lands, or none (:func:`anisoterrain.io.atomic_outputs`)."""
-    from .io import atomic_outputs
-
-    with atomic_outputs(list(writers), force=force) as temps:
-        for write, tmp in zip(writers.values(), temps, strict=True):
-            write(tmp)
 
 
 def _png_writer(fig):
@@ -74,7 +67,7 @@ def write_figures(out: Path, measured: dict, paper_experiments, *, force: bool =
         files = {kind: f"{exp.name}_{FIGURES[kind]}.png" for kind in drawn}
         writers.update({Path(out) / files[kind]: _png_writer(fig) for kind, fig in drawn.items()})
         figures[exp.name] = files
-    _write_together(writers, force)
+    write_together(writers, force=force)
     return figures
 
 
@@ -428,12 +421,12 @@ def write_report(out: Path, results: dict, figures: dict, *, views: dict | None 
         ]
     text = "\n".join(md) + "\n"
     page = _to_html(text, Path(out))
-    _write_together(
+    write_together(
         {
             Path(out) / "report.md": lambda tmp: tmp.write_text(text),
             Path(out) / "report.html": lambda tmp: tmp.write_text(page),
         },
-        force,
+        force=force,
     )
 
 

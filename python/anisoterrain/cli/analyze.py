@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import force_option, pixel_size_option
+from .options import force_option, pixel_size_option, threads_option
 
 
 def parse_lags(value):
@@ -269,7 +269,7 @@ def format_prediction(result, dem):
 )
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the results as JSON.")
 @force_option
-@click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
+@threads_option
 def analyze(
     dem,
     directions,
@@ -309,7 +309,7 @@ def analyze(
 
     from ..analysis import directional_hurst, dominant_direction, verdict
     from ..grid import as_grid
-    from ..io._atomic import atomic_outputs, check_writable
+    from ..io import check_writable, write_together
     from ..scale import hurst_by_scale
 
     lag_list = parse_lags(lags)
@@ -373,6 +373,4 @@ def analyze(
         scale_fig = hurst_by_lag(scale, title=f"{Path(dem).name}: H by scale")
         writers[outputs["--scale-plot"]] = lambda tmp: scale_fig.savefig(tmp, format=scale_format, dpi=120)
     if writers:
-        with atomic_outputs(list(writers), force=force) as temps:
-            for write, tmp in zip(writers.values(), temps):
-                write(tmp)
+        write_together(writers, force=force)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import click
 
+from .options import force_option, pixel_size_option, threads_option
+
 
 def _model_names():
     from ..fit import fittable_models
@@ -90,12 +92,7 @@ def _ridge_line(model):
     default=None,
     help="L at which the sigmas are given, in the DEM's unit. Default: the middle of the lag window.",
 )
-@click.option(
-    "--pixel-size",
-    type=click.FloatRange(min=0, min_open=True),
-    default=None,
-    help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).",
-)
+@pixel_size_option(help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
 @click.option(
     "--plot",
     "plot_path",
@@ -104,8 +101,8 @@ def _ridge_line(model):
     help="Write the polar plot of measured and fitted H (PNG, PDF, SVG, ... by extension).",
 )
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the fit as JSON.")
-@click.option("--force", is_flag=True, help="Overwrite existing outputs.")
-@click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
+@force_option
+@threads_option
 def fit(dem, model_name, lags, directions, blocks, reference_length, pixel_size, plot_path, json_path, force, threads):
     """Fit a terrain model to DEM: its increment variance against the mean absolute increments
     at every lag of every direction (docs/fit.md).
@@ -124,7 +121,7 @@ def fit(dem, model_name, lags, directions, blocks, reference_length, pixel_size,
     from pathlib import Path
 
     from ..fit import fit as fit_model
-    from ..io import atomic_outputs, check_writable
+    from ..io import check_writable, write_together
     from .analyze import _plot_format, parse_lags
 
     names = _model_names()
@@ -165,6 +162,4 @@ def fit(dem, model_name, lags, directions, blocks, reference_length, pixel_size,
         figure = polar_fit(result)
         writers[outputs["--plot"]] = lambda tmp: figure.savefig(tmp, format=plot_format, dpi=120)
     if writers:
-        with atomic_outputs(list(writers), force=force) as temps:
-            for write, tmp in zip(writers.values(), temps):
-                write(tmp)
+        write_together(writers, force=force)

@@ -243,7 +243,7 @@ def sar(
       anisoterrain sar dem3.tif -o slant.tif --geometry slant --look-azimuth 270
       anisoterrain sar dem3.tif -o sar3.tif --view sar3.html
     """
-    from ..io import atomic_outputs, check_writable
+    from ..io import check_writable, write_together
     from ..sar import simulate
     from ..sar.geometry import Sensor
     from .options import progress
@@ -286,8 +286,6 @@ def sar(
         )
         bar.update(2)
         writers = _writers(output, png, figure, heights, ds, db_range, overlay, view)
-        with atomic_outputs(list(writers), force=force) as temps:
-            for write, tmp in zip(writers.values(), temps, strict=True):
-                write(tmp)
+        write_together(writers, force=force)
         bar.update(1)
     click.echo("wrote " + ", ".join(str(path) for path in writers))

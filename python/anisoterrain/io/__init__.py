@@ -50,7 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._atomic import atomic_folder, atomic_outputs, check_writable
+from ._atomic import atomic_folder, atomic_outputs, check_writable, write_together
 from ._raster import (
     COORDINATE_RTOL,
     Raster,
@@ -93,6 +93,7 @@ __all__ = [
     "write_dem",
     "write_geotiff_bands",
     "write_rgb_png",
+    "write_together",
 ]
 
 

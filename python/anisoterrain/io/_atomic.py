@@ -36,7 +36,7 @@ import secrets
 import shutil
 from pathlib import Path
 
-__all__ = ["atomic_folder", "atomic_outputs", "check_writable", "temporary_name"]
+__all__ = ["atomic_folder", "atomic_outputs", "check_writable", "temporary_name", "write_together"]
 
 
 def check_writable(targets, force):
@@ -148,6 +148,17 @@ def _commit(targets, temps, force):
         raise
     for _, backup in aside:
         _remove(backup)
+
+
+def write_together(writers, *, force=False):
+    """Write ``{path: write(temporary_path)}`` so that every file lands, or none.
+
+    Each ``write`` gets its target's temporary path (:func:`atomic_outputs`); all are renamed
+    into place when every one has succeeded.
+    """
+    with atomic_outputs(list(writers), force=force) as temps:
+        for write, tmp in zip(writers.values(), temps, strict=True):
+            write(tmp)
 
 
 @contextlib.contextmanager
