@@ -147,6 +147,39 @@ def test_cone_layover_and_shadow_sides_in_geotiff_png_and_figure(
     assert where(centroid(blue), panel) == shadow_side
 
 
+@pytest.mark.parametrize("up", [True, False])
+def test_orientation_arrow_points_where_asked(up):
+    """The arrow's head (its widest white rows) is at its upper end when it points up."""
+    from anisoterrain.plot import orientation_arrow
+
+    grey = np.full((200, 300, 3), 100, dtype=np.uint8)
+    drawn = orientation_arrow(grey, "", up=up)  # no label: only the arrow is white
+    white = np.all(drawn == 255, axis=2)
+    rows = np.flatnonzero(white.any(axis=1))
+    assert rows.size and white[:, : 300 * 3 // 4].sum() == 0 and rows.max() < 200 // 3  # upper right corner
+    width = white[rows].sum(axis=1)
+    head = rows[np.argmax(width)]
+    assert (head < rows.mean()) == up
+
+
+def test_sar_png_carries_its_arrow_unless_asked_not_to(run, tmp_path):
+    from PIL import Image
+
+    dem = tmp_path / "cone.tif"
+    write_cone(dem)
+    pictures = {}
+    for name, flag in (("with", []), ("without", ["--no-arrow"])):
+        out = tmp_path / f"{name}.png"
+        assert run(["sar", dem, "-o", out, "--heading", 350, "-q", *flag]).exit_code == 0
+        image = Image.open(out)
+        pictures[name] = (np.asarray(image.convert("RGB")).astype(int), image.info.get("Description", ""))
+    (arrowed, note), (bare, bare_note) = pictures["with"], pictures["without"]
+    changed = np.any(arrowed != bare, axis=2)
+    rows, cols = np.nonzero(changed)
+    assert rows.size > 0 and rows.max() < bare.shape[0] // 3 and cols.min() > bare.shape[1] * 2 // 3
+    assert "arrow" in note and "north" in note and "arrow" not in bare_note
+
+
 def test_sar_records_heading_and_look_side(run, tmp_path):
     import xarray as xr
 

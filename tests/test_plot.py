@@ -42,7 +42,7 @@ def test_heightmap_extent_colorbar_and_missing(dem, tmp_path):
     rgba = image.get_array()
     # North up: the south-west corner is the bottom-left pixel of the image, and transparent.
     assert rgba[-1, 0, 3] == 0.0 and np.all(rgba[:-1, :, 3] == 1.0)
-    assert ax.get_xlabel() == "x (m)"
+    assert ax.get_xlabel() == "x, east (m)" and ax.get_ylabel() == "y, north (m)"
     _png(fig, tmp_path, "heightmap.png")
 
 

@@ -26,11 +26,13 @@ __all__ = [
     "heightmap",
     "hurst_by_lag",
     "loglog_fit",
+    "orientation_arrow",
     "polar_c",
     "polar_hurst",
     "sar_db_limits",
     "sar_figure",
     "sar_image",
+    "sar_panel",
 ]
 
 
@@ -57,7 +59,7 @@ def _axis_labels(grid: Grid):
     if grid.geographic:
         return "longitude (degrees)", "latitude (degrees)"
     unit = "m" if grid.units == "m" else "pixels"
-    return f"x ({unit})", f"y ({unit})"
+    return f"x, east ({unit})", f"y, north ({unit})"
 
 
 def heightmap(
@@ -502,7 +504,7 @@ def sar_db_limits(db, db_range=None):
     return float(low), float(max(high, low + 1e-6))
 
 
-def sar_image(ds, *, db_range=None, overlay=False):
+def sar_image(ds, *, db_range=None, overlay=False, arrow=False):
     """A simulated SAR image as an RGB picture: grey dB amplitude, the mask blended in if asked.
 
     Parameters
@@ -514,6 +516,10 @@ def sar_image(ds, *, db_range=None, overlay=False):
     overlay : bool
         Blend :data:`SAR_MASK_COLOURS` half and half into the masked pixels (red layover, blue
         shadow, magenta both).
+    arrow : bool
+        Draw the orientation into the picture's upper right corner, for a picture seen without
+        axes (``anisoterrain sar --png``): a north arrow "N" in ground geometry, a flight arrow
+        "flight" in slant geometry (:func:`orientation_arrow`).
 
     Returns
     -------
@@ -530,7 +536,112 @@ def sar_image(ds, *, db_range=None, overlay=False):
         for code, colour in SAR_MASK_COLOURS.items():
             hit = mask == code
             rgb[hit] = 0.5 * rgb[hit] + 0.5 * np.asarray(colour)
-    return np.rint(rgb * 255).astype(np.uint8)
+    rgb = np.rint(rgb * 255).astype(np.uint8)
+    if not arrow:
+        return rgb
+    if ds.attrs.get("geometry") == "slant":
+        return orientation_arrow(rgb, "flight", up=ds.attrs.get("look_side", "right") == "right")
+    return orientation_arrow(rgb, "N", up=True)
+
+
+#: Smallest side, in pixels, of a picture that gets an orientation arrow drawn into it.
+MIN_ARROW_PICTURE = 48
+
+
+def orientation_arrow(rgb, label, *, up=True):
+    """A copy of the picture ``rgb`` with a labelled arrow drawn into its upper right corner.
+
+    The arrow is white with a black outline, so that it reads on any grey level; its length is
+    a tenth of the picture's smaller side (at least 16 pixels). A picture smaller than
+    :data:`MIN_ARROW_PICTURE` pixels on a side is returned unchanged: there is no room.
+
+    Parameters
+    ----------
+    rgb : numpy.ndarray (rows, cols, 3) of uint8
+        Row 0 is the top of the picture.
+    label : str
+        The word at the arrow's tail ("N" for north, "flight" for a flight direction).
+    up : bool
+        Point the arrow up the picture (True) or down.
+
+    Returns
+    -------
+    numpy.ndarray (rows, cols, 3) of uint8
+    """
+    from PIL import Image, ImageDraw, ImageFont
+
+    rows, cols = rgb.shape[:2]
+    if min(rows, cols) < MIN_ARROW_PICTURE:
+        return rgb.copy()
+    length = max(16, min(rows, cols) // 10)
+    font = ImageFont.load_default(size=max(10, length // 3))
+    picture = Image.fromarray(np.ascontiguousarray(rgb))
+    draw = ImageDraw.Draw(picture)
+    half_label = draw.textlength(label, font=font) / 2
+    x = cols - 1 - max(length / 2, half_label) - 4  # the arrow's centre line
+    label_height = font.getbbox(label)[3]
+    top = 4 if up else 4 + label_height + 3  # a pointing-down arrow has its label above it
+    bottom = top + length
+    shaft, wing, head = max(2.5, length / 10), max(5.0, length / 4), length / 3
+    outline = [(0, 0), (wing, head), (shaft, head), (shaft, length), (-shaft, length), (-shaft, head), (-wing, head)]
+    # (across, along) from the tip; pointing down mirrors the arrow about its middle.
+    points = [(x + u, top + v if up else bottom - v) for u, v in outline]
+    draw.polygon(points, fill=(255, 255, 255), outline=(0, 0, 0), width=1 if length < 40 else 2)
+    label_y = bottom + 3 if up else top - 3
+    draw.text(
+        (x, label_y),
+        label,
+        font=font,
+        fill=(255, 255, 255),
+        anchor="mt" if up else "mb",
+        stroke_width=2,
+        stroke_fill=(0, 0, 0),
+    )
+    return np.asarray(picture)
+
+
+def sar_panel(ds, ax, *, db_range=None, overlay=False, title=None):
+    """Draw a simulated SAR image into ``ax``, oriented and labelled as :func:`sar_image`.
+
+    Ground geometry: north up with a north arrow, axes in meters east and north. Slant
+    geometry: slant range across and azimuth (along the flight) up or down, as labelled.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result of :func:`anisoterrain.sar.simulate`.
+    ax : matplotlib.axes.Axes
+    db_range, overlay
+        As in :func:`sar_image`.
+    title : str, optional
+        Default: the radiometry, the grey scale's dB limits, the heading, look side and incidence.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``ax``.
+    """
+    db, _, extent, xlabel, ylabel = _sar_display(ds)
+    slant = ds.attrs.get("geometry") == "slant"
+    ax.imshow(
+        sar_image(ds, db_range=db_range, overlay=overlay),
+        extent=extent,
+        interpolation="nearest",
+        aspect="auto" if slant else "equal",
+    )
+    ax.set(xlabel=xlabel, ylabel=ylabel)
+    if not slant:
+        _north_arrow(ax)
+    if title is None:
+        low, high = sar_db_limits(db, db_range)
+        heading, side = ds.attrs.get("heading_deg"), ds.attrs.get("look_side")
+        sensor = f"heading {heading:.0f} deg, looking {side}, " if heading is not None and side else ""
+        title = (
+            f"SAR {ds.attrs.get('radiometry')} ({low:.0f} to {high:.0f} dB)\n{sensor}"
+            f"incidence {ds.attrs.get('incidence_deg', float('nan')):g} deg"
+        )
+    ax.set_title(title, fontsize=10)
+    return ax
 
 
 def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
@@ -557,25 +668,7 @@ def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
     left, right = fig.subplots(1, 2)
     heightmap(dem, ax=left, title="DEM")
     _north_arrow(left)
-    db, _, extent, xlabel, ylabel = _sar_display(ds)
-    slant = ds.attrs.get("geometry") == "slant"
-    right.imshow(
-        sar_image(ds, db_range=db_range, overlay=overlay),
-        extent=extent,
-        interpolation="nearest",
-        aspect="auto" if slant else "equal",
-    )
-    right.set(xlabel=xlabel, ylabel=ylabel)
-    if not slant:
-        _north_arrow(right)
-    low, high = sar_db_limits(db, db_range)
-    heading, side = ds.attrs.get("heading_deg"), ds.attrs.get("look_side")
-    sensor = f"heading {heading:.0f} deg, looking {side}, " if heading is not None and side else ""
-    right.set_title(
-        f"SAR {ds.attrs.get('radiometry')} ({low:.0f} to {high:.0f} dB)\n{sensor}"
-        f"incidence {ds.attrs.get('incidence_deg', float('nan')):g} deg",
-        fontsize=10,
-    )
+    sar_panel(ds, right, db_range=db_range, overlay=overlay)
     return fig
 
 

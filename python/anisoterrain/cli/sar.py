@@ -57,7 +57,7 @@ def _db_range(ctx, param, value):
     return value
 
 
-def _writers(output, png, figure, dem, ds, db_range, overlay, view=None):
+def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=True):
     """{path: write(temporary_path)} of every output asked for."""
     from .. import plot
     from ..io import write_dataset, write_rgb_png
@@ -72,8 +72,14 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None):
         f"anisoterrain sar: {ds.attrs.get('radiometry')} in dB, {ds.attrs.get('geometry')} geometry, {orientation}"
     )
 
+    if arrow:
+        description += "; the arrow drawn in the upper right corner is " + (
+            "north" if ds.attrs.get("geometry") == "ground" else "the flight direction"
+        )
+
     def picture(tmp):
-        write_rgb_png(tmp, plot.sar_image(ds, db_range=db_range, overlay=overlay), description=description)
+        rgb = plot.sar_image(ds, db_range=db_range, overlay=overlay, arrow=arrow)
+        write_rgb_png(tmp, rgb, description=description)
 
     writers = {}
     if OUTPUTS[Path(output).suffix.lower()] == "PNG":
@@ -175,6 +181,12 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None):
     "--overlay", is_flag=True, help="Blend the mask into the PNG and figure (red layover, blue shadow, magenta both)."
 )
 @click.option(
+    "--arrow/--no-arrow",
+    default=True,
+    show_default=True,
+    help="Draw a north arrow (ground geometry) or a flight arrow (slant) into the PNG's upper right corner.",
+)
+@click.option(
     "--db-range",
     type=float,
     nargs=2,
@@ -214,6 +226,7 @@ def sar(
     png,
     figure,
     overlay,
+    arrow,
     db_range,
     view,
     force,
@@ -230,9 +243,10 @@ def sar(
     intensity_db, 3 local_incidence (degrees, signed), 4 mask (0 none, 1 layover, 2 shadow, 3
     both), 5 slant_range (m), 6 illuminated_area (sum A_gamma / A_beta), 7 foreshortening;
     in slant geometry the same without 7, rows along azimuth and columns along slant range.
-    PNG and figure of the ground geometry are north-up (east to the right); in slant geometry
-    they show slant range across (near range on the left) and the flight direction up for a
-    right-looking radar (down for a left-looking one): the scene turned, never mirrored.
+    PNG and figure of the ground geometry are north-up (east to the right), the PNG with a north
+    arrow drawn in (--no-arrow: none); in slant geometry they show slant range across (near range
+    on the left) and the flight direction up for a right-looking radar (down for a left-looking
+    one), the PNG with a flight arrow: the scene turned, never mirrored.
 
     \b
     Examples:
@@ -285,7 +299,7 @@ def sar(
             azimuth_spacing=azimuth_spacing,
         )
         bar.update(2)
-        writers = _writers(output, png, figure, heights, ds, db_range, overlay, view)
+        writers = _writers(output, png, figure, heights, ds, db_range, overlay, view, arrow)
         write_together(writers, force=force)
         bar.update(1)
     click.echo("wrote " + ", ".join(str(path) for path in writers))
