@@ -9,7 +9,7 @@ Writes three pictures to OUT_DIR (default: docs/images, the README's):
   (beta = 0.3 within 22.5 degrees of the y axis, 0.7 elsewhere; 64 bands): rough along y, so
   its ridges run along x within +-22.5 degrees;
 - ``bands_sar.png``: the simulated SAR images of the CFBS and of the AFBF (same relief and
-  geometry, the radar looking along y): the CFBS's two families of slopes make a crosshatch,
+  geometry, the radar looking north, along y; north-up): the CFBS's two families of slopes make a crosshatch,
   the AFBF's fan of directions does not;
 - ``bands_polar_beta.png``: beta(theta) measured by ``analysis.hurst_function`` on exact
   AFBF fields (4 seeds) against the nominal beta(theta).
@@ -48,12 +48,7 @@ fig.savefig(out / "bands_heightmaps.png", dpi=60)
 fig = Figure(figsize=(10, 5.2), layout="constrained")
 for ax, title in zip(fig.subplots(1, 2), (terrains[0][0], terrains[2][0])):
     sar = simulate(dems[title], incidence=35.0, looks=4, seed=4)
-    ax.imshow(plot.sar_image(sar), interpolation="antialiased")
-    ax.set(
-        title=f"SAR sigma0 of the {title.split(',')[0]}",
-        xlabel="x, azimuth (pixels)",
-        ylabel="y, ground range (pixels)",
-    )
+    plot.sar_panel(sar, ax, title=f"SAR sigma0: {title.split(',')[0].split(':')[0]}, radar looking north")
 fig.savefig(out / "bands_sar.png", dpi=60)
 
 side = max(128, size)

@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 from scipy import ndimage
 
 import anisoterrain as at
+from anisoterrain import plot
 from anisoterrain.grid import as_grid
 from anisoterrain.refine import block_mean
 
@@ -104,6 +105,7 @@ for ax, (title, h) in zip([axes[0, 0], axes[0, 1], axes[0, 2], axes[1, 0]], pane
     ax.imshow(light.hillshade(h, vert_exag=3, dx=px, dy=py), cmap="gray", interpolation="nearest")
     ax.set_title(title)
     ax.set_axis_off()
+    plot.north_arrow(ax)  # the rows run north to south, as in the file
 hist = fig.add_subplot(2, 3, (5, 6))
 axes[1, 1].remove()
 axes[1, 2].remove()

@@ -26,6 +26,7 @@ __all__ = [
     "heightmap",
     "hurst_by_lag",
     "loglog_fit",
+    "north_arrow",
     "orientation_arrow",
     "polar_c",
     "polar_hurst",
@@ -461,8 +462,12 @@ def _sar_display(ds):
     return db, mask, [*across, down[1], down[0]], "x, east (m)", "y, north (m)"
 
 
-def _north_arrow(ax):
-    """A north arrow in the upper right corner of a north-up map panel."""
+def north_arrow(ax):
+    """Draw a north arrow in the upper right corner of the north-up map panel ``ax``, black with a
+    white halo so that it reads on dark and light pictures alike."""
+    from matplotlib import patheffects
+
+    halo = [patheffects.withStroke(linewidth=3.5, foreground="white")]
     ax.annotate(
         "N",
         xy=(0.93, 0.95),
@@ -472,7 +477,8 @@ def _north_arrow(ax):
         va="center",
         fontsize=11,
         fontweight="bold",
-        arrowprops=dict(arrowstyle="-|>", color="black", lw=1.5),
+        path_effects=halo,
+        arrowprops=dict(arrowstyle="-|>", color="black", lw=1.5, path_effects=halo),
     )
 
 
@@ -631,7 +637,7 @@ def sar_panel(ds, ax, *, db_range=None, overlay=False, title=None):
     )
     ax.set(xlabel=xlabel, ylabel=ylabel)
     if not slant:
-        _north_arrow(ax)
+        north_arrow(ax)
     if title is None:
         low, high = sar_db_limits(db, db_range)
         heading, side = ds.attrs.get("heading_deg"), ds.attrs.get("look_side")
@@ -667,7 +673,7 @@ def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
     fig = Figure(figsize=figsize, layout="constrained")
     left, right = fig.subplots(1, 2)
     heightmap(dem, ax=left, title="DEM")
-    _north_arrow(left)
+    north_arrow(left)
     sar_panel(ds, right, db_range=db_range, overlay=overlay)
     return fig
 
