@@ -581,7 +581,11 @@ def test_rotated_cfbs_gets_one_verdict():
     """The same exact CFBS (Hx 0.3, Hy 0.8) turned through 0-90 degrees in steps of 7.5 degrees at
     513^2: V over the 24 paper azimuths falls to 0.27 where the smooth axis lies between them
     (measured 0.27-1.37), while V over the fine search stays above 0.69 at every angle: one verdict,
-    "anisotropic". The dominant direction is reported as an azimuth and as a bearing."""
+    "anisotropic". The dominant direction is reported as an azimuth and as a bearing.
+
+    The ridge direction (smallest increments) is the smooth axis, at rotation + 90, to within
+    the lag vectors' angular tolerance (max(1 deg, 1 px / length): 1 deg for every lag of this
+    window) plus the 0.1-degree step of the refinement."""
     verdicts, v24 = set(), []
     for a in np.arange(0.0, 90.1, 7.5):
         dem = at.generate(at.CFBS(0.3, 0.8, azimuth=float(a)), 513, seed=1, method="exact")
@@ -589,5 +593,8 @@ def test_rotated_cfbs_gets_one_verdict():
         verdicts.add(an.verdict(d.V))
         v24.append(directional_hurst(dem).V)
         assert 0 <= d.azimuth < 180 and d.bearing == pytest.approx((90 - d.azimuth) % 180)
+        off = (d.ridge_azimuth - (a + 90.0) + 90.0) % 180.0 - 90.0
+        assert abs(off) <= 1.1, (a, d.ridge_azimuth)
+        assert d.ridge_bearing == pytest.approx((90 - d.ridge_azimuth) % 180)
     assert verdicts == {"anisotropic"}
     assert min(v24) < 0.5  # the fixed azimuths alone would have called some of them isotropic

@@ -355,6 +355,26 @@ def test_ridge_bearing_north_east_gives_smooth_north_east_increments(run, tmp_pa
     assert north_east < 0.5 * north_west
 
 
+@pytest.mark.parametrize("bearing", [30.0, 120.0])
+def test_analyze_finds_the_ridge_bearing_a_terrain_was_made_with(run, tmp_path, bearing):
+    """generate --ridge-bearing B, then analyze: the ridge direction it prints is B, to within the
+    lag vectors' angular tolerance (1 degree) and the search's 0.1-degree refinement."""
+    import re
+
+    out = tmp_path / "ridges.tif"
+    args = ["generate", "cfbs", "--hx", 0.4, "--hy", 0.8, "--ridge-bearing", bearing, "--size", 513, "--seed", 4]
+    assert run([*args, "--pixel-size", 5, "-o", out, "-q"]).exit_code == 0
+    result = run(["analyze", out])
+    assert result.exit_code == 0, result.stderr
+    found = re.search(
+        r"ridge direction \(smallest increments over the lags\): azimuth ([\d.]+) deg, bearing ([\d.]+)", result.stdout
+    )
+    assert found, result.stdout
+    off = (float(found.group(2)) - bearing + 90.0) % 180.0 - 90.0
+    assert abs(off) <= 1.1
+    assert "indicative only" not in result.stdout
+
+
 def test_ridge_bearing_and_azimuth_name_the_same_model(run, tmp_path):
     from anisoterrain.models import CFBS
 

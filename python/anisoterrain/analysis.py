@@ -68,6 +68,7 @@ from ._lattice import (
     wrap,
 )
 from ._validate import check_choice, check_int, check_number
+from .directions import axis_bearing, azimuth_to_bearing
 from .grid import Grid, as_grid, meters_per_degree
 
 __all__ = [
@@ -91,6 +92,7 @@ __all__ = [
     "meters_per_degree",
     "numpy_increment_sums",
     "numpy_increment_sums2",
+    "smoothest_azimuth",
     "verdict",
 ]
 
@@ -674,6 +676,12 @@ class DominantDirection:
         the terrain's orientation against a fixed set of azimuths.
     search : DirectionalHurst
         Every azimuth measured (the coarse grid and the refinements), sorted.
+    ridge_azimuth : float
+        Azimuth in [0, 180) of the smallest increments over the lag window: the direction along
+        which the terrain is smoothest, the one its ridges and valleys run along
+        (:func:`smoothest_azimuth`).
+    ridge_bearing : float
+        The same as a compass bearing in [0, 180), for north-up data.
     """
 
     azimuth: float
@@ -683,6 +691,8 @@ class DominantDirection:
     azimuth_min: float
     V: float
     search: DirectionalHurst
+    ridge_azimuth: float = math.nan
+    ridge_bearing: float = math.nan
 
     def to_dict(self) -> dict:
         def plain(v):
@@ -695,7 +705,49 @@ class DominantDirection:
             "hurst_min": plain(self.hurst_min),
             "azimuth_min_deg": plain(self.azimuth_min),
             "V": plain(self.V),
+            "ridge_azimuth_deg": plain(self.ridge_azimuth),
+            "ridge_bearing_deg": plain(self.ridge_bearing),
         }
+
+
+def smoothest_azimuth(result: DirectionalHurst) -> float:
+    r"""The azimuth of the smallest increments over the lag window: where ridges and valleys run.
+
+    For every measured azimuth theta, ``log E|df(theta, l)|`` is read (log-log interpolated) at
+    eight lags spread over the window common to all azimuths, less its mean over the azimuths
+    at that lag; the azimuth with the smallest mean over the lags is returned:
+
+    .. math:: \hat\theta = \arg\min_\theta \sum_l \Big[\log E|f(x + l u_\theta) - f(x)|
+              - \overline{\log E|f(x + l u) - f(x)|}^{\,u}\Big]
+
+    Unlike the azimuth of the largest H (a slope, disturbed where the lag vectors of an
+    off-lattice azimuth mix directions), the increments themselves are smallest along the smooth
+    axis at every lag for a CFBS or a band field, so this azimuth follows the axis to within the
+    lag vectors' angular tolerance (measured within 0.5 degrees on exact CFBS at any rotation,
+    tests/test_analysis.py). NaN when no azimuth has finite increments.
+
+    Parameters
+    ----------
+    result : DirectionalHurst
+        Azimuths measured with their lags and mean absolute increments.
+
+    Returns
+    -------
+    float
+        Degrees in [0, 180), counter-clockwise from +x.
+    """
+    lags = [np.asarray(l, dtype=float) for l in result.lags]
+    means = [np.asarray(m, dtype=float) for m in result.mean_abs]
+    usable = [k for k, (l, m) in enumerate(zip(lags, means)) if l.size and np.all(np.isfinite(m)) and np.all(m > 0)]
+    if not usable:
+        return math.nan
+    lo, hi = max(lags[k].min() for k in usable), min(lags[k].max() for k in usable)
+    if not lo <= hi:
+        return math.nan
+    common = np.log(np.geomspace(lo, hi, 8))
+    profile = np.array([np.interp(common, np.log(lags[k]), np.log(means[k])) for k in usable])
+    score = (profile - profile.mean(axis=0)).mean(axis=1)
+    return float(np.mod(result.azimuth[usable[int(np.argmin(score))]], 180.0))
 
 
 def dominant_direction(
@@ -717,7 +769,9 @@ def dominant_direction(
     within about a degree of its smooth axis (docs/theory.md#finite-scale-anisotropy). This
     measures H (lattice mode, one lag window for all, as :func:`directional_hurst`) every
     ``step`` degrees over a half turn (theta and theta + 180 share the statistic), then every
-    ``refine`` degrees within one ``step`` of the largest and of the smallest H.
+    ``refine`` degrees within one ``step`` of the largest and of the smallest H and of the
+    smallest increments. The ridge direction, the azimuth of the smallest increments
+    (:func:`smoothest_azimuth`), is the robust statement of where the terrain is smooth.
 
     V over the search is robust to the orientation (tests/test_analysis.py turns a CFBS through
     0-90 degrees); the azimuth of the largest H is less so: the short lags of an off-lattice
@@ -756,9 +810,11 @@ def dominant_direction(
         first, second = coarse, None
     else:
         around = lambda a: np.mod(a + np.arange(-step + refine, step - 1e-9, refine), 180.0)
-        extra = np.concatenate(
-            [around(coarse.azimuth[np.argmax(coarse.hurst)]), around(coarse.azimuth[np.argmin(coarse.hurst)])]
-        )
+        centres = [coarse.azimuth[np.argmax(coarse.hurst)], coarse.azimuth[np.argmin(coarse.hurst)]]
+        ridge = smoothest_azimuth(coarse)
+        if math.isfinite(ridge) and min(abs((ridge - c + 90.0) % 180.0 - 90.0) for c in centres) > 1e-9:
+            centres.append(ridge)
+        extra = np.concatenate([around(c) for c in centres])
         first, second = coarse, directional_hurst(grid, directions=extra, **options)
     az = first.azimuth if second is None else np.concatenate([first.azimuth, second.azimuth])
     hurst = first.hurst if second is None else np.concatenate([first.hurst, second.hurst])
@@ -787,8 +843,11 @@ def dominant_direction(
         azimuth, azimuth_min, hmax, hmin = float(az[hi]), float(az[lo]), float(hurst[hi]), float(hurst[lo])
     else:
         V = azimuth = azimuth_min = hmax = hmin = math.nan
-    bearing = float(np.mod(90.0 - azimuth, 180.0)) if math.isfinite(azimuth) else math.nan
-    return DominantDirection(azimuth, bearing, hmax, hmin, azimuth_min, V, search)
+    ridge = smoothest_azimuth(search)
+    bearing, ridge_bearing = (
+        axis_bearing(azimuth_to_bearing(a)) if math.isfinite(a) else math.nan for a in (azimuth, ridge)
+    )
+    return DominantDirection(azimuth, bearing, hmax, hmin, azimuth_min, V, search, ridge, ridge_bearing)
 
 
 from .hurst_function import hurst_function  # noqa: E402,F401 (beta(theta) by sector periodograms)

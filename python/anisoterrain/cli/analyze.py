@@ -116,15 +116,17 @@ def format_table(result, threshold, dominant=None, scale=None, axes=None):
         lines.append(f"V = {result.V:.3f} (threshold {threshold:g}): {verdict(result.V, threshold, result.hurst)}")
     else:
         lines.append(f"V = {result.V:.3f} over the {len(result.azimuth)} azimuths above")
+        found = verdict(dominant.V, threshold, result.hurst)
         lines.append(
-            f"dominant direction (largest H): azimuth {dominant.azimuth:.1f} deg, bearing {dominant.bearing:.1f} deg "
-            f"(clockwise from north, north-up data); H {dominant.hurst_min:.3f} to {dominant.hurst_max:.3f} over "
-            f"{len(dominant.search.azimuth)} azimuths"
+            f"ridge direction (smallest increments over the lags): azimuth {dominant.ridge_azimuth:.1f} deg, "
+            f"bearing {dominant.ridge_bearing:.1f} deg (clockwise from north, north-up data)"
+            + ("" if found == "anisotropic" else f"; indicative only (the verdict is {found})")
         )
         lines.append(
-            f"V = {dominant.V:.3f} over the fine search (threshold {threshold:g}): "
-            f"{verdict(dominant.V, threshold, result.hurst)}"
+            f"largest H: azimuth {dominant.azimuth:.1f} deg, bearing {dominant.bearing:.1f} deg; H "
+            f"{dominant.hurst_min:.3f} to {dominant.hurst_max:.3f} over {len(dominant.search.azimuth)} azimuths"
         )
+        lines.append(f"V = {dominant.V:.3f} over the fine search (threshold {threshold:g}): {found}")
     if verdict(result.V, threshold, result.hurst) == "undetermined" and np.isfinite(result.V):
         lines.append(
             f"mean H {np.nanmean(result.hurst):.3f}: H is near 0 in every direction (white noise, a "
