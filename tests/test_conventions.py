@@ -276,8 +276,8 @@ def test_multiband_input_says_which_band_it_reads(run, tmp_path):
     command = [str(Path(sys.executable).parent / "anisoterrain"), "analyze", str(product), "--directions", "4"]
     done = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert "anisoterrain: warning: input sar.tif has 7 bands" in done.stderr
-    assert "reading band 1 (intensity)" in done.stderr
+    assert "note: input sar.tif has 7 bands" in done.stderr
+    assert "reading band 1 (intensity); give --band N or NAME to read another" in done.stderr
 
 
 # --- bearings -------------------------------------------------------------------------------

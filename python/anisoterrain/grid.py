@@ -168,9 +168,11 @@ def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
         ``(dx, dy)`` in meters. For a bare array it sets the unit to meters (default: one
         pixel); for a DataArray it replaces the spacing of its coordinates (their directions
         are kept).
-    band : str, optional
-        For an ``xarray.Dataset`` (e.g. a SAR product), the variable to read; for anything
-        else it must be None.
+    band : int or str, optional
+        For a file, the band to read, as :func:`anisoterrain.io.read_dem` takes it (a 1-based
+        index or a band's name; band 1 by default, without a warning). For an
+        ``xarray.Dataset`` (e.g. a SAR product), the variable to read: its name or its 1-based
+        index among the data variables. For an array or a DataArray it must be None.
 
     Returns
     -------
@@ -194,11 +196,14 @@ def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
     import xarray as xr
 
     if isinstance(dem, (str, os.PathLike)):
-        dem = _read(dem, pixel_size)
+        dem, band = _read(dem, pixel_size, band), None
     if isinstance(dem, xr.Dataset):
+        from .io._band import band_index
+
+        names = list(dem.data_vars)
         if band is None:
-            raise ValueError(f"band must name a variable of the Dataset, got None (it has {list(dem.data_vars)})")
-        dem = dem[band]
+            raise ValueError(f"band must name a variable of the Dataset, got None (it has {names})")
+        dem = dem[names[band_index(band, names, "Dataset")]]
     elif band is not None:
         raise ValueError(f"band must be None for a {type(dem).__name__}, got {band!r}")
     given = None if pixel_size is None else pixel_size_pair(pixel_size)
@@ -207,10 +212,9 @@ def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
     return _from_array(dem, given)
 
 
-def _read(path, pixel_size=None):
-    """Read a DEM file. A 16-bit PNG or .r16 without its sidecar holds counts without a spacing:
-    it needs ``pixel_size``; a GeoTIFF of several bands is read at band 1, with a warning."""
-    import warnings
+def _read(path, pixel_size=None, band=None):
+    """Read a DEM file (its ``band``, as :func:`anisoterrain.io.read_dem` does). A 16-bit PNG or
+    .r16 without its sidecar holds counts without a spacing: it needs ``pixel_size``."""
     from pathlib import Path
 
     from .io import read_dem
@@ -227,18 +231,7 @@ def _read(path, pixel_size=None):
                 "pixel_size, --pixel-size) and no height scale (write the sidecar, docs/formats.md, or read the "
                 "counts and scale them to meters first)"
             )
-        if path.suffix.lower() in (".tif", ".tiff") and path.exists():
-            import rasterio
-
-            with rasterio.open(path) as src:
-                if src.count > 1:
-                    names = [d or f"band {k}" for k, d in enumerate(src.descriptions, start=1)]
-                    warnings.warn(
-                        f"input {path.name} has {src.count} bands ({', '.join(names)}); reading band 1 ({names[0]})",
-                        UserWarning,
-                        stacklevel=3,
-                    )
-        return read_dem(path)
+        return read_dem(path, band=band)
     except FileNotFoundError:
         raise
     except (OSError, RuntimeError) as err:  # rasterio's read errors are OSError subclasses

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import force_option, pixel_size_option, threads_option
+from .options import band_option, dem_input, force_option, pixel_size_option, threads_option
 
 
 def parse_lags(value):
@@ -31,10 +31,11 @@ def parse_lags(value):
     return lags
 
 
-def _spacing_known(path, pixel_size):
-    """``path``, or the bare heights of a .npy without its sidecar and without ``--pixel-size``:
-    such a file has no spacing, so its lags and C are in pixels. A 16-bit .png or .r16 without
-    its sidecar is refused: its counts have neither a pixel size nor a height scale."""
+def _spacing_known(path, pixel_size, band=None):
+    """``path`` (or its ``band``'s DataArray, :func:`dem_input`), or the bare heights of a .npy
+    without its sidecar and without ``--pixel-size``: such a file has no spacing, so its lags and
+    C are in pixels. A 16-bit .png or .r16 without its sidecar is refused: its counts have neither
+    a pixel size nor a height scale."""
     from pathlib import Path
 
     path = Path(path)
@@ -50,11 +51,12 @@ def _spacing_known(path, pixel_size):
             "--height-scale",
             param_hint="DEM",
         )
+    source = dem_input(path, band)
     if pixel_size is None and path.suffix.lower() == ".npy" and sidecar_less:
         from ..io import read_dem
 
         return read_dem(path).values
-    return path
+    return source
 
 
 def _plot_format(path):
@@ -268,6 +270,7 @@ def format_prediction(result, dem):
     help="Write H against lag for four directions and the polar H per band (by extension).",
 )
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the results as JSON.")
+@band_option()
 @force_option
 @threads_option
 def analyze(
@@ -285,6 +288,7 @@ def analyze(
     plot_path,
     scale_plot_path,
     json_path,
+    band,
     force,
     threads,
 ):
@@ -292,8 +296,8 @@ def analyze(
     index V (eq 18) of Xia et al. (2009).
 
     DEM is any format anisoterrain reads (.tif with nodata, .npy, 16-bit .png with its sidecar,
-    .nc, .zarr, ...). Azimuths are counter-clockwise from the x (east) axis in the DEM's world
-    coordinates. Prints one row per azimuth (H, C, D = 3 - H, r^2 of the log-log fit), V over
+    .nc, .zarr, ...); --band picks the band of a multi-band file. Azimuths are counter-clockwise
+    from the x (east) axis in the DEM's world coordinates. Prints one row per azimuth (H, C, D = 3 - H, r^2 of the log-log fit), V over
     them, the dominant direction and V over a fine search of azimuths (the verdict is on that
     one, whatever the terrain's orientation), H by octave band of lag and the one-break fit.
 
@@ -331,7 +335,7 @@ def analyze(
         raise click.BadParameter("needs the scale analysis (drop --no-scales)", param_hint="--scale-plot")
 
     order = int(order)
-    grid = as_grid(_spacing_known(dem, pixel_size), pixel_size=pixel_size)
+    grid = as_grid(_spacing_known(dem, pixel_size, band), pixel_size=pixel_size)
     options = dict(pixel_size=pixel_size, detrend=detrend, order=order, threads=threads)
     result = directional_hurst(grid, directions=directions, lags=lag_list, mode=mode, **options)
     dominant = dominant_direction(grid, lags=lag_list, **options) if search else None

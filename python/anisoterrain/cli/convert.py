@@ -14,7 +14,7 @@ from pathlib import Path
 
 import click
 
-from .options import SIZE, force_option, height_scale_option, pixel_size_option, read_dem_argument
+from .options import SIZE, band_option, force_option, height_scale_option, pixel_size_option, read_dem_argument
 
 
 def resample(dem, shape):
@@ -78,15 +78,19 @@ def resample(dem, shape):
 )
 @pixel_size_option(help="Pixel size in meters of an input without georeferencing (a sidecar-less 16-bit file or .npy).")
 @height_scale_option()
+@band_option()
 @force_option
-def convert(input_path, output_path, size, pixel_size, height_scale, force):
+def convert(input_path, output_path, size, pixel_size, height_scale, band, force):
     """Rewrite the DEM IN as OUT, in the format of OUT's extension, keeping its georeferencing and attributes.
+
+    --band picks the band of a multi-band IN (a GeoTIFF band, a NetCDF/Zarr variable).
 
     \b
     Examples:
       anisoterrain convert dem.tif dem.png                  # 16-bit PNG + sidecar for Unity / Unreal
       anisoterrain convert dem.tif dem.r16 --size unreal-2017
       anisoterrain convert height.png dem.tif --pixel-size 2 --height-scale 0.01
+      anisoterrain convert scene.tif intensity.npy --band intensity
     """
     from ..io import check_writable, format_for
     from ..io._sidecar import sidecar_path
@@ -98,7 +102,7 @@ def convert(input_path, output_path, size, pixel_size, height_scale, force):
     if Path(output_path).suffix.lower() in (".npy", ".png", ".r16"):
         targets.append(sidecar_path(output_path))
     check_writable(targets, force)
-    dem = read_dem_argument(input_path, pixel_size, height_scale=height_scale, takes_height_scale=True)
+    dem = read_dem_argument(input_path, pixel_size, height_scale=height_scale, takes_height_scale=True, band=band)
     if size is not None:
         dem = resample(dem, size)
     from ..io import write_dem

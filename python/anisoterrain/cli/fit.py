@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import force_option, pixel_size_option, threads_option
+from .options import band_option, dem_input, force_option, pixel_size_option, threads_option
 
 
 def _model_names():
@@ -101,14 +101,18 @@ def _ridge_line(model):
     help="Write the polar plot of measured and fitted H (PNG, PDF, SVG, ... by extension).",
 )
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the fit as JSON.")
+@band_option()
 @force_option
 @threads_option
-def fit(dem, model_name, lags, directions, blocks, reference_length, pixel_size, plot_path, json_path, force, threads):
+def fit(
+    dem, model_name, lags, directions, blocks, reference_length, pixel_size, plot_path, json_path, band, force, threads
+):
     """Fit a terrain model to DEM: its increment variance against the mean absolute increments
     at every lag of every direction (docs/fit.md).
 
     Prints the fitted parameters with standard errors (from the spread over blocks of the DEM),
-    the lag window, and H(theta) measured beside the fitted model's prediction.
+    the lag window, and H(theta) measured beside the fitted model's prediction. --band picks the
+    band of a multi-band DEM.
 
     \b
     Examples:
@@ -141,7 +145,7 @@ def fit(dem, model_name, lags, directions, blocks, reference_length, pixel_size,
     plot_format = _plot_format(outputs["--plot"]) if "--plot" in outputs else None
 
     result = fit_model(
-        dem,
+        dem_input(dem, band),
         model_name,
         lags=lag_list,
         directions=directions,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import force_option, output_option, quiet_option, seed_option
+from .options import band_option, dem_input, force_option, output_option, quiet_option, seed_option
 
 
 @click.command()
@@ -25,11 +25,13 @@ from .options import force_option, output_option, quiet_option, seed_option
     "--fill-nodata", is_flag=True, help="Give the DEM's nodata points heights too (default: keep them nodata)."
 )
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
+@band_option()
 @force_option
 @quiet_option
-def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, threads, force, quiet):
+def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, threads, band, force, quiet):
     """A new terrain like DEM: the model fitted to DEM (anisoterrain fit), generated with DEM's
-    pixel size, extent, CRS and orientation, rescaled to DEM's height range.
+    pixel size, extent, CRS and orientation, rescaled to DEM's height range. --band picks the
+    band of a multi-band DEM.
 
     \b
     Examples:
@@ -49,7 +51,7 @@ def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, thread
     if model_name.lower() not in names:
         raise click.BadParameter(f"must be one of {', '.join(names)}, got {model_name!r}", param_hint="--model")
     terrain = generate_like(
-        dem,
+        dem_input(dem, band),
         model_name,
         seed=seed,
         method=method,
@@ -58,6 +60,8 @@ def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, thread
         threads=threads,
         lags=parse_lags(lags),
     )
+    if band is not None:
+        terrain.attrs["like"] = f"{dem} band {band}"
     write_dem(output, terrain, force=force)
     if not quiet:
         params = ", ".join(f"{k}={v:.4g}" for k, v in terrain.attrs.items() if k in ("fit_rms",))

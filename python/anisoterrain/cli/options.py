@@ -5,7 +5,9 @@ Unreal's names from :data:`anisoterrain.tiles.UNREAL_SIZES`), lengths in meters
 (:data:`METERS`, e.g. :func:`pixel_size_option`), the seed, the output, ``--force`` and
 ``--quiet``; the terrain options of ``generate`` and ``tiles`` (:data:`terrain_options`,
 :data:`fbs_options`, :data:`cfbs_options`) and the models they build (:func:`fbs_model`,
-:func:`cfbs_model`); and the one way a command reads a DEM argument (:func:`read_dem_argument`).
+:func:`cfbs_model`); ``--band`` (:func:`band_option`); and the one way a command reads a DEM
+argument (:func:`read_dem_argument`, or :func:`dem_input` for a command that hands the file to
+the API).
 """
 
 from __future__ import annotations
@@ -69,6 +71,19 @@ class Size(click.ParamType):
         return shape[0] if self.square else shape
 
 
+class Band(click.ParamType):
+    """A band of a multi-band input: digits are a 1-based index, anything else a band's name.
+
+    The file checks the value (:func:`anisoterrain.io.read_dem`): its message names its bands.
+    """
+
+    name = "band"
+
+    def convert(self, value, param, ctx):
+        text = str(value).strip()
+        return int(text) if re.fullmatch(r"[+-]?\d+", text) else text
+
+
 #: Lengths in meters (finite, > 0).
 METERS = Meters()
 #: A terrain's size: N, ROWSxCOLS or an Unreal name -> (rows, cols).
@@ -80,6 +95,17 @@ TILE_SIDE = Size(square=True)
 def pixel_size_option(default=None, help="Point spacing in meters."):
     """``--pixel-size`` in meters (:data:`METERS`)."""
     return click.option("--pixel-size", type=METERS, default=default, show_default=default is not None, help=help)
+
+
+def band_option():
+    """``--band N or NAME``: the band of a multi-band DEM (1-based, or a band's description)."""
+    return click.option(
+        "--band",
+        type=Band(),
+        default=None,
+        help="Band of a multi-band DEM to read: 1-based index or name (a GeoTIFF band's description, "
+        "a NetCDF/Zarr variable); band 1 by default.",
+    )
 
 
 def output_option(required=True):
@@ -232,7 +258,13 @@ def height_scale_option(help="Meters per count of a 16-bit PNG or .r16 without i
 
 
 def read_dem_argument(
-    path, pixel_size=None, param_hint="--pixel-size", height_scale=None, takes_height_scale=False, needs_spacing=True
+    path,
+    pixel_size=None,
+    param_hint="--pixel-size",
+    height_scale=None,
+    takes_height_scale=False,
+    needs_spacing=True,
+    band=None,
 ):
     """The DEM file at ``path`` as a DataArray (:func:`anisoterrain.io.read_dem`), for a command.
 
@@ -242,8 +274,9 @@ def read_dem_argument(
     ``takes_height_scale`` False, says how to give them). A given ``pixel_size`` replaces the
     spacing of a DEM without a CRS, its first node kept where it is; a DEM with a CRS has its
     spacing in its georeferencing, and ``pixel_size`` is refused for it rather than silently
-    moving it. A DEM in a geographic CRS (degrees) is refused. For a file of several bands, a
-    note on stderr says that band 1 is read.
+    moving it. A DEM in a geographic CRS (degrees) is refused. ``band`` (``--band``) picks the
+    band of a multi-band file; without it, a note on stderr says that band 1 is read
+    (:func:`note_bands`).
     """
     import numpy as np
     import xarray as xr
@@ -280,13 +313,14 @@ def read_dem_argument(
             param_hint=param_hint,
         )
     try:
-        dem = read_dem(path)
+        dem = read_dem(path, band=band)
     except (OSError, RuntimeError) as err:  # rasterio and NumPy errors on unreadable files
         raise ValueError(f"cannot read the input DEM {path}: {err}") from None
     if counts:
         dem = dem * height_scale
         dem.attrs.update(input_meters_per_count=float(height_scale), units="m")
-    _note_bands(path)
+    if band is None:
+        note_bands(path)
     if dem.attrs.get("crs"):
         from rasterio.crs import CRS
         from rasterio.errors import CRSError
@@ -315,19 +349,46 @@ def read_dem_argument(
     return dem
 
 
-def _note_bands(path):
-    """A note on stderr when a GeoTIFF has several bands: band 1 is the one read."""
-    if path.suffix.lower() not in (".tif", ".tiff"):
-        return
-    import rasterio
+def note_bands(path, names=None):
+    """A note on stderr when a GeoTIFF or ENVI file of several bands is read without ``--band``.
 
-    with rasterio.open(path) as src:
-        if src.count > 1:
-            names = [d or f"band {k}" for k, d in enumerate(src.descriptions, start=1)]
-            click.echo(
-                f"note: input {path.name} has {src.count} bands ({', '.join(names)}); reading band 1 ({names[0]})",
-                err=True,
-            )
+    ``names``: the bands of ``path`` (:func:`anisoterrain.io.band_names`), when known.
+    """
+    path = Path(path)
+    if path.suffix.lower() not in (".tif", ".tiff", ".hdr", ".dat"):
+        return  # NetCDF and Zarr: a file of several variables without height needs --band
+    if names is None:
+        from ..io import band_names
+
+        names = band_names(path)
+    if len(names) > 1:
+        click.echo(
+            f"note: input {path.name} has {len(names)} bands ({', '.join(names)}); reading band 1 ({names[0]}); "
+            "give --band N or NAME to read another",
+            err=True,
+        )
+
+
+def dem_input(path, band=None):
+    """The DEM input of a command that hands it to the API (analyze, fit, refine, generate like).
+
+    ``path`` itself (the API reads it, band 1) when ``band`` is None or the file has one band;
+    otherwise the DataArray of that band (:func:`anisoterrain.io.read_dem`). A ``band`` the
+    file does not have is a ValueError naming its bands; a multi-band file without ``band``
+    gets the note of :func:`note_bands`.
+    """
+    from ..io import band_index, band_names, read_dem
+
+    try:
+        names = band_names(path)
+    except (OSError, RuntimeError, ValueError) as err:  # unreadable: the API says so, as for any file
+        if band is None:
+            return path
+        raise ValueError(f"cannot read the input DEM {path}: {err}") from None
+    band_index(band, names, Path(path).name)
+    if band is None:
+        note_bands(path, names)
+    return path if band is None or len(names) == 1 else read_dem(path, band=band)
 
 
 @contextlib.contextmanager

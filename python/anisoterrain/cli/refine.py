@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from .options import force_option, output_option, quiet_option, seed_option
+from .options import band_option, dem_input, force_option, output_option, quiet_option, seed_option
 
 
 def _pixel_size(ctx, param, value):
@@ -145,6 +145,7 @@ def _file_digest(path):
     "--address", default=None, help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed)."
 )
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
+@band_option()
 @force_option
 @quiet_option
 def refine(
@@ -163,6 +164,7 @@ def refine(
     scheduler,
     address,
     threads,
+    band,
     force,
     quiet,
 ):
@@ -171,7 +173,8 @@ def refine(
     \b
     The detail's model comes from --model, else --subgrid-hurst with the coarse DEM's sigma,
     else the coarse DEM's H at its smallest lags and its H-by-scale trend (docs/refine.md).
-    NaN cells stay NaN in their blocks; the output has the input's bounds and CRS.
+    NaN cells stay NaN in their blocks; the output has the input's bounds and CRS. --band picks
+    the band of a multi-band COARSE.
 
     \b
     Examples:
@@ -206,10 +209,11 @@ def refine(
         net=net,
         dtype=dtype,
     )
+    source = dem_input(coarse, band)
     if chunk:
-        fine = refine_dask(coarse, factor, chunks=chunk, **kwargs)
+        fine = refine_dask(source, factor, chunks=chunk, **kwargs)
     else:
-        fine = refine_dem(coarse, factor, threads=threads, **kwargs)
+        fine = refine_dem(source, factor, threads=threads, **kwargs)
     fine.attrs["coarse_file"] = Path(coarse).name
     fine.attrs["coarse_file_sha256"] = _file_digest(coarse)
     if chunk:

@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from .options import (
+    band_option,
     force_option,
     height_scale_option,
     output_option,
@@ -189,6 +190,7 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None):
     default=None,
     help="Also write the 3D view of the DEM draped with the image (.html; ground geometry).",
 )
+@band_option()
 @force_option
 @quiet_option
 def sar(
@@ -216,10 +218,12 @@ def sar(
     overlay,
     db_range,
     view,
+    band,
     force,
     quiet,
 ):
-    """Simulate the SAR image of DEM and write it to OUT (.tif, .png or .nc).
+    """Simulate the SAR image of DEM and write it to OUT (.tif, .png or .nc); --band picks the
+    band of a multi-band DEM.
 
     The radar flies on HEADING (degrees clockwise from north) and looks to its right (--look
     right, as Sentinel-1) or left, at ALTITUDE over flat earth, with INCIDENCE at the scene
@@ -264,7 +268,7 @@ def sar(
         raise click.BadParameter("the outputs must be different files", param_hint="--output")
     check_writable(targets, force)
     with progress(4, "sar", quiet=quiet, unit="step") as bar:
-        heights = read_dem_argument(dem, pixel_size, height_scale=height_scale, takes_height_scale=True)
+        heights = read_dem_argument(dem, pixel_size, height_scale=height_scale, takes_height_scale=True, band=band)
         strength_map = _strength(strength, heights.shape)
         bar.update(1)
         ds = simulate(

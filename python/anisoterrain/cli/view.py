@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import click
 
+from .options import band_option, note_bands
+
 
 @click.command()
 @click.argument("dem", type=click.Path(exists=True, dir_okay=True))
@@ -38,14 +40,15 @@ import click
     default=None,
     help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).",
 )
+@band_option()
 @click.option("--force", is_flag=True, help="Overwrite an existing output.")
-def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, pixel_size, force):
+def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, pixel_size, band, force):
     """Write a 3D view of DEM as one HTML page that works offline (no network request).
 
     The page shows the DEM lit and coloured by height in true proportions (meters on every
     axis), with orbit, pan and zoom (mouse and touch), an exaggeration slider, a height legend,
     the model and parameters from the DEM's tags, and optionally a drape and the polar plot of
-    H(theta). DEM is any format anisoterrain reads.
+    H(theta). DEM is any format anisoterrain reads; --band picks the band of a multi-band file.
 
     \b
     Examples:
@@ -68,7 +71,9 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
         raise click.BadParameter(str(err), param_hint="--output") from None
     if drape is not None and drape not in ("mask", "hillshade") and not Path(drape).exists():
         raise click.BadParameter(f"no such file: {drape} (or use 'mask' or 'hillshade')", param_hint="--drape")
-    heights = read_dem(dem)
+    heights = read_dem(dem, band=band)
+    if band is None:
+        note_bands(dem)
     if pixel_size is not None:  # the grid's spacing, replacing the file's (1 m for a bare .npy)
         import numpy as np
 

@@ -51,6 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from ._atomic import atomic_folder, atomic_outputs, check_writable, write_together
+from ._band import band_index, band_names
 from ._raster import (
     COORDINATE_RTOL,
     Raster,
@@ -80,6 +81,7 @@ __all__ = [
     "atomic_folder",
     "atomic_outputs",
     "attrs_pixel_size",
+    "band_names",
     "check_writable",
     "coordinate_step",
     "crs_is_geographic",
@@ -238,7 +240,7 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
     return Path(path)
 
 
-def read_dem(path):
+def read_dem(path, band=None):
     """Read a DEM written by :func:`write_dem` (or by another tool, in a format it reads).
 
     Parameters
@@ -246,6 +248,13 @@ def read_dem(path):
     path : str or Path
         ``.tif``/``.tiff``, ``.npy``, ``.png``, ``.r16``, ``.hdr``/``.dat``, ``.nc`` or
         ``.zarr`` (meshes have no reader).
+    band : int or str, optional
+        The band of a multi-band input: a 1-based index (as in GDAL and rasterio) or a band's
+        name. GeoTIFF and ENVI: a raster band, named by its description (``band_K`` when it
+        has none); None reads band 1, without a warning (the CLI prints a note). NetCDF and
+        Zarr: one of the 2D data variables, in the file's order, or by name; None reads
+        ``height``, or the only 2D variable, and refuses a file of several others. ``.npy``,
+        ``.png`` and ``.r16`` hold one band: ``band`` must be None or 1.
 
     Returns
     -------
@@ -255,6 +264,23 @@ def read_dem(path):
         GeoTIFF in a geographic CRS the coordinates are in degrees. A Zarr store is opened
         lazily (Dask-backed); the other formats are read into memory. 16-bit formats come back
         as float64 heights ``count * height_scale + height_offset``.
+
+    Raises
+    ------
+    ValueError
+        An unreadable format, or a ``band`` the file does not have; the message names the
+        input and its bands (``input scene.tif has 3 bands (sigma0_db, layover, shadow): band
+        must be 1 to 3 or one of those names, got 4``).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, numpy as np, xarray as xr
+    >>> from anisoterrain.io import read_dem, write_dataset
+    >>> grid = {"y": np.arange(3.0), "x": np.arange(4.0)}
+    >>> ds = xr.Dataset({"a": (("y", "x"), np.zeros((3, 4))), "b": (("y", "x"), np.ones((3, 4)))}, coords=grid)
+    >>> out = write_dataset(pathlib.Path(tempfile.mkdtemp()) / "ab.tif", ds)
+    >>> float(read_dem(out).max()), float(read_dem(out, band=2).max()), read_dem(out, band="b").name
+    (0.0, 1.0, 'b')
     """
     readable = ", ".join(ext for ext, f in sorted(FORMATS.items()) if f.reader is not None)
     try:
@@ -274,6 +300,9 @@ def read_dem(path):
         raise ValueError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
     if not Path(path).exists():
         raise FileNotFoundError(f"no such file: {path}")
+    if "band" in inspect.signature(fmt.reader).parameters:
+        return to_dataarray(fmt.reader(path, band=band))
+    band_index(band, (None,), Path(path).name)  # one band: None or 1
     return to_dataarray(fmt.reader(path))
 
 

@@ -140,8 +140,9 @@ def _data_file(path):
     )
 
 
-def read_envi(path):
-    """Read an ENVI raster (given its ``.hdr`` or its data file) into a :class:`Raster`."""
+def read_envi(path, band=None):
+    """Read an ENVI raster (given its ``.hdr`` or its data file) into a :class:`Raster`; ``band``
+    (band 1 by default, a 1-based index or one of its ``band names``) as :func:`raster_from_dataset`."""
     import rasterio
 
     from .geotiff import raster_from_dataset
@@ -152,7 +153,7 @@ def read_envi(path):
         attrs = None
         if encoded:
             attrs = json.loads(base64.urlsafe_b64decode(encoded + "=" * (-len(encoded) % 4)))
-        raster = raster_from_dataset(src, attrs=attrs)
+        raster = raster_from_dataset(src, attrs=attrs, band=band)
     if attrs is None:
         raster.attrs = {}
     return raster

@@ -224,8 +224,12 @@ def write_geotiff(path, raster, *, force=False, **options):
         store_into(writer, raster.heights)
 
 
-def raster_from_dataset(src, attrs=None):
-    """A :class:`Raster` from band 1 of an open rasterio dataset (GeoTIFF, ENVI, ...).
+def raster_from_dataset(src, attrs=None, band=None):
+    """A :class:`Raster` from one band of an open rasterio dataset (GeoTIFF, ENVI, ...).
+
+    ``band``: a 1-based index or a band's name (its description, ``band_K`` without one), band 1
+    by default; another value is a ValueError naming the bands
+    (:func:`anisoterrain.io._band.band_index`).
 
     Nodata and masked samples become NaN (integer samples are read as float64); north-up
     rows are flipped so that y increases with the row; the coordinates are the pixel centres.
@@ -235,7 +239,13 @@ def raster_from_dataset(src, attrs=None):
     transform = src.transform
     if transform.b != 0 or transform.d != 0:
         raise ValueError(f"{src.name}: rotated or sheared rasters are not supported (transform {tuple(transform)[:6]})")
-    data = src.read(1, masked=True)
+    from pathlib import Path
+
+    from ._band import band_index, raster_band_names
+
+    names = raster_band_names(src)
+    index = band_index(band, names, Path(src.name).name)
+    data = src.read(index + 1, masked=True)
     dtype = data.dtype if np.issubdtype(data.dtype, np.floating) else np.float64
     heights = np.ma.filled(data.astype(dtype), np.nan)
     dx, e = transform.a, transform.e
@@ -254,19 +264,19 @@ def raster_from_dataset(src, attrs=None):
         attrs = json.loads(tags[ATTRS_TAG]) if ATTRS_TAG in tags else tags
     crs = src.crs
     crs_text = crs.to_string() if crs is not None and (crs.is_geographic or crs.is_projected) else None
-    name = src.descriptions[0] if src.descriptions and src.descriptions[0] else "height"
+    name = src.descriptions[index] or "height"
     return Raster(np.ascontiguousarray(heights), x_left + dx / 2, y0, float(dx), float(dy), attrs, crs_text, name)
 
 
-def read_geotiff(path):
-    """Read band 1 of a GeoTIFF into a :class:`Raster` (see :func:`raster_from_dataset`)."""
+def read_geotiff(path, band=None):
+    """Read one band of a GeoTIFF (band 1 by default) into a :class:`Raster` (see :func:`raster_from_dataset`)."""
     import rasterio
     from rasterio.errors import NotGeoreferencedWarning
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NotGeoreferencedWarning)
         with rasterio.open(path) as src:
-            return raster_from_dataset(src)
+            return raster_from_dataset(src, band=band)
 
 
 #: The tag that names the dims of a multi-band file's rows and columns (``"y,x"`` when absent).

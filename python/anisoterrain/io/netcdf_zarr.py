@@ -151,16 +151,24 @@ def write_netcdf(path, raster, *, force=False, complevel=4):
         ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
 
 
-def _the_variable(ds, path):
-    """``height``, or the only 2D variable of ``ds``, with its dims named ("y", "x") and its
+def _the_variable(ds, path, band=None):
+    """The variable ``band`` of ``ds`` (a name or a 1-based index among its 2D variables; by
+    default ``height``, or the only 2D variable), with its dims named ("y", "x") and its
     attributes as written: the CF additions dropped, ``crs`` from the grid mapping if absent."""
-    if "height" in ds.data_vars:
+    from pathlib import Path
+
+    from ._band import band_index
+
+    candidates = [v for v in ds.data_vars.values() if v.ndim == 2]
+    if band is not None:
+        var = candidates[band_index(band, [v.name for v in candidates], Path(path).name)]
+    elif "height" in ds.data_vars:
         var = ds["height"]
     else:
-        candidates = [v for v in ds.data_vars.values() if v.ndim == 2]
         if len(candidates) != 1:
             raise ValueError(
-                f"{path}: expected a 'height' variable or a single 2D variable, found {list(ds.data_vars)}"
+                f"{path}: expected a 'height' variable or a single 2D variable, found {list(ds.data_vars)}; "
+                "give band (--band N or NAME) to read one of its 2D variables"
             )
         var = candidates[0]
     if var.ndim != 2:
@@ -184,13 +192,24 @@ def _raster_from_xarray(var):
     return raster_from_input(var, pixel_size=None if "x" in var.coords else var.attrs.get("pixel_size", 1.0))
 
 
-def read_netcdf(path):
-    """Read a NetCDF file into a :class:`Raster` (loaded into memory)."""
+def open_store(path):
+    """The Dataset of a NetCDF file (h5netcdf engine) or a Zarr store, opened lazily."""
+    from pathlib import Path
+
     import xarray as xr
 
+    if Path(path).suffix.lower() == ".zarr":
+        _require("zarr")
+        # Format 2 as written here has consolidated metadata (.zmetadata); format 3 is read without it.
+        return xr.open_zarr(path, consolidated=(Path(path) / ".zmetadata").exists())
     _require("h5netcdf")
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
-        var = _the_variable(ds, path).load()
+    return xr.open_dataset(path, engine="h5netcdf")
+
+
+def read_netcdf(path, band=None):
+    """Read a NetCDF file into a :class:`Raster` (loaded into memory); ``band``: see :func:`_the_variable`."""
+    with open_store(path) as ds:
+        var = _the_variable(ds, path, band).load()
     return _raster_from_xarray(var)
 
 
@@ -289,13 +308,7 @@ def write_zarr(path, raster, *, force=False, chunks=None, zarr_format=2):
         store_into(writer, raster.heights)
 
 
-def read_zarr(path):
-    """Open a Zarr store lazily into a :class:`Raster` whose heights are a Dask array."""
-    from pathlib import Path
-
-    import xarray as xr
-
-    _require("zarr")
-    # Format 2 as written here has consolidated metadata (.zmetadata); format 3 is read without it.
-    ds = xr.open_zarr(path, consolidated=(Path(path) / ".zmetadata").exists())
-    return _raster_from_xarray(_the_variable(ds, path))
+def read_zarr(path, band=None):
+    """Open a Zarr store lazily into a :class:`Raster` whose heights are a Dask array; ``band``:
+    see :func:`_the_variable`."""
+    return _raster_from_xarray(_the_variable(open_store(path), path, band))
