@@ -7,6 +7,7 @@ from __future__ import annotations
 import base64
 import json
 import re
+import types
 
 import numpy as np
 import pytest
@@ -22,20 +23,17 @@ NAMES = ("flat", "height", "ramp")
 SLOPE_X, SLOPE_Y = 0.3, 0.11
 
 
-class Result:
-    def __init__(self, code, out, err):
-        self.exit_code, self.stdout, self.stderr = code, out, err
-
-
 @pytest.fixture
 def run(capsys):
-    """Run the CLI as a user types it: (exit status, stdout, stderr) as a Result."""
+    """Run the CLI as a user types it; its exit status, stdout and stderr."""
 
     def invoke(args):
-        with pytest.raises(SystemExit) as done:
+        try:
             main([str(a) for a in args])
-        captured = capsys.readouterr()
-        return Result(done.value.code, captured.out, captured.err)
+        except SystemExit as done:  # main always exits
+            out, err = capsys.readouterr()
+            return types.SimpleNamespace(exit_code=done.code, stdout=out, stderr=err)
+        raise AssertionError("the CLI returned without an exit status")
 
     return invoke
 
@@ -87,7 +85,9 @@ def test_read_dem_reads_the_band_by_index_and_by_name(files, recwarn):
 
 @pytest.mark.parametrize("band", [0, 4, -1, "nosuch", 2.0, True])
 def test_read_dem_refuses_a_band_it_does_not_have(files, band):
-    message = f"input scene.tif has 3 bands (flat, height, ramp): band must be 1 to 3 or one of those names, got {band!r}"
+    message = (
+        f"input scene.tif has 3 bands (flat, height, ramp): band must be 1 to 3 or one of those names, got {band!r}"
+    )
     with pytest.raises(ValueError, match=re.escape(message)):
         read_dem(files[0], band=band)
 
@@ -279,4 +279,6 @@ def test_a_band_the_file_lacks_is_one_line_naming_the_bands(files, tmp_path, run
 def test_band_2_of_a_single_band_file_is_refused(files, tmp_path, run, command):
     done = run([*COMMANDS[command](files[1], tmp_path), "--band", "2"])
     assert done.exit_code == 2
-    assert done.stderr == "anisoterrain: error: input one.tif has one band (height): band must be 1 or its name, got 2\n"
+    assert (
+        done.stderr == "anisoterrain: error: input one.tif has one band (height): band must be 1 or its name, got 2\n"
+    )
