@@ -104,7 +104,7 @@ def band_option():
         type=Band(),
         default=None,
         help="Band of a multi-band DEM to read: 1-based index or name (a GeoTIFF band's description, "
-        "a NetCDF/Zarr variable); band 1 by default.",
+        "a NetCDF/Zarr variable). Default: band 1 (NetCDF/Zarr: height).",
     )
 
 
