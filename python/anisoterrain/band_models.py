@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -66,8 +66,10 @@ __all__ = [
     "Bands",
     "afbf_directions",
     "cos_power_integral",
+    "default_azimuths",
     "lattice_azimuth",
     "lattice_direction",
+    "nearest_lattice_direction",
     "shape_values",
 ]
 
@@ -106,7 +108,7 @@ def lattice_direction(azimuth, max_component: int = MAX_COMPONENT, tolerance: fl
 
     A band along (p, q) projects every pixel onto the integer t = p col + q row. Raises
     ValueError when no direction with |p|, |q| <= ``max_component`` lies within ``tolerance``
-    degrees of the azimuth, naming the nearest one.
+    degrees of the azimuth, naming the nearest one (:func:`nearest_lattice_direction`).
 
     >>> lattice_direction(lattice_azimuth(2, 1))
     (2, 1)
@@ -114,12 +116,41 @@ def lattice_direction(azimuth, max_component: int = MAX_COMPONENT, tolerance: fl
     (1, -1)
     """
     azimuth = float(_wrap180(v.check_number("azimuth", azimuth)))
-    return _lattice_direction(azimuth, int(max_component), float(tolerance))
+    best, error = _nearest_lattice_direction(azimuth, int(max_component))
+    if error <= float(tolerance):
+        return best
+    raise ValueError(
+        f"azimuth must be a lattice direction atan2(q, p) with |p|, |q| <= {max_component} for the generators, "
+        f"got {azimuth!r} (nearest: {best} at {lattice_azimuth(*best):.6f} degrees)"
+    )
+
+
+def nearest_lattice_direction(azimuth, max_component: int = MAX_COMPONENT):
+    """The primitive integer direction (p, q), p > 0 or (0, 1), with |p|, |q| <= ``max_component``
+    nearest in angle to ``azimuth`` degrees.
+
+    Snapping error: in the octant |azimuth| <= 45 the candidate slopes q / p are +-the Farey
+    fractions of order m = ``max_component``, whose neighbours a/b < c/d are 1 / (b d) apart with
+    b + d > m. So b d >= m, with equality only for the two gaps next to the integers (0/1 to 1/m
+    and (m - 1)/m to 1/1); every other gap is at most 1 / (2 (m - 1)). atan shrinks slope gaps (by
+    1 / (1 + t^2) near slope t), so the widest angular gap is atan(1 / m), next to the axis, and
+    the nearest direction is at most atan(1 / m) / 2 away: 0.4476 degrees for m = 64, reached
+    halfway between an axis and its first lattice neighbour (the other octants are mirror images).
+
+    >>> nearest_lattice_direction(20.0)  # tan 20 = 0.36397, 4 / 11 = 0.36364: 19.98 degrees
+    (11, 4)
+    >>> nearest_lattice_direction(90.3)
+    (0, 1)
+    """
+    azimuth = float(_wrap180(v.check_number("azimuth", azimuth)))
+    return _nearest_lattice_direction(azimuth, int(max_component))[0]
 
 
 @functools.lru_cache(maxsize=8192)
-def _lattice_direction(azimuth: float, max_component: int, tolerance: float):
-    """:func:`lattice_direction` for a wrapped azimuth, every candidate length at once."""
+def _nearest_lattice_direction(azimuth: float, max_component: int):
+    """((p, q), angular distance in degrees) of the nearest lattice direction to a wrapped
+    azimuth, every candidate length at once: for each longer component 1..m, the nearest
+    shorter one."""
     rad = math.radians(azimuth)
     steep = abs(azimuth) > 45.0
     ratio = math.cos(rad) / math.sin(rad) if steep else math.tan(rad)
@@ -132,15 +163,8 @@ def _lattice_direction(azimuth: float, max_component: int, tolerance: float):
     p, q = np.where(flip, -p, p), np.where(flip, -q, q)
     angle = _wrap180(np.degrees(np.arctan2(q, p)))
     diff = np.abs(_wrap180(angle - azimuth))
-    hit = np.flatnonzero(diff <= tolerance)
-    if hit.size:
-        return int(p[hit[0]]), int(q[hit[0]])
     i = int(np.argmin(diff))
-    best = (int(p[i]), int(q[i]))
-    raise ValueError(
-        f"azimuth must be a lattice direction atan2(q, p) with |p|, |q| <= {max_component} for the generators, "
-        f"got {azimuth!r} (nearest: {best} at {lattice_azimuth(*best):.6f} degrees)"
-    )
+    return (int(p[i]), int(q[i])), float(diff[i])
 
 
 def afbf_directions(count: int):
@@ -306,6 +330,11 @@ def _bands_flat(shape):
     return FlatParameters(bounds=bounds, scale=tuple(sigma), values=values, build=build)
 
 
+def default_azimuths(count: int) -> list[float]:
+    """The directions of ``count`` bands when none are given: k 180 / count degrees, k = 0 .. count - 1."""
+    return [180.0 * k / count for k in range(count)]
+
+
 def _as_list(name, value):
     if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__"):
         raise ValueError(f"{name} must be a list of numbers, got {value!r}")
@@ -328,18 +357,37 @@ class Bands(Model):
         Increment deviation of each band's process at lag L (> 0); all 1 by default.
     azimuth : sequence of float, optional
         Direction phi_k of each band, degrees counter-clockwise from +x; K equally spaced
-        directions k 180 / K by default. The generators need lattice directions
-        (:func:`lattice_direction`); any direction is fine for the model itself.
+        directions k 180 / K by default (:func:`default_azimuths`). The generators need lattice
+        directions (:func:`lattice_direction`); any direction is fine for the model itself.
+    ridge_bearing : float, optional
+        Instead of ``azimuth``: the compass bearing (degrees clockwise from north, for a
+        north-up grid) along which ridges and valleys run, i.e. of the axis perpendicular to
+        the roughest band (smallest H, then largest sigma:
+        :func:`anisoterrain.directions.ridge_bearing`). The default directions are turned
+        together so that the roughest band points across that bearing, and each is snapped to
+        its nearest lattice direction (:func:`anisoterrain.directions.bands_azimuth_for_ridge`;
+        at most atan(1/64) / 2 = 0.448 degrees off, :func:`nearest_lattice_direction`). Not
+        stored: the model keeps the snapped ``azimuth``, and ``ridge_bearing(model)`` gives the
+        realised bearing. To turn a pattern of directions of your own, give
+        ``azimuth=bands_azimuth_for_ridge(bearing, hurst, sigma, pattern)``.
 
     Raises
     ------
     ValueError
-        For lists of different lengths, a value out of range, or K out of [1, MAX_BANDS].
+        For lists of different lengths, a value out of range, K out of [1, MAX_BANDS], both
+        ``azimuth`` and ``ridge_bearing``, or a ``ridge_bearing`` for bands without one roughest
+        band.
 
     Examples
     --------
     >>> Bands([0.5, 0.5], azimuth=[0, 90]).increment_variance(0.25, 0.25)
     0.5
+
+    Ridges trending north-east (bearing 45): the rough band points north-west (azimuth 135,
+    the lattice direction (1, -1) at -45), the smooth one north-east.
+
+    >>> Bands([0.3, 0.7], ridge_bearing=45.0).azimuth
+    (-45.0, 45.0)
     """
 
     name: ClassVar[str] = "Bands"
@@ -352,14 +400,15 @@ class Bands(Model):
     hurst: tuple
     sigma: tuple | None = None
     azimuth: tuple | None = None
+    ridge_bearing: InitVar[float | None] = None
 
-    def __post_init__(self):
+    def __post_init__(self, ridge_bearing):
         hurst = _as_list("hurst", self.hurst)
         count = v.check_int("the number of bands", len(hurst), minimum=1, maximum=MAX_BANDS)
         sigma = [1.0] * count if self.sigma is None else _as_list("sigma", self.sigma)
-        azimuth = (
-            [180.0 * k / count for k in range(count)] if self.azimuth is None else _as_list("azimuth", self.azimuth)
-        )
+        azimuth = default_azimuths(count) if self.azimuth is None else _as_list("azimuth", self.azimuth)
+        if ridge_bearing is not None and self.azimuth is not None:
+            raise ValueError(f"give azimuth or ridge_bearing, not both, got azimuth {self.azimuth!r}")
         for name, items in (("sigma", sigma), ("azimuth", azimuth)):
             if len(items) != count:
                 raise ValueError(
@@ -369,6 +418,10 @@ class Bands(Model):
         set_(self, "hurst", tuple(v.check_number("hurst", h, 0.0, 1.0, lo_open=True, hi_open=True) for h in hurst))
         set_(self, "sigma", tuple(v.check_positive("sigma", s) for s in sigma))
         set_(self, "azimuth", tuple(v.check_number("azimuth", a) for a in azimuth))
+        if ridge_bearing is not None:
+            from .directions import bands_azimuth_for_ridge
+
+            set_(self, "azimuth", tuple(bands_azimuth_for_ridge(ridge_bearing, self.hurst, self.sigma, self.azimuth)))
 
     def __len__(self):
         return len(self.hurst)

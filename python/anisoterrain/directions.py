@@ -16,6 +16,22 @@ docs/theory.md#local-hurst-exponent). With equal exponents, the axis whose weigh
 (``p sigma_x`` against ``(1 - p) sigma_y``) is the smaller. A model with neither difference is
 isotropic and has no ridge bearing.
 
+A band field (:class:`anisoterrain.band_models.Bands`) sums K one-dimensional fBm, band k a
+function of ``<x, u_k>`` alone: constant across ``u_k``, so its ridges run perpendicular to
+``u_k``. Its ridge bearing is the bearing of the axis perpendicular to its *roughest* band, the
+one with the smallest Hurst exponent (at lags below the reference length that band's increments
+dominate; ties broken by the larger sigma). Bands tied in both (an isotropic set, an AFBF's
+band approximation of constant beta and tau) have no ridge bearing. For K = 2 at azimuths
+``a, a + 90`` with sigmas ``p sigma_x, (1 - p) sigma_y`` (the CFBS with rho = 0) this is the CFBS
+rule: the rough band is the rough axis, and the ridges run along the other one.
+``Bands(hurst, sigma, ridge_bearing=B)`` turns the band directions together so that the
+roughest band points across ``B`` and snaps each to its nearest lattice direction
+(:func:`bands_azimuth_for_ridge`). Worked example: hurst (0.3, 0.5, 0.7, 0.5) at the default
+azimuths 0, 45, 90, 135 and ``B = 20``: the rough band must point along azimuth
+``(90 - 20) + 90 = 160``, a turn of 160 degrees, giving 160, 205, 250, 295, i.e. -20, 25, 70, -65
+(mod 180); snapped, the rough band is (11, -4) at -19.98 degrees and the ridges run along
+bearing 19.98.
+
 A radar's **heading** is the bearing of its flight direction; a right-looking sensor looks 90
 degrees clockwise from it (``look bearing = heading + 90``), a left-looking one 90 degrees
 counter-clockwise. As an azimuth: right ``look_azimuth = -heading``, left
@@ -30,6 +46,9 @@ Examples
 10.0
 >>> heading_from_look_azimuth(10.0, "right")
 350.0
+>>> from anisoterrain.band_models import Bands
+>>> round(ridge_bearing(Bands([0.3, 0.5, 0.7, 0.5], ridge_bearing=20.0)), 2)
+19.98
 """
 
 from __future__ import annotations
@@ -40,6 +59,7 @@ __all__ = [
     "SIDES",
     "axis_bearing",
     "azimuth_to_bearing",
+    "bands_azimuth_for_ridge",
     "bearing_to_azimuth",
     "cfbs_azimuth_for_ridge",
     "heading_from_look_azimuth",
@@ -106,22 +126,82 @@ def cfbs_azimuth_for_ridge(ridge, hx, hy, sigma_x=1.0, sigma_y=1.0, p=0.5):
     return _wrap(azimuth if axis == "x" else azimuth - 90.0, 180.0)
 
 
+def _fold(azimuth):
+    """An axis's azimuth in (-90, 90], as :func:`anisoterrain.band_models.lattice_azimuth` gives them."""
+    value = _wrap(azimuth, 180.0)
+    return value - 180.0 if value > 90.0 else value
+
+
+def _roughest_band(hurst, sigma):
+    """Index of the roughest band (smallest hurst, then largest sigma), None when two tie in both."""
+    low = min(hurst)
+    tied = [k for k, h in enumerate(hurst) if h == low]
+    high = max(sigma[k] for k in tied)
+    top = [k for k in tied if sigma[k] == high]
+    return top[0] if len(top) == 1 else None
+
+
+def bands_azimuth_for_ridge(ridge, hurst, sigma, azimuth, snap=True):
+    """Band azimuths (degrees CCW from east, in (-90, 90]) whose ridges run along compass bearing
+    ``ridge``: ``azimuth`` turned by one angle so that the roughest band (module docstring) points
+    across the bearing, each then snapped to its nearest lattice direction
+    (:func:`anisoterrain.band_models.nearest_lattice_direction`, at most atan(1/64) / 2 degrees
+    away), or not with ``snap=False``.
+
+    >>> bands_azimuth_for_ridge(45.0, [0.3, 0.7], [1.0, 1.0], [0.0, 90.0])  # rough band north-west
+    [-45.0, 45.0]
+    >>> bands_azimuth_for_ridge(0.0, [0.7, 0.3, 0.5], [1.0, 1.0, 1.0], [0.0, 60.0, 120.0], snap=False)
+    [-60.0, 0.0, 60.0]
+
+    Raises
+    ------
+    ValueError
+        For a non-finite ``ridge``, or bands without one roughest band.
+    """
+    across = bearing_to_azimuth(ridge, "ridge_bearing") + 90.0
+    rough = _roughest_band(list(hurst), list(sigma))
+    if rough is None:
+        raise ValueError(
+            "ridge_bearing needs one roughest band (a single smallest hurst, or one largest sigma among the bands "
+            f"of smallest hurst), got hurst {tuple(hurst)} and sigma {tuple(sigma)}"
+        )
+    turn = across - azimuth[rough]
+    turned = [_fold(a + turn) for a in azimuth]
+    if not snap:
+        return turned
+    from .band_models import lattice_azimuth, nearest_lattice_direction
+
+    return [lattice_azimuth(*nearest_lattice_direction(a)) for a in turned]
+
+
 def ridge_bearing(model):
     """The compass bearing in [0, 180) of the axis along which ``model``'s terrain is smooth.
 
     Parameters
     ----------
-    model : anisoterrain.models.CFBS or a model with ``hx``, ``hy`` and ``azimuth``
+    model : anisoterrain.models.CFBS, anisoterrain.band_models.Bands, or a model with ``hx``,
+        ``hy`` and ``azimuth``
 
     Returns
     -------
     float or None
-        None for a model without a ridge direction (isotropic, or without an azimuth).
+        None for a model without a ridge direction (isotropic, bands without one roughest band,
+        an AFBF, or a model without an azimuth).
 
     >>> from anisoterrain.models import CFBS
     >>> ridge_bearing(CFBS(0.3, 0.6, azimuth=135.0))
     45.0
+    >>> from anisoterrain.band_models import Bands
+    >>> ridge_bearing(Bands([0.3, 0.6], azimuth=[135.0, 45.0]))
+    45.0
     """
+    from .band_models import Bands
+
+    if isinstance(model, Bands):
+        rough = _roughest_band(model.hurst, model.sigma)
+        if rough is None:
+            return None
+        return axis_bearing(azimuth_to_bearing(model.azimuth[rough] + 90.0))
     if not all(hasattr(model, name) for name in ("hx", "hy", "azimuth")):
         return None
     axis = _smooth_axis(
