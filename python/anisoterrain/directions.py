@@ -53,6 +53,8 @@ Examples
 
 from __future__ import annotations
 
+import math
+
 from ._validate import check_choice, check_number
 
 __all__ = [
@@ -65,6 +67,7 @@ __all__ = [
     "heading_from_look_azimuth",
     "look_azimuth_from_heading",
     "ridge_bearing",
+    "roughest_band",
 ]
 
 #: The sides a side-looking radar may look to, relative to its flight direction.
@@ -132,12 +135,14 @@ def _fold(azimuth):
     return value - 180.0 if value > 90.0 else value
 
 
-def _roughest_band(hurst, sigma):
-    """Index of the roughest band (smallest hurst, then largest sigma), None when two tie in both."""
+def roughest_band(hurst, sigma):
+    """Index of the roughest band: the smallest hurst, among those the largest sigma; None when two
+    bands tie in both. Values within a rounding (1e-9 relative) tie, so that the bands of an
+    isotropic AFBF's approximation, whose sigmas are arc integrals, have no ridge bearing."""
     low = min(hurst)
-    tied = [k for k, h in enumerate(hurst) if h == low]
+    tied = [k for k, h in enumerate(hurst) if math.isclose(h, low, rel_tol=1e-9)]
     high = max(sigma[k] for k in tied)
-    top = [k for k in tied if sigma[k] == high]
+    top = [k for k in tied if math.isclose(sigma[k], high, rel_tol=1e-9)]
     return top[0] if len(top) == 1 else None
 
 
@@ -159,7 +164,7 @@ def bands_azimuth_for_ridge(ridge, hurst, sigma, azimuth, snap=True):
         For a non-finite ``ridge``, or bands without one roughest band.
     """
     across = bearing_to_azimuth(ridge, "ridge_bearing") + 90.0
-    rough = _roughest_band(list(hurst), list(sigma))
+    rough = roughest_band(list(hurst), list(sigma))
     if rough is None:
         raise ValueError(
             "ridge_bearing needs one roughest band (a single smallest hurst, or one largest sigma among the bands "
@@ -198,7 +203,7 @@ def ridge_bearing(model):
     from .band_models import Bands
 
     if isinstance(model, Bands):
-        rough = _roughest_band(model.hurst, model.sigma)
+        rough = roughest_band(model.hurst, model.sigma)
         if rough is None:
             return None
         return axis_bearing(azimuth_to_bearing(model.azimuth[rough] + 90.0))

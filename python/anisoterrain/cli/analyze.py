@@ -189,6 +189,14 @@ def format_prediction(result, dem):
         f"{'azimuth':>8} {'H':>7} {'predicted':>9}",
     ]
     lines += [f"{az:8.1f} {h:7.3f} {p:9.3f}" for az, h, p in zip(result.azimuth, result.hurst, predicted)]
+    from ..directions import ridge_bearing
+
+    bearing = ridge_bearing(model)
+    if bearing is not None:
+        lines.append(
+            f"its ridges run along bearing {bearing:.1f} deg clockwise from north = azimuth "
+            f"{(90.0 - bearing) % 180.0:.1f} deg counter-clockwise from east"
+        )
     return "\n".join(lines)
 
 

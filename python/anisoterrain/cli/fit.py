@@ -44,16 +44,24 @@ def format_report(result, dem_name=""):
 
 def _ridge_line(model):
     """The fitted model's smooth direction both ways (math azimuth and compass bearing), or ""."""
-    from ..directions import azimuth_to_bearing, ridge_bearing
+    from ..directions import azimuth_to_bearing, ridge_bearing, roughest_band
 
     bearing = ridge_bearing(model)
     if bearing is None:
         return ""
     azimuth = (90.0 - bearing) % 180.0
+    if isinstance(model.azimuth, tuple):  # bands: the ridges run across the roughest one
+        k = roughest_band(model.hurst, model.sigma)
+        across = (
+            f"across the roughest band {k}, H {model.hurst[k]:.3g} and sigma {model.sigma[k]:.3g}: azimuth "
+            f"{(azimuth + 90.0) % 180.0:.1f}, bearing {(bearing + 90.0) % 180.0:.1f}"
+        )
+    else:
+        x_bearing = azimuth_to_bearing(model.azimuth) % 180.0
+        across = f"model x axis: azimuth {model.azimuth % 180.0:.1f}, bearing {x_bearing:.1f}"
     return (
         f"ridges (smooth axis): bearing {bearing:.1f} deg clockwise from north = azimuth {azimuth:.1f} deg "
-        f"counter-clockwise from east (model x axis: azimuth {model.azimuth % 180.0:.1f}, "
-        f"bearing {azimuth_to_bearing(model.azimuth) % 180.0:.1f})"
+        f"counter-clockwise from east ({across})"
     )
 
 

@@ -15,7 +15,7 @@ import click
 
 from ..band_models import MAX_BANDS, MAX_COMPONENT, SHAPES, lattice_azimuth, lattice_direction
 from .generate import output_options, run_generation
-from .options import _model, terrain_options
+from .options import _model, check_azimuth_or_ridge, ridge_bearing_option, terrain_options
 
 _METHOD = click.option(
     "--method",
@@ -122,6 +122,25 @@ def _as_click_error(build, option_of):
         raise
 
 
+def _report_snapping(model, ridge):
+    """On stderr, the realised ridge bearing and the band directions when snapping them to lattice
+    directions moved any by more than 1e-9 degrees."""
+    from ..band_models import default_azimuths
+    from ..directions import bands_azimuth_for_ridge, ridge_bearing
+
+    turned = bands_azimuth_for_ridge(ridge, model.hurst, model.sigma, default_azimuths(len(model)), snap=False)
+    moved = max(abs((a - b + 90.0) % 180.0 - 90.0) for a, b in zip(model.azimuth, turned))
+    if moved <= 1e-9:
+        return
+    directions = ", ".join(f"{p}:{q} ({a:.3f})" for (p, q), a in zip(model.directions(), model.azimuth))
+    click.echo(
+        f"ridge bearing {ridge:g} deg asked, {ridge_bearing(model):.3f} deg realised (clockwise from north): the band "
+        f"directions snapped to lattice directions P:Q (azimuth, degrees CCW from east) {directions}, the largest "
+        f"move {moved:.3f} deg",
+        err=True,
+    )
+
+
 @click.command()
 @click.option("--hurst", required=True, help="Hurst exponent of each band, in (0, 1): H1,H2,...")
 @click.option("--sigma", default=None, help="Increment deviation of each band at lag L, meters (all 1 by default).")
@@ -130,6 +149,10 @@ def _as_click_error(build, option_of):
     default=None,
     help="Direction of each band: degrees CCW from +x, or P:Q (by default K equally spaced, lattice "
     "directions for K = 1, 2, 4 only).",
+)
+@ridge_bearing_option(
+    ", across the roughest band (smallest H, then largest sigma): the default directions are turned together "
+    "and snapped to lattice directions (at most 0.45 deg off)."
 )
 @_METHOD
 @terrain_options
@@ -141,13 +164,15 @@ def bands(**opts):
     Examples:
       anisoterrain generate bands --hurst 0.3,0.7 --azimuth 0,90 -o cfbs_like.tif
       anisoterrain generate bands --hurst 0.3,0.5,0.7,0.5 --azimuth 0,45,90,2:1 -o four.tif
+      anisoterrain generate bands --hurst 0.3,0.7 --ridge-bearing 45 -o ridges_ne.tif
     """
     from ..band_models import Bands
 
     hurst = _numbers(opts.pop("hurst"), "--hurst")
     if len(hurst) > MAX_BANDS:
         raise click.BadParameter(f"must list at most {MAX_BANDS} bands, got {len(hurst)}", param_hint="--hurst")
-    sigma_text, azimuth_text = opts.pop("sigma"), opts.pop("azimuth")
+    sigma_text, azimuth_text, ridge = opts.pop("sigma"), opts.pop("azimuth"), opts.pop("ridge_bearing")
+    check_azimuth_or_ridge(azimuth_text, ridge)
     sigma = None if sigma_text is None else _numbers(sigma_text, "--sigma")
     if sigma is not None and len(sigma) != len(hurst):
         raise click.BadParameter(
@@ -158,7 +183,15 @@ def bands(**opts):
         raise click.BadParameter(
             f"must list one direction per band ({len(hurst)}, as --hurst), got {len(azimuth)}", param_hint="--azimuth"
         )
-    model = _model(Bands, hurst=("--hurst", hurst), sigma=("--sigma", sigma), azimuth=("--azimuth", azimuth))
+    model = _model(
+        Bands,
+        hurst=("--hurst", hurst),
+        sigma=("--sigma", sigma),
+        azimuth=("--azimuth", azimuth),
+        ridge_bearing=("--ridge-bearing", ridge),
+    )
+    if ridge is not None:
+        _report_snapping(model, ridge)
     try:
         model.directions()
     except ValueError as err:

@@ -150,6 +150,24 @@ fbs_options = option_group(
     ),
 )
 
+
+def ridge_bearing_option(detail=""):
+    """``--ridge-bearing`` in degrees clockwise from north (generate and tiles cfbs, generate bands),
+    one help text with a model's ``detail`` after it."""
+    return click.option(
+        "--ridge-bearing",
+        type=float,
+        default=None,
+        help="Instead of --azimuth: compass bearing (degrees CW from north) along which ridges run" + (detail or "."),
+    )
+
+
+def check_azimuth_or_ridge(azimuth, ridge_bearing):
+    """--azimuth and --ridge-bearing exclude each other."""
+    if azimuth is not None and ridge_bearing is not None:
+        raise click.BadParameter("give --azimuth or --ridge-bearing, not both", param_hint="--ridge-bearing")
+
+
 #: CFBS model options (shared by `generate cfbs` and `tiles cfbs`).
 cfbs_options = option_group(
     click.option("--hx", type=float, required=True, help="Hurst exponent along the model's x axis."),
@@ -166,12 +184,7 @@ cfbs_options = option_group(
         default=None,
         help="Direction of the model's x axis, degrees CCW from east (the grid's x); 0 by default.",
     ),
-    click.option(
-        "--ridge-bearing",
-        type=float,
-        default=None,
-        help="Instead of --azimuth: compass bearing (degrees CW from north) along which ridges run.",
-    ),
+    ridge_bearing_option(),
     click.option(
         "--method",
         type=click.Choice(["mpd", "exact"]),
@@ -201,8 +214,7 @@ def cfbs_model(opts):
 
     names = ("hx", "hy", "sigma_x", "sigma_y", "p", "rho", "azimuth", "ridge_bearing")
     params = {n: ("--" + n.replace("_", "-"), opts.pop(n)) for n in names}
-    if params["azimuth"][1] is not None and params["ridge_bearing"][1] is not None:
-        raise click.BadParameter("give --azimuth or --ridge-bearing, not both", param_hint="--ridge-bearing")
+    check_azimuth_or_ridge(params["azimuth"][1], params["ridge_bearing"][1])
     if params["azimuth"][1] is None:
         params["azimuth"] = ("--azimuth", 0.0)
     model = _model(CFBS, **params)
