@@ -49,7 +49,11 @@ def read_north_up(path):
         assert src.transform.e < 0 and src.transform.b == 0 and src.transform.d == 0  # north-up
         tags = src.tags()
         pixel = src.transform.a
-        return src.read(1).astype(np.float64), json.loads(tags["model_params"]), float(tags["reference_length_m"]) / pixel
+        return (
+            src.read(1).astype(np.float64),
+            json.loads(tags["model_params"]),
+            float(tags["reference_length_m"]) / pixel,
+        )
 
 
 def mean_square_step(z, east, north):
