@@ -16,7 +16,12 @@ Goals on the 2-core machine: the 2049^2 speckled 4-look image in at most 1 s, an
 look (30 deg off broadside, look_azimuth 120) in at most 2 s; focusing within 3x the
 two 2D FFTs (the range crop to the fully compressed samples makes the azimuth steps small).
 
-    python benchmarks/bench_sar.py [--size 2049] [--pulses 512] [--repeat 3]
+Budget (--budget): the time the simulator estimates before it starts (anisoterrain.sar._budget,
+which refuses jobs estimated above 10 minutes) beside the time it takes, on fBm DEMs from
+ordinary relief to 16-bit counts read as meters; the estimate is meant to err long (its rates
+are half the two-thread rates measured here).
+
+    python benchmarks/bench_sar.py [--size 2049] [--pulses 512] [--repeat 3] [--budget]
 """
 
 from __future__ import annotations
@@ -137,12 +142,36 @@ def bench_echo(pulses, repeat):
     )
 
 
+def bench_budget():
+    """Estimated against measured seconds of the image, for ordinary and absurd relief."""
+    from anisoterrain.sar import _budget
+    from anisoterrain.sar.geometry import Sensor
+    from anisoterrain.sar.image import _cell_spacings
+
+    print("budget: estimated / measured seconds of simulate (look azimuth 90 and 30)")
+    for size, pixel, relief in ((1025, 2.0, 100.0), (2049, 2.0, 300.0), (513, 1.0, 5000.0), (257, 1.0, 65535.0)):
+        dem = at.generate(at.FBS(0.5), size, seed=1, pixel_size=pixel, relief=relief)
+        for look in (90.0, 30.0):
+            sensor = Sensor(look_azimuth=look)
+            spacing = dict(zip(("azimuth_spacing", "range_spacing"), _cell_spacings(sensor, pixel, pixel, None, None)))
+            estimated, nbytes, _ = _budget.estimate(dem.values.astype(np.float64), pixel, pixel, sensor, **spacing)
+            measured, _ = best_time(lambda dem=dem, look=look: simulate(dem, look_azimuth=look), 1)
+            print(
+                f"  {size:5d}^2 at {pixel:g} m, relief {relief:7.0f} m, look {look:3.0f}: estimated {estimated:7.2f} s, "
+                f"measured {measured:7.2f} s ({estimated / measured:5.2f}x), {nbytes / 1e9:6.2f} GB estimated"
+            )
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", type=int, default=2049)
     parser.add_argument("--pulses", type=int, default=512)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--budget", action="store_true", help="only the estimate against the measured time")
     args = parser.parse_args()
+    if args.budget:
+        bench_budget()
+        return
     bench_image(args.size, args.repeat)
     bench_echo(args.pulses, args.repeat)
 

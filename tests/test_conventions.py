@@ -275,18 +275,42 @@ def test_sidecarless_16bit_png_needs_pixel_size_and_height_scale(run, tmp_path):
 
 
 def test_sar_refuses_counts_read_as_meters_before_any_work(run, tmp_path):
+    """A 4097^2 16-bit PNG read as meters at 1 m: its slant grid would have about 4200 x 97000 cells
+    of 96 bytes (about 40 GB), so it is refused from the estimate, before any work."""
     import time
 
     import anisoterrain as at
 
-    dem = at.generate(at.FBS(0.5), 513, seed=3, relief=1.0)
+    dem = at.generate(at.FBS(0.5), 4097, seed=3, relief=1.0)
     png = tmp_path / "counts.png"
     write_counts_png(png, np.rint(dem.values * 65535))
     start = time.perf_counter()
     result = run(["sar", png, "-o", tmp_path / "s.tif", "--pixel-size", 1, "--height-scale", 1])
     assert result.exit_code == 2
-    assert time.perf_counter() - start < 30  # refused from the estimate, not after minutes of work
-    assert "minutes" in result.stderr and "heights are in meters" in result.stderr
+    assert time.perf_counter() - start < 60  # refused from the estimate, not after minutes of work
+    assert "slant cells" in result.stderr and "heights are in meters" in result.stderr
+    assert not (tmp_path / "s.tif").exists()
+
+
+def test_sar_warns_about_implausible_slopes(run, tmp_path):
+    """The same mistake on a small DEM runs (coarse cells keep it small), and says why its image is
+    mostly layover and shadow: a median slope far above the steepest mountain ranges."""
+    import anisoterrain as at
+
+    dem = at.generate(at.FBS(0.5), 129, seed=3, relief=1.0)
+    png = tmp_path / "counts.png"
+    write_counts_png(png, np.rint(dem.values * 65535))
+    out = tmp_path / "s.tif"
+    args = ["--pixel-size", 1, "--height-scale", 1, "--range-spacing", 200, "--azimuth-spacing", 8, "-q"]
+    result = run(["sar", png, "-o", out, *args])
+    assert result.exit_code == 0, result.stderr
+    import re
+
+    # 65535 counts over 128 pixels of H 0.5: one-pixel steps of thousands of "meters" per meter
+    found = re.search(r"median slope of ([\d.]+) deg", result.stderr)
+    assert found and float(found.group(1)) > 85.0 and "heights are in meters" in result.stderr
+    quiet = run(["sar", png, "-o", tmp_path / "right.tif", "--pixel-size", 1, "--height-scale", 1e-4, "-q"])
+    assert quiet.exit_code == 0 and "median slope" not in quiet.stderr  # 0.1 mm counts: 6.5 m of relief
 
 
 def test_sidecar_given_as_input_is_named(run, tmp_path):

@@ -283,6 +283,7 @@ def sar(
     check_writable(targets, force)
     with progress(4, "sar", quiet=quiet, unit="step") as bar:
         heights = read_dem_argument(dem, pixel_size, height_scale=height_scale, takes_height_scale=True, band=band)
+        _warn_if_steep(heights, Path(dem).name)
         strength_map = _strength(strength, heights.shape)
         bar.update(1)
         ds = simulate(
@@ -306,4 +307,27 @@ def sar(
         writers = _writers(output, png, figure, heights, ds, db_range, overlay, view, arrow)
         write_together(writers, force=force)
         bar.update(1)
-    click.echo("wrote " + ", ".join(str(path) for path in writers))
+    mask = ds.mask.values.astype(int)
+    click.echo(
+        "wrote " + ", ".join(str(path) for path in writers) + f"; layover {100 * ((mask & 1) > 0).mean():.1f} %, "
+        f"shadow {100 * ((mask & 2) > 0).mean():.1f} % of the image"
+    )
+
+
+def _warn_if_steep(heights, name):
+    """A warning on stderr when the input's median slope exceeds
+    :data:`anisoterrain.generate.STEEP_MEDIAN_SLOPE_DEG`: heights not in meters, or a wrong pixel size."""
+    from ..generate import STEEP_MEDIAN_SLOPE_DEG, slope_statistics
+    from ..grid import as_grid
+
+    grid = as_grid(heights)
+    if min(grid.shape) < 3:
+        return
+    median, _ = slope_statistics(grid.heights, grid.pixel_size)
+    if median > STEEP_MEDIAN_SLOPE_DEG:
+        click.echo(
+            f"warning: input {name} has a median slope of {median:.1f} deg, above {STEEP_MEDIAN_SLOPE_DEG:g} deg "
+            "(steeper than the steepest mountain ranges): check that its heights are in meters and its pixel size is "
+            "right (a 16-bit PNG or .r16 holds counts); its image will be mostly layover and shadow",
+            err=True,
+        )

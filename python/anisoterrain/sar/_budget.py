@@ -2,8 +2,10 @@
 and the refusal of a job that would not fit in memory or would run for many minutes.
 
 The image accumulates every facet into the (azimuth, slant range) cells its footprint covers
-(:mod:`.image`), so its work is the number of (facet, cell) pairs and its memory the cells and a
-few dozen per-node arrays:
+(:mod:`.image`, the accumulation in the Rust core), so its work is a cost per DEM node (the
+node geometry, the backscatter, the speckle), a cost per (facet, cell) pair and a cost per
+slant cell (the totals, their resampling), and its memory the cells and a few dozen per-node
+arrays:
 
 * a facet covers about ``1 + (w_u sin(phi) + |grad z| (dx + dy) cos(phi)) / delta_r`` range cells
   and ``1 + w_v / delta_s`` azimuth cells, with ``w_u = dx |u_x| + dy |u_y|`` and
@@ -11,13 +13,15 @@ few dozen per-node arrays:
   (slant range changes by ``sin(phi)`` per meter of ground range and ``cos(phi)`` per meter of
   height);
 * the slant grid spans the scene's extent along the look times sin(phi) plus its height range
-  times cos(phi) in range, and its extent along the flight in azimuth;
-* each band of facets is splat in as many passes as its widest footprint has range cells, and
-  each pass sweeps the slant grid: ``bands x widest x cells`` more.
+  times cos(phi) in range, and its extent along the flight in azimuth.
+
+The rates are half those measured with two threads on this project's 2-core machine
+(`benchmarks/bench_sar.py --budget` prints the estimate beside the measured time), so that the
+estimate errs long on one core.
 
 A DEM whose heights are not meters (the counts of a 16-bit PNG without its sidecar, up to
-65535) or whose pixel size is far too small makes every facet cover hundreds of cells: that is
-what this check catches, in milliseconds.
+65535) or whose pixel size is far too small makes every facet cover thousands of cells and the
+slant grid billions: the memory rule or the time limit refuses it in milliseconds.
 """
 
 from __future__ import annotations
@@ -28,17 +32,15 @@ import numpy as np
 
 from .._validate import check_memory
 
-__all__ = ["CELLS_PER_SECOND", "MAX_SECONDS", "PAIRS_PER_SECOND", "check_budget", "estimate"]
+__all__ = ["CELLS_PER_SECOND", "MAX_SECONDS", "NODES_PER_SECOND", "PAIRS_PER_SECOND", "check_budget", "estimate"]
 
-#: (facet, cell) pairs accumulated per second, measured on one core of a 2020s x86 machine
-#: (2-3 million for 257 x 257 fBm DEMs of 100 and 2000 m relief at 2 m).
-PAIRS_PER_SECOND = 3e6
-#: Slant cells swept per second by the passes over the range offsets: each pass of a band of
-#: facets adds into the whole slant grid, so a band costs (its widest footprint in cells) x (the
-#: grid's cells); measured 8e8 (a 129 x 129 DEM of 32 km relief at 1 m: 1.8e11 in 217 s).
-CELLS_PER_SECOND = 8e8
-#: Facets per accumulation band (:data:`anisoterrain.sar.image._BAND_FACETS`).
-BAND_FACETS = 1 << 18
+#: DEM nodes per second (node geometry, backscatter, speckle, layers): measured 1.0e6 with two threads.
+NODES_PER_SECOND = 5e5
+#: (facet, cell) pairs accumulated per second: measured 1.4e8 with two threads (fBm DEMs of
+#: 129^2 to 2049^2 nodes with 100 m to 65 km of relief).
+PAIRS_PER_SECOND = 7e7
+#: Slant cells per second (totals allocated, summed and resampled): measured 8.7e7 with two threads.
+CELLS_PER_SECOND = 4e7
 #: A simulation estimated to take longer than this is refused.
 MAX_SECONDS = 600.0
 #: Bytes per slant cell (the accumulated totals and the output layers, float64) and per node
@@ -69,11 +71,10 @@ def estimate(heights, dy, dx, sensor, *, range_spacing, azimuth_spacing):
     def range_cells(gradient):
         return 1 + (w_u * math.sin(phi) + gradient * (dx + dy) * math.cos(phi)) / range_spacing
 
+    nodes = (rows + 2 * BORDER) * (cols + 2 * BORDER)
     pairs = rows * cols * range_cells(float(grad.mean())) * (1 + w_v / azimuth_spacing)
-    bands = math.ceil((rows + 2 * BORDER) * (cols + 2 * BORDER) / BAND_FACETS)
-    sweeps = bands * range_cells(float(grad.max())) * n_range * n_azimuth
-    seconds = pairs / PAIRS_PER_SECOND + sweeps / CELLS_PER_SECOND
-    nbytes = n_range * n_azimuth * CELL_BYTES + (rows + 2 * BORDER) * (cols + 2 * BORDER) * NODE_BYTES
+    seconds = nodes / NODES_PER_SECOND + pairs / PAIRS_PER_SECOND + n_range * n_azimuth / CELLS_PER_SECOND
+    nbytes = n_range * n_azimuth * CELL_BYTES + nodes * NODE_BYTES
     return seconds, nbytes, (n_azimuth, n_range)
 
 
