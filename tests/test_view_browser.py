@@ -239,6 +239,36 @@ def test_drag_slider_and_wheel_change_the_view(browser, reference_page):
         page.close()
 
 
+def test_compass_points_north_and_turns_with_the_camera(browser, reference_page):
+    """The home view looks from azimuth -70 degrees (south-south-east), 35 degrees up, so its
+    horizontal view direction has bearing -20: north lies 20 degrees clockwise of it on the
+    ground, and the tilt foreshortens the along-view part by sin(35): on the screen north is
+    atan(tan 20 / sin 35) clockwise from up. An orbit drag turns it."""
+    import math
+
+    page = Loaded(browser, reference_page)
+    try:
+        expected = math.degrees(math.atan(math.tan(math.radians(20.0)) / math.sin(math.radians(35.0))))
+        home = page.page.evaluate("window.anisoterrainViewer.northDeg")
+        assert home == pytest.approx(expected, abs=2.0)  # perspective: the target is at the centre
+        transform = page.page.get_attribute(".compass g", "transform")
+        assert transform == f"rotate({home:.2f})"
+        box = page.page.locator(".compass").bounding_box()
+        view = page.page.locator(".view").bounding_box()
+        assert box["x"] + box["width"] <= view["x"] + view["width"] and box["y"] - view["y"] < 20  # upper right
+        frames = page.frames()
+        page.page.mouse.move(760, 420)
+        page.page.mouse.down()
+        page.page.mouse.move(560, 420, steps=8)  # a horizontal drag orbits about the vertical axis
+        page.page.mouse.up()
+        page.wait_for_frame(frames)
+        turned = page.page.evaluate("window.anisoterrainViewer.northDeg")
+        assert abs((turned - home + 180.0) % 360.0 - 180.0) > 20.0
+        page.check_clean()
+    finally:
+        page.close()
+
+
 def test_drape_shows_and_switches_off(browser, reference_dem, tmp_path):
     # A drape of two colours the terrain ramp does not have: red and blue blocks of 64 x 64 points.
     rows, cols = reference_dem.shape

@@ -350,6 +350,34 @@ function polarPlot(series, label, V) {
   return box;
 }
 
+const SVG = "http://www.w3.org/2000/svg";
+
+function compass() {
+  // A north arrow over the terrain that turns with the camera (render() sets its angle).
+  const box = el("div", "compass");
+  box.title = "north";
+  const svg = document.createElementNS(SVG, "svg");
+  svg.setAttribute("viewBox", "-24 -24 48 48");
+  const needle = document.createElementNS(SVG, "g");
+  const arrow = document.createElementNS(SVG, "polygon");
+  arrow.setAttribute("points", "0,-19 7,2 0,-3 -7,2");
+  arrow.setAttribute("fill", "#ffffff");
+  arrow.setAttribute("stroke", "#000000");
+  const label = document.createElementNS(SVG, "text");
+  label.setAttribute("x", "0");
+  label.setAttribute("y", "16");
+  label.setAttribute("text-anchor", "middle");
+  label.setAttribute("fill", "#ffffff");
+  label.setAttribute("font-size", "13");
+  label.setAttribute("font-weight", "bold");
+  label.textContent = "N";
+  needle.appendChild(arrow);
+  needle.appendChild(label);
+  svg.appendChild(needle);
+  box.appendChild(svg);
+  return { box, needle };
+}
+
 function showError(root, message) {
   const box = el("div", "error", message);
   root.appendChild(box);
@@ -433,6 +461,8 @@ export function start(root, data) {
   renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
   renderer.setClearColor(0x1b1e23, 1);
   view.appendChild(renderer.domElement);
+  const north = compass();
+  view.appendChild(north.box);
 
   const { geometry, extent } = buildGeometry(data, q);
   const colors = heightColors(q, lut);
@@ -536,8 +566,20 @@ export function start(root, data) {
     controls.update();
   }
   let pending = false;
+  function turnCompass() {
+    // Where the ground's north (+y) points on the screen at the orbit target, in degrees
+    // clockwise from the screen's up: project a short northward step and measure it in pixels.
+    camera.updateMatrixWorld(); // the camera may have moved since the last frame
+    const a = controls.target.clone().project(camera);
+    const b = controls.target.clone().add(new Vector3(0, span / 20, 0)).project(camera);
+    const dx = (b.x - a.x) * view.clientWidth;
+    const dy = (b.y - a.y) * view.clientHeight;
+    state.northDeg = (Math.atan2(dx, dy) * 180) / Math.PI;
+    north.needle.setAttribute("transform", `rotate(${state.northDeg.toFixed(2)})`);
+  }
   function render() {
     pending = false;
+    turnCompass();
     renderer.render(scene, camera);
     state.frames += 1;
     if (state.firstFrameMs === null) {

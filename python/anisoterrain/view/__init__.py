@@ -486,6 +486,9 @@ html, body {{ margin: 0; height: 100%; background: #1b1e23; color: #e8e8e8; font
 #anisoterrain-root {{ position: fixed; inset: 0; display: flex; }}
 .view {{ position: relative; flex: 1 1 auto; min-width: 0; }}
 .view > canvas {{ display: block; width: 100%; height: 100%; touch-action: none; }}
+.compass {{ position: absolute; top: 10px; right: 10px; width: 48px; height: 48px; border-radius: 50%;
+  background: rgba(0, 0, 0, 0.35); pointer-events: none; }}
+.compass > svg {{ display: block; width: 100%; height: 100%; }}
 .panel {{ flex: 0 0 320px; overflow-y: auto; padding: 10px 12px; box-sizing: border-box; background: #22262c;
   overflow-wrap: anywhere; }}
 .title {{ font-size: 16px; margin: 0 0 6px; }}
