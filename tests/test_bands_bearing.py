@@ -281,4 +281,24 @@ def test_fit_and_analyze_report_the_ridges_both_ways(run, north_east):
     line = next(s for s in result.stdout.splitlines() if s.startswith("ridges"))
     bearing = float(line.split("bearing ")[1].split()[0])
     azimuth = float(line.split("azimuth ")[1].split()[0])
-    assert axis_gap(bearing, 90.0 - azimuth) == 0.0 and "roughest band" in line
+    assert axis_gap(bearing, 90.0 - azimuth) == 0.0 and "smallest increments" in line
+    # The fit holds bands at 0/45/90/135; the ridges of the file run along 45, the 45-degree band's
+    # direction, whatever weight the fit gives the bands it does not need.
+    assert axis_gap(bearing, 45.0) < 5.0
+
+
+def test_smoothest_azimuth_weighs_each_band_by_its_increments():
+    """v(l, theta) = sum sigma_k^2 |l cos(theta - phi_k)|^(2 H_k): with equal sigmas the rough band
+    dominates at small l and the smallest increments run across it; a rough band a thousand times
+    weaker than the smooth one adds 1e-6 l^0.6 against l^1.4, which cross at l = 1e-7.5: at
+    l = 0.01 the increments are smallest across the strong band, and only far below the crossover
+    across the rough one."""
+    from anisoterrain.band_models import Bands
+    from anisoterrain.models import CFBS, FBS
+
+    assert CFBS(0.3, 0.8, azimuth=30.0).smoothest_azimuth(0.01) == pytest.approx(120.0)
+    assert Bands([0.3, 0.7], azimuth=[0.0, 90.0]).smoothest_azimuth(0.01) == pytest.approx(90.0)
+    weak_rough = Bands([0.3, 0.7], sigma=[1e-3, 1.0], azimuth=[0.0, 90.0])
+    assert weak_rough.smoothest_azimuth(0.01) == pytest.approx(0.0)  # across the strong band
+    assert weak_rough.smoothest_azimuth(1e-12) == pytest.approx(90.0)  # far below: the rough band wins
+    assert math.isnan(FBS(0.5).smoothest_azimuth(0.01))

@@ -117,6 +117,38 @@ class Model(_Bounded, ABC):
         lag = np.asarray(lag, dtype=float)
         return self.increment_variance(lag * cos, lag * sin)
 
+    def smoothest_azimuth(self, lag, reference_length=None, step=0.05):
+        r"""The azimuth along which the increments at lag ``lag`` are smallest: the direction the
+        ridges and valleys run at that scale.
+
+        .. math:: \hat\theta(\ell) = \arg\min_{\theta \in [0, 180)} v(\ell\cos\theta, \ell\sin\theta)
+
+        searched every ``step`` degrees on :meth:`increment_variance`. Unlike a rule on the
+        parameters (the axis of the larger H), it weighs every component by its contribution at
+        that lag, so a component too weak to show at the grid's scale does not decide it.
+
+        Parameters
+        ----------
+        lag : float
+            Lag length, in units of ``reference_length`` (in units of L when None).
+        reference_length : float, optional
+            The model's reference length L in the unit of ``lag``.
+        step : float
+            Degrees between the azimuths searched.
+
+        Returns
+        -------
+        float
+            Degrees in [0, 180), counter-clockwise from +x; NaN for an isotropic model (no
+            azimuth smaller than the others by more than a rounding).
+        """
+        lag = float(lag) / (1.0 if reference_length is None else float(reference_length))
+        theta = np.arange(0.0, 180.0, step)
+        variance = np.asarray(self._direction_variance(theta, lag), dtype=float)
+        if not np.all(np.isfinite(variance)) or variance.max() - variance.min() <= 1e-9 * variance.max():
+            return math.nan
+        return float(theta[int(np.argmin(variance))])
+
     def local_hurst(self, theta, lag, reference_length=None):
         r"""Local Hurst exponent along azimuth ``theta`` at lag ``lag``.
 

@@ -31,7 +31,7 @@ def format_report(result, dem_name=""):
         err = result.stderr.get(name)
         shown = f"{err:9.3g}" if err is not None and err == err else ("    fixed" if err is None else "      nan")
         lines.append(f"{name:>10} {value:11.4g} {shown}")
-    lines.append(_ridge_line(model))
+    lines.append(_ridge_line(model, lo / result.reference_length, f"{lo:.4g} {unit}"))
     lines.append(f"reference length L = {result.reference_length:.4g} {unit} (sigmas are increment deviations at L)")
     lines.append(f"lags {lo:.4g} to {hi:.4g} {unit}; stderr: {result.stderr_method}")
     lines.append(f"note: {result.note}" if result.note else "")
@@ -42,26 +42,30 @@ def format_report(result, dem_name=""):
     return "\n".join(line for line in lines if line)
 
 
-def _ridge_line(model):
-    """The fitted model's smooth direction both ways (math azimuth and compass bearing), or ""."""
-    from ..directions import azimuth_to_bearing, ridge_bearing, roughest_band
+def _ridge_line(model, shortest_lag, shortest_text):
+    """The fitted model's smooth direction both ways (math azimuth and compass bearing), or "".
 
-    bearing = ridge_bearing(model)
-    if bearing is None:
-        return ""
-    azimuth = (90.0 - bearing) % 180.0
-    if isinstance(model.azimuth, tuple):  # bands: the ridges run across the roughest one
-        k = roughest_band(model.hurst, model.sigma)
-        across = (
-            f"across the roughest band {k}, H {model.hurst[k]:.3g} and sigma {model.sigma[k]:.3g}: azimuth "
-            f"{(azimuth + 90.0) % 180.0:.1f}, bearing {(bearing + 90.0) % 180.0:.1f}"
-        )
+    For a CFBS the smooth axis; for bands the azimuth of the model's smallest increments at the
+    shortest lag fitted (:meth:`anisoterrain.models.Model.smoothest_azimuth`), so that a band
+    too weak to show at that lag does not decide it."""
+    from ..directions import axis_bearing, azimuth_to_bearing, ridge_bearing
+
+    if isinstance(model.azimuth, tuple):  # bands
+        azimuth = model.smoothest_azimuth(shortest_lag)
+        if azimuth != azimuth:
+            return ""
+        bearing = axis_bearing(azimuth_to_bearing(azimuth))
+        source = f"the fitted bands' smallest increments at {shortest_text}, the shortest lag fitted"
     else:
+        bearing = ridge_bearing(model)
+        if bearing is None:
+            return ""
+        azimuth = (90.0 - bearing) % 180.0
         x_bearing = azimuth_to_bearing(model.azimuth) % 180.0
-        across = f"model x axis: azimuth {model.azimuth % 180.0:.1f}, bearing {x_bearing:.1f}"
+        source = f"model x axis: azimuth {model.azimuth % 180.0:.1f}, bearing {x_bearing:.1f}"
     return (
         f"ridges (smooth axis): bearing {bearing:.1f} deg clockwise from north = azimuth {azimuth:.1f} deg "
-        f"counter-clockwise from east ({across})"
+        f"counter-clockwise from east ({source})"
     )
 
 
