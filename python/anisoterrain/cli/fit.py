@@ -50,7 +50,7 @@ def _ridge_line(model, shortest_lag, shortest_text):
     too weak to show at that lag does not decide it."""
     from ..directions import axis_bearing, azimuth_to_bearing, ridge_bearing
 
-    if isinstance(model.azimuth, tuple):  # bands
+    if isinstance(getattr(model, "azimuth", None), tuple):  # bands
         azimuth = model.smoothest_azimuth(shortest_lag)
         if azimuth != azimuth:
             return ""
