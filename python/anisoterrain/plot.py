@@ -122,6 +122,7 @@ def heightmap(
     xlabel, ylabel = _axis_labels(grid)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
+    _plain_ticks(ax)
     colorbar = fig.colorbar(ScalarMappable(norm=norm, cmap=_cmap(cmap)), ax=ax, shrink=0.85)
     colorbar.set_label("height (m)")
     if title:
@@ -462,6 +463,12 @@ def _sar_display(ds):
     return db, mask, [*across, down[1], down[0]], "x, east (m)", "y, north (m)"
 
 
+def _plain_ticks(ax):
+    """Tick labels as the coordinates themselves (UTM northings are millions of meters: no
+    "1e6" offset above the axis)."""
+    ax.ticklabel_format(axis="both", style="plain", useOffset=False)
+
+
 def north_arrow(ax):
     """Draw a north arrow in the upper right corner of the north-up map panel ``ax``, black with a
     white halo so that it reads on dark and light pictures alike."""
@@ -636,6 +643,7 @@ def sar_panel(ds, ax, *, db_range=None, overlay=False, title=None):
         aspect="auto" if slant else "equal",
     )
     ax.set(xlabel=xlabel, ylabel=ylabel)
+    _plain_ticks(ax)
     if not slant:
         north_arrow(ax)
     if title is None:

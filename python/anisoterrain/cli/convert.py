@@ -2,7 +2,8 @@
 
 The output keeps the input's georeferencing (CRS, first node, spacing: as far as the output
 format stores them) and its attributes (the generation parameters that make it reproducible).
-``--size`` resamples bilinearly to ``N x N`` (or an Unreal landscape size, ``unreal-2017``) over
+``--crs`` reprojects first (:func:`anisoterrain.io.reproject`: a geographic tile to meters, GDAL's
+resampling). ``--size`` resamples bilinearly to ``N x N`` (or an Unreal landscape size, ``unreal-2017``) over
 the same extent: the first and last nodes stay where they are (an Unreal landscape of N vertices
 spans ``N - 1`` quads), so the spacing becomes ``dx * (cols - 1) / (N - 1)``; the attrs record it
 in ``resampled_from``.
@@ -78,9 +79,28 @@ def resample(dem, shape):
 )
 @pixel_size_option(help="Pixel size in meters of an input without georeferencing (a sidecar-less 16-bit file or .npy).")
 @height_scale_option()
+@click.option(
+    "--crs",
+    default=None,
+    help="Reproject to this CRS (EPSG:32633, WKT, PROJ), or 'utm' for the UTM zone of the DEM's centre: "
+    "a geographic SRTM or Copernicus tile to meters.",
+)
+@click.option(
+    "--resolution",
+    type=float,
+    default=None,
+    help="With --crs: the target pixel size in its units (default: the source pixel's ground size).",
+)
+@click.option(
+    "--resampling",
+    type=click.Choice(["bilinear", "cubic", "nearest", "lanczos"]),
+    default="bilinear",
+    show_default=True,
+    help="With --crs: GDAL's resampling kernel.",
+)
 @band_option()
 @force_option
-def convert(input_path, output_path, size, pixel_size, height_scale, band, force):
+def convert(input_path, output_path, size, pixel_size, height_scale, crs, resolution, resampling, band, force):
     """Rewrite the DEM IN as OUT, in the format of OUT's extension, keeping its georeferencing and attributes.
 
     --band picks the band of a multi-band IN (a GeoTIFF band, a NetCDF/Zarr variable).
@@ -91,6 +111,7 @@ def convert(input_path, output_path, size, pixel_size, height_scale, band, force
       anisoterrain convert dem.tif dem.r16 --size unreal-2017
       anisoterrain convert height.png dem.tif --pixel-size 2 --height-scale 0.01
       anisoterrain convert scene.tif intensity.npy --band intensity
+      anisoterrain convert srtm_n36w085.tif dem_utm.tif --crs utm --resolution 30
     """
     from ..io import check_writable, format_for
     from ..io._sidecar import sidecar_path
@@ -101,8 +122,26 @@ def convert(input_path, output_path, size, pixel_size, height_scale, band, force
     targets = [output_path]
     if Path(output_path).suffix.lower() in (".npy", ".png", ".r16"):
         targets.append(sidecar_path(output_path))
+    if crs is None:
+        for value, name in (
+            (resolution, "--resolution"),
+            (None if resampling == "bilinear" else resampling, "--resampling"),
+        ):
+            if value is not None:
+                raise click.BadParameter("applies with --crs only (the reprojection)", param_hint=name)
     check_writable(targets, force)
-    dem = read_dem_argument(input_path, pixel_size, height_scale=height_scale, takes_height_scale=True, band=band)
+    dem = read_dem_argument(
+        input_path,
+        pixel_size,
+        height_scale=height_scale,
+        takes_height_scale=True,
+        band=band,
+        geographic_ok=crs is not None,
+    )
+    if crs is not None:
+        from ..io.reproject import reproject
+
+        dem = reproject(dem, crs, resolution=resolution, resampling=resampling)
     if size is not None:
         dem = resample(dem, size)
     from ..io import write_dem

@@ -277,6 +277,7 @@ def read_dem_argument(
     takes_height_scale=False,
     needs_spacing=True,
     band=None,
+    geographic_ok=False,
 ):
     """The DEM file at ``path`` as a DataArray (:func:`anisoterrain.io.read_dem`), for a command.
 
@@ -286,7 +287,8 @@ def read_dem_argument(
     ``takes_height_scale`` False, says how to give them). A given ``pixel_size`` replaces the
     spacing of a DEM without a CRS, its first node kept where it is; a DEM with a CRS has its
     spacing in its georeferencing, and ``pixel_size`` is refused for it rather than silently
-    moving it. A DEM in a geographic CRS (degrees) is refused. ``band`` (``--band``) picks the
+    moving it. A DEM in a geographic CRS (degrees) is refused, unless ``geographic_ok`` (a
+    command that reprojects it). ``band`` (``--band``) picks the
     band of a multi-band file; without it, a note on stderr says that band 1 is read
     (:func:`note_bands`).
     """
@@ -341,9 +343,10 @@ def read_dem_argument(
             geographic = CRS.from_user_input(dem.attrs["crs"]).is_geographic
         except CRSError:
             geographic = False
-        if geographic:
+        if geographic and not geographic_ok:
             raise ValueError(
-                f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters"
+                f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters: "
+                f"anisoterrain convert {path.name} {path.stem}_utm.tif --crs utm"
             )
         if pixel_size is not None:
             raise click.BadParameter(

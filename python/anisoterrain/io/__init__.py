@@ -72,6 +72,7 @@ from .mesh import write_glb, write_obj
 from .netcdf_zarr import ZarrWriter, read_netcdf, read_zarr, write_netcdf, write_zarr
 from .npy import read_npy, write_npy
 from .raster16 import read_png16, read_r16, write_png16, write_r16
+from .reproject import reproject, utm_crs
 
 __all__ = [
     "COORDINATE_RTOL",
@@ -91,6 +92,8 @@ __all__ = [
     "read_dataset",
     "read_dem",
     "read_geotiff_bands",
+    "reproject",
+    "utm_crs",
     "write_dataset",
     "write_dem",
     "write_geotiff_bands",

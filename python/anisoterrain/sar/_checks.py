@@ -56,7 +56,8 @@ def dem_array(dem, pixel_size=None):
         )
     if grid.geographic:
         raise ValueError(
-            "dem must have coordinates in meters, got a geographic DEM (degrees); reproject it to a projected CRS"
+            "dem must have coordinates in meters, got a geographic DEM (degrees); reproject it to a projected CRS "
+            "(anisoterrain.io.reproject(dem, 'utm'), or anisoterrain convert IN OUT.tif --crs utm)"
         )
     if min(grid.shape) < 2:
         raise ValueError(f"dem must be a 2-D array of at least 2 x 2 heights, got shape {grid.shape}")

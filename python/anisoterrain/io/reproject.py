@@ -1,0 +1,165 @@
+r"""A DEM in another coordinate reference system: geographic SRTM or Copernicus tiles (degrees)
+to a projected CRS in meters, which the SAR simulator, the tiles and the engines need.
+
+The resampling is GDAL's, through :func:`rasterio.warp.reproject`; this module only builds the
+target grid and keeps the package's conventions (pixel-centred nodes, north-up storage, the
+DEM's attributes, NaN for nodata):
+
+* the target CRS is any string rasterio parses, or ``"utm"``: the WGS84 UTM zone of the DEM's
+  centre, ``EPSG:326zz`` north of the equator and ``EPSG:327zz`` south of it, with
+  ``zz = floor((lon + 180) / 6) + 1`` (the zone's central meridian is ``6 zz - 183`` degrees);
+* the target pixel is square, ``resolution`` meters, by default the geometric mean of the
+  source pixel's ground sizes at the DEM's centre (:func:`anisoterrain.grid.meters_per_degree`
+  for a geographic DEM), so that the number of samples stays about the same;
+* the target extent is GDAL's: :func:`rasterio.warp.calculate_default_transform` of the source
+  bounds (it samples the edges), snapped outward to whole target pixels;
+* target nodes outside the source, or whose resampling kernel reaches a missing height, are NaN.
+
+Bilinear resampling reproduces a plane exactly (``tests/test_reproject.py`` checks that against
+PROJ's own transformation of the target nodes, through pyproj).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validate import check_choice, check_positive
+
+__all__ = ["RESAMPLINGS", "reproject", "utm_crs"]
+
+#: Resampling kernels offered (GDAL's names).
+RESAMPLINGS = ("bilinear", "cubic", "nearest", "lanczos")
+
+
+def utm_crs(longitude, latitude):
+    """The EPSG code of the WGS84 UTM zone that holds (``longitude``, ``latitude``), in degrees.
+
+    >>> utm_crs(-84.2, 36.4), utm_crs(151.2, -33.9), utm_crs(180.0, 10.0)
+    ('EPSG:32616', 'EPSG:32756', 'EPSG:32660')
+    """
+    from .._validate import check_number
+
+    longitude = check_number("longitude", longitude, -180.0, 180.0, unit=" degrees")
+    latitude = check_number("latitude", latitude, -90.0, 90.0, unit=" degrees")
+    zone = min(int(math.floor((longitude + 180.0) / 6.0)) + 1, 60)
+    return f"EPSG:{(32600 if latitude >= 0 else 32700) + zone}"
+
+
+def _source(dem):
+    """(Raster, its CRS as a rasterio CRS, its centre as (lon, lat))."""
+    from rasterio.crs import CRS
+    from rasterio.warp import transform as warp_points
+
+    from ._raster import raster_from_input
+
+    raster = raster_from_input(dem)
+    if not raster.crs:
+        raise ValueError("dem must have a CRS (a crs attribute or a georeferenced file) to be reprojected")
+    crs = CRS.from_user_input(raster.crs)
+    rows, cols = raster.shape
+    cx, cy = raster.x0 + (cols - 1) * raster.dx / 2, raster.y0 + (rows - 1) * raster.dy / 2
+    (lon,), (lat,) = warp_points(crs, CRS.from_epsg(4326), [cx], [cy])
+    return raster, crs, (float(lon), float(lat))
+
+
+def _ground_pixel(raster, crs, centre):
+    """The source pixel's sizes in meters at the centre: degrees converted for a geographic CRS."""
+    if not crs.is_geographic:
+        factor = crs.linear_units_factor[1] if crs.linear_units_factor else 1.0
+        return raster.dx * factor, raster.dy * factor
+    from ..grid import meters_per_degree
+
+    east, north = meters_per_degree(centre[1])
+    return raster.dx * east, raster.dy * north
+
+
+def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
+    """``dem`` resampled onto a north-up grid of square pixels in the CRS ``crs``.
+
+    Parameters
+    ----------
+    dem : xarray.DataArray
+        A DEM with a ``crs`` attribute, as :func:`anisoterrain.io.read_dem` returns a
+        georeferenced file (a geographic one has its coordinates in degrees).
+    crs : str
+        The target CRS (``"EPSG:32616"``, WKT, PROJ), or ``"utm"`` for the UTM zone of the
+        DEM's centre (:func:`utm_crs`).
+    resolution : float, optional
+        The target pixel size in the target CRS's units (meters for the UTM zones). Default:
+        the geometric mean of the source pixel's ground sizes at the centre.
+    resampling : {"bilinear", "cubic", "nearest", "lanczos"}
+        GDAL's resampling kernel.
+
+    Returns
+    -------
+    xarray.DataArray
+        Dims ``("y", "x")``, y increasing with the row as every reader gives it, coordinates in
+        the target CRS, NaN where the source has no height; the input's attributes, with
+        ``crs``, ``pixel_size`` and ``reprojected_from`` (the source CRS, pixel size and
+        resampling) set.
+
+    Raises
+    ------
+    ValueError
+        For a DEM without a CRS, an unknown CRS, a non-positive resolution or an unknown kernel.
+    """
+    import xarray as xr
+    from rasterio.crs import CRS
+    from rasterio.errors import CRSError
+    from rasterio.transform import Affine
+    from rasterio.warp import Resampling, calculate_default_transform
+    from rasterio.warp import reproject as warp
+
+    resampling = check_choice("resampling", resampling, RESAMPLINGS)
+    raster, source_crs, centre = _source(dem)
+    text = utm_crs(*centre) if str(crs).strip().lower() == "utm" else str(crs)
+    try:
+        target_crs = CRS.from_user_input(text)
+    except CRSError as err:
+        raise ValueError(f"crs must be a CRS rasterio knows, or 'utm', got {crs!r} ({err})") from None
+    if resolution is None:
+        resolution = math.sqrt(math.prod(_ground_pixel(raster, source_crs, centre)))
+    resolution = check_positive("resolution", resolution, " (target CRS units)")
+    rows, cols = raster.shape
+    west, east = raster.x0 - raster.dx / 2, raster.x0 + (cols - 0.5) * raster.dx
+    south, north = raster.y0 - raster.dy / 2, raster.y0 + (rows - 0.5) * raster.dy
+    guess, width, height = calculate_default_transform(source_crs, target_crs, cols, rows, west, south, east, north)
+    left = math.floor(guess.c / resolution) * resolution
+    top = math.ceil(guess.f / resolution) * resolution
+    right = math.ceil((guess.c + guess.a * width) / resolution) * resolution
+    bottom = math.floor((guess.f + guess.e * height) / resolution) * resolution
+    out_cols, out_rows = round((right - left) / resolution), round((top - bottom) / resolution)
+    transform = Affine(resolution, 0.0, left, 0.0, -resolution, top)
+    source = np.ascontiguousarray(np.asarray(raster.heights, dtype=np.float64)[::-1])  # north-up rows
+    target = np.full((out_rows, out_cols), np.nan)
+    warp(
+        source,
+        target,
+        src_transform=raster.north_up_transform,
+        src_crs=source_crs,
+        src_nodata=np.nan,
+        dst_transform=transform,
+        dst_crs=target_crs,
+        dst_nodata=np.nan,
+        resampling=getattr(Resampling, resampling),
+    )
+    attrs = dict(raster.attrs)
+    attrs.update(
+        crs=target_crs.to_string(),
+        pixel_size=float(resolution),
+        reprojected_from=(
+            f"{source_crs.to_string()}, {rows} x {cols} pixels of {raster.dx:g} x {raster.dy:g}, "
+            f"{resampling} (rasterio.warp.reproject)"
+        ),
+    )
+    x = left + (np.arange(out_cols) + 0.5) * resolution
+    y = bottom + (np.arange(out_rows) + 0.5) * resolution  # increasing: the rows flipped back
+    return xr.DataArray(
+        target[::-1].astype(raster.heights.dtype if raster.heights.dtype.kind == "f" else np.float64),
+        dims=("y", "x"),
+        coords={"y": ("y", y, {"units": "m"}), "x": ("x", x, {"units": "m"})},
+        attrs=attrs,
+        name=raster.name,
+    )
