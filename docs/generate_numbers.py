@@ -241,6 +241,51 @@ def analysis_accuracy():
     }
 
 
+def reproject_jacksboro():
+    """docs/formats.md, reprojection: matplotlib's Jacksboro tile (EPSG:4326, 3 arc-seconds) to its UTM zone."""
+    import numpy as np
+    from matplotlib import cbook
+
+    from anisoterrain.io import reproject
+
+    data = cbook.get_sample_data("jacksboro_fault_dem.npz")
+    z = np.asarray(data["elevation"], dtype=np.float64)
+    north, step = max(float(data["ymin"]), float(data["ymax"])), float(data["dx"])
+    rows, cols = z.shape
+    import xarray as xr
+
+    tile = xr.DataArray(
+        z[::-1],
+        dims=("y", "x"),
+        coords={
+            "y": north - (np.arange(rows)[::-1] + 0.5) * step,
+            "x": float(data["xmin"]) + (np.arange(cols) + 0.5) * step,
+        },
+        attrs={"crs": "EPSG:4326"},
+    )
+    result = reproject(tile, "utm")
+    return {
+        "source_shape": f"{rows} x {cols}",
+        "shape": f"{result.shape[0]} x {result.shape[1]}",
+        "pixel": f"{result.attrs['pixel_size']:.1f}",
+        "crs": result.attrs["crs"],
+    }
+
+
+def ridge_rotation():
+    """docs/analysis.md, the fine search's table: the ridge azimuth of an exact CFBS (0.3, 0.8) at 513^2 turned 0-90 deg."""
+    import numpy as np
+
+    import anisoterrain as at
+    from anisoterrain.analysis import dominant_direction
+
+    cells = []
+    for angle in np.arange(0.0, 90.1, 7.5):
+        dem = at.generate(at.CFBS(0.3, 0.8, azimuth=float(angle)), 513, seed=1, method="exact")
+        cells.append(f"{dominant_direction(dem).ridge_azimuth:g}")
+    return {"row": " | ".join(cells)}
+
+
 #: name -> (function, cheap, the command that regenerates it)
 TOPICS = {
     "formats_sidecar": (formats_sidecar, True),
@@ -249,6 +294,8 @@ TOPICS = {
     "sar_irf": (sar_irf, True),
     "exact_cost": (exact_cost, False),
     "analysis_accuracy": (analysis_accuracy, False),
+    "reproject_jacksboro": (reproject_jacksboro, True),
+    "ridge_rotation": (ridge_rotation, False),
 }
 
 
