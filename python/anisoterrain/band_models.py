@@ -56,10 +56,11 @@ import numpy as np
 
 from . import _validate as v
 from .fit import FitSpec, FlatParameters
-from .models import HURST, SIGMA, Model, _cos_sin_deg, _power
+from .models import HURST, SIGMA, Bounds, Model, _cos_sin_deg, _power
 
 __all__ = [
     "AFBF",
+    "FIT_CELLS",
     "MAX_BANDS",
     "MAX_COMPONENT",
     "SHAPES",
@@ -86,6 +87,9 @@ SHAPES = {
 }
 #: Cells of the product integration of a smooth beta or tau.
 QUADRATURE_CELLS = 2048
+#: Cells of the product integration while ``fit(dem, "afbf")`` searches (:data:`AFBF.fit_spec`'s
+#: surrogate): relative error of the variance below 1e-3 (:meth:`AFBF.quadrature_error`).
+FIT_CELLS = 96
 
 
 def lattice_azimuth(p: int, q: int) -> float:
@@ -330,6 +334,51 @@ def _bands_flat(shape):
     return FlatParameters(bounds=bounds, scale=tuple(sigma), values=values, build=build)
 
 
+#: The flat parameters of ``fit(dem, "afbf")`` (:func:`_afbf_flat`).
+AFBF_FIT_NAMES = ("hurst.mean", "hurst.amplitude", "hurst.center", "topothesy")
+
+
+def _afbf_flat(shape):
+    """The flat parameters of an AFBF with a cosine Hurst function and a constant topothesy:
+    ``hurst.mean``, ``hurst.amplitude`` (signed while fitting), ``hurst.center`` (degrees, read
+    in [0, 180)) and ``topothesy``; ``bands`` is held (64, or ``shape``'s)."""
+    bands = 64 if shape is None else shape.bands
+    if shape is not None and (shape.hurst["shape"] != "cosine" or shape.topothesy["shape"] != "constant"):
+        raise ValueError(
+            "model must be an AFBF with a cosine hurst and a constant topothesy to be fitted, "
+            f"got hurst {shape.hurst['shape']} and topothesy {shape.topothesy['shape']}"
+        )
+    mean, amplitude, center, tau = AFBF_FIT_NAMES
+
+    def values(model):
+        h = model.hurst
+        return {mean: h["mean"], amplitude: h["amplitude"], center: h["center"] % 180.0, tau: model.topothesy["value"]}
+
+    def build(flat):
+        hurst = {"shape": "cosine", "mean": flat[mean], "amplitude": flat[amplitude], "center": flat[center]}
+        return AFBF(hurst=hurst, topothesy=flat[tau], bands=bands)
+
+    return FlatParameters(
+        bounds=dict(AFBF.fit_bounds), scale=(), values=values, build=build, variance_scale=(tau,)
+    )
+
+
+def _canonical_afbf(model):
+    """The fitted AFBF with amplitude >= 0 and the center in [0, 180): (mean, -a, c) and
+    (mean, a, c + 90) are the same Hurst function."""
+    h = dict(model.hurst)
+    if h["amplitude"] < 0:
+        h["amplitude"], h["center"] = -h["amplitude"], h["center"] + 90.0
+    return AFBF(hurst=h, topothesy=model.topothesy["value"], bands=model.bands)
+
+
+def _coarse_afbf(model):
+    """The AFBF on :data:`FIT_CELLS` product-integration cells, the fit's surrogate."""
+    import dataclasses
+
+    return dataclasses.replace(model, quadrature=FIT_CELLS)
+
+
 def default_azimuths(count: int) -> list[float]:
     """The directions of ``count`` bands when none are given: k 180 / count degrees, k = 0 .. count - 1."""
     return [180.0 * k / count for k in range(count)]
@@ -462,6 +511,9 @@ class AFBF(Model):
         tau(theta) >= 0, same forms; its integral over the half circle must be > 0.
     bands : int
         K, the number of bands of the approximation, 1 <= K <= :data:`MAX_BANDS`.
+    quadrature : int
+        Cells of the product integration of a smooth beta or tau (8 to 65536; default
+        :data:`QUADRATURE_CELLS`); piecewise-constant shapes are integrated exactly whatever it is.
 
     Examples
     --------
@@ -471,15 +523,38 @@ class AFBF(Model):
     """
 
     name: ClassVar[str] = "AFBF"
+    #: Bounds of ``fit(dem, "afbf")``'s parameters, beta(theta) = mean + amplitude cos 2(theta - center):
+    #: each value of beta must lie in (0, 1), i.e. ``0 < mean - |amplitude|`` and ``mean + |amplitude| < 1``
+    #: (the box below, with that joint condition checked by the constructor); tau > 0; the center
+    #: is an axis, read in [0, 180).
+    fit_bounds: ClassVar[dict] = {
+        "hurst.mean": HURST,
+        "hurst.amplitude": Bounds(-0.5, 0.5, lo_open=True, hi_open=True),
+        "hurst.center": Bounds(0.0, 180.0, hi_open=True),
+        "topothesy": SIGMA,
+    }
+    #: :func:`anisoterrain.fit`: the cosine Hurst function and a constant topothesy (docs/fit.md).
+    fit_spec: ClassVar[FitSpec] = FitSpec(
+        flat=_afbf_flat,
+        angles={"hurst.center": 180.0},
+        starts=3,
+        start={"hurst.amplitude": 0.1},
+        canonical=_canonical_afbf,
+        surrogate=_coarse_afbf,
+        note="beta(theta) = hurst.mean + hurst.amplitude cos 2(theta - hurst.center), amplitude >= 0: the center is "
+        "the azimuth of the largest beta, the direction the ridges run; tau = topothesy constant; bands held",
+    )
     hurst: object = 0.5
     topothesy: object = 1.0
     bands: int = 64
+    quadrature: int = QUADRATURE_CELLS
 
     def __post_init__(self):
         set_ = object.__setattr__
         set_(self, "hurst", _normalise_shape("hurst", self.hurst, 0.0, 1.0, True, True))
         set_(self, "topothesy", _normalise_shape("topothesy", self.topothesy, 0.0, math.inf, False, True))
         set_(self, "bands", v.check_int("bands", self.bands, minimum=1, maximum=MAX_BANDS))
+        set_(self, "quadrature", v.check_int("quadrature", self.quadrature, minimum=8, maximum=1 << 16))
         edges, _, tau = self._cells()
         if not math.fsum(tau * np.diff(edges)) > 0:
             raise ValueError(f"topothesy must be > 0 somewhere, got {self.topothesy!r}")
@@ -489,6 +564,8 @@ class AFBF(Model):
 
     def params(self) -> dict:
         out = {"model": self.name, "bands": self.bands}
+        if self.quadrature != QUADRATURE_CELLS:
+            out["quadrature"] = self.quadrature
         for key in ("hurst", "topothesy"):
             spec = dict(getattr(self, key))
             out[key] = (
@@ -505,7 +582,7 @@ class AFBF(Model):
         if bh is not None and bt is not None:
             edges = np.unique(np.concatenate([[-90.0, 90.0], bh, bt]))
         else:
-            edges = np.linspace(-90.0, 90.0, QUADRATURE_CELLS + 1)
+            edges = np.linspace(-90.0, 90.0, self.quadrature + 1)
         mid = 0.5 * (edges[:-1] + edges[1:])
         return edges, shape_values(self.hurst, mid), shape_values(self.topothesy, mid)
 

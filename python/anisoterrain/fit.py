@@ -105,6 +105,10 @@ class FitSpec:
         parameters of models shaped like ``shape`` (an instance, or None for the default
         shape), their bounds, and the maps between a model and their values. ``fixed``,
         ``start`` and ``angles`` then name flat parameters; ``scale`` is taken from it.
+    surrogate : callable, optional
+        ``model -> model``: an equivalent model that is cheaper to evaluate, used inside the
+        optimiser's residuals only (the fitted model, its residuals and the report use the model
+        itself), e.g. an AFBF with fewer quadrature cells.
     """
 
     fixed: dict = field(default_factory=dict)
@@ -115,6 +119,7 @@ class FitSpec:
     canonical: Callable | None = None
     note: str = ""
     flat: Callable | None = None
+    surrogate: Callable | None = None
 
 
 @dataclass(frozen=True)
@@ -131,12 +136,16 @@ class FlatParameters:
         ``model -> {name: float}``, the flat values of a model of this shape.
     build : callable
         ``{name: float} -> model``, the model of this shape with those values.
+    variance_scale : tuple of str
+        Parameters that multiply the increment variance itself (a topothesy): fitted as their
+        logarithm like ``scale``, but multiplying them by ``s**2`` multiplies the variance by ``s**2``.
     """
 
     bounds: dict
     scale: tuple
     values: Callable
     build: Callable
+    variance_scale: tuple = ()
 
 
 def _canonical_cfbs(model: CFBS) -> CFBS:
@@ -351,6 +360,11 @@ class _Parameters:
         self.flat = spec.flat(shape) if spec.flat is not None else None
         self.bounds = self.flat.bounds if self.flat is not None else cls.bounds
         self.scale = tuple(self.flat.scale) if self.flat is not None else tuple(spec.scale)
+        # log-fitted parameters -> the power of s they take when the deviation is multiplied by s
+        self.level = {name: 1.0 for name in self.scale}
+        if self.flat is not None:
+            self.level.update({name: 2.0 for name in self.flat.variance_scale})
+            self.scale += tuple(self.flat.variance_scale)
         self.names = tuple(n for n in self.bounds if n not in spec.fixed)
         lower, upper = [], []
         for name in self.names:
@@ -371,6 +385,17 @@ class _Parameters:
     def value(self, model: Model, name: str) -> float:
         """One parameter's value in a model."""
         return float(self.flat.values(model)[name] if self.flat is not None else getattr(model, name))
+
+    def replace(self, model: Model, **changes) -> Model:
+        """``model`` with some parameters changed (flat ones through the flat hook)."""
+        if self.flat is None:
+            return dataclasses.replace(model, **changes)
+        return self.build({**self.flat.values(model), **changes})
+
+    def surrogate(self, x) -> Model:
+        """The model of vector ``x`` as the optimiser evaluates it (the spec's surrogate)."""
+        model = self.model(x)
+        return model if self.spec.surrogate is None else self.spec.surrogate(model)
 
     def model(self, x) -> Model:
         values = dict(self.spec.fixed)
@@ -423,10 +448,10 @@ class _Parameters:
             x = self.vector(self.build({**self.spec.fixed, **values}))
             if template is None and self.scale:
                 # Multiplying every scale parameter by s multiplies v by s^2: one shift in log.
-                level = np.mean(problem.log_mean - _log_mean_abs(self.model(x), problem))
+                level = np.mean(problem.log_mean - _log_mean_abs(self.surrogate(x), problem))
                 for i, name in enumerate(self.names):
                     if name in self.scale:
-                        x[i] += level
+                        x[i] += level * self.level[name]
             starts.append(x)
         return starts
 
@@ -442,7 +467,7 @@ def _solve(params: _Parameters, problem: _Problem, starts):
 
     def residuals(x):
         try:
-            model = params.model(x)
+            model = params.surrogate(x)
         except ValueError:  # a step outside a bound that the box does not express
             return np.full(problem.log_mean.shape, 1e3)
         return problem.log_mean - _log_mean_abs(model, problem)
@@ -464,17 +489,17 @@ def _solve(params: _Parameters, problem: _Problem, starts):
     if params.spec.canonical is not None:
         model = params.spec.canonical(model)
     for name, period in params.spec.angles.items():
-        model = dataclasses.replace(model, **{name: float(np.mod(getattr(model, name), period)) % period})
+        model = params.replace(model, **{name: float(np.mod(params.value(model, name), period)) % period})
     return model, float(best.cost), problem.log_mean - _log_mean_abs(model, problem)
 
 
-def _aligned(model: Model, reference: Model, spec: FitSpec) -> Model:
+def _aligned(model: Model, reference: Model, params: _Parameters) -> Model:
     """``model`` with each angle moved by whole periods to within half a period of
     ``reference``'s (for the spread of an angle over blocks)."""
-    for name, period in spec.angles.items():
-        value, target = float(getattr(model, name)), float(getattr(reference, name))
+    for name, period in params.spec.angles.items():
+        value, target = params.value(model, name), params.value(reference, name)
         value = target + ((value - target + period / 2) % period - period / 2)
-        model = dataclasses.replace(model, **{name: value})
+        model = params.replace(model, **{name: value})
     return model
 
 
@@ -675,10 +700,14 @@ def _block_errors(dem, fitted, params, blocks, measured, length, *, pixel_size, 
             result = _measure(block, directions, lags, pixel_size, mode, threads)
             problem = _problem(result, length)
             model, _, _ = _solve(params, problem, params.starts(fitted, problem, count=1))
-            models.append(_aligned(model, fitted, params.spec))
+            models.append(_aligned(model, fitted, params))
     except ValueError as err:
         return (), nan, f"none ({blocks} x {blocks} blocks: {err})"
     values = np.array([[params.value(m, n) for n in params.names] for m in models])
+    for i, name in enumerate(params.names):  # angles within half a period of the fit's (a model may store its own range)
+        if name in params.spec.angles:
+            period, target = params.spec.angles[name], params.value(fitted, name)
+            values[:, i] = target + ((values[:, i] - target + period / 2) % period - period / 2)
     spread = values.std(axis=0, ddof=1) / math.sqrt(len(models))
     method = f"spread over {blocks} x {blocks} blocks (std of the block fits / sqrt({len(models)}))"
     return tuple(models), dict(zip(params.names, (float(s) for s in spread))), method
