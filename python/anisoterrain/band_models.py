@@ -663,3 +663,71 @@ class AFBF(Model):
             return turns * nodes[-1] + nodes[piece] + level[piece] * np.deg2rad(r - cuts[piece])
 
         return primitive(highs) - primitive(lows)
+
+
+def afbf_anisotropy(result, level: float = 0.05) -> dict:
+    r"""The fitted cosine Hurst function of ``fit(dem, "afbf")`` both ways, and whether its
+    amplitude is significant.
+
+    beta(theta) = mean + amplitude cos 2(theta - center) with amplitude >= 0: ``center`` is the
+    azimuth of the largest beta, ``center + 90`` that of the smallest (the roughest direction of
+    the spectrum). The significance test is on the cosine components
+    :math:`w = (a \cos 2c, a \sin 2c)`, which, unlike the amplitude, are estimated without bias
+    near a = 0: with the block estimates :math:`w_i` (n blocks, sample covariance S), Hotelling's
+    :math:`T^2 = n\, w^T S^{-1} w` of the whole DEM's ``w`` gives
+    :math:`F = T^2 (n - 2) / (2 (n - 1))`, F(2, n - 2) distributed when the field is isotropic.
+    When the p-value is not below ``level`` the center is undefined (reported as NaN).
+
+    Parameters
+    ----------
+    result : anisoterrain.fit.FitResult
+        A fit of an :class:`AFBF`.
+    level : float
+        Significance level of the test.
+
+    Returns
+    -------
+    dict
+        ``mean``, ``amplitude``, ``center_azimuth`` and ``center_bearing`` (of the largest beta,
+        an axis in [0, 180)), ``roughest_azimuth`` and ``roughest_bearing`` (center + 90),
+        ``p_value`` (NaN without at least 3 blocks), ``significant`` (bool or None when
+        untested), ``blocks``.
+    """
+    from scipy.stats import f as f_distribution
+
+    from .directions import axis_bearing, azimuth_to_bearing
+
+    model = result.model
+    if not isinstance(model, AFBF) or model.hurst["shape"] != "cosine":
+        raise ValueError(f"result must be a fit of an AFBF with a cosine hurst, got {type(model).__name__}")
+
+    def components(m):
+        h = m.hurst
+        angle = np.deg2rad(2.0 * h["center"])
+        return np.array([h["amplitude"] * np.cos(angle), h["amplitude"] * np.sin(angle)])
+
+    h = model.hurst
+    center = h["center"] % 180.0
+    p_value, significant = math.nan, None
+    n = len(result.block_models)
+    if n >= 3:
+        w = components(model)
+        blocks = np.array([components(m) for m in result.block_models])
+        cov = np.cov(blocks, rowvar=False)
+        if np.linalg.cond(cov) < 1e12:
+            t2 = n * float(w @ np.linalg.solve(cov, w))
+            p_value = float(f_distribution.sf(t2 * (n - 2) / (2.0 * (n - 1)), 2, n - 2))
+            significant = p_value < level
+    undefined = significant is False
+    rough = (center + 90.0) % 180.0
+    return {
+        "mean": float(h["mean"]),
+        "amplitude": float(h["amplitude"]),
+        "center_azimuth": math.nan if undefined else float(center),
+        "center_bearing": math.nan if undefined else float(axis_bearing(azimuth_to_bearing(center))),
+        "roughest_azimuth": math.nan if undefined else float(rough),
+        "roughest_bearing": math.nan if undefined else float(axis_bearing(azimuth_to_bearing(rough))),
+        "p_value": p_value,
+        "significant": significant,
+        "blocks": n,
+    }

@@ -707,7 +707,13 @@ def polar_fit(fit_result, *, title=None, rmax=1.0, figsize=(5.6, 5.2)):
     if title is None:
         import textwrap
 
-        params = ", ".join(f"{k} {v:.3g}" for k, v in fit_result.model.params().items() if k != "model")
+        items = []
+        for k, v in fit_result.model.params().items():
+            if isinstance(v, dict):  # a named shape (AFBF): its numbers
+                items += [(f"{k}.{n}", x) for n, x in v.items() if isinstance(x, (int, float))]
+            elif k != "model":
+                items.append((k, v))
+        params = ", ".join(f"{k} {v:.3g}" for k, v in items)
         title = "\n".join(
             [f"{fit_result.model.name} fit, rms residual of log E|df| {fit_result.rms:.3g}", *textwrap.wrap(params, 48)]
         )

@@ -18,21 +18,28 @@ def format_report(result, dem_name=""):
     unit = "m" if result.units == "m" else "px"
     lo, hi = result.lag_window
     model = result.model
-    lines = [f"{model.name} fitted to {dem_name}".rstrip(), f"{'parameter':>10} {'value':>11} {'stderr':>9}"]
     rows = []
     for name, value in model.params().items():
         if name == "model":
             continue
         if isinstance(value, (tuple, list)):  # per-band values: one row each, as hurst[0], ...
             rows += [(f"{name}[{k}]", item) for k, item in enumerate(value)]
+        elif isinstance(value, dict):  # a named shape (AFBF): one row per number, as hurst.mean
+            rows += [(f"{name}.{k}", item) for k, item in value.items() if isinstance(item, (int, float))]
         else:
             rows.append((name, value))
+    flat = _flat_values(model)
+    width = max([10] + [len(name) for name, _ in rows])
+    lines = [f"{model.name} fitted to {dem_name}".rstrip(), f"{'parameter':>{width}} {'value':>11} {'stderr':>9}"]
     for name, value in rows:
+        value = flat.get(name, value)
         err = result.stderr.get(name)
         shown = f"{err:9.3g}" if err is not None and err == err else ("    fixed" if err is None else "      nan")
-        lines.append(f"{name:>10} {value:11.4g} {shown}")
+        lines.append(f"{name:>{width}} {value:11.4g} {shown}")
+    lines += _afbf_lines(result)
     lines.append(_ridge_line(model, lo / result.reference_length, f"{lo:.4g} {unit}"))
-    lines.append(f"reference length L = {result.reference_length:.4g} {unit} (sigmas are increment deviations at L)")
+    meaning = "the topothesy is tau at L" if not hasattr(model, "azimuth") else "sigmas are increment deviations at L"
+    lines.append(f"reference length L = {result.reference_length:.4g} {unit} ({meaning})")
     lines.append(f"lags {lo:.4g} to {hi:.4g} {unit}; stderr: {result.stderr_method}")
     lines.append(f"note: {result.note}" if result.note else "")
     lines.append(f"{'azimuth':>8} {'H measured':>11} {'H fitted':>9} {'rms resid':>10}")
@@ -40,6 +47,44 @@ def format_report(result, dem_name=""):
         lines.append(f"{az:8.1f} {hm:11.3f} {hp:9.3f} {rr:10.4f}")
     lines.append(f"rms residual of log E|df| over all lags: {result.rms:.4f}")
     return "\n".join(line for line in lines if line)
+
+
+def _flat_values(model):
+    """The fitted model's flat parameters as its fit spec reads them (an AFBF's center in [0, 180)), or {}."""
+    from ..fit import fit_spec
+
+    try:
+        spec = fit_spec(type(model))
+    except ValueError:
+        return {}
+    return spec.flat(model).values(model) if spec.flat is not None else {}
+
+
+def _afbf_lines(result):
+    """For an AFBF fit: beta(theta) both ways (math azimuth, compass bearing) and the
+    significance of its amplitude (:func:`anisoterrain.band_models.afbf_anisotropy`)."""
+    from ..band_models import AFBF, afbf_anisotropy
+
+    if not isinstance(result.model, AFBF):
+        return []
+    a = afbf_anisotropy(result)
+    h = result.model.hurst
+    lines = [f"beta(theta) = {a['mean']:.3f} + {a['amplitude']:.3f} cos 2(theta - {h['center'] % 180.0:.1f})"]
+    if a["significant"] is None:
+        test = "amplitude not tested (fewer than 3 blocks)"
+    else:
+        test = f"amplitude {'significant' if a['significant'] else 'NOT significant'} (p = {a['p_value']:.2g}, "
+        test += f"Hotelling T^2 of the cosine components over {a['blocks']} blocks)"
+    lines.append(test)
+    if a["significant"] is False:
+        lines.append("center undefined: no meaningful direction of the Hurst function")
+    else:
+        lines.append(
+            f"largest beta (smoothest spectrum, ridges run along it) at azimuth {a['center_azimuth']:.1f} = "
+            f"bearing {a['center_bearing']:.1f}; smallest beta (roughest) at azimuth {a['roughest_azimuth']:.1f} "
+            f"= bearing {a['roughest_bearing']:.1f}"
+        )
+    return lines
 
 
 def _ridge_line(model, shortest_lag, shortest_text):
@@ -50,12 +95,13 @@ def _ridge_line(model, shortest_lag, shortest_text):
     too weak to show at that lag does not decide it."""
     from ..directions import axis_bearing, azimuth_to_bearing, ridge_bearing
 
-    if isinstance(model.azimuth, tuple):  # bands
+    if not hasattr(model, "azimuth") or isinstance(model.azimuth, tuple):  # bands, AFBF
         azimuth = model.smoothest_azimuth(shortest_lag)
         if azimuth != azimuth:
             return ""
         bearing = axis_bearing(azimuth_to_bearing(azimuth))
-        source = f"the fitted bands' smallest increments at {shortest_text}, the shortest lag fitted"
+        whose = "bands'" if hasattr(model, "azimuth") else "model's"
+        source = f"the fitted {whose} smallest increments at {shortest_text}, the shortest lag fitted"
     else:
         bearing = ridge_bearing(model)
         if bearing is None:
@@ -76,8 +122,8 @@ def _ridge_line(model, shortest_lag, shortest_text):
     "model_name",
     default="cfbs",
     show_default=True,
-    help="Model to fit: cfbs, fbs, bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), "
-    "or any model that declares how it is fitted.",
+    help="Model to fit: cfbs, fbs, bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), afbf "
+    "(cosine Hurst function, constant topothesy at --reference-length), or any model that declares how it is fitted.",
 )
 @click.option(
     "--lags",
@@ -131,6 +177,7 @@ def fit(
       anisoterrain fit dem3.tif
       anisoterrain fit dem3.tif --model fbs --json fit.json --plot fit.png
       anisoterrain fit dem3.tif --model bands
+      anisoterrain fit dem3.tif --model afbf --reference-length 1000
       anisoterrain generate like dem3.tif -o new.tif
     """
     import json
