@@ -157,6 +157,55 @@ def format_table(result, threshold, dominant=None, scale=None, axes=None):
     return "\n".join(lines)
 
 
+def _hurst_function(grid):
+    """beta(theta) of the grid (:func:`anisoterrain.analysis.hurst_function`) at world azimuths:
+    its rows are turned to run along +y first (a north-up grid's row 0 is its northern edge)."""
+    import numpy as np
+
+    from ..analysis import hurst_function
+
+    heights = grid.heights[::-1] if grid.north_up else grid.heights
+    if not np.all(np.isfinite(heights)):
+        raise click.BadParameter("needs a DEM without missing heights (the periodogram has no gaps)", "--hurst-function")
+    return hurst_function(heights, pixel_size=grid.pixel_size)
+
+
+def _hurst_function_dict(beta):
+    import numpy as np
+
+    from ..directions import axis_bearing, azimuth_to_bearing
+
+    def plain(x):
+        return float(x) if np.isfinite(x) else None
+
+    return {
+        "method": "sector periodogram slopes (analysis.hurst_function)",
+        "azimuth_deg": [plain(a) for a in beta.azimuth],
+        "bearing_deg": [plain(axis_bearing(azimuth_to_bearing(a))) for a in beta.azimuth],
+        "beta": [plain(b) for b in beta.beta],
+        "half_width_deg": plain(beta.half_width),
+        "frequencies": [plain(f) for f in beta.frequencies],
+    }
+
+
+def format_hurst_function(beta, units="m"):
+    """The table of beta(theta): azimuth, compass bearing of that axis, beta. The estimator gives
+    one value per sector and no spread (the bias and spread on exact fields are in
+    :mod:`anisoterrain.hurst_function`'s docstring)."""
+    from ..directions import axis_bearing, azimuth_to_bearing
+
+    per = "m" if units == "m" else "px"
+    lo, hi = beta.frequencies
+    lines = [
+        f"Hurst function beta(theta), sector periodogram slopes (+-{beta.half_width:g} deg sectors, "
+        f"{lo:.3g} to {hi:.3g} cycles/{per}; no spread: one periodogram per sector):",
+        f"{'azimuth':>8} {'bearing':>8} {'beta':>6}",
+    ]
+    for a, b in zip(beta.azimuth, beta.beta):
+        lines.append(f"{a:8.1f} {axis_bearing(azimuth_to_bearing(a)):8.1f} {b:6.3f}")
+    return "\n".join(lines)
+
+
 def _fitted_axes(grid, pixel_size, threads):
     """The CFBS fitted to the DEM (no standard errors), or None when it cannot be fitted."""
     from ..fit import fit
@@ -279,6 +328,13 @@ def format_prediction(result, dem):
     default=None,
     help="Write H against lag for four directions and the polar H per band (by extension).",
 )
+@click.option(
+    "--hurst-function",
+    "hurst_function_flag",
+    is_flag=True,
+    default=False,
+    help="Also print the Hurst function beta(theta) by sector periodogram slopes (every 15 degrees; stored in --json).",
+)
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the results as JSON.")
 @band_option()
 @force_option
@@ -297,6 +353,7 @@ def analyze(
     pixel_size,
     plot_path,
     scale_plot_path,
+    hurst_function_flag,
     json_path,
     band,
     force,
@@ -317,6 +374,7 @@ def analyze(
       anisoterrain analyze dem3.tif --plot polar.png --json dem3.json
       anisoterrain analyze dem.npy --pixel-size 2 --lags 2:128:12 --mode interpolate
       anisoterrain analyze dem3.tif --detrend plane --scale-plot scales.png
+      anisoterrain analyze dem3.tif --hurst-function
     """
     import json
     from pathlib import Path
@@ -355,6 +413,9 @@ def analyze(
     prediction = format_prediction(result, dem)  # after the rows of the table, before its summary
     rows = 1 + len(result.azimuth)
     click.echo("\n".join(table[:rows] + ([prediction] if prediction else []) + table[rows:]))
+    beta = _hurst_function(grid) if hurst_function_flag else None
+    if beta is not None:
+        click.echo(format_hurst_function(beta, grid.units))
     judged = result.V if dominant is None else dominant.V
 
     # Render everything first, then commit the outputs together: both land or neither.
@@ -374,6 +435,8 @@ def analyze(
             record["dominant_direction"] = dominant.to_dict()
         if scale is not None:
             record["scales"] = scale.to_dict()
+        if beta is not None:
+            record["hurst_function"] = _hurst_function_dict(beta)
         text = json.dumps(record, indent=1, allow_nan=False) + "\n"
         writers[outputs["--json"]] = lambda tmp: tmp.write_text(text)
     if plot_format is not None:
