@@ -334,6 +334,8 @@ def _bands_flat(shape):
     return FlatParameters(bounds=bounds, scale=tuple(sigma), values=values, build=build)
 
 
+#: Closest approach of beta to 0 or 1 in ``fit(dem, "afbf")``.
+_JOINT_MARGIN = 1e-4
 #: The flat parameters of ``fit(dem, "afbf")`` (:func:`_afbf_flat`).
 AFBF_FIT_NAMES = ("hurst.mean", "hurst.amplitude", "hurst.center", "topothesy")
 
@@ -355,12 +357,16 @@ def _afbf_flat(shape):
         return {mean: h["mean"], amplitude: h["amplitude"], center: h["center"] % 180.0, tau: model.topothesy["value"]}
 
     def build(flat):
-        hurst = {"shape": "cosine", "mean": flat[mean], "amplitude": flat[amplitude], "center": flat[center]}
+        # The joint condition 0 < mean -+ |amplitude| < 1 by clipping the amplitude onto it: a
+        # continuous map, so the optimiser meets no wall of rejected steps.
+        room = min(flat[mean], 1.0 - flat[mean]) - _JOINT_MARGIN
+        if room <= 0:
+            raise ValueError(f"hurst mean must be in ({_JOINT_MARGIN}, {1 - _JOINT_MARGIN}), got {flat[mean]!r}")
+        a = float(np.clip(flat[amplitude], -room, room))
+        hurst = {"shape": "cosine", "mean": flat[mean], "amplitude": a, "center": flat[center]}
         return AFBF(hurst=hurst, topothesy=flat[tau], bands=bands)
 
-    return FlatParameters(
-        bounds=dict(AFBF.fit_bounds), scale=(), values=values, build=build, variance_scale=(tau,)
-    )
+    return FlatParameters(bounds=dict(AFBF.fit_bounds), scale=(), values=values, build=build, variance_scale=(tau,))
 
 
 def _canonical_afbf(model):

@@ -704,7 +704,8 @@ def _block_errors(dem, fitted, params, blocks, measured, length, *, pixel_size, 
     except ValueError as err:
         return (), nan, f"none ({blocks} x {blocks} blocks: {err})"
     values = np.array([[params.value(m, n) for n in params.names] for m in models])
-    for i, name in enumerate(params.names):  # angles within half a period of the fit's (a model may store its own range)
+    # angles within half a period of the fit's (a model may store them in a range of its own)
+    for i, name in enumerate(params.names):
         if name in params.spec.angles:
             period, target = params.spec.angles[name], params.value(fitted, name)
             values[:, i] = target + ((values[:, i] - target + period / 2) % period - period / 2)

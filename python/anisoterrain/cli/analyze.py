@@ -166,7 +166,9 @@ def _hurst_function(grid):
 
     heights = grid.heights[::-1] if grid.north_up else grid.heights
     if not np.all(np.isfinite(heights)):
-        raise click.BadParameter("needs a DEM without missing heights (the periodogram has no gaps)", "--hurst-function")
+        raise click.BadParameter(
+            "needs a DEM without missing heights (the periodogram has no gaps)", "--hurst-function"
+        )
     return hurst_function(heights, pixel_size=grid.pixel_size)
 
 
