@@ -19,6 +19,7 @@ RUNS = {
     "fit_and_like.py": ["{tmp}", "257"],
     "refine_real_dem.py": ["{tmp}/refine.png", "4"],
     "bands_afbf.py": ["{tmp}", "129"],
+    "fit_afbf.py": ["{tmp}", "257"],
     "conventions.py": ["{tmp}"],
 }
 
