@@ -246,3 +246,19 @@ def test_cli_fit_afbf_and_analyze_hurst_function(tmp_path, capsys):
     assert beta[2] > beta[8]  # azimuth 30 (the truth's largest beta 0.7) against 120 (its smallest 0.3)
     rows = [line.split() for line in out.splitlines() if line.startswith("    30.0")]
     assert rows and rows[-1][:2] == ["30.0", "60.0"]
+
+
+def test_default_fit_finds_the_reference_length_and_the_direction():
+    """Without reference_length the AFBF fit takes the L of the smallest cost (a scan over 4^k
+    times the lag window's middle, then Brent). On the generator's field (tau constant at
+    1024 m) at 513^2 the middle of the lag window (12 m) would put the center 90 degrees off;
+    the fitted L is within the scan's reach of 1024 m and the center within 10 degrees of 30
+    (three standard deviations of the centers of three seeds fitted this way: 25.1, 30.7, 30.1)."""
+    z = at.generate(AFBF(hurst=COSINE, topothesy=1.0), 513, seed=0, method="exact")
+    r = at.fit(z, "afbf", blocks=0)
+    assert r.reference_length_source == "fitted"
+    assert 1024.0 / 16 < r.reference_length < 1024.0 * 16
+    assert _axis_difference(r.model.hurst["center"] % 180.0, COSINE["center"]) < 10.0
+    assert abs(r.model.hurst["mean"] - COSINE["mean"]) < 0.1 and r.model.hurst["amplitude"] > 0.1
+    middle = at.fit(z, "afbf", blocks=0, reference_length=math.sqrt(r.lag_window[0] * r.lag_window[1]))
+    assert middle.cost > r.cost  # the lag window's middle fits worse

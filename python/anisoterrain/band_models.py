@@ -547,6 +547,7 @@ class AFBF(Model):
         start={"hurst.amplitude": 0.1},
         canonical=_canonical_afbf,
         surrogate=_coarse_afbf,
+        fit_reference_length=True,
         note="beta(theta) = hurst.mean + hurst.amplitude cos 2(theta - hurst.center), amplitude >= 0: the center is "
         "the azimuth of the largest beta, the direction the ridges run; tau = topothesy constant; bands held",
     )

@@ -109,6 +109,10 @@ class FitSpec:
         ``model -> model``: an equivalent model that is cheaper to evaluate, used inside the
         optimiser's residuals only (the fitted model, its residuals and the report use the model
         itself), e.g. an AFBF with fewer quadrature cells.
+    fit_reference_length : bool
+        The model's family is not closed under a change of L (an AFBF's constant topothesy at
+        one L is a direction-dependent one at another): without a given ``reference_length``,
+        :func:`fit` takes the L of the smallest cost (:func:`_fitted_reference_length`).
     """
 
     fixed: dict = field(default_factory=dict)
@@ -120,6 +124,7 @@ class FitSpec:
     note: str = ""
     flat: Callable | None = None
     surrogate: Callable | None = None
+    fit_reference_length: bool = False
 
 
 @dataclass(frozen=True)
@@ -278,6 +283,8 @@ class FitResult:
         The measurement fitted.
     cost : float
         Half the sum of squared residuals.
+    reference_length_source : str
+        "given", "lag window" (its geometric middle) or "fitted" (:attr:`FitSpec.fit_reference_length`).
     """
 
     model: Model
@@ -296,6 +303,7 @@ class FitResult:
     note: str
     analysis: object
     cost: float
+    reference_length_source: str = "lag window"
 
     @property
     def rms(self) -> float:
@@ -313,6 +321,7 @@ class FitResult:
         return {
             "model": self.model.params(),
             "reference_length": plain(self.reference_length),
+            "reference_length_source": self.reference_length_source,
             "units": self.units,
             "parameters": list(self.parameters),
             "stderr": {k: plain(v) for k, v in self.stderr.items()},
@@ -601,7 +610,9 @@ def fit(
         Azimuths ``k * 180 / directions`` (or the given ones, in degrees).
     reference_length : float, optional
         L in the DEM's unit (meters when a pixel size is known). Default: the geometric mean of
-        the shortest and longest lag, where sigma is best determined and least correlated with H.
+        the shortest and longest lag, where sigma is best determined and least correlated with H;
+        for a model whose family changes with L (an AFBF), the L of the smallest cost
+        (:func:`_fitted_reference_length`).
     blocks : int
         Tiles per side for the standard errors (0 or 1: none, reported as NaN).
     pixel_size, threads
@@ -640,8 +651,13 @@ def fit(
         directions = np.arange(count) * (180.0 / count)
     measured = _measure(dem, directions, lags, pixel_size, mode, threads)
     lo, hi = measured.lag_window
-    length = math.sqrt(lo * hi) if reference_length is None else check_positive("reference_length", reference_length)
     params = _Parameters(cls, spec, template)
+    if reference_length is not None:
+        length, source = check_positive("reference_length", reference_length), "given"
+    elif spec.fit_reference_length:
+        length, source = _fitted_reference_length(params, measured, template), "fitted"
+    else:
+        length, source = math.sqrt(lo * hi), "lag window"
     problem = _problem(measured, length)
     fitted, cost, residuals = _solve(params, problem, params.starts(template, problem))
 
@@ -677,7 +693,45 @@ def fit(
         note=spec.note,
         analysis=measured,
         cost=cost,
+        reference_length_source=source,
     )
+
+
+#: The reference lengths scanned by :func:`_fitted_reference_length`: the lag window's middle
+#: times 4^k, k = 0 .. 7 (up to 16384 times the middle: a topothesy constant far above the lags).
+_REFERENCE_SCAN = tuple(4.0**k for k in range(8))
+
+
+def _fitted_reference_length(params, measured, template):
+    """The reference length L whose best fit has the smallest cost: a scan of L over
+    :data:`_REFERENCE_SCAN` times the lag window's middle (each fit started from the previous
+    one's model), then a bounded Brent search of log L between the scan's neighbours of its best
+    (to 5 % in L). An exact AFBF field (beta 0.5 + 0.2 cos 2(theta - 30), topothesy constant at
+    1024 m, 513^2 at 2 m): the cost has a shallow minimum at 0.75 to 3 times the true L, and the
+    center is within 1 degree of its value at the true L from L / 5 up (docs/fit.md)."""
+    from scipy.optimize import minimize_scalar
+
+    lo, hi = measured.lag_window
+    middle = math.sqrt(lo * hi)
+    cache: dict = {}
+    previous = [template]
+
+    def cost(log_length):
+        if log_length not in cache:
+            problem = _problem(measured, math.exp(log_length))
+            count = None if previous[0] is template else 1
+            model, value, _ = _solve(params, problem, params.starts(previous[0], problem, count=count))
+            previous[0] = model
+            cache[log_length] = value
+        return cache[log_length]
+
+    logs = [math.log(middle * f) for f in _REFERENCE_SCAN]
+    costs = [cost(x) for x in logs]
+    k = int(np.argmin(costs))
+    bounds = (logs[max(k - 1, 0)], logs[min(k + 1, len(logs) - 1)])
+    found = minimize_scalar(cost, bounds=bounds, method="bounded", options={"xatol": 0.05})
+    best = min([(c, x) for x, c in cache.items()] + [(float(found.fun), float(found.x))])
+    return math.exp(best[1])
 
 
 def _block_errors(dem, fitted, params, blocks, measured, length, *, pixel_size, mode, threads, directions):

@@ -39,7 +39,12 @@ def format_report(result, dem_name=""):
     lines += _afbf_lines(result)
     lines.append(_ridge_line(model, lo / result.reference_length, f"{lo:.4g} {unit}"))
     meaning = "the topothesy is tau at L" if not hasattr(model, "azimuth") else "sigmas are increment deviations at L"
-    lines.append(f"reference length L = {result.reference_length:.4g} {unit} ({meaning})")
+    source = {
+        "fitted": "fitted: the L of the smallest cost, as the model's family changes with L",
+        "given": "given",
+        "lag window": "the lag window's geometric middle",
+    }.get(result.reference_length_source, result.reference_length_source)
+    lines.append(f"reference length L = {result.reference_length:.4g} {unit} ({source}; {meaning})")
     lines.append(f"lags {lo:.4g} to {hi:.4g} {unit}; stderr: {result.stderr_method}")
     lines.append(f"note: {result.note}" if result.note else "")
     lines.append(f"{'azimuth':>8} {'H measured':>11} {'H fitted':>9} {'rms resid':>10}")
