@@ -284,7 +284,8 @@ class FitResult:
     cost : float
         Half the sum of squared residuals.
     reference_length_source : str
-        "given", "lag window" (its geometric middle) or "fitted" (:attr:`FitSpec.fit_reference_length`).
+        "given", "lag window" (its geometric middle), or for :attr:`FitSpec.fit_reference_length`
+        "fitted", "fitted, at the end of the scan: ..." or "lag window (no L lowers the cost)".
     """
 
     model: Model
@@ -655,7 +656,7 @@ def fit(
     if reference_length is not None:
         length, source = check_positive("reference_length", reference_length), "given"
     elif spec.fit_reference_length:
-        length, source = _fitted_reference_length(params, measured, template), "fitted"
+        length, source = _fitted_reference_length(params, measured, template)
     else:
         length, source = math.sqrt(lo * hi), "lag window"
     problem = _problem(measured, length)
@@ -700,15 +701,19 @@ def fit(
 #: The reference lengths scanned by :func:`_fitted_reference_length`: the lag window's middle
 #: times 4^k, k = 0 .. 7 (up to 16384 times the middle: a topothesy constant far above the lags).
 _REFERENCE_SCAN = tuple(4.0**k for k in range(8))
+#: ... and the fitted L is kept only when it lowers the cost by this share against the middle.
+_REFERENCE_GAIN = 0.01
 
 
 def _fitted_reference_length(params, measured, template):
-    """The reference length L whose best fit has the smallest cost: a scan of L over
+    """(L, how it was found): the reference length whose best fit has the smallest cost, a scan of L over
     :data:`_REFERENCE_SCAN` times the lag window's middle (each fit started from the previous
     one's model), then a bounded Brent search of log L between the scan's neighbours of its best
     (to 5 % in L). An exact AFBF field (beta 0.5 + 0.2 cos 2(theta - 30), topothesy constant at
     1024 m, 513^2 at 2 m): the cost has a shallow minimum at 0.75 to 3 times the true L, and the
-    center is within 1 degree of its value at the true L from L / 5 up (docs/fit.md)."""
+    center is within 1 degree of its value at the true L from L / 5 up (docs/fit.md). An L that
+    lowers the cost by less than :data:`_REFERENCE_GAIN` against the middle is not taken (an
+    isotropic field: L and the topothesy are then one parameter)."""
     from scipy.optimize import minimize_scalar
 
     lo, hi = measured.lag_window
@@ -731,7 +736,12 @@ def _fitted_reference_length(params, measured, template):
     bounds = (logs[max(k - 1, 0)], logs[min(k + 1, len(logs) - 1)])
     found = minimize_scalar(cost, bounds=bounds, method="bounded", options={"xatol": 0.05})
     best = min([(c, x) for x, c in cache.items()] + [(float(found.fun), float(found.x))])
-    return math.exp(best[1])
+    # An isotropic field has one parameter in L and tau: keep the middle unless L earns its place.
+    if not best[0] < (1.0 - _REFERENCE_GAIN) * costs[0]:
+        return middle, "lag window (no L lowers the cost)"
+    if best[1] > logs[-1] - 0.1:
+        return math.exp(best[1]), "fitted, at the end of the scan: not determined by the data"
+    return math.exp(best[1]), "fitted"
 
 
 def _block_errors(dem, fitted, params, blocks, measured, length, *, pixel_size, mode, threads, directions):

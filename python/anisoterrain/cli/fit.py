@@ -36,8 +36,10 @@ def format_report(result, dem_name=""):
         err = result.stderr.get(name)
         shown = f"{err:9.3g}" if err is not None and err == err else ("    fixed" if err is None else "      nan")
         lines.append(f"{name:>{width}} {value:11.4g} {shown}")
-    lines += _afbf_lines(result)
-    lines.append(_ridge_line(model, lo / result.reference_length, f"{lo:.4g} {unit}"))
+    afbf = _afbf_lines(result)
+    lines += afbf
+    if not any(line.startswith("center undefined") for line in afbf):  # no ridges without a direction
+        lines.append(_ridge_line(model, lo / result.reference_length, f"{lo:.4g} {unit}"))
     meaning = "the topothesy is tau at L" if not hasattr(model, "azimuth") else "sigmas are increment deviations at L"
     source = {
         "fitted": "fitted: the L of the smallest cost, as the model's family changes with L",
