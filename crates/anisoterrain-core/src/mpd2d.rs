@@ -39,7 +39,7 @@ use rayon::prelude::*;
 use crate::error::{CoreError, Result};
 use crate::height::Height;
 use crate::region::Region;
-use crate::rng::{key_for_seed, BlockCache, Normal, PROCESS_MPD2D};
+use crate::rng::{first_words, key_for_seed, Normal, PROCESS_MPD2D};
 
 /// The mesh of the subdivision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -268,16 +268,34 @@ fn coarsest_level<T: Height>(
     values
         .par_chunks_mut(region.cols())
         .enumerate()
-        .for_each(|(r, row)| {
+        .for_each_init(Vec::new, |words, (r, row)| {
             let i = region.row0() + r as i64;
-            let mut cache = BlockCache::new(key, PROCESS_MPD2D);
-            for (c, value) in row.iter_mut().enumerate() {
-                let j = region.col0() + c as i64;
-                let g = normal.sample(&mut cache.stream(j * scale, i * scale));
+            let (col0, row_px) = (region.col0() * scale, i * scale);
+            let words = fill_words(words, key, row_px, col0, scale, row.len());
+            for (c, (value, &word)) in row.iter_mut().zip(words.iter()).enumerate() {
+                let col = col0 + c as i64 * scale;
+                let g = normal.sample_first(word, key, PROCESS_MPD2D, col, row_px);
                 *value = T::from_f64(spec.coarse_sd * g);
             }
         });
     values
+}
+
+/// `words`, resized to `count`, holding the first words of the `count` nodes at pixel
+/// columns `col0, col0 + stride, ...` of pixel row `row` ([`first_words`]).
+fn fill_words(
+    words: &mut Vec<u64>,
+    key: [u64; 2],
+    row: i64,
+    col0: i64,
+    stride: i64,
+    count: usize,
+) -> &[u64] {
+    if words.len() < count {
+        words.resize(count, 0);
+    }
+    first_words(key, PROCESS_MPD2D, row, col0, stride, &mut words[..count]);
+    &words[..count]
 }
 
 /// One level of subdivision: coarse level -> fine level.
@@ -303,11 +321,12 @@ struct Centres {
 }
 
 impl Centres {
+    /// The centres of odd fine row `a` from odd fine column `b` on, one per odd column.
     #[inline(always)]
-    fn get(&self, a: i64, b: i64) -> f64 {
+    fn row_from(&self, a: i64, b: i64) -> &[f64] {
         let r = ((a - self.row0) / 2) as usize;
         let c = ((b - self.col0) / 2) as usize;
-        self.values[r * self.cols + c]
+        &self.values[r * self.cols + c..(r + 1) * self.cols]
     }
 }
 
@@ -320,30 +339,58 @@ fn odd_at_or_above(x: i64) -> i64 {
     }
 }
 
+/// The layout of one fine row's columns: `p0` is the parity of the first column (the output
+/// index of the first even column), `base` the coarse-row index of the first column's
+/// coarse column floor(b / 2). Output index `p0 + 2m` is even column b = 2 (j0 + m) + ...
+/// reading coarse index `base + p0 + m`; output index `1 - p0 + 2m` is an odd column reading
+/// coarse indices `base + m` and `base + m + 1`.
+#[derive(Clone, Copy)]
+struct RowLayout {
+    p0: usize,
+    base: usize,
+}
+
 impl<'a, T: Height> Refiner<'a, T> {
-    /// Coarse value at coarse indices (i, j).
+    /// Coarse row `i` (coarse index) as a slice indexed by `j - coarse_region.col0()`.
     #[inline(always)]
-    fn parent(&self, i: i64, j: i64) -> f64 {
-        self.coarse[self.coarse_region.index(i, j)].to_f64()
+    fn coarse_row(&self, i: i64) -> &[T] {
+        let cols = self.coarse_region.cols();
+        let start = (i - self.coarse_region.row0()) as usize * cols;
+        &self.coarse[start..start + cols]
     }
 
-    /// The standard normal of fine node (a, b); `cache` holds the row's last shared block.
+    /// The standard normal of fine node (a, b), whose first word is `word`.
     #[inline(always)]
-    fn draw(&self, cache: &mut BlockCache, a: i64, b: i64) -> f64 {
-        self.normal
-            .sample(&mut cache.stream(b * self.spacing, a * self.spacing))
+    fn draw(&self, word: u64, a: i64, b: i64) -> f64 {
+        self.normal.sample_first(
+            word,
+            self.key,
+            PROCESS_MPD2D,
+            b * self.spacing,
+            a * self.spacing,
+        )
     }
 
-    /// Mean of the 4 coarse corners around odd fine node (a, b), plus its displacement.
-    #[inline(always)]
-    fn square_centre(&self, cache: &mut BlockCache, a: i64, b: i64) -> f64 {
-        let (i, j) = (a.div_euclid(2), b.div_euclid(2));
-        let mean = (self.parent(i, j)
-            + self.parent(i, j + 1)
-            + self.parent(i + 1, j)
-            + self.parent(i + 1, j + 1))
-            * 0.25;
-        mean + self.sd.centre * self.draw(cache, a, b)
+    /// The first words of fine nodes (a, b0), (a, b0 + step), ... (`count` of them).
+    #[inline]
+    fn words<'w>(
+        &self,
+        words: &'w mut Vec<u64>,
+        a: i64,
+        b0: i64,
+        step: i64,
+        count: usize,
+    ) -> &'w [u64] {
+        let s = self.spacing;
+        fill_words(words, self.key, a * s, b0 * s, step * s, count)
+    }
+
+    fn layout(&self) -> RowLayout {
+        let col0 = self.fine_region.col0();
+        RowLayout {
+            p0: col0.rem_euclid(2) as usize,
+            base: (col0.div_euclid(2) - self.coarse_region.col0()) as usize,
+        }
     }
 
     fn refine(&self) -> Vec<T> {
@@ -351,32 +398,48 @@ impl<'a, T: Height> Refiner<'a, T> {
         let mut fine = crate::buffer::zeroed(region.len());
         fine.par_chunks_mut(BAND_ROWS * region.cols())
             .enumerate()
-            .for_each(|(band, chunk)| {
+            .for_each_init(Vec::new, |words, (band, chunk)| {
                 let first = region.row0() + (band * BAND_ROWS) as i64;
                 let rows = chunk.len() / region.cols();
                 let centres = match self.net {
-                    Net::DiamondSquare => Some(self.band_centres(first, first + rows as i64 - 1)),
+                    Net::DiamondSquare => {
+                        Some(self.band_centres(first, first + rows as i64 - 1, words))
+                    }
                     Net::Triangle | Net::Quad => None,
                 };
                 for (r, row) in chunk.chunks_mut(region.cols()).enumerate() {
-                    self.fill_row(first + r as i64, row, centres.as_ref());
+                    let a = first + r as i64;
+                    if a.rem_euclid(2) == 0 {
+                        self.fill_even_row(a, row, centres.as_ref(), words);
+                    } else {
+                        self.fill_odd_row(a, row, centres.as_ref(), words);
+                    }
                 }
             });
         fine
     }
 
     /// Centres that rows `first ..= last` need: odd rows `first - 1 ..= last + 1`, odd
-    /// columns one beyond the region on each side.
-    fn band_centres(&self, first: i64, last: i64) -> Centres {
+    /// columns one beyond the region on each side. Each is the mean of its 4 coarse corners
+    /// plus its displacement.
+    fn band_centres(&self, first: i64, last: i64, words: &mut Vec<u64>) -> Centres {
         let row0 = odd_at_or_above(first - 1);
         let col0 = odd_at_or_above(self.fine_region.col0() - 1);
         let rows = ((last + 1 - row0) / 2 + 1) as usize;
         let cols = ((self.fine_region.col_last() + 1 - col0) / 2 + 1) as usize;
         let mut values = Vec::with_capacity(rows * cols);
-        let mut cache = BlockCache::new(self.key, PROCESS_MPD2D);
+        // Odd column b = col0 + 2c reads coarse columns (b - 1) / 2 + {0, 1}.
+        let j0 = (col0.div_euclid(2) - self.coarse_region.col0()) as usize;
         for r in 0..rows as i64 {
-            for c in 0..cols as i64 {
-                values.push(self.square_centre(&mut cache, row0 + 2 * r, col0 + 2 * c));
+            let a = row0 + 2 * r;
+            let i = a.div_euclid(2);
+            let (up, down) = (&self.coarse_row(i)[j0..], &self.coarse_row(i + 1)[j0..]);
+            let words = self.words(words, a, col0, 2, cols);
+            for (c, &word) in words.iter().enumerate() {
+                let mean =
+                    (up[c].to_f64() + up[c + 1].to_f64() + down[c].to_f64() + down[c + 1].to_f64())
+                        * 0.25;
+                values.push(mean + self.sd.centre * self.draw(word, a, col0 + 2 * c as i64));
             }
         }
         Centres {
@@ -387,110 +450,119 @@ impl<'a, T: Height> Refiner<'a, T> {
         }
     }
 
-    /// Coarse row `i` (coarse index) as a slice indexed by `j - coarse_region.col0()`.
-    #[inline(always)]
-    fn coarse_row(&self, i: i64) -> &[T] {
-        let cols = self.coarse_region.cols();
-        let start = (i - self.coarse_region.row0()) as usize * cols;
-        &self.coarse[start..start + cols]
-    }
-
-    /// Fine row `a` (fine index), all columns of the fine region.
-    fn fill_row(&self, a: i64, row: &mut [T], centres: Option<&Centres>) {
-        let mut cache = BlockCache::new(self.key, PROCESS_MPD2D);
-        if a.rem_euclid(2) == 0 {
-            self.fill_even_row(a, row, centres, &mut cache);
-        } else {
-            self.fill_odd_row(a, row, centres, &mut cache);
-        }
-    }
-
-    /// The index, in a coarse row slice, of the coarse column j = floor(b / 2) that fine
-    /// column `b` reads (with j + 1 at odd `b`).
-    #[inline(always)]
-    fn coarse_col(&self, b: i64) -> usize {
-        (b.div_euclid(2) - self.coarse_region.col0()) as usize
-    }
-
     /// An even fine row `a`: old nodes copied, horizontal edge midpoints displaced.
-    #[inline]
     fn fill_even_row(
         &self,
         a: i64,
         row: &mut [T],
         centres: Option<&Centres>,
-        cache: &mut BlockCache,
+        words: &mut Vec<u64>,
     ) {
         let up = self.coarse_row(a.div_euclid(2));
-        let col0 = self.fine_region.col0();
-        for (c, out) in row.iter_mut().enumerate() {
-            let b = col0 + c as i64;
-            let j = self.coarse_col(b);
-            let value = if b.rem_euclid(2) == 0 {
-                up[j].to_f64()
-            } else {
-                let ends = up[j].to_f64() + up[j + 1].to_f64();
-                let mean = match centres {
-                    Some(cs) => (ends + cs.get(a - 1, b) + cs.get(a + 1, b)) * 0.25,
-                    None => ends * 0.5,
-                };
-                mean + self.sd.horizontal * self.draw(cache, a, b)
-            };
-            *out = T::from_f64(value);
+        let RowLayout { p0, base } = self.layout();
+        let n = row.len();
+        for (out, v) in row[p0..].iter_mut().step_by(2).zip(&up[base + p0..]) {
+            *out = T::from_f64(v.to_f64());
+        }
+        // Odd columns b = b0 + 2m, m < count: coarse ends base + m and base + m + 1.
+        let count = (n + p0) / 2;
+        if count == 0 {
+            return;
+        }
+        let b0 = self.fine_region.col0() + 1 - p0 as i64;
+        let words = self.words(words, a, b0, 2, count);
+        let up = &up[base..base + count + 1];
+        let sd = self.sd.horizontal;
+        let odd = row[1 - p0..].iter_mut().step_by(2);
+        match centres {
+            Some(cs) => {
+                let (above, below) = (cs.row_from(a - 1, b0), cs.row_from(a + 1, b0));
+                for (m, (out, &word)) in odd.zip(words).enumerate() {
+                    let ends = up[m].to_f64() + up[m + 1].to_f64();
+                    let mean = (ends + above[m] + below[m]) * 0.25;
+                    let b = b0 + 2 * m as i64;
+                    *out = T::from_f64(mean + sd * self.draw(word, a, b));
+                }
+            }
+            None => {
+                for (m, (out, &word)) in odd.zip(words).enumerate() {
+                    let ends = up[m].to_f64() + up[m + 1].to_f64();
+                    let b = b0 + 2 * m as i64;
+                    *out = T::from_f64(ends * 0.5 + sd * self.draw(word, a, b));
+                }
+            }
         }
     }
 
-    /// An odd fine row `a`: vertical edge midpoints and centres, displaced.
-    #[inline]
-    fn fill_odd_row(
-        &self,
-        a: i64,
-        row: &mut [T],
-        centres: Option<&Centres>,
-        cache: &mut BlockCache,
-    ) {
+    /// An odd fine row `a`: vertical edge midpoints and centres, displaced (diamond-square
+    /// centres come from the band's table).
+    fn fill_odd_row(&self, a: i64, row: &mut [T], centres: Option<&Centres>, words: &mut Vec<u64>) {
         let i = a.div_euclid(2);
         let (up, down) = (self.coarse_row(i), self.coarse_row(i + 1));
+        let RowLayout { p0, base } = self.layout();
+        let n = row.len();
         let col0 = self.fine_region.col0();
-        for (c, out) in row.iter_mut().enumerate() {
-            let b = col0 + c as i64;
-            let j = self.coarse_col(b);
-            let value = if b.rem_euclid(2) == 0 {
-                let ends = up[j].to_f64() + down[j].to_f64();
-                let mean = match centres {
-                    Some(cs) => (ends + cs.get(a, b - 1) + cs.get(a, b + 1)) * 0.25,
-                    None => ends * 0.5,
-                };
-                mean + self.sd.vertical * self.draw(cache, a, b)
-            } else {
-                self.centre((up, down), j, a, b, centres, cache)
-            };
-            *out = T::from_f64(value);
-        }
-    }
-
-    /// Centre (a, b) (both odd) between coarse rows `up` and `down` at coarse column `j`:
-    /// the band's diamond-square centre, or the mean of the triangle net's diagonal ends or
-    /// of the quad's 4 corners, plus its displacement.
-    #[inline(always)]
-    fn centre(
-        &self,
-        (up, down): (&[T], &[T]),
-        j: usize,
-        a: i64,
-        b: i64,
-        centres: Option<&Centres>,
-        cache: &mut BlockCache,
-    ) -> f64 {
-        let mean = match (self.net, centres) {
-            (_, Some(cs)) => return cs.get(a, b),
-            (Net::Triangle, None) => (up[j].to_f64() + down[j + 1].to_f64()) * 0.5,
-            (_, None) => {
-                (up[j].to_f64() + up[j + 1].to_f64() + down[j].to_f64() + down[j + 1].to_f64())
-                    * 0.25
+        let (sd_v, sd_c) = (self.sd.vertical, self.sd.centre);
+        // Even columns b = col0 + p0 + 2m read coarse column base + p0 + m.
+        let evens = (n - p0).div_ceil(2);
+        let (ev_up, ev_down) = (&up[base + p0..], &down[base + p0..]);
+        // Odd columns b = col0 + 1 - p0 + 2m read coarse columns base + m and base + m + 1.
+        let b_odd = col0 + 1 - p0 as i64;
+        let odds = (n + p0) / 2;
+        match centres {
+            Some(cs) => {
+                if evens > 0 {
+                    let b_even = col0 + p0 as i64;
+                    let words = self.words(words, a, b_even, 2, evens);
+                    // Centres at odd columns b - 1 and b + 1 of even column b.
+                    let around = cs.row_from(a, b_even - 1);
+                    let even = row[p0..].iter_mut().step_by(2);
+                    for (m, (out, &word)) in even.zip(words).enumerate() {
+                        let ends = ev_up[m].to_f64() + ev_down[m].to_f64();
+                        let mean = (ends + around[m] + around[m + 1]) * 0.25;
+                        let b = b_even + 2 * m as i64;
+                        *out = T::from_f64(mean + sd_v * self.draw(word, a, b));
+                    }
+                }
+                if odds > 0 {
+                    let odd = row[1 - p0..].iter_mut().step_by(2);
+                    for (out, &value) in odd.zip(cs.row_from(a, b_odd)) {
+                        *out = T::from_f64(value);
+                    }
+                }
             }
-        };
-        mean + self.sd.centre * self.draw(cache, a, b)
+            None => {
+                // Every column is drawn: word c belongs to column col0 + c.
+                let words = self.words(words, a, col0, 1, n);
+                let even = row[p0..].iter_mut().step_by(2);
+                let even_words = words[p0..].iter().step_by(2);
+                for (m, (out, &word)) in even.zip(even_words).enumerate() {
+                    let ends = ev_up[m].to_f64() + ev_down[m].to_f64();
+                    let b = col0 + p0 as i64 + 2 * m as i64;
+                    *out = T::from_f64(ends * 0.5 + sd_v * self.draw(word, a, b));
+                }
+                if odds == 0 {
+                    return;
+                }
+                let (up, down) = (&up[base..base + odds + 1], &down[base..base + odds + 1]);
+                let odd = row[1 - p0..].iter_mut().step_by(2);
+                let odd_words = words[1 - p0..].iter().step_by(2);
+                let triangle = self.net == Net::Triangle;
+                for (m, (out, &word)) in odd.zip(odd_words).enumerate() {
+                    let mean = if triangle {
+                        (up[m].to_f64() + down[m + 1].to_f64()) * 0.5
+                    } else {
+                        (up[m].to_f64()
+                            + up[m + 1].to_f64()
+                            + down[m].to_f64()
+                            + down[m + 1].to_f64())
+                            * 0.25
+                    };
+                    let b = b_odd + 2 * m as i64;
+                    *out = T::from_f64(mean + sd_c * self.draw(word, a, b));
+                }
+            }
+        }
     }
 }
 

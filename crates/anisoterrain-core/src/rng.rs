@@ -75,6 +75,13 @@ fn mulhilo(a: u64, b: u64) -> (u64, u64) {
 /// One Philox4x64 block with 10 rounds (Salmon et al., SC'11; Random123's `philox4x64_10`).
 #[inline]
 pub fn philox4x64_10(counter: [u64; 4], key: [u64; 2]) -> [u64; 4] {
+    philox_rounds(counter, key)
+}
+
+/// The body of [`philox4x64_10`], always inlined, so that [`first_words`]'s loops get it
+/// compiled with the instruction set they are compiled for.
+#[inline(always)]
+fn philox_rounds(counter: [u64; 4], key: [u64; 2]) -> [u64; 4] {
     let mut c = counter;
     let mut k = key;
     for round in 0..10 {
@@ -99,6 +106,94 @@ pub fn key_for_seed(seed: u64) -> [u64; 2] {
 #[inline]
 pub fn shared_block(key: [u64; 2], process: u64, col: i64, row: i64) -> [u64; 4] {
     philox4x64_10([(col >> 2) as u64, row as u64, process, 0], key)
+}
+
+/// The first words of the nodes (`col0 + stride * k`, `row`) of `process`, k = 0, 1, ...,
+/// `out.len() - 1`: `out[k] = shared_block(key, process, col_k, row)[col_k & 3]`.
+///
+/// Each block is computed once (nodes that share a block read their own lanes of it), in a
+/// tight loop of independent blocks that the CPU overlaps: one block's 10 rounds are a chain
+/// of dependent multiplies, several blocks' chains are not. On x86-64 CPUs with BMI2 the loop
+/// uses `mulx` (a 64x64->128 multiply free of the fixed registers of `mul`); the words are
+/// the same on every CPU. `stride` must be positive.
+pub fn first_words(key: [u64; 2], process: u64, row: i64, col0: i64, stride: i64, out: &mut [u64]) {
+    assert!(stride > 0, "stride must be positive, got {stride}");
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("bmi2") {
+            // SAFETY: the CPU supports BMI2, the only feature the function enables.
+            unsafe { first_words_bmi2(key, process, row, col0, stride, out) };
+            return;
+        }
+    }
+    first_words_loop(key, process, row, col0, stride, out);
+}
+
+/// [`first_words_loop`] compiled with BMI2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "bmi2")]
+unsafe fn first_words_bmi2(
+    key: [u64; 2],
+    process: u64,
+    row: i64,
+    col0: i64,
+    stride: i64,
+    out: &mut [u64],
+) {
+    first_words_loop(key, process, row, col0, stride, out);
+}
+
+/// Blocks computed per batch of [`first_words_loop`] at strides below 4.
+const BATCH_BLOCKS: usize = 16;
+
+/// The body of [`first_words`] (`stride > 0`).
+#[inline(always)]
+fn first_words_loop(
+    key: [u64; 2],
+    process: u64,
+    row: i64,
+    col0: i64,
+    stride: i64,
+    out: &mut [u64],
+) {
+    let counter = |quad: i64| [quad as u64, row as u64, process, 0];
+    let n = out.len();
+    if n == 0 {
+        return;
+    }
+    if stride >= 4 {
+        // Every node has its own block.
+        for (k, word) in out.iter_mut().enumerate() {
+            let col = col0 + stride * k as i64;
+            *word = philox_rounds(counter(col >> 2), key)[(col & 3) as usize];
+        }
+        return;
+    }
+    // Strides 1 to 3 read every block from the first node's to the last one's: the blocks'
+    // words, concatenated, are a "virtual" row in which node k is word off + stride * k.
+    let step = stride as usize;
+    let off = (col0 & 3) as usize;
+    let needed = off + step * (n - 1) + 1;
+    let mut batch = [0u64; 4 * BATCH_BLOCKS];
+    let (mut k, mut start) = (0usize, 0usize);
+    while k < n {
+        let blocks = (needed - start).div_ceil(4).min(BATCH_BLOCKS);
+        let quad0 = (col0 >> 2) + (start / 4) as i64;
+        for (b, words) in batch.chunks_exact_mut(4).take(blocks).enumerate() {
+            words.copy_from_slice(&philox_rounds(counter(quad0 + b as i64), key));
+        }
+        // Nodes whose word lies in this batch: off + step * k < start + 4 * blocks.
+        let end = (start + 4 * blocks - off).div_ceil(step).min(n);
+        if step == 1 {
+            out[k..end].copy_from_slice(&batch[off + k - start..off + end - start]);
+        } else {
+            for (j, word) in out[k..end].iter_mut().enumerate() {
+                *word = batch[off + step * (k + j) - start];
+            }
+        }
+        k = end;
+        start += 4 * blocks;
+    }
 }
 
 /// The 64-bit words of one node: its lane of the shared block, then its private stream.
@@ -132,6 +227,19 @@ impl NodeStream {
             key,
             counter: [col as u64, row as u64, process | EXTRA, 0],
             first: Some(block[(col & 3) as usize]),
+            block: [0; 4],
+            next: 4,
+        }
+    }
+
+    /// The stream of node (`col`, `row`) after its first word: its private stream (for the
+    /// callers that took the first word from [`first_words`]).
+    #[inline]
+    pub fn after_first(key: [u64; 2], process: u64, col: i64, row: i64) -> Self {
+        NodeStream {
+            key,
+            counter: [col as u64, row as u64, process | EXTRA, 0],
+            first: None,
             block: [0; 4],
             next: 4,
         }
@@ -252,13 +360,49 @@ impl Normal {
             if x.abs() < self.x[layer + 1] {
                 return x;
             }
-            if layer == 0 {
-                return self.tail(stream, u < 0.0);
+            if let Some(value) = self.wedge_or_tail(layer, u, x, stream) {
+                return value;
             }
-            let y = self.f[layer + 1] + (self.f[layer] - self.f[layer + 1]) * stream.next_open01();
-            if y < libm::exp(-0.5 * x * x) {
-                return x;
-            }
+        }
+    }
+
+    /// The normal number of [`sample`](Self::sample) for the stream of node (`col`, `row`)
+    /// of `process` whose first word is `first` (from [`first_words`]): the fast ziggurat
+    /// test on `first`; the rare draws that need more words (about 1 %) take them from the
+    /// node's private stream, exactly as `sample` does.
+    #[inline(always)]
+    pub fn sample_first(&self, first: u64, key: [u64; 2], process: u64, col: i64, row: i64) -> f64 {
+        let layer = (first & 0xff) as usize;
+        let u = 2.0 * open01(first) - 1.0;
+        let x = u * self.x[layer];
+        if x.abs() < self.x[layer + 1] {
+            return x;
+        }
+        self.slow_first(layer, u, x, NodeStream::after_first(key, process, col, row))
+    }
+
+    /// The rest of [`sample_first`](Self::sample_first) after its fast test failed.
+    #[cold]
+    #[inline(never)]
+    fn slow_first(&self, layer: usize, u: f64, x: f64, mut stream: NodeStream) -> f64 {
+        match self.wedge_or_tail(layer, u, x, &mut stream) {
+            Some(value) => value,
+            None => self.sample(&mut stream),
+        }
+    }
+
+    /// After the fast test failed for `x = u * x[layer]`: the tail draw at the base layer,
+    /// else the wedge test (`None` when it rejects and a new draw is needed).
+    #[inline]
+    fn wedge_or_tail(&self, layer: usize, u: f64, x: f64, stream: &mut NodeStream) -> Option<f64> {
+        if layer == 0 {
+            return Some(self.tail(stream, u < 0.0));
+        }
+        let y = self.f[layer + 1] + (self.f[layer] - self.f[layer + 1]) * stream.next_open01();
+        if y < libm::exp(-0.5 * x * x) {
+            Some(x)
+        } else {
+            None
         }
     }
 
