@@ -31,6 +31,13 @@
 //! normal costs a quarter of a block, which is most of the generators' work. Every word is
 //! still a pure function of (seed, process, node).
 //!
+//! Callers that walk a row ask for the first words of all its nodes at once
+//! ([`first_words`]): the row's blocks are computed in one tight loop, where the CPU overlaps
+//! the independent blocks' chains of multiplies, and [`Normal::sample_first`] then takes a
+//! node's normal from its first word (and from its private stream in the rare case that needs
+//! more). The words, and so the normals, are exactly those of [`NodeStream`] and
+//! [`Normal::sample`]; only the order of computation changes.
+//!
 //! `numpy.random.Philox(key=[seed, KEY_TAG], counter=c - 1).random_raw(4)` returns
 //! `philox4x64_10(c, key)` (NumPy increments the counter before each block), which lets the
 //! Python tests check this implementation bit for bit against an independent one.
@@ -545,6 +552,63 @@ mod tests {
                 &philox4x64_10([private[0], 2, private[2], 1], key)
             );
         }
+    }
+
+    /// `first_words` (and its portable loop, whatever the CPU) equals the shared blocks'
+    /// lanes, for strides below and above 4, odd and negative first columns, and lengths that
+    /// end inside, at and beyond a batch of blocks.
+    #[test]
+    fn first_words_are_the_shared_blocks_lanes() {
+        let key = key_for_seed(0x5eed);
+        let mut out = vec![0u64; 300];
+        let mut portable = vec![0u64; 300];
+        for stride in [1i64, 2, 3, 4, 5, 8, 64, 1 << 20] {
+            for col0 in [-9i64, -4, -1, 0, 1, 2, 3, 7, 1 << 40] {
+                for len in [0usize, 1, 2, 3, 5, 63, 64, 65, 66, 129, 300] {
+                    for (process, row) in [(PROCESS_MPD2D, -3i64), (PROCESS_BANDS_MPD, 1 << 33)] {
+                        first_words(key, process, row, col0, stride, &mut out[..len]);
+                        first_words_loop(key, process, row, col0, stride, &mut portable[..len]);
+                        for k in 0..len {
+                            let col = col0 + stride * k as i64;
+                            let block = philox4x64_10(
+                                [col.div_euclid(4) as u64, row as u64, process, 0],
+                                key,
+                            );
+                            let expect = block[col.rem_euclid(4) as usize];
+                            assert_eq!(
+                                out[k], expect,
+                                "stride {stride} col0 {col0} len {len} k {k}"
+                            );
+                            assert_eq!(portable[k], expect);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// `sample_first` on a node's first word gives `sample`'s normal, on enough nodes that
+    /// the wedge, the rejection and the tail paths all occur.
+    #[test]
+    fn sample_first_equals_sample() {
+        let key = key_for_seed(77);
+        let normal = Normal::new();
+        let (row, n) = (11i64, 200_000usize);
+        let mut words = vec![0u64; n];
+        first_words(key, PROCESS_MPD2D, row, -5, 1, &mut words);
+        let mut slow = 0;
+        for (k, &word) in words.iter().enumerate() {
+            let col = -5 + k as i64;
+            let expect = normal.sample(&mut NodeStream::new(key, PROCESS_MPD2D, col, row));
+            let got = normal.sample_first(word, key, PROCESS_MPD2D, col, row);
+            assert_eq!(got.to_bits(), expect.to_bits(), "col {col}");
+            let layer = (word & 0xff) as usize;
+            if (normal.x[layer] * (2.0 * open01(word) - 1.0)).abs() >= normal.x[layer + 1] {
+                slow += 1;
+            }
+        }
+        // About 1 % of first words fail the fast test (Marsaglia & Tsang 2000).
+        assert!(slow > n / 200 && slow < n / 50, "{slow}");
     }
 
     #[test]
