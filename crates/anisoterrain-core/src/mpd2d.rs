@@ -31,8 +31,10 @@
 //!   any window, computed alone, equals the same window cut from a bigger one, and the
 //!   result does not depend on the number of threads (each node is computed by one fixed
 //!   sequence of f64 operations, and stored as `T`).
-//! * Memory: besides the output, one coarser level (a quarter of the output plus a margin)
-//!   and, for diamond-square, a band-local table of centres.
+//! * Memory: besides the output, one coarser level (a quarter of the output plus a margin),
+//!   for diamond-square a band-local table of centres, and per worker one row of first
+//!   words ([`crate::rng::first_words`]: a row's shared blocks are computed in one loop,
+//!   then each drawn node takes its normal from its word).
 
 use rayon::prelude::*;
 
@@ -339,11 +341,11 @@ fn odd_at_or_above(x: i64) -> i64 {
     }
 }
 
-/// The layout of one fine row's columns: `p0` is the parity of the first column (the output
-/// index of the first even column), `base` the coarse-row index of the first column's
-/// coarse column floor(b / 2). Output index `p0 + 2m` is even column b = 2 (j0 + m) + ...
-/// reading coarse index `base + p0 + m`; output index `1 - p0 + 2m` is an odd column reading
-/// coarse indices `base + m` and `base + m + 1`.
+/// The layout of one fine row's columns b = col0, col0 + 1, ...: `p0` is the parity of
+/// col0 (so the output index of the first even column), `base` the index, in a coarse row
+/// slice, of col0's coarse column floor(col0 / 2). Output index `p0 + 2m` is an even column,
+/// a copy of (or the vertical edge below) coarse index `base + p0 + m`; output index
+/// `1 - p0 + 2m` is an odd column, between coarse indices `base + m` and `base + m + 1`.
 #[derive(Clone, Copy)]
 struct RowLayout {
     p0: usize,
