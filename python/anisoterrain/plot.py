@@ -193,7 +193,9 @@ def _polar(
         ax.plot(ptheta, pclosed, "--", color="C3", label=predicted_label)
         top = max(top, np.nanmax(pclosed))
     ax.set_rlim(0, rmax if rmax is not None else (1.1 * top if np.isfinite(top) and top > 0 else 1.0))
-    ax.set_xticks(np.radians(np.arange(0, 360, 30)))
+    ticks = np.arange(0, 360, 30)
+    compass = {0: "E", 90: "N", 180: "W", 270: "S"}  # for a north-up grid
+    ax.set_xticks(np.radians(ticks), [f"{t}°" + (f" ({compass[t]})" if t in compass else "") for t in ticks])
     ax.set_rlabel_position(22.5)
     ax.yaxis.set_major_locator(MaxNLocator(4))
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=3, fontsize="small", frameon=False)
