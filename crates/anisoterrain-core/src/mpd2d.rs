@@ -41,7 +41,7 @@ use rayon::prelude::*;
 use crate::error::{CoreError, Result};
 use crate::height::Height;
 use crate::region::Region;
-use crate::rng::{first_words, key_for_seed, Normal, PROCESS_MPD2D};
+use crate::rng::{key_for_seed, Normal, RowNormals, PROCESS_MPD2D};
 
 /// The mesh of the subdivision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -270,34 +270,18 @@ fn coarsest_level<T: Height>(
     values
         .par_chunks_mut(region.cols())
         .enumerate()
-        .for_each_init(Vec::new, |words, (r, row)| {
-            let i = region.row0() + r as i64;
-            let (col0, row_px) = (region.col0() * scale, i * scale);
-            let words = fill_words(words, key, row_px, col0, scale, row.len());
-            for (c, (value, &word)) in row.iter_mut().zip(words.iter()).enumerate() {
-                let col = col0 + c as i64 * scale;
-                let g = normal.sample_first(word, key, PROCESS_MPD2D, col, row_px);
-                *value = T::from_f64(spec.coarse_sd * g);
-            }
-        });
+        .for_each_init(
+            || RowNormals::new(key, PROCESS_MPD2D),
+            |draws, (r, row)| {
+                let i = region.row0() + r as i64;
+                let (col0, row_px) = (region.col0() * scale, i * scale);
+                let gs = draws.fill(normal, row_px, col0, scale, row.len());
+                for (value, &g) in row.iter_mut().zip(gs) {
+                    *value = T::from_f64(spec.coarse_sd * g);
+                }
+            },
+        );
     values
-}
-
-/// `words`, resized to `count`, holding the first words of the `count` nodes at pixel
-/// columns `col0, col0 + stride, ...` of pixel row `row` ([`first_words`]).
-fn fill_words(
-    words: &mut Vec<u64>,
-    key: [u64; 2],
-    row: i64,
-    col0: i64,
-    stride: i64,
-    count: usize,
-) -> &[u64] {
-    if words.len() < count {
-        words.resize(count, 0);
-    }
-    first_words(key, PROCESS_MPD2D, row, col0, stride, &mut words[..count]);
-    &words[..count]
 }
 
 /// One level of subdivision: coarse level -> fine level.
@@ -361,30 +345,18 @@ impl<'a, T: Height> Refiner<'a, T> {
         &self.coarse[start..start + cols]
     }
 
-    /// The standard normal of fine node (a, b), whose first word is `word`.
-    #[inline(always)]
-    fn draw(&self, word: u64, a: i64, b: i64) -> f64 {
-        self.normal.sample_first(
-            word,
-            self.key,
-            PROCESS_MPD2D,
-            b * self.spacing,
-            a * self.spacing,
-        )
-    }
-
-    /// The first words of fine nodes (a, b0), (a, b0 + step), ... (`count` of them).
+    /// The first normals of fine nodes (a, b0), (a, b0 + step), ... (`count` of them).
     #[inline]
-    fn words<'w>(
+    fn normals<'w>(
         &self,
-        words: &'w mut Vec<u64>,
+        draws: &'w mut RowNormals,
         a: i64,
         b0: i64,
         step: i64,
         count: usize,
-    ) -> &'w [u64] {
+    ) -> &'w [f64] {
         let s = self.spacing;
-        fill_words(words, self.key, a * s, b0 * s, step * s, count)
+        draws.fill(self.normal, a * s, b0 * s, step * s, count)
     }
 
     fn layout(&self) -> RowLayout {
@@ -400,31 +372,34 @@ impl<'a, T: Height> Refiner<'a, T> {
         let mut fine = crate::buffer::zeroed(region.len());
         fine.par_chunks_mut(BAND_ROWS * region.cols())
             .enumerate()
-            .for_each_init(Vec::new, |words, (band, chunk)| {
-                let first = region.row0() + (band * BAND_ROWS) as i64;
-                let rows = chunk.len() / region.cols();
-                let centres = match self.net {
-                    Net::DiamondSquare => {
-                        Some(self.band_centres(first, first + rows as i64 - 1, words))
+            .for_each_init(
+                || RowNormals::new(self.key, PROCESS_MPD2D),
+                |draws, (band, chunk)| {
+                    let first = region.row0() + (band * BAND_ROWS) as i64;
+                    let rows = chunk.len() / region.cols();
+                    let centres = match self.net {
+                        Net::DiamondSquare => {
+                            Some(self.band_centres(first, first + rows as i64 - 1, draws))
+                        }
+                        Net::Triangle | Net::Quad => None,
+                    };
+                    for (r, row) in chunk.chunks_mut(region.cols()).enumerate() {
+                        let a = first + r as i64;
+                        if a.rem_euclid(2) == 0 {
+                            self.fill_even_row(a, row, centres.as_ref(), draws);
+                        } else {
+                            self.fill_odd_row(a, row, centres.as_ref(), draws);
+                        }
                     }
-                    Net::Triangle | Net::Quad => None,
-                };
-                for (r, row) in chunk.chunks_mut(region.cols()).enumerate() {
-                    let a = first + r as i64;
-                    if a.rem_euclid(2) == 0 {
-                        self.fill_even_row(a, row, centres.as_ref(), words);
-                    } else {
-                        self.fill_odd_row(a, row, centres.as_ref(), words);
-                    }
-                }
-            });
+                },
+            );
         fine
     }
 
     /// Centres that rows `first ..= last` need: odd rows `first - 1 ..= last + 1`, odd
     /// columns one beyond the region on each side. Each is the mean of its 4 coarse corners
     /// plus its displacement.
-    fn band_centres(&self, first: i64, last: i64, words: &mut Vec<u64>) -> Centres {
+    fn band_centres(&self, first: i64, last: i64, draws: &mut RowNormals) -> Centres {
         let row0 = odd_at_or_above(first - 1);
         let col0 = odd_at_or_above(self.fine_region.col0() - 1);
         let rows = ((last + 1 - row0) / 2 + 1) as usize;
@@ -436,12 +411,12 @@ impl<'a, T: Height> Refiner<'a, T> {
             let a = row0 + 2 * r;
             let i = a.div_euclid(2);
             let (up, down) = (&self.coarse_row(i)[j0..], &self.coarse_row(i + 1)[j0..]);
-            let words = self.words(words, a, col0, 2, cols);
-            for (c, &word) in words.iter().enumerate() {
+            let gs = self.normals(draws, a, col0, 2, cols);
+            for (c, &g) in gs.iter().enumerate() {
                 let mean =
                     (up[c].to_f64() + up[c + 1].to_f64() + down[c].to_f64() + down[c + 1].to_f64())
                         * 0.25;
-                values.push(mean + self.sd.centre * self.draw(word, a, col0 + 2 * c as i64));
+                values.push(mean + self.sd.centre * g);
             }
         }
         Centres {
@@ -458,113 +433,140 @@ impl<'a, T: Height> Refiner<'a, T> {
         a: i64,
         row: &mut [T],
         centres: Option<&Centres>,
-        words: &mut Vec<u64>,
+        draws: &mut RowNormals,
     ) {
         let up = self.coarse_row(a.div_euclid(2));
         let RowLayout { p0, base } = self.layout();
         let n = row.len();
-        for (out, v) in row[p0..].iter_mut().step_by(2).zip(&up[base + p0..]) {
-            *out = T::from_f64(v.to_f64());
-        }
         // Odd columns b = b0 + 2m, m < count: coarse ends base + m and base + m + 1.
         let count = (n + p0) / 2;
-        if count == 0 {
-            return;
-        }
         let b0 = self.fine_region.col0() + 1 - p0 as i64;
-        let words = self.words(words, a, b0, 2, count);
-        let up = &up[base..base + count + 1];
+        let gs = self.normals(draws, a, b0, 2, count);
+        // Even columns read coarse indices base + p0 + m, m < (n - p0).div_ceil(2).
+        let up = &up[base..base + (p0 + (n - p0).div_ceil(2)).max(count + 1)];
+        let copy = |m: usize| T::from_f64(up[p0 + m].to_f64());
         let sd = self.sd.horizontal;
-        let odd = row[1 - p0..].iter_mut().step_by(2);
         match centres {
             Some(cs) => {
-                let (above, below) = (cs.row_from(a - 1, b0), cs.row_from(a + 1, b0));
-                for (m, (out, &word)) in odd.zip(words).enumerate() {
+                let (above, below) = if count > 0 {
+                    (cs.row_from(a - 1, b0), cs.row_from(a + 1, b0))
+                } else {
+                    (&[][..], &[][..])
+                };
+                alternate(row, p0, copy, |m| {
                     let ends = up[m].to_f64() + up[m + 1].to_f64();
                     let mean = (ends + above[m] + below[m]) * 0.25;
-                    let b = b0 + 2 * m as i64;
-                    *out = T::from_f64(mean + sd * self.draw(word, a, b));
-                }
+                    T::from_f64(mean + sd * gs[m])
+                });
             }
-            None => {
-                for (m, (out, &word)) in odd.zip(words).enumerate() {
-                    let ends = up[m].to_f64() + up[m + 1].to_f64();
-                    let b = b0 + 2 * m as i64;
-                    *out = T::from_f64(ends * 0.5 + sd * self.draw(word, a, b));
-                }
-            }
+            None => alternate(row, p0, copy, |m| {
+                let ends = up[m].to_f64() + up[m + 1].to_f64();
+                T::from_f64(ends * 0.5 + sd * gs[m])
+            }),
         }
     }
 
     /// An odd fine row `a`: vertical edge midpoints and centres, displaced (diamond-square
     /// centres come from the band's table).
-    fn fill_odd_row(&self, a: i64, row: &mut [T], centres: Option<&Centres>, words: &mut Vec<u64>) {
+    fn fill_odd_row(
+        &self,
+        a: i64,
+        row: &mut [T],
+        centres: Option<&Centres>,
+        draws: &mut RowNormals,
+    ) {
         let i = a.div_euclid(2);
-        let (up, down) = (self.coarse_row(i), self.coarse_row(i + 1));
         let RowLayout { p0, base } = self.layout();
         let n = row.len();
         let col0 = self.fine_region.col0();
         let (sd_v, sd_c) = (self.sd.vertical, self.sd.centre);
         // Even columns b = col0 + p0 + 2m read coarse column base + p0 + m.
         let evens = (n - p0).div_ceil(2);
-        let (ev_up, ev_down) = (&up[base + p0..], &down[base + p0..]);
         // Odd columns b = col0 + 1 - p0 + 2m read coarse columns base + m and base + m + 1.
         let b_odd = col0 + 1 - p0 as i64;
         let odds = (n + p0) / 2;
+        let span = base..base + (p0 + evens).max(odds + 1);
+        let (up, down) = (
+            &self.coarse_row(i)[span.clone()],
+            &self.coarse_row(i + 1)[span],
+        );
+        let (ev_up, ev_down) = (&up[p0..], &down[p0..]);
         match centres {
             Some(cs) => {
-                if evens > 0 {
-                    let b_even = col0 + p0 as i64;
-                    let words = self.words(words, a, b_even, 2, evens);
-                    // Centres at odd columns b - 1 and b + 1 of even column b.
-                    let around = cs.row_from(a, b_even - 1);
-                    let even = row[p0..].iter_mut().step_by(2);
-                    for (m, (out, &word)) in even.zip(words).enumerate() {
+                let b_even = col0 + p0 as i64;
+                let gs = self.normals(draws, a, b_even, 2, evens);
+                // Centres at odd columns b - 1 and b + 1 of even column b.
+                let around = if evens > 0 {
+                    cs.row_from(a, b_even - 1)
+                } else {
+                    &[][..]
+                };
+                let odd = if odds > 0 {
+                    cs.row_from(a, b_odd)
+                } else {
+                    &[][..]
+                };
+                alternate(
+                    row,
+                    p0,
+                    |m| {
                         let ends = ev_up[m].to_f64() + ev_down[m].to_f64();
                         let mean = (ends + around[m] + around[m + 1]) * 0.25;
-                        let b = b_even + 2 * m as i64;
-                        *out = T::from_f64(mean + sd_v * self.draw(word, a, b));
-                    }
-                }
-                if odds > 0 {
-                    let odd = row[1 - p0..].iter_mut().step_by(2);
-                    for (out, &value) in odd.zip(cs.row_from(a, b_odd)) {
-                        *out = T::from_f64(value);
-                    }
-                }
+                        T::from_f64(mean + sd_v * gs[m])
+                    },
+                    |m| T::from_f64(odd[m]),
+                );
             }
             None => {
-                // Every column is drawn: word c belongs to column col0 + c.
-                let words = self.words(words, a, col0, 1, n);
-                let even = row[p0..].iter_mut().step_by(2);
-                let even_words = words[p0..].iter().step_by(2);
-                for (m, (out, &word)) in even.zip(even_words).enumerate() {
-                    let ends = ev_up[m].to_f64() + ev_down[m].to_f64();
-                    let b = col0 + p0 as i64 + 2 * m as i64;
-                    *out = T::from_f64(ends * 0.5 + sd_v * self.draw(word, a, b));
-                }
-                if odds == 0 {
-                    return;
-                }
-                let (up, down) = (&up[base..base + odds + 1], &down[base..base + odds + 1]);
-                let odd = row[1 - p0..].iter_mut().step_by(2);
-                let odd_words = words[1 - p0..].iter().step_by(2);
+                // Every column is drawn: normal c belongs to column col0 + c.
+                let gs = self.normals(draws, a, col0, 1, n);
                 let triangle = self.net == Net::Triangle;
-                for (m, (out, &word)) in odd.zip(odd_words).enumerate() {
-                    let mean = if triangle {
-                        (up[m].to_f64() + down[m + 1].to_f64()) * 0.5
-                    } else {
-                        (up[m].to_f64()
-                            + up[m + 1].to_f64()
-                            + down[m].to_f64()
-                            + down[m + 1].to_f64())
-                            * 0.25
-                    };
-                    let b = b_odd + 2 * m as i64;
-                    *out = T::from_f64(mean + sd_c * self.draw(word, a, b));
-                }
+                alternate(
+                    row,
+                    p0,
+                    |m| {
+                        let ends = ev_up[m].to_f64() + ev_down[m].to_f64();
+                        T::from_f64(ends * 0.5 + sd_v * gs[p0 + 2 * m])
+                    },
+                    |m| {
+                        let mean = if triangle {
+                            (up[m].to_f64() + down[m + 1].to_f64()) * 0.5
+                        } else {
+                            (up[m].to_f64()
+                                + up[m + 1].to_f64()
+                                + down[m].to_f64()
+                                + down[m + 1].to_f64())
+                                * 0.25
+                        };
+                        T::from_f64(mean + sd_c * gs[1 - p0 + 2 * m])
+                    },
+                );
             }
         }
+    }
+}
+
+/// Writes a fine row whose columns alternate between two kinds, in column order: output
+/// index `p0 + 2m` gets `even(m)`, output index `1 - p0 + 2m` gets `odd(m)` (`p0` is 0 or 1).
+#[inline(always)]
+fn alternate<T>(
+    row: &mut [T],
+    p0: usize,
+    mut even: impl FnMut(usize) -> T,
+    mut odd: impl FnMut(usize) -> T,
+) {
+    let (head, rest) = row.split_at_mut(p0.min(row.len()));
+    if let [first] = head {
+        *first = odd(0);
+    }
+    let done = rest.len() / 2;
+    let mut pairs = rest.chunks_exact_mut(2);
+    for (m, pair) in (&mut pairs).enumerate() {
+        pair[0] = even(m);
+        pair[1] = odd(m + p0);
+    }
+    if let [last] = pairs.into_remainder() {
+        *last = even(done);
     }
 }
 

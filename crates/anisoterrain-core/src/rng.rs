@@ -388,6 +388,30 @@ impl Normal {
         self.slow_first(layer, u, x, NodeStream::after_first(key, process, col, row))
     }
 
+    /// The fast ziggurat test of [`sample_first`](Self::sample_first) on a row of first
+    /// words: `out[k] = u * x[layer]` for word k, and `slow[k] = 1` where the fast test fails
+    /// (the node needs [`sample_first`](Self::sample_first)'s slow path), else 0. The same
+    /// floating-point operations per word as `sample_first`, in a loop of independent words
+    /// that the compiler vectorises (table lookups as gathers where the CPU has them).
+    fn fast_row(&self, words: &[u64], out: &mut [f64], slow: &mut [u8]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+            {
+                // SAFETY: the CPU supports the features the function enables.
+                unsafe { fast_row_avx512(&self.x, words, out, slow) };
+                return;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports the feature the function enables.
+                unsafe { fast_row_avx2(&self.x, words, out, slow) };
+                return;
+            }
+        }
+        fast_row_loop(&self.x, words, out, slow);
+    }
+
     /// The rest of [`sample_first`](Self::sample_first) after its fast test failed.
     #[cold]
     #[inline(never)]
@@ -438,6 +462,105 @@ impl Normal {
         let mut stream = NodeStream::new(key, process, col, row);
         let first = self.sample(&mut stream);
         (first, self.sample(&mut stream))
+    }
+}
+
+/// [`fast_row_loop`] compiled with AVX-512 (F and DQ: 64-bit integer to f64 conversions).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+unsafe fn fast_row_avx512(
+    table: &[f64; LAYERS + 1],
+    words: &[u64],
+    out: &mut [f64],
+    slow: &mut [u8],
+) {
+    fast_row_loop(table, words, out, slow);
+}
+
+/// [`fast_row_loop`] compiled with AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn fast_row_avx2(
+    table: &[f64; LAYERS + 1],
+    words: &[u64],
+    out: &mut [f64],
+    slow: &mut [u8],
+) {
+    fast_row_loop(table, words, out, slow);
+}
+
+/// The body of [`Normal::fast_row`]: `table` is the ziggurat's `x`.
+#[inline(always)]
+fn fast_row_loop(table: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], slow: &mut [u8]) {
+    for ((&bits, value), flag) in words.iter().zip(out.iter_mut()).zip(slow.iter_mut()) {
+        let layer = (bits & 0xff) as usize;
+        let u = 2.0 * open01(bits) - 1.0;
+        let x = u * table[layer];
+        *value = x;
+        *flag = !(x.abs() < table[layer + 1]) as u8;
+    }
+}
+
+/// Per-worker buffers that turn a row of nodes into their first normals: the nodes' first
+/// words ([`first_words`]), the ziggurat's fast test on all of them at once, then
+/// [`Normal::sample_first`] for the few nodes (about 1 %) whose fast test failed. Every
+/// normal is bit for bit the one [`Normal::sample_first`] (and so [`Normal::sample`]) gives.
+pub struct RowNormals {
+    key: [u64; 2],
+    process: u64,
+    words: Vec<u64>,
+    values: Vec<f64>,
+    slow: Vec<u8>,
+}
+
+impl RowNormals {
+    /// Empty buffers for the nodes of `process` under `key` (they grow to the longest row
+    /// asked for).
+    pub fn new(key: [u64; 2], process: u64) -> Self {
+        RowNormals {
+            key,
+            process,
+            words: Vec::new(),
+            values: Vec::new(),
+            slow: Vec::new(),
+        }
+    }
+
+    /// The first normals of the `count` nodes (`col0 + stride * k`, `row`) of `process`,
+    /// k = 0, 1, ..., `count - 1` (`stride` positive).
+    pub fn fill(
+        &mut self,
+        normal: &Normal,
+        row: i64,
+        col0: i64,
+        stride: i64,
+        count: usize,
+    ) -> &[f64] {
+        if self.words.len() < count {
+            self.words.resize(count, 0);
+            self.values.resize(count, 0.0);
+            self.slow.resize(count, 0);
+        }
+        let (key, process) = (self.key, self.process);
+        let words = &mut self.words[..count];
+        let values = &mut self.values[..count];
+        let slow = &mut self.slow[..count];
+        first_words(key, process, row, col0, stride, words);
+        normal.fast_row(words, values, slow);
+        // Fix-up: eight flags at a time, most of them all clear.
+        for (c, flags) in slow.chunks(8).enumerate() {
+            if flags.iter().all(|&f| f == 0) {
+                continue;
+            }
+            for (j, &flag) in flags.iter().enumerate() {
+                if flag != 0 {
+                    let k = 8 * c + j;
+                    let col = col0 + stride * k as i64;
+                    values[k] = normal.sample_first(words[k], key, process, col, row);
+                }
+            }
+        }
+        values
     }
 }
 
