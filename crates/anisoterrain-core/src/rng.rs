@@ -547,17 +547,24 @@ impl RowNormals {
         let slow = &mut self.slow[..count];
         first_words(key, process, row, col0, stride, words);
         normal.fast_row(words, values, slow);
-        // Fix-up: eight flags at a time, most of them all clear.
-        for (c, flags) in slow.chunks(8).enumerate() {
-            if flags.iter().all(|&f| f == 0) {
-                continue;
+        // Fix-up: eight flags (0 or 1 each) read as one word, most of them all clear.
+        let fix = |k: usize| {
+            let col = col0 + stride * k as i64;
+            normal.sample_first(words[k], key, process, col, row)
+        };
+        let mut chunks = slow.chunks_exact(8);
+        for (c, flags) in (&mut chunks).enumerate() {
+            let mut bits = u64::from_le_bytes(flags.try_into().expect("8 flags"));
+            while bits != 0 {
+                let k = 8 * c + bits.trailing_zeros() as usize / 8;
+                values[k] = fix(k);
+                bits &= bits - 1;
             }
-            for (j, &flag) in flags.iter().enumerate() {
-                if flag != 0 {
-                    let k = 8 * c + j;
-                    let col = col0 + stride * k as i64;
-                    values[k] = normal.sample_first(words[k], key, process, col, row);
-                }
+        }
+        let done = count - chunks.remainder().len();
+        for (j, &flag) in chunks.remainder().iter().enumerate() {
+            if flag != 0 {
+                values[done + j] = fix(done + j);
             }
         }
         values
