@@ -741,6 +741,47 @@ mod tests {
         assert!(slow > n / 200 && slow < n / 50, "{slow}");
     }
 
+    /// `RowNormals::fill` (first words, the vectorised fast test, the fix-up) equals
+    /// `sample_first` node for node, and so `sample`, on rows of every stride below and above
+    /// 4, odd and negative first columns, lengths that end inside and beyond a chunk of eight
+    /// flags, and rows long enough that the wedge, rejection and tail paths all occur; the
+    /// buffers are reused from longer to shorter rows and back, as the generators do.
+    #[test]
+    fn row_normals_equal_sample_first() {
+        let key = key_for_seed(0xfeed);
+        let normal = Normal::new();
+        let mut draws = RowNormals::new(key, PROCESS_MPD2D);
+        let (mut slow, mut tails) = (0usize, 0usize);
+        for (row, stride, col0, count) in [
+            (3i64, 1i64, -13i64, 50_000usize),
+            (-8, 2, 5, 7),
+            (1 << 35, 3, -1, 30_001),
+            (0, 4, 0, 9),
+            (17, 8, -64, 20_003),
+            (5, 1, 2, 0),
+            (6, 1, 1, 1),
+            (-2, 1 << 12, 7, 40_000),
+        ] {
+            let mut words = vec![0u64; count];
+            first_words(key, PROCESS_MPD2D, row, col0, stride, &mut words);
+            let got = draws.fill(&normal, row, col0, stride, count).to_vec();
+            assert_eq!(got.len(), count);
+            for (k, (&g, &word)) in got.iter().zip(&words).enumerate() {
+                let col = col0 + stride * k as i64;
+                let expect = normal.sample_first(word, key, PROCESS_MPD2D, col, row);
+                assert_eq!(g.to_bits(), expect.to_bits(), "row {row} col {col}");
+                let layer = (word & 0xff) as usize;
+                if (normal.x[layer] * (2.0 * open01(word) - 1.0)).abs() >= normal.x[layer + 1] {
+                    slow += 1;
+                    tails += (layer == 0) as usize;
+                }
+            }
+        }
+        // About 1 % of first words fail the fast test; the tail layer is 1/256 of those
+        // words' layers, so a few tails occur among ~1500 slow nodes.
+        assert!(slow > 1000 && tails > 0, "{slow} slow, {tails} tails");
+    }
+
     #[test]
     fn cache_gives_the_same_streams() {
         let key = key_for_seed(4);
