@@ -497,7 +497,8 @@ fn fast_row_loop(table: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], slow
         let u = 2.0 * open01(bits) - 1.0;
         let x = u * table[layer];
         *value = x;
-        *flag = !(x.abs() < table[layer + 1]) as u8;
+        // 1 exactly where `sample_first`'s test `x.abs() < x[layer + 1]` fails.
+        *flag = (x.abs() < table[layer + 1]) as u8 ^ 1;
     }
 }
 
