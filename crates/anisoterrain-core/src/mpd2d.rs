@@ -33,8 +33,10 @@
 //!   sequence of f64 operations, and stored as `T`).
 //! * Memory: besides the output, one coarser level (a quarter of the output plus a margin),
 //!   for diamond-square a band-local table of centres, and per worker one row of first
-//!   words ([`crate::rng::first_words`]: a row's shared blocks are computed in one loop,
-//!   then each drawn node takes its normal from its word).
+//!   words, normals and flags ([`crate::rng::RowNormals`]: a row's shared blocks are
+//!   computed in one loop, the ziggurat's fast test runs over all its words, the few nodes
+//!   that fail it take the slow path); a row's two kinds of columns are then written in one
+//!   pass, each node by the same f64 operations as ever.
 
 use rayon::prelude::*;
 

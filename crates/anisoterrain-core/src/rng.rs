@@ -35,8 +35,10 @@
 //! ([`first_words`]): the row's blocks are computed in one tight loop, where the CPU overlaps
 //! the independent blocks' chains of multiplies, and [`Normal::sample_first`] then takes a
 //! node's normal from its first word (and from its private stream in the rare case that needs
-//! more). The words, and so the normals, are exactly those of [`NodeStream`] and
-//! [`Normal::sample`]; only the order of computation changes.
+//! more). [`RowNormals`] does both for a whole row: the fast test on all its words in one
+//! vectorised loop, then `sample_first` for the nodes (about 1 %) that failed it. The words,
+//! and so the normals, are exactly those of [`NodeStream`] and [`Normal::sample`]; only the
+//! order of computation changes.
 //!
 //! `numpy.random.Philox(key=[seed, KEY_TAG], counter=c - 1).random_raw(4)` returns
 //! `philox4x64_10(c, key)` (NumPy increments the counter before each block), which lets the
