@@ -35,8 +35,10 @@
 //! ([`first_words`]): the row's blocks are computed in one tight loop, where the CPU overlaps
 //! the independent blocks' chains of multiplies, and [`Normal::sample_first`] then takes a
 //! node's normal from its first word (and from its private stream in the rare case that needs
-//! more). The words, and so the normals, are exactly those of [`NodeStream`] and
-//! [`Normal::sample`]; only the order of computation changes.
+//! more). [`RowNormals`] does both for a whole row: the fast test on all its words in one
+//! vectorised loop, then `sample_first` for the nodes (about 1 %) that failed it. The words,
+//! and so the normals, are exactly those of [`NodeStream`] and [`Normal::sample`]; only the
+//! order of computation changes.
 //!
 //! `numpy.random.Philox(key=[seed, KEY_TAG], counter=c - 1).random_raw(4)` returns
 //! `philox4x64_10(c, key)` (NumPy increments the counter before each block), which lets the
@@ -388,6 +390,30 @@ impl Normal {
         self.slow_first(layer, u, x, NodeStream::after_first(key, process, col, row))
     }
 
+    /// The fast ziggurat test of [`sample_first`](Self::sample_first) on a row of first
+    /// words: `out[k] = u * x[layer]` for word k, and `slow[k] = 1` where the fast test fails
+    /// (the node needs [`sample_first`](Self::sample_first)'s slow path), else 0. The same
+    /// floating-point operations per word as `sample_first`, in a loop of independent words
+    /// that the compiler vectorises (table lookups as gathers where the CPU has them).
+    fn fast_row(&self, words: &[u64], out: &mut [f64], slow: &mut [u8]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+            {
+                // SAFETY: the CPU supports the features the function enables.
+                unsafe { fast_row_avx512(&self.x, words, out, slow) };
+                return;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports the feature the function enables.
+                unsafe { fast_row_avx2(&self.x, words, out, slow) };
+                return;
+            }
+        }
+        fast_row_loop(&self.x, words, out, slow);
+    }
+
     /// The rest of [`sample_first`](Self::sample_first) after its fast test failed.
     #[cold]
     #[inline(never)]
@@ -438,6 +464,113 @@ impl Normal {
         let mut stream = NodeStream::new(key, process, col, row);
         let first = self.sample(&mut stream);
         (first, self.sample(&mut stream))
+    }
+}
+
+/// [`fast_row_loop`] compiled with AVX-512 (F and DQ: 64-bit integer to f64 conversions).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+unsafe fn fast_row_avx512(
+    table: &[f64; LAYERS + 1],
+    words: &[u64],
+    out: &mut [f64],
+    slow: &mut [u8],
+) {
+    fast_row_loop(table, words, out, slow);
+}
+
+/// [`fast_row_loop`] compiled with AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn fast_row_avx2(
+    table: &[f64; LAYERS + 1],
+    words: &[u64],
+    out: &mut [f64],
+    slow: &mut [u8],
+) {
+    fast_row_loop(table, words, out, slow);
+}
+
+/// The body of [`Normal::fast_row`]: `table` is the ziggurat's `x`.
+#[inline(always)]
+fn fast_row_loop(table: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], slow: &mut [u8]) {
+    for ((&bits, value), flag) in words.iter().zip(out.iter_mut()).zip(slow.iter_mut()) {
+        let layer = (bits & 0xff) as usize;
+        let u = 2.0 * open01(bits) - 1.0;
+        let x = u * table[layer];
+        *value = x;
+        // 1 exactly where `sample_first`'s test `x.abs() < x[layer + 1]` fails.
+        *flag = (x.abs() < table[layer + 1]) as u8 ^ 1;
+    }
+}
+
+/// Per-worker buffers that turn a row of nodes into their first normals: the nodes' first
+/// words ([`first_words`]), the ziggurat's fast test on all of them at once, then
+/// [`Normal::sample_first`] for the few nodes (about 1 %) whose fast test failed. Every
+/// normal is bit for bit the one [`Normal::sample_first`] (and so [`Normal::sample`]) gives.
+pub struct RowNormals {
+    key: [u64; 2],
+    process: u64,
+    words: Vec<u64>,
+    values: Vec<f64>,
+    slow: Vec<u8>,
+}
+
+impl RowNormals {
+    /// Empty buffers for the nodes of `process` under `key` (they grow to the longest row
+    /// asked for).
+    pub fn new(key: [u64; 2], process: u64) -> Self {
+        RowNormals {
+            key,
+            process,
+            words: Vec::new(),
+            values: Vec::new(),
+            slow: Vec::new(),
+        }
+    }
+
+    /// The first normals of the `count` nodes (`col0 + stride * k`, `row`) of `process`,
+    /// k = 0, 1, ..., `count - 1` (`stride` positive).
+    pub fn fill(
+        &mut self,
+        normal: &Normal,
+        row: i64,
+        col0: i64,
+        stride: i64,
+        count: usize,
+    ) -> &[f64] {
+        if self.words.len() < count {
+            self.words.resize(count, 0);
+            self.values.resize(count, 0.0);
+            self.slow.resize(count, 0);
+        }
+        let (key, process) = (self.key, self.process);
+        let words = &mut self.words[..count];
+        let values = &mut self.values[..count];
+        let slow = &mut self.slow[..count];
+        first_words(key, process, row, col0, stride, words);
+        normal.fast_row(words, values, slow);
+        // Fix-up: eight flags (0 or 1 each) read as one word, most of them all clear.
+        let fix = |k: usize| {
+            let col = col0 + stride * k as i64;
+            normal.sample_first(words[k], key, process, col, row)
+        };
+        let mut chunks = slow.chunks_exact(8);
+        for (c, flags) in (&mut chunks).enumerate() {
+            let mut bits = u64::from_le_bytes(flags.try_into().expect("8 flags"));
+            while bits != 0 {
+                let k = 8 * c + bits.trailing_zeros() as usize / 8;
+                values[k] = fix(k);
+                bits &= bits - 1;
+            }
+        }
+        let done = count - chunks.remainder().len();
+        for (j, &flag) in chunks.remainder().iter().enumerate() {
+            if flag != 0 {
+                values[done + j] = fix(done + j);
+            }
+        }
+        values
     }
 }
 
@@ -609,6 +742,47 @@ mod tests {
         }
         // About 1 % of first words fail the fast test (Marsaglia & Tsang 2000).
         assert!(slow > n / 200 && slow < n / 50, "{slow}");
+    }
+
+    /// `RowNormals::fill` (first words, the vectorised fast test, the fix-up) equals
+    /// `sample_first` node for node, and so `sample`, on rows of every stride below and above
+    /// 4, odd and negative first columns, lengths that end inside and beyond a chunk of eight
+    /// flags, and rows long enough that the wedge, rejection and tail paths all occur; the
+    /// buffers are reused from longer to shorter rows and back, as the generators do.
+    #[test]
+    fn row_normals_equal_sample_first() {
+        let key = key_for_seed(0xfeed);
+        let normal = Normal::new();
+        let mut draws = RowNormals::new(key, PROCESS_MPD2D);
+        let (mut slow, mut tails) = (0usize, 0usize);
+        for (row, stride, col0, count) in [
+            (3i64, 1i64, -13i64, 50_000usize),
+            (-8, 2, 5, 7),
+            (1 << 35, 3, -1, 30_001),
+            (0, 4, 0, 9),
+            (17, 8, -64, 20_003),
+            (5, 1, 2, 0),
+            (6, 1, 1, 1),
+            (-2, 1 << 12, 7, 40_000),
+        ] {
+            let mut words = vec![0u64; count];
+            first_words(key, PROCESS_MPD2D, row, col0, stride, &mut words);
+            let got = draws.fill(&normal, row, col0, stride, count).to_vec();
+            assert_eq!(got.len(), count);
+            for (k, (&g, &word)) in got.iter().zip(&words).enumerate() {
+                let col = col0 + stride * k as i64;
+                let expect = normal.sample_first(word, key, PROCESS_MPD2D, col, row);
+                assert_eq!(g.to_bits(), expect.to_bits(), "row {row} col {col}");
+                let layer = (word & 0xff) as usize;
+                if (normal.x[layer] * (2.0 * open01(word) - 1.0)).abs() >= normal.x[layer + 1] {
+                    slow += 1;
+                    tails += (layer == 0) as usize;
+                }
+            }
+        }
+        // About 1 % of first words fail the fast test; the tail layer is 1/256 of those
+        // words' layers, so a few tails occur among ~1500 slow nodes.
+        assert!(slow > 1000 && tails > 0, "{slow} slow, {tails} tails");
     }
 
     #[test]
