@@ -161,7 +161,7 @@ fn check_coverage(direction: Direction, coarse: Axis, lo: i64, hi: i64) -> Resul
     Ok(())
 }
 
-/// dst[i stride] = sum_k nodes[i + k] taps[k] for i < count, the taps summed in order.
+/// `dst[i * stride] = sum_k nodes[i + k] * taps[k]` for `i < count`, the taps summed in order.
 #[inline(always)]
 fn convolve(nodes: &[f64], taps: &[f64; TAPS], count: usize, dst: &mut [f64], stride: usize) {
     let mut i = 0;
