@@ -70,6 +70,7 @@ lint-python: build
 lint-rust:
 	cargo fmt --all -- --check
 	cargo clippy --workspace --release -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
 bench: build
 	for b in benchmarks/bench_*.py; do $(PY) $$b; done
