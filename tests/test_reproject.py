@@ -112,6 +112,7 @@ def test_reproject_refuses_what_it_cannot_do():
         reproject(plane.assign_attrs(crs=None), "utm")
     with pytest.raises(ValueError, match="crs must be a CRS"):
         reproject(plane, "EPSG:999999")
+    assert reproject(plane, 32632).attrs["crs"] == "EPSG:32632"  # a bare EPSG code
     with pytest.raises(ValueError, match="resolution"):
         reproject(plane, "utm", resolution=0.0)
     with pytest.raises(ValueError, match="resampling"):

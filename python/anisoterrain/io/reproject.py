@@ -83,9 +83,9 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
     dem : xarray.DataArray
         A DEM with a ``crs`` attribute, as :func:`anisoterrain.io.read_dem` returns a
         georeferenced file (a geographic one has its coordinates in degrees).
-    crs : str
-        The target CRS (``"EPSG:32616"``, WKT, PROJ), or ``"utm"`` for the UTM zone of the
-        DEM's centre (:func:`utm_crs`).
+    crs : str or int
+        The target CRS (``"EPSG:32616"`` or just ``32616``, WKT, PROJ), or ``"utm"`` for the UTM
+        zone of the DEM's centre (:func:`utm_crs`).
     resolution : float, optional
         The target pixel size in the target CRS's units (meters for the UTM zones). Default:
         the geometric mean of the source pixel's ground sizes at the centre.
@@ -114,7 +114,11 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
 
     resampling = check_choice("resampling", resampling, RESAMPLINGS)
     raster, source_crs, centre = _source(dem)
-    text = utm_crs(*centre) if str(crs).strip().lower() == "utm" else str(crs)
+    text = str(crs).strip()
+    if text.lower() == "utm":
+        text = utm_crs(*centre)
+    elif text.isdigit():  # a bare EPSG code, as users type it
+        text = f"EPSG:{text}"
     try:
         target_crs = CRS.from_user_input(text)
     except CRSError as err:
