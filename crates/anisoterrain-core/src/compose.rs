@@ -153,16 +153,200 @@ impl Combination {
             self.compose_axis_aligned(window, bx, by, &mut out);
             return Ok(out);
         }
+        if self.fast_path_is_safe(window, bx, by) {
+            self.compose_rotated(window, bx, by, &mut out);
+        } else {
+            out.par_chunks_mut(window.cols())
+                .enumerate()
+                .for_each(|(r, row)| {
+                    let y = window.row0() + r as i64;
+                    for (c, value) in row.iter_mut().enumerate() {
+                        let (u, w) = self.uw(y, window.col0() + c as i64);
+                        *value = T::from_f64(p * interpolate(bx, u) + q * interpolate(by, w));
+                    }
+                });
+        }
+        Ok(out)
+    }
+}
+
+/// Bounds of the coordinates the rotated kernel trusts: far inside the range where node
+/// indices, their differences and their conversions to `i32` are exact.
+const FAST_COORD_LIMIT: f64 = (1u64 << 30) as f64;
+
+impl Combination {
+    /// Whether [`Combination::compose_rotated`] may read `bx` and `by` without bounds checks
+    /// for `window` (after `compose` checked that they cover [`Combination::spans`]): every
+    /// corner's (u, w) is finite and within 2^30 and each axis has fewer than 2^30 values, so
+    /// that every node index fits an `i32`. Each pixel's u (and w) is the same rounded
+    /// products, sum and quotient as at the corners, each monotone in the column and the row,
+    /// so every pixel's u lies between the corners' and its nodes `floor(u)` and
+    /// `floor(u) + 1` are inside the span.
+    fn fast_path_is_safe(&self, window: Region, bx: Axis, by: Axis) -> bool {
+        let corners = [
+            (window.row0(), window.col0()),
+            (window.row0(), window.col_last()),
+            (window.row_last(), window.col0()),
+            (window.row_last(), window.col_last()),
+        ];
+        let small = |t: f64| t.is_finite() && t.abs() < FAST_COORD_LIMIT;
+        let short =
+            |a: Axis| (a.values.len() as u64) < (1 << 30) && a.start.unsigned_abs() < (1 << 30);
+        short(bx)
+            && short(by)
+            && corners.iter().all(|&(r, c)| {
+                let (u, w) = self.uw(r, c);
+                small(u) && small(w)
+            })
+    }
+
+    /// `compose` at a rotated azimuth, row by row: the same f64 operations per pixel as
+    /// [`Combination::uw`] and [`interpolate`] (products `x cos`, `x sin` per column and
+    /// `y cos`, `y sin` per row, computed once and reused, then the same sum, quotient,
+    /// floor and interpolation), in a loop without bounds checks or branches that the
+    /// compiler vectorises (reads of Bx and By as gathers) where the CPU has AVX2 or AVX-512.
+    /// When `delta` is a power of two (the generator's quarter pixel) the quotient `t / delta`
+    /// is computed as `t * (1 / delta)`: both are the correctly rounded value of the same
+    /// exact number, so the bits are the same.
+    ///
+    /// Only called when [`Combination::fast_path_is_safe`] holds.
+    fn compose_rotated<T: Height>(&self, window: Region, bx: Axis, by: Axis, out: &mut [T]) {
+        let col0 = window.col0();
+        let xcos: Vec<f64> = (0..window.cols() as i64)
+            .map(|c| (col0 + c) as f64 * self.cos)
+            .collect();
+        let xsin: Vec<f64> = (0..window.cols() as i64)
+            .map(|c| (col0 + c) as f64 * self.sin)
+            .collect();
+        let recip = exact_reciprocal(self.delta);
         out.par_chunks_mut(window.cols())
             .enumerate()
             .for_each(|(r, row)| {
-                let y = window.row0() + r as i64;
-                for (c, value) in row.iter_mut().enumerate() {
-                    let (u, w) = self.uw(y, window.col0() + c as i64);
-                    *value = T::from_f64(p * interpolate(bx, u) + q * interpolate(by, w));
-                }
+                let y = (window.row0() + r as i64) as f64;
+                let kernel = RowKernel {
+                    p: self.p,
+                    q: 1.0 - self.p,
+                    ysin: y * self.sin,
+                    ycos: y * self.cos,
+                    delta: self.delta,
+                    bx,
+                    by,
+                };
+                kernel.run(&xcos, &xsin, recip, row);
             });
-        Ok(out)
+    }
+}
+
+/// `1 / delta` when it is exact (`delta` a power of two whose reciprocal is a normal
+/// number), so that `t / delta == t * (1 / delta)` for every `t`.
+fn exact_reciprocal(delta: f64) -> Option<f64> {
+    let recip = 1.0 / delta;
+    let mantissa = (1u64 << 52) - 1;
+    let power_of_two = |v: f64| v.is_normal() && v.to_bits() & mantissa == 0;
+    (power_of_two(delta) && power_of_two(recip)).then_some(recip)
+}
+
+/// One row of [`Combination::compose_rotated`].
+#[derive(Clone, Copy)]
+struct RowKernel<'a> {
+    p: f64,
+    q: f64,
+    ysin: f64,
+    ycos: f64,
+    delta: f64,
+    bx: Axis<'a>,
+    by: Axis<'a>,
+}
+
+impl RowKernel<'_> {
+    /// Writes the row (`xcos`, `xsin` are the columns' products, as long as the row).
+    fn run<T: Height>(&self, xcos: &[f64], xsin: &[f64], recip: Option<f64>, row: &mut [T]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU has AVX-512F, checked just above.
+                unsafe { self.run_avx512(xcos, xsin, recip, row) };
+                return;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2, checked just above.
+                unsafe { self.run_avx2(xcos, xsin, recip, row) };
+                return;
+            }
+        }
+        self.run_any(xcos, xsin, recip, row);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn run_avx512<T: Height>(
+        &self,
+        xcos: &[f64],
+        xsin: &[f64],
+        recip: Option<f64>,
+        row: &mut [T],
+    ) {
+        self.run_any(xcos, xsin, recip, row);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2<T: Height>(
+        &self,
+        xcos: &[f64],
+        xsin: &[f64],
+        recip: Option<f64>,
+        row: &mut [T],
+    ) {
+        self.run_any(xcos, xsin, recip, row);
+    }
+
+    #[inline(always)]
+    fn run_any<T: Height>(&self, xcos: &[f64], xsin: &[f64], recip: Option<f64>, row: &mut [T]) {
+        match recip {
+            Some(recip) => self.pixels(xcos, xsin, row, |t| t * recip),
+            None => self.pixels(xcos, xsin, row, |t| t / self.delta),
+        }
+    }
+
+    #[inline(always)]
+    fn pixels<T: Height>(
+        &self,
+        xcos: &[f64],
+        xsin: &[f64],
+        row: &mut [T],
+        scale: impl Fn(f64) -> f64,
+    ) {
+        let (bx0, by0) = (self.bx.start as f64, self.by.start as f64);
+        let (bxv, byv) = (self.bx.values.as_ptr(), self.by.values.as_ptr());
+        for ((value, &xc), &xs) in row.iter_mut().zip(xcos).zip(xsin) {
+            let u = scale(xc + self.ysin);
+            let w = scale(self.ycos - xs);
+            // SAFETY: compose_rotated runs only when fast_path_is_safe holds, so both nodes
+            // of u and of w are inside the axes' values.
+            let (a, b) = unsafe { (lerp_unchecked(bxv, bx0, u), lerp_unchecked(byv, by0, w)) };
+            *value = T::from_f64(self.p * a + self.q * b);
+        }
+    }
+}
+
+/// [`interpolate`] without bounds checks or branch: `values` holds the nodes from `start`.
+///
+/// # Safety
+/// `floor(t) - start` and that plus one must be indices of `values`, below 2^30.
+#[inline(always)]
+unsafe fn lerp_unchecked(values: *const f64, start: f64, t: f64) -> f64 {
+    let node = t.floor();
+    // node and start are integers below 2^30 in magnitude: the difference is exact
+    let i = (node - start).to_int_unchecked::<i32>() as isize;
+    let frac = t - node;
+    let left = *values.offset(i);
+    let right = *values.offset(i + 1);
+    let between = left + frac * (right - left);
+    if frac == 0.0 {
+        left
+    } else {
+        between
     }
 }
 
@@ -317,6 +501,105 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The per-pixel formula: `uw` and the bounds-checked `interpolate`, p Bx + (1 - p) By.
+    fn per_pixel(comb: &Combination, w: Region, ax: Axis, ay: Axis) -> Vec<f64> {
+        let (p, q) = (comb.p(), 1.0 - comb.p());
+        let mut out = Vec::with_capacity(w.len());
+        for r in 0..w.rows() as i64 {
+            for c in 0..w.cols() as i64 {
+                let (u, v) = comb.uw(w.row0() + r, w.col0() + c);
+                out.push(p * interpolate(ax, u) + q * interpolate(ay, v));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn rotated_kernel_matches_the_per_pixel_formula_bit_for_bit() {
+        let windows = [
+            Region::new(-7, 5, 13, 17).unwrap(),
+            Region::new(3, -40, 1, 67).unwrap(),
+            Region::new(-1000, -999, 9, 3).unwrap(),
+            Region::new(100_000, -250_000, 5, 131).unwrap(),
+        ];
+        for azimuth in [30.0, 17.3, 45.0, -123.0, 200.5, 359.9, 90.0 + 1e-9] {
+            for delta in [0.25, 0.5, 0.37, 1.0, 1.0 / 3.0] {
+                let comb = Combination::new(0.3, azimuth, delta).unwrap();
+                for w in windows {
+                    let (su, sw) = comb.spans(w);
+                    // a spare node either side: the kernel must index from the axis's start
+                    let mut bx: Vec<f64> = (0..su.count + 2)
+                        .map(|k| (k as f64 * 0.7).sin() * 3.1)
+                        .collect();
+                    let mut by: Vec<f64> = (0..sw.count + 2)
+                        .map(|k| (k as f64 * 1.3).cos() * 0.9 + 1e-300 * k as f64)
+                        .collect();
+                    // signed zeros and a huge step, where a branch-free lerp would differ
+                    bx[1] = -0.0;
+                    by[2] = -0.0;
+                    by[3] = 1e308;
+                    let (ax, ay) = (
+                        Axis {
+                            start: su.start - 1,
+                            values: &bx,
+                        },
+                        Axis {
+                            start: sw.start - 1,
+                            values: &by,
+                        },
+                    );
+                    assert!(comb.fast_path_is_safe(w, ax, ay));
+                    let expect = per_pixel(&comb, w, ax, ay);
+                    let out64: Vec<f64> = comb.compose(w, ax, ay).unwrap();
+                    let out32: Vec<f32> = comb.compose(w, ax, ay).unwrap();
+                    for k in 0..w.len() {
+                        assert_eq!(
+                            out64[k].to_bits(),
+                            expect[k].to_bits(),
+                            "{azimuth} {delta} {w:?} {k}"
+                        );
+                        assert_eq!(out32[k].to_bits(), (expect[k] as f32).to_bits());
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn reciprocal_is_used_only_when_exact() {
+        assert_eq!(exact_reciprocal(0.25), Some(4.0));
+        assert_eq!(exact_reciprocal(8.0), Some(0.125));
+        assert_eq!(exact_reciprocal(0.37), None);
+        assert_eq!(exact_reciprocal(3.0), None);
+        // 2^-1070 is subnormal: 2^1070 overflows
+        assert_eq!(exact_reciprocal(f64::from_bits(4)), None);
+        for t in [1.0f64, -7.3, 1e-310, 3.0e300, 12345.678] {
+            assert_eq!((t / 0.25).to_bits(), (t * 4.0).to_bits());
+        }
+    }
+
+    #[test]
+    fn huge_coordinates_take_the_checked_path() {
+        let comb = Combination::new(0.5, 30.0, 0.25).unwrap();
+        let w = Region::new(1 << 29, 0, 2, 2).unwrap();
+        let (su, sw) = comb.spans(w);
+        let bx = vec![1.0; su.count];
+        let by = vec![2.0; sw.count];
+        let (ax, ay) = (
+            Axis {
+                start: su.start,
+                values: &bx,
+            },
+            Axis {
+                start: sw.start,
+                values: &by,
+            },
+        );
+        assert!(!comb.fast_path_is_safe(w, ax, ay));
+        let out: Vec<f64> = comb.compose(w, ax, ay).unwrap();
+        assert_eq!(out, vec![1.5; 4]);
     }
 
     #[test]
