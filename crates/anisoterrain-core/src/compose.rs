@@ -568,6 +568,69 @@ mod tests {
     }
 
     #[test]
+    fn every_instruction_set_variant_gives_the_same_bits() {
+        let comb = Combination::new(0.6, -33.0, 0.25).unwrap();
+        let w = Region::new(-20, 7, 6, 45).unwrap();
+        let (su, sw) = comb.spans(w);
+        let bx: Vec<f64> = (0..su.count).map(|k| (k as f64 * 0.9).sin()).collect();
+        let by: Vec<f64> = (0..sw.count).map(|k| (k as f64 * 0.4).cos()).collect();
+        let (ax, ay) = (
+            Axis {
+                start: su.start,
+                values: &bx,
+            },
+            Axis {
+                start: sw.start,
+                values: &by,
+            },
+        );
+        let expect = per_pixel(&comb, w, ax, ay);
+        let xcos: Vec<f64> = (0..w.cols() as i64)
+            .map(|c| (w.col0() + c) as f64 * comb.cos)
+            .collect();
+        let xsin: Vec<f64> = (0..w.cols() as i64)
+            .map(|c| (w.col0() + c) as f64 * comb.sin)
+            .collect();
+        for recip in [exact_reciprocal(comb.delta), None] {
+            for r in 0..w.rows() {
+                let y = (w.row0() + r as i64) as f64;
+                let kernel = RowKernel {
+                    p: comb.p,
+                    q: 1.0 - comb.p,
+                    ysin: y * comb.sin,
+                    ycos: y * comb.cos,
+                    delta: comb.delta,
+                    bx: ax,
+                    by: ay,
+                };
+                let want: Vec<u64> = expect[r * w.cols()..(r + 1) * w.cols()]
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect();
+                let bits = |row: &[f64]| row.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+                let mut row = vec![0.0f64; w.cols()];
+                kernel.run_any(&xcos, &xsin, recip, &mut row);
+                assert_eq!(bits(&row), want);
+                #[cfg(target_arch = "x86_64")]
+                {
+                    if std::arch::is_x86_feature_detected!("avx2") {
+                        row.fill(0.0);
+                        // SAFETY: the CPU has AVX2.
+                        unsafe { kernel.run_avx2(&xcos, &xsin, recip, &mut row) };
+                        assert_eq!(bits(&row), want);
+                    }
+                    if std::arch::is_x86_feature_detected!("avx512f") {
+                        row.fill(0.0);
+                        // SAFETY: the CPU has AVX-512F.
+                        unsafe { kernel.run_avx512(&xcos, &xsin, recip, &mut row) };
+                        assert_eq!(bits(&row), want);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn reciprocal_is_used_only_when_exact() {
         assert_eq!(exact_reciprocal(0.25), Some(4.0));
         assert_eq!(exact_reciprocal(8.0), Some(0.125));
