@@ -8,7 +8,9 @@
 //! with `a` the model's azimuth, `delta` the 1D lattice spacing in pixels, and Bx, By given
 //! at integer lattice nodes and interpolated linearly in between (at an azimuth that is a
 //! multiple of 90 degrees with delta = 1 every pixel falls on a node and nothing is
-//! interpolated).
+//! interpolated). Every path (axis-aligned, rotated, and the checked fallback) computes each
+//! pixel with the same f64 operations in the same order, so the bits do not depend on the
+//! path taken or on the CPU's instruction set.
 
 use rayon::prelude::*;
 
@@ -203,8 +205,9 @@ impl Combination {
     /// `compose` at a rotated azimuth, row by row: the same f64 operations per pixel as
     /// [`Combination::uw`] and [`interpolate`] (products `x cos`, `x sin` per column and
     /// `y cos`, `y sin` per row, computed once and reused, then the same sum, quotient,
-    /// floor and interpolation), in a loop without bounds checks or branches that the
-    /// compiler vectorises (reads of Bx and By as gathers) where the CPU has AVX2 or AVX-512.
+    /// floor and interpolation), in a loop without bounds checks or branches. Where the CPU
+    /// has AVX-512 the compiler vectorises it, 8 pixels at a time with the reads of Bx and By
+    /// as gathers; the AVX2 build (an inline floor) and the baseline build run it scalar.
     /// When `delta` is a power of two (the generator's quarter pixel) the quotient `t / delta`
     /// is computed as `t * (1 / delta)`: both are the correctly rounded value of the same
     /// exact number, so the bits are the same.
