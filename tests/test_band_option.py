@@ -7,35 +7,18 @@ from __future__ import annotations
 import base64
 import json
 import re
-import types
 
 import numpy as np
 import pytest
 import xarray as xr
 
 import anisoterrain as at
-from anisoterrain.cli import main
 from anisoterrain.io import read_dataset, read_dem, write_dataset
 
 PIXEL, N = 10.0, 65
 NAMES = ("flat", "height", "ramp")
 #: The plane of band 3, meters per meter along x (east) and y (north).
 SLOPE_X, SLOPE_Y = 0.3, 0.11
-
-
-@pytest.fixture
-def run(capsys):
-    """Run the CLI as a user types it; its exit status, stdout and stderr."""
-
-    def invoke(args):
-        try:
-            main([str(a) for a in args])
-        except SystemExit as done:  # main always exits
-            out, err = capsys.readouterr()
-            return types.SimpleNamespace(exit_code=done.code, stdout=out, stderr=err)
-        raise AssertionError("the CLI returned without an exit status")
-
-    return invoke
 
 
 def _write_north_up(path, bands, names):

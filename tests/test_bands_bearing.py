@@ -23,24 +23,6 @@ SNAP_BOUND_DEG = math.degrees(math.atan(1.0 / 64.0)) / 2.0
 SCATTER = 1.5
 
 
-class Result:
-    def __init__(self, code, out, err):
-        self.exit_code, self.stdout, self.stderr = code, out, err
-
-
-@pytest.fixture
-def run(capsys):
-    """Run the CLI as a user types it: a Result with the exit status, stdout and stderr."""
-
-    def invoke(args):
-        with pytest.raises(SystemExit) as done:
-            main([str(a) for a in args])
-        captured = capsys.readouterr()
-        return Result(done.value.code, captured.out, captured.err)
-
-    return invoke
-
-
 def read_north_up(path):
     """(heights, model params, reference length in pixels) of a north-up GeoTIFF (row 0 north)."""
     import rasterio

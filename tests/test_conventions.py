@@ -9,30 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from anisoterrain.cli import main
-
 #: The cone: 10 m pixels, flanks at 60 degrees. At 35 degrees incidence the flank facing the
 #: radar is steeper than the look angle (layover) and the far flank steeper than 90 - 35 = 55
 #: degrees (shadow): docs/sar.md, layover and shadow.
 PIXEL, FLANK_DEG, RADIUS = 10.0, 60.0, 300.0
-
-
-class Result:
-    def __init__(self, code, out, err):
-        self.exit_code, self.stdout, self.stderr, self.output = code, out, err, out + err
-
-
-@pytest.fixture
-def run(capsys):
-    """Run the CLI as a user types it: (exit status, stdout, stderr) as a Result."""
-
-    def invoke(args):
-        with pytest.raises(SystemExit) as done:
-            main([str(a) for a in args])
-        captured = capsys.readouterr()
-        return Result(done.value.code, captured.out, captured.err)
-
-    return invoke
 
 
 def write_cone(path, crs="EPSG:32633", origin=(500000.0, 5000000.0)):

@@ -122,44 +122,31 @@ def test_reproject_refuses_what_it_cannot_do():
 # --- the command line -----------------------------------------------------------------------
 
 
-@pytest.fixture
-def run(capsys):
-    from anisoterrain.cli import main
-
-    def invoke(args):
-        with pytest.raises(SystemExit) as done:
-            main([str(a) for a in args])
-        captured = capsys.readouterr()
-        return done.value.code, captured.out, captured.err
-
-    return invoke
-
-
 def test_convert_crs_utm_then_sar(run, tmp_path):
     from test_real_dem import _jacksboro_tif
 
     source = _jacksboro_tif(tmp_path)
-    code, _, err = run(["sar", source, "-o", tmp_path / "refused.tif", "-q"])
-    assert code == 2 and "convert jacksboro.tif jacksboro_utm.tif --crs utm" in err
+    refused = run(["sar", source, "-o", tmp_path / "refused.tif", "-q"])
+    assert refused.exit_code == 2 and "convert jacksboro.tif jacksboro_utm.tif --crs utm" in refused.stderr
     out = tmp_path / "jacksboro_utm.tif"
-    code, stdout, err = run(["convert", source, out, "--crs", "utm", "--resolution", 90])
-    assert code == 0, err
-    assert "90 m pixels" in stdout
+    converted = run(["convert", source, out, "--crs", "utm", "--resolution", 90])
+    assert converted.exit_code == 0, converted.stderr
+    assert "90 m pixels" in converted.stdout
     import rasterio
 
     with rasterio.open(out) as src:
         assert src.crs.to_epsg() == 32616 and src.transform.a == 90.0 and src.transform.e == -90.0
-    code, _, err = run(["sar", out, "-o", tmp_path / "sar.tif", "--heading", 350, "-q"])
-    assert code == 0, err
+    simulated = run(["sar", out, "-o", tmp_path / "sar.tif", "--heading", 350, "-q"])
+    assert simulated.exit_code == 0, simulated.stderr
 
 
 def test_convert_reprojection_options_need_crs(run, tmp_path):
     x = np.arange(10) * 30.0
     dem = tmp_path / "dem.tif"
     write_dem(dem, linear_field(x, x, "EPSG:32633", 0.1, 0.1))
-    code, _, err = run(["convert", dem, tmp_path / "a.tif", "--resolution", 30])
-    assert code == 2 and "--resolution" in err and "--crs" in err
-    code, _, err = run(["convert", dem, tmp_path / "b.tif", "--resampling", "cubic"])
-    assert code == 2 and "--resampling" in err
-    code, _, err = run(["convert", dem, tmp_path / "c.tif", "--crs", "EPSG:999999"])
-    assert code == 2 and "crs must be a CRS" in err and not (tmp_path / "c.tif").exists()
+    result = run(["convert", dem, tmp_path / "a.tif", "--resolution", 30])
+    assert result.exit_code == 2 and "--resolution" in result.stderr and "--crs" in result.stderr
+    result = run(["convert", dem, tmp_path / "b.tif", "--resampling", "cubic"])
+    assert result.exit_code == 2 and "--resampling" in result.stderr
+    result = run(["convert", dem, tmp_path / "c.tif", "--crs", "EPSG:999999"])
+    assert result.exit_code == 2 and "crs must be a CRS" in result.stderr and not (tmp_path / "c.tif").exists()
