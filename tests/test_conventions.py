@@ -320,6 +320,10 @@ def test_multiband_input_says_which_band_it_reads(run, tmp_path):
 # --- bearings -------------------------------------------------------------------------------
 
 
+#: The README's north-east ridges, as a user types them.
+NORTH_EAST_RIDGES = ["generate", "cfbs", "--hx", 0.3, "--hy", 0.8, "--ridge-bearing", 45, "--size", 257, "--seed", 2]
+
+
 def north_up_heights(path):
     import rasterio
 
@@ -330,25 +334,7 @@ def north_up_heights(path):
 
 def test_ridge_bearing_north_east_gives_smooth_north_east_increments(run, tmp_path):
     out = tmp_path / "ne.tif"
-    result = run(
-        [
-            "generate",
-            "cfbs",
-            "--hx",
-            0.3,
-            "--hy",
-            0.8,
-            "--ridge-bearing",
-            45,
-            "--size",
-            257,
-            "--seed",
-            2,
-            "-o",
-            out,
-            "-q",
-        ]
-    )
+    result = run([*NORTH_EAST_RIDGES, "-o", out, "-q"])
     assert result.exit_code == 0, result.stderr
     z = north_up_heights(out)  # row 0 north: north-east is (row - k, col + k)
     k = 4
@@ -400,28 +386,7 @@ def test_ridge_bearing_and_azimuth_name_the_same_model(run, tmp_path):
 
 def test_fit_reports_the_ridge_both_ways(run, tmp_path):
     out = tmp_path / "ne.tif"
-    assert (
-        run(
-            [
-                "generate",
-                "cfbs",
-                "--hx",
-                0.3,
-                "--hy",
-                0.8,
-                "--ridge-bearing",
-                45,
-                "--size",
-                257,
-                "--seed",
-                2,
-                "-o",
-                out,
-                "-q",
-            ]
-        ).exit_code
-        == 0
-    )
+    assert run([*NORTH_EAST_RIDGES, "-o", out, "-q"]).exit_code == 0
     result = run(["fit", out])
     assert result.exit_code == 0, result.stderr
     line = next(s for s in result.stdout.splitlines() if s.startswith("ridges"))
@@ -477,28 +442,7 @@ def test_slope_statistics_of_a_cone():
 
 def test_analyze_prints_the_files_model_prediction(run, tmp_path):
     out = tmp_path / "ne.tif"
-    assert (
-        run(
-            [
-                "generate",
-                "cfbs",
-                "--hx",
-                0.3,
-                "--hy",
-                0.8,
-                "--ridge-bearing",
-                45,
-                "--size",
-                257,
-                "--seed",
-                2,
-                "-o",
-                out,
-                "-q",
-            ]
-        ).exit_code
-        == 0
-    )
+    assert run([*NORTH_EAST_RIDGES, "-o", out, "-q"]).exit_code == 0
     # Exact lattice lines (primitive mode): the one-window default borrows nearby lattice directions
     # at short lags, where the ridge's narrow smooth axis is not resolved (the prediction follows the
     # vectors either way, but along exact lines it shows hy).

@@ -300,6 +300,19 @@ def polar_c(
     )
 
 
+def _nearest_azimuths(measured, azimuths=None):
+    """Indices of the measured azimuths nearest to each of ``azimuths`` (default 0, 45, 90 and
+    135 degrees), each index once, in the order asked."""
+    measured = np.mod(np.asarray(measured, dtype=float), 360.0)
+    wanted = [0.0, 45.0, 90.0, 135.0] if azimuths is None else list(np.atleast_1d(np.asarray(azimuths, dtype=float)))
+    picks = []
+    for az in wanted:
+        k = int(np.argmin(np.abs((measured - az + 180.0) % 360.0 - 180.0)))
+        if k not in picks:
+            picks.append(k)
+    return picks
+
+
 def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
     """The estimator's log-log plot: E|df| against lag with the fitted line, per azimuth.
 
@@ -318,13 +331,7 @@ def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
     """
     if not isinstance(result, DirectionalHurst):
         raise ValueError(f"result must be a DirectionalHurst, got {type(result).__name__}")
-    measured = np.mod(result.azimuth, 360.0)
-    wanted = [0.0, 45.0, 90.0, 135.0] if azimuths is None else list(np.atleast_1d(np.asarray(azimuths, dtype=float)))
-    picks = []
-    for az in wanted:
-        k = int(np.argmin(np.abs((measured - az + 180.0) % 360.0 - 180.0)))
-        if k not in picks:
-            picks.append(k)
+    picks = _nearest_azimuths(result.azimuth, azimuths)
     fig = Figure(figsize=figsize, layout="constrained")
     ax = fig.add_subplot()
     for i, k in enumerate(picks):
@@ -373,13 +380,7 @@ def hurst_by_lag(scale, azimuths=None, *, title=None, figsize=(11.0, 4.6)):
 
     if not isinstance(scale, HurstByScale):
         raise ValueError(f"scale must be a HurstByScale, got {type(scale).__name__}")
-    measured = np.mod(scale.azimuth, 360.0)
-    wanted = [0.0, 45.0, 90.0, 135.0] if azimuths is None else list(np.atleast_1d(np.asarray(azimuths, dtype=float)))
-    picks = []
-    for az in wanted:
-        k = int(np.argmin(np.abs((measured - az + 180.0) % 360.0 - 180.0)))
-        if k not in picks:
-            picks.append(k)
+    picks = _nearest_azimuths(scale.azimuth, azimuths)
     fig = Figure(figsize=figsize, layout="constrained")
     ax = fig.add_subplot(1, 2, 1)
     centers = scale.band_centers

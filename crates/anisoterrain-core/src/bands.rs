@@ -457,6 +457,22 @@ pub fn compose_into<T: Height>(
 mod tests {
     use super::*;
 
+    /// The band processes as the composer takes them.
+    fn as_axes(bands: &[(Direction, Vec<f64>, i64)]) -> Vec<(Direction, Axis<'_>)> {
+        bands
+            .iter()
+            .map(|(d, v, s)| {
+                (
+                    *d,
+                    Axis {
+                        start: *s,
+                        values: v,
+                    },
+                )
+            })
+            .collect()
+    }
+
     fn brute(window: Region, bands: &[(Direction, Vec<f64>, i64)]) -> Vec<f64> {
         // Direct evaluation: each pixel's t, the sinc by its definition.
         let mut out = vec![0.0; window.len()];
@@ -501,18 +517,7 @@ mod tests {
                 (d, values, span.start)
             })
             .collect();
-        let axes: Vec<(Direction, Axis)> = bands
-            .iter()
-            .map(|(d, v, s)| {
-                (
-                    *d,
-                    Axis {
-                        start: *s,
-                        values: v,
-                    },
-                )
-            })
-            .collect();
+        let axes = as_axes(&bands);
         let out: Vec<f64> = compose(whole, &axes).unwrap();
         let expect = brute(whole, &bands);
         for (a, b) in out.iter().zip(&expect) {
@@ -546,18 +551,7 @@ mod tests {
                 (d, values, span.start)
             })
             .collect();
-        let axes: Vec<(Direction, Axis)> = bands
-            .iter()
-            .map(|(d, v, s)| {
-                (
-                    *d,
-                    Axis {
-                        start: *s,
-                        values: v,
-                    },
-                )
-            })
-            .collect();
+        let axes = as_axes(&bands);
         let out: Vec<f64> = compose(whole, &axes).unwrap();
         let expect = brute(whole, &bands);
         for (a, b) in out.iter().zip(&expect) {

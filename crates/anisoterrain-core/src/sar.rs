@@ -455,6 +455,31 @@ fn corner_extent(corners: &[f64], ccols: usize, i: usize, j: usize) -> (f64, f64
     (a.min(b).min(c.min(d)), a.max(b).max(c.max(d)))
 }
 
+/// The facet arrays' shapes: corners (rows + 1) x (cols + 1), `valid` and each of `values`
+/// rows x cols.
+fn check_facet_shapes(
+    rows: usize,
+    cols: usize,
+    corner_azimuth: &[f64],
+    corner_range: &[f64],
+    valid: &[bool],
+    values: &[&[f64]],
+) -> Result<()> {
+    let (ccols, nf) = (cols + 1, rows * cols);
+    let corners = (rows + 1) * ccols;
+    if corner_azimuth.len() != corners
+        || corner_range.len() != corners
+        || valid.len() != nf
+        || values.iter().any(|v| v.len() != nf)
+    {
+        return Err(CoreError::Shape(format!(
+            "corners must have {} x {ccols} values, valid and values {rows} x {cols}",
+            rows + 1
+        )));
+    }
+    Ok(())
+}
+
 /// Sum every facet's `values` into the slant cells with its footprint weights.
 ///
 /// `corner_azimuth` and `corner_range` ((rows + 1) x (cols + 1)) are the facets' corners;
@@ -470,18 +495,8 @@ pub fn accumulate(
     values: &[&[f64]],
     grid: SlantGrid,
 ) -> Result<Vec<f64>> {
+    check_facet_shapes(rows, cols, corner_azimuth, corner_range, valid, values)?;
     let (ccols, nf) = (cols + 1, rows * cols);
-    let corners = (rows + 1) * ccols;
-    if corner_azimuth.len() != corners
-        || corner_range.len() != corners
-        || valid.len() != nf
-        || values.iter().any(|v| v.len() != nf)
-    {
-        return Err(CoreError::Shape(format!(
-            "corners must have {} x {ccols} values, valid and values {rows} x {cols}",
-            rows + 1
-        )));
-    }
     let (n_a, n_r, nv) = (grid.n_azimuth, grid.n_range, values.len());
     // the azimuth rows each facet touches: first[f] .. first[f] + count[f] (count 0: none)
     let mut first = vec![0usize; nf];
@@ -600,18 +615,8 @@ pub fn accumulate_lines(
     values: &[&[f64]],
     grid: SlantGrid,
 ) -> Result<Vec<f64>> {
-    let (ccols, nf) = (cols + 1, rows * cols);
-    let corners = (rows + 1) * ccols;
-    if corner_azimuth.len() != corners
-        || corner_range.len() != corners
-        || valid.len() != nf
-        || values.iter().any(|v| v.len() != nf)
-    {
-        return Err(CoreError::Shape(format!(
-            "corners must have {} x {ccols} values, valid and values {rows} x {cols}",
-            rows + 1
-        )));
-    }
+    check_facet_shapes(rows, cols, corner_azimuth, corner_range, valid, values)?;
+    let ccols = cols + 1;
     let (n_a, n_r, nv) = (grid.n_azimuth, grid.n_range, values.len());
     // each line's azimuth footprint (in cells) and the rows it touches
     let footprint: Vec<Option<(f64, f64, usize, usize)>> = (0..rows)

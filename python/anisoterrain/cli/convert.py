@@ -15,7 +15,15 @@ from pathlib import Path
 
 import click
 
-from .options import SIZE, band_option, force_option, height_scale_option, pixel_size_option, read_dem_argument
+from .options import (
+    SIZE,
+    as_click_error,
+    band_option,
+    force_option,
+    height_scale_option,
+    pixel_size_option,
+    read_dem_argument,
+)
 
 
 def resample(dem, shape):
@@ -141,7 +149,10 @@ def convert(input_path, output_path, size, pixel_size, height_scale, crs, resolu
     if crs is not None:
         from ..io.reproject import reproject
 
-        dem = reproject(dem, crs, resolution=resolution, resampling=resampling)
+        dem = as_click_error(
+            lambda: reproject(dem, crs, resolution=resolution, resampling=resampling),
+            {"resolution": "--resolution", "crs": "--crs"},
+        )
     if size is not None:
         dem = resample(dem, size)
     from ..io import write_dem

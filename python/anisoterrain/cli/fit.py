@@ -130,7 +130,7 @@ def _ridge_line(model, shortest_lag, shortest_text):
     default="cfbs",
     show_default=True,
     help="Model to fit: cfbs, fbs, bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), afbf "
-    "(cosine Hurst function, constant topothesy at --reference-length), or any model that declares how it is fitted.",
+    "(cosine Hurst function, constant topothesy at L), or any model that declares how it is fitted.",
 )
 @click.option(
     "--lags",
@@ -155,7 +155,8 @@ def _ridge_line(model, shortest_lag, shortest_text):
     "--reference-length",
     type=click.FloatRange(min=0, min_open=True),
     default=None,
-    help="L at which the sigmas are given, in the DEM's unit. Default: the middle of the lag window.",
+    help="L at which the sigmas are given, in the DEM's unit. Default: the middle of the lag window "
+    "(afbf: the L of the smallest cost).",
 )
 @pixel_size_option(help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
 @click.option(

@@ -15,7 +15,7 @@ import click
 
 from ..band_models import MAX_BANDS, MAX_COMPONENT, SHAPES, lattice_azimuth, lattice_direction
 from .generate import output_options, run_generation
-from .options import _model, check_azimuth_or_ridge, ridge_bearing_option, terrain_options
+from .options import _model, as_click_error, check_azimuth_or_ridge, ridge_bearing_option, terrain_options
 
 _METHOD = click.option(
     "--method",
@@ -108,18 +108,6 @@ def _shape(text, option):
                 f"{key} must be a number{' list (a/b/c)' if name == 'table' else ''}, got {value!r}", param_hint=option
             ) from None
     return spec
-
-
-def _as_click_error(build, option_of):
-    """Run ``build()``; a ValueError becomes a BadParameter naming the option its message starts with."""
-    try:
-        return build()
-    except ValueError as err:
-        message = str(err)
-        for prefix, option in option_of.items():
-            if message.startswith(prefix):
-                raise click.BadParameter(message, param_hint=option) from None
-        raise
 
 
 def _report_snapping(model, ridge):
@@ -232,7 +220,7 @@ def afbf(**opts):
     hurst = _shape(opts.pop("hurst"), "--hurst")
     topothesy = _shape(opts.pop("topothesy"), "--topothesy")
     count = opts.pop("band_count")
-    model = _as_click_error(
+    model = as_click_error(
         lambda: AFBF(hurst=hurst, topothesy=topothesy, bands=count),
         {"hurst": "--hurst", "topothesy": "--topothesy", "bands": "--bands"},
     )

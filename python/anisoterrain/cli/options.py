@@ -260,6 +260,18 @@ def _model(cls, **params):
         raise
 
 
+def as_click_error(build, option_of):
+    """Run ``build()``; a ValueError becomes a BadParameter naming the option its message starts with."""
+    try:
+        return build()
+    except ValueError as err:
+        message = str(err)
+        for prefix, option in option_of.items():
+            if message.startswith(prefix):
+                raise click.BadParameter(message, param_hint=option) from None
+        raise
+
+
 #: Extensions whose files hold 16-bit counts and keep their spacing and height scale in a sidecar.
 COUNT_FORMATS = (".png", ".r16")
 
