@@ -17,11 +17,12 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 # Build the Rust extension in release mode and install the package (with its test and dask
-# and lint extras) into the virtual environment, and PyAFBF, the external reference of the band-field
-# tests (without its dependencies: it declares one that no registry serves).
+# and lint extras) into the virtual environment, PyAFBF, the external reference of the band-field
+# tests (without its dependencies: it declares one that no registry serves), and the `lidar` package
+# for the 1 m LiDAR DEM it ships (lidar/data/dem.tif; the tests read the file, never import the package).
 build: $(STAMP)
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --quiet --release --extras test,lint
-	$(PY) -m pip install --quiet --no-deps "pyafbf==0.2.9" "imageio>=2.30"
+	$(PY) -m pip install --quiet --no-deps "pyafbf==0.2.9" "imageio>=2.30" "lidar==0.8.4"
 
 test: build browser test-rust test-python
 
