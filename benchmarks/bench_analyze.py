@@ -2,7 +2,7 @@
 
 1025 x 1025 terrain, the paper's 24 azimuths (12 distinct statistics), default lags in
 lattice mode. Times the increment sums over the estimator's lag vectors with
-``anisoterrain._core.increment_sums`` and with ``anisoterrain.analysis.numpy_increment_sums``
+``anisoterrain._shared._core.increment_sums`` and with ``anisoterrain.analysis.numpy_increment_sums``
 (the same statistic: per lag, the sum of |df| over the pairs where both points are finite,
 and their count), the whole ``directional_hurst`` call, and ``hurst_by_scale`` on 8193 x 8193.
 Goals, measured in one run: the default analysis of 1025^2 under 0.1 s and at least 20x a plain
@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 import anisoterrain as at
-from anisoterrain import _core
+from anisoterrain._shared import _core
 from anisoterrain.analysis import anisotropy_index, directional_hurst, numpy_increment_sums
 
 

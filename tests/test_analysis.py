@@ -19,7 +19,7 @@ import xarray as xr
 
 import anisoterrain as at
 import anisoterrain.analysis as an
-from anisoterrain import _core
+from anisoterrain._shared import _core
 from anisoterrain.analysis import anisotropy_index, directional_hurst, is_anisotropic
 
 PAPER_AZIMUTHS = np.arange(24) * 15.0

@@ -228,6 +228,6 @@ def test_white_noise_is_undetermined_not_anisotropic(tmp_path, capsys):
 
 def _white(n):
     """Independent normals per pixel (the project's counter-based draws): H is 0 in every direction."""
-    from anisoterrain import _core
+    from anisoterrain._shared import _core
 
     return np.asarray(_core.normals(1, 7, (0, 0, n, n), 1))[..., 0]

@@ -10,7 +10,7 @@ import pytest
 import reference_mpd as ref
 
 import anisoterrain as at
-from anisoterrain import _core
+from anisoterrain._shared import _core
 from anisoterrain.generators.mpd import displacement_table, stencil_variance
 
 NETS = ["triangle", "quad", "diamond-square"]

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from anisoterrain import _core, plot
+from anisoterrain import plot
+from anisoterrain._shared import _core
 from anisoterrain.analysis import directional_hurst
 from anisoterrain.grid import as_grid, meters_per_degree
 from anisoterrain.io import crs_is_geographic, read_dem, write_dem

@@ -130,7 +130,7 @@ def test_scene_echo_puts_a_facet_where_the_geometry_says():
 
 
 def test_scene_echo_phases_are_seeded_and_uniform():
-    from anisoterrain._core import normals
+    from anisoterrain._shared._core import normals
 
     z = np.zeros((6, 6))
     radar = Radar(beam="rect")

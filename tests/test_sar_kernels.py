@@ -65,7 +65,7 @@ def _facets(seed, rows=37, cols=29):
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_accumulation_matches_the_numpy_reference(seed):
-    from anisoterrain._core import sar_accumulate
+    from anisoterrain._shared._core import sar_accumulate
 
     corner_az, corner_range, valid, values, grid = _facets(seed)
     got = sar_accumulate(corner_az, corner_range, valid, values, grid)
@@ -76,7 +76,7 @@ def test_accumulation_matches_the_numpy_reference(seed):
 
 def test_line_accumulation_matches_the_numpy_reference():
     """Facets whose azimuth footprint depends on their row alone (an axis-aligned look)."""
-    from anisoterrain._core import sar_accumulate
+    from anisoterrain._shared._core import sar_accumulate
 
     corner_az, corner_range, valid, values, grid = _facets(3)
     corner_az = np.broadcast_to(0.55 * np.arange(corner_az.shape[0])[:, None] + 0.2, corner_az.shape).copy()
@@ -87,7 +87,7 @@ def test_line_accumulation_matches_the_numpy_reference():
 
 
 def test_accumulation_is_the_same_for_any_thread_count():
-    from anisoterrain._core import sar_accumulate
+    from anisoterrain._shared._core import sar_accumulate
 
     corner_az, corner_range, valid, values, grid = _facets(2, rows=120, cols=90)
     one = sar_accumulate(corner_az, corner_range, valid, values, grid, threads=1)
@@ -98,7 +98,7 @@ def test_accumulation_is_the_same_for_any_thread_count():
 
 
 def test_speckle_factors_are_the_mean_square_of_the_node_normals():
-    from anisoterrain._core import normals
+    from anisoterrain._shared._core import normals
     from anisoterrain.sar.speckle import PROCESS_SPECKLE, speckle_factors
 
     looks, origin = 3, (5, -7)

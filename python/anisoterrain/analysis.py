@@ -56,7 +56,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _core
+from ._shared import _core
 from ._lattice import (
     DEFAULT_ANGLE_TOLERANCE,
     Plan,

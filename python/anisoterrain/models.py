@@ -71,7 +71,7 @@ def _power(base, exponent):
     """``base ** exponent`` with the core's pure-Rust libm: the same bits on every machine
     (NumPy's and the platform's pow may differ in the last bit between CPUs), so that the
     displacement tables, and with them the terrains, are bit-reproducible everywhere."""
-    from . import _core
+    from ._shared import _core
 
     base = np.asarray(base, dtype=float)
     result = _core.power(base, float(exponent))

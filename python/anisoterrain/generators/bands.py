@@ -34,7 +34,7 @@ import math
 import numpy as np
 import scipy.fft as sfft
 
-from .. import _core
+from .._shared import _core
 from .._validate import check_memory
 from ..band_models import AFBF, Bands
 from ..models import _power

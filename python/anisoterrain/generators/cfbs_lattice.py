@@ -10,7 +10,7 @@ Every CFBS generator draws the node values of Bx and By on 1-D lattices of spaci
 
 from __future__ import annotations
 
-from .. import _core
+from .._shared import _core
 from ..models import CFBS
 from .geometry import Geometry
 

@@ -17,7 +17,7 @@ Three methods of :data:`anisoterrain.generators.METHODS`, each
 All three generate a bounded domain, the whole ``geometry.shape``, and return the part
 ``geometry.window`` of it (so a window equals the crop, at the cost of the whole). Their
 Gaussian draws come from the project's counter-based generator,
-``anisoterrain._core.normals(seed, process, (0, 0, rows, cols), 2)``, one complex normal per
+``anisoterrain._shared._core.normals(seed, process, (0, 0, rows, cols), 2)``, one complex normal per
 frequency of the FFT grid (a pure function of seed, process and frequency index), with the
 process numbers of ``crates/anisoterrain-core/src/rng.rs``. The FFT grid depends on the
 shape, so unlike an MPD world with an explicit ``world_scale``, another shape is another
@@ -44,7 +44,7 @@ import math
 import numpy as np
 import scipy.fft as sfft
 
-from .. import _core
+from .._shared import _core
 from .._validate import check_int, check_memory, cpu_count
 from ..models import CFBS, FBS, Model
 from .cfbs_lattice import cfbs_axes, compose_cfbs

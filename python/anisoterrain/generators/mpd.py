@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .. import _core
+from .._shared import _core
 from ..models import CFBS, FBM1D, Model
 from .cfbs_lattice import cfbs_axes, compose_cfbs
 from .geometry import Geometry

@@ -438,7 +438,7 @@ def scene_echo(
     xarray.DataArray
         As :func:`point_echo`; azimuth positions are relative to the scene centre.
     """
-    from anisoterrain._core import normals
+    from anisoterrain._shared._core import normals
 
     from .backscatter import resolve_model
     from .geometry import SHADOW, Sensor, node_geometry

@@ -254,7 +254,7 @@ def node_geometry(
             f"({max(top, reference_height):g} m), got {sensor.altitude:g}"
         )
     nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
-    from anisoterrain._core import sar_node_geometry
+    from anisoterrain._shared._core import sar_node_geometry
 
     heights = np.ascontiguousarray(heights, dtype=np.float64)
     azimuth, ground, slant, look_angle, cos_local, local, foreshortening, norm, projected, valid = sar_node_geometry(
@@ -311,7 +311,7 @@ def _line_scans(look, slant, reverse=False):
 
     ``look`` is any increasing function of the look angle (its tangent here), NaN where missing.
     """
-    from anisoterrain._core import sar_column_masks
+    from anisoterrain._shared._core import sar_column_masks
 
     return sar_column_masks(
         np.ascontiguousarray(look, dtype=np.float64), np.ascontiguousarray(slant, dtype=np.float64), reverse
@@ -376,7 +376,7 @@ def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacin
     )
     inverse = np.linalg.inv(forward)
     source = np.ascontiguousarray(np.where(use, heights, np.nan), dtype=np.float64)
-    from anisoterrain._core import sar_oblique_masks
+    from anisoterrain._shared._core import sar_oblique_masks
 
     lines = (s0, g0, step_s, step_g, n_s, n_g)
     origin = (float(azimuth[0, 0]), float(ground[0, 0]))

@@ -365,7 +365,7 @@ def _accumulate_bands(totals, values, valid, corners, grid, sensor):
     than along x the arrays are handed over transposed, so that those facets are close in memory;
     for an axis-aligned look each row of facets is then one azimuth line, summed in range first.
     """
-    from anisoterrain._core import sar_accumulate
+    from anisoterrain._shared._core import sar_accumulate
 
     corner_az, corner_range = corners
     ux, uy = sensor.look
@@ -406,7 +406,7 @@ class _CellSampler:
         self.valid = np.ascontiguousarray(geo.valid, dtype=bool)
 
     def __call__(self, cells):
-        from anisoterrain._core import sar_sample_cells
+        from anisoterrain._shared._core import sar_sample_cells
 
         return sar_sample_cells(
             self.azimuth, self.slant, self.valid, self.grid, np.ascontiguousarray(cells, dtype=np.float64)

@@ -57,7 +57,7 @@ def speckle_factors(shape, looks, seed, origin=(0, 0)):
     >>> bool((speckle_factors((2, 3), 4, 3, origin=(10, 20)) == f[10:12, 20:23]).all())
     True
     """
-    from anisoterrain._core import sar_speckle_factors
+    from anisoterrain._shared._core import sar_speckle_factors
 
     looks = check_int("looks", looks, minimum=1)
     seed = check_seed(seed)
