@@ -6,7 +6,7 @@ PYTHON ?= python3
 STAMP := $(VENV)/.deps-stamp
 DEMO_OUT ?= demo-output
 
-.PHONY: demo test test-rust test-python build venv lint lint-rust lint-python bench clean docs docs-expensive docs-reproduction viewer browser
+.PHONY: demo test test-rust test-python build venv lint lint-rust lint-python lint-imports check bench clean docs docs-expensive docs-reproduction viewer browser
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -61,7 +61,16 @@ docs-expensive: build
 docs-reproduction: build
 	$(VENV)/bin/anisoterrain reproduce --out docs/paper-reproduction --force
 
-lint: lint-rust lint-python
+lint: lint-rust lint-python lint-imports
+
+# The layers of ARCHITECTURE.md (.importlinter): one-way imports between layers, no import cycle
+# between the modules of any package, no file-format library outside io.
+lint-imports: build
+	cd python && ../$(VENV)/bin/lint-imports --config ../.importlinter
+
+# Before a commit: the lint and type gate, then the fast tests (no browser, no slow reproductions).
+check: lint
+	$(PY) -m pytest -q -x -m "not slow" tests
 
 lint-python: build
 	$(VENV)/bin/ruff check python tests benchmarks examples docs/generate_numbers.py

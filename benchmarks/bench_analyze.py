@@ -67,7 +67,7 @@ def speed(size=1025):
 
 
 def scale_speed(size=8193):
-    from anisoterrain.scale import hurst_by_scale
+    from anisoterrain.analysis.scale import hurst_by_scale
 
     dem = at.generate(at.FBS(0.5), size, seed=1)  # MPD, float32
     start = time.perf_counter()

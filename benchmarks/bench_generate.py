@@ -29,7 +29,7 @@ import numpy as np
 import scipy.fft
 
 import anisoterrain as at
-from anisoterrain.generators.mpd import displacement_table
+from anisoterrain.generation.mpd import displacement_table
 
 
 def best_time(fn, repeat):

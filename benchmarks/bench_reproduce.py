@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from anisoterrain.reproduce import PAPER_EXPERIMENTS, comparison_experiments, measure
+from anisoterrain.workflows.reproduce import PAPER_EXPERIMENTS, comparison_experiments, measure
 
 
 def main():

@@ -22,8 +22,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import anisoterrain as at
-from anisoterrain import analysis, plot
+from anisoterrain.analysis import directional as analysis
 from anisoterrain.sar import simulate
+from anisoterrain.viz import plot
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "docs" / "images"
 size = int(sys.argv[2]) if len(sys.argv) > 2 else 513

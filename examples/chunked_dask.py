@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 import anisoterrain as at
-from anisoterrain.chunked import write_chunked
+from anisoterrain.generation.chunked import write_chunked
 from anisoterrain.io import read_dem
 
 size = int(sys.argv[1]) if len(sys.argv) > 1 else 4097

@@ -26,11 +26,11 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 import anisoterrain as at
-from anisoterrain import plot
-from anisoterrain.directions import look_azimuth_from_heading
+from anisoterrain._shared.directions import look_azimuth_from_heading
+from anisoterrain.generation.tiles import write_tiles
 from anisoterrain.io import read_dem
 from anisoterrain.sar import simulate
-from anisoterrain.tiles import write_tiles
+from anisoterrain.viz import plot
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "docs" / "images"
 out.mkdir(parents=True, exist_ok=True)

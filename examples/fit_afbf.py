@@ -16,8 +16,9 @@ from pathlib import Path
 import numpy as np
 
 import anisoterrain as at
-from anisoterrain import analysis, plot
+from anisoterrain.analysis import directional as analysis
 from anisoterrain.cli.fit import format_report
+from anisoterrain.viz import plot
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "docs" / "images"
 size = int(sys.argv[2]) if len(sys.argv) > 2 else 513

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import anisoterrain as at
 from anisoterrain.io import write_dem
-from anisoterrain.plot import polar_fit
+from anisoterrain.viz.plot import polar_fit
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 size = int(sys.argv[2]) if len(sys.argv) > 2 else 513
@@ -28,6 +28,6 @@ print(f"lags {result.lag_window[0]:g} to {result.lag_window[1]:g} m, rms residua
 polar_fit(result).savefig(out / "fit.png", dpi=100)
 
 # A new terrain of the fitted model on the DEM's grid, CRS and height range.
-new = at.generate(like=out / "dem.tif", model=result, seed=2)
+new = at.generate_like(out / "dem.tif", result, seed=2)
 write_dem(out / "like.tif", new)
 print(f"like.tif: {new.shape}, heights {float(new.min()):.1f} to {float(new.max()):.1f} m, crs {new.attrs['crs']}")

@@ -10,7 +10,7 @@ import sys
 from matplotlib.figure import Figure
 
 import anisoterrain as at
-from anisoterrain import plot
+from anisoterrain.viz import plot
 
 out = sys.argv[1] if len(sys.argv) > 1 else "docs/images/heightmaps.png"
 size = int(sys.argv[2]) if len(sys.argv) > 2 else 513

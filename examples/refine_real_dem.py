@@ -19,9 +19,9 @@ from matplotlib.figure import Figure
 from scipy import ndimage
 
 import anisoterrain as at
-from anisoterrain import plot
 from anisoterrain.grid import as_grid
 from anisoterrain.refine import block_mean
+from anisoterrain.viz import plot
 
 out = sys.argv[1] if len(sys.argv) > 1 else "docs/images/refine_real_dem.png"
 factors = [int(f) for f in sys.argv[2:]] or [4, 8]

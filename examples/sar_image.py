@@ -17,8 +17,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from PIL import Image
 
 import anisoterrain as at
-from anisoterrain import plot
 from anisoterrain.sar import simulate
+from anisoterrain.viz import plot
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "docs" / "images"
 size = int(sys.argv[2]) if len(sys.argv) > 2 else 513

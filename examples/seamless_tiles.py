@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 
 import anisoterrain as at
+from anisoterrain.generation.tiles import write_tiles
 from anisoterrain.io import read_dem
-from anisoterrain.tiles import write_tiles
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "example-tiles")
 index = write_tiles(at.FBS(0.7, sigma=200.0), out, tile=513, grid=(2, 3), seed=3, fmt="tif", force=True)

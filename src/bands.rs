@@ -7,7 +7,7 @@ use anisoterrain_core::region::Region;
 use anisoterrain_core::rng::PROCESS_BANDS_MPD;
 use anisoterrain_core::threads::with_threads;
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray2};
-use pyo3::exceptions::PyValueError;
+use crate::errors::AnisoterrainError;
 use pyo3::prelude::*;
 
 use crate::errors::to_py;
@@ -76,7 +76,7 @@ pub fn band_mpd1d<'py>(
 fn checked_dirs(dirs: &[(i64, i64)], starts: usize, values: usize) -> PyResult<Vec<Direction>> {
     let dirs = directions(dirs)?;
     if starts != dirs.len() || values != dirs.len() {
-        return Err(PyValueError::new_err(format!(
+        return Err(AnisoterrainError::new_err(format!(
             "dirs, starts and values must have the same length, got {}, {starts} and {values}",
             dirs.len()
         )));
@@ -131,7 +131,7 @@ pub fn bands_compose_into<'py>(
             .map_err(to_py)?
             .map_err(to_py)
     } else {
-        Err(PyValueError::new_err(
+        Err(AnisoterrainError::new_err(
             "out must be a writable C-contiguous 2D float32 or float64 array",
         ))
     }
@@ -170,7 +170,7 @@ pub fn bands_compose<'py>(
                 .map_err(to_py)?;
             Ok(out.into_pyarray(py).reshape(shape)?.into_any())
         }
-        other => Err(PyValueError::new_err(format!(
+        other => Err(AnisoterrainError::new_err(format!(
             "dtype must be 'float32' or 'float64', got {other:?}"
         ))),
     }

@@ -130,7 +130,7 @@ fn typed<'py, T: numpy::Element>(
 fn pairs<T: numpy::Element + Copy>(lags: &PyReadonlyArray2<'_, T>) -> PyResult<Vec<(T, T)>> {
     let view = lags.as_array();
     if view.ncols() != 2 {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+        return Err(crate::errors::AnisoterrainError::new_err(format!(
             "lags must have shape (n, 2) holding (dx, dy), got {:?}",
             view.shape()
         )));

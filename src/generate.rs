@@ -10,7 +10,7 @@ use anisoterrain_core::mpd2d::{LevelSd, Mpd2d, Net};
 use anisoterrain_core::region::Region;
 use anisoterrain_core::threads::with_threads;
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
+use crate::errors::AnisoterrainError;
 use pyo3::prelude::*;
 
 use crate::errors::to_py;
@@ -20,7 +20,7 @@ fn parse_net(net: &str) -> PyResult<Net> {
         "triangle" => Ok(Net::Triangle),
         "quad" => Ok(Net::Quad),
         "diamond-square" => Ok(Net::DiamondSquare),
-        other => Err(PyValueError::new_err(format!(
+        other => Err(AnisoterrainError::new_err(format!(
             "net must be 'triangle', 'quad' or 'diamond-square', got {other:?}"
         ))),
     }
@@ -37,7 +37,7 @@ fn parse_dtype(dtype: &str) -> PyResult<Dtype> {
     match dtype {
         "float32" => Ok(Dtype::F32),
         "float64" => Ok(Dtype::F64),
-        other => Err(PyValueError::new_err(format!(
+        other => Err(AnisoterrainError::new_err(format!(
             "dtype must be 'float32' or 'float64', got {other:?}"
         ))),
     }
@@ -89,7 +89,7 @@ pub fn region(window: (i64, i64, usize, usize)) -> PyResult<Region> {
 fn level_table(level_sd: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<LevelSd>> {
     let table = level_sd.as_array();
     if table.ncols() != 3 {
-        return Err(PyValueError::new_err(format!(
+        return Err(AnisoterrainError::new_err(format!(
             "level_sd must have 3 columns (horizontal, vertical, centre), got {}",
             table.ncols()
         )));

@@ -18,7 +18,7 @@ import pytest
 import xarray as xr
 
 import anisoterrain as at
-import anisoterrain.analysis as an
+import anisoterrain.analysis.directional as an
 from anisoterrain._shared import _core
 from anisoterrain.analysis import anisotropy_index, directional_hurst, is_anisotropic
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain.band_models import (
+from anisoterrain.models.bands import (
     AFBF,
     Bands,
     afbf_directions,

@@ -85,8 +85,8 @@ def test_ridges_north_east_are_smooth_along_the_north_east_diagonal(north_east):
         expected = band_variance(params, k, k, length) / band_variance(params, -k, k, length)
         assert expected == pytest.approx((k * math.sqrt(2.0) / 512.0) ** 0.8, rel=1e-9)
         assert along / across < SCATTER * expected
-    from anisoterrain.directions import ridge_bearing
     from anisoterrain.models import model_from_dict
+    from anisoterrain.models.ridges import ridge_bearing
 
     assert ridge_bearing(model_from_dict(params)) == 45.0
 
@@ -111,8 +111,8 @@ def test_ridges_north_south_and_east_west(run, tmp_path, bearing, smooth, rough)
 
 
 def test_four_bands_at_an_odd_bearing(run, tmp_path):
-    from anisoterrain.band_models import Bands, lattice_direction
-    from anisoterrain.directions import ridge_bearing
+    from anisoterrain.models.bands import Bands, lattice_direction
+    from anisoterrain.models.ridges import ridge_bearing
 
     out = tmp_path / "b20.tif"
     args = ["generate", "bands", "--hurst", "0.3,0.5,0.7,0.5", "--ridge-bearing", 20, "--size", 513, "--seed", 3]
@@ -139,7 +139,7 @@ def test_four_bands_at_an_odd_bearing(run, tmp_path):
 
 
 def test_nearest_lattice_direction_within_the_farey_bound():
-    from anisoterrain.band_models import MAX_COMPONENT, lattice_azimuth, nearest_lattice_direction
+    from anisoterrain.models.bands import MAX_COMPONENT, lattice_azimuth, nearest_lattice_direction
 
     # An independent reference: every primitive direction, by brute force.
     m = MAX_COMPONENT
@@ -168,9 +168,9 @@ def test_nearest_lattice_direction_within_the_farey_bound():
 
 
 def test_k2_agrees_with_the_cfbs_rule():
-    from anisoterrain.band_models import Bands
-    from anisoterrain.directions import ridge_bearing
     from anisoterrain.models import CFBS
+    from anisoterrain.models.bands import Bands
+    from anisoterrain.models.ridges import ridge_bearing
 
     lags = np.array([[0.01, 0.0], [0.0, 0.02], [0.013, -0.007], [-0.2, 0.31]])
     cases = [
@@ -203,9 +203,9 @@ def test_k2_agrees_with_the_cfbs_rule():
 
 
 def test_the_model_stores_only_the_snapped_azimuths():
-    from anisoterrain.band_models import Bands
-    from anisoterrain.directions import ridge_bearing
     from anisoterrain.models import model_from_dict
+    from anisoterrain.models.bands import Bands
+    from anisoterrain.models.ridges import ridge_bearing
 
     model = Bands([0.3, 0.5, 0.7], ridge_bearing=20.0)  # K = 3: 60 degrees apart, all snapped
     assert "ridge_bearing" not in model.params()
@@ -221,8 +221,8 @@ def test_the_model_stores_only_the_snapped_azimuths():
 
 
 def test_errors(run, tmp_path):
-    from anisoterrain.band_models import AFBF, Bands
-    from anisoterrain.directions import ridge_bearing
+    from anisoterrain.models.bands import AFBF, Bands
+    from anisoterrain.models.ridges import ridge_bearing
 
     with pytest.raises(ValueError, match="give azimuth or ridge_bearing, not both"):
         Bands([0.3, 0.7], azimuth=[0, 90], ridge_bearing=45.0)
@@ -275,8 +275,8 @@ def test_smoothest_azimuth_weighs_each_band_by_its_increments():
     weaker than the smooth one adds 1e-6 l^0.6 against l^1.4, which cross at l = 1e-7.5: at
     l = 0.01 the increments are smallest across the strong band, and only far below the crossover
     across the rough one."""
-    from anisoterrain.band_models import Bands
     from anisoterrain.models import CFBS, FBS
+    from anisoterrain.models.bands import Bands
 
     assert CFBS(0.3, 0.8, azimuth=30.0).smoothest_azimuth(0.01) == pytest.approx(120.0)
     assert Bands([0.3, 0.7], azimuth=[0.0, 90.0]).smoothest_azimuth(0.01) == pytest.approx(90.0)

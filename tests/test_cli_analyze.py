@@ -155,7 +155,7 @@ def test_corrupt_file_is_one_line(tmp_path, capsys):
 
 
 def test_failed_plot_leaves_no_json(tmp_path, monkeypatch):
-    from anisoterrain import plot
+    from anisoterrain.viz import plot
 
     dem = tmp_path / "d.npy"
     write_dem(dem, at.generate(at.FBS(0.5), 129, seed=0))

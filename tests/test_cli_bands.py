@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain.band_models import AFBF, Bands, lattice_azimuth
 from anisoterrain.cli import main
+from anisoterrain.models.bands import AFBF, Bands, lattice_azimuth
 
 
 def run(args):

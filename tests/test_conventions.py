@@ -130,7 +130,7 @@ def test_cone_layover_and_shadow_sides_in_geotiff_png_and_figure(
 @pytest.mark.parametrize("up", [True, False])
 def test_orientation_arrow_points_where_asked(up):
     """The arrow's head (its widest white rows) is at its upper end when it points up."""
-    from anisoterrain.plot import orientation_arrow
+    from anisoterrain.viz.plot import orientation_arrow
 
     grey = np.full((200, 300, 3), 100, dtype=np.uint8)
     drawn = orientation_arrow(grey, "", up=up)  # no label: only the arrow is white
@@ -396,7 +396,7 @@ def test_fit_reports_the_ridge_both_ways(run, tmp_path):
 
 
 def test_directions_round_trip():
-    from anisoterrain import directions as d
+    from anisoterrain._shared import directions as d
 
     for angle in np.linspace(-720.0, 720.0, 97):
         assert d.azimuth_to_bearing(d.bearing_to_azimuth(angle)) == pytest.approx(angle % 360.0, abs=1e-9)
@@ -414,7 +414,7 @@ def test_generate_reports_slopes_and_warns_when_steep(run, tmp_path):
     result = run(["generate", "cfbs", "--hx", 0.3, "--hy", 0.6, "--size", 257, "--relief", 300, "-o", out, "-q"])
     assert result.exit_code == 0
     assert "slopes: median" in result.stderr and "warning: the median slope" in result.stderr
-    from anisoterrain.generate import slope_statistics
+    from anisoterrain.generation.terrain import slope_statistics
     from anisoterrain.io import read_dem
 
     dem = read_dem(out)
@@ -430,7 +430,7 @@ def test_generate_reports_slopes_and_warns_when_steep(run, tmp_path):
 
 
 def test_slope_statistics_of_a_cone():
-    from anisoterrain.generate import slope_statistics
+    from anisoterrain.generation.terrain import slope_statistics
 
     n = 201
     rows, cols = np.mgrid[0:n, 0:n]

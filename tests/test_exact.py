@@ -16,8 +16,8 @@ import pytest
 import scipy.fft as sfft
 
 import anisoterrain as at
-from anisoterrain.generators import exact as ex
-from anisoterrain.generators.geometry import default_world_scale
+from anisoterrain.generation import exact as ex
+from anisoterrain.generation.geometry import default_world_scale
 
 # Each statistic is accepted within Z standard errors; with the ~200 comparisons below a
 # Gaussian tail of 4.5 SE (p ~ 7e-6 each) makes a false failure improbable (~1e-3 overall).
@@ -486,7 +486,7 @@ def test_explicit_world_scale_refused(method):
 def test_grid_too_big_for_memory_is_refused(monkeypatch):
     # A machine with 200 GiB available: the 60000^2 output itself fits (about 17 GiB with the
     # generator's working copy), Stein's periodic embedding of it (several hundred GiB) does not.
-    import anisoterrain._validate as validate
+    import anisoterrain._shared.validate as validate
 
     monkeypatch.setattr(validate, "available_memory", lambda: 200 * 2**30)
     with pytest.raises(MemoryError, match=r"periodic grid of \d+ x \d+ for method='stein'.*GiB.*method='mpd'"):

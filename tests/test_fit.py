@@ -1,4 +1,4 @@
-"""anisoterrain.fit and generate(like=...): recovery on exact fields, the registry, the report,
+"""anisoterrain.fit and generate_like: recovery on exact fields, the registry, the report,
 the grid of a terrain made like a DEM (also a real geographic DEM), and the command line."""
 
 import json
@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain.fit import FitSpec, fit_spec, fittable_models
 from anisoterrain.models import HURST, SIGMA, Bounds, Model
+from anisoterrain.models.registry import fit_spec, fittable_models
+from anisoterrain.models.spec import FitSpec
 
 TRUTH = at.CFBS(0.3, 0.7, azimuth=30.0)  # rho = 0, p = 1/2: exactly what fit's CFBS represents
 
@@ -128,7 +129,7 @@ def test_unknown_model_and_flat_dem():
 
 def test_generate_like_grid_range_and_model():
     dem = at.generate(TRUTH, 513, seed=3, method="exact", relief=300.0)
-    new = at.generate(like=dem, seed=4, method="exact")
+    new = at.generate_like(dem, seed=4, method="exact")
     assert new.shape == dem.shape and new.dims == dem.dims
     assert np.array_equal(new.x, dem.x) and np.array_equal(new.y, dem.y)
     assert float(new.min()) == float(dem.min()) and float(new.max()) == float(dem.max())
@@ -137,7 +138,7 @@ def test_generate_like_grid_range_and_model():
     assert params["model"] == "CFBS" and new.attrs["seed"] == 4
     refit = at.fit(new, blocks=0)
     assert abs(_angle_diff(refit.model.azimuth, 30.0)) < 3 and abs(refit.model.hx - 0.3) < 0.06
-    with pytest.raises(ValueError, match="shape must be None"):
+    with pytest.raises(TypeError, match="like"):  # "like" is a workflow (fit, then generate), not a generate option
         at.generate(shape=64, like=dem, seed=1)
 
 
@@ -147,7 +148,7 @@ def test_generate_like_keeps_world_orientation_of_north_up_dem():
     dem = at.generate(TRUTH, 513, seed=5, method="exact")
     north_up = dem[::-1]  # the same heights at the same (x, y): y now decreases with the row
     assert at.fit(north_up, blocks=0).model.azimuth == pytest.approx(at.fit(dem, blocks=0).model.azimuth, abs=1e-6)
-    new = at.generate(like=north_up, seed=6, method="exact")
+    new = at.generate_like(north_up, seed=6, method="exact")
     assert new.y.values[0] > new.y.values[-1]
     assert abs(_angle_diff(at.fit(new, blocks=0).model.azimuth, 30.0)) < 3
 
@@ -156,7 +157,7 @@ def test_generate_like_keeps_nodata():
     dem = at.generate(TRUTH, 257, seed=7, method="exact", relief=100.0)
     holed = dem.copy()
     holed.values[:20, :30] = np.nan
-    new = at.generate(like=holed, seed=8)
+    new = at.generate_like(holed, seed=8)
     assert np.array_equal(np.isnan(new.values), np.isnan(holed.values))
     assert float(new.min()) == float(holed.min()) and float(new.max()) == float(holed.max())
 
@@ -185,7 +186,7 @@ def test_jacksboro_fit_and_like_api(jacksboro_tif):
     _, dem = jacksboro_tif
     r = at.fit(dem, "cfbs")
     assert r.units == "m" and 0 < r.model.hx <= r.model.hy < 1 and np.isfinite(r.rms)
-    new = at.generate(like=dem, model=r, seed=1)
+    new = at.generate_like(dem, r, seed=1)
     assert new.shape == dem.shape and new.attrs["crs"] == "EPSG:4326"
     assert np.array_equal(new.x, dem.x) and np.array_equal(new.y, dem.y)
     assert float(new.min()) == float(dem.min()) and float(new.max()) == float(dem.max())

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain.band_models import AFBF, FIT_CELLS, afbf_anisotropy
-from anisoterrain.fit import fit_spec, fittable_models
+from anisoterrain.models.bands import AFBF, FIT_CELLS, afbf_anisotropy
+from anisoterrain.models.registry import fit_spec, fittable_models
 
 COSINE = {"shape": "cosine", "mean": 0.5, "amplitude": 0.2, "center": 30.0}
 
@@ -167,7 +167,7 @@ def test_center_is_where_the_ridges_run(generated_fits):
     (analysis.smoothest_azimuth of the fit's own measurement, the direction the ridges run): within
     10 degrees, the 2.5 degrees of the measurement's 5-degree azimuth grid plus about one standard
     deviation of the fitted center at this size (5.9 degrees over 8 seeds, docs/fit.md)."""
-    from anisoterrain import analysis
+    from anisoterrain.analysis import directional as analysis
 
     ridge = analysis.smoothest_azimuth(generated_fits[0].analysis)
     assert _axis_difference(float(ridge), generated_fits[0].model.hurst["center"]) < 10.0
@@ -197,7 +197,7 @@ def test_isotropic_fbm_has_no_significant_amplitude():
 
 def test_report_json_plot_and_significance(generated_fits, tmp_path):
     from anisoterrain.cli.fit import format_report
-    from anisoterrain.plot import polar_fit
+    from anisoterrain.viz.plot import polar_fit
 
     model = AFBF(hurst={**COSINE, "center": 120.0}, topothesy=1.0)
     z = at.generate(model, 257, seed=5, method="exact")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain.band_models import (
+from anisoterrain.models.bands import (
     AFBF,
     FIT_AZIMUTHS,
     Bands,
@@ -17,7 +17,7 @@ from anisoterrain.band_models import (
     lattice_azimuth,
     shape_values,
 )
-from anisoterrain.fit import fit_spec, fittable_models
+from anisoterrain.models.registry import fit_spec, fittable_models
 
 TRUTH = Bands(hurst=[0.3, 0.7], sigma=[1, 1], azimuth=[0, 90])
 SEEDS = range(8)

@@ -11,7 +11,7 @@ import reference_mpd as ref
 
 import anisoterrain as at
 from anisoterrain._shared import _core
-from anisoterrain.generators.mpd import displacement_table, stencil_variance
+from anisoterrain.generation.mpd import displacement_table, stencil_variance
 
 NETS = ["triangle", "quad", "diamond-square"]
 

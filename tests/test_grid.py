@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from anisoterrain import plot
 from anisoterrain._shared import _core
+from anisoterrain._shared.geodesy import meters_per_degree
 from anisoterrain.analysis import directional_hurst
-from anisoterrain.grid import as_grid, meters_per_degree
+from anisoterrain.grid import as_grid
 from anisoterrain.io import crs_is_geographic, read_dem, write_dem
+from anisoterrain.viz import plot
 
 DX, DY = 2.0, 3.0  # non-square pixels: a swapped pair shows
 ROWS, COLS = 64, 48

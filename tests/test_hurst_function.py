@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain import analysis
-from anisoterrain.band_models import lattice_azimuth
+from anisoterrain.analysis import directional as analysis
+from anisoterrain.models.bands import lattice_azimuth
 
 
 def _fbm_cholesky(hurst, count, rng):

@@ -17,8 +17,8 @@ import xarray as xr
 
 import anisoterrain as at
 import anisoterrain.io as aio
+from anisoterrain.generation.tiles import write_tiles
 from anisoterrain.io import _atomic, atomic_folder, read_dataset, read_dem, write_dataset, write_geotiff_bands
-from anisoterrain.tiles import write_tiles
 
 
 def _tree(folder):
@@ -122,7 +122,7 @@ def test_tiles_failing_with_force_keep_the_old_mosaic(tmp_path, monkeypatch, k):
 
 
 def test_tiles_failing_on_the_index_leave_no_mosaic(tmp_path, monkeypatch):
-    import anisoterrain.tiles as tiles
+    import anisoterrain.generation.tiles as tiles
 
     _fail_on_call(monkeypatch, tiles.json, "dumps", 1)
     with pytest.raises(RuntimeError, match="simulated failure"):
@@ -144,7 +144,7 @@ def test_tiles_refuse_any_existing_tile_before_work(tmp_path, monkeypatch):
 
 
 def _reproduce(out, **kwargs):
-    from anisoterrain.reproduce import reproduce
+    from anisoterrain.workflows.reproduce import reproduce
 
     return reproduce(out, seeds=1, size=65, compare=False, progress=False, **kwargs)
 
@@ -168,8 +168,8 @@ def test_reproduce_failing_part_way_leaves_nothing(tmp_path, monkeypatch, owner,
 
 
 def test_reproduce_lands_every_output_together_and_the_report_does_not_overwrite(tmp_path):
-    from anisoterrain.report import report_files, write_report
-    from anisoterrain.reproduce import PAPER_EXPERIMENTS
+    from anisoterrain.workflows.report import report_files, write_report
+    from anisoterrain.workflows.reproduce import PAPER_EXPERIMENTS
 
     out = tmp_path / "paper"
     results = _reproduce(out)
@@ -189,7 +189,7 @@ def test_reproduce_lands_every_output_together_and_the_report_does_not_overwrite
 
 
 def test_sar_cli_failing_on_the_figure_writes_no_output(tmp_path, monkeypatch, capsys):
-    import anisoterrain.plot as plot
+    import anisoterrain.viz.plot as plot
     from anisoterrain.cli import main
 
     y, x = np.mgrid[0:40, 0:32]

@@ -9,8 +9,8 @@ from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 
 import anisoterrain as at
-from anisoterrain import plot
 from anisoterrain.analysis import directional_hurst
+from anisoterrain.viz import plot
 
 
 @pytest.fixture(scope="module")
@@ -139,7 +139,7 @@ def test_heightmap_draws_into_given_axes():
     from matplotlib.figure import Figure
 
     import anisoterrain as at
-    from anisoterrain import plot
+    from anisoterrain.viz import plot
 
     fig = Figure()
     axes = fig.subplots(1, 2)

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain import analysis, plot
+from anisoterrain.analysis import directional as analysis
+from anisoterrain.viz import plot
 
 
 def test_polar_beta_draws_measured_and_nominal():

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain import analysis
+from anisoterrain.analysis import directional as analysis
 
 SIZE = 512
 BANDS = 64

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from anisoterrain.analysis import directional_hurst, dominant_direction, verdict
-from anisoterrain.scale import hurst_by_scale
+from anisoterrain.analysis.scale import hurst_by_scale
 
 
 def _jacksboro_tif(tmp_path):

@@ -10,8 +10,8 @@ import pytest
 import xarray as xr
 
 import anisoterrain as at
-from anisoterrain.generators.histopolation import apply_axis, extend, weights
 from anisoterrain.refine import block_mean, refine_from_attrs, subgrid_model
+from anisoterrain.refine.histopolation import apply_axis, extend, weights
 
 
 def _coarse(size=24, seed=1, pixel=30.0):

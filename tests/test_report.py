@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from anisoterrain.report import _discussion
+from anisoterrain.workflows.report import _discussion
 
 T = 0.5
 AZIMUTHS = [15.0 * k for k in range(24)]

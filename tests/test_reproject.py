@@ -72,7 +72,7 @@ def test_a_geographic_tile_to_utm():
     result = reproject(tile, "utm")
     assert result.attrs["crs"] == "EPSG:32633"
     # the default pixel: the geometric mean of 1 arc-second east and north at 45.025 N
-    from anisoterrain.grid import meters_per_degree
+    from anisoterrain._shared.geodesy import meters_per_degree
 
     east, north = meters_per_degree(float(lat.mean()))
     assert result.attrs["pixel_size"] == pytest.approx(np.sqrt(east * north) * step, rel=1e-3)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain.scale import fit_break, hurst_by_scale
+from anisoterrain.analysis.scale import fit_break, hurst_by_scale
 
 
 def test_fit_break_on_exact_curves():
@@ -99,7 +99,7 @@ def test_result_shapes_and_json():
 def test_docstring_examples():
     import doctest
 
-    import anisoterrain.scale as module
+    import anisoterrain.analysis.scale as module
 
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain.tiles import tile_windows, write_tiles
+from anisoterrain.generation.tiles import tile_windows, write_tiles
 
 
 def test_tile_windows_overlap_by_one():
@@ -249,7 +249,7 @@ def test_tiles_origin_places_the_mosaic_upper_left_and_names_the_tiles(tmp_path)
 
 
 def test_tiles_progress_counts_tiles(tmp_path, monkeypatch):
-    import anisoterrain.tiles as tiles
+    import anisoterrain.generation.tiles as tiles
 
     totals, original = [], tiles._progress_bar
     monkeypatch.setattr(tiles, "_progress_bar", lambda total, *a: totals.append(total) or original(total, *a))

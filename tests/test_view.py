@@ -20,7 +20,7 @@ import anisoterrain as at
 from anisoterrain.cli import main
 from anisoterrain.io import write_dem
 from anisoterrain.io.mesh import decimated_indices
-from anisoterrain.view import NODATA, View, view_html, write_view
+from anisoterrain.viz.view import NODATA, View, view_html, write_view
 
 SCRIPTS = re.compile(r"<script([^>]*)>(.*?)</script>", re.DOTALL)
 
@@ -193,7 +193,7 @@ def test_bad_input_raises(dem, tmp_path):
 
 
 def test_jupyter_repr(dem, tmp_path):
-    from anisoterrain.plot import view
+    from anisoterrain.viz.plot import view
 
     shown = view(dem, tmp_path / "j.html")
     assert isinstance(shown, View) and shown.path.read_text(encoding="utf-8") == shown.html
@@ -271,7 +271,7 @@ def test_cli_errors_one_line_exit_2_nothing_written(case, message, tif, dem, tmp
 def test_docstring_examples():
     import doctest
 
-    import anisoterrain.view
+    import anisoterrain.viz.view
 
     result = doctest.testmod(anisoterrain.view, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
@@ -284,8 +284,8 @@ def test_geographic_dem_is_drawn_in_meters_and_a_refined_dem_says_so():
     import numpy as np
     import xarray as xr
 
-    from anisoterrain.grid import meters_per_degree
-    from anisoterrain.view import view_html
+    from anisoterrain._shared.geodesy import meters_per_degree
+    from anisoterrain.viz.view import view_html
 
     lat = np.linspace(36.7, 36.5, 41)  # north-up, 0.005 degrees
     lon = np.linspace(-84.4, -84.2, 41)

@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 import anisoterrain as at
-from anisoterrain.view import write_view
+from anisoterrain.viz.view import write_view
 
 CHROMIUM_ARGS = [
     "--headless",

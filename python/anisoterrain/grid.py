@@ -37,14 +37,10 @@ import os
 
 import numpy as np
 
-from ._validate import check_number
+from ._shared.geodesy import WGS84_A, WGS84_F, meters_per_degree
 from .io import attrs_pixel_size, coordinate_step, crs_is_geographic, pixel_size_pair
 
 __all__ = ["WGS84_A", "WGS84_F", "Grid", "as_grid", "is_geographic", "meters_per_degree"]
-
-#: WGS84 semi-major axis (meters) and flattening.
-WGS84_A = 6378137.0
-WGS84_F = 1 / 298.257223563
 
 _GEOGRAPHIC_NAMES = {"lat", "lon", "latitude", "longitude"}
 
@@ -121,24 +117,6 @@ class Grid:
         return dataclasses.replace(
             self, heights=np.ascontiguousarray(self.heights[::-1]), y=self.y[::-1].copy(), north_up=False
         )
-
-
-def meters_per_degree(latitude):
-    r"""Meters per degree of longitude and of latitude at ``latitude`` on the WGS84 ellipsoid.
-
-    With :math:`e^2 = f (2 - f)`, :math:`W = \sqrt{1 - e^2 \sin^2\varphi}`: the prime-vertical
-    radius :math:`N = a / W` and the meridian radius :math:`M = a (1 - e^2) / W^3`, so one degree
-    spans :math:`N \cos\varphi \cdot \pi/180` east and :math:`M \pi / 180` north (any geodesy
-    text, e.g. Torge and Mueller, *Geodesy*, 4th ed., section 4.1).
-
-    >>> [round(v, 1) for v in meters_per_degree(0.0)]
-    [111319.5, 110574.3]
-    """
-    phi = math.radians(check_number("latitude", latitude, -90.0, 90.0, unit=" degrees"))
-    e2 = WGS84_F * (2 - WGS84_F)
-    w = math.sqrt(1 - e2 * math.sin(phi) ** 2)
-    n, m = WGS84_A / w, WGS84_A * (1 - e2) / w**3
-    return n * math.cos(phi) * math.pi / 180, m * math.pi / 180
 
 
 def is_geographic(dem) -> bool:

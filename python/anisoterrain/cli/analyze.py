@@ -98,7 +98,7 @@ def format_table(result, threshold, dominant=None, scale=None, axes=None):
     lag and the one-break fit."""
     import numpy as np
 
-    from ..analysis import verdict
+    from ..analysis.directional import verdict
 
     unit = "m" if result.units == "m" else "px"
     lines = [f"{'azimuth':>8} {'H':>7} {'C':>11} {'D':>7} {'r^2':>7} {'lags':>4}"]
@@ -162,7 +162,7 @@ def _hurst_function(grid):
     its rows are turned to run along +y first (a north-up grid's row 0 is its northern edge)."""
     import numpy as np
 
-    from ..analysis import hurst_function
+    from ..analysis.directional import hurst_function
 
     heights = grid.heights[::-1] if grid.north_up else grid.heights
     if not np.all(np.isfinite(heights)):
@@ -175,7 +175,7 @@ def _hurst_function(grid):
 def _hurst_function_dict(beta):
     import numpy as np
 
-    from ..directions import axis_bearing, azimuth_to_bearing
+    from .._shared.directions import axis_bearing, azimuth_to_bearing
 
     def plain(x):
         return float(x) if np.isfinite(x) else None
@@ -194,7 +194,7 @@ def format_hurst_function(beta, units="m"):
     """The table of beta(theta): azimuth, compass bearing of that axis, beta. The estimator gives
     one value per sector and no spread (the bias and spread on exact fields are in
     :mod:`anisoterrain.hurst_function`'s docstring)."""
-    from ..directions import axis_bearing, azimuth_to_bearing
+    from .._shared.directions import axis_bearing, azimuth_to_bearing
 
     per = "m" if units == "m" else "px"
     lo, hi = beta.frequencies
@@ -210,7 +210,7 @@ def format_hurst_function(beta, units="m"):
 
 def _fitted_axes(grid, pixel_size, threads):
     """The CFBS fitted to the DEM (no standard errors), or None when it cannot be fitted."""
-    from ..fit import fit
+    from ..fit.engine import fit
 
     try:
         return fit(grid, "cfbs", blocks=0, pixel_size=pixel_size, threads=threads)
@@ -226,7 +226,7 @@ def format_prediction(result, dem):
     import numpy as np
 
     from ..io import read_dem
-    from ..models import model_from_dict
+    from ..models.registry import model_from_dict
 
     try:
         attrs = read_dem(dem).attrs
@@ -244,7 +244,7 @@ def format_prediction(result, dem):
         f"{'azimuth':>8} {'H':>7} {'predicted':>9}",
     ]
     lines += [f"{az:8.1f} {h:7.3f} {p:9.3f}" for az, h, p in zip(result.azimuth, result.hurst, predicted)]
-    from ..directions import ridge_bearing
+    from ..models.ridges import ridge_bearing
 
     bearing = ridge_bearing(model)
     if bearing is not None:
@@ -381,10 +381,10 @@ def analyze(
     import json
     from pathlib import Path
 
-    from ..analysis import directional_hurst, dominant_direction, verdict
+    from ..analysis.directional import directional_hurst, dominant_direction, verdict
+    from ..analysis.scale import hurst_by_scale
     from ..grid import as_grid
     from ..io import check_writable, write_together
-    from ..scale import hurst_by_scale
 
     lag_list = parse_lags(lags)
     outputs = {}
@@ -442,12 +442,12 @@ def analyze(
         text = json.dumps(record, indent=1, allow_nan=False) + "\n"
         writers[outputs["--json"]] = lambda tmp: tmp.write_text(text)
     if plot_format is not None:
-        from ..plot import polar_hurst
+        from ..viz.plot import polar_hurst
 
         fig = polar_hurst(result, title=f"{Path(dem).name}: V = {result.V:.3f}")
         writers[outputs["--plot"]] = lambda tmp: fig.savefig(tmp, format=plot_format, dpi=120)
     if scale_format is not None:
-        from ..plot import hurst_by_lag
+        from ..viz.plot import hurst_by_lag
 
         scale_fig = hurst_by_lag(scale, title=f"{Path(dem).name}: H by scale")
         writers[outputs["--scale-plot"]] = lambda tmp: scale_fig.savefig(tmp, format=scale_format, dpi=120)

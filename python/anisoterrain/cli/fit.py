@@ -8,7 +8,7 @@ from .options import band_option, dem_input, force_option, pixel_size_option, th
 
 
 def _model_names():
-    from ..fit import fittable_models
+    from ..models.registry import fittable_models
 
     return sorted(fittable_models())
 
@@ -58,7 +58,7 @@ def format_report(result, dem_name=""):
 
 def _flat_values(model):
     """The fitted model's flat parameters as its fit spec reads them (an AFBF's center in [0, 180)), or {}."""
-    from ..fit import fit_spec
+    from ..models.registry import fit_spec
 
     try:
         spec = fit_spec(type(model))
@@ -70,7 +70,7 @@ def _flat_values(model):
 def _afbf_lines(result):
     """For an AFBF fit: beta(theta) both ways (math azimuth, compass bearing) and the
     significance of its amplitude (:func:`anisoterrain.band_models.afbf_anisotropy`)."""
-    from ..band_models import AFBF, afbf_anisotropy
+    from ..models.bands import AFBF, afbf_anisotropy
 
     if not isinstance(result.model, AFBF):
         return []
@@ -100,7 +100,8 @@ def _ridge_line(model, shortest_lag, shortest_text):
     For a CFBS the smooth axis; for bands the azimuth of the model's smallest increments at the
     shortest lag fitted (:meth:`anisoterrain.models.Model.smoothest_azimuth`), so that a band
     too weak to show at that lag does not decide it."""
-    from ..directions import axis_bearing, azimuth_to_bearing, ridge_bearing
+    from .._shared.directions import axis_bearing, azimuth_to_bearing
+    from ..models.ridges import ridge_bearing
 
     if not hasattr(model, "azimuth") or isinstance(model.azimuth, tuple):  # FBS (none: ""), bands, AFBF
         azimuth = model.smoothest_azimuth(shortest_lag)
@@ -191,7 +192,7 @@ def fit(
     import json
     from pathlib import Path
 
-    from ..fit import fit as fit_model
+    from ..fit.engine import fit as fit_model
     from ..io import check_writable, write_together
     from .analyze import _plot_format, parse_lags
 
@@ -228,7 +229,7 @@ def fit(
         text = json.dumps({"dem": str(dem), **result.to_dict()}, indent=1, allow_nan=False) + "\n"
         writers[outputs["--json"]] = lambda tmp: tmp.write_text(text)
     if plot_format is not None:
-        from ..plot import polar_fit
+        from ..viz.plot import polar_fit
 
         figure = polar_fit(result)
         writers[outputs["--plot"]] = lambda tmp: figure.savefig(tmp, format=plot_format, dpi=120)

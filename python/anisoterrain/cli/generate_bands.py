@@ -13,8 +13,8 @@ import math
 
 import click
 
-from ..band_models import MAX_BANDS, MAX_COMPONENT, SHAPES, lattice_azimuth, lattice_direction
-from .generate import output_options, run_generation
+from ..models.bands import MAX_BANDS, MAX_COMPONENT, SHAPES, lattice_azimuth, lattice_direction
+from ._generation import output_options, run_generation
 from .options import _model, as_click_error, check_azimuth_or_ridge, ridge_bearing_option, terrain_options
 
 _METHOD = click.option(
@@ -113,8 +113,8 @@ def _shape(text, option):
 def _report_snapping(model, ridge):
     """On stderr, the realised ridge bearing and the band directions when snapping them to lattice
     directions moved any by more than 1e-9 degrees."""
-    from ..band_models import default_azimuths
-    from ..directions import bands_azimuth_for_ridge, ridge_bearing
+    from ..models.bands import default_azimuths
+    from ..models.ridges import bands_azimuth_for_ridge, ridge_bearing
 
     turned = bands_azimuth_for_ridge(ridge, model.hurst, model.sigma, default_azimuths(len(model)), snap=False)
     moved = max(abs((a - b + 90.0) % 180.0 - 90.0) for a, b in zip(model.azimuth, turned))
@@ -154,7 +154,7 @@ def bands(**opts):
       anisoterrain generate bands --hurst 0.3,0.5,0.7,0.5 --azimuth 0,45,90,2:1 -o four.tif
       anisoterrain generate bands --hurst 0.3,0.7 --ridge-bearing 45 -o ridges_ne.tif
     """
-    from ..band_models import Bands
+    from ..models.bands import Bands
 
     hurst = _numbers(opts.pop("hurst"), "--hurst")
     if len(hurst) > MAX_BANDS:
@@ -215,7 +215,7 @@ def afbf(**opts):
       anisoterrain generate afbf --hurst step:inside=0.2,outside=0.7,center=0,width=45 -o afbf.tif
       anisoterrain generate afbf --hurst cosine:mean=0.5,amplitude=0.2,center=30 --bands 128 -o c.tif
     """
-    from ..band_models import AFBF
+    from ..models.bands import AFBF
 
     hurst = _shape(opts.pop("hurst"), "--hurst")
     topothesy = _shape(opts.pop("topothesy"), "--topothesy")

@@ -41,7 +41,7 @@ def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, thread
     from pathlib import Path
 
     from ..io import check_writable, format_for, write_dem
-    from ..like import generate_like
+    from ..workflows.like import generate_like
     from .analyze import parse_lags
     from .fit import _model_names
 

@@ -37,7 +37,7 @@ class Meters(click.ParamType):
     name = "meters"
 
     def convert(self, value, param, ctx):
-        from .._validate import check_positive
+        from .._shared.validate import check_positive
 
         name = param.name if param is not None else "value"
         try:
@@ -55,7 +55,7 @@ class Size(click.ParamType):
         self.name = "side" if square else "size"
 
     def convert(self, value, param, ctx):
-        from ..tiles import UNREAL_SIZES
+        from ..generation.tiles import UNREAL_SIZES
 
         if isinstance(value, (int, tuple)):
             return value
@@ -223,7 +223,7 @@ cfbs_options = option_group(
 
 def fbs_model(opts):
     """(model, method, net) from the FBS options; pops them from ``opts``."""
-    from ..models import FBS
+    from ..models.base import FBS
 
     model = _model(FBS, hurst=("--hurst", opts.pop("hurst")), sigma=("--sigma", opts.pop("sigma")))
     method, net = opts.pop("method"), opts.pop("net")
@@ -236,7 +236,7 @@ def fbs_model(opts):
 
 def cfbs_model(opts):
     """(model, method, net) from the CFBS options; pops them from ``opts``."""
-    from ..models import CFBS
+    from ..models.base import CFBS
 
     names = ("hx", "hy", "sigma_x", "sigma_y", "p", "rho", "azimuth", "ridge_bearing")
     params = {n: ("--" + n.replace("_", "-"), opts.pop(n)) for n in names}
@@ -348,14 +348,9 @@ def read_dem_argument(
     if band is None:
         note_bands(path)
     if dem.attrs.get("crs"):
-        from rasterio.crs import CRS
-        from rasterio.errors import CRSError
+        from ..io import crs_is_geographic
 
-        try:
-            geographic = CRS.from_user_input(dem.attrs["crs"]).is_geographic
-        except CRSError:
-            geographic = False
-        if geographic and not geographic_ok:
+        if crs_is_geographic(dem.attrs["crs"]) and not geographic_ok:
             raise ValueError(
                 f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters: "
                 f"anisoterrain convert {path.name} {path.stem}_utm.tif --crs utm"

@@ -28,7 +28,7 @@ def _model(value):
     ``model_params`` attribute)."""
     if value is None:
         return None
-    from ..models import model_from_dict
+    from ..models.registry import model_from_dict
 
     text = Path(value).read_text() if value.lower().endswith(".json") and Path(value).is_file() else value
     try:
@@ -50,10 +50,9 @@ def _check_north_up(path):
     """A GeoTIFF input must be north-up and not rotated (its rows run south, its columns east)."""
     if Path(path).suffix.lower() not in (".tif", ".tiff"):
         return
-    import rasterio
+    from ..io import geotiff_transform
 
-    with rasterio.open(path) as src:
-        t = src.transform
+    t = geotiff_transform(path)
     if t.b != 0 or t.d != 0:
         raise click.BadParameter(f"{path} has a rotated or sheared transform {tuple(t)[:6]}", param_hint="COARSE")
     if t.a <= 0 or t.e >= 0:
@@ -182,9 +181,9 @@ def refine(
       anisoterrain refine srtm30.tif --factor 4 --subgrid-hurst 0.85 -o dem8m.tif
       anisoterrain refine big.tif --factor 4 --chunk 2048 -o fine.zarr
     """
-    from .. import refine as refine_dem
-    from .. import refine_dask
     from ..io import format_for
+    from ..refine import refine as refine_dem
+    from ..refine import refine_dask
 
     format_for(output)  # an unknown extension fails before any work
     from pathlib import Path
@@ -244,9 +243,9 @@ def refine(
 
 def _write_chunked(fine, output, *, force, scheduler, address, threads, quiet):
     """Stream the Dask-backed ``fine`` to ``output`` a batch of chunks at a time."""
+    from ..generation.stream import _dask_client, _progress, _stream_blocks, _worker_count
     from ..io import format_for
     from ..io._raster import raster_from_input
-    from ..stream import _dask_client, _progress, _stream_blocks, _worker_count
 
     raster = raster_from_input(fine)
     fmt = format_for(output)

@@ -41,7 +41,7 @@ def reproduce(out_dir, seeds, size, pixel_size, no_compare, force, quiet):
       anisoterrain reproduce --out paper/
       anisoterrain reproduce --out quick/ --seeds 4 --size 513
     """
-    from ..reproduce import reproduce as run
+    from ..workflows.reproduce import reproduce as run
 
     results = run(
         out_dir, seeds=seeds, size=size, pixel_size=pixel_size, compare=not no_compare, progress=not quiet, force=force

@@ -60,8 +60,8 @@ def _db_range(ctx, param, value):
 
 def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=True):
     """{path: write(temporary_path)} of every output asked for."""
-    from .. import plot
     from ..io import write_dataset, write_rgb_png
+    from ..viz import plot
 
     orientation = (
         "north up, east to the right"
@@ -96,7 +96,7 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=T
             tmp, dpi=100
         )
     if view is not None:
-        from ..view import view_html
+        from ..viz.view import view_html
 
         title = f"{Path(output).stem}: simulated SAR ({ds.attrs.get('radiometry')} in dB) draped on the DEM"
         page = view_html(dem, drape=ds, title=title)
@@ -317,7 +317,7 @@ def sar(
 def _warn_if_steep(heights, name):
     """A warning on stderr when the input's median slope exceeds
     :data:`anisoterrain.generate.STEEP_MEDIAN_SLOPE_DEG`: heights not in meters, or a wrong pixel size."""
-    from ..generate import STEEP_MEDIAN_SLOPE_DEG, slope_statistics
+    from ..generation.terrain import STEEP_MEDIAN_SLOPE_DEG, slope_statistics
     from ..grid import as_grid
 
     grid = as_grid(heights)

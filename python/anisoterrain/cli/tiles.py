@@ -6,7 +6,7 @@ import re
 
 import click
 
-from .generate import origin_option
+from ._generation import origin_option
 from .options import (
     METERS,
     TILE_SIDE,
@@ -68,14 +68,14 @@ tile_options = option_group(
 
 def _write_options(opts):
     """crs, and the dtype the tiles' format needs to hold --dtype (float64 refused where it cannot)."""
-    from .generate import dtype_options
+    from ._generation import dtype_options
 
     options = dtype_options(opts["dtype"], "." + opts["fmt"].lower().lstrip("."))
     return {**options, "crs": opts["crs"]} if opts["crs"] else options
 
 
 def _run(model, method, net, opts):
-    from ..tiles import write_tiles
+    from ..generation.tiles import write_tiles
 
     index = write_tiles(
         model,

@@ -60,7 +60,7 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
 
     from ..io import read_dem
     from ..io._atomic import check_writable
-    from ..view import DEFAULT_MAX_VERTICES, write_view
+    from ..viz.view import DEFAULT_MAX_VERTICES, write_view
 
     out = Path(output)
     if out.suffix.lower() not in (".html", ".htm"):

@@ -51,7 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from ._atomic import atomic_folder, atomic_outputs, check_writable, write_together
-from ._band import band_index, band_names
+from ._band import band_index
 from ._raster import (
     COORDINATE_RTOL,
     Raster,
@@ -66,7 +66,14 @@ from ._raster import (
     to_dataarray,
 )
 from .envi import read_envi, write_envi
-from .geotiff import GeoTiffWriter, read_geotiff, read_geotiff_bands, write_geotiff, write_geotiff_bands
+from .geotiff import (
+    GeoTiffWriter,
+    geotiff_transform,
+    read_geotiff,
+    read_geotiff_bands,
+    write_geotiff,
+    write_geotiff_bands,
+)
 from .image import read_dataset, write_dataset, write_rgb_png
 from .mesh import write_glb, write_obj
 from .netcdf_zarr import ZarrWriter, read_netcdf, read_zarr, write_netcdf, write_zarr
@@ -87,6 +94,7 @@ __all__ = [
     "coordinate_step",
     "crs_is_geographic",
     "format_for",
+    "geotiff_transform",
     "open_raster_writer",
     "pixel_size_pair",
     "read_dataset",
@@ -379,3 +387,32 @@ def open_raster_writer(
     if fmt.streaming is ZarrWriter:
         options["chunks"] = chunks
     return fmt.streaming(path, grid, force=force, **options)
+
+
+def band_names(path):
+    """The names of the bands of the DEM file ``path``, in order (see the module notes).
+
+    A format of one band gives ``(None,)``. The file is opened for its metadata only.
+    """
+    path = Path(path)
+    fmt = format_for(path, role="input")
+    if fmt.description == "GeoTIFF" or fmt.description.startswith("ENVI"):
+        import warnings
+
+        import rasterio
+        from rasterio.errors import NotGeoreferencedWarning
+
+        from ._band import raster_band_names
+        from .envi import _data_file
+
+        target, driver = (path, None) if fmt.description == "GeoTIFF" else (_data_file(path), "ENVI")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NotGeoreferencedWarning)
+            with rasterio.open(target, driver=driver) as src:
+                return raster_band_names(src)
+    if path.suffix.lower() in (".nc", ".zarr"):
+        from .netcdf_zarr import open_store
+
+        with open_store(path) as ds:
+            return tuple(name for name, var in ds.data_vars.items() if var.ndim == 2)
+    return (None,)

@@ -12,43 +12,12 @@
 
 from __future__ import annotations
 
-import warnings
-from pathlib import Path
-
-__all__ = ["band_index", "band_names", "raster_band_names"]
+__all__ = ["band_index", "raster_band_names"]
 
 
 def raster_band_names(src):
     """The names of the bands of an open rasterio dataset: descriptions, ``band_K`` without one."""
     return tuple(d or f"band_{k}" for k, d in enumerate(src.descriptions, start=1))
-
-
-def band_names(path):
-    """The names of the bands of the DEM file ``path``, in order (see the module notes).
-
-    A format of one band gives ``(None,)``. The file is opened for its metadata only.
-    """
-    from . import format_for
-
-    path = Path(path)
-    fmt = format_for(path, role="input")
-    if fmt.description == "GeoTIFF" or fmt.description.startswith("ENVI"):
-        import rasterio
-        from rasterio.errors import NotGeoreferencedWarning
-
-        from .envi import _data_file
-
-        target, driver = (path, None) if fmt.description == "GeoTIFF" else (_data_file(path), "ENVI")
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", NotGeoreferencedWarning)
-            with rasterio.open(target, driver=driver) as src:
-                return raster_band_names(src)
-    if path.suffix.lower() in (".nc", ".zarr"):
-        from .netcdf_zarr import open_store
-
-        with open_store(path) as ds:
-            return tuple(name for name, var in ds.data_vars.items() if var.ndim == 2)
-    return (None,)
 
 
 def band_index(band, names, source):
@@ -77,7 +46,7 @@ def band_index(band, names, source):
     >>> band_index(3, ("sigma0_db", "layover", "shadow"), "scene.tif")
     2
     """
-    from .._validate import check_choice, check_int
+    from .._shared.validate import check_choice, check_int
 
     names = tuple(names)
     count = len(names)

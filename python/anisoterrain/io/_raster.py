@@ -17,7 +17,7 @@ import numbers
 import numpy as np
 import xarray as xr
 
-from .._validate import check_number, check_pair, check_positive
+from .._shared.validate import check_number, check_pair, check_positive
 
 __all__ = [
     "COORDINATE_RTOL",
@@ -261,7 +261,7 @@ def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
 
 
 def _is_dask(data):
-    from .._dask import is_dask_array
+    from .._shared.dask import is_dask_array
 
     return is_dask_array(data)
 

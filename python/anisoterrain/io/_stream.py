@@ -8,7 +8,7 @@ import operator
 
 import numpy as np
 
-from .._dask import is_dask_array, require
+from .._shared.dask import is_dask_array, require
 from ._atomic import atomic_outputs
 
 __all__ = ["WindowWriter", "store_into"]

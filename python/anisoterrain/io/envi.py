@@ -83,7 +83,7 @@ DATA_TYPES = {"float32": 4, "float64": 5}
 
 def _sample_type(dtype):
     """ "float32" or "float64" for ``dtype``; a ValueError otherwise."""
-    from .._validate import check_choice
+    from .._shared.validate import check_choice
 
     try:
         name = np.dtype(dtype).name

@@ -268,6 +268,14 @@ def raster_from_dataset(src, attrs=None, band=None):
     return Raster(np.ascontiguousarray(heights), x_left + dx / 2, y0, float(dx), float(dy), attrs, crs_text, name)
 
 
+def geotiff_transform(path):
+    """The affine transform of a GeoTIFF (:class:`affine.Affine`), read from its header only."""
+    import rasterio
+
+    with rasterio.open(path) as src:
+        return src.transform
+
+
 def read_geotiff(path, band=None):
     """Read one band of a GeoTIFF (band 1 by default) into a :class:`Raster` (see :func:`raster_from_dataset`)."""
     import rasterio

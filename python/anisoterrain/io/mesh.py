@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import check_int
+from .._shared.validate import check_int
 from ._atomic import atomic_outputs
 from ._raster import attrs_to_json, plain_attrs
 

@@ -42,7 +42,7 @@ import numbers
 
 import numpy as np
 
-from .._dask import is_dask_array, require
+from .._shared.dask import is_dask_array, require
 from ._atomic import atomic_outputs
 from ._raster import plain_attrs, raster_from_input, to_dataarray
 from ._stream import WindowWriter, store_into
@@ -113,7 +113,7 @@ def _dataset(raster, value=lambda v: v):
 
     ``value`` converts each attribute of the height (``_netcdf_value`` for NetCDF).
     """
-    from .. import __version__
+    from .._shared.version import __version__
 
     crs = _cf_crs(raster.crs) if raster.crs else None
     var = to_dataarray(raster)

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from .._validate import check_choice, check_positive
+from .._shared.validate import check_choice, check_positive
 
 __all__ = ["RESAMPLINGS", "reproject", "utm_crs"]
 
@@ -39,7 +39,7 @@ def utm_crs(longitude, latitude):
     >>> utm_crs(-84.2, 36.4), utm_crs(151.2, -33.9), utm_crs(180.0, 10.0)
     ('EPSG:32616', 'EPSG:32756', 'EPSG:32660')
     """
-    from .._validate import check_number
+    from .._shared.validate import check_number
 
     longitude = check_number("longitude", longitude, -180.0, 180.0, unit=" degrees")
     latitude = check_number("latitude", latitude, -90.0, 90.0, unit=" degrees")
@@ -69,7 +69,7 @@ def _ground_pixel(raster, crs, centre):
     if not crs.is_geographic:
         factor = crs.linear_units_factor[1] if crs.linear_units_factor else 1.0
         return raster.dx * factor, raster.dy * factor
-    from ..grid import meters_per_degree
+    from .._shared.geodesy import meters_per_degree
 
     east, north = meters_per_degree(centre[1])
     return raster.dx * east, raster.dy * north

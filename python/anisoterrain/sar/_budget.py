@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from .._validate import check_memory
+from .._shared.validate import check_memory
 
 __all__ = ["CELLS_PER_SECOND", "MAX_SECONDS", "NODES_PER_SECOND", "PAIRS_PER_SECOND", "check_budget", "estimate"]
 
@@ -53,7 +53,7 @@ BORDER = 65
 def estimate(heights, dy, dx, sensor, *, range_spacing, azimuth_spacing):
     """``(seconds, nbytes, (n_azimuth, n_range))``: the estimated time, the bytes and the slant grid
     of the image of ``heights`` (rows along increasing y), as the module docstring derives."""
-    from ..generate import _gradient_rows
+    from ..generation.terrain import _gradient_rows
 
     rows, cols = heights.shape
     phi = math.radians(sensor.incidence)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import check_int, check_number, check_positive
+from .._shared.validate import check_int, check_number, check_positive
 from ..grid import as_grid
 
 __all__ = ["dem_array", "finite", "in_open_interval", "positive", "positive_int"]

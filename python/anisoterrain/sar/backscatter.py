@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import check_number, check_positive
+from .._shared.validate import check_number, check_positive
 
 __all__ = ["MODELS", "cosine_law", "muhleman", "resolve_model"]
 

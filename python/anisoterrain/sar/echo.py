@@ -48,7 +48,7 @@ import math
 
 import numpy as np
 
-from .._validate import check_array, check_int, check_number, check_positive, check_seed
+from .._shared.validate import check_array, check_int, check_number, check_positive, check_seed
 from ._checks import dem_array
 
 __all__ = [
@@ -438,8 +438,7 @@ def scene_echo(
     xarray.DataArray
         As :func:`point_echo`; azimuth positions are relative to the scene centre.
     """
-    from anisoterrain._shared._core import normals
-
+    from .._shared import _core
     from .backscatter import resolve_model
     from .geometry import SHADOW, Sensor, node_geometry
 
@@ -454,7 +453,7 @@ def scene_echo(
         from .image import check_strength
 
         sigma0 = sigma0 * check_strength(strength, heights.shape)
-    g = normals(
+    g = _core.normals(
         check_seed(seed), PROCESS_SCATTERER_PHASE, (origin[0], origin[1], heights.shape[0], heights.shape[1]), 2
     )
     phase = np.arctan2(g[..., 1], g[..., 0])

@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from .._validate import check_int, check_positive
+from .._shared.validate import check_int, check_positive
 from .echo import SPEED_OF_LIGHT, Radar, fractional_delay_table
 
 __all__ = ["range_doppler", "spectral_window"]

@@ -55,7 +55,7 @@ import math
 
 import numpy as np
 
-from .._validate import check_number, check_positive
+from .._shared.validate import check_number, check_positive
 from ._checks import dem_array
 
 __all__ = [
@@ -120,8 +120,8 @@ class Sensor:
     look_side: str = "right"
 
     def __post_init__(self):
-        from .._validate import check_choice
-        from ..directions import SIDES, heading_from_look_azimuth, look_azimuth_from_heading
+        from .._shared.directions import SIDES, heading_from_look_azimuth, look_azimuth_from_heading
+        from .._shared.validate import check_choice
 
         object.__setattr__(self, "altitude", check_positive("altitude", self.altitude, " (meters)"))
         incidence = check_number("incidence", self.incidence, 0, 90, lo_open=True, hi_open=True, unit=" degrees")
@@ -254,19 +254,21 @@ def node_geometry(
             f"({max(top, reference_height):g} m), got {sensor.altitude:g}"
         )
     nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
-    from anisoterrain._shared._core import sar_node_geometry
+    from .._shared import _core
 
     heights = np.ascontiguousarray(heights, dtype=np.float64)
-    azimuth, ground, slant, look_angle, cos_local, local, foreshortening, norm, projected, valid = sar_node_geometry(
-        heights,
-        float(dy),
-        float(dx),
-        (float(offset[0]), float(offset[1])),
-        sensor.altitude,
-        sensor.look,
-        sensor.flight,
-        (float(centre[0]), float(centre[1])),
-        nadir,
+    azimuth, ground, slant, look_angle, cos_local, local, foreshortening, norm, projected, valid = (
+        _core.sar_node_geometry(
+            heights,
+            float(dy),
+            float(dx),
+            (float(offset[0]), float(offset[1])),
+            sensor.altitude,
+            sensor.look,
+            sensor.flight,
+            (float(centre[0]), float(centre[1])),
+            nadir,
+        )
     )
     if ground.min() <= 0:
         raise ValueError(
@@ -311,9 +313,9 @@ def _line_scans(look, slant, reverse=False):
 
     ``look`` is any increasing function of the look angle (its tangent here), NaN where missing.
     """
-    from anisoterrain._shared._core import sar_column_masks
+    from .._shared import _core
 
-    return sar_column_masks(
+    return _core.sar_column_masks(
         np.ascontiguousarray(look, dtype=np.float64), np.ascontiguousarray(slant, dtype=np.float64), reverse
     )
 
@@ -376,12 +378,12 @@ def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacin
     )
     inverse = np.linalg.inv(forward)
     source = np.ascontiguousarray(np.where(use, heights, np.nan), dtype=np.float64)
-    from anisoterrain._shared._core import sar_oblique_masks
+    from .._shared import _core
 
     lines = (s0, g0, step_s, step_g, n_s, n_g)
     origin = (float(azimuth[0, 0]), float(ground[0, 0]))
     pairs = ((float(inverse[0, 0]), float(inverse[0, 1])), (float(inverse[1, 0]), float(inverse[1, 1])))
-    return sar_oblique_masks(
+    return _core.sar_oblique_masks(
         source, sensor.altitude, lines, origin, pairs, np.ascontiguousarray(azimuth), np.ascontiguousarray(ground)
     )
 

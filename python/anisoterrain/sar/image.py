@@ -41,7 +41,7 @@ import math
 
 import numpy as np
 
-from .._validate import check_array, check_choice, check_int, check_positive, check_seed
+from .._shared.validate import check_array, check_choice, check_int, check_positive, check_seed
 from ._checks import dem_array
 from .backscatter import resolve_model
 from .geometry import (
@@ -365,13 +365,13 @@ def _accumulate_bands(totals, values, valid, corners, grid, sensor):
     than along x the arrays are handed over transposed, so that those facets are close in memory;
     for an axis-aligned look each row of facets is then one azimuth line, summed in range first.
     """
-    from anisoterrain._shared._core import sar_accumulate
+    from .._shared import _core
 
     corner_az, corner_range = corners
     ux, uy = sensor.look
     arrange = (lambda a: a.T) if abs(uy) > abs(ux) else (lambda a: a)
     spec = (grid.azimuth0, grid.range0, grid.azimuth_spacing, grid.range_spacing, grid.n_azimuth, grid.n_range)
-    sums = sar_accumulate(
+    sums = _core.sar_accumulate(
         np.ascontiguousarray(arrange(corner_az), dtype=np.float64),
         np.ascontiguousarray(arrange(corner_range), dtype=np.float64),
         np.ascontiguousarray(arrange(valid), dtype=bool),
@@ -406,9 +406,9 @@ class _CellSampler:
         self.valid = np.ascontiguousarray(geo.valid, dtype=bool)
 
     def __call__(self, cells):
-        from anisoterrain._shared._core import sar_sample_cells
+        from .._shared import _core
 
-        return sar_sample_cells(
+        return _core.sar_sample_cells(
             self.azimuth, self.slant, self.valid, self.grid, np.ascontiguousarray(cells, dtype=np.float64)
         )
 

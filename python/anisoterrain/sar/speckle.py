@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import check_int, check_seed
+from .._shared.validate import check_int, check_seed
 
 __all__ = ["PROCESS_SPECKLE", "apply_speckle", "speckle_factors"]
 
@@ -57,12 +57,12 @@ def speckle_factors(shape, looks, seed, origin=(0, 0)):
     >>> bool((speckle_factors((2, 3), 4, 3, origin=(10, 20)) == f[10:12, 20:23]).all())
     True
     """
-    from anisoterrain._shared._core import sar_speckle_factors
+    from .._shared import _core
 
     looks = check_int("looks", looks, minimum=1)
     seed = check_seed(seed)
     rows, cols = (int(n) for n in shape)
-    return sar_speckle_factors(seed, PROCESS_SPECKLE, (int(origin[0]), int(origin[1]), rows, cols), looks)
+    return _core.sar_speckle_factors(seed, PROCESS_SPECKLE, (int(origin[0]), int(origin[1]), rows, cols), looks)
 
 
 def apply_speckle(intensity, looks, seed, origin=(0, 0)):

@@ -1,0 +1,23 @@
+"""Fit a model to a DEM: the model's increment variance against the DEM's increments (``engine``).
+
+Which classes can be fitted is declared with the models (:mod:`anisoterrain.models.spec`,
+:mod:`anisoterrain.models.registry`); the names are re-exported here for the callers that know them
+from this package.
+"""
+
+from ..models.registry import fit_spec, fittable_models, register
+from ..models.spec import FitSpec, FlatParameters
+from .engine import DEFAULT_BLOCKS, DEFAULT_DIRECTIONS, MIN_DIRECTIONS, FitResult, fit
+
+__all__ = [
+    "DEFAULT_BLOCKS",
+    "DEFAULT_DIRECTIONS",
+    "MIN_DIRECTIONS",
+    "FitResult",
+    "FitSpec",
+    "FlatParameters",
+    "fit",
+    "fit_spec",
+    "fittable_models",
+    "register",
+]

@@ -1,0 +1,191 @@
+"""Terrains bigger than memory, streamed to disk: chunks computed on Dask, written as they come.
+
+Every chunk is a window of the same world (:func:`anisoterrain.generate.generate_dask`), so a
+streamed terrain is bit-identical to :func:`anisoterrain.generate` with the same arguments on
+any scheduler (threads, processes, a distributed cluster). The chunks are computed a batch at a
+time and written by a streaming writer of :mod:`anisoterrain.io`, so that at most two batches
+are in memory and an interrupted run leaves no partial file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from concurrent.futures import Future, ThreadPoolExecutor
+
+import numpy as np
+
+from .._shared.dask import require
+from .._shared.validate import cpu_count
+from .terrain import generate_dask
+
+__all__ = ["write_chunked"]
+
+
+def write_chunked(
+    model,
+    shape,
+    output,
+    *,
+    chunks,
+    seed,
+    scheduler="threads",
+    address=None,
+    force=False,
+    progress=True,
+    write_options=None,
+    threads=None,
+    **kwargs,
+):
+    """Generate a terrain chunk by chunk and stream it to ``output`` (Zarr or GeoTIFF).
+
+    At most a few chunks per worker are in memory at once; the output is written under a
+    temporary name and renamed when complete, so an interrupted run leaves nothing behind.
+
+    Parameters
+    ----------
+    output : str or path
+        ``.zarr`` or ``.tif`` (BigTIFF, tiled, compressed, with overviews; ``cog=True`` in
+        ``write_options`` for a Cloud-Optimized GeoTIFF).
+    scheduler : {"threads", "processes", "synchronous", "distributed"}
+    address : str, optional
+        ``tcp://HOST:PORT`` of an existing Dask scheduler.
+    threads : int, optional
+        Workers of the local schedulers (all cores by default); a cluster counts its own.
+
+    Other parameters are those of :func:`anisoterrain.generate.generate_dask`.
+
+    Returns
+    -------
+    The ``output`` path.
+    """
+    with _dask_client(scheduler, address) as client:
+        target = client if client is not None else scheduler
+        dem = generate_dask(model, shape, chunks=chunks, seed=seed, scheduler=target, **kwargs)
+        workers = _worker_count(client, threads)
+        with _open_writer(output, dem, force, write_options) as writer, _progress(dem, progress) as bar:
+            _stream_blocks(dem.data, writer, target, workers, bar)
+    return output
+
+
+# --- the Dask client ------------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def _dask_client(scheduler, address):
+    """A distributed Client for ``scheduler='distributed'``, closed on exit, else None.
+
+    The client joins an existing cluster at ``address``, else starts a local cluster of worker
+    processes, which is closed with it.
+    """
+    client = _connect(address) if scheduler == "distributed" else None
+    try:
+        yield client
+    finally:
+        if client is not None:
+            cluster = client.cluster
+            client.close()
+            if cluster is not None and not address:
+                cluster.close()
+
+
+def _connect(address):
+    distributed = require("distributed", "scheduler='distributed'")
+    if address:
+        try:
+            return distributed.Client(address, timeout="10s")
+        except (OSError, TimeoutError) as err:
+            raise ValueError(f"cannot reach a Dask scheduler at --address {address}: {err}") from None
+    cluster = distributed.LocalCluster(processes=True, threads_per_worker=1, dashboard_address=None)
+    return distributed.Client(cluster)
+
+
+def _worker_count(client, threads):
+    """Workers that compute (and write) chunks at once: the cluster's, else ``threads`` or the cores."""
+    if client is not None:
+        return len(client.scheduler_info()["workers"])
+    return threads or cpu_count()
+
+
+# --- writing --------------------------------------------------------------------------------
+
+
+def _open_writer(output, dem, force, write_options):
+    """The streaming writer of ``output`` for the lazy terrain ``dem``, its chunks as tiles."""
+    from ..io import open_raster_writer
+
+    chunks = dem.data.chunks
+    return open_raster_writer(
+        output,
+        dem.shape,
+        pixel_size=float(dem.attrs["pixel_size"]),
+        dtype=dem.dtype,
+        attrs=dem.attrs,
+        force=force,
+        chunks=(int(chunks[0][0]), int(chunks[1][0])),
+        **(write_options or {}),
+    )
+
+
+def _progress(dem, show):
+    """A progress bar over the chunks of ``dem`` on stderr (silent unless ``show``)."""
+    import sys
+
+    from tqdm.auto import tqdm
+
+    count = len(dem.data.chunks[0]) * len(dem.data.chunks[1])
+    return tqdm(total=count, desc="chunks", unit="chunk", file=sys.stderr, disable=not show, leave=False)
+
+
+def _block_origins(chunks):
+    """((i, j), (row0, col0)) of every block of a Dask array with ``chunks``, row by row."""
+    rows = np.concatenate([[0], np.cumsum(chunks[0])[:-1]])
+    cols = np.concatenate([[0], np.cumsum(chunks[1])[:-1]])
+    return [((i, j), (int(r), int(c))) for i, r in enumerate(rows) for j, c in enumerate(cols)]
+
+
+def _stream_blocks(data, writer, scheduler, workers, bar):
+    """Compute the blocks of ``data`` in batches of two per worker and write each batch.
+
+    While one batch is being written (compressed, in threads when the format allows it), the
+    next is computed; at most two batches are in memory.
+    """
+    dask = require("dask", "chunked generation")
+    blocks = data.to_delayed()
+    jobs = _block_origins(data.chunks)
+    batch = max(1, 2 * workers)
+    with _window_writes(writer, workers) as submit:
+        pending = []
+        for start in range(0, len(jobs), batch):
+            part = jobs[start : start + batch]
+            arrays = dask.compute(*[blocks[index] for index, _ in part], scheduler=scheduler)
+            _finish_writes(pending, bar)
+            pending = [submit(row0, col0, array) for (_, (row0, col0)), array in zip(part, arrays)]
+        _finish_writes(pending, bar)
+
+
+@contextlib.contextmanager
+def _window_writes(writer, workers):
+    """``submit(row0, col0, block) -> Future``: in a thread pool when the writer takes windows
+    from several threads at once, else written at once (a completed future)."""
+    if not writer.concurrent_windows:
+        yield lambda row0, col0, block: _written(writer.write_window(row0, col0, block))
+        return
+    pool = ThreadPoolExecutor(max_workers=workers)
+    try:
+        yield lambda row0, col0, block: pool.submit(writer.write_window, row0, col0, block)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _written(result):
+    done = Future()
+    done.set_result(result)
+    return done
+
+
+def _finish_writes(pending, bar):
+    """Wait for submitted window writes (raising the first error) and count them."""
+    for future in pending:
+        future.result()
+        bar.update(1)
+    pending.clear()

@@ -1,0 +1,525 @@
+"""The public generation API: a model, a shape and a seed in; a georeferenced DataArray out."""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+
+import numpy as np
+import xarray as xr
+
+from .._shared.dask import require
+from .._shared.validate import check_choice, check_int, check_positive, check_seed
+from .._shared.validate import check_memory as _check_fits
+from ..models.base import Model
+from ..models.registry import model_from_dict
+from .geometry import Geometry, resolve_geometry
+from .methods import METHODS
+from .mpd import NETS
+
+__all__ = ["check_seed", "generate", "generate_array", "generate_dask", "regenerate"]
+
+_DTYPES = ("float32", "float64")
+
+
+def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triangle", dtype="float32", threads=None):
+    """Heights of ``geometry.window`` as a bare ndarray (no relief, no coordinates)."""
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be an anisoterrain model (FBS, CFBS), got {type(model).__name__}")
+    check_choice("method", method, METHODS)
+    check_choice("net", net, NETS)
+    check_choice("dtype", dtype, _DTYPES)
+    if threads is not None:
+        threads = check_int("threads", threads, minimum=1)
+    return METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
+
+
+def generate(
+    model=None,
+    shape=None,
+    *,
+    seed,
+    method="mpd",
+    net="triangle",
+    pixel_size=2.0,
+    window=None,
+    dtype="float32",
+    relief=None,
+    reference_length=None,
+    world_scale=None,
+    threads=None,
+    progress=False,
+    median_slope=None,
+):
+    """Generate a fractal terrain.
+
+    Parameters
+    ----------
+    model : FBS or CFBS
+        The terrain model; its increment variance defines every displacement.
+    shape : int or (rows, cols)
+        Size of the terrain in points.
+    seed : int
+        Seed in [0, 2^64). Every random draw is a pure function of (seed, process, node
+        coordinates), so the same arguments give the same bits on any machine and thread count.
+    method : {"mpd", "exact", "stein", "spectral"}
+        "mpd": random midpoint displacement (for a CFBS, eq 10 literally: the sum of two 1D MPD
+        processes). "exact": a CFBS from two exact (Davies-Harte) fBm, rho = 0 only. "stein":
+        Stein's (2002) exact isotropic fBm. "spectral": FFT spectral synthesis.
+    net : {"triangle", "quad", "diamond-square"}
+        The 2D MPD mesh (the paper uses the triangle net). Ignored by a CFBS and by the
+        non-MPD methods.
+    pixel_size : float
+        Spacing of the points in meters (the paper's 2 m by default).
+    window : (row, col, rows, cols), optional
+        Compute only this part of the terrain of ``shape`` (anywhere in the world when
+        ``world_scale`` is given); it equals the same part cut from the whole.
+    dtype : {"float32", "float64"}
+    relief : float, optional
+        Rescale the output linearly to span ``[0, relief]`` meters. With ``window`` that is the
+        window's own range, so the window then differs from the same part of a rescaled whole;
+        use :func:`regenerate` with ``window=`` (which reuses the recorded scale) for that.
+    reference_length : float, optional
+        The models' reference length L in meters; by default the side of the coarsest MPD
+        square (``world_scale * pixel_size``), the paper's unit-square normalization.
+    median_slope : float, optional
+        Instead of ``relief``: rescale the heights linearly (lowest point at 0) so that the median
+        slope is this many degrees (:func:`slope_transform`); :func:`slope_statistics` measures
+        the slopes of any terrain (``anisoterrain generate`` stores them as ``slope_median_deg``
+        and ``slope_p90_deg``, :func:`slope_attrs`).
+    world_scale : int, optional
+        Spacing in pixels of the coarsest MPD lattice, a power of two. By default the smallest
+        that covers ``shape`` (one MPD square, as in the paper). Given explicitly, each seed
+        defines one unbounded world, of which every ``shape`` and ``window`` is a part.
+    threads : int, optional
+        Number of worker threads (all cores by default). Never changes the result.
+    progress : bool
+        Show a progress bar on stderr. The terrain is then computed in bands of rows, each a
+        window of the whole, which gives the same bits.
+    Returns
+    -------
+    xarray.DataArray
+        Heights in meters, dims ``("y", "x")``, coordinates in meters (``x = col * pixel_size``,
+        ``y = row * pixel_size``), and attributes that record everything needed to regenerate
+        it (see :func:`regenerate`).
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.FBS(0.7), 65, seed=1)
+    >>> dem.shape, str(dem.dtype)
+    ((65, 65), 'float32')
+    >>> bool((at.generate(at.FBS(0.7), 65, seed=1, window=(8, 8, 4, 4)) == dem[8:12, 8:12]).all())
+    True
+    """
+    pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
+    geometry = resolve_geometry(
+        shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size
+    )
+    check_memory(geometry.window[2:], dtype)
+    if progress:
+        heights = _generate_in_bands(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
+    else:
+        heights = generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
+    scale, offset = 1.0, 0.0
+    if relief is not None and median_slope is not None:
+        raise ValueError("give relief or median_slope, not both, got both")
+    if relief is not None:
+        relief = check_positive("relief", relief, " (meters)")
+        scale, offset = relief_transform(heights, relief)
+        apply_relief(heights, scale, offset)
+    elif median_slope is not None:
+        scale, offset = slope_transform(heights, pixel_size, median_slope)
+        apply_relief(heights, scale, offset)
+    dem = to_dataarray(
+        heights,
+        geometry,
+        pixel_size=pixel_size,
+        attrs=generation_attrs(
+            model,
+            geometry,
+            seed=seed,
+            method=method,
+            net=net,
+            pixel_size=pixel_size,
+            dtype=dtype,
+            relief=relief,
+            height_scale=scale,
+            height_offset=offset,
+        ),
+    )
+    if median_slope is not None:
+        dem.attrs["median_slope_deg"] = float(median_slope)
+    return dem
+
+
+#: Median slope (degrees) above which a terrain is reported as unrealistically steep: steeper than
+#: the median slope of the steepest mountain ranges on Earth (about 30 degrees; e.g. the Himalaya
+#: at 90 m resolution), and where a SAR at a typical 30-40 degree incidence sees much of the scene
+#: in layover or shadow.
+STEEP_MEDIAN_SLOPE_DEG = 30.0
+#: Points sampled (whole rows) for the slope statistics of a large terrain.
+SLOPE_SAMPLE_POINTS = 4_000_000
+
+
+def _gradient_rows(heights, pixel_size, max_points=SLOPE_SAMPLE_POINTS):
+    """|grad z| by central differences at the interior nodes of every k-th interior row (float64,
+    k >= 1 the smallest step keeping at most ``max_points`` nodes), as one 1-D array."""
+    heights = np.asarray(heights)
+    rows, cols = heights.shape
+    if rows < 3 or cols < 3:
+        raise ValueError(f"slopes need at least 3 x 3 heights, got shape {heights.shape}")
+    dx, dy = (pixel_size, pixel_size) if np.ndim(pixel_size) == 0 else pixel_size
+    step = max(1, -(-(rows - 2) * (cols - 2) // max_points))
+    out = []
+    for i in range(1, rows - 1, step):
+        above, row, below = (np.asarray(heights[k], dtype=np.float64) for k in (i - 1, i, i + 1))
+        gx = (row[2:] - row[:-2]) / (2 * dx)
+        gy = (below[1:-1] - above[1:-1]) / (2 * dy)
+        out.append(np.hypot(gx, gy))
+    grad = np.concatenate(out)
+    return grad[np.isfinite(grad)]
+
+
+def slope_statistics(heights, pixel_size):
+    r"""Median and 90th percentile of the terrain slope, in degrees.
+
+    The slope at a node is :math:`\arctan |\nabla z|`, the gradient by central differences
+    (``(z[i, j+1] - z[i, j-1]) / (2 dx)`` and likewise along y) at the interior nodes; a terrain
+    of more than :data:`SLOPE_SAMPLE_POINTS` nodes is sampled by whole rows.
+
+    Parameters
+    ----------
+    heights : array_like (rows, cols)
+        Heights in meters, at least 3 x 3.
+    pixel_size : float or (dx, dy)
+        Spacing in meters.
+
+    Returns
+    -------
+    (float, float)
+        (median, 90th percentile) in degrees.
+
+    Examples
+    --------
+    >>> x = np.arange(5) * 2.0
+    >>> plane = np.broadcast_to(x, (5, 5))  # 1 m up per meter east: 45 degrees everywhere
+    >>> [round(v, 6) for v in slope_statistics(plane, 2.0)]
+    [45.0, 45.0]
+    """
+    grad = _gradient_rows(heights, pixel_size)
+    median, p90 = np.degrees(np.arctan(np.percentile(grad, [50, 90])))
+    return float(median), float(p90)
+
+
+def slope_attrs(heights, pixel_size):
+    """``slope_median_deg`` and ``slope_p90_deg`` ("none" for fewer than 3 x 3 heights)."""
+    if min(np.shape(heights)) < 3:
+        return {"slope_median_deg": "none", "slope_p90_deg": "none"}
+    median, p90 = slope_statistics(heights, pixel_size)
+    return {"slope_median_deg": median, "slope_p90_deg": p90}
+
+
+def slope_transform(heights, pixel_size, median_slope):
+    r"""(scale, offset) such that ``heights * scale + offset`` has the median slope ``median_slope``
+    degrees and its lowest point at 0.
+
+    The slope is monotone in the gradient, so the median slope of the scaled terrain is
+    :math:`\arctan(s \cdot \operatorname{median}|\nabla z|)`: ``s = tan(median_slope) / median|grad z|``
+    (the same sample as :func:`slope_statistics`).
+    """
+    from .._shared.validate import check_number
+
+    median_slope = check_number("median_slope", median_slope, 0.0, 90.0, lo_open=True, hi_open=True, unit=" degrees")
+    median = float(np.median(_gradient_rows(heights, pixel_size)))
+    if not median > 0:
+        raise ValueError("median_slope cannot rescale a terrain whose median gradient is 0")
+    scale = math.tan(math.radians(median_slope)) / median
+    return scale, -float(np.nanmin(heights)) * scale
+
+
+#: Memory a generation needs, as a multiple of its output (one coarser level, margins).
+MEMORY_FACTOR = 1.3
+
+
+def check_memory(shape, dtype, factor=MEMORY_FACTOR):
+    """Refuse, before allocating anything, a job that would hold ``factor`` times a
+    ``shape`` array of ``dtype`` and does not fit in the memory available now.
+
+    Raises
+    ------
+    MemoryError
+        Through :func:`anisoterrain._validate.check_memory`, suggesting chunked generation.
+    """
+    need = int(shape[0]) * int(shape[1]) * np.dtype(dtype).itemsize * float(factor)
+    _check_fits(
+        need,
+        f"a {shape[0]} x {shape[1]} {dtype} terrain",
+        "generate it in chunks instead (anisoterrain.generate_dask, or --chunk on the command line)",
+    )
+
+
+def _generate_in_bands(model, geometry, *, seed, method, net, dtype, threads, band_points=1 << 22):
+    """The window of ``geometry`` computed band by band under a progress bar."""
+    import sys
+
+    from tqdm.auto import tqdm
+
+    rows, cols = geometry.window[2:]
+    band = max(1, band_points // cols)
+    out = np.empty((rows, cols), dtype=dtype)
+    if method != "mpd":  # the exact methods compute their whole domain at once
+        return generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
+    with tqdm(total=rows, desc="generate", unit="row", file=sys.stderr, leave=False) as bar:
+        for start in range(0, rows, band):
+            count = min(band, rows - start)
+            part = geometry.part(start, 0, count, cols)
+            out[start : start + count] = generate_array(
+                model, part, seed=seed, method=method, net=net, dtype=dtype, threads=threads
+            )
+            bar.update(count)
+    return out
+
+
+def relief_transform(heights, relief):
+    """(scale, offset) such that ``heights * scale + offset`` spans [0, relief]."""
+    return relief_from_range(float(np.nanmin(heights)), float(np.nanmax(heights)), relief)
+
+
+def relief_from_range(lo, hi, relief):
+    """(scale, offset) that map [lo, hi] onto [0, relief] (also for chunked terrains)."""
+    lo, hi = float(lo), float(hi)
+    if not hi > lo:
+        raise ValueError("relief cannot rescale a flat terrain (max == min)")
+    scale = relief / (hi - lo)
+    return scale, -lo * scale
+
+
+def apply_relief(heights, scale, offset):
+    """In place: ``heights = heights * scale + offset``, computed in float64 and stored back."""
+    np.multiply(heights, scale, out=heights, casting="unsafe")
+    np.add(heights, offset, out=heights, casting="unsafe")
+
+
+def uses_net(model, method) -> bool:
+    """Whether ``net`` matters: 2D MPD only (a CFBS's MPD is two 1D processes)."""
+    return method == "mpd" and model.name not in ("CFBS", "Bands", "AFBF")
+
+
+def generation_attrs(model, geometry, *, seed, method, net, pixel_size, dtype, relief, height_scale, height_offset):
+    """The attributes that make a terrain reproducible (flat, so every format can keep them)."""
+    from .._shared.version import __version__
+
+    return {
+        "model": model.name,
+        "model_params": json.dumps(model.params()),
+        "seed": int(seed),
+        "method": method,
+        "net": net if uses_net(model, method) else "none",
+        "shape": list(geometry.shape),
+        "window": list(geometry.window),
+        "world_scale": int(geometry.world_scale),
+        "explicit_world": int(geometry.explicit_world),
+        "reference_length_m": float(geometry.reference_length * pixel_size),
+        "pixel_size": float(pixel_size),
+        "dtype": dtype,
+        "relief": float(relief) if relief is not None else "none",
+        # The relief transform applied to the generator's output (heights = raw * scale + offset);
+        # not the meters per count of a 16-bit file's sidecar (its top-level ``height_scale``).
+        "relief_scale": float(height_scale),
+        "relief_offset": float(height_offset),
+        "units": "m",
+        "anisoterrain_version": __version__,
+    }
+
+
+def to_dataarray(heights, geometry, *, pixel_size, attrs):
+    row0, col0, rows, cols = geometry.window
+    return xr.DataArray(
+        heights,
+        dims=("y", "x"),
+        coords={
+            "y": (row0 + np.arange(rows)) * pixel_size,
+            "x": (col0 + np.arange(cols)) * pixel_size,
+        },
+        name="height",
+        attrs=attrs,
+    )
+
+
+def regenerate(attrs, **overrides):
+    """Generate again from the attributes of a terrain made by :func:`generate`.
+
+    ``overrides`` replace keyword arguments (for example another ``window``). A terrain
+    rescaled by ``relief`` is rescaled with its recorded height scale and offset, so any
+    window of it matches the original (a fresh ``relief=`` override rescales anew).
+
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.CFBS(0.3, 0.6), (33, 40), seed=5, relief=100.0)
+    >>> bool((at.regenerate(dem.attrs) == dem).all())
+    True
+    >>> bool((at.regenerate(dem.attrs, window=(3, 4, 5, 6)) == dem[3:8, 4:10]).all())
+    True
+    """
+    attrs = dict(getattr(attrs, "attrs", attrs))
+    try:
+        model = model_from_dict(json.loads(attrs["model_params"]))
+        kwargs = dict(
+            seed=int(attrs["seed"]),
+            method=attrs["method"],
+            net=attrs["net"] if attrs["net"] != "none" else "triangle",
+            pixel_size=float(attrs["pixel_size"]),
+            window=tuple(int(v) for v in attrs["window"]),
+            dtype=attrs["dtype"],
+            reference_length=float(attrs["reference_length_m"]),
+            # The default world of a shape is recomputed the same; only an explicit one is passed.
+            world_scale=int(attrs["world_scale"]) if int(attrs["explicit_world"]) else None,
+        )
+        shape = tuple(int(v) for v in attrs["shape"])
+        relief = None if attrs["relief"] == "none" else float(attrs["relief"])
+        # Files written before the rename call the relief transform height_scale / height_offset.
+        scale = float(attrs["relief_scale"] if "relief_scale" in attrs else attrs["height_scale"])
+        offset = float(attrs["relief_offset"] if "relief_offset" in attrs else attrs["height_offset"])
+    except KeyError as missing:
+        raise ValueError(f"these attributes were not written by anisoterrain.generate: no {missing}") from None
+    kwargs.update(overrides)
+    if "relief" in overrides or "median_slope" in overrides or (scale, offset) == (1.0, 0.0):
+        return generate(model, shape, **kwargs)
+    dem = generate(model, shape, **kwargs)
+    apply_relief(dem.values, scale, offset)
+    dem.attrs.update(relief=relief if relief is not None else "none", relief_scale=scale, relief_offset=offset)
+    if "median_slope_deg" in attrs:
+        dem.attrs["median_slope_deg"] = float(attrs["median_slope_deg"])
+    return dem
+
+
+# --- lazily, on Dask ---------------------------------------------------------------------
+
+
+def generate_dask(
+    model,
+    shape,
+    *,
+    chunks,
+    seed,
+    method="mpd",
+    net="triangle",
+    pixel_size=2.0,
+    window=None,
+    dtype="float32",
+    relief=None,
+    reference_length=None,
+    world_scale=None,
+    scheduler=None,
+):
+    """Like :func:`anisoterrain.generate`, lazily: an xarray.DataArray backed by Dask.
+
+    Parameters
+    ----------
+    chunks : int or (rows, cols)
+        Chunk size in points. Each chunk is generated by the core's window generation.
+    relief : float, optional
+        As in ``generate``. It needs the global minimum and maximum, so the terrain is then
+        generated twice: once (chunk by chunk, on ``scheduler``) for those, once when the
+        result is computed.
+    scheduler : optional
+        Dask scheduler used for the relief pass (the result itself computes wherever you
+        compute it).
+
+    Other parameters are those of :func:`anisoterrain.generate`; ``method`` must be "mpd"
+    (the exact methods compute their whole domain at once).
+
+    Returns
+    -------
+    xarray.DataArray
+        Computed with any scheduler, bit-identical to ``generate`` with the same arguments.
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> lazy = at.generate_dask(at.FBS(0.5), 300, chunks=128, seed=1)
+    >>> bool((lazy.compute() == at.generate(at.FBS(0.5), 300, seed=1)).all())
+    True
+    """
+    da = require("dask.array", "chunked generation")
+    if method != "mpd":
+        raise ValueError(
+            f"method must be 'mpd' for chunked generation, got {method!r} (it computes its whole domain at once)"
+        )
+    pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
+    geometry = resolve_geometry(
+        shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size
+    )
+    seed = check_seed(seed)
+    # Validate model, net and dtype now (on a 1 x 1 window) rather than inside a worker.
+    generate_array(model, geometry.part(0, 0, 1, 1), seed=seed, method=method, net=net, dtype=dtype)
+    lazy = functools.partial(
+        _lazy_heights,
+        da,
+        _chunk_sizes(chunks, geometry),
+        model=model,
+        geometry=geometry,
+        seed=seed,
+        net=net,
+        dtype=dtype,
+    )
+    scale, offset = 1.0, 0.0
+    if relief is not None:
+        relief = check_positive("relief", relief, " (meters)")
+        raw = lazy(1.0, 0.0)
+        # The same arithmetic as generate()'s relief, so the bits agree.
+        scale, offset = relief_from_range(*da.compute(raw.min(), raw.max(), scheduler=scheduler), relief)
+    attrs = generation_attrs(
+        model,
+        geometry,
+        seed=seed,
+        method=method,
+        net=net,
+        pixel_size=pixel_size,
+        dtype=dtype,
+        relief=relief,
+        height_scale=scale,
+        height_offset=offset,
+    )
+    return to_dataarray(lazy(scale, offset), geometry, pixel_size=pixel_size, attrs=attrs)
+
+
+def _lazy_heights(da, chunks, scale, offset, *, model, geometry, seed, net, dtype):
+    """The Dask array of the window's heights, ``heights * scale + offset``, one window per chunk."""
+    return da.map_blocks(
+        functools.partial(
+            _chunk_heights, model=model, geometry=geometry, seed=seed, net=net, dtype=dtype, scale=scale, offset=offset
+        ),
+        chunks=chunks,
+        dtype=dtype,
+        meta=np.empty((0, 0), dtype=dtype),
+    )
+
+
+def _chunk_heights(block_info=None, *, model, geometry, seed, net, dtype, scale, offset):
+    """One chunk: the window of the world that ``block_info`` places it at (by MPD)."""
+    (r0, r1), (c0, c1) = block_info[None]["array-location"]
+    part = geometry.part(r0, c0, r1 - r0, c1 - c0)
+    heights = generate_array(model, part, seed=seed, method="mpd", net=net, dtype=dtype, threads=1)
+    if scale != 1.0 or offset != 0.0:
+        apply_relief(heights, scale, offset)
+    return heights
+
+
+def _chunk_sizes(chunks, geometry):
+    """Dask's chunk sizes of the window from ``N`` or ``(rows, cols)``, each an integer >= 1."""
+    if isinstance(chunks, (str, bytes)) or not hasattr(chunks, "__iter__"):
+        chunks = (chunks, chunks)
+    sizes = tuple(chunks)
+    if len(sizes) != 2:
+        raise ValueError(f"chunks must be N or (rows, cols), got {chunks!r}")
+    rows, cols = geometry.window[2:]
+    crow, ccol = (check_int("chunks", c, minimum=1) for c in sizes)
+    return _split(rows, min(crow, rows)), _split(cols, min(ccol, cols))
+
+
+def _split(total, size):
+    """Dask chunk sizes along an axis of ``total`` points: full chunks of ``size``, then the rest."""
+    full, rest = divmod(total, size)
+    return (size,) * full + ((rest,) if rest else ())

@@ -1,0 +1,280 @@
+"""Seamless tiles: a grid of terrains that share their edge rows and columns exactly.
+
+Tile (i, j) of a grid of tiles of T x T points is the window
+``(i (T - 1), j (T - 1), T, T)`` of one world, so neighbouring tiles share a row or column
+of identical nodes (the layout game engines expect: Unity's 2^n + 1 sizes, Unreal's 1009,
+2017, 4033, 8129).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from .._shared.validate import check_positive
+from .terrain import generate
+
+__all__ = ["UNREAL_SIZES", "mosaic_shape", "tile_windows", "write_tiles"]
+
+#: Unreal Engine's recommended landscape sizes (points per side).
+UNREAL_SIZES = (1009, 2017, 4033, 8129)
+
+#: Formats that quantise heights: every tile of a mosaic must use the same height range, or
+#: the counts differ at the seams (game engines import them with one scale for all tiles).
+QUANTISED = ("png", "r16")
+
+#: The name of the index file beside the tiles.
+INDEX = "index.json"
+
+
+def tile_windows(tile, grid):
+    """{(i, j): (row0, col0, rows, cols)} for a ``grid`` = (rows, cols) of ``tile``-point tiles."""
+    tile = int(tile)
+    if tile < 2:
+        raise ValueError(f"tile must be at least 2 points, got {tile}")
+    rows, cols = (int(v) for v in grid)
+    if rows < 1 or cols < 1:
+        raise ValueError(f"grid must be at least 1x1, got {grid!r}")
+    step = tile - 1
+    return {(i, j): (i * step, j * step, tile, tile) for i in range(rows) for j in range(cols)}
+
+
+def mosaic_shape(tile, grid):
+    """(rows, cols) of the whole mosaic of a ``grid`` of ``tile``-point tiles (shared edges)."""
+    rows, cols = (int(v) for v in grid)
+    return rows * (tile - 1) + 1, cols * (tile - 1) + 1
+
+
+def write_tiles(
+    model,
+    out_dir,
+    *,
+    tile,
+    grid,
+    seed,
+    fmt="tif",
+    force=False,
+    progress=False,
+    pixel_size=2.0,
+    relief=None,
+    origin=None,
+    write_options=None,
+    **kwargs,
+):
+    """Write a grid of seamless tiles and ``index.json`` describing their placement.
+
+    The tiles and the index land together (:func:`anisoterrain.io.atomic_folder`): a failure
+    part way (an error, an interrupt) leaves no tile, no index and no temporary file.
+
+    Tile rows count from the south: tile ``(0, 0)`` is the south-west one (Unity's terrain
+    grid, x east and z north); Unreal's tiled landscape import counts its ``_y`` from the north,
+    so each index entry also gives ``row_from_north`` and the ``unreal_name`` suffix
+    ``_x{col}_y{row_from_north}``.
+
+    Parameters
+    ----------
+    model : Model
+    out_dir : path
+        Folder for ``tile_R_C.EXT`` files (R, C: the grid position, R from the south) and
+        ``index.json``; its parent must exist. Other files in it are left alone.
+    tile : int
+        Points per tile side.
+    grid : (rows, cols)
+    seed : int
+    fmt : str
+        Extension of the tile files (any format of :mod:`anisoterrain.io`).
+    force : bool
+        Replace existing tiles and index; otherwise they raise :class:`FileExistsError` before
+        any work.
+    progress : bool
+        A progress bar on stderr, counting tiles (and a first one for the mosaic's height range
+        when ``relief`` or a 16-bit format needs it).
+    pixel_size : float
+        Point spacing in meters.
+    relief : float, optional
+        Rescale the heights of the whole mosaic to span [0, relief] meters: one scale and
+        offset for every tile, from the mosaic's range found by a first pass over the tiles
+        (nothing is written in it), so the shared edges stay identical.
+    origin : (float, float), optional
+        ``(x, y)`` in meters of the mosaic's upper-left corner (the GDAL convention: the outer
+        corner of its north-west pixel); the tiles' coordinates follow. Default (0, 0) for the
+        south-west node.
+    write_options : dict, optional
+        Passed to :func:`anisoterrain.io.write_dem` (e.g. ``crs``).
+    kwargs
+        Keywords of :func:`anisoterrain.generate` (method, net; give ``world_scale`` or let it
+        default to the whole mosaic's).
+
+    Returns
+    -------
+    dict
+        The index.
+
+    Raises
+    ------
+    ValueError
+        For ``median_slope`` (a per-tile rescaling would break the seams) and bad values.
+    """
+    from ..io import atomic_folder, format_for
+    from .terrain import relief_from_range
+
+    if kwargs.pop("median_slope", None) is not None:
+        raise ValueError("median_slope is not available for tiles (it would rescale each tile); give relief instead")
+    if relief is not None:
+        relief = check_positive("relief", relief, " (meters)")
+    windows = tile_windows(tile, grid)
+    ext = fmt.lstrip(".")
+    format_for(f"tile.{ext}")
+    names = {position: f"tile_{position[0]}_{position[1]}.{ext}" for position in windows}
+    shape = mosaic_shape(tile, grid)
+    pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
+    offset = mosaic_offset(origin, shape, pixel_size)
+
+    def raw(window):
+        return generate(model, shape, seed=seed, window=window, pixel_size=pixel_size, **kwargs)
+
+    options = dict(write_options or {})
+    options["origin"] = offset
+    quantised = ext.lower() in QUANTISED
+    with atomic_folder(out_dir, names=[*names.values(), INDEX], force=force) as stage:
+        transform, height_range = None, None
+        if quantised or relief is not None:
+            with _progress_bar(len(windows), progress, "height range") as bar:
+                lo, hi = _height_range(raw, windows.values(), bar)
+            if relief is not None:
+                transform = relief_from_range(lo, hi, relief)
+            # The transform is monotone: the transformed extremes are those of the tiles, bit for bit.
+            height_range = _rescaled((lo, hi), kwargs.get("dtype", "float32"), transform)
+        if quantised:
+            options["height_range"] = height_range
+
+        def part(window):
+            dem = raw(window)
+            if transform is not None:
+                _rescale(dem, transform, relief)
+            return dem
+
+        with _progress_bar(len(windows), progress, "tiles") as bar:
+            entries, attrs = _write_parts(stage, part, windows, names, options, bar)
+        index = _index(tile, grid, shape, pixel_size, seed, height_range, attrs, entries, origin, offset)
+        (stage / INDEX).write_text(json.dumps(index, indent=1))
+    return index
+
+
+def mosaic_offset(origin, shape, pixel_size):
+    """The (x, y) of the mosaic's south-west node for an upper-left corner ``origin``.
+
+    ``x0 = x_ul + dx / 2`` and ``y0 = y_ul - (rows - 0.5) dy``: the GDAL upper-left corner is
+    half a pixel west and north of the first node of the north-most row.
+
+    >>> mosaic_offset((500000.0, 4000000.0), (3, 5), 2.0)
+    (500001.0, 3999995.0)
+    >>> mosaic_offset(None, (3, 5), 2.0)
+    (0.0, 0.0)
+    """
+    if origin is None:
+        return 0.0, 0.0
+    from ..io import check_origin
+
+    x_ul, y_ul = check_origin(origin)
+    return x_ul + pixel_size / 2, y_ul - (shape[0] - 0.5) * pixel_size
+
+
+def _rescaled(extremes, dtype, transform):
+    """The ``(lo, hi)`` heights after the relief ``transform`` in the tiles' dtype (or as is)."""
+    from .terrain import apply_relief
+
+    if transform is None:
+        return float(extremes[0]), float(extremes[1])
+    values = np.array(extremes, dtype=dtype)
+    apply_relief(values, *transform)
+    return float(values[0]), float(values[1])
+
+
+def _rescale(dem, transform, relief):
+    """In place: the mosaic's relief transform on one tile, recorded in its attrs."""
+    from .terrain import apply_relief
+
+    apply_relief(dem.values, *transform)
+    dem.attrs.update(relief=float(relief), relief_scale=float(transform[0]), relief_offset=float(transform[1]))
+
+
+def _progress_bar(total, progress, desc):
+    import sys
+
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="tile", file=sys.stderr, disable=not progress, leave=False)
+
+
+def _height_range(part, windows, bar):
+    """The mosaic's (lowest, highest) height, one tile at a time: every quantised tile shares it."""
+    lo, hi = np.inf, -np.inf
+    for window in windows:
+        values = part(window).values
+        lo, hi = min(lo, float(np.nanmin(values))), max(hi, float(np.nanmax(values)))
+        bar.update(1)
+    return lo, hi
+
+
+def _write_parts(folder, part, windows, names, options, bar):
+    """Generate and write each tile into ``folder``; (index entries, the generation attrs)."""
+    from ..io import write_dem
+
+    rows = max(i for i, _ in windows) + 1
+    entries, dem = [], None
+    for (i, j), window in windows.items():
+        dem = part(window)
+        write_dem(folder / names[(i, j)], dem, **options)
+        entries.append(_entry(names[(i, j)], i, j, rows, window, dem, options["origin"]))
+        bar.update(1)
+    return entries, {k: v for k, v in dem.attrs.items() if k != "window"}
+
+
+def _entry(name, i, j, rows, window, dem, offset):
+    """The index entry of tile (i, j) of a grid of ``rows`` tile rows."""
+    dx = float(dem.attrs["pixel_size"])
+    x0, y0 = float(dem.x[0]) + offset[0], float(dem.y[0]) + offset[1]
+    return {
+        "file": name,
+        "row": i,
+        "col": j,
+        "row_from_north": rows - 1 - i,
+        "unreal_name": f"_x{j}_y{rows - 1 - i}",
+        "pixel_offset": [window[0], window[1]],
+        "origin_m": [x0, y0],
+        "upper_left_m": [x0 - dx / 2, y0 + (window[2] - 0.5) * dx],
+        "size": [window[2], window[3]],
+    }
+
+
+#: How ``index.json`` says which way the tile rows count and what each engine calls a tile.
+TILE_NAMING = {
+    "row": "tile rows count from the south: row 0 is the southernmost (tile_0_0 is the south-west tile)",
+    "unity": "grid position (x = col, z = row), x east and z north: place a terrain at its origin_m minus the "
+    "mosaic's origin_m, (x, 0, y) in Unity's axes",
+    "unreal": "tiled landscape import names _x{col}_y{row_from_north}: x from the west, y from the north",
+}
+
+
+def _index(tile, grid, shape, pixel_size, seed, height_range, attrs, entries, origin, offset):
+    """The contents of ``index.json``."""
+    from ..io import check_origin
+
+    return {
+        "tile": tile,
+        "height_range": list(height_range) if height_range is not None else None,
+        "grid": [int(v) for v in grid],
+        "overlap": 1,
+        "mosaic_shape": list(shape),
+        "pixel_size": float(pixel_size),
+        "upper_left_m": list(check_origin(origin))
+        if origin is not None
+        else [-pixel_size / 2, (shape[0] - 0.5) * pixel_size],
+        "origin_m": list(offset),
+        "naming": TILE_NAMING,
+        "seed": int(seed),
+        "generation": attrs,
+        "tiles": entries,
+    }

@@ -1,0 +1,145 @@
+"""A new terrain like a DEM: the model fitted to it, on the DEM's grid, in its height range.
+
+:func:`generate_like` fits a model to the DEM (:func:`anisoterrain.fit`), generates a terrain
+of that model with the DEM's pixel size and the fit's reference length, and lays it on the
+DEM's grid: the same shape, coordinates (hence extent and transform), CRS and orientation
+(the model's azimuths are world azimuths, so a north-up DEM gets a north-up terrain with its
+ridges the same way), rescaled linearly to the DEM's height range, with the DEM's nodata
+points left as nodata.
+
+A DEM whose pixels are not square (a geographic DEM, say) is generated on square pixels of the
+smaller side covering the same extent and read at the DEM's nodes by linear interpolation along
+the longer side (:func:`scipy.ndimage.map_coordinates`, order 1): the generators lay out
+square pixels only, and a model fitted in metric coordinates must keep its metric anisotropy.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+
+__all__ = ["generate_like"]
+
+
+def _read(dem):
+    if isinstance(dem, (str, bytes, os.PathLike)):
+        from ..io import read_dem
+
+        return read_dem(dem), os.fspath(dem)
+    return dem, getattr(dem, "name", None)
+
+
+def generate_like(
+    dem, model=None, *, seed, method="mpd", dtype="float32", keep_nodata=True, threads=None, **fit_options
+):
+    """A new terrain like ``dem``: its fitted model, grid, CRS and height range.
+
+    Parameters
+    ----------
+    dem : ndarray, xarray.DataArray, str or PathLike
+        The DEM to imitate (as :func:`anisoterrain.fit` reads it).
+    model : str, Model class, FitResult or None
+        The model to fit ("cfbs" when None, or "fbs", ...), or the result of an earlier
+        :func:`anisoterrain.fit` of this DEM (then nothing is fitted again).
+    seed : int
+        Seed of the new terrain.
+    method : str
+        Generation method of :func:`anisoterrain.generate` ("mpd", "exact" for a CFBS,
+        "stein" for an FBS, "spectral").
+    dtype : {"float32", "float64"}
+    keep_nodata : bool
+        Leave the DEM's nodata points as NaN in the new terrain.
+    threads : int, optional
+    **fit_options
+        Passed to :func:`anisoterrain.fit` (``lags``, ``directions``, ...; ``blocks`` defaults
+        to 0 here: no standard errors).
+
+    Returns
+    -------
+    xarray.DataArray
+        The DEM's dims and coordinates, its ``crs`` attribute, heights spanning the DEM's
+        range; attributes ``model``, ``model_params``, ``reference_length``, ``units``,
+        ``seed``, ``method``, ``like`` (the source) and ``fit_rms``.
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.CFBS(0.3, 0.7, azimuth=30.0), 129, seed=1, method="exact", relief=50.0)
+    >>> new = at.generate_like(dem, seed=2)
+    >>> new.shape == dem.shape, bool(new.min() == dem.min() and new.max() == dem.max())
+    (True, True)
+    """
+    import xarray as xr
+
+    from ..fit.engine import FitResult, fit
+    from ..generation.terrain import generate
+    from ..grid import as_grid
+
+    source, name = _read(dem)
+    fit_options.setdefault("blocks", 0)  # the standard errors are not needed here
+    fitted = (
+        model
+        if isinstance(model, FitResult)
+        else fit(source, "cfbs" if model is None else model, threads=threads, **fit_options)
+    )
+    grid = as_grid(source, pixel_size=fit_options.get("pixel_size"))
+    rows, cols = grid.shape
+    dx, dy = grid.pixel_size
+    size = min(dx, dy)
+    fine = (int(math.ceil((rows - 1) * dy / size - 1e-9)) + 1, int(math.ceil((cols - 1) * dx / size - 1e-9)) + 1)
+    terrain = generate(
+        fitted.model,
+        fine,
+        seed=seed,
+        method=method,
+        pixel_size=size,
+        dtype="float64",
+        reference_length=fitted.reference_length,
+        threads=threads,
+    )
+    heights = terrain.values  # row index along +y, column index along +x (world directions)
+    if fine != (rows, cols):
+        from scipy.ndimage import map_coordinates
+
+        r, c = np.meshgrid(np.arange(rows) * (dy / size), np.arange(cols) * (dx / size), indexing="ij")
+        heights = map_coordinates(heights, [np.minimum(r, fine[0] - 1), np.minimum(c, fine[1] - 1)], order=1)
+    sx, sy = grid.step
+    if sy < 0:  # the DEM's rows run toward -y (north-up): so must the new terrain's
+        heights = heights[::-1]
+    if sx < 0:
+        heights = heights[:, ::-1]
+    heights = np.array(heights, dtype=np.float64)
+    valid = ~grid.missing if keep_nodata else np.ones(grid.shape, dtype=bool)
+    lo, hi = float(np.nanmin(grid.heights)), float(np.nanmax(grid.heights))
+    glo, ghi = float(heights[valid].min()), float(heights[valid].max())
+    # The linear map onto [lo, hi], clipped against rounding so the range is exactly the DEM's.
+    heights = np.clip(lo + (heights - glo) * ((hi - lo) / (ghi - glo)), lo, hi)
+    heights[np.unravel_index(np.argmax(np.where(valid, heights, -np.inf)), heights.shape)] = hi
+    if keep_nodata:
+        heights[~valid] = np.nan
+    heights = heights.astype(dtype)
+
+    attrs = {
+        "model": fitted.model.name,
+        "model_params": json.dumps(fitted.model.params()),
+        "reference_length": float(fitted.reference_length),
+        "units": grid.units,
+        "seed": int(seed),
+        "method": method,
+        "like": str(name) if name is not None else "array",
+        "fit_rms": float(fitted.rms),
+    }
+    if isinstance(source, xr.DataArray):
+        # The source's georeferencing only: its own generation attributes do not describe this terrain.
+        keep = {k: v for k, v in source.attrs.items() if k in ("crs", "pixel_size", "pixel_size_y")}
+        return xr.DataArray(
+            heights,
+            dims=source.dims,
+            coords={d: source[d] for d in source.dims if d in source.coords},
+            name=source.name or "height",
+            attrs={**keep, **attrs},
+        )
+    return xr.DataArray(heights, dims=("y", "x"), coords={"y": grid.y, "x": grid.x}, name="height", attrs=attrs)
