@@ -7,22 +7,19 @@
 //! function of (seed, process, node): any window of a terrain, computed alone, equals the same
 //! window cut from a larger one, and no result depends on the number of threads.
 //!
-//! | module      | one job                                                                 |
-//! |-------------|-------------------------------------------------------------------------|
-//! | [`rng`]     | counter-based random numbers (Philox4x64-10) and normal draws           |
-//! | [`sample`]  | windows of standard normals, several per node                           |
-//! | [`power`]   | element-wise powers with the same bits on every machine                 |
-//! | [`region`]  | rectangles of lattice nodes                                             |
-//! | [`height`]  | the element types a terrain is computed in (`f32`, `f64`)               |
-//! | [`mpd2d`]   | 2D random midpoint displacement: triangle, quad, diamond-square nets    |
-//! | [`mpd1d`]   | 1D random midpoint displacement (the CFBS's two processes)              |
-//! | [`bands`]   | K-band fields: sums of 1D processes along integer directions            |
-//! | [`buffer`]  | output buffers backed by transparent huge pages                         |
-//! | [`compose`] | the CFBS surface p Bx(u) + (1 - p) By(w) from its processes             |
-//! | [`estimate`]| directional sums of absolute increments (the eq 6-9 estimator's kernel) |
-//! | [`sar`]     | SAR kernels: node geometry, layover/shadow scans, facet accumulation    |
-//! | [`threads`] | running a call on a given number of threads                             |
-//! | [`error`]   | the one error type, [`CoreError`]                                       |
+//! The modules, by concern (each folder's front page lists its modules):
+//!
+//! | folder / module  | what it holds                                                          |
+//! |------------------|------------------------------------------------------------------------|
+//! | [`random`]       | counter-based random numbers (Philox4x64-10), normal draws, powers     |
+//! | [`generation`]   | midpoint displacement (1D, 2D nets), band fields, the CFBS composition |
+//! | [`analysis`]     | directional increment sums (the eq 6-9 estimator's kernel)             |
+//! | [`sar`]          | SAR kernels: node geometry, layover/shadow scans, facet accumulation   |
+//! | [`threads`]      | running a call on a given number of threads                            |
+//! | [`error`]        | the one error type, [`CoreError`]                                      |
+//!
+//! The modules of each folder are also reachable at the crate root (`anisoterrain_core::mpd2d`
+//! is `anisoterrain_core::generation::mpd2d`), the paths the bindings use.
 //!
 //! There is no global state: every function takes its seed and parameters explicitly, and
 //! every check on caller input returns a [`CoreError`] instead of panicking. The theory
@@ -65,19 +62,14 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod bands;
-pub mod buffer;
-pub mod compose;
+pub mod analysis;
 pub mod error;
-pub mod estimate;
-pub mod height;
-pub mod mpd1d;
-pub mod mpd2d;
-pub mod power;
-pub mod region;
-pub mod rng;
-pub mod sample;
+pub mod generation;
+pub mod random;
 pub mod sar;
 pub mod threads;
 
+pub use analysis::estimate;
+pub use generation::{bands, buffer, compose, height, mpd1d, mpd2d, region};
+pub use random::{power, rng, sample};
 pub use error::{CoreError, Result};

@@ -1,0 +1,11 @@
+//! Random numbers: the counter-based generator and what is drawn from it.
+//!
+//! | module     | one job                                                        |
+//! |------------|----------------------------------------------------------------|
+//! | [`rng`]    | counter-based random numbers (Philox4x64-10) and normal draws  |
+//! | [`sample`] | windows of standard normals, several per node                  |
+//! | [`power`]  | element-wise powers with the same bits on every machine        |
+
+pub mod power;
+pub mod rng;
+pub mod sample;
