@@ -1,5 +1,6 @@
 //! Bindings of the K-band fields: the coarse spans a window reads, one band's 1D MPD
 //! process, and the sum of the bands over a window.
+use crate::errors::AnisoterrainError;
 use anisoterrain_core::bands::{coarse_span, compose, compose_into, Direction};
 use anisoterrain_core::compose::Axis;
 use anisoterrain_core::mpd1d::Mpd1d;
@@ -7,7 +8,6 @@ use anisoterrain_core::region::Region;
 use anisoterrain_core::rng::PROCESS_BANDS_MPD;
 use anisoterrain_core::threads::with_threads;
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray2};
-use crate::errors::AnisoterrainError;
 use pyo3::prelude::*;
 
 use crate::errors::to_py;

@@ -3,6 +3,7 @@
 //! One pattern for every wrapper: borrow the inputs, release the GIL around the core call
 //! (`py.detach`), map the core's error to a Python exception, hand the buffer to NumPy
 //! without copying.
+use crate::errors::AnisoterrainError;
 use anisoterrain_core::compose::{Axis, Combination};
 use anisoterrain_core::height::Height;
 use anisoterrain_core::mpd1d::Mpd1d;
@@ -10,7 +11,6 @@ use anisoterrain_core::mpd2d::{LevelSd, Mpd2d, Net};
 use anisoterrain_core::region::Region;
 use anisoterrain_core::threads::with_threads;
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
-use crate::errors::AnisoterrainError;
 use pyo3::prelude::*;
 
 use crate::errors::to_py;

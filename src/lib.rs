@@ -15,7 +15,10 @@ mod sar;
 /// The module `anisoterrain._core`: every binding, registered by name.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add("AnisoterrainError", m.py().get_type::<errors::AnisoterrainError>())?;
+    m.add(
+        "AnisoterrainError",
+        m.py().get_type::<errors::AnisoterrainError>(),
+    )?;
     m.add_function(wrap_pyfunction!(generate::mpd2d, m)?)?;
     m.add_function(wrap_pyfunction!(generate::mpd1d, m)?)?;
     m.add_function(wrap_pyfunction!(generate::cfbs_spans, m)?)?;

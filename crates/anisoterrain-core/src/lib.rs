@@ -70,6 +70,6 @@ pub mod sar;
 pub mod threads;
 
 pub use analysis::estimate;
+pub use error::{CoreError, Result};
 pub use generation::{bands, buffer, compose, height, mpd1d, mpd2d, region};
 pub use random::{power, rng, sample};
-pub use error::{CoreError, Result};
