@@ -106,36 +106,17 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
         For a DEM without a CRS, an unknown CRS, a non-positive resolution or an unknown kernel.
     """
     import xarray as xr
-    from rasterio.crs import CRS
-    from rasterio.errors import CRSError
-    from rasterio.transform import Affine
-    from rasterio.warp import Resampling, calculate_default_transform
+    from rasterio.warp import Resampling
     from rasterio.warp import reproject as warp
 
     resampling = check_choice("resampling", resampling, RESAMPLINGS)
     raster, source_crs, centre = _source(dem)
-    text = str(crs).strip()
-    if text.lower() == "utm":
-        text = utm_crs(*centre)
-    elif text.isdigit():  # a bare EPSG code, as users type it
-        text = f"EPSG:{text}"
-    try:
-        target_crs = CRS.from_user_input(text)
-    except CRSError as err:
-        raise ValueError(f"crs must be a CRS rasterio knows, or 'utm', got {crs!r} ({err})") from None
+    target_crs = _target_crs(crs, centre)
     if resolution is None:
         resolution = math.sqrt(math.prod(_ground_pixel(raster, source_crs, centre)))
     resolution = check_positive("resolution", resolution, " (target CRS units)")
     rows, cols = raster.shape
-    west, east = raster.x0 - raster.dx / 2, raster.x0 + (cols - 0.5) * raster.dx
-    south, north = raster.y0 - raster.dy / 2, raster.y0 + (rows - 0.5) * raster.dy
-    guess, width, height = calculate_default_transform(source_crs, target_crs, cols, rows, west, south, east, north)
-    left = math.floor(guess.c / resolution) * resolution
-    top = math.ceil(guess.f / resolution) * resolution
-    right = math.ceil((guess.c + guess.a * width) / resolution) * resolution
-    bottom = math.floor((guess.f + guess.e * height) / resolution) * resolution
-    out_cols, out_rows = round((right - left) / resolution), round((top - bottom) / resolution)
-    transform = Affine(resolution, 0.0, left, 0.0, -resolution, top)
+    transform, (out_rows, out_cols) = _target_grid(raster, source_crs, target_crs, resolution)
     source = np.ascontiguousarray(np.asarray(raster.heights, dtype=np.float64)[::-1])  # north-up rows
     target = np.full((out_rows, out_cols), np.nan)
     warp(
@@ -158,8 +139,8 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
             f"{resampling} (rasterio.warp.reproject)"
         ),
     )
-    x = left + (np.arange(out_cols) + 0.5) * resolution
-    y = bottom + (np.arange(out_rows) + 0.5) * resolution  # increasing: the rows flipped back
+    x = transform.c + (np.arange(out_cols) + 0.5) * resolution
+    y = transform.f - out_rows * resolution + (np.arange(out_rows) + 0.5) * resolution  # increasing: rows flipped back
     return xr.DataArray(
         target[::-1].astype(raster.heights.dtype if raster.heights.dtype.kind == "f" else np.float64),
         dims=("y", "x"),
@@ -167,3 +148,38 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
         attrs=attrs,
         name=raster.name,
     )
+
+
+def _target_crs(crs, centre):
+    """The rasterio CRS of the ``crs`` argument: ``"utm"`` is the zone of ``centre`` (lon, lat),
+    a bare number an EPSG code, as users type it."""
+    from rasterio.crs import CRS
+    from rasterio.errors import CRSError
+
+    text = str(crs).strip()
+    if text.lower() == "utm":
+        text = utm_crs(*centre)
+    elif text.isdigit():
+        text = f"EPSG:{text}"
+    try:
+        return CRS.from_user_input(text)
+    except CRSError as err:
+        raise ValueError(f"crs must be a CRS rasterio knows, or 'utm', got {crs!r} ({err})") from None
+
+
+def _target_grid(raster, source_crs, target_crs, resolution):
+    """``(transform, (rows, cols))`` of the north-up target grid: GDAL's suggested extent of the
+    source's footprint, its edges snapped outward to multiples of ``resolution``."""
+    from rasterio.transform import Affine
+    from rasterio.warp import calculate_default_transform
+
+    rows, cols = raster.shape
+    west, east = raster.x0 - raster.dx / 2, raster.x0 + (cols - 0.5) * raster.dx
+    south, north = raster.y0 - raster.dy / 2, raster.y0 + (rows - 0.5) * raster.dy
+    guess, width, height = calculate_default_transform(source_crs, target_crs, cols, rows, west, south, east, north)
+    left = math.floor(guess.c / resolution) * resolution
+    top = math.ceil(guess.f / resolution) * resolution
+    right = math.ceil((guess.c + guess.a * width) / resolution) * resolution
+    bottom = math.floor((guess.f + guess.e * height) / resolution) * resolution
+    shape = (round((top - bottom) / resolution), round((right - left) / resolution))
+    return Affine(resolution, 0.0, left, 0.0, -resolution, top), shape

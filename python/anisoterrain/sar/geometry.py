@@ -215,6 +215,22 @@ def horizontal_coordinates(shape, dy, dx, sensor, *, centre, nadir_distance, off
     return np.broadcast_to(azimuth, shape).copy(), np.broadcast_to(ground, shape).copy()
 
 
+def _reference_height(heights, sensor, reference_height):
+    """The height of the plane of the centre look angle (the finite heights' mean by default),
+    checked below the sensor's altitude together with the DEM's highest point."""
+    finite_heights = heights[np.isfinite(heights)]
+    if reference_height is None:
+        reference_height = float(finite_heights.mean())
+    reference_height = check_number("reference_height", reference_height, unit=" (meters)")
+    top = float(finite_heights.max())
+    if not sensor.altitude > max(top, reference_height):
+        raise ValueError(
+            f"altitude must be above the DEM's highest point and the reference height "
+            f"({max(top, reference_height):g} m), got {sensor.altitude:g}"
+        )
+    return reference_height
+
+
 def node_geometry(
     heights, dy, dx, sensor, *, reference_height=None, offset=(0, 0), centre=None, line_spacing=None, masks=True
 ):
@@ -243,16 +259,7 @@ def node_geometry(
     rows, cols = heights.shape
     if centre is None:
         centre = ((offset[1] + (cols - 1) / 2) * dx, (offset[0] + (rows - 1) / 2) * dy)
-    finite_heights = heights[np.isfinite(heights)]
-    if reference_height is None:
-        reference_height = float(finite_heights.mean())
-    reference_height = check_number("reference_height", reference_height, unit=" (meters)")
-    top = float(finite_heights.max())
-    if not sensor.altitude > max(top, reference_height):
-        raise ValueError(
-            f"altitude must be above the DEM's highest point and the reference height "
-            f"({max(top, reference_height):g} m), got {sensor.altitude:g}"
-        )
+    reference_height = _reference_height(heights, sensor, reference_height)
     nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
     from .._shared import _core
 
