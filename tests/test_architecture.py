@@ -89,11 +89,12 @@ def test_no_import_cycles():
 
 
 def test_the_cycle_counter_sees_a_cycle():
+    edges = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+
     class Graph:
-        modules = {"a", "b", "c", "d"}
-        edges = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+        modules = frozenset(edges)
 
         def find_modules_directly_imported_by(self, module):
-            return self.edges.get(module, set())
+            return edges.get(module, set())
 
     assert _cycles(Graph()) == [["a", "b", "c"]]
