@@ -21,6 +21,7 @@
 //! | [`compose`] | the CFBS surface p Bx(u) + (1 - p) By(w) from its processes             |
 //! | [`estimate`]| directional sums of absolute increments (the eq 6-9 estimator's kernel) |
 //! | [`sar`]     | SAR kernels: node geometry, layover/shadow scans, facet accumulation    |
+//! | [`landforms`] | flow routing: depression filling, D8/MFD graphs, area, basins, orders |
 //! | [`threads`] | running a call on a given number of threads                             |
 //! | [`error`]   | the one error type, [`CoreError`]                                       |
 //!
@@ -71,6 +72,7 @@ pub mod compose;
 pub mod error;
 pub mod estimate;
 pub mod height;
+pub mod landforms;
 pub mod mpd1d;
 pub mod mpd2d;
 pub mod power;
