@@ -76,3 +76,98 @@ def increment_sums(
     """Per lag (dx, dy): the sum of |f(r + dy, c + dx) - f(r, c)| over the pairs where every
     point read is finite, and their count; int64 lattice vectors, or float64 offsets with the
     far point interpolated bilinearly when ``interpolate``."""
+
+# Flow routing (src/landforms.rs). Nodes are flat row-major indices ``row * cols + col`` (row 0 north) held as
+# uint32; a root (outlet: valid node on a fixed edge or next to nodata; pit; nodata node) is its own D8 receiver.
+# The stack lists every node once, each after its receiver(s): outlets first, upstream later.
+
+EdgeStatus = Literal["fixed", "closed", "periodic"]
+# One status for all edges, or (north, east, south, west).
+BoundarySpec = EdgeStatus | tuple[EdgeStatus, EdgeStatus, EdgeStatus, EdgeStatus]
+FillMethod = Literal["epsilon", "flat", "breach", "none"]
+
+def flow_route(
+    dem: npt.NDArray[np.float32] | npt.NDArray[np.float64],
+    dx: float,
+    dy: float,
+    boundaries: BoundarySpec = "fixed",
+    *,
+    fill: FillMethod = "epsilon",
+    epsilon: float = 0.0,
+    threads: int | None = None,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32], npt.NDArray[np.float64], npt.NDArray[np.uint32]]:
+    """Condition ``dem`` (NaN = nodata; dx along a row, dy along a column, metres) and build its D8 graph:
+    (conditioned heights float64 (rows, cols), receivers uint32 (n,), distance to the receiver float64 (n,),
+    stack uint32 (n,)). ``epsilon`` 0 means one unit in the last place per filled step."""
+
+def flow_route_mfd(
+    dem: npt.NDArray[np.float32] | npt.NDArray[np.float64],
+    dx: float,
+    dy: float,
+    boundaries: BoundarySpec = "fixed",
+    *,
+    fill: FillMethod = "epsilon",
+    epsilon: float = 0.0,
+    exponent: float = 1.0,
+    threads: int | None = None,
+) -> tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.uint32],
+    npt.NDArray[np.uint32],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.uint32],
+]:
+    """Condition ``dem`` and build its multiple-flow graph, flow split in proportion to slope**exponent over the
+    strictly lower neighbours: (heights float64 (rows, cols), offsets uint32 (n + 1,), receivers uint32 (m,),
+    fractions float64 (m,), distances float64 (m,), stack uint32 (n,)); node i's receivers are
+    ``receivers[offsets[i]:offsets[i + 1]]``."""
+
+def flow_donors(receivers: npt.NDArray[np.uint32]) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32]]:
+    """(offsets uint32 (n + 1,), donors uint32 (n - roots,)): node i's donors, increasing, are
+    ``donors[offsets[i]:offsets[i + 1]]``."""
+
+def flow_accumulate(
+    receivers: npt.NDArray[np.uint32],
+    stack: npt.NDArray[np.uint32],
+    shape: tuple[int, int],
+    dx: float,
+    dy: float,
+    weights: npt.NDArray[np.float64] | None = None,
+) -> npt.NDArray[np.float64]:
+    """D8 accumulation of dx * dy * weights (drainage area in m^2 without weights), float64 (rows, cols)."""
+
+def flow_accumulate_mfd(
+    offsets: npt.NDArray[np.uint32],
+    receivers: npt.NDArray[np.uint32],
+    fractions: npt.NDArray[np.float64],
+    stack: npt.NDArray[np.uint32],
+    shape: tuple[int, int],
+    dx: float,
+    dy: float,
+    weights: npt.NDArray[np.float64] | None = None,
+) -> npt.NDArray[np.float64]:
+    """MFD accumulation of dx * dy * weights over a ``flow_route_mfd`` graph, float64 (rows, cols)."""
+
+def flow_basins(
+    receivers: npt.NDArray[np.uint32], stack: npt.NDArray[np.uint32], shape: tuple[int, int]
+) -> npt.NDArray[np.uint32]:
+    """Basin label of every node, uint32 (rows, cols): its root's rank among the roots in stack order."""
+
+def flow_length(
+    receivers: npt.NDArray[np.uint32],
+    stack: npt.NDArray[np.uint32],
+    distances: npt.NDArray[np.float64],
+    shape: tuple[int, int],
+) -> npt.NDArray[np.float64]:
+    """Longest upstream flow path length along the receivers, float64 (rows, cols); 0 at nodes with no donor."""
+
+def flow_strahler(
+    receivers: npt.NDArray[np.uint32], stack: npt.NDArray[np.uint32], channels: npt.NDArray[np.bool_]
+) -> npt.NDArray[np.uint8]:
+    """Strahler order over the channel mask (2-D bool), uint8 (rows, cols); 0 off the channels."""
+
+def flow_d8_codes(
+    receivers: npt.NDArray[np.uint32], shape: tuple[int, int], boundaries: BoundarySpec = "fixed"
+) -> npt.NDArray[np.uint8]:
+    """ESRI D8 codes, uint8 (rows, cols): 1 E, 2 SE, 4 S, 8 SW, 16 W, 32 NW, 64 N, 128 NE; 0 for a root."""
