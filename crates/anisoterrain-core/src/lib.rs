@@ -14,6 +14,7 @@
 //! | [`random`]       | counter-based random numbers (Philox4x64-10), normal draws, powers     |
 //! | [`generation`]   | midpoint displacement (1D, 2D nets), band fields, the CFBS composition |
 //! | [`analysis`]     | directional increment sums (the eq 6-9 estimator's kernel)             |
+//! | [`landforms`]    | flow routing: depression filling and breaching, D8/MFD graphs, accumulation |
 //! | [`sar`]          | SAR kernels: node geometry, layover/shadow scans, facet accumulation   |
 //! | [`threads`]      | running a call on a given number of threads                            |
 //! | [`error`]        | the one error type, [`CoreError`]                                      |
@@ -65,6 +66,7 @@
 pub mod analysis;
 pub mod error;
 pub mod generation;
+pub mod landforms;
 pub mod random;
 pub mod sar;
 pub mod threads;
