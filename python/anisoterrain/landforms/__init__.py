@@ -1,0 +1,17 @@
+"""Landforms: flow routing over a DEM and the landform metrics geomorphologists compare.
+
+- ``routing``: :func:`route` conditions a DEM (priority-flood filling, breaching) and builds its D8 flow
+  graph (:class:`FlowRoutes`: receivers, distances, a stack from the outlets upstream, drainage area),
+  with the derived layers (basins, Strahler order, flow length, D8 codes, rivers, lakes);
+- ``metrics``: :func:`landform_metrics` (pits, depressions, slope-area concavity, steepness, Hack's
+  exponent, hypsometry, drainage density, bifurcation ratio, slope and curvature), defined in
+  docs/theory.md#landform-metrics.
+
+The numerics run in the Rust core (``_shared._core.flow_*``); this layer reads the grid once, keeps its
+rows as stored, and computes the statistics with NumPy.
+"""
+
+from .metrics import LandformMetrics, landform_metrics
+from .routing import FlowRoutes, route
+
+__all__ = ["FlowRoutes", "LandformMetrics", "landform_metrics", "route"]

@@ -1,0 +1,83 @@
+"""Landform metrics: exact answers on small fields, and on real and generated DEMs the same metrics whether
+the routes come from our router or from fastscapelib's (priority flood + single flow router), within the
+tolerances the routing differences allow (concavity 0.1, pits a factor 2, depression fraction 0.03)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from real_dems import jacksboro_tif, lidar_dem_path
+
+import anisoterrain as at
+from anisoterrain.grid import as_grid
+from anisoterrain.landforms import FlowRoutes, landform_metrics, route
+
+
+def _fastscapelib_routes(ours: FlowRoutes) -> FlowRoutes:
+    """The same DEM routed by fastscapelib: fixed-value edges, priority-flood filling (PFloodSinkResolver) and
+    then steepest-descent routing (SingleFlowRouter)."""
+    import fastscapelib as fs
+
+    rows, cols = ours.shape
+    dx, dy = ours.pixel_size
+    grid = fs.RasterGrid([rows, cols], [dy, dx], fs.NodeStatus.FIXED_VALUE)
+    graph = fs.FlowGraph(grid, [fs.PFloodSinkResolver(), fs.SingleFlowRouter()])  # fill first, then route
+    filled = np.asarray(graph.update_routes(ours.raw), dtype=np.float64)
+    impl = graph.impl()
+    receivers = impl.receivers[:, 0].astype(np.uint32)
+    distance = impl.receivers_distance[:, 0].astype(np.float64)
+    stack = impl.dfs_indices.astype(np.uint32)
+    area = np.asarray(graph.accumulate(1.0), dtype=np.float64)
+    return dataclasses.replace(ours, conditioned=filled, receivers=receivers, distance=distance, stack=stack, area=area)
+
+
+def test_pits_and_depressions_exact():
+    z = np.full((6, 7), 10.0)
+    z[2, 3] = 5.0  # one pit, 5 m deep
+    z[4, 1] = 9.0  # and another
+    r = route(z, pixel_size=10.0)  # rows kept as stored
+    m = landform_metrics(r, bootstrap=0)
+    assert m.pits_per_node == pytest.approx(2 / (4 * 5))
+    assert m.depression_fraction == pytest.approx(2 / 42)
+    assert r.lake_depth()[2, 3] == pytest.approx(5.0, abs=1e-6)
+
+
+def test_hypsometric_integral_of_a_funnel():
+    """z = r, the distance from the centre, with closed edges and the pit kept: one basin, the whole square.
+    The mean distance from the centre of a square of half-side a is a (sqrt 2 + asinh 1) / 3, the largest
+    a sqrt 2, so HI = (sqrt 2 + asinh 1) / (3 sqrt 2) = 0.5411; the grid's nodes give their own mean exactly."""
+    y, x = np.mgrid[-100:101, -100:101].astype(float)
+    r = np.hypot(x, y)
+    m = landform_metrics(route(r, pixel_size=1.0, boundaries="closed", fill="none"), bootstrap=0)
+    assert m.hypsometric_integral == pytest.approx(r.mean() / r.max(), rel=1e-12)
+    assert m.hypsometric_integral == pytest.approx((np.sqrt(2) + np.arcsinh(1)) / (3 * np.sqrt(2)), abs=5e-3)
+
+
+def test_flat_and_empty_dems_are_refused():
+    with pytest.raises(at.AnisoterrainError, match="flat"):
+        route(np.full((8, 8), 3.0), pixel_size=1.0)
+    with pytest.raises(ValueError, match="finite height"):
+        route(np.full((8, 8), np.nan), pixel_size=1.0)
+
+
+def _dems(tmp_path):
+    fbs = at.generate(at.FBS(0.5), 257, seed=3, pixel_size=30.0, median_slope=15.0)
+    return {
+        "jacksboro (74.5 x 92.5 m)": as_grid(jacksboro_tif(tmp_path)),
+        "lidar (1 m)": as_grid(lidar_dem_path()),
+        "fbs (30 m)": as_grid(fbs),
+    }
+
+
+@pytest.mark.parametrize("name", ["jacksboro (74.5 x 92.5 m)", "lidar (1 m)", "fbs (30 m)"])
+def test_metrics_agree_with_fastscapelib_routing(name, tmp_path):
+    ours = route(_dems(tmp_path)[name])
+    theirs = _fastscapelib_routes(ours)
+    a, b = landform_metrics(ours, bootstrap=0), landform_metrics(theirs, bootstrap=0)
+    assert b.pits_per_node / 2 <= a.pits_per_node <= 2 * b.pits_per_node
+    assert abs(a.depression_fraction - b.depression_fraction) <= 0.03
+    assert a.concavity is not None and b.concavity is not None
+    assert abs(a.concavity - b.concavity) <= 0.1
+    assert abs(a.hypsometric_integral - b.hypsometric_integral) <= 0.05
