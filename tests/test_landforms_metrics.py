@@ -81,3 +81,22 @@ def test_metrics_agree_with_fastscapelib_routing(name, tmp_path):
     assert a.concavity is not None and b.concavity is not None
     assert abs(a.concavity - b.concavity) <= 0.1
     assert abs(a.hypsometric_integral - b.hypsometric_integral) <= 0.05
+
+
+def test_cli_landforms_report_and_json(tmp_path, run):
+    import json
+
+    out = tmp_path / "metrics.json"
+    done = run(["landforms", lidar_dem_path(), "--json", out])
+    assert done.exit_code == 0, done.output
+    assert "pits per node" in done.stdout and "hypsometric integral" in done.stdout
+    saved = json.loads(out.read_text())
+    direct = landform_metrics(lidar_dem_path())
+    assert saved["pits_per_node"] == pytest.approx(direct.pits_per_node)
+    assert saved["concavity"] == pytest.approx(direct.concavity)
+    again = run(["landforms", lidar_dem_path(), "--json", out])
+    assert again.exit_code == 2 and "exists" in again.stderr and again.stderr.count("\n") == 1
+    flat = tmp_path / "flat.npy"
+    np.save(flat, np.zeros((16, 16)))
+    done = run(["landforms", flat, "--pixel-size", "1"])
+    assert done.exit_code == 2 and "flat" in done.stderr

@@ -23,6 +23,7 @@ _COMMANDS = {
     "view": ("anisoterrain.cli.view", "view"),
     "refine": ("anisoterrain.cli.refine", "refine"),
     "convert": ("anisoterrain.cli.convert", "convert"),
+    "landforms": ("anisoterrain.cli.landforms", "landforms"),
 }
 
 
