@@ -22,6 +22,7 @@
 //! | [`estimate`]| directional sums of absolute increments (the eq 6-9 estimator's kernel) |
 //! | [`sar`]     | SAR kernels: node geometry, layover/shadow scans, facet accumulation    |
 //! | [`threads`] | running a call on a given number of threads                             |
+//! | [`eroders`] | landform eroders: stream power, hillslope diffusion, thermal, droplets  |
 //! | [`error`]   | the one error type, [`CoreError`]                                       |
 //!
 //! There is no global state: every function takes its seed and parameters explicitly, and
@@ -68,6 +69,7 @@
 pub mod bands;
 pub mod buffer;
 pub mod compose;
+pub mod eroders;
 pub mod error;
 pub mod estimate;
 pub mod height;
