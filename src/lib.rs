@@ -6,6 +6,7 @@
 use pyo3::prelude::*;
 
 mod bands;
+mod eroders;
 mod errors;
 mod estimate;
 mod generate;
@@ -24,6 +25,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random::power, m)?)?;
     m.add_function(wrap_pyfunction!(estimate::increment_sums, m)?)?;
     bands::register(m)?;
+    eroders::register(m)?;
     m.add_function(wrap_pyfunction!(sar::sar_node_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_column_masks, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_oblique_masks, m)?)?;

@@ -76,3 +76,27 @@ def increment_sums(
     """Per lag (dx, dy): the sum of |f(r + dy, c + dx) - f(r, c)| over the pairs where every
     point read is finite, and their count; int64 lattice vectors, or float64 offsets with the
     far point interpolated bilinearly when ``interpolate``."""
+
+# Landform eroders (src/eroders.rs). Heights are float64 metres updated in place (C-contiguous,
+# any shape); node i is the flat row-major index; times are in years.
+
+def stream_power(
+    heights: npt.NDArray[np.float64],
+    receivers: npt.NDArray[np.uint32],
+    receiver_distance: npt.NDArray[np.float64],
+    stack: npt.NDArray[np.uint32],
+    drainage_area: npt.NDArray[np.float64],
+    k: float | npt.NDArray[np.float64],
+    m: float,
+    n: float,
+    dt: float,
+    *,
+    uplift: float | npt.NDArray[np.float64] | None = None,
+    tolerance: float = 1e-3,
+    threads: int | None = None,
+) -> int:
+    """One implicit step of dh/dt = U - K A^m S^n along ``stack`` (outlets first, every node after
+    its receiver; an outlet is its own receiver and is neither uplifted nor eroded). ``k`` in
+    m^(1-2m)/yr, ``uplift`` in m/yr (per node or uniform; default none), ``drainage_area`` in m^2,
+    ``receiver_distance`` in metres; ``tolerance`` (metres) stops the Newton iterations of n != 1.
+    Returns the number of nodes whose erosion was limited to keep them above their receiver."""

@@ -368,7 +368,10 @@ mod tests {
             let bound = |drop: f64, a: f64| (drop / (1e9 * a.sqrt())).powf(1.0 / n) + 1e-6;
             assert!(h[1] >= 0.0 && h[1] <= bound(10.0, 4.0), "n {n}: {h:?}");
             assert_eq!(h[2], 4.0);
-            assert!(h[3] >= 4.0 && h[3] - 4.0 <= bound(16.0, 2.0), "n {n}: {h:?}");
+            assert!(
+                h[3] >= 4.0 && h[3] - 4.0 <= bound(16.0, 2.0),
+                "n {n}: {h:?}"
+            );
             assert!(h[4] >= h[3], "n {n}: {h:?}");
         }
     }

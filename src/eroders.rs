@@ -1,0 +1,121 @@
+//! Bindings of the landform eroders (`anisoterrain_core::eroders`).
+//!
+//! Same pattern as `estimate.rs`: borrow the arrays (heights mutably: every eroder updates
+//! them in place), release the GIL around the core call (`py.detach`), map the core's error
+//! to a Python exception. Nodes are numbered by their flat row-major (C order) index.
+use anisoterrain_core::eroders::stream_power::StreamPower;
+use anisoterrain_core::eroders::{Field, Routes};
+use anisoterrain_core::threads::with_threads;
+use numpy::{Element, PyReadonlyArrayDyn, PyReadwriteArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+
+use crate::errors::to_py;
+
+/// A coefficient from Python: a float, or a float64 array with one value per node.
+enum PyField<'py> {
+    Uniform(f64),
+    PerNode(PyReadonlyArrayDyn<'py, f64>),
+}
+
+impl<'py> PyField<'py> {
+    fn extract(value: &Bound<'py, PyAny>, name: &str) -> PyResult<Self> {
+        if let Ok(v) = value.extract::<f64>() {
+            return Ok(PyField::Uniform(v));
+        }
+        value
+            .extract::<PyReadonlyArrayDyn<'py, f64>>()
+            .map(PyField::PerNode)
+            .map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "{name} must be a float or a float64 array with one value per node"
+                ))
+            })
+    }
+
+    fn field(&self, name: &str) -> PyResult<Field<'_>> {
+        Ok(match self {
+            PyField::Uniform(v) => Field::uniform(*v),
+            PyField::PerNode(a) => Field::per_node(slice(a, name)?),
+        })
+    }
+}
+
+/// The array's values in C order, or a ValueError naming it when it is not C-contiguous.
+fn slice<'a, T: Element>(array: &'a PyReadonlyArrayDyn<'_, T>, name: &str) -> PyResult<&'a [T]> {
+    // `as_slice` also accepts Fortran order, whose flat order is not the nodes' numbering.
+    if !array.is_c_contiguous() {
+        return Err(not_c_contiguous(name));
+    }
+    array.as_slice().map_err(|_| not_c_contiguous(name))
+}
+
+fn not_c_contiguous(name: &str) -> PyErr {
+    PyValueError::new_err(format!("{name} must be a C-contiguous array"))
+}
+
+/// Likewise for an array updated in place.
+fn slice_mut<'a, T: Element>(
+    array: &'a mut PyReadwriteArrayDyn<'_, T>,
+    name: &str,
+) -> PyResult<&'a mut [T]> {
+    if !array.is_c_contiguous() {
+        return Err(not_c_contiguous(name));
+    }
+    array.as_slice_mut().map_err(|_| not_c_contiguous(name))
+}
+
+/// One implicit stream-power step (Braun & Willett 2013), in place on `heights` (float64,
+/// metres, any shape, C-contiguous; node i is its flat index). The graph: `receivers` (uint32,
+/// an outlet is its own receiver), `receiver_distance` (float64, metres), `stack` (uint32,
+/// outlets first, every node after its receiver); `drainage_area` (float64, m^2). `k`
+/// (m^(1-2m)/yr) and `uplift` (m/yr, not applied at outlets) are floats or float64 arrays of
+/// one value per node; `dt` in years; `tolerance` (metres) ends the Newton iterations of
+/// n != 1. Returns the number of nodes whose erosion was limited to keep them above their
+/// receiver.
+#[pyfunction]
+#[pyo3(signature = (heights, receivers, receiver_distance, stack, drainage_area, k, m, n, dt, *, uplift=None, tolerance=1e-3, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn stream_power<'py>(
+    py: Python<'py>,
+    mut heights: PyReadwriteArrayDyn<'py, f64>,
+    receivers: PyReadonlyArrayDyn<'py, u32>,
+    receiver_distance: PyReadonlyArrayDyn<'py, f64>,
+    stack: PyReadonlyArrayDyn<'py, u32>,
+    drainage_area: PyReadonlyArrayDyn<'py, f64>,
+    k: &Bound<'py, PyAny>,
+    m: f64,
+    n: f64,
+    dt: f64,
+    uplift: Option<&Bound<'py, PyAny>>,
+    tolerance: f64,
+    threads: Option<usize>,
+) -> PyResult<usize> {
+    let k = PyField::extract(k, "k")?;
+    let uplift = match uplift {
+        Some(u) => PyField::extract(u, "uplift")?,
+        None => PyField::Uniform(0.0),
+    };
+    let (k, uplift) = (k.field("k")?, uplift.field("uplift")?);
+    let receivers = slice(&receivers, "receivers")?;
+    let receiver_distance = slice(&receiver_distance, "receiver_distance")?;
+    let stack = slice(&stack, "stack")?;
+    let area = slice(&drainage_area, "drainage_area")?;
+    let heights = slice_mut(&mut heights, "heights")?;
+    let report = py
+        .detach(|| {
+            with_threads(threads, || {
+                let routes = Routes::new(receivers, receiver_distance, stack)?;
+                StreamPower::new(k, m, n, tolerance)?.erode(&routes, area, uplift, dt, heights)
+            })
+        })
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    Ok(report.limited)
+}
+
+/// Add this file's functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(stream_power, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,204 @@
+"""The eroders of the Rust core against fastscapelib 0.3 and against closed forms.
+
+Parity: fastscapelib's ``FlowGraph`` routes a seeded random DEM on a ``RasterGrid`` with
+fixed-value borders; its receivers, receiver distances, depth-first stack and accumulated
+drainage area are handed to our stream-power kernel, and the result is compared with
+``SPLEroder.erode`` on the same routes. The two compute the same closed form (n = 1) or the same
+Newton iterates (n = 2) with the same lake and base-level rules, so they differ only by the
+rounding of ``pow`` (our pure-Rust libm against the C library's, each within one unit in the last
+place): relative differences of order 1e-15. The 1e-9 tolerance leaves six orders of magnitude.
+
+Analytic checks: the steady-state slope S = (U / K)^(1/n) A^(-m/n) on a fixed drainage tree, and
+monotone heights along the receivers after a step.
+"""
+
+from __future__ import annotations
+
+import fastscapelib as fs
+import numpy as np
+import pytest
+
+from anisoterrain._shared import _core
+
+SHAPE = (61, 47)
+SPACING = (30.0, 20.0)  # (dy, dx): metres between rows, between columns
+
+
+def random_dem(seed: int, shape=SHAPE, spacing=SPACING) -> np.ndarray:
+    """A seeded rough DEM (metres) tilted towards the first row, well above zero."""
+    rng = np.random.default_rng(seed)
+    rows = np.arange(shape[0])[:, None] * spacing[0]
+    return 100.0 + 0.02 * rows + 20.0 * rng.random(shape)
+
+
+# fastscapelib's FlowGraph and eroders keep a bare reference to their grid: every grid made here
+# stays alive for the whole session, or a collected grid would leave the graph reading freed memory.
+_GRIDS: list = []
+
+
+def raster_grid(shape, spacing=SPACING):
+    """A fastscapelib RasterGrid with fixed-value borders, kept alive (see _GRIDS)."""
+    grid = fs.RasterGrid(list(shape), list(spacing), fs.NodeStatus.FIXED_VALUE)
+    _GRIDS.append(grid)
+    return grid
+
+
+def routed(dem: np.ndarray, resolver, spacing=SPACING):
+    """fastscapelib's graph routed on ``dem`` (fixed-value borders), and the depression-filled
+    DEM its sink resolver routed over (both resolvers fill)."""
+    graph = fs.FlowGraph(raster_grid(dem.shape, spacing), [fs.SingleFlowRouter(), resolver])
+    elevation = np.array(graph.update_routes(dem), dtype=np.float64)
+    return graph, elevation
+
+
+def plain_routes(graph):
+    """(receivers uint32, receiver_distance float64, stack uint32, drainage_area float64):
+    fastscapelib's single-flow graph as the plain arrays our kernel takes."""
+    impl = graph.impl()
+    assert impl.single_flow
+    receivers = np.ascontiguousarray(impl.receivers[:, 0], dtype=np.uint32)
+    distance = np.ascontiguousarray(impl.receivers_distance[:, 0], dtype=np.float64)
+    stack = np.ascontiguousarray(impl.dfs_indices, dtype=np.uint32)
+    area = np.ascontiguousarray(graph.accumulate(1.0), dtype=np.float64)
+    return receivers, distance, stack, area
+
+
+RESOLVERS = {"mst": fs.MSTSinkResolver, "pflood": fs.PFloodSinkResolver}
+
+
+@pytest.mark.parametrize("resolver", sorted(RESOLVERS))
+@pytest.mark.parametrize("surface", ["filled", "original"])
+@pytest.mark.parametrize(
+    ("n", "tolerance"),
+    [(1.0, 1e-3), (2.0, 1e-3), (2.0, 1e-10)],
+)
+@pytest.mark.parametrize("per_node_k", [False, True])
+def test_stream_power_matches_fastscapelib(resolver, surface, n, tolerance, per_node_k):
+    """The routes of the filled DEM applied to the filled DEM (flats only), and to the original
+    one, as fastscapelib's own examples do: there the depressions are lakes (not eroded) and
+    their spill routes run uphill (not eroded either)."""
+    dem = random_dem(7)
+    graph, filled = routed(dem, RESOLVERS[resolver]())
+    elevation = filled if surface == "filled" else dem
+    receivers, distance, stack, area = plain_routes(graph)
+    m, dt = 0.45, 2.0e3
+    k_scalar = 4.0e-4 if n == 1.0 else 1.0e-2
+    rng = np.random.default_rng(11)
+    k = k_scalar * (0.5 + rng.random(dem.shape)) if per_node_k else k_scalar
+
+    spl = fs.SPLEroder(graph, k, m, n, tolerance)
+    expected = elevation - spl.erode(elevation, area, dt)
+
+    ours = elevation.copy()
+    limited = _core.stream_power(ours, receivers, distance, stack, area, k, m, n, dt, tolerance=tolerance)
+
+    eroded = elevation - expected
+    assert (eroded > 1e-3).sum() > dem.size // 4, "the step erodes a good part of the grid"
+    np.testing.assert_allclose(ours, expected, rtol=1e-9, atol=0.0)
+    # The nodes whose erosion was limited are decided by last-bit ties on the flats the filling
+    # leaves (fastscapelib reads a receiver's new height as h - (h - h'), we read h' itself), so
+    # the two counts may differ by a few; both limit such nodes to their receiver's height.
+    assert 0 <= limited <= dem.size // 50 and spl.n_corr <= dem.size // 50
+
+
+@pytest.mark.parametrize("n", [1.0, 2.0])
+def test_stream_power_with_uplift_matches_fastscapelib_after_uplift(n):
+    """Our uplift is added before the implicit solve at every node but the outlets; fastscapelib
+    takes the uplifted DEM. The outlets of a fixed-value raster are its borders."""
+    dem = random_dem(3)
+    u, dt, m = 2.0e-3, 5.0e3, 0.5
+    interior = np.zeros(dem.shape, dtype=bool)
+    interior[1:-1, 1:-1] = True
+    uplifted = dem + np.where(interior, u * dt, 0.0)
+    graph, _ = routed(uplifted, fs.MSTSinkResolver())
+    elevation = uplifted
+    receivers, distance, stack, area = plain_routes(graph)
+    assert np.array_equal(receivers == np.arange(dem.size), ~interior.ravel())
+
+    k = 3.0e-4 if n == 1.0 else 5.0e-3
+    expected = elevation - fs.SPLEroder(graph, k, m, n, 1e-9).erode(elevation, area, dt)
+    ours = dem.copy()
+    _core.stream_power(ours, receivers, distance, stack, area, k, m, n, dt, uplift=u, tolerance=1e-9)
+    np.testing.assert_allclose(ours, expected, rtol=1e-9, atol=0.0)
+
+    per_node = dem.copy()
+    uplift = np.full(dem.shape, u)
+    _core.stream_power(per_node, receivers, distance, stack, area, k, m, n, dt, uplift=uplift, tolerance=1e-9)
+    assert np.array_equal(per_node, ours)
+
+
+@pytest.mark.parametrize(("n", "tolerance"), [(1.0, 1e-3), (2.0, 1e-11), (0.7, 1e-11)])
+def test_stream_power_reaches_the_analytic_steady_state(n, tolerance):
+    """On a fixed drainage tree with uniform uplift U, the step's fixed point is
+    h_i - h_r = d (U / (K A^m))^(1/n) exactly (backward Euler's steady state is the continuous
+    one): every reach's slope must converge to (U / K)^(1/n) A^(-m/n)."""
+    dem = random_dem(5, shape=(31, 37))
+    graph, _ = routed(dem, fs.MSTSinkResolver())
+    receivers, distance, stack, area = plain_routes(graph)
+    k, m, u, dt = 1.0e-4, 0.5, 1.0e-3, 1.0e5
+    heights = dem.copy()
+    for _ in range(1500):
+        _core.stream_power(heights, receivers, distance, stack, area, k, m, n, dt, uplift=u, tolerance=tolerance)
+    flat = heights.ravel()
+    inner = receivers != np.arange(flat.size)
+    slope = (flat[inner] - flat[receivers[inner]]) / distance[inner]
+    expected = (u / k) ** (1.0 / n) * area.ravel()[inner] ** (-m / n)
+    # The Newton stop leaves |g| <= tolerance, a drop error below tolerance metres on drops of
+    # metres; n = 1 is the closed form.
+    np.testing.assert_allclose(slope, expected, rtol=1e-9)
+    assert np.array_equal(flat[~inner], dem.ravel()[~inner]), "outlets are fixed"
+
+
+@pytest.mark.parametrize("n", [1.0, 2.0])
+def test_rivers_never_flow_uphill_after_a_step(n):
+    """Routes on the depression-filled DEM run downhill or flat; after a long step with uplift,
+    the heights cast to float32 (rounding is monotone) must still be non-increasing along every
+    receiver. Applied to the unfilled DEM, a node inside a depression is below its receiver by
+    definition (water ponds there): such lake nodes are not eroded and are left out of the check,
+    as are the spill routes that climb out of a depression."""
+    dem = random_dem(21)
+    # MST's filled DEM is non-increasing along its receivers (PFlood's leaves some receivers
+    # one unit in the last place above their donors on its flats).
+    graph, filled = routed(dem, fs.MSTSinkResolver())
+    receivers, distance, stack, area = plain_routes(graph)
+    flat = filled.ravel()
+    assert np.all(flat >= flat[receivers]), "the filled DEM drains downhill"
+    for dt in (1.0e2, 1.0e5, 1.0e9):
+        heights = filled.copy()
+        _core.stream_power(heights, receivers, distance, stack, area, 1e-4, 0.5, n, dt, uplift=1e-3)
+        h32 = heights.astype(np.float32).ravel()
+        assert np.all(h32 >= h32[receivers]), dt
+
+    elevation = dem
+    heights = elevation.copy()
+    _core.stream_power(heights, receivers, distance, stack, area, 1e-4, 0.5, n, 1e5)
+    flat_before, flat_after = elevation.ravel(), heights.ravel()
+    downhill = flat_before >= flat_before[receivers]
+    lake = flat_before <= flat_after[receivers]
+    ok = downhill & ~lake
+    assert ok.sum() > flat_after.size // 2 and lake.sum() > 50
+    h32 = flat_after.astype(np.float32)
+    assert np.all(h32[ok] >= h32[receivers[ok]])
+    assert np.array_equal(flat_after[lake], flat_before[lake]), "lake nodes are not eroded"
+
+
+def test_stream_power_rejects_bad_input_and_leaves_heights_alone():
+    dem = random_dem(1, shape=(9, 8))
+    graph, _ = routed(dem, fs.MSTSinkResolver())
+    receivers, distance, stack, area = plain_routes(graph)
+    heights = dem.copy()
+    with pytest.raises(ValueError, match="before its receiver"):
+        _core.stream_power(heights, receivers, distance, stack[::-1].copy(), area, 1e-4, 0.5, 1.0, 1.0)
+    bad_area = area.copy()
+    bad_area.flat[5] = -1.0
+    with pytest.raises(ValueError, match="drainage_area must be finite and >= 0, got -1 at node 5"):
+        _core.stream_power(heights, receivers, distance, stack, bad_area, 1e-4, 0.5, 1.0, 1.0)
+    with pytest.raises(ValueError, match="k must have one value per node"):
+        _core.stream_power(heights, receivers, distance, stack, area, np.ones(3), 0.5, 1.0, 1.0)
+    with pytest.raises(ValueError, match="n must be finite and > 0"):
+        _core.stream_power(heights, receivers, distance, stack, area, 1e-4, 0.5, 0.0, 1.0)
+    with pytest.raises(TypeError):
+        _core.stream_power(heights, receivers.astype(np.int64), distance, stack, area, 1e-4, 0.5, 1.0, 1.0)
+    with pytest.raises(ValueError, match="C-contiguous"):
+        _core.stream_power(np.asfortranarray(heights), receivers, distance, stack, area, 1e-4, 0.5, 1.0, 1.0)
+    assert np.array_equal(heights, dem)
