@@ -3,10 +3,13 @@
 //! Same pattern as `estimate.rs`: borrow the arrays (heights mutably: every eroder updates
 //! them in place), release the GIL around the core call (`py.detach`), map the core's error
 //! to a Python exception. Nodes are numbered by their flat row-major (C order) index.
+use anisoterrain_core::eroders::diffusion::LinearDiffusion;
 use anisoterrain_core::eroders::stream_power::StreamPower;
-use anisoterrain_core::eroders::{Field, Routes};
+use anisoterrain_core::eroders::{Field, Raster, Routes};
 use anisoterrain_core::threads::with_threads;
-use numpy::{Element, PyReadonlyArrayDyn, PyReadwriteArrayDyn, PyUntypedArrayMethods};
+use numpy::{
+    Element, PyReadonlyArrayDyn, PyReadwriteArray2, PyReadwriteArrayDyn, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
@@ -114,8 +117,54 @@ pub fn stream_power<'py>(
     Ok(report.limited)
 }
 
+/// A 2-D C-contiguous float64 array's rows, columns and values, with the raster of spacing
+/// `dx` (between columns) and `dy` (between rows), metres.
+fn raster_of<'a>(
+    heights: &'a mut PyReadwriteArray2<'_, f64>,
+    dx: f64,
+    dy: f64,
+) -> PyResult<(Raster, &'a mut [f64])> {
+    let shape = heights.shape();
+    let raster = Raster::new(shape[0], shape[1], dx, dy).map_err(to_py)?;
+    if !heights.is_c_contiguous() {
+        return Err(not_c_contiguous("heights"));
+    }
+    let values = heights
+        .as_slice_mut()
+        .map_err(|_| not_c_contiguous("heights"))?;
+    Ok((raster, values))
+}
+
+/// One alternating-direction implicit step of linear diffusion dh/dt = div(k grad h), in
+/// place on `heights` (2-D float64, metres, C-contiguous) whose border rows and columns are
+/// fixed; `dx` (between columns) and `dy` (between rows) in metres, `k` in m^2/yr (a float or
+/// a float64 array of the heights' shape), `dt` in years.
+#[pyfunction]
+#[pyo3(signature = (heights, dx, dy, k, dt, *, threads=None))]
+pub fn diffusion_adi<'py>(
+    py: Python<'py>,
+    mut heights: PyReadwriteArray2<'py, f64>,
+    dx: f64,
+    dy: f64,
+    k: &Bound<'py, PyAny>,
+    dt: f64,
+    threads: Option<usize>,
+) -> PyResult<()> {
+    let k = PyField::extract(k, "k")?;
+    let k = k.field("k")?;
+    let (raster, heights) = raster_of(&mut heights, dx, dy)?;
+    py.detach(|| {
+        with_threads(threads, || {
+            LinearDiffusion::new(raster, k)?.erode(heights, dt)
+        })
+    })
+    .map_err(to_py)?
+    .map_err(to_py)
+}
+
 /// Add this file's functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stream_power, m)?)?;
+    m.add_function(wrap_pyfunction!(diffusion_adi, m)?)?;
     Ok(())
 }

@@ -202,3 +202,73 @@ def test_stream_power_rejects_bad_input_and_leaves_heights_alone():
     with pytest.raises(ValueError, match="C-contiguous"):
         _core.stream_power(np.asfortranarray(heights), receivers, distance, stack, area, 1e-4, 0.5, 1.0, 1.0)
     assert np.array_equal(heights, dem)
+
+
+def adi_rounding_bound(k_max: float, dt: float, spacing=SPACING) -> float:
+    """A bound on |ours - fastscapelib| relative to the largest height, for the same ADI scheme.
+
+    Both evaluate the same expressions in the same order, so they agree bit for bit unless a
+    compiler contracts a multiply-add into one fused operation, which changes that result by at
+    most one rounding (eps = 2^-53). The Thomas recurrences of these diagonally dominant systems
+    (diagonal 1 + 2a, off-diagonals -a, a = Kd dt / (2 d^2)) carry a perturbation forward with a
+    factor below 1 and amplify the right-hand side's errors by at most the matrices' condition
+    number, below 1 + 4a; ten roundings per node and half step, two half steps, make
+    20 eps (1 + 4 a_x) (1 + 4 a_y)."""
+    eps = np.finfo(np.float64).eps / 2
+    dy, dx = spacing
+    ax, ay = k_max * dt / (2 * dx * dx), k_max * dt / (2 * dy * dy)
+    return 20 * eps * (1 + 4 * ax) * (1 + 4 * ay)
+
+
+@pytest.mark.parametrize("k", [1e-2, 1.0, 50.0])
+@pytest.mark.parametrize("dt", [1.0, 1e3, 1e6])
+@pytest.mark.parametrize("per_node_k", [False, True])
+def test_diffusion_matches_fastscapelib(k, dt, per_node_k):
+    dem = random_dem(9)
+    kd = k * (0.5 + np.random.default_rng(2).random(dem.shape)) if per_node_k else k
+    eroder = fs.DiffusionADIEroder(raster_grid(dem.shape), kd)
+    expected = dem - eroder.erode(dem, dt)
+    ours = dem.copy()
+    _core.diffusion_adi(ours, SPACING[1], SPACING[0], kd, dt)
+    assert np.abs(ours - dem).max() > 1e-3, "the step changes the heights"
+    bound = adi_rounding_bound(float(np.max(kd)), dt) * np.abs(dem).max()
+    np.testing.assert_allclose(ours, expected, rtol=0.0, atol=bound)
+    border = np.ones(dem.shape, dtype=bool)
+    border[1:-1, 1:-1] = False
+    assert np.array_equal(ours[border], dem[border]), "fixed-value borders"
+
+
+@pytest.mark.parametrize(("p", "q", "dt"), [(1, 1, 10.0), (4, 3, 1e3), (9, 2, 1e6)])
+def test_diffusion_sine_mode_decays_by_its_exact_factor(p, q, dt):
+    """sin(p pi r / (R-1)) sin(q pi c / (C-1)) with zero borders is an eigenvector of both half
+    steps, with discrete-Laplacian eigenvalues l = -4 sin^2(theta / 2) / d^2 per axis: one step
+    multiplies it by g = (1 + a_x)(1 + a_y) / ((1 - a_x)(1 - a_y)), a = dt Kd l / 2."""
+    rows, cols, k = 29, 37, 2.0
+    dy, dx = SPACING
+    r = np.arange(rows)[:, None]
+    c = np.arange(cols)[None, :]
+    mode = np.sin(p * np.pi * r / (rows - 1)) * np.sin(q * np.pi * c / (cols - 1))
+    mode[[0, -1], :] = 0.0
+    mode[:, [0, -1]] = 0.0
+    heights = mode.copy()
+    _core.diffusion_adi(heights, dx, dy, k, dt)
+    lx = -4 / dx**2 * np.sin(q * np.pi / (2 * (cols - 1))) ** 2
+    ly = -4 / dy**2 * np.sin(p * np.pi / (2 * (rows - 1))) ** 2
+    ax, ay = dt * k * lx / 2, dt * k * ly / 2
+    g = (1 + ax) * (1 + ay) / ((1 - ax) * (1 - ay))
+    # The mode's own rounding (1e-16) amplified by the systems' condition number 1 + |a_x| + |a_y|.
+    np.testing.assert_allclose(heights, g * mode, rtol=0, atol=1e-14 * (1 + abs(ax) + abs(ay)))
+
+
+def test_diffusion_rejects_bad_input():
+    heights = random_dem(2, shape=(6, 7))
+    before = heights.copy()
+    with pytest.raises(ValueError, match="dx must be finite and > 0"):
+        _core.diffusion_adi(heights, 0.0, 1.0, 1.0, 1.0)
+    with pytest.raises(ValueError, match="k must have one value per node"):
+        _core.diffusion_adi(heights, 1.0, 1.0, np.ones(5), 1.0)
+    with pytest.raises(ValueError, match="k must be finite and >= 0"):
+        _core.diffusion_adi(heights, 1.0, 1.0, -1.0, 1.0)
+    with pytest.raises(ValueError, match="C-contiguous"):
+        _core.diffusion_adi(np.asfortranarray(heights), 1.0, 1.0, 1.0, 1.0)
+    assert np.array_equal(heights, before)

@@ -100,3 +100,16 @@ def stream_power(
     m^(1-2m)/yr, ``uplift`` in m/yr (per node or uniform; default none), ``drainage_area`` in m^2,
     ``receiver_distance`` in metres; ``tolerance`` (metres) stops the Newton iterations of n != 1.
     Returns the number of nodes whose erosion was limited to keep them above their receiver."""
+
+def diffusion_adi(
+    heights: npt.NDArray[np.float64],
+    dx: float,
+    dy: float,
+    k: float | npt.NDArray[np.float64],
+    dt: float,
+    *,
+    threads: int | None = None,
+) -> None:
+    """One alternating-direction implicit step of dh/dt = div(k grad h) on the 2-D ``heights``, in
+    place; the border rows and columns are fixed. ``dx`` (between columns) and ``dy`` (between
+    rows) in metres, ``k`` in m^2/yr (uniform or of the heights' shape), ``dt`` in years."""

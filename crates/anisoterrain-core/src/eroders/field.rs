@@ -73,6 +73,14 @@ impl<'a> Field<'a> {
         }
     }
 
+    /// The value when it is the same at every node.
+    pub(crate) fn as_uniform(&self) -> Option<f64> {
+        match self.values {
+            Values::Uniform(v) => Some(v),
+            Values::PerNode(_) => None,
+        }
+    }
+
     /// Check that a per-node field has one value per node (`nodes`); `name` names it in
     /// the error.
     pub(crate) fn check_len(&self, name: &'static str, nodes: usize) -> Result<()> {
@@ -135,6 +143,8 @@ mod tests {
         let values = [1.0, 2.0, 3.0];
         assert_eq!(Field::uniform(4.0).at(2), 4.0);
         assert_eq!(Field::per_node(&values).at(1), 2.0);
+        assert_eq!(Field::uniform(4.0).as_uniform(), Some(4.0));
+        assert_eq!(Field::per_node(&values).as_uniform(), None);
     }
 
     #[test]

@@ -5,7 +5,9 @@
 //! |--------------------|----------------------------------------------------------------------|
 //! | [`field`]          | coefficients uniform or per node (erodibility, diffusivity, uplift)  |
 //! | [`routes`]         | a single-flow drainage graph as plain slices, checked once           |
+//! | [`raster`]         | the shape and node spacing of a raster of heights                    |
 //! | [`stream_power`]   | detachment-limited stream-power incision, implicit along the stack   |
+//! | [`diffusion`]      | linear hillslope diffusion by alternating-direction implicit steps   |
 //!
 //! Every eroder works on `f64` heights in metres, on nodes numbered by their flat row-major
 //! index, with times in years. None depends on a particular flow router: the drainage graph is
@@ -13,9 +15,12 @@
 //! can feed it. The equations, schemes and units are in the project's
 //! `docs/landforms-erosion-theory.md`.
 
+pub mod diffusion;
 pub mod field;
+pub mod raster;
 pub mod routes;
 pub mod stream_power;
 
 pub use field::Field;
+pub use raster::Raster;
 pub use routes::Routes;
