@@ -15,6 +15,7 @@
 //! | [`generation`]   | midpoint displacement (1D, 2D nets), band fields, the CFBS composition |
 //! | [`analysis`]     | directional increment sums (the eq 6-9 estimator's kernel)             |
 //! | [`landforms`]    | flow routing: depression filling and breaching, D8/MFD graphs, accumulation |
+//! | [`eroders`]      | landform eroders: stream power, hillslope diffusion, thermal, droplets |
 //! | [`sar`]          | SAR kernels: node geometry, layover/shadow scans, facet accumulation   |
 //! | [`threads`]      | running a call on a given number of threads                            |
 //! | [`error`]        | the one error type, [`CoreError`]                                      |
@@ -64,6 +65,7 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+pub mod eroders;
 pub mod error;
 pub mod generation;
 pub mod landforms;

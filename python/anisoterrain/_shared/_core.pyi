@@ -171,3 +171,40 @@ def flow_d8_codes(
     receivers: npt.NDArray[np.uint32], shape: tuple[int, int], boundaries: BoundarySpec = "fixed"
 ) -> npt.NDArray[np.uint8]:
     """ESRI D8 codes, uint8 (rows, cols): 1 E, 2 SE, 4 S, 8 SW, 16 W, 32 NW, 64 N, 128 NE; 0 for a root."""
+
+# Landform eroders (src/eroders.rs). Heights are float64 metres updated in place (C-contiguous,
+# any shape); node i is the flat row-major index; times are in years.
+
+def stream_power(
+    heights: npt.NDArray[np.float64],
+    receivers: npt.NDArray[np.uint32],
+    receiver_distance: npt.NDArray[np.float64],
+    stack: npt.NDArray[np.uint32],
+    drainage_area: npt.NDArray[np.float64],
+    k: float | npt.NDArray[np.float64],
+    m: float,
+    n: float,
+    dt: float,
+    *,
+    uplift: float | npt.NDArray[np.float64] | None = None,
+    tolerance: float = 1e-3,
+    threads: int | None = None,
+) -> int:
+    """One implicit step of dh/dt = U - K A^m S^n along ``stack`` (outlets first, every node after
+    its receiver; an outlet is its own receiver and is neither uplifted nor eroded). ``k`` in
+    m^(1-2m)/yr, ``uplift`` in m/yr (per node or uniform; default none), ``drainage_area`` in m^2,
+    ``receiver_distance`` in metres; ``tolerance`` (metres) stops the Newton iterations of n != 1.
+    Returns the number of nodes whose erosion was limited to keep them above their receiver."""
+
+def diffusion_adi(
+    heights: npt.NDArray[np.float64],
+    dx: float,
+    dy: float,
+    k: float | npt.NDArray[np.float64],
+    dt: float,
+    *,
+    threads: int | None = None,
+) -> None:
+    """One alternating-direction implicit step of dh/dt = div(k grad h) on the 2-D ``heights``, in
+    place; the border rows and columns are fixed. ``dx`` (between columns) and ``dy`` (between
+    rows) in metres, ``k`` in m^2/yr (uniform or of the heights' shape), ``dt`` in years."""
