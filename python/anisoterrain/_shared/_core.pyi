@@ -1,19 +1,40 @@
-"""Type stubs of the Rust extension ``anisoterrain._core`` (see src/*.rs for the bindings).
+"""Type stubs of the compiled core ``anisoterrain._shared._core`` (the PyO3 bindings of ``src/``).
 
-Windows are ``(row0, col0, rows, cols)`` in units of the lattice's spacing; coordinates may be
-negative. Every function releases the GIL while it computes and raises ValueError for bad input.
+One section per binding file, in the order ``src/lib.rs`` registers them; each function is declared
+with the signature the extension reports (``make lint`` checks this file against the built module
+with stubtest). Windows are ``(row0, col0, rows, cols)`` in units of the lattice's spacing;
+coordinates may be negative. Every function releases the GIL while it computes and raises
+:class:`AnisoterrainError` (a ValueError) for bad input.
+
+A new binding gets its declaration in its file's section and its name in that section's
+``__all__ +=`` line (the module's ``__all__`` lists every registered name); aliases used only here
+are private (``_Name``), since stubtest reports public names the module does not have.
 """
 
-from typing import Literal
+from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
 
-Window = tuple[int, int, int, int]
-Dtype = Literal["float32", "float64"]
+from anisoterrain._shared.typing import Dtype, Net, Window
+
+# float32 or float64 heights, as ``dtype`` asks.
+_Heights = npt.NDArray[np.float32] | npt.NDArray[np.float64]
+_Pair = tuple[float, float]
+# (azimuth0, range0, azimuth_spacing, range_spacing, n_azimuth, n_range) of the slant cells.
+_SlantGrid = tuple[float, float, float, float, int, int]
+
+# Errors (src/errors.rs).
+__all__ = ["AnisoterrainError"]
+
+class AnisoterrainError(ValueError):
+    """Bad input or bad data: the package's one exception type (a ValueError)."""
+
+# Generators (src/generate.rs).
+__all__ += ["cfbs_compose", "cfbs_spans", "mpd1d", "mpd2d"]
 
 def mpd2d(
-    net: Literal["triangle", "quad", "diamond-square"],
+    net: Net,
     seed: int,
     world_scale: int,
     coarse_sd: float,
@@ -21,7 +42,7 @@ def mpd2d(
     window: Window,
     dtype: Dtype = "float32",
     threads: int | None = None,
-) -> npt.NDArray[np.floating]:
+) -> _Heights:
     """2D random midpoint displacement of ``window``; ``level_sd`` is (log2(world_scale), 3):
     deviations of (horizontal edge, vertical edge, centre) nodes, coarse to fine."""
 
@@ -30,7 +51,7 @@ def mpd1d(
     world_scale: int,
     coarse_sd: float,
     level_sd: npt.NDArray[np.float64],
-    mix: tuple[float, float],
+    mix: _Pair,
     start: int,
     count: int,
     threads: int | None = None,
@@ -52,12 +73,15 @@ def cfbs_compose(
     window: Window,
     dtype: Dtype = "float32",
     threads: int | None = None,
-) -> npt.NDArray[np.floating]:
+) -> _Heights:
     """p Bx(u) + (1 - p) By(w) over ``window``, interpolating the processes linearly; ``bx`` holds Bx at nodes
     ``bx_start, bx_start + 1, ...`` (likewise ``by``) and must cover the spans ``cfbs_spans`` gives."""
 
-def philox_block(seed: int, counter: list[int] | tuple[int, int, int, int]) -> list[int]:
-    """Philox4x64-10 of ``counter`` under the key (seed, "anisoter")."""
+# Random numbers and powers (src/random.rs).
+__all__ += ["normals", "philox_block", "power"]
+
+def philox_block(seed: int, counter: Sequence[int]) -> list[int]:
+    """Philox4x64-10 of the four words ``counter`` under the key (seed, "anisoter")."""
 
 def normals(seed: int, process: int, window: Window, count: int) -> npt.NDArray[np.float64]:
     """(rows, cols, count) standard normals: the first ``count`` (1 to 65536) of each node's stream."""
@@ -66,8 +90,11 @@ def power(base: npt.NDArray[np.float64], exponent: float) -> npt.NDArray[np.floa
     """``base ** exponent`` element by element with the core's pure-Rust libm (the same bits on every machine);
     same shape as ``base``."""
 
+# Directional increments (src/estimate.rs).
+__all__ += ["increment_sums"]
+
 def increment_sums(
-    dem: npt.NDArray[np.floating],
+    dem: npt.NDArray[np.float32] | npt.NDArray[np.float64],
     lags: npt.NDArray[np.int64] | npt.NDArray[np.float64],
     *,
     interpolate: bool = False,
@@ -76,3 +103,128 @@ def increment_sums(
     """Per lag (dx, dy): the sum of |f(r + dy, c + dx) - f(r, c)| over the pairs where every
     point read is finite, and their count; int64 lattice vectors, or float64 offsets with the
     far point interpolated bilinearly when ``interpolate``."""
+
+# K-band fields (src/bands.rs). A band direction is a lattice vector (p, q).
+__all__ += ["band_mpd1d", "bands_compose", "bands_compose_into", "bands_spans"]
+
+def bands_spans(dirs: Sequence[tuple[int, int]], window: Window) -> list[tuple[int, int]]:
+    """(start, count) of the coarse nodes each band direction reads for ``window``."""
+
+def band_mpd1d(
+    seed: int,
+    band: int,
+    world_scale: int,
+    coarse_sd: float,
+    level_sd: npt.NDArray[np.float64],
+    start: int,
+    count: int,
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """Band ``band``'s 1D MPD process at coarse nodes ``start .. start + count``."""
+
+def bands_compose(
+    dirs: Sequence[tuple[int, int]],
+    starts: Sequence[int],
+    values: Sequence[npt.NDArray[np.float64]],
+    window: Window,
+    dtype: Dtype = "float32",
+    threads: int | None = None,
+) -> _Heights:
+    """The sum of the bands over ``window``: band k along ``dirs[k]``, coarse node values ``values[k]`` from node
+    ``starts[k]``."""
+
+def bands_compose_into(
+    out: _Heights,
+    dirs: Sequence[tuple[int, int]],
+    starts: Sequence[int],
+    values: Sequence[npt.NDArray[np.float64]],
+    window: Window,
+    threads: int | None = None,
+) -> None:
+    """Adds the bands to ``out`` (C-contiguous, the window's shape) in place, each pixel rounded once."""
+
+# SAR (src/sar.rs). Every array is C-contiguous; a pair is (azimuth, ground or slant range) or (x, y).
+__all__ += [
+    "sar_accumulate",
+    "sar_column_masks",
+    "sar_node_geometry",
+    "sar_oblique_masks",
+    "sar_sample_cells",
+    "sar_speckle_factors",
+]
+
+def sar_node_geometry(
+    heights: npt.NDArray[np.float64],
+    dy: float,
+    dx: float,
+    offset: _Pair,
+    altitude: float,
+    look: _Pair,
+    flight: _Pair,
+    centre: _Pair,
+    nadir_distance: float,
+    threads: int | None = None,
+) -> tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.bool_],
+]:
+    """(azimuth, ground_range, slant_range, look_angle, cos_local, local_incidence, foreshortening, norm, projected,
+    valid) of every node, arrays of the grid's shape; ``offset`` is the scene index (row, col) of node (0, 0)."""
+
+def sar_column_masks(
+    look: npt.NDArray[np.float64],
+    slant: npt.NDArray[np.float64],
+    reverse: bool,
+    threads: int | None = None,
+) -> npt.NDArray[np.uint8]:
+    """Layover (1) and shadow (2) mask, range lines along the columns, near range at row 0 (the last row when
+    ``reverse``); ``look`` increases with the look angle, NaN where missing."""
+
+def sar_oblique_masks(
+    heights: npt.NDArray[np.float64],
+    altitude: float,
+    lines: tuple[float, float, float, float, int, int],
+    origin: _Pair,
+    inverse: tuple[_Pair, _Pair],
+    azimuth: npt.NDArray[np.float64],
+    ground: npt.NDArray[np.float64],
+    threads: int | None = None,
+) -> npt.NDArray[np.uint8]:
+    """Masks for an oblique look from range lines ``lines`` = (s0, g0, step_s, step_g, n_s, n_g) resampled on
+    ``heights``; every node takes the mask of the sample nearest to its (azimuth, ground)."""
+
+def sar_accumulate(
+    corner_azimuth: npt.NDArray[np.float64],
+    corner_range: npt.NDArray[np.float64],
+    valid: npt.NDArray[np.bool_],
+    values: Sequence[npt.NDArray[np.float64]],
+    grid: _SlantGrid,
+    lines: bool = False,
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """Facet sums into the slant cells, (n_azimuth, len(values), n_range); corners (rows + 1, cols + 1), ``valid``
+    and ``values`` (rows, cols). With ``lines`` each row's facets share their azimuth footprint."""
+
+def sar_sample_cells(
+    azimuth: npt.NDArray[np.float64],
+    slant: npt.NDArray[np.float64],
+    valid: npt.NDArray[np.bool_],
+    grid: _SlantGrid,
+    cells: npt.NDArray[np.float64],
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """Bilinear samples of ``cells`` (n_azimuth, n_range; NaN where empty) at every node's (azimuth, slant range),
+    renormalized over the filled cells; NaN where none or not valid."""
+
+def sar_speckle_factors(
+    seed: int, process: int, window: Window, looks: int, threads: int | None = None
+) -> npt.NDArray[np.float64]:
+    """Gamma(L, 1/L) speckle factors of ``window``: per node the mean square of its first 2L normals of ``process``."""

@@ -1,0 +1,21 @@
+"""Type aliases shared by the annotations of the package and by the stub of the compiled core.
+
+- ``PixelSize``: a pixel-size pair ``(dx, dy)``, x first (the step along a row), positive meters;
+- ``PixelSizeInput``: what a ``pixel_size=`` argument takes: one number (square pixels) or a pair;
+- ``Window``: ``(row0, col0, rows, cols)`` of a lattice, in units of its spacing (row0, col0 may be
+  negative);
+- ``Dtype``: the float type a generator computes in, by name;
+- ``Net``: the node net of a 2D midpoint displacement.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+__all__ = ["Dtype", "Net", "PixelSize", "PixelSizeInput", "Window"]
+
+PixelSize = tuple[float, float]
+PixelSizeInput = float | tuple[float, float]
+Window = tuple[int, int, int, int]
+Dtype = Literal["float32", "float64"]
+Net = Literal["triangle", "quad", "diamond-square"]
