@@ -316,6 +316,7 @@ def _solve(params: _Parameters, problem: _Problem, starts):
         )
         if best is None or solution.cost < best.cost:
             best = solution
+    assert best is not None, "_Parameters.starts gives at least one start"
     model = params.model(best.x)
     if params.spec.canonical is not None:
         model = params.spec.canonical(model)

@@ -35,6 +35,7 @@ import numpy as np
 import scipy.fft as sfft
 
 from .._shared import _core
+from .._shared.typing import Dtype, Net
 from .._shared.validate import check_memory
 from ..models.bands import AFBF, Bands
 from ..models.base import _power
@@ -75,7 +76,7 @@ def band_layout(model: Bands):
 BAND_GROUP = 32
 
 
-def _check_band_memory(model: Bands, geometry: Geometry, dtype: str):
+def _check_band_memory(model: Bands, geometry: Geometry, dtype: Dtype):
     rows, cols = geometry.window[2:]
     group = band_layout(model)[:BAND_GROUP]
     nodes = sum((abs(p) * cols + abs(q) * rows) / max(abs(p), abs(q)) + 16 for p, q, _ in group)
@@ -83,7 +84,7 @@ def _check_band_memory(model: Bands, geometry: Geometry, dtype: str):
     check_memory(out + 32.0 * nodes, f"a {rows} x {cols} {dtype} field of {len(model)} bands")
 
 
-def _sum_in_groups(layout, spans, geometry: Geometry, dtype: str, threads, values_of):
+def _sum_in_groups(layout, spans, geometry: Geometry, dtype: Dtype, threads, values_of):
     """The window's heights: bands added :data:`BAND_GROUP` at a time, ``values_of(k)`` giving
     band k's coarse node values (its nodes drawn only when its group is added)."""
     rows, cols = geometry.window[2:]
@@ -110,7 +111,7 @@ def _mpd_table(hurst: float, sigma: float, world_scale: int, length: float):
     return coarse, table
 
 
-def bands_mpd_heights(model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
+def bands_mpd_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
     """A band model by one window-addressable 1D MPD per band (``net`` is ignored)."""
     bands = _as_bands(model)
     _check_band_memory(bands, geometry, dtype)
@@ -149,7 +150,7 @@ def band_fgn(hurst: float, n: int, *, seed: int, band: int) -> np.ndarray:
     return sfft.fft(xi, overwrite_x=True, workers=1).real[:n].copy()
 
 
-def bands_exact_heights(model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
+def bands_exact_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
     """A band model with exact (Davies-Harte) fBm at every band's coarse nodes (``net`` is ignored).
 
     The processes cover the spans of the whole shape, so a window equals the crop.

@@ -11,6 +11,7 @@ Every CFBS generator draws the node values of Bx and By on 1-D lattices of spaci
 from __future__ import annotations
 
 from .._shared import _core
+from .._shared.typing import Dtype
 from ..models.base import CFBS
 from .geometry import Geometry
 
@@ -31,7 +32,7 @@ def cfbs_axes(model: CFBS, geometry: Geometry, window=None):
     return delta, u, w
 
 
-def compose_cfbs(model: CFBS, geometry: Geometry, axes, *, dtype: str, threads=None):
+def compose_cfbs(model: CFBS, geometry: Geometry, axes, *, dtype: Dtype, threads=None):
     """p Bx(u) + (1 - p) By(w) over the window, from node values ``((u0, bx), (w0, by))``."""
     delta, _, _ = cfbs_axes(model, geometry)
     (u0, bx), (w0, by) = axes

@@ -45,6 +45,7 @@ import numpy as np
 import scipy.fft as sfft
 
 from .._shared import _core
+from .._shared.typing import Dtype, Net
 from .._shared.validate import check_int, check_memory, cpu_count
 from ..models.base import CFBS, FBS, Model
 from .cfbs_lattice import cfbs_axes, compose_cfbs
@@ -176,7 +177,7 @@ def _even_fast_len(target: float) -> int:
     return 2 * sfft.next_fast_len(max(1, math.ceil(target / 2)))
 
 
-def _finish(field: np.ndarray, geometry: Geometry, dtype: str) -> np.ndarray:
+def _finish(field: np.ndarray, geometry: Geometry, dtype: Dtype) -> np.ndarray:
     row0, col0, rows, cols = geometry.window
     return np.ascontiguousarray(field[row0 : row0 + rows, col0 : col0 + cols], dtype=dtype)
 
@@ -235,7 +236,7 @@ def fbm_davies_harte(hurst: float, step_sd: float, count: int, *, seed: int, pro
     return out
 
 
-def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
+def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
     r"""A CFBS with exact fBm processes: method ``"exact"``.
 
     .. math:: f(x, y) = p\, B_x(u) + (1 - p)\, B_y(w)
@@ -382,7 +383,7 @@ def _stein_sqrt_eigenvalues_cached(hurst: float, spacing: float, grid: tuple, wo
     return value
 
 
-def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
+def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
     r"""An exact isotropic FBS by Stein's (2002) method: method ``"stein"``.
 
     With the terrain scaled so that its diagonal is 1 (``spacing`` Stein units per pixel,
@@ -494,7 +495,7 @@ def spectral_norm_lags(shape) -> np.ndarray:
     return np.unique(np.round(np.geomspace(1, top, 12)).astype(int))
 
 
-def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
+def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
     r"""An FBS by FFT spectral synthesis (Saupe 1988): method ``"spectral"``, an approximation.
 
     On the periodic grid of the smallest even fast FFT sizes covering the shape,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from .._shared.typing import Window
 from .._shared.validate import check_int, check_positive
 
 __all__ = ["Geometry", "default_world_scale", "resolve_geometry"]
@@ -29,7 +30,7 @@ class Geometry:
     """
 
     shape: tuple[int, int]
-    window: tuple[int, int, int, int]
+    window: Window
     world_scale: int
     explicit_world: bool
     reference_length: float
@@ -84,6 +85,7 @@ def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=N
         if scale < 1 or scale & (scale - 1) or scale > 1 << 40:
             raise ValueError(f"world_scale must be a power of two from 1 to 2^40, got {world_scale!r}")
         explicit = True
+    win: tuple[int, ...]
     if window is None:
         win = (0, 0, rows, cols)
     else:

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from .._shared import _core
+from .._shared.typing import Dtype, Net
 from ..models.base import CFBS, FBM1D, Model
 from .cfbs_lattice import cfbs_axes, compose_cfbs
 from .geometry import Geometry
@@ -76,7 +77,7 @@ def displacement_table(model: Model, net: str, world_scale: int, reference_lengt
     return coarse, table
 
 
-def mpd_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtype: str, threads=None):
+def mpd_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
     """Heights by MPD: the separable 1D pair for a CFBS (eq 10), a 2D net otherwise."""
     if isinstance(model, CFBS):
         axes = cfbs_mpd_axes(model, geometry, seed=seed, threads=threads)

@@ -49,8 +49,9 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Collection
 from dataclasses import InitVar, dataclass
-from typing import ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
@@ -453,9 +454,23 @@ class Bands(Model):
         note="band directions held (0/45/90/135 degrees unless a Bands instance gives them); "
         "hurst[k], sigma[k] of band k along azimuth[k]",
     )
-    hurst: tuple
-    sigma: tuple | None = None
-    azimuth: tuple | None = None
+    if TYPE_CHECKING:
+        # The constructor takes any sequences of numbers; __post_init__ stores tuples of floats.
+        hurst: tuple[float, ...]
+        sigma: tuple[float, ...]
+        azimuth: tuple[float, ...]
+
+        def __init__(
+            self,
+            hurst: Collection[float],
+            sigma: Collection[float] | None = None,
+            azimuth: Collection[float] | None = None,
+            ridge_bearing: float | None = None,
+        ) -> None: ...
+    else:
+        hurst: tuple
+        sigma: tuple | None = None
+        azimuth: tuple | None = None
     ridge_bearing: InitVar[float | None] = None
 
     def __post_init__(self, ridge_bearing):
@@ -550,8 +565,21 @@ class AFBF(Model):
         note="beta(theta) = hurst.mean + hurst.amplitude cos 2(theta - hurst.center), amplitude >= 0: the center is "
         "the azimuth of the largest beta, the direction the ridges run; tau = topothesy constant; bands held",
     )
-    hurst: object = 0.5
-    topothesy: object = 1.0
+    if TYPE_CHECKING:
+        # The constructor takes a number or a shape dict; __post_init__ stores the canonical dict.
+        hurst: dict[str, Any]
+        topothesy: dict[str, Any]
+
+        def __init__(
+            self,
+            hurst: float | dict[str, Any] = 0.5,
+            topothesy: float | dict[str, Any] = 1.0,
+            bands: int = 64,
+            quadrature: int = QUADRATURE_CELLS,
+        ) -> None: ...
+    else:
+        hurst: object = 0.5
+        topothesy: object = 1.0
     bands: int = 64
     quadrature: int = QUADRATURE_CELLS
 

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from dataclasses import InitVar, asdict, dataclass
-from typing import ClassVar, NamedTuple
+from dataclasses import Field, InitVar, asdict, dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -93,6 +93,9 @@ class Model(_Bounded, ABC):
     """
 
     name: ClassVar[str]
+    if TYPE_CHECKING:
+        # Every concrete model is a dataclass (asdict and replace work on any model).
+        __dataclass_fields__: ClassVar[dict[str, Field[Any]]]
 
     @abstractmethod
     def increment_variance(self, dx, dy):
