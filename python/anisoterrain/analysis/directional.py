@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -823,7 +824,7 @@ def dominant_direction(
     if second is None:
         search = first
     else:
-        joined = {}
+        joined: dict[str, Any] = {}
         for field in ("lags", "lag_vectors", "mean_abs", "pair_count"):
             both = getattr(first, field) + getattr(second, field)
             joined[field] = tuple(both[i] for i in order_)

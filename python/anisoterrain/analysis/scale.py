@@ -26,8 +26,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .directional import DirectionalHurst
 
 __all__ = ["BREAK_P_VALUE", "MIN_BREAK_CHANGE", "HurstByScale", "ScaleBreak", "fit_break", "hurst_by_scale"]
 
@@ -212,7 +216,7 @@ class HurstByScale:
         The same fit per azimuth.
     """
 
-    curve: object
+    curve: DirectionalHurst
     band_edges: np.ndarray
     band_hurst: np.ndarray
     band_stderr: np.ndarray

@@ -33,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -40,6 +41,9 @@ from .._shared.validate import check_int, check_positive
 from ..models.base import Model
 from ..models.registry import fit_spec, fittable_models, model_class, register
 from ..models.spec import FitSpec, FlatParameters
+
+if TYPE_CHECKING:
+    from ..analysis.directional import DirectionalHurst
 
 __all__ = [
     "DEFAULT_DIRECTIONS",
@@ -527,7 +531,9 @@ _REFERENCE_SCAN = tuple(4.0**k for k in range(8))
 _REFERENCE_GAIN = 0.01
 
 
-def _fitted_reference_length(params, measured, template):
+def _fitted_reference_length(
+    params: _Parameters, measured: DirectionalHurst, template: Model | None
+) -> tuple[float, str]:
     """(L, how it was found): the reference length whose best fit has the smallest cost, a scan of L over
     :data:`_REFERENCE_SCAN` times the lag window's middle (each fit started from the previous
     one's model), then a bounded Brent search of log L between the scan's neighbours of its best
@@ -540,7 +546,7 @@ def _fitted_reference_length(params, measured, template):
 
     lo, hi = measured.lag_window
     middle = math.sqrt(lo * hi)
-    cache: dict = {}
+    cache: dict[float, float] = {}
     previous = [template]
 
     def cost(log_length):

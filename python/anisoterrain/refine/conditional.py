@@ -35,6 +35,7 @@ import numpy as np
 import xarray as xr
 
 from .._shared.validate import check_choice, check_int, check_number, check_positive, check_seed
+from ..generation.geometry import Geometry
 from ..models.base import FBS, Model
 from ..models.registry import model_from_dict
 from .histopolation import CONDITIONS, HALO, apply_axis, block_reduce, extend, weights
@@ -331,7 +332,7 @@ class _Plan:
     factor: int
     condition: str
     chosen: SubgridModel
-    geometry: object  # the fine lattice of Z
+    geometry: Geometry  # the fine lattice of Z
     seed: int
     net: str
     dtype: str

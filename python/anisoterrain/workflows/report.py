@@ -292,7 +292,7 @@ def _why_paragraph(ex) -> str:
     )
     exact = [(n, b) for n, b in ex.items() if b.get("method") in ("exact", "stein")]
     if exact:
-        groups = {"within": [], "above": [], "below": []}
+        groups: dict[str, list[str]] = {"within": [], "above": [], "below": []}
         for n, b in exact:
             within, _ = _gap(b["V_mean"] - b["V_predicted"], _standard_error(b), "the prediction")
             key = "within" if within else ("above" if b["V_mean"] > b["V_predicted"] else "below")
@@ -317,7 +317,9 @@ def _why_paragraph(ex) -> str:
 
 def _rho_paragraph(ex) -> str:
     """rho's effect on V against the seed-to-seed spread of the difference (the same seeds: paired)."""
-    effects, real, noise = [], [], []
+    effects: list[str] = []
+    real: list[str] = []
+    noise: list[str] = []
     for name in ("DEM3", "DEM4"):
         if name not in ex or f"{name}-rho0" not in ex:
             continue

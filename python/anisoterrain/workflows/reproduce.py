@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..generation.terrain import generate, uses_net
-from ..models.base import CFBS, FBS, Model
+from ..models.base import CFBS, FBS
 
 __all__ = ["PAPER_EXPERIMENTS", "THRESHOLD", "Experiment", "comparison_experiments", "measure", "reproduce"]
 
@@ -32,7 +32,7 @@ class Experiment:
     """One terrain recipe measured over seeds."""
 
     name: str
-    model: Model
+    model: FBS | CFBS
     method: str = "mpd"
     net: str = "triangle"
     v_paper: float | None = None
@@ -146,6 +146,7 @@ def measure(experiment, seeds, *, size=1024, pixel_size=2.0, directions=24, on_s
             first_dem, first = dem, result
         if on_seed is not None:
             on_seed()
+    assert first is not None and first_dem is not None, "seeds is empty"
     # The model's slope over the estimator's own lag vectors (world frame, meters, like L).
     length = float(first_dem.attrs["reference_length_m"])
     vectors = first.world_lag_vectors()
