@@ -33,7 +33,7 @@ browser:
 	@command -v chromium >/dev/null && ldconfig -p | grep -q libudunits2 || \
 		(apt-get update && apt-get install -y chromium libudunits2-0)
 
-# Rebuild the 3D viewer's bundle (python/anisoterrain/view/viewer.min.js) from viewer/: the
+# Rebuild the 3D viewer's bundle (python/anisoterrain/viz/view/viewer.min.js) from viewer/: the
 # lockfile's three.js and esbuild, so the output is the same byte for byte. pip install needs no Node.
 viewer:
 	cd viewer && npm ci --no-audit --no-fund && node build.mjs

@@ -1,10 +1,10 @@
 // Bundle three.js and the viewer module into one minified script shipped with the Python
-// package (python/anisoterrain/view/viewer.min.js), with three.js's licence text at its top
+// package (python/anisoterrain/viz/view/viewer.min.js), with three.js's licence text at its top
 // and beside it. Run by `make viewer` after `npm ci`; the output depends only on the lockfile.
 import { build } from "esbuild";
 import { copyFileSync, readFileSync } from "node:fs";
 
-const out = "../python/anisoterrain/view";
+const out = "../python/anisoterrain/viz/view";
 const three = JSON.parse(readFileSync("node_modules/three/package.json", "utf8"));
 const licence = readFileSync("node_modules/three/LICENSE", "utf8").trim();
 const banner = [
