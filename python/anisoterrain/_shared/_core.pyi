@@ -12,6 +12,7 @@ are private (``_Name``), since stubtest reports public names the module does not
 """
 
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt

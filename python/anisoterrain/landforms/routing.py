@@ -9,6 +9,7 @@ row order. Node indices are flat row-major, ``row * cols + col``.
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
@@ -64,7 +65,7 @@ class FlowRoutes:
     area: np.ndarray
     pixel_size: tuple[float, float]
     grid: Grid
-    boundaries: str = "fixed"
+    boundaries: Any = "fixed"  # an edge status, or (north, east, south, west)
 
     @property
     def shape(self) -> tuple[int, int]:
