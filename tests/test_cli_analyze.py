@@ -164,9 +164,8 @@ def test_failed_plot_leaves_no_json(tmp_path, monkeypatch):
         raise ValueError("plotting failed")
 
     monkeypatch.setattr(plot, "polar_hurst", broken)
-    with pytest.raises(SystemExit) as done:
+    with pytest.raises(ValueError, match="plotting failed"):  # a bug, not a bad value: it keeps its traceback
         main(["analyze", str(dem), "--json", str(tmp_path / "a.json"), "--plot", str(tmp_path / "a.png")])
-    assert done.value.code == 2
     assert not (tmp_path / "a.json").exists() and not (tmp_path / "a.png").exists()
 
 

@@ -37,6 +37,7 @@ import os
 
 import numpy as np
 
+from ._shared.errors import AnisoterrainError
 from ._shared.geodesy import WGS84_A, WGS84_F, meters_per_degree
 from .io import attrs_pixel_size, coordinate_step, crs_is_geographic, pixel_size_pair
 
@@ -180,10 +181,10 @@ def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
 
         names = list(dem.data_vars)
         if band is None:
-            raise ValueError(f"band must name a variable of the Dataset, got None (it has {names})")
+            raise AnisoterrainError(f"band must name a variable of the Dataset, got None (it has {names})")
         dem = dem[names[band_index(band, names, "Dataset")]]
     elif band is not None:
-        raise ValueError(f"band must be None for a {type(dem).__name__}, got {band!r}")
+        raise AnisoterrainError(f"band must be None for a {type(dem).__name__}, got {band!r}")
     given = None if pixel_size is None else pixel_size_pair(pixel_size)
     if isinstance(dem, xr.DataArray):
         return _from_dataarray(dem, given)
@@ -204,7 +205,7 @@ def _read(path, pixel_size=None, band=None):
 
             check_png_heightmap(path)
         if path.suffix.lower() in (".png", ".r16") and pixel_size is None and not Path(f"{path}.json").exists():
-            raise ValueError(
+            raise AnisoterrainError(
                 f"input {path.name} has no sidecar {path.name}.json: its 16-bit counts have no pixel size (give "
                 "pixel_size, --pixel-size) and no height scale (write the sidecar, docs/formats.md, or read the "
                 "counts and scale them to meters first)"
@@ -213,7 +214,7 @@ def _read(path, pixel_size=None, band=None):
     except FileNotFoundError:
         raise
     except (OSError, RuntimeError) as err:  # rasterio's read errors are OSError subclasses
-        raise ValueError(f"cannot read the DEM {os.fspath(path)}: {err}") from None
+        raise AnisoterrainError(f"cannot read the DEM {os.fspath(path)}: {err}") from None
 
 
 def _heights(values):
@@ -222,14 +223,14 @@ def _heights(values):
         values = np.ma.filled(np.ma.asarray(values, dtype=np.float64), np.nan)
     values = np.asarray(values)
     if values.ndim != 2:
-        raise ValueError(f"dem must be a 2-D array (rows, cols), got shape {values.shape}")
+        raise AnisoterrainError(f"dem must be a 2-D array (rows, cols), got shape {values.shape}")
     if values.dtype not in (np.float32, np.float64):
         if not (np.issubdtype(values.dtype, np.number) or values.dtype == bool):
-            raise ValueError(f"dem must hold numbers, got dtype {values.dtype}")
+            raise AnisoterrainError(f"dem must hold numbers, got dtype {values.dtype}")
         values = values.astype(np.float64)
     values = np.ascontiguousarray(values)
     if values.size == 0 or not np.isfinite(values).any():
-        raise ValueError(f"dem must hold a finite height, got shape {values.shape} with no finite heights")
+        raise AnisoterrainError(f"dem must hold a finite height, got shape {values.shape} with no finite heights")
     return values
 
 
@@ -249,13 +250,13 @@ def _from_array(dem, given):
 
 def _from_dataarray(dem, given):
     if dem.ndim != 2:
-        raise ValueError(f"dem must be 2-D (rows, cols), got dims {dem.dims}")
+        raise AnisoterrainError(f"dem must be 2-D (rows, cols), got dims {dem.dims}")
     heights = _heights(dem.values)
     yname, xname = dem.dims
     steps = [coordinate_step(dem[n].values, n) if n in dem.coords else None for n in (xname, yname)]
     geographic = is_geographic(dem)
     if geographic and (str(xname).lower().startswith("lat") or str(yname).lower().startswith("lon")):
-        raise ValueError(f"a geographic dem must have dims (latitude, longitude), got {dem.dims}")
+        raise AnisoterrainError(f"a geographic dem must have dims (latitude, longitude), got {dem.dims}")
     if None not in steps:
         sizes, units = (abs(steps[0]), abs(steps[1])), "m"
         if geographic:

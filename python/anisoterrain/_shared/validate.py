@@ -3,8 +3,9 @@
 Every check raises the same exception type for the same condition, with one message shape,
 ``"<name> must be <what>, got <value>"``:
 
-- :class:`ValueError` for a bad value, including a non-integer where an integer is needed, a
-  non-finite number, a value out of its range and an unknown choice;
+- :class:`~anisoterrain.AnisoterrainError` (a :class:`ValueError`) for a bad value, including a
+  non-integer where an integer is needed, a non-finite number, a value out of its range and an
+  unknown choice;
 - :class:`MemoryError` for a job that does not fit in the memory available now
   (:func:`check_memory`, measured by :func:`available_memory`, the one rule of the package).
 
@@ -22,6 +23,8 @@ import operator
 import os
 from collections.abc import Iterable
 from typing import Any
+
+from .errors import AnisoterrainError
 
 __all__ = [
     "MEMORY_HEADROOM",
@@ -42,8 +45,8 @@ __all__ = [
 MEMORY_HEADROOM = 0.85
 
 
-def _fail(name: str, what: str, value: Any) -> ValueError:
-    return ValueError(f"{name} must be {what}, got {value!r}")
+def _fail(name: str, what: str, value: Any) -> AnisoterrainError:
+    return AnisoterrainError(f"{name} must be {what}, got {value!r}")
 
 
 def check_int(name: str, value: Any, *, minimum: int | None = None, maximum: int | None = None) -> int:
@@ -56,7 +59,7 @@ def check_int(name: str, value: Any, *, minimum: int | None = None, maximum: int
     >>> check_int("size", 1.5)
     Traceback (most recent call last):
     ...
-    ValueError: size must be an integer, got 1.5
+    anisoterrain.AnisoterrainError: size must be an integer, got 1.5
     """
     bounds = _int_bounds_text(minimum, maximum)
     if isinstance(value, bool):
@@ -117,7 +120,7 @@ def check_number(
     >>> check_number("hurst", 1.0, 0.0, 1.0, lo_open=True, hi_open=True)
     Traceback (most recent call last):
     ...
-    ValueError: hurst must be a finite number in (0, 1), got 1.0
+    anisoterrain.AnisoterrainError: hurst must be a finite number in (0, 1), got 1.0
     """
     try:
         number = float(value)
@@ -187,7 +190,7 @@ def check_choice(name: str, value: Any, choices: Iterable[Any]) -> Any:
     >>> check_choice("net", "hex", ("triangle", "quad"))
     Traceback (most recent call last):
     ...
-    ValueError: net must be one of 'quad', 'triangle', got 'hex'
+    anisoterrain.AnisoterrainError: net must be one of 'quad', 'triangle', got 'hex'
     """
     options = tuple(choices)
     try:
@@ -217,7 +220,7 @@ def check_array(
     >>> check_array("strength", [1.0, -1.0], lo=0.0)
     Traceback (most recent call last):
     ...
-    ValueError: strength must be finite and >= 0 everywhere, got a minimum of -1
+    anisoterrain.AnisoterrainError: strength must be finite and >= 0 everywhere, got a minimum of -1
     """
     import numpy as np
 
@@ -226,16 +229,16 @@ def check_array(
         array.ndim != len(shape) or any(want is not None and got != want for got, want in zip(array.shape, shape))
     ):
         wanted = "(" + ", ".join("N" if n is None else str(n) for n in shape) + ("," if len(shape) == 1 else "") + ")"
-        raise ValueError(f"{name} must have shape {wanted}, got shape {array.shape}")
+        raise AnisoterrainError(f"{name} must have shape {wanted}, got shape {array.shape}")
     bound = "" if lo == -math.inf else f" and {'>' if lo_open else '>='} {lo:g}"
     finite = np.isfinite(array)
     if not finite.all():
         bad = int((~finite).sum())
-        raise ValueError(f"{name} must be finite{bound} everywhere, got {bad} entries that are not finite")
+        raise AnisoterrainError(f"{name} must be finite{bound} everywhere, got {bad} entries that are not finite")
     if bound and array.size:
         low = array.real.min() if np.iscomplexobj(array) else array.min()
         if (low <= lo) if lo_open else (low < lo):
-            raise ValueError(f"{name} must be finite{bound} everywhere, got a minimum of {float(low):g}")
+            raise AnisoterrainError(f"{name} must be finite{bound} everywhere, got a minimum of {float(low):g}")
     return array
 
 

@@ -58,6 +58,7 @@ import numpy as np
 
 from .._shared import _core
 from .._shared.directions import axis_bearing, azimuth_to_bearing
+from .._shared.errors import AnisoterrainError
 from .._shared.geodesy import meters_per_degree
 from .._shared.validate import check_choice, check_int, check_number
 from ..grid import Grid, as_grid
@@ -255,10 +256,10 @@ def anisotropy_index(hurst, axis=-1):
     """
     h = np.asarray(hurst, dtype=float)
     if h.ndim == 0 or h.shape[axis] == 0:
-        raise ValueError(f"hurst must hold at least one direction, got shape {h.shape}")
+        raise AnisoterrainError(f"hurst must hold at least one direction, got shape {h.shape}")
     mean = h.mean(axis=axis)
     if np.any(mean == 0):
-        raise ValueError("hurst has mean 0: the anisotropy index (max - min) / mean is undefined")
+        raise AnisoterrainError("hurst has mean 0: the anisotropy index (max - min) / mean is undefined")
     v = np.ptp(h, axis=axis) / mean
     return float(v) if np.ndim(v) == 0 else v
 
@@ -315,23 +316,23 @@ def _azimuths(directions):
         try:
             n = check_int("directions", directions, minimum=1, maximum=MAX_DIRECTIONS)
         except ValueError:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"directions must be an integer from 1 to {MAX_DIRECTIONS} or a sequence of azimuths in degrees, "
                 f"got {directions!r}"
             ) from None
         return np.arange(n) * (360.0 / n)
     az = np.asarray(directions, dtype=float).ravel()
     if az.size == 0 or not np.all(np.isfinite(az)):
-        raise ValueError(f"directions must hold at least one finite azimuth, got {directions!r}")
+        raise AnisoterrainError(f"directions must hold at least one finite azimuth, got {directions!r}")
     if az.size > MAX_DIRECTIONS:
-        raise ValueError(f"directions must hold at most {MAX_DIRECTIONS} azimuths, got {az.size}")
+        raise AnisoterrainError(f"directions must hold at most {MAX_DIRECTIONS} azimuths, got {az.size}")
     return az
 
 
 def _check_lags(lags, units):
     arr = np.asarray(lags, dtype=float).ravel()
     if arr.size == 0 or not np.all(np.isfinite(arr) & (arr > 0)):
-        raise ValueError(f"lags must be lengths > 0 (in {units}), got {lags!r}")
+        raise AnisoterrainError(f"lags must be lengths > 0 (in {units}), got {lags!r}")
     return np.unique(arr)
 
 
@@ -450,12 +451,12 @@ def _plan(grid: Grid, half, lags, mode, tolerance, order=1, min_lags=MIN_LAGS) -
     span = "" if order == 1 else " (twice the lag, for second-order increments)"
     for theta, plan in zip(half, plans):
         if given and len(plan.dropped):
-            raise ValueError(
+            raise AnisoterrainError(
                 f"lags {np.round(plan.dropped, 3).tolist()} {grid.units} do not fit in the {rows} x {cols} DEM along "
                 f"azimuth {theta:g} deg (a lag{span} must span fewer than {cols} columns and {rows} rows)"
             )
         if len(plan.vectors) < min_lags:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"dem of shape {grid.shape} is too small for the lags: azimuth {theta:g} deg has {len(plan.vectors)} "
                 f"distinct lag(s) ({np.round(plan.lengths, 3).tolist()} {grid.units}), the fit needs at least "
                 f"{MIN_LAGS}; use a larger DEM, longer lags or mode='interpolate'"
@@ -477,19 +478,19 @@ def _increment_means(grid: Grid, heights, half, plans, mode, order, threads):
     result = []
     for theta, plan, s, n in zip(half, plans, np.split(sums, splits), np.split(counts, splits)):
         if np.any(n == 0):
-            raise ValueError(
+            raise AnisoterrainError(
                 f"no pair of present points at lag(s) {np.round(plan.lengths[n == 0], 3).tolist()} {grid.units} "
                 f"along azimuth {theta:g} deg: too many missing values for these lags"
             )
         if np.any(n < MIN_PAIRS):
-            raise ValueError(
+            raise AnisoterrainError(
                 f"too few pairs of present points at lag(s) {np.round(plan.lengths[n < MIN_PAIRS], 3).tolist()} "
                 f"{grid.units} along azimuth {theta:g} deg ({int(n.min())}; at least {MIN_PAIRS} needed): too many "
                 f"missing values for these lags"
             )
         result.append((s / n, n))
     if np.all(sums[counts > 0] == 0):
-        raise ValueError(
+        raise AnisoterrainError(
             "dem has no relief: every increment at every lag and azimuth is zero ("
             + (
                 "a flat, constant or planar DEM: second-order increments do not see planes)"
@@ -625,7 +626,7 @@ def directional_hurst(
     check_choice("detrend", detrend, DETRENDS)
     check_choice("order", order, ORDERS)
     if order == 2 and mode == "interpolate":
-        raise ValueError("order 2 needs integer lags: use mode='lattice' or 'primitive' with order=2")
+        raise AnisoterrainError("order 2 needs integer lags: use mode='lattice' or 'primitive' with order=2")
     tolerance = check_number("angle_tolerance", angle_tolerance, 0.0, 90.0, lo_open=True, hi_open=True, unit=" degrees")
     grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
     azimuth = _azimuths(directions)

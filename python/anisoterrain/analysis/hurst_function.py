@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._shared import validate as v
+from .._shared.errors import AnisoterrainError
 
 __all__ = ["TRANSVERSE_HALO", "HurstFunction", "hurst_function"]
 
@@ -135,9 +136,9 @@ def hurst_function(dem, directions=None, *, half_width=7.5, frequencies=None, bi
     """
     z = np.asarray(getattr(dem, "values", dem), dtype=float)
     if z.ndim != 2 or min(z.shape) < 16:
-        raise ValueError(f"dem must be a 2D array of at least 16 x 16, got shape {z.shape}")
+        raise AnisoterrainError(f"dem must be a 2D array of at least 16 x 16, got shape {z.shape}")
     if not np.all(np.isfinite(z)):
-        raise ValueError("dem must hold finite heights only, got NaN or inf")
+        raise AnisoterrainError("dem must hold finite heights only, got NaN or inf")
     dx, dy = v.check_pair("pixel_size", pixel_size, unit=" (meters)")
     half_width = v.check_number("half_width", half_width, 0.0, 90.0, lo_open=True)
     bins = v.check_int("bins", bins, minimum=3, maximum=200)
@@ -150,7 +151,7 @@ def hurst_function(dem, directions=None, *, half_width=7.5, frequencies=None, bi
     else:
         lo, hi = v.check_pair("frequencies", frequencies)
         if not lo < hi:
-            raise ValueError(f"frequencies must be (low, high) with low < high, got {frequencies!r}")
+            raise AnisoterrainError(f"frequencies must be (low, high) with low < high, got {frequencies!r}")
     power = np.abs(np.fft.fft2(_detrended_taper(z))) ** 2
     fy = np.fft.fftfreq(rows, d=dy)[:, None]
     fx = np.fft.fftfreq(cols, d=dx)[None, :]

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
+
 __all__ = ["BREAK_P_VALUE", "MIN_BREAK_CHANGE", "HurstByScale", "ScaleBreak", "fit_break", "hurst_by_scale"]
 
 #: Smallest |H above - H below| a significant break must have.
@@ -98,7 +100,7 @@ def _curve(grid, directions, lags, detrend, order, threads):
         )
         means.append((np.concatenate([e[i][0] for _, _, e in parts]), np.concatenate([e[i][1] for _, _, e in parts])))
         if len(plans[-1].vectors) < an.MIN_LAGS:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"dem of shape {grid.shape} is too small for the lags: azimuth {half[i]:g} deg has "
                 f"{len(plans[-1].vectors)} lag(s), the fit needs at least {an.MIN_LAGS}"
             )

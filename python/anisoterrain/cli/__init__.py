@@ -1,7 +1,9 @@
 """The ``anisoterrain`` command line: a click group with one module per subcommand.
 
-Errors follow one rule everywhere: one line on stderr (``anisoterrain: error: ...``) that
-names the option, exit status 2, no traceback, and no output file left behind.
+Errors follow one rule everywhere: a user's mistake (a usage error, an
+:class:`~anisoterrain.AnisoterrainError`, a missing or unreadable file, too little memory) is one
+line on stderr (``anisoterrain: error: ...``) that names the option, exit status 2, no traceback,
+and no output file left behind; anything else is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
@@ -10,6 +12,8 @@ import importlib
 import sys
 
 import click
+
+from .._shared.errors import AnisoterrainError
 
 # (module, attribute) of each subcommand; a module is imported only when its command runs
 # or when --help lists the commands, so `anisoterrain generate` never imports matplotlib.
@@ -70,7 +74,8 @@ def fail(message: str) -> None:
 
 
 def main(argv=None):
-    """Entry point: run the group, turning every user error into one line and status 2."""
+    """Entry point: run the group, turning every user error into one line and status 2 (other
+    exceptions propagate with their traceback)."""
     import warnings
 
     # A warning reaches the user as one line, like an error.
@@ -86,8 +91,11 @@ def main(argv=None):
         fail(hint)
     except click.ClickException as err:
         fail(err.format_message().replace("\n", " "))
-    except (ValueError, OSError, MemoryError) as err:
-        # OSError: missing, unreadable or corrupt files, full disks, unreachable schedulers.
+    except (AnisoterrainError, OSError, MemoryError) as err:
+        # AnisoterrainError: a bad value or bad data, found by the package's own checks (and the
+        # core's). OSError: missing, unreadable or corrupt files, full disks, unreachable
+        # schedulers. Any other exception (a plain ValueError of NumPy, a TypeError) is a bug and
+        # keeps its traceback.
         fail(str(err).replace("\n", " "))
     except ImportError as err:
         # An optional dependency (Zarr, NetCDF, Dask) that this installation lacks.

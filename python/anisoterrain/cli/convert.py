@@ -15,6 +15,7 @@ from pathlib import Path
 
 import click
 
+from .._shared.errors import AnisoterrainError
 from .options import (
     SIZE,
     as_click_error,
@@ -49,7 +50,7 @@ def resample(dem, shape):
     new_rows, new_cols = (int(n) for n in shape)
     for have, axis in ((rows, "rows"), (cols, "columns")):
         if have < 2:
-            raise ValueError(f"input must have at least 2 {axis} to be resampled, got {have}")
+            raise AnisoterrainError(f"input must have at least 2 {axis} to be resampled, got {have}")
     values = np.asarray(dem.values, dtype=np.float64)
     ri = np.linspace(0.0, rows - 1, new_rows)
     ci = np.linspace(0.0, cols - 1, new_cols)

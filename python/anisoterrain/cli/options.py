@@ -19,6 +19,8 @@ from pathlib import Path
 
 import click
 
+from .._shared.errors import AnisoterrainError
+
 
 def option_group(*options):
     """One decorator applying ``options`` in the order listed (the first is the first in --help)."""
@@ -341,7 +343,7 @@ def read_dem_argument(
     try:
         dem = read_dem(path, band=band)
     except (OSError, RuntimeError) as err:  # rasterio and NumPy errors on unreadable files
-        raise ValueError(f"cannot read the input DEM {path}: {err}") from None
+        raise AnisoterrainError(f"cannot read the input DEM {path}: {err}") from None
     if counts:
         dem = dem * height_scale
         dem.attrs.update(input_meters_per_count=float(height_scale), units="m")
@@ -351,7 +353,7 @@ def read_dem_argument(
         from ..io import crs_is_geographic
 
         if crs_is_geographic(dem.attrs["crs"]) and not geographic_ok:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters: "
                 f"anisoterrain convert {path.name} {path.stem}_utm.tif --crs utm"
             )
@@ -406,7 +408,7 @@ def dem_input(path, band=None):
     except (OSError, RuntimeError, ValueError) as err:  # unreadable: the API says so, as for any file
         if band is None:
             return path
-        raise ValueError(f"cannot read the input DEM {path}: {err}") from None
+        raise AnisoterrainError(f"cannot read the input DEM {path}: {err}") from None
     band_index(band, names, Path(path).name)
     if band is None:
         note_bands(path, names)

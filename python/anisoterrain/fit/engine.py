@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int, check_positive
 from ..models.base import Model
 from ..models.registry import fit_spec, fittable_models, model_class, register
@@ -176,7 +177,7 @@ def _problem(result, reference_length) -> _Problem:
     means = [np.asarray(m, dtype=float) for m in result.mean_abs]
     keep = [np.isfinite(m) & (m > 0) for m in means]
     if not any(k.any() for k in keep):
-        raise ValueError("dem has no relief: every mean absolute increment is 0, there is nothing to fit")
+        raise AnisoterrainError("dem has no relief: every mean absolute increment is 0, there is nothing to fit")
     world = np.concatenate([v[k] for v, k in zip(vectors, keep)]) / reference_length
     log_mean = np.log(np.concatenate([m[k] for m, k in zip(means, keep)]))
     splits = np.cumsum([int(k.sum()) for k in keep])[:-1]

@@ -45,6 +45,7 @@ import numpy as np
 import scipy.fft as sfft
 
 from .._shared import _core
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int, check_memory, cpu_count
 from ..models.base import CFBS, FBS, Model
 from .cfbs_lattice import cfbs_axes, compose_cfbs
@@ -86,7 +87,7 @@ EIGEN_RTOL = 1e-10
 
 def _require_bounded(geometry: Geometry, method: str):
     if geometry.explicit_world:
-        raise ValueError(
+        raise AnisoterrainError(
             f"world_scale cannot be used with method={method!r}: the exact and spectral methods generate "
             "one bounded domain (the given shape), not an unbounded world; world_scale applies to method='mpd'"
         )
@@ -163,7 +164,7 @@ def _sqrt_eigenvalues(eigenvalues: np.ndarray, what: str) -> np.ndarray:
     top = float(eigenvalues.max())
     low = float(eigenvalues.min())
     if not top > 0 or low < -EIGEN_RTOL * top:
-        raise ValueError(
+        raise AnisoterrainError(
             f"the circulant embedding of {what} is not nonnegative definite "
             f"(eigenvalue {low:.3g}, largest {top:.3g}); the exact method cannot be used here"
         )
@@ -257,12 +258,12 @@ def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: str,
         an explicit ``world_scale``.
     """
     if not isinstance(model, CFBS):
-        raise ValueError(
+        raise AnisoterrainError(
             f"method='exact' generates a CFBS from two exact 1-D fBm; got a {type(model).__name__} "
             "(use method='stein' for an exact FBS)"
         )
     if model.rho != 0.0:
-        raise ValueError(
+        raise AnisoterrainError(
             f"method='exact' accepts rho = 0 only, got rho={model.rho!r}: for rho != 0 eq 13's cross term is not "
             "a valid variogram (docs/theory.md#rho-and-the-cross-term), so no exact field has it; "
             "method='mpd' realises rho as "
@@ -415,7 +416,7 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: str, dtyp
         For a periodic grid that would not fit in the memory available now.
     """
     if not isinstance(model, FBS):
-        raise ValueError(
+        raise AnisoterrainError(
             f"method='stein' generates an isotropic FBS; got a {type(model).__name__} "
             "(use method='exact' for a CFBS with rho = 0)"
         )
@@ -523,7 +524,7 @@ def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: str, d
         For a grid that would not fit in the memory available now.
     """
     if not isinstance(model, FBS):
-        raise ValueError(f"method='spectral' generates an isotropic FBS; got a {type(model).__name__}")
+        raise AnisoterrainError(f"method='spectral' generates an isotropic FBS; got a {type(model).__name__}")
     _require_bounded(geometry, "spectral")
     rows, cols = geometry.shape
     if rows == 1 and cols == 1:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int, check_positive
 
 __all__ = ["Geometry", "default_world_scale", "resolve_geometry"]
@@ -65,7 +66,7 @@ def parse_shape(shape) -> tuple[int, int]:
     try:
         rows, cols = shape
     except (TypeError, ValueError):
-        raise ValueError(f"shape must be N or (rows, cols), got {shape!r}") from None
+        raise AnisoterrainError(f"shape must be N or (rows, cols), got {shape!r}") from None
     return check_int("shape rows", rows, minimum=1), check_int("shape cols", cols, minimum=1)
 
 
@@ -82,7 +83,7 @@ def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=N
     else:
         scale = check_int("world_scale", world_scale)
         if scale < 1 or scale & (scale - 1) or scale > 1 << 40:
-            raise ValueError(f"world_scale must be a power of two from 1 to 2^40, got {world_scale!r}")
+            raise AnisoterrainError(f"world_scale must be a power of two from 1 to 2^40, got {world_scale!r}")
         explicit = True
     if window is None:
         win = (0, 0, rows, cols)
@@ -90,12 +91,12 @@ def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=N
         try:
             win = tuple(check_int("window", v) for v in window)
         except TypeError:  # not iterable
-            raise ValueError(f"window must be (row, col, rows, cols), got {window!r}") from None
+            raise AnisoterrainError(f"window must be (row, col, rows, cols), got {window!r}") from None
         if len(win) != 4 or win[2] < 1 or win[3] < 1:
-            raise ValueError(f"window must be (row, col, rows, cols) with rows, cols >= 1, got {window!r}")
+            raise AnisoterrainError(f"window must be (row, col, rows, cols) with rows, cols >= 1, got {window!r}")
         inside = win[0] >= 0 and win[1] >= 0 and win[0] + win[2] <= rows and win[1] + win[3] <= cols
         if not explicit and not inside:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"window {win} lies outside the terrain of shape {(rows, cols)}; "
                 "give world_scale to place windows anywhere in an unbounded world"
             )

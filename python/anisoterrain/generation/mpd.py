@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from .._shared import _core
+from .._shared.errors import AnisoterrainError
 from ..models.base import CFBS, FBM1D, Model
 from .cfbs_lattice import cfbs_axes, compose_cfbs
 from .geometry import Geometry
@@ -56,7 +57,7 @@ def stencil_variance(variance, offsets) -> float:
 
 def _sd(variance_value: float, what: str) -> float:
     if variance_value < -1e-12 * max(1.0, abs(variance_value)):
-        raise ValueError(f"the model gives a negative displacement variance ({variance_value:g}) for {what}")
+        raise AnisoterrainError(f"the model gives a negative displacement variance ({variance_value:g}) for {what}")
     return float(np.sqrt(max(variance_value, 0.0)))
 
 
@@ -64,7 +65,7 @@ def displacement_table(model: Model, net: str, world_scale: int, reference_lengt
     """(coarse_sd, table) for a 2D MPD world: table[k] = deviations of level k+1's
     (horizontal, vertical, centre) nodes, coarse to fine. Lengths in pixels."""
     if net not in NETS:
-        raise ValueError(f"net must be one of {sorted(NETS)}, got {net!r}")
+        raise AnisoterrainError(f"net must be one of {sorted(NETS)}, got {net!r}")
     levels = int(world_scale).bit_length() - 1
     table = np.empty((levels, 3))
     for k in range(levels):

@@ -15,6 +15,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 import numpy as np
 
 from .._shared.dask import require
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import cpu_count
 from .terrain import generate_dask
 
@@ -94,7 +95,7 @@ def _connect(address):
         try:
             return distributed.Client(address, timeout="10s")
         except (OSError, TimeoutError) as err:
-            raise ValueError(f"cannot reach a Dask scheduler at --address {address}: {err}") from None
+            raise AnisoterrainError(f"cannot reach a Dask scheduler at --address {address}: {err}") from None
     cluster = distributed.LocalCluster(processes=True, threads_per_worker=1, dashboard_address=None)
     return distributed.Client(cluster)
 

@@ -10,6 +10,7 @@ import numpy as np
 import xarray as xr
 
 from .._shared.dask import require
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_choice, check_int, check_positive, check_seed
 from .._shared.validate import check_memory as _check_fits
 from ..models.base import Model
@@ -26,7 +27,7 @@ _DTYPES = ("float32", "float64")
 def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triangle", dtype="float32", threads=None):
     """Heights of ``geometry.window`` as a bare ndarray (no relief, no coordinates)."""
     if not isinstance(model, Model):
-        raise ValueError(f"model must be an anisoterrain model (FBS, CFBS), got {type(model).__name__}")
+        raise AnisoterrainError(f"model must be an anisoterrain model (FBS, CFBS), got {type(model).__name__}")
     check_choice("method", method, METHODS)
     check_choice("net", net, NETS)
     check_choice("dtype", dtype, _DTYPES)
@@ -124,7 +125,7 @@ def generate(
         heights = generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
     scale, offset = 1.0, 0.0
     if relief is not None and median_slope is not None:
-        raise ValueError("give relief or median_slope, not both, got both")
+        raise AnisoterrainError("give relief or median_slope, not both, got both")
     if relief is not None:
         relief = check_positive("relief", relief, " (meters)")
         scale, offset = relief_transform(heights, relief)
@@ -169,7 +170,7 @@ def _gradient_rows(heights, pixel_size, max_points=SLOPE_SAMPLE_POINTS):
     heights = np.asarray(heights)
     rows, cols = heights.shape
     if rows < 3 or cols < 3:
-        raise ValueError(f"slopes need at least 3 x 3 heights, got shape {heights.shape}")
+        raise AnisoterrainError(f"slopes need at least 3 x 3 heights, got shape {heights.shape}")
     dx, dy = (pixel_size, pixel_size) if np.ndim(pixel_size) == 0 else pixel_size
     step = max(1, -(-(rows - 2) * (cols - 2) // max_points))
     out = []
@@ -234,7 +235,7 @@ def slope_transform(heights, pixel_size, median_slope):
     median_slope = check_number("median_slope", median_slope, 0.0, 90.0, lo_open=True, hi_open=True, unit=" degrees")
     median = float(np.median(_gradient_rows(heights, pixel_size)))
     if not median > 0:
-        raise ValueError("median_slope cannot rescale a terrain whose median gradient is 0")
+        raise AnisoterrainError("median_slope cannot rescale a terrain whose median gradient is 0")
     scale = math.tan(math.radians(median_slope)) / median
     return scale, -float(np.nanmin(heights)) * scale
 
@@ -291,7 +292,7 @@ def relief_from_range(lo, hi, relief):
     """(scale, offset) that map [lo, hi] onto [0, relief] (also for chunked terrains)."""
     lo, hi = float(lo), float(hi)
     if not hi > lo:
-        raise ValueError("relief cannot rescale a flat terrain (max == min)")
+        raise AnisoterrainError("relief cannot rescale a flat terrain (max == min)")
     scale = relief / (hi - lo)
     return scale, -lo * scale
 
@@ -382,7 +383,7 @@ def regenerate(attrs, **overrides):
         scale = float(attrs["relief_scale"] if "relief_scale" in attrs else attrs["height_scale"])
         offset = float(attrs["relief_offset"] if "relief_offset" in attrs else attrs["height_offset"])
     except KeyError as missing:
-        raise ValueError(f"these attributes were not written by anisoterrain.generate: no {missing}") from None
+        raise AnisoterrainError(f"these attributes were not written by anisoterrain.generate: no {missing}") from None
     kwargs.update(overrides)
     if "relief" in overrides or "median_slope" in overrides or (scale, offset) == (1.0, 0.0):
         return generate(model, shape, **kwargs)
@@ -444,7 +445,7 @@ def generate_dask(
     """
     da = require("dask.array", "chunked generation")
     if method != "mpd":
-        raise ValueError(
+        raise AnisoterrainError(
             f"method must be 'mpd' for chunked generation, got {method!r} (it computes its whole domain at once)"
         )
     pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
@@ -513,7 +514,7 @@ def _chunk_sizes(chunks, geometry):
         chunks = (chunks, chunks)
     sizes = tuple(chunks)
     if len(sizes) != 2:
-        raise ValueError(f"chunks must be N or (rows, cols), got {chunks!r}")
+        raise AnisoterrainError(f"chunks must be N or (rows, cols), got {chunks!r}")
     rows, cols = geometry.window[2:]
     crow, ccol = (check_int("chunks", c, minimum=1) for c in sizes)
     return _split(rows, min(crow, rows)), _split(cols, min(ccol, cols))

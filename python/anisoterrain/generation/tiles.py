@@ -12,6 +12,7 @@ import json
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_positive
 from .terrain import generate
 
@@ -32,10 +33,10 @@ def tile_windows(tile, grid):
     """{(i, j): (row0, col0, rows, cols)} for a ``grid`` = (rows, cols) of ``tile``-point tiles."""
     tile = int(tile)
     if tile < 2:
-        raise ValueError(f"tile must be at least 2 points, got {tile}")
+        raise AnisoterrainError(f"tile must be at least 2 points, got {tile}")
     rows, cols = (int(v) for v in grid)
     if rows < 1 or cols < 1:
-        raise ValueError(f"grid must be at least 1x1, got {grid!r}")
+        raise AnisoterrainError(f"grid must be at least 1x1, got {grid!r}")
     step = tile - 1
     return {(i, j): (i * step, j * step, tile, tile) for i in range(rows) for j in range(cols)}
 
@@ -120,7 +121,9 @@ def write_tiles(
     from .terrain import relief_from_range
 
     if kwargs.pop("median_slope", None) is not None:
-        raise ValueError("median_slope is not available for tiles (it would rescale each tile); give relief instead")
+        raise AnisoterrainError(
+            "median_slope is not available for tiles (it would rescale each tile); give relief instead"
+        )
     if relief is not None:
         relief = check_positive("relief", relief, " (meters)")
     windows = tile_windows(tile, grid)

@@ -50,6 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_folder, atomic_outputs, check_writable, write_together
 from ._band import band_index
 from ._raster import (
@@ -173,7 +174,7 @@ def format_for(path, role="output"):
     try:
         return FORMATS[ext]
     except KeyError:
-        raise ValueError(
+        raise AnisoterrainError(
             f"unsupported {role} extension {ext or '(none)'!r} for {path}; supported: {', '.join(sorted(FORMATS))}"
         ) from None
 
@@ -192,7 +193,7 @@ def _check_options(function, fmt, options, path):
         accepted += _accepted(fmt.streaming)[0]
     unknown = sorted(set(options) - set(accepted))
     if unknown:
-        raise ValueError(
+        raise AnisoterrainError(
             f"option {unknown[0]!r} does not apply to {fmt.description} ({Path(str(path)).name}); "
             f"it accepts: {', '.join(accepted) or 'none'}"
         )
@@ -304,11 +305,11 @@ def read_dem(path, band=None):
             if ext == ".json" and _extension(data) in FORMATS
             else ""
         )
-        raise ValueError(
+        raise AnisoterrainError(
             f"unsupported input extension {ext or '(none)'!r} for {path}{hint}; readable: {readable}"
         ) from None
     if fmt.reader is None:
-        raise ValueError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
+        raise AnisoterrainError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
     if not Path(path).exists():
         raise FileNotFoundError(f"no such file: {path}")
     if "band" in inspect.signature(fmt.reader).parameters:
@@ -378,7 +379,7 @@ def open_raster_writer(
     fmt = format_for(path)
     if fmt.streaming is None:
         streaming = ", ".join(ext for ext, f in sorted(FORMATS.items()) if f.streaming is not None)
-        raise ValueError(f"{fmt.description} ({path}) has no streaming writer; streaming formats: {streaming}")
+        raise AnisoterrainError(f"{fmt.description} ({path}) has no streaming writer; streaming formats: {streaming}")
     _check_options(fmt.streaming, fmt, options, path)
     x0, y0 = check_origin(origin)
     dx = check_pixel_size(pixel_size)

@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+from .._shared.errors import AnisoterrainError
+
 __all__ = ["band_index", "raster_band_names"]
 
 
@@ -62,4 +64,4 @@ def band_index(band, names, source):
             what = f"has one band{listed}: band must be 1{' or its name' if listed else ''}"
         else:
             what = f"has {count} bands{listed}: band must be 1 to {count} or one of those names"
-        raise ValueError(f"input {source} {what}, got {band!r}") from None
+        raise AnisoterrainError(f"input {source} {what}, got {band!r}") from None

@@ -17,6 +17,7 @@ import numbers
 import numpy as np
 import xarray as xr
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_number, check_pair, check_positive
 
 __all__ = [
@@ -120,9 +121,9 @@ def check_shape(shape):
     try:
         rows, cols = (int(n) for n in shape)
     except (TypeError, ValueError):
-        raise ValueError(f"shape must be (rows, cols), got {shape!r}") from None
+        raise AnisoterrainError(f"shape must be (rows, cols), got {shape!r}") from None
     if rows < 1 or cols < 1:
-        raise ValueError(f"shape must have rows >= 1 and cols >= 1, got {shape!r}")
+        raise AnisoterrainError(f"shape must have rows >= 1 and cols >= 1, got {shape!r}")
     return rows, cols
 
 
@@ -150,7 +151,7 @@ def check_origin(origin):
     try:
         x0, y0 = origin
     except (TypeError, ValueError):
-        raise ValueError(f"origin must be (x0, y0) in meters, got {origin!r}") from None
+        raise AnisoterrainError(f"origin must be (x0, y0) in meters, got {origin!r}") from None
     return check_number("origin x0", x0), check_number("origin y0", y0)
 
 
@@ -177,7 +178,7 @@ def coordinate_step(coord, name):
     steps = np.diff(values)
     step = float(steps[0])
     if step == 0 or not np.allclose(steps, step, rtol=COORDINATE_RTOL, atol=0):
-        raise ValueError(f"coordinate {name} must be evenly spaced (a regular grid), got steps {steps[:4]}...")
+        raise AnisoterrainError(f"coordinate {name} must be evenly spaced (a regular grid), got steps {steps[:4]}...")
     return step
 
 
@@ -214,22 +215,22 @@ def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
     given = None if pixel_size is None else pixel_size_pair(pixel_size)
     if isinstance(dem, xr.DataArray):
         if dem.ndim != 2 or tuple(dem.dims) != ("y", "x"):
-            raise ValueError(f"dem must be a 2D DataArray with dims ('y', 'x'), got dims {tuple(dem.dims)}")
+            raise AnisoterrainError(f"dem must be a 2D DataArray with dims ('y', 'x'), got dims {tuple(dem.dims)}")
         attrs = plain_attrs(dem.attrs)
         data = dem.data
         dx = coordinate_step(dem["x"], "x") if "x" in dem.coords else None
         dy = coordinate_step(dem["y"], "y") if "y" in dem.coords else None
         if dx is not None and dx < 0:
-            raise ValueError("coordinate x must increase with the column index")
+            raise AnisoterrainError("coordinate x must increase with the column index")
         fallback = given
         if fallback is None and (dx is None or dy is None):
             fallback = attrs_pixel_size(attrs)
         if fallback is None and (dx is None or dy is None):
-            raise ValueError("pixel_size is required: the DataArray has no spacing in its coordinates or attrs")
+            raise AnisoterrainError("pixel_size is required: the DataArray has no spacing in its coordinates or attrs")
         if given is not None:
             for step, size, axis in ((dx, given[0], "x"), (dy, given[1], "y")):
                 if step is not None and not math.isclose(abs(step), size, rel_tol=COORDINATE_RTOL):
-                    raise ValueError(
+                    raise AnisoterrainError(
                         f"pixel_size={pixel_size!r} disagrees with the DataArray's {axis} spacing {abs(step)!r}"
                     )
         x0 = float(dem["x"][0]) if "x" in dem.coords else 0.0
@@ -243,17 +244,17 @@ def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
         crs = crs if crs is not None else attrs.get("crs")
     else:
         if given is None:
-            raise ValueError("pixel_size is required when dem is a plain array (meters between points)")
+            raise AnisoterrainError("pixel_size is required when dem is a plain array (meters between points)")
         data = dem if _is_dask(dem) else np.asarray(dem)
         if data.ndim != 2:
-            raise ValueError(f"dem must be a 2D array (rows, cols), got shape {data.shape}")
+            raise AnisoterrainError(f"dem must be a 2D array (rows, cols), got shape {data.shape}")
         dx, dy = given
         x0 = y0 = 0.0
         attrs, name = {}, "height"
     if not _is_dask(data):
         data = np.asarray(data)
     if not (np.issubdtype(data.dtype, np.floating) or np.issubdtype(data.dtype, np.integer)):
-        raise ValueError(f"dem must hold real numbers, got dtype {data.dtype}")
+        raise AnisoterrainError(f"dem must hold real numbers, got dtype {data.dtype}")
     check_shape(data.shape)
     attrs.pop("crs", None)
     attrs.pop("pixel_size_y", None)

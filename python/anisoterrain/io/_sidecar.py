@@ -22,6 +22,7 @@ import json
 import math
 from pathlib import Path
 
+from .._shared.errors import AnisoterrainError
 from ._raster import plain_attrs
 
 __all__ = ["geometry_from_sidecar", "read_sidecar", "sidecar_path", "write_sidecar"]
@@ -68,7 +69,7 @@ def read_sidecar(path, required=False):
     try:
         return json.loads(side.read_text())
     except json.JSONDecodeError as error:
-        raise ValueError(f"{side} is not valid JSON: {error}") from None
+        raise AnisoterrainError(f"{side} is not valid JSON: {error}") from None
 
 
 def geometry_from_sidecar(meta):

@@ -9,6 +9,7 @@ import operator
 import numpy as np
 
 from .._shared.dask import is_dask_array, require
+from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_outputs
 
 __all__ = ["WindowWriter", "store_into"]
@@ -70,14 +71,14 @@ class WindowWriter(abc.ABC):
         :func:`anisoterrain.generate`; the writer flips them where the format is north-up.
         """
         if self._closed:
-            raise ValueError(f"the writer of {self.path} is closed")
+            raise AnisoterrainError(f"the writer of {self.path} is closed")
         block = np.asarray(array)
         if block.ndim != 2:
-            raise ValueError(f"array must be 2D (rows, cols), got shape {block.shape}")
+            raise AnisoterrainError(f"array must be 2D (rows, cols), got shape {block.shape}")
         row0, col0 = operator.index(row0), operator.index(col0)
         rows, cols = block.shape
         if not (0 <= row0 and row0 + rows <= self.shape[0] and 0 <= col0 and col0 + cols <= self.shape[1]):
-            raise ValueError(
+            raise AnisoterrainError(
                 f"window rows {row0}..{row0 + rows}, cols {col0}..{col0 + cols} lies outside the raster "
                 f"of shape {self.shape}"
             )
@@ -91,7 +92,7 @@ class WindowWriter(abc.ABC):
             or rows.step not in (None, 1)
             or cols.step not in (None, 1)
         ):
-            raise ValueError(f"a writer takes contiguous 2D slices, got {key!r}")
+            raise AnisoterrainError(f"a writer takes contiguous 2D slices, got {key!r}")
         self.write_window(rows.start or 0, cols.start or 0, value)
 
     def close(self):

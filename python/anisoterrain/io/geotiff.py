@@ -27,6 +27,7 @@ import warnings
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from ._raster import Raster, attrs_to_json
 from ._stream import WindowWriter, store_into
 
@@ -56,7 +57,7 @@ def overview_factors(shape, overviews="auto", blocksize=256):
         return []
     if isinstance(overviews, str):
         if overviews != "auto":
-            raise ValueError(f"overviews must be 'auto', None or a list of integers >= 2, got {overviews!r}")
+            raise AnisoterrainError(f"overviews must be 'auto', None or a list of integers >= 2, got {overviews!r}")
         factors, side = [], max(shape)
         while side / (factors[-1] if factors else 1) > blocksize:
             factors.append(2 * factors[-1] if factors else 2)
@@ -64,9 +65,11 @@ def overview_factors(shape, overviews="auto", blocksize=256):
     try:
         factors = sorted({int(f) for f in overviews})
     except (TypeError, ValueError):
-        raise ValueError(f"overviews must be 'auto', None or a list of integers >= 2, got {overviews!r}") from None
+        raise AnisoterrainError(
+            f"overviews must be 'auto', None or a list of integers >= 2, got {overviews!r}"
+        ) from None
     if any(f < 2 for f in factors):
-        raise ValueError(f"overviews must be 'auto', None or a list of integers >= 2, got {overviews!r}")
+        raise AnisoterrainError(f"overviews must be 'auto', None or a list of integers >= 2, got {overviews!r}")
     return factors
 
 
@@ -122,13 +125,13 @@ class GeoTiffWriter(WindowWriter):
         if dtype is not None:
             grid = grid.template(dtype)
         if bigtiff not in _BIGTIFF:
-            raise ValueError(f"bigtiff must be 'auto', True or False, got {bigtiff!r}")
+            raise AnisoterrainError(f"bigtiff must be 'auto', True or False, got {bigtiff!r}")
         if not (isinstance(blocksize, int) and blocksize >= 16 and blocksize % 16 == 0):
-            raise ValueError(f"blocksize must be a positive multiple of 16, got {blocksize!r}")
+            raise AnisoterrainError(f"blocksize must be a positive multiple of 16, got {blocksize!r}")
         try:
             self._resampling = Resampling[overview_resampling]
         except KeyError:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"overview_resampling must be one of {[r.name for r in Resampling]}, got {overview_resampling!r}"
             ) from None
         self._factors = overview_factors(grid.shape, overviews, blocksize)
@@ -238,7 +241,9 @@ def raster_from_dataset(src, attrs=None, band=None):
     """
     transform = src.transform
     if transform.b != 0 or transform.d != 0:
-        raise ValueError(f"{src.name}: rotated or sheared rasters are not supported (transform {tuple(transform)[:6]})")
+        raise AnisoterrainError(
+            f"{src.name}: rotated or sheared rasters are not supported (transform {tuple(transform)[:6]})"
+        )
     from pathlib import Path
 
     from ._band import band_index, raster_band_names
@@ -305,14 +310,14 @@ def _band_grid(ds, names):
     dims = tuple(ds[names[0]].dims)
     for name in names:
         if ds[name].ndim != 2 or tuple(ds[name].dims) != dims:
-            raise ValueError(f"every band must be 2D with dims {dims}, got {name!r} with dims {ds[name].dims}")
+            raise AnisoterrainError(f"every band must be 2D with dims {dims}, got {name!r} with dims {ds[name].dims}")
     if dims == ("y", "x"):
         rasters = [raster_from_input(ds[name]) for name in names]
         return dims, [r.heights for r in rasters], rasters[0].north_up_transform, True
     steps = []
     for dim in dims:
         if dim not in ds.coords or ds.sizes[dim] < 2:
-            raise ValueError(f"the bands need at least two coordinates along {dim!r} to place their pixels")
+            raise AnisoterrainError(f"the bands need at least two coordinates along {dim!r} to place their pixels")
         steps.append(coordinate_step(ds[dim].values, dim))
     (d_row, d_col), (row0, col0) = steps, (float(ds[dims[0]][0]), float(ds[dims[1]][0]))
     transform = Affine(d_col, 0.0, col0 - d_col / 2, 0.0, d_row, row0 - d_row / 2)
@@ -370,7 +375,7 @@ def write_geotiff_bands(path, ds, *, variables=None, crs=None, force=False, comp
     names = list(ds.data_vars) if variables is None else [str(v) for v in variables]
     missing = [name for name in names if name not in ds.data_vars]
     if not names or missing:
-        raise ValueError(
+        raise AnisoterrainError(
             f"variables must name data variables of the Dataset {list(ds.data_vars)}, got {missing or names}"
         )
     dims, bands, transform, mapped = _band_grid(ds, names)

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_outputs
 from ._raster import attrs_to_json
 from .geotiff import ATTRS_TAG, read_geotiff_bands, write_geotiff_bands
@@ -32,7 +33,7 @@ def _dataset_format(path):
     ext = Path(path).suffix.lower()
     if ext not in DATASET_FORMATS:
         supported = ", ".join(DATASET_FORMATS)
-        raise ValueError(f"unsupported extension {ext or '(none)'!r} for {path}; use one of {supported}")
+        raise AnisoterrainError(f"unsupported extension {ext or '(none)'!r} for {path}; use one of {supported}")
     return DATASET_FORMATS[ext]
 
 
@@ -120,7 +121,7 @@ def write_rgb_png(path, rgb, *, description=None, force=False):
 
     rgb = np.asarray(rgb)
     if rgb.ndim != 3 or rgb.shape[2] != 3:
-        raise ValueError(f"rgb must have shape (rows, cols, 3), got {rgb.shape}")
+        raise AnisoterrainError(f"rgb must have shape (rows, cols, 3), got {rgb.shape}")
     if rgb.dtype != np.uint8:
         rgb = np.rint(np.clip(np.asarray(rgb, dtype=np.float64), 0.0, 1.0) * 255).astype(np.uint8)
     info = PngInfo()

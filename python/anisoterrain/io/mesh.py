@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int
 from ._atomic import atomic_outputs
 from ._raster import attrs_to_json, plain_attrs
@@ -75,7 +76,7 @@ def _write_rows(out, fmt, table, block=65536):
 def write_obj(path, raster, *, force=False, decimate=1, up="y"):
     """Write a Wavefront OBJ of the DEM (``up="y"``: x, height, -y; ``up="z"``: x, y, height)."""
     if up not in ("y", "z"):
-        raise ValueError(f"up must be 'y' or 'z', got {up!r}")
+        raise AnisoterrainError(f"up must be 'y' or 'z', got {up!r}")
     vertices, faces = grid_mesh(raster, decimate)
     z_format = _value_format(np.asarray(raster.heights).dtype)
     if up == "y":
@@ -108,14 +109,14 @@ def write_glb(path, raster, *, force=False, decimate=1):
 
     vertices, faces = grid_mesh(raster, decimate)
     if len(faces) == 0:
-        raise ValueError("the DEM has no cell with four finite corners: a glTF mesh needs at least one triangle")
+        raise AnisoterrainError("the DEM has no cell with four finite corners: a glTF mesh needs at least one triangle")
     origin = np.array([raster.x0, 0.0, -raster.y0])
     local = np.column_stack([vertices[:, 0], vertices[:, 2], -vertices[:, 1]]) - origin
     positions = local.astype("<f4")
     indices = faces.astype("<u4").ravel()
     pos_bytes, idx_bytes = positions.tobytes(), indices.tobytes()  # both multiples of 4 bytes
     if len(pos_bytes) + len(idx_bytes) + 2**16 > _GLB_LIMIT:
-        raise ValueError(
+        raise AnisoterrainError(
             f"the mesh needs {(len(pos_bytes) + len(idx_bytes)) / 2**30:.1f} GiB, over GLB's 4 GiB limit: "
             f"pass decimate > {decimate}"
         )

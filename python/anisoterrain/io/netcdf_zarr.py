@@ -43,6 +43,7 @@ import numbers
 import numpy as np
 
 from .._shared.dask import is_dask_array, require
+from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_outputs
 from ._raster import plain_attrs, raster_from_input, to_dataarray
 from ._stream import WindowWriter, store_into
@@ -81,7 +82,9 @@ def _cf_crs(crs):
     try:
         return pyproj.CRS.from_user_input(crs)
     except pyproj.exceptions.CRSError as error:
-        raise ValueError(f"crs must be a coordinate reference system PROJ reads, got {crs!r} ({error})") from None
+        raise AnisoterrainError(
+            f"crs must be a coordinate reference system PROJ reads, got {crs!r} ({error})"
+        ) from None
 
 
 def _grid_mapping_attrs(crs):
@@ -144,7 +147,7 @@ def write_netcdf(path, raster, *, force=False, complevel=4):
     """Write a NetCDF-4 file (h5netcdf engine, zlib level ``complevel``, 0 for none)."""
     _require("h5netcdf")
     if not (isinstance(complevel, int) and 0 <= complevel <= 9):
-        raise ValueError(f"complevel must be an integer in [0, 9], got {complevel!r}")
+        raise AnisoterrainError(f"complevel must be an integer in [0, 9], got {complevel!r}")
     ds = _dataset(raster, _netcdf_value)
     encoding = {raster.name: {"zlib": True, "complevel": complevel} if complevel else {}, **_COORD_ENCODING}
     with atomic_outputs([path], force=force) as (tmp,):
@@ -166,13 +169,13 @@ def _the_variable(ds, path, band=None):
         var = ds["height"]
     else:
         if len(candidates) != 1:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"{path}: expected a 'height' variable or a single 2D variable, found {list(ds.data_vars)}; "
                 "give band (--band N or NAME) to read one of its 2D variables"
             )
         var = candidates[0]
     if var.ndim != 2:
-        raise ValueError(f"{path}: variable {var.name!r} is not 2D (dims {var.dims})")
+        raise AnisoterrainError(f"{path}: variable {var.name!r} is not 2D (dims {var.dims})")
     if tuple(var.dims) != ("y", "x"):
         var = var.rename(dict(zip(var.dims, ("y", "x"), strict=True)))
     mapping = var.attrs.get("grid_mapping", var.encoding.get("grid_mapping"))
@@ -251,15 +254,15 @@ class ZarrWriter(WindowWriter):
         if dtype is not None:
             grid = grid.template(dtype)
         if zarr_format not in (2, 3):
-            raise ValueError(f"zarr_format must be 2 or 3, got {zarr_format!r}")
+            raise AnisoterrainError(f"zarr_format must be 2 or 3, got {zarr_format!r}")
         if chunks is None:
             chunks = (1024, 1024)
         try:
             chunks = tuple(min(int(c), n) for c, n in zip(chunks, grid.shape, strict=True))
         except (TypeError, ValueError):
-            raise ValueError(f"chunks must be (rows, cols), got {chunks!r}") from None
+            raise AnisoterrainError(f"chunks must be (rows, cols), got {chunks!r}") from None
         if min(chunks) < 1:
-            raise ValueError(f"chunks must be positive, got {chunks!r}")
+            raise AnisoterrainError(f"chunks must be positive, got {chunks!r}")
         self.chunks, self._format, self._array = chunks, zarr_format, None
         super().__init__(path, grid, force=force)
 

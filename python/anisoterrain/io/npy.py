@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_outputs
 from ._raster import Raster
 from ._sidecar import geometry_from_sidecar, read_sidecar, sidecar_path, write_sidecar
@@ -33,7 +34,7 @@ def read_npy(path):
     """Read a 2D ``.npy`` (and its sidecar when present) into a :class:`Raster`."""
     heights = np.load(path, allow_pickle=False)
     if heights.ndim != 2:
-        raise ValueError(f"{path} holds an array of shape {heights.shape}, not a 2D DEM")
+        raise AnisoterrainError(f"{path} holds an array of shape {heights.shape}, not a 2D DEM")
     meta = read_sidecar(path)
     if meta and meta.get("row_order") == "north-up":
         heights = heights[::-1]

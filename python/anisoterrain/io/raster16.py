@@ -30,6 +30,7 @@ import warnings
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_outputs
 from ._raster import Raster
 from ._sidecar import geometry_from_sidecar, read_sidecar, sidecar_path, write_sidecar
@@ -57,7 +58,7 @@ def quantize16(heights, height_range=None):
     if height_range is not None:
         r_lo, r_hi = (float(v) for v in height_range)
         if not (np.isfinite(r_lo) and np.isfinite(r_hi) and r_lo <= lo and hi <= r_hi):
-            raise ValueError(f"height_range must contain the heights [{lo:g}, {hi:g}], got {height_range!r}")
+            raise AnisoterrainError(f"height_range must contain the heights [{lo:g}, {hi:g}], got {height_range!r}")
         lo, hi = r_lo, r_hi
     scale = (hi - lo) / (_MAX - first) if hi > lo else 1.0
     offset = lo - first * scale
@@ -96,7 +97,7 @@ def _raster16(path, counts_north_up, meta):
     """The Raster of stored counts and their sidecar (raw counts, unit spacing without one)."""
     meta = meta or {}
     if meta and (meta.get("rows"), meta.get("cols")) != counts_north_up.shape:
-        raise ValueError(
+        raise AnisoterrainError(
             f"{path} holds {counts_north_up.shape} samples but its sidecar says {(meta.get('rows'), meta.get('cols'))}"
         )
     counts = counts_north_up if meta.get("row_order") == "y-increasing" else counts_north_up[::-1]
@@ -153,12 +154,12 @@ def check_heightmap_picture(path, count, dtype, colorinterp=None):
     """
     if count > 1:
         kinds = {3: "an RGB", 4: "an RGBA", 2: "a grey-and-alpha"}
-        raise ValueError(
+        raise AnisoterrainError(
             f"input {path} is {kinds.get(count, f'a {count}-band')} picture ({count} bands of {dtype}), not a "
             "heightmap: a DEM PNG holds one band of 16-bit heights (as 'anisoterrain generate -o x.png' writes)"
         )
     if np.dtype(dtype).itemsize < 2:
-        raise ValueError(
+        raise AnisoterrainError(
             f"input {path} is an 8-bit picture ({dtype}), not a heightmap: 256 levels are no DEM; a DEM PNG holds "
             "16-bit heights (as 'anisoterrain generate -o x.png' writes)"
         )
@@ -179,10 +180,10 @@ def read_r16(path):
     else:
         side = math.isqrt(counts.size)
         if side * side != counts.size:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"{path}: {counts.size} samples is not a square and there is no sidecar {sidecar_path(path)}"
             )
         shape = (side, side)
     if counts.size != shape[0] * shape[1]:
-        raise ValueError(f"{path} holds {counts.size} samples but its sidecar says {shape[0]} x {shape[1]}")
+        raise AnisoterrainError(f"{path} holds {counts.size} samples but its sidecar says {shape[0]} x {shape[1]}")
     return _raster16(path, counts.reshape(shape), meta)

@@ -25,6 +25,7 @@ import math
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_choice, check_positive
 
 __all__ = ["RESAMPLINGS", "reproject", "utm_crs"]
@@ -56,7 +57,7 @@ def _source(dem):
 
     raster = raster_from_input(dem)
     if not raster.crs:
-        raise ValueError("dem must have a CRS (a crs attribute or a georeferenced file) to be reprojected")
+        raise AnisoterrainError("dem must have a CRS (a crs attribute or a georeferenced file) to be reprojected")
     crs = CRS.from_user_input(raster.crs)
     rows, cols = raster.shape
     cx, cy = raster.x0 + (cols - 1) * raster.dx / 2, raster.y0 + (rows - 1) * raster.dy / 2
@@ -122,7 +123,7 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
     try:
         target_crs = CRS.from_user_input(text)
     except CRSError as err:
-        raise ValueError(f"crs must be a CRS rasterio knows, or 'utm', got {crs!r} ({err})") from None
+        raise AnisoterrainError(f"crs must be a CRS rasterio knows, or 'utm', got {crs!r} ({err})") from None
     if resolution is None:
         resolution = math.sqrt(math.prod(_ground_pixel(raster, source_crs, centre)))
     resolution = check_positive("resolution", resolution, " (target CRS units)")

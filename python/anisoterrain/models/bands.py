@@ -56,6 +56,7 @@ import numpy as np
 
 from .._shared import validate as v
 from .._shared.directions import bearing_to_azimuth, fold_axis
+from .._shared.errors import AnisoterrainError
 from .base import HURST, SIGMA, Bounds, Model, _cos_sin_deg, _power
 from .spec import FitSpec, FlatParameters
 
@@ -124,7 +125,7 @@ def lattice_direction(azimuth, max_component: int = MAX_COMPONENT, tolerance: fl
     best, error = _nearest_lattice_direction(azimuth, int(max_component))
     if error <= float(tolerance):
         return best
-    raise ValueError(
+    raise AnisoterrainError(
         f"azimuth must be a lattice direction atan2(q, p) with |p|, |q| <= {max_component} for the generators, "
         f"got {azimuth!r} (nearest: {best} at {lattice_azimuth(*best):.6f} degrees)"
     )
@@ -221,7 +222,7 @@ def _normalise_shape(name: str, spec, lo: float, hi: float, lo_open: bool, hi_op
     kind = v.check_choice(f"{name} shape", spec.pop("shape", None), tuple(SHAPES))
     unknown = set(spec) - set(SHAPES[kind])
     if unknown:
-        raise ValueError(f"{name} parameters must be among {list(SHAPES[kind])}, got {sorted(unknown)}")
+        raise AnisoterrainError(f"{name} parameters must be among {list(SHAPES[kind])}, got {sorted(unknown)}")
     if kind == "constant":
         return {"shape": kind, "value": value("value", spec.get("value"))}
     if kind == "step":
@@ -243,12 +244,12 @@ def _normalise_shape(name: str, spec, lo: float, hi: float, lo_open: bool, hi_op
     az = spec.get("azimuth")
     vals = spec.get("value")
     if isinstance(az, (str, bytes)) or not hasattr(az, "__len__") or len(az) < 1:
-        raise ValueError(f"{name} azimuth must be a list of at least 1 angle, got {az!r}")
+        raise AnisoterrainError(f"{name} azimuth must be a list of at least 1 angle, got {az!r}")
     if isinstance(vals, (str, bytes)) or not hasattr(vals, "__len__") or len(vals) != len(az):
-        raise ValueError(f"{name} value must be a list as long as {name} azimuth ({len(az)}), got {vals!r}")
+        raise AnisoterrainError(f"{name} value must be a list as long as {name} azimuth ({len(az)}), got {vals!r}")
     angles = [float(_wrap180(v.check_number(f"{name} azimuth", a))) for a in az]
     if len(set(angles)) != len(angles):
-        raise ValueError(f"{name} azimuth must be distinct angles modulo 180 degrees, got {list(az)!r}")
+        raise AnisoterrainError(f"{name} azimuth must be distinct angles modulo 180 degrees, got {list(az)!r}")
     order = np.argsort(angles)
     return {
         "shape": kind,
@@ -347,7 +348,7 @@ def _afbf_flat(shape):
     in [0, 180)) and ``topothesy``; ``bands`` is held (64, or ``shape``'s)."""
     bands = 64 if shape is None else shape.bands
     if shape is not None and (shape.hurst["shape"] != "cosine" or shape.topothesy["shape"] != "constant"):
-        raise ValueError(
+        raise AnisoterrainError(
             "model must be an AFBF with a cosine hurst and a constant topothesy to be fitted, "
             f"got hurst {shape.hurst['shape']} and topothesy {shape.topothesy['shape']}"
         )
@@ -362,7 +363,7 @@ def _afbf_flat(shape):
         # continuous map, so the optimiser meets no wall of rejected steps.
         room = min(flat[mean], 1.0 - flat[mean]) - _JOINT_MARGIN
         if room <= 0:
-            raise ValueError(f"hurst mean must be in ({_JOINT_MARGIN}, {1 - _JOINT_MARGIN}), got {flat[mean]!r}")
+            raise AnisoterrainError(f"hurst mean must be in ({_JOINT_MARGIN}, {1 - _JOINT_MARGIN}), got {flat[mean]!r}")
         a = float(np.clip(flat[amplitude], -room, room))
         hurst = {"shape": "cosine", "mean": flat[mean], "amplitude": a, "center": flat[center]}
         return AFBF(hurst=hurst, topothesy=flat[tau], bands=bands)
@@ -393,7 +394,7 @@ def default_azimuths(count: int) -> list[float]:
 
 def _as_list(name, value):
     if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__"):
-        raise ValueError(f"{name} must be a list of numbers, got {value!r}")
+        raise AnisoterrainError(f"{name} must be a list of numbers, got {value!r}")
     return list(value)
 
 
@@ -464,10 +465,10 @@ class Bands(Model):
         sigma = [1.0] * count if self.sigma is None else _as_list("sigma", self.sigma)
         azimuth = default_azimuths(count) if self.azimuth is None else _as_list("azimuth", self.azimuth)
         if ridge_bearing is not None and self.azimuth is not None:
-            raise ValueError(f"give azimuth or ridge_bearing, not both, got azimuth {self.azimuth!r}")
+            raise AnisoterrainError(f"give azimuth or ridge_bearing, not both, got azimuth {self.azimuth!r}")
         for name, items in (("sigma", sigma), ("azimuth", azimuth)):
             if len(items) != count:
-                raise ValueError(
+                raise AnisoterrainError(
                     f"{name} must have one value per band ({count}, the length of hurst), got {len(items)}"
                 )
         set_ = object.__setattr__
@@ -563,7 +564,7 @@ class AFBF(Model):
         set_(self, "quadrature", v.check_int("quadrature", self.quadrature, minimum=8, maximum=1 << 16))
         edges, _, tau = self._cells()
         if not math.fsum(tau * np.diff(edges)) > 0:
-            raise ValueError(f"topothesy must be > 0 somewhere, got {self.topothesy!r}")
+            raise AnisoterrainError(f"topothesy must be > 0 somewhere, got {self.topothesy!r}")
 
     def __hash__(self):
         return hash(repr(self))
@@ -705,7 +706,7 @@ def afbf_anisotropy(result, level: float = 0.05) -> dict:
 
     model = result.model
     if not isinstance(model, AFBF) or model.hurst["shape"] != "cosine":
-        raise ValueError(f"result must be a fit of an AFBF with a cosine hurst, got {type(model).__name__}")
+        raise AnisoterrainError(f"result must be a fit of an AFBF with a cosine hurst, got {type(model).__name__}")
 
     def components(m):
         h = m.hurst
@@ -770,7 +771,7 @@ def bands_azimuth_for_ridge(ridge, hurst, sigma, azimuth, snap=True):
     across = bearing_to_azimuth(ridge, "ridge_bearing") + 90.0
     rough = roughest_band(list(hurst), list(sigma))
     if rough is None:
-        raise ValueError(
+        raise AnisoterrainError(
             "ridge_bearing needs one roughest band (a single smallest hurst, or one largest sigma among the bands "
             f"of smallest hurst), got hurst {tuple(hurst)} and sigma {tuple(sigma)}"
         )

@@ -20,6 +20,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from .._shared.directions import bearing_to_azimuth, wrap_angle
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_number
 
 __all__ = ["CFBS", "FBM1D", "FBS", "Model", "cfbs_azimuth_for_ridge"]
@@ -225,15 +226,15 @@ def _as_vector_lags(lags, count):
             return None
         if lags.ndim == 3 and lags.shape[0] == count and lags.shape[2] == 2:
             return list(lags)
-        raise ValueError(f"lags must be 1-D lengths or K arrays of (n, 2) vectors, got shape {lags.shape}")
+        raise AnisoterrainError(f"lags must be 1-D lengths or K arrays of (n, 2) vectors, got shape {lags.shape}")
     items = list(lags)
     if items and np.ndim(items[0]) == 0:
         return None
     if len(items) != count:
-        raise ValueError(f"got {len(items)} arrays of lag vectors for {count} azimuths")
+        raise AnisoterrainError(f"got {len(items)} arrays of lag vectors for {count} azimuths")
     for item in items:
         if np.ndim(item) != 2 or np.shape(item)[1] != 2:
-            raise ValueError(f"each array of lag vectors must have shape (n, 2), got {np.shape(item)}")
+            raise AnisoterrainError(f"each array of lag vectors must have shape (n, 2), got {np.shape(item)}")
     return items
 
 
@@ -361,7 +362,7 @@ class CFBS(Model):
         super().__post_init__()
         if ridge_bearing is not None:
             if self.azimuth != 0.0:
-                raise ValueError(f"give azimuth or ridge_bearing, not both, got azimuth {self.azimuth!r}")
+                raise AnisoterrainError(f"give azimuth or ridge_bearing, not both, got azimuth {self.azimuth!r}")
             azimuth = cfbs_azimuth_for_ridge(ridge_bearing, self.hx, self.hy, self.sigma_x, self.sigma_y, self.p)
             object.__setattr__(self, "azimuth", azimuth)
 
@@ -450,7 +451,7 @@ def cfbs_azimuth_for_ridge(ridge, hx, hy, sigma_x=1.0, sigma_y=1.0, p=0.5):
     """
     axis = _smooth_axis(hx, hy, sigma_x, sigma_y, p)
     if axis is None:
-        raise ValueError(
+        raise AnisoterrainError(
             f"ridge_bearing needs an anisotropic model (hx != hy, or p sigma_x != (1 - p) sigma_y), got hx = hy = {hx}"
         )
     azimuth = bearing_to_azimuth(ridge, "ridge_bearing")

@@ -9,6 +9,7 @@ from dataclasses import fields
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .bands import AFBF, Bands
 from .base import CFBS, FBS, Model
 from .spec import FitSpec
@@ -51,9 +52,9 @@ _REGISTRY: dict[type, FitSpec] = {
 def register(cls: type, spec: FitSpec) -> None:
     """Make ``cls`` (a :class:`~anisoterrain.models.Model` subclass) fittable by :func:`fit`."""
     if not (isinstance(cls, type) and issubclass(cls, Model)):
-        raise ValueError(f"cls must be a Model subclass, got {cls!r}")
+        raise AnisoterrainError(f"cls must be a Model subclass, got {cls!r}")
     if not isinstance(spec, FitSpec):
-        raise ValueError(f"spec must be a FitSpec, got {type(spec).__name__}")
+        raise AnisoterrainError(f"spec must be a FitSpec, got {type(spec).__name__}")
     _REGISTRY[cls] = spec
 
 
@@ -64,7 +65,7 @@ def fit_spec(cls: type) -> FitSpec:
         return own
     if cls in _REGISTRY:
         return _REGISTRY[cls]
-    raise ValueError(f"model {getattr(cls, 'name', cls)!r} cannot be fitted: it declares no fit_spec")
+    raise AnisoterrainError(f"model {getattr(cls, 'name', cls)!r} cannot be fitted: it declares no fit_spec")
 
 
 def _subclasses(cls):
@@ -91,7 +92,7 @@ def model_class(model):
     known = fittable_models()
     key = str(model).lower()
     if key not in known:
-        raise ValueError(f"model must be one of {sorted(known)}, a Model class or instance, got {model!r}")
+        raise AnisoterrainError(f"model must be one of {sorted(known)}, a Model class or instance, got {model!r}")
     return known[key], None
 
 
@@ -110,10 +111,10 @@ def model_from_dict(params: dict) -> Model:
     name = params.pop("model", None)
     models = _registered_models()
     if name not in models:
-        raise ValueError(f"model must be one of {sorted(models)}, got {name!r}")
+        raise AnisoterrainError(f"model must be one of {sorted(models)}, got {name!r}")
     cls = models[name]
     allowed = {f.name for f in fields(cls)}
     unknown = set(params) - allowed
     if unknown:
-        raise ValueError(f"unknown parameters for {name}: {sorted(unknown)}")
+        raise AnisoterrainError(f"unknown parameters for {name}: {sorted(unknown)}")
     return cls(**params)

@@ -34,6 +34,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_choice, check_int, check_number, check_positive, check_seed
 from ..models.base import FBS, Model
 from ..models.registry import model_from_dict
@@ -197,7 +198,7 @@ def _centre(lags):
 def _measure(grid, factor, subgrid_hurst, condition="mean", net="triangle"):
     rows, cols = grid.shape
     if min(rows, cols) <= max(SMALL_LAGS):
-        raise ValueError(
+        raise AnisoterrainError(
             f"dem must be at least {max(SMALL_LAGS) + 1} x {max(SMALL_LAGS) + 1} to measure its roughness, got "
             f"{rows} x {cols}; give model= (and reference_length=) instead"
         )
@@ -286,15 +287,15 @@ def _coarse_grid(dem, pixel_size):
 
     grid = as_grid(dem, pixel_size=pixel_size)
     if grid.units != "m":
-        raise ValueError(
+        raise AnisoterrainError(
             "pixel_size is required: the dem has no pixel size (no coordinates, attributes or sidecar); "
             "give pixel_size=(dx, dy) in meters"
         )
     rows, cols = grid.shape
     if rows < 2 or cols < 2:
-        raise ValueError(f"dem must be at least 2 x 2, got shape {grid.shape}")
+        raise AnisoterrainError(f"dem must be at least 2 x 2, got shape {grid.shape}")
     if grid.step[0] < 0:
-        raise ValueError("dem must have x increasing with the column (not mirrored east-west)")
+        raise AnisoterrainError("dem must have x increasing with the column (not mirrored east-west)")
     return grid
 
 
@@ -419,9 +420,9 @@ def _prepare(dem, factor, *, seed, model, subgrid_hurst, condition, reference_le
     check_choice("dtype", dtype, _DTYPES)
     if model is not None:
         if not isinstance(model, Model):
-            raise ValueError(f"model must be an anisoterrain model (FBS, CFBS, ...), got {type(model).__name__}")
+            raise AnisoterrainError(f"model must be an anisoterrain model (FBS, CFBS, ...), got {type(model).__name__}")
         if subgrid_hurst is not None:
-            raise ValueError(f"subgrid_hurst must be None when model is given, got {subgrid_hurst!r}")
+            raise AnisoterrainError(f"subgrid_hurst must be None when model is given, got {subgrid_hurst!r}")
         length = (
             _cell_size(grid)
             if reference_length is None
@@ -430,7 +431,7 @@ def _prepare(dem, factor, *, seed, model, subgrid_hurst, condition, reference_le
         chosen = SubgridModel(model, length, "model")
     else:
         if reference_length is not None:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"reference_length must be None without model= (it is the coarse cell), got {reference_length!r}"
             )
         chosen = _measure(grid, factor, subgrid_hurst, condition, net)
@@ -558,11 +559,11 @@ def _check_window(window, shape):
     try:
         win = tuple(check_int("window", v) for v in window)
     except TypeError:
-        raise ValueError(f"window must be (row, col, rows, cols), got {window!r}") from None
+        raise AnisoterrainError(f"window must be (row, col, rows, cols), got {window!r}") from None
     if len(win) != 4 or win[2] < 1 or win[3] < 1:
-        raise ValueError(f"window must be (row, col, rows, cols) with rows, cols >= 1, got {window!r}")
+        raise AnisoterrainError(f"window must be (row, col, rows, cols) with rows, cols >= 1, got {window!r}")
     if win[0] < 0 or win[1] < 0 or win[0] + win[2] > shape[0] or win[1] + win[3] > shape[1]:
-        raise ValueError(f"window must lie inside the refined DEM of shape {tuple(shape)}, got {window!r}")
+        raise AnisoterrainError(f"window must lie inside the refined DEM of shape {tuple(shape)}, got {window!r}")
     return win
 
 
@@ -639,7 +640,7 @@ def refine_from_attrs(dem, attrs, **overrides):
     attrs = dict(getattr(attrs, "attrs", attrs))
     unknown = set(overrides) - {"window", "dtype", "threads"}
     if unknown:
-        raise ValueError(f"overrides must be window, dtype or threads, got {sorted(unknown)}")
+        raise AnisoterrainError(f"overrides must be window, dtype or threads, got {sorted(unknown)}")
     try:
         model = model_from_dict(json.loads(attrs["model_params"]))
         chosen = SubgridModel(
@@ -655,10 +656,10 @@ def refine_from_attrs(dem, attrs, **overrides):
         kwargs = dict(seed=int(attrs["seed"]), net=attrs["net"], dtype=overrides.get("dtype", attrs["dtype"]))
         digest = attrs["coarse_sha256"]
     except KeyError as missing:
-        raise ValueError(f"these attributes were not written by anisoterrain.refine: no {missing}") from None
+        raise AnisoterrainError(f"these attributes were not written by anisoterrain.refine: no {missing}") from None
     grid = _coarse_grid(dem, None)
     if _digest(grid.heights) != digest:
-        raise ValueError("dem must be the coarse DEM these attributes were refined from (its sha256 differs)")
+        raise AnisoterrainError("dem must be the coarse DEM these attributes were refined from (its sha256 differs)")
     check_choice("dtype", kwargs["dtype"], _DTYPES)
     plan = _plan(grid, factor, chosen, condition=condition, **kwargs)
     return _compute(grid, plan, overrides.get("window"), overrides.get("threads"))
@@ -739,5 +740,5 @@ def block_mean(fine, factor):
     factor = check_int("factor", factor, minimum=1)
     rows, cols = fine.shape[0] // factor, fine.shape[1] // factor
     if rows * factor != fine.shape[0] or cols * factor != fine.shape[1]:
-        raise ValueError(f"fine must have sides that are multiples of factor {factor}, got shape {fine.shape}")
+        raise AnisoterrainError(f"fine must have sides that are multiples of factor {factor}, got shape {fine.shape}")
     return fine.reshape(rows, factor, cols, factor).mean(axis=(1, 3))

@@ -30,6 +30,7 @@ import math
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_memory
 
 __all__ = ["CELLS_PER_SECOND", "MAX_SECONDS", "NODES_PER_SECOND", "PAIRS_PER_SECOND", "check_budget", "estimate"]
@@ -93,7 +94,7 @@ def check_budget(heights, dy, dx, sensor, *, range_spacing, azimuth_spacing):
     what = f"the SAR image of a {rows} x {cols} DEM ({n_az:.0f} x {n_r:.0f} slant cells)"
     check_memory(nbytes, what, advice)
     if seconds > MAX_SECONDS:
-        raise ValueError(
+        raise AnisoterrainError(
             f"input DEM must give a SAR image of at most {MAX_SECONDS / 60:.0f} minutes of work, got an estimated "
             f"{seconds / 60:.0f} minutes ({n_az:.0f} x {n_r:.0f} slant cells); {advice}"
         )

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int, check_number, check_positive
 from ..grid import as_grid
 
@@ -51,16 +52,16 @@ def dem_array(dem, pixel_size=None):
     """
     grid = as_grid(dem, pixel_size=pixel_size)
     if grid.units != "m":
-        raise ValueError(
+        raise AnisoterrainError(
             "pixel_size is required: the DEM has no spacing in its coordinates or attrs (meters per pixel, or (dx, dy))"
         )
     if grid.geographic:
-        raise ValueError(
+        raise AnisoterrainError(
             "dem must have coordinates in meters, got a geographic DEM (degrees); reproject it to a projected CRS "
             "(anisoterrain.io.reproject(dem, 'utm'), or anisoterrain convert IN OUT.tif --crs utm)"
         )
     if min(grid.shape) < 2:
-        raise ValueError(f"dem must be a 2-D array of at least 2 x 2 heights, got shape {grid.shape}")
+        raise AnisoterrainError(f"dem must be a 2-D array of at least 2 x 2 heights, got shape {grid.shape}")
     grid = grid.y_increasing()
     window = grid.attrs.get("window")
     origin = (int(window[0]), int(window[1])) if window is not None and len(window) == 4 else (0, 0)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_number, check_positive
 
 __all__ = ["MODELS", "cosine_law", "muhleman", "resolve_model"]
@@ -91,14 +92,14 @@ def resolve_model(backscatter, params=None):
             return lambda theta: backscatter(theta, **params)
         return backscatter
     if backscatter not in MODELS:
-        raise ValueError(f"backscatter must be one of {sorted(MODELS)} or a callable, got {backscatter!r}")
+        raise AnisoterrainError(f"backscatter must be one of {sorted(MODELS)} or a callable, got {backscatter!r}")
     model = MODELS[backscatter]
     if backscatter == "muhleman" and params:
-        raise ValueError(f"the muhleman model takes no parameters, got {sorted(params)}")
+        raise AnisoterrainError(f"the muhleman model takes no parameters, got {sorted(params)}")
     if backscatter == "cosine":
         unknown = set(params) - {"k", "n"}
         if unknown:
-            raise ValueError(f"the cosine model takes k and n, got {sorted(unknown)}")
+            raise AnisoterrainError(f"the cosine model takes k and n, got {sorted(unknown)}")
         cosine_law(0.0, **params)  # check the parameters now
         return lambda theta: cosine_law(theta, **params)
     return model

@@ -48,6 +48,7 @@ import math
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_array, check_int, check_number, check_positive, check_seed
 from ._checks import dem_array
 
@@ -128,23 +129,25 @@ class Radar:
         incidence = check_number("incidence", self.incidence, 0, 90, lo_open=True, hi_open=True, unit=" degrees")
         object.__setattr__(self, "incidence", incidence)
         if self.beam not in _BEAMS:
-            raise ValueError(f"beam must be one of {list(_BEAMS)}, got {self.beam!r}")
+            raise AnisoterrainError(f"beam must be one of {list(_BEAMS)}, got {self.beam!r}")
         if not self.sampling_rate > self.bandwidth:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"sampling_rate must exceed the bandwidth ({self.bandwidth:g} Hz), got {self.sampling_rate:g}"
             )
         if self.bandwidth >= self.carrier:
-            raise ValueError(f"bandwidth must be below the carrier ({self.carrier:g} Hz), got {self.bandwidth:g}")
+            raise AnisoterrainError(
+                f"bandwidth must be below the carrier ({self.carrier:g} Hz), got {self.bandwidth:g}"
+            )
         if self.antenna_length <= self.wavelength:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"antenna_length must exceed the wavelength ({self.wavelength:g} m), got {self.antenna_length:g}"
             )
         if not self.prf > self.doppler_bandwidth:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"prf must exceed the Doppler bandwidth 0.886 * 2 v / L_a = {self.doppler_bandwidth:.1f} Hz, got {self.prf:g}"
             )
         if self.pulse_length * self.sampling_rate < 4:
-            raise ValueError(f"pulse_length must span at least 4 samples, got {self.pulse_length:g} s")
+            raise AnisoterrainError(f"pulse_length must span at least 4 samples, got {self.pulse_length:g} s")
 
     @property
     def wavelength(self):
@@ -206,7 +209,7 @@ class Radar:
         try:
             return cls(**{f.name: attrs[f"radar_{f.name}"] for f in dataclasses.fields(cls)})
         except KeyError as missing:
-            raise ValueError(f"these attributes do not describe a radar: no {missing}") from None
+            raise AnisoterrainError(f"these attributes do not describe a radar: no {missing}") from None
 
 
 def chirp(radar, times):
@@ -325,7 +328,9 @@ def _targets(targets, amplitudes):
     """(azimuths, slant ranges, complex amplitudes) of N >= 1 point targets, checked."""
     targets = check_array("targets", np.atleast_2d(np.asarray(targets, dtype=np.float64)), shape=(None, 2))
     if targets.shape[0] == 0:
-        raise ValueError(f"targets must hold at least one (azimuth m, slant range m) row, got shape {targets.shape}")
+        raise AnisoterrainError(
+            f"targets must hold at least one (azimuth m, slant range m) row, got shape {targets.shape}"
+        )
     check_array("the targets' slant ranges", targets[:, 1], lo=0.0, lo_open=True)
     if amplitudes is None:
         amplitudes = np.ones(targets.shape[0], dtype=np.complex128)
@@ -371,15 +376,15 @@ def point_echo(targets, radar=None, *, amplitudes=None, pulses=None, start_time=
 
     radar = Radar() if radar is None else radar
     if not isinstance(radar, Radar):
-        raise ValueError(f"radar must be an anisoterrain.sar.echo.Radar, got {type(radar).__name__}")
+        raise AnisoterrainError(f"radar must be an anisoterrain.sar.echo.Radar, got {type(radar).__name__}")
     x_k, range_k, amplitude = _targets(targets, amplitudes)
     if method == "auto":
         method = "direct" if x_k.size <= 16 else "sinc"
     if method not in ("direct", "sinc"):
-        raise ValueError(f"method must be 'auto', 'direct' or 'sinc', got {method!r}")
+        raise AnisoterrainError(f"method must be 'auto', 'direct' or 'sinc', got {method!r}")
     eta, tau0, n_range = _echo_grid(radar, x_k, range_k, pulses, start_time)
     if eta.size * n_range > 1 << 26:
-        raise ValueError(
+        raise AnisoterrainError(
             f"the echo would have {eta.size} x {n_range} samples; simulate fewer pulses or a smaller scene"
         )
     if method == "direct":
@@ -460,7 +465,7 @@ def scene_echo(
     amplitude = np.sqrt(np.where(lit, sigma0 * geo.area, 0.0)) * np.exp(1j * phase)
     use = lit & (np.abs(amplitude) > 0)
     if not use.any():
-        raise ValueError("no facet of the DEM is lit: nothing to echo")
+        raise AnisoterrainError("no facet of the DEM is lit: nothing to echo")
     targets = np.column_stack([geo.azimuth[use], geo.slant_range[use]])
     echo = point_echo(targets, radar, amplitudes=amplitude[use], pulses=pulses, method=method)
     echo.attrs.update(seed=int(check_seed(seed)), look_azimuth_deg=sensor.look_azimuth, scatterers=int(use.sum()))

@@ -26,6 +26,7 @@ import math
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int, check_positive
 from .echo import SPEED_OF_LIGHT, Radar, fractional_delay_table
 
@@ -45,7 +46,7 @@ def spectral_window(frequencies, band, weighting=None):
     window = np.zeros(frequencies.shape)
     count = int(inside.sum())
     if count == 0:
-        raise ValueError(f"the band {band:g} Hz holds no frequency bin")
+        raise AnisoterrainError(f"the band {band:g} Hz holds no frequency bin")
     if weighting is None:
         window[inside] = 1.0
         return window
@@ -54,7 +55,7 @@ def spectral_window(frequencies, band, weighting=None):
     try:
         values = get_window(weighting, count, fftbins=False)
     except (ValueError, TypeError) as err:
-        raise ValueError(f"weighting must be None or a scipy.signal window, got {weighting!r} ({err})") from None
+        raise AnisoterrainError(f"weighting must be None or a scipy.signal window, got {weighting!r} ({err})") from None
     order = np.argsort(frequencies[inside], kind="stable")
     inner = np.empty(count)
     inner[order] = values
@@ -155,7 +156,7 @@ def range_doppler(
     (True, True)
     """
     if not hasattr(echo, "attrs") or echo.ndim != 2:
-        raise ValueError("echo must be the 2D DataArray of point_echo or scene_echo")
+        raise AnisoterrainError("echo must be the 2D DataArray of point_echo or scene_echo")
     radar = Radar.from_attrs(echo.attrs)
     taps = check_int("taps", taps, minimum=1)
     range_weighting = weighting if range_weighting is _SAME else range_weighting
@@ -191,7 +192,7 @@ def _doppler_bandwidth(radar, bandwidth):
         bandwidth = radar.doppler_bandwidth
     bandwidth = check_positive("doppler_bandwidth", bandwidth, " Hz")
     if bandwidth > radar.prf:
-        raise ValueError(f"doppler_bandwidth must be at most the PRF ({radar.prf:g} Hz), got {bandwidth:g}")
+        raise AnisoterrainError(f"doppler_bandwidth must be at most the PRF ({radar.prf:g} Hz), got {bandwidth:g}")
     return bandwidth
 
 

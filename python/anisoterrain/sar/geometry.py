@@ -55,6 +55,7 @@ import math
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_number, check_positive
 from ._checks import dem_array
 
@@ -133,7 +134,7 @@ class Sensor:
         if self.heading is not None:
             derived = look_azimuth_from_heading(self.heading, self.look_side)
             if look is not None and abs((look - derived + 180.0) % 360.0 - 180.0) > 1e-9:
-                raise ValueError(
+                raise AnisoterrainError(
                     f"look_azimuth must agree with heading {self.heading:g} looking {self.look_side} "
                     f"({derived:g}), got {self.look_azimuth!r}; give one of them"
                 )
@@ -249,7 +250,7 @@ def node_geometry(
     reference_height = check_number("reference_height", reference_height, unit=" (meters)")
     top = float(finite_heights.max())
     if not sensor.altitude > max(top, reference_height):
-        raise ValueError(
+        raise AnisoterrainError(
             f"altitude must be above the DEM's highest point and the reference height "
             f"({max(top, reference_height):g} m), got {sensor.altitude:g}"
         )
@@ -271,7 +272,7 @@ def node_geometry(
         )
     )
     if ground.min() <= 0:
-        raise ValueError(
+        raise AnisoterrainError(
             f"the scene reaches the sensor's nadir track: incidence must be larger for a scene "
             f"{ground.max() - ground.min():.0f} m wide in range at altitude {sensor.altitude:g} m, got {sensor.incidence:g}"
         )
@@ -343,7 +344,7 @@ def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=Non
             mask = _line_scans(look.T, slant.T, reverse).T.copy()
     else:
         if heights is None or spacing is None:
-            raise ValueError("an oblique look needs the heights and the spacing to resample range lines")
+            raise AnisoterrainError("an oblique look needs the heights and the spacing to resample range lines")
         mask = _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacing)
     if valid is not None:
         mask[~valid] = 0

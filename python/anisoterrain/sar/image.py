@@ -41,6 +41,7 @@ import math
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_array, check_choice, check_int, check_positive, check_seed
 from ._checks import dem_array
 from .backscatter import resolve_model
@@ -197,7 +198,7 @@ def check_strength(strength, shape):
         strength = dem_array(strength, pixel_size=1.0)[0]
     strength = np.asarray(strength, dtype=np.float64)
     if strength.shape != shape:
-        raise ValueError(f"strength must have the DEM's shape {shape}, got {strength.shape}")
+        raise AnisoterrainError(f"strength must have the DEM's shape {shape}, got {strength.shape}")
     return check_array("strength", strength, lo=0.0)
 
 
@@ -334,7 +335,9 @@ def _slant_grid(own, azimuth_spacing, range_spacing):
     n_r = int(math.floor((np.nanmax(own.slant_range) - range0) / range_spacing)) + 1
     n_a = int(math.floor((own.azimuth[own.valid].max() - azimuth0) / azimuth_spacing)) + 1
     if n_a * n_r > 1 << 31:
-        raise ValueError(f"the slant grid would have {n_a} x {n_r} cells; choose larger range_spacing/azimuth_spacing")
+        raise AnisoterrainError(
+            f"the slant grid would have {n_a} x {n_r} cells; choose larger range_spacing/azimuth_spacing"
+        )
     return _SlantGrid(azimuth0, range0, azimuth_spacing, range_spacing, n_a, n_r)
 
 

@@ -21,6 +21,7 @@ import dataclasses
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from ._checks import positive_int
 
 __all__ = ["Cut", "ImpulseResponse", "analyze_cut", "impulse_response"]
@@ -54,7 +55,7 @@ def _crossing(values, start, step, level):
         i += step
     j = i + step
     if not 0 <= j < values.size:
-        raise ValueError("the cut does not fall to half the peak: widen the window")
+        raise AnisoterrainError("the cut does not fall to half the peak: widen the window")
     return i + step * (values[i] - level) / (values[i] - values[j])
 
 
@@ -90,14 +91,14 @@ def analyze_cut(intensity, spacing):
     peak = int(np.argmax(intensity))
     top = intensity[peak]
     if not top > 0:
-        raise ValueError("the cut has no positive peak")
+        raise AnisoterrainError("the cut has no positive peak")
     half = top / 2
     width = _crossing(intensity, peak, 1, half) - _crossing(intensity, peak, -1, half)
     left, right = _first_minimum(intensity, peak, -1), _first_minimum(intensity, peak, 1)
     main = intensity[left : right + 1]
     side = np.concatenate([intensity[:left], intensity[right + 1 :]])
     if side.size == 0:
-        raise ValueError("the cut holds no sidelobe: widen the window")
+        raise AnisoterrainError("the cut holds no sidelobe: widen the window")
     pslr = 10 * np.log10(side.max() / top)
     islr = 10 * np.log10(side.sum() / main.sum())
     return Cut(
@@ -157,7 +158,7 @@ def impulse_response(image, position=None, *, window=32, upsample=16):
         di, dk = np.unravel_index(int(np.argmax(box)), box.shape)
         i, k = max(ci - window, 0) + di, max(ck - window, 0) + dk
     if not (window <= i < power.shape[0] - window and window <= k < power.shape[1] - window):
-        raise ValueError(f"the peak at ({i}, {k}) is within {window} samples of the image's edge")
+        raise AnisoterrainError(f"the peak at ({i}, {k}) is within {window} samples of the image's edge")
     patch = values[i - window : i + window, k - window : k + window]
     fine = np.abs(_upsample(patch, upsample)) ** 2
     fi, fk = np.unravel_index(int(np.argmax(fine)), fine.shape)

@@ -19,6 +19,7 @@ from matplotlib.colors import LightSource, Normalize
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from .._shared.errors import AnisoterrainError
 from ..analysis.directional import DirectionalHurst
 from ..grid import Grid, as_grid
 
@@ -150,7 +151,7 @@ def _series(first, values, attribute):
     if isinstance(first, DirectionalHurst):
         return first.azimuth, getattr(first, attribute) if values is None else values
     if values is None:
-        raise ValueError(f"give a DirectionalHurst or both azimuth and {attribute} arrays")
+        raise AnisoterrainError(f"give a DirectionalHurst or both azimuth and {attribute} arrays")
     return np.asarray(first, dtype=float), values
 
 
@@ -159,11 +160,11 @@ def _polar(
 ):
     values = np.asarray(values, dtype=float)
     if values.ndim not in (1, 2) or values.shape[-1] != len(azimuth):
-        raise ValueError(
+        raise AnisoterrainError(
             f"values must have shape (K,) or (seeds, K) with K = {len(azimuth)} azimuths, got {values.shape}"
         )
     if band not in ("range", "sd"):
-        raise ValueError(f"band must be 'range' or 'sd', got {band!r}")
+        raise AnisoterrainError(f"band must be 'range' or 'sd', got {band!r}")
     fig = Figure(figsize=figsize, layout="constrained")
     ax = fig.add_subplot(projection="polar")
     ax.set_theta_zero_location("E")  # azimuth 0 along +x, counter-clockwise toward +y
@@ -188,7 +189,7 @@ def _polar(
         pred = np.asarray(predicted, dtype=float)
         pred_az = azimuth if predicted_azimuth is None else np.asarray(predicted_azimuth, dtype=float)
         if pred.shape != np.shape(pred_az):
-            raise ValueError(f"predicted has shape {pred.shape}, its azimuths {np.shape(pred_az)}")
+            raise AnisoterrainError(f"predicted has shape {pred.shape}, its azimuths {np.shape(pred_az)}")
         ptheta, pclosed = _closed(pred_az, pred)
         ax.plot(ptheta, pclosed, "--", color="C3", label=predicted_label)
         top = max(top, np.nanmax(pclosed))
@@ -330,7 +331,7 @@ def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
     matplotlib.figure.Figure
     """
     if not isinstance(result, DirectionalHurst):
-        raise ValueError(f"result must be a DirectionalHurst, got {type(result).__name__}")
+        raise AnisoterrainError(f"result must be a DirectionalHurst, got {type(result).__name__}")
     picks = _nearest_azimuths(result.azimuth, azimuths)
     fig = Figure(figsize=figsize, layout="constrained")
     ax = fig.add_subplot()
@@ -379,7 +380,7 @@ def hurst_by_lag(scale, azimuths=None, *, title=None, figsize=(11.0, 4.6)):
     from ..analysis.scale import HurstByScale
 
     if not isinstance(scale, HurstByScale):
-        raise ValueError(f"scale must be a HurstByScale, got {type(scale).__name__}")
+        raise AnisoterrainError(f"scale must be a HurstByScale, got {type(scale).__name__}")
     picks = _nearest_azimuths(scale.azimuth, azimuths)
     fig = Figure(figsize=figsize, layout="constrained")
     ax = fig.add_subplot(1, 2, 1)
@@ -510,7 +511,7 @@ def sar_db_limits(db, db_range=None):
     if db_range is not None:
         low, high = (float(v) for v in db_range)
         if not low < high:
-            raise ValueError(f"db_range must be (LOW, HIGH) with LOW < HIGH, got {low:g} {high:g}")
+            raise AnisoterrainError(f"db_range must be (LOW, HIGH) with LOW < HIGH, got {low:g} {high:g}")
         return low, high
     db = np.asarray(db, dtype=np.float64)
     finite = db[np.isfinite(db)]
@@ -786,10 +787,10 @@ def polar_beta(
 
     results = [result] if isinstance(result, HurstFunction) else list(result)
     if not results or not all(isinstance(r, HurstFunction) for r in results):
-        raise ValueError(f"result must be a HurstFunction or a list of them, got {type(result).__name__}")
+        raise AnisoterrainError(f"result must be a HurstFunction or a list of them, got {type(result).__name__}")
     azimuth = np.asarray(results[0].azimuth, dtype=float)
     if any(not np.array_equal(r.azimuth, azimuth) for r in results):
-        raise ValueError("results must share their azimuths")
+        raise AnisoterrainError("results must share their azimuths")
     # beta is pi-periodic: show the whole circle.
     full_az = np.concatenate([azimuth, azimuth + 180.0])
     values = np.array([np.concatenate([r.beta, r.beta]) for r in results])
@@ -802,7 +803,7 @@ def polar_beta(
             try:
                 pred_az, pred = (np.asarray(x, dtype=float) for x in predicted)
             except (TypeError, ValueError):
-                raise ValueError("predicted must be an AFBF or (azimuth, beta) arrays") from None
+                raise AnisoterrainError("predicted must be an AFBF or (azimuth, beta) arrays") from None
             pred_az, pred = np.concatenate([pred_az, pred_az + 180.0]), np.concatenate([pred, pred])
     return _polar(
         full_az,

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from ..generation.terrain import generate, uses_net
 from ..models.base import CFBS, FBS, Model
 
@@ -214,11 +215,11 @@ def reproduce(out_dir, *, seeds=20, size=1024, pixel_size=2.0, compare=True, pro
 
 def _check_settings(seeds, size, pixel_size):
     if not (isinstance(seeds, int) and seeds >= 1):
-        raise ValueError(f"seeds must be an integer >= 1, got {seeds!r}")
+        raise AnisoterrainError(f"seeds must be an integer >= 1, got {seeds!r}")
     if not (isinstance(size, int) and size >= 65):
-        raise ValueError(f"size must be an integer >= 65 (the estimator needs room for its lags), got {size!r}")
+        raise AnisoterrainError(f"size must be an integer >= 65 (the estimator needs room for its lags), got {size!r}")
     if not (isinstance(pixel_size, (int, float)) and math.isfinite(pixel_size) and pixel_size > 0):
-        raise ValueError(f"pixel_size must be a number > 0, got {pixel_size!r}")
+        raise AnisoterrainError(f"pixel_size must be a number > 0, got {pixel_size!r}")
 
 
 def _measure_all(experiments, seeds, size, pixel_size, progress):

@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..._shared.errors import AnisoterrainError
+
 __all__ = ["DEFAULT_MAX_VERTICES", "View", "view", "view_html", "write_view"]
 
 #: Default vertex budget: a DEM with more points is decimated to fit (1449^2 points fit). It keeps the first
@@ -126,7 +128,7 @@ def _take(array, ri, ci):
 def _quantise(heights):
     finite = np.isfinite(heights)
     if not finite.any():
-        raise ValueError(
+        raise AnisoterrainError(
             f"dem must have at least one finite height, got none in {heights.shape[0]} x {heights.shape[1]} points"
         )
     lo, hi = float(heights[finite].min()), float(heights[finite].max())
@@ -149,7 +151,7 @@ def _colormap(name):
     try:
         cmap = matplotlib.colormaps[name]
     except (KeyError, TypeError):
-        raise ValueError(
+        raise AnisoterrainError(
             f"colormap must be a matplotlib colormap name (terrain, gist_earth, viridis, ...), got {name!r}"
         ) from None
     rgb = np.rint(cmap(np.linspace(0.0, 1.0, 256))[:, :3] * 255).astype(np.uint8)
@@ -207,16 +209,16 @@ def _describe(raster, source, metric):
 def _same_grid(raster, other, what):
     rows, cols = raster.shape
     if other.shape != raster.shape:
-        raise ValueError(
+        raise AnisoterrainError(
             f"{what} must be on the DEM's grid of {rows} x {cols} points (rows x cols), "
             f"got {other.shape[0]} x {other.shape[1]}"
         )
     for name, a, b in (("dx", raster.dx, other.dx), ("dy", raster.dy, other.dy)):
         if not math.isclose(a, b, rel_tol=1e-9):
-            raise ValueError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
+            raise AnisoterrainError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
     for name, a, b, step in (("x0", raster.x0, other.x0, raster.dx), ("y0", raster.y0, other.y0, raster.dy)):
         if abs(a - b) > 1e-6 * step:
-            raise ValueError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
+            raise AnisoterrainError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
 
 
 def _grey(values, label, unit="", linear_power=False):
@@ -229,7 +231,7 @@ def _grey(values, label, unit="", linear_power=False):
         unit, label = "dB", f"{label}, intensity in dB"
     finite = values[np.isfinite(values)]
     if finite.size == 0:
-        raise ValueError(f"drape must have at least one finite value, got none ({label})")
+        raise AnisoterrainError(f"drape must have at least one finite value, got none ({label})")
     lo, hi = (float(v) for v in np.percentile(finite, [2, 98]))
     if not hi > lo:
         lo, hi = float(finite.min()), float(finite.max())
@@ -250,14 +252,14 @@ def _drape_from_array(values, raster, ri, ci, label):
     if isinstance(values, xr.Dataset):
         if "intensity_db" in values:
             if values.attrs.get("geometry") == "slant":
-                raise ValueError(
+                raise AnisoterrainError(
                     "drape must be on the DEM's grid; this SAR image is in slant-range geometry "
                     "(simulate it with geometry='ground')"
                 )
             return _drape_from_array(
                 values["intensity_db"].assign_attrs(units="dB"), raster, ri, ci, "simulated SAR intensity"
             )
-        raise ValueError(
+        raise AnisoterrainError(
             f"drape must be a DataArray, an array or a Dataset with 'intensity_db', "
             f"got a Dataset with {sorted(values.data_vars)}"
         )
@@ -265,7 +267,7 @@ def _drape_from_array(values, raster, ri, ci, label):
     if isinstance(values, xr.DataArray):
         if values.ndim == 2:
             if values.attrs.get("geometry") == "slant":
-                raise ValueError(
+                raise AnisoterrainError(
                     f"drape must be on the DEM's grid; {label} is a SAR image in slant-range geometry "
                     "(make it with --geometry ground)"
                 )
@@ -284,7 +286,7 @@ def _drape_from_array(values, raster, ri, ci, label):
             rgb = np.rint(np.clip(np.nan_to_num(rgb), 0.0, 1.0) * 255)
         return {"label": label, "channels": 3, "data": _b64(rgb.astype(np.uint8)), "legend": None}
     if array.ndim != 2 or array.shape != (rows, cols):
-        raise ValueError(
+        raise AnisoterrainError(
             f"drape must be on the DEM's grid of {rows} x {cols} points (rows x cols), "
             f"got an array of shape {array.shape}"
         )
@@ -340,7 +342,7 @@ def _drape(drape, raster, ri, ci, shown, metric):
         image = _sar_product(path)
         if image is not None:  # the output of `anisoterrain sar`: its dB band, its geometry checked
             if image.attrs.get("geometry") == "slant":
-                raise ValueError(
+                raise AnisoterrainError(
                     f"drape must be on the DEM's grid; {path.name} is a SAR image in slant-range "
                     "geometry (make it with --geometry ground)"
                 )
@@ -384,7 +386,7 @@ def _analysis(analysis, dem):
             getattr(analysis, "units", ""),
         )
     if azimuth is None or hurst is None or len(azimuth) != len(hurst) or len(azimuth) == 0:
-        raise ValueError(
+        raise AnisoterrainError(
             "analysis must be True, a DirectionalHurst result or its to_dict(), with as many "
             f"hurst values as azimuths, got {type(analysis).__name__}"
         )
@@ -428,7 +430,7 @@ def page_data(
     raster = _raster(dem, pixel_size)
     rows, cols = raster.shape
     if rows < 2 or cols < 2:
-        raise ValueError(f"dem must have at least 2 x 2 points, got {rows} x {cols}")
+        raise AnisoterrainError(f"dem must have at least 2 x 2 points, got {rows} x {cols}")
     step, ri, ci = _decimation(raster.shape, max_vertices)
     shown = _take(raster.heights, ri, ci).astype(np.float64)
     counts, lo, hi, scale = _quantise(shown)
