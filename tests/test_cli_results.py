@@ -88,11 +88,14 @@ def test_sar_keeps_a_georeferenced_dem_where_it_is(utm_dem, tmp_path, capsys):
         assert src.crs == dem.crs and src.transform == dem.transform  # the image lies on the DEM
 
 
-def test_sar_refuses_pixel_size_for_a_georeferenced_dem(utm_dem, tmp_path, capsys):
+def test_sar_refuses_another_pixel_size_for_a_georeferenced_dem(utm_dem, tmp_path, capsys):
     path, _ = utm_dem
-    code, _, err = run(["sar", path, "--pixel-size", "2", "-o", tmp_path / "sar.tif", "-q"], capsys)
-    assert code == 2 and "--pixel-size" in err and "georeferenced" in err and len(err.strip().splitlines()) == 1
+    code, _, err = run(["sar", path, "--pixel-size", "5", "-o", tmp_path / "sar.tif", "-q"], capsys)
+    assert code == 2 and "--pixel-size 5 m" in err and "georeferenced" in err and len(err.strip().splitlines()) == 1
+    assert "2 x 2 m" in err  # the DEM's own spacing
     assert not (tmp_path / "sar.tif").exists()
+    # Its own spacing, repeated, is no disagreement.
+    assert run(["sar", path, "--pixel-size", "2", "-o", tmp_path / "sar.tif", "-q"], capsys)[0] == 0
 
 
 def test_sar_strength_npy(utm_dem, tmp_path, capsys):
@@ -111,7 +114,7 @@ def test_sar_strength_npy(utm_dem, tmp_path, capsys):
     np.testing.assert_allclose(ratio[:, :18][lit[:, :18]], 1.0, rtol=1e-5)
     np.testing.assert_allclose(ratio[:, 22:][lit[:, 22:]], 4.0, rtol=1e-5)
     code, _, err = run(
-        ["sar", path, "--strength", tmp_path / "cover.npy", "--pixel-size", "2", "-o", tmp_path / "x.tif", "-q"], capsys
+        ["sar", path, "--strength", tmp_path / "cover.npy", "--pixel-size", "3", "-o", tmp_path / "x.tif", "-q"], capsys
     )
     assert code == 2 and "--pixel-size" in err  # the DEM's own spacing, still
 

@@ -233,7 +233,7 @@ def test_cli_writes_the_page(tif, dem, tmp_path, capsys):
 @pytest.mark.parametrize(
     "case, message",
     [
-        ("nan", "at least one finite height"),
+        ("nan", "must hold a finite height"),  # the one reader refuses it first
         ("drape", "drape must be on the DEM's grid"),
         ("exists", "exists; pass force=True"),
         ("colormap", "colormap must be a matplotlib colormap name"),

@@ -39,7 +39,16 @@ import numpy as np
 
 from ._shared.errors import AnisoterrainError
 from ._shared.geodesy import WGS84_A, WGS84_F, meters_per_degree
-from .io import attrs_pixel_size, coordinate_step, crs_is_geographic, pixel_size_pair
+from .io import (
+    COORDINATE_RTOL,
+    COUNT_FORMATS,
+    attrs_pixel_size,
+    coordinate_step,
+    crs_is_geographic,
+    lacks_sidecar,
+    pixel_size_pair,
+    sidecar_path,
+)
 
 __all__ = ["WGS84_A", "WGS84_F", "Grid", "as_grid", "is_geographic", "meters_per_degree"]
 
@@ -70,6 +79,14 @@ class Grid:
         The CRS of ``x``, ``y`` when one is known (the ``crs`` attribute).
     attrs : dict
         The input's attributes (empty for an array).
+    name : str or None
+        The input's variable name (a DataArray's ``name``, a band's description).
+    source : str or None
+        The file the grid was read from, when it was.
+
+    A grid is read once and handed on: :func:`as_grid` returns a ``Grid`` as it is, and every
+    function of the package that takes a DEM takes one. ``grid[r0:r1, c0:c1]`` is a window of
+    it, :meth:`to_dataarray` its DataArray.
     """
 
     heights: np.ndarray
@@ -81,6 +98,8 @@ class Grid:
     geographic: bool = False
     crs: str | None = None
     attrs: dict = dataclasses.field(default_factory=dict)
+    name: str | None = None
+    source: str | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -119,6 +138,59 @@ class Grid:
             self, heights=np.ascontiguousarray(self.heights[::-1]), y=self.y[::-1].copy(), north_up=False
         )
 
+    def __getitem__(self, key) -> Grid:
+        """``grid[r0:r1, c0:c1]``: the window of rows ``r0:r1`` and columns ``c0:c1`` (slices of
+        step 1), with its coordinates, spacing and attributes."""
+        rows, cols = key
+        if not all(isinstance(s, slice) and s.step in (None, 1) for s in (rows, cols)):
+            raise TypeError(f"a Grid is indexed by two slices of step 1, got {key!r}")
+        return dataclasses.replace(
+            self, heights=np.ascontiguousarray(self.heights[rows, cols]), x=self.x[cols], y=self.y[rows]
+        )
+
+    def with_pixel_size(self, pixel_size) -> Grid:
+        """This grid with the spacing ``pixel_size`` (``(dx, dy)`` or one number, meters), as
+        :func:`as_grid` gives it to a DataArray: itself when that is its spacing already (within
+        :data:`~anisoterrain.io.COORDINATE_RTOL`); otherwise its coordinates are laid out again
+        from the first node, in their directions (a geographic grid keeps its degrees)."""
+        dx, dy = pixel_size_pair(pixel_size)
+        if self.units == "m" and all(
+            math.isclose(a, b, rel_tol=COORDINATE_RTOL) for a, b in zip((dx, dy), self.pixel_size)
+        ):
+            return self
+        x, y = (self.x, self.y) if self.geographic else (_relaid(self.x, dx), _relaid(self.y, dy))
+        return dataclasses.replace(self, pixel_size=(dx, dy), x=x, y=y, units="m")
+
+    def to_dataarray(self):
+        """The grid as an ``xarray.DataArray``: dims ``("y", "x")`` with the rows as stored, the
+        coordinates ``x``, ``y`` (none for a grid in pixels), the attributes with the spacing
+        (``pixel_size``, ``pixel_size_y``; a geographic grid keeps its own) and the ``crs``.
+        :func:`as_grid` reads it back as this grid."""
+        import xarray as xr
+
+        attrs = dict(self.attrs)
+        coords = {}
+        if self.units == "m":
+            units = ("degrees_east", "degrees_north") if self.geographic else ("m", "m")
+            coords = {"y": ("y", self.y, {"units": units[1]}), "x": ("x", self.x, {"units": units[0]})}
+        if not self.geographic:
+            attrs.pop("pixel_size_y", None)
+            attrs.pop("pixel_size", None)
+            if self.units == "m":
+                attrs["pixel_size"] = float(self.pixel_size[0])
+                if not math.isclose(*self.pixel_size, rel_tol=1e-12):
+                    attrs["pixel_size_y"] = float(self.pixel_size[1])
+        if self.crs:
+            attrs["crs"] = self.crs
+        return xr.DataArray(self.heights, dims=("y", "x"), coords=coords, name=self.name or "height", attrs=attrs)
+
+
+def _relaid(coord, size):
+    """A coordinate laid out again from its first node with steps of ``size``, in its direction."""
+    if coord.size < 2:
+        return coord
+    return coord[0] + np.arange(coord.size) * math.copysign(size, coord[1] - coord[0])
+
 
 def is_geographic(dem) -> bool:
     """Whether a DataArray's coordinates are degrees of longitude and latitude.
@@ -133,25 +205,29 @@ def is_geographic(dem) -> bool:
     return "degree" in units or crs_is_geographic(dem.attrs.get("crs"))
 
 
-def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
+def as_grid(dem, *, pixel_size=None, band=None, height_scale=None) -> Grid:
     """Read any DEM input into a :class:`Grid`.
 
     Parameters
     ----------
-    dem : ndarray, numpy.ma.MaskedArray, xarray.DataArray, str or PathLike
-        A 2-D grid of heights (rows, cols). A file is read with
-        :func:`anisoterrain.io.read_dem` (GeoTIFF with nodata, .npy with its sidecar, 16-bit
-        PNG, ...). A DataArray's dims are (y, x) in that order, whatever their names; its
-        spacing comes from its coordinates, else from its ``pixel_size`` attributes.
+    dem : Grid, ndarray, numpy.ma.MaskedArray, xarray.DataArray, str or PathLike
+        A 2-D grid of heights (rows, cols). A ``Grid`` is returned as it is (nothing is read or
+        converted again). A file is read with :func:`anisoterrain.io.read_dem` (GeoTIFF with
+        nodata, .npy with its sidecar, 16-bit PNG, ...). A DataArray's dims are (y, x) in that
+        order, whatever their names; its spacing comes from its coordinates, else from its
+        ``pixel_size`` attributes.
     pixel_size : float or (float, float), optional
         ``(dx, dy)`` in meters. For a bare array it sets the unit to meters (default: one
-        pixel); for a DataArray it replaces the spacing of its coordinates (their directions
-        are kept).
+        pixel); for a DataArray or a Grid it replaces the spacing of its coordinates (their
+        directions are kept; :meth:`Grid.with_pixel_size`).
     band : int or str, optional
         For a file, the band to read, as :func:`anisoterrain.io.read_dem` takes it (a 1-based
         index or a band's name; band 1 by default, without a warning). For an
         ``xarray.Dataset`` (e.g. a SAR product), the variable to read: its name or its 1-based
-        index among the data variables. For an array or a DataArray it must be None.
+        index among the data variables. For an array, a DataArray or a Grid it must be None.
+    height_scale : float, optional
+        For a 16-bit PNG or .r16 file without its sidecar: meters per count (the counts are the
+        heights without it). Ignored for a file with a sidecar, which holds its own.
 
     Returns
     -------
@@ -159,9 +235,10 @@ def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
 
     Raises
     ------
-    ValueError
+    AnisoterrainError
         Not 2-D, not numbers, no finite height, irregular coordinates, a bad ``pixel_size``, a
-        geographic grid whose dims are not (latitude, longitude), an unreadable file.
+        geographic grid whose dims are not (latitude, longitude), an unreadable file, a 16-bit
+        file without its sidecar and without ``pixel_size``.
     FileNotFoundError
         A path that does not exist.
 
@@ -171,11 +248,19 @@ def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
     >>> g = as_grid(np.zeros((3, 4)), pixel_size=(2.0, 3.0))
     >>> g.pixel_size, g.units, g.north_up, g.y.tolist()
     ((2.0, 3.0), 'm', False, [0.0, 3.0, 6.0])
+    >>> as_grid(g) is g
+    True
     """
     import xarray as xr
 
+    if isinstance(dem, Grid):
+        if band is not None:
+            raise AnisoterrainError(f"band must be None for a Grid, got {band!r}")
+        return dem if pixel_size is None else dem.with_pixel_size(pixel_size)
+    source = None
     if isinstance(dem, (str, os.PathLike)):
-        dem, band = _read(dem, pixel_size, band), None
+        source = os.fspath(dem)
+        dem, band = _read(dem, pixel_size, band, height_scale), None
     if isinstance(dem, xr.Dataset):
         from .io._band import band_index
 
@@ -187,13 +272,14 @@ def as_grid(dem, *, pixel_size=None, band=None) -> Grid:
         raise AnisoterrainError(f"band must be None for a {type(dem).__name__}, got {band!r}")
     given = None if pixel_size is None else pixel_size_pair(pixel_size)
     if isinstance(dem, xr.DataArray):
-        return _from_dataarray(dem, given)
+        return _from_dataarray(dem, given, source)
     return _from_array(dem, given)
 
 
-def _read(path, pixel_size=None, band=None):
+def _read(path, pixel_size=None, band=None, height_scale=None):
     """Read a DEM file (its ``band``, as :func:`anisoterrain.io.read_dem` does). A 16-bit PNG or
-    .r16 without its sidecar holds counts without a spacing: it needs ``pixel_size``."""
+    .r16 without its sidecar holds counts without a spacing: it needs ``pixel_size``, and its
+    counts become meters by ``height_scale`` when given."""
     from pathlib import Path
 
     from .io import read_dem
@@ -204,17 +290,25 @@ def _read(path, pixel_size=None, band=None):
             from .io.raster16 import check_png_heightmap
 
             check_png_heightmap(path)
-        if path.suffix.lower() in (".png", ".r16") and pixel_size is None and not Path(f"{path}.json").exists():
+        counts = path.suffix.lower() in COUNT_FORMATS and lacks_sidecar(path)
+        if counts and pixel_size is None:
             raise AnisoterrainError(
-                f"input {path.name} has no sidecar {path.name}.json: its 16-bit counts have no pixel size (give "
-                "pixel_size, --pixel-size) and no height scale (write the sidecar, docs/formats.md, or read the "
-                "counts and scale them to meters first)"
+                f"input {path.name} has no sidecar {sidecar_path(path).name}: its 16-bit counts have no pixel size "
+                "(give pixel_size, --pixel-size) and no height scale (give height_scale, --height-scale, or write "
+                "the sidecar, docs/formats.md)"
             )
-        return read_dem(path, band=band)
+        dem = read_dem(path, band=band)
     except FileNotFoundError:
         raise
     except (OSError, RuntimeError) as err:  # rasterio's read errors are OSError subclasses
         raise AnisoterrainError(f"cannot read the DEM {os.fspath(path)}: {err}") from None
+    if counts and height_scale is not None:
+        from ._shared.validate import check_positive
+
+        scale = check_positive("height_scale", height_scale, " (meters per count)")
+        dem = dem.copy(data=np.asarray(dem.values, dtype=np.float64) * scale)
+        dem.attrs.update(input_meters_per_count=scale, units="m")
+    return dem
 
 
 def _heights(values):
@@ -248,7 +342,7 @@ def _from_array(dem, given):
     )
 
 
-def _from_dataarray(dem, given):
+def _from_dataarray(dem, given, source=None):
     if dem.ndim != 2:
         raise AnisoterrainError(f"dem must be 2-D (rows, cols), got dims {dem.dims}")
     heights = _heights(dem.values)
@@ -281,6 +375,8 @@ def _from_dataarray(dem, given):
         geographic=geographic,
         crs=str(crs) if crs else None,
         attrs=dict(dem.attrs),
+        name=None if dem.name is None else str(dem.name),
+        source=source,
     )
 
 

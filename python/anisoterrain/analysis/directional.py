@@ -563,9 +563,9 @@ def directional_hurst(
 
     Parameters
     ----------
-    dem : ndarray, xarray.DataArray, str or PathLike
-        The heights (rows, cols), read by :func:`anisoterrain.grid.as_grid`. NaN, masked and
-        nodata points are left out of every pair they belong to.
+    dem : Grid, ndarray, xarray.DataArray, str or PathLike
+        The heights (rows, cols), read by :func:`anisoterrain.grid.as_grid` (a Grid is used as
+        it is). NaN, masked and nodata points are left out of every pair they belong to.
     directions : int or sequence of float
         The number of azimuths ``k * 360 / directions`` (the paper: 24), or the azimuths
         themselves in degrees.
@@ -628,7 +628,7 @@ def directional_hurst(
     if order == 2 and mode == "interpolate":
         raise AnisoterrainError("order 2 needs integer lags: use mode='lattice' or 'primitive' with order=2")
     tolerance = check_number("angle_tolerance", angle_tolerance, 0.0, 90.0, lo_open=True, hi_open=True, unit=" degrees")
-    grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
+    grid = as_grid(dem, pixel_size=pixel_size)  # a Grid as it is
     azimuth = _azimuths(directions)
     half, inverse = _half_turn(azimuth)
     plans = _plan(grid, half, lags, mode, tolerance, order)
@@ -805,7 +805,7 @@ def dominant_direction(
     """
     step = check_number("step", step, 0.0, 15.0, lo_open=True, unit=" degrees")
     refine = check_number("refine", refine, 0.0, step, lo_open=True, unit=" degrees")
-    grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
+    grid = as_grid(dem, pixel_size=pixel_size)  # a Grid as it is
     options = dict(lags=lags, angle_tolerance=angle_tolerance, detrend=detrend, order=order, threads=threads)
     coarse = directional_hurst(grid, directions=np.arange(0.0, 180.0 - 1e-9, step), **options)
     if not np.all(np.isfinite(coarse.hurst)):

@@ -277,7 +277,7 @@ def hurst_by_scale(
 
     Parameters
     ----------
-    dem : ndarray, xarray.DataArray, str or PathLike
+    dem : Grid, ndarray, xarray.DataArray, str or PathLike
         As for :func:`anisoterrain.analysis.directional_hurst`.
     directions : int or sequence of float
         Number of azimuths ``k * 360 / n`` or the azimuths (degrees).
@@ -310,11 +310,11 @@ def hurst_by_scale(
     ((4, 5), False)
     """
     from .._shared.validate import check_number
-    from ..grid import Grid, as_grid
+    from ..grid import as_grid
     from .directional import default_lags
 
     width = check_number("band_octaves", band_octaves, 0.0, lo_open=True)
-    grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
+    grid = as_grid(dem, pixel_size=pixel_size)  # a Grid as it is
     if lags is None:
         lags = default_lags(
             grid.shape, grid.pixel_size, fraction=SCALE_MAX_LAG_FRACTION, per_octave=SCALE_LAGS_PER_OCTAVE, floor=4

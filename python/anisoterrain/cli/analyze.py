@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import band_option, dem_input, force_option, pixel_size_option, threads_option
+from .options import dem_argument, force_option, threads_option
 
 
 def parse_lags(value):
@@ -29,34 +29,6 @@ def parse_lags(value):
     if len(lags) < 3 or not all(v > 0 for v in lags):
         raise click.BadParameter(f"need at least 3 lengths > 0, got {value!r}", param_hint="--lags")
     return lags
-
-
-def _spacing_known(path, pixel_size, band=None):
-    """``path`` (or its ``band``'s DataArray, :func:`dem_input`), or the bare heights of a .npy
-    without its sidecar and without ``--pixel-size``: such a file has no spacing, so its lags and
-    C are in pixels. A 16-bit .png or .r16 without its sidecar is refused: its counts have neither
-    a pixel size nor a height scale."""
-    from pathlib import Path
-
-    path = Path(path)
-    if path.suffix.lower() == ".png":  # a picture (RGB, RGBA, 8-bit) is refused as such first
-        from ..io.raster16 import check_png_heightmap
-
-        check_png_heightmap(path)
-    sidecar_less = not Path(f"{path}.json").exists()
-    if sidecar_less and path.suffix.lower() in (".png", ".r16"):
-        raise click.BadParameter(
-            f"input {path.name} has no sidecar {path.name}.json: its 16-bit counts have no pixel size and no "
-            f"height scale; write the sidecar (docs/formats.md) or give --pixel-size to `anisoterrain sar` with "
-            "--height-scale",
-            param_hint="DEM",
-        )
-    source = dem_input(path, band)
-    if pixel_size is None and path.suffix.lower() == ".npy" and sidecar_less:
-        from ..io import read_dem
-
-        return read_dem(path).values
-    return source
 
 
 def _plot_format(path):
@@ -208,31 +180,31 @@ def format_hurst_function(beta, units="m"):
     return "\n".join(lines)
 
 
-def _fitted_axes(grid, pixel_size, threads):
+def _fitted_axes(grid, threads):
     """The CFBS fitted to the DEM (no standard errors), or None when it cannot be fitted."""
     from ..fit.engine import fit
 
     try:
-        return fit(grid, "cfbs", blocks=0, pixel_size=pixel_size, threads=threads)
+        return fit(grid, "cfbs", blocks=0, threads=threads)
     except ValueError:
         return None
 
 
-def format_prediction(result, dem):
-    """The model's predicted H at the measured lag vectors, when the DEM file records the model that
-    generated it (``model_params``, as :func:`anisoterrain.generate` writes); "" otherwise."""
+def format_prediction(result, grid):
+    """The model's predicted H at the measured lag vectors, when the DEM's attributes (its Grid's)
+    record the model that generated it (``model_params``, as :func:`anisoterrain.generate` writes);
+    "" otherwise."""
     import json
 
     import numpy as np
 
-    from ..io import read_dem
     from ..models.registry import model_from_dict
 
+    attrs = grid.attrs
     try:
-        attrs = read_dem(dem).attrs
         model = model_from_dict(json.loads(attrs["model_params"]))
         length = float(attrs["reference_length_m"])
-    except (KeyError, ValueError, TypeError, OSError):
+    except (KeyError, ValueError, TypeError):
         return ""
     if result.units != "m":
         length /= float(attrs.get("pixel_size", 1.0))
@@ -256,7 +228,7 @@ def format_prediction(result, dem):
 
 
 @click.command()
-@click.argument("dem", type=click.Path(exists=True, dir_okay=True))
+@dem_argument(no_spacing="pixels", geographic_ok=True)
 @click.option(
     "--directions",
     type=click.IntRange(min=1, max=3600),
@@ -315,7 +287,6 @@ def format_prediction(result, dem):
     show_default=True,
     help="Anisotropic when V > THRESHOLD (the paper's T).",
 )
-@pixel_size_option(help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
 @click.option(
     "--plot",
     "plot_path",
@@ -338,7 +309,6 @@ def format_prediction(result, dem):
     help="Also print the Hurst function beta(theta) by sector periodogram slopes (every 15 degrees; stored in --json).",
 )
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the results as JSON.")
-@band_option()
 @force_option
 @threads_option
 def analyze(
@@ -352,12 +322,10 @@ def analyze(
     axes,
     scales,
     threshold,
-    pixel_size,
     plot_path,
     scale_plot_path,
     hurst_function_flag,
     json_path,
-    band,
     force,
     threads,
 ):
@@ -383,7 +351,6 @@ def analyze(
 
     from ..analysis.directional import directional_hurst, dominant_direction, verdict
     from ..analysis.scale import hurst_by_scale
-    from ..grid import as_grid
     from ..io import check_writable, write_together
 
     lag_list = parse_lags(lags)
@@ -405,14 +372,14 @@ def analyze(
         raise click.BadParameter("needs the scale analysis (drop --no-scales)", param_hint="--scale-plot")
 
     order = int(order)
-    grid = as_grid(_spacing_known(dem, pixel_size, band), pixel_size=pixel_size)
-    options = dict(pixel_size=pixel_size, detrend=detrend, order=order, threads=threads)
+    grid, name = dem, Path(dem.source).name  # the DEM's Grid, read once by dem_argument
+    options = dict(detrend=detrend, order=order, threads=threads)
     result = directional_hurst(grid, directions=directions, lags=lag_list, mode=mode, **options)
     dominant = dominant_direction(grid, lags=lag_list, **options) if search else None
     scale = hurst_by_scale(grid, directions=12, **options) if scales else None
-    fitted = _fitted_axes(grid, pixel_size, threads) if axes else None
+    fitted = _fitted_axes(grid, threads) if axes else None
     table = format_table(result, threshold, dominant, scale, fitted).split("\n")
-    prediction = format_prediction(result, dem)  # after the rows of the table, before its summary
+    prediction = format_prediction(result, grid)  # after the rows of the table, before its summary
     rows = 1 + len(result.azimuth)
     click.echo("\n".join(table[:rows] + ([prediction] if prediction else []) + table[rows:]))
     beta = _hurst_function(grid) if hurst_function_flag else None
@@ -425,7 +392,7 @@ def analyze(
     if "--json" in outputs:
         judgement = verdict(judged, threshold, result.hurst)
         record = {
-            "dem": str(dem),
+            "dem": grid.source,
             **result.to_dict(),
             "threshold": threshold,
             "verdict": judgement,
@@ -444,12 +411,12 @@ def analyze(
     if plot_format is not None:
         from ..viz.plot import polar_hurst
 
-        fig = polar_hurst(result, title=f"{Path(dem).name}: V = {result.V:.3f}")
+        fig = polar_hurst(result, title=f"{name}: V = {result.V:.3f}")
         writers[outputs["--plot"]] = lambda tmp: fig.savefig(tmp, format=plot_format, dpi=120)
     if scale_format is not None:
         from ..viz.plot import hurst_by_lag
 
-        scale_fig = hurst_by_lag(scale, title=f"{Path(dem).name}: H by scale")
+        scale_fig = hurst_by_lag(scale, title=f"{name}: H by scale")
         writers[outputs["--scale-plot"]] = lambda tmp: scale_fig.savefig(tmp, format=scale_format, dpi=120)
     if writers:
         write_together(writers, force=force)

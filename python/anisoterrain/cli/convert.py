@@ -16,15 +16,7 @@ from pathlib import Path
 import click
 
 from .._shared.errors import AnisoterrainError
-from .options import (
-    SIZE,
-    as_click_error,
-    band_option,
-    force_option,
-    height_scale_option,
-    pixel_size_option,
-    read_dem_argument,
-)
+from .options import SIZE, as_click_error, dem_argument, force_option
 
 
 def resample(dem, shape):
@@ -77,7 +69,14 @@ def resample(dem, shape):
 
 
 @click.command()
-@click.argument("input_path", metavar="IN", type=click.Path(dir_okay=True))
+@dem_argument(
+    "input_path",
+    metavar="IN",
+    height_scale=True,
+    geographic_ok=lambda params: params["crs"] is not None,  # reprojected to meters
+    pixel_size_help="Pixel size in meters, D or DX,DY, of an input without georeferencing (a sidecar-less 16-bit "
+    "file or .npy); a georeferenced input has its own.",
+)
 @click.argument("output_path", metavar="OUT", type=click.Path(dir_okay=True, writable=True))
 @click.option(
     "--size",
@@ -86,8 +85,6 @@ def resample(dem, shape):
     help="Resample to N x N points (or ROWSxCOLS, or an Unreal size: unreal-1009, unreal-2017, ...) over the "
     "same extent, bilinearly.",
 )
-@pixel_size_option(help="Pixel size in meters of an input without georeferencing (a sidecar-less 16-bit file or .npy).")
-@height_scale_option()
 @click.option(
     "--crs",
     default=None,
@@ -107,9 +104,8 @@ def resample(dem, shape):
     show_default=True,
     help="With --crs: GDAL's resampling kernel.",
 )
-@band_option()
 @force_option
-def convert(input_path, output_path, size, pixel_size, height_scale, crs, resolution, resampling, band, force):
+def convert(input_path, output_path, size, crs, resolution, resampling, force):
     """Rewrite the DEM IN as OUT, in the format of OUT's extension, keeping its georeferencing and attributes.
 
     --band picks the band of a multi-band IN (a GeoTIFF band, a NetCDF/Zarr variable).
@@ -122,14 +118,13 @@ def convert(input_path, output_path, size, pixel_size, height_scale, crs, resolu
       anisoterrain convert scene.tif intensity.npy --band intensity
       anisoterrain convert srtm_n36w085.tif dem_utm.tif --crs utm --resolution 30
     """
-    from ..io import check_writable, format_for
-    from ..io._sidecar import sidecar_path
+    from ..io import SIDECAR_FORMATS, check_writable, format_for, sidecar_path
 
-    fmt = format_for(output_path)  # an unknown extension fails before the input is read
-    if Path(output_path).resolve() == Path(input_path).resolve():
-        raise click.BadParameter(f"OUT is the input {input_path}; give another file", param_hint="OUT")
+    fmt = format_for(output_path)
+    if Path(output_path).resolve() == Path(input_path.source).resolve():
+        raise click.BadParameter(f"OUT is the input {input_path.source}; give another file", param_hint="OUT")
     targets = [output_path]
-    if Path(output_path).suffix.lower() in (".npy", ".png", ".r16"):
+    if Path(output_path).suffix.lower() in SIDECAR_FORMATS:
         targets.append(sidecar_path(output_path))
     if crs is None:
         for value, name in (
@@ -139,14 +134,7 @@ def convert(input_path, output_path, size, pixel_size, height_scale, crs, resolu
             if value is not None:
                 raise click.BadParameter("applies with --crs only (the reprojection)", param_hint=name)
     check_writable(targets, force)
-    dem = read_dem_argument(
-        input_path,
-        pixel_size,
-        height_scale=height_scale,
-        takes_height_scale=True,
-        band=band,
-        geographic_ok=crs is not None,
-    )
+    dem = input_path.to_dataarray()  # the input's Grid, read once by dem_argument
     if crs is not None:
         from ..io.reproject import reproject
 

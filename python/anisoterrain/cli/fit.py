@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import band_option, dem_input, force_option, pixel_size_option, threads_option
+from .options import dem_argument, force_option, threads_option
 
 
 def _model_names():
@@ -124,7 +124,7 @@ def _ridge_line(model, shortest_lag, shortest_text):
 
 
 @click.command()
-@click.argument("dem", type=click.Path(exists=True, dir_okay=True))
+@dem_argument(no_spacing="meter", geographic_ok=True)
 @click.option(
     "--model",
     "model_name",
@@ -159,7 +159,6 @@ def _ridge_line(model, shortest_lag, shortest_text):
     help="L at which the sigmas are given, in the DEM's unit. Default: the middle of the lag window "
     "(afbf: the L of the smallest cost).",
 )
-@pixel_size_option(help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
 @click.option(
     "--plot",
     "plot_path",
@@ -168,12 +167,9 @@ def _ridge_line(model, shortest_lag, shortest_text):
     help="Write the polar plot of measured and fitted H (PNG, PDF, SVG, ... by extension).",
 )
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the fit as JSON.")
-@band_option()
 @force_option
 @threads_option
-def fit(
-    dem, model_name, lags, directions, blocks, reference_length, pixel_size, plot_path, json_path, band, force, threads
-):
+def fit(dem, model_name, lags, directions, blocks, reference_length, plot_path, json_path, force, threads):
     """Fit a terrain model to DEM: its increment variance against the mean absolute increments
     at every lag of every direction (docs/fit.md).
 
@@ -213,20 +209,19 @@ def fit(
     plot_format = _plot_format(outputs["--plot"]) if "--plot" in outputs else None
 
     result = fit_model(
-        dem_input(dem, band),
+        dem,  # the DEM's Grid, read once by dem_argument
         model_name,
         lags=lag_list,
         directions=directions,
         blocks=blocks,
         reference_length=reference_length,
-        pixel_size=pixel_size,
         threads=threads,
     )
-    click.echo(format_report(result, Path(dem).name))
+    click.echo(format_report(result, Path(dem.source).name))
 
     writers = {}
     if "--json" in outputs:
-        text = json.dumps({"dem": str(dem), **result.to_dict()}, indent=1, allow_nan=False) + "\n"
+        text = json.dumps({"dem": dem.source, **result.to_dict()}, indent=1, allow_nan=False) + "\n"
         writers[outputs["--json"]] = lambda tmp: tmp.write_text(text)
     if plot_format is not None:
         from ..viz.plot import polar_fit

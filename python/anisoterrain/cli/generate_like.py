@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import click
 
-from .options import band_option, dem_input, force_option, output_option, quiet_option, seed_option
+from .options import dem_argument, force_option, output_option, quiet_option, seed_option
 
 
 @click.command()
-@click.argument("dem", type=click.Path(exists=True, dir_okay=True))
+@dem_argument(no_spacing="meter", geographic_ok=True)
 @output_option()
 @seed_option
 @click.option("--model", "model_name", default="cfbs", show_default=True, help="Model to fit: cfbs, fbs, ...")
@@ -25,7 +25,6 @@ from .options import band_option, dem_input, force_option, output_option, quiet_
     "--fill-nodata", is_flag=True, help="Give the DEM's nodata points heights too (default: keep them nodata)."
 )
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
-@band_option()
 @force_option
 @quiet_option
 def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, threads, band, force, quiet):
@@ -51,7 +50,7 @@ def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, thread
     if model_name.lower() not in names:
         raise click.BadParameter(f"must be one of {', '.join(names)}, got {model_name!r}", param_hint="--model")
     terrain = generate_like(
-        dem_input(dem, band),
+        dem,  # the DEM's Grid, read once by dem_argument
         model_name,
         seed=seed,
         method=method,
@@ -61,7 +60,7 @@ def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, thread
         lags=parse_lags(lags),
     )
     if band is not None:
-        terrain.attrs["like"] = f"{dem} band {band}"
+        terrain.attrs["like"] = f"{dem.source} band {band}"
     write_dem(output, terrain, force=force)
     if not quiet:
         params = ", ".join(f"{k}={v:.4g}" for k, v in terrain.attrs.items() if k in ("fit_rms",))

@@ -6,8 +6,9 @@ Unreal's names from :data:`anisoterrain.tiles.UNREAL_SIZES`), lengths in meters
 ``--quiet``; the terrain options of ``generate`` and ``tiles`` (:data:`terrain_options`,
 :data:`fbs_options`, :data:`cfbs_options`) and the models they build (:func:`fbs_model`,
 :func:`cfbs_model`); ``--band`` (:func:`band_option`); and the one way a command reads a DEM
-argument (:func:`read_dem_argument`, or :func:`dem_input` for a command that hands the file to
-the API).
+argument: :func:`dem_argument`, which declares it with ``--pixel-size``, ``--band`` (and
+``--height-scale``) and hands the command body a :class:`~anisoterrain.grid.Grid` read once by
+:func:`read_grid`.
 """
 
 from __future__ import annotations
@@ -274,103 +275,219 @@ def as_click_error(build, option_of):
         raise
 
 
-#: Extensions whose files hold 16-bit counts and keep their spacing and height scale in a sidecar.
-COUNT_FORMATS = (".png", ".r16")
-
-
 def height_scale_option(help="Meters per count of a 16-bit PNG or .r16 without its sidecar."):
     """``--height-scale`` in meters per count (:data:`METERS`)."""
     return click.option("--height-scale", type=METERS, default=None, help=help)
 
 
-def read_dem_argument(
+class PixelSize(click.ParamType):
+    """A DEM's spacing in meters: ``D`` (square pixels) or ``DX,DY``, finite and > 0."""
+
+    name = "D or DX,DY"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, (float, tuple)):
+            return value
+        try:
+            parts = [float(v) for v in str(value).split(",")]
+        except ValueError:
+            parts = []
+        if len(parts) not in (1, 2) or not all(0 < p < float("inf") for p in parts):
+            self.fail(f"expected D or DX,DY in meters, finite and > 0, got {value!r}", param, ctx)
+        return parts[0] if len(parts) == 1 else tuple(parts)
+
+
+#: A DEM's ``--pixel-size``: D or DX,DY in meters.
+PIXEL_SIZE = PixelSize()
+
+#: What a DEM argument does with a file that has no spacing of its own (a .npy without its
+#: sidecar) and no ``--pixel-size``: refuse it, read it in pixels, or take the reader's one meter.
+NO_SPACING = ("refuse", "pixels", "meter")
+
+
+def dem_argument(
+    name="dem",
+    *,
+    metavar=None,
+    height_scale=False,
+    no_spacing="refuse",
+    geographic_ok=False,
+    pixel_size_help="Pixel size in meters, D or DX,DY, for a DEM without georeferencing (a .npy without sidecar); "
+    "a georeferenced DEM has its own.",
+):
+    """The DEM argument of a command, read once into a :class:`anisoterrain.grid.Grid`.
+
+    A decorator (in the spirit of rasterio's ``file_in_handler``, which parses a file argument
+    before the command runs) that declares the argument ``name`` with ``--pixel-size``
+    (:data:`PIXEL_SIZE`), ``--band`` (:func:`band_option`) and, with ``height_scale=True``,
+    ``--height-scale``; reads the file once with :func:`read_grid` before the command body
+    runs; and calls the body with ``name`` bound to the Grid (its ``source`` is the path). The
+    body gets ``pixel_size``, ``band`` and ``height_scale`` too only if its signature names them.
+
+    ``no_spacing`` is one of :data:`NO_SPACING`; ``geographic_ok`` a bool, or a function of the
+    command's parameters (a dict) that says whether a DEM in degrees is accepted (convert
+    accepts one when it reprojects it).
+    """
+    import functools
+    import inspect
+
+    if no_spacing not in NO_SPACING:
+        raise ValueError(f"no_spacing must be one of {NO_SPACING}, got {no_spacing!r}")  # a programming error
+
+    def decorate(command):
+        wanted = set(inspect.signature(command).parameters)
+
+        @functools.wraps(command)
+        def read_then_run(**params):
+            given = {key: params.pop(key, None) for key in ("pixel_size", "band", "height_scale")}
+            accepted = geographic_ok(params) if callable(geographic_ok) else bool(geographic_ok)
+            params[name] = read_grid(
+                params[name], **given, takes_height_scale=height_scale, no_spacing=no_spacing, geographic_ok=accepted
+            )
+            params.update({key: value for key, value in given.items() if key in wanted})
+            return command(**params)
+
+        options = [
+            click.argument(name, metavar=metavar, type=click.Path(dir_okay=True)),
+            click.option("--pixel-size", type=PIXEL_SIZE, default=None, help=pixel_size_help),
+        ]
+        if height_scale:
+            options.append(height_scale_option())
+        options.append(band_option())
+        return option_group(*options)(read_then_run)
+
+    return decorate
+
+
+def read_grid(
     path,
     pixel_size=None,
-    param_hint="--pixel-size",
-    height_scale=None,
-    takes_height_scale=False,
-    needs_spacing=True,
     band=None,
+    height_scale=None,
+    *,
+    takes_height_scale=False,
+    no_spacing="refuse",
     geographic_ok=False,
+    param_hint="--pixel-size",
 ):
-    """The DEM file at ``path`` as a DataArray (:func:`anisoterrain.io.read_dem`), for a command.
+    """The DEM file at ``path`` as a :class:`~anisoterrain.grid.Grid`, read once by
+    :func:`anisoterrain.grid.as_grid` (the one reader of :mod:`anisoterrain.io` for its format),
+    with the checks every command makes of its DEM.
 
-    A ``.npy`` without its sidecar needs ``pixel_size`` (unless ``needs_spacing=False``: a map
-    whose values alone matter); a 16-bit ``.png`` or ``.r16`` without one needs ``pixel_size``
-    and ``height_scale`` (meters per count; a command without ``--height-scale``,
-    ``takes_height_scale`` False, says how to give them). A given ``pixel_size`` replaces the
-    spacing of a DEM without a CRS, its first node kept where it is; a DEM with a CRS has its
-    spacing in its georeferencing, and ``pixel_size`` is refused for it rather than silently
-    moving it. A DEM in a geographic CRS (degrees) is refused, unless ``geographic_ok`` (a
-    command that reprojects it). ``band`` (``--band``) picks the
-    band of a multi-band file; without it, a note on stderr says that band 1 is read
-    (:func:`note_bands`).
+    - A ``.npy`` without its sidecar has no spacing: without ``pixel_size`` it is refused, read
+      in pixels or at the reader's one meter, as ``no_spacing`` says (:data:`NO_SPACING`).
+    - A 16-bit ``.png`` or ``.r16`` without its sidecar holds counts: it needs ``pixel_size`` and
+      ``height_scale`` (meters per count); a command without ``--height-scale``
+      (``takes_height_scale`` False) says how to give them.
+    - A georeferenced DEM (a CRS, or coordinates in degrees) has its own spacing: a
+      ``pixel_size`` that disagrees with it is refused, naming both; an equal one is accepted. A
+      ``pixel_size`` replaces the spacing of a DEM without georeferencing, its first node kept.
+    - A DEM in a geographic CRS (degrees) is refused unless ``geographic_ok`` (a command that
+      reprojects it or measures in meters on the ellipsoid).
+    - Without ``band`` a note on stderr says that band 1 of a multi-band file is read
+      (:func:`note_bands`).
     """
-    import numpy as np
-    import xarray as xr
+    from ..grid import as_grid
+    from ..io import COUNT_FORMATS, lacks_sidecar
 
-    from ..io import read_dem
-
-    path = Path(path)
+    given, path = path, Path(path)
     if not path.exists():
         raise FileNotFoundError(f"no such DEM file: {path}")
     if path.is_dir() and path.suffix.lower() != ".zarr":
         raise IsADirectoryError(f"the DEM {path} is a folder, not a file")
-    sidecar_less = path.suffix.lower() == ".npy" and not Path(f"{path}.json").exists()
-    if sidecar_less and pixel_size is None and needs_spacing:
-        raise click.BadParameter(
-            f"input {path.name} has no sidecar {path.name}.json with its spacing: give --pixel-size",
-            param_hint=param_hint,
+    _check_spacing_known(path, pixel_size, height_scale, takes_height_scale, no_spacing, param_hint)
+    counts = path.suffix.lower() in COUNT_FORMATS and lacks_sidecar(path)
+    grid = as_grid(
+        given,
+        band=band,
+        pixel_size=pixel_size if counts else None,
+        height_scale=height_scale if counts else None,
+    )
+    if band is None:
+        note_bands(path)
+    if grid.geographic and not geographic_ok:
+        raise AnisoterrainError(
+            f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters: "
+            f"anisoterrain convert {path.name} {path.stem}_utm.tif --crs utm"
         )
-    if path.suffix.lower() == ".png" and path.exists():
+    if grid.crs or grid.geographic:
+        return _own_spacing(grid, pixel_size, path.name)
+    if pixel_size is not None:
+        return grid.with_pixel_size(pixel_size)
+    if no_spacing == "pixels" and lacks_sidecar(path):
+        return _in_pixels(grid)
+    return grid
+
+
+def _check_spacing_known(path, pixel_size, height_scale, takes_height_scale, no_spacing, param_hint):
+    """Refuse a file without a sidecar whose spacing (and, for 16-bit counts, height scale) is not
+    given, before it is read."""
+    from ..io import COUNT_FORMATS, lacks_sidecar, sidecar_path
+
+    if not lacks_sidecar(path):
+        return
+    side = sidecar_path(path).name
+    if path.suffix.lower() not in COUNT_FORMATS:
+        if pixel_size is None and no_spacing == "refuse":
+            raise click.BadParameter(
+                f"input {path.name} has no sidecar {side} with its spacing: give --pixel-size", param_hint=param_hint
+            )
+        return
+    if takes_height_scale and pixel_size is not None and height_scale is not None:
+        return
+    if path.suffix.lower() == ".png":  # a picture (RGB, RGBA, 8-bit) is refused as such first
         from ..io.raster16 import check_png_heightmap
 
         check_png_heightmap(path)
-    counts = path.suffix.lower() in COUNT_FORMATS and not Path(f"{path}.json").exists()
-    if counts and (pixel_size is None or height_scale is None):
-        if takes_height_scale:
-            fix = "give --pixel-size and --height-scale (meters per count)"
-        else:
-            fix = (
-                f"write its sidecar {path.name}.json with its pixel_size and height_scale (docs/formats.md), "
-                "or read it with `anisoterrain sar --pixel-size --height-scale`"
-            )
-        raise click.BadParameter(
-            f"input {path.name} has no sidecar {path.name}.json: its 16-bit counts have no pixel size and no height "
-            f"scale; {fix}",
-            param_hint=param_hint,
+    if takes_height_scale:
+        fix = "give --pixel-size and --height-scale (meters per count)"
+    else:
+        fix = (
+            f"write its sidecar {side} with its pixel_size and height_scale (docs/formats.md), or convert it to "
+            f"meters first: anisoterrain convert {path.name} {path.stem}.tif --pixel-size D --height-scale S"
         )
-    try:
-        dem = read_dem(path, band=band)
-    except (OSError, RuntimeError) as err:  # rasterio and NumPy errors on unreadable files
-        raise AnisoterrainError(f"cannot read the input DEM {path}: {err}") from None
-    if counts:
-        dem = dem * height_scale
-        dem.attrs.update(input_meters_per_count=float(height_scale), units="m")
-    if band is None:
-        note_bands(path)
-    if dem.attrs.get("crs"):
-        from ..io import crs_is_geographic
+    raise click.BadParameter(
+        f"input {path.name} has no sidecar {side}: its 16-bit counts have no pixel size and no height scale; {fix}",
+        param_hint=param_hint,
+    )
 
-        if crs_is_geographic(dem.attrs["crs"]) and not geographic_ok:
-            raise AnisoterrainError(
-                f"the DEM {path.name} is in a geographic CRS (degrees); reproject it to a projected CRS in meters: "
-                f"anisoterrain convert {path.name} {path.stem}_utm.tif --crs utm"
-            )
-        if pixel_size is not None:
-            raise click.BadParameter(
-                f"{path.name} is georeferenced ({dem.attrs['crs']}, pixels of "
-                f"{float(abs(dem.x[1] - dem.x[0])) if dem.sizes['x'] > 1 else 'unknown'} m): its spacing is its own; "
-                "leave --pixel-size out (it is for DEMs without georeferencing, such as a .npy without sidecar)",
-                param_hint=param_hint,
-            )
-    if pixel_size is not None:
-        rows, cols = dem.shape  # read_dem gives y increasing with the row
-        x0, y0 = float(dem.x[0]), float(dem.y[0])
-        coords = {"y": y0 + np.arange(rows) * pixel_size, "x": x0 + np.arange(cols) * pixel_size}
-        attrs = dict(dem.attrs, pixel_size=pixel_size)
-        dem = xr.DataArray(np.asarray(dem.values), dims=("y", "x"), coords=coords, attrs=attrs)
-    return dem
+
+def _own_spacing(grid, pixel_size, name):
+    """A georeferenced grid: its spacing is its own; a ``--pixel-size`` may only repeat it."""
+    import math
+
+    if pixel_size is None:
+        return grid
+    from ..io import COORDINATE_RTOL, pixel_size_pair
+
+    given = pixel_size_pair(pixel_size)
+    if all(math.isclose(a, b, rel_tol=COORDINATE_RTOL) for a, b in zip(given, grid.pixel_size)):
+        return grid
+    shown = f"{given[0]:g}" if given[0] == given[1] else f"{given[0]:g},{given[1]:g}"
+    dx, dy = grid.pixel_size
+    raise click.UsageError(
+        f"--pixel-size {shown} m disagrees with the DEM's own spacing {dx:g} x {dy:g} m ({name} is georeferenced, "
+        f"{grid.crs or 'in degrees'}): leave --pixel-size out, or resample the DEM first (anisoterrain convert "
+        f"{name} OUT.tif --crs CRS --resolution D)"
+    )
+
+
+def _in_pixels(grid):
+    """The grid of a file without spacing, in pixels: lags and lengths are counted in pixels."""
+    import dataclasses
+
+    import numpy as np
+
+    rows, cols = grid.shape
+    attrs = {k: v for k, v in grid.attrs.items() if k not in ("pixel_size", "pixel_size_y")}
+    return dataclasses.replace(
+        grid,
+        pixel_size=(1.0, 1.0),
+        x=np.arange(cols, dtype=np.float64),
+        y=np.arange(rows, dtype=np.float64),
+        units="pixel",
+        attrs=attrs,
+    )
 
 
 def note_bands(path, names=None):
@@ -391,28 +508,6 @@ def note_bands(path, names=None):
             "give --band N or NAME to read another",
             err=True,
         )
-
-
-def dem_input(path, band=None):
-    """The DEM input of a command that hands it to the API (analyze, fit, refine, generate like).
-
-    ``path`` itself (the API reads it, band 1) when ``band`` is None or the file has one band;
-    otherwise the DataArray of that band (:func:`anisoterrain.io.read_dem`). A ``band`` the
-    file does not have is a ValueError naming its bands; a multi-band file without ``band``
-    gets the note of :func:`note_bands`.
-    """
-    from ..io import band_index, band_names, read_dem
-
-    try:
-        names = band_names(path)
-    except (OSError, RuntimeError, ValueError) as err:  # unreadable: the API says so, as for any file
-        if band is None:
-            return path
-        raise AnisoterrainError(f"cannot read the input DEM {path}: {err}") from None
-    band_index(band, names, Path(path).name)
-    if band is None:
-        note_bands(path, names)
-    return path if band is None or len(names) == 1 else read_dem(path, band=band)
 
 
 @contextlib.contextmanager

@@ -8,19 +8,7 @@ from pathlib import Path
 
 import click
 
-from .options import band_option, dem_input, force_option, output_option, quiet_option, seed_option
-
-
-def _pixel_size(ctx, param, value):
-    if value is None:
-        return None
-    try:
-        parts = [float(v) for v in value.split(",")]
-    except ValueError:
-        raise click.BadParameter(f"expected D or DX,DY in meters, got {value!r}", param_hint="--pixel-size") from None
-    if len(parts) not in (1, 2) or not all(p > 0 for p in parts):
-        raise click.BadParameter(f"expected D or DX,DY > 0 in meters, got {value!r}", param_hint="--pixel-size")
-    return parts[0] if len(parts) == 1 else tuple(parts)
+from .options import dem_argument, force_option, output_option, quiet_option, seed_option
 
 
 def _model(value):
@@ -62,22 +50,6 @@ def _check_north_up(path):
         )
 
 
-def _check_pixel_size(path, pixel_size):
-    """Formats whose spacing lives in a sidecar (.npy, .png, .r16) need it, or --pixel-size:
-    their readers would otherwise assume one meter."""
-    from ..io._sidecar import sidecar_path
-
-    if (
-        pixel_size is None
-        and Path(path).suffix.lower() in (".npy", ".png", ".r16")
-        and not Path(sidecar_path(path)).exists()
-    ):
-        raise click.BadParameter(
-            f"{path} has no pixel size (no sidecar {Path(sidecar_path(path)).name}); give --pixel-size D or DX,DY in meters",
-            param_hint="COARSE",
-        )
-
-
 def _file_digest(path):
     path = Path(path)
     if not path.is_file():
@@ -90,7 +62,7 @@ def _file_digest(path):
 
 
 @click.command()
-@click.argument("coarse", type=click.Path(exists=True, dir_okay=True))
+@dem_argument("coarse", geographic_ok=True)
 @click.option("--factor", type=int, required=True, help="Refinement factor F, an integer >= 2.")
 @output_option()
 @click.option(
@@ -119,12 +91,6 @@ def _file_digest(path):
     help="Coarse cells are F x F block means, or samples at the nodes.",
 )
 @seed_option
-@click.option(
-    "--pixel-size",
-    callback=_pixel_size,
-    default=None,
-    help="D or DX,DY in meters, for inputs without one (.npy without sidecar).",
-)
 @click.option("--net", type=click.Choice(["triangle", "quad", "diamond-square"]), default="triangle", show_default=True)
 @click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True)
 @click.option(
@@ -144,7 +110,6 @@ def _file_digest(path):
     "--address", default=None, help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed)."
 )
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
-@band_option()
 @force_option
 @quiet_option
 def refine(
@@ -156,14 +121,12 @@ def refine(
     subgrid_hurst,
     condition,
     seed,
-    pixel_size,
     net,
     dtype,
     chunk,
     scheduler,
     address,
     threads,
-    band,
     force,
     quiet,
 ):
@@ -195,8 +158,7 @@ def refine(
         raise click.BadParameter(f"must be an integer >= 2, got {factor}", param_hint="--factor")
     if chunk and Path(output).suffix.lower() not in (".tif", ".tiff", ".zarr"):
         raise click.BadParameter("writes .tif or .zarr outputs only", param_hint="--chunk")
-    _check_north_up(coarse)
-    _check_pixel_size(coarse, pixel_size)
+    _check_north_up(coarse.source)  # the file's header: the Grid has its rows turned y-increasing
     model = _model(model_json)
     kwargs = dict(
         seed=seed,
@@ -204,17 +166,15 @@ def refine(
         subgrid_hurst=subgrid_hurst,
         condition=condition,
         reference_length=reference_length,
-        pixel_size=pixel_size,
         net=net,
         dtype=dtype,
     )
-    source = dem_input(coarse, band)
-    if chunk:
-        fine = refine_dask(source, factor, chunks=chunk, **kwargs)
+    if chunk:  # coarse: the DEM's Grid, read once by dem_argument
+        fine = refine_dask(coarse, factor, chunks=chunk, **kwargs)
     else:
-        fine = refine_dem(source, factor, threads=threads, **kwargs)
-    fine.attrs["coarse_file"] = Path(coarse).name
-    fine.attrs["coarse_file_sha256"] = _file_digest(coarse)
+        fine = refine_dem(coarse, factor, threads=threads, **kwargs)
+    fine.attrs["coarse_file"] = Path(coarse.source).name
+    fine.attrs["coarse_file_sha256"] = _file_digest(coarse.source)
     if chunk:
         _write_chunked(
             fine,

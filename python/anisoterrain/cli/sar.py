@@ -6,16 +6,7 @@ from pathlib import Path
 
 import click
 
-from .options import (
-    band_option,
-    force_option,
-    height_scale_option,
-    output_option,
-    pixel_size_option,
-    quiet_option,
-    read_dem_argument,
-    seed_option,
-)
+from .options import dem_argument, force_option, output_option, quiet_option, read_grid, seed_option
 
 #: Bands of the GeoTIFF output, in this order (those the geometry has).
 BAND_ORDER = (
@@ -44,7 +35,7 @@ def _strength(path, shape):
     """The ``--strength`` map's values (only they matter: it lies on the DEM's grid), or None."""
     if path is None:
         return None
-    values = read_dem_argument(path, param_hint="--strength", needs_spacing=False).values
+    values = read_grid(path, param_hint="--strength", no_spacing="meter", geographic_ok=True).heights
     if values.shape != tuple(shape):
         raise click.BadParameter(
             f"{Path(path).name} has shape {values.shape}, the DEM {tuple(shape)}", param_hint="--strength"
@@ -59,7 +50,7 @@ def _db_range(ctx, param, value):
 
 
 def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=True):
-    """{path: write(temporary_path)} of every output asked for."""
+    """{path: write(temporary_path)} of every output asked for (``dem`` the DEM's Grid)."""
     from ..io import write_dataset, write_rgb_png
     from ..viz import plot
 
@@ -87,7 +78,7 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=T
         writers[Path(output)] = picture
     else:
         names = [name for name in BAND_ORDER if name in ds]
-        writers[Path(output)] = lambda tmp: write_dataset(tmp, ds, variables=names, crs=dem.attrs.get("crs") or None)
+        writers[Path(output)] = lambda tmp: write_dataset(tmp, ds, variables=names, crs=dem.crs)
     if png is not None:
         writers[Path(png)] = picture
     if figure is not None:
@@ -105,7 +96,7 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=T
 
 
 @click.command("sar")
-@click.argument("dem", type=click.Path(dir_okay=True))
+@dem_argument(height_scale=True)
 @output_option()
 @click.option("--altitude", type=float, default=700e3, show_default=True, help="Sensor height above z = 0, meters.")
 @click.option(
@@ -166,11 +157,6 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=T
     default=None,
     help="Azimuth cell size, meters (default: the node spacing along the flight).",
 )
-@pixel_size_option(
-    help="DEM spacing in meters, for a DEM without georeferencing (a .npy without sidecar); "
-    "refused for a DEM with a CRS."
-)
-@height_scale_option()
 @click.option("--png", "png", type=click.Path(), default=None, help="Also write a PNG of the dB-scaled amplitude.")
 @click.option(
     "--figure",
@@ -202,7 +188,6 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=T
     default=None,
     help="Also write the 3D view of the DEM draped with the image (.html; ground geometry).",
 )
-@band_option()
 @force_option
 @quiet_option
 def sar(
@@ -223,15 +208,12 @@ def sar(
     geometry,
     range_spacing,
     azimuth_spacing,
-    pixel_size,
-    height_scale,
     png,
     figure,
     overlay,
     arrow,
     db_range,
     view,
-    band,
     force,
     quiet,
 ):
@@ -282,12 +264,11 @@ def sar(
         raise click.BadParameter("the outputs must be different files", param_hint="--output")
     check_writable(targets, force)
     with progress(4, "sar", quiet=quiet, unit="step") as bar:
-        heights = read_dem_argument(dem, pixel_size, height_scale=height_scale, takes_height_scale=True, band=band)
-        _warn_if_steep(heights, Path(dem).name)
-        strength_map = _strength(strength, heights.shape)
+        _warn_if_steep(dem, Path(dem.source).name)
+        strength_map = _strength(strength, dem.shape)
         bar.update(1)
         ds = simulate(
-            heights,
+            dem,
             altitude=altitude,
             incidence=incidence,
             look_azimuth=look_azimuth,
@@ -304,7 +285,7 @@ def sar(
             azimuth_spacing=azimuth_spacing,
         )
         bar.update(2)
-        writers = _writers(output, png, figure, heights, ds, db_range, overlay, view, arrow)
+        writers = _writers(output, png, figure, dem, ds, db_range, overlay, view, arrow)
         write_together(writers, force=force)
         bar.update(1)
     mask = ds.mask.values.astype(int)
@@ -314,13 +295,11 @@ def sar(
     )
 
 
-def _warn_if_steep(heights, name):
+def _warn_if_steep(grid, name):
     """A warning on stderr when the input's median slope exceeds
     :data:`anisoterrain.generate.STEEP_MEDIAN_SLOPE_DEG`: heights not in meters, or a wrong pixel size."""
     from ..generation.terrain import STEEP_MEDIAN_SLOPE_DEG, slope_statistics
-    from ..grid import as_grid
 
-    grid = as_grid(heights)
     if min(grid.shape) < 3:
         return
     median, _ = slope_statistics(grid.heights, grid.pixel_size)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import click
 
-from .options import band_option, note_bands
+from .options import dem_argument
 
 
 @click.command()
-@click.argument("dem", type=click.Path(exists=True, dir_okay=True))
+@dem_argument(no_spacing="meter", geographic_ok=True)
 @click.option(
     "-o", "--output", "output", required=True, type=click.Path(dir_okay=False), help="The HTML page to write."
 )
@@ -34,15 +34,8 @@ from .options import band_option, note_bands
     default=None,
     help="Vertex budget; a larger DEM is shown decimated. Default: 2,100,000 (1449 x 1449 fits).",
 )
-@click.option(
-    "--pixel-size",
-    type=click.FloatRange(min=0, min_open=True),
-    default=None,
-    help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).",
-)
-@band_option()
 @click.option("--force", is_flag=True, help="Overwrite an existing output.")
-def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, pixel_size, band, force):
+def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, force):
     """Write a 3D view of DEM as one HTML page that works offline (no network request).
 
     The page shows the DEM lit and coloured by height in true proportions (meters on every
@@ -58,7 +51,6 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
     """
     from pathlib import Path
 
-    from ..io import read_dem
     from ..io._atomic import check_writable
     from ..viz.view import DEFAULT_MAX_VERTICES, write_view
 
@@ -71,17 +63,8 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
         raise click.BadParameter(str(err), param_hint="--output") from None
     if drape is not None and drape not in ("mask", "hillshade") and not Path(drape).exists():
         raise click.BadParameter(f"no such file: {drape} (or use 'mask' or 'hillshade')", param_hint="--drape")
-    heights = read_dem(dem, band=band)
-    if band is None:
-        note_bands(dem)
-    if pixel_size is not None:  # the grid's spacing, replacing the file's (1 m for a bare .npy)
-        import numpy as np
-
-        rows, cols = heights.shape
-        heights = heights.assign_coords(y=np.arange(rows) * pixel_size, x=np.arange(cols) * pixel_size)
-        heights.attrs["pixel_size"] = pixel_size
     write_view(
-        heights,
+        dem,  # the DEM's Grid, read once by dem_argument
         out,
         force=force,
         drape=drape,
@@ -90,6 +73,6 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
         colormap=colormap,
         title=title,
         max_vertices=max_vertices if max_vertices is not None else DEFAULT_MAX_VERTICES,
-        source=Path(dem).name,
+        source=Path(dem.source).name,
     )
     click.echo(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")

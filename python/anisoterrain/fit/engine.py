@@ -335,22 +335,24 @@ def _aligned(model: Model, reference: Model, params: _Parameters) -> Model:
     return model
 
 
-def _blocks(dem, count):
-    """``count x count`` tiles of the DEM (positional slices: a DataArray keeps its coordinates)."""
-    rows, cols = np.shape(dem)
+def _blocks(grid, count):
+    """``count x count`` tiles of the DEM's :class:`~anisoterrain.grid.Grid` (windows that keep
+    their coordinates and spacing)."""
+    rows, cols = grid.shape
     r = np.linspace(0, rows, count + 1).round().astype(int)
     c = np.linspace(0, cols, count + 1).round().astype(int)
     for i in range(count):
         for j in range(count):
-            yield dem[r[i] : r[i + 1], c[j] : c[j + 1]]
+            yield grid[r[i] : r[i + 1], c[j] : c[j + 1]]
 
 
 #: Fewest azimuths a fit accepts when some cannot be measured.
 MIN_DIRECTIONS = 6
 
 
-def _measure(dem, directions, lags, pixel_size, mode, threads):
-    """The estimator's measurement at every azimuth it can measure.
+def _measure(grid, directions, lags, mode, threads):
+    """The estimator's measurement of a :class:`~anisoterrain.grid.Grid` at every azimuth it can
+    measure.
 
     When it refuses some azimuth (too few distinct lattice lags along it, say on non-square
     pixels), each azimuth is measured alone and the refused ones are left out, as long as
@@ -358,7 +360,7 @@ def _measure(dem, directions, lags, pixel_size, mode, threads):
     from ..analysis.directional import directional_hurst
 
     def measure(azimuths):
-        return directional_hurst(dem, directions=azimuths, lags=lags, pixel_size=pixel_size, mode=mode, threads=threads)
+        return directional_hurst(grid, directions=azimuths, lags=lags, mode=mode, threads=threads)
 
     azimuths = np.atleast_1d(np.asarray(directions, dtype=float))
     try:
@@ -419,9 +421,9 @@ def fit(
 
     Parameters
     ----------
-    dem : ndarray, xarray.DataArray, str or PathLike
-        Heights, read as :func:`anisoterrain.grid.as_grid` reads them (a geographic DEM gets
-        metric lags).
+    dem : Grid, ndarray, xarray.DataArray, str or PathLike
+        Heights, read once by :func:`anisoterrain.grid.as_grid` (a Grid is used as it is; a
+        geographic DEM gets metric lags); the blocks of the standard errors are windows of it.
     model : str, Model class or Model
         "cfbs", "fbs", "bands" (hurst and sigma of four bands along 0, 45, 90 and 135 degrees),
         or any model with a :class:`FitSpec` (:func:`fittable_models`); an instance is used as
@@ -472,7 +474,10 @@ def fit(
     if np.ndim(directions) == 0:
         count = check_int("directions", directions, minimum=1)
         directions = np.arange(count) * (180.0 / count)
-    measured = _measure(dem, directions, lags, pixel_size, mode, threads)
+    from ..grid import as_grid
+
+    grid = as_grid(dem, pixel_size=pixel_size)
+    measured = _measure(grid, directions, lags, mode, threads)
     lo, hi = measured.lag_window
     params = _Parameters(cls, spec, template)
     if reference_length is not None:
@@ -485,13 +490,12 @@ def fit(
     fitted, cost, residuals = _solve(params, problem, params.starts(template, problem))
 
     block_models, stderr, method = _block_errors(
-        dem,
+        grid,
         fitted,
         params,
         blocks,
         measured,
         length,
-        pixel_size=pixel_size,
         mode=mode,
         threads=threads,
         directions=directions,
@@ -566,24 +570,18 @@ def _fitted_reference_length(params, measured, template):
     return math.exp(best[1]), "fitted"
 
 
-def _block_errors(dem, fitted, params, blocks, measured, length, *, pixel_size, mode, threads, directions):
+def _block_errors(grid, fitted, params, blocks, measured, length, *, mode, threads, directions):
     """(block models, stderr per parameter, method): the spread of the block fits."""
     nan = {name: math.nan for name in params.names}
     if blocks < 2:
         return (), nan, "none (blocks < 2)"
-    if isinstance(dem, (str, bytes)) or hasattr(dem, "__fspath__"):
-        from ..io import read_dem
-
-        dem = read_dem(dem)
-    elif not hasattr(dem, "isel"):
-        dem = np.asarray(dem) if not np.ma.isMaskedArray(dem) else dem
     lo, hi = measured.lag_window
     count = max(len(l) for l in measured.lags)
     lags = np.geomspace(lo, hi, max(count, 3))
     models = []
     try:
-        for block in _blocks(dem, blocks):
-            result = _measure(block, directions, lags, pixel_size, mode, threads)
+        for block in _blocks(grid, blocks):
+            result = _measure(block, directions, lags, mode, threads)
             problem = _problem(result, length)
             model, _, _ = _solve(params, problem, params.starts(fitted, problem, count=1))
             models.append(_aligned(model, fitted, params))

@@ -66,6 +66,7 @@ from ._raster import (
     raster_from_input,
     to_dataarray,
 )
+from ._sidecar import COUNT_FORMATS, SIDECAR_FORMATS, data_path, lacks_sidecar, sidecar_path
 from .envi import read_envi, write_envi
 from .geotiff import (
     GeoTiffWriter,
@@ -84,7 +85,9 @@ from .reproject import reproject, utm_crs
 
 __all__ = [
     "COORDINATE_RTOL",
+    "COUNT_FORMATS",
     "FORMATS",
+    "SIDECAR_FORMATS",
     "Format",
     "Raster",
     "atomic_folder",
@@ -96,12 +99,14 @@ __all__ = [
     "crs_is_geographic",
     "format_for",
     "geotiff_transform",
+    "lacks_sidecar",
     "open_raster_writer",
     "pixel_size_pair",
     "read_dataset",
     "read_dem",
     "read_geotiff_bands",
     "reproject",
+    "sidecar_path",
     "utm_crs",
     "write_dataset",
     "write_dem",
@@ -299,9 +304,9 @@ def read_dem(path, band=None):
         fmt = format_for(path, role="input")
     except ValueError:
         ext = _extension(path)
-        data = str(path)[: -len(ext)] if ext else ""
+        data = data_path(path)
         hint = (
-            f" ({Path(path).name} is the sidecar of {Path(data).name}: give that)"
+            f" ({Path(path).name} is the sidecar of {data.name}: give that)"
             if ext == ".json" and _extension(data) in FORMATS
             else ""
         )

@@ -25,15 +25,39 @@ from pathlib import Path
 from .._shared.errors import AnisoterrainError
 from ._raster import plain_attrs
 
-__all__ = ["geometry_from_sidecar", "read_sidecar", "sidecar_path", "write_sidecar"]
+__all__ = [
+    "COUNT_FORMATS",
+    "SIDECAR_FORMATS",
+    "data_path",
+    "geometry_from_sidecar",
+    "lacks_sidecar",
+    "read_sidecar",
+    "sidecar_path",
+    "write_sidecar",
+]
 
 SIDECAR_VERSION = 1
+#: Extensions of the formats that keep their spacing (and attributes) in a sidecar.
+SIDECAR_FORMATS = (".npy", ".png", ".r16")
+#: ... of those whose samples are 16-bit counts: without the sidecar they have no height scale either.
+COUNT_FORMATS = (".png", ".r16")
 
 
 def sidecar_path(path):
-    """``NAME.ext`` -> ``NAME.ext.json``."""
+    """``NAME.ext`` -> ``NAME.ext.json``: the one rule that names a sidecar."""
     path = Path(path)
     return path.with_name(path.name + ".json")
+
+
+def data_path(path):
+    """``NAME.ext.json`` -> ``NAME.ext``, the data file of a sidecar (the inverse of :func:`sidecar_path`)."""
+    path = Path(path)
+    return path.with_name(path.name[: -len(".json")]) if path.name.lower().endswith(".json") else path
+
+
+def lacks_sidecar(path):
+    """Whether ``path`` is of a format of :data:`SIDECAR_FORMATS` and its sidecar is not there."""
+    return Path(path).suffix.lower() in SIDECAR_FORMATS and not sidecar_path(path).exists()
 
 
 def write_sidecar(path, raster, fmt, row_order, **extra):

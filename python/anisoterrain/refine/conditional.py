@@ -172,7 +172,7 @@ def subgrid_model(
 
     Parameters
     ----------
-    dem : ndarray, DataArray or path
+    dem : Grid, ndarray, DataArray or path
         The coarse DEM (read by :func:`anisoterrain.grid.as_grid`), at least 5 x 5.
     factor : int
         The refinement factor F >= 2.
@@ -457,7 +457,7 @@ def refine(
 
     Parameters
     ----------
-    dem : ndarray, numpy.ma.MaskedArray, xarray.DataArray, str or PathLike
+    dem : Grid, ndarray, numpy.ma.MaskedArray, xarray.DataArray, str or PathLike
         The coarse DEM, read by :func:`anisoterrain.grid.as_grid` (a file by
         :func:`anisoterrain.io.read_dem`); it must have a pixel size (coordinates, attributes,
         a sidecar, or ``pixel_size``) and x increasing with the column. NaN (nodata, masked)

@@ -424,7 +424,7 @@ def scene_echo(
 
     Parameters
     ----------
-    dem : ndarray or xarray.DataArray (rows, cols)
+    dem : Grid, ndarray or xarray.DataArray (rows, cols)
         Heights in meters (rows along ground range, columns along azimuth).
     pixel_size : float or (dx, dy), optional
         Node spacing in meters (from a DataArray's coordinates when omitted).

@@ -404,7 +404,7 @@ def radar_geometry(
 
     Parameters
     ----------
-    dem : ndarray or xarray.DataArray (rows, cols)
+    dem : Grid, ndarray or xarray.DataArray (rows, cols)
         Heights in meters, rows along ground range (y), columns along azimuth (x).
     pixel_size : float or (dx, dy), optional
         Spacing in meters; read from a DataArray's coordinates when omitted.

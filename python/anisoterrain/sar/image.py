@@ -440,7 +440,7 @@ def simulate(
 
     Parameters
     ----------
-    dem : ndarray or xarray.DataArray (rows, cols)
+    dem : Grid, ndarray or xarray.DataArray (rows, cols)
         Heights in meters; rows along ground range (y, the sensor on the side of row 0),
         columns along azimuth (x). NaN marks missing nodes.
     pixel_size : float or (dx, dy), optional

@@ -80,7 +80,7 @@ def heightmap(
 
     Parameters
     ----------
-    dem : ndarray, xarray.DataArray, str or PathLike
+    dem : Grid, ndarray, xarray.DataArray, str or PathLike
         As for :func:`anisoterrain.analysis.directional_hurst`; NaN is drawn transparent.
     pixel_size : float or (float, float), optional
         Pixel size ``(dx, dy)`` in meters (see :func:`anisoterrain.grid.as_grid`); a bare
@@ -670,8 +670,8 @@ def sar_figure(dem, ds, *, db_range=None, overlay=False, figsize=(11.0, 5.0)):
 
     Parameters
     ----------
-    dem : xarray.DataArray
-        The DEM that was simulated.
+    dem : Grid or xarray.DataArray
+        The DEM that was simulated (as :func:`heightmap` takes it).
     ds : xarray.Dataset
         Its image from :func:`anisoterrain.sar.simulate`.
     db_range, overlay

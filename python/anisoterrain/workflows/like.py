@@ -24,14 +24,6 @@ import numpy as np
 __all__ = ["generate_like"]
 
 
-def _read(dem):
-    if isinstance(dem, (str, bytes, os.PathLike)):
-        from ..io import read_dem
-
-        return read_dem(dem), os.fspath(dem)
-    return dem, getattr(dem, "name", None)
-
-
 def generate_like(
     dem, model=None, *, seed, method="mpd", dtype="float32", keep_nodata=True, threads=None, **fit_options
 ):
@@ -39,8 +31,9 @@ def generate_like(
 
     Parameters
     ----------
-    dem : ndarray, xarray.DataArray, str or PathLike
-        The DEM to imitate (as :func:`anisoterrain.fit` reads it).
+    dem : Grid, ndarray, xarray.DataArray, str or PathLike
+        The DEM to imitate, read once by :func:`anisoterrain.grid.as_grid` (a Grid is used as
+        it is) and fitted as :func:`anisoterrain.fit` fits it.
     model : str, Model class, FitResult or None
         The model to fit ("cfbs" when None, or "fbs", ...), or the result of an earlier
         :func:`anisoterrain.fit` of this DEM (then nothing is fitted again).
@@ -78,14 +71,13 @@ def generate_like(
     from ..generation.terrain import generate
     from ..grid import as_grid
 
-    source, name = _read(dem)
+    grid = as_grid(dem, pixel_size=fit_options.pop("pixel_size", None))
     fit_options.setdefault("blocks", 0)  # the standard errors are not needed here
     fitted = (
         model
         if isinstance(model, FitResult)
-        else fit(source, "cfbs" if model is None else model, threads=threads, **fit_options)
+        else fit(grid, "cfbs" if model is None else model, threads=threads, **fit_options)
     )
-    grid = as_grid(source, pixel_size=fit_options.get("pixel_size"))
     rows, cols = grid.shape
     dx, dy = grid.pixel_size
     size = min(dx, dy)
@@ -129,17 +121,27 @@ def generate_like(
         "units": grid.units,
         "seed": int(seed),
         "method": method,
-        "like": str(name) if name is not None else "array",
+        "like": _source_name(dem, grid),
         "fit_rms": float(fitted.rms),
     }
-    if isinstance(source, xr.DataArray):
+    # A DataArray, a file or a Grid lends the terrain its dims, coordinates and CRS; an array its grid's.
+    template = dem if isinstance(dem, xr.DataArray) else None if isinstance(dem, np.ndarray) else grid.to_dataarray()
+    if template is not None and template.coords:
         # The source's georeferencing only: its own generation attributes do not describe this terrain.
-        keep = {k: v for k, v in source.attrs.items() if k in ("crs", "pixel_size", "pixel_size_y")}
+        keep = {k: v for k, v in template.attrs.items() if k in ("crs", "pixel_size", "pixel_size_y")}
         return xr.DataArray(
             heights,
-            dims=source.dims,
-            coords={d: source[d] for d in source.dims if d in source.coords},
-            name=source.name or "height",
+            dims=template.dims,
+            coords={d: template[d] for d in template.dims if d in template.coords},
+            name=template.name or "height",
             attrs={**keep, **attrs},
         )
     return xr.DataArray(heights, dims=("y", "x"), coords={"y": grid.y, "x": grid.x}, name="height", attrs=attrs)
+
+
+def _source_name(dem, grid):
+    """What the terrain is like: the DEM's file, else its name, else "array"."""
+    if isinstance(dem, (str, bytes, os.PathLike)):
+        return os.fspath(dem)
+    name = (grid.source or grid.name) if dem is grid else getattr(dem, "name", None)
+    return str(name) if name is not None else "array"

@@ -89,8 +89,14 @@ def _json_for_script(data):
 
 
 def _raster(dem, pixel_size=None):
+    """The :class:`~anisoterrain.io.Raster` of the DEM; a :class:`~anisoterrain.grid.Grid` is laid
+    out from its own fields (:meth:`~anisoterrain.grid.Grid.to_dataarray`), not read again."""
+    from ...grid import Grid
     from ...io._raster import raster_from_input
 
+    if isinstance(dem, Grid):
+        grid = dem if pixel_size is None else dem.with_pixel_size(pixel_size)
+        dem, pixel_size = grid.to_dataarray(), None
     return raster_from_input(dem, pixel_size=pixel_size)
 
 
@@ -366,6 +372,14 @@ def _sar_product(path):
     return image if "intensity_db" in image else None
 
 
+def _measured(dem, raster, pixel_size):
+    """What ``analysis=True`` measures: the DEM's Grid (as it is), else the DataArray of its raster."""
+    from ...grid import Grid, as_grid
+    from ...io._raster import to_dataarray
+
+    return as_grid(dem, pixel_size=pixel_size) if isinstance(dem, Grid) else to_dataarray(raster)
+
+
 def _analysis(analysis, dem):
     if analysis is None or analysis is False:
         return None
@@ -445,8 +459,6 @@ def page_data(
             f"(vertex budget {max_vertices:,})"
         )
     resolution += f"; heights to {scale / 2:.3g} m (16-bit)" if scale > 0 else "; flat"
-    from ...io._raster import to_dataarray
-
     return {
         "version": 1,
         "title": str(title) if title is not None else auto_title,
@@ -467,7 +479,7 @@ def page_data(
         "colormap": cmap,
         "exaggeration": exaggeration,
         "drape": _drape(drape, raster, ri, ci, shown, metric),
-        "analysis": _analysis(analysis, to_dataarray(raster) if analysis is True else None),
+        "analysis": _analysis(analysis, _measured(dem, raster, pixel_size) if analysis is True else None),
     }
 
 
@@ -532,10 +544,10 @@ def view_html(
 
     Parameters
     ----------
-    dem : xarray.DataArray or array_like
-        Heights in meters, dims ``("y", "x")`` with evenly spaced coordinates (what
-        :func:`anisoterrain.generate` and :func:`anisoterrain.io.read_dem` return); or a 2D
-        array with ``pixel_size``. NaN marks missing heights (not drawn).
+    dem : Grid, xarray.DataArray or array_like
+        Heights in meters: a :class:`~anisoterrain.grid.Grid` (used as it is, not read again),
+        dims ``("y", "x")`` with evenly spaced coordinates (what :func:`anisoterrain.generate`
+        and :func:`anisoterrain.io.read_dem` return); or a 2D array with ``pixel_size``. NaN marks missing heights (not drawn).
     drape : None, "mask", "hillshade", path, array, DataArray or Dataset, optional
         An image laid over the surface instead of the height colours (a check box switches):
         ``"mask"``, the radar layover/shadow mask of :func:`anisoterrain.sar.radar_geometry`
@@ -599,7 +611,7 @@ def write_view(dem, path, *, force=False, **options):
 
     Parameters
     ----------
-    dem : xarray.DataArray or array_like
+    dem : Grid, xarray.DataArray or array_like
         See :func:`view_html`.
     path : str or Path
         The output ``.html`` file; its folder must exist.
@@ -665,7 +677,7 @@ def view(dem, path=None, *, force=False, height=600, **options):
 
     Parameters
     ----------
-    dem : xarray.DataArray or array_like
+    dem : Grid, xarray.DataArray or array_like
         See :func:`view_html`.
     path : str or Path, optional
         Also write the page there (see :func:`write_view`).
