@@ -128,16 +128,15 @@ def _block_variogram(hurst, factor, lags):
     return np.array(out)
 
 
-def _axis_increments(heights, pixel_size, multiples):
-    """Along x (azimuth 0) and along y (90): the lag lengths in pixels actually used, E|df|
-    at each, and the fitted H (:func:`anisoterrain.analysis.directional_hurst`, lattice mode)."""
+def _axis_increments(grid, multiples):
+    """Along x (azimuth 0) and along y (90) of the coarse Grid: the lag lengths in pixels actually
+    used, E|df| at each, and the fitted H (:func:`anisoterrain.analysis.directional_hurst`,
+    lattice mode)."""
     from ..analysis.directional import directional_hurst
 
     out = []
-    for azimuth, size in ((0.0, pixel_size[0]), (90.0, pixel_size[1])):
-        r = directional_hurst(
-            heights, directions=[azimuth], lags=np.asarray(multiples, dtype=float) * size, pixel_size=pixel_size
-        )
+    for azimuth, size in ((0.0, grid.pixel_size[0]), (90.0, grid.pixel_size[1])):
+        r = directional_hurst(grid, directions=[azimuth], lags=np.asarray(multiples, dtype=float) * size)
         out.append((r.lags[0] / size, r.mean_abs[0], float(r.hurst[0])))
     return out
 
@@ -202,11 +201,11 @@ def _measure(grid, factor, subgrid_hurst, condition="mean", net="triangle"):
             f"dem must be at least {max(SMALL_LAGS) + 1} x {max(SMALL_LAGS) + 1} to measure its roughness, got "
             f"{rows} x {cols}; give model= (and reference_length=) instead"
         )
-    small = _axis_increments(grid.heights, grid.pixel_size, SMALL_LAGS)
+    small = _axis_increments(grid, SMALL_LAGS)
     h_small = float(np.clip(0.5 * (small[0][2] + small[1][2]), 0.02, 0.98))
     ratio, h_large = PRIOR_ROUGHNESS_RATIO, None
     if min(rows, cols) > max(LARGE_LAGS):
-        large = _axis_increments(grid.heights, grid.pixel_size, LARGE_LAGS)
+        large = _axis_increments(grid, LARGE_LAGS)
         h_large = float(np.clip(0.5 * (large[0][2] + large[1][2]), 0.02, 0.98))
         octaves = math.log2(_centre(large[0][0]) / _centre(small[0][0]))
         measured = ((1.0 - h_small) / (1.0 - h_large)) ** (1.0 / octaves)
