@@ -304,3 +304,20 @@ def test_bad_arguments(kwargs, message):
 def test_docstring_examples(name):
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+@pytest.mark.parametrize("pixel", [(1.0, 3.0), (3.0, 1.0)])
+def test_rectangular_pixels_are_x_first(pixel):
+    """``(dx, dy)``: a plane rising toward the sensor's look (+y) by tan(alpha) per meter has the
+    local incidence ``look - alpha`` whichever of dx and dy is the longer, and the image keeps the
+    DEM's coordinates, x stepping by dx and y by dy."""
+    dx, dy = pixel
+    alpha = 20.0
+    rows, cols = 40, 30
+    z = np.repeat((np.arange(rows) * dy * math.tan(math.radians(alpha)))[:, None], cols, axis=1)
+    ds = simulate(z, pixel, altitude=H, incidence=35.0, reference_height=0.0)
+    g = H * math.tan(math.radians(35.0)) + (np.arange(rows) - (rows - 1) / 2) * dy  # ground range of each row
+    expected = np.degrees(np.arctan2(g[:, None], H - z)) - alpha
+    inner = (slice(2, -2), slice(2, -2))
+    np.testing.assert_allclose(ds.local_incidence.values[inner], expected[inner], atol=1e-6)
+    assert np.diff(ds.x.values)[0] == dx and np.diff(ds.y.values)[0] == dy

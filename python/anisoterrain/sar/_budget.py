@@ -51,7 +51,7 @@ CELL_BYTES, NODE_BYTES = 8 * 12, 8 * 40
 BORDER = 65
 
 
-def estimate(heights, dy, dx, sensor, *, range_spacing, azimuth_spacing):
+def estimate(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing):
     """``(seconds, nbytes, (n_azimuth, n_range))``: the estimated time, the bytes and the slant grid
     of the image of ``heights`` (rows along increasing y), as the module docstring derives."""
     from ..generation.terrain import _gradient_rows
@@ -79,12 +79,12 @@ def estimate(heights, dy, dx, sensor, *, range_spacing, azimuth_spacing):
     return seconds, nbytes, (n_azimuth, n_range)
 
 
-def check_budget(heights, dy, dx, sensor, *, range_spacing, azimuth_spacing):
+def check_budget(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing):
     """Refuse an image that would not fit in memory (MemoryError, the rule of
     :func:`anisoterrain._validate.check_memory`) or would take more than :data:`MAX_SECONDS`
     (ValueError), before any work."""
     seconds, nbytes, (n_az, n_r) = estimate(
-        heights, dy, dx, sensor, range_spacing=range_spacing, azimuth_spacing=azimuth_spacing
+        heights, dx, dy, sensor, range_spacing=range_spacing, azimuth_spacing=azimuth_spacing
     )
     rows, cols = heights.shape
     advice = (

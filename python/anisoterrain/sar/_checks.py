@@ -36,8 +36,9 @@ def dem_array(dem, pixel_size=None):
     """A DEM's heights with rows in the order of increasing y, its spacing and its grid.
 
     The input is read by :func:`anisoterrain.grid.as_grid` (``pixel_size`` is ``(dx, dy)`` or
-    one number, in meters). Returns ``(heights, (dy, dx), origin, coords)``: float64 heights;
-    spacings in meters, y first as the SAR code indexes (row, column); ``origin`` the
+    one number, in meters; a :class:`~anisoterrain.grid.Grid` is used as it is). Returns
+    ``(heights, (dx, dy), origin, coords)``: float64 heights; spacings in meters, x first as
+    everywhere in the package; ``origin`` the
     (row, col) of the first node in its world (from the ``window`` attribute of
     :func:`anisoterrain.generate`, (0, 0) otherwise), which seeds the speckle so that a tile
     gets the speckle of the same part of the whole; ``coords`` the (y, x) coordinates. A DEM
@@ -65,6 +66,5 @@ def dem_array(dem, pixel_size=None):
     grid = grid.y_increasing()
     window = grid.attrs.get("window")
     origin = (int(window[0]), int(window[1])) if window is not None and len(window) == 4 else (0, 0)
-    dx, dy = grid.pixel_size
     heights = np.ascontiguousarray(grid.heights, dtype=np.float64)
-    return heights, (dy, dx), origin, {"y": grid.y, "x": grid.x}
+    return heights, grid.pixel_size, origin, {"y": grid.y, "x": grid.x}

@@ -448,10 +448,10 @@ def scene_echo(
     from .geometry import SHADOW, Sensor, node_geometry
 
     radar = Radar() if radar is None else radar
-    heights, (dy, dx), origin, _ = dem_array(dem, pixel_size)
+    heights, (dx, dy), origin, _ = dem_array(dem, pixel_size)
     sensor = Sensor(radar.altitude, radar.incidence, look_azimuth)
     model = resolve_model(backscatter, backscatter_params)
-    geo = node_geometry(heights, dy, dx, sensor, reference_height=reference_height)
+    geo = node_geometry(heights, dx, dy, sensor, reference_height=reference_height)
     lit = geo.valid & ((geo.mask & SHADOW) == 0) & (geo.cos_local > 0)
     sigma0 = model(np.where(lit, geo.local_incidence, 0.0))
     if strength is not None:

@@ -164,7 +164,7 @@ class Sensor:
         return self.look_azimuth in _AXIS_LOOKS
 
 
-def _lattice_spacing(direction, dy, dx):
+def _lattice_spacing(direction, dx, dy):
     """Spacing of the node lattice along a unit direction: 1 / sqrt((d_x/dx)^2 + (d_y/dy)^2)."""
     return 1.0 / math.hypot(direction[0] / dx, direction[1] / dy)
 
@@ -201,7 +201,7 @@ class NodeGeometry:
         return NodeGeometry(**{k: (v[inner] if isinstance(v, np.ndarray) else v) for k, v in fields.items()})
 
 
-def horizontal_coordinates(shape, dy, dx, sensor, *, centre, nadir_distance, offset=(0, 0)):
+def horizontal_coordinates(shape, dx, dy, sensor, *, centre, nadir_distance, offset=(0, 0)):
     """Azimuth s and ground range g (meters) of the nodes of a grid.
 
     Node (i, j) sits at (x, y) = ((j + offset[1]) dx, (i + offset[0]) dy); ``centre`` is the
@@ -217,7 +217,7 @@ def horizontal_coordinates(shape, dy, dx, sensor, *, centre, nadir_distance, off
 
 
 def node_geometry(
-    heights, dy, dx, sensor, *, reference_height=None, offset=(0, 0), centre=None, line_spacing=None, masks=True
+    heights, dx, dy, sensor, *, reference_height=None, offset=(0, 0), centre=None, line_spacing=None, masks=True
 ):
     """Radar geometry of every node of ``heights`` (see the module docstring for the formulas).
 
@@ -225,8 +225,8 @@ def node_geometry(
     ----------
     heights : ndarray (rows, cols)
         Heights in meters; NaN marks missing nodes.
-    dy, dx : float
-        Row and column spacing, meters.
+    dx, dy : float
+        Column and row spacing, meters (x first, as every pixel-size pair of the package).
     sensor : Sensor
     reference_height : float, optional
         Height of the plane on which the centre look angle is ``sensor.incidence``; the mean
@@ -261,7 +261,7 @@ def node_geometry(
     azimuth, ground, slant, look_angle, cos_local, local, foreshortening, norm, projected, valid = (
         _core.sar_node_geometry(
             heights,
-            float(dy),
+            float(dy),  # the core's binding takes the row spacing first
             float(dx),
             (float(offset[0]), float(offset[1])),
             sensor.altitude,
@@ -286,7 +286,7 @@ def node_geometry(
             sensor,
             valid=valid,
             heights=heights,
-            spacing=(dy, dx),
+            spacing=(dx, dy),
             line_spacing=line_spacing,
         )
     else:
@@ -325,7 +325,7 @@ def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=Non
     """Layover (1) and shadow (2) mask of every node by scanning range lines near to far.
 
     ``look`` is the look angle or any increasing function of it. For an axis-aligned look each
-    grid column (or row) is a range line. Otherwise (``heights`` and ``spacing`` = (dy, dx)
+    grid column (or row) is a range line. Otherwise (``heights`` and ``spacing`` = (dx, dy)
     needed) the DEM is resampled bilinearly on a grid of range lines, ``line_spacing`` apart in
     azimuth (the lattice spacing along the flight by default) and the lattice spacing along
     the look apart in ground range; the lines are scanned and every node takes the mask of the
@@ -361,10 +361,10 @@ def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacin
     bilinear surface through the nodes (NaN outside the grid or next to a missing node), scanned
     in the Rust core line by line in parallel; every node takes the mask of its nearest sample.
     """
-    dy, dx = spacing
-    step_g = _lattice_spacing(sensor.look, dy, dx) / _OBLIQUE_OVERSAMPLING
+    dx, dy = spacing
+    step_g = _lattice_spacing(sensor.look, dx, dy) / _OBLIQUE_OVERSAMPLING
     step_s = (
-        line_spacing if line_spacing is not None else _lattice_spacing(sensor.flight, dy, dx)
+        line_spacing if line_spacing is not None else _lattice_spacing(sensor.flight, dx, dy)
     ) / _OBLIQUE_OVERSAMPLING
     use = valid if valid is not None else np.isfinite(heights)
     s0, g0 = float(azimuth[use].min()) - step_s, float(ground[use].min()) - step_g
@@ -430,9 +430,9 @@ def radar_geometry(
     """
     import xarray as xr
 
-    heights, (dy, dx), _, coords = dem_array(dem, pixel_size)
+    heights, (dx, dy), _, coords = dem_array(dem, pixel_size)
     sensor = Sensor(altitude, incidence, look_azimuth, heading, look_side)
-    geo = node_geometry(heights, dy, dx, sensor, reference_height=reference_height)
+    geo = node_geometry(heights, dx, dy, sensor, reference_height=reference_height)
     dims = ("y", "x")
     return xr.Dataset(
         {

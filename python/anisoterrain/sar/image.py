@@ -159,7 +159,7 @@ class SlantImage:
         return np.where(self.cover > 0, self.projected / self.reference_area, np.nan)
 
 
-def border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_spacing):
+def border_width(heights, dx, dy, sensor, nadir, centre, range_spacing, azimuth_spacing):
     """Nodes to add around the DEM (odd reflection) so that its edge cells are fully covered.
 
     The tent weights of an edge cell reach one cell beyond it, so the added border must span
@@ -175,7 +175,7 @@ def border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_
                 (0, 0) if edge.start == 0 else ((heights.shape[0] - 2, 0) if axis == 0 else (0, heights.shape[1] - 2))
             )
             az, ground = horizontal_coordinates(
-                part.shape, dy, dx, sensor, centre=centre, nadir_distance=nadir, offset=offset
+                part.shape, dx, dy, sensor, centre=centre, nadir_distance=nadir, offset=offset
             )
             slant = np.hypot(ground, depth - part)
             for values, spacing in ((slant, range_spacing), (az, azimuth_spacing)):
@@ -204,8 +204,8 @@ def check_strength(strength, shape):
 
 def slant_image(
     heights,
-    dy,
     dx,
+    dy,
     sensor,
     *,
     backscatter="muhleman",
@@ -218,32 +218,32 @@ def slant_image(
 ):
     """Accumulate the facets of ``heights`` into (azimuth, slant range) cells.
 
-    Parameters are those of :func:`simulate` (``heights`` a bare array with spacings dy, dx
+    Parameters are those of :func:`simulate` (``heights`` a bare array with spacings dx, dy
     and a :class:`Sensor`); ``cell_details`` False skips the cells' incidence and masks
     (``incidence``, ``layover`` and ``shadow`` are then None). Returns a :class:`SlantImage`.
     """
     model = resolve_model(backscatter, backscatter_params)
     strength = check_strength(strength, heights.shape)
-    azimuth_spacing, range_spacing = _cell_spacings(sensor, dy, dx, azimuth_spacing, range_spacing)
+    azimuth_spacing, range_spacing = _cell_spacings(sensor, dx, dy, azimuth_spacing, range_spacing)
     if reference_height is None:
         reference_height = float(heights[np.isfinite(heights)].mean())
     rows, cols = heights.shape
     centre = ((cols - 1) / 2 * dx, (rows - 1) / 2 * dy)
     nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
-    pad = border_width(heights, dy, dx, sensor, nadir, centre, range_spacing, azimuth_spacing)
+    pad = border_width(heights, dx, dy, sensor, nadir, centre, range_spacing, azimuth_spacing)
     padded = np.pad(heights, pad + 1, mode="reflect", reflect_type="odd")
     geo = node_geometry(
         padded,
-        dy,
         dx,
+        dy,
         sensor,
         offset=(-pad - 1, -pad - 1),
         masks=False,
         reference_height=reference_height,
         centre=centre,
     )
-    facets, own = _facets_and_nodes(geo, heights, dy, dx, sensor, pad)
-    corners = _corner_coordinates(padded, dy, dx, sensor, centre, geo.nadir_distance, pad)
+    facets, own = _facets_and_nodes(geo, heights, dx, dy, sensor, pad)
+    corners = _corner_coordinates(padded, dx, dy, sensor, centre, geo.nadir_distance, pad)
     grid = _slant_grid(own, azimuth_spacing, range_spacing)
     values = _facet_values(facets, model, strength, pad, dx * dy, cell_details)
     totals = [np.zeros((grid.n_azimuth, grid.n_range)) for _ in values]
@@ -265,20 +265,20 @@ def slant_image(
     )
 
 
-def _cell_spacings(sensor, dy, dx, azimuth_spacing, range_spacing):
+def _cell_spacings(sensor, dx, dy, azimuth_spacing, range_spacing):
     """The slant cells' (azimuth, range) size in meters, checked; by default the node spacing
     along the flight and the node spacing along the look times sin(incidence)."""
     if azimuth_spacing is None:
-        azimuth_spacing = _lattice_spacing(sensor.flight, dy, dx)
+        azimuth_spacing = _lattice_spacing(sensor.flight, dx, dy)
     if range_spacing is None:
-        range_spacing = _lattice_spacing(sensor.look, dy, dx) * math.sin(math.radians(sensor.incidence))
+        range_spacing = _lattice_spacing(sensor.look, dx, dy) * math.sin(math.radians(sensor.incidence))
     return (
         check_positive("azimuth_spacing", azimuth_spacing, " (meters)"),
         check_positive("range_spacing", range_spacing, " (meters)"),
     )
 
 
-def _facets_and_nodes(geo, heights, dy, dx, sensor, pad):
+def _facets_and_nodes(geo, heights, dx, dy, sensor, pad):
     """The facets (the padded grid less its outer ring) and the DEM's own nodes, with masks.
 
     The masks come from the DEM alone (terrain beyond it hides nothing); the border facets,
@@ -294,20 +294,20 @@ def _facets_and_nodes(geo, heights, dy, dx, sensor, pad):
         sensor,
         valid=own.valid,
         heights=heights,
-        spacing=(dy, dx),
+        spacing=(dx, dy),
     )
     facets.mask[...] = np.pad(own.mask, pad, mode="edge")
     return facets, own
 
 
-def _corner_coordinates(padded, dy, dx, sensor, centre, nadir_distance, pad):
+def _corner_coordinates(padded, dx, dy, sensor, centre, nadir_distance, pad):
     """(azimuth, slant range) of the corners between the nodes of the padded grid: the corners
     of the facets, their heights the mean of the four nodes around them."""
     corner_heights = 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
     corner_az, corner_ground = horizontal_coordinates(
         corner_heights.shape,
-        dy,
         dx,
+        dy,
         sensor,
         centre=centre,
         nadir_distance=nadir_distance,
@@ -502,23 +502,23 @@ def simulate(
     if looks is not None:
         looks = check_int("looks", looks, minimum=1)
     seed = check_seed(seed)
-    heights, (dy, dx), origin, grid = dem_array(dem, pixel_size)
+    heights, (dx, dy), origin, grid = dem_array(dem, pixel_size)
     sensor = Sensor(altitude, incidence, look_azimuth, heading, look_side)
     from ._budget import check_budget
 
     check_budget(
         heights,
-        dy,
         dx,
+        dy,
         sensor,
         **dict(
-            zip(("azimuth_spacing", "range_spacing"), _cell_spacings(sensor, dy, dx, azimuth_spacing, range_spacing))
+            zip(("azimuth_spacing", "range_spacing"), _cell_spacings(sensor, dx, dy, azimuth_spacing, range_spacing))
         ),
     )
     image = slant_image(
         heights,
-        dy,
         dx,
+        dy,
         sensor,
         backscatter=backscatter,
         backscatter_params=backscatter_params,
