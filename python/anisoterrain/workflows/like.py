@@ -65,8 +65,6 @@ def generate_like(
     >>> new.shape == dem.shape, bool(new.min() == dem.min() and new.max() == dem.max())
     (True, True)
     """
-    import xarray as xr
-
     from ..fit.engine import FitResult, fit
     from ..generation.terrain import generate
     from ..grid import as_grid
@@ -124,10 +122,17 @@ def generate_like(
         "like": _source_name(dem, grid),
         "fit_rms": float(fitted.rms),
     }
-    # A DataArray, a file or a Grid lends the terrain its dims, coordinates and CRS; an array its grid's.
+    return _laid_on(dem, grid, heights, attrs)
+
+
+def _laid_on(dem, grid, heights, attrs):
+    """The new heights as a DataArray on the DEM's grid: a DataArray, a file or a Grid lends its
+    dims, coordinates and georeferencing (not its generation attributes, which do not describe
+    this terrain); an array, the coordinates of its grid."""
+    import xarray as xr
+
     template = dem if isinstance(dem, xr.DataArray) else None if isinstance(dem, np.ndarray) else grid.to_dataarray()
     if template is not None and template.coords:
-        # The source's georeferencing only: its own generation attributes do not describe this terrain.
         keep = {k: v for k, v in template.attrs.items() if k in ("crs", "pixel_size", "pixel_size_y")}
         return xr.DataArray(
             heights,
