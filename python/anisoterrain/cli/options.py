@@ -283,7 +283,10 @@ def height_scale_option(help="Meters per count of a 16-bit PNG or .r16 without i
 class PixelSize(click.ParamType):
     """A DEM's spacing in meters: ``D`` (square pixels) or ``DX,DY``, finite and > 0."""
 
-    name = "D or DX,DY"
+    name = "pixel size"
+
+    def get_metavar(self, param, ctx=None):
+        return "D|DX,DY"
 
     def convert(self, value, param, ctx):
         if isinstance(value, (float, tuple)):
