@@ -32,6 +32,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from .directional import DirectionalHurst
+from .._shared.errors import AnisoterrainError
 
 __all__ = ["BREAK_P_VALUE", "MIN_BREAK_CHANGE", "HurstByScale", "ScaleBreak", "fit_break", "hurst_by_scale"]
 
@@ -102,7 +103,7 @@ def _curve(grid, directions, lags, detrend, order, threads):
         )
         means.append((np.concatenate([e[i][0] for _, _, e in parts]), np.concatenate([e[i][1] for _, _, e in parts])))
         if len(plans[-1].vectors) < an.MIN_LAGS:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"dem of shape {grid.shape} is too small for the lags: azimuth {half[i]:g} deg has "
                 f"{len(plans[-1].vectors)} lag(s), the fit needs at least {an.MIN_LAGS}"
             )
@@ -279,7 +280,7 @@ def hurst_by_scale(
 
     Parameters
     ----------
-    dem : ndarray, xarray.DataArray, str or PathLike
+    dem : Grid, ndarray, xarray.DataArray, str or PathLike
         As for :func:`anisoterrain.analysis.directional_hurst`.
     directions : int or sequence of float
         Number of azimuths ``k * 360 / n`` or the azimuths (degrees).
@@ -312,11 +313,11 @@ def hurst_by_scale(
     ((4, 5), False)
     """
     from .._shared.validate import check_number
-    from ..grid import Grid, as_grid
+    from ..grid import as_grid
     from .directional import default_lags
 
     width = check_number("band_octaves", band_octaves, 0.0, lo_open=True)
-    grid = dem if isinstance(dem, Grid) else as_grid(dem, pixel_size=pixel_size)
+    grid = as_grid(dem, pixel_size=pixel_size)  # a Grid as it is
     if lags is None:
         lags = default_lags(
             grid.shape, grid.pixel_size, fraction=SCALE_MAX_LAG_FRACTION, per_octave=SCALE_LAGS_PER_OCTAVE, floor=4

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import band_option, force_option, pixel_size_option, read_dem_argument
+from .options import dem_argument, force_option
 
 
 def format_metrics(metrics, name: str) -> str:
@@ -33,13 +33,11 @@ def format_metrics(metrics, name: str) -> str:
 
 
 @click.command()
-@click.argument("dem", type=click.Path(dir_okay=True, path_type=str))
+@dem_argument(geographic_ok=True)
 @click.option("--json", "json_out", type=click.Path(dir_okay=False), default=None, help="Write the metrics as JSON.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the concavity's bootstrap interval.")
-@pixel_size_option(help="Pixel size in meters, for an array without georeferencing (.npy without sidecar).")
-@band_option()
 @force_option
-def landforms(dem, json_out, seed, pixel_size, band, force):
+def landforms(dem, json_out, seed, force):
     """Flow routing (priority-flood filling, D8) and the landform metrics of DEM: pits, depressions,
     slope-area and chi concavity, steepness, Hack's exponent, hypsometry, drainage density,
     bifurcation ratio, slopes. Definitions: docs/theory.md#landform-metrics.
@@ -56,12 +54,11 @@ def landforms(dem, json_out, seed, pixel_size, band, force):
     from ..landforms import landform_metrics
 
     if json_out is not None:
-        if Path(json_out).resolve() == Path(dem).resolve():
+        if Path(json_out).resolve() == Path(dem.source).resolve():
             raise click.BadParameter("is the input DEM", param_hint="--json")
         check_writable([json_out], force)
-    heights = read_dem_argument(dem, pixel_size, band=band)
-    metrics = landform_metrics(heights, seed=seed)
-    click.echo(format_metrics(metrics, Path(dem).name))
+    metrics = landform_metrics(dem, seed=seed)
+    click.echo(format_metrics(metrics, Path(dem.source).name))
     if json_out is not None:
-        text = json.dumps({"dem": str(dem), **metrics.to_dict()}, indent=1, allow_nan=False) + "\n"
+        text = json.dumps({"dem": str(dem.source), **metrics.to_dict()}, indent=1, allow_nan=False) + "\n"
         write_together({json_out: lambda tmp: Path(tmp).write_text(text)}, force=force)

@@ -50,6 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_folder, atomic_outputs, check_writable, write_together
 from ._band import band_index
 from ._raster import (
@@ -65,6 +66,7 @@ from ._raster import (
     raster_from_input,
     to_dataarray,
 )
+from ._sidecar import COUNT_FORMATS, SIDECAR_FORMATS, data_path, lacks_sidecar, sidecar_path
 from .envi import read_envi, write_envi
 from .geotiff import (
     GeoTiffWriter,
@@ -83,7 +85,9 @@ from .reproject import reproject, utm_crs
 
 __all__ = [
     "COORDINATE_RTOL",
+    "COUNT_FORMATS",
     "FORMATS",
+    "SIDECAR_FORMATS",
     "Format",
     "Raster",
     "atomic_folder",
@@ -95,12 +99,14 @@ __all__ = [
     "crs_is_geographic",
     "format_for",
     "geotiff_transform",
+    "lacks_sidecar",
     "open_raster_writer",
     "pixel_size_pair",
     "read_dataset",
     "read_dem",
     "read_geotiff_bands",
     "reproject",
+    "sidecar_path",
     "utm_crs",
     "write_dataset",
     "write_dem",
@@ -173,7 +179,7 @@ def format_for(path, role="output"):
     try:
         return FORMATS[ext]
     except KeyError:
-        raise ValueError(
+        raise AnisoterrainError(
             f"unsupported {role} extension {ext or '(none)'!r} for {path}; supported: {', '.join(sorted(FORMATS))}"
         ) from None
 
@@ -192,7 +198,7 @@ def _check_options(function, fmt, options, path):
         accepted += _accepted(fmt.streaming)[0]
     unknown = sorted(set(options) - set(accepted))
     if unknown:
-        raise ValueError(
+        raise AnisoterrainError(
             f"option {unknown[0]!r} does not apply to {fmt.description} ({Path(str(path)).name}); "
             f"it accepts: {', '.join(accepted) or 'none'}"
         )
@@ -298,17 +304,17 @@ def read_dem(path, band=None):
         fmt = format_for(path, role="input")
     except ValueError:
         ext = _extension(path)
-        data = str(path)[: -len(ext)] if ext else ""
+        data = data_path(path)
         hint = (
-            f" ({Path(path).name} is the sidecar of {Path(data).name}: give that)"
+            f" ({Path(path).name} is the sidecar of {data.name}: give that)"
             if ext == ".json" and _extension(data) in FORMATS
             else ""
         )
-        raise ValueError(
+        raise AnisoterrainError(
             f"unsupported input extension {ext or '(none)'!r} for {path}{hint}; readable: {readable}"
         ) from None
     if fmt.reader is None:
-        raise ValueError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
+        raise AnisoterrainError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
     if not Path(path).exists():
         raise FileNotFoundError(f"no such file: {path}")
     if "band" in inspect.signature(fmt.reader).parameters:
@@ -378,7 +384,7 @@ def open_raster_writer(
     fmt = format_for(path)
     if fmt.streaming is None:
         streaming = ", ".join(ext for ext, f in sorted(FORMATS.items()) if f.streaming is not None)
-        raise ValueError(f"{fmt.description} ({path}) has no streaming writer; streaming formats: {streaming}")
+        raise AnisoterrainError(f"{fmt.description} ({path}) has no streaming writer; streaming formats: {streaming}")
     _check_options(fmt.streaming, fmt, options, path)
     x0, y0 = check_origin(origin)
     dx = check_pixel_size(pixel_size)

@@ -34,6 +34,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_choice, check_int, check_number, check_positive, check_seed
 from ..generation.geometry import Geometry
 from ..models.base import FBS, Model
@@ -128,16 +129,15 @@ def _block_variogram(hurst, factor, lags):
     return np.array(out)
 
 
-def _axis_increments(heights, pixel_size, multiples):
-    """Along x (azimuth 0) and along y (90): the lag lengths in pixels actually used, E|df|
-    at each, and the fitted H (:func:`anisoterrain.analysis.directional_hurst`, lattice mode)."""
+def _axis_increments(grid, multiples):
+    """Along x (azimuth 0) and along y (90) of the coarse Grid: the lag lengths in pixels actually
+    used, E|df| at each, and the fitted H (:func:`anisoterrain.analysis.directional_hurst`,
+    lattice mode)."""
     from ..analysis.directional import directional_hurst
 
     out = []
-    for azimuth, size in ((0.0, pixel_size[0]), (90.0, pixel_size[1])):
-        r = directional_hurst(
-            heights, directions=[azimuth], lags=np.asarray(multiples, dtype=float) * size, pixel_size=pixel_size
-        )
+    for azimuth, size in ((0.0, grid.pixel_size[0]), (90.0, grid.pixel_size[1])):
+        r = directional_hurst(grid, directions=[azimuth], lags=np.asarray(multiples, dtype=float) * size)
         out.append((r.lags[0] / size, r.mean_abs[0], float(r.hurst[0])))
     return out
 
@@ -172,7 +172,7 @@ def subgrid_model(
 
     Parameters
     ----------
-    dem : ndarray, DataArray or path
+    dem : Grid, ndarray, DataArray or path
         The coarse DEM (read by :func:`anisoterrain.grid.as_grid`), at least 5 x 5.
     factor : int
         The refinement factor F >= 2.
@@ -198,15 +198,15 @@ def _centre(lags):
 def _measure(grid, factor, subgrid_hurst, condition="mean", net="triangle"):
     rows, cols = grid.shape
     if min(rows, cols) <= max(SMALL_LAGS):
-        raise ValueError(
+        raise AnisoterrainError(
             f"dem must be at least {max(SMALL_LAGS) + 1} x {max(SMALL_LAGS) + 1} to measure its roughness, got "
             f"{rows} x {cols}; give model= (and reference_length=) instead"
         )
-    small = _axis_increments(grid.heights, grid.pixel_size, SMALL_LAGS)
+    small = _axis_increments(grid, SMALL_LAGS)
     h_small = float(np.clip(0.5 * (small[0][2] + small[1][2]), 0.02, 0.98))
     ratio, h_large = PRIOR_ROUGHNESS_RATIO, None
     if min(rows, cols) > max(LARGE_LAGS):
-        large = _axis_increments(grid.heights, grid.pixel_size, LARGE_LAGS)
+        large = _axis_increments(grid, LARGE_LAGS)
         h_large = float(np.clip(0.5 * (large[0][2] + large[1][2]), 0.02, 0.98))
         octaves = math.log2(_centre(large[0][0]) / _centre(small[0][0]))
         measured = ((1.0 - h_small) / (1.0 - h_large)) ** (1.0 / octaves)
@@ -287,15 +287,15 @@ def _coarse_grid(dem, pixel_size):
 
     grid = as_grid(dem, pixel_size=pixel_size)
     if grid.units != "m":
-        raise ValueError(
+        raise AnisoterrainError(
             "pixel_size is required: the dem has no pixel size (no coordinates, attributes or sidecar); "
             "give pixel_size=(dx, dy) in meters"
         )
     rows, cols = grid.shape
     if rows < 2 or cols < 2:
-        raise ValueError(f"dem must be at least 2 x 2, got shape {grid.shape}")
+        raise AnisoterrainError(f"dem must be at least 2 x 2, got shape {grid.shape}")
     if grid.step[0] < 0:
-        raise ValueError("dem must have x increasing with the column (not mirrored east-west)")
+        raise AnisoterrainError("dem must have x increasing with the column (not mirrored east-west)")
     return grid
 
 
@@ -420,9 +420,9 @@ def _prepare(dem, factor, *, seed, model, subgrid_hurst, condition, reference_le
     check_choice("dtype", dtype, _DTYPES)
     if model is not None:
         if not isinstance(model, Model):
-            raise ValueError(f"model must be an anisoterrain model (FBS, CFBS, ...), got {type(model).__name__}")
+            raise AnisoterrainError(f"model must be an anisoterrain model (FBS, CFBS, ...), got {type(model).__name__}")
         if subgrid_hurst is not None:
-            raise ValueError(f"subgrid_hurst must be None when model is given, got {subgrid_hurst!r}")
+            raise AnisoterrainError(f"subgrid_hurst must be None when model is given, got {subgrid_hurst!r}")
         length = (
             _cell_size(grid)
             if reference_length is None
@@ -431,7 +431,7 @@ def _prepare(dem, factor, *, seed, model, subgrid_hurst, condition, reference_le
         chosen = SubgridModel(model, length, "model")
     else:
         if reference_length is not None:
-            raise ValueError(
+            raise AnisoterrainError(
                 f"reference_length must be None without model= (it is the coarse cell), got {reference_length!r}"
             )
         chosen = _measure(grid, factor, subgrid_hurst, condition, net)
@@ -457,7 +457,7 @@ def refine(
 
     Parameters
     ----------
-    dem : ndarray, numpy.ma.MaskedArray, xarray.DataArray, str or PathLike
+    dem : Grid, ndarray, numpy.ma.MaskedArray, xarray.DataArray, str or PathLike
         The coarse DEM, read by :func:`anisoterrain.grid.as_grid` (a file by
         :func:`anisoterrain.io.read_dem`); it must have a pixel size (coordinates, attributes,
         a sidecar, or ``pixel_size``) and x increasing with the column. NaN (nodata, masked)
@@ -559,11 +559,11 @@ def _check_window(window, shape):
     try:
         win = tuple(check_int("window", v) for v in window)
     except TypeError:
-        raise ValueError(f"window must be (row, col, rows, cols), got {window!r}") from None
+        raise AnisoterrainError(f"window must be (row, col, rows, cols), got {window!r}") from None
     if len(win) != 4 or win[2] < 1 or win[3] < 1:
-        raise ValueError(f"window must be (row, col, rows, cols) with rows, cols >= 1, got {window!r}")
+        raise AnisoterrainError(f"window must be (row, col, rows, cols) with rows, cols >= 1, got {window!r}")
     if win[0] < 0 or win[1] < 0 or win[0] + win[2] > shape[0] or win[1] + win[3] > shape[1]:
-        raise ValueError(f"window must lie inside the refined DEM of shape {tuple(shape)}, got {window!r}")
+        raise AnisoterrainError(f"window must lie inside the refined DEM of shape {tuple(shape)}, got {window!r}")
     return win
 
 
@@ -640,7 +640,7 @@ def refine_from_attrs(dem, attrs, **overrides):
     attrs = dict(getattr(attrs, "attrs", attrs))
     unknown = set(overrides) - {"window", "dtype", "threads"}
     if unknown:
-        raise ValueError(f"overrides must be window, dtype or threads, got {sorted(unknown)}")
+        raise AnisoterrainError(f"overrides must be window, dtype or threads, got {sorted(unknown)}")
     try:
         model = model_from_dict(json.loads(attrs["model_params"]))
         chosen = SubgridModel(
@@ -656,10 +656,10 @@ def refine_from_attrs(dem, attrs, **overrides):
         kwargs = dict(seed=int(attrs["seed"]), net=attrs["net"], dtype=overrides.get("dtype", attrs["dtype"]))
         digest = attrs["coarse_sha256"]
     except KeyError as missing:
-        raise ValueError(f"these attributes were not written by anisoterrain.refine: no {missing}") from None
+        raise AnisoterrainError(f"these attributes were not written by anisoterrain.refine: no {missing}") from None
     grid = _coarse_grid(dem, None)
     if _digest(grid.heights) != digest:
-        raise ValueError("dem must be the coarse DEM these attributes were refined from (its sha256 differs)")
+        raise AnisoterrainError("dem must be the coarse DEM these attributes were refined from (its sha256 differs)")
     check_choice("dtype", kwargs["dtype"], _DTYPES)
     plan = _plan(grid, factor, chosen, condition=condition, **kwargs)
     return _compute(grid, plan, overrides.get("window"), overrides.get("threads"))
@@ -740,5 +740,5 @@ def block_mean(fine, factor):
     factor = check_int("factor", factor, minimum=1)
     rows, cols = fine.shape[0] // factor, fine.shape[1] // factor
     if rows * factor != fine.shape[0] or cols * factor != fine.shape[1]:
-        raise ValueError(f"fine must have sides that are multiples of factor {factor}, got shape {fine.shape}")
+        raise AnisoterrainError(f"fine must have sides that are multiples of factor {factor}, got shape {fine.shape}")
     return fine.reshape(rows, factor, cols, factor).mean(axis=(1, 3))

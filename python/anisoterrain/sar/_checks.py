@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int, check_number, check_positive
 from ..grid import as_grid
 
@@ -35,8 +36,9 @@ def dem_array(dem, pixel_size=None):
     """A DEM's heights with rows in the order of increasing y, its spacing and its grid.
 
     The input is read by :func:`anisoterrain.grid.as_grid` (``pixel_size`` is ``(dx, dy)`` or
-    one number, in meters). Returns ``(heights, (dy, dx), origin, coords)``: float64 heights;
-    spacings in meters, y first as the SAR code indexes (row, column); ``origin`` the
+    one number, in meters; a :class:`~anisoterrain.grid.Grid` is used as it is). Returns
+    ``(heights, (dx, dy), origin, coords)``: float64 heights; spacings in meters, x first as
+    everywhere in the package; ``origin`` the
     (row, col) of the first node in its world (from the ``window`` attribute of
     :func:`anisoterrain.generate`, (0, 0) otherwise), which seeds the speckle so that a tile
     gets the speckle of the same part of the whole; ``coords`` the (y, x) coordinates. A DEM
@@ -51,19 +53,18 @@ def dem_array(dem, pixel_size=None):
     """
     grid = as_grid(dem, pixel_size=pixel_size)
     if grid.units != "m":
-        raise ValueError(
+        raise AnisoterrainError(
             "pixel_size is required: the DEM has no spacing in its coordinates or attrs (meters per pixel, or (dx, dy))"
         )
     if grid.geographic:
-        raise ValueError(
+        raise AnisoterrainError(
             "dem must have coordinates in meters, got a geographic DEM (degrees); reproject it to a projected CRS "
             "(anisoterrain.io.reproject(dem, 'utm'), or anisoterrain convert IN OUT.tif --crs utm)"
         )
     if min(grid.shape) < 2:
-        raise ValueError(f"dem must be a 2-D array of at least 2 x 2 heights, got shape {grid.shape}")
+        raise AnisoterrainError(f"dem must be a 2-D array of at least 2 x 2 heights, got shape {grid.shape}")
     grid = grid.y_increasing()
     window = grid.attrs.get("window")
     origin = (int(window[0]), int(window[1])) if window is not None and len(window) == 4 else (0, 0)
-    dx, dy = grid.pixel_size
     heights = np.ascontiguousarray(grid.heights, dtype=np.float64)
-    return heights, (dy, dx), origin, {"y": grid.y, "x": grid.x}
+    return heights, grid.pixel_size, origin, {"y": grid.y, "x": grid.x}

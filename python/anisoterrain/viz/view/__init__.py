@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..._shared.errors import AnisoterrainError
+
 __all__ = ["DEFAULT_MAX_VERTICES", "View", "view", "view_html", "write_view"]
 
 #: Default vertex budget: a DEM with more points is decimated to fit (1449^2 points fit). It keeps the first
@@ -87,8 +89,14 @@ def _json_for_script(data):
 
 
 def _raster(dem, pixel_size=None):
+    """The :class:`~anisoterrain.io.Raster` of the DEM; a :class:`~anisoterrain.grid.Grid` is laid
+    out from its own fields (:meth:`~anisoterrain.grid.Grid.to_dataarray`), not read again."""
+    from ...grid import Grid
     from ...io._raster import raster_from_input
 
+    if isinstance(dem, Grid):
+        grid = dem if pixel_size is None else dem.with_pixel_size(pixel_size)
+        dem, pixel_size = grid.to_dataarray(), None
     return raster_from_input(dem, pixel_size=pixel_size)
 
 
@@ -126,7 +134,7 @@ def _take(array, ri, ci):
 def _quantise(heights):
     finite = np.isfinite(heights)
     if not finite.any():
-        raise ValueError(
+        raise AnisoterrainError(
             f"dem must have at least one finite height, got none in {heights.shape[0]} x {heights.shape[1]} points"
         )
     lo, hi = float(heights[finite].min()), float(heights[finite].max())
@@ -149,7 +157,7 @@ def _colormap(name):
     try:
         cmap = matplotlib.colormaps[name]
     except (KeyError, TypeError):
-        raise ValueError(
+        raise AnisoterrainError(
             f"colormap must be a matplotlib colormap name (terrain, gist_earth, viridis, ...), got {name!r}"
         ) from None
     rgb = np.rint(cmap(np.linspace(0.0, 1.0, 256))[:, :3] * 255).astype(np.uint8)
@@ -207,16 +215,16 @@ def _describe(raster, source, metric):
 def _same_grid(raster, other, what):
     rows, cols = raster.shape
     if other.shape != raster.shape:
-        raise ValueError(
+        raise AnisoterrainError(
             f"{what} must be on the DEM's grid of {rows} x {cols} points (rows x cols), "
             f"got {other.shape[0]} x {other.shape[1]}"
         )
     for name, a, b in (("dx", raster.dx, other.dx), ("dy", raster.dy, other.dy)):
         if not math.isclose(a, b, rel_tol=1e-9):
-            raise ValueError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
+            raise AnisoterrainError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
     for name, a, b, step in (("x0", raster.x0, other.x0, raster.dx), ("y0", raster.y0, other.y0, raster.dy)):
         if abs(a - b) > 1e-6 * step:
-            raise ValueError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
+            raise AnisoterrainError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
 
 
 def _grey(values, label, unit="", linear_power=False):
@@ -229,7 +237,7 @@ def _grey(values, label, unit="", linear_power=False):
         unit, label = "dB", f"{label}, intensity in dB"
     finite = values[np.isfinite(values)]
     if finite.size == 0:
-        raise ValueError(f"drape must have at least one finite value, got none ({label})")
+        raise AnisoterrainError(f"drape must have at least one finite value, got none ({label})")
     lo, hi = (float(v) for v in np.percentile(finite, [2, 98]))
     if not hi > lo:
         lo, hi = float(finite.min()), float(finite.max())
@@ -250,14 +258,14 @@ def _drape_from_array(values, raster, ri, ci, label):
     if isinstance(values, xr.Dataset):
         if "intensity_db" in values:
             if values.attrs.get("geometry") == "slant":
-                raise ValueError(
+                raise AnisoterrainError(
                     "drape must be on the DEM's grid; this SAR image is in slant-range geometry "
                     "(simulate it with geometry='ground')"
                 )
             return _drape_from_array(
                 values["intensity_db"].assign_attrs(units="dB"), raster, ri, ci, "simulated SAR intensity"
             )
-        raise ValueError(
+        raise AnisoterrainError(
             f"drape must be a DataArray, an array or a Dataset with 'intensity_db', "
             f"got a Dataset with {sorted(values.data_vars)}"
         )
@@ -265,7 +273,7 @@ def _drape_from_array(values, raster, ri, ci, label):
     if isinstance(values, xr.DataArray):
         if values.ndim == 2:
             if values.attrs.get("geometry") == "slant":
-                raise ValueError(
+                raise AnisoterrainError(
                     f"drape must be on the DEM's grid; {label} is a SAR image in slant-range geometry "
                     "(make it with --geometry ground)"
                 )
@@ -284,7 +292,7 @@ def _drape_from_array(values, raster, ri, ci, label):
             rgb = np.rint(np.clip(np.nan_to_num(rgb), 0.0, 1.0) * 255)
         return {"label": label, "channels": 3, "data": _b64(rgb.astype(np.uint8)), "legend": None}
     if array.ndim != 2 or array.shape != (rows, cols):
-        raise ValueError(
+        raise AnisoterrainError(
             f"drape must be on the DEM's grid of {rows} x {cols} points (rows x cols), "
             f"got an array of shape {array.shape}"
         )
@@ -340,7 +348,7 @@ def _drape(drape, raster, ri, ci, shown, metric):
         image = _sar_product(path)
         if image is not None:  # the output of `anisoterrain sar`: its dB band, its geometry checked
             if image.attrs.get("geometry") == "slant":
-                raise ValueError(
+                raise AnisoterrainError(
                     f"drape must be on the DEM's grid; {path.name} is a SAR image in slant-range "
                     "geometry (make it with --geometry ground)"
                 )
@@ -364,6 +372,14 @@ def _sar_product(path):
     return image if "intensity_db" in image else None
 
 
+def _measured(dem, raster, pixel_size):
+    """What ``analysis=True`` measures: the DEM's Grid (as it is), else the DataArray of its raster."""
+    from ...grid import Grid, as_grid
+    from ...io._raster import to_dataarray
+
+    return as_grid(dem, pixel_size=pixel_size) if isinstance(dem, Grid) else to_dataarray(raster)
+
+
 def _analysis(analysis, dem):
     if analysis is None or analysis is False:
         return None
@@ -384,7 +400,7 @@ def _analysis(analysis, dem):
             getattr(analysis, "units", ""),
         )
     if azimuth is None or hurst is None or len(azimuth) != len(hurst) or len(azimuth) == 0:
-        raise ValueError(
+        raise AnisoterrainError(
             "analysis must be True, a DirectionalHurst result or its to_dict(), with as many "
             f"hurst values as azimuths, got {type(analysis).__name__}"
         )
@@ -428,7 +444,7 @@ def page_data(
     raster = _raster(dem, pixel_size)
     rows, cols = raster.shape
     if rows < 2 or cols < 2:
-        raise ValueError(f"dem must have at least 2 x 2 points, got {rows} x {cols}")
+        raise AnisoterrainError(f"dem must have at least 2 x 2 points, got {rows} x {cols}")
     step, ri, ci = _decimation(raster.shape, max_vertices)
     shown = _take(raster.heights, ri, ci).astype(np.float64)
     counts, lo, hi, scale = _quantise(shown)
@@ -443,8 +459,6 @@ def page_data(
             f"(vertex budget {max_vertices:,})"
         )
     resolution += f"; heights to {scale / 2:.3g} m (16-bit)" if scale > 0 else "; flat"
-    from ...io._raster import to_dataarray
-
     return {
         "version": 1,
         "title": str(title) if title is not None else auto_title,
@@ -465,7 +479,7 @@ def page_data(
         "colormap": cmap,
         "exaggeration": exaggeration,
         "drape": _drape(drape, raster, ri, ci, shown, metric),
-        "analysis": _analysis(analysis, to_dataarray(raster) if analysis is True else None),
+        "analysis": _analysis(analysis, _measured(dem, raster, pixel_size) if analysis is True else None),
     }
 
 
@@ -530,10 +544,10 @@ def view_html(
 
     Parameters
     ----------
-    dem : xarray.DataArray or array_like
-        Heights in meters, dims ``("y", "x")`` with evenly spaced coordinates (what
-        :func:`anisoterrain.generate` and :func:`anisoterrain.io.read_dem` return); or a 2D
-        array with ``pixel_size``. NaN marks missing heights (not drawn).
+    dem : Grid, xarray.DataArray or array_like
+        Heights in meters: a :class:`~anisoterrain.grid.Grid` (used as it is, not read again),
+        dims ``("y", "x")`` with evenly spaced coordinates (what :func:`anisoterrain.generate`
+        and :func:`anisoterrain.io.read_dem` return); or a 2D array with ``pixel_size``. NaN marks missing heights (not drawn).
     drape : None, "mask", "hillshade", path, array, DataArray or Dataset, optional
         An image laid over the surface instead of the height colours (a check box switches):
         ``"mask"``, the radar layover/shadow mask of :func:`anisoterrain.sar.radar_geometry`
@@ -597,7 +611,7 @@ def write_view(dem, path, *, force=False, **options):
 
     Parameters
     ----------
-    dem : xarray.DataArray or array_like
+    dem : Grid, xarray.DataArray or array_like
         See :func:`view_html`.
     path : str or Path
         The output ``.html`` file; its folder must exist.
@@ -663,7 +677,7 @@ def view(dem, path=None, *, force=False, height=600, **options):
 
     Parameters
     ----------
-    dem : xarray.DataArray or array_like
+    dem : Grid, xarray.DataArray or array_like
         See :func:`view_html`.
     path : str or Path, optional
         Also write the page there (see :func:`write_view`).
