@@ -100,3 +100,14 @@ def test_cli_landforms_report_and_json(tmp_path, run):
     np.save(flat, np.zeros((16, 16)))
     done = run(["landforms", flat, "--pixel-size", "1"])
     assert done.exit_code == 2 and "flat" in done.stderr
+
+
+def test_metric_spec_checks_its_fields():
+    from anisoterrain.landforms import MetricSpec
+
+    with pytest.raises(at.AnisoterrainError, match="bins must be"):
+        MetricSpec(bins=1)
+    with pytest.raises(at.AnisoterrainError, match="drainage_threshold must be"):
+        MetricSpec(drainage_threshold=-1.0)
+    with pytest.raises(at.AnisoterrainError, match="not both"):
+        landform_metrics(np.eye(8), MetricSpec(), bootstrap=0, pixel_size=1.0)

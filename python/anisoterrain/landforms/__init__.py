@@ -11,7 +11,7 @@ The numerics run in the Rust core (``_shared._core.flow_*``); this layer reads t
 rows as stored, and computes the statistics with NumPy.
 """
 
-from .metrics import LandformMetrics, landform_metrics
+from .metrics import LandformMetrics, MetricSpec, landform_metrics
 from .routing import FlowRoutes, route
 
-__all__ = ["FlowRoutes", "LandformMetrics", "landform_metrics", "route"]
+__all__ = ["FlowRoutes", "LandformMetrics", "MetricSpec", "landform_metrics", "route"]

@@ -35,7 +35,7 @@ from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int, check_number, check_seed
 from .routing import FlowRoutes, route
 
-__all__ = ["LandformMetrics", "landform_metrics"]
+__all__ = ["LandformMetrics", "MetricSpec", "landform_metrics"]
 
 #: Concavities of the chi scan.
 CHI_THETAS = tuple(round(0.05 * k, 2) for k in range(1, 21))
@@ -65,50 +65,84 @@ class LandformMetrics:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(self).items()}
 
 
-def landform_metrics(
-    dem,
-    *,
-    channel_cells=100,
-    theta_ref=0.45,
-    hack_cells=50,
-    drainage_threshold=1e5,
-    bins=12,
-    min_bin=20,
-    bootstrap=200,
-    seed=0,
-):
+@dataclasses.dataclass(frozen=True)
+class MetricSpec:
+    """The choices behind :func:`landform_metrics` (module docstring), checked once here.
+
+    Attributes
+    ----------
+    channel_cells : int
+        Drainage area, in cells, of the channel nodes of the concavity and the steepness (>= 1).
+    hack_cells : int
+        Drainage area, in cells, of the nodes of the Hack regression (>= 1).
+    theta_ref : float
+        Reference concavity of the steepness index, in [0, 2].
+    drainage_threshold : float
+        Drainage area (m^2, > 0) of the channel links of the drainage density and the bifurcation ratio.
+    bins : int
+        Bins of equal width in log A (>= 2).
+    min_bin : int
+        Nodes a bin needs to count (>= 2).
+    bootstrap : int
+        Bootstrap resamples of the concavity interval (>= 0; 0: no interval).
+    """
+
+    channel_cells: int = 100
+    hack_cells: int = 50
+    theta_ref: float = 0.45
+    drainage_threshold: float = 1e5
+    bins: int = 12
+    min_bin: int = 20
+    bootstrap: int = 200
+
+    def __post_init__(self):
+        checked = {
+            "channel_cells": check_int("channel_cells", self.channel_cells, minimum=1),
+            "hack_cells": check_int("hack_cells", self.hack_cells, minimum=1),
+            "theta_ref": check_number("theta_ref", self.theta_ref, 0.0, 2.0),
+            "drainage_threshold": check_number(
+                "drainage_threshold", self.drainage_threshold, 0.0, lo_open=True, unit=" (m^2)"
+            ),
+            "bins": check_int("bins", self.bins, minimum=2),
+            "min_bin": check_int("min_bin", self.min_bin, minimum=2),
+            "bootstrap": check_int("bootstrap", self.bootstrap, minimum=0),
+        }
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+
+
+def landform_metrics(dem, spec: MetricSpec | None = None, *, seed=0, **choices) -> LandformMetrics:
     """The landform metrics of a DEM (module docstring), from its :func:`~anisoterrain.landforms.route`.
 
     Parameters
     ----------
     dem : FlowRoutes, Grid, ndarray, DataArray or path
         A routed DEM, or a DEM to route with fixed edges and epsilon filling.
-    channel_cells, hack_cells : int
-        Drainage area, in cells, of the channel nodes of the concavity and of the Hack regression.
-    theta_ref : float
-        Reference concavity of the steepness index.
-    drainage_threshold : float
-        Drainage area (m^2) of the channel links of the drainage density and the bifurcation ratio.
-    bins, min_bin : int
-        Bins of equal width in log A, and the nodes a bin needs to count.
-    bootstrap : int
-        Bootstrap resamples of the concavity interval (0: none).
+    spec : MetricSpec, optional
+        The thresholds, bins and bootstrap; or give its fields as keywords (``bootstrap=0``), not both.
     seed : int
         Seed of the bootstrap.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> z = np.full((6, 7), 10.0)
+    >>> z[2, 3] = 5.0  # one pit among 4 x 5 interior nodes
+    >>> landform_metrics(z, bootstrap=0, pixel_size=10.0).pits_per_node
+    0.05
     """
-    routes = dem if isinstance(dem, FlowRoutes) else route(dem)
-    channel_cells = check_int("channel_cells", channel_cells, minimum=1)
-    hack_cells = check_int("hack_cells", hack_cells, minimum=1)
-    theta_ref = check_number("theta_ref", theta_ref, 0.0, 2.0)
-    drainage_threshold = check_number("drainage_threshold", drainage_threshold, 0.0, lo_open=True, unit=" (m^2)")
-    bins, min_bin = check_int("bins", bins, minimum=2), check_int("min_bin", min_bin, minimum=2)
-    bootstrap, seed = check_int("bootstrap", bootstrap, minimum=0), check_seed(seed)
+    pixel_size = choices.pop("pixel_size", None)
+    if spec is not None and choices:
+        raise AnisoterrainError(f"give spec or its fields as keywords, not both, got spec and {sorted(choices)}")
+    spec = spec if spec is not None else MetricSpec(**choices)
+    seed = check_seed(seed)
+    routes = dem if isinstance(dem, FlowRoutes) else route(dem, pixel_size=pixel_size)
     notes: list[str] = []
     area, slope = routes.area.ravel(), routes.slope().ravel()
-    channel = (area >= channel_cells * routes.cell_area) & (slope > 1e-6) & np.isfinite(routes.raw.ravel())
+    channel = (area >= spec.channel_cells * routes.cell_area) & (slope > 1e-6) & np.isfinite(routes.raw.ravel())
     log_a, log_s = np.log10(area[channel]), np.log10(np.where(channel, slope, 1.0)[channel])
-    concavity, interval = _concavity(log_a, log_s, bins, min_bin, bootstrap, seed, notes)
-    steep = float(np.median(slope[channel] * area[channel] ** theta_ref)) if channel.any() else None
+    concavity, interval = _concavity(log_a, log_s, spec, seed, notes)
+    steep = float(np.median(slope[channel] * area[channel] ** spec.theta_ref)) if channel.any() else None
     return LandformMetrics(
         pits_per_node=_pits_per_node(routes.raw),
         depression_fraction=_depression_fraction(routes),
@@ -116,10 +150,10 @@ def landform_metrics(
         concavity_ci=interval,
         concavity_chi=_chi_concavity(routes, channel, notes),
         steepness=steep,
-        hack_exponent=_hack(routes, hack_cells, bins, min_bin, notes),
+        hack_exponent=_hack(routes, spec, notes),
         hypsometric_integral=_hypsometric_integral(routes),
-        drainage_density_km=_drainage_density(routes, drainage_threshold),
-        bifurcation_ratio=_bifurcation_ratio(routes, drainage_threshold, notes),
+        drainage_density_km=_drainage_density(routes, spec.drainage_threshold),
+        bifurcation_ratio=_bifurcation_ratio(routes, spec.drainage_threshold, notes),
         slope_deg=_percentiles(_slope_degrees(routes)),
         curvature=_percentiles(_laplacian(routes)),
         channel_nodes=int(channel.sum()),
@@ -162,7 +196,8 @@ def _binned_line(log_x, log_y, bins, min_bin):
     return float(np.polyfit(x, y, 1)[0])
 
 
-def _concavity(log_a, log_s, bins, min_bin, bootstrap, seed, notes):
+def _concavity(log_a, log_s, spec, seed, notes):
+    bins, min_bin, bootstrap = spec.bins, spec.min_bin, spec.bootstrap
     fitted = _binned_line(log_a, log_s, bins, min_bin)
     if fitted is None:
         notes.append(f"concavity: {log_a.size} channel nodes fill fewer than two bins of {min_bin}")
@@ -203,9 +238,10 @@ def _chi_concavity(routes, channel, notes):
     return best
 
 
-def _hack(routes, hack_cells, bins, min_bin, notes):
+def _hack(routes, spec, notes):
+    bins, min_bin = spec.bins, spec.min_bin
     area, length = routes.area.ravel(), routes.flow_length().ravel()
-    nodes = (area >= hack_cells * routes.cell_area) & (length > 0) & np.isfinite(routes.raw.ravel())
+    nodes = (area >= spec.hack_cells * routes.cell_area) & (length > 0) & np.isfinite(routes.raw.ravel())
     value = _binned_line(np.log10(area[nodes]), np.log10(length[nodes]), bins, min_bin)
     if value is None:
         notes.append(f"Hack's exponent: {int(nodes.sum())} nodes fill fewer than two bins of {min_bin}")
