@@ -6,7 +6,7 @@ PYTHON ?= python3
 STAMP := $(VENV)/.deps-stamp
 DEMO_OUT ?= demo-output
 
-.PHONY: demo test test-rust test-python build venv lint lint-rust lint-python lint-imports check bench clean docs docs-expensive docs-reproduction viewer browser
+.PHONY: demo test test-rust test-python build venv lint lint-rust lint-python lint-imports lint-stubs check bench clean docs docs-expensive docs-reproduction viewer browser
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -61,12 +61,17 @@ docs-expensive: build
 docs-reproduction: build
 	$(VENV)/bin/anisoterrain reproduce --out docs/paper-reproduction --force
 
-lint: lint-rust lint-python lint-imports
+lint: lint-rust lint-python lint-imports lint-stubs
 
 # The layers of ARCHITECTURE.md (.importlinter): one-way imports between layers, no import cycle
 # between the modules of any package, no file-format library outside io.
 lint-imports: build
 	cd python && ../$(VENV)/bin/lint-imports --config ../.importlinter
+
+# The stub of the compiled core (python/anisoterrain/_shared/_core.pyi) against the built extension
+# (stubtest): every registered binding declared, with the parameters and defaults the extension reports.
+lint-stubs: build
+	$(PY) -m mypy.stubtest anisoterrain._shared._core
 
 # Before a commit: the lint and type gate, then the fast tests (no browser, no slow reproductions).
 check: lint
