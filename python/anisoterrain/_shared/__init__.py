@@ -3,6 +3,7 @@
 - ``_core``: the compiled Rust numerics (the ``anisoterrain-core`` crate through its PyO3 bindings);
 - ``errors``: the package's one exception type for bad input and bad data;
 - ``validate``: the shared input checks, machine limits (memory, CPUs);
+- ``typing``: the type aliases the annotations share (pixel sizes, windows, dtypes, nets);
 - ``directions``: azimuths and bearings, the one angle convention;
 - ``dask``: optional Dask detection.
 """

@@ -1,7 +1,8 @@
 """Type aliases shared by the annotations of the package and by the stub of the compiled core.
 
-- ``PixelSize``: a pixel-size pair ``(dx, dy)``, x first (the step along a row), positive meters;
-- ``PixelSizeInput``: what a ``pixel_size=`` argument takes: one number (square pixels) or a pair;
+- ``PixelSize``: a pixel-size pair ``(dx, dy)``, x first (the step along a row), both > 0;
+- ``PixelSizeInput``: what a ``pixel_size=`` argument takes: one number (square pixels) or a pair
+  ``(dx, dy)`` (a tuple or a list);
 - ``Window``: ``(row0, col0, rows, cols)`` of a lattice, in units of its spacing (row0, col0 may be
   negative);
 - ``Dtype``: the float type a generator computes in, by name;
@@ -10,12 +11,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Literal
 
 __all__ = ["Dtype", "Net", "PixelSize", "PixelSizeInput", "Window"]
 
 PixelSize = tuple[float, float]
-PixelSizeInput = float | tuple[float, float]
+PixelSizeInput = float | Sequence[float]
 Window = tuple[int, int, int, int]
 Dtype = Literal["float32", "float64"]
 Net = Literal["triangle", "quad", "diamond-square"]

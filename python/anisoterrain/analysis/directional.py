@@ -60,6 +60,7 @@ import numpy as np
 from .._shared import _core
 from .._shared.directions import axis_bearing, azimuth_to_bearing
 from .._shared.geodesy import meters_per_degree
+from .._shared.typing import PixelSize
 from .._shared.validate import check_choice, check_int, check_number
 from ..grid import Grid, as_grid
 from .lattice import (
@@ -179,7 +180,7 @@ class DirectionalHurst:
     mean_abs: tuple
     pair_count: tuple
     vector_azimuth: np.ndarray
-    pixel_size: tuple
+    pixel_size: PixelSize
     transform: np.ndarray
     mode: str
     units: str

@@ -13,10 +13,13 @@ import dataclasses
 import json
 import math
 import numbers
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import xarray as xr
 
+from .._shared.typing import PixelSize, PixelSizeInput
 from .._shared.validate import check_number, check_pair, check_positive
 
 __all__ = [
@@ -131,7 +134,7 @@ def check_pixel_size(pixel_size):
     return check_positive("pixel_size", pixel_size, " (meters)")
 
 
-def pixel_size_pair(pixel_size, name="pixel_size"):
+def pixel_size_pair(pixel_size: PixelSizeInput, name: str = "pixel_size") -> PixelSize:
     """A pixel size as ``(dx, dy)``: a number (square pixels) or a pair, both finite and > 0.
 
     >>> pixel_size_pair(2.0), pixel_size_pair((2, 3))
@@ -181,7 +184,7 @@ def coordinate_step(coord, name):
     return step
 
 
-def attrs_pixel_size(attrs):
+def attrs_pixel_size(attrs: Mapping[str, Any]) -> PixelSize | None:
     """The pixel size ``(dx, dy)`` recorded in attributes, or None.
 
     ``attrs["pixel_size"]`` is a number (square pixels) or a pair ``(dx, dy)``;
