@@ -6,16 +6,21 @@
 use pyo3::prelude::*;
 
 mod bands;
+mod eroders;
 mod errors;
 mod estimate;
 mod generate;
+mod landforms;
 mod random;
 mod sar;
 
 /// The module `anisoterrain._core`: every binding, registered by name.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add("AnisoterrainError", m.py().get_type::<errors::AnisoterrainError>())?;
+    m.add(
+        "AnisoterrainError",
+        m.py().get_type::<errors::AnisoterrainError>(),
+    )?;
     m.add_function(wrap_pyfunction!(generate::mpd2d, m)?)?;
     m.add_function(wrap_pyfunction!(generate::mpd1d, m)?)?;
     m.add_function(wrap_pyfunction!(generate::cfbs_spans, m)?)?;
@@ -25,6 +30,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random::power, m)?)?;
     m.add_function(wrap_pyfunction!(estimate::increment_sums, m)?)?;
     bands::register(m)?;
+    landforms::register(m)?;
+    eroders::register(m)?;
     m.add_function(wrap_pyfunction!(sar::sar_node_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_column_masks, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_oblique_masks, m)?)?;
