@@ -23,7 +23,9 @@ use pyo3::types::PyTuple;
 
 use crate::errors::to_py;
 
-/// An edge status for all four edges, or one per edge (north, east, south, west).
+/// An edge status for all four edges, or one per edge (north, east, south, west). Its default
+/// is a Rust value, so the functions that take it state their Python signature
+/// (`text_signature`, read by `inspect.signature` and stubtest) with `boundaries="fixed"`.
 #[derive(FromPyObject)]
 pub enum BoundarySpec {
     /// The same status on every edge.
@@ -140,7 +142,10 @@ fn mfd_route<T: Height>(
 /// Returns (filled float64 (rows, cols), receivers uint32 (n,), distances float64 (n,),
 /// stack uint32 (n,)), with flat row-major node indices.
 #[pyfunction]
-#[pyo3(signature = (dem, dx, dy, boundaries=BoundarySpec::All("fixed".into()), *, fill="epsilon", epsilon=0.0, threads=None))]
+#[pyo3(
+    signature = (dem, dx, dy, boundaries=BoundarySpec::All("fixed".into()), *, fill="epsilon", epsilon=0.0, threads=None),
+    text_signature = "(dem, dx, dy, boundaries=\"fixed\", *, fill=\"epsilon\", epsilon=0.0, threads=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn flow_route<'py>(
     py: Python<'py>,
@@ -176,7 +181,10 @@ pub fn flow_route<'py>(
 /// Returns (filled float64 (rows, cols), offsets uint32 (n + 1,), receivers uint32 (m,),
 /// fractions float64 (m,), distances float64 (m,), stack uint32 (n,)).
 #[pyfunction]
-#[pyo3(signature = (dem, dx, dy, boundaries=BoundarySpec::All("fixed".into()), *, fill="epsilon", epsilon=0.0, exponent=1.0, threads=None))]
+#[pyo3(
+    signature = (dem, dx, dy, boundaries=BoundarySpec::All("fixed".into()), *, fill="epsilon", epsilon=0.0, exponent=1.0, threads=None),
+    text_signature = "(dem, dx, dy, boundaries=\"fixed\", *, fill=\"epsilon\", epsilon=0.0, exponent=1.0, threads=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn flow_route_mfd<'py>(
     py: Python<'py>,
@@ -359,7 +367,10 @@ pub fn flow_strahler<'py>(
 /// ESRI D8 codes uint8 (rows, cols) of the receivers: 1 E, 2 SE, 4 S, 8 SW, 16 W, 32 NW,
 /// 64 N, 128 NE (row 0 north), 0 for a node that is its own receiver.
 #[pyfunction]
-#[pyo3(signature = (receivers, shape, boundaries=BoundarySpec::All("fixed".into())))]
+#[pyo3(
+    signature = (receivers, shape, boundaries=BoundarySpec::All("fixed".into())),
+    text_signature = "(receivers, shape, boundaries=\"fixed\")"
+)]
 pub fn flow_d8_codes<'py>(
     py: Python<'py>,
     receivers: PyReadonlyArray1<'py, u32>,

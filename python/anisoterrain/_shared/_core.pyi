@@ -12,12 +12,11 @@ are private (``_Name``), since stubtest reports public names the module does not
 """
 
 from collections.abc import Sequence
-from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
 
-from anisoterrain._shared.typing import Dtype, Net, Window
+from anisoterrain._shared.typing import BoundarySpec, Dtype, FillMethod, Net, Window
 
 # float32 or float64 heights, as ``dtype`` asks.
 _Heights = npt.NDArray[np.float32] | npt.NDArray[np.float64]
@@ -144,96 +143,9 @@ def bands_compose_into(
 ) -> None:
     """Adds the bands to ``out`` (C-contiguous, the window's shape) in place, each pixel rounded once."""
 
-# SAR (src/sar.rs). Every array is C-contiguous; a pair is (azimuth, ground or slant range) or (x, y).
-__all__ += [
-    "sar_accumulate",
-    "sar_column_masks",
-    "sar_node_geometry",
-    "sar_oblique_masks",
-    "sar_sample_cells",
-    "sar_speckle_factors",
-]
-
-def sar_node_geometry(
-    heights: npt.NDArray[np.float64],
-    dy: float,
-    dx: float,
-    offset: _Pair,
-    altitude: float,
-    look: _Pair,
-    flight: _Pair,
-    centre: _Pair,
-    nadir_distance: float,
-    threads: int | None = None,
-) -> tuple[
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.bool_],
-]:
-    """(azimuth, ground_range, slant_range, look_angle, cos_local, local_incidence, foreshortening, norm, projected,
-    valid) of every node, arrays of the grid's shape; ``offset`` is the scene index (row, col) of node (0, 0)."""
-
-def sar_column_masks(
-    look: npt.NDArray[np.float64],
-    slant: npt.NDArray[np.float64],
-    reverse: bool,
-    threads: int | None = None,
-) -> npt.NDArray[np.uint8]:
-    """Layover (1) and shadow (2) mask, range lines along the columns, near range at row 0 (the last row when
-    ``reverse``); ``look`` increases with the look angle, NaN where missing."""
-
-def sar_oblique_masks(
-    heights: npt.NDArray[np.float64],
-    altitude: float,
-    lines: tuple[float, float, float, float, int, int],
-    origin: _Pair,
-    inverse: tuple[_Pair, _Pair],
-    azimuth: npt.NDArray[np.float64],
-    ground: npt.NDArray[np.float64],
-    threads: int | None = None,
-) -> npt.NDArray[np.uint8]:
-    """Masks for an oblique look from range lines ``lines`` = (s0, g0, step_s, step_g, n_s, n_g) resampled on
-    ``heights``; every node takes the mask of the sample nearest to its (azimuth, ground)."""
-
-def sar_accumulate(
-    corner_azimuth: npt.NDArray[np.float64],
-    corner_range: npt.NDArray[np.float64],
-    valid: npt.NDArray[np.bool_],
-    values: Sequence[npt.NDArray[np.float64]],
-    grid: _SlantGrid,
-    lines: bool = False,
-    threads: int | None = None,
-) -> npt.NDArray[np.float64]:
-    """Facet sums into the slant cells, (n_azimuth, len(values), n_range); corners (rows + 1, cols + 1), ``valid``
-    and ``values`` (rows, cols). With ``lines`` each row's facets share their azimuth footprint."""
-
-def sar_sample_cells(
-    azimuth: npt.NDArray[np.float64],
-    slant: npt.NDArray[np.float64],
-    valid: npt.NDArray[np.bool_],
-    grid: _SlantGrid,
-    cells: npt.NDArray[np.float64],
-    threads: int | None = None,
-) -> npt.NDArray[np.float64]:
-    """Bilinear samples of ``cells`` (n_azimuth, n_range; NaN where empty) at every node's (azimuth, slant range),
-    renormalized over the filled cells; NaN where none or not valid."""
-
-def sar_speckle_factors(
-    seed: int, process: int, window: Window, looks: int, threads: int | None = None
-) -> npt.NDArray[np.float64]:
-    """Gamma(L, 1/L) speckle factors of ``window``: per node the mean square of its first 2L normals of ``process``."""
-
 # Flow routing (src/landforms.rs). Nodes are flat row-major indices ``row * cols + col`` (row 0 north) held as
 # uint32; a root (outlet: valid node on a fixed edge or next to nodata; pit; nodata node) is its own D8 receiver.
 # The stack lists every node once, each after its receiver(s): outlets first, upstream later.
-
 __all__ += [
     "flow_accumulate",
     "flow_accumulate_mfd",
@@ -245,11 +157,6 @@ __all__ += [
     "flow_route_mfd",
     "flow_strahler",
 ]
-
-EdgeStatus = Literal["fixed", "closed", "periodic"]
-# One status for all edges, or (north, east, south, west).
-BoundarySpec = EdgeStatus | tuple[EdgeStatus, EdgeStatus, EdgeStatus, EdgeStatus]
-FillMethod = Literal["epsilon", "flat", "breach", "none"]
 
 def flow_route(
     dem: npt.NDArray[np.float32] | npt.NDArray[np.float64],
@@ -374,3 +281,89 @@ def diffusion_adi(
     """One alternating-direction implicit step of dh/dt = div(k grad h) on the 2-D ``heights``, in
     place; the border rows and columns are fixed. ``dx`` (between columns) and ``dy`` (between
     rows) in metres, ``k`` in m^2/yr (uniform or of the heights' shape), ``dt`` in years."""
+
+# SAR (src/sar.rs). Every array is C-contiguous; a pair is (azimuth, ground or slant range) or (x, y).
+__all__ += [
+    "sar_accumulate",
+    "sar_column_masks",
+    "sar_node_geometry",
+    "sar_oblique_masks",
+    "sar_sample_cells",
+    "sar_speckle_factors",
+]
+
+def sar_node_geometry(
+    heights: npt.NDArray[np.float64],
+    dy: float,
+    dx: float,
+    offset: _Pair,
+    altitude: float,
+    look: _Pair,
+    flight: _Pair,
+    centre: _Pair,
+    nadir_distance: float,
+    threads: int | None = None,
+) -> tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.bool_],
+]:
+    """(azimuth, ground_range, slant_range, look_angle, cos_local, local_incidence, foreshortening, norm, projected,
+    valid) of every node, arrays of the grid's shape; ``offset`` is the scene index (row, col) of node (0, 0)."""
+
+def sar_column_masks(
+    look: npt.NDArray[np.float64],
+    slant: npt.NDArray[np.float64],
+    reverse: bool,
+    threads: int | None = None,
+) -> npt.NDArray[np.uint8]:
+    """Layover (1) and shadow (2) mask, range lines along the columns, near range at row 0 (the last row when
+    ``reverse``); ``look`` increases with the look angle, NaN where missing."""
+
+def sar_oblique_masks(
+    heights: npt.NDArray[np.float64],
+    altitude: float,
+    lines: tuple[float, float, float, float, int, int],
+    origin: _Pair,
+    inverse: tuple[_Pair, _Pair],
+    azimuth: npt.NDArray[np.float64],
+    ground: npt.NDArray[np.float64],
+    threads: int | None = None,
+) -> npt.NDArray[np.uint8]:
+    """Masks for an oblique look from range lines ``lines`` = (s0, g0, step_s, step_g, n_s, n_g) resampled on
+    ``heights``; every node takes the mask of the sample nearest to its (azimuth, ground)."""
+
+def sar_accumulate(
+    corner_azimuth: npt.NDArray[np.float64],
+    corner_range: npt.NDArray[np.float64],
+    valid: npt.NDArray[np.bool_],
+    values: Sequence[npt.NDArray[np.float64]],
+    grid: _SlantGrid,
+    lines: bool = False,
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """Facet sums into the slant cells, (n_azimuth, len(values), n_range); corners (rows + 1, cols + 1), ``valid``
+    and ``values`` (rows, cols). With ``lines`` each row's facets share their azimuth footprint."""
+
+def sar_sample_cells(
+    azimuth: npt.NDArray[np.float64],
+    slant: npt.NDArray[np.float64],
+    valid: npt.NDArray[np.bool_],
+    grid: _SlantGrid,
+    cells: npt.NDArray[np.float64],
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """Bilinear samples of ``cells`` (n_azimuth, n_range; NaN where empty) at every node's (azimuth, slant range),
+    renormalized over the filled cells; NaN where none or not valid."""
+
+def sar_speckle_factors(
+    seed: int, process: int, window: Window, looks: int, threads: int | None = None
+) -> npt.NDArray[np.float64]:
+    """Gamma(L, 1/L) speckle factors of ``window``: per node the mean square of its first 2L normals of ``process``."""

@@ -76,7 +76,7 @@ def landform_metrics(
     min_bin=20,
     bootstrap=200,
     seed=0,
-):
+) -> LandformMetrics:
     """The landform metrics of a DEM (module docstring), from its :func:`~anisoterrain.landforms.route`.
 
     Parameters

@@ -9,12 +9,12 @@ row order. Node indices are flat row-major, ``row * cols + col``.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
 
 import numpy as np
 
 from .._shared import _core
 from .._shared.errors import AnisoterrainError
+from .._shared.typing import BoundarySpec, PixelSize
 from .._shared.validate import check_choice, check_number
 from ..grid import Grid, as_grid
 
@@ -63,9 +63,9 @@ class FlowRoutes:
     distance: np.ndarray
     stack: np.ndarray
     area: np.ndarray
-    pixel_size: tuple[float, float]
+    pixel_size: PixelSize
     grid: Grid
-    boundaries: Any = "fixed"  # an edge status, or (north, east, south, west)
+    boundaries: BoundarySpec = "fixed"
 
     @property
     def shape(self) -> tuple[int, int]:
