@@ -7,8 +7,9 @@ coordinates may be negative. Every function releases the GIL while it computes a
 :class:`AnisoterrainError` (a ValueError) for bad input.
 
 A new binding gets its declaration in its file's section and its name in that section's
-``__all__ +=`` line (the module's ``__all__`` lists every registered name); aliases used only here
-are private (``_Name``), since stubtest reports public names the module does not have.
+``__all__ +=`` line (the module's ``__all__`` lists every registered name). Aliases the package
+shares live in ``anisoterrain._shared.typing``; those used only here are private (``_Name``), since
+stubtest reports public names the module does not have.
 """
 
 from collections.abc import Sequence
