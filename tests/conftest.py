@@ -6,6 +6,26 @@ from dataclasses import dataclass
 
 import pytest
 
+#: Test modules that are slow as a whole (minutes of fits, example scripts, reproductions, external
+#: references, the browser): ``make check`` leaves them, and the tests marked ``slow``, to ``make test``.
+SLOW_MODULES = {
+    "test_examples.py",
+    "test_fit_afbf.py",
+    "test_reproduce.py",
+    "test_pyafbf_reference.py",
+    "test_view_browser.py",
+    "test_landforms_routing.py",
+    "test_landforms_eroders.py",
+    "test_landforms_erosion.py",
+    "test_one_reader.py",
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.path.name in SLOW_MODULES:
+            item.add_marker(pytest.mark.slow)
+
 
 @dataclass(frozen=True)
 class CliResult:

@@ -141,6 +141,7 @@ def test_default_lags():
 # --- exact answers -------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", ["primitive", "interpolate"])
 def test_plane_has_h_one_and_c_its_gradient(mode):
     """f = a x + b y: E|f(x + d) - f(x)| = |a dx + b dy| = ell |a cos t + b sin t|, exactly H = 1."""
@@ -415,6 +416,7 @@ def test_docstring_examples():
 # --- validation on exact fields -------------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hurst, seeds", [(0.2, 1), (0.35, 1), (0.5, 4), (0.7, 8)])
 def test_exact_fbm_mean_h_and_isotropy(hurst, seeds):
     """Stein's exact fBm, 1025^2: the mean of the 24 H within 0.03 of the truth, V well below 0.5.
@@ -434,6 +436,7 @@ def test_exact_fbm_mean_h_and_isotropy(hurst, seeds):
     assert abs(np.mean(means) - hurst) < 0.03, means
 
 
+@pytest.mark.slow
 def test_exact_cfbs_matches_the_prediction():
     """Exact CFBS (rho = 0, Davies-Harte axes), 513^2, 32 fields: the field-averaged H(theta)
     within 0.05 of ``predicted_hurst`` at the estimator's own lag vectors, at every azimuth,
@@ -577,6 +580,7 @@ def test_order_2_sums_match_a_direct_count():
     assert counts[1] == np.count_nonzero(np.isfinite(d)) and sums[1] == pytest.approx(np.nansum(np.abs(d)))
 
 
+@pytest.mark.slow
 def test_rotated_cfbs_gets_one_verdict():
     """The same exact CFBS (Hx 0.3, Hy 0.8) turned through 0-90 degrees in steps of 7.5 degrees at
     513^2: V over the 24 paper azimuths falls to 0.27 where the smooth axis lies between them

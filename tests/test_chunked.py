@@ -26,6 +26,7 @@ def test_dask_equals_in_memory(model, net, extra, scheduler):
     np.testing.assert_array_equal(lazy.x, eager.x)
 
 
+@pytest.mark.slow
 def test_distributed_local_cluster_with_worker_processes():
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:

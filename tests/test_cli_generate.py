@@ -191,6 +191,7 @@ def test_console_script_help():
         assert command in done.stdout
 
 
+@pytest.mark.slow
 def test_chunked_on_an_existing_cluster_by_address(tmp_path):
     distributed = pytest.importorskip("distributed")
     from anisoterrain.io import read_dem
@@ -228,6 +229,7 @@ def test_refuses_a_job_that_would_not_fit_in_memory(tmp_path, capsys, monkeypatc
     assert run(["generate", "fbs", "--hurst", "0.5", "--size", "1000", "-q", "-o", str(tmp_path / "m.npy")]) == 0
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_is_one_line(tmp_path, capsys):
     code = run(
         [

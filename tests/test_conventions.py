@@ -254,6 +254,7 @@ def test_sidecarless_16bit_png_needs_pixel_size_and_height_scale(run, tmp_path):
         np.testing.assert_allclose(ds.intensity.values, expected.intensity.values, rtol=2e-3, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_sar_refuses_counts_read_as_meters_before_any_work(run, tmp_path):
     """A 4097^2 16-bit PNG read as meters at 1 m: its slant grid would have about 4200 x 97000 cells
     of 96 bytes (about 40 GB), so it is refused from the estimate, before any work."""

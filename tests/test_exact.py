@@ -191,6 +191,7 @@ def _exact_field(model):
     return lambda seed: at.generate(model, CFBS_SHAPE, seed=seed, method="exact", dtype="float64").values
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("azimuth", [0.0, 90.0])
 def test_exact_cfbs_has_hx_along_x_and_hy_along_y(azimuth):
     model = at.CFBS(0.3, 0.7, sigma_x=1.2, sigma_y=0.8, p=0.6, azimuth=azimuth)
@@ -307,6 +308,7 @@ def test_stein_embedding_quarter_equals_full_fft():
     assert m_cols * spacing >= (shape[1] - 1) * spacing + big_r
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hurst", [0.2, 0.35, 0.5, 0.7, 0.85])
 def test_stein_increment_variance_is_exact(hurst):
     model = at.FBS(hurst, sigma=1.3)

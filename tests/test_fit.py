@@ -31,6 +31,7 @@ def exact_fits():
     return out
 
 
+@pytest.mark.slow
 def test_exact_cfbs_parameters_recovered(exact_fits):
     hx = np.array([r.model.hx for r in exact_fits])
     hy = np.array([r.model.hy for r in exact_fits])
@@ -78,6 +79,7 @@ def isotropic():
     return at.generate(at.FBS(0.5), 1025, seed=11, method="stein")
 
 
+@pytest.mark.slow
 def test_isotropic_field_fits_equal_exponents(isotropic):
     r = at.fit(isotropic, "cfbs")
     se = math.hypot(r.stderr["hx"], r.stderr["hy"])
@@ -182,6 +184,7 @@ def jacksboro_tif(tmp_path_factory):
     return path, dem
 
 
+@pytest.mark.slow
 def test_jacksboro_fit_and_like_api(jacksboro_tif):
     _, dem = jacksboro_tif
     r = at.fit(dem, "cfbs")
@@ -192,6 +195,7 @@ def test_jacksboro_fit_and_like_api(jacksboro_tif):
     assert float(new.min()) == float(dem.min()) and float(new.max()) == float(dem.max())
 
 
+@pytest.mark.slow
 def test_cli_fit_and_generate_like_on_jacksboro(jacksboro_tif, tmp_path):
     import rasterio
 

@@ -30,6 +30,7 @@ def _reference_bands(dirs, hurst, size, seed):
     return field
 
 
+@pytest.mark.slow
 def test_beta_recovered_on_exact_band_fields():
     # Four bands along the axes and diagonals, eight fields of 256^2. The estimator's spread
     # and bias at this size were measured on such fields (module docstring): tolerance 4

@@ -157,6 +157,7 @@ def _reproduce(out, **kwargs):
         ("anisoterrain.report", "_to_html", 1),  # the last file: report.md is rendered, html not
     ],
 )
+@pytest.mark.slow
 def test_reproduce_failing_part_way_leaves_nothing(tmp_path, monkeypatch, owner, name, k):
     out = tmp_path / "paper"
     out.mkdir()
@@ -167,6 +168,7 @@ def test_reproduce_failing_part_way_leaves_nothing(tmp_path, monkeypatch, owner,
     assert _tree(out) == {"mine.txt": b"someone else's"}  # no DEM, figure, results or report; no temporary
 
 
+@pytest.mark.slow
 def test_reproduce_lands_every_output_together_and_the_report_does_not_overwrite(tmp_path):
     from anisoterrain.workflows.report import report_files, write_report
     from anisoterrain.workflows.reproduce import PAPER_EXPERIMENTS

@@ -43,6 +43,7 @@ def test_focused_point_target_resolution_pslr_and_position(focused):
     assert abs(irf.peak_range - target[1]) < 0.05 * range_theory
 
 
+@pytest.mark.slow
 def test_hamming_weighting_widens_the_mainlobe_and_lowers_the_sidelobes():
     radar = Radar()
     target = (0.0, radar.scene_range)
@@ -57,6 +58,7 @@ def test_hamming_weighting_widens_the_mainlobe_and_lowers_the_sidelobes():
     assert only_range.range.pslr < -38 and abs(only_range.azimuth.pslr + 13.26) < 0.3
 
 
+@pytest.mark.slow
 def test_several_targets_focus_at_their_own_positions():
     radar = Radar()
     r0 = radar.scene_range
@@ -111,6 +113,7 @@ def test_range_cell_migration_correction_matters_when_migration_is_large():
     assert bad.peak_intensity < 0.5 * good.peak_intensity
 
 
+@pytest.mark.slow
 def test_scene_echo_puts_a_facet_where_the_geometry_says():
     from anisoterrain.sar import radar_geometry as geometry
 

@@ -122,6 +122,7 @@ print(h.hexdigest())
 """
 
 
+@pytest.mark.slow
 def test_simulate_is_the_same_for_any_thread_count():
     """Every kernel of simulate on 1 and on 2 worker threads: bit-identical images."""
     import os

@@ -42,6 +42,7 @@ def _sum_of_fbm(size, seed, crossover):
     return values, variance
 
 
+@pytest.mark.slow
 def test_bands_follow_the_exact_curve_of_a_sum_of_fbm():
     """Sum of exact fBm H 0.25 and H 0.9 crossing at 8 px, 1025^2, 2 fields: every band's H (mean over
     12 azimuths and the fields) within 0.06 of the exact band slope, the break significant between 4 and
