@@ -7,7 +7,10 @@
 //! reached from lies in a depression; it goes to a plain FIFO "pit" queue that is drained
 //! before the priority queue (their "improved" variant), every other neighbour goes to the
 //! priority queue. The flood reaches each node once, along a path whose highest point is as
-//! low as possible: the spill height of the node.
+//! low as possible: the spill height of the node. The priority queue is a radix heap
+//! ([`super::queue`]); a node higher than the node it is reached from whose unreached
+//! neighbours are all strictly higher still skips it (Zhou, Sun & Fu 2016), since its
+//! expansion reaches them at their own heights whenever it happens.
 //!
 //! - [`Conditioning::Flat`]: a node in a depression is raised to the height of the node it is
 //!   reached from: depressions become flat at their spill height (the classic fill). Flats
@@ -33,11 +36,11 @@
 //! Heights are conditioned in `f64` whatever the input type; nodata (non-finite input) is NaN
 //! in the output and is never modified.
 
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::VecDeque;
 
 use rayon::prelude::*;
 
+use super::queue::RadixHeap;
 use super::raster::Raster;
 use crate::error::{CoreError, Result};
 use crate::height::Height;
@@ -203,13 +206,37 @@ fn seeds(raster: &Raster, heights: &[f64]) -> Result<(Vec<bool>, Vec<u32>)> {
 }
 
 /// The priority queue of a flood, seeded with the outlets.
-fn queue(heights: &[f64], outlets: &[u32]) -> BinaryHeap<Reverse<(u64, u32)>> {
-    BinaryHeap::from(
-        outlets
-            .iter()
-            .map(|&i| Reverse((key(heights[i as usize]), i)))
-            .collect::<Vec<_>>(),
-    )
+fn queue(heights: &[f64], outlets: &[u32]) -> RadixHeap {
+    let mut q = RadixHeap::new();
+    for &i in outlets {
+        q.push(key(heights[i as usize]), i);
+    }
+    q
+}
+
+/// The neighbours of `node`, and how many.
+#[inline(always)]
+fn neighbours(raster: &Raster, node: usize) -> ([(u8, u32); 8], usize) {
+    let mut out = [(0u8, 0u32); 8];
+    let mut count = 0;
+    raster.for_each_neighbour(node, |k, n| {
+        out[count] = (k as u8, n as u32);
+        count += 1;
+    });
+    (out, count)
+}
+
+/// Whether every neighbour of `node` not reached yet is strictly higher than it: then its
+/// expansion, whenever it happens, reaches them at their own heights, as the ordered flood
+/// would (Zhou, Sun & Fu 2016), and it can skip the priority queue.
+#[inline(always)]
+fn only_higher_ahead(raster: &Raster, heights: &[f64], reached: &[bool], node: usize) -> bool {
+    let h = heights[node];
+    let mut ok = true;
+    raster.for_each_neighbour(node, |_, m| {
+        ok &= reached[m] || heights[m] > h;
+    });
+    ok
 }
 
 /// Priority-flood filling in place (Barnes, Lehman & Mulla 2014, with the pit queue):
@@ -220,18 +247,21 @@ pub fn fill(raster: &Raster, heights: &mut [f64], epsilon: Option<f64>) -> Resul
     let mut open = queue(heights, &outlets);
     drop(outlets);
     let mut pit: VecDeque<u32> = VecDeque::new();
+    let mut trace: Vec<u32> = Vec::new();
     loop {
-        let c = match pit.pop_front() {
+        let c = match pit.pop_front().or_else(|| trace.pop()) {
             Some(c) => c as usize,
             None => match open.pop() {
-                Some(Reverse((_, c))) => c as usize,
+                Some((_, c)) => c as usize,
                 None => break,
             },
         };
         let level = heights[c];
-        raster.for_each_neighbour(c, |_, n| {
+        let (around, count) = neighbours(raster, c);
+        for &(_, n) in &around[..count] {
+            let n = n as usize;
             if reached[n] {
-                return;
+                continue;
             }
             reached[n] = true;
             if heights[n] <= level {
@@ -240,10 +270,12 @@ pub fn fill(raster: &Raster, heights: &mut [f64], epsilon: Option<f64>) -> Resul
                     None => level,
                 };
                 pit.push_back(n as u32);
+            } else if only_higher_ahead(raster, heights, &reached, n) {
+                trace.push(n as u32);
             } else {
-                open.push(Reverse((key(heights[n]), n as u32)));
+                open.push(key(heights[n]), n as u32);
             }
-        });
+        }
     }
     Ok(())
 }
@@ -295,28 +327,36 @@ fn flood_parents(raster: &Raster, heights: &[f64]) -> Result<Vec<u8>> {
     let mut open = queue(heights, &outlets);
     drop(outlets);
     let mut pit: VecDeque<(u64, u32)> = VecDeque::new();
+    let mut trace: Vec<u32> = Vec::new();
     loop {
         let (level, c) = match pit.pop_front() {
             Some(entry) => entry,
-            None => match open.pop() {
-                Some(Reverse(entry)) => entry,
-                None => break,
+            None => match trace.pop() {
+                Some(c) => (key(heights[c as usize]), c),
+                None => match open.pop() {
+                    Some(entry) => entry,
+                    None => break,
+                },
             },
         };
         let c = c as usize;
         let spill = unkey(level);
-        raster.for_each_neighbour(c, |k, n| {
+        let (around, count) = neighbours(raster, c);
+        for &(k, n) in &around[..count] {
+            let n = n as usize;
             if reached[n] {
-                return;
+                continue;
             }
             reached[n] = true;
-            parent[n] = ((k + 4) % 8) as u8;
+            parent[n] = ((k as usize + 4) % 8) as u8;
             if heights[n] <= spill {
                 pit.push_back((level, n as u32));
+            } else if only_higher_ahead(raster, heights, &reached, n) {
+                trace.push(n as u32);
             } else {
-                open.push(Reverse((key(heights[n]), n as u32)));
+                open.push(key(heights[n]), n as u32);
             }
-        });
+        }
     }
     Ok(parent)
 }

@@ -55,5 +55,6 @@ pub mod d8;
 pub mod flats;
 pub mod graph;
 pub mod mfd;
+mod queue;
 pub mod raster;
 pub mod strahler;
