@@ -7,10 +7,10 @@
 //! reached from lies in a depression; it goes to a plain FIFO "pit" queue that is drained
 //! before the priority queue (their "improved" variant), every other neighbour goes to the
 //! priority queue. The flood reaches each node once, along a path whose highest point is as
-//! low as possible: the spill height of the node. The priority queue is a radix heap
-//! ([`super::queue`]); a node higher than the node it is reached from whose unreached
-//! neighbours are all strictly higher still skips it (Zhou, Sun & Fu 2016), since its
-//! expansion reaches them at their own heights whenever it happens.
+//! low as possible: the spill height of the node. The priority queue is a radix heap (the
+//! flood's queue is monotone: see `queue.rs`); a node higher than the node it is reached
+//! from whose unreached neighbours are all strictly higher still skips it (Zhou, Sun & Fu
+//! 2016), since its expansion reaches them at their own heights whenever it happens.
 //!
 //! - [`Conditioning::Flat`]: a node in a depression is raised to the height of the node it is
 //!   reached from: depressions become flat at their spill height (the classic fill). Flats
