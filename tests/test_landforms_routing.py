@@ -442,3 +442,36 @@ def test_bad_input_is_a_value_error():
         _core.flow_d8_codes(bad, z.shape)
     with pytest.raises(TypeError):
         _core.flow_route(z.astype(np.int32), 1.0, 1.0)
+
+
+def test_float32_input_and_thread_count_change_nothing(dems):
+    z, dx, dy = dems["lidar"]
+    z32 = z.astype(np.float32)
+    one = _core.flow_route(z32, dx, dy, "fixed", fill="breach", threads=1)
+    two = _core.flow_route(z32, dx, dy, "fixed", fill="breach", threads=2)
+    wide = _core.flow_route(z32.astype(np.float64), dx, dy, "fixed", fill="breach")
+    for a, b, c in zip(one, two, wide):
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(a, c)  # float32 heights are widened exactly
+    m1 = _core.flow_route_mfd(z32, dx, dy, fill="flat", exponent=1.1, threads=1)
+    m2 = _core.flow_route_mfd(z32, dx, dy, fill="flat", exponent=1.1, threads=2)
+    for a, b in zip(m1, m2):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("fill", ["flat", "breach", "none"])
+def test_mfd_graph_is_a_dag_that_conserves_area(dems, fill):
+    z, dx, dy = dems["jacksboro"]
+    h, offsets, receivers, fractions, distances, stack = _core.flow_route_mfd(z, dx, dy, fill=fill, exponent=1.1)
+    n = z.size
+    position = np.empty(n, np.int64)
+    position[stack] = np.arange(n)
+    donor = np.repeat(np.arange(n), np.diff(offsets))
+    assert (position[receivers] < position[donor]).all()  # every node after all its receivers
+    flat = h.ravel()
+    assert (flat[receivers] <= flat[donor]).all()
+    area = _core.flow_accumulate_mfd(offsets, receivers, fractions, stack, z.shape, dx, dy).ravel()
+    roots = np.diff(offsets) == 0
+    np.testing.assert_allclose(area[roots].sum(), n * dx * dy, rtol=1e-9)
+    if fill != "none":  # conditioned: only the edge drains the raster
+        np.testing.assert_array_equal(roots.reshape(z.shape), _outlets(h))

@@ -174,8 +174,64 @@ fn lower(v: f64, e: f64) -> f64 {
     }
 }
 
-/// The flood's start: `reached[i]` true for nodata and outlets, and the outlets in index order.
-fn seeds(raster: &Raster, heights: &[f64]) -> Result<(Vec<bool>, Vec<u32>)> {
+/// One bit per node: 8 times denser than `bool`, so the flood's scattered look-ups hit the
+/// cache far more often.
+struct Bits(Vec<u64>);
+
+impl Bits {
+    fn from_bools(flags: &[bool]) -> Self {
+        let mut words = vec![0u64; flags.len().div_ceil(64)];
+        words
+            .par_iter_mut()
+            .zip(flags.par_chunks(64))
+            .for_each(|(w, chunk)| {
+                *w = chunk
+                    .iter()
+                    .enumerate()
+                    .fold(0, |acc, (j, &f)| acc | ((f as u64) << j));
+            });
+        Bits(words)
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> bool {
+        (self.0[i >> 6] >> (i & 63)) & 1 == 1
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: usize) {
+        self.0[i >> 6] |= 1 << (i & 63);
+    }
+}
+
+/// The nodes on the four edges of the raster (whose neighbours need the edge rules).
+fn border(raster: &Raster) -> Bits {
+    let (rows, cols) = (raster.rows(), raster.cols());
+    let mut b = Bits(vec![0u64; raster.len().div_ceil(64)]);
+    for c in 0..cols {
+        b.set(c);
+        b.set((rows - 1) * cols + c);
+    }
+    for r in 0..rows {
+        b.set(r * cols);
+        b.set(r * cols + cols - 1);
+    }
+    b
+}
+
+/// The neighbours of `node` and how many, through the edge rules only on the border.
+#[inline(always)]
+fn around(raster: &Raster, border: &Bits, node: usize) -> ([(u8, u32); 8], usize) {
+    if border.get(node) {
+        neighbours(raster, node)
+    } else {
+        let n = raster.interior_neighbours(node);
+        (std::array::from_fn(|k| (k as u8, n[k] as u32)), 8)
+    }
+}
+
+/// The flood's start: `reached` set for nodata and outlets, and the outlets in index order.
+fn seeds(raster: &Raster, heights: &[f64]) -> Result<(Bits, Vec<u32>)> {
     let cols = raster.cols();
     let mut reached = vec![false; heights.len()];
     let outlets: Vec<u32> = reached
@@ -202,7 +258,7 @@ fn seeds(raster: &Raster, heights: &[f64]) -> Result<(Vec<bool>, Vec<u32>)> {
             "no fixed edge and no nodata",
         ));
     }
-    Ok((reached, outlets))
+    Ok((Bits::from_bools(&reached), outlets))
 }
 
 /// The priority queue of a flood, seeded with the outlets.
@@ -230,13 +286,18 @@ fn neighbours(raster: &Raster, node: usize) -> ([(u8, u32); 8], usize) {
 /// expansion, whenever it happens, reaches them at their own heights, as the ordered flood
 /// would (Zhou, Sun & Fu 2016), and it can skip the priority queue.
 #[inline(always)]
-fn only_higher_ahead(raster: &Raster, heights: &[f64], reached: &[bool], node: usize) -> bool {
+fn only_higher_ahead(
+    raster: &Raster,
+    border: &Bits,
+    heights: &[f64],
+    reached: &Bits,
+    node: usize,
+) -> bool {
     let h = heights[node];
-    let mut ok = true;
-    raster.for_each_neighbour(node, |_, m| {
-        ok &= reached[m] || heights[m] > h;
-    });
-    ok
+    let (nb, count) = around(raster, border, node);
+    nb[..count]
+        .iter()
+        .all(|&(_, m)| reached.get(m as usize) || heights[m as usize] > h)
 }
 
 /// Priority-flood filling in place (Barnes, Lehman & Mulla 2014, with the pit queue):
@@ -244,6 +305,7 @@ fn only_higher_ahead(raster: &Raster, heights: &[f64], reached: &[bool], node: u
 pub fn fill(raster: &Raster, heights: &mut [f64], epsilon: Option<f64>) -> Result<()> {
     raster.check_len("heights", heights.len())?;
     let (mut reached, outlets) = seeds(raster, heights)?;
+    let edge = border(raster);
     let mut open = queue(heights, &outlets);
     drop(outlets);
     let mut pit: VecDeque<u32> = VecDeque::new();
@@ -257,20 +319,20 @@ pub fn fill(raster: &Raster, heights: &mut [f64], epsilon: Option<f64>) -> Resul
             },
         };
         let level = heights[c];
-        let (around, count) = neighbours(raster, c);
-        for &(_, n) in &around[..count] {
+        let (nb, count) = around(raster, &edge, c);
+        for &(_, n) in &nb[..count] {
             let n = n as usize;
-            if reached[n] {
+            if reached.get(n) {
                 continue;
             }
-            reached[n] = true;
+            reached.set(n);
             if heights[n] <= level {
                 heights[n] = match epsilon {
                     Some(e) => raise(level, e),
                     None => level,
                 };
                 pit.push_back(n as u32);
-            } else if only_higher_ahead(raster, heights, &reached, n) {
+            } else if only_higher_ahead(raster, &edge, heights, &reached, n) {
                 trace.push(n as u32);
             } else {
                 open.push(key(heights[n]), n as u32);
@@ -323,6 +385,7 @@ pub fn breach(raster: &Raster, heights: &mut [f64], epsilon: f64) -> Result<()> 
 /// For each node, the direction of the neighbour the flood reached it from.
 fn flood_parents(raster: &Raster, heights: &[f64]) -> Result<Vec<u8>> {
     let (mut reached, outlets) = seeds(raster, heights)?;
+    let edge = border(raster);
     let mut parent = vec![NO_PARENT; heights.len()];
     let mut open = queue(heights, &outlets);
     drop(outlets);
@@ -341,17 +404,17 @@ fn flood_parents(raster: &Raster, heights: &[f64]) -> Result<Vec<u8>> {
         };
         let c = c as usize;
         let spill = unkey(level);
-        let (around, count) = neighbours(raster, c);
-        for &(k, n) in &around[..count] {
+        let (nb, count) = around(raster, &edge, c);
+        for &(k, n) in &nb[..count] {
             let n = n as usize;
-            if reached[n] {
+            if reached.get(n) {
                 continue;
             }
-            reached[n] = true;
+            reached.set(n);
             parent[n] = ((k as usize + 4) % 8) as u8;
             if heights[n] <= spill {
                 pit.push_back((level, n as u32));
-            } else if only_higher_ahead(raster, heights, &reached, n) {
+            } else if only_higher_ahead(raster, &edge, heights, &reached, n) {
                 trace.push(n as u32);
             } else {
                 open.push(key(heights[n]), n as u32);

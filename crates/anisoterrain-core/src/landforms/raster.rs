@@ -242,6 +242,12 @@ impl Raster {
         row > 0 && col > 0 && row + 1 < self.rows && col + 1 < self.cols
     }
 
+    /// The neighbours of a node known to be off the four edges, in direction order.
+    #[inline(always)]
+    pub(crate) fn interior_neighbours(&self, node: usize) -> [usize; 8] {
+        self.offsets.map(|o| node.wrapping_add_signed(o))
+    }
+
     /// Call `f(k, neighbour)` for each neighbour of `node` that exists, in direction order.
     #[inline(always)]
     pub fn for_each_neighbour(&self, node: usize, mut f: impl FnMut(usize, usize)) {
