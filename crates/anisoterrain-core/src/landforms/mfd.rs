@@ -57,6 +57,13 @@ impl MfdGraph {
             })
             .collect();
         let m: usize = rows.iter().map(|r| r.1.len()).sum();
+        if m >= u32::MAX as usize {
+            return Err(CoreError::invalid(
+                "raster shape",
+                format!("small enough for fewer than {} receivers in all", u32::MAX),
+                format!("{} x {} with {m} receivers", raster.rows(), raster.cols()),
+            ));
+        }
         let mut offsets = Vec::with_capacity(raster.len() + 1);
         let mut receivers = Vec::with_capacity(m);
         let mut fractions = Vec::with_capacity(m);
