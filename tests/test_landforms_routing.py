@@ -300,21 +300,24 @@ def test_flat_fill_equals_pysheds_fill_depressions(dems, case, pysheds_grid):
     np.testing.assert_allclose(depth, their_depth, rtol=0, atol=1e-9 * np.abs(z).max())
 
 
-@pytest.mark.parametrize("case", CASES)
+@pytest.mark.parametrize("case", CASES + ["lidar-hole"])
 def test_d8_codes_equal_pysheds_flowdir(dems, case, pysheds_grid):
-    z, dx, dy = dems[case]
+    name, _, hole = case.partition("-")
+    z, dx, dy = dems[name]
+    if hole:
+        z = _with_hole(z)
     filled, receivers, _, _ = _core.flow_route(z, dx, dy, "fixed", fill="epsilon")
     codes = _core.flow_d8_codes(receivers, z.shape)
     assert codes.dtype == np.uint8
     grid, raster, _ = pysheds_grid(filled, dx, dy)
-    # pysheds' dirmap lists the codes for N, NE, E, SE, S, SW, W, NW: the ESRI convention, ours.
+    # pysheds' dirmap lists the codes for N, NE, E, SE, S, SW, W, NW: the ESRI convention, ours. It routes the grid
+    # edge and the rim of a hole to valid neighbours, where we have outlets (code 0): those nodes are left out.
     theirs = np.asarray(grid.flowdir(raster, dirmap=(64, 128, 1, 2, 4, 8, 16, 32)))
-    interior = np.zeros(z.shape, bool)
-    interior[1:-1, 1:-1] = True
-    compared = interior & ~_ties(filled, dx, dy)
-    assert compared.mean() > 0.6
+    outlets = _outlets(filled)
+    compared = ~outlets & ~np.isnan(filled) & ~_ties(filled, dx, dy)
+    assert compared.mean() > 0.9
     np.testing.assert_array_equal(codes[compared], theirs[compared])
-    assert (codes[~interior] == 0).all()
+    assert (codes[outlets | np.isnan(filled)] == 0).all()
 
 
 @pytest.mark.parametrize("case", CASES)
