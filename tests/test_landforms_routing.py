@@ -300,21 +300,24 @@ def test_flat_fill_equals_pysheds_fill_depressions(dems, case, pysheds_grid):
     np.testing.assert_allclose(depth, their_depth, rtol=0, atol=1e-9 * np.abs(z).max())
 
 
-@pytest.mark.parametrize("case", CASES)
+@pytest.mark.parametrize("case", CASES + ["lidar-hole"])
 def test_d8_codes_equal_pysheds_flowdir(dems, case, pysheds_grid):
-    z, dx, dy = dems[case]
+    name, _, hole = case.partition("-")
+    z, dx, dy = dems[name]
+    if hole:
+        z = _with_hole(z)
     filled, receivers, _, _ = _core.flow_route(z, dx, dy, "fixed", fill="epsilon")
     codes = _core.flow_d8_codes(receivers, z.shape)
     assert codes.dtype == np.uint8
     grid, raster, _ = pysheds_grid(filled, dx, dy)
-    # pysheds' dirmap lists the codes for N, NE, E, SE, S, SW, W, NW: the ESRI convention, ours.
+    # pysheds' dirmap lists the codes for N, NE, E, SE, S, SW, W, NW: the ESRI convention, ours. It routes the grid
+    # edge and the rim of a hole to valid neighbours, where we have outlets (code 0): those nodes are left out.
     theirs = np.asarray(grid.flowdir(raster, dirmap=(64, 128, 1, 2, 4, 8, 16, 32)))
-    interior = np.zeros(z.shape, bool)
-    interior[1:-1, 1:-1] = True
-    compared = interior & ~_ties(filled, dx, dy)
-    assert compared.mean() > 0.6
+    outlets = _outlets(filled)
+    compared = ~outlets & ~np.isnan(filled) & ~_ties(filled, dx, dy)
+    assert compared.mean() > 0.9
     np.testing.assert_array_equal(codes[compared], theirs[compared])
-    assert (codes[~interior] == 0).all()
+    assert (codes[outlets | np.isnan(filled)] == 0).all()
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -442,3 +445,36 @@ def test_bad_input_is_a_value_error():
         _core.flow_d8_codes(bad, z.shape)
     with pytest.raises(TypeError):
         _core.flow_route(z.astype(np.int32), 1.0, 1.0)
+
+
+def test_float32_input_and_thread_count_change_nothing(dems):
+    z, dx, dy = dems["lidar"]
+    z32 = z.astype(np.float32)
+    one = _core.flow_route(z32, dx, dy, "fixed", fill="breach", threads=1)
+    two = _core.flow_route(z32, dx, dy, "fixed", fill="breach", threads=2)
+    wide = _core.flow_route(z32.astype(np.float64), dx, dy, "fixed", fill="breach")
+    for a, b, c in zip(one, two, wide):
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(a, c)  # float32 heights are widened exactly
+    m1 = _core.flow_route_mfd(z32, dx, dy, fill="flat", exponent=1.1, threads=1)
+    m2 = _core.flow_route_mfd(z32, dx, dy, fill="flat", exponent=1.1, threads=2)
+    for a, b in zip(m1, m2):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("fill", ["flat", "breach", "none"])
+def test_mfd_graph_is_a_dag_that_conserves_area(dems, fill):
+    z, dx, dy = dems["jacksboro"]
+    h, offsets, receivers, fractions, distances, stack = _core.flow_route_mfd(z, dx, dy, fill=fill, exponent=1.1)
+    n = z.size
+    position = np.empty(n, np.int64)
+    position[stack] = np.arange(n)
+    donor = np.repeat(np.arange(n), np.diff(offsets))
+    assert (position[receivers] < position[donor]).all()  # every node after all its receivers
+    flat = h.ravel()
+    assert (flat[receivers] <= flat[donor]).all()
+    area = _core.flow_accumulate_mfd(offsets, receivers, fractions, stack, z.shape, dx, dy).ravel()
+    roots = np.diff(offsets) == 0
+    np.testing.assert_allclose(area[roots].sum(), n * dx * dy, rtol=1e-9)
+    if fill != "none":  # conditioned: only the edge drains the raster
+        np.testing.assert_array_equal(roots.reshape(z.shape), _outlets(h))
