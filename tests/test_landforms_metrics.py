@@ -8,7 +8,8 @@ import dataclasses
 
 import numpy as np
 import pytest
-from real_dems import jacksboro_tif, lidar_dem_path
+from real_dems import grand_canyon_utm, jacksboro_tif, lidar_dem_path
+from scipy import ndimage
 
 import anisoterrain as at
 from anisoterrain.grid import as_grid
@@ -22,9 +23,15 @@ def _fastscapelib_routes(ours: FlowRoutes) -> FlowRoutes:
 
     rows, cols = ours.shape
     dx, dy = ours.pixel_size
-    grid = fs.RasterGrid([rows, cols], [dy, dx], fs.NodeStatus.FIXED_VALUE)
+    # Nodata as fastscapelib's ghost nodes, with the valid nodes around them fixed-value outlets, as ours.
+    nodata = np.isnan(ours.raw)
+    rim = ndimage.binary_dilation(nodata, np.ones((3, 3), bool)) & ~nodata
+    status = {(int(r), int(c)): fs.NodeStatus.FIXED_VALUE for r, c in zip(*np.nonzero(rim))}
+    status.update({(int(r), int(c)): fs.NodeStatus.GHOST for r, c in zip(*np.nonzero(nodata))})
+    grid = fs.RasterGrid([rows, cols], [dy, dx], fs.NodeStatus.FIXED_VALUE, status or None)
     graph = fs.FlowGraph(grid, [fs.PFloodSinkResolver(), fs.SingleFlowRouter()])  # fill first, then route
-    filled = np.asarray(graph.update_routes(ours.raw), dtype=np.float64)
+    filled = np.asarray(graph.update_routes(np.where(nodata, 0.0, ours.raw)), dtype=np.float64)
+    filled[nodata] = np.nan
     impl = graph.impl()
     receivers = impl.receivers[:, 0].astype(np.uint32)
     distance = impl.receivers_distance[:, 0].astype(np.float64)
@@ -67,11 +74,14 @@ def _dems(tmp_path):
     return {
         "jacksboro (74.5 x 92.5 m)": as_grid(jacksboro_tif(tmp_path)),
         "lidar (1 m)": as_grid(lidar_dem_path()),
+        "grand canyon (62 m, nodata edges)": as_grid(grand_canyon_utm()),
         "fbs (30 m)": as_grid(fbs),
     }
 
 
-@pytest.mark.parametrize("name", ["jacksboro (74.5 x 92.5 m)", "lidar (1 m)", "fbs (30 m)"])
+@pytest.mark.parametrize(
+    "name", ["jacksboro (74.5 x 92.5 m)", "lidar (1 m)", "grand canyon (62 m, nodata edges)", "fbs (30 m)"]
+)
 def test_metrics_agree_with_fastscapelib_routing(name, tmp_path):
     ours = route(_dems(tmp_path)[name])
     theirs = _fastscapelib_routes(ours)
