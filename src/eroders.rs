@@ -5,6 +5,7 @@
 //! to a Python exception. Nodes are numbered by their flat row-major (C order) index.
 use anisoterrain_core::eroders::diffusion::LinearDiffusion;
 use anisoterrain_core::eroders::stream_power::StreamPower;
+use anisoterrain_core::eroders::thermal::Thermal;
 use anisoterrain_core::eroders::{Field, Raster, Routes};
 use anisoterrain_core::threads::with_threads;
 use numpy::{
@@ -162,9 +163,40 @@ pub fn diffusion_adi<'py>(
     .map_err(to_py)
 }
 
+/// `iterations` Jacobi iterations of thermal erosion on `heights` (2-D float64, metres,
+/// C-contiguous; updated in place): every node gives `rate / 16` of its height difference above
+/// `talus * distance` to each of its 8 neighbours (`dx` between columns, `dy` between rows,
+/// metres; `talus` is the tangent of the angle of repose). Mass is conserved (closed borders).
+/// Returns the largest remaining excess over the talus slope, in metres.
+#[pyfunction]
+#[pyo3(signature = (heights, dx, dy, talus, iterations, *, rate=1.0, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn thermal_erode<'py>(
+    py: Python<'py>,
+    mut heights: PyReadwriteArray2<'py, f64>,
+    dx: f64,
+    dy: f64,
+    talus: f64,
+    iterations: usize,
+    rate: f64,
+    threads: Option<usize>,
+) -> PyResult<f64> {
+    let (raster, heights) = raster_of(&mut heights, dx, dy)?;
+    let report = py
+        .detach(|| {
+            with_threads(threads, || {
+                Thermal::new(raster, talus, rate)?.erode(heights, iterations)
+            })
+        })
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    Ok(report.max_excess)
+}
+
 /// Add this file's functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stream_power, m)?)?;
     m.add_function(wrap_pyfunction!(diffusion_adi, m)?)?;
+    m.add_function(wrap_pyfunction!(thermal_erode, m)?)?;
     Ok(())
 }

@@ -14,6 +14,8 @@ monotone heights along the receivers after a step.
 
 from __future__ import annotations
 
+import math
+
 import fastscapelib as fs
 import numpy as np
 import pytest
@@ -272,3 +274,87 @@ def test_diffusion_rejects_bad_input():
     with pytest.raises(ValueError, match="C-contiguous"):
         _core.diffusion_adi(np.asfortranarray(heights), 1.0, 1.0, 1.0, 1.0)
     assert np.array_equal(heights, before)
+
+
+def _neighbour_excess(h: np.ndarray, dx: float, dy: float, talus: float):
+    """For each of the 8 neighbour offsets (dr, dc): the excess max(h - h_neighbour - T L, 0) of
+    every node over that neighbour (0 where the neighbour is off the grid)."""
+    rows, cols = h.shape
+    out = []
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            if dr == 0 and dc == 0:
+                continue
+            length = np.hypot(dx * abs(dc), dy * abs(dr))
+            padded = np.full((rows + 2, cols + 2), np.inf)
+            padded[1:-1, 1:-1] = h
+            other = padded[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
+            with np.errstate(invalid="ignore"):
+                e = np.maximum(h - other - talus * length, 0.0)
+            out.append((dr, dc, np.where(np.isfinite(other), e, 0.0)))
+    return out
+
+
+def reference_thermal_iteration(h, dx, dy, talus, rate):
+    """One Jacobi iteration written from the definition: every node gives rate/16 of each excess
+    to that neighbour, all from the old heights."""
+    new = h.copy()
+    kappa = rate / 16.0
+    for dr, dc, e in _neighbour_excess(h, dx, dy, talus):
+        new -= kappa * e
+        # What node (r, c) gives to (r + dr, c + dc) arrives there.
+        gained = np.zeros_like(h)
+        rows, cols = h.shape
+        dst_r = slice(max(dr, 0), rows + min(dr, 0))
+        dst_c = slice(max(dc, 0), cols + min(dc, 0))
+        src_r = slice(max(-dr, 0), rows + min(-dr, 0))
+        src_c = slice(max(-dc, 0), cols + min(-dc, 0))
+        gained[dst_r, dst_c] = kappa * e[src_r, src_c]
+        new += gained
+    return new
+
+
+def test_thermal_matches_its_definition_and_conserves_mass():
+    dy, dx = SPACING
+    dem = random_dem(13, shape=(45, 52))
+    talus, rate = 0.3, 0.8
+    expected = dem.copy()
+    for _ in range(3):
+        expected = reference_thermal_iteration(expected, dx, dy, talus, rate)
+    ours = dem.copy()
+    _core.thermal_erode(ours, dx, dy, talus, 3, rate=rate)
+    # The same sums of the same eight terms in another order: a few roundings of the heights.
+    np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-12 * np.abs(dem).max())
+    assert not np.array_equal(ours, dem)
+
+    many = dem.copy()
+    iterations = 400
+    remaining = _core.thermal_erode(many, dx, dy, talus, iterations)
+    # Each iteration rounds every node's new height once (relative error 2^-53), so the exact
+    # sum (math.fsum) may drift by at most iterations * 2^-53 of the sum of |h|.
+    drift = abs(math.fsum(many.ravel()) - math.fsum(dem.ravel()))
+    assert drift <= iterations * np.finfo(np.float64).eps / 2 * math.fsum(np.abs(dem).ravel())
+    worst = max(float(e.max()) for _, _, e in _neighbour_excess(many, dx, dy, talus))
+    assert remaining == pytest.approx(worst, abs=1e-12)
+    assert many.min() >= dem.min() and many.max() <= dem.max(), "no new extremes"
+
+
+def test_thermal_ends_below_the_talus_slope():
+    dy, dx = SPACING
+    dem = random_dem(17, shape=(30, 33))
+    talus = 0.2
+    heights = dem.copy()
+    remaining = _core.thermal_erode(heights, dx, dy, talus, 6000)
+    for _, _, e in _neighbour_excess(heights, dx, dy, talus):
+        assert e.max() < 1e-9
+    assert remaining < 1e-9
+    first = max(float(e.max()) for _, _, e in _neighbour_excess(dem, dx, dy, talus))
+    assert first > 5.0, "the start had slopes well above talus"
+
+
+def test_thermal_is_the_same_for_one_and_two_threads():
+    dem = random_dem(19, shape=(64, 48))
+    a, b = dem.copy(), dem.copy()
+    _core.thermal_erode(a, 20.0, 30.0, 0.25, 17, threads=1)
+    _core.thermal_erode(b, 20.0, 30.0, 0.25, 17, threads=2)
+    assert a.tobytes() == b.tobytes()

@@ -113,3 +113,18 @@ def diffusion_adi(
     """One alternating-direction implicit step of dh/dt = div(k grad h) on the 2-D ``heights``, in
     place; the border rows and columns are fixed. ``dx`` (between columns) and ``dy`` (between
     rows) in metres, ``k`` in m^2/yr (uniform or of the heights' shape), ``dt`` in years."""
+
+def thermal_erode(
+    heights: npt.NDArray[np.float64],
+    dx: float,
+    dy: float,
+    talus: float,
+    iterations: int,
+    *,
+    rate: float = 1.0,
+    threads: int | None = None,
+) -> float:
+    """``iterations`` Jacobi iterations of thermal erosion on the 2-D ``heights``, in place: each node
+    gives ``rate / 16`` (0 < rate <= 1) of its height difference above ``talus`` (tangent of the angle
+    of repose) times the distance to each of its 8 neighbours. Mass is conserved (closed borders); the
+    same bits for any thread count. Returns the largest remaining excess over the talus slope (m)."""

@@ -8,6 +8,7 @@
 //! | [`raster`]         | the shape and node spacing of a raster of heights                    |
 //! | [`stream_power`]   | detachment-limited stream-power incision, implicit along the stack   |
 //! | [`diffusion`]      | linear hillslope diffusion by alternating-direction implicit steps   |
+//! | [`thermal`]        | thermal erosion: slopes above the talus angle relax, mass conserved  |
 //!
 //! Every eroder works on `f64` heights in metres, on nodes numbered by their flat row-major
 //! index, with times in years. None depends on a particular flow router: the drainage graph is
@@ -20,6 +21,7 @@ pub mod field;
 pub mod raster;
 pub mod routes;
 pub mod stream_power;
+pub mod thermal;
 
 pub use field::Field;
 pub use raster::Raster;
