@@ -4,6 +4,7 @@
 //! them in place), release the GIL around the core call (`py.detach`), map the core's error
 //! to a Python exception. Nodes are numbered by their flat row-major (C order) index.
 use anisoterrain_core::eroders::diffusion::LinearDiffusion;
+use anisoterrain_core::eroders::droplets::{DropletParams, Droplets};
 use anisoterrain_core::eroders::stream_power::StreamPower;
 use anisoterrain_core::eroders::thermal::Thermal;
 use anisoterrain_core::eroders::{Field, Raster, Routes};
@@ -193,10 +194,74 @@ pub fn thermal_erode<'py>(
     Ok(report.max_excess)
 }
 
+/// Droplets `0 .. droplets` of `seed` (particle hydraulic erosion), `batch` at a time in
+/// parallel (default: one per 32768 nodes, at least 1, so that a batch's droplets seldom meet), on
+/// `heights` (2-D float64, metres, C-contiguous; updated in place), `dx` between columns and
+/// `dy` between rows (metres). `radius` is the erosion brush's radius in metres (default: three
+/// node spacings, `3 min(dx, dy)`). The result is the same bits for a given seed and count
+/// whatever the batch size and the number of threads (it is the droplets' sequential result).
+/// Returns the volumes (eroded, deposited, carried off the raster), m^3, and the number of
+/// droplets run again because an earlier one of their batch changed what they read.
+#[pyfunction]
+#[pyo3(signature = (heights, dx, dy, seed, droplets, *, batch=None, inertia=0.05, capacity=4.0, min_slope=0.01, erosion=0.3, deposition=0.3, evaporation=0.01, gravity=4.0, radius=None, lifetime=30, initial_water=1.0, initial_speed=1.0, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn droplet_erode<'py>(
+    py: Python<'py>,
+    mut heights: PyReadwriteArray2<'py, f64>,
+    dx: f64,
+    dy: f64,
+    seed: u64,
+    droplets: u64,
+    batch: Option<usize>,
+    inertia: f64,
+    capacity: f64,
+    min_slope: f64,
+    erosion: f64,
+    deposition: f64,
+    evaporation: f64,
+    gravity: f64,
+    radius: Option<f64>,
+    lifetime: usize,
+    initial_water: f64,
+    initial_speed: f64,
+    threads: Option<usize>,
+) -> PyResult<(f64, f64, f64, u64)> {
+    let (raster, heights) = raster_of(&mut heights, dx, dy)?;
+    let batch = batch.unwrap_or((raster.nodes() / 32768).max(1));
+    let params = DropletParams {
+        inertia,
+        capacity,
+        min_slope,
+        erosion,
+        deposition,
+        evaporation,
+        gravity,
+        radius: radius.unwrap_or(3.0 * dx.min(dy)),
+        lifetime,
+        initial_water,
+        initial_speed,
+    };
+    let report = py
+        .detach(|| {
+            with_threads(threads, || {
+                Droplets::new(raster, params)?.erode(heights, seed, droplets, batch)
+            })
+        })
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    Ok((
+        report.eroded,
+        report.deposited,
+        report.carried_out,
+        report.reruns,
+    ))
+}
+
 /// Add this file's functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stream_power, m)?)?;
     m.add_function(wrap_pyfunction!(diffusion_adi, m)?)?;
     m.add_function(wrap_pyfunction!(thermal_erode, m)?)?;
+    m.add_function(wrap_pyfunction!(droplet_erode, m)?)?;
     Ok(())
 }

@@ -358,3 +358,76 @@ def test_thermal_is_the_same_for_one_and_two_threads():
     _core.thermal_erode(a, 20.0, 30.0, 0.25, 17, threads=1)
     _core.thermal_erode(b, 20.0, 30.0, 0.25, 17, threads=2)
     assert a.tobytes() == b.tobytes()
+
+
+def _droplet_rounding_bound(heights, droplets, lifetime, radius, dx, dy):
+    """The most the volume balance can be off by rounding: every height change rounds the node it
+    is added to once (2^-53 of |h|); a droplet makes at most lifetime steps, each changing at most
+    the brush's nodes or the 4 corners of its cell."""
+    brush = (2 * radius / dx + 1) * (2 * radius / dy + 1)
+    changes = droplets * (lifetime * max(brush, 4) + 4)
+    return changes * np.finfo(np.float64).eps / 2 * np.abs(heights).max() * dx * dy * 4
+
+
+def test_droplets_change_the_volume_by_what_leaves_the_grid():
+    dy, dx = SPACING
+    dem = random_dem(23, shape=(70, 64))
+    heights = dem.copy()
+    count, radius = 5000, 45.0
+    eroded, deposited, carried_out, _ = _core.droplet_erode(heights, dx, dy, 8, count, radius=radius)
+    assert eroded > 0 and deposited > 0 and carried_out > 0
+    change = (math.fsum(heights.ravel()) - math.fsum(dem.ravel())) * dx * dy
+    bound = _droplet_rounding_bound(dem, count, 30, radius, dx, dy)
+    assert abs(change + carried_out) <= bound
+    assert abs(eroded - deposited - carried_out) <= bound
+
+
+def test_droplets_in_a_closed_bowl_keep_the_volume():
+    rows, cols, d = 48, 52, 5.0
+    r = np.arange(rows)[:, None] - (rows - 1) / 2
+    c = np.arange(cols)[None, :] - (cols - 1) / 2
+    bowl = 0.5 * (r * r + c * c)
+    heights = bowl.copy()
+    count, lifetime = 3000, 120
+    eroded, _, carried_out, _ = _core.droplet_erode(heights, d, d, 2, count, inertia=0.0, lifetime=lifetime)
+    assert carried_out == 0.0 and eroded > 0
+    change = (math.fsum(heights.ravel()) - math.fsum(bowl.ravel())) * d * d
+    assert abs(change) <= _droplet_rounding_bound(bowl, count, lifetime, 3 * d, d, d)
+
+
+def test_droplets_are_bit_reproducible_for_a_seed_with_one_and_two_threads():
+    """The result is defined as the droplets run one after another: one droplet at a time on one
+    thread is that definition, and batches run in parallel on one or two threads must give the same
+    bits (a droplet that read what an earlier one of its batch changed is rerun)."""
+    dy, dx = SPACING
+    dem = random_dem(29, shape=(80, 75))
+
+    def run(batch, threads):
+        heights = dem.copy()
+        report = _core.droplet_erode(heights, dx, dy, 42, 4000, batch=batch, threads=threads)
+        return heights.tobytes(), report[:3], report[3]
+
+    sequential, volumes, reruns = run(1, 1)
+    assert reruns == 0
+    rerun_counts = []
+    for batch, threads in [(200, 1), (200, 2), (200, 2), (37, 2), (5000, 2)]:
+        bits, vols, reruns = run(batch, threads)
+        assert bits == sequential and vols == volumes, (batch, threads)
+        rerun_counts.append(reruns)
+    assert max(rerun_counts) > 0, "batches of this size meet: the rerun path is exercised"
+    other = dem.copy()
+    _core.droplet_erode(other, dx, dy, 43, 4000, threads=2)
+    assert other.tobytes() != sequential
+    assert sequential != dem.tobytes()
+
+
+def test_droplets_reject_bad_input():
+    heights = random_dem(2, shape=(6, 7))
+    before = heights.copy()
+    with pytest.raises(ValueError, match="inertia must be in"):
+        _core.droplet_erode(heights, 1.0, 1.0, 1, 10, inertia=1.0)
+    with pytest.raises(ValueError, match="batch must be at least 1"):
+        _core.droplet_erode(heights, 1.0, 1.0, 1, 10, batch=0)
+    with pytest.raises(ValueError, match="lifetime must be at least 1"):
+        _core.droplet_erode(heights, 1.0, 1.0, 1, 10, lifetime=0)
+    assert np.array_equal(heights, before)

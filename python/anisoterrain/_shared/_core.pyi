@@ -128,3 +128,31 @@ def thermal_erode(
     gives ``rate / 16`` (0 < rate <= 1) of its height difference above ``talus`` (tangent of the angle
     of repose) times the distance to each of its 8 neighbours. Mass is conserved (closed borders); the
     same bits for any thread count. Returns the largest remaining excess over the talus slope (m)."""
+
+def droplet_erode(
+    heights: npt.NDArray[np.float64],
+    dx: float,
+    dy: float,
+    seed: int,
+    droplets: int,
+    *,
+    batch: int | None = None,
+    inertia: float = 0.05,
+    capacity: float = 4.0,
+    min_slope: float = 0.01,
+    erosion: float = 0.3,
+    deposition: float = 0.3,
+    evaporation: float = 0.01,
+    gravity: float = 4.0,
+    radius: float | None = None,
+    lifetime: int = 30,
+    initial_water: float = 1.0,
+    initial_speed: float = 1.0,
+    threads: int | None = None,
+) -> tuple[float, float, float, int]:
+    """Particle hydraulic erosion by droplets ``0 .. droplets`` of ``seed`` on the 2-D ``heights``, in
+    place; the border nodes are the base level (never changed). Steps of ``min(dx, dy)`` metres;
+    ``radius`` is the erosion brush in metres (default ``3 min(dx, dy)``). The result is the droplets
+    run one after another in order, the same bits for a (seed, droplets) whatever ``batch`` (how many
+    run at once; default one per 32768 nodes) and the thread count. Returns the volumes (eroded,
+    deposited, carried off the raster) in m^3 and the number of droplets rerun."""

@@ -9,6 +9,7 @@
 //! | [`stream_power`]   | detachment-limited stream-power incision, implicit along the stack   |
 //! | [`diffusion`]      | linear hillslope diffusion by alternating-direction implicit steps   |
 //! | [`thermal`]        | thermal erosion: slopes above the talus angle relax, mass conserved  |
+//! | [`droplets`]       | particle hydraulic erosion, parallel and reproducible for a seed     |
 //!
 //! Every eroder works on `f64` heights in metres, on nodes numbered by their flat row-major
 //! index, with times in years. None depends on a particular flow router: the drainage graph is
@@ -17,6 +18,7 @@
 //! `docs/landforms-erosion-theory.md`.
 
 pub mod diffusion;
+pub mod droplets;
 pub mod field;
 pub mod raster;
 pub mod routes;
