@@ -66,14 +66,37 @@ def _source(dem):
 
 
 def _ground_pixel(raster, crs, centre):
-    """The source pixel's sizes in meters at the centre: degrees converted for a geographic CRS."""
-    if not crs.is_geographic:
-        factor = crs.linear_units_factor[1] if crs.linear_units_factor else 1.0
-        return raster.dx * factor, raster.dy * factor
+    """The source pixel's sizes in meters on the ground at the centre.
+
+    Degrees are converted on the WGS84 ellipsoid; a projected CRS's pixel is measured by projecting a
+    one-pixel step at the centre back to longitude and latitude, so a CRS whose scale is not one (Web
+    Mercator's 1 / cos(latitude)) gives the size on the ground, not in its own units."""
     from .._shared.geodesy import meters_per_degree
 
-    east, north = meters_per_degree(centre[1])
-    return raster.dx * east, raster.dy * north
+    if crs.is_geographic:
+        east, north = meters_per_degree(centre[1])
+        return raster.dx * east, raster.dy * north
+    from rasterio.crs import CRS
+    from rasterio.warp import transform as warp_points
+
+    rows, cols = raster.shape
+    cx, cy = raster.x0 + (cols - 1) * raster.dx / 2, raster.y0 + (rows - 1) * raster.dy / 2
+    lons, lats = warp_points(crs, CRS.from_epsg(4326), [cx, cx + raster.dx, cx], [cy, cy, cy + raster.dy])
+    east, north = meters_per_degree(lats[0])
+
+    factor = crs.linear_units_factor[1] if crs.linear_units_factor else 1.0
+
+    def ground(k, nominal):
+        size = math.hypot((lons[k] - lons[0]) * east, (lats[k] - lats[0]) * north)
+        # A conformal CRS meant for the place (UTM's scale is within 0.1 % of one) keeps its nominal size.
+        return nominal if abs(size / nominal - 1.0) < NOMINAL_SCALE_TOLERANCE else size
+
+    return ground(1, raster.dx * factor), ground(2, raster.dy * factor)
+
+
+#: Relative difference between a projected pixel's size on the ground and in the CRS's units below which
+#: the CRS's own size is kept (UTM: at most 0.1 % inside its zone; Web Mercator: 1 / cos(latitude) - 1).
+NOMINAL_SCALE_TOLERANCE = 0.005
 
 
 def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
