@@ -51,7 +51,10 @@
 //! The per-node coefficients `F` are computed in parallel (each from its own node's values
 //! only); the solve runs in stack order on one thread. The result is the same bits for any
 //! number of threads. Powers use the pure-Rust libm, so the bits are the same on every
-//! machine.
+//! machine (a small cache of recent powers only saves time: it returns libm's bits).
+//!
+//! Memory beyond the heights: one `f64` per node (the coefficients), and the one bit per node
+//! that [`Routes::new`] uses while checking the stack.
 
 use rayon::prelude::*;
 
@@ -153,6 +156,8 @@ impl<'a> StreamPower<'a> {
             .par_chunks_mut(CHUNK)
             .enumerate()
             .find_map_first(|(c, out)| {
+                let mut area_power = PowCache::new(self.m);
+                let mut distance_power = PowCache::new(self.n);
                 for (k, f) in out.iter_mut().enumerate() {
                     let i = c * CHUNK + k;
                     let (h, a) = (heights[i], area[i]);
@@ -180,11 +185,11 @@ impl<'a> StreamPower<'a> {
                         // The spill route out of a depression: no incision.
                         continue;
                     }
-                    let kda = self.k.at(i) * dt * libm::pow(a, self.m);
+                    let kda = self.k.at(i) * dt * area_power.pow(a);
                     *f = if linear {
                         kda / distance[i]
                     } else {
-                        kda / libm::pow(distance[i], self.n)
+                        kda / distance_power.pow(distance[i])
                     };
                 }
                 None
@@ -234,6 +239,43 @@ impl<'a> StreamPower<'a> {
             heights[i] = new;
         }
         report
+    }
+}
+
+/// `libm::pow(x, exponent)`, remembered for the last values seen in a small direct-mapped
+/// table: drainage areas on a raster are mostly small multiples of the cell area and receiver
+/// distances take a few values, so most powers are found there. A hit returns the very bits
+/// `libm::pow` gave, so the cache changes the speed only.
+struct PowCache {
+    exponent: f64,
+    keys: Vec<u64>,
+    values: Vec<f64>,
+}
+
+/// Entries of a [`PowCache`] (a power of two).
+const POW_CACHE: usize = 4096;
+
+impl PowCache {
+    fn new(exponent: f64) -> Self {
+        // The key of an empty slot: the bits of a NaN no input can have (inputs are checked).
+        PowCache {
+            exponent,
+            keys: vec![u64::MAX; POW_CACHE],
+            values: vec![0.0; POW_CACHE],
+        }
+    }
+
+    #[inline]
+    fn pow(&mut self, x: f64) -> f64 {
+        let bits = x.to_bits();
+        let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 52) as usize & (POW_CACHE - 1);
+        if self.keys[slot] == bits {
+            return self.values[slot];
+        }
+        let v = libm::pow(x, self.exponent);
+        self.keys[slot] = bits;
+        self.values[slot] = v;
+        v
     }
 }
 
@@ -473,6 +515,18 @@ mod tests {
         assert!(StreamPower::new(Field::uniform(1.0), -0.5, 1.0, 1e-3).is_err());
         assert!(StreamPower::new(Field::uniform(1.0), 0.5, 0.0, 1e-3).is_err());
         assert!(StreamPower::new(Field::uniform(1.0), 0.5, 1.0, 0.0).is_err());
+    }
+
+    /// The power cache gives libm's bits, on repeated, colliding and fresh values alike.
+    #[test]
+    fn pow_cache_returns_libm_bits() {
+        let mut cache = PowCache::new(0.45);
+        for round in 0..3 {
+            for c in 1..20_000u32 {
+                let a = 900.0 * c as f64 + round as f64 * 0.5;
+                assert_eq!(cache.pow(a).to_bits(), libm::pow(a, 0.45).to_bits());
+            }
+        }
     }
 
     /// The safeguarded Newton solve meets its tolerance for convex and concave n, and large F.
