@@ -6,10 +6,9 @@
 //!   dh/dt = U - K A^m S^n,    S = (h - h_r) / d
 //! ```
 //!
-//! with `U` the uplift rate (m/yr), `K` the erodibility (m^(1-2m)/yr when n = 1; in general
-//! its units make `K A^m S^n` a rate in m/yr: m^(1-2m)/yr for any n, since S is
-//! dimensionless), `A` the drainage area (m^2), `h_r` the height of the node's receiver and
-//! `d` the distance to it (m). One step of `dt` years first adds `U dt` to the node, then
+//! with `U` the uplift rate (m/yr), `K` the erodibility in m^(1-2m)/yr (S is dimensionless,
+//! so `K A^m S^n` is a rate in m/yr for any n), `A` the drainage area (m^2), `h_r` the
+//! height of the node's receiver and `d` the distance to it (m). One step of `dt` years first adds `U dt` to the node, then
 //! solves the backward-Euler equation
 //!
 //! ```text
@@ -66,7 +65,8 @@ use crate::error::{CoreError, Result};
 const CHUNK: usize = 1 << 14;
 
 /// Most Newton (or bisection) iterations per node; the tolerance stops them long before on
-/// any realistic input (about 60 halvings of the drop suffice for n = 2 at any time step).
+/// any realistic input (far from the root, Newton on n = 2 about halves the drop per
+/// iteration, so a first drop 10^18 times the root takes some 60 iterations).
 pub const MAX_ITERATIONS: usize = 1000;
 
 /// The stream-power eroder's parameters.
