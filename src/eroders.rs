@@ -3,7 +3,7 @@
 //! Same pattern as `estimate.rs`: borrow the arrays (heights mutably: every eroder updates
 //! them in place), release the GIL around the core call (`py.detach`), map the core's error
 //! to a Python exception. Nodes are numbered by their flat row-major (C order) index.
-use anisoterrain_core::eroders::diffusion::LinearDiffusion;
+use anisoterrain_core::eroders::diffusion::{LinearDiffusion, NonlinearDiffusion};
 use anisoterrain_core::eroders::droplets::{DropletParams, Droplets};
 use anisoterrain_core::eroders::stream_power::StreamPower;
 use anisoterrain_core::eroders::thermal::Thermal;
@@ -140,9 +140,12 @@ fn raster_of<'a>(
 /// One alternating-direction implicit step of linear diffusion dh/dt = div(k grad h), in
 /// place on `heights` (2-D float64, metres, C-contiguous) whose border rows and columns are
 /// fixed; `dx` (between columns) and `dy` (between rows) in metres, `k` in m^2/yr (a float or
-/// a float64 array of the heights' shape), `dt` in years.
+/// a float64 array of the heights' shape), `dt` in years. With `critical_slope` (Sc), the
+/// nonlinear flux k S / (1 - (S / Sc)^2) of Roering et al. (1999), its face diffusivities
+/// frozen at the step's start.
 #[pyfunction]
-#[pyo3(signature = (heights, dx, dy, k, dt, *, threads=None))]
+#[pyo3(signature = (heights, dx, dy, k, dt, *, critical_slope=None, threads=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn diffusion_adi<'py>(
     py: Python<'py>,
     mut heights: PyReadwriteArray2<'py, f64>,
@@ -150,14 +153,16 @@ pub fn diffusion_adi<'py>(
     dy: f64,
     k: &Bound<'py, PyAny>,
     dt: f64,
+    critical_slope: Option<f64>,
     threads: Option<usize>,
 ) -> PyResult<()> {
     let k = PyField::extract(k, "k")?;
     let k = k.field("k")?;
     let (raster, heights) = raster_of(&mut heights, dx, dy)?;
     py.detach(|| {
-        with_threads(threads, || {
-            LinearDiffusion::new(raster, k)?.erode(heights, dt)
+        with_threads(threads, || match critical_slope {
+            None => LinearDiffusion::new(raster, k)?.erode(heights, dt),
+            Some(sc) => NonlinearDiffusion::new(raster, k, sc)?.erode(heights, dt),
         })
     })
     .map_err(to_py)?

@@ -262,6 +262,27 @@ def test_diffusion_sine_mode_decays_by_its_exact_factor(p, q, dt):
     np.testing.assert_allclose(heights, g * mode, rtol=0, atol=1e-14 * (1 + abs(ax) + abs(ay)))
 
 
+def test_nonlinear_diffusion_keeps_uniform_slopes_and_tends_to_linear():
+    """A uniform slope carries a uniform flux (a steady state of the nonlinear equation) below,
+    near and above the critical slope; with Sc far above every slope the step is the linear one."""
+    dy, dx = SPACING
+    rows, cols = 21, 26
+    for slope in (0.1, 0.5, 0.9):
+        plane = slope * dx * np.tile(np.arange(cols, dtype=np.float64), (rows, 1))
+        heights = plane.copy()
+        _core.diffusion_adi(heights, dx, dy, 2.0, 1e4, critical_slope=0.6)
+        np.testing.assert_allclose(heights, plane, rtol=0, atol=1e-9 * plane.max())
+    dem = random_dem(4, shape=(rows, cols))
+    linear, nonlinear = dem.copy(), dem.copy()
+    _core.diffusion_adi(linear, dx, dy, 2.0, 50.0)
+    _core.diffusion_adi(nonlinear, dx, dy, 2.0, 50.0, critical_slope=1e9)
+    # The same operations but for the order in which face means are formed: a few roundings.
+    np.testing.assert_allclose(nonlinear, linear, rtol=0, atol=1e-12 * np.abs(dem).max())
+    steep = dem.copy()
+    _core.diffusion_adi(steep, dx, dy, 2.0, 50.0, critical_slope=0.4)
+    assert np.abs(steep - dem).max() > np.abs(linear - dem).max(), "steep slopes move faster"
+
+
 def test_diffusion_rejects_bad_input():
     heights = random_dem(2, shape=(6, 7))
     before = heights.copy()
@@ -273,6 +294,8 @@ def test_diffusion_rejects_bad_input():
         _core.diffusion_adi(heights, 1.0, 1.0, -1.0, 1.0)
     with pytest.raises(ValueError, match="C-contiguous"):
         _core.diffusion_adi(np.asfortranarray(heights), 1.0, 1.0, 1.0, 1.0)
+    with pytest.raises(ValueError, match="critical_slope must be finite and > 0"):
+        _core.diffusion_adi(heights, 1.0, 1.0, 1.0, 1.0, critical_slope=-0.5)
     assert np.array_equal(heights, before)
 
 

@@ -108,11 +108,14 @@ def diffusion_adi(
     k: float | npt.NDArray[np.float64],
     dt: float,
     *,
+    critical_slope: float | None = None,
     threads: int | None = None,
 ) -> None:
     """One alternating-direction implicit step of dh/dt = div(k grad h) on the 2-D ``heights``, in
     place; the border rows and columns are fixed. ``dx`` (between columns) and ``dy`` (between
-    rows) in metres, ``k`` in m^2/yr (uniform or of the heights' shape), ``dt`` in years."""
+    rows) in metres, ``k`` in m^2/yr (uniform or of the heights' shape), ``dt`` in years. With
+    ``critical_slope`` Sc, the nonlinear flux k S / (1 - (S / Sc)^2), face diffusivities frozen at
+    the step's start and capped at 100 k."""
 
 def thermal_erode(
     heights: npt.NDArray[np.float64],

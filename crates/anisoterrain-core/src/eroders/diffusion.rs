@@ -1,5 +1,7 @@
-//! Linear hillslope diffusion, dh/dt = div(Kd grad h), by the alternating-direction implicit
-//! (ADI) scheme of Peaceman & Rachford (1955), with fixed-value borders.
+//! Hillslope diffusion, dh/dt = div(Kd grad h), by the alternating-direction implicit (ADI)
+//! scheme of Peaceman & Rachford (1955), with fixed-value borders: linear
+//! ([`LinearDiffusion`]), and nonlinear with a critical slope ([`NonlinearDiffusion`], whose
+//! documentation gives its scheme).
 //!
 //! One step of `dt` years is two half steps of `dt / 2`, each implicit along one axis and
 //! explicit along the other:
@@ -95,6 +97,127 @@ impl<'a> LinearDiffusion<'a> {
             }
         }
         Ok(())
+    }
+}
+
+/// The largest `(S / Sc)^2` the nonlinear diffusivity uses: slopes at or above
+/// `sqrt(MAX_RATIO) Sc` diffuse with `Kd / (1 - MAX_RATIO)`, 100 times the linear `Kd`.
+pub const MAX_RATIO: f64 = 0.99;
+
+/// Nonlinear hillslope diffusion (Roering, Kirchner & Dietrich 1999): the flux across each face
+/// is `q = Kd S / (1 - (S / Sc)^2)`, `S` the slope across the face, `Sc` the critical slope.
+///
+/// Scheme: one ADI step (the same two half steps as [`LinearDiffusion`]) with the face
+/// diffusivities `Kd_face / (1 - min((S / Sc)^2, MAX_RATIO))` frozen at the heights of the
+/// step's start (a lagged-coefficient, semi-implicit step: one Picard iteration), where
+/// `Kd_face` is the mean of the two nodes' `Kd` and `S = |h_j - h_i| / d` is the slope along
+/// the face's axis. With the coefficients frozen the step is the linear ADI step of a
+/// positive, variable diffusivity: it stays stable at long steps, and the cap keeps the
+/// systems well conditioned where slopes reach `Sc` (there the flux grows 100-fold instead of
+/// without bound). A uniform slope is a steady state, as for the continuous equation.
+///
+/// Memory: three DEM-sized arrays beyond the heights (the two axes' face diffusivities and
+/// the ADI scratch).
+#[derive(Debug, Clone, Copy)]
+pub struct NonlinearDiffusion<'a> {
+    raster: Raster,
+    k: Field<'a>,
+    critical_slope: f64,
+}
+
+impl<'a> NonlinearDiffusion<'a> {
+    /// Diffusivity `k` (m^2/yr, finite and >= 0, uniform or per node) and critical slope
+    /// `critical_slope` (dimensionless, finite and > 0) on `raster`.
+    pub fn new(raster: Raster, k: Field<'a>, critical_slope: f64) -> Result<Self> {
+        k.check("k", raster.nodes(), Domain::NonNegative)?;
+        if !(critical_slope.is_finite() && critical_slope > 0.0) {
+            return Err(CoreError::invalid(
+                "critical_slope",
+                "finite and > 0",
+                critical_slope,
+            ));
+        }
+        Ok(NonlinearDiffusion {
+            raster,
+            k,
+            critical_slope,
+        })
+    }
+
+    /// One step of `dt` years (finite, >= 0) on `heights` (m, row-major, finite; updated in
+    /// place; borders fixed). On error `heights` is untouched.
+    pub fn erode(&self, heights: &mut [f64], dt: f64) -> Result<()> {
+        self.raster.check_len("heights", heights.len())?;
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(CoreError::invalid("dt", "finite and >= 0", dt));
+        }
+        Field::per_node(heights).check_values("heights", Domain::Finite)?;
+        let (rows, cols) = (self.raster.rows(), self.raster.cols());
+        if rows < 3 || cols < 3 {
+            return Ok(());
+        }
+        let (dx, dy) = (self.raster.dx(), self.raster.dy());
+        // kx[i]: the face between node i and its right neighbour; ky[i]: between i and the
+        // node below.
+        let mut kx = vec![0.0f64; heights.len()];
+        let mut ky = vec![0.0f64; heights.len()];
+        let h: &[f64] = heights;
+        let inverse_sc2 = 1.0 / (self.critical_slope * self.critical_slope);
+        let face = |ka: f64, kb: f64, drop: f64, d: f64| {
+            let slope = drop / d;
+            let ratio = (slope * slope * inverse_sc2).min(MAX_RATIO);
+            0.5 * (ka + kb) / (1.0 - ratio)
+        };
+        kx.par_chunks_mut(cols)
+            .zip(ky.par_chunks_mut(cols))
+            .enumerate()
+            .for_each(|(r, (kxr, kyr))| {
+                for c in 0..cols {
+                    let i = r * cols + c;
+                    if c + 1 < cols {
+                        kxr[c] = face(self.k.at(i), self.k.at(i + 1), h[i + 1] - h[i], dx);
+                    }
+                    if r + 1 < rows {
+                        kyr[c] = face(self.k.at(i), self.k.at(i + cols), h[i + cols] - h[i], dy);
+                    }
+                }
+            });
+        let f = Faces {
+            kx: &kx,
+            ky: &ky,
+            cols,
+            fx: 0.5 / (dx * dx),
+            fy: 0.5 / (dy * dy),
+        };
+        let mut scratch = vec![0.0f64; heights.len()];
+        adi_step(&f, rows, cols, dt, heights, &mut scratch);
+        Ok(())
+    }
+}
+
+/// Diffusivities given per face: `kx[i]` between node `i` and `i + 1`, `ky[i]` between `i`
+/// and `i + cols` (`fx = 1 / (2 dx^2)`, `fy = 1 / (2 dy^2)`).
+struct Faces<'a> {
+    kx: &'a [f64],
+    ky: &'a [f64],
+    cols: usize,
+    fx: f64,
+    fy: f64,
+}
+
+impl Factors for Faces<'_> {
+    #[inline(always)]
+    fn x(&self, r: usize, c: usize) -> [f64; 3] {
+        let i = r * self.cols + c;
+        let (lo, hi) = (self.kx[i - 1] * self.fx, self.kx[i] * self.fx);
+        [lo, 0.5 * (lo + hi), hi]
+    }
+
+    #[inline(always)]
+    fn y(&self, r: usize, c: usize) -> [f64; 3] {
+        let i = r * self.cols + c;
+        let (lo, hi) = (self.ky[i - self.cols] * self.fy, self.ky[i] * self.fy);
+        [lo, 0.5 * (lo + hi), hi]
     }
 }
 
@@ -396,6 +519,80 @@ mod tests {
             assert!((a[i] - b[i]).abs() < 1e-12 * 100.0, "{i}");
         }
         assert!(a != rough);
+    }
+
+    /// With a critical slope far above every slope the nonlinear step is the linear one (to
+    /// rounding: the face means are formed in another order).
+    #[test]
+    fn nonlinear_tends_to_linear_for_a_large_critical_slope() {
+        let (rows, cols) = (23, 31);
+        let raster = Raster::new(rows, cols, 4.0, 6.0).unwrap();
+        let start: Vec<f64> = (0..rows * cols)
+            .map(|i| ((i * 2654435761) % 997) as f64 * 0.01)
+            .collect();
+        let ks: Vec<f64> = (0..rows * cols)
+            .map(|i| 0.5 + (i % 7) as f64 * 0.1)
+            .collect();
+        for k in [Field::uniform(0.8), Field::per_node(&ks)] {
+            let mut a = start.clone();
+            let mut b = start.clone();
+            LinearDiffusion::new(raster, k)
+                .unwrap()
+                .erode(&mut a, 30.0)
+                .unwrap();
+            NonlinearDiffusion::new(raster, k, 1e9)
+                .unwrap()
+                .erode(&mut b, 30.0)
+                .unwrap();
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() < 1e-12, "{x} {y}");
+            }
+        }
+    }
+
+    /// A uniform slope below, near and above the critical slope is a steady state; steep
+    /// relief relaxes faster than linearly and stays bounded at long steps.
+    #[test]
+    fn nonlinear_keeps_planes_and_speeds_up_steep_slopes() {
+        let (rows, cols, dx) = (15, 40, 2.0);
+        let raster = Raster::new(rows, cols, dx, dx).unwrap();
+        let sc = 0.6;
+        for slope in [0.1, 0.55, 0.8] {
+            let plane: Vec<f64> = (0..rows * cols)
+                .map(|i| slope * dx * (i % cols) as f64)
+                .collect();
+            let mut h = plane.clone();
+            NonlinearDiffusion::new(raster, Field::uniform(0.3), sc)
+                .unwrap()
+                .erode(&mut h, 1e4)
+                .unwrap();
+            for (a, b) in h.iter().zip(&plane) {
+                assert!((a - b).abs() < 1e-9, "slope {slope}: {a} vs {b}");
+            }
+        }
+        // A tent: ridge in the middle column, slopes 0.5 on both sides.
+        let tent: Vec<f64> = (0..rows * cols)
+            .map(|i| 40.0 - 0.5 * dx * ((i % cols) as f64 - 20.0).abs())
+            .collect();
+        let mut linear = tent.clone();
+        let mut nonlinear = tent.clone();
+        LinearDiffusion::new(raster, Field::uniform(0.3))
+            .unwrap()
+            .erode(&mut linear, 5.0)
+            .unwrap();
+        NonlinearDiffusion::new(raster, Field::uniform(0.3), sc)
+            .unwrap()
+            .erode(&mut nonlinear, 5.0)
+            .unwrap();
+        let ridge = 7 * cols + 20;
+        assert!(tent[ridge] - nonlinear[ridge] > 1.5 * (tent[ridge] - linear[ridge]));
+        let mut long = tent.clone();
+        NonlinearDiffusion::new(raster, Field::uniform(0.3), sc)
+            .unwrap()
+            .erode(&mut long, 1e7)
+            .unwrap();
+        assert!(long.iter().all(|v| v.is_finite() && *v > -1.0 && *v < 41.0));
+        assert!(NonlinearDiffusion::new(raster, Field::uniform(0.3), 0.0).is_err());
     }
 
     /// Kd = 0 everywhere (per node) leaves every height as it was, however long the step.
