@@ -1,15 +1,15 @@
 //! Eroders of the landforms layer: the processes that carve valleys and ridges into a
 //! generated terrain, each in its own module.
 //!
-//! | module             | one job                                                              |
-//! |--------------------|----------------------------------------------------------------------|
-//! | [`field`]          | coefficients uniform or per node (erodibility, diffusivity, uplift)  |
-//! | [`routes`]         | a single-flow drainage graph as plain slices, checked once           |
-//! | [`raster`]         | the shape and node spacing of a raster of heights                    |
-//! | [`stream_power`]   | detachment-limited stream-power incision, implicit along the stack   |
-//! | [`diffusion`]      | linear hillslope diffusion by alternating-direction implicit steps   |
-//! | [`thermal`]        | thermal erosion: slopes above the talus angle relax, mass conserved  |
-//! | [`droplets`]       | particle hydraulic erosion, parallel and reproducible for a seed     |
+//! | module             | one job                                                                |
+//! |--------------------|------------------------------------------------------------------------|
+//! | [`field`]          | coefficients uniform or per node (erodibility, diffusivity, uplift)    |
+//! | [`routes`]         | a single-flow drainage graph as plain slices, checked once             |
+//! | [`raster`]         | the shape and node spacing of a raster of heights                      |
+//! | [`stream_power`]   | detachment-limited stream-power incision, implicit along the stack     |
+//! | [`diffusion`]      | hillslope diffusion, linear or nonlinear, alternating-direction implicit |
+//! | [`thermal`]        | thermal erosion: slopes above the talus angle relax, mass conserved    |
+//! | [`droplets`]       | particle hydraulic erosion, parallel and reproducible for a seed       |
 //!
 //! Every eroder works on `f64` heights in metres, on nodes numbered by their flat row-major
 //! index, with times in years. None depends on a particular flow router: the drainage graph is
