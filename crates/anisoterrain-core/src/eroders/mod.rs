@@ -7,7 +7,7 @@
 //! | [`routes`]         | a single-flow drainage graph as plain slices, checked once             |
 //! | [`raster`]         | the shape and node spacing of a raster of heights                      |
 //! | [`stream_power`]   | detachment-limited stream-power incision, implicit along the stack     |
-//! | [`diffusion`]      | hillslope diffusion, linear or nonlinear, alternating-direction implicit |
+//! | [`diffusion`]      | hillslope diffusion, linear or nonlinear, by implicit ADI steps        |
 //! | [`thermal`]        | thermal erosion: slopes above the talus angle relax, mass conserved    |
 //! | [`droplets`]       | particle hydraulic erosion, parallel and reproducible for a seed       |
 //!
