@@ -26,7 +26,7 @@ def _direction_variance(model, theta_deg, lag=1.0):
 def test_equally_spaced_bands_ratio(count, printed):
     # Independent derivation: sum_k |cos(theta - k pi / K)| is smallest on a band, cot(pi / 2K),
     # and largest halfway between two, 1 / sin(pi / 2K); the ratio is 1 / cos(pi / 2K).
-    model = Bands([0.5] * count)
+    model = Bands([0.5] * count, azimuth=[180.0 * k / count for k in range(count)])  # exactly equal spacing
     theta = np.linspace(0.0, 180.0, 14401)
     v = _direction_variance(model, theta)
     ratio = v.max() / v.min()

@@ -124,7 +124,6 @@ def test_afbf_table_shape_and_chunks(tmp_path):
         (["bands", "--hurst", "0.3,0.6", "--azimuth", "0,10"], ["--azimuth", "lattice direction", "P:Q"]),
         (["bands", "--hurst", "0.3,0.6", "--azimuth", "0,2:2"], ["--azimuth", "coprime"]),
         (["bands", "--hurst", "0.3,0.6", "--azimuth", "0,65:1"], ["--azimuth", "<= 64"]),
-        (["bands", "--hurst", "0.5,0.5,0.5"], ["--azimuth", "lattice direction"]),
         (["bands", "--hurst", ",".join(["0.5"] * 2001)], ["--hurst", "at most 2000"]),
         (["afbf", "--hurst", "1.5"], ["--hurst", "(0, 1)"]),
         (["afbf", "--hurst", "spiral:a=1"], ["--hurst", "step, cosine"]),
@@ -144,3 +143,16 @@ def test_bad_parameters_are_one_line_errors(tmp_path, capsys, args, words):
     for word in words:
         assert word in err, err
     assert not out.exists()
+
+
+def test_default_directions_are_snapped_and_said(tmp_path, capsys):
+    """Three bands default to 0, 60 and 120 degrees, which no lattice vector of components <= 64 hits: they are
+    snapped to the nearest lattice directions, at most atan(1/64) / 2 = 0.45 degrees away, and stderr says so."""
+    import math
+
+    out = tmp_path / "three.tif"
+    assert run(["generate", "bands", "--hurst", "0.5,0.5,0.5", "--size", "17", "-q", "-o", str(out)]) == 0
+    stderr = capsys.readouterr().err
+    assert "snapped to the lattice directions" in stderr and "15:26" in stderr
+    assert math.degrees(math.atan2(26, 15)) - 60.0 < math.degrees(math.atan(1 / 64)) / 2
+    assert out.exists()

@@ -110,6 +110,19 @@ def _shape(text, option):
     return spec
 
 
+def _report_default_directions(model):
+    """A note on stderr when the default directions k 180 / K were snapped to lattice directions."""
+    exact = [180.0 * k / len(model) for k in range(len(model))]
+    moved = max(abs((a - b + 90.0) % 180.0 - 90.0) for a, b in zip(model.azimuth, exact))
+    if moved > 1e-9:
+        directions = ", ".join(f"{p}:{q} ({a:.3f})" for (p, q), a in zip(model.directions(), model.azimuth))
+        click.echo(
+            f"note: the default directions k 180 / {len(model)} degrees are snapped to the lattice directions "
+            f"P:Q (azimuth, degrees CCW from east) {directions}, the largest move {moved:.3f} degrees",
+            err=True,
+        )
+
+
 def _report_snapping(model, ridge):
     """On stderr, the realised ridge bearing and the band directions when snapping them to lattice
     directions moved any by more than 1e-9 degrees."""
@@ -180,6 +193,8 @@ def bands(**opts):
     )
     if ridge is not None:
         _report_snapping(model, ridge)
+    elif azimuth is None:
+        _report_default_directions(model)
     try:
         model.directions()
     except ValueError as err:

@@ -158,6 +158,12 @@ def route(dem, *, boundaries="fixed", fill="epsilon", epsilon=0.0, pixel_size=No
         check_choice("boundaries", boundaries, BOUNDARIES)
     else:
         boundaries = tuple(check_choice("boundaries", b, BOUNDARIES) for b in boundaries)
+        if len(boundaries) != 4:
+            raise AnisoterrainError(
+                f"boundaries must be one status or four (north, east, south, west), got {boundaries}"
+            )
+        if not grid.north_up:  # the core numbers the sides with row 0 north; here row 0 is the southern edge
+            boundaries = (boundaries[2], boundaries[1], boundaries[0], boundaries[3])
     check_choice("fill", fill, FILLS)
     raw = np.ascontiguousarray(grid.heights, dtype=np.float64)
     finite = raw[np.isfinite(raw)]

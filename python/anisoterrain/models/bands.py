@@ -389,8 +389,14 @@ def _coarse_afbf(model):
 
 
 def default_azimuths(count: int) -> list[float]:
-    """The directions of ``count`` bands when none are given: k 180 / count degrees, k = 0 .. count - 1."""
-    return [180.0 * k / count for k in range(count)]
+    """The directions of ``count`` bands when none are given: k 180 / count degrees, k = 0 .. count - 1,
+    each snapped to its nearest lattice direction (:func:`nearest_lattice_direction`, at most
+    atan(1/64) / 2 degrees away), since the generators need lattice directions.
+
+    >>> [round(a, 3) for a in default_azimuths(3)]
+    [0.0, 60.018, 119.982]
+    """
+    return [lattice_azimuth(*nearest_lattice_direction(180.0 * k / count)) for k in range(count)]
 
 
 def _as_list(name, value):
@@ -488,7 +494,7 @@ class Bands(Model):
                 )
         set_ = object.__setattr__
         set_(self, "hurst", tuple(v.check_number("hurst", h, 0.0, 1.0, lo_open=True, hi_open=True) for h in hurst))
-        set_(self, "sigma", tuple(v.check_positive("sigma", s) for s in sigma))
+        set_(self, "sigma", tuple(v.check_number("sigma", s, SIGMA.lo, SIGMA.hi) for s in sigma))
         set_(self, "azimuth", tuple(v.check_number("azimuth", a) for a in azimuth))
         if ridge_bearing is not None:
             set_(self, "azimuth", tuple(bands_azimuth_for_ridge(ridge_bearing, self.hurst, self.sigma, self.azimuth)))

@@ -36,7 +36,9 @@ class Bounds(NamedTuple):
 
 
 HURST = Bounds(0.0, 1.0, lo_open=True, hi_open=True)
-SIGMA = Bounds(0.0, math.inf, lo_open=True)
+#: Deviations: wide enough for any unit of height, narrow enough that their squares and the
+#: displacement tables stay finite and normal in float64 (1e-320 underflows to zeros, 1e308 overflows).
+SIGMA = Bounds(1e-30, 1e30)
 WEIGHT = Bounds(0.0, 1.0)
 CORRELATION = Bounds(-1.0, 1.0)
 ANGLE = Bounds()
