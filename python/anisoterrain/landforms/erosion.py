@@ -1,0 +1,338 @@
+r"""Landscape evolution of a DEM: :class:`ErosionSpec` (the parameters, checked in one place) and
+:func:`erode` (the time loop), with named presets (:data:`PRESETS`).
+
+Every step of ``dt`` years runs, on float64 heights in meters (docs/theory.md#erosion):
+
+1. routing: priority-flood filling with an epsilon gradient (Barnes, Lehman & Mulla 2014), then D8
+   steepest descent (``_core.flow_route``); the filled heights replace the heights, so no
+   depression survives a step;
+2. accumulation: drainage area ``A`` in m^2 (``_core.flow_accumulate``);
+3. uplift and detachment-limited stream power, :math:`\partial h / \partial t = U - K A^m S^n`, implicit
+   along the stack from the outlets upstream (Braun & Willett 2013; ``_core.stream_power``);
+4. linear hillslope diffusion, :math:`\partial h / \partial t = \nabla \cdot (K_d \nabla h)`, by an
+   alternating-direction implicit step (Peaceman & Rachford 1955; ``_core.diffusion_adi``).
+
+After the last step the heights are filled once more (the first operation of a next step), so the
+surface handed back drains to its outlets everywhere: no pit, and heights never rising along a
+receiver, also once rounded to float32 (rounding is monotone).
+
+Units
+-----
+- ``k``: the erodibility :math:`K` in :math:`\mathrm{m}^{1-2m}\,\mathrm{yr}^{-1}` (erosion in m/yr for
+  ``A`` in m^2 and a dimensionless slope ``S``, whatever ``n``); its value depends on ``m``;
+- ``m``, ``n``: dimensionless exponents of area and slope (steady-state concavity :math:`m / n`);
+- ``uplift``: :math:`U` in m/yr, uniform or a raster of the DEM's shape (outlets are not uplifted);
+- ``kd``: the diffusivity :math:`K_d` in m^2/yr;
+- ``dt``: years per step; ``steps``: their number (the run spans ``dt * steps`` years).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .._shared import _core
+from .._shared.errors import AnisoterrainError
+from .._shared.validate import check_array, check_choice, check_int, check_number
+from ..grid import Grid, as_grid
+from ..models.base import Bounds
+from .routing import BOUNDARIES
+
+__all__ = ["BOUNDS", "PRESETS", "ErosionSpec", "erode", "preset"]
+
+#: The interval of every numeric parameter of :class:`ErosionSpec` (``steps`` is an integer), with
+#: its unit: wide enough for any landscape on Earth at any resolution the package generates, narrow
+#: enough to refuse a unit slip (a K of 1 m^0.1/yr levels a mountain range in a year).
+BOUNDS: dict[str, tuple[Bounds, str]] = {
+    "k": (Bounds(0.0, 1e-1), "m^(1-2m)/yr"),
+    "m": (Bounds(0.0, 2.0), "dimensionless"),
+    "n": (Bounds(0.1, 4.0), "dimensionless"),
+    "uplift": (Bounds(0.0, 0.1), "m/yr"),
+    "kd": (Bounds(0.0, 10.0), "m^2/yr"),
+    "dt": (Bounds(0.0, 1e7, lo_open=True), "years"),
+    "steps": (Bounds(1, 100_000), "steps"),
+}
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ErosionSpec:
+    """The parameters of :func:`erode` (module docstring for the units), checked once, here.
+
+    The defaults are a mountain belt at steady state between a rock uplift of 1 mm/yr and fluvial
+    incision (6 Myr, long past the response time of a 15 km range): on 30 m DEMs it measures like
+    real landscapes (docs/erosion.md).
+
+    Attributes
+    ----------
+    k : float
+        Erodibility K, m^(1-2m)/yr.
+    m, n : float
+        Exponents of drainage area and of slope.
+    uplift : float or ndarray
+        Rock uplift rate U, m/yr: one number, or one value per node (the DEM's shape).
+    kd : float
+        Hillslope diffusivity Kd, m^2/yr (0: none).
+    dt : float
+        Time step, years.
+    steps : int
+        Number of steps.
+    boundaries : str or (north, east, south, west)
+        Edge statuses of the routing (``"fixed"``, ``"closed"``, ``"periodic"``): fixed edges are
+        base level (held, not uplifted); at least one side must be fixed, for the water to leave.
+    """
+
+    k: float = 1e-4
+    m: float = 0.45
+    n: float = 1.0
+    uplift: Any = 1e-3
+    kd: float = 0.0
+    dt: float = 1e5
+    steps: int = 60
+    boundaries: Any = "fixed"
+
+    #: Parameters compared and recorded (the order of :meth:`to_dict`).
+    FIELDS: ClassVar[tuple[str, ...]] = ("k", "m", "n", "uplift", "kd", "dt", "steps", "boundaries")
+
+    def __post_init__(self):
+        for name, (b, unit) in BOUNDS.items():
+            if name == "uplift" and not np.isscalar(self.uplift):
+                continue
+            if name == "steps":
+                value: Any = check_int(name, self.steps, minimum=int(b.lo), maximum=int(b.hi))
+            else:
+                value = check_number(
+                    name, getattr(self, name), b.lo, b.hi, lo_open=b.lo_open, hi_open=b.hi_open, unit=f" ({unit})"
+                )
+            object.__setattr__(self, name, value)
+        if not np.isscalar(self.uplift):
+            b, unit = BOUNDS["uplift"]
+            uplift = check_array("uplift", self.uplift, lo=b.lo)
+            if uplift.ndim != 2:
+                raise AnisoterrainError(f"uplift must be a number or a 2-D raster (m/yr), got shape {uplift.shape}")
+            if uplift.size and uplift.max() > b.hi:
+                raise AnisoterrainError(
+                    f"uplift must be in [{b.lo:g}, {b.hi:g}] ({unit}) everywhere, got a maximum of {uplift.max():g}"
+                )
+            uplift = np.ascontiguousarray(uplift, dtype=np.float64)
+            uplift.setflags(write=False)
+            object.__setattr__(self, "uplift", uplift)
+        object.__setattr__(self, "boundaries", _check_boundaries(self.boundaries))
+
+    @property
+    def duration(self) -> float:
+        """The span of the run, years."""
+        return self.dt * self.steps
+
+    def replace(self, **changes) -> ErosionSpec:
+        """This spec with ``changes`` (each checked); ``None`` values are ignored."""
+        return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+    def to_dict(self) -> dict:
+        """The parameters as JSON-ready values; a raster uplift is summarised (mean, min, max)."""
+        out: dict[str, Any] = {}
+        for name in self.FIELDS:
+            value = getattr(self, name)
+            if name == "uplift" and isinstance(value, np.ndarray):
+                value = {"raster": list(value.shape), "mean": float(value.mean()), "min": float(value.min()),
+                         "max": float(value.max())}  # fmt: skip
+            out[name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), sort_keys=False)
+
+    def __eq__(self, other):
+        if not isinstance(other, ErosionSpec):
+            return NotImplemented
+        for name in self.FIELDS:
+            a, b = getattr(self, name), getattr(other, name)
+            if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+                if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and np.array_equal(a, b)):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+def _check_boundaries(boundaries):
+    if isinstance(boundaries, str):
+        sides: tuple = (check_choice("boundaries", boundaries, BOUNDARIES),) * 4
+        value: Any = boundaries
+    else:
+        try:
+            sides = tuple(boundaries)
+        except TypeError:
+            raise AnisoterrainError(
+                f"boundaries must be one of {BOUNDARIES} or a (north, east, south, west) tuple of them, "
+                f"got {boundaries!r}"
+            ) from None
+        if len(sides) != 4:
+            raise AnisoterrainError(f"boundaries must have 4 sides (north, east, south, west), got {boundaries!r}")
+        sides = tuple(check_choice("boundaries", s, BOUNDARIES) for s in sides)
+        value = sides
+    if "fixed" not in sides:
+        raise AnisoterrainError(
+            f"boundaries must have at least one fixed side (the base level the rivers reach), got {boundaries!r}"
+        )
+    return value
+
+
+#: The presets, declared as data: each a description and the parameters it sets (the others keep
+#: :class:`ErosionSpec`'s defaults). Their metrics on FBS, CFBS and band terrains are measured by
+#: examples/erosion_presets.py and tabulated in docs/erosion.md.
+PRESETS: dict[str, dict[str, Any]] = {
+    "mountain-range": {
+        "description": "a steep range at steady state between fast uplift and incision; sharp ridges",
+        "params": {"k": 5e-5, "m": 0.45, "n": 1.0, "uplift": 1e-3, "kd": 0.0, "dt": 1e5, "steps": 60},
+    },
+    "rolling-hills": {
+        "description": "low, soil-mantled hills: slow uplift, rounded hilltops by diffusion",
+        "params": {"k": 1e-4, "m": 0.45, "n": 1.0, "uplift": 4e-4, "kd": 2e-3, "dt": 1e5, "steps": 60},
+    },
+    "dissected-plateau": {
+        "description": "an uplifted plateau whose rivers have cut back only part of the way",
+        "params": {"k": 1e-4, "m": 0.5, "n": 1.0, "uplift": 1e-3, "kd": 0.0, "dt": 5e4, "steps": 20},
+    },
+    "game-world": {
+        "description": "quick, moderate relief for game terrain: few long steps, light diffusion",
+        "params": {"k": 1e-4, "m": 0.45, "n": 1.0, "uplift": 1e-3, "kd": 5e-4, "dt": 2e5, "steps": 20},
+    },
+}
+
+
+def preset(name: str, **changes) -> ErosionSpec:
+    """The :class:`ErosionSpec` of the preset ``name`` (:data:`PRESETS`), with ``changes``
+    (``None`` values ignored)."""
+    check_choice("preset", name, PRESETS)
+    return ErosionSpec(**PRESETS[name]["params"]).replace(**changes)
+
+
+def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
+    """Erode a DEM: ``spec.steps`` steps of routing, accumulation, stream power and diffusion.
+
+    Parameters
+    ----------
+    dem : Grid, ndarray, xarray.DataArray or path
+        Read once by :func:`anisoterrain.grid.as_grid`; its pixel size must be in meters, and it
+        must have no nodata.
+    spec : ErosionSpec, str or mapping, optional
+        The parameters, a preset's name (:data:`PRESETS`) or a mapping of parameters; by default
+        ``ErosionSpec()``.
+    progress : bool
+        A progress bar on stderr (steps done, time left), shown only on a terminal.
+    threads : int, optional
+        Worker threads of the core (all cores by default); never changes the result.
+    dtype : {"float32", "float64"}, optional
+        Sample type of the result; by default the DEM's.
+
+    Returns
+    -------
+    xarray.DataArray
+        The eroded heights on the DEM's grid (dims, coordinates, CRS, attributes), with the
+        attributes ``erosion`` (the spec as JSON), ``erosion_preset`` (when a preset was named)
+        and ``erosion_years``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> z = np.add.outer(np.linspace(0, 50, 33), np.linspace(0, 20, 33))
+    >>> out = erode(z * 1.0, ErosionSpec(steps=3), dtype="float64")  # doctest: +SKIP
+    """
+    spec, preset_name = _resolve_spec(spec)
+    grid = dem if isinstance(dem, Grid) else as_grid(dem)
+    if grid.units != "m":
+        raise AnisoterrainError("erode needs a pixel size in meters: give pixel_size= for a bare array")
+    if grid.missing.any():
+        raise AnisoterrainError(
+            f"erode needs a DEM without nodata, got {int(grid.missing.sum())} missing heights: fill them first"
+        )
+    if min(grid.shape) < 3:
+        raise AnisoterrainError(f"erode needs a DEM of at least 3 x 3 nodes, got {grid.shape[0]} x {grid.shape[1]}")
+    uplift = spec.uplift
+    if isinstance(uplift, np.ndarray) and uplift.shape != grid.shape:
+        raise AnisoterrainError(f"uplift must have the DEM's shape {grid.shape}, got shape {uplift.shape}")
+    out_dtype = np.dtype(grid.heights.dtype if dtype is None else check_choice("dtype", str(dtype), ("float32", "float64")))
+
+    heights = np.array(grid.heights, dtype=np.float64, order="C")
+    dx, dy = grid.pixel_size
+    boundaries = spec.boundaries
+    for _ in _steps(spec.steps, progress):
+        heights, receivers, distance, stack = _core.flow_route(heights, dx, dy, boundaries, fill="epsilon", threads=threads)
+        area = _core.flow_accumulate(receivers, stack, heights.shape, dx, dy)
+        _core.stream_power(heights, receivers, distance, stack, area, spec.k, spec.m, spec.n, spec.dt,
+                           uplift=uplift, threads=threads)  # fmt: skip
+        if spec.kd > 0.0:
+            _diffuse(heights, dx, dy, spec.kd, spec.dt, boundaries, threads)
+    heights = _core.flow_route(heights, dx, dy, boundaries, fill="epsilon", threads=threads)[0]
+
+    attrs = {
+        "erosion": spec.to_json(),
+        "erosion_years": float(spec.duration),
+        **({"erosion_preset": preset_name} if preset_name else {}),
+    }
+    template = grid.to_dataarray()
+    result = template.copy(data=heights.astype(out_dtype))
+    result.attrs.update(attrs)
+    return result
+
+
+def _resolve_spec(spec) -> tuple[ErosionSpec, str | None]:
+    if spec is None:
+        return ErosionSpec(), None
+    if isinstance(spec, ErosionSpec):
+        return spec, None
+    if isinstance(spec, str):
+        return preset(spec), spec
+    if isinstance(spec, Mapping):
+        unknown = sorted(set(spec) - set(ErosionSpec.FIELDS))
+        if unknown:
+            raise AnisoterrainError(f"spec must name parameters among {ErosionSpec.FIELDS}, got {unknown}")
+        return ErosionSpec(**spec), None
+    raise AnisoterrainError(f"spec must be an ErosionSpec, a preset's name or a mapping, got {spec!r}")
+
+
+def _steps(count, progress):
+    """range(count), with a tqdm bar on stderr (only on a terminal) when ``progress``."""
+    if not progress:
+        return range(count)
+    import sys
+
+    from tqdm.auto import tqdm
+
+    # disable=None: tqdm shows the bar only when stderr is a terminal.
+    return tqdm(range(count), desc="erode", unit="step", file=sys.stderr, disable=None, leave=False)
+
+
+def _sides(boundaries):
+    return (boundaries,) * 4 if isinstance(boundaries, str) else tuple(boundaries)
+
+
+def _diffuse(heights, dx, dy, kd, dt, boundaries, threads):
+    """One ADI diffusion step in place. The core's scheme holds its border rows and columns; a fixed
+    side is such a border. A closed or periodic side gets a ghost row (column) outside it, at the
+    step's start values of the side itself (closed: no gradient across it) or of the opposite side
+    (periodic), so its nodes diffuse too."""
+    north, east, south, west = _sides(boundaries)
+    if (north, east, south, west) == ("fixed",) * 4:
+        _core.diffusion_adi(heights, dx, dy, kd, dt, threads=threads)
+        return
+    top = heights[-1] if north == "periodic" else heights[0]
+    bottom = heights[0] if south == "periodic" else heights[-1]
+    padded = np.vstack([top[None], heights, bottom[None]])
+    left = padded[:, -1] if west == "periodic" else padded[:, 0]
+    right = padded[:, 0] if east == "periodic" else padded[:, -1]
+    padded = np.ascontiguousarray(np.column_stack([left, padded, right]))
+    _core.diffusion_adi(padded, dx, dy, kd, dt, threads=threads)
+    inner = padded[1:-1, 1:-1]
+    keep = np.zeros(heights.shape, dtype=bool)
+    keep[0, :] |= north == "fixed"
+    keep[-1, :] |= south == "fixed"
+    keep[:, 0] |= west == "fixed"
+    keep[:, -1] |= east == "fixed"
+    heights[~keep] = inner[~keep]
