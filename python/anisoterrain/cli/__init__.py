@@ -28,6 +28,7 @@ _COMMANDS = {
     "refine": ("anisoterrain.cli.refine", "refine"),
     "convert": ("anisoterrain.cli.convert", "convert"),
     "landforms": ("anisoterrain.cli.landforms", "landforms"),
+    "erode": ("anisoterrain.cli.erode", "erode"),
 }
 
 

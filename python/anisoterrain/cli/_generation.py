@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import click
 
+from .erode import erode_option
 from .options import (
     METERS,
     SIZE,
@@ -21,6 +22,10 @@ PROGRESS_POINTS = 4_000_000
 #: flipped or quantised copy for rasters; vertices, faces and text for meshes).
 WRITE_FACTOR = {".obj": 16.0, ".glb": 8.0}
 DEFAULT_WRITE_FACTOR = 1.0
+#: Memory of an erosion (--erode) as a multiple of the terrain's array: float64 heights, the
+#: routing's conditioned heights, receivers, distances, stack, areas and the core's work arrays,
+#: about 64 bytes a node.
+EROSION_FACTOR = {"float32": 16.0, "float64": 8.0}
 
 #: Formats whose writer converts the samples to its ``dtype`` option (default float32): the
 #: CLI passes ``--dtype`` on. The others store the array's own type (.npy, .nc, .zarr; .obj
@@ -89,6 +94,10 @@ output_options = option_group(
     click.option(
         "--decimate", type=click.IntRange(min=1), default=None, help="Meshes (.obj, .glb): keep every K-th point."
     ),
+    erode_option(
+        "Erode the terrain with this preset (anisoterrain erode, docs/erosion.md) before writing it; "
+        "the presets are calibrated on 30 m pixels (--pixel-size 30)."
+    ),
 )
 
 
@@ -119,6 +128,10 @@ def run_generation(model, *, method, net, opts):
     write = _write_chunked if opts["chunk"] else _write_in_memory
     if opts["chunk"] and opts["median_slope"] is not None:
         raise click.BadParameter("does not apply with --chunk (use --relief)", param_hint="--median-slope")
+    if opts["chunk"] and opts.get("erode_preset") is not None:
+        raise click.BadParameter(
+            "does not apply with --chunk (erosion routes the whole terrain at once)", param_hint="--erode"
+        )
     if opts["chunk"]:
         del kwargs["median_slope"]
     attrs = write(model, shape, output, opts, _write_options(opts, output), kwargs)
@@ -219,11 +232,17 @@ def _write_in_memory(model, shape, output, opts, write_options, kwargs):
 
     # The whole job, generation and writing, must fit: refuse before computing anything.
     write_factor = WRITE_FACTOR.get(Path(output).suffix.lower(), DEFAULT_WRITE_FACTOR)
-    check_memory(shape, opts["dtype"], factor=MEMORY_FACTOR + write_factor)
+    preset_name = opts.get("erode_preset")
+    erosion = EROSION_FACTOR[opts["dtype"]] if preset_name is not None else 0.0
+    check_memory(shape, opts["dtype"], factor=MEMORY_FACTOR + write_factor + erosion)
     big = shape[0] * shape[1] >= PROGRESS_POINTS
     from ..generation.terrain import slope_attrs
 
     dem = generate_terrain(model, shape, progress=big and not opts["quiet"], **kwargs)
+    if preset_name is not None:
+        from ..landforms.erosion import erode
+
+        dem = erode(dem, preset_name, progress=not opts["quiet"], threads=opts["threads"])
     dem.attrs.update(slope_attrs(dem.values, opts["pixel_size"]))
     write_dem(output, dem, force=opts["force"], **write_options)
     return dem.attrs

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from .erode import erode_option
 from .options import dem_argument, force_option, output_option, quiet_option, seed_option
 
 
@@ -25,9 +26,13 @@ from .options import dem_argument, force_option, output_option, quiet_option, se
     "--fill-nodata", is_flag=True, help="Give the DEM's nodata points heights too (default: keep them nodata)."
 )
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
+@erode_option(
+    "Erode the new terrain with this preset (docs/erosion.md), its concavity m/n set to the DEM's own "
+    "slope-area concavity, then map it back onto the DEM's height range."
+)
 @force_option
 @quiet_option
-def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, threads, band, force, quiet):
+def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, threads, erode_preset, band, force, quiet):
     """A new terrain like DEM: the model fitted to DEM (anisoterrain fit), generated with DEM's
     pixel size, extent, CRS and orientation, rescaled to DEM's height range. --band picks the
     band of a multi-band DEM.
@@ -59,6 +64,10 @@ def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, thread
         threads=threads,
         lags=parse_lags(lags),
     )
+    if erode_preset is not None:
+        from ..workflows.like import erode_like
+
+        terrain = erode_like(terrain, dem, erode_preset, progress=not quiet, threads=threads)
     if band is not None:
         terrain.attrs["like"] = f"{dem.source} band {band}"
     write_dem(output, terrain, force=force)

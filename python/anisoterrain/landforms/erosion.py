@@ -10,7 +10,11 @@ Every step of ``dt`` years runs, on float64 heights in meters (docs/theory.md#er
 3. uplift and detachment-limited stream power, :math:`\partial h / \partial t = U - K A^m S^n`, implicit
    along the stack from the outlets upstream (Braun & Willett 2013; ``_core.stream_power``);
 4. linear hillslope diffusion, :math:`\partial h / \partial t = \nabla \cdot (K_d \nabla h)`, by an
-   alternating-direction implicit step (Peaceman & Rachford 1955; ``_core.diffusion_adi``).
+   alternating-direction implicit step (Peaceman & Rachford 1955; ``_core.diffusion_adi``), on the
+   hillslopes only: :math:`K_d` is 0 on the channels (nodes draining at least ``channel_area``) and
+   on their 8 neighbours. On a DEM of tens of meters a valley is one node wide, and creep applied
+   there fills it from its sides, flattening the slope-area relation of the channels; channels
+   carry their sediment away by water, which the stream-power law already accounts for.
 
 After the last step the heights are filled once more (the first operation of a next step), so the
 surface handed back drains to its outlets everywhere: no pit, and heights never rising along a
@@ -23,6 +27,10 @@ Units
 - ``m``, ``n``: dimensionless exponents of area and slope (steady-state concavity :math:`m / n`);
 - ``uplift``: :math:`U` in m/yr, uniform or a raster of the DEM's shape (outlets are not uplifted);
 - ``kd``: the diffusivity :math:`K_d` in m^2/yr;
+- ``base_level``: ``"edges"`` (the fixed edges keep the DEM's heights) or ``"lowest"`` (they are
+  lowered, once before the first step, to the lowest of them: one base level all around, as a
+  landscape draining to the sea or to a trunk river);
+- ``channel_area``: m^2, the drainage area from which a node is a channel (no creep);
 - ``dt``: years per step; ``steps``: their number (the run spans ``dt * steps`` years).
 """
 
@@ -37,12 +45,12 @@ import numpy as np
 
 from .._shared import _core
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_array, check_choice, check_int, check_number
+from .._shared.validate import check_array, check_choice, check_int, check_memory, check_number
 from ..grid import Grid, as_grid
 from ..models.base import Bounds
 from .routing import BOUNDARIES
 
-__all__ = ["BOUNDS", "PRESETS", "ErosionSpec", "erode", "preset"]
+__all__ = ["BOUNDS", "PRESETS", "REFERENCE_AREA", "ErosionSpec", "erode", "preset"]
 
 #: The interval of every numeric parameter of :class:`ErosionSpec` (``steps`` is an integer), with
 #: its unit: wide enough for any landscape on Earth at any resolution the package generates, narrow
@@ -53,9 +61,21 @@ BOUNDS: dict[str, tuple[Bounds, str]] = {
     "n": (Bounds(0.1, 4.0), "dimensionless"),
     "uplift": (Bounds(0.0, 0.1), "m/yr"),
     "kd": (Bounds(0.0, 10.0), "m^2/yr"),
+    "channel_area": (Bounds(0.0, 1e12, lo_open=True), "m^2"),
     "dt": (Bounds(0.0, 1e7, lo_open=True), "years"),
     "steps": (Bounds(1, 100_000), "steps"),
 }
+
+
+#: What the fixed edges hold (:class:`ErosionSpec`'s ``base_level``).
+BASE_LEVELS = ("edges", "lowest")
+
+#: Drainage area (m^2, 1 km^2) at which :meth:`ErosionSpec.with_concavity` keeps the incision rate.
+REFERENCE_AREA = 1e6
+
+#: Bytes per node that :func:`erode` holds: float64 heights, the routing's conditioned heights,
+#: receivers, distances, stack, areas, the diffusivities and the core's work arrays.
+BYTES_PER_NODE = 96
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -76,26 +96,34 @@ class ErosionSpec:
         Rock uplift rate U, m/yr: one number, or one value per node (the DEM's shape).
     kd : float
         Hillslope diffusivity Kd, m^2/yr (0: none).
+    channel_area : float
+        Drainage area, m^2, from which a node is a channel: no diffusion there nor on its 8
+        neighbours (the default, 0.1 km^2, is a typical channel-head area).
     dt : float
         Time step, years.
     steps : int
         Number of steps.
+    base_level : {"edges", "lowest"}
+        What the fixed edges hold: their own heights, or the lowest of them.
     boundaries : str or (north, east, south, west)
         Edge statuses of the routing (``"fixed"``, ``"closed"``, ``"periodic"``): fixed edges are
         base level (held, not uplifted); at least one side must be fixed, for the water to leave.
     """
 
-    k: float = 1e-4
+    k: float = 5e-5
     m: float = 0.45
     n: float = 1.0
     uplift: Any = 1e-3
-    kd: float = 0.0
-    dt: float = 1e5
-    steps: int = 60
+    kd: float = 5e-3
+    channel_area: float = 1e5
+    dt: float = 2e5
+    steps: int = 30
+    base_level: str = "edges"
     boundaries: Any = "fixed"
 
     #: Parameters compared and recorded (the order of :meth:`to_dict`).
-    FIELDS: ClassVar[tuple[str, ...]] = ("k", "m", "n", "uplift", "kd", "dt", "steps", "boundaries")
+    FIELDS: ClassVar[tuple[str, ...]] = ("k", "m", "n", "uplift", "kd", "channel_area", "dt", "steps", "base_level",
+                                          "boundaries")  # fmt: skip
 
     def __post_init__(self):
         for name, (b, unit) in BOUNDS.items():
@@ -121,6 +149,7 @@ class ErosionSpec:
             uplift.setflags(write=False)
             object.__setattr__(self, "uplift", uplift)
         object.__setattr__(self, "boundaries", _check_boundaries(self.boundaries))
+        check_choice("base_level", self.base_level, BASE_LEVELS)
 
     @property
     def duration(self) -> float:
@@ -130,6 +159,15 @@ class ErosionSpec:
     def replace(self, **changes) -> ErosionSpec:
         """This spec with ``changes`` (each checked); ``None`` values are ignored."""
         return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+    def with_concavity(self, concavity: float, reference_area: float = REFERENCE_AREA) -> ErosionSpec:
+        """This spec with ``m = n * concavity`` (the steady-state slope-area concavity is m / n) and
+        ``k`` rescaled so that the incision rate ``K A^m S^n`` at a drainage area of
+        ``reference_area`` m^2 is unchanged: ``K' = K * reference_area^(m - m')``."""
+        b = BOUNDS["m"][0]
+        concavity = check_number("concavity", concavity, 0.0, b.hi / self.n, lo_open=True)
+        m = concavity * self.n
+        return self.replace(m=m, k=self.k * reference_area ** (self.m - m))
 
     def to_dict(self) -> dict:
         """The parameters as JSON-ready values; a raster uplift is summarised (mean, min, max)."""
@@ -188,20 +226,20 @@ def _check_boundaries(boundaries):
 #: examples/erosion_presets.py and tabulated in docs/erosion.md.
 PRESETS: dict[str, dict[str, Any]] = {
     "mountain-range": {
-        "description": "a steep range at steady state between fast uplift and incision; sharp ridges",
-        "params": {"k": 5e-5, "m": 0.45, "n": 1.0, "uplift": 1e-3, "kd": 0.0, "dt": 1e5, "steps": 60},
+        "description": "a steep range growing toward steady state between rock uplift and incision; sharp ridges",
+        "params": {"k": 5e-5, "uplift": 1e-3, "kd": 5e-3, "dt": 2e5, "steps": 30, "base_level": "edges"},
     },
     "rolling-hills": {
-        "description": "low, soil-mantled hills: slow uplift, rounded hilltops by diffusion",
-        "params": {"k": 1e-4, "m": 0.45, "n": 1.0, "uplift": 4e-4, "kd": 2e-3, "dt": 1e5, "steps": 60},
+        "description": "low hills draining to one base level: slow uplift, fast incision, creep-rounded hilltops",
+        "params": {"k": 1e-4, "uplift": 8e-4, "kd": 1e-2, "dt": 2e5, "steps": 30, "base_level": "lowest"},
     },
     "dissected-plateau": {
-        "description": "an uplifted plateau whose rivers have cut back only part of the way",
-        "params": {"k": 1e-4, "m": 0.5, "n": 1.0, "uplift": 1e-3, "kd": 0.0, "dt": 5e4, "steps": 20},
+        "description": "an uplifted surface cut by rivers working back from one base level, 3 Myr in",
+        "params": {"k": 5e-5, "uplift": 1e-3, "kd": 5e-3, "dt": 2e5, "steps": 15, "base_level": "lowest"},
     },
     "game-world": {
-        "description": "quick, moderate relief for game terrain: few long steps, light diffusion",
-        "params": {"k": 1e-4, "m": 0.45, "n": 1.0, "uplift": 1e-3, "kd": 5e-4, "dt": 2e5, "steps": 20},
+        "description": "quick: the mountain range in 15 long steps (droplet erosion is not in this build's core)",
+        "params": {"k": 5e-5, "uplift": 1e-3, "kd": 5e-3, "dt": 4e5, "steps": 15, "base_level": "edges"},
     },
 }
 
@@ -254,6 +292,7 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
         )
     if min(grid.shape) < 3:
         raise AnisoterrainError(f"erode needs a DEM of at least 3 x 3 nodes, got {grid.shape[0]} x {grid.shape[1]}")
+    check_memory(grid.shape[0] * grid.shape[1] * BYTES_PER_NODE, f"eroding a {grid.shape[0]} x {grid.shape[1]} DEM")
     uplift = spec.uplift
     if isinstance(uplift, np.ndarray) and uplift.shape != grid.shape:
         raise AnisoterrainError(f"uplift must have the DEM's shape {grid.shape}, got shape {uplift.shape}")
@@ -262,13 +301,17 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
     heights = np.array(grid.heights, dtype=np.float64, order="C")
     dx, dy = grid.pixel_size
     boundaries = spec.boundaries
+    if spec.base_level == "lowest":
+        edge = _fixed_edges(heights.shape, boundaries)
+        heights[edge] = heights[edge].min()
     for _ in _steps(spec.steps, progress):
         heights, receivers, distance, stack = _core.flow_route(heights, dx, dy, boundaries, fill="epsilon", threads=threads)
         area = _core.flow_accumulate(receivers, stack, heights.shape, dx, dy)
         _core.stream_power(heights, receivers, distance, stack, area, spec.k, spec.m, spec.n, spec.dt,
                            uplift=uplift, threads=threads)  # fmt: skip
         if spec.kd > 0.0:
-            _diffuse(heights, dx, dy, spec.kd, spec.dt, boundaries, threads)
+            kd = np.where(_near_channels(area >= spec.channel_area), 0.0, spec.kd)
+            _diffuse(heights, dx, dy, kd, spec.dt, boundaries, threads)
     heights = _core.flow_route(heights, dx, dy, boundaries, fill="epsilon", threads=threads)[0]
 
     attrs = {
@@ -309,6 +352,28 @@ def _steps(count, progress):
     return tqdm(range(count), desc="erode", unit="step", file=sys.stderr, disable=None, leave=False)
 
 
+def _fixed_edges(shape, boundaries):
+    """The nodes of the fixed sides (north = row 0, as the routing numbers them)."""
+    north, east, south, west = _sides(boundaries)
+    edge = np.zeros(shape, dtype=bool)
+    edge[0, :] |= north == "fixed"
+    edge[-1, :] |= south == "fixed"
+    edge[:, 0] |= west == "fixed"
+    edge[:, -1] |= east == "fixed"
+    return edge
+
+
+def _near_channels(channels):
+    """The channel mask grown by one node in the 8 directions (whole-array shifts, no node loop)."""
+    grown = channels.copy()
+    grown[1:] |= channels[:-1]
+    grown[:-1] |= channels[1:]
+    rows = grown.copy()
+    grown[:, 1:] |= rows[:, :-1]
+    grown[:, :-1] |= rows[:, 1:]
+    return grown
+
+
 def _sides(boundaries):
     return (boundaries,) * 4 if isinstance(boundaries, str) else tuple(boundaries)
 
@@ -328,11 +393,9 @@ def _diffuse(heights, dx, dy, kd, dt, boundaries, threads):
     left = padded[:, -1] if west == "periodic" else padded[:, 0]
     right = padded[:, 0] if east == "periodic" else padded[:, -1]
     padded = np.ascontiguousarray(np.column_stack([left, padded, right]))
+    if isinstance(kd, np.ndarray):
+        kd = np.ascontiguousarray(np.pad(kd, 1, mode="edge"))
     _core.diffusion_adi(padded, dx, dy, kd, dt, threads=threads)
     inner = padded[1:-1, 1:-1]
-    keep = np.zeros(heights.shape, dtype=bool)
-    keep[0, :] |= north == "fixed"
-    keep[-1, :] |= south == "fixed"
-    keep[:, 0] |= west == "fixed"
-    keep[:, -1] |= east == "fixed"
+    keep = _fixed_edges(heights.shape, boundaries)
     heights[~keep] = inner[~keep]

@@ -21,7 +21,9 @@ import os
 
 import numpy as np
 
-__all__ = ["generate_like"]
+from .._shared.errors import AnisoterrainError
+
+__all__ = ["erode_like", "generate_like"]
 
 
 def generate_like(
@@ -150,3 +152,55 @@ def _source_name(dem, grid):
         return os.fspath(dem)
     name = (grid.source or grid.name) if dem is grid else getattr(dem, "name", None)
     return str(name) if name is not None else "array"
+
+
+def erode_like(terrain, dem, spec=None, *, progress=False, threads=None):
+    """A terrain of :func:`generate_like` eroded like ``dem``'s landforms, in ``dem``'s height range.
+
+    The spec's concavity ``m / n``, which the eroded channels reach at steady state, is set to the
+    slope-area concavity that :func:`anisoterrain.landforms.landform_metrics` measures on ``dem``
+    (:meth:`~anisoterrain.landforms.ErosionSpec.with_concavity`, which keeps the incision rate at
+    1 km^2); a DEM whose concavity cannot be measured, or is outside (0, 1], keeps the spec's own.
+    The eroded heights are then mapped linearly back onto the DEM's height range, as
+    :func:`generate_like` maps the generated ones (slopes, areas and lengths keep their ratios: the
+    concavity, Hack's exponent and the hypsometry are unchanged).
+
+    Parameters
+    ----------
+    terrain : xarray.DataArray
+        The result of :func:`generate_like` for ``dem``.
+    dem : Grid, ndarray, xarray.DataArray, str or PathLike
+        The DEM imitated.
+    spec : ErosionSpec, str or None
+        Parameters or a preset's name (:data:`anisoterrain.landforms.erosion.PRESETS`); by default
+        :class:`~anisoterrain.landforms.ErosionSpec`'s.
+
+    Returns
+    -------
+    xarray.DataArray
+        ``terrain`` eroded, with the attributes of both and ``erosion_concavity_source``: the DEM's
+        measured concavity, or ``"spec"``.
+    """
+    from ..grid import as_grid
+    from ..landforms.erosion import ErosionSpec, erode, preset
+    from ..landforms.metrics import landform_metrics
+
+    grid = as_grid(dem)
+    base = preset(spec) if isinstance(spec, str) else ErosionSpec() if spec is None else spec
+    concavity = landform_metrics(grid, bootstrap=0).concavity
+    measured = concavity is not None and 0.0 < concavity <= 1.0
+    shaped = base.with_concavity(concavity) if measured else base
+    eroded = erode(terrain, shaped, progress=progress, threads=threads, dtype="float64")
+    heights = eroded.values
+    lo, hi = float(np.nanmin(grid.heights)), float(np.nanmax(grid.heights))
+    elo, ehi = float(heights.min()), float(heights.max())
+    if not ehi > elo:
+        raise AnisoterrainError("the eroded terrain is flat: nothing to map onto the DEM's height range")
+    heights = np.clip(lo + (heights - elo) * ((hi - lo) / (ehi - elo)), lo, hi)
+    out = eroded.copy(data=heights.astype(terrain.dtype))
+    out.attrs.update(terrain.attrs)
+    out.attrs["erosion"] = eroded.attrs["erosion"]
+    out.attrs["erosion_concavity_source"] = float(concavity) if measured else "spec"
+    if isinstance(spec, str):
+        out.attrs["erosion_preset"] = spec
+    return out
