@@ -234,8 +234,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         "params": {"k": 1e-4, "uplift": 8e-4, "kd": 1e-2, "dt": 2e5, "steps": 30, "base_level": "lowest"},
     },
     "dissected-plateau": {
-        "description": "an uplifted surface cut by rivers working back from one base level, 3 Myr in",
-        "params": {"k": 5e-5, "uplift": 1e-3, "kd": 5e-3, "dt": 2e5, "steps": 15, "base_level": "lowest"},
+        "description": "an uplifted surface cut by steep valleys working back from one base level; broad uplands",
+        "params": {"k": 1e-4, "uplift": 1.6e-3, "kd": 1e-2, "dt": 2e5, "steps": 30, "base_level": "lowest"},
     },
     "game-world": {
         "description": "quick: the mountain range in 15 long steps (droplet erosion is not in this build's core)",
