@@ -50,7 +50,7 @@ from ..grid import Grid, as_grid
 from ..models.base import Bounds
 from .routing import BOUNDARIES
 
-__all__ = ["BOUNDS", "PRESETS", "REFERENCE_AREA", "ErosionSpec", "erode", "preset"]
+__all__ = ["BOUNDS", "PRESETS", "REFERENCE_AREA", "ErosionSpec", "erode", "preset", "step"]
 
 #: The interval of every numeric parameter of :class:`ErosionSpec` (``steps`` is an integer), with
 #: its unit: wide enough for any landscape on Earth at any resolution the package generates, narrow
@@ -305,13 +305,7 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
         edge = _fixed_edges(heights.shape, boundaries)
         heights[edge] = heights[edge].min()
     for _ in _steps(spec.steps, progress):
-        heights, receivers, distance, stack = _core.flow_route(heights, dx, dy, boundaries, fill="epsilon", threads=threads)
-        area = _core.flow_accumulate(receivers, stack, heights.shape, dx, dy)
-        _core.stream_power(heights, receivers, distance, stack, area, spec.k, spec.m, spec.n, spec.dt,
-                           uplift=uplift, threads=threads)  # fmt: skip
-        if spec.kd > 0.0:
-            kd = np.where(_near_channels(area >= spec.channel_area), 0.0, spec.kd)
-            _diffuse(heights, dx, dy, kd, spec.dt, boundaries, threads)
+        heights = step(heights, (dx, dy), spec, uplift=uplift, threads=threads)
     heights = _core.flow_route(heights, dx, dy, boundaries, fill="epsilon", threads=threads)[0]
 
     attrs = {
@@ -323,6 +317,23 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
     result = template.copy(data=heights.astype(out_dtype))
     result.attrs.update(attrs)
     return result
+
+
+def step(heights, pixel_size, spec, *, uplift=None, threads=None):
+    """One step of :func:`erode` on float64 heights (C order, no nodata): routing with epsilon
+    filling, accumulation, uplift and stream power, diffusion off the channels. Returns the new
+    heights (the routing's filled copy, eroded in place); ``uplift`` overrides ``spec.uplift``."""
+    dx, dy = pixel_size
+    uplift = spec.uplift if uplift is None else uplift
+    heights, receivers, distance, stack = _core.flow_route(heights, dx, dy, spec.boundaries, fill="epsilon",
+                                                           threads=threads)  # fmt: skip
+    area = _core.flow_accumulate(receivers, stack, heights.shape, dx, dy)
+    _core.stream_power(heights, receivers, distance, stack, area, spec.k, spec.m, spec.n, spec.dt,
+                       uplift=uplift, threads=threads)  # fmt: skip
+    if spec.kd > 0.0:
+        kd = np.where(_near_channels(area >= spec.channel_area), 0.0, spec.kd)
+        _diffuse(heights, dx, dy, kd, spec.dt, spec.boundaries, threads)
+    return heights
 
 
 def _resolve_spec(spec) -> tuple[ErosionSpec, str | None]:

@@ -1,0 +1,132 @@
+"""One erosion step, ours against fastscapelib 0.3's loop of the same operators, measured in one run.
+
+A step: priority-flood filling and D8 routing, drainage area, uplift and implicit stream power
+(m = 0.45, n = 1), linear diffusion by ADI. Ours is ``anisoterrain.landforms.erosion.step`` (the
+step of ``erode``; its diffusion is off the channels, which costs one mask); fastscapelib's is
+``FlowGraph.update_routes`` (PFloodSinkResolver then SingleFlowRouter) + ``accumulate`` +
+``SPLEroder.erode`` + ``DiffusionADIEroder.erode``, on the same FBS at 30 m, in the same process,
+alternating. The ratio of the minimum and of the median of the repeats is printed, then the peak
+resident memory of each, each measured in a fresh child process running a single step.
+
+    python benchmarks/bench_erode_step.py [--size 2049] [--repeats 5] [--skip-memory]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+PIXEL = 30.0
+K, M, N, U, KD, DT = 5e-5, 0.45, 1.0, 1e-3, 5e-3, 2e5
+
+
+def terrain(size):
+    import anisoterrain as at
+
+    dem = at.generate(at.FBS(0.5), size, seed=1, pixel_size=PIXEL, median_slope=15.0, dtype="float64")
+    return np.ascontiguousarray(dem.values)
+
+
+def ours(size):
+    from anisoterrain.landforms.erosion import ErosionSpec, step
+
+    spec = ErosionSpec(k=K, m=M, n=N, uplift=U, kd=KD, dt=DT, steps=1)
+    return lambda h: step(h.copy(), (PIXEL, PIXEL), spec)
+
+
+def fastscapelib(size):
+    import fastscapelib as fs
+
+    grid = fs.RasterGrid([size, size], [PIXEL, PIXEL], fs.NodeStatus.FIXED_VALUE)
+    graph = fs.FlowGraph(grid, [fs.PFloodSinkResolver(), fs.SingleFlowRouter()])
+    spl = fs.SPLEroder(graph, K, M, N, 1e-3)
+    diffusion = fs.DiffusionADIEroder(grid, KD)
+    interior = np.zeros((size, size), dtype=bool)
+    interior[1:-1, 1:-1] = True
+    uplift = np.where(interior, U * DT, 0.0)
+
+    def run(h):
+        uplifted = h + uplift
+        filled = np.asarray(graph.update_routes(uplifted), dtype=np.float64)
+        area = graph.accumulate(1.0)
+        eroded = filled - spl.erode(filled, area, DT)
+        return eroded - diffusion.erode(eroded, DT)
+
+    run.keep = (grid, graph, spl, diffusion)  # fastscapelib's objects hold bare references to the grid
+    return run
+
+
+def timings(size, repeats):
+    h = terrain(size)
+    runs = {"anisoterrain": ours(size), "fastscapelib": fastscapelib(size)}
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    for name, run in runs.items():
+        run(h)  # warm up (thread pools, first-touch pages)
+    for _ in range(repeats):
+        for name, run in runs.items():
+            start = time.perf_counter()
+            run(h)
+            times[name].append(time.perf_counter() - start)
+    for name, ts in times.items():
+        print(f"{name:13s} one step {size}^2: min {min(ts):6.3f} s, median {statistics.median(ts):6.3f} s")
+    a, b = times["anisoterrain"], times["fastscapelib"]
+    print(
+        f"ratio ours / fastscapelib: min {min(a) / min(b):.2f}x, median "
+        f"{statistics.median(a) / statistics.median(b):.2f}x (below 1: ours is faster)"
+    )
+
+
+_CHILD = """
+import re, sys
+import numpy as np
+def hwm():  # the peak resident set of this process (its own memory map: not inherited through exec)
+    return int(re.search(r"VmHWM:\\s*(\\d+)", open("/proc/self/status").read()).group(1))
+sys.path.insert(0, {here!r})
+import bench_erode_step as b
+h = np.load({npy!r})
+base = hwm()
+b.{which}({size})(h)
+peak = hwm()
+print(base, peak)
+"""
+
+
+def memory(size):
+    from pathlib import Path
+
+    import tempfile
+
+    here = str(Path(__file__).resolve().parent)
+    folder = tempfile.mkdtemp()
+    npy = str(Path(folder) / "terrain.npy")
+    np.save(npy, terrain(size))
+    for which in ("ours", "fastscapelib"):
+        code = _CHILD.format(here=here, npy=npy, size=size, which=which)
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        base, peak = (int(v) for v in done.stdout.split())
+        print(
+            f"{which:13s} peak RSS {peak / 1024:7.0f} MiB (the input terrain and libraries: {base / 1024:.0f} MiB; "
+            f"the step: +{(peak - base) / 1024:.0f} MiB, {(peak - base) * 1024 / size**2:.0f} bytes/node)"
+        )
+    Path(npy).unlink()
+    Path(folder).rmdir()
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--size", type=int, default=2049)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--skip-memory", action="store_true")
+    args = parser.parse_args()
+    timings(args.size, args.repeats)
+    if not args.skip_memory:
+        memory(args.size)
+
+
+if __name__ == "__main__":
+    main()
