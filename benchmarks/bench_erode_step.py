@@ -65,7 +65,7 @@ def timings(size, repeats):
     h = terrain(size)
     runs = {"anisoterrain": ours(size), "fastscapelib": fastscapelib(size)}
     times: dict[str, list[float]] = {name: [] for name in runs}
-    for name, run in runs.items():
+    for run in runs.values():
         run(h)  # warm up (thread pools, first-touch pages)
     for _ in range(repeats):
         for name, run in runs.items():
@@ -97,9 +97,8 @@ print(base, peak)
 
 
 def memory(size):
-    from pathlib import Path
-
     import tempfile
+    from pathlib import Path
 
     here = str(Path(__file__).resolve().parent)
     folder = tempfile.mkdtemp()

@@ -311,7 +311,9 @@ def test_cli_generate_erode(tmp_path, run):
     for kind in (["cfbs", "--hx", "0.3", "--hy", "0.7"], ["bands", "--hurst", "0.3,0.7", "--azimuth", "0,90"],
                  ["afbf"]):  # fmt: skip
         path = tmp_path / f"{kind[0]}.tif"
-        done = run(["generate", *kind, "--size", "33", "--pixel-size", "30", "--erode", "rolling-hills", "-q", "-o", path])
+        done = run(
+            ["generate", *kind, "--size", "33", "--pixel-size", "30", "--erode", "rolling-hills", "-q", "-o", path]
+        )
         assert done.exit_code == 0 and "erosion" in xr.open_dataarray(path, engine="rasterio").attrs, done.output
 
 

@@ -51,7 +51,6 @@ def build_spec(preset_name, values):
     """The ErosionSpec of ``preset_name`` (or the defaults) with the options given; a bad value is a
     BadParameter naming its option, its range and the value."""
     from ..landforms.erosion import ErosionSpec, preset
-
     from .options import as_click_error
 
     given = {name: value for name, value in values.items() if value is not None}

@@ -3,6 +3,8 @@
 - ``routing``: :func:`route` conditions a DEM (priority-flood filling, breaching) and builds its D8 flow
   graph (:class:`FlowRoutes`: receivers, distances, a stack from the outlets upstream, drainage area),
   with the derived layers (basins, Strahler order, flow length, D8 codes, rivers, lakes);
+- ``erosion``: :func:`erode` (routing, stream power, hillslope diffusion per step) with an
+  :class:`ErosionSpec` or a preset (docs/erosion.md);
 - ``metrics``: :func:`landform_metrics` (pits, depressions, slope-area concavity, steepness, Hack's
   exponent, hypsometry, drainage density, bifurcation ratio, slope and curvature), defined in
   docs/theory.md#landform-metrics.
@@ -11,7 +13,8 @@ The numerics run in the Rust core (``_shared._core.flow_*``); this layer reads t
 rows as stored, and computes the statistics with NumPy.
 """
 
+from .erosion import PRESETS, ErosionSpec, erode, preset
 from .metrics import LandformMetrics, landform_metrics
 from .routing import FlowRoutes, route
 
-__all__ = ["FlowRoutes", "LandformMetrics", "landform_metrics", "route"]
+__all__ = ["PRESETS", "ErosionSpec", "FlowRoutes", "LandformMetrics", "erode", "landform_metrics", "preset", "route"]

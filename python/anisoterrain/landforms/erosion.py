@@ -296,7 +296,9 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
     uplift = spec.uplift
     if isinstance(uplift, np.ndarray) and uplift.shape != grid.shape:
         raise AnisoterrainError(f"uplift must have the DEM's shape {grid.shape}, got shape {uplift.shape}")
-    out_dtype = np.dtype(grid.heights.dtype if dtype is None else check_choice("dtype", str(dtype), ("float32", "float64")))
+    out_dtype = np.dtype(
+        grid.heights.dtype if dtype is None else check_choice("dtype", str(dtype), ("float32", "float64"))
+    )
 
     heights = np.array(grid.heights, dtype=np.float64, order="C")
     dx, dy = grid.pixel_size
