@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import click
 
-from .erode import erode_option
 from .options import (
     METERS,
     SIZE,
+    erode_option,
     force_option,
     option_group,
     output_option,

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .erode import erode_option
-from .options import dem_argument, force_option, output_option, quiet_option, seed_option
+from .options import dem_argument, erode_option, force_option, output_option, quiet_option, seed_option
 
 
 @click.command()

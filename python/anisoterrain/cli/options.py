@@ -523,3 +523,30 @@ def progress(total, desc, quiet=False, unit="it"):
         yield bar
     finally:
         bar.close()
+
+
+class PresetName(click.ParamType):
+    """The name of an erosion preset (:data:`anisoterrain.landforms.erosion.PRESETS`), looked up only
+    when the option is given or --help lists it (so that importing a command stays light)."""
+
+    name = "preset"
+
+    def get_metavar(self, param, ctx=None):
+        from ..landforms.erosion import PRESETS
+
+        return "[" + "|".join(PRESETS) + "]"
+
+    def convert(self, value, param, ctx):
+        from ..landforms.erosion import PRESETS
+
+        if value not in PRESETS:
+            self.fail(f"must be one of {', '.join(PRESETS)}, got {value!r}", param, ctx)
+        return value
+
+
+PRESET = PresetName()
+
+
+def erode_option(help_text):
+    """``--erode PRESET`` of ``generate fbs|cfbs|bands|afbf`` and ``generate like``."""
+    return click.option("--erode", "erode_preset", type=PRESET, default=None, help=help_text)
