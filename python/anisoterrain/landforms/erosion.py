@@ -278,9 +278,11 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
 
     Examples
     --------
-    >>> import numpy as np
-    >>> z = np.add.outer(np.linspace(0, 50, 33), np.linspace(0, 20, 33))
-    >>> out = erode(z * 1.0, ErosionSpec(steps=3), dtype="float64")  # doctest: +SKIP
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.FBS(0.5), 33, seed=1, pixel_size=30.0, median_slope=15.0)
+    >>> out = erode(dem, "game-world")
+    >>> out.shape, out.attrs["erosion_preset"], str(out.dtype)
+    ((33, 33), 'game-world', 'float32')
     """
     spec, preset_name = _resolve_spec(spec)
     grid = dem if isinstance(dem, Grid) else as_grid(dem)
