@@ -67,7 +67,7 @@ lint: lint-rust lint-python lint-imports lint-stubs
 # The layers of ARCHITECTURE.md (.importlinter): one-way imports between layers, no import cycle
 # between the modules of any package, no file-format library outside io.
 lint-imports: build
-	cd python && ../$(VENV)/bin/lint-imports --config ../.importlinter
+	cd python && ../$(VENV)/bin/lint-imports ../.importlinter
 
 # The stub of the compiled core (python/anisoterrain/_shared/_core.pyi) against the built extension
 # (stubtest): every registered binding declared, with the parameters and defaults the extension reports.

@@ -15,7 +15,7 @@ LINT = Path(sys.executable).with_name("lint-imports")
 
 def _lint(python_dir: Path) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [str(LINT), "--config", str(ROOT / ".importlinter"), "--no-cache"],
+        [str(LINT), str(ROOT / ".importlinter"), "--no-cache"],
         cwd=python_dir,
         capture_output=True,
         text=True,
