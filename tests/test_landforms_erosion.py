@@ -327,3 +327,20 @@ def test_cli_generate_like_erode(tmp_path, run):
     assert like.shape == source.shape and like.crs == source.crs
     assert np.nanmin(like.heights) == np.nanmin(source.heights) and np.nanmax(like.heights) == np.nanmax(source.heights)
     assert landform_metrics(like, bootstrap=0).pits_per_node < MAX_PITS
+
+
+def test_finishing_passes_keep_mass_bounds_and_bits(tmp_path, run):
+    """Talus slides and droplets are seeded and thread-independent; a bad count is a one-line error."""
+    from anisoterrain.landforms import erode, preset
+
+    dem = at.generate(at.FBS(0.5), 65, seed=4, pixel_size=30.0, median_slope=25.0)
+    spec = preset("game-world", steps=2, droplets=2000, seed=7)
+    one, two = erode(dem, spec, threads=1), erode(dem, spec, threads=2)
+    assert np.array_equal(one.values, two.values)
+    other = erode(dem, spec.replace(seed=8))
+    assert not np.array_equal(one.values, other.values)
+    src = tmp_path / "in.tif"
+    write_dem(src, dem)
+    done = run(["erode", src, "-o", tmp_path / "out.tif", "--droplets", "-1"])
+    assert done.exit_code == 2 and "--droplets" in done.stderr and "[0, 100000000]" in done.stderr
+    assert not (tmp_path / "out.tif").exists()

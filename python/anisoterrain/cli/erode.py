@@ -17,6 +17,9 @@ SPEC_OPTIONS = {
     "channel_area": "--channel-area",
     "dt": "--dt",
     "steps": "--steps",
+    "talus": "--talus",
+    "droplets": "--droplets",
+    "seed": "--seed",
 }
 
 
@@ -52,7 +55,12 @@ def build_spec(preset_name, values):
 @threads_option
 @force_option
 @quiet_option
-def erode(dem, output, preset_name, steps, dt, uplift, k, m, n, kd, channel_area, dtype, threads, force, quiet):
+@click.option("--talus", type=float, default=None, help="Tangent of the angle of repose of a thermal-erosion "
+              "finishing pass (0: none; 1 is 45 deg).")  # fmt: skip
+@click.option("--droplets", type=int, default=None, help="Droplets of a particle hydraulic-erosion finishing pass "
+              "(0: none).")  # fmt: skip
+@click.option("--seed", type=int, default=None, help="Seed of the droplets (the same bits on any thread count).")
+def erode(dem, output, preset_name, dtype, threads, force, quiet, **values):
     """Erode DEM: STEPS steps of flow routing (priority-flood filling, D8), drainage area,
     uplift and stream-power incision (implicit), and hillslope diffusion (ADI). Defaults and
     presets: docs/erosion.md.
@@ -74,10 +82,7 @@ def erode(dem, output, preset_name, steps, dt, uplift, k, m, n, kd, channel_area
         raise click.BadParameter("is the input DEM: write the eroded terrain to another file", param_hint="--output")
     format_for(output)  # an unknown extension fails before any work
     options = dtype_options(dtype, Path(str(output)).suffix.lower())
-    spec = build_spec(
-        preset_name,
-        dict(k=k, m=m, n=n, uplift=uplift, kd=kd, channel_area=channel_area, dt=dt, steps=steps),
-    )
+    spec = build_spec(preset_name, values)
     check_writable([Path(output)], force)
     eroded = erode_dem(dem, spec, progress=not quiet, threads=threads, dtype="float64")
     if preset_name is not None:

@@ -64,7 +64,16 @@ BOUNDS: dict[str, tuple[Bounds, str]] = {
     "channel_area": (Bounds(0.0, 1e12, lo_open=True), "m^2"),
     "dt": (Bounds(0.0, 1e7, lo_open=True), "years"),
     "steps": (Bounds(1, 100_000), "steps"),
+    "talus": (Bounds(0.0, 10.0), "tangent of the angle of repose"),
+    "droplets": (Bounds(0, 100_000_000), "droplets"),
+    "seed": (Bounds(0, 2**64 - 1), "seed"),
 }
+
+#: Integer parameters of :data:`BOUNDS`.
+_INTEGERS = ("steps", "droplets", "seed")
+
+#: Thermal iterations of the finishing pass (:class:`ErosionSpec`'s ``talus``).
+THERMAL_ITERATIONS = 50
 
 
 #: What the fixed edges hold (:class:`ErosionSpec`'s ``base_level``).
@@ -108,6 +117,14 @@ class ErosionSpec:
     boundaries : str or (north, east, south, west)
         Edge statuses of the routing (``"fixed"``, ``"closed"``, ``"periodic"``): fixed edges are
         base level (held, not uplifted); at least one side must be fixed, for the water to leave.
+    talus : float
+        Tangent of the angle of repose of a thermal-erosion finishing pass (0: none): material above
+        it slides to lower neighbours (:data:`THERMAL_ITERATIONS` Jacobi iterations, mass conserved).
+    droplets : int
+        Droplets of a particle hydraulic-erosion finishing pass (0: none; the game-terrain method:
+        droplets with inertia carry, erode and deposit sediment), after the thermal pass.
+    seed : int
+        Seed of the droplets' starting points: the same seed gives the same bits on any thread count.
     """
 
     k: float = 5e-5
@@ -120,17 +137,20 @@ class ErosionSpec:
     steps: int = 30
     base_level: str = "edges"
     boundaries: Any = "fixed"
+    talus: float = 0.0
+    droplets: int = 0
+    seed: int = 0
 
     #: Parameters compared and recorded (the order of :meth:`to_dict`).
     FIELDS: ClassVar[tuple[str, ...]] = ("k", "m", "n", "uplift", "kd", "channel_area", "dt", "steps", "base_level",
-                                          "boundaries")  # fmt: skip
+                                          "boundaries", "talus", "droplets", "seed")  # fmt: skip
 
     def __post_init__(self):
         for name, (b, unit) in BOUNDS.items():
             if name == "uplift" and not np.isscalar(self.uplift):
                 continue
-            if name == "steps":
-                value: Any = check_int(name, self.steps, minimum=int(b.lo), maximum=int(b.hi))
+            if name in _INTEGERS:
+                value: Any = check_int(name, getattr(self, name), minimum=int(b.lo), maximum=int(b.hi))
             else:
                 value = check_number(
                     name, getattr(self, name), b.lo, b.hi, lo_open=b.lo_open, hi_open=b.hi_open, unit=f" ({unit})"
@@ -238,8 +258,18 @@ PRESETS: dict[str, dict[str, Any]] = {
         "params": {"k": 1e-4, "uplift": 1.6e-3, "kd": 1e-2, "dt": 2e5, "steps": 30, "base_level": "lowest"},
     },
     "game-world": {
-        "description": "quick: the mountain range in 15 long steps (droplet erosion is not in this build's core)",
-        "params": {"k": 5e-5, "uplift": 1e-3, "kd": 5e-3, "dt": 4e5, "steps": 15, "base_level": "edges"},
+        "description": "quick: the mountain range in 15 long steps, finished by talus slides (45 deg) and 30000 "
+        "droplets (about one per 9 nodes of a 513 x 513 map: give more with droplets= for a larger one)",
+        "params": {
+            "k": 5e-5,
+            "uplift": 1e-3,
+            "kd": 5e-3,
+            "dt": 4e5,
+            "steps": 15,
+            "base_level": "edges",
+            "talus": 1.0,
+            "droplets": 30_000,
+        },
     },
 }
 
@@ -308,7 +338,9 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
     if spec.base_level == "lowest":
         edge = _fixed_edges(heights.shape, boundaries)
         heights[edge] = heights[edge].min()
-    for _ in _steps(spec.steps, progress):
+    for index in _steps(spec.steps, progress):
+        if index == spec.steps - 1:  # the last fluvial step re-grades the channels the finishing passes filled
+            _finish(heights, (dx, dy), spec, threads)
         heights = step(heights, (dx, dy), spec, uplift=uplift, threads=threads)
     heights = _core.flow_route(heights, dx, dy, boundaries, fill="epsilon", threads=threads)[0]
 
@@ -338,6 +370,15 @@ def step(heights, pixel_size, spec, *, uplift=None, threads=None):
         kd = np.where(_near_channels(area >= spec.channel_area), 0.0, spec.kd)
         _diffuse(heights, dx, dy, kd, spec.dt, spec.boundaries, threads)
     return heights
+
+
+def _finish(heights, pixel_size, spec, threads):
+    """The finishing passes, in place: thermal erosion down to the talus slope, then the droplets."""
+    dx, dy = pixel_size
+    if spec.talus > 0.0:
+        _core.thermal_erode(heights, dx, dy, spec.talus, THERMAL_ITERATIONS, threads=threads)
+    if spec.droplets:
+        _core.droplet_erode(heights, dx, dy, spec.seed, spec.droplets, threads=threads)
 
 
 def _resolve_spec(spec) -> tuple[ErosionSpec, str | None]:
