@@ -27,7 +27,9 @@ Beyond DEMs:
 - :func:`write_dataset` / :func:`read_dataset`: the variables of an :class:`xarray.Dataset` (a
   simulated SAR image) as the bands of one GeoTIFF or as a NetCDF-4 file, attributes kept;
   :func:`write_geotiff_bands` / :func:`read_geotiff_bands` for the GeoTIFF form alone;
-- :func:`write_rgb_png`: an RGB picture as an 8-bit PNG.
+- :func:`write_rgb_png`: an RGB picture as an 8-bit PNG;
+- :func:`write_layer_set`: layers on one grid (a DEM's flow layers), one file per layer in one
+  folder (GeoTIFF, NetCDF, Zarr, ``.npy``, ENVI) with units and descriptions, all or nothing.
 
 Atomic outputs, for writers of their own (all-or-nothing sets of files):
 
@@ -77,6 +79,7 @@ from .geotiff import (
     write_geotiff_bands,
 )
 from .image import read_dataset, write_dataset, write_rgb_png
+from .layers import LAYER_FORMATS, check_layer_set, layer_files, write_layer_set
 from .mesh import write_glb, write_obj
 from .netcdf_zarr import ZarrWriter, read_netcdf, read_zarr, write_netcdf, write_zarr
 from .npy import read_npy, write_npy
@@ -87,6 +90,7 @@ __all__ = [
     "COORDINATE_RTOL",
     "COUNT_FORMATS",
     "FORMATS",
+    "LAYER_FORMATS",
     "SIDECAR_FORMATS",
     "Format",
     "Raster",
@@ -94,12 +98,14 @@ __all__ = [
     "atomic_outputs",
     "attrs_pixel_size",
     "band_names",
+    "check_layer_set",
     "check_writable",
     "coordinate_step",
     "crs_is_geographic",
     "format_for",
     "geotiff_transform",
     "lacks_sidecar",
+    "layer_files",
     "open_raster_writer",
     "pixel_size_pair",
     "read_dataset",
@@ -111,6 +117,7 @@ __all__ = [
     "write_dataset",
     "write_dem",
     "write_geotiff_bands",
+    "write_layer_set",
     "write_rgb_png",
     "write_together",
 ]

@@ -75,7 +75,7 @@ def write_sidecar(path, raster, fmt, row_order, **extra):
         "y_min": float(raster.y0),
         "crs": raster.crs,
         "name": raster.name,
-        "units": "m",
+        "units": str(raster.attrs.get("units", "m")),
         "attrs": plain_attrs(raster.attrs),
     }
     if not math.isclose(raster.dx, raster.dy, rel_tol=1e-12):

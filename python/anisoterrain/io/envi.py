@@ -2,7 +2,7 @@
 
 ``write_envi("dem.hdr" or "dem.dat", ...)`` writes both files, atomically together. The data
 file is band-sequential float32 (``data type = 4``, the default) or float64 (``dtype="float64"``,
-``data type = 5``), little-endian (``byte order = 0``), rows north-up (line 1 is the largest y).
+``data type = 5``; the integer types of :data:`DATA_TYPES` for labels and codes), little-endian (``byte order = 0``), rows north-up (line 1 is the largest y).
 The header holds
 
 - ``map info = {name, 1, 1, x, y, dx, dy, ..., units=Meters}``: pixel (1, 1), ENVI's outer
@@ -72,17 +72,17 @@ def _map_info(raster):
 def _description(attrs):
     """Readable ``key: value`` pairs without the characters ENVI headers reserve."""
     pairs = "; ".join(f"{k}: {v if isinstance(v, str) else json.dumps(v)}" for k, v in sorted(attrs.items()))
-    return re.sub(
-        r"[{}=]", lambda m: {"{": "(", "}": ")", "=": ":"}[m.group(0)], f"anisoterrain DEM, heights in meters. {pairs}"
-    )
+    what = f"{attrs['long_name']} ({attrs.get('units', 'm')})" if "long_name" in attrs else "DEM, heights in meters"
+    return re.sub(r"[{}=]", lambda m: {"{": "(", "}": ")", "=": ":"}[m.group(0)], f"anisoterrain {what}. {pairs}")
 
 
-#: Sample type -> ENVI ``data type`` code (ENVI documentation, "ENVI Header Files").
-DATA_TYPES = {"float32": 4, "float64": 5}
+#: Sample type -> ENVI ``data type`` code (ENVI documentation, "ENVI Header Files"): the floats of a
+#: DEM, and the integers of labels and codes (flow layers).
+DATA_TYPES = {"float32": 4, "float64": 5, "uint8": 1, "int16": 2, "int32": 3, "uint16": 12, "uint32": 13}
 
 
 def _sample_type(dtype):
-    """ "float32" or "float64" for ``dtype``; a ValueError otherwise."""
+    """The name of ``dtype`` when it is one of :data:`DATA_TYPES`; a ValueError otherwise."""
     from .._shared.validate import check_choice
 
     try:
@@ -118,7 +118,8 @@ def envi_header(raster, dtype="float32"):
 def write_envi(path, raster, *, force=False, dtype="float32"):
     """Write ``NAME.dat`` and ``NAME.hdr`` for ``path`` = ``NAME.hdr`` or ``NAME.dat``.
 
-    ``dtype``: the samples' type in the data file, "float32" (default, as GeoTIFF) or "float64".
+    ``dtype``: the samples' type in the data file, "float32" (default, as GeoTIFF), "float64", or an
+    integer type of :data:`DATA_TYPES` (labels and codes).
     """
     header = envi_header(raster, dtype)  # checks dtype before any file is opened
     with atomic_outputs(envi_paths(path), force=force) as (data_tmp, header_tmp):

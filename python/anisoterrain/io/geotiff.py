@@ -180,7 +180,7 @@ class GeoTiffWriter(WindowWriter):
         )
         self._dataset.update_tags(**_tags(grid.attrs))
         self._dataset.set_band_description(1, grid.name)
-        self._dataset.set_band_unit(1, "m")
+        self._dataset.set_band_unit(1, str(grid.attrs.get("units", "m")))  # meters unless the attributes say otherwise
 
     def _write(self, row0, col0, block):
         from rasterio.windows import Window

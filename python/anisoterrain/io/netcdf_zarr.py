@@ -39,6 +39,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import numbers
+from typing import ClassVar
 
 import numpy as np
 
@@ -111,17 +112,20 @@ def _coordinate_attrs(crs):
     return {**x, "units": unit, "axis": "X"}, {**y, "units": unit, "axis": "Y"}
 
 
-def _dataset(raster, value=lambda v: v):
+def _dataset(raster, value=lambda v: v, defaults=None):
     """The CF-1.8 Dataset of ``raster``: its variable, x and y, and the grid mapping when there is a CRS.
 
-    ``value`` converts each attribute of the height (``_netcdf_value`` for NetCDF).
+    ``value`` converts each attribute of the height (``_netcdf_value`` for NetCDF). ``defaults``: the
+    CF attributes added to the variable when its own attributes lack them (a height's by default:
+    units m, standard_name surface_altitude; a layer that is not a height brings its own).
     """
     from .._shared.version import __version__
 
     crs = _cf_crs(raster.crs) if raster.crs else None
     var = to_dataarray(raster)
     attrs = plain_attrs(var.attrs)
-    added = {key: text for key, text in _HEIGHT_CF.items() if key not in attrs}
+    defaults = _HEIGHT_CF if defaults is None else defaults
+    added = {key: text for key, text in defaults.items() if key not in attrs}
     if crs is not None and "grid_mapping" not in attrs:
         added["grid_mapping"] = GRID_MAPPING
         var = var.assign_coords({GRID_MAPPING: ((), np.int32(0), _grid_mapping_attrs(crs))})
@@ -145,10 +149,19 @@ _COORD_ENCODING = {"x": {"_FillValue": None}, "y": {"_FillValue": None}}
 
 def write_netcdf(path, raster, *, force=False, complevel=4):
     """Write a NetCDF-4 file (h5netcdf engine, zlib level ``complevel``, 0 for none)."""
+    _write_netcdf(path, raster, force=force, complevel=complevel)
+
+
+def _write_netcdf(path, raster, *, force=False, complevel=4, defaults=None):
+    """:func:`write_netcdf`, with the CF ``defaults`` of :func:`_dataset`. CF flag values
+    (``flag_values``) are stored in the variable's own type, as CF 3.5 asks."""
     _require("h5netcdf")
     if not (isinstance(complevel, int) and 0 <= complevel <= 9):
         raise AnisoterrainError(f"complevel must be an integer in [0, 9], got {complevel!r}")
-    ds = _dataset(raster, _netcdf_value)
+    ds = _dataset(raster, _netcdf_value, defaults)
+    var = ds[raster.name]
+    if "flag_values" in var.attrs:
+        var.attrs["flag_values"] = np.asarray(var.attrs["flag_values"]).astype(var.dtype)
     encoding = {raster.name: {"zlib": True, "complevel": complevel} if complevel else {}, **_COORD_ENCODING}
     with atomic_outputs([path], force=force) as (tmp,):
         ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
@@ -249,6 +262,8 @@ class ZarrWriter(WindowWriter):
     """
 
     concurrent_windows = True
+    #: The CF attributes added when the variable lacks them (:func:`_dataset`; None: a height's).
+    cf_defaults: ClassVar[dict | None] = None
 
     def __init__(self, path, grid, *, force=False, chunks=None, zarr_format=2, dtype=None):
         if dtype is not None:
@@ -280,7 +295,7 @@ class ZarrWriter(WindowWriter):
         }
         if self.dtype.kind == "f":
             encoding[grid.name]["_FillValue"] = np.nan
-        _dataset(template).to_zarr(
+        _dataset(template, defaults=self.cf_defaults).to_zarr(
             temp_path,
             mode="w-",
             compute=False,
