@@ -5,13 +5,16 @@
   with the derived layers (basins, Strahler order, flow length, D8 codes, rivers, lakes);
 - ``metrics``: :func:`landform_metrics` (pits, depressions, slope-area concavity, steepness, Hack's
   exponent, hypsometry, drainage density, bifurcation ratio, slope and curvature), defined in
-  docs/theory.md#landform-metrics.
+  docs/theory.md#landform-metrics;
+- ``layers``: :func:`write_layers` writes the layers users take away (filled DEM, lake depth, D8 codes,
+  drainage area, Strahler order, basins, rivers) through :mod:`anisoterrain.io`.
 
 The numerics run in the Rust core (``_shared._core.flow_*``); this layer reads the grid once, keeps its
 rows as stored, and computes the statistics with NumPy.
 """
 
+from .layers import flow_layers, write_layers
 from .metrics import LandformMetrics, landform_metrics
 from .routing import FlowRoutes, route
 
-__all__ = ["FlowRoutes", "LandformMetrics", "landform_metrics", "route"]
+__all__ = ["FlowRoutes", "LandformMetrics", "flow_layers", "landform_metrics", "route", "write_layers"]

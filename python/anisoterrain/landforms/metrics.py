@@ -35,7 +35,7 @@ from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int, check_number, check_seed
 from .routing import FlowRoutes, route
 
-__all__ = ["LandformMetrics", "landform_metrics"]
+__all__ = ["LandformMetrics", "SlopeArea", "hypsometric_curve", "landform_metrics", "slope_area"]
 
 #: Concavities of the chi scan.
 CHI_THETAS = tuple(round(0.05 * k, 2) for k in range(1, 21))
@@ -104,8 +104,7 @@ def landform_metrics(
     bins, min_bin = check_int("bins", bins, minimum=2), check_int("min_bin", min_bin, minimum=2)
     bootstrap, seed = check_int("bootstrap", bootstrap, minimum=0), check_seed(seed)
     notes: list[str] = []
-    area, slope = routes.area.ravel(), routes.slope().ravel()
-    channel = (area >= channel_cells * routes.cell_area) & (slope > 1e-6) & np.isfinite(routes.raw.ravel())
+    area, slope, channel = _channel(routes, channel_cells)
     log_a, log_s = np.log10(area[channel]), np.log10(np.where(channel, slope, 1.0)[channel])
     concavity, interval = _concavity(log_a, log_s, bins, min_bin, bootstrap, seed, notes)
     steep = float(np.median(slope[channel] * area[channel] ** theta_ref)) if channel.any() else None
@@ -145,9 +144,9 @@ def _depression_fraction(routes: FlowRoutes) -> float:
     return float((raised & valid).sum() / max(valid.sum(), 1))
 
 
-def _binned_line(log_x, log_y, bins, min_bin):
-    """Slope of the least-squares line through the (median x, median y) of the bins of equal width in x
-    holding at least ``min_bin`` points; None with fewer than two such bins."""
+def _binned_points(log_x, log_y, bins, min_bin):
+    """The (median x, median y) of the bins of equal width in x holding at least ``min_bin`` points,
+    as two arrays; None with fewer than two such bins."""
     if log_x.size < 2 * min_bin or log_x.min() == log_x.max():
         return None
     edges = np.linspace(log_x.min(), log_x.max(), bins + 1)
@@ -159,7 +158,13 @@ def _binned_line(log_x, log_y, bins, min_bin):
     if len(points) < 2:
         return None
     x, y = np.array(points).T
-    return float(np.polyfit(x, y, 1)[0])
+    return x, y
+
+
+def _binned_line(log_x, log_y, bins, min_bin):
+    """Slope of the least-squares line through :func:`_binned_points`; None with fewer than two bins."""
+    points = _binned_points(log_x, log_y, bins, min_bin)
+    return None if points is None else float(np.polyfit(*points, 1)[0])
 
 
 def _concavity(log_a, log_s, bins, min_bin, bootstrap, seed, notes):
@@ -178,6 +183,91 @@ def _concavity(log_a, log_s, bins, min_bin, bootstrap, seed, notes):
             draws.append(-value)
     low, high = np.percentile(draws, [2.5, 97.5])
     return -fitted, (float(low), float(high))
+
+
+@dataclasses.dataclass(frozen=True)
+class SlopeArea:
+    """The slope-area data of the concavity (module docstring): what :func:`landform_metrics` fits.
+
+    Attributes
+    ----------
+    area, slope : ndarray
+        Drainage area (m^2) and slope (m/m) of the channel nodes.
+    bin_area, bin_slope : ndarray or None
+        The medians of the bins of at least ``min_bin`` nodes (m^2, m/m); None with fewer than two.
+    concavity : float or None
+        theta: minus the slope of the least-squares line through the bins' (log10 A, log10 S).
+    intercept : float or None
+        That line's log10 S at A = 1 m^2: ``S = 10**intercept * A**-concavity``.
+    channel_cells : int
+        The channel nodes' least drainage area, in cells.
+    """
+
+    area: np.ndarray
+    slope: np.ndarray
+    bin_area: np.ndarray | None
+    bin_slope: np.ndarray | None
+    concavity: float | None
+    intercept: float | None
+    channel_cells: int
+
+    def fitted(self, area) -> np.ndarray:
+        """The fitted slope ``10**intercept * area**-concavity`` (m/m) at drainage areas ``area`` (m^2)."""
+        if self.concavity is None or self.intercept is None:
+            raise AnisoterrainError("the slope-area fit needs two bins of channel nodes; this DEM has fewer")
+        return 10.0 ** (self.intercept - self.concavity * np.log10(np.asarray(area, dtype=float)))
+
+
+def _channel(routes: FlowRoutes, channel_cells: int):
+    area, slope = routes.area.ravel(), routes.slope().ravel()
+    channel = (area >= channel_cells * routes.cell_area) & (slope > 1e-6) & np.isfinite(routes.raw.ravel())
+    return area, slope, channel
+
+
+def slope_area(dem, *, channel_cells=100, bins=12, min_bin=20) -> SlopeArea:
+    """The channel nodes' drainage area and slope, their binned medians and the fitted line of the
+    slope-area concavity of :func:`landform_metrics` (the same parameters give the same theta).
+
+    Parameters
+    ----------
+    dem : FlowRoutes, Grid, ndarray, DataArray or path
+        A routed DEM, or a DEM to route with fixed edges and epsilon filling.
+    channel_cells, bins, min_bin : int
+        As in :func:`landform_metrics`.
+
+    Returns
+    -------
+    SlopeArea
+    """
+    routes = dem if isinstance(dem, FlowRoutes) else route(dem)
+    channel_cells = check_int("channel_cells", channel_cells, minimum=1)
+    bins, min_bin = check_int("bins", bins, minimum=2), check_int("min_bin", min_bin, minimum=2)
+    area, slope, channel = _channel(routes, channel_cells)
+    a, s = area[channel], slope[channel]
+    points = _binned_points(np.log10(a), np.log10(s), bins, min_bin)
+    if points is None:
+        return SlopeArea(a, s, None, None, None, None, channel_cells)
+    gradient, intercept = np.polyfit(*points, 1)
+    return SlopeArea(a, s, 10.0 ** points[0], 10.0 ** points[1], -float(gradient), float(intercept), channel_cells)
+
+
+def hypsometric_curve(dem) -> tuple[np.ndarray, np.ndarray]:
+    """The hypsometric curve of the largest basin (Strahler 1952), on its filled heights.
+
+    Returns ``(relative_area, relative_height)``, both in [0, 1], relative_area increasing: the
+    fraction ``a / A`` of the basin's nodes at or above the relative height ``(h - min) / (max - min)``.
+    The area under the curve is the hypsometric integral of :func:`landform_metrics` (to one node).
+
+    Parameters
+    ----------
+    dem : FlowRoutes, Grid, ndarray, DataArray or path
+        A routed DEM, or a DEM to route with fixed edges and epsilon filling.
+    """
+    routes = dem if isinstance(dem, FlowRoutes) else route(dem)
+    heights = np.sort(routes.conditioned.ravel()[_largest_basin(routes)])[::-1]
+    low, high = heights[-1], heights[0]
+    relative = (heights - low) / (high - low) if high > low else np.zeros_like(heights)
+    return np.arange(1, heights.size + 1) / heights.size, relative
 
 
 def _largest_basin(routes: FlowRoutes) -> np.ndarray:
