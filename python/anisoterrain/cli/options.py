@@ -49,6 +49,24 @@ class Meters(click.ParamType):
             self.fail(f"{name} must be a finite number > 0 (meters), got {value!r}", param, ctx)
 
 
+class DrainageArea(click.ParamType):
+    """A drainage area in m^2, finite and > 0 (a river network's threshold); the upper end of the
+    range, the DEM's largest drainage area, is checked once the DEM is routed."""
+
+    name = "m^2"
+
+    def convert(self, value, param, ctx):
+        import math
+
+        try:
+            area = float(value)
+        except (TypeError, ValueError):
+            area = math.nan
+        if not (math.isfinite(area) and area > 0):
+            self.fail(f"must be a drainage area in m^2 > 0 (e.g. 1e5), got {value!r}", param, ctx)
+        return area
+
+
 class Size(click.ParamType):
     """``N``, ``ROWSxCOLS`` or an Unreal name (``unreal-2017``) as (rows, cols); with
     ``square=True`` only ``N`` or a name, as one int."""
@@ -89,6 +107,8 @@ class Band(click.ParamType):
 
 #: Lengths in meters (finite, > 0).
 METERS = Meters()
+#: Drainage areas in m^2 (finite, > 0).
+AREA = DrainageArea()
 #: A terrain's size: N, ROWSxCOLS or an Unreal name -> (rows, cols).
 SIZE = Size()
 #: A square tile's side: N or an Unreal name -> int.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import dem_argument
+from .options import AREA, dem_argument
 
 
 @click.command()
@@ -26,6 +26,16 @@ from .options import dem_argument
     help="Image over the surface: 'mask' (radar layover/shadow), 'hillshade', or a raster file on the "
     "DEM's grid (e.g. the GeoTIFF of 'anisoterrain sar', shown in dB).",
 )
+@click.option(
+    "--rivers",
+    type=AREA,
+    is_flag=False,
+    flag_value=1e5,
+    default=None,
+    metavar="[AREA]",
+    help="Drape the rivers (drainage area >= AREA m^2, default 1e5) by Strahler order and the lakes over "
+    "the height colours, from the DEM's flow routing (instead of --drape).",
+)
 @click.option("--analysis", is_flag=True, help="Measure H in 24 directions and draw its polar plot beside the view.")
 @click.option("--title", default=None, help="Page title (default: the model and parameters from the DEM's tags).")
 @click.option(
@@ -35,7 +45,7 @@ from .options import dem_argument
     help="Vertex budget; a larger DEM is shown decimated. Default: 2,100,000 (1449 x 1449 fits).",
 )
 @click.option("--force", is_flag=True, help="Overwrite an existing output.")
-def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertices, force):
+def view(dem, output, exaggeration, colormap, drape, rivers, analysis, title, max_vertices, force):
     """Write a 3D view of DEM as one HTML page that works offline (no network request).
 
     The page shows the DEM lit and coloured by height in true proportions (meters on every
@@ -48,6 +58,7 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
       anisoterrain view dem3.tif -o dem3.html --exaggeration 2
       anisoterrain view dem3.tif -o dem3_sar.html --drape dem3_sar.tif
       anisoterrain view dem3.tif -o dem3_mask.html --drape mask --analysis
+      anisoterrain view dem.tif -o dem_rivers.html --rivers 5e5
     """
     from pathlib import Path
 
@@ -61,8 +72,16 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
         check_writable([out], force)
     except (FileExistsError, FileNotFoundError) as err:
         raise click.BadParameter(str(err), param_hint="--output") from None
+    if drape is not None and rivers is not None:
+        raise click.BadParameter("one drape at a time: give --rivers or --drape, not both", param_hint="--rivers")
     if drape is not None and drape not in ("mask", "hillshade") and not Path(drape).exists():
         raise click.BadParameter(f"no such file: {drape} (or use 'mask' or 'hillshade')", param_hint="--drape")
+    if rivers is not None:
+        from ..landforms.layers import check_river_threshold
+        from ..landforms.routing import route
+
+        drape = route(dem)  # its rivers and lakes are the drape
+        check_river_threshold(drape, rivers, name="--rivers")
     write_view(
         dem,  # the DEM's Grid, read once by dem_argument
         out,
@@ -74,5 +93,6 @@ def view(dem, output, exaggeration, colormap, drape, analysis, title, max_vertic
         title=title,
         max_vertices=max_vertices if max_vertices is not None else DEFAULT_MAX_VERTICES,
         source=Path(dem.source).name,
+        river_threshold=rivers if rivers is not None else 1e5,
     )
     click.echo(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")

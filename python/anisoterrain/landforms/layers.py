@@ -27,7 +27,6 @@ import math
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_number
 from .routing import FlowRoutes
 
 __all__ = ["D8_CODES", "LAYERS", "check_river_threshold", "flow_layers", "write_layers"]
@@ -55,11 +54,29 @@ LAYERS = {
 
 def check_river_threshold(routes: FlowRoutes, threshold, name="river_threshold") -> float:
     """``threshold`` as a drainage area in (0, A_max] m^2, A_max the DEM's largest drainage area
-    (a larger one has no river at all); an error naming ``name``, the range and the value otherwise."""
+    (a larger one has no river at all); an error naming ``name``, the range and the value otherwise.
+
+    >>> import numpy as np
+    >>> from anisoterrain.landforms import route
+    >>> plane = route(np.add.outer(np.arange(4.0), np.arange(4.0)), pixel_size=10.0)  # edges are outlets
+    >>> float(plane.area.max())  # the corner (0, 0) drains itself and the diagonal: 3 cells of 100 m^2
+    300.0
+    >>> check_river_threshold(plane, 1e6)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: river_threshold must be a drainage area in (0, 300] m^2 (the DEM's largest), got 1e+06
+    """
     largest = float(np.nanmax(routes.area))
-    return check_number(
-        name, threshold, 0.0, largest, lo_open=True, unit=f" m^2 (the DEM's largest drainage area is {largest:g} m^2)"
-    )
+    try:
+        area = float(threshold)
+    except (TypeError, ValueError):
+        area = math.nan
+    if not (math.isfinite(area) and 0.0 < area <= largest):
+        shown = f"{area:g}" if math.isfinite(area) else repr(threshold)
+        raise AnisoterrainError(
+            f"{name} must be a drainage area in (0, {largest:g}] m^2 (the DEM's largest), got {shown}"
+        )
+    return area
 
 
 def flow_layers(routes: FlowRoutes, *, river_threshold=1e5) -> dict:

@@ -35,7 +35,7 @@ from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_int, check_number, check_seed
 from .routing import FlowRoutes, route
 
-__all__ = ["LandformMetrics", "SlopeArea", "hypsometric_curve", "landform_metrics", "slope_area"]
+__all__ = ["LandformMetrics", "SlopeArea", "hypsometric_curve", "landform_metrics", "largest_basin", "slope_area"]
 
 #: Concavities of the chi scan.
 CHI_THETAS = tuple(round(0.05 * k, 2) for k in range(1, 21))
@@ -270,11 +270,18 @@ def hypsometric_curve(dem) -> tuple[np.ndarray, np.ndarray]:
     return np.arange(1, heights.size + 1) / heights.size, relative
 
 
-def _largest_basin(routes: FlowRoutes) -> np.ndarray:
-    labels = routes.basins().ravel()
-    valid = np.isfinite(routes.raw.ravel())
+def largest_basin(dem) -> np.ndarray:
+    """The mask (rows, cols) of the basin with the most nodes that have a height: the basin of the
+    hypsometric integral and of the chi concavity."""
+    routes = dem if isinstance(dem, FlowRoutes) else route(dem)
+    labels = routes.basins()
+    valid = np.isfinite(routes.raw)
     counts = np.bincount(labels[valid])
     return (labels == int(np.argmax(counts))) & valid
+
+
+def _largest_basin(routes: FlowRoutes) -> np.ndarray:
+    return largest_basin(routes).ravel()
 
 
 def _chi_concavity(routes, channel, notes):

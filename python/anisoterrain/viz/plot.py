@@ -38,18 +38,19 @@ __all__ = [
 ]
 
 
-def _extent(grid: Grid):
+def _extent(grid: Grid, values=None):
     """(extent, heights shown north up and east right) for imshow with origin="upper".
 
     The extent is in the grid's coordinates (meters, pixels, or degrees for a geographic grid),
-    each pixel centred on its node."""
+    each pixel centred on its node. ``values``: another array on the grid's rows as stored (a
+    layer), shown the same way instead of the heights."""
     rows, cols = grid.shape
     sx = (grid.x[1] - grid.x[0]) if cols > 1 else grid.step[0]
     sy = (grid.y[1] - grid.y[0]) if rows > 1 else grid.step[1]
     x0, y0 = grid.origin
     xs = x0 + np.array([-0.5, cols - 0.5]) * sx
     ys = y0 + np.array([-0.5, rows - 0.5]) * sy
-    values = grid.heights.astype(np.float64)
+    values = grid.heights.astype(np.float64) if values is None else np.asarray(values)
     # Show north (larger y) at the top: flip the rows when y increases with the row.
     shown = values if grid.north_up else values[::-1]
     if sx < 0:

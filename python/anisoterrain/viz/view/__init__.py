@@ -3,7 +3,8 @@
 :func:`write_view` writes the page, :func:`view_html` returns it as text and :func:`view` does
 either and shows it inline in Jupyter. The page holds everything it needs: the heights as
 16-bit counts with an offset and a scale (base64), an optional drape image (a simulated SAR
-image, the radar layover/shadow mask, a hillshade), an optional polar plot of the directional
+image, the radar layover/shadow mask, a hillshade, the rivers and lakes of the DEM's flow
+routing), an optional polar plot of the directional
 fractal exponent H(theta), and the viewer script (three.js and the viewer module, bundled by
 ``make viewer`` from ``viewer/``; three.js's MIT licence is at the top of the script and in
 ``LICENSE-three.txt`` beside it). The page makes no network request: its Content Security
@@ -299,10 +300,72 @@ def _drape_from_array(values, raster, ri, ci, label):
     return _grey(_take(array, ri, ci), label, unit)
 
 
-def _drape(drape, raster, ri, ci, shown, metric):
+def _river_drape(drape, raster, ri, ci, step, colormap, river_threshold):
+    """The rivers (by Strahler order) and lakes of the DEM, routed on all its points, over the
+    height colours, on the shown grid: an RGB drape with its classes.
+
+    A decimated view keeps each river visible: a shown point takes the highest order within the
+    k x k points around it (k the decimation step)."""
+    import matplotlib
+
+    from ...io._raster import to_dataarray
+    from ...landforms.layers import check_river_threshold
+    from ...landforms.routing import FlowRoutes, route
+    from ..landforms import LAKE_COLOUR, lake_mask, order_colours
+
+    if isinstance(drape, FlowRoutes):
+        routes = drape
+        if routes.shape != raster.shape:
+            raise AnisoterrainError(
+                f"drape must be on the DEM's grid of {raster.shape[0]} x {raster.shape[1]} points (rows x cols), "
+                f"got FlowRoutes of {routes.shape[0]} x {routes.shape[1]}"
+            )
+    else:
+        routes = route(to_dataarray(raster))
+    threshold = check_river_threshold(routes, river_threshold)
+    flip = routes.grid.north_up  # the raster's rows run with increasing y
+    order = routes.strahler(threshold)
+    lakes = lake_mask(routes)
+    order, lakes = (order[::-1], lakes[::-1]) if flip else (order, lakes)
+    if step > 1:
+        from scipy.ndimage import maximum_filter
+
+        order = maximum_filter(order, size=step, mode="nearest")
+    order, lakes = _take(order, ri, ci), _take(lakes, ri, ci)
+    heights = _take(raster.heights, ri, ci).astype(np.float64)
+    finite = np.isfinite(heights)
+    lo, hi = float(heights[finite].min()), float(heights[finite].max())
+    scaled = np.clip((np.where(finite, heights, lo) - lo) / (hi - lo if hi > lo else 1.0), 0.0, 1.0)
+    rgb = matplotlib.colormaps[colormap["name"]](scaled)[..., :3]
+    rgb[~finite] = 0.5
+    rgb[lakes] = LAKE_COLOUR
+    top = int(order.max())
+    colours = order_colours(top)
+    on = order > 0
+    rgb[on] = colours[order[on].astype(int) - 1]
+    data = np.rint(np.clip(rgb, 0.0, 1.0) * 255).astype(np.uint8)
+    where = "" if step == 1 else f", routed on all points, shown every {step}th"
+    classes = [{"label": "lake (filled depression)", "color": [round(255 * c) for c in LAKE_COLOUR]}]
+    classes += [
+        {"label": f"river, Strahler order {k + 1}", "color": [round(255 * c) for c in colours[k]]} for k in range(top)
+    ]
+    return {
+        "label": f"rivers (drainage area >= {threshold:g} m\u00b2) and lakes over the height colours{where}",
+        "channels": 3,
+        "data": _b64(data),
+        "legend": {"kind": "classes", "classes": classes},
+    }
+
+
+def _drape(drape, raster, ri, ci, shown, metric, colormap=None, river_threshold=1e5):
     """The drape block of the page data, on the shown grid."""
+    from ...landforms.routing import FlowRoutes
+
     if drape is None:
         return None
+    if isinstance(drape, FlowRoutes) or (isinstance(drape, str) and drape == "rivers"):
+        step = int(ri[1] - ri[0]) if len(ri) > 1 else 1
+        return _river_drape(drape, raster, ri, ci, step, colormap or _colormap("terrain"), river_threshold)
     rows, cols = shown.shape
     if isinstance(drape, str) and drape in ("mask", "hillshade"):
         step = int(ri[1] - ri[0]) if len(ri) > 1 else 1
@@ -434,6 +497,7 @@ def page_data(
     max_vertices=DEFAULT_MAX_VERTICES,
     source=None,
     pixel_size=None,
+    river_threshold=1e5,
 ):
     """The JSON-compatible data block of the page (see :func:`view_html` for the parameters)."""
     from ..._shared.validate import check_int, check_number
@@ -478,7 +542,7 @@ def page_data(
         "heights": {"data": _b64(counts), "offset": lo, "scale": scale, "min": lo, "max": hi, "nodata": NODATA},
         "colormap": cmap,
         "exaggeration": exaggeration,
-        "drape": _drape(drape, raster, ri, ci, shown, metric),
+        "drape": _drape(drape, raster, ri, ci, shown, metric, cmap, river_threshold),
         "analysis": _analysis(analysis, _measured(dem, raster, pixel_size) if analysis is True else None),
     }
 
@@ -539,6 +603,7 @@ def view_html(
     max_vertices=DEFAULT_MAX_VERTICES,
     source=None,
     pixel_size=None,
+    river_threshold=1e5,
 ):
     """The HTML page of a DEM's 3D view, as text.
 
@@ -548,10 +613,13 @@ def view_html(
         Heights in meters: a :class:`~anisoterrain.grid.Grid` (used as it is, not read again),
         dims ``("y", "x")`` with evenly spaced coordinates (what :func:`anisoterrain.generate`
         and :func:`anisoterrain.io.read_dem` return); or a 2D array with ``pixel_size``. NaN marks missing heights (not drawn).
-    drape : None, "mask", "hillshade", path, array, DataArray or Dataset, optional
+    drape : None, "mask", "hillshade", "rivers", FlowRoutes, path, array, DataArray or Dataset, optional
         An image laid over the surface instead of the height colours (a check box switches):
         ``"mask"``, the radar layover/shadow mask of :func:`anisoterrain.sar.radar_geometry`
-        (default sensor); ``"hillshade"``; a raster file on the DEM's grid (a SAR GeoTIFF of
+        (default sensor); ``"hillshade"``; ``"rivers"``, the river network (drainage area at
+        least ``river_threshold``) coloured by Strahler order and the lakes (filled depressions)
+        over the height colours, routed by :func:`anisoterrain.landforms.route` on every point
+        of the DEM (or a ``FlowRoutes`` of the DEM, routed already); a raster file on the DEM's grid (a SAR GeoTIFF of
         ``anisoterrain sar``: its first band, a linear intensity, is shown in dB); a 2D array
         or DataArray on the DEM's grid (grey, 2nd-98th percentile stretch); an RGB array
         ``(rows, cols, 3)``; or the Dataset of :func:`anisoterrain.sar.simulate` in ground
@@ -572,6 +640,9 @@ def view_html(
         A file name to show in the legend.
     pixel_size : float, optional
         Spacing in meters, for a plain array.
+    river_threshold : float
+        Drainage area (m^2) of the rivers of ``drape="rivers"``, in (0, A_max] (the DEM's largest
+        drainage area).
 
     Returns
     -------
@@ -595,6 +666,7 @@ def view_html(
         max_vertices=max_vertices,
         source=source,
         pixel_size=pixel_size,
+        river_threshold=river_threshold,
     )
     script, script_hash = _bundle()
     return _PAGE.format(
@@ -619,7 +691,7 @@ def write_view(dem, path, *, force=False, **options):
         Replace an existing file; otherwise :class:`FileExistsError`, checked before any work.
     **options
         ``drape``, ``analysis``, ``exaggeration``, ``colormap``, ``title``, ``max_vertices``,
-        ``source``, ``pixel_size`` of :func:`view_html`.
+        ``source``, ``pixel_size``, ``river_threshold`` of :func:`view_html`.
 
     Returns
     -------
