@@ -23,13 +23,14 @@ layer is on the DEM's grid, with its coordinates and CRS; the writing is :mod:`a
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
 from .routing import FlowRoutes
 
-__all__ = ["D8_CODES", "LAYERS", "check_river_threshold", "flow_layers", "write_layers"]
+__all__ = ["D8_CODES", "LAKE_DEPTH", "LAYERS", "check_river_threshold", "flow_layers", "lake_mask", "write_layers"]
 
 #: D8 code -> the world direction of the flow (ESRI, GDAL, TauDEM's "ESRI" option).
 D8_CODES = {1: "E", 2: "SE", 4: "S", 8: "SW", 16: "W", 32: "NW", 64: "N", 128: "NE"}
@@ -50,6 +51,16 @@ LAYERS = {
     "basins": ("uint32", "1", "drainage basin label 1..N (nodes draining to one outlet), 0 for nodata"),
     "rivers": ("uint8", "1", "river mask: 1 where the drainage area reaches the river threshold, else 0"),
 }
+
+
+#: A node is in a lake when the filling raised it by more than this (m): the depression rule of
+#: :func:`~anisoterrain.landforms.landform_metrics`, above the epsilon steps of a filled flat.
+LAKE_DEPTH = 1e-9
+
+
+def lake_mask(routes: FlowRoutes) -> np.ndarray:
+    """The lakes: nodes raised by the filling by more than :data:`LAKE_DEPTH`, (rows, cols) as stored."""
+    return routes.lake_depth() > LAKE_DEPTH
 
 
 def check_river_threshold(routes: FlowRoutes, threshold, name="river_threshold") -> float:
@@ -117,7 +128,7 @@ def flow_layers(routes: FlowRoutes, *, river_threshold=1e5) -> dict:
         "basins": numbered,
         "rivers": rivers.astype(np.uint8),
     }
-    extra = {
+    extra: dict[str, dict[str, Any]] = {
         "d8": {"flag_values": list(D8_CODES), "flag_meanings": _D8_WORDS},
         "rivers": {"flag_values": [0, 1], "flag_meanings": "no_river river", "river_threshold_m2": threshold},
         "strahler": {"river_threshold_m2": threshold},

@@ -164,7 +164,10 @@ def _binned_points(log_x, log_y, bins, min_bin):
 def _binned_line(log_x, log_y, bins, min_bin):
     """Slope of the least-squares line through :func:`_binned_points`; None with fewer than two bins."""
     points = _binned_points(log_x, log_y, bins, min_bin)
-    return None if points is None else float(np.polyfit(*points, 1)[0])
+    if points is None:
+        return None
+    x, y = points
+    return float(np.polyfit(x, y, 1)[0])
 
 
 def _concavity(log_a, log_s, bins, min_bin, bootstrap, seed, notes):
@@ -247,8 +250,9 @@ def slope_area(dem, *, channel_cells=100, bins=12, min_bin=20) -> SlopeArea:
     points = _binned_points(np.log10(a), np.log10(s), bins, min_bin)
     if points is None:
         return SlopeArea(a, s, None, None, None, None, channel_cells)
-    gradient, intercept = np.polyfit(*points, 1)
-    return SlopeArea(a, s, 10.0 ** points[0], 10.0 ** points[1], -float(gradient), float(intercept), channel_cells)
+    x, y = points
+    gradient, intercept = np.polyfit(x, y, 1)
+    return SlopeArea(a, s, 10.0**x, 10.0**y, -float(gradient), float(intercept), channel_cells)
 
 
 def hypsometric_curve(dem) -> tuple[np.ndarray, np.ndarray]:

@@ -13,8 +13,8 @@ returns a :class:`matplotlib.figure.Figure` built without pyplot, or draws into 
   coordinates (meters east and north, or degrees) with a north arrow;
 - :func:`landforms_figure`: the three side by side.
 
-The colours of the orders and of the lakes (:func:`order_colours`, :data:`LAKE_COLOUR`) are also the
-3D viewer's (:mod:`anisoterrain.viz.view`, ``drape="rivers"``).
+The colours of the orders and of the lakes (:mod:`anisoterrain.viz.palette`) are also the 3D viewer's
+(:mod:`anisoterrain.viz.view`, ``drape="rivers"``).
 """
 
 from __future__ import annotations
@@ -25,43 +25,21 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from .._shared.errors import AnisoterrainError
-from ..landforms.layers import check_river_threshold
+from ..landforms.layers import check_river_threshold, lake_mask
 from ..landforms.metrics import hypsometric_curve, largest_basin, slope_area
 from ..landforms.routing import FlowRoutes
+from .palette import LAKE_COLOUR, order_colours
 from .plot import _axis_labels, _extent, _plain_ticks, north_arrow
 
 __all__ = [
-    "LAKE_COLOUR",
-    "LAKE_DEPTH",
     "hypsometry_panel",
-    "lake_mask",
     "landforms_figure",
-    "order_colours",
     "river_map",
     "slope_area_panel",
 ]
 
-#: Colour (RGB in [0, 1]) of the lakes: the filled depressions.
-LAKE_COLOUR = (0.25, 0.78, 0.95)
-#: A node is in a lake when the filling raised it by more than this (m): the depression rule of
-#: :func:`~anisoterrain.landforms.landform_metrics`, above the epsilon steps of a filled flat.
-LAKE_DEPTH = 1e-9
 #: Most points of the slope-area scatter drawn (a fixed-seed sample of the channel nodes beyond it).
 MAX_SCATTER = 20000
-
-
-def order_colours(orders: int) -> np.ndarray:
-    """RGB colours in [0, 1] of the Strahler orders 1 .. ``orders`` (row k - 1 for order k): blues
-    from light to dark, so the trunk streams stand out."""
-    import matplotlib
-
-    blues = matplotlib.colormaps["Blues"]
-    return np.asarray(blues(np.linspace(0.6, 1.0, max(int(orders), 1)))[:, :3])
-
-
-def lake_mask(routes: FlowRoutes) -> np.ndarray:
-    """The lakes: nodes raised by the filling by more than :data:`LAKE_DEPTH`, rows as stored."""
-    return routes.lake_depth() > LAKE_DEPTH
 
 
 def _width(order):

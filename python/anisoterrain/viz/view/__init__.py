@@ -309,9 +309,9 @@ def _river_drape(drape, raster, ri, ci, step, colormap, river_threshold):
     import matplotlib
 
     from ...io._raster import to_dataarray
-    from ...landforms.layers import check_river_threshold
+    from ...landforms.layers import check_river_threshold, lake_mask
     from ...landforms.routing import FlowRoutes, route
-    from ..landforms import LAKE_COLOUR, lake_mask, order_colours
+    from ..palette import LAKE_COLOUR, order_colours
 
     if isinstance(drape, FlowRoutes):
         routes = drape
