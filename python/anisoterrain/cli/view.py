@@ -28,13 +28,15 @@ from .options import AREA, dem_argument
 )
 @click.option(
     "--rivers",
+    is_flag=True,
+    help="Drape the rivers by Strahler order and the lakes over the height colours, from the DEM's flow "
+    "routing (instead of --drape).",
+)
+@click.option(
+    "--river-threshold",
     type=AREA,
-    is_flag=False,
-    flag_value=1e5,
     default=None,
-    metavar="[AREA]",
-    help="Drape the rivers (drainage area >= AREA m^2, default 1e5) by Strahler order and the lakes over "
-    "the height colours, from the DEM's flow routing (instead of --drape).",
+    help="Drainage area (m^2) of the rivers of --rivers.  [default: 1e5]",
 )
 @click.option("--analysis", is_flag=True, help="Measure H in 24 directions and draw its polar plot beside the view.")
 @click.option("--title", default=None, help="Page title (default: the model and parameters from the DEM's tags).")
@@ -45,7 +47,7 @@ from .options import AREA, dem_argument
     help="Vertex budget; a larger DEM is shown decimated. Default: 2,100,000 (1449 x 1449 fits).",
 )
 @click.option("--force", is_flag=True, help="Overwrite an existing output.")
-def view(dem, output, exaggeration, colormap, drape, rivers, analysis, title, max_vertices, force):
+def view(dem, output, exaggeration, colormap, drape, rivers, river_threshold, analysis, title, max_vertices, force):
     """Write a 3D view of DEM as one HTML page that works offline (no network request).
 
     The page shows the DEM lit and coloured by height in true proportions (meters on every
@@ -58,7 +60,7 @@ def view(dem, output, exaggeration, colormap, drape, rivers, analysis, title, ma
       anisoterrain view dem3.tif -o dem3.html --exaggeration 2
       anisoterrain view dem3.tif -o dem3_sar.html --drape dem3_sar.tif
       anisoterrain view dem3.tif -o dem3_mask.html --drape mask --analysis
-      anisoterrain view dem.tif -o dem_rivers.html --rivers 5e5
+      anisoterrain view dem.tif -o dem_rivers.html --rivers --river-threshold 5e5
     """
     from pathlib import Path
 
@@ -72,16 +74,21 @@ def view(dem, output, exaggeration, colormap, drape, rivers, analysis, title, ma
         check_writable([out], force)
     except (FileExistsError, FileNotFoundError) as err:
         raise click.BadParameter(str(err), param_hint="--output") from None
-    if drape is not None and rivers is not None:
+    if drape is not None and rivers:
         raise click.BadParameter("one drape at a time: give --rivers or --drape, not both", param_hint="--rivers")
+    if river_threshold is not None and not rivers:
+        raise click.BadParameter(
+            "is the threshold of the --rivers drape: give --rivers too", param_hint="--river-threshold"
+        )
+    threshold = 1e5 if river_threshold is None else river_threshold
     if drape is not None and drape not in ("mask", "hillshade") and not Path(drape).exists():
         raise click.BadParameter(f"no such file: {drape} (or use 'mask' or 'hillshade')", param_hint="--drape")
-    if rivers is not None:
+    if rivers:
         from ..landforms.layers import check_river_threshold
         from ..landforms.routing import route
 
         drape = route(dem)  # its rivers and lakes are the drape
-        check_river_threshold(drape, rivers, name="--rivers")
+        check_river_threshold(drape, threshold, name="--river-threshold")
     write_view(
         dem,  # the DEM's Grid, read once by dem_argument
         out,
@@ -93,6 +100,6 @@ def view(dem, output, exaggeration, colormap, drape, rivers, analysis, title, ma
         title=title,
         max_vertices=max_vertices if max_vertices is not None else DEFAULT_MAX_VERTICES,
         source=Path(dem.source).name,
-        river_threshold=rivers if rivers is not None else 1e5,
+        river_threshold=threshold,
     )
     click.echo(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")

@@ -4,7 +4,8 @@ Both hold one variable (``height`` by default) with dims ``("y", "x")`` and rows
 of increasing y, exactly as :func:`anisoterrain.generate` returns them, laid out by the CF
 conventions so that GDAL, rioxarray and other CF readers place the grid:
 
-* global ``Conventions = "CF-1.8"``;
+* global ``Conventions = "CF-1.8"`` (``"CF-1.9"`` for unsigned integer samples, labels and codes,
+  which CF allows from version 1.9 on);
 * ``x`` and ``y`` with ``standard_name`` (``projection_x_coordinate`` / ``projection_y_coordinate``,
   or ``longitude`` / ``latitude`` in a geographic CRS), ``long_name``, ``units`` and ``axis``;
 * with a CRS, a scalar grid-mapping variable ``spatial_ref`` named by the height's
@@ -134,7 +135,8 @@ def _dataset(raster, value=lambda v: v, defaults=None):
     var = var.assign_coords(x=("x", var["x"].values, x_attrs), y=("y", var["y"].values, y_attrs))
     ds = var.to_dataset(name=raster.name)
     ds.attrs = {
-        "Conventions": CONVENTIONS,
+        # Unsigned integers (labels, codes) are CF from version 1.9 on (section 2.2).
+        "Conventions": "CF-1.9" if np.dtype(raster.heights.dtype).kind == "u" else CONVENTIONS,
         "title": f"{raster.attrs.get('model', 'terrain')} {raster.name} written by anisoterrain",
         "source": f"anisoterrain {__version__}",
         "history": f"written by anisoterrain {__version__}",

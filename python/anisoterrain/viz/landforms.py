@@ -49,7 +49,7 @@ def _width(order):
 
 def _area_text(area):
     """An area in m^2 for a title: km^2 from 1 km^2 up."""
-    return f"{area / 1e6:.3g} km$^2$" if area >= 1e6 else f"{area:.3g} m$^2$"
+    return f"{area / 1e6:.3g} km$^2$" if area >= 1e6 else f"{area:,.0f} m$^2$"
 
 
 def _routes(routes):
