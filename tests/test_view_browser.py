@@ -307,6 +307,34 @@ def test_drape_shows_and_switches_off(browser, reference_dem, tmp_path):
         page.close()
 
 
+def test_rivers_drape_shows_the_network_by_order(browser, tmp_path):
+    """The rivers and lakes of a real landscape (the Jacksboro DEM in UTM) over its land colours: the
+    page loads clean, the rivers show in their order colours and the legend lists the orders."""
+    from real_dems import jacksboro_tif
+
+    from anisoterrain.io import read_dem, reproject
+    from anisoterrain.viz.palette import order_colours
+
+    dem = reproject(read_dem(jacksboro_tif(tmp_path)), "utm", resolution=90.0)
+    path = tmp_path / "rivers.html"
+    write_view(dem, path, drape="rivers", river_threshold=2e6, exaggeration=3.0, source="jacksboro_utm.tif")
+    page = Loaded(browser, path)
+    try:
+        image = page.screenshot("view_rivers.png")[view_region(page)]
+        page.check_clean()
+        labels = [text.strip() for text in page.page.locator(".legend-class").all_text_contents()]
+        orders = [label for label in labels if label.startswith("river, Strahler order")]
+        assert labels[0] == "lake (filled depression)" and orders[0] == "river, Strahler order 1" and len(orders) >= 3
+        pixels = image[terrain_mask(image) & (image.max(axis=2) > 40)]
+        index, _ = ramp_match(pixels, np.rint(order_colours(len(orders)) * 255), min_cos=0.995)
+        assert (index >= 0).mean() > 0.01  # the rivers, lit, in their order colours
+        land, _ = ramp_match(pixels, ramp("terrain")[64:])
+        assert (land >= 0).mean() > 0.5  # the rest is the land colours of the heights
+        assert "rivers (drainage area >= 2e+06 m\u00b2)" in page.page.text_content(".panel")
+    finally:
+        page.close()
+
+
 def test_text_from_the_input_runs_nothing(browser, tmp_path):
     evil = '</script><script>window.pwned = 1</script><img src=x onerror="window.pwned = 2">'
     dem = at.generate(at.FBS(0.7), 65, seed=1)

@@ -29,8 +29,8 @@ from .options import AREA, dem_argument
 @click.option(
     "--rivers",
     is_flag=True,
-    help="Drape the rivers by Strahler order and the lakes over the height colours, from the DEM's flow "
-    "routing (instead of --drape).",
+    help="Drape the rivers by Strahler order and the lakes over the heights (in land colours), from the "
+    "DEM's flow routing (instead of --drape).",
 )
 @click.option(
     "--river-threshold",

@@ -300,9 +300,14 @@ def _drape_from_array(values, raster, ri, ci, label):
     return _grey(_take(array, ri, ci), label, unit)
 
 
-def _river_drape(drape, raster, ri, ci, step, colormap, river_threshold):
-    """The rivers (by Strahler order) and lakes of the DEM, routed on all its points, over the
-    height colours, on the shown grid: an RGB drape with its classes.
+#: The part of matplotlib's ``terrain`` colormap under the rivers drape: its land colours, green to
+#: white (its lowest quarter is the sea's blues, which a river would be lost in).
+LAND = (0.25, 1.0)
+
+
+def _river_drape(drape, raster, ri, ci, step, river_threshold):
+    """The rivers (by Strahler order) and lakes of the DEM, routed on all its points, over land
+    colours of the heights (:data:`LAND`), on the shown grid: an RGB drape with its classes.
 
     A decimated view keeps each river visible: a shown point takes the highest order within the
     k x k points around it (k the decimation step)."""
@@ -336,7 +341,7 @@ def _river_drape(drape, raster, ri, ci, step, colormap, river_threshold):
     finite = np.isfinite(heights)
     lo, hi = float(heights[finite].min()), float(heights[finite].max())
     scaled = np.clip((np.where(finite, heights, lo) - lo) / (hi - lo if hi > lo else 1.0), 0.0, 1.0)
-    rgb = matplotlib.colormaps[colormap["name"]](scaled)[..., :3]
+    rgb = matplotlib.colormaps["terrain"](LAND[0] + (LAND[1] - LAND[0]) * scaled)[..., :3]
     rgb[~finite] = 0.5
     rgb[lakes] = LAKE_COLOUR
     top = int(order.max())
@@ -350,14 +355,14 @@ def _river_drape(drape, raster, ri, ci, step, colormap, river_threshold):
         {"label": f"river, Strahler order {k + 1}", "color": [round(255 * c) for c in colours[k]]} for k in range(top)
     ]
     return {
-        "label": f"rivers (drainage area >= {threshold:g} m\u00b2) and lakes over the height colours{where}",
+        "label": f"rivers (drainage area >= {threshold:g} m\u00b2) and lakes over land colours of the heights{where}",
         "channels": 3,
         "data": _b64(data),
         "legend": {"kind": "classes", "classes": classes},
     }
 
 
-def _drape(drape, raster, ri, ci, shown, metric, colormap=None, river_threshold=1e5):
+def _drape(drape, raster, ri, ci, shown, metric, river_threshold=1e5):
     """The drape block of the page data, on the shown grid."""
     from ...landforms.routing import FlowRoutes
 
@@ -365,7 +370,7 @@ def _drape(drape, raster, ri, ci, shown, metric, colormap=None, river_threshold=
         return None
     if isinstance(drape, FlowRoutes) or (isinstance(drape, str) and drape == "rivers"):
         step = int(ri[1] - ri[0]) if len(ri) > 1 else 1
-        return _river_drape(drape, raster, ri, ci, step, colormap or _colormap("terrain"), river_threshold)
+        return _river_drape(drape, raster, ri, ci, step, river_threshold)
     rows, cols = shown.shape
     if isinstance(drape, str) and drape in ("mask", "hillshade"):
         step = int(ri[1] - ri[0]) if len(ri) > 1 else 1
@@ -542,7 +547,7 @@ def page_data(
         "heights": {"data": _b64(counts), "offset": lo, "scale": scale, "min": lo, "max": hi, "nodata": NODATA},
         "colormap": cmap,
         "exaggeration": exaggeration,
-        "drape": _drape(drape, raster, ri, ci, shown, metric, cmap, river_threshold),
+        "drape": _drape(drape, raster, ri, ci, shown, metric, river_threshold),
         "analysis": _analysis(analysis, _measured(dem, raster, pixel_size) if analysis is True else None),
     }
 
@@ -618,8 +623,9 @@ def view_html(
         ``"mask"``, the radar layover/shadow mask of :func:`anisoterrain.sar.radar_geometry`
         (default sensor); ``"hillshade"``; ``"rivers"``, the river network (drainage area at
         least ``river_threshold``) coloured by Strahler order and the lakes (filled depressions)
-        over the height colours, routed by :func:`anisoterrain.landforms.route` on every point
-        of the DEM (or a ``FlowRoutes`` of the DEM, routed already); a raster file on the DEM's grid (a SAR GeoTIFF of
+        over the heights in the land colours of the ``terrain`` colormap, routed by
+        :func:`anisoterrain.landforms.route` on every point of the DEM (or a ``FlowRoutes`` of
+        the DEM, routed already); a raster file on the DEM's grid (a SAR GeoTIFF of
         ``anisoterrain sar``: its first band, a linear intensity, is shown in dB); a 2D array
         or DataArray on the DEM's grid (grey, 2nd-98th percentile stretch); an RGB array
         ``(rows, cols, 3)``; or the Dataset of :func:`anisoterrain.sar.simulate` in ground
