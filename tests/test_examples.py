@@ -21,6 +21,7 @@ RUNS = {
     "bands_afbf.py": ["{tmp}", "129"],
     "fit_afbf.py": ["{tmp}", "257"],
     "conventions.py": ["{tmp}"],
+    "landforms.py": ["{tmp}/landforms.png", "{tmp}/layers"],
 }
 
 
