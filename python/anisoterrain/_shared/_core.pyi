@@ -7,17 +7,17 @@ coordinates may be negative. Every function releases the GIL while it computes a
 :class:`AnisoterrainError` (a ValueError) for bad input.
 
 A new binding gets its declaration in its file's section and its name in that section's
-``__all__ +=`` line (the module's ``__all__`` lists every registered name); aliases used only here
-are private (``_Name``), since stubtest reports public names the module does not have.
+``__all__ +=`` line (the module's ``__all__`` lists every registered name). Aliases the package
+shares live in ``anisoterrain._shared.typing``; those used only here are private (``_Name``), since
+stubtest reports public names the module does not have.
 """
 
 from collections.abc import Sequence
-from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
 
-from anisoterrain._shared.typing import Dtype, Net, Window
+from anisoterrain._shared.typing import BoundarySpec, Dtype, FillMethod, Net, Window
 
 # float32 or float64 heights, as ``dtype`` asks.
 _Heights = npt.NDArray[np.float32] | npt.NDArray[np.float64]
@@ -144,96 +144,9 @@ def bands_compose_into(
 ) -> None:
     """Adds the bands to ``out`` (C-contiguous, the window's shape) in place, each pixel rounded once."""
 
-# SAR (src/sar.rs). Every array is C-contiguous; a pair is (azimuth, ground or slant range) or (x, y).
-__all__ += [
-    "sar_accumulate",
-    "sar_column_masks",
-    "sar_node_geometry",
-    "sar_oblique_masks",
-    "sar_sample_cells",
-    "sar_speckle_factors",
-]
-
-def sar_node_geometry(
-    heights: npt.NDArray[np.float64],
-    dy: float,
-    dx: float,
-    offset: _Pair,
-    altitude: float,
-    look: _Pair,
-    flight: _Pair,
-    centre: _Pair,
-    nadir_distance: float,
-    threads: int | None = None,
-) -> tuple[
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.float64],
-    npt.NDArray[np.bool_],
-]:
-    """(azimuth, ground_range, slant_range, look_angle, cos_local, local_incidence, foreshortening, norm, projected,
-    valid) of every node, arrays of the grid's shape; ``offset`` is the scene index (row, col) of node (0, 0)."""
-
-def sar_column_masks(
-    look: npt.NDArray[np.float64],
-    slant: npt.NDArray[np.float64],
-    reverse: bool,
-    threads: int | None = None,
-) -> npt.NDArray[np.uint8]:
-    """Layover (1) and shadow (2) mask, range lines along the columns, near range at row 0 (the last row when
-    ``reverse``); ``look`` increases with the look angle, NaN where missing."""
-
-def sar_oblique_masks(
-    heights: npt.NDArray[np.float64],
-    altitude: float,
-    lines: tuple[float, float, float, float, int, int],
-    origin: _Pair,
-    inverse: tuple[_Pair, _Pair],
-    azimuth: npt.NDArray[np.float64],
-    ground: npt.NDArray[np.float64],
-    threads: int | None = None,
-) -> npt.NDArray[np.uint8]:
-    """Masks for an oblique look from range lines ``lines`` = (s0, g0, step_s, step_g, n_s, n_g) resampled on
-    ``heights``; every node takes the mask of the sample nearest to its (azimuth, ground)."""
-
-def sar_accumulate(
-    corner_azimuth: npt.NDArray[np.float64],
-    corner_range: npt.NDArray[np.float64],
-    valid: npt.NDArray[np.bool_],
-    values: Sequence[npt.NDArray[np.float64]],
-    grid: _SlantGrid,
-    lines: bool = False,
-    threads: int | None = None,
-) -> npt.NDArray[np.float64]:
-    """Facet sums into the slant cells, (n_azimuth, len(values), n_range); corners (rows + 1, cols + 1), ``valid``
-    and ``values`` (rows, cols). With ``lines`` each row's facets share their azimuth footprint."""
-
-def sar_sample_cells(
-    azimuth: npt.NDArray[np.float64],
-    slant: npt.NDArray[np.float64],
-    valid: npt.NDArray[np.bool_],
-    grid: _SlantGrid,
-    cells: npt.NDArray[np.float64],
-    threads: int | None = None,
-) -> npt.NDArray[np.float64]:
-    """Bilinear samples of ``cells`` (n_azimuth, n_range; NaN where empty) at every node's (azimuth, slant range),
-    renormalized over the filled cells; NaN where none or not valid."""
-
-def sar_speckle_factors(
-    seed: int, process: int, window: Window, looks: int, threads: int | None = None
-) -> npt.NDArray[np.float64]:
-    """Gamma(L, 1/L) speckle factors of ``window``: per node the mean square of its first 2L normals of ``process``."""
-
 # Flow routing (src/landforms.rs). Nodes are flat row-major indices ``row * cols + col`` (row 0 north) held as
 # uint32; a root (outlet: valid node on a fixed edge or next to nodata; pit; nodata node) is its own D8 receiver.
 # The stack lists every node once, each after its receiver(s): outlets first, upstream later.
-
 __all__ += [
     "flow_accumulate",
     "flow_accumulate_mfd",
@@ -245,11 +158,6 @@ __all__ += [
     "flow_route_mfd",
     "flow_strahler",
 ]
-
-EdgeStatus = Literal["fixed", "closed", "periodic"]
-# One status for all edges, or (north, east, south, west).
-BoundarySpec = EdgeStatus | tuple[EdgeStatus, EdgeStatus, EdgeStatus, EdgeStatus]
-FillMethod = Literal["epsilon", "flat", "breach", "none"]
 
 def flow_route(
     dem: npt.NDArray[np.float32] | npt.NDArray[np.float64],
@@ -339,7 +247,7 @@ def flow_d8_codes(
 
 # Landform eroders (src/eroders.rs). Heights are float64 metres updated in place (C-contiguous,
 # any shape); node i is the flat row-major index; times are in years.
-__all__ += ["diffusion_adi", "stream_power"]
+__all__ += ["diffusion_adi", "droplet_erode", "stream_power", "thermal_erode"]
 
 def stream_power(
     heights: npt.NDArray[np.float64],
@@ -374,3 +282,132 @@ def diffusion_adi(
     """One alternating-direction implicit step of dh/dt = div(k grad h) on the 2-D ``heights``, in
     place; the border rows and columns are fixed. ``dx`` (between columns) and ``dy`` (between
     rows) in metres, ``k`` in m^2/yr (uniform or of the heights' shape), ``dt`` in years."""
+
+def thermal_erode(
+    heights: npt.NDArray[np.float64],
+    dx: float,
+    dy: float,
+    talus: float,
+    iterations: int,
+    *,
+    rate: float = 1.0,
+    threads: int | None = None,
+) -> float:
+    """``iterations`` Jacobi iterations of thermal erosion on the 2-D ``heights``, in place: each node
+    gives ``rate / 16`` (0 < rate <= 1) of its height difference above ``talus`` (tangent of the angle
+    of repose) times the distance to each of its 8 neighbours. Mass is conserved (closed borders); the
+    same bits for any thread count. Returns the largest remaining excess over the talus slope (m)."""
+
+def droplet_erode(
+    heights: npt.NDArray[np.float64],
+    dx: float,
+    dy: float,
+    seed: int,
+    droplets: int,
+    *,
+    batch: int | None = None,
+    inertia: float = 0.05,
+    capacity: float = 4.0,
+    min_slope: float = 0.01,
+    erosion: float = 0.3,
+    deposition: float = 0.3,
+    evaporation: float = 0.01,
+    gravity: float = 4.0,
+    radius: float | None = None,
+    lifetime: int = 30,
+    initial_water: float = 1.0,
+    initial_speed: float = 1.0,
+    threads: int | None = None,
+) -> tuple[float, float, float, int]:
+    """Particle hydraulic erosion by droplets ``0 .. droplets`` of ``seed`` on the 2-D ``heights``, in
+    place; the border nodes are the base level (never changed). Steps of ``min(dx, dy)`` metres;
+    ``radius`` is the erosion brush in metres (default ``3 min(dx, dy)``). The result is the droplets
+    run one after another in order, the same bits for a (seed, droplets) whatever ``batch`` (how many
+    run at once; default one per 32768 nodes) and the thread count. Returns the volumes (eroded,
+    deposited, carried off the raster) in m^3 and the number of droplets rerun."""
+
+# SAR (src/sar.rs). Every array is C-contiguous; a pair is (azimuth, ground or slant range) or (x, y).
+__all__ += [
+    "sar_accumulate",
+    "sar_column_masks",
+    "sar_node_geometry",
+    "sar_oblique_masks",
+    "sar_sample_cells",
+    "sar_speckle_factors",
+]
+
+def sar_node_geometry(
+    heights: npt.NDArray[np.float64],
+    dy: float,
+    dx: float,
+    offset: _Pair,
+    altitude: float,
+    look: _Pair,
+    flight: _Pair,
+    centre: _Pair,
+    nadir_distance: float,
+    threads: int | None = None,
+) -> tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.bool_],
+]:
+    """(azimuth, ground_range, slant_range, look_angle, cos_local, local_incidence, foreshortening, norm, projected,
+    valid) of every node, arrays of the grid's shape; ``offset`` is the scene index (row, col) of node (0, 0)."""
+
+def sar_column_masks(
+    look: npt.NDArray[np.float64],
+    slant: npt.NDArray[np.float64],
+    reverse: bool,
+    threads: int | None = None,
+) -> npt.NDArray[np.uint8]:
+    """Layover (1) and shadow (2) mask, range lines along the columns, near range at row 0 (the last row when
+    ``reverse``); ``look`` increases with the look angle, NaN where missing."""
+
+def sar_oblique_masks(
+    heights: npt.NDArray[np.float64],
+    altitude: float,
+    lines: tuple[float, float, float, float, int, int],
+    origin: _Pair,
+    inverse: tuple[_Pair, _Pair],
+    azimuth: npt.NDArray[np.float64],
+    ground: npt.NDArray[np.float64],
+    threads: int | None = None,
+) -> npt.NDArray[np.uint8]:
+    """Masks for an oblique look from range lines ``lines`` = (s0, g0, step_s, step_g, n_s, n_g) resampled on
+    ``heights``; every node takes the mask of the sample nearest to its (azimuth, ground)."""
+
+def sar_accumulate(
+    corner_azimuth: npt.NDArray[np.float64],
+    corner_range: npt.NDArray[np.float64],
+    valid: npt.NDArray[np.bool_],
+    values: Sequence[npt.NDArray[np.float64]],
+    grid: _SlantGrid,
+    lines: bool = False,
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """Facet sums into the slant cells, (n_azimuth, len(values), n_range); corners (rows + 1, cols + 1), ``valid``
+    and ``values`` (rows, cols). With ``lines`` each row's facets share their azimuth footprint."""
+
+def sar_sample_cells(
+    azimuth: npt.NDArray[np.float64],
+    slant: npt.NDArray[np.float64],
+    valid: npt.NDArray[np.bool_],
+    grid: _SlantGrid,
+    cells: npt.NDArray[np.float64],
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """Bilinear samples of ``cells`` (n_azimuth, n_range; NaN where empty) at every node's (azimuth, slant range),
+    renormalized over the filled cells; NaN where none or not valid."""
+
+def sar_speckle_factors(
+    seed: int, process: int, window: Window, looks: int, threads: int | None = None
+) -> npt.NDArray[np.float64]:
+    """Gamma(L, 1/L) speckle factors of ``window``: per node the mean square of its first 2L normals of ``process``."""

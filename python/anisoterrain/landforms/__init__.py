@@ -14,7 +14,7 @@ rows as stored, and computes the statistics with NumPy.
 """
 
 from .layers import flow_layers, write_layers
-from .metrics import LandformMetrics, landform_metrics
+from .metrics import LandformMetrics, MetricSpec, landform_metrics
 from .routing import FlowRoutes, route
 
-__all__ = ["FlowRoutes", "LandformMetrics", "flow_layers", "landform_metrics", "route", "write_layers"]
+__all__ = ["FlowRoutes", "LandformMetrics", "MetricSpec", "flow_layers", "landform_metrics", "route", "write_layers"]

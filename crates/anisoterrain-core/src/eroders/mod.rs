@@ -8,6 +8,8 @@
 //! | [`raster`]         | the shape and node spacing of a raster of heights                    |
 //! | [`stream_power`]   | detachment-limited stream-power incision, implicit along the stack   |
 //! | [`diffusion`]      | linear hillslope diffusion by alternating-direction implicit steps   |
+//! | [`thermal`]        | thermal erosion: slopes above the talus angle relax, mass conserved  |
+//! | [`droplets`]       | particle hydraulic erosion, parallel and reproducible for a seed     |
 //!
 //! Every eroder works on `f64` heights in metres, on nodes numbered by their flat row-major
 //! index, with times in years. None depends on a particular flow router: the drainage graph is
@@ -16,10 +18,12 @@
 //! `docs/landforms-erosion-theory.md`.
 
 pub mod diffusion;
+pub mod droplets;
 pub mod field;
 pub mod raster;
 pub mod routes;
 pub mod stream_power;
+pub mod thermal;
 
 pub use field::Field;
 pub use raster::Raster;

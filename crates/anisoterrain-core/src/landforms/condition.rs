@@ -7,7 +7,10 @@
 //! reached from lies in a depression; it goes to a plain FIFO "pit" queue that is drained
 //! before the priority queue (their "improved" variant), every other neighbour goes to the
 //! priority queue. The flood reaches each node once, along a path whose highest point is as
-//! low as possible: the spill height of the node.
+//! low as possible: the spill height of the node. The priority queue is a radix heap (the
+//! flood's queue is monotone: see `queue.rs`); a node higher than the node it is reached
+//! from whose unreached neighbours are all strictly higher still skips it (Zhou, Sun & Fu
+//! 2016), since its expansion reaches them at their own heights whenever it happens.
 //!
 //! - [`Conditioning::Flat`]: a node in a depression is raised to the height of the node it is
 //!   reached from: depressions become flat at their spill height (the classic fill). Flats
@@ -33,11 +36,11 @@
 //! Heights are conditioned in `f64` whatever the input type; nodata (non-finite input) is NaN
 //! in the output and is never modified.
 
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::VecDeque;
 
 use rayon::prelude::*;
 
+use super::queue::RadixHeap;
 use super::raster::Raster;
 use crate::error::{CoreError, Result};
 use crate::height::Height;
@@ -171,8 +174,64 @@ fn lower(v: f64, e: f64) -> f64 {
     }
 }
 
-/// The flood's start: `reached[i]` true for nodata and outlets, and the outlets in index order.
-fn seeds(raster: &Raster, heights: &[f64]) -> Result<(Vec<bool>, Vec<u32>)> {
+/// One bit per node: 8 times denser than `bool`, so the flood's scattered look-ups hit the
+/// cache far more often.
+struct Bits(Vec<u64>);
+
+impl Bits {
+    fn from_bools(flags: &[bool]) -> Self {
+        let mut words = vec![0u64; flags.len().div_ceil(64)];
+        words
+            .par_iter_mut()
+            .zip(flags.par_chunks(64))
+            .for_each(|(w, chunk)| {
+                *w = chunk
+                    .iter()
+                    .enumerate()
+                    .fold(0, |acc, (j, &f)| acc | ((f as u64) << j));
+            });
+        Bits(words)
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> bool {
+        (self.0[i >> 6] >> (i & 63)) & 1 == 1
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: usize) {
+        self.0[i >> 6] |= 1 << (i & 63);
+    }
+}
+
+/// The nodes on the four edges of the raster (whose neighbours need the edge rules).
+fn border(raster: &Raster) -> Bits {
+    let (rows, cols) = (raster.rows(), raster.cols());
+    let mut b = Bits(vec![0u64; raster.len().div_ceil(64)]);
+    for c in 0..cols {
+        b.set(c);
+        b.set((rows - 1) * cols + c);
+    }
+    for r in 0..rows {
+        b.set(r * cols);
+        b.set(r * cols + cols - 1);
+    }
+    b
+}
+
+/// The neighbours of `node` and how many, through the edge rules only on the border.
+#[inline(always)]
+fn around(raster: &Raster, border: &Bits, node: usize) -> ([(u8, u32); 8], usize) {
+    if border.get(node) {
+        neighbours(raster, node)
+    } else {
+        let n = raster.interior_neighbours(node);
+        (std::array::from_fn(|k| (k as u8, n[k] as u32)), 8)
+    }
+}
+
+/// The flood's start: `reached` set for nodata and outlets, and the outlets in index order.
+fn seeds(raster: &Raster, heights: &[f64]) -> Result<(Bits, Vec<u32>)> {
     let cols = raster.cols();
     let mut reached = vec![false; heights.len()];
     let outlets: Vec<u32> = reached
@@ -199,17 +258,46 @@ fn seeds(raster: &Raster, heights: &[f64]) -> Result<(Vec<bool>, Vec<u32>)> {
             "no fixed edge and no nodata",
         ));
     }
-    Ok((reached, outlets))
+    Ok((Bits::from_bools(&reached), outlets))
 }
 
 /// The priority queue of a flood, seeded with the outlets.
-fn queue(heights: &[f64], outlets: &[u32]) -> BinaryHeap<Reverse<(u64, u32)>> {
-    BinaryHeap::from(
-        outlets
-            .iter()
-            .map(|&i| Reverse((key(heights[i as usize]), i)))
-            .collect::<Vec<_>>(),
-    )
+fn queue(heights: &[f64], outlets: &[u32]) -> RadixHeap {
+    let mut q = RadixHeap::new();
+    for &i in outlets {
+        q.push(key(heights[i as usize]), i);
+    }
+    q
+}
+
+/// The neighbours of `node`, and how many.
+#[inline(always)]
+fn neighbours(raster: &Raster, node: usize) -> ([(u8, u32); 8], usize) {
+    let mut out = [(0u8, 0u32); 8];
+    let mut count = 0;
+    raster.for_each_neighbour(node, |k, n| {
+        out[count] = (k as u8, n as u32);
+        count += 1;
+    });
+    (out, count)
+}
+
+/// Whether every neighbour of `node` not reached yet is strictly higher than it: then its
+/// expansion, whenever it happens, reaches them at their own heights, as the ordered flood
+/// would (Zhou, Sun & Fu 2016), and it can skip the priority queue.
+#[inline(always)]
+fn only_higher_ahead(
+    raster: &Raster,
+    border: &Bits,
+    heights: &[f64],
+    reached: &Bits,
+    node: usize,
+) -> bool {
+    let h = heights[node];
+    let (nb, count) = around(raster, border, node);
+    nb[..count]
+        .iter()
+        .all(|&(_, m)| reached.get(m as usize) || heights[m as usize] > h)
 }
 
 /// Priority-flood filling in place (Barnes, Lehman & Mulla 2014, with the pit queue):
@@ -217,33 +305,39 @@ fn queue(heights: &[f64], outlets: &[u32]) -> BinaryHeap<Reverse<(u64, u32)>> {
 pub fn fill(raster: &Raster, heights: &mut [f64], epsilon: Option<f64>) -> Result<()> {
     raster.check_len("heights", heights.len())?;
     let (mut reached, outlets) = seeds(raster, heights)?;
+    let edge = border(raster);
     let mut open = queue(heights, &outlets);
     drop(outlets);
     let mut pit: VecDeque<u32> = VecDeque::new();
+    let mut trace: Vec<u32> = Vec::new();
     loop {
-        let c = match pit.pop_front() {
+        let c = match pit.pop_front().or_else(|| trace.pop()) {
             Some(c) => c as usize,
             None => match open.pop() {
-                Some(Reverse((_, c))) => c as usize,
+                Some((_, c)) => c as usize,
                 None => break,
             },
         };
         let level = heights[c];
-        raster.for_each_neighbour(c, |_, n| {
-            if reached[n] {
-                return;
+        let (nb, count) = around(raster, &edge, c);
+        for &(_, n) in &nb[..count] {
+            let n = n as usize;
+            if reached.get(n) {
+                continue;
             }
-            reached[n] = true;
+            reached.set(n);
             if heights[n] <= level {
                 heights[n] = match epsilon {
                     Some(e) => raise(level, e),
                     None => level,
                 };
                 pit.push_back(n as u32);
+            } else if only_higher_ahead(raster, &edge, heights, &reached, n) {
+                trace.push(n as u32);
             } else {
-                open.push(Reverse((key(heights[n]), n as u32)));
+                open.push(key(heights[n]), n as u32);
             }
-        });
+        }
     }
     Ok(())
 }
@@ -291,32 +385,41 @@ pub fn breach(raster: &Raster, heights: &mut [f64], epsilon: f64) -> Result<()> 
 /// For each node, the direction of the neighbour the flood reached it from.
 fn flood_parents(raster: &Raster, heights: &[f64]) -> Result<Vec<u8>> {
     let (mut reached, outlets) = seeds(raster, heights)?;
+    let edge = border(raster);
     let mut parent = vec![NO_PARENT; heights.len()];
     let mut open = queue(heights, &outlets);
     drop(outlets);
     let mut pit: VecDeque<(u64, u32)> = VecDeque::new();
+    let mut trace: Vec<u32> = Vec::new();
     loop {
         let (level, c) = match pit.pop_front() {
             Some(entry) => entry,
-            None => match open.pop() {
-                Some(Reverse(entry)) => entry,
-                None => break,
+            None => match trace.pop() {
+                Some(c) => (key(heights[c as usize]), c),
+                None => match open.pop() {
+                    Some(entry) => entry,
+                    None => break,
+                },
             },
         };
         let c = c as usize;
         let spill = unkey(level);
-        raster.for_each_neighbour(c, |k, n| {
-            if reached[n] {
-                return;
+        let (nb, count) = around(raster, &edge, c);
+        for &(k, n) in &nb[..count] {
+            let n = n as usize;
+            if reached.get(n) {
+                continue;
             }
-            reached[n] = true;
-            parent[n] = ((k + 4) % 8) as u8;
+            reached.set(n);
+            parent[n] = ((k as usize + 4) % 8) as u8;
             if heights[n] <= spill {
                 pit.push_back((level, n as u32));
+            } else if only_higher_ahead(raster, &edge, heights, &reached, n) {
+                trace.push(n as u32);
             } else {
-                open.push(Reverse((key(heights[n]), n as u32)));
+                open.push(key(heights[n]), n as u32);
             }
-        });
+        }
     }
     Ok(parent)
 }
