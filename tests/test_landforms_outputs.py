@@ -78,6 +78,7 @@ def _read_tif(files):
     return out, transform, crs
 
 
+@pytest.mark.slow  # the layers of the 1 m LiDAR DEM in every format, seconds
 def test_layer_files_obey_their_definitions_in_their_own_row_order(written):
     layers, transform, crs = _read_tif(written["tif"])
     with _gdal(lidar_dem_path()) as src:  # the input, as GDAL reads it: north-up
@@ -150,6 +151,7 @@ def test_layer_files_obey_their_definitions_in_their_own_row_order(written):
     assert np.unique(basins[valid]).size == roots.sum() == basins.max()
 
 
+@pytest.mark.slow  # the layers of the 1 m LiDAR DEM in every format, seconds
 def test_d8_codes_and_units_are_described_in_the_files(written):
     layers, _, _ = _read_tif(written["tif"])
     tags = layers["d8"][2]
@@ -174,6 +176,7 @@ def test_d8_codes_and_units_are_described_in_the_files(written):
         assert all((written["tif"][name].parent / file).is_file() for file in entry["files"])
 
 
+@pytest.mark.slow  # the layers of the 1 m LiDAR DEM in every format, seconds
 def test_netcdf_layers_open_in_gdal_and_pass_the_cf_checker(written, tmp_path):
     import compliance_checker.runner as runner
 
@@ -206,6 +209,7 @@ def test_netcdf_layers_open_in_gdal_and_pass_the_cf_checker(written, tmp_path):
         assert failed == [] and passed, (name, failed)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fmt", ["zarr", "npy", "envi"])
 def test_every_layer_format_holds_the_same_layers(written, fmt):
     for name, path in written[fmt].items():
@@ -283,6 +287,7 @@ def test_layer_set_checks(lidar_routes, tmp_path):
 # ---------------------------------------------------------------- the command line
 
 
+@pytest.mark.slow  # two runs of the command over the LiDAR DEM, with the figure: seconds
 def test_cli_layers_plot_and_json(tmp_path, run, lidar_routes):
     dem = tmp_path / "dem.tif"
     dem.write_bytes(lidar_dem_path().read_bytes())
