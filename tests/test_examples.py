@@ -22,6 +22,7 @@ RUNS = {
     "fit_afbf.py": ["{tmp}", "257"],
     "conventions.py": ["{tmp}"],
     "erosion_presets.py": ["{tmp}", "129"],
+    "landforms.py": ["{tmp}/landforms.png", "{tmp}/layers"],
 }
 
 

@@ -7,13 +7,16 @@
   :class:`ErosionSpec` or a preset (docs/erosion.md);
 - ``metrics``: :func:`landform_metrics` (pits, depressions, slope-area concavity, steepness, Hack's
   exponent, hypsometry, drainage density, bifurcation ratio, slope and curvature), defined in
-  docs/theory.md#landform-metrics.
+  docs/theory.md#landform-metrics;
+- ``layers``: :func:`write_layers` writes the layers users take away (filled DEM, lake depth, D8 codes,
+  drainage area, Strahler order, basins, rivers) through :mod:`anisoterrain.io`.
 
 The numerics run in the Rust core (``_shared._core.flow_*``); this layer reads the grid once, keeps its
 rows as stored, and computes the statistics with NumPy.
 """
 
 from .erosion import PRESETS, ErosionSpec, erode, preset
+from .layers import flow_layers, write_layers
 from .metrics import LandformMetrics, MetricSpec, landform_metrics
 from .routing import FlowRoutes, route
 
@@ -24,7 +27,9 @@ __all__ = [
     "LandformMetrics",
     "MetricSpec",
     "erode",
+    "flow_layers",
     "landform_metrics",
     "preset",
     "route",
+    "write_layers",
 ]
