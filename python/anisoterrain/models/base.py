@@ -15,24 +15,16 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import Field, InitVar, asdict, dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from .._shared.directions import bearing_to_azimuth, wrap_angle
 from .._shared.errors import AnisoterrainError
+from .._shared.options import Bounds
 from .._shared.validate import check_number
 
 __all__ = ["CFBS", "FBM1D", "FBS", "Model", "cfbs_azimuth_for_ridge"]
-
-
-class Bounds(NamedTuple):
-    """The interval a model parameter must lie in (``lo_open``/``hi_open`` exclude the ends)."""
-
-    lo: float = -math.inf
-    hi: float = math.inf
-    lo_open: bool = False
-    hi_open: bool = False
 
 
 HURST = Bounds(0.0, 1.0, lo_open=True, hi_open=True)

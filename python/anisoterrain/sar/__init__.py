@@ -7,14 +7,19 @@
 * :func:`range_doppler` -- focusing by the range-Doppler algorithm;
 * :func:`impulse_response` -- resolution, PSLR and ISLR of a focused point target.
 
+Their options are objects: :class:`Sensor` (the platform and its look), :class:`ImageSpec` (the
+image made: radiometry, speckle, geometry, cells), :class:`Surface` (the backscatter and land
+cover), :class:`EchoSpec` (a scene echo) and :class:`Radar` (the system of the echoes); each
+function also takes their fields as keywords.
+
 ``docs/sar.md`` gives the formulas, conventions and references.
 """
 
-from .backscatter import cosine_law, muhleman
-from .echo import Radar, point_echo, scene_echo
+from .backscatter import Surface, cosine_law, muhleman
+from .echo import EchoSpec, Radar, point_echo, scene_echo
 from .focus import range_doppler
 from .geometry import LAYOVER, MASK_CODES, SHADOW, Sensor, radar_geometry
-from .image import simulate, to_db
+from .image import ImageSpec, simulate, to_db
 from .irf import impulse_response
 from .speckle import apply_speckle, speckle_factors
 
@@ -22,8 +27,11 @@ __all__ = [
     "LAYOVER",
     "MASK_CODES",
     "SHADOW",
+    "EchoSpec",
+    "ImageSpec",
     "Radar",
     "Sensor",
+    "Surface",
     "apply_speckle",
     "cosine_law",
     "impulse_response",

@@ -13,12 +13,17 @@ Ulaby, F. T., Moore, R. K. & Fung, A. K. (1982). Microwave Remote Sensing, vol. 
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
+from .._shared.options import Options
 from .._shared.validate import check_number, check_positive
 
-__all__ = ["MODELS", "cosine_law", "muhleman", "resolve_model"]
+__all__ = ["MODELS", "Surface", "cosine_law", "muhleman", "resolve_model"]
 
 
 def _facing(theta, law):
@@ -103,3 +108,49 @@ def resolve_model(backscatter, params=None):
         cosine_law(0.0, **params)  # check the parameters now
         return lambda theta: cosine_law(theta, **params)
     return model
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Surface(Options):
+    """What the ground returns to the radar: the backscatter model and a land-cover multiplier.
+
+    Parameters
+    ----------
+    backscatter : {"muhleman", "cosine"} or callable
+        sigma0 (linear, per unit surface area) as a function of the local incidence in radians:
+        a model of :data:`MODELS` by name, or any callable.
+    backscatter_params : dict, optional
+        Parameters of the named model (``{"k": ..., "n": ...}`` for "cosine"; none for
+        "muhleman"), or keywords of the callable.
+    strength : array (rows, cols), optional
+        Linear multiplier (>= 0, dimensionless) of every node's sigma0, on the DEM's grid (land
+        cover); checked against the DEM's shape when it is used.
+
+    Examples
+    --------
+    >>> Surface("cosine", {"k": 0.5, "n": 2}).sigma0(0.0)
+    0.5
+    >>> Surface("cosine", {"n": -1})
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: n must be a finite number >= 0, got -1
+    """
+
+    backscatter: str | Callable[..., Any] = "muhleman"
+    backscatter_params: dict | None = None
+    strength: Any = None
+
+    def _check_together(self):
+        resolve_model(self.backscatter, self.backscatter_params)
+
+    def sigma0(self, theta):
+        """sigma0 of the model at local incidence ``theta`` (radians), linear."""
+        result = resolve_model(self.backscatter, self.backscatter_params)(theta)
+        return float(result) if np.ndim(result) == 0 else result
+
+    @property
+    def name(self) -> str:
+        """The model's name (a callable's ``__name__``)."""
+        if isinstance(self.backscatter, str):
+            return self.backscatter
+        return getattr(self.backscatter, "__name__", "callable")

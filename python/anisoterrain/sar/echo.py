@@ -45,16 +45,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
+from typing import ClassVar
 
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_array, check_int, check_number, check_positive, check_seed
+from .._shared.options import Choice, Integer, Options, Real, Rule, Seed, refuse_unknown, take
+from .._shared.validate import check_array, check_int, check_number, check_positive
 from ._checks import dem_array
 
 __all__ = [
     "PROCESS_SCATTERER_PHASE",
     "SPEED_OF_LIGHT",
+    "EchoSpec",
     "Radar",
     "chirp",
     "fractional_delay_table",
@@ -406,20 +410,50 @@ def point_echo(targets, radar=None, *, amplitudes=None, pulses=None, start_time=
     )
 
 
-def scene_echo(
-    dem,
-    pixel_size=None,
-    radar=None,
-    *,
-    look_azimuth=90.0,
-    backscatter="muhleman",
-    backscatter_params=None,
-    strength=None,
-    seed=0,
-    reference_height=None,
-    pulses=None,
-    method="sinc",
-):
+@dataclasses.dataclass(frozen=True)
+class EchoSpec(Options):
+    """How :func:`scene_echo` turns a DEM into scatterers and records their echo.
+
+    Parameters
+    ----------
+    look_azimuth : float
+        Look direction, degrees counter-clockwise from +x (east) toward +y (north); 90, looking
+        north, by default.
+    seed : int
+        Seed of the scatterers' phases, in [0, 2^64) (process 8).
+    reference_height : float, optional
+        Height of the reference plane, meters (the DEM's mean height by default).
+    pulses : int, optional
+        Number of pulses (>= 1); by default the whole scene crosses the beam.
+    method : {"sinc", "direct"}
+        Evaluation of the echo (the module docstring).
+
+    Examples
+    --------
+    >>> EchoSpec(seed=5, pulses=64).pulses
+    64
+    >>> EchoSpec(method="fast")
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: method must be one of 'direct', 'sinc', got 'fast'
+    """
+
+    look_azimuth: float = 90.0
+    seed: int = 0
+    reference_height: float | None = None
+    pulses: int | None = None
+    method: str = "sinc"
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "look_azimuth": Real(unit=" (degrees)"),
+        "seed": Seed(),
+        "reference_height": Real(unit=" (meters)", optional=True),
+        "pulses": Integer(minimum=1, optional=True),
+        "method": Choice(("sinc", "direct")),
+    }
+
+
+def scene_echo(dem, pixel_size=None, radar=None, *, surface=None, echo=None, **keywords):
     """Raw stripmap echo of a (small) DEM: one scatterer per lit facet.
 
     Parameters
@@ -430,43 +464,48 @@ def scene_echo(
         Node spacing in meters (from a DataArray's coordinates when omitted).
     radar : Radar, optional
         The system; its ``altitude`` and ``incidence`` place the scene.
-    look_azimuth, backscatter, backscatter_params, strength, reference_height
-        As in :func:`anisoterrain.sar.simulate`.
-    seed : int
-        Seed of the scatterers' phases (process 8).
-    pulses : int, optional
-        Number of pulses (by default the whole scene crosses the beam).
-    method : {"sinc", "direct"}
+    surface : Surface, optional
+        The backscatter and land cover, as in :func:`anisoterrain.sar.simulate`
+        (:class:`~anisoterrain.sar.backscatter.Surface`), or its fields ``backscatter``,
+        ``backscatter_params``, ``strength`` as keywords.
+    echo : EchoSpec, optional
+        The look direction, the phases' seed, the reference height, the pulses and the method
+        (:class:`EchoSpec`), or its fields as keywords.
+
+    An object and its fields as keywords are not taken together.
 
     Returns
     -------
     xarray.DataArray
         As :func:`point_echo`; azimuth positions are relative to the scene centre.
     """
+    from .backscatter import Surface
+
+    surface = take(Surface, surface, keywords, name="surface", function="scene_echo")
+    echo = take(EchoSpec, echo, keywords, name="echo", function="scene_echo")
+    refuse_unknown("scene_echo", keywords)
     from .._shared import _core
     from .backscatter import resolve_model
-    from .geometry import SHADOW, Sensor, node_geometry
+    from .geometry import SHADOW, Placement, Sensor, node_geometry
 
     radar = Radar() if radar is None else radar
     heights, (dx, dy), origin, _ = dem_array(dem, pixel_size)
-    sensor = Sensor(radar.altitude, radar.incidence, look_azimuth)
-    model = resolve_model(backscatter, backscatter_params)
-    geo = node_geometry(heights, dx, dy, sensor, reference_height=reference_height)
+    sensor = Sensor(radar.altitude, radar.incidence, echo.look_azimuth)
+    model = resolve_model(surface.backscatter, surface.backscatter_params)
+    geo = node_geometry(heights, dx, dy, sensor, placement=Placement(echo.reference_height))
     lit = geo.valid & ((geo.mask & SHADOW) == 0) & (geo.cos_local > 0)
     sigma0 = model(np.where(lit, geo.local_incidence, 0.0))
-    if strength is not None:
+    if surface.strength is not None:
         from .image import check_strength
 
-        sigma0 = sigma0 * check_strength(strength, heights.shape)
-    g = _core.normals(
-        check_seed(seed), PROCESS_SCATTERER_PHASE, (origin[0], origin[1], heights.shape[0], heights.shape[1]), 2
-    )
+        sigma0 = sigma0 * check_strength(surface.strength, heights.shape)
+    g = _core.normals(echo.seed, PROCESS_SCATTERER_PHASE, (origin[0], origin[1], heights.shape[0], heights.shape[1]), 2)
     phase = np.arctan2(g[..., 1], g[..., 0])
     amplitude = np.sqrt(np.where(lit, sigma0 * geo.area, 0.0)) * np.exp(1j * phase)
     use = lit & (np.abs(amplitude) > 0)
     if not use.any():
         raise AnisoterrainError("no facet of the DEM is lit: nothing to echo")
     targets = np.column_stack([geo.azimuth[use], geo.slant_range[use]])
-    echo = point_echo(targets, radar, amplitudes=amplitude[use], pulses=pulses, method=method)
-    echo.attrs.update(seed=int(check_seed(seed)), look_azimuth_deg=sensor.look_azimuth, scatterers=int(use.sum()))
-    return echo
+    result = point_echo(targets, radar, amplitudes=amplitude[use], pulses=echo.pulses, method=echo.method)
+    result.attrs.update(seed=echo.seed, look_azimuth_deg=sensor.look_azimuth, scatterers=int(use.sum()))
+    return result

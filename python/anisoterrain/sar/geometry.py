@@ -52,11 +52,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
+from typing import ClassVar
 
 import numpy as np
 
+from .._shared.directions import SIDES, heading_from_look_azimuth, look_azimuth_from_heading
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_number, check_positive
+from .._shared.options import POSITIVE, Bounds, Choice, Options, Pair, Real, Rule, refuse_unknown, take
+from .._shared.validate import check_number
 from ._checks import dem_array
 
 __all__ = [
@@ -64,6 +68,8 @@ __all__ = [
     "MASK_CODES",
     "SHADOW",
     "NodeGeometry",
+    "Placement",
+    "RangeLines",
     "Sensor",
     "node_geometry",
     "radar_geometry",
@@ -82,7 +88,7 @@ _AXIS_LOOKS = {0: (1.0, 0.0), 90: (0.0, 1.0), 180: (-1.0, 0.0), 270: (0.0, -1.0)
 
 
 @dataclasses.dataclass(frozen=True)
-class Sensor:
+class Sensor(Options):
     """A side-looking sensor over flat earth, defined like a real one: a heading and a look side.
 
     The horizontal look direction is given either as ``heading`` (the bearing of the flight,
@@ -110,8 +116,18 @@ class Sensor:
 
     Raises
     ------
-    ValueError
-        A bad value, or ``look_azimuth`` and ``heading`` that disagree.
+    AnisoterrainError
+        A bad value (one line naming the field, its range and the value), or ``look_azimuth``
+        and ``heading`` that disagree.
+
+    Examples
+    --------
+    >>> Sensor(heading=350.0).look_azimuth
+    10.0
+    >>> Sensor(incidence=95.0)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: incidence must be a finite number in (0, 90) degrees, got 95.0
     """
 
     altitude: float = 700e3
@@ -120,17 +136,16 @@ class Sensor:
     heading: float | None = None
     look_side: str = "right"
 
-    def __post_init__(self):
-        from .._shared.directions import SIDES, heading_from_look_azimuth, look_azimuth_from_heading
-        from .._shared.validate import check_choice
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "altitude": Real(POSITIVE, " (meters)"),
+        "incidence": Real(Bounds(0.0, 90.0, lo_open=True, hi_open=True), " degrees"),
+        "look_side": Choice(SIDES),
+        "look_azimuth": Real(unit=" (degrees)", optional=True),
+        "heading": Real(unit=" (degrees, clockwise from north)", optional=True),
+    }
 
-        object.__setattr__(self, "altitude", check_positive("altitude", self.altitude, " (meters)"))
-        incidence = check_number("incidence", self.incidence, 0, 90, lo_open=True, hi_open=True, unit=" degrees")
-        object.__setattr__(self, "incidence", incidence)
-        check_choice("look_side", self.look_side, SIDES)
-        look = None
-        if self.look_azimuth is not None:
-            look = check_number("look_azimuth", self.look_azimuth, unit=" (degrees)") % 360.0
+    def _check_together(self):
+        look = None if self.look_azimuth is None else self.look_azimuth % 360.0
         if self.heading is not None:
             derived = look_azimuth_from_heading(self.heading, self.look_side)
             if look is not None and abs((look - derived + 180.0) % 360.0 - 180.0) > 1e-9:
@@ -232,9 +247,43 @@ def _reference_height(heights, sensor, reference_height):
     return reference_height
 
 
-def node_geometry(
-    heights, dx, dy, sensor, *, reference_height=None, offset=(0, 0), centre=None, line_spacing=None, masks=True
-):
+@dataclasses.dataclass(frozen=True)
+class Placement(Options):
+    """Where a grid of nodes lies in the scene of a sensor (:func:`node_geometry`).
+
+    Parameters
+    ----------
+    reference_height : float, optional
+        Height of the plane on which the centre look angle is the sensor's ``incidence``,
+        meters; the mean of the grid's finite heights by default.
+    offset : (float, float)
+        Grid index (row, col) of node (0, 0) in the scene, in nodes (negative for a padded
+        border; half nodes for the corners between nodes).
+    centre : (float, float), optional
+        Scene centre (x, y) in meters; the middle of the grid by default.
+
+    Examples
+    --------
+    >>> Placement(offset=(-2, -2)).offset
+    (-2.0, -2.0)
+    >>> Placement(reference_height=float("nan"))
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: reference_height must be a finite number (meters), got nan
+    """
+
+    reference_height: float | None = None
+    offset: tuple[float, float] = (0.0, 0.0)
+    centre: tuple[float, float] | None = None
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "reference_height": Real(unit=" (meters)", optional=True),
+        "offset": Pair(positive=False),
+        "centre": Pair(positive=False, unit=" (meters)", optional=True),
+    }
+
+
+def node_geometry(heights, dx, dy, sensor, *, placement=None, line_spacing=None, masks=True, **keywords):
     """Radar geometry of every node of ``heights`` (see the module docstring for the formulas).
 
     Parameters
@@ -244,23 +293,23 @@ def node_geometry(
     dx, dy : float
         Column and row spacing, meters (x first, as every pixel-size pair of the package).
     sensor : Sensor
-    reference_height : float, optional
-        Height of the plane on which the centre look angle is ``sensor.incidence``; the mean
-        of the finite heights by default.
-    offset : (int, int)
-        Grid index of node (0, 0) in the scene (negative for a padded border).
-    centre : (float, float), optional
-        Scene centre (x, y) in meters; the middle of this grid by default.
+    placement : Placement, optional
+        The grid's place in the scene: the reference height, the index of node (0, 0) and
+        the scene centre; or its fields as keywords (``reference_height``, ``offset``,
+        ``centre``), not both.
     line_spacing : float, optional
         Azimuth spacing of the range lines resampled when the look is along no grid axis;
         the lattice spacing along the flight direction by default.
     masks : bool
         Scan for layover and shadow (False leaves ``mask`` at 0).
     """
+    placement = take(Placement, placement, keywords, name="placement", function="node_geometry")
+    refuse_unknown("node_geometry", keywords)
+    offset, centre = placement.offset, placement.centre
     rows, cols = heights.shape
     if centre is None:
         centre = ((offset[1] + (cols - 1) / 2) * dx, (offset[0] + (rows - 1) / 2) * dy)
-    reference_height = _reference_height(heights, sensor, reference_height)
+    reference_height = _reference_height(heights, sensor, placement.reference_height)
     nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
     from .._shared import _core
 
@@ -285,17 +334,8 @@ def node_geometry(
         )
     if masks:
         tan_phi = ground / (sensor.altitude - heights)  # monotonic in the look angle, as the scan needs
-        mask = radar_masks(
-            azimuth,
-            ground,
-            tan_phi,
-            slant,
-            sensor,
-            valid=valid,
-            heights=heights,
-            spacing=(dx, dy),
-            line_spacing=line_spacing,
-        )
+        lines = RangeLines(heights, (dx, dy), line_spacing)
+        mask = radar_masks(azimuth, ground, tan_phi, slant, sensor, valid=valid, lines=lines)
     else:
         mask = np.zeros(heights.shape, dtype=np.uint8)
     return NodeGeometry(
@@ -328,16 +368,54 @@ def _line_scans(look, slant, reverse=False):
     )
 
 
-def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=None, spacing=None, line_spacing=None):
+@dataclasses.dataclass(frozen=True, eq=False)
+class RangeLines(Options):
+    """What :func:`radar_masks` needs to resample range lines for a look along no grid axis.
+
+    Parameters
+    ----------
+    heights : ndarray (rows, cols), optional
+        The grid's heights, meters (NaN where missing).
+    spacing : (float, float), optional
+        The grid's node spacing ``(dx, dy)``, meters.
+    line_spacing : float, optional
+        Azimuth spacing of the resampled range lines, meters (> 0); the lattice spacing along
+        the flight by default.
+
+    Examples
+    --------
+    >>> RangeLines(spacing=2.0).spacing
+    (2.0, 2.0)
+    >>> RangeLines(line_spacing=0.0)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: line_spacing must be a finite number > 0 (meters), got 0.0
+    """
+
+    heights: np.ndarray | None = None
+    spacing: tuple[float, float] | None = None
+    line_spacing: float | None = None
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "spacing": Pair(unit=" (meters)", optional=True),
+        "line_spacing": Real(POSITIVE, " (meters)", optional=True),
+    }
+
+
+def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, lines=None, **keywords):
     """Layover (1) and shadow (2) mask of every node by scanning range lines near to far.
 
     ``look`` is the look angle or any increasing function of it. For an axis-aligned look each
-    grid column (or row) is a range line. Otherwise (``heights`` and ``spacing`` = (dx, dy)
-    needed) the DEM is resampled bilinearly on a grid of range lines, ``line_spacing`` apart in
-    azimuth (the lattice spacing along the flight by default) and the lattice spacing along
-    the look apart in ground range; the lines are scanned and every node takes the mask of the
-    nearest sample. Missing nodes (``valid`` False) neither hide nor share a range, and get 0.
+    grid column (or row) is a range line. Otherwise ``lines`` (a :class:`RangeLines`, or its
+    fields ``heights``, ``spacing`` = (dx, dy) and ``line_spacing`` as keywords, not both)
+    gives what the resampling needs: the DEM is resampled bilinearly on a grid of range lines,
+    ``line_spacing`` apart in azimuth (the lattice spacing along the flight by default) and the
+    lattice spacing along the look apart in ground range; the lines are scanned and every node
+    takes the mask of the nearest sample. Missing nodes (``valid`` False) neither hide nor
+    share a range, and get 0.
     """
+    lines = take(RangeLines, lines, keywords, name="lines", function="radar_masks")
+    refuse_unknown("radar_masks", keywords)
     if valid is not None:
         look = np.where(valid, look, np.nan)
         slant = np.where(valid, slant, np.nan)
@@ -350,9 +428,9 @@ def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=Non
         else:
             mask = _line_scans(look.T, slant.T, reverse).T.copy()
     else:
-        if heights is None or spacing is None:
+        if lines.heights is None or lines.spacing is None:
             raise AnisoterrainError("an oblique look needs the heights and the spacing to resample range lines")
-        mask = _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacing)
+        mask = _oblique_masks(azimuth, ground, sensor, valid, lines)
     if valid is not None:
         mask[~valid] = 0
     return mask
@@ -361,14 +439,14 @@ def radar_masks(azimuth, ground, look, slant, sensor, *, valid=None, heights=Non
 _OBLIQUE_OVERSAMPLING = 2  # samples per node spacing along the resampled range lines, both ways
 
 
-def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacing):
+def _oblique_masks(azimuth, ground, sensor, valid, lines):
     """Masks for a look along no grid axis: scan range lines resampled from the DEM.
 
     The lines are sampled twice per node spacing in azimuth and in ground range on the
     bilinear surface through the nodes (NaN outside the grid or next to a missing node), scanned
     in the Rust core line by line in parallel; every node takes the mask of its nearest sample.
     """
-    dx, dy = spacing
+    heights, (dx, dy), line_spacing = lines.heights, lines.spacing, lines.line_spacing
     step_g = _lattice_spacing(sensor.look, dx, dy) / _OBLIQUE_OVERSAMPLING
     step_s = (
         line_spacing if line_spacing is not None else _lattice_spacing(sensor.flight, dx, dy)
@@ -396,27 +474,19 @@ def _oblique_masks(heights, azimuth, ground, sensor, valid, spacing, line_spacin
     )
 
 
-def radar_geometry(
-    dem,
-    pixel_size=None,
-    *,
-    altitude=700e3,
-    incidence=35.0,
-    look_azimuth=None,
-    heading=None,
-    look_side="right",
-    reference_height=None,
-):
+def radar_geometry(dem, sensor=None, *, pixel_size=None, reference_height=None, **keywords):
     """Radar geometry of a DEM on its own grid: slant range, local incidence, masks.
 
     Parameters
     ----------
     dem : Grid, ndarray or xarray.DataArray (rows, cols)
         Heights in meters, rows along ground range (y), columns along azimuth (x).
+    sensor : Sensor, optional
+        The sensor; or its fields ``altitude``, ``incidence``, ``look_azimuth``, ``heading``,
+        ``look_side`` as keywords (not both). A number or pair here is read as ``pixel_size``,
+        the second positional argument of earlier releases.
     pixel_size : float or (dx, dy), optional
         Spacing in meters; read from a DataArray's coordinates when omitted.
-    altitude, incidence, look_azimuth, heading, look_side
-        The sensor (see :class:`Sensor`).
     reference_height : float, optional
         Height of the plane where the centre look angle equals ``incidence`` (mean height).
 
@@ -431,15 +501,18 @@ def radar_geometry(
     Examples
     --------
     >>> import numpy as np
-    >>> g = radar_geometry(np.zeros((4, 5)), 10.0, incidence=30.0)
+    >>> g = radar_geometry(np.zeros((4, 5)), Sensor(incidence=30.0), pixel_size=10.0)
     >>> bool((g.mask == 0).all()), round(float(g.local_incidence[2, 2]), 3)
     (True, 30.0)
+    >>> bool((radar_geometry(np.zeros((4, 5)), 10.0, incidence=30.0) == g).all())
+    True
     """
+    sensor, pixel_size = sensor_and_pixel_size(sensor, pixel_size, keywords, function="radar_geometry")
+    refuse_unknown("radar_geometry", keywords)
     import xarray as xr
 
     heights, (dx, dy), _, coords = dem_array(dem, pixel_size)
-    sensor = Sensor(altitude, incidence, look_azimuth, heading, look_side)
-    geo = node_geometry(heights, dx, dy, sensor, reference_height=reference_height)
+    geo = node_geometry(heights, dx, dy, sensor, placement=Placement(reference_height))
     dims = ("y", "x")
     return xr.Dataset(
         {
@@ -458,6 +531,20 @@ def radar_geometry(
         coords=coords,
         attrs=_sensor_attrs(sensor, geo),
     )
+
+
+def sensor_and_pixel_size(sensor, pixel_size, keywords, *, function):
+    """The :class:`Sensor` of a call (given, or built from its keywords in ``keywords``, popped)
+    and its pixel size: a number or pair in the place of ``sensor`` is the pixel size, the
+    second positional argument of earlier releases (then ``pixel_size`` must not be given too)."""
+    if sensor is not None and not isinstance(sensor, Sensor):
+        if pixel_size is not None:
+            raise AnisoterrainError(
+                f"{function}() takes the pixel size as pixel_size= or in the place of the sensor, not both: "
+                f"got {sensor!r} and pixel_size={pixel_size!r}"
+            )
+        sensor, pixel_size = None, sensor
+    return take(Sensor, sensor, keywords, name="sensor", function=function), pixel_size
 
 
 def _sensor_attrs(sensor, geo):

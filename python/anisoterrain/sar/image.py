@@ -38,26 +38,32 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
+from typing import ClassVar
 
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_array, check_choice, check_int, check_positive, check_seed
+from .._shared.options import POSITIVE, Choice, Integer, Options, Real, Rule, Seed, refuse_unknown, take
+from .._shared.validate import check_array, check_positive
 from ._checks import dem_array
-from .backscatter import resolve_model
+from .backscatter import Surface, resolve_model
 from .geometry import (
     LAYOVER,
     SHADOW,
+    Placement,
+    RangeLines,
     Sensor,
     _lattice_spacing,
     _sensor_attrs,
     horizontal_coordinates,
     node_geometry,
     radar_masks,
+    sensor_and_pixel_size,
 )
 from .speckle import apply_speckle
 
-__all__ = ["GEOMETRIES", "RADIOMETRY", "SlantImage", "simulate", "slant_image", "to_db"]
+__all__ = ["GEOMETRIES", "RADIOMETRY", "ImageSpec", "SlantImage", "simulate", "slant_image", "to_db"]
 
 #: The radiometric normalizations.
 RADIOMETRY = ("beta0", "sigma0", "gamma0")
@@ -65,6 +71,61 @@ RADIOMETRY = ("beta0", "sigma0", "gamma0")
 GEOMETRIES = ("ground", "slant")
 
 _MAX_PAD = 64  # at most this many border nodes are added
+
+#: The fields of :class:`ImageSpec` that :func:`slant_image` takes (the cells, not the product).
+_CELL_FIELDS = ("range_spacing", "azimuth_spacing", "reference_height")
+
+
+@dataclasses.dataclass(frozen=True)
+class ImageSpec(Options):
+    """The image :func:`simulate` makes of a DEM: its normalization, speckle, geometry and cells.
+
+    Parameters
+    ----------
+    radiometry : {"sigma0", "beta0", "gamma0"}
+        Normalization of ``intensity`` (the module docstring; Small 2011).
+    looks : int, optional
+        Number of looks L (>= 1) of multiplicative Gamma(L, 1/L) speckle; None for none.
+    seed : int
+        Seed of the speckle, in [0, 2^64) (process 7; reproducible, windows of a DEM share it).
+    geometry : {"ground", "slant"}
+        "ground": on the DEM's grid; "slant": on the (azimuth, slant range) cells.
+    range_spacing, azimuth_spacing : float, optional
+        Size of the slant cells, meters (> 0); by default ``range_spacing`` is the node spacing
+        along the look direction times sin(incidence) and ``azimuth_spacing`` the node spacing
+        along the flight direction.
+    reference_height : float, optional
+        Height of the reference plane, meters (the DEM's mean height by default).
+
+    Examples
+    --------
+    >>> ImageSpec(radiometry="gamma0", looks=4).looks
+    4
+    >>> ImageSpec(looks=0)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: looks must be an integer >= 1, got 0
+    """
+
+    radiometry: str = "sigma0"
+    looks: int | None = None
+    seed: int = 0
+    geometry: str = "ground"
+    range_spacing: float | None = None
+    azimuth_spacing: float | None = None
+    reference_height: float | None = None
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "radiometry": Choice(RADIOMETRY),
+        "geometry": Choice(GEOMETRIES),
+        "looks": Integer(minimum=1, optional=True),
+        "seed": Seed(),
+        "range_spacing": Real(POSITIVE, " (meters)", optional=True),
+        "azimuth_spacing": Real(POSITIVE, " (meters)", optional=True),
+        "reference_height": Real(unit=" (meters)", optional=True),
+    }
+
+
 _POINT = 1e-6  # footprints narrower than this (in cells) get point bilinear weights
 
 
@@ -202,29 +263,24 @@ def check_strength(strength, shape):
     return check_array("strength", strength, lo=0.0)
 
 
-def slant_image(
-    heights,
-    dx,
-    dy,
-    sensor,
-    *,
-    backscatter="muhleman",
-    backscatter_params=None,
-    strength=None,
-    range_spacing=None,
-    azimuth_spacing=None,
-    reference_height=None,
-    cell_details=True,
-):
+def slant_image(heights, dx, dy, sensor, *, surface=None, image=None, cell_details=True, **keywords):
     """Accumulate the facets of ``heights`` into (azimuth, slant range) cells.
 
-    Parameters are those of :func:`simulate` (``heights`` a bare array with spacings dx, dy
-    and a :class:`Sensor`); ``cell_details`` False skips the cells' incidence and masks
-    (``incidence``, ``layover`` and ``shadow`` are then None). Returns a :class:`SlantImage`.
+    ``heights`` is a bare array with spacings dx, dy, seen by a :class:`Sensor`; ``surface`` a
+    :class:`~anisoterrain.sar.backscatter.Surface` (or its keywords ``backscatter``,
+    ``backscatter_params``, ``strength``), ``image`` an :class:`ImageSpec` whose cells are used
+    (or the keywords ``range_spacing``, ``azimuth_spacing``, ``reference_height``), as in
+    :func:`simulate`; an object and its keywords are not taken together. ``cell_details`` False
+    skips the cells' incidence and masks (``incidence``, ``layover`` and ``shadow`` are then
+    None). Returns a :class:`SlantImage`.
     """
-    model = resolve_model(backscatter, backscatter_params)
-    strength = check_strength(strength, heights.shape)
-    azimuth_spacing, range_spacing = _cell_spacings(sensor, dx, dy, azimuth_spacing, range_spacing)
+    surface = take(Surface, surface, keywords, name="surface", function="slant_image")
+    image = take(ImageSpec, image, keywords, name="image", function="slant_image", only=_CELL_FIELDS)
+    refuse_unknown("slant_image", keywords)
+    model = resolve_model(surface.backscatter, surface.backscatter_params)
+    strength = check_strength(surface.strength, heights.shape)
+    azimuth_spacing, range_spacing = _cell_spacings(sensor, dx, dy, image.azimuth_spacing, image.range_spacing)
+    reference_height = image.reference_height
     if reference_height is None:
         reference_height = float(heights[np.isfinite(heights)].mean())
     rows, cols = heights.shape
@@ -232,16 +288,8 @@ def slant_image(
     nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
     pad = border_width(heights, dx, dy, sensor, nadir, centre, range_spacing, azimuth_spacing)
     padded = np.pad(heights, pad + 1, mode="reflect", reflect_type="odd")
-    geo = node_geometry(
-        padded,
-        dx,
-        dy,
-        sensor,
-        offset=(-pad - 1, -pad - 1),
-        masks=False,
-        reference_height=reference_height,
-        centre=centre,
-    )
+    placement = Placement(reference_height, offset=(-pad - 1, -pad - 1), centre=centre)
+    geo = node_geometry(padded, dx, dy, sensor, placement=placement, masks=False)
     facets, own = _facets_and_nodes(geo, heights, dx, dy, sensor, pad)
     corners = _corner_coordinates(padded, dx, dy, sensor, centre, geo.nadir_distance, pad)
     grid = _slant_grid(own, azimuth_spacing, range_spacing)
@@ -286,15 +334,9 @@ def _facets_and_nodes(geo, heights, dx, dy, sensor, pad):
     """
     facets = geo.crop(1)
     own = geo.crop(pad + 1)
+    lines = RangeLines(heights, (dx, dy))
     own.mask[...] = radar_masks(
-        own.azimuth,
-        own.ground_range,
-        own.look_angle,
-        own.slant_range,
-        sensor,
-        valid=own.valid,
-        heights=heights,
-        spacing=(dx, dy),
+        own.azimuth, own.ground_range, own.look_angle, own.slant_range, sensor, valid=own.valid, lines=lines
     )
     facets.mask[...] = np.pad(own.mask, pad, mode="edge")
     return facets, own
@@ -416,67 +458,35 @@ class _CellSampler:
         )
 
 
-def simulate(
-    dem,
-    pixel_size=None,
-    *,
-    altitude=700e3,
-    incidence=35.0,
-    look_azimuth=None,
-    heading=None,
-    look_side="right",
-    backscatter="muhleman",
-    backscatter_params=None,
-    strength=None,
-    radiometry="sigma0",
-    looks=None,
-    seed=0,
-    geometry="ground",
-    range_spacing=None,
-    azimuth_spacing=None,
-    reference_height=None,
-):
+def simulate(dem, sensor=None, *, image=None, surface=None, pixel_size=None, **keywords):
     """Simulate the SAR image of a DEM seen by a side-looking radar over flat earth.
+
+    The sensor, the image and the surface are option objects; each may be given instead as its
+    fields, as keywords (``simulate(dem, altitude=..., looks=4, backscatter="cosine")``, as in
+    earlier releases), but not both for the same object.
 
     Parameters
     ----------
     dem : Grid, ndarray or xarray.DataArray (rows, cols)
         Heights in meters; rows along ground range (y, the sensor on the side of row 0),
         columns along azimuth (x). NaN marks missing nodes.
+    sensor : Sensor, optional
+        The radar (:class:`~anisoterrain.sar.geometry.Sensor`: ``altitude`` 700 km,
+        ``incidence`` 35 degrees, ``look_azimuth`` or ``heading`` with ``look_side``; looking
+        north by default). A number or pair here is read as ``pixel_size``, the second
+        positional argument of earlier releases.
+    image : ImageSpec, optional
+        What image to make: ``radiometry`` ("sigma0", "beta0", "gamma0"), speckle ``looks`` and
+        ``seed``, ``geometry`` ("ground" or "slant"), the slant cells' ``range_spacing`` and
+        ``azimuth_spacing``, and the ``reference_height`` (:class:`ImageSpec`).
+    surface : Surface, optional
+        What the ground returns: ``backscatter`` ("muhleman", "cosine" or a callable of the
+        local incidence in radians), ``backscatter_params`` and a land-cover ``strength`` on
+        the DEM's grid (:class:`~anisoterrain.sar.backscatter.Surface`).
     pixel_size : float or (dx, dy), optional
         Node spacing in meters; read from a DataArray's coordinates when omitted.
-    altitude : float
-        Sensor height above z = 0, meters (700 km).
-    incidence : float
-        Look angle at the scene centre on the reference plane, degrees in (0, 90) (35).
-    look_azimuth : float, optional
-        Look direction, degrees counter-clockwise from +x (east) toward +y (north); 90 when
-        neither it nor ``heading`` is given.
-    heading : float, optional
-        Instead of ``look_azimuth``: the flight direction, degrees clockwise from north
-        (about 350 for a Sentinel-1 ascending pass, 190 descending).
-    look_side : {"right", "left"}
-        The side the radar looks to along its flight (:class:`~anisoterrain.sar.geometry.Sensor`).
-    backscatter : {"muhleman", "cosine"} or callable
-        sigma0 as a function of the local incidence in radians (:mod:`.backscatter`).
-    backscatter_params : dict, optional
-        Parameters of the named model (``{"k": ..., "n": ...}`` for "cosine").
-    strength : array (rows, cols), optional
-        Linear multiplier of every node's sigma0 (land cover), >= 0.
-    radiometry : {"sigma0", "beta0", "gamma0"}
-        Normalization of ``intensity`` (see the module docstring; Small 2011).
-    looks : int, optional
-        Number of looks L of multiplicative Gamma(L, 1/L) speckle; None for none.
-    seed : int
-        Seed of the speckle (process 7; reproducible, windows of a DEM share it).
-    geometry : {"ground", "slant"}
-        "ground": on the DEM's grid; "slant": on the (azimuth, slant range) cells.
-    range_spacing, azimuth_spacing : float, optional
-        Size of the slant cells in meters; by default ``range_spacing`` is the node spacing
-        along the look direction times sin(incidence) and ``azimuth_spacing`` the node spacing
-        along the flight direction.
-    reference_height : float, optional
-        Height of the reference plane (the DEM's mean height).
+    **keywords
+        The fields of ``sensor``, ``image`` and ``surface``, for a call without those objects.
 
     Returns
     -------
@@ -488,74 +498,53 @@ def simulate(
         dims ("y", "x") for "ground", ("azimuth", "range") for "slant" (with the flat-earth
         ``ground_range`` of every range cell as a coordinate).
 
+    Raises
+    ------
+    AnisoterrainError
+        A bad value of any field, or an option object given together with its keywords.
+
     Examples
     --------
     >>> import numpy as np
-    >>> ds = simulate(np.zeros((32, 32)), 2.0, incidence=30.0, radiometry="gamma0")
+    >>> ds = simulate(np.zeros((32, 32)), Sensor(incidence=30.0), image=ImageSpec(radiometry="gamma0"), pixel_size=2.0)
     >>> from anisoterrain.sar.backscatter import muhleman
     >>> expected = muhleman(np.radians(30.0)) / np.cos(np.radians(30.0))
     >>> bool(np.allclose(ds.intensity[16, 16], expected, rtol=1e-3))
     True
+    >>> bool((simulate(np.zeros((32, 32)), 2.0, incidence=30.0, radiometry="gamma0") == ds).all())
+    True
     """
-    check_choice("radiometry", radiometry, RADIOMETRY)
-    check_choice("geometry", geometry, GEOMETRIES)
-    if looks is not None:
-        looks = check_int("looks", looks, minimum=1)
-    seed = check_seed(seed)
+    sensor, pixel_size = sensor_and_pixel_size(sensor, pixel_size, keywords, function="simulate")
+    image = take(ImageSpec, image, keywords, name="image", function="simulate")
+    surface = take(Surface, surface, keywords, name="surface", function="simulate")
+    refuse_unknown("simulate", keywords)
     heights, (dx, dy), origin, grid = dem_array(dem, pixel_size)
-    sensor = Sensor(altitude, incidence, look_azimuth, heading, look_side)
     from ._budget import check_budget
 
-    check_budget(
-        heights,
-        dx,
-        dy,
-        sensor,
-        **dict(
-            zip(("azimuth_spacing", "range_spacing"), _cell_spacings(sensor, dx, dy, azimuth_spacing, range_spacing))
-        ),
-    )
-    image = slant_image(
-        heights,
-        dx,
-        dy,
-        sensor,
-        backscatter=backscatter,
-        backscatter_params=backscatter_params,
-        strength=strength,
-        range_spacing=range_spacing,
-        azimuth_spacing=azimuth_spacing,
-        reference_height=reference_height,
-        cell_details=geometry == "slant",
-    )
-    cells = image.radiometry(radiometry)
-    attrs = _image_attrs(
-        image,
-        radiometry=radiometry,
-        backscatter=backscatter,
-        looks=looks,
-        seed=seed,
-        geometry=geometry,
-        spacing=(dx, dy),
-    )
-    if geometry == "slant":
-        dims, layers, coords = _slant_layers(image, cells, looks, seed)
+    azimuth_spacing, range_spacing = _cell_spacings(sensor, dx, dy, image.azimuth_spacing, image.range_spacing)
+    check_budget(heights, dx, dy, sensor, azimuth_spacing=azimuth_spacing, range_spacing=range_spacing)
+    slant = slant_image(heights, dx, dy, sensor, surface=surface, image=image, cell_details=image.geometry == "slant")
+    cells = slant.radiometry(image.radiometry)
+    attrs = _image_attrs(slant, image, surface, spacing=(dx, dy))
+    if image.geometry == "slant":
+        dims, layers, coords = _slant_layers(slant, cells, image.looks, image.seed)
     else:
-        dims, layers, coords = _ground_layers(image, cells, looks, seed, origin, grid)
-    return _dataset(dims, layers, coords, attrs, radiometry)
+        dims, layers, coords = _ground_layers(slant, cells, image.looks, image.seed, origin, grid)
+    return _dataset(dims, layers, coords, attrs, image.radiometry)
 
 
-def _image_attrs(image, *, radiometry, backscatter, looks, seed, geometry, spacing):
-    """The sensor's and the simulation's attributes of the output."""
-    attrs = _sensor_attrs(image.sensor, image.geometry)
+def _image_attrs(slant, image, surface, *, spacing):
+    """The sensor's and the simulation's attributes of the output (``slant`` a :class:`SlantImage`,
+    ``image`` the :class:`ImageSpec`, ``surface`` the :class:`Surface`)."""
+    attrs = _sensor_attrs(slant.sensor, slant.geometry)
     attrs.update(
-        radiometry=radiometry,
-        backscatter=backscatter if isinstance(backscatter, str) else getattr(backscatter, "__name__", "callable"),
-        looks=looks if looks is not None else "none",
-        seed=int(seed),
-        geometry=geometry,
-        range_spacing_m=image.range_spacing,
-        azimuth_spacing_m=image.azimuth_spacing,
+        radiometry=image.radiometry,
+        backscatter=surface.name,
+        looks=image.looks if image.looks is not None else "none",
+        seed=int(image.seed),
+        geometry=image.geometry,
+        range_spacing_m=slant.range_spacing,
+        azimuth_spacing_m=slant.azimuth_spacing,
         pixel_size_m=list(spacing),
     )
     return attrs
