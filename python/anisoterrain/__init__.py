@@ -15,7 +15,7 @@ from . import _compat
 from ._shared.errors import AnisoterrainError
 from ._shared.version import __version__
 from .fit import fit
-from .generation import generate, generate_dask, regenerate
+from .generation import GenerationSpec, generate, generate_dask, regenerate
 from .models import AFBF, CFBS, FBM1D, FBS, Bands, Model, model_from_dict
 from .refine import refine, refine_dask
 from .workflows import generate_like
@@ -27,6 +27,7 @@ __all__ = [
     "FBS",
     "AnisoterrainError",
     "Bands",
+    "GenerationSpec",
     "Model",
     "__version__",
     "fit",

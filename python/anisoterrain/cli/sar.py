@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import click
@@ -49,50 +50,102 @@ def _db_range(ctx, param, value):
     return value
 
 
-def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=True):
-    """{path: write(temporary_path)} of every output asked for (``dem`` the DEM's Grid)."""
+@dataclasses.dataclass(frozen=True)
+class Outputs:
+    """The files the command writes: the main ``output`` (.tif, .nc or .png) and, when asked, a
+    ``png`` picture, a ``figure`` and a 3D ``view``; and how the pictures look: the dB limits
+    ``db_range`` (LOW, HIGH, or None for the 2nd-98th percentile), the mask ``overlay`` and the
+    orientation ``arrow``."""
+
+    output: str
+    png: str | None = None
+    figure: str | None = None
+    view: str | None = None
+    db_range: tuple[float, float] | None = None
+    overlay: bool = False
+    arrow: bool = True
+
+    @property
+    def paths(self):
+        """Every output path, the main one first."""
+        return [Path(self.output)] + [Path(p) for p in (self.png, self.figure, self.view) if p is not None]
+
+
+def _writers(outputs, dem, ds):
+    """{path: write(temporary_path)} of every output asked for (``outputs`` an :class:`Outputs`,
+    ``dem`` the DEM's Grid, ``ds`` the simulated image)."""
     from ..io import write_dataset, write_rgb_png
     from ..viz import plot
 
+    look = dict(db_range=outputs.db_range, overlay=outputs.overlay)
+    description = _description(ds, outputs.arrow)
+
+    def picture(tmp):
+        rgb = plot.sar_image(ds, **look, arrow=outputs.arrow)
+        write_rgb_png(tmp, rgb, description=description)
+
+    writers = {}
+    if OUTPUTS[Path(outputs.output).suffix.lower()] == "PNG":
+        writers[Path(outputs.output)] = picture
+    else:
+        names = [name for name in BAND_ORDER if name in ds]
+        writers[Path(outputs.output)] = lambda tmp: write_dataset(tmp, ds, variables=names, crs=dem.crs)
+    if outputs.png is not None:
+        writers[Path(outputs.png)] = picture
+    if outputs.figure is not None:
+        # The temporary name keeps the extension, from which matplotlib picks the format.
+        writers[Path(outputs.figure)] = lambda tmp: plot.sar_figure(dem, ds, **look).savefig(tmp, dpi=100)
+    if outputs.view is not None:
+        from ..viz.view import view_html
+
+        title = f"{Path(outputs.output).stem}: simulated SAR ({ds.attrs.get('radiometry')} in dB) draped on the DEM"
+        page = view_html(dem, drape=ds, title=title)
+        writers[Path(outputs.view)] = lambda tmp: tmp.write_text(page, encoding="utf-8")
+    return writers
+
+
+def _description(ds, arrow):
+    """The PNG's description: what it shows, which way up, and the arrow drawn in."""
+    ground = ds.attrs.get("geometry") == "ground"
     orientation = (
         "north up, east to the right"
-        if ds.attrs.get("geometry") == "ground"
+        if ground
         else "slant range across (near range left), flight direction "
         + ("up" if ds.attrs.get("look_side") == "right" else "down")
     )
     description = (
         f"anisoterrain sar: {ds.attrs.get('radiometry')} in dB, {ds.attrs.get('geometry')} geometry, {orientation}"
     )
-
     if arrow:
         description += "; the arrow drawn in the upper right corner is " + (
-            "north" if ds.attrs.get("geometry") == "ground" else "the flight direction"
+            "north" if ground else "the flight direction"
         )
+    return description
 
-    def picture(tmp):
-        rgb = plot.sar_image(ds, db_range=db_range, overlay=overlay, arrow=arrow)
-        write_rgb_png(tmp, rgb, description=description)
 
-    writers = {}
-    if OUTPUTS[Path(output).suffix.lower()] == "PNG":
-        writers[Path(output)] = picture
-    else:
-        names = [name for name in BAND_ORDER if name in ds]
-        writers[Path(output)] = lambda tmp: write_dataset(tmp, ds, variables=names, crs=dem.crs)
-    if png is not None:
-        writers[Path(png)] = picture
-    if figure is not None:
-        # The temporary name keeps the extension, from which matplotlib picks the format.
-        writers[Path(figure)] = lambda tmp: plot.sar_figure(dem, ds, db_range=db_range, overlay=overlay).savefig(
-            tmp, dpi=100
+def sar_options(opts):
+    """The command's options as the simulation's option objects and the outputs: ``(sensor,
+    image, surface, outputs)``, a :class:`~anisoterrain.sar.Sensor`, an
+    :class:`~anisoterrain.sar.ImageSpec`, a :class:`~anisoterrain.sar.Surface` (without the
+    ``--strength`` map, read later) and :class:`Outputs`. Bad values and combinations fail
+    here, before any work."""
+    from ..sar import ImageSpec, Sensor, Surface
+
+    _check_main_output(opts["output"])
+    if opts["heading"] is not None and opts["look_azimuth"] is not None:
+        raise click.BadParameter("give --heading or --look-azimuth, not both", param_hint="--look-azimuth")
+    sensor = Sensor(**{key: opts[key] for key in Sensor.keywords()})
+    params = {key: value for key, value in (("k", opts["cosine_k"]), ("n", opts["cosine_n"])) if value is not None}
+    if params and opts["backscatter"] != "cosine":
+        raise click.BadParameter("--cosine-k and --cosine-n need --backscatter cosine", param_hint="--cosine-k")
+    surface = Surface(opts["backscatter"], params or None)
+    if opts["view"] is not None and opts["geometry"] != "ground":
+        raise click.BadParameter(
+            "the 3D view drapes an image on the DEM's grid: use it with --geometry ground", param_hint="--view"
         )
-    if view is not None:
-        from ..viz.view import view_html
-
-        title = f"{Path(output).stem}: simulated SAR ({ds.attrs.get('radiometry')} in dB) draped on the DEM"
-        page = view_html(dem, drape=ds, title=title)
-        writers[Path(view)] = lambda tmp: tmp.write_text(page, encoding="utf-8")
-    return writers
+    image = ImageSpec(**{key: opts[key] for key in ImageSpec.keywords() if key in opts})
+    outputs = Outputs(**{field.name: opts[field.name] for field in dataclasses.fields(Outputs)})
+    return sensor, image, surface, outputs
 
 
 @click.command("sar")
@@ -190,33 +243,7 @@ def _writers(output, png, figure, dem, ds, db_range, overlay, view=None, arrow=T
 )
 @force_option
 @quiet_option
-def sar(
-    dem,
-    output,
-    altitude,
-    incidence,
-    heading,
-    look_side,
-    look_azimuth,
-    radiometry,
-    backscatter,
-    cosine_k,
-    cosine_n,
-    strength,
-    looks,
-    seed,
-    geometry,
-    range_spacing,
-    azimuth_spacing,
-    png,
-    figure,
-    overlay,
-    arrow,
-    db_range,
-    view,
-    force,
-    quiet,
-):
+def sar(dem, **opts):
     """Simulate the SAR image of DEM and write it to OUT (.tif, .png or .nc); --band picks the
     band of a multi-band DEM.
 
@@ -245,48 +272,21 @@ def sar(
     """
     from ..io import check_writable, write_together
     from ..sar import simulate
-    from ..sar.geometry import Sensor
     from .options import progress
 
-    _check_main_output(output)
-    if heading is not None and look_azimuth is not None:
-        raise click.BadParameter("give --heading or --look-azimuth, not both", param_hint="--look-azimuth")
-    Sensor(altitude, incidence, look_azimuth, heading, look_side)  # bad angles and altitudes fail before any work
-    params = {key: value for key, value in (("k", cosine_k), ("n", cosine_n)) if value is not None}
-    if params and backscatter != "cosine":
-        raise click.BadParameter("--cosine-k and --cosine-n need --backscatter cosine", param_hint="--cosine-k")
-    if view is not None and geometry != "ground":
-        raise click.BadParameter(
-            "the 3D view drapes an image on the DEM's grid: use it with --geometry ground", param_hint="--view"
-        )
-    targets = [Path(output)] + [Path(p) for p in (png, figure, view) if p is not None]
+    sensor, image, surface, outputs = sar_options(opts)
+    targets = outputs.paths
     if len({t.resolve() for t in targets}) != len(targets):
         raise click.BadParameter("the outputs must be different files", param_hint="--output")
-    check_writable(targets, force)
-    with progress(4, "sar", quiet=quiet, unit="step") as bar:
+    check_writable(targets, opts["force"])
+    with progress(4, "sar", quiet=opts["quiet"], unit="step") as bar:
         _warn_if_steep(dem, Path(dem.source).name)
-        strength_map = _strength(strength, dem.shape)
+        surface = surface.replace(strength=_strength(opts["strength"], dem.shape))
         bar.update(1)
-        ds = simulate(
-            dem,
-            altitude=altitude,
-            incidence=incidence,
-            look_azimuth=look_azimuth,
-            heading=heading,
-            look_side=look_side,
-            backscatter=backscatter,
-            backscatter_params=params or None,
-            strength=strength_map,
-            radiometry=radiometry,
-            looks=looks,
-            seed=seed,
-            geometry=geometry,
-            range_spacing=range_spacing,
-            azimuth_spacing=azimuth_spacing,
-        )
+        ds = simulate(dem, sensor, image=image, surface=surface)
         bar.update(2)
-        writers = _writers(output, png, figure, dem, ds, db_range, overlay, view, arrow)
-        write_together(writers, force=force)
+        writers = _writers(outputs, dem, ds)
+        write_together(writers, force=opts["force"])
         bar.update(1)
     mask = ds.mask.values.astype(int)
     click.echo(

@@ -66,6 +66,10 @@ tile_options = option_group(
 )
 
 
+#: The options that are fields of the tiles' GenerationSpec (besides the model's method and net).
+_GENERATION_OPTIONS = ("pixel_size", "relief", "reference_length", "world_scale", "dtype")
+
+
 def _write_options(opts):
     """crs, and the dtype the tiles' format needs to hold --dtype (float64 refused where it cannot)."""
     from ._generation import dtype_options
@@ -75,27 +79,21 @@ def _write_options(opts):
 
 
 def _run(model, method, net, opts):
-    from ..generation.tiles import write_tiles
+    from ..generation.terrain import GenerationSpec
+    from ..generation.tiles import TileSpec, write_tiles
 
+    tiles = TileSpec(**{key: opts[key] for key in TileSpec.keywords()})
+    spec = GenerationSpec(method=method, net=net, **{key: opts[key] for key in _GENERATION_OPTIONS})
     index = write_tiles(
         model,
         opts["output"],
-        tile=opts["tile"],
-        grid=opts["grid"],
         seed=opts["seed"],
-        fmt=opts["fmt"],
+        tiles=tiles,
+        spec=spec,
         force=opts["force"],
         progress=not opts["quiet"],
-        pixel_size=opts["pixel_size"],
-        relief=opts["relief"],
-        origin=opts["origin"],
-        method=method,
-        net=net,
-        reference_length=opts["reference_length"],
-        world_scale=opts["world_scale"],
-        dtype=opts["dtype"],
-        threads=opts["threads"],
         write_options=_write_options(opts),
+        threads=opts["threads"],
     )
     if not opts["quiet"]:
         click.echo(f"wrote {len(index['tiles'])} tiles of {opts['tile']} x {opts['tile']} and index.json", err=True)

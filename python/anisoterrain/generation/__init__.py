@@ -6,9 +6,13 @@
 - ``mpd``, ``exact``, ``bands``: the generators; ``geometry``, ``cfbs_lattice``: the window and lattice
   bookkeeping they share;
 - ``stream``, ``chunked``: chunked generation written straight to a store; ``tiles``: seamless tile mosaics.
+
+Their options are objects: :class:`GenerationSpec` (method, grid, window, scale), ``tiles.TileSpec``
+(a mosaic's layout) and ``stream.ChunkedRun`` (a chunked run on Dask); each function also takes
+their fields as keywords.
 """
 
 from .methods import METHODS
-from .terrain import generate, generate_array, generate_dask, regenerate
+from .terrain import GenerationSpec, generate, generate_array, generate_dask, regenerate
 
-__all__ = ["METHODS", "generate", "generate_array", "generate_dask", "regenerate"]
+__all__ = ["METHODS", "GenerationSpec", "generate", "generate_array", "generate_dask", "regenerate"]

@@ -8,7 +8,7 @@ from .._shared.errors import AnisoterrainError
 from .._shared.typing import Window
 from .._shared.validate import check_int, check_positive
 
-__all__ = ["Geometry", "default_world_scale", "resolve_geometry"]
+__all__ = ["Geometry", "check_window", "check_world_scale", "default_world_scale", "resolve_geometry"]
 
 
 @dataclass(frozen=True)
@@ -71,6 +71,26 @@ def parse_shape(shape) -> tuple[int, int]:
     return check_int("shape rows", rows, minimum=1), check_int("shape cols", cols, minimum=1)
 
 
+def check_world_scale(world_scale) -> int:
+    """``world_scale`` as an int, a power of two from 1 to 2^40."""
+    scale = check_int("world_scale", world_scale)
+    if scale < 1 or scale & (scale - 1) or scale > 1 << 40:
+        raise AnisoterrainError(f"world_scale must be a power of two from 1 to 2^40, got {world_scale!r}")
+    return scale
+
+
+def check_window(window) -> Window:
+    """``window`` as ``(row, col, rows, cols)`` of ints with rows, cols >= 1 (anywhere: where it
+    may lie depends on the terrain, :func:`resolve_geometry`)."""
+    try:
+        win = tuple(check_int("window", v) for v in window)
+    except TypeError:  # not iterable
+        raise AnisoterrainError(f"window must be (row, col, rows, cols), got {window!r}") from None
+    if len(win) != 4 or win[2] < 1 or win[3] < 1:
+        raise AnisoterrainError(f"window must be (row, col, rows, cols) with rows, cols >= 1, got {window!r}")
+    return win[0], win[1], win[2], win[3]
+
+
 def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=None, pixel_size=1.0) -> Geometry:
     """Check the caller's geometry and fill in its defaults.
 
@@ -82,20 +102,13 @@ def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=N
         scale = default_world_scale((rows, cols))
         explicit = False
     else:
-        scale = check_int("world_scale", world_scale)
-        if scale < 1 or scale & (scale - 1) or scale > 1 << 40:
-            raise AnisoterrainError(f"world_scale must be a power of two from 1 to 2^40, got {world_scale!r}")
+        scale = check_world_scale(world_scale)
         explicit = True
-    win: tuple[int, ...]
+    win: Window
     if window is None:
         win = (0, 0, rows, cols)
     else:
-        try:
-            win = tuple(check_int("window", v) for v in window)
-        except TypeError:  # not iterable
-            raise AnisoterrainError(f"window must be (row, col, rows, cols), got {window!r}") from None
-        if len(win) != 4 or win[2] < 1 or win[3] < 1:
-            raise AnisoterrainError(f"window must be (row, col, rows, cols) with rows, cols >= 1, got {window!r}")
+        win = check_window(window)
         inside = win[0] >= 0 and win[1] >= 0 and win[0] + win[2] <= rows and win[1] + win[3] <= cols
         if not explicit and not inside:
             raise AnisoterrainError(

@@ -10,33 +10,72 @@ are in memory and an interrupted run leaves no partial file.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+from collections.abc import Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
+from typing import Any, ClassVar
 
 import numpy as np
 
 from .._shared.dask import require
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import cpu_count
-from .terrain import generate_dask
+from .._shared.options import Integer, Options, Rule, refuse_unknown, take
+from .._shared.validate import check_int, cpu_count
+from .terrain import GenerationSpec, generate_dask
 
-__all__ = ["write_chunked"]
+__all__ = ["ChunkedRun", "write_chunked"]
+
+#: The fields of a GenerationSpec that a chunked terrain takes (no median slope: it needs the whole).
+_CHUNKED_FIELDS = tuple(key for key in GenerationSpec.keywords() if key != "median_slope")
 
 
-def write_chunked(
-    model,
-    shape,
-    output,
-    *,
-    chunks,
-    seed,
-    scheduler="threads",
-    address=None,
-    force=False,
-    progress=True,
-    write_options=None,
-    threads=None,
-    **kwargs,
-):
+@dataclasses.dataclass(frozen=True)
+class ChunkedRun(Options):
+    """How a terrain bigger than memory is computed and written, chunk by chunk, on Dask.
+
+    Parameters
+    ----------
+    chunks : int or (int, int)
+        Chunk size in points (each >= 1), ``N`` or ``(rows, cols)``.
+    scheduler : str
+        The Dask scheduler: "threads", "processes", "synchronous" or "distributed" (a cluster:
+        the one at ``address``, else a local one of worker processes).
+    address : str, optional
+        ``tcp://HOST:PORT`` of an existing Dask scheduler.
+    threads : int, optional
+        Workers (>= 1) of the local schedulers (all cores by default); a cluster counts its own.
+    progress : bool
+        A progress bar over the chunks on stderr.
+
+    Examples
+    --------
+    >>> ChunkedRun(256, threads=2).chunks
+    (256, 256)
+    >>> ChunkedRun(0)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: chunks must be an integer >= 1, got 0
+    """
+
+    chunks: Any
+    scheduler: Any = "threads"
+    address: str | None = None
+    threads: int | None = None
+    progress: bool = True
+
+    rules: ClassVar[Mapping[str, Rule]] = {"threads": Integer(minimum=1, optional=True)}
+
+    def _check_together(self):
+        chunks = self.chunks
+        if isinstance(chunks, (str, bytes)) or not hasattr(chunks, "__iter__"):
+            chunks = (chunks, chunks)
+        sizes = tuple(chunks)
+        if len(sizes) != 2:
+            raise AnisoterrainError(f"chunks must be N or (rows, cols), got {self.chunks!r}")
+        object.__setattr__(self, "chunks", tuple(check_int("chunks", c, minimum=1) for c in sizes))
+
+
+def write_chunked(model, shape, output, *, seed, run=None, spec=None, force=False, write_options=None, **keywords):
     """Generate a terrain chunk by chunk and stream it to ``output`` (Zarr or GeoTIFF).
 
     At most a few chunks per worker are in memory at once; the output is written under a
@@ -47,11 +86,16 @@ def write_chunked(
     output : str or path
         ``.zarr`` or ``.tif`` (BigTIFF, tiled, compressed, with overviews; ``cog=True`` in
         ``write_options`` for a Cloud-Optimized GeoTIFF).
-    scheduler : {"threads", "processes", "synchronous", "distributed"}
-    address : str, optional
-        ``tcp://HOST:PORT`` of an existing Dask scheduler.
-    threads : int, optional
-        Workers of the local schedulers (all cores by default); a cluster counts its own.
+    run : ChunkedRun, optional
+        The chunks, the scheduler, its address, the local workers and the progress bar
+        (:class:`ChunkedRun`), or those fields as keywords (``chunks=`` is then required).
+    spec : GenerationSpec, optional
+        As in :func:`anisoterrain.generate.generate_dask` (or its fields as keywords).
+    write_options : dict, optional
+        Keywords of :func:`anisoterrain.io.open_raster_writer` (``crs``, ``origin``, ``cog``, ...).
+    **keywords
+        The fields of ``run`` and ``spec``, for a call without those objects; an object is not
+        taken together with its fields.
 
     Other parameters are those of :func:`anisoterrain.generate.generate_dask`.
 
@@ -59,11 +103,14 @@ def write_chunked(
     -------
     The ``output`` path.
     """
-    with _dask_client(scheduler, address) as client:
-        target = client if client is not None else scheduler
-        dem = generate_dask(model, shape, chunks=chunks, seed=seed, scheduler=target, **kwargs)
-        workers = _worker_count(client, threads)
-        with _open_writer(output, dem, force, write_options) as writer, _progress(dem, progress) as bar:
+    run = take(ChunkedRun, run, keywords, name="run", function="write_chunked")
+    spec = take(GenerationSpec, spec, keywords, name="spec", function="write_chunked", only=_CHUNKED_FIELDS)
+    refuse_unknown("write_chunked", keywords)
+    with _dask_client(run.scheduler, run.address) as client:
+        target = client if client is not None else run.scheduler
+        dem = generate_dask(model, shape, chunks=run.chunks, seed=seed, spec=spec, scheduler=target)
+        workers = _worker_count(client, run.threads)
+        with _open_writer(output, dem, force, write_options) as writer, _progress(dem, run.progress) as bar:
             _stream_blocks(dem.data, writer, target, workers, bar)
     return output
 

@@ -2,26 +2,111 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
+from collections.abc import Mapping
+from typing import ClassVar
 
 import numpy as np
 import xarray as xr
 
 from .._shared.dask import require
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_choice, check_int, check_positive, check_seed
+from .._shared.options import POSITIVE, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
+from .._shared.validate import check_choice, check_int, check_seed
 from .._shared.validate import check_memory as _check_fits
 from ..models.base import Model
 from ..models.registry import model_from_dict
-from .geometry import Geometry, resolve_geometry
+from .geometry import Geometry, check_window, check_world_scale, resolve_geometry
 from .methods import METHODS
 from .mpd import NETS
 
-__all__ = ["check_seed", "generate", "generate_array", "generate_dask", "regenerate"]
+__all__ = ["GenerationSpec", "check_seed", "generate", "generate_array", "generate_dask", "regenerate"]
 
 _DTYPES = ("float32", "float64")
+
+
+@dataclasses.dataclass(frozen=True)
+class GenerationSpec(Options):
+    """How and where :func:`generate` makes a terrain of a model: method, grid, window, scale.
+
+    Parameters
+    ----------
+    method : {"mpd", "exact", "stein", "spectral"}
+        "mpd": random midpoint displacement (for a CFBS, eq 10 literally: the sum of two 1D MPD
+        processes). "exact": a CFBS from two exact (Davies-Harte) fBm, rho = 0 only. "stein":
+        Stein's (2002) exact isotropic fBm. "spectral": FFT spectral synthesis.
+    net : {"triangle", "quad", "diamond-square"}
+        The 2D MPD mesh (the paper uses the triangle net). Ignored by a CFBS and by the
+        non-MPD methods.
+    pixel_size : float
+        Spacing of the points, meters (> 0; the paper's 2 m by default).
+    window : (row, col, rows, cols), optional
+        Compute only this part of the terrain, in points (rows, cols >= 1): anywhere in the
+        world when ``world_scale`` is given, else inside the terrain's shape.
+    dtype : {"float32", "float64"}
+        Sample type of the heights.
+    relief : float, optional
+        Rescale the output linearly to span ``[0, relief]`` meters (> 0).
+    reference_length : float, optional
+        The models' reference length L, meters (> 0); by default the side of the coarsest MPD
+        square (``world_scale * pixel_size``), the paper's unit-square normalization.
+    world_scale : int, optional
+        Spacing in points of the coarsest MPD lattice, a power of two from 1 to 2^40; by
+        default the smallest that covers the shape.
+    median_slope : float, optional
+        Instead of ``relief``: rescale the heights so that the median slope is this many
+        degrees, in (0, 90).
+
+    Examples
+    --------
+    >>> GenerationSpec(method="stein", pixel_size=10).pixel_size
+    10.0
+    >>> GenerationSpec(relief=-5)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: relief must be a finite number > 0 (meters), got -5
+    """
+
+    method: str = "mpd"
+    net: str = "triangle"
+    pixel_size: float = 2.0
+    window: tuple[int, int, int, int] | None = None
+    dtype: str = "float32"
+    relief: float | None = None
+    reference_length: float | None = None
+    world_scale: int | None = None
+    median_slope: float | None = None
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "method": Choice(tuple(METHODS)),
+        "net": Choice(NETS),
+        "pixel_size": Real(POSITIVE, " (meters)"),
+        "dtype": Choice(_DTYPES),
+        "relief": Real(POSITIVE, " (meters)", optional=True),
+        "reference_length": Real(POSITIVE, " (meters)", optional=True),
+        "median_slope": Real(Bounds(0.0, 90.0, lo_open=True, hi_open=True), " degrees", optional=True),
+    }
+
+    def _check_together(self):
+        if self.window is not None:
+            object.__setattr__(self, "window", check_window(self.window))
+        if self.world_scale is not None:
+            object.__setattr__(self, "world_scale", check_world_scale(self.world_scale))
+        if self.relief is not None and self.median_slope is not None:
+            raise AnisoterrainError("give relief or median_slope, not both, got both")
+
+    def geometry(self, shape) -> Geometry:
+        """The :class:`~anisoterrain.generation.geometry.Geometry` of a terrain of ``shape``."""
+        return resolve_geometry(
+            shape,
+            window=self.window,
+            world_scale=self.world_scale,
+            reference_length=self.reference_length,
+            pixel_size=self.pixel_size,
+        )
 
 
 def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triangle", dtype="float32", threads=None):
@@ -36,23 +121,7 @@ def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triang
     return METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
 
 
-def generate(
-    model=None,
-    shape=None,
-    *,
-    seed,
-    method="mpd",
-    net="triangle",
-    pixel_size=2.0,
-    window=None,
-    dtype="float32",
-    relief=None,
-    reference_length=None,
-    world_scale=None,
-    threads=None,
-    progress=False,
-    median_slope=None,
-):
+def generate(model=None, shape=None, *, seed, spec=None, threads=None, progress=False, **keywords):
     """Generate a fractal terrain.
 
     Parameters
@@ -64,40 +133,27 @@ def generate(
     seed : int
         Seed in [0, 2^64). Every random draw is a pure function of (seed, process, node
         coordinates), so the same arguments give the same bits on any machine and thread count.
-    method : {"mpd", "exact", "stein", "spectral"}
-        "mpd": random midpoint displacement (for a CFBS, eq 10 literally: the sum of two 1D MPD
-        processes). "exact": a CFBS from two exact (Davies-Harte) fBm, rho = 0 only. "stein":
-        Stein's (2002) exact isotropic fBm. "spectral": FFT spectral synthesis.
-    net : {"triangle", "quad", "diamond-square"}
-        The 2D MPD mesh (the paper uses the triangle net). Ignored by a CFBS and by the
-        non-MPD methods.
-    pixel_size : float
-        Spacing of the points in meters (the paper's 2 m by default).
-    window : (row, col, rows, cols), optional
-        Compute only this part of the terrain of ``shape`` (anywhere in the world when
-        ``world_scale`` is given); it equals the same part cut from the whole.
-    dtype : {"float32", "float64"}
-    relief : float, optional
-        Rescale the output linearly to span ``[0, relief]`` meters. With ``window`` that is the
-        window's own range, so the window then differs from the same part of a rescaled whole;
-        use :func:`regenerate` with ``window=`` (which reuses the recorded scale) for that.
-    reference_length : float, optional
-        The models' reference length L in meters; by default the side of the coarsest MPD
-        square (``world_scale * pixel_size``), the paper's unit-square normalization.
-    median_slope : float, optional
-        Instead of ``relief``: rescale the heights linearly (lowest point at 0) so that the median
-        slope is this many degrees (:func:`slope_transform`); :func:`slope_statistics` measures
-        the slopes of any terrain (``anisoterrain generate`` stores them as ``slope_median_deg``
-        and ``slope_p90_deg``, :func:`slope_attrs`).
-    world_scale : int, optional
-        Spacing in pixels of the coarsest MPD lattice, a power of two. By default the smallest
-        that covers ``shape`` (one MPD square, as in the paper). Given explicitly, each seed
-        defines one unbounded world, of which every ``shape`` and ``window`` is a part.
+    spec : GenerationSpec, optional
+        How and where: ``method``, ``net``, ``pixel_size``, ``window``, ``dtype``, ``relief``,
+        ``reference_length``, ``world_scale``, ``median_slope`` (:class:`GenerationSpec`; the
+        defaults: MPD on the triangle net at 2 m, float32, the whole shape, no rescaling).
+    **keywords
+        The fields of ``spec``, for a call without it (``generate(model, 65, seed=1,
+        method="stein")``, as in earlier releases); not together with ``spec``.
+
+        With ``window``, ``relief`` rescales to the window's own range, so the window then
+        differs from the same part of a rescaled whole; use :func:`regenerate` with
+        ``window=`` (which reuses the recorded scale) for that. ``median_slope`` is applied by
+        :func:`slope_transform` (lowest point at 0); :func:`slope_statistics` measures the
+        slopes of any terrain (``anisoterrain generate`` stores them as ``slope_median_deg``
+        and ``slope_p90_deg``, :func:`slope_attrs`). An explicit ``world_scale`` makes each
+        seed one unbounded world, of which every ``shape`` and ``window`` is a part.
     threads : int, optional
         Number of worker threads (all cores by default). Never changes the result.
     progress : bool
         Show a progress bar on stderr. The terrain is then computed in bands of rows, each a
         window of the whole, which gives the same bits.
+
     Returns
     -------
     xarray.DataArray
@@ -113,45 +169,27 @@ def generate(
     ((65, 65), 'float32')
     >>> bool((at.generate(at.FBS(0.7), 65, seed=1, window=(8, 8, 4, 4)) == dem[8:12, 8:12]).all())
     True
+    >>> spec = at.GenerationSpec(method="stein", pixel_size=10.0)
+    >>> float(at.generate(at.FBS(0.7), 65, seed=1, spec=spec).attrs["pixel_size"])
+    10.0
     """
-    pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
-    geometry = resolve_geometry(
-        shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size
-    )
-    check_memory(geometry.window[2:], dtype)
-    if progress:
-        heights = _generate_in_bands(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
-    else:
-        heights = generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
+    spec = take(GenerationSpec, spec, keywords, name="spec", function="generate")
+    refuse_unknown("generate", keywords)
+    geometry = spec.geometry(shape)
+    check_memory(geometry.window[2:], spec.dtype)
+    how = dict(seed=seed, method=spec.method, net=spec.net, dtype=spec.dtype, threads=threads)
+    heights = _generate_in_bands(model, geometry, **how) if progress else generate_array(model, geometry, **how)
     scale, offset = 1.0, 0.0
-    if relief is not None and median_slope is not None:
-        raise AnisoterrainError("give relief or median_slope, not both, got both")
-    if relief is not None:
-        relief = check_positive("relief", relief, " (meters)")
-        scale, offset = relief_transform(heights, relief)
+    if spec.relief is not None:
+        scale, offset = relief_transform(heights, spec.relief)
         apply_relief(heights, scale, offset)
-    elif median_slope is not None:
-        scale, offset = slope_transform(heights, pixel_size, median_slope)
+    elif spec.median_slope is not None:
+        scale, offset = slope_transform(heights, spec.pixel_size, spec.median_slope)
         apply_relief(heights, scale, offset)
-    dem = to_dataarray(
-        heights,
-        geometry,
-        pixel_size=pixel_size,
-        attrs=generation_attrs(
-            model,
-            geometry,
-            seed=seed,
-            method=method,
-            net=net,
-            pixel_size=pixel_size,
-            dtype=dtype,
-            relief=relief,
-            height_scale=scale,
-            height_offset=offset,
-        ),
-    )
-    if median_slope is not None:
-        dem.attrs["median_slope_deg"] = float(median_slope)
+    attrs = generation_attrs(model, geometry, seed=seed, spec=spec, height_scale=scale, height_offset=offset)
+    dem = to_dataarray(heights, geometry, pixel_size=spec.pixel_size, attrs=attrs)
+    if spec.median_slope is not None:
+        dem.attrs["median_slope_deg"] = float(spec.median_slope)
     return dem
 
 
@@ -308,10 +346,21 @@ def uses_net(model, method) -> bool:
     return method == "mpd" and model.name not in ("CFBS", "Bands", "AFBF")
 
 
-def generation_attrs(model, geometry, *, seed, method, net, pixel_size, dtype, relief, height_scale, height_offset):
-    """The attributes that make a terrain reproducible (flat, so every format can keep them)."""
+#: The fields of :class:`GenerationSpec` that :func:`generation_attrs` records.
+_RECORDED = ("method", "net", "pixel_size", "dtype", "relief")
+
+
+def generation_attrs(model, geometry, *, seed, spec=None, height_scale, height_offset, **keywords):
+    """The attributes that make a terrain reproducible (flat, so every format can keep them).
+
+    ``spec`` is the :class:`GenerationSpec` of the terrain, or its fields ``method``, ``net``,
+    ``pixel_size``, ``dtype`` and ``relief`` as keywords (not both).
+    """
     from .._shared.version import __version__
 
+    spec = take(GenerationSpec, spec, keywords, name="spec", function="generation_attrs", only=_RECORDED)
+    refuse_unknown("generation_attrs", keywords)
+    method, net, pixel_size, dtype, relief = (getattr(spec, key) for key in _RECORDED)
     return {
         "model": model.name,
         "model_params": json.dumps(model.params()),
@@ -366,8 +415,8 @@ def regenerate(attrs, **overrides):
     attrs = dict(getattr(attrs, "attrs", attrs))
     try:
         model = model_from_dict(json.loads(attrs["model_params"]))
-        kwargs = dict(
-            seed=int(attrs["seed"]),
+        seed = int(attrs["seed"])
+        fields = dict(
             method=attrs["method"],
             net=attrs["net"] if attrs["net"] != "none" else "triangle",
             pixel_size=float(attrs["pixel_size"]),
@@ -384,10 +433,14 @@ def regenerate(attrs, **overrides):
         offset = float(attrs["relief_offset"] if "relief_offset" in attrs else attrs["height_offset"])
     except KeyError as missing:
         raise AnisoterrainError(f"these attributes were not written by anisoterrain.generate: no {missing}") from None
-    kwargs.update(overrides)
-    if "relief" in overrides or "median_slope" in overrides or (scale, offset) == (1.0, 0.0):
-        return generate(model, shape, **kwargs)
-    dem = generate(model, shape, **kwargs)
+    overrides = dict(overrides)
+    rescaled_anew = "relief" in overrides or "median_slope" in overrides
+    fields.update({key: overrides.pop(key) for key in GenerationSpec.keywords() if key in overrides})
+    spec = GenerationSpec(**fields)
+    seed = overrides.pop("seed", seed)
+    if rescaled_anew or (scale, offset) == (1.0, 0.0):
+        return generate(model, shape, seed=seed, spec=spec, **overrides)
+    dem = generate(model, shape, seed=seed, spec=spec, **overrides)
     apply_relief(dem.values, scale, offset)
     dem.attrs.update(relief=relief if relief is not None else "none", relief_scale=scale, relief_offset=offset)
     if "median_slope_deg" in attrs:
@@ -398,38 +451,24 @@ def regenerate(attrs, **overrides):
 # --- lazily, on Dask ---------------------------------------------------------------------
 
 
-def generate_dask(
-    model,
-    shape,
-    *,
-    chunks,
-    seed,
-    method="mpd",
-    net="triangle",
-    pixel_size=2.0,
-    window=None,
-    dtype="float32",
-    relief=None,
-    reference_length=None,
-    world_scale=None,
-    scheduler=None,
-):
+def generate_dask(model, shape, *, chunks, seed, spec=None, scheduler=None, **keywords):
     """Like :func:`anisoterrain.generate`, lazily: an xarray.DataArray backed by Dask.
 
     Parameters
     ----------
     chunks : int or (rows, cols)
         Chunk size in points. Each chunk is generated by the core's window generation.
-    relief : float, optional
-        As in ``generate``. It needs the global minimum and maximum, so the terrain is then
-        generated twice: once (chunk by chunk, on ``scheduler``) for those, once when the
-        result is computed.
+    spec : GenerationSpec, optional
+        As in ``generate`` (or its fields as keywords, not both); its ``method`` must be "mpd"
+        (the exact methods compute their whole domain at once) and it has no ``median_slope``.
+        A ``relief`` needs the global minimum and maximum, so the terrain is then generated
+        twice: once (chunk by chunk, on ``scheduler``) for those, once when the result is
+        computed.
     scheduler : optional
         Dask scheduler used for the relief pass (the result itself computes wherever you
         compute it).
 
-    Other parameters are those of :func:`anisoterrain.generate`; ``method`` must be "mpd"
-    (the exact methods compute their whole domain at once).
+    Other parameters are those of :func:`anisoterrain.generate`.
 
     Returns
     -------
@@ -443,51 +482,39 @@ def generate_dask(
     >>> bool((lazy.compute() == at.generate(at.FBS(0.5), 300, seed=1)).all())
     True
     """
+    chunked = tuple(key for key in GenerationSpec.keywords() if key != "median_slope")
+    spec = take(GenerationSpec, spec, keywords, name="spec", function="generate_dask", only=chunked)
+    refuse_unknown("generate_dask", keywords)
     da = require("dask.array", "chunked generation")
-    if method != "mpd":
+    if spec.method != "mpd":
         raise AnisoterrainError(
-            f"method must be 'mpd' for chunked generation, got {method!r} (it computes its whole domain at once)"
+            f"method must be 'mpd' for chunked generation, got {spec.method!r} (it computes its whole domain at once)"
         )
-    pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
-    geometry = resolve_geometry(
-        shape, window=window, world_scale=world_scale, reference_length=reference_length, pixel_size=pixel_size
-    )
+    if spec.median_slope is not None:
+        raise AnisoterrainError(
+            f"median_slope must be None for chunked generation (it needs the whole terrain; give relief), "
+            f"got {spec.median_slope!r}"
+        )
+    geometry = spec.geometry(shape)
     seed = check_seed(seed)
     # Validate model, net and dtype now (on a 1 x 1 window) rather than inside a worker.
-    generate_array(model, geometry.part(0, 0, 1, 1), seed=seed, method=method, net=net, dtype=dtype)
+    generate_array(model, geometry.part(0, 0, 1, 1), seed=seed, method=spec.method, net=spec.net, dtype=spec.dtype)
     lazy = functools.partial(
-        _lazy_heights,
-        da,
-        _chunk_sizes(chunks, geometry),
-        model=model,
-        geometry=geometry,
-        seed=seed,
-        net=net,
-        dtype=dtype,
+        _lazy_heights, da, _chunk_sizes(chunks, geometry), model=model, geometry=geometry, seed=seed, spec=spec
     )
     scale, offset = 1.0, 0.0
-    if relief is not None:
-        relief = check_positive("relief", relief, " (meters)")
+    if spec.relief is not None:
         raw = lazy(1.0, 0.0)
         # The same arithmetic as generate()'s relief, so the bits agree.
-        scale, offset = relief_from_range(*da.compute(raw.min(), raw.max(), scheduler=scheduler), relief)
-    attrs = generation_attrs(
-        model,
-        geometry,
-        seed=seed,
-        method=method,
-        net=net,
-        pixel_size=pixel_size,
-        dtype=dtype,
-        relief=relief,
-        height_scale=scale,
-        height_offset=offset,
-    )
-    return to_dataarray(lazy(scale, offset), geometry, pixel_size=pixel_size, attrs=attrs)
+        scale, offset = relief_from_range(*da.compute(raw.min(), raw.max(), scheduler=scheduler), spec.relief)
+    attrs = generation_attrs(model, geometry, seed=seed, spec=spec, height_scale=scale, height_offset=offset)
+    return to_dataarray(lazy(scale, offset), geometry, pixel_size=spec.pixel_size, attrs=attrs)
 
 
-def _lazy_heights(da, chunks, scale, offset, *, model, geometry, seed, net, dtype):
-    """The Dask array of the window's heights, ``heights * scale + offset``, one window per chunk."""
+def _lazy_heights(da, chunks, scale, offset, *, model, geometry, seed, spec):
+    """The Dask array of the window's heights, ``heights * scale + offset``, one window per chunk
+    (``spec`` the :class:`GenerationSpec`: its net and dtype)."""
+    net, dtype = spec.net, spec.dtype
     return da.map_blocks(
         functools.partial(
             _chunk_heights, model=model, geometry=geometry, seed=seed, net=net, dtype=dtype, scale=scale, offset=offset

@@ -8,15 +8,16 @@ of identical nodes (the layout game engines expect: Unity's 2^n + 1 sizes, Unrea
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_positive
-from .terrain import generate
+from .._shared.options import Options, refuse_unknown, take
+from .terrain import GenerationSpec, generate
 
-__all__ = ["UNREAL_SIZES", "mosaic_shape", "tile_windows", "write_tiles"]
+__all__ = ["UNREAL_SIZES", "TileSpec", "mosaic_shape", "tile_windows", "write_tiles"]
 
 #: Unreal Engine's recommended landscape sizes (points per side).
 UNREAL_SIZES = (1009, 2017, 4033, 8129)
@@ -28,17 +29,82 @@ QUANTISED = ("png", "r16")
 #: The name of the index file beside the tiles.
 INDEX = "index.json"
 
+#: The fields of a :class:`~anisoterrain.generation.terrain.GenerationSpec` that tiles take as
+#: keywords (each tile sets its window; a median slope would rescale each tile alone).
+_TILE_FIELDS = tuple(key for key in GenerationSpec.keywords() if key not in ("window", "median_slope"))
 
-def tile_windows(tile, grid):
-    """{(i, j): (row0, col0, rows, cols)} for a ``grid`` = (rows, cols) of ``tile``-point tiles."""
+
+def _check_tile(tile):
     tile = int(tile)
     if tile < 2:
         raise AnisoterrainError(f"tile must be at least 2 points, got {tile}")
+    return tile
+
+
+def _check_grid(grid):
     rows, cols = (int(v) for v in grid)
     if rows < 1 or cols < 1:
         raise AnisoterrainError(f"grid must be at least 1x1, got {grid!r}")
+    return rows, cols
+
+
+def tile_windows(tile, grid):
+    """{(i, j): (row0, col0, rows, cols)} for a ``grid`` = (rows, cols) of ``tile``-point tiles."""
+    tile = _check_tile(tile)
+    rows, cols = _check_grid(grid)
     step = tile - 1
     return {(i, j): (i * step, j * step, tile, tile) for i in range(rows) for j in range(cols)}
+
+
+@dataclasses.dataclass(frozen=True)
+class TileSpec(Options):
+    """The layout of a mosaic of seamless tiles (:func:`write_tiles`).
+
+    Parameters
+    ----------
+    tile : int
+        Points per tile side (>= 2); neighbouring tiles share their edge row or column.
+    grid : (int, int)
+        Tiles per column and per row of the mosaic, ``(rows, cols)``, each >= 1.
+    fmt : str
+        Extension of the tile files (any format of :mod:`anisoterrain.io`: "tif", "png", ...).
+    origin : (float, float), optional
+        ``(x, y)`` in meters of the mosaic's upper-left corner (the GDAL convention: the outer
+        corner of its north-west pixel); default: the south-west node at (0, 0).
+
+    Examples
+    --------
+    >>> TileSpec(33, (2, 3), fmt="npy").shape
+    (65, 97)
+    >>> TileSpec(1, (2, 2))
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: tile must be at least 2 points, got 1
+    """
+
+    tile: int
+    grid: tuple[int, int]
+    fmt: str = "tif"
+    origin: tuple[float, float] | None = None
+
+    def _check_together(self):
+        from ..io import check_origin, format_for
+
+        object.__setattr__(self, "tile", _check_tile(self.tile))
+        object.__setattr__(self, "grid", _check_grid(self.grid))
+        object.__setattr__(self, "fmt", str(self.fmt).lstrip("."))
+        format_for(f"tile.{self.fmt}")
+        if self.origin is not None:
+            object.__setattr__(self, "origin", tuple(check_origin(self.origin)))
+
+    @property
+    def shape(self):
+        """(rows, cols) of the whole mosaic (shared edges counted once)."""
+        return mosaic_shape(self.tile, self.grid)
+
+    def windows(self):
+        """{(i, j): (row0, col0, rows, cols)} of every tile."""
+        return tile_windows(self.tile, self.grid)
 
 
 def mosaic_shape(tile, grid):
@@ -48,20 +114,7 @@ def mosaic_shape(tile, grid):
 
 
 def write_tiles(
-    model,
-    out_dir,
-    *,
-    tile,
-    grid,
-    seed,
-    fmt="tif",
-    force=False,
-    progress=False,
-    pixel_size=2.0,
-    relief=None,
-    origin=None,
-    write_options=None,
-    **kwargs,
+    model, out_dir, *, seed, tiles=None, spec=None, force=False, progress=False, write_options=None, **keywords
 ):
     """Write a grid of seamless tiles and ``index.json`` describing their placement.
 
@@ -79,33 +132,30 @@ def write_tiles(
     out_dir : path
         Folder for ``tile_R_C.EXT`` files (R, C: the grid position, R from the south) and
         ``index.json``; its parent must exist. Other files in it are left alone.
-    tile : int
-        Points per tile side.
-    grid : (rows, cols)
     seed : int
-    fmt : str
-        Extension of the tile files (any format of :mod:`anisoterrain.io`).
+    tiles : TileSpec, optional
+        The mosaic: points per ``tile`` side, the ``grid`` (rows, cols) of tiles, the files'
+        ``fmt`` and the ``origin`` of the upper-left corner (:class:`TileSpec`); or those
+        fields as keywords (``tile=`` and ``grid=`` are then required), not both.
+    spec : GenerationSpec, optional
+        How the terrain is generated (:class:`~anisoterrain.generation.terrain.GenerationSpec`,
+        without ``window``, which each tile sets, and without ``median_slope``, which would
+        rescale each tile), or its fields as keywords. Its ``relief`` rescales the heights of
+        the whole mosaic to span [0, relief] meters: one scale and offset for every tile, from
+        the mosaic's range found by a first pass over the tiles (nothing is written in it), so
+        the shared edges stay identical. Give ``world_scale`` or let it default to the whole
+        mosaic's.
     force : bool
         Replace existing tiles and index; otherwise they raise :class:`FileExistsError` before
         any work.
     progress : bool
         A progress bar on stderr, counting tiles (and a first one for the mosaic's height range
         when ``relief`` or a 16-bit format needs it).
-    pixel_size : float
-        Point spacing in meters.
-    relief : float, optional
-        Rescale the heights of the whole mosaic to span [0, relief] meters: one scale and
-        offset for every tile, from the mosaic's range found by a first pass over the tiles
-        (nothing is written in it), so the shared edges stay identical.
-    origin : (float, float), optional
-        ``(x, y)`` in meters of the mosaic's upper-left corner (the GDAL convention: the outer
-        corner of its north-west pixel); the tiles' coordinates follow. Default (0, 0) for the
-        south-west node.
     write_options : dict, optional
         Passed to :func:`anisoterrain.io.write_dem` (e.g. ``crs``).
-    kwargs
-        Keywords of :func:`anisoterrain.generate` (method, net; give ``world_scale`` or let it
-        default to the whole mosaic's).
+    **keywords
+        The fields of ``tiles`` and ``spec`` (for a call without those objects), and
+        ``threads`` (worker threads of the generator).
 
     Returns
     -------
@@ -117,50 +167,52 @@ def write_tiles(
     ValueError
         For ``median_slope`` (a per-tile rescaling would break the seams) and bad values.
     """
-    from ..io import atomic_folder, format_for
+    from ..io import atomic_folder
     from .terrain import relief_from_range
 
-    if kwargs.pop("median_slope", None) is not None:
+    if keywords.get("median_slope") is not None or (spec is not None and spec.median_slope is not None):
         raise AnisoterrainError(
             "median_slope is not available for tiles (it would rescale each tile); give relief instead"
         )
-    if relief is not None:
-        relief = check_positive("relief", relief, " (meters)")
-    windows = tile_windows(tile, grid)
-    ext = fmt.lstrip(".")
-    format_for(f"tile.{ext}")
-    names = {position: f"tile_{position[0]}_{position[1]}.{ext}" for position in windows}
-    shape = mosaic_shape(tile, grid)
-    pixel_size = check_positive("pixel_size", pixel_size, " (meters)")
-    offset = mosaic_offset(origin, shape, pixel_size)
+    keywords.pop("median_slope", None)
+    tiles = take(TileSpec, tiles, keywords, name="tiles", function="write_tiles")
+    spec = take(GenerationSpec, spec, keywords, name="spec", function="write_tiles", only=_TILE_FIELDS)
+    if spec.window is not None:
+        raise AnisoterrainError(f"window must be None for tiles (each tile is a window), got {spec.window!r}")
+    threads = keywords.pop("threads", None)
+    refuse_unknown("write_tiles", keywords)
+    windows = tiles.windows()
+    names = {position: f"tile_{position[0]}_{position[1]}.{tiles.fmt}" for position in windows}
+    shape = tiles.shape
+    offset = mosaic_offset(tiles.origin, shape, spec.pixel_size)
 
-    def raw(window):
-        return generate(model, shape, seed=seed, window=window, pixel_size=pixel_size, **kwargs)
+    def raw(window):  # the tile as generated; the mosaic's relief is applied by part()
+        return generate(model, shape, seed=seed, spec=spec.replace(window=window, relief=None), threads=threads)
 
     options = dict(write_options or {})
     options["origin"] = offset
-    quantised = ext.lower() in QUANTISED
+    quantised = tiles.fmt.lower() in QUANTISED
     with atomic_folder(out_dir, names=[*names.values(), INDEX], force=force) as stage:
         transform, height_range = None, None
-        if quantised or relief is not None:
+        if quantised or spec.relief is not None:
             with _progress_bar(len(windows), progress, "height range") as bar:
                 lo, hi = _height_range(raw, windows.values(), bar)
-            if relief is not None:
-                transform = relief_from_range(lo, hi, relief)
+            if spec.relief is not None:
+                transform = relief_from_range(lo, hi, spec.relief)
             # The transform is monotone: the transformed extremes are those of the tiles, bit for bit.
-            height_range = _rescaled((lo, hi), kwargs.get("dtype", "float32"), transform)
+            height_range = _rescaled((lo, hi), spec.dtype, transform)
         if quantised:
             options["height_range"] = height_range
 
         def part(window):
             dem = raw(window)
             if transform is not None:
-                _rescale(dem, transform, relief)
+                _rescale(dem, transform, spec.relief)
             return dem
 
         with _progress_bar(len(windows), progress, "tiles") as bar:
             entries, attrs = _write_parts(stage, part, windows, names, options, bar)
-        index = _index(tile, grid, shape, pixel_size, seed, height_range, attrs, entries, origin, offset)
+        index = _index(tiles, spec.pixel_size, seed, height_range, attrs, entries, offset)
         (stage / INDEX).write_text(json.dumps(index, indent=1))
     return index
 
@@ -261,20 +313,17 @@ TILE_NAMING = {
 }
 
 
-def _index(tile, grid, shape, pixel_size, seed, height_range, attrs, entries, origin, offset):
-    """The contents of ``index.json``."""
-    from ..io import check_origin
-
+def _index(tiles, pixel_size, seed, height_range, attrs, entries, offset):
+    """The contents of ``index.json`` (``tiles`` the :class:`TileSpec`)."""
+    shape, origin = tiles.shape, tiles.origin
     return {
-        "tile": tile,
+        "tile": tiles.tile,
         "height_range": list(height_range) if height_range is not None else None,
-        "grid": [int(v) for v in grid],
+        "grid": [int(v) for v in tiles.grid],
         "overlap": 1,
         "mosaic_shape": list(shape),
         "pixel_size": float(pixel_size),
-        "upper_left_m": list(check_origin(origin))
-        if origin is not None
-        else [-pixel_size / 2, (shape[0] - 0.5) * pixel_size],
+        "upper_left_m": list(origin) if origin is not None else [-pixel_size / 2, (shape[0] - 0.5) * pixel_size],
         "origin_m": list(offset),
         "naming": TILE_NAMING,
         "seed": int(seed),

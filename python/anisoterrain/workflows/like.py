@@ -66,7 +66,7 @@ def generate_like(
     (True, True)
     """
     from ..fit.engine import FitResult, fit
-    from ..generation.terrain import generate
+    from ..generation.terrain import GenerationSpec, generate
     from ..grid import as_grid
 
     grid = as_grid(dem, pixel_size=fit_options.pop("pixel_size", None))
@@ -80,16 +80,8 @@ def generate_like(
     dx, dy = grid.pixel_size
     size = min(dx, dy)
     fine = (int(math.ceil((rows - 1) * dy / size - 1e-9)) + 1, int(math.ceil((cols - 1) * dx / size - 1e-9)) + 1)
-    terrain = generate(
-        fitted.model,
-        fine,
-        seed=seed,
-        method=method,
-        pixel_size=size,
-        dtype="float64",
-        reference_length=fitted.reference_length,
-        threads=threads,
-    )
+    spec = GenerationSpec(method=method, pixel_size=size, dtype="float64", reference_length=fitted.reference_length)
+    terrain = generate(fitted.model, fine, seed=seed, spec=spec, threads=threads)
     heights = terrain.values  # row index along +y, column index along +x (world directions)
     if fine != (rows, cols):
         from scipy.ndimage import map_coordinates

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from ..generation.terrain import generate, uses_net
+from ..generation.terrain import GenerationSpec, generate, uses_net
 from ..models.base import CFBS, FBS
 
 __all__ = ["PAPER_EXPERIMENTS", "THRESHOLD", "Experiment", "comparison_experiments", "measure", "reproduce"]
@@ -136,9 +136,8 @@ def measure(experiment, seeds, *, size=1024, pixel_size=2.0, directions=24, on_s
     hurst, cs, vs = [], [], []
     first_dem = first = None
     for seed in seeds:
-        dem = generate(
-            experiment.model, size, seed=seed, method=experiment.method, net=experiment.net, pixel_size=pixel_size
-        )
+        spec = GenerationSpec(method=experiment.method, net=experiment.net, pixel_size=pixel_size)
+        dem = generate(experiment.model, size, seed=seed, spec=spec)
         result = directional_hurst(dem, directions=directions)
         hurst.append(result.hurst)
         cs.append(result.C)
