@@ -82,7 +82,7 @@ class GenerationSpec(Options):
 
     rules: ClassVar[Mapping[str, Rule]] = {
         "method": Choice(tuple(METHODS)),
-        "net": Choice(NETS),
+        "net": Choice(tuple(NETS)),
         "pixel_size": Real(POSITIVE, " (meters)"),
         "dtype": Choice(_DTYPES),
         "relief": Real(POSITIVE, " (meters)", optional=True),
