@@ -17,7 +17,7 @@ from ._shared.version import __version__
 from .fit import fit
 from .generation import GenerationSpec, generate, generate_dask, regenerate
 from .models import AFBF, CFBS, FBM1D, FBS, Bands, Model, model_from_dict
-from .refine import refine, refine_dask
+from .refine import RefineSpec, refine, refine_dask
 from .workflows import generate_like
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "Bands",
     "GenerationSpec",
     "Model",
+    "RefineSpec",
     "__version__",
     "fit",
     "generate",

@@ -112,24 +112,7 @@ def _file_digest(path):
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
 @force_option
 @quiet_option
-def refine(
-    coarse,
-    factor,
-    output,
-    model_json,
-    reference_length,
-    subgrid_hurst,
-    condition,
-    seed,
-    net,
-    dtype,
-    chunk,
-    scheduler,
-    address,
-    threads,
-    force,
-    quiet,
-):
+def refine(coarse, **opts):
     """Refine a coarse DEM by FACTOR: fractal detail whose F x F block means are the coarse cells.
 
     \b
@@ -144,52 +127,32 @@ def refine(
       anisoterrain refine srtm30.tif --factor 4 --subgrid-hurst 0.85 -o dem8m.tif
       anisoterrain refine big.tif --factor 4 --chunk 2048 -o fine.zarr
     """
-    from ..io import format_for
+    from ..io import check_writable, format_for
     from ..refine import refine as refine_dem
     from ..refine import refine_dask
 
+    output, factor, force = opts["output"], opts["factor"], opts["force"]
     format_for(output)  # an unknown extension fails before any work
-    from pathlib import Path
-
-    from ..io import check_writable
-
     check_writable([Path(output)], force)
     if factor < 2:
         raise click.BadParameter(f"must be an integer >= 2, got {factor}", param_hint="--factor")
-    if chunk and Path(output).suffix.lower() not in (".tif", ".tiff", ".zarr"):
+    if opts["chunk"] and Path(output).suffix.lower() not in (".tif", ".tiff", ".zarr"):
         raise click.BadParameter("writes .tif or .zarr outputs only", param_hint="--chunk")
     _check_north_up(coarse.source)  # the file's header: the Grid has its rows turned y-increasing
-    model = _model(model_json)
-    kwargs = dict(
-        seed=seed,
-        model=model,
-        subgrid_hurst=subgrid_hurst,
-        condition=condition,
-        reference_length=reference_length,
-        net=net,
-        dtype=dtype,
-    )
-    if chunk:  # coarse: the DEM's Grid, read once by dem_argument
-        fine = refine_dask(coarse, factor, chunks=chunk, **kwargs)
+    spec, run = refine_options(opts)
+    if run is not None:  # coarse: the DEM's Grid, read once by dem_argument
+        fine = refine_dask(coarse, factor, chunks=run.chunks, seed=opts["seed"], spec=spec)
     else:
-        fine = refine_dem(coarse, factor, threads=threads, **kwargs)
+        fine = refine_dem(coarse, factor, seed=opts["seed"], spec=spec, threads=opts["threads"])
     fine.attrs["coarse_file"] = Path(coarse.source).name
     fine.attrs["coarse_file_sha256"] = _file_digest(coarse.source)
-    if chunk:
-        _write_chunked(
-            fine,
-            output,
-            force=force,
-            scheduler="distributed" if address else scheduler,
-            address=address,
-            threads=threads,
-            quiet=quiet,
-        )
+    if run is not None:
+        _write_chunked(fine, output, run, force=force)
     else:
         from ..io import write_dem
 
         write_dem(output, fine, force=force)
-    if not quiet:
+    if not opts["quiet"]:
         params = json.loads(fine.attrs["model_params"])
         described = ", ".join(
             f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in params.items() if k != "model"
@@ -201,8 +164,30 @@ def refine(
         )
 
 
-def _write_chunked(fine, output, *, force, scheduler, address, threads, quiet):
-    """Stream the Dask-backed ``fine`` to ``output`` a batch of chunks at a time."""
+def refine_options(opts):
+    """The command's options as option objects: ``(spec, run)``, the
+    :class:`~anisoterrain.refine.RefineSpec` of the detail and, with ``--chunk``, the
+    :class:`~anisoterrain.generation.stream.ChunkedRun` that writes it (else None)."""
+    from ..generation.stream import ChunkedRun
+    from ..refine import RefineSpec
+
+    fields = {key: opts[key] for key in RefineSpec.keywords() if key in opts}
+    spec = RefineSpec(model=_model(opts["model_json"]), **fields)
+    if not opts["chunk"]:
+        return spec, None
+    run = ChunkedRun(
+        opts["chunk"],
+        scheduler="distributed" if opts["address"] else opts["scheduler"],
+        address=opts["address"],
+        threads=opts["threads"],
+        progress=not opts["quiet"],
+    )
+    return spec, run
+
+
+def _write_chunked(fine, output, run, *, force):
+    """Stream the Dask-backed ``fine`` to ``output`` a batch of chunks at a time, as ``run`` (a
+    :class:`~anisoterrain.generation.stream.ChunkedRun`) says."""
     from ..generation.stream import _dask_client, _progress, _stream_blocks, _worker_count
     from ..io import format_for
     from ..io._raster import raster_from_input
@@ -212,11 +197,11 @@ def _write_chunked(fine, output, *, force, scheduler, address, threads, quiet):
     options = (
         {"chunks": tuple(int(c[0]) for c in raster.heights.chunks)} if fmt.streaming.__name__ == "ZarrWriter" else {}
     )
-    with _dask_client(scheduler, address) as client:
-        target = client if client is not None else scheduler
-        workers = _worker_count(client, threads)
+    with _dask_client(run.scheduler, run.address) as client:
+        target = client if client is not None else run.scheduler
+        workers = _worker_count(client, run.threads)
         with (
             fmt.streaming(output, raster.template(), force=force, **options) as writer,
-            _progress(fine, not quiet) as bar,
+            _progress(fine, run.progress) as bar,
         ):
             _stream_blocks(raster.heights, writer, target, workers, bar)

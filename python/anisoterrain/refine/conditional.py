@@ -30,13 +30,17 @@ import functools
 import hashlib
 import json
 import math
+from collections.abc import Mapping
+from typing import ClassVar
 
 import numpy as np
 import xarray as xr
 
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_choice, check_int, check_number, check_positive, check_seed
+from .._shared.options import POSITIVE, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
+from .._shared.validate import check_choice, check_int, check_number, check_seed
 from ..generation.geometry import Geometry
+from ..generation.mpd import NETS
 from ..models.base import FBS, Model
 from ..models.registry import model_from_dict
 from .histopolation import CONDITIONS, HALO, apply_axis, block_reduce, extend, weights
@@ -45,6 +49,7 @@ __all__ = [
     "CONDITIONS",
     "MAX_SUBGRID_HURST",
     "PRIOR_ROUGHNESS_RATIO",
+    "RefineSpec",
     "SubgridModel",
     "block_mean",
     "refine",
@@ -412,47 +417,86 @@ def _fine_mask(missing, factor, condition, row0, col0, rows, cols):
 # --- the public API ----------------------------------------------------------------------------
 
 
-def _prepare(dem, factor, *, seed, model, subgrid_hurst, condition, reference_length, pixel_size, net, dtype):
+@dataclasses.dataclass(frozen=True)
+class RefineSpec(Options):
+    """How :func:`refine` makes the detail below a coarse DEM's cells.
+
+    Parameters
+    ----------
+    model : Model, optional
+        The model of the detail (any :class:`anisoterrain.models.Model`, e.g. one fitted on a
+        high-resolution DEM of similar terrain); its sigma is the increment deviation at
+        ``reference_length``. Anisotropic models (CFBS) give detail along their own axes.
+    subgrid_hurst : float, optional
+        Without ``model``: the H of the detail, in (0, 1), with sigma from the coarse DEM
+        (:func:`subgrid_model`). Neither: H from the coarse DEM's small lags and the prior.
+    condition : {"mean", "point"}
+        "mean": each coarse cell is the mean of its F x F block (the output is ``(rows F, cols
+        F)`` with the same outer bounds, pixel-is-area). "point": the coarse values are samples
+        at the nodes, kept exactly (the output is ``((rows - 1) F + 1, (cols - 1) F + 1)``
+        with the same first and last nodes).
+    reference_length : float, optional
+        With ``model``: its reference length L, meters (> 0; default the coarse cell,
+        ``sqrt(dx dy)``).
+    net : {"triangle", "quad", "diamond-square"}
+        The MPD net of the unconditional field (ignored by a CFBS).
+    dtype : {"float32", "float64"}
+        The output type (the computation is float64).
+
+    Examples
+    --------
+    >>> RefineSpec(subgrid_hurst=0.8, condition="point").condition
+    'point'
+    >>> RefineSpec(subgrid_hurst=1.5)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: subgrid_hurst must be a finite number in (0, 1), got 1.5
+    """
+
+    model: Model | None = None
+    subgrid_hurst: float | None = None
+    condition: str = "mean"
+    reference_length: float | None = None
+    net: str = "triangle"
+    dtype: str = "float32"
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "condition": Choice(CONDITIONS),
+        "dtype": Choice(_DTYPES),
+        "net": Choice(tuple(NETS)),
+        "subgrid_hurst": Real(Bounds(0.0, 1.0, lo_open=True, hi_open=True), optional=True),
+        "reference_length": Real(POSITIVE, " (meters)", optional=True),
+    }
+
+    def _check_together(self):
+        if self.model is None:
+            if self.reference_length is not None:
+                raise AnisoterrainError(
+                    f"reference_length must be None without model= (it is the coarse cell), got {self.reference_length!r}"
+                )
+            return
+        if not isinstance(self.model, Model):
+            raise AnisoterrainError(
+                f"model must be an anisoterrain model (FBS, CFBS, ...), got {type(self.model).__name__}"
+            )
+        if self.subgrid_hurst is not None:
+            raise AnisoterrainError(f"subgrid_hurst must be None when model is given, got {self.subgrid_hurst!r}")
+
+
+def _prepare(dem, factor, *, seed, spec, pixel_size):
+    """The coarse grid and the plan of a refinement (``spec`` a :class:`RefineSpec`)."""
     grid = _coarse_grid(dem, pixel_size)
     factor = _check_factor(factor)
     seed = check_seed(seed)
-    check_choice("condition", condition, CONDITIONS)
-    check_choice("dtype", dtype, _DTYPES)
-    if model is not None:
-        if not isinstance(model, Model):
-            raise AnisoterrainError(f"model must be an anisoterrain model (FBS, CFBS, ...), got {type(model).__name__}")
-        if subgrid_hurst is not None:
-            raise AnisoterrainError(f"subgrid_hurst must be None when model is given, got {subgrid_hurst!r}")
-        length = (
-            _cell_size(grid)
-            if reference_length is None
-            else check_positive("reference_length", reference_length, " (meters)")
-        )
-        chosen = SubgridModel(model, length, "model")
+    if spec.model is not None:
+        length = _cell_size(grid) if spec.reference_length is None else spec.reference_length
+        chosen = SubgridModel(spec.model, length, "model")
     else:
-        if reference_length is not None:
-            raise AnisoterrainError(
-                f"reference_length must be None without model= (it is the coarse cell), got {reference_length!r}"
-            )
-        chosen = _measure(grid, factor, subgrid_hurst, condition, net)
-    return grid, _plan(grid, factor, chosen, seed=seed, condition=condition, net=net, dtype=dtype)
+        chosen = _measure(grid, factor, spec.subgrid_hurst, spec.condition, spec.net)
+    return grid, _plan(grid, factor, chosen, seed=seed, condition=spec.condition, net=spec.net, dtype=spec.dtype)
 
 
-def refine(
-    dem,
-    factor,
-    *,
-    seed,
-    model=None,
-    subgrid_hurst=None,
-    condition="mean",
-    reference_length=None,
-    pixel_size=None,
-    net="triangle",
-    dtype="float32",
-    window=None,
-    threads=None,
-):
+def refine(dem, factor, *, seed, spec=None, pixel_size=None, window=None, threads=None, **keywords):
     r"""Refine a coarse DEM by ``factor`` with fractal detail coherent with its cells.
 
     Parameters
@@ -466,31 +510,19 @@ def refine(
         F >= 2: the output has F times the resolution along each axis.
     seed : int
         Seed of the detail, in [0, 2^64).
-    model : Model, optional
-        The model of the detail (any :class:`anisoterrain.models.Model`, e.g. one fitted on a
-        high-resolution DEM of similar terrain); its sigma is the increment deviation at
-        ``reference_length``. Anisotropic models (CFBS) give detail along their own axes.
-    subgrid_hurst : float, optional
-        Without ``model``: the H of the detail, with sigma from the coarse DEM
-        (:func:`subgrid_model`). Neither: H from the coarse DEM's small lags and the prior.
-    condition : {"mean", "point"}
-        "mean": each coarse cell is the mean of its F x F block (the output is ``(rows F, cols
-        F)`` with the same outer bounds, pixel-is-area). "point": the coarse values are samples
-        at the nodes, kept exactly (the output is ``((rows - 1) F + 1, (cols - 1) F + 1)``
-        with the same first and last nodes).
-    reference_length : float, optional
-        With ``model``: its reference length L in meters (default the coarse cell,
-        ``sqrt(dx dy)``).
+    spec : RefineSpec, optional
+        The detail: its ``model`` (or ``subgrid_hurst``, or neither: from the coarse DEM), the
+        ``condition`` ("mean" or "point"), the model's ``reference_length``, the ``net`` and the
+        output ``dtype`` (:class:`RefineSpec`).
     pixel_size : float or (float, float), optional
         ``(dx, dy)`` of the coarse DEM in meters, for inputs without one.
-    net : {"triangle", "quad", "diamond-square"}
-        The MPD net of ``Z`` (ignored by a CFBS).
-    dtype : {"float32", "float64"}
-        The output type (the computation is float64).
     window : (row, col, rows, cols), optional
         Compute only this part of the fine grid; it equals the same part of the whole.
     threads : int, optional
         Worker threads of the generator; never changes the result.
+    **keywords
+        The fields of ``spec``, for a call without it (``refine(dem, 4, seed=1,
+        subgrid_hurst=0.8)``, as in earlier releases); not together with ``spec``.
 
     Returns
     -------
@@ -503,7 +535,7 @@ def refine(
     ------
     ValueError
         A factor that is not an integer >= 2, a DEM without pixel size or mirrored, a bad
-        model, seed, condition, dtype or window.
+        model, seed, condition, dtype or window, or ``spec`` together with its keywords.
 
     Notes
     -----
@@ -515,25 +547,18 @@ def refine(
     --------
     >>> import numpy as np, anisoterrain as at
     >>> coarse = at.generate(at.FBS(0.5, sigma=20.0), 33, seed=1, pixel_size=30.0)
-    >>> fine = at.refine(coarse, 4, seed=2, dtype="float64")
+    >>> fine = at.refine(coarse, 4, seed=2, spec=at.RefineSpec(dtype="float64"))
     >>> fine.shape, fine.attrs["refine_model_source"]
     ((132, 132), 'default')
     >>> from anisoterrain.refine import block_mean
     >>> bool(np.allclose(block_mean(fine.values, 4), coarse.values, atol=1e-9))
     True
+    >>> bool((at.refine(coarse, 4, seed=2, dtype="float64") == fine).all())
+    True
     """
-    grid, plan = _prepare(
-        dem,
-        factor,
-        seed=seed,
-        model=model,
-        subgrid_hurst=subgrid_hurst,
-        condition=condition,
-        reference_length=reference_length,
-        pixel_size=pixel_size,
-        net=net,
-        dtype=dtype,
-    )
+    spec = take(RefineSpec, spec, keywords, name="spec", function="refine")
+    refuse_unknown("refine", keywords)
+    grid, plan = _prepare(dem, factor, seed=seed, spec=spec, pixel_size=pixel_size)
     return _compute(grid, plan, window, threads)
 
 
@@ -665,20 +690,7 @@ def refine_from_attrs(dem, attrs, **overrides):
     return _compute(grid, plan, overrides.get("window"), overrides.get("threads"))
 
 
-def refine_dask(
-    dem,
-    factor,
-    *,
-    chunks,
-    seed,
-    model=None,
-    subgrid_hurst=None,
-    condition="mean",
-    reference_length=None,
-    pixel_size=None,
-    net="triangle",
-    dtype="float32",
-):
+def refine_dask(dem, factor, *, chunks, seed, spec=None, pixel_size=None, **keywords):
     """Like :func:`refine`, lazily: a DataArray backed by Dask, one window per chunk.
 
     Parameters
@@ -687,7 +699,8 @@ def refine_dask(
         Chunk size in fine points. Computed with any scheduler, the result has the same bits
         as :func:`refine` with the same arguments.
 
-    Other parameters are those of :func:`refine`.
+    Other parameters are those of :func:`refine` (``spec``, a :class:`RefineSpec`, or its
+    fields as keywords).
 
     Examples
     --------
@@ -700,19 +713,10 @@ def refine_dask(
     from .._shared.dask import require
     from ..generation.terrain import _chunk_sizes
 
+    spec = take(RefineSpec, spec, keywords, name="spec", function="refine_dask")
+    refuse_unknown("refine_dask", keywords)
     da = require("dask.array", "chunked refinement")
-    grid, plan = _prepare(
-        dem,
-        factor,
-        seed=seed,
-        model=model,
-        subgrid_hurst=subgrid_hurst,
-        condition=condition,
-        reference_length=reference_length,
-        pixel_size=pixel_size,
-        net=net,
-        dtype=dtype,
-    )
+    grid, plan = _prepare(dem, factor, seed=seed, spec=spec, pixel_size=pixel_size)
     sizes = _chunk_sizes(chunks, plan.geometry)
     lazy = da.map_blocks(
         functools.partial(_chunk, plan=plan),
