@@ -14,7 +14,7 @@ public API.
 from . import _compat
 from ._shared.errors import AnisoterrainError
 from ._shared.version import __version__
-from .fit import fit
+from .fit import FitOptions, fit
 from .generation import GenerationSpec, generate, generate_dask, regenerate
 from .models import AFBF, CFBS, FBM1D, FBS, Bands, Model, model_from_dict
 from .refine import RefineSpec, refine, refine_dask
@@ -27,6 +27,7 @@ __all__ = [
     "FBS",
     "AnisoterrainError",
     "Bands",
+    "FitOptions",
     "GenerationSpec",
     "Model",
     "RefineSpec",

@@ -1,7 +1,7 @@
 """Analysis: the fractal exponent in every direction, the anisotropy index, scales and Hurst functions.
 
 - ``directional``: :func:`directional_hurst` (eq 6-9), :func:`dominant_direction`, :func:`anisotropy_index`
-  (eq 18), :func:`verdict`;
+  (eq 18), :func:`verdict`; the estimator's options: :class:`EstimatorSpec`;
 - ``lattice``: the lattice geometry of the lag vectors the estimator uses;
 - ``scale``: H by scale and the scale break (:func:`hurst_by_scale`);
 - ``hurst_function``: the periodogram sector estimate of beta(theta) (:func:`hurst_function`).
@@ -23,6 +23,7 @@ from .directional import (  # noqa: F401
     WINDOW_LAGS_PER_OCTAVE,
     DirectionalHurst,
     DominantDirection,
+    EstimatorSpec,
     anisotropy_index,
     default_lags,
     detrended,
@@ -50,6 +51,7 @@ __all__ = [
     "WINDOW_LAGS_PER_OCTAVE",
     "DirectionalHurst",
     "DominantDirection",
+    "EstimatorSpec",
     "HurstByScale",
     "HurstFunction",
     "ScaleBreak",

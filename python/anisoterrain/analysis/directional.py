@@ -52,8 +52,9 @@ for both.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -61,6 +62,7 @@ from .._shared import _core
 from .._shared.directions import axis_bearing, azimuth_to_bearing
 from .._shared.errors import AnisoterrainError
 from .._shared.geodesy import meters_per_degree
+from .._shared.options import Bounds, Choice, Options, Real, Rule, refuse_unknown, take
 from .._shared.validate import check_choice, check_int, check_number
 from ..grid import Grid, as_grid
 from .lattice import (
@@ -85,6 +87,7 @@ __all__ = [
     "WINDOW_LAGS_PER_OCTAVE",
     "DirectionalHurst",
     "DominantDirection",
+    "EstimatorSpec",
     "anisotropy_index",
     "default_lags",
     "detrended",
@@ -118,6 +121,67 @@ MIN_PAIRS = 16
 MAX_DIRECTIONS = 3600
 DETRENDS = ("none", "plane", "quadratic")
 ORDERS = (1, 2)
+
+
+@dataclass(frozen=True, eq=False)
+class EstimatorSpec(Options):
+    """How the eq 6-9 estimator measures the increments of a DEM (:func:`directional_hurst`).
+
+    Parameters
+    ----------
+    lags : sequence of float, optional
+        Lag lengths in the DEM's unit (meters when a pixel size is known, else pixels), each
+        > 0, at least 3; the default is :func:`default_lags` (four per octave in lattice mode,
+        two otherwise). In lattice mode they are target lengths: each direction gets the vector
+        described in the module docstring, and a target that some direction cannot match is
+        left out; in primitive mode each is rounded to the nearest multiple of the direction's
+        primitive vector (at least one), so a direction may get fewer distinct lags than given.
+        Checked against the DEM's unit when measured.
+    mode : {"lattice", "interpolate", "primitive"}
+        Integer lag vectors near each azimuth with one lag window for all, lags exactly on it by
+        bilinear interpolation, or multiples of one primitive vector per azimuth (see the module
+        docstring and docs/analysis.md).
+    angle_tolerance : float
+        Degrees in (0, 90). Lattice mode: the floor of the direction tolerance
+        ``max(angle_tolerance, degrees(p / length))``. Primitive mode: largest angle between an
+        azimuth and its vector. With 1 degree the vectors' own azimuths change the predicted H
+        of the paper's CFBS models by at most 0.005 at the 24 paper azimuths
+        (tests/test_analysis.py), while the vectors stay short (at most 5.83 pixels on square
+        pixels; 0.5 degrees would need (11, 3), 11.4 pixels, for 15 degrees).
+    detrend : {"none", "plane", "quadratic"}
+        Subtract the least-squares plane or quadratic surface of the present points first.
+    order : {1, 2}
+        1: increments f(x + d) - f(x); 2: second-order increments f(x + 2d) - 2 f(x + d) + f(x),
+        blind to planes (for fBm their mean absolute value is ``sqrt(4 - 2 ** (2H))`` times the
+        first-order one, so the slope is the same H; computed in NumPy, slower); integer lags
+        only (not with "interpolate").
+
+    Examples
+    --------
+    >>> EstimatorSpec(mode="primitive", order=2).order
+    2
+    >>> EstimatorSpec(angle_tolerance=0)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: angle_tolerance must be a finite number in (0, 90) degrees, got 0
+    """
+
+    lags: Any = None
+    mode: str = "lattice"
+    angle_tolerance: float = DEFAULT_ANGLE_TOLERANCE
+    detrend: str = "none"
+    order: int = 1
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "mode": Choice(MODES),
+        "detrend": Choice(DETRENDS),
+        "order": Choice(ORDERS),
+        "angle_tolerance": Real(Bounds(0.0, 90.0, lo_open=True, hi_open=True), " degrees"),
+    }
+
+    def _check_together(self):
+        if self.order == 2 and self.mode == "interpolate":
+            raise AnisoterrainError("order 2 needs integer lags: use mode='lattice' or 'primitive' with order=2")
 
 
 @dataclass(frozen=True, eq=False)
@@ -507,10 +571,10 @@ def _fit_directions(plans, means):
     return [_fit(plan.lengths, mean) if np.all(mean > 0) else (math.nan,) * 4 for plan, (mean, _) in zip(plans, means)]
 
 
-def _assemble(
-    grid: Grid, azimuth, half, inverse, plans, means, fits, mode, order=1, detrend="none"
-) -> DirectionalHurst:
-    """Spread the per-direction results back to every azimuth (theta + 180 gets -v)."""
+def _assemble(grid: Grid, azimuth, half, inverse, plans, means, fits, estimator: EstimatorSpec) -> DirectionalHurst:
+    """Spread the per-direction results back to every azimuth (theta + 180 gets -v); ``estimator``
+    says how they were measured (its mode, order and detrending are recorded)."""
+    order = estimator.order
     slope, intercept, stderr, r2 = (np.array([fits[i][j] for i in inverse]) for j in range(4))
     C = np.exp(intercept)
     if order == 2:
@@ -536,25 +600,14 @@ def _assemble(
         vector_azimuth=np.mod(np.array([angle_deg(w) for w in world]), 360.0),
         pixel_size=grid.pixel_size,
         transform=transform,
-        mode=mode,
+        mode=estimator.mode,
         units=grid.units,
         order=order,
-        detrend=detrend,
+        detrend=estimator.detrend,
     )
 
 
-def directional_hurst(
-    dem,
-    *,
-    directions=24,
-    lags=None,
-    pixel_size=None,
-    mode="lattice",
-    angle_tolerance=DEFAULT_ANGLE_TOLERANCE,
-    detrend="none",
-    order=1,
-    threads=None,
-):
+def directional_hurst(dem, *, directions=24, estimator=None, pixel_size=None, threads=None, **keywords):
     r"""Hurst exponent H(theta) in each direction by the eq 6-9 estimator (Xia et al. 2009).
 
     For each azimuth the mean absolute increment ``E|f(x + d) - f(x)|`` is computed over
@@ -570,35 +623,17 @@ def directional_hurst(
     directions : int or sequence of float
         The number of azimuths ``k * 360 / directions`` (the paper: 24), or the azimuths
         themselves in degrees.
-    lags : sequence of float, optional
-        Lag lengths in the DEM's unit (meters when a pixel size is known, else pixels); the
-        default is :func:`default_lags` (four per octave in lattice mode, two otherwise). In
-        lattice mode they are target lengths: each direction gets the vector described in the
-        module docstring, and a target that some direction cannot match is left out; in
-        primitive mode each is rounded to the nearest multiple of the direction's primitive
-        vector (at least one), so a direction may get fewer distinct lags than given. At least
-        3 are needed.
+    estimator : EstimatorSpec, optional
+        The ``lags``, the ``mode`` of the lag vectors, the ``angle_tolerance``, the
+        ``detrend`` and the increment ``order`` (:class:`EstimatorSpec`; by default lattice
+        vectors over :func:`default_lags`, first-order increments, no detrending).
     pixel_size : float or (float, float), optional
         Pixel size ``(dx, dy)`` in meters (see :func:`anisoterrain.grid.as_grid`).
-    mode : {"lattice", "interpolate", "primitive"}
-        Integer lag vectors near each azimuth with one lag window for all, lags exactly on it by
-        bilinear interpolation, or multiples of one primitive vector per azimuth (see the module
-        docstring and docs/analysis.md).
-    angle_tolerance : float
-        Lattice mode: the floor of the direction tolerance ``max(angle_tolerance, degrees(p /
-        length))``. Primitive mode: largest angle in degrees between an azimuth and its vector.
-        With 1 degree the vectors' own azimuths change the predicted H of the paper's CFBS
-        models by at most 0.005 at the 24 paper azimuths (tests/test_analysis.py), while the
-        vectors stay short (at most 5.83 pixels on square pixels; 0.5 degrees would need
-        (11, 3), 11.4 pixels, for 15 degrees).
-    detrend : {"none", "plane", "quadratic"}
-        Subtract the least-squares plane or quadratic surface of the present points first.
-    order : {1, 2}
-        1: increments f(x + d) - f(x); 2: second-order increments f(x + 2d) - 2 f(x + d) + f(x),
-        blind to planes (for fBm their mean absolute value is ``sqrt(4 - 2 ** (2H))`` times the
-        first-order one, so the slope is the same H; computed in NumPy, slower).
     threads : int, optional
         Worker threads of the kernel (all cores by default); never changes the result.
+    **keywords
+        The fields of ``estimator``, for a call without it (``directional_hurst(dem,
+        mode="primitive", lags=[2, 4, 8])``, as in earlier releases); not together with it.
 
     Returns
     -------
@@ -622,21 +657,20 @@ def directional_hurst(
     [0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0]
     >>> bool(abs(r.hurst.mean() - 0.5) < 0.05), r.units
     (True, 'm')
+    >>> p = directional_hurst(dem, directions=8, estimator=EstimatorSpec(mode="primitive"))
+    >>> p.mode, bool((p.hurst == directional_hurst(dem, directions=8, mode="primitive").hurst).all())
+    ('primitive', True)
     """
-    check_choice("mode", mode, MODES)
-    check_choice("detrend", detrend, DETRENDS)
-    check_choice("order", order, ORDERS)
-    if order == 2 and mode == "interpolate":
-        raise AnisoterrainError("order 2 needs integer lags: use mode='lattice' or 'primitive' with order=2")
-    tolerance = check_number("angle_tolerance", angle_tolerance, 0.0, 90.0, lo_open=True, hi_open=True, unit=" degrees")
+    est = take(EstimatorSpec, estimator, keywords, name="estimator", function="directional_hurst")
+    refuse_unknown("directional_hurst", keywords)
     grid = as_grid(dem, pixel_size=pixel_size)  # a Grid as it is
     azimuth = _azimuths(directions)
     half, inverse = _half_turn(azimuth)
-    plans = _plan(grid, half, lags, mode, tolerance, order)
-    heights = detrended(grid, detrend)
-    means = _increment_means(grid, heights, half, plans, mode, order, threads)
+    plans = _plan(grid, half, est.lags, est.mode, est.angle_tolerance, est.order)
+    heights = detrended(grid, est.detrend)
+    means = _increment_means(grid, heights, half, plans, est.mode, est.order, threads)
     fits = _fit_directions(plans, means)
-    return _assemble(grid, azimuth, half, inverse, plans, means, fits, mode, order, detrend)
+    return _assemble(grid, azimuth, half, inverse, plans, means, fits, est)
 
 
 #: Below this mean H (over the directions) V = (max H - min H) / mean H divides by a number that
@@ -753,17 +787,13 @@ def smoothest_azimuth(result: DirectionalHurst) -> float:
     return float(np.mod(result.azimuth[usable[int(np.argmin(score))]], 180.0))
 
 
+#: The fields of an :class:`EstimatorSpec` that :func:`dominant_direction` takes as keywords (it
+#: measures in lattice mode).
+_SEARCH_FIELDS = ("lags", "angle_tolerance", "detrend", "order")
+
+
 def dominant_direction(
-    dem,
-    *,
-    step=1.0,
-    refine=0.1,
-    lags=None,
-    pixel_size=None,
-    detrend="none",
-    order=1,
-    angle_tolerance=DEFAULT_ANGLE_TOLERANCE,
-    threads=None,
+    dem, *, step=1.0, refine=0.1, estimator=None, pixel_size=None, threads=None, **keywords
 ) -> DominantDirection:
     """Search the azimuth of the extreme H finely: the dominant direction and V over it.
 
@@ -785,12 +815,15 @@ def dominant_direction(
 
     Parameters
     ----------
-    dem, lags, pixel_size, detrend, order, angle_tolerance, threads
+    dem, pixel_size, threads
         As for :func:`directional_hurst`.
     step : float
         Degrees between the azimuths of the first pass, in (0, 15].
     refine : float
         Degrees between the azimuths of the refinement, in (0, step].
+    estimator : EstimatorSpec, optional
+        As for :func:`directional_hurst`, in lattice mode (its default); or its fields
+        ``lags``, ``angle_tolerance``, ``detrend`` and ``order`` as keywords, not both.
 
     Returns
     -------
@@ -804,10 +837,14 @@ def dominant_direction(
     >>> d.V > 0.5, d.bearing == (90.0 - d.azimuth) % 180.0
     (True, True)
     """
+    est = take(EstimatorSpec, estimator, keywords, name="estimator", function="dominant_direction", only=_SEARCH_FIELDS)
+    refuse_unknown("dominant_direction", keywords)
+    if est.mode != "lattice":
+        raise AnisoterrainError(f"estimator.mode must be 'lattice' for the search of directions, got {est.mode!r}")
     step = check_number("step", step, 0.0, 15.0, lo_open=True, unit=" degrees")
     refine = check_number("refine", refine, 0.0, step, lo_open=True, unit=" degrees")
     grid = as_grid(dem, pixel_size=pixel_size)  # a Grid as it is
-    options = dict(lags=lags, angle_tolerance=angle_tolerance, detrend=detrend, order=order, threads=threads)
+    options = dict(estimator=est, threads=threads)
     coarse = directional_hurst(grid, directions=np.arange(0.0, 180.0 - 1e-9, step), **options)
     if not np.all(np.isfinite(coarse.hurst)):
         first, second = coarse, None

@@ -108,7 +108,9 @@ def _curve(grid, directions, lags, detrend, order, threads):
                 f"{len(plans[-1].vectors)} lag(s), the fit needs at least {an.MIN_LAGS}"
             )
     fits = an._fit_directions(plans, means)
-    return an._assemble(grid, azimuth, half, inverse, plans, means, fits, "lattice", order, detrend)
+    return an._assemble(
+        grid, azimuth, half, inverse, plans, means, fits, an.EstimatorSpec(detrend=detrend, order=order)
+    )
 
 
 @dataclass(frozen=True)

@@ -182,10 +182,10 @@ def format_hurst_function(beta, units="m"):
 
 def _fitted_axes(grid, threads):
     """The CFBS fitted to the DEM (no standard errors), or None when it cannot be fitted."""
-    from ..fit.engine import fit
+    from ..fit.engine import FitOptions, fit
 
     try:
-        return fit(grid, "cfbs", blocks=0, threads=threads)
+        return fit(grid, "cfbs", options=FitOptions(blocks=0), threads=threads)
     except ValueError:
         return None
 
@@ -311,24 +311,7 @@ def format_prediction(result, grid):
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the results as JSON.")
 @force_option
 @threads_option
-def analyze(
-    dem,
-    directions,
-    lags,
-    mode,
-    detrend,
-    order,
-    search,
-    axes,
-    scales,
-    threshold,
-    plot_path,
-    scale_plot_path,
-    hurst_function_flag,
-    json_path,
-    force,
-    threads,
-):
+def analyze(dem, **opts):
     """Measure the fractal exponent H in every direction of DEM (eq 6-9) and its anisotropy
     index V (eq 18) of Xia et al. (2009).
 
@@ -346,51 +329,90 @@ def analyze(
       anisoterrain analyze dem3.tif --detrend plane --scale-plot scales.png
       anisoterrain analyze dem3.tif --hurst-function
     """
-    import json
     from pathlib import Path
 
-    from ..analysis.directional import directional_hurst, dominant_direction, verdict
-    from ..analysis.scale import hurst_by_scale
-    from ..io import check_writable, write_together
+    from ..io import write_together
 
-    lag_list = parse_lags(lags)
+    estimator = analyze_options(opts)
+    outputs = _checked_outputs(opts)
+    grid, name = dem, Path(dem.source).name  # the DEM's Grid, read once by dem_argument
+    found = _measure(grid, estimator, opts)
+    result, dominant, scale, fitted = found
+    table = format_table(result, opts["threshold"], dominant, scale, fitted).split("\n")
+    prediction = format_prediction(result, grid)  # after the rows of the table, before its summary
+    rows = 1 + len(result.azimuth)
+    click.echo("\n".join(table[:rows] + ([prediction] if prediction else []) + table[rows:]))
+    beta = _hurst_function(grid) if opts["hurst_function_flag"] else None
+    if beta is not None:
+        click.echo(format_hurst_function(beta, grid.units))
+    # Render everything first, then commit the outputs together: both land or neither.
+    writers = _writers(outputs, grid, name, found, beta, opts["threshold"])
+    if writers:
+        write_together(writers, force=opts["force"])
+
+
+def analyze_options(opts):
+    """The estimator's options of the command, as an :class:`~anisoterrain.analysis.EstimatorSpec`
+    (``--lags``, ``--mode``, ``--detrend``, ``--order``)."""
+    from ..analysis.directional import EstimatorSpec
+
+    return EstimatorSpec(
+        lags=parse_lags(opts["lags"]), mode=opts["mode"], detrend=opts["detrend"], order=int(opts["order"])
+    )
+
+
+def _checked_outputs(opts):
+    """{option: (path, format)} of the outputs asked for (--plot, --scale-plot, --json; the
+    format None for the JSON), each writable, all different, before any work."""
+    from pathlib import Path
+
+    from ..io import check_writable
+
     outputs = {}
-    for hint, path in (("--plot", plot_path), ("--scale-plot", scale_plot_path), ("--json", json_path)):
-        if path is not None:
-            path = Path(path)
+    for hint, key in (("--plot", "plot_path"), ("--scale-plot", "scale_plot_path"), ("--json", "json_path")):
+        if opts[key] is not None:
+            path = Path(opts[key])
             try:
-                check_writable([path], force)
+                check_writable([path], opts["force"])
             except (FileExistsError, FileNotFoundError) as err:
                 raise click.BadParameter(str(err), param_hint=hint) from None
             outputs[hint] = path
     resolved = [p.resolve() for p in outputs.values()]
     if len(set(resolved)) < len(resolved):
         raise click.BadParameter("--plot, --scale-plot and --json must name different files", param_hint="--json")
-    plot_format = _plot_format(outputs["--plot"]) if "--plot" in outputs else None
-    scale_format = _plot_format(outputs["--scale-plot"]) if "--scale-plot" in outputs else None
-    if scale_plot_path is not None and not scales:
+    formats = {hint: _plot_format(path) if hint != "--json" else None for hint, path in outputs.items()}
+    if opts["scale_plot_path"] is not None and not opts["scales"]:
         raise click.BadParameter("needs the scale analysis (drop --no-scales)", param_hint="--scale-plot")
+    return {hint: (path, formats[hint]) for hint, path in outputs.items()}
 
-    order = int(order)
-    grid, name = dem, Path(dem.source).name  # the DEM's Grid, read once by dem_argument
-    options = dict(detrend=detrend, order=order, threads=threads)
-    result = directional_hurst(grid, directions=directions, lags=lag_list, mode=mode, **options)
-    dominant = dominant_direction(grid, lags=lag_list, **options) if search else None
-    scale = hurst_by_scale(grid, directions=12, **options) if scales else None
-    fitted = _fitted_axes(grid, threads) if axes else None
-    table = format_table(result, threshold, dominant, scale, fitted).split("\n")
-    prediction = format_prediction(result, grid)  # after the rows of the table, before its summary
-    rows = 1 + len(result.azimuth)
-    click.echo("\n".join(table[:rows] + ([prediction] if prediction else []) + table[rows:]))
-    beta = _hurst_function(grid) if hurst_function_flag else None
-    if beta is not None:
-        click.echo(format_hurst_function(beta, grid.units))
-    judged = result.V if dominant is None else dominant.V
 
-    # Render everything first, then commit the outputs together: both land or neither.
+def _measure(grid, estimator, opts):
+    """(directional H, the dominant direction, H by scale, the fitted CFBS), each None when not
+    asked for."""
+    from ..analysis.directional import EstimatorSpec, directional_hurst, dominant_direction
+    from ..analysis.scale import hurst_by_scale
+
+    threads = opts["threads"]
+    result = directional_hurst(grid, directions=opts["directions"], estimator=estimator, threads=threads)
+    search = EstimatorSpec(lags=estimator.lags, detrend=estimator.detrend, order=estimator.order)  # lattice mode
+    dominant = dominant_direction(grid, estimator=search, threads=threads) if opts["search"] else None
+    same = dict(detrend=estimator.detrend, order=estimator.order, threads=threads)
+    scale = hurst_by_scale(grid, directions=12, **same) if opts["scales"] else None
+    fitted = _fitted_axes(grid, threads) if opts["axes"] else None
+    return result, dominant, scale, fitted
+
+
+def _writers(outputs, grid, name, found, beta, threshold):
+    """{path: write(temporary_path)} of the outputs asked for (``found`` what :func:`_measure`
+    measured, ``beta`` the Hurst function or None)."""
+    import json
+
+    from ..analysis.directional import verdict
+
+    result, dominant, scale, fitted = found
     writers = {}
     if "--json" in outputs:
-        judgement = verdict(judged, threshold, result.hurst)
+        judgement = verdict(result.V if dominant is None else dominant.V, threshold, result.hurst)
         record = {
             "dem": grid.source,
             **result.to_dict(),
@@ -407,16 +429,17 @@ def analyze(
         if beta is not None:
             record["hurst_function"] = _hurst_function_dict(beta)
         text = json.dumps(record, indent=1, allow_nan=False) + "\n"
-        writers[outputs["--json"]] = lambda tmp: tmp.write_text(text)
-    if plot_format is not None:
+        writers[outputs["--json"][0]] = lambda tmp: tmp.write_text(text)
+    if "--plot" in outputs:
         from ..viz.plot import polar_hurst
 
+        path, plot_format = outputs["--plot"]
         fig = polar_hurst(result, title=f"{name}: V = {result.V:.3f}")
-        writers[outputs["--plot"]] = lambda tmp: fig.savefig(tmp, format=plot_format, dpi=120)
-    if scale_format is not None:
+        writers[path] = lambda tmp: fig.savefig(tmp, format=plot_format, dpi=120)
+    if "--scale-plot" in outputs:
         from ..viz.plot import hurst_by_lag
 
+        scale_path, scale_format = outputs["--scale-plot"]
         scale_fig = hurst_by_lag(scale, title=f"{name}: H by scale")
-        writers[outputs["--scale-plot"]] = lambda tmp: scale_fig.savefig(tmp, format=scale_format, dpi=120)
-    if writers:
-        write_together(writers, force=force)
+        writers[scale_path] = lambda tmp: scale_fig.savefig(tmp, format=scale_format, dpi=120)
+    return writers

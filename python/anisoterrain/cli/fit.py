@@ -169,7 +169,7 @@ def _ridge_line(model, shortest_lag, shortest_text):
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the fit as JSON.")
 @force_option
 @threads_option
-def fit(dem, model_name, lags, directions, blocks, reference_length, plot_path, json_path, force, threads):
+def fit(dem, **opts):
     """Fit a terrain model to DEM: its increment variance against the mean absolute increments
     at every lag of every direction (docs/fit.md).
 
@@ -189,34 +189,11 @@ def fit(dem, model_name, lags, directions, blocks, reference_length, plot_path, 
     from pathlib import Path
 
     from ..fit.engine import fit as fit_model
-    from ..io import check_writable, write_together
-    from .analyze import _plot_format, parse_lags
+    from ..io import write_together
 
-    names = _model_names()
-    if model_name.lower() not in names:
-        raise click.BadParameter(f"must be one of {', '.join(names)}, got {model_name!r}", param_hint="--model")
-    lag_list = parse_lags(lags)
-    outputs = {}
-    for hint, path in (("--plot", plot_path), ("--json", json_path)):
-        if path is not None:
-            try:
-                check_writable([Path(path)], force)
-            except (FileExistsError, FileNotFoundError) as err:
-                raise click.BadParameter(str(err), param_hint=hint) from None
-            outputs[hint] = Path(path)
-    if len(outputs) == 2 and outputs["--plot"].resolve() == outputs["--json"].resolve():
-        raise click.BadParameter("--plot and --json name the same file", param_hint="--json")
-    plot_format = _plot_format(outputs["--plot"]) if "--plot" in outputs else None
-
-    result = fit_model(
-        dem,  # the DEM's Grid, read once by dem_argument
-        model_name,
-        lags=lag_list,
-        directions=directions,
-        blocks=blocks,
-        reference_length=reference_length,
-        threads=threads,
-    )
+    model_name, options = fit_options(opts)
+    outputs, plot_format = _checked_outputs(opts)
+    result = fit_model(dem, model_name, options=options, threads=opts["threads"])  # dem: the Grid, read once
     click.echo(format_report(result, Path(dem.source).name))
 
     writers = {}
@@ -229,4 +206,38 @@ def fit(dem, model_name, lags, directions, blocks, reference_length, plot_path, 
         figure = polar_fit(result)
         writers[outputs["--plot"]] = lambda tmp: figure.savefig(tmp, format=plot_format, dpi=120)
     if writers:
-        write_together(writers, force=force)
+        write_together(writers, force=opts["force"])
+
+
+def fit_options(opts):
+    """The model's name and the command's options as a :class:`~anisoterrain.fit.FitOptions`
+    (``--lags``, ``--directions``, ``--blocks``, ``--reference-length``)."""
+    from ..fit.engine import FitOptions
+    from .analyze import parse_lags
+
+    names = _model_names()
+    if opts["model_name"].lower() not in names:
+        raise click.BadParameter(f"must be one of {', '.join(names)}, got {opts['model_name']!r}", param_hint="--model")
+    lags = parse_lags(opts["lags"])
+    fields = {key: opts[key] for key in ("directions", "blocks", "reference_length")}
+    return opts["model_name"], FitOptions(lags=lags, **fields)
+
+
+def _checked_outputs(opts):
+    """({option: path} of --plot and --json, each writable and different; the plot's format or None)."""
+    from pathlib import Path
+
+    from ..io import check_writable
+    from .analyze import _plot_format
+
+    outputs = {}
+    for hint, key in (("--plot", "plot_path"), ("--json", "json_path")):
+        if opts[key] is not None:
+            try:
+                check_writable([Path(opts[key])], opts["force"])
+            except (FileExistsError, FileNotFoundError) as err:
+                raise click.BadParameter(str(err), param_hint=hint) from None
+            outputs[hint] = Path(opts[key])
+    if len(outputs) == 2 and outputs["--plot"].resolve() == outputs["--json"].resolve():
+        raise click.BadParameter("--plot and --json name the same file", param_hint="--json")
+    return outputs, _plot_format(outputs["--plot"]) if "--plot" in outputs else None

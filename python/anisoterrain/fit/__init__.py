@@ -7,12 +7,13 @@ from this package.
 
 from ..models.registry import fit_spec, fittable_models, register
 from ..models.spec import FitSpec, FlatParameters
-from .engine import DEFAULT_BLOCKS, DEFAULT_DIRECTIONS, MIN_DIRECTIONS, FitResult, fit
+from .engine import DEFAULT_BLOCKS, DEFAULT_DIRECTIONS, MIN_DIRECTIONS, FitOptions, FitResult, fit
 
 __all__ = [
     "DEFAULT_BLOCKS",
     "DEFAULT_DIRECTIONS",
     "MIN_DIRECTIONS",
+    "FitOptions",
     "FitResult",
     "FitSpec",
     "FlatParameters",

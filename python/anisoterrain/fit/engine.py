@@ -32,13 +32,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_int, check_positive
+from .._shared.options import POSITIVE, Choice, Integer, Options, Real, Rule, refuse_unknown, take
+from .._shared.validate import check_int
+from ..analysis.directional import MODES
 from ..models.base import Model
 from ..models.registry import fit_spec, fittable_models, model_class, register
 from ..models.spec import FitSpec, FlatParameters
@@ -48,6 +51,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_DIRECTIONS",
+    "FitOptions",
     "FitResult",
     "FitSpec",
     "FlatParameters",
@@ -362,10 +366,12 @@ def _measure(grid, directions, lags, mode, threads):
     When it refuses some azimuth (too few distinct lattice lags along it, say on non-square
     pixels), each azimuth is measured alone and the refused ones are left out, as long as
     :data:`MIN_DIRECTIONS` remain; the result is one measurement of the azimuths kept."""
-    from ..analysis.directional import directional_hurst
+    from ..analysis.directional import EstimatorSpec, directional_hurst
+
+    estimator = EstimatorSpec(lags=lags, mode=mode)
 
     def measure(azimuths):
-        return directional_hurst(grid, directions=azimuths, lags=lags, mode=mode, threads=threads)
+        return directional_hurst(grid, directions=azimuths, estimator=estimator, threads=threads)
 
     azimuths = np.atleast_1d(np.asarray(directions, dtype=float))
     try:
@@ -398,18 +404,66 @@ def _concatenate(parts):
     return type(parts[0])(**values)
 
 
-def fit(
-    dem,
-    model="cfbs",
-    *,
-    lags=None,
-    directions=DEFAULT_DIRECTIONS,
-    reference_length=None,
-    blocks=DEFAULT_BLOCKS,
-    pixel_size=None,
-    mode="primitive",
-    threads=None,
-) -> FitResult:
+@dataclass(frozen=True, eq=False)
+class FitOptions(Options):
+    """What :func:`fit` measures of a DEM and how it reports the spread of its fit.
+
+    Parameters
+    ----------
+    lags : sequence of float, optional
+        Lag lengths in the DEM's unit (meters when a pixel size is known), as in
+        :func:`~anisoterrain.analysis.directional_hurst` (its default window when omitted).
+    directions : int or sequence of float
+        The number of azimuths ``k * 180 / directions`` (>= 1), or the azimuths in degrees.
+    reference_length : float, optional
+        L in the DEM's unit (> 0). Default: the geometric mean of the shortest and longest lag,
+        where sigma is best determined and least correlated with H; for a model whose family
+        changes with L (an AFBF), the L of the smallest cost (:func:`_fitted_reference_length`).
+    blocks : int
+        Tiles per side (>= 0) for the standard errors (0 or 1: none, reported as NaN).
+    mode : {"primitive", "lattice", "interpolate"}
+        The estimator's lag vectors. The default, ``"primitive"``, measures each azimuth along
+        exact multiples of one lattice vector within a degree of it: a CFBS shows its smooth
+        axis only within about a degree (docs/theory.md#finite-scale-anisotropy), and the
+        one-window ``"lattice"`` mode borrows nearby lattice directions at short lags, which
+        leaves the smooth exponent almost unconstrained (exact CFBS Hx 0.3, Hy 0.7: hy fitted
+        at its bound 1.0 in lattice mode, 0.72-0.76 in primitive mode). The model is evaluated
+        at every vector actually used, so the fit stays exact in any mode.
+
+    Examples
+    --------
+    >>> FitOptions(directions=4).azimuths().tolist()
+    [0.0, 45.0, 90.0, 135.0]
+    >>> FitOptions(blocks=-1)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: blocks must be an integer >= 0, got -1
+    """
+
+    lags: Any = None
+    directions: Any = DEFAULT_DIRECTIONS
+    reference_length: float | None = None
+    blocks: int = DEFAULT_BLOCKS
+    mode: str = "primitive"
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "blocks": Integer(minimum=0),
+        "reference_length": Real(POSITIVE, optional=True),
+        "mode": Choice(MODES),
+    }
+
+    def _check_together(self):
+        if np.ndim(self.directions) == 0:
+            object.__setattr__(self, "directions", check_int("directions", self.directions, minimum=1))
+
+    def azimuths(self):
+        """The azimuths measured, degrees (``k * 180 / directions`` for a count)."""
+        if np.ndim(self.directions) == 0:
+            return np.arange(self.directions) * (180.0 / self.directions)
+        return np.asarray(self.directions, dtype=float)
+
+
+def fit(dem, model="cfbs", *, options=None, pixel_size=None, threads=None, **keywords) -> FitResult:
     r"""Fit a terrain model to a DEM's increments in every direction.
 
     The increments are measured by :func:`anisoterrain.analysis.directional_hurst` (its lag
@@ -433,28 +487,15 @@ def fit(
         "cfbs", "fbs", "bands" (hurst and sigma of four bands along 0, 45, 90 and 135 degrees),
         or any model with a :class:`FitSpec` (:func:`fittable_models`); an instance is used as
         the only starting point (and, for Bands, gives the band directions, which are held).
-    lags : sequence of float, optional
-        Lag lengths, as in :func:`~anisoterrain.analysis.directional_hurst` (its default window
-        when omitted).
-    directions : int or sequence of float
-        Azimuths ``k * 180 / directions`` (or the given ones, in degrees).
-    reference_length : float, optional
-        L in the DEM's unit (meters when a pixel size is known). Default: the geometric mean of
-        the shortest and longest lag, where sigma is best determined and least correlated with H;
-        for a model whose family changes with L (an AFBF), the L of the smallest cost
-        (:func:`_fitted_reference_length`).
-    blocks : int
-        Tiles per side for the standard errors (0 or 1: none, reported as NaN).
+    options : FitOptions, optional
+        The ``lags``, the ``directions``, the ``reference_length``, the ``blocks`` of the
+        standard errors and the estimator's ``mode`` (:class:`FitOptions`; primitive lag
+        vectors at 36 azimuths over analyze's lag window, 3 x 3 blocks, by default).
     pixel_size, threads
         As in :func:`~anisoterrain.analysis.directional_hurst`.
-    mode : {"primitive", "lattice", "interpolate"}
-        The estimator's lag vectors. The default, ``"primitive"``, measures each azimuth along
-        exact multiples of one lattice vector within a degree of it: a CFBS shows its smooth
-        axis only within about a degree (docs/theory.md#finite-scale-anisotropy), and the
-        one-window ``"lattice"`` mode borrows nearby lattice directions at short lags, which
-        leaves the smooth exponent almost unconstrained (exact CFBS Hx 0.3, Hy 0.7: hy fitted
-        at its bound 1.0 in lattice mode, 0.72-0.76 in primitive mode). The model is evaluated
-        at every vector actually used, so the fit stays exact in any mode.
+    **keywords
+        The fields of ``options``, for a call without it (``fit(dem, "cfbs", blocks=0)``, as in
+        earlier releases); not together with it.
 
     Returns
     -------
@@ -473,20 +514,18 @@ def fit(
     >>> round(r.model.hx, 1), round(r.model.azimuth), r.model.hx < r.model.hy
     (0.3, 30, True)
     """
+    options = take(FitOptions, options, keywords, name="options", function="fit")
+    refuse_unknown("fit", keywords)
     cls, template = model_class(model)
     spec = fit_spec(cls)
-    blocks = check_int("blocks", blocks, minimum=0)
-    if np.ndim(directions) == 0:
-        count = check_int("directions", directions, minimum=1)
-        directions = np.arange(count) * (180.0 / count)
     from ..grid import as_grid
 
     grid = as_grid(dem, pixel_size=pixel_size)
-    measured = _measure(grid, directions, lags, mode, threads)
+    measured = _measure(grid, options.azimuths(), options.lags, options.mode, threads)
     lo, hi = measured.lag_window
     params = _Parameters(cls, spec, template)
-    if reference_length is not None:
-        length, source = check_positive("reference_length", reference_length), "given"
+    if options.reference_length is not None:
+        length, source = options.reference_length, "given"
     elif spec.fit_reference_length:
         length, source = _fitted_reference_length(params, measured, template)
     else:
@@ -495,15 +534,7 @@ def fit(
     fitted, cost, residuals = _solve(params, problem, params.starts(template, problem))
 
     block_models, stderr, method = _block_errors(
-        grid,
-        fitted,
-        params,
-        blocks,
-        measured,
-        length,
-        mode=mode,
-        threads=threads,
-        directions=directions,
+        grid, fitted, params, measured, length, options=options, threads=threads
     )
     per_azimuth = tuple(np.split(residuals, problem.splits))
     azimuth = np.asarray(measured.azimuth, dtype=float)
@@ -577,8 +608,10 @@ def _fitted_reference_length(
     return math.exp(best[1]), "fitted"
 
 
-def _block_errors(grid, fitted, params, blocks, measured, length, *, mode, threads, directions):
-    """(block models, stderr per parameter, method): the spread of the block fits."""
+def _block_errors(grid, fitted, params, measured, length, *, options, threads):
+    """(block models, stderr per parameter, method): the spread of the block fits (``options``
+    the :class:`FitOptions`: its blocks, azimuths and mode)."""
+    blocks, mode, directions = options.blocks, options.mode, options.azimuths()
     nan = {name: math.nan for name in params.names}
     if blocks < 2:
         return (), nan, "none (blocks < 2)"

@@ -138,11 +138,12 @@ def _axis_increments(grid, multiples):
     """Along x (azimuth 0) and along y (90) of the coarse Grid: the lag lengths in pixels actually
     used, E|df| at each, and the fitted H (:func:`anisoterrain.analysis.directional_hurst`,
     lattice mode)."""
-    from ..analysis.directional import directional_hurst
+    from ..analysis.directional import EstimatorSpec, directional_hurst
 
     out = []
     for azimuth, size in ((0.0, grid.pixel_size[0]), (90.0, grid.pixel_size[1])):
-        r = directional_hurst(grid, directions=[azimuth], lags=np.asarray(multiples, dtype=float) * size)
+        estimator = EstimatorSpec(lags=np.asarray(multiples, dtype=float) * size)
+        r = directional_hurst(grid, directions=[azimuth], estimator=estimator)
         out.append((r.lags[0] / size, r.mean_abs[0], float(r.hurst[0])))
     return out
 

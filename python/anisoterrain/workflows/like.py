@@ -47,8 +47,9 @@ def generate_like(
         Leave the DEM's nodata points as NaN in the new terrain.
     threads : int, optional
     **fit_options
-        Passed to :func:`anisoterrain.fit` (``lags``, ``directions``, ...; ``blocks`` defaults
-        to 0 here: no standard errors).
+        Passed to :func:`anisoterrain.fit`: ``options`` (a :class:`~anisoterrain.fit.FitOptions`)
+        or its fields ``lags``, ``directions``, ... (``blocks`` defaults to 0 here: no standard
+        errors), and ``pixel_size``.
 
     Returns
     -------
@@ -70,7 +71,8 @@ def generate_like(
     from ..grid import as_grid
 
     grid = as_grid(dem, pixel_size=fit_options.pop("pixel_size", None))
-    fit_options.setdefault("blocks", 0)  # the standard errors are not needed here
+    if fit_options.get("options") is None:
+        fit_options.setdefault("blocks", 0)  # the standard errors are not needed here
     fitted = (
         model
         if isinstance(model, FitResult)
