@@ -431,10 +431,10 @@ def _writers(outputs, grid, name, found, beta, threshold):
         text = json.dumps(record, indent=1, allow_nan=False) + "\n"
         writers[outputs["--json"][0]] = lambda tmp: tmp.write_text(text)
     if "--plot" in outputs:
-        from ..viz.plot import polar_hurst
+        from ..viz.plot import PolarStyle, polar_hurst
 
         path, plot_format = outputs["--plot"]
-        fig = polar_hurst(result, title=f"{name}: V = {result.V:.3f}")
+        fig = polar_hurst(result, style=PolarStyle(title=f"{name}: V = {result.V:.3f}"))
         writers[path] = lambda tmp: fig.savefig(tmp, format=plot_format, dpi=120)
     if "--scale-plot" in outputs:
         from ..viz.plot import hurst_by_lag

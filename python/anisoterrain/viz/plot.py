@@ -13,6 +13,10 @@ state, safe with the Agg backend and in threads); save it with ``fig.savefig(pat
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
 import numpy as np
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import LightSource, Normalize
@@ -20,10 +24,13 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from .._shared.errors import AnisoterrainError
+from .._shared.options import POSITIVE, Bounds, Choice, Options, Pair, Real, Rule, refuse_unknown, take
 from ..analysis.directional import DirectionalHurst
 from ..grid import Grid, as_grid
 
 __all__ = [
+    "HeightmapStyle",
+    "PolarStyle",
     "heightmap",
     "hurst_by_lag",
     "loglog_fit",
@@ -64,18 +71,52 @@ def _axis_labels(grid: Grid):
     return f"x, east ({unit})", f"y, north ({unit})"
 
 
-def heightmap(
-    dem,
-    *,
-    pixel_size=None,
-    cmap="terrain",
-    azdeg=315.0,
-    altdeg=45.0,
-    vert_exag=1.0,
-    title=None,
-    figsize=(6.4, 5.2),
-    ax=None,
-):
+@dataclasses.dataclass(frozen=True, eq=False)
+class HeightmapStyle(Options):
+    """How :func:`heightmap` colours and shades the heights.
+
+    Parameters
+    ----------
+    cmap : str or Colormap
+        Colour of the heights: a matplotlib colormap or its name ("terrain").
+    azdeg : float
+        Azimuth of the light source, degrees clockwise from north (map up); 315, the north-west.
+    altdeg : float
+        Altitude of the light source above the horizon, degrees in [0, 90] (45).
+    vert_exag : float
+        Vertical exaggeration of the hillshade, > 0 (dimensionless; 1).
+
+    See ``matplotlib.colors.LightSource`` for the shading.
+
+    Examples
+    --------
+    >>> HeightmapStyle(cmap="gray", vert_exag=0.3).vert_exag
+    0.3
+    >>> HeightmapStyle(altdeg=120)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: altdeg must be a finite number in [0, 90] degrees, got 120
+    """
+
+    cmap: Any = "terrain"
+    azdeg: float = 315.0
+    altdeg: float = 45.0
+    vert_exag: float = 1.0
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "azdeg": Real(unit=" degrees"),
+        "altdeg": Real(Bounds(0.0, 90.0), " degrees"),
+        "vert_exag": Real(POSITIVE),
+    }
+
+    def _check_together(self):
+        import matplotlib
+
+        if isinstance(self.cmap, str) and self.cmap not in matplotlib.colormaps:
+            raise AnisoterrainError(f"cmap must be the name of a matplotlib colormap, got {self.cmap!r}")
+
+
+def heightmap(dem, *, pixel_size=None, style=None, title=None, figsize=(6.4, 5.2), ax=None, **keywords):
     """The heights in colour, shaded by a light source, with a colorbar in meters (Fig 2, 4).
 
     Parameters
@@ -85,16 +126,12 @@ def heightmap(
     pixel_size : float or (float, float), optional
         Pixel size ``(dx, dy)`` in meters (see :func:`anisoterrain.grid.as_grid`); a bare
         array without it is drawn in pixels.
-    cmap : str or Colormap
-        Colour of the heights.
-    azdeg, altdeg : float
-        Light source direction: azimuth clockwise from north (map up) and altitude, degrees
-        (``matplotlib.colors.LightSource``).
-    vert_exag : float
-        Vertical exaggeration of the hillshade.
+    style : HeightmapStyle, optional
+        The colormap and the light (:class:`HeightmapStyle`: ``cmap``, ``azdeg``, ``altdeg``,
+        ``vert_exag``); or those fields as keywords (``heightmap(dem, cmap="gray")``), not both.
     title : str, optional
     figsize : (float, float)
-        Size of a new figure (ignored with ``ax``).
+        Size of a new figure, inches (ignored with ``ax``).
     ax : matplotlib.axes.Axes, optional
         Draw into this Axes (for panels of several terrains) instead of a new figure.
 
@@ -103,15 +140,18 @@ def heightmap(
     matplotlib.figure.Figure
         The new figure, or the figure of ``ax``.
     """
+    style = take(HeightmapStyle, style, keywords, name="style", function="heightmap")
+    refuse_unknown("heightmap", keywords)
     grid = as_grid(dem, pixel_size=pixel_size)
     extent, shown = _extent(grid)
     missing = ~np.isfinite(shown)
     lo, hi = float(np.nanmin(shown)), float(np.nanmax(shown))
     norm = Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
     filled = np.where(missing, lo, shown)
-    light = LightSource(azdeg=azdeg, altdeg=altdeg)
+    light = LightSource(azdeg=style.azdeg, altdeg=style.altdeg)
     dx, dy = grid.pixel_size
-    rgb = light.shade(filled, cmap=_cmap(cmap), norm=norm, blend_mode="overlay", vert_exag=vert_exag, dx=dx, dy=dy)
+    cmap = _cmap(style.cmap)
+    rgb = light.shade(filled, cmap=cmap, norm=norm, blend_mode="overlay", vert_exag=style.vert_exag, dx=dx, dy=dy)
     rgba = np.concatenate([rgb[..., :3], np.where(missing, 0.0, 1.0)[..., None]], axis=-1)
     if ax is None:
         fig = Figure(figsize=figsize, layout="constrained")
@@ -124,7 +164,7 @@ def heightmap(
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     _plain_ticks(ax)
-    colorbar = fig.colorbar(ScalarMappable(norm=norm, cmap=_cmap(cmap)), ax=ax, shrink=0.85)
+    colorbar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.85)
     colorbar.set_label("height (m)")
     if title:
         ax.set_title(title)
@@ -155,17 +195,60 @@ def _series(first, values, attribute):
     return np.asarray(first, dtype=float), values
 
 
-def _polar(
-    azimuth, values, *, label, band, predicted, predicted_azimuth, predicted_label, title, rlabel, rmax, figsize
-):
+@dataclasses.dataclass(frozen=True)
+class PolarStyle(Options):
+    """How a polar plot of H (or C, or beta) against azimuth is drawn (:func:`polar_hurst`).
+
+    Parameters
+    ----------
+    band : {"range", "sd"}
+        With one row of values per seed: the band drawn around their mean, min to max over the
+        seeds ("range") or mean +- one standard deviation ("sd").
+    label : str
+        Legend of the measured values.
+    predicted_label : str
+        Legend of the prediction.
+    title : str, optional
+        Title above the plot (the radius's name follows it).
+    rmax : float or None
+        Outer radius, > 0, in the unit of the values (None: 1.1 x the largest value).
+    figsize : (float, float)
+        Size of the figure, inches.
+
+    Examples
+    --------
+    >>> PolarStyle(band="sd", rmax=None).rmax is None
+    True
+    >>> PolarStyle(band="iqr")
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: band must be one of 'range', 'sd', got 'iqr'
+    """
+
+    band: str = "range"
+    label: str = "measured H"
+    predicted_label: str = "model"
+    title: str | None = None
+    rmax: float | None = 1.0
+    figsize: tuple[float, float] = (5.6, 5.2)
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "band": Choice(("range", "sd")),
+        "rmax": Real(POSITIVE, optional=True),
+        "figsize": Pair(unit=" (inches)"),
+    }
+
+
+def _polar(azimuth, values, *, style, rlabel, predicted=None, predicted_azimuth=None):
+    """The polar figure of ``values`` at ``azimuth`` (and a prediction), drawn as ``style`` (a
+    :class:`PolarStyle`) says, the radius named ``rlabel``."""
+    band, label, title, rmax = style.band, style.label, style.title, style.rmax
     values = np.asarray(values, dtype=float)
     if values.ndim not in (1, 2) or values.shape[-1] != len(azimuth):
         raise AnisoterrainError(
             f"values must have shape (K,) or (seeds, K) with K = {len(azimuth)} azimuths, got {values.shape}"
         )
-    if band not in ("range", "sd"):
-        raise AnisoterrainError(f"band must be 'range' or 'sd', got {band!r}")
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = Figure(figsize=style.figsize, layout="constrained")
     ax = fig.add_subplot(projection="polar")
     ax.set_theta_zero_location("E")  # azimuth 0 along +x, counter-clockwise toward +y
     ax.set_theta_direction(1)
@@ -191,7 +274,7 @@ def _polar(
         if pred.shape != np.shape(pred_az):
             raise AnisoterrainError(f"predicted has shape {pred.shape}, its azimuths {np.shape(pred_az)}")
         ptheta, pclosed = _closed(pred_az, pred)
-        ax.plot(ptheta, pclosed, "--", color="C3", label=predicted_label)
+        ax.plot(ptheta, pclosed, "--", color="C3", label=style.predicted_label)
         top = max(top, np.nanmax(pclosed))
     ax.set_rlim(0, rmax if rmax is not None else (1.1 * top if np.isfinite(top) and top > 0 else 1.0))
     ticks = np.arange(0, 360, 30)
@@ -204,19 +287,7 @@ def _polar(
     return fig
 
 
-def polar_hurst(
-    result_or_azimuth,
-    hurst=None,
-    *,
-    predicted=None,
-    predicted_azimuth=None,
-    band="range",
-    label="measured H",
-    predicted_label="model",
-    title=None,
-    rmax=1.0,
-    figsize=(5.6, 5.2),
-):
+def polar_hurst(result_or_azimuth, hurst=None, *, predicted=None, predicted_azimuth=None, style=None, **keywords):
     """H against azimuth in polar form (radius H, angle azimuth): the paper's Fig 3 and 5.
 
     Parameters
@@ -225,34 +296,23 @@ def polar_hurst(
         A result of :func:`~anisoterrain.analysis.directional_hurst`, or azimuths in degrees.
     hurst : array_like (K,) or (seeds, K), optional
         H per azimuth (taken from the result when omitted). With one row per seed the mean is
-        drawn with a band: ``band="range"`` (min to max over the seeds) or ``"sd"`` (mean +-
-        one standard deviation).
+        drawn with a band (``style.band``).
     predicted : array_like, optional
         A model's H, e.g. ``model.predicted_hurst(result.azimuth, result.lag_vectors, L)``; at
         ``predicted_azimuth`` (default: the measured azimuths).
-    band, label, predicted_label, title : str
-    rmax : float or None
-        Outer radius (None: 1.1 x the largest value).
-    figsize : (float, float)
+    style : PolarStyle, optional
+        ``band``, ``label``, ``predicted_label``, ``title``, ``rmax`` and ``figsize``
+        (:class:`PolarStyle`); or those fields as keywords (``polar_hurst(result,
+        title="Fig 3")``), not both.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    style = take(PolarStyle, style, keywords, name="style", function="polar_hurst")
+    refuse_unknown("polar_hurst", keywords)
     azimuth, values = _series(result_or_azimuth, hurst, "hurst")
-    return _polar(
-        azimuth,
-        values,
-        label=label,
-        band=band,
-        predicted=predicted,
-        predicted_azimuth=predicted_azimuth,
-        predicted_label=predicted_label,
-        title=title,
-        rlabel="H",
-        rmax=rmax,
-        figsize=figsize,
-    )
+    return _polar(azimuth, values, style=style, rlabel="H", predicted=predicted, predicted_azimuth=predicted_azimuth)
 
 
 def polar_c(
@@ -286,19 +346,8 @@ def polar_c(
     azimuth, values = _series(result_or_azimuth, C, "C")
     unit = result_or_azimuth.units if isinstance(result_or_azimuth, DirectionalHurst) else None
     rlabel = "C (m at 1 m lag)" if unit == "m" else "C"
-    return _polar(
-        azimuth,
-        values,
-        label=label,
-        band=band,
-        predicted=None,
-        predicted_azimuth=None,
-        predicted_label="",
-        title=title,
-        rlabel=rlabel,
-        rmax=rmax,
-        figsize=figsize,
-    )
+    style = PolarStyle(band=band, label=label, predicted_label="", title=title, rmax=rmax, figsize=figsize)
+    return _polar(azimuth, values, style=style, rlabel=rlabel)
 
 
 def _nearest_azimuths(measured, azimuths=None):
@@ -729,19 +778,8 @@ def polar_fit(fit_result, *, title=None, rmax=1.0, figsize=(5.6, 5.2)):
         title = "\n".join(
             [f"{fit_result.model.name} fit, rms residual of log E|df| {fit_result.rms:.3g}", *textwrap.wrap(params, 48)]
         )
-    return _polar(
-        both,
-        measured,
-        label="measured H",
-        band="range",
-        predicted=predicted,
-        predicted_azimuth=both,
-        predicted_label=f"fitted {fit_result.model.name}",
-        title=title,
-        rlabel="H",
-        rmax=rmax,
-        figsize=figsize,
-    )
+    style = PolarStyle(predicted_label=f"fitted {fit_result.model.name}", title=title, rmax=rmax, figsize=figsize)
+    return _polar(both, measured, style=style, rlabel="H", predicted=predicted, predicted_azimuth=both)
 
 
 from .view import view  # noqa: E402,F401  (the 3D HTML view; anisoterrain.view has the rest)
@@ -805,16 +843,6 @@ def polar_beta(
             except (TypeError, ValueError):
                 raise AnisoterrainError("predicted must be an AFBF or (azimuth, beta) arrays") from None
             pred_az, pred = np.concatenate([pred_az, pred_az + 180.0]), np.concatenate([pred, pred])
-    return _polar(
-        full_az,
-        values if len(results) > 1 else values[0],
-        label=label,
-        band="range",
-        predicted=pred,
-        predicted_azimuth=pred_az,
-        predicted_label=predicted_label,
-        title=title,
-        rlabel="beta",
-        rmax=rmax,
-        figsize=figsize,
-    )
+    style = PolarStyle(label=label, predicted_label=predicted_label, title=title, rmax=rmax, figsize=figsize)
+    shown = values if len(results) > 1 else values[0]
+    return _polar(full_az, shown, style=style, rlabel="beta", predicted=pred, predicted_azimuth=pred_az)

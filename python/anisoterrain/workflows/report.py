@@ -60,7 +60,10 @@ def write_figures(out: Path, measured: dict, paper_experiments, *, force: bool =
         drawn = {
             "heightmap": plot.heightmap(m.first_dem, title=f"{exp.name}: {exp.label}"),
             "polar_hurst": plot.polar_hurst(
-                m.azimuth, m.hurst, predicted=m.predicted, title=f"{exp.name}: H(azimuth), {len(m.V)} seeds"
+                m.azimuth,
+                m.hurst,
+                predicted=m.predicted,
+                style=plot.PolarStyle(title=f"{exp.name}: H(azimuth), {len(m.V)} seeds"),
             ),
             "polar_C": plot.polar_c(m.azimuth, m.C, title=f"{exp.name}: C(azimuth)"),
         }
