@@ -158,19 +158,16 @@ def _worker_count(client, threads):
 
 
 def _open_writer(output, dem, force, write_options):
-    """The streaming writer of ``output`` for the lazy terrain ``dem``, its chunks as tiles."""
-    from ..io import open_raster_writer
+    """The streaming writer of ``output`` for the lazy terrain ``dem``, its chunks as tiles
+    (``write_options``: ``crs`` and ``origin`` of the raster, the format's creation options)."""
+    from ..io import RasterSpec, open_raster_writer
 
+    options = dict(write_options or {})
+    placed = {key: options.pop(key) for key in ("crs", "origin") if key in options}
+    raster = RasterSpec(float(dem.attrs["pixel_size"]), dtype=dem.dtype, attrs=dem.attrs, **placed)
     chunks = dem.data.chunks
     return open_raster_writer(
-        output,
-        dem.shape,
-        pixel_size=float(dem.attrs["pixel_size"]),
-        dtype=dem.dtype,
-        attrs=dem.attrs,
-        force=force,
-        chunks=(int(chunks[0][0]), int(chunks[1][0])),
-        **(write_options or {}),
+        output, dem.shape, raster=raster, force=force, chunks=(int(chunks[0][0]), int(chunks[1][0])), **options
     )
 
 

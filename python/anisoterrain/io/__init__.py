@@ -48,14 +48,14 @@ import inspect
 import typing
 from pathlib import Path
 
-import numpy as np
-
 from .._shared.errors import AnisoterrainError
+from .._shared.options import take
 from ._atomic import atomic_folder, atomic_outputs, check_writable, write_together
 from ._band import band_index
-from ._raster import (
+from ._raster import (  # noqa: F401 (check_origin, check_pixel_size, check_shape: imported from here)
     COORDINATE_RTOL,
     Raster,
+    RasterSpec,
     attrs_pixel_size,
     check_origin,
     check_pixel_size,
@@ -69,6 +69,7 @@ from ._raster import (
 from ._sidecar import COUNT_FORMATS, SIDECAR_FORMATS, data_path, lacks_sidecar, sidecar_path
 from .envi import read_envi, write_envi
 from .geotiff import (
+    GeoTiffOptions,
     GeoTiffWriter,
     geotiff_transform,
     read_geotiff,
@@ -89,7 +90,9 @@ __all__ = [
     "FORMATS",
     "SIDECAR_FORMATS",
     "Format",
+    "GeoTiffOptions",
     "Raster",
+    "RasterSpec",
     "atomic_folder",
     "atomic_outputs",
     "attrs_pixel_size",
@@ -185,7 +188,11 @@ def format_for(path, role="output"):
 
 
 def _accepted(function):
-    """The keyword-only options of a writer (besides ``force``), and whether it forwards more."""
+    """The keyword-only options of a writer (besides ``force``), and whether it forwards more; a
+    writer that declares an option object (``options_class``) takes that object's fields."""
+    declared = getattr(function, "options_class", None)
+    if declared is not None:
+        return list(declared.keywords()), False
     params = inspect.signature(function).parameters.values()
     names = [p.name for p in params if p.kind is p.KEYWORD_ONLY and p.name != "force"]
     return names, any(p.kind is p.VAR_KEYWORD for p in params)
@@ -323,20 +330,7 @@ def read_dem(path, band=None):
     return to_dataarray(fmt.reader(path))
 
 
-def open_raster_writer(
-    path,
-    shape,
-    *,
-    pixel_size,
-    dtype="float32",
-    attrs=None,
-    crs=None,
-    origin=None,
-    force=False,
-    name="height",
-    chunks=None,
-    **options,
-):
+def open_raster_writer(path, shape, *, raster=None, force=False, **keywords):
     """A streaming writer for rasters too big for memory (GeoTIFF or Zarr, by extension).
 
     Use it as a context manager and write windows in any order; the output appears under its
@@ -353,27 +347,18 @@ def open_raster_writer(
         ``cog=True`` for a Cloud-Optimized GeoTIFF) or ``.zarr`` (chunked store).
     shape : (int, int)
         ``(rows, cols)`` of the whole raster.
-    pixel_size : float
-        Spacing in meters. Node (row, col) has coordinates ``(x0 + col * pixel_size,
-        y0 + row * pixel_size)``; rows count with increasing y, as in the DataArrays.
-    dtype : str
-        Sample type (default "float32").
-    attrs : dict, optional
-        Attributes stored with the raster (tags, Zarr attributes) and restored by :func:`read_dem`.
-    crs : str, optional
-        Coordinate reference system.
-    origin : (float, float), optional
-        ``(x0, y0)``: the coordinates of node (0, 0); default (0, 0).
+    raster : RasterSpec, optional
+        The raster: ``pixel_size`` (meters), ``dtype``, ``attrs``, ``crs``, ``origin`` (the
+        coordinates of node (0, 0)) and ``name`` (:class:`~anisoterrain.io._raster.RasterSpec`);
+        or those fields as keywords (``pixel_size=`` is then required), not both.
     force : bool
         Replace an existing output.
-    name : str
-        Variable name (Zarr) or band description (GeoTIFF).
-    chunks : (int, int), optional
-        Zarr chunk shape (default 1024 x 1024); a GeoTIFF ignores it (its tiles are
-        ``blocksize``), so a chunked generator can pass the same arguments for both.
-    **options
+    **keywords
+        The fields of ``raster``, for a call without it; ``chunks``, the Zarr chunk shape
+        (default 1024 x 1024; a GeoTIFF ignores it, its tiles are ``blocksize``, so a chunked
+        generator can pass the same arguments for both); and the format's creation options,
         GeoTIFF: ``cog``, ``overviews``, ``overview_resampling``, ``bigtiff``, ``blocksize``,
-        ``compress``; Zarr: ``zarr_format``.
+        ``compress`` (:class:`~anisoterrain.io.geotiff.GeoTiffOptions`); Zarr: ``zarr_format``.
 
     Returns
     -------
@@ -385,14 +370,13 @@ def open_raster_writer(
     if fmt.streaming is None:
         streaming = ", ".join(ext for ext, f in sorted(FORMATS.items()) if f.streaming is not None)
         raise AnisoterrainError(f"{fmt.description} ({path}) has no streaming writer; streaming formats: {streaming}")
-    _check_options(fmt.streaming, fmt, options, path)
-    x0, y0 = check_origin(origin)
-    dx = check_pixel_size(pixel_size)
-    heights = np.broadcast_to(np.zeros((), dtype=np.dtype(dtype)), check_shape(shape))  # no memory
-    grid = Raster(heights, x0, y0, dx, dx, dict(attrs or {}), str(crs) if crs else None, str(name))
+    raster = take(RasterSpec, raster, keywords, name="raster", function="open_raster_writer")
+    chunks = keywords.pop("chunks", None)
+    _check_options(fmt.streaming, fmt, keywords, path)
+    grid = raster.template(shape)
     if fmt.streaming is ZarrWriter:
-        options["chunks"] = chunks
-    return fmt.streaming(path, grid, force=force, **options)
+        keywords["chunks"] = chunks
+    return fmt.streaming(path, grid, force=force, **keywords)
 
 
 def band_names(path):

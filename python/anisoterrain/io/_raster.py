@@ -18,11 +18,13 @@ import numpy as np
 import xarray as xr
 
 from .._shared.errors import AnisoterrainError
+from .._shared.options import Options
 from .._shared.validate import check_number, check_pair, check_positive
 
 __all__ = [
     "COORDINATE_RTOL",
     "Raster",
+    "RasterSpec",
     "attrs_pixel_size",
     "attrs_to_json",
     "check_shape",
@@ -153,6 +155,58 @@ def check_origin(origin):
     except (TypeError, ValueError):
         raise AnisoterrainError(f"origin must be (x0, y0) in meters, got {origin!r}") from None
     return check_number("origin x0", x0), check_number("origin y0", y0)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class RasterSpec(Options):
+    """What a raster written window by window is, besides its shape (:func:`anisoterrain.io.open_raster_writer`).
+
+    Parameters
+    ----------
+    pixel_size : float
+        Spacing in meters (> 0, square pixels). Node (row, col) has coordinates
+        ``(x0 + col * pixel_size, y0 + row * pixel_size)``; rows count with increasing y.
+    dtype : str
+        Sample type (default "float32").
+    attrs : dict, optional
+        Attributes stored with the raster (tags, Zarr attributes).
+    crs : str, optional
+        Coordinate reference system.
+    origin : (float, float), optional
+        ``(x0, y0)``: the coordinates of node (0, 0), meters; default (0, 0).
+    name : str
+        Variable name (Zarr) or band description (GeoTIFF).
+
+    Examples
+    --------
+    >>> RasterSpec(2, crs="EPSG:32633").pixel_size
+    2.0
+    >>> RasterSpec(0.0)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: pixel_size must be a finite number > 0 (meters), got 0.0
+    """
+
+    pixel_size: float
+    dtype: object = "float32"
+    attrs: dict | None = None
+    crs: str | None = None
+    origin: tuple[float, float] | None = None
+    name: str = "height"
+
+    def _check_together(self):
+        object.__setattr__(self, "pixel_size", check_pixel_size(self.pixel_size))
+        object.__setattr__(self, "origin", check_origin(self.origin))
+        object.__setattr__(self, "dtype", np.dtype(self.dtype))
+        object.__setattr__(self, "attrs", dict(self.attrs or {}))
+        object.__setattr__(self, "crs", str(self.crs) if self.crs else None)
+        object.__setattr__(self, "name", str(self.name))
+
+    def template(self, shape):
+        """A :class:`Raster` of ``shape`` (no memory: its heights are a broadcast zero)."""
+        heights = np.broadcast_to(np.zeros((), dtype=self.dtype), check_shape(shape))
+        x0, y0 = self.origin
+        return Raster(heights, x0, y0, self.pixel_size, self.pixel_size, self.attrs, self.crs, self.name)
 
 
 def coordinate_step(coord, name):

@@ -22,16 +22,20 @@ GeoTIFF, OGC 21-026 (2023).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import warnings
+from typing import Any
 
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
+from .._shared.options import Options, refuse_unknown, take
 from ._raster import Raster, attrs_to_json
 from ._stream import WindowWriter, store_into
 
 __all__ = [
+    "GeoTiffOptions",
     "GeoTiffWriter",
     "overview_factors",
     "raster_from_dataset",
@@ -79,6 +83,59 @@ def _tags(attrs):
     return tags
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class GeoTiffOptions(Options):
+    """The creation options of a GeoTIFF (:class:`GeoTiffWriter`, :func:`write_geotiff`).
+
+    Parameters
+    ----------
+    dtype : str, optional
+        Sample type in the file (default: that of the heights written).
+    cog : bool
+        Write a Cloud-Optimized GeoTIFF (GDAL's COG driver, from a staging file at close).
+    overviews : "auto", None or list of int
+        Decimation factors of the overviews (each >= 2); see :func:`overview_factors`.
+    overview_resampling : str
+        A :class:`rasterio.enums.Resampling` name (default "average").
+    bigtiff : "auto", bool
+        "auto" is GDAL's ``BIGTIFF=IF_SAFER``.
+    blocksize : int
+        Tile side in pixels, a positive multiple of 16 (default 256).
+    compress : str
+        GDAL compression (default "deflate"); "none" for none.
+
+    Examples
+    --------
+    >>> GeoTiffOptions(cog=True, blocksize=512).blocksize
+    512
+    >>> GeoTiffOptions(blocksize=100)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: blocksize must be a positive multiple of 16, got 100
+    """
+
+    dtype: Any = None
+    cog: bool = False
+    overviews: Any = "auto"
+    overview_resampling: str = "average"
+    bigtiff: Any = "auto"
+    blocksize: int = 256
+    compress: str = "deflate"
+
+    def _check_together(self):
+        from rasterio.enums import Resampling
+
+        if self.bigtiff not in _BIGTIFF:
+            raise AnisoterrainError(f"bigtiff must be 'auto', True or False, got {self.bigtiff!r}")
+        if not (isinstance(self.blocksize, int) and self.blocksize >= 16 and self.blocksize % 16 == 0):
+            raise AnisoterrainError(f"blocksize must be a positive multiple of 16, got {self.blocksize!r}")
+        if self.overview_resampling not in Resampling.__members__:
+            raise AnisoterrainError(
+                f"overview_resampling must be one of {[r.name for r in Resampling]}, got {self.overview_resampling!r}"
+            )
+        overview_factors((1, 1), self.overviews, self.blocksize)  # the form of the factors
+
+
 class GeoTiffWriter(WindowWriter):
     """Stream windows into a tiled, compressed (Big)GeoTIFF; overviews and COG at close.
 
@@ -90,53 +147,26 @@ class GeoTiffWriter(WindowWriter):
         Geometry, attributes and CRS; only the shape and dtype of ``grid.heights`` are used.
     force : bool
         Replace an existing file.
-    dtype : str, optional
-        Sample type in the file (default: that of ``grid.heights``).
-    cog : bool
-        Write a Cloud-Optimized GeoTIFF (GDAL's COG driver, from a staging file at close).
-    overviews : "auto", None or list of int
-        See :func:`overview_factors`.
-    overview_resampling : str
-        A :class:`rasterio.enums.Resampling` name (default "average").
-    bigtiff : "auto", bool
-        "auto" is GDAL's ``BIGTIFF=IF_SAFER``.
-    blocksize : int
-        Tile side, a multiple of 16 (default 256).
-    compress : str
-        GDAL compression (default "deflate"); "none" for none.
+    options : GeoTiffOptions, optional
+        The creation options (:class:`GeoTiffOptions`: ``dtype``, ``cog``, ``overviews``,
+        ``overview_resampling``, ``bigtiff``, ``blocksize``, ``compress``); or those fields as
+        keywords, not both.
     """
 
-    def __init__(
-        self,
-        path,
-        grid,
-        *,
-        force=False,
-        dtype=None,
-        cog=False,
-        overviews="auto",
-        overview_resampling="average",
-        bigtiff="auto",
-        blocksize=256,
-        compress="deflate",
-    ):
+    #: The creation options, whose fields are the keywords the writer takes.
+    options_class = GeoTiffOptions
+
+    def __init__(self, path, grid, *, force=False, options=None, **keywords):
         from rasterio.enums import Resampling
 
-        if dtype is not None:
-            grid = grid.template(dtype)
-        if bigtiff not in _BIGTIFF:
-            raise AnisoterrainError(f"bigtiff must be 'auto', True or False, got {bigtiff!r}")
-        if not (isinstance(blocksize, int) and blocksize >= 16 and blocksize % 16 == 0):
-            raise AnisoterrainError(f"blocksize must be a positive multiple of 16, got {blocksize!r}")
-        try:
-            self._resampling = Resampling[overview_resampling]
-        except KeyError:
-            raise AnisoterrainError(
-                f"overview_resampling must be one of {[r.name for r in Resampling]}, got {overview_resampling!r}"
-            ) from None
-        self._factors = overview_factors(grid.shape, overviews, blocksize)
-        self._cog, self._bigtiff, self._blocksize = bool(cog), _BIGTIFF[bigtiff], blocksize
-        self._compress = str(compress).upper()
+        options = take(GeoTiffOptions, options, keywords, name="options", function="GeoTiffWriter")
+        refuse_unknown("GeoTiffWriter", keywords)
+        if options.dtype is not None:
+            grid = grid.template(options.dtype)
+        self._resampling = Resampling[options.overview_resampling]
+        self._factors = overview_factors(grid.shape, options.overviews, options.blocksize)
+        self._cog, self._bigtiff, self._blocksize = bool(options.cog), _BIGTIFF[options.bigtiff], options.blocksize
+        self._compress = str(options.compress).upper()
         self._dataset = None
         super().__init__(path, grid, force=force)
 
@@ -219,8 +249,8 @@ class GeoTiffWriter(WindowWriter):
 def write_geotiff(path, raster, *, force=False, **options):
     """Write ``raster`` to a GeoTIFF (all of it through :class:`GeoTiffWriter`).
 
-    ``options``: ``dtype`` (default "float32"), ``cog``, ``overviews``, ``overview_resampling``,
-    ``bigtiff``, ``blocksize``, ``compress``; see :class:`GeoTiffWriter`.
+    ``options``: the fields of :class:`GeoTiffOptions` (``dtype``, here "float32" by default,
+    ``cog``, ``overviews``, ``overview_resampling``, ``bigtiff``, ``blocksize``, ``compress``).
     """
     options.setdefault("dtype", "float32")
     with GeoTiffWriter(path, raster.template(), force=force, **options) as writer:
