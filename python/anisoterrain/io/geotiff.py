@@ -253,7 +253,9 @@ def write_geotiff(path, raster, *, force=False, **options):
     ``cog``, ``overviews``, ``overview_resampling``, ``bigtiff``, ``blocksize``, ``compress``).
     """
     options.setdefault("dtype", "float32")
-    with GeoTiffWriter(path, raster.template(), force=force, **options) as writer:
+    creation = take(GeoTiffOptions, None, options, name="options", function="write_geotiff")
+    refuse_unknown("write_geotiff", options)
+    with GeoTiffWriter(path, raster.template(), force=force, options=creation) as writer:
         store_into(writer, raster.heights)
 
 
