@@ -401,7 +401,8 @@ def to_dataarray(heights, geometry, *, pixel_size, attrs):
 def regenerate(attrs, **overrides):
     """Generate again from the attributes of a terrain made by :func:`generate`.
 
-    ``overrides`` replace keyword arguments (for example another ``window``). A terrain
+    ``overrides`` replace keyword arguments (for example another ``window``; a ``spec``, a
+    :class:`GenerationSpec`, replaces every recorded field of it, and is not given with them). A terrain
     rescaled by ``relief`` is rescaled with its recorded height scale and offset, so any
     window of it matches the original (a fresh ``relief=`` override rescales anew).
 
@@ -434,9 +435,14 @@ def regenerate(attrs, **overrides):
     except KeyError as missing:
         raise AnisoterrainError(f"these attributes were not written by anisoterrain.generate: no {missing}") from None
     overrides = dict(overrides)
+    given = overrides.pop("spec", None)
     rescaled_anew = "relief" in overrides or "median_slope" in overrides
-    fields.update({key: overrides.pop(key) for key in GenerationSpec.keywords() if key in overrides})
-    spec = GenerationSpec(**fields)
+    if given is None:
+        fields.update({key: overrides.pop(key) for key in GenerationSpec.keywords() if key in overrides})
+        spec = GenerationSpec(**fields)
+    else:  # a whole spec replaces the recorded one
+        spec = take(GenerationSpec, given, overrides, name="spec", function="regenerate")
+        rescaled_anew = spec.relief is not None or spec.median_slope is not None
     seed = overrides.pop("seed", seed)
     if rescaled_anew or (scale, offset) == (1.0, 0.0):
         return generate(model, shape, seed=seed, spec=spec, **overrides)
