@@ -337,7 +337,7 @@ def test_an_object_and_its_keywords_together_are_an_error_naming_both(tmp_path):
             call()
         message = str(caught.value)
         assert "\n" not in message
-        assert f" takes {name} (a " in message and message.endswith(f"not both: got {name} and {keyword}"), message
+        assert f" takes {name} (a" in message and message.endswith(f"not both: got {name} and {keyword}"), message
     assert not list(tmp_path.iterdir())  # refused before any work
 
 
@@ -345,7 +345,7 @@ def test_an_object_of_another_type_or_an_unknown_keyword_is_refused():
     from anisoterrain.sar import ImageSpec, simulate
 
     z = np.zeros((8, 8))
-    with pytest.raises(AnisoterrainError, match="image must be a ImageSpec, got dict"):
+    with pytest.raises(AnisoterrainError, match="image must be an ImageSpec, got dict"):
         simulate(z, pixel_size=1.0, image={"looks": 2})
     with pytest.raises(AnisoterrainError, match="spec must be a GenerationSpec, got ImageSpec"):
         at.generate(at.FBS(0.5), 9, seed=1, spec=ImageSpec())

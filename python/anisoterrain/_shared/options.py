@@ -211,14 +211,15 @@ def take(
     """
     fields = cls.keywords() if only is None else tuple(k for k in cls.keywords() if k in set(only))
     mine = {key: keywords.pop(key) for key in fields if key in keywords}
+    kind = ("an " if cls.__name__[0] in "AEIOU" else "a ") + cls.__name__
     if given is not None:
         if mine:
             raise AnisoterrainError(
-                f"{function}() takes {name} (a {cls.__name__}) or its keywords {', '.join(fields)}, not both: "
+                f"{function}() takes {name} ({kind}) or its keywords {', '.join(fields)}, not both: "
                 f"got {name} and {', '.join(mine)}"
             )
         if not isinstance(given, cls):
-            raise AnisoterrainError(f"{name} must be a {cls.__name__}, got {type(given).__name__}")
+            raise AnisoterrainError(f"{name} must be {kind}, got {type(given).__name__}")
         return given
     missing = [key for key in cls.required() if key not in mine]
     if missing:
