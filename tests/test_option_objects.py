@@ -34,7 +34,7 @@ BAD_VALUES = [
     ("anisoterrain.sar", "ImageSpec", {"range_spacing": 0.0}, "range_spacing", "> 0 (meters)", "0.0"),
     ("anisoterrain.sar", "Surface", {"backscatter": "lambert"}, "backscatter", "'cosine', 'muhleman'", "'lambert'"),
     ("anisoterrain.sar", "EchoSpec", {"pulses": 0}, "pulses", "an integer >= 1", "0"),
-    ("anisoterrain.sar", "EchoSpec", {"method": "fast"}, "method", "one of 'direct', 'sinc'", "'fast'"),
+    ("anisoterrain.sar", "EchoSpec", {"method": "fast"}, "method", "one of 'auto', 'direct', 'sinc'", "'fast'"),
     ("anisoterrain.sar.geometry", "Placement", {"reference_height": np.inf}, "reference_height", "(meters)", "inf"),
     ("anisoterrain.sar.geometry", "RangeLines", {"line_spacing": -2.0}, "line_spacing", "> 0 (meters)", "-2.0"),
     ("anisoterrain", "GenerationSpec", {"pixel_size": -2}, "pixel_size", "> 0 (meters)", "-2"),

@@ -170,7 +170,7 @@ def write_tiles(
     from ..io import atomic_folder
     from .terrain import relief_from_range
 
-    if keywords.get("median_slope") is not None or (spec is not None and spec.median_slope is not None):
+    if keywords.get("median_slope") is not None or getattr(spec, "median_slope", None) is not None:
         raise AnisoterrainError(
             "median_slope is not available for tiles (it would rescale each tile); give relief instead"
         )

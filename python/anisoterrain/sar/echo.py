@@ -425,8 +425,8 @@ class EchoSpec(Options):
         Height of the reference plane, meters (the DEM's mean height by default).
     pulses : int, optional
         Number of pulses (>= 1); by default the whole scene crosses the beam.
-    method : {"sinc", "direct"}
-        Evaluation of the echo (the module docstring).
+    method : {"sinc", "direct", "auto"}
+        Evaluation of the echo (the module docstring; "auto" as in :func:`point_echo`).
 
     Examples
     --------
@@ -435,7 +435,7 @@ class EchoSpec(Options):
     >>> EchoSpec(method="fast")
     Traceback (most recent call last):
     ...
-    anisoterrain.AnisoterrainError: method must be one of 'direct', 'sinc', got 'fast'
+    anisoterrain.AnisoterrainError: method must be one of 'auto', 'direct', 'sinc', got 'fast'
     """
 
     look_azimuth: float = 90.0
@@ -449,7 +449,7 @@ class EchoSpec(Options):
         "seed": Seed(),
         "reference_height": Real(unit=" (meters)", optional=True),
         "pulses": Integer(minimum=1, optional=True),
-        "method": Choice(("sinc", "direct")),
+        "method": Choice(("sinc", "direct", "auto")),
     }
 
 
