@@ -405,7 +405,6 @@ WIDE = {
     "cli/view.py:view",
     "viz/view/__init__.py:view_html",
     "viz/view/__init__.py:page_data",
-    "landforms/metrics.py:landform_metrics",
 }
 
 

@@ -9,12 +9,12 @@ row order. Node indices are flat row-major, ``row * cols + col``.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
 
 import numpy as np
 
 from .._shared import _core
 from .._shared.errors import AnisoterrainError
+from .._shared.typing import BoundarySpec, PixelSize
 from .._shared.validate import check_choice, check_number
 from ..grid import Grid, as_grid
 
@@ -63,9 +63,9 @@ class FlowRoutes:
     distance: np.ndarray
     stack: np.ndarray
     area: np.ndarray
-    pixel_size: tuple[float, float]
+    pixel_size: PixelSize
     grid: Grid
-    boundaries: Any = "fixed"  # an edge status, or (north, east, south, west)
+    boundaries: BoundarySpec = "fixed"
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -158,6 +158,12 @@ def route(dem, *, boundaries="fixed", fill="epsilon", epsilon=0.0, pixel_size=No
         check_choice("boundaries", boundaries, BOUNDARIES)
     else:
         boundaries = tuple(check_choice("boundaries", b, BOUNDARIES) for b in boundaries)
+        if len(boundaries) != 4:
+            raise AnisoterrainError(
+                f"boundaries must be one status or four (north, east, south, west), got {boundaries}"
+            )
+        if not grid.north_up:  # the core numbers the sides with row 0 north; here row 0 is the southern edge
+            boundaries = (boundaries[2], boundaries[1], boundaries[0], boundaries[3])
     check_choice("fill", fill, FILLS)
     raw = np.ascontiguousarray(grid.heights, dtype=np.float64)
     finite = raw[np.isfinite(raw)]
