@@ -14,10 +14,10 @@ public API.
 from . import _compat
 from ._shared.errors import AnisoterrainError
 from ._shared.version import __version__
-from .fit import fit
-from .generation import generate, generate_dask, regenerate
+from .fit import FitOptions, fit
+from .generation import GenerationSpec, generate, generate_dask, regenerate
 from .models import AFBF, CFBS, FBM1D, FBS, Bands, Model, model_from_dict
-from .refine import refine, refine_dask
+from .refine import RefineSpec, refine, refine_dask
 from .workflows import generate_like
 
 __all__ = [
@@ -27,7 +27,10 @@ __all__ = [
     "FBS",
     "AnisoterrainError",
     "Bands",
+    "FitOptions",
+    "GenerationSpec",
     "Model",
+    "RefineSpec",
     "__version__",
     "fit",
     "generate",
