@@ -394,7 +394,7 @@ def default_azimuths(count: int) -> list[float]:
     atan(1/64) / 2 degrees away), since the generators need lattice directions.
 
     >>> [round(a, 3) for a in default_azimuths(3)]
-    [0.0, 60.018, 119.982]
+    [0.0, 60.018, -60.018]
     """
     return [lattice_azimuth(*nearest_lattice_direction(180.0 * k / count)) for k in range(count)]
 
