@@ -273,7 +273,7 @@ def test_docstring_examples():
 
     import anisoterrain.viz.view
 
-    result = doctest.testmod(anisoterrain.view, optionflags=doctest.ELLIPSIS)
+    result = doctest.testmod(anisoterrain.viz.view, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
 
 
@@ -310,3 +310,15 @@ def test_cli_refuses_an_output_that_is_not_html(tif, tmp_path, capsys):
     assert run(["view", tif, "-o", out]) == 2
     err = capsys.readouterr().err
     assert "HTML" in err and len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_view_style_or_its_keywords_not_both():
+    from anisoterrain import AnisoterrainError
+    from anisoterrain.viz.view import ViewStyle
+
+    dem = at.generate(at.FBS(0.7), 17, seed=1)
+    assert data_of(view_html(dem, style=ViewStyle(exaggeration=3.0))) == data_of(view_html(dem, exaggeration=3.0))
+    with pytest.raises(AnisoterrainError, match="not both|both"):
+        view_html(dem, style=ViewStyle(), exaggeration=3.0)
+    with pytest.raises(AnisoterrainError, match=r"max_vertices must be an integer >= 4, got 2"):
+        ViewStyle(max_vertices=2)

@@ -31,7 +31,7 @@ from .options import dem_argument, erode_option, force_option, output_option, qu
 )
 @force_option
 @quiet_option
-def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, threads, erode_preset, band, force, quiet):
+def like(dem, output, band, force, quiet, **opts):
     """A new terrain like DEM: the model fitted to DEM (anisoterrain fit), generated with DEM's
     pixel size, extent, CRS and orientation, rescaled to DEM's height range. --band picks the
     band of a multi-band DEM.
@@ -50,23 +50,23 @@ def like(dem, output, seed, model_name, method, lags, dtype, fill_nodata, thread
 
     format_for(output)  # an unknown extension fails before any work
     check_writable([Path(output)], force)
-    names = _model_names()
+    names, model_name, threads = _model_names(), opts["model_name"], opts["threads"]
     if model_name.lower() not in names:
         raise click.BadParameter(f"must be one of {', '.join(names)}, got {model_name!r}", param_hint="--model")
     terrain = generate_like(
         dem,  # the DEM's Grid, read once by dem_argument
         model_name,
-        seed=seed,
-        method=method,
-        dtype=dtype,
-        keep_nodata=not fill_nodata,
+        seed=opts["seed"],
+        method=opts["method"],
+        dtype=opts["dtype"],
+        keep_nodata=not opts["fill_nodata"],
         threads=threads,
-        lags=parse_lags(lags),
+        lags=parse_lags(opts["lags"]),
     )
-    if erode_preset is not None:
+    if opts["erode_preset"] is not None:
         from ..workflows.like import erode_like
 
-        terrain = erode_like(terrain, dem, erode_preset, progress=not quiet, threads=threads)
+        terrain = erode_like(terrain, dem, opts["erode_preset"], progress=not quiet, threads=threads)
     if band is not None:
         terrain.attrs["like"] = f"{dem.source} band {band}"
     write_dem(output, terrain, force=force)

@@ -47,7 +47,7 @@ from .options import AREA, dem_argument
     help="Vertex budget; a larger DEM is shown decimated. Default: 2,100,000 (1449 x 1449 fits).",
 )
 @click.option("--force", is_flag=True, help="Overwrite an existing output.")
-def view(dem, output, exaggeration, colormap, drape, rivers, river_threshold, analysis, title, max_vertices, force):
+def view(dem, output, drape, rivers, river_threshold, force, **style):
     """Write a 3D view of DEM as one HTML page that works offline (no network request).
 
     The page shows the DEM lit and coloured by height in true proportions (meters on every
@@ -65,7 +65,7 @@ def view(dem, output, exaggeration, colormap, drape, rivers, river_threshold, an
     from pathlib import Path
 
     from ..io._atomic import check_writable
-    from ..viz.view import DEFAULT_MAX_VERTICES, write_view
+    from ..viz.view import DEFAULT_MAX_VERTICES, ViewStyle, write_view
 
     out = Path(output)
     if out.suffix.lower() not in (".html", ".htm"):
@@ -89,17 +89,16 @@ def view(dem, output, exaggeration, colormap, drape, rivers, river_threshold, an
 
         drape = route(dem)  # its rivers and lakes are the drape
         check_river_threshold(drape, threshold, name="--river-threshold")
+    analysis = style.pop("analysis")
+    if style["max_vertices"] is None:
+        style["max_vertices"] = DEFAULT_MAX_VERTICES
     write_view(
         dem,  # the DEM's Grid, read once by dem_argument
         out,
         force=force,
         drape=drape,
         analysis=True if analysis else None,
-        exaggeration=exaggeration,
-        colormap=colormap,
-        title=title,
-        max_vertices=max_vertices if max_vertices is not None else DEFAULT_MAX_VERTICES,
+        style=ViewStyle(river_threshold=threshold, **style),
         source=Path(dem.source).name,
-        river_threshold=threshold,
     )
     click.echo(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")

@@ -23,16 +23,20 @@ gives the page sizes and first-frame times measured at 1025^2, 4097^2 and 8193^2
 from __future__ import annotations
 
 import base64
+import dataclasses
 import hashlib
 import html
 import json
 import math
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
 from ..._shared.errors import AnisoterrainError
+from ..._shared.options import POSITIVE, Bounds, Integer, Options, Real, Rule, refuse_unknown, take
 
 __all__ = ["DEFAULT_MAX_VERTICES", "View", "view", "view_html", "write_view"]
 
@@ -491,25 +495,53 @@ def _analysis(analysis, dem):
     return out
 
 
-def page_data(
-    dem,
-    *,
-    drape=None,
-    analysis=None,
-    exaggeration=1.0,
-    colormap="terrain",
-    title=None,
-    max_vertices=DEFAULT_MAX_VERTICES,
-    source=None,
-    pixel_size=None,
-    river_threshold=1e5,
-):
-    """The JSON-compatible data block of the page (see :func:`view_html` for the parameters)."""
-    from ..._shared.validate import check_int, check_number
+@dataclasses.dataclass(frozen=True, eq=False)
+class ViewStyle(Options):
+    """How the 3D view shows a DEM (:func:`view_html`).
 
-    exaggeration = check_number("exaggeration", exaggeration, 0.0, 100.0, lo_open=True)
-    max_vertices = check_int("max_vertices", max_vertices, minimum=4)
-    cmap = _colormap(colormap)
+    Parameters
+    ----------
+    exaggeration : float
+        Initial vertical exaggeration, in (0, 100] (dimensionless); the page has a slider.
+    colormap : str
+        A matplotlib colormap name for the heights.
+    title : str, optional
+        The page title; default from the DEM's attributes (model and parameters).
+    max_vertices : int
+        Vertex budget (>= 4): a DEM with more points is shown decimated.
+    river_threshold : float
+        Drainage area (m^2, > 0) of the rivers of ``drape="rivers"``.
+
+    Examples
+    --------
+    >>> ViewStyle(exaggeration=2.0).max_vertices == DEFAULT_MAX_VERTICES
+    True
+    >>> ViewStyle(exaggeration=0)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: exaggeration must be a finite number in (0, 100], got 0
+    """
+
+    exaggeration: float = 1.0
+    colormap: str = "terrain"
+    title: str | None = None
+    max_vertices: int = DEFAULT_MAX_VERTICES
+    river_threshold: float = 1e5
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "exaggeration": Real(Bounds(0.0, 100.0, lo_open=True)),
+        "max_vertices": Integer(minimum=4),
+        "river_threshold": Real(POSITIVE, " (m^2)"),
+    }
+
+
+def page_data(dem, *, drape=None, analysis=None, style=None, source=None, pixel_size=None, **keywords):
+    """The JSON-compatible data block of the page (see :func:`view_html` for the parameters)."""
+    style = take(ViewStyle, style, keywords, name="style", function="page_data")
+    refuse_unknown("page_data", keywords)
+    exaggeration, max_vertices, title = style.exaggeration, style.max_vertices, style.title
+    river_threshold = style.river_threshold
+    cmap = _colormap(style.colormap)
     raster = _raster(dem, pixel_size)
     rows, cols = raster.shape
     if rows < 2 or cols < 2:
@@ -597,19 +629,7 @@ html, body {{ margin: 0; height: 100%; background: #1b1e23; color: #e8e8e8; font
 """
 
 
-def view_html(
-    dem,
-    *,
-    drape=None,
-    analysis=None,
-    exaggeration=1.0,
-    colormap="terrain",
-    title=None,
-    max_vertices=DEFAULT_MAX_VERTICES,
-    source=None,
-    pixel_size=None,
-    river_threshold=1e5,
-):
+def view_html(dem, *, drape=None, analysis=None, style=None, source=None, pixel_size=None, **keywords):
     """The HTML page of a DEM's 3D view, as text.
 
     Parameters
@@ -634,6 +654,9 @@ def view_html(
         The polar plot of H(theta) beside the view: True measures it with
         :func:`anisoterrain.analysis.directional_hurst`; a result or its ``to_dict()`` is
         drawn as given (with ``beta`` beside it when the result has one).
+    style : ViewStyle, optional
+        How the page shows the DEM (:class:`ViewStyle`: ``exaggeration``, ``colormap``, ``title``,
+        ``max_vertices``, ``river_threshold``, below); or those fields as keywords, not both.
     exaggeration : float
         Initial vertical exaggeration, in (0, 100]; the page has a slider.
     colormap : str
@@ -662,18 +685,9 @@ def view_html(
     """
     from ..._shared.version import __version__
 
-    data = page_data(
-        dem,
-        drape=drape,
-        analysis=analysis,
-        exaggeration=exaggeration,
-        colormap=colormap,
-        title=title,
-        max_vertices=max_vertices,
-        source=source,
-        pixel_size=pixel_size,
-        river_threshold=river_threshold,
-    )
+    style = take(ViewStyle, style, keywords, name="style", function="view_html")
+    refuse_unknown("view_html", keywords)
+    data = page_data(dem, drape=drape, analysis=analysis, style=style, source=source, pixel_size=pixel_size)
     script, script_hash = _bundle()
     return _PAGE.format(
         script_hash=script_hash,
