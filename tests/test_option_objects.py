@@ -398,14 +398,8 @@ def test_the_command_line_reports_a_bad_option_value_as_one_line(run, tmp_path):
 
 # --- the size of the functions --------------------------------------------------------------
 
-#: Functions left with more than 8 parameters, and why: files other work is changing now, whose
-#: options are still to be grouped.
-WIDE = {
-    "cli/generate_like.py:like",
-    "cli/view.py:view",
-    "viz/view/__init__.py:view_html",
-    "viz/view/__init__.py:page_data",
-}
+#: Functions allowed more than 8 parameters (none: every long list is an option object or **opts).
+WIDE: set[str] = set()
 
 
 def _functions():
