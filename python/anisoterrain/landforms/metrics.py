@@ -150,15 +150,16 @@ def landform_metrics(dem, spec: MetricSpec | None = None, *, seed=0, **choices) 
     log_a, log_s = np.log10(area[channel]), np.log10(np.where(channel, slope, 1.0)[channel])
     concavity, interval = _concavity(log_a, log_s, spec, seed, notes)
     steep = float(np.median(slope[channel] * area[channel] ** spec.theta_ref)) if channel.any() else None
+    basin = _largest_basin(routes)  # once: the chi concavity and the hypsometry both read it
     return LandformMetrics(
         pits_per_node=_pits_per_node(routes.raw),
         depression_fraction=_depression_fraction(routes),
         concavity=concavity,
         concavity_ci=interval,
-        concavity_chi=_chi_concavity(routes, channel, notes),
+        concavity_chi=_chi_concavity(routes, basin & channel, notes),
         steepness=steep,
         hack_exponent=_hack(routes, spec, notes),
-        hypsometric_integral=_hypsometric_integral(routes),
+        hypsometric_integral=_hypsometric_integral(routes, basin),
         drainage_density_km=_drainage_density(routes, spec.drainage_threshold),
         bifurcation_ratio=_bifurcation_ratio(routes, spec.drainage_threshold, notes),
         slope_deg=_percentiles(_slope_degrees(routes)),
@@ -332,8 +333,8 @@ def _largest_basin(routes: FlowRoutes) -> np.ndarray:
     return largest_basin(routes).ravel()
 
 
-def _chi_concavity(routes, channel, notes):
-    basin = _largest_basin(routes) & channel
+def _chi_concavity(routes, basin, notes):
+    """``basin``: the channel nodes of the largest basin (flat mask)."""
     if basin.sum() < 50:
         notes.append(f"chi concavity: the largest basin has {int(basin.sum())} channel nodes (50 needed)")
         return None
@@ -358,8 +359,8 @@ def _hack(routes, spec, notes):
     return value
 
 
-def _hypsometric_integral(routes):
-    heights = routes.conditioned.ravel()[_largest_basin(routes)]
+def _hypsometric_integral(routes, basin):
+    heights = routes.conditioned.ravel()[basin]
     low, high = heights.min(), heights.max()
     return float((heights.mean() - low) / (high - low)) if high > low else 0.0
 
