@@ -245,7 +245,7 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
         Per format: GeoTIFF ``dtype="float32"``, ``cog=False``, ``overviews="auto"``,
         ``overview_resampling="average"``, ``bigtiff="auto"``, ``blocksize=256``,
         ``compress="deflate"``; ENVI ``dtype="float32"``; ``.npy`` ``sidecar=True``; ``.obj`` ``decimate=1``,
-        ``up="y"``; ``.glb`` ``decimate=1``; ``.nc`` ``complevel=4``; ``.zarr``
+        ``up="y"``; ``.glb`` ``decimate=1``; ``.nc`` ``complevel=1``; ``.zarr``
         ``chunks=(1024, 1024)``, ``zarr_format=2``. Another option is a ValueError naming the
         options the format accepts.
 

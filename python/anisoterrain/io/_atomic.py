@@ -23,20 +23,188 @@ The steps:
 4. on any exception in the writer (``KeyboardInterrupt`` included), every temporary (or the
    staging folder) is removed.
 
-Only a process killed outright (SIGKILL, power loss) can leave a hidden temporary
-(``.NAME.tmp-XXXXXXXX.EXT`` or ``.NAME.stage-XXXXXXXX``) behind; no final name ever holds a
-partial output.
+Every output is checked before it is renamed: each write and the final close raise on a
+short write or a full disk (:func:`write_bytes` and :func:`write_text` write files of their own
+that way), every temporary is flushed to the disk with :func:`os.fsync` (each file of a
+directory too), and a GeoTIFF or PNG (written by GDAL, whose "No space left on device" is only a
+message) is reopened and read block by block (:func:`verify_output`). Any failure is an
+:class:`OSError` "cannot write PATH: CAUSE" naming the final path, and the old file is untouched.
+
+The temporaries of the writes under way are registered (:func:`live_temporaries`) so that a
+signal handler can remove them (:func:`remove_temporaries`; the command line installs one for
+SIGTERM, SIGINT and SIGHUP). Only a process killed outright (SIGKILL, power loss) can leave a
+hidden temporary (``.NAME.tmp-XXXXXXXX.EXT`` or ``.NAME.stage-XXXXXXXX``) behind; no final name
+ever holds a partial output.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import secrets
 import shutil
 from pathlib import Path
 
-__all__ = ["atomic_folder", "atomic_outputs", "check_writable", "temporary_name", "write_together"]
+__all__ = [
+    "atomic_folder",
+    "atomic_outputs",
+    "check_writable",
+    "live_temporaries",
+    "remove_temporaries",
+    "sync_tree",
+    "temporary_name",
+    "verify_output",
+    "write_bytes",
+    "write_text",
+    "write_together",
+]
+
+#: The temporaries and staging folders of the writes under way (removed on a signal).
+_LIVE: set[Path] = set()
+#: The largest piece handed to one ``os.write`` (some systems refuse writes over 2 GiB).
+_PIECE = 1 << 26
+
+
+def live_temporaries():
+    """The temporaries and staging folders of the writes under way, sorted."""
+    return sorted(_LIVE)
+
+
+def remove_temporaries():
+    """Remove every temporary of the writes under way (for a signal handler); the targets are left as they are."""
+    for path in list(_LIVE):
+        _remove(path)
+        _LIVE.discard(path)
+
+
+def write_bytes(path, data):
+    """Write ``data`` (bytes or any buffer) to the new file ``path``, every write checked, then fsync.
+
+    Raises
+    ------
+    OSError
+        On a short write (a full disk: ``ENOSPC``), a failed fsync or close; the caller's
+        :func:`atomic_outputs` then removes the file.
+    """
+    view = memoryview(data).cast("B")
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+    try:
+        while view:
+            written = os.write(fd, view[:_PIECE])
+            if written <= 0:
+                raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+            view = view[written:]
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_text(path, text):
+    """:func:`write_bytes` of ``text`` in UTF-8 (sidecars, headers, reports, the viewer's HTML)."""
+    write_bytes(path, text.encode("utf-8"))
+
+
+def sync_tree(path):
+    """Flush ``path`` to the disk: a file, or every file and folder of a directory tree."""
+    path = Path(path)
+    if path.is_symlink() or not path.exists():
+        return
+    if not path.is_dir():
+        with open(path, "rb") as handle:
+            os.fsync(handle.fileno())
+        return
+    for folder, _, files in os.walk(path):
+        for name in files:
+            sync_tree(Path(folder) / name)
+        _sync_folder(folder)
+
+
+def _sync_folder(folder):
+    """fsync a folder (its entries: the renames); not every system can open one."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError as error:
+        if error.errno not in (errno.EINVAL, errno.EBADF, errno.ENOTSUP):
+            raise
+    finally:
+        os.close(fd)
+
+
+#: Outputs written by GDAL or an image library, reopened and read back before they are renamed.
+VERIFIED = (".tif", ".tiff", ".png")
+
+
+def verify_output(path, shown=None):
+    """Reopen a GeoTIFF or PNG at ``path`` and read every block of every band.
+
+    GDAL reports a failed write at close (a full disk) only as a printed message; a file that
+    does not read back whole is refused here instead. Other formats are checked as they are
+    written (:func:`write_bytes`, Python's and the libraries' own checked writes).
+
+    Raises
+    ------
+    OSError
+        "cannot write SHOWN: ..." when the file cannot be opened or a block cannot be read.
+    """
+    path = Path(path)
+    if path.suffix.lower() not in VERIFIED or not path.is_file():
+        return
+    import warnings
+
+    import rasterio
+    from rasterio.errors import NotGeoreferencedWarning, RasterioError
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NotGeoreferencedWarning)
+            with rasterio.Env(GDAL_PAM_ENABLED="NO"), rasterio.open(path) as src:
+                for index in src.indexes:
+                    for _, window in src.block_windows(index):
+                        src.read(index, window=window)
+    except (RasterioError, OSError) as error:
+        shown = Path(shown or path)
+        cause = str(error).replace(str(path), path.name)
+        raise failure(
+            errno.EIO, f"cannot write {shown}: it does not read back ({cause}){_space_note(shown.parent, errno.EIO)}"
+        ) from None
+
+
+def failure(code, message):
+    """An OSError whose text is ``message`` alone (no "[Errno N]" prefix), with ``errno`` ``code``."""
+    error = OSError(message)
+    error.errno = code
+    return error
+
+
+def _named(error, targets, temps):
+    """``error`` as an OSError "cannot write TARGET: CAUSE" (the target whose temporary it names);
+    a cause that does not say so is told when the target's file system is (nearly) full."""
+    text = str(error)
+    if isinstance(error, OSError) and text.startswith("cannot write"):
+        return error
+    target = targets[0]
+    for final, tmp in zip(targets, temps, strict=True):
+        if tmp.name in text or tmp.name in str(getattr(error, "filename", "")):
+            target = final
+    cause = getattr(error, "strerror", None) or text
+    code = getattr(error, "errno", None) or errno.EIO
+    return failure(code, f"cannot write {target}: {cause}{_space_note(target.parent, code)}")
+
+
+def _space_note(folder, code):
+    """``" (its file system is full: N bytes free)"`` when under 1 MiB is free there, else ``""``."""
+    if code == errno.ENOSPC:
+        return ""
+    try:
+        free = shutil.disk_usage(folder).free
+    except OSError:
+        return ""
+    return f" (its file system is full: {free} bytes free)" if free < 1 << 20 else ""
 
 
 def check_writable(targets, force):
@@ -116,15 +284,23 @@ def atomic_outputs(targets, *, force=False):
     targets = [Path(t) for t in targets]
     check_writable(targets, force)
     temps = [temporary_name(t) for t in targets]
+    _LIVE.update(temps)
     try:
-        yield temps
-        missing = [str(t) for t, tmp in zip(targets, temps, strict=True) if not (tmp.exists() or tmp.is_symlink())]
-        if missing:
-            raise RuntimeError(f"the writer did not produce {', '.join(missing)}")
+        try:
+            yield temps
+            missing = [str(t) for t, tmp in zip(targets, temps, strict=True) if not (tmp.exists() or tmp.is_symlink())]
+            if missing:
+                raise RuntimeError(f"the writer did not produce {', '.join(missing)}")
+            for target, tmp in zip(targets, temps, strict=True):
+                verify_output(tmp, target)
+                sync_tree(tmp)
+        except OSError as error:
+            raise _named(error, targets, temps) from error
         _commit(targets, temps, force)
     finally:
         for tmp in temps:
             _remove(tmp)
+            _LIVE.discard(tmp)
 
 
 def _commit(targets, temps, force):
@@ -148,6 +324,8 @@ def _commit(targets, temps, force):
         raise
     for _, backup in aside:
         _remove(backup)
+    for folder in {target.parent for target in targets}:
+        _sync_folder(folder)  # the renames themselves reach the disk
 
 
 def write_together(writers, *, force=False):
@@ -210,18 +388,27 @@ def atomic_folder(folder, *, names=(), force=False):
     existed = _check_folder(folder, names, force)
     stage = (folder if existed else folder.parent) / f".{folder.name}.stage-{secrets.token_hex(4)}"
     stage.mkdir()
+    _LIVE.add(stage)
     try:
-        yield stage
-        missing = [name for name in names if not (stage / name).exists()]
-        if missing:
-            raise RuntimeError(f"the writer did not produce {', '.join(str(folder / n) for n in missing)}")
+        try:
+            yield stage
+            missing = [name for name in names if not (stage / name).exists()]
+            if missing:
+                raise RuntimeError(f"the writer did not produce {', '.join(str(folder / n) for n in missing)}")
+            for entry in stage.rglob("*"):
+                verify_output(entry, folder / entry.relative_to(stage))
+            sync_tree(stage)
+        except OSError as error:
+            raise _named(error, [folder], [stage]) from error
         if not existed and not (folder.exists() or folder.is_symlink()):
             os.replace(stage, folder)  # the whole folder at once
+            _sync_folder(folder.parent)
             return
         folder.mkdir(exist_ok=True)  # (it appeared while we wrote: join it entry by entry)
         entries = sorted(stage.iterdir())
         _commit([folder / entry.name for entry in entries], entries, force)
     finally:
+        _LIVE.discard(stage)
         if stage.exists():
             shutil.rmtree(stage, ignore_errors=True)
 

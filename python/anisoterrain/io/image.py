@@ -61,7 +61,7 @@ def write_dataset(path, ds, *, variables=None, crs=None, force=False):
     """
     if _dataset_format(path) == "GeoTIFF":
         return write_geotiff_bands(path, ds, variables=variables, crs=crs, force=force)
-    from .netcdf_zarr import _netcdf_value, _require
+    from .netcdf_zarr import _netcdf_value, _require, netcdf_encoding, store_netcdf
 
     _require("h5netcdf")
     out = ds if variables is None else ds[list(variables)]
@@ -73,7 +73,7 @@ def write_dataset(path, ds, *, variables=None, crs=None, force=False):
     out = out.copy()
     out.attrs = stored
     with atomic_outputs([path], force=force) as (tmp,):
-        out.to_netcdf(tmp, engine="h5netcdf")
+        store_netcdf(tmp, out, netcdf_encoding(out))
     return Path(path)
 
 

@@ -46,7 +46,7 @@ import numpy as np
 
 from .._shared.dask import is_dask_array, require
 from .._shared.errors import AnisoterrainError
-from ._atomic import atomic_outputs
+from ._atomic import atomic_outputs, write_bytes
 from ._raster import plain_attrs, raster_from_input, to_dataarray
 from ._stream import WindowWriter, store_into
 
@@ -149,12 +149,42 @@ def _dataset(raster, value=lambda v: v, defaults=None):
 _COORD_ENCODING = {"x": {"_FillValue": None}, "y": {"_FillValue": None}}
 
 
-def write_netcdf(path, raster, *, force=False, complevel=4):
-    """Write a NetCDF-4 file (h5netcdf engine, zlib level ``complevel``, 0 for none)."""
+#: NetCDF compression: zlib level 1 with byte shuffle in 1024 x 1024 chunks, as fast as level 4
+#: is slow on terrain heights and within a few per cent of its size (the shuffle groups the bytes
+#: of the exponents); standard NetCDF-4 filters that GDAL, xarray and netCDF4 read.
+NETCDF_COMPLEVEL = 1
+NETCDF_CHUNK = 1024
+
+
+def netcdf_encoding(ds, complevel=NETCDF_COMPLEVEL):
+    """The encoding of every 2D data variable of ``ds``: zlib ``complevel`` (0: none), shuffle, chunks."""
+    encoding = {}
+    for name, var in ds.data_vars.items():
+        if var.ndim != 2 or not complevel:
+            continue
+        chunks = tuple(min(NETCDF_CHUNK, n) for n in var.shape)
+        encoding[name] = {"zlib": True, "complevel": complevel, "shuffle": True, "chunksizes": chunks}
+    return encoding
+
+
+def store_netcdf(tmp, ds, encoding=None):
+    """Write ``ds`` as NetCDF-4 to the new file ``tmp``: built in memory by h5netcdf, then written
+    with every write checked (:func:`~anisoterrain.io._atomic.write_bytes`).
+
+    HDF5 writing straight to a full disk fails inside its own flush, with a RuntimeError from
+    h5py at close (or a crash when the half-closed file is collected); in memory it cannot fail
+    that way, and the one checked write names the disk's error.
+    """
+    write_bytes(tmp, ds.to_netcdf(engine="h5netcdf", encoding=encoding))
+
+
+def write_netcdf(path, raster, *, force=False, complevel=NETCDF_COMPLEVEL):
+    """Write a NetCDF-4 file (h5netcdf engine; zlib level ``complevel`` with shuffle in 1024 x 1024
+    chunks, 0 for none)."""
     _write_netcdf(path, raster, force=force, complevel=complevel)
 
 
-def _write_netcdf(path, raster, *, force=False, complevel=4, defaults=None):
+def _write_netcdf(path, raster, *, force=False, complevel=NETCDF_COMPLEVEL, defaults=None):
     """:func:`write_netcdf`, with the CF ``defaults`` of :func:`_dataset`. CF flag values
     (``flag_values``) are stored in the variable's own type, as CF 3.5 asks."""
     _require("h5netcdf")
@@ -164,9 +194,9 @@ def _write_netcdf(path, raster, *, force=False, complevel=4, defaults=None):
     var = ds[raster.name]
     if "flag_values" in var.attrs:
         var.attrs["flag_values"] = np.asarray(var.attrs["flag_values"]).astype(var.dtype)
-    encoding = {raster.name: {"zlib": True, "complevel": complevel} if complevel else {}, **_COORD_ENCODING}
+    encoding = {**netcdf_encoding(ds, complevel), **_COORD_ENCODING}
     with atomic_outputs([path], force=force) as (tmp,):
-        ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
+        store_netcdf(tmp, ds, encoding)
 
 
 def _the_variable(ds, path, band=None):
