@@ -353,8 +353,8 @@ def test_cli_refuses_bad_targets_before_any_work(tmp_path, run):
         ["landforms", dem, "--layers", tmp_path / "b", "--json", tmp_path / "m.json", "--plot", tmp_path / "f.xyz"]
     )
     _one_line_error(done, "--plot", "unknown image format 'xyz'", "png")
-    _one_line_error(
-        run(["landforms", dem, "--json", tmp_path / "same", "--plot", tmp_path / "same"]), "--plot", "different files"
+    _one_line_error(  # a JSON output must say so (and so cannot be the plot as well)
+        run(["landforms", dem, "--json", tmp_path / "same.png", "--plot", tmp_path / "same.png"]), "--json", "'png'"
     )
     _one_line_error(run(["landforms", dem, "--plot", dem]), "--plot", "is the input DEM")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["dem.tif", "filled.tif", "flow"]

@@ -8,6 +8,7 @@ and no output file left behind; anything else is a bug and keeps its traceback.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import sys
 
@@ -75,13 +76,78 @@ def fail(message: str) -> None:
     sys.exit(2)
 
 
+#: The signals that stop a command cleanly: its temporary files removed, exit status 128 + signal.
+STOP_SIGNALS = ("SIGTERM", "SIGINT", "SIGHUP")
+
+
+class Stopped(BaseException):
+    """Raised by the signal handler in the main thread: unwinds every writer (each removes its
+    temporaries) up to :func:`main`, which exits with 128 + the signal's number."""
+
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _stop(signum, frame):
+    """The handler of :data:`STOP_SIGNALS`: further signals are ignored while the writers unwind."""
+    import signal
+
+    for name in STOP_SIGNALS:
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_IGN)
+    raise Stopped(signum)
+
+
+@contextlib.contextmanager
+def signal_handlers():
+    """:func:`_stop` handles :data:`STOP_SIGNALS` inside the block (the main thread only; a
+    signal ignored by the parent stays ignored); the previous handlers are restored after it."""
+    import signal
+    import threading
+
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        for name in STOP_SIGNALS:
+            number = getattr(signal, name, None)
+            if number is not None and signal.getsignal(number) is not signal.SIG_IGN:
+                previous[number] = signal.signal(number, _stop)
+    try:
+        yield
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+
+
+def _stopped(signum):
+    """Remove what is left of the writes under way, say so in one line and exit 128 + ``signum``."""
+    import signal
+
+    from ..io._atomic import remove_temporaries
+
+    remove_temporaries()
+    click.echo(f"anisoterrain: error: stopped by {signal.Signals(signum).name}; temporary files removed", err=True)
+    sys.exit(128 + signum)
+
+
 def main(argv=None):
     """Entry point: run the group, turning every user error into one line and status 2 (other
-    exceptions propagate with their traceback)."""
+    exceptions propagate with their traceback); SIGTERM, SIGINT and SIGHUP remove the temporary
+    files of the writes under way and exit with 128 + the signal."""
     import warnings
 
     # A warning reaches the user as one line, like an error.
     warnings.formatwarning = lambda message, category, *args, **kwargs: f"anisoterrain: warning: {message}\n"
+    try:
+        with signal_handlers():
+            _run(argv)
+    except Stopped as stop:
+        _stopped(stop.signum)
+    sys.exit(0)
+
+
+def _run(argv):
+    """Run the group; a user's error becomes one line and exit status 2."""
     try:
         cli.main(args=argv, prog_name="anisoterrain", standalone_mode=False)
     except click.exceptions.Abort:
@@ -102,4 +168,3 @@ def main(argv=None):
     except ImportError as err:
         # An optional dependency (Zarr, NetCDF, Dask) that this installation lacks.
         fail(str(err).replace("\n", " "))
-    sys.exit(0)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import dem_argument, force_option, threads_option
+from .options import OutputPath, dem_argument, figure_suffixes, force_option, threads_option
 
 
 def parse_lags(value):
@@ -290,14 +290,14 @@ def format_prediction(result, grid):
 @click.option(
     "--plot",
     "plot_path",
-    type=click.Path(dir_okay=False),
+    type=OutputPath(figure_suffixes, "image format", dir_okay=False),
     default=None,
     help="Write the polar plot of H (PNG, PDF, SVG, ... by extension).",
 )
 @click.option(
     "--scale-plot",
     "scale_plot_path",
-    type=click.Path(dir_okay=False),
+    type=OutputPath(figure_suffixes, "image format", dir_okay=False),
     default=None,
     help="Write H against lag for four directions and the polar H per band (by extension).",
 )
@@ -308,7 +308,13 @@ def format_prediction(result, grid):
     default=False,
     help="Also print the Hurst function beta(theta) by sector periodogram slopes (every 15 degrees; stored in --json).",
 )
-@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the results as JSON.")
+@click.option(
+    "--json",
+    "json_path",
+    type=OutputPath((".json",), "JSON extension", dir_okay=False),
+    default=None,
+    help="Write the results as JSON.",
+)
 @force_option
 @threads_option
 def analyze(dem, **opts):

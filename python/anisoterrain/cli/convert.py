@@ -121,8 +121,6 @@ def convert(input_path, output_path, size, crs, resolution, resampling, force):
     from ..io import SIDECAR_FORMATS, check_writable, format_for, sidecar_path
 
     fmt = format_for(output_path)
-    if Path(output_path).resolve() == Path(input_path.source).resolve():
-        raise click.BadParameter(f"OUT is the input {input_path.source}; give another file", param_hint="OUT")
     targets = [output_path]
     if Path(output_path).suffix.lower() in SIDECAR_FORMATS:
         targets.append(sidecar_path(output_path))

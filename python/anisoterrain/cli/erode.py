@@ -78,8 +78,6 @@ def erode(dem, output, preset_name, dtype, threads, force, quiet, **values):
     from ..landforms.erosion import erode as erode_dem
     from ._generation import dtype_options, report_slopes
 
-    if Path(output).resolve() == Path(dem.source).resolve():
-        raise click.BadParameter("is the input DEM: write the eroded terrain to another file", param_hint="--output")
     format_for(output)  # an unknown extension fails before any work
     options = dtype_options(dtype, Path(str(output)).suffix.lower())
     spec = build_spec(preset_name, values)

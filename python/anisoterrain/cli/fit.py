@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import dem_argument, force_option, threads_option
+from .options import OutputPath, dem_argument, figure_suffixes, force_option, threads_option
 
 
 def _model_names():
@@ -162,11 +162,17 @@ def _ridge_line(model, shortest_lag, shortest_text):
 @click.option(
     "--plot",
     "plot_path",
-    type=click.Path(dir_okay=False),
+    type=OutputPath(figure_suffixes, "image format", dir_okay=False),
     default=None,
     help="Write the polar plot of measured and fitted H (PNG, PDF, SVG, ... by extension).",
 )
-@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the fit as JSON.")
+@click.option(
+    "--json",
+    "json_path",
+    type=OutputPath((".json",), "JSON extension", dir_okay=False),
+    default=None,
+    help="Write the fit as JSON.",
+)
 @force_option
 @threads_option
 def fit(dem, **opts):

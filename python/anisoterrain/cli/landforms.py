@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import AREA, dem_argument, force_option
+from .options import AREA, OutputPath, dem_argument, figure_suffixes, force_option
 
 
 def format_metrics(metrics, name: str) -> str:
@@ -51,9 +51,7 @@ def _check_outputs(dem, json_out, plot_path, layers_dir, layers_format, force):
     for hint, path in (("--json", json_out), ("--plot", plot_path)):
         if path is None:
             continue
-        path = Path(path)
-        if source is not None and path.resolve() == source:
-            raise click.BadParameter(f"{path} is the input DEM", param_hint=hint)
+        path = Path(path)  # (the input DEM itself is refused by dem_argument)
         try:
             check_writable([path], force)
         except (FileExistsError, FileNotFoundError) as err:
@@ -81,11 +79,17 @@ def _check_outputs(dem, json_out, plot_path, layers_dir, layers_format, force):
 
 @click.command()
 @dem_argument(geographic_ok=True)
-@click.option("--json", "json_out", type=click.Path(dir_okay=False), default=None, help="Write the metrics as JSON.")
+@click.option(
+    "--json",
+    "json_out",
+    type=OutputPath((".json",), "JSON extension", dir_okay=False),
+    default=None,
+    help="Write the metrics as JSON.",
+)
 @click.option(
     "--layers",
     "layers_dir",
-    type=click.Path(),
+    type=OutputPath(folder=True),
     default=None,
     metavar="DIR",
     help="Write the flow layers into the folder DIR, one file per layer: filled DEM (m), lake depth (m), D8 "
@@ -109,7 +113,7 @@ def _check_outputs(dem, json_out, plot_path, layers_dir, layers_format, force):
 @click.option(
     "--plot",
     "plot_path",
-    type=click.Path(dir_okay=False),
+    type=OutputPath(figure_suffixes, "image format", dir_okay=False),
     default=None,
     help="Write the figure: slope-area plot, hypsometric curve, river map (PNG, PDF, SVG, ... by extension).",
 )

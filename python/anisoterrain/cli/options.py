@@ -131,15 +131,123 @@ def band_option():
     )
 
 
-def output_option(required=True):
+def dem_suffixes():
+    """The extensions of the DEM writers (:data:`anisoterrain.io.FORMATS`)."""
+    from ..io import FORMATS
+
+    return tuple(FORMATS)
+
+
+def figure_suffixes():
+    """The extensions of the figure formats matplotlib writes (``.png``, ``.pdf``, ``.svg``, ...)."""
+    from matplotlib.figure import Figure
+
+    return tuple("." + name for name in Figure().canvas.get_supported_filetypes())
+
+
+class OutputPath(click.Path):
+    """An output file (or folder) of a command, with the extensions its format accepts.
+
+    ``suffixes``: a tuple of extensions, or a function returning one (looked up when the option is
+    given, so that a command's import stays light); None accepts any. ``what`` names the format
+    in the message. :func:`dem_argument` refuses any :class:`OutputPath` that is, or is inside, or
+    holds the command's input (:func:`check_not_input`), ``--force`` or not.
+    """
+
+    def __init__(self, suffixes=None, what="", *, folder=False, **keywords):
+        keywords.setdefault("dir_okay", True)
+        super().__init__(**keywords)
+        self.suffixes, self.what, self.folder = suffixes, what or "format", folder
+
+    def convert(self, value, param, ctx):
+        value = super().convert(value, param, ctx)
+        suffixes = self.suffixes() if callable(self.suffixes) else self.suffixes
+        suffix = Path(value).suffix.lower()
+        if suffixes and suffix not in suffixes:
+            self.fail(
+                f"{Path(value).name}: unsupported extension (unknown {self.what} {suffix.lstrip('.') or '(none)'!r}); "
+                "use one of "
+                f"{', '.join(suffixes)}",
+                param,
+                ctx,
+            )
+        return value
+
+
+class InputPath(click.Path):
+    """A second input file of a command (a strength map): outputs may not replace it either."""
+
+
+def output_option(required=True, suffixes=dem_suffixes, what="DEM format"):
+    """``-o/--output``: the output file, its extension one of ``suffixes`` (the DEM writers' by default)."""
     return click.option(
         "-o",
         "--output",
         "output",
         required=required,
-        type=click.Path(dir_okay=True, writable=True),
+        type=OutputPath(suffixes, what, writable=True),
         help="Output file; its extension picks the format.",
     )
+
+
+def _companions(path):
+    """``path`` and the files written or read with it: an ENVI pair, a sidecar."""
+    from ..io import sidecar_path
+    from ..io.envi import envi_paths
+
+    path = Path(path)
+    if path.suffix.lower() in (".hdr", ".dat"):
+        return list(envi_paths(path))
+    return [path, sidecar_path(path)]
+
+
+def _same(a, b):
+    """Whether two paths name one file: the same resolved path, or the same inode (a hard link)."""
+    import os
+
+    if a.resolve() == b.resolve():
+        return True
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def check_not_input(output, inputs, hint, folder=False):
+    """Refuse an output that would write onto an input, ``--force`` or not.
+
+    ``output`` clashes with an input (or its ENVI pair or sidecar) when it is the same path or the
+    same inode (a hard link), when it lies inside an input folder (a Zarr store), or, unless
+    ``folder`` (an output folder joined entry by entry, whose command checks its names), when it
+    holds the input (a Zarr store or folder replaced whole). ``inputs``: {path: what it is}.
+    """
+    out = Path(output)
+    for given, what in inputs.items():
+        source = Path(given)
+        for written in _companions(out) if not folder else [out]:
+            for read in _companions(source):
+                inside = read.resolve() in written.resolve().parents or (
+                    not folder and written.resolve() in read.resolve().parents
+                )
+                if _same(written, read) or inside:
+                    raise click.BadParameter(
+                        f"{output} is the input {what} {source} (the same file, a hard link, or in or around its "
+                        "folder): write to another file",
+                        param_hint=hint,
+                    )
+
+
+def _check_outputs(ctx, params, inputs):
+    """:func:`check_not_input` for every :class:`OutputPath` parameter of the running command."""
+    if ctx is None:
+        return
+    for p in ctx.command.params:
+        if isinstance(p.type, InputPath) and params.get(p.name):
+            inputs[params[p.name]] = f"of {max(p.opts, key=len)}"
+    for param in ctx.command.params:
+        if isinstance(param.type, OutputPath) and params.get(param.name):
+            hint = max(param.opts, key=len) if param.param_type_name == "option" else param.human_readable_name
+            check_not_input(params[param.name], inputs, hint, folder=param.type.folder)
 
 
 force_option = click.option("--force", is_flag=True, help="Overwrite an existing output.")
@@ -362,6 +470,7 @@ def dem_argument(
 
         @functools.wraps(command)
         def read_then_run(**params):
+            _check_outputs(click.get_current_context(silent=True), params, {params[name]: "DEM"})
             given = {key: params.pop(key, None) for key in ("pixel_size", "band", "height_scale")}
             accepted = geographic_ok(params) if callable(geographic_ok) else bool(geographic_ok)
             params[name] = read_grid(

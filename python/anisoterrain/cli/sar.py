@@ -7,7 +7,17 @@ from pathlib import Path
 
 import click
 
-from .options import dem_argument, force_option, output_option, quiet_option, read_grid, seed_option
+from .options import (
+    InputPath,
+    OutputPath,
+    dem_argument,
+    figure_suffixes,
+    force_option,
+    output_option,
+    quiet_option,
+    read_grid,
+    seed_option,
+)
 
 #: Bands of the GeoTIFF output, in this order (those the geometry has).
 BAND_ORDER = (
@@ -150,7 +160,7 @@ def sar_options(opts):
 
 @click.command("sar")
 @dem_argument(height_scale=True)
-@output_option()
+@output_option(suffixes=tuple(OUTPUTS), what="SAR image format")
 @click.option("--altitude", type=float, default=700e3, show_default=True, help="Sensor height above z = 0, meters.")
 @click.option(
     "--incidence",
@@ -185,7 +195,7 @@ def sar_options(opts):
 @click.option("--cosine-n", type=float, default=None, help="n of the cosine law k cos^n (2).")
 @click.option(
     "--strength",
-    type=click.Path(),
+    type=InputPath(),
     default=None,
     help="Raster of linear sigma0 multipliers on the DEM's grid (land cover).",
 )
@@ -210,10 +220,16 @@ def sar_options(opts):
     default=None,
     help="Azimuth cell size, meters (default: the node spacing along the flight).",
 )
-@click.option("--png", "png", type=click.Path(), default=None, help="Also write a PNG of the dB-scaled amplitude.")
+@click.option(
+    "--png",
+    "png",
+    type=OutputPath((".png",), "extension for a PNG"),
+    default=None,
+    help="Also write a PNG of the dB-scaled amplitude.",
+)
 @click.option(
     "--figure",
-    type=click.Path(),
+    type=OutputPath(figure_suffixes, "image format"),
     default=None,
     help="Also write a figure: the DEM's heightmap | the SAR image (.png, .pdf, .svg).",
 )
@@ -237,7 +253,7 @@ def sar_options(opts):
 @click.option(
     "--view",
     "view",
-    type=click.Path(),
+    type=OutputPath((".html", ".htm"), "extension for the 3D view (an HTML page)"),
     default=None,
     help="Also write the 3D view of the DEM draped with the image (.html; ground geometry).",
 )

@@ -4,13 +4,18 @@ from __future__ import annotations
 
 import click
 
-from .options import AREA, dem_argument
+from .options import AREA, OutputPath, dem_argument
 
 
 @click.command()
 @dem_argument(no_spacing="meter", geographic_ok=True)
 @click.option(
-    "-o", "--output", "output", required=True, type=click.Path(dir_okay=False), help="The HTML page to write."
+    "-o",
+    "--output",
+    "output",
+    required=True,
+    type=OutputPath((".html", ".htm"), "extension for an HTML page", dir_okay=False),
+    help="The HTML page to write.",
 )
 @click.option(
     "--exaggeration",
