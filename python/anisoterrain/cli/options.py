@@ -470,12 +470,19 @@ def dem_argument(
 
         @functools.wraps(command)
         def read_then_run(**params):
+            from ..io.netcdf_zarr import missing_chunks_allowed
+
             _check_outputs(click.get_current_context(silent=True), params, {params[name]: "DEM"})
             given = {key: params.pop(key, None) for key in ("pixel_size", "band", "height_scale")}
             accepted = geographic_ok(params) if callable(geographic_ok) else bool(geographic_ok)
-            params[name] = read_grid(
-                params[name], **given, takes_height_scale=height_scale, no_spacing=no_spacing, geographic_ok=accepted
-            )
+            with missing_chunks_allowed(params.pop("allow_missing", False)):
+                params[name] = read_grid(
+                    params[name],
+                    **given,
+                    takes_height_scale=height_scale,
+                    no_spacing=no_spacing,
+                    geographic_ok=accepted,
+                )
             params.update({key: value for key, value in given.items() if key in wanted})
             return command(**params)
 
@@ -486,6 +493,13 @@ def dem_argument(
         if height_scale:
             options.append(height_scale_option())
         options.append(band_option())
+        options.append(
+            click.option(
+                "--allow-missing",
+                is_flag=True,
+                help="Read the missing chunks of a Zarr DEM as NaN (refused by default: a copy cut short).",
+            )
+        )
         return option_group(*options)(read_then_run)
 
     return decorate

@@ -271,7 +271,7 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
     return Path(path)
 
 
-def read_dem(path, band=None):
+def read_dem(path, band=None, *, allow_missing=None):
     """Read a DEM written by :func:`write_dem` (or by another tool, in a format it reads).
 
     Parameters
@@ -286,6 +286,10 @@ def read_dem(path, band=None):
         Zarr: one of the 2D data variables, in the file's order, or by name; None reads
         ``height``, or the only 2D variable, and refuses a file of several others. ``.npy``,
         ``.png`` and ``.r16`` hold one band: ``band`` must be None or 1.
+    allow_missing : bool, optional
+        A Zarr store with missing chunks is refused (its heights would be NaN there silently);
+        True reads them as NaN. None: refused, unless inside
+        :func:`~anisoterrain.io.netcdf_zarr.missing_chunks_allowed` (the CLI's ``--allow-missing``).
 
     Returns
     -------
@@ -331,7 +335,10 @@ def read_dem(path, band=None):
         raise AnisoterrainError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
     if not Path(path).exists():
         raise FileNotFoundError(f"no such file: {path}")
-    if "band" in inspect.signature(fmt.reader).parameters:
+    accepted = inspect.signature(fmt.reader).parameters
+    if "allow_missing" in accepted:
+        return to_dataarray(fmt.reader(path, band=band, allow_missing=allow_missing))
+    if "band" in accepted:
         return to_dataarray(fmt.reader(path, band=band))
     band_index(band, (None,), Path(path).name)  # one band: None or 1
     return to_dataarray(fmt.reader(path))

@@ -28,6 +28,7 @@ from ._raster import plain_attrs
 __all__ = [
     "COUNT_FORMATS",
     "SIDECAR_FORMATS",
+    "check_sidecar",
     "data_path",
     "geometry_from_sidecar",
     "lacks_sidecar",
@@ -94,6 +95,72 @@ def read_sidecar(path, required=False):
         return json.loads(side.read_text())
     except json.JSONDecodeError as error:
         raise AnisoterrainError(f"{side} is not valid JSON: {error}") from None
+
+
+ROW_ORDERS = ("north-up", "y-increasing")
+
+
+def _number(meta, key, side, positive=False):
+    """The sidecar's ``key`` as a finite float (> 0 when ``positive``), or an error naming the file."""
+    value = meta[key]
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if isinstance(value, bool) or not math.isfinite(number) or (positive and number <= 0):
+        what = "a finite number > 0" if positive else "a finite number"
+        raise AnisoterrainError(f"{key} in {side} must be {what}, got {value!r}")
+    return number
+
+
+def check_sidecar(meta, path, shape, dtype):
+    """Check the fields of the sidecar of ``path`` against themselves and the stored data.
+
+    ``shape``: the (rows, cols) the data file holds; ``dtype``: its sample type. A sidecar with a
+    spacing <= 0 (which would mirror the coordinates), a coordinate or a height scale that is not
+    a finite number, rows and cols or a dtype other than the data's, an unknown row order, or a
+    CRS that PROJ cannot read is refused, naming the field and the file.
+    """
+    if not meta:
+        return
+    side = sidecar_path(path)
+    for key in ("pixel_size", "pixel_size_y"):
+        if key in meta:
+            _number(meta, key, side, positive=True)
+    for key in ("x_min", "y_min", "height_offset"):
+        if key in meta:
+            _number(meta, key, side)
+    if "height_scale" in meta and _number(meta, "height_scale", side) == 0:
+        raise AnisoterrainError(f"height_scale in {side} must be a finite number other than 0, got 0")
+    stored = (meta.get("rows", shape[0]), meta.get("cols", shape[1]))
+    if tuple(stored) != tuple(shape):
+        raise AnisoterrainError(
+            f"rows and cols in {side} must be those of {Path(path).name}, {shape[0]} x {shape[1]}, got "
+            f"{stored[0]!r} x {stored[1]!r}"
+        )
+    if "dtype" in meta and str(meta["dtype"]) != str(dtype):
+        raise AnisoterrainError(f"dtype in {side} must be that of {Path(path).name}, {dtype}, got {meta['dtype']!r}")
+    if meta.get("row_order", "north-up") not in ROW_ORDERS:
+        raise AnisoterrainError(
+            f"row_order in {side} must be one of {', '.join(ROW_ORDERS)}, got {meta['row_order']!r}"
+        )
+    _check_crs(meta.get("crs"), side)
+
+
+def _check_crs(crs, side):
+    """A sidecar's CRS must be text PROJ reads (when pyproj is installed), or null."""
+    if crs is None:
+        return
+    try:
+        import pyproj
+    except ImportError:
+        return
+    try:
+        pyproj.CRS.from_user_input(str(crs))
+    except pyproj.exceptions.CRSError:
+        raise AnisoterrainError(
+            f"crs in {side} must be a coordinate reference system PROJ reads, got {crs!r}"
+        ) from None
 
 
 def geometry_from_sidecar(meta):

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_outputs
 from ._raster import attrs_to_json
 
@@ -141,6 +142,20 @@ def _data_file(path):
     )
 
 
+def _check_size(data, src):
+    """Refuse a data file shorter (or longer) than its header says: GDAL reads the missing samples
+    of a truncated file as zeros, which would be analysed as terrain."""
+    offset = int(float(src.tags(ns="ENVI").get("header_offset", 0) or 0))
+    expected = offset + src.width * src.height * src.count * np.dtype(src.dtypes[0]).itemsize
+    size = Path(data).stat().st_size
+    if size != expected:
+        raise AnisoterrainError(
+            f"{data} holds {size} bytes but its header says {src.height} lines x {src.width} samples x {src.count} "
+            f"bands of {src.dtypes[0]} ({expected} bytes with the header offset): the file is "
+            + ("truncated" if size < expected else "longer than its header")
+        )
+
+
 def read_envi(path, band=None):
     """Read an ENVI raster (given its ``.hdr`` or its data file) into a :class:`Raster`; ``band``
     (band 1 by default, a 1-based index or one of its ``band names``) as :func:`raster_from_dataset`."""
@@ -150,6 +165,7 @@ def read_envi(path, band=None):
 
     data = _data_file(path)
     with rasterio.open(data, driver="ENVI") as src:
+        _check_size(data, src)
         encoded = src.tags(ns="ENVI").get("anisoterrain_attrs")
         attrs = None
         if encoded:

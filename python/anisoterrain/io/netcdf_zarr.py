@@ -37,6 +37,8 @@ version 2.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import json
 import numbers
@@ -50,7 +52,7 @@ from ._atomic import atomic_outputs, write_bytes
 from ._raster import plain_attrs, raster_from_input, to_dataarray
 from ._stream import WindowWriter, store_into
 
-__all__ = ["ZarrWriter", "read_netcdf", "read_zarr", "write_netcdf", "write_zarr"]
+__all__ = ["ZarrWriter", "missing_chunks_allowed", "read_netcdf", "read_zarr", "write_netcdf", "write_zarr"]
 
 
 def _require(module):
@@ -337,7 +339,9 @@ class ZarrWriter(WindowWriter):
         )
         import zarr
 
-        self._array = zarr.open_group(str(temp_path), mode="r+", zarr_format=self._format)[grid.name]
+        group = zarr.open_group(str(temp_path), mode="r+", zarr_format=self._format)
+        # Every chunk is stored, even one of NaN only: a missing chunk then means a broken store.
+        self._array = group[grid.name].with_config({"write_empty_chunks": True})
 
     def _write(self, row0, col0, block):
         rows, cols = block.shape
@@ -358,7 +362,41 @@ def write_zarr(path, raster, *, force=False, chunks=None, zarr_format=2):
         store_into(writer, raster.heights)
 
 
-def read_zarr(path, band=None):
+#: Whether :func:`read_zarr` reads a store's missing chunks as NaN (``--allow-missing``) when its
+#: ``allow_missing`` is not given; set for a block by :func:`missing_chunks_allowed`.
+_ALLOW_MISSING = contextvars.ContextVar("anisoterrain_allow_missing_chunks", default=False)
+
+
+@contextlib.contextmanager
+def missing_chunks_allowed(allowed=True):
+    """Inside the block, :func:`read_zarr` without ``allow_missing`` reads missing chunks as NaN
+    (``allowed``) or refuses them (the default outside)."""
+    token = _ALLOW_MISSING.set(bool(allowed))
+    try:
+        yield
+    finally:
+        _ALLOW_MISSING.reset(token)
+
+
+def _check_chunks(path, name, allow_missing):
+    """Refuse a store whose variable ``name`` lacks chunks (a copy cut short, a lost file): Zarr
+    reads a missing chunk as its fill value, which would turn lost heights into NaN silently.
+    :class:`ZarrWriter` writes every chunk, even one of NaN only."""
+    import zarr
+
+    array = zarr.open_array(str(path), path=name, mode="r")
+    present, total = array.nchunks_initialized, array.nchunks
+    if present < total and not allow_missing:
+        raise AnisoterrainError(
+            f"{path}: {total - present} of the {total} chunks of {name!r} are missing (a copy cut short?); "
+            "give allow_missing=True (--allow-missing) to read them as NaN"
+        )
+
+
+def read_zarr(path, band=None, allow_missing=None):
     """Open a Zarr store lazily into a :class:`Raster` whose heights are a Dask array; ``band``:
-    see :func:`_the_variable`."""
-    return _raster_from_xarray(_the_variable(open_store(path), path, band))
+    see :func:`_the_variable`. A store with missing chunks is refused unless ``allow_missing``
+    (None: as :func:`missing_chunks_allowed` says, refused by default), which reads them as NaN."""
+    var = _the_variable(open_store(path), path, band)
+    _check_chunks(path, var.name, _ALLOW_MISSING.get() if allow_missing is None else allow_missing)
+    return _raster_from_xarray(var)

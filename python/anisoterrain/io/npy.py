@@ -15,7 +15,7 @@ import numpy as np
 from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_outputs
 from ._raster import Raster
-from ._sidecar import geometry_from_sidecar, read_sidecar, sidecar_path, write_sidecar
+from ._sidecar import check_sidecar, geometry_from_sidecar, read_sidecar, sidecar_path, write_sidecar
 
 __all__ = ["read_npy", "write_npy"]
 
@@ -36,6 +36,7 @@ def read_npy(path):
     if heights.ndim != 2:
         raise AnisoterrainError(f"{path} holds an array of shape {heights.shape}, not a 2D DEM")
     meta = read_sidecar(path)
+    check_sidecar(meta, path, heights.shape, heights.dtype)
     if meta and meta.get("row_order") == "north-up":
         heights = heights[::-1]
     return Raster(heights, *geometry_from_sidecar(meta))

@@ -33,7 +33,7 @@ import numpy as np
 from .._shared.errors import AnisoterrainError
 from ._atomic import atomic_outputs
 from ._raster import Raster
-from ._sidecar import geometry_from_sidecar, read_sidecar, sidecar_path, write_sidecar
+from ._sidecar import check_sidecar, geometry_from_sidecar, read_sidecar, sidecar_path, write_sidecar
 
 __all__ = ["dequantize16", "quantize16", "read_png16", "read_r16", "write_png16", "write_r16"]
 
@@ -96,10 +96,7 @@ def _write16(path, raster, force, fmt, store, height_range=None):
 def _raster16(path, counts_north_up, meta):
     """The Raster of stored counts and their sidecar (raw counts, unit spacing without one)."""
     meta = meta or {}
-    if meta and (meta.get("rows"), meta.get("cols")) != counts_north_up.shape:
-        raise AnisoterrainError(
-            f"{path} holds {counts_north_up.shape} samples but its sidecar says {(meta.get('rows'), meta.get('cols'))}"
-        )
+    check_sidecar(meta, path, counts_north_up.shape, "uint16")
     counts = counts_north_up if meta.get("row_order") == "y-increasing" else counts_north_up[::-1]
     heights = dequantize16(
         counts, float(meta.get("height_scale", 1.0)), float(meta.get("height_offset", 0.0)), meta.get("nodata")
@@ -176,7 +173,9 @@ def read_r16(path):
     counts = np.fromfile(path, dtype="<u2")
     meta = read_sidecar(path)
     if meta is not None:
-        shape = (int(meta["rows"]), int(meta["cols"]))
+        shape = tuple(meta.get(key) for key in ("rows", "cols"))
+        if not all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in shape):
+            raise AnisoterrainError(f"rows and cols in {sidecar_path(path)} must be integers > 0, got {shape}")
     else:
         side = math.isqrt(counts.size)
         if side * side != counts.size:
