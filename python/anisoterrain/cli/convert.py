@@ -146,6 +146,7 @@ def convert(input_path, output_path, size, crs, resolution, resampling, force):
 
     write_dem(output_path, dem, force=force)
     rows, cols = dem.shape
+    unit = "degree" if str(dem["x"].attrs.get("units", "m")).startswith("degree") else "m"
     click.echo(
-        f"wrote {output_path} ({fmt.description}, {rows} x {cols}, {dem.attrs.get('pixel_size', 1.0):g} m pixels)"
+        f"wrote {output_path} ({fmt.description}, {rows} x {cols}, {dem.attrs.get('pixel_size', 1.0):g} {unit} pixels)"
     )

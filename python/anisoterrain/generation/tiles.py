@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
+from pathlib import Path
 
 import numpy as np
 
@@ -192,7 +194,7 @@ def write_tiles(
     options = dict(write_options or {})
     options["origin"] = offset
     quantised = tiles.fmt.lower() in QUANTISED
-    with atomic_folder(out_dir, names=[*names.values(), INDEX], force=force) as stage:
+    with atomic_folder(out_dir, names=[*names.values(), INDEX], force=force, stale=_old_tiles(out_dir)) as stage:
         transform, height_range = None, None
         if quantised or spec.relief is not None:
             with _progress_bar(len(windows), progress, "height range") as bar:
@@ -215,6 +217,19 @@ def write_tiles(
         index = _index(tiles, spec.pixel_size, seed, height_range, attrs, entries, offset)
         (stage / INDEX).write_text(json.dumps(index, indent=1))
     return index
+
+
+#: The names of a set's tiles and their sidecars (``tile_ROW_COL.EXT``, ``tile_ROW_COL.EXT.json``).
+_TILE_NAME = re.compile(r"tile_\d+_\d+\.\w+(\.json)?")
+
+
+def _old_tiles(out_dir):
+    """The tiles of an earlier set in ``out_dir``: replaced by the new set, those it does not
+    write again removed (a smaller grid leaves no stale tile behind)."""
+    folder = Path(out_dir)
+    if not folder.is_dir():
+        return []
+    return sorted(entry.name for entry in folder.iterdir() if _TILE_NAME.fullmatch(entry.name))
 
 
 def mosaic_offset(origin, shape, pixel_size):

@@ -303,12 +303,13 @@ def atomic_outputs(targets, *, force=False):
             _LIVE.discard(tmp)
 
 
-def _commit(targets, temps, force):
-    """Move existing targets aside, rename the temporaries into place, roll back on failure."""
+def _commit(targets, temps, force, removed=()):
+    """Move existing targets (and the ``removed`` entries) aside, rename the temporaries into
+    place, roll back on failure; the moved-aside ones are deleted on success."""
     check_writable(targets, force)  # again: something may have appeared while we wrote
     aside, placed = [], []
     try:
-        for target in targets:
+        for target in [*targets, *removed]:
             if target.exists() or target.is_symlink():
                 backup = temporary_name(target, "old")
                 os.replace(target, backup)
@@ -340,7 +341,7 @@ def write_together(writers, *, force=False):
 
 
 @contextlib.contextmanager
-def atomic_folder(folder, *, names=(), force=False):
+def atomic_folder(folder, *, names=(), force=False, stale=()):
     """Yield an empty staging folder; move everything written there into ``folder`` on success.
 
     The outputs land together: if the block raises, nothing of it reaches ``folder`` and the
@@ -360,6 +361,10 @@ def atomic_folder(folder, *, names=(), force=False):
         at the end. Files a writer adds on its own (sidecars) are checked at the end.
     force : bool
         Replace existing entries of ``folder``.
+    stale : sequence of str
+        Entries of an existing ``folder`` that belong to the set but that the block did not write
+        again (the tiles of an earlier, larger grid): removed when the new set lands (with
+        ``force``; without it they are refused like ``names``), restored if it does not.
 
     Yields
     ------
@@ -385,7 +390,7 @@ def atomic_folder(folder, *, names=(), force=False):
     ['a.txt', 'a.txt.json']
     """
     folder = Path(folder)
-    existed = _check_folder(folder, names, force)
+    existed = _check_folder(folder, [*names, *stale], force)
     stage = (folder if existed else folder.parent) / f".{folder.name}.stage-{secrets.token_hex(4)}"
     stage.mkdir()
     _LIVE.add(stage)
@@ -406,7 +411,10 @@ def atomic_folder(folder, *, names=(), force=False):
             return
         folder.mkdir(exist_ok=True)  # (it appeared while we wrote: join it entry by entry)
         entries = sorted(stage.iterdir())
-        _commit([folder / entry.name for entry in entries], entries, force)
+        written = {entry.name for entry in entries}
+        old = [folder / name for name in stale if name not in written and (folder / name).exists()]
+        check_writable(old, force)
+        _commit([folder / entry.name for entry in entries], entries, force, old)
     finally:
         _LIVE.discard(stage)
         if stage.exists():

@@ -111,8 +111,11 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
         The target CRS (``"EPSG:32616"`` or just ``32616``, WKT, PROJ), or ``"utm"`` for the UTM
         zone of the DEM's centre (:func:`utm_crs`).
     resolution : float, optional
-        The target pixel size in the target CRS's units (meters for the UTM zones). Default:
-        the geometric mean of the source pixel's ground sizes at the centre.
+        The target pixel size in the target CRS's units (meters for the UTM zones, degrees for a
+        geographic CRS). Default: in a projected CRS, the geometric mean of the source pixel's
+        ground sizes at the centre; in a geographic CRS, the square degree pixel that keeps the
+        source's pixel count over its footprint, ``sqrt(width_deg * height_deg / (rows * cols))``
+        (a resolution in meters would be taken as degrees: 2 m as 2 degrees).
     resampling : {"bilinear", "cubic", "nearest", "lanczos"}
         GDAL's resampling kernel.
 
@@ -127,7 +130,9 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
     Raises
     ------
     ValueError
-        For a DEM without a CRS, an unknown CRS, a non-positive resolution or an unknown kernel.
+        For a DEM without a CRS, an unknown CRS, a non-positive resolution, an unknown kernel, or
+        a degenerate result: fewer than 2 x 2 pixels (a resolution in the wrong unit), or no
+        height at all.
     """
     import xarray as xr
     from rasterio.warp import Resampling
@@ -137,10 +142,11 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
     raster, source_crs, centre = _source(dem)
     target_crs = _target_crs(crs, centre)
     if resolution is None:
-        resolution = math.sqrt(math.prod(_ground_pixel(raster, source_crs, centre)))
+        resolution = _default_resolution(raster, source_crs, target_crs, centre)
     resolution = check_positive("resolution", resolution, " (target CRS units)")
     rows, cols = raster.shape
     transform, (out_rows, out_cols) = _target_grid(raster, source_crs, target_crs, resolution)
+    _check_not_degenerate((out_rows, out_cols), raster, source_crs, target_crs, resolution)
     source = np.ascontiguousarray(np.asarray(raster.heights, dtype=np.float64)[::-1])  # north-up rows
     target = np.full((out_rows, out_cols), np.nan)
     warp(
@@ -154,6 +160,11 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
         dst_nodata=np.nan,
         resampling=getattr(Resampling, resampling),
     )
+    if np.isfinite(np.asarray(raster.heights)).any() and not np.isfinite(target).any():
+        raise AnisoterrainError(
+            f"the reprojection to {target_crs.to_string()} holds no height: the DEM's footprint and the target grid "
+            "do not overlap"
+        )
     attrs = dict(raster.attrs)
     attrs.update(
         crs=target_crs.to_string(),
@@ -165,12 +176,48 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
     )
     x = transform.c + (np.arange(out_cols) + 0.5) * resolution
     y = transform.f - out_rows * resolution + (np.arange(out_rows) + 0.5) * resolution  # increasing: rows flipped back
+    x_units, y_units = ("degrees_east", "degrees_north") if target_crs.is_geographic else ("m", "m")
     return xr.DataArray(
         target[::-1].astype(raster.heights.dtype if raster.heights.dtype.kind == "f" else np.float64),
         dims=("y", "x"),
-        coords={"y": ("y", y, {"units": "m"}), "x": ("x", x, {"units": "m"})},
+        coords={"y": ("y", y, {"units": y_units}), "x": ("x", x, {"units": x_units})},
         attrs=attrs,
         name=raster.name,
+    )
+
+
+def _default_resolution(raster, source_crs, target_crs, centre):
+    """The default pixel size in the target CRS's units (see :func:`reproject`)."""
+    if not target_crs.is_geographic:
+        return math.sqrt(math.prod(_ground_pixel(raster, source_crs, centre)))
+    from rasterio.warp import calculate_default_transform
+
+    rows, cols = raster.shape
+    west, east = raster.x0 - raster.dx / 2, raster.x0 + (cols - 0.5) * raster.dx
+    south, north = raster.y0 - raster.dy / 2, raster.y0 + (rows - 0.5) * raster.dy
+    guess, width, height = calculate_default_transform(source_crs, target_crs, cols, rows, west, south, east, north)
+    return math.sqrt(abs(guess.a * width * guess.e * height) / (rows * cols))
+
+
+def _check_not_degenerate(shape, raster, source_crs, target_crs, resolution):
+    """Refuse a target grid of fewer than 2 x 2 pixels, naming the resolution that keeps the pixel count."""
+    if min(shape) >= 2:
+        return
+    rows, cols = raster.shape
+    centre = None
+    if target_crs.is_geographic:
+        from rasterio.crs import CRS
+        from rasterio.warp import transform as warp_points
+
+        cx, cy = raster.x0 + (cols - 1) * raster.dx / 2, raster.y0 + (rows - 1) * raster.dy / 2
+        (lon,), (lat,) = warp_points(source_crs, CRS.from_epsg(4326), [cx], [cy])
+        centre = (float(lon), float(lat))
+    keeps = _default_resolution(raster, source_crs, target_crs, centre)
+    unit = "degrees" if target_crs.is_geographic else "target CRS units"
+    raise AnisoterrainError(
+        f"resolution must give at least 2 x 2 pixels in {target_crs.to_string()}, got {resolution:g} ({unit}), "
+        f"which gives {shape[0]} x {shape[1]} from {rows} x {cols}; {keeps:.6g} {unit} keeps the pixel count "
+        "(a resolution in meters for a geographic CRS is taken as degrees)"
     )
 
 
