@@ -60,8 +60,9 @@ __all__ = [
     "write_together",
 ]
 
-#: The temporaries and staging folders of the writes under way (removed on a signal).
-_LIVE: set[Path] = set()
+#: The temporaries and staging folders of the writes under way (removed on a signal), each with
+#: its final path (a writer called on another's temporary, as ``write_together`` does, names the final one).
+_LIVE: dict[Path, Path] = {}
 #: The largest piece handed to one ``os.write`` (some systems refuse writes over 2 GiB).
 _PIECE = 1 << 26
 
@@ -75,7 +76,7 @@ def remove_temporaries():
     """Remove every temporary of the writes under way (for a signal handler); the targets are left as they are."""
     for path in list(_LIVE):
         _remove(path)
-        _LIVE.discard(path)
+        _LIVE.pop(path, None)
 
 
 def write_bytes(path, data):
@@ -168,6 +169,8 @@ def verify_output(path, shown=None):
                         src.read(index, window=window)
     except (RasterioError, OSError) as error:
         shown = Path(shown or path)
+        while shown in _LIVE:
+            shown = _LIVE[shown]
         cause = str(error).replace(str(path), path.name)
         raise failure(
             errno.EIO, f"cannot write {shown}: it does not read back ({cause}){_space_note(shown.parent, errno.EIO)}"
@@ -181,6 +184,13 @@ def failure(code, message):
     return error
 
 
+def _is_write_failure(error):
+    """Whether ``error`` is a failure of the file system or of a file library (GDAL through
+    rasterio, HDF5 through h5py): an OSError, or an error of those libraries."""
+    module = type(error).__module__ or ""
+    return isinstance(error, OSError) or module.startswith(("rasterio", "h5py"))
+
+
 def _named(error, targets, temps):
     """``error`` as an OSError "cannot write TARGET: CAUSE" (the target whose temporary it names);
     a cause that does not say so is told when the target's file system is (nearly) full."""
@@ -191,6 +201,8 @@ def _named(error, targets, temps):
     for final, tmp in zip(targets, temps, strict=True):
         if tmp.name in text or tmp.name in str(getattr(error, "filename", "")):
             target = final
+    while target in _LIVE:  # the temporary of an outer write: name its final path
+        target = _LIVE[target]
     cause = getattr(error, "strerror", None) or text
     code = getattr(error, "errno", None) or errno.EIO
     return failure(code, f"cannot write {target}: {cause}{_space_note(target.parent, code)}")
@@ -284,7 +296,7 @@ def atomic_outputs(targets, *, force=False):
     targets = [Path(t) for t in targets]
     check_writable(targets, force)
     temps = [temporary_name(t) for t in targets]
-    _LIVE.update(temps)
+    _LIVE.update(zip(temps, targets, strict=True))
     try:
         try:
             yield temps
@@ -294,13 +306,15 @@ def atomic_outputs(targets, *, force=False):
             for target, tmp in zip(targets, temps, strict=True):
                 verify_output(tmp, target)
                 sync_tree(tmp)
-        except OSError as error:
+        except Exception as error:
+            if not _is_write_failure(error):
+                raise
             raise _named(error, targets, temps) from error
         _commit(targets, temps, force)
     finally:
         for tmp in temps:
             _remove(tmp)
-            _LIVE.discard(tmp)
+            _LIVE.pop(tmp, None)
 
 
 def _commit(targets, temps, force, removed=()):
@@ -393,7 +407,7 @@ def atomic_folder(folder, *, names=(), force=False, stale=()):
     existed = _check_folder(folder, [*names, *stale], force)
     stage = (folder if existed else folder.parent) / f".{folder.name}.stage-{secrets.token_hex(4)}"
     stage.mkdir()
-    _LIVE.add(stage)
+    _LIVE[stage] = folder
     try:
         try:
             yield stage
@@ -403,7 +417,9 @@ def atomic_folder(folder, *, names=(), force=False, stale=()):
             for entry in stage.rglob("*"):
                 verify_output(entry, folder / entry.relative_to(stage))
             sync_tree(stage)
-        except OSError as error:
+        except Exception as error:
+            if not _is_write_failure(error):
+                raise
             raise _named(error, [folder], [stage]) from error
         if not existed and not (folder.exists() or folder.is_symlink()):
             os.replace(stage, folder)  # the whole folder at once
@@ -416,7 +432,7 @@ def atomic_folder(folder, *, names=(), force=False, stale=()):
         check_writable(old, force)
         _commit([folder / entry.name for entry in entries], entries, force, old)
     finally:
-        _LIVE.discard(stage)
+        _LIVE.pop(stage, None)
         if stage.exists():
             shutil.rmtree(stage, ignore_errors=True)
 
