@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 import subprocess
-from pathlib import Path
 
 import pytest
 
@@ -25,7 +24,9 @@ LEFT = 48 * 1024
 def small_disk(tmp_path_factory):
     """A 4 MiB tmpfs, unmounted after the module."""
     folder = tmp_path_factory.mktemp("small_disk")
-    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(folder)], capture_output=True, text=True)
+    done = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(folder)], capture_output=True, text=True
+    )
     if done.returncode != 0:
         reason = (done.stderr or done.stdout).strip() or f"mount exited {done.returncode}"
         print(f"cannot mount a tmpfs here: {reason}")
@@ -52,7 +53,9 @@ def _fill(folder, leave=LEFT):
 def _snapshot(folder):
     """{relative path: bytes} of every file under ``folder`` but the filler (hidden ones included)."""
     return {
-        str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file() and p.name != "filler"
+        str(p.relative_to(folder)): p.read_bytes()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file() and p.name != "filler"
     }
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import click
 
 from .._shared.errors import AnisoterrainError
-from .options import SIZE, as_click_error, dem_argument, force_option
+from .options import SIZE, OutputPath, as_click_error, dem_argument, dem_suffixes, force_option
 
 
 def resample(dem, shape):
@@ -77,7 +77,7 @@ def resample(dem, shape):
     pixel_size_help="Pixel size in meters, D or DX,DY, of an input without georeferencing (a sidecar-less 16-bit "
     "file or .npy); a georeferenced input has its own.",
 )
-@click.argument("output_path", metavar="OUT", type=click.Path(dir_okay=True, writable=True))
+@click.argument("output_path", metavar="OUT", type=OutputPath(dem_suffixes, "DEM format", writable=True))
 @click.option(
     "--size",
     type=SIZE,
