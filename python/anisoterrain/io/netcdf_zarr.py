@@ -312,7 +312,7 @@ class ZarrWriter(WindowWriter):
             raise AnisoterrainError(f"chunks must be (rows, cols), got {chunks!r}") from None
         if min(chunks) < 1:
             raise AnisoterrainError(f"chunks must be positive, got {chunks!r}")
-        self.chunks, self._format, self._array = chunks, zarr_format, None
+        self.chunks, self._format, self._array, self._touched = chunks, zarr_format, None, set()
         super().__init__(path, grid, force=force)
 
     def _open(self, temp_path):
@@ -346,8 +346,20 @@ class ZarrWriter(WindowWriter):
     def _write(self, row0, col0, block):
         rows, cols = block.shape
         self._array[row0 : row0 + rows, col0 : col0 + cols] = block
+        (cr, cc), last = self.chunks, (row0 + rows - 1, col0 + cols - 1)
+        self._touched.update(
+            (i, j) for i in range(row0 // cr, last[0] // cr + 1) for j in range(col0 // cc, last[1] // cc + 1)
+        )
 
     def _finish(self):
+        """Store the chunks no window reached (NaN, or 0 for integers): a complete store has every
+        chunk, so that a missing one always means a store cut short (:func:`read_zarr`)."""
+        (cr, cc), (rows, cols) = self.chunks, self.shape
+        fill = np.nan if self.dtype.kind == "f" else 0
+        for i in range(-(-rows // cr)):
+            for j in range(-(-cols // cc)):
+                if (i, j) not in self._touched:
+                    self._array[i * cr : (i + 1) * cr, j * cc : (j + 1) * cc] = fill
         self._array = None
 
     def _discard(self):
