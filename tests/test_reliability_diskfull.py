@@ -119,3 +119,16 @@ def test_view_analyze_and_tiles_on_a_full_disk(disk, run, tmp_path):
     _check_refused(run([*tiles, "--grid", "3x3", "--force"]), disk / "tiles", before, disk)
     done = run(["analyze", dem, "--json", disk / "h.json", "--plot", disk / "p.png", "--force"])
     _check_refused(done, disk, before, disk)  # (the JSON or the plot, whichever meets the full disk first)
+
+
+@pytest.mark.parametrize("ext", [".tif", ".nc"])
+def test_convert_and_refine_on_a_full_disk_keep_the_old_file(disk, run, tmp_path, ext):
+    dem = tmp_path / "dem.tif"
+    assert run(["generate", "fbs", "--hurst", "0.5", "--size", "257", "--seed", "5", "-q", "-o", dem]).exit_code == 0
+    converted, refined = disk / f"c{ext}", disk / f"r{ext}"
+    assert run(["convert", dem, converted]).exit_code == 0
+    assert run(["refine", dem, "-o", refined, "--factor", "2", "-q"]).exit_code == 0
+    before = _snapshot(disk)
+    _fill(disk, leave=4096)
+    _check_refused(run(["convert", dem, converted, "--force"]), converted, before, disk)
+    _check_refused(run(["refine", dem, "-o", refined, "--factor", "2", "-q", "--force"]), refined, before, disk)
