@@ -207,3 +207,21 @@ def test_tiles_force_with_a_smaller_grid_leaves_no_stale_tile(tmp_path, run):
     expected = {f"tile_{r}_{c}.npy" for r in range(2) for c in range(2)}
     assert {p.name for p in out.iterdir()} == expected | {f"{n}.json" for n in expected} | {"index.json", "notes.txt"}
     assert len(index["tiles"]) == 4
+
+
+def test_a_layer_set_in_another_format_replaces_the_earlier_set(tmp_path):
+    from anisoterrain.io import write_layer_set
+
+    import xarray as xr
+
+    def layer(name, value):
+        coords = {"y": np.arange(8.0), "x": np.arange(9.0)}
+        return xr.DataArray(
+            np.full((8, 9), value), dims=("y", "x"), coords=coords, name=name, attrs={"units": "m", "long_name": name}
+        )
+
+    out = tmp_path / "set"
+    write_layer_set(out, [layer("a", 0.0), layer("b", 1.0)], fmt="tif")
+    (out / "notes.txt").write_text("mine")
+    write_layer_set(out, [layer("a", 2.0)], fmt="npy", force=True)
+    assert sorted(p.name for p in out.iterdir()) == ["a.npy", "a.npy.json", "layers.json", "notes.txt"]

@@ -90,6 +90,16 @@ def layer_files(name, fmt) -> tuple[str, ...]:
     return (f"{name}{LAYER_FORMATS[fmt][0]}",)
 
 
+def _earlier_set(folder):
+    """The files of the layer set already in ``folder``, as its manifest lists them: those the new
+    set does not write again (another format, fewer layers) are removed when it lands."""
+    try:
+        index = json.loads((Path(folder) / MANIFEST).read_text())
+        return [str(f) for entry in index["layers"] for f in entry["files"] if "/" not in str(f)]
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+
+
 def _all_files(names, fmt):
     return [file for name in names for file in layer_files(name, fmt)] + [MANIFEST]
 
@@ -252,7 +262,7 @@ def write_layer_set(folder, layers, *, fmt="tif", force=False, manifest=None):
         "layers": entries,
     }
     text = json.dumps(index, indent=1, allow_nan=False) + "\n"
-    with atomic_folder(folder, names=files, force=force) as stage:
+    with atomic_folder(folder, names=files, force=force, stale=_earlier_set(folder)) as stage:
         for name, raster in zip(names, rasters, strict=True):
             _write(stage / layer_files(name, fmt)[0], raster, fmt)
         (stage / MANIFEST).write_text(text)
