@@ -210,9 +210,9 @@ def test_tiles_force_with_a_smaller_grid_leaves_no_stale_tile(tmp_path, run):
 
 
 def test_a_layer_set_in_another_format_replaces_the_earlier_set(tmp_path):
-    from anisoterrain.io import write_layer_set
-
     import xarray as xr
+
+    from anisoterrain.io import write_layer_set
 
     def layer(name, value):
         coords = {"y": np.arange(8.0), "x": np.arange(9.0)}
