@@ -151,9 +151,9 @@ def _dataset(raster, value=lambda v: v, defaults=None):
 _COORD_ENCODING = {"x": {"_FillValue": None}, "y": {"_FillValue": None}}
 
 
-#: NetCDF compression: zlib level 1 with byte shuffle in 1024 x 1024 chunks, as fast as level 4
-#: is slow on terrain heights and within a few per cent of its size (the shuffle groups the bytes
-#: of the exponents); standard NetCDF-4 filters that GDAL, xarray and netCDF4 read.
+#: NetCDF compression: zlib level 1 with byte shuffle in 1024 x 1024 chunks: faster than zlib level 4
+#: without shuffle and smaller on terrain heights (the shuffle groups the bytes of the exponents);
+#: standard NetCDF-4 filters that GDAL, xarray and netCDF4 read.
 NETCDF_COMPLEVEL = 1
 NETCDF_CHUNK = 1024
 
