@@ -53,6 +53,6 @@ def test_memory_check_refuses_and_suggests_chunks(monkeypatch):
 
     gen = importlib.import_module("anisoterrain._validate")
 
-    monkeypatch.setattr(gen, "available_memory", lambda: 10**6)
+    monkeypatch.setattr(gen, "memory_limits", lambda *root: [("the memory available now", 10**6)])
     with pytest.raises(MemoryError, match="chunk"):
         at.generate(at.FBS(0.5), 2000, seed=0)

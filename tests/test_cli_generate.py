@@ -221,7 +221,7 @@ def test_refuses_a_job_that_would_not_fit_in_memory(tmp_path, capsys, monkeypatc
     gen = importlib.import_module("anisoterrain._validate")
     # 1000^2 float32 is 4 MB: generating and writing a raster (x2.3) fits in 85 % of 12 MiB;
     # a mesh (x17.3) does not.
-    monkeypatch.setattr(gen, "available_memory", lambda: 12 * 2**20)
+    monkeypatch.setattr(gen, "memory_limits", lambda *root: [("the memory available now", 12 * 2**20)])
     assert run(["generate", "fbs", "--hurst", "0.5", "--size", "1000", "-q", "-o", str(tmp_path / "m.obj")]) == 2
     err = capsys.readouterr().err
     assert "--chunk" in err and len(err.strip().splitlines()) == 1

@@ -490,6 +490,6 @@ def test_grid_too_big_for_memory_is_refused(monkeypatch):
     # generator's working copy), Stein's periodic embedding of it (several hundred GiB) does not.
     import anisoterrain._shared.validate as validate
 
-    monkeypatch.setattr(validate, "available_memory", lambda: 200 * 2**30)
+    monkeypatch.setattr(validate, "memory_limits", lambda *root: [("the memory available now", 200 * 2**30)])
     with pytest.raises(MemoryError, match=r"periodic grid of \d+ x \d+ for method='stein'.*GiB.*method='mpd'"):
         at.generate(at.FBS(0.9), 60000, seed=1, method="stein")

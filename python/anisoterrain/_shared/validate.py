@@ -13,7 +13,8 @@ Checks return the normalised value (a Python ``int``, ``float`` or tuple), so ca
 ``seed = check_seed(seed)`` once at the top of a function and use the result.
 
 The machine rules live here too, so that every module counts cores and memory the same way:
-:func:`cpu_count` (affinity-aware) and :func:`available_memory` (``MemAvailable``).
+:func:`cpu_count` (affinity-aware), :func:`check_threads` (a worker count capped at a few per core) and
+:func:`available_memory` (the tightest of the RAM available now, the rlimits and the memory cgroup).
 """
 
 from __future__ import annotations
@@ -27,7 +28,9 @@ from typing import Any
 from .errors import AnisoterrainError
 
 __all__ = [
+    "CGROUP_ROOT",
     "MEMORY_HEADROOM",
+    "THREADS_PER_CORE",
     "available_memory",
     "check_array",
     "check_choice",
@@ -37,7 +40,9 @@ __all__ = [
     "check_pair",
     "check_positive",
     "check_seed",
+    "check_threads",
     "cpu_count",
+    "memory_limits",
 ]
 
 #: Share of the available memory a job may plan to use (the rest is headroom for the
@@ -244,6 +249,15 @@ def check_array(
 
 # --- the machine ----------------------------------------------------------------------------
 
+#: Worker threads per core above which a request is capped (with a warning): more threads than
+#: this only add scheduling overhead, and a mistyped ``--threads 100000`` would spend minutes
+#: starting threads.
+THREADS_PER_CORE = 4
+
+#: Where the cgroup file systems are mounted on Linux (v2 unified, or v1 with a ``memory``
+#: controller folder).
+CGROUP_ROOT = "/sys/fs/cgroup"
+
 
 def cpu_count() -> int:
     """Cores this process may run on (its CPU affinity where the OS has one)."""
@@ -252,32 +266,132 @@ def cpu_count() -> int:
     return os.cpu_count() or 1
 
 
-def available_memory() -> int:
-    """Bytes of memory available now (``MemAvailable`` on Linux, free physical pages elsewhere)."""
+def check_threads(threads: Any, name: str = "threads") -> int | None:
+    """``threads`` as a worker count: None (all cores) or an integer >= 1, capped at
+    :data:`THREADS_PER_CORE` times :func:`cpu_count` with a warning.
+
+    >>> check_threads(None) is None
+    True
+    >>> check_threads(2)
+    2
+    >>> check_threads(0)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: threads must be an integer >= 1, got 0
+    """
+    if threads is None:
+        return None
+    count = check_int(name, threads, minimum=1)
+    bound = THREADS_PER_CORE * cpu_count()
+    if count > bound:
+        import warnings
+
+        warnings.warn(
+            f"{name} {count} is more than {THREADS_PER_CORE} per core; using {bound} ({cpu_count()} cores)",
+            stacklevel=2,
+        )
+        return bound
+    return count
+
+
+def _read_text(path: str) -> str | None:
     try:
-        with open("/proc/meminfo") as meminfo:
-            for line in meminfo:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
+        with open(path) as handle:
+            return handle.read().strip()
     except OSError:
-        pass
+        return None
+
+
+def _cgroup_room(root: str) -> tuple[str, int] | None:
+    """Bytes the memory cgroup of this process may still take, from the v2 files
+    (``memory.max`` - ``memory.current``) or the v1 files (``memory/memory.limit_in_bytes`` -
+    ``memory/memory.usage_in_bytes``) under ``root``; None when neither sets a limit."""
+    candidates = (
+        ("memory.max", "memory.current"),
+        ("memory/memory.limit_in_bytes", "memory/memory.usage_in_bytes"),
+    )
+    for limit_name, usage_name in candidates:
+        limit = _read_text(os.path.join(root, limit_name))
+        if limit is None or not limit.isdigit():  # absent, or "max" (no limit)
+            continue
+        if int(limit) >= 1 << 60:  # v1 writes "no limit" as a page-rounded 2^63
+            continue
+        usage = _read_text(os.path.join(root, usage_name))
+        used = int(usage) if usage is not None and usage.isdigit() else 0
+        return f"the memory cgroup limit ({root}/{limit_name})", max(0, int(limit) - used)
+    return None
+
+
+def _process_kib(field: str) -> int:
+    """A ``Vm...`` field of ``/proc/self/status`` in bytes (0 where there is none)."""
+    status = _read_text("/proc/self/status") or ""
+    for line in status.splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1]) * 1024
+    return 0
+
+
+def _rlimit_room() -> list[tuple[str, int]]:
+    """Bytes the address-space and data-segment rlimits leave this process (soft limits minus
+    what it maps now)."""
+    try:
+        import resource
+    except ImportError:  # not a POSIX system
+        return []
+    rooms = []
+    for limit_name, field, label in (
+        ("RLIMIT_AS", "VmSize", "the address-space limit (ulimit -v)"),
+        ("RLIMIT_DATA", "VmData", "the data-segment limit (ulimit -d)"),
+    ):
+        soft = resource.getrlimit(getattr(resource, limit_name))[0]
+        if soft != resource.RLIM_INFINITY and soft >= 0:
+            rooms.append((label, max(0, soft - _process_kib(field))))
+    return rooms
+
+
+def _ram_room() -> int:
+    """Bytes of RAM available now (``MemAvailable`` on Linux, free physical pages elsewhere)."""
+    meminfo = _read_text("/proc/meminfo") or ""
+    for line in meminfo.splitlines():
+        if line.startswith("MemAvailable:"):
+            return int(line.split()[1]) * 1024
     return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
 
 
-def check_memory(nbytes: float, what: str, advice: str = "") -> None:
+def memory_limits(cgroup_root: str = CGROUP_ROOT) -> list[tuple[str, int]]:
+    """Every limit on the memory this process may still allocate, as ``(what, bytes)``: the RAM
+    available now, the room the rlimits ``RLIMIT_AS`` and ``RLIMIT_DATA`` leave, and the room in
+    the memory cgroup whose files are under ``cgroup_root`` (a parameter so a test can point it
+    at files of its own)."""
+    limits = [("the memory available now", _ram_room()), *_rlimit_room()]
+    cgroup = _cgroup_room(cgroup_root)
+    if cgroup is not None:
+        limits.append(cgroup)
+    return limits
+
+
+def available_memory(cgroup_root: str = CGROUP_ROOT) -> int:
+    """Bytes this process may allocate now: the smallest of :func:`memory_limits`."""
+    return min(room for _, room in memory_limits(cgroup_root))
+
+
+def check_memory(nbytes: float, what: str, advice: str = "", *, cgroup_root: str = CGROUP_ROOT) -> None:
     """Refuse, before allocating anything, a job of ``nbytes`` that does not fit.
 
-    The job may use :data:`MEMORY_HEADROOM` of :func:`available_memory`. ``what`` names the job
-    (``"a 65537 x 65537 float32 terrain"``), ``advice`` says what to do instead.
+    The job may use :data:`MEMORY_HEADROOM` of the tightest of :func:`memory_limits` (RAM,
+    ``ulimit -v``/``-d``, the memory cgroup). ``what`` names the job (``"a 65537 x 65537 float32
+    terrain"``), ``advice`` says what to do instead.
 
     Raises
     ------
     MemoryError
-        ``"<what> needs about X GiB in memory and Y GiB can be used; <advice>"``.
+        ``"<what> needs about X GiB in memory and Y GiB can be used (<the limit>); <advice>"``.
     """
-    have = available_memory() * MEMORY_HEADROOM
+    label, room = min(memory_limits(cgroup_root), key=lambda limit: limit[1])
+    have = room * MEMORY_HEADROOM
     if nbytes > have:
         tail = f"; {advice}" if advice else ""
         raise MemoryError(
-            f"{what} needs about {nbytes / 2**30:.1f} GiB in memory and {have / 2**30:.1f} GiB can be used{tail}"
+            f"{what} needs about {nbytes / 2**30:.1f} GiB in memory and {have / 2**30:.1f} GiB can be used "
+            f"({label}){tail}"
         )

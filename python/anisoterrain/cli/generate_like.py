@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import dem_argument, erode_option, force_option, output_option, quiet_option, seed_option
+from .options import dem_argument, erode_option, force_option, output_option, quiet_option, seed_option, threads_option
 
 
 @click.command()
@@ -24,7 +24,7 @@ from .options import dem_argument, erode_option, force_option, output_option, qu
 @click.option(
     "--fill-nodata", is_flag=True, help="Give the DEM's nodata points heights too (default: keep them nodata)."
 )
-@click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
+@threads_option
 @erode_option(
     "Erode the new terrain with this preset (docs/erosion.md), its concavity m/n set to the DEM's own "
     "slope-area concavity, then map it back onto the DEM's height range."

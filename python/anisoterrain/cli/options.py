@@ -21,6 +21,7 @@ from pathlib import Path
 import click
 
 from .._shared.errors import AnisoterrainError
+from .._shared.validate import THREADS_PER_CORE, check_threads
 
 
 def option_group(*options):
@@ -148,7 +149,11 @@ seed_option = click.option(
     "--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True, help="Random seed."
 )
 threads_option = click.option(
-    "--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default)."
+    "--threads",
+    type=click.IntRange(min=1),
+    default=None,
+    callback=lambda ctx, param, value: check_threads(value, "--threads"),
+    help=f"Worker threads (all cores by default; at most {THREADS_PER_CORE} per core, more are capped with a warning).",
 )
 
 #: Options every terrain command shares (generate fbs/cfbs, tiles fbs/cfbs).

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from .options import dem_argument, force_option, output_option, quiet_option, seed_option
+from .options import dem_argument, force_option, output_option, quiet_option, seed_option, threads_option
 
 
 def _model(value):
@@ -109,7 +109,7 @@ def _file_digest(path):
 @click.option(
     "--address", default=None, help="tcp://HOST:PORT of an existing Dask scheduler (implies --scheduler distributed)."
 )
-@click.option("--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default).")
+@threads_option
 @force_option
 @quiet_option
 def refine(coarse, **opts):

@@ -15,7 +15,7 @@ import xarray as xr
 from .._shared.dask import require
 from .._shared.errors import AnisoterrainError
 from .._shared.options import POSITIVE, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
-from .._shared.validate import check_choice, check_int, check_seed
+from .._shared.validate import check_choice, check_int, check_seed, check_threads
 from .._shared.validate import check_memory as _check_fits
 from ..models.base import Model
 from ..models.registry import model_from_dict
@@ -116,8 +116,7 @@ def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triang
     check_choice("method", method, METHODS)
     check_choice("net", net, NETS)
     check_choice("dtype", dtype, _DTYPES)
-    if threads is not None:
-        threads = check_int("threads", threads, minimum=1)
+    threads = check_threads(threads)
     return METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
 
 

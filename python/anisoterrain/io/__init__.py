@@ -54,6 +54,7 @@ from .._shared.errors import AnisoterrainError
 from .._shared.options import take
 from ._atomic import atomic_folder, atomic_outputs, check_writable, write_together
 from ._band import band_index
+from ._footprint import check_read_fits
 from ._raster import (  # noqa: F401 (check_origin, check_pixel_size, check_shape: imported from here)
     COORDINATE_RTOL,
     Raster,
@@ -331,6 +332,7 @@ def read_dem(path, band=None):
         raise AnisoterrainError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
     if not Path(path).exists():
         raise FileNotFoundError(f"no such file: {path}")
+    check_read_fits(path)
     if "band" in inspect.signature(fmt.reader).parameters:
         return to_dataarray(fmt.reader(path, band=band))
     band_index(band, (None,), Path(path).name)  # one band: None or 1

@@ -38,7 +38,7 @@ import xarray as xr
 
 from .._shared.errors import AnisoterrainError
 from .._shared.options import POSITIVE, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
-from .._shared.validate import check_choice, check_int, check_number, check_seed
+from .._shared.validate import check_choice, check_int, check_memory, check_number, check_seed
 from ..generation.geometry import Geometry
 from ..generation.mpd import NETS
 from ..models.base import FBS, Model
@@ -489,6 +489,7 @@ def _prepare(dem, factor, *, seed, spec, pixel_size):
     grid = _coarse_grid(dem, pixel_size)
     factor = _check_factor(factor)
     seed = check_seed(seed)
+    _check_fits(grid.shape, factor, spec)
     if spec.model is not None:
         length = _cell_size(grid) if spec.reference_length is None else spec.reference_length
         chosen = SubgridModel(spec.model, length, "model")
@@ -563,12 +564,32 @@ def refine(dem, factor, *, seed, spec=None, pixel_size=None, window=None, thread
     return _compute(grid, plan, window, threads)
 
 
-def _compute(grid, plan, window, threads):
-    from ..generation.terrain import check_memory
+#: Bytes per node of the calibration probe (the detail, its block means, the smooth part and
+#: the generator's temporaries, all float64).
+PROBE_BYTES_PER_NODE = 5 * 8
 
+
+def _check_fits(shape, factor, spec):
+    """Refuse, before anything is computed, a refinement whose calibration probe (when the model
+    is measured) does not fit in memory; the output is checked where it is allocated."""
+    if spec.model is None:
+        probe = _fine_count(PROBE_UNITS + 2 * HALO, factor, spec.condition)
+        check_memory(
+            float(probe) ** 2 * PROBE_BYTES_PER_NODE,
+            f"calibrating the detail of a refinement by factor {factor} (a {probe} x {probe} probe)",
+            "use a smaller factor, or give the detail's model (--model, or model= of RefineSpec)",
+        )
+
+
+def _compute(grid, plan, window, threads):
     win = _check_window(window, plan.shape)
     row0, col0, rows, cols = win
-    check_memory((rows, cols), plan.dtype, factor=1.1)  # the output; the bands' temporaries are bounded
+    # The output; the bands' temporaries are bounded.
+    check_memory(
+        1.1 * rows * cols * np.dtype(plan.dtype).itemsize,
+        f"a {rows} x {cols} {plan.dtype} refined DEM",
+        "refine it in chunks instead (--chunk on the command line, refine_dask in Python)",
+    )
     out = np.empty((rows, cols), dtype=plan.dtype)
     band = max(plan.factor, (BAND_POINTS // max(cols, 1)) // plan.factor * plan.factor)
     starts = [row0] + list(range((row0 // band + 1) * band, row0 + rows, band))
