@@ -303,9 +303,9 @@ def _read(path, pixel_size=None, band=None, height_scale=None):
     except (OSError, RuntimeError) as err:  # rasterio's read errors are OSError subclasses
         raise AnisoterrainError(f"cannot read the DEM {os.fspath(path)}: {err}") from None
     if counts and height_scale is not None:
-        from ._shared.validate import check_positive
+        from ._shared.validate import check_length
 
-        scale = check_positive("height_scale", height_scale, " (meters per count)")
+        scale = check_length("height_scale", height_scale, " (meters per count)")
         dem = dem.copy(data=np.asarray(dem.values, dtype=np.float64) * scale)
         dem.attrs.update(input_meters_per_count=scale, units="m")
     return dem

@@ -25,10 +25,13 @@ from collections.abc import Iterable, Mapping
 from typing import Any, ClassVar, NamedTuple, Protocol, TypeVar
 
 from .errors import AnisoterrainError
-from .validate import check_choice, check_int, check_number, check_pair, check_seed
+from .validate import LENGTH_MAX, LENGTH_MIN, check_choice, check_int, check_number, check_pair, check_seed
 
 __all__ = [
     "ANY",
+    "AZIMUTH",
+    "COORDINATE",
+    "LENGTH",
     "POSITIVE",
     "Bounds",
     "Choice",
@@ -56,6 +59,14 @@ class Bounds(NamedTuple):
 ANY = Bounds()
 #: The numbers > 0.
 POSITIVE = Bounds(0.0, math.inf, lo_open=True)
+#: A length in meters (a pixel size, a reference length, a relief, an altitude, a spacing):
+#: [1e-9, 1e9], the package's one range of lengths
+#: (:data:`~anisoterrain._shared.validate.LENGTH_MIN`, ``LENGTH_MAX``).
+LENGTH = Bounds(LENGTH_MIN, LENGTH_MAX)
+#: A signed height or offset in meters: [-1e9, 1e9].
+COORDINATE = Bounds(-LENGTH_MAX, LENGTH_MAX)
+#: An azimuth or bearing in degrees: [-360, 360].
+AZIMUTH = Bounds(-360.0, 360.0)
 
 
 class Rule(Protocol):
@@ -113,9 +124,18 @@ class Pair:
     positive: bool = True
     unit: str = ""
     optional: bool = False
+    #: Bounds of each member, when they have some (a pair of lengths: :data:`LENGTH`).
+    bounds: Bounds | None = None
 
     def check(self, name: str, value: Any) -> tuple[float, float]:
-        return check_pair(name, value, positive=self.positive, unit=self.unit)
+        pair = check_pair(name, value, positive=self.positive, unit=self.unit)
+        if self.bounds is None:
+            return pair
+        b = self.bounds
+        first, second = (
+            check_number(name, v, b.lo, b.hi, lo_open=b.lo_open, hi_open=b.hi_open, unit=self.unit) for v in pair
+        )
+        return first, second
 
 
 @dataclasses.dataclass(frozen=True)

@@ -29,12 +29,16 @@ from .errors import AnisoterrainError
 
 __all__ = [
     "CGROUP_ROOT",
+    "LENGTH_MAX",
+    "LENGTH_MIN",
     "MEMORY_HEADROOM",
     "THREADS_PER_CORE",
     "available_memory",
     "check_array",
     "check_choice",
+    "check_finite_result",
     "check_int",
+    "check_length",
     "check_memory",
     "check_number",
     "check_pair",
@@ -155,6 +159,49 @@ def check_positive(name: str, value: Any, unit: str = "") -> float:
     2.0
     """
     return check_number(name, value, 0.0, math.inf, lo_open=True, unit=unit)
+
+
+#: The lengths every length parameter in meters (pixel sizes, reference lengths, relief,
+#: altitudes, spacings) must lie in: a nanometre to a million kilometres, so that coordinates,
+#: squared lags and their powers stay far inside the floating-point range.
+LENGTH_MIN, LENGTH_MAX = 1e-9, 1e9
+
+
+def check_length(name: str, value: Any, unit: str = " (meters)") -> float:
+    """A finite length in [:data:`LENGTH_MIN`, :data:`LENGTH_MAX`].
+
+    >>> check_length("pixel_size", 2)
+    2.0
+    >>> check_length("pixel_size", 1e308)
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: pixel_size must be a finite number in [1e-09, 1e+09] (meters), got 1e+308
+    """
+    return check_number(name, value, LENGTH_MIN, LENGTH_MAX, unit=unit)
+
+
+def check_finite_result(name: str, values: Any, cause: str) -> Any:
+    """``values`` (an array computed from finite, bounded inputs) if none of it is infinite or NaN.
+
+    The one check of results: a computation whose inputs each lie within their bounds can still
+    overflow in combination (a huge ``sigma`` with a lag far beyond the reference length);
+    ``cause`` names the combination. The extremes are read with ``min``/``max`` (which propagate
+    NaN), so no temporary array is made.
+
+    >>> import numpy as np
+    >>> check_finite_result("heights", np.array([1.0, np.inf]), "sigma (pixel_size / L)^H is too large")
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: heights must be finite, got values that overflow; sigma (pixel_size / L)^H is too large
+    """
+    import numpy as np
+
+    array = np.asarray(values)
+    if array.size and array.dtype.kind in "fc":
+        low, high = float(np.min(array)), float(np.max(array))
+        if not (math.isfinite(low) and math.isfinite(high)):
+            raise AnisoterrainError(f"{name} must be finite, got values that overflow; {cause}")
+    return values
 
 
 def check_pair(name: str, value: Any, *, positive: bool = True, unit: str = "") -> tuple[float, float]:

@@ -36,18 +36,22 @@ def option_group(*options):
 
 
 class Meters(click.ParamType):
-    """A finite length > 0 in meters."""
+    """A finite length in meters, in the package's range of lengths (1e-9 to 1e9)."""
 
     name = "meters"
 
     def convert(self, value, param, ctx):
-        from .._shared.validate import check_positive
+        from .._shared.validate import LENGTH_MAX, LENGTH_MIN, check_length
 
         name = param.name if param is not None else "value"
         try:
-            return check_positive(name, float(value), " (meters)")
+            return check_length(name, float(value))
         except (TypeError, ValueError):
-            self.fail(f"{name} must be a finite number > 0 (meters), got {value!r}", param, ctx)
+            self.fail(
+                f"{name} must be a finite number in [{LENGTH_MIN:g}, {LENGTH_MAX:g}] (meters), got {value!r}",
+                param,
+                ctx,
+            )
 
 
 class DrainageArea(click.ParamType):
@@ -156,6 +160,17 @@ threads_option = click.option(
     help=f"Worker threads (all cores by default; at most {THREADS_PER_CORE} per core, more are capped with a warning).",
 )
 
+
+def _checked_crs(value):
+    """``--crs`` as given, if it is a CRS rasterio knows (an empty or unknown one is refused)."""
+    from ..io import check_crs
+
+    try:
+        return check_crs(value)
+    except AnisoterrainError as err:
+        raise click.BadParameter(str(err), param_hint="--crs") from None
+
+
 #: Options every terrain command shares (generate fbs/cfbs, tiles fbs/cfbs).
 terrain_options = option_group(
     seed_option,
@@ -178,6 +193,7 @@ terrain_options = option_group(
     click.option(
         "--crs",
         default=None,
+        callback=lambda ctx, param, value: _checked_crs(value),
         help="Coordinate reference system of the output, e.g. EPSG:32633: kept by .tif, .hdr/.dat, .nc, "
         ".zarr and the sidecars of .npy, .png and .r16 (meshes store none).",
     ),
@@ -320,8 +336,12 @@ class PixelSize(click.ParamType):
             parts = [float(v) for v in str(value).split(",")]
         except ValueError:
             parts = []
-        if len(parts) not in (1, 2) or not all(0 < p < float("inf") for p in parts):
-            self.fail(f"expected D or DX,DY in meters, finite and > 0, got {value!r}", param, ctx)
+        from .._shared.validate import LENGTH_MAX, LENGTH_MIN
+
+        if len(parts) not in (1, 2) or not all(LENGTH_MIN <= p <= LENGTH_MAX for p in parts):
+            self.fail(
+                f"expected D or DX,DY in meters, each in [{LENGTH_MIN:g}, {LENGTH_MAX:g}], got {value!r}", param, ctx
+            )
         return parts[0] if len(parts) == 1 else tuple(parts)
 
 

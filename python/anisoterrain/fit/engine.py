@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.options import POSITIVE, Choice, Integer, Options, Real, Rule, refuse_unknown, take
+from .._shared.options import LENGTH, Choice, Integer, Options, Real, Rule, refuse_unknown, take
 from .._shared.validate import check_int
 from ..analysis.directional import MODES
 from ..models.base import Model
@@ -448,7 +448,7 @@ class FitOptions(Options):
 
     rules: ClassVar[Mapping[str, Rule]] = {
         "blocks": Integer(minimum=0),
-        "reference_length": Real(POSITIVE, optional=True),
+        "reference_length": Real(LENGTH, " (meters)", optional=True),
         "mode": Choice(MODES),
     }
 

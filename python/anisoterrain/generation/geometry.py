@@ -6,7 +6,7 @@ from dataclasses import dataclass, replace
 
 from .._shared.errors import AnisoterrainError
 from .._shared.typing import Window
-from .._shared.validate import check_int, check_positive
+from .._shared.validate import check_int, check_length
 
 __all__ = ["Geometry", "check_window", "check_world_scale", "default_world_scale", "resolve_geometry"]
 
@@ -118,5 +118,5 @@ def resolve_geometry(shape, *, window=None, world_scale=None, reference_length=N
     if reference_length is None:
         length_px = float(scale)
     else:
-        length_px = check_positive("reference_length", reference_length, " (meters)") / pixel_size
+        length_px = check_length("reference_length", reference_length) / pixel_size
     return Geometry((rows, cols), win, scale, explicit, length_px)

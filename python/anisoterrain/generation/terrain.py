@@ -14,8 +14,8 @@ import xarray as xr
 
 from .._shared.dask import require
 from .._shared.errors import AnisoterrainError
-from .._shared.options import POSITIVE, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
-from .._shared.validate import check_choice, check_int, check_seed, check_threads
+from .._shared.options import LENGTH, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
+from .._shared.validate import check_choice, check_finite_result, check_int, check_seed, check_threads
 from .._shared.validate import check_memory as _check_fits
 from ..models.base import Model
 from ..models.registry import model_from_dict
@@ -83,10 +83,10 @@ class GenerationSpec(Options):
     rules: ClassVar[Mapping[str, Rule]] = {
         "method": Choice(tuple(METHODS)),
         "net": Choice(tuple(NETS)),
-        "pixel_size": Real(POSITIVE, " (meters)"),
+        "pixel_size": Real(LENGTH, " (meters)"),
         "dtype": Choice(_DTYPES),
-        "relief": Real(POSITIVE, " (meters)", optional=True),
-        "reference_length": Real(POSITIVE, " (meters)", optional=True),
+        "relief": Real(LENGTH, " (meters)", optional=True),
+        "reference_length": Real(LENGTH, " (meters)", optional=True),
         "median_slope": Real(Bounds(0.0, 90.0, lo_open=True, hi_open=True), " degrees", optional=True),
     }
 
@@ -117,7 +117,13 @@ def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triang
     check_choice("net", net, NETS)
     check_choice("dtype", dtype, _DTYPES)
     threads = check_threads(threads)
-    return METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
+    heights = METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
+    return check_finite_result(
+        "heights",
+        heights,
+        f"the model's deviation over the window's extent overflows {dtype}: lower sigma, or give a reference "
+        "length closer to the pixel size",
+    )
 
 
 def generate(model=None, shape=None, *, seed, spec=None, threads=None, progress=False, **keywords):

@@ -41,11 +41,34 @@ def _check_tile(tile):
     return tile
 
 
+#: Most tiles a mosaic may have (a 64 x 64 grid): each tile is a file and a generation, so a
+#: mistyped ``--grid 1000x1000`` would run for days; a larger world is one chunked terrain.
+MAX_TILES = 4096
+
+#: Most nodes a whole mosaic may have (2^34, 64 GiB of float32 heights).
+MAX_MOSAIC_NODES = 1 << 34
+
+
 def _check_grid(grid):
     rows, cols = (int(v) for v in grid)
     if rows < 1 or cols < 1:
         raise AnisoterrainError(f"grid must be at least 1x1, got {grid!r}")
+    if rows * cols > MAX_TILES:
+        raise AnisoterrainError(
+            f"grid must have at most {MAX_TILES} tiles, got {rows}x{cols} = {rows * cols}; write a larger world "
+            "as one chunked terrain (generate --chunk) or in several runs"
+        )
     return rows, cols
+
+
+def _check_work(tile, grid):
+    """Refuse a mosaic of more than :data:`MAX_MOSAIC_NODES` nodes, before any work."""
+    rows, cols = mosaic_shape(tile, grid)
+    if rows * cols > MAX_MOSAIC_NODES:
+        raise AnisoterrainError(
+            f"the mosaic must have at most {MAX_MOSAIC_NODES} nodes (2^34), got {rows} x {cols} = {rows * cols:.3g} "
+            f"({grid[0]}x{grid[1]} tiles of {tile} points); use fewer or smaller tiles"
+        )
 
 
 def tile_windows(tile, grid):
@@ -92,6 +115,7 @@ class TileSpec(Options):
 
         object.__setattr__(self, "tile", _check_tile(self.tile))
         object.__setattr__(self, "grid", _check_grid(self.grid))
+        _check_work(self.tile, self.grid)
         object.__setattr__(self, "fmt", str(self.fmt).lstrip("."))
         format_for(f"tile.{self.fmt}")
         if self.origin is not None:

@@ -22,7 +22,7 @@ import xarray as xr
 from .._shared.errors import AnisoterrainError
 from .._shared.options import Options
 from .._shared.typing import PixelSize, PixelSizeInput
-from .._shared.validate import check_number, check_pair, check_positive
+from .._shared.validate import check_length, check_number, check_pair
 
 __all__ = [
     "COORDINATE_RTOL",
@@ -134,7 +134,7 @@ def check_shape(shape):
 
 def check_pixel_size(pixel_size):
     """A finite pixel size > 0 (meters), or a ValueError naming ``pixel_size``."""
-    return check_positive("pixel_size", pixel_size, " (meters)")
+    return check_length("pixel_size", pixel_size)
 
 
 def pixel_size_pair(pixel_size: PixelSizeInput, name: str = "pixel_size") -> PixelSize:
@@ -144,9 +144,10 @@ def pixel_size_pair(pixel_size: PixelSizeInput, name: str = "pixel_size") -> Pix
     ((2.0, 2.0), (2.0, 3.0))
     """
     if np.ndim(pixel_size) == 0 and not isinstance(pixel_size, (str, bytes)):
-        size = check_positive(name, pixel_size, " (meters)")
+        size = check_length(name, pixel_size)
         return size, size
-    return check_pair(name, pixel_size, unit=" (meters)")
+    dx, dy = check_pair(name, pixel_size, unit=" (meters)")
+    return check_length(name, dx), check_length(name, dy)
 
 
 def check_origin(origin):
@@ -253,7 +254,7 @@ def attrs_pixel_size(attrs: Mapping[str, Any]) -> PixelSize | None:
         return None
     dx, dy = pixel_size_pair(attrs["pixel_size"], "attrs['pixel_size']")
     if attrs.get("pixel_size_y") is not None:
-        dy = check_positive("attrs['pixel_size_y']", attrs["pixel_size_y"], " (meters)")
+        dy = check_length("attrs['pixel_size_y']", attrs["pixel_size_y"])
     return dx, dy
 
 
@@ -270,6 +271,7 @@ def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
     """
     ox, oy = check_origin(origin)
     given = None if pixel_size is None else pixel_size_pair(pixel_size)
+    crs = check_crs(crs)
     if isinstance(dem, xr.DataArray):
         if dem.ndim != 2 or tuple(dem.dims) != ("y", "x"):
             raise AnisoterrainError(f"dem must be a 2D DataArray with dims ('y', 'x'), got dims {tuple(dem.dims)}")
@@ -343,6 +345,32 @@ def to_dataarray(raster):
         name=raster.name,
         attrs=raster.geo_attrs(),
     )
+
+
+def check_crs(crs):
+    """``crs`` as given if it is None or a CRS rasterio's ``CRS.from_user_input`` parses (an
+    ``EPSG:`` code, WKT, PROJ text); an empty or unknown one is refused.
+
+    >>> check_crs("EPSG:32633")
+    'EPSG:32633'
+    >>> check_crs("")
+    Traceback (most recent call last):
+    ...
+    anisoterrain.AnisoterrainError: crs must be a CRS such as EPSG:32633, WKT or PROJ text, got ''
+    """
+    if crs is None:
+        return None
+    from rasterio.crs import CRS
+    from rasterio.errors import CRSError
+
+    text = str(crs).strip()
+    try:
+        if text:
+            CRS.from_user_input(text)
+            return crs
+    except CRSError:
+        pass
+    raise AnisoterrainError(f"crs must be a CRS such as EPSG:32633, WKT or PROJ text, got {crs!r}")
 
 
 def crs_is_geographic(crs):

@@ -33,7 +33,7 @@ HURST = Bounds(0.0, 1.0, lo_open=True, hi_open=True)
 SIGMA = Bounds(1e-30, 1e30)
 WEIGHT = Bounds(0.0, 1.0)
 CORRELATION = Bounds(-1.0, 1.0)
-ANGLE = Bounds()
+ANGLE = Bounds(-360.0, 360.0)
 
 
 class _Bounded:

@@ -37,7 +37,7 @@ import numpy as np
 import xarray as xr
 
 from .._shared.errors import AnisoterrainError
-from .._shared.options import POSITIVE, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
+from .._shared.options import LENGTH, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
 from .._shared.validate import check_choice, check_int, check_memory, check_number, check_seed
 from ..generation.geometry import Geometry
 from ..generation.mpd import NETS
@@ -466,7 +466,7 @@ class RefineSpec(Options):
         "dtype": Choice(_DTYPES),
         "net": Choice(tuple(NETS)),
         "subgrid_hurst": Real(Bounds(0.0, 1.0, lo_open=True, hi_open=True), optional=True),
-        "reference_length": Real(POSITIVE, " (meters)", optional=True),
+        "reference_length": Real(LENGTH, " (meters)", optional=True),
     }
 
     def _check_together(self):

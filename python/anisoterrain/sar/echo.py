@@ -51,7 +51,7 @@ from typing import ClassVar
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.options import Choice, Integer, Options, Real, Rule, Seed, refuse_unknown, take
+from .._shared.options import AZIMUTH, COORDINATE, Choice, Integer, Options, Real, Rule, Seed, refuse_unknown, take
 from .._shared.validate import check_array, check_int, check_number, check_positive
 from ._checks import dem_array
 
@@ -445,9 +445,9 @@ class EchoSpec(Options):
     method: str = "sinc"
 
     rules: ClassVar[Mapping[str, Rule]] = {
-        "look_azimuth": Real(unit=" (degrees)"),
+        "look_azimuth": Real(AZIMUTH, " (degrees)"),
         "seed": Seed(),
-        "reference_height": Real(unit=" (meters)", optional=True),
+        "reference_height": Real(COORDINATE, " (meters)", optional=True),
         "pulses": Integer(minimum=1, optional=True),
         "method": Choice(("sinc", "direct", "auto")),
     }

@@ -59,7 +59,19 @@ import numpy as np
 
 from .._shared.directions import SIDES, heading_from_look_azimuth, look_azimuth_from_heading
 from .._shared.errors import AnisoterrainError
-from .._shared.options import POSITIVE, Bounds, Choice, Options, Pair, Real, Rule, refuse_unknown, take
+from .._shared.options import (
+    AZIMUTH,
+    COORDINATE,
+    LENGTH,
+    Bounds,
+    Choice,
+    Options,
+    Pair,
+    Real,
+    Rule,
+    refuse_unknown,
+    take,
+)
 from .._shared.validate import check_number
 from ._checks import dem_array
 
@@ -137,11 +149,11 @@ class Sensor(Options):
     look_side: str = "right"
 
     rules: ClassVar[Mapping[str, Rule]] = {
-        "altitude": Real(POSITIVE, " (meters)"),
+        "altitude": Real(LENGTH, " (meters)"),
         "incidence": Real(Bounds(0.0, 90.0, lo_open=True, hi_open=True), " degrees"),
         "look_side": Choice(SIDES),
-        "look_azimuth": Real(unit=" (degrees)", optional=True),
-        "heading": Real(unit=" (degrees, clockwise from north)", optional=True),
+        "look_azimuth": Real(AZIMUTH, " (degrees)", optional=True),
+        "heading": Real(AZIMUTH, " (degrees, clockwise from north)", optional=True),
     }
 
     def _check_together(self):
@@ -277,9 +289,9 @@ class Placement(Options):
     centre: tuple[float, float] | None = None
 
     rules: ClassVar[Mapping[str, Rule]] = {
-        "reference_height": Real(unit=" (meters)", optional=True),
+        "reference_height": Real(COORDINATE, " (meters)", optional=True),
         "offset": Pair(positive=False),
-        "centre": Pair(positive=False, unit=" (meters)", optional=True),
+        "centre": Pair(positive=False, unit=" (meters)", optional=True, bounds=COORDINATE),
     }
 
 
@@ -397,8 +409,8 @@ class RangeLines(Options):
     line_spacing: float | None = None
 
     rules: ClassVar[Mapping[str, Rule]] = {
-        "spacing": Pair(unit=" (meters)", optional=True),
-        "line_spacing": Real(POSITIVE, " (meters)", optional=True),
+        "spacing": Pair(unit=" (meters)", optional=True, bounds=LENGTH),
+        "line_spacing": Real(LENGTH, " (meters)", optional=True),
     }
 
 

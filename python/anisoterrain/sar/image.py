@@ -44,7 +44,18 @@ from typing import ClassVar
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.options import POSITIVE, Choice, Integer, Options, Real, Rule, Seed, refuse_unknown, take
+from .._shared.options import (
+    COORDINATE,
+    LENGTH,
+    Choice,
+    Integer,
+    Options,
+    Real,
+    Rule,
+    Seed,
+    refuse_unknown,
+    take,
+)
 from .._shared.validate import check_array, check_positive
 from ._checks import dem_array
 from .backscatter import Surface, resolve_model
@@ -120,9 +131,9 @@ class ImageSpec(Options):
         "geometry": Choice(GEOMETRIES),
         "looks": Integer(minimum=1, optional=True),
         "seed": Seed(),
-        "range_spacing": Real(POSITIVE, " (meters)", optional=True),
-        "azimuth_spacing": Real(POSITIVE, " (meters)", optional=True),
-        "reference_height": Real(unit=" (meters)", optional=True),
+        "range_spacing": Real(LENGTH, " (meters)", optional=True),
+        "azimuth_spacing": Real(LENGTH, " (meters)", optional=True),
+        "reference_height": Real(COORDINATE, " (meters)", optional=True),
     }
 
 

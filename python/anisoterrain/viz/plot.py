@@ -24,7 +24,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from .._shared.errors import AnisoterrainError
-from .._shared.options import POSITIVE, Bounds, Choice, Options, Pair, Real, Rule, refuse_unknown, take
+from .._shared.options import AZIMUTH, POSITIVE, Bounds, Choice, Options, Pair, Real, Rule, refuse_unknown, take
 from ..analysis.directional import DirectionalHurst
 from ..grid import Grid, as_grid
 
@@ -105,7 +105,7 @@ class HeightmapStyle(Options):
     vert_exag: float = 1.0
 
     rules: ClassVar[Mapping[str, Rule]] = {
-        "azdeg": Real(unit=" degrees"),
+        "azdeg": Real(AZIMUTH, " degrees"),
         "altdeg": Real(Bounds(0.0, 90.0), " degrees"),
         "vert_exag": Real(POSITIVE),
     }
