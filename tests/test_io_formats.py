@@ -100,7 +100,7 @@ def test_plain_array_needs_pixel_size_and_keeps_it(tmp_path, ext):
 def test_pixel_size_must_agree_with_coordinates(tmp_path, dem):
     with pytest.raises(ValueError, match=r"pixel_size=3\.0 disagrees with the DataArray's x spacing 2\.0"):
         write_dem(tmp_path / "a.npy", dem, pixel_size=3.0)
-    with pytest.raises(ValueError, match="pixel_size must be a finite number > 0"):
+    with pytest.raises(ValueError, match=r"pixel_size must be a finite number in \[1e-09, 1e\+09\]"):
         write_dem(tmp_path / "a.npy", dem.values, pixel_size=-1)
     with pytest.raises(ValueError, match=r"dims \('y', 'x'\)"):
         write_dem(tmp_path / "a.npy", dem.T)

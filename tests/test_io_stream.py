@@ -106,7 +106,7 @@ def test_streaming_is_refused_for_other_formats_and_bad_arguments(tmp_path):
         open_raster_writer(tmp_path / "x.png", (4, 4), pixel_size=1.0)
     with pytest.raises(ValueError, match=r"shape must have rows >= 1 and cols >= 1, got \(0, 4\)"):
         open_raster_writer(tmp_path / "x.tif", (0, 4), pixel_size=1.0)
-    with pytest.raises(ValueError, match="pixel_size must be a finite number > 0"):
+    with pytest.raises(ValueError, match=r"pixel_size must be a finite number in \[1e-09, 1e\+09\]"):
         open_raster_writer(tmp_path / "x.tif", (4, 4), pixel_size=float("nan"))
     with pytest.raises(ValueError, match="option 'decimate' does not apply to GeoTIFF"):
         open_raster_writer(tmp_path / "x.tif", (4, 4), pixel_size=1.0, decimate=2)

@@ -67,7 +67,7 @@ class GenerationSpec(Options):
     >>> GenerationSpec(relief=-5)
     Traceback (most recent call last):
     ...
-    anisoterrain.AnisoterrainError: relief must be a finite number > 0 (meters), got -5
+    anisoterrain.AnisoterrainError: relief must be a finite number in [1e-09, 1e+09] (meters), got -5
     """
 
     method: str = "mpd"

@@ -188,7 +188,7 @@ class RasterSpec(Options):
     >>> RasterSpec(0.0)
     Traceback (most recent call last):
     ...
-    anisoterrain.AnisoterrainError: pixel_size must be a finite number > 0 (meters), got 0.0
+    anisoterrain.AnisoterrainError: pixel_size must be a finite number in [1e-09, 1e+09] (meters), got 0.0
     """
 
     pixel_size: float

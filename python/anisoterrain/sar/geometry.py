@@ -401,7 +401,7 @@ class RangeLines(Options):
     >>> RangeLines(line_spacing=0.0)
     Traceback (most recent call last):
     ...
-    anisoterrain.AnisoterrainError: line_spacing must be a finite number > 0 (meters), got 0.0
+    anisoterrain.AnisoterrainError: line_spacing must be a finite number in [1e-09, 1e+09] (meters), got 0.0
     """
 
     heights: np.ndarray | None = None
