@@ -94,6 +94,12 @@ output_options = option_group(
     click.option(
         "--decimate", type=click.IntRange(min=1), default=None, help="Meshes (.obj, .glb): keep every K-th point."
     ),
+    click.option(
+        "--texture",
+        default=None,
+        metavar="hillshade|IMAGE",
+        help="A .glb mesh's texture: 'hillshade' (the terrain's) or a PNG/JPEG (a splat map) covering it north-up.",
+    ),
     erode_option(
         "Erode the terrain with this preset (anisoterrain erode, docs/erosion.md) before writing it; "
         "the presets are calibrated on 30 m pixels (--pixel-size 30)."
@@ -203,6 +209,10 @@ def _write_options(opts, output):
         if not str(output).lower().endswith((".obj", ".glb")):
             raise click.BadParameter("applies to mesh outputs (.obj, .glb) only", param_hint="--decimate")
         options["decimate"] = opts["decimate"]
+    if opts["texture"] is not None:
+        if not str(output).lower().endswith(".glb"):
+            raise click.BadParameter("applies to .glb meshes only", param_hint="--texture")
+        options["texture"] = opts["texture"]
     return options
 
 

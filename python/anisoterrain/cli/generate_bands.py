@@ -15,7 +15,14 @@ import click
 
 from ..models.bands import MAX_BANDS, MAX_COMPONENT, SHAPES, lattice_azimuth, lattice_direction
 from ._generation import output_options, run_generation
-from .options import _model, as_click_error, check_azimuth_or_ridge, ridge_bearing_option, terrain_options
+from .options import (
+    _model,
+    as_click_error,
+    check_azimuth_or_ridge,
+    periodic_method,
+    ridge_bearing_option,
+    terrain_options,
+)
 
 _METHOD = click.option(
     "--method",
@@ -199,7 +206,7 @@ def bands(**opts):
         model.directions()
     except ValueError as err:
         raise click.BadParameter(f"{err}; give the directions explicitly", param_hint="--azimuth") from None
-    run_generation(model, method=opts.pop("method"), net="triangle", opts=opts)
+    run_generation(model, method=periodic_method(opts, opts.pop("method")), net="triangle", opts=opts)
 
 
 @click.command()
@@ -239,7 +246,7 @@ def afbf(**opts):
         lambda: AFBF(hurst=hurst, topothesy=topothesy, bands=count),
         {"hurst": "--hurst", "topothesy": "--topothesy", "bands": "--bands"},
     )
-    run_generation(model, method=opts.pop("method"), net="triangle", opts=opts)
+    run_generation(model, method=periodic_method(opts, opts.pop("method")), net="triangle", opts=opts)
 
 
 __all__ = ["afbf", "bands"]

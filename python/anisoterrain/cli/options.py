@@ -171,6 +171,15 @@ def _checked_crs(value):
         raise click.BadParameter(str(err), param_hint="--crs") from None
 
 
+#: ``--periodic``: the terrain wraps around (generate fbs/cfbs/bands, tiles fbs/cfbs).
+periodic_option = click.option(
+    "--periodic",
+    is_flag=True,
+    help="Wrap-around terrain: opposite edges join seamlessly (the last row and column repeat the first), by "
+    "spectral synthesis on the torus; for repeating game worlds. Replaces --method.",
+)
+
+
 #: Options every terrain command shares (generate fbs/cfbs, tiles fbs/cfbs).
 terrain_options = option_group(
     seed_option,
@@ -198,6 +207,7 @@ terrain_options = option_group(
         ".zarr and the sidecars of .npy, .png and .r16 (meshes store none).",
     ),
     threads_option,
+    periodic_option,
 )
 
 #: FBS model options (shared by `generate fbs` and `tiles fbs`).
@@ -219,6 +229,19 @@ fbs_options = option_group(
         help="mpd: random midpoint displacement; stein: exact fBm (Stein 2002); spectral: FFT synthesis.",
     ),
 )
+
+
+def periodic_method(opts, method):
+    """``"periodic"`` with ``--periodic`` (refusing an explicit ``--method``), else ``method``;
+    pops the flag from ``opts``."""
+    if not opts.pop("periodic", False):
+        return method
+    ctx = click.get_current_context(silent=True)
+    if ctx is not None and ctx.get_parameter_source("method") is not click.core.ParameterSource.DEFAULT:
+        raise click.BadParameter(
+            "--periodic has its own synthesis on the torus: give no --method", param_hint="--method"
+        )
+    return "periodic"
 
 
 def ridge_bearing_option(detail=""):
@@ -270,7 +293,7 @@ def fbs_model(opts):
     from ..models.base import FBS
 
     model = _model(FBS, hurst=("--hurst", opts.pop("hurst")), sigma=("--sigma", opts.pop("sigma")))
-    method, net = opts.pop("method"), opts.pop("net")
+    method, net = periodic_method(opts, opts.pop("method")), opts.pop("net")
     ctx = click.get_current_context(silent=True)
     explicit = ctx is not None and ctx.get_parameter_source("net") is not click.core.ParameterSource.DEFAULT
     if method != "mpd" and explicit:
@@ -288,7 +311,7 @@ def cfbs_model(opts):
     if params["azimuth"][1] is None:
         params["azimuth"] = ("--azimuth", 0.0)
     model = _model(CFBS, **params)
-    return model, opts.pop("method"), "triangle"
+    return model, periodic_method(opts, opts.pop("method")), "triangle"
 
 
 def _model(cls, **params):
