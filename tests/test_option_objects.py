@@ -26,18 +26,18 @@ def _option(module, name):
 #: (module, class, keywords with one bad value, the field, a piece of its range, the value as shown).
 BAD_VALUES = [
     ("anisoterrain.sar", "Sensor", {"incidence": 95.0}, "incidence", "in (0, 90) degrees", "95.0"),
-    ("anisoterrain.sar", "Sensor", {"altitude": -1.0}, "altitude", "> 0 (meters)", "-1.0"),
+    ("anisoterrain.sar", "Sensor", {"altitude": -1.0}, "altitude", "in [1e-09, 1e+09] (meters)", "-1.0"),
     ("anisoterrain.sar", "Sensor", {"look_side": "up"}, "look_side", "one of 'left', 'right'", "'up'"),
     ("anisoterrain.sar", "ImageSpec", {"looks": 0}, "looks", "an integer >= 1", "0"),
     ("anisoterrain.sar", "ImageSpec", {"radiometry": "sigma"}, "radiometry", "'beta0', 'gamma0', 'sigma0'", "'sigma'"),
     ("anisoterrain.sar", "ImageSpec", {"seed": -1}, "seed", "[0, 2^64)", "-1"),
-    ("anisoterrain.sar", "ImageSpec", {"range_spacing": 0.0}, "range_spacing", "> 0 (meters)", "0.0"),
+    ("anisoterrain.sar", "ImageSpec", {"range_spacing": 0.0}, "range_spacing", "in [1e-09, 1e+09] (meters)", "0.0"),
     ("anisoterrain.sar", "Surface", {"backscatter": "lambert"}, "backscatter", "'cosine', 'muhleman'", "'lambert'"),
     ("anisoterrain.sar", "EchoSpec", {"pulses": 0}, "pulses", "an integer >= 1", "0"),
     ("anisoterrain.sar", "EchoSpec", {"method": "fast"}, "method", "one of 'auto', 'direct', 'sinc'", "'fast'"),
     ("anisoterrain.sar.geometry", "Placement", {"reference_height": np.inf}, "reference_height", "(meters)", "inf"),
-    ("anisoterrain.sar.geometry", "RangeLines", {"line_spacing": -2.0}, "line_spacing", "> 0 (meters)", "-2.0"),
-    ("anisoterrain", "GenerationSpec", {"pixel_size": -2}, "pixel_size", "> 0 (meters)", "-2"),
+    ("anisoterrain.sar.geometry", "RangeLines", {"line_spacing": -2.0}, "line_spacing", "in [1e-09, 1e+09] (meters)", "-2.0"),
+    ("anisoterrain", "GenerationSpec", {"pixel_size": -2}, "pixel_size", "in [1e-09, 1e+09] (meters)", "-2"),
     ("anisoterrain", "GenerationSpec", {"method": "fft"}, "method", "'mpd'", "'fft'"),
     ("anisoterrain", "GenerationSpec", {"median_slope": 90.0}, "median_slope", "in (0, 90) degrees", "90.0"),
     ("anisoterrain", "GenerationSpec", {"world_scale": 3}, "world_scale", "a power of two from 1 to 2^40", "3"),
@@ -54,7 +54,7 @@ BAD_VALUES = [
     ("anisoterrain.analysis", "EstimatorSpec", {"mode": "grid"}, "mode", "'interpolate', 'lattice'", "'grid'"),
     ("anisoterrain", "FitOptions", {"blocks": -1}, "blocks", "an integer >= 0", "-1"),
     ("anisoterrain", "FitOptions", {"directions": 0}, "directions", "an integer >= 1", "0"),
-    ("anisoterrain", "FitOptions", {"reference_length": 0}, "reference_length", "> 0", "0"),
+    ("anisoterrain", "FitOptions", {"reference_length": 0}, "reference_length", "in [1e-09, 1e+09] (meters)", "0"),
     ("anisoterrain.viz.plot", "HeightmapStyle", {"altdeg": 120}, "altdeg", "in [0, 90] degrees", "120"),
     ("anisoterrain.viz.plot", "HeightmapStyle", {"vert_exag": 0}, "vert_exag", "> 0", "0"),
     ("anisoterrain.viz.plot", "HeightmapStyle", {"cmap": "rainbowish"}, "cmap", "matplotlib colormap", "'rainbowish'"),
@@ -64,7 +64,7 @@ BAD_VALUES = [
     ("anisoterrain.io", "GeoTiffOptions", {"blocksize": 100}, "blocksize", "a positive multiple of 16", "100"),
     ("anisoterrain.io", "GeoTiffOptions", {"bigtiff": "maybe"}, "bigtiff", "'auto', True or False", "'maybe'"),
     ("anisoterrain.io", "GeoTiffOptions", {"overviews": [1, 2]}, "overviews", "integers >= 2", "[1, 2]"),
-    ("anisoterrain.io", "RasterSpec", {"pixel_size": 0.0}, "pixel_size", "> 0 (meters)", "0.0"),
+    ("anisoterrain.io", "RasterSpec", {"pixel_size": 0.0}, "pixel_size", "in [1e-09, 1e+09] (meters)", "0.0"),
 ]
 
 

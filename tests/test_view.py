@@ -235,7 +235,7 @@ def test_cli_writes_the_page(tif, dem, tmp_path, capsys):
     [
         ("nan", "must hold a finite height"),  # the one reader refuses it first
         ("drape", "drape must be on the DEM's grid"),
-        ("exists", "exists; pass force=True"),
+        ("exists", "exists; give --force"),
         ("colormap", "colormap must be a matplotlib colormap name"),
         ("nodrape", "--drape"),
         ("slant", "slant-range geometry"),

@@ -75,6 +75,18 @@ def fail(message: str) -> None:
     sys.exit(2)
 
 
+def for_the_command_line(message: str) -> str:
+    """An API message in the words of the command line: the library's ``force=True`` is the
+    command's ``--force``.
+
+    >>> for_the_command_line("d.tif exists; pass force=True (--force on the command line) to overwrite it")
+    'd.tif exists; give --force to overwrite it'
+    """
+    import re
+
+    return re.sub(r"pass force=True(?: \(--force on the command line\))?", "give --force", message)
+
+
 def main(argv=None):
     """Entry point: run the group, turning every user error into one line and status 2 (other
     exceptions propagate with their traceback)."""
@@ -93,6 +105,8 @@ def main(argv=None):
         fail(hint)
     except click.ClickException as err:
         fail(err.format_message().replace("\n", " "))
+    except FileExistsError as err:
+        fail(for_the_command_line(str(err)))
     except (AnisoterrainError, OSError, MemoryError) as err:
         # AnisoterrainError: a bad value or bad data, found by the package's own checks (and the
         # core's). OSError: missing, unreadable or corrupt files, full disks, unreachable

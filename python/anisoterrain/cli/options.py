@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import contextlib
 import re
-import sys
 from pathlib import Path
 
 import click
@@ -583,10 +582,10 @@ def note_bands(path, names=None):
 
 @contextlib.contextmanager
 def progress(total, desc, quiet=False, unit="it"):
-    """A tqdm progress bar on stderr, or a silent stand-in when quiet."""
-    from tqdm.auto import tqdm
+    """A progress bar on stderr (only on a terminal), or a silent stand-in when quiet."""
+    from .._shared.progress import progress_bar
 
-    bar = tqdm(total=total, desc=desc, unit=unit, disable=quiet or None, file=sys.stderr, leave=False)
+    bar = progress_bar(total, desc=desc, unit=unit, show=not quiet)
     try:
         yield bar
     finally:

@@ -172,13 +172,12 @@ def _open_writer(output, dem, force, write_options):
 
 
 def _progress(dem, show):
-    """A progress bar over the chunks of ``dem`` on stderr (silent unless ``show``)."""
-    import sys
-
-    from tqdm.auto import tqdm
+    """A progress bar over the chunks of ``dem`` on stderr (silent unless ``show``, and off a
+    terminal unless ``show="always"``)."""
+    from .._shared.progress import progress_bar
 
     count = len(dem.data.chunks[0]) * len(dem.data.chunks[1])
-    return tqdm(total=count, desc="chunks", unit="chunk", file=sys.stderr, disable=not show, leave=False)
+    return progress_bar(count, desc="chunks", unit="chunk", show=show)
 
 
 def _block_origins(chunks):

@@ -306,16 +306,14 @@ def check_memory(shape, dtype, factor=MEMORY_FACTOR):
 
 def _generate_in_bands(model, geometry, *, seed, method, net, dtype, threads, band_points=1 << 22):
     """The window of ``geometry`` computed band by band under a progress bar."""
-    import sys
-
-    from tqdm.auto import tqdm
+    from .._shared.progress import progress_bar
 
     rows, cols = geometry.window[2:]
     band = max(1, band_points // cols)
     out = np.empty((rows, cols), dtype=dtype)
     if method != "mpd":  # the exact methods compute their whole domain at once
         return generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
-    with tqdm(total=rows, desc="generate", unit="row", file=sys.stderr, leave=False) as bar:
+    with progress_bar(rows, desc="generate", unit="row") as bar:
         for start in range(0, rows, band):
             count = min(band, rows - start)
             part = geometry.part(start, 0, count, cols)

@@ -280,11 +280,9 @@ def _rescale(dem, transform, relief):
 
 
 def _progress_bar(total, progress, desc):
-    import sys
+    from .._shared.progress import progress_bar
 
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, desc=desc, unit="tile", file=sys.stderr, disable=not progress, leave=False)
+    return progress_bar(total, desc=desc, unit="tile", show=progress)
 
 
 def _height_range(part, windows, bar):

@@ -400,12 +400,9 @@ def _steps(count, progress):
     """range(count), with a tqdm bar on stderr (only on a terminal) when ``progress``."""
     if not progress:
         return range(count)
-    import sys
+    from .._shared.progress import progress_bar
 
-    from tqdm.auto import tqdm
-
-    # disable=None: tqdm shows the bar only when stderr is a terminal.
-    return tqdm(range(count), desc="erode", unit="step", file=sys.stderr, disable=None, leave=False)
+    return progress_bar(count, desc="erode", unit="step", iterable=range(count))
 
 
 def _fixed_edges(shape, boundaries):

@@ -281,7 +281,7 @@ class Placement(Options):
     >>> Placement(reference_height=float("nan"))
     Traceback (most recent call last):
     ...
-    anisoterrain.AnisoterrainError: reference_height must be a finite number (meters), got nan
+    anisoterrain.AnisoterrainError: reference_height must be a finite number in [-1e+09, 1e+09] (meters), got nan
     """
 
     reference_height: float | None = None

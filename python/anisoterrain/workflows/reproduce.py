@@ -224,13 +224,11 @@ def _check_settings(seeds, size, pixel_size):
 
 def _measure_all(experiments, seeds, size, pixel_size, progress):
     """{name: Measured} of every experiment over seeds 0 .. seeds - 1."""
-    import sys
-
-    from tqdm.auto import tqdm
+    from .._shared.progress import progress_bar
 
     measured = {}
     total = len(experiments) * seeds
-    with tqdm(total=total, desc="reproduce", unit="DEM", file=sys.stderr, disable=not progress, leave=False) as bar:
+    with progress_bar(total, desc="reproduce", unit="DEM", show=progress) as bar:
         for exp in experiments:
             measured[exp.name] = measure(
                 exp, range(seeds), size=size, pixel_size=pixel_size, on_seed=lambda: bar.update(1)
