@@ -158,3 +158,10 @@ def test_a_huge_thread_count_through_the_api_is_capped_and_changes_nothing():
     with pytest.warns(UserWarning, match="more than 4 per core"):
         many = at.generate(at.FBS(0.5), 33, seed=3, threads=10**6).values
     assert np.array_equal(one, many)
+
+
+def test_convert_to_a_huge_size_is_refused_up_front(tmp_path):
+    done = _cli(["convert", str(_coarse(tmp_path)), str(tmp_path / "big.tif"), "--size", "1000000"])
+    assert done.returncode == 2
+    assert "resampling to 1000000 x 1000000 needs about" in done.stderr and "--size" in done.stderr
+    assert not (tmp_path / "big.tif").exists()

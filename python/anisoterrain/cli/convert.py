@@ -16,6 +16,7 @@ from pathlib import Path
 import click
 
 from .._shared.errors import AnisoterrainError
+from .._shared.validate import check_memory
 from .options import SIZE, as_click_error, dem_argument, force_option
 
 
@@ -43,6 +44,12 @@ def resample(dem, shape):
     for have, axis in ((rows, "rows"), (cols, "columns")):
         if have < 2:
             raise AnisoterrainError(f"input must have at least 2 {axis} to be resampled, got {have}")
+    # The float64 input, the two coordinate grids and the output.
+    check_memory(
+        8.0 * (rows * cols + 3.0 * new_rows * new_cols),
+        f"resampling to {new_rows} x {new_cols}",
+        "give a smaller --size",
+    )
     values = np.asarray(dem.values, dtype=np.float64)
     ri = np.linspace(0.0, rows - 1, new_rows)
     ci = np.linspace(0.0, cols - 1, new_cols)

@@ -93,7 +93,9 @@ class TileSpec(Options):
         Extension of the tile files (any format of :mod:`anisoterrain.io`: "tif", "png", ...).
     origin : (float, float), optional
         ``(x, y)`` in meters of the mosaic's upper-left corner (the GDAL convention: the outer
-        corner of its north-west pixel); default: the south-west node at (0, 0).
+        corner of its north-west pixel, as ``--origin`` on the command line); default: the
+        south-west node at (0, 0). Not the ``origin`` of :func:`anisoterrain.io.write_dem`,
+        which shifts the coordinates (its south-west node): :func:`mosaic_offset` converts.
 
     Examples
     --------

@@ -243,7 +243,12 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
         Coordinate reference system of the coordinates (``"EPSG:32633"``, WKT, PROJ); kept by
         GeoTIFF, ENVI, NetCDF, Zarr and the sidecars. Default: the DataArray's ``crs`` attr.
     origin : (float, float), optional
-        ``(x0, y0)`` added to the coordinates (a false easting and northing).
+        ``(x0, y0)`` in meters added to the coordinates (a false easting and northing): a DEM
+        whose coordinates start at 0 (as :func:`anisoterrain.generate` makes them) gets its
+        south-west node at ``origin``. This is a shift, not a corner: the tiles' and the
+        command line's ``origin`` (:class:`anisoterrain.generation.TileSpec`, ``--origin``) is
+        the upper-left corner of the raster (GDAL's convention), which
+        :func:`anisoterrain.generation.tiles.mosaic_offset` turns into this shift.
     **options
         Per format: GeoTIFF ``dtype="float32"``, ``cog=False``, ``overviews="auto"``,
         ``overview_resampling="average"``, ``bigtiff="auto"``, ``blocksize=256``,

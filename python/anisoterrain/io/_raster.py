@@ -22,7 +22,7 @@ import xarray as xr
 from .._shared.errors import AnisoterrainError
 from .._shared.options import Options
 from .._shared.typing import PixelSize, PixelSizeInput
-from .._shared.validate import check_length, check_number, check_pair
+from .._shared.validate import LENGTH_MAX, check_length, check_number, check_pair
 
 __all__ = [
     "COORDINATE_RTOL",
@@ -151,14 +151,17 @@ def pixel_size_pair(pixel_size: PixelSizeInput, name: str = "pixel_size") -> Pix
 
 
 def check_origin(origin):
-    """``(x0, y0)`` as two finite floats (``None`` is (0, 0))."""
+    """``(x0, y0)`` as two finite floats in [-1e9, 1e9] meters (``None`` is (0, 0))."""
     if origin is None:
         return 0.0, 0.0
     try:
         x0, y0 = origin
     except (TypeError, ValueError):
         raise AnisoterrainError(f"origin must be (x0, y0) in meters, got {origin!r}") from None
-    return check_number("origin x0", x0), check_number("origin y0", y0)
+    return (
+        check_number("origin x0", x0, -LENGTH_MAX, LENGTH_MAX, unit=" (meters)"),
+        check_number("origin y0", y0, -LENGTH_MAX, LENGTH_MAX, unit=" (meters)"),
+    )
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

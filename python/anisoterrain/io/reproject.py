@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.validate import check_choice, check_positive
+from .._shared.validate import check_choice, check_memory, check_positive
 
 __all__ = ["RESAMPLINGS", "reproject", "utm_crs"]
 
@@ -141,6 +141,11 @@ def reproject(dem, crs, *, resolution=None, resampling="bilinear"):
     resolution = check_positive("resolution", resolution, " (target CRS units)")
     rows, cols = raster.shape
     transform, (out_rows, out_cols) = _target_grid(raster, source_crs, target_crs, resolution)
+    check_memory(
+        8.0 * (out_rows * out_cols + rows * cols),
+        f"reprojecting to a {out_rows} x {out_cols} grid",
+        "give a coarser --resolution",
+    )
     source = np.ascontiguousarray(np.asarray(raster.heights, dtype=np.float64)[::-1])  # north-up rows
     target = np.full((out_rows, out_cols), np.nan)
     warp(
