@@ -23,6 +23,7 @@ RUNS = {
     "conventions.py": ["{tmp}"],
     "erosion_presets.py": ["{tmp}", "129"],
     "landforms.py": ["{tmp}/landforms.png", "{tmp}/layers"],
+    "periodic_world.py": ["{tmp}/periodic.png", "65", "{tmp}/periodic.glb"],
 }
 
 
