@@ -70,8 +70,9 @@ def cli():
 
 
 def fail(message: str) -> None:
-    """Print one error line and exit with status 2."""
-    click.echo(f"anisoterrain: error: {message}", err=True)
+    """Print one error line (in the words of the command line, :func:`for_the_command_line`) and
+    exit with status 2."""
+    click.echo(f"anisoterrain: error: {for_the_command_line(message)}", err=True)
     sys.exit(2)
 
 
@@ -105,8 +106,6 @@ def main(argv=None):
         fail(hint)
     except click.ClickException as err:
         fail(err.format_message().replace("\n", " "))
-    except FileExistsError as err:
-        fail(for_the_command_line(str(err)))
     except (AnisoterrainError, OSError, MemoryError) as err:
         # AnisoterrainError: a bad value or bad data, found by the package's own checks (and the
         # core's). OSError: missing, unreadable or corrupt files, full disks, unreachable
