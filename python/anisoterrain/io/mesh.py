@@ -188,32 +188,24 @@ def _mesh_arrays(raster, decimate):
 
 
 def _accessors_and_views(gl, arrays, indices):
-    """One accessor and buffer view per vertex array (with its min and max) and the indices."""
+    """One accessor (with its min and max) and buffer view per vertex array, then the indices'."""
+    columns = [*arrays, indices[:, None]]
+    kinds = [(_FLOAT, "VEC3", _ARRAY_BUFFER, float)] * 2 + [(_FLOAT, "VEC2", _ARRAY_BUFFER, float)]
+    kinds.append((_UNSIGNED_INT, "SCALAR", _ELEMENT_ARRAY_BUFFER, int))
     accessors, views, offset = [], [], 0
-    for array, kind in zip(arrays, ("VEC3", "VEC3", "VEC2")):
-        views.append(gl.BufferView(buffer=0, byteOffset=offset, byteLength=array.nbytes, target=_ARRAY_BUFFER))
+    for array, (component, kind, target, number) in zip(columns, kinds):
+        views.append(gl.BufferView(buffer=0, byteOffset=offset, byteLength=array.nbytes, target=target))
         accessors.append(
             gl.Accessor(
                 bufferView=len(views) - 1,
-                componentType=_FLOAT,
+                componentType=component,
                 count=len(array),
                 type=kind,
-                min=[float(v) for v in array.min(axis=0)],
-                max=[float(v) for v in array.max(axis=0)],
+                min=[number(v) for v in array.min(axis=0)],
+                max=[number(v) for v in array.max(axis=0)],
             )
         )
         offset += array.nbytes
-    views.append(gl.BufferView(buffer=0, byteOffset=offset, byteLength=indices.nbytes, target=_ELEMENT_ARRAY_BUFFER))
-    accessors.append(
-        gl.Accessor(
-            bufferView=len(views) - 1,
-            componentType=_UNSIGNED_INT,
-            count=len(indices),
-            type="SCALAR",
-            min=[int(indices.min())],
-            max=[int(indices.max())],
-        )
-    )
     return accessors, views
 
 
