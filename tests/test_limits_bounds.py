@@ -102,3 +102,9 @@ def test_a_huge_tile_grid_is_refused_before_any_work(tmp_path, capsys):
     TileSpec(3, (64, 64))  # the bound itself is allowed
     with pytest.raises(AnisoterrainError, match="the mosaic must have at most 17179869184 nodes"):
         TileSpec(8129, (64, 64))
+
+
+def test_band_azimuths_are_bounded_before_they_are_folded():
+    # 1e308 degrees folded into [-90, 90) is some angle: it is refused as given instead.
+    with pytest.raises(AnisoterrainError, match=r"azimuth must be a finite number in \[-360, 360\], got 1e\+308"):
+        at.Bands([0.3, 0.7], azimuth=[1e308, 0.0])

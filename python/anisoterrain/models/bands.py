@@ -58,7 +58,7 @@ import numpy as np
 from .._shared import validate as v
 from .._shared.directions import bearing_to_azimuth, fold_axis
 from .._shared.errors import AnisoterrainError
-from .base import HURST, SIGMA, Bounds, Model, _cos_sin_deg, _power
+from .base import ANGLE, HURST, SIGMA, Bounds, Model, _cos_sin_deg, _power
 from .spec import FitSpec, FlatParameters
 
 __all__ = [
@@ -122,7 +122,7 @@ def lattice_direction(azimuth, max_component: int = MAX_COMPONENT, tolerance: fl
     >>> lattice_direction(-45.0)
     (1, -1)
     """
-    azimuth = float(_wrap180(v.check_number("azimuth", azimuth)))
+    azimuth = float(_wrap180(v.check_number("azimuth", azimuth, ANGLE.lo, ANGLE.hi)))
     best, error = _nearest_lattice_direction(azimuth, int(max_component))
     if error <= float(tolerance):
         return best
@@ -149,7 +149,7 @@ def nearest_lattice_direction(azimuth, max_component: int = MAX_COMPONENT):
     >>> nearest_lattice_direction(90.3)
     (0, 1)
     """
-    azimuth = float(_wrap180(v.check_number("azimuth", azimuth)))
+    azimuth = float(_wrap180(v.check_number("azimuth", azimuth, ANGLE.lo, ANGLE.hi)))
     return _nearest_lattice_direction(azimuth, int(max_component))[0]
 
 
@@ -495,7 +495,7 @@ class Bands(Model):
         set_ = object.__setattr__
         set_(self, "hurst", tuple(v.check_number("hurst", h, 0.0, 1.0, lo_open=True, hi_open=True) for h in hurst))
         set_(self, "sigma", tuple(v.check_number("sigma", s, SIGMA.lo, SIGMA.hi) for s in sigma))
-        set_(self, "azimuth", tuple(v.check_number("azimuth", a) for a in azimuth))
+        set_(self, "azimuth", tuple(v.check_number("azimuth", a, ANGLE.lo, ANGLE.hi) for a in azimuth))
         if ridge_bearing is not None:
             set_(self, "azimuth", tuple(bands_azimuth_for_ridge(ridge_bearing, self.hurst, self.sigma, self.azimuth)))
 
