@@ -59,6 +59,7 @@ def test_a_cgroup_v2_without_limit_and_v1_limits(tmp_path):
     assert all("cgroup" not in what for what, _ in memory_limits(str(tmp_path / "v1")))
 
 
+@pytest.mark.slow
 def test_an_address_space_rlimit_is_honoured_in_a_subprocess():
     code = "from anisoterrain._shared.validate import memory_limits; print(dict(memory_limits())['the address-space limit (ulimit -v)'])"
 
@@ -72,6 +73,7 @@ def test_an_address_space_rlimit_is_honoured_in_a_subprocess():
     assert 0 < room < 4 * GIB  # the limit minus what the interpreter already maps
 
 
+@pytest.mark.slow
 def test_generate_under_ulimit_v_refuses_instead_of_aborting(tmp_path):
     # 40000^2 float32 heights are 6 GiB: more than a 4 GB address space, on any machine.
     done = _cli(
@@ -93,12 +95,14 @@ def _coarse(tmp_path):
     return path
 
 
+@pytest.mark.slow
 def test_refine_by_a_huge_factor_is_refused_up_front(tmp_path):
     done = _cli(["refine", str(_coarse(tmp_path)), "--factor", "100000", "-o", str(tmp_path / "fine.tif")])
     assert done.returncode == 2
     assert "factor 100000" in done.stderr and "GiB can be used" in done.stderr and "Traceback" not in done.stderr
 
 
+@pytest.mark.slow
 def test_refine_output_that_does_not_fit_suggests_chunks(tmp_path):
     model = '{"model": "FBS", "hurst": 0.8, "sigma": 2.0}'
     args = ["refine", str(_coarse(tmp_path)), "--factor", "2000", "--model", model, "-o", str(tmp_path / "f.tif")]
@@ -127,6 +131,7 @@ def test_threads_are_capped_with_a_warning():
     assert check_threads(bound) == bound
 
 
+@pytest.mark.slow
 def test_the_command_line_caps_threads_quickly(tmp_path):
     import time
 
@@ -160,6 +165,7 @@ def test_a_huge_thread_count_through_the_api_is_capped_and_changes_nothing():
     assert np.array_equal(one, many)
 
 
+@pytest.mark.slow
 def test_convert_to_a_huge_size_is_refused_up_front(tmp_path):
     done = _cli(["convert", str(_coarse(tmp_path)), str(tmp_path / "big.tif"), "--size", "1000000"])
     assert done.returncode == 2

@@ -38,6 +38,7 @@ def test_quiet_never_draws(monkeypatch):
     assert stream.getvalue() == ""
 
 
+@pytest.mark.slow
 def test_a_chunked_run_into_a_pipe_prints_no_bar(tmp_path):
     # Before, the chunk bar of a chunked generation drew its carriage returns into logs.
     args = ["generate", "fbs", "--hurst", "0.5", "--size", "600", "--chunk", "256", "-o", str(tmp_path / "c.tif")]

@@ -83,6 +83,7 @@ def test_texture_coordinates_put_the_north_west_corner_at_the_image_origin(tmp_p
     np.testing.assert_array_equal(uv[north_west], [0.0, 0.0])
 
 
+@pytest.mark.slow
 def test_trimesh_loads_the_mesh_with_its_normals_uvs_and_hillshade(tmp_path):
     import trimesh
 
