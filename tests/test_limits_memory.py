@@ -171,3 +171,17 @@ def test_convert_to_a_huge_size_is_refused_up_front(tmp_path):
     assert done.returncode == 2
     assert "resampling to 1000000 x 1000000 needs about" in done.stderr and "--size" in done.stderr
     assert not (tmp_path / "big.tif").exists()
+
+
+def test_the_header_check_reads_a_bare_raster_silently(tmp_path):
+    import warnings
+
+    import anisoterrain as at
+    from anisoterrain.io import write_dem
+    from anisoterrain.io._footprint import stored_size
+
+    path = tmp_path / "h.png"
+    write_dem(path, at.generate(at.FBS(0.5), 17, seed=1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "no geotransform" warning from the header read
+        assert stored_size(path) == (17, 17, 2)

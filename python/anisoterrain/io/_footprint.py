@@ -37,12 +37,17 @@ def stored_size(path) -> tuple[int, int, int] | None:
 
 
 def _gdal_size(path, ext):
+    import warnings
+
     import numpy as np
     import rasterio
+    from rasterio.errors import NotGeoreferencedWarning
 
     target = Path(path).with_suffix(".dat") if ext == ".hdr" else Path(path)
-    with rasterio.open(target) as src:
-        return src.height, src.width, np.dtype(src.dtypes[0]).itemsize
+    with warnings.catch_warnings():  # a PNG or a bare raster has no geotransform: only its size is read
+        warnings.simplefilter("ignore", NotGeoreferencedWarning)
+        with rasterio.open(target) as src:
+            return src.height, src.width, np.dtype(src.dtypes[0]).itemsize
 
 
 def _npy_size(path):
