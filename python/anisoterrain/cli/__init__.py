@@ -71,8 +71,9 @@ def cli():
 
 
 def fail(message: str) -> None:
-    """Print one error line and exit with status 2."""
-    click.echo(f"anisoterrain: error: {message}", err=True)
+    """Print one error line (in the words of the command line, :func:`for_the_command_line`) and
+    exit with status 2."""
+    click.echo(f"anisoterrain: error: {for_the_command_line(message)}", err=True)
     sys.exit(2)
 
 
@@ -128,6 +129,18 @@ def _stopped(signum):
     remove_temporaries()
     click.echo(f"anisoterrain: error: stopped by {signal.Signals(signum).name}; temporary files removed", err=True)
     sys.exit(128 + signum)
+
+
+def for_the_command_line(message: str) -> str:
+    """An API message in the words of the command line: the library's ``force=True`` is the
+    command's ``--force``.
+
+    >>> for_the_command_line("d.tif exists; pass force=True (--force on the command line) to overwrite it")
+    'd.tif exists; give --force to overwrite it'
+    """
+    import re
+
+    return re.sub(r"pass force=True(?: \(--force on the command line\))?", "give --force", message)
 
 
 def main(argv=None):

@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import contextlib
 import re
-import sys
 from pathlib import Path
 
 import click
 
 from .._shared.errors import AnisoterrainError
+from .._shared.validate import THREADS_PER_CORE, check_threads
 
 
 def option_group(*options):
@@ -35,18 +35,22 @@ def option_group(*options):
 
 
 class Meters(click.ParamType):
-    """A finite length > 0 in meters."""
+    """A finite length in meters, in the package's range of lengths (1e-9 to 1e9)."""
 
     name = "meters"
 
     def convert(self, value, param, ctx):
-        from .._shared.validate import check_positive
+        from .._shared.validate import LENGTH_MAX, LENGTH_MIN, check_length
 
         name = param.name if param is not None else "value"
         try:
-            return check_positive(name, float(value), " (meters)")
+            return check_length(name, float(value))
         except (TypeError, ValueError):
-            self.fail(f"{name} must be a finite number > 0 (meters), got {value!r}", param, ctx)
+            self.fail(
+                f"{name} must be a finite number in [{LENGTH_MIN:g}, {LENGTH_MAX:g}] (meters), got {value!r}",
+                param,
+                ctx,
+            )
 
 
 class DrainageArea(click.ParamType):
@@ -256,8 +260,32 @@ seed_option = click.option(
     "--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True, help="Random seed."
 )
 threads_option = click.option(
-    "--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default)."
+    "--threads",
+    type=click.IntRange(min=1),
+    default=None,
+    callback=lambda ctx, param, value: check_threads(value, "--threads"),
+    help=f"Worker threads (all cores by default; at most {THREADS_PER_CORE} per core, more are capped with a warning).",
 )
+
+
+def _checked_crs(value):
+    """``--crs`` as given, if it is a CRS rasterio knows (an empty or unknown one is refused)."""
+    from ..io import check_crs
+
+    try:
+        return check_crs(value)
+    except AnisoterrainError as err:
+        raise click.BadParameter(str(err), param_hint="--crs") from None
+
+
+#: ``--periodic``: the terrain wraps around (generate fbs/cfbs/bands, tiles fbs/cfbs).
+periodic_option = click.option(
+    "--periodic",
+    is_flag=True,
+    help="Wrap-around terrain: opposite edges join seamlessly (the last row and column repeat the first), by "
+    "spectral synthesis on the torus; for repeating game worlds. Replaces --method.",
+)
+
 
 #: Options every terrain command shares (generate fbs/cfbs, tiles fbs/cfbs).
 terrain_options = option_group(
@@ -281,10 +309,12 @@ terrain_options = option_group(
     click.option(
         "--crs",
         default=None,
+        callback=lambda ctx, param, value: _checked_crs(value),
         help="Coordinate reference system of the output, e.g. EPSG:32633: kept by .tif, .hdr/.dat, .nc, "
         ".zarr and the sidecars of .npy, .png and .r16 (meshes store none).",
     ),
     threads_option,
+    periodic_option,
 )
 
 #: FBS model options (shared by `generate fbs` and `tiles fbs`).
@@ -306,6 +336,19 @@ fbs_options = option_group(
         help="mpd: random midpoint displacement; stein: exact fBm (Stein 2002); spectral: FFT synthesis.",
     ),
 )
+
+
+def periodic_method(opts, method):
+    """``"periodic"`` with ``--periodic`` (refusing an explicit ``--method``), else ``method``;
+    pops the flag from ``opts``."""
+    if not opts.pop("periodic", False):
+        return method
+    ctx = click.get_current_context(silent=True)
+    if ctx is not None and ctx.get_parameter_source("method") is not click.core.ParameterSource.DEFAULT:
+        raise click.BadParameter(
+            "--periodic has its own synthesis on the torus: give no --method", param_hint="--method"
+        )
+    return "periodic"
 
 
 def ridge_bearing_option(detail=""):
@@ -357,7 +400,7 @@ def fbs_model(opts):
     from ..models.base import FBS
 
     model = _model(FBS, hurst=("--hurst", opts.pop("hurst")), sigma=("--sigma", opts.pop("sigma")))
-    method, net = opts.pop("method"), opts.pop("net")
+    method, net = periodic_method(opts, opts.pop("method")), opts.pop("net")
     ctx = click.get_current_context(silent=True)
     explicit = ctx is not None and ctx.get_parameter_source("net") is not click.core.ParameterSource.DEFAULT
     if method != "mpd" and explicit:
@@ -375,7 +418,7 @@ def cfbs_model(opts):
     if params["azimuth"][1] is None:
         params["azimuth"] = ("--azimuth", 0.0)
     model = _model(CFBS, **params)
-    return model, opts.pop("method"), "triangle"
+    return model, periodic_method(opts, opts.pop("method")), "triangle"
 
 
 def _model(cls, **params):
@@ -423,8 +466,12 @@ class PixelSize(click.ParamType):
             parts = [float(v) for v in str(value).split(",")]
         except ValueError:
             parts = []
-        if len(parts) not in (1, 2) or not all(0 < p < float("inf") for p in parts):
-            self.fail(f"expected D or DX,DY in meters, finite and > 0, got {value!r}", param, ctx)
+        from .._shared.validate import LENGTH_MAX, LENGTH_MIN
+
+        if len(parts) not in (1, 2) or not all(LENGTH_MIN <= p <= LENGTH_MAX for p in parts):
+            self.fail(
+                f"expected D or DX,DY in meters, each in [{LENGTH_MIN:g}, {LENGTH_MAX:g}], got {value!r}", param, ctx
+            )
         return parts[0] if len(parts) == 1 else tuple(parts)
 
 
@@ -658,10 +705,10 @@ def note_bands(path, names=None):
 
 @contextlib.contextmanager
 def progress(total, desc, quiet=False, unit="it"):
-    """A tqdm progress bar on stderr, or a silent stand-in when quiet."""
-    from tqdm.auto import tqdm
+    """A progress bar on stderr (only on a terminal), or a silent stand-in when quiet."""
+    from .._shared.progress import progress_bar
 
-    bar = tqdm(total=total, desc=desc, unit=unit, disable=quiet or None, file=sys.stderr, leave=False)
+    bar = progress_bar(total, desc=desc, unit=unit, show=not quiet)
     try:
         yield bar
     finally:

@@ -14,8 +14,8 @@ import xarray as xr
 
 from .._shared.dask import require
 from .._shared.errors import AnisoterrainError
-from .._shared.options import POSITIVE, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
-from .._shared.validate import check_choice, check_int, check_seed
+from .._shared.options import LENGTH, Bounds, Choice, Options, Real, Rule, refuse_unknown, take
+from .._shared.validate import check_choice, check_finite_result, check_int, check_seed, check_threads
 from .._shared.validate import check_memory as _check_fits
 from ..models.base import Model
 from ..models.registry import model_from_dict
@@ -67,7 +67,7 @@ class GenerationSpec(Options):
     >>> GenerationSpec(relief=-5)
     Traceback (most recent call last):
     ...
-    anisoterrain.AnisoterrainError: relief must be a finite number > 0 (meters), got -5
+    anisoterrain.AnisoterrainError: relief must be a finite number in [1e-09, 1e+09] (meters), got -5
     """
 
     method: str = "mpd"
@@ -83,10 +83,10 @@ class GenerationSpec(Options):
     rules: ClassVar[Mapping[str, Rule]] = {
         "method": Choice(tuple(METHODS)),
         "net": Choice(tuple(NETS)),
-        "pixel_size": Real(POSITIVE, " (meters)"),
+        "pixel_size": Real(LENGTH, " (meters)"),
         "dtype": Choice(_DTYPES),
-        "relief": Real(POSITIVE, " (meters)", optional=True),
-        "reference_length": Real(POSITIVE, " (meters)", optional=True),
+        "relief": Real(LENGTH, " (meters)", optional=True),
+        "reference_length": Real(LENGTH, " (meters)", optional=True),
         "median_slope": Real(Bounds(0.0, 90.0, lo_open=True, hi_open=True), " degrees", optional=True),
     }
 
@@ -116,9 +116,14 @@ def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triang
     check_choice("method", method, METHODS)
     check_choice("net", net, NETS)
     check_choice("dtype", dtype, _DTYPES)
-    if threads is not None:
-        threads = check_int("threads", threads, minimum=1)
-    return METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
+    threads = check_threads(threads)
+    heights = METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
+    return check_finite_result(
+        "heights",
+        heights,
+        f"the model's deviation over the window's extent overflows {dtype}: lower sigma, or give a reference "
+        "length closer to the pixel size",
+    )
 
 
 def generate(model=None, shape=None, *, seed, spec=None, threads=None, progress=False, **keywords):
@@ -301,16 +306,14 @@ def check_memory(shape, dtype, factor=MEMORY_FACTOR):
 
 def _generate_in_bands(model, geometry, *, seed, method, net, dtype, threads, band_points=1 << 22):
     """The window of ``geometry`` computed band by band under a progress bar."""
-    import sys
-
-    from tqdm.auto import tqdm
+    from .._shared.progress import progress_bar
 
     rows, cols = geometry.window[2:]
     band = max(1, band_points // cols)
     out = np.empty((rows, cols), dtype=dtype)
     if method != "mpd":  # the exact methods compute their whole domain at once
         return generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
-    with tqdm(total=rows, desc="generate", unit="row", file=sys.stderr, leave=False) as bar:
+    with progress_bar(rows, desc="generate", unit="row") as bar:
         for start in range(0, rows, band):
             count = min(band, rows - start)
             part = geometry.part(start, 0, count, cols)

@@ -43,11 +43,34 @@ def _check_tile(tile):
     return tile
 
 
+#: Most tiles a mosaic may have (a 64 x 64 grid): each tile is a file and a generation, so a
+#: mistyped ``--grid 1000x1000`` would run for days; a larger world is one chunked terrain.
+MAX_TILES = 4096
+
+#: Most nodes a whole mosaic may have (2^34, 64 GiB of float32 heights).
+MAX_MOSAIC_NODES = 1 << 34
+
+
 def _check_grid(grid):
     rows, cols = (int(v) for v in grid)
     if rows < 1 or cols < 1:
         raise AnisoterrainError(f"grid must be at least 1x1, got {grid!r}")
+    if rows * cols > MAX_TILES:
+        raise AnisoterrainError(
+            f"grid must have at most {MAX_TILES} tiles, got {rows}x{cols} = {rows * cols}; write a larger world "
+            "as one chunked terrain (generate --chunk) or in several runs"
+        )
     return rows, cols
+
+
+def _check_work(tile, grid):
+    """Refuse a mosaic of more than :data:`MAX_MOSAIC_NODES` nodes, before any work."""
+    rows, cols = mosaic_shape(tile, grid)
+    if rows * cols > MAX_MOSAIC_NODES:
+        raise AnisoterrainError(
+            f"the mosaic must have at most {MAX_MOSAIC_NODES} nodes (2^34), got {rows} x {cols} = {rows * cols:.3g} "
+            f"({grid[0]}x{grid[1]} tiles of {tile} points); use fewer or smaller tiles"
+        )
 
 
 def tile_windows(tile, grid):
@@ -72,7 +95,9 @@ class TileSpec(Options):
         Extension of the tile files (any format of :mod:`anisoterrain.io`: "tif", "png", ...).
     origin : (float, float), optional
         ``(x, y)`` in meters of the mosaic's upper-left corner (the GDAL convention: the outer
-        corner of its north-west pixel); default: the south-west node at (0, 0).
+        corner of its north-west pixel, as ``--origin`` on the command line); default: the
+        south-west node at (0, 0). Not the ``origin`` of :func:`anisoterrain.io.write_dem`,
+        which shifts the coordinates (its south-west node): :func:`mosaic_offset` converts.
 
     Examples
     --------
@@ -94,6 +119,7 @@ class TileSpec(Options):
 
         object.__setattr__(self, "tile", _check_tile(self.tile))
         object.__setattr__(self, "grid", _check_grid(self.grid))
+        _check_work(self.tile, self.grid)
         object.__setattr__(self, "fmt", str(self.fmt).lstrip("."))
         format_for(f"tile.{self.fmt}")
         if self.origin is not None:
@@ -271,11 +297,9 @@ def _rescale(dem, transform, relief):
 
 
 def _progress_bar(total, progress, desc):
-    import sys
+    from .._shared.progress import progress_bar
 
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, desc=desc, unit="tile", file=sys.stderr, disable=not progress, leave=False)
+    return progress_bar(total, desc=desc, unit="tile", show=progress)
 
 
 def _height_range(part, windows, bar):

@@ -54,11 +54,13 @@ from .._shared.errors import AnisoterrainError
 from .._shared.options import take
 from ._atomic import atomic_folder, atomic_outputs, check_writable, write_together
 from ._band import band_index
+from ._footprint import check_read_fits
 from ._raster import (  # noqa: F401 (check_origin, check_pixel_size, check_shape: imported from here)
     COORDINATE_RTOL,
     Raster,
     RasterSpec,
     attrs_pixel_size,
+    check_crs,
     check_origin,
     check_pixel_size,
     check_shape,
@@ -101,6 +103,7 @@ __all__ = [
     "atomic_outputs",
     "attrs_pixel_size",
     "band_names",
+    "check_crs",
     "check_layer_set",
     "check_writable",
     "coordinate_step",
@@ -240,7 +243,12 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
         Coordinate reference system of the coordinates (``"EPSG:32633"``, WKT, PROJ); kept by
         GeoTIFF, ENVI, NetCDF, Zarr and the sidecars. Default: the DataArray's ``crs`` attr.
     origin : (float, float), optional
-        ``(x0, y0)`` added to the coordinates (a false easting and northing).
+        ``(x0, y0)`` in meters added to the coordinates (a false easting and northing): a DEM
+        whose coordinates start at 0 (as :func:`anisoterrain.generate` makes them) gets its
+        south-west node at ``origin``. This is a shift, not a corner: the tiles' and the
+        command line's ``origin`` (:class:`anisoterrain.generation.TileSpec`, ``--origin``) is
+        the upper-left corner of the raster (GDAL's convention), which
+        :func:`anisoterrain.generation.tiles.mosaic_offset` turns into this shift.
     **options
         Per format: GeoTIFF ``dtype="float32"``, ``cog=False``, ``overviews="auto"``,
         ``overview_resampling="average"``, ``bigtiff="auto"``, ``blocksize=256``,
@@ -335,6 +343,7 @@ def read_dem(path, band=None, *, allow_missing=None):
         raise AnisoterrainError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
     if not Path(path).exists():
         raise FileNotFoundError(f"no such file: {path}")
+    check_read_fits(path)
     accepted = inspect.signature(fmt.reader).parameters
     if "allow_missing" in accepted:
         return to_dataarray(fmt.reader(path, band=band, allow_missing=allow_missing))
