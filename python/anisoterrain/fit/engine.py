@@ -116,6 +116,9 @@ class FitResult:
     reference_length_source : str
         "given", "lag window" (its geometric middle), or for :attr:`FitSpec.fit_reference_length`
         "fitted", "fitted, at the end of the scan: ..." or "lag window (no L lowers the cost)".
+    choice : ModelChoice, optional
+        When the model was chosen by :func:`anisoterrain.fit.choice.fit_best`: every candidate
+        with its information criteria, best first.
     """
 
     model: Model
@@ -135,6 +138,7 @@ class FitResult:
     analysis: object
     cost: float
     reference_length_source: str = "lag window"
+    choice: Any = None
 
     @property
     def rms(self) -> float:
@@ -167,6 +171,7 @@ class FitResult:
             "residuals": [[plain(v) for v in r] for r in self.residuals],
             "rms": plain(self.rms),
             "cost": plain(self.cost),
+            "choice": None if self.choice is None else self.choice.to_dict(),
         }
 
 

@@ -6,6 +6,7 @@ for the window of ``geometry``; :func:`anisoterrain.generate` dispatches here.
 
 from .bands import with_bands
 from .exact import exact_cfbs_heights, spectral_heights, stein_heights
+from .fourier import fourier_heights
 from .mpd import mpd_heights
 
 METHODS = with_bands(
@@ -14,6 +15,7 @@ METHODS = with_bands(
         "exact": exact_cfbs_heights,
         "stein": stein_heights,
         "spectral": spectral_heights,
+        "fourier": fourier_heights,
     }
 )
 

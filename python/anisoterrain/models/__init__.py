@@ -4,6 +4,7 @@
   ``v(d)``, the displacement deviations of the generators), :class:`FBS`, :class:`CFBS`, :class:`FBM1D`;
 - ``bands``: :class:`Bands` (sums of 1D fBm along lattice directions) and :class:`AFBF` (a Hurst function
   of the direction, approximated by bands);
+- ``scale_break``: :class:`ScaleBreakFBS` (two Hurst exponents, below and above a break length);
 - ``spec``: which classes :func:`anisoterrain.fit` can fit and how (:class:`FitSpec`, the registry);
 - ``ridges``: the ridge direction of each model, as a compass bearing.
 
@@ -45,6 +46,7 @@ from .base import (  # noqa: F401
 )
 from .registry import fit_spec, fittable_models, model_from_dict, register
 from .ridges import ridge_bearing
+from .scale_break import ScaleBreakFBS
 from .spec import FitSpec, FlatParameters
 
 __all__ = [
@@ -56,6 +58,7 @@ __all__ = [
     "FitSpec",
     "FlatParameters",
     "Model",
+    "ScaleBreakFBS",
     "fit_spec",
     "fittable_models",
     "model_from_dict",

@@ -1,11 +1,27 @@
-"""A new terrain like a DEM: the model fitted to it, on the DEM's grid, in its height range.
+"""A new terrain like a DEM: the model the DEM's increments prefer, on the DEM's grid, at its amplitude.
 
-:func:`generate_like` fits a model to the DEM (:func:`anisoterrain.fit`), generates a terrain
-of that model with the DEM's pixel size and the fit's reference length, and lays it on the
-DEM's grid: the same shape, coordinates (hence extent and transform), CRS and orientation
-(the model's azimuths are world azimuths, so a north-up DEM gets a north-up terrain with its
-ridges the same way), rescaled linearly to the DEM's height range, with the DEM's nodata
-points left as nodata.
+:func:`generate_like` fits the DEM (by default every candidate model of
+:func:`anisoterrain.fit.fit_best`, the best by BIC, over lags from one pixel to a tenth of the DEM's
+smaller side, the scales a like must keep) and generates a terrain of that model with the DEM's pixel
+size and the fit's reference length, at the fitted amplitude: the fitted sigma at the DEM's own pixel
+size is used as it is, so the slopes and the semivariogram are the model's, not a rescaling's
+(``match_range=True`` maps the heights linearly onto the DEM's height range instead, as earlier
+releases did). The terrain is laid on the DEM's grid: the same shape, coordinates (hence extent and
+transform), CRS and orientation (the model's azimuths are world azimuths, so a north-up DEM gets a
+north-up terrain with its ridges the same way), with the DEM's nodata points left as nodata.
+
+The default generator, ``method="fourier"`` (:mod:`anisoterrain.generation.fourier`), gives every
+model a smooth power spectrum fitted to its increment variance: no ridges locked on the grid's axes
+(the sums of 1-D processes of a CFBS or Bands and the square lattice of midpoint displacement put
+their slope power on a few lines of the spectrum, :func:`anisoterrain.analysis.plaid.plaid_index`).
+
+A stationary Gaussian field has no landscape-scale shape of its own: its hypsometry and its relief
+are a matter of chance, far wider from seed to seed than between real landscapes. So the like keeps
+the DEM's **trend**, its heights smoothed by a Gaussian of standard deviation ``trend_length``
+(:data:`TREND_FRACTION` of the smaller side by default; NaN-aware), and generates everything else:
+the fitted field's power spectrum is multiplied by ``1 - exp(-|k|^2 s^2)``, the complement in power
+of the smoothing's ``exp(-|k|^2 s^2)``, so trend plus field has the model's spectrum at every scale
+where the model matches the DEM. ``trend_length=0`` gives a fully new, stationary terrain.
 
 A DEM whose pixels are not square (a geographic DEM, say) is generated on square pixels of the
 smaller side covering the same extent and read at the DEM's nodes by linear interpolation along
@@ -18,75 +34,118 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
+from .._shared.options import Bounds, Choice, Options, Real, Rule, take
 
-__all__ = ["erode_like", "generate_like"]
+__all__ = ["TREND_FRACTION", "LikeSpec", "erode_like", "generate_like", "like_trend"]
+
+#: The default trend length as a fraction of the DEM's smaller side.
+TREND_FRACTION = 1 / 64
+#: The longest lag of the like's fit, as a fraction of the DEM's smaller side.
+LIKE_MAX_LAG_FRACTION = 0.1
 
 
-def generate_like(
-    dem, model=None, *, seed, method="mpd", dtype="float32", keep_nodata=True, threads=None, **fit_options
-):
-    """A new terrain like ``dem``: its fitted model, grid, CRS and height range.
+@dataclass(frozen=True, eq=False)
+class LikeSpec(Options):
+    """How :func:`generate_like` makes its terrain.
 
     Parameters
     ----------
-    dem : Grid, ndarray, xarray.DataArray, str or PathLike
-        The DEM to imitate, read once by :func:`anisoterrain.grid.as_grid` (a Grid is used as
-        it is) and fitted as :func:`anisoterrain.fit` fits it.
-    model : str, Model class, FitResult or None
-        The model to fit ("cfbs" when None, or "fbs", ...), or the result of an earlier
-        :func:`anisoterrain.fit` of this DEM (then nothing is fitted again).
-    seed : int
-        Seed of the new terrain.
     method : str
-        Generation method of :func:`anisoterrain.generate` ("mpd", "exact" for a CFBS,
-        "stein" for an FBS, "spectral").
+        Generation method of :func:`anisoterrain.generate`; "fourier" (any model, smooth spectrum)
+        by default.
     dtype : {"float32", "float64"}
     keep_nodata : bool
         Leave the DEM's nodata points as NaN in the new terrain.
-    threads : int, optional
-    **fit_options
-        Passed to :func:`anisoterrain.fit`: ``options`` (a :class:`~anisoterrain.fit.FitOptions`)
-        or its fields ``lags``, ``directions``, ... (``blocks`` defaults to 0 here: no standard
-        errors), and ``pixel_size``.
-
-    Returns
-    -------
-    xarray.DataArray
-        The DEM's dims and coordinates, its ``crs`` attribute, heights spanning the DEM's
-        range; attributes ``model``, ``model_params``, ``reference_length``, ``units``,
-        ``seed``, ``method``, ``like`` (the source) and ``fit_rms``.
-
-    Examples
-    --------
-    >>> import anisoterrain as at
-    >>> dem = at.generate(at.CFBS(0.3, 0.7, azimuth=30.0), 129, seed=1, method="exact", relief=50.0)
-    >>> new = at.generate_like(dem, seed=2)
-    >>> new.shape == dem.shape, bool(new.min() == dem.min() and new.max() == dem.max())
-    (True, True)
+    match_range : bool
+        Map the heights linearly onto the DEM's height range (the fitted amplitude is then lost).
+    trend_length : float, optional
+        Standard deviation, in the DEM's unit (meters), of the Gaussian smoothing whose result is kept
+        as the like's trend (>= 0; 0: no trend); by default :data:`TREND_FRACTION` of the smaller side
+        with method "fourier", none with the others (which cannot leave the trend's scales out).
+    residual_distribution : bool
+        With a trend: give the generated part the marginal distribution of the DEM's residual
+        (heights minus trend) by a rank transform (:func:`_anamorphosis`), so that the like's
+        height distribution, and with it its hypsometric integral, follows the DEM's.
     """
-    from ..fit.engine import FitResult, fit
-    from ..generation.terrain import GenerationSpec, generate
-    from ..grid import as_grid
 
-    grid = as_grid(dem, pixel_size=fit_options.pop("pixel_size", None))
+    method: str = "fourier"
+    dtype: str = "float32"
+    keep_nodata: bool = True
+    match_range: bool = False
+    trend_length: float | None = None
+    residual_distribution: bool = True
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "dtype": Choice(("float32", "float64")),
+        "trend_length": Real(Bounds(0.0, math.inf), " (meters)", optional=True),
+    }
+
+    def _check_together(self):
+        from ..generation.methods import METHODS
+
+        Choice(tuple(METHODS)).check("method", self.method)
+        if self.method != "fourier" and self.trend_length:
+            raise AnisoterrainError(f"trend_length must be 0 unless method is 'fourier', got {self.trend_length!r}")
+
+
+def like_trend(grid, length):
+    """The DEM's heights smoothed by a Gaussian of standard deviation ``length`` (in its unit), NaN-aware
+    (the smoothing of the valid heights over the smoothing of the valid mask), on its grid."""
+    from scipy.ndimage import gaussian_filter
+
+    heights = np.asarray(grid.heights, dtype=float)
+    valid = np.isfinite(heights)
+    dx, dy = grid.pixel_size
+    sigma = (length / dy, length / dx)
+    top = gaussian_filter(np.where(valid, heights, 0.0), sigma, mode="reflect")
+    weight = gaussian_filter(valid.astype(float), sigma, mode="reflect")
+    return np.where(weight > 1e-6, top / np.maximum(weight, 1e-6), np.nan)
+
+
+def _fitted(grid, model, threads, fit_options):
+    """The FitResult to generate: ``model`` itself, or the fit (best of the candidates for "auto")."""
+    from ..fit.choice import fit_best
+    from ..fit.engine import FitResult, fit
+
+    if isinstance(model, FitResult):
+        return model
     if fit_options.get("options") is None:
         fit_options.setdefault("blocks", 0)  # the standard errors are not needed here
-    fitted = (
-        model
-        if isinstance(model, FitResult)
-        else fit(grid, "cfbs" if model is None else model, threads=threads, **fit_options)
-    )
+        if fit_options.get("lags") is None:
+            px = min(grid.pixel_size)
+            longest = max(LIKE_MAX_LAG_FRACTION * min(grid.shape[0] * grid.pixel_size[1], grid.shape[1] * px), 4 * px)
+            fit_options["lags"] = np.geomspace(px, longest, 14)
+    if model is None or (isinstance(model, str) and model.lower() == "auto"):
+        return fit_best(grid, threads=threads, **fit_options)
+    return fit(grid, model, threads=threads, **fit_options)
+
+
+def _field_on_grid(grid, fitted, seed, spec, trend_length, threads):
+    """The generated heights on the DEM's nodes and storage orientation (float64), without trend."""
+    from ..generation.fourier import fourier_field
+    from ..generation.terrain import GenerationSpec, generate
+
     rows, cols = grid.shape
     dx, dy = grid.pixel_size
     size = min(dx, dy)
     fine = (int(math.ceil((rows - 1) * dy / size - 1e-9)) + 1, int(math.ceil((cols - 1) * dx / size - 1e-9)) + 1)
-    spec = GenerationSpec(method=method, pixel_size=size, dtype="float64", reference_length=fitted.reference_length)
-    terrain = generate(fitted.model, fine, seed=seed, spec=spec, threads=threads)
-    heights = terrain.values  # row index along +y, column index along +x (world directions)
+    if spec.method == "fourier":
+        highpass = trend_length / size if trend_length else None
+        heights = fourier_field(fitted.model, fine, fitted.reference_length / size, seed=seed, highpass=highpass,
+                                threads=threads)
+    else:
+        generation = GenerationSpec(
+            method=spec.method, pixel_size=size, dtype="float64", reference_length=fitted.reference_length
+        )
+        heights = generate(fitted.model, fine, seed=seed, spec=generation, threads=threads).values
+    # row index along +y, column index along +x (world directions)
     if fine != (rows, cols):
         from scipy.ndimage import map_coordinates
 
@@ -97,28 +156,110 @@ def generate_like(
         heights = heights[::-1]
     if sx < 0:
         heights = heights[:, ::-1]
-    heights = np.array(heights, dtype=np.float64)
-    valid = ~grid.missing if keep_nodata else np.ones(grid.shape, dtype=bool)
+    return np.array(heights, dtype=np.float64)
+
+
+def _anamorphosis(heights, residual, valid):
+    """``heights`` mapped by rank onto the distribution of the DEM's ``residual`` (its valid points):
+    the generated field keeps its order (hence its ridges and valleys) and takes the residual's
+    marginal distribution (a Gaussian anamorphosis, Chiles & Delfiner 2012, section 6.2)."""
+    target = np.sort(residual[np.isfinite(residual) & valid])
+    out = heights.copy()
+    order = np.argsort(heights[valid], kind="stable")
+    ranks = np.empty(order.size)
+    ranks[order] = (np.arange(order.size) + 0.5) / order.size
+    out[valid] = np.quantile(target, ranks) if target.size != order.size else target[np.argsort(order)]
+    return out
+
+
+def _matched_range(heights, grid, valid):
+    """The linear map of ``heights`` onto the DEM's height range, clipped so the range is exactly the DEM's."""
     lo, hi = float(np.nanmin(grid.heights)), float(np.nanmax(grid.heights))
     glo, ghi = float(heights[valid].min()), float(heights[valid].max())
-    # The linear map onto [lo, hi], clipped against rounding so the range is exactly the DEM's.
     heights = np.clip(lo + (heights - glo) * ((hi - lo) / (ghi - glo)), lo, hi)
     heights[np.unravel_index(np.argmax(np.where(valid, heights, -np.inf)), heights.shape)] = hi
-    if keep_nodata:
-        heights[~valid] = np.nan
-    heights = heights.astype(dtype)
+    return heights
 
+
+def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords):
+    """A new terrain like ``dem``: its preferred model at the fitted amplitude, on its grid, with its trend.
+
+    Parameters
+    ----------
+    dem : Grid, ndarray, xarray.DataArray, str or PathLike
+        The DEM to imitate, read once by :func:`anisoterrain.grid.as_grid` (a Grid is used as
+        it is) and fitted as :func:`anisoterrain.fit` fits it.
+    model : str, Model class, FitResult or None
+        "auto" or None: the best of :data:`anisoterrain.fit.DEFAULT_CANDIDATES` by BIC
+        (:func:`anisoterrain.fit.fit_best`); a model's name ("cfbs", "fbs", "scale-break", ...) to
+        force it; or the result of an earlier fit of this DEM (then nothing is fitted again).
+    seed : int
+        Seed of the new terrain.
+    spec : LikeSpec, optional
+        ``method``, ``dtype``, ``keep_nodata``, ``match_range``, ``trend_length``
+        (:class:`LikeSpec`), or those as keywords.
+    threads : int, optional
+    **keywords
+        The fields of ``spec``; the others go to :func:`anisoterrain.fit`: ``options`` (a
+        :class:`~anisoterrain.fit.FitOptions`) or its fields ``lags`` (default: 14 from one pixel to
+        a tenth of the smaller side), ``directions``, ... (``blocks`` defaults to 0 here), and ``pixel_size``.
+
+    Returns
+    -------
+    xarray.DataArray
+        The DEM's dims and coordinates, its ``crs`` attribute; attributes ``model``, ``model_params``,
+        ``reference_length``, ``units``, ``seed``, ``method``, ``like`` (the source), ``fit_rms``,
+        ``amplitude`` ("fitted" or "matched to the DEM's height range"), ``trend_length`` and, for a
+        chosen model, ``model_choice`` (JSON of every candidate's criteria).
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.FBS(0.7), 129, seed=1, method="stein", relief=50.0)
+    >>> new = at.generate_like(dem, "fbs", seed=2, trend_length=0)
+    >>> new.shape == dem.shape, new.attrs["amplitude"]
+    ((129, 129), 'fitted')
+    >>> bool(at.generate_like(dem, "fbs", seed=2, match_range=True).max() == dem.max())
+    True
+    """
+    from ..grid import as_grid
+
+    spec = take(LikeSpec, spec, keywords, name="spec", function="generate_like")
+    grid = as_grid(dem, pixel_size=keywords.pop("pixel_size", None))
+    fitted = _fitted(grid, model, threads, keywords)
+    trend_length = spec.trend_length
+    if trend_length is None:
+        side = min(grid.shape[0] * grid.pixel_size[1], grid.shape[1] * grid.pixel_size[0])
+        trend_length = TREND_FRACTION * side if spec.method == "fourier" else 0.0
+    heights = _field_on_grid(grid, fitted, seed, spec, trend_length, threads)
+    valid = ~grid.missing if spec.keep_nodata else np.ones(grid.shape, dtype=bool)
+    if trend_length:
+        trend = like_trend(grid, trend_length)
+        trend = np.where(np.isfinite(trend), trend, np.nanmean(trend))
+        heights = heights - heights[valid].mean() + trend
+        if spec.residual_distribution:
+            heights = _anamorphosis(heights, np.asarray(grid.heights, dtype=float), valid)
+    else:
+        heights += float(np.nanmean(grid.heights)) - heights[valid].mean()
+    if spec.match_range:
+        heights = _matched_range(heights, grid, valid)
+    if spec.keep_nodata:
+        heights[~valid] = np.nan
     attrs = {
         "model": fitted.model.name,
         "model_params": json.dumps(fitted.model.params()),
         "reference_length": float(fitted.reference_length),
         "units": grid.units,
         "seed": int(seed),
-        "method": method,
+        "method": spec.method,
         "like": _source_name(dem, grid),
         "fit_rms": float(fitted.rms),
+        "amplitude": "matched to the DEM's height range" if spec.match_range else "fitted",
+        "trend_length": float(trend_length),
     }
-    return _laid_on(dem, grid, heights, attrs)
+    if fitted.choice is not None:
+        attrs["model_choice"] = json.dumps(fitted.choice.to_dict())
+    return _laid_on(dem, grid, heights.astype(spec.dtype), attrs)
 
 
 def _laid_on(dem, grid, heights, attrs):

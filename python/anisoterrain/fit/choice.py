@@ -1,0 +1,135 @@
+r"""Which model the data prefer: every candidate fitted, ranked by the Bayesian information criterion.
+
+:func:`fit_best` fits each candidate model to the same measurement (:func:`anisoterrain.fit`) and
+ranks them by
+
+.. math:: \mathrm{BIC} = n \ln(\mathrm{RSS} / n) + k \ln n
+
+(Schwarz 1978), with ``n`` the measured mean absolute increments (every lag of every azimuth),
+RSS the sum of the squared residuals of ``log E|df|`` and ``k`` the fitted parameters (plus one
+when the reference length is fitted). BIC rather than AIC (Akaike 1974, penalty ``2k``): the
+residuals of neighbouring lags and azimuths are correlated, so ``n`` overstates the independent
+evidence, and the heavier penalty ``ln n`` of BIC keeps an extra parameter only when it lowers
+the misfit clearly (AIC's ranking is reported too). The two-regime model is started at the scale
+break that :func:`anisoterrain.analysis.scale.fit_break` finds on the direction-averaged curve.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._shared.errors import AnisoterrainError
+from .engine import FitResult, fit
+
+__all__ = ["DEFAULT_CANDIDATES", "Candidate", "ModelChoice", "fit_best"]
+
+#: The models tried by default. AFBF is left out (one fit of its quadrature costs 10-50 s on a
+#: 400^2 DEM); ``bands``, its approximation by four 1-D bands, stands for it.
+DEFAULT_CANDIDATES = ("fbs", "cfbs", "bands", "scale-break")
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One fitted candidate: its name, fitted parameters ``k``, residual count ``n``, RSS, AIC and BIC."""
+
+    model: str
+    k: int
+    n: int
+    rss: float
+    aic: float
+    bic: float
+
+
+@dataclass(frozen=True)
+class ModelChoice:
+    """The candidates ranked by BIC (best first) and the criterion used."""
+
+    candidates: tuple
+    criterion: str = "BIC"
+
+    @property
+    def best(self) -> str:
+        return self.candidates[0].model
+
+    def to_dict(self) -> dict:
+        return {"criterion": self.criterion, "candidates": [dataclasses.asdict(c) for c in self.candidates]}
+
+
+def _scored(name: str, result: FitResult) -> Candidate:
+    n = int(sum(len(r) for r in result.residuals))
+    rss = max(2.0 * float(result.cost), 1e-300)
+    k = len(result.parameters) + (1 if result.reference_length_source.startswith("fitted") else 0)
+    base = n * math.log(rss / n)
+    return Candidate(name, k, n, rss, base + 2.0 * k, base + k * math.log(n))
+
+
+def _break_start(result: FitResult):
+    """A :class:`~anisoterrain.models.ScaleBreakFBS` at the break of the direction-averaged curve of
+    ``result``'s measurement (:func:`~anisoterrain.analysis.scale.fit_break`), or None."""
+    from ..analysis.scale import fit_break
+    from ..models.scale_break import ScaleBreakFBS
+
+    analysis = result.analysis
+    lengths = np.concatenate([np.asarray(v, dtype=float) for v in analysis.lags])
+    means = np.concatenate([np.asarray(m, dtype=float) for m in analysis.mean_abs])
+    keep = np.isfinite(means) & (means > 0)
+    lags = np.unique(lengths[keep])
+    curve = np.array([np.exp(np.mean(np.log(means[keep][lengths[keep] == lag]))) for lag in lags])
+    found = fit_break(lags, curve)
+    if not math.isfinite(found.lag):
+        return None
+    length = result.reference_length
+    h1, h2 = (float(np.clip(h, 0.02, 0.98)) for h in (found.hurst_below, found.hurst_above))
+    at_break = float(np.interp(math.log(found.lag), np.log(lags), np.log(curve)))
+    sigma = math.exp(at_break - h1 * math.log(found.lag / length)) * math.sqrt(math.pi / 2.0)
+    return ScaleBreakFBS(h1, h2, sigma=sigma, break_length=found.lag / length)
+
+
+def fit_best(dem, candidates=DEFAULT_CANDIDATES, *, options=None, pixel_size=None, threads=None, **keywords):
+    """Fit every candidate model to ``dem`` and return the best by BIC, with the ranking.
+
+    Parameters
+    ----------
+    dem : Grid, ndarray, xarray.DataArray, str or PathLike
+        As in :func:`anisoterrain.fit` (read once).
+    candidates : sequence of str
+        Model names (:func:`anisoterrain.fit.fittable_models`); ``DEFAULT_CANDIDATES`` by default.
+    options, pixel_size, threads, **keywords
+        As in :func:`anisoterrain.fit`, the same for every candidate.
+
+    Returns
+    -------
+    FitResult
+        The best candidate's fit, its ``choice`` the :class:`ModelChoice` (all candidates, best first).
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.FBS(0.6), 257, seed=3, method="stein")
+    >>> fit_best(dem, ("fbs", "cfbs"), blocks=0).choice.best
+    'fbs'
+    """
+    from ..grid import as_grid
+
+    names = [str(c).lower() for c in candidates]
+    if not names:
+        raise AnisoterrainError("candidates must name at least one model, got none")
+    grid = as_grid(dem, pixel_size=pixel_size)
+    results = {}
+    for name in names:
+        if name != "scale-break":
+            results[name] = fit(grid, name, options=options, threads=threads, **keywords)
+    if "scale-break" in names:
+        first = next(iter(results.values()), None) or fit(grid, "fbs", options=options, threads=threads, **keywords)
+        start = _break_start(first)
+        tries = [fit(grid, "scale-break", options=options, threads=threads, **keywords)]
+        if start is not None:
+            tries.append(fit(grid, start, options=options, threads=threads, **keywords))
+        results["scale-break"] = min(tries, key=lambda r: r.cost)
+    ranked = sorted((_scored(name, r) for name, r in results.items()), key=lambda c: c.bic)
+    choice = ModelChoice(tuple(ranked))
+    return dataclasses.replace(results[choice.best], choice=choice)
