@@ -253,7 +253,7 @@ def test_fit_and_analyze_report_the_ridges_both_ways(run, north_east):
     assert result.exit_code == 0, result.stderr
     line = next(s for s in result.stdout.splitlines() if s.startswith("its ridges"))
     assert "bearing 45.0 deg clockwise from north = azimuth 45.0 deg counter-clockwise from east" in line
-    result = run(["fit", north_east, "--blocks", 0])  # a CFBS fitted to the bands file
+    result = run(["fit", north_east, "--model", "cfbs", "--blocks", 0])  # a CFBS fitted to the bands file
     assert result.exit_code == 0, result.stderr
     line = next(s for s in result.stdout.splitlines() if s.startswith("ridges"))
     bearing = float(line.split("bearing ")[1].split()[0])

@@ -131,7 +131,8 @@ def test_unknown_model_and_flat_dem():
 
 def test_generate_like_grid_range_and_model():
     dem = at.generate(TRUTH, 513, seed=3, method="exact", relief=300.0)
-    new = at.generate_like(dem, seed=4, method="exact")
+    new = at.generate_like(dem, "cfbs", seed=4, method="exact", match_range=True)
+    assert new.attrs["amplitude"] == "matched to the DEM's height range"
     assert new.shape == dem.shape and new.dims == dem.dims
     assert np.array_equal(new.x, dem.x) and np.array_equal(new.y, dem.y)
     assert float(new.min()) == float(dem.min()) and float(new.max()) == float(dem.max())
@@ -150,7 +151,7 @@ def test_generate_like_keeps_world_orientation_of_north_up_dem():
     dem = at.generate(TRUTH, 513, seed=5, method="exact")
     north_up = dem[::-1]  # the same heights at the same (x, y): y now decreases with the row
     assert at.fit(north_up, blocks=0).model.azimuth == pytest.approx(at.fit(dem, blocks=0).model.azimuth, abs=1e-6)
-    new = at.generate_like(north_up, seed=6, method="exact")
+    new = at.generate_like(north_up, "cfbs", seed=6, method="exact")
     assert new.y.values[0] > new.y.values[-1]
     assert abs(_angle_diff(at.fit(new, blocks=0).model.azimuth, 30.0)) < 3
 

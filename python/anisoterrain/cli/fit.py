@@ -13,6 +13,13 @@ def _model_names():
     return sorted(fittable_models())
 
 
+def check_model_name(name):
+    """Refuse a --model that is neither "auto" nor a fittable model's name."""
+    names = ["auto", *_model_names()]
+    if name.lower() not in names:
+        raise click.BadParameter(f"must be one of {', '.join(names)}, got {name!r}", param_hint="--model")
+
+
 def format_report(result, dem_name=""):
     """The report printed on stdout: the fitted parameters, then H(theta) measured and fitted."""
     unit = "m" if result.units == "m" else "px"
@@ -53,7 +60,19 @@ def format_report(result, dem_name=""):
     for az, hm, hp, rr in zip(result.azimuth, result.measured_hurst, result.predicted_hurst, result.rms_residual):
         lines.append(f"{az:8.1f} {hm:11.3f} {hp:9.3f} {rr:10.4f}")
     lines.append(f"rms residual of log E|df| over all lags: {result.rms:.4f}")
+    lines += choice_lines(result.choice)
     return "\n".join(line for line in lines if line)
+
+
+def choice_lines(choice):
+    """The ranking of the candidate models (best first), or [] when the model was forced."""
+    if choice is None:
+        return []
+    lines = [f"model chosen by {choice.criterion} (lowest wins; docs/fit.md#model-choice), the runners-up below it:"]
+    lines.append(f"{'model':>12} {'k':>3} {'n':>5} {'n_eff':>6} {'RSS':>10} {'AIC':>8} {'BIC':>8}")
+    for c in choice.candidates:
+        lines.append(f"{c.model:>12} {c.k:3d} {c.n:5d} {c.n_eff:6.1f} {c.rss:10.4g} {c.aic:8.2f} {c.bic:8.2f}")
+    return lines
 
 
 def _flat_values(model):
@@ -128,9 +147,10 @@ def _ridge_line(model, shortest_lag, shortest_text):
 @click.option(
     "--model",
     "model_name",
-    default="cfbs",
+    default="auto",
     show_default=True,
-    help="Model to fit: cfbs, fbs, bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), afbf "
+    help="Model to fit: auto (fbs, cfbs, bands and scale-break fitted, the best by BIC), cfbs, fbs, "
+    "scale-break (two Hurst exponents and a break length), bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), afbf "
     "(cosine Hurst function, constant topothesy at L), or any model that declares how it is fitted.",
 )
 @click.option(
@@ -180,6 +200,7 @@ def fit(dem, **opts):
     \b
     Examples:
       anisoterrain fit dem3.tif
+      anisoterrain fit dem3.tif --model scale-break
       anisoterrain fit dem3.tif --model fbs --json fit.json --plot fit.png
       anisoterrain fit dem3.tif --model bands
       anisoterrain fit dem3.tif --model afbf --reference-length 1000
@@ -193,7 +214,12 @@ def fit(dem, **opts):
 
     model_name, options = fit_options(opts)
     outputs, plot_format = _checked_outputs(opts)
-    result = fit_model(dem, model_name, options=options, threads=opts["threads"])  # dem: the Grid, read once
+    if model_name.lower() == "auto":
+        from ..fit.choice import fit_best
+
+        result = fit_best(dem, options=options, threads=opts["threads"])  # dem: the Grid, read once
+    else:
+        result = fit_model(dem, model_name, options=options, threads=opts["threads"])
     click.echo(format_report(result, Path(dem.source).name))
 
     writers = {}
@@ -215,9 +241,7 @@ def fit_options(opts):
     from ..fit.engine import FitOptions
     from .analyze import parse_lags
 
-    names = _model_names()
-    if opts["model_name"].lower() not in names:
-        raise click.BadParameter(f"must be one of {', '.join(names)}, got {opts['model_name']!r}", param_hint="--model")
+    check_model_name(opts["model_name"])
     lags = parse_lags(opts["lags"])
     fields = {key: opts[key] for key in ("directions", "blocks", "reference_length")}
     return opts["model_name"], FitOptions(lags=lags, **fields)

@@ -11,13 +11,37 @@ from .options import dem_argument, erode_option, force_option, output_option, qu
 @dem_argument(no_spacing="meter", geographic_ok=True)
 @output_option()
 @seed_option
-@click.option("--model", "model_name", default="cfbs", show_default=True, help="Model to fit: cfbs, fbs, ...")
+@click.option(
+    "--model",
+    "model_name",
+    default="auto",
+    show_default=True,
+    help="Model to fit: auto (the best of fbs, cfbs, bands, scale-break by BIC), or force one: cfbs, fbs, ...",
+)
 @click.option(
     "--method",
-    type=click.Choice(["mpd", "exact", "stein", "spectral"]),
-    default="mpd",
+    type=click.Choice(["fourier", "mpd", "exact", "stein", "spectral"]),
+    default="fourier",
     show_default=True,
-    help="Generation method (exact: CFBS only; stein, spectral: FBS only).",
+    help="Generation method (fourier: any model, a smooth spectrum fitted to its increment variance; "
+    "exact: CFBS only; stein, spectral: FBS only).",
+)
+@click.option(
+    "--match-range",
+    is_flag=True,
+    help="Rescale the heights linearly to DEM's height range (default: keep the fitted amplitude).",
+)
+@click.option(
+    "--trend-length",
+    type=click.FloatRange(min=0),
+    default=None,
+    help="Keep DEM's heights smoothed by a Gaussian of this standard deviation (meters) as the trend; "
+    "0: none, a stationary terrain. Default: 1/64 of the smaller side with --method fourier.",
+)
+@click.option(
+    "--new-heights",
+    is_flag=True,
+    help="Do not map the heights onto DEM's height distribution (rank transform; default with a trend).",
 )
 @click.option("--lags", default=None, help="Lag lengths of the fit, 'L1,L2,...' or 'MIN:MAX:N' (as for fit).")
 @click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True)
@@ -32,34 +56,40 @@ from .options import dem_argument, erode_option, force_option, output_option, qu
 @force_option
 @quiet_option
 def like(dem, output, band, force, quiet, **opts):
-    """A new terrain like DEM: the model fitted to DEM (anisoterrain fit), generated with DEM's
-    pixel size, extent, CRS and orientation, rescaled to DEM's height range. --band picks the
-    band of a multi-band DEM.
+    """A new terrain like DEM: the model DEM's increments prefer (anisoterrain fit), generated at
+    the fitted amplitude with DEM's pixel size, extent, CRS and orientation, on DEM's trend and
+    height distribution (docs/real-dems.md). --band picks the band of a multi-band DEM.
 
     \b
     Examples:
       anisoterrain generate like dem.tif -o new.tif --seed 7
       anisoterrain generate like dem.tif --model fbs -o new.png
+      anisoterrain generate like dem.tif --trend-length 0 --match-range -o new.tif
     """
     from pathlib import Path
 
     from ..io import check_writable, format_for, write_dem
-    from ..workflows.like import generate_like
+    from ..workflows.like import LikeSpec, generate_like
     from .analyze import parse_lags
-    from .fit import _model_names
+    from .fit import check_model_name
 
     format_for(output)  # an unknown extension fails before any work
     check_writable([Path(output)], force)
-    names, model_name, threads = _model_names(), opts["model_name"], opts["threads"]
-    if model_name.lower() not in names:
-        raise click.BadParameter(f"must be one of {', '.join(names)}, got {model_name!r}", param_hint="--model")
+    model_name, threads = opts["model_name"], opts["threads"]
+    check_model_name(model_name)
+    spec = LikeSpec(
+        method=opts["method"],
+        dtype=opts["dtype"],
+        keep_nodata=not opts["fill_nodata"],
+        match_range=opts["match_range"],
+        trend_length=opts["trend_length"],
+        residual_distribution=not opts["new_heights"],
+    )
     terrain = generate_like(
         dem,  # the DEM's Grid, read once by dem_argument
         model_name,
         seed=opts["seed"],
-        method=opts["method"],
-        dtype=opts["dtype"],
-        keep_nodata=not opts["fill_nodata"],
+        spec=spec,
         threads=threads,
         lags=parse_lags(opts["lags"]),
     )
@@ -71,9 +101,27 @@ def like(dem, output, band, force, quiet, **opts):
         terrain.attrs["like"] = f"{dem.source} band {band}"
     write_dem(output, terrain, force=force)
     if not quiet:
-        params = ", ".join(f"{k}={v:.4g}" for k, v in terrain.attrs.items() if k in ("fit_rms",))
-        click.echo(
-            f"wrote {output} ({terrain.shape[0]} x {terrain.shape[1]}), {terrain.attrs['model_params']} "
-            f"at L = {terrain.attrs['reference_length']:.4g} {terrain.attrs['units']}, {params}",
-            err=True,
-        )
+        _report(terrain, output)
+
+
+def _report(terrain, output):
+    """What was written, at which amplitude, and the ranking of the candidate models (on stderr)."""
+    import json
+
+    from .fit import choice_lines
+
+    params = ", ".join(f"{k}={v:.4g}" for k, v in terrain.attrs.items() if k in ("fit_rms",))
+    click.echo(
+        f"wrote {output} ({terrain.shape[0]} x {terrain.shape[1]}), {terrain.attrs['model_params']} "
+        f"at L = {terrain.attrs['reference_length']:.4g} {terrain.attrs['units']}, {params}",
+        err=True,
+    )
+    trend = terrain.attrs["trend_length"]
+    kept = f"DEM's trend (Gaussian sd {trend:.4g} {terrain.attrs['units']})" if trend else "no trend"
+    click.echo(f"amplitude: {terrain.attrs['amplitude']}; {kept}", err=True)
+    if "model_choice" in terrain.attrs:
+        from ..fit.choice import Candidate, ModelChoice
+
+        raw = json.loads(terrain.attrs["model_choice"])
+        choice = ModelChoice(tuple(Candidate(**c) for c in raw["candidates"]), raw["criterion"])
+        click.echo("\n".join(choice_lines(choice)), err=True)

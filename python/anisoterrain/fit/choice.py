@@ -3,14 +3,17 @@ r"""Which model the data prefer: every candidate fitted, ranked by the Bayesian 
 :func:`fit_best` fits each candidate model to the same measurement (:func:`anisoterrain.fit`) and
 ranks them by
 
-.. math:: \mathrm{BIC} = n \ln(\mathrm{RSS} / n) + k \ln n
+.. math:: \mathrm{BIC} = n_e \ln(\mathrm{RSS} / n) + k \ln n_e, \qquad n_e = n / K
 
 (Schwarz 1978), with ``n`` the measured mean absolute increments (every lag of every azimuth),
-RSS the sum of the squared residuals of ``log E|df|`` and ``k`` the fitted parameters (plus one
-when the reference length is fitted). BIC rather than AIC (Akaike 1974, penalty ``2k``): the
-residuals of neighbouring lags and azimuths are correlated, so ``n`` overstates the independent
-evidence, and the heavier penalty ``ln n`` of BIC keeps an extra parameter only when it lowers
-the misfit clearly (AIC's ranking is reported too). The two-regime model is started at the scale
+RSS the sum of the squared residuals of ``log E|df|``, ``k`` the fitted parameters (plus one
+when the reference length is fitted) and ``n_e`` the effective number of independent residuals:
+the residuals of one field are far from independent (every azimuth's curve is measured on the
+same heights, and a sampling wiggle of the field bends the curves of all azimuths alike), so the
+evidence is counted as one curve's lags, ``n`` over the ``K`` azimuths. With ``n`` in place of
+``n_e`` an exact fBm field of 257^2 would choose the two-regime model on the bend that every
+finite field's long lags show. BIC rather than AIC (Akaike 1974, penalty ``2k``, reported too):
+its heavier penalty keeps an extra parameter only when it lowers the misfit clearly. The two-regime model is started at the scale
 break that :func:`anisoterrain.analysis.scale.fit_break` finds on the direction-averaged curve.
 """
 
@@ -34,11 +37,13 @@ DEFAULT_CANDIDATES = ("fbs", "cfbs", "bands", "scale-break")
 
 @dataclass(frozen=True)
 class Candidate:
-    """One fitted candidate: its name, fitted parameters ``k``, residual count ``n``, RSS, AIC and BIC."""
+    """One fitted candidate: its name, fitted parameters ``k``, residual count ``n``, effective
+    count ``n_eff``, RSS, AIC and BIC (module docstring)."""
 
     model: str
     k: int
     n: int
+    n_eff: float
     rss: float
     aic: float
     bic: float
@@ -63,8 +68,9 @@ def _scored(name: str, result: FitResult) -> Candidate:
     n = int(sum(len(r) for r in result.residuals))
     rss = max(2.0 * float(result.cost), 1e-300)
     k = len(result.parameters) + (1 if result.reference_length_source.startswith("fitted") else 0)
-    base = n * math.log(rss / n)
-    return Candidate(name, k, n, rss, base + 2.0 * k, base + k * math.log(n))
+    n_eff = n / max(len(result.residuals), 1)
+    base = n_eff * math.log(rss / n)
+    return Candidate(name, k, n, n_eff, rss, base + 2.0 * k, base + k * math.log(n_eff))
 
 
 def _break_start(result: FitResult):

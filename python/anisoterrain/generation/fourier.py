@@ -49,7 +49,20 @@ SMOOTHING = 0.005
 #: The periodic grid's side over the shape's larger side.
 PADDING = 1.5
 #: Integer lag directions (dx, dy) at which the increment variance is matched (0 to 162 degrees).
-LATTICE_DIRECTIONS = ((1, 0), (3, 1), (2, 1), (1, 1), (1, 2), (1, 3), (0, 1), (-1, 3), (-1, 2), (-1, 1), (-2, 1), (-3, 1))
+LATTICE_DIRECTIONS = (
+    (1, 0),
+    (3, 1),
+    (2, 1),
+    (1, 1),
+    (1, 2),
+    (1, 3),
+    (0, 1),
+    (-1, 3),
+    (-1, 2),
+    (-1, 1),
+    (-2, 1),
+    (-3, 1),
+)
 
 
 def _is_isotropic(model: Model, reference_length: float) -> bool:
@@ -145,7 +158,9 @@ def fitted_power(model: Model, side: int, reference_length: float, longest: floa
     directions = LATTICE_DIRECTIONS if sectors > 1 else ((1, 0), (0, 1), (1, 1))
     lags = _lags(directions, longest)
     target = np.asarray(
-        model.increment_variance(lags[:, 0] * lags[:, 1] / reference_length, lags[:, 0] * lags[:, 2] / reference_length),
+        model.increment_variance(
+            lags[:, 0] * lags[:, 1] / reference_length, lags[:, 0] * lags[:, 2] / reference_length
+        ),
         dtype=float,
     )
     index, value = _basis(side, sectors)

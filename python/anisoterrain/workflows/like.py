@@ -2,7 +2,7 @@
 
 :func:`generate_like` fits the DEM (by default every candidate model of
 :func:`anisoterrain.fit.fit_best`, the best by BIC, over lags from one pixel to a tenth of the DEM's
-smaller side, the scales a like must keep) and generates a terrain of that model with the DEM's pixel
+smaller side, the scales a like must keep, :func:`like_lags`) and generates a terrain of that model with the DEM's pixel
 size and the fit's reference length, at the fitted amplitude: the fitted sigma at the DEM's own pixel
 size is used as it is, so the slopes and the semivariogram are the model's, not a rescaling's
 (``match_range=True`` maps the heights linearly onto the DEM's height range instead, as earlier
@@ -43,7 +43,7 @@ import numpy as np
 from .._shared.errors import AnisoterrainError
 from .._shared.options import Bounds, Choice, Options, Real, Rule, take
 
-__all__ = ["TREND_FRACTION", "LikeSpec", "erode_like", "generate_like", "like_trend"]
+__all__ = ["TREND_FRACTION", "LikeSpec", "erode_like", "generate_like", "like_fit", "like_lags", "like_trend"]
 
 #: The default trend length as a fraction of the DEM's smaller side.
 TREND_FRACTION = 1 / 64
@@ -109,8 +109,20 @@ def like_trend(grid, length):
     return np.where(weight > 1e-6, top / np.maximum(weight, 1e-6), np.nan)
 
 
-def _fitted(grid, model, threads, fit_options):
-    """The FitResult to generate: ``model`` itself, or the fit (best of the candidates for "auto")."""
+def like_lags(pixel, longest):
+    """The lags of the like's fit: every whole pixel from 1 to 7 (where the slopes are decided, so
+    they weigh in the fit as the short-lag regime does in a slope map), then 8 log-spaced lags from
+    8 pixels to ``longest`` (in the unit of ``pixel``)."""
+    knee = min(8.0 * pixel, longest)
+    short = np.arange(1, int(knee / pixel)) * pixel
+    return np.unique(np.concatenate([short, np.geomspace(knee, longest, 8)]))
+
+
+def like_fit(grid, model=None, threads=None, fit_options=None):
+    """The fit :func:`generate_like` generates from: ``model`` itself when it is a FitResult, else the fit of
+    ``grid`` (a Grid) over :func:`like_lags` without standard errors, the best of the candidates by BIC
+    (:func:`anisoterrain.fit.fit_best`) for "auto" or None. ``fit_options``: as :func:`anisoterrain.fit`'s."""
+    fit_options = {} if fit_options is None else fit_options
     from ..fit.choice import fit_best
     from ..fit.engine import FitResult, fit
 
@@ -121,7 +133,7 @@ def _fitted(grid, model, threads, fit_options):
         if fit_options.get("lags") is None:
             px = min(grid.pixel_size)
             longest = max(LIKE_MAX_LAG_FRACTION * min(grid.shape[0] * grid.pixel_size[1], grid.shape[1] * px), 4 * px)
-            fit_options["lags"] = np.geomspace(px, longest, 14)
+            fit_options["lags"] = like_lags(px, longest)
     if model is None or (isinstance(model, str) and model.lower() == "auto"):
         return fit_best(grid, threads=threads, **fit_options)
     return fit(grid, model, threads=threads, **fit_options)
@@ -138,8 +150,9 @@ def _field_on_grid(grid, fitted, seed, spec, trend_length, threads):
     fine = (int(math.ceil((rows - 1) * dy / size - 1e-9)) + 1, int(math.ceil((cols - 1) * dx / size - 1e-9)) + 1)
     if spec.method == "fourier":
         highpass = trend_length / size if trend_length else None
-        heights = fourier_field(fitted.model, fine, fitted.reference_length / size, seed=seed, highpass=highpass,
-                                threads=threads)
+        heights = fourier_field(
+            fitted.model, fine, fitted.reference_length / size, seed=seed, highpass=highpass, threads=threads
+        )
     else:
         generation = GenerationSpec(
             method=spec.method, pixel_size=size, dtype="float64", reference_length=fitted.reference_length
@@ -201,8 +214,8 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
     threads : int, optional
     **keywords
         The fields of ``spec``; the others go to :func:`anisoterrain.fit`: ``options`` (a
-        :class:`~anisoterrain.fit.FitOptions`) or its fields ``lags`` (default: 14 from one pixel to
-        a tenth of the smaller side), ``directions``, ... (``blocks`` defaults to 0 here), and ``pixel_size``.
+        :class:`~anisoterrain.fit.FitOptions`) or its fields ``lags`` (default: :func:`like_lags` up
+        to a tenth of the smaller side), ``directions``, ... (``blocks`` defaults to 0 here), and ``pixel_size``.
 
     Returns
     -------
@@ -226,7 +239,7 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
 
     spec = take(LikeSpec, spec, keywords, name="spec", function="generate_like")
     grid = as_grid(dem, pixel_size=keywords.pop("pixel_size", None))
-    fitted = _fitted(grid, model, threads, keywords)
+    fitted = like_fit(grid, model, threads, keywords)
     trend_length = spec.trend_length
     if trend_length is None:
         side = min(grid.shape[0] * grid.pixel_size[1], grid.shape[1] * grid.pixel_size[0])

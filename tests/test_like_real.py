@@ -1,0 +1,75 @@
+"""generate like on real DEMs that installed packages ship: slopes, semivariogram, hypsometry and no plaid.
+
+Measured by plain NumPy here (not by the package's estimators), over five seeds each: the like's mean and
+90th-percentile slope within 15 % of the DEM's, its semivariogram (rows and columns pooled) within 25 % at
+every whole-pixel lag up to a tenth of the smaller side, its hypsometric integral (the elevation-relief
+ratio (mean - min) / (max - min), Pike & Wilson 1971) within 0.05, and its plaid index no more than 0.1
+above the DEM's. The Grand Canyon (cliffs over plateaus: slopes far from a Gaussian field's) is measured in
+docs/real-dems.md, not held here.
+"""
+
+import numpy as np
+import pytest
+
+import anisoterrain as at
+from real_dems import jacksboro_tif, lidar_dem_path
+
+
+def _slopes(h, dx, dy):
+    gy, gx = np.gradient(h, dy, dx)
+    s = np.degrees(np.arctan(np.hypot(gx, gy)))
+    return s[np.isfinite(s)]
+
+
+def _semivariogram(h, lags):
+    out = []
+    for k in lags:
+        a, b = (h[:, k:] - h[:, :-k]) ** 2, (h[k:] - h[:-k]) ** 2
+        a, b = a[np.isfinite(a)], b[np.isfinite(b)]
+        out.append(0.5 * (a.sum() + b.sum()) / (a.size + b.size))
+    return np.array(out)
+
+
+def _hypsometric(h):
+    v = h[np.isfinite(h)]
+    return (v.mean() - v.min()) / (v.max() - v.min())
+
+
+def _check_likes(grid):
+    from anisoterrain.analysis.plaid import plaid_index
+
+    h = np.asarray(grid.heights, dtype=float)
+    dx, dy = grid.pixel_size
+    lags = np.arange(1, min(h.shape) // 10 + 1)
+    slopes, vg, hi, plaid = _slopes(h, dx, dy), _semivariogram(h, lags), _hypsometric(h), plaid_index(h)
+    from anisoterrain.workflows.like import like_fit
+
+    fitted = like_fit(grid)  # generate_like's own default fit, once for the five seeds
+    for seed in range(5):
+        new = at.generate_like(grid, fitted, seed=seed, dtype="float64")
+        z = new.values
+        s = _slopes(z, dx, dy)
+        assert abs(s.mean() / slopes.mean() - 1) < 0.15, (seed, s.mean(), slopes.mean())
+        assert abs(np.percentile(s, 90) / np.percentile(slopes, 90) - 1) < 0.15, seed
+        ratio = _semivariogram(z, lags) / vg
+        assert np.all(np.abs(ratio - 1) < 0.25), (seed, ratio.round(2))
+        assert abs(_hypsometric(z) - hi) < 0.05, seed
+        assert plaid_index(z) <= plaid + 0.1, seed
+        assert new.attrs["amplitude"] == "fitted"
+
+
+@pytest.mark.slow
+def test_like_of_the_lidar_dem():
+    from anisoterrain.grid import as_grid
+
+    _check_likes(as_grid(lidar_dem_path()))
+
+
+@pytest.mark.slow
+def test_like_of_jacksboro_in_utm(tmp_path):
+    from anisoterrain.grid import as_grid
+    from anisoterrain.io import read_dem, reproject
+
+    grid = as_grid(reproject(read_dem(jacksboro_tif(tmp_path)), "utm"))
+    assert grid.missing.any()  # the reprojection leaves nodata at the edges
+    _check_likes(grid)
