@@ -10,9 +10,9 @@ docs/real-dems.md, not held here.
 
 import numpy as np
 import pytest
+from real_dems import jacksboro_tif, lidar_dem_path
 
 import anisoterrain as at
-from real_dems import jacksboro_tif, lidar_dem_path
 
 
 def _slopes(h, dx, dy):

@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -79,7 +80,7 @@ def _break_start(result: FitResult):
     from ..analysis.scale import fit_break
     from ..models.scale_break import ScaleBreakFBS
 
-    analysis = result.analysis
+    analysis: Any = result.analysis  # the DirectionalHurst measured
     lengths = np.concatenate([np.asarray(v, dtype=float) for v in analysis.lags])
     means = np.concatenate([np.asarray(m, dtype=float) for m in analysis.mean_abs])
     keep = np.isfinite(means) & (means > 0)
