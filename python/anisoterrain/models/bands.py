@@ -644,10 +644,13 @@ class AFBF(Model):
         edges, beta, tau = self._cells()
         a, b = np.deg2rad(edges[:-1]), np.deg2rad(edges[1:])
         alpha = 2.0 * beta
-        # int_a^b |cos(theta - psi)|^alpha dtheta for every (lag, cell)
+        # int_a^b |cos(theta - psi)|^alpha dtheta for every (direction, cell): once per distinct direction
+        # (a fit's lags repeat a few dozen directions at many lengths)
+        psi, inverse = np.unique(psi, return_inverse=True)
         arc = cos_power_integral(alpha[None, :], b[None, :] - psi[:, None]) - cos_power_integral(
             alpha[None, :], a[None, :] - psi[:, None]
         )
+        arc = arc[inverse.ravel()]
         with np.errstate(divide="ignore"):
             radial = np.where(r[:, None] > 0, r[:, None] ** alpha[None, :], 0.0)
         total = np.sum(tau[None, :] * radial * arc, axis=1).reshape(shape)

@@ -134,6 +134,11 @@ def like_fit(grid, model=None, threads=None, fit_options=None):
             px = min(grid.pixel_size)
             longest = max(LIKE_MAX_LAG_FRACTION * min(grid.shape[0] * grid.pixel_size[1], grid.shape[1] * px), 4 * px)
             fit_options["lags"] = like_lags(px, longest)
+        # L at the lag window's middle, the fit's default for every family closed under a change of L; an
+        # AFBF's scan of L is skipped (the like is generated at the L it was fitted at either way)
+        fit_options.setdefault(
+            "reference_length", float(np.sqrt(np.min(fit_options["lags"]) * np.max(fit_options["lags"])))
+        )
     if model is None or (isinstance(model, str) and model.lower() == "auto"):
         return fit_best(grid, threads=threads, **fit_options)
     return fit(grid, model, threads=threads, **fit_options)
