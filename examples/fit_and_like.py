@@ -27,7 +27,7 @@ print(
 print(f"lags {result.lag_window[0]:g} to {result.lag_window[1]:g} m, rms residual {result.rms:.3f}")
 polar_fit(result).savefig(out / "fit.png", dpi=100)
 
-# A new terrain of the fitted model on the DEM's grid, CRS and height range.
+# A new terrain of the fitted model on the DEM's grid and CRS, at the fitted amplitude, on its trend and heights.
 new = at.generate_like(out / "dem.tif", result, seed=2)
 write_dem(out / "like.tif", new)
 print(f"like.tif: {new.shape}, heights {float(new.min()):.1f} to {float(new.max()):.1f} m, crs {new.attrs['crs']}")
