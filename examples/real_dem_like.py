@@ -32,7 +32,7 @@ from anisoterrain.viz.plot import heightmap
 from anisoterrain.workflows.like import like_fit
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from real_dems import grand_canyon_utm, jacksboro_tif, lidar_dem_path  # noqa: E402
+from real_dems import grand_canyon_utm, jacksboro_tif, lidar_dem_path
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 seeds = int(sys.argv[2]) if len(sys.argv) > 2 else 5
