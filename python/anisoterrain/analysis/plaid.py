@@ -61,13 +61,13 @@ def plaid_index(dem, tolerance=PLAID_TOLERANCE):
 
     Examples
     --------
-    A sum of a function of x and a function of y is all plaid; a radial bump is not.
+    A CFBS by midpoint displacement on the grid's axes is a sum of a function of x and one of y, all plaid;
+    an exact isotropic field is not.
 
-    >>> import numpy as np
-    >>> y, x = np.mgrid[0:128, 0:128]
-    >>> round(plaid_index(np.sin(x / 3.0) + np.cos(y / 5.0)), 2)
-    1.0
-    >>> abs(plaid_index(np.exp(-((x - 64.0) ** 2 + (y - 64.0) ** 2) / 50.0))) < 0.1
+    >>> import anisoterrain as at
+    >>> plaid_index(at.generate(at.CFBS(0.5, 0.5), 129, seed=2)) > 0.5
+    True
+    >>> abs(plaid_index(at.generate(at.FBS(0.5), 129, seed=2, method="stein"))) < 0.1
     True
     """
     from .._shared.validate import check_number

@@ -236,7 +236,7 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
     >>> dem = at.generate(at.FBS(0.7), 129, seed=1, method="stein", relief=50.0)
     >>> new = at.generate_like(dem, "fbs", seed=2, trend_length=0)
     >>> new.shape == dem.shape, new.attrs["amplitude"]
-    ((129, 129), 'fitted')
+    (True, 'fitted')
     >>> bool(at.generate_like(dem, "fbs", seed=2, match_range=True).max() == dem.max())
     True
     """
