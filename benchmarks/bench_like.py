@@ -22,12 +22,13 @@ import anisoterrain as at
 from anisoterrain.grid import as_grid
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from real_dems import lidar_dem_path  # noqa: E402
+from real_dems import lidar_dem_path
 
 
-def timed(function):
+def timed(grid, model, seed):
+    """Seconds of one like of ``grid`` with ``model`` forced."""
     start = time.perf_counter()
-    function()
+    at.generate_like(grid, model, seed=seed)
     return time.perf_counter() - start
 
 
@@ -39,8 +40,7 @@ def main():
     at.generate_like(grid, "fbs", seed=0)  # imports and caches warmed up
     ratios = []
     for k in range(args.rounds):
-        cfbs = timed(lambda: at.generate_like(grid, "cfbs", seed=k))
-        afbf = timed(lambda: at.generate_like(grid, "afbf", seed=k))
+        cfbs, afbf = timed(grid, "cfbs", k), timed(grid, "afbf", k)
         ratios.append(afbf / cfbs)
         print(f"round {k}: cfbs like {cfbs:.2f} s, afbf like {afbf:.2f} s, ratio {afbf / cfbs:.2f}")
     median = float(np.median(ratios))
