@@ -208,7 +208,14 @@ def test_cli_fit_and_generate_like_on_jacksboro(jacksboro_tif, tmp_path):
         main(["fit", str(path), "--json", str(out_json), "--plot", str(out_png)])
     assert done.value.code == 0
     record = json.loads(out_json.read_text())
-    assert record["model"]["model"] == "CFBS" and record["units"] == "m" and out_png.stat().st_size > 0
+    assert record["units"] == "m" and out_png.stat().st_size > 0
+    # --model auto: the four candidates ranked by BIC, the best fitted; Jacksboro's increments break between
+    # scales (a significant break by the analysis' own F test), and the two-regime model is the one chosen
+    ranked = [c["model"] for c in record["choice"]["candidates"]]
+    assert sorted(ranked) == ["bands", "cfbs", "fbs", "scale-break"] and record["model"]["model"] == ranked[0]
+    from anisoterrain.analysis import hurst_by_scale
+
+    assert hurst_by_scale(path).scale_break.significant and ranked[0] == "scale-break"
     with pytest.raises(SystemExit) as done:
         main(["generate", "like", str(path), "-o", str(out_tif), "--seed", "3", "-q"])
     assert done.value.code == 0
