@@ -93,7 +93,7 @@ def test_like_of_a_real_mountain_dem_keeps_its_concavity(tmp_path):
     eroded, has the DEM's slope-area concavity within 0.1, no pits, and the DEM's height range."""
     grid = as_grid(jacksboro_tif(tmp_path))
     own = landform_metrics(grid, bootstrap=0)
-    terrain = at.generate_like(grid, seed=1)
+    terrain = at.generate_like(grid, seed=1, trend_length=0)  # stationary: none of the DEM's valleys kept
     before = landform_metrics(terrain, bootstrap=0)
     eroded = erode_like(terrain, grid, "mountain-range")
     after = landform_metrics(eroded, bootstrap=0)
