@@ -95,3 +95,18 @@ def test_cli_fit_scale_break_and_auto(tmp_path, run):
     auto = run(["fit", path, "--blocks", 0])
     assert auto.exit_code == 0 and "model chosen by BIC" in auto.output
     assert run(["fit", path, "--model", "nope"]).exit_code == 2
+
+
+def test_cli_generate_scale_break_is_the_api_field(tmp_path, run):
+    from anisoterrain.io import read_dem
+
+    out = tmp_path / "two.tif"
+    args = ["--hurst-below", 0.85, "--hurst-above", 0.35, "--break-length", 0.1, "--size", 129]
+    done = run(["generate", "scale-break", *args, "--pixel-size", 5, "--reference-length", 640, "--seed", 3, "-o", out])
+    assert done.exit_code == 0, done.stderr
+    model = ScaleBreakFBS(0.85, 0.35, 1.0, 0.1)
+    api = at.generate(model, 129, seed=3, method="fourier", pixel_size=5.0, reference_length=640.0)
+    back = read_dem(out)
+    np.testing.assert_array_equal(back.sortby("y").values, api.sortby("y").values)
+    bad = run(["generate", "scale-break", *args[:4], "--break-length", -1, "-o", tmp_path / "x.tif"])
+    assert bad.exit_code == 2 and "--break-length" in bad.stderr

@@ -1,4 +1,4 @@
-"""``anisoterrain generate fbs|cfbs``: make a terrain and write it in the format of -o's extension."""
+"""``anisoterrain generate fbs|cfbs`` (and ``bands``, ``afbf``, ``scale-break``, ``like`` from their modules): make a terrain and write it in the format of -o's extension."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import click
 from ._generation import output_options, run_generation
 from .generate_bands import afbf, bands
 from .generate_like import like
+from .generate_scale_break import scale_break
 from .options import cfbs_model, cfbs_options, fbs_model, fbs_options, terrain_options
 
 
@@ -63,3 +64,4 @@ __all__ = ["generate"]
 generate.add_command(like)
 generate.add_command(bands)
 generate.add_command(afbf)
+generate.add_command(scale_break)
