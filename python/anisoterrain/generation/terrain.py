@@ -34,10 +34,12 @@ class GenerationSpec(Options):
 
     Parameters
     ----------
-    method : {"mpd", "exact", "stein", "spectral"}
+    method : {"mpd", "exact", "stein", "spectral", "fourier"}
         "mpd": random midpoint displacement (for a CFBS, eq 10 literally: the sum of two 1D MPD
         processes). "exact": a CFBS from two exact (Davies-Harte) fBm, rho = 0 only. "stein":
-        Stein's (2002) exact isotropic fBm. "spectral": FFT spectral synthesis.
+        Stein's (2002) exact isotropic fBm. "spectral": FFT spectral synthesis. "fourier": Fourier
+        filtering with a spectrum fitted to any model's increment variance
+        (:mod:`anisoterrain.generation.fourier`; the two-regime model's generator).
     net : {"triangle", "quad", "diamond-square"}
         The 2D MPD mesh (the paper uses the triangle net). Ignored by a CFBS and by the
         non-MPD methods.
