@@ -44,7 +44,7 @@ def _tapered_gradients(heights):
     return (gx - gx[taper > 0].mean()) * taper, (gy - gy[taper > 0].mean()) * taper
 
 
-def plaid_index(dem, tolerance=PLAID_TOLERANCE):
+def plaid_index(dem, tolerance=PLAID_TOLERANCE, azimuth=0.0):
     """The share of the gradient spectrum's power within ``tolerance`` degrees of the grid axes,
     relative to an isotropic field's (module docstring): about 0 isotropic, 1 all on the axes.
 
@@ -54,6 +54,10 @@ def plaid_index(dem, tolerance=PLAID_TOLERANCE):
         Heights (NaN where missing), read by :func:`anisoterrain.grid.as_grid`; at least 16 x 16.
     tolerance : float
         Half-width in degrees of the sectors around the axes, in (0, 45).
+    azimuth : float
+        The axes measured, degrees counter-clockwise from the grid's x axis (and that + 90): 0 for the
+        grid's own; a CFBS's ``azimuth`` for the weave along its model axes. An azimuth counts in array
+        index space (column, row), as the pixels are square.
 
     Returns
     -------
@@ -69,6 +73,9 @@ def plaid_index(dem, tolerance=PLAID_TOLERANCE):
     True
     >>> abs(plaid_index(at.generate(at.FBS(0.5), 129, seed=2, method="stein"))) < 0.1
     True
+    >>> turned = at.generate(at.CFBS(0.5, 0.5, azimuth=30.0), 129, seed=2, method="exact")
+    >>> plaid_index(turned) < 0.2, plaid_index(turned, azimuth=30.0) > 0.5
+    (True, True)
     """
     from .._shared.validate import check_number
     from ..grid import as_grid
@@ -83,7 +90,8 @@ def plaid_index(dem, tolerance=PLAID_TOLERANCE):
     ky, kx = np.meshgrid(np.fft.fftfreq(rows), np.fft.fftfreq(cols), indexing="ij")
     radius = np.hypot(kx, ky)
     ring = (radius >= 2.0 / min(rows, cols)) & (radius <= 0.5)
-    angle = np.degrees(np.arctan2(np.abs(ky), np.abs(kx)))  # 0 on the x axis, 90 on the y axis
+    azimuth = check_number("azimuth", azimuth)
+    angle = np.mod(np.degrees(np.arctan2(ky, kx)) - azimuth, 90.0)  # 0 (or 90) on one of the two axes
     on_axis = ring & ((angle <= tolerance) | (angle >= 90.0 - tolerance))
     if not power[ring].sum() > 0:
         raise AnisoterrainError("dem must have some slope, got a flat DEM")
