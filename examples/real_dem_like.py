@@ -121,6 +121,14 @@ for row, (name, load) in enumerate(DEMS.items()):
         free.append(measure(stationary.values, dx, dy, lags))
         if seed == 0:
             first, first_old = like, earlier
+            # the weave of the earlier default lies along its CFBS's own axes: the index there (array space)
+            turn = json.loads(earlier.attrs["model_params"])["azimuth"] * (-1.0 if grid.step[1] < 0 else 1.0)
+            weave = {
+                "cfbs_azimuth_array_deg": turn,
+                "dem": plaid_index(h, azimuth=turn),
+                "like": plaid_index(like.values, azimuth=turn),
+                "earlier_default": plaid_index(earlier.values, azimuth=turn),
+            }
     worst_new, worst_old = worst([compare(own, m) for m in new]), worst([compare(own, m) for m in old])
     worst_free = worst([compare(own, m) for m in free])
     results["dems"][name] = {
@@ -135,6 +143,7 @@ for row, (name, load) in enumerate(DEMS.items()):
         "like_worst_over_seeds": worst_new,
         "earlier_default_worst_over_seeds": worst_old,
         "stationary_like_worst_over_seeds": worst_free,
+        "weave_along_the_earlier_cfbs_axes_seed0": weave,
         "like_meets_the_targets": passes(own, worst_new),
         "stationary_like_meets_the_targets": passes(own, worst_free),
     }
@@ -188,4 +197,14 @@ for name, r in results["dems"].items():
     found = f"{b['lag']:.4g} m ({b['hurst_below']:.2f}, {b['hurst_above']:.2f})" if b["significant"] else "none"
     ranked = ", ".join(f"{c['model']} {c['bic']:.1f} ({c['k']})" for c in r["choice"]["candidates"])
     lines.append(f"| {name} | {found} | {ranked} |")
+lines += [
+    "",
+    "| DEM | axes of the earlier default's CFBS (array azimuth) | index there: DEM | default like | earlier default |",
+    "|---|---|---|---|---|",
+]
+for name, r in results["dems"].items():
+    w = r["weave_along_the_earlier_cfbs_axes_seed0"]
+    lines.append(
+        f"| {name} | {w['cfbs_azimuth_array_deg']:.1f} deg | {w['dem']:.2f} | {w['like']:.2f} | {w['earlier_default']:.2f} |"
+    )
 (out / "data" / "real_dems.md").write_text("\n".join(lines) + "\n")
