@@ -36,18 +36,28 @@ def format_report(result, dem_name=""):
         else:
             rows.append((name, value))
     flat = _flat_values(model)
+    names = {name for name, _ in rows}
+    rows += [(name, value) for name, value in flat.items() if name not in names and name in result.stderr]
     width = max([10] + [len(name) for name, _ in rows])
     lines = [f"{model.name} fitted to {dem_name}".rstrip(), f"{'parameter':>{width}} {'value':>11} {'stderr':>9}"]
     for name, value in rows:
         value = flat.get(name, value)
         err = result.stderr.get(name)
-        shown = f"{err:9.3g}" if err is not None and err == err else ("    fixed" if err is None else "      nan")
+        # a bounded field the fit takes through other flat parameters is derived (break_length from log_break)
+        held = not (flat and name in type(model).bounds and name not in flat)
+        shown = (
+            f"{err:9.3g}"
+            if err is not None and err == err
+            else ("    fixed" if held else "")
+            if err is None
+            else "      nan"
+        )
         lines.append(f"{name:>{width}} {value:11.4g} {shown}")
     afbf = _afbf_lines(result)
     lines += afbf
     if not any(line.startswith("center undefined") for line in afbf):  # no ridges without a direction
         lines.append(_ridge_line(model, lo / result.reference_length, f"{lo:.4g} {unit}"))
-    meaning = "the topothesy is tau at L" if not hasattr(model, "azimuth") else "sigmas are increment deviations at L"
+    meaning = "the topothesy is tau at L" if model.name == "AFBF" else "sigmas are increment deviations at L"
     source = {
         "fitted": "fitted: the L of the smallest cost, as the model's family changes with L",
         "given": "given",
