@@ -24,6 +24,7 @@ RUNS = {
     "erosion_presets.py": ["{tmp}", "129"],
     "landforms.py": ["{tmp}/landforms.png", "{tmp}/layers"],
     "periodic_world.py": ["{tmp}/periodic.png", "65", "{tmp}/periodic.glb"],
+    "real_dem_like.py": ["{tmp}", "1"],
 }
 
 

@@ -6,6 +6,7 @@ for the window of ``geometry``; :func:`anisoterrain.generate` dispatches here.
 
 from .bands import with_bands
 from .exact import exact_cfbs_heights, spectral_heights, stein_heights
+from .fourier import fourier_heights
 from .mpd import mpd_heights
 from .periodic import periodic_heights
 
@@ -16,6 +17,7 @@ METHODS = with_bands(
         "stein": stein_heights,
         "spectral": spectral_heights,
         "periodic": periodic_heights,
+        "fourier": fourier_heights,
     }
 )
 
