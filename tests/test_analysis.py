@@ -466,18 +466,26 @@ def test_exact_cfbs_matches_the_prediction():
         np.testing.assert_allclose(world, predicted, atol=1e-12)
 
 
-def test_interpolation_biases_h_upward():
-    """The trade-off of docs/analysis.md: bilinear interpolation smooths, so on rough exact fBm
-    (H = 0.2) interpolate mode overestimates H; lattice mode does not. Measured on 1025^2
-    (3 fields): lattice bias +0.002, interpolate +0.028; on 513^2 the same signs with sd of the
-    24-mean 0.01, so the 0.015 gap asserted here has > 3 sd of margin (the fields are shared)."""
+def test_interpolation_smoothing_is_corrected():
+    """Bilinear interpolation smooths: on rough exact fBm (H = 0.2) interpolate mode measured
+    +0.028 above the truth before its smoothing correction (docs/analysis.md). With the
+    correction (exact for a Gaussian fBm) and lags from 3 pixels it is as unbiased as lattice
+    mode: the sd of a 24-mean is 0.01 per 513^2 field, so 0.015 on a 3-field mean is > 2.5 sd."""
     lattice, interp = [], []
     for seed in range(3):
         dem = at.generate(at.FBS(0.2), 513, seed=seed, method="stein")
         lattice.append(directional_hurst(dem).hurst.mean())
         interp.append(directional_hurst(dem, mode="interpolate").hurst.mean())
     assert abs(np.mean(lattice) - 0.2) < 0.015
-    assert np.mean(interp) - np.mean(lattice) > 0.015
+    assert abs(np.mean(interp) - 0.2) < 0.015
+
+
+def test_smoothing_factor_matches_a_hand_derived_case():
+    """Halfway between two lattice points along x, f~ - f(0) = (f(1) - f(0)) / 2 has variance
+    1/4 for a unit fBm, against |0.5|^(2H) on the line: rho = 0.5 / 0.5^H."""
+    for hurst in (0.2, 0.5, 0.9):
+        rho = an.smoothing_factor(np.array([[0.5, 0.0], [3.0, 0.0]]), np.eye(2), hurst)
+        np.testing.assert_allclose(rho, [0.5 / 0.5**hurst, 1.0], rtol=1e-12)
 
 
 # --- one lag window for every direction (lattice mode) --------------------------------------
@@ -485,20 +493,24 @@ def test_interpolation_biases_h_upward():
 
 def test_every_direction_shares_one_lag_window():
     """Lattice mode: per target length (4 per octave) every azimuth gets an integer vector within
-    a factor 2 ** (1/8) of it and within max(1 deg, 1 px / length) of its direction, so all
-    directions are fitted over the same lengths."""
+    a factor 2 ** (1/8) of it and within max(1 deg, 1 px / length) of its direction, or its own
+    lattice vector's multiple within half an octave, so all directions are fitted over the same
+    targets (a direction may use one vector for two targets: counts differ by the repeats)."""
     r = directional_hurst(rough((1025, 1025), seed=16), directions=24)
-    counts = {len(l) for l in r.lags}
-    assert len(counts) == 1 and counts.pop() >= 14
-    lengths = np.array(r.lags)
-    ratio = lengths / np.exp(np.log(lengths).mean(axis=0))
-    assert np.all(np.abs(np.log2(ratio)) <= 2 * 0.125 + 1e-9)  # every pair within 1/4 octave
-    assert lengths.min() == 1.0 and lengths.max() >= 60
+    counts = [len(l) for l in r.lags]
+    assert min(counts) >= 14 and max(counts) - min(counts) <= 2
+    shortest = np.array([l.min() for l in r.lags])
+    longest = np.array([l.max() for l in r.lags])
+    assert shortest.min() == 1.0 and shortest.max() <= math.sqrt(2) + 1e-9
+    assert np.all(np.abs(np.log2(longest / np.exp(np.log(longest).mean()))) <= 2 * 0.125 + 1e-9)
+    assert longest.min() >= 60
     for az, vectors, l in zip(r.azimuth, r.lag_vectors, r.lags):
         assert np.issubdtype(vectors.dtype, np.integer)
         np.testing.assert_allclose(np.hypot(vectors[:, 0], vectors[:, 1]), l)
         error = np.abs((np.degrees(np.arctan2(vectors[:, 1], vectors[:, 0])) - az + 180) % 360 - 180)
         assert np.all(error <= np.maximum(1.0, np.degrees(1.0 / l)) + 1e-9)
+        if az % 45 == 0:  # a direction the lattice resolves at one or two pixels: never mixed
+            assert np.all(error < 1e-9), (az, vectors)
 
 
 def test_plane_in_lattice_mode_matches_its_vectors():

@@ -99,6 +99,7 @@ __all__ = [
     "meters_per_degree",
     "numpy_increment_sums",
     "numpy_increment_sums2",
+    "smoothing_factor",
     "smoothest_azimuth",
     "verdict",
 ]
@@ -114,6 +115,10 @@ DEFAULT_LAGS_PER_OCTAVE = 2
 #: Target lengths per doubling in lattice mode (ratio 2 ** (1 / 4)); each direction's vector for a
 #: target is within half a step of it (a factor 2 ** (1 / 8)).
 WINDOW_LAGS_PER_OCTAVE = 4
+#: The shortest default lag of interpolate mode, in pixels: at one or two pixels the far point is read
+#: from taps as close as the lag itself, and the smoothing correction (:func:`smoothing_factor`, exact
+#: for a Gaussian fBm) leaves up to 0.03 in H on resampled DEMs (docs/analysis.md).
+INTERPOLATE_SHORTEST = 3.0
 #: Fewest distinct lags a fit needs (a slope and its standard error).
 MIN_LAGS = 3
 #: Fewest pairs of present points a lag needs (fewer make its mean absolute increment noise).
@@ -403,14 +408,75 @@ def _check_lags(lags, units):
 
 
 def _fit(lengths, means):
-    """Least squares of log(means) on log(lengths) (``scipy.stats.linregress``):
-    (slope, intercept, stderr of the slope, r2); r2 is NaN when the means do not vary."""
-    from scipy.stats import linregress
+    """Ordinary least squares of log(means) on log(lengths): (slope, intercept, stderr of the
+    slope, r2); r2 is NaN when the means do not vary."""
+    x, y = np.log(np.asarray(lengths, dtype=float)), np.log(np.asarray(means, dtype=float))
+    n = x.size
+    xm, ym = x - x.mean(), y - y.mean()
+    sxx, syy = float(xm @ xm), float(ym @ ym)
+    slope = float(xm @ ym) / sxx
+    intercept = float(y.mean() - slope * x.mean())
+    residual = max(syy - slope * slope * sxx, 0.0)
+    stderr = math.sqrt(residual / (n - 2) / sxx) if n > 2 else math.nan
+    r2 = 1.0 - residual / syy if np.ptp(y) > 0 else math.nan
+    return slope, intercept, stderr, float(r2)
 
-    y = np.log(means)
-    line = linregress(np.log(lengths), y)
-    r2 = line.rvalue**2 if np.ptp(y) > 0 else math.nan
-    return float(line.slope), float(line.intercept), float(line.stderr), float(r2)
+
+#: Rounds of the bilinear-smoothing correction of interpolate mode (:func:`smoothing_factor`).
+SMOOTHING_ROUNDS = 4
+
+
+def smoothing_factor(vectors, transform, hurst):
+    r"""How much bilinear interpolation shrinks the mean absolute increment of an fBm, per lag.
+
+    The far point of a real lag ``d`` is read as :math:`\tilde f = \sum_k w_k f(p_k)` from its
+    lattice taps ``p_k`` (weights ``w_k``, summing to one). For an isotropic fBm of exponent H,
+    whose variogram is :math:`E[f(x + h) - f(x)]^2 \propto |h|^{2H}`,
+
+    .. math::
+
+        E[\tilde f - f(0)]^2 \propto \sum_{j,k} w_j w_k \tfrac12
+        \left(|p_j|^{2H} + |p_k|^{2H} - |p_j - p_k|^{2H}\right),
+
+    and for Gaussian increments the mean absolute value scales with the standard deviation, so
+    the factor is :math:`\rho(d) = \sqrt{E[\tilde f - f(0)]^2} / |d|^H` (1 for a lattice lag,
+    below 1 between lattice points, most at short lags). Interpolate mode divides its means by
+    ``rho`` at the H of the direction's own fit and refits, :data:`SMOOTHING_ROUNDS` times.
+
+    Parameters
+    ----------
+    vectors : ndarray (n, 2)
+        Real pixel offsets (dx, dy).
+    transform : ndarray (2, 2)
+        Pixel offset to world vector.
+    hurst : float
+        The exponent H, in (0, 1].
+
+    Returns
+    -------
+    ndarray (n,)
+
+    Examples
+    --------
+    >>> smoothing_factor(np.array([[2.0, 0.0], [0.5, 0.0]]), np.eye(2), 0.5).round(4).tolist()
+    [1.0, 0.7071]
+    """
+    v = np.asarray(vectors, dtype=float)
+    base = np.floor(v)
+    frac = v - base
+    corners = np.array([[0, 0], [1, 0], [0, 1], [1, 1]], dtype=float)
+    taps = base[:, None, :] + corners[None, :, :]  # (n, 4, 2)
+    wx = np.where(corners[None, :, 0] == 1, frac[:, None, 0], 1 - frac[:, None, 0])
+    wy = np.where(corners[None, :, 1] == 1, frac[:, None, 1], 1 - frac[:, None, 1])
+    w = wx * wy
+    world = taps @ np.asarray(transform, dtype=float).T
+    two_h = 2.0 * float(hurst)
+    radial = np.hypot(world[..., 0], world[..., 1]) ** two_h
+    between = np.hypot(*(world[:, :, None, :] - world[:, None, :, :]).transpose(3, 0, 1, 2)) ** two_h
+    cov = 0.5 * (radial[:, :, None] + radial[:, None, :] - between)
+    variance = np.einsum("nj,nk,njk->n", w, w, cov)
+    length = np.hypot(*(v @ np.asarray(transform, dtype=float).T).T)
+    return np.sqrt(np.maximum(variance, 0.0)) / length**float(hurst)
 
 
 def numpy_increment_sums(values, lags):
@@ -510,6 +576,8 @@ def _plan(grid: Grid, half, lags, mode, tolerance, order=1, min_lags=MIN_LAGS) -
         plans = plan_window(half, grid.transform, lengths, shape, tolerance, 0.5 / per_octave)
     else:
         lengths = _check_lags(lags, grid.units) if given else default_lags(grid.shape, grid.pixel_size)
+        if mode == "interpolate" and not given:
+            lengths = lengths[lengths >= INTERPOLATE_SHORTEST * min(grid.pixel_size) * (1 - 1e-9)]
         if mode == "primitive":
             plans = plan_lattice(half, grid.transform, lengths, shape, tolerance)
         else:
@@ -567,9 +635,22 @@ def _increment_means(grid: Grid, heights, half, plans, mode, order, threads):
     return result
 
 
-def _fit_directions(plans, means):
-    """Per direction: (slope, intercept, stderr, r2), NaN where there is no relief along it."""
-    return [_fit(plan.lengths, mean) if np.all(mean > 0) else (math.nan,) * 4 for plan, (mean, _) in zip(plans, means)]
+def _fit_directions(plans, means, transform=None):
+    """Per direction: (slope, intercept, stderr, r2), NaN where there is no relief along it.
+
+    With ``transform`` (interpolate mode) each direction's means are divided by the bilinear
+    smoothing factor at its fitted H and refitted (:func:`smoothing_factor`)."""
+    fits = []
+    for plan, (mean, _) in zip(plans, means):
+        if not np.all(mean > 0):
+            fits.append((math.nan,) * 4)
+            continue
+        fit = _fit(plan.lengths, mean)
+        for _ in range(SMOOTHING_ROUNDS if transform is not None else 0):
+            hurst = min(max(fit[0], 0.01), 1.0)
+            fit = _fit(plan.lengths, mean / smoothing_factor(plan.vectors, transform, hurst))
+        fits.append(fit)
+    return fits
 
 
 def _assemble(grid: Grid, azimuth, half, inverse, plans, means, fits, estimator: EstimatorSpec) -> DirectionalHurst:
@@ -670,7 +751,7 @@ def directional_hurst(dem, *, directions=24, estimator=None, pixel_size=None, th
     plans = _plan(grid, half, est.lags, est.mode, est.angle_tolerance, est.order)
     heights = detrended(grid, est.detrend)
     means = _increment_means(grid, heights, half, plans, est.mode, est.order, threads)
-    fits = _fit_directions(plans, means)
+    fits = _fit_directions(plans, means, grid.transform if est.mode == "interpolate" else None)
     return _assemble(grid, azimuth, half, inverse, plans, means, fits, est)
 
 

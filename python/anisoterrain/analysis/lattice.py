@@ -25,6 +25,7 @@ __all__ = [
     "angle_deg",
     "lattice_direction",
     "near_vectors",
+    "on_direction",
     "plan_interpolate",
     "plan_lattice",
     "plan_window",
@@ -249,34 +250,92 @@ def near_vectors(half, transform, target, half_width, tolerance):
 
 def plan_window(half, transform, targets, shape, tolerance, half_width):
     """One physical lag window for every direction: per azimuth of ``half`` and per target length,
-    the integer vector of :func:`near_vectors`; a target is kept only where every direction has
-    such a vector and it fits in the DEM, so all directions share the same lengths (each within a
-    factor ``2 ** half_width``). Returns a list of :class:`Plan`, whose ``dropped`` holds the
-    targets whose vector does not fit in the DEM along that direction."""
-    rows, cols = shape
-    targets = np.asarray(targets, dtype=float)
+    the integer vector of :func:`near_vectors`, or, where that vector is more than ``tolerance``
+    off the azimuth (or missing), a multiple of the azimuth's own lattice vector
+    (:func:`on_direction`) if it has one within half an octave of the target; a target is kept
+    only where every direction has such a vector and it fits in the DEM, so all directions share
+    the same lengths (each within a factor ``2 ** half_width``, half an octave for an on-direction
+    multiple). Returns a list of :class:`Plan`, whose ``dropped`` holds the targets whose vector
+    does not fit in the DEM along that direction. The plans are cached (their arrays are
+    read-only)."""
     transform = np.asarray(transform, dtype=float)
+    key = (
+        tuple(np.asarray(half, dtype=float).tolist()),
+        tuple(transform.ravel().tolist()),
+        tuple(np.asarray(targets, dtype=float).tolist()),
+        tuple(int(n) for n in shape),
+        float(tolerance),
+        float(half_width),
+    )
+    return list(_plan_window(*key))
+
+
+@functools.lru_cache(maxsize=64)
+def _plan_window(half, transform_key, targets, shape, tolerance, half_width):
+    rows, cols = shape
+    half = np.array(half, dtype=float)
+    targets = np.array(targets, dtype=float)
+    transform = np.array(transform_key, dtype=float).reshape(2, 2)
     extent = float(np.hypot(*(transform @ np.array([cols - 1.0, rows - 1.0]))))
     extent = max(extent, float(np.hypot(*(transform @ np.array([cols - 1.0, 1.0 - rows])))))
     beyond = targets / 2.0**half_width > extent  # no vector of that length fits: not searched
     nothing = (np.zeros((len(half), 2), dtype=np.int64), np.full(len(half), np.nan), None)
+    own = on_direction(half, transform, targets, tolerance)
     per_target = [
         nothing if far else near_vectors(half, transform, t, half_width, tolerance) for t, far in zip(targets, beyond)
     ]
-    found = [
-        (np.array([p[0][i] for p in per_target]).reshape(-1, 2), np.array([p[1][i] for p in per_target]), None)
-        for i in range(len(half))
-    ]
+    found = []
+    for i in range(len(half)):
+        vectors = np.array([p[0][i] for p in per_target]).reshape(-1, 2)
+        lengths = np.array([p[1][i] for p in per_target])
+        errors = np.array([np.nan if p[2] is None else p[2][i] for p in per_target])
+        # The azimuth's own multiple where the band has no vector or only one off the azimuth.
+        mixing = ~(errors <= tolerance + 1e-9)
+        mine = np.isfinite(own[1][i]) & ~beyond & mixing
+        vectors[mine], lengths[mine] = own[0][i][mine], own[1][i][mine]
+        found.append((vectors, lengths))
     keep = np.ones(len(targets), dtype=bool)
     fits = []
-    for vectors, lengths, _ in found:
+    for vectors, lengths in found:
         fit = (np.abs(vectors[:, 0]) < cols) & (np.abs(vectors[:, 1]) < rows)
         fits.append(fit)
         keep &= np.isfinite(lengths) & fit
     plans = []
-    for (vectors, lengths, _), fit in zip(found, fits):
+    for (vectors, lengths), fit in zip(found, fits):
         _, first = np.unique(vectors[keep], axis=0, return_index=True)
         order = np.sort(first)  # a vector at the edge of two bands is used once
         dropped = targets[(np.isfinite(lengths) & ~fit) | beyond]
-        plans.append(Plan(vectors[keep][order], lengths[keep][order], dropped))
-    return plans
+        plan = Plan(vectors[keep][order], lengths[keep][order], dropped)
+        for array in plan:
+            array.setflags(write=False)
+        plans.append(plan)
+    return tuple(plans)
+
+
+def on_direction(half, transform, targets, tolerance):
+    """Per azimuth of ``half`` and per target length: the multiple ``k v`` (k >= 1) of the azimuth's
+    lattice vector ``v`` (:func:`lattice_direction`, within ``tolerance`` degrees) nearest the
+    target, where its length is within half an octave of it; missing (length NaN) where no such
+    multiple exists (an azimuth off the lattice at that length, or ``v`` longer than the target by
+    more than 2 ** (1/2)).
+
+    An azimuth that the lattice resolves is thus measured along itself at every lag: a diagonal
+    starts at (1, 1), 1.41 pixels, instead of borrowing the axis vector (1, 0) at one pixel, which
+    mixes directions (the increments along (1, 0) are those of the x axis).
+
+    Returns (vectors (K, T, 2) int64, lengths (K, T))."""
+    transform = np.asarray(transform, dtype=float)
+    targets = np.asarray(targets, dtype=float)
+    vectors = np.zeros((len(half), len(targets), 2), dtype=np.int64)
+    lengths = np.full((len(half), len(targets)), np.nan)
+    for i, theta in enumerate(half):
+        v = lattice_direction(theta, transform, tolerance)
+        world = transform @ v
+        if abs(wrap(angle_deg(world) - theta, 180.0)) > tolerance + 1e-9:
+            continue
+        unit = float(np.hypot(*world))
+        k = np.maximum(1, np.rint(targets / unit)).astype(np.int64)
+        ok = np.abs(np.log2(k * unit / targets)) <= 0.5 + 1e-9
+        vectors[i, ok] = k[ok, None] * v[None, :]
+        lengths[i, ok] = k[ok] * unit
+    return vectors, lengths
