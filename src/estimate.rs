@@ -5,9 +5,11 @@
 use std::borrow::Cow;
 
 use anisoterrain_core::estimate::{
-    interpolated_increments, lattice_increments, Grid, IncrementSum, Sample,
+    blocked_interpolated_increments, blocked_lattice_increments, interpolated_increments,
+    lattice_increments, Blocked, Grid, IncrementSum, Sample,
 };
 use anisoterrain_core::threads::with_threads;
+use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyReadonlyArray2};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -136,4 +138,89 @@ fn pairs<T: numpy::Element + Copy>(lags: &PyReadonlyArray2<'_, T>) -> PyResult<V
         )));
     }
     Ok(view.rows().into_iter().map(|r| (r[0], r[1])).collect())
+}
+
+/// A blocked kernel over `T` with its lags and block size.
+type BlockedKernel<T, L> = fn(Grid<'_, T>, &[L], usize) -> anisoterrain_core::Result<Blocked>;
+
+/// The sums of `increment_sums` split by the square block (`block` x `block` base points) of
+/// each pair's base point: (sums float64, counts uint64), each of shape (blocks down, blocks
+/// across, n lags). What a spatial block bootstrap resamples.
+#[pyfunction]
+#[pyo3(signature = (dem, lags, block, *, interpolate=false, threads=None))]
+pub fn block_increment_sums<'py>(
+    py: Python<'py>,
+    dem: &Bound<'py, PyAny>,
+    lags: &Bound<'py, PyAny>,
+    block: usize,
+    interpolate: bool,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    fn go<T: Sample + numpy::Element, L: Sync>(
+        py: Python<'_>,
+        dem: PyReadonlyArray2<'_, T>,
+        lags: &[L],
+        block: usize,
+        threads: Option<usize>,
+        kernel: BlockedKernel<T, L>,
+    ) -> PyResult<Blocked> {
+        let (values, rows, cols) = contiguous(&dem);
+        let values: &[T] = &values;
+        py.detach(|| {
+            with_threads(threads, || {
+                Grid::new(values, rows, cols).and_then(|g| kernel(g, lags, block))
+            })
+        })
+        .map_err(to_py)?
+        .map_err(to_py)
+    }
+    fn typed_run<'py, L: Sync>(
+        py: Python<'py>,
+        dem: &Bound<'py, PyAny>,
+        lags: &[L],
+        block: usize,
+        threads: Option<usize>,
+        kernels: (BlockedKernel<f32, L>, BlockedKernel<f64, L>),
+    ) -> PyResult<Blocked> {
+        if let Ok(a) = dem.extract::<PyReadonlyArray2<'py, f32>>() {
+            go(py, a, lags, block, threads, kernels.0)
+        } else if let Ok(a) = dem.extract::<PyReadonlyArray2<'py, f64>>() {
+            go(py, a, lags, block, threads, kernels.1)
+        } else {
+            Err(PyTypeError::new_err(
+                "dem must be a 2-D float32 or float64 NumPy array",
+            ))
+        }
+    }
+    let out = if interpolate {
+        let lags = pairs(&typed::<f64>(lags, "float64 (interpolate=True)")?)?;
+        let kernels = (
+            blocked_interpolated_increments::<f32> as BlockedKernel<f32, (f64, f64)>,
+            blocked_interpolated_increments::<f64> as BlockedKernel<f64, (f64, f64)>,
+        );
+        typed_run(py, dem, &lags, block, threads, kernels)?
+    } else {
+        let lags = pairs(&typed::<i64>(lags, "int64 (interpolate=False)")?)?;
+        let kernels = (
+            blocked_lattice_increments::<f32> as BlockedKernel<f32, (i64, i64)>,
+            blocked_lattice_increments::<f64> as BlockedKernel<f64, (i64, i64)>,
+        );
+        typed_run(py, dem, &lags, block, threads, kernels)?
+    };
+    let shape = (
+        out.blocks_down,
+        out.blocks_across,
+        out.sums.len() / (out.blocks_down * out.blocks_across).max(1),
+    );
+    let sums = Array3::from_shape_vec(shape, out.sums.iter().map(|s| s.sum).collect())
+        .map_err(|e| PyTypeError::new_err(e.to_string()))?;
+    let counts = Array3::from_shape_vec(shape, out.sums.iter().map(|s| s.count).collect())
+        .map_err(|e| PyTypeError::new_err(e.to_string()))?;
+    PyTuple::new(
+        py,
+        [
+            sums.into_pyarray(py).into_any(),
+            counts.into_pyarray(py).into_any(),
+        ],
+    )
 }

@@ -29,6 +29,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(random::normals, m)?)?;
     m.add_function(wrap_pyfunction!(random::power, m)?)?;
     m.add_function(wrap_pyfunction!(estimate::increment_sums, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate::block_increment_sums, m)?)?;
     bands::register(m)?;
     landforms::register(m)?;
     eroders::register(m)?;

@@ -92,7 +92,7 @@ def power(base: npt.NDArray[np.float64], exponent: float) -> npt.NDArray[np.floa
     same shape as ``base``."""
 
 # Directional increments (src/estimate.rs).
-__all__ += ["increment_sums"]
+__all__ += ["block_increment_sums", "increment_sums"]
 
 def increment_sums(
     dem: npt.NDArray[np.float32] | npt.NDArray[np.float64],
@@ -104,6 +104,17 @@ def increment_sums(
     """Per lag (dx, dy): the sum of |f(r + dy, c + dx) - f(r, c)| over the pairs where every
     point read is finite, and their count; int64 lattice vectors, or float64 offsets with the
     far point interpolated bilinearly when ``interpolate``."""
+
+def block_increment_sums(
+    dem: npt.NDArray[np.float32] | npt.NDArray[np.float64],
+    lags: npt.NDArray[np.int64] | npt.NDArray[np.float64],
+    block: int,
+    *,
+    interpolate: bool = False,
+    threads: int | None = None,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.uint64]]:
+    """The sums and counts of ``increment_sums`` split by the ``block`` x ``block`` block of each
+    pair's base point: two arrays of shape (blocks down, blocks across, n lags)."""
 
 # K-band fields (src/bands.rs). A band direction is a lattice vector (p, q).
 __all__ += ["band_mpd1d", "bands_compose", "bands_compose_into", "bands_spans"]

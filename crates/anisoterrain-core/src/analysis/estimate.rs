@@ -123,6 +123,86 @@ pub fn interpolated_increments<T: Sample>(
     reduce_lags(grid, lags, Stencil::interpolated)
 }
 
+/// The sums of [`lattice_increments`] split by the spatial block of each pair's base point:
+/// square blocks of `block` x `block` base points (the last row and column of blocks may be
+/// smaller), `blocks_down x blocks_across` of them. What a spatial block bootstrap resamples.
+pub fn blocked_lattice_increments<T: Sample>(
+    grid: Grid<'_, T>,
+    lags: &[(i64, i64)],
+    block: usize,
+) -> Result<Blocked> {
+    blocked(grid, lags, block, Stencil::lattice)
+}
+
+/// The sums of [`interpolated_increments`] split by the spatial block of each pair's base point
+/// (as [`blocked_lattice_increments`]).
+pub fn blocked_interpolated_increments<T: Sample>(
+    grid: Grid<'_, T>,
+    lags: &[(f64, f64)],
+    block: usize,
+) -> Result<Blocked> {
+    blocked(grid, lags, block, Stencil::interpolated)
+}
+
+/// Increment sums per spatial block of base points and per lag.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blocked {
+    /// Rows of blocks.
+    pub blocks_down: usize,
+    /// Columns of blocks.
+    pub blocks_across: usize,
+    /// `blocks_down * blocks_across * lags` sums, block row first, then block column, then lag.
+    pub sums: Vec<IncrementSum>,
+}
+
+fn blocked<'a, T: Sample, L: Copy>(
+    grid: Grid<'a, T>,
+    lags: &[(L, L)],
+    block: usize,
+    stencil: fn(Grid<'a, T>, L, L) -> Result<Stencil>,
+) -> Result<Blocked> {
+    if block == 0 {
+        return Err(CoreError::invalid("block", "at least 1 point", "0"));
+    }
+    let stencils = lags
+        .iter()
+        .map(|&(dx, dy)| stencil(grid, dx, dy))
+        .collect::<Result<Vec<_>>>()?;
+    let n = stencils.len();
+    let finite = finite_rows(grid);
+    let (down, across) = (grid.rows.div_ceil(block), grid.cols.div_ceil(block));
+    let rows: Vec<Vec<IncrementSum>> = (0..down)
+        .into_par_iter()
+        .map(|b| {
+            let mut acc = vec![IncrementSum::default(); across * n];
+            for r in b * block..((b + 1) * block).min(grid.rows) {
+                for s in 0..across {
+                    let span = (s * block, ((s + 1) * block).min(grid.cols));
+                    for (slot, st) in acc[s * n..(s + 1) * n].iter_mut().zip(&stencils) {
+                        let (sum, count) = st.row_sum(grid, &finite, r, span);
+                        slot.sum += sum;
+                        slot.count += count as u64;
+                    }
+                }
+            }
+            acc
+        })
+        .collect();
+    Ok(Blocked {
+        blocks_down: down,
+        blocks_across: across,
+        sums: rows.into_iter().flatten().collect(),
+    })
+}
+
+/// Per row: whether it has no missing point.
+fn finite_rows<T: Sample>(grid: Grid<'_, T>) -> Vec<bool> {
+    (0..grid.rows)
+        .into_par_iter()
+        .map(|r| grid.row(r).iter().all(|v| v.to_f64().is_finite()))
+        .collect()
+}
+
 /// Validate every lag into its stencil, then run them all.
 fn reduce_lags<'a, T: Sample, L: Copy>(
     grid: Grid<'a, T>,
@@ -212,13 +292,20 @@ impl Stencil {
         }
     }
 
-    /// (sum, count) of base row `r`, or zeros when `r` is outside the stencil's rows.
-    /// `finite[k]` tells whether row `k` has no missing point.
-    fn row_sum<T: Sample>(&self, grid: Grid<'_, T>, finite: &[bool], r: usize) -> (f64, f64) {
-        if r < self.rows.0 || r >= self.rows.1 {
+    /// (sum, count) of base row `r` over the base columns `span` (clipped to the stencil's), or
+    /// zeros when `r` is outside the stencil's rows. `finite[k]` tells whether row `k` has no
+    /// missing point.
+    fn row_sum<T: Sample>(
+        &self,
+        grid: Grid<'_, T>,
+        finite: &[bool],
+        r: usize,
+        span: (usize, usize),
+    ) -> (f64, f64) {
+        let (c0, c1) = (self.cols.0.max(span.0), self.cols.1.min(span.1));
+        if r < self.rows.0 || r >= self.rows.1 || c0 >= c1 {
             return (0.0, 0.0);
         }
-        let (c0, c1) = self.cols;
         let base = &grid.row(r)[c0..c1];
         let tap_row = |k: usize| (r as i64 + self.taps[k].0) as usize;
         let tap = |k: usize| {
@@ -517,10 +604,7 @@ fn reduce<T: Sample>(grid: Grid<'_, T>, stencils: &[Stencil]) -> Vec<IncrementSu
     if n == 0 {
         return Vec::new();
     }
-    let finite: Vec<bool> = (0..grid.rows)
-        .into_par_iter()
-        .map(|r| grid.row(r).iter().all(|v| v.to_f64().is_finite()))
-        .collect();
+    let finite = finite_rows(grid);
     let blocks = grid.rows.div_ceil(ROWS_PER_BLOCK);
     let partial: Vec<Vec<(f64, u64)>> = (0..blocks)
         .into_par_iter()
@@ -529,7 +613,7 @@ fn reduce<T: Sample>(grid: Grid<'_, T>, stencils: &[Stencil]) -> Vec<IncrementSu
             let end = ((b + 1) * ROWS_PER_BLOCK).min(grid.rows);
             for r in b * ROWS_PER_BLOCK..end {
                 for (slot, stencil) in acc.iter_mut().zip(stencils) {
-                    let (s, c) = stencil.row_sum(grid, &finite, r);
+                    let (s, c) = stencil.row_sum(grid, &finite, r, (0, grid.cols));
                     slot.0 += s;
                     slot.1 += c as u64;
                 }
@@ -831,6 +915,46 @@ mod tests {
         let one = with_threads(Some(1), || interpolated_increments(grid, &real)).unwrap();
         let three = with_threads(Some(3), || interpolated_increments(grid, &real)).unwrap();
         assert_eq!(one.unwrap(), three.unwrap());
+    }
+
+    #[test]
+    fn blocks_add_up_to_the_whole_and_match_naive() {
+        let (rows, cols) = (37, 41);
+        let v = surface(rows, cols, true);
+        let grid = Grid::new(&v, rows, cols).unwrap();
+        let lags = [(1, 0), (3, 1), (-2, 5), (4, -3)];
+        let whole = lattice_increments(grid, &lags).unwrap();
+        let b = blocked_lattice_increments(grid, &lags, 10).unwrap();
+        assert_eq!((b.blocks_down, b.blocks_across), (4, 5));
+        for (k, &(dx, dy)) in lags.iter().enumerate() {
+            let (mut s, mut n) = (0.0, 0);
+            for i in 0..b.blocks_down * b.blocks_across {
+                s += b.sums[i * lags.len() + k].sum;
+                n += b.sums[i * lags.len() + k].count;
+            }
+            assert_eq!(n, whole[k].count);
+            assert!(close(s, whole[k].sum));
+            // One block by the naive loop over its base points.
+            let (br, bc) = (1usize, 2usize);
+            let (mut bs, mut bn) = (0.0, 0u64);
+            for r in br * 10..(br + 1) * 10 {
+                for c in bc * 10..(bc + 1) * 10 {
+                    let (r2, c2) = (r as i64 + dy, c as i64 + dx);
+                    if r2 < 0 || c2 < 0 || r2 >= rows as i64 || c2 >= cols as i64 {
+                        continue;
+                    }
+                    let (a, z) = (v[r * cols + c], v[r2 as usize * cols + c2 as usize]);
+                    if a.is_finite() && z.is_finite() {
+                        bs += (z - a).abs();
+                        bn += 1;
+                    }
+                }
+            }
+            let got = b.sums[(br * b.blocks_across + bc) * lags.len() + k];
+            assert_eq!(got.count, bn);
+            assert!(close(got.sum, bs));
+        }
+        assert!(blocked_lattice_increments(grid, &lags, 0).is_err());
     }
 
     #[test]
