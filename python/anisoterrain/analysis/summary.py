@@ -1,0 +1,476 @@
+r"""One direction summary with uncertainty: H(theta) and V with confidence intervals, one principal
+axis, one verdict, and the warnings a reader needs (docs/analysis.md#one-summary-with-uncertainty).
+
+The intervals come from a **parametric bootstrap** by default (``method="exact"``; Davison &
+Hinkley 1997, section 2.2): replicates of an exact isotropic fBm (the Stein (2002) generator) with
+the DEM's mean H are drawn on the DEM's grid, with its missing points, and measured by the same
+estimator; their errors ``e(theta) = H*(theta) - H`` give the percentile interval
+``[H(theta) - q_hi, H(theta) - q_lo]`` and V's replicates ``V(H(theta) + e(theta))`` its basic
+interval ``[2 V - q_hi, 2 V - q_lo]``, which carries the upward bias of max - min into the interval
+(Davison & Hinkley 1997, eq 5.6). ``method="block"`` is the nonparametric alternative, a **spatial
+block bootstrap** (Kunsch 1989; Lahiri 2003, ch. 2): square blocks of base points whose increment
+sums are computed once (``_core.block_increment_sums``) and resampled with replacement. It is fast
+but too narrow on fractal terrain: the absolute increments of an fBm with H >= 1/2 are long-range
+dependent (their covariance falls as r^(4H-4), not summable in 2-D), which no block captures;
+docs/analysis.md has the measured coverage of both.
+
+The **principal axis** is the major axis of the tensor of H(theta),
+
+.. math:: T = \frac{1}{K} \sum_k H(\theta_k)\, u_k u_k^{\mathsf T}, \qquad u_k = (\cos\theta_k, \sin\theta_k),
+
+i.e. half the argument of the second circular harmonic :math:`\sum_k H(\theta_k) e^{2 i \theta_k}`:
+the direction in which H is largest, from every direction at once rather than from one extreme
+(which noise moves from one direction to another). The **verdict** compares the interval of V with
+the paper's threshold T (Xia et al. 2009, section 4): "anisotropic" when the whole interval lies
+above T, "isotropic" when it lies below, and "undetermined" when it straddles T (or when H is not
+meaningful: see :func:`anisoterrain.analysis.directional.verdict`).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .._shared import _core
+from .._shared.directions import axis_bearing, azimuth_to_bearing
+from .._shared.options import Bounds, Choice, Integer, Options, Real, Rule, refuse_unknown, take
+from ..grid import as_grid
+from . import directional as an
+
+__all__ = [
+    "BOOTSTRAP_PROCESS",
+    "BootstrapSpec",
+    "DirectionSummary",
+    "direction_summary",
+    "principal_axis",
+]
+
+#: The process number of the bootstrap's draws in the core's counter-based streams (far from the
+#: generators' processes, so a DEM generated with the same seed does not share its numbers).
+BOOTSTRAP_PROCESS = 0x626F_6F74
+#: A log-log plot is called curved when the slopes of its first and last octaves differ by more
+#: than this (and by more than their bootstrap interval): H would change by that over the window.
+CURVATURE_TOLERANCE = 0.1
+
+
+METHODS = ("exact", "block")
+
+
+@dataclass(frozen=True, eq=False)
+class BootstrapSpec(Options):
+    """How :func:`direction_summary` draws its replicates.
+
+    Parameters
+    ----------
+    method : {"exact", "block"}
+        Exact fBm replicates with the DEM's mean H (parametric) or resampled spatial blocks of
+        the DEM (module docstring).
+    replicates : int
+        Bootstrap replicates, 20 to 10000.
+    level : float
+        Confidence level of the intervals, in (0, 1).
+    block : int, optional
+        ``method="block"``: side of the square blocks in pixels (at least 2); by default the
+        larger of an eighth of the DEM's smaller side and twice the longest lag.
+    seed : int
+        Seed of the draws (the core's counter-based streams): the same seed gives the same intervals.
+
+    Examples
+    --------
+    >>> BootstrapSpec(level=0.95).replicates
+    40
+    """
+
+    method: str = "exact"
+    replicates: int = 40
+    level: float = 0.9
+    block: int | None = None
+    seed: int = 0
+
+    rules: ClassVar[Mapping[str, Rule]] = {
+        "method": Choice(METHODS),
+        "replicates": Integer(minimum=20, maximum=10000),
+        "level": Real(Bounds(0.0, 1.0, lo_open=True, hi_open=True)),
+        "block": Integer(minimum=2, optional=True),
+        "seed": Integer(minimum=0, maximum=2**63 - 1),
+    }
+
+
+@dataclass(frozen=True, eq=False)
+class DirectionSummary:
+    """What :func:`direction_summary` found.
+
+    Attributes
+    ----------
+    result : DirectionalHurst
+        The point estimate (every direction, its lags and means).
+    hurst_ci : ndarray (K, 2)
+        Percentile interval of H per azimuth.
+    V, V_ci : float, (float, float)
+        Eq 18 over the azimuths and its basic bootstrap interval.
+    axis_azimuth : float
+        The principal axis (direction of the largest H, from the tensor of H(theta)), degrees in
+        [0, 180) counter-clockwise from +x; ``axis_bearing`` the same clockwise from north.
+    axis_ci : (float, float)
+        Percentile interval of the axis, degrees (it may run past 0 or 180: an axis).
+    verdict : str
+        "anisotropic", "isotropic" or "undetermined" (module docstring).
+    threshold, level : float
+        T of the verdict and the confidence level.
+    octaves : tuple of (float, float, float)
+        Per octave of the lag window: (shortest lag, longest lag, slope of the direction-mean
+        log E|df| on log lag over it): a straight log-log plot has the same slope in every row.
+    warnings : tuple of str
+        An H outside (0, 1), a curved log-log plot.
+    method : str
+        "exact" or "block".
+    replicates, block : int
+        The bootstrap's replicates and block side (pixels; 0 for ``method="exact"``).
+    """
+
+    result: an.DirectionalHurst
+    hurst_ci: np.ndarray
+    V: float
+    V_ci: tuple[float, float]
+    axis_azimuth: float
+    axis_bearing: float
+    axis_ci: tuple[float, float]
+    verdict: str
+    threshold: float
+    level: float
+    octaves: tuple
+    warnings: tuple
+    replicates: int
+    block: int
+    method: str = "exact"
+
+    def to_dict(self) -> dict:
+        """Plain lists and floats for JSON (NaN becomes None)."""
+
+        def plain(values):
+            return [None if not math.isfinite(float(v)) else float(v) for v in np.ravel(values)]
+
+        return {
+            "azimuth_deg": plain(self.result.azimuth),
+            "hurst": plain(self.result.hurst),
+            "hurst_ci": [plain(row) for row in self.hurst_ci],
+            "V": plain([self.V])[0],
+            "V_ci": plain(self.V_ci),
+            "axis_azimuth_deg": plain([self.axis_azimuth])[0],
+            "axis_bearing_deg": plain([self.axis_bearing])[0],
+            "axis_ci_deg": plain(self.axis_ci),
+            "verdict": self.verdict,
+            "threshold": self.threshold,
+            "level": self.level,
+            "octaves": [plain(row) for row in self.octaves],
+            "warnings": list(self.warnings),
+            "method": self.method,
+            "replicates": self.replicates,
+            "block_px": self.block,
+        }
+
+
+def principal_axis(azimuth, hurst):
+    r"""The major axis of the tensor of H(theta), degrees in [0, 180): ``arg(sum H e^{2 i theta}) / 2``.
+
+    ``hurst`` may be (..., K) for several sets of directions at once; NaN where any H is NaN.
+
+    >>> round(principal_axis([0, 45, 90, 135], [0.4, 0.6, 0.4, 0.2]), 6)
+    45.0
+    """
+    theta = np.radians(np.asarray(azimuth, dtype=float))
+    h = np.asarray(hurst, dtype=float)
+    harmonic = (h * np.exp(2j * theta)).sum(axis=-1)
+    axis = np.mod(np.degrees(np.angle(harmonic)) / 2.0, 180.0)
+    axis = np.where(np.isfinite(h).all(axis=-1), axis, np.nan)
+    return float(axis) if np.ndim(axis) == 0 else axis
+
+
+def _draws(seed, replicates, blocks):
+    """(replicates, blocks) block indices, uniform, from the core's counter-based normals."""
+    from scipy.special import ndtr
+
+    z = _core.normals(int(seed), BOOTSTRAP_PROCESS, (0, 0, replicates, blocks), 1)[..., 0]
+    return np.minimum((ndtr(z) * blocks).astype(np.int64), blocks - 1)
+
+
+def _block_sums(heights, vectors, block, mode, order, threads):
+    """(sums, counts), each (blocks, lags), per square block of base points."""
+    if order == 2:
+        return _numpy_block_sums2(heights, vectors, block)
+    if mode == "interpolate":
+        s, n = _core.block_increment_sums(heights, vectors.astype(np.float64), block, interpolate=True, threads=threads)
+    else:
+        s, n = _core.block_increment_sums(heights, vectors.astype(np.int64), block, threads=threads)
+    return s.reshape(-1, s.shape[-1]), n.reshape(-1, n.shape[-1]).astype(np.float64)
+
+
+def _numpy_block_sums2(heights, vectors, block):
+    """Second-order increments per block of base points (NumPy, as :func:`numpy_increment_sums2`)."""
+    f = np.asarray(heights, dtype=np.float64)
+    rows, cols = f.shape
+    down, across = -(-rows // block), -(-cols // block)
+    sums, counts = np.zeros((down, across, len(vectors))), np.zeros((down, across, len(vectors)))
+    for k, (dx, dy) in enumerate(np.asarray(vectors, dtype=np.int64)):
+        r0, r1 = max(0, -2 * dy), rows - max(0, 2 * dy)
+        c0, c1 = max(0, -2 * dx), cols - max(0, 2 * dx)
+        if r1 <= r0 or c1 <= c0:
+            continue
+        d = np.full((rows, cols), np.nan)
+        a, b = f[r0:r1, c0:c1], f[r0 + dy : r1 + dy, c0 + dx : c1 + dx]
+        d[r0:r1, c0:c1] = np.abs(f[r0 + 2 * dy : r1 + 2 * dy, c0 + 2 * dx : c1 + 2 * dx] - 2.0 * b + a)
+        ok = np.isfinite(d)
+        edges_r, edges_c = np.arange(0, rows, block), np.arange(0, cols, block)
+        sums[..., k] = np.add.reduceat(np.add.reduceat(np.where(ok, d, 0.0), edges_r, 0), edges_c, 1)
+        counts[..., k] = np.add.reduceat(np.add.reduceat(ok.astype(float), edges_r, 0), edges_c, 1)
+    return sums.reshape(-1, len(vectors)), counts.reshape(-1, len(vectors))
+
+
+def _slopes(lengths, means):
+    """Least-squares slopes of log(means) (..., n) on log(lengths) (n,)."""
+    x = np.log(lengths)
+    x = x - x.mean()
+    y = np.log(means)
+    return ((y - y.mean(axis=-1, keepdims=True)) * x).sum(axis=-1) / (x @ x)
+
+
+def _replicate_hurst(means, plans, factors):
+    """(replicates, directions) H of the resampled means (replicates, total lags)."""
+    splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
+    columns = np.split(np.arange(means.shape[1]), splits)
+    out = np.empty((means.shape[0], len(plans)))
+    for j, (plan, cols) in enumerate(zip(plans, columns)):
+        m = means[:, cols] / factors[j]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[:, j] = np.where(np.all(m > 0, axis=1), _slopes(plan.lengths, np.where(m > 0, m, 1.0)), np.nan)
+    return out
+
+
+def _octave_slopes(lengths, means):
+    """Slopes of log(means) (..., n) on log(lengths) over each octave [L0 2^o, L0 2^(o+1)] of the
+    lags (ends shared) that holds at least two lags: ((shortest, longest) per octave, slopes (..., O))."""
+    lengths = np.asarray(lengths, dtype=float)
+    spans, slopes = [], []
+    start = lengths[0]
+    while start <= lengths[-1]:
+        inside = (lengths >= start * (1 - 1e-9)) & (lengths <= 2 * start * (1 + 1e-9))
+        if inside.sum() >= 2:
+            spans.append((float(lengths[inside][0]), float(lengths[inside][-1])))
+            slopes.append(_slopes(lengths[inside], np.asarray(means)[..., inside]))
+        start *= 2
+    return spans, np.stack(slopes, axis=-1)
+
+
+def _curvature(plans, means):
+    """Mean over the directions of (slope of the last octave - slope of the first), for means
+    (..., total lags) laid out as the plans' vectors."""
+    splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
+    parts = np.split(np.asarray(means), splits, axis=-1)
+    return np.mean([_octave_slopes(p.lengths, m)[1][..., -1] - _octave_slopes(p.lengths, m)[1][..., 0]
+                    for p, m in zip(plans, parts)], axis=0)
+
+
+def _octave_rows(plans, means):
+    """Per octave of the first direction's window: (shortest, longest, mean slope over directions)."""
+    splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
+    parts = np.split(np.asarray(means), splits, axis=-1)
+    spans, _ = _octave_slopes(plans[0].lengths, parts[0])
+    per = [_octave_slopes(p.lengths, m)[1] for p, m in zip(plans, parts)]
+    count = min(len(x) for x in per)
+    slope = np.mean([x[:count] for x in per], axis=0)
+    return tuple((lo, hi, float(v)) for (lo, hi), v in zip(spans[:count], slope))
+
+
+def _warnings(result, curvature, curvature_ci):
+    """An H outside (0, 1); a log-log plot whose first and last octaves differ in slope."""
+    notes = []
+    h = result.hurst[np.isfinite(result.hurst)]
+    if h.size and (h.min() <= 0 or h.max() >= 1):
+        notes.append(
+            f"fitted H outside (0, 1): {h.min():.3f} to {h.max():.3f}; the surface is not a fractal over these lags "
+            "(a trend, a smooth surface or a step: try --detrend plane or shorter lags)"
+        )
+    lo, hi = curvature_ci
+    if abs(curvature) > CURVATURE_TOLERANCE and not lo <= 0 <= hi:
+        notes.append(
+            f"the log-log plot is not straight: the last octave's slope differs from the first's by {curvature:+.3f} "
+            f"(interval {lo:+.3f} to {hi:+.3f}); H depends on the lag window (see the octave rows, hurst_by_scale)"
+        )
+    return tuple(notes)
+
+
+def _interval(values, level, axis=0):
+    q = (1 - level) / 2
+    with np.errstate(invalid="ignore"):
+        return np.nanquantile(values, [q, 1 - q], axis=axis)
+
+
+def _hurst_interval(hurst, replicates, boot):
+    """(K, 2) intervals of H: ``H +- z sd`` of the replicates for ``method="exact"`` (a normal
+    interval: its width is the replicates' spread, steadier than their extreme quantiles when
+    they are few), their percentiles for ``method="block"``."""
+    if boot.method == "block":
+        return _interval(replicates, boot.level).T
+    from scipy.stats import norm
+
+    sd = np.nanstd(replicates, axis=0, ddof=1)
+    z = float(norm.ppf(0.5 + boot.level / 2))
+    return np.stack([hurst - z * sd, hurst + z * sd], axis=1)
+
+
+def _axis_interval(axis, replicates, level):
+    """Percentile interval of an axis: replicate deviations wrapped into [-90, 90) around it."""
+    if not math.isfinite(axis):
+        return (math.nan, math.nan)
+    delta = (np.asarray(replicates) - axis + 90.0) % 180.0 - 90.0
+    lo, hi = _interval(delta[np.isfinite(delta)], level)
+    return (float(axis + lo), float(axis + hi))
+
+
+def _verdict(V, interval, threshold, hurst):
+    """The paper's verdict on the interval of V (module docstring)."""
+    point = an.verdict(V, threshold, hurst)
+    if point == "undetermined" or not all(math.isfinite(v) for v in interval):
+        return "undetermined"
+    if interval[0] > threshold:
+        return "anisotropic"
+    return "isotropic" if interval[1] <= threshold else "undetermined"
+
+
+def _default_block(grid, plans):
+    longest = max(float(np.abs(p.vectors).max()) for p in plans)
+    return int(max(min(grid.shape) // 8, math.ceil(2 * longest), 2))
+
+
+def direction_summary(
+    dem, *, directions=24, estimator=None, bootstrap=None, threshold=0.5, pixel_size=None, threads=None, **keywords
+) -> DirectionSummary:
+    """H(theta) and V with bootstrap intervals, the principal axis and one verdict.
+
+    Parameters
+    ----------
+    dem, directions, estimator, pixel_size, threads
+        As for :func:`anisoterrain.analysis.directional_hurst`.
+    bootstrap : BootstrapSpec, optional
+        Method, replicates, confidence level, block side and seed (its fields as keywords also
+        work, as do ``progress=True`` for a progress bar on stderr).
+    threshold : float
+        T of the verdict (the paper: 0.5).
+
+    Returns
+    -------
+    DirectionSummary
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.FBS(0.5), 257, seed=3, method="stein")
+    >>> s = direction_summary(dem, directions=8, replicates=20)
+    >>> s.verdict, bool(s.hurst_ci[0, 0] < 0.5 < s.hurst_ci[0, 1])
+    ('isotropic', True)
+    """
+    progress = bool(keywords.pop("progress", False))
+    boot = take(BootstrapSpec, bootstrap, keywords, name="bootstrap", function="direction_summary")
+    est = take(an.EstimatorSpec, estimator, keywords, name="estimator", function="direction_summary")
+    refuse_unknown("direction_summary", keywords)
+    grid = as_grid(dem, pixel_size=pixel_size)
+    result = an.directional_hurst(grid, directions=directions, estimator=est, threads=threads)
+    half, inverse = an._half_turn(result.azimuth)
+    plans = an._plan(grid, half, est.lags, est.mode, est.angle_tolerance, est.order)
+    if boot.method == "exact":
+        h_rep, means = _exact_replicates(grid, result, est, boot, (threads, progress))
+        v_rep, block = an.anisotropy_index(result.hurst + (h_rep - np.nanmean(result.hurst)), axis=1), 0
+        h_rep = result.hurst + (np.nanmean(result.hurst) - h_rep)  # basic: H - (H* - Hbar)
+    else:
+        block = boot.block if boot.block is not None else _default_block(grid, plans)
+        vectors = np.concatenate([p.vectors for p in plans])
+        sums, counts = _block_sums(an.detrended(grid, est.detrend), vectors, block, est.mode, est.order, threads)
+        weights = np.stack([np.bincount(row, minlength=sums.shape[0]) for row in _draws(boot.seed, boot.replicates, sums.shape[0])])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            means = (weights @ sums) / (weights @ counts)
+        h_rep = _replicate_hurst(means, plans, _smoothing(plans, result, half, inverse, grid, est.mode))[:, inverse]
+        finite = np.all(np.isfinite(h_rep), axis=1)
+        v_rep = an.anisotropy_index(h_rep[finite], axis=1) if finite.any() else np.array([np.nan])
+    return _assemble(result, plans, (means, h_rep, v_rep), block, boot, threshold)
+
+
+def _exact_replicates(grid, result, est, boot, run):
+    """(replicates, azimuths) H of exact fBm replicates with the DEM's mean H, on its grid and with its
+    missing points, and their means (replicates, total lags) in the plans' layout."""
+    from tqdm.auto import tqdm
+
+    from ..generation.terrain import generate
+    from ..models import FBS
+
+    threads, progress = run
+    mean_h = float(np.nanmean(result.hurst))
+    hurst = min(max(mean_h, 0.05), 0.95) if math.isfinite(mean_h) else 0.5
+    missing = ~np.isfinite(grid.heights)
+    template = grid.to_dataarray()
+    h_rep, means = [], []
+    for i in tqdm(range(boot.replicates), desc="bootstrap", unit="field", file=sys.stderr, disable=not progress):
+        seed = _core.philox_block(boot.seed, [i, BOOTSTRAP_PROCESS, 0, 0])[0]
+        field = generate(FBS(hurst), grid.shape, seed=seed, method="stein", dtype="float64").values
+        field[missing] = np.nan
+        r = an.directional_hurst(template.copy(data=field), directions=result.azimuth, estimator=est, threads=threads)
+        h_rep.append(r.hurst)
+        means.append(np.concatenate(_point_means(r)))
+    return np.array(h_rep), np.array(means)
+
+
+def _smoothing(plans, result, half, inverse, grid, mode):
+    """Per direction of ``half``: the bilinear smoothing factors of interpolate mode at its H (1 otherwise)."""
+    first = [int(np.flatnonzero(inverse == j)[0]) for j in range(len(half))]
+    if mode != "interpolate":
+        return [np.ones(len(p.vectors)) for p in plans]
+    return [
+        an.smoothing_factor(p.vectors, grid.transform, min(max(float(result.hurst[k]), 0.01), 1.0))
+        if math.isfinite(result.hurst[k])
+        else np.ones(len(p.vectors))
+        for p, k in zip(plans, first)
+    ]
+
+
+def _assemble(result, plans, replicates, block, boot, threshold):
+    """The summary from the point estimate and the replicates (means, H per azimuth, V)."""
+    means, h_rep, v_rep = replicates
+    V = result.V
+    q = _interval(np.atleast_1d(v_rep), boot.level)
+    V_ci = (float(max(2 * V - q[1], 0.0)), float(2 * V - q[0])) if math.isfinite(V) else (math.nan, math.nan)
+    axis = principal_axis(result.azimuth, result.hurst)
+    axis_ci = _axis_interval(axis, principal_axis(result.azimuth, h_rep), boot.level)
+    point_means = np.concatenate(_point_means(result))
+    curvature = float(_curvature(plans, point_means))
+    if boot.method == "exact":  # the replicates' curvature is the noise of a straight plot
+        noise = np.asarray(_curvature(plans, means))
+        c_ci = curvature - _interval(noise[np.isfinite(noise)], boot.level)[::-1]
+    else:
+        c_ci = _interval(np.asarray(_curvature(plans, means))[np.all(np.isfinite(means), axis=1)], boot.level)
+    return DirectionSummary(
+        result=result,
+        hurst_ci=_hurst_interval(result.hurst, h_rep, boot),
+        V=V,
+        V_ci=V_ci,
+        axis_azimuth=axis,
+        axis_bearing=axis_bearing(azimuth_to_bearing(axis)) if math.isfinite(axis) else math.nan,
+        axis_ci=axis_ci,
+        verdict=_verdict(V, V_ci, threshold, result.hurst),
+        threshold=float(threshold),
+        level=boot.level,
+        octaves=_octave_rows(plans, point_means),
+        warnings=_warnings(result, curvature, (float(c_ci[0]), float(c_ci[1]))),
+        replicates=boot.replicates,
+        block=block,
+        method=boot.method,
+    )
+
+
+def _point_means(result):
+    """The means of ``result`` per distinct direction modulo 180 degrees, in the plans' order."""
+    half, inverse = an._half_turn(result.azimuth)
+    return [result.mean_abs[int(np.flatnonzero(inverse == j)[0])] for j in range(len(half))]
