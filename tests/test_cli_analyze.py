@@ -29,7 +29,8 @@ def tif(tmp_path_factory):
 
 def test_table_json_and_plot(tif, tmp_path, capsys):
     out_json, out_png = tmp_path / "r.json", tmp_path / "polar.png"
-    assert run(["analyze", tif, "--json", out_json, "--plot", out_png, "--no-search", "--no-scales", "--no-axes"]) == 0
+    args = ["analyze", tif, "--json", out_json, "--plot", out_png, "--no-search", "--no-scales", "--no-axes"]
+    assert run(args + ["--replicates", "0"]) == 0
     stdout = capsys.readouterr().out.splitlines()
     assert stdout[0].split() == ["azimuth", "H", "C", "D", "r^2", "lags"]
     expect = directional_hurst(tif)
@@ -170,19 +171,39 @@ def test_failed_plot_leaves_no_json(tmp_path, monkeypatch):
 
 
 def test_default_report_has_the_fine_search_bands_and_break(tif, tmp_path, capsys):
-    from anisoterrain.analysis import dominant_direction, verdict
+    from anisoterrain.analysis import dominant_direction
 
     out_json, scales = tmp_path / "r.json", tmp_path / "scales.png"
-    assert run(["analyze", tif, "--json", out_json, "--scale-plot", scales]) == 0
+    assert run(["analyze", tif, "--json", out_json, "--scale-plot", scales, "--replicates", "20"]) == 0
     out = capsys.readouterr().out
     d = dominant_direction(tif)
-    assert f"V = {d.V:.3f} over the fine search (threshold 0.5): {verdict(d.V)}" in out
-    assert f"azimuth {d.azimuth:.1f} deg, bearing {d.bearing:.1f} deg" in out
+    assert f"largest H at azimuth {d.azimuth:.1f} deg, bearing {d.bearing:.1f} deg" in out
+    assert f"V = {d.V:.3f}; ridge direction" in out
     assert "H by octave band of lag" in out and "scale break" in out
     record = json.loads(out_json.read_text())
-    assert record["verdict"] == verdict(d.V) and record["dominant_direction"]["V"] == pytest.approx(d.V)
+    assert record["dominant_direction"]["V"] == pytest.approx(d.V)
+    assert record["verdict"] == record["summary"]["verdict"]
     assert "band_hurst" in record["scales"]
     assert scales.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_one_verdict_from_the_interval_of_v(tif, tmp_path, capsys):
+    """The summary: intervals on H and V, the principal axis, octave rows, and one verdict (the last
+    line) that follows V's interval against the threshold; the same seed gives the same numbers."""
+    outs = [tmp_path / "a.json", tmp_path / "b.json"]
+    for out in outs:
+        assert run(["analyze", tif, "--json", out, "--replicates", "20", "--no-search", "--no-scales", "--no-axes"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    summary = json.loads(outs[0].read_text())["summary"]
+    assert json.loads(outs[1].read_text())["summary"] == summary
+    lo, hi = summary["V_ci"]
+    expect = "anisotropic" if lo > 0.5 else "isotropic" if hi <= 0.5 else "undetermined"
+    assert summary["verdict"] == expect and lines[-1].startswith(f"verdict: {expect} (V = ")
+    assert len(summary["hurst_ci"]) == 24 and all(a <= b for a, b in summary["hurst_ci"])
+    assert 0 <= summary["axis_azimuth_deg"] < 180 and summary["octaves"] and summary["replicates"] == 20
+    assert any(line.startswith("principal axis (largest H") for line in lines)
+    assert run(["analyze", tif, "--replicates", "5"]) == 2
+    assert "--replicates" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(
@@ -220,7 +241,7 @@ def test_rotated_cfbs_axes_come_from_the_fit(tmp_path, capsys):
 def test_white_noise_is_undetermined_not_anisotropic(tmp_path, capsys):
     noise = tmp_path / "noise.npy"
     np.save(noise, np.asarray(at.generate(at.FBS(0.5), 129, seed=1).values) * 0 + _white(129))
-    assert run(["analyze", noise, "--no-scales", "--no-axes"]) == 0
+    assert run(["analyze", noise, "--no-scales", "--no-axes", "--replicates", "20", "--bootstrap", "block"]) == 0
     out = capsys.readouterr().out
     assert "undetermined" in out and "anisotropic" not in out and "not meaningful" in out
 

@@ -4,7 +4,9 @@
   (eq 18), :func:`verdict`; the estimator's options: :class:`EstimatorSpec`;
 - ``lattice``: the lattice geometry of the lag vectors the estimator uses;
 - ``scale``: H by scale and the scale break (:func:`hurst_by_scale`);
-- ``hurst_function``: the periodogram sector estimate of beta(theta) (:func:`hurst_function`).
+- ``hurst_function``: the periodogram sector estimate of beta(theta) (:func:`hurst_function`);
+- ``summary``: one direction summary with bootstrap intervals on H(theta) and V, the principal axis and
+  one verdict (:func:`direction_summary`, :class:`BootstrapSpec`).
 """
 
 # Every public name of the modules this package was made from, as before the split into modules.
@@ -39,6 +41,7 @@ from .directional import (  # noqa: F401
 )
 from .hurst_function import HurstFunction, hurst_function
 from .scale import HurstByScale, ScaleBreak, hurst_by_scale
+from .summary import BootstrapSpec, DirectionSummary, direction_summary, principal_axis
 
 __all__ = [
     "DEFAULT_ANGLE_TOLERANCE",
@@ -49,6 +52,8 @@ __all__ = [
     "MODES",
     "ORDERS",
     "WINDOW_LAGS_PER_OCTAVE",
+    "BootstrapSpec",
+    "DirectionSummary",
     "DirectionalHurst",
     "DominantDirection",
     "EstimatorSpec",
@@ -58,6 +63,7 @@ __all__ = [
     "anisotropy_index",
     "default_lags",
     "detrended",
+    "direction_summary",
     "directional_hurst",
     "dominant_direction",
     "hurst_by_scale",
@@ -67,6 +73,7 @@ __all__ = [
     "meters_per_degree",
     "numpy_increment_sums",
     "numpy_increment_sums2",
+    "principal_axis",
     "smoothest_azimuth",
     "verdict",
 ]

@@ -311,16 +311,18 @@ def _interval(values, level, axis=0):
 
 
 def _hurst_interval(hurst, replicates, boot):
-    """(K, 2) intervals of H: ``H +- z sd`` of the replicates for ``method="exact"`` (a normal
-    interval: its width is the replicates' spread, steadier than their extreme quantiles when
-    they are few), their percentiles for ``method="block"``."""
+    """(K, 2) intervals of H. ``method="exact"``: ``H - b +- z sd``, with ``b`` and ``sd`` the mean and
+    the spread of the replicates' errors (a bias-corrected normal interval: steadier than extreme
+    quantiles when the replicates are few; ``replicates`` holds ``H - error``). ``method="block"``:
+    the replicates' percentiles."""
     if boot.method == "block":
         return _interval(replicates, boot.level).T
     from scipy.stats import norm
 
+    centre = np.nanmean(replicates, axis=0)
     sd = np.nanstd(replicates, axis=0, ddof=1)
     z = float(norm.ppf(0.5 + boot.level / 2))
-    return np.stack([hurst - z * sd, hurst + z * sd], axis=1)
+    return np.stack([centre - z * sd, centre + z * sd], axis=1)
 
 
 def _axis_interval(axis, replicates, level):

@@ -64,10 +64,10 @@ def _axes_lines(axes):
     ]
 
 
-def format_table(result, threshold, dominant=None, scale=None, axes=None):
+def format_table(result, threshold, dominant=None, scale=None, axes=None, summarised=False):
     """The report printed on stdout: one row per azimuth, V over them, the dominant direction and
-    V over a fine search of azimuths, the verdict (on the fine search), then H by octave band of
-    lag and the one-break fit."""
+    V over a fine search of azimuths, the verdict (on the fine search, unless ``summarised``: then
+    :func:`format_summary` gives the one verdict), then H by octave band of lag and the one-break fit."""
     import numpy as np
 
     from ..analysis.directional import verdict
@@ -86,7 +86,15 @@ def format_table(result, threshold, dominant=None, scale=None, axes=None):
         else (f", detrend {result.detrend}, increments of order {result.order}")
     )
     lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is E|df| at a lag of 1 {unit}")
-    if dominant is None:
+    if summarised:
+        lines.append(f"V = {result.V:.3f} over the {len(result.azimuth)} azimuths above")
+        if dominant is not None:
+            lines.append(
+                f"fine search: largest H at azimuth {dominant.azimuth:.1f} deg, bearing {dominant.bearing:.1f} deg; H "
+                f"{dominant.hurst_min:.3f} to {dominant.hurst_max:.3f} over {len(dominant.search.azimuth)} azimuths, "
+                f"V = {dominant.V:.3f}; ridge direction azimuth {dominant.ridge_azimuth:.1f} deg"
+            )
+    elif dominant is None:
         lines.append(f"V = {result.V:.3f} (threshold {threshold:g}): {verdict(result.V, threshold, result.hurst)}")
     else:
         lines.append(f"V = {result.V:.3f} over the {len(result.azimuth)} azimuths above")
@@ -308,6 +316,27 @@ def format_prediction(result, grid):
     default=False,
     help="Also print the Hurst function beta(theta) by sector periodogram slopes (every 15 degrees; stored in --json).",
 )
+@click.option(
+    "--replicates",
+    type=click.IntRange(min=0, max=10000),
+    default=40,
+    show_default=True,
+    help="Bootstrap replicates of the intervals on H and V, the principal axis and the verdict (0: none; "
+    "otherwise at least 20).",
+)
+@click.option(
+    "--bootstrap",
+    type=click.Choice(["exact", "block"]),
+    default="exact",
+    show_default=True,
+    help="Replicates: exact fBm fields with the DEM's mean H on its grid, or resampled spatial blocks (faster, "
+    "too narrow on fractal terrain).",
+)
+@click.option(
+    "--level", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.9, show_default=True,
+    help="Confidence level of the intervals.",
+)
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the bootstrap.")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None, help="Write the results as JSON.")
 @force_option
 @threads_option
@@ -318,8 +347,10 @@ def analyze(dem, **opts):
     DEM is any format anisoterrain reads (.tif with nodata, .npy, 16-bit .png with its sidecar,
     .nc, .zarr, ...); --band picks the band of a multi-band file. Azimuths are counter-clockwise
     from the x (east) axis in the DEM's world coordinates. Prints one row per azimuth (H, C, D = 3 - H, r^2 of the log-log fit), V over
-    them, the dominant direction and V over a fine search of azimuths (the verdict is on that
-    one, whatever the terrain's orientation), H by octave band of lag and the one-break fit.
+    them, the dominant direction and V over a fine search of azimuths, H by octave band of lag and
+    the one-break fit; then the bootstrap intervals on H and V, the principal axis, the slope by
+    octave of lag, warnings (H outside (0, 1), a curved log-log plot) and one verdict, from V's
+    interval against the threshold (--replicates 0: no intervals, the verdict on the fine search).
 
     \b
     Examples:
@@ -337,8 +368,10 @@ def analyze(dem, **opts):
     outputs = _checked_outputs(opts)
     grid, name = dem, Path(dem.source).name  # the DEM's Grid, read once by dem_argument
     found = _measure(grid, estimator, opts)
-    result, dominant, scale, fitted = found
-    table = format_table(result, opts["threshold"], dominant, scale, fitted).split("\n")
+    result, dominant, scale, fitted, summary = found
+    table = format_table(result, opts["threshold"], dominant, scale, fitted, summary is not None).split("\n")
+    if summary is not None:
+        table += format_summary(summary, result.units)
     prediction = format_prediction(result, grid)  # after the rows of the table, before its summary
     rows = 1 + len(result.azimuth)
     click.echo("\n".join(table[:rows] + ([prediction] if prediction else []) + table[rows:]))
@@ -393,13 +426,67 @@ def _measure(grid, estimator, opts):
     from ..analysis.scale import hurst_by_scale
 
     threads = opts["threads"]
-    result = directional_hurst(grid, directions=opts["directions"], estimator=estimator, threads=threads)
+    summary = _summary(grid, estimator, opts)
+    result = (
+        summary.result
+        if summary is not None
+        else directional_hurst(grid, directions=opts["directions"], estimator=estimator, threads=threads)
+    )
     search = EstimatorSpec(lags=estimator.lags, detrend=estimator.detrend, order=estimator.order)  # lattice mode
     dominant = dominant_direction(grid, estimator=search, threads=threads) if opts["search"] else None
     same = dict(detrend=estimator.detrend, order=estimator.order, threads=threads)
     scale = hurst_by_scale(grid, directions=12, **same) if opts["scales"] else None
     fitted = _fitted_axes(grid, threads) if opts["axes"] else None
-    return result, dominant, scale, fitted
+    return result, dominant, scale, fitted, summary
+
+
+def _summary(grid, estimator, opts):
+    """The direction summary with its intervals (:func:`~anisoterrain.analysis.summary.direction_summary`),
+    None with ``--replicates 0``."""
+    import sys
+
+    from ..analysis.summary import BootstrapSpec, direction_summary
+
+    if opts["replicates"] == 0:
+        return None
+    if opts["replicates"] < 20:
+        raise click.BadParameter(f"must be 0 or at least 20, got {opts['replicates']}", param_hint="--replicates")
+    spec = BootstrapSpec(method=opts["bootstrap"], replicates=opts["replicates"], level=opts["level"], seed=opts["seed"])
+    return direction_summary(
+        grid,
+        directions=opts["directions"],
+        estimator=estimator,
+        bootstrap=spec,
+        threshold=opts["threshold"],
+        threads=opts["threads"],
+        progress=sys.stderr.isatty(),
+    )
+
+
+def format_summary(summary, units):
+    """The summary's lines: the principal axis, H's intervals, the slope by octave, the warnings and
+    the one verdict (last)."""
+    import numpy as np
+
+    unit = "m" if units == "m" else "px"
+    level = f"{100 * summary.level:g} %"
+    how = "exact fBm replicates" if summary.method == "exact" else f"spatial blocks of {summary.block} px"
+    lo, hi = np.nanmin(summary.hurst_ci[:, 0]), np.nanmax(summary.hurst_ci[:, 1])
+    widths = summary.hurst_ci[:, 1] - summary.hurst_ci[:, 0]
+    lines = [
+        f"intervals ({level}, {summary.replicates} {how}): H(theta) +- {np.nanmean(widths) / 2:.3f} on average "
+        f"(all within {lo:.3f} to {hi:.3f})",
+        f"principal axis (largest H, from the tensor of H(theta)): azimuth {summary.axis_azimuth:.1f} deg "
+        f"({summary.axis_ci[0]:.1f} to {summary.axis_ci[1]:.1f}), bearing {summary.axis_bearing:.1f} deg",
+        "slope of the direction-mean log E|df| by octave of lag:",
+    ]
+    lines += [f"{a:10.4g} - {b:<9.4g} {unit} {slope:7.3f}" for a, b, slope in summary.octaves]
+    lines += [f"warning: {w}" for w in summary.warnings]
+    lines.append(
+        f"verdict: {summary.verdict} (V = {summary.V:.3f}, {level} interval {summary.V_ci[0]:.3f} to "
+        f"{summary.V_ci[1]:.3f}, threshold {summary.threshold:g})"
+    )
+    return lines
 
 
 def _writers(outputs, grid, name, found, beta, threshold):
@@ -409,10 +496,14 @@ def _writers(outputs, grid, name, found, beta, threshold):
 
     from ..analysis.directional import verdict
 
-    result, dominant, scale, fitted = found
+    result, dominant, scale, fitted, summary = found
     writers = {}
     if "--json" in outputs:
-        judgement = verdict(result.V if dominant is None else dominant.V, threshold, result.hurst)
+        judgement = (
+            summary.verdict
+            if summary is not None
+            else verdict(result.V if dominant is None else dominant.V, threshold, result.hurst)
+        )
         record = {
             "dem": grid.source,
             **result.to_dict(),
@@ -426,6 +517,8 @@ def _writers(outputs, grid, name, found, beta, threshold):
             record["dominant_direction"] = dominant.to_dict()
         if scale is not None:
             record["scales"] = scale.to_dict()
+        if summary is not None:
+            record["summary"] = {k: v for k, v in summary.to_dict().items() if k not in ("azimuth_deg", "hurst")}
         if beta is not None:
             record["hurst_function"] = _hurst_function_dict(beta)
         text = json.dumps(record, indent=1, allow_nan=False) + "\n"
