@@ -1,0 +1,183 @@
+"""One direction summary with uncertainty: agreement with a plain madogram, interval coverage on exact
+fields, recovery of every model, the principal axis, the verdict and the warnings."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from real_dems import grand_canyon_utm, jacksboro_tif, lidar_dem_path
+
+import anisoterrain as at
+from anisoterrain.analysis import direction_summary, directional_hurst, principal_axis
+from anisoterrain.grid import as_grid
+
+# Lattice directions of the reference, as pixel offsets (dcol, drow).
+LATTICE = [(1, 0), (0, 1), (1, 1), (-1, 1)]
+
+
+def plain_madogram_slope(heights, step, lengths, pixel_size):
+    """Written here, independently of the package: for the lattice direction ``step``, the mean of
+    |z(x + k step) - z(x)| over the pairs where both are finite, for the multiples k nearest the
+    lengths; the least-squares slope of log mean on log (k |step|)."""
+    z = np.asarray(heights, dtype=np.float64)
+    rows, cols = z.shape
+    unit = math.hypot(step[0] * pixel_size[0], step[1] * pixel_size[1])
+    ks = np.unique(np.maximum(1, np.rint(np.asarray(lengths) / unit)).astype(int))
+    means = []
+    for k in ks:
+        dx, dy = k * step[0], k * step[1]
+        a = z[max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)]
+        b = z[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)]
+        d = np.abs(b - a)
+        means.append(d[np.isfinite(d)].mean())
+    return np.polyfit(np.log(ks * unit), np.log(means), 1)[0]
+
+
+def _pyafbf(seed):
+    """A field of PyAFBF (turning bands, step Hurst function 0.2 / 0.7), seeded without global state."""
+    afbf = pytest.importorskip("afbf", reason="PyAFBF is not installed (pip install --no-deps pyafbf imageio)")
+    import afbf.Classes.PeriodicFunction as periodic
+    import afbf.Classes.RandomProcess as process
+
+    rng = np.random.default_rng(seed)
+    saved = process.randn, periodic.rand
+    process.randn = lambda *shape: rng.standard_normal(shape)
+    periodic.rand = lambda *shape: rng.random(shape) if shape else rng.random()
+    try:
+        hurst = afbf.perfunction("step", 2)
+        hurst.ChangeParameters(np.array([[0.7, 0.2]]), np.array([[-math.pi / 8, math.pi / 8]]))
+        topo = afbf.perfunction("step-constant")
+        topo.ChangeParameters(np.array([[1.0]]), np.zeros(topo.finter.shape))
+        field = afbf.tbfield("afbf", topo, hurst, 64)
+        coord = afbf.coordinates(256)
+        return field.Simulate(coord).values.reshape(coord.Ny, coord.Nx)
+    finally:
+        process.randn, periodic.rand = saved
+
+
+def _dems(tmp_path):
+    from anisoterrain.io import read_dem, reproject
+
+    yield "lidar", as_grid(lidar_dem_path())
+    yield "grand canyon", as_grid(grand_canyon_utm())
+    yield "jacksboro", as_grid(reproject(read_dem(jacksboro_tif(tmp_path)), "utm"))
+    yield "pyafbf", as_grid(_pyafbf(1))
+
+
+@pytest.mark.slow
+def test_every_mode_agrees_with_a_plain_madogram(tmp_path):
+    """Every mode within 0.03 in H of the plain lattice madogram slope over the same lags, on three real
+    DEMs (one with nodata at its edges) and a PyAFBF field, along every lattice direction of LATTICE.
+    Before the fix the lattice mode borrowed the axis vector (1, 0) for the diagonals' first lag and
+    the interpolate mode smoothed: 0.048 and 0.051 off on the Grand Canyon and Jacksboro."""
+    for name, grid in _dems(tmp_path):
+        world = [grid.transform @ np.array(s, dtype=float) for s in LATTICE]
+        azimuths = [math.degrees(math.atan2(w[1], w[0])) % 180.0 for w in world]
+        for mode in ("lattice", "primitive", "interpolate"):
+            r = directional_hurst(grid, directions=azimuths, mode=mode)
+            for k, step in enumerate(LATTICE):
+                reference = plain_madogram_slope(grid.heights, step, r.lags[k], np.abs(np.diag(grid.transform)))
+                assert abs(r.hurst[k] - reference) <= 0.03, (name, mode, step, r.hurst[k], reference)
+
+
+def _binomial_floor(n, p, alpha=0.005):
+    """The smallest count k with P(X < k) > alpha for X ~ Binomial(n, p): fewer hits are a failure."""
+    from scipy.stats import binom
+
+    return int(binom.ppf(alpha, n, p))
+
+
+@pytest.mark.slow
+def test_h_intervals_cover_the_truth_on_exact_fbm():
+    """90 % intervals of H on 24 exact fBm fields (Stein, H = 0.5, 129^2): the count that covers 0.5,
+    per direction, is at least the 0.5 % quantile of Binomial(24, 0.9)."""
+    seeds, level = 24, 0.9
+    hits = np.zeros(2, dtype=int)
+    for seed in range(seeds):
+        dem = at.generate(at.FBS(0.5), 129, seed=1000 + seed, method="stein")
+        s = direction_summary(dem, directions=[0.0, 90.0], replicates=20, level=level, seed=seed)
+        hits += (s.hurst_ci[:, 0] <= 0.5) & (0.5 <= s.hurst_ci[:, 1])
+    assert np.all(hits >= _binomial_floor(seeds, level)), hits
+
+
+def _truth(model, dem, r):
+    reference = dem.attrs["reference_length_m"] / dem.attrs["pixel_size"]
+    return model.predicted_hurst(r.azimuth, r.lag_vectors, reference_length=reference)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "model, method",
+    [
+        (at.FBS(0.6), "stein"),
+        (at.CFBS(0.4, 0.7, azimuth=20.0), "exact"),
+        (at.Bands(hurst=(0.3, 0.5, 0.7, 0.5)), "exact"),
+        (at.AFBF(hurst={"shape": "step", "inside": 0.3, "outside": 0.7, "center": 30, "width": 60}, bands=32), "exact"),
+    ],
+)
+def test_exact_fields_of_every_model_are_recovered(model, method):
+    """The default estimator on exact fields (3 seeds, 257^2, 36 azimuths): H(theta) within 0.03 of the
+    model's own prediction at the lags used (a mean over seeds, per direction), and the principal axis
+    within 5 degrees of the prediction's."""
+    errors, axes, truth_axes = [], [], []
+    for seed in range(3):
+        dem = at.generate(model, 257, seed=seed, method=method, dtype="float64")
+        r = directional_hurst(dem, directions=36)
+        truth = _truth(model, dem, r)
+        errors.append(r.hurst - truth)
+        axes.append(principal_axis(r.azimuth, r.hurst))
+        truth_axes.append(principal_axis(r.azimuth, truth))
+    assert np.abs(np.mean(errors, axis=0)).max() <= 0.03, np.round(np.mean(errors, axis=0), 3)
+    if np.ptp(truth) > 0.05:  # an axis exists
+        delta = (np.array(axes) - np.array(truth_axes) + 90.0) % 180.0 - 90.0
+        assert abs(np.mean(delta)) <= 5.0, (axes, truth_axes)
+
+
+def test_principal_axis_is_the_tensor_major_axis():
+    """H(theta) = a + b cos 2(theta - phi) has its tensor's major axis at phi, for any phi."""
+    theta = np.arange(24) * 15.0
+    for phi in (0.0, 17.0, 95.0, 170.0):
+        h = 0.5 + 0.2 * np.cos(np.radians(2 * (theta - phi)))
+        assert principal_axis(theta, h) == pytest.approx(phi, abs=1e-9)
+    assert math.isnan(principal_axis(theta, np.where(theta == 30.0, np.nan, 0.5)))
+
+
+def test_verdict_follows_the_interval_and_warns_on_a_curved_plot():
+    """White noise on a smooth fBm: slope near 0 at short lags, near H at long ones; the summary
+    warns that the plot is not straight. A wave past half its period gives H < 0: warned."""
+    from anisoterrain._shared import _core
+
+    n = 257
+    smooth = at.generate(at.FBS(0.8), n, seed=5, method="stein", dtype="float64").values
+    noise = np.asarray(_core.normals(2, 7, (0, 0, n, n), 1))[..., 0]
+    step = np.std(np.diff(smooth, axis=1))  # noise twice the unit-lag increment: it rules the first octave
+    s = direction_summary(smooth + 2.0 * step * noise, directions=8, replicates=20)
+    assert any("not straight" in w for w in s.warnings), s.octaves
+    slopes = [row[2] for row in s.octaves]
+    assert slopes[0] < slopes[-1] - 0.1  # the octave rows show it
+    lo, hi = s.V_ci
+    assert s.verdict == ("anisotropic" if lo > 0.5 else "isotropic" if hi <= 0.5 else "undetermined")
+    # A wave of period 64 px seen over lags 32 to 56 px: its increments shrink with the lag, H < 0.
+    y, x = np.mgrid[0:257, 0:257].astype(float)
+    wave = np.sin(2 * np.pi * x / 64) + np.sin(2 * np.pi * y / 64) + 0.01 * noise
+    w = direction_summary(wave, directions=4, lags=[32, 40, 48, 56], replicates=20)
+    assert np.all(w.result.hurst[[0, 2]] < 0) and any("outside (0, 1)" in m for m in w.warnings)
+
+
+def test_block_sums_add_up_and_the_block_bootstrap_runs():
+    from anisoterrain._shared import _core
+
+    z = at.generate(at.FBS(0.5), 129, seed=1, method="stein", dtype="float64").values
+    z[:5, :7] = np.nan
+    lags = np.array([[1, 0], [3, -2], [0, 5]], dtype=np.int64)
+    sums, counts = _core.block_increment_sums(z, lags, 32)
+    whole, n = _core.increment_sums(z, lags)
+    assert sums.shape == (5, 5, 3)
+    np.testing.assert_allclose(sums.sum(axis=(0, 1)), whole, rtol=1e-12)
+    np.testing.assert_array_equal(counts.sum(axis=(0, 1)), n)
+    s = direction_summary(z, directions=4, method="block", replicates=50, block=32)
+    assert s.method == "block" and s.block == 32 and np.all(s.hurst_ci[:, 0] < s.hurst_ci[:, 1])
+    with pytest.raises(at.AnisoterrainError, match="replicates"):
+        direction_summary(z, replicates=5)
