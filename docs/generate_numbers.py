@@ -241,6 +241,119 @@ def analysis_accuracy():
     }
 
 
+def _madogram_slope(heights, step, lengths, pixel_size):
+    """The plain lattice madogram slope of docs/analysis.md: mean |z(x + k step) - z(x)| over the
+    present pairs for the multiples k nearest ``lengths``, least squares of log on log (k |step|)."""
+    import numpy as np
+
+    z = np.asarray(heights, dtype=np.float64)
+    rows, cols = z.shape
+    unit = float(np.hypot(step[0] * pixel_size[0], step[1] * pixel_size[1]))
+    ks = np.unique(np.maximum(1, np.rint(np.asarray(lengths) / unit)).astype(int))
+    means = []
+    for k in ks:
+        dx, dy = k * step[0], k * step[1]
+        a = z[max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)]
+        b = z[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)]
+        d = np.abs(b - a)
+        means.append(d[np.isfinite(d)].mean())
+    return float(np.polyfit(np.log(ks * unit), np.log(means), 1)[0])
+
+
+def _real_dems(folder):
+    """(name, Grid) of the real DEMs the tests use (tests/real_dems.py)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from real_dems import grand_canyon_utm, jacksboro_tif, lidar_dem_path
+
+    from anisoterrain.grid import as_grid
+    from anisoterrain.io import read_dem, reproject
+
+    return [
+        ("LiDAR 1 m (400 x 400)", as_grid(lidar_dem_path())),
+        ("Grand Canyon, UTM (nodata at the edges)", as_grid(grand_canyon_utm())),
+        ("Jacksboro, reprojected to UTM", as_grid(reproject(read_dem(jacksboro_tif(folder)), "utm"))),
+    ]
+
+
+def direction_summary():
+    """docs/analysis.md, one summary with uncertainty: agreement with a plain madogram on real DEMs, the
+    coverage of the intervals on exact fBm, a real DEM's summary, and the speed row against lean NumPy."""
+    import math
+    import tempfile
+
+    import numpy as np
+
+    import anisoterrain as at
+    from anisoterrain.analysis import direction_summary as summary
+    from anisoterrain.analysis import directional_hurst
+
+    steps = [(1, 0), (0, 1), (1, 1), (-1, 1)]
+    rows = ["| DEM | lattice | primitive | interpolate | madogram vs variogram |", "|---|---|---|---|---|"]
+    with tempfile.TemporaryDirectory() as folder:
+        dems = _real_dems(folder)
+        for name, grid in dems:
+            world = [grid.transform @ np.array(st, dtype=float) for st in steps]
+            azimuths = [math.degrees(math.atan2(w[1], w[0])) % 180.0 for w in world]
+            cells, pixel = [], np.abs(np.diag(grid.transform))
+            for mode in ("lattice", "primitive", "interpolate"):
+                r = directional_hurst(grid, directions=azimuths, mode=mode)
+                cells.append(max(abs(r.hurst[k] - _madogram_slope(grid.heights, st, r.lags[k], pixel)) for k, st in enumerate(steps)))
+            r = directional_hurst(grid, directions=azimuths)
+            vario = max(abs(r.hurst[k] - _variogram_slope(grid.heights, st, r.lags[k], pixel)) for k, st in enumerate(steps))
+            rows.append(f"| {name} | " + " | ".join(f"{c:.3f}" for c in cells) + f" | {vario:.3f} |")
+        example = summary(dems[2][1])
+    coverage = _coverage()
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_estimator import measure as bench
+
+    low, median, high, ours, theirs = bench(1025, 5)
+    lo, hi = example.V_ci
+    return {
+        "agreement_table": "\n" + "\n".join(rows) + "\n",
+        "coverage_exact": coverage["exact"],
+        "coverage_block": coverage["block"],
+        "jacksboro": f"V = {example.V:.3f} (90 % interval {lo:.3f} to {hi:.3f}): {example.verdict}; principal axis "
+        f"azimuth {example.axis_azimuth:.1f} deg ({example.axis_ci[0]:.1f} to {example.axis_ci[1]:.1f})",
+        "speed": f"{median:.1f}x (min {low:.1f}, max {high:.1f}; {ours * 1e3:.0f} ms against {theirs * 1e3:.0f} ms)",
+    }
+
+
+def _variogram_slope(heights, step, lengths, pixel_size):
+    """Half the slope of the plain lattice variogram (mean squared increment) on the same multiples."""
+    import numpy as np
+
+    z = np.asarray(heights, dtype=np.float64)
+    rows, cols = z.shape
+    unit = float(np.hypot(step[0] * pixel_size[0], step[1] * pixel_size[1]))
+    ks = np.unique(np.maximum(1, np.rint(np.asarray(lengths) / unit)).astype(int))
+    means = []
+    for k in ks:
+        dx, dy = k * step[0], k * step[1]
+        d = z[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)] - z[
+            max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)
+        ]
+        means.append(np.nanmean(d * d))
+    return float(np.polyfit(np.log(ks * unit), np.log(means), 1)[0] / 2)
+
+
+def _coverage(seeds=24, hurst=0.5, size=129, level=0.9):
+    """Share of 90 % intervals of H (azimuths 0 and 90) that cover the truth on exact fBm, per method."""
+    import numpy as np
+
+    import anisoterrain as at
+    from anisoterrain.analysis import direction_summary as summary
+
+    out = {}
+    for method, replicates in (("exact", 20), ("block", 200)):
+        hits = 0
+        for seed in range(seeds):
+            dem = at.generate(at.FBS(hurst), size, seed=1000 + seed, method="stein")
+            s = summary(dem, directions=[0.0, 90.0], method=method, replicates=replicates, level=level, seed=seed)
+            hits += int(np.sum((s.hurst_ci[:, 0] <= hurst) & (hurst <= s.hurst_ci[:, 1])))
+        out[method] = f"{hits} of {2 * seeds} ({100 * hits / (2 * seeds):.0f} %)"
+    return out
+
+
 def reproject_jacksboro():
     """docs/formats.md, reprojection: matplotlib's Jacksboro tile (EPSG:4326, 3 arc-seconds) to its UTM zone."""
     import numpy as np
@@ -296,6 +409,7 @@ TOPICS = {
     "analysis_accuracy": (analysis_accuracy, False),
     "reproject_jacksboro": (reproject_jacksboro, True),
     "ridge_rotation": (ridge_rotation, False),
+    "direction_summary": (direction_summary, False),
 }
 
 

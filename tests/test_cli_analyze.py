@@ -201,7 +201,7 @@ def test_one_verdict_from_the_interval_of_v(tif, tmp_path, capsys):
     assert summary["verdict"] == expect and lines[-1].startswith(f"verdict: {expect} (V = ")
     assert len(summary["hurst_ci"]) == 24 and all(a <= b for a, b in summary["hurst_ci"])
     assert 0 <= summary["axis_azimuth_deg"] < 180 and summary["octaves"] and summary["replicates"] == 20
-    assert any(line.startswith("principal axis (largest H") for line in lines)
+    assert any(line.startswith("principal axis (ridge direction") for line in lines)
     assert run(["analyze", tif, "--replicates", "5"]) == 2
     assert "--replicates" in capsys.readouterr().err
 

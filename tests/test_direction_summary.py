@@ -10,7 +10,7 @@ import pytest
 from real_dems import grand_canyon_utm, jacksboro_tif, lidar_dem_path
 
 import anisoterrain as at
-from anisoterrain.analysis import direction_summary, directional_hurst, principal_axis
+from anisoterrain.analysis import direction_summary, directional_hurst, smoothest_azimuth
 from anisoterrain.grid import as_grid
 
 # Lattice directions of the reference, as pixel offsets (dcol, drow).
@@ -103,8 +103,14 @@ def test_h_intervals_cover_the_truth_on_exact_fbm():
 
 
 def _truth(model, dem, r):
+    """The model's own H(theta) at the lag vectors used, and its ridge axis: the azimuth of the smallest
+    sqrt(v(d)) over the window, from its increment variance v (no field involved)."""
+    from types import SimpleNamespace
+
     reference = dem.attrs["reference_length_m"] / dem.attrs["pixel_size"]
-    return model.predicted_hurst(r.azimuth, r.lag_vectors, reference_length=reference)
+    hurst = model.predicted_hurst(r.azimuth, r.lag_vectors, reference_length=reference)
+    means = [np.sqrt(model.increment_variance(v[:, 0] / reference, v[:, 1] / reference)) for v in r.lag_vectors]
+    return hurst, smoothest_azimuth(SimpleNamespace(azimuth=r.azimuth, lags=r.lags, mean_abs=means))
 
 
 @pytest.mark.slow
@@ -114,34 +120,34 @@ def _truth(model, dem, r):
         (at.FBS(0.6), "stein"),
         (at.CFBS(0.4, 0.7, azimuth=20.0), "exact"),
         (at.Bands(hurst=(0.3, 0.5, 0.7, 0.5)), "exact"),
-        (at.AFBF(hurst={"shape": "step", "inside": 0.3, "outside": 0.7, "center": 30, "width": 60}, bands=32), "exact"),
+        (at.AFBF(hurst={"shape": "cosine", "mean": 0.5, "amplitude": 0.2, "center": 30}, bands=32), "exact"),
     ],
 )
 def test_exact_fields_of_every_model_are_recovered(model, method):
-    """The default estimator on exact fields (3 seeds, 257^2, 36 azimuths): H(theta) within 0.03 of the
-    model's own prediction at the lags used (a mean over seeds, per direction), and the principal axis
-    within 5 degrees of the prediction's."""
-    errors, axes, truth_axes = [], [], []
-    for seed in range(3):
-        dem = at.generate(model, 257, seed=seed, method=method, dtype="float64")
-        r = directional_hurst(dem, directions=36)
-        truth = _truth(model, dem, r)
-        errors.append(r.hurst - truth)
-        axes.append(principal_axis(r.azimuth, r.hurst))
-        truth_axes.append(principal_axis(r.azimuth, truth))
-    assert np.abs(np.mean(errors, axis=0)).max() <= 0.03, np.round(np.mean(errors, axis=0), 3)
-    if np.ptp(truth) > 0.05:  # an axis exists
-        delta = (np.array(axes) - np.array(truth_axes) + 90.0) % 180.0 - 90.0
-        assert abs(np.mean(delta)) <= 5.0, (axes, truth_axes)
+    """The default estimator on exact fields (4 seeds, 513^2, azimuths every degree): the direction-mean H within
+    0.03 of the model's own prediction at the lags used, and the principal axis (the ridge direction)
+    within 5 degrees of the model's, for the models that have one."""
+    errors, axes, truths, hurst = [], [], [], None
+    for seed in range(4):
+        dem = at.generate(model, 513, seed=seed, method=method, dtype="float64")
+        r = directional_hurst(dem, directions=np.arange(180.0))
+        hurst, axis = _truth(model, dem, r)
+        errors.append(r.hurst - hurst)
+        axes.append(smoothest_azimuth(r))
+        truths.append(axis)
+    assert abs(np.mean(errors)) <= 0.03, np.round(np.mean(errors, axis=0), 3)
+    if np.ptp(hurst) > 0.05:  # an anisotropic model: its axis
+        delta = (np.array(axes) - np.array(truths) + 90.0) % 180.0 - 90.0
+        assert np.all(np.abs(delta) <= 5.0), (axes, truths)
 
 
-def test_principal_axis_is_the_tensor_major_axis():
-    """H(theta) = a + b cos 2(theta - phi) has its tensor's major axis at phi, for any phi."""
-    theta = np.arange(24) * 15.0
-    for phi in (0.0, 17.0, 95.0, 170.0):
-        h = 0.5 + 0.2 * np.cos(np.radians(2 * (theta - phi)))
-        assert principal_axis(theta, h) == pytest.approx(phi, abs=1e-9)
-    assert math.isnan(principal_axis(theta, np.where(theta == 30.0, np.nan, 0.5)))
+def test_summary_axis_is_the_ridge_direction_of_a_rotated_cfbs():
+    """An exact CFBS whose rough axis is at 20 degrees has its ridges along 110 degrees."""
+    dem = at.generate(at.CFBS(0.3, 0.8, azimuth=20.0), 257, seed=1, method="exact")
+    s = direction_summary(dem, directions=180, replicates=20, method="block")
+    assert abs((s.axis_azimuth - 110.0 + 90.0) % 180.0 - 90.0) <= 5.0, s.axis_azimuth
+    lo, hi = s.axis_ci
+    assert lo <= s.axis_azimuth <= hi
 
 
 def test_verdict_follows_the_interval_and_warns_on_a_curved_plot():

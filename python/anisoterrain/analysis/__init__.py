@@ -41,7 +41,7 @@ from .directional import (  # noqa: F401
 )
 from .hurst_function import HurstFunction, hurst_function
 from .scale import HurstByScale, ScaleBreak, hurst_by_scale
-from .summary import BootstrapSpec, DirectionSummary, direction_summary, principal_axis
+from .summary import BootstrapSpec, DirectionSummary, direction_summary
 
 __all__ = [
     "DEFAULT_ANGLE_TOLERANCE",
@@ -73,7 +73,6 @@ __all__ = [
     "meters_per_degree",
     "numpy_increment_sums",
     "numpy_increment_sums2",
-    "principal_axis",
     "smoothest_azimuth",
     "verdict",
 ]

@@ -14,13 +14,14 @@ but too narrow on fractal terrain: the absolute increments of an fBm with H >= 1
 dependent (their covariance falls as r^(4H-4), not summable in 2-D), which no block captures;
 docs/analysis.md has the measured coverage of both.
 
-The **principal axis** is the major axis of the tensor of H(theta),
-
-.. math:: T = \frac{1}{K} \sum_k H(\theta_k)\, u_k u_k^{\mathsf T}, \qquad u_k = (\cos\theta_k, \sin\theta_k),
-
-i.e. half the argument of the second circular harmonic :math:`\sum_k H(\theta_k) e^{2 i \theta_k}`:
-the direction in which H is largest, from every direction at once rather than from one extreme
-(which noise moves from one direction to another). The **verdict** compares the interval of V with
+The **principal axis** is the ridge direction: the azimuth of the smallest increments over the lag
+window (:func:`anisoterrain.analysis.directional.smoothest_azimuth`), the direction along which the
+terrain is smoothest and its ridges and valleys run. It is read from the increments themselves, not
+from a slope, so the short lags' mixture of lattice directions does not move it (the azimuth of the
+largest H, or the major axis of the tensor of H(theta), missed the axis of exact CFBS and AFBF
+fields by 30-60 degrees where this one is within a few; docs/analysis.md). Its interval comes from
+the replicates' profiles of log E|df| over the directions (added to the DEM's for exact replicates).
+The **verdict** compares the interval of V with
 the paper's threshold T (Xia et al. 2009, section 4): "anisotropic" when the whole interval lies
 above T, "isotropic" when it lies below, and "undetermined" when it straddles T (or when H is not
 meaningful: see :func:`anisoterrain.analysis.directional.verdict`).
@@ -47,7 +48,6 @@ __all__ = [
     "BootstrapSpec",
     "DirectionSummary",
     "direction_summary",
-    "principal_axis",
 ]
 
 #: The process number of the bootstrap's draws in the core's counter-based streams (far from the
@@ -114,8 +114,8 @@ class DirectionSummary:
     V, V_ci : float, (float, float)
         Eq 18 over the azimuths and its basic bootstrap interval.
     axis_azimuth : float
-        The principal axis (direction of the largest H, from the tensor of H(theta)), degrees in
-        [0, 180) counter-clockwise from +x; ``axis_bearing`` the same clockwise from north.
+        The principal axis (the ridge direction, of the smallest increments), degrees in [0, 180)
+        counter-clockwise from +x; ``axis_bearing`` the same clockwise from north.
     axis_ci : (float, float)
         Percentile interval of the axis, degrees (it may run past 0 or 180: an axis).
     verdict : str
@@ -175,20 +175,31 @@ class DirectionSummary:
         }
 
 
-def principal_axis(azimuth, hurst):
-    r"""The major axis of the tensor of H(theta), degrees in [0, 180): ``arg(sum H e^{2 i theta}) / 2``.
+def _profiles(plans, half, means):
+    """Per replicate (rows of ``means``, laid out as the plans' vectors): the smoothness profile of
+    :func:`~anisoterrain.analysis.directional.smoothest_azimuth` over the directions ``half``
+    (log E|df| at eight lags of the common window, less its mean over the directions, averaged over
+    the lags), shape (replicates, directions)."""
+    means = np.atleast_2d(means)
+    lo = max(float(p.lengths.min()) for p in plans)
+    hi = min(float(p.lengths.max()) for p in plans)
+    common = np.log(np.geomspace(lo, hi, 8))
+    splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
+    parts = np.split(means, splits, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        curves = np.stack(
+            [np.array([np.interp(common, np.log(p.lengths), np.log(row)) for row in m]) for p, m in zip(plans, parts)],
+            axis=1,
+        )  # (replicates, directions, 8)
+    return (curves - curves.mean(axis=1, keepdims=True)).mean(axis=2)
 
-    ``hurst`` may be (..., K) for several sets of directions at once; NaN where any H is NaN.
 
-    >>> round(principal_axis([0, 45, 90, 135], [0.4, 0.6, 0.4, 0.2]), 6)
-    45.0
-    """
-    theta = np.radians(np.asarray(azimuth, dtype=float))
-    h = np.asarray(hurst, dtype=float)
-    harmonic = (h * np.exp(2j * theta)).sum(axis=-1)
-    axis = np.mod(np.degrees(np.angle(harmonic)) / 2.0, 180.0)
-    axis = np.where(np.isfinite(h).all(axis=-1), axis, np.nan)
-    return float(axis) if np.ndim(axis) == 0 else axis
+def _axes(half, profiles):
+    """The azimuth in [0, 180) of each profile's minimum (NaN where a profile is not finite)."""
+    finite = np.all(np.isfinite(profiles), axis=1)
+    axis = np.full(profiles.shape[0], np.nan)
+    axis[finite] = np.mod(np.asarray(half)[np.argmin(profiles[finite], axis=1)], 180.0)
+    return axis
 
 
 def _draws(seed, replicates, blocks):
@@ -444,8 +455,13 @@ def _assemble(result, plans, replicates, block, boot, threshold):
     V = result.V
     q = _interval(np.atleast_1d(v_rep), boot.level)
     V_ci = (float(max(2 * V - q[1], 0.0)), float(2 * V - q[0])) if math.isfinite(V) else (math.nan, math.nan)
-    axis = principal_axis(result.azimuth, result.hurst)
-    axis_ci = _axis_interval(axis, principal_axis(result.azimuth, h_rep), boot.level)
+    half, _ = an._half_turn(result.azimuth)
+    point = _profiles(plans, half, np.concatenate(_point_means(result)))
+    axis = float(_axes(half, point)[0])
+    noise = _profiles(plans, half, means)
+    if boot.method == "exact":  # isotropic replicates: their profiles are the noise of the DEM's
+        noise = point + (noise - np.nanmean(noise, axis=1, keepdims=True))
+    axis_ci = _axis_interval(axis, _axes(half, noise), boot.level)
     point_means = np.concatenate(_point_means(result))
     curvature = float(_curvature(plans, point_means))
     if boot.method == "exact":  # the replicates' curvature is the noise of a straight plot

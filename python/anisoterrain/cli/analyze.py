@@ -476,7 +476,7 @@ def format_summary(summary, units):
     lines = [
         f"intervals ({level}, {summary.replicates} {how}): H(theta) +- {np.nanmean(widths) / 2:.3f} on average "
         f"(all within {lo:.3f} to {hi:.3f})",
-        f"principal axis (largest H, from the tensor of H(theta)): azimuth {summary.axis_azimuth:.1f} deg "
+        f"principal axis (ridge direction, smallest increments): azimuth {summary.axis_azimuth:.1f} deg "
         f"({summary.axis_ci[0]:.1f} to {summary.axis_ci[1]:.1f}), bearing {summary.axis_bearing:.1f} deg",
         "slope of the direction-mean log E|df| by octave of lag:",
     ]
