@@ -36,13 +36,16 @@ size: the lattice cannot resolve a direction finer than about 1/length radians,
 docs/theory.md#estimator-lattice-geometry). Every direction is then fitted over the same
 lengths, with the same number of lags; the short lags of an off-axis direction use the nearest
 lattice direction, which the result records (``lag_vectors``, ``vector_azimuth`` of the first
-lag): a model's prediction from the vectors stays exact. ``mode="primitive"`` is the earlier
+lag): a model's prediction from the vectors stays exact. A direction the lattice resolves (within
+``angle_tolerance`` of a short primitive vector: the axes, the diagonals) uses its own multiples
+wherever the nearest vector would be off it (:func:`anisoterrain.analysis.lattice.on_direction`).
+``mode="primitive"`` is the earlier
 estimator: integer multiples ``k v`` of the shortest primitive vector within ``angle_tolerance``
 of the azimuth, each with its true length; its off-axis directions start at ``|v|`` (5.83 pixels
 for 30 degrees), not at one pixel, so directions see different scales. ``mode="interpolate"``
 puts every lag exactly on the azimuth and reads the far point by bilinear interpolation, which
-smooths the surface and biases H upward at lags of a few pixels (docs/analysis.md has measured
-numbers). theta and theta + 180 degrees
+smooths the surface; the smoothing of a Gaussian fBm is divided out (:func:`smoothing_factor`) and
+the default lags start at 3 pixels (docs/analysis.md has measured numbers). theta and theta + 180 degrees
 are computed once for both: with integer lags they are the same pairs, swapped, so the
 statistic is identical; in interpolate mode the far point of -d would be interpolated from
 other taps than that of +d, a statistically equivalent estimate, and theta's is reported

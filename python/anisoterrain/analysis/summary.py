@@ -322,17 +322,19 @@ def _interval(values, level, axis=0):
 
 
 def _hurst_interval(hurst, replicates, boot):
-    """(K, 2) intervals of H. ``method="exact"``: ``H - b +- z sd``, with ``b`` and ``sd`` the mean and
-    the spread of the replicates' errors (a bias-corrected normal interval: steadier than extreme
-    quantiles when the replicates are few; ``replicates`` holds ``H - error``). ``method="block"``:
-    the replicates' percentiles."""
+    """(K, 2) intervals of H. ``method="exact"``: ``H - b +- t sd``, with ``b`` and ``sd`` the mean and
+    the spread of the replicates' errors and ``t`` Student's quantile with replicates - 1 degrees of
+    freedom (a bias-corrected prediction interval: steadier than extreme quantiles when the
+    replicates are few; ``replicates`` holds ``H - error``). ``method="block"``: the replicates'
+    percentiles."""
     if boot.method == "block":
         return _interval(replicates, boot.level).T
-    from scipy.stats import norm
+    from scipy.stats import t as student
 
     centre = np.nanmean(replicates, axis=0)
     sd = np.nanstd(replicates, axis=0, ddof=1)
-    z = float(norm.ppf(0.5 + boot.level / 2))
+    n = replicates.shape[0]
+    z = float(student.ppf(0.5 + boot.level / 2, n - 1)) * math.sqrt(1 + 1 / n)
     return np.stack([centre - z * sd, centre + z * sd], axis=1)
 
 
