@@ -56,8 +56,12 @@ def measure(size=1025, rounds=7):
         directional_hurst(dem)
         ours.append(time.perf_counter() - start)
     ratios = np.array(theirs) / np.array(ours)
-    return float(ratios.min()), float(np.median(ratios)), float(ratios.max()), float(np.median(ours)), float(
-        np.median(theirs)
+    return (
+        float(ratios.min()),
+        float(np.median(ratios)),
+        float(ratios.max()),
+        float(np.median(ours)),
+        float(np.median(theirs)),
     )
 
 

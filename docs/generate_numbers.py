@@ -283,7 +283,6 @@ def direction_summary():
 
     import numpy as np
 
-    import anisoterrain as at
     from anisoterrain.analysis import direction_summary as summary
     from anisoterrain.analysis import directional_hurst
 
@@ -297,9 +296,16 @@ def direction_summary():
             cells, pixel = [], np.abs(np.diag(grid.transform))
             for mode in ("lattice", "primitive", "interpolate"):
                 r = directional_hurst(grid, directions=azimuths, mode=mode)
-                cells.append(max(abs(r.hurst[k] - _madogram_slope(grid.heights, st, r.lags[k], pixel)) for k, st in enumerate(steps)))
+                cells.append(
+                    max(
+                        abs(r.hurst[k] - _madogram_slope(grid.heights, st, r.lags[k], pixel))
+                        for k, st in enumerate(steps)
+                    )
+                )
             r = directional_hurst(grid, directions=azimuths)
-            vario = max(abs(r.hurst[k] - _variogram_slope(grid.heights, st, r.lags[k], pixel)) for k, st in enumerate(steps))
+            vario = max(
+                abs(r.hurst[k] - _variogram_slope(grid.heights, st, r.lags[k], pixel)) for k, st in enumerate(steps)
+            )
             rows.append(f"| {name} | " + " | ".join(f"{c:.3f}" for c in cells) + f" | {vario:.3f} |")
         example = summary(dems[2][1])
     coverage = _coverage()
@@ -329,9 +335,10 @@ def _variogram_slope(heights, step, lengths, pixel_size):
     means = []
     for k in ks:
         dx, dy = k * step[0], k * step[1]
-        d = z[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)] - z[
-            max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)
-        ]
+        d = (
+            z[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)]
+            - z[max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)]
+        )
         means.append(np.nanmean(d * d))
     return float(np.polyfit(np.log(ks * unit), np.log(means), 1)[0] / 2)
 

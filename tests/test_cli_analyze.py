@@ -192,7 +192,9 @@ def test_one_verdict_from_the_interval_of_v(tif, tmp_path, capsys):
     line) that follows V's interval against the threshold; the same seed gives the same numbers."""
     outs = [tmp_path / "a.json", tmp_path / "b.json"]
     for out in outs:
-        assert run(["analyze", tif, "--json", out, "--replicates", "20", "--no-search", "--no-scales", "--no-axes"]) == 0
+        assert (
+            run(["analyze", tif, "--json", out, "--replicates", "20", "--no-search", "--no-scales", "--no-axes"]) == 0
+        )
     lines = capsys.readouterr().out.splitlines()
     summary = json.loads(outs[0].read_text())["summary"]
     assert json.loads(outs[1].read_text())["summary"] == summary

@@ -102,8 +102,8 @@ __all__ = [
     "meters_per_degree",
     "numpy_increment_sums",
     "numpy_increment_sums2",
-    "smoothing_factor",
     "smoothest_azimuth",
+    "smoothing_factor",
     "verdict",
 ]
 
@@ -479,7 +479,7 @@ def smoothing_factor(vectors, transform, hurst):
     cov = 0.5 * (radial[:, :, None] + radial[:, None, :] - between)
     variance = np.einsum("nj,nk,njk->n", w, w, cov)
     length = np.hypot(*(v @ np.asarray(transform, dtype=float).T).T)
-    return np.sqrt(np.maximum(variance, 0.0)) / length**float(hurst)
+    return np.sqrt(np.maximum(variance, 0.0)) / length ** float(hurst)
 
 
 def numpy_increment_sums(values, lags):
@@ -845,7 +845,7 @@ def smoothest_azimuth(result: DirectionalHurst) -> float:
     Unlike the azimuth of the largest H (a slope, disturbed where the lag vectors of an
     off-lattice azimuth mix directions), the increments themselves are smallest along the smooth
     axis at every lag for a CFBS or a band field, so this azimuth follows the axis to within the
-    lag vectors' angular tolerance (measured within 0.5 degrees on exact CFBS at any rotation,
+    lag vectors' angular tolerance (measured within about a degree on exact CFBS at any rotation,
     tests/test_analysis.py). NaN when no azimuth has finite increments.
 
     Parameters

@@ -282,8 +282,13 @@ def _curvature(plans, means):
     (..., total lags) laid out as the plans' vectors."""
     splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
     parts = np.split(np.asarray(means), splits, axis=-1)
-    return np.mean([_octave_slopes(p.lengths, m)[1][..., -1] - _octave_slopes(p.lengths, m)[1][..., 0]
-                    for p, m in zip(plans, parts)], axis=0)
+    return np.mean(
+        [
+            _octave_slopes(p.lengths, m)[1][..., -1] - _octave_slopes(p.lengths, m)[1][..., 0]
+            for p, m in zip(plans, parts)
+        ],
+        axis=0,
+    )
 
 
 def _octave_rows(plans, means):
@@ -405,7 +410,9 @@ def direction_summary(
         block = boot.block if boot.block is not None else _default_block(grid, plans)
         vectors = np.concatenate([p.vectors for p in plans])
         sums, counts = _block_sums(an.detrended(grid, est.detrend), vectors, block, est.mode, est.order, threads)
-        weights = np.stack([np.bincount(row, minlength=sums.shape[0]) for row in _draws(boot.seed, boot.replicates, sums.shape[0])])
+        weights = np.stack(
+            [np.bincount(row, minlength=sums.shape[0]) for row in _draws(boot.seed, boot.replicates, sums.shape[0])]
+        )
         with np.errstate(invalid="ignore", divide="ignore"):
             means = (weights @ sums) / (weights @ counts)
         h_rep = _replicate_hurst(means, plans, _smoothing(plans, result, half, inverse, grid, est.mode))[:, inverse]

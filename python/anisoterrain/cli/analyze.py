@@ -64,6 +64,18 @@ def _axes_lines(axes):
     ]
 
 
+def _search_lines(result, dominant):
+    """V over the azimuths and the fine search as one line, without a verdict (the summary gives it)."""
+    lines = [f"V = {result.V:.3f} over the {len(result.azimuth)} azimuths above"]
+    if dominant is not None:
+        lines.append(
+            f"fine search: largest H at azimuth {dominant.azimuth:.1f} deg, bearing {dominant.bearing:.1f} deg; H "
+            f"{dominant.hurst_min:.3f} to {dominant.hurst_max:.3f} over {len(dominant.search.azimuth)} azimuths, "
+            f"V = {dominant.V:.3f}; ridge direction azimuth {dominant.ridge_azimuth:.1f} deg"
+        )
+    return lines
+
+
 def format_table(result, threshold, dominant=None, scale=None, axes=None, summarised=False):
     """The report printed on stdout: one row per azimuth, V over them, the dominant direction and
     V over a fine search of azimuths, the verdict (on the fine search, unless ``summarised``: then
@@ -87,13 +99,7 @@ def format_table(result, threshold, dominant=None, scale=None, axes=None, summar
     )
     lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is E|df| at a lag of 1 {unit}")
     if summarised:
-        lines.append(f"V = {result.V:.3f} over the {len(result.azimuth)} azimuths above")
-        if dominant is not None:
-            lines.append(
-                f"fine search: largest H at azimuth {dominant.azimuth:.1f} deg, bearing {dominant.bearing:.1f} deg; H "
-                f"{dominant.hurst_min:.3f} to {dominant.hurst_max:.3f} over {len(dominant.search.azimuth)} azimuths, "
-                f"V = {dominant.V:.3f}; ridge direction azimuth {dominant.ridge_azimuth:.1f} deg"
-            )
+        lines += _search_lines(result, dominant)
     elif dominant is None:
         lines.append(f"V = {result.V:.3f} (threshold {threshold:g}): {verdict(result.V, threshold, result.hurst)}")
     else:
@@ -333,7 +339,10 @@ def format_prediction(result, grid):
     "too narrow on fractal terrain).",
 )
 @click.option(
-    "--level", type=click.FloatRange(0, 1, min_open=True, max_open=True), default=0.9, show_default=True,
+    "--level",
+    type=click.FloatRange(0, 1, min_open=True, max_open=True),
+    default=0.9,
+    show_default=True,
     help="Confidence level of the intervals.",
 )
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the bootstrap.")
@@ -451,7 +460,9 @@ def _summary(grid, estimator, opts):
         return None
     if opts["replicates"] < 20:
         raise click.BadParameter(f"must be 0 or at least 20, got {opts['replicates']}", param_hint="--replicates")
-    spec = BootstrapSpec(method=opts["bootstrap"], replicates=opts["replicates"], level=opts["level"], seed=opts["seed"])
+    spec = BootstrapSpec(
+        method=opts["bootstrap"], replicates=opts["replicates"], level=opts["level"], seed=opts["seed"]
+    )
     return direction_summary(
         grid,
         directions=opts["directions"],
