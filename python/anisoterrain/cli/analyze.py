@@ -328,7 +328,7 @@ def format_prediction(result, grid):
     default=40,
     show_default=True,
     help="Bootstrap replicates of the intervals on H and V, the principal axis and the verdict (0: none; "
-    "otherwise at least 20).",
+    "otherwise at least 20). An exact replicate costs one exact field of the DEM's size and one estimate.",
 )
 @click.option(
     "--bootstrap",
