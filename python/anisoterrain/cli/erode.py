@@ -22,6 +22,10 @@ SPEC_OPTIONS = {
     "seed": "--seed",
 }
 
+#: The formats of --layers-format (16-bit PNG and :data:`anisoterrain.io.LAYER_FORMATS`, listed here
+#: so that --help needs no import of the io layer).
+ERODE_LAYER_FORMATS = ("png", "tif", "nc", "zarr", "npy", "envi")
+
 
 def build_spec(preset_name, values):
     """The ErosionSpec of ``preset_name`` (or the defaults) with the options given; a bad value is a
@@ -60,38 +64,76 @@ def build_spec(preset_name, values):
 @click.option("--droplets", type=int, default=None, help="Droplets of a particle hydraulic-erosion finishing pass "
               "(0: none).")  # fmt: skip
 @click.option("--seed", type=int, default=None, help="Seed of the droplets (the same bits on any thread count).")
-def erode(dem, output, preset_name, dtype, threads, force, quiet, **values):
+@click.option("--layers", "layers_dir", type=click.Path(), default=None, metavar="DIR", help="Also write the eroded "
+              "DEM and the weight maps of the run into the folder DIR, each in [0, 1]: flow (log drainage area), "
+              "erosion and deposition depths, talus (thermal deposits), wetness (ln(a/tan b)), and layers.json "
+              "(docs/erosion.md#layers-for-engines).")  # fmt: skip
+@click.option("--layers-format", type=click.Choice(ERODE_LAYER_FORMATS), default="png", show_default=True,
+              help="Format of the layers: 16-bit PNG + JSON sidecar (engines' splat maps), GeoTIFF, NetCDF-4 "
+              "(CF-1.8), Zarr, NumPy .npy + sidecar, ENVI.")  # fmt: skip
+def erode(dem, output, **opts):
     """Erode DEM: STEPS steps of flow routing (priority-flood filling, D8), drainage area,
-    uplift and stream-power incision (implicit), and hillslope diffusion (ADI). Defaults and
-    presets: docs/erosion.md.
+    uplift and stream-power incision (implicit), and hillslope diffusion (ADI). Nodata stays
+    nodata (its neighbours are base level). Defaults and presets: docs/erosion.md.
 
     \b
     Examples:
       anisoterrain erode dem.tif -o eroded.tif
       anisoterrain erode dem.tif -o hills.tif --preset rolling-hills
       anisoterrain erode dem.tif -o steep.tif --uplift 0.002 --steps 30 --dt 2e5
+      anisoterrain erode dem.tif -o world.png --preset game-world --layers world_layers
     """
     from pathlib import Path
 
     from ..generation.terrain import slope_attrs
     from ..io import check_writable, format_for, write_dem
-    from ..landforms.erosion import erode as erode_dem
+    from ..landforms.erosion import erode_with_layers
     from ._generation import dtype_options, report_slopes
 
+    quiet, layers_dir = opts["quiet"], opts["layers_dir"]
     if Path(output).resolve() == Path(dem.source).resolve():
         raise click.BadParameter("is the input DEM: write the eroded terrain to another file", param_hint="--output")
     format_for(output)  # an unknown extension fails before any work
-    options = dtype_options(dtype, Path(str(output)).suffix.lower())
-    spec = build_spec(preset_name, values)
-    check_writable([Path(output)], force)
-    eroded = erode_dem(dem, spec, progress=not quiet, threads=threads, dtype="float64")
-    if preset_name is not None:
-        eroded.attrs["erosion_preset"] = preset_name
+    options = dtype_options(opts["dtype"], Path(str(output)).suffix.lower())
+    spec = build_spec(opts["preset_name"], {name: opts[name] for name in SPEC_OPTIONS})
+    check_writable([Path(output)], opts["force"])
+    if layers_dir is not None:
+        _check_layers(dem, output, layers_dir, opts["layers_format"], opts["force"])
+    eroded, layers = erode_with_layers(dem, spec, progress=not quiet, threads=opts["threads"], dtype="float64")
+    if opts["preset_name"] is not None:
+        eroded.attrs["erosion_preset"] = opts["preset_name"]
     eroded.attrs.update(slope_attrs(eroded.values, dem.pixel_size))
-    write_dem(output, eroded, force=force, **options)
+    write_dem(output, eroded, force=opts["force"], **options)
+    if layers_dir is not None:
+        from ..landforms.layers import write_erosion_layers
+
+        written = write_erosion_layers(eroded, layers, layers_dir, format=opts["layers_format"], force=opts["force"])
     if not quiet:
         click.echo(
             f"wrote {output} ({eroded.shape[0]} x {eroded.shape[1]}), {spec.steps} steps of {spec.dt:g} years",
             err=True,
         )
+        if layers_dir is not None:
+            click.echo(f"wrote {len(written)} layers ({opts['layers_format']}) into {layers_dir}", err=True)
     report_slopes(eroded.attrs)
+
+
+def _check_layers(dem, output, folder, fmt, force):
+    """Refuse a layer folder that would replace the input or the output, or files of an earlier set
+    (without --force), before any work; each error names --layers."""
+    from pathlib import Path
+
+    from ..io import check_layer_set, layer_files
+    from ..landforms.layers import EROSION_LAYERS, HEIGHT_LAYER
+
+    names = list(HEIGHT_LAYER) + list(EROSION_LAYERS)
+    folder = Path(folder)
+    targets = {(folder / file).resolve() for name in names for file in layer_files(name, fmt)}
+    targets |= {folder.resolve(), (folder / "layers.json").resolve()}
+    for path, what in ((dem.source, "the input DEM"), (output, "the output")):
+        if path and Path(path).resolve() in targets:
+            raise click.BadParameter(f"{folder} would replace {what} {Path(path).name}", param_hint="--layers")
+    try:
+        check_layer_set(folder, names, fmt=fmt, force=force, png=True)
+    except (FileExistsError, FileNotFoundError, NotADirectoryError) as err:
+        raise click.BadParameter(str(err), param_hint="--layers") from None

@@ -25,7 +25,11 @@ format      files per layer     units and description
 
 Each keeps the sample type: floats (NaN for nodata) and the integer types of labels and codes.
 The 16-bit PNG and RAW formats hold quantised heights (their counts do not keep a float or a 32-bit
-label) and meshes hold no layer, so they are not offered. Rows are stored as every DEM of the
+label) and meshes hold no layer, so they are not offered for sets of labels and codes. A set of
+float layers only (heights, weight maps in [0, 1]) may be written as 16-bit PNG when the caller asks
+(``png=True``): ``NAME.png`` + ``NAME.png.json``, quantised by :func:`~anisoterrain.io.write_png16`
+over the layer's ``valid_range`` attribute when it has one (a weight of 1 is count 65535), else
+over its own range; the sidecar keeps the scale and offset that give the values back. Rows are stored as every DEM of the
 package: north-up in GeoTIFF and ENVI, y increasing in NetCDF, Zarr and ``.npy``, with the
 coordinates and the CRS (:func:`~anisoterrain.io.write_dem`).
 
@@ -70,10 +74,12 @@ _NOT_LAYERS = {
 }
 
 
-def check_layer_format(fmt) -> str:
-    """``fmt`` as a key of :data:`LAYER_FORMATS` (a leading dot and the case are ignored), or an
-    error naming the formats."""
+def check_layer_format(fmt, *, png=False) -> str:
+    """``fmt`` as a key of :data:`LAYER_FORMATS` (a leading dot and the case are ignored), or
+    ``"png"`` when ``png`` (a set of float layers), or an error naming the formats."""
     key = str(fmt).lower().lstrip(".")
+    if png and key == "png":
+        return key
     if key not in LAYER_FORMATS:
         why = f" ({_NOT_LAYERS[key]})" if key in _NOT_LAYERS else ""
         raise AnisoterrainError(f"format must be one of {', '.join(LAYER_FORMATS)}, got {fmt!r}{why}")
@@ -82,9 +88,9 @@ def check_layer_format(fmt) -> str:
 
 def layer_files(name, fmt) -> tuple[str, ...]:
     """The file names one layer ``name`` writes in format ``fmt`` (the data file first)."""
-    fmt = check_layer_format(fmt)
-    if fmt == "npy":
-        return f"{name}.npy", f"{name}.npy.json"
+    fmt = check_layer_format(fmt, png=True)
+    if fmt in ("npy", "png"):
+        return f"{name}.{fmt}", f"{name}.{fmt}.json"
     if fmt == "envi":
         return f"{name}.dat", f"{name}.hdr"
     return (f"{name}{LAYER_FORMATS[fmt][0]}",)
@@ -94,7 +100,7 @@ def _all_files(names, fmt):
     return [file for name in names for file in layer_files(name, fmt)] + [MANIFEST]
 
 
-def check_layer_set(folder, names, *, fmt="tif", force=False):
+def check_layer_set(folder, names, *, fmt="tif", force=False, png=False):
     """The check :func:`write_layer_set` makes before any work, for a caller to make it earlier.
 
     Raises
@@ -109,7 +115,7 @@ def check_layer_set(folder, names, *, fmt="tif", force=False):
         An unknown format.
     """
     folder = Path(folder)
-    files = _all_files(names, fmt)
+    files = _all_files(names, check_layer_format(fmt, png=png))
     if folder.exists() and not folder.is_dir():
         raise NotADirectoryError(f"cannot write the layers into {folder}: it is a file, not a folder")
     if not folder.parent.is_dir():
@@ -159,6 +165,11 @@ def _write(path, raster, fmt):
 
         with _layer_zarr_writer()(path, raster.template(), dtype=dtype) as writer:
             store_into(writer, raster.heights)
+    elif fmt == "png":
+        from .raster16 import write_png16
+
+        valid = raster.attrs.get("valid_range")
+        write_png16(path, raster, height_range=None if valid is None else tuple(valid))
     elif fmt == "npy":
         from .npy import write_npy
 
@@ -169,7 +180,7 @@ def _write(path, raster, fmt):
         write_envi(path, raster, dtype=dtype)
 
 
-def write_layer_set(folder, layers, *, fmt="tif", force=False, manifest=None):
+def write_layer_set(folder, layers, *, fmt="tif", force=False, manifest=None, png=False):
     """Write ``layers`` into ``folder``, one file per layer (two for ``npy`` and ``envi``), and
     ``layers.json``; everything lands together or nothing does.
 
@@ -189,6 +200,8 @@ def write_layer_set(folder, layers, *, fmt="tif", force=False, manifest=None):
         Replace files of an earlier set.
     manifest : dict, optional
         JSON-compatible entries added to ``layers.json``.
+    png : bool
+        Also accept ``fmt="png"`` (16-bit PNG + sidecar), for float layers only (module notes).
 
     Returns
     -------
@@ -218,7 +231,7 @@ def write_layer_set(folder, layers, *, fmt="tif", force=False, manifest=None):
     >>> back.dtype.name, back.attrs["units"], int(back[2, 3])
     ('float64', '1', 11)
     """
-    fmt = check_layer_format(fmt)
+    fmt = check_layer_format(fmt, png=png)
     layers = list(layers)
     if not layers:
         raise AnisoterrainError("layers must hold at least one layer, got none")
@@ -233,8 +246,14 @@ def write_layer_set(folder, layers, *, fmt="tif", force=False, manifest=None):
         names.append(name)
     if len(set(names)) < len(names):
         raise AnisoterrainError(f"layer names must differ, got {names}")
-    files = check_layer_set(folder, names, fmt=fmt, force=force)
+    files = check_layer_set(folder, names, fmt=fmt, force=force, png=png)
     rasters = [raster_from_input(layer) for layer in layers]
+    if fmt == "png":
+        counts = [
+            name for name, r in zip(names, rasters, strict=True) if not np.issubdtype(r.heights.dtype, np.floating)
+        ]
+        if counts:
+            raise AnisoterrainError(f"layers written as 16-bit PNG must be floats, got {counts[0]!r} of integers")
     _same_grid(rasters, names)
     entries = []
     for name, raster in zip(names, rasters, strict=True):

@@ -9,14 +9,16 @@
   exponent, hypsometry, drainage density, bifurcation ratio, slope and curvature), defined in
   docs/theory.md#landform-metrics;
 - ``layers``: :func:`write_layers` writes the layers users take away (filled DEM, lake depth, D8 codes,
-  drainage area, Strahler order, basins, rivers) through :mod:`anisoterrain.io`.
+  drainage area, Strahler order, basins, rivers) through :mod:`anisoterrain.io`, and
+  :func:`write_erosion_layers` the eroded DEM with the weight maps of its run (flow, erosion,
+  deposition, talus, wetness; :func:`erode_with_layers`).
 
 The numerics run in the Rust core (``_shared._core.flow_*``); this layer reads the grid once, keeps its
 rows as stored, and computes the statistics with NumPy.
 """
 
-from .erosion import PRESETS, ErosionSpec, erode, preset
-from .layers import flow_layers, write_layers
+from .erosion import PRESETS, ErosionSpec, erode, erode_with_layers, preset
+from .layers import erosion_layers, flow_layers, write_erosion_layers, write_layers
 from .metrics import LandformMetrics, MetricSpec, landform_metrics
 from .routing import FlowRoutes, route
 
@@ -27,9 +29,12 @@ __all__ = [
     "LandformMetrics",
     "MetricSpec",
     "erode",
+    "erode_with_layers",
+    "erosion_layers",
     "flow_layers",
     "landform_metrics",
     "preset",
     "route",
+    "write_erosion_layers",
     "write_layers",
 ]

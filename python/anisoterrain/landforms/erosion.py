@@ -50,7 +50,18 @@ from ..grid import Grid, as_grid
 from ..models.base import Bounds
 from .routing import BOUNDARIES
 
-__all__ = ["BOUNDS", "PRESETS", "REFERENCE_AREA", "ErosionSpec", "erode", "preset", "step"]
+__all__ = [
+    "BOUNDS",
+    "PRESETS",
+    "REFERENCE_AREA",
+    "ErosionRun",
+    "ErosionSpec",
+    "Nodata",
+    "erode",
+    "erode_with_layers",
+    "preset",
+    "step",
+]
 
 #: The interval of every numeric parameter of :class:`ErosionSpec` (``steps`` is an integer), with
 #: its unit: wide enough for any landscape on Earth at any resolution the package generates, narrow
@@ -287,8 +298,10 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
     Parameters
     ----------
     dem : Grid, ndarray, xarray.DataArray or path
-        Read once by :func:`anisoterrain.grid.as_grid`; its pixel size must be in meters, and it
-        must have no nodata.
+        Read once by :func:`anisoterrain.grid.as_grid`; its pixel size must be in meters. Nodata
+        (NaN) stays nodata: as in :func:`~anisoterrain.landforms.route`, the valid nodes next to it
+        are outlets (base level, held at their heights like a fixed edge), and the eroders see the
+        nodata nodes as ghost nodes at the height of their nearest valid node.
     spec : ErosionSpec, str or mapping, optional
         The parameters, a preset's name (:data:`PRESETS`) or a mapping of parameters; by default
         ``ErosionSpec()``.
@@ -314,71 +327,188 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
     >>> out.shape, out.attrs["erosion_preset"], str(out.dtype)
     ((33, 33), 'game-world', 'float32')
     """
+    return _erode(dem, spec, progress, threads, dtype, record=False).result
+
+
+def erode_with_layers(dem, spec=None, *, progress=False, threads=None, dtype=None):
+    """:func:`erode`, and the weight maps of the run for engines (:func:`~anisoterrain.landforms.layers.erosion_layers`).
+
+    Returns
+    -------
+    (xarray.DataArray, dict)
+        The eroded heights as :func:`erode` returns them, and layer name -> DataArray: ``flow``,
+        ``erosion``, ``deposition``, ``talus``, ``wetness`` (each in [0, 1], its normalisation in
+        its attributes; docs/erosion.md#layers-for-engines).
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.FBS(0.5), 33, seed=1, pixel_size=30.0, median_slope=15.0)
+    >>> out, layers = erode_with_layers(dem, "game-world")
+    >>> sorted(layers), float(layers["flow"].max())
+    (['deposition', 'erosion', 'flow', 'talus', 'wetness'], 1.0)
+    """
+    from .layers import erosion_layers
+
+    run = _erode(dem, spec, progress, threads, dtype, record=True)
+    return run.result, erosion_layers(run)
+
+
+@dataclasses.dataclass(frozen=True)
+class ErosionRun:
+    """What a run of :func:`erode` leaves besides the heights (for its layers).
+
+    Attributes
+    ----------
+    grid : Grid
+        The input DEM.
+    result : xarray.DataArray
+        The eroded heights.
+    heights : ndarray
+        The eroded heights, float64 (NaN nodata).
+    uplift : ndarray
+        The rock uplift each node received over the run, m (0 at outlets and nodata).
+    talus : ndarray
+        What the thermal pass deposited, m (0 everywhere without one).
+    receivers, distance, stack, area
+        The routing of the eroded surface (:func:`~anisoterrain.landforms.route`'s arrays).
+    """
+
+    grid: Grid
+    result: Any
+    heights: np.ndarray
+    uplift: np.ndarray
+    talus: np.ndarray
+    receivers: np.ndarray
+    distance: np.ndarray
+    stack: np.ndarray
+    area: np.ndarray
+
+
+def _checked(dem, spec):
+    """The spec, the preset's name, the grid and the uplift of :func:`erode`, checked."""
     spec, preset_name = _resolve_spec(spec)
     grid = dem if isinstance(dem, Grid) else as_grid(dem)
     if grid.units != "m":
         raise AnisoterrainError("erode needs a pixel size in meters: give pixel_size= for a bare array")
-    if grid.missing.any():
-        raise AnisoterrainError(
-            f"erode needs a DEM without nodata, got {int(grid.missing.sum())} missing heights: fill them first"
-        )
     if min(grid.shape) < 3:
         raise AnisoterrainError(f"erode needs a DEM of at least 3 x 3 nodes, got {grid.shape[0]} x {grid.shape[1]}")
+    missing = grid.missing
+    if missing.all():
+        raise AnisoterrainError("the DEM has no height (every node is nodata): nothing to erode")
     check_memory(grid.shape[0] * grid.shape[1] * BYTES_PER_NODE, f"eroding a {grid.shape[0]} x {grid.shape[1]} DEM")
     uplift = spec.uplift
     if isinstance(uplift, np.ndarray) and uplift.shape != grid.shape:
         raise AnisoterrainError(f"uplift must have the DEM's shape {grid.shape}, got shape {uplift.shape}")
+    return spec, preset_name, grid
+
+
+def _erode(dem, spec, progress, threads, dtype, *, record):
+    spec, preset_name, grid = _checked(dem, spec)
     out_dtype = np.dtype(
         grid.heights.dtype if dtype is None else check_choice("dtype", str(dtype), ("float32", "float64"))
     )
-
     heights = np.array(grid.heights, dtype=np.float64, order="C")
+    nodata = Nodata.of(grid.missing)
     dx, dy = grid.pixel_size
-    boundaries = spec.boundaries
-    if spec.base_level == "lowest":
-        edge = _fixed_edges(heights.shape, boundaries)
+    edge = _fixed_edges(heights.shape, spec.boundaries) & ~grid.missing
+    if spec.base_level == "lowest" and edge.any():
         heights[edge] = heights[edge].min()
+    talus = np.zeros(heights.shape) if record else None
     for index in _steps(spec.steps, progress):
         if index == spec.steps - 1:  # the last fluvial step re-grades the channels the finishing passes filled
-            _finish(heights, (dx, dy), spec, threads)
-        heights = step(heights, (dx, dy), spec, uplift=uplift, threads=threads)
-    heights = _core.flow_route(heights, dx, dy, boundaries, fill="epsilon", threads=threads)[0]
-
+            _finish(heights, (dx, dy), spec, threads, nodata, talus)
+        heights = step(heights, (dx, dy), spec, threads=threads, nodata=nodata)
+    heights, receivers, distance, stack = _core.flow_route(heights, dx, dy, spec.boundaries, fill="epsilon",
+                                                           threads=threads)  # fmt: skip
     attrs = {
         "erosion": spec.to_json(),
         "erosion_years": float(spec.duration),
         **({"erosion_preset": preset_name} if preset_name else {}),
     }
-    template = grid.to_dataarray()
-    result = template.copy(data=heights.astype(out_dtype))
+    result = grid.to_dataarray().copy(data=heights.astype(out_dtype))
     result.attrs.update(attrs)
-    return result
+    if not record:
+        return ErosionRun(grid, result, heights, *(np.empty(0),) * 6)
+    talus = np.zeros(heights.shape) if talus is None else talus
+    roots = (receivers == np.arange(receivers.size)).reshape(heights.shape)
+    uplift = np.where(roots | grid.missing, 0.0, np.asarray(spec.uplift, dtype=np.float64) * spec.duration)
+    area = _core.flow_accumulate(receivers, stack, heights.shape, dx, dy)
+    return ErosionRun(grid, result, heights, uplift, talus, receivers, distance, stack, area)
 
 
-def step(heights, pixel_size, spec, *, uplift=None, threads=None):
-    """One step of :func:`erode` on float64 heights (C order, no nodata): routing with epsilon
-    filling, accumulation, uplift and stream power, diffusion off the channels. Returns the new
-    heights (the routing's filled copy, eroded in place); ``uplift`` overrides ``spec.uplift``."""
+@dataclasses.dataclass(frozen=True)
+class Nodata:
+    """The nodata of a DEM as the eroders see it: ``missing`` nodes, NaN between the steps; during a
+    step they are ghost nodes at the height of their nearest valid node (``nearest``, flat indices),
+    and the valid nodes 8-adjacent to them (``rim``, outlets of the routing) are held."""
+
+    missing: np.ndarray
+    nearest: np.ndarray
+    rim: np.ndarray
+
+    @classmethod
+    def of(cls, missing) -> Nodata | None:
+        if not missing.any():
+            return None
+        from scipy.ndimage import binary_dilation, distance_transform_edt
+
+        rows, cols = distance_transform_edt(missing, return_distances=False, return_indices=True)
+        nearest = (rows * missing.shape[1] + cols)[missing]
+        rim = binary_dilation(missing, structure=np.ones((3, 3), bool)) & ~missing
+        return cls(missing, nearest, rim)
+
+    def ghosts(self, heights):
+        """``heights`` (float64, NaN nodata) in place: the nodata nodes at their nearest valid height."""
+        heights[self.missing] = heights.ravel()[self.nearest]
+
+    def restore(self, heights, held):
+        """``heights`` in place: the rim back to ``held`` (its heights before), NaN at nodata."""
+        heights[self.rim] = held
+        heights[self.missing] = np.nan
+
+
+def step(heights, pixel_size, spec, *, uplift=None, threads=None, nodata=None):
+    """One step of :func:`erode` on float64 heights (C order): routing with epsilon filling,
+    accumulation, uplift and stream power, diffusion off the channels. Returns the new heights
+    (the routing's filled copy, eroded in place); ``uplift`` overrides ``spec.uplift``; ``nodata``
+    (a :class:`Nodata`) when the heights have NaN nodes."""
     dx, dy = pixel_size
     uplift = spec.uplift if uplift is None else uplift
     heights, receivers, distance, stack = _core.flow_route(heights, dx, dy, spec.boundaries, fill="epsilon",
                                                            threads=threads)  # fmt: skip
     area = _core.flow_accumulate(receivers, stack, heights.shape, dx, dy)
+    if nodata is not None:
+        held = heights[nodata.rim]
+        nodata.ghosts(heights)
     _core.stream_power(heights, receivers, distance, stack, area, spec.k, spec.m, spec.n, spec.dt,
                        uplift=uplift, threads=threads)  # fmt: skip
     if spec.kd > 0.0:
         kd = np.where(_near_channels(area >= spec.channel_area), 0.0, spec.kd)
         _diffuse(heights, dx, dy, kd, spec.dt, spec.boundaries, threads)
+    if nodata is not None:
+        nodata.restore(heights, held)
     return heights
 
 
-def _finish(heights, pixel_size, spec, threads):
-    """The finishing passes, in place: thermal erosion down to the talus slope, then the droplets."""
+def _finish(heights, pixel_size, spec, threads, nodata=None, talus=None):
+    """The finishing passes, in place: thermal erosion down to the talus slope, then the droplets;
+    ``talus`` (when given) receives what the thermal pass deposited (m)."""
     dx, dy = pixel_size
+    if not (spec.talus > 0.0 or spec.droplets):
+        return
+    if nodata is not None:
+        held = heights[nodata.rim]
+        nodata.ghosts(heights)
     if spec.talus > 0.0:
+        before = None if talus is None else heights.copy()
         _core.thermal_erode(heights, dx, dy, spec.talus, THERMAL_ITERATIONS, threads=threads)
+        if talus is not None:
+            np.maximum(heights - before, 0.0, out=talus)
     if spec.droplets:
         _core.droplet_erode(heights, dx, dy, spec.seed, spec.droplets, threads=threads)
+    if nodata is not None:
+        nodata.restore(heights, held)
 
 
 def _resolve_spec(spec) -> tuple[ErosionSpec, str | None]:

@@ -1,4 +1,4 @@
-"""The layers of a routed DEM that users take away: :func:`flow_layers` and :func:`write_layers`.
+r"""The layers of a routed DEM that users take away: :func:`flow_layers` and :func:`write_layers`.
 
 ========================  =======  ======  ==================================================================
 layer                     type     units   values
@@ -18,6 +18,30 @@ layer                     type     units   values
 last place of a float64 height: a float32 copy would turn filled depressions back into flats. Every
 layer is on the DEM's grid, with its coordinates and CRS; the writing is :mod:`anisoterrain.io`'s
 (:func:`~anisoterrain.io.write_layer_set`).
+
+The weight maps of an erosion run (:func:`erosion_layers`, :func:`write_erosion_layers`), for the
+splat maps of game engines and the masks of GIS work, each a float32 in [0, 1] (0 at nodata):
+
+================  ===========================================================================
+layer             weight (``A`` drainage area, ``c = dx dy`` the cell area, ``N`` the nodes)
+================  ===========================================================================
+``flow``          :math:`\ln(A / c) / \ln(A_{max} / c)`: 0 on ridges, 1 at the largest outlet
+``erosion``       :math:`e / e_{max}`, :math:`e = \max(h_0 + U T - h_1, 0)`, the net depth of rock
+                  removed (input height plus the uplift received minus the eroded height, m)
+``deposition``    :math:`d / d_{max}`, :math:`d = \max(h_1 - h_0 - U T, 0)`, the net thickness laid
+                  down (filled depressions, diffusion and droplet deposits, m)
+``talus``         :math:`t / t_{max}`, ``t`` the thickness the thermal pass deposited (scree, m);
+                  0 everywhere when the run had no thermal pass (``talus = 0``)
+``wetness``       the topographic wetness index :math:`w = \ln(a / \tan\beta)` (Beven & Kirkby
+                  1979), :math:`a = A / \sqrt{dx\,dy}` the specific catchment area and
+                  :math:`\tan\beta = \max(S, 10^{-3})` the D8 slope to the receiver, stretched
+                  from its minimum to its maximum: :math:`(w - w_{min}) / (w_{max} - w_{min})`
+================  ===========================================================================
+
+Each depth layer keeps its scale in the attribute ``scale_m`` (the meters of weight 1), so
+``erosion * scale_m - deposition * scale_m'`` gives back :math:`h_0 + U T - h_1`; every layer's
+``normalisation`` attribute states its formula and ``valid_range`` is ``[0, 1]``. The eroded DEM
+goes with them as the layer ``height`` (m, NaN nodata).
 """
 
 from __future__ import annotations
@@ -30,7 +54,18 @@ import numpy as np
 from .._shared.errors import AnisoterrainError
 from .routing import FlowRoutes
 
-__all__ = ["D8_CODES", "LAKE_DEPTH", "LAYERS", "check_river_threshold", "flow_layers", "lake_mask", "write_layers"]
+__all__ = [
+    "D8_CODES",
+    "EROSION_LAYERS",
+    "LAKE_DEPTH",
+    "LAYERS",
+    "check_river_threshold",
+    "erosion_layers",
+    "flow_layers",
+    "lake_mask",
+    "write_erosion_layers",
+    "write_layers",
+]
 
 #: D8 code -> the world direction of the flow (ESRI, GDAL, TauDEM's "ESRI" option).
 D8_CODES = {1: "E", 2: "SE", 4: "S", 8: "SW", 16: "W", 32: "NW", 64: "N", 128: "NE"}
@@ -107,8 +142,6 @@ def flow_layers(routes: FlowRoutes, *, river_threshold=1e5) -> dict:
         and the attributes ``units``, ``long_name`` (``flag_values``, ``flag_meanings`` for the codes
         and the mask), ``crs`` when the grid has one.
     """
-    import xarray as xr
-
     if not isinstance(routes, FlowRoutes):
         raise AnisoterrainError(f"routes must be the FlowRoutes of landforms.route, got {type(routes).__name__}")
     threshold = check_river_threshold(routes, river_threshold)
@@ -133,15 +166,27 @@ def flow_layers(routes: FlowRoutes, *, river_threshold=1e5) -> dict:
         "rivers": {"flag_values": [0, 1], "flag_meanings": "no_river river", "river_threshold_m2": threshold},
         "strahler": {"river_threshold_m2": threshold},
     }
-    grid = routes.grid
+    return _on_grid(routes.grid, LAYERS, values, extra)
+
+
+def _on_grid(grid, table, values, extra):
+    """Layer name -> DataArray on ``grid`` for the layers of ``table`` (name -> (type, units, long
+    name)), with the attributes of ``extra`` and the grid's geometry."""
+    import xarray as xr
+
     template = grid.to_dataarray()
     geometry = {key: template.attrs[key] for key in ("pixel_size", "pixel_size_y", "crs") if key in template.attrs}
     out = {}
-    for name, (dtype, units, long_name) in LAYERS.items():
+    for name, (dtype, units, long_name) in table.items():
         data = np.ascontiguousarray(values[name], dtype=dtype)
         attrs = {"units": units, "long_name": long_name, **extra.get(name, {}), **geometry}
         out[name] = xr.DataArray(data, dims=("y", "x"), coords=template.coords, name=name, attrs=attrs)
     return out
+
+
+def _manifest(grid, pixel_size):
+    dx, dy = pixel_size
+    return {"source": grid.source, "pixel_size_m": [dx, dy] if not math.isclose(dx, dy, rel_tol=1e-12) else dx}
 
 
 def write_layers(routes: FlowRoutes, folder, *, format="tif", river_threshold=1e5, force=False):
@@ -181,12 +226,134 @@ def write_layers(routes: FlowRoutes, folder, *, format="tif", river_threshold=1e
 
     check_layer_set(folder, list(LAYERS), fmt=format, force=force)  # before any work
     layers = flow_layers(routes, river_threshold=river_threshold)
-    grid = routes.grid
-    dx, dy = routes.pixel_size
     manifest = {
-        "source": grid.source,
-        "pixel_size_m": [dx, dy] if not math.isclose(dx, dy, rel_tol=1e-12) else dx,
+        **_manifest(routes.grid, routes.pixel_size),
         "river_threshold_m2": float(layers["rivers"].attrs["river_threshold_m2"]),
         "boundaries": routes.boundaries if isinstance(routes.boundaries, str) else list(routes.boundaries),
     }
     return write_layer_set(folder, list(layers.values()), fmt=format, force=force, manifest=manifest)
+
+
+#: The weight maps of an erosion run: name -> (sample type, units, long name); module notes.
+EROSION_LAYERS = {
+    "flow": ("float32", "1", "flow weight: log drainage area, ln(A/c) / ln(A_max/c)"),
+    "erosion": ("float32", "1", "erosion weight: net depth of rock removed over its maximum (scale_m)"),
+    "deposition": ("float32", "1", "deposition weight: net thickness laid down over its maximum (scale_m)"),
+    "talus": ("float32", "1", "talus weight: scree deposited by the thermal pass over its maximum (scale_m)"),
+    "wetness": ("float32", "1", "wetness weight: topographic wetness index ln(a / tan b), stretched min to max"),
+}
+#: The smallest slope of the wetness index (a filled flat has a slope of a few ulps).
+WETNESS_MIN_SLOPE = 1e-3
+#: The eroded DEM's layer in a set written by :func:`write_erosion_layers`.
+HEIGHT_LAYER = {"height": ("float32", "m", "eroded heights")}
+
+
+def _over_max(values, valid):
+    """``values / max(values)`` on the valid nodes (0 elsewhere, and 0 everywhere when the maximum
+    is 0), and that maximum."""
+    values = np.where(valid, values, 0.0)
+    top = float(values.max())
+    return (values / top if top > 0.0 else np.zeros_like(values)), top
+
+
+def _stretch(values, valid):
+    lo, hi = float(values[valid].min()), float(values[valid].max())
+    out = np.where(valid, (values - lo) / (hi - lo), 0.0) if hi > lo else np.zeros(values.shape)
+    return np.clip(out, 0.0, 1.0), (lo, hi)
+
+
+def erosion_layers(run) -> dict:
+    """The weight maps of :data:`EROSION_LAYERS` from an erosion run (module notes for the formulas).
+
+    Parameters
+    ----------
+    run : ErosionRun
+        From :func:`anisoterrain.landforms.erosion._erode` (as
+        :func:`~anisoterrain.landforms.erosion.erode_with_layers` makes it).
+
+    Returns
+    -------
+    dict
+        Layer name -> float32 :class:`xarray.DataArray` in [0, 1] on the DEM's grid, with the
+        attributes ``units`` (1), ``long_name``, ``normalisation``, ``valid_range`` and, for the
+        depth layers, ``scale_m``.
+    """
+    grid = run.grid
+    valid = ~grid.missing
+    dx, dy = grid.pixel_size
+    cell = dx * dy
+    area = run.area.reshape(grid.shape)
+    log_area = np.log(np.maximum(area, cell) / cell)
+    flow, log_top = _over_max(log_area, valid)
+    net = np.asarray(grid.heights, dtype=np.float64) + run.uplift - run.heights
+    erosion, e_top = _over_max(np.maximum(net, 0.0), valid)
+    deposition, d_top = _over_max(np.maximum(-net, 0.0), valid)
+    talus, t_top = _over_max(run.talus, valid)
+    flat = run.heights.ravel()
+    drop = flat - flat[run.receivers]
+    slope = np.divide(drop, run.distance, out=np.zeros_like(drop), where=run.distance > 0).reshape(grid.shape)
+    twi = np.log(area / math.sqrt(cell) / np.maximum(np.nan_to_num(slope), WETNESS_MIN_SLOPE))
+    wetness, (w_lo, w_hi) = _stretch(twi, valid)
+    values = {"flow": flow, "erosion": erosion, "deposition": deposition, "talus": talus, "wetness": wetness}
+    extra = {
+        "flow": {
+            "normalisation": f"ln(A/c) / {log_top:.9g}, c = {cell:g} m2 (A_max = {math.exp(log_top) * cell:g} m2)"
+        },
+        "erosion": {"normalisation": "max(h0 + U T - h1, 0) / scale_m", "scale_m": e_top},
+        "deposition": {"normalisation": "max(h1 - h0 - U T, 0) / scale_m", "scale_m": d_top},
+        "talus": {"normalisation": "thermal-pass deposit / scale_m", "scale_m": t_top},
+        "wetness": {
+            "normalisation": f"(ln(a / max(tan b, {WETNESS_MIN_SLOPE:g})) - {w_lo:.9g}) / {w_hi - w_lo:.9g}, "
+            f"a = A / {math.sqrt(cell):g} m",
+        },
+    }
+    for entry in extra.values():
+        entry["valid_range"] = [0.0, 1.0]
+    return _on_grid(grid, EROSION_LAYERS, values, extra)
+
+
+def write_erosion_layers(eroded, layers, folder, *, format="tif", force=False):
+    """Write the eroded DEM (layer ``height``) and its weight maps into ``folder``, one file per
+    layer, and ``layers.json``; all or nothing (:func:`anisoterrain.io.write_layer_set`).
+
+    Parameters
+    ----------
+    eroded : xarray.DataArray
+        The eroded heights (:func:`~anisoterrain.landforms.erosion.erode_with_layers`).
+    layers : dict
+        Its weight maps (the same call).
+    folder : str or Path
+        Created (its parent must exist); files of these names already there need ``force``.
+    format : {"png", "tif", "nc", "zarr", "npy", "envi"}
+        16-bit PNG with a JSON sidecar (a weight w is the count round(65535 w); the heights are
+        quantised over their range, the sidecar keeps the scale), or a raster format
+        (:data:`anisoterrain.io.LAYER_FORMATS`, float32 values).
+    force : bool
+        Replace the files of an earlier set.
+
+    Returns
+    -------
+    dict
+        Layer name -> path of its data file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import anisoterrain as at
+    >>> from anisoterrain.landforms.erosion import erode_with_layers
+    >>> dem = at.generate(at.FBS(0.5), 33, seed=1, pixel_size=30.0, median_slope=15.0)
+    >>> files = write_erosion_layers(*erode_with_layers(dem, "game-world"), pathlib.Path(tempfile.mkdtemp()) / "w",
+    ...                              format="png")
+    >>> sorted(path.name for path in files.values())
+    ['deposition.png', 'erosion.png', 'flow.png', 'height.png', 'talus.png', 'wetness.png']
+    """
+    from ..grid import as_grid
+    from ..io import check_layer_set, write_layer_set
+
+    names = list(HEIGHT_LAYER) + list(EROSION_LAYERS)
+    check_layer_set(folder, names, fmt=format, force=force, png=True)
+    grid = as_grid(eroded)
+    height = _on_grid(grid, HEIGHT_LAYER, {"height": grid.heights}, {})["height"]
+    manifest = {**_manifest(grid, grid.pixel_size), "erosion": str(eroded.attrs.get("erosion", ""))}
+    manifest["normalisation"] = {name: layer.attrs["normalisation"] for name, layer in layers.items()}
+    return write_layer_set(folder, [height, *layers.values()], fmt=format, force=force, manifest=manifest, png=True)
