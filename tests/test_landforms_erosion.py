@@ -220,10 +220,8 @@ def test_erode_refuses_bad_dems():
     with pytest.raises(at.AnisoterrainError, match="pixel size in meters"):
         erode(np.random.default_rng(0).random((9, 9)))
     dem = at.generate(at.FBS(0.5), 33, seed=1, pixel_size=30.0)
-    holed = dem.copy()
-    holed[5, 5] = np.nan
-    with pytest.raises(at.AnisoterrainError, match="without nodata, got 1 missing"):
-        erode(holed)
+    with pytest.raises(at.AnisoterrainError, match="every node is nodata"):
+        erode(dem.copy(data=np.full(dem.shape, np.nan)))
     with pytest.raises(at.AnisoterrainError, match="uplift must have the DEM's shape"):
         erode(dem, ErosionSpec(uplift=np.zeros((4, 4))))
     with pytest.raises(at.AnisoterrainError, match="preset must be one of"):

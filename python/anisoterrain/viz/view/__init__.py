@@ -232,9 +232,10 @@ def _same_grid(raster, other, what):
             raise AnisoterrainError(f"{what} must be on the DEM's grid ({name} = {a:.9g} m), got {name} = {b:.9g} m")
 
 
-def _grey(values, label, unit="", linear_power=False):
-    """A scalar drape as 8-bit grey, stretched from the 2nd to the 98th percentile; a linear
-    power (a SAR intensity) is shown in decibels, ``10 log10``, as radar images are."""
+def _grey(values, label, unit="", linear_power=False, fixed=None):
+    """A scalar drape as 8-bit grey, stretched from the 2nd to the 98th percentile, or over the
+    range ``fixed`` (a weight map's ``valid_range``); a linear power (a SAR intensity) is shown in
+    decibels, ``10 log10``, as radar images are."""
     values = np.asarray(values, dtype=np.float64)
     if linear_power:
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -243,7 +244,7 @@ def _grey(values, label, unit="", linear_power=False):
     finite = values[np.isfinite(values)]
     if finite.size == 0:
         raise AnisoterrainError(f"drape must have at least one finite value, got none ({label})")
-    lo, hi = (float(v) for v in np.percentile(finite, [2, 98]))
+    lo, hi = (float(v) for v in (fixed if fixed is not None else np.percentile(finite, [2, 98])))
     if not hi > lo:
         lo, hi = float(finite.min()), float(finite.max())
     span = hi - lo if hi > lo else 1.0
@@ -285,9 +286,14 @@ def _drape_from_array(values, raster, ri, ci, label):
             other = _raster(values, pixel_size=None if "x" in values.coords else raster.dx)
             _same_grid(raster, other, "drape")
             unit = str(values.attrs.get("units", ""))
+            shown = _take(np.asarray(other.heights), ri, ci)
+            weights = _weight_range(values.attrs)
+            if weights is not None:  # a weight map of `anisoterrain erode --layers`: its own range, named
+                name = str(values.attrs.get("long_name", label)).split(":")[0]
+                return _grey(shown, f"{label}: {name} (0 to 1)", "", fixed=weights)
             # The GeoTIFF of `anisoterrain sar` (read_dem gives its first band, the linear intensity).
             linear = str(values.attrs.get("bands", "")).split(",")[0] == "intensity"
-            return _grey(_take(np.asarray(other.heights), ri, ci), label, unit, linear_power=linear)
+            return _grey(shown, label, unit, linear_power=linear)
         values = values.values
     array = np.asarray(values)
     rows, cols = raster.shape
@@ -302,6 +308,15 @@ def _drape_from_array(values, raster, ri, ci, label):
             f"got an array of shape {array.shape}"
         )
     return _grey(_take(array, ri, ci), label, unit)
+
+
+def _weight_range(attrs):
+    """The ``valid_range`` (lo, hi) of a layer of weights (units ``1``), else None."""
+    valid = attrs.get("valid_range")
+    if str(attrs.get("units", "")) != "1" or valid is None or len(valid) != 2:
+        return None
+    lo, hi = (float(v) for v in valid)
+    return (lo, hi) if math.isfinite(lo) and math.isfinite(hi) and hi > lo else None
 
 
 #: The part of matplotlib's ``terrain`` colormap under the rivers drape: its land colours, green to
@@ -647,7 +662,9 @@ def view_html(dem, *, drape=None, analysis=None, style=None, source=None, pixel_
         :func:`anisoterrain.landforms.route` on every point of the DEM (or a ``FlowRoutes`` of
         the DEM, routed already); a raster file on the DEM's grid (a SAR GeoTIFF of
         ``anisoterrain sar``: its first band, a linear intensity, is shown in dB); a 2D array
-        or DataArray on the DEM's grid (grey, 2nd-98th percentile stretch); an RGB array
+        or DataArray on the DEM's grid (grey, 2nd-98th percentile stretch; a weight map of
+        :func:`anisoterrain.landforms.write_erosion_layers`, units 1 with a ``valid_range``,
+        over that range, so 0 is black and 1 white in every layer); an RGB array
         ``(rows, cols, 3)``; or the Dataset of :func:`anisoterrain.sar.simulate` in ground
         geometry (its ``intensity_db``).
     analysis : None, True, DirectionalHurst or dict, optional
