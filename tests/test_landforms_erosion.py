@@ -220,7 +220,7 @@ def test_erode_refuses_bad_dems():
     with pytest.raises(at.AnisoterrainError, match="pixel size in meters"):
         erode(np.random.default_rng(0).random((9, 9)))
     dem = at.generate(at.FBS(0.5), 33, seed=1, pixel_size=30.0)
-    with pytest.raises(at.AnisoterrainError, match="every node is nodata"):
+    with pytest.raises(at.AnisoterrainError, match="no finite heights"):
         erode(dem.copy(data=np.full(dem.shape, np.nan)))
     with pytest.raises(at.AnisoterrainError, match="uplift must have the DEM's shape"):
         erode(dem, ErosionSpec(uplift=np.zeros((4, 4))))

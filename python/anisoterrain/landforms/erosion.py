@@ -393,9 +393,6 @@ def _checked(dem, spec):
         raise AnisoterrainError("erode needs a pixel size in meters: give pixel_size= for a bare array")
     if min(grid.shape) < 3:
         raise AnisoterrainError(f"erode needs a DEM of at least 3 x 3 nodes, got {grid.shape[0]} x {grid.shape[1]}")
-    missing = grid.missing
-    if missing.all():
-        raise AnisoterrainError("the DEM has no height (every node is nodata): nothing to erode")
     check_memory(grid.shape[0] * grid.shape[1] * BYTES_PER_NODE, f"eroding a {grid.shape[0]} x {grid.shape[1]} DEM")
     uplift = spec.uplift
     if isinstance(uplift, np.ndarray) and uplift.shape != grid.shape:
