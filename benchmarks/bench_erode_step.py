@@ -6,7 +6,8 @@ step of ``erode``; its diffusion is off the channels, which costs one mask); fas
 ``FlowGraph.update_routes`` (PFloodSinkResolver then SingleFlowRouter) + ``accumulate`` +
 ``SPLEroder.erode`` + ``DiffusionADIEroder.erode``, on the same FBS at 30 m, in the same process,
 alternating. The ratio of the minimum and of the median of the repeats is printed, then the peak
-resident memory of each, each measured in a fresh child process running a single step.
+resident memory of each, each measured in a fresh child process running a single step (after importing the library, so
+its own memory is not counted; the goal is at most 6 float64 arrays of the DEM, 48 bytes a node).
 
     python benchmarks/bench_erode_step.py [--size 2049] [--repeats 5] [--skip-memory]
 """
@@ -36,7 +37,7 @@ def ours(size):
     from anisoterrain.landforms.erosion import ErosionSpec, step
 
     spec = ErosionSpec(k=K, m=M, n=N, uplift=U, kd=KD, dt=DT, steps=1)
-    return lambda h: step(h.copy(), (PIXEL, PIXEL), spec)
+    return lambda h: step(h, (PIXEL, PIXEL), spec)  # step leaves its input as it is (no copy needed)
 
 
 def fastscapelib(size):
@@ -89,6 +90,7 @@ def hwm():  # the peak resident set of this process (its own memory map: not inh
 sys.path.insert(0, {here!r})
 import bench_erode_step as b
 h = np.load({npy!r})
+import {module}  # the libraries' own memory is not the step's
 base = hwm()
 b.{which}({size})(h)
 peak = hwm()
@@ -104,8 +106,8 @@ def memory(size):
     folder = tempfile.mkdtemp()
     npy = str(Path(folder) / "terrain.npy")
     np.save(npy, terrain(size))
-    for which in ("ours", "fastscapelib"):
-        code = _CHILD.format(here=here, npy=npy, size=size, which=which)
+    for which, module in (("ours", "anisoterrain.landforms.erosion"), ("fastscapelib", "fastscapelib")):
+        code = _CHILD.format(here=here, npy=npy, size=size, which=which, module=module)
         done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
         base, peak = (int(v) for v in done.stdout.split())
         print(

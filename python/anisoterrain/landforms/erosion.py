@@ -468,8 +468,13 @@ class Nodata:
 def step(heights, pixel_size, spec, *, uplift=None, threads=None, nodata=None):
     """One step of :func:`erode` on float64 heights (C order): routing with epsilon filling,
     accumulation, uplift and stream power, diffusion off the channels. Returns the new heights
-    (the routing's filled copy, eroded in place); ``uplift`` overrides ``spec.uplift``; ``nodata``
-    (a :class:`Nodata`) when the heights have NaN nodes."""
+    (the routing's filled copy, eroded in place: ``heights`` itself is not changed); ``uplift``
+    overrides ``spec.uplift``; ``nodata`` (a :class:`Nodata`) when the heights have NaN nodes.
+
+    Memory beyond ``heights``: at most 5 float64 arrays of its size (the routing's heights,
+    distances, drainage area and the stream power's coefficients, with the 4-byte receivers and
+    stack; then the diffusivities and the diffusion's work array), as benchmarks/bench_erode_step.py
+    measures."""
     dx, dy = pixel_size
     uplift = spec.uplift if uplift is None else uplift
     heights, receivers, distance, stack = _core.flow_route(heights, dx, dy, spec.boundaries, fill="epsilon",
@@ -480,8 +485,10 @@ def step(heights, pixel_size, spec, *, uplift=None, threads=None, nodata=None):
         nodata.ghosts(heights)
     _core.stream_power(heights, receivers, distance, stack, area, spec.k, spec.m, spec.n, spec.dt,
                        uplift=uplift, threads=threads)  # fmt: skip
+    del receivers, distance, stack  # 16 bytes a node, freed before the diffusion's arrays
     if spec.kd > 0.0:
         kd = np.where(_near_channels(area >= spec.channel_area), 0.0, spec.kd)
+        del area
         _diffuse(heights, dx, dy, kd, spec.dt, spec.boundaries, threads)
     if nodata is not None:
         nodata.restore(heights, held)
