@@ -167,3 +167,44 @@ def test_cli_layers_refuses_bad_targets_in_one_line(tmp_path, run, dem):
     assert done.exit_code == 2 and "would replace the output" in done.stderr and done.stderr.count("\n") == 1
     done = run(["erode", src, "-o", tmp_path / "d.tif", "--layers", tmp_path / "x", "--layers-format", "gif"])
     assert done.exit_code == 2 and "--layers-format" in done.stderr
+
+
+# --- the memory check of huge worlds (docs/huge-worlds.md), without allocating -----------------
+
+
+def test_erosion_memory_of_a_huge_world_is_refused_cleanly_with_its_estimate(monkeypatch):
+    from anisoterrain._shared import validate
+    from anisoterrain.landforms.erosion import BYTES_PER_NODE, check_erosion_memory, erosion_memory
+
+    shape = (16400, 16400)  # 1025 x 1025 refined by 16
+    assert erosion_memory(shape) == 16400 * 16400 * BYTES_PER_NODE
+    assert erosion_memory(shape, layers=True) > erosion_memory(shape)
+    monkeypatch.setattr(validate, "available_memory", lambda: 8 * 2**30)  # 8 GiB, 6.8 usable
+    gib = 16400 * 16400 * BYTES_PER_NODE / 2**30
+    with pytest.raises(MemoryError, match=rf"eroding a 16400 x 16400 DEM needs about {gib:.1f} GiB .* 6\.8 GiB can"):
+        check_erosion_memory(shape)
+    monkeypatch.setattr(validate, "available_memory", lambda: 64 * 2**30)
+    check_erosion_memory(shape)  # fits on a 64 GiB machine
+
+
+def test_erode_refuses_before_allocating_when_the_dem_does_not_fit(monkeypatch, dem):
+    from anisoterrain._shared import validate
+    from anisoterrain.landforms.erosion import BYTES_PER_NODE
+
+    need = dem.size * BYTES_PER_NODE
+    monkeypatch.setattr(validate, "available_memory", lambda: need)  # 85 % of it usable: too little
+    with pytest.raises(MemoryError, match="eroding a 97 x 97 DEM needs about .* refine"):
+        erode(dem, preset("mountain-range", steps=1))
+    monkeypatch.setattr(validate, "available_memory", lambda: 2 * need)
+    assert erode(dem, preset("mountain-range", steps=1)).shape == dem.shape
+
+
+def test_cli_erode_memory_refusal_is_one_line(monkeypatch, tmp_path, run, dem):
+    from anisoterrain._shared import validate
+
+    src = tmp_path / "dem.tif"
+    write_dem(src, dem)
+    monkeypatch.setattr(validate, "available_memory", lambda: 1000)
+    done = run(["erode", src, "-o", tmp_path / "out.tif"])
+    assert done.exit_code != 0 and done.stderr.count("\n") == 1 and "eroding a 97 x 97 DEM" in done.stderr, done
+    assert not (tmp_path / "out.tif").exists()

@@ -57,8 +57,10 @@ __all__ = [
     "ErosionRun",
     "ErosionSpec",
     "Nodata",
+    "check_erosion_memory",
     "erode",
     "erode_with_layers",
+    "erosion_memory",
     "preset",
     "step",
 ]
@@ -93,9 +95,44 @@ BASE_LEVELS = ("edges", "lowest")
 #: Drainage area (m^2, 1 km^2) at which :meth:`ErosionSpec.with_concavity` keeps the incision rate.
 REFERENCE_AREA = 1e6
 
-#: Bytes per node that :func:`erode` holds: float64 heights, the routing's conditioned heights,
-#: receivers, distances, stack, areas, the diffusivities and the core's work arrays.
-BYTES_PER_NODE = 96
+#: Bytes per node that :func:`erode` may hold beyond its input: the float64 heights, a step's
+#: arrays (at most 5 float64 arrays of the DEM, measured by benchmarks/bench_erode_step.py) and the
+#: result; one step from a float32 DEM measured 45 bytes a node at 2049 x 2049 (docs/huge-worlds.md).
+BYTES_PER_NODE = 64
+#: Bytes per node more that :func:`erode_with_layers` holds (the uplift, talus and area of the run,
+#: the routing of the result kept for the layers, the five weight maps).
+LAYER_BYTES_PER_NODE = 56
+
+
+def erosion_memory(shape, *, layers=False) -> int:
+    """Bytes that :func:`erode` (``layers``: :func:`erode_with_layers`) may hold for a DEM of
+    ``shape`` (rows, cols) beyond the DEM itself: :data:`BYTES_PER_NODE` (plus
+    :data:`LAYER_BYTES_PER_NODE`) a node.
+
+    >>> round(erosion_memory((16400, 16400)) / 2**30, 1)  # the fine step of docs/huge-worlds.md
+    16.0
+    """
+    rows, cols = (check_int(name, v, minimum=1) for name, v in zip(("rows", "cols"), shape, strict=True))
+    return rows * cols * (BYTES_PER_NODE + (LAYER_BYTES_PER_NODE if layers else 0))
+
+
+def check_erosion_memory(shape, *, layers=False) -> None:
+    """Refuse, before any allocation, an erosion of a DEM of ``shape`` that does not fit in the
+    memory available now (:func:`erosion_memory`; :func:`anisoterrain._shared.validate.check_memory`).
+
+    Raises
+    ------
+    MemoryError
+        ``"eroding a R x C DEM needs about X GiB in memory and Y GiB can be used; ..."``, with the
+        workflow that fits: erode a coarser DEM, then refine it (docs/huge-worlds.md).
+    """
+    rows, cols = shape
+    check_memory(
+        erosion_memory(shape, layers=layers),
+        f"eroding a {rows} x {cols} DEM" + (" with its layers" if layers else ""),
+        "erode a coarser DEM, refine it (anisoterrain refine) and give the fine DEM one short erosion step "
+        "on a machine that holds it (docs/huge-worlds.md)",
+    )
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -385,7 +422,7 @@ class ErosionRun:
     area: np.ndarray
 
 
-def _checked(dem, spec):
+def _checked(dem, spec, layers):
     """The spec, the preset's name, the grid and the uplift of :func:`erode`, checked."""
     spec, preset_name = _resolve_spec(spec)
     grid = dem if isinstance(dem, Grid) else as_grid(dem)
@@ -393,7 +430,7 @@ def _checked(dem, spec):
         raise AnisoterrainError("erode needs a pixel size in meters: give pixel_size= for a bare array")
     if min(grid.shape) < 3:
         raise AnisoterrainError(f"erode needs a DEM of at least 3 x 3 nodes, got {grid.shape[0]} x {grid.shape[1]}")
-    check_memory(grid.shape[0] * grid.shape[1] * BYTES_PER_NODE, f"eroding a {grid.shape[0]} x {grid.shape[1]} DEM")
+    check_erosion_memory(grid.shape, layers=layers)
     uplift = spec.uplift
     if isinstance(uplift, np.ndarray) and uplift.shape != grid.shape:
         raise AnisoterrainError(f"uplift must have the DEM's shape {grid.shape}, got shape {uplift.shape}")
@@ -401,7 +438,7 @@ def _checked(dem, spec):
 
 
 def _erode(dem, spec, progress, threads, dtype, *, record):
-    spec, preset_name, grid = _checked(dem, spec)
+    spec, preset_name, grid = _checked(dem, spec, record)
     out_dtype = np.dtype(
         grid.heights.dtype if dtype is None else check_choice("dtype", str(dtype), ("float32", "float64"))
     )
