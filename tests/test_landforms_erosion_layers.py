@@ -51,16 +51,15 @@ def test_layers_are_weights_in_the_unit_interval(game):
 
 def test_erosion_and_deposition_give_back_the_height_difference(dem, game):
     eroded, layers = game
-    spec = preset("game-world")
-    rock = np.full(dem.shape, spec.uplift * 6 * spec.dt)  # U T, the fixed edges excepted (outlets)
-    rock[0, :] = rock[-1, :] = rock[:, 0] = rock[:, -1] = 0.0
-    net = dem.values.astype(np.float64) + rock - eroded.values
+    net = dem.values.astype(np.float64) - eroded.values
     e, d = layers["erosion"], layers["deposition"]
     back = e.values.astype(np.float64) * e.attrs["scale_m"] - d.values.astype(np.float64) * d.attrs["scale_m"]
     # float32 weights: half an ulp of 1 times the scale
     np.testing.assert_allclose(back, net, rtol=0, atol=2**-24 * max(e.attrs["scale_m"], d.attrs["scale_m"]))
     assert e.attrs["scale_m"] == pytest.approx(net.max()) and d.attrs["scale_m"] == pytest.approx(-net.min())
-    assert not ((e.values > 0) & (d.values > 0)).any()  # net: a node gains or loses, not both
+    assert not ((e.values > 0) & (d.values > 0)).any()  # a node is lowered or raised, not both
+    spec = preset("game-world")
+    assert d.attrs["uplift_m"] == pytest.approx(spec.uplift * 6 * spec.dt)  # U T, 6 steps, off the fixed edges
 
 
 def test_flow_and_wetness_follow_their_formulas(game):

@@ -26,10 +26,10 @@ splat maps of game engines and the masks of GIS work, each a float32 in [0, 1] (
 layer             weight (``A`` drainage area, ``c = dx dy`` the cell area, ``N`` the nodes)
 ================  ===========================================================================
 ``flow``          :math:`\ln(A / c) / \ln(A_{max} / c)`: 0 on ridges, 1 at the largest outlet
-``erosion``       :math:`e / e_{max}`, :math:`e = \max(h_0 + U T - h_1, 0)`, the net depth of rock
-                  removed (input height plus the uplift received minus the eroded height, m)
-``deposition``    :math:`d / d_{max}`, :math:`d = \max(h_1 - h_0 - U T, 0)`, the net thickness laid
-                  down (filled depressions, diffusion and droplet deposits, m)
+``erosion``       :math:`e / e_{max}`, :math:`e = \max(h_0 - h_1, 0)`: how far the run lowered the
+                  input height :math:`h_0` (m; :math:`h_1` the eroded height)
+``deposition``    :math:`d / d_{max}`, :math:`d = \max(h_1 - h_0, 0)`: how far it raised it (deposits,
+                  filled depressions and, with an uplift, rock uplift that outpaced erosion; m)
 ``talus``         :math:`t / t_{max}`, ``t`` the thickness the thermal pass deposited (scree, m);
                   0 everywhere when the run had no thermal pass (``talus = 0``)
 ``wetness``       the topographic wetness index :math:`w = \ln(a / \tan\beta)` (Beven & Kirkby
@@ -39,7 +39,8 @@ layer             weight (``A`` drainage area, ``c = dx dy`` the cell area, ``N`
 ================  ===========================================================================
 
 Each depth layer keeps its scale in the attribute ``scale_m`` (the meters of weight 1), so
-``erosion * scale_m - deposition * scale_m'`` gives back :math:`h_0 + U T - h_1`; every layer's
+``erosion * scale_m - deposition * scale_m'`` gives back :math:`h_0 - h_1`, the height difference
+(the uplift the run added is the attribute ``uplift_m`` of ``deposition``: its largest value); every layer's
 ``normalisation`` attribute states its formula and ``valid_range`` is ``[0, 1]``. The eroded DEM
 goes with them as the layer ``height`` (m, NaN nodata).
 """
@@ -237,8 +238,8 @@ def write_layers(routes: FlowRoutes, folder, *, format="tif", river_threshold=1e
 #: The weight maps of an erosion run: name -> (sample type, units, long name); module notes.
 EROSION_LAYERS = {
     "flow": ("float32", "1", "flow weight: log drainage area, ln(A/c) / ln(A_max/c)"),
-    "erosion": ("float32", "1", "erosion weight: net depth of rock removed over its maximum (scale_m)"),
-    "deposition": ("float32", "1", "deposition weight: net thickness laid down over its maximum (scale_m)"),
+    "erosion": ("float32", "1", "erosion weight: how far the run lowered the input, over its maximum (scale_m)"),
+    "deposition": ("float32", "1", "deposition weight: how far the run raised the input, over its maximum (scale_m)"),
     "talus": ("float32", "1", "talus weight: scree deposited by the thermal pass over its maximum (scale_m)"),
     "wetness": ("float32", "1", "wetness weight: topographic wetness index ln(a / tan b), stretched min to max"),
 }
@@ -285,7 +286,7 @@ def erosion_layers(run) -> dict:
     area = run.area.reshape(grid.shape)
     log_area = np.log(np.maximum(area, cell) / cell)
     flow, log_top = _over_max(log_area, valid)
-    net = np.asarray(grid.heights, dtype=np.float64) + run.uplift - run.heights
+    net = np.asarray(grid.heights, dtype=np.float64) - run.heights
     erosion, e_top = _over_max(np.maximum(net, 0.0), valid)
     deposition, d_top = _over_max(np.maximum(-net, 0.0), valid)
     talus, t_top = _over_max(run.talus, valid)
@@ -299,8 +300,12 @@ def erosion_layers(run) -> dict:
         "flow": {
             "normalisation": f"ln(A/c) / {log_top:.9g}, c = {cell:g} m2 (A_max = {math.exp(log_top) * cell:g} m2)"
         },
-        "erosion": {"normalisation": "max(h0 + U T - h1, 0) / scale_m", "scale_m": e_top},
-        "deposition": {"normalisation": "max(h1 - h0 - U T, 0) / scale_m", "scale_m": d_top},
+        "erosion": {"normalisation": "max(h0 - h1, 0) / scale_m", "scale_m": e_top},
+        "deposition": {
+            "normalisation": "max(h1 - h0, 0) / scale_m",
+            "scale_m": d_top,
+            "uplift_m": float(run.uplift.max()),
+        },  # fmt: skip
         "talus": {"normalisation": "thermal-pass deposit / scale_m", "scale_m": t_top},
         "wetness": {
             "normalisation": f"(ln(a / max(tan b, {WETNESS_MIN_SLOPE:g})) - {w_lo:.9g}) / {w_hi - w_lo:.9g}, "
