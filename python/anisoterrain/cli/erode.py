@@ -20,6 +20,7 @@ SPEC_OPTIONS = {
     "talus": "--talus",
     "droplets": "--droplets",
     "seed": "--seed",
+    "base_level": "--base-level",
 }
 
 #: The formats of --layers-format (16-bit PNG and :data:`anisoterrain.io.LAYER_FORMATS`, listed here
@@ -52,6 +53,8 @@ def build_spec(preset_name, values):
 @click.option("--m", "m", type=float, default=None, help="Drainage-area exponent m.")
 @click.option("--n", "n", type=float, default=None, help="Slope exponent n.")
 @click.option("--kd", type=float, default=None, help="Hillslope diffusivity Kd, m^2/yr (0: none).")
+@click.option("--base-level", type=click.Choice(["edges", "lowest"]), default=None, help="What the fixed edges "
+              "hold: their own heights, or the lowest of them (one base level all around).")  # fmt: skip
 @click.option("--channel-area", type=float, default=None, help="Drainage area, m^2, from which a node is a channel "
               "(no diffusion there nor next to it).")  # fmt: skip
 @click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True,
