@@ -305,7 +305,7 @@ def erosion_layers(run) -> dict:
             "normalisation": "max(h1 - h0, 0) / scale_m",
             "scale_m": d_top,
             "uplift_m": float(run.uplift.max()),
-        },  # fmt: skip
+        },
         "talus": {"normalisation": "thermal-pass deposit / scale_m", "scale_m": t_top},
         "wetness": {
             "normalisation": f"(ln(a / max(tan b, {WETNESS_MIN_SLOPE:g})) - {w_lo:.9g}) / {w_hi - w_lo:.9g}, "
