@@ -234,6 +234,15 @@ fn around(raster: &Raster, border: &Bits, node: usize) -> ([(u8, u32); 8], usize
 fn seeds(raster: &Raster, heights: &[f64]) -> Result<(Bits, Vec<u32>)> {
     let cols = raster.cols();
     let mut reached = vec![false; heights.len()];
+    // Without nodata the outlets are the fixed edges: no node needs its 8 neighbours looked at.
+    let any_nodata = heights.par_iter().any(|h| !h.is_finite());
+    let outlet = |row: usize, col: usize| {
+        if any_nodata {
+            raster.is_outlet(heights, row, col)
+        } else {
+            raster.on_fixed_edge(row, col)
+        }
+    };
     let outlets: Vec<u32> = reached
         .par_chunks_mut(cols)
         .enumerate()
@@ -243,7 +252,7 @@ fn seeds(raster: &Raster, heights: &[f64]) -> Result<(Bits, Vec<u32>)> {
                 let node = row * cols + col;
                 if !heights[node].is_finite() {
                     *flag = true;
-                } else if raster.is_outlet(heights, row, col) {
+                } else if outlet(row, col) {
                     *flag = true;
                     found.push(node as u32);
                 }
