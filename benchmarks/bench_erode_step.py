@@ -9,7 +9,9 @@ alternating. The ratio of the minimum and of the median of the repeats is printe
 resident memory of each, each measured in a fresh child process running a single step (after importing the library, so
 its own memory is not counted; the goal is at most 6 float64 arrays of the DEM, 48 bytes a node).
 
-    python benchmarks/bench_erode_step.py [--size 2049] [--repeats 5] [--skip-memory]
+    python benchmarks/bench_erode_step.py [--size 2049] [--repeats 5] [--skip-memory] [--json FILE]
+
+(docs/erosion.md's numbers: --json docs/data/bench_erode_step.json)
 """
 
 from __future__ import annotations
@@ -80,6 +82,10 @@ def timings(size, repeats):
         f"ratio ours / fastscapelib: min {min(a) / min(b):.2f}x, median "
         f"{statistics.median(a) / statistics.median(b):.2f}x (below 1: ours is faster)"
     )
+    return {
+        "seconds": {name: {"min": min(ts), "median": statistics.median(ts)} for name, ts in times.items()},
+        "ratio": {"min": min(a) / min(b), "median": statistics.median(a) / statistics.median(b)},
+    }
 
 
 _CHILD = """
@@ -106,6 +112,7 @@ def memory(size):
     folder = tempfile.mkdtemp()
     npy = str(Path(folder) / "terrain.npy")
     np.save(npy, terrain(size))
+    peaks = {}
     for which, module in (("ours", "anisoterrain.landforms.erosion"), ("fastscapelib", "fastscapelib")):
         code = _CHILD.format(here=here, npy=npy, size=size, which=which, module=module)
         done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -114,8 +121,10 @@ def memory(size):
             f"{which:13s} peak RSS {peak / 1024:7.0f} MiB (the input terrain and libraries: {base / 1024:.0f} MiB; "
             f"the step: +{(peak - base) / 1024:.0f} MiB, {(peak - base) * 1024 / size**2:.0f} bytes/node)"
         )
+        peaks[which] = {"step_mib": (peak - base) / 1024, "bytes_per_node": (peak - base) * 1024 / size**2}
     Path(npy).unlink()
     Path(folder).rmdir()
+    return peaks
 
 
 def main():
@@ -123,10 +132,19 @@ def main():
     parser.add_argument("--size", type=int, default=2049)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--skip-memory", action="store_true")
+    parser.add_argument("--json", default=None, help="Also write the numbers to this JSON file.")
     args = parser.parse_args()
-    timings(args.size, args.repeats)
+    result = {"size": args.size, "repeats": args.repeats, "timings": timings(args.size, args.repeats)}
     if not args.skip_memory:
-        memory(args.size)
+        result["memory"] = memory(args.size)
+    if args.json:
+        import json
+        import os
+
+        result["cpus"] = os.cpu_count()
+        result["load_average"] = os.getloadavg()
+        with open(args.json, "w") as out:
+            out.write(json.dumps(result, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -207,3 +207,18 @@ def test_cli_erode_memory_refusal_is_one_line(monkeypatch, tmp_path, run, dem):
     done = run(["erode", src, "-o", tmp_path / "out.tif"])
     assert done.exit_code != 0 and done.stderr.count("\n") == 1 and "eroding a 97 x 97 DEM" in done.stderr, done
     assert not (tmp_path / "out.tif").exists()
+
+
+def test_png_layer_sets_hold_floats_only(tmp_path):
+    import xarray as xr
+
+    from anisoterrain.io import write_layer_set
+
+    coords = {"y": np.arange(3.0) * 10, "x": np.arange(4.0) * 10}
+    label = xr.DataArray(np.ones((3, 4), np.uint8), dims=("y", "x"), coords=coords, name="label",
+                         attrs={"units": "1", "long_name": "label"})  # fmt: skip
+    with pytest.raises(at.AnisoterrainError, match="16-bit PNG must be floats, got 'label'"):
+        write_layer_set(tmp_path / "set", [label], fmt="png", png=True)
+    with pytest.raises(at.AnisoterrainError, match="format must be one of tif"):  # not asked for
+        write_layer_set(tmp_path / "set", [label.astype(np.float32)], fmt="png")
+    assert not (tmp_path / "set").exists()
