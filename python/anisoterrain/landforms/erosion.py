@@ -99,8 +99,9 @@ REFERENCE_AREA = 1e6
 #: arrays (at most 5 float64 arrays of the DEM, measured by benchmarks/bench_erode_step.py) and the
 #: result; one step from a float32 DEM measured 45 bytes a node at 2049 x 2049 (docs/huge-worlds.md).
 BYTES_PER_NODE = 64
-#: Bytes per node more that :func:`erode_with_layers` holds (the uplift, talus and area of the run,
-#: the routing of the result kept for the layers, the five weight maps).
+#: Bytes per node more that :func:`erode_with_layers` may hold (the uplift, talus and area of the
+#: run, the routing of the result kept for the layers, the five float32 weight maps): one step of
+#: the game-world preset from a float32 DEM with its layers measured 96 bytes a node at 2049 x 2049.
 LAYER_BYTES_PER_NODE = 56
 
 
@@ -423,7 +424,8 @@ class ErosionRun:
 
 
 def _checked(dem, spec, layers):
-    """The spec, the preset's name, the grid and the uplift of :func:`erode`, checked."""
+    """The spec, the preset's name and the grid of :func:`erode`, checked (its memory too, with the
+    ``layers`` of :func:`erode_with_layers` or not)."""
     spec, preset_name = _resolve_spec(spec)
     grid = dem if isinstance(dem, Grid) else as_grid(dem)
     if grid.units != "m":

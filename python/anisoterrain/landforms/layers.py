@@ -254,13 +254,17 @@ def _over_max(values, valid):
     is 0), and that maximum."""
     values = np.where(valid, values, 0.0)
     top = float(values.max())
-    return (values / top if top > 0.0 else np.zeros_like(values)), top
+    if top > 0.0:
+        values /= top
+    else:
+        values[:] = 0.0
+    return values.astype(np.float32), top
 
 
 def _stretch(values, valid):
     lo, hi = float(values[valid].min()), float(values[valid].max())
     out = np.where(valid, (values - lo) / (hi - lo), 0.0) if hi > lo else np.zeros(values.shape)
-    return np.clip(out, 0.0, 1.0), (lo, hi)
+    return np.clip(out, 0.0, 1.0).astype(np.float32), (lo, hi)
 
 
 def erosion_layers(run) -> dict:
@@ -284,17 +288,24 @@ def erosion_layers(run) -> dict:
     dx, dy = grid.pixel_size
     cell = dx * dy
     area = run.area.reshape(grid.shape)
-    log_area = np.log(np.maximum(area, cell) / cell)
-    flow, log_top = _over_max(log_area, valid)
+    # One float64 temporary at a time; each map is float32 once made.
+    flow, log_top = _over_max(np.log(np.maximum(area, cell) / cell), valid)
     net = np.asarray(grid.heights, dtype=np.float64) - run.heights
     erosion, e_top = _over_max(np.maximum(net, 0.0), valid)
-    deposition, d_top = _over_max(np.maximum(-net, 0.0), valid)
+    np.negative(net, out=net)
+    deposition, d_top = _over_max(np.maximum(net, 0.0), valid)
+    del net
     talus, t_top = _over_max(run.talus, valid)
     flat = run.heights.ravel()
-    drop = flat - flat[run.receivers]
-    slope = np.divide(drop, run.distance, out=np.zeros_like(drop), where=run.distance > 0).reshape(grid.shape)
-    twi = np.log(area / math.sqrt(cell) / np.maximum(np.nan_to_num(slope), WETNESS_MIN_SLOPE))
+    slope = flat - flat[run.receivers]
+    np.divide(slope, run.distance, out=slope, where=run.distance > 0)
+    slope[run.distance <= 0] = 0.0
+    np.nan_to_num(slope, copy=False)
+    np.maximum(slope, WETNESS_MIN_SLOPE, out=slope)
+    twi = np.log(area.ravel() / math.sqrt(cell) / slope).reshape(grid.shape)
+    del slope
     wetness, (w_lo, w_hi) = _stretch(twi, valid)
+    del twi
     values = {"flow": flow, "erosion": erosion, "deposition": deposition, "talus": talus, "wetness": wetness}
     extra = {
         "flow": {
