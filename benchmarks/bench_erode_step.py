@@ -11,7 +11,8 @@ its own memory is not counted; the goal is at most 6 float64 arrays of the DEM, 
 
     python benchmarks/bench_erode_step.py [--size 2049] [--repeats 5] [--skip-memory] [--json FILE]
 
-(docs/erosion.md's numbers: --json docs/data/bench_erode_step.json)
+(docs/erosion.md's numbers: --json docs/data/bench_erode_step.json; the memory of a whole erode call, quoted by
+docs/huge-worlds.md: --skip-timings --json docs/data/bench_erode_memory.json)
 """
 
 from __future__ import annotations
@@ -104,6 +105,48 @@ print(base, peak)
 """
 
 
+_ERODE_CHILD = """
+import re, sys
+import numpy as np
+import xarray as xr
+def hwm():
+    return int(re.search(r"VmHWM:\\s*(\\d+)", open("/proc/self/status").read()).group(1))
+from anisoterrain.landforms.erosion import erode, erode_with_layers, preset
+h = np.load({npy!r}).astype(np.float32)
+dem = xr.DataArray(h, dims=("y", "x"), coords={{"y": np.arange(h.shape[0]) * 30.0, "x": np.arange(h.shape[1]) * 30.0}})
+base = hwm()
+{call}
+print(base, hwm())
+"""
+
+#: What erode_memory runs: one step of a preset from a float32 DEM, without and with its layers.
+_ERODE_CALLS = {
+    "erode (mountain-range, 1 step)": 'erode(dem, preset("mountain-range", steps=1))',
+    "erode_with_layers (game-world, 1 step)": 'erode_with_layers(dem, preset("game-world", steps=1))',
+}
+
+
+def erode_memory(size):
+    """Peak resident memory of a whole erode call beyond its float32 input, bytes a node (the
+    bound of landforms.erosion.erosion_memory), each in a fresh child process."""
+    import tempfile
+    from pathlib import Path
+
+    folder = tempfile.mkdtemp()
+    npy = str(Path(folder) / "terrain.npy")
+    np.save(npy, terrain(size))
+    peaks = {}
+    for name, call in _ERODE_CALLS.items():
+        code = _ERODE_CHILD.format(npy=npy, call=call)
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        base, peak = (int(v) for v in done.stdout.split())
+        peaks[name] = (peak - base) * 1024 / size**2
+        print(f"{name}: {peaks[name]:.0f} bytes/node beyond the float32 input")
+    Path(npy).unlink()
+    Path(folder).rmdir()
+    return peaks
+
+
 def memory(size):
     import tempfile
     from pathlib import Path
@@ -132,11 +175,15 @@ def main():
     parser.add_argument("--size", type=int, default=2049)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--skip-memory", action="store_true")
+    parser.add_argument("--skip-timings", action="store_true")
     parser.add_argument("--json", default=None, help="Also write the numbers to this JSON file.")
     args = parser.parse_args()
-    result = {"size": args.size, "repeats": args.repeats, "timings": timings(args.size, args.repeats)}
+    result: dict = {"size": args.size, "repeats": args.repeats}
+    if not args.skip_timings:
+        result["timings"] = timings(args.size, args.repeats)
     if not args.skip_memory:
         result["memory"] = memory(args.size)
+        result["erode_memory_bytes_per_node"] = erode_memory(args.size)
     if args.json:
         import json
         import os

@@ -97,11 +97,11 @@ REFERENCE_AREA = 1e6
 
 #: Bytes per node that :func:`erode` may hold beyond its input: the float64 heights, a step's
 #: arrays (at most 5 float64 arrays of the DEM, measured by benchmarks/bench_erode_step.py) and the
-#: result; one step from a float32 DEM measured 45 bytes a node at 2049 x 2049 (docs/huge-worlds.md).
+#: result (benchmarks/bench_erode_step.py measures a whole call: docs/huge-worlds.md).
 BYTES_PER_NODE = 64
 #: Bytes per node more that :func:`erode_with_layers` may hold (the uplift, talus and area of the
-#: run, the routing of the result kept for the layers, the five float32 weight maps): one step of
-#: the game-world preset from a float32 DEM with its layers measured 96 bytes a node at 2049 x 2049.
+#: run, the routing of the result kept for the layers, the five float32 weight maps; measured by
+#: benchmarks/bench_erode_step.py, docs/huge-worlds.md).
 LAYER_BYTES_PER_NODE = 56
 
 
