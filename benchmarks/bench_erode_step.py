@@ -6,9 +6,13 @@ step of ``erode``; its diffusion is off the channels, which costs one mask); fas
 ``FlowGraph.update_routes`` (PFloodSinkResolver then SingleFlowRouter) + ``accumulate`` +
 ``SPLEroder.erode`` + ``DiffusionADIEroder.erode``, on the same FBS at 30 m, in the same process,
 alternating. The ratio of the minimum and of the median of the repeats is printed, then the peak
-resident memory of each, each measured in a fresh child process running a single step.
+resident memory of each, each measured in a fresh child process running a single step (after importing the library, so
+its own memory is not counted; the goal is at most 6 float64 arrays of the DEM, 48 bytes a node).
 
-    python benchmarks/bench_erode_step.py [--size 2049] [--repeats 5] [--skip-memory]
+    python benchmarks/bench_erode_step.py [--size 2049] [--repeats 5] [--skip-memory] [--json FILE]
+
+(docs/erosion.md's numbers: --json docs/data/bench_erode_step.json; the memory of a whole erode call, quoted by
+docs/huge-worlds.md: --skip-timings --json docs/data/bench_erode_memory.json)
 """
 
 from __future__ import annotations
@@ -36,7 +40,7 @@ def ours(size):
     from anisoterrain.landforms.erosion import ErosionSpec, step
 
     spec = ErosionSpec(k=K, m=M, n=N, uplift=U, kd=KD, dt=DT, steps=1)
-    return lambda h: step(h.copy(), (PIXEL, PIXEL), spec)
+    return lambda h: step(h, (PIXEL, PIXEL), spec)  # step leaves its input as it is (no copy needed)
 
 
 def fastscapelib(size):
@@ -79,6 +83,10 @@ def timings(size, repeats):
         f"ratio ours / fastscapelib: min {min(a) / min(b):.2f}x, median "
         f"{statistics.median(a) / statistics.median(b):.2f}x (below 1: ours is faster)"
     )
+    return {
+        "seconds": {name: {"min": min(ts), "median": statistics.median(ts)} for name, ts in times.items()},
+        "ratio": {"min": min(a) / min(b), "median": statistics.median(a) / statistics.median(b)},
+    }
 
 
 _CHILD = """
@@ -89,11 +97,54 @@ def hwm():  # the peak resident set of this process (its own memory map: not inh
 sys.path.insert(0, {here!r})
 import bench_erode_step as b
 h = np.load({npy!r})
+import {module}  # the libraries' own memory is not the step's
 base = hwm()
 b.{which}({size})(h)
 peak = hwm()
 print(base, peak)
 """
+
+
+_ERODE_CHILD = """
+import re, sys
+import numpy as np
+import xarray as xr
+def hwm():
+    return int(re.search(r"VmHWM:\\s*(\\d+)", open("/proc/self/status").read()).group(1))
+from anisoterrain.landforms.erosion import erode, erode_with_layers, preset
+h = np.load({npy!r}).astype(np.float32)
+dem = xr.DataArray(h, dims=("y", "x"), coords={{"y": np.arange(h.shape[0]) * 30.0, "x": np.arange(h.shape[1]) * 30.0}})
+base = hwm()
+{call}
+print(base, hwm())
+"""
+
+#: What erode_memory runs: one step of a preset from a float32 DEM, without and with its layers.
+_ERODE_CALLS = {
+    "erode (mountain-range, 1 step)": 'erode(dem, preset("mountain-range", steps=1))',
+    "erode_with_layers (game-world, 1 step)": 'erode_with_layers(dem, preset("game-world", steps=1))',
+}
+
+
+def erode_memory(size):
+    """Peak resident memory of a whole erode call beyond its float32 input, bytes a node (the
+    bound of landforms.erosion.erosion_memory), each in a fresh child process."""
+    import tempfile
+    from pathlib import Path
+
+    folder = tempfile.mkdtemp()
+    npy = str(Path(folder) / "terrain.npy")
+    np.save(npy, terrain(size))
+    peaks = {}
+    for name, call in _ERODE_CALLS.items():
+        code = _ERODE_CHILD.format(npy=npy, call=call)
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        base, peak = (int(v) for v in done.stdout.split())
+        peaks[name] = (peak - base) * 1024 / size**2
+        print(f"{name}: {peaks[name]:.0f} bytes/node beyond the float32 input")
+    Path(npy).unlink()
+    Path(folder).rmdir()
+    return peaks
 
 
 def memory(size):
@@ -104,16 +155,19 @@ def memory(size):
     folder = tempfile.mkdtemp()
     npy = str(Path(folder) / "terrain.npy")
     np.save(npy, terrain(size))
-    for which in ("ours", "fastscapelib"):
-        code = _CHILD.format(here=here, npy=npy, size=size, which=which)
+    peaks = {}
+    for which, module in (("ours", "anisoterrain.landforms.erosion"), ("fastscapelib", "fastscapelib")):
+        code = _CHILD.format(here=here, npy=npy, size=size, which=which, module=module)
         done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
         base, peak = (int(v) for v in done.stdout.split())
         print(
             f"{which:13s} peak RSS {peak / 1024:7.0f} MiB (the input terrain and libraries: {base / 1024:.0f} MiB; "
             f"the step: +{(peak - base) / 1024:.0f} MiB, {(peak - base) * 1024 / size**2:.0f} bytes/node)"
         )
+        peaks[which] = {"step_mib": (peak - base) / 1024, "bytes_per_node": (peak - base) * 1024 / size**2}
     Path(npy).unlink()
     Path(folder).rmdir()
+    return peaks
 
 
 def main():
@@ -121,10 +175,23 @@ def main():
     parser.add_argument("--size", type=int, default=2049)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--skip-memory", action="store_true")
+    parser.add_argument("--skip-timings", action="store_true")
+    parser.add_argument("--json", default=None, help="Also write the numbers to this JSON file.")
     args = parser.parse_args()
-    timings(args.size, args.repeats)
+    result: dict = {"size": args.size, "repeats": args.repeats}
+    if not args.skip_timings:
+        result["timings"] = timings(args.size, args.repeats)
     if not args.skip_memory:
-        memory(args.size)
+        result["memory"] = memory(args.size)
+        result["erode_memory_bytes_per_node"] = erode_memory(args.size)
+    if args.json:
+        import json
+        import os
+
+        result["cpus"] = os.cpu_count()
+        result["load_average"] = os.getloadavg()
+        with open(args.json, "w") as out:
+            out.write(json.dumps(result, indent=1) + "\n")
 
 
 if __name__ == "__main__":

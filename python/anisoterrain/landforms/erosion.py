@@ -50,7 +50,20 @@ from ..grid import Grid, as_grid
 from ..models.base import Bounds
 from .routing import BOUNDARIES
 
-__all__ = ["BOUNDS", "PRESETS", "REFERENCE_AREA", "ErosionSpec", "erode", "preset", "step"]
+__all__ = [
+    "BOUNDS",
+    "PRESETS",
+    "REFERENCE_AREA",
+    "ErosionRun",
+    "ErosionSpec",
+    "Nodata",
+    "check_erosion_memory",
+    "erode",
+    "erode_with_layers",
+    "erosion_memory",
+    "preset",
+    "step",
+]
 
 #: The interval of every numeric parameter of :class:`ErosionSpec` (``steps`` is an integer), with
 #: its unit: wide enough for any landscape on Earth at any resolution the package generates, narrow
@@ -82,9 +95,45 @@ BASE_LEVELS = ("edges", "lowest")
 #: Drainage area (m^2, 1 km^2) at which :meth:`ErosionSpec.with_concavity` keeps the incision rate.
 REFERENCE_AREA = 1e6
 
-#: Bytes per node that :func:`erode` holds: float64 heights, the routing's conditioned heights,
-#: receivers, distances, stack, areas, the diffusivities and the core's work arrays.
-BYTES_PER_NODE = 96
+#: Bytes per node that :func:`erode` may hold beyond its input: the float64 heights, a step's
+#: arrays (at most 5 float64 arrays of the DEM, measured by benchmarks/bench_erode_step.py) and the
+#: result (benchmarks/bench_erode_step.py measures a whole call: docs/huge-worlds.md).
+BYTES_PER_NODE = 64
+#: Bytes per node more that :func:`erode_with_layers` may hold (the uplift, talus and area of the
+#: run, the routing of the result kept for the layers, the five float32 weight maps; measured by
+#: benchmarks/bench_erode_step.py, docs/huge-worlds.md).
+LAYER_BYTES_PER_NODE = 56
+
+
+def erosion_memory(shape, *, layers=False) -> int:
+    """Bytes that :func:`erode` (``layers``: :func:`erode_with_layers`) may hold for a DEM of
+    ``shape`` (rows, cols) beyond the DEM itself: :data:`BYTES_PER_NODE` (plus
+    :data:`LAYER_BYTES_PER_NODE`) a node.
+
+    >>> round(erosion_memory((16400, 16400)) / 2**30, 1)  # the fine step of docs/huge-worlds.md
+    16.0
+    """
+    rows, cols = (check_int(name, v, minimum=1) for name, v in zip(("rows", "cols"), shape, strict=True))
+    return rows * cols * (BYTES_PER_NODE + (LAYER_BYTES_PER_NODE if layers else 0))
+
+
+def check_erosion_memory(shape, *, layers=False) -> None:
+    """Refuse, before any allocation, an erosion of a DEM of ``shape`` that does not fit in the
+    memory available now (:func:`erosion_memory`; :func:`anisoterrain._shared.validate.check_memory`).
+
+    Raises
+    ------
+    MemoryError
+        ``"eroding a R x C DEM needs about X GiB in memory and Y GiB can be used; ..."``, with the
+        workflow that fits: erode a coarser DEM, then refine it (docs/huge-worlds.md).
+    """
+    rows, cols = shape
+    check_memory(
+        erosion_memory(shape, layers=layers),
+        f"eroding a {rows} x {cols} DEM" + (" with its layers" if layers else ""),
+        "erode a coarser DEM, refine it (anisoterrain refine) and give the fine DEM one short erosion step "
+        "on a machine that holds it (docs/huge-worlds.md)",
+    )
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -287,8 +336,10 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
     Parameters
     ----------
     dem : Grid, ndarray, xarray.DataArray or path
-        Read once by :func:`anisoterrain.grid.as_grid`; its pixel size must be in meters, and it
-        must have no nodata.
+        Read once by :func:`anisoterrain.grid.as_grid`; its pixel size must be in meters. Nodata
+        (NaN) stays nodata: as in :func:`~anisoterrain.landforms.route`, the valid nodes next to it
+        are outlets (base level, held at their heights like a fixed edge), and the eroders see the
+        nodata nodes as ghost nodes at the height of their nearest valid node.
     spec : ErosionSpec, str or mapping, optional
         The parameters, a preset's name (:data:`PRESETS`) or a mapping of parameters; by default
         ``ErosionSpec()``.
@@ -314,71 +365,193 @@ def erode(dem, spec=None, *, progress=False, threads=None, dtype=None):
     >>> out.shape, out.attrs["erosion_preset"], str(out.dtype)
     ((33, 33), 'game-world', 'float32')
     """
+    return _erode(dem, spec, progress, threads, dtype, record=False).result
+
+
+def erode_with_layers(dem, spec=None, *, progress=False, threads=None, dtype=None):
+    """:func:`erode`, and the weight maps of the run for engines (:func:`~anisoterrain.landforms.layers.erosion_layers`).
+
+    Returns
+    -------
+    (xarray.DataArray, dict)
+        The eroded heights as :func:`erode` returns them, and layer name -> DataArray: ``flow``,
+        ``erosion``, ``deposition``, ``talus``, ``wetness`` (each in [0, 1], its normalisation in
+        its attributes; docs/erosion.md#layers-for-engines).
+
+    Examples
+    --------
+    >>> import anisoterrain as at
+    >>> dem = at.generate(at.FBS(0.5), 33, seed=1, pixel_size=30.0, median_slope=15.0)
+    >>> out, layers = erode_with_layers(dem, "game-world")
+    >>> sorted(layers), float(layers["flow"].max())
+    (['deposition', 'erosion', 'flow', 'talus', 'wetness'], 1.0)
+    """
+    from .layers import erosion_layers
+
+    run = _erode(dem, spec, progress, threads, dtype, record=True)
+    return run.result, erosion_layers(run)
+
+
+@dataclasses.dataclass(frozen=True)
+class ErosionRun:
+    """What a run of :func:`erode` leaves besides the heights (for its layers).
+
+    Attributes
+    ----------
+    grid : Grid
+        The input DEM.
+    result : xarray.DataArray
+        The eroded heights.
+    heights : ndarray
+        The eroded heights, float64 (NaN nodata).
+    uplift : ndarray
+        The rock uplift each node received over the run, m (0 at outlets and nodata).
+    talus : ndarray
+        What the thermal pass deposited, m (0 everywhere without one).
+    receivers, distance, stack, area
+        The routing of the eroded surface (:func:`~anisoterrain.landforms.route`'s arrays).
+    """
+
+    grid: Grid
+    result: Any
+    heights: np.ndarray
+    uplift: np.ndarray
+    talus: np.ndarray
+    receivers: np.ndarray
+    distance: np.ndarray
+    stack: np.ndarray
+    area: np.ndarray
+
+
+def _checked(dem, spec, layers):
+    """The spec, the preset's name and the grid of :func:`erode`, checked (its memory too, with the
+    ``layers`` of :func:`erode_with_layers` or not)."""
     spec, preset_name = _resolve_spec(spec)
     grid = dem if isinstance(dem, Grid) else as_grid(dem)
     if grid.units != "m":
         raise AnisoterrainError("erode needs a pixel size in meters: give pixel_size= for a bare array")
-    if grid.missing.any():
-        raise AnisoterrainError(
-            f"erode needs a DEM without nodata, got {int(grid.missing.sum())} missing heights: fill them first"
-        )
     if min(grid.shape) < 3:
         raise AnisoterrainError(f"erode needs a DEM of at least 3 x 3 nodes, got {grid.shape[0]} x {grid.shape[1]}")
-    check_memory(grid.shape[0] * grid.shape[1] * BYTES_PER_NODE, f"eroding a {grid.shape[0]} x {grid.shape[1]} DEM")
+    check_erosion_memory(grid.shape, layers=layers)
     uplift = spec.uplift
     if isinstance(uplift, np.ndarray) and uplift.shape != grid.shape:
         raise AnisoterrainError(f"uplift must have the DEM's shape {grid.shape}, got shape {uplift.shape}")
+    return spec, preset_name, grid
+
+
+def _erode(dem, spec, progress, threads, dtype, *, record):
+    spec, preset_name, grid = _checked(dem, spec, record)
     out_dtype = np.dtype(
         grid.heights.dtype if dtype is None else check_choice("dtype", str(dtype), ("float32", "float64"))
     )
-
     heights = np.array(grid.heights, dtype=np.float64, order="C")
+    nodata = Nodata.of(grid.missing)
     dx, dy = grid.pixel_size
-    boundaries = spec.boundaries
-    if spec.base_level == "lowest":
-        edge = _fixed_edges(heights.shape, boundaries)
+    edge = _fixed_edges(heights.shape, spec.boundaries) & ~grid.missing
+    if spec.base_level == "lowest" and edge.any():
         heights[edge] = heights[edge].min()
+    talus = np.zeros(heights.shape) if record else None
     for index in _steps(spec.steps, progress):
         if index == spec.steps - 1:  # the last fluvial step re-grades the channels the finishing passes filled
-            _finish(heights, (dx, dy), spec, threads)
-        heights = step(heights, (dx, dy), spec, uplift=uplift, threads=threads)
-    heights = _core.flow_route(heights, dx, dy, boundaries, fill="epsilon", threads=threads)[0]
-
+            _finish(heights, (dx, dy), spec, threads, nodata, talus)
+        heights = step(heights, (dx, dy), spec, threads=threads, nodata=nodata)
+    heights, receivers, distance, stack = _core.flow_route(heights, dx, dy, spec.boundaries, fill="epsilon",
+                                                           threads=threads)  # fmt: skip
     attrs = {
         "erosion": spec.to_json(),
         "erosion_years": float(spec.duration),
         **({"erosion_preset": preset_name} if preset_name else {}),
     }
-    template = grid.to_dataarray()
-    result = template.copy(data=heights.astype(out_dtype))
+    result = grid.to_dataarray().copy(data=heights.astype(out_dtype))
     result.attrs.update(attrs)
-    return result
+    if not record:
+        return ErosionRun(grid, result, heights, *(np.empty(0),) * 6)
+    talus = np.zeros(heights.shape) if talus is None else talus
+    roots = (receivers == np.arange(receivers.size)).reshape(heights.shape)
+    uplift = np.where(roots | grid.missing, 0.0, np.asarray(spec.uplift, dtype=np.float64) * spec.duration)
+    area = _core.flow_accumulate(receivers, stack, heights.shape, dx, dy)
+    return ErosionRun(grid, result, heights, uplift, talus, receivers, distance, stack, area)
 
 
-def step(heights, pixel_size, spec, *, uplift=None, threads=None):
-    """One step of :func:`erode` on float64 heights (C order, no nodata): routing with epsilon
-    filling, accumulation, uplift and stream power, diffusion off the channels. Returns the new
-    heights (the routing's filled copy, eroded in place); ``uplift`` overrides ``spec.uplift``."""
+@dataclasses.dataclass(frozen=True)
+class Nodata:
+    """The nodata of a DEM as the eroders see it: ``missing`` nodes, NaN between the steps; during a
+    step they are ghost nodes at the height of their nearest valid node (``nearest``, flat indices),
+    and the valid nodes 8-adjacent to them (``rim``, outlets of the routing) are held."""
+
+    missing: np.ndarray
+    nearest: np.ndarray
+    rim: np.ndarray
+
+    @classmethod
+    def of(cls, missing) -> Nodata | None:
+        if not missing.any():
+            return None
+        from scipy.ndimage import binary_dilation, distance_transform_edt
+
+        rows, cols = distance_transform_edt(missing, return_distances=False, return_indices=True)
+        nearest = (rows * missing.shape[1] + cols)[missing]
+        rim = binary_dilation(missing, structure=np.ones((3, 3), bool)) & ~missing
+        return cls(missing, nearest, rim)
+
+    def ghosts(self, heights):
+        """``heights`` (float64, NaN nodata) in place: the nodata nodes at their nearest valid height."""
+        heights[self.missing] = heights.ravel()[self.nearest]
+
+    def restore(self, heights, held):
+        """``heights`` in place: the rim back to ``held`` (its heights before), NaN at nodata."""
+        heights[self.rim] = held
+        heights[self.missing] = np.nan
+
+
+def step(heights, pixel_size, spec, *, uplift=None, threads=None, nodata=None):
+    """One step of :func:`erode` on float64 heights (C order): routing with epsilon filling,
+    accumulation, uplift and stream power, diffusion off the channels. Returns the new heights
+    (the routing's filled copy, eroded in place: ``heights`` itself is not changed); ``uplift``
+    overrides ``spec.uplift``; ``nodata`` (a :class:`Nodata`) when the heights have NaN nodes.
+
+    Memory beyond ``heights``: at most 5 float64 arrays of its size (the routing's heights,
+    distances, drainage area and the stream power's coefficients, with the 4-byte receivers and
+    stack; then the diffusivities and the diffusion's work array), as benchmarks/bench_erode_step.py
+    measures."""
     dx, dy = pixel_size
     uplift = spec.uplift if uplift is None else uplift
     heights, receivers, distance, stack = _core.flow_route(heights, dx, dy, spec.boundaries, fill="epsilon",
                                                            threads=threads)  # fmt: skip
     area = _core.flow_accumulate(receivers, stack, heights.shape, dx, dy)
+    if nodata is not None:
+        held = heights[nodata.rim]
+        nodata.ghosts(heights)
     _core.stream_power(heights, receivers, distance, stack, area, spec.k, spec.m, spec.n, spec.dt,
                        uplift=uplift, threads=threads)  # fmt: skip
+    del receivers, distance, stack  # 16 bytes a node, freed before the diffusion's arrays
     if spec.kd > 0.0:
         kd = np.where(_near_channels(area >= spec.channel_area), 0.0, spec.kd)
+        del area
         _diffuse(heights, dx, dy, kd, spec.dt, spec.boundaries, threads)
+    if nodata is not None:
+        nodata.restore(heights, held)
     return heights
 
 
-def _finish(heights, pixel_size, spec, threads):
-    """The finishing passes, in place: thermal erosion down to the talus slope, then the droplets."""
+def _finish(heights, pixel_size, spec, threads, nodata=None, talus=None):
+    """The finishing passes, in place: thermal erosion down to the talus slope, then the droplets;
+    ``talus`` (when given) receives what the thermal pass deposited (m)."""
     dx, dy = pixel_size
+    if not (spec.talus > 0.0 or spec.droplets):
+        return
+    if nodata is not None:
+        held = heights[nodata.rim]
+        nodata.ghosts(heights)
     if spec.talus > 0.0:
+        before = None if talus is None else heights.copy()
         _core.thermal_erode(heights, dx, dy, spec.talus, THERMAL_ITERATIONS, threads=threads)
+        if talus is not None:
+            np.maximum(heights - before, 0.0, out=talus)
     if spec.droplets:
         _core.droplet_erode(heights, dx, dy, spec.seed, spec.droplets, threads=threads)
+    if nodata is not None:
+        nodata.restore(heights, held)
 
 
 def _resolve_spec(spec) -> tuple[ErosionSpec, str | None]:
