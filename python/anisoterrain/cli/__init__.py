@@ -29,6 +29,7 @@ _COMMANDS = {
     "convert": ("anisoterrain.cli.convert", "convert"),
     "landforms": ("anisoterrain.cli.landforms", "landforms"),
     "erode": ("anisoterrain.cli.erode", "erode"),
+    "sample": ("anisoterrain.cli.sample", "sample"),
 }
 
 

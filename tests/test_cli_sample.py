@@ -1,0 +1,53 @@
+"""``anisoterrain sample``: the real DEMs that installed packages ship, written as they are."""
+
+import numpy as np
+import pytest
+
+
+def test_jacksboro_sample_is_matplotlibs_file(tmp_path):
+    from matplotlib import cbook
+
+    from anisoterrain.cli import main
+    from anisoterrain.io import read_dem
+
+    out = tmp_path / "jacksboro.tif"
+    with pytest.raises(SystemExit) as done:
+        main(["sample", "jacksboro", "-o", str(out)])
+    assert done.value.code == 0
+    dem = read_dem(out)
+    data = cbook.get_sample_data("jacksboro_fault_dem.npz")
+    # the npz is stored north-up; read_dem gives rows with y increasing
+    np.testing.assert_array_equal(dem.values[::-1], np.asarray(data["elevation"], dtype=np.float32))
+    assert dem.attrs["crs"] == "EPSG:4326"
+    west, north = float(data["xmin"]), max(float(data["ymin"]), float(data["ymax"]))
+    assert dem.x.values[0] == pytest.approx(west + float(data["dx"]) / 2, abs=1e-9)
+    assert dem.y.values[-1] == pytest.approx(north - float(data["dy"]) / 2, abs=1e-9)
+
+
+def test_lidar_sample_is_the_packages_file(tmp_path):
+    import sys
+    from pathlib import Path
+
+    from anisoterrain.io import read_dem
+    from anisoterrain.io.samples import read_sample
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from real_dems import lidar_dem_path
+
+    ours, theirs = read_sample("lidar"), read_dem(lidar_dem_path())
+    np.testing.assert_array_equal(ours.values, theirs.values)
+    assert ours.attrs["crs"] == "EPSG:26915"
+
+
+def test_bad_name_and_missing_output_are_one_line(tmp_path, capsys):
+    from anisoterrain.cli import main
+    from anisoterrain.io.samples import sample_path
+
+    for argv in (["sample", "nowhere", "-o", str(tmp_path / "x.tif")], ["sample", "jacksboro"]):
+        with pytest.raises(SystemExit) as done:
+            main(argv)
+        assert done.value.code == 2
+        assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.tif").exists()
+    with pytest.raises(ValueError, match="name must be one of"):
+        sample_path("nowhere")
