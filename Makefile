@@ -50,9 +50,11 @@ demo: build
 	$(VENV)/bin/anisoterrain reproduce --out $(DEMO_OUT) --seeds 4 --size 513 --force
 
 # The measured numbers of README.md and docs/*.md (docs/generate_numbers.py): the cheap ones
-# (seconds) measured again, then every page filled from docs/data/*.json.
+# (seconds) measured again, then every page filled from docs/data/*.json; and docs/cli.md, the
+# reference of every command and option, from the click command tree.
 docs: build
 	$(PY) docs/generate_numbers.py
+	$(PY) docs/generate_cli_reference.py
 
 # The same with the expensive ones (timings, minutes): they record the date and machine.
 docs-expensive: build
@@ -79,8 +81,8 @@ check: lint
 	$(PY) -m pytest -q -x -m "not slow" tests
 
 lint-python: build
-	$(VENV)/bin/ruff check python tests benchmarks examples docs/generate_numbers.py
-	$(VENV)/bin/ruff format --check python tests benchmarks examples docs/generate_numbers.py
+	$(VENV)/bin/ruff check python tests benchmarks examples docs/generate_numbers.py docs/generate_cli_reference.py
+	$(VENV)/bin/ruff format --check python tests benchmarks examples docs/generate_numbers.py docs/generate_cli_reference.py
 	$(VENV)/bin/mypy
 
 lint-rust:

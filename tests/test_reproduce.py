@@ -34,7 +34,7 @@ def test_report_links_a_3d_view_of_each_paper_dem(run):
     out, _ = run
     report = (out / "report.md").read_text()
     for name in ("DEM1", "DEM2", "DEM3", "DEM4"):
-        assert f"]({name}_view.html)" in report
+        assert f"`{name}_view.html` beside this report" in report
         view = (out / f"{name}_view.html").read_text(encoding="utf-8")
         # The page is the viewer's (its bundled script) and carries the DEM's measured H(theta).
         assert view.startswith("<!DOCTYPE html>") and "three" in view.lower()
