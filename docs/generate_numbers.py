@@ -287,6 +287,42 @@ def ridge_rotation():
 
 
 #: name -> (function, cheap, the command that regenerates it)
+def reproduction():
+    """README, the paper reproduced: the table and the MPD bias, read from the committed reproduction's
+    docs/paper-reproduction/results.json (``make docs-reproduction`` remakes it)."""
+    record = json.loads((ROOT / "docs" / "paper-reproduction" / "results.json").read_text())
+    ex, seeds = record["experiments"], record["settings"]["seeds"]
+    rows = [
+        f"| DEM | terrain | V paper | V measured ({seeds} seeds) | V predicted | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name in ("DEM1", "DEM2", "DEM3", "DEM4"):
+        e = ex[name]
+        predicted = f"{e['V_predicted']:.3f}" if e["V_predicted"] > 5e-4 else "0"
+        if "V_predicted_rho0" in e:
+            predicted += f" (eq 13), {e['V_predicted_rho0']:.3f} (rho = 0)"
+        head, *words = re.sub(r" p=[\d.]+ \(mpd\)$", "", e["label"]).replace("(", "").replace(")", "").split()
+        params = [w.replace("=", " = ") for w in words if "=" in w]
+        terrain = f"{head} {', '.join(params + [' '.join(w for w in words if '=' not in w)])}".rstrip(", ")
+        verdict = "anisotropic" if e["anisotropic"] else "isotropic"
+        rows.append(
+            f"| {name} | {terrain} | {e['V_paper']:.3f} | {e['V_mean']:.3f} ± {e['V_sd']:.3f} | {predicted} | {verdict} |"
+        )
+
+    def h_at_azimuth_0(run):
+        return ex[run]["H_mean"][ex[run]["azimuth_deg"].index(0.0)]
+
+    return {
+        "table": "\n" + "\n".join(rows) + "\n",
+        "seeds": str(seeds),
+        "size": str(record["settings"]["size"]),
+        "directions": str(record["settings"]["directions"]),
+        "all_seeds_agree": "every one" if all(ex[n]["anisotropic_fraction"] in (0.0, 1.0) for n in ex) else "not every one",
+        "mpd_hx": f"{h_at_azimuth_0('DEM3'):.3f}",
+        "exact_hx": f"{h_at_azimuth_0('DEM3-exact'):.3f}",
+    }
+
+
 TOPICS = {
     "formats_sidecar": (formats_sidecar, True),
     "engine_import": (engine_import, True),
@@ -296,6 +332,7 @@ TOPICS = {
     "analysis_accuracy": (analysis_accuracy, False),
     "reproject_jacksboro": (reproject_jacksboro, True),
     "ridge_rotation": (ridge_rotation, False),
+    "reproduction": (reproduction, True),
 }
 
 

@@ -1,7 +1,8 @@
 """The README's picture: isotropic and anisotropic terrains side by side, hillshaded.
 
 Top: FBS by the triangle-net MPD with H = 0.35 and 0.7 (the paper's DEM1, DEM2). Bottom:
-CFBS with (Hx, Hy) = (0.3, 0.6) (DEM3) and (0.4, 0.8) turned to azimuth 30 degrees.
+CFBS with (Hx, Hy) = (0.3, 0.6) (DEM3) and (0.4, 0.8) turned to azimuth 30 degrees. Each has the README
+main example's scale, 20 m pixels and 400 m of relief (real hill slopes), drawn in true proportions.
 Run: python examples/heightmaps.py [OUT.png] [SIZE]
 """
 
@@ -23,7 +24,7 @@ terrains = [
 ]
 fig = Figure(figsize=(10, 8.6), layout="constrained")
 for ax, (title, model) in zip(fig.subplots(2, 2).ravel(), terrains):
-    dem = at.generate(model, size, seed=2009, relief=150.0)
-    plot.heightmap(dem, ax=ax, title=title, vert_exag=0.15)
+    dem = at.generate(model, size, seed=2009, pixel_size=20.0, relief=400.0)
+    plot.heightmap(dem, ax=ax, title=title, vert_exag=1.0)
 fig.savefig(out, dpi=72)
 print(f"wrote {out}")

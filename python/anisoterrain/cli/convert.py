@@ -116,7 +116,7 @@ def convert(input_path, output_path, size, crs, resolution, resampling, force):
       anisoterrain convert dem.tif dem.r16 --size unreal-2017
       anisoterrain convert height.png dem.tif --pixel-size 2 --height-scale 0.01
       anisoterrain convert scene.tif intensity.npy --band intensity
-      anisoterrain convert srtm_n36w085.tif dem_utm.tif --crs utm --resolution 30
+      anisoterrain convert jacksboro.tif dem_utm.tif --crs utm --resolution 30   # anisoterrain sample jacksboro
     """
     from ..io import SIDECAR_FORMATS, check_writable, format_for, sidecar_path
 

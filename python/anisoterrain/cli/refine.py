@@ -123,8 +123,8 @@ def refine(coarse, **opts):
 
     \b
     Examples:
-      anisoterrain refine srtm30.tif --factor 8 --seed 1 -o dem4m.tif
-      anisoterrain refine srtm30.tif --factor 4 --subgrid-hurst 0.85 -o dem8m.tif
+      anisoterrain refine coarse.tif --factor 8 --seed 1 -o fine.tif
+      anisoterrain refine jacksboro_utm.tif --factor 4 --subgrid-hurst 0.85 -o jacksboro_refined.tif
       anisoterrain refine big.tif --factor 4 --chunk 2048 -o fine.zarr
     """
     from ..io import check_writable, format_for
