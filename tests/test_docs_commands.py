@@ -3,7 +3,8 @@
 The rule (CONTRIBUTING.md, "Docs that run"):
 
 - every fenced block has a language tag; ``sh`` blocks are commands, ``python`` blocks are code, and
-  ``text`` (synopses, outputs, tables) and the others are never run;
+  ``text`` (synopses, outputs, tables) and the others are never run, nor ``python notest`` / ``sh notest``
+  (a study that takes minutes; the page says so beside it);
 - each line of an ``sh`` block runs through the shell, except blank lines, ``#`` comments and lines
   starting with ``make`` (they build the project this test runs in); a line ending in ``\\`` continues
   on the next;
