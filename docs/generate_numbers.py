@@ -296,7 +296,8 @@ def reproduction():
         f"| DEM | terrain | V paper | V measured ({seeds} seeds) | V predicted | verdict |",
         "|---|---|---|---|---|---|",
     ]
-    for name in ("DEM1", "DEM2", "DEM3", "DEM4"):
+    paper = ("DEM1", "DEM2", "DEM3", "DEM4")
+    for name in paper:
         e = ex[name]
         predicted = f"{e['V_predicted']:.3f}" if e["V_predicted"] > 5e-4 else "0"
         if "V_predicted_rho0" in e:
@@ -317,7 +318,9 @@ def reproduction():
         "seeds": str(seeds),
         "size": str(record["settings"]["size"]),
         "directions": str(record["settings"]["directions"]),
-        "all_seeds_agree": "every one" if all(ex[n]["anisotropic_fraction"] in (0.0, 1.0) for n in ex) else "not every one",
+        "all_seeds_agree": "every one"
+        if all(ex[n]["anisotropic_fraction"] == float(ex[n]["anisotropic"]) for n in paper)
+        else "not all",
         "mpd_hx": f"{h_at_azimuth_0('DEM3'):.3f}",
         "exact_hx": f"{h_at_azimuth_0('DEM3-exact'):.3f}",
     }

@@ -419,7 +419,10 @@ def write_report(out: Path, results: dict, figures: dict, *, views: dict | None 
         if views and name in views:
             # named, not linked: the repository's copy of the report (docs/paper-reproduction) does not
             # commit the views (megabytes each), and a link to a file that is not there is a broken link
-            md += [f"{name} in 3D: `{views[name]}` beside this report (a self-contained page: open it in a browser)", ""]
+            md += [
+                f"{name} in 3D: `{views[name]}` beside this report (a self-contained page: open it in a browser)",
+                "",
+            ]
         md += [
             f"![{name} heightmap]({files['heightmap']})",
             f"![{name} H(azimuth)]({files['polar_hurst']})",
