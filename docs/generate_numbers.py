@@ -326,6 +326,54 @@ def reproduction():
     }
 
 
+def refine_jacksboro():
+    """docs/refine.md, validation on a real DEM: the tables of examples/refine_real_dem.py (Jacksboro aggregated by
+    F = 4 and 8 and refined back, against bilinear and bicubic)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("refine_real_dem", ROOT / "examples" / "refine_real_dem.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    out, misses = {}, []
+    for factor in (4, 8):
+        result = example.comparison(factor)
+        rows, lags = result["rows"], result["lags"]
+        lines = [
+            "|          | coherence | RMSE m | slope mean | median | p90   | "
+            + " | ".join(f"g({g})" for g in lags)
+            + " |",
+            "|---" * (6 + len(lags)) + "|",
+        ]
+        for name, r in rows.items():
+            if "rmse" in r:  # a coherence error of float rounding is shown as such, not as its digits
+                coherence = "< 1e-9" if r["coherence"] < 1e-9 else f"{r['coherence']:.3g}"
+                errors = f"{coherence} | {r['rmse']:.2f}"
+            else:
+                errors = " | "
+            g = " | ".join(f"{v:.1f}" for v in r["g"])
+            lines.append(
+                f"| {name} | {errors} | {r['slope_mean']:.2f} | {r['slope_median']:.2f} | {r['slope_p90']:.2f} | {g} |"
+            )
+        out[f"table_{factor}"] = "\n" + "\n".join(lines) + "\n"
+        coarse = result["coarse"]
+        out[f"heading_{factor}"] = (
+            f"F = {factor} (coarse {coarse.shape[0]} x {coarse.shape[1]}; default detail H = "
+            f"{result['detail_hurst']:.3f} from H_s = {result['coarse_hurst']:.3f})"
+        )
+        for name in ("refined", "bicubic"):
+            out[f"{name}_errors_{factor}"] = " / ".join(
+                f"{abs(rows[name][k] - rows['original'][k]):.2f}" for k in ("slope_mean", "slope_median", "slope_p90")
+            )
+        misses += [rows[name]["coherence"] for name in ("bilinear", "bicubic")]
+    out["rmse_bicubic_8"] = f"{rows['bicubic']['rmse']:.1f}"  # rows: those of F = 8
+    out["rmse_refined_8"] = f"{rows['refined']['rmse']:.1f}"
+    out["g1_refined_8"] = f"{rows['refined']['g'][0]:.0f}"
+    out["g1_original"] = f"{rows['original']['g'][0]:.0f}"
+    out["detail_hurst_8"] = f"{result['detail_hurst']:.2f}"
+    out["interpolant_misses"] = f"{min(misses):.0f}-{max(misses):.0f}"
+    return out
+
+
 TOPICS = {
     "formats_sidecar": (formats_sidecar, True),
     "engine_import": (engine_import, True),
@@ -336,6 +384,7 @@ TOPICS = {
     "reproject_jacksboro": (reproject_jacksboro, True),
     "ridge_rotation": (ridge_rotation, False),
     "reproduction": (reproduction, True),
+    "refine_jacksboro": (refine_jacksboro, True),
 }
 
 
