@@ -32,7 +32,9 @@ def test_every_topic_has_markers_and_data(numbers):
         assert (ROOT / "docs" / "data" / f"{name}.json").exists(), name
 
 
-@pytest.mark.parametrize("name", ["formats_sidecar", "engine_import", "rho_pitfall", "sar_irf", "reproduction", "refine_jacksboro"])
+@pytest.mark.parametrize(
+    "name", ["formats_sidecar", "engine_import", "rho_pitfall", "sar_irf", "reproduction", "refine_jacksboro"]
+)
 def test_cheap_numbers_are_what_the_code_measures_now(numbers, name):
     function, cheap = numbers.TOPICS[name]
     assert cheap
