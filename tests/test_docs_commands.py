@@ -36,6 +36,7 @@ ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 FENCE = re.compile(r"^```([^\n`]*)\n(.*?)^```[ \t]*$", re.MULTILINE | re.DOTALL)
 TIMEOUT = 300  # seconds (wall clock, on a loaded machine) for one command or one snippet
+PAGE_TIMEOUT = 1800  # seconds for a page: the README's ~90 s of CPU took 8 minutes on a machine shared eightfold
 _RUNS: dict[Path, tuple[Path, list, list]] = {}
 
 
@@ -157,6 +158,7 @@ def test_a_failing_command_is_reported_with_the_others(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(PAGE_TIMEOUT)
 @pytest.mark.parametrize("page", PAGES, ids=[p.name for p in PAGES])
 def test_page_runs(page, tmp_path_factory):
     _, failures, timings = page_run(page, tmp_path_factory)
@@ -177,6 +179,7 @@ def _readme_output(flag_value, tmp_path_factory):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(PAGE_TIMEOUT)
 def test_readme_main_example_has_realistic_slopes(tmp_path_factory):
     """The main example's terrain (the README's ``-o dem3.tif`` command, reused by the other commands) has a
     median slope of 10-30 degrees, the range of real hills and mountains (steeper is mostly layover to a SAR).
