@@ -16,8 +16,9 @@ out.mkdir(exist_ok=True)
 
 # The paper's DEM1: an FBS with H = 0.35 by the triangle-net MPD, 1025 x 1025 at 2 m.
 dem1 = at.generate(at.FBS(0.35), 1025, seed=1)
-# The paper's DEM3: a CFBS, rough along x (Hx = 0.3), smooth along y (Hy = 0.6).
-dem3 = at.generate(at.CFBS(0.3, 0.6, rho=0.8), 1025, seed=1, relief=400.0)
+# The paper's DEM3: a CFBS, rough along x (Hx = 0.3), smooth along y (Hy = 0.6), as the README's main
+# example: 20 m pixels and 400 m of relief, the slopes of real hills (400 m over 2 km at 2 m would be cliffs).
+dem3 = at.generate(at.CFBS(0.3, 0.6, rho=0.8), 1025, seed=1, pixel_size=20.0, relief=400.0)
 
 write_dem(out / "dem1.tif", dem1, force=True)
 write_dem(out / "dem3.tif", dem3, force=True, crs="EPSG:32650")
