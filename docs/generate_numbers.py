@@ -374,6 +374,40 @@ def refine_jacksboro():
     return out
 
 
+def slope_formula():
+    """docs/generation.md, slopes: exact (Stein) fBm of 1025^2 at 2 m (sigma 1, L = 2048 m, seed 1) against the
+    Rayleigh formula, and the paper's DEM3 with 400 m of relief at 2 m and at 20 m pixels (the README's example)."""
+    import math
+
+    import anisoterrain as at
+    from anisoterrain.generation.terrain import slope_statistics
+
+    dx, length = 2.0, 2048.0
+    measured, formula = [], []
+    for hurst in (0.3, 0.5, 0.8):
+        dem = at.generate(at.FBS(hurst), 1025, seed=1, method="stein", pixel_size=dx, reference_length=length)
+        median, p90 = slope_statistics(dem.values, dx)
+        deviation = (2 * dx / length) ** hurst / (2 * dx)
+        digits = 2 if median > 1 else 3
+        measured.append(f"{median:.{digits}f} / {p90:.{digits}f}")
+        theory = [
+            math.degrees(math.atan(k * deviation)) for k in (math.sqrt(2 * math.log(2)), math.sqrt(2 * math.log(10)))
+        ]
+        formula.append(f"{theory[0]:.{digits}f} / {theory[1]:.{digits}f}")
+    model = at.CFBS(0.3, 0.6, rho=0.8)
+    dem3 = {px: at.generate(model, 1025, seed=1, pixel_size=px, relief=400.0) for px in (2.0, 20.0)}
+    return {
+        "h03": measured[0],
+        "h03_formula": formula[0],
+        "h05": measured[1],
+        "h05_formula": formula[1],
+        "h08": measured[2],
+        "h08_formula": formula[2],
+        "dem3_2m": f"{slope_statistics(dem3[2.0].values, 2.0)[0]:.0f}",
+        "dem3_20m": f"{slope_statistics(dem3[20.0].values, 20.0)[0]:.0f}",
+    }
+
+
 TOPICS = {
     "formats_sidecar": (formats_sidecar, True),
     "engine_import": (engine_import, True),
@@ -385,6 +419,7 @@ TOPICS = {
     "ridge_rotation": (ridge_rotation, False),
     "reproduction": (reproduction, True),
     "refine_jacksboro": (refine_jacksboro, True),
+    "slope_formula": (slope_formula, True),
 }
 
 
