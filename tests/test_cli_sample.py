@@ -51,3 +51,17 @@ def test_bad_name_and_missing_output_are_one_line(tmp_path, capsys):
     assert not (tmp_path / "x.tif").exists()
     with pytest.raises(ValueError, match="name must be one of"):
         sample_path("nowhere")
+
+
+def test_an_existing_output_needs_force(tmp_path, capsys):
+    from anisoterrain.cli import main
+
+    out = tmp_path / "jacksboro.tif"
+    out.write_bytes(b"old")
+    with pytest.raises(SystemExit) as done:
+        main(["sample", "jacksboro", "-o", str(out)])
+    assert done.value.code == 2 and "exists" in capsys.readouterr().err
+    assert out.read_bytes() == b"old"
+    with pytest.raises(SystemExit) as done:
+        main(["sample", "jacksboro", "-o", str(out), "--force"])
+    assert done.value.code == 0 and out.read_bytes() != b"old"
