@@ -24,6 +24,7 @@ import io
 import os
 import re
 import resource
+import signal
 import subprocess
 import sys
 import time
@@ -85,14 +86,19 @@ def _inside(folder):
 def _run_step(kind, line, text, folder, namespace, env):
     """None when the step succeeds, else a few lines saying how it failed."""
     if kind == "sh":
-        try:
-            done = subprocess.run(
-                text, shell=True, cwd=folder, env=env, capture_output=True, text=True, timeout=TIMEOUT
-            )
-        except subprocess.TimeoutExpired:
-            return f"timed out after {TIMEOUT} s"
-        if done.returncode != 0:
-            return f"exit {done.returncode}: {(done.stderr or done.stdout).strip()[-1500:]}"
+        # its own process group, so that a timeout ends the command and not only its shell
+        with subprocess.Popen(
+            text, shell=True, cwd=folder, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            start_new_session=True,
+        ) as process:  # fmt: skip
+            try:
+                stdout, stderr = process.communicate(timeout=TIMEOUT)
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+                process.communicate()
+                return f"timed out after {TIMEOUT} s"
+        if process.returncode != 0:
+            return f"exit {process.returncode}: {(stderr or stdout).strip()[-1500:]}"
         return None
     with _inside(folder), contextlib.redirect_stdout(io.StringIO()):
         try:
@@ -122,7 +128,8 @@ def run_page(page, folder):
         where = f"{page.name}:{line}"
         timings.append((_cpu_seconds() - cpu, time.perf_counter() - start, where, text.splitlines()[0]))
         if problem:
-            failures.append(f"{page.name}:{line}: {text.strip()}\n    {problem}")
+            shown = text.strip() if kind == "sh" else f"the python block starting {text.splitlines()[0]!r}"
+            failures.append(f"{where}: {shown}\n    {problem}")
     return failures, timings
 
 
@@ -146,6 +153,18 @@ def test_the_rule_reads_blocks_as_documented():
     blocks = fenced_blocks(text)
     assert [(language, line) for language, line, _ in blocks] == [("sh", 3), ("text", 10), ("python", 13)]
     assert shell_commands(blocks[0][2], 3) == [(5, "anisoterrain generate fbs    --hurst 0.5 -o d.tif  # why")]
+
+
+def test_a_command_that_hangs_is_ended(tmp_path, monkeypatch):
+    import test_docs_commands
+
+    monkeypatch.setattr(test_docs_commands, "TIMEOUT", 1)
+    page = tmp_path / "page.md"
+    page.write_text("```sh\npython -c 'import time; time.sleep(60)'\n```\n")
+    start = time.perf_counter()
+    failures, _ = run_page(page, tmp_path)
+    assert len(failures) == 1 and "timed out after 1 s" in failures[0]
+    assert time.perf_counter() - start < 30
 
 
 def test_a_failing_command_is_reported_with_the_others(tmp_path):
