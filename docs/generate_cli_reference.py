@@ -65,7 +65,7 @@ def parameter_rows(command, ctx):
     rows = []
     for param in command.get_params(ctx):
         if isinstance(param, click.Argument):
-            rows.append(f"| `{param.make_metavar(ctx)}` | argument{'' if param.required else ' (optional)'} |")
+            rows.append(f"| `{_cell(param.make_metavar(ctx))}` | argument{'' if param.required else ' (optional)'} |")
         elif (record := param.get_help_record(ctx)) is not None:
             flags, description = record
             rows.append(f"| `{_cell(flags)}` | {_cell(description)} |")

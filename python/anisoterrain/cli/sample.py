@@ -18,7 +18,7 @@ def _names():
 
 
 @click.command()
-@click.argument("name", type=click.Choice(_names()), required=False)
+@click.argument("name", metavar="NAME", type=click.Choice(_names()), required=False)
 @output_option(required=False)
 @click.option("--list", "list_samples", is_flag=True, help="List the samples, their package and path, and exit.")
 @force_option
