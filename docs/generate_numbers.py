@@ -407,6 +407,127 @@ def ridge_rotation():
 
 
 #: name -> (function, cheap, the command that regenerates it)
+def reproduction():
+    """README, the paper reproduced: the table and the MPD bias, read from the committed reproduction's
+    docs/paper-reproduction/results.json (``make docs-reproduction`` remakes it)."""
+    record = json.loads((ROOT / "docs" / "paper-reproduction" / "results.json").read_text())
+    ex, seeds = record["experiments"], record["settings"]["seeds"]
+    rows = [
+        f"| DEM | terrain | V paper | V measured ({seeds} seeds) | V predicted | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
+    paper = ("DEM1", "DEM2", "DEM3", "DEM4")
+    for name in paper:
+        e = ex[name]
+        predicted = f"{e['V_predicted']:.3f}" if e["V_predicted"] > 5e-4 else "0"
+        if "V_predicted_rho0" in e:
+            predicted += f" (eq 13), {e['V_predicted_rho0']:.3f} (rho = 0)"
+        head, *words = re.sub(r" p=[\d.]+ \(mpd\)$", "", e["label"]).replace("(", "").replace(")", "").split()
+        params = [w.replace("=", " = ") for w in words if "=" in w]
+        terrain = f"{head} {', '.join(params + [' '.join(w for w in words if '=' not in w)])}".rstrip(", ")
+        verdict = "anisotropic" if e["anisotropic"] else "isotropic"
+        rows.append(
+            f"| {name} | {terrain} | {e['V_paper']:.3f} | {e['V_mean']:.3f} ± {e['V_sd']:.3f} | {predicted} | {verdict} |"
+        )
+
+    def h_at_azimuth_0(run):
+        return ex[run]["H_mean"][ex[run]["azimuth_deg"].index(0.0)]
+
+    return {
+        "table": "\n" + "\n".join(rows) + "\n",
+        "seeds": str(seeds),
+        "size": str(record["settings"]["size"]),
+        "directions": str(record["settings"]["directions"]),
+        "all_seeds_agree": "every one"
+        if all(ex[n]["anisotropic_fraction"] == float(ex[n]["anisotropic"]) for n in paper)
+        else "not all",
+        "mpd_hx": f"{h_at_azimuth_0('DEM3'):.3f}",
+        "exact_hx": f"{h_at_azimuth_0('DEM3-exact'):.3f}",
+    }
+
+
+def refine_jacksboro():
+    """docs/refine.md, validation on a real DEM: the tables of examples/refine_real_dem.py (Jacksboro aggregated by
+    F = 4 and 8 and refined back, against bilinear and bicubic)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("refine_real_dem", ROOT / "examples" / "refine_real_dem.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    out, misses = {}, []
+    for factor in (4, 8):
+        result = example.comparison(factor)
+        rows, lags = result["rows"], result["lags"]
+        lines = [
+            "|          | coherence | RMSE m | slope mean | median | p90   | "
+            + " | ".join(f"g({g})" for g in lags)
+            + " |",
+            "|---" * (6 + len(lags)) + "|",
+        ]
+        for name, r in rows.items():
+            if "rmse" in r:  # a coherence error of float rounding is shown as such, not as its digits
+                coherence = "< 1e-9" if r["coherence"] < 1e-9 else f"{r['coherence']:.3g}"
+                errors = f"{coherence} | {r['rmse']:.2f}"
+            else:
+                errors = " | "
+            g = " | ".join(f"{v:.1f}" for v in r["g"])
+            lines.append(
+                f"| {name} | {errors} | {r['slope_mean']:.2f} | {r['slope_median']:.2f} | {r['slope_p90']:.2f} | {g} |"
+            )
+        out[f"table_{factor}"] = "\n" + "\n".join(lines) + "\n"
+        coarse = result["coarse"]
+        out[f"heading_{factor}"] = (
+            f"F = {factor} (coarse {coarse.shape[0]} x {coarse.shape[1]}; default detail H = "
+            f"{result['detail_hurst']:.3f} from H_s = {result['coarse_hurst']:.3f})"
+        )
+        for name in ("refined", "bicubic"):
+            out[f"{name}_errors_{factor}"] = " / ".join(
+                f"{abs(rows[name][k] - rows['original'][k]):.2f}" for k in ("slope_mean", "slope_median", "slope_p90")
+            )
+        misses += [rows[name]["coherence"] for name in ("bilinear", "bicubic")]
+    out["rmse_bicubic_8"] = f"{rows['bicubic']['rmse']:.1f}"  # rows: those of F = 8
+    out["rmse_refined_8"] = f"{rows['refined']['rmse']:.1f}"
+    out["g1_refined_8"] = f"{rows['refined']['g'][0]:.0f}"
+    out["g1_original"] = f"{rows['original']['g'][0]:.0f}"
+    out["detail_hurst_8"] = f"{result['detail_hurst']:.2f}"
+    out["interpolant_misses"] = f"{min(misses):.0f}-{max(misses):.0f}"
+    return out
+
+
+def slope_formula():
+    """docs/generation.md, slopes: exact (Stein) fBm of 1025^2 at 2 m (sigma 1, L = 2048 m, seed 1) against the
+    Rayleigh formula, and the paper's DEM3 with 400 m of relief at 2 m and at 20 m pixels (the README's example)."""
+    import math
+
+    import anisoterrain as at
+    from anisoterrain.generation.terrain import slope_statistics
+
+    dx, length = 2.0, 2048.0
+    measured, formula = [], []
+    for hurst in (0.3, 0.5, 0.8):
+        dem = at.generate(at.FBS(hurst), 1025, seed=1, method="stein", pixel_size=dx, reference_length=length)
+        median, p90 = slope_statistics(dem.values, dx)
+        deviation = (2 * dx / length) ** hurst / (2 * dx)
+        digits = 2 if median > 1 else 3
+        measured.append(f"{median:.{digits}f} / {p90:.{digits}f}")
+        theory = [
+            math.degrees(math.atan(k * deviation)) for k in (math.sqrt(2 * math.log(2)), math.sqrt(2 * math.log(10)))
+        ]
+        formula.append(f"{theory[0]:.{digits}f} / {theory[1]:.{digits}f}")
+    model = at.CFBS(0.3, 0.6, rho=0.8)
+    dem3 = {px: at.generate(model, 1025, seed=1, pixel_size=px, relief=400.0) for px in (2.0, 20.0)}
+    return {
+        "h03": measured[0],
+        "h03_formula": formula[0],
+        "h05": measured[1],
+        "h05_formula": formula[1],
+        "h08": measured[2],
+        "h08_formula": formula[2],
+        "dem3_2m": f"{slope_statistics(dem3[2.0].values, 2.0)[0]:.0f}",
+        "dem3_20m": f"{slope_statistics(dem3[20.0].values, 20.0)[0]:.0f}",
+    }
+
+
 TOPICS = {
     "formats_sidecar": (formats_sidecar, True),
     "engine_import": (engine_import, True),
@@ -417,6 +538,9 @@ TOPICS = {
     "reproject_jacksboro": (reproject_jacksboro, True),
     "ridge_rotation": (ridge_rotation, False),
     "direction_summary": (direction_summary, False),
+    "reproduction": (reproduction, True),
+    "refine_jacksboro": (refine_jacksboro, True),
+    "slope_formula": (slope_formula, True),
 }
 
 
