@@ -357,11 +357,9 @@ def test_analyze_finds_the_ridge_bearing_a_terrain_was_made_with(run, tmp_path, 
     assert run([*args, "--pixel-size", 5, "-o", out, "-q"]).exit_code == 0
     result = run(["analyze", out])
     assert result.exit_code == 0, result.stderr
-    found = re.search(
-        r"ridge direction \(smallest increments over the lags\): azimuth ([\d.]+) deg, bearing ([\d.]+)", result.stdout
-    )
+    found = re.search(r"fine search: .*ridge direction azimuth (-?[\d.]+) deg", result.stdout)
     assert found, result.stdout
-    off = (float(found.group(2)) - bearing + 90.0) % 180.0 - 90.0
+    off = (90.0 - float(found.group(1)) - bearing + 90.0) % 180.0 - 90.0  # bearing = 90 - azimuth
     assert abs(off) <= 1.1
     assert "indicative only" not in result.stdout
 

@@ -266,7 +266,7 @@ def test_coordinate_units_follow_the_crs_and_a_bad_crs_is_named(tmp_path):
     with xr.open_dataset(path) as ds:
         assert ds["x"].attrs["units"] == ds["y"].attrs["units"] == "US_survey_foot"
         assert ds["spatial_ref"].attrs["grid_mapping_name"] == "lambert_conformal_conic"
-    with pytest.raises(ValueError, match="crs must be a coordinate reference system PROJ reads, got 'EPSG:0'"):
+    with pytest.raises(ValueError, match="crs must be a CRS .*, got 'EPSG:0'"):
         write_dem(tmp_path / "bad.nc", heights, pixel_size=1.0, crs="EPSG:0")
     assert not (tmp_path / "bad.nc").exists()
 
