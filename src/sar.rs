@@ -1,9 +1,15 @@
 //! Bindings of the SAR kernels (anisoterrain-core's `sar` module): borrow the arrays (which
 //! must be C-contiguous), release the GIL around the core call, hand the results to NumPy.
 use anisoterrain_core::region::Region;
+use anisoterrain_core::sar::cells::{self, RadarGrid};
+use anisoterrain_core::sar::ellipsoid::{self, Ellipsoid};
+use anisoterrain_core::sar::lines;
+use anisoterrain_core::sar::orbit::Orbit;
 use anisoterrain_core::sar::{self, Grid, RangeLines, SlantGrid, Viewing};
 use anisoterrain_core::threads::with_threads;
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -244,4 +250,144 @@ pub fn sar_speckle_factors<'py>(
         .map_err(to_py)?
         .map_err(to_py)?;
     shaped(py, out, [w.rows(), w.cols()])
+}
+
+fn orbit_of<'a>(
+    times: &'a PyReadonlyArray1<'_, f64>,
+    positions: &'a PyReadonlyArray2<'_, f64>,
+    velocities: &'a PyReadonlyArray2<'_, f64>,
+) -> PyResult<Orbit<'a>> {
+    Orbit::new(
+        times.as_slice()?,
+        positions.as_slice()?,
+        velocities.as_slice()?,
+    )
+    .map_err(to_py)
+}
+
+/// Interpolated (position, velocity, acceleration) of the orbit (`times` (n,), `positions` and
+/// `velocities` (n, 3), ECEF) at every time of `at`: three (len(at), 3) arrays.
+#[pyfunction]
+pub fn sar_orbit_states<'py>(
+    py: Python<'py>,
+    times: PyReadonlyArray1<'py, f64>,
+    positions: PyReadonlyArray2<'py, f64>,
+    velocities: PyReadonlyArray2<'py, f64>,
+    at: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let orbit = orbit_of(&times, &positions, &velocities)?;
+    let at = at.as_slice()?;
+    let mut out = [Vec::new(), Vec::new(), Vec::new()];
+    for &t in at {
+        let s = orbit.at(t);
+        out[0].extend(s.position);
+        out[1].extend(s.velocity);
+        out[2].extend(s.acceleration);
+    }
+    let items = out
+        .into_iter()
+        .map(|v| shaped(py, v, [at.len(), 3]))
+        .collect::<PyResult<Vec<_>>>()?;
+    PyTuple::new(py, items)
+}
+
+/// Radar geometry of a grid of nodes (geodetic `lon`, `lat` in degrees, ellipsoidal `h` in m,
+/// (rows, cols) each) seen from the orbit: the tuple (azimuth_time, slant_range, incidence,
+/// local_incidence, gamma_area, area, mask) of (rows, cols) arrays (angles in radians; mask 1
+/// layover, 2 shadow). `ellipsoid` = (a, f); Newton starts from `guess` (s).
+#[pyfunction]
+#[pyo3(signature = (lon, lat, h, times, positions, velocities, ellipsoid, guess, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sar_orbit_geometry<'py>(
+    py: Python<'py>,
+    lon: PyReadonlyArray2<'py, f64>,
+    lat: PyReadonlyArray2<'py, f64>,
+    h: PyReadonlyArray2<'py, f64>,
+    times: PyReadonlyArray1<'py, f64>,
+    positions: PyReadonlyArray2<'py, f64>,
+    velocities: PyReadonlyArray2<'py, f64>,
+    ellipsoid: Pair,
+    guess: f64,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (rows, cols) = (h.shape()[0], h.shape()[1]);
+    let orbit = orbit_of(&times, &positions, &velocities)?;
+    let (lo, la, z) = (lon.as_slice()?, lat.as_slice()?, h.as_slice()?);
+    let shape_of = Ellipsoid {
+        a: ellipsoid.0,
+        f: ellipsoid.1,
+    };
+    let (g, mask) = py
+        .detach(|| {
+            with_threads(threads, || {
+                let g = ellipsoid::node_radar(lo, la, z, rows, cols, &orbit, shape_of, guess)?;
+                let mask = lines::orbit_masks(
+                    &g.ecef,
+                    &g.azimuth_time,
+                    &g.slant_range,
+                    rows,
+                    cols,
+                    &orbit,
+                )?;
+                Ok::<_, anisoterrain_core::CoreError>((g, mask))
+            })
+        })
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    let shape = [rows, cols];
+    let mut items = Vec::with_capacity(7);
+    for values in [
+        g.azimuth_time,
+        g.slant_range,
+        g.incidence,
+        g.local_incidence,
+        g.gamma_area,
+        g.area,
+    ] {
+        items.push(shaped(py, values, shape)?);
+    }
+    items.push(shaped(py, mask, shape)?);
+    PyTuple::new(py, items)
+}
+
+/// Sums of `values` (any shape) spread bilinearly onto a (lines, samples) radar grid at the
+/// fractional cell indices `line`, `sample` (same shape); non-finite values are skipped.
+#[pyfunction]
+#[pyo3(signature = (values, line, sample, lines, samples))]
+pub fn sar_splat<'py>(
+    py: Python<'py>,
+    values: PyReadonlyArray2<'py, f64>,
+    line: PyReadonlyArray2<'py, f64>,
+    sample: PyReadonlyArray2<'py, f64>,
+    lines: usize,
+    samples: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (v, l, s) = (values.as_slice()?, line.as_slice()?, sample.as_slice()?);
+    let grid = RadarGrid { lines, samples };
+    let out = py.detach(|| cells::splat(v, l, s, grid)).map_err(to_py)?;
+    shaped(py, out, [lines, samples])
+}
+
+/// Bilinear samples of the radar `image` (lines, samples) at fractional cell indices `line`,
+/// `sample` ((rows, cols) each): a (rows, cols) array, NaN outside the image.
+#[pyfunction]
+#[pyo3(signature = (image, line, sample, threads=None))]
+pub fn sar_sample_radar<'py>(
+    py: Python<'py>,
+    image: PyReadonlyArray2<'py, f64>,
+    line: PyReadonlyArray2<'py, f64>,
+    sample: PyReadonlyArray2<'py, f64>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let grid = RadarGrid {
+        lines: image.shape()[0],
+        samples: image.shape()[1],
+    };
+    let shape = [line.shape()[0], line.shape()[1]];
+    let (im, l, s) = (image.as_slice()?, line.as_slice()?, sample.as_slice()?);
+    let out = py
+        .detach(|| with_threads(threads, || cells::sample(im, l, s, grid)))
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    shaped(py, out, shape)
 }

@@ -1,6 +1,10 @@
 //! SAR simulation kernels: per-node radar geometry, layover and shadow scans, the facet
 //! accumulation into (azimuth, slant range) cells, the bilinear sampling of the cells at the
-//! nodes, and speckle factors.
+//! nodes, and speckle factors, over flat earth; and, seen from an orbit on the ellipsoid,
+//! [`orbit`] (state vectors and their Hermite interpolation, zero Doppler), [`ellipsoid`]
+//! (per-node zero-Doppler time, slant range, incidence, gamma area), [`lines`] (layover and
+//! shadow along lines of constant zero-Doppler time) and [`cells`] (between nodes and a
+//! radar grid).
 //!
 //! The formulas are those documented in the Python package (`anisoterrain.sar.geometry` and
 //! `anisoterrain.sar.image`); these functions only compute them without temporaries. Every
@@ -9,6 +13,11 @@
 //! which adds its facets in facet order).
 
 use rayon::prelude::*;
+
+pub mod cells;
+pub mod ellipsoid;
+pub mod lines;
+pub mod orbit;
 
 use crate::error::{CoreError, Result};
 use crate::region::Region;
