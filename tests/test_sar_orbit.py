@@ -1,0 +1,259 @@
+"""SAR from an orbit on the WGS84 ellipsoid: orbits and their files, zero-Doppler geometry checked
+against sarsen on a real DEM, masks against analytic ridges, radiometry and geocoding.
+
+Expectations come from theory (the circular orbit's construction, the ridge geometry derived in
+docs/sar.md, a flat surface's gamma area dx dy cos(incidence)) or from sarsen 0.9.6 given the same
+state vectors; never from this module's own output.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from anisoterrain import AnisoterrainError
+from anisoterrain.sar import Surface
+from anisoterrain.sar.orbit import (
+    EARTH_ROTATION,
+    GM,
+    Orbit,
+    circular_orbit,
+    enu_basis,
+    geodetic_to_ecef,
+    read_orbit,
+    write_orbit,
+)
+from anisoterrain.sar.orbital import geocode, orbit_geometry, orbit_image
+
+PLACE = (10.0, 45.0)
+UNIFORM = Surface("cosine", {"k": 1.0, "n": 1.0})  # sigma0 A = A cos(theta_loc) = gamma area: gamma0 = 1
+
+
+def local_dem(z, spacing):
+    """A DataArray without CRS, y increasing northward, laid around PLACE."""
+    rows, cols = z.shape
+    return xr.DataArray(
+        z, dims=("y", "x"), coords={"y": np.arange(rows) * spacing[1], "x": np.arange(cols) * spacing[0]}
+    )
+
+
+def test_circular_orbit_meets_its_definition():
+    centre = (12.5, 41.9, 100.0)
+    o = circular_orbit(centre, altitude=693e3, incidence=35.0, heading=350.0, look_side="right")
+    c = geodetic_to_ecef(*centre)
+    assert abs(o.zero_doppler(c, 3.0)) < 1e-6  # the scene centre at zero Doppler at the epoch
+    p, v, _ = (s[0] for s in o.states([0.0]))
+    east, north, up = enu_basis(centre[0], centre[1])
+    d = (p - c) / np.linalg.norm(p - c)
+    assert math.degrees(math.acos(d @ up)) == pytest.approx(35.0, abs=1e-9)
+    # seen from the centre the sensor lies opposite the look azimuth 10 (heading 350, right-looking)
+    assert math.degrees(math.atan2(-d @ north, -d @ east)) == pytest.approx(10.0, abs=1e-9)
+    radius = np.linalg.norm(geodetic_to_ecef(centre[0], centre[1], 0.0)) + 693e3
+    assert np.linalg.norm(o.positions, axis=1) == pytest.approx(radius, rel=1e-12)
+    inertial = v + np.cross([0, 0, EARTH_ROTATION], p)
+    assert np.linalg.norm(inertial) == pytest.approx(math.sqrt(GM / radius), rel=1e-12)
+    left = circular_orbit(centre, altitude=693e3, incidence=35.0, heading=350.0, look_side="left")
+    assert np.linalg.norm(left.positions[6] - p) > 900e3  # the other side of the track
+
+
+def test_hermite_interpolation_between_vectors_follows_the_orbit():
+    dense = circular_orbit((0.0, 30.0, 0.0), altitude=700e3, incidence=30.0, step=1.0)
+    sparse = circular_orbit((0.0, 30.0, 0.0), altitude=700e3, incidence=30.0, step=10.0)
+    p, v, _ = sparse.states(dense.times)
+    # h^4 |p''''| / 384 with |p''''| = r n^4 ~ 7.1e6 (1.06e-3)^4: 2.3e-4 m at h = 10 s
+    assert np.abs(p - dense.positions).max() < 3e-4
+    assert np.abs(v - dense.velocities).max() < 1e-4
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".json", ".EOF"])
+def test_orbit_files_round_trip(tmp_path, suffix):
+    o = circular_orbit((12.5, 41.9, 0.0), altitude=693e3, incidence=35.0, heading=190.0, epoch="2023-05-01T05:06:07")
+    path = write_orbit(tmp_path / f"orbit{suffix}", o)
+    back = read_orbit(path)
+    assert back.epoch == o.epoch - np.timedelta64(60, "s")  # the first vector's time
+    assert np.abs(back.positions - o.positions).max() < 1e-6
+    assert np.abs(back.velocities - o.velocities).max() < 1e-6
+    assert np.allclose(back.times - back.times[0], o.times - o.times[0], atol=1e-6)
+    with pytest.raises(FileExistsError):
+        write_orbit(path, o)
+
+
+def test_bad_orbits_are_clear_errors(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_utc,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s\n2024-01-01T00:00:00,1,2,3,4,5,6\n")
+    with pytest.raises(AnisoterrainError, match="at least 2 state vectors"):
+        read_orbit(bad)
+    with pytest.raises(AnisoterrainError, match="strictly increasing"):
+        Orbit(np.datetime64("2024-01-01", "ns"), [0.0, 0.0], np.ones((2, 3)), np.ones((2, 3)))
+    with pytest.raises(AnisoterrainError, match="orbit must be a"):
+        read_orbit(tmp_path / "orbit.txt")
+    far = circular_orbit((100.0, -30.0, 0.0), altitude=700e3, incidence=30.0)
+    with pytest.raises(AnisoterrainError, match="must cover the scene"):
+        orbit_geometry(local_dem(np.zeros((8, 8)), (10.0, 10.0)), far, place=PLACE)
+
+
+def ridge_rows(y, crest, height, front, back):
+    return np.maximum(
+        0.0,
+        np.where(
+            y < crest,
+            height - (crest - y) * math.tan(math.radians(front)),
+            height - (y - crest) * math.tan(math.radians(back)),
+        ),
+    )
+
+
+def test_masks_follow_the_analytic_ridge_rules():
+    """Ridges across the range (docs/sar.md, "Masks"): a sensor to the south looking north at
+    incidence theta; a ridge of height H with a front slope alpha facing it and a back slope beta.
+    With d measured from the crest toward far range: the front face and the flat ground back to
+    d = -H/tan(alpha) - H (cot(theta) - cot(alpha)) lie over when alpha > theta; the back slope
+    shares the front face's ranges (layover and shadow) while (H/tan(alpha) + d) sin(theta) <=
+    (H - d tan(beta)) cos(theta); beyond, to d = H tan(theta), it is shadow when beta > 90 - theta;
+    a ridge with alpha < theta and beta < 90 - theta has no mask at all."""
+    dy, height = 5.0, 500.0
+    y = np.arange(1000) * dy
+    z = ridge_rows(y, 1500.0, height, 50.0, 65.0) + ridge_rows(y, 3500.0, height, 20.0, 30.0)
+    dem = local_dem(np.repeat(z[:, None], 12, axis=1), (5.0, dy))
+    orbit = circular_orbit((*PLACE, 150.0), altitude=700e3, incidence=35.0, look_azimuth=90.0)
+    geo = orbit_geometry(dem, orbit, place=PLACE)
+    mask = geo["mask"].values[:, 6]
+    theta = math.radians(float(np.median(geo.incidence.values)))
+    cot = 1 / math.tan(theta)
+    d = y - 1500.0
+    a, b = math.radians(50.0), math.radians(65.0)
+    fore = -height / math.tan(a) - height * (cot - 1 / math.tan(a))
+    both_end = (height * math.cos(theta) - height / math.tan(a) * math.sin(theta)) / (
+        math.sin(theta) + math.tan(b) * math.cos(theta)
+    )
+    shadow_end = height * math.tan(theta)
+    margin = 3 * dy
+    zones = [
+        ((fore + margin, -margin), 1),
+        ((margin, both_end - margin), 3),
+        ((both_end + margin, shadow_end - margin), 2),
+        ((shadow_end + margin, 1500.0 - 600.0), 0),
+        ((-1500.0 + margin, fore - margin), 0),
+        ((2000.0 - 500.0 + margin, 2000.0 + 1200.0), 0),  # around the gentle ridge at d = 2000
+    ]
+    for (lo, hi), code in zones:
+        inside = (d > lo) & (d < hi)
+        assert inside.sum() >= 3, (lo, hi)
+        assert (mask[inside] == code).all(), (lo, hi, code, np.unique(mask[inside]))
+
+
+def test_flat_ground_has_the_flat_earth_gamma_area_and_gamma0_one():
+    dem = local_dem(np.full((120, 100), 50.0), (10.0, 10.0))
+    orbit = circular_orbit((*PLACE, 50.0), altitude=700e3, incidence=40.0, heading=350.0)
+    ground, radar = orbit_image(dem, orbit, surface=UNIFORM, place=PLACE)
+    inner = (slice(5, -5), slice(5, -5))
+    theta = np.radians(ground.incidence.values[inner])
+    # a facet of 10 m x 10 m (aeqd keeps distances from the centre: within 1e-5 here) seen at theta
+    assert ground.gamma_area.values[inner] == pytest.approx(100 * np.cos(theta), rel=1e-4)
+    assert ground.incidence.values[60, 50] == pytest.approx(40.0, abs=0.05)
+    assert (ground["mask"].values == 0).all()
+    # the simulated area of a cell over its beta area is cot(theta) on flat ground, averaged over
+    # the cells (single cells alternate with how many nodes fall in them)
+    assert float(np.mean(ground.simulated_area.values[inner] * np.tan(theta))) == pytest.approx(1.0, abs=0.01)
+    assert float(np.mean(ground.gamma0.values[inner])) == pytest.approx(1.0, abs=0.01)
+    assert radar.beta0.attrs["units"] == "1" and ground.slant_range.attrs["units"] == "m"
+    assert "ellipsoidal" in ground.attrs["height_reference"]
+
+
+def test_flattening_inverts_a_uniform_gamma0_and_is_nan_below_the_threshold():
+    rng_free = np.add.outer(np.sin(np.arange(90) / 4.0), np.cos(np.arange(80) / 5.0)) * 400.0  # steep hills
+    dem = local_dem(rng_free, (20.0, 20.0))
+    orbit = circular_orbit((*PLACE, 0.0), altitude=700e3, incidence=35.0, look_azimuth=90.0)
+    ground, _ = orbit_image(dem, orbit, surface=UNIFORM, place=PLACE)
+    flat = ground.gamma0_flat.values
+    cot = 1 / np.tan(np.radians(ground.incidence.values))
+    undefined = ground.simulated_area.values < 0.05 * cot
+    assert undefined.any() and (~undefined).any()
+    assert np.isnan(flat[undefined]).all()
+    # beta0 and the simulated area are the same sums here: gamma0_flat = 1 wherever defined
+    assert flat[~undefined] == pytest.approx(1.0, abs=1e-9)
+
+
+def test_geocoding_is_exact_for_a_linear_radar_image_and_the_lookup_tables_agree():
+    z = np.add.outer(np.linspace(0, 60, 70), np.linspace(0, 30, 60))
+    dem = local_dem(z, (15.0, 15.0))
+    orbit = circular_orbit((*PLACE, 50.0), altitude=700e3, incidence=38.0, heading=190.0)
+    ground, radar = orbit_image(dem, orbit, place=PLACE)
+    lines, samples = np.indices(radar.beta0.shape, dtype=np.float64)
+    back = geocode(3.0 * lines + 0.5 * samples, ground).values
+    assert back == pytest.approx(3.0 * ground.radar_line.values + 0.5 * ground.radar_sample.values, abs=1e-9)
+    # beta0 on the DEM's grid is the geocoded radar image
+    assert geocode(radar.beta0, ground).values == pytest.approx(ground.beta0.values, rel=1e-12, nan_ok=True)
+    # the radar -> DEM table, geocoded back, lands within a node of every node
+    rows = geocode(radar.dem_row.fillna(-1e9), ground).values
+    inner = (slice(3, -3), slice(3, -3))
+    assert np.abs(rows - np.indices(z.shape)[0])[inner].max() < 1.0
+
+
+@pytest.mark.slow
+def test_matches_sarsen_on_the_grand_canyon():
+    """Slant range within 1 cm, zero-Doppler time within 10 us, gamma area within 1 %, beta0 of a
+    uniform gamma0 surface within 0.1 dB, against sarsen 0.9.6 given the same state vectors (its
+    orbit is a degree-5 polynomial fit to them, ours a Hermite curve through them)."""
+    import rioxarray  # noqa: F401  (sarsen needs the .rio accessor)
+    from real_dems import grand_canyon_utm
+    from sarsen import geocoding, radiometry, scene
+    from sarsen import orbit as sarsen_orbit
+
+    from anisoterrain.grid import as_grid
+
+    grid = as_grid(grand_canyon_utm())
+    orbit = circular_orbit((-112.1, 36.1, 1800.0), altitude=693e3, incidence=38.0, heading=350.0)
+    ground, _ = orbit_image(grid, orbit, surface=UNIFORM, spread="box")
+    dem = xr.DataArray(grid.heights.astype(np.float64), dims=("y", "x"), coords={"y": grid.y, "x": grid.x})
+    dem_ecef = scene.convert_to_dem_ecef(dem.rio.write_crs(grid.crs), source_crs=grid.crs)
+    position = xr.DataArray(
+        orbit.positions, dims=("azimuth_time", "axis"), coords={"azimuth_time": orbit.utc_times, "axis": [0, 1, 2]}
+    )
+    fit = sarsen_orbit.OrbitPolyfitInterpolator.from_position(position, epoch=orbit.epoch)
+    # sarsen's default stops at 1 m from the zero-Doppler plane (133 us): ask for 10 um
+    acq = geocoding.backward_geocode(dem_ecef, fit, 0.0, method="newton", maxiter=30, zero_doppler_distance=1e-5)
+    slant = np.sqrt((acq.dem_distance**2).sum("axis"))
+    time = ((acq.azimuth_time - orbit.epoch) / np.timedelta64(1, "ns")).values * 1e-9
+    ok = np.isfinite(grid.heights)
+    assert np.abs(ground.slant_range.values - slant.values)[ok].max() < 0.01
+    assert np.abs(ground.azimuth_time.values - time)[ok].max() < 10e-6
+    gamma_da = radiometry.compute_gamma_area(dem_ecef, acq.dem_distance / slant)
+    gamma = gamma_da.values
+    both = np.isfinite(ground.gamma_area.values) & (gamma > 0)
+    assert both.mean() > 0.9
+    assert np.abs(ground.gamma_area.values[both] / gamma[both] - 1).max() < 0.01
+    a = ground.attrs
+    c = 299792458.0
+    coords = xr.Dataset({"azimuth_time": acq.azimuth_time, "slant_range_time": 2 * slant / c, "gamma_area": gamma_da})
+    simulated = radiometry.gamma_weights_bilinear(
+        coords,
+        slant_range_time0=2 * a["radar_slant_range0_m"] / c,
+        azimuth_time0=orbit.utc(a["radar_azimuth_time0_s"]),
+        slant_range_time_interval_s=2 * a["radar_range_spacing_m"] / c,
+        azimuth_time_interval_s=a["radar_azimuth_interval_s"],
+        slant_range_spacing_m=a["radar_range_spacing_m"],
+        azimuth_spacing_m=a["radar_reference_area_m2"] / a["radar_range_spacing_m"],
+    ).values
+    # nodes whose 3 x 3 neighbourhood is complete (sarsen counts a NaN facet as 0, we skip it)
+    from scipy.ndimage import minimum_filter
+
+    complete = minimum_filter(np.isfinite(grid.heights).astype(np.uint8), size=5, mode="constant") > 0
+    # and whose radar cell holds no node within 1e-3 cell of a cell border: there the 1 us between the
+    # two zero-Doppler times (1e-4 of a line) may put the node in the neighbouring cell
+    line, sample = ground.radar_line.values, ground.radar_sample.values
+    cell = np.floor(line) * a["radar_samples"] + np.floor(sample)
+    eps = 1e-3
+    edge = (np.abs(line - np.round(line)) < eps) | (np.abs(sample - np.round(sample)) < eps)
+    shaken = [
+        np.floor(line[edge] + dl) * a["radar_samples"] + np.floor(sample[edge] + ds)
+        for dl in (-eps, eps)
+        for ds in (-eps, eps)
+    ]
+    use = complete & (simulated > 0) & ~np.isin(cell, np.concatenate(shaken))
+    assert use.mean() > 0.85
+    db = 10 * np.log10(ground.beta0.values[use] / simulated[use])
+    assert np.abs(db).max() < 0.1
