@@ -42,5 +42,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sar::sar_orbit_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_splat, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_sample_radar, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_zero_doppler, m)?)?;
     Ok(())
 }

@@ -294,9 +294,9 @@ pub fn sar_orbit_states<'py>(
 /// Radar geometry of a grid of nodes (geodetic `lon`, `lat` in degrees, ellipsoidal `h` in m,
 /// (rows, cols) each) seen from the orbit: the tuple (azimuth_time, slant_range, incidence,
 /// local_incidence, gamma_area, area, mask) of (rows, cols) arrays (angles in radians; mask 1
-/// layover, 2 shadow). `ellipsoid` = (a, f); Newton starts from `guess` (s).
+/// layover, 2 shadow; all 0 without `masks`). `ellipsoid` = (a, f); Newton starts from `guess` (s).
 #[pyfunction]
-#[pyo3(signature = (lon, lat, h, times, positions, velocities, ellipsoid, guess, threads=None))]
+#[pyo3(signature = (lon, lat, h, times, positions, velocities, ellipsoid, guess, masks=true, threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sar_orbit_geometry<'py>(
     py: Python<'py>,
@@ -308,6 +308,7 @@ pub fn sar_orbit_geometry<'py>(
     velocities: PyReadonlyArray2<'py, f64>,
     ellipsoid: Pair,
     guess: f64,
+    masks: bool,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let (rows, cols) = (h.shape()[0], h.shape()[1]);
@@ -321,14 +322,18 @@ pub fn sar_orbit_geometry<'py>(
         .detach(|| {
             with_threads(threads, || {
                 let g = ellipsoid::node_radar(lo, la, z, rows, cols, &orbit, shape_of, guess)?;
-                let mask = lines::orbit_masks(
-                    &g.ecef,
-                    &g.azimuth_time,
-                    &g.slant_range,
-                    rows,
-                    cols,
-                    &orbit,
-                )?;
+                let mask = if masks {
+                    lines::orbit_masks(
+                        &g.ecef,
+                        &g.azimuth_time,
+                        &g.slant_range,
+                        rows,
+                        cols,
+                        &orbit,
+                    )?
+                } else {
+                    vec![0u8; rows * cols]
+                };
                 Ok::<_, anisoterrain_core::CoreError>((g, mask))
             })
         })
@@ -390,4 +395,30 @@ pub fn sar_sample_radar<'py>(
         .map_err(to_py)?
         .map_err(to_py)?;
     shaped(py, out, shape)
+}
+
+/// Zero-Doppler time, slant range and sensor position of ECEF points `points` (n, 3) seen from the
+/// orbit, Newton from `guess` (s) for the first point and from the previous point's time after:
+/// the tuple (times (n,), ranges (n,), sensor positions (n, 3)).
+#[pyfunction]
+#[pyo3(signature = (points, times, positions, velocities, guess))]
+pub fn sar_zero_doppler<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    times: PyReadonlyArray1<'py, f64>,
+    positions: PyReadonlyArray2<'py, f64>,
+    velocities: PyReadonlyArray2<'py, f64>,
+    guess: f64,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let orbit = orbit_of(&times, &positions, &velocities)?;
+    let x = points.as_slice()?;
+    let n = x.len() / 3;
+    let (t, r, p) =
+        py.detach(|| anisoterrain_core::sar::orbit::zero_doppler_points(&orbit, x, guess));
+    let items = vec![
+        t.into_pyarray(py).into_any(),
+        r.into_pyarray(py).into_any(),
+        shaped(py, p, [n, 3])?,
+    ];
+    PyTuple::new(py, items)
 }

@@ -257,3 +257,68 @@ def test_matches_sarsen_on_the_grand_canyon():
     assert use.mean() > 0.85
     db = 10 * np.log10(ground.beta0.values[use] / simulated[use])
     assert np.abs(db).max() < 0.1
+
+
+def hills(rows=100, cols=90, spacing=30.0, relief=300.0):
+    """Smooth hills without steep faces (a sum of sines), heights 0 to ``relief`` m."""
+    y, x = np.mgrid[0:rows, 0:cols] * spacing
+    z = np.sin(x / 700.0) * np.cos(y / 500.0) + 0.5 * np.sin((x + y) / 300.0)
+    return local_dem(relief * (z - z.min()) / np.ptp(z), (spacing, spacing))
+
+
+def insar_pair(perpendicular=150.0):
+    from anisoterrain.sar.insar import baseline_orbit
+
+    orbit = circular_orbit((*PLACE, 150.0), altitude=693e3, incidence=38.0, heading=350.0)
+    return orbit, baseline_orbit(orbit, geodetic_to_ecef(*PLACE, 150.0), perpendicular)
+
+
+def test_baseline_orbit_has_the_asked_perpendicular_baseline():
+    orbit, second = insar_pair(150.0)
+    c = geodetic_to_ecef(*PLACE, 150.0)
+    p1 = orbit.states([orbit.zero_doppler(c)])[0][0]
+    p2 = second.states([second.zero_doppler(c)])[0][0]
+    los = (p1 - c) / np.linalg.norm(p1 - c)
+    b = p2 - p1
+    assert abs(b @ los) < 1e-3 and np.linalg.norm(b) == pytest.approx(150.0, rel=1e-6)
+
+
+def test_interferogram_phase_baseline_and_coherence_follow_the_formulas():
+    from anisoterrain.sar.insar import interferogram
+
+    dem = hills()
+    orbit, second = insar_pair(150.0)
+    ifg = interferogram(dem, orbit, second, place=PLACE, days=0.0)
+    h = dem.values
+    ha = ifg.height_of_ambiguity.values
+    r = ifg.slant_range.values
+    theta = np.radians(orbit_geometry(dem, orbit, place=PLACE).incidence.values)
+    assert ifg.perpendicular_baseline.values == pytest.approx(150.0, rel=0.01)
+    # the classic height of ambiguity lambda R sin(theta) / (2 B_perp) (Hanssen 2001, eq. 2.5.11)
+    assert ha == pytest.approx(0.05546576 * r * np.sin(theta) / 300.0, rel=0.01)
+    # the exact (noise-free) topographic phase against the first-order law -2 pi h / h_a
+    cycles = (ifg.phase_unwrapped.values - ifg.phase_wrapped.values) / (2 * np.pi)  # wrapped = unwrapped mod 2 pi
+    assert np.abs(cycles - np.round(cycles)).max() < 1e-9
+    assert np.abs(ifg.phase_wrapped.values).max() <= np.pi
+    high = h > 100
+    noisy_topo = ifg.phase_topo.values[high]
+    ratio = np.median(-noisy_topo * ha[high] / (2 * np.pi * h[high]))
+    assert ratio == pytest.approx(1.0, abs=0.01)
+    # geometric decorrelation on the facets: 1 - c B_perp / (lambda R tan(theta_loc) B_r) (Gatelli et al. 1994)
+    local = np.radians(orbit_geometry(dem, orbit, place=PLACE).local_incidence.values)
+    expected = 1 - 299792458.0 * 150.0 / (0.05546576 * r * np.tan(local) * 56.5e6)
+    assert ifg.coherence_geometric.values == pytest.approx(expected, abs=1e-3)
+    assert ifg.attrs["coherence_temporal"] == 1.0
+
+
+def test_inversion_recovers_the_dem_within_a_tenth_of_the_height_of_ambiguity():
+    from anisoterrain.sar.insar import interferogram, invert_heights
+
+    dem = hills(relief=600.0)
+    orbit, second = insar_pair(150.0)
+    ifg = interferogram(dem, orbit, second, place=PLACE, days=1.0, tau_days=100.0, looks=16, seed=3)
+    heights = invert_heights(ifg, dem, orbit, second, place=PLACE)
+    high = ifg.coherence.values > 0.85
+    assert high.mean() > 0.2
+    error = np.abs(heights - dem.values)[high] / ifg.height_of_ambiguity.values[high]
+    assert error.max() < 0.1

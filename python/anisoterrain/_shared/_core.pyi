@@ -335,8 +335,13 @@ __all__ += [
     "sar_column_masks",
     "sar_node_geometry",
     "sar_oblique_masks",
+    "sar_orbit_geometry",
+    "sar_orbit_states",
     "sar_sample_cells",
+    "sar_sample_radar",
     "sar_speckle_factors",
+    "sar_splat",
+    "sar_zero_doppler",
 ]
 
 def sar_node_geometry(
@@ -409,6 +414,65 @@ def sar_sample_cells(
 ) -> npt.NDArray[np.float64]:
     """Bilinear samples of ``cells`` (n_azimuth, n_range; NaN where empty) at every node's (azimuth, slant range),
     renormalized over the filled cells; NaN where none or not valid."""
+
+def sar_orbit_states(
+    times: npt.NDArray[np.float64],
+    positions: npt.NDArray[np.float64],
+    velocities: npt.NDArray[np.float64],
+    at: npt.NDArray[np.float64],
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Hermite-interpolated (position, velocity, acceleration), (len(at), 3) each, of the state vectors ``times``
+    (n,), ``positions`` and ``velocities`` (n, 3), ECEF."""
+
+def sar_orbit_geometry(
+    lon: npt.NDArray[np.float64],
+    lat: npt.NDArray[np.float64],
+    h: npt.NDArray[np.float64],
+    times: npt.NDArray[np.float64],
+    positions: npt.NDArray[np.float64],
+    velocities: npt.NDArray[np.float64],
+    ellipsoid: tuple[float, float],
+    guess: float,
+    masks: bool = True,
+    threads: int | None = None,
+) -> tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.uint8],
+]:
+    """(azimuth_time, slant_range, incidence, local_incidence, gamma_area, area, mask) of the nodes at geodetic
+    ``lon``, ``lat`` (degrees) and ellipsoidal ``h`` (m) seen from the orbit; angles in radians; ``ellipsoid`` =
+    (a, f); Newton starts from ``guess`` (s); ``masks`` False leaves the mask 0."""
+
+def sar_splat(
+    values: npt.NDArray[np.float64],
+    line: npt.NDArray[np.float64],
+    sample: npt.NDArray[np.float64],
+    lines: int,
+    samples: int,
+) -> npt.NDArray[np.float64]:
+    """Sums of ``values`` spread bilinearly onto a (lines, samples) grid at fractional indices (line, sample)."""
+
+def sar_sample_radar(
+    image: npt.NDArray[np.float64],
+    line: npt.NDArray[np.float64],
+    sample: npt.NDArray[np.float64],
+    threads: int | None = None,
+) -> npt.NDArray[np.float64]:
+    """Bilinear samples of ``image`` (lines, samples) at fractional indices; NaN outside."""
+
+def sar_zero_doppler(
+    points: npt.NDArray[np.float64],
+    times: npt.NDArray[np.float64],
+    positions: npt.NDArray[np.float64],
+    velocities: npt.NDArray[np.float64],
+    guess: float,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """(zero-Doppler times (n,), slant ranges (n,), sensor positions (n, 3)) of ECEF ``points`` (n, 3)."""
 
 def sar_speckle_factors(
     seed: int, process: int, window: Window, looks: int, threads: int | None = None

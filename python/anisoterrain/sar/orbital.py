@@ -61,7 +61,7 @@ from .._shared.options import POSITIVE, Bounds, Choice, Options, Pair, Real, Rul
 from .backscatter import Surface
 from .earth import geodetic_nodes
 
-__all__ = ["RadarGrid", "geocode", "orbit_geometry", "orbit_image"]
+__all__ = ["RadarGrid", "geocode", "node_arrays", "orbit_geometry", "orbit_image", "scene_guess"]
 
 _MASK_ATTRS = {
     "units": "1",
@@ -118,7 +118,7 @@ class RadarGrid(Options):
     }
 
 
-def _guess(orbit, nodes):
+def scene_guess(orbit, nodes):
     """The zero-Doppler time of the DEM's middle node (or first finite one): Newton's start."""
     from .orbit import geodetic_to_ecef
 
@@ -162,20 +162,9 @@ def orbit_geometry(dem, orbit, *, place=None):
 
 def _geometry(grid, orbit, place):
     """The Dataset of :func:`orbit_geometry` and the ECEF position of the scene's middle node."""
-    from .._shared import _core
-
     nodes = geodetic_nodes(grid, place)
-    guess, centre = _guess(orbit, nodes)
-    t, r, inc, local, gamma, area, mask = _core.sar_orbit_geometry(
-        np.ascontiguousarray(nodes.lon),
-        np.ascontiguousarray(nodes.lat),
-        np.ascontiguousarray(nodes.height),
-        orbit.times,
-        orbit.positions,
-        orbit.velocities,
-        (WGS84_A, WGS84_F),
-        guess,
-    )
+    guess, centre = scene_guess(orbit, nodes)
+    t, r, inc, local, gamma, area, mask = node_arrays(nodes, orbit, guess)
     layers = {
         "azimuth_time": (t, "s", "zero-Doppler time, seconds from the orbit epoch"),
         "slant_range": (r, "m", "slant range from the sensor at zero Doppler"),
@@ -188,6 +177,26 @@ def _geometry(grid, orbit, place):
     ds["mask"] = (("y", "x"), mask, dict(_MASK_ATTRS))
     ds["azimuth_time"].attrs["epoch"] = str(orbit.epoch)
     return ds, centre
+
+
+def node_arrays(nodes, orbit, guess, masks=True, height=None):
+    """The core's per-node (azimuth_time, slant_range, incidence, local_incidence, gamma_area, area,
+    mask) of :class:`~anisoterrain.sar.earth.GeodeticNodes` seen from ``orbit`` (angles in radians),
+    at the nodes' own heights or at ``height`` (an array of the grid's shape, e.g. 0 for the ellipsoid)."""
+    from .._shared import _core
+
+    h = nodes.height if height is None else np.where(np.isfinite(nodes.height), height, np.nan)
+    return _core.sar_orbit_geometry(
+        np.ascontiguousarray(nodes.lon),
+        np.ascontiguousarray(nodes.lat),
+        np.ascontiguousarray(h, dtype=np.float64),
+        orbit.times,
+        orbit.positions,
+        orbit.velocities,
+        (WGS84_A, WGS84_F),
+        guess,
+        masks,
+    )
 
 
 def _node_dataset(grid, layers, orbit, nodes):

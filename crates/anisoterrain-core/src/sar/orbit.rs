@@ -169,6 +169,42 @@ pub fn zero_doppler(orbit: &Orbit, x: [f64; 3], guess: f64) -> (f64, State) {
     (t, state)
 }
 
+/// Zero-Doppler time, slant range and sensor position of every ECEF point of `points`
+/// (`3 n` values), in chunks of 4096 points run in parallel: each chunk's first Newton iteration
+/// starts from `guess`, the next ones from the previous point's time (NaN for a point with a
+/// non-finite coordinate). Returns `(times, ranges, positions)` (n, n and `3 n` values).
+pub fn zero_doppler_points(
+    orbit: &Orbit,
+    points: &[f64],
+    guess: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    use rayon::prelude::*;
+    const CHUNK: usize = 4096;
+    let n = points.len() / 3;
+    let (mut t, mut r, mut p) = (vec![f64::NAN; n], vec![f64::NAN; n], vec![f64::NAN; 3 * n]);
+    t.par_chunks_mut(CHUNK)
+        .zip(r.par_chunks_mut(CHUNK))
+        .zip(p.par_chunks_mut(3 * CHUNK))
+        .enumerate()
+        .for_each(|(c, ((tc, rc), pc))| {
+            let mut g = guess;
+            for k in 0..tc.len() {
+                let i = c * CHUNK + k;
+                let x = [points[3 * i], points[3 * i + 1], points[3 * i + 2]];
+                if !x.iter().all(|v| v.is_finite()) {
+                    continue;
+                }
+                let (ti, s) = zero_doppler(orbit, x, g);
+                g = ti;
+                tc[k] = ti;
+                let d = sub(s.position, x);
+                rc[k] = dot(d, d).sqrt();
+                pc[3 * k..3 * k + 3].copy_from_slice(&s.position);
+            }
+        });
+    (t, r, p)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
