@@ -570,3 +570,70 @@ PRESET = PresetName()
 def erode_option(help_text):
     """``--erode PRESET`` of ``generate fbs|cfbs|bands|afbf`` and ``generate like``."""
     return click.option("--erode", "erode_preset", type=PRESET, default=None, help=help_text)
+
+
+#: The sensor of the SAR commands: altitude, incidence, flight heading or look azimuth, look side.
+sensor_options = option_group(
+    click.option(
+        "--altitude",
+        type=float,
+        default=700e3,
+        show_default=True,
+        help="Sensor height above z = 0 (flat earth) or above the ellipsoid (--orbit circular), meters.",
+    ),
+    click.option(
+        "--incidence",
+        type=float,
+        default=35.0,
+        show_default=True,
+        help="Look angle at the scene centre, degrees in (0, 90).",
+    ),
+    click.option(
+        "--heading",
+        type=float,
+        default=None,
+        help="Flight direction, degrees clockwise from north (Sentinel-1: ~350 ascending, ~190 descending).",
+    ),
+    click.option(
+        "--look",
+        "look_side",
+        type=click.Choice(["right", "left"]),
+        default="right",
+        show_default=True,
+        help="Side the radar looks to along its flight.",
+    ),
+    click.option(
+        "--look-azimuth",
+        type=float,
+        default=None,
+        help="Instead of --heading: look direction, degrees CCW from east (default 90: looking north).",
+    ),
+)
+
+#: Where the SAR commands' sensor flies on the earth: an orbit file, or a circular orbit built from
+#: the sensor options; and where a DEM without CRS lies.
+orbit_options = option_group(
+    click.option(
+        "--orbit",
+        "orbit",
+        default=None,
+        metavar="FILE|circular",
+        help="Fly a real orbit on the WGS84 ellipsoid: a state-vector file (.csv, .json, Sentinel-1 .EOF) or "
+        "'circular' (a circular orbit from --altitude, --incidence, --heading/--look-azimuth and --look at the "
+        "DEM's centre).",
+    ),
+    click.option(
+        "--place",
+        type=float,
+        nargs=2,
+        default=None,
+        metavar="LON LAT",
+        help="With --orbit, where a DEM without CRS lies (its x, y meters around that point).",
+    ),
+    click.option(
+        "--write-orbit",
+        type=click.Path(),
+        default=None,
+        help="With --orbit, also write the orbit used (.csv, .json or .EOF).",
+    ),
+)

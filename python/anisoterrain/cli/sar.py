@@ -6,8 +6,18 @@ import dataclasses
 from pathlib import Path
 
 import click
+import numpy as np
 
-from .options import dem_argument, force_option, output_option, quiet_option, read_grid, seed_option
+from .options import (
+    dem_argument,
+    force_option,
+    orbit_options,
+    output_option,
+    quiet_option,
+    read_grid,
+    seed_option,
+    sensor_options,
+)
 
 #: Bands of the GeoTIFF output, in this order (those the geometry has).
 BAND_ORDER = (
@@ -18,6 +28,22 @@ BAND_ORDER = (
     "slant_range",
     "illuminated_area",
     "foreshortening",
+)
+#: Bands of the GeoTIFF output with --orbit, in this order.
+ORBIT_BANDS = (
+    "gamma0_flat",
+    "beta0",
+    "sigma0",
+    "gamma0",
+    "slant_range",
+    "azimuth_time",
+    "incidence",
+    "local_incidence",
+    "gamma_area",
+    "mask",
+    "simulated_area",
+    "radar_line",
+    "radar_sample",
 )
 #: Main-output extensions: a dataset (:func:`anisoterrain.io.write_dataset`) or a picture.
 OUTPUTS = {".tif": "GeoTIFF", ".tiff": "GeoTIFF", ".nc": "NetCDF", ".png": "PNG"}
@@ -151,34 +177,8 @@ def sar_options(opts):
 @click.command("sar")
 @dem_argument(height_scale=True)
 @output_option()
-@click.option("--altitude", type=float, default=700e3, show_default=True, help="Sensor height above z = 0, meters.")
-@click.option(
-    "--incidence",
-    type=float,
-    default=35.0,
-    show_default=True,
-    help="Look angle at the scene centre, degrees in (0, 90).",
-)
-@click.option(
-    "--heading",
-    type=float,
-    default=None,
-    help="Flight direction, degrees clockwise from north (Sentinel-1: ~350 ascending, ~190 descending).",
-)
-@click.option(
-    "--look",
-    "look_side",
-    type=click.Choice(["right", "left"]),
-    default="right",
-    show_default=True,
-    help="Side the radar looks to along its flight.",
-)
-@click.option(
-    "--look-azimuth",
-    type=float,
-    default=None,
-    help="Instead of --heading: look direction, degrees CCW from east (default 90: looking north).",
-)
+@sensor_options
+@orbit_options
 @click.option("--radiometry", type=click.Choice(["sigma0", "beta0", "gamma0"]), default="sigma0", show_default=True)
 @click.option("--backscatter", type=click.Choice(["muhleman", "cosine"]), default="muhleman", show_default=True)
 @click.option("--cosine-k", type=float, default=None, help="k of the cosine law k cos^n (1).")
@@ -209,6 +209,20 @@ def sar_options(opts):
     type=float,
     default=None,
     help="Azimuth cell size, meters (default: the node spacing along the flight).",
+)
+@click.option(
+    "--radar",
+    type=click.Path(),
+    default=None,
+    help="With --orbit, also write the radar-geometry image (.tif or .nc): beta0, simulated area, DEM row/col.",
+)
+@click.option("--azimuth-interval", type=float, default=None, help="With --orbit, time between radar lines, s.")
+@click.option(
+    "--spread",
+    type=click.Choice(["bilinear", "box"]),
+    default="bilinear",
+    show_default=True,
+    help="With --orbit, how nodes reach radar cells (box: sarsen's cell sums).",
 )
 @click.option("--png", "png", type=click.Path(), default=None, help="Also write a PNG of the dB-scaled amplitude.")
 @click.option(
@@ -274,6 +288,8 @@ def sar(dem, **opts):
     from ..sar import simulate
     from .options import progress
 
+    if opts["orbit"] is not None:
+        return _orbit_run(dem, opts)
     sensor, image, surface, outputs = sar_options(opts)
     targets = outputs.paths
     if len({t.resolve() for t in targets}) != len(targets):
@@ -310,3 +326,67 @@ def _warn_if_steep(grid, name):
             "right (a 16-bit PNG or .r16 holds counts); its image will be mostly layover and shadow",
             err=True,
         )
+
+
+def _orbit_outputs(opts):
+    """The outputs of ``sar --orbit``: {path: kind}, checked before any work."""
+    refused = [name for name in ("figure", "view") if opts[name] is not None] + (["overlay"] if opts["overlay"] else [])
+    if refused or opts["geometry"] != "ground" or opts["looks"] is not None:
+        raise click.BadParameter(
+            "--orbit writes the DEM-grid layers (-o), the radar geometry (--radar) and a PNG of gamma0_flat (--png): "
+            f"it takes no --{(refused or ['geometry slant / --looks'])[0]}",
+            param_hint="--orbit",
+        )
+    if Path(opts["output"]).suffix.lower() not in (".tif", ".tiff", ".nc"):
+        raise click.BadParameter("with --orbit the output must be .tif or .nc", param_hint="--output")
+    kinds = {Path(opts["output"]): "ground", Path(opts["radar"]) if opts["radar"] else None: "radar"}
+    kinds.update({Path(opts["png"]) if opts["png"] else None: "png"})
+    kinds.update({Path(opts["write_orbit"]) if opts["write_orbit"] else None: "orbit"})
+    kinds.pop(None, None)
+    if len({p.resolve() for p in kinds}) != len(kinds):
+        raise click.BadParameter("the outputs must be different files", param_hint="--output")
+    return kinds
+
+
+def _orbit_run(dem, opts):
+    """``sar --orbit``: the DEM seen from an orbit on the ellipsoid (:func:`anisoterrain.sar.orbit_image`)."""
+    from ..io import check_writable, write_dataset, write_rgb_png, write_together
+    from ..sar import RadarGrid, Sensor, Surface, orbit_image, scene_orbit
+    from ..sar.orbit import write_orbit
+    from ..viz.plot import db_picture
+    from .options import progress
+
+    kinds = _orbit_outputs(opts)
+    check_writable(list(kinds), opts["force"])
+    params = {key: value for key, value in (("k", opts["cosine_k"]), ("n", opts["cosine_n"])) if value is not None}
+    surface = Surface(opts["backscatter"], params or None)
+    place = tuple(opts["place"]) if opts["place"] else None
+    radar = RadarGrid(opts["azimuth_interval"], opts["range_spacing"], place=place, spread=opts["spread"])
+    with progress(3, "sar", quiet=opts["quiet"], unit="step") as bar:
+        sensor = Sensor(**{key: opts[key] for key in Sensor.keywords()})
+        orbit = scene_orbit(dem, opts["orbit"], sensor, place)
+        bar.update(1)
+        ground, image = orbit_image(dem, orbit, surface=surface, radar=radar)
+        bar.update(1)
+        write = {
+            "ground": lambda path: lambda tmp: write_dataset(tmp, ground, variables=ORBIT_BANDS, crs=dem.crs),
+            "radar": lambda path: lambda tmp: write_dataset(tmp, image),
+            "png": lambda path: (
+                lambda tmp: write_rgb_png(
+                    tmp,
+                    db_picture(ground.gamma0_flat.values, db_range=opts["db_range"], flip=not dem.north_up),
+                    description="anisoterrain sar --orbit: terrain-flattened gamma0 in dB, north up, east to the right; "
+                    "red where undefined (simulated area below 5 % of flat)",
+                )
+            ),
+            "orbit": lambda path: lambda tmp: write_orbit(tmp, orbit, force=True),
+        }
+        write_together({path: write[kind](path) for path, kind in kinds.items()}, force=opts["force"])
+        bar.update(1)
+    mask = ground["mask"].values.astype(int)
+    click.echo(
+        "wrote " + ", ".join(str(p) for p in kinds) + f"; layover {100 * ((mask & 1) > 0).mean():.1f} %, shadow "
+        f"{100 * ((mask & 2) > 0).mean():.1f} %, gamma0_flat undefined on "
+        f"{100 * np.isnan(ground.gamma0_flat.values).mean():.1f} % of the nodes; heights "
+        f"{ground.attrs['height_reference']}"
+    )

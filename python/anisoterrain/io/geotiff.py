@@ -434,6 +434,12 @@ def write_geotiff_bands(path, ds, *, variables=None, crs=None, force=False, comp
         for index, (name, band) in enumerate(zip(names, bands, strict=True), start=1):
             dst.write((band[::-1] if mapped else band).astype(np.float32), index)
             dst.set_band_description(index, name)
+            attrs = ds[name].attrs
+            if attrs.get("units") is not None:
+                dst.set_band_unit(index, str(attrs["units"]))
+            band_tags = {key: str(attrs[key]) for key in ("long_name", "flag_meanings") if attrs.get(key) is not None}
+            if band_tags:
+                dst.update_tags(index, **band_tags)
         dst.update_tags(**tags)
     from pathlib import Path
 

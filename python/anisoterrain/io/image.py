@@ -70,11 +70,29 @@ def write_dataset(path, ds, *, variables=None, crs=None, force=False):
         attrs["crs"] = str(crs)
     stored = {key: _netcdf_value(value) for key, value in json.loads(attrs_to_json(attrs)).items()}
     stored[ATTRS_TAG] = attrs_to_json(attrs)
-    out = out.copy()
+    out = _with_grid_mapping(out.copy(), crs if crs is not None else attrs.get("crs"))
     out.attrs = stored
     with atomic_outputs([path], force=force) as (tmp,):
         out.to_netcdf(tmp, engine="h5netcdf")
     return Path(path)
+
+
+def _with_grid_mapping(ds, crs):
+    """``ds`` with the CF grid mapping of ``crs`` (a ``spatial_ref`` variable named by every (y, x)
+    variable's ``grid_mapping``) and CF x/y attributes, so GIS tools place it; unchanged without a CRS
+    or without (y, x) dims."""
+    if not crs or not {"y", "x"} <= set(ds.dims):
+        return ds
+    from .netcdf_zarr import GRID_MAPPING, _cf_crs, _coordinate_attrs, _grid_mapping_attrs
+
+    cf = _cf_crs(crs)
+    ds = ds.assign_coords({GRID_MAPPING: ((), np.int32(0), _grid_mapping_attrs(cf))})
+    x_attrs, y_attrs = _coordinate_attrs(cf)
+    ds = ds.assign_coords(x=("x", ds["x"].values, x_attrs), y=("y", ds["y"].values, y_attrs))
+    for name in ds.data_vars:
+        if ds[name].dims == ("y", "x"):
+            ds[name].attrs["grid_mapping"] = GRID_MAPPING
+    return ds
 
 
 def read_dataset(path):

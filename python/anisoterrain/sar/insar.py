@@ -300,8 +300,13 @@ class _Circle:
             x = self.point(angle)
             lon, lat, h = _ecef_to_geodetic(x)
             up = np.stack(
-                [np.cos(np.radians(lat)) * np.cos(np.radians(lon)), np.cos(np.radians(lat)) * np.sin(np.radians(lon)),
-                 np.sin(np.radians(lat))], axis=-1)
+                [
+                    np.cos(np.radians(lat)) * np.cos(np.radians(lon)),
+                    np.cos(np.radians(lat)) * np.sin(np.radians(lon)),
+                    np.sin(np.radians(lat)),
+                ],
+                axis=-1,
+            )
             slope = (up * self.tangent(angle)).sum(axis=1).reshape(angle.shape)
             angle = angle - (h.reshape(angle.shape) - height) / slope
         return angle

@@ -61,7 +61,7 @@ from .._shared.options import POSITIVE, Bounds, Choice, Options, Pair, Real, Rul
 from .backscatter import Surface
 from .earth import geodetic_nodes
 
-__all__ = ["RadarGrid", "geocode", "node_arrays", "orbit_geometry", "orbit_image", "scene_guess"]
+__all__ = ["RadarGrid", "geocode", "node_arrays", "orbit_geometry", "orbit_image", "scene_guess", "scene_orbit"]
 
 _MASK_ATTRS = {
     "units": "1",
@@ -387,6 +387,8 @@ def _radar_dataset(cells, images, attrs):
 
     dims = ("line", "sample")
     coords = {
+        "line": ("line", np.arange(cells.lines, dtype=np.float64), {"units": "1", "long_name": "radar line"}),
+        "sample": ("sample", np.arange(cells.samples, dtype=np.float64), {"units": "1", "long_name": "radar sample"}),
         "azimuth_time": ("line", cells.t0 + cells.dt * np.arange(cells.lines), {"units": "s"}),
         "slant_range": ("sample", cells.r0 + cells.dr * np.arange(cells.samples), {"units": "m"}),
     }
@@ -412,3 +414,21 @@ def geocode(image, ground):
         np.ascontiguousarray(ground.radar_sample.values),
     )
     return ground.radar_line.copy(data=out).assign_attrs(long_name="geocoded radar image", units="1")
+
+
+def scene_orbit(dem, orbit, sensor=None, place=None):
+    """The :class:`~anisoterrain.sar.orbit.Orbit` of a command: ``orbit`` itself, the state vectors of a file
+    (:func:`~anisoterrain.sar.orbit.read_orbit`), or ``"circular"``: the circular orbit of ``sensor`` (a
+    :class:`~anisoterrain.sar.Sensor`) over the DEM's middle node at its mean height."""
+    from ..grid import as_grid
+    from .orbit import Orbit, circular_orbit, read_orbit
+
+    if isinstance(orbit, Orbit):
+        return orbit
+    if str(orbit).lower() != "circular":
+        return read_orbit(orbit)
+    grid = as_grid(dem)
+    rows, cols = grid.shape
+    middle = geodetic_nodes(grid[rows // 2 : rows // 2 + 1, cols // 2 : cols // 2 + 1], place)
+    centre = (float(middle.lon[0, 0]), float(middle.lat[0, 0]), float(np.nanmean(grid.heights)))
+    return circular_orbit(centre, sensor)

@@ -571,6 +571,20 @@ def sar_db_limits(db, db_range=None):
     return float(low), float(max(high, low + 1e-6))
 
 
+def db_picture(values, *, db_range=None, flip=False, nan_colour=(0.8, 0.1, 0.1)):
+    """An RGB picture (floats in [0, 1]) of linear intensities ``values`` in dB, grey between the
+    limits of :func:`sar_db_limits`, NaN (undefined) in ``nan_colour``; ``flip`` turns the rows
+    upside down (rows stored south to north become north-up)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        db = 10 * np.log10(np.asarray(values, dtype=np.float64))
+    db = np.where(np.isfinite(db), db, np.nan)
+    low, high = sar_db_limits(db, db_range)
+    grey = np.clip((db - low) / (high - low), 0.0, 1.0)
+    rgb = np.repeat(grey[..., None], 3, axis=-1)
+    rgb[np.isnan(db)] = nan_colour
+    return rgb[::-1] if flip else rgb
+
+
 def sar_image(ds, *, db_range=None, overlay=False, arrow=False):
     """A simulated SAR image as an RGB picture: grey dB amplitude, the mask blended in if asked.
 
