@@ -322,3 +322,147 @@ def test_inversion_recovers_the_dem_within_a_tenth_of_the_height_of_ambiguity():
     assert high.mean() > 0.2
     error = np.abs(heights - dem.values)[high] / ifg.height_of_ambiguity.values[high]
     assert error.max() < 0.1
+
+
+def utm_dem(tmp_path, z, spacing=30.0):
+    """``z`` as a GeoTIFF in UTM zone 32N around (9 E, 45 N)."""
+    from anisoterrain.io import write_dem
+
+    rows, cols = z.shape
+    da = xr.DataArray(
+        z.astype(np.float32),
+        dims=("y", "x"),
+        coords={"y": 4984000.0 + np.arange(rows) * spacing, "x": 500000.0 + np.arange(cols) * spacing},
+        attrs={"crs": "EPSG:32632", "pixel_size": [spacing, spacing]},
+    )
+    return write_dem(tmp_path / "dem.tif", da)
+
+
+def cli_run(args, capsys):
+    """Run the command line as the shell does: (exit code, stdout + stderr)."""
+    from anisoterrain.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main([str(a) for a in args])
+    captured = capsys.readouterr()
+    return done.value.code, captured.out + captured.err
+
+
+def test_sar_orbit_command_writes_layers_with_units_and_its_orbit(tmp_path):
+    import rasterio
+    from click.testing import CliRunner
+
+    from anisoterrain.cli import cli
+
+    dem = utm_dem(tmp_path, hills().values)
+    run = CliRunner().invoke(
+        cli,
+        [
+            "sar",
+            str(dem),
+            "-o",
+            str(tmp_path / "s.tif"),
+            "--orbit",
+            "circular",
+            "--heading",
+            "190",
+            "--incidence",
+            "40",
+            "--radar",
+            str(tmp_path / "r.nc"),
+            "--write-orbit",
+            str(tmp_path / "o.EOF"),
+            "-q",
+        ],
+    )
+    assert run.exit_code == 0, run.output
+    with rasterio.open(tmp_path / "s.tif") as f:
+        units = dict(zip(f.descriptions, f.units))
+        assert f.crs.to_epsg() == 32632
+    assert units["slant_range"] == "m" and units["azimuth_time"] == "s" and units["gamma_area"] == "m2"
+    assert units["incidence"] == "degree" and units["gamma0_flat"] == "1"
+    assert {"gamma0_flat", "mask", "radar_line"} <= set(units)
+    radar = xr.open_dataset(tmp_path / "r.nc")
+    assert radar.beta0.dims == ("line", "sample") and radar.slant_range.attrs["units"] == "m"
+    again = CliRunner().invoke(
+        cli, ["sar", str(dem), "-o", str(tmp_path / "t.nc"), "--orbit", str(tmp_path / "o.EOF"), "-q"]
+    )
+    assert again.exit_code == 0, again.output
+    nc = xr.open_dataset(tmp_path / "t.nc")
+    assert nc.gamma0_flat.attrs["grid_mapping"] == "spatial_ref" and "crs_wkt" in nc.spatial_ref.attrs
+    run = CliRunner().invoke(
+        cli,
+        [
+            "sar",
+            str(dem),
+            "-o",
+            str(tmp_path / "c.nc"),
+            "--orbit",
+            "circular",
+            "--heading",
+            "190",
+            "--incidence",
+            "40",
+            "-q",
+        ],
+    )
+    assert run.exit_code == 0, run.output
+    first = xr.open_dataset(tmp_path / "c.nc").slant_range.values  # NetCDF keeps float64 (GeoTIFF: float32)
+    assert np.nanmax(np.abs(nc.slant_range.values - first)) < 0.01  # the EOF file keeps the orbit to 1 cm
+
+
+def test_sar_orbit_command_refuses_what_it_cannot_do(tmp_path, capsys):
+    dem = utm_dem(tmp_path, np.zeros((20, 20)))
+    code, text = cli_run(["sar", dem, "-o", tmp_path / "s.png", "--orbit", "circular"], capsys)
+    assert code == 2 and "must be .tif or .nc" in text
+    code, text = cli_run(["sar", dem, "-o", tmp_path / "s.tif", "--orbit", tmp_path / "no.EOF"], capsys)
+    assert code == 2 and "existing file" in text and len(text.strip().splitlines()) == 1
+    assert not (tmp_path / "s.tif").exists()
+
+
+def test_insar_command_writes_the_pair_and_inverts_it(tmp_path, capsys):
+    import rasterio
+    from click.testing import CliRunner
+
+    from anisoterrain.cli import cli
+
+    z = hills(relief=400.0).values
+    dem = utm_dem(tmp_path, z)
+    out = tmp_path / "pair.tif"
+    run = CliRunner().invoke(
+        cli,
+        [
+            "insar",
+            str(dem),
+            "-o",
+            str(out),
+            "--baseline",
+            "120",
+            "--heading",
+            "350",
+            "--incidence",
+            "38",
+            "--days",
+            "1",
+            "--tau-days",
+            "100",
+            "--heights",
+            str(tmp_path / "h.tif"),
+            "--png",
+            str(tmp_path / "p.png"),
+            "-q",
+        ],
+    )
+    assert run.exit_code == 0, run.output
+    with rasterio.open(out) as f:
+        names = list(f.descriptions)
+        assert f.units[names.index("height_of_ambiguity")] == "m"
+        coherence = f.read(names.index("coherence") + 1)
+        ambiguity = f.read(names.index("height_of_ambiguity") + 1)
+    with rasterio.open(tmp_path / "h.tif") as f:
+        back = f.read(1)
+    high = coherence > 0.85
+    assert high.mean() > 0.2
+    assert (np.abs(back - z[::-1])[high] < 0.1 * ambiguity[high]).all()
+    code, text = cli_run(["insar", dem, "-o", tmp_path / "q.tif"], capsys)
+    assert code == 2 and "--baseline" in text

@@ -24,6 +24,7 @@ _COMMANDS = {
     "reproduce": ("anisoterrain.cli.reproduce", "reproduce"),
     "tiles": ("anisoterrain.cli.tiles", "tiles"),
     "sar": ("anisoterrain.cli.sar", "sar"),
+    "insar": ("anisoterrain.cli.insar", "insar"),
     "view": ("anisoterrain.cli.view", "view"),
     "refine": ("anisoterrain.cli.refine", "refine"),
     "convert": ("anisoterrain.cli.convert", "convert"),
