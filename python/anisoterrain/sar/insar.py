@@ -97,7 +97,7 @@ class Interferometry(Options):
     >>> Interferometry(looks=0)
     Traceback (most recent call last):
     ...
-    anisoterrain.AnisoterrainError: looks must be an integer >= 1, got 0
+    anisoterrain.AnisoterrainError: looks must be an integer in [1, 4096], got 0
     """
 
     wavelength: float = 0.05546576

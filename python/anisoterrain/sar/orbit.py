@@ -221,8 +221,8 @@ def circular_orbit(centre, sensor=None, *, epoch="2024-01-01T00:00:00", half_spa
     Examples
     --------
     >>> o = circular_orbit((12.5, 41.9, 0.0), altitude=693e3, incidence=35.0, heading=350.0)
-    >>> len(o.times), round(float(np.linalg.norm(o.velocities[6])), 1)
-    (13, 7502.6)
+    >>> len(o.times), abs(o.zero_doppler(geodetic_to_ecef(12.5, 41.9, 0.0))) < 1e-6  # the centre at time 0
+    (13, True)
     """
     sensor = take(Sensor, sensor, keywords, name="sensor", function="circular_orbit")
     if keywords:

@@ -43,7 +43,7 @@ fn plane_gradient(values: &[f64], rows: usize, cols: usize) -> Option<(f64, f64)
     let (srr, scc, src) = (s[3] - n * mr * mr, s[4] - n * mc * mc, s[5] - n * mr * mc);
     let (srv, scv) = (s[7] - n * mr * mv, s[8] - n * mc * mv);
     let det = srr * scc - src * src;
-    if !(det.abs() > 0.0) {
+    if det.abs() <= 0.0 || det.is_nan() {
         return None;
     }
     Some(((srv * scc - scv * src) / det, (scv * srr - srv * src) / det))
@@ -114,7 +114,7 @@ pub fn orbit_masks(
     }
     // p = k a + m b  =>  (k, m) = inverse [a b] p
     let det = a.0 * b.1 - a.1 * b.0;
-    if !(det.abs() > 1e-12) {
+    if det.abs() <= 1e-12 || det.is_nan() {
         return Err(CoreError::Shape(
             "range and azimuth are parallel on this grid".into(),
         ));

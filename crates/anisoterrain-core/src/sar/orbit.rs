@@ -162,7 +162,7 @@ pub fn zero_doppler(orbit: &Orbit, x: [f64; 3], guess: f64) -> (f64, State) {
         let step = f / fp;
         t -= step;
         state = orbit.at(t);
-        if !(step.abs() > 1e-9) {
+        if step.abs() <= 1e-9 || step.is_nan() {
             break;
         }
     }
