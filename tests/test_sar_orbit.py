@@ -206,7 +206,7 @@ def test_matches_sarsen_on_the_grand_canyon():
     from anisoterrain.grid import as_grid
 
     grid = as_grid(grand_canyon_utm())
-    orbit = circular_orbit((-112.1, 36.1, 1800.0), altitude=693e3, incidence=38.0, heading=350.0)
+    orbit = circular_orbit((-113.027, 36.174, 1556.0), altitude=693e3, incidence=38.0, heading=350.0)
     ground, _ = orbit_image(grid, orbit, surface=UNIFORM, spread="box")
     dem = xr.DataArray(grid.heights.astype(np.float64), dims=("y", "x"), coords={"y": grid.y, "x": grid.x})
     dem_ecef = scene.convert_to_dem_ecef(dem.rio.write_crs(grid.crs), source_crs=grid.crs)
