@@ -58,6 +58,30 @@ def _crs(grid, place):
     return pyproj.CRS.from_proj4(f"+proj=aeqd +lat_0={lat} +lon_0={lon} +x_0=0 +y_0=0 +ellps=WGS84 +units=m +no_defs")
 
 
+_STEP = 8  # nodes between the exactly transformed ones of a large grid
+
+
+def _horizontal(transformer, x, y):
+    """Longitude and latitude of the nodes (x, y) of a regular grid: transformed exactly on every
+    ``_STEP``-th row and column (and the last ones) and interpolated between them by bicubic splines
+    (the map projections' inverses are smooth: the spline's error is below a micrometre for steps
+    of a kilometre; the tests compare the geometry with sarsen's exact transform to 0.12 mm)."""
+    rows, cols = x.shape
+    if rows < 4 * _STEP or cols < 4 * _STEP:
+        lon, lat = transformer.transform(x, y)
+        return np.asarray(lon, dtype=np.float64), np.asarray(lat, dtype=np.float64)
+    from scipy.interpolate import RectBivariateSpline
+
+    r = np.unique(np.r_[np.arange(0, rows, _STEP), rows - 1])
+    c = np.unique(np.r_[np.arange(0, cols, _STEP), cols - 1])
+    lon, lat = transformer.transform(x[np.ix_(r, c)], y[np.ix_(r, c)])
+    fine_r, fine_c = np.arange(rows, dtype=np.float64), np.arange(cols, dtype=np.float64)
+    return tuple(
+        RectBivariateSpline(r.astype(np.float64), c.astype(np.float64), np.asarray(v, dtype=np.float64))(fine_r, fine_c)
+        for v in (lon, lat)
+    )
+
+
 def geodetic_nodes(grid, place=None):
     """The :class:`GeodeticNodes` of a :class:`~anisoterrain.grid.Grid` (see the module notes)."""
     import pyproj
@@ -79,10 +103,9 @@ def geodetic_nodes(grid, place=None):
             ) from None
         reference = f"geoid heights converted to ellipsoidal by {transformer.description}"
     else:
-        transformer = pyproj.Transformer.from_crs(crs, "EPSG:4326", always_xy=True)
-        lon, lat = transformer.transform(x, y)
+        lon, lat = _horizontal(pyproj.Transformer.from_crs(crs, "EPSG:4326", always_xy=True), x, y)
         h = heights
         reference = "ellipsoidal (WGS84; the CRS has no vertical datum, heights are taken as ellipsoidal)"
     lon, lat = np.asarray(lon, dtype=np.float64), np.asarray(lat, dtype=np.float64)
     h = np.where(np.isfinite(heights), np.asarray(h, dtype=np.float64), np.nan)
-    return GeodeticNodes(lon, lat, h, reference, crs.to_string())
+    return GeodeticNodes(lon, lat, h, reference, crs.srs)

@@ -138,7 +138,11 @@ def baseline_orbit(orbit, centre, perpendicular, parallel=0.0):
 
 
 def _phase_noise(shape, coherence, looks, seed, phase):
-    """The ``looks``-look interferogram's phase for true ``phase`` and ``coherence``, drawn in blocks of rows."""
+    """The ``looks``-look interferogram's phase for true ``phase`` and ``coherence``, drawn in blocks of rows.
+
+    With ``a = g0 + i g1``, ``b = g2 + i g3`` the sum of ``a conj(gamma a + sqrt(1 - gamma^2) b)`` over the looks is
+    ``gamma S_aa + sqrt(1 - gamma^2) (S_re + i S_im)``, ``S_aa = sum(g0^2 + g1^2)``, ``S_re = sum(g0 g2 + g1 g3)``,
+    ``S_im = sum(g1 g2 - g0 g3)``: three sums, no complex arrays."""
     from .._shared import _core
 
     out = np.empty(shape)
@@ -146,11 +150,13 @@ def _phase_noise(shape, coherence, looks, seed, phase):
     for r0 in range(0, shape[0], rows_per_block):
         rows = min(rows_per_block, shape[0] - r0)
         g = _core.normals(seed, PROCESS_INSAR, (r0, 0, rows, shape[1]), 4 * looks).reshape(rows, shape[1], looks, 4)
-        a = g[..., 0] + 1j * g[..., 1]
-        b = g[..., 2] + 1j * g[..., 3]
-        gamma = np.nan_to_num(coherence[r0 : r0 + rows])[..., None]
-        z2 = gamma * a + np.sqrt(1 - gamma**2) * b
-        out[r0 : r0 + rows] = np.angle((a * np.conj(z2)).sum(axis=-1))
+        g0, g1, g2, g3 = (g[..., k] for k in range(4))
+        s_aa = np.einsum("ijk,ijk->ij", g0, g0) + np.einsum("ijk,ijk->ij", g1, g1)
+        s_re = np.einsum("ijk,ijk->ij", g0, g2) + np.einsum("ijk,ijk->ij", g1, g3)
+        s_im = np.einsum("ijk,ijk->ij", g1, g2) - np.einsum("ijk,ijk->ij", g0, g3)
+        gamma = np.nan_to_num(coherence[r0 : r0 + rows])
+        rest = np.sqrt(1 - gamma**2)
+        out[r0 : r0 + rows] = np.arctan2(rest * s_im, gamma * s_aa + rest * s_re)
     return phase + out
 
 
