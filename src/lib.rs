@@ -43,5 +43,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sar::sar_splat, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_sample_radar, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_zero_doppler, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_flat_ranges, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_invert_heights, m)?)?;
     Ok(())
 }

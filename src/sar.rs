@@ -2,6 +2,7 @@
 //! must be C-contiguous), release the GIL around the core call, hand the results to NumPy.
 use anisoterrain_core::region::Region;
 use anisoterrain_core::sar::cells::{self, RadarGrid};
+use anisoterrain_core::sar::circle;
 use anisoterrain_core::sar::ellipsoid::{self, Ellipsoid};
 use anisoterrain_core::sar::lines;
 use anisoterrain_core::sar::orbit::Orbit;
@@ -421,4 +422,80 @@ pub fn sar_zero_doppler<'py>(
         shaped(py, p, [n, 3])?,
     ];
     PyTuple::new(py, items)
+}
+
+type OrbitArrays<'py> = (
+    PyReadonlyArray1<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+);
+
+/// Slant range from `second` of each pixel's ellipsoid point: pixels at zero-Doppler time `t`
+/// and range `r` ((n,)) on `first`, set by the ECEF `points` ((n, 3)); `ellipsoid` = (a, f).
+#[pyfunction]
+#[pyo3(signature = (t, r, points, first, second, ellipsoid, guess))]
+pub fn sar_flat_ranges<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    r: PyReadonlyArray1<'py, f64>,
+    points: PyReadonlyArray2<'py, f64>,
+    first: OrbitArrays<'py>,
+    second: OrbitArrays<'py>,
+    ellipsoid: Pair,
+    guess: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let o1 = orbit_of(&first.0, &first.1, &first.2)?;
+    let o2 = orbit_of(&second.0, &second.1, &second.2)?;
+    let (t, r, x) = (t.as_slice()?, r.as_slice()?, points.as_slice()?);
+    check_pixels(t.len(), r.len(), x.len(), t.len())?;
+    let e = Ellipsoid {
+        a: ellipsoid.0,
+        f: ellipsoid.1,
+    };
+    let out = py.detach(|| circle::flat_ranges(t, r, x, (&o1, &o2), e, guess));
+    Ok(out.into_pyarray(py).into_any())
+}
+
+fn check_pixels(t: usize, r: usize, x: usize, phase: usize) -> PyResult<()> {
+    if r != t || x != 3 * t || phase != t {
+        return Err(to_py(anisoterrain_core::CoreError::Shape(format!(
+            "t, r (and phase) must have one value per pixel and points three, got {t}, {r}, {x} and {phase}"
+        ))));
+    }
+    Ok(())
+}
+
+/// Ellipsoidal heights of the points whose phase `k_wave (R2 - R1)` is `phase` on each pixel's
+/// range-Doppler circle (pixels as in `sar_flat_ranges`), by `steps` Newton steps.
+#[pyfunction]
+#[pyo3(signature = (t, r, points, phase, k_wave, first, second, ellipsoid, guess, steps))]
+#[allow(clippy::too_many_arguments)]
+pub fn sar_invert_heights<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    r: PyReadonlyArray1<'py, f64>,
+    points: PyReadonlyArray2<'py, f64>,
+    phase: PyReadonlyArray1<'py, f64>,
+    k_wave: f64,
+    first: OrbitArrays<'py>,
+    second: OrbitArrays<'py>,
+    ellipsoid: Pair,
+    guess: f64,
+    steps: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let o1 = orbit_of(&first.0, &first.1, &first.2)?;
+    let o2 = orbit_of(&second.0, &second.1, &second.2)?;
+    let (t, r, x, ph) = (
+        t.as_slice()?,
+        r.as_slice()?,
+        points.as_slice()?,
+        phase.as_slice()?,
+    );
+    check_pixels(t.len(), r.len(), x.len(), ph.len())?;
+    let e = Ellipsoid {
+        a: ellipsoid.0,
+        f: ellipsoid.1,
+    };
+    let out = py.detach(|| circle::invert(t, r, x, ph, k_wave, (&o1, &o2), e, guess, steps));
+    Ok(out.into_pyarray(py).into_any())
 }

@@ -333,6 +333,8 @@ def droplet_erode(
 __all__ += [
     "sar_accumulate",
     "sar_column_masks",
+    "sar_flat_ranges",
+    "sar_invert_heights",
     "sar_node_geometry",
     "sar_oblique_masks",
     "sar_orbit_geometry",
@@ -473,6 +475,35 @@ def sar_zero_doppler(
     guess: float,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """(zero-Doppler times (n,), slant ranges (n,), sensor positions (n, 3)) of ECEF ``points`` (n, 3)."""
+
+_OrbitArrays = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]
+
+def sar_flat_ranges(
+    t: npt.NDArray[np.float64],
+    r: npt.NDArray[np.float64],
+    points: npt.NDArray[np.float64],
+    first: _OrbitArrays,
+    second: _OrbitArrays,
+    ellipsoid: tuple[float, float],
+    guess: float,
+) -> npt.NDArray[np.float64]:
+    """Slant range from ``second`` of each pixel's ellipsoid point (the height-0 point of its range-Doppler circle
+    on ``first``): pixels at times ``t`` and ranges ``r`` (n,), set by the ECEF ``points`` (n, 3)."""
+
+def sar_invert_heights(
+    t: npt.NDArray[np.float64],
+    r: npt.NDArray[np.float64],
+    points: npt.NDArray[np.float64],
+    phase: npt.NDArray[np.float64],
+    k_wave: float,
+    first: _OrbitArrays,
+    second: _OrbitArrays,
+    ellipsoid: tuple[float, float],
+    guess: float,
+    steps: int,
+) -> npt.NDArray[np.float64]:
+    """Ellipsoidal heights of the points of each pixel's range-Doppler circle whose phase ``k_wave (R2 - R1)`` is
+    ``phase``, by ``steps`` Newton steps from the pixel's ellipsoid point."""
 
 def sar_speckle_factors(
     seed: int, process: int, window: Window, looks: int, threads: int | None = None

@@ -210,9 +210,7 @@ def interferogram(dem, orbit, second, *, spec=None, surface=None, place=None, **
     t1, r1, th1, local, _, area, mask = node_arrays(nodes, orbit, g1)
     _, r2, th2, *_ = node_arrays(nodes, second, g2, masks=False)
     k = 4 * math.pi / spec.wavelength
-    circle = _Circle.of(orbit, t1, r1, nodes)
-    x0 = circle.at_height(np.zeros(grid.shape))
-    phase, flat = k * (r2 - r1), k * (circle.range_to(x0, second, g2)[0] - r1)
+    phase, flat = k * (r2 - r1), k * (_flat_ranges(orbit, second, nodes, t1, r1, g2) - r1)
     sigma0 = (Surface() if surface is None else surface).sigma0(local)
     b_perp, geometric, thermal, temporal, coherence = _coherence(sigma0, (r1, th1, th2, local, mask), spec)
     noisy = _phase_noise(grid.shape, coherence, spec.looks, spec.seed, phase)
@@ -255,76 +253,21 @@ def _dataset(grid, layers, mask, spec, temporal, orbits):
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def _ecef_to_geodetic(x):
-    """(lon, lat, h) in degrees and m of ECEF points (..., 3), by Bowring's (1976) formula (sub-mm near the surface)."""
-    a, f = WGS84_A, WGS84_F
-    b, e2 = a * (1 - f), f * (2 - f)
-    ep2 = e2 / (1 - e2)
-    p = np.hypot(x[..., 0], x[..., 1])
-    beta = np.arctan2(x[..., 2] * a, p * b)
-    lat = np.arctan2(x[..., 2] + ep2 * b * np.sin(beta) ** 3, p - e2 * a * np.cos(beta) ** 3)
-    n = a / np.sqrt(1 - e2 * np.sin(lat) ** 2)
-    h = p / np.cos(lat) - n
-    return np.degrees(np.arctan2(x[..., 1], x[..., 0])), np.degrees(lat), h
+def _pixels(orbit, nodes, t1, r1):
+    """The core's pixel arrays: zero-Doppler times and ranges (n,) and the ECEF points that set them (n, 3)."""
+    from .orbit import geodetic_to_ecef
+
+    x = geodetic_to_ecef(nodes.lon, nodes.lat, nodes.height).reshape(-1, 3)
+    return np.ascontiguousarray(t1.ravel()), np.ascontiguousarray(r1.ravel()), np.ascontiguousarray(x)
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
-class _Circle:
-    """Every node's circle of constant zero-Doppler time and slant range: the points
-    ``p + r (cos(a) l + sin(a) w)`` with ``l`` the unit vector toward the node and ``w = v x l / |v x l|``."""
+def _flat_ranges(orbit, second, nodes, t1, r1, guess):
+    """Slant range from ``second`` of each node's ellipsoid point (the height-0 point of its range-Doppler circle)."""
+    from .._shared import _core
 
-    p: np.ndarray
-    l: np.ndarray
-    w: np.ndarray
-    r: np.ndarray
-
-    @classmethod
-    def of(cls, orbit, t, r, nodes):
-        from .orbit import geodetic_to_ecef
-
-        shape = t.shape
-        p, v, _ = orbit.states(np.nan_to_num(t).ravel())
-        x = geodetic_to_ecef(nodes.lon, nodes.lat, nodes.height).reshape(-1, 3)
-        rr = r.reshape(-1, 1)
-        l = (x - p) / rr
-        w = np.cross(v, l)
-        w /= np.linalg.norm(w, axis=1, keepdims=True)
-        return cls(p, l, w, rr.reshape(shape))
-
-    def point(self, angle):
-        a = angle.reshape(-1, 1)
-        return self.p + self.r.reshape(-1, 1) * (np.cos(a) * self.l + np.sin(a) * self.w)
-
-    def tangent(self, angle):
-        a = angle.reshape(-1, 1)
-        return self.r.reshape(-1, 1) * (-np.sin(a) * self.l + np.cos(a) * self.w)
-
-    def at_height(self, height, steps=4):
-        """The angle of the point of ellipsoidal ``height`` on every circle (Newton from the node)."""
-        angle = np.zeros(self.r.shape)
-        for _ in range(steps):
-            x = self.point(angle)
-            lon, lat, h = _ecef_to_geodetic(x)
-            up = np.stack(
-                [
-                    np.cos(np.radians(lat)) * np.cos(np.radians(lon)),
-                    np.cos(np.radians(lat)) * np.sin(np.radians(lon)),
-                    np.sin(np.radians(lat)),
-                ],
-                axis=-1,
-            )
-            slope = (up * self.tangent(angle)).sum(axis=1).reshape(angle.shape)
-            angle = angle - (h.reshape(angle.shape) - height) / slope
-        return angle
-
-    def range_to(self, angle, orbit, guess):
-        """Slant range from ``orbit`` (at its own zero Doppler) of the circles' points at ``angle``, and
-        their unit vectors toward that sensor."""
-        from .._shared import _core
-
-        x = np.ascontiguousarray(self.point(angle))
-        _, r, p = _core.sar_zero_doppler(x, orbit.times, orbit.positions, orbit.velocities, guess)
-        return r.reshape(angle.shape), (x - p) / r[:, None]
+    arrays = lambda o: (o.times, o.positions, o.velocities)
+    t, r, x = _pixels(orbit, nodes, t1, r1)
+    return _core.sar_flat_ranges(t, r, x, arrays(orbit), arrays(second), (WGS84_A, WGS84_F), guess).reshape(t1.shape)
 
 
 def invert_heights(ifg, dem, orbit, second, *, place=None, steps=4):
@@ -339,15 +282,12 @@ def invert_heights(ifg, dem, orbit, second, *, place=None, steps=4):
     grid = as_grid(dem)
     nodes = geodetic_nodes(grid, place)
     g2, _ = scene_guess(second, nodes)
+    from .._shared import _core
+
     k = 4 * math.pi / float(ifg.attrs["wavelength"])
-    t1, r1 = ifg.azimuth_time.values, ifg.slant_range.values
-    circle = _Circle.of(orbit, t1, r1, nodes)
-    target = ifg.phase_unwrapped.values
-    angle = circle.at_height(np.zeros(grid.shape))
-    for _ in range(int(steps)):
-        r2, toward = circle.range_to(angle, second, g2)
-        slope = (toward * circle.tangent(angle)).sum(axis=1).reshape(angle.shape)  # dR2/da = (x - p2)/R2 . dx/da
-        with np.errstate(invalid="ignore", divide="ignore"):
-            angle = angle - (k * (r2 - r1) - target) / (k * slope)
-    h = _ecef_to_geodetic(circle.point(angle))[2].reshape(grid.shape)
+    t, r, x = _pixels(orbit, nodes, ifg.azimuth_time.values, ifg.slant_range.values)
+    phase = np.ascontiguousarray(ifg.phase_unwrapped.values, dtype=np.float64).ravel()
+    arrays = lambda o: (o.times, o.positions, o.velocities)
+    h = _core.sar_invert_heights(t, r, x, phase, k, arrays(orbit), arrays(second), (WGS84_A, WGS84_F), g2, int(steps))
+    h = h.reshape(grid.shape)
     return np.where(np.isfinite(grid.heights), h, np.nan)

@@ -2,7 +2,8 @@
 //! accumulation into (azimuth, slant range) cells, the bilinear sampling of the cells at the
 //! nodes, and speckle factors, over flat earth; and, seen from an orbit on the ellipsoid,
 //! [`orbit`] (state vectors and their Hermite interpolation, zero Doppler), [`ellipsoid`]
-//! (per-node zero-Doppler time, slant range, incidence, gamma area), [`lines`] (layover and
+//! (per-node zero-Doppler time, slant range, incidence, gamma area), [`circle`] (the
+//! range-Doppler circle: flat-earth points, phase to height), [`lines`] (layover and
 //! shadow along lines of constant zero-Doppler time) and [`cells`] (between nodes and a
 //! radar grid).
 //!
@@ -15,6 +16,7 @@
 use rayon::prelude::*;
 
 pub mod cells;
+pub mod circle;
 pub mod ellipsoid;
 pub mod lines;
 pub mod orbit;
