@@ -1,5 +1,5 @@
 """SAR from an orbit: geocoding and the InSAR pair against one image, and the flat-earth SAR image
-against the per-node NumPy brightness (issue 26's SAR row), ratios in one process.
+against the per-node NumPy brightness, ratios in one process.
 
 Rows (medians of interleaved runs, so that the shared machine's load falls on both sides alike):
 

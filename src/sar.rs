@@ -434,6 +434,7 @@ type OrbitArrays<'py> = (
 /// and range `r` ((n,)) on `first`, set by the ECEF `points` ((n, 3)); `ellipsoid` = (a, f).
 #[pyfunction]
 #[pyo3(signature = (t, r, points, first, second, ellipsoid, guess))]
+#[allow(clippy::too_many_arguments)]
 pub fn sar_flat_ranges<'py>(
     py: Python<'py>,
     t: PyReadonlyArray1<'py, f64>,
