@@ -16,7 +16,7 @@
 //! | [`analysis`]     | directional increment sums (the eq 6-9 estimator's kernel)             |
 //! | [`landforms`]    | flow routing: depression filling and breaching, D8/MFD graphs, accumulation |
 //! | [`eroders`]      | landform eroders: stream power, hillslope diffusion, thermal, droplets |
-//! | [`sar`]          | SAR kernels: node geometry, layover/shadow scans, facet accumulation   |
+//! | [`sar`]          | SAR kernels: node geometry, masks, facet accumulation; orbits, zero Doppler on the ellipsoid |
 //! | [`threads`]      | running a call on a given number of threads                            |
 //! | [`error`]        | the one error type, [`CoreError`]                                      |
 //!

@@ -339,7 +339,7 @@ def _radiometry(geo, cells, surface, radar, grid):
     theta = np.radians(geo.incidence.values)
     with np.errstate(invalid="ignore", divide="ignore"):
         flat = np.where(simulated >= radar.flat_fraction / np.tan(theta), beta / simulated, np.nan)
-    ground = geo.copy()
+    ground = geo.copy(deep=False)  # the geometry layers are shared, not copied
     layers = {
         "beta0": (beta, "1", "radar brightness beta0, linear"),
         "sigma0": (beta * np.sin(theta), "1", "sigma0 on the ellipsoid, beta0 sin(incidence), linear"),
