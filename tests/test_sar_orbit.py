@@ -466,3 +466,48 @@ def test_insar_command_writes_the_pair_and_inverts_it(tmp_path, capsys):
     assert (np.abs(back - z[::-1])[high] < 0.1 * ambiguity[high]).all()
     code, text = cli_run(["insar", dem, "-o", tmp_path / "q.tif"], capsys)
     assert code == 2 and "--baseline" in text
+
+
+def test_flat_earth_geotiff_bands_have_units(tmp_path, capsys):
+    import rasterio
+
+    dem = utm_dem(tmp_path, hills().values)
+    code, text = cli_run(["sar", dem, "-o", tmp_path / "flat.tif", "-q"], capsys)
+    assert code == 0, text
+    with rasterio.open(tmp_path / "flat.tif") as f:
+        units = dict(zip(f.descriptions, f.units))
+    assert units == {
+        "intensity": "1",
+        "intensity_db": "dB",
+        "local_incidence": "degrees",
+        "mask": "1",
+        "slant_range": "m",
+        "illuminated_area": "1",
+        "foreshortening": "1",
+    }
+
+
+def test_geoid_heights_are_never_taken_as_ellipsoidal_silently():
+    """A compound CRS with EGM96 heights: converted with the geoid (the undulation near 45 N, 9 E is
+    about +47 m, Lemoine et al. 1998) or refused when PROJ lacks the grid; never the heights unchanged."""
+    from anisoterrain.grid import as_grid
+    from anisoterrain.sar.earth import geodetic_nodes
+
+    z = np.full((6, 6), 100.0)
+    da = xr.DataArray(
+        z, dims=("y", "x"), coords={"y": 4984000.0 + 30 * np.arange(6), "x": 500000.0 + 30 * np.arange(6)}
+    )
+    grid = dataclasses_replace(as_grid(da.assign_attrs(pixel_size=[30.0, 30.0])), crs="EPSG:32632+5773")
+    try:
+        nodes = geodetic_nodes(grid)
+    except AnisoterrainError as error:
+        assert "geoid grid" in str(error)
+    else:
+        assert "geoid" in nodes.height_reference
+        assert 30.0 < float(np.mean(nodes.height - z)) < 60.0
+
+
+def dataclasses_replace(obj, **changes):
+    import dataclasses
+
+    return dataclasses.replace(obj, **changes)

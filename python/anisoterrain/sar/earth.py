@@ -6,8 +6,8 @@ The DEM's CRS decides (pyproj, always x = easting/longitude first):
   ellipsoidal heights above WGS84 (the CRS says nothing about them);
 * a compound CRS (horizontal + vertical, e.g. ``EPSG:32633+5773``, UTM with EGM96 heights): the
   3D transformation to WGS84 (EPSG:4979) that PROJ names as its best, which turns geoid heights
-  into ellipsoidal ones with the geoid grid; refused when PROJ lacks that grid (no silent
-  ballpark), with its message;
+  into ellipsoidal ones with the geoid grid; refused when PROJ lacks that grid (PROJ would
+  fall back to a "ballpark" transformation that leaves the heights as they are), naming it;
 * no CRS: ``place=(lon, lat)`` lays the grid's x (east) and y (north) meters on the azimuthal
   equidistant projection centred there (``+proj=aeqd``), heights ellipsoidal; without it the
   DEM cannot be placed on the earth.
@@ -101,6 +101,12 @@ def geodetic_nodes(grid, place=None):
                 f"crs must have a transformation to WGS84 ellipsoidal heights that PROJ can run, got {crs.name!r} "
                 f"({error}); install its geoid grid (projsync) or give the DEM in a 2D CRS with ellipsoidal heights"
             ) from None
+        if "ballpark" in transformer.description.lower() or "without ellipsoid height" in transformer.description:
+            raise AnisoterrainError(
+                f"crs must have a transformation to WGS84 ellipsoidal heights that PROJ can run, got {crs.name!r} "
+                f"(PROJ offers only {transformer.description!r}: its geoid grid is missing); install the geoid grid "
+                "(projsync) or give the DEM in a 2D CRS with ellipsoidal heights"
+            )
         reference = f"geoid heights converted to ellipsoidal by {transformer.description}"
     else:
         lon, lat = _horizontal(pyproj.Transformer.from_crs(crs, "EPSG:4326", always_xy=True), x, y)

@@ -604,8 +604,14 @@ def _ground_layers(image, cells, looks, seed, origin, grid):
 
 _LAYER_ATTRS = {
     "local_incidence": {"units": "degrees", "long_name": "signed local incidence angle"},
-    "mask": {"flag_values": [0, 1, 2, 3], "flag_meanings": "none layover shadow layover_and_shadow"},
-    "slant_range": {"units": "m"},
+    "mask": {
+        "units": "1",
+        "long_name": "layover and shadow mask",
+        "flag_values": [0, 1, 2, 3],
+        "flag_meanings": "none layover shadow layover_and_shadow",
+    },
+    "slant_range": {"units": "m", "long_name": "slant range"},
+    "illuminated_area": {"units": "1", "long_name": "sum of gamma areas over the beta area of the cell"},
     "foreshortening": {"units": "1", "long_name": "(dR/dg) / (dR/dg on flat ground)"},
 }
 
