@@ -16,7 +16,8 @@ from pathlib import Path
 import click
 
 from .._shared.errors import AnisoterrainError
-from .options import SIZE, as_click_error, dem_argument, force_option
+from .._shared.validate import check_memory
+from .options import SIZE, OutputPath, as_click_error, dem_argument, dem_suffixes, force_option
 
 
 def resample(dem, shape):
@@ -43,6 +44,12 @@ def resample(dem, shape):
     for have, axis in ((rows, "rows"), (cols, "columns")):
         if have < 2:
             raise AnisoterrainError(f"input must have at least 2 {axis} to be resampled, got {have}")
+    # The float64 input, the two coordinate grids and the output.
+    check_memory(
+        8.0 * (rows * cols + 3.0 * new_rows * new_cols),
+        f"resampling to {new_rows} x {new_cols}",
+        "give a smaller --size",
+    )
     values = np.asarray(dem.values, dtype=np.float64)
     ri = np.linspace(0.0, rows - 1, new_rows)
     ci = np.linspace(0.0, cols - 1, new_cols)
@@ -77,7 +84,7 @@ def resample(dem, shape):
     pixel_size_help="Pixel size in meters, D or DX,DY, of an input without georeferencing (a sidecar-less 16-bit "
     "file or .npy); a georeferenced input has its own.",
 )
-@click.argument("output_path", metavar="OUT", type=click.Path(dir_okay=True, writable=True))
+@click.argument("output_path", metavar="OUT", type=OutputPath(dem_suffixes, "DEM format", writable=True))
 @click.option(
     "--size",
     type=SIZE,
@@ -121,8 +128,6 @@ def convert(input_path, output_path, size, crs, resolution, resampling, force):
     from ..io import SIDECAR_FORMATS, check_writable, format_for, sidecar_path
 
     fmt = format_for(output_path)
-    if Path(output_path).resolve() == Path(input_path.source).resolve():
-        raise click.BadParameter(f"OUT is the input {input_path.source}; give another file", param_hint="OUT")
     targets = [output_path]
     if Path(output_path).suffix.lower() in SIDECAR_FORMATS:
         targets.append(sidecar_path(output_path))
@@ -148,6 +153,7 @@ def convert(input_path, output_path, size, crs, resolution, resampling, force):
 
     write_dem(output_path, dem, force=force)
     rows, cols = dem.shape
+    unit = "degree" if str(dem["x"].attrs.get("units", "m")).startswith("degree") else "m"
     click.echo(
-        f"wrote {output_path} ({fmt.description}, {rows} x {cols}, {dem.attrs.get('pixel_size', 1.0):g} m pixels)"
+        f"wrote {output_path} ({fmt.description}, {rows} x {cols}, {dem.attrs.get('pixel_size', 1.0):g} {unit} pixels)"
     )

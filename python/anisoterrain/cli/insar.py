@@ -7,7 +7,18 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .options import dem_argument, force_option, orbit_options, output_option, quiet_option, seed_option, sensor_options
+from .options import (
+    InputPath,
+    OutputPath,
+    dem_argument,
+    dem_suffixes,
+    force_option,
+    orbit_options,
+    output_option,
+    quiet_option,
+    seed_option,
+    sensor_options,
+)
 
 #: Bands of the GeoTIFF output, in this order.
 INSAR_BANDS = (
@@ -59,10 +70,10 @@ def _pair(dem, opts, place):
 
 @click.command("insar")
 @dem_argument(height_scale=True)
-@output_option()
+@output_option(suffixes=(".tif", ".tiff", ".nc"), what="interferogram format")
 @sensor_options
 @orbit_options
-@click.option("--orbit2", type=click.Path(), default=None, help="The second pass's state-vector file.")
+@click.option("--orbit2", type=InputPath(), default=None, help="The second pass's state-vector file.")
 @click.option("--baseline", type=float, default=None, help="Instead of --orbit2: perpendicular baseline, m.")
 @click.option("--parallel-baseline", type=float, default=0.0, show_default=True, help="With --baseline, m.")
 @click.option("--wavelength", type=float, default=0.05546576, show_default=True, help="Radar wavelength, m.")
@@ -72,7 +83,12 @@ def _pair(dem, opts, place):
 @click.option("--tau-days", type=float, default=60.0, show_default=True, help="Temporal decorrelation time, days.")
 @click.option("--looks", type=int, default=16, show_default=True, help="Looks of the phase estimate.")
 @seed_option
-@click.option("--heights", type=click.Path(), default=None, help="Also write the heights inverted from the phase.")
+@click.option(
+    "--heights",
+    type=OutputPath(dem_suffixes, "DEM format"),
+    default=None,
+    help="Also write the heights inverted from the phase.",
+)
 @click.option(
     "--png",
     type=click.Path(),

@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import contextlib
 import re
-import sys
 from pathlib import Path
 
 import click
 
 from .._shared.errors import AnisoterrainError
+from .._shared.validate import THREADS_PER_CORE, check_threads
 
 
 def option_group(*options):
@@ -35,18 +35,22 @@ def option_group(*options):
 
 
 class Meters(click.ParamType):
-    """A finite length > 0 in meters."""
+    """A finite length in meters, in the package's range of lengths (1e-9 to 1e9)."""
 
     name = "meters"
 
     def convert(self, value, param, ctx):
-        from .._shared.validate import check_positive
+        from .._shared.validate import LENGTH_MAX, LENGTH_MIN, check_length
 
         name = param.name if param is not None else "value"
         try:
-            return check_positive(name, float(value), " (meters)")
+            return check_length(name, float(value))
         except (TypeError, ValueError):
-            self.fail(f"{name} must be a finite number > 0 (meters), got {value!r}", param, ctx)
+            self.fail(
+                f"{name} must be a finite number in [{LENGTH_MIN:g}, {LENGTH_MAX:g}] (meters), got {value!r}",
+                param,
+                ctx,
+            )
 
 
 class DrainageArea(click.ParamType):
@@ -131,15 +135,123 @@ def band_option():
     )
 
 
-def output_option(required=True):
+def dem_suffixes():
+    """The extensions of the DEM writers (:data:`anisoterrain.io.FORMATS`)."""
+    from ..io import FORMATS
+
+    return tuple(FORMATS)
+
+
+def figure_suffixes():
+    """The extensions of the figure formats matplotlib writes (``.png``, ``.pdf``, ``.svg``, ...)."""
+    from matplotlib.figure import Figure
+
+    return tuple("." + name for name in Figure().canvas.get_supported_filetypes())
+
+
+class OutputPath(click.Path):
+    """An output file (or folder) of a command, with the extensions its format accepts.
+
+    ``suffixes``: a tuple of extensions, or a function returning one (looked up when the option is
+    given, so that a command's import stays light); None accepts any. ``what`` names the format
+    in the message. :func:`dem_argument` refuses any :class:`OutputPath` that is, or is inside, or
+    holds the command's input (:func:`check_not_input`), ``--force`` or not.
+    """
+
+    def __init__(self, suffixes=None, what="", *, folder=False, **keywords):
+        keywords.setdefault("dir_okay", True)
+        super().__init__(**keywords)
+        self.suffixes, self.what, self.folder = suffixes, what or "format", folder
+
+    def convert(self, value, param, ctx):
+        value = super().convert(value, param, ctx)
+        suffixes = self.suffixes() if callable(self.suffixes) else self.suffixes
+        suffix = Path(value).suffix.lower()
+        if suffixes and suffix not in suffixes:
+            self.fail(
+                f"{Path(value).name}: unsupported extension (unknown {self.what} {suffix.lstrip('.') or '(none)'!r}); "
+                "use one of "
+                f"{', '.join(suffixes)}",
+                param,
+                ctx,
+            )
+        return value
+
+
+class InputPath(click.Path):
+    """A second input file of a command (a strength map): outputs may not replace it either."""
+
+
+def output_option(required=True, suffixes=dem_suffixes, what="DEM format"):
+    """``-o/--output``: the output file, its extension one of ``suffixes`` (the DEM writers' by default)."""
     return click.option(
         "-o",
         "--output",
         "output",
         required=required,
-        type=click.Path(dir_okay=True, writable=True),
+        type=OutputPath(suffixes, what, writable=True),
         help="Output file; its extension picks the format.",
     )
+
+
+def _companions(path):
+    """``path`` and the files written or read with it: an ENVI pair, a sidecar."""
+    from ..io import sidecar_path
+    from ..io.envi import envi_paths
+
+    path = Path(path)
+    if path.suffix.lower() in (".hdr", ".dat"):
+        return list(envi_paths(path))
+    return [path, sidecar_path(path)]
+
+
+def _same(a, b):
+    """Whether two paths name one file: the same resolved path, or the same inode (a hard link)."""
+    import os
+
+    if a.resolve() == b.resolve():
+        return True
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def check_not_input(output, inputs, hint, folder=False):
+    """Refuse an output that would write onto an input, ``--force`` or not.
+
+    ``output`` clashes with an input (or its ENVI pair or sidecar) when it is the same path or the
+    same inode (a hard link), when it lies inside an input folder (a Zarr store), or, unless
+    ``folder`` (an output folder joined entry by entry, whose command checks its names), when it
+    holds the input (a Zarr store or folder replaced whole). ``inputs``: {path: what it is}.
+    """
+    out = Path(output)
+    for given, what in inputs.items():
+        source = Path(given)
+        for written in _companions(out) if not folder else [out]:
+            for read in _companions(source):
+                inside = read.resolve() in written.resolve().parents or (
+                    not folder and written.resolve() in read.resolve().parents
+                )
+                if _same(written, read) or inside:
+                    raise click.BadParameter(
+                        f"{output} is the input {what} {source} (the same file, a hard link, or in or around its "
+                        "folder): write to another file",
+                        param_hint=hint,
+                    )
+
+
+def _check_outputs(ctx, params, inputs):
+    """:func:`check_not_input` for every :class:`OutputPath` parameter of the running command."""
+    if ctx is None:
+        return
+    for p in ctx.command.params:
+        if isinstance(p.type, InputPath) and params.get(p.name):
+            inputs[params[p.name]] = f"of {max(p.opts, key=len)}"
+    for param in ctx.command.params:
+        if isinstance(param.type, OutputPath) and params.get(param.name):
+            hint = max(param.opts, key=len) if param.param_type_name == "option" else param.human_readable_name
+            check_not_input(params[param.name], inputs, hint, folder=param.type.folder)
 
 
 force_option = click.option("--force", is_flag=True, help="Overwrite an existing output.")
@@ -148,8 +260,32 @@ seed_option = click.option(
     "--seed", type=click.IntRange(0, 2**64 - 1), default=0, show_default=True, help="Random seed."
 )
 threads_option = click.option(
-    "--threads", type=click.IntRange(min=1), default=None, help="Worker threads (all cores by default)."
+    "--threads",
+    type=click.IntRange(min=1),
+    default=None,
+    callback=lambda ctx, param, value: check_threads(value, "--threads"),
+    help=f"Worker threads (all cores by default; at most {THREADS_PER_CORE} per core, more are capped with a warning).",
 )
+
+
+def _checked_crs(value):
+    """``--crs`` as given, if it is a CRS rasterio knows (an empty or unknown one is refused)."""
+    from ..io import check_crs
+
+    try:
+        return check_crs(value)
+    except AnisoterrainError as err:
+        raise click.BadParameter(str(err), param_hint="--crs") from None
+
+
+#: ``--periodic``: the terrain wraps around (generate fbs/cfbs/bands, tiles fbs/cfbs).
+periodic_option = click.option(
+    "--periodic",
+    is_flag=True,
+    help="Wrap-around terrain: opposite edges join seamlessly (the last row and column repeat the first), by "
+    "spectral synthesis on the torus; for repeating game worlds. Replaces --method.",
+)
+
 
 #: Options every terrain command shares (generate fbs/cfbs, tiles fbs/cfbs).
 terrain_options = option_group(
@@ -173,10 +309,12 @@ terrain_options = option_group(
     click.option(
         "--crs",
         default=None,
+        callback=lambda ctx, param, value: _checked_crs(value),
         help="Coordinate reference system of the output, e.g. EPSG:32633: kept by .tif, .hdr/.dat, .nc, "
         ".zarr and the sidecars of .npy, .png and .r16 (meshes store none).",
     ),
     threads_option,
+    periodic_option,
 )
 
 #: FBS model options (shared by `generate fbs` and `tiles fbs`).
@@ -198,6 +336,19 @@ fbs_options = option_group(
         help="mpd: random midpoint displacement; stein: exact fBm (Stein 2002); spectral: FFT synthesis.",
     ),
 )
+
+
+def periodic_method(opts, method):
+    """``"periodic"`` with ``--periodic`` (refusing an explicit ``--method``), else ``method``;
+    pops the flag from ``opts``."""
+    if not opts.pop("periodic", False):
+        return method
+    ctx = click.get_current_context(silent=True)
+    if ctx is not None and ctx.get_parameter_source("method") is not click.core.ParameterSource.DEFAULT:
+        raise click.BadParameter(
+            "--periodic has its own synthesis on the torus: give no --method", param_hint="--method"
+        )
+    return "periodic"
 
 
 def ridge_bearing_option(detail=""):
@@ -249,7 +400,7 @@ def fbs_model(opts):
     from ..models.base import FBS
 
     model = _model(FBS, hurst=("--hurst", opts.pop("hurst")), sigma=("--sigma", opts.pop("sigma")))
-    method, net = opts.pop("method"), opts.pop("net")
+    method, net = periodic_method(opts, opts.pop("method")), opts.pop("net")
     ctx = click.get_current_context(silent=True)
     explicit = ctx is not None and ctx.get_parameter_source("net") is not click.core.ParameterSource.DEFAULT
     if method != "mpd" and explicit:
@@ -267,7 +418,7 @@ def cfbs_model(opts):
     if params["azimuth"][1] is None:
         params["azimuth"] = ("--azimuth", 0.0)
     model = _model(CFBS, **params)
-    return model, opts.pop("method"), "triangle"
+    return model, periodic_method(opts, opts.pop("method")), "triangle"
 
 
 def _model(cls, **params):
@@ -315,8 +466,12 @@ class PixelSize(click.ParamType):
             parts = [float(v) for v in str(value).split(",")]
         except ValueError:
             parts = []
-        if len(parts) not in (1, 2) or not all(0 < p < float("inf") for p in parts):
-            self.fail(f"expected D or DX,DY in meters, finite and > 0, got {value!r}", param, ctx)
+        from .._shared.validate import LENGTH_MAX, LENGTH_MIN
+
+        if len(parts) not in (1, 2) or not all(LENGTH_MIN <= p <= LENGTH_MAX for p in parts):
+            self.fail(
+                f"expected D or DX,DY in meters, each in [{LENGTH_MIN:g}, {LENGTH_MAX:g}], got {value!r}", param, ctx
+            )
         return parts[0] if len(parts) == 1 else tuple(parts)
 
 
@@ -362,11 +517,19 @@ def dem_argument(
 
         @functools.wraps(command)
         def read_then_run(**params):
+            from ..io.netcdf_zarr import missing_chunks_allowed
+
+            _check_outputs(click.get_current_context(silent=True), params, {params[name]: "DEM"})
             given = {key: params.pop(key, None) for key in ("pixel_size", "band", "height_scale")}
             accepted = geographic_ok(params) if callable(geographic_ok) else bool(geographic_ok)
-            params[name] = read_grid(
-                params[name], **given, takes_height_scale=height_scale, no_spacing=no_spacing, geographic_ok=accepted
-            )
+            with missing_chunks_allowed(params.pop("allow_missing", False)):
+                params[name] = read_grid(
+                    params[name],
+                    **given,
+                    takes_height_scale=height_scale,
+                    no_spacing=no_spacing,
+                    geographic_ok=accepted,
+                )
             params.update({key: value for key, value in given.items() if key in wanted})
             return command(**params)
 
@@ -377,6 +540,13 @@ def dem_argument(
         if height_scale:
             options.append(height_scale_option())
         options.append(band_option())
+        options.append(
+            click.option(
+                "--allow-missing",
+                is_flag=True,
+                help="Read the missing chunks of a Zarr DEM as NaN (refused by default: a copy cut short).",
+            )
+        )
         return option_group(*options)(read_then_run)
 
     return decorate
@@ -535,10 +705,10 @@ def note_bands(path, names=None):
 
 @contextlib.contextmanager
 def progress(total, desc, quiet=False, unit="it"):
-    """A tqdm progress bar on stderr, or a silent stand-in when quiet."""
-    from tqdm.auto import tqdm
+    """A progress bar on stderr (only on a terminal), or a silent stand-in when quiet."""
+    from .._shared.progress import progress_bar
 
-    bar = tqdm(total=total, desc=desc, unit=unit, disable=quiet or None, file=sys.stderr, leave=False)
+    bar = progress_bar(total, desc=desc, unit=unit, show=not quiet)
     try:
         yield bar
     finally:
@@ -616,6 +786,7 @@ orbit_options = option_group(
     click.option(
         "--orbit",
         "orbit",
+        type=InputPath(),
         default=None,
         metavar="FILE|circular",
         help="Fly a real orbit on the WGS84 ellipsoid: a state-vector file (.csv, .json, Sentinel-1 .EOF) or "
@@ -632,7 +803,7 @@ orbit_options = option_group(
     ),
     click.option(
         "--write-orbit",
-        type=click.Path(),
+        type=OutputPath((".csv", ".json", ".eof", ".xml"), "orbit format"),
         default=None,
         help="With --orbit, also write the orbit used (.csv, .json or .EOF).",
     ),

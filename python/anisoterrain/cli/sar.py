@@ -9,7 +9,10 @@ import click
 import numpy as np
 
 from .options import (
+    InputPath,
+    OutputPath,
     dem_argument,
+    figure_suffixes,
     force_option,
     orbit_options,
     output_option,
@@ -176,7 +179,7 @@ def sar_options(opts):
 
 @click.command("sar")
 @dem_argument(height_scale=True)
-@output_option()
+@output_option(suffixes=tuple(OUTPUTS), what="SAR image format")
 @sensor_options
 @orbit_options
 @click.option("--radiometry", type=click.Choice(["sigma0", "beta0", "gamma0"]), default="sigma0", show_default=True)
@@ -185,7 +188,7 @@ def sar_options(opts):
 @click.option("--cosine-n", type=float, default=None, help="n of the cosine law k cos^n (2).")
 @click.option(
     "--strength",
-    type=click.Path(),
+    type=InputPath(),
     default=None,
     help="Raster of linear sigma0 multipliers on the DEM's grid (land cover).",
 )
@@ -212,7 +215,7 @@ def sar_options(opts):
 )
 @click.option(
     "--radar",
-    type=click.Path(),
+    type=OutputPath((".tif", ".tiff", ".nc"), "SAR dataset format"),
     default=None,
     help="With --orbit, also write the radar-geometry image (.tif or .nc): beta0, simulated area, DEM row/col.",
 )
@@ -224,10 +227,16 @@ def sar_options(opts):
     show_default=True,
     help="With --orbit, how nodes reach radar cells (box: sarsen's cell sums).",
 )
-@click.option("--png", "png", type=click.Path(), default=None, help="Also write a PNG of the dB-scaled amplitude.")
+@click.option(
+    "--png",
+    "png",
+    type=OutputPath((".png",), "extension for a PNG"),
+    default=None,
+    help="Also write a PNG of the dB-scaled amplitude.",
+)
 @click.option(
     "--figure",
-    type=click.Path(),
+    type=OutputPath(figure_suffixes, "image format"),
     default=None,
     help="Also write a figure: the DEM's heightmap | the SAR image (.png, .pdf, .svg).",
 )
@@ -251,7 +260,7 @@ def sar_options(opts):
 @click.option(
     "--view",
     "view",
-    type=click.Path(),
+    type=OutputPath((".html", ".htm"), "extension for the 3D view (an HTML page)"),
     default=None,
     help="Also write the 3D view of the DEM draped with the image (.html; ground geometry).",
 )

@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
-from .._shared.options import POSITIVE, Choice, Integer, Options, Real, Rule, refuse_unknown, take
+from .._shared.options import LENGTH, Choice, Integer, Options, Real, Rule, refuse_unknown, take
 from .._shared.validate import check_int
 from ..analysis.directional import MODES
 from ..models.base import Model
@@ -116,6 +116,9 @@ class FitResult:
     reference_length_source : str
         "given", "lag window" (its geometric middle), or for :attr:`FitSpec.fit_reference_length`
         "fitted", "fitted, at the end of the scan: ..." or "lag window (no L lowers the cost)".
+    choice : ModelChoice, optional
+        When the model was chosen by :func:`anisoterrain.fit.choice.fit_best`: every candidate
+        with its information criteria, best first.
     """
 
     model: Model
@@ -135,6 +138,7 @@ class FitResult:
     analysis: object
     cost: float
     reference_length_source: str = "lag window"
+    choice: Any = None
 
     @property
     def rms(self) -> float:
@@ -167,6 +171,7 @@ class FitResult:
             "residuals": [[plain(v) for v in r] for r in self.residuals],
             "rms": plain(self.rms),
             "cost": plain(self.cost),
+            "choice": None if self.choice is None else self.choice.to_dict(),
         }
 
 
@@ -448,7 +453,7 @@ class FitOptions(Options):
 
     rules: ClassVar[Mapping[str, Rule]] = {
         "blocks": Integer(minimum=0),
-        "reference_length": Real(POSITIVE, optional=True),
+        "reference_length": Real(LENGTH, " (meters)", optional=True),
         "mode": Choice(MODES),
     }
 

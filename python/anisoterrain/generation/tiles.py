@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
+from pathlib import Path
 
 import numpy as np
 
@@ -41,11 +43,34 @@ def _check_tile(tile):
     return tile
 
 
+#: Most tiles a mosaic may have (a 64 x 64 grid): each tile is a file and a generation, so a
+#: mistyped ``--grid 1000x1000`` would run for days; a larger world is one chunked terrain.
+MAX_TILES = 4096
+
+#: Most nodes a whole mosaic may have (2^34, 64 GiB of float32 heights).
+MAX_MOSAIC_NODES = 1 << 34
+
+
 def _check_grid(grid):
     rows, cols = (int(v) for v in grid)
     if rows < 1 or cols < 1:
         raise AnisoterrainError(f"grid must be at least 1x1, got {grid!r}")
+    if rows * cols > MAX_TILES:
+        raise AnisoterrainError(
+            f"grid must have at most {MAX_TILES} tiles, got {rows}x{cols} = {rows * cols}; write a larger world "
+            "as one chunked terrain (generate --chunk) or in several runs"
+        )
     return rows, cols
+
+
+def _check_work(tile, grid):
+    """Refuse a mosaic of more than :data:`MAX_MOSAIC_NODES` nodes, before any work."""
+    rows, cols = mosaic_shape(tile, grid)
+    if rows * cols > MAX_MOSAIC_NODES:
+        raise AnisoterrainError(
+            f"the mosaic must have at most {MAX_MOSAIC_NODES} nodes (2^34), got {rows} x {cols} = {rows * cols:.3g} "
+            f"({grid[0]}x{grid[1]} tiles of {tile} points); use fewer or smaller tiles"
+        )
 
 
 def tile_windows(tile, grid):
@@ -70,7 +95,9 @@ class TileSpec(Options):
         Extension of the tile files (any format of :mod:`anisoterrain.io`: "tif", "png", ...).
     origin : (float, float), optional
         ``(x, y)`` in meters of the mosaic's upper-left corner (the GDAL convention: the outer
-        corner of its north-west pixel); default: the south-west node at (0, 0).
+        corner of its north-west pixel, as ``--origin`` on the command line); default: the
+        south-west node at (0, 0). Not the ``origin`` of :func:`anisoterrain.io.write_dem`,
+        which shifts the coordinates (its south-west node): :func:`mosaic_offset` converts.
 
     Examples
     --------
@@ -92,6 +119,7 @@ class TileSpec(Options):
 
         object.__setattr__(self, "tile", _check_tile(self.tile))
         object.__setattr__(self, "grid", _check_grid(self.grid))
+        _check_work(self.tile, self.grid)
         object.__setattr__(self, "fmt", str(self.fmt).lstrip("."))
         format_for(f"tile.{self.fmt}")
         if self.origin is not None:
@@ -192,7 +220,7 @@ def write_tiles(
     options = dict(write_options or {})
     options["origin"] = offset
     quantised = tiles.fmt.lower() in QUANTISED
-    with atomic_folder(out_dir, names=[*names.values(), INDEX], force=force) as stage:
+    with atomic_folder(out_dir, names=[*names.values(), INDEX], force=force, stale=_old_tiles(out_dir)) as stage:
         transform, height_range = None, None
         if quantised or spec.relief is not None:
             with _progress_bar(len(windows), progress, "height range") as bar:
@@ -215,6 +243,19 @@ def write_tiles(
         index = _index(tiles, spec.pixel_size, seed, height_range, attrs, entries, offset)
         (stage / INDEX).write_text(json.dumps(index, indent=1))
     return index
+
+
+#: The names of a set's tiles and their sidecars (``tile_ROW_COL.EXT``, ``tile_ROW_COL.EXT.json``).
+_TILE_NAME = re.compile(r"tile_\d+_\d+\.\w+(\.json)?")
+
+
+def _old_tiles(out_dir):
+    """The tiles of an earlier set in ``out_dir``: replaced by the new set, those it does not
+    write again removed (a smaller grid leaves no stale tile behind)."""
+    folder = Path(out_dir)
+    if not folder.is_dir():
+        return []
+    return sorted(entry.name for entry in folder.iterdir() if _TILE_NAME.fullmatch(entry.name))
 
 
 def mosaic_offset(origin, shape, pixel_size):
@@ -256,11 +297,9 @@ def _rescale(dem, transform, relief):
 
 
 def _progress_bar(total, progress, desc):
-    import sys
+    from .._shared.progress import progress_bar
 
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, desc=desc, unit="tile", file=sys.stderr, disable=not progress, leave=False)
+    return progress_bar(total, desc=desc, unit="tile", show=progress)
 
 
 def _height_range(part, windows, bar):

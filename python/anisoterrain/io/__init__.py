@@ -54,11 +54,13 @@ from .._shared.errors import AnisoterrainError
 from .._shared.options import take
 from ._atomic import atomic_folder, atomic_outputs, check_writable, write_together
 from ._band import band_index
+from ._footprint import check_read_fits
 from ._raster import (  # noqa: F401 (check_origin, check_pixel_size, check_shape: imported from here)
     COORDINATE_RTOL,
     Raster,
     RasterSpec,
     attrs_pixel_size,
+    check_crs,
     check_origin,
     check_pixel_size,
     check_shape,
@@ -101,6 +103,7 @@ __all__ = [
     "atomic_outputs",
     "attrs_pixel_size",
     "band_names",
+    "check_crs",
     "check_layer_set",
     "check_writable",
     "coordinate_step",
@@ -240,12 +243,17 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
         Coordinate reference system of the coordinates (``"EPSG:32633"``, WKT, PROJ); kept by
         GeoTIFF, ENVI, NetCDF, Zarr and the sidecars. Default: the DataArray's ``crs`` attr.
     origin : (float, float), optional
-        ``(x0, y0)`` added to the coordinates (a false easting and northing).
+        ``(x0, y0)`` in meters added to the coordinates (a false easting and northing): a DEM
+        whose coordinates start at 0 (as :func:`anisoterrain.generate` makes them) gets its
+        south-west node at ``origin``. This is a shift, not a corner: the tiles' and the
+        command line's ``origin`` (:class:`anisoterrain.generation.TileSpec`, ``--origin``) is
+        the upper-left corner of the raster (GDAL's convention), which
+        :func:`anisoterrain.generation.tiles.mosaic_offset` turns into this shift.
     **options
         Per format: GeoTIFF ``dtype="float32"``, ``cog=False``, ``overviews="auto"``,
         ``overview_resampling="average"``, ``bigtiff="auto"``, ``blocksize=256``,
         ``compress="deflate"``; ENVI ``dtype="float32"``; ``.npy`` ``sidecar=True``; ``.obj`` ``decimate=1``,
-        ``up="y"``; ``.glb`` ``decimate=1``; ``.nc`` ``complevel=4``; ``.zarr``
+        ``up="y"``; ``.glb`` ``decimate=1``; ``.nc`` ``complevel=1``; ``.zarr``
         ``chunks=(1024, 1024)``, ``zarr_format=2``. Another option is a ValueError naming the
         options the format accepts.
 
@@ -271,7 +279,7 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
     return Path(path)
 
 
-def read_dem(path, band=None):
+def read_dem(path, band=None, *, allow_missing=None):
     """Read a DEM written by :func:`write_dem` (or by another tool, in a format it reads).
 
     Parameters
@@ -286,6 +294,10 @@ def read_dem(path, band=None):
         Zarr: one of the 2D data variables, in the file's order, or by name; None reads
         ``height``, or the only 2D variable, and refuses a file of several others. ``.npy``,
         ``.png`` and ``.r16`` hold one band: ``band`` must be None or 1.
+    allow_missing : bool, optional
+        A Zarr store with missing chunks is refused (its heights would be NaN there silently);
+        True reads them as NaN. None: refused, unless inside
+        :func:`~anisoterrain.io.netcdf_zarr.missing_chunks_allowed` (the CLI's ``--allow-missing``).
 
     Returns
     -------
@@ -331,7 +343,11 @@ def read_dem(path, band=None):
         raise AnisoterrainError(f"{fmt.description} ({path}) is write-only; readable formats: {readable}")
     if not Path(path).exists():
         raise FileNotFoundError(f"no such file: {path}")
-    if "band" in inspect.signature(fmt.reader).parameters:
+    check_read_fits(path)
+    accepted = inspect.signature(fmt.reader).parameters
+    if "allow_missing" in accepted:
+        return to_dataarray(fmt.reader(path, band=band, allow_missing=allow_missing))
+    if "band" in accepted:
         return to_dataarray(fmt.reader(path, band=band))
     band_index(band, (None,), Path(path).name)  # one band: None or 1
     return to_dataarray(fmt.reader(path))

@@ -37,6 +37,8 @@ version 2.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import json
 import numbers
@@ -46,11 +48,11 @@ import numpy as np
 
 from .._shared.dask import is_dask_array, require
 from .._shared.errors import AnisoterrainError
-from ._atomic import atomic_outputs
+from ._atomic import atomic_outputs, write_bytes
 from ._raster import plain_attrs, raster_from_input, to_dataarray
 from ._stream import WindowWriter, store_into
 
-__all__ = ["ZarrWriter", "read_netcdf", "read_zarr", "write_netcdf", "write_zarr"]
+__all__ = ["ZarrWriter", "missing_chunks_allowed", "read_netcdf", "read_zarr", "write_netcdf", "write_zarr"]
 
 
 def _require(module):
@@ -149,12 +151,42 @@ def _dataset(raster, value=lambda v: v, defaults=None):
 _COORD_ENCODING = {"x": {"_FillValue": None}, "y": {"_FillValue": None}}
 
 
-def write_netcdf(path, raster, *, force=False, complevel=4):
-    """Write a NetCDF-4 file (h5netcdf engine, zlib level ``complevel``, 0 for none)."""
+#: NetCDF compression: zlib level 1 with byte shuffle in 1024 x 1024 chunks: faster than zlib level 4
+#: without shuffle and smaller on terrain heights (the shuffle groups the bytes of the exponents);
+#: standard NetCDF-4 filters that GDAL, xarray and netCDF4 read.
+NETCDF_COMPLEVEL = 1
+NETCDF_CHUNK = 1024
+
+
+def netcdf_encoding(ds, complevel=NETCDF_COMPLEVEL):
+    """The encoding of every 2D data variable of ``ds``: zlib ``complevel`` (0: none), shuffle, chunks."""
+    encoding = {}
+    for name, var in ds.data_vars.items():
+        if var.ndim != 2 or not complevel:
+            continue
+        chunks = tuple(min(NETCDF_CHUNK, n) for n in var.shape)
+        encoding[name] = {"zlib": True, "complevel": complevel, "shuffle": True, "chunksizes": chunks}
+    return encoding
+
+
+def store_netcdf(tmp, ds, encoding=None):
+    """Write ``ds`` as NetCDF-4 to the new file ``tmp``: built in memory by h5netcdf, then written
+    with every write checked (:func:`~anisoterrain.io._atomic.write_bytes`).
+
+    HDF5 writing straight to a full disk fails inside its own flush, with a RuntimeError from
+    h5py at close (or a crash when the half-closed file is collected); in memory it cannot fail
+    that way, and the one checked write names the disk's error.
+    """
+    write_bytes(tmp, ds.to_netcdf(engine="h5netcdf", encoding=encoding))
+
+
+def write_netcdf(path, raster, *, force=False, complevel=NETCDF_COMPLEVEL):
+    """Write a NetCDF-4 file (h5netcdf engine; zlib level ``complevel`` with shuffle in 1024 x 1024
+    chunks, 0 for none)."""
     _write_netcdf(path, raster, force=force, complevel=complevel)
 
 
-def _write_netcdf(path, raster, *, force=False, complevel=4, defaults=None):
+def _write_netcdf(path, raster, *, force=False, complevel=NETCDF_COMPLEVEL, defaults=None):
     """:func:`write_netcdf`, with the CF ``defaults`` of :func:`_dataset`. CF flag values
     (``flag_values``) are stored in the variable's own type, as CF 3.5 asks."""
     _require("h5netcdf")
@@ -164,9 +196,9 @@ def _write_netcdf(path, raster, *, force=False, complevel=4, defaults=None):
     var = ds[raster.name]
     if "flag_values" in var.attrs:
         var.attrs["flag_values"] = np.asarray(var.attrs["flag_values"]).astype(var.dtype)
-    encoding = {raster.name: {"zlib": True, "complevel": complevel} if complevel else {}, **_COORD_ENCODING}
+    encoding = {**netcdf_encoding(ds, complevel), **_COORD_ENCODING}
     with atomic_outputs([path], force=force) as (tmp,):
-        ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding)
+        store_netcdf(tmp, ds, encoding)
 
 
 def _the_variable(ds, path, band=None):
@@ -280,7 +312,7 @@ class ZarrWriter(WindowWriter):
             raise AnisoterrainError(f"chunks must be (rows, cols), got {chunks!r}") from None
         if min(chunks) < 1:
             raise AnisoterrainError(f"chunks must be positive, got {chunks!r}")
-        self.chunks, self._format, self._array = chunks, zarr_format, None
+        self.chunks, self._format, self._array, self._touched = chunks, zarr_format, None, set()
         super().__init__(path, grid, force=force)
 
     def _open(self, temp_path):
@@ -307,13 +339,27 @@ class ZarrWriter(WindowWriter):
         )
         import zarr
 
-        self._array = zarr.open_group(str(temp_path), mode="r+", zarr_format=self._format)[grid.name]
+        group = zarr.open_group(str(temp_path), mode="r+", zarr_format=self._format)
+        # Every chunk is stored, even one of NaN only: a missing chunk then means a broken store.
+        self._array = group[grid.name].with_config({"write_empty_chunks": True})
 
     def _write(self, row0, col0, block):
         rows, cols = block.shape
         self._array[row0 : row0 + rows, col0 : col0 + cols] = block
+        (cr, cc), last = self.chunks, (row0 + rows - 1, col0 + cols - 1)
+        self._touched.update(
+            (i, j) for i in range(row0 // cr, last[0] // cr + 1) for j in range(col0 // cc, last[1] // cc + 1)
+        )
 
     def _finish(self):
+        """Store the chunks no window reached (NaN, or 0 for integers): a complete store has every
+        chunk, so that a missing one always means a store cut short (:func:`read_zarr`)."""
+        (cr, cc), (rows, cols) = self.chunks, self.shape
+        fill = np.nan if self.dtype.kind == "f" else 0
+        for i in range(-(-rows // cr)):
+            for j in range(-(-cols // cc)):
+                if (i, j) not in self._touched:
+                    self._array[i * cr : (i + 1) * cr, j * cc : (j + 1) * cc] = fill
         self._array = None
 
     def _discard(self):
@@ -328,7 +374,41 @@ def write_zarr(path, raster, *, force=False, chunks=None, zarr_format=2):
         store_into(writer, raster.heights)
 
 
-def read_zarr(path, band=None):
+#: Whether :func:`read_zarr` reads a store's missing chunks as NaN (``--allow-missing``) when its
+#: ``allow_missing`` is not given; set for a block by :func:`missing_chunks_allowed`.
+_ALLOW_MISSING = contextvars.ContextVar("anisoterrain_allow_missing_chunks", default=False)
+
+
+@contextlib.contextmanager
+def missing_chunks_allowed(allowed=True):
+    """Inside the block, :func:`read_zarr` without ``allow_missing`` reads missing chunks as NaN
+    (``allowed``) or refuses them (the default outside)."""
+    token = _ALLOW_MISSING.set(bool(allowed))
+    try:
+        yield
+    finally:
+        _ALLOW_MISSING.reset(token)
+
+
+def _check_chunks(path, name, allow_missing):
+    """Refuse a store whose variable ``name`` lacks chunks (a copy cut short, a lost file): Zarr
+    reads a missing chunk as its fill value, which would turn lost heights into NaN silently.
+    :class:`ZarrWriter` writes every chunk, even one of NaN only."""
+    import zarr
+
+    array = zarr.open_array(str(path), path=name, mode="r")
+    present, total = array.nchunks_initialized, array.nchunks
+    if present < total and not allow_missing:
+        raise AnisoterrainError(
+            f"{path}: {total - present} of the {total} chunks of {name!r} are missing (a copy cut short?); "
+            "give allow_missing=True (--allow-missing) to read them as NaN"
+        )
+
+
+def read_zarr(path, band=None, allow_missing=None):
     """Open a Zarr store lazily into a :class:`Raster` whose heights are a Dask array; ``band``:
-    see :func:`_the_variable`."""
-    return _raster_from_xarray(_the_variable(open_store(path), path, band))
+    see :func:`_the_variable`. A store with missing chunks is refused unless ``allow_missing``
+    (None: as :func:`missing_chunks_allowed` says, refused by default), which reads them as NaN."""
+    var = _the_variable(open_store(path), path, band)
+    _check_chunks(path, var.name, _ALLOW_MISSING.get() if allow_missing is None else allow_missing)
+    return _raster_from_xarray(var)

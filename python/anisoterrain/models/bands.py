@@ -58,7 +58,7 @@ import numpy as np
 from .._shared import validate as v
 from .._shared.directions import bearing_to_azimuth, fold_axis
 from .._shared.errors import AnisoterrainError
-from .base import HURST, SIGMA, Bounds, Model, _cos_sin_deg, _power
+from .base import ANGLE, HURST, SIGMA, Bounds, Model, _cos_sin_deg, _power
 from .spec import FitSpec, FlatParameters
 
 __all__ = [
@@ -122,7 +122,7 @@ def lattice_direction(azimuth, max_component: int = MAX_COMPONENT, tolerance: fl
     >>> lattice_direction(-45.0)
     (1, -1)
     """
-    azimuth = float(_wrap180(v.check_number("azimuth", azimuth)))
+    azimuth = float(_wrap180(v.check_number("azimuth", azimuth, ANGLE.lo, ANGLE.hi)))
     best, error = _nearest_lattice_direction(azimuth, int(max_component))
     if error <= float(tolerance):
         return best
@@ -149,7 +149,7 @@ def nearest_lattice_direction(azimuth, max_component: int = MAX_COMPONENT):
     >>> nearest_lattice_direction(90.3)
     (0, 1)
     """
-    azimuth = float(_wrap180(v.check_number("azimuth", azimuth)))
+    azimuth = float(_wrap180(v.check_number("azimuth", azimuth, ANGLE.lo, ANGLE.hi)))
     return _nearest_lattice_direction(azimuth, int(max_component))[0]
 
 
@@ -495,7 +495,7 @@ class Bands(Model):
         set_ = object.__setattr__
         set_(self, "hurst", tuple(v.check_number("hurst", h, 0.0, 1.0, lo_open=True, hi_open=True) for h in hurst))
         set_(self, "sigma", tuple(v.check_number("sigma", s, SIGMA.lo, SIGMA.hi) for s in sigma))
-        set_(self, "azimuth", tuple(v.check_number("azimuth", a) for a in azimuth))
+        set_(self, "azimuth", tuple(v.check_number("azimuth", a, ANGLE.lo, ANGLE.hi) for a in azimuth))
         if ridge_bearing is not None:
             set_(self, "azimuth", tuple(bands_azimuth_for_ridge(ridge_bearing, self.hurst, self.sigma, self.azimuth)))
 
@@ -644,10 +644,13 @@ class AFBF(Model):
         edges, beta, tau = self._cells()
         a, b = np.deg2rad(edges[:-1]), np.deg2rad(edges[1:])
         alpha = 2.0 * beta
-        # int_a^b |cos(theta - psi)|^alpha dtheta for every (lag, cell)
+        # int_a^b |cos(theta - psi)|^alpha dtheta for every (direction, cell): once per distinct direction
+        # (a fit's lags repeat a few dozen directions at many lengths)
+        psi, inverse = np.unique(psi, return_inverse=True)
         arc = cos_power_integral(alpha[None, :], b[None, :] - psi[:, None]) - cos_power_integral(
             alpha[None, :], a[None, :] - psi[:, None]
         )
+        arc = arc[inverse.ravel()]
         with np.errstate(divide="ignore"):
             radial = np.where(r[:, None] > 0, r[:, None] ** alpha[None, :], 0.0)
         total = np.sum(tau[None, :] * radial * arc, axis=1).reshape(shape)
