@@ -1,9 +1,16 @@
 //! Bindings of the SAR kernels (anisoterrain-core's `sar` module): borrow the arrays (which
 //! must be C-contiguous), release the GIL around the core call, hand the results to NumPy.
 use anisoterrain_core::region::Region;
+use anisoterrain_core::sar::cells::{self, RadarGrid};
+use anisoterrain_core::sar::circle;
+use anisoterrain_core::sar::ellipsoid::{self, Ellipsoid};
+use anisoterrain_core::sar::lines;
+use anisoterrain_core::sar::orbit::Orbit;
 use anisoterrain_core::sar::{self, Grid, RangeLines, SlantGrid, Viewing};
 use anisoterrain_core::threads::with_threads;
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -244,4 +251,252 @@ pub fn sar_speckle_factors<'py>(
         .map_err(to_py)?
         .map_err(to_py)?;
     shaped(py, out, [w.rows(), w.cols()])
+}
+
+fn orbit_of<'a>(
+    times: &'a PyReadonlyArray1<'_, f64>,
+    positions: &'a PyReadonlyArray2<'_, f64>,
+    velocities: &'a PyReadonlyArray2<'_, f64>,
+) -> PyResult<Orbit<'a>> {
+    Orbit::new(
+        times.as_slice()?,
+        positions.as_slice()?,
+        velocities.as_slice()?,
+    )
+    .map_err(to_py)
+}
+
+/// Interpolated (position, velocity, acceleration) of the orbit (`times` (n,), `positions` and
+/// `velocities` (n, 3), ECEF) at every time of `at`: three (len(at), 3) arrays.
+#[pyfunction]
+pub fn sar_orbit_states<'py>(
+    py: Python<'py>,
+    times: PyReadonlyArray1<'py, f64>,
+    positions: PyReadonlyArray2<'py, f64>,
+    velocities: PyReadonlyArray2<'py, f64>,
+    at: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let orbit = orbit_of(&times, &positions, &velocities)?;
+    let at = at.as_slice()?;
+    let mut out = [Vec::new(), Vec::new(), Vec::new()];
+    for &t in at {
+        let s = orbit.at(t);
+        out[0].extend(s.position);
+        out[1].extend(s.velocity);
+        out[2].extend(s.acceleration);
+    }
+    let items = out
+        .into_iter()
+        .map(|v| shaped(py, v, [at.len(), 3]))
+        .collect::<PyResult<Vec<_>>>()?;
+    PyTuple::new(py, items)
+}
+
+/// Radar geometry of a grid of nodes (geodetic `lon`, `lat` in degrees, ellipsoidal `h` in m,
+/// (rows, cols) each) seen from the orbit: the tuple (azimuth_time, slant_range, incidence,
+/// local_incidence, gamma_area, area, mask) of (rows, cols) arrays (angles in radians; mask 1
+/// layover, 2 shadow; all 0 without `masks`). `ellipsoid` = (a, f); Newton starts from `guess` (s).
+#[pyfunction]
+#[pyo3(signature = (lon, lat, h, times, positions, velocities, ellipsoid, guess, masks=true, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sar_orbit_geometry<'py>(
+    py: Python<'py>,
+    lon: PyReadonlyArray2<'py, f64>,
+    lat: PyReadonlyArray2<'py, f64>,
+    h: PyReadonlyArray2<'py, f64>,
+    times: PyReadonlyArray1<'py, f64>,
+    positions: PyReadonlyArray2<'py, f64>,
+    velocities: PyReadonlyArray2<'py, f64>,
+    ellipsoid: Pair,
+    guess: f64,
+    masks: bool,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (rows, cols) = (h.shape()[0], h.shape()[1]);
+    let orbit = orbit_of(&times, &positions, &velocities)?;
+    let (lo, la, z) = (lon.as_slice()?, lat.as_slice()?, h.as_slice()?);
+    let shape_of = Ellipsoid {
+        a: ellipsoid.0,
+        f: ellipsoid.1,
+    };
+    let (g, mask) = py
+        .detach(|| {
+            with_threads(threads, || {
+                let g = ellipsoid::node_radar(lo, la, z, rows, cols, &orbit, shape_of, guess)?;
+                let mask = if masks {
+                    lines::orbit_masks(
+                        &g.ecef,
+                        &g.azimuth_time,
+                        &g.slant_range,
+                        rows,
+                        cols,
+                        &orbit,
+                    )?
+                } else {
+                    vec![0u8; rows * cols]
+                };
+                Ok::<_, anisoterrain_core::CoreError>((g, mask))
+            })
+        })
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    let shape = [rows, cols];
+    let mut items = Vec::with_capacity(7);
+    for values in [
+        g.azimuth_time,
+        g.slant_range,
+        g.incidence,
+        g.local_incidence,
+        g.gamma_area,
+        g.area,
+    ] {
+        items.push(shaped(py, values, shape)?);
+    }
+    items.push(shaped(py, mask, shape)?);
+    PyTuple::new(py, items)
+}
+
+/// Sums of `values` (any shape) spread bilinearly onto a (lines, samples) radar grid at the
+/// fractional cell indices `line`, `sample` (same shape); non-finite values are skipped.
+#[pyfunction]
+#[pyo3(signature = (values, line, sample, lines, samples))]
+pub fn sar_splat<'py>(
+    py: Python<'py>,
+    values: PyReadonlyArray2<'py, f64>,
+    line: PyReadonlyArray2<'py, f64>,
+    sample: PyReadonlyArray2<'py, f64>,
+    lines: usize,
+    samples: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (v, l, s) = (values.as_slice()?, line.as_slice()?, sample.as_slice()?);
+    let grid = RadarGrid { lines, samples };
+    let out = py.detach(|| cells::splat(v, l, s, grid)).map_err(to_py)?;
+    shaped(py, out, [lines, samples])
+}
+
+/// Bilinear samples of the radar `image` (lines, samples) at fractional cell indices `line`,
+/// `sample` ((rows, cols) each): a (rows, cols) array, NaN outside the image.
+#[pyfunction]
+#[pyo3(signature = (image, line, sample, threads=None))]
+pub fn sar_sample_radar<'py>(
+    py: Python<'py>,
+    image: PyReadonlyArray2<'py, f64>,
+    line: PyReadonlyArray2<'py, f64>,
+    sample: PyReadonlyArray2<'py, f64>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let grid = RadarGrid {
+        lines: image.shape()[0],
+        samples: image.shape()[1],
+    };
+    let shape = [line.shape()[0], line.shape()[1]];
+    let (im, l, s) = (image.as_slice()?, line.as_slice()?, sample.as_slice()?);
+    let out = py
+        .detach(|| with_threads(threads, || cells::sample(im, l, s, grid)))
+        .map_err(to_py)?
+        .map_err(to_py)?;
+    shaped(py, out, shape)
+}
+
+/// Zero-Doppler time, slant range and sensor position of ECEF points `points` (n, 3) seen from the
+/// orbit, Newton from `guess` (s) for the first point and from the previous point's time after:
+/// the tuple (times (n,), ranges (n,), sensor positions (n, 3)).
+#[pyfunction]
+#[pyo3(signature = (points, times, positions, velocities, guess))]
+pub fn sar_zero_doppler<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    times: PyReadonlyArray1<'py, f64>,
+    positions: PyReadonlyArray2<'py, f64>,
+    velocities: PyReadonlyArray2<'py, f64>,
+    guess: f64,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let orbit = orbit_of(&times, &positions, &velocities)?;
+    let x = points.as_slice()?;
+    let n = x.len() / 3;
+    let (t, r, p) =
+        py.detach(|| anisoterrain_core::sar::orbit::zero_doppler_points(&orbit, x, guess));
+    let items = vec![
+        t.into_pyarray(py).into_any(),
+        r.into_pyarray(py).into_any(),
+        shaped(py, p, [n, 3])?,
+    ];
+    PyTuple::new(py, items)
+}
+
+type OrbitArrays<'py> = (
+    PyReadonlyArray1<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+);
+
+/// Slant range from `second` of each pixel's ellipsoid point: pixels at zero-Doppler time `t`
+/// and range `r` ((n,)) on `first`, set by the ECEF `points` ((n, 3)); `ellipsoid` = (a, f).
+#[pyfunction]
+#[pyo3(signature = (t, r, points, first, second, ellipsoid, guess))]
+#[allow(clippy::too_many_arguments)]
+pub fn sar_flat_ranges<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    r: PyReadonlyArray1<'py, f64>,
+    points: PyReadonlyArray2<'py, f64>,
+    first: OrbitArrays<'py>,
+    second: OrbitArrays<'py>,
+    ellipsoid: Pair,
+    guess: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let o1 = orbit_of(&first.0, &first.1, &first.2)?;
+    let o2 = orbit_of(&second.0, &second.1, &second.2)?;
+    let (t, r, x) = (t.as_slice()?, r.as_slice()?, points.as_slice()?);
+    check_pixels(t.len(), r.len(), x.len(), t.len())?;
+    let e = Ellipsoid {
+        a: ellipsoid.0,
+        f: ellipsoid.1,
+    };
+    let out = py.detach(|| circle::flat_ranges(t, r, x, (&o1, &o2), e, guess));
+    Ok(out.into_pyarray(py).into_any())
+}
+
+fn check_pixels(t: usize, r: usize, x: usize, phase: usize) -> PyResult<()> {
+    if r != t || x != 3 * t || phase != t {
+        return Err(to_py(anisoterrain_core::CoreError::Shape(format!(
+            "t, r (and phase) must have one value per pixel and points three, got {t}, {r}, {x} and {phase}"
+        ))));
+    }
+    Ok(())
+}
+
+/// Ellipsoidal heights of the points whose phase `k_wave (R2 - R1)` is `phase` on each pixel's
+/// range-Doppler circle (pixels as in `sar_flat_ranges`), by `steps` Newton steps.
+#[pyfunction]
+#[pyo3(signature = (t, r, points, phase, k_wave, first, second, ellipsoid, guess, steps))]
+#[allow(clippy::too_many_arguments)]
+pub fn sar_invert_heights<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    r: PyReadonlyArray1<'py, f64>,
+    points: PyReadonlyArray2<'py, f64>,
+    phase: PyReadonlyArray1<'py, f64>,
+    k_wave: f64,
+    first: OrbitArrays<'py>,
+    second: OrbitArrays<'py>,
+    ellipsoid: Pair,
+    guess: f64,
+    steps: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let o1 = orbit_of(&first.0, &first.1, &first.2)?;
+    let o2 = orbit_of(&second.0, &second.1, &second.2)?;
+    let (t, r, x, ph) = (
+        t.as_slice()?,
+        r.as_slice()?,
+        points.as_slice()?,
+        phase.as_slice()?,
+    );
+    check_pixels(t.len(), r.len(), x.len(), ph.len())?;
+    let e = Ellipsoid {
+        a: ellipsoid.0,
+        f: ellipsoid.1,
+    };
+    let out = py.detach(|| circle::invert(t, r, x, ph, k_wave, (&o1, &o2), e, guess, steps));
+    Ok(out.into_pyarray(py).into_any())
 }
