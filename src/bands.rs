@@ -5,7 +5,7 @@ use anisoterrain_core::bands::{coarse_span, compose, compose_into, Direction};
 use anisoterrain_core::compose::Axis;
 use anisoterrain_core::mpd1d::Mpd1d;
 use anisoterrain_core::region::Region;
-use anisoterrain_core::rng::PROCESS_BANDS_MPD;
+use anisoterrain_core::rng::{Stream, PROCESS_BANDS_MPD};
 use anisoterrain_core::threads::with_threads;
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray2};
 use pyo3::prelude::*;
@@ -41,7 +41,7 @@ pub fn bands_spans(
 /// Band `band`'s 1D MPD process at coarse nodes `start .. start + count` (float64): node k's
 /// normal is drawn at (k, band) of the K-band process.
 #[pyfunction]
-#[pyo3(signature = (seed, band, world_scale, coarse_sd, level_sd, start, count, threads=None))]
+#[pyo3(signature = (seed, band, world_scale, coarse_sd, level_sd, start, count, threads=None, stream=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn band_mpd1d<'py>(
     py: Python<'py>,
@@ -53,6 +53,7 @@ pub fn band_mpd1d<'py>(
     start: i64,
     count: usize,
     threads: Option<usize>,
+    stream: u32,
 ) -> PyResult<Bound<'py, PyAny>> {
     let spec = Mpd1d::new(
         seed,
@@ -61,7 +62,8 @@ pub fn band_mpd1d<'py>(
         level_sd.as_array().to_vec(),
         (1.0, 0.0),
     )
-    .map_err(to_py)?;
+    .map_err(to_py)?
+    .with_stream(Stream::from_version(stream).map_err(to_py)?);
     let values = py
         .detach(|| {
             with_threads(threads, || {

@@ -9,6 +9,7 @@ use anisoterrain_core::height::Height;
 use anisoterrain_core::mpd1d::Mpd1d;
 use anisoterrain_core::mpd2d::{LevelSd, Mpd2d, Net};
 use anisoterrain_core::region::Region;
+use anisoterrain_core::rng::Stream;
 use anisoterrain_core::threads::with_threads;
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -110,7 +111,7 @@ fn level_table(level_sd: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<LevelSd>> {
 /// `level_sd` is an (n_levels, 3) array of displacement deviations (horizontal edge,
 /// vertical edge, centre), coarse to fine, with n_levels = log2(world_scale).
 #[pyfunction]
-#[pyo3(signature = (net, seed, world_scale, coarse_sd, level_sd, window, dtype="float32", threads=None))]
+#[pyo3(signature = (net, seed, world_scale, coarse_sd, level_sd, window, dtype="float32", threads=None, stream=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn mpd2d<'py>(
     py: Python<'py>,
@@ -122,9 +123,12 @@ pub fn mpd2d<'py>(
     window: (i64, i64, usize, usize),
     dtype: &str,
     threads: Option<usize>,
+    stream: u32,
 ) -> PyResult<Bound<'py, PyAny>> {
     let levels = level_table(&level_sd)?;
-    let spec = Mpd2d::new(parse_net(net)?, seed, world_scale, coarse_sd, levels).map_err(to_py)?;
+    let spec = Mpd2d::new(parse_net(net)?, seed, world_scale, coarse_sd, levels)
+        .map_err(to_py)?
+        .with_stream(Stream::from_version(stream).map_err(to_py)?);
     let window = region(window)?;
     let dtype = parse_dtype(dtype)?;
     run_2d(
@@ -139,7 +143,7 @@ pub fn mpd2d<'py>(
 
 /// Values of a 1D MPD process at lattice nodes `start .. start + count` (float64).
 #[pyfunction]
-#[pyo3(signature = (seed, world_scale, coarse_sd, level_sd, mix, start, count, threads=None))]
+#[pyo3(signature = (seed, world_scale, coarse_sd, level_sd, mix, start, count, threads=None, stream=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn mpd1d<'py>(
     py: Python<'py>,
@@ -151,9 +155,12 @@ pub fn mpd1d<'py>(
     start: i64,
     count: usize,
     threads: Option<usize>,
+    stream: u32,
 ) -> PyResult<Bound<'py, PyAny>> {
     let levels = level_sd.as_array().to_vec();
-    let spec = Mpd1d::new(seed, world_scale, coarse_sd, levels, mix).map_err(to_py)?;
+    let spec = Mpd1d::new(seed, world_scale, coarse_sd, levels, mix)
+        .map_err(to_py)?
+        .with_stream(Stream::from_version(stream).map_err(to_py)?);
     let values = py
         .detach(|| with_threads(threads, || spec.generate(start, count)))
         .map_err(to_py)?

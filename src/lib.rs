@@ -26,6 +26,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate::cfbs_spans, m)?)?;
     m.add_function(wrap_pyfunction!(generate::cfbs_compose, m)?)?;
     m.add_function(wrap_pyfunction!(random::philox_block, m)?)?;
+    m.add_function(wrap_pyfunction!(random::philox4x32_block, m)?)?;
     m.add_function(wrap_pyfunction!(random::normals, m)?)?;
     m.add_function(wrap_pyfunction!(random::power, m)?)?;
     m.add_function(wrap_pyfunction!(estimate::increment_sums, m)?)?;

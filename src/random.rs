@@ -5,7 +5,8 @@
 //! Glue only: the sampler is `anisoterrain_core::sample`, the powers `anisoterrain_core::power`.
 use std::borrow::Cow;
 
-use anisoterrain_core::rng::{key_for_seed, philox4x64_10};
+use anisoterrain_core::philox32::{key32, philox4x32_10};
+use anisoterrain_core::rng::{key_for_seed, philox4x64_10, Stream};
 use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
@@ -18,22 +19,31 @@ pub fn philox_block(seed: u64, counter: [u64; 4]) -> [u64; 4] {
     philox4x64_10(counter, key_for_seed(seed))
 }
 
+/// One Philox4x32-10 block for `counter` under stream 2's key of `seed`.
+#[pyfunction]
+pub fn philox4x32_block(seed: u64, counter: [u32; 4]) -> [u32; 4] {
+    philox4x32_10(counter, key32(key_for_seed(seed)))
+}
+
 /// The first `count` standard normals of every node of `window` = (row0, col0, rows, cols):
 /// an array of shape (rows, cols, count), float64. Node (row, col) draws from its stream (its
 /// lane of the block it shares with three neighbours, then its private stream; see
 /// anisoterrain-core's rng module), as in the generators: the first normal is the one the
-/// generators use.
+/// generators use. `stream` is the stream version (1 or 2).
 #[pyfunction]
+#[pyo3(signature = (seed, process, window, count, stream=1))]
 pub fn normals<'py>(
     py: Python<'py>,
     seed: u64,
     process: u64,
     window: (i64, i64, usize, usize),
     count: usize,
+    stream: u32,
 ) -> PyResult<Bound<'py, PyAny>> {
     let w = region(window)?;
+    let stream = Stream::from_version(stream).map_err(to_py)?;
     let values = py
-        .detach(|| anisoterrain_core::sample::normals(seed, process, w, count))
+        .detach(|| anisoterrain_core::sample::normals(stream, seed, process, w, count))
         .map_err(to_py)?;
     Ok(values
         .into_pyarray(py)

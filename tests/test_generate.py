@@ -47,11 +47,15 @@ def _digest(values):
 
 
 def golden_terrains():
+    """The golden terrains of both normal streams: stream 1's under their names of every earlier
+    release, stream 2's prefixed ``stream2-``."""
     out = {}
-    for net in NETS:
-        out[f"fbs-{net}"] = at.generate(at.FBS(0.7), (33, 20), seed=2009, net=net, dtype="float64")
-    out["cfbs-mpd"] = at.generate(at.CFBS(0.3, 0.6, rho=0.8), (33, 20), seed=2009, dtype="float64")
-    out["cfbs-mpd-rotated"] = at.generate(at.CFBS(0.4, 0.8, azimuth=30), (33, 20), seed=2009, dtype="float64")
+    for stream, prefix in ((1, ""), (2, "stream2-")):
+        how = dict(seed=2009, dtype="float64", stream=stream)
+        for net in NETS:
+            out[f"{prefix}fbs-{net}"] = at.generate(at.FBS(0.7), (33, 20), net=net, **how)
+        out[f"{prefix}cfbs-mpd"] = at.generate(at.CFBS(0.3, 0.6, rho=0.8), (33, 20), **how)
+        out[f"{prefix}cfbs-mpd-rotated"] = at.generate(at.CFBS(0.4, 0.8, azimuth=30), (33, 20), **how)
     return out
 
 

@@ -76,4 +76,4 @@ pub mod threads;
 pub use analysis::estimate;
 pub use error::{CoreError, Result};
 pub use generation::{bands, buffer, compose, height, mpd1d, mpd2d, region};
-pub use random::{power, rng, sample};
+pub use random::{philox32, power, rng, sample};

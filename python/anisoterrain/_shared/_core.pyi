@@ -43,9 +43,10 @@ def mpd2d(
     window: Window,
     dtype: Dtype = "float32",
     threads: int | None = None,
+    stream: int = 1,
 ) -> _Heights:
     """2D random midpoint displacement of ``window``; ``level_sd`` is (log2(world_scale), 3):
-    deviations of (horizontal edge, vertical edge, centre) nodes, coarse to fine."""
+    deviations of (horizontal edge, vertical edge, centre) nodes, coarse to fine; ``stream`` the stream version."""
 
 def mpd1d(
     seed: int,
@@ -56,6 +57,7 @@ def mpd1d(
     start: int,
     count: int,
     threads: int | None = None,
+    stream: int = 1,
 ) -> npt.NDArray[np.float64]:
     """1D MPD at lattice nodes ``start .. start + count``; draws are ``mix[0] n0 + mix[1] n1``."""
 
@@ -79,13 +81,17 @@ def cfbs_compose(
     ``bx_start, bx_start + 1, ...`` (likewise ``by``) and must cover the spans ``cfbs_spans`` gives."""
 
 # Random numbers and powers (src/random.rs).
-__all__ += ["normals", "philox_block", "power"]
+__all__ += ["normals", "philox4x32_block", "philox_block", "power"]
 
 def philox_block(seed: int, counter: Sequence[int]) -> list[int]:
     """Philox4x64-10 of the four words ``counter`` under the key (seed, "anisoter")."""
 
-def normals(seed: int, process: int, window: Window, count: int) -> npt.NDArray[np.float64]:
-    """(rows, cols, count) standard normals: the first ``count`` (1 to 65536) of each node's stream."""
+def philox4x32_block(seed: int, counter: Sequence[int]) -> list[int]:
+    """Philox4x32-10 of the four 32-bit words ``counter`` under stream 2's key of ``seed``."""
+
+def normals(seed: int, process: int, window: Window, count: int, stream: int = 1) -> npt.NDArray[np.float64]:
+    """(rows, cols, count) standard normals: the first ``count`` (1 to 65536) of each node's stream (version
+    ``stream``, 1 or 2)."""
 
 def power(base: npt.NDArray[np.float64], exponent: float) -> npt.NDArray[np.float64]:
     """``base ** exponent`` element by element with the core's pure-Rust libm (the same bits on every machine);
@@ -120,6 +126,7 @@ def band_mpd1d(
     start: int,
     count: int,
     threads: int | None = None,
+    stream: int = 1,
 ) -> npt.NDArray[np.float64]:
     """Band ``band``'s 1D MPD process at coarse nodes ``start .. start + count``."""
 

@@ -121,6 +121,7 @@ def run_generation(model, *, method, net, opts):
         median_slope=opts["median_slope"],
         reference_length=opts["reference_length"],
         world_scale=opts["world_scale"],
+        stream=opts["stream"],
         threads=opts["threads"],
     )
     if opts["relief"] is not None and opts["median_slope"] is not None:

@@ -176,6 +176,14 @@ terrain_options = option_group(
         help="Coordinate reference system of the output, e.g. EPSG:32633: kept by .tif, .hdr/.dat, .nc, "
         ".zarr and the sidecars of .npy, .png and .r16 (meshes store none).",
     ),
+    click.option(
+        "--stream",
+        type=click.IntRange(1, 2),
+        default=1,
+        show_default=True,
+        help="Version of the normal stream: 1 (Philox4x64, the terrains of earlier releases) or 2 (Philox4x32 "
+        "in SIMD lanes, faster); recorded in the output's attributes.",
+    ),
     threads_option,
 )
 

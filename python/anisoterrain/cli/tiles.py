@@ -67,7 +67,7 @@ tile_options = option_group(
 
 
 #: The options that are fields of the tiles' GenerationSpec (besides the model's method and net).
-_GENERATION_OPTIONS = ("pixel_size", "relief", "reference_length", "world_scale", "dtype")
+_GENERATION_OPTIONS = ("pixel_size", "relief", "reference_length", "world_scale", "dtype", "stream")
 
 
 def _write_options(opts):

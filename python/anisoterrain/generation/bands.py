@@ -111,7 +111,7 @@ def _mpd_table(hurst: float, sigma: float, world_scale: int, length: float):
     return coarse, table
 
 
-def bands_mpd_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
+def bands_mpd_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None, stream=1):
     """A band model by one window-addressable 1D MPD per band (``net`` is ignored)."""
     bands = _as_bands(model)
     _check_band_memory(bands, geometry, dtype)
@@ -125,32 +125,32 @@ def bands_mpd_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype: 
         coarse, table = _mpd_table(
             bands.hurst[k], bands.sigma[k], geometry.world_scale, geometry.reference_length / delta
         )
-        return _core.band_mpd1d(seed, k, geometry.world_scale, coarse, table, start, count, threads)
+        return _core.band_mpd1d(seed, k, geometry.world_scale, coarse, table, start, count, threads, stream)
 
     return _sum_in_groups(layout, spans, geometry, dtype, threads, values_of)
 
 
-def band_fgn(hurst: float, n: int, *, seed: int, band: int) -> np.ndarray:
+def band_fgn(hurst: float, n: int, *, seed: int, band: int, stream: int = 1) -> np.ndarray:
     r"""``n`` values of unit-variance fractional Gaussian noise for band ``band``, exactly.
 
     Davies & Harte (1987) as :func:`anisoterrain.generators.exact.davies_harte_fgn`: the
     circulant of size m = 2N (N >= n a fast FFT length) with first row
     (gamma(0) .. gamma(N), gamma(N-1) .. gamma(1)) has eigenvalues lambda >= 0, and
     Re FFT(sqrt(lambda / m) xi) has covariance gamma(|j - k|); here xi_j is the complex normal
-    ``_core.normals(seed, 10, (band, j, 1, 1), 2)``, so every band has its own draws.
+    ``_core.normals(seed, 10, (band, j, 1, 1), 2, stream)``, so every band has its own draws.
     """
     half = sfft.next_fast_len(int(n))
     gamma = fgn_autocovariance(hurst, half)
     row = np.concatenate([gamma, gamma[-2:0:-1]])
     m = row.size
     eigen = _sqrt_eigenvalues(sfft.fft(row, workers=1).real, f"fractional Gaussian noise (H = {hurst:g})")
-    pairs = _core.normals(seed, PROCESS_BANDS_EXACT, (band, 0, 1, m), 2)
+    pairs = _core.normals(seed, PROCESS_BANDS_EXACT, (band, 0, 1, m), 2, stream)
     xi = np.ascontiguousarray(pairs).view(np.complex128)[0, :, 0]
     xi *= eigen / math.sqrt(m)
     return sfft.fft(xi, overwrite_x=True, workers=1).real[:n].copy()
 
 
-def bands_exact_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
+def bands_exact_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None, stream=1):
     """A band model with exact (Davies-Harte) fBm at every band's coarse nodes (``net`` is ignored).
 
     The processes cover the spans of the whole shape, so a window equals the crop.
@@ -168,7 +168,7 @@ def bands_exact_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype
         step_sd = sigma * (delta / geometry.reference_length) ** hurst
         path = np.zeros(spans[k][1])
         if path.size > 1:
-            np.cumsum(band_fgn(hurst, path.size - 1, seed=seed, band=k) * step_sd, out=path[1:])
+            np.cumsum(band_fgn(hurst, path.size - 1, seed=seed, band=k, stream=stream) * step_sd, out=path[1:])
         return path
 
     return _sum_in_groups(layout, spans, geometry, dtype, threads, values_of)

@@ -109,11 +109,11 @@ def _workers(threads):
     return cpu_count() if threads is None else int(threads)
 
 
-def _complex_normals(seed: int, process: int, shape) -> np.ndarray:
+def _complex_normals(seed: int, process: int, shape, stream: int = 1) -> np.ndarray:
     """Standard complex normals A + iB (A, B independent N(0, 1)), one per node of ``shape``,
-    a pure function of (seed, process, node)."""
+    a pure function of (seed, process, node) under normal stream version ``stream``."""
     rows, cols = shape
-    pairs = _core.normals(seed, process, (0, 0, rows, cols), 2)
+    pairs = _core.normals(seed, process, (0, 0, rows, cols), 2, stream)
     return np.ascontiguousarray(pairs).view(np.complex128)[..., 0]
 
 
@@ -198,7 +198,7 @@ def fgn_autocovariance(hurst: float, n: int) -> np.ndarray:
     return 0.5 * (np.abs(k + 1) ** two_h - 2 * k**two_h + np.abs(k - 1) ** two_h)
 
 
-def davies_harte_fgn(hurst: float, n: int, *, seed: int, process: int, threads=None) -> np.ndarray:
+def davies_harte_fgn(hurst: float, n: int, *, seed: int, process: int, threads=None, stream=1) -> np.ndarray:
     r"""``n`` values of unit-variance fractional Gaussian noise, exactly (Davies & Harte 1987).
 
     The Toeplitz covariance of the n values is embedded in the circulant of size
@@ -210,7 +210,7 @@ def davies_harte_fgn(hurst: float, n: int, *, seed: int, process: int, threads=N
     .. math:: W = \operatorname{Re}\, \mathrm{FFT}\!\left(\sqrt{\lambda / m}\; \xi\right)
 
     has covariance exactly :math:`\gamma(|j - k|)` (Wood & Chan 1994), and ``W[:n]`` is
-    returned. ``xi_j`` is ``_core.normals(seed, process, (0, j, 1, 1), 2)``.
+    returned. ``xi_j`` is ``_core.normals(seed, process, (0, j, 1, 1), 2, stream)``.
     """
     n = check_int("n", n, minimum=1)
     half = sfft.next_fast_len(n)
@@ -218,12 +218,12 @@ def davies_harte_fgn(hurst: float, n: int, *, seed: int, process: int, threads=N
     row = np.concatenate([gamma, gamma[-2:0:-1]])
     m = row.size
     eigen = _sqrt_eigenvalues(sfft.fft(row, workers=1).real, f"fractional Gaussian noise (H = {hurst:g})")
-    xi = _complex_normals(seed, process, (1, m))[0]
+    xi = _complex_normals(seed, process, (1, m), stream)[0]
     xi *= eigen / math.sqrt(m)
     return sfft.fft(xi, overwrite_x=True, workers=_workers(threads)).real[:n].copy()
 
 
-def fbm_davies_harte(hurst: float, step_sd: float, count: int, *, seed: int, process: int, threads=None):
+def fbm_davies_harte(hurst: float, step_sd: float, count: int, *, seed: int, process: int, threads=None, stream=1):
     r"""Exact fBm at ``count`` equally spaced nodes, starting at 0.
 
     ``B[0] = 0`` and ``B[k] = step_sd * sum_{j < k} W_j`` with ``W`` from
@@ -232,12 +232,12 @@ def fbm_davies_harte(hurst: float, step_sd: float, count: int, *, seed: int, pro
     """
     out = np.zeros(int(count))
     if count > 1:
-        noise = davies_harte_fgn(hurst, count - 1, seed=seed, process=process, threads=threads)
+        noise = davies_harte_fgn(hurst, count - 1, seed=seed, process=process, threads=threads, stream=stream)
         np.cumsum(noise * step_sd, out=out[1:])
     return out
 
 
-def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
+def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None, stream=1):
     r"""A CFBS with exact fBm processes: method ``"exact"``.
 
     .. math:: f(x, y) = p\, B_x(u) + (1 - p)\, B_y(w)
@@ -277,7 +277,8 @@ def exact_cfbs_heights(model: Model, geometry: Geometry, *, seed: int, net: Net,
     axes = []
     for process, fbm, start, count in ((PROCESS_EXACT_X, model.bx, u0, nu), (PROCESS_EXACT_Y, model.by, w0, nw)):
         step_sd = fbm.sigma * (delta / length) ** fbm.hurst
-        values = fbm_davies_harte(fbm.hurst, step_sd, count, seed=seed, process=process, threads=threads)
+        draws = dict(seed=seed, process=process, threads=threads, stream=stream)
+        values = fbm_davies_harte(fbm.hurst, step_sd, count, **draws)
         axes.append((start, values))
     return compose_cfbs(model, geometry, tuple(axes), dtype=dtype, threads=threads)
 
@@ -384,7 +385,7 @@ def _stein_sqrt_eigenvalues_cached(hurst: float, spacing: float, grid: tuple, wo
     return value
 
 
-def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
+def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None, stream=1):
     r"""An exact isotropic FBS by Stein's (2002) method: method ``"stein"``.
 
     With the terrain scaled so that its diagonal is 1 (``spacing`` Stein units per pixel,
@@ -431,7 +432,7 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtyp
     _check_grid_memory(1.25 * (16 * grid[0] * (grid[1] // 2 + 1) + 2 * grid[0] * grid[1]), "stein", (rows, cols), grid)
     sqrt_eigen = _stein_sqrt_eigenvalues_cached(float(hurst), float(spacing), tuple(grid), _workers(threads))
     m_rows, m_cols = grid
-    pairs = _core.normals(seed, PROCESS_STEIN, (0, 0, m_rows, m_cols // 2 + 1), 2)
+    pairs = _core.normals(seed, PROCESS_STEIN, (0, 0, m_rows, m_cols // 2 + 1), 2, stream)
     spectrum = hermitian_noise(pairs, m_cols)
     del pairs
     # a_k = sqrt(lambda_k / M), unfolding the even quarter along the rows, a block at a time.
@@ -444,7 +445,7 @@ def stein_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtyp
     field = synthesize(spectrum, m_cols, rows, cols, _workers(threads))
     del spectrum
     field -= field[0, 0]
-    z1, z2 = _core.normals(seed, PROCESS_STEIN, (-1, 0, 1, 1), 2)[0, 0]
+    z1, z2 = _core.normals(seed, PROCESS_STEIN, (-1, 0, 1, 1), 2, stream)[0, 0]
     c2 = stein_constants(hurst)[2]
     slope = math.sqrt(2.0 * c2) * spacing
     field += slope * (np.arange(cols) * z1)[None, :] + slope * (np.arange(rows) * z2)[:, None]
@@ -496,7 +497,7 @@ def spectral_norm_lags(shape) -> np.ndarray:
     return np.unique(np.round(np.geomspace(1, top, 12)).astype(int))
 
 
-def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
+def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None, stream=1):
     r"""An FBS by FFT spectral synthesis (Saupe 1988): method ``"spectral"``, an approximation.
 
     On the periodic grid of the smallest even fast FFT sizes covering the shape,
@@ -541,7 +542,7 @@ def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, d
             log_ratio.append(np.log(target) - np.log(spectral_variogram(power, lags, axis)))
     amplitude = math.exp(0.5 * float(np.mean(np.concatenate(log_ratio))))
     m_cols = grid[1]
-    pairs = _core.normals(seed, PROCESS_SPECTRAL, (0, 0, grid[0], m_cols // 2 + 1), 2)
+    pairs = _core.normals(seed, PROCESS_SPECTRAL, (0, 0, grid[0], m_cols // 2 + 1), 2, stream)
     spectrum = hermitian_noise(pairs, m_cols)
     del pairs
     spectrum *= np.sqrt(power[:, : m_cols // 2 + 1]) * amplitude

@@ -78,13 +78,14 @@ def displacement_table(model: Model, net: str, world_scale: int, reference_lengt
     return coarse, table
 
 
-def mpd_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
-    """Heights by MPD: the separable 1D pair for a CFBS (eq 10), a 2D net otherwise."""
+def mpd_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None, stream=1):
+    """Heights by MPD: the separable 1D pair for a CFBS (eq 10), a 2D net otherwise; every
+    draw from normal stream version ``stream``."""
     if isinstance(model, CFBS):
-        axes = cfbs_mpd_axes(model, geometry, seed=seed, threads=threads)
+        axes = cfbs_mpd_axes(model, geometry, seed=seed, threads=threads, stream=stream)
         return compose_cfbs(model, geometry, axes, dtype=dtype, threads=threads)
     coarse, table = displacement_table(model, net, geometry.world_scale, geometry.reference_length)
-    return _core.mpd2d(net, seed, geometry.world_scale, coarse, table, geometry.window, dtype, threads)
+    return _core.mpd2d(net, seed, geometry.world_scale, coarse, table, geometry.window, dtype, threads, stream)
 
 
 def _table_1d(process: FBM1D, world_scale: int, reference_length: float):
@@ -100,7 +101,7 @@ def _table_1d(process: FBM1D, world_scale: int, reference_length: float):
     return coarse, table
 
 
-def cfbs_mpd_axes(model: CFBS, geometry: Geometry, *, seed: int, threads=None):
+def cfbs_mpd_axes(model: CFBS, geometry: Geometry, *, seed: int, threads=None, stream=1):
     """Node values of Bx and By by 1D MPD, over the spans the window reads.
 
     The 1D lattices have spacing ``delta`` pixels, their coarsest nodes lie every
@@ -112,6 +113,6 @@ def cfbs_mpd_axes(model: CFBS, geometry: Geometry, *, seed: int, threads=None):
     mix_y = (model.rho, float(np.sqrt(1.0 - model.rho**2)))
     cx, tx = _table_1d(model.bx, scale, length)
     cy, ty = _table_1d(model.by, scale, length)
-    bx = _core.mpd1d(seed, scale, cx, tx, (1.0, 0.0), u0, nu, threads)
-    by = _core.mpd1d(seed, scale, cy, ty, mix_y, w0, nw, threads)
+    bx = _core.mpd1d(seed, scale, cx, tx, (1.0, 0.0), u0, nu, threads, stream)
+    by = _core.mpd1d(seed, scale, cy, ty, mix_y, w0, nw, threads, stream)
     return (u0, bx), (w0, by)

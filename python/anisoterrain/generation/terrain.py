@@ -26,6 +26,9 @@ from .mpd import NETS
 __all__ = ["GenerationSpec", "check_seed", "generate", "generate_array", "generate_dask", "regenerate"]
 
 _DTYPES = ("float32", "float64")
+#: The versions of the counter-based normal stream (the core's ``rng`` and ``philox32``): 1 is
+#: Philox4x64-10 (the stream of every earlier release), 2 Philox4x32-10 in SIMD lanes.
+STREAMS = (1, 2)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,6 +62,12 @@ class GenerationSpec(Options):
     median_slope : float, optional
         Instead of ``relief``: rescale the heights so that the median slope is this many
         degrees, in (0, 90).
+    stream : {1, 2}
+        Version of the counter-based normal stream every draw comes from: 1, Philox4x64-10 (the
+        stream of every earlier release, so old seeds give the same terrain), or 2,
+        Philox4x32-10 computed in SIMD lanes with one 32-bit word per node (Salmon et al.
+        2011), cheaper per node. The two give different terrains of the same statistics; the
+        version is recorded in the attributes (``stream``) and :func:`regenerate` uses it.
 
     Examples
     --------
@@ -79,6 +88,7 @@ class GenerationSpec(Options):
     reference_length: float | None = None
     world_scale: int | None = None
     median_slope: float | None = None
+    stream: int = 1
 
     rules: ClassVar[Mapping[str, Rule]] = {
         "method": Choice(tuple(METHODS)),
@@ -88,6 +98,7 @@ class GenerationSpec(Options):
         "relief": Real(POSITIVE, " (meters)", optional=True),
         "reference_length": Real(POSITIVE, " (meters)", optional=True),
         "median_slope": Real(Bounds(0.0, 90.0, lo_open=True, hi_open=True), " degrees", optional=True),
+        "stream": Choice(STREAMS),
     }
 
     def _check_together(self):
@@ -109,8 +120,11 @@ class GenerationSpec(Options):
         )
 
 
-def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triangle", dtype="float32", threads=None):
-    """Heights of ``geometry.window`` as a bare ndarray (no relief, no coordinates)."""
+def generate_array(
+    model, geometry: Geometry, *, seed, method="mpd", net="triangle", dtype="float32", threads=None, stream=1
+):
+    """Heights of ``geometry.window`` as a bare ndarray (no relief, no coordinates), drawn from
+    normal stream version ``stream``."""
     if not isinstance(model, Model):
         raise AnisoterrainError(f"model must be an anisoterrain model (FBS, CFBS), got {type(model).__name__}")
     check_choice("method", method, METHODS)
@@ -118,7 +132,9 @@ def generate_array(model, geometry: Geometry, *, seed, method="mpd", net="triang
     check_choice("dtype", dtype, _DTYPES)
     if threads is not None:
         threads = check_int("threads", threads, minimum=1)
-    return METHODS[method](model, geometry, seed=check_seed(seed), net=net, dtype=dtype, threads=threads)
+    check_choice("stream", stream, STREAMS)
+    how = dict(net=net, dtype=dtype, threads=threads, stream=stream)
+    return METHODS[method](model, geometry, seed=check_seed(seed), **how)
 
 
 def generate(model=None, shape=None, *, seed, spec=None, threads=None, progress=False, **keywords):
@@ -177,7 +193,7 @@ def generate(model=None, shape=None, *, seed, spec=None, threads=None, progress=
     refuse_unknown("generate", keywords)
     geometry = spec.geometry(shape)
     check_memory(geometry.window[2:], spec.dtype)
-    how = dict(seed=seed, method=spec.method, net=spec.net, dtype=spec.dtype, threads=threads)
+    how = dict(seed=seed, method=spec.method, net=spec.net, dtype=spec.dtype, threads=threads, stream=spec.stream)
     heights = _generate_in_bands(model, geometry, **how) if progress else generate_array(model, geometry, **how)
     scale, offset = 1.0, 0.0
     if spec.relief is not None:
@@ -299,24 +315,22 @@ def check_memory(shape, dtype, factor=MEMORY_FACTOR):
     )
 
 
-def _generate_in_bands(model, geometry, *, seed, method, net, dtype, threads, band_points=1 << 22):
-    """The window of ``geometry`` computed band by band under a progress bar."""
+def _generate_in_bands(model, geometry, *, band_points=1 << 22, **how):
+    """The window of ``geometry`` computed band by band under a progress bar (``how``: the
+    keywords of :func:`generate_array`)."""
     import sys
 
     from tqdm.auto import tqdm
 
     rows, cols = geometry.window[2:]
     band = max(1, band_points // cols)
-    out = np.empty((rows, cols), dtype=dtype)
-    if method != "mpd":  # the exact methods compute their whole domain at once
-        return generate_array(model, geometry, seed=seed, method=method, net=net, dtype=dtype, threads=threads)
+    out = np.empty((rows, cols), dtype=how["dtype"])
+    if how["method"] != "mpd":  # the exact methods compute their whole domain at once
+        return generate_array(model, geometry, **how)
     with tqdm(total=rows, desc="generate", unit="row", file=sys.stderr, leave=False) as bar:
         for start in range(0, rows, band):
             count = min(band, rows - start)
-            part = geometry.part(start, 0, count, cols)
-            out[start : start + count] = generate_array(
-                model, part, seed=seed, method=method, net=net, dtype=dtype, threads=threads
-            )
+            out[start : start + count] = generate_array(model, geometry.part(start, 0, count, cols), **how)
             bar.update(count)
     return out
 
@@ -347,24 +361,26 @@ def uses_net(model, method) -> bool:
 
 
 #: The fields of :class:`GenerationSpec` that :func:`generation_attrs` records.
-_RECORDED = ("method", "net", "pixel_size", "dtype", "relief")
+_RECORDED = ("method", "net", "pixel_size", "dtype", "relief", "stream")
 
 
 def generation_attrs(model, geometry, *, seed, spec=None, height_scale, height_offset, **keywords):
     """The attributes that make a terrain reproducible (flat, so every format can keep them).
 
     ``spec`` is the :class:`GenerationSpec` of the terrain, or its fields ``method``, ``net``,
-    ``pixel_size``, ``dtype`` and ``relief`` as keywords (not both).
+    ``pixel_size``, ``dtype``, ``relief`` and ``stream`` as keywords (not both).
     """
     from .._shared.version import __version__
 
     spec = take(GenerationSpec, spec, keywords, name="spec", function="generation_attrs", only=_RECORDED)
     refuse_unknown("generation_attrs", keywords)
-    method, net, pixel_size, dtype, relief = (getattr(spec, key) for key in _RECORDED)
+    method, net, pixel_size, dtype, relief, stream = (getattr(spec, key) for key in _RECORDED)
     return {
         "model": model.name,
         "model_params": json.dumps(model.params()),
         "seed": int(seed),
+        # The version of the normal stream the draws came from (files without it used 1).
+        "stream": int(stream),
         "method": method,
         "net": net if uses_net(model, method) else "none",
         "shape": list(geometry.shape),
@@ -426,6 +442,7 @@ def regenerate(attrs, **overrides):
             reference_length=float(attrs["reference_length_m"]),
             # The default world of a shape is recomputed the same; only an explicit one is passed.
             world_scale=int(attrs["world_scale"]) if int(attrs["explicit_world"]) else None,
+            stream=int(attrs.get("stream", 1)),
         )
         shape = tuple(int(v) for v in attrs["shape"])
         relief = None if attrs["relief"] == "none" else float(attrs["relief"])
@@ -504,7 +521,8 @@ def generate_dask(model, shape, *, chunks, seed, spec=None, scheduler=None, **ke
     geometry = spec.geometry(shape)
     seed = check_seed(seed)
     # Validate model, net and dtype now (on a 1 x 1 window) rather than inside a worker.
-    generate_array(model, geometry.part(0, 0, 1, 1), seed=seed, method=spec.method, net=spec.net, dtype=spec.dtype)
+    how = dict(method=spec.method, net=spec.net, dtype=spec.dtype, stream=spec.stream)
+    generate_array(model, geometry.part(0, 0, 1, 1), seed=seed, **how)
     lazy = functools.partial(
         _lazy_heights, da, _chunk_sizes(chunks, geometry), model=model, geometry=geometry, seed=seed, spec=spec
     )
@@ -519,23 +537,23 @@ def generate_dask(model, shape, *, chunks, seed, spec=None, scheduler=None, **ke
 
 def _lazy_heights(da, chunks, scale, offset, *, model, geometry, seed, spec):
     """The Dask array of the window's heights, ``heights * scale + offset``, one window per chunk
-    (``spec`` the :class:`GenerationSpec`: its net and dtype)."""
-    net, dtype = spec.net, spec.dtype
+    (``spec`` the :class:`GenerationSpec`: its net, dtype and stream)."""
     return da.map_blocks(
         functools.partial(
-            _chunk_heights, model=model, geometry=geometry, seed=seed, net=net, dtype=dtype, scale=scale, offset=offset
+            _chunk_heights, model=model, geometry=geometry, seed=seed, spec=spec, scale=scale, offset=offset
         ),
         chunks=chunks,
-        dtype=dtype,
-        meta=np.empty((0, 0), dtype=dtype),
+        dtype=spec.dtype,
+        meta=np.empty((0, 0), dtype=spec.dtype),
     )
 
 
-def _chunk_heights(block_info=None, *, model, geometry, seed, net, dtype, scale, offset):
+def _chunk_heights(block_info=None, *, model, geometry, seed, spec, scale, offset):
     """One chunk: the window of the world that ``block_info`` places it at (by MPD)."""
     (r0, r1), (c0, c1) = block_info[None]["array-location"]
     part = geometry.part(r0, c0, r1 - r0, c1 - c0)
-    heights = generate_array(model, part, seed=seed, method="mpd", net=net, dtype=dtype, threads=1)
+    how = dict(method="mpd", net=spec.net, dtype=spec.dtype, stream=spec.stream, threads=1)
+    heights = generate_array(model, part, seed=seed, **how)
     if scale != 1.0 or offset != 0.0:
         apply_relief(heights, scale, offset)
     return heights

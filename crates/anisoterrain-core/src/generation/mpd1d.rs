@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use crate::compose::Axis;
 use crate::error::{CoreError, Result};
 use crate::mpd2d::{check_level_sds, check_levels};
-use crate::rng::{key_for_seed, BlockCache, Normal, PROCESS_CFBS_MPD};
+use crate::rng::{key_for_seed, Normal, Stream, StreamCache, PROCESS_CFBS_MPD};
 
 /// A 1D MPD process, checked once by [`Mpd1d::new`].
 #[derive(Debug, Clone)]
@@ -25,6 +25,7 @@ pub struct Mpd1d {
     coarse_sd: f64,
     levels: Vec<f64>,
     mix: (f64, f64),
+    stream: Stream,
 }
 
 impl Mpd1d {
@@ -61,7 +62,14 @@ impl Mpd1d {
             coarse_sd,
             levels,
             mix,
+            stream: Stream::V1,
         })
+    }
+
+    /// The same process drawn from stream version `stream` ([`Stream::V1`] unless set).
+    pub fn with_stream(mut self, stream: Stream) -> Self {
+        self.stream = stream;
+        self
     }
 
     /// Values at lattice nodes `start .. start + count`.
@@ -91,7 +99,8 @@ impl Mpd1d {
         let ranges = level_ranges(start, count, self.levels.len());
         let normal = Normal::new();
         let key = key_for_seed(self.seed);
-        let new_cache = || BlockCache::new(key, process);
+        self.stream.check_process(process)?;
+        let new_cache = || StreamCache::new(self.stream, key, process);
         let scale = self.world_scale as i64;
         let (lo, hi) = ranges[0];
         let mut values: Vec<f64> = (lo..=hi)
@@ -118,13 +127,13 @@ impl Mpd1d {
     /// Node `k`'s draw (finest-lattice index) in stream `row`: its first normal, mixed with
     /// its second when `mix.1` is not zero (By).
     #[inline(always)]
-    fn draw(&self, normal: &Normal, cache: &mut BlockCache, k: i64, row: i64) -> f64 {
-        let mut stream = cache.stream(k, row);
-        let n0 = normal.sample(&mut stream);
+    fn draw(&self, normal: &Normal, cache: &mut StreamCache, k: i64, row: i64) -> f64 {
+        let mut draws = cache.node(k, row);
+        let n0 = normal.next(&mut draws);
         if self.mix.1 == 0.0 {
             self.mix.0 * n0
         } else {
-            self.mix.0 * n0 + self.mix.1 * normal.sample(&mut stream)
+            self.mix.0 * n0 + self.mix.1 * normal.next(&mut draws)
         }
     }
 
@@ -134,7 +143,7 @@ impl Mpd1d {
     fn refined(
         &self,
         normal: &Normal,
-        cache: &mut BlockCache,
+        cache: &mut StreamCache,
         coarse: Axis,
         l: usize,
         a: i64,

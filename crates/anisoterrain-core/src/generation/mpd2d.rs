@@ -43,7 +43,7 @@ use rayon::prelude::*;
 use crate::error::{CoreError, Result};
 use crate::height::Height;
 use crate::region::Region;
-use crate::rng::{key_for_seed, Normal, RowNormals, PROCESS_MPD2D};
+use crate::rng::{key_for_seed, Normal, RowNormals, Stream, PROCESS_MPD2D};
 
 /// The mesh of the subdivision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -111,6 +111,7 @@ pub struct Mpd2d {
     world_scale: u64,
     coarse_sd: f64,
     levels: Vec<LevelSd>,
+    stream: Stream,
 }
 
 /// Rows per parallel task. Small enough to balance two to many cores, big enough that the
@@ -196,7 +197,19 @@ impl Mpd2d {
             world_scale,
             coarse_sd,
             levels,
+            stream: Stream::V1,
         })
+    }
+
+    /// The same world drawn from stream version `stream` ([`Stream::V1`] unless set).
+    pub fn with_stream(mut self, stream: Stream) -> Self {
+        self.stream = stream;
+        self
+    }
+
+    /// The stream version the world draws from.
+    pub fn stream(&self) -> Stream {
+        self.stream
     }
 
     /// The mesh of the subdivision.
@@ -254,6 +267,7 @@ impl Mpd2d {
                 sd: self.levels[k - 1],
                 normal: &normal,
                 key,
+                stream: self.stream,
             };
             level = refiner.refine();
         }
@@ -273,7 +287,7 @@ fn coarsest_level<T: Height>(
         .par_chunks_mut(region.cols())
         .enumerate()
         .for_each_init(
-            || RowNormals::new(key, PROCESS_MPD2D),
+            || RowNormals::with_stream(spec.stream, key, PROCESS_MPD2D),
             |draws, (r, row)| {
                 let i = region.row0() + r as i64;
                 let (col0, row_px) = (region.col0() * scale, i * scale);
@@ -297,6 +311,7 @@ struct Refiner<'a, T> {
     sd: LevelSd,
     normal: &'a Normal,
     key: [u64; 2],
+    stream: Stream,
 }
 
 /// Diamond-square centres of a band: odd fine rows `row0, row0 + 2, ...`, odd fine columns
@@ -375,7 +390,7 @@ impl<'a, T: Height> Refiner<'a, T> {
         fine.par_chunks_mut(BAND_ROWS * region.cols())
             .enumerate()
             .for_each_init(
-                || RowNormals::new(self.key, PROCESS_MPD2D),
+                || RowNormals::with_stream(self.stream, self.key, PROCESS_MPD2D),
                 |draws, (band, chunk)| {
                     let first = region.row0() + (band * BAND_ROWS) as i64;
                     let rows = chunk.len() / region.cols();

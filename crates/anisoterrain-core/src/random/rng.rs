@@ -44,6 +44,74 @@
 //! `philox4x64_10(c, key)` (NumPy increments the counter before each block), which lets the
 //! Python tests check this implementation bit for bit against an independent one.
 
+use crate::error::{CoreError, Result};
+use crate::philox32::{self, PrivateStream};
+
+/// The version of the counter-based normal stream a generator draws from.
+///
+/// Version 1 is this module's Philox4x64-10 layout; version 2 is [`crate::philox32`]'s
+/// Philox4x32-10 layout (one 32-bit word per node, blocks shared by the nodes of a level,
+/// computed in SIMD lanes), several times cheaper per node. The same seed gives different
+/// terrains under the two versions; each is reproducible forever under its number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Stream {
+    /// Philox4x64-10, a quarter block per node (the stream of every release before).
+    #[default]
+    V1,
+    /// Philox4x32-10, one 32-bit word per node.
+    V2,
+}
+
+impl Stream {
+    /// The stream of `version` (1 or 2).
+    pub fn from_version(version: u32) -> Result<Self> {
+        match version {
+            1 => Ok(Stream::V1),
+            2 => Ok(Stream::V2),
+            _ => Err(CoreError::invalid("stream", "1 or 2", version)),
+        }
+    }
+
+    /// The version number.
+    pub fn version(self) -> u32 {
+        match self {
+            Stream::V1 => 1,
+            Stream::V2 => 2,
+        }
+    }
+
+    /// `process` as stream 2's 8-bit process field (stream 1 takes any process).
+    pub fn check_process(self, process: u64) -> Result<u32> {
+        if self == Stream::V2 && process >= 1 << 8 {
+            return Err(CoreError::invalid(
+                "process",
+                "below 256 for stream 2",
+                process,
+            ));
+        }
+        Ok(process as u32)
+    }
+}
+
+/// A source of 64-bit random words: a node's stream after its first word.
+pub trait Words {
+    /// The next 64 random bits.
+    fn next_u64(&mut self) -> u64;
+
+    /// A uniform number in the open interval (0, 1), from the top 53 bits.
+    #[inline]
+    fn next_open01(&mut self) -> f64 {
+        open01(self.next_u64())
+    }
+}
+
+impl Words for PrivateStream {
+    #[inline]
+    fn next_u64(&mut self) -> u64 {
+        PrivateStream::next_u64(self)
+    }
+}
+
 /// `"anisoter"` as a little-endian u64: the second key word.
 pub const KEY_TAG: u64 = u64::from_le_bytes(*b"anisoter");
 
@@ -277,6 +345,52 @@ impl NodeStream {
     }
 }
 
+impl Words for NodeStream {
+    #[inline]
+    fn next_u64(&mut self) -> u64 {
+        NodeStream::next_u64(self)
+    }
+}
+
+/// The normals of one node under either stream version: [`Normal::next`] draws them in order.
+pub enum NodeDraws {
+    /// Stream 1: the node's words.
+    V1(NodeStream),
+    /// Stream 2: the node's 32-bit first word (until it is used), then its private stream.
+    V2(Option<u32>, PrivateStream),
+}
+
+/// The streams of the nodes of one process under one stream version, for callers that draw
+/// node by node (stream 1 remembers the last shared block, stream 2 computes each node's).
+pub enum StreamCache {
+    /// Stream 1.
+    V1(BlockCache),
+    /// Stream 2: its key and process.
+    V2([u32; 2], u32),
+}
+
+impl StreamCache {
+    /// The streams of `process` under `key` in version `stream` (`process < 2^8` for stream 2).
+    pub fn new(stream: Stream, key: [u64; 2], process: u64) -> Self {
+        match stream {
+            Stream::V1 => StreamCache::V1(BlockCache::new(key, process)),
+            Stream::V2 => StreamCache::V2(philox32::key32(key), process as u32),
+        }
+    }
+
+    /// The draws of node (`col`, `row`).
+    #[inline]
+    pub fn node(&mut self, col: i64, row: i64) -> NodeDraws {
+        match self {
+            StreamCache::V1(cache) => NodeDraws::V1(cache.stream(col, row)),
+            StreamCache::V2(key, process) => NodeDraws::V2(
+                Some(philox32::first_word(*key, *process, col, row)),
+                PrivateStream::new(*key, *process, col, row),
+            ),
+        }
+    }
+}
+
 /// Remembers the last shared block, so that a walk along a row computes each block once.
 pub struct BlockCache {
     key: [u64; 2],
@@ -357,9 +471,49 @@ impl Normal {
         Normal { x, f }
     }
 
+    /// The next normal number of a node's draws, under its stream version.
+    #[inline]
+    pub fn next(&self, draws: &mut NodeDraws) -> f64 {
+        match draws {
+            NodeDraws::V1(stream) => self.sample(stream),
+            NodeDraws::V2(first, stream) => match first.take() {
+                Some(word) => self.first32(word, stream),
+                None => self.sample(stream),
+            },
+        }
+    }
+
+    /// The first normal of a stream-2 node from its 32-bit first word `word`, continuing on
+    /// its private `stream` in the rare case that needs more words.
+    #[inline(always)]
+    fn first32(&self, word: u32, stream: &mut PrivateStream) -> f64 {
+        let layer = (word & 0xff) as usize;
+        let u = symmetric24(word);
+        let x = u * self.x[layer];
+        if x.abs() < self.x[layer + 1] {
+            return x;
+        }
+        self.slow_first(layer, u, x, stream)
+    }
+
+    /// The first normal of node (`col`, `row`) of `process` under stream 2, whose first word
+    /// is `word` (from [`philox32::first_words`]): the stream-2 analogue of
+    /// [`sample_first`](Self::sample_first).
+    #[inline(always)]
+    pub fn sample_first32(
+        &self,
+        word: u32,
+        key: [u32; 2],
+        process: u32,
+        col: i64,
+        row: i64,
+    ) -> f64 {
+        self.first32(word, &mut PrivateStream::new(key, process, col, row))
+    }
+
     /// One standard normal number drawn from `stream`.
     #[inline]
-    pub fn sample(&self, stream: &mut NodeStream) -> f64 {
+    pub fn sample<W: Words>(&self, stream: &mut W) -> f64 {
         loop {
             let bits = stream.next_u64();
             let layer = (bits & 0xff) as usize;
@@ -387,7 +541,12 @@ impl Normal {
         if x.abs() < self.x[layer + 1] {
             return x;
         }
-        self.slow_first(layer, u, x, NodeStream::after_first(key, process, col, row))
+        self.slow_first(
+            layer,
+            u,
+            x,
+            &mut NodeStream::after_first(key, process, col, row),
+        )
     }
 
     /// The fast ziggurat test of [`sample_first`](Self::sample_first) on a row of first
@@ -417,17 +576,17 @@ impl Normal {
     /// The rest of [`sample_first`](Self::sample_first) after its fast test failed.
     #[cold]
     #[inline(never)]
-    fn slow_first(&self, layer: usize, u: f64, x: f64, mut stream: NodeStream) -> f64 {
-        match self.wedge_or_tail(layer, u, x, &mut stream) {
+    fn slow_first<W: Words>(&self, layer: usize, u: f64, x: f64, stream: &mut W) -> f64 {
+        match self.wedge_or_tail(layer, u, x, stream) {
             Some(value) => value,
-            None => self.sample(&mut stream),
+            None => self.sample(stream),
         }
     }
 
     /// After the fast test failed for `x = u * x[layer]`: the tail draw at the base layer,
     /// else the wedge test (`None` when it rejects and a new draw is needed).
     #[inline]
-    fn wedge_or_tail(&self, layer: usize, u: f64, x: f64, stream: &mut NodeStream) -> Option<f64> {
+    fn wedge_or_tail<W: Words>(&self, layer: usize, u: f64, x: f64, stream: &mut W) -> Option<f64> {
         if layer == 0 {
             return Some(self.tail(stream, u < 0.0));
         }
@@ -441,7 +600,7 @@ impl Normal {
 
     /// Marsaglia's (1964) tail method for |x| > R.
     #[cold]
-    fn tail(&self, stream: &mut NodeStream, negative: bool) -> f64 {
+    fn tail<W: Words>(&self, stream: &mut W, negative: bool) -> f64 {
         loop {
             let x = -libm::log(stream.next_open01()) / ZIG_R;
             let y = -libm::log(stream.next_open01());
@@ -464,6 +623,51 @@ impl Normal {
         let mut stream = NodeStream::new(key, process, col, row);
         let first = self.sample(&mut stream);
         (first, self.sample(&mut stream))
+    }
+}
+
+/// A symmetric uniform in (-1, 1) from the top 24 bits of a 32-bit word:
+/// `(k + 1/2) / 2^23 - 1` for `k = word >> 8`.
+#[inline(always)]
+fn symmetric24(word: u32) -> f64 {
+    ((word >> 8) as f64 + 0.5) * (1.0 / 8_388_608.0) - 1.0
+}
+
+impl Normal {
+    /// [`fast_row`](Self::fast_row) on stream 2's 32-bit first words.
+    fn fast_row32(&self, words: &[u32], out: &mut [f64], slow: &mut [u8]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports the feature the function enables.
+                unsafe { fast_row32_avx2(&self.x, words, out, slow) };
+                return;
+            }
+        }
+        fast_row32_loop(&self.x, words, out, slow);
+    }
+}
+
+/// [`fast_row32_loop`] compiled with AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn fast_row32_avx2(
+    table: &[f64; LAYERS + 1],
+    words: &[u32],
+    out: &mut [f64],
+    slow: &mut [u8],
+) {
+    fast_row32_loop(table, words, out, slow);
+}
+
+/// The body of [`Normal::fast_row32`]: the fast test of [`Normal::sample_first32`] per word.
+#[inline(always)]
+fn fast_row32_loop(table: &[f64; LAYERS + 1], words: &[u32], out: &mut [f64], slow: &mut [u8]) {
+    for ((&bits, value), flag) in words.iter().zip(out.iter_mut()).zip(slow.iter_mut()) {
+        let layer = (bits & 0xff) as usize;
+        let x = symmetric24(bits) * table[layer];
+        *value = x;
+        *flag = (x.abs() < table[layer + 1]) as u8 ^ 1;
     }
 }
 
@@ -511,6 +715,8 @@ fn fast_row_loop(table: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], slow
 pub struct RowNormals {
     key: [u64; 2],
     process: u64,
+    stream: Stream,
+    words32: Vec<u32>,
     words: Vec<u64>,
     values: Vec<f64>,
     slow: Vec<u8>,
@@ -520,9 +726,17 @@ impl RowNormals {
     /// Empty buffers for the nodes of `process` under `key` (they grow to the longest row
     /// asked for).
     pub fn new(key: [u64; 2], process: u64) -> Self {
+        Self::with_stream(Stream::V1, key, process)
+    }
+
+    /// Empty buffers for the nodes of `process` under `key` in stream version `stream`
+    /// (`process < 2^8` for stream 2).
+    pub fn with_stream(stream: Stream, key: [u64; 2], process: u64) -> Self {
         RowNormals {
             key,
             process,
+            stream,
+            words32: Vec::new(),
             words: Vec::new(),
             values: Vec::new(),
             slow: Vec::new(),
@@ -539,22 +753,50 @@ impl RowNormals {
         stride: i64,
         count: usize,
     ) -> &[f64] {
-        if self.words.len() < count {
-            self.words.resize(count, 0);
+        if self.values.len() < count {
             self.values.resize(count, 0.0);
             self.slow.resize(count, 0);
         }
         let (key, process) = (self.key, self.process);
-        let words = &mut self.words[..count];
         let values = &mut self.values[..count];
         let slow = &mut self.slow[..count];
-        first_words(key, process, row, col0, stride, words);
-        normal.fast_row(words, values, slow);
-        // Fix-up: eight flags (0 or 1 each) read as one word, most of them all clear.
-        let fix = |k: usize| {
-            let col = col0 + stride * k as i64;
-            normal.sample_first(words[k], key, process, col, row)
-        };
+        match self.stream {
+            Stream::V1 => {
+                if self.words.len() < count {
+                    self.words.resize(count, 0);
+                }
+                let words = &mut self.words[..count];
+                first_words(key, process, row, col0, stride, words);
+                normal.fast_row(words, values, slow);
+                fix_up(values, slow, |k| {
+                    let col = col0 + stride * k as i64;
+                    normal.sample_first(words[k], key, process, col, row)
+                });
+            }
+            Stream::V2 => {
+                if self.words32.len() < count {
+                    self.words32.resize(count, 0);
+                }
+                let (key, process) = (philox32::key32(key), process as u32);
+                let words = &mut self.words32[..count];
+                philox32::first_words(key, process, row, col0, stride, words);
+                normal.fast_row32(words, values, slow);
+                fix_up(values, slow, |k| {
+                    let col = col0 + stride * k as i64;
+                    normal.sample_first32(words[k], key, process, col, row)
+                });
+            }
+        }
+        values
+    }
+}
+
+/// `values[k] = fix(k)` where `slow[k]` is set: eight flags (0 or 1 each) read as one word,
+/// most of them all clear.
+#[inline(always)]
+fn fix_up(values: &mut [f64], slow: &[u8], fix: impl Fn(usize) -> f64) {
+    let count = values.len();
+    {
         let mut chunks = slow.chunks_exact(8);
         for (c, flags) in (&mut chunks).enumerate() {
             let mut bits = u64::from_le_bytes(flags.try_into().expect("8 flags"));
@@ -570,7 +812,6 @@ impl RowNormals {
                 values[done + j] = fix(done + j);
             }
         }
-        values
     }
 }
 

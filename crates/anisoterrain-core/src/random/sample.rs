@@ -10,8 +10,9 @@
 use rayon::prelude::*;
 
 use crate::error::{CoreError, Result};
+use crate::philox32;
 use crate::region::Region;
-use crate::rng::{key_for_seed, BlockCache, Normal};
+use crate::rng::{key_for_seed, NodeDraws, Normal, Stream, StreamCache};
 
 /// The most normals a window may draw per node.
 pub const MAX_COUNT: usize = 1 << 16;
@@ -19,8 +20,17 @@ pub const MAX_COUNT: usize = 1 << 16;
 /// The first `count` standard normals of every node of `window`, node-major: the value
 /// `k` of node (`window.row0() + r`, `window.col0() + c`) is at `(r * cols + c) * count + k`.
 ///
-/// `count` must be in `1 ..= MAX_COUNT`, and the output must have fewer than 2^48 values.
-pub fn normals(seed: u64, process: u64, window: Region, count: usize) -> Result<Vec<f64>> {
+/// `count` must be in `1 ..= MAX_COUNT`, and the output must have fewer than 2^48 values;
+/// `stream` is the stream version (its first normals are the generators' under that version;
+/// stream 2 takes a `process` below 2^8).
+pub fn normals(
+    stream: Stream,
+    seed: u64,
+    process: u64,
+    window: Region,
+    count: usize,
+) -> Result<Vec<f64>> {
+    stream.check_process(process)?;
     if count == 0 || count > MAX_COUNT {
         return Err(CoreError::invalid(
             "count",
@@ -45,15 +55,30 @@ pub fn normals(seed: u64, process: u64, window: Region, count: usize) -> Result<
     let mut out = vec![0.0f64; total];
     out.par_chunks_mut(window.cols() * count)
         .enumerate()
-        .for_each(|(r, row)| {
-            let mut cache = BlockCache::new(key, process);
-            for (c, node) in row.chunks_mut(count).enumerate() {
-                let mut stream = cache.stream(col0 + c as i64, row0 + r as i64);
-                for value in node.iter_mut() {
-                    *value = normal.sample(&mut stream);
+        .for_each_init(
+            || (StreamCache::new(stream, key, process), Vec::new()),
+            |(cache, firsts), (r, row)| {
+                let row_px = row0 + r as i64;
+                if let StreamCache::V2(key32, process32) = cache {
+                    // The row's first words in SIMD lanes, then each node's private stream.
+                    firsts.resize(window.cols(), 0u32);
+                    philox32::first_words(*key32, *process32, row_px, col0, 1, firsts);
                 }
-            }
-        });
+                for (c, node) in row.chunks_mut(count).enumerate() {
+                    let col = col0 + c as i64;
+                    let mut draws = match cache {
+                        StreamCache::V2(key32, process32) => NodeDraws::V2(
+                            Some(firsts[c]),
+                            philox32::PrivateStream::new(*key32, *process32, col, row_px),
+                        ),
+                        StreamCache::V1(_) => cache.node(col, row_px),
+                    };
+                    for value in node.iter_mut() {
+                        *value = normal.next(&mut draws);
+                    }
+                }
+            },
+        );
     Ok(out)
 }
 
@@ -71,8 +96,8 @@ mod tests {
     fn window_equals_crop_of_a_larger_window() {
         // Negative coordinates and a crop that starts inside a shared block (col 5 = 4 + 1).
         let count = 3;
-        let whole = normals(11, 5, window(-6, -9, 20, 30), count).unwrap();
-        let part = normals(11, 5, window(-2, 5, 7, 9), count).unwrap();
+        let whole = normals(Stream::V1, 11, 5, window(-6, -9, 20, 30), count).unwrap();
+        let part = normals(Stream::V1, 11, 5, window(-2, 5, 7, 9), count).unwrap();
         for r in 0..7 {
             for c in 0..9 {
                 let at = ((r + 4) * 30 + (c + 14)) * count;
@@ -85,10 +110,10 @@ mod tests {
     #[test]
     fn bit_identical_across_thread_counts() {
         let w = window(3, -17, 150, 61);
-        let one = with_threads(Some(1), || normals(2, 7, w, 2))
+        let one = with_threads(Some(1), || normals(Stream::V1, 2, 7, w, 2))
             .unwrap()
             .unwrap();
-        let three = with_threads(Some(3), || normals(2, 7, w, 2))
+        let three = with_threads(Some(3), || normals(Stream::V1, 2, 7, w, 2))
             .unwrap()
             .unwrap();
         assert_eq!(one, three);
@@ -101,7 +126,7 @@ mod tests {
     fn values_are_the_node_streams_draws() {
         let (seed, process, count) = (99u64, 5u64, 6usize);
         let w = window(-3, 4, 3, 5);
-        let got = normals(seed, process, w, count).unwrap();
+        let got = normals(Stream::V1, seed, process, w, count).unwrap();
         let normal = Normal::new();
         let key = key_for_seed(seed);
         for r in 0..3i64 {
@@ -131,11 +156,16 @@ mod tests {
     #[test]
     fn count_out_of_range_is_an_error() {
         let w = window(0, 0, 2, 2);
-        assert!(normals(0, 1, w, 0).is_err());
-        assert!(normals(0, 1, w, MAX_COUNT + 1).is_err());
-        assert_eq!(normals(0, 1, w, MAX_COUNT).unwrap().len(), 4 * MAX_COUNT);
+        assert!(normals(Stream::V1, 0, 1, w, 0).is_err());
+        assert!(normals(Stream::V1, 0, 1, w, MAX_COUNT + 1).is_err());
+        assert_eq!(
+            normals(Stream::V1, 0, 1, w, MAX_COUNT).unwrap().len(),
+            4 * MAX_COUNT
+        );
         let huge = window(0, 0, 1 << 20, 1 << 20);
-        let err = normals(0, 1, huge, 1 << 10).unwrap_err().to_string();
+        let err = normals(Stream::V1, 0, 1, huge, 1 << 10)
+            .unwrap_err()
+            .to_string();
         assert!(
             err.starts_with("window must be fewer than 2^48 draws"),
             "{err}"
