@@ -471,7 +471,15 @@ def test_dtype_and_regenerate(method, model):
     f64 = at.generate(model, (40, 33), seed=2, method=method, dtype="float64")
     f32 = at.generate(model, (40, 33), seed=2, method=method)
     assert f32.dtype == np.float32 and f64.dtype == np.float64
-    np.testing.assert_array_equal(f32.values, f64.values.astype(np.float32))
+    if method == "spectral":
+        # float32 is synthesized in complex64 (float64 in complex128): the two differ by the
+        # transforms' single-precision rounding, at most about eps32 * log2(grid size) of the
+        # field's scale for each of the two passes (Higham 2002, sec 24.1), with room 16x.
+        grid = ex._even_fast_len(40) * ex._even_fast_len(33)
+        bound = 32 * np.finfo(np.float32).eps * np.log2(grid) * np.abs(f64.values).max()
+        assert np.abs(f32.values - f64.values).max() <= bound
+    else:
+        np.testing.assert_array_equal(f32.values, f64.values.astype(np.float32))
     assert f32.attrs["method"] == method
     # regenerate() passes world_scale back only when it was explicit: the attrs alone suffice.
     again = at.regenerate(f32.attrs)

@@ -482,11 +482,83 @@ def spectral_variogram(power: np.ndarray, lags, axis: str) -> np.ndarray:
 
     evaluated for lags ``h`` (pixels) along ``axis`` ("x": columns, "y": rows).
     """
-    lags = np.asarray(lags, dtype=float)
     along = 1 if axis == "x" else 0
-    marginal = power.sum(axis=1 - along)
-    k = 2.0 * np.pi * sfft.fftfreq(power.shape[along])
+    return _marginal_variogram(power.sum(axis=1 - along), lags)
+
+
+def _marginal_variogram(marginal: np.ndarray, lags) -> np.ndarray:
+    """:func:`spectral_variogram` from the power summed over the other axis (``marginal``)."""
+    lags = np.asarray(lags, dtype=float)
+    k = 2.0 * np.pi * sfft.fftfreq(marginal.size)
     return 2.0 * (marginal[None, :] * (1.0 - np.cos(lags[:, None] * k[None, :]))).sum(axis=1)
+
+
+#: Rows of the periodic grid that the spectral method handles at once (its float64 temporaries).
+_SPECTRAL_BLOCK = 256
+
+
+def _spectral_noise(seed: int, grid, hurst: float, stream: int, ctype):
+    """The half spectrum ``sqrt(P(k)) eta_k`` as ``ctype`` (eta: :func:`hermitian_noise` of the
+    normals of process 6), and :func:`spectral_power` summed over rows (one value per column, in
+    FFT order) and over columns (one per row), a block of rows at a time.
+
+    Stream 1 draws node (k1, k2)'s pair as its first two normals (as every release did);
+    stream 2 as the first normals of nodes (k1, 2 k2) and (k1, 2 k2 + 1), which its SIMD lanes
+    give without a private block per node. ``sqrt(P)`` is computed in the spectrum's precision.
+    """
+    m_rows, m_cols = grid
+    half = m_cols // 2 + 1
+    real = np.dtype(ctype).type(0).real.dtype
+    twice = np.full(half, 2.0)
+    twice[0] = twice[-1] = 1.0  # m_cols is even: columns 0 and m_cols / 2 are their own mirrors
+    per_column, per_row = np.zeros(half), np.zeros(m_rows)
+    spectrum = np.empty((m_rows, half), dtype=ctype)
+    for r0 in range(0, m_rows, _SPECTRAL_BLOCK):
+        rows = min(_SPECTRAL_BLOCK, m_rows - r0)
+        if stream == 1:
+            pairs = _core.normals(seed, PROCESS_SPECTRAL, (r0, 0, rows, half), 2, 1)
+        else:
+            pairs = _core.normals(seed, PROCESS_SPECTRAL, (r0, 0, rows, 2 * half), 1, 2).reshape(rows, half, 2)
+        block = spectrum[r0 : r0 + rows]
+        block[...] = pairs.view(np.complex128)[..., 0]
+        ky = (2.0 * np.pi * sfft.fftfreq(m_rows)[r0 : r0 + rows]).astype(real)
+        kx = (2.0 * np.pi * sfft.rfftfreq(m_cols)).astype(real)
+        k2 = ky[:, None] ** 2 + kx[None, :] ** 2
+        if r0 == 0:
+            k2[0, 0] = 1.0
+        root = np.exp(np.log(k2) * real.type(-(hurst + 1.0) / 2.0))  # sqrt(P) = |k|^-(H+1)
+        if r0 == 0:
+            root[0, 0] = 0.0
+        power = np.square(root, dtype=np.float64)
+        per_column += power.sum(axis=0)
+        per_row[r0 : r0 + rows] = power @ twice
+        root *= real.type(math.sqrt(0.5))
+        block *= root
+    for col in (0, m_cols // 2):
+        column = spectrum[:, col]
+        for row in (0, m_rows // 2):
+            column[row] = column[row].real * math.sqrt(2.0)
+        column[m_rows // 2 + 1 :] = np.conj(column[1 : m_rows // 2][::-1])
+    # Full column order (FFT order): columns j and m_cols - j share a power.
+    return spectrum, np.concatenate([per_column, per_column[1:-1][::-1]]), per_row
+
+
+def _synthesize_in_place(spectrum: np.ndarray, m_cols: int, shape, scale: float, workers: int) -> np.ndarray:
+    """:func:`synthesize` in the spectrum's own memory: the transform along the columns in place,
+    then the real transform along the rows a block at a time, each block's output written over
+    its own spectrum rows (a row of ``m_cols`` reals fits in ``m_cols / 2 + 1`` complex values),
+    and the ``shape`` = (rows, cols) field, times ``scale``, compacted to the front of the buffer.
+    Returns a C-contiguous view of that buffer; ``spectrum`` is consumed."""
+    rows, cols = shape
+    spectrum = sfft.ifft(spectrum, axis=0, norm="forward", overwrite_x=True, workers=workers)
+    real = spectrum.real.dtype
+    flat = spectrum.view(real).reshape(-1)  # row r holds m_cols + 2 reals from r * (m_cols + 2)
+    for r0 in range(0, rows, _SPECTRAL_BLOCK):
+        r1 = min(r0 + _SPECTRAL_BLOCK, rows)
+        field = sfft.irfft(spectrum[r0:r1], n=m_cols, axis=1, norm="forward", workers=workers)
+        for r in range(r0, r1):  # row r moves to r * cols <= r * width: forward copies never clobber
+            np.multiply(field[r - r0, :cols], scale, out=flat[r * cols : (r + 1) * cols], casting="same_kind")
+    return flat[: rows * cols].reshape(rows, cols)
 
 
 def spectral_norm_lags(shape) -> np.ndarray:
@@ -532,20 +604,21 @@ def spectral_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, d
     if rows == 1 and cols == 1:
         return np.zeros((1, 1), dtype=dtype)
     grid = (_even_fast_len(rows), _even_fast_len(cols))
-    _check_grid_memory(40.0 * grid[0] * grid[1], "spectral", (rows, cols), grid)
-    power = spectral_power(grid, model.hurst)
+    ctype = np.complex64 if np.dtype(dtype) == np.float32 else np.complex128
+    # The half spectrum in ``ctype`` and a block of float64 rows.
+    itemsize = np.dtype(ctype).itemsize
+    _check_grid_memory(
+        itemsize * grid[0] * (grid[1] // 2 + 1) + 64.0 * _SPECTRAL_BLOCK * grid[1], "spectral", (rows, cols), grid
+    )
+    spectrum, per_column, per_row = _spectral_noise(seed, grid, model.hurst, stream, ctype)
     log_ratio = []
-    for axis, side in (("x", cols), ("y", rows)):
+    for marginal, side in ((per_column, cols), (per_row, rows)):
         if side > 1:
             lags = spectral_norm_lags((rows, cols))
             target = model.increment_variance(lags / geometry.reference_length, 0.0)
-            log_ratio.append(np.log(target) - np.log(spectral_variogram(power, lags, axis)))
+            log_ratio.append(np.log(target) - np.log(_marginal_variogram(marginal, lags)))
     amplitude = math.exp(0.5 * float(np.mean(np.concatenate(log_ratio))))
-    m_cols = grid[1]
-    pairs = _core.normals(seed, PROCESS_SPECTRAL, (0, 0, grid[0], m_cols // 2 + 1), 2, stream)
-    spectrum = hermitian_noise(pairs, m_cols)
-    del pairs
-    spectrum *= np.sqrt(power[:, : m_cols // 2 + 1]) * amplitude
-    del power
-    field = synthesize(spectrum, m_cols, rows, cols, _workers(threads))
+    field = _synthesize_in_place(spectrum, grid[1], (rows, cols), amplitude, _workers(threads))
+    if geometry.window == (0, 0, rows, cols) and field.dtype == np.dtype(dtype):
+        return field
     return _finish(field, geometry, dtype)

@@ -207,7 +207,22 @@ fn first_words_loop(
     }
     match uniform_level(row, col0, stride) {
         Some((l, step @ (1 | 2))) => level_row(key, process, l, row >> l, col0 >> l, step, out),
-        _ => each_node(key, process, row, col0, stride, out),
+        Some(_) => each_node(key, process, row, col0, stride, out),
+        None => by_parity(key, process, row, col0, stride, out),
+    }
+}
+
+/// Nodes of several levels (an even row of a window, every column): the nodes at even and at
+/// odd positions k, each a sequence of twice the stride, computed apart and interleaved. The
+/// stride's trailing zeros grow at each split, so every sequence ends at one level.
+fn by_parity(key: [u32; 2], process: u32, row: i64, col0: i64, stride: i64, out: &mut [u32]) {
+    let n = out.len();
+    let mut even = vec![0u32; n.div_ceil(2)];
+    let mut odd = vec![0u32; n / 2];
+    first_words_loop(key, process, row, col0, 2 * stride, &mut even);
+    first_words_loop(key, process, row, col0 + stride, 2 * stride, &mut odd);
+    for (k, value) in out.iter_mut().enumerate() {
+        *value = if k % 2 == 0 { even[k / 2] } else { odd[k / 2] };
     }
 }
 

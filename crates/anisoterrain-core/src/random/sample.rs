@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use crate::error::{CoreError, Result};
 use crate::philox32;
 use crate::region::Region;
-use crate::rng::{key_for_seed, NodeDraws, Normal, Stream, StreamCache};
+use crate::rng::{key_for_seed, NodeDraws, Normal, RowNormals, Stream, StreamCache};
 
 /// The most normals a window may draw per node.
 pub const MAX_COUNT: usize = 1 << 16;
@@ -53,6 +53,17 @@ pub fn normals(
     let key = key_for_seed(seed);
     let (row0, col0) = (window.row0(), window.col0());
     let mut out = vec![0.0f64; total];
+    if count == 1 {
+        // A node's first normal is the generators' draw: whole rows at once, as they draw them.
+        out.par_chunks_mut(window.cols()).enumerate().for_each_init(
+            || RowNormals::with_stream(stream, key, process),
+            |draws, (r, row)| {
+                let values = draws.fill(&normal, row0 + r as i64, col0, 1, row.len());
+                row.copy_from_slice(values);
+            },
+        );
+        return Ok(out);
+    }
     out.par_chunks_mut(window.cols() * count)
         .enumerate()
         .for_each_init(
@@ -151,6 +162,20 @@ mod tests {
         }
         // The first normal is the generators' draw at that node.
         assert_eq!(got[0], normal.at(key, process, 4, -3));
+    }
+
+    /// One normal per node (whole rows through `RowNormals`) is the first of several (node by
+    /// node), under both streams, on rows of every level.
+    #[test]
+    fn single_normals_are_the_first_of_several() {
+        let w = window(-6, -9, 21, 77);
+        for stream in [Stream::V1, Stream::V2] {
+            let one = normals(stream, 3, 6, w, 1).unwrap();
+            let two = normals(stream, 3, 6, w, 2).unwrap();
+            for (k, &value) in one.iter().enumerate() {
+                assert_eq!(value, two[2 * k], "{stream:?} node {k}");
+            }
+        }
     }
 
     #[test]
