@@ -9,7 +9,7 @@ import anisoterrain as at
 
 
 def run(quick: bool) -> dict:
-    n = 2049 if quick else 8193
+    n = 4097 if quick else 8193
     model = at.CFBS(0.4, 0.8, azimuth=30)
     times = interleaved(
         {

@@ -10,7 +10,7 @@ import anisoterrain as at
 
 
 def run(quick: bool) -> dict:
-    n = 2049 if quick else 8193
+    n = 4097 if quick else 8193
     model = at.FBS(0.7)
     times = interleaved(
         {

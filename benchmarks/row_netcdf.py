@@ -8,17 +8,18 @@ from pathlib import Path
 from _rows import interleaved, row, threads
 
 import anisoterrain as at
+from anisoterrain.io import write_dem
 
 
 def run(quick: bool) -> dict:
-    n = 2049 if quick else 8193
+    n = 4097 if quick else 8193
     model = at.FBS(0.7)
     dem = at.generate(model, n, seed=1)
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "dem.nc"
         times = interleaved(
             {
-                "ours": lambda: at.write_dem(out, dem, force=True),
+                "ours": lambda: write_dem(out, dem, force=True),
                 "baseline": lambda: at.generate(model, n, seed=1, threads=threads()),
             },
             2 if quick else 3,

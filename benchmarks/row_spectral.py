@@ -42,7 +42,7 @@ def work(warm):
 def run(quick: bool) -> dict:
     from pathlib import Path
 
-    n = 2049 if quick else 8193
+    n = 4097 if quick else 8193
     model = at.FBS(0.7)
     times = interleaved(
         {

@@ -9,17 +9,18 @@ from pathlib import Path
 from _rows import interleaved, row, threads
 
 import anisoterrain as at
+from anisoterrain.io import write_dem
 from anisoterrain.generation.chunked import write_chunked
 
 
 def run(quick: bool) -> dict:
-    n, chunk = (2049, 512) if quick else (8193, 2048)
+    n, chunk = (4097, 1024) if quick else (8193, 2048)
     model = at.FBS(0.7)
     with tempfile.TemporaryDirectory() as folder:
         streamed, whole = Path(folder) / "streamed.zarr", Path(folder) / "whole.zarr"
 
         def in_memory():
-            at.write_dem(whole, at.generate(model, n, seed=1, threads=threads()), force=True)
+            write_dem(whole, at.generate(model, n, seed=1, threads=threads()), force=True)
 
         times = interleaved(
             {

@@ -56,3 +56,17 @@ def test_memory_check_refuses_and_suggests_chunks(monkeypatch):
     monkeypatch.setattr(gen, "available_memory", lambda: 10**6)
     with pytest.raises(MemoryError, match="chunk"):
         at.generate(at.FBS(0.5), 2000, seed=0)
+
+
+@pytest.mark.parametrize("scheduler", ["threads", "synchronous"])
+@pytest.mark.parametrize("stream", [1, 2])
+def test_streamed_zarr_equals_in_memory(tmp_path, scheduler, stream):
+    # "threads" computes each batch as one window of a row of chunks on the core's threads;
+    # other schedulers compute the Dask blocks: both give generate()'s bits, relief included.
+    from anisoterrain.generation.chunked import write_chunked
+    from anisoterrain.io import read_dem
+
+    out = tmp_path / "streamed.zarr"
+    how = dict(seed=4, relief=100.0, stream=stream)
+    write_chunked(at.FBS(0.6), (300, 517), out, chunks=(128, 96), scheduler=scheduler, progress=False, **how)
+    np.testing.assert_array_equal(read_dem(out).values, at.generate(at.FBS(0.6), (300, 517), **how).values)

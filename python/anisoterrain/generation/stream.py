@@ -1,10 +1,13 @@
-"""Terrains bigger than memory, streamed to disk: chunks computed on Dask, written as they come.
+"""Terrains bigger than memory, streamed to disk: chunks computed a batch at a time, written as they come.
 
 Every chunk is a window of the same world (:func:`anisoterrain.generate.generate_dask`), so a
 streamed terrain is bit-identical to :func:`anisoterrain.generate` with the same arguments on
 any scheduler (threads, processes, a distributed cluster). The chunks are computed a batch at a
 time and written by a streaming writer of :mod:`anisoterrain.io`, so that at most two batches
-are in memory and an interrupted run leaves no partial file.
+are in memory and an interrupted run leaves no partial file. On the local threaded scheduler a
+batch is one window of a row of chunks, computed by the core on every worker thread at once
+(no Dask task per chunk) and cut into its chunks for the writer; other schedulers compute the
+Dask array's blocks.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from .._shared.dask import require
 from .._shared.errors import AnisoterrainError
 from .._shared.options import Integer, Options, Rule, refuse_unknown, take
 from .._shared.validate import check_int, cpu_count
-from .terrain import GenerationSpec, generate_dask
+from .terrain import GenerationSpec, apply_relief, generate_array, generate_dask
 
 __all__ = ["ChunkedRun", "write_chunked"]
 
@@ -111,7 +114,10 @@ def write_chunked(model, shape, output, *, seed, run=None, spec=None, force=Fals
         dem = generate_dask(model, shape, chunks=run.chunks, seed=seed, spec=spec, scheduler=target)
         workers = _worker_count(client, run.threads)
         with _open_writer(output, dem, force, write_options) as writer, _progress(dem, run.progress) as bar:
-            _stream_blocks(dem.data, writer, target, workers, bar)
+            if target == "threads":
+                _stream_windows(_Batches(model, spec.geometry(shape), seed, spec, dem), writer, workers, bar)
+            else:
+                _stream_blocks(dem.data, writer, target, workers, bar)
     return output
 
 
@@ -186,6 +192,51 @@ def _block_origins(chunks):
     rows = np.concatenate([[0], np.cumsum(chunks[0])[:-1]])
     cols = np.concatenate([[0], np.cumsum(chunks[1])[:-1]])
     return [((i, j), (int(r), int(c))) for i, r in enumerate(rows) for j, c in enumerate(cols)]
+
+
+@dataclasses.dataclass(frozen=True)
+class _Batches:
+    """What the local path computes: the terrain's model, geometry, seed and spec, and its lazy
+    DataArray ``dem`` (its chunks, and the relief transform recorded in its attributes)."""
+
+    model: Any
+    geometry: Any
+    seed: int
+    spec: GenerationSpec
+    dem: Any
+
+    def windows(self, workers):
+        """(row0, col0, rows, [col0 of each chunk, ...], [cols of each chunk, ...]) per batch: up to
+        ``2 * workers`` chunks of one row of chunks."""
+        row_sizes, col_sizes = self.dem.data.chunks
+        rows0 = np.concatenate([[0], np.cumsum(row_sizes)[:-1]])
+        cols0 = np.concatenate([[0], np.cumsum(col_sizes)[:-1]])
+        batch = max(1, 2 * workers)
+        for r0, rows in zip(rows0, row_sizes):
+            for j in range(0, len(col_sizes), batch):
+                yield int(r0), [int(c) for c in cols0[j : j + batch]], [int(c) for c in col_sizes[j : j + batch]], rows
+
+    def heights(self, row0, col0, rows, cols, workers):
+        """The window's heights, relief applied as :func:`generate_dask` records it."""
+        spec = self.spec
+        how = dict(method="mpd", net=spec.net, dtype=spec.dtype, stream=spec.stream, threads=workers)
+        heights = generate_array(self.model, self.geometry.part(row0, col0, rows, cols), seed=self.seed, **how)
+        scale, offset = float(self.dem.attrs["relief_scale"]), float(self.dem.attrs["relief_offset"])
+        if scale != 1.0 or offset != 0.0:
+            apply_relief(heights, scale, offset)
+        return heights
+
+
+def _stream_windows(batches, writer, workers, bar):
+    """Each batch one window computed on ``workers`` threads, its chunks written while the next
+    window is computed (at most two windows in memory)."""
+    with _window_writes(writer, workers) as submit:
+        pending = []
+        for row0, cols0, widths, rows in batches.windows(workers):
+            heights = batches.heights(row0, cols0[0], rows, sum(widths), workers)
+            _finish_writes(pending, bar)
+            pending = [submit(row0, c0, heights[:, c0 - cols0[0] : c0 - cols0[0] + w]) for c0, w in zip(cols0, widths)]
+        _finish_writes(pending, bar)
 
 
 def _stream_blocks(data, writer, scheduler, workers, bar):
