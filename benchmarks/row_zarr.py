@@ -9,8 +9,8 @@ from pathlib import Path
 from _rows import interleaved, row, threads
 
 import anisoterrain as at
-from anisoterrain.io import write_dem
 from anisoterrain.generation.chunked import write_chunked
+from anisoterrain.io import write_dem
 
 
 def run(quick: bool) -> dict:
