@@ -88,8 +88,12 @@ lint-rust:
 	cargo clippy --workspace --release -- -D warnings
 	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
+# Every row of the speed table with its baseline in the same process, at 1 and at all threads
+# (benchmarks/harness.py; BENCH_QUICK=1 for smaller sizes, a few minutes), then the README's table
+# filled from benchmarks/results.json. The per-topic scripts benchmarks/bench_*.py run on their own.
 bench: build
-	for b in benchmarks/bench_*.py; do $(PY) $$b; done
+	$(PY) benchmarks/harness.py $(if $(filter-out 0,$(BENCH_QUICK)),--quick)
+	$(PY) docs/generate_numbers.py --topic bench
 
 clean:
 	rm -rf $(VENV) target $(DEMO_OUT)

@@ -286,6 +286,46 @@ def ridge_rotation():
     return {"row": " | ".join(cells)}
 
 
+def bench():
+    """README.md, the performance table: every row of `make bench` (benchmarks/results.json, written by
+    benchmarks/harness.py), min / median / max of its ratio samples at 1 and at all threads, its goal."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from _rows import met, summary
+
+    results = json.loads((ROOT / "benchmarks" / "results.json").read_text())
+    by_work = {}
+    for record in results["rows"]:
+        by_work.setdefault(record["work"], {})[record["threads_label"]] = record
+    lines = [
+        "| work | baseline in the same run | goal | 1 thread: min / median / max | all threads: min / median / max | "
+        "median, all threads |",
+        "|---|---|---|---|---|---|",
+    ]
+    notes = []
+    for work, runs in by_work.items():
+        cells, any_run = [], next(iter(runs.values()))
+        if "error" in any_run:
+            lines.append(f"| {work} | | | error: {any_run['error']} | | |")
+            continue
+        for label in ("1", "all"):
+            lo, median, hi = summary(runs[label]["ratios"]) if label in runs else (float("nan"),) * 3
+            cells.append(f"{lo:.2f} / {median:.2f} / {hi:.2f}")
+        unit, sign = ("x", "<=") if any_run["better"] == "lower" else ("x faster", ">=")
+        final = runs.get("all", any_run)
+        verdict = "met" if met(final) else "**missed**"
+        goal = f"{sign} {any_run['goal']:g}{' ' + unit if unit != 'x' else 'x'}"
+        lines.append(f"| {work} | {any_run['baseline']} | {goal} | {cells[0]} | {cells[1]} | {verdict} |")
+        for key, value in final.get("extra", {}).items():
+            shown = f"{summary(value)[1]:.2f} (median)" if isinstance(value, list) else f"{value:.2f}"
+            notes.append(f"{work}, all threads: {key} {shown}")
+    load = ", ".join(f"{v:.1f}" for v in results["load_average"])
+    return {
+        "table": "\n" + "\n".join(lines) + "\n",
+        "notes": "\n" + "\n".join(f"- {n}" for n in notes) + "\n",
+        "when": f"{results['date']}, `{results['command']}`, load average {load}",
+    }
+
+
 #: name -> (function, cheap, the command that regenerates it)
 TOPICS = {
     "formats_sidecar": (formats_sidecar, True),
@@ -296,6 +336,7 @@ TOPICS = {
     "analysis_accuracy": (analysis_accuracy, False),
     "reproject_jacksboro": (reproject_jacksboro, True),
     "ridge_rotation": (ridge_rotation, False),
+    "bench": (bench, False),
 }
 
 

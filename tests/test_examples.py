@@ -23,6 +23,7 @@ RUNS = {
     "conventions.py": ["{tmp}"],
     "erosion_presets.py": ["{tmp}", "129"],
     "landforms.py": ["{tmp}/landforms.png", "{tmp}/layers"],
+    "stream_versions.py": ["513"],
 }
 
 
