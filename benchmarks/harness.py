@@ -85,6 +85,13 @@ def main(argv=None):
                 record.update(row=name, threads_label=label)
                 results.append(record)
                 print(line(record, label), flush=True)
+            write(args, names, results)  # after every row, so an interrupted run keeps what it measured
+    print(f"wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def write(args, names, results):
+    """The results so far to ``args.out`` (a run of some rows keeps the file's other rows)."""
     import numpy
     import scipy
 
@@ -101,8 +108,6 @@ def main(argv=None):
         kept = [r for r in json.loads(args.out.read_text())["rows"] if r.get("row") not in names]
         document["rows"] = kept + results
     args.out.write_text(json.dumps(document, indent=1) + "\n")
-    print(f"wrote {args.out}", file=sys.stderr)
-    return 0
 
 
 if __name__ == "__main__":
