@@ -17,9 +17,11 @@ model = at.FBS(0.7, sigma=50.0)
 at.generate(model, 65, seed=0, stream=2)  # load the core before timing
 seconds = {}
 for stream in (1, 2):
-    start = time.perf_counter()
-    dem = at.generate(model, size, seed=7, stream=stream)
-    seconds[stream] = time.perf_counter() - start
+    seconds[stream] = float("inf")
+    for _ in range(3):  # the best of three: a shared machine's load varies
+        start = time.perf_counter()
+        dem = at.generate(model, size, seed=7, stream=stream)
+        seconds[stream] = min(seconds[stream], time.perf_counter() - start)
     assert dem.attrs["stream"] == stream
     assert np.array_equal(at.regenerate(dem.attrs).values, dem.values)
     # Same model, same statistics: the mean squared increment at lags 1 and 16 along x (the two
@@ -29,4 +31,4 @@ for stream in (1, 2):
     print(
         f"stream {stream}: {seconds[stream]:.2f} s, mean squared increment at lag 1: {lags[0]:.4f}, 16: {lags[1]:.3f}"
     )
-print(f"stream 2 took {seconds[2] / seconds[1]:.2f}x the time of stream 1 (one run each; the load varies)")
+print(f"stream 2 took {seconds[2] / seconds[1]:.2f}x the time of stream 1 (best of three each)")
