@@ -1,5 +1,9 @@
 //! Counter-based random numbers: Philox4x64-10 and a ziggurat normal sampler.
 //!
+//! This module's layout is **stream 1**, the stream of every release before versions had
+//! numbers; [`crate::philox32`] is stream 2 (Philox4x32-10 in SIMD lanes). [`Stream`] names
+//! the version, [`RowNormals`], [`StreamCache`] and [`Normal::next`] draw under either.
+//!
 //! Every random number in anisoterrain is a pure function of where it is used, never of the
 //! order in which a program happens to ask for it. That is what makes a terrain bit-identical
 //! across runs, thread counts and machines, and a window generated alone equal to the same
