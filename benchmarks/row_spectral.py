@@ -1,11 +1,12 @@
-"""Spectral synthesis of 8193^2 float32 against a 10-line float32 scipy.fft synthesis on the same
-padded grid. Goals: faster (ratio at most 1), and peak memory at most 2x the output's."""
+"""Spectral synthesis of 8193^2 float32 (stream 2; stream 1 timed in the same rounds) against a
+10-line float32 scipy.fft synthesis on the same padded grid. Goals: faster (ratio at most 1), and
+peak memory at most 2x the output's."""
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.fft
-from _rows import interleaved, peak_over_output, row, threads, workers
+from _rows import interleaved, peak_over_output, ratio_samples, row, threads, workers
 
 import anisoterrain as at
 from anisoterrain.generation.exact import _even_fast_len
@@ -28,7 +29,7 @@ def scipy_spectral(n, hurst, seed, workers):
 _OURS = """
 import anisoterrain as at
 def work(warm):
-    return at.generate(at.FBS(0.7), 257 if warm else {n}, seed=1, method="spectral").values
+    return at.generate(at.FBS(0.7), 257 if warm else {n}, seed=1, method="spectral", stream=2).values
 """
 _THEIRS = """
 import sys
@@ -46,8 +47,9 @@ def run(quick: bool) -> dict:
     model = at.FBS(0.7)
     times = interleaved(
         {
-            "ours": lambda: at.generate(model, n, seed=1, method="spectral", threads=threads()),
+            "ours": lambda: at.generate(model, n, seed=1, method="spectral", stream=2, threads=threads()),
             "baseline": lambda: scipy_spectral(n, 0.7, 1, workers()),
+            "stream1": lambda: at.generate(model, n, seed=1, method="spectral", threads=threads()),
         },
         3 if quick else 5,
     )
@@ -55,9 +57,10 @@ def run(quick: bool) -> dict:
     memory = {
         "ours peak / output": peak_over_output(_OURS.format(n=n)),
         "scipy.fft peak / output": peak_over_output(_THEIRS.format(n=n, folder=folder, workers=workers())),
+        "stream 1 x scipy.fft": ratio_samples(times["stream1"], times["baseline"]),
     }
     return row(
-        f"spectral method {n}^2 float32",
+        f"spectral method {n}^2 float32, stream 2",
         "a 10-line float32 scipy.fft synthesis on the same padded grid",
         1.0,
         times,
