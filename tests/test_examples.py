@@ -25,6 +25,7 @@ RUNS = {
     "landforms.py": ["{tmp}/landforms.png", "{tmp}/layers"],
     "periodic_world.py": ["{tmp}/periodic.png", "65", "{tmp}/periodic.glb"],
     "real_dem_like.py": ["{tmp}", "1"],
+    "stream_versions.py": ["513"],
 }
 
 

@@ -30,7 +30,6 @@ meaningful: see :func:`anisoterrain.analysis.directional.verdict`).
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import ClassVar
@@ -424,8 +423,7 @@ def direction_summary(
 def _exact_replicates(grid, result, est, boot, run):
     """(replicates, azimuths) H of exact fBm replicates with the DEM's mean H, on its grid and with its
     missing points, and their means (replicates, total lags) in the plans' layout."""
-    from tqdm.auto import tqdm
-
+    from .._shared.progress import progress_bar
     from ..generation.terrain import generate
     from ..models import FBS
 
@@ -435,7 +433,7 @@ def _exact_replicates(grid, result, est, boot, run):
     missing = ~np.isfinite(grid.heights)
     template = grid.to_dataarray()
     h_rep, means = [], []
-    for i in tqdm(range(boot.replicates), desc="bootstrap", unit="field", file=sys.stderr, disable=not progress):
+    for i in progress_bar(desc="bootstrap", unit="field", show=bool(progress), iterable=range(boot.replicates)):
         seed = _core.philox_block(boot.seed, [i, BOOTSTRAP_PROCESS, 0, 0])[0]
         field = generate(FBS(hurst), grid.shape, seed=seed, method="stein", dtype="float64").values
         field[missing] = np.nan
