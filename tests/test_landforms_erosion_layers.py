@@ -178,7 +178,8 @@ def test_erosion_memory_of_a_huge_world_is_refused_cleanly_with_its_estimate(mon
     shape = (16400, 16400)  # 1025 x 1025 refined by 16
     assert erosion_memory(shape) == 16400 * 16400 * BYTES_PER_NODE
     assert erosion_memory(shape, layers=True) > erosion_memory(shape)
-    monkeypatch.setattr(validate, "memory_limits", lambda *root: [("the memory available now", 8 * 2**30)])  # 8 GiB, 6.8 usable
+    # 8 GiB, 6.8 usable
+    monkeypatch.setattr(validate, "memory_limits", lambda *root: [("the memory available now", 8 * 2**30)])
     gib = 16400 * 16400 * BYTES_PER_NODE / 2**30
     with pytest.raises(MemoryError, match=rf"eroding a 16400 x 16400 DEM needs about {gib:.1f} GiB .* 6\.8 GiB can"):
         check_erosion_memory(shape)
@@ -191,7 +192,8 @@ def test_erode_refuses_before_allocating_when_the_dem_does_not_fit(monkeypatch, 
     from anisoterrain.landforms.erosion import BYTES_PER_NODE
 
     need = dem.size * BYTES_PER_NODE
-    monkeypatch.setattr(validate, "memory_limits", lambda *root: [("the memory available now", need)])  # 85 % of it usable: too little
+    # 85 % of it usable: too little
+    monkeypatch.setattr(validate, "memory_limits", lambda *root: [("the memory available now", need)])
     with pytest.raises(MemoryError, match="eroding a 97 x 97 DEM needs about .* refine"):
         erode(dem, preset("mountain-range", steps=1))
     monkeypatch.setattr(validate, "memory_limits", lambda *root: [("the memory available now", 2 * need)])
