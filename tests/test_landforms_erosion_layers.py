@@ -205,7 +205,9 @@ def test_cli_erode_memory_refusal_is_one_line(monkeypatch, tmp_path, run, dem):
 
     src = tmp_path / "dem.tif"
     write_dem(src, dem)
-    monkeypatch.setattr(validate, "memory_limits", lambda *root: [("the memory available now", 1000)])
+    # room to read the DEM (12 bytes a node) but not to erode it (BYTES_PER_NODE = 64 a node)
+    room = dem.size * 30 / validate.MEMORY_HEADROOM
+    monkeypatch.setattr(validate, "memory_limits", lambda *root: [("the memory available now", room)])
     done = run(["erode", src, "-o", tmp_path / "out.tif"])
     assert done.exit_code != 0 and done.stderr.count("\n") == 1 and "eroding a 97 x 97 DEM" in done.stderr, done
     assert not (tmp_path / "out.tif").exists()

@@ -173,7 +173,7 @@ def fitted_power(model: Model, side: int, reference_length: float, longest: floa
     return power, misfit
 
 
-def fourier_field(model: Model, shape, reference_length: float, *, seed: int, highpass=None, threads=None):
+def fourier_field(model: Model, shape, reference_length: float, *, seed: int, highpass=None, threads=None, stream=1):
     """A field of ``model`` on ``shape`` pixels (float64) by Fourier filtering (module docstring).
 
     ``highpass``, a length in pixels, keeps only the part of the spectrum that a Gaussian
@@ -189,14 +189,14 @@ def fourier_field(model: Model, shape, reference_length: float, *, seed: int, hi
         freq = 2.0 * np.pi * sfft.fftfreq(side)
         k2 = freq[:, None] ** 2 + freq[None, :] ** 2
         power *= 1.0 - np.exp(-k2 * float(highpass) ** 2)
-    pairs = _core.normals(seed, PROCESS_FOURIER, (0, 0, side, side // 2 + 1), 2)
+    pairs = _core.normals(seed, PROCESS_FOURIER, (0, 0, side, side // 2 + 1), 2, stream)
     spectrum = hermitian_noise(pairs, side)
     del pairs
     spectrum *= np.sqrt(power[:, : side // 2 + 1])
     return synthesize(spectrum, side, rows, cols, _workers(threads))
 
 
-def fourier_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
+def fourier_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None, stream=1):
     """Method ``"fourier"`` of :func:`anisoterrain.generate` (module docstring): any model, its
     increment variance matched by the power spectrum; ``net`` is ignored.
 
@@ -209,6 +209,6 @@ def fourier_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dt
         raise AnisoterrainError(f"model must be an anisoterrain model, got {type(model).__name__}")
     _require_bounded(geometry, "fourier")
     rows, cols = geometry.shape
-    field = fourier_field(model, (rows, cols), geometry.reference_length, seed=seed, threads=threads)
+    field = fourier_field(model, (rows, cols), geometry.reference_length, seed=seed, threads=threads, stream=stream)
     field -= field[0, 0]
     return _finish(field, geometry, dtype)

@@ -62,10 +62,10 @@ PROCESS_PERIODIC = int.from_bytes(b"periodic", "little")
 BYTES_PER_NODE = 40.0
 
 
-def _white(seed: int, row0: int, rows: int, cols: int) -> np.ndarray:
+def _white(seed: int, row0: int, rows: int, cols: int, stream: int = 1) -> np.ndarray:
     """Standard normals at ``rows x cols`` counters from row ``row0`` of the periodic process:
     an FBS torus takes rows 0 .. rows - 1, band k the row -(1 + k)."""
-    return np.ascontiguousarray(_core.normals(seed, PROCESS_PERIODIC, (row0, 0, rows, cols), 1)[..., 0])
+    return np.ascontiguousarray(_core.normals(seed, PROCESS_PERIODIC, (row0, 0, rows, cols), 1, stream)[..., 0])
 
 
 def _amplitude(target, expected) -> float:
@@ -106,7 +106,7 @@ def aliased_power(kappa: np.ndarray, exponent: float, band: float, dims: int) ->
     return total
 
 
-def periodic_fbs(model: FBS, period, reference_length: float, *, seed: int) -> np.ndarray:
+def periodic_fbs(model: FBS, period, reference_length: float, *, seed: int, stream: int = 1) -> np.ndarray:
     """An FBS on the torus of ``period = (rows, cols)`` nodes (pixels of 1, L in pixels)."""
     rows, cols = period
     ky = 2.0 * np.pi * sfft.fftfreq(rows)
@@ -121,12 +121,14 @@ def periodic_fbs(model: FBS, period, reference_length: float, *, seed: int) -> n
             ratios_target.append(model.increment_variance(lags / reference_length, 0.0))
             ratios_expected.append(spectral_variogram(power, lags, axis) / (rows * cols))
     amplitude = _amplitude(np.concatenate(ratios_target), np.concatenate(ratios_expected))
-    spectrum = sfft.rfft2(_white(seed, 0, rows, cols))
+    spectrum = sfft.rfft2(_white(seed, 0, rows, cols, stream))
     spectrum *= np.sqrt(power[:, : cols // 2 + 1]) * amplitude
     return sfft.irfft2(spectrum, s=(rows, cols))
 
 
-def periodic_band(hurst: float, sigma: float, direction, period, reference_length: float, *, seed: int, band: int):
+def periodic_band(
+    hurst: float, sigma: float, direction, period, reference_length: float, *, seed: int, band: int, stream: int = 1
+):
     """The periodic process X of band ``band`` along lattice ``direction`` (p, q) on the torus of
     ``period = (rows, cols)`` nodes: its values at t = 0 .. n - 1, n its period (module notes)."""
     p, q = direction
@@ -145,7 +147,7 @@ def periodic_band(hurst: float, sigma: float, direction, period, reference_lengt
         raise AnisoterrainError(f"the period {n} of band {band} is too short for a periodic band: give a larger shape")
     expected = 2.0 / n * ((weight * power)[None, :] * (1.0 - np.cos(lags[:, None] * kappa[None, :]))).sum(axis=1)
     target = sigma**2 * (lags * step / reference_length) ** (2.0 * hurst)
-    spectrum = sfft.rfft(_white(seed, -(1 + band), 1, n)[0])
+    spectrum = sfft.rfft(_white(seed, -(1 + band), 1, n, stream)[0])
     spectrum *= np.sqrt(power) * _amplitude(target, expected)
     return sfft.irfft(spectrum, n=n)
 
@@ -203,17 +205,19 @@ def periodic_model(model: Model) -> FBS | Bands:
     raise AnisoterrainError(f"method='periodic' generates an FBS, a CFBS or bands; got a {type(model).__name__}")
 
 
-def _bands_field(bands: Bands, period, reference_length: float, seed: int) -> np.ndarray:
+def _bands_field(bands: Bands, period, reference_length: float, seed: int, stream: int) -> np.ndarray:
     rows, cols = period
     field = np.zeros((rows, cols))
     r, c = np.arange(rows)[:, None], np.arange(cols)[None, :]
     for k, direction in enumerate(bands.directions()):
-        values = periodic_band(bands.hurst[k], bands.sigma[k], direction, period, reference_length, seed=seed, band=k)
+        values = periodic_band(
+            bands.hurst[k], bands.sigma[k], direction, period, reference_length, seed=seed, band=k, stream=stream
+        )
         field += values[(direction[0] * c + direction[1] * r) % values.size]
     return field
 
 
-def periodic_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None):
+def periodic_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None, stream=1):
     """Heights of a periodic terrain (module notes): ``geometry.shape`` is one period plus the
     repeated last row and column; ``net`` and ``threads`` change nothing."""
     _require_bounded(geometry, "periodic")
@@ -226,17 +230,17 @@ def periodic_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, d
         f"a periodic {rows} x {cols} terrain",
         "give a smaller size (a periodic terrain is synthesised whole, not in chunks)",
     )
-    field = _torus(periodic_model(model), period, float(geometry.reference_length), seed)
+    field = _torus(periodic_model(model), period, float(geometry.reference_length), seed, stream)
     return _finish(np.pad(field, ((0, 1), (0, 1)), mode="wrap"), geometry, dtype)
 
 
 @functools.lru_cache(maxsize=1)
-def _torus(model, period, reference_length, seed):
+def _torus(model, period, reference_length, seed, stream):
     """The field on the torus, kept for the next call: the tiles of a periodic mosaic and the
     bands of a large terrain are windows of the one torus, synthesised once."""
     if isinstance(model, FBS):
-        field = periodic_fbs(model, period, reference_length, seed=seed)
+        field = periodic_fbs(model, period, reference_length, seed=seed, stream=stream)
     else:
-        field = _bands_field(model, period, reference_length, seed)
+        field = _bands_field(model, period, reference_length, seed, stream)
     field.setflags(write=False)
     return field
