@@ -99,11 +99,18 @@ result = {"coarse_size": size, "factor": FACTOR, "coarse_pixel_m": COARSE_PIXEL,
 # The table of docs/huge-worlds.md.
 lines = ["| stage | grid | concavity | Hack | pits per node | hypsometric integral | median slope (deg) |",
          "|---|---|---|---|---|---|---|"]  # fmt: skip
+
+
+def cell(value, form):
+    """A metric for the table; "n/a" where the grid is too small to measure it (None)."""
+    return "n/a" if value is None else format(value, form)
+
+
 for name, s in stages.items():
     lines.append(
-        f"| {name} | {s['shape'][0]} x {s['shape'][1]} at {s['pixel_size_m']:g} m | {s['concavity']:.3f} | "
-        f"{s['hack_exponent']:.3f} | {s['pits_per_node']:.1e} | {s['hypsometric_integral']:.3f} | "
-        f"{s['median_slope_deg']:.1f} |"
+        f"| {name} | {s['shape'][0]} x {s['shape'][1]} at {s['pixel_size_m']:g} m | {cell(s['concavity'], '.3f')} | "
+        f"{cell(s['hack_exponent'], '.3f')} | {cell(s['pits_per_node'], '.1e')} | "
+        f"{cell(s['hypsometric_integral'], '.3f')} | {cell(s['median_slope_deg'], '.1f')} |"
     )
 (out / "data" / "huge_world.md").write_text("\n".join(lines) + "\n")
 print("\n".join(lines))

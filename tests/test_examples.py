@@ -26,6 +26,11 @@ RUNS = {
     "periodic_world.py": ["{tmp}/periodic.png", "65", "{tmp}/periodic.glb"],
     "real_dem_like.py": ["{tmp}", "1"],
     "stream_versions.py": ["513"],
+    "erosion_layers.py": ["{tmp}", "65"],
+    "huge_world.py": ["{tmp}", "65"],
+    "sar_geometry_figure.py": ["{tmp}"],
+    "make_orbit_file.py": ["{tmp}"],
+    "sar_orbit.py": ["{tmp}"],
 }
 
 
