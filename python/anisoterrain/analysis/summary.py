@@ -29,6 +29,7 @@ meaningful: see :func:`anisoterrain.analysis.directional.verdict`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -431,13 +432,13 @@ def _exact_replicates(grid, result, est, boot, run):
     mean_h = float(np.nanmean(result.hurst))
     hurst = min(max(mean_h, 0.05), 0.95) if math.isfinite(mean_h) else 0.5
     missing = ~np.isfinite(grid.heights)
-    template = grid.to_dataarray()
     h_rep, means = [], []
     for i in progress_bar(desc="bootstrap", unit="field", show=bool(progress), iterable=range(boot.replicates)):
         seed = _core.philox_block(boot.seed, [i, BOOTSTRAP_PROCESS, 0, 0])[0]
         field = generate(FBS(hurst), grid.shape, seed=seed, method="stein", dtype="float64").values
         field[missing] = np.nan
-        r = an.directional_hurst(template.copy(data=field), directions=result.azimuth, estimator=est, threads=threads)
+        replicate = dataclasses.replace(grid, heights=field)  # the DEM's grid, the replicate's heights
+        r = an.directional_hurst(replicate, directions=result.azimuth, estimator=est, threads=threads)
         h_rep.append(r.hurst)
         means.append(np.concatenate(_point_means(r)))
     return np.array(h_rep), np.array(means)
