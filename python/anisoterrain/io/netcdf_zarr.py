@@ -173,11 +173,30 @@ def store_netcdf(tmp, ds, encoding=None):
     """Write ``ds`` as NetCDF-4 to the new file ``tmp``: built in memory by h5netcdf, then written
     with every write checked (:func:`~anisoterrain.io._atomic.write_bytes`).
 
+    xarray and h5netcdf write the structure (dimensions, coordinates, attributes, the grid
+    mapping, each variable declared with its chunks and filters); the chunks of every deflated
+    variable are then compressed on a thread pool and stored as they are
+    (:class:`~anisoterrain.io._hdf5_chunks.ChunkWriter`), which HDF5 would do on one thread.
+
     HDF5 writing straight to a full disk fails inside its own flush, with a RuntimeError from
     h5py at close (or a crash when the half-closed file is collected); in memory it cannot fail
     that way, and the one checked write names the disk's error.
     """
-    write_bytes(tmp, ds.to_netcdf(engine="h5netcdf", encoding=encoding))
+    import io
+
+    from xarray.backends import H5NetCDFStore
+
+    from ._hdf5_chunks import ChunkWriter
+
+    buffer = io.BytesIO()
+    store = H5NetCDFStore.open(buffer, mode="w")
+    try:
+        writer = ChunkWriter()
+        ds.dump_to_store(store, writer=writer, encoding=encoding)
+        writer.sync()
+    finally:
+        store.close()
+    write_bytes(tmp, buffer.getbuffer())
 
 
 def write_netcdf(path, raster, *, force=False, complevel=NETCDF_COMPLEVEL):
