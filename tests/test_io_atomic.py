@@ -6,7 +6,6 @@ import numpy as np
 import pygltflib
 import pytest
 import rasterio.shutil
-import xarray as xr
 
 from anisoterrain.io import envi, geotiff, mesh, netcdf_zarr, npy, raster16, read_dem, write_dem
 
@@ -52,7 +51,7 @@ FAILURES = {
     ".hdr": lambda mp: _fail_after(mp, envi, "envi_header"),
     ".obj": lambda mp: _fail_after(mp, mesh, "_write_rows", calls=2),  # after the vertices, with the faces
     ".glb": lambda mp: _fail_after(mp, pygltflib.GLTF2, "save_binary"),
-    ".nc": lambda mp: _fail_after(mp, xr.Dataset, "to_netcdf"),
+    ".nc": lambda mp: _fail_after(mp, netcdf_zarr, "write_bytes"),  # the built file is on disk
     ".zarr": lambda mp: _fail_after(mp, netcdf_zarr.ZarrWriter, "_write"),
 }
 
