@@ -451,6 +451,48 @@ def sar_orbit():
     }
 
 
+def netcdf_write():
+    """docs/formats.md, NetCDF: ``write_dem`` of a 4097^2 float32 FBS (zlib level 1 + shuffle, 1024^2 chunks,
+    compressed on a thread pool) against xarray's ``to_netcdf`` with the same encoding (HDF5's filters on one
+    thread), median of 3 interleaved rounds in one process; and the 2049^2 row of the formats table."""
+    import statistics
+    import tempfile
+    import time
+
+    import anisoterrain as at
+    from anisoterrain.io import read_dem, write_dem
+
+    def seconds(function):
+        start = time.perf_counter()
+        function()
+        return time.perf_counter() - start
+
+    dem = at.generate(at.FBS(0.7), 4097, seed=1)
+    encoding = {"height": {"zlib": True, "complevel": 1, "shuffle": True, "chunksizes": (1024, 1024)}}
+    times = {"ours": [], "xarray": []}
+    with tempfile.TemporaryDirectory() as folder:
+        ours, theirs = Path(folder) / "ours.nc", Path(folder) / "xarray.nc"
+        for _ in range(3):
+            times["ours"].append(seconds(lambda: write_dem(ours, dem, force=True)))
+            times["xarray"].append(seconds(lambda: dem.to_netcdf(theirs, engine="h5netcdf", encoding=encoding)))
+        sizes = {key: path.stat().st_size / 1e6 for key, path in (("ours", ours), ("xarray", theirs))}
+        small = at.generate(at.FBS(0.7), 2049, seed=1)
+        path = Path(folder) / "small.nc"
+        write_2049 = statistics.median(seconds(lambda: write_dem(path, small, force=True)) for _ in range(3))
+        read_2049 = statistics.median(seconds(lambda: read_dem(path)) for _ in range(3))
+        size_2049 = path.stat().st_size / 1e6
+    ours_s, theirs_s = statistics.median(times["ours"]), statistics.median(times["xarray"])
+    megabytes = dem.values.nbytes / 1e6
+    return {
+        "ours": f"{ours_s:.2f} s ({megabytes / ours_s:.0f} MB/s, {sizes['ours']:.1f} MB)",
+        "xarray": f"{theirs_s:.2f} s ({megabytes / theirs_s:.0f} MB/s, {sizes['xarray']:.1f} MB)",
+        "speedup": f"{theirs_s / ours_s:.1f}x",
+        "write_2049": f"{write_2049:.2f} s",
+        "read_2049": f"{read_2049:.2f} s",
+        "size_2049": f"{size_2049:.1f} MB",
+    }
+
+
 def bench():
     """README.md, the performance table: every row of `make bench` (benchmarks/results.json, written by
     benchmarks/harness.py), min / median / max of its ratio samples at 1 and at all threads, its goal."""
@@ -627,6 +669,7 @@ TOPICS = {
     "refine_jacksboro": (refine_jacksboro, True),
     "slope_formula": (slope_formula, True),
     "sar_orbit": (sar_orbit, False),
+    "netcdf_write": (netcdf_write, False),
     "bench": (bench, False),
 }
 
