@@ -148,9 +148,10 @@ def test_the_deflater_by_level():
     assert [_hdf5_chunks.deflater(level) for level in (4, 9)] == [zlib.compress] * 2
 
 
-@pytest.mark.parametrize(("value", "expected"), [("2", 2), ("", None), ("0", None), ("many", None)])
+@pytest.mark.parametrize(("value", "expected"), [("2", 2), ("", None), ("0", None), ("many", None), ("100000", "cap")])
 def test_the_pool_follows_rayon_num_threads(monkeypatch, value, expected):
-    from anisoterrain._shared.validate import cpu_count
+    from anisoterrain._shared.validate import THREADS_PER_CORE, cpu_count
 
     monkeypatch.setenv("RAYON_NUM_THREADS", value)
-    assert _hdf5_chunks.compression_threads() == (expected or cpu_count())
+    cap = THREADS_PER_CORE * cpu_count()
+    assert _hdf5_chunks.compression_threads() == {None: cpu_count(), "cap": cap}.get(expected, expected)

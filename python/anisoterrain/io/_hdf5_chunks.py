@@ -1,7 +1,7 @@
 """Chunks of a NetCDF-4 variable compressed in parallel and stored as they are (HDF5 direct chunk writes).
 
 HDF5 runs a dataset's filters (byte shuffle, then deflate) on one thread, chunk after chunk, while
-the library holds h5py's lock: writing an 8193 x 8193 float32 DEM spent over 95 % of its time in
+the library holds h5py's lock: writing an 8193 x 8193 float32 DEM spent over 90 % of its time in
 ``Dataset.__setitem__``, that is in zlib. Here the same filters run in Python on a thread pool
 (``zlib.compress`` and NumPy's copies release the GIL) and each encoded chunk is stored with
 :meth:`h5py.h5d.DatasetID.write_direct_chunk` with filter mask 0 (every filter of the dataset's
@@ -35,7 +35,7 @@ import zlib
 
 import numpy as np
 
-from .._shared.validate import cpu_count
+from .._shared.validate import THREADS_PER_CORE, cpu_count
 
 __all__ = ["ChunkWriter", "compression_threads", "deflater", "encode_chunk"]
 
@@ -45,9 +45,12 @@ ISAL_LEVELS = 3
 
 def compression_threads():
     """Threads that compress chunks: ``RAYON_NUM_THREADS`` when it is a positive integer (the
-    size of the core's thread pool, so one setting bounds both), else every core this process may use."""
+    size of the core's thread pool, so one setting bounds both), at most :data:`THREADS_PER_CORE`
+    per core, else every core this process may use."""
     value = os.environ.get("RAYON_NUM_THREADS", "")
-    return int(value) if value.isdigit() and int(value) > 0 else cpu_count()
+    if value.isdigit() and int(value) > 0:
+        return min(int(value), THREADS_PER_CORE * cpu_count())
+    return cpu_count()
 
 
 def _filters(dataset):
