@@ -90,10 +90,14 @@ def encode_chunk(block, chunks, fill, shuffle, level, compress=zlib.compress):
         full = np.full(chunks, fill, dtype=block.dtype)
         full[tuple(slice(0, n) for n in block.shape)] = block
         block = full
-    raw = np.ascontiguousarray(block)
-    if shuffle and raw.itemsize > 1:
-        raw = np.ascontiguousarray(raw.reshape(-1).view(np.uint8).reshape(-1, raw.itemsize).T)
-    return compress(raw, level)
+    size = block.dtype.itemsize
+    if not (shuffle and size > 1):
+        return compress(np.ascontiguousarray(block), level)
+    if block.strides[-1] != size:  # the bytes of an element must sit together for the view below
+        block = np.ascontiguousarray(block)
+    # One copy from the (strided) window: byte k of every element, for each k in turn.
+    planes = np.moveaxis(block.view(np.uint8).reshape(*block.shape, size), -1, 0)
+    return compress(np.ascontiguousarray(planes), level)
 
 
 class ChunkWriter:
