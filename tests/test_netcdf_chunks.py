@@ -140,6 +140,9 @@ def test_a_chunk_is_hdf5s_shuffle_then_deflate():
     assert zlib.decompress(stored) == numcodecs.Shuffle(elementsize=4).encode(full).tobytes()
     plain = _hdf5_chunks.encode_chunk(full, (1024, 1024), np.nan, False, 1)
     assert zlib.decompress(plain) == full.tobytes()
+    across = full.T  # a window whose elements are not side by side (a transposed source)
+    stored = _hdf5_chunks.encode_chunk(across, (1024, 1024), np.nan, True, 1)
+    assert zlib.decompress(stored) == numcodecs.Shuffle(elementsize=4).encode(np.ascontiguousarray(across)).tobytes()
 
 
 def test_the_deflater_by_level():
