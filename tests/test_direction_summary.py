@@ -82,24 +82,30 @@ def test_every_mode_agrees_with_a_plain_madogram(tmp_path):
                 assert abs(r.hurst[k] - reference) <= 0.03, (name, mode, step, r.hurst[k], reference)
 
 
-def _binomial_floor(n, p, alpha=0.005):
-    """The smallest count k with P(X < k) > alpha for X ~ Binomial(n, p): fewer hits are a failure."""
-    from scipy.stats import binom
-
-    return int(binom.ppf(alpha, n, p))
+COVERAGE_MODELS = [
+    (at.FBS(0.5), "stein"),
+    (at.CFBS(0.4, 0.7, azimuth=20.0), "exact"),
+    (at.Bands(hurst=(0.3, 0.5, 0.7, 0.5)), "exact"),
+    (at.AFBF(hurst={"shape": "cosine", "mean": 0.5, "amplitude": 0.2, "center": 30}, bands=32), "exact"),
+]
 
 
 @pytest.mark.slow
-def test_h_intervals_cover_the_truth_on_exact_fbm():
-    """90 % intervals of H on 24 exact fBm fields (Stein, H = 0.5, 129^2): the count that covers 0.5,
-    per direction, is at least the 0.5 % quantile of Binomial(24, 0.9)."""
-    seeds, level = 24, 0.9
-    hits = np.zeros(2, dtype=int)
-    for seed in range(seeds):
-        dem = at.generate(at.FBS(0.5), 129, seed=1000 + seed, method="stein")
-        s = direction_summary(dem, directions=[0.0, 90.0], replicates=20, level=level, seed=seed)
-        hits += (s.hurst_ci[:, 0] <= 0.5) & (0.5 <= s.hurst_ci[:, 1])
-    assert np.all(hits >= _binomial_floor(seeds, level)), hits
+@pytest.mark.parametrize("model, method", COVERAGE_MODELS)
+def test_h_intervals_cover_the_truth_on_exact_fields(model, method):
+    """90 % intervals of H(theta) on 20 exact fields of each model (129^2, 8 directions: 160 intervals)
+    cover the model's own H(theta) at the lags used at least 0.90 - 2.5 binomial standard errors of the
+    time (0.84: a 75 % coverage, what isotropic fBm replicates gave, fails by 3.9 standard errors)."""
+    fields, level = 20, 0.9
+    hits = count = 0
+    for seed in range(fields):
+        dem = at.generate(model, 129, seed=1000 + seed, method=method, dtype="float64")
+        s = direction_summary(dem, directions=8, replicates=40, level=level, seed=seed)
+        truth, _ = _truth(model, dem, s.result)
+        hits += int(np.sum((s.hurst_ci[:, 0] <= truth) & (truth <= s.hurst_ci[:, 1])))
+        count += truth.size
+    floor = level - 2.5 * math.sqrt(level * (1 - level) / count)
+    assert hits / count >= floor, (hits, count, floor)
 
 
 def _truth(model, dem, r):

@@ -403,9 +403,10 @@ def direction_summary(
     half, inverse = an._half_turn(result.azimuth)
     plans = an._plan(grid, half, est.lags, est.mode, est.angle_tolerance, est.order)
     if boot.method == "exact":
-        h_rep, means = _exact_replicates(grid, result, est, boot, (threads, progress))
-        v_rep, block = an.anisotropy_index(result.hurst + (h_rep - np.nanmean(result.hurst)), axis=1), 0
-        h_rep = result.hurst + (np.nanmean(result.hurst) - h_rep)  # basic: H - (H* - Hbar)
+        h_rep, means, truth = _exact_replicates(grid, result, est, boot, (threads, progress))
+        # basic bootstrap (Davison & Hinkley 1997, eq 5.6): the replicates' errors about their own model
+        v_rep, block = result.V + an.anisotropy_index(h_rep, axis=1) - an.anisotropy_index(truth), 0
+        h_rep = result.hurst - (h_rep - truth)  # H - (H* - H_model)
     else:
         block = boot.block if boot.block is not None else _default_block(grid, plans)
         vectors = np.concatenate([p.vectors for p in plans])
@@ -421,27 +422,64 @@ def direction_summary(
     return _assemble(result, plans, (means, h_rep, v_rep), block, boot, threshold)
 
 
+def _replicate_model(result, order):
+    r"""The replicates' model: four bands (azimuths 0, 45, 90 and 135 degrees of the pixel lattice) fitted by
+    least squares to the DEM's mean absolute increments at the lag vectors the estimator used,
+
+    .. math:: \log E|\Delta f(d)| = \tfrac12 \log(2 v(d) / \pi), \qquad
+              v(d) = \sum_k \sigma_k^2 |\langle d, u_k \rangle|^{2 H_k}
+
+    (d in pixels; for ``order=2`` the second increments' variance ``4 v(d) - v(2 d)``). A fitted
+    anisotropic model, not an isotropic fBm: the spread of H(theta) grows with H(theta) and with the
+    anisotropy (docs/analysis.md), and the replicates must carry both."""
+    from scipy.optimize import least_squares
+
+    from ..models import Bands
+
+    vectors = np.concatenate([np.asarray(v, dtype=float) for v in result.lag_vectors])
+    means = np.concatenate([np.asarray(m, dtype=float) for m in result.mean_abs])
+    keep = np.isfinite(means) & (means > 0)
+    vectors, target = vectors[keep], np.log(means[keep])
+    units = np.array([[1.0, 0.0], [math.sqrt(0.5), math.sqrt(0.5)], [0.0, 1.0], [-math.sqrt(0.5), math.sqrt(0.5)]])
+    along = np.abs(vectors @ units.T)  # (lags, 4)
+
+    def variance(params, scale=1.0):
+        return (np.exp(2 * params[4:]) * (scale * along) ** (2 * params[:4])).sum(axis=1)
+
+    def residuals(params):
+        v = variance(params) if order == 1 else 4 * variance(params) - variance(params, 2.0)
+        return 0.5 * np.log(2 * np.maximum(v, 1e-300) / np.pi) - target
+
+    mean_h = float(np.nanmean(result.hurst))
+    start = np.r_[[min(max(mean_h, 0.1), 0.9)] * 4, [float(np.mean(target))] * 4]
+    lower, upper = np.r_[[0.02] * 4, [start[4] - 30.0] * 4], np.r_[[0.98] * 4, [start[4] + 30.0] * 4]
+    fitted = least_squares(residuals, start, bounds=(lower, upper)).x
+    return Bands(hurst=tuple(fitted[:4]), sigma=tuple(np.exp(fitted[4:])), azimuth=(0.0, 45.0, 90.0, 135.0))
+
+
 def _exact_replicates(grid, result, est, boot, run):
-    """(replicates, azimuths) H of exact fBm replicates with the DEM's mean H, on its grid and with its
-    missing points, and their means (replicates, total lags) in the plans' layout."""
+    """Replicates of the four-band model fitted to the DEM (:func:`_replicate_model`; exact fields, a
+    sum of exact 1-D fBm along lattice directions), on the DEM's grid with its missing points: their
+    (replicates, azimuths) H, their means (replicates, total lags) in the plans' layout, and the
+    model's own H(theta) at the lag vectors used (the replicates' truth)."""
     from .._shared.progress import progress_bar
     from ..generation.terrain import generate
-    from ..models import FBS
 
     threads, progress = run
-    mean_h = float(np.nanmean(result.hurst))
-    hurst = min(max(mean_h, 0.05), 0.95) if math.isfinite(mean_h) else 0.5
+    model = _replicate_model(result, est.order)
+    truth = model.predicted_hurst(result.azimuth, result.lag_vectors)
     missing = ~np.isfinite(grid.heights)
     h_rep, means = [], []
     for i in progress_bar(desc="bootstrap", unit="field", show=bool(progress), iterable=range(boot.replicates)):
         seed = _core.philox_block(boot.seed, [i, BOOTSTRAP_PROCESS, 0, 0])[0]
-        field = generate(FBS(hurst), grid.shape, seed=seed, method="stein", dtype="float64").values
+        spec = {"method": "exact", "dtype": "float64", "pixel_size": 1.0, "reference_length": 1.0}
+        field = generate(model, grid.shape, seed=seed, **spec).values
         field[missing] = np.nan
         replicate = dataclasses.replace(grid, heights=field)  # the DEM's grid, the replicate's heights
         r = an.directional_hurst(replicate, directions=result.azimuth, estimator=est, threads=threads)
         h_rep.append(r.hurst)
         means.append(np.concatenate(_point_means(r)))
-    return np.array(h_rep), np.array(means)
+    return np.array(h_rep), np.array(means), truth
 
 
 def _smoothing(plans, result, half, inverse, grid, mode):
@@ -467,14 +505,15 @@ def _assemble(result, plans, replicates, block, boot, threshold):
     point = _profiles(plans, half, np.concatenate(_point_means(result)))
     axis = float(_axes(half, point)[0])
     noise = _profiles(plans, half, means)
-    if boot.method == "exact":  # isotropic replicates: their profiles are the noise of the DEM's
-        noise = point + (noise - np.nanmean(noise, axis=1, keepdims=True))
+    if boot.method == "exact":  # the replicates' profiles about their mean are the noise of the DEM's
+        noise = point + (noise - np.nanmean(noise, axis=0, keepdims=True))
     axis_ci = _axis_interval(axis, _axes(half, noise), boot.level)
     point_means = np.concatenate(_point_means(result))
     curvature = float(_curvature(plans, point_means))
-    if boot.method == "exact":  # the replicates' curvature is the noise of a straight plot
+    if boot.method == "exact":  # the replicates' curvature about its mean is the noise of the DEM's
         noise = np.asarray(_curvature(plans, means))
-        c_ci = curvature - _interval(noise[np.isfinite(noise)], boot.level)[::-1]
+        noise = noise[np.isfinite(noise)]
+        c_ci = curvature - _interval(noise - noise.mean(), boot.level)[::-1]
     else:
         c_ci = _interval(np.asarray(_curvature(plans, means))[np.all(np.isfinite(means), axis=1)], boot.level)
     return DirectionSummary(
