@@ -318,6 +318,7 @@ def direction_summary():
         "agreement_table": "\n" + "\n".join(rows) + "\n",
         "coverage_exact": coverage["exact"],
         "coverage_block": coverage["block"],
+        "coverage_exact_v": coverage["exact_v"],
         "jacksboro": f"V = {example.V:.3f} (90 % interval {lo:.3f} to {hi:.3f}): {example.verdict}; principal axis "
         f"azimuth {example.axis_azimuth:.1f} deg ({example.axis_ci[0]:.1f} to {example.axis_ci[1]:.1f})",
         "speed": f"{median:.1f}x (min {low:.1f}, max {high:.1f}; {ours * 1e3:.0f} ms against {theirs * 1e3:.0f} ms)",
@@ -343,22 +344,45 @@ def _variogram_slope(heights, step, lengths, pixel_size):
     return float(np.polyfit(np.log(ks * unit), np.log(means), 1)[0] / 2)
 
 
-def _coverage(seeds=24, hurst=0.5, size=129, level=0.9):
-    """Share of 90 % intervals of H (azimuths 0 and 90) that cover the truth on exact fBm, per method."""
+def _coverage(fields=20, size=129, level=0.9):
+    """Share of 90 % intervals (8 directions) that cover the model's own H(theta) at the lags used, and its V,
+    on exact fields of four models (as tests/test_direction_summary.py); the block bootstrap on the FBS fields."""
     import numpy as np
 
     import anisoterrain as at
+    from anisoterrain.analysis import anisotropy_index
     from anisoterrain.analysis import direction_summary as summary
 
-    out = {}
-    for method, replicates in (("exact", 20), ("block", 200)):
-        hits = 0
-        for seed in range(seeds):
-            dem = at.generate(at.FBS(hurst), size, seed=1000 + seed, method="stein")
-            s = summary(dem, directions=[0.0, 90.0], method=method, replicates=replicates, level=level, seed=seed)
-            hits += int(np.sum((s.hurst_ci[:, 0] <= hurst) & (hurst <= s.hurst_ci[:, 1])))
-        out[method] = f"{hits} of {2 * seeds} ({100 * hits / (2 * seeds):.0f} %)"
-    return out
+    models = {
+        "FBS": (at.FBS(0.5), "stein"),
+        "CFBS": (at.CFBS(0.4, 0.7, azimuth=20.0), "exact"),
+        "Bands": (at.Bands(hurst=(0.3, 0.5, 0.7, 0.5)), "exact"),
+        "AFBF": (at.AFBF(hurst={"shape": "cosine", "mean": 0.5, "amplitude": 0.2, "center": 30}, bands=32), "exact"),
+    }
+    cells, v_cells, block = [], [], [0, 0]
+    for name, (model, method) in models.items():
+        hits, count, v_hits = 0, 0, 0
+        for seed in range(fields):
+            dem = at.generate(model, size, seed=1000 + seed, method=method, dtype="float64")
+            s = summary(dem, directions=8, replicates=40, level=level, seed=seed)
+            r = s.result
+            truth = model.predicted_hurst(
+                r.azimuth, r.lag_vectors, reference_length=dem.attrs["reference_length_m"] / dem.attrs["pixel_size"]
+            )
+            hits += int(np.sum((s.hurst_ci[:, 0] <= truth) & (truth <= s.hurst_ci[:, 1])))
+            count += truth.size
+            v_hits += int(s.V_ci[0] <= anisotropy_index(truth) <= s.V_ci[1])
+            if name == "FBS":
+                b = summary(dem, directions=8, method="block", replicates=200, level=level, seed=seed)
+                block[0] += int(np.sum((b.hurst_ci[:, 0] <= truth) & (truth <= b.hurst_ci[:, 1])))
+                block[1] += truth.size
+        cells.append(f"{name} {hits} of {count} ({100 * hits / count:.0f} %)")
+        v_cells.append(f"{name} {v_hits} of {fields}")
+    return {
+        "exact": ", ".join(cells),
+        "exact_v": ", ".join(v_cells),
+        "block": f"{block[0]} of {block[1]} ({100 * block[0] / block[1]:.0f} %)",
+    }
 
 
 def reproject_jacksboro():

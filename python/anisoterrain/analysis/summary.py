@@ -2,12 +2,19 @@ r"""One direction summary with uncertainty: H(theta) and V with confidence inter
 axis, one verdict, and the warnings a reader needs (docs/analysis.md#one-summary-with-uncertainty).
 
 The intervals come from a **parametric bootstrap** by default (``method="exact"``; Davison &
-Hinkley 1997, section 2.2): replicates of an exact isotropic fBm (the Stein (2002) generator) with
-the DEM's mean H are drawn on the DEM's grid, with its missing points, and measured by the same
-estimator; their errors ``e(theta) = H*(theta) - H`` give the percentile interval
-``[H(theta) - q_hi, H(theta) - q_lo]`` and V's replicates ``V(H(theta) + e(theta))`` its basic
-interval ``[2 V - q_hi, 2 V - q_lo]``, which carries the upward bias of max - min into the interval
-(Davison & Hinkley 1997, eq 5.6). ``method="block"`` is the nonparametric alternative, a **spatial
+Hinkley 1997, section 2.2): a model is fitted to the DEM's own increments (four bands along the
+lattice directions 0, 45, 90 and 135 degrees, each an fBm with its own H_k and sigma_k, fitted by
+least squares to log E|df| at every lag vector the estimator used: :func:`_replicate_model`), exact
+fields of it (a sum of exact 1-D fBm, cheap at any size) are drawn on the DEM's grid, with its
+missing points, and measured by the same estimator. With ``H_m(theta)`` the model's own H at those
+lag vectors, the replicates' errors ``e(theta) = H*(theta) - H_m(theta)`` give H(theta)'s
+bias-corrected prediction interval ``H(theta) - mean(e) +- t sd(e) sqrt(1 + 1/B)`` and V's replicates
+``V* - V(H_m)`` its basic interval ``[V - q_hi, V - q_lo]`` (Davison & Hinkley 1997, eq 5.6). A fitted
+anisotropic model, not an isotropic fBm at the DEM's mean H: the estimator's spread grows with H
+(sd about 0.105 H on 129^2 fBm) and with the anisotropy (0.13 to 0.20 H on exact CFBS and Bands
+fields), so isotropic replicates gave 90 % intervals that covered 75 to 82 % of the time on
+anisotropic fields; these cover at the nominal rate (docs/analysis.md). ``method="block"`` is the
+nonparametric alternative, a **spatial
 block bootstrap** (Kunsch 1989; Lahiri 2003, ch. 2): square blocks of base points whose increment
 sums are computed once (``_core.block_increment_sums``) and resampled with replacement. It is fast
 but too narrow on fractal terrain: the absolute increments of an fBm with H >= 1/2 are long-range
@@ -68,8 +75,8 @@ class BootstrapSpec(Options):
     Parameters
     ----------
     method : {"exact", "block"}
-        Exact fBm replicates with the DEM's mean H (parametric) or resampled spatial blocks of
-        the DEM (module docstring).
+        Exact replicates of a four-band model fitted to the DEM's increments (parametric) or
+        resampled spatial blocks of the DEM (module docstring).
     replicates : int
         Bootstrap replicates, 20 to 10000.
     level : float
@@ -110,7 +117,7 @@ class DirectionSummary:
     result : DirectionalHurst
         The point estimate (every direction, its lags and means).
     hurst_ci : ndarray (K, 2)
-        Percentile interval of H per azimuth.
+        Interval of H per azimuth at the confidence level (module docstring).
     V, V_ci : float, (float, float)
         Eq 18 over the azimuths and its basic bootstrap interval.
     axis_azimuth : float
@@ -328,9 +335,9 @@ def _interval(values, level, axis=0):
 
 def _hurst_interval(hurst, replicates, boot):
     """(K, 2) intervals of H. ``method="exact"``: ``H - b +- t sd``, with ``b`` and ``sd`` the mean and
-    the spread of the replicates' errors and ``t`` Student's quantile with replicates - 1 degrees of
-    freedom (a bias-corrected prediction interval: steadier than extreme quantiles when the
-    replicates are few; ``replicates`` holds ``H - error``). ``method="block"``: the replicates'
+    the spread of the replicates' errors about their model's own H(theta) and ``t`` Student's quantile
+    with replicates - 1 degrees of freedom (a bias-corrected prediction interval: steadier than extreme
+    quantiles when the replicates are few; ``replicates`` holds ``H - error``). ``method="block"``: the replicates'
     percentiles."""
     if boot.method == "block":
         return _interval(replicates, boot.level).T
@@ -500,7 +507,8 @@ def _assemble(result, plans, replicates, block, boot, threshold):
     means, h_rep, v_rep = replicates
     V = result.V
     q = _interval(np.atleast_1d(v_rep), boot.level)
-    V_ci = (float(max(2 * V - q[1], 0.0)), float(2 * V - q[0])) if math.isfinite(V) else (math.nan, math.nan)
+    # V >= 0: the basic interval's ends are kept in [0, inf) (Davison & Hinkley 1997, section 5.2.1)
+    V_ci = (float(max(2 * V - q[1], 0.0)), float(max(2 * V - q[0], 0.0))) if math.isfinite(V) else (math.nan, math.nan)
     half, _ = an._half_turn(result.azimuth)
     point = _profiles(plans, half, np.concatenate(_point_means(result)))
     axis = float(_axes(half, point)[0])

@@ -328,15 +328,15 @@ def format_prediction(result, grid):
     default=40,
     show_default=True,
     help="Bootstrap replicates of the intervals on H and V, the principal axis and the verdict (0: none; "
-    "otherwise at least 20). An exact replicate costs one exact field of the DEM's size and one estimate.",
+    "otherwise at least 20). An exact replicate costs one exact four-band field of the DEM's size and one estimate.",
 )
 @click.option(
     "--bootstrap",
     type=click.Choice(["exact", "block"]),
     default="exact",
     show_default=True,
-    help="Replicates: exact fBm fields with the DEM's mean H on its grid, or resampled spatial blocks (faster, "
-    "too narrow on fractal terrain).",
+    help="Replicates: exact fields of a four-band model fitted to the DEM's increments, on its grid, or resampled "
+    "spatial blocks (faster, too narrow on fractal terrain).",
 )
 @click.option(
     "--level",
@@ -487,7 +487,11 @@ def format_summary(summary, units):
 
     unit = "m" if units == "m" else "px"
     level = f"{100 * summary.level:g} %"
-    how = "exact fBm replicates" if summary.method == "exact" else f"spatial blocks of {summary.block} px"
+    how = (
+        "exact replicates of a fitted four-band model"
+        if summary.method == "exact"
+        else f"spatial blocks of {summary.block} px"
+    )
     lo, hi = np.nanmin(summary.hurst_ci[:, 0]), np.nanmax(summary.hurst_ci[:, 1])
     widths = summary.hurst_ci[:, 1] - summary.hurst_ci[:, 0]
     lines = [
