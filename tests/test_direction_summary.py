@@ -193,3 +193,25 @@ def test_block_sums_add_up_and_the_block_bootstrap_runs():
     assert s.method == "block" and s.block == 32 and np.all(s.hurst_ci[:, 0] < s.hurst_ci[:, 1])
     with pytest.raises(at.AnisoterrainError, match="replicates"):
         direction_summary(z, replicates=5)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_replicate_model_recovers_a_band_model_from_its_own_increments(order):
+    """Fed the exact mean absolute increments of a four-band model (sqrt(2 v / pi) for Gaussian increments;
+    sqrt(2 (4 v(d) - v(2 d)) / pi) for second increments), the replicates' fit returns that model."""
+    from types import SimpleNamespace
+
+    from anisoterrain.analysis.summary import _replicate_model
+
+    truth = at.Bands(hurst=(0.3, 0.55, 0.8, 0.45), sigma=(1.0, 0.5, 2.0, 0.8), azimuth=(0.0, 45.0, 90.0, 135.0))
+    steps = [(1, 0), (2, 1), (1, 1), (1, 2), (0, 1), (-1, 2), (-1, 1), (-2, 1)]
+    vectors = [np.array([[k * a, k * b] for k in (1, 2, 3, 5, 8, 13)], dtype=float) for a, b in steps]
+
+    def v(d, scale=1.0):
+        return truth.increment_variance(scale * d[:, 0], scale * d[:, 1])
+
+    means = [np.sqrt(2 * (v(d) if order == 1 else 4 * v(d) - v(d, 2.0)) / np.pi) for d in vectors]
+    fake = SimpleNamespace(lag_vectors=vectors, mean_abs=means, hurst=np.full(len(steps), 0.5))
+    model = _replicate_model(fake, order)
+    np.testing.assert_allclose(model.hurst, truth.hurst, atol=1e-4)
+    np.testing.assert_allclose(model.sigma, truth.sigma, rtol=1e-3)
