@@ -95,7 +95,7 @@ COVERAGE_MODELS = [
 def test_h_intervals_cover_the_truth_on_exact_fields(model, method):
     """90 % intervals of H(theta) on 20 exact fields of each model (129^2, 8 directions: 160 intervals)
     cover the model's own H(theta) at the lags used at least 0.90 - 2.5 binomial standard errors of the
-    time (0.84: a 75 % coverage, what isotropic fBm replicates gave, fails by 3.9 standard errors)."""
+    time (0.84; a 75 % coverage lies 6.3 standard errors below 0.90)."""
     fields, level = 20, 0.9
     hits = count = 0
     for seed in range(fields):

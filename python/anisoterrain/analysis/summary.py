@@ -10,10 +10,9 @@ missing points, and measured by the same estimator. With ``H_m(theta)`` the mode
 lag vectors, the replicates' errors ``e(theta) = H*(theta) - H_m(theta)`` give H(theta)'s
 bias-corrected prediction interval ``H(theta) - mean(e) +- t sd(e) sqrt(1 + 1/B)`` and V's replicates
 ``V* - V(H_m)`` its basic interval ``[V - q_hi, V - q_lo]`` (Davison & Hinkley 1997, eq 5.6). A fitted
-anisotropic model, not an isotropic fBm at the DEM's mean H: the estimator's spread grows with H
-(sd about 0.105 H on 129^2 fBm) and with the anisotropy (0.13 to 0.20 H on exact CFBS and Bands
-fields), so isotropic replicates gave 90 % intervals that covered 75 to 82 % of the time on
-anisotropic fields; these cover at the nominal rate (docs/analysis.md). ``method="block"`` is the
+anisotropic model, not an isotropic fBm at the DEM's mean H: the estimator's spread grows in
+proportion to H and further with the anisotropy, so isotropic replicates gave intervals too narrow
+on anisotropic fields; these cover at the nominal rate (docs/analysis.md has the measured coverage). ``method="block"`` is the
 nonparametric alternative, a **spatial
 block bootstrap** (Kunsch 1989; Lahiri 2003, ch. 2): square blocks of base points whose increment
 sums are computed once (``_core.block_increment_sums``) and resampled with replacement. It is fast
