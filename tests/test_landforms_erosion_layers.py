@@ -164,6 +164,8 @@ def test_cli_layers_refuses_bad_targets_in_one_line(tmp_path, run, dem):
     assert done.exit_code == 2 and "would replace the input DEM" in done.stderr and done.stderr.count("\n") == 1
     done = run(["erode", src, "-o", folder / "flow.png", "--layers", folder, "--force"])
     assert done.exit_code == 2 and "would replace the output" in done.stderr and done.stderr.count("\n") == 1
+    done = run(["erode", src, "-o", tmp_path / "e.tif", "--layers", src, "--force"])  # the folder is the input
+    assert done.exit_code == 2 and "is the input DEM" in done.stderr and done.stderr.count("\n") == 1, done.stderr
     done = run(["erode", src, "-o", tmp_path / "d.tif", "--layers", tmp_path / "x", "--layers-format", "gif"])
     assert done.exit_code == 2 and "--layers-format" in done.stderr
 

@@ -104,6 +104,25 @@ def test_tiles_of_a_periodic_mosaic_wrap(tmp_path):
     np.testing.assert_array_equal(tile[(1, 2)], whole[16:, 32:])
 
 
+def test_a_periodic_mosaic_synthesises_its_torus_once(tmp_path, monkeypatch):
+    # Six tiles of one torus: one synthesis, and no cache left behind (a second mosaic of
+    # another seed is synthesised afresh, and repeats the first bit for bit when given its seed).
+    from anisoterrain.generation import periodic
+    from anisoterrain.generation.tiles import write_tiles
+    from anisoterrain.io import read_dem
+
+    calls = []
+    synthesise = periodic.periodic_fbs
+    monkeypatch.setattr(periodic, "periodic_fbs", lambda *a, **k: calls.append(k["seed"]) or synthesise(*a, **k))
+    for name, seed in (("a", 1), ("b", 2), ("c", 1)):
+        write_tiles(at.FBS(0.5), tmp_path / name, seed=seed, tile=17, grid=(2, 3), fmt="npy", method="periodic")
+    assert calls == [1, 2, 1]
+    for i, j in ((0, 0), (1, 2)):
+        first, again = (read_dem(tmp_path / n / f"tile_{i}_{j}.npy") for n in ("a", "c"))
+        np.testing.assert_array_equal(first.values, again.values)
+        assert first.attrs["window"] == [16 * i, 16 * j, 17, 17]
+
+
 def test_what_cannot_be_periodic_is_refused():
     with pytest.raises(AnisoterrainError, match="rho must be 0 for a periodic CFBS"):
         at.generate(at.CFBS(0.3, 0.7, rho=0.5), 33, seed=1, method="periodic")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import click
 
-from .options import PRESET, dem_argument, force_option, output_option, quiet_option, threads_option
+from .options import PRESET, OutputPath, dem_argument, force_option, output_option, quiet_option, threads_option
 
 #: Option -> the ErosionSpec parameter it sets (the spec checks each against its declared bounds).
 SPEC_OPTIONS = {
@@ -67,7 +67,7 @@ def build_spec(preset_name, values):
 @click.option("--droplets", type=int, default=None, help="Droplets of a particle hydraulic-erosion finishing pass "
               "(0: none).")  # fmt: skip
 @click.option("--seed", type=int, default=None, help="Seed of the droplets (the same bits on any thread count).")
-@click.option("--layers", "layers_dir", type=click.Path(), default=None, metavar="DIR", help="Also write the eroded "
+@click.option("--layers", "layers_dir", type=OutputPath(folder=True), default=None, metavar="DIR", help="Also write the eroded "
               "DEM and the weight maps of the run into the folder DIR, each in [0, 1]: flow (log drainage area), "
               "erosion and deposition depths, talus (thermal deposits), wetness (ln(a/tan b)), and layers.json "
               "(docs/erosion.md#layers-for-engines).")  # fmt: skip
@@ -120,8 +120,9 @@ def erode(dem, output, **opts):
 
 
 def _check_layers(dem, output, folder, fmt, force):
-    """Refuse a layer folder that would replace the input or the output, or files of an earlier set
-    (without --force), before any work; each error names --layers."""
+    """Refuse a layer set whose files would replace the input or the output, or files of an
+    earlier set (without --force), before any work; each error names --layers. (The folder
+    itself being, or lying in, the input is refused by its :class:`OutputPath` type.)"""
     from pathlib import Path
 
     from ..io import check_layer_set, layer_files
@@ -130,7 +131,7 @@ def _check_layers(dem, output, folder, fmt, force):
     names = list(HEIGHT_LAYER) + list(EROSION_LAYERS)
     folder = Path(folder)
     targets = {(folder / file).resolve() for name in names for file in layer_files(name, fmt)}
-    targets |= {folder.resolve(), (folder / "layers.json").resolve()}
+    targets.add((folder / "layers.json").resolve())
     for path, what in ((dem.source, "the input DEM"), (output, "the output")):
         if path and Path(path).resolve() in targets:
             raise click.BadParameter(f"{folder} would replace {what} {Path(path).name}", param_hint="--layers")

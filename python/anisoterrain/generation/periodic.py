@@ -37,7 +37,6 @@ reaching its largest value at half a period), so the model's H holds at lags wel
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -234,13 +233,9 @@ def periodic_heights(model: Model, geometry: Geometry, *, seed: int, net: Net, d
     return _finish(np.pad(field, ((0, 1), (0, 1)), mode="wrap"), geometry, dtype)
 
 
-@functools.lru_cache(maxsize=1)
 def _torus(model, period, reference_length, seed, stream):
-    """The field on the torus, kept for the next call: the tiles of a periodic mosaic and the
-    bands of a large terrain are windows of the one torus, synthesised once."""
+    """The field on the torus of ``period`` nodes (a fresh array each call; the tiles of a
+    periodic mosaic are cut from one whole terrain, :func:`anisoterrain.generation.tiles.write_tiles`)."""
     if isinstance(model, FBS):
-        field = periodic_fbs(model, period, reference_length, seed=seed, stream=stream)
-    else:
-        field = _bands_field(model, period, reference_length, seed, stream)
-    field.setflags(write=False)
-    return field
+        return periodic_fbs(model, period, reference_length, seed=seed, stream=stream)
+    return _bands_field(model, period, reference_length, seed, stream)

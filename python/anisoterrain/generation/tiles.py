@@ -214,8 +214,7 @@ def write_tiles(
     shape = tiles.shape
     offset = mosaic_offset(tiles.origin, shape, spec.pixel_size)
 
-    def raw(window):  # the tile as generated; the mosaic's relief is applied by part()
-        return generate(model, shape, seed=seed, spec=spec.replace(window=window, relief=None), threads=threads)
+    raw = _tile_source(model, shape, seed, spec.replace(relief=None), threads)
 
     options = dict(write_options or {})
     options["origin"] = offset
@@ -243,6 +242,24 @@ def write_tiles(
         index = _index(tiles, spec.pixel_size, seed, height_range, attrs, entries, offset)
         (stage / INDEX).write_text(json.dumps(index, indent=1))
     return index
+
+
+def _tile_source(model, shape, seed, spec, threads):
+    """``raw(window)``: the tile of the mosaic at ``window`` as generated (the mosaic's relief is
+    applied later). A periodic mosaic is one field on the torus, synthesised whole: it is made
+    once here and each tile is cut from it (the same bits as ``generate(window=...)``, which
+    would synthesise the torus again for every tile); any other method draws each tile alone."""
+    if spec.method != "periodic":
+        return lambda window: generate(model, shape, seed=seed, spec=spec.replace(window=window), threads=threads)
+    whole = generate(model, shape, seed=seed, spec=spec, threads=threads)
+
+    def cut(window):
+        row0, col0, rows, cols = window
+        tile = whole[row0 : row0 + rows, col0 : col0 + cols].copy()
+        tile.attrs["window"] = list(window)
+        return tile
+
+    return cut
 
 
 #: The names of a set's tiles and their sidecars (``tile_ROW_COL.EXT``, ``tile_ROW_COL.EXT.json``).
