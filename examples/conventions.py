@@ -106,7 +106,7 @@ def raster_conventions(target):
     left, top = index["upper_left_m"]
     ax.plot([left], [top], "o", color="red", ms=9, clip_on=False)
     ax.annotate(
-        f"upper-left corner ({left:.0f}, {top:.0f}): --origin X,Y (GDAL)",
+        f"upper-left corner ({left:.0f}, {top:.0f}): GDAL's, upper_left_m",
         xy=(left, top),
         xytext=(10, -12),
         textcoords="offset points",
@@ -118,7 +118,7 @@ def raster_conventions(target):
     sw_x, sw_y = index["origin_m"]
     ax.plot([sw_x], [sw_y], "s", color="blue", ms=7)
     ax.annotate(
-        f"south-west node ({sw_x:.0f}, {sw_y:.0f}): origin_m",
+        f"south-west node ({sw_x:.0f}, {sw_y:.0f}): origin=, --origin X,Y, origin_m",
         xy=(sw_x, sw_y),
         xytext=(8, 8),
         textcoords="offset points",

@@ -17,6 +17,7 @@ import rasterio
 import xarray as xr
 
 import anisoterrain as at
+from anisoterrain import AnisoterrainError
 from anisoterrain.io import FORMATS, format_for, read_dem, write_dem
 
 READABLE = [".tif", ".tiff", ".npy", ".png", ".r16", ".hdr", ".dat", ".nc", ".zarr"]
@@ -200,7 +201,8 @@ def _header(path):
 
 @pytest.mark.parametrize("given", ["scene.hdr", "scene.dat"])
 def test_envi_writes_both_files(tmp_path, dem, given):
-    write_dem(tmp_path / given, dem, crs="EPSG:32633", origin=(500000.0, 4_000_000.0))
+    placed = dem.assign_coords(x=dem.x + 500000.0, y=dem.y + 4_000_000.0)  # its coordinates start at (14, 10)
+    write_dem(tmp_path / given, placed, crs="EPSG:32633")
     assert _files(tmp_path) == ["scene.dat", "scene.hdr"]
     fields = _header(tmp_path / "scene.hdr")
     assert (tmp_path / "scene.hdr").read_text().startswith("ENVI\n")
@@ -349,7 +351,8 @@ def _accessor(document, blob, index):
 
 @pytest.mark.parametrize("decimate", [1, 3])
 def test_glb_container_accessors_and_vertices(tmp_path, dem, decimate):
-    document, blob = _parse_glb(write_dem(tmp_path / "m.glb", dem, decimate=decimate, origin=(500000.0, 4e6)))
+    placed = dem.assign_coords(x=dem.x + 500000.0, y=dem.y + 4e6)  # its coordinates start at (14, 10)
+    document, blob = _parse_glb(write_dem(tmp_path / "m.glb", placed, decimate=decimate))
     assert document["asset"]["version"] == "2.0"
     assert document["asset"]["extras"]["attrs"]["seed"] == 11
     primitive = document["meshes"][0]["primitives"][0]
@@ -383,3 +386,18 @@ def test_geographic_geotiff_keeps_degrees(tmp_path):
     np.testing.assert_allclose(back.y, [45.0, 45.25, 45.5])
     assert back.x.attrs["units"] == "degrees_east" and back.y.attrs["units"] == "degrees_north"
     np.testing.assert_array_equal(back.values, heights)
+
+
+def test_origin_places_the_south_west_node_and_refuses_a_shift_of_placed_coordinates(tmp_path):
+    # origin is the south-west node: a DEM from 0 is placed there; a DataArray already placed
+    # elsewhere keeps its coordinates, and an origin other than its own is an error (earlier
+    # releases added it, which would now be a silent half-meaning).
+    heights = np.arange(12.0).reshape(3, 4)
+    dem = read_dem(write_dem(tmp_path / "a.tif", heights, pixel_size=2.0, origin=(10.0, 20.0)))
+    assert (float(dem.x[0]), float(dem.y[0])) == (10.0, 20.0)
+    placed = xr.DataArray(heights, dims=("y", "x"), coords={"y": [7.0, 9.0, 11.0], "x": [1.0, 3.0, 5.0, 7.0]})
+    again = read_dem(write_dem(tmp_path / "b.tif", placed, origin=(1.0, 7.0)))
+    assert (float(again.x[0]), float(again.y[0])) == (1.0, 7.0)
+    with pytest.raises(AnisoterrainError, match=r"origin must be the DataArray's own south-west node \(1.0, 7.0\)"):
+        write_dem(tmp_path / "c.tif", placed, origin=(10.0, 20.0))
+    assert not (tmp_path / "c.tif").exists()

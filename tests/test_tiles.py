@@ -176,10 +176,12 @@ def test_16_bit_tiles_with_relief_span_the_relief_and_share_their_counts(tmp_pat
     assert every.min() == 0 and every.max() == 65535
 
 
-def test_generate_origin_is_the_upper_left_corner(tmp_path):
+def test_generate_origin_is_the_south_west_node(tmp_path):
     import rasterio
 
     out = tmp_path / "x.tif"
+    # 9 rows of 2 m: the south-west node (500001, 3999983) is 0.5 px east and 8.5 px south of the
+    # upper-left corner (500000, 4000000), GDAL's transform origin.
     _cli(
         "generate",
         "fbs",
@@ -190,7 +192,7 @@ def test_generate_origin_is_the_upper_left_corner(tmp_path):
         "--pixel-size",
         2,
         "--origin",
-        "500000,4000000",
+        "500001,3999983",
         "-q",
         "-o",
         out,
@@ -199,20 +201,23 @@ def test_generate_origin_is_the_upper_left_corner(tmp_path):
         assert (src.transform.c, src.transform.f) == (500000.0, 4000000.0)
         assert (src.transform.a, src.transform.e) == (2.0, -2.0)
         assert (src.height, src.width) == (9, 13)
-    # The same corner in the coordinates read back: the first pixel centre is half a pixel in.
+        assert src.xy(8, 0) == (500001.0, 3999983.0)  # the centre of the south-west pixel
+    from anisoterrain.grid import as_grid
     from anisoterrain.io import read_dem
 
     dem = read_dem(out)
-    assert float(dem.x.min()) == 500001.0 and float(dem.y.max()) == 3999999.0
+    assert float(dem.x[0]) == 500001.0 and float(dem.y[0]) == 3999983.0
+    assert as_grid(out).origin == (500001.0, 3999983.0)
 
 
-def test_tiles_origin_places_the_mosaic_upper_left_and_names_the_tiles(tmp_path):
+def test_tiles_origin_places_the_mosaic_south_west_node_and_names_the_tiles(tmp_path):
     import os
     import stat
 
     import rasterio
 
     out = tmp_path / "t"
+    # A 33 x 49 mosaic of 2 m: south-west node (500001, 3999935), upper-left corner (500000, 4000000).
     _cli(
         "tiles",
         "fbs",
@@ -227,13 +232,13 @@ def test_tiles_origin_places_the_mosaic_upper_left_and_names_the_tiles(tmp_path)
         "--crs",
         "EPSG:32633",
         "--origin",
-        "500000,4000000",
+        "500001,3999935",
         "-q",
         "-o",
         out,
     )
     index = json.loads((out / "index.json").read_text())
-    assert index["upper_left_m"] == [500000.0, 4000000.0]
+    assert index["upper_left_m"] == [500000.0, 4000000.0] and index["origin_m"] == [500001.0, 3999935.0]
     step = 16 * 2.0
     for t in index["tiles"]:
         north = 1 - t["row"]
@@ -241,6 +246,7 @@ def test_tiles_origin_places_the_mosaic_upper_left_and_names_the_tiles(tmp_path)
         with rasterio.open(out / t["file"]) as src:
             assert (src.transform.c, src.transform.f) == (500000.0 + t["col"] * step, 4000000.0 - north * step)
         assert t["upper_left_m"] == [500000.0 + t["col"] * step, 4000000.0 - north * step]
+        assert t["origin_m"] == [500001.0 + t["col"] * step, 3999935.0 + t["row"] * step]
     # Every output has the same umask-respecting mode, the index included.
     umask = os.umask(0)
     os.umask(umask)
@@ -257,3 +263,29 @@ def test_tiles_progress_counts_tiles(tmp_path, monkeypatch):
     assert totals == [4]
     write_tiles(at.FBS(0.5), tmp_path / "b", tile=9, grid=(2, 2), seed=0, fmt="png", relief=10.0)
     assert totals == [4, 4, 4]  # the height-range pass, then the tiles: each counts the 4 tiles
+
+
+def test_write_dem_and_write_tiles_put_the_same_node_at_the_same_coordinate(tmp_path):
+    # One origin for both: the mosaic written whole by write_dem and in tiles by write_tiles,
+    # read back with rasterio (pixel centres from each file's own transform), places every
+    # node at the same (x, y) with the same height; the south-west pixel's centre is the origin.
+    import rasterio
+
+    from anisoterrain.io import write_dem
+
+    model, origin = at.FBS(0.5), (300010.0, 5000020.0)
+    index = write_tiles(model, tmp_path / "t", seed=4, tile=9, grid=(2, 3), pixel_size=5.0, origin=origin)
+    whole = at.generate(model, (17, 25), seed=4, pixel_size=5.0)
+    write_dem(tmp_path / "whole.tif", whole, origin=origin)
+    with rasterio.open(tmp_path / "whole.tif") as src:
+        heights, xy = src.read(1), src.xy
+        assert xy(src.height - 1, 0) == origin
+        for t in index["tiles"]:
+            with rasterio.open(tmp_path / "t" / t["file"]) as tile:
+                part = tile.read(1)
+                for r, c in ((0, 0), (tile.height - 1, 0), (3, 5), (tile.height - 1, tile.width - 1)):
+                    # (r, c) from the tile's top: mosaic row from the top and column of that node
+                    row = src.height - 1 - (t["pixel_offset"][0] + tile.height - 1 - r)
+                    col = t["pixel_offset"][1] + c
+                    assert tile.xy(r, c) == xy(row, col)
+                    assert part[r, c] == heights[row, col]

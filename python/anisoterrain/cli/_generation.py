@@ -45,14 +45,13 @@ def _origin(ctx, param, value):
     return x, y
 
 
-#: ``--origin``: the upper-left corner of the raster (GDAL's convention), turned into the first
-#: node's coordinates by :func:`anisoterrain.tiles.mosaic_offset`.
+#: ``--origin``: the south-west node, the package's one ``origin`` (:func:`anisoterrain.io.write_dem`).
 origin_option = click.option(
     "--origin",
     callback=_origin,
     default=None,
-    help="X,Y in meters of the upper-left corner of the raster (GDAL's convention: the outer corner of the "
-    "north-west pixel, half a pixel west and north of its centre); default: the south-west point at 0,0.",
+    help="X,Y in meters of the south-west node (the centre of the south-west pixel; GDAL's upper-left corner is "
+    "half a pixel west and (rows - 0.5) pixels north of it, and was the meaning of --origin in earlier releases); default: 0,0.",
 )
 
 
@@ -194,11 +193,9 @@ def _write_options(opts, output):
     """The keywords of :func:`anisoterrain.io.write_dem` that the options ask for."""
     from pathlib import Path
 
-    from ..generation.tiles import mosaic_offset
-
     options = {"crs": opts["crs"]} if opts["crs"] is not None else {}
     if opts["origin"] is not None:
-        options["origin"] = mosaic_offset(opts["origin"], opts["size"], opts["pixel_size"])
+        options["origin"] = opts["origin"]
     extension = Path(str(output).rstrip("/\\")).suffix.lower()
     if not opts["chunk"]:  # a chunked writer takes the terrain's dtype
         options.update(dtype_options(opts["dtype"], extension))

@@ -104,7 +104,7 @@ def tiles():
     """A grid of tiles that share identical edge rows and columns.
 
     The tiles are windows of one terrain: --relief rescales the whole mosaic with one scale and
-    --origin places its upper-left corner. tile_R_C has R from the south; index.json places
+    --origin places its south-west node. tile_R_C has R from the south; index.json places
     every tile and gives Unreal's _x{col}_y{row from the north} names.
     """
 

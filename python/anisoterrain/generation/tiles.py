@@ -94,10 +94,10 @@ class TileSpec(Options):
     fmt : str
         Extension of the tile files (any format of :mod:`anisoterrain.io`: "tif", "png", ...).
     origin : (float, float), optional
-        ``(x, y)`` in meters of the mosaic's upper-left corner (the GDAL convention: the outer
-        corner of its north-west pixel, as ``--origin`` on the command line); default: the
-        south-west node at (0, 0). Not the ``origin`` of :func:`anisoterrain.io.write_dem`,
-        which shifts the coordinates (its south-west node): :func:`mosaic_offset` converts.
+        ``(x, y)`` in meters of the mosaic's south-west node (the centre of its south-west
+        pixel: the package's one ``origin``, as in :func:`anisoterrain.io.write_dem` and
+        ``--origin``); default (0, 0). GDAL's upper-left corner of the mosaic is
+        :func:`anisoterrain.io.upper_left_corner` of it (``upper_left_m`` in the index).
 
     Examples
     --------
@@ -163,7 +163,7 @@ def write_tiles(
     seed : int
     tiles : TileSpec, optional
         The mosaic: points per ``tile`` side, the ``grid`` (rows, cols) of tiles, the files'
-        ``fmt`` and the ``origin`` of the upper-left corner (:class:`TileSpec`); or those
+        ``fmt`` and the ``origin``, its south-west node (:class:`TileSpec`); or those
         fields as keywords (``tile=`` and ``grid=`` are then required), not both.
     spec : GenerationSpec, optional
         How the terrain is generated (:class:`~anisoterrain.generation.terrain.GenerationSpec`,
@@ -195,7 +195,7 @@ def write_tiles(
     ValueError
         For ``median_slope`` (a per-tile rescaling would break the seams) and bad values.
     """
-    from ..io import atomic_folder
+    from ..io import atomic_folder, check_origin
     from .terrain import relief_from_range
 
     if keywords.get("median_slope") is not None or getattr(spec, "median_slope", None) is not None:
@@ -212,12 +212,15 @@ def write_tiles(
     windows = tiles.windows()
     names = {position: f"tile_{position[0]}_{position[1]}.{tiles.fmt}" for position in windows}
     shape = tiles.shape
-    offset = mosaic_offset(tiles.origin, shape, spec.pixel_size)
+    offset = check_origin(tiles.origin)
 
     raw = _tile_source(model, shape, seed, spec.replace(relief=None), threads)
 
     options = dict(write_options or {})
-    options["origin"] = offset
+    if "origin" in options:
+        raise AnisoterrainError(
+            f"write_options must not hold origin (give the tiles' origin), got origin={options['origin']!r}"
+        )
     quantised = tiles.fmt.lower() in QUANTISED
     with atomic_folder(out_dir, names=[*names.values(), INDEX], force=force, stale=_old_tiles(out_dir)) as stage:
         transform, height_range = None, None
@@ -238,7 +241,7 @@ def write_tiles(
             return dem
 
         with _progress_bar(len(windows), progress, "tiles") as bar:
-            entries, attrs = _write_parts(stage, part, windows, names, options, bar)
+            entries, attrs = _write_parts(stage, part, windows, names, (offset, options), bar)
         index = _index(tiles, spec.pixel_size, seed, height_range, attrs, entries, offset)
         (stage / INDEX).write_text(json.dumps(index, indent=1))
     return index
@@ -273,25 +276,6 @@ def _old_tiles(out_dir):
     if not folder.is_dir():
         return []
     return sorted(entry.name for entry in folder.iterdir() if _TILE_NAME.fullmatch(entry.name))
-
-
-def mosaic_offset(origin, shape, pixel_size):
-    """The (x, y) of the mosaic's south-west node for an upper-left corner ``origin``.
-
-    ``x0 = x_ul + dx / 2`` and ``y0 = y_ul - (rows - 0.5) dy``: the GDAL upper-left corner is
-    half a pixel west and north of the first node of the north-most row.
-
-    >>> mosaic_offset((500000.0, 4000000.0), (3, 5), 2.0)
-    (500001.0, 3999995.0)
-    >>> mosaic_offset(None, (3, 5), 2.0)
-    (0.0, 0.0)
-    """
-    if origin is None:
-        return 0.0, 0.0
-    from ..io import check_origin
-
-    x_ul, y_ul = check_origin(origin)
-    return x_ul + pixel_size / 2, y_ul - (shape[0] - 0.5) * pixel_size
 
 
 def _rescaled(extremes, dtype, transform):
@@ -329,24 +313,29 @@ def _height_range(part, windows, bar):
     return lo, hi
 
 
-def _write_parts(folder, part, windows, names, options, bar):
-    """Generate and write each tile into ``folder``; (index entries, the generation attrs)."""
+def _write_parts(folder, part, windows, names, placing, bar):
+    """Generate and write each tile into ``folder``, its coordinates moved by the mosaic's
+    origin (``placing``: that and the write options); (index entries, the generation attrs)."""
     from ..io import write_dem
 
+    (ox, oy), options = placing
     rows = max(i for i, _ in windows) + 1
     entries, dem = [], None
     for (i, j), window in windows.items():
         dem = part(window)
+        dem = dem.assign_coords(x=dem.x + ox, y=dem.y + oy)
         write_dem(folder / names[(i, j)], dem, **options)
-        entries.append(_entry(names[(i, j)], i, j, rows, window, dem, options["origin"]))
+        entries.append(_entry(names[(i, j)], i, j, rows, window, dem))
         bar.update(1)
     return entries, {k: v for k, v in dem.attrs.items() if k != "window"}
 
 
-def _entry(name, i, j, rows, window, dem, offset):
-    """The index entry of tile (i, j) of a grid of ``rows`` tile rows."""
+def _entry(name, i, j, rows, window, dem):
+    """The index entry of tile (i, j) of a grid of ``rows`` tile rows (``dem`` placed)."""
+    from ..io import upper_left_corner
+
     dx = float(dem.attrs["pixel_size"])
-    x0, y0 = float(dem.x[0]) + offset[0], float(dem.y[0]) + offset[1]
+    x0, y0 = float(dem.x[0]), float(dem.y[0])
     return {
         "file": name,
         "row": i,
@@ -355,7 +344,7 @@ def _entry(name, i, j, rows, window, dem, offset):
         "unreal_name": f"_x{j}_y{rows - 1 - i}",
         "pixel_offset": [window[0], window[1]],
         "origin_m": [x0, y0],
-        "upper_left_m": [x0 - dx / 2, y0 + (window[2] - 0.5) * dx],
+        "upper_left_m": list(upper_left_corner((x0, y0), window[2:], dx)),
         "size": [window[2], window[3]],
     }
 
@@ -371,7 +360,9 @@ TILE_NAMING = {
 
 def _index(tiles, pixel_size, seed, height_range, attrs, entries, offset):
     """The contents of ``index.json`` (``tiles`` the :class:`TileSpec`)."""
-    shape, origin = tiles.shape, tiles.origin
+    from ..io import upper_left_corner
+
+    shape = tiles.shape
     return {
         "tile": tiles.tile,
         "height_range": list(height_range) if height_range is not None else None,
@@ -379,7 +370,7 @@ def _index(tiles, pixel_size, seed, height_range, attrs, entries, offset):
         "overlap": 1,
         "mosaic_shape": list(shape),
         "pixel_size": float(pixel_size),
-        "upper_left_m": list(origin) if origin is not None else [-pixel_size / 2, (shape[0] - 0.5) * pixel_size],
+        "upper_left_m": list(upper_left_corner(offset, shape, pixel_size)),
         "origin_m": list(offset),
         "naming": TILE_NAMING,
         "seed": int(seed),

@@ -69,6 +69,7 @@ from ._raster import (  # noqa: F401 (check_origin, check_pixel_size, check_shap
     pixel_size_pair,
     raster_from_input,
     to_dataarray,
+    upper_left_corner,
 )
 from ._sidecar import COUNT_FORMATS, SIDECAR_FORMATS, data_path, lacks_sidecar, sidecar_path
 from .envi import read_envi, write_envi
@@ -119,6 +120,7 @@ __all__ = [
     "read_geotiff_bands",
     "reproject",
     "sidecar_path",
+    "upper_left_corner",
     "utm_crs",
     "write_dataset",
     "write_dem",
@@ -243,12 +245,13 @@ def write_dem(path, dem, *, force=False, pixel_size=None, crs=None, origin=None,
         Coordinate reference system of the coordinates (``"EPSG:32633"``, WKT, PROJ); kept by
         GeoTIFF, ENVI, NetCDF, Zarr and the sidecars. Default: the DataArray's ``crs`` attr.
     origin : (float, float), optional
-        ``(x0, y0)`` in meters added to the coordinates (a false easting and northing): a DEM
-        whose coordinates start at 0 (as :func:`anisoterrain.generate` makes them) gets its
-        south-west node at ``origin``. This is a shift, not a corner: the tiles' and the
-        command line's ``origin`` (:class:`anisoterrain.generation.TileSpec`, ``--origin``) is
-        the upper-left corner of the raster (GDAL's convention), which
-        :func:`anisoterrain.generation.tiles.mosaic_offset` turns into this shift.
+        ``(x0, y0)`` in meters of the south-west node, the centre of the south-west pixel (the
+        package's one ``origin``: :func:`~anisoterrain.io._raster.check_origin`, the same in
+        :class:`~anisoterrain.io.RasterSpec`, :class:`anisoterrain.generation.tiles.TileSpec`
+        and ``--origin``). A plain array, or a DataArray whose coordinates start at (0, 0) (as
+        :func:`anisoterrain.generate` makes them), is placed there; a DataArray with other
+        coordinates keeps them, and another ``origin`` is refused. GDAL's upper-left corner is
+        :func:`upper_left_corner`.
     **options
         Per format: GeoTIFF ``dtype="float32"``, ``cog=False``, ``overviews="auto"``,
         ``overview_resampling="average"``, ``bigtiff="auto"``, ``blocksize=256``,

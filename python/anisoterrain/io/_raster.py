@@ -151,7 +151,12 @@ def pixel_size_pair(pixel_size: PixelSizeInput, name: str = "pixel_size") -> Pix
 
 
 def check_origin(origin):
-    """``(x0, y0)`` as two finite floats in [-1e9, 1e9] meters (``None`` is (0, 0))."""
+    """``(x0, y0)`` as two finite floats in [-1e9, 1e9] meters (``None`` is (0, 0)).
+
+    The package's one ``origin``: the coordinates of the south-west node, the centre of the
+    south-west pixel (node (0, 0) with the rows in order of increasing y, :attr:`Grid.origin
+    <anisoterrain.grid.Grid.origin>` of the DEM read back). :func:`upper_left_corner` gives
+    GDAL's upper-left corner of the same raster."""
     if origin is None:
         return 0.0, 0.0
     try:
@@ -162,6 +167,33 @@ def check_origin(origin):
         check_number("origin x0", x0, -LENGTH_MAX, LENGTH_MAX, unit=" (meters)"),
         check_number("origin y0", y0, -LENGTH_MAX, LENGTH_MAX, unit=" (meters)"),
     )
+
+
+def upper_left_corner(origin, shape, pixel_size):
+    """GDAL's upper-left corner ``(x, y)`` (the outer corner of the north-west pixel, the
+    geotransform's ``(c, f)``) of a raster of ``shape`` whose south-west node is ``origin``:
+    ``(x0 - dx / 2, y0 + (rows - 0.5) dy)``.
+
+    >>> upper_left_corner((500001.0, 3999995.0), (3, 5), 2.0)
+    (500000.0, 4000000.0)
+    """
+    x0, y0 = check_origin(origin)
+    dx, dy = pixel_size_pair(pixel_size)
+    return x0 - dx / 2, y0 + (shape[0] - 0.5) * dy
+
+
+def _placed(own, origin):
+    """The shift that puts a DEM whose south-west node is at ``own`` at ``origin`` (module
+    notes of :func:`raster_from_input`)."""
+    if origin is None or own == (0.0, 0.0):
+        return check_origin(origin)
+    wanted = check_origin(origin)
+    if wanted != own:
+        raise AnisoterrainError(
+            f"origin must be the DataArray's own south-west node {own} or None (origin places the south-west "
+            f"node; it no longer shifts coordinates that do not start at 0), got {origin!r}"
+        )
+    return 0.0, 0.0
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -180,7 +212,8 @@ class RasterSpec(Options):
     crs : str, optional
         Coordinate reference system.
     origin : (float, float), optional
-        ``(x0, y0)``: the coordinates of node (0, 0), meters; default (0, 0).
+        ``(x0, y0)``: the coordinates of node (0, 0), the south-west node (:func:`check_origin`),
+        meters; default (0, 0).
     name : str
         Variable name (Zarr) or band description (GeoTIFF).
 
@@ -269,10 +302,13 @@ def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
     (:func:`attrs_pixel_size`) when a side has a single point, and a ``pixel_size`` given as
     well must agree with it within the same tolerance. A DataArray whose y decreases with the
     row is flipped. A plain array needs ``pixel_size``. ``pixel_size`` is a number or a pair
-    ``(dx, dy)`` in meters. ``origin`` is added to the coordinates (a false easting and
-    northing).
+    ``(dx, dy)`` in meters. ``origin`` places the south-west node (:func:`check_origin`): a plain
+    array, or a DataArray whose coordinates start at (0, 0) (as :func:`anisoterrain.generate`
+    makes them), gets its south-west node there; another DataArray keeps its coordinates, and
+    an ``origin`` other than its own south-west node is refused (earlier releases added
+    ``origin`` to any coordinates: refused rather than read differently).
     """
-    ox, oy = check_origin(origin)
+    check_origin(origin)
     given = None if pixel_size is None else pixel_size_pair(pixel_size)
     crs = check_crs(crs)
     if isinstance(dem, xr.DataArray):
@@ -320,6 +356,7 @@ def raster_from_input(dem, *, pixel_size=None, origin=None, crs=None):
     check_shape(data.shape)
     attrs.pop("crs", None)
     attrs.pop("pixel_size_y", None)
+    ox, oy = _placed((x0, y0), origin)
     return Raster(data, x0 + ox, y0 + oy, dx, dy, attrs, str(crs) if crs else None, name)
 
 
