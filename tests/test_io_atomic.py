@@ -146,3 +146,27 @@ def test_either_file_of_a_pair_blocks_the_write(tmp_path, ext, present):
 def test_missing_folder(tmp_path):
     with pytest.raises(FileNotFoundError, match="does not exist"):
         write_dem(tmp_path / "no" / "dem.tif", HEIGHTS, pixel_size=1.0)
+
+
+def test_what_c_code_prints_during_a_write_joins_a_failure_and_is_replayed_after_a_success(tmp_path, capfd):
+    # Descriptor 2 is held for the block (libtiff prints there, past rasterio's logging): a
+    # failure quotes the distinct lines once each, with their count; a success prints them as they came.
+    import errno
+    import os
+
+    from anisoterrain.io import atomic_outputs
+
+    with atomic_outputs([tmp_path / "ok.txt"]) as (tmp,):
+        os.write(2, b"_tiffWriteProc: a warning.\n")
+        tmp.write_text("fine")
+    assert capfd.readouterr().err == "_tiffWriteProc: a warning.\n"
+    with pytest.raises(OSError) as failed, atomic_outputs([tmp_path / "bad.txt"]) as (tmp,):
+        for _ in range(3):
+            os.write(2, b"_tiffWriteProc: No space left on device.\n")
+        os.write(2, b"_tiffSeekProc: No space left on device.\n")
+        raise OSError(errno.ENOSPC, "No space left on device")
+    assert capfd.readouterr().err == ""
+    message = str(failed.value)
+    assert message.startswith(f"cannot write {tmp_path / 'bad.txt'}: No space left on device; the libraries said: ")
+    assert message.endswith("_tiffWriteProc: No space left on device (3 times); _tiffSeekProc: No space left on device")
+    assert not (tmp_path / "bad.txt").exists() and sorted(p.name for p in tmp_path.iterdir()) == ["ok.txt"]

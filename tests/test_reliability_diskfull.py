@@ -132,3 +132,22 @@ def test_convert_and_refine_on_a_full_disk_keep_the_old_file(disk, run, tmp_path
     _fill(disk, leave=4096)
     _check_refused(run(["convert", dem, converted, "--force"]), converted, before, disk)
     _check_refused(run(["refine", dem, "-o", refined, "--factor", "2", "-q", "--force"]), refined, before, disk)
+
+
+@pytest.mark.parametrize("extra", [[], ["--cog"]], ids=["tif", "cog"])
+def test_a_full_disk_prints_one_line_on_the_real_stderr(disk, extra):
+    # GDAL's TIFF layer prints "_tiffWriteProc: No space left on device." on descriptor 2 (past
+    # rasterio's logging) once per failed block; a subprocess sees the real descriptor, and its
+    # stderr is our one line, with those messages in it as the cause.
+    import sys
+
+    command = [sys.executable, "-c", "from anisoterrain.cli import main; main()", "generate", "fbs", "--hurst"]
+    command += ["0.5", "--seed", "1", "-q", "-o", str(disk / "old.tif"), *extra]
+    assert subprocess.run([*command, "--size", "33"], capture_output=True).returncode == 0
+    before = _snapshot(disk)
+    _fill(disk)
+    done = subprocess.run([*command, "--size", "513", "--force"], capture_output=True, text=True)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1 and done.stderr.startswith("anisoterrain: error: cannot write "), done.stderr
+    assert str(disk / "old.tif") in done.stderr and "No space left on device" in done.stderr, done.stderr
+    assert _snapshot(disk) == before

@@ -29,6 +29,9 @@ that way), every temporary is flushed to the disk with :func:`os.fsync` (each fi
 directory too), and a GeoTIFF or PNG (written by GDAL, whose "No space left on device" is only a
 message) is reopened and read block by block (:func:`verify_output`). Any failure is an
 :class:`OSError` "cannot write PATH: CAUSE" naming the final path, and the old file is untouched.
+What GDAL and libtiff print on the process's standard error meanwhile is held back
+(:func:`~anisoterrain.io._said.held_stderr`): it joins the CAUSE of a failure, so the command
+line prints one line, and is printed as it came after a write that succeeds.
 
 The temporaries of the writes under way are registered (:func:`live_temporaries`) so that a
 signal handler can remove them (:func:`remove_temporaries`; the command line installs one for
@@ -45,6 +48,8 @@ import os
 import secrets
 import shutil
 from pathlib import Path
+
+from ._said import held_stderr
 
 __all__ = [
     "atomic_folder",
@@ -168,13 +173,26 @@ def verify_output(path, shown=None):
                     for _, window in src.block_windows(index):
                         src.read(index, window=window)
     except (RasterioError, OSError) as error:
-        shown = Path(shown or path)
-        while shown in _LIVE:
-            shown = _LIVE[shown]
+        shown = _final(Path(shown or path))
         cause = str(error).replace(str(path), path.name)
         raise failure(
             errno.EIO, f"cannot write {shown}: it does not read back ({cause}){_space_note(shown.parent, errno.EIO)}"
         ) from None
+
+
+def _final(path):
+    """The final path of ``path``: itself, or, for the temporary of a write under way or a path
+    in a staging folder (a tile written into :func:`atomic_folder`'s stage), the path it will
+    have when that write lands."""
+    for _ in range(len(_LIVE) + 1):
+        if path in _LIVE:
+            path = _LIVE[path]
+            continue
+        stage = next((parent for parent in path.parents if parent in _LIVE), None)
+        if stage is None:
+            break
+        path = _LIVE[stage] / path.relative_to(stage)
+    return path
 
 
 def failure(code, message):
@@ -191,27 +209,32 @@ def _is_write_failure(error):
     return isinstance(error, OSError) or module.startswith(("rasterio", "h5py"))
 
 
-def _named(error, targets, temps):
+def _named(error, targets, temps, held):
     """``error`` as an OSError "cannot write TARGET: CAUSE" (the target whose temporary it names);
-    a cause that does not say so is told when the target's file system is (nearly) full."""
+    a cause that does not say so is told when the target's file system is (nearly) full, and
+    what the C libraries printed meanwhile (``held``, :func:`~anisoterrain.io._said.held_stderr`)
+    is added to it."""
     text = str(error)
     if isinstance(error, OSError) and text.startswith("cannot write"):
-        return error
+        said = held.summary()
+        if not said:
+            return error
+        return failure(getattr(error, "errno", None) or errno.EIO, text + said)
     target = targets[0]
     for final, tmp in zip(targets, temps, strict=True):
         if tmp.name in text or tmp.name in str(getattr(error, "filename", "")):
             target = final
-    while target in _LIVE:  # the temporary of an outer write: name its final path
-        target = _LIVE[target]
+    target = _final(target)
     cause = getattr(error, "strerror", None) or text
     code = getattr(error, "errno", None) or errno.EIO
-    return failure(code, f"cannot write {target}: {cause}{_space_note(target.parent, code)}")
+    return failure(code, f"cannot write {target}: {cause}{_space_note(target.parent, code)}{held.summary()}")
 
 
 def _space_note(folder, code):
     """``" (its file system is full: N bytes free)"`` when under 1 MiB is free there, else ``""``."""
     if code == errno.ENOSPC:
         return ""
+    folder = next((f for f in (folder, *folder.parents) if f.is_dir()), folder)  # (a folder not made yet)
     try:
         free = shutil.disk_usage(folder).free
     except OSError:
@@ -298,18 +321,21 @@ def atomic_outputs(targets, *, force=False):
     temps = [temporary_name(t) for t in targets]
     _LIVE.update(zip(temps, targets, strict=True))
     try:
-        try:
-            yield temps
-            missing = [str(t) for t, tmp in zip(targets, temps, strict=True) if not (tmp.exists() or tmp.is_symlink())]
-            if missing:
-                raise RuntimeError(f"the writer did not produce {', '.join(missing)}")
-            for target, tmp in zip(targets, temps, strict=True):
-                verify_output(tmp, target)
-                sync_tree(tmp)
-        except Exception as error:
-            if not _is_write_failure(error):
-                raise
-            raise _named(error, targets, temps) from error
+        with held_stderr() as held:
+            try:
+                yield temps
+                missing = [
+                    str(t) for t, tmp in zip(targets, temps, strict=True) if not (tmp.exists() or tmp.is_symlink())
+                ]
+                if missing:
+                    raise RuntimeError(f"the writer did not produce {', '.join(missing)}")
+                for target, tmp in zip(targets, temps, strict=True):
+                    verify_output(tmp, target)
+                    sync_tree(tmp)
+            except Exception as error:
+                if not _is_write_failure(error):
+                    raise
+                raise _named(error, targets, temps, held) from error
         _commit(targets, temps, force)
     finally:
         for tmp in temps:
@@ -409,18 +435,19 @@ def atomic_folder(folder, *, names=(), force=False, stale=()):
     stage.mkdir()
     _LIVE[stage] = folder
     try:
-        try:
-            yield stage
-            missing = [name for name in names if not (stage / name).exists()]
-            if missing:
-                raise RuntimeError(f"the writer did not produce {', '.join(str(folder / n) for n in missing)}")
-            for entry in stage.rglob("*"):
-                verify_output(entry, folder / entry.relative_to(stage))
-            sync_tree(stage)
-        except Exception as error:
-            if not _is_write_failure(error):
-                raise
-            raise _named(error, [folder], [stage]) from error
+        with held_stderr() as held:
+            try:
+                yield stage
+                missing = [name for name in names if not (stage / name).exists()]
+                if missing:
+                    raise RuntimeError(f"the writer did not produce {', '.join(str(folder / n) for n in missing)}")
+                for entry in stage.rglob("*"):
+                    verify_output(entry, folder / entry.relative_to(stage))
+                sync_tree(stage)
+            except Exception as error:
+                if not _is_write_failure(error):
+                    raise
+                raise _named(error, [folder], [stage], held) from error
         if not existed and not (folder.exists() or folder.is_symlink()):
             os.replace(stage, folder)  # the whole folder at once
             _sync_folder(folder.parent)
