@@ -36,6 +36,7 @@
 //! with version 1's 64-bit ziggurat, as do a node's further normals. Every value is a pure
 //! function of (seed, process, node), whatever the thread count or the order of computation.
 
+use crate::random::dispatch::dispatch;
 use crate::rng::KEY_TAG;
 
 const M0: u32 = 0xD251_1F53;
@@ -148,29 +149,19 @@ pub fn first_word(key: [u32; 2], process: u32, col: i64, row: i64) -> u32 {
 /// [`LANES`] at a time).
 pub fn first_words(key: [u32; 2], process: u32, row: i64, col0: i64, stride: i64, out: &mut [u32]) {
     assert!(stride > 0, "stride must be positive, got {stride}");
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, the only feature the function enables.
-            unsafe { first_words_avx2(key, process, row, col0, stride, out) };
-            return;
-        }
-    }
-    first_words_loop(key, process, row, col0, stride, out);
+    first_words_fastest(key, process, row, col0, stride, out);
 }
 
-/// [`first_words_loop`] compiled with AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn first_words_avx2(
-    key: [u32; 2],
-    process: u32,
-    row: i64,
-    col0: i64,
-    stride: i64,
-    out: &mut [u32],
-) {
-    first_words_loop(key, process, row, col0, stride, out);
+dispatch! {
+    /// [`first_words_loop`], compiled with AVX2 where the CPU has it.
+    fn first_words_fastest(
+        key: [u32; 2],
+        process: u32,
+        row: i64,
+        col0: i64,
+        stride: i64,
+        out: &mut [u32],
+    ) = first_words_loop ["avx2" if "avx2"]
 }
 
 /// The level and index step shared by all nodes (`col0 + stride * k`, `row`), if they have one.

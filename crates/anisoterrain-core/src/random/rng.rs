@@ -50,6 +50,7 @@
 
 use crate::error::{CoreError, Result};
 use crate::philox32::{self, PrivateStream};
+use crate::random::dispatch::dispatch;
 
 /// The version of the counter-based normal stream a generator draws from.
 ///
@@ -199,29 +200,19 @@ pub fn shared_block(key: [u64; 2], process: u64, col: i64, row: i64) -> [u64; 4]
 /// the same on every CPU. `stride` must be positive.
 pub fn first_words(key: [u64; 2], process: u64, row: i64, col0: i64, stride: i64, out: &mut [u64]) {
     assert!(stride > 0, "stride must be positive, got {stride}");
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("bmi2") {
-            // SAFETY: the CPU supports BMI2, the only feature the function enables.
-            unsafe { first_words_bmi2(key, process, row, col0, stride, out) };
-            return;
-        }
-    }
-    first_words_loop(key, process, row, col0, stride, out);
+    first_words_fastest(key, process, row, col0, stride, out);
 }
 
-/// [`first_words_loop`] compiled with BMI2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "bmi2")]
-unsafe fn first_words_bmi2(
-    key: [u64; 2],
-    process: u64,
-    row: i64,
-    col0: i64,
-    stride: i64,
-    out: &mut [u64],
-) {
-    first_words_loop(key, process, row, col0, stride, out);
+dispatch! {
+    /// [`first_words_loop`], compiled with BMI2 where the CPU has it.
+    fn first_words_fastest(
+        key: [u64; 2],
+        process: u64,
+        row: i64,
+        col0: i64,
+        stride: i64,
+        out: &mut [u64],
+    ) = first_words_loop ["bmi2" if "bmi2"]
 }
 
 /// Blocks computed per batch of [`first_words_loop`] at strides below 4.
@@ -559,22 +550,7 @@ impl Normal {
     /// floating-point operations per word as `sample_first`, in a loop of independent words
     /// that the compiler vectorises (table lookups as gathers where the CPU has them).
     fn fast_row(&self, words: &[u64], out: &mut [f64], slow: &mut [u8]) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512dq")
-            {
-                // SAFETY: the CPU supports the features the function enables.
-                unsafe { fast_row_avx512(&self.x, words, out, slow) };
-                return;
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports the feature the function enables.
-                unsafe { fast_row_avx2(&self.x, words, out, slow) };
-                return;
-            }
-        }
-        fast_row_loop(&self.x, words, out, slow);
+        fast_row_fastest(&self.x, words, out, slow);
     }
 
     /// The rest of [`sample_first`](Self::sample_first) after its fast test failed.
@@ -640,28 +616,14 @@ fn symmetric24(word: u32) -> f64 {
 impl Normal {
     /// [`fast_row`](Self::fast_row) on stream 2's 32-bit first words.
     fn fast_row32(&self, words: &[u32], out: &mut [f64], slow: &mut [u8]) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports the feature the function enables.
-                unsafe { fast_row32_avx2(&self.x, words, out, slow) };
-                return;
-            }
-        }
-        fast_row32_loop(&self.x, words, out, slow);
+        fast_row32_fastest(&self.x, words, out, slow);
     }
 }
 
-/// [`fast_row32_loop`] compiled with AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn fast_row32_avx2(
-    table: &[f64; LAYERS + 1],
-    words: &[u32],
-    out: &mut [f64],
-    slow: &mut [u8],
-) {
-    fast_row32_loop(table, words, out, slow);
+dispatch! {
+    /// [`fast_row32_loop`], compiled with AVX2 where the CPU has it.
+    fn fast_row32_fastest(table: &[f64; LAYERS + 1], words: &[u32], out: &mut [f64], slow: &mut [u8]) =
+        fast_row32_loop ["avx2" if "avx2"]
 }
 
 /// The body of [`Normal::fast_row32`]: the fast test of [`Normal::sample_first32`] per word.
@@ -675,28 +637,11 @@ fn fast_row32_loop(table: &[f64; LAYERS + 1], words: &[u32], out: &mut [f64], sl
     }
 }
 
-/// [`fast_row_loop`] compiled with AVX-512 (F and DQ: 64-bit integer to f64 conversions).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq")]
-unsafe fn fast_row_avx512(
-    table: &[f64; LAYERS + 1],
-    words: &[u64],
-    out: &mut [f64],
-    slow: &mut [u8],
-) {
-    fast_row_loop(table, words, out, slow);
-}
-
-/// [`fast_row_loop`] compiled with AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn fast_row_avx2(
-    table: &[f64; LAYERS + 1],
-    words: &[u64],
-    out: &mut [f64],
-    slow: &mut [u8],
-) {
-    fast_row_loop(table, words, out, slow);
+dispatch! {
+    /// [`fast_row_loop`], compiled with AVX-512 (F and DQ: 64-bit integer to f64 conversions)
+    /// or else AVX2, where the CPU has them.
+    fn fast_row_fastest(table: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], slow: &mut [u8]) =
+        fast_row_loop ["avx512f,avx512dq" if "avx512f" && "avx512dq"; "avx2" if "avx2"]
 }
 
 /// The body of [`Normal::fast_row`]: `table` is the ziggurat's `x`.
