@@ -241,25 +241,6 @@ def analysis_accuracy():
     }
 
 
-def _madogram_slope(heights, step, lengths, pixel_size):
-    """The plain lattice madogram slope of docs/analysis.md: mean |z(x + k step) - z(x)| over the
-    present pairs for the multiples k nearest ``lengths``, least squares of log on log (k |step|)."""
-    import numpy as np
-
-    z = np.asarray(heights, dtype=np.float64)
-    rows, cols = z.shape
-    unit = float(np.hypot(step[0] * pixel_size[0], step[1] * pixel_size[1]))
-    ks = np.unique(np.maximum(1, np.rint(np.asarray(lengths) / unit)).astype(int))
-    means = []
-    for k in ks:
-        dx, dy = k * step[0], k * step[1]
-        a = z[max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)]
-        b = z[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)]
-        d = np.abs(b - a)
-        means.append(d[np.isfinite(d)].mean())
-    return float(np.polyfit(np.log(ks * unit), np.log(means), 1)[0])
-
-
 def _real_dems(folder):
     """(name, Grid) of the real DEMs the tests use (tests/real_dems.py)."""
     sys.path.insert(0, str(ROOT / "tests"))
@@ -286,6 +267,9 @@ def direction_summary():
     from anisoterrain.analysis import direction_summary as summary
     from anisoterrain.analysis import directional_hurst
 
+    sys.path.insert(0, str(ROOT / "tests"))
+    from plain_structure import plain_madogram_slope, plain_variogram_slope
+
     steps = [(1, 0), (0, 1), (1, 1), (-1, 1)]
     rows = ["| DEM | lattice | primitive | interpolate | madogram vs variogram |", "|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory() as folder:
@@ -298,13 +282,14 @@ def direction_summary():
                 r = directional_hurst(grid, directions=azimuths, mode=mode)
                 cells.append(
                     max(
-                        abs(r.hurst[k] - _madogram_slope(grid.heights, st, r.lags[k], pixel))
+                        abs(r.hurst[k] - plain_madogram_slope(grid.heights, st, r.lags[k], pixel))
                         for k, st in enumerate(steps)
                     )
                 )
             r = directional_hurst(grid, directions=azimuths)
             vario = max(
-                abs(r.hurst[k] - _variogram_slope(grid.heights, st, r.lags[k], pixel)) for k, st in enumerate(steps)
+                abs(r.hurst[k] - plain_variogram_slope(grid.heights, st, r.lags[k], pixel))
+                for k, st in enumerate(steps)
             )
             rows.append(f"| {name} | " + " | ".join(f"{c:.3f}" for c in cells) + f" | {vario:.3f} |")
         example = summary(dems[2][1])
@@ -322,25 +307,6 @@ def direction_summary():
         f"azimuth {example.axis_azimuth:.1f} deg ({example.axis_ci[0]:.1f} to {example.axis_ci[1]:.1f})",
         "speed": f"{median:.1f}x (min {low:.1f}, max {high:.1f}; {ours * 1e3:.0f} ms against {theirs * 1e3:.0f} ms)",
     }
-
-
-def _variogram_slope(heights, step, lengths, pixel_size):
-    """Half the slope of the plain lattice variogram (mean squared increment) on the same multiples."""
-    import numpy as np
-
-    z = np.asarray(heights, dtype=np.float64)
-    rows, cols = z.shape
-    unit = float(np.hypot(step[0] * pixel_size[0], step[1] * pixel_size[1]))
-    ks = np.unique(np.maximum(1, np.rint(np.asarray(lengths) / unit)).astype(int))
-    means = []
-    for k in ks:
-        dx, dy = k * step[0], k * step[1]
-        d = (
-            z[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)]
-            - z[max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)]
-        )
-        means.append(np.nanmean(d * d))
-    return float(np.polyfit(np.log(ks * unit), np.log(means), 1)[0] / 2)
 
 
 def _coverage(seeds=24, hurst=0.5, size=129, level=0.9):
@@ -613,6 +579,158 @@ def slope_formula():
     }
 
 
+def _bench(name):
+    """The module ``benchmarks/NAME.py`` (the benchmarks' own measuring functions)."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    return __import__(name)
+
+
+def bands_speed():
+    """docs/bands.md, speed and memory: `benchmarks/bench_bands.py`'s measurements (PyAFBF once, ours best of 3,
+    in this process; peak memory growth over the output in fresh processes)."""
+    import time
+
+    import anisoterrain as at
+
+    bench = _bench("bench_bands")
+    from importlib.metadata import version
+
+    header = f"| case | PyAFBF {version('pyafbf')} | ours, mpd | ours, exact |"
+    out, rows = {}, [header, "|---|---|---|---|"]
+    for bands in (64, 500):
+        model = at.AFBF(hurst=bench.STEP, bands=bands)
+        at.generate(model, 64, seed=0)  # imports, band directions
+        ours = {
+            m: bench.best_time(lambda m=m, model=model: at.generate(model, 1024, seed=1, method=m), 3)
+            for m in ("mpd", "exact")
+        }
+        theirs = bench.pyafbf_time(1024, bands)
+        cells = " | ".join(f"{ours[m]:.3f} s ({theirs / ours[m]:.0f}x)" for m in ("mpd", "exact"))
+        rows.append(f"| 1024^2, {bands} bands | {theirs:.2f} s | {cells} |")
+        out[f"ratio_{bands}"] = f"{theirs / ours['mpd']:.0f}x"
+        start = time.perf_counter()
+        at.AFBF(hurst=bench.STEP, bands=bands).band_approximation()
+        out[f"approximation_{bands}"] = f"{(time.perf_counter() - start) * 1e3:.1f} ms"
+        out[f"mpd_{bands}"] = f"{ours['mpd']:.2f} s"
+    out["table"] = "\n" + "\n".join(rows) + "\n"
+    out["goal_500"] = "met" if float(out["ratio_500"][:-1]) >= 30 else "missed"
+    big, cfbs, bands16 = 8193, at.CFBS(0.3, 0.6), at.AFBF(hurst=bench.STEP, bands=16)
+    at.generate(bands16, 64, seed=0)
+    t_cfbs = bench.best_time(lambda: at.generate(cfbs, big, seed=1), 2)
+    t_bands = bench.best_time(lambda: at.generate(bands16, big, seed=1), 2)
+    out["big"] = f"{t_bands:.2f} s against {t_cfbs:.2f} s for the CFBS at that size ({t_bands / t_cfbs:.1f}x"
+    peaks = {case: bench.peak_ratio(*case) for case in [(1024, 64, "mpd"), (1024, 64, "exact"), (1024, 500, "mpd"),
+             (1024, 500, "exact"), (1024, 0, "mpd"), (4096, 500, "mpd"), (4096, 500, "exact"), (big, 16, "mpd"),
+             (big, 0, "mpd")]}  # fmt: skip
+    x = {case: f"{value:.2f}x" for case, value in peaks.items()}
+    out["memory"] = (
+        f"{x[(4096, 500, 'mpd')]} (mpd) and {x[(4096, 500, 'exact')]} (exact) for 500 bands at 4096^2, "
+        f"{x[(big, 16, 'mpd')]} for 16 bands at {big}^2 (the CFBS: {x[(big, 0, 'mpd')]}); at 1024^2 "
+        f"{x[(1024, 64, 'mpd')]} / {x[(1024, 64, 'exact')]} (64 bands, mpd / exact) and {x[(1024, 500, 'mpd')]} / "
+        f"{x[(1024, 500, 'exact')]} (500 bands), against {x[(1024, 0, 'mpd')]} for the CFBS"
+    )
+    output = 1024 * 1024 * 4 / 1e6
+    extra = [(peaks[(1024, b, m)] - 1) * output for b in (64, 500) for m in ("mpd", "exact")]
+    out["small_output"] = f"{output:.1f} MB"
+    out["buffers"] = f"{min(extra):.1f} to {max(extra):.1f} MB"
+    return out
+
+
+def view_speed():
+    """docs/view.md, page sizes and first frames: `anisoterrain.generate(at.FBS(0.7), n, seed=1)` written by
+    `write_view`, loaded 3 times in headless Chromium (tests/test_view_browser.py's page loader)."""
+    import re as regex
+    import tempfile
+    import time
+
+    from playwright.sync_api import sync_playwright
+
+    import anisoterrain as at
+    from anisoterrain.viz.view import write_view
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_view_browser import CHROMIUM_ARGS, Loaded, chromium_path
+
+    cases = [(1025, None), (4097, None), (8193, None), (8193, 4_200_000)]
+    rows = ["| DEM | shown | page | first frame |", "|---|---|---|---|"]
+    out = {"load": f"{os.getloadavg()[0]:.0f}"}
+    with sync_playwright() as p, tempfile.TemporaryDirectory() as tmp:
+        chromium = p.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS)
+        out["chromium"] = chromium.version.split(".")[0]
+        for n, budget in cases:
+            dem = at.generate(at.FBS(0.7), n, seed=1)
+            options = {} if budget is None else {"max_vertices": budget}
+            start = time.perf_counter()
+            path = write_view(dem, Path(tmp) / f"fbs{n}.html", force=True, **options)
+            written = time.perf_counter() - start
+            del dem
+            frames = []
+            for _ in range(3):
+                page = Loaded(_patient(chromium), path)
+                frames.append(page.first_frame_ms / 1000)
+                page.page.close()
+            frames.sort()
+            shown = regex.search(r"shown at (\d+) x (\d+) of \d+ x \d+ points: every (\d+)\w* row", path.read_text())
+            grid = f"{shown[1]}^2 (every {shown[3]}{'rd' if shown[3] == '3' else 'th'})" if shown else f"{n}^2 (all)"
+            label = f"{n}^2" + (f", `--max-vertices {budget}`" if budget else "")
+            rows.append(
+                f"| {label} | {grid} | {path.stat().st_size / 1e6:.1f} MB | {frames[1]:.2f} s ({frames[0]:.2f}-{frames[2]:.2f}) |"
+            )
+            if n == 8193 and budget is None:
+                out["write_8193"] = f"{written:.1f} s"
+        chromium.close()
+    script = ROOT / "python" / "anisoterrain" / "viz" / "view" / "viewer.min.js"
+    out["script"] = f"{script.stat().st_size / 1e6:.1f} MB"
+    out["table"] = "\n" + "\n".join(rows) + "\n"
+    return out
+
+
+class _patient:
+    """A browser whose pages wait up to 5 minutes for a navigation (a large page on a loaded machine)."""
+
+    def __init__(self, browser):
+        self.browser = browser
+
+    def new_page(self, **options):
+        page = self.browser.new_page(**options)
+        page.set_default_navigation_timeout(300_000)
+        return page
+
+
+def refine_speed():
+    """docs/refine.md, speed and memory: `benchmarks/bench_refine.py`'s two measurements (refine 1025^2 by 8
+    against generating the same fine size, in this process; 4097^2 by 4 chunked to Zarr in a fresh process)."""
+    import anisoterrain as at
+
+    bench = _bench("bench_refine")
+    coarse = at.generate(at.FBS(0.5, sigma=200.0), 1025, seed=1, pixel_size=30.0, dtype="float64")
+    fine = (1025 - 1) * 8 + 1
+    t_gen, _ = bench.timed(lambda: at.generate(at.FBS(0.5), fine, seed=2))
+    t_ref, refined = bench.timed(lambda: at.refine(coarse, 8, seed=3))
+    done = subprocess.run([sys.executable, "-c", bench._CHILD, "4097", "4"], capture_output=True, text=True, check=True)
+    seconds, peak = (float(v) for v in done.stdout.split())
+    side = 4097 * 4  # (block means: each coarse pixel becomes 4 x 4 fine ones)
+    return {
+        "speed": f"refining 1025^2 by 8 (to {refined.shape[0]} x {refined.shape[1]}) took {t_ref:.1f} s against "
+        f"{t_gen:.1f} s to generate an FBS of {fine}^2, {t_ref / t_gen:.1f}x",
+        "memory": f"to {side}^2 ({side * side * 4 / 1e9:.2f} GB as float32) with `--chunk 2048` to a Zarr store: "
+        f"{seconds:.1f} s, peak RSS {peak:.2f} GiB",
+    }
+
+
+def stein_memory():
+    """docs/exact-generators.md: Stein's periodic grid at 8193^2 (`stein_grid`) and the bytes of its complex half
+    spectrum, the largest array of the synthesis, for R = 1 (H = 0.5) and R = 2 (H = 0.85)."""
+    from anisoterrain.generation.exact import stein_grid
+
+    out = {}
+    for key, hurst in (("r1", 0.5), ("r2", 0.85)):
+        _, (m_rows, m_cols) = stein_grid((8193, 8193), hurst)
+        out[f"grid_{key}"] = f"{m_rows} x {m_cols}"
+        out[f"spectrum_{key}"] = f"{16 * m_rows * (m_cols // 2 + 1) / 1e9:.1f} GB"
+    return out
+
+
 TOPICS = {
     "formats_sidecar": (formats_sidecar, True),
     "engine_import": (engine_import, True),
@@ -628,6 +746,10 @@ TOPICS = {
     "slope_formula": (slope_formula, True),
     "sar_orbit": (sar_orbit, False),
     "bench": (bench, False),
+    "bands_speed": (bands_speed, False),
+    "view_speed": (view_speed, False),
+    "refine_speed": (refine_speed, False),
+    "stein_memory": (stein_memory, True),
 }
 
 

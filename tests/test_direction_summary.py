@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from plain_structure import plain_madogram_slope
 from real_dems import grand_canyon_utm, jacksboro_tif, lidar_dem_path
 
 import anisoterrain as at
@@ -15,24 +16,6 @@ from anisoterrain.grid import as_grid
 
 # Lattice directions of the reference, as pixel offsets (dcol, drow).
 LATTICE = [(1, 0), (0, 1), (1, 1), (-1, 1)]
-
-
-def plain_madogram_slope(heights, step, lengths, pixel_size):
-    """Written here, independently of the package: for the lattice direction ``step``, the mean of
-    |z(x + k step) - z(x)| over the pairs where both are finite, for the multiples k nearest the
-    lengths; the least-squares slope of log mean on log (k |step|)."""
-    z = np.asarray(heights, dtype=np.float64)
-    rows, cols = z.shape
-    unit = math.hypot(step[0] * pixel_size[0], step[1] * pixel_size[1])
-    ks = np.unique(np.maximum(1, np.rint(np.asarray(lengths) / unit)).astype(int))
-    means = []
-    for k in ks:
-        dx, dy = k * step[0], k * step[1]
-        a = z[max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)]
-        b = z[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)]
-        d = np.abs(b - a)
-        means.append(d[np.isfinite(d)].mean())
-    return np.polyfit(np.log(ks * unit), np.log(means), 1)[0]
 
 
 def _pyafbf(seed):

@@ -154,14 +154,8 @@ pub fn first_words(key: [u32; 2], process: u32, row: i64, col0: i64, stride: i64
 
 dispatch! {
     /// [`first_words_loop`], compiled with AVX2 where the CPU has it.
-    fn first_words_fastest(
-        key: [u32; 2],
-        process: u32,
-        row: i64,
-        col0: i64,
-        stride: i64,
-        out: &mut [u32],
-    ) = first_words_loop ["avx2" if "avx2"]
+    fn first_words_fastest(key: [u32; 2], process: u32, row: i64, col0: i64, stride: i64, out: &mut [u32]) =
+        first_words_loop ["avx2" if "avx2"]
 }
 
 /// The level and index step shared by all nodes (`col0 + stride * k`, `row`), if they have one.

@@ -205,14 +205,8 @@ pub fn first_words(key: [u64; 2], process: u64, row: i64, col0: i64, stride: i64
 
 dispatch! {
     /// [`first_words_loop`], compiled with BMI2 where the CPU has it.
-    fn first_words_fastest(
-        key: [u64; 2],
-        process: u64,
-        row: i64,
-        col0: i64,
-        stride: i64,
-        out: &mut [u64],
-    ) = first_words_loop ["bmi2" if "bmi2"]
+    fn first_words_fastest(key: [u64; 2], process: u64, row: i64, col0: i64, stride: i64, out: &mut [u64]) =
+        first_words_loop ["bmi2" if "bmi2"]
 }
 
 /// Blocks computed per batch of [`first_words_loop`] at strides below 4.
