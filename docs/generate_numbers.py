@@ -150,19 +150,30 @@ def sar_irf():
 # --- expensive topics --------------------------------------------------------------------------
 
 _COST_ROWS = [
-    ("exact", "CFBS(0.3,0.6)", 1025, "`CFBS(0.3,0.6)`"),
-    ("exact", "CFBS(0.3,0.6,azimuth=30)", 1025, "`CFBS(0.3,0.6,azimuth=30)`"),
-    ("stein", "FBS(0.5)", 1025, "`FBS(0.5)` (R = 1, grid 2500^2)"),
-    ("stein", "FBS(0.85)", 1025, "`FBS(0.85)` (R = 2, grid 3960^2)"),
-    ("spectral", "FBS(0.5)", 1025, "`FBS(0.5)`"),
-    ("mpd", "FBS(0.5)", 1025, "`FBS(0.5)`"),
-    ("exact", "CFBS(0.3,0.6)", 2049, "`CFBS(0.3,0.6)`"),
-    ("exact", "CFBS(0.3,0.6,azimuth=30)", 2049, "`CFBS(0.3,0.6,azimuth=30)`"),
-    ("stein", "FBS(0.5)", 2049, "`FBS(0.5)` (R = 1, grid 4950^2)"),
-    ("stein", "FBS(0.85)", 2049, "`FBS(0.85)` (R = 2, grid 7920^2)"),
-    ("spectral", "FBS(0.5)", 2049, "`FBS(0.5)`"),
-    ("mpd", "FBS(0.5)", 2049, "`FBS(0.5)`"),
+    (method, model, n)
+    for n in (1025, 2049)
+    for method, model in [
+        ("exact", "CFBS(0.3,0.6)"),
+        ("exact", "CFBS(0.3,0.6,azimuth=30)"),
+        ("stein", "FBS(0.5)"),
+        ("stein", "FBS(0.85)"),
+        ("spectral", "FBS(0.5)"),
+        ("mpd", "FBS(0.5)"),
+    ]
 ]
+
+
+def _cost_label(method, model, n):
+    """The model column of the cost table; Stein's rows give R and the periodic grid (`stein_grid`)."""
+    if method != "stein":
+        return f"`{model}`"
+    from anisoterrain.generation.exact import stein_constants, stein_grid
+
+    hurst = float(model[len("FBS(") : -1])
+    _, (m_rows, m_cols) = stein_grid((n, n), hurst)
+    grid = f"{m_rows}^2" if m_rows == m_cols else f"{m_rows} x {m_cols}"
+    return f"`{model}` (R = {stein_constants(hurst)[0]:.0f}, grid {grid})"
+
 
 _COST_SCRIPT = """
 import resource, sys, time
@@ -179,7 +190,8 @@ print(times[0], min(times[1:]), resource.getrusage(resource.RUSAGE_SELF).ru_maxr
 def exact_cost():
     """docs/exact-generators.md, cost table: each row in a fresh process (first run, best of 3 more, peak RSS)."""
     lines = ["| method | model | size | first (s) | again (s) | peak (MB) |", "|---|---|---|---|---|---|"]
-    for method, model, n, label in _COST_ROWS:
+    for method, model, n in _COST_ROWS:
+        label = _cost_label(method, model, n)
         done = subprocess.run(
             [sys.executable, "-c", _COST_SCRIPT, model, str(n), method], check=True, capture_output=True, text=True
         )
@@ -718,6 +730,26 @@ def refine_speed():
     }
 
 
+def mpd_diagonals():
+    """docs/exact-generators.md: the triangle-net MPD's mean squared increments at lag 1 along the two diagonals
+    against the model's, FBS(0.35) on 257^2 (reference length 256 pixels), seeds 0-15, as tests/test_exact.py's
+    Stein check draws them (`model.increment_variance` for the model)."""
+    import numpy as np
+
+    import anisoterrain as at
+
+    model, length, seeds = at.FBS(0.35), 256.0, range(16)
+    fields = [at.generate(model, (257, 257), seed=s, method="mpd", dtype="float64").values for s in seeds]
+    ratios = []
+    for down in (1, -1):  # (1, 1) and (1, -1): one column east, one row up or down
+        mean = np.mean(
+            [np.mean((z[1:, 1:] - z[:-1, :-1]) ** 2 if down == 1 else (z[:-1, 1:] - z[1:, :-1]) ** 2) for z in fields]
+        )
+        ratios.append(mean / model.increment_variance(1.0 / length, down / length))
+    low, high = sorted(ratios)
+    return {"low": f"{low:.2f}", "high": f"{high:.2f}"}
+
+
 def stein_memory():
     """docs/exact-generators.md: Stein's periodic grid at 8193^2 (`stein_grid`) and the bytes of its complex half
     spectrum, the largest array of the synthesis, for R = 1 (H = 0.5) and R = 2 (H = 0.85)."""
@@ -750,6 +782,7 @@ TOPICS = {
     "view_speed": (view_speed, False),
     "refine_speed": (refine_speed, False),
     "stein_memory": (stein_memory, True),
+    "mpd_diagonals": (mpd_diagonals, True),
 }
 
 

@@ -34,7 +34,17 @@ def test_every_topic_has_markers_and_data(numbers):
 
 @pytest.mark.parametrize(
     "name",
-    ["formats_sidecar", "engine_import", "rho_pitfall", "sar_irf", "reproduction", "refine_jacksboro", "slope_formula"],
+    [
+        "formats_sidecar",
+        "engine_import",
+        "rho_pitfall",
+        "sar_irf",
+        "reproduction",
+        "refine_jacksboro",
+        "slope_formula",
+        "stein_memory",
+        "mpd_diagonals",
+    ],
 )
 def test_cheap_numbers_are_what_the_code_measures_now(numbers, name):
     function, cheap = numbers.TOPICS[name]
