@@ -73,6 +73,12 @@ class LikeSpec(Options):
         With a trend: give the generated part the marginal distribution of the DEM's residual
         (heights minus trend) by a rank transform (:func:`_anamorphosis`), so that the like's
         height distribution, and with it its hypsometric integral, follows the DEM's.
+    intermittency : {"auto", "off", "on"}
+        Multiply the generated part by a smooth log-normal amplitude field
+        (:mod:`anisoterrain.generation.intermittency`) whose sigma_g gives the like the DEM's Gaussianity
+        ratio kappa at one pixel, at the same variogram: "auto" when the DEM's kappa is below
+        :data:`~anisoterrain.generation.intermittency.KAPPA_THRESHOLD` (heavy-tailed increments), "on"
+        whatever it is, "off" never.
     """
 
     method: str = "fourier"
@@ -81,9 +87,11 @@ class LikeSpec(Options):
     match_range: bool = False
     trend_length: float | None = None
     residual_distribution: bool = True
+    intermittency: str = "auto"
 
     rules: ClassVar[Mapping[str, Rule]] = {
         "dtype": Choice(("float32", "float64")),
+        "intermittency": Choice(("auto", "off", "on")),
         "trend_length": Real(Bounds(0.0, math.inf), " (meters)", optional=True),
     }
 
@@ -182,6 +190,29 @@ def _field_on_grid(grid, fitted, seed, spec, trend_length, threads):
     return np.array(heights, dtype=np.float64)
 
 
+def _intermittent(grid, heights, mode, seed):
+    """Multiply ``heights`` (the generated part, in place) by the amplitude field fitted to ``grid``
+    (:func:`~anisoterrain.generation.intermittency.fit_intermittency`, ``mode``) around their mean; the
+    attributes that say so: ``intermittency`` ("on" or "off", and the mode), ``intermittency_sigma``,
+    ``intermittency_length`` (meters) and ``increment_kappa`` (the DEM's, at one pixel)."""
+    from ..generation.intermittency import amplitude_field, fit_intermittency
+
+    fitted = fit_intermittency(grid, mode)
+    if fitted.sigma > 0:
+        dx, dy = grid.pixel_size
+        amplitude = amplitude_field(heights.shape, fitted.sigma, (fitted.length / dy, fitted.length / dx), seed=seed)
+        mean = float(np.mean(heights))
+        heights -= mean
+        heights *= amplitude
+        heights += mean
+    return {
+        "intermittency": f"{'on' if fitted.sigma > 0 else 'off'} ({mode})",
+        "intermittency_sigma": fitted.sigma,
+        "intermittency_length": fitted.length,
+        "increment_kappa": fitted.kappa,
+    }
+
+
 def _anamorphosis(heights, residual, valid):
     """``heights`` mapped by rank onto the distribution of the DEM's ``residual`` (its valid points):
     the generated field keeps its order (hence its ridges and valleys) and takes the residual's
@@ -255,6 +286,7 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
         side = min(grid.shape[0] * grid.pixel_size[1], grid.shape[1] * grid.pixel_size[0])
         trend_length = TREND_FRACTION * side if spec.method == "fourier" else 0.0
     heights = _field_on_grid(grid, fitted, seed, spec, trend_length, threads)
+    mixture = _intermittent(grid, heights, spec.intermittency, seed)
     valid = ~grid.missing if spec.keep_nodata else np.ones(grid.shape, dtype=bool)
     if trend_length:
         trend = like_trend(grid, trend_length)
@@ -279,6 +311,7 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
         "fit_rms": float(fitted.rms),
         "amplitude": "matched to the DEM's height range" if spec.match_range else "fitted",
         "trend_length": float(trend_length),
+        **mixture,
     }
     if fitted.choice is not None:
         attrs["model_choice"] = json.dumps(fitted.choice.to_dict())
