@@ -41,6 +41,8 @@ __all__ = [
     "fit_intermittency",
     "increment_kappa",
     "roughness_length",
+    "row_col_variogram",
+    "variogram_gain",
 ]
 
 #: Process of the counter-based draws of G (the bytes of "intermit" read as a little-endian integer).
@@ -120,19 +122,43 @@ def roughness_length(heights, pixel=(1.0, 1.0)):
     return float(np.clip(np.mean(lengths), LENGTH_BOUNDS[0] * size, max(longest, LENGTH_BOUNDS[0] * size)))
 
 
-def fit_intermittency(grid, mode="auto", kappa_gaussian=1.0):
-    """The amplitude field for a like of ``grid`` (a Grid): ``sigma_g^2 = ln(kappa_B / kappa_DEM)`` with
-    ``kappa_B = kappa_gaussian`` (1 for a Gaussian model) and the DEM's :func:`increment_kappa` at one pixel,
-    0 when that is not positive; ``L`` by :func:`roughness_length`. ``mode``: "on" fits it whatever kappa;
-    "auto" only when kappa is below :data:`KAPPA_THRESHOLD` (else sigma_g = 0); "off": sigma_g = 0."""
+def fit_intermittency(heights, pixel=(1.0, 1.0), mode="auto", kappa_gaussian=1.0):
+    """The amplitude field for a like of ``heights`` (a DEM's heights or, when the like keeps a trend, its
+    residual; ``pixel`` its ``(dx, dy)``): ``sigma_g^2 = ln(kappa_B / kappa_DEM)`` with ``kappa_B =
+    kappa_gaussian`` (1 for a Gaussian model) and the DEM's :func:`increment_kappa` at one pixel, 0 when that
+    is not positive; ``L`` by :func:`roughness_length`. ``mode``: "on" fits it whatever kappa; "auto" only
+    when kappa is below :data:`KAPPA_THRESHOLD` (else sigma_g = 0); "off": sigma_g = 0."""
     if mode not in ("auto", "on", "off"):
         raise AnisoterrainError(f"intermittency must be 'auto', 'on' or 'off', got {mode!r}")
-    heights = np.asarray(grid.heights, dtype=float)
+    heights = np.asarray(heights, dtype=float)
     kappa = increment_kappa(heights)
-    length = roughness_length(heights, grid.pixel_size)
+    length = roughness_length(heights, pixel)
     if mode == "off" or (mode == "auto" and kappa >= KAPPA_THRESHOLD):
         return Intermittency(0.0, length, kappa)
     return Intermittency(math.sqrt(max(math.log(kappa_gaussian / kappa), 0.0)), length, kappa)
+
+
+def row_col_variogram(heights, lags):
+    """The semivariogram ``E[df^2] / 2`` along rows and columns pooled (finite increments), at each lag in
+    pixels of ``lags``."""
+    h = np.asarray(heights, dtype=float)
+    out = []
+    for k in lags:
+        a, b = (h[:, k:] - h[:, :-k]) ** 2, (h[k:] - h[:-k]) ** 2
+        a, b = a[np.isfinite(a)], b[np.isfinite(b)]
+        out.append(0.5 * (a.sum() + b.sum()) / max(a.size + b.size, 1))
+    return np.array(out)
+
+
+def variogram_gain(field, target, lags):
+    """The factor ``c`` that centres ``c^2`` times the semivariogram of ``field`` on that of ``target``
+    in log over ``lags`` (pixels): ``c^2 = exp(mean(log(gamma_target / gamma_field)))``, the least-squares
+    amplitude of the log-log curves (NaN points of either are left out)."""
+    ratio = row_col_variogram(target, lags) / row_col_variogram(field, lags)
+    ratio = ratio[np.isfinite(ratio) & (ratio > 0)]
+    if ratio.size == 0:
+        raise AnisoterrainError("field must have non-zero increments where target has, got none")
+    return float(np.exp(0.5 * np.mean(np.log(ratio))))
 
 
 def amplitude_field(shape, sigma, length, *, seed, stream=1):

@@ -49,6 +49,8 @@ __all__ = ["TREND_FRACTION", "LikeSpec", "erode_like", "generate_like", "like_fi
 TREND_FRACTION = 1 / 64
 #: The longest lag of the like's fit, as a fraction of the DEM's smaller side.
 LIKE_MAX_LAG_FRACTION = 0.1
+#: Steps of the gain that centres an intermittent like's semivariogram on the DEM's.
+CALIBRATION_STEPS = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,27 +192,52 @@ def _field_on_grid(grid, fitted, seed, spec, trend_length, threads):
     return np.array(heights, dtype=np.float64)
 
 
-def _intermittent(grid, heights, mode, seed):
-    """Multiply ``heights`` (the generated part, in place) by the amplitude field fitted to ``grid``
-    (:func:`~anisoterrain.generation.intermittency.fit_intermittency`, ``mode``) around their mean; the
-    attributes that say so: ``intermittency`` ("on" or "off", and the mode), ``intermittency_sigma``,
-    ``intermittency_length`` (meters) and ``increment_kappa`` (the DEM's, at one pixel)."""
-    from ..generation.intermittency import amplitude_field, fit_intermittency
+def _composed(grid, field, trend, valid, spec):
+    """The like's heights from the generated ``field``: on the ``trend`` (None: none) and, with
+    ``spec.residual_distribution``, mapped by rank onto the DEM's heights; else moved to the DEM's mean."""
+    if trend is not None:
+        trend = np.where(np.isfinite(trend), trend, np.nanmean(trend))
+        heights = field - field[valid].mean() + trend
+        if spec.residual_distribution:
+            heights = _anamorphosis(heights, np.asarray(grid.heights, dtype=float), valid)
+        return heights
+    return field + (float(np.nanmean(grid.heights)) - field[valid].mean())
 
-    fitted = fit_intermittency(grid, mode)
+
+def _intermittent(grid, field, kept, spec, seed):
+    """The like's heights (:func:`_composed`) from ``field``, the generated part, multiplied around its
+    mean by the amplitude field fitted to the DEM's residual (its heights minus the ``kept`` trend, a pair
+    ``(trend or None, valid)``; :func:`~anisoterrain.generation.intermittency.fit_intermittency`,
+    ``spec.intermittency``) and by a gain that centres the like's semivariogram on the DEM's, in log over
+    the whole-pixel lags up to a tenth of the smaller side (:data:`CALIBRATION_STEPS` steps of
+    :func:`~anisoterrain.generation.intermittency.variogram_gain`): the fitted amplitude is the Gaussian
+    conversion ``E[df^2] = (pi/2) (E|df|)^2`` of the fitted mean absolute increments, which a scale mixture
+    does not keep. Returns the heights and the attributes: ``amplitude``, ``intermittency`` ("on" or
+    "off", and the mode), ``intermittency_sigma``, ``intermittency_length`` (meters),
+    ``intermittency_gain`` and ``increment_kappa`` (the residual's, at one pixel)."""
+    from ..generation.intermittency import amplitude_field, fit_intermittency, variogram_gain
+
+    trend, valid = kept
+    dem = np.asarray(grid.heights, dtype=float)
+    fitted = fit_intermittency(dem if trend is None else dem - trend, grid.pixel_size, spec.intermittency)
+    gain = 1.0
     if fitted.sigma > 0:
         dx, dy = grid.pixel_size
-        amplitude = amplitude_field(heights.shape, fitted.sigma, (fitted.length / dy, fitted.length / dx), seed=seed)
-        mean = float(np.mean(heights))
-        heights -= mean
-        heights *= amplitude
-        heights += mean
-    return {
-        "intermittency": f"{'on' if fitted.sigma > 0 else 'off'} ({mode})",
+        amplitude = amplitude_field(field.shape, fitted.sigma, (fitted.length / dy, fitted.length / dx), seed=seed)
+        field = (field - field.mean()) * amplitude
+        lags = np.arange(1, max(min(grid.shape) // 10, 1) + 1)
+        for _ in range(CALIBRATION_STEPS):
+            like = np.where(valid, _composed(grid, gain * field, trend, valid, spec), np.nan)
+            gain *= variogram_gain(like, dem, lags)
+    attrs = {
+        "amplitude": "fitted" if fitted.sigma == 0 else "centred on the DEM's semivariogram",
+        "intermittency": f"{'on' if fitted.sigma > 0 else 'off'} ({spec.intermittency})",
         "intermittency_sigma": fitted.sigma,
         "intermittency_length": fitted.length,
+        "intermittency_gain": gain,
         "increment_kappa": fitted.kappa,
     }
+    return _composed(grid, gain * field, trend, valid, spec), attrs
 
 
 def _anamorphosis(heights, residual, valid):
@@ -285,17 +312,10 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
     if trend_length is None:
         side = min(grid.shape[0] * grid.pixel_size[1], grid.shape[1] * grid.pixel_size[0])
         trend_length = TREND_FRACTION * side if spec.method == "fourier" else 0.0
-    heights = _field_on_grid(grid, fitted, seed, spec, trend_length, threads)
-    mixture = _intermittent(grid, heights, spec.intermittency, seed)
+    field = _field_on_grid(grid, fitted, seed, spec, trend_length, threads)
     valid = ~grid.missing if spec.keep_nodata else np.ones(grid.shape, dtype=bool)
-    if trend_length:
-        trend = like_trend(grid, trend_length)
-        trend = np.where(np.isfinite(trend), trend, np.nanmean(trend))
-        heights = heights - heights[valid].mean() + trend
-        if spec.residual_distribution:
-            heights = _anamorphosis(heights, np.asarray(grid.heights, dtype=float), valid)
-    else:
-        heights += float(np.nanmean(grid.heights)) - heights[valid].mean()
+    trend = like_trend(grid, trend_length) if trend_length else None
+    heights, mixture = _intermittent(grid, field, (trend, valid), spec, seed)
     if spec.match_range:
         heights = _matched_range(heights, grid, valid)
     if spec.keep_nodata:
@@ -309,7 +329,7 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
         "method": spec.method,
         "like": _source_name(dem, grid),
         "fit_rms": float(fitted.rms),
-        "amplitude": "matched to the DEM's height range" if spec.match_range else "fitted",
+        "amplitude": "matched to the DEM's height range" if spec.match_range else mixture.pop("amplitude"),
         "trend_length": float(trend_length),
         **mixture,
     }
