@@ -117,3 +117,21 @@ def test_errors():
         amplitude_field((8, 8), 0.5, 0.0, seed=1)
     with pytest.raises(at.AnisoterrainError, match="intermittency must be"):
         at.generate_like(np.ones((16, 16)), "fbs", seed=1, intermittency="maybe")
+
+
+def test_cli_intermittency_option(tmp_path, run):
+    from anisoterrain.io import write_dem
+
+    dem = at.generate(at.FBS(0.6), 65, seed=2, method="stein", pixel_size=5.0, relief=30.0)
+    path, out = tmp_path / "dem.tif", tmp_path / "like.tif"
+    write_dem(path, dem)
+    done = run(["generate", "like", path, "-o", out, "--seed", 1, "--model", "fbs"])
+    assert done.exit_code == 0, done.stderr
+    assert "intermittency: off (auto), DEM's kappa at 1 px" in done.stderr and "sigma_g 0.000" in done.stderr
+    rough = dem.copy(data=dem.values * np.exp(np.linspace(-1, 1, 65))[None, :])  # roughness growing eastward
+    write_dem(path, rough, force=True)
+    forced = run(["generate", "like", path, "-o", out, "--force", "--model", "fbs", "--intermittency", "on"])
+    assert forced.exit_code == 0 and "intermittency: on (on)" in forced.stderr
+    assert "amplitude: centred on the DEM's semivariogram" in forced.stderr
+    bad = run(["generate", "like", path, "-o", out, "--force", "--intermittency", "sometimes"])
+    assert bad.exit_code == 2

@@ -4,13 +4,15 @@ Measured by plain NumPy here (not by the package's estimators), over five seeds 
 90th-percentile slope within 15 % of the DEM's, its semivariogram (rows and columns pooled) within 25 % at
 every whole-pixel lag up to a tenth of the smaller side, its hypsometric integral (the elevation-relief
 ratio (mean - min) / (max - min), Pike & Wilson 1971) within 0.05, and its plaid index no more than 0.1
-above the DEM's. The Grand Canyon, Carrizo and Vancouver Island are measured in docs/real-dems.md, not held
-here: their increments are far from Gaussian (``test_the_missed_dems_have_heavy_tailed_increments``).
+above the DEM's. Vancouver Island's increments are far from Gaussian (kappa 0.53 at one pixel): its like meets
+the targets with the intermittent amplitude (generation.intermittency), which ``intermittency="auto"`` turns
+on there and not on the LiDAR DEM or Jacksboro. The Grand Canyon and Carrizo still miss (docs/real-dems.md
+says by how much), not held here.
 """
 
 import numpy as np
 import pytest
-from real_dems import carrizo_grid, grand_canyon_utm, jacksboro_tif, lidar_dem_path
+from real_dems import carrizo_grid, grand_canyon_utm, jacksboro_tif, lidar_dem_path, topobathy_utm
 
 import anisoterrain as at
 
@@ -35,7 +37,7 @@ def _hypsometric(h):
     return (v.mean() - v.min()) / (v.max() - v.min())
 
 
-def _check_likes(grid):
+def _check_likes(grid, intermittent=False):
     from anisoterrain.analysis.plaid import plaid_index
 
     h = np.asarray(grid.heights, dtype=float)
@@ -55,7 +57,9 @@ def _check_likes(grid):
         assert np.all(np.abs(ratio - 1) < 0.25), (seed, ratio.round(2))
         assert abs(_hypsometric(z) - hi) < 0.05, seed
         assert plaid_index(z) <= plaid + 0.1, seed
-        assert new.attrs["amplitude"] == "fitted"
+        on = "on (auto)" if intermittent else "off (auto)"
+        assert new.attrs["intermittency"] == on, new.attrs["intermittency"]
+        assert new.attrs["amplitude"] == ("centred on the DEM's semivariogram" if intermittent else "fitted")
 
 
 @pytest.mark.slow
@@ -73,6 +77,13 @@ def test_like_of_jacksboro_in_utm(tmp_path):
     grid = as_grid(reproject(read_dem(jacksboro_tif(tmp_path)), "utm"))
     assert grid.missing.any()  # the reprojection leaves nodata at the edges
     _check_likes(grid)
+
+
+@pytest.mark.slow
+def test_like_of_vancouver_island_with_intermittent_roughness():
+    grid = topobathy_utm()
+    assert grid.missing.any()
+    _check_likes(grid, intermittent=True)
 
 
 def _kappa_1px(h):

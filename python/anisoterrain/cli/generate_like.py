@@ -43,6 +43,14 @@ from .options import dem_argument, erode_option, force_option, output_option, qu
     is_flag=True,
     help="Do not map the heights onto DEM's height distribution (rank transform; default with a trend).",
 )
+@click.option(
+    "--intermittency",
+    type=click.Choice(["auto", "off", "on"]),
+    default="auto",
+    show_default=True,
+    help="Multiply the generated part by a smooth log-normal amplitude so the increments are as heavy-tailed "
+    "as DEM's (kappa at one pixel); auto: when DEM's kappa is measurably below a Gaussian's 1 (docs/real-dems.md).",
+)
 @click.option("--lags", default=None, help="Lag lengths of the fit, 'L1,L2,...' or 'MIN:MAX:N' (as for fit).")
 @click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True)
 @click.option(
@@ -84,6 +92,7 @@ def like(dem, output, band, force, quiet, **opts):
         match_range=opts["match_range"],
         trend_length=opts["trend_length"],
         residual_distribution=not opts["new_heights"],
+        intermittency=opts["intermittency"],
     )
     terrain = generate_like(
         dem,  # the DEM's Grid, read once by dem_argument
@@ -119,6 +128,13 @@ def _report(terrain, output):
     trend = terrain.attrs["trend_length"]
     kept = f"DEM's trend (Gaussian sd {trend:.4g} {terrain.attrs['units']})" if trend else "no trend"
     click.echo(f"amplitude: {terrain.attrs['amplitude']}; {kept}", err=True)
+    click.echo(
+        f"intermittency: {terrain.attrs['intermittency']}, DEM's kappa at 1 px "
+        f"{terrain.attrs['increment_kappa']:.3f}, sigma_g {terrain.attrs['intermittency_sigma']:.3f}, "
+        f"L {terrain.attrs['intermittency_length']:.4g} {terrain.attrs['units']}, "
+        f"gain {terrain.attrs['intermittency_gain']:.3f}",
+        err=True,
+    )
     if "model_choice" in terrain.attrs:
         from ..fit.choice import Candidate, ModelChoice
 

@@ -316,6 +316,7 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
     valid = ~grid.missing if spec.keep_nodata else np.ones(grid.shape, dtype=bool)
     trend = like_trend(grid, trend_length) if trend_length else None
     heights, mixture = _intermittent(grid, field, (trend, valid), spec, seed)
+    amplitude = mixture.pop("amplitude")
     if spec.match_range:
         heights = _matched_range(heights, grid, valid)
     if spec.keep_nodata:
@@ -329,7 +330,7 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
         "method": spec.method,
         "like": _source_name(dem, grid),
         "fit_rms": float(fitted.rms),
-        "amplitude": "matched to the DEM's height range" if spec.match_range else mixture.pop("amplitude"),
+        "amplitude": "matched to the DEM's height range" if spec.match_range else amplitude,
         "trend_length": float(trend_length),
         **mixture,
     }
