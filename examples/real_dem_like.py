@@ -11,8 +11,9 @@ displacement, rescaled to the DEM's height range). Every like is measured with p
 90th-percentile slope, the semivariogram along rows and columns at every whole-pixel lag up to a tenth of
 the smaller side, the elevation-relief ratio (hypsometric integral) and the plaid index. Where the like misses,
 the script measures why: the DEM's Gaussianity ratio kappa(d) = (pi/2) E|df|^2 / E[df^2] (1 for Gaussian
-increments, what the like's field has), the like's mean absolute increment at one pixel against the DEM's, and
-a study (not a package option): the like's generated part modulated by the DEM's local roughness.
+increments), the like's kappa and mean absolute increment at one pixel against the DEM's, and the intermittent
+amplitude the default fitted (generation.intermittency: sigma_g, L, the gain), against a Gaussian like
+(``intermittency="off"``).
 
 With OUTDIR = docs it also rewrites the generated part of docs/real-dems.md (between its
 ``<!-- begin: examples/real_dem_like.py -->`` and ``<!-- end ... -->`` markers).
@@ -37,7 +38,7 @@ from anisoterrain.analysis.plaid import plaid_index
 from anisoterrain.grid import as_grid
 from anisoterrain.io import read_dem, reproject
 from anisoterrain.viz.plot import heightmap
-from anisoterrain.workflows.like import TREND_FRACTION, like_fit, like_trend
+from anisoterrain.workflows.like import like_fit
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from real_dems import carrizo_grid, grand_canyon_utm, jacksboro_tif, lidar_dem_path, topobathy_utm
@@ -64,23 +65,6 @@ def moments(h, lags, power):
         a, b = a[np.isfinite(a)], b[np.isfinite(b)]
         out.append((a.sum() + b.sum()) / (a.size + b.size))
     return np.array(out)
-
-
-def roughness_map(grid, length):
-    """The study's modulation a(x): the DEM's squared residual gradient (heights minus the like's trend)
-    smoothed by a Gaussian of ``length``, over its mean, square-rooted (E[a^2] = 1, so the modulated field
-    keeps the variogram of the model while its increments become a scale mixture of Gaussians)."""
-    from scipy.ndimage import gaussian_filter
-
-    dx, dy = grid.pixel_size
-    gy, gx = np.gradient(np.asarray(grid.heights, dtype=float) - like_trend(grid, length), dy, dx)
-    q = gx**2 + gy**2
-    ok = np.isfinite(q)
-    sigma = (length / dy, length / dx)
-    top = gaussian_filter(np.where(ok, q, 0.0), sigma, mode="reflect")
-    local = top / np.maximum(gaussian_filter(ok.astype(float), sigma, mode="reflect"), 1e-6)
-    a = np.sqrt(local / np.nanmean(local))
-    return np.where(np.isfinite(a), a, 1.0)
 
 
 def measure(h, dx, dy, lags):
@@ -144,18 +128,21 @@ for row, (name, load) in enumerate(DEMS.items()):
     own = measure(h, dx, dy, lags)
     scale = hurst_by_scale(grid).scale_break
     fitted = like_fit(grid)
-    trend_length = TREND_FRACTION * min(h.shape[0] * dy, h.shape[1] * dx)
-    trend, modulation = like_trend(grid, trend_length), roughness_map(grid, trend_length)
-    new, old, free, modulated = [], [], [], []
+    new, old, free, gaussian, mixture = [], [], [], [], []
     for seed in range(seeds):
         like = at.generate_like(grid, fitted, seed=seed, dtype="float64")
         earlier = at.generate_like(grid, "cfbs", seed=seed, method="mpd", match_range=True, dtype="float64")
         stationary = at.generate_like(grid, fitted, seed=seed, trend_length=0, dtype="float64")
-        plain = at.generate_like(grid, fitted, seed=seed, residual_distribution=False, dtype="float64").values
+        off = at.generate_like(grid, fitted, seed=seed, intermittency="off", dtype="float64")
         new.append(measure(like.values, dx, dy, lags))
         old.append(measure(earlier.values, dx, dy, lags))
         free.append(measure(stationary.values, dx, dy, lags))
-        modulated.append(measure(trend + modulation * (plain - trend), dx, dy, lags))
+        gaussian.append(measure(off.values, dx, dy, lags))
+        mixture.append({k: like.attrs[k] for k in ("intermittency", "intermittency_sigma", "intermittency_gain")})
+        mixture[-1]["kappa_1px"] = float(
+            np.pi / 2 * moments(like.values, [1], 1)[0] ** 2 / moments(like.values, [1], 2)[0]
+        )
+        mixture[-1]["length_m"] = like.attrs["intermittency_length"]
         if seed == 0:
             first, first_old = like, earlier
             # the weave of the earlier default lies along its CFBS's own axes: the index there (array space)
@@ -168,7 +155,7 @@ for row, (name, load) in enumerate(DEMS.items()):
             }
     worst_new, worst_old = worst([compare(own, m) for m in new]), worst([compare(own, m) for m in old])
     worst_free = worst([compare(own, m) for m in free])
-    worst_modulated = worst([compare(own, m) for m in modulated])
+    worst_gaussian = worst([compare(own, m) for m in gaussian])
     kappa = np.pi / 2 * moments(h, lags, 1) ** 2 / moments(h, lags, 2)
     results["dems"][name] = {
         "kappa_at": [float(kappa[0]), float(kappa[min(7, len(lags) - 1)]), float(kappa[-1])],
@@ -183,12 +170,24 @@ for row, (name, load) in enumerate(DEMS.items()):
         "like_worst_over_seeds": worst_new,
         "earlier_default_worst_over_seeds": worst_old,
         "stationary_like_worst_over_seeds": worst_free,
-        "modulated_like_worst_over_seeds": worst_modulated,
-        "modulation_mean": float(modulation[np.isfinite(h)].mean()),
+        "gaussian_like_worst_over_seeds": worst_gaussian,
+        "intermittency": {
+            "state": mixture[0]["intermittency"],
+            "sigma_g": mixture[0]["intermittency_sigma"],
+            "length_m": mixture[0]["length_m"],
+            "gain_range": [
+                min(m["intermittency_gain"] for m in mixture),
+                max(m["intermittency_gain"] for m in mixture),
+            ],
+            "like_kappa_1px_mean": float(np.mean([m["kappa_1px"] for m in mixture])),
+        },
         "kappa": {"lag_px": [int(lags[0]), int(lags[min(7, len(lags) - 1)]), int(lags[-1])]},
         "like_madogram_1px_ratio_mean": float(np.mean([m["madogram_1px"] for m in new]) / own["madogram_1px"]),
+        "gaussian_like_madogram_1px_ratio_mean": float(
+            np.mean([m["madogram_1px"] for m in gaussian]) / own["madogram_1px"]
+        ),
         "weave_along_the_earlier_cfbs_axes_seed0": weave,
-        "modulated_like_meets_the_targets": passes(own, worst_modulated),
+        "gaussian_like_meets_the_targets": passes(own, worst_gaussian),
         "like_meets_the_targets": passes(own, worst_new),
         "stationary_like_meets_the_targets": passes(own, worst_free),
     }
@@ -223,14 +222,10 @@ lines = [
     "|---|---|---|---|---|---|---|---|",
 ]
 KINDS = (
-    ("like_worst_over_seeds", "default: {model}, trend, DEM's heights", "like_meets_the_targets"),
+    ("like_worst_over_seeds", "default: {model}, trend, DEM's heights, intermittency auto", "like_meets_the_targets"),
+    ("gaussian_like_worst_over_seeds", "Gaussian: the default, intermittency off", "gaussian_like_meets_the_targets"),
     ("stationary_like_worst_over_seeds", "stationary: {model}, no trend", "stationary_like_meets_the_targets"),
     ("earlier_default_worst_over_seeds", "earlier default: CFBS, MPD, range", None),
-    (
-        "modulated_like_worst_over_seeds",
-        "study: default field x DEM's roughness map",
-        "modulated_like_meets_the_targets",
-    ),
 )
 for name, r in results["dems"].items():
     for key, label, verdict in KINDS:
@@ -260,12 +255,22 @@ for name, r in results["dems"].items():
     )
 lines += [
     "",
-    "| DEM | kappa of the DEM at lags (px) | default like's E\\|df\\| at 1 px / DEM's | E[a] of the roughness map |",
-    "|---|---|---|---|",
+    "| DEM | kappa of the DEM at lags (px) | intermittency: sigma_g, L, gain over the seeds | "
+    "default like's kappa at 1 px | E\\|df\\| at 1 px / DEM's: Gaussian like, default |",
+    "|---|---|---|---|---|",
 ]
 for name, r in results["dems"].items():
     at_lags = ", ".join(f"{k:.2f} ({p})" for k, p in zip(r["kappa_at"], r["kappa"]["lag_px"]))
-    lines.append(f"| {name} | {at_lags} | {r['like_madogram_1px_ratio_mean']:.2f} | {r['modulation_mean']:.2f} |")
+    m = r["intermittency"]
+    state = (
+        f"{m['state']}: {m['sigma_g']:.2f}, {m['length_m']:.4g} m, {m['gain_range'][0]:.2f}-{m['gain_range'][1]:.2f}"
+        if m["sigma_g"] > 0
+        else m["state"]
+    )
+    lines.append(
+        f"| {name} | {at_lags} | {state} | {m['like_kappa_1px_mean']:.2f} | "
+        f"{r['gaussian_like_madogram_1px_ratio_mean']:.2f}, {r['like_madogram_1px_ratio_mean']:.2f} |"
+    )
 table = "\n".join(lines) + "\n"
 (out / "data" / "real_dems.md").write_text(table)
 page = out / "real-dems.md"
