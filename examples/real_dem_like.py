@@ -131,7 +131,9 @@ for row, (name, load) in enumerate(DEMS.items()):
     new, old, free, gaussian, mixture = [], [], [], [], []
     for seed in range(seeds):
         like = at.generate_like(grid, fitted, seed=seed, dtype="float64")
-        earlier = at.generate_like(grid, "cfbs", seed=seed, method="mpd", match_range=True, dtype="float64")
+        earlier = at.generate_like(
+            grid, "cfbs", seed=seed, method="mpd", match_range=True, intermittency="off", dtype="float64"
+        )
         stationary = at.generate_like(grid, fitted, seed=seed, trend_length=0, dtype="float64")
         off = at.generate_like(grid, fitted, seed=seed, intermittency="off", dtype="float64")
         new.append(measure(like.values, dx, dy, lags))

@@ -23,6 +23,13 @@ the fitted field's power spectrum is multiplied by ``1 - exp(-|k|^2 s^2)``, the 
 of the smoothing's ``exp(-|k|^2 s^2)``, so trend plus field has the model's spectrum at every scale
 where the model matches the DEM. ``trend_length=0`` gives a fully new, stationary terrain.
 
+A DEM whose increments are heavy-tailed (cliffs among flats: the Gaussianity ratio kappa of its
+residual's increments at one pixel below
+:data:`~anisoterrain.generation.intermittency.KAPPA_THRESHOLD`) gets **intermittent roughness** by
+default (``intermittency="auto"``): the generated part times a smooth log-normal amplitude whose
+sigma_g gives the like the DEM's kappa, its level centred on the DEM's semivariogram
+(:mod:`anisoterrain.generation.intermittency`, docs/real-dems.md#intermittent-roughness).
+
 A DEM whose pixels are not square (a geographic DEM, say) is generated on square pixels of the
 smaller side covering the same extent and read at the DEM's nodes by linear interpolation along
 the longer side (:func:`scipy.ndimage.map_coordinates`, order 1): the generators lay out
