@@ -23,6 +23,13 @@ the fitted field's power spectrum is multiplied by ``1 - exp(-|k|^2 s^2)``, the 
 of the smoothing's ``exp(-|k|^2 s^2)``, so trend plus field has the model's spectrum at every scale
 where the model matches the DEM. ``trend_length=0`` gives a fully new, stationary terrain.
 
+A DEM whose increments are heavy-tailed (cliffs among flats: the Gaussianity ratio kappa of its
+residual's increments at one pixel below
+:data:`~anisoterrain.generation.intermittency.KAPPA_THRESHOLD`) gets **intermittent roughness** by
+default (``intermittency="auto"``): the generated part times a smooth log-normal amplitude whose
+sigma_g gives the like the DEM's kappa, its level centred on the DEM's semivariogram
+(:mod:`anisoterrain.generation.intermittency`, docs/real-dems.md#intermittent-roughness).
+
 A DEM whose pixels are not square (a geographic DEM, say) is generated on square pixels of the
 smaller side covering the same extent and read at the DEM's nodes by linear interpolation along
 the longer side (:func:`scipy.ndimage.map_coordinates`, order 1): the generators lay out
@@ -49,6 +56,8 @@ __all__ = ["TREND_FRACTION", "LikeSpec", "erode_like", "generate_like", "like_fi
 TREND_FRACTION = 1 / 64
 #: The longest lag of the like's fit, as a fraction of the DEM's smaller side.
 LIKE_MAX_LAG_FRACTION = 0.1
+#: Steps of the gain that centres an intermittent like's semivariogram on the DEM's.
+CALIBRATION_STEPS = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,6 +82,12 @@ class LikeSpec(Options):
         With a trend: give the generated part the marginal distribution of the DEM's residual
         (heights minus trend) by a rank transform (:func:`_anamorphosis`), so that the like's
         height distribution, and with it its hypsometric integral, follows the DEM's.
+    intermittency : {"auto", "off", "on"}
+        Multiply the generated part by a smooth log-normal amplitude field
+        (:mod:`anisoterrain.generation.intermittency`) whose sigma_g gives the like the DEM's Gaussianity
+        ratio kappa at one pixel, at the same variogram: "auto" when the DEM's kappa is below
+        :data:`~anisoterrain.generation.intermittency.KAPPA_THRESHOLD` (heavy-tailed increments), "on"
+        whatever it is, "off" never.
     """
 
     method: str = "fourier"
@@ -81,9 +96,11 @@ class LikeSpec(Options):
     match_range: bool = False
     trend_length: float | None = None
     residual_distribution: bool = True
+    intermittency: str = "auto"
 
     rules: ClassVar[Mapping[str, Rule]] = {
         "dtype": Choice(("float32", "float64")),
+        "intermittency": Choice(("auto", "off", "on")),
         "trend_length": Real(Bounds(0.0, math.inf), " (meters)", optional=True),
     }
 
@@ -182,6 +199,54 @@ def _field_on_grid(grid, fitted, seed, spec, trend_length, threads):
     return np.array(heights, dtype=np.float64)
 
 
+def _composed(grid, field, trend, valid, spec):
+    """The like's heights from the generated ``field``: on the ``trend`` (None: none) and, with
+    ``spec.residual_distribution``, mapped by rank onto the DEM's heights; else moved to the DEM's mean."""
+    if trend is not None:
+        trend = np.where(np.isfinite(trend), trend, np.nanmean(trend))
+        heights = field - field[valid].mean() + trend
+        if spec.residual_distribution:
+            heights = _anamorphosis(heights, np.asarray(grid.heights, dtype=float), valid)
+        return heights
+    return field + (float(np.nanmean(grid.heights)) - field[valid].mean())
+
+
+def _intermittent(grid, field, kept, spec, seed):
+    """The like's heights (:func:`_composed`) from ``field``, the generated part, multiplied around its
+    mean by the amplitude field fitted to the DEM's residual (its heights minus the ``kept`` trend, a pair
+    ``(trend or None, valid)``; :func:`~anisoterrain.generation.intermittency.fit_intermittency`,
+    ``spec.intermittency``) and by a gain that centres the like's semivariogram on the DEM's, in log over
+    the whole-pixel lags up to a tenth of the smaller side (:data:`CALIBRATION_STEPS` steps of
+    :func:`~anisoterrain.generation.intermittency.variogram_gain`): the fitted amplitude is the Gaussian
+    conversion ``E[df^2] = (pi/2) (E|df|)^2`` of the fitted mean absolute increments, which a scale mixture
+    does not keep. Returns the heights and the attributes: ``amplitude``, ``intermittency`` ("on" or
+    "off", and the mode), ``intermittency_sigma``, ``intermittency_length`` (meters),
+    ``intermittency_gain`` and ``increment_kappa`` (the residual's, at one pixel)."""
+    from ..generation.intermittency import amplitude_field, fit_intermittency, variogram_gain
+
+    trend, valid = kept
+    dem = np.asarray(grid.heights, dtype=float)
+    fitted = fit_intermittency(dem if trend is None else dem - trend, grid.pixel_size, spec.intermittency)
+    gain = 1.0
+    if fitted.sigma > 0:
+        dx, dy = grid.pixel_size
+        amplitude = amplitude_field(field.shape, fitted.sigma, (fitted.length / dy, fitted.length / dx), seed=seed)
+        field = (field - field.mean()) * amplitude
+        lags = np.arange(1, max(min(grid.shape) // 10, 1) + 1)
+        for _ in range(CALIBRATION_STEPS):
+            like = np.where(valid, _composed(grid, gain * field, trend, valid, spec), np.nan)
+            gain *= variogram_gain(like, dem, lags)
+    attrs = {
+        "amplitude": "fitted" if fitted.sigma == 0 else "centred on the DEM's semivariogram",
+        "intermittency": f"{'on' if fitted.sigma > 0 else 'off'} ({spec.intermittency})",
+        "intermittency_sigma": fitted.sigma,
+        "intermittency_length": fitted.length,
+        "intermittency_gain": gain,
+        "increment_kappa": fitted.kappa,
+    }
+    return _composed(grid, gain * field, trend, valid, spec), attrs
+
+
 def _anamorphosis(heights, residual, valid):
     """``heights`` mapped by rank onto the distribution of the DEM's ``residual`` (its valid points):
     the generated field keeps its order (hence its ridges and valleys) and takes the residual's
@@ -254,16 +319,11 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
     if trend_length is None:
         side = min(grid.shape[0] * grid.pixel_size[1], grid.shape[1] * grid.pixel_size[0])
         trend_length = TREND_FRACTION * side if spec.method == "fourier" else 0.0
-    heights = _field_on_grid(grid, fitted, seed, spec, trend_length, threads)
+    field = _field_on_grid(grid, fitted, seed, spec, trend_length, threads)
     valid = ~grid.missing if spec.keep_nodata else np.ones(grid.shape, dtype=bool)
-    if trend_length:
-        trend = like_trend(grid, trend_length)
-        trend = np.where(np.isfinite(trend), trend, np.nanmean(trend))
-        heights = heights - heights[valid].mean() + trend
-        if spec.residual_distribution:
-            heights = _anamorphosis(heights, np.asarray(grid.heights, dtype=float), valid)
-    else:
-        heights += float(np.nanmean(grid.heights)) - heights[valid].mean()
+    trend = like_trend(grid, trend_length) if trend_length else None
+    heights, mixture = _intermittent(grid, field, (trend, valid), spec, seed)
+    amplitude = mixture.pop("amplitude")
     if spec.match_range:
         heights = _matched_range(heights, grid, valid)
     if spec.keep_nodata:
@@ -277,8 +337,9 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
         "method": spec.method,
         "like": _source_name(dem, grid),
         "fit_rms": float(fitted.rms),
-        "amplitude": "matched to the DEM's height range" if spec.match_range else "fitted",
+        "amplitude": "matched to the DEM's height range" if spec.match_range else amplitude,
         "trend_length": float(trend_length),
+        **mixture,
     }
     if fitted.choice is not None:
         attrs["model_choice"] = json.dumps(fitted.choice.to_dict())
