@@ -14,6 +14,9 @@
 
 use rayon::prelude::*;
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 use crate::error::{CoreError, Result};
 use crate::height::Height;
 use crate::region::Region;
@@ -202,12 +205,16 @@ impl Combination {
             })
     }
 
-    /// `compose` at a rotated azimuth, row by row: the same f64 operations per pixel as
+    /// `compose` at a rotated azimuth: the same f64 operations per pixel as
     /// [`Combination::uw`] and [`interpolate`] (products `x cos`, `x sin` per column and
     /// `y cos`, `y sin` per row, computed once and reused, then the same sum, quotient,
     /// floor and interpolation), in a loop without bounds checks or branches. Where the CPU
     /// has AVX-512 the compiler vectorises it, 8 pixels at a time with the reads of Bx and By
-    /// as gathers; the AVX2 build (an inline floor) and the baseline build run it scalar.
+    /// as gathers; with AVX2 the explicit 4-lane kernel of [`avx2`] runs it (the remainder of
+    /// a row, and CPUs without either, run it scalar). The threads take blocks of
+    /// [`BLOCK_ROWS`] rows, each walked in tiles [`BLOCK_COLS`] wide, so that the nodes a
+    /// tile reads stay in cache however wide the window (the whole of a row's nodes is about
+    /// 11 bytes a pixel at a quarter pixel).
     /// When `delta` is a power of two (the generator's quarter pixel) the quotient `t / delta`
     /// is computed as `t * (1 / delta)`: both are the correctly rounded value of the same
     /// exact number, so the bits are the same.
@@ -222,23 +229,44 @@ impl Combination {
             .map(|c| (col0 + c) as f64 * self.sin)
             .collect();
         let recip = exact_reciprocal(self.delta);
-        out.par_chunks_mut(window.cols())
+        let cols = window.cols();
+        out.par_chunks_mut(cols * BLOCK_ROWS)
             .enumerate()
-            .for_each(|(r, row)| {
-                let y = (window.row0() + r as i64) as f64;
-                let kernel = RowKernel {
-                    p: self.p,
-                    q: 1.0 - self.p,
-                    ysin: y * self.sin,
-                    ycos: y * self.cos,
-                    delta: self.delta,
-                    bx,
-                    by,
-                };
-                kernel.run(&xcos, &xsin, recip, row);
+            .for_each(|(b, block)| {
+                let rows = block.len() / cols;
+                let kernels: Vec<RowKernel> = (0..rows)
+                    .map(|r| {
+                        let y = (window.row0() + (b * BLOCK_ROWS + r) as i64) as f64;
+                        RowKernel {
+                            p: self.p,
+                            q: 1.0 - self.p,
+                            ysin: y * self.sin,
+                            ycos: y * self.cos,
+                            delta: self.delta,
+                            bx,
+                            by,
+                        }
+                    })
+                    .collect();
+                for c0 in (0..cols).step_by(BLOCK_COLS) {
+                    let c1 = cols.min(c0 + BLOCK_COLS);
+                    let (xc, xs) = (&xcos[c0..c1], &xsin[c0..c1]);
+                    for (r, kernel) in kernels.iter().enumerate() {
+                        kernel.run(xc, xs, recip, &mut block[r * cols + c0..r * cols + c1]);
+                    }
+                }
             });
     }
 }
+
+/// Rows of the blocks [`Combination::compose_rotated`] hands to the threads.
+const BLOCK_ROWS: usize = 64;
+/// Columns of the tiles a block is walked in: over a tile of [`BLOCK_ROWS`] x `BLOCK_COLS`
+/// pixels the nodes read span about `BLOCK_COLS (|cos| + |sin|) / delta + BLOCK_ROWS
+/// (|cos| + |sin|) / delta` values of each axis (about 15 KiB of Bx and 10 KiB of By at 30
+/// degrees and a quarter pixel), so they stay in the L1 cache from one row of the tile to
+/// the next instead of being streamed from L2 or L3 once per row.
+const BLOCK_COLS: usize = 512;
 
 /// `1 / delta` when it is exact (`delta` a power of two whose reciprocal is a normal
 /// number), so that `t / delta == t * (1 / delta)` for every `t`.
@@ -292,6 +320,7 @@ impl RowKernel<'_> {
         self.run_any(xcos, xsin, recip, row);
     }
 
+    /// Four pixels at a time by [`avx2`], the last `len % 4` by the scalar kernel.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn run_avx2<T: Height>(
@@ -301,7 +330,8 @@ impl RowKernel<'_> {
         recip: Option<f64>,
         row: &mut [T],
     ) {
-        self.run_any(xcos, xsin, recip, row);
+        let done = self.pixels_avx2(xcos, xsin, recip, row);
+        self.run_any(&xcos[done..], &xsin[done..], recip, &mut row[done..]);
     }
 
     #[inline(always)]
@@ -526,8 +556,13 @@ mod tests {
             Region::new(3, -40, 1, 67).unwrap(),
             Region::new(-1000, -999, 9, 3).unwrap(),
             Region::new(100_000, -250_000, 5, 131).unwrap(),
+            // odd sizes over several blocks of rows and tiles of columns
+            Region::new(-33, 17, 2 * BLOCK_ROWS + 3, 2 * BLOCK_COLS + 7).unwrap(),
         ];
-        for azimuth in [30.0, 17.3, 45.0, -123.0, 200.5, 359.9, 90.0 + 1e-9] {
+        let azimuths = [
+            0.0, 30.0, 45.0, 90.0, 135.0, -60.0, 17.3, -123.0, 200.5, 359.9,
+        ];
+        for azimuth in azimuths.into_iter().chain([90.0 + 1e-9]) {
             for delta in [0.25, 0.5, 0.37, 1.0, 1.0 / 3.0] {
                 let comb = Combination::new(0.3, azimuth, delta).unwrap();
                 for w in windows {
