@@ -1,5 +1,5 @@
-//! Bindings of the K-band fields: the coarse spans a window reads, one band's 1D MPD
-//! process, and the sum of the bands over a window.
+//! Bindings of the K-band fields: the coarse spans a window reads, the bands' 1D MPD
+//! processes, and the sum of the bands over a window.
 use crate::errors::AnisoterrainError;
 use anisoterrain_core::bands::{coarse_span, compose, compose_into, Direction};
 use anisoterrain_core::compose::Axis;
@@ -7,7 +7,9 @@ use anisoterrain_core::mpd1d::Mpd1d;
 use anisoterrain_core::region::Region;
 use anisoterrain_core::rng::{Stream, PROCESS_BANDS_MPD};
 use anisoterrain_core::threads::with_threads;
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray2};
+use numpy::{
+    IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray2,
+};
 use pyo3::prelude::*;
 
 use crate::errors::to_py;
@@ -38,41 +40,58 @@ pub fn bands_spans(
         .collect())
 }
 
-/// Band `band`'s 1D MPD process at coarse nodes `start .. start + count` (float64): node k's
-/// normal is drawn at (k, band) of the K-band process.
+/// The 1D MPD processes of bands `bands[i]` at coarse nodes `spans[i]` = (start, count)
+/// (float64 each), drawn in parallel over the bands: node k of band b has the normal drawn at
+/// (k, b) of the K-band process, and the coarsest deviation `coarse_sd[i]` and the levels'
+/// deviations `level_sd[i]` (one row per band, log2(world_scale) columns).
 #[pyfunction]
-#[pyo3(signature = (seed, band, world_scale, coarse_sd, level_sd, start, count, threads=None, stream=1))]
+#[pyo3(signature = (seed, bands, world_scale, coarse_sd, level_sd, spans, threads=None, stream=1))]
 #[allow(clippy::too_many_arguments)]
-pub fn band_mpd1d<'py>(
+pub fn bands_mpd1d<'py>(
     py: Python<'py>,
     seed: u64,
-    band: i64,
+    bands: Vec<i64>,
     world_scale: u64,
-    coarse_sd: f64,
-    level_sd: PyReadonlyArray1<'py, f64>,
-    start: i64,
-    count: usize,
+    coarse_sd: Vec<f64>,
+    level_sd: PyReadonlyArray2<'py, f64>,
+    spans: Vec<(i64, usize)>,
     threads: Option<usize>,
     stream: u32,
-) -> PyResult<Bound<'py, PyAny>> {
-    let spec = Mpd1d::new(
-        seed,
-        world_scale,
-        coarse_sd,
-        level_sd.as_array().to_vec(),
-        (1.0, 0.0),
-    )
-    .map_err(to_py)?
-    .with_stream(Stream::from_version(stream).map_err(to_py)?);
+) -> PyResult<Vec<Bound<'py, PyArray1<f64>>>> {
+    let table = level_sd.as_array();
+    let n = bands.len();
+    if coarse_sd.len() != n || table.nrows() != n || spans.len() != n {
+        return Err(AnisoterrainError::new_err(format!(
+            "coarse_sd, level_sd and spans must have one entry per band ({n}), got {}, {} and {}",
+            coarse_sd.len(),
+            table.nrows(),
+            spans.len()
+        )));
+    }
+    let stream = Stream::from_version(stream).map_err(to_py)?;
+    let specs = coarse_sd
+        .iter()
+        .zip(table.rows())
+        .map(|(&sd, row)| {
+            Mpd1d::new(seed, world_scale, sd, row.to_vec(), (1.0, 0.0))
+                .map(|spec| spec.with_stream(stream))
+                .map_err(to_py)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let lines: Vec<(&Mpd1d, i64, i64, usize)> = specs
+        .iter()
+        .zip(bands.iter().zip(&spans))
+        .map(|(spec, (&band, &(start, count)))| (spec, band, start, count))
+        .collect();
     let values = py
         .detach(|| {
             with_threads(threads, || {
-                spec.generate_stream(PROCESS_BANDS_MPD, band, start, count)
+                Mpd1d::generate_streams(PROCESS_BANDS_MPD, &lines)
             })
         })
         .map_err(to_py)?
         .map_err(to_py)?;
-    Ok(values.into_pyarray(py).into_any())
+    Ok(values.into_iter().map(|v| v.into_pyarray(py)).collect())
 }
 
 fn checked_dirs(dirs: &[(i64, i64)], starts: usize, values: usize) -> PyResult<Vec<Direction>> {
@@ -181,7 +200,7 @@ pub fn bands_compose<'py>(
 /// Add this file's functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bands_spans, m)?)?;
-    m.add_function(wrap_pyfunction!(band_mpd1d, m)?)?;
+    m.add_function(wrap_pyfunction!(bands_mpd1d, m)?)?;
     m.add_function(wrap_pyfunction!(bands_compose, m)?)?;
     m.add_function(wrap_pyfunction!(bands_compose_into, m)?)?;
     Ok(())

@@ -123,23 +123,23 @@ def block_increment_sums(
     pair's base point: two arrays of shape (blocks down, blocks across, n lags)."""
 
 # K-band fields (src/bands.rs). A band direction is a lattice vector (p, q).
-__all__ += ["band_mpd1d", "bands_compose", "bands_compose_into", "bands_spans"]
+__all__ += ["bands_compose", "bands_compose_into", "bands_mpd1d", "bands_spans"]
 
 def bands_spans(dirs: Sequence[tuple[int, int]], window: Window) -> list[tuple[int, int]]:
     """(start, count) of the coarse nodes each band direction reads for ``window``."""
 
-def band_mpd1d(
+def bands_mpd1d(
     seed: int,
-    band: int,
+    bands: Sequence[int],
     world_scale: int,
-    coarse_sd: float,
+    coarse_sd: Sequence[float],
     level_sd: npt.NDArray[np.float64],
-    start: int,
-    count: int,
+    spans: Sequence[tuple[int, int]],
     threads: int | None = None,
     stream: int = 1,
-) -> npt.NDArray[np.float64]:
-    """Band ``band``'s 1D MPD process at coarse nodes ``start .. start + count``."""
+) -> list[npt.NDArray[np.float64]]:
+    """The 1D MPD processes of ``bands`` at their coarse ``spans`` (start, count), drawn in
+    parallel over the bands; ``level_sd`` holds one row of level deviations per band."""
 
 def bands_compose(
     dirs: Sequence[tuple[int, int]],

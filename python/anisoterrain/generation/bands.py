@@ -84,50 +84,54 @@ def _check_band_memory(model: Bands, geometry: Geometry, dtype: Dtype):
     check_memory(out + 32.0 * nodes, f"a {rows} x {cols} {dtype} field of {len(model)} bands")
 
 
-def _sum_in_groups(layout, spans, geometry: Geometry, dtype: Dtype, threads, values_of):
-    """The window's heights: bands added :data:`BAND_GROUP` at a time, ``values_of(k)`` giving
-    band k's coarse node values (its nodes drawn only when its group is added)."""
+def _sum_in_groups(layout, geometry: Geometry, dtype: Dtype, threads, values_of):
+    """The window's heights: bands added :data:`BAND_GROUP` at a time, ``values_of(group)``
+    giving the coarse node values of the bands in ``group`` (a range of band indices), drawn only
+    when their group is added."""
     rows, cols = geometry.window[2:]
     out = np.zeros((rows, cols), dtype=dtype)
     for first in range(0, len(layout), BAND_GROUP):
         group = range(first, min(first + BAND_GROUP, len(layout)))
         dirs = [layout[k][:2] for k in group]
-        starts = [spans[k][0] for k in group]
-        values = [values_of(k) for k in group]
-        _core.bands_compose_into(out, dirs, starts, values, geometry.window, threads)
+        values = values_of(group)
+        _core.bands_compose_into(out, dirs, [start for start, _ in values], [v for _, v in values], geometry.window, threads)
     return out
 
 
 def _mpd_table(hurst: float, sigma: float, world_scale: int, length: float):
     """(coarse_sd, level_sd) of a 1D MPD with v(j) = sigma^2 (j / length)^(2H) at node lag j
-    (eq 5: a midpoint deviates from its ends' mean with variance v(s/2) - v(s)/4)."""
+    (eq 5: a midpoint deviates from its ends' mean with variance v(s/2) - v(s)/4), every level
+    at once (the same operations level by level as one at a time)."""
     levels = int(world_scale).bit_length() - 1
-    table = np.empty(levels)
-    for k in range(levels):
-        h = (world_scale >> k) / length
-        var = sigma**2 * (_power(h / 2.0, 2 * hurst) - _power(h, 2 * hurst) / 4.0)
-        table[k] = math.sqrt(max(var, 0.0))
+    h = (int(world_scale) >> np.arange(levels, dtype=np.int64)) / length
+    var = sigma**2 * (_power(h / 2.0, 2 * hurst) - _power(h, 2 * hurst) / 4.0)
+    table = np.sqrt(np.maximum(var, 0.0))
     coarse = math.sqrt(0.5 * sigma**2 * _power(world_scale / length, 2 * hurst))
     return coarse, table
 
 
 def bands_mpd_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype: Dtype, threads=None, stream=1):
-    """A band model by one window-addressable 1D MPD per band (``net`` is ignored)."""
+    """A band model by one window-addressable 1D MPD per band (``net`` is ignored); the
+    processes of a group of bands are drawn in one parallel call."""
     bands = _as_bands(model)
     _check_band_memory(bands, geometry, dtype)
     layout = band_layout(bands)
     dirs = [(p, q) for p, q, _ in layout]
     spans = _core.bands_spans(dirs, geometry.window)
+    levels = int(geometry.world_scale).bit_length() - 1
 
-    def values_of(k):
-        delta = layout[k][2]
-        start, count = spans[k]
-        coarse, table = _mpd_table(
-            bands.hurst[k], bands.sigma[k], geometry.world_scale, geometry.reference_length / delta
-        )
-        return _core.band_mpd1d(seed, k, geometry.world_scale, coarse, table, start, count, threads, stream)
+    def values_of(group):
+        tables = [
+            _mpd_table(bands.hurst[k], bands.sigma[k], geometry.world_scale, geometry.reference_length / layout[k][2])
+            for k in group
+        ]
+        coarse = [c for c, _ in tables]
+        level_sd = np.array([t for _, t in tables], dtype=float).reshape(len(group), levels)
+        own = [spans[k] for k in group]
+        drawn = _core.bands_mpd1d(seed, list(group), geometry.world_scale, coarse, level_sd, own, threads, stream)
+        return [(span[0], v) for span, v in zip(own, drawn)]
 
-    return _sum_in_groups(layout, spans, geometry, dtype, threads, values_of)
+    return _sum_in_groups(layout, geometry, dtype, threads, values_of)
 
 
 def band_fgn(hurst: float, n: int, *, seed: int, band: int, stream: int = 1) -> np.ndarray:
@@ -163,15 +167,15 @@ def bands_exact_heights(model, geometry: Geometry, *, seed: int, net: Net, dtype
     rows, cols = geometry.shape
     spans = _core.bands_spans(dirs, (0, 0, rows, cols))
 
-    def values_of(k):
+    def path(k):
         hurst, sigma, delta = bands.hurst[k], bands.sigma[k], layout[k][2]
         step_sd = sigma * (delta / geometry.reference_length) ** hurst
-        path = np.zeros(spans[k][1])
-        if path.size > 1:
-            np.cumsum(band_fgn(hurst, path.size - 1, seed=seed, band=k, stream=stream) * step_sd, out=path[1:])
-        return path
+        values = np.zeros(spans[k][1])
+        if values.size > 1:
+            np.cumsum(band_fgn(hurst, values.size - 1, seed=seed, band=k, stream=stream) * step_sd, out=values[1:])
+        return spans[k][0], values
 
-    return _sum_in_groups(layout, spans, geometry, dtype, threads, values_of)
+    return _sum_in_groups(layout, geometry, dtype, threads, lambda group: [path(k) for k in group])
 
 
 def with_bands(methods: dict) -> dict:

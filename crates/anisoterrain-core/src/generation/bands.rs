@@ -166,11 +166,12 @@ fn check_coverage(direction: Direction, coarse: Axis, lo: i64, hi: i64) -> Resul
 fn convolve(nodes: &[f64], taps: &[f64; TAPS], count: usize, dst: &mut [f64], stride: usize) {
     let mut i = 0;
     while i + LANES <= count {
-        let w = &nodes[i..i + LANES + TAPS - 1];
         let mut s = [0.0f64; LANES];
         for (k, &t) in taps.iter().enumerate() {
-            for (l, sl) in s.iter_mut().enumerate() {
-                *sl += w[l + k] * t;
+            // a fixed-size window, so that the lanes compile to vector multiplies and adds
+            let w: &[f64; LANES] = nodes[i + k..i + k + LANES].try_into().expect("LANES");
+            for (sl, &wl) in s.iter_mut().zip(w) {
+                *sl += wl * t;
             }
         }
         for (l, &sl) in s.iter().enumerate() {
@@ -254,12 +255,31 @@ struct Prepared<'a> {
     taps: Vec<[f64; TAPS]>,
 }
 
-/// Buffers of one worker: the tile's sums and one band's values over the tile.
+/// Bands whose values over a tile are added to the tile's sums in one pass over its rows:
+/// each row of sums stays in the L1 cache while these bands are added to it in their order,
+/// instead of the whole tile of sums (512 KiB of f64) going through the caches once per band.
+/// Each pixel still adds the bands one by one in the given order, so this changes the
+/// speed, not the bits.
+const BANDS_PER_PASS: usize = 8;
+
+/// Buffers of one worker: the tile's sums, the values of the pass's bands over the tile, and
+/// a band's values at every t before they are dealt into phases.
 #[derive(Default)]
 struct Scratch {
     acc: Vec<f64>,
     fine: Vec<f64>,
-    dealt: Vec<f64>,
+    dealt: Vec<Vec<f64>>,
+}
+
+/// Where a band's values over a tile are: |p| phases of `plen` values (phase f holds
+/// t = lo + f + |p| j) in `Scratch::dealt[slot]`.
+#[derive(Clone, Copy)]
+struct Dealt {
+    p: i64,
+    q: i64,
+    lo: i64,
+    step: usize,
+    plen: usize,
 }
 
 impl Scratch {
@@ -275,9 +295,7 @@ impl Scratch {
                 return;
             }
         }
-        for band in bands {
-            self.add_band(band, y0, x0, rows, w);
-        }
+        self.add_bands_any(bands, y0, x0, rows, w);
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -290,14 +308,42 @@ impl Scratch {
         rows: usize,
         w: usize,
     ) {
-        for band in bands {
-            self.add_band(band, y0, x0, rows, w);
+        self.add_bands_any(bands, y0, x0, rows, w);
+    }
+
+    /// [`BANDS_PER_PASS`] bands at a time: each band's values over the tile, then one pass
+    /// over the rows adding them.
+    #[inline(always)]
+    fn add_bands_any(&mut self, bands: &[Prepared], y0: i64, x0: i64, rows: usize, w: usize) {
+        if self.dealt.len() < BANDS_PER_PASS {
+            self.dealt.resize_with(BANDS_PER_PASS, Vec::new);
+        }
+        for pass in bands.chunks(BANDS_PER_PASS) {
+            let mut layout = [None; BANDS_PER_PASS];
+            for (slot, band) in pass.iter().enumerate() {
+                layout[slot] = Some(self.deal(band, slot, y0, x0, rows, w));
+            }
+            for r in 0..rows {
+                let acc = &mut self.acc[r * w..(r + 1) * w];
+                for (d, values) in layout.iter().flatten().zip(&self.dealt) {
+                    add_run(acc, d, values, x0, y0 + r as i64);
+                }
+            }
         }
     }
 
-    /// acc[r w + c] += X(p (x0 + c) + q (y0 + r)) over the tile at (y0, x0) of `rows` x `w`.
+    /// The band's values over the tile at (y0, x0) of `rows` x `w`, dealt into |p| phases in
+    /// `self.dealt[slot]` so that each row reads one contiguous run.
     #[inline(always)]
-    fn add_band(&mut self, band: &Prepared, y0: i64, x0: i64, rows: usize, w: usize) {
+    fn deal(
+        &mut self,
+        band: &Prepared,
+        slot: usize,
+        y0: i64,
+        x0: i64,
+        rows: usize,
+        w: usize,
+    ) -> Dealt {
         let (p, q) = (band.direction.p, band.direction.q);
         let tile = Region::new(y0, x0, rows, w).expect("a tile of the window");
         let (lo, hi) = band.direction.t_range(tile);
@@ -305,24 +351,23 @@ impl Scratch {
         let m = band.direction.step();
         let step = p.unsigned_abs().max(1) as usize;
         let plen = len.div_ceil(step);
-        // The band's values over the tile, dealt into |p| phases of plen values (phase f holds
-        // t = lo + f + |p| j), so that each row reads one contiguous run.
-        let values: &[f64] = if m == 1 {
+        let dealt = &mut self.dealt[slot];
+        dealt.resize(step * plen, 0.0);
+        if m == 1 {
+            // every t is a node; |p| <= 1, so one phase
             let offset = (lo - band.coarse.start) as usize;
-            &band.coarse.values[offset..offset + len]
+            dealt[..len].copy_from_slice(&band.coarse.values[offset..offset + len]);
         } else if m == p.abs() {
             // Residue classes of t mod m are the phases: write them in place.
-            self.dealt.resize(step * plen, 0.0);
             upsample_with(
                 band.direction,
                 band.coarse,
                 &band.taps,
                 lo,
                 hi,
-                &mut self.dealt,
+                dealt,
                 |i0| (i0 * plen, 1),
             );
-            &self.dealt
         } else {
             self.fine.resize(len, 0.0);
             upsample_with(
@@ -334,37 +379,41 @@ impl Scratch {
                 &mut self.fine,
                 |i0| (i0, m as usize),
             );
-            if step == 1 {
-                &self.fine
-            } else {
-                self.dealt.resize(step * plen, 0.0);
-                for f in 0..step {
-                    let phase = &mut self.dealt[f * plen..(f + 1) * plen];
-                    for (d, v) in phase.iter_mut().zip(self.fine.iter().skip(f).step_by(step)) {
-                        *d = *v;
-                    }
-                }
-                &self.dealt
-            }
-        };
-        for r in 0..rows {
-            let first = p * x0 + q * (y0 + r as i64) - lo;
-            let phase = first.rem_euclid(step as i64) as usize;
-            let j0 = first.div_euclid(step as i64) as usize;
-            let run = &values[phase * plen..];
-            let acc = &mut self.acc[r * w..(r + 1) * w];
-            if p == 0 {
-                let v = run[j0];
-                acc.iter_mut().for_each(|a| *a += v);
-            } else if p > 0 {
-                for (a, v) in acc.iter_mut().zip(&run[j0..j0 + w]) {
-                    *a += v;
-                }
-            } else {
-                for (a, v) in acc.iter_mut().zip(run[j0 + 1 - w..=j0].iter().rev()) {
-                    *a += v;
+            for f in 0..step {
+                let phase = &mut dealt[f * plen..(f + 1) * plen];
+                for (d, v) in phase.iter_mut().zip(self.fine.iter().skip(f).step_by(step)) {
+                    *d = *v;
                 }
             }
+        }
+        Dealt {
+            p,
+            q,
+            lo,
+            step,
+            plen,
+        }
+    }
+}
+
+/// acc[c] += X(p (x0 + c) + q y) over one row of a tile, X's values dealt as `d` describes.
+#[inline(always)]
+fn add_run(acc: &mut [f64], d: &Dealt, values: &[f64], x0: i64, y: i64) {
+    let w = acc.len();
+    let first = d.p * x0 + d.q * y - d.lo;
+    let phase = first.rem_euclid(d.step as i64) as usize;
+    let j0 = first.div_euclid(d.step as i64) as usize;
+    let run = &values[phase * d.plen..];
+    if d.p == 0 {
+        let v = run[j0];
+        acc.iter_mut().for_each(|a| *a += v);
+    } else if d.p > 0 {
+        for (a, v) in acc.iter_mut().zip(&run[j0..j0 + w]) {
+            *a += v;
+        }
+    } else {
+        for (a, v) in acc.iter_mut().zip(run[j0 + 1 - w..=j0].iter().rev()) {
+            *a += v;
         }
     }
 }
@@ -568,6 +617,59 @@ mod tests {
             for c in 0..100 {
                 assert_eq!(crop[r * 100 + c], out[(r + 100) * whole.cols() + c + 200]);
             }
+        }
+    }
+
+    #[test]
+    fn passes_of_bands_are_the_bands_added_one_by_one() {
+        // More bands than one pass holds (two passes and a partial one), of every kind: on
+        // the nodes (m = 1), phases in place (m = |p|), dealt (m = |q| > |p|) and p = 0.
+        let whole = Region::new(5, -9, TILE_ROWS + 3, TILE_COLS + 5).unwrap();
+        let dirs = [
+            (1, 0),
+            (0, 1),
+            (1, 1),
+            (-1, 1),
+            (3, 1),
+            (-4, 3),
+            (2, 5),
+            (-1, 7),
+            (0, 1),
+            (11, -2),
+            (5, 9),
+            (-13, -6),
+            (1, -3),
+            (7, 4),
+            (-2, 1),
+            (6, -17),
+            (1, 2),
+            (9, 1),
+            (-3, -3),
+        ];
+        assert!(dirs.len() > 2 * BANDS_PER_PASS);
+        let bands: Vec<(Direction, Vec<f64>, i64)> = dirs
+            .iter()
+            .enumerate()
+            .map(|(k, &(p, q))| {
+                let d = Direction::new(p, q).unwrap();
+                let span = coarse_span(d, whole);
+                let values = (0..span.count)
+                    .map(|i| ((i as f64 * 0.37 + k as f64).sin() * 1e3).fract() + 1e-7 * k as f64)
+                    .collect();
+                (d, values, span.start)
+            })
+            .collect();
+        let axes = as_axes(&bands);
+        let together: Vec<f64> = compose(whole, &axes).unwrap();
+        let mut one_by_one = vec![0.0f64; whole.len()];
+        for band in &axes {
+            compose_into(whole, std::slice::from_ref(band), &mut one_by_one, true).unwrap();
+        }
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&together), bits(&one_by_one));
+        let expect = brute(whole, &bands);
+        for (a, b) in together.iter().zip(&expect) {
+            assert!((a - b).abs() < 1e-10, "{a} vs {b}");
         }
     }
 

@@ -124,6 +124,21 @@ impl Mpd1d {
         Ok(values)
     }
 
+    /// Many processes at once, in parallel over them: `lines[i]` = (process spec, `row`,
+    /// `start`, `count`) gives `lines[i].0.generate_stream(process, row, start, count)`.
+    /// Each process's values are the same as drawn alone (they depend on the seed, the row
+    /// and the nodes only), so this changes the speed, not the bits: the many short lines of
+    /// a K-band field keep every thread busy instead of splitting each line's levels.
+    pub fn generate_streams(
+        process: u64,
+        lines: &[(&Mpd1d, i64, i64, usize)],
+    ) -> Result<Vec<Vec<f64>>> {
+        lines
+            .par_iter()
+            .map(|&(spec, row, start, count)| spec.generate_stream(process, row, start, count))
+            .collect()
+    }
+
     /// Node `k`'s draw (finest-lattice index) in stream `row`: its first normal, mixed with
     /// its second when `mix.1` is not zero (By).
     #[inline(always)]
@@ -183,6 +198,22 @@ mod tests {
             .map(|l| (((world_scale >> (l - 1)) as f64) / (4.0 * world_scale as f64)).sqrt())
             .collect();
         Mpd1d::new(seed, world_scale, 0.5f64.sqrt(), levels, mix).unwrap()
+    }
+
+    #[test]
+    fn many_lines_at_once_equal_each_alone() {
+        let specs = [brownian(5, 16, (1.0, 0.0)), brownian(6, 32, (1.0, 0.0))];
+        let lines: Vec<(&Mpd1d, i64, i64, usize)> = (0..9)
+            .map(|k| (&specs[k % 2], k as i64, -40 + 7 * k as i64, 3 + 11 * k))
+            .collect();
+        let many = Mpd1d::generate_streams(9, &lines).unwrap();
+        for (&(spec, row, start, count), got) in lines.iter().zip(&many) {
+            let alone = spec.generate_stream(9, row, start, count).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(got), bits(&alone));
+        }
+        let bad = [(&specs[0], 0, 0, 0usize)];
+        assert!(Mpd1d::generate_streams(9, &bad).is_err());
     }
 
     #[test]
