@@ -21,7 +21,9 @@ def compose_reference(p, azimuth, delta, bx0, bx, by0, by, window):
     """p Bx(u) + (1 - p) By(w) pixel by pixel in float64: u = (x cos a + y sin a) / delta,
     w = (y cos a - x sin a) / delta, each process linear between its nodes."""
     row0, col0, rows, cols = window
-    y, x = np.meshgrid(np.arange(row0, row0 + rows, dtype=float), np.arange(col0, col0 + cols, dtype=float), indexing="ij")
+    y, x = np.meshgrid(
+        np.arange(row0, row0 + rows, dtype=float), np.arange(col0, col0 + cols, dtype=float), indexing="ij"
+    )
     quarter = {0.0: (1.0, 0.0), 90.0: (0.0, 1.0), 180.0: (-1.0, 0.0), 270.0: (0.0, -1.0)}
     cos, sin = quarter.get(azimuth % 360.0, (math.cos(math.radians(azimuth)), math.sin(math.radians(azimuth))))
     u = (x * cos + y * sin) / delta
@@ -68,7 +70,11 @@ def test_cfbs_float32_is_the_float64_terrain_rounded():
 
 def test_level_tables_are_the_levels_one_at_a_time():
     """The array form of the 1D MPD table gives the bits of the level-by-level definition."""
-    for hurst, sigma, world_scale, length in [(0.2, 1.0, 1 << 20, 1000.0 / 1.3), (0.7, 2.5, 64, 7.0), (0.5, 0.1, 2, 1.0)]:
+    for hurst, sigma, world_scale, length in [
+        (0.2, 1.0, 1 << 20, 1000.0 / 1.3),
+        (0.7, 2.5, 64, 7.0),
+        (0.5, 0.1, 2, 1.0),
+    ]:
         coarse, table = _mpd_table(hurst, sigma, world_scale, length)
         levels = world_scale.bit_length() - 1
         assert table.shape == (levels,)
@@ -93,7 +99,9 @@ def test_group_draw_is_each_band_alone():
         assert np.array_equal(group[i], alone[0]) and group[i].shape == (span[1],)
     reversed_group = _core.bands_mpd1d(5, [2, 9, 4], world_scale, coarse[::-1], level_sd[::-1], spans[::-1])
     assert all(np.array_equal(a, b) for a, b in zip(group, reversed_group[::-1]))
-    assert not np.array_equal(group[0][:7], _core.bands_mpd1d(6, [4], world_scale, coarse[:1], level_sd[:1], [(-20, 7)])[0])
+    assert not np.array_equal(
+        group[0][:7], _core.bands_mpd1d(6, [4], world_scale, coarse[:1], level_sd[:1], [(-20, 7)])[0]
+    )
 
 
 def test_group_draw_names_mismatched_lengths():

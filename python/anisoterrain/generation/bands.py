@@ -94,7 +94,9 @@ def _sum_in_groups(layout, geometry: Geometry, dtype: Dtype, threads, values_of)
         group = range(first, min(first + BAND_GROUP, len(layout)))
         dirs = [layout[k][:2] for k in group]
         values = values_of(group)
-        _core.bands_compose_into(out, dirs, [start for start, _ in values], [v for _, v in values], geometry.window, threads)
+        _core.bands_compose_into(
+            out, dirs, [start for start, _ in values], [v for _, v in values], geometry.window, threads
+        )
     return out
 
 
