@@ -135,10 +135,23 @@ pub fn sinc_taps(s: f64) -> Vec<f64> {
     taps
 }
 
-/// Rows of the tiles [`compose_into`] sums a band over.
-pub const TILE_ROWS: usize = 256;
-/// Columns of the tiles [`compose_into`] sums a band over.
-pub const TILE_COLS: usize = 256;
+/// Most rows of the tiles [`compose_into`] sums the bands over (fewer when the window has
+/// too few rows to give every thread a strip of tiles; never fewer than [`MIN_TILE_ROWS`]).
+/// A band's interpolation over a tile costs |p| w + |q| h convolutions for w h pixels, so
+/// larger tiles convolve less per pixel: 512 x 512 took 500 bands at 1024^2 from 0.50 s
+/// (256 x 256) to 0.37 s of CPU on one thread. The tiles change the speed, never the bits.
+pub const TILE_ROWS: usize = 512;
+/// Fewest rows of a tile (see [`TILE_ROWS`]).
+pub const MIN_TILE_ROWS: usize = 64;
+/// Columns of the tiles [`compose_into`] sums the bands over.
+pub const TILE_COLS: usize = 512;
+
+/// Rows of the tiles for a window of `rows` rows on `threads` threads: at most
+/// [`TILE_ROWS`], few enough that each thread gets a strip, at least [`MIN_TILE_ROWS`].
+fn tile_rows(rows: usize, threads: usize) -> usize {
+    rows.div_ceil(threads.max(1))
+        .clamp(MIN_TILE_ROWS, TILE_ROWS)
+}
 
 const TAPS: usize = 2 * HALF_WIDTH as usize;
 /// Outputs of the interpolating convolution computed side by side (each still sums its taps
@@ -257,7 +270,8 @@ struct Prepared<'a> {
 
 /// Bands whose values over a tile are added to the tile's sums in one pass over its rows:
 /// each row of sums stays in the L1 cache while these bands are added to it in their order,
-/// instead of the whole tile of sums (512 KiB of f64) going through the caches once per band.
+/// instead of the whole tile of sums (up to 2 MiB of f64) going through the caches once per
+/// band.
 /// Each pixel still adds the bands one by one in the given order, so this changes the
 /// speed, not the bits.
 const BANDS_PER_PASS: usize = 8;
@@ -432,7 +446,7 @@ pub fn compose<T: Height>(window: Region, bands: &[(Direction, Axis)]) -> Result
 /// then depends on the grouping (through one rounding per group in `f32`), never on the
 /// window or the thread count.
 ///
-/// The window is cut into tiles of [`TILE_ROWS`] x [`TILE_COLS`]; each tile takes each band's
+/// The window is cut into tiles of [`tile_rows`] x [`TILE_COLS`]; each tile takes each band's
 /// values over its own projection range (|p| w + |q| rows + 1 values, interpolated there), so
 /// no band is ever held over the whole window.
 pub fn compose_into<T: Height>(
@@ -472,11 +486,12 @@ pub fn compose_into<T: Height>(
         check_coverage(band.direction, band.coarse, lo, hi)?;
     }
     let cols = window.cols();
-    out.par_chunks_mut(cols * TILE_ROWS)
+    let strip_rows = tile_rows(window.rows(), rayon::current_num_threads());
+    out.par_chunks_mut(cols * strip_rows)
         .enumerate()
         .for_each_init(Scratch::default, |scratch, (b, strip)| {
             let rows = strip.len() / cols;
-            let y0 = window.row0() + (b * TILE_ROWS) as i64;
+            let y0 = window.row0() + (b * strip_rows) as i64;
             for c0 in (0..cols).step_by(TILE_COLS) {
                 let w = TILE_COLS.min(cols - c0);
                 scratch.acc.clear();
@@ -618,6 +633,15 @@ mod tests {
                 assert_eq!(crop[r * 100 + c], out[(r + 100) * whole.cols() + c + 200]);
             }
         }
+    }
+
+    #[test]
+    fn tiles_give_every_thread_a_strip_within_bounds() {
+        assert_eq!(tile_rows(1024, 2), 512);
+        assert_eq!(tile_rows(1024, 4), 256);
+        assert_eq!(tile_rows(5000, 1), TILE_ROWS);
+        assert_eq!(tile_rows(100, 8), MIN_TILE_ROWS);
+        assert_eq!(tile_rows(300, 0), 300);
     }
 
     #[test]
