@@ -138,8 +138,8 @@ pub fn sinc_taps(s: f64) -> Vec<f64> {
 /// Most rows of the tiles [`compose_into`] sums the bands over (fewer when the window has
 /// too few rows to give every thread a strip of tiles; never fewer than [`MIN_TILE_ROWS`]).
 /// A band's interpolation over a tile costs |p| w + |q| h convolutions for w h pixels, so
-/// larger tiles convolve less per pixel: 512 x 512 took 500 bands at 1024^2 from 0.50 s
-/// (256 x 256) to 0.37 s of CPU on one thread. The tiles change the speed, never the bits.
+/// larger tiles convolve less per pixel (measured: 512 x 512 is faster than 256 x 256 for
+/// 500 bands at 1024^2). The tiles change the speed, never the bits.
 pub const TILE_ROWS: usize = 512;
 /// Fewest rows of a tile (see [`TILE_ROWS`]).
 pub const MIN_TILE_ROWS: usize = 64;
@@ -446,7 +446,7 @@ pub fn compose<T: Height>(window: Region, bands: &[(Direction, Axis)]) -> Result
 /// then depends on the grouping (through one rounding per group in `f32`), never on the
 /// window or the thread count.
 ///
-/// The window is cut into tiles of [`tile_rows`] x [`TILE_COLS`]; each tile takes each band's
+/// The window is cut into tiles of up to [`TILE_ROWS`] x [`TILE_COLS`]; each tile takes each band's
 /// values over its own projection range (|p| w + |q| rows + 1 values, interpolated there), so
 /// no band is ever held over the whole window.
 pub fn compose_into<T: Height>(

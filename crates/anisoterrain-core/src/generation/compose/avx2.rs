@@ -121,8 +121,7 @@ unsafe fn lerp4(values: *const f64, start: __m256d, t: __m256d) -> __m256d {
 
 /// `(values[i], values[i + 1])` for the four indices `i` of `index`, as the vectors of the
 /// left and of the right nodes: one 16-byte load per lane (each lane's two nodes are
-/// adjacent), then two unpacks. On the Zen 3 this was measured on, it is about 1.5x faster
-/// than two `vgatherdpd`.
+/// adjacent), then two unpacks: faster than two `vgatherdpd` on the Zen 3 it was measured on.
 ///
 /// # Safety
 /// AVX2, and `index[l]`, `index[l] + 1` indices of `values` in every lane.
