@@ -5,13 +5,14 @@
 //! without copying.
 use crate::errors::AnisoterrainError;
 use anisoterrain_core::compose::{Axis, Combination};
+use anisoterrain_core::finite;
 use anisoterrain_core::height::Height;
 use anisoterrain_core::mpd1d::Mpd1d;
 use anisoterrain_core::mpd2d::{LevelSd, Mpd2d, Net};
 use anisoterrain_core::region::Region;
 use anisoterrain_core::rng::Stream;
 use anisoterrain_core::threads::with_threads;
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use crate::errors::to_py;
@@ -221,4 +222,22 @@ pub fn cfbs_compose<'py>(
         || comb.compose::<f32>(window, ax, ay),
         || comb.compose::<f64>(window, ax, ay),
     )
+}
+
+/// Whether every value of a float32 or float64 array is finite (one parallel pass).
+#[pyfunction]
+pub fn all_finite(py: Python<'_>, values: &Bound<'_, PyAny>) -> PyResult<bool> {
+    if let Ok(array) = values.cast::<PyArrayDyn<f32>>() {
+        let view = array.readonly();
+        let slice = view.as_slice()?;
+        return Ok(py.detach(|| finite::all_finite(slice)));
+    }
+    if let Ok(array) = values.cast::<PyArrayDyn<f64>>() {
+        let view = array.readonly();
+        let slice = view.as_slice()?;
+        return Ok(py.detach(|| finite::all_finite(slice)));
+    }
+    Err(AnisoterrainError::new_err(
+        "values must be a contiguous float32 or float64 array",
+    ))
 }

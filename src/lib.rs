@@ -25,6 +25,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate::mpd1d, m)?)?;
     m.add_function(wrap_pyfunction!(generate::cfbs_spans, m)?)?;
     m.add_function(wrap_pyfunction!(generate::cfbs_compose, m)?)?;
+    m.add_function(wrap_pyfunction!(generate::all_finite, m)?)?;
     m.add_function(wrap_pyfunction!(random::philox_block, m)?)?;
     m.add_function(wrap_pyfunction!(random::philox4x32_block, m)?)?;
     m.add_function(wrap_pyfunction!(random::normals, m)?)?;

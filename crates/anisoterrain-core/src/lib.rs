@@ -75,5 +75,5 @@ pub mod threads;
 
 pub use analysis::estimate;
 pub use error::{CoreError, Result};
-pub use generation::{bands, buffer, compose, height, mpd1d, mpd2d, region};
+pub use generation::{bands, buffer, compose, finite, height, mpd1d, mpd2d, region};
 pub use random::{philox32, power, rng, sample};

@@ -32,7 +32,10 @@ class AnisoterrainError(ValueError):
     """Bad input or bad data: the package's one exception type (a ValueError)."""
 
 # Generators (src/generate.rs).
-__all__ += ["cfbs_compose", "cfbs_spans", "mpd1d", "mpd2d"]
+__all__ += ["all_finite", "cfbs_compose", "cfbs_spans", "mpd1d", "mpd2d"]
+
+def all_finite(values: npt.NDArray[np.float32] | npt.NDArray[np.float64]) -> bool:
+    """Whether no value of a C-contiguous float32/float64 array is NaN or infinite (one parallel pass)."""
 
 def mpd2d(
     net: Net,

@@ -185,8 +185,9 @@ def check_finite_result(name: str, values: Any, cause: str) -> Any:
 
     The one check of results: a computation whose inputs each lie within their bounds can still
     overflow in combination (a huge ``sigma`` with a lag far beyond the reference length);
-    ``cause`` names the combination. The extremes are read with ``min``/``max`` (which propagate
-    NaN), so no temporary array is made.
+    ``cause`` names the combination. A contiguous float32/float64 array is read once in parallel
+    by the core (NumPy's ``min`` and ``max`` are two single-threaded passes, as costly as writing
+    the array again); any other array by ``min``/``max``, which propagate NaN. No temporary is made.
 
     >>> import numpy as np
     >>> check_finite_result("heights", np.array([1.0, np.inf]), "sigma (pixel_size / L)^H is too large")
@@ -197,11 +198,21 @@ def check_finite_result(name: str, values: Any, cause: str) -> Any:
     import numpy as np
 
     array = np.asarray(values)
-    if array.size and array.dtype.kind in "fc":
-        low, high = float(np.min(array)), float(np.max(array))
-        if not (math.isfinite(low) and math.isfinite(high)):
-            raise AnisoterrainError(f"{name} must be finite, got values that overflow; {cause}")
+    if array.size and array.dtype.kind in "fc" and not _all_finite(array):
+        raise AnisoterrainError(f"{name} must be finite, got values that overflow; {cause}")
     return values
+
+
+def _all_finite(array: Any) -> bool:
+    """No NaN or infinity in ``array`` (float or complex), in one parallel pass where the core can read it."""
+    import numpy as np
+
+    from . import _core
+
+    if array.dtype in (np.float32, np.float64) and array.flags.c_contiguous:
+        return bool(_core.all_finite(array))
+    low, high = np.min(array), np.max(array)
+    return bool(np.isfinite(low) and np.isfinite(high))
 
 
 def check_pair(name: str, value: Any, *, positive: bool = True, unit: str = "") -> tuple[float, float]:

@@ -8,6 +8,8 @@ pub trait Height: Copy + Send + Sync + Default + 'static {
     fn from_f64(value: f64) -> Self;
     /// `self` widened to `f64` (exact).
     fn to_f64(self) -> f64;
+    /// Neither NaN nor infinite.
+    fn is_finite(self) -> bool;
 }
 
 impl Height for f32 {
@@ -19,6 +21,10 @@ impl Height for f32 {
     fn to_f64(self) -> f64 {
         self as f64
     }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
 }
 
 impl Height for f64 {
@@ -29,5 +35,9 @@ impl Height for f64 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
     }
 }

@@ -9,10 +9,12 @@
 //! | [`region`]  | rectangles of lattice nodes                                          |
 //! | [`height`]  | the element types a terrain is computed in (`f32`, `f64`)            |
 //! | [`buffer`]  | output buffers backed by transparent huge pages                      |
+//! | [`finite`]  | the one check of a result: no NaN, no infinity, read once in parallel |
 
 pub mod bands;
 pub mod buffer;
 pub mod compose;
+pub mod finite;
 pub mod height;
 pub mod mpd1d;
 pub mod mpd2d;
