@@ -40,6 +40,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sar::sar_accumulate, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_sample_cells, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_speckle_factors, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_image_extents, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_image_masks, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_image_cells, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_image_sample, m)?)?;
+    m.add_function(wrap_pyfunction!(sar::sar_image_layers, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_orbit_states, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_orbit_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(sar::sar_splat, m)?)?;

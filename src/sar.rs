@@ -6,7 +6,7 @@ use anisoterrain_core::sar::circle;
 use anisoterrain_core::sar::ellipsoid::{self, Ellipsoid};
 use anisoterrain_core::sar::lines;
 use anisoterrain_core::sar::orbit::Orbit;
-use anisoterrain_core::sar::{self, Grid, RangeLines, SlantGrid, Viewing};
+use anisoterrain_core::sar::{self, fused, Grid, RangeLines, SlantGrid, Viewing};
 use anisoterrain_core::threads::with_threads;
 use numpy::{
     IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -499,4 +499,208 @@ pub fn sar_invert_heights<'py>(
     };
     let out = py.detach(|| circle::invert(t, r, x, ph, k_wave, (&o1, &o2), e, guess, steps));
     Ok(out.into_pyarray(py).into_any())
+}
+
+/// Where a DEM lies under the sensor, as the fused SAR passes take it: (border, (dx, dy),
+/// altitude, look, flight, centre, nadir_distance), `border` the nodes already added on
+/// every side of the stored heights.
+type SceneSpec = (usize, Pair, f64, Pair, Pair, Pair, f64);
+
+fn viewing(spec: &SceneSpec) -> Viewing {
+    Viewing {
+        altitude: spec.2,
+        look: spec.3,
+        flight: spec.4,
+        centre: spec.5,
+        nadir_distance: spec.6,
+    }
+}
+
+/// Run `$body` with `$scene` the [`fused::Scene`] of `$heights` (a float32 or float64 2-D array)
+/// and `$spec`: the body is compiled once for each height type.
+macro_rules! on_scene {
+    ($heights:expr, $spec:expr, |$scene:ident| $body:expr) => {{
+        let spec: &SceneSpec = $spec;
+        if let Ok(array) = $heights.extract::<PyReadonlyArray2<'_, f32>>() {
+            let shape = (array.shape()[0], array.shape()[1]);
+            let dem = fused::Dem::new(array.as_slice()?, shape, spec.0, spec.1).map_err(to_py)?;
+            let $scene = fused::Scene { dem, view: viewing(spec) };
+            $body
+        } else {
+            let array = $heights.extract::<PyReadonlyArray2<'_, f64>>()?;
+            let shape = (array.shape()[0], array.shape()[1]);
+            let dem = fused::Dem::new(array.as_slice()?, shape, spec.0, spec.1).map_err(to_py)?;
+            let $scene = fused::Scene { dem, view: viewing(spec) };
+            $body
+        }
+    }};
+}
+
+/// (azimuth min, azimuth max, ground min, ground max, slant min, slant max) over the valid
+/// nodes of the DEM `heights` (float32 or float64) placed by `scene`.
+#[pyfunction]
+#[pyo3(signature = (heights, scene, threads=None))]
+pub fn sar_image_extents(
+    py: Python<'_>,
+    heights: &Bound<'_, PyAny>,
+    scene: SceneSpec,
+    threads: Option<usize>,
+) -> PyResult<(f64, f64, f64, f64, f64, f64)> {
+    let e = on_scene!(heights, &scene, |s| py
+        .detach(|| with_threads(threads, || fused::extents(&s)))
+        .map_err(to_py)?);
+    Ok((e[0], e[1], e[2], e[3], e[4], e[5]))
+}
+
+/// Layover (1) and shadow (2) of every node of the DEM `heights`: `lines` is (along_y,
+/// reverse) for range lines along a grid axis, or the oblique range lines (s0, g0, step_s,
+/// step_g, n_s, n_g), `origin` and `inverse` as in `sar_oblique_masks`.
+#[pyfunction]
+#[pyo3(signature = (heights, scene, axis=None, oblique=None, threads=None))]
+#[allow(clippy::type_complexity)]
+pub fn sar_image_masks<'py>(
+    py: Python<'py>,
+    heights: &Bound<'py, PyAny>,
+    scene: SceneSpec,
+    axis: Option<(bool, bool)>,
+    oblique: Option<((f64, f64, f64, f64, usize, usize), Pair, (Pair, Pair))>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let lines = match (axis, oblique) {
+        (Some((along_y, reverse)), None) => fused::Lines::Axis { along_y, reverse },
+        (None, Some((l, origin, inverse))) => fused::Lines::Oblique(RangeLines {
+            s0: l.0,
+            g0: l.1,
+            step_s: l.2,
+            step_g: l.3,
+            n_s: l.4,
+            n_g: l.5,
+            origin,
+            inverse: [[inverse.0 .0, inverse.0 .1], [inverse.1 .0, inverse.1 .1]],
+        }),
+        _ => {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "lines must be given as axis or as oblique, not both",
+            ))
+        }
+    };
+    on_scene!(heights, &scene, |s| {
+        let mask = py
+            .detach(|| with_threads(threads, || fused::masks(&s, lines)))
+            .map_err(to_py)?;
+        shaped(py, mask, [s.dem.rows, s.dem.cols])
+    })
+}
+
+/// The facets of the DEM `heights` with `border` facets beyond its edges, summed into the
+/// cells of `grid`. `law` is ("muhleman", 0, 0) or ("cosine", k, n), `strength` a multiplier of
+/// sigma0 on the DEM's grid, `mask` the DEM's masks. With `radiometry` ("beta0", "sigma0" with
+/// the sensor's altitude above the reference plane, "gamma0"): the (image, illuminated area)
+/// cells, float32; without: the raw sums (n_azimuth, values, n_range) of 3 or 6 values.
+#[pyfunction]
+#[pyo3(signature = (heights, scene, mask, border, law, grid, strength=None, radiometry=None, values=3, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sar_image_cells<'py>(
+    py: Python<'py>,
+    heights: &Bound<'py, PyAny>,
+    scene: SceneSpec,
+    mask: PyReadonlyArray2<'py, u8>,
+    border: usize,
+    law: (String, f64, f64),
+    grid: (f64, f64, f64, f64, usize, usize),
+    strength: Option<PyReadonlyArray2<'py, f64>>,
+    radiometry: Option<(String, f64)>,
+    values: usize,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let bad = |what: String| pyo3::exceptions::PyValueError::new_err(what);
+    let law = match law.0.as_str() {
+        "muhleman" => fused::Backscatter::Muhleman,
+        "cosine" => fused::Backscatter::Cosine { k: law.1, n: law.2 },
+        other => return Err(bad(format!("law must be muhleman or cosine, got {other}"))),
+    };
+    let radiometry = match radiometry.as_ref().map(|(k, d)| (k.as_str(), *d)) {
+        None => None,
+        Some(("beta0", _)) => Some(fused::Radiometry::Beta0),
+        Some(("sigma0", depth)) => Some(fused::Radiometry::Sigma0 { depth }),
+        Some(("gamma0", _)) => Some(fused::Radiometry::Gamma0),
+        Some((other, _)) => return Err(bad(format!("radiometry must be beta0, sigma0 or gamma0, got {other}"))),
+    };
+    if values != 3 && values != 6 {
+        return Err(bad(format!("values must be 3 or 6, got {values}")));
+    }
+    let strength = strength.as_ref().map(|s| s.as_slice()).transpose()?;
+    let mask = mask.as_slice()?;
+    let grid = slant_grid(grid);
+    on_scene!(heights, &scene, |s| {
+        let n = s.dem.rows * s.dem.cols;
+        if mask.len() != n || strength.is_some_and(|x| x.len() != n) {
+            return Err(bad("mask and strength must have the DEM's shape".to_string()));
+        }
+        let ground = fused::Ground { law, strength, mask };
+        let facets = fused::Facets { scene: s, ground, border, values };
+        let shape = [grid.n_azimuth, grid.n_range];
+        match radiometry {
+            Some(kind) => {
+                let (image, area) = py
+                    .detach(|| with_threads(threads, || fused::image_cells(&facets, grid, kind)))
+                    .map_err(to_py)?;
+                Ok(PyTuple::new(py, [shaped(py, image, shape)?, shaped(py, area, shape)?])?.into_any())
+            }
+            None => {
+                let totals = py
+                    .detach(|| with_threads(threads, || fused::accumulate(&facets, grid)))
+                    .map_err(to_py)?;
+                Ok(totals.into_pyarray(py).reshape([grid.n_azimuth, values, grid.n_range])?.into_any())
+            }
+        }
+    })
+}
+
+/// `cells` (float32, NaN where empty) sampled at every node of the DEM `heights`, times the
+/// speckle (seed, process, looks, (row0, col0)) when given: (samples, dB or None), float32.
+#[pyfunction]
+#[pyo3(signature = (heights, scene, grid, cells, speckle=None, db=false, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sar_image_sample<'py>(
+    py: Python<'py>,
+    heights: &Bound<'py, PyAny>,
+    scene: SceneSpec,
+    grid: (f64, f64, f64, f64, usize, usize),
+    cells: PyReadonlyArray2<'py, f32>,
+    speckle: Option<(u64, u64, usize, (i64, i64))>,
+    db: bool,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let grid = slant_grid(grid);
+    let cells = cells.as_slice()?;
+    let speckle = speckle.map(|(seed, process, looks, origin)| fused::Speckle { seed, process, looks, origin });
+    on_scene!(heights, &scene, |s| {
+        let (out, decibels) = py
+            .detach(|| with_threads(threads, || fused::sample_nodes(&s, grid, cells, speckle, db)))
+            .map_err(to_py)?
+            .map_err(to_py)?;
+        let shape = [s.dem.rows, s.dem.cols];
+        let decibels = if db { shaped(py, decibels, shape)? } else { py.None().into_bound(py) };
+        PyTuple::new(py, [shaped(py, out, shape)?, decibels])
+    })
+}
+
+/// (local incidence in degrees, slant range, foreshortening) of every node of the DEM
+/// `heights`, float32, NaN where not valid.
+#[pyfunction]
+#[pyo3(signature = (heights, scene, threads=None))]
+pub fn sar_image_layers<'py>(
+    py: Python<'py>,
+    heights: &Bound<'py, PyAny>,
+    scene: SceneSpec,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    on_scene!(heights, &scene, |s| {
+        let [a, b, c] = py
+            .detach(|| with_threads(threads, || fused::node_layers(&s)))
+            .map_err(to_py)?;
+        let shape = [s.dem.rows, s.dem.cols];
+        PyTuple::new(py, [shaped(py, a, shape)?, shaped(py, b, shape)?, shaped(py, c, shape)?])
+    })
 }

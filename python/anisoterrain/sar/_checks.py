@@ -32,12 +32,13 @@ def positive_int(name, value):
     return check_int(name, value, minimum=1)
 
 
-def dem_array(dem, pixel_size=None):
+def dem_array(dem, pixel_size=None, dtype=np.float64):
     """A DEM's heights with rows in the order of increasing y, its spacing and its grid.
 
     The input is read by :func:`anisoterrain.grid.as_grid` (``pixel_size`` is ``(dx, dy)`` or
     one number, in meters; a :class:`~anisoterrain.grid.Grid` is used as it is). Returns
-    ``(heights, (dx, dy), origin, coords)``: float64 heights; spacings in meters, x first as
+    ``(heights, (dx, dy), origin, coords)``: contiguous heights of ``dtype`` (None: float32
+    heights stay float32, without a copy when they can, anything else is float64); spacings in meters, x first as
     everywhere in the package; ``origin`` the
     (row, col) of the first node in its world (from the ``window`` attribute of
     :func:`anisoterrain.generate`, (0, 0) otherwise), which seeds the speckle so that a tile
@@ -66,5 +67,7 @@ def dem_array(dem, pixel_size=None):
     grid = grid.y_increasing()
     window = grid.attrs.get("window")
     origin = (int(window[0]), int(window[1])) if window is not None and len(window) == 4 else (0, 0)
-    heights = np.ascontiguousarray(grid.heights, dtype=np.float64)
+    if dtype is None:
+        dtype = np.float32 if grid.heights.dtype == np.float32 else np.float64
+    heights = np.ascontiguousarray(grid.heights, dtype=dtype)
     return heights, grid.pixel_size, origin, {"y": grid.y, "x": grid.x}

@@ -458,15 +458,32 @@ def _oblique_masks(azimuth, ground, sensor, valid, lines):
     bilinear surface through the nodes (NaN outside the grid or next to a missing node), scanned
     in the Rust core line by line in parallel; every node takes the mask of its nearest sample.
     """
-    heights, (dx, dy), line_spacing = lines.heights, lines.spacing, lines.line_spacing
+    heights = lines.heights
+    use = valid if valid is not None else np.isfinite(heights)
+    extents = (float(azimuth[use].min()), float(azimuth[use].max()), float(ground[use].min()), float(ground[use].max()))
+    corners = (azimuth[:2, :2], ground[:2, :2])
+    spec = oblique_lines(extents, corners, sensor, lines.spacing, lines.line_spacing)
+    source = np.ascontiguousarray(np.where(use, heights, np.nan), dtype=np.float64)
+    from .._shared import _core
+
+    return _core.sar_oblique_masks(
+        source, sensor.altitude, *spec, np.ascontiguousarray(azimuth), np.ascontiguousarray(ground)
+    )
+
+
+def oblique_lines(extents, corners, sensor, spacing, line_spacing=None):
+    """The range lines of :func:`_oblique_masks` for nodes whose valid ones span ``extents`` =
+    (azimuth min, azimuth max, ground min, ground max) and whose first 2 x 2 nodes have
+    ``corners`` = (azimuth, ground): ``(lines, origin, inverse)`` as the core's scans take them,
+    ``lines`` = (s0, g0, step_s, step_g, n_s, n_g)."""
+    (dx, dy), (azimuth, ground) = spacing, corners
     step_g = _lattice_spacing(sensor.look, dx, dy) / _OBLIQUE_OVERSAMPLING
     step_s = (
         line_spacing if line_spacing is not None else _lattice_spacing(sensor.flight, dx, dy)
     ) / _OBLIQUE_OVERSAMPLING
-    use = valid if valid is not None else np.isfinite(heights)
-    s0, g0 = float(azimuth[use].min()) - step_s, float(ground[use].min()) - step_g
-    n_s = int(math.ceil((float(azimuth[use].max()) + step_s - s0) / step_s)) + 1
-    n_g = int(math.ceil((float(ground[use].max()) + step_g - g0) / step_g)) + 1
+    s0, g0 = extents[0] - step_s, extents[2] - step_g
+    n_s = int(math.ceil((extents[1] + step_s - s0) / step_s)) + 1
+    n_g = int(math.ceil((extents[3] + step_g - g0) / step_g)) + 1
     # the grid's (azimuth, ground range) is affine in (col, row): invert it for the samples
     forward = np.array(
         [
@@ -475,15 +492,9 @@ def _oblique_masks(azimuth, ground, sensor, valid, lines):
         ]
     )
     inverse = np.linalg.inv(forward)
-    source = np.ascontiguousarray(np.where(use, heights, np.nan), dtype=np.float64)
-    from .._shared import _core
-
-    lines = (s0, g0, step_s, step_g, n_s, n_g)
     origin = (float(azimuth[0, 0]), float(ground[0, 0]))
     pairs = ((float(inverse[0, 0]), float(inverse[0, 1])), (float(inverse[1, 0]), float(inverse[1, 1])))
-    return _core.sar_oblique_masks(
-        source, sensor.altitude, lines, origin, pairs, np.ascontiguousarray(azimuth), np.ascontiguousarray(ground)
-    )
+    return (s0, g0, step_s, step_g, n_s, n_g), origin, pairs
 
 
 def radar_geometry(dem, sensor=None, *, pixel_size=None, reference_height=None, **keywords):

@@ -383,10 +383,17 @@ class _SlantGrid:
 
 def _slant_grid(own, azimuth_spacing, range_spacing):
     """The cells that span the DEM's own nodes, from the nearest and first node on."""
-    range0 = float(np.nanmin(own.slant_range))
-    azimuth0 = float(own.azimuth[own.valid].min())
-    n_r = int(math.floor((np.nanmax(own.slant_range) - range0) / range_spacing)) + 1
-    n_a = int(math.floor((own.azimuth[own.valid].max() - azimuth0) / azimuth_spacing)) + 1
+    azimuth = own.azimuth[own.valid]
+    extents = (azimuth.min(), azimuth.max(), 0.0, 0.0, np.nanmin(own.slant_range), np.nanmax(own.slant_range))
+    return _grid_from_extents(extents, azimuth_spacing, range_spacing)
+
+
+def _grid_from_extents(extents, azimuth_spacing, range_spacing):
+    """The cells from the first node on for nodes that span ``extents`` = (azimuth min, azimuth
+    max, ground min, ground max, slant min, slant max)."""
+    azimuth0, range0 = float(extents[0]), float(extents[4])
+    n_r = int(math.floor((float(extents[5]) - range0) / range_spacing)) + 1
+    n_a = int(math.floor((float(extents[1]) - azimuth0) / azimuth_spacing)) + 1
     if n_a * n_r > 1 << 31:
         raise AnisoterrainError(
             f"the slant grid would have {n_a} x {n_r} cells; choose larger range_spacing/azimuth_spacing"
@@ -529,14 +536,23 @@ def simulate(dem, sensor=None, *, image=None, surface=None, pixel_size=None, **k
     image = take(ImageSpec, image, keywords, name="image", function="simulate")
     surface = take(Surface, surface, keywords, name="surface", function="simulate")
     refuse_unknown("simulate", keywords)
-    heights, (dx, dy), origin, grid = dem_array(dem, pixel_size)
+    heights, (dx, dy), origin, grid = dem_array(dem, pixel_size, dtype=None)
     from ._budget import check_budget
+    from ._fused import fused_ground_image, law_of
 
     azimuth_spacing, range_spacing = _cell_spacings(sensor, dx, dy, image.azimuth_spacing, image.range_spacing)
     check_budget(heights, dx, dy, sensor, azimuth_spacing=azimuth_spacing, range_spacing=range_spacing)
+    law = law_of(surface)
+    if image.geometry == "ground" and law is not None:
+        strength = check_strength(surface.strength, heights.shape)
+        spacings = (azimuth_spacing, range_spacing)
+        layers, placed, cells = fused_ground_image(heights, (dx, dy), sensor, image, law, strength, spacings, origin)
+        attrs = _image_attrs(sensor, placed, cells, image, surface, spacing=(dx, dy))
+        return _dataset(("y", "x"), layers, grid, attrs, image.radiometry)
+    heights = np.asarray(heights, dtype=np.float64)
     slant = slant_image(heights, dx, dy, sensor, surface=surface, image=image, cell_details=image.geometry == "slant")
     cells = slant.radiometry(image.radiometry)
-    attrs = _image_attrs(slant, image, surface, spacing=(dx, dy))
+    attrs = _image_attrs(slant.sensor, slant.geometry, slant, image, surface, spacing=(dx, dy))
     if image.geometry == "slant":
         dims, layers, coords = _slant_layers(slant, cells, image.looks, image.seed)
     else:
@@ -544,18 +560,19 @@ def simulate(dem, sensor=None, *, image=None, surface=None, pixel_size=None, **k
     return _dataset(dims, layers, coords, attrs, image.radiometry)
 
 
-def _image_attrs(slant, image, surface, *, spacing):
-    """The sensor's and the simulation's attributes of the output (``slant`` a :class:`SlantImage`,
-    ``image`` the :class:`ImageSpec`, ``surface`` the :class:`Surface`)."""
-    attrs = _sensor_attrs(slant.sensor, slant.geometry)
+def _image_attrs(sensor, placed, cells, image, surface, *, spacing):
+    """The sensor's and the simulation's attributes of the output (``placed`` has the
+    ``reference_height`` and ``nadir_distance``, ``cells`` the ``range_spacing`` and
+    ``azimuth_spacing``, ``image`` is the :class:`ImageSpec`, ``surface`` the :class:`Surface`)."""
+    attrs = _sensor_attrs(sensor, placed)
     attrs.update(
         radiometry=image.radiometry,
         backscatter=surface.name,
         looks=image.looks if image.looks is not None else "none",
         seed=int(image.seed),
         geometry=image.geometry,
-        range_spacing_m=slant.range_spacing,
-        azimuth_spacing_m=slant.azimuth_spacing,
+        range_spacing_m=cells.range_spacing,
+        azimuth_spacing_m=cells.azimuth_spacing,
         pixel_size_m=list(spacing),
     )
     return attrs
@@ -634,7 +651,11 @@ def _dataset(dims, layers, coords, attrs, radiometry):
     intensity = layers["intensity"]
     data_vars = {
         "intensity": (dims, intensity, {"units": "1", "long_name": f"{radiometry} (linear)"}),
-        "intensity_db": (dims, to_db(intensity), {"units": "dB", "long_name": f"{radiometry} (dB)"}),
+        "intensity_db": (
+            dims,
+            layers["intensity_db"] if "intensity_db" in layers else to_db(intensity),
+            {"units": "dB", "long_name": f"{radiometry} (dB)"},
+        ),
     }
     for name in ("local_incidence", "mask", "slant_range", "illuminated_area", "foreshortening"):
         if name in layers:

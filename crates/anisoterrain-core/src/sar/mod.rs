@@ -18,6 +18,7 @@ use rayon::prelude::*;
 pub mod cells;
 pub mod circle;
 pub mod ellipsoid;
+pub mod fused;
 pub mod lines;
 pub mod orbit;
 
@@ -93,6 +94,76 @@ impl Grid {
     }
 }
 
+/// The radar geometry of one node at `xy` (grid frame, meters) with height `z` and slopes
+/// `zx`, `zy` (see `anisoterrain.sar.geometry`); every field from `slant` on is NaN when the
+/// height or a slope is not finite.
+#[derive(Debug, Clone, Copy)]
+pub struct Node {
+    /// Azimuth s, meters from the scene centre.
+    pub azimuth: f64,
+    /// Ground range g from the nadir track, meters.
+    pub ground: f64,
+    /// Slant range sqrt(g^2 + (H - z)^2).
+    pub slant: f64,
+    /// Look angle atan(g / (H - z)), radians.
+    pub look_angle: f64,
+    /// Cosine of the local incidence angle.
+    pub cos_local: f64,
+    /// Signed local incidence angle, radians.
+    pub local_incidence: f64,
+    /// Foreshortening 1 - z_g / tan(phi).
+    pub foreshortening: f64,
+    /// sqrt(1 + |grad z|^2).
+    pub norm: f64,
+    /// z_g sin(phi) + cos(phi).
+    pub projected: f64,
+    /// Height and slopes finite.
+    pub valid: bool,
+}
+
+/// [`Node`] of a node at `xy` with height `z` and slopes `zx`, `zy` seen by `view`.
+#[inline(always)]
+pub fn node_at(view: &Viewing, xy: (f64, f64), z: f64, zx: f64, zy: f64) -> Node {
+    let (azimuth, ground) = view.horizontal(xy.0, xy.1);
+    let valid = z.is_finite() && zx.is_finite() && zy.is_finite();
+    if !valid {
+        let nan = f64::NAN;
+        return Node {
+            azimuth,
+            ground,
+            slant: nan,
+            look_angle: nan,
+            cos_local: nan,
+            local_incidence: nan,
+            foreshortening: nan,
+            norm: nan,
+            projected: nan,
+            valid,
+        };
+    }
+    let (ux, uy) = view.look;
+    let above = view.altitude - z;
+    let tan_phi = ground / above;
+    let slant = ground.hypot(above);
+    let zg = if ux != 0.0 { zx * ux + zy * uy } else { zy * uy };
+    let root = (1.0 + zx * zx + zy * zy).sqrt();
+    let projected = (zg * ground + above) / slant;
+    let cosine = projected / root;
+    let unsigned = cosine.clamp(-1.0, 1.0).acos();
+    Node {
+        azimuth,
+        ground,
+        slant,
+        look_angle: tan_phi.atan(),
+        cos_local: cosine,
+        local_incidence: if zg > tan_phi { -unsigned } else { unsigned },
+        foreshortening: 1.0 - zg / tan_phi,
+        norm: root,
+        projected,
+        valid,
+    }
+}
+
 /// The radar geometry of every node, row-major (see `anisoterrain.sar.geometry`); the fields
 /// from `slant_range` on are NaN where the node is not valid.
 #[derive(Debug, Clone, Default)]
@@ -154,7 +225,6 @@ pub fn node_geometry(heights: &[f64], grid: Grid, view: Viewing) -> Result<NodeG
         projected: vec![0.0; n],
         valid: vec![false; n],
     };
-    let (ux, uy) = view.look;
     let NodeGeometry {
         azimuth,
         ground_range,
@@ -183,43 +253,19 @@ pub fn node_geometry(heights: &[f64], grid: Grid, view: Viewing) -> Result<NodeG
             |(i, (((((((((az, gr), sl), la), cl), li), fs), nm), pr), va))| {
                 let row = &heights[i * cols..(i + 1) * cols];
                 for j in 0..cols {
-                    let z = row[j];
-                    let (x, y) = grid.xy(i, j);
-                    let (s, ground) = view.horizontal(x, y);
-                    az[j] = s;
-                    gr[j] = ground;
                     let zx = difference(|k| row[k], j, cols, grid.dx);
                     let zy = difference(|k| heights[k * cols + j], i, rows, grid.dy);
-                    let ok = z.is_finite() && zx.is_finite() && zy.is_finite();
-                    va[j] = ok;
-                    if !ok {
-                        for out in [
-                            &mut sl[j], &mut la[j], &mut cl[j], &mut li[j], &mut fs[j], &mut nm[j],
-                            &mut pr[j],
-                        ] {
-                            *out = f64::NAN;
-                        }
-                        continue;
-                    }
-                    let above = view.altitude - z;
-                    let tan_phi = ground / above;
-                    let slant = ground.hypot(above);
-                    let zg = if ux != 0.0 {
-                        zx * ux + zy * uy
-                    } else {
-                        zy * uy
-                    };
-                    let root = (1.0 + zx * zx + zy * zy).sqrt();
-                    let proj = (zg * ground + above) / slant;
-                    let cosine = proj / root;
-                    let unsigned = cosine.clamp(-1.0, 1.0).acos();
-                    sl[j] = slant;
-                    la[j] = tan_phi.atan();
-                    cl[j] = cosine;
-                    li[j] = if zg > tan_phi { -unsigned } else { unsigned };
-                    fs[j] = 1.0 - zg / tan_phi;
-                    nm[j] = root;
-                    pr[j] = proj;
+                    let node = node_at(&view, grid.xy(i, j), row[j], zx, zy);
+                    az[j] = node.azimuth;
+                    gr[j] = node.ground;
+                    va[j] = node.valid;
+                    sl[j] = node.slant;
+                    la[j] = node.look_angle;
+                    cl[j] = node.cos_local;
+                    li[j] = node.local_incidence;
+                    fs[j] = node.foreshortening;
+                    nm[j] = node.norm;
+                    pr[j] = node.projected;
                 }
             },
         );
@@ -264,6 +310,41 @@ pub fn scan_line(look: &[f64], slant: &[f64], mask: &mut [u8]) {
     }
 }
 
+/// Masks of `n_lines` range lines of `len` nodes each: sample `t` of line `l` (near range
+/// first) is node `node(l, t)` of a grid of `nodes` nodes, its (look, slant) `look_slant(node)`.
+pub fn line_masks(
+    n_lines: usize,
+    len: usize,
+    nodes: usize,
+    node: impl Fn(usize, usize) -> usize + Sync,
+    look_slant: impl Fn(usize) -> (f64, f64) + Sync,
+) -> Vec<u8> {
+    const BLOCK: usize = 64;
+    let blocks: Vec<Vec<u8>> = (0..n_lines.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let (l0, l1) = (b * BLOCK, ((b + 1) * BLOCK).min(n_lines));
+            let (mut l, mut s, mut m) = (vec![0.0; len], vec![0.0; len], vec![0u8; len]);
+            let mut out = vec![0u8; len * (l1 - l0)];
+            for line in l0..l1 {
+                for t in 0..len {
+                    (l[t], s[t]) = look_slant(node(line, t));
+                }
+                scan_line(&l, &s, &mut m);
+                out[(line - l0) * len..(line - l0 + 1) * len].copy_from_slice(&m);
+            }
+            out
+        })
+        .collect();
+    let mut mask = vec![0u8; nodes];
+    for (b, block) in blocks.iter().enumerate() {
+        for (k, &value) in block.iter().enumerate() {
+            mask[node(b * BLOCK + k / len.max(1), k % len.max(1))] = value;
+        }
+    }
+    mask
+}
+
 /// Masks of a grid whose range lines are its columns (`rows` x `cols`, row-major), near range
 /// at row 0, or at the last row when `reverse`.
 pub fn column_masks(
@@ -280,39 +361,10 @@ pub fn column_masks(
             slant.len()
         )));
     }
-    const BLOCK: usize = 64;
-    let blocks: Vec<Vec<u8>> = (0..cols.div_ceil(BLOCK))
-        .into_par_iter()
-        .map(|b| {
-            let (c0, c1) = (b * BLOCK, ((b + 1) * BLOCK).min(cols));
-            let width = c1 - c0;
-            let (mut l, mut s, mut m) = (vec![0.0; rows], vec![0.0; rows], vec![0u8; rows]);
-            let mut out = vec![0u8; rows * width];
-            for c in 0..width {
-                for r in 0..rows {
-                    let src = if reverse { rows - 1 - r } else { r };
-                    l[r] = look[src * cols + c0 + c];
-                    s[r] = slant[src * cols + c0 + c];
-                }
-                scan_line(&l, &s, &mut m);
-                for (r, &value) in m.iter().enumerate() {
-                    let dst = if reverse { rows - 1 - r } else { r };
-                    out[dst * width + c] = value;
-                }
-            }
-            out
-        })
-        .collect();
-    let mut mask = vec![0u8; rows * cols];
-    for (b, block) in blocks.iter().enumerate() {
-        let c0 = b * BLOCK;
-        let width = block.len() / rows.max(1);
-        for r in 0..rows {
-            mask[r * cols + c0..r * cols + c0 + width]
-                .copy_from_slice(&block[r * width..(r + 1) * width]);
-        }
-    }
-    Ok(mask)
+    let node = |c: usize, r: usize| (if reverse { rows - 1 - r } else { r }) * cols + c;
+    Ok(line_masks(cols, rows, rows * cols, node, |n| {
+        (look[n], slant[n])
+    }))
 }
 
 /// Range lines resampled on the DEM for a look along no grid axis: line `l` at azimuth
@@ -339,18 +391,18 @@ pub struct RangeLines {
     pub inverse: [[f64; 2]; 2],
 }
 
-/// Bilinear height at fractional (row, col); NaN outside the grid or next to a NaN node.
+/// Bilinear height at fractional (row, col) of `height(i, j)`; NaN outside the grid or next
+/// to a NaN node.
 #[inline(always)]
-fn bilinear(heights: &[f64], rows: usize, cols: usize, row: f64, col: f64) -> f64 {
+fn bilinear(height: &impl Fn(usize, usize) -> f64, rows: usize, cols: usize, row: f64, col: f64) -> f64 {
     if !(row >= 0.0 && col >= 0.0 && row <= (rows - 1) as f64 && col <= (cols - 1) as f64) {
         return f64::NAN;
     }
     let i = (row.floor() as usize).min(rows - 2);
     let j = (col.floor() as usize).min(cols - 2);
     let (fr, fc) = (row - i as f64, col - j as f64);
-    let at = |a: usize, b: usize| heights[a * cols + b];
-    (1.0 - fr) * ((1.0 - fc) * at(i, j) + fc * at(i, j + 1))
-        + fr * ((1.0 - fc) * at(i + 1, j) + fc * at(i + 1, j + 1))
+    (1.0 - fr) * ((1.0 - fc) * height(i, j) + fc * height(i, j + 1))
+        + fr * ((1.0 - fc) * height(i + 1, j) + fc * height(i + 1, j + 1))
 }
 
 /// Masks for an oblique look: every range line of `lines` is resampled from `heights`
@@ -371,6 +423,22 @@ pub fn oblique_masks(
             "heights, azimuth and ground must have {rows} x {cols} values (at least 2 x 2)"
         )));
     }
+    let height = |i: usize, j: usize| heights[i * cols + j];
+    Ok(oblique_masks_by((rows, cols), altitude, lines, height, |node| {
+        (azimuth[node], ground[node])
+    }))
+}
+
+/// [`oblique_masks`] of a `shape` = (rows, cols) grid (at least 2 x 2) whose heights are
+/// `height(row, col)` (NaN where missing) and whose nodes lie at `horizontal(node)` =
+/// (azimuth, ground range).
+pub fn oblique_masks_by(
+    (rows, cols): (usize, usize),
+    altitude: f64,
+    lines: RangeLines,
+    height: impl Fn(usize, usize) -> f64 + Sync,
+    horizontal: impl Fn(usize) -> (f64, f64) + Sync,
+) -> Vec<u8> {
     let RangeLines {
         s0,
         g0,
@@ -391,24 +459,25 @@ pub fn oblique_masks(
                 let dg = g - origin.1;
                 let col = inverse[0][0] * s + inverse[0][1] * dg;
                 let row = inverse[1][0] * s + inverse[1][1] * dg;
-                let depth = altitude - bilinear(heights, rows, cols, row, col);
+                let depth = altitude - bilinear(&height, rows, cols, row, col);
                 look[k] = g / depth;
                 slant[k] = g.hypot(depth);
             }
             scan_line(look, slant, mask);
         },
     );
-    let mut mask = vec![0u8; n];
+    let mut mask = vec![0u8; rows * cols];
     mask.par_iter_mut().enumerate().for_each(|(node, m)| {
-        let j = ((azimuth[node] - s0) / step_s)
+        let (azimuth, ground) = horizontal(node);
+        let j = ((azimuth - s0) / step_s)
             .round_ties_even()
             .clamp(0.0, (n_s - 1) as f64) as usize;
-        let k = ((ground[node] - g0) / step_g)
+        let k = ((ground - g0) / step_g)
             .round_ties_even()
             .clamp(0.0, (n_g - 1) as f64) as usize;
         *m = samples[j * n_g + k];
     });
-    Ok(mask)
+    mask
 }
 
 /// The (azimuth, slant range) cells: cell (i, k) is centred at azimuth `azimuth0 + i
@@ -698,6 +767,52 @@ pub fn accumulate_lines(
     Ok(out)
 }
 
+/// Bilinear sample of `cells` (n_azimuth x n_range, NaN where empty) at (azimuth, slant),
+/// renormalized over the filled cells; NaN where none is, or when not `valid`.
+#[inline(always)]
+pub fn sample_at<T: Copy + Into<f64>>(
+    cells: &[T],
+    grid: &SlantGrid,
+    azimuth: f64,
+    slant: f64,
+    valid: bool,
+) -> f64 {
+    let (n_a, n_r) = (grid.n_azimuth, grid.n_range);
+    let step_a = if n_a > 1 { n_r } else { 0 };
+    let step_r = usize::from(n_r > 1);
+    let a = ((azimuth - grid.azimuth0) / grid.azimuth_spacing).clamp(0.0, n_a as f64 - 1.0);
+    let r = if valid {
+        let s = if slant.is_nan() { 0.0 } else { slant };
+        (s - grid.range0) / grid.range_spacing
+    } else {
+        0.0
+    };
+    let r = r.clamp(0.0, n_r as f64 - 1.0);
+    let a0 = (a.floor() as usize).min(n_a.saturating_sub(2));
+    let r0 = (r.floor() as usize).min(n_r.saturating_sub(2));
+    let (fa, fr) = (a - a0 as f64, r - r0 as f64);
+    let base = a0 * n_r + r0;
+    let pairs = [
+        (base, (1.0 - fa) * (1.0 - fr)),
+        (base + step_r, (1.0 - fa) * fr),
+        (base + step_a, fa * (1.0 - fr)),
+        (base + step_a + step_r, fa * fr),
+    ];
+    let (mut value, mut weight) = (0.0, 0.0);
+    for (index, w) in pairs {
+        let c: f64 = cells[index].into();
+        if c.is_finite() {
+            value += w * c;
+            weight += w;
+        }
+    }
+    if valid && weight > 1e-9 {
+        value / weight
+    } else {
+        f64::NAN
+    }
+}
+
 /// Bilinear samples of `cells` (n_azimuth x n_range, NaN where empty) at every node's own
 /// (azimuth, slant range); empty cells take no part (the others' weights are renormalized)
 /// and a node with no filled cell around it, or not valid, gets NaN.
@@ -719,57 +834,44 @@ pub fn sample_cells(
             "cells must have {n_a} x {n_r} values (at least one) and the nodes' arrays one length"
         )));
     }
-    let step_a = if n_a > 1 { n_r } else { 0 };
-    let step_r = usize::from(n_r > 1);
     let mut out = vec![0.0; azimuth.len()];
     out.par_iter_mut().enumerate().for_each(|(node, o)| {
-        let a =
-            ((azimuth[node] - grid.azimuth0) / grid.azimuth_spacing).clamp(0.0, n_a as f64 - 1.0);
-        let r = if valid[node] {
-            let s = if slant[node].is_nan() {
-                0.0
-            } else {
-                slant[node]
-            };
-            (s - grid.range0) / grid.range_spacing
-        } else {
-            0.0
-        };
-        let r = r.clamp(0.0, n_r as f64 - 1.0);
-        let a0 = (a.floor() as usize).min(n_a.saturating_sub(2));
-        let r0 = (r.floor() as usize).min(n_r.saturating_sub(2));
-        let (fa, fr) = (a - a0 as f64, r - r0 as f64);
-        let base = a0 * n_r + r0;
-        let pairs = [
-            (base, (1.0 - fa) * (1.0 - fr)),
-            (base + step_r, (1.0 - fa) * fr),
-            (base + step_a, fa * (1.0 - fr)),
-            (base + step_a + step_r, fa * fr),
-        ];
-        let (mut value, mut weight) = (0.0, 0.0);
-        for (index, w) in pairs {
-            let c = cells[index];
-            if c.is_finite() {
-                value += w * c;
-                weight += w;
-            }
-        }
-        *o = if valid[node] && weight > 1e-9 {
-            value / weight
-        } else {
-            f64::NAN
-        };
+        *o = sample_at(cells, &grid, azimuth[node], slant[node], valid[node]);
     });
     Ok(out)
+}
+
+/// The Gamma(L, 1/L) speckle factor of node (col, row) (`scale` = 1 / (2 L)).
+#[inline(always)]
+pub fn speckle_factor(
+    cache: &mut BlockCache,
+    normal: &Normal,
+    (col, row): (i64, i64),
+    looks: usize,
+    scale: f64,
+) -> f64 {
+    let mut stream = cache.stream(col, row);
+    let mut sum = 0.0;
+    for _ in 0..2 * looks {
+        let g = normal.sample(&mut stream);
+        sum += g * g;
+    }
+    sum * scale
+}
+
+/// Check a number of looks (in [1, 32768]).
+pub fn check_looks(looks: usize) -> Result<()> {
+    if looks == 0 || looks > 1 << 15 {
+        return Err(CoreError::invalid("looks", "in [1, 32768]", looks));
+    }
+    Ok(())
 }
 
 /// Gamma(L, 1/L) speckle factors of `window`: for every node, the mean of the squares of the
 /// first 2L standard normals of its stream of `process`, divided by 2 (see
 /// `anisoterrain.sar.speckle`).
 pub fn speckle_factors(seed: u64, process: u64, window: Region, looks: usize) -> Result<Vec<f64>> {
-    if looks == 0 || looks > 1 << 15 {
-        return Err(CoreError::invalid("looks", "in [1, 32768]", looks));
-    }
+    check_looks(looks)?;
     let normal = Normal::new();
     let key = key_for_seed(seed);
     let mut out = vec![0.0f64; window.len()];
@@ -779,13 +881,8 @@ pub fn speckle_factors(seed: u64, process: u64, window: Region, looks: usize) ->
         .for_each(|(r, row)| {
             let mut cache = BlockCache::new(key, process);
             for (c, value) in row.iter_mut().enumerate() {
-                let mut stream = cache.stream(window.col0() + c as i64, window.row0() + r as i64);
-                let mut sum = 0.0;
-                for _ in 0..2 * looks {
-                    let g = normal.sample(&mut stream);
-                    sum += g * g;
-                }
-                *value = sum * scale;
+                let (col, row) = (window.col0() + c as i64, window.row0() + r as i64);
+                *value = speckle_factor(&mut cache, &normal, (col, row), looks, scale);
             }
         });
     Ok(out)
