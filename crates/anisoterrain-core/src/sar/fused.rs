@@ -20,9 +20,16 @@ use crate::error::{CoreError, Result};
 use crate::rng::{key_for_seed, BlockCache, Normal};
 
 /// A height sample type the passes read: f32 or f64.
-pub trait Height: Copy + Send + Sync + Into<f64> {}
-impl Height for f32 {}
-impl Height for f64 {}
+pub trait Height: Copy + Send + Sync + Into<f64> {
+    /// Not a number, in this type.
+    const NAN: Self;
+}
+impl Height for f32 {
+    const NAN: Self = f32::NAN;
+}
+impl Height for f64 {
+    const NAN: Self = f64::NAN;
+}
 
 /// A DEM of `rows` x `cols` nodes stored with `border` nodes already added on every side
 /// (0 for the bare DEM), spacings `dx`, `dy` in meters; node (i, j) sits at (j dx, i dy).
@@ -80,6 +87,28 @@ impl<'a, T: Height> Dem<'a, T> {
         self.z[r * self.acols + c].into()
     }
 
+    /// The heights of the 3 x 3 nodes around node (i, j), rows first.
+    #[inline(always)]
+    fn window3(&self, i: i64, j: i64) -> [[f64; 3]; 3] {
+        let (r, c) = (i + self.border as i64 - 1, j + self.border as i64 - 1);
+        let mut h = [[0.0; 3]; 3];
+        if r >= 0 && c >= 0 && (r as usize) + 3 <= self.arows && (c as usize) + 3 <= self.acols {
+            for (a, row) in h.iter_mut().enumerate() {
+                let start = (r as usize + a) * self.acols + c as usize;
+                for (value, &z) in row.iter_mut().zip(&self.z[start..start + 3]) {
+                    *value = z.into();
+                }
+            }
+        } else {
+            for (a, row) in h.iter_mut().enumerate() {
+                for (b, value) in row.iter_mut().enumerate() {
+                    *value = self.at(i + a as i64 - 1, j + b as i64 - 1);
+                }
+            }
+        }
+        h
+    }
+
     /// Height of node (i, j) of the DEM, inside or in its odd reflection beyond the stored array.
     #[inline(always)]
     pub fn at(&self, i: i64, j: i64) -> f64 {
@@ -126,7 +155,23 @@ impl<T: Height> Scene<'_, T> {
         let d = &self.dem;
         let zx = (d.at(i, j + 1) - d.at(i, j - 1)) / (2.0 * d.dx);
         let zy = (d.at(i + 1, j) - d.at(i - 1, j)) / (2.0 * d.dy);
-        node_at(&self.view, self.xy(i as f64, j as f64), d.at(i, j), zx, zy)
+        node_at::<true>(&self.view, self.xy(i as f64, j as f64), d.at(i, j), zx, zy)
+    }
+
+    /// (azimuth, ground range, slant range, valid) of node (i, j): the part of [`Self::node`]
+    /// the placing of a node needs (the slant range NaN where not valid).
+    #[inline(always)]
+    pub fn locate(&self, i: i64, j: i64) -> (f64, f64, f64, bool) {
+        let (d, h) = (&self.dem, self.dem.window3(i, j));
+        let z = h[1][1];
+        let zx = (h[1][2] - h[1][0]) / (2.0 * d.dx);
+        let zy = (h[2][1] - h[0][1]) / (2.0 * d.dy);
+        let (x, y) = self.xy(i as f64, j as f64);
+        let (azimuth, ground) = self.view.horizontal(x, y);
+        let valid = z.is_finite() && zx.is_finite() && zy.is_finite();
+        let above = self.view.altitude - z;
+        let slant = if valid { (ground * ground + above * above).sqrt() } else { f64::NAN };
+        (azimuth, ground, slant, valid)
     }
 
     /// Whether every DEM node is valid, row-major.
@@ -135,7 +180,7 @@ impl<T: Height> Scene<'_, T> {
         let mut valid = vec![false; self.dem.rows * cols];
         valid.par_chunks_mut(cols).enumerate().for_each(|(i, row)| {
             for (j, v) in row.iter_mut().enumerate() {
-                *v = self.node(i as i64, j as i64).valid;
+                *v = self.locate(i as i64, j as i64).3;
             }
         });
         valid
@@ -163,9 +208,8 @@ pub fn extents<T: Height>(scene: &Scene<T>) -> [f64; 6] {
         .map(|i| {
             let mut e = start;
             for j in 0..scene.dem.cols {
-                let n = scene.node(i as i64, j as i64);
-                if n.valid {
-                    let (s, g, r) = (n.azimuth, n.ground, n.slant);
+                let (s, g, r, valid) = scene.locate(i as i64, j as i64);
+                if valid {
                     e = merge(e, [s, s, g, g, r, r]);
                 }
             }
@@ -211,13 +255,16 @@ pub fn masks<T: Height>(scene: &Scene<T>, lines: Lines) -> Vec<u8> {
             line_masks(n_lines, len, rows * cols, at, look_slant)
         }
         Lines::Oblique(spec) => {
-            let height = |i: usize, j: usize| {
-                if valid[i * cols + j] {
-                    scene.dem.at(i as i64, j as i64)
-                } else {
-                    f64::NAN
+            // the heights where valid, NaN elsewhere: read many times by the resampling
+            let mut source = vec![T::NAN; rows * cols];
+            source.par_chunks_mut(cols).enumerate().for_each(|(i, row)| {
+                for (j, z) in row.iter_mut().enumerate() {
+                    if valid[i * cols + j] {
+                        *z = scene.dem.z[(i + scene.dem.border) * scene.dem.acols + j + scene.dem.border];
+                    }
                 }
-            };
+            });
+            let height = |i: usize, j: usize| source[i * cols + j].into();
             let horizontal = |node: usize| {
                 let (i, j) = ((node / cols) as f64, (node % cols) as f64);
                 let (x, y) = scene.xy(i, j);
@@ -247,14 +294,14 @@ pub enum Backscatter {
 }
 
 impl Backscatter {
-    /// sigma0 at local incidence `theta` (its absolute value), linear.
+    /// sigma0 at a local incidence theta of cosine `c` (the facet faces the sensor when
+    /// c > 0; 0 otherwise), linear.
     #[inline(always)]
-    pub fn sigma0(&self, theta: f64) -> f64 {
-        let t = theta.abs();
-        if !(t < std::f64::consts::FRAC_PI_2) {
+    pub fn of_cos(&self, c: f64) -> f64 {
+        if !(c > 0.0) {
             return 0.0;
         }
-        let (c, s) = (t.cos(), t.sin());
+        let s = ((1.0 - c) * (1.0 + c)).sqrt();
         match *self {
             Backscatter::Muhleman => 0.0118 * c / (s + 0.111 * c).powi(3),
             Backscatter::Cosine { k, n } => k * c.powf(n),
@@ -301,13 +348,8 @@ impl<T: Height> Facets<'_, T> {
     #[inline(always)]
     fn facet(&self, i: i64, j: i64, grid: &SlantGrid) -> Option<Facet> {
         let (scene, dem) = (&self.scene, &self.scene.dem);
-        let mut h = [[0.0; 3]; 3];
-        for (a, row) in h.iter_mut().enumerate() {
-            for (b, value) in row.iter_mut().enumerate() {
-                *value = dem.at(i + a as i64 - 1, j + b as i64 - 1);
-            }
-        }
-        let node = node_at(
+        let h = dem.window3(i, j);
+        let node = node_at::<false>(
             &scene.view,
             scene.xy(i as f64, j as f64),
             h[1][1],
@@ -325,7 +367,8 @@ impl<T: Height> Facets<'_, T> {
             let z = 0.25 * (h[a][b] + h[a + 1][b] + h[a][b + 1] + h[a + 1][b + 1]);
             let (x, y) = scene.xy(i as f64 + a as f64 - 0.5, j as f64 + b as f64 - 0.5);
             let (s, g) = scene.view.horizontal(x, y);
-            let r = g.hypot(scene.view.altitude - z);
+            let above = scene.view.altitude - z;
+            let r = (g * g + above * above).sqrt();
             any_nan |= r.is_nan();
             (s_lo, s_hi, r_lo, r_hi) = (s_lo.min(s), s_hi.max(s), r_lo.min(r), r_hi.max(r));
         }
@@ -340,21 +383,17 @@ impl<T: Height> Facets<'_, T> {
         let lit = own & SHADOW == 0 && node.cos_local > 0.0;
         let strength = self.ground.strength.map_or(1.0, |s| s[ci * dem.cols + cj]);
         let area = dem.dx * dem.dy;
-        let sigma0 = self.ground.law.sigma0(if lit { node.local_incidence } else { 0.0 }) * strength;
         let (power, projected) = if lit {
+            let sigma0 = self.ground.law.of_cos(node.cos_local.min(1.0)) * strength;
             (sigma0 * (area * node.norm), area * node.projected)
         } else {
             (0.0, 0.0)
         };
         let share = |bit: u8| if own & bit > 0 { area } else { 0.0 };
-        let values = [
-            power,
-            projected,
-            area,
-            node.local_incidence * area,
-            share(LAYOVER),
-            share(SHADOW),
-        ];
+        let mut values = [power, projected, area, 0.0, 0.0, 0.0];
+        if self.values == 6 {
+            values[3..].copy_from_slice(&[node.local_incidence * area, share(LAYOVER), share(SHADOW)]);
+        }
         let cells = |lo: f64, hi: f64, origin: f64, spacing: f64| ((lo - origin) / spacing, (hi - origin) / spacing);
         Some(Facet {
             azimuth: cells(s_lo, s_hi, grid.azimuth0, grid.azimuth_spacing),
@@ -548,8 +587,8 @@ pub fn sample_nodes<T: Height>(
     let write = |i: usize, row: &mut [f32], db_row: &mut [f32]| {
         let mut cache = speckle.map(|s| BlockCache::new(key_for_seed(s.seed), s.process));
         for j in 0..cols {
-            let n = scene.node(i as i64, j as i64);
-            let mut value = sample_at(cells, &grid, n.azimuth, n.slant, n.valid);
+            let (azimuth, _, slant, valid) = scene.locate(i as i64, j as i64);
+            let mut value = sample_at(cells, &grid, azimuth, slant, valid);
             if let (Some(s), Some(cache)) = (speckle, cache.as_mut()) {
                 let at = (s.origin.1 + j as i64, s.origin.0 + i as i64);
                 value *= speckle_factor(cache, &normal, at, s.looks, 1.0 / (2 * s.looks) as f64);
@@ -586,7 +625,9 @@ pub fn node_layers<T: Height>(scene: &Scene<T>) -> [Vec<f32>; 3] {
         .enumerate()
         .for_each(|(i, ((a, b), c))| {
             for j in 0..cols {
-                let n = scene.node(i as i64, j as i64);
+                let h = scene.dem.window3(i as i64, j as i64);
+                let (zx, zy) = ((h[1][2] - h[1][0]) / (2.0 * scene.dem.dx), (h[2][1] - h[0][1]) / (2.0 * scene.dem.dy));
+                let n = node_at::<false>(&scene.view, scene.xy(i as f64, j as f64), h[1][1], zx, zy);
                 (a[j], b[j], c[j]) = (
                     n.local_incidence.to_degrees() as f32,
                     n.slant as f32,

@@ -121,9 +121,10 @@ pub struct Node {
     pub valid: bool,
 }
 
-/// [`Node`] of a node at `xy` with height `z` and slopes `zx`, `zy` seen by `view`.
+/// [`Node`] of a node at `xy` with height `z` and slopes `zx`, `zy` seen by `view`; the slant
+/// range by `hypot` when `EXACT`, else by the square root of the sum of squares (within an ulp).
 #[inline(always)]
-pub fn node_at(view: &Viewing, xy: (f64, f64), z: f64, zx: f64, zy: f64) -> Node {
+pub fn node_at<const EXACT: bool>(view: &Viewing, xy: (f64, f64), z: f64, zx: f64, zy: f64) -> Node {
     let (azimuth, ground) = view.horizontal(xy.0, xy.1);
     let valid = z.is_finite() && zx.is_finite() && zy.is_finite();
     if !valid {
@@ -144,7 +145,11 @@ pub fn node_at(view: &Viewing, xy: (f64, f64), z: f64, zx: f64, zy: f64) -> Node
     let (ux, uy) = view.look;
     let above = view.altitude - z;
     let tan_phi = ground / above;
-    let slant = ground.hypot(above);
+    let slant = if EXACT {
+        ground.hypot(above)
+    } else {
+        (ground * ground + above * above).sqrt()
+    };
     let zg = if ux != 0.0 { zx * ux + zy * uy } else { zy * uy };
     let root = (1.0 + zx * zx + zy * zy).sqrt();
     let projected = (zg * ground + above) / slant;
@@ -255,7 +260,7 @@ pub fn node_geometry(heights: &[f64], grid: Grid, view: Viewing) -> Result<NodeG
                 for j in 0..cols {
                     let zx = difference(|k| row[k], j, cols, grid.dx);
                     let zy = difference(|k| heights[k * cols + j], i, rows, grid.dy);
-                    let node = node_at(&view, grid.xy(i, j), row[j], zx, zy);
+                    let node = node_at::<true>(&view, grid.xy(i, j), row[j], zx, zy);
                     az[j] = node.azimuth;
                     gr[j] = node.ground;
                     va[j] = node.valid;
@@ -461,7 +466,7 @@ pub fn oblique_masks_by(
                 let row = inverse[1][0] * s + inverse[1][1] * dg;
                 let depth = altitude - bilinear(&height, rows, cols, row, col);
                 look[k] = g / depth;
-                slant[k] = g.hypot(depth);
+                slant[k] = (g * g + depth * depth).sqrt();
             }
             scan_line(look, slant, mask);
         },
