@@ -252,7 +252,10 @@ def test_speckle_is_reproducible_and_windows_agree():
     )
     s_whole = simulate(whole, looks=2, seed=4).intensity.values / simulate(whole).intensity.values
     s_tile = simulate(tile, looks=2, seed=4).intensity.values / simulate(tile).intensity.values
-    np.testing.assert_allclose(s_tile, s_whole[10:30, 5:45], rtol=1e-9)
+    # the layers are float32: each ratio carries the rounding of two intensities and of the
+    # division (3 x 2^-24 relative), the comparison that of two ratios, on top of the 1e-9 the
+    # geometry of a tile and of the whole differ by
+    np.testing.assert_allclose(s_tile, s_whole[10:30, 5:45], rtol=6 * 2.0**-24 + 1e-9)
 
 
 def test_dataarray_input_and_output_grid():

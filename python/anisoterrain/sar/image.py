@@ -242,7 +242,7 @@ def border_width(heights, dx, dy, sensor, nadir, centre, range_spacing, azimuth_
     need = 2
     for axis in (0, 1):
         for edge in (slice(0, 2), slice(-2, None)):
-            part = heights[edge, :] if axis == 0 else heights[:, edge]
+            part = np.asarray(heights[edge, :] if axis == 0 else heights[:, edge], dtype=np.float64)
             offset = (
                 (0, 0) if edge.start == 0 else ((heights.shape[0] - 2, 0) if axis == 0 else (0, heights.shape[1] - 2))
             )
