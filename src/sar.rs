@@ -524,13 +524,19 @@ macro_rules! on_scene {
         if let Ok(array) = $heights.extract::<PyReadonlyArray2<'_, f32>>() {
             let shape = (array.shape()[0], array.shape()[1]);
             let dem = fused::Dem::new(array.as_slice()?, shape, spec.0, spec.1).map_err(to_py)?;
-            let $scene = fused::Scene { dem, view: viewing(spec) };
+            let $scene = fused::Scene {
+                dem,
+                view: viewing(spec),
+            };
             $body
         } else {
             let array = $heights.extract::<PyReadonlyArray2<'_, f64>>()?;
             let shape = (array.shape()[0], array.shape()[1]);
             let dem = fused::Dem::new(array.as_slice()?, shape, spec.0, spec.1).map_err(to_py)?;
-            let $scene = fused::Scene { dem, view: viewing(spec) };
+            let $scene = fused::Scene {
+                dem,
+                view: viewing(spec),
+            };
             $body
         }
     }};
@@ -624,7 +630,11 @@ pub fn sar_image_cells<'py>(
         Some(("beta0", _)) => Some(fused::Radiometry::Beta0),
         Some(("sigma0", depth)) => Some(fused::Radiometry::Sigma0 { depth }),
         Some(("gamma0", _)) => Some(fused::Radiometry::Gamma0),
-        Some((other, _)) => return Err(bad(format!("radiometry must be beta0, sigma0 or gamma0, got {other}"))),
+        Some((other, _)) => {
+            return Err(bad(format!(
+                "radiometry must be beta0, sigma0 or gamma0, got {other}"
+            )))
+        }
     };
     if values != 3 && values != 6 {
         return Err(bad(format!("values must be 3 or 6, got {values}")));
@@ -635,23 +645,40 @@ pub fn sar_image_cells<'py>(
     on_scene!(heights, &scene, |s| {
         let n = s.dem.rows * s.dem.cols;
         if mask.len() != n || strength.is_some_and(|x| x.len() != n) {
-            return Err(bad("mask and strength must have the DEM's shape".to_string()));
+            return Err(bad(
+                "mask and strength must have the DEM's shape".to_string()
+            ));
         }
-        let ground = fused::Ground { law, strength, mask };
-        let facets = fused::Facets { scene: s, ground, border, values };
+        let ground = fused::Ground {
+            law,
+            strength,
+            mask,
+        };
+        let facets = fused::Facets {
+            scene: s,
+            ground,
+            border,
+            values,
+        };
         let shape = [grid.n_azimuth, grid.n_range];
         match radiometry {
             Some(kind) => {
                 let (image, area) = py
                     .detach(|| with_threads(threads, || fused::image_cells(&facets, grid, kind)))
                     .map_err(to_py)?;
-                Ok(PyTuple::new(py, [shaped(py, image, shape)?, shaped(py, area, shape)?])?.into_any())
+                Ok(
+                    PyTuple::new(py, [shaped(py, image, shape)?, shaped(py, area, shape)?])?
+                        .into_any(),
+                )
             }
             None => {
                 let totals = py
                     .detach(|| with_threads(threads, || fused::accumulate(&facets, grid)))
                     .map_err(to_py)?;
-                Ok(totals.into_pyarray(py).reshape([grid.n_azimuth, values, grid.n_range])?.into_any())
+                Ok(totals
+                    .into_pyarray(py)
+                    .reshape([grid.n_azimuth, values, grid.n_range])?
+                    .into_any())
             }
         }
     })
@@ -674,14 +701,27 @@ pub fn sar_image_sample<'py>(
 ) -> PyResult<Bound<'py, PyTuple>> {
     let grid = slant_grid(grid);
     let cells = cells.as_slice()?;
-    let speckle = speckle.map(|(seed, process, looks, origin)| fused::Speckle { seed, process, looks, origin });
+    let speckle = speckle.map(|(seed, process, looks, origin)| fused::Speckle {
+        seed,
+        process,
+        looks,
+        origin,
+    });
     on_scene!(heights, &scene, |s| {
         let (out, decibels) = py
-            .detach(|| with_threads(threads, || fused::sample_nodes(&s, grid, cells, speckle, db)))
+            .detach(|| {
+                with_threads(threads, || {
+                    fused::sample_nodes(&s, grid, cells, speckle, db)
+                })
+            })
             .map_err(to_py)?
             .map_err(to_py)?;
         let shape = [s.dem.rows, s.dem.cols];
-        let decibels = if db { shaped(py, decibels, shape)? } else { py.None().into_bound(py) };
+        let decibels = if db {
+            shaped(py, decibels, shape)?
+        } else {
+            py.None().into_bound(py)
+        };
         PyTuple::new(py, [shaped(py, out, shape)?, decibels])
     })
 }
@@ -701,6 +741,13 @@ pub fn sar_image_layers<'py>(
             .detach(|| with_threads(threads, || fused::node_layers(&s)))
             .map_err(to_py)?;
         let shape = [s.dem.rows, s.dem.cols];
-        PyTuple::new(py, [shaped(py, a, shape)?, shaped(py, b, shape)?, shaped(py, c, shape)?])
+        PyTuple::new(
+            py,
+            [
+                shaped(py, a, shape)?,
+                shaped(py, b, shape)?,
+                shaped(py, c, shape)?,
+            ],
+        )
     })
 }

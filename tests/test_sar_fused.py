@@ -74,7 +74,10 @@ def reference_sigma0(z, look_azimuth):
     corner_z = 0.25 * (z[:-1, :-1] + z[1:, :-1] + z[:-1, 1:] + z[1:, 1:])
     ci, cj = np.mgrid[0 : rows - 1, 0 : cols - 1] + 0.5
     cs, cr, _ = place(ci, cj, corner_z)
-    stack = lambda c: np.stack([c[:-1, :-1], c[1:, :-1], c[:-1, 1:], c[1:, 1:]])  # noqa: E731
+
+    def stack(c):  # the four corners of every facet
+        return np.stack([c[:-1, :-1], c[1:, :-1], c[:-1, 1:], c[1:, 1:]])
+
     foot = [(stack(c).min(0).ravel(), stack(c).max(0).ravel()) for c in (cs, cr)]
     (s_lo, s_hi), (r_lo, r_hi) = [((lo - o) / d, (hi - o) / d) for (lo, hi), o, d in zip(foot, (az0, r0), (ds, dr))]
     cells, cover = np.zeros((n_a, n_r)), np.zeros((n_a, n_r))

@@ -13,6 +13,7 @@ stubtest reports public names the module does not have.
 """
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -352,6 +353,11 @@ __all__ += [
     "sar_accumulate",
     "sar_column_masks",
     "sar_flat_ranges",
+    "sar_image_cells",
+    "sar_image_extents",
+    "sar_image_layers",
+    "sar_image_masks",
+    "sar_image_sample",
     "sar_invert_heights",
     "sar_node_geometry",
     "sar_oblique_masks",
@@ -434,6 +440,59 @@ def sar_sample_cells(
 ) -> npt.NDArray[np.float64]:
     """Bilinear samples of ``cells`` (n_azimuth, n_range; NaN where empty) at every node's (azimuth, slant range),
     renormalized over the filled cells; NaN where none or not valid."""
+
+# (border, (dx, dy), altitude, look, flight, centre, nadir_distance) of the fused passes
+_Scene = tuple[int, _Pair, float, _Pair, _Pair, _Pair, float]
+_Lines = tuple[float, float, float, float, int, int]
+
+def sar_image_extents(
+    heights: _Heights, scene: _Scene, threads: int | None = None
+) -> tuple[float, float, float, float, float, float]:
+    """(azimuth min, azimuth max, ground min, ground max, slant min, slant max) over the valid nodes of the DEM
+    ``heights`` (float32 or float64, ``scene[0]`` border nodes already added) placed by ``scene``."""
+
+def sar_image_masks(
+    heights: _Heights,
+    scene: _Scene,
+    axis: tuple[bool, bool] | None = None,
+    oblique: tuple[_Lines, _Pair, tuple[_Pair, _Pair]] | None = None,
+    threads: int | None = None,
+) -> npt.NDArray[np.uint8]:
+    """Layover (1) and shadow (2) of every DEM node: range lines along an axis (``axis`` = (along_y, reverse)) or
+    resampled (``oblique`` = (lines, origin, inverse) as ``sar_oblique_masks`` takes them)."""
+
+def sar_image_cells(
+    heights: _Heights,
+    scene: _Scene,
+    mask: npt.NDArray[np.uint8],
+    border: int,
+    law: tuple[str, float, float],
+    grid: _SlantGrid,
+    strength: npt.NDArray[np.float64] | None = None,
+    radiometry: tuple[str, float] | None = None,
+    values: int = 3,
+    threads: int | None = None,
+) -> Any:
+    """The facets (``border`` beyond every edge) summed into the slant cells: with ``radiometry`` (name, altitude
+    above the reference plane) the (image, illuminated area) cells, float32; without, the raw sums (n_azimuth,
+    values, n_range), float64. ``law`` is ("muhleman", 0, 0) or ("cosine", k, n)."""
+
+def sar_image_sample(
+    heights: _Heights,
+    scene: _Scene,
+    grid: _SlantGrid,
+    cells: npt.NDArray[np.float32],
+    speckle: tuple[int, int, int, tuple[int, int]] | None = None,
+    db: bool = False,
+    threads: int | None = None,
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32] | None]:
+    """``cells`` sampled at every DEM node, times the speckle (seed, process, looks, (row0, col0)) when given;
+    (samples, their dB or None), float32."""
+
+def sar_image_layers(
+    heights: _Heights, scene: _Scene, threads: int | None = None
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """(local incidence in degrees, slant range, foreshortening) of every DEM node, float32, NaN where not valid."""
 
 def sar_orbit_states(
     times: npt.NDArray[np.float64],

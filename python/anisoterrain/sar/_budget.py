@@ -33,7 +33,16 @@ import numpy as np
 from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_memory
 
-__all__ = ["CELLS_PER_SECOND", "MAX_SECONDS", "NODES_PER_SECOND", "PAIRS_PER_SECOND", "check_budget", "estimate"]
+__all__ = [
+    "CELLS_PER_SECOND",
+    "FUSED_CELL_BYTES",
+    "FUSED_NODE_BYTES",
+    "MAX_SECONDS",
+    "NODES_PER_SECOND",
+    "PAIRS_PER_SECOND",
+    "check_budget",
+    "estimate",
+]
 
 #: DEM nodes per second (node geometry, backscatter, speckle, layers): measured 1.0e6 with two threads.
 NODES_PER_SECOND = 5e5
@@ -47,13 +56,17 @@ MAX_SECONDS = 600.0
 #: Bytes per slant cell (the accumulated totals and the output layers, float64) and per node
 #: (the node geometry, the facets' corners and the output layers on the padded DEM).
 CELL_BYTES, NODE_BYTES = 8 * 12, 8 * 40
-#: Border nodes the image may add on every side (:data:`anisoterrain.sar.image._MAX_PAD`).
+#: The same for the fused passes (:mod:`._fused`): the float32 cell arrays of the image and the
+#: illuminated area per slant cell; per DEM node the six float32 layers and the uint8 mask.
+FUSED_CELL_BYTES, FUSED_NODE_BYTES = 4 * 2, 4 * 6 + 1
+#: Border nodes the image may add on every side (:data:`anisoterrain.sar._fused._MAX_PAD`).
 BORDER = 65
 
 
-def estimate(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing):
+def estimate(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing, fused=False):
     """``(seconds, nbytes, (n_azimuth, n_range))``: the estimated time, the bytes and the slant grid
-    of the image of ``heights`` (rows along increasing y), as the module docstring derives."""
+    of the image of ``heights`` (rows along increasing y), as the module docstring derives; the
+    bytes of the fused passes when ``fused`` (:mod:`._fused`: nothing per padded node)."""
     from ..generation.terrain import _gradient_rows
 
     rows, cols = heights.shape
@@ -76,15 +89,17 @@ def estimate(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing):
     pairs = rows * cols * range_cells(float(grad.mean())) * (1 + w_v / azimuth_spacing)
     seconds = nodes / NODES_PER_SECOND + pairs / PAIRS_PER_SECOND + n_range * n_azimuth / CELLS_PER_SECOND
     nbytes = n_range * n_azimuth * CELL_BYTES + nodes * NODE_BYTES
+    if fused:
+        nbytes = n_range * n_azimuth * FUSED_CELL_BYTES + rows * cols * FUSED_NODE_BYTES
     return seconds, nbytes, (n_azimuth, n_range)
 
 
-def check_budget(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing):
+def check_budget(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing, fused=False):
     """Refuse an image that would not fit in memory (MemoryError, the rule of
     :func:`anisoterrain._validate.check_memory`) or would take more than :data:`MAX_SECONDS`
     (ValueError), before any work."""
     seconds, nbytes, (n_az, n_r) = estimate(
-        heights, dx, dy, sensor, range_spacing=range_spacing, azimuth_spacing=azimuth_spacing
+        heights, dx, dy, sensor, range_spacing=range_spacing, azimuth_spacing=azimuth_spacing, fused=fused
     )
     rows, cols = heights.shape
     advice = (

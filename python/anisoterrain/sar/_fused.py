@@ -32,7 +32,64 @@ from .backscatter import cosine_law, muhleman
 from .geometry import horizontal_coordinates, oblique_lines
 from .speckle import PROCESS_SPECKLE
 
-__all__ = ["fused_ground_image", "law_of"]
+__all__ = ["border_width", "fused_ground_image", "law_of"]
+
+_MAX_PAD = 64  # at most this many border nodes are added
+
+
+def border_width(heights, dx, dy, sensor, nadir, centre, range_spacing, azimuth_spacing):
+    """Nodes to add around the DEM (odd reflection) so that its edge cells are fully covered.
+
+    The tent weights of an edge cell reach one cell beyond it, so the added border must span
+    two cells in every coordinate that changes across the edge: across the first and last
+    rows and columns, at least 2 * spacing / (the 10th percentile of the change per node).
+    """
+    depth = sensor.altitude
+    need = 2
+    for axis in (0, 1):
+        for edge in (slice(0, 2), slice(-2, None)):
+            part = np.asarray(heights[edge, :] if axis == 0 else heights[:, edge], dtype=np.float64)
+            offset = (
+                (0, 0) if edge.start == 0 else ((heights.shape[0] - 2, 0) if axis == 0 else (0, heights.shape[1] - 2))
+            )
+            az, ground = horizontal_coordinates(
+                part.shape, dx, dy, sensor, centre=centre, nadir_distance=nadir, offset=offset
+            )
+            slant = np.hypot(ground, depth - part)
+            for values, spacing in ((slant, range_spacing), (az, azimuth_spacing)):
+                step = np.abs(np.diff(values, axis=axis))
+                step = step[np.isfinite(step)]
+                if step.size == 0:
+                    continue
+                typical = float(np.percentile(step, 10))
+                if typical > 1e-6 * spacing:
+                    need = max(need, math.ceil(2 * spacing / typical))
+    return min(need, _MAX_PAD)
+
+
+@dataclasses.dataclass(frozen=True)
+class _SlantGrid:
+    """The (azimuth, slant range) cells: the first cell's centre, the spacings and the counts."""
+
+    azimuth0: float
+    range0: float
+    azimuth_spacing: float
+    range_spacing: float
+    n_azimuth: int
+    n_range: int
+
+
+def _grid_from_extents(extents, azimuth_spacing, range_spacing):
+    """The cells from the first node on for nodes that span ``extents`` = (azimuth min, azimuth
+    max, ground min, ground max, slant min, slant max)."""
+    azimuth0, range0 = float(extents[0]), float(extents[4])
+    n_r = int(math.floor((float(extents[5]) - range0) / range_spacing)) + 1
+    n_a = int(math.floor((float(extents[1]) - azimuth0) / azimuth_spacing)) + 1
+    if n_a * n_r > 1 << 31:
+        raise AnisoterrainError(
+            f"the slant grid would have {n_a} x {n_r} cells; choose larger range_spacing/azimuth_spacing"
+        )
+    return _SlantGrid(azimuth0, range0, azimuth_spacing, range_spacing, n_a, n_r)
 
 
 def law_of(surface):
@@ -59,8 +116,6 @@ class _Placed:
 def _placed(heights, spacing, sensor, reference_height, cells):
     """The DEM placed under ``sensor`` (:class:`_Placed`); ``cells`` the (azimuth, range)
     spacings for the border the facets need (:func:`.image.border_width`)."""
-    from .image import border_width
-
     (dx, dy), (rows, cols) = spacing, heights.shape
     centre = ((cols - 1) / 2 * dx, (rows - 1) / 2 * dy)
     nadir = (sensor.altitude - reference_height) * math.tan(math.radians(sensor.incidence))
@@ -69,7 +124,10 @@ def _placed(heights, spacing, sensor, reference_height, cells):
     if pad + 2 <= min(rows, cols):
         source, stored = heights, 0
     else:
-        source, stored = np.pad(np.asarray(heights, dtype=np.float64), pad + 1, mode="reflect", reflect_type="odd"), pad + 1
+        source, stored = (
+            np.pad(np.asarray(heights, dtype=np.float64), pad + 1, mode="reflect", reflect_type="odd"),
+            pad + 1,
+        )
     scene = (stored, (float(dx), float(dy)), sensor.altitude, sensor.look, sensor.flight, centre, nadir)
     # the ground range is affine: its least value over the facets' nodes is at a corner
     ux, uy = sensor.look
@@ -106,7 +164,6 @@ def fused_ground_image(heights, spacing, sensor, image, law, strength, cells, or
     ``strength`` (float64 or None), the cells' (azimuth, range) spacings ``cells`` and the
     (row, col) ``origin`` of the DEM's first node in its world (for the speckle)."""
     from .._shared import _core
-    from .image import _grid_from_extents
 
     reference_height = image.reference_height
     if reference_height is None:

@@ -58,6 +58,7 @@ from .._shared.options import (
 )
 from .._shared.validate import check_array, check_positive
 from ._checks import dem_array
+from ._fused import _grid_from_extents, border_width
 from .backscatter import Surface, resolve_model
 from .geometry import (
     LAYOVER,
@@ -80,8 +81,6 @@ __all__ = ["GEOMETRIES", "RADIOMETRY", "ImageSpec", "SlantImage", "simulate", "s
 RADIOMETRY = ("beta0", "sigma0", "gamma0")
 #: The output geometries.
 GEOMETRIES = ("ground", "slant")
-
-_MAX_PAD = 64  # at most this many border nodes are added
 
 #: The fields of :class:`ImageSpec` that :func:`slant_image` takes (the cells, not the product).
 _CELL_FIELDS = ("range_spacing", "azimuth_spacing", "reference_height")
@@ -231,36 +230,6 @@ class SlantImage:
         return np.where(self.cover > 0, self.projected / self.reference_area, np.nan)
 
 
-def border_width(heights, dx, dy, sensor, nadir, centre, range_spacing, azimuth_spacing):
-    """Nodes to add around the DEM (odd reflection) so that its edge cells are fully covered.
-
-    The tent weights of an edge cell reach one cell beyond it, so the added border must span
-    two cells in every coordinate that changes across the edge: across the first and last
-    rows and columns, at least 2 * spacing / (the 10th percentile of the change per node).
-    """
-    depth = sensor.altitude
-    need = 2
-    for axis in (0, 1):
-        for edge in (slice(0, 2), slice(-2, None)):
-            part = np.asarray(heights[edge, :] if axis == 0 else heights[:, edge], dtype=np.float64)
-            offset = (
-                (0, 0) if edge.start == 0 else ((heights.shape[0] - 2, 0) if axis == 0 else (0, heights.shape[1] - 2))
-            )
-            az, ground = horizontal_coordinates(
-                part.shape, dx, dy, sensor, centre=centre, nadir_distance=nadir, offset=offset
-            )
-            slant = np.hypot(ground, depth - part)
-            for values, spacing in ((slant, range_spacing), (az, azimuth_spacing)):
-                step = np.abs(np.diff(values, axis=axis))
-                step = step[np.isfinite(step)]
-                if step.size == 0:
-                    continue
-                typical = float(np.percentile(step, 10))
-                if typical > 1e-6 * spacing:
-                    need = max(need, math.ceil(2 * spacing / typical))
-    return min(need, _MAX_PAD)
-
-
 def check_strength(strength, shape):
     """A land-cover multiplier of sigma0 as float64 of the DEM's ``shape``, finite and >= 0
     (None stays None); a DataArray has its rows put in the order of increasing y, as the DEM's."""
@@ -369,36 +338,11 @@ def _corner_coordinates(padded, dx, dy, sensor, centre, nadir_distance, pad):
     return corner_az, np.hypot(corner_ground, sensor.altitude - corner_heights)
 
 
-@dataclasses.dataclass(frozen=True)
-class _SlantGrid:
-    """The (azimuth, slant range) cells: the first cell's centre, the spacings and the counts."""
-
-    azimuth0: float
-    range0: float
-    azimuth_spacing: float
-    range_spacing: float
-    n_azimuth: int
-    n_range: int
-
-
 def _slant_grid(own, azimuth_spacing, range_spacing):
     """The cells that span the DEM's own nodes, from the nearest and first node on."""
     azimuth = own.azimuth[own.valid]
     extents = (azimuth.min(), azimuth.max(), 0.0, 0.0, np.nanmin(own.slant_range), np.nanmax(own.slant_range))
     return _grid_from_extents(extents, azimuth_spacing, range_spacing)
-
-
-def _grid_from_extents(extents, azimuth_spacing, range_spacing):
-    """The cells from the first node on for nodes that span ``extents`` = (azimuth min, azimuth
-    max, ground min, ground max, slant min, slant max)."""
-    azimuth0, range0 = float(extents[0]), float(extents[4])
-    n_r = int(math.floor((float(extents[5]) - range0) / range_spacing)) + 1
-    n_a = int(math.floor((float(extents[1]) - azimuth0) / azimuth_spacing)) + 1
-    if n_a * n_r > 1 << 31:
-        raise AnisoterrainError(
-            f"the slant grid would have {n_a} x {n_r} cells; choose larger range_spacing/azimuth_spacing"
-        )
-    return _SlantGrid(azimuth0, range0, azimuth_spacing, range_spacing, n_a, n_r)
 
 
 def _facet_values(facets, model, strength, pad, ground_area, cell_details):
@@ -541,12 +485,14 @@ def simulate(dem, sensor=None, *, image=None, surface=None, pixel_size=None, **k
     from ._fused import fused_ground_image, law_of
 
     azimuth_spacing, range_spacing = _cell_spacings(sensor, dx, dy, image.azimuth_spacing, image.range_spacing)
-    check_budget(heights, dx, dy, sensor, azimuth_spacing=azimuth_spacing, range_spacing=range_spacing)
     law = law_of(surface)
-    if image.geometry == "ground" and law is not None:
+    fused = image.geometry == "ground" and law is not None
+    spacings = {"azimuth_spacing": azimuth_spacing, "range_spacing": range_spacing}
+    check_budget(heights, dx, dy, sensor, **spacings, fused=fused)
+    if fused:
         strength = check_strength(surface.strength, heights.shape)
-        spacings = (azimuth_spacing, range_spacing)
-        layers, placed, cells = fused_ground_image(heights, (dx, dy), sensor, image, law, strength, spacings, origin)
+        cell_size = (azimuth_spacing, range_spacing)
+        layers, placed, cells = fused_ground_image(heights, (dx, dy), sensor, image, law, strength, cell_size, origin)
         attrs = _image_attrs(sensor, placed, cells, image, surface, spacing=(dx, dy))
         return _dataset(("y", "x"), layers, grid, attrs, image.radiometry)
     heights = np.asarray(heights, dtype=np.float64)

@@ -63,7 +63,12 @@ fn reflect(p: i64, n: usize) -> [(f64, usize); 2] {
 
 impl<'a, T: Height> Dem<'a, T> {
     /// The DEM in `z` ((rows + 2 border) x (cols + 2 border), row-major).
-    pub fn new(z: &'a [T], shape: (usize, usize), border: usize, spacing: (f64, f64)) -> Result<Self> {
+    pub fn new(
+        z: &'a [T],
+        shape: (usize, usize),
+        border: usize,
+        spacing: (f64, f64),
+    ) -> Result<Self> {
         let (arows, acols) = shape;
         if z.len() != arows * acols || arows < 2 * border + 2 || acols < 2 * border + 2 {
             return Err(CoreError::Shape(format!(
@@ -120,8 +125,16 @@ impl<'a, T: Height> Dem<'a, T> {
         if r_in && c_in {
             return self.raw(r as usize, c as usize);
         }
-        let rows = if r_in { [(1.0, r as usize), (0.0, 0)] } else { reflect(r, self.arows) };
-        let cols = if c_in { [(1.0, c as usize), (0.0, 0)] } else { reflect(c, self.acols) };
+        let rows = if r_in {
+            [(1.0, r as usize), (0.0, 0)]
+        } else {
+            reflect(r, self.arows)
+        };
+        let cols = if c_in {
+            [(1.0, c as usize), (0.0, 0)]
+        } else {
+            reflect(c, self.acols)
+        };
         let mut sum = 0.0;
         for (wr, rr) in rows {
             for (wc, cc) in cols {
@@ -170,7 +183,11 @@ impl<T: Height> Scene<'_, T> {
         let (azimuth, ground) = self.view.horizontal(x, y);
         let valid = z.is_finite() && zx.is_finite() && zy.is_finite();
         let above = self.view.altitude - z;
-        let slant = if valid { (ground * ground + above * above).sqrt() } else { f64::NAN };
+        let slant = if valid {
+            (ground * ground + above * above).sqrt()
+        } else {
+            f64::NAN
+        };
         (azimuth, ground, slant, valid)
     }
 
@@ -257,13 +274,17 @@ pub fn masks<T: Height>(scene: &Scene<T>, lines: Lines) -> Vec<u8> {
         Lines::Oblique(spec) => {
             // the heights where valid, NaN elsewhere: read many times by the resampling
             let mut source = vec![T::NAN; rows * cols];
-            source.par_chunks_mut(cols).enumerate().for_each(|(i, row)| {
-                for (j, z) in row.iter_mut().enumerate() {
-                    if valid[i * cols + j] {
-                        *z = scene.dem.z[(i + scene.dem.border) * scene.dem.acols + j + scene.dem.border];
+            source
+                .par_chunks_mut(cols)
+                .enumerate()
+                .for_each(|(i, row)| {
+                    for (j, z) in row.iter_mut().enumerate() {
+                        if valid[i * cols + j] {
+                            *z = scene.dem.z
+                                [(i + scene.dem.border) * scene.dem.acols + j + scene.dem.border];
+                        }
                     }
-                }
-            });
+                });
             let height = |i: usize, j: usize| source[i * cols + j].into();
             let horizontal = |node: usize| {
                 let (i, j) = ((node / cols) as f64, (node % cols) as f64);
@@ -298,7 +319,7 @@ impl Backscatter {
     /// c > 0; 0 otherwise), linear.
     #[inline(always)]
     pub fn of_cos(&self, c: f64) -> f64 {
-        if !(c > 0.0) {
+        if c.is_nan() || c <= 0.0 {
             return 0.0;
         }
         let s = ((1.0 - c) * (1.0 + c)).sqrt();
@@ -392,9 +413,15 @@ impl<T: Height> Facets<'_, T> {
         let share = |bit: u8| if own & bit > 0 { area } else { 0.0 };
         let mut values = [power, projected, area, 0.0, 0.0, 0.0];
         if self.values == 6 {
-            values[3..].copy_from_slice(&[node.local_incidence * area, share(LAYOVER), share(SHADOW)]);
+            values[3..].copy_from_slice(&[
+                node.local_incidence * area,
+                share(LAYOVER),
+                share(SHADOW),
+            ]);
         }
-        let cells = |lo: f64, hi: f64, origin: f64, spacing: f64| ((lo - origin) / spacing, (hi - origin) / spacing);
+        let cells = |lo: f64, hi: f64, origin: f64, spacing: f64| {
+            ((lo - origin) / spacing, (hi - origin) / spacing)
+        };
         Some(Facet {
             azimuth: cells(s_lo, s_hi, grid.azimuth0, grid.azimuth_spacing),
             range: cells(r_lo, r_hi, grid.range0, grid.range_spacing),
@@ -410,11 +437,16 @@ impl<T: Height> Facets<'_, T> {
         let (x, y) = scene.xy(i as f64, 0.0);
         let s0 = scene.view.horizontal(x, y).0;
         let step = scene.dem.dx * scene.view.flight.0;
-        let half = 0.5 * (scene.dem.dx * scene.view.flight.0.abs() + scene.dem.dy * scene.view.flight.1.abs());
+        let half = 0.5
+            * (scene.dem.dx * scene.view.flight.0.abs() + scene.dem.dy * scene.view.flight.1.abs());
         let lo = grid.azimuth0 + (i0 as f64 - 2.0) * grid.azimuth_spacing - half;
         let hi = grid.azimuth0 + (i1 as f64 + 1.0) * grid.azimuth_spacing + half;
         if step.abs() < 1e-12 * grid.azimuth_spacing {
-            return if s0 >= lo && s0 <= hi { j_lo..j_hi } else { 0..0 };
+            return if s0 >= lo && s0 <= hi {
+                j_lo..j_hi
+            } else {
+                0..0
+            };
         }
         let (a, b) = ((lo - s0) / step, (hi - s0) / step);
         let (a, b) = (a.min(b).floor() as i64 - 1, a.max(b).ceil() as i64 + 2);
@@ -423,15 +455,26 @@ impl<T: Height> Facets<'_, T> {
 
     /// Add every facet's values into `totals`, the cell rows [i0, i1) laid out as
     /// (row, value, range cell), facets in row-major order.
-    fn sum_block(&self, grid: &SlantGrid, i0: usize, i1: usize, totals: &mut [f64], weights: &mut Vec<(usize, f64)>) {
+    fn sum_block(
+        &self,
+        grid: &SlantGrid,
+        i0: usize,
+        i1: usize,
+        totals: &mut [f64],
+        weights: &mut Vec<(usize, f64)>,
+    ) {
         let (n_r, nv, b) = (grid.n_range, self.values, self.border as i64);
         let row_len = nv * n_r;
         for i in -b..self.scene.dem.rows as i64 + b {
             for j in self.reaching(i, i0, i1, grid) {
-                let Some(f) = self.facet(i, j, grid) else { continue };
+                let Some(f) = self.facet(i, j, grid) else {
+                    continue;
+                };
                 let (lo, hi) = f.azimuth;
                 let a = (lo.floor() as i64).max(i0 as i64);
-                let z = (hi.ceil() as i64).min(i1 as i64 - 1).min(grid.n_azimuth as i64 - 1);
+                let z = (hi.ceil() as i64)
+                    .min(i1 as i64 - 1)
+                    .min(grid.n_azimuth as i64 - 1);
                 if a > z {
                     continue;
                 }
@@ -510,7 +553,10 @@ pub fn image_cells<T: Height>(
             _ => 1.0,
         })
         .collect();
-    let facets = Facets { values: 3, ..*facets };
+    let facets = Facets {
+        values: 3,
+        ..*facets
+    };
     let mut image = vec![0.0f32; grid.n_azimuth * n_r];
     let mut area = vec![0.0f32; grid.n_azimuth * n_r];
     image
@@ -595,7 +641,11 @@ pub fn sample_nodes<T: Height>(
             }
             row[j] = value as f32;
             if db {
-                db_row[j] = if value > 0.0 { (10.0 * value.log10()) as f32 } else { f32::NAN };
+                db_row[j] = if value > 0.0 {
+                    (10.0 * value.log10()) as f32
+                } else {
+                    f32::NAN
+                };
             }
         }
     };
@@ -616,7 +666,11 @@ pub fn sample_nodes<T: Height>(
 /// row-major float32 (NaN where not valid).
 pub fn node_layers<T: Height>(scene: &Scene<T>) -> [Vec<f32>; 3] {
     let (rows, cols) = (scene.dem.rows, scene.dem.cols);
-    let mut layers = [vec![0.0f32; rows * cols], vec![0.0f32; rows * cols], vec![0.0f32; rows * cols]];
+    let mut layers = [
+        vec![0.0f32; rows * cols],
+        vec![0.0f32; rows * cols],
+        vec![0.0f32; rows * cols],
+    ];
     let [incidence, slant, foreshortening] = &mut layers;
     incidence
         .par_chunks_mut(cols)
@@ -626,8 +680,12 @@ pub fn node_layers<T: Height>(scene: &Scene<T>) -> [Vec<f32>; 3] {
         .for_each(|(i, ((a, b), c))| {
             for j in 0..cols {
                 let h = scene.dem.window3(i as i64, j as i64);
-                let (zx, zy) = ((h[1][2] - h[1][0]) / (2.0 * scene.dem.dx), (h[2][1] - h[0][1]) / (2.0 * scene.dem.dy));
-                let n = node_at::<false>(&scene.view, scene.xy(i as f64, j as f64), h[1][1], zx, zy);
+                let (zx, zy) = (
+                    (h[1][2] - h[1][0]) / (2.0 * scene.dem.dx),
+                    (h[2][1] - h[0][1]) / (2.0 * scene.dem.dy),
+                );
+                let n =
+                    node_at::<false>(&scene.view, scene.xy(i as f64, j as f64), h[1][1], zx, zy);
                 (a[j], b[j], c[j]) = (
                     n.local_incidence.to_degrees() as f32,
                     n.slant as f32,
@@ -676,7 +734,11 @@ mod tests {
         let mask = vec![0u8; n * n];
         let facets = Facets {
             scene,
-            ground: Ground { law: Backscatter::Muhleman, strength: None, mask: &mask },
+            ground: Ground {
+                law: Backscatter::Muhleman,
+                strength: None,
+                mask: &mask,
+            },
             border: 3,
             values: 3,
         };

@@ -124,7 +124,13 @@ pub struct Node {
 /// [`Node`] of a node at `xy` with height `z` and slopes `zx`, `zy` seen by `view`; the slant
 /// range by `hypot` when `EXACT`, else by the square root of the sum of squares (within an ulp).
 #[inline(always)]
-pub fn node_at<const EXACT: bool>(view: &Viewing, xy: (f64, f64), z: f64, zx: f64, zy: f64) -> Node {
+pub fn node_at<const EXACT: bool>(
+    view: &Viewing,
+    xy: (f64, f64),
+    z: f64,
+    zx: f64,
+    zy: f64,
+) -> Node {
     let (azimuth, ground) = view.horizontal(xy.0, xy.1);
     let valid = z.is_finite() && zx.is_finite() && zy.is_finite();
     if !valid {
@@ -150,7 +156,11 @@ pub fn node_at<const EXACT: bool>(view: &Viewing, xy: (f64, f64), z: f64, zx: f6
     } else {
         (ground * ground + above * above).sqrt()
     };
-    let zg = if ux != 0.0 { zx * ux + zy * uy } else { zy * uy };
+    let zg = if ux != 0.0 {
+        zx * ux + zy * uy
+    } else {
+        zy * uy
+    };
     let root = (1.0 + zx * zx + zy * zy).sqrt();
     let projected = (zg * ground + above) / slant;
     let cosine = projected / root;
@@ -399,7 +409,13 @@ pub struct RangeLines {
 /// Bilinear height at fractional (row, col) of `height(i, j)`; NaN outside the grid or next
 /// to a NaN node.
 #[inline(always)]
-fn bilinear(height: &impl Fn(usize, usize) -> f64, rows: usize, cols: usize, row: f64, col: f64) -> f64 {
+fn bilinear(
+    height: &impl Fn(usize, usize) -> f64,
+    rows: usize,
+    cols: usize,
+    row: f64,
+    col: f64,
+) -> f64 {
     if !(row >= 0.0 && col >= 0.0 && row <= (rows - 1) as f64 && col <= (cols - 1) as f64) {
         return f64::NAN;
     }
@@ -429,9 +445,13 @@ pub fn oblique_masks(
         )));
     }
     let height = |i: usize, j: usize| heights[i * cols + j];
-    Ok(oblique_masks_by((rows, cols), altitude, lines, height, |node| {
-        (azimuth[node], ground[node])
-    }))
+    Ok(oblique_masks_by(
+        (rows, cols),
+        altitude,
+        lines,
+        height,
+        |node| (azimuth[node], ground[node]),
+    ))
 }
 
 /// [`oblique_masks`] of a `shape` = (rows, cols) grid (at least 2 x 2) whose heights are
