@@ -9,7 +9,8 @@ use anisoterrain_core::sar::orbit::Orbit;
 use anisoterrain_core::sar::{self, fused, Grid, RangeLines, SlantGrid, Viewing};
 use anisoterrain_core::threads::with_threads;
 use numpy::{
-    IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+    IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray2,
+    PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -684,10 +685,11 @@ pub fn sar_image_cells<'py>(
     })
 }
 
-/// `cells` (float32, NaN where empty) sampled at every node of the DEM `heights`, times the
-/// speckle (seed, process, looks, (row0, col0)) when given: (samples, dB or None), float32.
+/// `cells` (float32, NaN where empty) sampled at every node of the DEM `heights` into `out`
+/// (float32, the DEM's shape), times the speckle (seed, process, looks, (row0, col0)) when
+/// given; with `db_out`, 10 log10 of the result into it.
 #[pyfunction]
-#[pyo3(signature = (heights, scene, grid, cells, speckle=None, db=false, threads=None))]
+#[pyo3(signature = (heights, scene, grid, cells, out, speckle=None, db_out=None, threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sar_image_sample<'py>(
     py: Python<'py>,
@@ -695,10 +697,11 @@ pub fn sar_image_sample<'py>(
     scene: SceneSpec,
     grid: (f64, f64, f64, f64, usize, usize),
     cells: PyReadonlyArray2<'py, f32>,
+    mut out: PyReadwriteArray2<'py, f32>,
     speckle: Option<(u64, u64, usize, (i64, i64))>,
-    db: bool,
+    db_out: Option<PyReadwriteArray2<'py, f32>>,
     threads: Option<usize>,
-) -> PyResult<Bound<'py, PyTuple>> {
+) -> PyResult<()> {
     let grid = slant_grid(grid);
     let cells = cells.as_slice()?;
     let speckle = speckle.map(|(seed, process, looks, origin)| fused::Speckle {
@@ -707,22 +710,20 @@ pub fn sar_image_sample<'py>(
         looks,
         origin,
     });
+    let mut db_out = db_out;
+    let out = out.as_slice_mut()?;
+    let db = match db_out.as_mut() {
+        Some(d) => Some(d.as_slice_mut()?),
+        None => None,
+    };
     on_scene!(heights, &scene, |s| {
-        let (out, decibels) = py
-            .detach(|| {
-                with_threads(threads, || {
-                    fused::sample_nodes(&s, grid, cells, speckle, db)
-                })
+        py.detach(|| {
+            with_threads(threads, || {
+                fused::sample_nodes(&s, grid, cells, speckle, (&mut *out, db))
             })
-            .map_err(to_py)?
-            .map_err(to_py)?;
-        let shape = [s.dem.rows, s.dem.cols];
-        let decibels = if db {
-            shaped(py, decibels, shape)?
-        } else {
-            py.None().into_bound(py)
-        };
-        PyTuple::new(py, [shaped(py, out, shape)?, decibels])
+        })
+        .map_err(to_py)?
+        .map_err(to_py)
     })
 }
 

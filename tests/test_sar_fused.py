@@ -11,7 +11,7 @@ the formulas give, the same as the per-node path, at any thread count, within th
   the masks identical.
 * The same bits with 1 and 2 threads (RAYON_NUM_THREADS in fresh processes).
 * Peak memory (the growth of VmHWM in a fresh process) at most 8 times the DEM's float32 bytes,
-  the bound of issue 25.
+  the bound the project set itself.
 """
 
 from __future__ import annotations
@@ -182,7 +182,7 @@ print((status("VmHWM:") - base) / (n * n * 4))
 @pytest.mark.skipif(not os.path.exists("/proc/self/clear_refs"), reason="needs Linux's peak-RSS reset")
 @pytest.mark.parametrize("look_azimuth", [90.0, 120.0])
 def test_peak_memory_is_at_most_8_times_the_dem(look_azimuth):
-    n = 1025
+    n = 2049  # the size of the benchmark's SAR row
     done = subprocess.run(
         [sys.executable, "-c", PEAK, str(n), str(look_azimuth)], capture_output=True, text=True, check=True
     )

@@ -482,12 +482,13 @@ def sar_image_sample(
     scene: _Scene,
     grid: _SlantGrid,
     cells: npt.NDArray[np.float32],
+    out: npt.NDArray[np.float32],
     speckle: tuple[int, int, int, tuple[int, int]] | None = None,
-    db: bool = False,
+    db_out: npt.NDArray[np.float32] | None = None,
     threads: int | None = None,
-) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32] | None]:
-    """``cells`` sampled at every DEM node, times the speckle (seed, process, looks, (row0, col0)) when given;
-    (samples, their dB or None), float32."""
+) -> None:
+    """``cells`` sampled at every DEM node into ``out`` (float32, the DEM's shape), times the speckle (seed,
+    process, looks, (row0, col0)) when given; 10 log10 of the result into ``db_out`` when given."""
 
 def sar_image_layers(
     heights: _Heights, scene: _Scene, threads: int | None = None

@@ -27,6 +27,7 @@ slant grid billions: the memory rule or the time limit refuses it in millisecond
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -37,6 +38,7 @@ __all__ = [
     "CELLS_PER_SECOND",
     "FUSED_CELL_BYTES",
     "FUSED_NODE_BYTES",
+    "GRADIENT_POINTS",
     "MAX_SECONDS",
     "NODES_PER_SECOND",
     "PAIRS_PER_SECOND",
@@ -56,6 +58,8 @@ MAX_SECONDS = 600.0
 #: Bytes per slant cell (the accumulated totals and the output layers, float64) and per node
 #: (the node geometry, the facets' corners and the output layers on the padded DEM).
 CELL_BYTES, NODE_BYTES = 8 * 12, 8 * 40
+#: Nodes whose slopes give the mean gradient of the estimate.
+GRADIENT_POINTS = 1 << 18
 #: The same for the fused passes (:mod:`._fused`): the float32 cell arrays of the image and the
 #: illuminated area per slant cell; per DEM node the six float32 layers and the uint8 mask.
 FUSED_CELL_BYTES, FUSED_NODE_BYTES = 4 * 2, 4 * 6 + 1
@@ -72,13 +76,16 @@ def estimate(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing, fused=F
     rows, cols = heights.shape
     phi = math.radians(sensor.incidence)
     (ux, uy), (vx, vy) = sensor.look, sensor.flight
-    finite = heights[np.isfinite(heights)]
-    span = float(finite.max() - finite.min()) if finite.size else 0.0
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all missing: no span
+        span = float(np.nanmax(heights) - np.nanmin(heights))  # no copy of the DEM
+    span = span if math.isfinite(span) else 0.0
     extent_u = (cols - 1) * dx * abs(ux) + (rows - 1) * dy * abs(uy)
     extent_v = (cols - 1) * dx * abs(vx) + (rows - 1) * dy * abs(vy)
     n_range = (extent_u * math.sin(phi) + span * math.cos(phi)) / range_spacing + 1 + 2 * BORDER
     n_azimuth = extent_v / azimuth_spacing + 1 + 2 * BORDER
-    grad = _gradient_rows(heights, (dx, dy)) if min(rows, cols) >= 3 else np.zeros(1)
+    # the mean slope from a sample of rows (at most GRADIENT_POINTS nodes: a few MB whatever the DEM)
+    grad = _gradient_rows(heights, (dx, dy), GRADIENT_POINTS) if min(rows, cols) >= 3 else np.zeros(1)
     grad = grad if grad.size else np.zeros(1)
     w_u, w_v = dx * abs(ux) + dy * abs(uy), dx * abs(vx) + dy * abs(vy)
 

@@ -11,9 +11,9 @@ fly instead of padded):
 3. the facets summed into the slant cells, each facet's geometry, backscatter and corners
    computed where it is summed; every block of 16 azimuth rows is summed in float64 by one task
    and stored as two float32 cell arrays, the image in its radiometry and the illuminated area;
-4. the image sampled at the nodes with the speckle and its dB (float32), then the illuminated
-   area, each cell array dropped once sampled, then the node layers (local incidence, slant
-   range, foreshortening, float32).
+4. the illuminated area sampled at the nodes, then the image with the speckle and its dB
+   (float32), each cell array dropped once sampled, then the node layers (local incidence,
+   slant range, foreshortening, float32).
 
 So the peak memory is the outputs (six float32 layers and the mask: 6.25 times the DEM's
 float32 bytes) and, while sampling, the two float32 cell arrays; nothing the size of the DEM is
@@ -167,7 +167,11 @@ def fused_ground_image(heights, spacing, sensor, image, law, strength, cells, or
 
     reference_height = image.reference_height
     if reference_height is None:
-        reference_height = float(heights[np.isfinite(heights)].mean(dtype=np.float64))
+        finite = np.isfinite(heights)  # the mean of the finite heights without a copy of them
+        reference_height = float(
+            np.add.reduce(heights, axis=None, where=finite, dtype=np.float64) / np.count_nonzero(finite)
+        )
+        del finite
     top = float(np.nanmax(heights))
     if not sensor.altitude > max(top, reference_height):
         raise AnisoterrainError(
@@ -182,14 +186,17 @@ def fused_ground_image(heights, spacing, sensor, image, law, strength, cells, or
     spec = (grid.azimuth0, grid.range0, grid.azimuth_spacing, grid.range_spacing, grid.n_azimuth, grid.n_range)
     mask = _masks(placed, sensor, extents, spacing)
     depth = sensor.altitude - reference_height
+    # the layers that live beside the cells are allocated before them, so that the cells, freed
+    # once sampled, are the last large allocation (and go back to the system)
+    illuminated, intensity, decibels = (np.empty(heights.shape, dtype=np.float32) for _ in range(3))
     image_cells, area_cells = _core.sar_image_cells(
         placed.source, placed.scene, mask, placed.pad, law, spec, strength, radiometry=(image.radiometry, depth)
     )
-    speckle = None if image.looks is None else (int(image.seed), PROCESS_SPECKLE, int(image.looks), origin)
-    intensity, decibels = _core.sar_image_sample(placed.source, placed.scene, spec, image_cells, speckle, db=True)
-    del image_cells
-    illuminated, _ = _core.sar_image_sample(placed.source, placed.scene, spec, area_cells)
+    _core.sar_image_sample(placed.source, placed.scene, spec, area_cells, illuminated)
     del area_cells
+    speckle = None if image.looks is None else (int(image.seed), PROCESS_SPECKLE, int(image.looks), origin)
+    _core.sar_image_sample(placed.source, placed.scene, spec, image_cells, intensity, speckle, decibels)
+    del image_cells
     incidence, slant, foreshortening = _core.sar_image_layers(placed.source, placed.scene)
     layers = {
         "intensity": intensity,

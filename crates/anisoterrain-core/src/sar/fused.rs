@@ -607,31 +607,34 @@ pub struct Speckle {
     pub origin: (i64, i64),
 }
 
-/// `cells` (float32, NaN where empty) sampled at every DEM node, times the speckle factor of
-/// the node when `speckle` is given; with `db`, also 10 log10 of the result (NaN where not
-/// positive). Row-major float32.
+/// `cells` (float32, NaN where empty) sampled at every DEM node into `out`, times the speckle
+/// factor of the node when `speckle` is given; with `db`, also 10 log10 of the result into it
+/// (NaN where not positive). Row-major float32 of the DEM's shape, written in place.
 pub fn sample_nodes<T: Height>(
     scene: &Scene<T>,
     grid: SlantGrid,
     cells: &[f32],
     speckle: Option<Speckle>,
-    db: bool,
-) -> Result<(Vec<f32>, Vec<f32>)> {
-    if cells.len() != grid.n_azimuth * grid.n_range || cells.is_empty() {
+    (out, db): (&mut [f32], Option<&mut [f32]>),
+) -> Result<()> {
+    let (rows, cols) = (scene.dem.rows, scene.dem.cols);
+    if cells.len() != grid.n_azimuth * grid.n_range
+        || cells.is_empty()
+        || out.len() != rows * cols
+        || db.as_ref().is_some_and(|d| d.len() != rows * cols)
+    {
         return Err(CoreError::Shape(format!(
-            "cells must have {} x {} values (at least one)",
+            "cells must have {} x {} values (at least one), the outputs {rows} x {cols}",
             grid.n_azimuth, grid.n_range
         )));
     }
     if let Some(s) = speckle {
         super::check_looks(s.looks)?;
     }
-    let (rows, cols) = (scene.dem.rows, scene.dem.cols);
-    let mut out = vec![0.0f32; rows * cols];
-    let mut decibels = vec![0.0f32; if db { rows * cols } else { 0 }];
     let normal = Normal::new();
-    let write = |i: usize, row: &mut [f32], db_row: &mut [f32]| {
+    let write = |i: usize, row: &mut [f32], db_row: Option<&mut [f32]>| {
         let mut cache = speckle.map(|s| BlockCache::new(key_for_seed(s.seed), s.process));
+        let mut db_row = db_row;
         for j in 0..cols {
             let (azimuth, _, slant, valid) = scene.locate(i as i64, j as i64);
             let mut value = sample_at(cells, &grid, azimuth, slant, valid);
@@ -640,8 +643,8 @@ pub fn sample_nodes<T: Height>(
                 value *= speckle_factor(cache, &normal, at, s.looks, 1.0 / (2 * s.looks) as f64);
             }
             row[j] = value as f32;
-            if db {
-                db_row[j] = if value > 0.0 {
+            if let Some(d) = db_row.as_deref_mut() {
+                d[j] = if value > 0.0 {
                     (10.0 * value.log10()) as f32
                 } else {
                     f32::NAN
@@ -649,17 +652,18 @@ pub fn sample_nodes<T: Height>(
             }
         }
     };
-    if db {
-        out.par_chunks_mut(cols)
-            .zip(decibels.par_chunks_mut(cols))
+    match db {
+        Some(db) => out
+            .par_chunks_mut(cols)
+            .zip(db.par_chunks_mut(cols))
             .enumerate()
-            .for_each(|(i, (row, db_row))| write(i, row, db_row));
-    } else {
-        out.par_chunks_mut(cols)
+            .for_each(|(i, (row, db_row))| write(i, row, Some(db_row))),
+        None => out
+            .par_chunks_mut(cols)
             .enumerate()
-            .for_each(|(i, row)| write(i, row, &mut []));
+            .for_each(|(i, row)| write(i, row, None)),
     }
-    Ok((out, decibels))
+    Ok(())
 }
 
 /// The local incidence (degrees), the slant range and the foreshortening of every DEM node,
