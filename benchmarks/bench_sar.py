@@ -154,7 +154,8 @@ def bench_budget():
         for look in (90.0, 30.0):
             sensor = Sensor(look_azimuth=look)
             spacing = dict(zip(("azimuth_spacing", "range_spacing"), _cell_spacings(sensor, pixel, pixel, None, None)))
-            estimated, nbytes, _ = _budget.estimate(dem.values.astype(np.float64), pixel, pixel, sensor, **spacing)
+            heights = dem.values  # float32, as simulate reads it; its image takes the fused passes
+            estimated, nbytes, _ = _budget.estimate(heights, pixel, pixel, sensor, **spacing, fused=True)
             measured, _ = best_time(lambda dem=dem, look=look: simulate(dem, look_azimuth=look), 1)
             print(
                 f"  {size:5d}^2 at {pixel:g} m, relief {relief:7.0f} m, look {look:3.0f}: estimated {estimated:7.2f} s, "
