@@ -600,12 +600,12 @@ pub fn sar_image_masks<'py>(
 }
 
 /// The facets of the DEM `heights` with `border` facets beyond its edges, summed into the
-/// cells of `grid`. `law` is ("muhleman", 0, 0) or ("cosine", k, n), `strength` a multiplier of
-/// sigma0 on the DEM's grid, `mask` the DEM's masks. With `radiometry` ("beta0", "sigma0" with
-/// the sensor's altitude above the reference plane, "gamma0"): the (image, illuminated area)
-/// cells, float32; without: the raw sums (n_azimuth, values, n_range) of 3 or 6 values.
+/// cells of `grid`: the (image, illuminated area) cells, float32, the image in `radiometry`
+/// ("beta0", "sigma0" with the sensor's altitude above the reference plane, or "gamma0").
+/// `law` is ("muhleman", 0, 0) or ("cosine", k, n), `strength` a multiplier of sigma0 on the
+/// DEM's grid, `mask` the DEM's masks.
 #[pyfunction]
-#[pyo3(signature = (heights, scene, mask, border, law, grid, strength=None, radiometry=None, values=3, threads=None))]
+#[pyo3(signature = (heights, scene, mask, border, law, grid, strength, radiometry, threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sar_image_cells<'py>(
     py: Python<'py>,
@@ -616,30 +616,25 @@ pub fn sar_image_cells<'py>(
     law: (String, f64, f64),
     grid: (f64, f64, f64, f64, usize, usize),
     strength: Option<PyReadonlyArray2<'py, f64>>,
-    radiometry: Option<(String, f64)>,
-    values: usize,
+    radiometry: (String, f64),
     threads: Option<usize>,
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<Bound<'py, PyTuple>> {
     let bad = |what: String| pyo3::exceptions::PyValueError::new_err(what);
     let law = match law.0.as_str() {
         "muhleman" => fused::Backscatter::Muhleman,
         "cosine" => fused::Backscatter::Cosine { k: law.1, n: law.2 },
         other => return Err(bad(format!("law must be muhleman or cosine, got {other}"))),
     };
-    let radiometry = match radiometry.as_ref().map(|(k, d)| (k.as_str(), *d)) {
-        None => None,
-        Some(("beta0", _)) => Some(fused::Radiometry::Beta0),
-        Some(("sigma0", depth)) => Some(fused::Radiometry::Sigma0 { depth }),
-        Some(("gamma0", _)) => Some(fused::Radiometry::Gamma0),
-        Some((other, _)) => {
+    let kind = match (radiometry.0.as_str(), radiometry.1) {
+        ("beta0", _) => fused::Radiometry::Beta0,
+        ("sigma0", depth) => fused::Radiometry::Sigma0 { depth },
+        ("gamma0", _) => fused::Radiometry::Gamma0,
+        (other, _) => {
             return Err(bad(format!(
                 "radiometry must be beta0, sigma0 or gamma0, got {other}"
             )))
         }
     };
-    if values != 3 && values != 6 {
-        return Err(bad(format!("values must be 3 or 6, got {values}")));
-    }
     let strength = strength.as_ref().map(|s| s.as_slice()).transpose()?;
     let mask = mask.as_slice()?;
     let grid = slant_grid(grid);
@@ -659,29 +654,13 @@ pub fn sar_image_cells<'py>(
             scene: s,
             ground,
             border,
-            values,
+            values: 3,
         };
         let shape = [grid.n_azimuth, grid.n_range];
-        match radiometry {
-            Some(kind) => {
-                let (image, area) = py
-                    .detach(|| with_threads(threads, || fused::image_cells(&facets, grid, kind)))
-                    .map_err(to_py)?;
-                Ok(
-                    PyTuple::new(py, [shaped(py, image, shape)?, shaped(py, area, shape)?])?
-                        .into_any(),
-                )
-            }
-            None => {
-                let totals = py
-                    .detach(|| with_threads(threads, || fused::accumulate(&facets, grid)))
-                    .map_err(to_py)?;
-                Ok(totals
-                    .into_pyarray(py)
-                    .reshape([grid.n_azimuth, values, grid.n_range])?
-                    .into_any())
-            }
-        }
+        let (image, area) = py
+            .detach(|| with_threads(threads, || fused::image_cells(&facets, grid, kind)))
+            .map_err(to_py)?;
+        PyTuple::new(py, [shaped(py, image, shape)?, shaped(py, area, shape)?])
     })
 }
 

@@ -13,7 +13,6 @@ stubtest reports public names the module does not have.
 """
 
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -468,14 +467,13 @@ def sar_image_cells(
     border: int,
     law: tuple[str, float, float],
     grid: _SlantGrid,
-    strength: npt.NDArray[np.float64] | None = None,
-    radiometry: tuple[str, float] | None = None,
-    values: int = 3,
+    strength: npt.NDArray[np.float64] | None,
+    radiometry: tuple[str, float],
     threads: int | None = None,
-) -> Any:
-    """The facets (``border`` beyond every edge) summed into the slant cells: with ``radiometry`` (name, altitude
-    above the reference plane) the (image, illuminated area) cells, float32; without, the raw sums (n_azimuth,
-    values, n_range), float64. ``law`` is ("muhleman", 0, 0) or ("cosine", k, n)."""
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """The facets (``border`` beyond every edge) summed into the slant cells: the (image, illuminated area) cells,
+    float32, the image in ``radiometry`` = (name, altitude above the reference plane). ``law`` is ("muhleman", 0, 0)
+    or ("cosine", k, n)."""
 
 def sar_image_sample(
     heights: _Heights,

@@ -190,7 +190,7 @@ def fused_ground_image(heights, spacing, sensor, image, law, strength, cells, or
     # once sampled, are the last large allocation (and go back to the system)
     illuminated, intensity, decibels = (np.empty(heights.shape, dtype=np.float32) for _ in range(3))
     image_cells, area_cells = _core.sar_image_cells(
-        placed.source, placed.scene, mask, placed.pad, law, spec, strength, radiometry=(image.radiometry, depth)
+        placed.source, placed.scene, mask, placed.pad, law, spec, strength, (image.radiometry, depth)
     )
     _core.sar_image_sample(placed.source, placed.scene, spec, area_cells, illuminated)
     del area_cells
