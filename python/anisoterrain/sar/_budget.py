@@ -27,13 +27,24 @@ slant grid billions: the memory rule or the time limit refuses it in millisecond
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
 from .._shared.errors import AnisoterrainError
 from .._shared.validate import check_memory
 
-__all__ = ["CELLS_PER_SECOND", "MAX_SECONDS", "NODES_PER_SECOND", "PAIRS_PER_SECOND", "check_budget", "estimate"]
+__all__ = [
+    "CELLS_PER_SECOND",
+    "FUSED_CELL_BYTES",
+    "FUSED_NODE_BYTES",
+    "GRADIENT_POINTS",
+    "MAX_SECONDS",
+    "NODES_PER_SECOND",
+    "PAIRS_PER_SECOND",
+    "check_budget",
+    "estimate",
+]
 
 #: DEM nodes per second (node geometry, backscatter, speckle, layers): measured 1.0e6 with two threads.
 NODES_PER_SECOND = 5e5
@@ -47,25 +58,34 @@ MAX_SECONDS = 600.0
 #: Bytes per slant cell (the accumulated totals and the output layers, float64) and per node
 #: (the node geometry, the facets' corners and the output layers on the padded DEM).
 CELL_BYTES, NODE_BYTES = 8 * 12, 8 * 40
-#: Border nodes the image may add on every side (:data:`anisoterrain.sar.image._MAX_PAD`).
+#: Nodes whose slopes give the mean gradient of the estimate.
+GRADIENT_POINTS = 1 << 18
+#: The same for the fused passes (:mod:`._fused`): the float32 cell arrays of the image and the
+#: illuminated area per slant cell; per DEM node the six float32 layers and the uint8 mask.
+FUSED_CELL_BYTES, FUSED_NODE_BYTES = 4 * 2, 4 * 6 + 1
+#: Border nodes the image may add on every side (:data:`anisoterrain.sar._fused._MAX_PAD`).
 BORDER = 65
 
 
-def estimate(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing):
+def estimate(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing, fused=False):
     """``(seconds, nbytes, (n_azimuth, n_range))``: the estimated time, the bytes and the slant grid
-    of the image of ``heights`` (rows along increasing y), as the module docstring derives."""
+    of the image of ``heights`` (rows along increasing y), as the module docstring derives; the
+    bytes of the fused passes when ``fused`` (:mod:`._fused`: nothing per padded node)."""
     from ..generation.terrain import _gradient_rows
 
     rows, cols = heights.shape
     phi = math.radians(sensor.incidence)
     (ux, uy), (vx, vy) = sensor.look, sensor.flight
-    finite = heights[np.isfinite(heights)]
-    span = float(finite.max() - finite.min()) if finite.size else 0.0
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all missing: no span
+        span = float(np.nanmax(heights) - np.nanmin(heights))  # no copy of the DEM
+    span = span if math.isfinite(span) else 0.0
     extent_u = (cols - 1) * dx * abs(ux) + (rows - 1) * dy * abs(uy)
     extent_v = (cols - 1) * dx * abs(vx) + (rows - 1) * dy * abs(vy)
     n_range = (extent_u * math.sin(phi) + span * math.cos(phi)) / range_spacing + 1 + 2 * BORDER
     n_azimuth = extent_v / azimuth_spacing + 1 + 2 * BORDER
-    grad = _gradient_rows(heights, (dx, dy)) if min(rows, cols) >= 3 else np.zeros(1)
+    # the mean slope from a sample of rows (at most GRADIENT_POINTS nodes: a few MB whatever the DEM)
+    grad = _gradient_rows(heights, (dx, dy), GRADIENT_POINTS) if min(rows, cols) >= 3 else np.zeros(1)
     grad = grad if grad.size else np.zeros(1)
     w_u, w_v = dx * abs(ux) + dy * abs(uy), dx * abs(vx) + dy * abs(vy)
 
@@ -76,15 +96,17 @@ def estimate(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing):
     pairs = rows * cols * range_cells(float(grad.mean())) * (1 + w_v / azimuth_spacing)
     seconds = nodes / NODES_PER_SECOND + pairs / PAIRS_PER_SECOND + n_range * n_azimuth / CELLS_PER_SECOND
     nbytes = n_range * n_azimuth * CELL_BYTES + nodes * NODE_BYTES
+    if fused:
+        nbytes = n_range * n_azimuth * FUSED_CELL_BYTES + rows * cols * FUSED_NODE_BYTES
     return seconds, nbytes, (n_azimuth, n_range)
 
 
-def check_budget(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing):
+def check_budget(heights, dx, dy, sensor, *, range_spacing, azimuth_spacing, fused=False):
     """Refuse an image that would not fit in memory (MemoryError, the rule of
     :func:`anisoterrain._validate.check_memory`) or would take more than :data:`MAX_SECONDS`
     (ValueError), before any work."""
     seconds, nbytes, (n_az, n_r) = estimate(
-        heights, dx, dy, sensor, range_spacing=range_spacing, azimuth_spacing=azimuth_spacing
+        heights, dx, dy, sensor, range_spacing=range_spacing, azimuth_spacing=azimuth_spacing, fused=fused
     )
     rows, cols = heights.shape
     advice = (
