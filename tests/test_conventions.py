@@ -256,8 +256,10 @@ def test_sidecarless_16bit_png_needs_pixel_size_and_height_scale(run, tmp_path):
 
 @pytest.mark.slow
 def test_sar_refuses_counts_read_as_meters_before_any_work(run, tmp_path):
-    """A 4097^2 16-bit PNG read as meters at 1 m: its slant grid would have about 4200 x 97000 cells
-    of 96 bytes (about 40 GB), so it is refused from the estimate, before any work."""
+    """A 4097^2 16-bit PNG read as meters at 1 m, imaged in slant geometry: its slant grid would
+    have about 4200 x 97000 cells of 96 bytes (about 40 GB), so it is refused from the estimate,
+    before any work. (The ground geometry's fused passes need a few DEM-sized float32 arrays
+    whatever the slopes, so there the same mistake runs and warns, as the next test shows.)"""
     import time
 
     import anisoterrain as at
@@ -266,7 +268,8 @@ def test_sar_refuses_counts_read_as_meters_before_any_work(run, tmp_path):
     png = tmp_path / "counts.png"
     write_counts_png(png, np.rint(dem.values * 65535))
     start = time.perf_counter()
-    result = run(["sar", png, "-o", tmp_path / "s.tif", "--pixel-size", 1, "--height-scale", 1])
+    args = ["--pixel-size", 1, "--height-scale", 1, "--geometry", "slant"]
+    result = run(["sar", png, "-o", tmp_path / "s.tif", *args])
     assert result.exit_code == 2
     assert time.perf_counter() - start < 60  # refused from the estimate, not after minutes of work
     assert "slant cells" in result.stderr and "heights are in meters" in result.stderr
