@@ -14,6 +14,7 @@ terminal as they came, so nothing is lost.
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import os
 import sys
@@ -42,11 +43,7 @@ class Held:
     def summary(self):
         """``"; the libraries said: LINE (N times); ..."``, the distinct lines in order of first
         appearance, or ``""`` when nothing was printed. The lines are then not replayed."""
-        counts: dict[str, int] = {}
-        for line in self.text().splitlines():
-            line = line.strip().rstrip(".")
-            if line:
-                counts[line] = counts.get(line, 0) + 1
+        counts = collections.Counter(filter(None, (line.strip().rstrip(".") for line in self.text().splitlines())))
         self.told = True
         if not counts:
             return ""
