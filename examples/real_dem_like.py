@@ -140,7 +140,7 @@ for row, (name, load) in enumerate(DEMS.items()):
         old.append(measure(earlier.values, dx, dy, lags))
         free.append(measure(stationary.values, dx, dy, lags))
         gaussian.append(measure(off.values, dx, dy, lags))
-        mixture.append({k: like.attrs[k] for k in ("intermittency", "intermittency_sigma", "intermittency_gain")})
+        mixture.append({k: like.attrs[k] for k in ("intermittency", "intermittency_sigma", "variogram_gain")})
         mixture[-1]["kappa_1px"] = float(
             np.pi / 2 * moments(like.values, [1], 1)[0] ** 2 / moments(like.values, [1], 2)[0]
         )
@@ -178,8 +178,8 @@ for row, (name, load) in enumerate(DEMS.items()):
             "sigma_g": mixture[0]["intermittency_sigma"],
             "length_m": mixture[0]["length_m"],
             "gain_range": [
-                min(m["intermittency_gain"] for m in mixture),
-                max(m["intermittency_gain"] for m in mixture),
+                min(m["variogram_gain"] for m in mixture),
+                max(m["variogram_gain"] for m in mixture),
             ],
             "like_kappa_1px_mean": float(np.mean([m["kappa_1px"] for m in mixture])),
         },

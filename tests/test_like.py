@@ -21,9 +21,16 @@ def test_like_keeps_the_fitted_amplitude(isotropic):
     """No trend, no height mapping: the like is the fitted FBS itself, so its mean absolute increments at
     1, 4 and 16 pixels (three seeds' mean) are the true model's E|df| = sqrt(2 v / pi) within 10 % (the
     fit's error and the fields' spread at 257^2), while mapping it onto the DEM's height range
-    (match_range) makes its amplitude a matter of the seed's relief."""
-    new = [at.generate_like(isotropic, "fbs", seed=s, trend_length=0, residual_distribution=False) for s in (3, 4, 5)]
+    (match_range) makes its amplitude a matter of the seed's relief. The default centres each like's
+    semivariogram on the DEM's by one gain, which on an exact field is the fit's and the seed's error only:
+    within the same 10 % of 1."""
+    keep = dict(trend_length=0, residual_distribution=False, amplitude="fitted")
+    new = [at.generate_like(isotropic, "fbs", seed=s, **keep) for s in (3, 4, 5)]
     assert new[0].attrs["amplitude"] == "fitted" and new[0].attrs["trend_length"] == 0.0
+    assert new[0].attrs["variogram_gain"] == 1.0
+    centred = at.generate_like(isotropic, "fbs", seed=3, trend_length=0, residual_distribution=False)
+    assert centred.attrs["amplitude"] == "fitted, centred on the DEM's semivariogram"
+    assert abs(centred.attrs["variogram_gain"] - 1) < 0.1, centred.attrs["variogram_gain"]
     for k in (1, 4, 16):
         theory = np.sqrt(2.0 / np.pi * at.FBS(0.7, 3.0).increment_variance(2.0 * k / 64.0, 0.0))
         measured = np.mean([_mean_abs(n.values.astype(float), k) for n in new])
@@ -79,11 +86,14 @@ def test_cli_like_reports_amplitude_and_choice(isotropic, tmp_path, run):
     write_dem(path, isotropic)
     done = run(["generate", "like", path, "-o", out, "--seed", 2])
     assert done.exit_code == 0, done.stderr
-    assert "amplitude: fitted; DEM's trend" in done.stderr and "model chosen by BIC" in done.stderr
+    assert "amplitude: fitted, centred on the DEM's semivariogram; DEM's trend" in done.stderr
+    assert "model chosen by BIC" in done.stderr and "variogram gain" in done.stderr
     forced = run(
         ["generate", "like", path, "-o", out, "--force", "--model", "fbs", "--match-range", "--trend-length", 0]
     )
     assert forced.exit_code == 0 and "amplitude: matched to the DEM's height range; no trend" in forced.stderr
     assert "model chosen" not in forced.stderr
+    fitted = run(["generate", "like", path, "-o", out, "--force", "--model", "fbs", "--amplitude", "fitted"])
+    assert fitted.exit_code == 0 and "variogram gain 1.000 (fitted)" in fitted.stderr
     bad = run(["generate", "like", path, "-o", out, "--force", "--method", "stein", "--trend-length", 5])
     assert bad.exit_code == 2 and "trend_length must be 0" in bad.stderr

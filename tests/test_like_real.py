@@ -59,7 +59,7 @@ def _check_likes(grid, intermittent=False):
         assert plaid_index(z) <= plaid + 0.1, seed
         on = "on (auto)" if intermittent else "off (auto)"
         assert new.attrs["intermittency"] == on, new.attrs["intermittency"]
-        assert new.attrs["amplitude"] == ("centred on the DEM's semivariogram" if intermittent else "fitted")
+        assert new.attrs["amplitude"] == "fitted, centred on the DEM's semivariogram"
 
 
 @pytest.mark.slow

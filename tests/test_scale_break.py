@@ -110,3 +110,160 @@ def test_cli_generate_scale_break_is_the_api_field(tmp_path, run):
     np.testing.assert_array_equal(back.sortby("y").values, api.sortby("y").values)
     bad = run(["generate", "scale-break", *args[:4], "--break-length", -1, "-o", tmp_path / "x.tif"])
     assert bad.exit_code == 2 and "--break-length" in bad.stderr
+
+
+# --- the anisotropic two-regime models ---------------------------------------------------------------------
+
+from anisoterrain.models import AnisotropicScaleBreak, CFBSScaleBreak  # noqa: E402
+
+
+def _law(r, h1, h2, b):
+    """The two-segment law written out by hand: r^(2 H1) below b, b^(2 H1) (r / b)^(2 H2) above."""
+    r = np.asarray(r, dtype=float)
+    return np.where(r <= b, r ** (2 * h1), b ** (2 * h1) * (r / b) ** (2 * h2))
+
+
+def test_aniso_break_is_a_stretched_two_regime_law():
+    m = AnisotropicScaleBreak(0.8, 0.4, sigma=1.5, break_length=3.0, ratio=2.0, azimuth=30.0)
+    t = np.array([1.0, 2.0, 3.0, 5.0, 9.0])
+    a = math.radians(30.0)
+    along, across = (t * math.cos(a), t * math.sin(a)), (-t * math.sin(a), t * math.cos(a))
+    # along the azimuth the stretched length is t sqrt(2), across it t / sqrt(2)
+    assert np.allclose(m.increment_variance(*along), 2.25 * _law(t * math.sqrt(2), 0.8, 0.4, 3.0), rtol=1e-12)
+    assert np.allclose(m.increment_variance(*across), 2.25 * _law(t / math.sqrt(2), 0.8, 0.4, 3.0), rtol=1e-12)
+    iso = AnisotropicScaleBreak(0.8, 0.4, 1.5, 3.0, ratio=1.0, azimuth=77.0)
+    assert np.allclose(iso.increment_variance(t, t), ScaleBreakFBS(0.8, 0.4, 1.5, 3.0).increment_variance(t, t))
+    # a and 1/a at azimuths 90 degrees apart are one field: the canonical form has a >= 1, azimuth in [0, 180)
+    from anisoterrain.models.scale_break import _canonical_aniso
+
+    twin = _canonical_aniso(AnisotropicScaleBreak(0.8, 0.4, 1.5, 3.0, ratio=0.5, azimuth=-60.0))
+    assert twin.ratio == pytest.approx(2.0) and twin.azimuth == pytest.approx(30.0)
+    assert np.allclose(twin.increment_variance(*along), m.increment_variance(*along), rtol=1e-12)
+    assert m.local_hurst(30.0, 1.0) == 0.8 and m.local_hurst(30.0, 3.0) == 0.4  # the break at 3 / sqrt(2) along
+    assert m.local_hurst(120.0, 4.0) == 0.8  # and at 3 sqrt(2) across
+
+
+def test_cfbs_break_is_a_cfbs_of_two_regime_processes():
+    m = CFBSScaleBreak(0.5, 0.3, 0.9, 0.6, sigma_x=2.0, sigma_y=1.0, break_length=4.0, azimuth=90.0)
+    t = np.array([1.0, 3.0, 4.0, 6.0, 20.0])
+    # x axis of the model along +y of the grid: v = (sx^2 T_x(|ly_grid|) + sy^2 T_y(|lx_grid|)) / 4
+    assert np.allclose(m.increment_variance(0.0, t), 0.25 * 4.0 * _law(t, 0.5, 0.3, 4.0), rtol=1e-12)
+    assert np.allclose(m.increment_variance(t, 0.0), 0.25 * _law(t, 0.9, 0.6, 4.0), rtol=1e-12)
+    both = m.increment_variance(t, t)
+    assert np.allclose(both, 0.25 * (4.0 * _law(t, 0.5, 0.3, 4.0) + _law(t, 0.9, 0.6, 4.0)), rtol=1e-12)
+    # equal exponents on each side of the break: the paper's CFBS (p = 1/2, rho = 0), whatever the break
+    flat = CFBSScaleBreak(0.4, 0.4, 0.7, 0.7, 1.3, 0.8, break_length=2.5, azimuth=20.0)
+    cfbs = at.CFBS(0.4, 0.7, sigma_x=1.3, sigma_y=0.8, azimuth=20.0)
+    assert np.allclose(flat.increment_variance(t, 0.5 * t), cfbs.increment_variance(t, 0.5 * t), rtol=1e-12)
+    # eq 15 at rho = 0: each process' exponent weighted by its share of the variance
+    h = flat.local_hurst(np.array([0.0, 45.0, 90.0, 133.0]), 3.0)
+    assert np.allclose(h, cfbs.local_hurst(np.array([0.0, 45.0, 90.0, 133.0]), 3.0), rtol=1e-12)
+    assert m.local_hurst(90.0, 8.0) == pytest.approx(0.3)
+
+
+def test_fourier_spectrum_has_the_aniso_breaks_increment_variance():
+    """The exact expected squared increment of the generated field along x and y (2 sum P (1 - cos k.h),
+    an independent formula) against the model's: 6 % away from the break (the isotropic model's 4 %, plus the
+    coarser fit of a spectrum in 12 sectors of direction, worst at the longest lag fitted), 12 % near it
+    (where each axis reaches it: b / sqrt(a) and b sqrt(a)). A CFBS-type model (two 1-D processes, its power
+    on two lines of the spectrum) is followed only to some 10-30 % at long lags by a smooth spectrum, as the
+    plain CFBS is: the generator gives up its lines to have no plaid (docs/fit.md)."""
+    model = AnisotropicScaleBreak(0.85, 0.4, 1.0, 12.0, ratio=2.0, azimuth=30.0)
+    from anisoterrain.generation.exact import spectral_variogram
+    from anisoterrain.generation.fourier import fitted_power
+
+    power, _ = fitted_power(model, 768, 1.0, 256)
+    lags = np.array([1.0, 2, 3, 5, 8, 12, 16, 24, 32, 64, 128, 256])
+    kinks = [12.0 / math.sqrt(2.0), 12.0 * math.sqrt(2.0)]
+    for axis, (ux, uy) in (("x", (1, 0)), ("y", (0, 1))):
+        ratio = spectral_variogram(power, lags, axis) / model.increment_variance(lags * ux, lags * uy)
+        near = np.any([np.abs(np.log(lags / k)) < 0.6 for k in kinks], axis=0)
+        assert np.all(np.abs(ratio[~near] - 1) < 0.06), (axis, ratio.round(3))
+        assert np.all(np.abs(ratio[near] - 1) < 0.12), (axis, ratio.round(3))
+
+
+def _recovered(truth, name, seeds=3):  # L = 1 pixel: the break is in pixels
+    """Fits of ``name`` to fourier fields (1024^2, L = 1 pixel) of ``truth``, one per seed, over the lags of
+    the isotropic model's recovery test."""
+    out = []
+    for seed in range(seeds):
+        dem = at.generate(truth, 1024, seed=seed, method="fourier", reference_length=1.0, pixel_size=1.0)
+        out.append(at.fit(dem, name, blocks=0, lags=np.geomspace(1, 128, 15), reference_length=1.0).model)
+    return out
+
+
+def _axis_gap(a, b):
+    return abs((a - b + 90.0) % 180.0 - 90.0)
+
+
+@pytest.mark.slow
+def test_fits_recover_the_aniso_break():
+    """Fourier fields of H1 0.8 below the break, 0.4 above, stretch 2 at azimuth 30: the fit recovers the
+    azimuth within 5 degrees, the break within 20 % and H1, H2 within 0.04 (mean of three seeds). The 0.04:
+    the generator's variance is within 6 % of the model's away from the kinks
+    (:func:`test_fourier_spectrum_has_the_aniso_breaks_increment_variance`), which tilts a log-log slope fitted
+    over the 3.5 octaves of one regime by up to ln(1.06 / 0.94) / (2 ln 11) = 0.025, plus the sampling spread
+    of 0.01 of three 1024^2 fields."""
+    truth = AnisotropicScaleBreak(0.8, 0.4, 1.0, 8.0, ratio=2.0, azimuth=30.0)
+    fits = _recovered(truth, "aniso-break")
+    assert abs(np.mean([f.hurst_below for f in fits]) - 0.8) < 0.04, fits
+    assert abs(np.mean([f.hurst_above for f in fits]) - 0.4) < 0.04, fits
+    assert all(_axis_gap(f.azimuth, 30.0) < 5.0 for f in fits), fits
+    assert all(abs(f.break_length / 8.0 - 1) < 0.2 for f in fits), fits
+    assert all(abs(f.ratio / 2.0 - 1) < 0.1 for f in fits), fits
+
+
+def _two_regime_path(n, h1, h2, b, seed):
+    """A 1-D Gaussian process with stationary increments whose variance is T(k; h1, h2, b) within a few per
+    cent at lags 1 to n / 8, by independent NumPy/SciPy code. The kinked law itself is no variogram (its
+    increments' covariance, the second difference of T, makes a circulant embedding indefinite), so the
+    process is the nearest one of non-negative spectrum: the periodic (period 8 n) power is a sum of 60
+    log-spaced bands of |w|^-3, weighted by SciPy's NNLS so that 2 sum P (1 - cos w k) = T(k) in relative
+    terms, then drawn with NumPy's FFT and generator."""
+    from scipy.optimize import nnls
+
+    m = 8 * n
+    w = 2 * np.pi * np.fft.rfftfreq(m)[1:]
+    edges = np.geomspace(w[0], w[-1] * 1.0001, 61)
+    lags = np.unique(np.round(np.geomspace(1, n / 8, 60)))
+    law = np.where(lags <= b, lags ** (2 * h1), b ** (2 * h1) * (lags / b) ** (2 * h2))
+    basis = np.array([np.where((w >= lo) & (w < hi), w**-3.0, 0.0) for lo, hi in zip(edges[:-1], edges[1:])])
+    design = 4 * (basis * (1 - np.cos(np.outer(lags, w)))[:, None, :]).sum(axis=2) / m
+    weights, _ = nnls(design / law[:, None], np.ones(lags.size))
+    power = weights @ basis  # per frequency: Var = (4 / m) sum P (1 - cos w k) over the half spectrum
+    rng = np.random.default_rng(seed)
+    xi = rng.standard_normal(w.size) + 1j * rng.standard_normal(w.size)
+    spectrum = np.concatenate([[0.0], np.sqrt(power * m / 2) * xi])
+    return np.fft.irfft(spectrum, m)[: n + 1]
+
+
+@pytest.mark.slow
+def test_fits_recover_the_cfbs_break_on_independent_fields():
+    """Fields of independent NumPy code (:func:`_two_regime_path`, two 1-D processes along the grid's axes)
+    of a CFBS-break: each axis' H1, H2 within 0.03 (mean of twelve 4096^2 fields: a CFBS holds one path per
+    axis, so the long-lag exponent of a field spreads by 0.045, a standard error of 0.013 for the mean), the
+    azimuth within 5 degrees, the break within 20 %."""
+    truth = CFBSScaleBreak(0.55, 0.3, 0.9, 0.5, 1.0, 1.0, break_length=8.0, azimuth=0.0)
+    n, fits = 4096, []
+    for seed in range(12):
+        bx = _two_regime_path(n - 1, truth.hx_below, truth.hx_above, 8.0, seed=10 * seed)
+        by = _two_regime_path(n - 1, truth.hy_below, truth.hy_above, 8.0, seed=10 * seed + 1)
+        grid = at.generate(at.FBS(0.5), n, seed=0, method="stein", pixel_size=1.0)  # its coordinates only
+        dem = grid.copy(data=0.5 * (bx[None, :] + by[:, None]))
+        r = at.fit(dem, "cfbs-break", blocks=0, lags=np.geomspace(1, 128, 15))  # L: the window's middle
+        fits.append((r.model, r.model.break_length * r.reference_length))
+    for name in ("hx_below", "hx_above", "hy_below", "hy_above"):
+        assert abs(np.mean([getattr(f, name) for f, _ in fits]) - getattr(truth, name)) < 0.03, (name, fits)
+    assert all(_axis_gap(f.azimuth, 0.0) < 5.0 for f, _ in fits), fits
+    assert all(abs(b / 8.0 - 1) < 0.2 for _, b in fits), fits
+
+
+def test_new_models_round_trip_and_are_candidates():
+    from anisoterrain.fit import DEFAULT_CANDIDATES
+    from anisoterrain.models import fittable_models, model_from_dict
+
+    for m in (AnisotropicScaleBreak(0.7, 0.4, 2.0, 3.0, 1.5, 40.0), CFBSScaleBreak(0.5, 0.4, 0.8, 0.6, 1, 2, 3, 10)):
+        assert model_from_dict(m.params()) == m
+        assert fittable_models()[m.name] is type(m) and m.name in DEFAULT_CANDIDATES
+    with pytest.raises(ValueError, match="ratio"):
+        AnisotropicScaleBreak(0.7, 0.4, ratio=0.0)

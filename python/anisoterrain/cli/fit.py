@@ -159,8 +159,9 @@ def _ridge_line(model, shortest_lag, shortest_text):
     "model_name",
     default="auto",
     show_default=True,
-    help="Model to fit: auto (fbs, cfbs, bands and scale-break fitted, the best by BIC), cfbs, fbs, "
-    "scale-break (two Hurst exponents and a break length), bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), afbf "
+    help="Model to fit: auto (fbs, cfbs, bands, scale-break, aniso-break and cfbs-break fitted, the best by BIC), "
+    "cfbs, fbs, scale-break (two Hurst exponents and a break length), aniso-break (the same with the lag stretched "
+    "along an azimuth), cfbs-break (a CFBS whose two processes break at one length), bands (hurst and sigma of 4 bands at 0/45/90/135 degrees), afbf "
     "(cosine Hurst function, constant topothesy at L), or any model that declares how it is fitted.",
 )
 @click.option(

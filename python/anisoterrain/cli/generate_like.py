@@ -16,7 +16,8 @@ from .options import dem_argument, erode_option, force_option, output_option, qu
     "model_name",
     default="auto",
     show_default=True,
-    help="Model to fit: auto (the best of fbs, cfbs, bands, scale-break by BIC), or force one: cfbs, fbs, ...",
+    help="Model to fit: auto (the best of fbs, cfbs, bands, scale-break, aniso-break, cfbs-break by BIC), or force "
+    "one: cfbs, fbs, ...",
 )
 @click.option(
     "--method",
@@ -50,6 +51,14 @@ from .options import dem_argument, erode_option, force_option, output_option, qu
     show_default=True,
     help="Multiply the generated part by a smooth log-normal amplitude so the increments are as heavy-tailed "
     "as DEM's (kappa at one pixel); auto: when DEM's kappa is measurably below a Gaussian's 1 (docs/real-dems.md).",
+)
+@click.option(
+    "--amplitude",
+    type=click.Choice(["centred", "fitted"]),
+    default="centred",
+    show_default=True,
+    help="centred: the fitted amplitude times one gain that centres the like's semivariogram on DEM's "
+    "(4 lags per octave, 1 px to a tenth of the side); fitted: the fitted amplitude as it is.",
 )
 @click.option("--lags", default=None, help="Lag lengths of the fit, 'L1,L2,...' or 'MIN:MAX:N' (as for fit).")
 @click.option("--dtype", type=click.Choice(["float32", "float64"]), default="float32", show_default=True)
@@ -93,6 +102,7 @@ def like(dem, output, band, force, quiet, **opts):
         trend_length=opts["trend_length"],
         residual_distribution=not opts["new_heights"],
         intermittency=opts["intermittency"],
+        amplitude=opts["amplitude"],
     )
     terrain = generate_like(
         dem,  # the DEM's Grid, read once by dem_argument
@@ -131,10 +141,10 @@ def _report(terrain, output):
     click.echo(
         f"intermittency: {terrain.attrs['intermittency']}, DEM's kappa at 1 px "
         f"{terrain.attrs['increment_kappa']:.3f}, sigma_g {terrain.attrs['intermittency_sigma']:.3f}, "
-        f"L {terrain.attrs['intermittency_length']:.4g} {terrain.attrs['units']}, "
-        f"gain {terrain.attrs['intermittency_gain']:.3f}",
+        f"L {terrain.attrs['intermittency_length']:.4g} {terrain.attrs['units']}",
         err=True,
     )
+    click.echo(f"variogram gain {terrain.attrs['variogram_gain']:.3f} ({terrain.attrs['amplitude']})", err=True)
     if "model_choice" in terrain.attrs:
         from ..fit.choice import Candidate, ModelChoice
 

@@ -14,7 +14,10 @@ evidence is counted as one curve's lags, ``n`` over the ``K`` azimuths. With ``n
 ``n_e`` an exact fBm field of 257^2 would choose the two-regime model on the bend that every
 finite field's long lags show. BIC rather than AIC (Akaike 1974, penalty ``2k``, reported too):
 its heavier penalty keeps an extra parameter only when it lowers the misfit clearly. The two-regime model is started at the scale
-break that :func:`anisoterrain.analysis.scale.fit_break` finds on the direction-averaged curve.
+break that :func:`anisoterrain.analysis.scale.fit_break` finds on the direction-averaged curve; its
+anisotropic forms from the fits that came before them (:func:`_two_regime_starts`): ``aniso-break``
+from the isotropic two-regime fit (stretch 1.5, the azimuth spread over half a turn), ``cfbs-break``
+from the CFBS fit (each axis' exponent on both sides of the two-regime fit's break).
 """
 
 from __future__ import annotations
@@ -33,7 +36,9 @@ __all__ = ["DEFAULT_CANDIDATES", "Candidate", "ModelChoice", "fit_best"]
 
 #: The models tried by default. AFBF is left out (one fit of its quadrature costs 10-50 s on a
 #: 400^2 DEM); ``bands``, its approximation by four 1-D bands, stands for it.
-DEFAULT_CANDIDATES = ("fbs", "cfbs", "bands", "scale-break")
+DEFAULT_CANDIDATES = ("fbs", "cfbs", "bands", "scale-break", "aniso-break", "cfbs-break")
+#: Candidates fitted from the starts of the others (:func:`_two_regime_starts`), in this order.
+_STARTED = ("scale-break", "aniso-break", "cfbs-break")
 
 
 @dataclass(frozen=True)
@@ -96,6 +101,38 @@ def _break_start(result: FitResult):
     return ScaleBreakFBS(h1, h2, sigma=sigma, break_length=found.lag / length)
 
 
+def _two_regime_starts(name, results, fitted):
+    """Starting models for the two-regime candidate ``name`` from the fits already in ``results``
+    (module docstring); ``fitted(model)`` fits a model (a name or a start) to the DEM."""
+    from ..models.base import CFBS
+    from ..models.scale_break import AnisotropicScaleBreak, CFBSScaleBreak, ScaleBreakFBS
+
+    if name == "scale-break":
+        first = next(iter(results.values()), None) or fitted("fbs")
+        start = _break_start(first)
+        return [] if start is None else [start]
+    iso = results.get("scale-break")
+    if iso is None or not isinstance(iso.model, ScaleBreakFBS):
+        return []
+    m = iso.model
+    if name == "aniso-break":
+        return [AnisotropicScaleBreak(m.hurst_below, m.hurst_above, m.sigma, m.break_length, ratio=1.5)]
+    cfbs = results.get("cfbs")
+    if cfbs is None or not isinstance(cfbs.model, CFBS):
+        return []
+    c = cfbs.model
+    b = m.break_length * iso.reference_length / cfbs.reference_length
+    same = CFBSScaleBreak(c.hx, c.hx, c.hy, c.hy, c.sigma_x, c.sigma_y, break_length=b, azimuth=c.azimuth)
+
+    def spread(h, step):  # the isotropic fit's bend, on one axis
+        return float(np.clip(h + step * (m.hurst_below - m.hurst_above) / 2, 0.02, 0.98))
+
+    bent = dataclasses.replace(
+        same, hx_below=spread(c.hx, 1), hx_above=spread(c.hx, -1), hy_below=spread(c.hy, 1), hy_above=spread(c.hy, -1)
+    )
+    return [same, bent]  # the CFBS itself (equal exponents: any b), and bent as the isotropic fit is
+
+
 def fit_best(dem, candidates=DEFAULT_CANDIDATES, *, options=None, pixel_size=None, threads=None, **keywords):
     """Fit every candidate model to ``dem`` and return the best by BIC, with the ranking.
 
@@ -126,17 +163,14 @@ def fit_best(dem, candidates=DEFAULT_CANDIDATES, *, options=None, pixel_size=Non
     if not names:
         raise AnisoterrainError("candidates must name at least one model, got none")
     grid = as_grid(dem, pixel_size=pixel_size)
-    results = {}
-    for name in names:
-        if name != "scale-break":
-            results[name] = fit(grid, name, options=options, threads=threads, **keywords)
-    if "scale-break" in names:
-        first = next(iter(results.values()), None) or fit(grid, "fbs", options=options, threads=threads, **keywords)
-        start = _break_start(first)
-        tries = [fit(grid, "scale-break", options=options, threads=threads, **keywords)]
-        if start is not None:
-            tries.append(fit(grid, start, options=options, threads=threads, **keywords))
-        results["scale-break"] = min(tries, key=lambda r: r.cost)
+
+    def fitted(model):
+        return fit(grid, model, options=options, threads=threads, **keywords)
+
+    results = {name: fitted(name) for name in names if name not in _STARTED}
+    for name in (n for n in _STARTED if n in names):
+        starts = _two_regime_starts(name, results, fitted)
+        results[name] = min([fitted(name)] + [fitted(s) for s in starts], key=lambda r: r.cost)
     ranked = sorted((_scored(name, r) for name, r in results.items()), key=lambda c: c.bic)
     choice = ModelChoice(tuple(ranked))
     return dataclasses.replace(results[choice.best], choice=choice)

@@ -4,7 +4,8 @@
   ``v(d)``, the displacement deviations of the generators), :class:`FBS`, :class:`CFBS`, :class:`FBM1D`;
 - ``bands``: :class:`Bands` (sums of 1D fBm along lattice directions) and :class:`AFBF` (a Hurst function
   of the direction, approximated by bands);
-- ``scale_break``: :class:`ScaleBreakFBS` (two Hurst exponents, below and above a break length);
+- ``scale_break``: :class:`ScaleBreakFBS` (two Hurst exponents, below and above a break length) and its
+  anisotropic forms :class:`AnisotropicScaleBreak` (a stretched lag) and :class:`CFBSScaleBreak` (a CFBS of two-regime processes);
 - ``spec``: which classes :func:`anisoterrain.fit` can fit and how (:class:`FitSpec`, the registry);
 - ``ridges``: the ridge direction of each model, as a compass bearing.
 
@@ -46,7 +47,7 @@ from .base import (  # noqa: F401
 )
 from .registry import fit_spec, fittable_models, model_from_dict, register
 from .ridges import ridge_bearing
-from .scale_break import ScaleBreakFBS
+from .scale_break import AnisotropicScaleBreak, CFBSScaleBreak, ScaleBreakFBS
 from .spec import FitSpec, FlatParameters
 
 __all__ = [
@@ -54,7 +55,9 @@ __all__ = [
     "CFBS",
     "FBM1D",
     "FBS",
+    "AnisotropicScaleBreak",
     "Bands",
+    "CFBSScaleBreak",
     "FitSpec",
     "FlatParameters",
     "Model",

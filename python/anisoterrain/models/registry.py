@@ -12,7 +12,7 @@ import numpy as np
 from .._shared.errors import AnisoterrainError
 from .bands import AFBF, Bands
 from .base import CFBS, FBS, Model
-from .scale_break import ScaleBreakFBS
+from .scale_break import AnisotropicScaleBreak, CFBSScaleBreak, ScaleBreakFBS
 from .spec import FitSpec
 
 __all__ = ["fit_spec", "fittable_models", "model_class", "model_from_dict", "register"]
@@ -99,7 +99,7 @@ def model_class(model):
 
 def _registered_models() -> dict:
     """``{name: class}`` of the models ``model_from_dict`` reads."""
-    return {cls.name: cls for cls in (FBS, CFBS, Bands, AFBF, ScaleBreakFBS)}
+    return {cls.name: cls for cls in (FBS, CFBS, Bands, AFBF, ScaleBreakFBS, AnisotropicScaleBreak, CFBSScaleBreak)}
 
 
 def model_from_dict(params: dict) -> Model:

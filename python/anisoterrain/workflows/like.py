@@ -6,7 +6,11 @@ smaller side, the scales a like must keep, :func:`like_lags`) and generates a te
 size and the fit's reference length, at the fitted amplitude: the fitted sigma at the DEM's own pixel
 size is used as it is, so the slopes and the semivariogram are the model's, not a rescaling's
 (``match_range=True`` maps the heights linearly onto the DEM's height range instead, as earlier
-releases did). The terrain is laid on the DEM's grid: the same shape, coordinates (hence extent and
+releases did). By default (``amplitude="centred"``) one gain, close to 1, then centres the like's
+semivariogram on the DEM's, in log over lags spaced four per octave from one pixel to a tenth of the
+smaller side (:func:`calibration_lags`): a finite field's variogram level wanders from seed to seed,
+and the rank transform and the intermittent amplitude below move it too; ``amplitude="fitted"``
+keeps the fitted level as it is. The gain is reported (``variogram_gain``). The terrain is laid on the DEM's grid: the same shape, coordinates (hence extent and
 transform), CRS and orientation (the model's azimuths are world azimuths, so a north-up DEM gets a
 north-up terrain with its ridges the same way), with the DEM's nodata points left as nodata.
 
@@ -27,7 +31,7 @@ A DEM whose increments are heavy-tailed (cliffs among flats: the Gaussianity rat
 residual's increments at one pixel below
 :data:`~anisoterrain.generation.intermittency.KAPPA_THRESHOLD`) gets **intermittent roughness** by
 default (``intermittency="auto"``): the generated part times a smooth log-normal amplitude whose
-sigma_g gives the like the DEM's kappa, its level centred on the DEM's semivariogram
+sigma_g gives the like the DEM's kappa at the same mean squared increment
 (:mod:`anisoterrain.generation.intermittency`, docs/real-dems.md#intermittent-roughness).
 
 A DEM whose pixels are not square (a geographic DEM, say) is generated on square pixels of the
@@ -50,14 +54,25 @@ import numpy as np
 from .._shared.errors import AnisoterrainError
 from .._shared.options import Bounds, Choice, Options, Real, Rule, take
 
-__all__ = ["TREND_FRACTION", "LikeSpec", "erode_like", "generate_like", "like_fit", "like_lags", "like_trend"]
+__all__ = [
+    "TREND_FRACTION",
+    "LikeSpec",
+    "calibration_lags",
+    "erode_like",
+    "generate_like",
+    "like_fit",
+    "like_lags",
+    "like_trend",
+]
 
 #: The default trend length as a fraction of the DEM's smaller side.
 TREND_FRACTION = 1 / 64
 #: The longest lag of the like's fit, as a fraction of the DEM's smaller side.
 LIKE_MAX_LAG_FRACTION = 0.1
-#: Steps of the gain that centres an intermittent like's semivariogram on the DEM's.
+#: Steps of the gain that centres a like's semivariogram on the DEM's.
 CALIBRATION_STEPS = 4
+#: Lags per octave at which the gain compares the semivariograms.
+CALIBRATION_PER_OCTAVE = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,6 +103,9 @@ class LikeSpec(Options):
         ratio kappa at one pixel, at the same variogram: "auto" when the DEM's kappa is below
         :data:`~anisoterrain.generation.intermittency.KAPPA_THRESHOLD` (heavy-tailed increments), "on"
         whatever it is, "off" never.
+    amplitude : {"centred", "fitted"}
+        "centred": the fitted amplitude times one gain that centres the like's semivariogram on the
+        DEM's in log over :func:`calibration_lags`; "fitted": the fitted amplitude as it is.
     """
 
     method: str = "fourier"
@@ -97,10 +115,12 @@ class LikeSpec(Options):
     trend_length: float | None = None
     residual_distribution: bool = True
     intermittency: str = "auto"
+    amplitude: str = "centred"
 
     rules: ClassVar[Mapping[str, Rule]] = {
         "dtype": Choice(("float32", "float64")),
         "intermittency": Choice(("auto", "off", "on")),
+        "amplitude": Choice(("centred", "fitted")),
         "trend_length": Real(Bounds(0.0, math.inf), " (meters)", optional=True),
     }
 
@@ -134,6 +154,16 @@ def like_lags(pixel, longest):
     knee = min(8.0 * pixel, longest)
     short = np.arange(1, int(knee / pixel)) * pixel
     return np.unique(np.concatenate([short, np.geomspace(knee, longest, 8)]))
+
+
+def calibration_lags(shape):
+    """The lags (whole pixels) at which a like's semivariogram is centred on its DEM's: from 1 to a tenth
+    of the smaller side of ``shape``, :data:`CALIBRATION_PER_OCTAVE` per octave (every octave weighs the
+    same, as in the fit's log-log plot; the many long lags of a linear spacing, whose level wanders most
+    from seed to seed, would decide it otherwise)."""
+    longest = max(min(shape) // 10, 1)
+    count = CALIBRATION_PER_OCTAVE * max(int(math.ceil(math.log2(longest))), 1) + 1
+    return np.unique(np.round(np.geomspace(1.0, longest, count)).astype(int))
 
 
 def like_fit(grid, model=None, threads=None, fit_options=None):
@@ -215,33 +245,33 @@ def _intermittent(grid, field, kept, spec, seed):
     """The like's heights (:func:`_composed`) from ``field``, the generated part, multiplied around its
     mean by the amplitude field fitted to the DEM's residual (its heights minus the ``kept`` trend, a pair
     ``(trend or None, valid)``; :func:`~anisoterrain.generation.intermittency.fit_intermittency`,
-    ``spec.intermittency``) and by a gain that centres the like's semivariogram on the DEM's, in log over
-    the whole-pixel lags up to a tenth of the smaller side (:data:`CALIBRATION_STEPS` steps of
-    :func:`~anisoterrain.generation.intermittency.variogram_gain`): the fitted amplitude is the Gaussian
-    conversion ``E[df^2] = (pi/2) (E|df|)^2`` of the fitted mean absolute increments, which a scale mixture
-    does not keep. Returns the heights and the attributes: ``amplitude``, ``intermittency`` ("on" or
-    "off", and the mode), ``intermittency_sigma``, ``intermittency_length`` (meters),
-    ``intermittency_gain`` and ``increment_kappa`` (the residual's, at one pixel)."""
+    ``spec.intermittency``) and, with ``spec.amplitude`` "centred", by a gain that centres the like's
+    semivariogram on the DEM's in log over :func:`calibration_lags` (:data:`CALIBRATION_STEPS` steps of
+    :func:`~anisoterrain.generation.intermittency.variogram_gain`, since the rank transform of
+    :func:`_composed` moves the level a little). Returns the heights and the attributes: ``amplitude``,
+    ``intermittency`` ("on" or "off", and the mode), ``intermittency_sigma``, ``intermittency_length``
+    (meters), ``variogram_gain`` and ``increment_kappa`` (the residual's, at one pixel)."""
     from ..generation.intermittency import amplitude_field, fit_intermittency, variogram_gain
 
     trend, valid = kept
     dem = np.asarray(grid.heights, dtype=float)
     fitted = fit_intermittency(dem if trend is None else dem - trend, grid.pixel_size, spec.intermittency)
-    gain = 1.0
     if fitted.sigma > 0:
         dx, dy = grid.pixel_size
         amplitude = amplitude_field(field.shape, fitted.sigma, (fitted.length / dy, fitted.length / dx), seed=seed)
         field = (field - field.mean()) * amplitude
-        lags = np.arange(1, max(min(grid.shape) // 10, 1) + 1)
+    gain = 1.0
+    if spec.amplitude == "centred":
+        lags = calibration_lags(grid.shape)
         for _ in range(CALIBRATION_STEPS):
             like = np.where(valid, _composed(grid, gain * field, trend, valid, spec), np.nan)
             gain *= variogram_gain(like, dem, lags)
     attrs = {
-        "amplitude": "fitted" if fitted.sigma == 0 else "centred on the DEM's semivariogram",
+        "amplitude": "fitted" if spec.amplitude == "fitted" else "fitted, centred on the DEM's semivariogram",
         "intermittency": f"{'on' if fitted.sigma > 0 else 'off'} ({spec.intermittency})",
         "intermittency_sigma": fitted.sigma,
         "intermittency_length": fitted.length,
-        "intermittency_gain": gain,
+        "variogram_gain": gain,
         "increment_kappa": fitted.kappa,
     }
     return _composed(grid, gain * field, trend, valid, spec), attrs
@@ -284,7 +314,7 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
     seed : int
         Seed of the new terrain.
     spec : LikeSpec, optional
-        ``method``, ``dtype``, ``keep_nodata``, ``match_range``, ``trend_length``
+        ``method``, ``dtype``, ``keep_nodata``, ``match_range``, ``trend_length``, ``amplitude``, ...
         (:class:`LikeSpec`), or those as keywords.
     threads : int, optional
     **keywords
@@ -297,14 +327,15 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
     xarray.DataArray
         The DEM's dims and coordinates, its ``crs`` attribute; attributes ``model``, ``model_params``,
         ``reference_length``, ``units``, ``seed``, ``method``, ``like`` (the source), ``fit_rms``,
-        ``amplitude`` ("fitted" or "matched to the DEM's height range"), ``trend_length`` and, for a
+        ``amplitude`` ("fitted", "fitted, centred on the DEM's semivariogram" or "matched to the DEM's
+        height range"), ``variogram_gain``, ``trend_length``, the intermittency's attributes and, for a
         chosen model, ``model_choice`` (JSON of every candidate's criteria).
 
     Examples
     --------
     >>> import anisoterrain as at
     >>> dem = at.generate(at.FBS(0.7), 129, seed=1, method="stein", relief=50.0)
-    >>> new = at.generate_like(dem, "fbs", seed=2, trend_length=0)
+    >>> new = at.generate_like(dem, "fbs", seed=2, trend_length=0, amplitude="fitted")
     >>> new.shape == dem.shape, new.attrs["amplitude"]
     (True, 'fitted')
     >>> bool(at.generate_like(dem, "fbs", seed=2, match_range=True).max() == dem.max())
