@@ -31,6 +31,7 @@ RUNS = {
     "sar_geometry_figure.py": ["{tmp}"],
     "make_orbit_file.py": ["{tmp}"],
     "sar_orbit.py": ["{tmp}"],
+    "two_regime_models.py": ["{tmp}", "129"],
 }
 
 
