@@ -1,5 +1,7 @@
 """generate like: the fitted amplitude kept (or the range matched), the trend and height distribution, no plaid."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -97,3 +99,17 @@ def test_cli_like_reports_amplitude_and_choice(isotropic, tmp_path, run):
     assert fitted.exit_code == 0 and "variogram gain 1.000 (fitted)" in fitted.stderr
     bad = run(["generate", "like", path, "-o", out, "--force", "--method", "stein", "--trend-length", 5])
     assert bad.exit_code == 2 and "trend_length must be 0" in bad.stderr
+
+
+def test_the_like_window_on_a_small_dem():
+    """On a DEM whose tenth is under 16 pixels the like's fit ends at LIKE_MIN_LONGEST_PX, and every one of the
+    fit's 36 directions has its three lattice lags already at 12 pixels (10 is too short)."""
+    from anisoterrain.workflows.like import LIKE_MIN_LONGEST_PX, like_fit, like_lags
+
+    dem = at.generate(at.FBS(0.7), 97, seed=1, method="stein", pixel_size=2.0)
+    fitted = like_fit(at.grid.as_grid(dem), "fbs")
+    # the reference length is the middle of the requested lags, 1 to 16 pixels (of 2 m)
+    assert fitted.reference_length == pytest.approx(math.sqrt(2.0 * LIKE_MIN_LONGEST_PX * 2.0))
+    assert min(len(v) for v in at.fit(dem, "fbs", blocks=0, lags=like_lags(2.0, 24.0)).analysis.lags) >= 3
+    with pytest.raises(ValueError, match="too small for the lags"):
+        at.fit(dem, "fbs", blocks=0, lags=like_lags(2.0, 20.0))

@@ -4,10 +4,12 @@ Measured by plain NumPy here (not by the package's estimators), over five seeds 
 90th-percentile slope within 15 % of the DEM's, its semivariogram (rows and columns pooled) within 25 % at
 every whole-pixel lag up to a tenth of the smaller side, its hypsometric integral (the elevation-relief
 ratio (mean - min) / (max - min), Pike & Wilson 1971) within 0.05, and its plaid index no more than 0.1
-above the DEM's. Vancouver Island's increments are far from Gaussian (kappa 0.53 at one pixel): its like meets
-the targets with the intermittent amplitude (generation.intermittency), which ``intermittency="auto"`` turns
-on there and not on the LiDAR DEM or Jacksboro. The Grand Canyon and Carrizo still miss (docs/real-dems.md
-says by how much), not held here.
+above the DEM's. Five landscapes and pixel sizes: a 1 m LiDAR DEM, Jacksboro (83 m, UTM), the Grand Canyon
+(62 m, UTM), Carrizo (2 m LiDAR) and Vancouver Island (2.4 km, UTM, with bathymetry); three have nodata at
+the edges. Three have heavy-tailed increments (kappa near 0.5-0.6 at one pixel): their likes meet the
+targets with the intermittent amplitude (generation.intermittency), which ``intermittency="auto"`` turns on
+there and not on the LiDAR DEM or Jacksboro; the Grand Canyon and Carrizo need an anisotropic two-regime
+model (aniso-break, cfbs-break), which the model choice picks.
 """
 
 import numpy as np
@@ -86,6 +88,20 @@ def test_like_of_vancouver_island_with_intermittent_roughness():
     _check_likes(grid, intermittent=True)
 
 
+@pytest.mark.slow
+def test_like_of_the_grand_canyon():
+    from anisoterrain.grid import as_grid
+
+    grid = as_grid(grand_canyon_utm())
+    assert grid.missing.any()
+    _check_likes(grid, intermittent=True)
+
+
+@pytest.mark.slow
+def test_like_of_carrizo():
+    _check_likes(carrizo_grid(), intermittent=True)
+
+
 def _kappa_1px(h):
     """(pi/2) (E|df|)^2 / E[df^2] at one pixel along rows and columns: 1 for Gaussian increments."""
     d = np.concatenate([np.ravel(h[:, 1:] - h[:, :-1]), np.ravel(h[1:] - h[:-1])])
@@ -93,10 +109,10 @@ def _kappa_1px(h):
     return np.pi / 2 * np.mean(np.abs(d)) ** 2 / np.mean(d * d)
 
 
-def test_the_missed_dems_have_heavy_tailed_increments(tmp_path):
-    """The cause docs/real-dems.md gives for the misses: E|X| = sqrt(2/pi) sd(X) for a Gaussian X, so kappa is
-    1 for Gaussian increments (an exact fBm reads within 0.03 of it); the Grand Canyon and Carrizo, whose likes
-    miss, read below 0.7, the LiDAR DEM and Jacksboro, whose likes meet the targets, above 0.9."""
+def test_heavy_tailed_dems_are_told_apart(tmp_path):
+    """What ``intermittency="auto"`` turns on: E|X| = sqrt(2/pi) sd(X) for a Gaussian X, so kappa is 1 for
+    Gaussian increments (an exact fBm reads within 0.03 of it); the Grand Canyon and Carrizo read below 0.7,
+    the LiDAR DEM and Jacksboro above 0.9."""
     from anisoterrain.grid import as_grid
     from anisoterrain.io import read_dem, reproject
 

@@ -69,6 +69,10 @@ __all__ = [
 TREND_FRACTION = 1 / 64
 #: The longest lag of the like's fit, as a fraction of the DEM's smaller side.
 LIKE_MAX_LAG_FRACTION = 0.1
+#: The shortest longest lag of the like's fit, in pixels, on a DEM whose tenth is shorter: each of the fit's
+#: 36 directions has three lattice lags from 12 pixels on (tests/test_like.py). Shorter than the estimator's
+#: default floor (32 pixels): on a small DEM that floor is a third of the side, far past the scales a like keeps.
+LIKE_MIN_LONGEST_PX = 16
 #: Steps of the gain that centres a like's semivariogram on the DEM's.
 CALIBRATION_STEPS = 4
 #: Lags per octave at which the gain compares the semivariograms.
@@ -147,8 +151,8 @@ def like_trend(grid, length):
 
 
 def like_lags(pixel, longest):
-    """The lags of the like's fit (up to a tenth of the smaller side, or the estimator's floor of 32 pixels
-    on a small DEM): every whole pixel from 1 to 7 (where the slopes are decided, so
+    """The lags of the like's fit (up to a tenth of the smaller side, or :data:`LIKE_MIN_LONGEST_PX` on a small
+    DEM): every whole pixel from 1 to 7 (where the slopes are decided, so
     they weigh in the fit as the short-lag regime does in a slope map), then 8 log-spaced lags from
     8 pixels to ``longest`` (in the unit of ``pixel``)."""
     knee = min(8.0 * pixel, longest)
@@ -179,12 +183,10 @@ def like_fit(grid, model=None, threads=None, fit_options=None):
     if fit_options.get("options") is None:
         fit_options.setdefault("blocks", 0)  # the standard errors are not needed here
         if fit_options.get("lags") is None:
-            from ..analysis.directional import DEFAULT_MIN_LONGEST_LAG
-
             px = min(grid.pixel_size)
             side = min(grid.shape[0] * grid.pixel_size[1], grid.shape[1] * grid.pixel_size[0])
-            # a tenth of the side, but no shorter than the estimator's floor (every azimuth needs its lags)
-            longest = max(LIKE_MAX_LAG_FRACTION * side, min(DEFAULT_MIN_LONGEST_LAG * px, side / 2))
+            # a tenth of the side, but no shorter than LIKE_MIN_LONGEST_PX (every azimuth needs its lags)
+            longest = max(LIKE_MAX_LAG_FRACTION * side, min(LIKE_MIN_LONGEST_PX * px, side / 2))
             fit_options["lags"] = like_lags(px, longest)
         # L at the lag window's middle, the fit's default for every family closed under a change of L; an
         # AFBF's scan of L is skipped (the like is generated at the L it was fitted at either way)
