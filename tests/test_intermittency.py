@@ -46,7 +46,7 @@ def test_like_of_a_gaussian_field_leaves_intermittency_off():
     dem = at.generate(at.FBS(0.6), 129, seed=3, method="stein", dtype="float64", relief=40.0)
     like = at.generate_like(dem, "fbs", seed=1, dtype="float64")
     assert like.attrs["intermittency"] == "off (auto)" and like.attrs["intermittency_sigma"] == 0.0
-    assert like.attrs["amplitude"] == "fitted"
+    assert like.attrs["amplitude"] == "fitted, centred on the DEM's semivariogram"
     assert abs(increment_kappa(like.values) - 1) < 0.05  # a Gaussian DEM's kappa sits within 0.01 (above)
     forced = at.generate_like(dem, "fbs", seed=1, dtype="float64", intermittency="on")
     assert forced.attrs["intermittency"] == "on (on)" and forced.attrs["intermittency_sigma"] > 0
@@ -132,6 +132,6 @@ def test_cli_intermittency_option(tmp_path, run):
     write_dem(path, rough, force=True)
     forced = run(["generate", "like", path, "-o", out, "--force", "--model", "fbs", "--intermittency", "on"])
     assert forced.exit_code == 0 and "intermittency: on (on)" in forced.stderr
-    assert "amplitude: centred on the DEM's semivariogram" in forced.stderr
+    assert "amplitude: fitted, centred on the DEM's semivariogram" in forced.stderr
     bad = run(["generate", "like", path, "-o", out, "--force", "--intermittency", "sometimes"])
     assert bad.exit_code == 2
