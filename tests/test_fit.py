@@ -201,6 +201,7 @@ def test_cli_fit_and_generate_like_on_jacksboro(jacksboro_tif, tmp_path):
     import rasterio
 
     from anisoterrain.cli import main
+    from anisoterrain.fit import DEFAULT_CANDIDATES
 
     path, _ = jacksboro_tif
     out_json, out_png, out_tif = tmp_path / "fit.json", tmp_path / "fit.png", tmp_path / "like.tif"
@@ -209,10 +210,10 @@ def test_cli_fit_and_generate_like_on_jacksboro(jacksboro_tif, tmp_path):
     assert done.value.code == 0
     record = json.loads(out_json.read_text())
     assert record["units"] == "m" and out_png.stat().st_size > 0
-    # --model auto: the four candidates ranked by BIC, the best fitted; Jacksboro's increments break between
+    # --model auto: the six candidates ranked by BIC, the best fitted; Jacksboro's increments break between
     # scales (a significant break by the analysis' own F test), and the two-regime model is the one chosen
     ranked = [c["model"] for c in record["choice"]["candidates"]]
-    assert sorted(ranked) == ["bands", "cfbs", "fbs", "scale-break"] and record["model"]["model"] == ranked[0]
+    assert sorted(ranked) == sorted(DEFAULT_CANDIDATES) and record["model"]["model"] == ranked[0]
     from anisoterrain.analysis import hurst_by_scale
 
     assert hurst_by_scale(path).scale_break.significant and ranked[0] == "scale-break"
