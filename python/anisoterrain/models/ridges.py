@@ -26,6 +26,10 @@ bearing 19.98.
 >>> from anisoterrain.models.bands import Bands
 >>> round(ridge_bearing(Bands([0.3, 0.5, 0.7, 0.5], ridge_bearing=20.0)), 2)
 19.98
+
+The two-regime models: a stretched lag (:class:`~anisoterrain.models.AnisotropicScaleBreak`, stretch a > 1
+along its azimuth) is rough along its azimuth, so its ridges run across it (along it for a < 1; none for
+a = 1); a CFBS-break takes the CFBS rule on its short-lag exponents (the regime where slopes are decided).
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ from __future__ import annotations
 from .._shared.directions import axis_bearing, azimuth_to_bearing
 from .bands import Bands, bands_azimuth_for_ridge, roughest_band
 from .base import _smooth_axis, cfbs_azimuth_for_ridge
+from .scale_break import AnisotropicScaleBreak, CFBSScaleBreak
 
 __all__ = ["bands_azimuth_for_ridge", "cfbs_azimuth_for_ridge", "ridge_bearing", "roughest_band"]
 
@@ -57,17 +62,27 @@ def ridge_bearing(model):
     >>> from anisoterrain.models.bands import Bands
     >>> ridge_bearing(Bands([0.3, 0.6], azimuth=[135.0, 45.0]))
     45.0
+    >>> from anisoterrain.models import AnisotropicScaleBreak
+    >>> ridge_bearing(AnisotropicScaleBreak(0.8, 0.4, ratio=2.0, azimuth=0.0))  # rough along east: ridges run north
+    0.0
     """
     if isinstance(model, Bands):
         rough = roughest_band(model.hurst, model.sigma)
         if rough is None:
             return None
         return axis_bearing(azimuth_to_bearing(model.azimuth[rough] + 90.0))
-    if not all(hasattr(model, name) for name in ("hx", "hy", "azimuth")):
+    if isinstance(model, AnisotropicScaleBreak):
+        if model.ratio == 1.0:
+            return None
+        return axis_bearing(azimuth_to_bearing(model.azimuth + (90.0 if model.ratio > 1.0 else 0.0)))
+    if isinstance(model, CFBSScaleBreak):
+        axis = _smooth_axis(model.hx_below, model.hy_below, model.sigma_x, model.sigma_y)
+    elif not all(hasattr(model, name) for name in ("hx", "hy", "azimuth")):
         return None
-    axis = _smooth_axis(
-        model.hx, model.hy, getattr(model, "sigma_x", 1.0), getattr(model, "sigma_y", 1.0), getattr(model, "p", 0.5)
-    )
+    else:
+        axis = _smooth_axis(
+            model.hx, model.hy, getattr(model, "sigma_x", 1.0), getattr(model, "sigma_y", 1.0), getattr(model, "p", 0.5)
+        )
     if axis is None:
         return None
     azimuth = model.azimuth if axis == "x" else model.azimuth + 90.0
