@@ -6,7 +6,7 @@ use std::borrow::Cow;
 
 use anisoterrain_core::estimate::{
     blocked_interpolated_increments, blocked_lattice_increments, interpolated_increments,
-    lattice_increments, Blocked, Grid, IncrementSum, Sample,
+    lattice_increments, Blocked, Grid, IncrementSum, Moment, Sample,
 };
 use anisoterrain_core::threads::with_threads;
 use numpy::ndarray::Array3;
@@ -43,36 +43,39 @@ fn to_arrays<'py>(py: Python<'py>, stats: Vec<IncrementSum>) -> PyResult<Bound<'
     )
 }
 
+/// A whole-grid kernel over `T` with its lags and moment.
+type Kernel<T, L> = fn(Grid<'_, T>, &[L], Moment) -> anisoterrain_core::Result<Vec<IncrementSum>>;
+
 /// Run one kernel on a float32 or float64 2-D array, without the GIL.
 fn run<'py, L: Sync>(
     py: Python<'py>,
     dem: &Bound<'py, PyAny>,
-    lags: &[L],
+    (lags, moment): (&[L], Moment),
     threads: Option<usize>,
-    kernel32: fn(Grid<'_, f32>, &[L]) -> anisoterrain_core::Result<Vec<IncrementSum>>,
-    kernel64: fn(Grid<'_, f64>, &[L]) -> anisoterrain_core::Result<Vec<IncrementSum>>,
+    kernel32: Kernel<f32, L>,
+    kernel64: Kernel<f64, L>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     fn go<T: Sample + numpy::Element, L: Sync>(
         py: Python<'_>,
         dem: PyReadonlyArray2<'_, T>,
-        lags: &[L],
+        (lags, moment): (&[L], Moment),
         threads: Option<usize>,
-        kernel: fn(Grid<'_, T>, &[L]) -> anisoterrain_core::Result<Vec<IncrementSum>>,
+        kernel: Kernel<T, L>,
     ) -> PyResult<Vec<IncrementSum>> {
         let (values, rows, cols) = contiguous(&dem);
         let values: &[T] = &values;
         py.detach(|| {
             with_threads(threads, || {
-                Grid::new(values, rows, cols).and_then(|g| kernel(g, lags))
+                Grid::new(values, rows, cols).and_then(|g| kernel(g, lags, moment))
             })
         })
         .map_err(to_py)?
         .map_err(to_py)
     }
     let stats = if let Ok(a) = dem.extract::<PyReadonlyArray2<'py, f32>>() {
-        go(py, a, lags, threads, kernel32)?
+        go(py, a, (lags, moment), threads, kernel32)?
     } else if let Ok(a) = dem.extract::<PyReadonlyArray2<'py, f64>>() {
-        go(py, a, lags, threads, kernel64)?
+        go(py, a, (lags, moment), threads, kernel64)?
     } else {
         return Err(PyTypeError::new_err(
             "dem must be a 2-D float32 or float64 NumPy array",
@@ -81,27 +84,29 @@ fn run<'py, L: Sync>(
     to_arrays(py, stats)
 }
 
-/// Sums and counts of |f(r + dy, c + dx) - f(r, c)| over the pairs where both points are
-/// finite, for each lag of `lags`, an (n, 2) array of (dx, dy) (dx along the columns, dy
-/// along the rows): int64 lattice vectors, or with `interpolate=True` float64 offsets whose
-/// far point is interpolated bilinearly (a pair counts when every tap it reads is finite).
-/// `dem` is a 2-D float32 or float64 array, NaN = missing. Returns (sums float64 (n,),
-/// counts uint64 (n,)).
+/// Sums and counts of |f(r + dy, c + dx) - f(r, c)|^moment (moment 1 or 2) over the pairs
+/// where both points are finite, for each lag of `lags`, an (n, 2) array of (dx, dy) (dx along
+/// the columns, dy along the rows): int64 lattice vectors, or with `interpolate=True` float64
+/// offsets whose far point is interpolated bilinearly (a pair counts when every tap it reads
+/// is finite). `dem` is a 2-D float32 or float64 array, NaN = missing. Returns (sums float64
+/// (n,), counts uint64 (n,)).
 #[pyfunction]
-#[pyo3(signature = (dem, lags, *, interpolate=false, threads=None))]
+#[pyo3(signature = (dem, lags, *, interpolate=false, moment=1, threads=None))]
 pub fn increment_sums<'py>(
     py: Python<'py>,
     dem: &Bound<'py, PyAny>,
     lags: &Bound<'py, PyAny>,
     interpolate: bool,
+    moment: u32,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyTuple>> {
+    let moment = Moment::from_order(moment).map_err(to_py)?;
     if interpolate {
         let lags = pairs(&typed::<f64>(lags, "float64 (interpolate=True)")?)?;
         run(
             py,
             dem,
-            &lags,
+            (&lags, moment),
             threads,
             interpolated_increments::<f32>,
             interpolated_increments::<f64>,
@@ -111,7 +116,7 @@ pub fn increment_sums<'py>(
         run(
             py,
             dem,
-            &lags,
+            (&lags, moment),
             threads,
             lattice_increments::<f32>,
             lattice_increments::<f64>,
@@ -141,26 +146,27 @@ fn pairs<T: numpy::Element + Copy>(lags: &PyReadonlyArray2<'_, T>) -> PyResult<V
 }
 
 /// A blocked kernel over `T` with its lags and block size.
-type BlockedKernel<T, L> = fn(Grid<'_, T>, &[L], usize) -> anisoterrain_core::Result<Blocked>;
+type BlockedKernel<T, L> =
+    fn(Grid<'_, T>, &[L], usize, Moment) -> anisoterrain_core::Result<Blocked>;
 
 /// The sums of `increment_sums` split by the square block (`block` x `block` base points) of
 /// each pair's base point: (sums float64, counts uint64), each of shape (blocks down, blocks
 /// across, n lags). What a spatial block bootstrap resamples.
 #[pyfunction]
-#[pyo3(signature = (dem, lags, block, *, interpolate=false, threads=None))]
+#[pyo3(signature = (dem, lags, block, *, interpolate=false, moment=1, threads=None))]
 pub fn block_increment_sums<'py>(
     py: Python<'py>,
     dem: &Bound<'py, PyAny>,
     lags: &Bound<'py, PyAny>,
     block: usize,
     interpolate: bool,
+    moment: u32,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     fn go<T: Sample + numpy::Element, L: Sync>(
         py: Python<'_>,
         dem: PyReadonlyArray2<'_, T>,
-        lags: &[L],
-        block: usize,
+        (lags, block, moment): (&[L], usize, Moment),
         threads: Option<usize>,
         kernel: BlockedKernel<T, L>,
     ) -> PyResult<Blocked> {
@@ -168,7 +174,7 @@ pub fn block_increment_sums<'py>(
         let values: &[T] = &values;
         py.detach(|| {
             with_threads(threads, || {
-                Grid::new(values, rows, cols).and_then(|g| kernel(g, lags, block))
+                Grid::new(values, rows, cols).and_then(|g| kernel(g, lags, block, moment))
             })
         })
         .map_err(to_py)?
@@ -177,35 +183,35 @@ pub fn block_increment_sums<'py>(
     fn typed_run<'py, L: Sync>(
         py: Python<'py>,
         dem: &Bound<'py, PyAny>,
-        lags: &[L],
-        block: usize,
+        job: (&[L], usize, Moment),
         threads: Option<usize>,
         kernels: (BlockedKernel<f32, L>, BlockedKernel<f64, L>),
     ) -> PyResult<Blocked> {
         if let Ok(a) = dem.extract::<PyReadonlyArray2<'py, f32>>() {
-            go(py, a, lags, block, threads, kernels.0)
+            go(py, a, job, threads, kernels.0)
         } else if let Ok(a) = dem.extract::<PyReadonlyArray2<'py, f64>>() {
-            go(py, a, lags, block, threads, kernels.1)
+            go(py, a, job, threads, kernels.1)
         } else {
             Err(PyTypeError::new_err(
                 "dem must be a 2-D float32 or float64 NumPy array",
             ))
         }
     }
+    let moment = Moment::from_order(moment).map_err(to_py)?;
     let out = if interpolate {
         let lags = pairs(&typed::<f64>(lags, "float64 (interpolate=True)")?)?;
         let kernels = (
             blocked_interpolated_increments::<f32> as BlockedKernel<f32, (f64, f64)>,
             blocked_interpolated_increments::<f64> as BlockedKernel<f64, (f64, f64)>,
         );
-        typed_run(py, dem, &lags, block, threads, kernels)?
+        typed_run(py, dem, (&lags, block, moment), threads, kernels)?
     } else {
         let lags = pairs(&typed::<i64>(lags, "int64 (interpolate=False)")?)?;
         let kernels = (
             blocked_lattice_increments::<f32> as BlockedKernel<f32, (i64, i64)>,
             blocked_lattice_increments::<f64> as BlockedKernel<f64, (i64, i64)>,
         );
-        typed_run(py, dem, &lags, block, threads, kernels)?
+        typed_run(py, dem, (&lags, block, moment), threads, kernels)?
     };
     let shape = (
         out.blocks_down,

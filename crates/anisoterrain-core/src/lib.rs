@@ -33,7 +33,7 @@
 //! mean absolute increment along the rows:
 //!
 //! ```
-//! use anisoterrain_core::estimate::{lattice_increments, Grid};
+//! use anisoterrain_core::estimate::{lattice_increments, Grid, Moment};
 //! use anisoterrain_core::mpd2d::{LevelSd, Mpd2d, Net};
 //! use anisoterrain_core::region::Region;
 //!
@@ -53,7 +53,7 @@
 //! assert_eq!(&part[..6], &whole[10 * 33 + 5..10 * 33 + 11]);
 //!
 //! // Sum and count of |f(r, c + 1) - f(r, c)| over the 33 x 33 grid.
-//! let stats = lattice_increments(Grid::new(&whole, 33, 33)?, &[(1, 0)])?;
+//! let stats = lattice_increments(Grid::new(&whole, 33, 33)?, &[(1, 0)], Moment::Abs)?;
 //! assert_eq!(stats[0].count, 33 * 32);
 //! assert!(stats[0].mean().unwrap() > 0.0);
 //!

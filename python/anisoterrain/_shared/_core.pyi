@@ -108,11 +108,12 @@ def increment_sums(
     lags: npt.NDArray[np.int64] | npt.NDArray[np.float64],
     *,
     interpolate: bool = False,
+    moment: int = 1,
     threads: int | None = None,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.uint64]]:
-    """Per lag (dx, dy): the sum of |f(r + dy, c + dx) - f(r, c)| over the pairs where every
-    point read is finite, and their count; int64 lattice vectors, or float64 offsets with the
-    far point interpolated bilinearly when ``interpolate``."""
+    """Per lag (dx, dy): the sum of |f(r + dy, c + dx) - f(r, c)| ** moment (``moment`` 1 or 2)
+    over the pairs where every point read is finite, and their count; int64 lattice vectors, or
+    float64 offsets with the far point interpolated bilinearly when ``interpolate``."""
 
 def block_increment_sums(
     dem: npt.NDArray[np.float32] | npt.NDArray[np.float64],
@@ -120,6 +121,7 @@ def block_increment_sums(
     block: int,
     *,
     interpolate: bool = False,
+    moment: int = 1,
     threads: int | None = None,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.uint64]]:
     """The sums and counts of ``increment_sums`` split by the ``block`` x ``block`` block of each

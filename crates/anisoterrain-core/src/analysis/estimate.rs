@@ -5,11 +5,12 @@
 //! point) and a lag `(dx, dy)` (`dx` along the columns, `dy` along the rows) this computes
 //!
 //! ```text
-//!   S(dx, dy) = sum |f(r + dy, c + dx) - f(r, c)|,   N(dx, dy) = number of terms,
+//!   S_q(dx, dy) = sum |f(r + dy, c + dx) - f(r, c)|^q,   N(dx, dy) = number of terms,
 //! ```
 //!
-//! over every node `(r, c)` for which both points lie in the grid and are finite. The
-//! estimator's mean absolute increment E|f(x + d) - f(x)| is `S / N`.
+//! over every node `(r, c)` for which both points lie in the grid and are finite, for the
+//! [`Moment`] `q` = 1 (the madogram: the mean absolute increment E|f(x + d) - f(x)| is
+//! `S_1 / N`) or `q` = 2 (the variogram: E[(f(x + d) - f(x))^2] = 2 gamma(d) is `S_2 / N`).
 //!
 //! Two variants:
 //! - [`lattice_increments`]: integer lags, the points themselves;
@@ -77,33 +78,67 @@ impl<'a, T: Height> Grid<'a, T> {
     }
 }
 
-/// The sum of absolute increments at one lag and the number of pairs in it.
+/// Which power of the increments the kernels sum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Moment {
+    /// q = 1: |df|, the madogram's sums.
+    #[default]
+    Abs,
+    /// q = 2: df^2, the variogram's sums.
+    Square,
+}
+
+impl Moment {
+    /// The moment of order `q`, 1 or 2.
+    pub fn from_order(q: u32) -> Result<Self> {
+        match q {
+            1 => Ok(Moment::Abs),
+            2 => Ok(Moment::Square),
+            _ => Err(CoreError::invalid("moment", "1 or 2", q.to_string())),
+        }
+    }
+}
+
+/// One increment's term: |d| for q = 1, d * d for q = 2 (one correctly rounded operation
+/// either way, which the SIMD paths repeat bit for bit).
+#[inline(always)]
+fn term<const SQUARE: bool>(d: f64) -> f64 {
+    if SQUARE {
+        d * d
+    } else {
+        d.abs()
+    }
+}
+
+/// The sum of the increments' terms (|df| or df^2, see [`Moment`]) at one lag and the number
+/// of pairs in it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct IncrementSum {
-    /// Sum of the absolute increments.
+    /// Sum of the increments' terms.
     pub sum: f64,
     /// Number of pairs summed (both points finite and inside the grid).
     pub count: u64,
 }
 
 impl IncrementSum {
-    /// The mean absolute increment, or `None` when no pair was valid.
+    /// The mean term (E|df| or E[df^2]), or `None` when no pair was valid.
     pub fn mean(&self) -> Option<f64> {
         (self.count > 0).then(|| self.sum / self.count as f64)
     }
 }
 
-/// Sums and counts of |f(r + dy, c + dx) - f(r, c)| for integer lags `(dx, dy)`.
+/// Sums and counts of |f(r + dy, c + dx) - f(r, c)|^q for integer lags `(dx, dy)`.
 ///
 /// Every lag must be non-zero with `|dx| < cols` and `|dy| < rows`.
 pub fn lattice_increments<T: Sample>(
     grid: Grid<'_, T>,
     lags: &[(i64, i64)],
+    moment: Moment,
 ) -> Result<Vec<IncrementSum>> {
-    reduce_lags(grid, lags, Stencil::lattice)
+    reduce_lags(grid, lags, moment, Stencil::lattice)
 }
 
-/// Sums and counts of |f~(r + dy, c + dx) - f(r, c)| for real-valued lags `(dx, dy)`, with
+/// Sums and counts of |f~(r + dy, c + dx) - f(r, c)|^q for real-valued lags `(dx, dy)`, with
 /// `f~` the bilinear interpolation of the grid.
 ///
 /// With `ix = floor(dx)`, `fx = dx - ix` (likewise `iy`, `fy`):
@@ -119,8 +154,9 @@ pub fn lattice_increments<T: Sample>(
 pub fn interpolated_increments<T: Sample>(
     grid: Grid<'_, T>,
     lags: &[(f64, f64)],
+    moment: Moment,
 ) -> Result<Vec<IncrementSum>> {
-    reduce_lags(grid, lags, Stencil::interpolated)
+    reduce_lags(grid, lags, moment, Stencil::interpolated)
 }
 
 /// The sums of [`lattice_increments`] split by the spatial block of each pair's base point:
@@ -130,8 +166,9 @@ pub fn blocked_lattice_increments<T: Sample>(
     grid: Grid<'_, T>,
     lags: &[(i64, i64)],
     block: usize,
+    moment: Moment,
 ) -> Result<Blocked> {
-    blocked(grid, lags, block, Stencil::lattice)
+    blocked(grid, lags, (block, moment), Stencil::lattice)
 }
 
 /// The sums of [`interpolated_increments`] split by the spatial block of each pair's base point
@@ -140,8 +177,9 @@ pub fn blocked_interpolated_increments<T: Sample>(
     grid: Grid<'_, T>,
     lags: &[(f64, f64)],
     block: usize,
+    moment: Moment,
 ) -> Result<Blocked> {
-    blocked(grid, lags, block, Stencil::interpolated)
+    blocked(grid, lags, (block, moment), Stencil::interpolated)
 }
 
 /// Increment sums per spatial block of base points and per lag.
@@ -158,7 +196,7 @@ pub struct Blocked {
 fn blocked<'a, T: Sample, L: Copy>(
     grid: Grid<'a, T>,
     lags: &[(L, L)],
-    block: usize,
+    (block, moment): (usize, Moment),
     stencil: fn(Grid<'a, T>, L, L) -> Result<Stencil>,
 ) -> Result<Blocked> {
     if block == 0 {
@@ -179,7 +217,7 @@ fn blocked<'a, T: Sample, L: Copy>(
                 for s in 0..across {
                     let span = (s * block, ((s + 1) * block).min(grid.cols));
                     for (slot, st) in acc[s * n..(s + 1) * n].iter_mut().zip(&stencils) {
-                        let (sum, count) = st.row_sum(grid, &finite, r, span);
+                        let (sum, count) = st.row_sum(grid, &finite, r, span, moment);
                         slot.sum += sum;
                         slot.count += count as u64;
                     }
@@ -207,13 +245,14 @@ fn finite_rows<T: Sample>(grid: Grid<'_, T>) -> Vec<bool> {
 fn reduce_lags<'a, T: Sample, L: Copy>(
     grid: Grid<'a, T>,
     lags: &[(L, L)],
+    moment: Moment,
     stencil: fn(Grid<'a, T>, L, L) -> Result<Stencil>,
 ) -> Result<Vec<IncrementSum>> {
     let stencils = lags
         .iter()
         .map(|&(dx, dy)| stencil(grid, dx, dy))
         .collect::<Result<Vec<_>>>()?;
-    Ok(reduce(grid, &stencils))
+    Ok(reduce(grid, &stencils, moment))
 }
 
 /// The points a pair reads besides its base point `(r, c)`: up to four taps
@@ -301,6 +340,22 @@ impl Stencil {
         finite: &[bool],
         r: usize,
         span: (usize, usize),
+        moment: Moment,
+    ) -> (f64, f64) {
+        match moment {
+            Moment::Abs => self.row_terms::<T, false>(grid, finite, r, span),
+            Moment::Square => self.row_terms::<T, true>(grid, finite, r, span),
+        }
+    }
+
+    /// [`Stencil::row_sum`] for one moment (`SQUARE`: q = 2).
+    #[inline]
+    fn row_terms<T: Sample, const SQUARE: bool>(
+        &self,
+        grid: Grid<'_, T>,
+        finite: &[bool],
+        r: usize,
+        span: (usize, usize),
     ) -> (f64, f64) {
         let (c0, c1) = (self.cols.0.max(span.0), self.cols.1.min(span.1));
         if r < self.rows.0 || r >= self.rows.1 || c0 >= c1 {
@@ -314,17 +369,17 @@ impl Stencil {
         };
         if self.single {
             if finite[r] && finite[tap_row(0)] {
-                row_sum_single::<T, true>(base, tap(0))
+                row_sum_single::<T, true, SQUARE>(base, tap(0))
             } else {
-                row_sum_single::<T, false>(base, tap(0))
+                row_sum_single::<T, false, SQUARE>(base, tap(0))
             }
         } else {
             let weights = self.taps.map(|t| t.2);
             let taps = [tap(0), tap(1), tap(2), tap(3)];
             if finite[r] && (0..4).all(|k| finite[tap_row(k)]) {
-                row_sum_bilinear::<T, true>(base, taps, weights)
+                row_sum_bilinear::<T, true, SQUARE>(base, taps, weights)
             } else {
-                row_sum_bilinear::<T, false>(base, taps, weights)
+                row_sum_bilinear::<T, false, SQUARE>(base, taps, weights)
             }
         }
     }
@@ -341,22 +396,26 @@ fn out_of_grid<T: Height>(grid: Grid<'_, T>, got: String) -> CoreError {
     )
 }
 
-/// One lattice tap: lane-wise sums of |b - a| over pairs where both are finite.
+/// One lattice tap: lane-wise sums of |b - a| (`SQUARE`: (b - a)^2) over pairs where both
+/// are finite.
 ///
 /// Element `i` of the row always goes to lane `i % LANES`, and each lane adds its terms in
 /// column order, whichever code path (AVX, SSE2 or scalar) runs: the paths give the same
 /// bits. `DENSE` (both rows known to be free of missing points) skips the finiteness test;
 /// on such rows it adds exactly the same terms.
 #[inline]
-fn row_sum_single<T: Sample, const DENSE: bool>(base: &[T], other: &[T]) -> (f64, f64) {
+fn row_sum_single<T: Sample, const DENSE: bool, const SQUARE: bool>(
+    base: &[T],
+    other: &[T],
+) -> (f64, f64) {
     let mut sum = [0.0f64; LANES];
     let mut count = [0.0f64; LANES];
     let n = base.len().min(other.len());
-    let done = T::simd_lanes::<DENSE>(&base[..n], &other[..n], &mut sum, &mut count);
+    let done = T::simd_lanes::<DENSE, SQUARE>(&base[..n], &other[..n], &mut sum, &mut count);
     for (i, (&a, &b)) in base[done..n].iter().zip(&other[done..n]).enumerate() {
         let (a, b) = (a.to_f64(), b.to_f64());
         let ok = DENSE || (a.abs() < f64::INFINITY && b.abs() < f64::INFINITY);
-        sum[i % LANES] += if ok { (b - a).abs() } else { 0.0 };
+        sum[i % LANES] += if ok { term::<SQUARE>(b - a) } else { 0.0 };
         count[i % LANES] += if ok { 1.0 } else { 0.0 };
     }
     let count = if DENSE { n as f64 } else { count.iter().sum() };
@@ -368,8 +427,8 @@ pub trait Sample: Height {
     /// Add the terms of the longest prefix of whole `LANES`-chunks of `base`, `other` (equal
     /// lengths) to the lanes with SIMD instructions; return the prefix length (0 when no
     /// SIMD path applies). With `DENSE` the points are known to be finite and `count` is
-    /// left alone.
-    fn simd_lanes<const DENSE: bool>(
+    /// left alone; `SQUARE` adds (b - a)^2 instead of |b - a|.
+    fn simd_lanes<const DENSE: bool, const SQUARE: bool>(
         base: &[Self],
         other: &[Self],
         sum: &mut [f64; LANES],
@@ -382,7 +441,7 @@ macro_rules! sample_impl {
     ($t:ty, $avx:ident, $sse2:ident) => {
         impl Sample for $t {
             #[inline]
-            fn simd_lanes<const DENSE: bool>(
+            fn simd_lanes<const DENSE: bool, const SQUARE: bool>(
                 a: &[$t],
                 b: &[$t],
                 sum: &mut [f64; LANES],
@@ -392,9 +451,9 @@ macro_rules! sample_impl {
                 {
                     if std::arch::is_x86_feature_detected!("avx") {
                         // SAFETY: the CPU has AVX, checked just above.
-                        return unsafe { x86::$avx::<DENSE>(a, b, sum, count) };
+                        return unsafe { x86::$avx::<DENSE, SQUARE>(a, b, sum, count) };
                     }
-                    x86::$sse2::<DENSE>(a, b, sum, count)
+                    x86::$sse2::<DENSE, SQUARE>(a, b, sum, count)
                 }
                 #[cfg(not(target_arch = "x86_64"))]
                 {
@@ -410,21 +469,23 @@ sample_impl!(f32, single_f32_avx, single_f32_sse2);
 sample_impl!(f64, single_f64_avx, single_f64_sse2);
 
 /// SIMD versions of the single-tap lane sums. Per element, in `f64`:
-/// `ok = |a| < inf and |b| < inf`, `sum += ok & |b - a|`, `count += ok & 1`: exactly the
-/// scalar code's operations (IEEE subtraction and addition are correctly rounded per element,
-/// and no fused multiply-add is involved), so every path gives the same bits.
+/// `ok = |a| < inf and |b| < inf`, `sum += ok & |b - a|` (or `ok & (b - a) * (b - a)`),
+/// `count += ok & 1`: exactly the scalar code's operations (IEEE subtraction, multiplication
+/// and addition are correctly rounded per element, and no fused multiply-add is involved), so
+/// every path gives the same bits.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::LANES;
     use std::arch::x86_64::*;
 
-    /// One step on one register of lanes, with the register width's `and`, `sub`, `add` and
-    /// ordered less-than.
+    /// One step on one register of lanes, with the register width's `and`, `sub`, `mul`,
+    /// `add` and ordered less-than.
     macro_rules! step {
-        ($dense:ident, $s:expr, $c:expr, $a:expr, $b:expr, $abs:ident, $inf:ident, $one:ident,
-         $and:ident, $sub:ident, $add:ident, $lt:ident) => {{
+        ($dense:ident, $square:ident, $s:expr, $c:expr, $a:expr, $b:expr, $abs:ident, $inf:ident,
+         $one:ident, $and:ident, $sub:ident, $mul:ident, $add:ident, $lt:ident) => {{
             let (a, b) = ($a, $b);
-            let d = $and($sub(b, a), $abs);
+            let e = $sub(b, a);
+            let d = if $square { $mul(e, e) } else { $and(e, $abs) };
             if $dense {
                 $s = $add($s, d);
             } else {
@@ -437,13 +498,13 @@ mod x86 {
 
     macro_rules! step256 {
         ($($arg:tt)*) => {
-            step!($($arg)*, _mm256_and_pd, _mm256_sub_pd, _mm256_add_pd, lt256)
+            step!($($arg)*, _mm256_and_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_add_pd, lt256)
         };
     }
 
     macro_rules! step128 {
         ($($arg:tt)*) => {
-            step!($($arg)*, _mm_and_pd, _mm_sub_pd, _mm_add_pd, _mm_cmplt_pd)
+            step!($($arg)*, _mm_and_pd, _mm_sub_pd, _mm_mul_pd, _mm_add_pd, _mm_cmplt_pd)
         };
     }
 
@@ -477,6 +538,7 @@ mod x86 {
                     let at = i + $width * k;
                     $step!(
                         DENSE,
+                        SQUARE,
                         s[k],
                         c[k],
                         $load(pa, at),
@@ -496,11 +558,11 @@ mod x86 {
         }};
     }
 
-    /// A kernel function `$name<DENSE>(a, b, sum, count) -> elements done` over `$t`.
+    /// A kernel function `$name<DENSE, SQUARE>(a, b, sum, count) -> elements done` over `$t`.
     macro_rules! kernel {
         ($(#[$attr:meta])* [$($unsafety:tt)*] $name:ident, $t:ty, $load:expr, $($regs:tt)*) => {
             $(#[$attr])*
-            pub $($unsafety)* fn $name<const DENSE: bool>(
+            pub $($unsafety)* fn $name<const DENSE: bool, const SQUARE: bool>(
                 a: &[$t],
                 b: &[$t],
                 sum: &mut [f64; LANES],
@@ -554,13 +616,14 @@ mod x86 {
     );
 }
 
-/// Four bilinear taps: lane-wise sums of |sum_k w_k t_k - a| where a and every tap are finite.
+/// Four bilinear taps: lane-wise sums of |sum_k w_k t_k - a| (`SQUARE`: its square) where a
+/// and every tap are finite.
 ///
 /// Element `i` goes to lane `i % LANES` in both variants; `DENSE` (every row read is free of
 /// missing points) runs the same arithmetic in whole chunks without the finiteness test, which
 /// the compiler vectorises, and gives the same bits on such rows.
 #[inline]
-fn row_sum_bilinear<T: Height, const DENSE: bool>(
+fn row_sum_bilinear<T: Height, const DENSE: bool, const SQUARE: bool>(
     base: &[T],
     taps: [&[T]; 4],
     w: [f64; 4],
@@ -580,7 +643,7 @@ fn row_sum_bilinear<T: Height, const DENSE: bool>(
         while done + LANES <= n {
             for (lane, total) in sum.iter_mut().enumerate() {
                 let i = done + lane;
-                *total += (interpolate(i) - base[i].to_f64()).abs();
+                *total += term::<SQUARE>(interpolate(i) - base[i].to_f64());
             }
             done += LANES;
         }
@@ -591,7 +654,7 @@ fn row_sum_bilinear<T: Height, const DENSE: bool>(
         // v is finite exactly when every tap read is finite (weights are in [0, 1], and a
         // zero-weight tap repeats a tap of positive weight).
         let ok = DENSE || (a.is_finite() & v.is_finite());
-        sum[i % LANES] += if ok { (v - a).abs() } else { 0.0 };
+        sum[i % LANES] += if ok { term::<SQUARE>(v - a) } else { 0.0 };
         count[i % LANES] += if ok { 1.0 } else { 0.0 };
     }
     let count = if DENSE { n as f64 } else { count.iter().sum() };
@@ -599,7 +662,7 @@ fn row_sum_bilinear<T: Height, const DENSE: bool>(
 }
 
 /// All stencils over all rows, in parallel over fixed blocks of rows, combined in row order.
-fn reduce<T: Sample>(grid: Grid<'_, T>, stencils: &[Stencil]) -> Vec<IncrementSum> {
+fn reduce<T: Sample>(grid: Grid<'_, T>, stencils: &[Stencil], moment: Moment) -> Vec<IncrementSum> {
     let n = stencils.len();
     if n == 0 {
         return Vec::new();
@@ -613,7 +676,7 @@ fn reduce<T: Sample>(grid: Grid<'_, T>, stencils: &[Stencil]) -> Vec<IncrementSu
             let end = ((b + 1) * ROWS_PER_BLOCK).min(grid.rows);
             for r in b * ROWS_PER_BLOCK..end {
                 for (slot, stencil) in acc.iter_mut().zip(stencils) {
-                    let (s, c) = stencil.row_sum(grid, &finite, r, (0, grid.cols));
+                    let (s, c) = stencil.row_sum(grid, &finite, r, (0, grid.cols), moment);
                     slot.0 += s;
                     slot.1 += c as u64;
                 }
@@ -658,6 +721,23 @@ mod tests {
     }
 
     fn naive_lattice(v: &[f64], rows: usize, cols: usize, dx: i64, dy: i64) -> (f64, u64) {
+        naive_lattice_q(v, (rows, cols), (dx, dy), Moment::Abs)
+    }
+
+    /// The definition's power of an increment, written independently of the kernel's `term`.
+    fn power(d: f64, moment: Moment) -> f64 {
+        match moment {
+            Moment::Abs => d.abs(),
+            Moment::Square => d.abs().powi(2),
+        }
+    }
+
+    fn naive_lattice_q(
+        v: &[f64],
+        (rows, cols): (usize, usize),
+        (dx, dy): (i64, i64),
+        moment: Moment,
+    ) -> (f64, u64) {
         let (mut s, mut n) = (0.0, 0);
         for r in 0..rows as i64 {
             for c in 0..cols as i64 {
@@ -668,7 +748,7 @@ mod tests {
                 let a = v[(r * cols as i64 + c) as usize];
                 let b = v[(r2 * cols as i64 + c2) as usize];
                 if a.is_finite() && b.is_finite() {
-                    s += (b - a).abs();
+                    s += power(b - a, moment);
                     n += 1;
                 }
             }
@@ -677,6 +757,15 @@ mod tests {
     }
 
     fn naive_bilinear(v: &[f64], rows: usize, cols: usize, dx: f64, dy: f64) -> (f64, u64) {
+        naive_bilinear_q(v, (rows, cols), (dx, dy), Moment::Abs)
+    }
+
+    fn naive_bilinear_q(
+        v: &[f64],
+        (rows, cols): (usize, usize),
+        (dx, dy): (f64, f64),
+        moment: Moment,
+    ) -> (f64, u64) {
         let at = |r: i64, c: i64| -> Option<f64> {
             if r < 0 || c < 0 || r >= rows as i64 || c >= cols as i64 {
                 None
@@ -704,7 +793,7 @@ mod tests {
                     }
                 }
                 if a.is_finite() && value.is_finite() {
-                    s += (value - a).abs();
+                    s += power(value - a, moment);
                     n += 1;
                 }
             }
@@ -744,7 +833,7 @@ mod tests {
             .copied()
             .filter(|&(dx, dy)| dx.unsigned_abs() < cols as u64 && dy.unsigned_abs() < rows as u64)
             .collect();
-        let got = lattice_increments(grid, &lags).unwrap();
+        let got = lattice_increments(grid, &lags, Moment::Abs).unwrap();
         for (&(dx, dy), g) in lags.iter().zip(&got) {
             let (s, n) = naive_lattice(v, rows, cols, dx, dy);
             assert_eq!(g.count, n, "count at ({dx}, {dy})");
@@ -764,7 +853,7 @@ mod tests {
         check_lattice_against_naive(&v, rows, cols);
         let grid = Grid::new(&v, rows, cols).unwrap();
         let lags = [(2.25, 1.75), (-3.6, 0.4), (0.5, -7.0)];
-        let got = interpolated_increments(grid, &lags).unwrap();
+        let got = interpolated_increments(grid, &lags, Moment::Abs).unwrap();
         for (&(dx, dy), g) in lags.iter().zip(&got) {
             let (s, n) = naive_bilinear(&v, rows, cols, dx, dy);
             assert_eq!(g.count, n, "count at ({dx}, {dy})");
@@ -781,8 +870,8 @@ mod tests {
         let g64 = Grid::new(&v32_as64, rows, cols).unwrap();
         let g32 = Grid::new(&v32, rows, cols).unwrap();
         let lags = [(3, 2), (-3, -2), (5, -1), (-5, 1)];
-        let a = lattice_increments(g64, &lags).unwrap();
-        let b = lattice_increments(g32, &lags).unwrap();
+        let a = lattice_increments(g64, &lags, Moment::Abs).unwrap();
+        let b = lattice_increments(g32, &lags, Moment::Abs).unwrap();
         assert_eq!(a, b, "f32 heights are widened exactly");
         assert_eq!(a[0].count, a[1].count);
         assert!(close(a[0].sum, a[1].sum) && close(a[2].sum, a[3].sum));
@@ -801,7 +890,7 @@ mod tests {
             (-0.3, -6.9),
             (20.5, 0.0),
         ];
-        let got = interpolated_increments(grid, &lags).unwrap();
+        let got = interpolated_increments(grid, &lags, Moment::Abs).unwrap();
         for (&(dx, dy), g) in lags.iter().zip(&got) {
             let (s, n) = naive_bilinear(&v, rows, cols, dx, dy);
             assert_eq!(g.count, n, "count at ({dx}, {dy})");
@@ -813,8 +902,8 @@ mod tests {
             .map(|&(x, y)| (x as f64, y as f64))
             .collect();
         assert_eq!(
-            interpolated_increments(grid, &real).unwrap(),
-            lattice_increments(grid, &int_lags).unwrap()
+            interpolated_increments(grid, &real, Moment::Abs).unwrap(),
+            lattice_increments(grid, &int_lags, Moment::Abs).unwrap()
         );
     }
 
@@ -826,7 +915,7 @@ mod tests {
             .map(|i| 2.0 * (i % cols) as f64 + 3.0 * (i / cols) as f64)
             .collect();
         let grid = Grid::new(&v, rows, cols).unwrap();
-        let got = interpolated_increments(grid, &[(1.5, 0.25), (-2.2, 3.1)]).unwrap();
+        let got = interpolated_increments(grid, &[(1.5, 0.25), (-2.2, 3.1)], Moment::Abs).unwrap();
         assert!(close(got[0].mean().unwrap(), 3.75));
         assert!(close(got[1].mean().unwrap(), (-4.4f64 + 9.3).abs()));
         assert_eq!(got[0].count, (rows as u64 - 1) * (cols as u64 - 2));
@@ -859,31 +948,32 @@ mod tests {
             (s, c)
         };
         assert_eq!(
-            run64(&|s, c| f64::simd_lanes::<false>(a, b, s, c)),
+            run64(&|s, c| f64::simd_lanes::<false, false>(a, b, s, c)),
             expect64
         );
         assert_eq!(
-            run64(&|s, c| f32::simd_lanes::<false>(&a32, &b32, s, c)),
+            run64(&|s, c| f32::simd_lanes::<false, false>(&a32, &b32, s, c)),
             expect32
         );
         #[cfg(target_arch = "x86_64")]
         {
             assert_eq!(
-                run64(&|s, c| x86::single_f64_sse2::<false>(a, b, s, c)),
+                run64(&|s, c| x86::single_f64_sse2::<false, false>(a, b, s, c)),
                 expect64
             );
             assert_eq!(
-                run64(&|s, c| x86::single_f32_sse2::<false>(&a32, &b32, s, c)),
+                run64(&|s, c| x86::single_f32_sse2::<false, false>(&a32, &b32, s, c)),
                 expect32
             );
             if std::arch::is_x86_feature_detected!("avx") {
-                let avx64 = run64(&|s, c| unsafe { x86::single_f64_avx::<false>(a, b, s, c) });
+                let avx64 =
+                    run64(&|s, c| unsafe { x86::single_f64_avx::<false, false>(a, b, s, c) });
                 let avx32 =
-                    run64(&|s, c| unsafe { x86::single_f32_avx::<false>(&a32, &b32, s, c) });
+                    run64(&|s, c| unsafe { x86::single_f32_avx::<false, false>(&a32, &b32, s, c) });
                 assert_eq!((avx64, avx32), (expect64, expect32));
             }
         }
-        let (s, c) = row_sum_single::<f64, false>(&a[..197], &b[..197]);
+        let (s, c) = row_sum_single::<f64, false, false>(&a[..197], &b[..197]);
         let (es, ec) = scalar_lanes(&a[..197], &b[..197]);
         assert_eq!((s, c), (es.iter().sum(), ec.iter().sum()));
         // The dense paths add the same terms on rows without missing points.
@@ -892,14 +982,14 @@ mod tests {
         let w = [0.12, 0.28, 0.18, 0.42];
         let taps = [rows[1], rows[2], rows[3], rows[4]];
         assert_eq!(
-            row_sum_bilinear::<f64, true>(rows[0], taps, w),
-            row_sum_bilinear::<f64, false>(rows[0], taps, w)
+            row_sum_bilinear::<f64, true, false>(rows[0], taps, w),
+            row_sum_bilinear::<f64, false, false>(rows[0], taps, w)
         );
         let clean = surface(2, 203, false);
         let (ca, cb) = (&clean[..203], &clean[203..]);
         assert_eq!(
-            row_sum_single::<f64, true>(ca, cb),
-            row_sum_single::<f64, false>(ca, cb)
+            row_sum_single::<f64, true, false>(ca, cb),
+            row_sum_single::<f64, false, false>(ca, cb)
         );
     }
 
@@ -908,12 +998,24 @@ mod tests {
         let (rows, cols) = (101, 87);
         let v = surface(rows, cols, true);
         let grid = Grid::new(&v, rows, cols).unwrap();
-        let one = with_threads(Some(1), || lattice_increments(grid, &LATTICE_LAGS)).unwrap();
-        let three = with_threads(Some(3), || lattice_increments(grid, &LATTICE_LAGS)).unwrap();
+        let one = with_threads(Some(1), || {
+            lattice_increments(grid, &LATTICE_LAGS, Moment::Abs)
+        })
+        .unwrap();
+        let three = with_threads(Some(3), || {
+            lattice_increments(grid, &LATTICE_LAGS, Moment::Abs)
+        })
+        .unwrap();
         assert_eq!(one.unwrap(), three.unwrap());
         let real = [(2.5, 1.25), (-7.75, 3.0)];
-        let one = with_threads(Some(1), || interpolated_increments(grid, &real)).unwrap();
-        let three = with_threads(Some(3), || interpolated_increments(grid, &real)).unwrap();
+        let one = with_threads(Some(1), || {
+            interpolated_increments(grid, &real, Moment::Abs)
+        })
+        .unwrap();
+        let three = with_threads(Some(3), || {
+            interpolated_increments(grid, &real, Moment::Abs)
+        })
+        .unwrap();
         assert_eq!(one.unwrap(), three.unwrap());
     }
 
@@ -923,8 +1025,8 @@ mod tests {
         let v = surface(rows, cols, true);
         let grid = Grid::new(&v, rows, cols).unwrap();
         let lags = [(1, 0), (3, 1), (-2, 5), (4, -3)];
-        let whole = lattice_increments(grid, &lags).unwrap();
-        let b = blocked_lattice_increments(grid, &lags, 10).unwrap();
+        let whole = lattice_increments(grid, &lags, Moment::Abs).unwrap();
+        let b = blocked_lattice_increments(grid, &lags, 10, Moment::Abs).unwrap();
         assert_eq!((b.blocks_down, b.blocks_across), (4, 5));
         for (k, &(dx, dy)) in lags.iter().enumerate() {
             let (mut s, mut n) = (0.0, 0);
@@ -954,14 +1056,14 @@ mod tests {
             assert_eq!(got.count, bn);
             assert!(close(got.sum, bs));
         }
-        assert!(blocked_lattice_increments(grid, &lags, 0).is_err());
+        assert!(blocked_lattice_increments(grid, &lags, 0, Moment::Abs).is_err());
     }
 
     #[test]
     fn all_missing_gives_zero_counts() {
         let v = vec![f64::NAN; 12];
         let grid = Grid::new(&v, 3, 4).unwrap();
-        let got = lattice_increments(grid, &[(1, 0), (0, 2)]).unwrap();
+        let got = lattice_increments(grid, &[(1, 0), (0, 2)], Moment::Abs).unwrap();
         assert!(got
             .iter()
             .all(|g| g.count == 0 && g.sum == 0.0 && g.mean().is_none()));
@@ -974,17 +1076,209 @@ mod tests {
         assert!(Grid::new(&v, 0, 12).is_err());
         assert!(Grid::new(&v, usize::MAX, 2).is_err());
         let grid = Grid::new(&v, 3, 4).unwrap();
-        assert!(lattice_increments(grid, &[(0, 0)]).is_err());
-        assert!(lattice_increments(grid, &[(4, 0)]).is_err());
-        assert!(lattice_increments(grid, &[(0, -3)]).is_err());
-        assert!(lattice_increments(grid, &[(i64::MIN, 0)]).is_err());
-        assert!(lattice_increments(grid, &[(3, 2)]).is_ok());
-        assert!(interpolated_increments(grid, &[(f64::NAN, 0.0)]).is_err());
-        assert!(interpolated_increments(grid, &[(0.0, 0.0)]).is_err());
-        assert!(interpolated_increments(grid, &[(2.5, 0.0)]).is_ok());
-        assert!(interpolated_increments(grid, &[(3.5, 0.0)]).is_err());
-        assert!(interpolated_increments(grid, &[(1e300, 0.0)]).is_err());
-        let err = lattice_increments(grid, &[(9, 1)]).unwrap_err().to_string();
+        assert!(lattice_increments(grid, &[(0, 0)], Moment::Abs).is_err());
+        assert!(lattice_increments(grid, &[(4, 0)], Moment::Abs).is_err());
+        assert!(lattice_increments(grid, &[(0, -3)], Moment::Abs).is_err());
+        assert!(lattice_increments(grid, &[(i64::MIN, 0)], Moment::Abs).is_err());
+        assert!(lattice_increments(grid, &[(3, 2)], Moment::Abs).is_ok());
+        assert!(interpolated_increments(grid, &[(f64::NAN, 0.0)], Moment::Abs).is_err());
+        assert!(interpolated_increments(grid, &[(0.0, 0.0)], Moment::Abs).is_err());
+        assert!(interpolated_increments(grid, &[(2.5, 0.0)], Moment::Abs).is_ok());
+        assert!(interpolated_increments(grid, &[(3.5, 0.0)], Moment::Abs).is_err());
+        assert!(interpolated_increments(grid, &[(1e300, 0.0)], Moment::Abs).is_err());
+        let err = lattice_increments(grid, &[(9, 1)], Moment::Abs)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("lag") && err.contains("(9, 1)"), "{err}");
+    }
+
+    /// The lags of LATTICE_LAGS that fit a rows x cols grid.
+    fn fitting_lags(rows: usize, cols: usize) -> Vec<(i64, i64)> {
+        LATTICE_LAGS
+            .iter()
+            .copied()
+            .filter(|&(dx, dy)| dx.unsigned_abs() < cols as u64 && dy.unsigned_abs() < rows as u64)
+            .collect()
+    }
+
+    #[test]
+    fn squares_match_naive_on_the_lattice_with_holes() {
+        for (rows, cols, holes) in [(37, 41, true), (31, 9, true), (40, 70, false)] {
+            let v = surface(rows, cols, holes);
+            let grid = Grid::new(&v, rows, cols).unwrap();
+            let lags = fitting_lags(rows, cols);
+            let got = lattice_increments(grid, &lags, Moment::Square).unwrap();
+            let abs = lattice_increments(grid, &lags, Moment::Abs).unwrap();
+            for ((&lag, g), a) in lags.iter().zip(&got).zip(&abs) {
+                let (s, n) = naive_lattice_q(&v, (rows, cols), lag, Moment::Square);
+                assert_eq!((g.count, a.count), (n, n), "count at {lag:?}");
+                assert!(close(g.sum, s), "sum at {lag:?}: {} vs {s}", g.sum);
+            }
+        }
+    }
+
+    #[test]
+    fn squares_match_naive_when_interpolated() {
+        let (rows, cols) = (35, 44);
+        let lags = [
+            (0.5, 0.0),
+            (2.25, 1.75),
+            (-3.6, 0.4),
+            (1.0, -2.5),
+            (-0.3, -6.9),
+        ];
+        for holes in [true, false] {
+            let v = surface(rows, cols, holes);
+            let grid = Grid::new(&v, rows, cols).unwrap();
+            let got = interpolated_increments(grid, &lags, Moment::Square).unwrap();
+            for (&lag, g) in lags.iter().zip(&got) {
+                let (s, n) = naive_bilinear_q(&v, (rows, cols), lag, Moment::Square);
+                assert_eq!(g.count, n, "count at {lag:?}");
+                assert!(close(g.sum, s), "sum at {lag:?}: {} vs {s}", g.sum);
+            }
+            // Integer lags read one tap: the lattice's squares, bit for bit.
+            let ints = fitting_lags(rows, cols);
+            let real: Vec<(f64, f64)> = ints.iter().map(|&(x, y)| (x as f64, y as f64)).collect();
+            assert_eq!(
+                interpolated_increments(grid, &real, Moment::Square).unwrap(),
+                lattice_increments(grid, &ints, Moment::Square).unwrap()
+            );
+        }
+    }
+
+    #[test]
+    fn squares_of_a_plane_are_exact() {
+        // f = 2 c + 3 r: every increment at lag (dx, dy) is 2 dx + 3 dy, its square exactly so.
+        let (rows, cols) = (20, 25);
+        let v: Vec<f64> = (0..rows * cols)
+            .map(|i| 2.0 * (i % cols) as f64 + 3.0 * (i / cols) as f64)
+            .collect();
+        let grid = Grid::new(&v, rows, cols).unwrap();
+        let got = lattice_increments(grid, &[(2, -1), (-3, 4)], Moment::Square).unwrap();
+        assert_eq!(got[0].mean(), Some(1.0));
+        assert_eq!(got[1].mean(), Some(36.0));
+        let got = interpolated_increments(grid, &[(1.5, 0.25)], Moment::Square).unwrap();
+        assert!(close(got[0].mean().unwrap(), 3.75 * 3.75));
+    }
+
+    #[test]
+    fn square_simd_paths_give_the_scalar_bits() {
+        let v = surface(3, 203, true);
+        let (a, b) = (&v[0..200], &v[203..403]);
+        let a32: Vec<f32> = a.iter().map(|&x| x as f32).collect();
+        let b32: Vec<f32> = b.iter().map(|&x| x as f32).collect();
+        let w = |x: &[f32]| x.iter().map(|&y| y as f64).collect::<Vec<_>>();
+        // The scalar definition, element i into lane i % LANES, squares.
+        let lanes = |a: &[f64], b: &[f64]| {
+            let (mut sum, mut count) = ([0.0; LANES], [0.0; LANES]);
+            for (i, (&a, &b)) in a.iter().zip(b).enumerate() {
+                if a.is_finite() && b.is_finite() {
+                    sum[i % LANES] += (b - a) * (b - a);
+                    count[i % LANES] += 1.0;
+                }
+            }
+            (sum, count)
+        };
+        let (expect64, expect32) = (lanes(a, b), lanes(&w(&a32), &w(&b32)));
+        let run = |f: &dyn Fn(&mut [f64; LANES], &mut [f64; LANES]) -> usize| {
+            let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+            assert_eq!(f(&mut s, &mut c), 200);
+            (s, c)
+        };
+        assert_eq!(
+            run(&|s, c| f64::simd_lanes::<false, true>(a, b, s, c)),
+            expect64
+        );
+        assert_eq!(
+            run(&|s, c| f32::simd_lanes::<false, true>(&a32, &b32, s, c)),
+            expect32
+        );
+        #[cfg(target_arch = "x86_64")]
+        {
+            let sse64 = run(&|s, c| x86::single_f64_sse2::<false, true>(a, b, s, c));
+            let sse32 = run(&|s, c| x86::single_f32_sse2::<false, true>(&a32, &b32, s, c));
+            assert_eq!((sse64, sse32), (expect64, expect32));
+            if std::arch::is_x86_feature_detected!("avx") {
+                let avx64 = run(&|s, c| unsafe { x86::single_f64_avx::<false, true>(a, b, s, c) });
+                let avx32 =
+                    run(&|s, c| unsafe { x86::single_f32_avx::<false, true>(&a32, &b32, s, c) });
+                assert_eq!((avx64, avx32), (expect64, expect32));
+            }
+        }
+        // The dense paths add the same terms on rows without missing points.
+        let clean = surface(5, 203, false);
+        let rows: Vec<&[f64]> = clean.chunks(203).collect();
+        let taps = [rows[1], rows[2], rows[3], rows[4]];
+        let wts = [0.12, 0.28, 0.18, 0.42];
+        assert_eq!(
+            row_sum_bilinear::<f64, true, true>(rows[0], taps, wts),
+            row_sum_bilinear::<f64, false, true>(rows[0], taps, wts)
+        );
+        assert_eq!(
+            row_sum_single::<f64, true, true>(rows[0], rows[1]),
+            row_sum_single::<f64, false, true>(rows[0], rows[1])
+        );
+    }
+
+    #[test]
+    fn square_blocks_add_up_and_threads_and_f32_do_not_matter() {
+        let (rows, cols) = (37, 41);
+        let v = surface(rows, cols, true);
+        let grid = Grid::new(&v, rows, cols).unwrap();
+        let lags = [(1, 0), (3, 1), (-2, 5), (4, -3)];
+        let whole = lattice_increments(grid, &lags, Moment::Square).unwrap();
+        let real: Vec<(f64, f64)> = vec![(2.5, 1.25), (-7.75, 3.0)];
+        let whole_real = interpolated_increments(grid, &real, Moment::Square).unwrap();
+        let b = blocked_lattice_increments(grid, &lags, 10, Moment::Square).unwrap();
+        let bi = blocked_interpolated_increments(grid, &real, 10, Moment::Square).unwrap();
+        let total = |b: &Blocked, k: usize, n: usize| {
+            (0..b.blocks_down * b.blocks_across).fold((0.0, 0), |(s, c), i| {
+                (s + b.sums[i * n + k].sum, c + b.sums[i * n + k].count)
+            })
+        };
+        for (k, w) in whole.iter().enumerate() {
+            let (s, n) = total(&b, k, lags.len());
+            assert!(n == w.count && close(s, w.sum), "lag {k}");
+        }
+        for (k, w) in whole_real.iter().enumerate() {
+            let (s, n) = total(&bi, k, real.len());
+            assert!(n == w.count && close(s, w.sum), "real lag {k}");
+        }
+        // Any thread count, the same bits.
+        let one = with_threads(Some(1), || {
+            lattice_increments(grid, &LATTICE_LAGS[..6], Moment::Square)
+        });
+        let three = with_threads(Some(3), || {
+            lattice_increments(grid, &LATTICE_LAGS[..6], Moment::Square)
+        });
+        assert_eq!(one.unwrap().unwrap(), three.unwrap().unwrap());
+        let one = with_threads(Some(1), || {
+            interpolated_increments(grid, &real, Moment::Square)
+        });
+        let three = with_threads(Some(3), || {
+            interpolated_increments(grid, &real, Moment::Square)
+        });
+        assert_eq!(one.unwrap().unwrap(), three.unwrap().unwrap());
+        // f32 heights are widened exactly: the same sums as their f64 values.
+        let v32: Vec<f32> = v.iter().map(|&x| x as f32).collect();
+        let v32_as64: Vec<f64> = v32.iter().map(|&x| x as f64).collect();
+        let g32 = Grid::new(&v32, rows, cols).unwrap();
+        let g64 = Grid::new(&v32_as64, rows, cols).unwrap();
+        assert_eq!(
+            lattice_increments(g32, &lags, Moment::Square).unwrap(),
+            lattice_increments(g64, &lags, Moment::Square).unwrap()
+        );
+        assert_eq!(
+            interpolated_increments(g32, &real, Moment::Square).unwrap(),
+            interpolated_increments(g64, &real, Moment::Square).unwrap()
+        );
+    }
+
+    #[test]
+    fn moment_orders_are_one_and_two() {
+        assert_eq!(Moment::from_order(1).unwrap(), Moment::Abs);
+        assert_eq!(Moment::from_order(2).unwrap(), Moment::Square);
+        let err = Moment::from_order(3).unwrap_err().to_string();
+        assert!(err.contains("moment") && err.contains('3'), "{err}");
     }
 }
