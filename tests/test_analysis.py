@@ -141,17 +141,25 @@ def test_default_lags():
 # --- exact answers -------------------------------------------------------------------------
 
 
+#: The mean absolute increment the estimator reports for increments that are all +-g (a plane's): g for the
+#: madogram (moment 1); sqrt(2 g^2 / pi) = g sqrt(2 / pi) for the variogram's Gaussian equivalent (moment 2).
+CONSTANT_INCREMENT_SCALE = {1: 1.0, 2: math.sqrt(2 / math.pi)}
+
+
 @pytest.mark.slow
+@pytest.mark.parametrize("moment", [1, 2])
 @pytest.mark.parametrize("mode", ["primitive", "interpolate"])
-def test_plane_has_h_one_and_c_its_gradient(mode):
-    """f = a x + b y: E|f(x + d) - f(x)| = |a dx + b dy| = ell |a cos t + b sin t|, exactly H = 1."""
+def test_plane_has_h_one_and_c_its_gradient(mode, moment):
+    """f = a x + b y: E|f(x + d) - f(x)| = |a dx + b dy| = ell |a cos t + b sin t|, exactly H = 1
+    (C times sqrt(2 / pi) with the variogram: :data:`CONSTANT_INCREMENT_SCALE`)."""
     rows, cols = 90, 100
     y, x = np.mgrid[0:rows, 0:cols].astype(float)
     a, b = 0.5, -0.2
-    r = directional_hurst(a * x + b * y, directions=12, mode=mode)
+    r = directional_hurst(a * x + b * y, directions=12, mode=mode, moment=moment)
     t = np.radians(r.vector_azimuth)
     np.testing.assert_allclose(r.hurst, 1.0, atol=1e-9)
-    np.testing.assert_allclose(r.C, np.abs(a * np.cos(t) + b * np.sin(t)), rtol=1e-9)
+    gradient = np.abs(a * np.cos(t) + b * np.sin(t))
+    np.testing.assert_allclose(r.C, gradient * CONSTANT_INCREMENT_SCALE[moment], rtol=1e-9)
     np.testing.assert_allclose(r.r2, 1.0, atol=1e-9)
     np.testing.assert_allclose(r.sigma, r.C * math.sqrt(2 * math.pi) / 2)
     np.testing.assert_allclose(r.D, 3 - r.hurst)
@@ -160,7 +168,8 @@ def test_plane_has_h_one_and_c_its_gradient(mode):
 
 def test_world_azimuths_of_a_north_up_dem():
     """Azimuths are in world coordinates: a DEM rising to the east only (f = 3 x) has no relief
-    at 90 deg (H undefined: NaN) whatever the row order, and C = 3 m/m at 0 deg."""
+    at 90 deg (H undefined: NaN) whatever the row order, and C = 3 m/m at 0 deg (madogram; the
+    variogram's Gaussian equivalent is 3 sqrt(2 / pi))."""
     rows, cols = 60, 64
     x = np.arange(cols) * 2.0
     y = 1000.0 - np.arange(rows) * 2.0  # north-up: y decreasing with the row
@@ -168,7 +177,8 @@ def test_world_azimuths_of_a_north_up_dem():
     dem = xr.DataArray(heights, dims=("y", "x"), coords={"y": y, "x": x})
     r = directional_hurst(dem, directions=[0.0, 90.0, 60.0], mode="primitive")
     assert r.units == "m" and r.pixel_size == (2.0, 2.0)
-    assert r.hurst[0] == pytest.approx(1.0) and r.C[0] == pytest.approx(3.0)
+    assert r.hurst[0] == pytest.approx(1.0) and r.C[0] == pytest.approx(3.0 * CONSTANT_INCREMENT_SCALE[2])
+    assert directional_hurst(dem, directions=[0.0], mode="primitive", moment=1).C[0] == pytest.approx(3.0)
     assert math.isnan(r.hurst[1]) and np.all(r.mean_abs[1] == 0)
     # 60 deg (north-east) in the world is (3, -5) in pixels of a north-up raster.
     assert tuple(r.lag_vectors[2][0]) == (3, -5)
@@ -521,7 +531,7 @@ def test_plane_in_lattice_mode_matches_its_vectors():
     a, b = 0.5, -0.2
     r = directional_hurst(a * x + b * y, directions=12)
     for k, v in enumerate(r.lag_vectors):
-        exact = np.abs(a * v[:, 0] + b * v[:, 1])
+        exact = np.abs(a * v[:, 0] + b * v[:, 1]) * CONSTANT_INCREMENT_SCALE[r.moment]
         np.testing.assert_allclose(r.mean_abs[k], exact, rtol=1e-9)
         slope = np.polyfit(np.log(np.hypot(v[:, 0], v[:, 1])), np.log(exact), 1)[0]
         assert r.hurst[k] == pytest.approx(slope, abs=1e-9)

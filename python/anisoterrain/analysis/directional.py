@@ -87,6 +87,7 @@ __all__ = [
     "DEFAULT_MIN_LONGEST_LAG",
     "DETRENDS",
     "MODES",
+    "MOMENTS",
     "ORDERS",
     "WINDOW_LAGS_PER_OCTAVE",
     "DirectionalHurst",
@@ -99,6 +100,7 @@ __all__ = [
     "dominant_direction",
     "is_anisotropic",
     "lattice_direction",
+    "mean_abs_scale",
     "meters_per_degree",
     "numpy_increment_sums",
     "numpy_increment_sums2",
@@ -130,11 +132,13 @@ MIN_PAIRS = 16
 MAX_DIRECTIONS = 3600
 DETRENDS = ("none", "plane", "quadratic")
 ORDERS = (1, 2)
+#: The moments q of the increments the estimator averages: 1 the madogram E|df|, 2 the variogram E[df^2].
+MOMENTS = (1, 2)
 
 
 @dataclass(frozen=True, eq=False)
 class EstimatorSpec(Options):
-    """How the eq 6-9 estimator measures the increments of a DEM (:func:`directional_hurst`).
+    r"""How the eq 6-9 estimator measures the increments of a DEM (:func:`directional_hurst`).
 
     Parameters
     ----------
@@ -164,11 +168,28 @@ class EstimatorSpec(Options):
         blind to planes (for fBm their mean absolute value is ``sqrt(4 - 2 ** (2H))`` times the
         first-order one, so the slope is the same H; computed in NumPy, slower); integer lags
         only (not with "interpolate").
+    moment : {1, 2}
+        The moment q of the increments averaged at each lag: 2 (the default) the variogram
+        :math:`2\gamma(d) = E[(f(x + d) - f(x))^2]`, 1 the madogram :math:`E|f(x + d) - f(x)|`.
+        Either way the per-lag scale reported (``DirectionalHurst.mean_abs``) is a mean absolute
+        increment: E|df| itself for q = 1, and for q = 2 its Gaussian equivalent
+
+        .. math:: s(d) = \sqrt{2 E[(f(x + d) - f(x))^2] / \pi},
+
+        which equals E|df| when the increments are Gaussian (E|X| = sigma sqrt(2 / pi)), so the
+        slope of log s on log |d| is the variogram's H (half the slope of log 2 gamma) and C,
+        sigma, the fit's and the bootstrap's models read it unchanged. On real DEMs, whose
+        increments are heavier-tailed than Gaussian, the two slopes differ (by 0.07-0.09 in H
+        on three of the sample DEMs, docs/analysis.md#the-moment-variogram-or-madogram); the
+        variogram is what geostatistics and the like's targets use (Matheron 1963; Cressie
+        1993, section 2.2).
 
     Examples
     --------
     >>> EstimatorSpec(mode="primitive", order=2).order
     2
+    >>> EstimatorSpec().moment, EstimatorSpec(moment=1).moment
+    (2, 1)
     >>> EstimatorSpec(angle_tolerance=0)
     Traceback (most recent call last):
     ...
@@ -180,11 +201,13 @@ class EstimatorSpec(Options):
     angle_tolerance: float = DEFAULT_ANGLE_TOLERANCE
     detrend: str = "none"
     order: int = 1
+    moment: int = 2
 
     rules: ClassVar[Mapping[str, Rule]] = {
         "mode": Choice(MODES),
         "detrend": Choice(DETRENDS),
         "order": Choice(ORDERS),
+        "moment": Choice(MOMENTS),
         "angle_tolerance": Real(Bounds(0.0, 90.0, lo_open=True, hi_open=True), " degrees"),
     }
 
@@ -220,7 +243,8 @@ class DirectionalHurst:
         real in interpolate mode. Their direction follows the azimuth (theta + 180 gets the
         negated vectors of theta, which give the same statistic).
     mean_abs : tuple of K ndarrays
-        E|df| at each lag, in height units.
+        The mean absolute increment at each lag, in height units: E|df| (``moment`` 1) or its
+        Gaussian equivalent ``sqrt(2 E[df^2] / pi)`` (``moment`` 2, see :class:`EstimatorSpec`).
     pair_count : tuple of K ndarrays
         Number of pairs averaged at each lag.
     vector_azimuth : ndarray (K,)
@@ -239,6 +263,8 @@ class DirectionalHurst:
         those; ``C`` is converted to the first-order E|df| at unit lag of an fBm with that H).
     detrend : str
         The trend removed before measuring ("none", "plane", "quadratic").
+    moment : int
+        The moment q of the increments averaged: 2 the variogram, 1 the madogram.
     """
 
     azimuth: np.ndarray
@@ -259,6 +285,7 @@ class DirectionalHurst:
     units: str
     order: int = 1
     detrend: str = "none"
+    moment: int = 2
 
     @property
     def V(self) -> float:
@@ -301,6 +328,7 @@ class DirectionalHurst:
             "mode": self.mode,
             "order": self.order,
             "detrend": self.detrend,
+            "moment": self.moment,
             "lag_window": plain(self.lag_window),
             "V": plain([self.V])[0],
         }
@@ -482,12 +510,14 @@ def smoothing_factor(vectors, transform, hurst):
     return np.sqrt(np.maximum(variance, 0.0)) / length ** float(hurst)
 
 
-def numpy_increment_sums(values, lags):
+def numpy_increment_sums(values, lags, moment=1):
     """Plain NumPy version of the kernel: per integer lag (dx, dy), the sum of
-    ``|f(r + dy, c + dx) - f(r, c)|`` over the pairs where both are finite, and their count.
+    ``|f(r + dy, c + dx) - f(r, c)| ** moment`` (``moment`` 1 or 2) over the pairs where both
+    are finite, and their count.
 
     The reference the Rust kernel (``_core.increment_sums``) is checked and benchmarked against.
     """
+    q = check_choice("moment", moment, MOMENTS)
     f = np.asarray(values, dtype=np.float64)
     rows, cols = f.shape
     sums, counts = [], []
@@ -496,16 +526,17 @@ def numpy_increment_sums(values, lags):
         c0, c1 = max(0, -dx), cols - max(0, dx)
         a, b = f[r0:r1, c0:c1], f[r0 + dy : r1 + dy, c0 + dx : c1 + dx]
         ok = np.isfinite(a) & np.isfinite(b)
-        d = np.abs(b[ok] - a[ok])
+        d = np.abs(b[ok] - a[ok]) ** q
         sums.append(float(d.sum()))
         counts.append(int(np.count_nonzero(ok)))
     return np.array(sums), np.array(counts, dtype=np.uint64)
 
 
-def numpy_increment_sums2(values, lags):
+def numpy_increment_sums2(values, lags, moment=1):
     """Second-order increments: per integer lag d = (dx, dy), the sum of
-    ``|f(r + 2 d) - 2 f(r + d) + f(r)|`` over the triples where all three are finite, and their
-    count. Blind to planes: a plane's second difference is zero."""
+    ``|f(r + 2 d) - 2 f(r + d) + f(r)| ** moment`` (``moment`` 1 or 2) over the triples where
+    all three are finite, and their count. Blind to planes: a plane's second difference is zero."""
+    q = check_choice("moment", moment, MOMENTS)
     f = np.asarray(values, dtype=np.float64)
     rows, cols = f.shape
     sums, counts = [], []
@@ -519,7 +550,7 @@ def numpy_increment_sums2(values, lags):
         a = f[r0:r1, c0:c1]
         b = f[r0 + dy : r1 + dy, c0 + dx : c1 + dx]
         c = f[r0 + 2 * dy : r1 + 2 * dy, c0 + 2 * dx : c1 + 2 * dx]
-        d = np.abs(c - 2.0 * b + a)
+        d = np.abs(c - 2.0 * b + a) ** q
         ok = np.isfinite(d)
         sums.append(float(d[ok].sum()))
         counts.append(int(np.count_nonzero(ok)))
@@ -601,16 +632,35 @@ def _plan(grid: Grid, half, lags, mode, tolerance, order=1, min_lags=MIN_LAGS) -
     return plans
 
 
-def _increment_means(grid: Grid, heights, half, plans, mode, order, threads):
-    """Per direction: (E|df| at each lag, pair count at each lag), from the Rust kernel (or
-    :func:`numpy_increment_sums2` for second-order increments)."""
+def mean_abs_scale(sums, counts, moment):
+    r"""The mean absolute increment of increment sums: ``sums / counts`` for ``moment`` 1 (sums of
+    |df|), and for ``moment`` 2 (sums of df^2) its Gaussian equivalent
+
+    .. math:: s = \sqrt{\frac{2}{\pi} \frac{\sum \Delta f^2}{N}},
+
+    equal to E|df| for Gaussian increments (see :class:`EstimatorSpec`). NaN where ``counts`` is 0.
+
+    >>> mean_abs_scale([6.0], [3], 1).tolist(), mean_abs_scale([np.pi], [2], 2).tolist()
+    ([2.0], [1.0])
+    """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.asarray(sums, dtype=float) / np.asarray(counts, dtype=float)
+    return mean if int(moment) == 1 else np.sqrt(2.0 / math.pi * mean)
+
+
+def _increment_means(grid: Grid, heights, half, plans, mode, order, threads, moment=1):
+    """Per direction: (the mean absolute increment at each lag, pair count at each lag), from the
+    Rust kernel (or :func:`numpy_increment_sums2` for second-order increments), as
+    :func:`mean_abs_scale` of the sums of ``|df| ** moment``."""
     vectors = np.concatenate([p.vectors for p in plans])
     if order == 2:
-        sums, counts = numpy_increment_sums2(heights, vectors)
+        sums, counts = numpy_increment_sums2(heights, vectors, moment)
     elif mode != "interpolate":
-        sums, counts = _core.increment_sums(heights, vectors.astype(np.int64), threads=threads)
+        sums, counts = _core.increment_sums(heights, vectors.astype(np.int64), moment=int(moment), threads=threads)
     else:
-        sums, counts = _core.increment_sums(heights, vectors.astype(np.float64), interpolate=True, threads=threads)
+        sums, counts = _core.increment_sums(
+            heights, vectors.astype(np.float64), interpolate=True, moment=int(moment), threads=threads
+        )
     splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
     result = []
     for theta, plan, s, n in zip(half, plans, np.split(sums, splits), np.split(counts, splits)):
@@ -625,7 +675,7 @@ def _increment_means(grid: Grid, heights, half, plans, mode, order, threads):
                 f"{grid.units} along azimuth {theta:g} deg ({int(n.min())}; at least {MIN_PAIRS} needed): too many "
                 f"missing values for these lags"
             )
-        result.append((s / n, n))
+        result.append((mean_abs_scale(s, n, moment), n))
     if np.all(sums[counts > 0] == 0):
         raise AnisoterrainError(
             "dem has no relief: every increment at every lag and azimuth is zero ("
@@ -658,7 +708,7 @@ def _fit_directions(plans, means, transform=None):
 
 def _assemble(grid: Grid, azimuth, half, inverse, plans, means, fits, estimator: EstimatorSpec) -> DirectionalHurst:
     """Spread the per-direction results back to every azimuth (theta + 180 gets -v); ``estimator``
-    says how they were measured (its mode, order and detrending are recorded)."""
+    says how they were measured (its mode, order, moment and detrending are recorded)."""
     order = estimator.order
     slope, intercept, stderr, r2 = (np.array([fits[i][j] for i in inverse]) for j in range(4))
     C = np.exp(intercept)
@@ -689,6 +739,7 @@ def _assemble(grid: Grid, azimuth, half, inverse, plans, means, fits, estimator:
         units=grid.units,
         order=order,
         detrend=estimator.detrend,
+        moment=estimator.moment,
     )
 
 
@@ -753,7 +804,7 @@ def directional_hurst(dem, *, directions=24, estimator=None, pixel_size=None, th
     half, inverse = _half_turn(azimuth)
     plans = _plan(grid, half, est.lags, est.mode, est.angle_tolerance, est.order)
     heights = detrended(grid, est.detrend)
-    means = _increment_means(grid, heights, half, plans, est.mode, est.order, threads)
+    means = _increment_means(grid, heights, half, plans, est.mode, est.order, threads, est.moment)
     fits = _fit_directions(plans, means, grid.transform if est.mode == "interpolate" else None)
     return _assemble(grid, azimuth, half, inverse, plans, means, fits, est)
 
@@ -961,6 +1012,7 @@ def dominant_direction(
             units=first.units,
             order=first.order,
             detrend=first.detrend,
+            moment=first.moment,
         )
     if np.all(np.isfinite(hurst)):
         V = anisotropy_index(hurst)

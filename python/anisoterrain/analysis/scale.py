@@ -68,13 +68,13 @@ def _decimated(grid, m):
     )
 
 
-def _curve(grid, directions, lags, detrend, order, threads):
-    """The per-azimuth log-log curve over ``lags`` (lattice mode), long lags on decimated grids."""
+def _curve(grid, directions, lags, est, threads):
+    """The per-azimuth log-log curve over ``lags`` (lattice mode), long lags on decimated grids, with the
+    detrending, increment order and moment of the estimator options ``est``."""
     from . import directional as an
     from .lattice import Plan
 
-    an.check_choice("detrend", detrend, an.DETRENDS)
-    an.check_choice("order", order, an.ORDERS)
+    detrend, order = est.detrend, est.order
     azimuth = an._azimuths(directions)
     half, inverse = an._half_turn(azimuth)
     targets = an._check_lags(lags, grid.units)
@@ -91,7 +91,8 @@ def _curve(grid, directions, lags, detrend, order, threads):
         g = _decimated(grid, int(m))
         plans = an._plan(g, half, targets[factor == m], "lattice", an.DEFAULT_ANGLE_TOLERANCE, order, min_lags=0)
         heights = an.detrended(g, detrend)
-        parts.append((int(m), plans, an._increment_means(g, heights, half, plans, "lattice", order, threads)))
+        means = an._increment_means(g, heights, half, plans, "lattice", order, threads, est.moment)
+        parts.append((int(m), plans, means))
     plans, means = [], []
     for i in range(len(half)):
         plans.append(
@@ -108,9 +109,7 @@ def _curve(grid, directions, lags, detrend, order, threads):
                 f"{len(plans[-1].vectors)} lag(s), the fit needs at least {an.MIN_LAGS}"
             )
     fits = an._fit_directions(plans, means)
-    return an._assemble(
-        grid, azimuth, half, inverse, plans, means, fits, an.EstimatorSpec(detrend=detrend, order=order)
-    )
+    return an._assemble(grid, azimuth, half, inverse, plans, means, fits, est)
 
 
 @dataclass(frozen=True)
@@ -276,7 +275,7 @@ def _band_fits(lengths, means, edges):
 
 
 def hurst_by_scale(
-    dem, *, directions=12, lags=None, band_octaves=1.0, pixel_size=None, detrend="none", order=1, threads=None
+    dem, *, directions=12, lags=None, band_octaves=1.0, pixel_size=None, estimator=None, threads=None, **keywords
 ):
     """H(theta) in octave bands of lag, the log-log curve per direction, and a one-break fit.
 
@@ -294,7 +293,11 @@ def hurst_by_scale(
         of two (see :data:`DECIMATE_LAG`); ``curve.lag_vectors`` are in pixels of the DEM itself.
     band_octaves : float
         Width of each band in octaves (bands start at the shortest lag).
-    pixel_size, detrend, order, threads
+    estimator : EstimatorSpec, optional
+        Its ``detrend``, increment ``order`` and ``moment`` are used (or give them as keywords:
+        ``hurst_by_scale(dem, detrend="plane", moment=1)``); the lags are this function's own
+        ``lags``, in lattice mode.
+    pixel_size, threads
         As for :func:`anisoterrain.analysis.directional_hurst`.
 
     Returns
@@ -304,7 +307,8 @@ def hurst_by_scale(
     Raises
     ------
     ValueError
-        As :func:`anisoterrain.analysis.directional_hurst`; ``band_octaves`` not > 0.
+        As :func:`anisoterrain.analysis.directional_hurst`; ``band_octaves`` not > 0; an
+        ``estimator`` with lags or a mode other than "lattice".
 
     Examples
     --------
@@ -314,17 +318,26 @@ def hurst_by_scale(
     >>> r.band_hurst.shape, bool(r.scale_break.significant)
     ((4, 5), False)
     """
+    from .._shared.options import refuse_unknown, take
     from .._shared.validate import check_number
     from ..grid import as_grid
-    from .directional import default_lags
+    from .directional import EstimatorSpec, default_lags
 
+    only = ("detrend", "order", "moment")
+    est = take(EstimatorSpec, estimator, keywords, name="estimator", function="hurst_by_scale", only=only)
+    refuse_unknown("hurst_by_scale", keywords)
+    if est.lags is not None or est.mode != "lattice":
+        raise AnisoterrainError(
+            f"estimator must leave lags and mode alone (hurst_by_scale takes its own lags, lattice mode), "
+            f"got lags={est.lags!r}, mode={est.mode!r}"
+        )
     width = check_number("band_octaves", band_octaves, 0.0, lo_open=True)
     grid = as_grid(dem, pixel_size=pixel_size)  # a Grid as it is
     if lags is None:
         lags = default_lags(
             grid.shape, grid.pixel_size, fraction=SCALE_MAX_LAG_FRACTION, per_octave=SCALE_LAGS_PER_OCTAVE, floor=4
         )
-    curve = _curve(grid, directions, lags, detrend, order, threads)
+    curve = _curve(grid, directions, lags, est, threads)
     shortest, longest = curve.lag_window
     count = max(1, int(math.floor(math.log2(longest / shortest) / width + 1e-6)))
     edges = shortest * 2.0 ** (width * np.arange(count + 1))

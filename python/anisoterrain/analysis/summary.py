@@ -216,19 +216,21 @@ def _draws(seed, replicates, blocks):
     return np.minimum((ndtr(z) * blocks).astype(np.int64), blocks - 1)
 
 
-def _block_sums(heights, vectors, block, mode, order, threads):
-    """(sums, counts), each (blocks, lags), per square block of base points."""
-    if order == 2:
-        return _numpy_block_sums2(heights, vectors, block)
-    if mode == "interpolate":
-        s, n = _core.block_increment_sums(heights, vectors.astype(np.float64), block, interpolate=True, threads=threads)
-    else:
-        s, n = _core.block_increment_sums(heights, vectors.astype(np.int64), block, threads=threads)
+def _block_sums(heights, vectors, block, est, threads):
+    """(sums, counts), each (blocks, lags), per square block of base points: sums of ``|df| ** q`` with
+    the increment order and moment q of the estimator options ``est``."""
+    if est.order == 2:
+        return _numpy_block_sums2(heights, vectors, block, est.moment)
+    interpolate, dtype = (True, np.float64) if est.mode == "interpolate" else (False, np.int64)
+    s, n = _core.block_increment_sums(
+        heights, vectors.astype(dtype), block, interpolate=interpolate, moment=int(est.moment), threads=threads
+    )
     return s.reshape(-1, s.shape[-1]), n.reshape(-1, n.shape[-1]).astype(np.float64)
 
 
-def _numpy_block_sums2(heights, vectors, block):
-    """Second-order increments per block of base points (NumPy, as :func:`numpy_increment_sums2`)."""
+def _numpy_block_sums2(heights, vectors, block, moment=1):
+    """Second-order increments per block of base points (NumPy, as :func:`numpy_increment_sums2`): sums
+    of their absolute values to the power ``moment``."""
     f = np.asarray(heights, dtype=np.float64)
     rows, cols = f.shape
     down, across = -(-rows // block), -(-cols // block)
@@ -240,7 +242,7 @@ def _numpy_block_sums2(heights, vectors, block):
             continue
         d = np.full((rows, cols), np.nan)
         a, b = f[r0:r1, c0:c1], f[r0 + dy : r1 + dy, c0 + dx : c1 + dx]
-        d[r0:r1, c0:c1] = np.abs(f[r0 + 2 * dy : r1 + 2 * dy, c0 + 2 * dx : c1 + 2 * dx] - 2.0 * b + a)
+        d[r0:r1, c0:c1] = np.abs(f[r0 + 2 * dy : r1 + 2 * dy, c0 + 2 * dx : c1 + 2 * dx] - 2.0 * b + a) ** moment
         ok = np.isfinite(d)
         edges_r, edges_c = np.arange(0, rows, block), np.arange(0, cols, block)
         sums[..., k] = np.add.reduceat(np.add.reduceat(np.where(ok, d, 0.0), edges_r, 0), edges_c, 1)
@@ -416,12 +418,12 @@ def direction_summary(
     else:
         block = boot.block if boot.block is not None else _default_block(grid, plans)
         vectors = np.concatenate([p.vectors for p in plans])
-        sums, counts = _block_sums(an.detrended(grid, est.detrend), vectors, block, est.mode, est.order, threads)
+        sums, counts = _block_sums(an.detrended(grid, est.detrend), vectors, block, est, threads)
         weights = np.stack(
             [np.bincount(row, minlength=sums.shape[0]) for row in _draws(boot.seed, boot.replicates, sums.shape[0])]
         )
-        with np.errstate(invalid="ignore", divide="ignore"):
-            means = (weights @ sums) / (weights @ counts)
+        # the resampled sums of |df| ** q, as the same mean absolute increment the point estimate reports
+        means = an.mean_abs_scale(weights @ sums, weights @ counts, est.moment)
         h_rep = _replicate_hurst(means, plans, _smoothing(plans, result, half, inverse, grid, est.mode))[:, inverse]
         finite = np.all(np.isfinite(h_rep), axis=1)
         v_rep = an.anisotropy_index(h_rep[finite], axis=1) if finite.any() else np.array([np.nan])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import OutputPath, dem_argument, figure_suffixes, force_option, threads_option
+from .options import OutputPath, dem_argument, figure_suffixes, force_option, moment_option, threads_option
 
 
 def parse_lags(value):
@@ -97,7 +97,9 @@ def format_table(result, threshold, dominant=None, scale=None, axes=None, summar
         if result.order == 1 and result.detrend == "none"
         else (f", detrend {result.detrend}, increments of order {result.order}")
     )
-    lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is E|df| at a lag of 1 {unit}")
+    extra += ", madogram (moment 1)" if result.moment == 1 else ""
+    scale = "E|df|" if result.moment == 1 else "sqrt(2 E[df^2] / pi) (the variogram's mean |df|)"
+    lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is {scale} at a lag of 1 {unit}")
     if summarised:
         lines += _search_lines(result, dominant)
     elif dominant is None:
@@ -279,6 +281,7 @@ def format_prediction(result, grid):
     show_default=True,
     help="Increment order: 2 uses f(x+2d) - 2f(x+d) + f(x), blind to planes.",
 )
+@moment_option
 @click.option(
     "--search/--no-search",
     default=True,
@@ -401,11 +404,15 @@ def analyze(dem, **opts):
 
 def analyze_options(opts):
     """The estimator's options of the command, as an :class:`~anisoterrain.analysis.EstimatorSpec`
-    (``--lags``, ``--mode``, ``--detrend``, ``--order``)."""
+    (``--lags``, ``--mode``, ``--detrend``, ``--order``, ``--moment``)."""
     from ..analysis.directional import EstimatorSpec
 
     return EstimatorSpec(
-        lags=parse_lags(opts["lags"]), mode=opts["mode"], detrend=opts["detrend"], order=int(opts["order"])
+        lags=parse_lags(opts["lags"]),
+        mode=opts["mode"],
+        detrend=opts["detrend"],
+        order=int(opts["order"]),
+        moment=int(opts["moment"]),
     )
 
 
@@ -447,10 +454,10 @@ def _measure(grid, estimator, opts):
         if summary is not None
         else directional_hurst(grid, directions=opts["directions"], estimator=estimator, threads=threads)
     )
-    search = EstimatorSpec(lags=estimator.lags, detrend=estimator.detrend, order=estimator.order)  # lattice mode
+    same = dict(detrend=estimator.detrend, order=estimator.order, moment=estimator.moment)
+    search = EstimatorSpec(lags=estimator.lags, **same)  # lattice mode
     dominant = dominant_direction(grid, estimator=search, threads=threads) if opts["search"] else None
-    same = dict(detrend=estimator.detrend, order=estimator.order, threads=threads)
-    scale = hurst_by_scale(grid, directions=12, **same) if opts["scales"] else None
+    scale = hurst_by_scale(grid, directions=12, threads=threads, **same) if opts["scales"] else None
     fitted = _fitted_axes(grid, threads) if opts["axes"] else None
     return result, dominant, scale, fitted, summary
 

@@ -267,6 +267,17 @@ threads_option = click.option(
     help=f"Worker threads (all cores by default; at most {THREADS_PER_CORE} per core, more are capped with a warning).",
 )
 
+#: ``--moment``: the moment of the increments the directional estimator averages
+#: (:attr:`anisoterrain.analysis.EstimatorSpec.moment`), wherever the estimator's options are offered.
+moment_option = click.option(
+    "--moment",
+    type=click.Choice(["1", "2"]),
+    default="2",
+    show_default=True,
+    help="Moment of the increments at each lag: 2 the variogram E[df^2] (reported as its Gaussian-equivalent "
+    "mean |df|, sqrt(2 E[df^2] / pi)), 1 the madogram E|df|.",
+)
+
 
 def _checked_crs(value):
     """``--crs`` as given, if it is a CRS rasterio knows (an empty or unknown one is refused)."""

@@ -365,7 +365,8 @@ def _nearest_azimuths(measured, azimuths=None):
 
 
 def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
-    """The estimator's log-log plot: E|df| against lag with the fitted line, per azimuth.
+    """The estimator's log-log plot: the mean absolute increment (E|df|, or for the variogram its Gaussian
+    equivalent sqrt(2 E[df^2] / pi)) against lag with the fitted line, per azimuth.
 
     Parameters
     ----------
@@ -400,7 +401,7 @@ def loglog_fit(result, azimuths=None, *, title=None, figsize=(6.0, 4.6)):
             )
     unit = "m" if result.units == "m" else "pixels"
     ax.set_xlabel(f"lag |d| ({unit})")
-    ax.set_ylabel("E|f(x + d) - f(x)| (m)")
+    ax.set_ylabel("E|f(x + d) - f(x)| (m)" if result.moment == 1 else "sqrt(2 E[(f(x + d) - f(x))^2] / pi) (m)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize="small")
     if title:
