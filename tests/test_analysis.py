@@ -37,13 +37,14 @@ def rough(shape, seed, holes=0.0, dtype=np.float64):
 # --- the kernel ----------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("moment", [1, 2])
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_kernel_matches_numpy_reference(dtype):
+def test_kernel_matches_numpy_reference(dtype, moment):
     f = rough((67, 90), seed=1, holes=0.05, dtype=dtype)
     f[10, :] = np.inf  # one row of non-finite values: missing as well
     lags = np.array([[1, 0], [0, 1], [4, 1], [-3, 5], [5, -3], [-1, -1], [40, 0], [0, 60], [89, 66]])
-    sums, counts = _core.increment_sums(f, lags)
-    ref_sums, ref_counts = an.numpy_increment_sums(f, lags)
+    sums, counts = _core.increment_sums(f, lags, moment=moment)
+    ref_sums, ref_counts = an.numpy_increment_sums(f, lags, moment=moment)
     np.testing.assert_array_equal(counts, ref_counts)
     np.testing.assert_allclose(sums, ref_sums, rtol=1e-12)
     assert counts[-1] == np.count_nonzero(np.isfinite(f[0, 0]) & np.isfinite(f[66, 89]))
@@ -70,6 +71,52 @@ def test_kernel_views_threads_and_errors():
         _core.increment_sums(f, lags.astype(float))
     with pytest.raises(ValueError, match=r"shape \(n, 2\)"):
         _core.increment_sums(f, np.ones((2, 3), dtype=np.int64))
+    for call in (_core.increment_sums, lambda *a, **k: _core.block_increment_sums(*a, 8, **k)):
+        with pytest.raises(at.AnisoterrainError, match="^moment must be 1 or 2, got 3$"):
+            call(f, lags, moment=3)
+    with pytest.raises(at.AnisoterrainError, match="moment must be one of 1, 2, got 3"):
+        an.EstimatorSpec(moment=3)
+
+
+def test_squared_increments_are_the_variogram_of_a_direct_count():
+    """moment=2 sums (b - a)^2 over the same pairs as moment=1, whatever the path: the lattice (checked
+    against plain NumPy above), the interpolated one on a plane (every increment exactly a dx + b dy,
+    its square exactly so), the blocks (adding up to the whole) and second-order increments."""
+    rows, cols = 40, 50
+    y, x = np.mgrid[0:rows, 0:cols].astype(float)
+    plane = 0.7 * x - 1.3 * y
+    offsets = np.array([[2.5, 0.25], [-3.75, 1.5], [0.0, -6.5], [10.2, 7.9]])
+    sums, counts = _core.increment_sums(plane, offsets, interpolate=True, moment=2)
+    np.testing.assert_allclose(sums / counts, (0.7 * offsets[:, 0] - 1.3 * offsets[:, 1]) ** 2, rtol=1e-12)
+    f = rough((70, 61), seed=4, holes=0.05)
+    lags = np.array([[1, 0], [3, -2], [0, 5]], dtype=np.int64)
+    whole, n = _core.increment_sums(f, lags, moment=2)
+    blocks, nb = _core.block_increment_sums(f, lags, 16, moment=2)
+    np.testing.assert_allclose(blocks.sum(axis=(0, 1)), whole, rtol=1e-12)
+    np.testing.assert_array_equal(nb.sum(axis=(0, 1)), n)
+    real = np.array([[2.5, 1.25], [-4.5, 0.5]])
+    whole, n = _core.increment_sums(f, real, interpolate=True, moment=2)
+    blocks, nb = _core.block_increment_sums(f, real, 16, interpolate=True, moment=2)
+    np.testing.assert_allclose(blocks.sum(axis=(0, 1)), whole, rtol=1e-12)
+    np.testing.assert_array_equal(nb.sum(axis=(0, 1)), n)
+    sums2, counts2 = an.numpy_increment_sums2(f, [(2, -3)], moment=2)
+    d = f[:-6, 4:] - 2 * f[3:-3, 2:-2] + f[6:, :-4]
+    assert counts2[0] == np.count_nonzero(np.isfinite(d)) and sums2[0] == pytest.approx(np.nansum(d * d))
+
+
+@pytest.mark.parametrize("mode", ["lattice", "interpolate"])
+def test_gaussian_fields_give_the_same_h_with_either_moment(mode):
+    """Exact fBm (H 0.5, 8 fields of 257^2, Gaussian increments): E|df| = sqrt(2 E[df^2] / pi) at every lag, so
+    the madogram and the variogram have the same slope; their per-field difference of the 8-direction mean H
+    averages to 0 within 3 standard errors of its own spread over the fields."""
+    diffs = []
+    for seed in range(8):
+        dem = at.generate(at.FBS(0.5), 257, seed=seed, method="stein", dtype="float64")
+        two, one = (directional_hurst(dem, directions=8, mode=mode, moment=q) for q in (2, 1))
+        assert (two.moment, one.moment) == (2, 1)
+        diffs.append(two.hurst.mean() - one.hurst.mean())
+    diffs = np.array(diffs)
+    assert abs(diffs.mean()) <= 3 * diffs.std(ddof=1) / math.sqrt(diffs.size), diffs
 
 
 def test_interpolated_kernel():

@@ -1,5 +1,5 @@
-"""One direction summary with uncertainty: agreement with a plain madogram, interval coverage on exact
-fields, recovery of every model, the principal axis, the verdict and the warnings."""
+"""One direction summary with uncertainty: agreement with a plain variogram (and madogram), interval coverage
+on exact fields, recovery of every model, the principal axis, the verdict and the warnings."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 import pytest
-from plain_structure import plain_madogram_slope
-from real_dems import grand_canyon_utm, jacksboro_tif, lidar_dem_path
+from plain_structure import plain_madogram_slope, plain_variogram_slope
+from real_dems import carrizo_grid, grand_canyon_utm, jacksboro_tif, lidar_dem_path, topobathy_utm
 
 import anisoterrain as at
 from anisoterrain.analysis import direction_summary, directional_hurst, smoothest_azimuth
@@ -46,23 +46,29 @@ def _dems(tmp_path):
     yield "lidar", as_grid(lidar_dem_path())
     yield "grand canyon", as_grid(grand_canyon_utm())
     yield "jacksboro", as_grid(reproject(read_dem(jacksboro_tif(tmp_path)), "utm"))
+    yield "carrizo", carrizo_grid()
+    yield "topobathy", topobathy_utm()
     yield "pyafbf", as_grid(_pyafbf(1))
 
 
 @pytest.mark.slow
-def test_every_mode_agrees_with_a_plain_madogram(tmp_path):
-    """Every mode within 0.03 in H of the plain lattice madogram slope over the same lags, on three real
-    DEMs (one with nodata at its edges) and a PyAFBF field, along every lattice direction of LATTICE.
+@pytest.mark.parametrize("moment, reference", [(2, plain_variogram_slope), (1, plain_madogram_slope)])
+def test_every_mode_agrees_with_a_plain_structure_function(tmp_path, moment, reference):
+    """Every mode within 0.03 in H of the plain lattice variogram slope (the default, moment 2), or of the
+    plain madogram slope with moment 1, over the same lags, on five real DEMs (two with nodata at their
+    edges) and a PyAFBF field, along every lattice direction of LATTICE. On these DEMs the two slopes
+    themselves differ by up to 0.09 (docs/analysis.md): each moment must match its own reference.
     Before the fix the lattice mode borrowed the axis vector (1, 0) for the diagonals' first lag and
     the interpolate mode smoothed: 0.048 and 0.051 off on the Grand Canyon and Jacksboro."""
     for name, grid in _dems(tmp_path):
         world = [grid.transform @ np.array(s, dtype=float) for s in LATTICE]
         azimuths = [math.degrees(math.atan2(w[1], w[0])) % 180.0 for w in world]
         for mode in ("lattice", "primitive", "interpolate"):
-            r = directional_hurst(grid, directions=azimuths, mode=mode)
+            r = directional_hurst(grid, directions=azimuths, mode=mode, moment=moment)
+            assert r.moment == moment
             for k, step in enumerate(LATTICE):
-                reference = plain_madogram_slope(grid.heights, step, r.lags[k], np.abs(np.diag(grid.transform)))
-                assert abs(r.hurst[k] - reference) <= 0.03, (name, mode, step, r.hurst[k], reference)
+                plain = reference(grid.heights, step, r.lags[k], np.abs(np.diag(grid.transform)))
+                assert abs(r.hurst[k] - plain) <= 0.03, (name, mode, step, r.hurst[k], plain)
 
 
 COVERAGE_MODELS = [
@@ -176,6 +182,26 @@ def test_block_sums_add_up_and_the_block_bootstrap_runs():
     assert s.method == "block" and s.block == 32 and np.all(s.hurst_ci[:, 0] < s.hurst_ci[:, 1])
     with pytest.raises(at.AnisoterrainError, match="replicates"):
         direction_summary(z, replicates=5)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("moment", [1, 2])
+def test_block_bootstrap_resamples_the_moment_it_reports(moment, order):
+    """Every block taken once, the block sums give back the point estimate's means exactly: the bootstrap
+    resamples the sums of |df| ** moment that the reported scale is made of (for either increment order)."""
+    import anisoterrain.analysis.directional as an
+    from anisoterrain.analysis.summary import _block_sums, _point_means
+
+    z = at.generate(at.FBS(0.5), 129, seed=2, method="stein", dtype="float64").values
+    z[:6, :9] = np.nan
+    est = an.EstimatorSpec(moment=moment, order=order, mode="primitive")
+    r = directional_hurst(z, directions=4, estimator=est)
+    half, _ = an._half_turn(r.azimuth)
+    plans = an._plan(as_grid(z), half, est.lags, est.mode, est.angle_tolerance, est.order)
+    vectors = np.concatenate([p.vectors for p in plans])
+    sums, counts = _block_sums(z, vectors, 32, est, None)
+    whole = an.mean_abs_scale(sums.sum(axis=0), counts.sum(axis=0), moment)
+    np.testing.assert_allclose(whole, np.concatenate(_point_means(r)), rtol=1e-12)
 
 
 @pytest.mark.parametrize("order", [1, 2])

@@ -138,7 +138,8 @@ def measure(experiment, seeds, *, size=1024, pixel_size=2.0, directions=24, on_s
     for seed in seeds:
         spec = GenerationSpec(method=experiment.method, net=experiment.net, pixel_size=pixel_size)
         dem = generate(experiment.model, size, seed=seed, spec=spec)
-        result = directional_hurst(dem, directions=directions)
+        # The paper's estimator: the mean absolute increment of its eq 6 (the madogram, moment 1).
+        result = directional_hurst(dem, directions=directions, moment=1)
         hurst.append(result.hurst)
         cs.append(result.C)
         vs.append(anisotropy_index(result.hurst))
