@@ -1,9 +1,9 @@
 """Speed of the directional estimator against the NumPy a user would write, in one process.
 
 The row of ``make bench``: ``directional_hurst`` on a 1025 x 1025 float32 terrain (the paper's 24
-azimuths, default lattice lags) against a lean NumPy directional mean absolute increment over the
-same lag vectors: per lag, the two overlapping slices, ``np.abs(b - a).mean()``, no masks, then a
-``np.polyfit`` of log mean on log lag per direction. Both give H; the runs are interleaved and the
+azimuths, default lattice lags, the default moment: the variogram) against a lean NumPy directional
+variogram over the same lag vectors: per lag, the two overlapping slices, ``np.square(b - a).mean()``,
+no masks, then a ``np.polyfit`` of log mean on log lag per direction, halved. Both give H; the runs are interleaved and the
 ratio (NumPy time / estimator time) is reported as min / median / max over the rounds. Goal: the
 estimator at least 20x faster.
 
@@ -21,7 +21,8 @@ GOAL = 20.0
 
 
 def lean_numpy_hurst(values, lag_vectors, lengths):
-    """H per direction as a user would write it: slices, mean of abs, a log-log line per direction."""
+    """H per direction as a user would write it: slices, mean of squares, a log-log line per direction
+    (its slope is 2 H)."""
     rows, cols = values.shape
     hurst = []
     for vectors, lags in zip(lag_vectors, lengths):
@@ -29,8 +30,8 @@ def lean_numpy_hurst(values, lag_vectors, lengths):
         for dx, dy in vectors:
             a = values[max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)]
             b = values[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)]
-            means.append(np.abs(b - a).mean())
-        hurst.append(np.polyfit(np.log(lags), np.log(means), 1)[0])
+            means.append(np.square(b - a).mean())
+        hurst.append(np.polyfit(np.log(lags), np.log(means), 1)[0] / 2)
     return np.array(hurst)
 
 
