@@ -254,9 +254,11 @@ def analysis_accuracy():
 
 
 def _real_dems(folder):
-    """(name, Grid) of the real DEMs the tests use (tests/real_dems.py)."""
+    """(name, Grid) of the real DEMs the tests use (tests/real_dems.py) and of PyAFBF's external field
+    (tests/plain_structure.py)."""
     sys.path.insert(0, str(ROOT / "tests"))
-    from real_dems import grand_canyon_utm, jacksboro_tif, lidar_dem_path
+    from plain_structure import pyafbf_field
+    from real_dems import carrizo_grid, grand_canyon_utm, jacksboro_tif, lidar_dem_path, topobathy_utm
 
     from anisoterrain.grid import as_grid
     from anisoterrain.io import read_dem, reproject
@@ -265,45 +267,59 @@ def _real_dems(folder):
         ("LiDAR 1 m (400 x 400)", as_grid(lidar_dem_path())),
         ("Grand Canyon, UTM (nodata at the edges)", as_grid(grand_canyon_utm())),
         ("Jacksboro, reprojected to UTM", as_grid(reproject(read_dem(jacksboro_tif(folder)), "utm"))),
+        ("Carrizo Plain LiDAR 2 m (900 x 505)", carrizo_grid()),
+        ("Vancouver Island topobathy, UTM (nodata at the edges)", topobathy_utm()),
+        ("PyAFBF field (turning bands, 256 x 256)", as_grid(pyafbf_field(1))),
     ]
 
 
-def direction_summary():
-    """docs/analysis.md, one summary with uncertainty: agreement with a plain madogram on real DEMs, the
-    coverage of the intervals on exact fBm, a real DEM's summary, and the speed row against lean NumPy."""
+def _agreement_row(name, grid):
+    """One row of the agreement table: per mode the largest |H - plain variogram H| (moment 2) over the
+    lattice axes and diagonals, the largest over the modes of |H - plain madogram H| with moment 1, and the
+    largest |madogram H - variogram H| (the difference the default moment removes)."""
     import math
-    import tempfile
 
     import numpy as np
 
-    from anisoterrain.analysis import direction_summary as summary
     from anisoterrain.analysis import directional_hurst
 
     sys.path.insert(0, str(ROOT / "tests"))
     from plain_structure import plain_madogram_slope, plain_variogram_slope
 
     steps = [(1, 0), (0, 1), (1, 1), (-1, 1)]
-    rows = ["| DEM | lattice | primitive | interpolate | madogram vs variogram |", "|---|---|---|---|---|"]
+    world = [grid.transform @ np.array(st, dtype=float) for st in steps]
+    azimuths = [math.degrees(math.atan2(w[1], w[0])) % 180.0 for w in world]
+    pixel = np.abs(np.diag(grid.transform))
+
+    def worst(moment, mode, reference):
+        r = directional_hurst(grid, directions=azimuths, mode=mode, moment=moment)
+        return max(abs(r.hurst[k] - reference(grid.heights, st, r.lags[k], pixel)) for k, st in enumerate(steps))
+
+    cells = [worst(2, mode, plain_variogram_slope) for mode in ("lattice", "primitive", "interpolate")]
+    cells.append(max(worst(1, mode, plain_madogram_slope) for mode in ("lattice", "primitive", "interpolate")))
+    cells.append(worst(1, "lattice", plain_variogram_slope))
+    return f"| {name} | " + " | ".join(f"{c:.3f}" for c in cells) + " |", cells
+
+
+def direction_summary():
+    """docs/analysis.md, one summary with uncertainty: agreement with a plain variogram (and madogram) on real DEMs
+    and an external field, the coverage of the intervals on exact fBm, a real DEM's summary, and the speed row
+    against lean NumPy."""
+    import tempfile
+
+    from anisoterrain.analysis import direction_summary as summary
+
+    rows = [
+        "| DEM or field | lattice | primitive | interpolate | moment 1 vs madogram | madogram vs variogram |",
+        "|---|---|---|---|---|---|",
+    ]
+    worst = []
     with tempfile.TemporaryDirectory() as folder:
         dems = _real_dems(folder)
         for name, grid in dems:
-            world = [grid.transform @ np.array(st, dtype=float) for st in steps]
-            azimuths = [math.degrees(math.atan2(w[1], w[0])) % 180.0 for w in world]
-            cells, pixel = [], np.abs(np.diag(grid.transform))
-            for mode in ("lattice", "primitive", "interpolate"):
-                r = directional_hurst(grid, directions=azimuths, mode=mode)
-                cells.append(
-                    max(
-                        abs(r.hurst[k] - plain_madogram_slope(grid.heights, st, r.lags[k], pixel))
-                        for k, st in enumerate(steps)
-                    )
-                )
-            r = directional_hurst(grid, directions=azimuths)
-            vario = max(
-                abs(r.hurst[k] - plain_variogram_slope(grid.heights, st, r.lags[k], pixel))
-                for k, st in enumerate(steps)
-            )
-            rows.append(f"| {name} | " + " | ".join(f"{c:.3f}" for c in cells) + f" | {vario:.3f} |")
+            row, cells = _agreement_row(name, grid)
+            rows.append(row)
+            worst.append(cells)
         example = summary(dems[2][1])
     coverage = _coverage()
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -313,6 +329,8 @@ def direction_summary():
     lo, hi = example.V_ci
     return {
         "agreement_table": "\n" + "\n".join(rows) + "\n",
+        "agreement_worst": f"{max(max(c[:3]) for c in worst):.3f}",
+        "madogram_gap": f"{min(c[4] for c in worst):.3f} to {max(c[4] for c in worst):.3f}",
         "coverage_exact": coverage["exact"],
         "coverage_block": coverage["block"],
         "coverage_exact_v": coverage["exact_v"],

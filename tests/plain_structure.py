@@ -5,7 +5,8 @@ compare the direction summary with.
 For the lattice direction ``step`` = (dcol, drow) and the multiples k of it nearest the given
 lengths, the mean of |z(x + k step) - z(x)|^q over the pairs where both heights are finite; the
 slope of log mean on log (k |step|), divided by q, is H: q = 1 the madogram, q = 2 the variogram
-(for fBm, E|z(x + h) - z(x)|^q is proportional to |h|^(qH)).
+(for fBm, E|z(x + h) - z(x)|^q is proportional to |h|^(qH)). :func:`pyafbf_field` is an external field to
+compare on: PyAFBF's turning bands, not the package's generators.
 """
 
 from __future__ import annotations
@@ -40,3 +41,26 @@ def plain_madogram_slope(heights, step, lengths, pixel_size):
 def plain_variogram_slope(heights, step, lengths, pixel_size):
     """H of the plain lattice variogram (half the slope of the mean squared increment)."""
     return plain_structure_slope(heights, step, lengths, pixel_size, 2)
+
+
+def pyafbf_field(seed):
+    """A 256 x 256 field of PyAFBF (turning bands, step Hurst function 0.2 / 0.7), seeded without global
+    state; ImportError when PyAFBF (a test extra) is not installed."""
+    import afbf
+    import afbf.Classes.PeriodicFunction as periodic
+    import afbf.Classes.RandomProcess as process
+
+    rng = np.random.default_rng(seed)
+    saved = process.randn, periodic.rand
+    process.randn = lambda *shape: rng.standard_normal(shape)
+    periodic.rand = lambda *shape: rng.random(shape) if shape else rng.random()
+    try:
+        hurst = afbf.perfunction("step", 2)
+        hurst.ChangeParameters(np.array([[0.7, 0.2]]), np.array([[-math.pi / 8, math.pi / 8]]))
+        topo = afbf.perfunction("step-constant")
+        topo.ChangeParameters(np.array([[1.0]]), np.zeros(topo.finter.shape))
+        field = afbf.tbfield("afbf", topo, hurst, 64)
+        coord = afbf.coordinates(256)
+        return field.Simulate(coord).values.reshape(coord.Ny, coord.Nx)
+    finally:
+        process.randn, periodic.rand = saved

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from plain_structure import plain_madogram_slope, plain_variogram_slope
+from plain_structure import plain_madogram_slope, plain_variogram_slope, pyafbf_field
 from real_dems import carrizo_grid, grand_canyon_utm, jacksboro_tif, lidar_dem_path, topobathy_utm
 
 import anisoterrain as at
@@ -18,28 +18,6 @@ from anisoterrain.grid import as_grid
 LATTICE = [(1, 0), (0, 1), (1, 1), (-1, 1)]
 
 
-def _pyafbf(seed):
-    """A field of PyAFBF (turning bands, step Hurst function 0.2 / 0.7), seeded without global state."""
-    afbf = pytest.importorskip("afbf", reason="PyAFBF is not installed (pip install --no-deps pyafbf imageio)")
-    import afbf.Classes.PeriodicFunction as periodic
-    import afbf.Classes.RandomProcess as process
-
-    rng = np.random.default_rng(seed)
-    saved = process.randn, periodic.rand
-    process.randn = lambda *shape: rng.standard_normal(shape)
-    periodic.rand = lambda *shape: rng.random(shape) if shape else rng.random()
-    try:
-        hurst = afbf.perfunction("step", 2)
-        hurst.ChangeParameters(np.array([[0.7, 0.2]]), np.array([[-math.pi / 8, math.pi / 8]]))
-        topo = afbf.perfunction("step-constant")
-        topo.ChangeParameters(np.array([[1.0]]), np.zeros(topo.finter.shape))
-        field = afbf.tbfield("afbf", topo, hurst, 64)
-        coord = afbf.coordinates(256)
-        return field.Simulate(coord).values.reshape(coord.Ny, coord.Nx)
-    finally:
-        process.randn, periodic.rand = saved
-
-
 def _dems(tmp_path):
     from anisoterrain.io import read_dem, reproject
 
@@ -48,7 +26,8 @@ def _dems(tmp_path):
     yield "jacksboro", as_grid(reproject(read_dem(jacksboro_tif(tmp_path)), "utm"))
     yield "carrizo", carrizo_grid()
     yield "topobathy", topobathy_utm()
-    yield "pyafbf", as_grid(_pyafbf(1))
+    pytest.importorskip("afbf", reason="PyAFBF is not installed (pip install --no-deps pyafbf imageio)")
+    yield "pyafbf", as_grid(pyafbf_field(1))
 
 
 @pytest.mark.slow

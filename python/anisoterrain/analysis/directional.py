@@ -179,10 +179,9 @@ class EstimatorSpec(Options):
         which equals E|df| when the increments are Gaussian (E|X| = sigma sqrt(2 / pi)), so the
         slope of log s on log |d| is the variogram's H (half the slope of log 2 gamma) and C,
         sigma, the fit's and the bootstrap's models read it unchanged. On real DEMs, whose
-        increments are heavier-tailed than Gaussian, the two slopes differ (by 0.07-0.09 in H
-        on three of the sample DEMs, docs/analysis.md#the-moment-variogram-or-madogram); the
-        variogram is what geostatistics and the like's targets use (Matheron 1963; Cressie
-        1993, section 2.2).
+        increments are heavier-tailed than Gaussian, the two slopes differ by more than the
+        modes do (docs/analysis.md#the-moment-variogram-or-madogram); the variogram is what
+        geostatistics and the like's targets use (Matheron 1963; Cressie 1993, section 2.2).
 
     Examples
     --------
