@@ -1,6 +1,6 @@
-"""The directional H of a 1025^2 DEM (24 azimuths) against a lean NumPy directional estimator: the
-mean absolute increment over the same lag vectors by array slices (no masks), then the log-log
-slope per direction. Goal: at least 20x faster."""
+"""The directional H of a 1025^2 DEM (24 azimuths) against a lean NumPy directional estimator of the same
+statistic, the variogram (the default moment): the mean squared increment over the same lag vectors by
+array slices (no masks), then half the log-log slope per direction. Goal: at least 20x faster."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from anisoterrain.analysis import directional_hurst
 
 
 def lean_directional_hurst(z, lag_vectors):
-    """H per direction: the slope of log mean |z(x + h) - z(x)| against log |h| over its lags."""
+    """H per direction: half the slope of log mean (z(x + h) - z(x))^2 against log |h| over its lags."""
     rows, cols = z.shape
     out = []
     for vectors in lag_vectors:
@@ -21,9 +21,9 @@ def lean_directional_hurst(z, lag_vectors):
             dx, dy = int(dx), int(dy)
             a = z[max(0, -dy) : rows - max(0, dy), max(0, -dx) : cols - max(0, dx)]
             b = z[max(0, dy) : rows + min(0, dy), max(0, dx) : cols + min(0, dx)]
-            means.append(np.abs(b - a).mean())
+            means.append(np.square(b - a).mean())
             lengths.append(np.hypot(dx, dy))
-        out.append(np.polyfit(np.log(lengths), np.log(means), 1)[0])
+        out.append(np.polyfit(np.log(lengths), np.log(means), 1)[0] / 2)
     return np.array(out)
 
 
@@ -40,7 +40,7 @@ def run(quick: bool) -> dict:
     )
     return row(
         "directional H 1025^2, 24 azimuths",
-        "a lean NumPy directional mean absolute increment over the same lags (no masks)",
+        "a lean NumPy directional variogram over the same lags (no masks)",
         20.0,
         times,
         better="higher",

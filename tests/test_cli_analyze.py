@@ -76,6 +76,24 @@ def test_options_reach_the_estimator(tif, tmp_path, capsys):
     assert "threshold 0.2" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize("moment", [1, 2])
+def test_moment_reaches_the_estimator_the_scales_and_the_json(tif, tmp_path, capsys, moment):
+    """--moment is the estimator's moment: the table, the JSON (which records it) and H by scale use it."""
+    from anisoterrain.analysis import hurst_by_scale
+
+    out = tmp_path / f"m{moment}.json"
+    args = ["analyze", tif, "--directions", "8", "--moment", str(moment), "--json", out, "--no-search", "--no-axes"]
+    assert run(args + ["--replicates", "0"]) == 0
+    record = json.loads(out.read_text())
+    expect = directional_hurst(tif, directions=8, moment=moment)
+    assert record["moment"] == moment and record["hurst"] == pytest.approx(expect.hurst.tolist())
+    scales = hurst_by_scale(tif, directions=12, moment=moment)
+    assert record["scales"]["moment"] == moment
+    assert record["scales"]["mean_abs"][0] == pytest.approx(scales.curve.mean_abs[0].tolist())
+    report = capsys.readouterr().out
+    assert ("madogram (moment 1)" in report) == (moment == 1) and ("E[df^2]" in report) == (moment == 2)
+
+
 def test_npy_with_pixel_size(tmp_path, capsys):
     path = tmp_path / "a.npy"
     heights = at.generate(at.FBS(0.5), 129, seed=3, method="stein").values

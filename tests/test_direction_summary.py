@@ -61,17 +61,21 @@ COVERAGE_MODELS = [
 @pytest.mark.slow
 @pytest.mark.parametrize("model, method", COVERAGE_MODELS)
 def test_h_intervals_cover_the_truth_on_exact_fields(model, method):
-    """90 % intervals of H(theta) on 20 exact fields of each model (129^2, 8 directions: 160 intervals)
-    cover the model's own H(theta) at the lags used at least 0.90 - 2.5 binomial standard errors of the
-    time (0.84; a 75 % coverage lies 6.3 standard errors below 0.90)."""
+    """90 % intervals of H(theta) on 20 exact fields of each model (129^2, 8 directions) cover the model's own
+    H(theta) at the lags used at least 0.90 - 2.5 binomial standard errors of the time. theta and theta + 180
+    share their pairs, so their intervals are one interval (checked): 4 distinct intervals a field, 80 in all,
+    floor 0.816 (a 75 % coverage lies 4.5 standard errors below 0.90). Counting 160 would treat the duplicates
+    as independent draws and put the floor at 0.84, a standard error too high."""
     fields, level = 20, 0.9
     hits = count = 0
     for seed in range(fields):
         dem = at.generate(model, 129, seed=1000 + seed, method=method, dtype="float64")
         s = direction_summary(dem, directions=8, replicates=40, level=level, seed=seed)
         truth, _ = _truth(model, dem, s.result)
-        hits += int(np.sum((s.hurst_ci[:, 0] <= truth) & (truth <= s.hurst_ci[:, 1])))
-        count += truth.size
+        np.testing.assert_array_equal(s.hurst_ci[:4], s.hurst_ci[4:])  # theta + 180: the same interval
+        np.testing.assert_allclose(truth[:4], truth[4:], atol=1e-12)
+        hits += int(np.sum((s.hurst_ci[:4, 0] <= truth[:4]) & (truth[:4] <= s.hurst_ci[:4, 1])))
+        count += 4
     floor = level - 2.5 * math.sqrt(level * (1 - level) / count)
     assert hits / count >= floor, (hits, count, floor)
 

@@ -258,6 +258,7 @@ class HurstByScale:
             "direction_breaks": [b.to_dict() for b in self.direction_breaks],
             "lags": [plain(l) for l in self.curve.lags],
             "mean_abs": [plain(m) for m in self.curve.mean_abs],
+            "moment": self.curve.moment,
             "units": self.curve.units,
         }
 

@@ -76,6 +76,20 @@ def _search_lines(result, dominant):
     return lines
 
 
+def _window_line(result, unit):
+    """The report's line on how H was measured: the lag window, the mode, the detrending, the increments'
+    order and moment, and what C is."""
+    lo, hi = result.lag_window
+    extra = (
+        ""
+        if result.order == 1 and result.detrend == "none"
+        else (f", detrend {result.detrend}, increments of order {result.order}")
+    )
+    extra += ", madogram (moment 1)" if result.moment == 1 else ""
+    c_is = "E|df|" if result.moment == 1 else "sqrt(2 E[df^2] / pi) (the variogram's mean |df|)"
+    return f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is {c_is} at a lag of 1 {unit}"
+
+
 def format_table(result, threshold, dominant=None, scale=None, axes=None, summarised=False):
     """The report printed on stdout: one row per azimuth, V over them, the dominant direction and
     V over a fine search of azimuths, the verdict (on the fine search, unless ``summarised``: then
@@ -91,15 +105,7 @@ def format_table(result, threshold, dominant=None, scale=None, axes=None, summar
             f"{az:8.1f} {result.hurst[k]:7.3f} {result.C[k]:11.4g} {result.D[k]:7.3f} {result.r2[k]:7.4f} "
             f"{len(result.lags[k]):4d}"
         )
-    lo, hi = result.lag_window
-    extra = (
-        ""
-        if result.order == 1 and result.detrend == "none"
-        else (f", detrend {result.detrend}, increments of order {result.order}")
-    )
-    extra += ", madogram (moment 1)" if result.moment == 1 else ""
-    scale = "E|df|" if result.moment == 1 else "sqrt(2 E[df^2] / pi) (the variogram's mean |df|)"
-    lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is {scale} at a lag of 1 {unit}")
+    lines.append(_window_line(result, unit))
     if summarised:
         lines += _search_lines(result, dominant)
     elif dominant is None:

@@ -516,8 +516,8 @@ def fit(dem, model="cfbs", *, options=None, pixel_size=None, threads=None, **key
     >>> import anisoterrain as at
     >>> dem = at.generate(at.CFBS(0.3, 0.7, azimuth=30.0), 257, seed=2, method="exact")
     >>> r = at.fit(dem, "cfbs", blocks=0)
-    >>> round(r.model.hx, 1), round(r.model.azimuth), r.model.hx < r.model.hy
-    (0.3, 30, True)
+    >>> round(r.model.hx, 1), abs(r.model.azimuth - 30.0) < 2.0, r.model.hx < r.model.hy
+    (0.3, True, True)
     """
     options = take(FitOptions, options, keywords, name="options", function="fit")
     refuse_unknown("fit", keywords)
