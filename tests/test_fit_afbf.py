@@ -164,14 +164,19 @@ def test_cosine_recovered_on_generated_fields(generated_fits):
 
 def test_center_is_where_the_ridges_run(generated_fits):
     """The fitted center (largest beta) is the azimuth of the field's smallest increments
-    (analysis.smoothest_azimuth of the fit's own measurement, the direction the ridges run): within
-    10 degrees, the 2.5 degrees of the measurement's 5-degree azimuth grid plus about one standard
-    deviation of the fitted center at this size (5.9 degrees over 8 seeds, docs/fit.md)."""
+    (analysis.smoothest_azimuth of the fit's own measurement, the direction the ridges run): the
+    seeds' circular mean of it within 2.5 degrees (half the measurement's 5-degree azimuth grid)
+    plus 4 standard errors of that mean (the seeds' own spread) of the mean fitted center and of
+    the true center. One field's ridge scatters by about 10 degrees at this size (8 seeds: 5 to 35
+    degrees around the true 30), so a single field cannot be held to 10 degrees."""
     from anisoterrain.analysis import directional as analysis
 
-    ridge = analysis.smoothest_azimuth(generated_fits[0].analysis)
-    assert _axis_difference(float(ridge), generated_fits[0].model.hurst["center"]) < 10.0
-    assert _axis_difference(float(ridge), COSINE["center"]) < 10.0
+    ridges = [float(analysis.smoothest_azimuth(r.analysis)) for r in generated_fits]
+    mean, sd = _doubled_angle_stats(ridges)
+    center, _ = _doubled_angle_stats([r.model.hurst["center"] for r in generated_fits])
+    tolerance = 2.5 + 4 * sd / math.sqrt(len(ridges))
+    assert _axis_difference(mean, center) < tolerance, (ridges, center, tolerance)
+    assert _axis_difference(mean, COSINE["center"]) < tolerance, (ridges, tolerance)
 
 
 # --- (3) an isotropic fBm ------------------------------------------------------------------

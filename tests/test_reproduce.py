@@ -65,7 +65,8 @@ def test_reported_V_matches_a_fresh_analysis_of_the_written_geotiffs(run):
 
     out, results = run
     for name in ("DEM1", "DEM2", "DEM3", "DEM4"):
-        fresh = directional_hurst(read_dem(out / f"{name}.tif"), directions=24)
+        # the reproduction's estimator: the paper's eq 6, the madogram (moment 1)
+        fresh = directional_hurst(read_dem(out / f"{name}.tif"), directions=24, moment=1)
         # The GeoTIFF holds seed 0's terrain (float32, lossless), so its V is seed 0's.
         assert anisotropy_index(fresh.hurst) == pytest.approx(results["experiments"][name]["V_seeds"][0], abs=1e-9)
 
