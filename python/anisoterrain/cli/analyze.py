@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from .options import OutputPath, dem_argument, figure_suffixes, force_option, threads_option
+from .options import OutputPath, dem_argument, figure_suffixes, force_option, moment_option, threads_option
 
 
 def parse_lags(value):
@@ -76,6 +76,20 @@ def _search_lines(result, dominant):
     return lines
 
 
+def _window_line(result, unit):
+    """The report's line on how H was measured: the lag window, the mode, the detrending, the increments'
+    order and moment, and what C is."""
+    lo, hi = result.lag_window
+    extra = (
+        ""
+        if result.order == 1 and result.detrend == "none"
+        else (f", detrend {result.detrend}, increments of order {result.order}")
+    )
+    extra += ", madogram (moment 1)" if result.moment == 1 else ""
+    c_is = "E|df|" if result.moment == 1 else "sqrt(2 E[df^2] / pi) (the variogram's mean |df|)"
+    return f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is {c_is} at a lag of 1 {unit}"
+
+
 def format_table(result, threshold, dominant=None, scale=None, axes=None, summarised=False):
     """The report printed on stdout: one row per azimuth, V over them, the dominant direction and
     V over a fine search of azimuths, the verdict (on the fine search, unless ``summarised``: then
@@ -91,13 +105,7 @@ def format_table(result, threshold, dominant=None, scale=None, axes=None, summar
             f"{az:8.1f} {result.hurst[k]:7.3f} {result.C[k]:11.4g} {result.D[k]:7.3f} {result.r2[k]:7.4f} "
             f"{len(result.lags[k]):4d}"
         )
-    lo, hi = result.lag_window
-    extra = (
-        ""
-        if result.order == 1 and result.detrend == "none"
-        else (f", detrend {result.detrend}, increments of order {result.order}")
-    )
-    lines.append(f"lags {lo:.4g} to {hi:.4g} {unit} ({result.mode} mode{extra}); C is E|df| at a lag of 1 {unit}")
+    lines.append(_window_line(result, unit))
     if summarised:
         lines += _search_lines(result, dominant)
     elif dominant is None:
@@ -279,6 +287,7 @@ def format_prediction(result, grid):
     show_default=True,
     help="Increment order: 2 uses f(x+2d) - 2f(x+d) + f(x), blind to planes.",
 )
+@moment_option
 @click.option(
     "--search/--no-search",
     default=True,
@@ -401,11 +410,15 @@ def analyze(dem, **opts):
 
 def analyze_options(opts):
     """The estimator's options of the command, as an :class:`~anisoterrain.analysis.EstimatorSpec`
-    (``--lags``, ``--mode``, ``--detrend``, ``--order``)."""
+    (``--lags``, ``--mode``, ``--detrend``, ``--order``, ``--moment``)."""
     from ..analysis.directional import EstimatorSpec
 
     return EstimatorSpec(
-        lags=parse_lags(opts["lags"]), mode=opts["mode"], detrend=opts["detrend"], order=int(opts["order"])
+        lags=parse_lags(opts["lags"]),
+        mode=opts["mode"],
+        detrend=opts["detrend"],
+        order=int(opts["order"]),
+        moment=int(opts["moment"]),
     )
 
 
@@ -447,10 +460,10 @@ def _measure(grid, estimator, opts):
         if summary is not None
         else directional_hurst(grid, directions=opts["directions"], estimator=estimator, threads=threads)
     )
-    search = EstimatorSpec(lags=estimator.lags, detrend=estimator.detrend, order=estimator.order)  # lattice mode
+    same = dict(detrend=estimator.detrend, order=estimator.order, moment=estimator.moment)
+    search = EstimatorSpec(lags=estimator.lags, **same)  # lattice mode
     dominant = dominant_direction(grid, estimator=search, threads=threads) if opts["search"] else None
-    same = dict(detrend=estimator.detrend, order=estimator.order, threads=threads)
-    scale = hurst_by_scale(grid, directions=12, **same) if opts["scales"] else None
+    scale = hurst_by_scale(grid, directions=12, threads=threads, **same) if opts["scales"] else None
     fitted = _fitted_axes(grid, threads) if opts["axes"] else None
     return result, dominant, scale, fitted, summary
 
