@@ -11,7 +11,7 @@ from plain_structure import plain_madogram_slope, plain_variogram_slope, pyafbf_
 from real_dems import carrizo_grid, grand_canyon_utm, jacksboro_tif, lidar_dem_path, topobathy_utm
 
 import anisoterrain as at
-from anisoterrain.analysis import direction_summary, directional_hurst, smoothest_azimuth
+from anisoterrain.analysis import anisotropy_index, direction_summary, directional_hurst, smoothest_azimuth
 from anisoterrain.grid import as_grid
 
 # Lattice directions of the reference, as pixel offsets (dcol, drow).
@@ -61,13 +61,13 @@ COVERAGE_MODELS = [
 @pytest.mark.slow
 @pytest.mark.parametrize("model, method", COVERAGE_MODELS)
 def test_h_intervals_cover_the_truth_on_exact_fields(model, method):
-    """90 % intervals of H(theta) on 20 exact fields of each model (129^2, 8 directions) cover the model's own
+    """90 % intervals of H(theta) and V on 20 exact fields of each model (129^2, 8 directions) cover the model's own
     H(theta) at the lags used at least 0.90 - 2.5 binomial standard errors of the time. theta and theta + 180
     share their pairs, so their intervals are one interval (checked): 4 distinct intervals a field, 80 in all,
     floor 0.816 (a 75 % coverage lies 4.5 standard errors below 0.90). Counting 160 would treat the duplicates
     as independent draws and put the floor at 0.84, a standard error too high."""
     fields, level = 20, 0.9
-    hits = count = 0
+    hits = count = v_hits = 0
     for seed in range(fields):
         dem = at.generate(model, 129, seed=1000 + seed, method=method, dtype="float64")
         s = direction_summary(dem, directions=8, replicates=40, level=level, seed=seed)
@@ -76,8 +76,12 @@ def test_h_intervals_cover_the_truth_on_exact_fields(model, method):
         np.testing.assert_allclose(truth[:4], truth[4:], atol=1e-12)
         hits += int(np.sum((s.hurst_ci[:4, 0] <= truth[:4]) & (truth[:4] <= s.hurst_ci[:4, 1])))
         count += 4
+        v_hits += int(s.V_ci[0] <= anisotropy_index(truth) <= s.V_ci[1])
     floor = level - 2.5 * math.sqrt(level * (1 - level) / count)
     assert hits / count >= floor, (hits, count, floor)
+    # V: one interval a field, floor 0.90 - 2.5 standard errors of 20 = 0.73 (the basic interval, before the
+    # inversion of V's distribution, covered 14 of 20 on the CFBS)
+    assert v_hits / fields >= level - 2.5 * math.sqrt(level * (1 - level) / fields), v_hits
 
 
 def _truth(model, dem, r):

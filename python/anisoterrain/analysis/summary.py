@@ -8,8 +8,12 @@ least squares to log E|df| at every lag vector the estimator used: :func:`_repli
 fields of it (a sum of exact 1-D fBm, cheap at any size) are drawn on the DEM's grid, with its
 missing points, and measured by the same estimator. With ``H_m(theta)`` the model's own H at those
 lag vectors, the replicates' errors ``e(theta) = H*(theta) - H_m(theta)`` give H(theta)'s
-bias-corrected prediction interval ``H(theta) - mean(e) +- t sd(e) sqrt(1 + 1/B)`` and V's replicates
-``V* - V(H_m)`` its basic interval ``[V - q_hi, V - q_lo]`` (Davison & Hinkley 1997, eq 5.6). A fitted
+bias-corrected prediction interval ``H(theta) - mean(e) +- t sd(e) sqrt(1 + 1/B)``; V's interval inverts
+its sampling distribution (Neyman 1937): the errors laid on candidate truths whose anisotropy is the
+model's scaled from 0 up give V's distribution at each, and the interval holds every candidate's V whose
+central range holds the DEM's (:func:`_inverted_v_interval`; V is biased upward by the noise of H(theta),
+most near isotropy, where the basic interval ``[V - q_hi, V - q_lo]`` of ``V* - V(H_m)`` covered too
+rarely). A fitted
 anisotropic model, not an isotropic fBm at the DEM's mean H: the estimator's spread grows in
 proportion to H and further with the anisotropy, so isotropic replicates gave intervals too narrow
 on anisotropic fields; these cover at the nominal rate (docs/analysis.md has the measured coverage). ``method="block"`` is the
@@ -62,6 +66,9 @@ BOOTSTRAP_PROCESS = 0x626F_6F74
 #: A log-log plot is called curved when the slopes of its first and last octaves differ by more
 #: than this (and by more than their bootstrap interval): H would change by that over the window.
 CURVATURE_TOLERANCE = 0.1
+#: Scales of the anisotropy of the candidate truths of V's interval (:func:`_inverted_v_interval`): from
+#: isotropy to four times the fitted model's anisotropy, in steps of 0.005.
+ANISOTROPY_SCALES = np.linspace(0.0, 4.0, 801)
 
 
 METHODS = ("exact", "block")
@@ -360,6 +367,37 @@ def _axis_interval(axis, replicates, level):
     return (float(axis + lo), float(axis + hi))
 
 
+def _inverted_v_interval(V, errors, shape, level):
+    r"""V's interval by inverting its sampling distribution (Neyman 1937) over a family of candidate truths.
+
+    The candidates scale the anisotropy of the replicates' model, :math:`h_\lambda(\theta) = m + \lambda
+    (H_m(\theta) - m)` (``shape`` = H_m, m its mean, :data:`ANISOTROPY_SCALES` for lambda); the replicates'
+    errors :math:`e_i = H^*_i - H_m` laid on each give V's sampling distribution there,
+    :math:`V(h_\lambda + e_i)`. The interval holds :math:`V(h_\lambda)` of every candidate whose central
+    ``level`` of that distribution holds the DEM's V; it starts at 0 when the isotropic candidate does, or
+    when V lies below even its range (an observed H(theta) flatter than isotropy's noise). V >= 0 and is
+    biased upward by the noise of H(theta), most near isotropy, where a basic interval (V minus the
+    replicates' errors of V) covers too rarely."""
+    m = float(np.mean(shape))
+    candidates = m + ANISOTROPY_SCALES[:, None] * (np.asarray(shape, dtype=float) - m)[None, :]
+    truths = an.anisotropy_index(candidates, axis=1)
+    sampled = an.anisotropy_index(candidates[:, None, :] + np.asarray(errors)[None, :, :], axis=2)
+    lo, hi = _interval(sampled, level, axis=1)
+    held = (lo <= V) & (V <= hi)
+    if not held.any():
+        return (0.0, 0.0) if V < lo[0] else (math.nan, math.nan)
+    return (0.0 if held[0] else float(truths[held].min()), float(truths[held].max()))
+
+
+def _basic_v_interval(V, v_rep, level):
+    """The basic bootstrap interval of V from the replicates' V (Davison & Hinkley 1997, eq 5.6), its ends
+    kept in [0, inf) (V >= 0; section 5.2.1)."""
+    if not math.isfinite(V):
+        return (math.nan, math.nan)
+    q = _interval(np.atleast_1d(v_rep), level)
+    return (float(max(2 * V - q[1], 0.0)), float(max(2 * V - q[0], 0.0)))
+
+
 def _verdict(V, interval, threshold, hurst):
     """The paper's verdict on the interval of V (module docstring)."""
     point = an.verdict(V, threshold, hurst)
@@ -412,8 +450,7 @@ def direction_summary(
     plans = an._plan(grid, half, est.lags, est.mode, est.angle_tolerance, est.order)
     if boot.method == "exact":
         h_rep, means, truth = _exact_replicates(grid, result, est, boot, (threads, progress))
-        # basic bootstrap (Davison & Hinkley 1997, eq 5.6): the replicates' errors about their own model
-        v_rep, block = result.V + an.anisotropy_index(h_rep, axis=1) - an.anisotropy_index(truth), 0
+        V_ci, block = _inverted_v_interval(result.V, h_rep - truth, truth, boot.level), 0
         h_rep = result.hurst - (h_rep - truth)  # H - (H* - H_model)
     else:
         block = boot.block if boot.block is not None else _default_block(grid, plans)
@@ -427,7 +464,8 @@ def direction_summary(
         h_rep = _replicate_hurst(means, plans, _smoothing(plans, result, half, inverse, grid, est.mode))[:, inverse]
         finite = np.all(np.isfinite(h_rep), axis=1)
         v_rep = an.anisotropy_index(h_rep[finite], axis=1) if finite.any() else np.array([np.nan])
-    return _assemble(result, plans, (means, h_rep, v_rep), block, boot, threshold)
+        V_ci = _basic_v_interval(result.V, v_rep, boot.level)
+    return _assemble(result, plans, (means, h_rep, V_ci), block, boot, threshold)
 
 
 def _replicate_model(result, order):
@@ -504,12 +542,9 @@ def _smoothing(plans, result, half, inverse, grid, mode):
 
 
 def _assemble(result, plans, replicates, block, boot, threshold):
-    """The summary from the point estimate and the replicates (means, H per azimuth, V)."""
-    means, h_rep, v_rep = replicates
+    """The summary from the point estimate and the replicates (means, H per azimuth) with V's interval."""
+    means, h_rep, V_ci = replicates
     V = result.V
-    q = _interval(np.atleast_1d(v_rep), boot.level)
-    # V >= 0: the basic interval's ends are kept in [0, inf) (Davison & Hinkley 1997, section 5.2.1)
-    V_ci = (float(max(2 * V - q[1], 0.0)), float(max(2 * V - q[0], 0.0))) if math.isfinite(V) else (math.nan, math.nan)
     half, _ = an._half_turn(result.azimuth)
     point = _profiles(plans, half, np.concatenate(_point_means(result)))
     axis = float(_axes(half, point)[0])
