@@ -12,7 +12,7 @@ displacement, rescaled to the DEM's height range). Every like is measured with p
 the smaller side, the elevation-relief ratio (hypsometric integral) and the plaid index. Where the like misses,
 the script measures why: the DEM's Gaussianity ratio kappa(d) = (pi/2) E|df|^2 / E[df^2] (1 for Gaussian
 increments), the like's kappa and mean absolute increment at one pixel against the DEM's, and the intermittent
-amplitude the default fitted (generation.intermittency: sigma_g, L, the gain), against a Gaussian like
+amplitude the default fitted (generation.intermittency: sigma_g, L) and the gain that centres its semivariogram, against a Gaussian like
 (``intermittency="off"``).
 
 With OUTDIR = docs it also rewrites the generated part of docs/real-dems.md (between its
@@ -257,20 +257,17 @@ for name, r in results["dems"].items():
     )
 lines += [
     "",
-    "| DEM | kappa of the DEM at lags (px) | intermittency: sigma_g, L, gain over the seeds | "
+    "| DEM | kappa of the DEM at lags (px) | intermittency: sigma_g, L | variogram gain over the seeds | "
     "default like's kappa at 1 px | E\\|df\\| at 1 px / DEM's: Gaussian like, default |",
-    "|---|---|---|---|---|",
+    "|---|---|---|---|---|---|",
 ]
 for name, r in results["dems"].items():
     at_lags = ", ".join(f"{k:.2f} ({p})" for k, p in zip(r["kappa_at"], r["kappa"]["lag_px"]))
     m = r["intermittency"]
-    state = (
-        f"{m['state']}: {m['sigma_g']:.2f}, {m['length_m']:.4g} m, {m['gain_range'][0]:.2f}-{m['gain_range'][1]:.2f}"
-        if m["sigma_g"] > 0
-        else m["state"]
-    )
+    state = f"{m['state']}: {m['sigma_g']:.2f}, {m['length_m']:.4g} m" if m["sigma_g"] > 0 else m["state"]
+    gain = f"{m['gain_range'][0]:.2f}-{m['gain_range'][1]:.2f}"
     lines.append(
-        f"| {name} | {at_lags} | {state} | {m['like_kappa_1px_mean']:.2f} | "
+        f"| {name} | {at_lags} | {state} | {gain} | {m['like_kappa_1px_mean']:.2f} | "
         f"{r['gaussian_like_madogram_1px_ratio_mean']:.2f}, {r['like_madogram_1px_ratio_mean']:.2f} |"
     )
 table = "\n".join(lines) + "\n"
