@@ -647,7 +647,7 @@ def mean_abs_scale(sums, counts, moment):
     return mean if int(moment) == 1 else np.sqrt(2.0 / math.pi * mean)
 
 
-def _increment_means(grid: Grid, heights, half, plans, mode, order, threads, moment=1):
+def _increment_means(grid: Grid, heights, half, plans, mode, order, threads, moment):
     """Per direction: (the mean absolute increment at each lag, pair count at each lag), from the
     Rust kernel (or :func:`numpy_increment_sums2` for second-order increments), as
     :func:`mean_abs_scale` of the sums of ``|df| ** moment``."""

@@ -69,6 +69,8 @@ CURVATURE_TOLERANCE = 0.1
 #: Scales of the anisotropy of the candidate truths of V's interval (:func:`_inverted_v_interval`): from
 #: isotropy to four times the fitted model's anisotropy, in steps of 0.005.
 ANISOTROPY_SCALES = np.linspace(0.0, 4.0, 801)
+#: Cells (candidates x replicates x directions) of V's sampled distributions held at once.
+_CANDIDATE_CELLS = 1 << 21
 
 
 METHODS = ("exact", "block")
@@ -235,7 +237,7 @@ def _block_sums(heights, vectors, block, est, threads):
     return s.reshape(-1, s.shape[-1]), n.reshape(-1, n.shape[-1]).astype(np.float64)
 
 
-def _numpy_block_sums2(heights, vectors, block, moment=1):
+def _numpy_block_sums2(heights, vectors, block, moment):
     """Second-order increments per block of base points (NumPy, as :func:`numpy_increment_sums2`): sums
     of their absolute values to the power ``moment``."""
     f = np.asarray(heights, dtype=np.float64)
@@ -381,8 +383,15 @@ def _inverted_v_interval(V, errors, shape, level):
     m = float(np.mean(shape))
     candidates = m + ANISOTROPY_SCALES[:, None] * (np.asarray(shape, dtype=float) - m)[None, :]
     truths = an.anisotropy_index(candidates, axis=1)
-    sampled = an.anisotropy_index(candidates[:, None, :] + np.asarray(errors)[None, :, :], axis=2)
-    lo, hi = _interval(sampled, level, axis=1)
+    errors = np.asarray(errors, dtype=float)
+    step = max(1, _CANDIDATE_CELLS // max(errors.size, 1))  # candidates per pass: memory bounded by the cells
+    lo, hi = np.concatenate(
+        [
+            _interval(an.anisotropy_index(part[:, None, :] + errors[None, :, :], axis=2), level, axis=1)
+            for part in np.split(candidates, range(step, len(candidates), step))
+        ],
+        axis=1,
+    )
     held = (lo <= V) & (V <= hi)
     if not held.any():
         return (0.0, 0.0) if V < lo[0] else (math.nan, math.nan)

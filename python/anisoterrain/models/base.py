@@ -24,7 +24,7 @@ from .._shared.errors import AnisoterrainError
 from .._shared.options import Bounds
 from .._shared.validate import check_number
 
-__all__ = ["CFBS", "FBM1D", "FBS", "Model", "cfbs_azimuth_for_ridge"]
+__all__ = ["CFBS", "FBM1D", "FBS", "Model", "canonical_axis", "cfbs_azimuth_for_ridge"]
 
 
 HURST = Bounds(0.0, 1.0, lo_open=True, hi_open=True)
@@ -61,6 +61,13 @@ def _cos_sin_deg(degrees):
         cos = np.where(hit, c, cos)
         sin = np.where(hit, s, sin)
     return cos, sin
+
+
+def canonical_axis(azimuth):
+    """An axis' azimuth in [0, 180): a fitted 179.9999996 is the axis at 0 degrees, written as such (the fits'
+    canonical forms of every model with an azimuth)."""
+    value = float(np.mod(azimuth, 180.0)) % 180.0
+    return 0.0 if 180.0 - value < 1e-6 else value
 
 
 def _power(base, exponent):

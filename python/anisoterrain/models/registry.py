@@ -7,11 +7,9 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import fields
 
-import numpy as np
-
 from .._shared.errors import AnisoterrainError
 from .bands import AFBF, Bands
-from .base import CFBS, FBS, Model
+from .base import CFBS, FBS, Model, canonical_axis
 from .scale_break import AnisotropicScaleBreak, CFBSScaleBreak, ScaleBreakFBS
 from .spec import FitSpec
 
@@ -27,10 +25,7 @@ def _canonical_cfbs(model: CFBS) -> CFBS:
         model = dataclasses.replace(
             model, hx=model.hy, hy=model.hx, sigma_x=model.sigma_y, sigma_y=model.sigma_x, azimuth=model.azimuth + 90.0
         )
-    azimuth = float(np.mod(model.azimuth, 180.0)) % 180.0
-    if 180.0 - azimuth < 1e-6:  # 179.9999996 is the axis at 0 degrees, written as such
-        azimuth = 0.0
-    return dataclasses.replace(model, azimuth=azimuth)
+    return dataclasses.replace(model, azimuth=canonical_axis(model.azimuth))
 
 
 _REGISTRY: dict[type, FitSpec] = {

@@ -42,7 +42,7 @@ from typing import ClassVar
 import numpy as np
 
 from .._shared.options import Bounds
-from .base import ANGLE, HURST, SIGMA, Model, _cos_sin_deg, _power
+from .base import ANGLE, HURST, SIGMA, Model, _cos_sin_deg, _power, canonical_axis
 from .spec import FitSpec, FlatParameters
 
 __all__ = ["AXIS_RATIO", "BREAK_LENGTH", "AnisotropicScaleBreak", "CFBSScaleBreak", "ScaleBreakFBS", "two_regime"]
@@ -147,18 +147,12 @@ def _axes(dx, dy, azimuth):
     return dx * cos + dy * sin, -dx * sin + dy * cos
 
 
-def _canonical_azimuth(azimuth):
-    """``azimuth`` in [0, 180) (an axis), 179.9999996 written as 0."""
-    azimuth = float(np.mod(azimuth, 180.0)) % 180.0
-    return 0.0 if 180.0 - azimuth < 1e-6 else azimuth
-
-
 def _canonical_aniso(model):
     """The stretch a >= 1 (a and 1/a at azimuths 90 degrees apart are the same field), azimuth in [0, 180)."""
     ratio, azimuth = model.ratio, model.azimuth
     if ratio < 1.0:
         ratio, azimuth = 1.0 / ratio, azimuth + 90.0
-    return dataclasses.replace(model, ratio=ratio, azimuth=_canonical_azimuth(azimuth))
+    return dataclasses.replace(model, ratio=ratio, azimuth=canonical_axis(azimuth))
 
 
 @dataclass(frozen=True)
@@ -245,7 +239,7 @@ def _canonical_cfbs_break(model):
             sigma_y=model.sigma_x,
             azimuth=model.azimuth + 90.0,
         )
-    return dataclasses.replace(model, azimuth=_canonical_azimuth(model.azimuth))
+    return dataclasses.replace(model, azimuth=canonical_axis(model.azimuth))
 
 
 @dataclass(frozen=True)

@@ -243,31 +243,49 @@ def _composed(grid, field, trend, valid, spec):
     return field + (float(np.nanmean(grid.heights)) - field[valid].mean())
 
 
-def _intermittent(grid, field, kept, spec, seed):
-    """The like's heights (:func:`_composed`) from ``field``, the generated part, multiplied around its
-    mean by the amplitude field fitted to the DEM's residual (its heights minus the ``kept`` trend, a pair
-    ``(trend or None, valid)``; :func:`~anisoterrain.generation.intermittency.fit_intermittency`,
-    ``spec.intermittency``) and, with ``spec.amplitude`` "centred", by a gain that centres the like's
-    semivariogram on the DEM's in log over :func:`calibration_lags` (:data:`CALIBRATION_STEPS` steps of
-    :func:`~anisoterrain.generation.intermittency.variogram_gain`, since the rank transform of
-    :func:`_composed` moves the level a little). Returns the heights and the attributes: ``amplitude``,
-    ``intermittency`` ("on" or "off", and the mode), ``intermittency_sigma``, ``intermittency_length``
-    (meters), ``variogram_gain`` and ``increment_kappa`` (the residual's, at one pixel)."""
-    from ..generation.intermittency import amplitude_field, fit_intermittency, variogram_gain
+def _intermittent(grid, field, residual, spec, seed):
+    """``field``, the generated part, multiplied around its mean by the amplitude field fitted to the DEM's
+    ``residual`` (its heights minus the trend the like keeps;
+    :func:`~anisoterrain.generation.intermittency.fit_intermittency`, ``spec.intermittency``), and the fit
+    (an :class:`~anisoterrain.generation.intermittency.Intermittency`; sigma 0: ``field`` as it is)."""
+    from ..generation.intermittency import amplitude_field, fit_intermittency
 
-    trend, valid = kept
-    dem = np.asarray(grid.heights, dtype=float)
-    fitted = fit_intermittency(dem if trend is None else dem - trend, grid.pixel_size, spec.intermittency)
+    fitted = fit_intermittency(residual, grid.pixel_size, spec.intermittency)
     if fitted.sigma > 0:
         dx, dy = grid.pixel_size
         amplitude = amplitude_field(field.shape, fitted.sigma, (fitted.length / dy, fitted.length / dx), seed=seed)
         field = (field - field.mean()) * amplitude
+    return field, fitted
+
+
+def _centring_gain(grid, field, kept, spec):
+    """The gain of ``field`` that centres the finished like's semivariogram (:func:`_composed`, ``kept`` the
+    pair ``(trend or None, valid)``) on the DEM's in log over :func:`calibration_lags`: with ``spec.amplitude``
+    "centred", :data:`CALIBRATION_STEPS` steps of
+    :func:`~anisoterrain.generation.intermittency.variogram_gain` (the rank transform of :func:`_composed`
+    moves the level a little at each); 1 with "fitted"."""
+    from ..generation.intermittency import variogram_gain
+
     gain = 1.0
     if spec.amplitude == "centred":
-        lags = calibration_lags(grid.shape)
+        trend, valid = kept
+        dem, lags = np.asarray(grid.heights, dtype=float), calibration_lags(grid.shape)
         for _ in range(CALIBRATION_STEPS):
             like = np.where(valid, _composed(grid, gain * field, trend, valid, spec), np.nan)
             gain *= variogram_gain(like, dem, lags)
+    return gain
+
+
+def _finished(grid, field, kept, spec, seed):
+    """The like's heights from ``field``, the generated part: with the intermittent amplitude
+    (:func:`_intermittent`) and the centring gain (:func:`_centring_gain`), composed on the ``kept`` trend
+    (:func:`_composed`). Returns the heights and the attributes: ``amplitude``, ``intermittency`` ("on" or
+    "off", and the mode), ``intermittency_sigma``, ``intermittency_length`` (meters), ``variogram_gain``
+    and ``increment_kappa`` (the residual's, at one pixel)."""
+    trend, valid = kept
+    dem = np.asarray(grid.heights, dtype=float)
+    field, fitted = _intermittent(grid, field, dem if trend is None else dem - trend, spec, seed)
+    gain = _centring_gain(grid, field, kept, spec)
     attrs = {
         "amplitude": "fitted" if spec.amplitude == "fitted" else "fitted, centred on the DEM's semivariogram",
         "intermittency": f"{'on' if fitted.sigma > 0 else 'off'} ({spec.intermittency})",
@@ -355,7 +373,7 @@ def generate_like(dem, model=None, *, seed, spec=None, threads=None, **keywords)
     field = _field_on_grid(grid, fitted, seed, spec, trend_length, threads)
     valid = ~grid.missing if spec.keep_nodata else np.ones(grid.shape, dtype=bool)
     trend = like_trend(grid, trend_length) if trend_length else None
-    heights, mixture = _intermittent(grid, field, (trend, valid), spec, seed)
+    heights, mixture = _finished(grid, field, (trend, valid), spec, seed)
     amplitude = mixture.pop("amplitude")
     if spec.match_range:
         heights = _matched_range(heights, grid, valid)
