@@ -43,9 +43,17 @@ def _snapshot(folder):
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def _child(args, name):
+def _child(args, name, disposition=signal.SIG_DFL):
+    """The CLI in a child that signals itself with ``name``, the signal's disposition set to
+    ``disposition`` before the child starts: by default as from a terminal (a parent under
+    ``nohup`` would pass SIGHUP ignored, and an ignored signal stays ignored)."""
+    number = getattr(signal, name)
     return subprocess.run(
-        [sys.executable, "-c", CHILD, name, *map(str, args)], capture_output=True, text=True, timeout=300
+        [sys.executable, "-c", CHILD, name, *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        preexec_fn=lambda: signal.signal(number, disposition),
     )
 
 
@@ -77,6 +85,15 @@ def test_a_signal_mid_write_removes_the_temporaries_and_keeps_the_old_file(tmp_p
         f"anisoterrain: error: stopped by {name}; temporary files removed"
     ), done.stderr
     assert _hidden(tmp_path) == [] and _snapshot(tmp_path) == before
+
+
+def test_a_signal_the_parent_ignores_stays_ignored(tmp_path):
+    """Under ``nohup`` (SIGHUP ignored) a command is not stopped by SIGHUP: it finishes its write."""
+    target = tmp_path / "out.tif"
+    command = ["generate", "fbs", "--hurst", "0.5", "--seed", "1", "-q", "--size", "33", "-o", target]
+    done = _child(command, "SIGHUP", signal.SIG_IGN)
+    assert done.returncode == 0, done.stderr
+    assert target.is_file() and _hidden(tmp_path) == []
 
 
 def test_a_signal_mid_tiles_removes_the_stage_folder(tmp_path, run):
