@@ -419,11 +419,54 @@ fn bilinear(
     if !(row >= 0.0 && col >= 0.0 && row <= (rows - 1) as f64 && col <= (cols - 1) as f64) {
         return f64::NAN;
     }
-    let i = (row.floor() as usize).min(rows - 2);
-    let j = (col.floor() as usize).min(cols - 2);
+    // row, col >= 0 here: truncation is their floor, without a call to libm's floor
+    let i = (row as usize).min(rows - 2);
+    let j = (col as usize).min(cols - 2);
     let (fr, fc) = (row - i as f64, col - j as f64);
     (1.0 - fr) * ((1.0 - fc) * height(i, j) + fc * height(i, j + 1))
         + fr * ((1.0 - fc) * height(i + 1, j) + fc * height(i + 1, j + 1))
+}
+
+/// The samples of the line at azimuth `s` (from `lines.origin`) that may fall on a `shape`
+/// grid: outside it they are NaN, which [`scan_line`] passes over without a trace, so only
+/// this span is resampled and scanned (empty when none can).
+fn line_span(lines: &RangeLines, s: f64, (rows, cols): (usize, usize)) -> std::ops::Range<usize> {
+    let (inverse, n) = (&lines.inverse, lines.n_g);
+    let dg0 = lines.g0 - lines.origin.1;
+    let along = |axis: usize, top: usize| {
+        let (a, b) = (
+            inverse[axis][0] * s + inverse[axis][1] * dg0,
+            inverse[axis][1] * lines.step_g,
+        );
+        affine_span(a, b, (top - 1) as f64, n)
+    };
+    match (along(0, cols), along(1, rows)) {
+        (Some(c), Some(r)) if c.start.max(r.start) < c.end.min(r.end) => {
+            c.start.max(r.start)..c.end.min(r.end)
+        }
+        _ => 0..0,
+    }
+}
+
+/// The samples k in 0..n of the line `a + b k` that may lie in [0, top], one sample wider on
+/// each side than exact arithmetic gives (the resampling computes `a + b k` in another order);
+/// None when none can.
+fn affine_span(a: f64, b: f64, top: f64, n: usize) -> Option<std::ops::Range<usize>> {
+    if b == 0.0 {
+        // every sample is `a` exactly (its term in k is a product with zero)
+        return (0.0..=top).contains(&a).then_some(0..n);
+    }
+    let (lo, hi) = if b > 0.0 {
+        (-a / b, (top - a) / b)
+    } else {
+        ((top - a) / b, -a / b)
+    };
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Some(0..n);
+    }
+    let first = (lo.floor() - 1.0).max(0.0);
+    let last = (hi.ceil() + 2.0).min(n as f64);
+    (first < last).then_some(first as usize..last as usize)
 }
 
 /// Masks for an oblique look: every range line of `lines` is resampled from `heights`
@@ -479,7 +522,8 @@ pub fn oblique_masks_by(
         || (vec![0.0; n_g], vec![0.0; n_g]),
         |(look, slant), (l, mask)| {
             let s = s0 + l as f64 * step_s - origin.0;
-            for k in 0..n_g {
+            let span = line_span(&lines, s, (rows, cols));
+            for k in span.clone() {
                 let g = g0 + k as f64 * step_g;
                 let dg = g - origin.1;
                 let col = inverse[0][0] * s + inverse[0][1] * dg;
@@ -488,7 +532,8 @@ pub fn oblique_masks_by(
                 look[k] = g / depth;
                 slant[k] = (g * g + depth * depth).sqrt();
             }
-            scan_line(look, slant, mask);
+            mask.fill(0);
+            scan_line(&look[span.clone()], &slant[span.clone()], &mut mask[span]);
         },
     );
     let mut mask = vec![0u8; rows * cols];
@@ -916,6 +961,110 @@ pub fn speckle_factors(seed: u64, process: u64, window: Region, looks: usize) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn oblique_masks_scan_only_what_falls_on_the_grid_and_lose_nothing() {
+        // a ridge across a rotated look, with a hole: every line resampled over all its
+        // samples and scanned whole must give the same masks
+        let (rows, cols, angle, offset) = (40usize, 30usize, 0.52f64, 900.0);
+        let height = |i: usize, j: usize| {
+            if (i, j) == (12, 7) {
+                f64::NAN
+            } else {
+                let ridge = 200.0 * (-((i as f64 - 20.0).powi(2)) / 8.0).exp();
+                ridge + 3.0 * ((i * 7 + j * 3) % 5) as f64
+            }
+        };
+        let (c, s) = (angle.cos(), angle.sin());
+        let horizontal = |node: usize| {
+            let (x, y) = ((node % cols) as f64, (node / cols) as f64);
+            (c * x + s * y, offset - s * x + c * y)
+        };
+        let det = c * c + s * s;
+        let inverse = [[c / det, -s / det], [s / det, c / det]];
+        let corners: Vec<_> = (0..rows * cols).map(horizontal).collect();
+        let (lo_s, hi_s) = corners
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.0), b.max(p.0))
+            });
+        let (lo_g, hi_g) = corners
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        let step = 0.5;
+        let lines = RangeLines {
+            s0: lo_s - step,
+            g0: lo_g - step,
+            step_s: step,
+            step_g: step,
+            n_s: ((hi_s - lo_s) / step).ceil() as usize + 3,
+            n_g: ((hi_g - lo_g) / step).ceil() as usize + 3,
+            origin: (0.0, offset),
+            inverse,
+        };
+        let altitude = 1000.0;
+        let masks = oblique_masks_by((rows, cols), altitude, lines, height, horizontal);
+        let whole = |l: usize| {
+            let s = lines.s0 + l as f64 * step - lines.origin.0;
+            let (mut look, mut slant) = (vec![0.0; lines.n_g], vec![0.0; lines.n_g]);
+            for k in 0..lines.n_g {
+                let g = lines.g0 + k as f64 * step;
+                let dg = g - lines.origin.1;
+                let col = inverse[0][0] * s + inverse[0][1] * dg;
+                let row = inverse[1][0] * s + inverse[1][1] * dg;
+                let depth = altitude - bilinear(&height, rows, cols, row, col);
+                (look[k], slant[k]) = (g / depth, (g * g + depth * depth).sqrt());
+            }
+            let mut mask = vec![0u8; lines.n_g];
+            scan_line(&look, &slant, &mut mask);
+            mask
+        };
+        let scanned: Vec<Vec<u8>> = (0..lines.n_s).map(whole).collect();
+        let expected: Vec<u8> = (0..rows * cols)
+            .map(|node| {
+                let (a, g) = horizontal(node);
+                let j = ((a - lines.s0) / step)
+                    .round_ties_even()
+                    .clamp(0.0, (lines.n_s - 1) as f64) as usize;
+                let k = ((g - lines.g0) / step)
+                    .round_ties_even()
+                    .clamp(0.0, (lines.n_g - 1) as f64) as usize;
+                scanned[j][k]
+            })
+            .collect();
+        assert_eq!(masks, expected);
+        for bit in [LAYOVER, SHADOW] {
+            assert!(
+                masks.iter().any(|m| m & bit > 0),
+                "the ridge makes no mask {bit}"
+            );
+        }
+    }
+
+    #[test]
+    fn affine_span_holds_every_sample_on_the_segment() {
+        for (a, b) in [
+            (-3.2, 0.7),
+            (10.0, -0.45),
+            (2.0, 0.0),
+            (-1.0, 0.0),
+            (0.0, 1e-3),
+        ] {
+            let span = affine_span(a, b, 9.0, 50).unwrap_or(0..0);
+            for k in 0..50 {
+                let x = a + b * k as f64;
+                if (0.0..=9.0).contains(&x) {
+                    assert!(
+                        span.contains(&k),
+                        "a {a} b {b}: sample {k} at {x} left out of {span:?}"
+                    );
+                }
+            }
+            assert!(span.len() <= 50);
+        }
+    }
 
     #[test]
     fn footprint_weights_sum_to_one() {
