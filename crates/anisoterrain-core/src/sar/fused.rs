@@ -258,7 +258,7 @@ pub fn masks<T: Height>(scene: &Scene<T>, lines: Lines) -> Vec<u8> {
         Lines::Axis { along_y, reverse } => {
             let look_slant = |node: usize| {
                 let n = scene.node((node / cols) as i64, (node % cols) as i64);
-                (n.look_angle, n.slant)
+                (n.look_angle(), n.slant)
             };
             let (n_lines, len) = if along_y { (cols, rows) } else { (rows, cols) };
             let at = |line: usize, t: usize| {
@@ -414,7 +414,7 @@ impl<T: Height> Facets<'_, T> {
         let mut values = [power, projected, area, 0.0, 0.0, 0.0];
         if self.values == 6 {
             values[3..].copy_from_slice(&[
-                node.local_incidence * area,
+                node.local_incidence() * area,
                 share(LAYOVER),
                 share(SHADOW),
             ]);
@@ -691,7 +691,7 @@ pub fn node_layers<T: Height>(scene: &Scene<T>) -> [Vec<f32>; 3] {
                 let n =
                     node_at::<false>(&scene.view, scene.xy(i as f64, j as f64), h[1][1], zx, zy);
                 (a[j], b[j], c[j]) = (
-                    n.local_incidence.to_degrees() as f32,
+                    n.local_incidence().to_degrees() as f32,
                     n.slant as f32,
                     n.foreshortening as f32,
                 );

@@ -105,12 +105,12 @@ pub struct Node {
     pub ground: f64,
     /// Slant range sqrt(g^2 + (H - z)^2).
     pub slant: f64,
-    /// Look angle atan(g / (H - z)), radians.
-    pub look_angle: f64,
+    /// tan(phi) = g / (H - z), phi the look angle.
+    pub tan_phi: f64,
+    /// Slope z_g along the look direction.
+    pub zg: f64,
     /// Cosine of the local incidence angle.
     pub cos_local: f64,
-    /// Signed local incidence angle, radians.
-    pub local_incidence: f64,
     /// Foreshortening 1 - z_g / tan(phi).
     pub foreshortening: f64,
     /// sqrt(1 + |grad z|^2).
@@ -119,6 +119,29 @@ pub struct Node {
     pub projected: f64,
     /// Height and slopes finite.
     pub valid: bool,
+}
+
+// The angles are methods, not fields: most passes need only their cosines and tangents, and
+// libm's acos and atan were a tenth of a simulated image's time.
+impl Node {
+    /// Look angle atan(g / (H - z)), radians (NaN where not valid).
+    #[inline(always)]
+    pub fn look_angle(&self) -> f64 {
+        self.tan_phi.atan()
+    }
+
+    /// Signed local incidence angle, radians, with the sign of phi - atan(z_g): negative where
+    /// the slope facing the sensor is steeper than the look angle (z_g > tan(phi), layover);
+    /// NaN where not valid.
+    #[inline(always)]
+    pub fn local_incidence(&self) -> f64 {
+        let unsigned = self.cos_local.clamp(-1.0, 1.0).acos();
+        if self.zg > self.tan_phi {
+            -unsigned
+        } else {
+            unsigned
+        }
+    }
 }
 
 /// [`Node`] of a node at `xy` with height `z` and slopes `zx`, `zy` seen by `view`; the slant
@@ -139,9 +162,9 @@ pub fn node_at<const EXACT: bool>(
             azimuth,
             ground,
             slant: nan,
-            look_angle: nan,
+            tan_phi: nan,
+            zg: nan,
             cos_local: nan,
-            local_incidence: nan,
             foreshortening: nan,
             norm: nan,
             projected: nan,
@@ -163,15 +186,13 @@ pub fn node_at<const EXACT: bool>(
     };
     let root = (1.0 + zx * zx + zy * zy).sqrt();
     let projected = (zg * ground + above) / slant;
-    let cosine = projected / root;
-    let unsigned = cosine.clamp(-1.0, 1.0).acos();
     Node {
         azimuth,
         ground,
         slant,
-        look_angle: tan_phi.atan(),
-        cos_local: cosine,
-        local_incidence: if zg > tan_phi { -unsigned } else { unsigned },
+        tan_phi,
+        zg,
+        cos_local: projected / root,
         foreshortening: 1.0 - zg / tan_phi,
         norm: root,
         projected,
@@ -275,9 +296,9 @@ pub fn node_geometry(heights: &[f64], grid: Grid, view: Viewing) -> Result<NodeG
                     gr[j] = node.ground;
                     va[j] = node.valid;
                     sl[j] = node.slant;
-                    la[j] = node.look_angle;
+                    la[j] = node.look_angle();
                     cl[j] = node.cos_local;
-                    li[j] = node.local_incidence;
+                    li[j] = node.local_incidence();
                     fs[j] = node.foreshortening;
                     nm[j] = node.norm;
                     pr[j] = node.projected;
