@@ -13,8 +13,8 @@
 use rayon::prelude::*;
 
 use super::{
-    footprint_weight, line_masks, node_at, oblique_masks_by, sample_at, speckle_factor, Node,
-    RangeLines, SlantGrid, Viewing, LAYOVER, SHADOW,
+    ceil_i64, floor_i64, footprint_weight, line_masks, node_at, oblique_masks_by, sample_at,
+    speckle_factor, Node, RangeLines, SlantGrid, Viewing, LAYOVER, SHADOW,
 };
 use crate::error::{CoreError, Result};
 use crate::rng::{key_for_seed, BlockCache, Normal};
@@ -471,8 +471,8 @@ impl<T: Height> Facets<'_, T> {
                     continue;
                 };
                 let (lo, hi) = f.azimuth;
-                let a = (lo.floor() as i64).max(i0 as i64);
-                let z = (hi.ceil() as i64)
+                let a = floor_i64(lo).max(i0 as i64);
+                let z = ceil_i64(hi)
                     .min(i1 as i64 - 1)
                     .min(grid.n_azimuth as i64 - 1);
                 if a > z {
@@ -480,7 +480,7 @@ impl<T: Height> Facets<'_, T> {
                 }
                 weights.clear();
                 let (rlo, rhi) = f.range;
-                for k in (rlo.floor() as i64).max(0)..=(rhi.ceil() as i64).min(n_r as i64 - 1) {
+                for k in floor_i64(rlo).max(0)..=ceil_i64(rhi).min(n_r as i64 - 1) {
                     weights.push((k as usize, footprint_weight(rlo, rhi, k as f64)));
                 }
                 for row in a..=z {

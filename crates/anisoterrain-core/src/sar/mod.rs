@@ -589,6 +589,29 @@ pub struct SlantGrid {
     pub n_range: usize,
 }
 
+/// `x.floor() as i64` without a call to libm's floor (the x86-64 baseline has no rounding
+/// instruction): the same for every x, NaN giving 0 and the infinities saturating.
+#[inline(always)]
+pub(crate) fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
+/// `x.ceil() as i64` as [`floor_i64`] does it.
+#[inline(always)]
+pub(crate) fn ceil_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) < x {
+        t.saturating_add(1)
+    } else {
+        t
+    }
+}
+
 /// Footprints narrower than this (in cells) get point bilinear weights.
 const POINT: f64 = 1e-6;
 
@@ -879,8 +902,9 @@ pub fn sample_at<T: Copy + Into<f64>>(
         0.0
     };
     let r = r.clamp(0.0, n_r as f64 - 1.0);
-    let a0 = (a.floor() as usize).min(n_a.saturating_sub(2));
-    let r0 = (r.floor() as usize).min(n_r.saturating_sub(2));
+    // a, r >= 0 (or NaN, which both make 0): truncation is their floor, without libm
+    let a0 = (a as usize).min(n_a.saturating_sub(2));
+    let r0 = (r as usize).min(n_r.saturating_sub(2));
     let (fa, fr) = (a - a0 as f64, r - r0 as f64);
     let base = a0 * n_r + r0;
     let pairs = [
@@ -1061,6 +1085,41 @@ mod tests {
                 masks.iter().any(|m| m & bit > 0),
                 "the ridge makes no mask {bit}"
             );
+        }
+    }
+
+    #[test]
+    fn floor_and_ceil_without_libm_agree_with_it() {
+        let special = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            1e-300,
+            -1e-300,
+            4503599627370495.5,
+        ];
+        let more = [
+            9.3e18,
+            -9.3e18,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        let mut x = -1000.37f64;
+        let walk = std::iter::from_fn(move || {
+            x += 0.173;
+            (x < 1000.0).then_some(x)
+        });
+        for v in special.into_iter().chain(more).chain(walk) {
+            assert_eq!(floor_i64(v), v.floor() as i64, "floor of {v}");
+            assert_eq!(ceil_i64(v), v.ceil() as i64, "ceil of {v}");
         }
     }
 
