@@ -90,6 +90,26 @@ def main(argv=None):
     return 0
 
 
+def cpu_line():
+    """The CPU's model and the SIMD levels NumPy found on it: the NumPy baselines' speed (and so
+    every ratio against them) moves with both, e.g. NumPy's AVX-512 trigonometry."""
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+
+        found = [name for name in ("AVX2", "AVX512F", "AVX512_ICL") if features.get(name)]
+    except ImportError:
+        found = []
+    return f"{model}; NumPy SIMD: {', '.join(found) or 'baseline'}"
+
+
 def write(args, names, results):
     """The results so far to ``args.out`` (a run of some rows keeps the file's other rows)."""
     import numpy
@@ -100,6 +120,7 @@ def write(args, names, results):
         "quick": args.quick,
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "machine": f"{platform.system()} {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
+        "cpu": cpu_line(),
         "load_average": list(os.getloadavg()),
         "versions": {"numpy": numpy.__version__, "scipy": scipy.__version__},
         "rows": results,

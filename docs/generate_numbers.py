@@ -549,7 +549,7 @@ def bench():
     return {
         "table": "\n" + "\n".join(lines) + "\n",
         "notes": "\n" + "\n".join(f"- {n}" for n in notes) + "\n",
-        "when": f"{results['date']}, `{results['command']}`, load average {load}",
+        "when": f"{results['date']}, `{results['command']}`, {results.get('cpu', 'CPU not recorded')}, load average {load}",
     }
 
 
