@@ -654,12 +654,10 @@ def _increment_means(grid: Grid, heights, half, plans, mode, order, threads, mom
     vectors = np.concatenate([p.vectors for p in plans])
     if order == 2:
         sums, counts = numpy_increment_sums2(heights, vectors, moment)
-    elif mode != "interpolate":
-        sums, counts = _core.increment_sums(heights, vectors.astype(np.int64), moment=int(moment), threads=threads)
     else:
-        sums, counts = _core.increment_sums(
-            heights, vectors.astype(np.float64), interpolate=True, moment=int(moment), threads=threads
-        )
+        interpolate = mode == "interpolate"
+        lags = vectors.astype(np.float64) if interpolate else vectors.astype(np.int64)
+        sums, counts = _core.increment_sums(heights, lags, interpolate=interpolate, moment=int(moment), threads=threads)
     splits = np.cumsum([len(p.vectors) for p in plans])[:-1]
     result = []
     for theta, plan, s, n in zip(half, plans, np.split(sums, splits), np.split(counts, splits)):

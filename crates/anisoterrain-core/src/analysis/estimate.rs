@@ -720,6 +720,13 @@ mod tests {
             .collect()
     }
 
+    /// The plane f = 2 c + 3 r, row-major.
+    fn plane(rows: usize, cols: usize) -> Vec<f64> {
+        (0..rows * cols)
+            .map(|i| 2.0 * (i % cols) as f64 + 3.0 * (i / cols) as f64)
+            .collect()
+    }
+
     fn naive_lattice(v: &[f64], rows: usize, cols: usize, dx: i64, dy: i64) -> (f64, u64) {
         naive_lattice_q(v, (rows, cols), (dx, dy), Moment::Abs)
     }
@@ -911,9 +918,7 @@ mod tests {
     fn linear_surface_is_interpolated_exactly() {
         // f = 2 c + 3 r: every increment at lag (dx, dy) is |2 dx + 3 dy|.
         let (rows, cols) = (20, 25);
-        let v: Vec<f64> = (0..rows * cols)
-            .map(|i| 2.0 * (i % cols) as f64 + 3.0 * (i / cols) as f64)
-            .collect();
+        let v = plane(rows, cols);
         let grid = Grid::new(&v, rows, cols).unwrap();
         let got = interpolated_increments(grid, &[(1.5, 0.25), (-2.2, 3.1)], Moment::Abs).unwrap();
         assert!(close(got[0].mean().unwrap(), 3.75));
@@ -1150,9 +1155,7 @@ mod tests {
     fn squares_of_a_plane_are_exact() {
         // f = 2 c + 3 r: every increment at lag (dx, dy) is 2 dx + 3 dy, its square exactly so.
         let (rows, cols) = (20, 25);
-        let v: Vec<f64> = (0..rows * cols)
-            .map(|i| 2.0 * (i % cols) as f64 + 3.0 * (i / cols) as f64)
-            .collect();
+        let v = plane(rows, cols);
         let grid = Grid::new(&v, rows, cols).unwrap();
         let got = lattice_increments(grid, &[(2, -1), (-3, 4)], Moment::Square).unwrap();
         assert_eq!(got[0].mean(), Some(1.0));
